@@ -1,0 +1,156 @@
+//! The seam between FMI and a model: what a model must provide so that this crate can export
+//! it as an FMI 2.0 Co-Simulation slave. Everything here is safe Rust; the C side lives in
+//! `ffi` and is generated once for a model type by [`crate::export_fmu!`].
+
+use serde::{de::DeserializeOwned, Serialize};
+
+/// A value reference (`valueReference` in `modelDescription.xml`).
+pub type ValueRef = u32;
+
+/// The FMI 2.0 base types this crate exports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+/// A variable's value, tagged by its base type.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+/// `causality` of FMI 2.0 §2.2.7.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+}
+
+/// `variability` of FMI 2.0 §2.2.7.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// `initial` of FMI 2.0 §2.2.7; `None` in [`Variable::initial`] means the standard's default
+/// for the causality/variability pair.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+/// One row of a model's variable table: the single source of `modelDescription.xml` and of the
+/// value references the model code matches on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable {
+    pub name: &'static str,
+    pub vr: ValueRef,
+    pub ty: VarType,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    /// SI unit of a Real (e.g. `"m/s"`, `"rad"`); `None` for dimensionless or non-Real.
+    pub unit: Option<&'static str>,
+    /// Display unit, e.g. `"deg"` for a `"rad"` variable a person reads in degrees.
+    pub display_unit: Option<&'static str>,
+    /// Inclusive range checked on every set (out of range → `fmi2Error`).
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub description: &'static str,
+}
+
+impl Variable {
+    /// A Real variable with no unit, range or explicit `initial`; refine with struct update
+    /// syntax (`Variable { unit: Some("m"), ..Variable::real(...) }`).
+    pub const fn real(
+        name: &'static str,
+        vr: ValueRef,
+        causality: Causality,
+        variability: Variability,
+        description: &'static str,
+    ) -> Self {
+        Variable {
+            name,
+            vr,
+            ty: VarType::Real,
+            causality,
+            variability,
+            initial: None,
+            unit: None,
+            display_unit: None,
+            min: None,
+            max: None,
+            description,
+        }
+    }
+}
+
+/// Static facts about a model: the `fmiModelDescription` attributes and its variable table.
+#[derive(Debug, Clone, Copy)]
+pub struct ModelInfo {
+    pub model_name: &'static str,
+    /// Also the shared library's file stem (`binaries/linux64/<id>.so`).
+    pub model_identifier: &'static str,
+    /// Checked against `fmuGUID` at `fmi2Instantiate`.
+    pub guid: &'static str,
+    pub description: &'static str,
+    pub variables: &'static [Variable],
+    /// `DefaultExperiment`: (start, stop, step size) in seconds.
+    pub default_experiment: Option<(f64, f64, f64)>,
+}
+
+/// An error inside a model; the export layer turns it into `fmi2Error` plus one log line.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ModelError(pub String);
+
+impl ModelError {
+    pub fn new(msg: impl Into<String>) -> Self {
+        ModelError(msg.into())
+    }
+}
+
+/// How a successful `do_step` ended, in FMI terms.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepOutcome {
+    /// `fmi2OK`.
+    Ok,
+    /// `fmi2Warning`: the step was taken; the text is logged under `logStatusWarning`.
+    Warning(String),
+    /// `fmi2Discard`: the step was not (wholly) taken; outputs keep their last valid values.
+    Discard(String),
+}
+
+/// A model the export layer can serve. The export layer has already checked, before any call
+/// here, that the value reference exists, has the value's type, may be set in the current state,
+/// and that a Real is finite and within `[min, max]`.
+///
+/// `Clone` gives `fmi2GetFMUstate`; `Serialize`/`DeserializeOwned` give
+/// `fmi2SerializeFMUstate`/`fmi2DeSerializeFMUstate`.
+pub trait Model: Clone + Send + Serialize + DeserializeOwned + 'static {
+    /// The variable table and the XML attributes.
+    fn info() -> &'static ModelInfo;
+    /// A fresh instance holding every variable's start value (`fmi2Instantiate`, `fmi2Reset`).
+    fn instantiate() -> Result<Self, ModelError>;
+    /// `fmi2ExitInitializationMode`: compute calculated parameters and the initial state.
+    fn exit_initialization(&mut self) -> Result<(), ModelError>;
+    /// Current value of a variable the table declares.
+    fn get(&self, vr: ValueRef) -> Result<Value, ModelError>;
+    /// Set a variable the table declares (already checked as described above).
+    fn set(&mut self, vr: ValueRef, value: Value) -> Result<(), ModelError>;
+    /// `fmi2DoStep` from communication point `t` over `h > 0` seconds.
+    fn do_step(&mut self, t: f64, h: f64) -> Result<StepOutcome, ModelError>;
+}

@@ -1,0 +1,1 @@
+//! The adaptive PIF tracker of Yan, sections IV-VII, per `shared/model/controller-spec.md`.

@@ -1,0 +1,1 @@
+//! State-feedback pole assignment (Yan, eqs. 19-27).
