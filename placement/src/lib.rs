@@ -1,1 +1,54 @@
-//! State-feedback pole assignment (Yan, eqs. 19-27).
+//! State-feedback pole assignment (Yan, eqs. 19-27): find K with eig(A − B K) = the requested
+//! poles. Robust KNV/Tits–Yang (M1), its unoptimised start (M2b), and the rank-one design (M2).
+//!
+//! API contract (bodies being written): see the doc of each item.
+
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
+
+/// Why a design failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlaceError {
+    #[error("wrong sizes: {0}")]
+    Shape(String),
+    #[error("non-finite entry in {0}")]
+    NonFinite(&'static str),
+    #[error("pole {0} is requested more than rank(B) = {1} times")]
+    RepeatedPole(Complex64, usize),
+    #[error("pole {0} cannot be placed: (A, B) is uncontrollable there (PBH)")]
+    Uncontrollable(Complex64),
+    #[error("complex poles must come in conjugate pairs: {0}")]
+    UnpairedComplex(Complex64),
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+}
+
+/// The result of a design, eq. (20): (A − B K) X = X Λ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design {
+    /// Gain K (m × n), u = −K x.
+    pub k: DMatrix<f64>,
+    /// Eigenvector matrix X (n × n, real: a complex pair stored as [Re x, Im x]).
+    pub x: DMatrix<f64>,
+    /// κ₂(X): 2-norm condition number of X with each (complex) eigenvector scaled to unit norm.
+    pub kappa: f64,
+    /// Eigenvalues of A − B K as computed from the gain.
+    pub poles: Vec<Complex64>,
+    /// Sweeps of the KNV/Tits–Yang iteration done (0 for M2 and M2b).
+    pub sweeps: usize,
+    /// Whether the iteration's stopping rule fired (false after `maxiter` sweeps).
+    pub converged: bool,
+}
+
+/// Options of the robust (M1) design, defaults as scipy's `place_poles(method='YT')`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobustOptions {
+    pub rtol: f64,
+    pub maxiter: usize,
+}
+
+impl Default for RobustOptions {
+    fn default() -> Self {
+        RobustOptions { rtol: 1e-3, maxiter: 30 }
+    }
+}
