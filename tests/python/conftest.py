@@ -1,0 +1,45 @@
+"""Shared fixtures of the Python suite: the packed FMUs and the `ghv` binary.
+
+`scripts/test` builds everything and packs the FMUs into target/fmus, passing the paths in
+GHV_FMU_DIR and GHV_BIN. Run alone (`pytest tests/python`), the suite builds and packs them
+itself, so a stale FMU is never tested by accident.
+"""
+
+import os
+import pathlib
+import subprocess
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def _target_dir() -> pathlib.Path:
+    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+
+
+@pytest.fixture(scope="session")
+def ghv_bin() -> pathlib.Path:
+    if "GHV_BIN" in os.environ:
+        return pathlib.Path(os.environ["GHV_BIN"])
+    subprocess.run(["cargo", "build", "--release", "--workspace"], cwd=ROOT, check=True)
+    return _target_dir() / "release" / "ghv"
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(ghv_bin, tmp_path_factory) -> pathlib.Path:
+    if "GHV_FMU_DIR" in os.environ:
+        return pathlib.Path(os.environ["GHV_FMU_DIR"])
+    out = tmp_path_factory.mktemp("fmus")
+    subprocess.run([str(ghv_bin), "pack", "--out", str(out)], check=True)
+    return out
+
+
+@pytest.fixture(scope="session")
+def plant_fmu(fmu_dir) -> str:
+    return str(fmu_dir / "ElasticGHV.fmu")
+
+
+@pytest.fixture(scope="session")
+def controller_fmu(fmu_dir) -> str:
+    return str(fmu_dir / "AdaptivePIF.fmu")

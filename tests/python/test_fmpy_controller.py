@@ -1,0 +1,40 @@
+"""The AdaptivePIF FMU alone in FMPy: validation, trim commands at trim, the command filter P(s)."""
+
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu, validate_fmu
+
+
+def test_controller_fmu_validates(controller_fmu):
+    assert validate_fmu(controller_fmu) == []
+
+
+def _starts(fmu_path):
+    md = read_model_description(fmu_path)
+    return {v.name: v.start for v in md.modelVariables}
+
+
+def test_controller_at_trim_outputs_trim_commands(controller_fmu):
+    s = _starts(controller_fmu)
+    res = simulate_fmu(controller_fmu, stop_time=2.0, output_interval=0.01,
+                       output=["throttle_cmd", "elevon_cmd", "V_star", "h_star"])
+    # Inputs keep their start values, which are the trim outputs of the plant: the controller
+    # sees zero deviation and zero error, so nothing moves (identification only sees zeros).
+    assert np.allclose(res["throttle_cmd"], float(s["throttle_trim"]), rtol=0, atol=1e-12)
+    assert np.allclose(res["elevon_cmd"], float(s["elevon_trim"]), rtol=0, atol=1e-12)
+    assert np.allclose(res["V_star"], float(s["V_trim"]), rtol=0, atol=1e-9)
+
+
+def test_v_ref_step_moves_v_star_along_p_of_s(controller_fmu):
+    s = _starts(controller_fmu)
+    v0 = float(s["V_trim"])
+    dv = 300.0
+    res = simulate_fmu(controller_fmu, stop_time=200.0, output_interval=0.01,
+                       start_values={"V_ref": v0 + dv, "adapt": False}, output=["V_star", "h_star"])
+    t = res["time"]
+    # P(s) = wn^2/(s^2 + 2 zeta wn s + wn^2), wn = 0.05, zeta = 1 (critically damped):
+    # the unit step response is 1 - (1 + wn t) e^{-wn t}.
+    wn = 0.05
+    expected = v0 + dv * (1.0 - (1.0 + wn * t) * np.exp(-wn * t))
+    assert np.max(np.abs(res["V_star"] - expected)) < 1e-6 * dv
+    assert np.max(np.abs(res["h_star"] - float(s["h_trim"]))) < 1e-9
