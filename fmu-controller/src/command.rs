@@ -1,0 +1,134 @@
+//! The command filter P(s) = ω²/(s² + 2ζω s + ω²) of eq. (33), ω = 0.05 rad/s, 2ζω = 0.1 /s,
+//! one per index channel (ΔV, Δh), discretised exactly for a command held over each
+//! communication step (zero-order hold, controller-spec §1).
+
+use nalgebra::{Matrix2, Matrix3, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::ControllerError;
+
+/// ω of eq. (33), rad/s.
+pub const OMEGA_RAD_S: f64 = 0.05;
+/// The damping term 0.1 of eq. (33), 1/s (so ζ = 1: a critically damped filter).
+pub const DAMPING_1_S: f64 = 0.1;
+
+/// The filter's exact ZOH discretisation for one step size: ξ_{k+1} = Φ ξ_k + Γ r_k with the
+/// state ξ = [y, ẏ] of the companion form of P(s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Discretisation {
+    step_s: f64,
+    phi: Matrix2<f64>,
+    gamma: Vector2<f64>,
+}
+
+impl Discretisation {
+    /// Φ and Γ from one matrix exponential of the augmented matrix [[A, B], [0, 0]] h.
+    fn new(step_s: f64) -> Result<Self, ControllerError> {
+        if !(step_s.is_finite() && step_s > 0.0) {
+            return Err(ControllerError::BadStep(step_s));
+        }
+        let w2 = OMEGA_RAD_S * OMEGA_RAD_S;
+        #[rustfmt::skip]
+        let augmented = Matrix3::new(
+            0.0, 1.0,          0.0,
+            -w2, -DAMPING_1_S, w2,
+            0.0, 0.0,          0.0,
+        ) * step_s;
+        let e = augmented.exp();
+        Ok(Discretisation {
+            step_s,
+            phi: e.fixed_view::<2, 2>(0, 0).into_owned(),
+            gamma: e.fixed_view::<2, 1>(0, 2).into_owned(),
+        })
+    }
+}
+
+/// Both channels of the command filter: Δz_ref (raw) in, Δz* = [ΔV*, Δh*] out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CommandFilter {
+    /// Column j is channel j's state [y, ẏ] (m/s and m/s², or m and m/s).
+    state: Matrix2<f64>,
+    disc: Option<Discretisation>,
+}
+
+impl Default for CommandFilter {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl CommandFilter {
+    /// A filter at rest (Δz* = 0).
+    pub fn new() -> Self {
+        CommandFilter {
+            state: Matrix2::zeros(),
+            disc: None,
+        }
+    }
+
+    /// The filtered command Δz* at the current time.
+    pub fn output(&self) -> Vector2<f64> {
+        self.state.row(0).transpose()
+    }
+
+    /// Advance by `step_s` with the raw command `dz_ref` held; Φ, Γ are recomputed only when
+    /// the step size changes.
+    pub fn advance(&mut self, dz_ref: &Vector2<f64>, step_s: f64) -> Result<(), ControllerError> {
+        let disc = match self.disc {
+            Some(d) if d.step_s == step_s => d,
+            _ => {
+                let d = Discretisation::new(step_s)?;
+                self.disc = Some(d);
+                d
+            }
+        };
+        self.state = disc.phi * self.state + disc.gamma * dz_ref.transpose();
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Unit step response of eq. (33): with ζ = 1 the double pole at −ω gives
+    /// y(t) = 1 − (1 + ω t) e^(−ω t).
+    fn analytic_step(t: f64) -> f64 {
+        1.0 - (1.0 + OMEGA_RAD_S * t) * (-OMEGA_RAD_S * t).exp()
+    }
+
+    #[test]
+    fn held_step_follows_the_analytic_response_at_every_sample() {
+        let mut f = CommandFilter::new();
+        let r = Vector2::new(300.0, 3660.0);
+        let h = 0.01;
+        let mut worst: f64 = 0.0;
+        for k in 1..=40_000 {
+            f.advance(&r, h).unwrap();
+            let y = analytic_step(k as f64 * h);
+            let out = f.output();
+            worst = worst
+                .max((out[0] / r[0] - y).abs())
+                .max((out[1] / r[1] - y).abs());
+        }
+        assert!(worst < 1e-10, "worst relative deviation {worst}");
+    }
+
+    #[test]
+    fn step_size_change_is_exact_too() {
+        let mut f = CommandFilter::new();
+        let r = Vector2::new(1.0, 1.0);
+        f.advance(&r, 0.5).unwrap();
+        f.advance(&r, 2.0).unwrap();
+        assert!((f.output()[0] - analytic_step(2.5)).abs() < 1e-13);
+    }
+
+    #[test]
+    fn bad_step_sizes_are_errors() {
+        let mut f = CommandFilter::new();
+        for h in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(f.advance(&Vector2::new(1.0, 1.0), h).is_err());
+        }
+        assert_eq!(f.output(), Vector2::zeros());
+    }
+}

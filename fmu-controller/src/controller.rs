@@ -1,0 +1,265 @@
+//! One adaptive PIF controller: the communication step of controller-spec §3 tying together
+//! the command filter, the identifier, the (re)design and the PIF law.
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use crate::command::CommandFilter;
+use crate::defaults::InitialModel;
+use crate::design::{design, GainDesign, Method, RankOneSettings, Start, PAPER_POLES};
+use crate::identify::{Identifier, IdentifierSettings};
+use crate::pif::{InputLimits, PifGains, PifState};
+use crate::steady_state::{index_matrix, SteadyState};
+use crate::{ControllerError, InputMatrix, State, StateMatrix, Theta};
+
+/// Throttle δ_T range (plant spec §9).
+pub const THROTTLE_RANGE: (f64, f64) = (0.0, 1.0);
+/// Elevon δ_e,r range, rad (±20°, plant spec §9).
+pub const ELEVON_RANGE_RAD: (f64, f64) = (
+    -20.0 * std::f64::consts::PI / 180.0,
+    20.0 * std::f64::consts::PI / 180.0,
+);
+/// Largest |α| taken as a real measurement, rad (30°, as the plant's own validity test).
+pub const MAX_ALPHA_RAD: f64 = 30.0 * std::f64::consts::PI / 180.0;
+
+/// Everything the FMU exposes as a parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    pub method: Method,
+    /// Identification and redesign on; off = fixed gains from (A0, B0).
+    pub adapt: bool,
+    pub identifier: IdentifierSettings,
+    /// Redesign at steps k ≥ 1 with k mod `redesign_every` = 0.
+    pub redesign_every: u32,
+    pub rank_one: RankOneSettings,
+    pub initial: InitialModel,
+}
+
+impl Settings {
+    /// The spec's defaults around a given trim and initial model.
+    pub fn new(initial: InitialModel) -> Self {
+        Settings {
+            method: Method::Robust,
+            adapt: true,
+            identifier: IdentifierSettings::default(),
+            redesign_every: 1,
+            rank_one: RankOneSettings::default(),
+            initial,
+        }
+    }
+}
+
+/// How a step ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepReport {
+    /// The full step of §3.
+    Done,
+    /// The measurement was not believable: the command was held, nothing learnt; the text
+    /// names the offending value.
+    HeldCommand(String),
+}
+
+/// The controller's whole state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AdaptivePif {
+    settings: Settings,
+    limits: InputLimits,
+    filter: CommandFilter,
+    identifier: Identifier,
+    in_use: GainDesign,
+    steady: SteadyState,
+    gains: PifGains,
+    law: PifState,
+    /// k, the index of the next step.
+    step_index: u64,
+    designs: u32,
+    rejected: u32,
+    saturated: bool,
+}
+
+impl AdaptivePif {
+    /// A controller at rest (Δu_0 = 0, e_I = 0, filters at rest) with the cold design from
+    /// (A0, B0); an error if that design fails.
+    pub fn new(settings: Settings) -> Result<Self, ControllerError> {
+        if settings.redesign_every == 0 {
+            return Err(ControllerError::BadParameter(
+                "redesign_every must be ≥ 1".into(),
+            ));
+        }
+        let m = &settings.initial;
+        if m.x0.iter().chain(m.u0.iter()).any(|v| !v.is_finite()) {
+            return Err(ControllerError::BadParameter(
+                "trim point has a non-finite entry".into(),
+            ));
+        }
+        let limits = InputLimits {
+            lower: Vector2::new(THROTTLE_RANGE.0, ELEVON_RANGE_RAD.0) - m.u0,
+            upper: Vector2::new(THROTTLE_RANGE.1, ELEVON_RANGE_RAD.1) - m.u0,
+        };
+        if limits.lower.iter().any(|l| *l > 0.0) || limits.upper.iter().any(|u| *u < 0.0) {
+            return Err(ControllerError::BadParameter(format!(
+                "trim commands {:?} lie outside the actuator limits",
+                m.u0.as_slice()
+            )));
+        }
+        let mut theta0 = Theta::zeros();
+        theta0.fixed_view_mut::<5, 5>(0, 0).copy_from(&m.a0);
+        theta0.fixed_view_mut::<5, 2>(0, 5).copy_from(&m.b0);
+        let identifier = Identifier::new(settings.identifier, theta0)?;
+        let steady = SteadyState::new(&m.a0, &m.b0)?;
+        let in_use = design(
+            settings.method,
+            &m.a0,
+            &m.b0,
+            &PAPER_POLES,
+            &settings.rank_one,
+            Start::Cold,
+        )?;
+        Ok(AdaptivePif {
+            settings,
+            limits,
+            filter: CommandFilter::new(),
+            identifier,
+            gains: PifGains::new(&in_use.k, &steady),
+            in_use,
+            steady,
+            law: PifState::default(),
+            step_index: 0,
+            designs: 1,
+            rejected: 0,
+            saturated: false,
+        })
+    }
+
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// The design whose gain is in use.
+    pub fn design(&self) -> &GainDesign {
+        &self.in_use
+    }
+
+    /// Designs accepted so far, the initial one included.
+    pub fn designs(&self) -> u32 {
+        self.designs
+    }
+
+    /// Designs rejected (not designable, failed placement or failed check).
+    pub fn designs_rejected(&self) -> u32 {
+        self.rejected
+    }
+
+    /// Whether the actuator clip acted in the last step.
+    pub fn saturated(&self) -> bool {
+        self.saturated
+    }
+
+    /// The identified Θ̂ = [Â B̂].
+    pub fn theta(&self) -> &Theta {
+        self.identifier.theta()
+    }
+
+    /// u0 + Δu_k: the absolute command [δ_T, δ_e (rad)] for the current step.
+    pub fn command(&self) -> Vector2<f64> {
+        self.settings.initial.u0 + self.law.du
+    }
+
+    /// z0 + Δz*_k: the absolute filtered command [V* (m/s), h* (m)] at the current time.
+    pub fn filtered_command(&self) -> Vector2<f64> {
+        index_matrix() * self.settings.initial.x0 + self.filter.output()
+    }
+
+    /// One communication step of `step_s` seconds from t_k (controller-spec §3): `x` is the
+    /// measured [V, γ, h, α_r, q] at t_k, `z_ref` the raw command [V_ref, h_ref] (absolute).
+    /// Afterwards [`Self::command`] and [`Self::filtered_command`] belong to t_{k+1}.
+    pub fn step(
+        &mut self,
+        x: &State,
+        z_ref: &Vector2<f64>,
+        step_s: f64,
+    ) -> Result<StepReport, ControllerError> {
+        if !(step_s.is_finite() && step_s > 0.0) {
+            return Err(ControllerError::BadStep(step_s));
+        }
+        let z0 = index_matrix() * self.settings.initial.x0;
+        let dz_star = self.filter.output();
+        if let Some(why) = implausible(x) {
+            self.filter.advance(&(z_ref - z0), step_s)?;
+            self.step_index += 1;
+            return Ok(StepReport::HeldCommand(why));
+        }
+        let dx = x - self.settings.initial.x0;
+        if self.settings.adapt {
+            self.identifier.observe(&dx, &self.law.du, step_s)?;
+            let k = self.step_index;
+            if k >= 1 && k.is_multiple_of(u64::from(self.settings.redesign_every)) {
+                let theta = *self.identifier.theta();
+                self.redesign(
+                    &theta.fixed_view::<5, 5>(0, 0).into_owned(),
+                    &theta.fixed_view::<5, 2>(0, 5).into_owned(),
+                );
+            }
+        }
+        self.saturated = self
+            .law
+            .advance(&self.gains, &dx, &dz_star, &self.limits, step_s);
+        self.filter.advance(&(z_ref - z0), step_s)?;
+        self.step_index += 1;
+        Ok(StepReport::Done)
+    }
+
+    /// Redesign from (Â, B̂); on any failure keep the gain and G in use and count a rejection.
+    /// Returns whether the new design was accepted.
+    pub(crate) fn redesign(&mut self, a: &StateMatrix, b: &InputMatrix) -> bool {
+        let attempt = SteadyState::new(a, b).and_then(|g| {
+            let start = match self.settings.method {
+                Method::Robust => Start::Warm(&self.in_use.x),
+                Method::RankOne | Method::Unoptimised => Start::Cold,
+            };
+            design(
+                self.settings.method,
+                a,
+                b,
+                &PAPER_POLES,
+                &self.settings.rank_one,
+                start,
+            )
+            .map(|d| (g, d))
+        });
+        match attempt {
+            Ok((g, d)) => {
+                self.gains = PifGains::new(&d.k, &g);
+                self.steady = g;
+                self.in_use = d;
+                self.designs += 1;
+                true
+            }
+            Err(_) => {
+                self.rejected += 1;
+                false
+            }
+        }
+    }
+}
+
+/// Why a measured [V, γ, h, α_r, q] cannot be a flying vehicle, if it cannot.
+fn implausible(x: &State) -> Option<String> {
+    let names = ["V", "gamma", "h", "alpha", "q"];
+    if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+        return Some(format!("measured {} = {} is not finite", names[i], x[i]));
+    }
+    if x[0] <= 0.0 {
+        return Some(format!("measured V = {} m/s is not positive", x[0]));
+    }
+    if x[2] <= 0.0 {
+        return Some(format!("measured h = {} m is not positive", x[2]));
+    }
+    if x[3].abs() > MAX_ALPHA_RAD {
+        return Some(format!(
+            "measured alpha = {:.3} deg is beyond ±30 deg",
+            x[3].to_degrees()
+        ));
+    }
+    None
+}

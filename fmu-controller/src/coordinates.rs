@@ -1,0 +1,48 @@
+//! Design coordinates of controller-spec §4: every design and every conditioning test works on
+//! a system scaled to "engineering" units, V in 100 m/s, γ, α in deg, h in km, q in deg/s,
+//! throttle unscaled, elevon in deg, so that the numbers compared are of one order.
+
+use std::f64::consts::PI;
+
+use nalgebra::SMatrix;
+
+const DEG_PER_RAD: f64 = 180.0 / PI;
+
+/// Scale of Δx = [ΔV, Δγ, Δh, Δα, Δq] (SI → design units).
+pub const STATE_SCALE: [f64; 5] = [1e-2, DEG_PER_RAD, 1e-3, DEG_PER_RAD, DEG_PER_RAD];
+/// Scale of the index Δz = [ΔV, Δh] and of e_I (per second): 100 m/s and km.
+pub const INDEX_SCALE: [f64; 2] = [1e-2, 1e-3];
+/// D_u of §4: scale of Δu = [Δδ_T, Δδ_e].
+pub const INPUT_SCALE: [f64; 2] = [1.0, DEG_PER_RAD];
+/// D of §4: scale of the augmented state e = [x̃; e_I; ũ] (eq. 16).
+pub const AUGMENTED_SCALE: [f64; 9] = [
+    STATE_SCALE[0],
+    STATE_SCALE[1],
+    STATE_SCALE[2],
+    STATE_SCALE[3],
+    STATE_SCALE[4],
+    INDEX_SCALE[0],
+    INDEX_SCALE[1],
+    INPUT_SCALE[0],
+    INPUT_SCALE[1],
+];
+/// S of §5: scale of the regressor φ = [Δx; Δu].
+pub const REGRESSOR_SCALE: [f64; 7] = [
+    STATE_SCALE[0],
+    STATE_SCALE[1],
+    STATE_SCALE[2],
+    STATE_SCALE[3],
+    STATE_SCALE[4],
+    INPUT_SCALE[0],
+    INPUT_SCALE[1],
+];
+
+/// diag(l) M diag(r)⁻¹: a linear map written in SI, re-expressed in design units (rows scaled
+/// like their outputs, columns unscaled like their inputs).
+pub fn rescale<const R: usize, const C: usize>(
+    m: &SMatrix<f64, R, C>,
+    l: &[f64; R],
+    r: &[f64; C],
+) -> SMatrix<f64, R, C> {
+    SMatrix::from_fn(|i, j| l[i] * m[(i, j)] / r[j])
+}

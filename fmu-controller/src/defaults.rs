@@ -1,0 +1,72 @@
+//! The initial trim point and model (controller-spec §1–2): the plant's trim at V = 3026 m/s,
+//! h = 30 000 m, γ = 0 and its truncated rigid linearisation (plant spec §8), derived from the
+//! plant code once per process, never copied.
+
+use std::sync::OnceLock;
+
+use ghv_plant::{linearize, params::Params, trim};
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use crate::{ControllerError, InputMatrix, State, StateMatrix};
+
+/// Initial flight condition of section VII: V (m/s), h (m), γ (rad).
+pub const TRIM_V_MPS: f64 = 3026.0;
+pub const TRIM_H_M: f64 = 30_000.0;
+pub const TRIM_GAMMA_RAD: f64 = 0.0;
+
+/// The operating point deviations are taken from, and the model the first design uses.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct InitialModel {
+    /// x0 = [V, γ, h, α_r, q] at trim (SI).
+    pub x0: State,
+    /// u0 = [δ_T, δ_e,r (rad)] at trim.
+    pub u0: Vector2<f64>,
+    /// A0 (5×5).
+    pub a0: StateMatrix,
+    /// B0 (5×2).
+    pub b0: InputMatrix,
+}
+
+static INITIAL: OnceLock<Result<InitialModel, String>> = OnceLock::new();
+
+/// The plant's trim and rigid linearisation at the paper's initial condition.
+pub fn initial_model() -> Result<InitialModel, ControllerError> {
+    INITIAL
+        .get_or_init(|| {
+            let p = Params::default();
+            let t =
+                trim::trim(&p, TRIM_V_MPS, TRIM_H_M, TRIM_GAMMA_RAD).map_err(|e| e.to_string())?;
+            let (a0, b0) = linearize::rigid_model(&p, &t);
+            Ok(InitialModel {
+                x0: State::from_fn(|i, _| t.x[i]),
+                u0: Vector2::new(t.u[0], t.u[1]),
+                a0,
+                b0,
+            })
+        })
+        .clone()
+        .map_err(ControllerError::Defaults)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_plants_trim_and_linearisation() {
+        let m = initial_model().unwrap();
+        let p = Params::default();
+        let t = trim::trim(&p, TRIM_V_MPS, TRIM_H_M, TRIM_GAMMA_RAD).unwrap();
+        let (a, b) = linearize::rigid_model(&p, &t);
+        assert_eq!(m.x0.as_slice(), &t.x[..5]);
+        assert_eq!(m.u0.as_slice(), &t.u[..]);
+        assert_eq!(m.a0, a);
+        assert_eq!(m.b0, b);
+        // And the trim is the requested flight condition.
+        assert_eq!(
+            (m.x0[0], m.x0[1], m.x0[2]),
+            (TRIM_V_MPS, TRIM_GAMMA_RAD, TRIM_H_M)
+        );
+    }
+}

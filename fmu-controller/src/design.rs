@@ -1,0 +1,207 @@
+//! Gain design for the augmented system (eqs. 15–16) by pole assignment (eqs. 19–25,
+//! controller-spec §4), always in design coordinates: A_s = D A_e D⁻¹, B_s = D B_e D_u⁻¹,
+//! K = D_u⁻¹ K_s D.
+
+use nalgebra::{DMatrix, DVector, SMatrix};
+use num_complex::Complex64;
+use pole_placement::{
+    eigenvalues, max_pole_error, place_rank_one, place_robust, place_unoptimised, Design,
+    RobustOptions,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::coordinates::{rescale, AUGMENTED_SCALE, INPUT_SCALE};
+use crate::steady_state::index_matrix;
+use crate::{ControllerError, InputMatrix, StateMatrix};
+
+/// The closed-loop poles of section VII, each complex pair with both members.
+pub const PAPER_POLES: [Complex64; 9] = [
+    Complex64::new(-0.1, 0.0),
+    Complex64::new(-0.5, 0.0),
+    Complex64::new(-1.0, 0.0),
+    Complex64::new(-2.0, 0.0),
+    Complex64::new(-2.0, -1.0),
+    Complex64::new(-2.0, 1.0),
+    Complex64::new(-3.0, 0.0),
+    Complex64::new(-4.0, 0.0),
+    Complex64::new(-5.0, 0.0),
+];
+
+/// Largest accepted closed-loop pole error, relative to |λ_requested| (controller-spec §4).
+pub const POLE_TOLERANCE: f64 = 1e-2;
+
+/// A_e (9×9) of eq. (16).
+pub type AugmentedMatrix = SMatrix<f64, 9, 9>;
+/// K = [K1 K2 K3] (2×9), Δv = −K e.
+pub type Gain = SMatrix<f64, 2, 9>;
+
+/// How the eigenvectors are chosen (the FMU's `method` parameter).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Method {
+    /// M1: KNV / Tits–Yang robust assignment (as scipy's `place_poles(method='YT')`).
+    Robust,
+    /// M2: the rank-one ("cyclic") textbook design.
+    RankOne,
+    /// M2b: M1 stopped before its first sweep.
+    Unoptimised,
+}
+
+impl Method {
+    /// The FMU's integer code: 1 = M1, 2 = M2, 3 = M2b.
+    pub fn from_code(code: i32) -> Option<Method> {
+        match code {
+            1 => Some(Method::Robust),
+            2 => Some(Method::RankOne),
+            3 => Some(Method::Unoptimised),
+            _ => None,
+        }
+    }
+
+    pub fn code(self) -> i32 {
+        match self {
+            Method::Robust => 1,
+            Method::RankOne => 2,
+            Method::Unoptimised => 3,
+        }
+    }
+}
+
+/// M2's free choices, in design coordinates (controller-spec §4).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RankOneSettings {
+    /// Integrator pre-gain: K0[0,5] = K0[1,6] = k0, all else zero.
+    pub k0: f64,
+    /// Input direction q (B_s q is the single input that is placed).
+    pub q: [f64; 2],
+}
+
+impl Default for RankOneSettings {
+    fn default() -> Self {
+        RankOneSettings {
+            k0: 0.1,
+            q: [std::f64::consts::FRAC_1_SQRT_2; 2],
+        }
+    }
+}
+
+/// Where a robust design starts from.
+#[derive(Debug, Clone, Copy)]
+pub enum Start<'a> {
+    /// The initial X of KNV and the full iteration (30 sweeps).
+    Cold,
+    /// The X of the last accepted design and one sweep: the on-line redesign.
+    Warm(&'a DMatrix<f64>),
+}
+
+/// An accepted design: the SI gain and its health figures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GainDesign {
+    /// K in SI units (Δv = −K e).
+    pub k: Gain,
+    /// K_s in design coordinates.
+    pub k_s: SMatrix<f64, 2, 9>,
+    /// The design-coordinate eigenvector matrix X (a pair stored as [Re x, Im x]).
+    pub x: DMatrix<f64>,
+    /// κ₂(X), unit-norm columns.
+    pub kappa: f64,
+    /// Eq. (25): min Re(−λ) / κ₂(X), 1/s.
+    pub eq25_bound: f64,
+    /// Largest closed-loop pole error found by the check, relative.
+    pub pole_error: f64,
+}
+
+/// A_e and B_e of eq. (16) for e = [x̃; e_I; ũ].
+pub fn augmented(a: &StateMatrix, b: &InputMatrix) -> (AugmentedMatrix, SMatrix<f64, 9, 2>) {
+    let mut a_e = AugmentedMatrix::zeros();
+    a_e.fixed_view_mut::<5, 5>(0, 0).copy_from(a);
+    a_e.fixed_view_mut::<5, 2>(0, 7).copy_from(b);
+    a_e.fixed_view_mut::<2, 5>(5, 0).copy_from(&index_matrix());
+    let mut b_e = SMatrix::<f64, 9, 2>::zeros();
+    b_e[(7, 0)] = 1.0;
+    b_e[(8, 1)] = 1.0;
+    (a_e, b_e)
+}
+
+/// (A_s, B_s): the augmented system in design coordinates, as the placement crate takes it.
+pub fn design_system(a: &StateMatrix, b: &InputMatrix) -> (DMatrix<f64>, DMatrix<f64>) {
+    let (a_e, b_e) = augmented(a, b);
+    let a_s = rescale(&a_e, &AUGMENTED_SCALE, &AUGMENTED_SCALE);
+    let b_s = rescale(&b_e, &AUGMENTED_SCALE, &INPUT_SCALE);
+    (
+        DMatrix::from_column_slice(9, 9, a_s.as_slice()),
+        DMatrix::from_column_slice(9, 2, b_s.as_slice()),
+    )
+}
+
+/// Design K for the model (A, B) by `method`, then check it (finite, and every closed-loop
+/// eigenvalue of A_s − B_s K_s within [`POLE_TOLERANCE`] of its requested pole). Any failure
+/// is an error, never a panic: the caller keeps its previous gain.
+pub fn design(
+    method: Method,
+    a: &StateMatrix,
+    b: &InputMatrix,
+    poles: &[Complex64],
+    rank_one: &RankOneSettings,
+    start: Start<'_>,
+) -> Result<GainDesign, ControllerError> {
+    let (a_s, b_s) = design_system(a, b);
+    let placed: Design = match method {
+        Method::Robust => match start {
+            Start::Cold => place_robust(&a_s, &b_s, poles, &RobustOptions::default(), None)?,
+            Start::Warm(x) => {
+                let opts = RobustOptions {
+                    maxiter: 1,
+                    ..RobustOptions::default()
+                };
+                place_robust(&a_s, &b_s, poles, &opts, Some(x))?
+            }
+        },
+        Method::Unoptimised => place_unoptimised(&a_s, &b_s, poles)?,
+        Method::RankOne => {
+            let mut k0 = DMatrix::zeros(2, 9);
+            k0[(0, 5)] = rank_one.k0;
+            k0[(1, 6)] = rank_one.k0;
+            let q = DVector::from_column_slice(&rank_one.q);
+            place_rank_one(&a_s, &b_s, poles, &k0, &q)?
+        }
+    };
+    check(&a_s, &b_s, poles, placed)
+}
+
+fn check(
+    a_s: &DMatrix<f64>,
+    b_s: &DMatrix<f64>,
+    poles: &[Complex64],
+    placed: Design,
+) -> Result<GainDesign, ControllerError> {
+    if placed.k.shape() != (2, 9) {
+        return Err(ControllerError::Rejected(format!(
+            "gain has shape {:?}, expected (2, 9)",
+            placed.k.shape()
+        )));
+    }
+    if placed.k.iter().any(|v| !v.is_finite()) || !placed.kappa.is_finite() {
+        return Err(ControllerError::Rejected(
+            "gain or κ₂(X) is not finite".into(),
+        ));
+    }
+    let closed = a_s - b_s * &placed.k;
+    let achieved = eigenvalues(&closed)?;
+    let pole_error = max_pole_error(&achieved, poles);
+    if pole_error.is_nan() || pole_error > POLE_TOLERANCE {
+        return Err(ControllerError::Rejected(format!(
+            "closed-loop pole error {pole_error:.3e} (relative) exceeds {POLE_TOLERANCE:.0e}"
+        )));
+    }
+    let k_s = SMatrix::<f64, 2, 9>::from_fn(|i, j| placed.k[(i, j)]);
+    let k = SMatrix::<f64, 2, 9>::from_fn(|i, j| k_s[(i, j)] * AUGMENTED_SCALE[j] / INPUT_SCALE[i]);
+    let slowest = poles.iter().map(|p| -p.re).fold(f64::INFINITY, f64::min);
+    Ok(GainDesign {
+        k,
+        k_s,
+        kappa: placed.kappa,
+        eq25_bound: slowest / placed.kappa,
+        x: placed.x,
+        pole_error,
+    })
+}

@@ -1,0 +1,393 @@
+//! The FMI face of the controller (`AdaptivePIF`, interfaces.md §2): the variable table, the
+//! value references, and the mapping of FMI calls onto [`AdaptivePif`]. No math lives here.
+
+use fmi2_export::{
+    Causality, Initial, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef, VarType,
+    Variability, Variable,
+};
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use crate::controller::{AdaptivePif, Settings, StepReport};
+use crate::defaults::initial_model;
+use crate::design::Method;
+use crate::State;
+
+const fn var(
+    name: &'static str,
+    vr: ValueRef,
+    ty: VarType,
+    causality: Causality,
+    variability: Variability,
+    description: &'static str,
+) -> Variable {
+    let initial = match causality {
+        Causality::Parameter => Some(Initial::Exact),
+        _ => None,
+    };
+    Variable {
+        name,
+        vr,
+        ty,
+        causality,
+        variability,
+        initial,
+        unit: None,
+        display_unit: None,
+        min: None,
+        max: None,
+        description,
+    }
+}
+
+const fn degrees_if(deg: bool) -> Option<&'static str> {
+    if deg {
+        Some("deg")
+    } else {
+        None
+    }
+}
+
+/// A measured plant output or a raw command.
+const fn input(
+    name: &'static str,
+    vr: ValueRef,
+    unit: &'static str,
+    deg: bool,
+    d: &'static str,
+) -> Variable {
+    Variable {
+        unit: Some(unit),
+        display_unit: degrees_if(deg),
+        ..var(
+            name,
+            vr,
+            VarType::Real,
+            Causality::Input,
+            Variability::Continuous,
+            d,
+        )
+    }
+}
+
+/// An output that changes only at communication points.
+const fn output(
+    name: &'static str,
+    vr: ValueRef,
+    ty: VarType,
+    unit: Option<&'static str>,
+    deg: bool,
+    d: &'static str,
+) -> Variable {
+    Variable {
+        unit,
+        display_unit: degrees_if(deg),
+        ..var(name, vr, ty, Causality::Output, Variability::Discrete, d)
+    }
+}
+
+/// A fixed parameter.
+const fn param(
+    name: &'static str,
+    vr: ValueRef,
+    ty: VarType,
+    unit: Option<&'static str>,
+    d: &'static str,
+) -> Variable {
+    Variable {
+        unit,
+        ..var(name, vr, ty, Causality::Parameter, Variability::Fixed, d)
+    }
+}
+
+/// A fixed parameter with an inclusive range.
+const fn ranged(
+    name: &'static str,
+    vr: ValueRef,
+    ty: VarType,
+    min: f64,
+    max: Option<f64>,
+    d: &'static str,
+) -> Variable {
+    Variable {
+        min: Some(min),
+        max,
+        ..param(name, vr, ty, None, d)
+    }
+}
+
+/// A fixed parameter shown in degrees.
+const fn angle(name: &'static str, vr: ValueRef, unit: &'static str, d: &'static str) -> Variable {
+    Variable {
+        display_unit: Some("deg"),
+        ..param(name, vr, VarType::Real, Some(unit), d)
+    }
+}
+
+/// One entry of A0 or B0 (SI units of the rigid model, controller-spec §2).
+const fn entry(name: &'static str, vr: ValueRef) -> Variable {
+    param(
+        name,
+        vr,
+        VarType::Real,
+        None,
+        "entry of the initial rigid model (SI), default: plant linearisation at trim",
+    )
+}
+
+macro_rules! variable_table {
+    ($( $c:ident = $vr:literal, $name:literal => $ctor:ident($($arg:expr),* $(,)?); )*) => {
+        $( #[doc = concat!("Value reference of `", $name, "`.")] pub const $c: ValueRef = $vr; )*
+        /// The controller's variables: the single source of `modelDescription/AdaptivePIF.xml`.
+        pub static VARIABLES: &[Variable] = &[ $( $ctor($name, $c, $($arg),*) ),* ];
+    };
+}
+
+use VarType::{Boolean, Integer, Real};
+
+variable_table! {
+    V = 1, "V" => input("m/s", false, "measured airspeed V");
+    GAMMA = 2, "gamma" => input("rad", true, "measured flight-path angle gamma");
+    H = 3, "h" => input("m", false, "measured altitude h");
+    ALPHA = 4, "alpha" => input("rad", true, "measured rigid angle of attack alpha_r");
+    Q = 5, "q" => input("rad/s", false, "measured pitch rate q");
+    V_REF = 6, "V_ref" => input("m/s", false, "raw airspeed command (absolute), filtered by eq. 33");
+    H_REF = 7, "h_ref" => input("m", false, "raw altitude command (absolute), filtered by eq. 33");
+    THROTTLE_CMD = 10, "throttle_cmd" => output(Real, None, false, "throttle command delta_T = u0 + du");
+    ELEVON_CMD = 11, "elevon_cmd" => output(Real, Some("rad"), true, "rigid elevon command delta_e,r = u0 + du");
+    V_STAR = 12, "V_star" => output(Real, Some("m/s"), false, "filtered airspeed command V* (eq. 33)");
+    H_STAR = 13, "h_star" => output(Real, Some("m"), false, "filtered altitude command h* (eq. 33)");
+    V_ERR = 14, "V_err" => output(Real, Some("m/s"), false, "tracking error V - V* (input V against V_star)");
+    H_ERR = 15, "h_err" => output(Real, Some("m"), false, "tracking error h - h* (input h against h_star)");
+    KAPPA_X = 16, "kappa_X" => output(Real, None, false, "condition number kappa_2(X) of the design in use");
+    EQ25_BOUND = 17, "eq25_bound" => output(Real, Some("1/s"), false, "robustness bound min Re(-lambda)/kappa_2(X), eq. 25");
+    DESIGNS = 18, "designs" => output(Integer, None, false, "accepted designs, the initial one included");
+    DESIGNS_REJECTED = 19, "designs_rejected" => output(Integer, None, false, "rejected designs (gain and G kept)");
+    SATURATED = 20, "saturated" => output(Boolean, None, false, "the actuator clip acted in the last step");
+    METHOD = 30, "method" => ranged(Integer, 1.0, Some(3.0), "1 = robust KNV/Tits-Yang (M1), 2 = rank-one (M2), 3 = unoptimised KNV (M2b)");
+    ADAPT = 31, "adapt" => param(Boolean, None, "on-line identification and redesign; false = fixed gains from A0, B0");
+    ALPHA_ID = 32, "alpha_id" => ranged(Real, 0.0, Some(2.0), "gradient gain alpha of eq. 32 (0 < alpha < 2)");
+    C_ID = 33, "c_id" => ranged(Real, 0.0, None, "normalisation c of eq. 32 (c > 0)");
+    LAMBDA_ID = 34, "lambda_id" => ranged(Real, 0.0, None, "filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s");
+    REDESIGN_EVERY = 35, "redesign_every" => ranged(Integer, 1.0, None, "redesign every this many steps");
+    SCALED_REGRESSOR = 36, "scaled_regressor" => param(Boolean, None, "gradient in design-scaled regressor coordinates; false = raw SI (the paper)");
+    M2_K0 = 37, "m2_k0" => param(Real, None, "M2 integrator pre-gain K0[0,5] = K0[1,6] (design coordinates)");
+    M2_Q1 = 38, "m2_q1" => param(Real, None, "M2 input direction q, throttle component (design coordinates)");
+    M2_Q2 = 39, "m2_q2" => param(Real, None, "M2 input direction q, elevon component (design coordinates)");
+    V_TRIM = 50, "V_trim" => param(Real, Some("m/s"), "trim airspeed V0 (deviations are taken from it)");
+    GAMMA_TRIM = 51, "gamma_trim" => angle("rad", "trim flight-path angle");
+    H_TRIM = 52, "h_trim" => param(Real, Some("m"), "trim altitude h0");
+    ALPHA_TRIM = 53, "alpha_trim" => angle("rad", "trim rigid angle of attack");
+    Q_TRIM = 54, "q_trim" => param(Real, Some("rad/s"), "trim pitch rate");
+    THROTTLE_TRIM = 55, "throttle_trim" => param(Real, None, "trim throttle u0");
+    ELEVON_TRIM = 56, "elevon_trim" => angle("rad", "trim rigid elevon u0");
+    A0_11 = 100, "A0_11" => entry(); A0_12 = 101, "A0_12" => entry(); A0_13 = 102, "A0_13" => entry();
+    A0_14 = 103, "A0_14" => entry(); A0_15 = 104, "A0_15" => entry();
+    A0_21 = 105, "A0_21" => entry(); A0_22 = 106, "A0_22" => entry(); A0_23 = 107, "A0_23" => entry();
+    A0_24 = 108, "A0_24" => entry(); A0_25 = 109, "A0_25" => entry();
+    A0_31 = 110, "A0_31" => entry(); A0_32 = 111, "A0_32" => entry(); A0_33 = 112, "A0_33" => entry();
+    A0_34 = 113, "A0_34" => entry(); A0_35 = 114, "A0_35" => entry();
+    A0_41 = 115, "A0_41" => entry(); A0_42 = 116, "A0_42" => entry(); A0_43 = 117, "A0_43" => entry();
+    A0_44 = 118, "A0_44" => entry(); A0_45 = 119, "A0_45" => entry();
+    A0_51 = 120, "A0_51" => entry(); A0_52 = 121, "A0_52" => entry(); A0_53 = 122, "A0_53" => entry();
+    A0_54 = 123, "A0_54" => entry(); A0_55 = 124, "A0_55" => entry();
+    B0_11 = 200, "B0_11" => entry(); B0_12 = 201, "B0_12" => entry();
+    B0_21 = 202, "B0_21" => entry(); B0_22 = 203, "B0_22" => entry();
+    B0_31 = 204, "B0_31" => entry(); B0_32 = 205, "B0_32" => entry();
+    B0_41 = 206, "B0_41" => entry(); B0_42 = 207, "B0_42" => entry();
+    B0_51 = 208, "B0_51" => entry(); B0_52 = 209, "B0_52" => entry();
+}
+
+static INFO: ModelInfo = ModelInfo {
+    model_name: "AdaptivePIF",
+    model_identifier: "AdaptivePIF",
+    guid: "{6c1f0d3e-5b7a-4f2e-9a41-8d2c7e9b3a15}",
+    description:
+        "Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)",
+    variables: VARIABLES,
+    default_experiment: Some((0.0, 400.0, 0.01)),
+};
+
+/// (row, column) of a row-major matrix entry whose value references start at `first`.
+fn matrix_index(
+    vr: ValueRef,
+    first: ValueRef,
+    last: ValueRef,
+    columns: usize,
+) -> Option<(usize, usize)> {
+    (first..=last).contains(&vr).then(|| {
+        let offset = (vr - first) as usize;
+        (offset / columns, offset % columns)
+    })
+}
+
+/// The controller FMU: parameters until initialisation, then an [`AdaptivePif`].
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Controller {
+    settings: Settings,
+    /// Latest inputs [V, γ, h, α_r, q] (SI).
+    measured: State,
+    /// Latest raw command [V_ref, h_ref].
+    reference: Vector2<f64>,
+    running: Option<AdaptivePif>,
+}
+
+impl Controller {
+    /// [V*, h*] at the time reached: the trim values until the first step.
+    fn filtered_command(&self) -> Vector2<f64> {
+        match &self.running {
+            Some(c) => c.filtered_command(),
+            None => Vector2::new(self.settings.initial.x0[0], self.settings.initial.x0[2]),
+        }
+    }
+
+    fn command(&self) -> Vector2<f64> {
+        self.running
+            .as_ref()
+            .map_or(self.settings.initial.u0, AdaptivePif::command)
+    }
+}
+
+fn real(v: Value) -> Result<f64, ModelError> {
+    match v {
+        Value::Real(x) => Ok(x),
+        other => Err(ModelError::new(format!("expected a Real, got {other:?}"))),
+    }
+}
+
+fn count(n: u32) -> Value {
+    Value::Integer(i32::try_from(n).unwrap_or(i32::MAX))
+}
+
+impl Model for Controller {
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
+
+    fn instantiate() -> Result<Self, ModelError> {
+        let initial = initial_model().map_err(|e| ModelError::new(e.to_string()))?;
+        let settings = Settings::new(initial);
+        Ok(Controller {
+            measured: initial.x0,
+            reference: Vector2::new(initial.x0[0], initial.x0[2]),
+            settings,
+            running: None,
+        })
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), ModelError> {
+        let c = AdaptivePif::new(self.settings)
+            .map_err(|e| ModelError::new(format!("initial design failed: {e}")))?;
+        self.running = Some(c);
+        Ok(())
+    }
+
+    fn get(&self, vr: ValueRef) -> Result<Value, ModelError> {
+        let s = &self.settings;
+        let m = &s.initial;
+        if let Some(ij) = matrix_index(vr, A0_11, A0_55, 5) {
+            return Ok(Value::Real(m.a0[ij]));
+        }
+        if let Some(ij) = matrix_index(vr, B0_11, B0_52, 2) {
+            return Ok(Value::Real(m.b0[ij]));
+        }
+        let design = self.running.as_ref().map(AdaptivePif::design);
+        Ok(match vr {
+            V..=Q => Value::Real(self.measured[(vr - V) as usize]),
+            V_REF => Value::Real(self.reference[0]),
+            H_REF => Value::Real(self.reference[1]),
+            THROTTLE_CMD => Value::Real(self.command()[0]),
+            ELEVON_CMD => Value::Real(self.command()[1]),
+            V_STAR => Value::Real(self.filtered_command()[0]),
+            H_STAR => Value::Real(self.filtered_command()[1]),
+            V_ERR => Value::Real(self.measured[0] - self.filtered_command()[0]),
+            H_ERR => Value::Real(self.measured[2] - self.filtered_command()[1]),
+            KAPPA_X => Value::Real(design.map_or(0.0, |d| d.kappa)),
+            EQ25_BOUND => Value::Real(design.map_or(0.0, |d| d.eq25_bound)),
+            DESIGNS => count(self.running.as_ref().map_or(0, AdaptivePif::designs)),
+            DESIGNS_REJECTED => count(
+                self.running
+                    .as_ref()
+                    .map_or(0, AdaptivePif::designs_rejected),
+            ),
+            SATURATED => Value::Boolean(self.running.as_ref().is_some_and(AdaptivePif::saturated)),
+            METHOD => Value::Integer(s.method.code()),
+            ADAPT => Value::Boolean(s.adapt),
+            ALPHA_ID => Value::Real(s.identifier.alpha),
+            C_ID => Value::Real(s.identifier.c),
+            LAMBDA_ID => Value::Real(s.identifier.lambda_rad_s),
+            REDESIGN_EVERY => count(s.redesign_every),
+            SCALED_REGRESSOR => Value::Boolean(s.identifier.scaled_regressor),
+            M2_K0 => Value::Real(s.rank_one.k0),
+            M2_Q1 => Value::Real(s.rank_one.q[0]),
+            M2_Q2 => Value::Real(s.rank_one.q[1]),
+            V_TRIM..=Q_TRIM => Value::Real(m.x0[(vr - V_TRIM) as usize]),
+            THROTTLE_TRIM => Value::Real(m.u0[0]),
+            ELEVON_TRIM => Value::Real(m.u0[1]),
+            _ => {
+                return Err(ModelError::new(format!(
+                    "no variable with value reference {vr}"
+                )))
+            }
+        })
+    }
+
+    fn set(&mut self, vr: ValueRef, value: Value) -> Result<(), ModelError> {
+        let s = &mut self.settings;
+        if let Some(ij) = matrix_index(vr, A0_11, A0_55, 5) {
+            s.initial.a0[ij] = real(value)?;
+            return Ok(());
+        }
+        if let Some(ij) = matrix_index(vr, B0_11, B0_52, 2) {
+            s.initial.b0[ij] = real(value)?;
+            return Ok(());
+        }
+        match (vr, value) {
+            (V..=Q, Value::Real(x)) => self.measured[(vr - V) as usize] = x,
+            (V_REF, Value::Real(x)) => self.reference[0] = x,
+            (H_REF, Value::Real(x)) => self.reference[1] = x,
+            (METHOD, Value::Integer(code)) => {
+                s.method = Method::from_code(code).ok_or_else(|| {
+                    ModelError::new(format!("method must be 1, 2 or 3, got {code}"))
+                })?
+            }
+            (ADAPT, Value::Boolean(b)) => s.adapt = b,
+            (ALPHA_ID, Value::Real(x)) => s.identifier.alpha = x,
+            (C_ID, Value::Real(x)) => s.identifier.c = x,
+            (LAMBDA_ID, Value::Real(x)) => s.identifier.lambda_rad_s = x,
+            (REDESIGN_EVERY, Value::Integer(n)) => {
+                s.redesign_every = u32::try_from(n).ok().filter(|n| *n >= 1).ok_or_else(|| {
+                    ModelError::new(format!("redesign_every must be ≥ 1, got {n}"))
+                })?
+            }
+            (SCALED_REGRESSOR, Value::Boolean(b)) => s.identifier.scaled_regressor = b,
+            (M2_K0, Value::Real(x)) => s.rank_one.k0 = x,
+            (M2_Q1, Value::Real(x)) => s.rank_one.q[0] = x,
+            (M2_Q2, Value::Real(x)) => s.rank_one.q[1] = x,
+            (V_TRIM..=Q_TRIM, Value::Real(x)) => s.initial.x0[(vr - V_TRIM) as usize] = x,
+            (THROTTLE_TRIM, Value::Real(x)) => s.initial.u0[0] = x,
+            (ELEVON_TRIM, Value::Real(x)) => s.initial.u0[1] = x,
+            _ => {
+                return Err(ModelError::new(format!(
+                    "cannot set value reference {vr} to {value:?}"
+                )))
+            }
+        }
+        Ok(())
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<StepOutcome, ModelError> {
+        let (x, r) = (self.measured, self.reference);
+        let c = self
+            .running
+            .as_mut()
+            .ok_or_else(|| ModelError::new("the controller is not initialised"))?;
+        match c.step(&x, &r, h) {
+            Ok(StepReport::Done) => Ok(StepOutcome::Ok),
+            Ok(StepReport::HeldCommand(why)) => {
+                Ok(StepOutcome::Warning(format!("{why}: command held")))
+            }
+            Err(e) => Err(ModelError::new(e.to_string())),
+        }
+    }
+}

@@ -1,0 +1,355 @@
+//! On-line identification of Θ = [A B] (eqs. 29–32, controller-spec §5): the filtered linear
+//! parameterisation z = s/Λ(s) Δx = Θ φ̄, φ̄ = [Δx; Δu]/Λ(s), Λ(s) = s + λ (eq. 31), and the
+//! normalised gradient law of eq. (32).
+
+use nalgebra::{SMatrix, SVector, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::coordinates::REGRESSOR_SCALE;
+use crate::{ControllerError, State, Theta};
+
+/// Design parameters of eqs. (31)–(32).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct IdentifierSettings {
+    /// α of eq. (32), 0 < α < 2.
+    pub alpha: f64,
+    /// c of eq. (32), c > 0.
+    pub c: f64,
+    /// λ of Λ(s) = s + λ (eq. 31), rad/s.
+    pub lambda_rad_s: f64,
+    /// Gradient in the design-scaled regressor S φ̄ (true) or the paper's raw SI φ̄ (false).
+    pub scaled_regressor: bool,
+}
+
+impl Default for IdentifierSettings {
+    /// The paper's α = 0.001, c = 1 (section VII) and the spec's λ = 5 rad/s.
+    fn default() -> Self {
+        IdentifierSettings {
+            alpha: 0.001,
+            c: 1.0,
+            lambda_rad_s: 5.0,
+            scaled_regressor: true,
+        }
+    }
+}
+
+impl IdentifierSettings {
+    fn check(&self) -> Result<(), ControllerError> {
+        let ok = self.alpha > 0.0
+            && self.alpha < 2.0
+            && self.c > 0.0
+            && self.c.is_finite()
+            && self.lambda_rad_s > 0.0
+            && self.lambda_rad_s.is_finite();
+        if ok {
+            Ok(())
+        } else {
+            Err(ControllerError::BadParameter(format!(
+                "identifier needs 0 < alpha < 2, c > 0, lambda > 0 (got {:?})",
+                self
+            )))
+        }
+    }
+}
+
+/// Coefficients of 1/Λ(s) sampled at h: a = e^(−λh); triangle hold for states (b0, b1) and
+/// zero-order hold for inputs (bu).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct FilterCoefficients {
+    step_s: f64,
+    a: f64,
+    b0: f64,
+    b1: f64,
+    bu: f64,
+}
+
+impl FilterCoefficients {
+    fn new(lambda: f64, step_s: f64) -> Result<Self, ControllerError> {
+        if !(step_s.is_finite() && step_s > 0.0) {
+            return Err(ControllerError::BadStep(step_s));
+        }
+        let a = (-lambda * step_s).exp();
+        // 1 − a loses digits for small λh; exp_m1 keeps them.
+        let one_minus_a = -(-lambda * step_s).exp_m1();
+        let b1 = (1.0 - one_minus_a / (lambda * step_s)) / lambda;
+        let bu = one_minus_a / lambda;
+        Ok(FilterCoefficients {
+            step_s,
+            a,
+            b0: bu - b1,
+            b1,
+            bu,
+        })
+    }
+}
+
+/// The identifier: the estimate Θ̂ and the 1/Λ(s) filter states.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Identifier {
+    settings: IdentifierSettings,
+    theta: Theta,
+    /// x̄ = Δx/Λ(s).
+    x_bar: State,
+    /// ū = Δu/Λ(s).
+    u_bar: Vector2<f64>,
+    /// The previous sample (Δx_{k−1}, Δu_{k−1}), absent before the first.
+    previous: Option<(State, Vector2<f64>)>,
+    coefficients: Option<FilterCoefficients>,
+}
+
+impl Identifier {
+    /// Start from Θ̂ = `theta0` (the initial model [A0 B0]) with the filters at rest.
+    pub fn new(settings: IdentifierSettings, theta0: Theta) -> Result<Self, ControllerError> {
+        settings.check()?;
+        if theta0.iter().any(|v| !v.is_finite()) {
+            return Err(ControllerError::BadParameter(
+                "initial model [A0 B0] has a non-finite entry".into(),
+            ));
+        }
+        Ok(Identifier {
+            settings,
+            theta: theta0,
+            x_bar: State::zeros(),
+            u_bar: Vector2::zeros(),
+            previous: None,
+            coefficients: None,
+        })
+    }
+
+    /// The current estimate Θ̂ = [Â B̂].
+    pub fn theta(&self) -> &Theta {
+        &self.theta
+    }
+
+    /// Take the sample of step k: Δx_k and the command Δu_k applied during step k. From the
+    /// second sample on (k ≥ 1) this advances the filters over [t_{k−1}, t_k] and applies
+    /// eq. (32) once.
+    pub fn observe(
+        &mut self,
+        dx: &State,
+        du: &Vector2<f64>,
+        step_s: f64,
+    ) -> Result<(), ControllerError> {
+        if let Some((dx_prev, du_prev)) = self.previous {
+            let f = self.coefficients_for(step_s)?;
+            self.x_bar = self.x_bar * f.a + dx_prev * f.b0 + dx * f.b1;
+            self.u_bar = self.u_bar * f.a + du_prev * f.bu;
+            self.gradient_step(dx);
+        }
+        self.previous = Some((*dx, *du));
+        Ok(())
+    }
+
+    fn coefficients_for(&mut self, step_s: f64) -> Result<FilterCoefficients, ControllerError> {
+        match self.coefficients {
+            Some(f) if f.step_s == step_s => Ok(f),
+            _ => {
+                let f = FilterCoefficients::new(self.settings.lambda_rad_s, step_s)?;
+                self.coefficients = Some(f);
+                Ok(f)
+            }
+        }
+    }
+
+    /// Eq. (32) with the regressor in the coordinates φ̄_s = S φ̄ (S = I for the raw SI form):
+    /// a gradient step on Θ_s = Θ S⁻¹ mapped back, Θ ← Θ + α ε (S φ̄_s)ᵀ / (c + φ̄_sᵀ φ̄_s).
+    fn gradient_step(&mut self, dx: &State) {
+        let phi_bar =
+            SVector::<f64, 7>::from_iterator(self.x_bar.iter().chain(self.u_bar.iter()).copied());
+        // z = s x̄ = Δx − λ x̄: the filtered derivative without differentiating.
+        let z = dx - self.x_bar * self.settings.lambda_rad_s;
+        let eps = z - self.theta * phi_bar;
+        let scale = if self.settings.scaled_regressor {
+            SVector::<f64, 7>::from(REGRESSOR_SCALE)
+        } else {
+            SVector::<f64, 7>::repeat(1.0)
+        };
+        let phi_s = phi_bar.component_mul(&scale);
+        let direction = phi_s.component_mul(&scale);
+        let gain = self.settings.alpha / (self.settings.c + phi_s.norm_squared());
+        let update: SMatrix<f64, 5, 7> = eps * direction.transpose() * gain;
+        self.theta += update;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::coordinates::{rescale, INPUT_SCALE, STATE_SCALE};
+    use nalgebra::SMatrix;
+
+    /// A stable 5-state, 2-input test plant (not the vehicle) in design units: two lightly
+    /// damped oscillators (1 and 2.5 rad/s) and a real mode, coupled, so that a broadband input
+    /// excites all five state directions.
+    fn test_plant() -> (SMatrix<f64, 5, 5>, SMatrix<f64, 5, 2>) {
+        #[rustfmt::skip]
+        let a = SMatrix::<f64, 5, 5>::from_row_slice(&[
+             0.0,  1.0,  0.0,  0.0,  0.0,
+            -1.0, -0.4,  0.2,  0.0,  0.0,
+             0.0,  0.0,  0.0,  1.0,  0.0,
+             0.0,  0.3, -6.25, -1.0, 0.0,
+             0.5,  0.0,  0.0,  0.0, -1.5,
+        ]);
+        #[rustfmt::skip]
+        let b = SMatrix::<f64, 5, 2>::from_row_slice(&[
+            0.0,  0.0,
+            1.0,  0.2,
+            0.0,  0.0,
+            -0.3, 1.0,
+            0.5,  0.5,
+        ]);
+        (a, b)
+    }
+
+    /// Exact ZOH discretisation of (A, B) at h: one exponential of [[A, B], [0, 0]] h.
+    fn zoh(
+        a: &SMatrix<f64, 5, 5>,
+        b: &SMatrix<f64, 5, 2>,
+        h: f64,
+    ) -> (SMatrix<f64, 5, 5>, SMatrix<f64, 5, 2>) {
+        let mut m = SMatrix::<f64, 7, 7>::zeros();
+        m.fixed_view_mut::<5, 5>(0, 0).copy_from(a);
+        m.fixed_view_mut::<5, 2>(0, 5).copy_from(b);
+        let e = (m * h).exp();
+        (
+            e.fixed_view::<5, 5>(0, 0).into_owned(),
+            e.fixed_view::<5, 2>(0, 5).into_owned(),
+        )
+    }
+
+    /// Persistently exciting inputs (design units): a pseudo-random binary sequence per
+    /// channel, ±10 held for 0.2 s, large enough that φ̄ᵀφ̄ ≫ c, so that the normalised law runs
+    /// at its full rate α.
+    struct Excitation {
+        seed: u64,
+        value: Vector2<f64>,
+    }
+
+    impl Excitation {
+        fn next(&mut self, k: usize) -> Vector2<f64> {
+            if k.is_multiple_of(20) {
+                for i in 0..2 {
+                    // xorshift64: deterministic, no dependency.
+                    self.seed ^= self.seed << 13;
+                    self.seed ^= self.seed >> 7;
+                    self.seed ^= self.seed << 17;
+                    self.value[i] = if self.seed & 1 == 0 { 10.0 } else { -10.0 };
+                }
+            }
+            self.value
+        }
+    }
+
+    /// Identify the test plant, given in design units and converted to SI by the design
+    /// scaling when `scaled` (so that the scaled-regressor law sees the design-unit problem);
+    /// returns the final over the initial parameter error, measured in design units.
+    fn identification_error_ratio(alpha: f64, scaled: bool, t_end_s: f64) -> f64 {
+        let (a_d, b_d) = test_plant();
+        let (sx, su): ([f64; 5], [f64; 2]) = if scaled {
+            (STATE_SCALE, INPUT_SCALE)
+        } else {
+            ([1.0; 5], [1.0; 2])
+        };
+        let inv = |s: &[f64]| -> Vec<f64> { s.iter().map(|v| 1.0 / v).collect() };
+        let (sx_inv, su_inv) = (inv(&sx), inv(&su));
+        let sx_inv: [f64; 5] = sx_inv.try_into().unwrap();
+        let su_inv: [f64; 2] = su_inv.try_into().unwrap();
+        // SI model: ẋ_si = Sx⁻¹ A_d Sx x_si + Sx⁻¹ B_d Su u_si.
+        let a = rescale(&a_d, &sx_inv, &sx_inv);
+        let b = rescale(&b_d, &sx_inv, &su_inv);
+        let h = 0.01;
+        let (ad, bd) = zoh(&a, &b, h);
+        let mut truth = Theta::zeros();
+        truth.fixed_view_mut::<5, 5>(0, 0).copy_from(&a);
+        truth.fixed_view_mut::<5, 2>(0, 5).copy_from(&b);
+        // Start 30 % off in every entry, plus an error where A is structurally zero.
+        let mut theta0 = truth * 0.7;
+        theta0[(2, 0)] += 0.5 * sx_inv[2] * sx[0];
+        let settings = IdentifierSettings {
+            alpha,
+            scaled_regressor: scaled,
+            ..IdentifierSettings::default()
+        };
+        let mut id = Identifier::new(settings, theta0).unwrap();
+        let mut theta_scale = [1.0; 7];
+        theta_scale[..5].copy_from_slice(&sx);
+        theta_scale[5..].copy_from_slice(&su);
+        let design_units = |t: &Theta| rescale(t, &sx, &theta_scale);
+        let e0 = design_units(&(id.theta() - truth)).norm();
+        let mut x = State::zeros();
+        let mut excitation = Excitation {
+            seed: 0x9E37_79B9_7F4A_7C15,
+            value: Vector2::zeros(),
+        };
+        let steps = (t_end_s / h).round() as usize;
+        for k in 0..=steps {
+            let u = excitation.next(k).component_mul(&Vector2::from(su_inv));
+            id.observe(&x, &u, h).unwrap();
+            x = ad * x + bd * u;
+        }
+        design_units(&(id.theta() - truth)).norm() / e0
+    }
+
+    /// With α = 1 (the paper's c = 1, λ = 5) the parameter error falls at least tenfold
+    /// within 150 s of simulated time at 10 ms steps.
+    #[test]
+    fn parameter_error_falls_tenfold_within_150_s() {
+        let ratio = identification_error_ratio(1.0, false, 150.0);
+        assert!(ratio < 0.1, "error ratio after 150 s: {ratio}");
+    }
+
+    /// The scaled-regressor law on an SI plant is the raw law on the same plant in design
+    /// units: it converges at the same rate.
+    #[test]
+    fn scaled_regressor_is_the_raw_law_in_design_units() {
+        let raw = identification_error_ratio(1.0, false, 150.0);
+        let scaled = identification_error_ratio(1.0, true, 150.0);
+        assert!(scaled < 0.1, "error ratio after 150 s: {scaled}");
+        assert!(
+            (scaled - raw).abs() < 1e-6 * raw,
+            "scaled {scaled} vs raw {raw}"
+        );
+    }
+
+    /// The paper's α = 0.001 learns, but slowly: 1000× smaller steps.
+    #[test]
+    fn paper_gain_learns_slowly() {
+        let ratio = identification_error_ratio(0.001, false, 120.0);
+        assert!(
+            ratio < 1.0 && ratio > 0.5,
+            "error ratio after 120 s: {ratio}"
+        );
+    }
+
+    #[test]
+    fn no_update_on_the_first_sample_or_without_excitation() {
+        let (a, b) = test_plant();
+        let mut theta0 = Theta::zeros();
+        theta0.fixed_view_mut::<5, 5>(0, 0).copy_from(&a);
+        theta0.fixed_view_mut::<5, 2>(0, 5).copy_from(&b);
+        let mut id = Identifier::new(IdentifierSettings::default(), theta0).unwrap();
+        for _ in 0..100 {
+            id.observe(&State::zeros(), &Vector2::zeros(), 0.01)
+                .unwrap();
+        }
+        assert_eq!(id.theta(), &theta0);
+    }
+
+    #[test]
+    fn bad_settings_and_steps_are_errors() {
+        let bad = IdentifierSettings {
+            alpha: 2.5,
+            ..IdentifierSettings::default()
+        };
+        assert!(Identifier::new(bad, Theta::zeros()).is_err());
+        let mut nan = Theta::zeros();
+        nan[(0, 0)] = f64::NAN;
+        assert!(Identifier::new(IdentifierSettings::default(), nan).is_err());
+        let mut id = Identifier::new(IdentifierSettings::default(), Theta::zeros()).unwrap();
+        id.observe(&State::zeros(), &Vector2::zeros(), 0.01)
+            .unwrap();
+        assert!(id
+            .observe(&State::zeros(), &Vector2::zeros(), -0.01)
+            .is_err());
+    }
+}

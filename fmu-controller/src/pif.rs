@@ -1,0 +1,128 @@
+//! The PIF law (eq. 18) and its discrete bookkeeping (controller-spec §3, steps 4–6):
+//! v = K_ff Δz* − K1 Δx − K2 e_I − K3 Δu with K_ff = K1 G12 + K3 G22, ė_I = H Δx − Δz*,
+//! Δu̇ = v.
+
+use nalgebra::{Matrix2, SMatrix, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::design::Gain;
+use crate::steady_state::{index_matrix, SteadyState};
+use crate::State;
+
+/// The gains of eq. (18) from K = [K1 K2 K3] and G.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PifGains {
+    pub k1: SMatrix<f64, 2, 5>,
+    pub k2: Matrix2<f64>,
+    pub k3: Matrix2<f64>,
+    /// K_ff = K1 G12 + K3 G22.
+    pub kff: Matrix2<f64>,
+}
+
+impl PifGains {
+    pub fn new(k: &Gain, g: &SteadyState) -> Self {
+        let k1 = k.fixed_view::<2, 5>(0, 0).into_owned();
+        let k2 = k.fixed_view::<2, 2>(0, 5).into_owned();
+        let k3 = k.fixed_view::<2, 2>(0, 7).into_owned();
+        PifGains {
+            k1,
+            k2,
+            k3,
+            kff: k1 * g.g12 + k3 * g.g22,
+        }
+    }
+}
+
+/// Box limits on Δu (the actuator limits as deviations from the trim commands).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct InputLimits {
+    pub lower: Vector2<f64>,
+    pub upper: Vector2<f64>,
+}
+
+/// The law's memory: the command deviation Δu_k and the index error integral e_I,k.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PifState {
+    /// Δu_k = [Δδ_T, Δδ_e (rad)].
+    pub du: Vector2<f64>,
+    /// e_I,k = ∫ (H Δx − Δz*) dt, [m, m·s].
+    pub e_i: Vector2<f64>,
+}
+
+impl PifState {
+    /// One communication step of `step_s` seconds: v_k (step 4), the clipped Euler update of
+    /// Δu (step 5; the clip is the only anti-windup) and of e_I (step 6). Returns whether the
+    /// clip acted.
+    pub fn advance(
+        &mut self,
+        gains: &PifGains,
+        dx: &State,
+        dz_star: &Vector2<f64>,
+        limits: &InputLimits,
+        step_s: f64,
+    ) -> bool {
+        let v = gains.kff * dz_star - gains.k1 * dx - gains.k2 * self.e_i - gains.k3 * self.du;
+        let unclipped = self.du + v * step_s;
+        let clipped = unclipped.sup(&limits.lower).inf(&limits.upper);
+        self.du = clipped;
+        self.e_i += (index_matrix() * dx - dz_star) * step_s;
+        clipped != unclipped
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wide() -> InputLimits {
+        InputLimits {
+            lower: Vector2::repeat(-1e9),
+            upper: Vector2::repeat(1e9),
+        }
+    }
+
+    fn gains() -> PifGains {
+        let k = Gain::from_fn(|i, j| 0.1 * (i + 1) as f64 + 0.01 * j as f64);
+        let g = SteadyState {
+            g12: SMatrix::<f64, 5, 2>::from_fn(|i, j| (i + 2 * j) as f64 * 0.5),
+            g22: Matrix2::new(0.2, -0.1, 0.05, 0.3),
+            condition: 1.0,
+        };
+        PifGains::new(&k, &g)
+    }
+
+    #[test]
+    fn law_is_eq_18_and_steps_follow_the_spec_order() {
+        let g = gains();
+        let mut s = PifState {
+            du: Vector2::new(0.01, -0.02),
+            e_i: Vector2::new(3.0, -4.0),
+        };
+        let dx = State::from_fn(|i, _| 0.1 * i as f64 - 0.2);
+        let dz = Vector2::new(1.5, -2.5);
+        let h = 0.01;
+        let before = s;
+        let saturated = s.advance(&g, &dx, &dz, &wide(), h);
+        let v = g.kff * dz - g.k1 * dx - g.k2 * before.e_i - g.k3 * before.du;
+        assert!(!saturated);
+        assert_eq!(s.du, before.du + v * h);
+        assert_eq!(s.e_i, before.e_i + (Vector2::new(dx[0], dx[2]) - dz) * h);
+    }
+
+    #[test]
+    fn clip_holds_the_limits_and_raises_the_flag() {
+        let g = gains();
+        let mut s = PifState::default();
+        let limits = InputLimits {
+            lower: Vector2::new(-0.05, -0.1),
+            upper: Vector2::new(0.05, 0.1),
+        };
+        let saturated = s.advance(&g, &State::zeros(), &Vector2::new(1e6, 1e6), &limits, 0.01);
+        assert!(saturated);
+        assert!(s
+            .du
+            .iter()
+            .zip(limits.lower.iter().zip(limits.upper.iter()))
+            .all(|(u, (l, h))| u >= l && u <= h));
+    }
+}
