@@ -1,0 +1,386 @@
+//! `modelDescription.xml` written from a model's variable table and the start values of a
+//! fresh instance, so the XML can never disagree with the code.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::logging::Category;
+use crate::model::{Causality, Initial, Model, ModelError, Value, VarType, Variability, Variable};
+use crate::rules;
+use crate::units;
+
+/// The complete FMI 2.0 `modelDescription.xml` of `M`.
+pub fn model_description_xml<M: Model>() -> Result<String, ModelError> {
+    let info = M::info();
+    if let Some(why) = rules::table_violation(info.variables) {
+        return Err(ModelError::new(why));
+    }
+    let model = M::instantiate()?;
+    let mut x = String::new();
+    x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    x.push_str(&open_tag(
+        "fmiModelDescription",
+        &[
+            ("fmiVersion", "2.0".into()),
+            ("modelName", info.model_name.into()),
+            ("guid", info.guid.into()),
+            ("description", info.description.into()),
+            ("generationTool", "ghv-fmi".into()),
+            ("variableNamingConvention", "flat".into()),
+            ("numberOfEventIndicators", "0".into()),
+        ],
+        false,
+    ));
+    x.push('\n');
+    write_co_simulation(&mut x, info.model_identifier);
+    write_units(&mut x, info.variables)?;
+    write_log_categories(&mut x);
+    if let Some((start, stop, step)) = info.default_experiment {
+        x.push_str("  ");
+        x.push_str(&open_tag(
+            "DefaultExperiment",
+            &[
+                ("startTime", real(start)?),
+                ("stopTime", real(stop)?),
+                ("stepSize", real(step)?),
+            ],
+            true,
+        ));
+        x.push('\n');
+    }
+    write_variables(&mut x, &model, info.variables)?;
+    write_structure(&mut x, info.variables);
+    x.push_str("</fmiModelDescription>\n");
+    Ok(x)
+}
+
+/// Test helper: the committed file at `path` must equal the generated XML; with
+/// `GHV_BLESS=1` the file is rewritten instead. Panics (fails the test) on a mismatch.
+pub fn assert_committed_xml<M: Model>(path: &Path) {
+    let generated = model_description_xml::<M>()
+        .unwrap_or_else(|e| panic!("cannot generate the model description: {e}"));
+    if std::env::var("GHV_BLESS").as_deref() == Ok("1") {
+        std::fs::write(path, &generated)
+            .unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
+        return;
+    }
+    let committed = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    if committed != generated {
+        let line = committed
+            .lines()
+            .zip(generated.lines())
+            .position(|(a, b)| a != b)
+            .unwrap_or_else(|| committed.lines().count().min(generated.lines().count()));
+        panic!(
+            "{} is stale (first difference at line {}); regenerate with GHV_BLESS=1",
+            path.display(),
+            line + 1
+        );
+    }
+}
+
+fn write_co_simulation(x: &mut String, model_identifier: &str) {
+    let flag = |b: bool| if b { "true" } else { "false" }.to_owned();
+    x.push_str("  ");
+    x.push_str(&open_tag(
+        "CoSimulation",
+        &[
+            ("modelIdentifier", model_identifier.into()),
+            ("needsExecutionTool", flag(false)),
+            ("canHandleVariableCommunicationStepSize", flag(true)),
+            ("canInterpolateInputs", flag(false)),
+            ("maxOutputDerivativeOrder", "0".into()),
+            ("canRunAsynchronuously", flag(false)),
+            ("canBeInstantiatedOnlyOncePerProcess", flag(false)),
+            ("canNotUseMemoryManagementFunctions", flag(true)),
+            ("canGetAndSetFMUstate", flag(true)),
+            ("canSerializeFMUstate", flag(true)),
+            ("providesDirectionalDerivative", flag(false)),
+        ],
+        true,
+    ));
+    x.push('\n');
+}
+
+fn write_units(x: &mut String, vars: &[Variable]) -> Result<(), ModelError> {
+    let mut used: Vec<&str> = Vec::new();
+    for u in vars.iter().filter_map(|v| v.unit) {
+        if !used.contains(&u) {
+            used.push(u);
+        }
+    }
+    for v in vars {
+        if let (Some(u), Some(d)) = (v.unit, v.display_unit) {
+            if !units::display_units(u).iter().any(|(name, _)| *name == d) {
+                return Err(ModelError::new(format!(
+                    "variable {}: unit {u} has no display unit {d}",
+                    v.name
+                )));
+            }
+        }
+    }
+    if used.is_empty() {
+        return Ok(());
+    }
+    x.push_str("  <UnitDefinitions>\n");
+    for u in used {
+        let base = units::parse(u).map_err(ModelError::new)?;
+        x.push_str("    ");
+        x.push_str(&open_tag("Unit", &[("name", u.into())], false));
+        x.push_str("\n      ");
+        let mut attrs: Vec<(&str, String)> = units::BASE_NAMES
+            .iter()
+            .zip(base.exponents)
+            .filter(|(_, e)| *e != 0)
+            .map(|(n, e)| (*n, e.to_string()))
+            .collect();
+        if base.factor != 1.0 {
+            attrs.push(("factor", real(base.factor)?));
+        }
+        x.push_str(&open_tag("BaseUnit", &attrs, true));
+        for &(name, factor) in units::display_units(u) {
+            x.push_str("\n      ");
+            x.push_str(&open_tag(
+                "DisplayUnit",
+                &[("name", name.into()), ("factor", real(factor)?)],
+                true,
+            ));
+        }
+        x.push_str("\n    </Unit>\n");
+    }
+    x.push_str("  </UnitDefinitions>\n");
+    Ok(())
+}
+
+fn write_log_categories(x: &mut String) {
+    x.push_str("  <LogCategories>\n");
+    for c in Category::ALL {
+        x.push_str("    ");
+        x.push_str(&open_tag(
+            "Category",
+            &[
+                ("name", c.name().into()),
+                ("description", c.description().into()),
+            ],
+            true,
+        ));
+        x.push('\n');
+    }
+    x.push_str("  </LogCategories>\n");
+}
+
+fn write_variables<M: Model>(
+    x: &mut String,
+    model: &M,
+    vars: &[Variable],
+) -> Result<(), ModelError> {
+    x.push_str("  <ModelVariables>\n");
+    for (i, v) in vars.iter().enumerate() {
+        let _ = writeln!(x, "    <!-- index {} -->", i + 1);
+        let mut attrs = vec![
+            ("name", v.name.to_owned()),
+            ("valueReference", v.vr.to_string()),
+            ("description", v.description.to_owned()),
+            ("causality", causality(v.causality).into()),
+            ("variability", variability(v.variability).into()),
+        ];
+        if let Some(init) = v.initial {
+            attrs.push(("initial", initial(init).into()));
+        }
+        x.push_str("    ");
+        x.push_str(&open_tag("ScalarVariable", &attrs, false));
+        x.push_str("\n      ");
+        x.push_str(&type_element(model, v)?);
+        x.push_str("\n    </ScalarVariable>\n");
+    }
+    x.push_str("  </ModelVariables>\n");
+    Ok(())
+}
+
+/// The `<Real>`/`<Integer>`/`<Boolean>` element: unit, range and the instance's start value.
+fn type_element<M: Model>(model: &M, v: &Variable) -> Result<String, ModelError> {
+    let mut attrs: Vec<(&str, String)> = Vec::new();
+    if let Some(u) = v.unit {
+        attrs.push(("unit", u.into()));
+    }
+    if let Some(d) = v.display_unit {
+        attrs.push(("displayUnit", d.into()));
+    }
+    let bound = |b: f64| match v.ty {
+        VarType::Integer => integer(b, v),
+        _ => real(b),
+    };
+    if let Some(lo) = v.min {
+        attrs.push(("min", bound(lo)?));
+    }
+    if let Some(hi) = v.max {
+        attrs.push(("max", bound(hi)?));
+    }
+    if rules::has_start(v) {
+        let start = match (v.ty, model.get(v.vr)?) {
+            (VarType::Real, Value::Real(r)) => {
+                real(r).map_err(|e| ModelError::new(format!("start of {}: {e}", v.name)))?
+            }
+            (VarType::Integer, Value::Integer(i)) => i.to_string(),
+            (VarType::Boolean, Value::Boolean(b)) => b.to_string(),
+            (ty, value) => {
+                return Err(ModelError::new(format!(
+                    "start of {} is {value:?}, declared {ty:?}",
+                    v.name
+                )))
+            }
+        };
+        attrs.push(("start", start));
+    }
+    let name = match v.ty {
+        VarType::Real => "Real",
+        VarType::Integer => "Integer",
+        VarType::Boolean => "Boolean",
+    };
+    Ok(open_tag(name, &attrs, true))
+}
+
+fn write_structure(x: &mut String, vars: &[Variable]) {
+    let indices = |keep: &dyn Fn(&Variable) -> bool| -> Vec<usize> {
+        vars.iter()
+            .enumerate()
+            .filter(|(_, v)| keep(v))
+            .map(|(i, _)| i + 1)
+            .collect()
+    };
+    let outputs = indices(&|v| v.causality == Causality::Output);
+    let initial_unknowns = indices(&|v| match v.causality {
+        Causality::Output => matches!(
+            rules::effective_initial(v),
+            Some(Initial::Approx | Initial::Calculated)
+        ),
+        Causality::CalculatedParameter => true,
+        _ => false,
+    });
+    x.push_str("  <ModelStructure>\n");
+    for (element, list) in [("Outputs", outputs), ("InitialUnknowns", initial_unknowns)] {
+        if list.is_empty() {
+            continue;
+        }
+        let _ = writeln!(x, "    <{element}>");
+        for i in list {
+            let _ = writeln!(x, "      <Unknown index=\"{i}\"/>");
+        }
+        let _ = writeln!(x, "    </{element}>");
+    }
+    x.push_str("  </ModelStructure>\n");
+}
+
+fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+    }
+}
+
+fn variability(v: Variability) -> &'static str {
+    match v {
+        Variability::Constant => "constant",
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+fn initial(i: Initial) -> &'static str {
+    match i {
+        Initial::Exact => "exact",
+        Initial::Approx => "approx",
+        Initial::Calculated => "calculated",
+    }
+}
+
+/// The shortest text that parses back to exactly `x` (Rust's float formatting is round-trip
+/// exact); exponent notation outside a readable range.
+pub fn real(x: f64) -> Result<String, ModelError> {
+    if !x.is_finite() {
+        return Err(ModelError::new(format!(
+            "{x} cannot be written as an xs:double"
+        )));
+    }
+    let a = x.abs();
+    Ok(if a == 0.0 || (1e-5..1e16).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    })
+}
+
+fn integer(x: f64, v: &Variable) -> Result<String, ModelError> {
+    if x.fract() != 0.0 || x < f64::from(i32::MIN) || x > f64::from(i32::MAX) {
+        return Err(ModelError::new(format!(
+            "bound {x} of Integer {} is not a 32-bit integer",
+            v.name
+        )));
+    }
+    Ok(format!("{}", x as i32))
+}
+
+/// `<name a="v" …>` (or `/>` when `empty`), with attribute values escaped.
+fn open_tag(name: &str, attrs: &[(&str, String)], empty: bool) -> String {
+    let mut s = format!("<{name}");
+    for (k, v) in attrs {
+        let _ = write!(s, " {k}=\"{}\"", escape(v));
+    }
+    s.push_str(if empty { "/>" } else { ">" });
+    s
+}
+
+/// Escapes text for a double-quoted XML attribute; whitespace other than a space is written as
+/// a character reference so parsers do not normalise it away.
+pub fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for ch in s.chars() {
+        match ch {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            '\n' | '\r' | '\t' => {
+                let _ = write!(out, "&#{};", ch as u32);
+            }
+            // Other control characters are not allowed in XML 1.0 at all.
+            c if (c as u32) < 0x20 => {}
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reals_round_trip_exactly() {
+        for x in [
+            0.1,
+            1.0 / 3.0,
+            3326.0,
+            -1e-12,
+            6.02214076e23,
+            398600441800000.0,
+            -0.0,
+        ] {
+            let s = real(x).unwrap();
+            assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{s}");
+        }
+        assert!(real(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn escaping_covers_markup_and_newlines() {
+        assert_eq!(escape("a<b & \"c\"\n"), "a&lt;b &amp; &quot;c&quot;&#10;");
+    }
+}

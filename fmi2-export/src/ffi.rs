@@ -1,0 +1,631 @@
+//! The C side: one generic function per `fmi2*` symbol, called by the functions that
+//! [`crate::export_fmu!`] generates. Each turns C pointers into Rust values (refusing NULLs),
+//! checks the call against the state table, runs the safe [`Slave`] logic inside
+//! `catch_unwind`, logs the outcome's reason once and applies the status's transition.
+//!
+//! Safety contract of every function here (that of the FMI 2.0 C API): `c` is NULL or a
+//! component returned by `instantiate::<M>` for the same `M` and not yet freed; every non-NULL
+//! pointer is valid for the element count the standard gives it; FMU states passed in were
+//! made by this FMU's `get_fmu_state`/`de_serialize_fmu_state` and not yet freed; and calls
+//! on one instance are not concurrent.
+#![allow(clippy::missing_safety_doc)]
+
+use std::ffi::{c_char, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr;
+
+use crate::envelope;
+use crate::logging::{self, Category, Filter};
+use crate::machine::{self, Function, State, Status};
+use crate::model::{Model, Value, VarType};
+use crate::slave::{Outcome, Slave};
+use crate::sys::*;
+
+type LoggerFn = unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    ...
+);
+
+/// The master's logger, the instance name and the category filter.
+struct Log {
+    callback: LoggerFn,
+    env: fmi2ComponentEnvironment,
+    name: CString,
+    filter: Filter,
+}
+
+impl Log {
+    /// One line through the master's logger, if the status's category is enabled. The
+    /// finished text is the `message` argument and no variadic arguments follow, so masters
+    /// that read only `message` (FMPy) see the whole text.
+    fn line(&self, status: Status, function: &str, reason: &str) {
+        let category = Category::of(status);
+        if !self.filter.enabled(category) {
+            return;
+        }
+        // `message` removes NUL bytes, so this cannot fail; an empty line is the fallback.
+        let text = CString::new(logging::message(function, reason)).unwrap_or_default();
+        // SAFETY: the callback is the master's logger with the standard's signature; every
+        // string is NUL-terminated and outlives the call.
+        unsafe {
+            (self.callback)(
+                self.env,
+                self.name.as_ptr(),
+                c_status(status),
+                category.c_name().as_ptr(),
+                text.as_ptr(),
+            );
+        }
+    }
+}
+
+/// What an `fmi2Component` points to.
+pub struct Instance<M> {
+    log: Log,
+    slave: Slave<M>,
+}
+
+/// The C value of a status.
+pub fn c_status(s: Status) -> fmi2Status {
+    match s {
+        Status::Ok => fmi2Status_fmi2OK,
+        Status::Warning => fmi2Status_fmi2Warning,
+        Status::Discard => fmi2Status_fmi2Discard,
+        Status::Error => fmi2Status_fmi2Error,
+        Status::Fatal => fmi2Status_fmi2Fatal,
+    }
+}
+
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    let what = payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown payload".to_owned());
+    format!("internal panic caught (instance is now unusable): {what}")
+}
+
+/// The frame of every call on an instance: NULL check, state table, panic guard, one log line,
+/// status transition.
+unsafe fn call<M: Model>(
+    c: fmi2Component,
+    f: Function,
+    body: impl FnOnce(&mut Instance<M>) -> Outcome,
+) -> fmi2Status {
+    // SAFETY: by the module's contract `c` is NULL or a live `Instance<M>`.
+    let Some(inst) = (unsafe { (c as *mut Instance<M>).as_mut() }) else {
+        return fmi2Status_fmi2Error;
+    };
+    let run = catch_unwind(AssertUnwindSafe(|| {
+        let state = inst.slave.state;
+        let legal = f.allowed_in();
+        let outcome = if legal.contains(state) {
+            body(inst)
+        } else {
+            Outcome::error(format!(
+                "illegal call in state {state:?}; legal in {}",
+                legal.describe()
+            ))
+        };
+        if let Some(reason) = &outcome.reason {
+            inst.log.line(outcome.status, f.c_name(), reason);
+        }
+        inst.slave.state = machine::after(inst.slave.state, outcome.status);
+        c_status(outcome.status)
+    }));
+    run.unwrap_or_else(|payload| {
+        inst.slave.state = State::Fatal;
+        let text = panic_text(payload.as_ref());
+        // A logger that itself panics must not unwind into C either.
+        let _ = catch_unwind(AssertUnwindSafe(|| {
+            inst.log.line(Status::Fatal, f.c_name(), &text)
+        }));
+        fmi2Status_fmi2Fatal
+    })
+}
+
+/// A C array of `n` elements to read, refused when NULL with `n > 0`.
+unsafe fn input<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
+    match n {
+        0 => Ok(&[]),
+        _ if p.is_null() => Err(format!("{what} is NULL with {n} elements")),
+        // SAFETY: non-NULL and, by the contract, valid for `n` elements.
+        _ => Ok(unsafe { std::slice::from_raw_parts(p, n) }),
+    }
+}
+
+/// A C array of `n` elements to write, refused when NULL with `n > 0`.
+unsafe fn output<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
+    match n {
+        0 => Ok(&mut []),
+        _ if p.is_null() => Err(format!("{what} is NULL with {n} elements")),
+        // SAFETY: non-NULL and, by the contract, valid for `n` elements.
+        _ => Ok(unsafe { std::slice::from_raw_parts_mut(p, n) }),
+    }
+}
+
+/// A C string argument as UTF-8, refused when NULL.
+unsafe fn text<'a>(p: fmi2String, what: &str) -> Result<&'a str, String> {
+    if p.is_null() {
+        return Err(format!("{what} is NULL"));
+    }
+    // SAFETY: non-NULL and, by the contract, NUL-terminated.
+    unsafe { CStr::from_ptr(p) }
+        .to_str()
+        .map_err(|_| format!("{what} is not UTF-8"))
+}
+
+// ---- functions without an instance ---------------------------------------------------------
+
+pub fn get_types_platform() -> *const c_char {
+    fmi2TypesPlatform.as_ptr().cast()
+}
+
+pub fn get_version() -> *const c_char {
+    fmi2Version.as_ptr().cast()
+}
+
+/// `fmi2Instantiate`: NULL, with a log line when a logger exists, for anything but a
+/// Co-Simulation instance of this model's GUID.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn instantiate<M: Model>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    _fmu_resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    // Without callbacks there is no logger to explain the refusal to.
+    // SAFETY: `functions` is NULL or valid by the contract.
+    let Some(functions) = (unsafe { functions.as_ref() }) else {
+        return ptr::null_mut();
+    };
+    let Some(callback) = functions.logger else {
+        return ptr::null_mut();
+    };
+    // SAFETY: NULL or NUL-terminated by the contract.
+    let name = unsafe { text(instance_name, "instanceName") };
+    let log = Log {
+        callback,
+        env: functions.componentEnvironment,
+        name: CString::new(name.clone().unwrap_or_default()).unwrap_or_default(),
+        filter: Filter::at_instantiation(logging_on != 0),
+    };
+    let made = catch_unwind(AssertUnwindSafe(|| -> Result<Slave<M>, String> {
+        match name {
+            Ok("") => return Err("instanceName is empty".to_owned()),
+            Ok(_) => {}
+            Err(why) => return Err(why),
+        }
+        if fmu_type != fmi2Type_fmi2CoSimulation {
+            return Err(format!(
+                "this FMU supports Co-Simulation only, fmuType {fmu_type} was requested"
+            ));
+        }
+        let expected = M::info().guid;
+        // SAFETY: NULL or NUL-terminated by the contract.
+        let guid = unsafe { text(fmu_guid, "fmuGUID") }?;
+        if guid != expected {
+            return Err(format!(
+                "fmuGUID {guid} does not match this FMU's GUID {expected}"
+            ));
+        }
+        Slave::new()
+    }))
+    .unwrap_or_else(|payload| Err(panic_text(payload.as_ref())));
+    match made {
+        Ok(slave) => Box::into_raw(Box::new(Instance { log, slave })).cast(),
+        Err(why) => {
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                log.line(Status::Error, "fmi2Instantiate", &why)
+            }));
+            ptr::null_mut()
+        }
+    }
+}
+
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    // SAFETY: a live instance made by `instantiate::<M>`, freed only here.
+    let boxed = unsafe { Box::from_raw(c.cast::<Instance<M>>()) };
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+}
+
+// ---- common functions ----------------------------------------------------------------------
+
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n_categories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    unsafe {
+        call::<M>(c, Function::SetDebugLogging, |inst| {
+            let names = input(categories, n_categories, "categories").and_then(|ptrs| {
+                ptrs.iter()
+                    .map(|&p| text(p, "a category"))
+                    .collect::<Result<Vec<_>, _>>()
+            });
+            let names = match names {
+                Ok(n) => n,
+                Err(why) => return Outcome::error(why),
+            };
+            match inst.log.filter.apply(logging_on != 0, &names) {
+                Ok(()) => Outcome::OK,
+                Err(unknown) => Outcome::error(format!(
+                    "unknown log category {unknown}; known: {}",
+                    Category::ALL.map(Category::name).join(", ")
+                )),
+            }
+        })
+    }
+}
+
+pub unsafe fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    _tolerance_defined: fmi2Boolean,
+    _tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    let stop = (stop_time_defined != 0).then_some(stop_time);
+    unsafe {
+        call::<M>(c, Function::SetupExperiment, |inst| {
+            inst.slave.setup_experiment(start_time, stop)
+        })
+    }
+}
+
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        call::<M>(c, Function::EnterInitializationMode, |inst| {
+            inst.slave.enter_initialization()
+        })
+    }
+}
+
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        call::<M>(c, Function::ExitInitializationMode, |inst| {
+            inst.slave.exit_initialization()
+        })
+    }
+}
+
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { call::<M>(c, Function::Terminate, |inst| inst.slave.terminate()) }
+}
+
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { call::<M>(c, Function::Reset, |inst| inst.slave.reset()) }
+}
+
+// ---- getting and setting values ------------------------------------------------------------
+
+/// An FMI base type and its C representation.
+pub trait CType {
+    type C: Copy;
+    const TYPE: VarType;
+    const GET: Function;
+    const SET: Function;
+    fn to_c(v: Value) -> Self::C;
+    fn from_c(c: Self::C) -> Value;
+}
+
+pub struct Real;
+pub struct Integer;
+pub struct Boolean;
+
+impl CType for Real {
+    type C = fmi2Real;
+    const TYPE: VarType = VarType::Real;
+    const GET: Function = Function::GetReal;
+    const SET: Function = Function::SetReal;
+    fn to_c(v: Value) -> f64 {
+        match v {
+            Value::Real(x) => x,
+            Value::Integer(i) => f64::from(i),
+            Value::Boolean(b) => f64::from(u8::from(b)),
+        }
+    }
+    fn from_c(c: f64) -> Value {
+        Value::Real(c)
+    }
+}
+
+impl CType for Integer {
+    type C = fmi2Integer;
+    const TYPE: VarType = VarType::Integer;
+    const GET: Function = Function::GetInteger;
+    const SET: Function = Function::SetInteger;
+    fn to_c(v: Value) -> fmi2Integer {
+        match v {
+            Value::Integer(i) => i,
+            // Only reached for values of another type, which `Slave::get` refuses first.
+            Value::Real(x) => x as fmi2Integer,
+            Value::Boolean(b) => fmi2Integer::from(b),
+        }
+    }
+    fn from_c(c: fmi2Integer) -> Value {
+        Value::Integer(c)
+    }
+}
+
+impl CType for Boolean {
+    type C = fmi2Boolean;
+    const TYPE: VarType = VarType::Boolean;
+    const GET: Function = Function::GetBoolean;
+    const SET: Function = Function::SetBoolean;
+    fn to_c(v: Value) -> fmi2Boolean {
+        let on = match v {
+            Value::Boolean(b) => b,
+            Value::Real(x) => x != 0.0,
+            Value::Integer(i) => i != 0,
+        };
+        (if on { fmi2True } else { fmi2False }) as fmi2Boolean
+    }
+    fn from_c(c: fmi2Boolean) -> Value {
+        Value::Boolean(c != 0)
+    }
+}
+
+pub unsafe fn get<M: Model, T: CType>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut T::C,
+) -> fmi2Status {
+    unsafe {
+        call::<M>(c, T::GET, |inst| {
+            let fetched = input(vr, nvr, "vr[]").and_then(|vrs| {
+                let out = output(value, nvr, "value[]")?;
+                let values = inst.slave.get(vrs, Some(T::TYPE))?;
+                for (o, v) in out.iter_mut().zip(values) {
+                    *o = T::to_c(v);
+                }
+                Ok(())
+            });
+            Outcome::from(fetched)
+        })
+    }
+}
+
+pub unsafe fn set<M: Model, T: CType>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T::C,
+) -> fmi2Status {
+    unsafe {
+        call::<M>(c, T::SET, |inst| {
+            let args =
+                input(vr, nvr, "vr[]").and_then(|vrs| Ok((vrs, input(value, nvr, "value[]")?)));
+            match args {
+                Ok((vrs, cs)) => {
+                    let values: Vec<Value> = cs.iter().map(|&x| T::from_c(x)).collect();
+                    inst.slave.set(vrs, &values, Some(T::TYPE))
+                }
+                Err(why) => Outcome::error(why),
+            }
+        })
+    }
+}
+
+/// `fmi2GetString`/`fmi2SetString`: no model here has a String variable, so these succeed
+/// only for `nvr = 0` and otherwise name the first reference as unknown or of another type.
+pub unsafe fn strings<M: Model, T>(
+    c: fmi2Component,
+    f: Function,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T,
+) -> fmi2Status {
+    unsafe {
+        call::<M>(c, f, |inst| {
+            let checked = input(vr, nvr, "vr[]").and_then(|vrs| {
+                input(value, nvr, "value[]")?;
+                inst.slave.get(vrs, None)
+            });
+            Outcome::from(checked)
+        })
+    }
+}
+
+// ---- FMU state ----------------------------------------------------------------------------
+
+pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    unsafe {
+        call::<M>(c, Function::GetFmuState, |inst| {
+            let Some(slot) = state.as_mut() else {
+                return Outcome::error("FMUstate is NULL");
+            };
+            let copy = inst.slave.clone();
+            match (*slot as *mut Slave<M>).as_mut() {
+                // The standard lets a master hand back a state to overwrite in place.
+                Some(existing) => *existing = copy,
+                None => *slot = Box::into_raw(Box::new(copy)).cast(),
+            }
+            Outcome::OK
+        })
+    }
+}
+
+pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    unsafe {
+        call::<M>(c, Function::SetFmuState, |inst| {
+            match (state as *const Slave<M>).as_ref() {
+                Some(saved) => {
+                    inst.slave = saved.clone();
+                    Outcome::OK
+                }
+                None => Outcome::error("FMUstate is NULL"),
+            }
+        })
+    }
+}
+
+pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    unsafe {
+        call::<M>(c, Function::FreeFmuState, |_| {
+            let Some(slot) = state.as_mut() else {
+                return Outcome::error("FMUstate is NULL");
+            };
+            if !slot.is_null() {
+                drop(Box::from_raw(slot.cast::<Slave<M>>()));
+                *slot = ptr::null_mut();
+            }
+            Outcome::OK
+        })
+    }
+}
+
+fn sealed<M: Model>(saved: &Slave<M>) -> Result<Vec<u8>, String> {
+    envelope::seal(M::info().guid, saved).map_err(|e| e.to_string())
+}
+
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    unsafe {
+        call::<M>(c, Function::SerializedFmuStateSize, |_| {
+            let (Some(saved), Some(size)) = ((state as *const Slave<M>).as_ref(), size.as_mut())
+            else {
+                return Outcome::error("FMUstate or size is NULL");
+            };
+            Outcome::from(sealed(saved).map(|bytes| *size = bytes.len()))
+        })
+    }
+}
+
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    serialized: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    unsafe {
+        call::<M>(c, Function::SerializeFmuState, |_| {
+            let Some(saved) = (state as *const Slave<M>).as_ref() else {
+                return Outcome::error("FMUstate is NULL");
+            };
+            let written = sealed(saved).and_then(|bytes| {
+                if bytes.len() != size {
+                    return Err(format!(
+                        "size {size} is not the {} bytes fmi2SerializedFMUstateSize gives",
+                        bytes.len()
+                    ));
+                }
+                let out = output(serialized.cast::<u8>(), size, "serializedState")?;
+                out.copy_from_slice(&bytes);
+                Ok(())
+            });
+            Outcome::from(written)
+        })
+    }
+}
+
+pub unsafe fn de_serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    serialized: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    unsafe {
+        call::<M>(c, Function::DeSerializeFmuState, |_| {
+            let Some(slot) = state.as_mut() else {
+                return Outcome::error("FMUstate is NULL");
+            };
+            let opened = input(serialized.cast::<u8>(), size, "serializedState").and_then(|b| {
+                envelope::open::<Slave<M>>(M::info().guid, b).map_err(|e| e.to_string())
+            });
+            match opened {
+                Ok(restored) => {
+                    match (*slot as *mut Slave<M>).as_mut() {
+                        Some(existing) => *existing = restored,
+                        None => *slot = Box::into_raw(Box::new(restored)).cast(),
+                    }
+                    Outcome::OK
+                }
+                Err(why) => Outcome::error(why),
+            }
+        })
+    }
+}
+
+// ---- unsupported capabilities --------------------------------------------------------------
+
+/// A function whose capability flag is false in the XML: legal calls are refused with a reason.
+pub unsafe fn unsupported<M: Model>(c: fmi2Component, f: Function, flag: &str) -> fmi2Status {
+    unsafe {
+        call::<M>(c, f, |_| {
+            Outcome::error(format!("not supported by this FMU ({flag})"))
+        })
+    }
+}
+
+// ---- Co-Simulation -------------------------------------------------------------------------
+
+pub unsafe fn do_step<M: Model>(
+    c: fmi2Component,
+    current_communication_point: fmi2Real,
+    communication_step_size: fmi2Real,
+    _no_set_fmu_state_prior_to_current_point: fmi2Boolean,
+) -> fmi2Status {
+    unsafe {
+        call::<M>(c, Function::DoStep, |inst| {
+            inst.slave
+                .do_step(current_communication_point, communication_step_size)
+        })
+    }
+}
+
+/// The status functions: only `fmi2LastSuccessfulTime` and `fmi2Terminated` have answers,
+/// as nothing here runs asynchronously.
+pub unsafe fn status<M: Model, T>(
+    c: fmi2Component,
+    f: Function,
+    kind: fmi2StatusKind,
+    value: *mut T,
+    answer: impl FnOnce(&Slave<M>, fmi2StatusKind) -> Option<T>,
+) -> fmi2Status {
+    unsafe {
+        call::<M>(c, f, |inst| {
+            let Some(out) = value.as_mut() else {
+                return Outcome::error("value is NULL");
+            };
+            match answer(&inst.slave, kind) {
+                Some(v) => {
+                    *out = v;
+                    Outcome::OK
+                }
+                None => Outcome::error(format!(
+                    "status kind {kind} has no answer: this FMU never runs a step asynchronously"
+                )),
+            }
+        })
+    }
+}
+
+pub fn last_successful_time<M>(s: &Slave<M>, kind: fmi2StatusKind) -> Option<fmi2Real> {
+    (kind == fmi2StatusKind_fmi2LastSuccessfulTime).then_some(s.time)
+}
+
+pub fn terminated<M>(_: &Slave<M>, kind: fmi2StatusKind) -> Option<fmi2Boolean> {
+    // The slave never asks the master to end the simulation.
+    (kind == fmi2StatusKind_fmi2Terminated).then_some(fmi2False as fmi2Boolean)
+}
+
+pub fn no_answer<M, T>(_: &Slave<M>, _: fmi2StatusKind) -> Option<T> {
+    None
+}

@@ -1,0 +1,182 @@
+//! The FMI 2.0 rules on a variable's causality, variability and `initial` (standard §2.2.7):
+//! which combinations exist, the default `initial`, whether a start value is written, and when
+//! `fmi2Set*` may change the variable.
+
+use crate::machine::State;
+use crate::model::{Causality, Initial, VarType, Variability, Variable};
+
+/// The `initial` a variable has once the standard's default is applied; `None` for inputs,
+/// which have no `initial` but always a start value.
+pub fn effective_initial(v: &Variable) -> Option<Initial> {
+    if v.causality == Causality::Input {
+        return None;
+    }
+    v.initial.or(Some(match (v.causality, v.variability) {
+        (Causality::Parameter, _) | (_, Variability::Constant) => Initial::Exact,
+        _ => Initial::Calculated,
+    }))
+}
+
+/// Why a variable-table row breaks the standard, or `None` when it is well formed.
+pub fn violation(v: &Variable) -> Option<String> {
+    use Causality as C;
+    use Variability as Va;
+    let combination_ok = match v.causality {
+        C::Parameter | C::CalculatedParameter => {
+            matches!(v.variability, Va::Fixed | Va::Tunable)
+        }
+        C::Input => matches!(v.variability, Va::Discrete | Va::Continuous),
+        C::Output => !matches!(v.variability, Va::Fixed | Va::Tunable),
+        C::Local => true,
+    };
+    if !combination_ok {
+        return Some(format!(
+            "causality {:?} cannot have variability {:?}",
+            v.causality, v.variability
+        ));
+    }
+    if v.variability == Va::Continuous && v.ty != VarType::Real {
+        return Some("only a Real can be continuous".to_owned());
+    }
+    let initial_ok = match (v.initial, v.causality, v.variability) {
+        (None, _, _) => true,
+        (Some(_), C::Input, _) => false,
+        (Some(i), C::Parameter, _) | (Some(i), _, Va::Constant) => i == Initial::Exact,
+        (Some(i), C::CalculatedParameter, _) | (Some(i), C::Local, Va::Fixed | Va::Tunable) => {
+            i != Initial::Exact
+        }
+        (Some(_), _, _) => true,
+    };
+    if !initial_ok {
+        return Some(format!(
+            "initial {:?} is not allowed for causality {:?}, variability {:?}",
+            v.initial, v.causality, v.variability
+        ));
+    }
+    if v.ty == VarType::Boolean && (v.min.is_some() || v.max.is_some()) {
+        return Some("a Boolean has no min/max".to_owned());
+    }
+    if v.ty != VarType::Real && (v.unit.is_some() || v.display_unit.is_some()) {
+        return Some("only a Real has a unit".to_owned());
+    }
+    if v.display_unit.is_some() && v.unit.is_none() {
+        return Some("a displayUnit needs a unit".to_owned());
+    }
+    for bound in [v.min, v.max].into_iter().flatten() {
+        if !bound.is_finite() {
+            return Some(format!("bound {bound} is not finite"));
+        }
+    }
+    if let (Some(lo), Some(hi)) = (v.min, v.max) {
+        if lo > hi {
+            return Some(format!("min {lo} exceeds max {hi}"));
+        }
+    }
+    None
+}
+
+/// Why a whole variable table breaks the standard (a bad row, or a repeated name or value
+/// reference), or `None` when it is well formed.
+pub fn table_violation(table: &[Variable]) -> Option<String> {
+    for (i, v) in table.iter().enumerate() {
+        if let Some(why) = violation(v) {
+            return Some(format!("variable {} (vr {}): {why}", v.name, v.vr));
+        }
+        if let Some(w) = table[..i].iter().find(|w| w.vr == v.vr || w.name == v.name) {
+            return Some(format!(
+                "variables {} (vr {}) and {} (vr {}) share a name or value reference",
+                w.name, w.vr, v.name, v.vr
+            ));
+        }
+    }
+    None
+}
+
+/// Whether the XML carries a start value: inputs, parameters and `initial` exact/approx.
+pub fn has_start(v: &Variable) -> bool {
+    matches!(
+        effective_initial(v),
+        None | Some(Initial::Exact | Initial::Approx)
+    )
+}
+
+/// Whether `fmi2Set*` may change the variable in `state` (the footnotes of the §4.2.4 table):
+/// before initialisation anything with a start value that is not constant; in initialisation
+/// mode `initial = exact` and inputs; between steps only inputs and tunable parameters.
+pub fn settable(v: &Variable, state: State) -> bool {
+    if v.variability == Variability::Constant {
+        return false;
+    }
+    let initial = effective_initial(v);
+    match state {
+        State::Instantiated => has_start(v),
+        State::InitializationMode => matches!(initial, None | Some(Initial::Exact)),
+        State::StepComplete => {
+            v.causality == Causality::Input
+                || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
+        }
+        _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const fn var(causality: Causality, variability: Variability) -> Variable {
+        Variable::real("x", 0, causality, variability, "")
+    }
+
+    #[test]
+    fn defaults_follow_the_standard() {
+        let p = var(Causality::Parameter, Variability::Fixed);
+        assert_eq!(effective_initial(&p), Some(Initial::Exact));
+        let cp = var(Causality::CalculatedParameter, Variability::Fixed);
+        assert_eq!(effective_initial(&cp), Some(Initial::Calculated));
+        assert!(!has_start(&cp));
+        let out = var(Causality::Output, Variability::Continuous);
+        assert_eq!(effective_initial(&out), Some(Initial::Calculated));
+        let input = var(Causality::Input, Variability::Continuous);
+        assert!(has_start(&input));
+    }
+
+    #[test]
+    fn fixed_parameter_is_settable_only_before_initialisation_ends() {
+        let p = var(Causality::Parameter, Variability::Fixed);
+        assert!(settable(&p, State::Instantiated));
+        assert!(settable(&p, State::InitializationMode));
+        assert!(!settable(&p, State::StepComplete));
+        let t = var(Causality::Parameter, Variability::Tunable);
+        assert!(settable(&t, State::StepComplete));
+        let out = var(Causality::Output, Variability::Continuous);
+        assert!(!settable(&out, State::Instantiated));
+        let approx = Variable {
+            initial: Some(Initial::Approx),
+            ..var(Causality::Local, Variability::Continuous)
+        };
+        assert!(settable(&approx, State::Instantiated));
+        assert!(!settable(&approx, State::InitializationMode));
+    }
+
+    #[test]
+    fn repeated_value_reference_is_named() {
+        let a = var(Causality::Output, Variability::Continuous);
+        let b = Variable { name: "y", ..a };
+        let why = table_violation(&[a, b]).unwrap();
+        assert!(why.contains("x") && why.contains("y"), "{why}");
+        let c = Variable { vr: 1, ..b };
+        assert_eq!(table_violation(&[a, c]), None);
+    }
+
+    #[test]
+    fn illegal_combinations_are_named() {
+        assert!(violation(&var(Causality::Input, Variability::Fixed)).is_some());
+        assert!(violation(&var(Causality::Output, Variability::Tunable)).is_some());
+        let bad_initial = Variable {
+            initial: Some(Initial::Exact),
+            ..var(Causality::CalculatedParameter, Variability::Fixed)
+        };
+        assert!(violation(&bad_initial).is_some());
+        assert!(violation(&var(Causality::Output, Variability::Continuous)).is_none());
+    }
+}

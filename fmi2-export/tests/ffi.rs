@@ -1,0 +1,724 @@
+//! The exported `fmi2*` symbols of the toy lag model, called as a C master calls them.
+
+mod common;
+#[path = "common/lag.rs"]
+mod lag;
+
+use std::ffi::CString;
+use std::ptr;
+
+use common::*;
+use fmi2_export::machine::{Function, State};
+use fmi2_export::slave::TIME_TOLERANCE;
+use lag::{Lag, EXACT, GAIN, INFO, RATE, SUBSTEPS, TAU, U, Y, Y0};
+
+fmi2_export::export_fmu!(lag::Lag);
+
+fn slave() -> Slave {
+    Slave::new(INFO.guid)
+}
+
+fn initialised() -> Slave {
+    let s = slave();
+    s.initialise(0.0);
+    s
+}
+
+/// A fresh instance brought into `state` by legal calls, its log emptied.
+fn slave_in(state: State) -> Slave {
+    let s = slave();
+    match state {
+        State::Instantiated => {}
+        State::InitializationMode => {
+            assert_eq!(s.setup(0.0), OK);
+            assert_eq!(s.enter(), OK);
+        }
+        State::StepComplete => s.initialise(0.0),
+        State::StepFailed => {
+            s.initialise(0.0);
+            assert_eq!(s.set_real(U, 2.0 * lag::U_DISCARD), OK);
+            assert_eq!(s.step(0.0, 0.1), DISCARD);
+        }
+        State::Terminated => {
+            s.initialise(0.0);
+            assert_eq!(unsafe { fmi2Terminate(s.c) }, OK);
+        }
+        State::Error => {
+            s.initialise(0.0);
+            assert_eq!(s.step(1.0, 0.1), ERROR);
+        }
+        State::Fatal => unreachable!("the lag model never panics; see tests/panic_guard.rs"),
+    }
+    s.log.take();
+    s
+}
+
+/// One call of `f` with arguments that are harmless where the call is legal.
+fn call(s: &Slave, f: Function) -> fmi2Status {
+    let c = s.c;
+    let vr = Y;
+    let mut real = 0.0;
+    let mut int = 0;
+    let mut status = OK;
+    let mut string: fmi2String = ptr::null();
+    let mut state: fmi2FMUstate = ptr::null_mut();
+    let mut size = 0usize;
+    unsafe {
+        match f {
+            Function::SetDebugLogging => s.set_debug_logging(true, &[]),
+            Function::FreeInstance => unreachable!("freed by Drop"),
+            Function::SetupExperiment => s.setup(0.0),
+            Function::EnterInitializationMode => s.enter(),
+            Function::ExitInitializationMode => s.exit(),
+            Function::Terminate => fmi2Terminate(c),
+            Function::Reset => fmi2Reset(c),
+            Function::GetReal => fmi2GetReal(c, &vr, 1, &mut real),
+            Function::GetInteger => fmi2GetInteger(c, &SUBSTEPS, 1, &mut int),
+            Function::GetBoolean => fmi2GetBoolean(c, &EXACT, 1, &mut int),
+            Function::GetString => fmi2GetString(c, ptr::null(), 0, ptr::null_mut()),
+            Function::SetReal => s.set_real(U, 0.1),
+            Function::SetInteger => s.set_integer(SUBSTEPS, 5),
+            Function::SetBoolean => s.set_boolean(EXACT, false),
+            Function::SetString => fmi2SetString(c, ptr::null(), 0, ptr::null()),
+            Function::GetFmuState => {
+                let st = fmi2GetFMUstate(c, &mut state);
+                fmi2FreeFMUstate(c, &mut state);
+                st
+            }
+            Function::SetFmuState => fmi2SetFMUstate(c, ptr::null_mut()),
+            Function::FreeFmuState => fmi2FreeFMUstate(c, &mut state),
+            Function::SerializedFmuStateSize => {
+                fmi2SerializedFMUstateSize(c, ptr::null_mut(), &mut size)
+            }
+            Function::SerializeFmuState => {
+                fmi2SerializeFMUstate(c, ptr::null_mut(), ptr::null_mut(), 0)
+            }
+            Function::DeSerializeFmuState => fmi2DeSerializeFMUstate(c, ptr::null(), 0, &mut state),
+            Function::GetDirectionalDerivative => fmi2GetDirectionalDerivative(
+                c,
+                ptr::null(),
+                0,
+                ptr::null(),
+                0,
+                ptr::null(),
+                ptr::null_mut(),
+            ),
+            Function::SetRealInputDerivatives => {
+                fmi2SetRealInputDerivatives(c, ptr::null(), 0, ptr::null(), ptr::null())
+            }
+            Function::GetRealOutputDerivatives => {
+                fmi2GetRealOutputDerivatives(c, ptr::null(), 0, ptr::null(), ptr::null_mut())
+            }
+            Function::DoStep => s.step(0.0, 0.1),
+            Function::CancelStep => fmi2CancelStep(c),
+            Function::GetStatus => fmi2GetStatus(c, fmi2StatusKind_fmi2DoStepStatus, &mut status),
+            Function::GetRealStatus => {
+                fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut real)
+            }
+            Function::GetIntegerStatus => {
+                fmi2GetIntegerStatus(c, fmi2StatusKind_fmi2PendingStatus, &mut int)
+            }
+            Function::GetBooleanStatus => {
+                fmi2GetBooleanStatus(c, fmi2StatusKind_fmi2Terminated, &mut int)
+            }
+            Function::GetStringStatus => {
+                fmi2GetStringStatus(c, fmi2StatusKind_fmi2PendingStatus, &mut string)
+            }
+        }
+    }
+}
+
+const FUNCTIONS: [Function; 30] = [
+    Function::SetDebugLogging,
+    Function::SetupExperiment,
+    Function::EnterInitializationMode,
+    Function::ExitInitializationMode,
+    Function::Terminate,
+    Function::Reset,
+    Function::GetReal,
+    Function::GetInteger,
+    Function::GetBoolean,
+    Function::GetString,
+    Function::SetReal,
+    Function::SetInteger,
+    Function::SetBoolean,
+    Function::SetString,
+    Function::GetFmuState,
+    Function::SetFmuState,
+    Function::FreeFmuState,
+    Function::SerializedFmuStateSize,
+    Function::SerializeFmuState,
+    Function::DeSerializeFmuState,
+    Function::GetDirectionalDerivative,
+    Function::SetRealInputDerivatives,
+    Function::GetRealOutputDerivatives,
+    Function::DoStep,
+    Function::CancelStep,
+    Function::GetStatus,
+    Function::GetRealStatus,
+    Function::GetIntegerStatus,
+    Function::GetBooleanStatus,
+    Function::GetStringStatus,
+];
+
+#[test]
+fn every_call_outside_its_states_is_refused_with_one_line() {
+    let reachable = [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepComplete,
+        State::StepFailed,
+        State::Terminated,
+        State::Error,
+    ];
+    for state in reachable {
+        for f in FUNCTIONS {
+            let s = slave_in(state);
+            let got = call(&s, f);
+            let lines = s.log.take();
+            let refused = lines.iter().any(|l| {
+                l.message
+                    .contains(&format!("illegal call in state {state:?}"))
+            });
+            if f.allowed_in().contains(state) {
+                assert!(!refused, "{f:?} in {state:?} was refused: {lines:?}");
+            } else {
+                assert_eq!(got, ERROR, "{f:?} in {state:?}");
+                assert_eq!(lines.len(), 1, "{f:?} in {state:?}: {lines:?}");
+                assert!(refused, "{f:?} in {state:?}: {lines:?}");
+                assert!(lines[0].message.starts_with(f.c_name()), "{lines:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_standard_sequence_runs_silently_and_steps_the_lag() {
+    let s = slave();
+    assert_eq!(s.set_real(TAU, 0.5), OK);
+    assert_eq!(s.set_boolean(EXACT, false), OK);
+    s.initialise(0.0);
+    let (y0, h) = (s.real(Y), 0.1);
+    assert_eq!(y0, s.real(Y0));
+    let mut expected = y0;
+    for i in 0..5 {
+        assert_eq!(s.step(f64::from(i) * h, h), OK);
+        expected = lag::lag_step(expected, s.real(GAIN) * s.real(U), 0.5, h, false, 10);
+    }
+    assert_eq!(s.real(Y), expected);
+    assert_eq!(s.real(RATE), 2.0);
+    assert_eq!(unsafe { fmi2Terminate(s.c) }, OK);
+    s.no_lines();
+}
+
+#[test]
+fn version_and_platform() {
+    let text = |p| {
+        unsafe { std::ffi::CStr::from_ptr(p) }
+            .to_str()
+            .unwrap()
+            .to_owned()
+    };
+    assert_eq!(text(unsafe { fmi2GetVersion() }), "2.0");
+    assert_eq!(text(unsafe { fmi2GetTypesPlatform() }), "default");
+}
+
+#[test]
+fn error_is_sticky_until_reset() {
+    let s = slave();
+    s.expect(ERROR, s.step(0.0, 0.1), "fmi2DoStep", "state Instantiated");
+    s.expect(ERROR, s.setup(0.0), "fmi2SetupExperiment", "state Error");
+    s.expect(ERROR, s.set_real(U, 0.1), "fmi2SetReal", "state Error");
+    assert_eq!(s.get_real(Y).0, OK);
+    assert_eq!(unsafe { fmi2Reset(s.c) }, OK);
+    s.initialise(0.0);
+    assert_eq!(s.step(0.0, 0.1), OK);
+}
+
+#[test]
+fn reset_restores_start_values_and_time() {
+    let fresh = <Lag as fmi2_export::Model>::instantiate().unwrap();
+    let s = initialised();
+    assert_eq!(s.set_real(GAIN, 3.0), OK);
+    assert_eq!(s.step(0.0, 1.0), OK);
+    assert_eq!(unsafe { fmi2Reset(s.c) }, OK);
+    assert_eq!(s.setup(0.0), OK, "Instantiated again");
+    assert_eq!(s.enter(), OK);
+    assert_eq!(s.real(GAIN), fresh.k);
+    assert_eq!(s.real(TAU), fresh.tau);
+    assert_eq!(s.exit(), OK);
+    assert_eq!(s.last_successful_time(), (OK, 0.0));
+    s.no_lines();
+}
+
+#[test]
+fn null_component_is_an_error_not_a_crash() {
+    let null = ptr::null_mut();
+    let mut v = 0.0;
+    unsafe {
+        assert_eq!(fmi2DoStep(null, 0.0, 0.1, 0), ERROR);
+        assert_eq!(fmi2GetReal(null, &Y, 1, &mut v), ERROR);
+        assert_eq!(fmi2SetReal(null, &U, 1, &v), ERROR);
+        assert_eq!(fmi2Reset(null), ERROR);
+        assert_eq!(fmi2ExitInitializationMode(null), ERROR);
+        fmi2FreeInstance(null);
+    }
+}
+
+#[test]
+fn null_arrays_are_refused_unless_empty() {
+    let s = initialised();
+    let mut v = 0.0;
+    let got = unsafe { fmi2GetReal(s.c, ptr::null(), 1, &mut v) };
+    s.expect(ERROR, got, "fmi2GetReal", "vr[] is NULL");
+    let s = initialised();
+    let got = unsafe { fmi2GetReal(s.c, &Y, 1, ptr::null_mut()) };
+    s.expect(ERROR, got, "fmi2GetReal", "value[] is NULL");
+    let s = initialised();
+    let got = unsafe { fmi2SetReal(s.c, &U, 1, ptr::null()) };
+    s.expect(ERROR, got, "fmi2SetReal", "value[] is NULL");
+    let s = initialised();
+    assert_eq!(
+        unsafe { fmi2GetReal(s.c, ptr::null(), 0, ptr::null_mut()) },
+        OK
+    );
+    assert_eq!(
+        unsafe { fmi2SetInteger(s.c, ptr::null(), 0, ptr::null()) },
+        OK
+    );
+    let got = unsafe { fmi2SetDebugLogging(s.c, 1, 1, ptr::null()) };
+    s.expect(ERROR, got, "fmi2SetDebugLogging", "categories is NULL");
+}
+
+#[test]
+fn unknown_and_mistyped_value_references_are_refused() {
+    let s = initialised();
+    s.expect(
+        ERROR,
+        s.get_real(99).0,
+        "fmi2GetReal",
+        "unknown value reference 99",
+    );
+    let s = initialised();
+    let mut i = 0;
+    let got = unsafe { fmi2GetInteger(s.c, &Y, 1, &mut i) };
+    s.expect(ERROR, got, "fmi2GetInteger", "is Real, not Integer");
+    let s = initialised();
+    s.expect(
+        ERROR,
+        s.set_real(SUBSTEPS, 2.0),
+        "fmi2SetReal",
+        "is Integer, not Real",
+    );
+    let s = initialised();
+    let mut text: fmi2String = ptr::null();
+    let got = unsafe { fmi2GetString(s.c, &Y, 1, &mut text) };
+    s.expect(ERROR, got, "fmi2GetString", "not String");
+}
+
+#[test]
+fn non_finite_and_out_of_range_values_are_refused() {
+    for (vr, x, why) in [
+        (U, f64::NAN, "not finite"),
+        (U, f64::INFINITY, "not finite"),
+        (U, f64::NEG_INFINITY, "not finite"),
+        (U, 1e4, "outside"),
+        (TAU, 0.0, "outside"),
+    ] {
+        let s = slave();
+        s.expect(ERROR, s.set_real(vr, x), "fmi2SetReal", why);
+    }
+    let s = slave();
+    s.expect(
+        ERROR,
+        s.set_integer(SUBSTEPS, 0),
+        "fmi2SetInteger",
+        "outside",
+    );
+    let s = slave();
+    let top = lag::VARIABLES[0].max.unwrap();
+    assert_eq!(s.set_real(U, top), OK, "the bounds are inclusive");
+}
+
+#[test]
+fn settability_follows_causality_variability_and_state() {
+    let s = slave();
+    s.expect(
+        ERROR,
+        s.set_real(Y, 1.0),
+        "fmi2SetReal",
+        "cannot be set in state Instantiated",
+    );
+    let s = slave();
+    s.expect(ERROR, s.set_real(RATE, 1.0), "fmi2SetReal", "cannot be set");
+    let s = slave_in(State::InitializationMode);
+    assert_eq!(s.set_real(Y0, 1.0), OK);
+    let s = initialised();
+    s.expect(
+        ERROR,
+        s.set_real(TAU, 1.0),
+        "fmi2SetReal",
+        "cannot be set in state StepComplete",
+    );
+    let s = initialised();
+    assert_eq!(s.set_real(GAIN, 2.0), OK, "tunable parameter");
+    assert_eq!(s.set_real(U, 2.0), OK, "input");
+    s.no_lines();
+}
+
+#[test]
+fn a_refused_set_changes_nothing() {
+    let s = initialised();
+    let before = s.real(U);
+    let vrs = [U, TAU];
+    let values = [before + 1.0, 5.0];
+    let got = unsafe { fmi2SetReal(s.c, vrs.as_ptr(), 2, values.as_ptr()) };
+    s.expect(ERROR, got, "fmi2SetReal", "tau");
+    assert_eq!(s.real(U), before);
+}
+
+fn instantiate_raw(
+    name: Option<&str>,
+    ty: fmi2Type,
+    guid: &str,
+    functions: Option<&fmi2CallbackFunctions>,
+    logging_on: bool,
+) -> fmi2Component {
+    let name = name.map(|n| CString::new(n).unwrap());
+    let guid = CString::new(guid).unwrap();
+    unsafe {
+        fmi2Instantiate(
+            name.as_ref().map_or(ptr::null(), |n| n.as_ptr()),
+            ty,
+            guid.as_ptr(),
+            ptr::null(),
+            functions.map_or(ptr::null(), |f| f as *const _),
+            0,
+            logging_on as fmi2Boolean,
+        )
+    }
+}
+
+#[test]
+fn instantiation_refuses_wrong_guid_type_and_name_with_one_line() {
+    for (name, ty, guid, why) in [
+        (
+            Some(NAME),
+            fmi2Type_fmi2CoSimulation,
+            "{wrong}",
+            "fmuGUID {wrong} does not match",
+        ),
+        (
+            Some(NAME),
+            fmi2Type_fmi2ModelExchange,
+            INFO.guid,
+            "Co-Simulation only",
+        ),
+        (
+            None,
+            fmi2Type_fmi2CoSimulation,
+            INFO.guid,
+            "instanceName is NULL",
+        ),
+        (
+            Some(""),
+            fmi2Type_fmi2CoSimulation,
+            INFO.guid,
+            "instanceName is empty",
+        ),
+    ] {
+        for logging_on in [true, false] {
+            let rec = Recorder::default();
+            let f = callbacks(&rec);
+            let c = instantiate_raw(name, ty, guid, Some(&f), logging_on);
+            assert!(c.is_null(), "{why}");
+            let lines = rec.take();
+            assert_eq!(lines.len(), 1, "{lines:?}");
+            assert_eq!(lines[0].status, ERROR);
+            assert_eq!(lines[0].category, "logStatusError");
+            assert!(
+                lines[0].message.starts_with("fmi2Instantiate: "),
+                "{lines:?}"
+            );
+            assert!(lines[0].message.contains(why), "{lines:?}");
+        }
+    }
+}
+
+#[test]
+fn instantiation_without_callbacks_or_logger_is_refused() {
+    let g = INFO.guid;
+    assert!(instantiate_raw(Some(NAME), fmi2Type_fmi2CoSimulation, g, None, true).is_null());
+    let rec = Recorder::default();
+    let no_logger = fmi2CallbackFunctions {
+        logger: None,
+        ..callbacks(&rec)
+    };
+    let c = instantiate_raw(
+        Some(NAME),
+        fmi2Type_fmi2CoSimulation,
+        g,
+        Some(&no_logger),
+        true,
+    );
+    assert!(c.is_null());
+}
+
+#[test]
+fn bad_step_sizes_are_refused() {
+    for h in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+        let s = initialised();
+        s.expect(ERROR, s.step(0.0, h), "fmi2DoStep", "communicationStepSize");
+    }
+}
+
+#[test]
+fn communication_point_must_match_within_tolerance() {
+    let s = initialised();
+    assert_eq!(s.step(0.0, 0.1), OK);
+    s.expect(
+        ERROR,
+        s.step(0.2, 0.1),
+        "fmi2DoStep",
+        "does not match the FMU's time 0.1",
+    );
+
+    let start = 1000.0;
+    let s = slave();
+    s.initialise(start);
+    let inside = start * (1.0 + 0.5 * TIME_TOLERANCE);
+    assert_eq!(s.step(inside, 0.25), OK);
+    assert_eq!(
+        s.last_successful_time(),
+        (OK, inside + 0.25),
+        "the master's t + h"
+    );
+    let outside = (inside + 0.25) * (1.0 + 2.0 * TIME_TOLERANCE);
+    s.expect(ERROR, s.step(outside, 0.25), "fmi2DoStep", "does not match");
+}
+
+#[test]
+fn an_accumulating_master_clock_is_followed() {
+    let s = initialised();
+    let (mut t, h) = (0.0_f64, 0.01);
+    for _ in 0..2000 {
+        assert_eq!(s.step(t, h), OK);
+        t += h;
+    }
+    assert_eq!(s.last_successful_time(), (OK, t));
+    s.no_lines();
+}
+
+#[test]
+fn model_warning_is_logged_once_and_stepping_continues() {
+    let s = initialised();
+    assert_eq!(s.set_real(GAIN, 10.0 * lag::Y_WARN), OK);
+    let mut t = 0.0;
+    let warned = loop {
+        let got = s.step(t, 1.0);
+        t += 1.0;
+        if got != OK {
+            break got;
+        }
+    };
+    s.expect(WARNING, warned, "fmi2DoStep", "beyond");
+    assert_eq!(s.step(t, 1.0), WARNING, "still StepComplete");
+}
+
+#[test]
+fn discard_leads_to_step_failed_with_status_answers() {
+    let s = initialised();
+    assert_eq!(s.step(0.0, 0.5), OK);
+    let y = s.real(Y);
+    assert_eq!(s.set_real(U, 2.0 * lag::U_DISCARD), OK);
+    s.expect(DISCARD, s.step(0.5, 0.5), "fmi2DoStep", "100 percent");
+    assert_eq!(s.real(Y), y, "outputs keep their last values");
+    assert_eq!(s.last_successful_time(), (OK, 0.5));
+    let mut terminated = 1;
+    let got = unsafe { fmi2GetBooleanStatus(s.c, fmi2StatusKind_fmi2Terminated, &mut terminated) };
+    assert_eq!((got, terminated), (OK, 0));
+    s.expect(ERROR, s.step(0.5, 0.5), "fmi2DoStep", "state StepFailed");
+}
+
+#[test]
+fn status_kinds_without_an_answer_are_errors() {
+    let s = initialised();
+    let mut status = OK;
+    let got = unsafe { fmi2GetStatus(s.c, fmi2StatusKind_fmi2DoStepStatus, &mut status) };
+    s.expect(
+        ERROR,
+        got,
+        "fmi2GetStatus",
+        "never runs a step asynchronously",
+    );
+}
+
+#[test]
+fn unsupported_functions_say_so() {
+    let cases: [(Function, &str); 4] = [
+        (
+            Function::GetDirectionalDerivative,
+            "providesDirectionalDerivative",
+        ),
+        (Function::SetRealInputDerivatives, "canInterpolateInputs"),
+        (
+            Function::GetRealOutputDerivatives,
+            "maxOutputDerivativeOrder",
+        ),
+        (Function::CancelStep, "asynchronously"),
+    ];
+    for (f, why) in cases {
+        let s = initialised();
+        s.expect(ERROR, call(&s, f), f.c_name(), why);
+    }
+}
+
+#[test]
+fn debug_logging_filters_categories() {
+    // Logging off at instantiation: warnings and discards are silent, errors are not.
+    let s = Slave::try_new(INFO.guid, false).unwrap();
+    s.initialise(0.0);
+    assert_eq!(s.set_real(U, 2.0 * lag::U_DISCARD), OK);
+    assert_eq!(s.step(0.0, 0.1), DISCARD);
+    s.no_lines();
+    s.expect(ERROR, s.step(0.0, 0.1), "fmi2DoStep", "StepFailed");
+
+    let s = initialised();
+    assert_eq!(s.set_debug_logging(true, &["logStatusWarning"]), OK);
+    assert_eq!(s.get_real(99).0, ERROR);
+    s.no_lines();
+    assert_eq!(s.set_debug_logging(true, &[]), OK);
+    s.expect(ERROR, s.get_real(99).0, "fmi2GetReal", "unknown");
+
+    let s = initialised();
+    assert_eq!(s.set_debug_logging(false, &[]), OK);
+    assert_eq!(s.get_real(99).0, ERROR);
+    s.no_lines();
+
+    let s = initialised();
+    let got = s.set_debug_logging(true, &["logStatusError", "logBogus"]);
+    s.expect(
+        ERROR,
+        got,
+        "fmi2SetDebugLogging",
+        "unknown log category logBogus",
+    );
+}
+
+fn get_state(s: &Slave, state: &mut fmi2FMUstate) {
+    assert_eq!(unsafe { fmi2GetFMUstate(s.c, state) }, OK);
+    assert!(!state.is_null());
+}
+
+#[test]
+fn fmu_state_round_trip_restores_model_time_and_machine_state() {
+    let s = initialised();
+    assert_eq!(s.step(0.0, 0.5), OK);
+    let (y, t) = (s.real(Y), 0.5);
+    let mut saved = ptr::null_mut();
+    get_state(&s, &mut saved);
+    let first = saved;
+    assert_eq!(s.step(t, 0.5), OK);
+    get_state(&s, &mut saved);
+    assert_eq!(saved, first, "an existing state is overwritten in place");
+    let (y_later, t_later) = (s.real(Y), t + 0.5);
+    assert_eq!(s.step(t_later, 0.5), OK);
+    assert_eq!(unsafe { fmi2Terminate(s.c) }, OK);
+
+    assert_eq!(unsafe { fmi2SetFMUstate(s.c, saved) }, OK);
+    assert_eq!(s.real(Y), y_later);
+    assert_eq!(s.last_successful_time(), (OK, t_later));
+    assert_eq!(s.step(t_later, 0.5), OK, "StepComplete again");
+    assert!(y != y_later);
+
+    assert_eq!(unsafe { fmi2FreeFMUstate(s.c, &mut saved) }, OK);
+    assert!(saved.is_null());
+    s.no_lines();
+}
+
+#[test]
+fn fmu_state_recovers_from_error() {
+    let s = initialised();
+    let mut saved = ptr::null_mut();
+    get_state(&s, &mut saved);
+    assert_eq!(s.step(3.0, 0.1), ERROR);
+    s.log.take();
+    assert_eq!(unsafe { fmi2SetFMUstate(s.c, saved) }, OK);
+    assert_eq!(s.step(0.0, 0.1), OK);
+    assert_eq!(unsafe { fmi2FreeFMUstate(s.c, &mut saved) }, OK);
+}
+
+fn serialize(s: &Slave, state: fmi2FMUstate) -> Vec<u8> {
+    let mut size = 0;
+    assert_eq!(
+        unsafe { fmi2SerializedFMUstateSize(s.c, state, &mut size) },
+        OK
+    );
+    let mut bytes = vec![0u8; size];
+    let got = unsafe { fmi2SerializeFMUstate(s.c, state, bytes.as_mut_ptr().cast(), size) };
+    assert_eq!(got, OK);
+    bytes
+}
+
+fn deserialize(s: &Slave, bytes: &[u8], state: &mut fmi2FMUstate) -> fmi2Status {
+    unsafe { fmi2DeSerializeFMUstate(s.c, bytes.as_ptr().cast(), bytes.len(), state) }
+}
+
+#[test]
+fn serialized_state_moves_between_instances_exactly() {
+    let a = initialised();
+    assert_eq!(a.set_real(GAIN, 2.5), OK);
+    assert_eq!(a.step(0.0, 0.3), OK);
+    let mut saved = ptr::null_mut();
+    get_state(&a, &mut saved);
+    let bytes = serialize(&a, saved);
+
+    let b = slave();
+    let mut restored = ptr::null_mut();
+    assert_eq!(deserialize(&b, &bytes, &mut restored), OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(b.c, restored) }, OK);
+    assert_eq!(b.real(GAIN), 2.5);
+    assert_eq!(b.last_successful_time(), (OK, 0.3));
+    assert_eq!(a.step(0.3, 0.2), OK);
+    assert_eq!(b.step(0.3, 0.2), OK, "StepComplete came along");
+    assert_eq!(a.real(Y).to_bits(), b.real(Y).to_bits());
+    unsafe {
+        fmi2FreeFMUstate(a.c, &mut saved);
+        fmi2FreeFMUstate(b.c, &mut restored);
+    }
+    a.no_lines();
+    b.no_lines();
+}
+
+#[test]
+fn truncated_or_corrupted_serialized_state_is_refused() {
+    let s = initialised();
+    let mut saved = ptr::null_mut();
+    get_state(&s, &mut saved);
+    let bytes = serialize(&s, saved);
+    unsafe { fmi2FreeFMUstate(s.c, &mut saved) };
+
+    let s = initialised();
+    let mut out = ptr::null_mut();
+    let got = deserialize(&s, &bytes[..bytes.len() - 1], &mut out);
+    s.expect(ERROR, got, "fmi2DeSerializeFMUstate", "declares");
+    assert!(out.is_null());
+
+    let s = initialised();
+    let got = deserialize(&s, &bytes[..10], &mut out);
+    s.expect(ERROR, got, "fmi2DeSerializeFMUstate", "truncated");
+
+    let s = initialised();
+    let mut corrupted = bytes.clone();
+    let last = corrupted.len() - 1;
+    corrupted[last] ^= 0x01;
+    let got = deserialize(&s, &corrupted, &mut out);
+    s.expect(ERROR, got, "fmi2DeSerializeFMUstate", "checksum");
+
+    let s = initialised();
+    get_state(&s, &mut saved);
+    let mut short = vec![0u8; bytes.len() - 1];
+    let got = unsafe { fmi2SerializeFMUstate(s.c, saved, short.as_mut_ptr().cast(), short.len()) };
+    s.expect(ERROR, got, "fmi2SerializeFMUstate", "size");
+    unsafe { fmi2FreeFMUstate(s.c, &mut saved) };
+}
