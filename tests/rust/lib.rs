@@ -1,1 +1,107 @@
-//! Shared helpers of the system tests.
+//! Shared helpers of the system tests: the C test FMU (a first-order lag, `tests/c/lag.c`)
+//! built with gcc into `.fmu` variants, and running the `ghv` CLI.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The C source and model description of the lag FMU.
+pub const LAG_C: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/c/lag.c");
+pub const LAG_XML: &str = include_str!("../c/lag.xml");
+
+/// How a test wants the lag FMU built.
+#[derive(Default)]
+pub struct LagVariant {
+    /// Leave `fmi2DoStep` out of the binary.
+    pub omit_do_step: bool,
+    /// Leave the binary out of the archive.
+    pub omit_binary: bool,
+    /// Replace the model description.
+    pub xml: Option<String>,
+}
+
+/// Compiles the lag FMU with gcc and zips it into `<dir>/Lag.fmu`.
+pub fn build_lag(dir: &Path, variant: &LagVariant) -> PathBuf {
+    let so = dir.join("Lag.so");
+    let mut gcc = Command::new("gcc");
+    gcc.args([
+        "-shared",
+        "-fPIC",
+        "-O2",
+        "-Wall",
+        "-Werror",
+        "-Wno-unused-parameter",
+        "-o",
+    ])
+    .arg(&so)
+    .arg(LAG_C)
+    .arg("-lm");
+    if variant.omit_do_step {
+        gcc.arg("-DLAG_OMIT_DO_STEP");
+    }
+    let out = gcc.output().expect("gcc runs");
+    assert!(
+        out.status.success(),
+        "gcc failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let fmu = dir.join("Lag.fmu");
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
+    let opts = zip::write::SimpleFileOptions::default();
+    zip.start_file("modelDescription.xml", opts).unwrap();
+    zip.write_all(variant.xml.as_deref().unwrap_or(LAG_XML).as_bytes())
+        .unwrap();
+    if !variant.omit_binary {
+        zip.start_file("binaries/linux64/Lag.so", opts).unwrap();
+        zip.write_all(&std::fs::read(&so).unwrap()).unwrap();
+    }
+    zip.finish().unwrap();
+    fmu
+}
+
+/// Runs the CLI binary `bin` with `args` (FMU log lines silenced unless RUST_LOG asks).
+pub fn run_ghv<I, S>(bin: &str, args: I) -> Output
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<std::ffi::OsStr>,
+{
+    Command::new(bin)
+        .args(args)
+        .output()
+        .expect("the ghv binary runs")
+}
+
+/// Asserts that a command failed with exactly one `ghv: error:` line on stderr, containing
+/// every one of `needles`; returns that line.
+pub fn assert_one_error_line(out: &Output, needles: &[&str]) -> String {
+    assert!(
+        !out.status.success(),
+        "expected failure, got {:?}",
+        out.status
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "expected one stderr line, got: {stderr}");
+    assert!(lines[0].starts_with("ghv: error: "), "{}", lines[0]);
+    for n in needles {
+        assert!(lines[0].contains(n), "{:?} not in {:?}", n, lines[0]);
+    }
+    lines[0].to_string()
+}
+
+/// A CSV file as its header names and rows of numbers.
+pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}

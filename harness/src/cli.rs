@@ -1,0 +1,123 @@
+//! The `ghv` command line: argument parsing and the one-line error report.
+
+use crate::csv::{CsvWriter, InputTable};
+use crate::fmu::Fmu;
+use crate::master::{self, SimulateRequest, TimeGrid};
+use crate::pack;
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "ghv",
+    version,
+    about = "FMI 2.0 Co-Simulation master for the elastic hypersonic vehicle FMUs"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate any single FMI 2.0 Co-Simulation FMU and write its outputs as CSV.
+    Simulate {
+        /// The .fmu archive.
+        fmu: PathBuf,
+        /// Set a parameter or input before initialisation (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        sets: Vec<String>,
+        /// CSV with a time column then input columns by name (held between rows).
+        #[arg(long)]
+        input: Option<PathBuf>,
+        /// Stop time in seconds (default: the FMU's DefaultExperiment, else 1).
+        #[arg(long)]
+        t_end: Option<f64>,
+        /// Communication step in seconds (default: the FMU's DefaultExperiment, else t_end/500).
+        #[arg(long)]
+        step: Option<f64>,
+        /// Result CSV (default: <model identifier>_out.csv).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Write ElasticGHV.fmu and AdaptivePIF.fmu.
+    Pack {
+        /// Output folder.
+        #[arg(long, default_value = ".")]
+        out: PathBuf,
+    },
+}
+
+/// Runs the command line and turns any error into one line on stderr and exit status 1.
+pub fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,fmu=off"))
+        .init();
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // `{:#}` joins the error chain on one line.
+            eprintln!("ghv: error: {}", format!("{e:#}").replace('\n', " "));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Simulate {
+            fmu,
+            sets,
+            input,
+            t_end,
+            step,
+            out,
+        } => simulate(fmu, &sets, input, t_end, step, out),
+        Command::Pack { out } => {
+            for p in [pack::PLANT, pack::CONTROLLER] {
+                let path = p.pack_into(&out)?;
+                println!("{}", path.display());
+            }
+            Ok(())
+        }
+    }
+}
+
+fn simulate(
+    path: PathBuf,
+    sets: &[String],
+    input: Option<PathBuf>,
+    t_end: Option<f64>,
+    step: Option<f64>,
+    out: Option<PathBuf>,
+) -> anyhow::Result<()> {
+    let sets = sets
+        .iter()
+        .map(|s| master::parse_assignment(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let input = input.map(|p| InputTable::read(&p)).transpose()?;
+    let fmu = Fmu::open(&path)?;
+    let de = fmu.description.default_experiment.unwrap_or_default();
+    let t_end = t_end.or(de.stop_time).unwrap_or(1.0);
+    let step = step.or(de.step_size).unwrap_or(t_end / 500.0);
+    let grid = TimeGrid::new(t_end, step)?;
+    let out = out
+        .unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", fmu.description.model_identifier)));
+    let names = master::OutputReader::new(&fmu.description).names;
+    let mut writer = CsvWriter::create(&out, "time", &names)?;
+    let req = SimulateRequest {
+        sets: &sets,
+        input: input.as_ref(),
+        grid,
+    };
+    let rows = master::simulate(&fmu, &req, &mut writer).with_context(|| {
+        format!(
+            "simulating {} (rows so far are in {})",
+            path.display(),
+            out.display()
+        )
+    })?;
+    log::info!("{rows} rows written to {}", out.display());
+    Ok(())
+}

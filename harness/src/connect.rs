@@ -1,0 +1,221 @@
+//! The plant–controller connections by name (interfaces §2), checked against both model
+//! descriptions before anything runs.
+
+use crate::master::OutputReader;
+use crate::model_description::{Causality, ModelDescription, VarType};
+
+/// Which FMU a connection starts from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum From {
+    Plant,
+    Controller,
+}
+
+/// `(source FMU, output name, input name on the other FMU)`.
+pub const CONNECTIONS: [(From, &str, &str); 7] = [
+    (From::Plant, "V", "V"),
+    (From::Plant, "gamma", "gamma"),
+    (From::Plant, "h", "h"),
+    (From::Plant, "alpha", "alpha"),
+    (From::Plant, "q", "q"),
+    (From::Controller, "throttle_cmd", "throttle"),
+    (From::Controller, "elevon_cmd", "elevon"),
+];
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ConnectError {
+    #[error("connection {link}: {model} has no variable {name}")]
+    Unknown {
+        link: String,
+        model: String,
+        name: String,
+    },
+    #[error("connection {link}: {model}'s {name} is {found}, expected {expected}")]
+    WrongCausality {
+        link: String,
+        model: String,
+        name: String,
+        found: &'static str,
+        expected: &'static str,
+    },
+    #[error("connection {link}: {model}'s {name} is {found:?}, expected Real")]
+    WrongType {
+        link: String,
+        model: String,
+        name: String,
+        found: VarType,
+    },
+}
+
+/// One direction of the connections, resolved: for each link, the column of the source's
+/// output row and the value reference of the destination's input.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Links {
+    pub columns: Vec<usize>,
+    pub vrs: Vec<u32>,
+}
+
+impl Links {
+    /// The destination's input values from the source's output row.
+    pub fn gather(&self, outputs: &[f64], buf: &mut Vec<f64>) {
+        buf.clear();
+        buf.extend(self.columns.iter().map(|&c| outputs[c]));
+    }
+}
+
+/// Both directions, resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Wiring {
+    pub plant_to_controller: Links,
+    pub controller_to_plant: Links,
+}
+
+fn check_end(
+    md: &ModelDescription,
+    name: &str,
+    expected: Causality,
+    link: (&str, &str),
+) -> Result<u32, ConnectError> {
+    let link = format!("{} -> {}", link.0, link.1);
+    let v = md.variable(name).ok_or_else(|| ConnectError::Unknown {
+        link: link.clone(),
+        model: md.model_name.clone(),
+        name: name.to_string(),
+    })?;
+    if v.causality != expected {
+        return Err(ConnectError::WrongCausality {
+            link,
+            model: md.model_name.clone(),
+            name: name.to_string(),
+            found: v.causality.as_str(),
+            expected: expected.as_str(),
+        });
+    }
+    if v.ty != VarType::Real {
+        return Err(ConnectError::WrongType {
+            link,
+            model: md.model_name.clone(),
+            name: name.to_string(),
+            found: v.ty,
+        });
+    }
+    Ok(v.value_reference)
+}
+
+/// Checks every connection (source is a Real output, destination a Real input) and resolves it.
+pub fn wire(
+    plant: &ModelDescription,
+    controller: &ModelDescription,
+) -> Result<Wiring, ConnectError> {
+    let plant_out = OutputReader::new(plant);
+    let ctrl_out = OutputReader::new(controller);
+    let mut wiring = Wiring {
+        plant_to_controller: Links::default(),
+        controller_to_plant: Links::default(),
+    };
+    for (side, out_name, in_name) in CONNECTIONS {
+        let (src, dst, reader, links) = match side {
+            From::Plant => (
+                plant,
+                controller,
+                &plant_out,
+                &mut wiring.plant_to_controller,
+            ),
+            From::Controller => (
+                controller,
+                plant,
+                &ctrl_out,
+                &mut wiring.controller_to_plant,
+            ),
+        };
+        let label = (
+            format!("{}.{out_name}", src.model_name),
+            format!("{}.{in_name}", dst.model_name),
+        );
+        let label = (label.0.as_str(), label.1.as_str());
+        check_end(src, out_name, Causality::Output, label)?;
+        let vr = check_end(dst, in_name, Causality::Input, label)?;
+        // An output that passed the check is a Real output, so the reader has its column.
+        let column = reader
+            .column(out_name)
+            .ok_or_else(|| ConnectError::Unknown {
+                link: format!("{} -> {}", label.0, label.1),
+                model: src.model_name.clone(),
+                name: out_name.to_string(),
+            })?;
+        links.columns.push(column);
+        links.vrs.push(vr);
+    }
+    Ok(wiring)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn md(name: &str, vars: &[(&str, &str, &str)]) -> ModelDescription {
+        let body: String = vars
+            .iter()
+            .enumerate()
+            .map(|(i, (n, c, t))| {
+                format!(r#"<ScalarVariable name="{n}" valueReference="{}" causality="{c}"><{t}/></ScalarVariable>"#, i + 10)
+            })
+            .collect();
+        ModelDescription::parse(&format!(
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="{name}" guid="g"><CoSimulation modelIdentifier="{name}"/><ModelVariables>{body}</ModelVariables></fmiModelDescription>"#
+        ))
+        .unwrap()
+    }
+
+    fn plant(extra: &[(&'static str, &'static str, &'static str)]) -> ModelDescription {
+        let mut v = vec![
+            ("throttle", "input", "Real"),
+            ("elevon", "input", "Real"),
+            ("Mach", "output", "Real"),
+        ];
+        v.extend(["V", "gamma", "h", "alpha", "q"].map(|n| (n, "output", "Real")));
+        v.extend_from_slice(extra);
+        md("P", &v)
+    }
+
+    fn controller(cmd_type: &'static str) -> ModelDescription {
+        let mut v: Vec<_> = ["V", "gamma", "h", "alpha", "q"]
+            .map(|n| (n, "input", "Real"))
+            .to_vec();
+        v.push(("throttle_cmd", "output", "Real"));
+        v.push(("elevon_cmd", "output", cmd_type));
+        md("C", &v)
+    }
+
+    #[test]
+    fn resolves_every_connection() {
+        let w = wire(&plant(&[]), &controller("Real")).unwrap();
+        // Plant outputs in XML order: Mach, V, gamma, h, alpha, q.
+        assert_eq!(w.plant_to_controller.columns, [1, 2, 3, 4, 5]);
+        assert_eq!(w.plant_to_controller.vrs, [10, 11, 12, 13, 14]);
+        assert_eq!(w.controller_to_plant.columns, [0, 1]);
+        assert_eq!(w.controller_to_plant.vrs, [10, 11]);
+        let mut buf = Vec::new();
+        w.plant_to_controller
+            .gather(&[9.0, 1.0, 2.0, 3.0, 4.0, 5.0], &mut buf);
+        assert_eq!(buf, [1.0, 2.0, 3.0, 4.0, 5.0]);
+    }
+
+    #[test]
+    fn rejects_unknown_names_wrong_causality_and_type() {
+        let e = wire(&md("P", &[("V", "output", "Real")]), &controller("Real")).unwrap_err();
+        assert!(
+            matches!(e, ConnectError::Unknown { ref name, .. } if name == "gamma"),
+            "{e}"
+        );
+        let e = wire(&plant(&[]), &controller("Integer")).unwrap_err();
+        assert!(
+            matches!(e, ConnectError::WrongType { ref name, .. } if name == "elevon_cmd"),
+            "{e}"
+        );
+        let mut c = controller("Real");
+        c.variables[0].causality = Causality::Output;
+        let e = wire(&plant(&[]), &c).unwrap_err();
+        assert!(e.to_string().contains("expected input"), "{e}");
+    }
+}

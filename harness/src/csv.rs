@@ -1,0 +1,239 @@
+//! Result CSV (one row per communication point, flushed as it is written so that a run that
+//! fails part-way leaves what it computed) and the input CSV of `ghv simulate` (a time column,
+//! then one column per input by name, zero-order hold between rows).
+
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum CsvError {
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}, line {line}: {message}", path.display())]
+    Parse {
+        path: PathBuf,
+        line: usize,
+        message: String,
+    },
+}
+
+/// A number in the shortest text that reads back to the same `f64`: plain decimals in the
+/// usual range, exponent notation for very small or large magnitudes.
+pub fn format_number(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Writes `t` and one column per value, flushing every row.
+pub struct CsvWriter {
+    out: BufWriter<File>,
+    path: PathBuf,
+    line: String,
+}
+
+impl CsvWriter {
+    /// Creates (truncates) `path` and writes the header `time_column,names...`.
+    pub fn create(path: &Path, time_column: &str, names: &[String]) -> Result<Self, CsvError> {
+        let write_err = |source| CsvError::Write {
+            path: path.to_path_buf(),
+            source,
+        };
+        let file = File::create(path).map_err(write_err)?;
+        let mut w = CsvWriter {
+            out: BufWriter::new(file),
+            path: path.to_path_buf(),
+            line: String::new(),
+        };
+        let header = std::iter::once(time_column)
+            .chain(names.iter().map(String::as_str))
+            .collect::<Vec<_>>()
+            .join(",");
+        w.emit(&header)?;
+        Ok(w)
+    }
+
+    /// Appends one row and flushes it to the file.
+    pub fn write_row(&mut self, t: f64, values: &[f64]) -> Result<(), CsvError> {
+        let mut line = std::mem::take(&mut self.line);
+        line.clear();
+        line.push_str(&format_number(t));
+        for v in values {
+            // Writing to a String cannot fail.
+            let _ = write!(line, ",{}", format_number(*v));
+        }
+        let r = self.emit(&line);
+        self.line = line;
+        r
+    }
+
+    fn emit(&mut self, line: &str) -> Result<(), CsvError> {
+        writeln!(self.out, "{line}")
+            .and_then(|()| self.out.flush())
+            .map_err(|source| CsvError::Write {
+                path: self.path.clone(),
+                source,
+            })
+    }
+}
+
+/// Input signals by name, sampled at given times and held constant until the next row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputTable {
+    pub names: Vec<String>,
+    times: Vec<f64>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl InputTable {
+    pub fn read(path: &Path) -> Result<Self, CsvError> {
+        let text = std::fs::read_to_string(path).map_err(|source| CsvError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses CSV text: header `time,<input>...`, then rows of numbers with non-decreasing time.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, CsvError> {
+        let err = |line: usize, message: String| CsvError::Parse {
+            path: path.to_path_buf(),
+            line,
+            message,
+        };
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty());
+        let (_, header) = lines
+            .next()
+            .ok_or_else(|| err(1, "empty file: expected a header".into()))?;
+        let names: Vec<String> = header
+            .split(',')
+            .skip(1)
+            .map(|s| s.trim().trim_matches('"').to_string())
+            .collect();
+        if names.is_empty() {
+            return Err(err(
+                1,
+                "expected a time column and at least one input column".into(),
+            ));
+        }
+        let mut times = Vec::new();
+        let mut rows = Vec::new();
+        for (n, line) in lines {
+            let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+            if cells.len() != names.len() + 1 {
+                return Err(err(
+                    n,
+                    format!("{} cells, expected {}", cells.len(), names.len() + 1),
+                ));
+            }
+            let nums = cells
+                .iter()
+                .map(|c| {
+                    c.parse::<f64>()
+                        .map_err(|_| err(n, format!("{c:?} is not a number")))
+                })
+                .collect::<Result<Vec<f64>, _>>()?;
+            let t = nums[0];
+            if !t.is_finite() || times.last().is_some_and(|&last| t < last) {
+                return Err(err(n, format!("time {t} is not finite and non-decreasing")));
+            }
+            times.push(t);
+            rows.push(nums[1..].to_vec());
+        }
+        if rows.is_empty() {
+            return Err(err(2, "no data rows".into()));
+        }
+        Ok(InputTable { names, times, rows })
+    }
+
+    /// The values held at `t`: the last row whose time is at or before `t` (within a relative
+    /// 1e-9, so a row meant for a communication point is not missed by rounding), or the first
+    /// row before it starts.
+    pub fn at(&self, t: f64) -> &[f64] {
+        let tol = 1e-9 * t.abs().max(1.0);
+        let i = self.times.partition_point(|&ti| ti <= t + tol);
+        &self.rows[i.saturating_sub(1)]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_round_trip_in_short_form() {
+        for x in [
+            0.0,
+            1.0,
+            -2.5,
+            0.1,
+            1.0 / 3.0,
+            3026.0,
+            1e-7,
+            6.02e23,
+            -1e-300,
+        ] {
+            let s = format_number(x);
+            assert_eq!(s.parse::<f64>().unwrap(), x, "{s}");
+        }
+        assert_eq!(format_number(3026.0), "3026");
+        assert_eq!(format_number(1e-7), "1e-7");
+    }
+
+    #[test]
+    fn input_table_holds_values_between_rows() {
+        let t =
+            InputTable::parse("time,u,w\n0,1,10\n0.5,2,20\n1,3,30\n", Path::new("in.csv")).unwrap();
+        assert_eq!(t.names, ["u", "w"]);
+        assert_eq!(t.at(-1.0), [1.0, 10.0]);
+        assert_eq!(t.at(0.0), [1.0, 10.0]);
+        assert_eq!(t.at(0.49), [1.0, 10.0]);
+        assert_eq!(t.at(50.0 * 0.01), [2.0, 20.0]);
+        assert_eq!(t.at(0.5 - 1e-12), [2.0, 20.0]);
+        assert_eq!(t.at(7.0), [3.0, 30.0]);
+    }
+
+    #[test]
+    fn input_table_rejects_bad_text_with_the_line() {
+        let p = Path::new("in.csv");
+        let e = InputTable::parse("time,u\n0,1\n1,x\n", p).unwrap_err();
+        assert!(e.to_string().contains("line 3"), "{e}");
+        let e = InputTable::parse("time,u\n1,1\n0,2\n", p).unwrap_err();
+        assert!(e.to_string().contains("non-decreasing"), "{e}");
+        assert!(InputTable::parse("time,u\n0,1,2\n", p).is_err());
+        assert!(InputTable::parse("time\n0\n", p).is_err());
+        assert!(InputTable::parse("", p).is_err());
+    }
+
+    #[test]
+    fn writer_reports_unwritable_paths() {
+        let e = CsvWriter::create(Path::new("/nonexistent-dir/out.csv"), "time", &[]).err();
+        assert!(e.unwrap().to_string().contains("/nonexistent-dir/out.csv"));
+    }
+
+    #[test]
+    fn writer_writes_header_and_rows() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("o.csv");
+        let mut w = CsvWriter::create(&p, "t", &["a".into(), "b".into()]).unwrap();
+        w.write_row(0.5, &[1.0, 0.25]).unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "t,a,b\n0.5,1,0.25\n");
+    }
+}

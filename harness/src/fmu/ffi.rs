@@ -1,0 +1,146 @@
+//! The C side of FMI 2.0 Co-Simulation as this master calls it: our own minimal type
+//! definitions (FMI 2.0 §2.1) and the table of every `fmi2*` function, resolved once at load.
+//!
+//! Own definitions rather than `fmi-sys`: the subset is small, and defining the logger as a
+//! non-variadic function pointer is what lets us implement it in stable Rust (see
+//! [`Logger`]).
+
+use std::ffi::{c_char, c_int, c_uint, c_void};
+
+pub type Component = *mut c_void;
+pub type ComponentEnvironment = *mut c_void;
+pub type ValueReference = c_uint;
+pub type Status = c_int;
+pub type Boolean = c_int;
+pub type Str = *const c_char;
+
+pub const OK: Status = 0;
+pub const WARNING: Status = 1;
+pub const DISCARD: Status = 2;
+pub const ERROR: Status = 3;
+pub const FATAL: Status = 4;
+pub const PENDING: Status = 5;
+
+/// `fmi2CoSimulation` of `fmi2Type`.
+pub const CO_SIMULATION: c_int = 1;
+pub const FALSE: Boolean = 0;
+pub const TRUE: Boolean = 1;
+
+/// `fmi2CallbackLogger`. The standard declares it variadic (`message, ...`); we receive only
+/// the fixed arguments and use `message` as it is. On the System V x86-64 ABI (linux64, the
+/// only platform this master loads) a variadic caller passes the fixed arguments exactly as for
+/// a non-variadic callee, so this is sound; we merely ignore any printf arguments.
+pub type Logger = unsafe extern "C" fn(ComponentEnvironment, Str, Status, Str, Str);
+pub type AllocateMemory = unsafe extern "C" fn(usize, usize) -> *mut c_void;
+pub type FreeMemory = unsafe extern "C" fn(*mut c_void);
+pub type StepFinished = unsafe extern "C" fn(ComponentEnvironment, Status);
+
+/// `fmi2CallbackFunctions`; must stay at one address for the instance's life.
+#[repr(C)]
+pub struct CallbackFunctions {
+    pub logger: Logger,
+    pub allocate_memory: AllocateMemory,
+    pub free_memory: FreeMemory,
+    pub step_finished: Option<StepFinished>,
+    pub component_environment: ComponentEnvironment,
+}
+
+extern "C" {
+    /// The C library's allocator, as the standard expects for `allocateMemory`.
+    pub fn calloc(n: usize, size: usize) -> *mut c_void;
+    pub fn free(p: *mut c_void);
+}
+
+pub type InstantiateFn = unsafe extern "C" fn(
+    Str,
+    c_int,
+    Str,
+    Str,
+    *const CallbackFunctions,
+    Boolean,
+    Boolean,
+) -> Component;
+pub type ComponentFn = unsafe extern "C" fn(Component) -> Status;
+pub type FreeInstanceFn = unsafe extern "C" fn(Component);
+pub type SetupExperimentFn =
+    unsafe extern "C" fn(Component, Boolean, f64, f64, Boolean, f64) -> Status;
+pub type GetRealFn =
+    unsafe extern "C" fn(Component, *const ValueReference, usize, *mut f64) -> Status;
+pub type SetRealFn =
+    unsafe extern "C" fn(Component, *const ValueReference, usize, *const f64) -> Status;
+pub type GetIntFn =
+    unsafe extern "C" fn(Component, *const ValueReference, usize, *mut c_int) -> Status;
+pub type SetIntFn =
+    unsafe extern "C" fn(Component, *const ValueReference, usize, *const c_int) -> Status;
+pub type DoStepFn = unsafe extern "C" fn(Component, f64, f64, Boolean) -> Status;
+
+/// Every function an FMI 2.0 Co-Simulation FMU must export (FMI 2.0 §2.1 and §4.2). All are
+/// resolved at load so that an incomplete binary is rejected before anything runs, as other
+/// masters (FMPy) do; the ones this master never calls are only checked for presence.
+pub const REQUIRED_SYMBOLS: [&str; 34] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+/// The functions this master calls, as typed pointers.
+#[derive(Clone, Copy)]
+pub struct Functions {
+    pub instantiate: InstantiateFn,
+    pub free_instance: FreeInstanceFn,
+    pub setup_experiment: SetupExperimentFn,
+    pub enter_initialization_mode: ComponentFn,
+    pub exit_initialization_mode: ComponentFn,
+    pub terminate: ComponentFn,
+    pub get_real: GetRealFn,
+    pub set_real: SetRealFn,
+    pub get_integer: GetIntFn,
+    pub set_integer: SetIntFn,
+    pub get_boolean: GetIntFn,
+    pub set_boolean: SetIntFn,
+    pub do_step: DoStepFn,
+}
+
+/// The standard's name of a status, for messages.
+pub fn status_name(status: Status) -> &'static str {
+    match status {
+        OK => "fmi2OK",
+        WARNING => "fmi2Warning",
+        DISCARD => "fmi2Discard",
+        ERROR => "fmi2Error",
+        FATAL => "fmi2Fatal",
+        PENDING => "fmi2Pending",
+        _ => "an unknown status",
+    }
+}

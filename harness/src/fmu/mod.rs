@@ -1,0 +1,534 @@
+//! FMU import: unpack a `.fmu`, read its `modelDescription.xml`, load
+//! `binaries/linux64/<modelIdentifier>.so` with every `fmi2*` symbol resolved up front, and
+//! drive instances through a safe type. This module (with [`ffi`]) is the harness's only
+//! `unsafe` code: each call passes pointers that live for the call, and an [`Instance`] keeps its
+//! library and callback block alive until it frees itself on drop.
+
+mod ffi;
+
+use crate::model_description::{ModelDescription, ModelDescriptionError, VarType};
+use std::ffi::{c_int, CStr, CString};
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+/// Why an FMU could not be loaded or a call into it failed.
+#[derive(Debug, thiserror::Error)]
+pub enum FmuError {
+    #[error("cannot read {}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{} is not a readable FMU (zip) archive: {source}", path.display())]
+    Zip {
+        path: PathBuf,
+        source: zip::result::ZipError,
+    },
+    #[error("{}: {source}", path.display())]
+    Description {
+        path: PathBuf,
+        source: ModelDescriptionError,
+    },
+    #[error("{} has no binary binaries/linux64/{identifier}.so", path.display())]
+    MissingBinary { path: PathBuf, identifier: String },
+    #[error("cannot load {}: {source}", path.display())]
+    Load {
+        path: PathBuf,
+        source: libloading::Error,
+    },
+    #[error("{} does not export {symbol}, which FMI 2.0 Co-Simulation requires", path.display())]
+    MissingSymbol { path: PathBuf, symbol: &'static str },
+    #[error("{instance}: {call} returned {status}{}", detail.as_deref().map(|d| format!(": {d}")).unwrap_or_default())]
+    Status {
+        instance: String,
+        call: String,
+        status: &'static str,
+        /// The FMU's last log message at Discard level or worse, if it logged one.
+        detail: Option<String>,
+    },
+    #[error("{instance}: fmi2Instantiate failed (returned NULL){}", detail.as_deref().map(|d| format!(": {d}")).unwrap_or_default())]
+    Instantiate {
+        instance: String,
+        detail: Option<String>,
+    },
+    #[error("{0} contains a NUL byte and cannot be passed to C")]
+    Nul(String),
+}
+
+/// A value of one of the base types this master exchanges.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+impl Value {
+    /// Parses `text` as a value of base type `ty` (`true`/`false`/`1`/`0` for Boolean).
+    pub fn parse(ty: VarType, text: &str) -> Option<Value> {
+        let t = text.trim();
+        match ty {
+            VarType::Real => t.parse().ok().map(Value::Real),
+            VarType::Integer | VarType::Enumeration => t.parse().ok().map(Value::Integer),
+            VarType::Boolean => match t {
+                "true" | "1" => Some(Value::Boolean(true)),
+                "false" | "0" => Some(Value::Boolean(false)),
+                _ => None,
+            },
+            VarType::String => None,
+        }
+    }
+}
+
+/// How a `fmi2DoStep` that did not fail ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepResult {
+    /// `fmi2OK` or `fmi2Warning` (warnings reach the log).
+    Completed,
+    /// `fmi2Discard`: the slave could not complete the step; the text is its last complaint.
+    Discarded(String),
+}
+
+struct Library {
+    path: PathBuf,
+    fns: ffi::Functions,
+    // Declared last so that it is dropped after every use of `fns`.
+    _lib: libloading::Library,
+}
+
+/// An unpacked FMU with its model description read and its binary loaded.
+pub struct Fmu {
+    pub description: ModelDescription,
+    library: Arc<Library>,
+    resource_uri: CString,
+    guid: CString,
+    /// The archive's name, for messages.
+    pub label: String,
+    // Dropped last: the loaded library file lives in here.
+    _dir: tempfile::TempDir,
+}
+
+impl Fmu {
+    /// Unpacks `path` into a temporary folder, validates its `modelDescription.xml`, and loads
+    /// `binaries/linux64/<modelIdentifier>.so`, resolving every required `fmi2*` symbol.
+    pub fn open(path: &Path) -> Result<Fmu, FmuError> {
+        let io_err = |p: &Path| {
+            let p = p.to_path_buf();
+            move |source| FmuError::Io { path: p, source }
+        };
+        let file = File::open(path).map_err(io_err(path))?;
+        let zip_err = |source| FmuError::Zip {
+            path: path.to_path_buf(),
+            source,
+        };
+        let mut archive = zip::ZipArchive::new(file).map_err(zip_err)?;
+        let dir = tempfile::Builder::new()
+            .prefix("ghv-fmu-")
+            .tempdir()
+            .map_err(io_err(&std::env::temp_dir()))?;
+        archive.extract(dir.path()).map_err(zip_err)?;
+
+        let xml_path = dir.path().join("modelDescription.xml");
+        let xml = std::fs::read_to_string(&xml_path).map_err(|source| FmuError::Io {
+            path: path.join("modelDescription.xml"),
+            source,
+        })?;
+        let description =
+            ModelDescription::parse(&xml).map_err(|source| FmuError::Description {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        let so = dir
+            .path()
+            .join("binaries/linux64")
+            .join(format!("{}.so", description.model_identifier));
+        if !so.is_file() {
+            return Err(FmuError::MissingBinary {
+                path: path.to_path_buf(),
+                identifier: description.model_identifier.clone(),
+            });
+        }
+        let library = Library::load(&so, path)?;
+        let resource_uri = CString::new(file_uri(&dir.path().join("resources")))
+            .map_err(|_| FmuError::Nul(dir.path().display().to_string()))?;
+        let guid = CString::new(description.guid.clone())
+            .map_err(|_| FmuError::Nul(format!("guid {}", description.guid)))?;
+        Ok(Fmu {
+            description,
+            library: Arc::new(library),
+            resource_uri,
+            guid,
+            label: path.display().to_string(),
+            _dir: dir,
+        })
+    }
+
+    /// `fmi2Instantiate` as a Co-Simulation slave, invisible, with logging on (messages go to
+    /// the `log` facade; filter them there).
+    pub fn instantiate(&self, instance_name: &str) -> Result<Instance, FmuError> {
+        let name_c =
+            CString::new(instance_name).map_err(|_| FmuError::Nul(instance_name.to_string()))?;
+        let sink = Box::new(LogSink::default());
+        let callbacks = Box::new(ffi::CallbackFunctions {
+            logger: log_message,
+            allocate_memory: ffi::calloc,
+            free_memory: ffi::free,
+            step_finished: None,
+            component_environment: &*sink as *const LogSink as ffi::ComponentEnvironment,
+        });
+        // SAFETY: every pointer is valid for the call; `callbacks` and `sink` are boxed and
+        // owned by the returned instance, so they outlive the component, as FMI 2.0 requires.
+        let component = unsafe {
+            (self.library.fns.instantiate)(
+                name_c.as_ptr(),
+                ffi::CO_SIMULATION,
+                self.guid.as_ptr(),
+                self.resource_uri.as_ptr(),
+                &*callbacks,
+                ffi::FALSE,
+                ffi::TRUE,
+            )
+        };
+        if component.is_null() {
+            return Err(FmuError::Instantiate {
+                instance: instance_name.to_string(),
+                detail: sink.take(),
+            });
+        }
+        Ok(Instance {
+            component,
+            name: instance_name.to_string(),
+            library: Arc::clone(&self.library),
+            _callbacks: callbacks,
+            sink,
+        })
+    }
+}
+
+impl Library {
+    fn load(so: &Path, archive: &Path) -> Result<Library, FmuError> {
+        // SAFETY: loading runs the library's initialisers; an FMU binary is trusted code by
+        // the nature of co-simulation.
+        let lib = unsafe { libloading::Library::new(so) }.map_err(|source| FmuError::Load {
+            path: archive.to_path_buf(),
+            source,
+        })?;
+        for name in ffi::REQUIRED_SYMBOLS {
+            // SAFETY: only the address is looked up, never called through this type.
+            unsafe { symbol::<*const ()>(&lib, archive, name) }?;
+        }
+        // SAFETY: each type is the signature FMI 2.0 gives that function name.
+        let fns = unsafe {
+            ffi::Functions {
+                instantiate: symbol(&lib, archive, "fmi2Instantiate")?,
+                free_instance: symbol(&lib, archive, "fmi2FreeInstance")?,
+                setup_experiment: symbol(&lib, archive, "fmi2SetupExperiment")?,
+                enter_initialization_mode: symbol(&lib, archive, "fmi2EnterInitializationMode")?,
+                exit_initialization_mode: symbol(&lib, archive, "fmi2ExitInitializationMode")?,
+                terminate: symbol(&lib, archive, "fmi2Terminate")?,
+                get_real: symbol(&lib, archive, "fmi2GetReal")?,
+                set_real: symbol(&lib, archive, "fmi2SetReal")?,
+                get_integer: symbol(&lib, archive, "fmi2GetInteger")?,
+                set_integer: symbol(&lib, archive, "fmi2SetInteger")?,
+                get_boolean: symbol(&lib, archive, "fmi2GetBoolean")?,
+                set_boolean: symbol(&lib, archive, "fmi2SetBoolean")?,
+                do_step: symbol(&lib, archive, "fmi2DoStep")?,
+            }
+        };
+        Ok(Library {
+            path: so.to_path_buf(),
+            fns,
+            _lib: lib,
+        })
+    }
+}
+
+/// A function pointer of type `T` for `name`.
+///
+/// # Safety
+/// `T` must be the C signature of `name`, and the pointer must not outlive `lib`.
+unsafe fn symbol<T: Copy>(
+    lib: &libloading::Library,
+    archive: &Path,
+    name: &'static str,
+) -> Result<T, FmuError> {
+    // SAFETY: forwarded to the caller.
+    unsafe { lib.get::<T>(name.as_bytes()) }
+        .map(|s| *s)
+        .map_err(|_| FmuError::MissingSymbol {
+            path: archive.to_path_buf(),
+            symbol: name,
+        })
+}
+
+/// `file://` URI of a local path (RFC 8089), percent-encoding what a URI path may not hold.
+fn file_uri(path: &Path) -> String {
+    let mut uri = String::from("file://");
+    for b in path.to_string_lossy().bytes() {
+        if b.is_ascii_alphanumeric() || b"/-._~".contains(&b) {
+            uri.push(b as char);
+        } else {
+            uri.push_str(&format!("%{b:02X}"));
+        }
+    }
+    uri
+}
+
+/// Where an instance's log callback leaves its last complaint, so that a failing call's error
+/// can say why.
+#[derive(Default)]
+struct LogSink {
+    last_problem: Mutex<Option<String>>,
+}
+
+impl LogSink {
+    fn take(&self) -> Option<String> {
+        self.last_problem.lock().ok().and_then(|mut m| m.take())
+    }
+}
+
+fn c_text(p: ffi::Str) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        // SAFETY: the FMU passes NUL-terminated strings valid for the callback's duration.
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
+
+/// The `fmi2CallbackLogger` given to every instance: routes the message to the `log` facade
+/// (target `fmu`) at the level of its status.
+unsafe extern "C" fn log_message(
+    env: ffi::ComponentEnvironment,
+    instance: ffi::Str,
+    status: ffi::Status,
+    category: ffi::Str,
+    message: ffi::Str,
+) {
+    let (instance, category, message) = (c_text(instance), c_text(category), c_text(message));
+    match status {
+        ffi::OK | ffi::PENDING => log::info!(target: "fmu", "{instance} [{category}] {message}"),
+        ffi::WARNING => log::warn!(target: "fmu", "{instance} [{category}] {message}"),
+        _ => {
+            log::error!(target: "fmu", "{instance} [{category}] {message}");
+            if !env.is_null() {
+                // SAFETY: `env` is the boxed `LogSink` of the instance, alive while it exists.
+                let sink = unsafe { &*(env as *const LogSink) };
+                if let Ok(mut last) = sink.last_problem.lock() {
+                    *last = Some(message);
+                }
+            }
+        }
+    }
+}
+
+/// A live FMI 2.0 Co-Simulation instance; `fmi2FreeInstance` on drop.
+pub struct Instance {
+    component: ffi::Component,
+    name: String,
+    library: Arc<Library>,
+    _callbacks: Box<ffi::CallbackFunctions>,
+    sink: Box<LogSink>,
+}
+
+impl Instance {
+    /// The instance name given at instantiation.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn check(&self, call: impl FnOnce() -> String, status: ffi::Status) -> Result<(), FmuError> {
+        match status {
+            ffi::OK | ffi::WARNING => {
+                self.sink.take();
+                Ok(())
+            }
+            _ => Err(self.status_error(call(), status)),
+        }
+    }
+
+    fn status_error(&self, call: String, status: ffi::Status) -> FmuError {
+        FmuError::Status {
+            instance: self.name.clone(),
+            call,
+            status: ffi::status_name(status),
+            detail: self.sink.take(),
+        }
+    }
+
+    /// `fmi2SetupExperiment` without tolerance; `stop_time` when the master knows it.
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), FmuError> {
+        let (defined, stop) = match stop {
+            Some(t) => (ffi::TRUE, t),
+            None => (ffi::FALSE, 0.0),
+        };
+        // SAFETY: valid component; scalars only.
+        let s = unsafe {
+            (self.library.fns.setup_experiment)(
+                self.component,
+                ffi::FALSE,
+                0.0,
+                start,
+                defined,
+                stop,
+            )
+        };
+        self.check(|| "fmi2SetupExperiment".into(), s)
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Result<(), FmuError> {
+        // SAFETY: valid component.
+        let s = unsafe { (self.library.fns.enter_initialization_mode)(self.component) };
+        self.check(|| "fmi2EnterInitializationMode".into(), s)
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
+        // SAFETY: valid component.
+        let s = unsafe { (self.library.fns.exit_initialization_mode)(self.component) };
+        self.check(|| "fmi2ExitInitializationMode".into(), s)
+    }
+
+    pub fn terminate(&mut self) -> Result<(), FmuError> {
+        // SAFETY: valid component.
+        let s = unsafe { (self.library.fns.terminate)(self.component) };
+        self.check(|| "fmi2Terminate".into(), s)
+    }
+
+    /// `fmi2GetReal` of `vrs` into `out` (same length).
+    pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmuError> {
+        assert_eq!(vrs.len(), out.len(), "one value per value reference");
+        // SAFETY: both buffers hold `vrs.len()` elements for the call.
+        let s = unsafe {
+            (self.library.fns.get_real)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
+        };
+        self.check(|| "fmi2GetReal".into(), s)
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        // SAFETY: both buffers hold `vrs.len()` elements for the call.
+        let s = unsafe {
+            (self.library.fns.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.check(|| "fmi2SetReal".into(), s)
+    }
+
+    /// `fmi2GetInteger` (also used for `fmi2GetBoolean` values through [`Self::get_boolean`]).
+    pub fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmuError> {
+        assert_eq!(vrs.len(), out.len(), "one value per value reference");
+        // SAFETY: both buffers hold `vrs.len()` elements for the call.
+        let s = unsafe {
+            (self.library.fns.get_integer)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                out.as_mut_ptr(),
+            )
+        };
+        self.check(|| "fmi2GetInteger".into(), s)
+    }
+
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        // SAFETY: both buffers hold `vrs.len()` elements for the call.
+        let s = unsafe {
+            (self.library.fns.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.check(|| "fmi2SetInteger".into(), s)
+    }
+
+    /// `fmi2GetBoolean`; `fmi2Boolean` is a C `int`.
+    pub fn get_boolean(&self, vrs: &[u32], out: &mut [bool]) -> Result<(), FmuError> {
+        let mut raw: Vec<c_int> = vec![0; vrs.len()];
+        // SAFETY: both buffers hold `vrs.len()` elements for the call.
+        let s = unsafe {
+            (self.library.fns.get_boolean)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                raw.as_mut_ptr(),
+            )
+        };
+        self.check(|| "fmi2GetBoolean".into(), s)?;
+        for (o, r) in out.iter_mut().zip(raw) {
+            *o = r != ffi::FALSE;
+        }
+        Ok(())
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
+        let raw: Vec<c_int> = values
+            .iter()
+            .map(|&b| if b { ffi::TRUE } else { ffi::FALSE })
+            .collect();
+        assert_eq!(vrs.len(), raw.len(), "one value per value reference");
+        // SAFETY: both buffers hold `vrs.len()` elements for the call.
+        let s = unsafe {
+            (self.library.fns.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_ptr())
+        };
+        self.check(|| "fmi2SetBoolean".into(), s)
+    }
+
+    /// Sets one variable of any supported type.
+    pub fn set_value(&mut self, vr: u32, value: Value) -> Result<(), FmuError> {
+        match value {
+            Value::Real(x) => self.set_real(&[vr], &[x]),
+            Value::Integer(i) => self.set_integer(&[vr], &[i]),
+            Value::Boolean(b) => self.set_boolean(&[vr], &[b]),
+        }
+    }
+
+    /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)`: `Discard` is an outcome,
+    /// `Error`/`Fatal`/`Pending` are errors (this master never asks for asynchronous steps).
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<StepResult, FmuError> {
+        // SAFETY: valid component; scalars only.
+        let s = unsafe { (self.library.fns.do_step)(self.component, t, h, ffi::TRUE) };
+        match s {
+            ffi::OK | ffi::WARNING => Ok(StepResult::Completed),
+            ffi::DISCARD => Ok(StepResult::Discarded(
+                self.sink
+                    .take()
+                    .unwrap_or_else(|| "no reason logged".to_string()),
+            )),
+            _ => Err(self.status_error(format!("fmi2DoStep at t = {t} s"), s)),
+        }
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        log::debug!(target: "fmu", "freeing {} of {}", self.name, self.library.path.display());
+        // SAFETY: the component came from this library's fmi2Instantiate and is freed once.
+        unsafe { (self.library.fns.free_instance)(self.component) };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn file_uri_encodes_unsafe_bytes() {
+        assert_eq!(file_uri(Path::new("/tmp/a b/r")), "file:///tmp/a%20b/r");
+    }
+
+    #[test]
+    fn values_parse_by_type() {
+        assert_eq!(Value::parse(VarType::Real, " 2.5"), Some(Value::Real(2.5)));
+        assert_eq!(Value::parse(VarType::Integer, "3"), Some(Value::Integer(3)));
+        assert_eq!(Value::parse(VarType::Integer, "3.5"), None);
+        assert_eq!(
+            Value::parse(VarType::Boolean, "1"),
+            Some(Value::Boolean(true))
+        );
+        assert_eq!(Value::parse(VarType::Boolean, "yes"), None);
+        assert_eq!(Value::parse(VarType::String, "x"), None);
+    }
+
+    #[test]
+    fn opening_a_missing_file_names_it() {
+        let err = Fmu::open(Path::new("/nonexistent/x.fmu")).err().unwrap();
+        assert!(err.to_string().contains("/nonexistent/x.fmu"), "{err}");
+    }
+}

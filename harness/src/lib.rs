@@ -1,0 +1,11 @@
+//! `ghv`: an FMI 2.0 Co-Simulation master for the two FMUs of ghv-fmi (and any other FMI 2.0
+//! CS FMU for `linux64`), with the paper's case, its metrics, figures and claims.
+
+pub mod cli;
+pub mod connect;
+pub mod csv;
+pub mod fmu;
+pub mod master;
+pub mod model_description;
+pub mod pack;
+pub mod summary;

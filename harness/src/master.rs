@@ -1,0 +1,334 @@
+//! Fixed-step stepping of FMI 2.0 Co-Simulation slaves: the communication grid, reading every
+//! output into a row, setting parameters by name, and `ghv simulate` (one FMU, like the
+//! standard's `fmusim`).
+
+use crate::csv::{CsvError, CsvWriter, InputTable};
+use crate::fmu::{Fmu, FmuError, Instance, StepResult, Value};
+use crate::model_description::{Causality, ModelDescription, VarType};
+
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    #[error(transparent)]
+    Fmu(#[from] FmuError),
+    #[error(transparent)]
+    Csv(#[from] CsvError),
+    #[error("{model} has no variable {name}")]
+    UnknownVariable { model: String, name: String },
+    #[error(
+        "{model}: {name} is {causality}, so it cannot be set (only parameters and inputs can)"
+    )]
+    NotSettable {
+        model: String,
+        name: String,
+        causality: &'static str,
+    },
+    #[error(
+        "{model}: {name} is not an input (it is {causality}), so an input column cannot drive it"
+    )]
+    NotAnInput {
+        model: String,
+        name: String,
+        causality: &'static str,
+    },
+    #[error("{model}: {text:?} is not a valid {ty:?} value for {name}")]
+    BadValue {
+        model: String,
+        name: String,
+        ty: VarType,
+        text: String,
+    },
+    #[error("--set expects name=value, got {0:?}")]
+    BadAssignment(String),
+    #[error("the stop time ({t_end}) and step ({step}) must be finite and positive")]
+    BadGrid { t_end: f64, step: f64 },
+    #[error("{instance} discarded the step at t = {t} s: {reason}")]
+    Discarded {
+        instance: String,
+        t: f64,
+        reason: String,
+    },
+}
+
+/// Communication points t_k = k·h for k = 0…n, the last one clipped to `t_end`. Each point is
+/// computed from k, never by accumulating h, so rounding does not drift.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeGrid {
+    pub step: f64,
+    pub t_end: f64,
+    /// Number of steps.
+    pub n: usize,
+}
+
+impl TimeGrid {
+    pub fn new(t_end: f64, step: f64) -> Result<Self, SimError> {
+        if !(t_end.is_finite() && step.is_finite() && t_end > 0.0 && step > 0.0) {
+            return Err(SimError::BadGrid { t_end, step });
+        }
+        // A t_end that is a whole number of steps up to rounding gets exactly that many.
+        let n = (t_end / step - 1e-9).ceil().max(1.0) as usize;
+        Ok(TimeGrid { step, t_end, n })
+    }
+
+    /// t_k.
+    pub fn t(&self, k: usize) -> f64 {
+        if k >= self.n {
+            self.t_end
+        } else {
+            k as f64 * self.step
+        }
+    }
+}
+
+/// Reads every output of one instance, in the model description's order, as `f64`
+/// (Integer and Enumeration as their value, Boolean as 0/1; String outputs are not recorded).
+pub struct OutputReader {
+    pub names: Vec<String>,
+    /// For each column: its base type and position in that type's value-reference list.
+    slots: Vec<(VarType, usize)>,
+    real_vrs: Vec<u32>,
+    int_vrs: Vec<u32>,
+    bool_vrs: Vec<u32>,
+    reals: Vec<f64>,
+    ints: Vec<i32>,
+    bools: Vec<bool>,
+}
+
+impl OutputReader {
+    pub fn new(md: &ModelDescription) -> Self {
+        let mut r = OutputReader {
+            names: Vec::new(),
+            slots: Vec::new(),
+            real_vrs: Vec::new(),
+            int_vrs: Vec::new(),
+            bool_vrs: Vec::new(),
+            reals: Vec::new(),
+            ints: Vec::new(),
+            bools: Vec::new(),
+        };
+        for v in md.with_causality(Causality::Output) {
+            let list = match v.ty {
+                VarType::Real => &mut r.real_vrs,
+                VarType::Integer | VarType::Enumeration => &mut r.int_vrs,
+                VarType::Boolean => &mut r.bool_vrs,
+                VarType::String => {
+                    log::warn!("String output {} is not recorded", v.name);
+                    continue;
+                }
+            };
+            r.slots.push((v.ty, list.len()));
+            list.push(v.value_reference);
+            r.names.push(v.name.clone());
+        }
+        r.reals = vec![0.0; r.real_vrs.len()];
+        r.ints = vec![0; r.int_vrs.len()];
+        r.bools = vec![false; r.bool_vrs.len()];
+        r
+    }
+
+    /// Index of output `name` in a row.
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
+    }
+
+    /// Reads all outputs into `row` (resized to the number of columns).
+    pub fn read(&mut self, inst: &Instance, row: &mut Vec<f64>) -> Result<(), FmuError> {
+        if !self.real_vrs.is_empty() {
+            inst.get_real(&self.real_vrs, &mut self.reals)?;
+        }
+        if !self.int_vrs.is_empty() {
+            inst.get_integer(&self.int_vrs, &mut self.ints)?;
+        }
+        if !self.bool_vrs.is_empty() {
+            inst.get_boolean(&self.bool_vrs, &mut self.bools)?;
+        }
+        row.clear();
+        row.extend(self.slots.iter().map(|&(ty, i)| match ty {
+            VarType::Real => self.reals[i],
+            VarType::Boolean => f64::from(u8::from(self.bools[i])),
+            _ => f64::from(self.ints[i]),
+        }));
+        Ok(())
+    }
+}
+
+/// Splits `name=value`.
+pub fn parse_assignment(text: &str) -> Result<(String, String), SimError> {
+    text.split_once('=')
+        .map(|(n, v)| (n.trim().to_string(), v.trim().to_string()))
+        .filter(|(n, _)| !n.is_empty())
+        .ok_or_else(|| SimError::BadAssignment(text.to_string()))
+}
+
+/// Resolves `name` to a settable variable (parameter or input) and parses `text` for it.
+pub fn settable(md: &ModelDescription, name: &str, text: &str) -> Result<(u32, Value), SimError> {
+    let v = md.variable(name).ok_or_else(|| SimError::UnknownVariable {
+        model: md.model_name.clone(),
+        name: name.to_string(),
+    })?;
+    if !matches!(v.causality, Causality::Parameter | Causality::Input) {
+        return Err(SimError::NotSettable {
+            model: md.model_name.clone(),
+            name: name.to_string(),
+            causality: v.causality.as_str(),
+        });
+    }
+    let value = Value::parse(v.ty, text).ok_or_else(|| SimError::BadValue {
+        model: md.model_name.clone(),
+        name: name.to_string(),
+        ty: v.ty,
+        text: text.to_string(),
+    })?;
+    Ok((v.value_reference, value))
+}
+
+/// Value references of the Real inputs that an input table's columns drive, in column order.
+fn input_vrs(md: &ModelDescription, table: &InputTable) -> Result<Vec<u32>, SimError> {
+    table
+        .names
+        .iter()
+        .map(|name| {
+            let v = md.variable(name).ok_or_else(|| SimError::UnknownVariable {
+                model: md.model_name.clone(),
+                name: name.clone(),
+            })?;
+            if v.causality != Causality::Input {
+                return Err(SimError::NotAnInput {
+                    model: md.model_name.clone(),
+                    name: name.clone(),
+                    causality: v.causality.as_str(),
+                });
+            }
+            if v.ty != VarType::Real {
+                return Err(SimError::BadValue {
+                    model: md.model_name.clone(),
+                    name: name.clone(),
+                    ty: v.ty,
+                    text: "a Real input column".into(),
+                });
+            }
+            Ok(v.value_reference)
+        })
+        .collect()
+}
+
+/// What `ghv simulate` was asked to do.
+pub struct SimulateRequest<'a> {
+    pub sets: &'a [(String, String)],
+    pub input: Option<&'a InputTable>,
+    pub grid: TimeGrid,
+}
+
+/// Simulates one FMU from t = 0 on `grid`, writing `time` and every output per communication
+/// point to `out`. Inputs from the table are set before each step (zero-order hold). Returns
+/// the number of rows written; on an error the rows so far are already in the file.
+pub fn simulate(fmu: &Fmu, req: &SimulateRequest, out: &mut CsvWriter) -> Result<usize, SimError> {
+    let md = &fmu.description;
+    let assignments = req
+        .sets
+        .iter()
+        .map(|(n, v)| settable(md, n, v))
+        .collect::<Result<Vec<_>, _>>()?;
+    let inputs = match req.input {
+        Some(table) => Some((table, input_vrs(md, table)?)),
+        None => None,
+    };
+    let mut reader = OutputReader::new(md);
+    let mut inst = fmu.instantiate(&md.model_identifier)?;
+    inst.setup_experiment(0.0, Some(req.grid.t_end))?;
+    for &(vr, value) in &assignments {
+        inst.set_value(vr, value)?;
+    }
+    inst.enter_initialization_mode()?;
+    let apply_inputs = |inst: &mut Instance, t: f64| -> Result<(), FmuError> {
+        match &inputs {
+            Some((table, vrs)) => inst.set_real(vrs, table.at(t)),
+            None => Ok(()),
+        }
+    };
+    apply_inputs(&mut inst, 0.0)?;
+    inst.exit_initialization_mode()?;
+    let mut row = Vec::new();
+    reader.read(&inst, &mut row)?;
+    out.write_row(0.0, &row)?;
+    for k in 0..req.grid.n {
+        let (t, t_next) = (req.grid.t(k), req.grid.t(k + 1));
+        apply_inputs(&mut inst, t)?;
+        if let StepResult::Discarded(reason) = inst.do_step(t, t_next - t)? {
+            return Err(SimError::Discarded {
+                instance: inst.name().to_string(),
+                t,
+                reason,
+            });
+        }
+        reader.read(&inst, &mut row)?;
+        out.write_row(t_next, &row)?;
+    }
+    inst.terminate()?;
+    Ok(req.grid.n + 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_points_are_multiples_of_the_step() {
+        let g = TimeGrid::new(400.0, 0.01).unwrap();
+        assert_eq!(g.n, 40_000);
+        assert_eq!(g.t(12_345), 12_345.0 * 0.01);
+        assert_eq!(g.t(g.n), 400.0);
+        let g = TimeGrid::new(1.05, 0.1).unwrap();
+        assert_eq!(g.n, 11);
+        assert_eq!(g.t(11), 1.05);
+        assert!(TimeGrid::new(1.0, 0.0).is_err());
+        assert!(TimeGrid::new(f64::NAN, 0.1).is_err());
+    }
+
+    #[test]
+    fn assignments_split_at_the_first_equals() {
+        assert_eq!(
+            parse_assignment("tau = 0.3").unwrap(),
+            ("tau".to_string(), "0.3".to_string())
+        );
+        assert!(parse_assignment("tau").is_err());
+        assert!(parse_assignment("=1").is_err());
+    }
+
+    fn md() -> ModelDescription {
+        ModelDescription::parse(
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="g">
+            <CoSimulation modelIdentifier="M"/>
+            <ModelVariables>
+              <ScalarVariable name="p" valueReference="1" causality="parameter" variability="fixed"><Integer start="1"/></ScalarVariable>
+              <ScalarVariable name="y" valueReference="2" causality="output"><Real/></ScalarVariable>
+              <ScalarVariable name="b" valueReference="3" causality="output"><Boolean/></ScalarVariable>
+            </ModelVariables></fmiModelDescription>"#,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn only_parameters_and_inputs_are_settable() {
+        let md = md();
+        assert_eq!(settable(&md, "p", "4").unwrap(), (1, Value::Integer(4)));
+        assert!(matches!(
+            settable(&md, "p", "x"),
+            Err(SimError::BadValue { .. })
+        ));
+        assert!(matches!(
+            settable(&md, "y", "1"),
+            Err(SimError::NotSettable { .. })
+        ));
+        assert!(matches!(
+            settable(&md, "zz", "1"),
+            Err(SimError::UnknownVariable { .. })
+        ));
+    }
+
+    #[test]
+    fn output_reader_lists_outputs_in_order() {
+        let r = OutputReader::new(&md());
+        assert_eq!(r.names, ["y", "b"]);
+        assert_eq!(r.column("b"), Some(1));
+    }
+}

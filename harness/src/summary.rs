@@ -1,0 +1,381 @@
+//! The recorded trajectory of a run and the metrics of `summary.json` (interfaces §3).
+//!
+//! Definitions (all over the samples flown, t_0 … t_reached):
+//! - `v_err_max` = max_k |V_k − V*_k| (m/s), `h_err_max` likewise with h, h* (m): errors
+//!   against the filtered commands V*, h* (controller outputs `V_star`, `h_star`, eq. 33).
+//! - `*_err_final`: the same difference at the last sample.
+//! - `*_pct_of_step`: `*_err_max` / commanded increment (dv, dh) × 100.
+//! - `*_pct_of_value`: `*_err_max` / commanded value (trim V + dv, trim h + dh) × 100.
+//! - `alpha_min_deg`, `alpha_max_deg`: extremes of α_r (plant output `alpha`) in degrees.
+//! - `eta_max[i]` = max_k |η_i|, `eta_rms[i]` = √(mean_k η_i²) for the modal coordinates η1…η3.
+//! - `throttle_hf_rms`, `elevon_hf_rms_deg`: [`high_pass_rms`] of the commands `throttle_cmd`
+//!   (–) and `elevon_cmd` (in degrees) with ω_c = [`HF_CORNER_RAD_S`].
+//! - `kappa_X_max`: max of the controller's `kappa_X` (eigenvector conditioning κ(X)) over the
+//!   finite samples.
+//! - `designs`, `designs_rejected`: the controller's counters at the last sample.
+
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Corner of the high-pass filter s/(s + ω_c) that measures "oscillating controls" (rad/s).
+pub const HF_CORNER_RAD_S: f64 = 5.0;
+
+/// The outputs the metrics read; `ghv run` checks them before flying.
+pub const REQUIRED_COLUMNS: [&str; 14] = [
+    "V",
+    "h",
+    "V_star",
+    "h_star",
+    "alpha",
+    "eta1",
+    "eta2",
+    "eta3",
+    "throttle_cmd",
+    "elevon_cmd",
+    "kappa_X",
+    "designs",
+    "designs_rejected",
+    "gamma",
+];
+
+/// Signals by name against time, column-wise.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trajectory {
+    pub names: Vec<String>,
+    pub t: Vec<f64>,
+    pub columns: Vec<Vec<f64>>,
+}
+
+impl Trajectory {
+    pub fn new(names: Vec<String>) -> Self {
+        let columns = vec![Vec::new(); names.len()];
+        Trajectory {
+            names,
+            t: Vec::new(),
+            columns,
+        }
+    }
+
+    /// Appends the sample at `t`; `row` holds one value per name.
+    pub fn push(&mut self, t: f64, row: &[f64]) {
+        self.t.push(t);
+        for (c, &v) in self.columns.iter_mut().zip(row) {
+            c.push(v);
+        }
+    }
+
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.columns[i].as_slice())
+    }
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("the run has no output {0}, which the summary needs")]
+pub struct MissingColumn(pub String);
+
+fn col<'a>(t: &'a Trajectory, name: &str) -> Result<&'a [f64], MissingColumn> {
+    t.column(name)
+        .ok_or_else(|| MissingColumn(name.to_string()))
+}
+
+/// max_k |x_k − r_k| (0 for empty signals).
+pub fn max_abs_error(x: &[f64], r: &[f64]) -> f64 {
+    x.iter()
+        .zip(r)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+}
+
+/// √(mean x²) (0 for an empty signal).
+pub fn rms(x: &[f64]) -> f64 {
+    if x.is_empty() {
+        return 0.0;
+    }
+    (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
+}
+
+/// RMS of u through the high-pass s/(s + ω_c), discretised exactly for an input held over each
+/// step `dt` (zero-order hold): y = u − x with the low-pass state
+/// x_{k+1} = e^{−ω_c dt} x_k + (1 − e^{−ω_c dt}) u_k, started at rest on the first sample
+/// (x_0 = u_0), so a constant trim value contributes nothing.
+pub fn high_pass_rms(u: &[f64], dt: f64, corner_rad_s: f64) -> f64 {
+    let Some(&u0) = u.first() else { return 0.0 };
+    let a = (-corner_rad_s * dt).exp();
+    let mut x = u0;
+    let mut sum = 0.0;
+    for &uk in u {
+        let y = uk - x;
+        sum += y * y;
+        x = a * x + (1.0 - a) * uk;
+    }
+    (sum / u.len() as f64).sqrt()
+}
+
+/// The case flown, as in `summary.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Case {
+    pub dv: f64,
+    pub dh: f64,
+    pub t_end: f64,
+    pub step: f64,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    pub t_reached: f64,
+    /// Why control was lost, if it was.
+    pub lost_control: Option<String>,
+    pub wall_s: f64,
+}
+
+/// One run's entry of `summary.json`, keys exactly as interfaces §3.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[allow(non_snake_case)]
+pub struct RunSummary {
+    pub method: &'static str,
+    pub v_err_max: f64,
+    pub h_err_max: f64,
+    pub v_err_final: f64,
+    pub h_err_final: f64,
+    pub v_err_max_pct_of_step: f64,
+    pub h_err_max_pct_of_step: f64,
+    pub v_err_max_pct_of_value: f64,
+    pub h_err_max_pct_of_value: f64,
+    pub alpha_min_deg: f64,
+    pub alpha_max_deg: f64,
+    pub eta_max: [f64; 3],
+    pub eta_rms: [f64; 3],
+    pub throttle_hf_rms: f64,
+    pub elevon_hf_rms_deg: f64,
+    pub kappa_X_max: f64,
+    pub designs: i64,
+    pub designs_rejected: i64,
+    pub stable: bool,
+    pub t_reached: f64,
+    pub lost_control: Option<String>,
+    pub wall_s: f64,
+}
+
+/// The whole `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub case: Case,
+    pub runs: BTreeMap<String, RunSummary>,
+}
+
+/// The commanded values the percentages divide by.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Commands {
+    /// Trim V + dv (m/s) and trim h + dh (m).
+    pub v_cmd: f64,
+    pub h_cmd: f64,
+}
+
+fn last(x: &[f64]) -> f64 {
+    x.last().copied().unwrap_or(f64::NAN)
+}
+
+impl RunSummary {
+    pub fn compute(
+        method: &'static str,
+        traj: &Trajectory,
+        case: &Case,
+        cmd: &Commands,
+        outcome: &Outcome,
+    ) -> Result<Self, MissingColumn> {
+        let (v, vs, h, hs) = (
+            col(traj, "V")?,
+            col(traj, "V_star")?,
+            col(traj, "h")?,
+            col(traj, "h_star")?,
+        );
+        let alpha = col(traj, "alpha")?;
+        let mut eta_max = [0.0; 3];
+        let mut eta_rms = [0.0; 3];
+        for i in 0..3 {
+            let eta = col(traj, &format!("eta{}", i + 1))?;
+            eta_max[i] = eta.iter().map(|e| e.abs()).fold(0.0, f64::max);
+            eta_rms[i] = rms(eta);
+        }
+        let elevon_deg: Vec<f64> = col(traj, "elevon_cmd")?
+            .iter()
+            .map(|e| e.to_degrees())
+            .collect();
+        let (v_err_max, h_err_max) = (max_abs_error(v, vs), max_abs_error(h, hs));
+        Ok(RunSummary {
+            method,
+            v_err_max,
+            h_err_max,
+            v_err_final: (last(v) - last(vs)).abs(),
+            h_err_final: (last(h) - last(hs)).abs(),
+            v_err_max_pct_of_step: 100.0 * v_err_max / case.dv,
+            h_err_max_pct_of_step: 100.0 * h_err_max / case.dh,
+            v_err_max_pct_of_value: 100.0 * v_err_max / cmd.v_cmd,
+            h_err_max_pct_of_value: 100.0 * h_err_max / cmd.h_cmd,
+            alpha_min_deg: alpha
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+                .to_degrees(),
+            alpha_max_deg: alpha
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max)
+                .to_degrees(),
+            eta_max,
+            eta_rms,
+            throttle_hf_rms: high_pass_rms(col(traj, "throttle_cmd")?, case.step, HF_CORNER_RAD_S),
+            elevon_hf_rms_deg: high_pass_rms(&elevon_deg, case.step, HF_CORNER_RAD_S),
+            kappa_X_max: col(traj, "kappa_X")?
+                .iter()
+                .copied()
+                .filter(|k| k.is_finite())
+                .fold(f64::NAN, f64::max),
+            designs: last(col(traj, "designs")?) as i64,
+            designs_rejected: last(col(traj, "designs_rejected")?) as i64,
+            stable: outcome.lost_control.is_none(),
+            t_reached: outcome.t_reached,
+            lost_control: outcome.lost_control.clone(),
+            wall_s: outcome.wall_s,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn high_pass_of_a_constant_is_zero() {
+        assert_eq!(high_pass_rms(&[0.3; 100], 0.01, 5.0), 0.0);
+        assert_eq!(high_pass_rms(&[], 0.01, 5.0), 0.0);
+    }
+
+    #[test]
+    fn high_pass_of_a_held_step_decays_exactly() {
+        // u = 0 for k < m, A after: y_k = A e^{−ω_c (k−m) dt} for k ≥ m, so
+        // Σ y² = A² (1 − r^J)/(1 − r) with r = e^{−2 ω_c dt} and J samples from the step on.
+        let (dt, wc, a_step, m, n) = (0.01f64, 5.0f64, 2.0f64, 30usize, 400usize);
+        let u: Vec<f64> = (0..n).map(|k| if k < m { 0.0 } else { a_step }).collect();
+        let r = (-2.0 * wc * dt).exp();
+        let j = (n - m) as i32;
+        let expected = (a_step * a_step * (1.0 - r.powi(j)) / (1.0 - r) / n as f64).sqrt();
+        let got = high_pass_rms(&u, dt, wc);
+        assert!(
+            (got - expected).abs() < 1e-12 * expected,
+            "{got} vs {expected}"
+        );
+    }
+
+    #[test]
+    fn high_pass_of_sinusoids_follows_the_filter_gain() {
+        // RMS of sin(ωt) through s/(s + ω_c) is |jω/(jω + ω_c)|/√2 once the start transient is
+        // negligible; sampled finely (ω dt ≤ 0.01) the zero-order hold changes it little.
+        for (w, dt, n) in [(100.0f64, 1e-4, 200_000), (0.5, 1e-3, 200_000)] {
+            let u: Vec<f64> = (0..n).map(|k| (w * k as f64 * dt).sin()).collect();
+            let gain = w / (w * w + HF_CORNER_RAD_S * HF_CORNER_RAD_S).sqrt();
+            let got = high_pass_rms(&u, dt, HF_CORNER_RAD_S);
+            assert!(
+                (got / (gain / 2f64.sqrt()) - 1.0).abs() < 0.01,
+                "ω={w}: {got}"
+            );
+        }
+    }
+
+    #[test]
+    fn rms_and_max_error() {
+        assert_eq!(rms(&[3.0, -3.0]), 3.0);
+        assert_eq!(rms(&[]), 0.0);
+        assert_eq!(max_abs_error(&[1.0, 5.0, 2.0], &[1.5, 2.0, 2.0]), 3.0);
+    }
+
+    fn synthetic() -> (Trajectory, Case, Commands) {
+        let names: Vec<String> = REQUIRED_COLUMNS.iter().map(|s| s.to_string()).collect();
+        let mut t = Trajectory::new(names.clone());
+        let case = Case {
+            dv: 300.0,
+            dh: 3660.0,
+            t_end: 1.0,
+            step: 0.1,
+        };
+        for k in 0..=10 {
+            let tk = k as f64 * case.step;
+            let row: Vec<f64> = names
+                .iter()
+                .map(|n| match n.as_str() {
+                    "V" => 3000.0 + 3.0 * tk,
+                    "V_star" => 3000.0 + 2.0 * tk,
+                    "h" => 30000.0 - tk,
+                    "h_star" => 30000.0,
+                    "alpha" => (0.5 - tk).to_radians(),
+                    "eta1" => -2.0 * tk,
+                    "eta2" | "eta3" => 1.0,
+                    "elevon_cmd" | "throttle_cmd" | "gamma" => 0.1,
+                    "kappa_X" => {
+                        if k == 4 {
+                            f64::INFINITY
+                        } else {
+                            tk
+                        }
+                    }
+                    "designs" => k as f64,
+                    _ => 0.0,
+                })
+                .collect();
+            t.push(tk, &row);
+        }
+        (
+            t,
+            case,
+            Commands {
+                v_cmd: 3300.0,
+                h_cmd: 33660.0,
+            },
+        )
+    }
+
+    #[test]
+    fn summary_of_a_synthetic_trajectory() {
+        let (t, case, cmd) = synthetic();
+        let outcome = Outcome {
+            t_reached: 1.0,
+            lost_control: None,
+            wall_s: 0.5,
+        };
+        let s = RunSummary::compute("robust", &t, &case, &cmd, &outcome).unwrap();
+        assert!((s.v_err_max - 1.0).abs() < 1e-9);
+        assert!((s.v_err_final - 1.0).abs() < 1e-9);
+        assert!((s.h_err_max - 1.0).abs() < 1e-9);
+        assert!((s.v_err_max_pct_of_step - 100.0 / 300.0).abs() < 1e-9);
+        assert!((s.v_err_max_pct_of_value - 100.0 / 3300.0).abs() < 1e-9);
+        assert!((s.h_err_max_pct_of_value - 100.0 / 33660.0).abs() < 1e-9);
+        assert!((s.alpha_min_deg + 0.5).abs() < 1e-9 && (s.alpha_max_deg - 0.5).abs() < 1e-9);
+        assert_eq!(s.eta_max, [2.0, 1.0, 1.0]);
+        let eta1_rms =
+            (4.0 * (0..=10).map(|k| (k as f64 * 0.1).powi(2)).sum::<f64>() / 11.0).sqrt();
+        assert!((s.eta_rms[0] - eta1_rms).abs() < 1e-12);
+        assert_eq!(s.throttle_hf_rms, 0.0);
+        assert_eq!(s.kappa_X_max, 1.0);
+        assert_eq!((s.designs, s.designs_rejected), (10, 0));
+        assert!(s.stable && s.lost_control.is_none());
+        let json = serde_json::to_value(&s).unwrap();
+        assert!(json.get("kappa_X_max").is_some() && json.get("lost_control").unwrap().is_null());
+    }
+
+    #[test]
+    fn missing_column_is_an_error() {
+        let (mut t, case, cmd) = synthetic();
+        t.names[2] = "other".into();
+        let outcome = Outcome {
+            t_reached: 1.0,
+            lost_control: None,
+            wall_s: 0.0,
+        };
+        let e = RunSummary::compute("robust", &t, &case, &cmd, &outcome).unwrap_err();
+        assert_eq!(e, MissingColumn("V_star".into()));
+    }
+}

@@ -1,0 +1,162 @@
+/*
+ * A first-order lag y' = (u - y) / tau as an FMI 2.0 Co-Simulation slave, written against the
+ * minimal type definitions below (not the standard's headers), so that the ghv master is
+ * proven on an FMU that this project's Rust did not produce.
+ *
+ * Variables (value references): u input (0), y output (1), tau parameter (2), y0 parameter (3),
+ * fail_at parameter (4): fmi2DoStep returns fmi2Error once the step starts at t >= fail_at
+ * (never while fail_at < 0).
+ *
+ * Each step is the exact solution for an input held over the step, so the master's
+ * zero-order-hold result has a closed form.
+ *
+ * Build variants: -DLAG_OMIT_DO_STEP leaves fmi2DoStep out (a broken binary).
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef void *Component;
+typedef void *Environment;
+typedef unsigned int VR;
+typedef int Status;
+typedef int Bool;
+typedef const char *Str;
+
+enum { OK = 0, WARNING = 1, DISCARD = 2, ERROR = 3, FATAL = 4 };
+
+typedef void (*Logger)(Environment, Str, Status, Str, Str, ...);
+typedef struct {
+    Logger logger;
+    void *(*allocate)(size_t, size_t);
+    void (*release)(void *);
+    void (*step_finished)(Environment, Status);
+    Environment env;
+} Callbacks;
+
+typedef struct {
+    double u, y, tau, y0, fail_at;
+    const Callbacks *cb;
+    char name[64];
+} Lag;
+
+#define GUID "{8c4e810f-3df3-4a00-8276-176fa3c9f000}"
+#define EXPORT __attribute__((visibility("default")))
+
+static void say(Lag *m, Status s, Str category, Str text) {
+    m->cb->logger(m->cb->env, m->name, s, category, text);
+}
+
+static double *slot(Lag *m, VR vr) {
+    switch (vr) {
+    case 0: return &m->u;
+    case 1: return &m->y;
+    case 2: return &m->tau;
+    case 3: return &m->y0;
+    case 4: return &m->fail_at;
+    default: return NULL;
+    }
+}
+
+EXPORT Str fmi2GetTypesPlatform(void) { return "default"; }
+EXPORT Str fmi2GetVersion(void) { return "2.0"; }
+EXPORT Status fmi2SetDebugLogging(Component c, Bool on, size_t n, const Str *cat) {
+    (void)c; (void)on; (void)n; (void)cat;
+    return OK;
+}
+
+EXPORT Component fmi2Instantiate(Str name, int type, Str guid, Str resources,
+                                 const Callbacks *cb, Bool visible, Bool logging) {
+    (void)resources; (void)visible; (void)logging;
+    if (!cb || !cb->logger || !cb->allocate) return NULL;
+    if (type != 1 || !guid || strcmp(guid, GUID) != 0) {
+        cb->logger(cb->env, name, ERROR, "logStatusError", "wrong fmuType or GUID");
+        return NULL;
+    }
+    Lag *m = cb->allocate(1, sizeof(Lag));
+    if (!m) return NULL;
+    m->cb = cb;
+    m->tau = 1.0;
+    m->fail_at = -1.0;
+    strncpy(m->name, name ? name : "", sizeof m->name - 1);
+    return m;
+}
+
+EXPORT void fmi2FreeInstance(Component c) {
+    Lag *m = c;
+    if (m) m->cb->release(m);
+}
+
+EXPORT Status fmi2SetupExperiment(Component c, Bool tol_defined, double tol, double start,
+                                  Bool stop_defined, double stop) {
+    (void)c; (void)tol_defined; (void)tol; (void)start; (void)stop_defined; (void)stop;
+    return OK;
+}
+EXPORT Status fmi2EnterInitializationMode(Component c) { (void)c; return OK; }
+EXPORT Status fmi2ExitInitializationMode(Component c) {
+    Lag *m = c;
+    if (!(m->tau > 0.0)) {
+        say(m, ERROR, "logStatusError", "tau must be positive");
+        return ERROR;
+    }
+    m->y = m->y0;
+    return OK;
+}
+EXPORT Status fmi2Terminate(Component c) { (void)c; return OK; }
+EXPORT Status fmi2Reset(Component c) { (void)c; return ERROR; }
+
+EXPORT Status fmi2GetReal(Component c, const VR *vr, size_t n, double *v) {
+    for (size_t i = 0; i < n; i++) {
+        double *p = slot(c, vr[i]);
+        if (!p) return ERROR;
+        v[i] = *p;
+    }
+    return OK;
+}
+EXPORT Status fmi2SetReal(Component c, const VR *vr, size_t n, const double *v) {
+    for (size_t i = 0; i < n; i++) {
+        double *p = slot(c, vr[i]);
+        if (!p || vr[i] == 1) return ERROR;
+        *p = v[i];
+    }
+    return OK;
+}
+
+#define NOT_SUPPORTED(decl) EXPORT Status decl { return ERROR; }
+NOT_SUPPORTED(fmi2GetInteger(Component c, const VR *vr, size_t n, int *v))
+NOT_SUPPORTED(fmi2GetBoolean(Component c, const VR *vr, size_t n, Bool *v))
+NOT_SUPPORTED(fmi2GetString(Component c, const VR *vr, size_t n, Str *v))
+NOT_SUPPORTED(fmi2SetInteger(Component c, const VR *vr, size_t n, const int *v))
+NOT_SUPPORTED(fmi2SetBoolean(Component c, const VR *vr, size_t n, const Bool *v))
+NOT_SUPPORTED(fmi2SetString(Component c, const VR *vr, size_t n, const Str *v))
+NOT_SUPPORTED(fmi2GetFMUstate(Component c, void **s))
+NOT_SUPPORTED(fmi2SetFMUstate(Component c, void *s))
+NOT_SUPPORTED(fmi2FreeFMUstate(Component c, void **s))
+NOT_SUPPORTED(fmi2SerializedFMUstateSize(Component c, void *s, size_t *n))
+NOT_SUPPORTED(fmi2SerializeFMUstate(Component c, void *s, char *b, size_t n))
+NOT_SUPPORTED(fmi2DeSerializeFMUstate(Component c, const char *b, size_t n, void **s))
+NOT_SUPPORTED(fmi2GetDirectionalDerivative(Component c, const VR *u, size_t nu, const VR *z,
+                                           size_t nz, const double *du, double *dz))
+NOT_SUPPORTED(fmi2SetRealInputDerivatives(Component c, const VR *vr, size_t n, const int *o,
+                                          const double *v))
+NOT_SUPPORTED(fmi2GetRealOutputDerivatives(Component c, const VR *vr, size_t n, const int *o,
+                                           double *v))
+NOT_SUPPORTED(fmi2CancelStep(Component c))
+NOT_SUPPORTED(fmi2GetStatus(Component c, int kind, Status *v))
+NOT_SUPPORTED(fmi2GetRealStatus(Component c, int kind, double *v))
+NOT_SUPPORTED(fmi2GetIntegerStatus(Component c, int kind, int *v))
+NOT_SUPPORTED(fmi2GetBooleanStatus(Component c, int kind, Bool *v))
+NOT_SUPPORTED(fmi2GetStringStatus(Component c, int kind, Str *v))
+
+#ifndef LAG_OMIT_DO_STEP
+EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
+    Lag *m = c;
+    (void)no_prior;
+    if (m->fail_at >= 0.0 && t >= m->fail_at) {
+        say(m, ERROR, "logStatusError", "fail_at reached");
+        return ERROR;
+    }
+    m->y = m->u + (m->y - m->u) * exp(-h / m->tau);
+    return OK;
+}
+#endif
