@@ -87,15 +87,15 @@ impl CommandFilter {
     }
 }
 
+/// The analytic unit step response of eq. (33), for checks: with ζ = 1 the double pole at −ω
+/// gives y(t) = 1 − (1 + ω t) e^(−ω t), t in s.
+pub fn unit_step_response(t_s: f64) -> f64 {
+    1.0 - (1.0 + OMEGA_RAD_S * t_s) * (-OMEGA_RAD_S * t_s).exp()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Unit step response of eq. (33): with ζ = 1 the double pole at −ω gives
-    /// y(t) = 1 − (1 + ω t) e^(−ω t).
-    fn analytic_step(t: f64) -> f64 {
-        1.0 - (1.0 + OMEGA_RAD_S * t) * (-OMEGA_RAD_S * t).exp()
-    }
 
     #[test]
     fn held_step_follows_the_analytic_response_at_every_sample() {
@@ -105,7 +105,7 @@ mod tests {
         let mut worst: f64 = 0.0;
         for k in 1..=40_000 {
             f.advance(&r, h).unwrap();
-            let y = analytic_step(k as f64 * h);
+            let y = unit_step_response(k as f64 * h);
             let out = f.output();
             worst = worst
                 .max((out[0] / r[0] - y).abs())
@@ -120,7 +120,7 @@ mod tests {
         let r = Vector2::new(1.0, 1.0);
         f.advance(&r, 0.5).unwrap();
         f.advance(&r, 2.0).unwrap();
-        assert!((f.output()[0] - analytic_step(2.5)).abs() < 1e-13);
+        assert!((f.output()[0] - unit_step_response(2.5)).abs() < 1e-13);
     }
 
     #[test]

@@ -263,3 +263,165 @@ fn implausible(x: &State) -> Option<String> {
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::command::unit_step_response;
+    use crate::defaults::initial_model;
+
+    fn controller(adapt: bool) -> AdaptivePif {
+        let settings = Settings {
+            adapt,
+            ..Settings::new(initial_model().unwrap())
+        };
+        AdaptivePif::new(settings).unwrap()
+    }
+
+    fn trim_index(c: &AdaptivePif) -> Vector2<f64> {
+        index_matrix() * c.settings().initial.x0
+    }
+
+    #[test]
+    fn trim_measurements_and_trim_references_give_the_trim_commands() {
+        let mut c = controller(true);
+        let x0 = c.settings().initial.x0;
+        let u0 = c.settings().initial.u0;
+        let z0 = trim_index(&c);
+        assert_eq!(c.command(), u0);
+        for _ in 0..200 {
+            assert_eq!(c.step(&x0, &z0, 0.01).unwrap(), StepReport::Done);
+            assert!((c.command() - u0).norm() <= 1e-15 * u0.norm());
+            assert!(!c.saturated());
+        }
+        assert_eq!(
+            c.designs(),
+            200,
+            "initial design plus one per step from k = 1"
+        );
+        assert_eq!(c.designs_rejected(), 0);
+    }
+
+    #[test]
+    fn a_step_in_v_ref_moves_v_star_along_the_analytic_response_of_p() {
+        let mut c = controller(false);
+        let x0 = c.settings().initial.x0;
+        let z0 = trim_index(&c);
+        let dv = 300.0;
+        let h = 0.01;
+        for k in 1..=2000 {
+            c.step(&x0, &(z0 + Vector2::new(dv, 0.0)), h).unwrap();
+            let expected = dv * unit_step_response(k as f64 * h);
+            let star = c.filtered_command() - z0;
+            assert!(
+                (star[0] - expected).abs() < 1e-9 * dv,
+                "k = {k}: {} vs {expected}",
+                star[0]
+            );
+            assert_eq!(star[1], 0.0);
+        }
+    }
+
+    /// Measurements that move (a slow oscillation about trim) and a command step.
+    fn excite(c: &mut AdaptivePif, steps: usize) {
+        let x0 = c.settings().initial.x0;
+        let z0 = trim_index(c);
+        for k in 0..steps {
+            let t = k as f64 * 0.01;
+            let wobble = State::new(2.0, 1e-4, 20.0, 2e-4, 1e-3) * (0.7 * t).sin();
+            c.step(&(x0 + wobble), &(z0 + Vector2::new(300.0, 3660.0)), 0.01)
+                .unwrap();
+        }
+    }
+
+    #[test]
+    fn with_adaptation_off_the_gains_never_change() {
+        let mut c = controller(false);
+        let (k, theta) = (c.design().k, *c.theta());
+        excite(&mut c, 500);
+        assert_eq!(c.design().k, k);
+        assert_eq!(c.theta(), &theta);
+        assert_eq!((c.designs(), c.designs_rejected()), (1, 0));
+        // The same run with adaptation on does learn and redesign.
+        let mut adaptive = controller(true);
+        excite(&mut adaptive, 500);
+        assert_ne!(adaptive.theta(), &theta);
+        assert_ne!(adaptive.design().k, k);
+        assert_eq!(adaptive.designs(), 500);
+    }
+
+    #[test]
+    fn redesign_every_n_steps() {
+        let mut c = AdaptivePif::new(Settings {
+            redesign_every: 7,
+            ..Settings::new(initial_model().unwrap())
+        })
+        .unwrap();
+        excite(&mut c, 100);
+        // Steps k = 7, 14, …, 98 redesign.
+        assert_eq!(c.designs(), 1 + 99 / 7);
+    }
+
+    #[test]
+    fn bad_design_inputs_keep_the_gain_and_count_a_rejection() {
+        let mut c = controller(true);
+        let (a0, b0) = (c.settings().initial.a0, c.settings().initial.b0);
+        let before = c.clone();
+        let mut nan_a = a0;
+        nan_a[(3, 3)] = f64::NAN;
+        let mut elevon_only = b0;
+        elevon_only.column_mut(0).fill(0.0);
+        let bad: [(StateMatrix, InputMatrix); 3] =
+            [(nan_a, b0), (a0, InputMatrix::zeros()), (a0, elevon_only)];
+        for (i, (a, b)) in bad.iter().enumerate() {
+            assert!(!c.redesign(a, b));
+            assert_eq!(c.designs_rejected(), i as u32 + 1);
+            assert_eq!(c.design(), before.design());
+            assert_eq!(c.gains, before.gains);
+            assert_eq!(c.steady, before.steady);
+        }
+        assert!(c.redesign(&a0, &b0), "a good model is accepted again");
+    }
+
+    #[test]
+    fn implausible_measurements_hold_the_command() {
+        let mut c = controller(true);
+        let x0 = c.settings().initial.x0;
+        let z0 = trim_index(&c);
+        excite(&mut c, 50);
+        let held = c.command();
+        for (i, bad) in [-1.0, 0.0].into_iter().enumerate() {
+            for index in [0, 2] {
+                let mut x = x0;
+                x[index] = bad;
+                let report = c.step(&x, &z0, 0.01).unwrap();
+                assert!(
+                    matches!(report, StepReport::HeldCommand(ref why) if why.contains(["V", "h"][index / 2])),
+                    "{i}: {report:?}"
+                );
+                assert_eq!(c.command(), held);
+            }
+        }
+        let mut x = x0;
+        x[3] = 0.6;
+        assert!(
+            matches!(c.step(&x, &z0, 0.01).unwrap(), StepReport::HeldCommand(ref why) if why.contains("alpha"))
+        );
+        assert_eq!(c.command(), held);
+        assert!(c.step(&x0, &z0, -0.01).is_err());
+    }
+
+    #[test]
+    fn settings_out_of_range_are_errors() {
+        let good = Settings::new(initial_model().unwrap());
+        let mut bad = good;
+        bad.redesign_every = 0;
+        assert!(AdaptivePif::new(bad).is_err());
+        let mut bad = good;
+        bad.initial.u0[0] = 1.5;
+        assert!(AdaptivePif::new(bad).is_err());
+        let mut bad = good;
+        bad.initial.b0.fill(0.0);
+        assert!(AdaptivePif::new(bad).is_err());
+    }
+}

@@ -205,3 +205,176 @@ fn check(
         pole_error,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::defaults::initial_model;
+    use nalgebra::SVD;
+
+    const METHODS: [Method; 3] = [Method::Robust, Method::RankOne, Method::Unoptimised];
+
+    fn initial() -> (StateMatrix, InputMatrix) {
+        let m = initial_model().unwrap();
+        (m.a0, m.b0)
+    }
+
+    fn cold(method: Method) -> GainDesign {
+        let (a, b) = initial();
+        design(
+            method,
+            &a,
+            &b,
+            &PAPER_POLES,
+            &RankOneSettings::default(),
+            Start::Cold,
+        )
+        .unwrap()
+    }
+
+    fn spectral_norm(m: &SMatrix<f64, 2, 9>) -> f64 {
+        SVD::new(*m, false, false).singular_values.max()
+    }
+
+    fn relative(a: &Gain, b: &Gain) -> f64 {
+        (a - b).norm() / b.norm()
+    }
+
+    /// Controller-spec §4: on the initial model M1 gives κ₂(X) = 3.08e4 and ‖K_s‖₂ = 5.7e3.
+    #[test]
+    fn robust_design_matches_the_reference_values() {
+        let d = cold(Method::Robust);
+        assert!(
+            (d.kappa / 3.08e4 - 1.0).abs() < 0.03,
+            "κ₂(X) = {:.4e}",
+            d.kappa
+        );
+        let ks = spectral_norm(&d.k_s);
+        eprintln!("M1: κ₂(X) = {:.5e}, ‖K_s‖₂ = {ks:.5e}", d.kappa);
+        assert!((ks / 5.7e3 - 1.0).abs() < 0.03, "‖K_s‖₂ = {ks:.4e}");
+        assert!((d.eq25_bound - 0.1 / d.kappa).abs() < 1e-18);
+    }
+
+    /// M2: κ₂ ≈ 1e9 (order of magnitude) and gains ≈ 250× M1's; M2b: κ₂ ≈ 3e5, ten times M1's.
+    #[test]
+    fn non_robust_designs_are_as_ill_conditioned_as_the_spec_says() {
+        let m1 = cold(Method::Robust);
+        let m2 = cold(Method::RankOne);
+        let m2b = cold(Method::Unoptimised);
+        eprintln!(
+            "κ₂(X): M1 {:.4e}, M2 {:.4e}, M2b {:.4e}",
+            m1.kappa, m2.kappa, m2b.kappa
+        );
+        assert!(
+            (m2.kappa.log10() - 9.0).abs() < 0.5,
+            "M2 κ₂(X) = {:.3e}",
+            m2.kappa
+        );
+        let gain_ratio = spectral_norm(&m2.k_s) / spectral_norm(&m1.k_s);
+        assert!(
+            gain_ratio > 50.0 && gain_ratio < 1250.0,
+            "M2/M1 gain ratio {gain_ratio:.1}"
+        );
+        let kappa_ratio = m2b.kappa / m1.kappa;
+        assert!(
+            kappa_ratio > 3.0 && kappa_ratio < 30.0,
+            "M2b/M1 κ ratio {kappa_ratio:.2}"
+        );
+    }
+
+    #[test]
+    fn every_method_places_the_requested_poles() {
+        for method in METHODS {
+            let d = cold(method);
+            assert!(
+                d.pole_error <= POLE_TOLERANCE,
+                "{method:?}: {}",
+                d.pole_error
+            );
+            assert!(d.k.iter().all(|v| v.is_finite()));
+        }
+    }
+
+    /// K = D_u⁻¹ K_s D: the SI gain places the same poles on the SI augmented system.
+    #[test]
+    fn si_gain_is_the_design_gain_mapped_back() {
+        let (a, b) = initial();
+        let d = cold(Method::Robust);
+        let (a_e, b_e) = augmented(&a, &b);
+        let closed = a_e - b_e * d.k;
+        let poles = eigenvalues(&DMatrix::from_column_slice(9, 9, closed.as_slice())).unwrap();
+        assert!(max_pole_error(&poles, &PAPER_POLES) < 1e-6);
+    }
+
+    /// Controller-spec §4: a warm one-sweep redesign, repeated, stays within 4e-6 (relative K)
+    /// of the cold 30-sweep design on the initial model.
+    #[test]
+    fn warm_one_sweep_redesign_stays_near_the_cold_design() {
+        let (a, b) = initial();
+        let cold = cold(Method::Robust);
+        let mut last = cold.clone();
+        let mut worst: f64 = 0.0;
+        for _ in 0..50 {
+            last = design(
+                Method::Robust,
+                &a,
+                &b,
+                &PAPER_POLES,
+                &RankOneSettings::default(),
+                Start::Warm(&last.x),
+            )
+            .unwrap();
+            let drift = relative(&last.k, &cold.k);
+            worst = worst.max(drift);
+            assert!(drift < 4e-6, "relative K drift {drift:.3e}");
+        }
+        eprintln!("warm one-sweep redesigns: worst relative K drift {worst:.3e}");
+    }
+
+    #[test]
+    fn bad_inputs_are_errors_for_every_method() {
+        let (a, b) = initial();
+        let m2 = RankOneSettings::default();
+        let mut nan_a = a;
+        nan_a[(0, 1)] = f64::NAN;
+        let repeated = [Complex64::new(-1.0, 0.0); 9];
+        let unpaired = {
+            let mut p = PAPER_POLES;
+            p[5] = Complex64::new(-2.0, 2.0);
+            p
+        };
+        let cases: [(&str, StateMatrix, InputMatrix, &[Complex64]); 5] = [
+            ("NaN in A", nan_a, b, &PAPER_POLES),
+            (
+                "uncontrollable (B = 0)",
+                a,
+                InputMatrix::zeros(),
+                &PAPER_POLES,
+            ),
+            ("repeated poles", a, b, &repeated),
+            ("wrong number of poles", a, b, &PAPER_POLES[..8]),
+            ("unpaired complex pole", a, b, &unpaired),
+        ];
+        for method in METHODS {
+            for (what, a, b, poles) in &cases {
+                let result = design(method, a, b, poles, &m2, Start::Cold);
+                assert!(result.is_err(), "{method:?}, {what}: {result:?}");
+            }
+        }
+        let zero_q = RankOneSettings {
+            q: [0.0, 0.0],
+            ..m2
+        };
+        assert!(design(Method::RankOne, &a, &b, &PAPER_POLES, &zero_q, Start::Cold).is_err());
+        let wrong_warm = DMatrix::<f64>::zeros(3, 3);
+        assert!(design(
+            Method::Robust,
+            &a,
+            &b,
+            &PAPER_POLES,
+            &m2,
+            Start::Warm(&wrong_warm)
+        )
+        .is_err());
+    }
+}

@@ -141,3 +141,21 @@ mod tests {
         assert!(SteadyState::new(&a, &b).is_err());
     }
 }
+
+#[cfg(test)]
+mod initial_model_tests {
+    use super::*;
+    use crate::defaults::initial_model;
+
+    /// Controller-spec §5: cond([[A0, B0], [H, 0]]) ≈ 830 in design coordinates.
+    #[test]
+    fn initial_model_is_designable_with_the_stated_condition() {
+        let m = initial_model().unwrap();
+        let g = SteadyState::new(&m.a0, &m.b0).unwrap();
+        assert!(
+            (g.condition / 830.0 - 1.0).abs() < 0.05,
+            "cond = {:.1}",
+            g.condition
+        );
+    }
+}

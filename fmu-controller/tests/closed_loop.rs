@@ -1,0 +1,122 @@
+//! The paper's case closed around the elastic plant model in plain Rust (no FMI): 10 ms
+//! communication steps, 10 RK4 sub-steps of the plant per step, a +300 m/s / +3660 m command.
+//! Reference behaviour (controller-spec §4 and the issue): M1 tracks with max |V − V*| ≈ 10 m/s
+//! and max |h − h*| ≈ 80 m over 400 s, α_r within about −0.2°…+1.2°, throttle peak ≈ 0.31;
+//! M2 loses the vehicle within about a second, M2b (unoptimised) in about two.
+
+use ghv_controller::controller::{AdaptivePif, Settings, StepReport};
+use ghv_controller::defaults::{initial_model, TRIM_GAMMA_RAD, TRIM_H_M, TRIM_V_MPS};
+use ghv_controller::design::Method;
+use ghv_controller::State;
+use ghv_plant::{integrate::rk4_step, params::Params, trim::trim};
+use nalgebra::Vector2;
+
+const STEP_S: f64 = 0.01;
+const SUBSTEPS: usize = 10;
+/// The vehicle counts as lost beyond this |α_r| (interfaces.md §3).
+const LOST_ALPHA_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+#[derive(Debug, Default)]
+struct Flight {
+    t_reached_s: f64,
+    lost: bool,
+    v_err_max: f64,
+    h_err_max: f64,
+    alpha_min_deg: f64,
+    alpha_max_deg: f64,
+    throttle_max: f64,
+    designs: u32,
+    rejected: u32,
+    /// ‖Θ̂ − Θ0‖_F / ‖Θ0‖_F at the end.
+    theta_change: f64,
+}
+
+fn fly(method: Method, t_end_s: f64) -> Flight {
+    let p = Params::default();
+    let mut x = trim(&p, TRIM_V_MPS, TRIM_H_M, TRIM_GAMMA_RAD).unwrap().x;
+    let mut c = AdaptivePif::new(Settings {
+        method,
+        ..Settings::new(initial_model().unwrap())
+    })
+    .unwrap();
+    let theta0 = *c.theta();
+    let z_ref = c.filtered_command() + Vector2::new(300.0, 3660.0);
+    let mut f = Flight {
+        alpha_min_deg: f64::INFINITY,
+        alpha_max_deg: f64::NEG_INFINITY,
+        ..Flight::default()
+    };
+    let steps = (t_end_s / STEP_S).round() as usize;
+    for k in 0..steps {
+        let measured = State::from_fn(|i, _| x[i]);
+        let (star, u) = (c.filtered_command(), c.command());
+        f.v_err_max = f.v_err_max.max((x[0] - star[0]).abs());
+        f.h_err_max = f.h_err_max.max((x[2] - star[1]).abs());
+        f.alpha_min_deg = f.alpha_min_deg.min(x[3].to_degrees());
+        f.alpha_max_deg = f.alpha_max_deg.max(x[3].to_degrees());
+        f.throttle_max = f.throttle_max.max(u[0]);
+        f.t_reached_s = k as f64 * STEP_S;
+        if !x.iter().all(|v| v.is_finite()) || x[3].abs() > LOST_ALPHA_RAD {
+            f.lost = true;
+            break;
+        }
+        if c.step(&measured, &z_ref, STEP_S).unwrap() != StepReport::Done {
+            f.lost = true;
+            break;
+        }
+        for _ in 0..SUBSTEPS {
+            x = rk4_step(&p, &x, &[u[0], u[1]], STEP_S / SUBSTEPS as f64);
+        }
+    }
+    f.designs = c.designs();
+    f.rejected = c.designs_rejected();
+    f.theta_change = (c.theta() - theta0).norm() / theta0.norm();
+    eprintln!("{method:?}: {f:?}");
+    f
+}
+
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a 400 s closed-loop run: use --release")]
+fn robust_design_tracks_the_paper_case_for_400_s() {
+    let f = fly(Method::Robust, 400.0);
+    assert!(!f.lost, "lost at {} s", f.t_reached_s);
+    // The reference maxima (10 m/s, 80 m over 400 s) with a factor two of margin.
+    assert!(f.v_err_max < 20.0, "max |V − V*| = {} m/s", f.v_err_max);
+    assert!(f.h_err_max < 160.0, "max |h − h*| = {} m", f.h_err_max);
+    assert!(
+        f.alpha_min_deg > -0.5 && f.alpha_max_deg < 1.5,
+        "α_r in [{}, {}] deg",
+        f.alpha_min_deg,
+        f.alpha_max_deg
+    );
+    assert!(f.throttle_max < 0.4, "throttle peak {}", f.throttle_max);
+    assert_eq!(f.rejected, 0);
+    // Controller-spec §5: with α = 0.001 Θ̂ moves by well under 1 % over 400 s.
+    assert!(
+        f.theta_change > 0.0 && f.theta_change < 0.01,
+        "Θ̂ moved {}",
+        f.theta_change
+    );
+}
+
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a closed-loop run: use --release")]
+fn rank_one_design_loses_the_vehicle_within_two_seconds() {
+    let f = fly(Method::RankOne, 5.0);
+    assert!(
+        f.lost && f.t_reached_s < 2.0,
+        "M2 still flying at {} s",
+        f.t_reached_s
+    );
+}
+
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a closed-loop run: use --release")]
+fn unoptimised_design_loses_the_vehicle_within_five_seconds() {
+    let f = fly(Method::Unoptimised, 10.0);
+    assert!(
+        f.lost && f.t_reached_s < 5.0,
+        "M2b still flying at {} s",
+        f.t_reached_s
+    );
+}
