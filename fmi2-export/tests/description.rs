@@ -11,8 +11,10 @@ use lag::{Lag, INFO, VARIABLES};
 use quick_xml::events::Event;
 use quick_xml::Reader;
 
+type Attrs = HashMap<String, String>;
+
 /// Every element as (name, attributes), in document order.
-fn elements(xml: &str) -> Vec<(String, HashMap<String, String>)> {
+fn elements(xml: &str) -> Vec<(String, Attrs)> {
     let mut reader = Reader::from_str(xml);
     let mut out = Vec::new();
     loop {
@@ -98,8 +100,8 @@ fn root_and_capabilities() {
 #[test]
 fn units_have_si_base_units_and_degrees() {
     let els = elements(&xml());
-    let mut units: HashMap<String, (HashMap<String, String>, Vec<HashMap<String, String>>)> =
-        HashMap::new();
+    // unit name → (BaseUnit attributes, DisplayUnit attributes)
+    let mut units: HashMap<String, (Attrs, Vec<Attrs>)> = HashMap::new();
     let mut current = String::new();
     for (name, attrs) in &els {
         match name.as_str() {
