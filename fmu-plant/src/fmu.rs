@@ -1,0 +1,913 @@
+//! The FMI face of the plant: `ElasticGHV`, its variable table (interfaces §1) and the safe
+//! [`Model`] implementation the export layer serves.
+
+use crate::aero::{forces, Forces};
+use crate::integrate::integrate;
+use crate::limits::{
+    within, ALPHA_EFF_FIT_RAD, ALPHA_MEANINGFUL_RAD, ELEVON_MAX_RAD, MACH_FIT, THROTTLE_MAX,
+    THROTTLE_MIN,
+};
+use crate::params::Params;
+use crate::state::{
+    ALPHA, ELEVON, ETA, ETA_DOT, GAMMA, H, N_INPUT, N_STATE, Q, STATE_NAMES, THROTTLE, V,
+};
+use crate::trim::{trim, Trim};
+use fmi2_export::{
+    Causality, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef, Variability, Variable,
+};
+use serde::{Deserialize, Serialize};
+
+// Inputs.
+pub const VR_THROTTLE: ValueRef = 1;
+pub const VR_ELEVON: ValueRef = 2;
+// Outputs: the states.
+pub const VR_V: ValueRef = 10;
+pub const VR_GAMMA: ValueRef = 11;
+pub const VR_H: ValueRef = 12;
+pub const VR_ALPHA: ValueRef = 13;
+pub const VR_Q: ValueRef = 14;
+pub const VR_ETA1: ValueRef = 15;
+pub const VR_ETA2: ValueRef = 16;
+pub const VR_ETA3: ValueRef = 17;
+pub const VR_ETA1_DOT: ValueRef = 18;
+pub const VR_ETA2_DOT: ValueRef = 19;
+pub const VR_ETA3_DOT: ValueRef = 20;
+// Outputs: eq. (2) and (4).
+pub const VR_ALPHA_EFF: ValueRef = 30;
+pub const VR_ELEVON_EFF: ValueRef = 31;
+pub const VR_FORE_BODY_DEFORMATION: ValueRef = 32;
+pub const VR_AFT_BODY_DEFORMATION: ValueRef = 33;
+pub const VR_MACH: ValueRef = 34;
+pub const VR_QBAR: ValueRef = 35;
+pub const VR_L: ValueRef = 36;
+pub const VR_D: ValueRef = 37;
+pub const VR_T: ValueRef = 38;
+pub const VR_MY: ValueRef = 39;
+pub const VR_P: ValueRef = 40;
+// Flight condition and integration.
+pub const VR_V0: ValueRef = 100;
+pub const VR_H0: ValueRef = 101;
+pub const VR_GAMMA0: ValueRef = 102;
+pub const VR_MAX_STEP: ValueRef = 103;
+// The trim found at initialisation.
+pub const VR_TRIM_THROTTLE: ValueRef = 200;
+pub const VR_TRIM_ELEVON: ValueRef = 201;
+pub const VR_TRIM_ALPHA: ValueRef = 202;
+// Model constants of params.json.
+pub const VR_MU: ValueRef = 300;
+pub const VR_R_E: ValueRef = 301;
+pub const VR_M: ValueRef = 302;
+pub const VR_IYY: ValueRef = 303;
+pub const VR_CBAR: ValueRef = 304;
+pub const VR_ZT: ValueRef = 305;
+pub const VR_L_BEAM: ValueRef = 306;
+pub const VR_S: ValueRef = 307;
+pub const VR_MACH_REF: ValueRef = 308;
+pub const VR_CL0: ValueRef = 309;
+pub const VR_CL_A: ValueRef = 310;
+pub const VR_CL_DE: ValueRef = 311;
+pub const VR_CL_M: ValueRef = 312;
+pub const VR_CD0: ValueRef = 313;
+pub const VR_CD_A: ValueRef = 314;
+pub const VR_CD_A2: ValueRef = 315;
+pub const VR_CD_DE: ValueRef = 316;
+pub const VR_CD_DE2: ValueRef = 317;
+pub const VR_CD_M: ValueRef = 318;
+pub const VR_CT_C1: ValueRef = 319;
+pub const VR_CT_C2: ValueRef = 320;
+pub const VR_CT_C3: ValueRef = 321;
+pub const VR_CT_C4: ValueRef = 322;
+pub const VR_CT_C5: ValueRef = 323;
+pub const VR_CT_C6: ValueRef = 324;
+pub const VR_CT_C7: ValueRef = 325;
+pub const VR_CT_C8: ValueRef = 326;
+pub const VR_K_T: ValueRef = 327;
+pub const VR_CT_M: ValueRef = 328;
+pub const VR_CM0: ValueRef = 329;
+pub const VR_CM_A: ValueRef = 330;
+pub const VR_CM_A2: ValueRef = 331;
+pub const VR_CM_DE: ValueRef = 332;
+pub const VR_C_PDE: ValueRef = 333;
+pub const VR_K_N: ValueRef = 334;
+pub const VR_K_TAIL: ValueRef = 335;
+pub const VR_MGEN_FRAC: ValueRef = 336;
+pub const VR_OMEGA1: ValueRef = 337;
+pub const VR_OMEGA2: ValueRef = 338;
+pub const VR_OMEGA3: ValueRef = 339;
+pub const VR_ZETA1: ValueRef = 340;
+pub const VR_ZETA2: ValueRef = 341;
+pub const VR_ZETA3: ValueRef = 342;
+
+/// The paper's initial condition (Section VII): Mach 10 at 30 km, level.
+const V0_DEFAULT_MPS: f64 = 3026.0;
+const H0_DEFAULT_M: f64 = 30_000.0;
+/// The RK4 sub-step cap of interfaces §1 (s).
+const MAX_STEP_DEFAULT_S: f64 = 1e-3;
+
+const fn input(
+    name: &'static str,
+    vr: ValueRef,
+    unit: Option<&'static str>,
+    description: &'static str,
+) -> Variable {
+    Variable {
+        unit,
+        ..Variable::real(
+            name,
+            vr,
+            Causality::Input,
+            Variability::Continuous,
+            description,
+        )
+    }
+}
+
+const fn output(
+    name: &'static str,
+    vr: ValueRef,
+    unit: Option<&'static str>,
+    description: &'static str,
+) -> Variable {
+    Variable {
+        unit,
+        ..Variable::real(
+            name,
+            vr,
+            Causality::Output,
+            Variability::Continuous,
+            description,
+        )
+    }
+}
+
+const fn angle(v: Variable) -> Variable {
+    Variable {
+        unit: Some("rad"),
+        display_unit: Some("deg"),
+        ..v
+    }
+}
+
+const fn parameter(
+    name: &'static str,
+    vr: ValueRef,
+    unit: Option<&'static str>,
+    description: &'static str,
+) -> Variable {
+    Variable {
+        unit,
+        ..Variable::real(
+            name,
+            vr,
+            Causality::Parameter,
+            Variability::Fixed,
+            description,
+        )
+    }
+}
+
+const fn calculated(
+    name: &'static str,
+    vr: ValueRef,
+    unit: Option<&'static str>,
+    description: &'static str,
+) -> Variable {
+    Variable {
+        unit,
+        ..Variable::real(
+            name,
+            vr,
+            Causality::CalculatedParameter,
+            Variability::Fixed,
+            description,
+        )
+    }
+}
+
+const M: Option<&str> = Some("m");
+const MPS: Option<&str> = Some("m/s");
+const PER_RAD: Option<&str> = Some("1/rad");
+const PER_RAD2: Option<&str> = Some("1/rad^2");
+const PER_MACH: Option<&str> = Some("1/Mach");
+
+/// Every variable of `ElasticGHV`; the single source of `modelDescription/ElasticGHV.xml`.
+pub static VARIABLES: [Variable; 74] = [
+    Variable {
+        min: Some(THROTTLE_MIN),
+        max: Some(THROTTLE_MAX),
+        ..input(
+            "throttle",
+            VR_THROTTLE,
+            None,
+            "δ_T, throttle setting, eq. (2); start = trim",
+        )
+    },
+    Variable {
+        min: Some(-ELEVON_MAX_RAD),
+        max: Some(ELEVON_MAX_RAD),
+        ..angle(input(
+            "elevon",
+            VR_ELEVON,
+            None,
+            "δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); start = trim",
+        ))
+    },
+    output("V", VR_V, MPS, "V, speed, eq. (1)"),
+    angle(output(
+        "gamma",
+        VR_GAMMA,
+        None,
+        "γ, flight-path angle, eq. (1)",
+    )),
+    output("h", VR_H, M, "h, altitude, eq. (1)"),
+    angle(output(
+        "alpha",
+        VR_ALPHA,
+        None,
+        "α_r, rigid angle of attack, eq. (1)",
+    )),
+    Variable {
+        display_unit: Some("deg/s"),
+        ..output("q", VR_Q, Some("rad/s"), "q, pitch rate, eq. (1)")
+    },
+    output(
+        "eta1",
+        VR_ETA1,
+        M,
+        "η_1, first bending mode amplitude (hinge displacement), eq. (3)",
+    ),
+    output(
+        "eta2",
+        VR_ETA2,
+        M,
+        "η_2, second bending mode amplitude (hinge displacement), eq. (3)",
+    ),
+    output(
+        "eta3",
+        VR_ETA3,
+        M,
+        "η_3, third bending mode amplitude (hinge displacement), eq. (3)",
+    ),
+    output("eta1_dot", VR_ETA1_DOT, MPS, "dη_1/dt, eq. (3)"),
+    output("eta2_dot", VR_ETA2_DOT, MPS, "dη_2/dt, eq. (3)"),
+    output("eta3_dot", VR_ETA3_DOT, MPS, "dη_3/dt, eq. (3)"),
+    angle(output(
+        "alpha_eff",
+        VR_ALPHA_EFF,
+        None,
+        "α = α_r + Σ τ_n,i η_i, effective angle of attack, eq. (4)",
+    )),
+    angle(output(
+        "elevon_eff",
+        VR_ELEVON_EFF,
+        None,
+        "δ_e = δ_e,r + Σ τ_t,i η_i, effective elevon deflection, eq. (4)",
+    )),
+    angle(output(
+        "fore_body_deformation",
+        VR_FORE_BODY_DEFORMATION,
+        None,
+        "Σ τ_n,i η_i, elastic angle of attack, eq. (4)",
+    )),
+    angle(output(
+        "aft_body_deformation",
+        VR_AFT_BODY_DEFORMATION,
+        None,
+        "Σ τ_t,i η_i, elastic elevon deflection, eq. (4)",
+    )),
+    output(
+        "Mach",
+        VR_MACH,
+        None,
+        "Ma = V/a(h), US-76 speed of sound, eq. (2)",
+    ),
+    output(
+        "qbar",
+        VR_QBAR,
+        Some("Pa"),
+        "q̄ = ½ρV², dynamic pressure, eq. (2)",
+    ),
+    output("L", VR_L, Some("N"), "L = q̄ S C_L, lift, eq. (2)"),
+    output("D", VR_D, Some("N"), "D = q̄ S C_D, drag, eq. (2)"),
+    output("T", VR_T, Some("N"), "T = q̄ S C_T, thrust, eq. (2)"),
+    output(
+        "My",
+        VR_MY,
+        Some("N*m"),
+        "M_y = q̄ S c̄ C_M + z_T T, pitching moment, eq. (2)",
+    ),
+    output(
+        "P",
+        VR_P,
+        Some("N"),
+        "P = q̄ S C_Pδ (α + δ_e), normal force at the elevon hinge, eq. (3)",
+    ),
+    parameter(
+        "V0",
+        VR_V0,
+        MPS,
+        "initial speed; the plant starts at its trim there",
+    ),
+    parameter(
+        "h0",
+        VR_H0,
+        M,
+        "initial altitude; the plant starts at its trim there",
+    ),
+    angle(parameter(
+        "gamma0",
+        VR_GAMMA0,
+        None,
+        "initial flight-path angle; the plant starts at its trim there",
+    )),
+    parameter(
+        "max_step",
+        VR_MAX_STEP,
+        Some("s"),
+        "largest RK4 sub-step inside one communication step",
+    ),
+    calculated(
+        "trim_throttle",
+        VR_TRIM_THROTTLE,
+        None,
+        "δ_T of the trim at (V0, h0, gamma0)",
+    ),
+    angle(calculated(
+        "trim_elevon",
+        VR_TRIM_ELEVON,
+        None,
+        "δ_e,r of the trim at (V0, h0, gamma0)",
+    )),
+    angle(calculated(
+        "trim_alpha",
+        VR_TRIM_ALPHA,
+        None,
+        "α_r of the trim at (V0, h0, gamma0)",
+    )),
+    parameter(
+        "mu",
+        VR_MU,
+        Some("m^3/s^2"),
+        "μ, gravitational parameter, eq. (1)",
+    ),
+    parameter(
+        "R_E",
+        VR_R_E,
+        M,
+        "R_E, Earth radius in r = h + R_E, eq. (1)",
+    ),
+    parameter("m", VR_M, Some("kg"), "m, vehicle mass, eq. (1)"),
+    parameter(
+        "Iyy",
+        VR_IYY,
+        Some("kg*m^2"),
+        "I_y, pitch moment of inertia, eq. (1)",
+    ),
+    parameter("cbar", VR_CBAR, M, "c̄, mean aerodynamic chord, eq. (2)"),
+    parameter("zT", VR_ZT, M, "z_T, thrust moment arm"),
+    parameter(
+        "L_beam",
+        VR_L_BEAM,
+        M,
+        "L, length of the free-free beam of eq. (3)",
+    ),
+    parameter("S", VR_S, Some("m^2"), "S, reference area, eq. (2)"),
+    parameter(
+        "Mach_ref",
+        VR_MACH_REF,
+        None,
+        "reference Mach of ΔM = Ma − Mach_ref",
+    ),
+    parameter("CL0", VR_CL0, None, "C_L0 of C_L, eq. (2)"),
+    parameter("CL_a", VR_CL_A, PER_RAD, "C_Lα of C_L, eq. (2)"),
+    parameter("CL_de", VR_CL_DE, PER_RAD, "C_Lδ of C_L, eq. (2)"),
+    parameter("CL_M", VR_CL_M, PER_MACH, "C_LM of C_L, eq. (2)"),
+    parameter("CD0", VR_CD0, None, "C_D0 of C_D, eq. (2)"),
+    parameter("CD_a", VR_CD_A, PER_RAD, "C_Dα of C_D, eq. (2)"),
+    parameter("CD_a2", VR_CD_A2, PER_RAD2, "C_Dα2 of C_D, eq. (2)"),
+    parameter("CD_de", VR_CD_DE, PER_RAD, "C_Dδ of C_D, eq. (2)"),
+    parameter("CD_de2", VR_CD_DE2, PER_RAD2, "C_Dδ2 of C_D, eq. (2)"),
+    parameter("CD_M", VR_CD_M, PER_MACH, "C_DM of C_D, eq. (2)"),
+    parameter("CT_c1", VR_CT_C1, None, "c1 (α³ δ_T) of C_T, eq. (2)"),
+    parameter("CT_c2", VR_CT_C2, None, "c2 (α³) of C_T, eq. (2)"),
+    parameter("CT_c3", VR_CT_C3, None, "c3 (α² δ_T) of C_T, eq. (2)"),
+    parameter("CT_c4", VR_CT_C4, None, "c4 (α²) of C_T, eq. (2)"),
+    parameter("CT_c5", VR_CT_C5, None, "c5 (α δ_T) of C_T, eq. (2)"),
+    parameter("CT_c6", VR_CT_C6, None, "c6 (α) of C_T, eq. (2)"),
+    parameter("CT_c7", VR_CT_C7, None, "c7 (δ_T) of C_T, eq. (2)"),
+    parameter("CT_c8", VR_CT_C8, None, "c8 (constant) of C_T, eq. (2)"),
+    parameter(
+        "k_T",
+        VR_K_T,
+        None,
+        "k_T, scale of the throttle-dependent part of C_T, eq. (2)",
+    ),
+    parameter("CT_M", VR_CT_M, PER_MACH, "C_TM of C_T, eq. (2)"),
+    parameter("CM0", VR_CM0, None, "C_M0 of C_M, eq. (2)"),
+    parameter("CM_a", VR_CM_A, PER_RAD, "C_Mα of C_M, eq. (2)"),
+    parameter("CM_a2", VR_CM_A2, PER_RAD2, "C_Mα2 of C_M, eq. (2)"),
+    parameter("CM_de", VR_CM_DE, PER_RAD, "C_Mδ of C_M, eq. (2)"),
+    parameter(
+        "C_Pde",
+        VR_C_PDE,
+        PER_RAD,
+        "C_Pδ, hinge normal-force slope of P, eq. (3)",
+    ),
+    parameter("k_n", VR_K_N, None, "k_n: τ_n,i = k_n φ̃_i'(0), eq. (4)"),
+    parameter("k_t", VR_K_TAIL, None, "k_t: τ_t,i = −k_t φ̃_i'(L), eq. (4)"),
+    parameter(
+        "Mgen_frac",
+        VR_MGEN_FRAC,
+        None,
+        "M_i/m, generalized modal mass fraction, eq. (3)",
+    ),
+    parameter(
+        "omega1",
+        VR_OMEGA1,
+        Some("rad/s"),
+        "ω_1, in-vacuo frequency of mode 1, eq. (3)",
+    ),
+    parameter(
+        "omega2",
+        VR_OMEGA2,
+        Some("rad/s"),
+        "ω_2, in-vacuo frequency of mode 2, eq. (3)",
+    ),
+    parameter(
+        "omega3",
+        VR_OMEGA3,
+        Some("rad/s"),
+        "ω_3, in-vacuo frequency of mode 3, eq. (3)",
+    ),
+    parameter(
+        "zeta1",
+        VR_ZETA1,
+        None,
+        "ζ_1, damping ratio of mode 1, eq. (3)",
+    ),
+    parameter(
+        "zeta2",
+        VR_ZETA2,
+        None,
+        "ζ_2, damping ratio of mode 2, eq. (3)",
+    ),
+    parameter(
+        "zeta3",
+        VR_ZETA3,
+        None,
+        "ζ_3, damping ratio of mode 3, eq. (3)",
+    ),
+];
+
+static INFO: ModelInfo = ModelInfo {
+    model_name: "ElasticGHV",
+    model_identifier: "ElasticGHV",
+    guid: "{8c4e810f-5a3d-4b6e-9f21-3e7c0d95a4b8}",
+    description: "Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to Tables I and II (plant-spec.md)",
+    variables: &VARIABLES,
+    default_experiment: Some((0.0, 5.0, 0.01)),
+};
+
+/// The model constant behind a value reference, for both reading and writing.
+fn param_slot(p: &mut Params, vr: ValueRef) -> Option<&mut f64> {
+    Some(match vr {
+        VR_MU => &mut p.mu,
+        VR_R_E => &mut p.r_e,
+        VR_M => &mut p.m,
+        VR_IYY => &mut p.iyy,
+        VR_CBAR => &mut p.cbar,
+        VR_ZT => &mut p.z_t,
+        VR_L_BEAM => &mut p.l_beam,
+        VR_S => &mut p.s,
+        VR_MACH_REF => &mut p.mach_ref,
+        VR_CL0 => &mut p.cl0,
+        VR_CL_A => &mut p.cl_a,
+        VR_CL_DE => &mut p.cl_de,
+        VR_CL_M => &mut p.cl_m,
+        VR_CD0 => &mut p.cd0,
+        VR_CD_A => &mut p.cd_a,
+        VR_CD_A2 => &mut p.cd_a2,
+        VR_CD_DE => &mut p.cd_de,
+        VR_CD_DE2 => &mut p.cd_de2,
+        VR_CD_M => &mut p.cd_m,
+        VR_CT_C1..=VR_CT_C8 => &mut p.ct_poly[(vr - VR_CT_C1) as usize],
+        VR_K_T => &mut p.k_thrust,
+        VR_CT_M => &mut p.ct_m,
+        VR_CM0 => &mut p.cm0,
+        VR_CM_A => &mut p.cm_a,
+        VR_CM_A2 => &mut p.cm_a2,
+        VR_CM_DE => &mut p.cm_de,
+        VR_C_PDE => &mut p.c_pde,
+        VR_K_N => &mut p.k_n,
+        VR_K_TAIL => &mut p.k_t,
+        VR_MGEN_FRAC => &mut p.mgen_frac,
+        VR_OMEGA1..=VR_OMEGA3 => &mut p.omega[(vr - VR_OMEGA1) as usize],
+        VR_ZETA1..=VR_ZETA3 => &mut p.zeta[(vr - VR_ZETA1) as usize],
+        _ => return None,
+    })
+}
+
+/// Whether the last committed state was outside a fit's range, so that each excursion is
+/// reported once.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+struct Excursions {
+    alpha_eff: bool,
+    mach: bool,
+}
+
+/// The `ElasticGHV` slave: parameters, the trim it started from, and the 11-state x.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Plant {
+    params: Params,
+    v0: f64,
+    h0: f64,
+    gamma0: f64,
+    max_step: f64,
+    trim: Trim,
+    x: [f64; N_STATE],
+    u: [f64; N_INPUT],
+    /// Inputs the master set before initialisation; the others take the new trim's values.
+    u_set: [bool; N_INPUT],
+    outside: Excursions,
+}
+
+impl Plant {
+    fn trimmed(params: &Params, v0: f64, h0: f64, gamma0: f64) -> Result<Trim, ModelError> {
+        trim(params, v0, h0, gamma0).map_err(|e| {
+            ModelError::new(format!(
+                "ElasticGHV: no trim at V0 = {v0} m/s, h0 = {h0} m, gamma0 = {gamma0} rad: {e}"
+            ))
+        })
+    }
+
+    fn forces(&self) -> Forces<f64> {
+        forces(&self.params, &self.x, &self.u)
+    }
+
+    /// Why `x` is no flight of this model (interfaces §1), naming the variable and its value.
+    fn meaningless(x: &[f64; N_STATE]) -> Option<String> {
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Some(format!("{} = {} is not finite", STATE_NAMES[i], x[i]));
+        }
+        if x[V] <= 0.0 {
+            return Some(format!("V = {} m/s is not positive", x[V]));
+        }
+        if x[H] <= 0.0 {
+            return Some(format!("h = {} m is not positive", x[H]));
+        }
+        if x[ALPHA].abs() > ALPHA_MEANINGFUL_RAD {
+            return Some(format!(
+                "alpha = {} rad ({:.2} deg) is beyond ±30 deg",
+                x[ALPHA],
+                x[ALPHA].to_degrees()
+            ));
+        }
+        None
+    }
+
+    /// A warning for each fit whose range the committed state has just left.
+    fn report_excursions(&mut self) -> StepOutcome {
+        let f = self.forces();
+        let alpha_out = !within(f.alpha_eff, ALPHA_EFF_FIT_RAD);
+        let mach_out = !within(f.mach, MACH_FIT);
+        let mut message = String::new();
+        if alpha_out && !self.outside.alpha_eff {
+            message = format!(
+                "alpha_eff = {:.3} deg left the range of the aerodynamic fits ({} to {} deg)",
+                f.alpha_eff.to_degrees(),
+                ALPHA_EFF_FIT_RAD.0.to_degrees(),
+                ALPHA_EFF_FIT_RAD.1.to_degrees()
+            );
+        }
+        if mach_out && !self.outside.mach {
+            if !message.is_empty() {
+                message.push_str("; ");
+            }
+            message.push_str(&format!(
+                "Mach = {:.3} left the calibrated range ({} to {})",
+                f.mach, MACH_FIT.0, MACH_FIT.1
+            ));
+        }
+        self.outside = Excursions {
+            alpha_eff: alpha_out,
+            mach: mach_out,
+        };
+        if message.is_empty() {
+            StepOutcome::Ok
+        } else {
+            StepOutcome::Warning(message)
+        }
+    }
+}
+
+impl Model for Plant {
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
+
+    fn instantiate() -> Result<Self, ModelError> {
+        let params = Params::default();
+        let trim = Self::trimmed(&params, V0_DEFAULT_MPS, H0_DEFAULT_M, 0.0)?;
+        Ok(Plant {
+            params,
+            v0: V0_DEFAULT_MPS,
+            h0: H0_DEFAULT_M,
+            gamma0: 0.0,
+            max_step: MAX_STEP_DEFAULT_S,
+            x: trim.x,
+            u: trim.u,
+            trim,
+            u_set: [false; N_INPUT],
+            outside: Excursions::default(),
+        })
+    }
+
+    /// Trims at (V0, h0, gamma0) with the parameters as set, starts the state there, and gives
+    /// the inputs the master left alone their trim values.
+    fn exit_initialization(&mut self) -> Result<(), ModelError> {
+        if !(self.max_step.is_finite() && self.max_step > 0.0) {
+            return Err(ModelError::new(format!(
+                "ElasticGHV: max_step = {} s must be positive",
+                self.max_step
+            )));
+        }
+        self.trim = Self::trimmed(&self.params, self.v0, self.h0, self.gamma0)?;
+        self.x = self.trim.x;
+        for k in 0..N_INPUT {
+            if !self.u_set[k] {
+                self.u[k] = self.trim.u[k];
+            }
+        }
+        self.outside = Excursions::default();
+        Ok(())
+    }
+
+    fn get(&self, vr: ValueRef) -> Result<Value, ModelError> {
+        let x = &self.x;
+        let v = match vr {
+            VR_THROTTLE => self.u[THROTTLE],
+            VR_ELEVON => self.u[ELEVON],
+            VR_V => x[V],
+            VR_GAMMA => x[GAMMA],
+            VR_H => x[H],
+            VR_ALPHA => x[ALPHA],
+            VR_Q => x[Q],
+            VR_ETA1..=VR_ETA3 => x[ETA[(vr - VR_ETA1) as usize]],
+            VR_ETA1_DOT..=VR_ETA3_DOT => x[ETA_DOT[(vr - VR_ETA1_DOT) as usize]],
+            VR_ALPHA_EFF => self.forces().alpha_eff,
+            VR_ELEVON_EFF => self.forces().elevon_eff,
+            VR_FORE_BODY_DEFORMATION => self.forces().fore_body_deformation,
+            VR_AFT_BODY_DEFORMATION => self.forces().aft_body_deformation,
+            VR_MACH => self.forces().mach,
+            VR_QBAR => self.forces().qbar,
+            VR_L => self.forces().lift,
+            VR_D => self.forces().drag,
+            VR_T => self.forces().thrust,
+            VR_MY => self.forces().pitch_moment,
+            VR_P => self.forces().hinge_force,
+            VR_V0 => self.v0,
+            VR_H0 => self.h0,
+            VR_GAMMA0 => self.gamma0,
+            VR_MAX_STEP => self.max_step,
+            VR_TRIM_THROTTLE => self.trim.u[THROTTLE],
+            VR_TRIM_ELEVON => self.trim.u[ELEVON],
+            VR_TRIM_ALPHA => self.trim.x[ALPHA],
+            _ => {
+                let mut p = self.params.clone();
+                *param_slot(&mut p, vr).ok_or_else(|| {
+                    ModelError::new(format!(
+                        "ElasticGHV has no variable with value reference {vr}"
+                    ))
+                })?
+            }
+        };
+        Ok(Value::Real(v))
+    }
+
+    fn set(&mut self, vr: ValueRef, value: Value) -> Result<(), ModelError> {
+        let Value::Real(v) = value else {
+            return Err(ModelError::new(format!(
+                "ElasticGHV: value reference {vr} is a Real, got {value:?}"
+            )));
+        };
+        let slot = match vr {
+            VR_THROTTLE | VR_ELEVON => {
+                let k = if vr == VR_THROTTLE { THROTTLE } else { ELEVON };
+                self.u_set[k] = true;
+                &mut self.u[k]
+            }
+            VR_V0 => &mut self.v0,
+            VR_H0 => &mut self.h0,
+            VR_GAMMA0 => &mut self.gamma0,
+            VR_MAX_STEP => &mut self.max_step,
+            _ => param_slot(&mut self.params, vr).ok_or_else(|| {
+                ModelError::new(format!("ElasticGHV: value reference {vr} cannot be set"))
+            })?,
+        };
+        *slot = v;
+        Ok(())
+    }
+
+    /// RK4 sub-steps of at most `max_step` over [t, t + h]; a meaningless end state is
+    /// discarded and the last valid one kept.
+    fn do_step(&mut self, _t: f64, h: f64) -> Result<StepOutcome, ModelError> {
+        let next = integrate(&self.params, &self.x, &self.u, h, self.max_step)
+            .map_err(|e| ModelError::new(format!("ElasticGHV: {e}")))?;
+        if let Some(why) = Self::meaningless(&next) {
+            return Ok(StepOutcome::Discard(format!(
+                "ElasticGHV: step discarded, {why}; the state stays at the last valid one"
+            )));
+        }
+        self.x = next;
+        Ok(self.report_excursions())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn initialised() -> Plant {
+        let mut p = Plant::instantiate().unwrap();
+        p.exit_initialization().unwrap();
+        p
+    }
+
+    fn real(p: &Plant, vr: ValueRef) -> f64 {
+        match p.get(vr).unwrap() {
+            Value::Real(v) => v,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn model_description_is_current() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../modelDescription/ElasticGHV.xml");
+        fmi2_export::description::assert_committed_xml::<Plant>(&path);
+    }
+
+    #[test]
+    fn every_variable_reads_and_every_parameter_round_trips() {
+        let mut p = initialised();
+        for v in &VARIABLES {
+            let value = real(&p, v.vr);
+            assert!(value.is_finite(), "{} = {value}", v.name);
+        }
+        let defaults = serde_json::to_value(Params::default()).unwrap();
+        for v in VARIABLES.iter().filter(|v| v.vr >= VR_MU) {
+            let before = real(&p, v.vr);
+            p.set(v.vr, Value::Real(before * 2.0 + 1.0)).unwrap();
+            assert_eq!(real(&p, v.vr), before * 2.0 + 1.0, "{}", v.name);
+            p.set(v.vr, Value::Real(before)).unwrap();
+        }
+        assert_eq!(serde_json::to_value(&p.params).unwrap(), defaults);
+        assert!(p.get(9999).is_err());
+        assert!(p.set(VR_V, Value::Real(1.0)).is_err());
+    }
+
+    /// Each params.json value is exposed under its key (arrays as key stems 1…n).
+    #[test]
+    fn parameter_names_are_the_json_keys() {
+        let p = initialised();
+        let defaults = serde_json::to_value(Params::default()).unwrap();
+        let mut seen = 0;
+        for (key, value) in defaults.as_object().unwrap() {
+            let values: Vec<f64> = match value.as_array() {
+                Some(items) => items.iter().map(|v| v.as_f64().unwrap()).collect(),
+                None => vec![value.as_f64().unwrap()],
+            };
+            for (i, want) in values.iter().enumerate() {
+                let name = match (values.len(), key.as_str()) {
+                    (1, _) => key.clone(),
+                    (_, "CT_poly") => format!("CT_c{}", i + 1),
+                    _ => format!("{key}{}", i + 1),
+                };
+                let var = VARIABLES
+                    .iter()
+                    .find(|v| v.name == name)
+                    .unwrap_or_else(|| panic!("no variable {name}"));
+                assert_eq!(var.causality, Causality::Parameter);
+                assert_eq!(real(&p, var.vr), *want, "{name}");
+                seen += 1;
+            }
+        }
+        assert_eq!(seen, VARIABLES.iter().filter(|v| v.vr >= VR_MU).count());
+    }
+
+    /// The default start is the paper's trim, and 5 s of 10 ms steps stay there.
+    #[test]
+    fn stays_at_trim_with_default_inputs() {
+        let mut p = initialised();
+        let (v0, a0) = (real(&p, VR_V), real(&p, VR_ALPHA));
+        assert_eq!(real(&p, VR_TRIM_ALPHA), a0);
+        assert_eq!(real(&p, VR_THROTTLE), real(&p, VR_TRIM_THROTTLE));
+        let steps = 500;
+        for k in 0..steps {
+            let outcome = p.do_step(k as f64 * 0.01, 0.01).unwrap();
+            assert_eq!(outcome, StepOutcome::Ok, "step {k}");
+            assert!((real(&p, VR_V) - v0).abs() < 1e-6, "V drifted at step {k}");
+            assert!(
+                (real(&p, VR_ALPHA) - a0).abs() < 1e-8,
+                "alpha drifted at step {k}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_changed_condition_trims_there() {
+        let mut p = Plant::instantiate().unwrap();
+        p.set(VR_V0, Value::Real(3200.0)).unwrap();
+        p.set(VR_H0, Value::Real(32_000.0)).unwrap();
+        p.set(VR_S, Value::Real(p.params.s * 1.1)).unwrap();
+        p.exit_initialization().unwrap();
+        assert_eq!((real(&p, VR_V), real(&p, VR_H)), (3200.0, 32_000.0));
+        assert_eq!(real(&p, VR_THROTTLE), real(&p, VR_TRIM_THROTTLE));
+        let default_trim = Plant::instantiate().unwrap().trim;
+        assert_ne!(p.trim.u, default_trim.u);
+        let dx = crate::dynamics::derivatives(&p.params, &p.x, &p.u);
+        assert!(dx[V].abs() < 1e-9 && dx[Q].abs() < 1e-9, "{dx:?}");
+    }
+
+    #[test]
+    fn an_input_set_before_initialisation_is_kept() {
+        let mut p = Plant::instantiate().unwrap();
+        p.set(VR_THROTTLE, Value::Real(0.2)).unwrap();
+        p.exit_initialization().unwrap();
+        assert_eq!(real(&p, VR_THROTTLE), 0.2);
+        assert_eq!(real(&p, VR_ELEVON), real(&p, VR_TRIM_ELEVON));
+    }
+
+    #[test]
+    fn impossible_trim_is_an_error() {
+        let mut p = Plant::instantiate().unwrap();
+        p.set(VR_V0, Value::Real(300.0)).unwrap();
+        let err = p.exit_initialization().unwrap_err();
+        assert!(err.0.contains("V0 = 300"), "{err}");
+        let mut p = Plant::instantiate().unwrap();
+        p.set(VR_MAX_STEP, Value::Real(0.0)).unwrap();
+        assert!(p.exit_initialization().is_err());
+    }
+
+    #[test]
+    fn meaningless_state_is_discarded_and_not_committed() {
+        let cases = [
+            (V, f64::NAN, "V = NaN is not finite"),
+            (ALPHA, 0.6, "alpha = "),
+            (H, -1.0, "h = "),
+            (V, -5.0, "V = "),
+            // An infinite mode amplitude spreads NaN to every state through the forces.
+            (ETA[1], f64::INFINITY, "is not finite"),
+        ];
+        for (k, value, expected) in cases {
+            let mut p = initialised();
+            p.x[k] = value;
+            let before = p.x;
+            match p.do_step(0.0, 0.01).unwrap() {
+                StepOutcome::Discard(msg) => assert!(msg.contains(expected), "{msg}"),
+                other => panic!("{expected}: {other:?}"),
+            }
+            assert_eq!(format!("{:?}", p.x), format!("{before:?}"), "{expected}");
+        }
+    }
+
+    #[test]
+    fn leaving_the_fit_range_warns_once_per_excursion() {
+        let mut p = initialised();
+        let trim_x = p.x;
+        let excursion = |p: &mut Plant| {
+            p.x = trim_x;
+            p.x[ALPHA] = 6f64.to_radians();
+            let first = p.do_step(0.0, 0.01).unwrap();
+            assert!(
+                matches!(&first, StepOutcome::Warning(m) if m.contains("alpha_eff")),
+                "{first:?}"
+            );
+            assert_eq!(
+                p.do_step(0.01, 0.01).unwrap(),
+                StepOutcome::Ok,
+                "warned twice"
+            );
+            p.x = trim_x;
+            assert_eq!(p.do_step(0.02, 0.01).unwrap(), StepOutcome::Ok);
+        };
+        excursion(&mut p);
+        excursion(&mut p);
+
+        p.x = trim_x;
+        p.x[V] = 3500.0; // Mach 11.6
+        assert!(
+            matches!(p.do_step(0.0, 0.01).unwrap(), StepOutcome::Warning(m) if m.contains("Mach"))
+        );
+    }
+
+    #[test]
+    fn state_survives_serialisation() {
+        let mut p = initialised();
+        p.do_step(0.0, 0.05).unwrap();
+        let text = serde_json::to_string(&p).unwrap();
+        let q: Plant = serde_json::from_str(&text).unwrap();
+        assert_eq!(q.x, p.x);
+        assert_eq!(q.trim, p.trim);
+    }
+}

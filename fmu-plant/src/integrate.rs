@@ -1,0 +1,71 @@
+//! Fixed-step RK4 over a communication interval with the input held (zero-order hold).
+
+use crate::dynamics::derivatives;
+use crate::params::Params;
+use crate::state::{N_INPUT, N_STATE};
+
+/// A step request that cannot be integrated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IntegrateError {
+    #[error("step size {0} s is not a positive finite number")]
+    BadInterval(f64),
+    #[error("max_step {0} s is not a positive finite number")]
+    BadMaxStep(f64),
+}
+
+/// One classical RK4 step of length `dt` (s).
+pub fn rk4_step(p: &Params, x: &[f64; N_STATE], u: &[f64; N_INPUT], dt: f64) -> [f64; N_STATE] {
+    let shifted = |k: &[f64; N_STATE], c: f64| std::array::from_fn(|i| x[i] + c * k[i]);
+    let k1 = derivatives(p, x, u);
+    let k2 = derivatives(p, &shifted(&k1, 0.5 * dt), u);
+    let k3 = derivatives(p, &shifted(&k2, 0.5 * dt), u);
+    let k4 = derivatives(p, &shifted(&k3, dt), u);
+    std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
+/// The number of equal sub-steps, none longer than `max_step`, that cover `h`.
+pub fn substeps(h: f64, max_step: f64) -> Result<usize, IntegrateError> {
+    if !(h.is_finite() && h > 0.0) {
+        return Err(IntegrateError::BadInterval(h));
+    }
+    if !(max_step.is_finite() && max_step > 0.0) {
+        return Err(IntegrateError::BadMaxStep(max_step));
+    }
+    // A ratio that is an integer up to rounding must not grow an extra sub-step.
+    let ratio = h / max_step;
+    let n = (ratio * (1.0 - 4.0 * f64::EPSILON)).ceil();
+    Ok((n as usize).max(1))
+}
+
+/// x(t + h) from x(t) with `u` held, in [`substeps`] equal RK4 steps.
+pub fn integrate(
+    p: &Params,
+    x: &[f64; N_STATE],
+    u: &[f64; N_INPUT],
+    h: f64,
+    max_step: f64,
+) -> Result<[f64; N_STATE], IntegrateError> {
+    let n = substeps(h, max_step)?;
+    let dt = h / n as f64;
+    let mut state = *x;
+    for _ in 0..n {
+        state = rk4_step(p, &state, u, dt);
+    }
+    Ok(state)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn substeps_cover_the_interval() {
+        assert_eq!(substeps(0.01, 0.001), Ok(10));
+        assert_eq!(substeps(0.0105, 0.001), Ok(11));
+        assert_eq!(substeps(0.0001, 0.001), Ok(1));
+        assert_eq!(substeps(0.3, 0.1), Ok(3));
+        assert!(substeps(0.0, 0.001).is_err());
+        assert!(substeps(f64::NAN, 0.001).is_err());
+        assert!(substeps(0.01, -1.0).is_err());
+    }
+}

@@ -1,0 +1,242 @@
+//! Small-disturbance linearisation of eqs. (1)–(4): the exact complex-step Jacobian (plant spec
+//! §7) and the truncated rigid model of plant spec §8.
+
+use crate::dynamics::derivatives;
+use crate::params::Params;
+use crate::state::{N_INPUT, N_RIGID, N_STATE};
+use crate::trim::Trim;
+use nalgebra::{DMatrix, SMatrix};
+use num_complex::Complex64;
+
+/// Imaginary step: far below rounding of any term, so the derivative is exact to working
+/// precision and free of cancellation.
+const COMPLEX_STEP: f64 = 1e-30;
+/// Francis QR iterations allowed in [`eigenvalues`].
+const SCHUR_MAX_ITERATIONS: usize = 10_000;
+
+/// The 11-state A = ∂f/∂x, B = ∂f/∂u at (x, u).
+pub fn linearize(
+    p: &Params,
+    x: &[f64; N_STATE],
+    u: &[f64; N_INPUT],
+) -> (
+    SMatrix<f64, N_STATE, N_STATE>,
+    SMatrix<f64, N_STATE, N_INPUT>,
+) {
+    let xc = x.map(Complex64::from);
+    let uc = u.map(Complex64::from);
+    let mut a = SMatrix::zeros();
+    for j in 0..N_STATE {
+        let mut xs = xc;
+        xs[j].im = COMPLEX_STEP;
+        let f = derivatives(p, &xs, &uc);
+        for i in 0..N_STATE {
+            a[(i, j)] = f[i].im / COMPLEX_STEP;
+        }
+    }
+    let mut b = SMatrix::zeros();
+    for j in 0..N_INPUT {
+        let mut us = uc;
+        us[j].im = COMPLEX_STEP;
+        let f = derivatives(p, &xc, &us);
+        for i in 0..N_STATE {
+            b[(i, j)] = f[i].im / COMPLEX_STEP;
+        }
+    }
+    (a, b)
+}
+
+/// The rigid model of plant spec §8: x = [V, γ, h, α_r, q], u = [δ_T, δ_e,r], elastic states
+/// frozen at the trim (truncation, not residualisation).
+pub fn rigid_model(
+    p: &Params,
+    t: &Trim,
+) -> (
+    SMatrix<f64, N_RIGID, N_RIGID>,
+    SMatrix<f64, N_RIGID, N_INPUT>,
+) {
+    let (a, b) = linearize(p, &t.x, &t.u);
+    (
+        a.fixed_view::<N_RIGID, N_RIGID>(0, 0).into_owned(),
+        b.fixed_view::<N_RIGID, N_INPUT>(0, 0).into_owned(),
+    )
+}
+
+/// The QR iteration did not settle.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("eigenvalues of a {0}x{0} matrix did not converge in {SCHUR_MAX_ITERATIONS} QR iterations")]
+pub struct EigenError(pub usize);
+
+/// Eigenvalues of a square matrix (e.g. the poles of Table II), by an iteration-capped real
+/// Schur decomposition; conjugate pairs are both listed.
+pub fn eigenvalues<const N: usize>(m: &SMatrix<f64, N, N>) -> Result<Vec<Complex64>, EigenError> {
+    let dynamic = DMatrix::from_column_slice(N, N, m.as_slice());
+    let schur = nalgebra::Schur::try_new(dynamic, f64::EPSILON, SCHUR_MAX_ITERATIONS)
+        .ok_or(EigenError(N))?;
+    Ok(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::trim::trim;
+
+    fn paper_trim(p: &Params) -> Trim {
+        trim(p, 3026.0, 30_000.0, 0.0).unwrap()
+    }
+
+    /// Pairs each reference value with the nearest unused computed one; returns the largest
+    /// |Δλ|/|λ|.
+    fn worst_relative_error(got: &[Complex64], want: &[Complex64]) -> f64 {
+        assert_eq!(got.len(), want.len());
+        let mut free: Vec<Complex64> = got.to_vec();
+        want.iter().fold(0.0, |worst: f64, w| {
+            let (k, d) = free
+                .iter()
+                .enumerate()
+                .map(|(k, g)| (k, (g - w).norm()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap();
+            free.swap_remove(k);
+            worst.max(d / w.norm())
+        })
+    }
+
+    fn with_conjugates(poles: &[(f64, f64)]) -> Vec<Complex64> {
+        poles
+            .iter()
+            .flat_map(|&(re, im)| {
+                let l = Complex64::new(re, im);
+                if im == 0.0 {
+                    vec![l]
+                } else {
+                    vec![l, l.conj()]
+                }
+            })
+            .collect()
+    }
+
+    /// Plant spec §7, column "this model".
+    #[test]
+    fn open_loop_poles_match_the_spec() {
+        let p = Params::default();
+        let t = paper_trim(&p);
+        let (a, _) = linearize(&p, &t.x, &t.u);
+        let want = with_conjugates(&[
+            (-0.00036004, 0.0),
+            (-9.46e-7, 0.03681),
+            (2.6180, 0.0),
+            (-2.7001, 0.0),
+            (-0.1990, 20.600),
+            (-0.5901, 58.800),
+            (-1.1600, 116.00),
+        ]);
+        let got = eigenvalues(&a).unwrap();
+        let err = worst_relative_error(&got, &want);
+        assert!(err <= 1e-4, "worst relative pole error {err:e}: {got:?}");
+    }
+
+    /// Plant spec §8: every quoted entry to its 6 digits; quoted zeros stay zero.
+    #[test]
+    fn rigid_model_matches_the_spec() {
+        let p = Params::default();
+        let (a, b) = rigid_model(&p, &paper_trim(&p));
+        let a_spec = SMatrix::<f64, 5, 5>::from_row_slice(&[
+            -3.76917e-04,
+            -9.72842e+00,
+            2.49407e-06,
+            4.47664e+00,
+            0.0, //
+            2.12470e-06,
+            0.0,
+            -4.20777e-07,
+            8.37404e-02,
+            0.0, //
+            0.0,
+            3.02600e+03,
+            0.0,
+            0.0,
+            0.0, //
+            -2.12470e-06,
+            0.0,
+            4.20777e-07,
+            -8.37404e-02,
+            1.0, //
+            -6.20281e-06,
+            0.0,
+            4.10442e-08,
+            7.12571e+00,
+            0.0,
+        ]);
+        let b_spec = SMatrix::<f64, 5, 2>::from_row_slice(&[
+            2.40527e+01,
+            1.18664e+01, //
+            1.14036e-05,
+            1.35744e-02, //
+            0.0,
+            0.0, //
+            -1.14036e-05,
+            -1.35744e-02, //
+            3.95828e-01,
+            -2.32580e+00,
+        ]);
+        let check = |got: &[f64], want: &[f64], name: &str| {
+            let scale = want.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
+            for (k, (g, w)) in got.iter().zip(want).enumerate() {
+                if *w == 0.0 {
+                    assert!(g.abs() <= 1e-12 * scale, "{name}[{k}] = {g}, spec 0");
+                } else {
+                    assert!(((g - w) / w).abs() <= 1e-4, "{name}[{k}] = {g}, spec {w}");
+                }
+            }
+        };
+        check(a.as_slice(), a_spec.as_slice(), "A");
+        check(b.as_slice(), b_spec.as_slice(), "B");
+
+        let rigid_poles = with_conjugates(&[
+            (2.6279, 0.0),
+            (-2.7116, 0.0),
+            (-1.70e-5, 0.0360),
+            (-3.542e-4, 0.0),
+        ]);
+        let err = worst_relative_error(&eigenvalues(&a).unwrap(), &rigid_poles);
+        assert!(err <= 1e-3, "rigid poles off by {err:e}");
+    }
+
+    /// The complex step against central differences of the same right-hand side.
+    #[test]
+    fn jacobian_agrees_with_finite_differences() {
+        let p = Params::default();
+        let t = paper_trim(&p);
+        let mut x = t.x;
+        x[crate::state::ALPHA] += 0.01; // away from trim, where more terms are non-zero
+        x[crate::state::GAMMA] += 0.01;
+        let (a, _) = linearize(&p, &x, &t.u);
+        for j in 0..N_STATE {
+            let dxj = 1e-6 * x[j].abs().max(1e-3);
+            let (mut xp, mut xm) = (x, x);
+            xp[j] += dxj;
+            xm[j] -= dxj;
+            let (fp, fm) = (derivatives(&p, &xp, &t.u), derivatives(&p, &xm, &t.u));
+            for i in 0..N_STATE {
+                let fd = (fp[i] - fm[i]) / (2.0 * dxj);
+                let tol = 1e-5 * a.column(j).amax().max(a.row(i).amax());
+                assert!(
+                    (fd - a[(i, j)]).abs() <= tol,
+                    "A[{i},{j}] = {} vs fd {fd}",
+                    a[(i, j)]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn eigenvalues_of_a_rotation() {
+        let m = SMatrix::<f64, 2, 2>::new(0.0, -2.0, 2.0, 0.0);
+        let l = eigenvalues(&m).unwrap();
+        assert_eq!(
+            worst_relative_error(&l, &with_conjugates(&[(0.0, 2.0)])),
+            0.0
+        );
+    }
+}

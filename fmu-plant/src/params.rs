@@ -1,0 +1,221 @@
+//! The calibrated parameter set (plant spec §5): `fmu-plant/params.json`, a verbatim copy of
+//! `shared/model/params.json`, is the only source of every model constant.
+
+use crate::beam::{free_free_modes, MODES};
+use serde::{Deserialize, Serialize};
+
+/// The embedded parameter file.
+pub const PARAMS_JSON: &str = include_str!("../params.json");
+
+/// Every constant of eqs. (1)–(4), SI units. Field names follow the json keys (serde names are
+/// exactly the keys), so a file with a missing or unknown key is rejected.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Params {
+    /// μ, gravitational parameter (m³/s²), eq. (1).
+    pub mu: f64,
+    /// R_E, Earth radius in r = h + R_E (m), eq. (1).
+    #[serde(rename = "R_E")]
+    pub r_e: f64,
+    /// m, vehicle mass (kg).
+    pub m: f64,
+    /// I_y, pitch moment of inertia (kg m²), eq. (1).
+    #[serde(rename = "Iyy")]
+    pub iyy: f64,
+    /// c̄, mean aerodynamic chord (m), eq. (2).
+    pub cbar: f64,
+    /// z_T, thrust moment arm (m).
+    #[serde(rename = "zT")]
+    pub z_t: f64,
+    /// Beam length L (m), plant spec §4.
+    #[serde(rename = "L_beam")]
+    pub l_beam: f64,
+    /// S, reference area (m²), eq. (2).
+    #[serde(rename = "S")]
+    pub s: f64,
+    /// Reference Mach of the ΔM terms.
+    #[serde(rename = "Mach_ref")]
+    pub mach_ref: f64,
+    #[serde(rename = "CL0")]
+    pub cl0: f64,
+    /// ∂C_L/∂α (1/rad).
+    #[serde(rename = "CL_a")]
+    pub cl_a: f64,
+    /// ∂C_L/∂δ_e (1/rad).
+    #[serde(rename = "CL_de")]
+    pub cl_de: f64,
+    /// ∂C_L/∂Ma (1/Mach).
+    #[serde(rename = "CL_M")]
+    pub cl_m: f64,
+    #[serde(rename = "CD0")]
+    pub cd0: f64,
+    #[serde(rename = "CD_a")]
+    pub cd_a: f64,
+    #[serde(rename = "CD_a2")]
+    pub cd_a2: f64,
+    #[serde(rename = "CD_de")]
+    pub cd_de: f64,
+    #[serde(rename = "CD_de2")]
+    pub cd_de2: f64,
+    #[serde(rename = "CD_M")]
+    pub cd_m: f64,
+    /// c1…c8 of the thrust coefficient (Parker β1…β8 / 34 000 lbf/ft).
+    #[serde(rename = "CT_poly")]
+    pub ct_poly: [f64; 8],
+    /// k_T, scale of the throttle-dependent part of C_T.
+    #[serde(rename = "k_T")]
+    pub k_thrust: f64,
+    #[serde(rename = "CT_M")]
+    pub ct_m: f64,
+    #[serde(rename = "CM0")]
+    pub cm0: f64,
+    #[serde(rename = "CM_a")]
+    pub cm_a: f64,
+    #[serde(rename = "CM_a2")]
+    pub cm_a2: f64,
+    #[serde(rename = "CM_de")]
+    pub cm_de: f64,
+    /// C_Pδ, hinge normal-force slope (1/rad, reference S).
+    #[serde(rename = "C_Pde")]
+    pub c_pde: f64,
+    /// k_n, scale of τ_n on the beam's nose slopes.
+    pub k_n: f64,
+    /// k_t, scale of τ_t on the beam's tail slopes.
+    pub k_t: f64,
+    /// M_i / m.
+    #[serde(rename = "Mgen_frac")]
+    pub mgen_frac: f64,
+    /// ω_i, in-vacuo modal frequencies (rad/s), eq. (3).
+    pub omega: [f64; MODES],
+    /// ζ_i, modal damping ratios, eq. (3).
+    pub zeta: [f64; MODES],
+}
+
+/// The parameter file's shape: each constant with its unit and provenance.
+#[derive(Deserialize)]
+struct ParamFile {
+    parameters: serde_json::Map<String, serde_json::Value>,
+}
+
+#[derive(Deserialize)]
+struct Entry {
+    value: serde_json::Value,
+}
+
+/// A parameter file that does not describe a [`Params`].
+#[derive(Debug, thiserror::Error)]
+#[error("parameter file: {0}")]
+pub struct ParamsError(#[from] serde_json::Error);
+
+impl Params {
+    /// Reads a file shaped like `params.json` (`parameters.<key>.value`).
+    pub fn from_json(text: &str) -> Result<Self, ParamsError> {
+        let file: ParamFile = serde_json::from_str(text)?;
+        let mut values = serde_json::Map::new();
+        for (key, entry) in file.parameters {
+            let entry: Entry = serde_json::from_value(entry)?;
+            values.insert(key, entry.value);
+        }
+        Ok(serde_json::from_value(serde_json::Value::Object(values))?)
+    }
+
+    /// τ_n,i = k_n φ̃_i'(0) (rad/m), eq. (4).
+    pub fn tau_n(&self) -> [f64; MODES] {
+        let modes = free_free_modes();
+        std::array::from_fn(|i| self.k_n * modes.nose_slope[i] / self.l_beam)
+    }
+
+    /// τ_t,i = −k_t φ̃_i'(L) (rad/m), eq. (4).
+    pub fn tau_t(&self) -> [f64; MODES] {
+        let modes = free_free_modes();
+        std::array::from_fn(|i| -self.k_t * modes.tail_slope[i] / self.l_beam)
+    }
+
+    /// M_i = Mgen_frac · m (kg), eq. (3); the same for every mode of the uniform beam.
+    pub fn modal_mass(&self) -> f64 {
+        self.mgen_frac * self.m
+    }
+}
+
+impl Default for Params {
+    /// The embedded `params.json`.
+    fn default() -> Self {
+        // The embedded file is checked by `embedded_file_parses`; a failure here is a build
+        // defect, not bad input.
+        Params::from_json(PARAMS_JSON).expect("embedded params.json is a valid parameter file")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SHARED: &str = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../shared/model/params.json"
+    );
+
+    #[test]
+    fn embedded_file_parses() {
+        let p = Params::from_json(PARAMS_JSON).unwrap();
+        assert!(p.m > 0.0 && p.s > 0.0 && p.omega.iter().all(|w| *w > 0.0));
+    }
+
+    #[test]
+    fn embedded_file_is_the_shared_one() {
+        // The shared model folder is beside the workspace on the development machine; a
+        // checkout without it has nothing to compare against.
+        let path = std::path::Path::new(SHARED);
+        if !path.exists() {
+            return;
+        }
+        let shared = std::fs::read_to_string(path).unwrap();
+        assert_eq!(
+            shared, PARAMS_JSON,
+            "fmu-plant/params.json differs from {SHARED}"
+        );
+    }
+
+    #[test]
+    fn unknown_or_missing_keys_are_errors() {
+        let mut file: serde_json::Value = serde_json::from_str(PARAMS_JSON).unwrap();
+        let params = file["parameters"].as_object_mut().unwrap();
+        let cl0 = params.remove("CL0").unwrap();
+        let missing = file.to_string();
+        assert!(Params::from_json(&missing).is_err());
+        file["parameters"]["CL0"] = cl0.clone();
+        file["parameters"]["CL_typo"] = cl0;
+        assert!(Params::from_json(&file.to_string()).is_err());
+        assert!(Params::from_json("{").is_err());
+    }
+
+    /// Plant spec §4 quotes τ_n, τ_t (rad/m, 5 digits) and M_i = m/4.
+    #[test]
+    fn derived_beam_quantities_match_the_spec() {
+        let p = Params::default();
+        let tau_n = [-0.15247, 0.25785, -0.36074];
+        let tau_t = [-0.15443, -0.26117, -0.36537];
+        for i in 0..MODES {
+            assert!(
+                (p.tau_n()[i] - tau_n[i]).abs() < 1e-5,
+                "tau_n {:?}",
+                p.tau_n()
+            );
+            assert!(
+                (p.tau_t()[i] - tau_t[i]).abs() < 1e-5,
+                "tau_t {:?}",
+                p.tau_t()
+            );
+            let fraction = crate::beam::tests::generalized_mass_fraction(i);
+            assert!((fraction - p.mgen_frac).abs() < 1e-9, "∫φ̃² = {fraction}");
+        }
+        assert!((p.modal_mass() - p.m / 4.0).abs() < 1e-9 * p.m);
+    }
+
+    #[test]
+    fn serde_round_trip() {
+        let p = Params::default();
+        let text = serde_json::to_string(&p).unwrap();
+        assert_eq!(serde_json::from_str::<Params>(&text).unwrap(), p);
+    }
+}
