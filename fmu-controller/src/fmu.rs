@@ -391,3 +391,160 @@ impl Model for Controller {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::command::unit_step_response;
+
+    fn started() -> Controller {
+        let mut c = Controller::instantiate().unwrap();
+        c.exit_initialization().unwrap();
+        c
+    }
+
+    fn get_real(c: &Controller, vr: ValueRef) -> f64 {
+        match c.get(vr).unwrap() {
+            Value::Real(x) => x,
+            other => panic!("vr {vr}: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn every_variable_can_be_read_with_its_declared_type() {
+        for c in [Controller::instantiate().unwrap(), started()] {
+            for v in VARIABLES {
+                let value = c.get(v.vr).unwrap();
+                let ty = match value {
+                    Value::Real(_) => VarType::Real,
+                    Value::Integer(_) => VarType::Integer,
+                    Value::Boolean(_) => VarType::Boolean,
+                };
+                assert_eq!(ty, v.ty, "{}", v.name);
+            }
+        }
+    }
+
+    /// The matrix entries are named A0_ij / B0_ij (1-based) and read the matching entry.
+    #[test]
+    fn model_entries_map_to_their_matrix_positions() {
+        let c = Controller::instantiate().unwrap();
+        let m = initial_model().unwrap();
+        let mut seen = 0;
+        for v in VARIABLES {
+            let (matrix, rest) = match v.name.split_at_checked(3) {
+                Some(("A0_", rest)) => (m.a0.as_slice(), rest),
+                Some(("B0_", rest)) => (m.b0.as_slice(), rest),
+                _ => continue,
+            };
+            let digits: Vec<usize> = rest
+                .chars()
+                .map(|ch| ch.to_digit(10).unwrap() as usize)
+                .collect();
+            let (i, j) = (digits[0] - 1, digits[1] - 1);
+            // Both matrices have five rows; as_slice is column-major.
+            assert_eq!(get_real(&c, v.vr), matrix[i + 5 * j], "{}", v.name);
+            seen += 1;
+        }
+        assert_eq!(seen, 35);
+    }
+
+    #[test]
+    fn start_values_are_the_trim_and_the_outputs_show_the_trim_commands() {
+        let c = started();
+        let m = initial_model().unwrap();
+        for (vr, x) in [
+            (V, m.x0[0]),
+            (H, m.x0[2]),
+            (V_REF, m.x0[0]),
+            (H_REF, m.x0[2]),
+        ] {
+            assert_eq!(get_real(&c, vr), x);
+        }
+        assert_eq!(get_real(&c, THROTTLE_CMD), m.u0[0]);
+        assert_eq!(get_real(&c, ELEVON_CMD), m.u0[1]);
+        assert_eq!(get_real(&c, V_ERR), 0.0);
+        assert!(get_real(&c, KAPPA_X) > 1.0);
+        assert_eq!(c.get(DESIGNS).unwrap(), Value::Integer(1));
+    }
+
+    #[test]
+    fn after_a_step_outputs_belong_to_the_time_reached() {
+        let mut c = started();
+        let v0 = get_real(&c, V);
+        c.set(V_REF, Value::Real(v0 + 300.0)).unwrap();
+        assert_eq!(get_real(&c, V_STAR), v0);
+        for k in 1..=3 {
+            assert_eq!(
+                c.do_step(0.01 * (k - 1) as f64, 0.01).unwrap(),
+                StepOutcome::Ok
+            );
+            let expected = v0 + 300.0 * unit_step_response(0.01 * k as f64);
+            assert!((get_real(&c, V_STAR) - expected).abs() < 1e-9);
+            assert!((get_real(&c, V_ERR) - (v0 - expected)).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn absurd_measurement_is_a_warning_and_holds_the_command() {
+        let mut c = started();
+        c.set(H_REF, Value::Real(get_real(&c, H) + 3660.0)).unwrap();
+        for k in 0..10 {
+            c.do_step(0.01 * k as f64, 0.01).unwrap();
+        }
+        let held = (get_real(&c, THROTTLE_CMD), get_real(&c, ELEVON_CMD));
+        c.set(V, Value::Real(-5.0)).unwrap();
+        match c.do_step(0.1, 0.01).unwrap() {
+            StepOutcome::Warning(why) => assert!(why.contains("V = -5"), "{why}"),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!((get_real(&c, THROTTLE_CMD), get_real(&c, ELEVON_CMD)), held);
+    }
+
+    #[test]
+    fn parameters_reach_the_controller() {
+        let mut c = Controller::instantiate().unwrap();
+        c.set(METHOD, Value::Integer(3)).unwrap();
+        c.set(ADAPT, Value::Boolean(false)).unwrap();
+        c.set(REDESIGN_EVERY, Value::Integer(4)).unwrap();
+        assert!(c.set(METHOD, Value::Integer(4)).is_err());
+        assert!(c.set(REDESIGN_EVERY, Value::Integer(0)).is_err());
+        assert!(c.set(V, Value::Integer(1)).is_err());
+        c.exit_initialization().unwrap();
+        let s = c.running.as_ref().unwrap().settings();
+        assert_eq!(
+            (s.method, s.adapt, s.redesign_every),
+            (Method::Unoptimised, false, 4)
+        );
+        // M2b's κ₂ is larger than the default M1's.
+        assert!(get_real(&c, KAPPA_X) > get_real(&started(), KAPPA_X));
+    }
+
+    #[test]
+    fn an_undesignable_initial_model_fails_initialisation_clearly() {
+        let mut c = Controller::instantiate().unwrap();
+        for vr in B0_11..=B0_52 {
+            c.set(vr, Value::Real(0.0)).unwrap();
+        }
+        let e = c.exit_initialization().unwrap_err();
+        assert!(e.0.contains("initial design failed"), "{e}");
+        assert!(c.do_step(0.0, 0.01).is_err());
+    }
+
+    #[test]
+    fn state_survives_serialisation() {
+        let mut c = started();
+        c.set(H_REF, Value::Real(get_real(&c, H) + 3660.0)).unwrap();
+        c.do_step(0.0, 0.01).unwrap();
+        let copy: Controller = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+        let mut a = c.clone();
+        let mut b = copy;
+        for k in 1..20 {
+            a.do_step(0.01 * k as f64, 0.01).unwrap();
+            b.do_step(0.01 * k as f64, 0.01).unwrap();
+        }
+        for v in VARIABLES {
+            assert_eq!(a.get(v.vr).unwrap(), b.get(v.vr).unwrap(), "{}", v.name);
+        }
+    }
+}
