@@ -4,6 +4,9 @@ use crate::csv::{CsvWriter, InputTable};
 use crate::fmu::Fmu;
 use crate::master::{self, SimulateRequest, TimeGrid};
 use crate::pack;
+use crate::paper::{self, RunRequest};
+use crate::run::Method;
+use crate::summary::Case;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -42,12 +45,58 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Fly the paper's case (+dv, +dh from the plant's trim) with the plant and controller FMUs.
+    Run {
+        /// Design method: m1 (robust), m2 (rank-one), m2b (unoptimised KNV), or both (M1 and M2).
+        #[arg(long, value_enum, default_value = "both")]
+        method: MethodArg,
+        /// Velocity command step, m/s.
+        #[arg(long, default_value_t = 300.0)]
+        dv: f64,
+        /// Altitude command step, m.
+        #[arg(long, default_value_t = 3660.0)]
+        dh: f64,
+        /// Stop time, s.
+        #[arg(long, default_value_t = 400.0)]
+        t_end: f64,
+        /// Communication step, s.
+        #[arg(long, default_value_t = 0.01)]
+        step: f64,
+        /// Plant FMU (default: ElasticGHV packed from this build).
+        #[arg(long)]
+        plant: Option<PathBuf>,
+        /// Controller FMU (default: AdaptivePIF packed from this build).
+        #[arg(long)]
+        controller: Option<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "results/paper")]
+        out: PathBuf,
+    },
     /// Write ElasticGHV.fmu and AdaptivePIF.fmu.
     Pack {
         /// Output folder.
         #[arg(long, default_value = ".")]
         out: PathBuf,
     },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum MethodArg {
+    M1,
+    M2,
+    M2b,
+    Both,
+}
+
+impl MethodArg {
+    fn methods(self) -> Vec<Method> {
+        match self {
+            MethodArg::M1 => vec![Method::M1],
+            MethodArg::M2 => vec![Method::M2],
+            MethodArg::M2b => vec![Method::M2b],
+            MethodArg::Both => vec![Method::M1, Method::M2],
+        }
+    }
 }
 
 /// Runs the command line and turns any error into one line on stderr and exit status 1.
@@ -74,6 +123,27 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             step,
             out,
         } => simulate(fmu, &sets, input, t_end, step, out),
+        Command::Run {
+            method,
+            dv,
+            dh,
+            t_end,
+            step,
+            plant,
+            controller,
+            out,
+        } => paper::run(&RunRequest {
+            methods: method.methods(),
+            case: Case {
+                dv,
+                dh,
+                t_end,
+                step,
+            },
+            plant,
+            controller,
+            out,
+        }),
         Command::Pack { out } => {
             for p in [pack::PLANT, pack::CONTROLLER] {
                 let path = p.pack_into(&out)?;

@@ -1,6 +1,7 @@
 //! `ghv`: an FMI 2.0 Co-Simulation master for the two FMUs of ghv-fmi (and any other FMI 2.0
 //! CS FMU for `linux64`), with the paper's case, its metrics, figures and claims.
 
+pub mod claims;
 pub mod cli;
 pub mod connect;
 pub mod csv;
@@ -8,4 +9,7 @@ pub mod fmu;
 pub mod master;
 pub mod model_description;
 pub mod pack;
+pub mod paper;
+pub mod plots;
+pub mod run;
 pub mod summary;

@@ -1,0 +1,117 @@
+//! `ghv run`: the paper's case for the chosen methods, then `summary.json`, the figures and the
+//! claims table.
+
+use crate::claims;
+use crate::fmu::Fmu;
+use crate::pack;
+use crate::plots;
+use crate::run::{self, Flight, Method, Pair};
+use crate::summary::{self, Case, RunSummary, Summary};
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+pub struct RunRequest {
+    pub methods: Vec<Method>,
+    pub case: Case,
+    pub plant: Option<PathBuf>,
+    pub controller: Option<PathBuf>,
+    pub out: PathBuf,
+}
+
+/// Opens `given`, or packs this build's FMU into `tmp` and opens that.
+fn open_fmu(given: Option<&Path>, packable: &pack::Packable, tmp: &Path) -> anyhow::Result<Fmu> {
+    let path = match given {
+        Some(p) => p.to_path_buf(),
+        None => packable.pack_into(tmp)?,
+    };
+    Ok(Fmu::open(&path)?)
+}
+
+/// Flies every method, writes `<out>/<M>.csv`, `summary.json` and the figures, and prints the
+/// claims table on stdout.
+pub fn run(req: &RunRequest) -> anyhow::Result<()> {
+    plots::init_font()?;
+    let tmp = tempfile::tempdir().context("creating a temporary folder")?;
+    let plant = open_fmu(req.plant.as_deref(), &pack::PLANT, tmp.path())?;
+    let controller = open_fmu(req.controller.as_deref(), &pack::CONTROLLER, tmp.path())?;
+    let pair = Pair::new(&plant, &controller)?;
+    let names = pair.column_names();
+    if let Some(missing) = summary::REQUIRED_COLUMNS
+        .iter()
+        .find(|c| !names.iter().any(|n| n == *c))
+    {
+        anyhow::bail!("neither FMU has the output {missing}, which the summary needs");
+    }
+    std::fs::create_dir_all(&req.out)
+        .with_context(|| format!("cannot create {}", req.out.display()))?;
+
+    let mut flights: Vec<Flight> = Vec::new();
+    for &m in &req.methods {
+        let bar = ProgressBar::new(0).with_style(
+            ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% {elapsed} (eta {eta})")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar.set_message(m.label());
+        let csv = req.out.join(format!("{}.csv", m.label()));
+        let flight = run::fly(&pair, m, &req.case, &csv, &bar).with_context(|| {
+            format!(
+                "flying {} (rows so far are in {})",
+                m.label(),
+                csv.display()
+            )
+        })?;
+        bar.finish_and_clear();
+        flights.push(flight);
+    }
+
+    let mut runs = BTreeMap::new();
+    for f in &flights {
+        let s = RunSummary::compute(
+            f.method.description(),
+            &f.trajectory,
+            &req.case,
+            &f.commands,
+            &f.outcome,
+        )?;
+        runs.insert(f.method.label().to_string(), s);
+    }
+    let summary = Summary {
+        case: req.case,
+        runs,
+    };
+    let json_path = req.out.join("summary.json");
+    let json = serde_json::to_string_pretty(&summary).context("serialising the summary")?;
+    std::fs::write(&json_path, json + "\n")
+        .with_context(|| format!("cannot write {}", json_path.display()))?;
+
+    let labelled: Vec<(&str, &summary::Trajectory)> = flights
+        .iter()
+        .map(|f| (f.method.label(), &f.trajectory))
+        .collect();
+    plots::draw_all(&req.out, &labelled)?;
+
+    let with_traj: claims::Runs = flights
+        .iter()
+        .filter_map(|f| {
+            let label = f.method.label().to_string();
+            summary
+                .runs
+                .get(&label)
+                .map(|s| (label, (s.clone(), &f.trajectory)))
+        })
+        .collect();
+    for (label, s) in &summary.runs {
+        match &s.lost_control {
+            None => println!(
+                "{label}: flew to t = {} s in {:.1} s",
+                s.t_reached, s.wall_s
+            ),
+            Some(why) => println!("{label}: lost control: {why}"),
+        }
+    }
+    print!("{}", claims::table(&claims::evaluate(&with_traj)));
+    println!("results in {}", req.out.display());
+    Ok(())
+}

@@ -1,0 +1,387 @@
+//! PNG figures mirroring the paper's Figs. 5–13: one file per figure, one column per run
+//! (M1 and M2 side by side where the paper compares them), one row per panel.
+//!
+//! Text is drawn with plotters' `ab_glyph` backend from a TrueType file read at run time
+//! (no fontconfig/freetype at build time): `$GHV_FONT`, else DejaVu Sans from Debian's
+//! `fonts-dejavu-core`.
+
+use crate::summary::Trajectory;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// Where the font is looked for when `GHV_FONT` is not set.
+pub const FONT_CANDIDATES: [&str; 2] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+];
+
+const FONT: &str = "sans-serif";
+
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    #[error("no font for the figures: set GHV_FONT to a .ttf file or install fonts-dejavu-core (tried {0})")]
+    NoFont(String),
+    #[error("{} is not a usable TrueType font", .0.display())]
+    BadFont(PathBuf),
+    #[error("cannot draw {}: {message}", path.display())]
+    Draw { path: PathBuf, message: String },
+}
+
+/// Loads and registers the font once per process; call before flying so that a missing font
+/// is reported before minutes of simulation.
+pub fn init_font() -> Result<(), PlotError> {
+    let candidates: Vec<PathBuf> = match std::env::var_os("GHV_FONT") {
+        Some(p) => vec![PathBuf::from(p)],
+        None => FONT_CANDIDATES.iter().map(PathBuf::from).collect(),
+    };
+    let path = candidates.iter().find(|p| p.is_file()).ok_or_else(|| {
+        PlotError::NoFont(
+            candidates
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+        )
+    })?;
+    let bytes = std::fs::read(path).map_err(|_| PlotError::BadFont(path.clone()))?;
+    // plotters keeps registered fonts for the process's life, so the bytes must be 'static.
+    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+    for style in [FontStyle::Normal, FontStyle::Bold] {
+        plotters::style::register_font(FONT, style, bytes)
+            .map_err(|_| PlotError::BadFont(path.clone()))?;
+    }
+    Ok(())
+}
+
+/// A plotted quantity: a column, or the difference of two (tracking errors), times a scale.
+#[derive(Debug, Clone, Copy)]
+pub enum Signal {
+    Column(&'static str),
+    Difference(&'static str, &'static str),
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct Series {
+    pub signal: Signal,
+    pub legend: &'static str,
+    /// Factor from the FMU's SI value to the plotted unit (e.g. rad → deg).
+    pub scale: f64,
+}
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+const fn col(name: &'static str, legend: &'static str, scale: f64) -> Series {
+    Series {
+        signal: Signal::Column(name),
+        legend,
+        scale,
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct Panel {
+    pub title: &'static str,
+    pub unit: &'static str,
+    pub series: &'static [Series],
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct Figure {
+    pub file: &'static str,
+    pub title: &'static str,
+    pub panels: &'static [Panel],
+}
+
+/// The paper's Figs. 5–13 (Figs. 8/9, 10/11 and 12/13 are one comparison each).
+pub const FIGURES: [Figure; 6] = [
+    Figure {
+        file: "fig05_velocity_altitude.png",
+        title: "Fig. 5: velocity and altitude tracking",
+        panels: &[
+            Panel {
+                title: "velocity",
+                unit: "m/s",
+                series: &[col("V", "V", 1.0), col("V_star", "V*", 1.0)],
+            },
+            Panel {
+                title: "altitude",
+                unit: "m",
+                series: &[col("h", "h", 1.0), col("h_star", "h*", 1.0)],
+            },
+            Panel {
+                title: "velocity error",
+                unit: "m/s",
+                series: &[Series {
+                    signal: Signal::Difference("V", "V_star"),
+                    legend: "V - V*",
+                    scale: 1.0,
+                }],
+            },
+            Panel {
+                title: "altitude error",
+                unit: "m",
+                series: &[Series {
+                    signal: Signal::Difference("h", "h_star"),
+                    legend: "h - h*",
+                    scale: 1.0,
+                }],
+            },
+        ],
+    },
+    Figure {
+        file: "fig06_elastic_deformation.png",
+        title: "Fig. 6: elastic deformation of the fore-body and aft-body",
+        panels: &[
+            Panel {
+                title: "fore-body",
+                unit: "deg",
+                series: &[col("fore_body_deformation", "fore", DEG)],
+            },
+            Panel {
+                title: "aft-body",
+                unit: "deg",
+                series: &[col("aft_body_deformation", "aft", DEG)],
+            },
+        ],
+    },
+    Figure {
+        file: "fig07_forces_moments.png",
+        title: "Fig. 7: forces and moments",
+        panels: &[
+            Panel {
+                title: "lift, drag, thrust",
+                unit: "N",
+                series: &[col("L", "L", 1.0), col("D", "D", 1.0), col("T", "T", 1.0)],
+            },
+            Panel {
+                title: "pitching moment",
+                unit: "N m",
+                series: &[col("My", "My", 1.0)],
+            },
+        ],
+    },
+    Figure {
+        file: "fig08_09_controls.png",
+        title: "Figs. 8-9: controls",
+        panels: &[
+            Panel {
+                title: "throttle",
+                unit: "-",
+                series: &[col("throttle_cmd", "throttle", 1.0)],
+            },
+            Panel {
+                title: "elevon",
+                unit: "deg",
+                series: &[col("elevon_cmd", "elevon", DEG)],
+            },
+        ],
+    },
+    Figure {
+        file: "fig10_11_gamma_alpha.png",
+        title: "Figs. 10-11: flight-path angle and angle of attack",
+        panels: &[
+            Panel {
+                title: "flight-path angle",
+                unit: "deg",
+                series: &[col("gamma", "gamma", DEG)],
+            },
+            Panel {
+                title: "angle of attack",
+                unit: "deg",
+                series: &[col("alpha", "alpha", DEG)],
+            },
+        ],
+    },
+    Figure {
+        file: "fig12_13_modal.png",
+        title: "Figs. 12-13: elastic modal coordinates",
+        panels: &[
+            Panel {
+                title: "eta1",
+                unit: "-",
+                series: &[col("eta1", "eta1", 1.0)],
+            },
+            Panel {
+                title: "eta2",
+                unit: "-",
+                series: &[col("eta2", "eta2", 1.0)],
+            },
+            Panel {
+                title: "eta3",
+                unit: "-",
+                series: &[col("eta3", "eta3", 1.0)],
+            },
+        ],
+    },
+];
+
+/// The series' samples as (t, value), or `None` if the trajectory lacks a column.
+pub fn samples(traj: &Trajectory, s: &Series) -> Option<Vec<(f64, f64)>> {
+    let values: Vec<f64> = match s.signal {
+        Signal::Column(c) => traj.column(c)?.to_vec(),
+        Signal::Difference(a, b) => {
+            let (a, b) = (traj.column(a)?, traj.column(b)?);
+            a.iter().zip(b).map(|(x, y)| x - y).collect()
+        }
+    };
+    Some(
+        traj.t
+            .iter()
+            .zip(values)
+            .map(|(&t, v)| (t, v * s.scale))
+            .collect(),
+    )
+}
+
+/// A y-range holding every finite value, padded 5 %, never empty.
+fn y_range(data: &[Vec<(f64, f64)>]) -> (f64, f64) {
+    let (lo, hi) = data
+        .iter()
+        .flatten()
+        .map(|p| p.1)
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return (-1.0, 1.0);
+    }
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        0.5 * lo.abs().max(1e-9)
+    };
+    (lo - pad, hi + pad)
+}
+
+fn draw_err(path: &Path) -> impl Fn(String) -> PlotError + '_ {
+    move |message| PlotError::Draw {
+        path: path.to_path_buf(),
+        message,
+    }
+}
+
+/// Draws `fig` for `runs` (label, trajectory) into `dir`; panels whose columns no run has are
+/// left out. Returns the file written, or `None` if nothing of it was recorded.
+pub fn draw(
+    dir: &Path,
+    fig: &Figure,
+    runs: &[(&str, &Trajectory)],
+) -> Result<Option<PathBuf>, PlotError> {
+    let panels: Vec<&Panel> = fig
+        .panels
+        .iter()
+        .filter(|p| {
+            runs.iter()
+                .any(|(_, t)| p.series.iter().any(|s| samples(t, s).is_some()))
+        })
+        .collect();
+    if panels.is_empty() || runs.is_empty() {
+        return Ok(None);
+    }
+    let path = dir.join(fig.file);
+    let err = draw_err(&path);
+    let size = (640 * runs.len() as u32, 40 + 280 * panels.len() as u32);
+    let root = BitMapBackend::new(&path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = root
+        .titled(fig.title, (FONT, 22))
+        .map_err(|e| err(e.to_string()))?;
+    let cells = root.split_evenly((panels.len(), runs.len()));
+    for (i, cell) in cells.iter().enumerate() {
+        let (panel, (label, traj)) = (panels[i / runs.len()], runs[i % runs.len()]);
+        let data: Vec<(&Series, Vec<(f64, f64)>)> = panel
+            .series
+            .iter()
+            .filter_map(|s| samples(traj, s).map(|d| (s, d)))
+            .collect();
+        let t_max = traj.t.last().copied().filter(|t| *t > 0.0).unwrap_or(1.0);
+        let (lo, hi) = y_range(&data.iter().map(|(_, d)| d.clone()).collect::<Vec<_>>());
+        let mut chart = ChartBuilder::on(cell)
+            .caption(format!("{label}: {}", panel.title), (FONT, 16))
+            .margin(8)
+            .x_label_area_size(32)
+            .y_label_area_size(72)
+            .build_cartesian_2d(0.0..t_max, lo..hi)
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("t (s)")
+            .y_desc(panel.unit)
+            .label_style((FONT, 12))
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        for (j, (s, d)) in data.into_iter().enumerate() {
+            let color = Palette99::pick(j).to_rgba();
+            chart
+                .draw_series(LineSeries::new(
+                    d.into_iter().filter(|p| p.1.is_finite()),
+                    color,
+                ))
+                .map_err(|e| err(e.to_string()))?
+                .label(s.legend)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 12))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(Some(dir.join(fig.file)))
+}
+
+/// Every figure of [`FIGURES`] for `runs`; returns the files written.
+pub fn draw_all(dir: &Path, runs: &[(&str, &Trajectory)]) -> Result<Vec<PathBuf>, PlotError> {
+    let mut written = Vec::new();
+    for fig in &FIGURES {
+        written.extend(draw(dir, fig, runs)?);
+    }
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn differences_and_scales() {
+        let mut t = Trajectory::new(vec!["V".into(), "V_star".into()]);
+        t.push(0.0, &[10.0, 8.0]);
+        t.push(1.0, &[11.0, 11.5]);
+        let s = Series {
+            signal: Signal::Difference("V", "V_star"),
+            legend: "",
+            scale: 2.0,
+        };
+        assert_eq!(samples(&t, &s).unwrap(), [(0.0, 4.0), (1.0, -1.0)]);
+        assert!(samples(&t, &col("h", "", 1.0)).is_none());
+    }
+
+    #[test]
+    fn y_range_is_never_empty() {
+        assert_eq!(y_range(&[]), (-1.0, 1.0));
+        let (lo, hi) = y_range(&[vec![(0.0, 2.0), (1.0, 2.0)]]);
+        assert!(lo < 2.0 && hi > 2.0);
+        let (lo, hi) = y_range(&[vec![(0.0, 0.0), (1.0, 10.0), (2.0, f64::NAN)]]);
+        assert_eq!((lo, hi), (-0.5, 10.5));
+    }
+
+    #[test]
+    fn draws_a_png_for_recorded_columns_only() {
+        init_font().expect("a font: install fonts-dejavu-core or set GHV_FONT");
+        let mut t = Trajectory::new(vec!["gamma".into(), "alpha".into()]);
+        for k in 0..100 {
+            let x = k as f64 * 0.1;
+            t.push(x, &[0.01 * x.sin(), 0.02 * x.cos()]);
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let files = draw_all(dir.path(), &[("M1", &t), ("M2", &t)]).unwrap();
+        assert_eq!(files, [dir.path().join("fig10_11_gamma_alpha.png")]);
+        let bytes = std::fs::read(&files[0]).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+    }
+}
