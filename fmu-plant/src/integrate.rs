@@ -11,7 +11,12 @@ pub enum IntegrateError {
     BadInterval(f64),
     #[error("max_step {0} s is not a positive finite number")]
     BadMaxStep(f64),
+    #[error("a step of {0} s would need more than {MAX_SUBSTEPS} RK4 sub-steps")]
+    TooLong(f64),
 }
+
+/// Sub-steps allowed in one call, so that an absurd interval is refused instead of hanging.
+pub const MAX_SUBSTEPS: usize = 10_000_000;
 
 /// One classical RK4 step of length `dt` (s).
 pub fn rk4_step(p: &Params, x: &[f64; N_STATE], u: &[f64; N_INPUT], dt: f64) -> [f64; N_STATE] {
@@ -34,6 +39,9 @@ pub fn substeps(h: f64, max_step: f64) -> Result<usize, IntegrateError> {
     // A ratio that is an integer up to rounding must not grow an extra sub-step.
     let ratio = h / max_step;
     let n = (ratio * (1.0 - 4.0 * f64::EPSILON)).ceil();
+    if n > MAX_SUBSTEPS as f64 {
+        return Err(IntegrateError::TooLong(h));
+    }
     Ok((n as usize).max(1))
 }
 
@@ -67,5 +75,6 @@ mod tests {
         assert!(substeps(0.0, 0.001).is_err());
         assert!(substeps(f64::NAN, 0.001).is_err());
         assert!(substeps(0.01, -1.0).is_err());
+        assert_eq!(substeps(1e9, 1e-3), Err(IntegrateError::TooLong(1e9)));
     }
 }
