@@ -2,7 +2,8 @@
 
 import numpy as np
 import pytest
-from fmpy import read_model_description, simulate_fmu, validate_fmu
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
 
 
 def test_controller_fmu_validates(controller_fmu):

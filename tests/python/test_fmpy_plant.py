@@ -4,8 +4,10 @@ import math
 
 import numpy as np
 import pytest
-from fmpy import read_model_description, simulate_fmu, validate_fmu
-from fmpy.fmi2 import FMU2Slave, FMICallException
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
 from fmpy import extract
 
 
