@@ -317,7 +317,8 @@ pub trait CType {
     const TYPE: VarType;
     const GET: Function;
     const SET: Function;
-    fn to_c(v: Value) -> Self::C;
+    /// The C value of a value of this type, `None` for a value of another type.
+    fn to_c(v: Value) -> Option<Self::C>;
     fn from_c(c: Self::C) -> Value;
 }
 
@@ -330,11 +331,10 @@ impl CType for Real {
     const TYPE: VarType = VarType::Real;
     const GET: Function = Function::GetReal;
     const SET: Function = Function::SetReal;
-    fn to_c(v: Value) -> f64 {
+    fn to_c(v: Value) -> Option<f64> {
         match v {
-            Value::Real(x) => x,
-            Value::Integer(i) => f64::from(i),
-            Value::Boolean(b) => f64::from(u8::from(b)),
+            Value::Real(x) => Some(x),
+            _ => None,
         }
     }
     fn from_c(c: f64) -> Value {
@@ -347,12 +347,10 @@ impl CType for Integer {
     const TYPE: VarType = VarType::Integer;
     const GET: Function = Function::GetInteger;
     const SET: Function = Function::SetInteger;
-    fn to_c(v: Value) -> fmi2Integer {
+    fn to_c(v: Value) -> Option<fmi2Integer> {
         match v {
-            Value::Integer(i) => i,
-            // Only reached for values of another type, which `Slave::get` refuses first.
-            Value::Real(x) => x as fmi2Integer,
-            Value::Boolean(b) => fmi2Integer::from(b),
+            Value::Integer(i) => Some(i),
+            _ => None,
         }
     }
     fn from_c(c: fmi2Integer) -> Value {
@@ -365,13 +363,11 @@ impl CType for Boolean {
     const TYPE: VarType = VarType::Boolean;
     const GET: Function = Function::GetBoolean;
     const SET: Function = Function::SetBoolean;
-    fn to_c(v: Value) -> fmi2Boolean {
-        let on = match v {
-            Value::Boolean(b) => b,
-            Value::Real(x) => x != 0.0,
-            Value::Integer(i) => i != 0,
-        };
-        (if on { fmi2True } else { fmi2False }) as fmi2Boolean
+    fn to_c(v: Value) -> Option<fmi2Boolean> {
+        match v {
+            Value::Boolean(b) => Some((if b { fmi2True } else { fmi2False }) as fmi2Boolean),
+            _ => None,
+        }
     }
     fn from_c(c: fmi2Boolean) -> Value {
         Value::Boolean(c != 0)
@@ -388,9 +384,10 @@ pub unsafe fn get<M: Model, T: CType>(
         call::<M>(c, T::GET, |inst| {
             let fetched = input(vr, nvr, "vr[]").and_then(|vrs| {
                 let out = output(value, nvr, "value[]")?;
+                // `Slave::get` has checked each value's type against the table.
                 let values = inst.slave.get(vrs, Some(T::TYPE))?;
                 for (o, v) in out.iter_mut().zip(values) {
-                    *o = T::to_c(v);
+                    *o = T::to_c(v).ok_or_else(|| format!("value {v:?} is not {:?}", T::TYPE))?;
                 }
                 Ok(())
             });

@@ -236,6 +236,24 @@ fn error_is_sticky_until_reset() {
 }
 
 #[test]
+fn model_errors_are_logged_and_sticky() {
+    let s = slave();
+    assert_eq!(s.set_real(Y0, 2.0 * lag::Y0_MAX), OK);
+    assert_eq!(s.setup(0.0), OK);
+    assert_eq!(s.enter(), OK);
+    s.expect(ERROR, s.exit(), "fmi2ExitInitializationMode", "is beyond");
+    s.expect(ERROR, s.step(0.0, 0.1), "fmi2DoStep", "state Error");
+
+    let s = slave();
+    assert_eq!(s.set_boolean(EXACT, false), OK);
+    assert_eq!(s.set_integer(SUBSTEPS, 1), OK);
+    s.initialise(0.0);
+    let tau = s.real(TAU);
+    s.expect(ERROR, s.step(0.0, 3.0 * tau), "fmi2DoStep", "unstable");
+    s.expect(ERROR, s.step(0.0, 0.1), "fmi2DoStep", "state Error");
+}
+
+#[test]
 fn reset_restores_start_values_and_time() {
     let fresh = <Lag as fmi2_export::Model>::instantiate().unwrap();
     let s = initialised();

@@ -17,9 +17,11 @@ pub const RATE: ValueRef = 6;
 pub const Y0: ValueRef = 7;
 pub const THETA: ValueRef = 8;
 
-/// |u| beyond this makes `do_step` discard the step; |y| beyond `Y_WARN` makes it warn.
+/// |u| beyond this makes `do_step` discard the step; |y| beyond `Y_WARN` makes it warn;
+/// |y0| beyond `Y0_MAX` fails initialisation.
 pub const U_DISCARD: f64 = 100.0;
 pub const Y_WARN: f64 = 10.0;
+pub const Y0_MAX: f64 = 1000.0;
 
 pub const VARIABLES: &[Variable] = &[
     Variable {
@@ -145,6 +147,12 @@ impl Model for Lag {
     }
 
     fn exit_initialization(&mut self) -> Result<(), ModelError> {
+        if self.y0.abs() > Y0_MAX {
+            return Err(ModelError::new(format!(
+                "y0 = {} is beyond {Y0_MAX}",
+                self.y0
+            )));
+        }
         self.y = self.y0;
         Ok(())
     }
@@ -181,6 +189,12 @@ impl Model for Lag {
             return Ok(StepOutcome::Discard(format!(
                 "input u = {} is over 100% of its usable range",
                 self.u
+            )));
+        }
+        let euler_ratio = h / f64::from(self.substeps) / self.tau;
+        if !self.exact && euler_ratio > 2.0 {
+            return Err(ModelError::new(format!(
+                "Euler sub-step of {euler_ratio} time constants is unstable"
             )));
         }
         self.y = lag_step(
