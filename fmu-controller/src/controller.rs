@@ -185,6 +185,7 @@ impl AdaptivePif {
         let z0 = index_matrix() * self.settings.initial.x0;
         let dz_star = self.filter.output();
         if let Some(why) = implausible(x) {
+            self.identifier.skip(step_s);
             self.filter.advance(&(z_ref - z0), step_s)?;
             self.step_index += 1;
             return Ok(StepReport::HeldCommand(why));

@@ -83,6 +83,15 @@ impl FilterCoefficients {
     }
 }
 
+/// A sample Δx_{k−1} with the command Δu_{k−1} held from it until the next sample, `interval_s`
+/// later.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Sample {
+    dx: State,
+    du: Vector2<f64>,
+    interval_s: f64,
+}
+
 /// The identifier: the estimate Θ̂ and the 1/Λ(s) filter states.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Identifier {
@@ -92,8 +101,8 @@ pub struct Identifier {
     x_bar: State,
     /// ū = Δu/Λ(s).
     u_bar: Vector2<f64>,
-    /// The previous sample (Δx_{k−1}, Δu_{k−1}), absent before the first.
-    previous: Option<(State, Vector2<f64>)>,
+    /// The previous sample, absent before the first.
+    previous: Option<Sample>,
     coefficients: Option<FilterCoefficients>,
 }
 
@@ -121,23 +130,38 @@ impl Identifier {
         &self.theta
     }
 
-    /// Take the sample of step k: Δx_k and the command Δu_k applied during step k. From the
-    /// second sample on (k ≥ 1) this advances the filters over [t_{k−1}, t_k] and applies
-    /// eq. (32) once.
+    /// Take the sample of step k: Δx_k and the command Δu_k applied during step k, which lasts
+    /// `step_s`. From the second sample on (k ≥ 1) this advances the filters over
+    /// [t_{k−1}, t_k] and applies eq. (32) once.
     pub fn observe(
         &mut self,
         dx: &State,
         du: &Vector2<f64>,
         step_s: f64,
     ) -> Result<(), ControllerError> {
-        if let Some((dx_prev, du_prev)) = self.previous {
-            let f = self.coefficients_for(step_s)?;
-            self.x_bar = self.x_bar * f.a + dx_prev * f.b0 + dx * f.b1;
-            self.u_bar = self.u_bar * f.a + du_prev * f.bu;
+        if !(step_s.is_finite() && step_s > 0.0) {
+            return Err(ControllerError::BadStep(step_s));
+        }
+        if let Some(prev) = self.previous {
+            let f = self.coefficients_for(prev.interval_s)?;
+            self.x_bar = self.x_bar * f.a + prev.dx * f.b0 + dx * f.b1;
+            self.u_bar = self.u_bar * f.a + prev.du * f.bu;
             self.gradient_step(dx);
         }
-        self.previous = Some((*dx, *du));
+        self.previous = Some(Sample {
+            dx: *dx,
+            du: *du,
+            interval_s: step_s,
+        });
         Ok(())
+    }
+
+    /// A step of `step_s` without a usable sample, the previous command still held: the next
+    /// sample's triangle hold spans the gap from the last good one.
+    pub fn skip(&mut self, step_s: f64) {
+        if let Some(prev) = &mut self.previous {
+            prev.interval_s += step_s;
+        }
     }
 
     fn coefficients_for(&mut self, step_s: f64) -> Result<FilterCoefficients, ControllerError> {
@@ -333,6 +357,28 @@ mod tests {
                 .unwrap();
         }
         assert_eq!(id.theta(), &theta0);
+    }
+
+    /// A skipped sample of a signal linear in time changes nothing: the triangle hold over the
+    /// gap interpolates it exactly.
+    #[test]
+    fn skipped_samples_are_bridged_by_the_hold() {
+        let theta0 = Theta::from_fn(|i, j| 0.1 * (i as f64 - j as f64));
+        let ramp = |k: usize| State::from_fn(|i, _| 0.01 * (i + 1) as f64 * k as f64);
+        let du = Vector2::new(0.5, -0.25);
+        let mut every = Identifier::new(IdentifierSettings::default(), theta0).unwrap();
+        let mut gapped = every.clone();
+        for k in 0..3 {
+            every.observe(&ramp(k), &du, 0.01).unwrap();
+            gapped.observe(&ramp(k), &du, 0.01).unwrap();
+        }
+        every.observe(&ramp(3), &du, 0.01).unwrap();
+        gapped.skip(0.01);
+        every.observe(&ramp(4), &du, 0.01).unwrap();
+        gapped.observe(&ramp(4), &du, 0.01).unwrap();
+        assert!((every.x_bar - gapped.x_bar).norm() < 1e-15);
+        assert!((every.u_bar - gapped.u_bar).norm() < 1e-15);
+        assert_ne!(gapped.theta(), &theta0);
     }
 
     #[test]
