@@ -7,6 +7,7 @@ use crate::pack;
 use crate::paper::{self, RunRequest};
 use crate::run::Method;
 use crate::summary::Case;
+use crate::tables;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -72,6 +73,17 @@ enum Command {
         #[arg(long, default_value = "results/paper")]
         out: PathBuf,
     },
+    /// The paper's Table I (trim) beside the plant model's trim.
+    Trim {
+        /// Speed, m/s.
+        #[arg(long = "V", default_value_t = tables::PAPER_V_MPS)]
+        v: f64,
+        /// Altitude, m.
+        #[arg(long, default_value_t = tables::PAPER_H_M)]
+        h: f64,
+    },
+    /// The paper's Table II (open-loop poles) beside the plant model's linearisation.
+    Linearize,
     /// Write ElasticGHV.fmu and AdaptivePIF.fmu.
     Pack {
         /// Output folder.
@@ -144,6 +156,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             controller,
             out,
         }),
+        Command::Trim { v, h } => {
+            print!("{}", tables::trim_table(v, h)?);
+            Ok(())
+        }
+        Command::Linearize => {
+            print!("{}", tables::linearize_table()?);
+            Ok(())
+        }
         Command::Pack { out } => {
             for p in [pack::PLANT, pack::CONTROLLER] {
                 let path = p.pack_into(&out)?;

@@ -13,3 +13,4 @@ pub mod paper;
 pub mod plots;
 pub mod run;
 pub mod summary;
+pub mod tables;

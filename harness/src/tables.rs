@@ -1,0 +1,232 @@
+//! `ghv trim` and `ghv linearize`: the paper's Table I (trim) and Table II (open-loop poles)
+//! beside the plant model's values (through the `ghv_plant` crate, not FMI), with relative
+//! differences.
+
+use ghv_plant::linearize::{self, EigenError};
+use ghv_plant::params::Params;
+use ghv_plant::state::{ALPHA, ELEVON, GAMMA, H, Q, THROTTLE, V};
+use ghv_plant::trim::{trim, Trim, TrimError};
+use num_complex::Complex64;
+
+/// The flight condition of Tables I and II: V (m/s), h (m), γ = 0.
+pub const PAPER_V_MPS: f64 = 3026.0;
+pub const PAPER_H_M: f64 = 30_000.0;
+
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    #[error(transparent)]
+    Trim(#[from] TrimError),
+    #[error(transparent)]
+    Eigen(#[from] EigenError),
+}
+
+/// One line of a comparison: quantity, paper value, model value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub quantity: &'static str,
+    pub paper: f64,
+    pub model: f64,
+}
+
+/// |model − paper| / |paper|, or `None` where the paper's value is 0 (no relative measure).
+pub fn relative_difference(paper: f64, model: f64) -> Option<f64> {
+    (paper != 0.0).then(|| (model - paper).abs() / paper.abs())
+}
+
+/// Table I of the paper (degrees where a person reads degrees) and the trim's values.
+pub fn trim_rows(t: &Trim) -> Vec<Row> {
+    let f = &t.forces;
+    let row = |quantity, paper, model| Row {
+        quantity,
+        paper,
+        model,
+    };
+    vec![
+        row("V (m/s)", 3026.0, t.x[V]),
+        row("gamma (deg)", 0.0, t.x[GAMMA].to_degrees()),
+        row("h (m)", 30_000.0, t.x[H]),
+        row("alpha (deg)", 0.0822, t.x[ALPHA].to_degrees()),
+        row("q (deg/s)", 0.0, t.x[Q].to_degrees()),
+        row(
+            "fore-body deformation (deg)",
+            0.1229,
+            f.fore_body_deformation.to_degrees(),
+        ),
+        row(
+            "aft-body deformation (deg)",
+            0.1816,
+            f.aft_body_deformation.to_degrees(),
+        ),
+        row("throttle", 0.0630, t.u[THROTTLE]),
+        row("elevon (deg)", -7.8850, t.u[ELEVON].to_degrees()),
+    ]
+}
+
+/// Table II of the paper: (mode, pole), upper half-plane member of each conjugate pair.
+pub fn paper_poles() -> [(&'static str, Complex64); 7] {
+    let c = Complex64::new;
+    [
+        ("rigid: height", c(-0.00036, 0.0)),
+        ("rigid: phugoid", c(-5.27e-6, 0.03)),
+        ("rigid: short period +", c(2.60, 0.0)),
+        ("rigid: short period -", c(-2.72, 0.0)),
+        ("elastic 1", c(-0.20, 20.6)),
+        ("elastic 2", c(-0.59, 58.8)),
+        ("elastic 3", c(-1.16, 116.0)),
+    ]
+}
+
+/// Pairs each paper pole with the model pole nearest to it (each model pole used once, the
+/// paper's in order); returns (mode, paper, model).
+pub fn pair_poles(model: &[Complex64]) -> Vec<(&'static str, Complex64, Option<Complex64>)> {
+    let mut free: Vec<Complex64> = model.iter().copied().filter(|l| l.im >= 0.0).collect();
+    paper_poles()
+        .into_iter()
+        .map(|(mode, p)| {
+            let nearest = free
+                .iter()
+                .enumerate()
+                .min_by(|a, b| (a.1 - p).norm().total_cmp(&(b.1 - p).norm()))
+                .map(|(i, _)| i);
+            (mode, p, nearest.map(|i| free.swap_remove(i)))
+        })
+        .collect()
+}
+
+fn fmt_rel(r: Option<f64>) -> String {
+    r.map_or_else(|| "-".to_string(), |r| format!("{r:.2e}"))
+}
+
+/// Four decimals, or four significant digits in exponent form for tiny values (the phugoid's
+/// damping).
+fn fmt_num(x: f64) -> String {
+    if x != 0.0 && x.abs() < 1e-3 {
+        format!("{x:.3e}")
+    } else {
+        format!("{x:.4}")
+    }
+}
+
+fn fmt_pole(l: Complex64) -> String {
+    if l.im == 0.0 {
+        fmt_num(l.re)
+    } else {
+        format!("{} +/- {}i", fmt_num(l.re), fmt_num(l.im))
+    }
+}
+
+/// `ghv trim`: the table as text.
+pub fn trim_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
+    let p = Params::default();
+    let t = trim(&p, v_mps, h_m, 0.0)?;
+    let mut out = String::new();
+    if (v_mps, h_m) != (PAPER_V_MPS, PAPER_H_M) {
+        out.push_str(&format!(
+            "note: Table I is for V = {PAPER_V_MPS} m/s, h = {PAPER_H_M} m; this trim is at V = {v_mps} m/s, h = {h_m} m\n"
+        ));
+    }
+    out.push_str(&format!(
+        "{:<30} {:>14} {:>14} {:>10}\n",
+        "quantity", "paper", "model", "rel. diff"
+    ));
+    for r in trim_rows(&t) {
+        out.push_str(&format!(
+            "{:<30} {:>14.6} {:>14.6} {:>10}\n",
+            r.quantity,
+            r.paper,
+            r.model,
+            fmt_rel(relative_difference(r.paper, r.model))
+        ));
+    }
+    out.push_str(&format!(
+        "(trim residual {:.1e} after {} Newton iterations)\n",
+        t.residual, t.iterations
+    ));
+    Ok(out)
+}
+
+/// `ghv linearize`: Table II against the 11-state linearisation's eigenvalues at the paper's
+/// trim.
+pub fn linearize_table() -> Result<String, TableError> {
+    let p = Params::default();
+    let t = trim(&p, PAPER_V_MPS, PAPER_H_M, 0.0)?;
+    let (a, _) = linearize::linearize(&p, &t.x, &t.u);
+    let poles = linearize::eigenvalues(&a)?;
+    let mut out = format!(
+        "{:<24} {:>26} {:>28} {:>10}\n",
+        "mode", "paper", "model", "|dl|/|l|"
+    );
+    for (mode, paper, model) in pair_poles(&poles) {
+        let (m, rel) = match model {
+            Some(m) => (
+                fmt_pole(m),
+                fmt_rel(Some((m - paper).norm() / paper.norm())),
+            ),
+            None => ("-".to_string(), "-".to_string()),
+        };
+        out.push_str(&format!(
+            "{mode:<24} {:>26} {m:>28} {rel:>10}\n",
+            fmt_pole(paper)
+        ));
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn relative_difference_skips_zero_references() {
+        assert_eq!(relative_difference(0.0, 1.0), None);
+        assert_eq!(relative_difference(2.0, 2.5), Some(0.25));
+        assert_eq!(relative_difference(-4.0, -3.0), Some(0.25));
+    }
+
+    #[test]
+    fn poles_pair_with_their_nearest_model_pole_once() {
+        let paper = paper_poles();
+        // The model poles: the paper's, perturbed, with conjugates, in scrambled order.
+        let mut model: Vec<Complex64> = paper
+            .iter()
+            .flat_map(|(_, p)| {
+                let q = p * 1.01;
+                if q.im == 0.0 {
+                    vec![q]
+                } else {
+                    vec![q, q.conj()]
+                }
+            })
+            .collect();
+        model.reverse();
+        let pairs = pair_poles(&model);
+        assert_eq!(pairs.len(), paper.len());
+        for ((_, p, m), (_, want)) in pairs.iter().zip(paper) {
+            assert_eq!(*p, want);
+            assert_eq!(m.unwrap(), want * 1.01);
+        }
+    }
+
+    #[test]
+    fn tables_reproduce_the_specs_stated_agreement() {
+        // plant-spec §6: every Table I entry within 1e-4 relative; §7: elastic poles and
+        // short period within 1 %, the phugoid the known exception.
+        let t = trim(&Params::default(), PAPER_V_MPS, PAPER_H_M, 0.0).unwrap();
+        for r in trim_rows(&t) {
+            match relative_difference(r.paper, r.model) {
+                Some(d) => assert!(d < 1e-4, "{}: {} vs {}", r.quantity, r.model, r.paper),
+                None => assert!(r.model.abs() < 1e-9, "{}: {}", r.quantity, r.model),
+            }
+        }
+        let (a, _) = linearize::linearize(&Params::default(), &t.x, &t.u);
+        let poles = linearize::eigenvalues(&a).unwrap();
+        for (mode, paper, model) in pair_poles(&poles) {
+            let rel = (model.unwrap() - paper).norm() / paper.norm();
+            let bound = if mode.contains("phugoid") { 0.3 } else { 0.01 };
+            assert!(rel < bound, "{mode}: {rel}");
+        }
+        assert!(linearize_table().unwrap().contains("elastic 3"));
+        assert!(trim_table(3026.0, 30_000.0).unwrap().contains("elevon"));
+        assert!(trim_table(-1.0, 30_000.0).is_err());
+    }
+}
