@@ -1,10 +1,24 @@
 //! State-feedback pole assignment (Yan, eqs. 19-27): find K with eig(A − B K) = the requested
 //! poles. Robust KNV/Tits–Yang (M1), its unoptimised start (M2b), and the rank-one design (M2).
 //!
-//! API contract (bodies being written): see the doc of each item.
+//! All functions work in whatever (design) coordinates the caller chooses; units are the
+//! caller's. Poles are `Complex64`, a complex pair listed with both members.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use num_complex::Complex64;
+
+mod gain;
+mod householder;
+mod input;
+mod pole_spaces;
+mod rank_one;
+mod robust;
+mod spectrum;
+mod tits_yang;
+
+pub use rank_one::place_rank_one;
+pub use robust::{place_robust, place_unoptimised};
+pub use spectrum::{eigenvalues, max_pole_error};
 
 /// Why a design failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -49,6 +63,9 @@ pub struct RobustOptions {
 
 impl Default for RobustOptions {
     fn default() -> Self {
-        RobustOptions { rtol: 1e-3, maxiter: 30 }
+        RobustOptions {
+            rtol: 1e-3,
+            maxiter: 30,
+        }
     }
 }

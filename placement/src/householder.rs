@@ -1,0 +1,157 @@
+//! Householder QR with LAPACK's conventions (xGEQR2 reflectors, xUNG2R accumulation).
+//!
+//! Why our own: the robust design's initial eigenvectors are sums of null-space basis columns
+//! (scipy takes them from LAPACK's full QR), so matching scipy's gain needs the same bases, not
+//! just the same subspaces. nalgebra's QR picks other reflector signs.
+
+use nalgebra::{ComplexField, DMatrix};
+
+/// A real or complex scalar of double precision.
+pub(crate) trait Scalar: ComplexField<RealField = f64> + Copy {}
+impl<T: ComplexField<RealField = f64> + Copy> Scalar for T {}
+
+/// Factors `a` (m × n) in place: on return its upper triangle is R, below the diagonal are the
+/// reflector tails v[1..] (v[0] = 1 implied), and `tau[i]` is the factor of
+/// H_i = I − τ_i v vᴴ, so that a = H_0 H_1 ⋯ H_{k−1} R with k = min(m, n).
+pub(crate) fn factor<T: Scalar>(a: &mut DMatrix<T>, tau: &mut Vec<T>) {
+    let (m, n) = a.shape();
+    tau.clear();
+    for i in 0..m.min(n) {
+        let t = reflector(a, i);
+        tau.push(t);
+        if t == T::zero() {
+            continue;
+        }
+        // Apply H_iᴴ = I − conj(τ) v vᴴ to the trailing columns.
+        for c in i + 1..n {
+            let mut s = a[(i, c)];
+            for r in i + 1..m {
+                s += a[(r, i)].conjugate() * a[(r, c)];
+            }
+            let s = s * t.conjugate();
+            a[(i, c)] -= s;
+            for r in i + 1..m {
+                let v = a[(r, i)];
+                a[(r, c)] -= v * s;
+            }
+        }
+    }
+}
+
+/// xLARFG on column `i` below row `i`: maps (α, x) to (β, 0) with β real, β = −sign(Re α)·‖(α, x)‖.
+fn reflector<T: Scalar>(a: &mut DMatrix<T>, i: usize) -> T {
+    let m = a.nrows();
+    let alpha = a[(i, i)];
+    // Scaled like xNRM2 so that tiny or huge columns neither underflow nor overflow.
+    let big = (i + 1..m).map(|r| a[(r, i)].modulus()).fold(0.0, f64::max);
+    let xnorm = if big > 0.0 {
+        big * (i + 1..m)
+            .map(|r| (a[(r, i)].modulus() / big).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    } else {
+        0.0
+    };
+    if xnorm == 0.0 && alpha.imaginary() == 0.0 {
+        return T::zero();
+    }
+    let beta = -alpha.modulus().hypot(xnorm).copysign(alpha.real());
+    let beta_t = T::from_real(beta);
+    let scale = T::one() / (alpha - beta_t);
+    for r in i + 1..m {
+        a[(r, i)] *= scale;
+    }
+    a[(i, i)] = beta_t;
+    (beta_t - alpha) / beta_t
+}
+
+/// Writes columns `first..m` of the full Q = H_0 ⋯ H_{k−1} of a [`factor`]ed matrix into `out`
+/// (m × (m − first)), applying the reflectors to those unit columns from the last one back.
+pub(crate) fn q_columns<T: Scalar>(
+    factored: &DMatrix<T>,
+    tau: &[T],
+    first: usize,
+    out: &mut DMatrix<T>,
+) {
+    let m = factored.nrows();
+    out.fill(T::zero());
+    for c in 0..m - first {
+        out[(first + c, c)] = T::one();
+    }
+    for (i, &t) in tau.iter().enumerate().rev() {
+        if t == T::zero() {
+            continue;
+        }
+        for c in 0..out.ncols() {
+            let mut s = out[(i, c)];
+            for r in i + 1..m {
+                s += factored[(r, i)].conjugate() * out[(r, c)];
+            }
+            let s = s * t;
+            out[(i, c)] -= s;
+            for r in i + 1..m {
+                let v = factored[(r, i)];
+                out[(r, c)] -= v * s;
+            }
+        }
+    }
+}
+
+/// The last `count` columns of the full Q of `a` (an orthonormal basis of the orthogonal
+/// complement of range(a) when a has full column rank and count = m − n).
+pub(crate) fn trailing_q<T: Scalar>(a: &DMatrix<T>, count: usize) -> DMatrix<T> {
+    let mut f = a.clone();
+    let mut tau = Vec::new();
+    factor(&mut f, &mut tau);
+    let m = a.nrows();
+    let mut out = DMatrix::zeros(m, count);
+    q_columns(&f, &tau, m - count, &mut out);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_complex::Complex64;
+
+    fn full_qr<T: Scalar>(a: &DMatrix<T>) -> (DMatrix<T>, DMatrix<T>) {
+        let mut f = a.clone();
+        let mut tau = Vec::new();
+        factor(&mut f, &mut tau);
+        let m = a.nrows();
+        let mut q = DMatrix::zeros(m, m);
+        q_columns(&f, &tau, 0, &mut q);
+        (q, f.upper_triangle())
+    }
+
+    #[test]
+    fn real_qr_reconstructs_with_orthogonal_q_and_lapack_signs() {
+        let a = DMatrix::from_fn(5, 3, |r, c| {
+            ((r * 7 + c * 3) % 5) as f64 - 1.5 + 0.1 * c as f64
+        });
+        let (q, r) = full_qr(&a);
+        assert!((&q * &r - &a).norm() < 1e-14 * a.norm());
+        assert!((q.transpose() * &q - DMatrix::identity(5, 5)).norm() < 1e-14);
+        // LAPACK: R's diagonal has the sign opposite to the pivot it replaced (β = −sign(α)‖x‖).
+        assert!(r[(0, 0)] * a[(0, 0)] < 0.0);
+    }
+
+    #[test]
+    fn complex_qr_reconstructs_with_unitary_q_and_real_diagonal() {
+        let a = DMatrix::from_fn(4, 2, |r, c| {
+            Complex64::new(r as f64 - c as f64, (r * c) as f64 + 0.5)
+        });
+        let (q, r) = full_qr(&a);
+        assert!((&q * &r - &a).norm() < 1e-14 * a.norm());
+        assert!((q.adjoint() * &q - DMatrix::identity(4, 4)).norm() < 1e-14);
+        assert!((0..2).all(|i| r[(i, i)].im == 0.0));
+    }
+
+    #[test]
+    fn trailing_columns_are_orthogonal_to_the_range() {
+        let a = DMatrix::from_fn(6, 4, |r, c| ((r + 2 * c) as f64).sin());
+        let s = trailing_q(&a, 2);
+        assert!((s.transpose() * &a).norm() < 1e-14 * a.norm());
+        assert!((s.transpose() * &s - DMatrix::identity(2, 2)).norm() < 1e-14);
+    }
+}

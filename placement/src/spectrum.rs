@@ -1,0 +1,211 @@
+//! Eigenvalues with an iteration cap, eigenvectors for a given spectrum, and the pole error
+//! used to accept a design.
+
+use nalgebra::{DMatrix, DVector, Schur, SVD};
+use num_complex::Complex64;
+
+use crate::householder::Scalar;
+use crate::PlaceError;
+
+/// Francis QR steps allowed per eigenvalue before giving up.
+const SCHUR_ITER_PER_DIM: usize = 100;
+const SVD_MAX_ITER: usize = 1000;
+
+/// Eigenvalues of a real square matrix by the real Schur form, iteration-capped (an error, not a
+/// hang, if it does not converge). Real eigenvalues have Im exactly 0, pairs are exact conjugates.
+pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex64>, PlaceError> {
+    let n = m.nrows();
+    if m.ncols() != n {
+        return Err(PlaceError::Shape(format!(
+            "eigenvalues of a {}×{} matrix",
+            n,
+            m.ncols()
+        )));
+    }
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    crate::input::check_finite(m, "matrix")?;
+    let schur = Schur::try_new(m.clone(), f64::EPSILON, SCHUR_ITER_PER_DIM * n)
+        .ok_or_else(|| PlaceError::Numerical("Schur iteration did not converge".into()))?;
+    Ok(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+/// Largest relative error |λ_achieved − λ_requested| / |λ_requested| under the pairing of the two
+/// lists that makes it smallest (a bottleneck assignment), so the check does not depend on the
+/// order eigenvalues come out in. A requested pole at 0 is compared absolutely. Lists of different
+/// length or with non-finite entries give +∞.
+pub fn max_pole_error(achieved: &[Complex64], requested: &[Complex64]) -> f64 {
+    let n = requested.len();
+    let finite = |p: &Complex64| p.re.is_finite() && p.im.is_finite();
+    if achieved.len() != n || !achieved.iter().chain(requested).all(finite) {
+        return f64::INFINITY;
+    }
+    let cost: Vec<Vec<f64>> = achieved
+        .iter()
+        .map(|a| {
+            requested
+                .iter()
+                .map(|r| {
+                    let scale = if r.norm() > 0.0 { r.norm() } else { 1.0 };
+                    (a - r).norm() / scale
+                })
+                .collect()
+        })
+        .collect();
+    let mut levels: Vec<f64> = cost.iter().flatten().copied().collect();
+    levels.sort_by(f64::total_cmp);
+    levels.dedup();
+    // The smallest level admitting a perfect matching; the largest always does.
+    let (mut lo, mut hi) = (0, levels.len().saturating_sub(1));
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if perfect_matching(&cost, levels[mid]) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    levels.get(lo).copied().unwrap_or(0.0)
+}
+
+/// Whether achieved and requested poles can be paired with every cost ≤ `limit` (Kuhn's
+/// augmenting paths).
+fn perfect_matching(cost: &[Vec<f64>], limit: f64) -> bool {
+    fn augment(
+        row: usize,
+        cost: &[Vec<f64>],
+        limit: f64,
+        seen: &mut [bool],
+        owner: &mut [Option<usize>],
+    ) -> bool {
+        for col in 0..cost.len() {
+            if cost[row][col] <= limit && !seen[col] {
+                seen[col] = true;
+                if owner[col].is_none_or(|r| augment(r, cost, limit, seen, owner)) {
+                    owner[col] = Some(row);
+                    return true;
+                }
+            }
+        }
+        false
+    }
+    let n = cost.len();
+    let mut owner = vec![None; n];
+    (0..n).all(|row| augment(row, cost, limit, &mut vec![false; n], &mut owner))
+}
+
+/// Orders poles as the designs list them: real ones ascending, then pairs (Im < 0 member first).
+/// Eigenvalues from [`eigenvalues`] have exact-zero imaginary parts when real.
+pub(crate) fn sorted_poles(mut poles: Vec<Complex64>) -> Vec<Complex64> {
+    let key = |p: &Complex64| (p.im != 0.0, p.re, -p.im.abs(), p.im > 0.0);
+    poles.sort_by(|x, y| {
+        let (kx, ky) = (key(x), key(y));
+        kx.0.cmp(&ky.0)
+            .then(kx.1.total_cmp(&ky.1))
+            .then(kx.2.total_cmp(&ky.2))
+            .then(kx.3.cmp(&ky.3))
+    });
+    poles
+}
+
+/// Eigenvector matrix of `m` for its eigenvalues `poles` (ordered as [`sorted_poles`] gives
+/// them), stored real: a pair as [Re x, Im x] with x the unit eigenvector of its Im > 0 member.
+/// Each vector is the right singular vector of m − λI for the smallest singular value.
+pub(crate) fn eigenvector_matrix(
+    m: &DMatrix<f64>,
+    poles: &[Complex64],
+) -> Result<DMatrix<f64>, PlaceError> {
+    let n = m.nrows();
+    let mut x = DMatrix::zeros(n, n);
+    let mut col = 0;
+    while col < poles.len().min(n) {
+        let p = poles[col];
+        if p.im == 0.0 {
+            let shifted = m - DMatrix::identity(n, n) * p.re;
+            x.set_column(col, &null_vector(shifted)?);
+            col += 1;
+        } else {
+            let upper = if p.im > 0.0 { p } else { p.conj() };
+            let shifted = m.map(|v| Complex64::new(v, 0.0)) - DMatrix::identity(n, n) * upper;
+            let v = null_vector(shifted)?;
+            x.set_column(col, &v.map(|e| e.re));
+            if col + 1 < n {
+                x.set_column(col + 1, &v.map(|e| e.im));
+            }
+            col += 2;
+        }
+    }
+    Ok(x)
+}
+
+fn null_vector<T: Scalar>(m: DMatrix<T>) -> Result<DVector<T>, PlaceError> {
+    let svd = SVD::try_new(m, false, true, f64::EPSILON, SVD_MAX_ITER)
+        .ok_or_else(|| PlaceError::Numerical("SVD for an eigenvector did not converge".into()))?;
+    let v_t = svd
+        .v_t
+        .ok_or_else(|| PlaceError::Numerical("SVD without vectors".into()))?;
+    Ok(v_t.row(svd.singular_values.imin()).adjoint())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(re: f64, im: f64) -> Complex64 {
+        Complex64::new(re, im)
+    }
+
+    #[test]
+    fn eigenvalues_of_a_rotation_block_and_a_real_root() {
+        let m = DMatrix::from_row_slice(3, 3, &[-1.0, 2.0, 0.0, -2.0, -1.0, 0.0, 0.0, 0.0, -3.0]);
+        let ev = sorted_poles(eigenvalues(&m).unwrap());
+        let want = [c(-3.0, 0.0), c(-1.0, -2.0), c(-1.0, 2.0)];
+        assert!(max_pole_error(&ev, &want) < 1e-14, "{ev:?}");
+    }
+
+    #[test]
+    fn eigenvalues_reject_bad_input() {
+        assert!(matches!(
+            eigenvalues(&DMatrix::zeros(2, 3)),
+            Err(PlaceError::Shape(_))
+        ));
+        let mut m = DMatrix::<f64>::identity(2, 2);
+        m[(0, 1)] = f64::NAN;
+        assert!(matches!(eigenvalues(&m), Err(PlaceError::NonFinite(_))));
+    }
+
+    #[test]
+    fn pole_error_pairs_optimally_not_greedily() {
+        // Nearest-first pairing would match -1.05 with -1.0 and leave -0.9 for -1.1 (error 0.18).
+        let requested = [c(-1.0, 0.0), c(-1.1, 0.0)];
+        let achieved = [c(-1.05, 0.0), c(-0.9, 0.0)];
+        let best = [(0.9f64 - 1.0).abs() / 1.0, (1.1f64 - 1.05).abs() / 1.1];
+        let e = max_pole_error(&achieved, &requested);
+        assert!((e - best[0].max(best[1])).abs() < 1e-15, "{e}");
+    }
+
+    #[test]
+    fn pole_error_of_mismatched_lists_is_infinite() {
+        assert_eq!(max_pole_error(&[c(1.0, 0.0)], &[]), f64::INFINITY);
+        assert_eq!(
+            max_pole_error(&[c(f64::NAN, 0.0)], &[c(1.0, 0.0)]),
+            f64::INFINITY
+        );
+    }
+
+    #[test]
+    fn eigenvector_matrix_satisfies_the_real_block_equation() {
+        let m = DMatrix::from_row_slice(3, 3, &[-3.0, 1.0, 0.5, 0.0, 0.0, 1.0, 0.0, -5.0, -2.0]);
+        let poles = sorted_poles(eigenvalues(&m).unwrap());
+        let x = eigenvector_matrix(&m, &poles).unwrap();
+        let mut lambda = DMatrix::zeros(3, 3);
+        lambda[(0, 0)] = poles[0].re;
+        let (a, b) = (poles[2].re, poles[2].im);
+        lambda
+            .view_mut((1, 1), (2, 2))
+            .copy_from_slice(&[a, -b, b, a]);
+        assert!(b > 0.0);
+        assert!((&m * &x - &x * lambda).norm() < 1e-13 * x.norm());
+    }
+}

@@ -1,0 +1,143 @@
+//! The three designs on the paper-like augmented system (controller spec §3–§4).
+
+mod common;
+
+use common::*;
+use nalgebra::DMatrix;
+use pole_placement::{
+    eigenvalues, max_pole_error, place_rank_one, place_robust, place_unoptimised, Design,
+    RobustOptions,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn cold(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Design {
+    place_robust(a, b, &paper_poles(), &RobustOptions::default(), None).expect("M1 design")
+}
+
+/// Spec §4 reference values on the plant's initial model (the printed A0 differs slightly).
+const REFERENCE_KAPPA_M1: f64 = 3.08e4;
+const REFERENCE_GAIN_NORM_M1: f64 = 5.7e3;
+
+#[test]
+fn m1_places_the_poles_with_the_reference_conditioning() {
+    let (a, b) = paper_design_system();
+    let d = cold(&a, &b);
+    assert!(
+        max_pole_error(&d.poles, &paper_poles()) < 1e-8,
+        "{:?}",
+        d.poles
+    );
+    assert!(
+        (d.kappa / REFERENCE_KAPPA_M1 - 1.0).abs() < 0.2,
+        "κ₂ = {}",
+        d.kappa
+    );
+    let gain_norm = d.k.clone().svd(false, false).singular_values.max();
+    assert!(
+        (gain_norm / REFERENCE_GAIN_NORM_M1 - 1.0).abs() < 0.2,
+        "‖K‖ = {gain_norm}"
+    );
+    // The spec: |det X| stays below √ε, so scipy's stopping test never fires.
+    assert_eq!((d.sweeps, d.converged), (30, false));
+}
+
+#[test]
+fn m1_eigenvectors_satisfy_the_design_equation_with_the_pair_sign() {
+    // eq. (20) in real form: (A − B K) X = X Λ_r, Λ_r's pair block [[a, b], [−b, a]], b = +1.
+    let (a, b) = paper_design_system();
+    let d = cold(&a, &b);
+    let lambda = real_block_lambda(&d.poles);
+    let closed = &a - &b * &d.k;
+    let residual = (&closed * &d.x - &d.x * &lambda).norm();
+    assert!(
+        residual < 1e-9 * closed.norm() * d.x.norm(),
+        "residual {residual}"
+    );
+}
+
+#[test]
+fn m2b_is_the_unswept_start_and_about_ten_times_worse() {
+    let (a, b) = paper_design_system();
+    let m1 = cold(&a, &b);
+    let m2b = place_unoptimised(&a, &b, &paper_poles()).expect("M2b design");
+    assert_eq!(m2b.sweeps, 0);
+    assert!(max_pole_error(&m2b.poles, &paper_poles()) < 1e-8);
+    let ratio = m2b.kappa / m1.kappa;
+    assert!((3.0..30.0).contains(&ratio), "κ ratio {ratio}");
+}
+
+#[test]
+fn m2_places_the_characteristic_polynomial_but_is_far_less_robust() {
+    let (a, b) = paper_design_system();
+    let (k0, q) = paper_rank_one_setup();
+    let m1 = cold(&a, &b);
+    let m2 = place_rank_one(&a, &b, &paper_poles(), &k0, &q).expect("M2 design");
+    let closed = &a - &b * &m2.k;
+    let got = closed_loop_char_poly(&a, &b, &m2.k);
+    let err = poly_rel_error(&got, &poly_from_roots(&paper_poles()));
+    assert!(err < 1e-9, "characteristic polynomial off by {err}");
+    assert!(max_pole_error(&m2.poles, &paper_poles()) < 1e-2);
+    assert!(
+        m2.kappa >= 100.0 * m1.kappa,
+        "κ₂: M2 {} vs M1 {}",
+        m2.kappa,
+        m1.kappa
+    );
+    // X is the closed loop's eigenvector matrix.
+    let residual = (&closed * &m2.x - &m2.x * real_block_lambda(&m2.poles)).norm();
+    assert!(
+        residual < 1e-6 * closed.norm() * m2.x.norm(),
+        "residual {residual}"
+    );
+}
+
+/// Every entry of the matrix times (1 + 1 % · U(−1, 1)).
+fn perturbed(m: &DMatrix<f64>, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
+    m.map(|v| v * (1.0 + 0.01 * rng.random_range(-1.0..1.0)))
+}
+
+#[test]
+fn warm_start_after_a_one_percent_change_recovers_the_cold_conditioning_in_two_sweeps() {
+    let (a, b) = paper_design_system();
+    let before = cold(&a, &b);
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (a2, b2) = (perturbed(&a, &mut rng), perturbed(&b, &mut rng));
+    let reference = cold(&a2, &b2);
+    let opts = RobustOptions {
+        maxiter: 2,
+        ..RobustOptions::default()
+    };
+    let warm = place_robust(&a2, &b2, &paper_poles(), &opts, Some(&before.x)).expect("warm");
+    assert!(warm.sweeps <= 2);
+    assert!(max_pole_error(&warm.poles, &paper_poles()) < 1e-8);
+    assert!(
+        warm.kappa <= 1.01 * reference.kappa,
+        "warm κ₂ {} vs cold {}",
+        warm.kappa,
+        reference.kappa
+    );
+}
+
+#[test]
+fn one_sweep_redesign_from_its_own_x_stays_at_the_cold_design() {
+    let (a, b) = paper_design_system();
+    let d = cold(&a, &b);
+    let opts = RobustOptions {
+        maxiter: 1,
+        ..RobustOptions::default()
+    };
+    let again = place_robust(&a, &b, &paper_poles(), &opts, Some(&d.x)).expect("warm");
+    assert_eq!(again.sweeps, 1);
+    let rel = (&again.k - &d.k).norm() / d.k.norm();
+    // The cold design is at a fixed point of the sweep to within its last-sweep change.
+    assert!(rel < 1e-6, "relative gain change {rel}");
+}
+
+#[test]
+fn reported_poles_are_the_closed_loop_eigenvalues() {
+    let (a, b) = paper_design_system();
+    let d = cold(&a, &b);
+    let direct = eigenvalues(&(&a - &b * &d.k)).expect("eigenvalues");
+    assert!(max_pole_error(&direct, &d.poles) < 1e-12);
+}
