@@ -139,7 +139,7 @@ pub fn evaluate(runs: &Runs) -> Vec<Claim> {
             let r = tail_swing_ratios(traj);
             Claim {
                 claim: c,
-                measured: format!("ratios {:.3}, {:.3}, {:.3}", r[0], r[1], r[2]),
+                measured: format!("ratios {:.2e}, {:.2e}, {:.2e}", r[0], r[1], r[2]),
                 verdict: verdict(s.stable && r.iter().all(|x| *x < DAMPED_SWING_RATIO)),
             }
         }

@@ -1,0 +1,183 @@
+//! `ghv pack` and `ghv run` on this project's two FMUs (built by `cargo build --release
+//! --workspace`, which puts their libraries beside the CLI binary).
+
+use ghv_system_tests::{assert_one_error_line, build_lag, read_csv, run_ghv, LagVariant};
+use std::path::Path;
+
+const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
+
+/// The keys of a run in `summary.json`, interfaces §3.
+const RUN_KEYS: [&str; 22] = [
+    "method",
+    "v_err_max",
+    "h_err_max",
+    "v_err_final",
+    "h_err_final",
+    "v_err_max_pct_of_step",
+    "h_err_max_pct_of_step",
+    "v_err_max_pct_of_value",
+    "h_err_max_pct_of_value",
+    "alpha_min_deg",
+    "alpha_max_deg",
+    "eta_max",
+    "eta_rms",
+    "throttle_hf_rms",
+    "elevon_hf_rms_deg",
+    "kappa_X_max",
+    "designs",
+    "designs_rejected",
+    "stable",
+    "t_reached",
+    "lost_control",
+    "wall_s",
+];
+
+fn pack(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf) {
+    let r = run_ghv(GHV, ["pack", "--out", dir.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    (dir.join("ElasticGHV.fmu"), dir.join("AdaptivePIF.fmu"))
+}
+
+/// Output names of an FMU's model description, in order.
+fn outputs(fmu: &Path) -> Vec<String> {
+    let z = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap());
+    let mut z = z.unwrap();
+    let mut xml = String::new();
+    std::io::Read::read_to_string(&mut z.by_name("modelDescription.xml").unwrap(), &mut xml)
+        .unwrap();
+    let md = ghv_harness::model_description::ModelDescription::parse(&xml).unwrap();
+    md.with_causality(ghv_harness::model_description::Causality::Output)
+        .map(|v| v.name.clone())
+        .collect()
+}
+
+#[test]
+fn run_writes_csv_summary_figures_and_claims() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(&dir.path().join("fmus"));
+    let out = dir.path().join("results");
+    let (t_end, step) = (2.0, 0.01);
+    let r = run_ghv(
+        GHV,
+        [
+            "run",
+            "--t-end",
+            &t_end.to_string(),
+            "--step",
+            &step.to_string(),
+            "--plant",
+            plant.to_str().unwrap(),
+            "--controller",
+            controller.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(stdout.contains("M1 tracks V and h"), "{stdout}");
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["case"]["dv"], 300.0);
+    assert_eq!(json["case"]["dh"], 3660.0);
+    assert_eq!(json["case"]["t_end"], t_end);
+    assert_eq!(json["case"]["step"], step);
+    let runs = json["runs"].as_object().unwrap();
+    assert_eq!(runs.keys().collect::<Vec<_>>(), ["M1", "M2"]);
+    for (label, run) in runs {
+        let mut keys: Vec<&str> = run
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(String::as_str)
+            .collect();
+        keys.sort();
+        let mut want = RUN_KEYS.to_vec();
+        want.sort();
+        assert_eq!(keys, want, "{label}");
+        let stable = run["stable"].as_bool().unwrap();
+        assert_eq!(stable, run["lost_control"].is_null(), "{label}");
+        let (_, rows) = read_csv(&out.join(format!("{label}.csv")));
+        let t_last = rows.last().unwrap()[0];
+        assert_eq!(run["t_reached"].as_f64().unwrap(), t_last, "{label}");
+        if stable {
+            assert_eq!(t_last, t_end);
+            assert_eq!(rows.len(), (t_end / step).round() as usize + 1);
+        }
+    }
+    assert_eq!(runs["M1"]["method"], "robust");
+
+    let (header, _) = read_csv(&out.join("M1.csv"));
+    let mut want = vec!["t".to_string()];
+    want.extend(outputs(&plant));
+    want.extend(outputs(&controller));
+    assert_eq!(header, want);
+    for fig in [
+        "fig05_velocity_altitude.png",
+        "fig08_09_controls.png",
+        "fig12_13_modal.png",
+    ] {
+        assert!(out.join(fig).is_file(), "{fig}");
+    }
+}
+
+#[test]
+fn run_with_an_unconnectable_fmu_is_one_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let lag = build_lag(dir.path(), &LagVariant::default());
+    let (_, controller) = pack(&dir.path().join("fmus"));
+    let r = run_ghv(
+        GHV,
+        [
+            "run",
+            "--t-end",
+            "0.1",
+            "--plant",
+            lag.to_str().unwrap(),
+            "--controller",
+            controller.to_str().unwrap(),
+            "--out",
+            dir.path().join("o").to_str().unwrap(),
+        ],
+    );
+    assert_one_error_line(&r, &["connection", "Lag has no variable V"]);
+}
+
+#[test]
+fn plant_fmu_alone_holds_its_trim() {
+    // With its inputs at their start values (the trim), the plant stays at 3026 m/s, 30 km.
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, _) = pack(dir.path());
+    let out = dir.path().join("plant.csv");
+    let r = run_ghv(
+        GHV,
+        [
+            "simulate",
+            plant.to_str().unwrap(),
+            "--t-end",
+            "1",
+            "--step",
+            "0.01",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (header, rows) = read_csv(&out);
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    let (v, h) = (col("V"), col("h"));
+    let first = &rows[0];
+    for row in &rows {
+        assert!(
+            (row[v] - first[v]).abs() < 1e-6 * first[v],
+            "V drifts at t={}",
+            row[0]
+        );
+        assert!(
+            (row[h] - first[h]).abs() < 1e-6 * first[h],
+            "h drifts at t={}",
+            row[0]
+        );
+    }
+}
