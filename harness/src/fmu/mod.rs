@@ -3,6 +3,10 @@
 //! drive instances through a safe type. This module (with [`ffi`]) is the harness's only
 //! `unsafe` code: each call passes pointers that live for the call, and an [`Instance`] keeps its
 //! library and callback block alive until it frees itself on drop.
+//!
+//! The `fmi` crate's importer is not used: this master needs only unpack, a lenient-but-strict
+//! XML reader, and a dozen calls, and owning them lets every failure become one error naming
+//! the file, function and the FMU's own last log message.
 
 mod ffi;
 
