@@ -182,6 +182,12 @@ impl AdaptivePif {
         if !(step_s.is_finite() && step_s > 0.0) {
             return Err(ControllerError::BadStep(step_s));
         }
+        if z_ref.iter().any(|r| !r.is_finite()) {
+            return Err(ControllerError::BadParameter(format!(
+                "command [V_ref, h_ref] = {:?} is not finite",
+                z_ref.as_slice()
+            )));
+        }
         let z0 = index_matrix() * self.settings.initial.x0;
         let dz_star = self.filter.output();
         if let Some(why) = implausible(x) {
@@ -410,6 +416,8 @@ mod tests {
         );
         assert_eq!(c.command(), held);
         assert!(c.step(&x0, &z0, -0.01).is_err());
+        assert!(c.step(&x0, &Vector2::new(f64::NAN, 0.0), 0.01).is_err());
+        assert_eq!(c.command(), held);
     }
 
     #[test]
