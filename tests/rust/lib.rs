@@ -22,42 +22,103 @@ pub struct LagVariant {
 
 /// Compiles the lag FMU with gcc and zips it into `<dir>/Lag.fmu`.
 pub fn build_lag(dir: &Path, variant: &LagVariant) -> PathBuf {
-    let so = dir.join("Lag.so");
-    let mut gcc = Command::new("gcc");
-    gcc.args([
-        "-shared",
-        "-fPIC",
-        "-O2",
-        "-Wall",
-        "-Werror",
-        "-Wno-unused-parameter",
-        "-o",
-    ])
-    .arg(&so)
-    .arg(LAG_C)
-    .arg("-lm");
-    if variant.omit_do_step {
-        gcc.arg("-DLAG_OMIT_DO_STEP");
-    }
-    let out = gcc.output().expect("gcc runs");
+    let defines: &[String] = if variant.omit_do_step {
+        &["-DLAG_OMIT_DO_STEP".to_string()]
+    } else {
+        &[]
+    };
+    let xml = variant.xml.as_deref().unwrap_or(LAG_XML);
+    compile_and_zip(dir, LAG_C, "Lag", defines, xml, !variant.omit_binary)
+}
+
+/// Builds `source` with gcc into a shared library and zips it with `xml` into `<dir>/<id>.fmu`.
+fn compile_and_zip(
+    dir: &Path,
+    source: &str,
+    identifier: &str,
+    defines: &[String],
+    xml: &str,
+    with_binary: bool,
+) -> PathBuf {
+    let so = dir.join(format!("{identifier}.so"));
+    let out = Command::new("gcc")
+        .args([
+            "-shared",
+            "-fPIC",
+            "-O2",
+            "-Wall",
+            "-Werror",
+            "-Wno-unused-parameter",
+            "-o",
+        ])
+        .arg(&so)
+        .arg(source)
+        .args(defines)
+        .arg("-lm")
+        .output()
+        .expect("gcc runs");
     assert!(
         out.status.success(),
         "gcc failed: {}",
         String::from_utf8_lossy(&out.stderr)
     );
 
-    let fmu = dir.join("Lag.fmu");
+    let fmu = dir.join(format!("{identifier}.fmu"));
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
     let opts = zip::write::SimpleFileOptions::default();
     zip.start_file("modelDescription.xml", opts).unwrap();
-    zip.write_all(variant.xml.as_deref().unwrap_or(LAG_XML).as_bytes())
-        .unwrap();
-    if !variant.omit_binary {
-        zip.start_file("binaries/linux64/Lag.so", opts).unwrap();
+    zip.write_all(xml.as_bytes()).unwrap();
+    if with_binary {
+        zip.start_file(format!("binaries/linux64/{identifier}.so"), opts)
+            .unwrap();
         zip.write_all(&std::fs::read(&so).unwrap()).unwrap();
     }
     zip.finish().unwrap();
     fmu
+}
+
+/// The stand-in FMU of `tests/c/hold.c`, whose variables hold their values.
+pub const HOLD_C: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/c/hold.c");
+
+/// Builds a hold FMU `<dir>/<identifier>.fmu` with Real variables `(name, causality, start)`
+/// after its parameters `fail_at` and `discard_at` (value references 0 and 1, in seconds;
+/// negative = never).
+pub fn build_hold(
+    dir: &Path,
+    identifier: &str,
+    fail_at: f64,
+    discard_at: f64,
+    vars: &[(&str, &str, f64)],
+) -> PathBuf {
+    let guid = format!("hold-{identifier}");
+    let all: Vec<(&str, &str, f64)> = [
+        ("fail_at", "parameter", fail_at),
+        ("discard_at", "parameter", discard_at),
+    ]
+    .into_iter()
+    .chain(vars.iter().copied())
+    .collect();
+    let scalars: String = all
+        .iter()
+        .enumerate()
+        .map(|(vr, (name, causality, start))| {
+            let variability = if *causality == "parameter" { "fixed" } else { "continuous" };
+            // FMI 2.0 lets only inputs and parameters carry a start value here.
+            let start = if *causality == "output" { String::new() } else { format!(" start=\"{start:?}\"") };
+            format!(
+                "    <ScalarVariable name=\"{name}\" valueReference=\"{vr}\" causality=\"{causality}\" variability=\"{variability}\"><Real{start}/></ScalarVariable>\n"
+            )
+        })
+        .collect();
+    let xml = format!(
+        "<?xml version=\"1.0\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{identifier}\" guid=\"{guid}\">\n  <CoSimulation modelIdentifier=\"{identifier}\"/>\n  <ModelVariables>\n{scalars}  </ModelVariables>\n  <ModelStructure/>\n</fmiModelDescription>\n"
+    );
+    let starts: Vec<String> = all.iter().map(|(_, _, s)| format!("{s:?}")).collect();
+    let defines = [
+        format!("-DHOLD_START={{{}}}", starts.join(",")),
+        format!("-DHOLD_GUID=\"{guid}\""),
+    ];
+    compile_and_zip(dir, HOLD_C, identifier, &defines, &xml, true)
 }
 
 /// Runs the CLI binary `bin` with `args` (FMU log lines silenced unless RUST_LOG asks).

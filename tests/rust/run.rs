@@ -1,7 +1,10 @@
 //! `ghv pack` and `ghv run` on this project's two FMUs (built by `cargo build --release
 //! --workspace`, which puts their libraries beside the CLI binary).
 
-use ghv_system_tests::{assert_one_error_line, build_lag, read_csv, run_ghv, LagVariant};
+use ghv_plant::state::{ALPHA, ELEVON, ETA, GAMMA, H, Q, THROTTLE, V};
+use ghv_system_tests::{
+    assert_one_error_line, build_hold, build_lag, read_csv, run_ghv, LagVariant,
+};
 use std::path::Path;
 
 const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
@@ -180,4 +183,95 @@ fn plant_fmu_alone_holds_its_trim() {
             row[0]
         );
     }
+}
+
+/// A stand-in plant that holds the real plant's trim and fails or discards at a set time.
+fn stand_in_plant(dir: &Path, fail_at: f64, discard_at: f64) -> std::path::PathBuf {
+    let p = ghv_plant::params::Params::default();
+    let t = ghv_plant::trim::trim(&p, 3026.0, 30_000.0, 0.0).unwrap();
+    let out = |name, i: usize| (name, "output", t.x[i]);
+    let vars = [
+        ("throttle", "input", t.u[THROTTLE]),
+        ("elevon", "input", t.u[ELEVON]),
+        out("V", V),
+        out("gamma", GAMMA),
+        out("h", H),
+        out("alpha", ALPHA),
+        out("q", Q),
+        out("eta1", ETA[0]),
+        out("eta2", ETA[1]),
+        out("eta3", ETA[2]),
+    ];
+    build_hold(dir, "StandInPlant", fail_at, discard_at, &vars)
+}
+
+fn run_m1(
+    dir: &Path,
+    plant: &Path,
+    controller: &Path,
+    t_end: &str,
+) -> (std::process::Output, serde_json::Value) {
+    let out = dir.join("results");
+    let r = run_ghv(
+        GHV,
+        [
+            "run",
+            "--method",
+            "m1",
+            "--t-end",
+            t_end,
+            "--step",
+            "0.01",
+            "--plant",
+            plant.to_str().unwrap(),
+            "--controller",
+            controller.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let json = std::fs::read_to_string(out.join("summary.json"))
+        .map(|s| serde_json::from_str(&s).unwrap())
+        .unwrap_or(serde_json::Value::Null);
+    (r, json)
+}
+
+#[test]
+fn plant_discard_or_error_ends_the_run_as_lost_control_with_exit_0() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, controller) = pack(&dir.path().join("fmus"));
+    for (fail_at, discard_at, status, why) in [
+        (-1.0, 0.3, "discarded", "discard_at reached"),
+        (0.2, -1.0, "failed", "fail_at reached"),
+    ] {
+        let case = tempfile::tempdir().unwrap();
+        let plant = stand_in_plant(case.path(), fail_at, discard_at);
+        let (r, json) = run_m1(case.path(), &plant, &controller, "1");
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let m1 = &json["runs"]["M1"];
+        assert_eq!(m1["stable"], false);
+        let t_fail = fail_at.max(discard_at);
+        assert_eq!(m1["t_reached"].as_f64().unwrap(), t_fail);
+        let sentence = m1["lost_control"].as_str().unwrap();
+        assert!(
+            sentence.contains("plant") && sentence.contains(status) && sentence.contains(why),
+            "{sentence}"
+        );
+        let (_, rows) = read_csv(&case.path().join("results/M1.csv"));
+        assert_eq!(rows.last().unwrap()[0], t_fail);
+        assert!(String::from_utf8_lossy(&r.stdout).contains("lost control"));
+    }
+}
+
+#[test]
+fn stand_in_plant_held_at_trim_flies_to_the_end() {
+    // The same stand-in without a failure: the run is stable and reaches t_end, so the
+    // lost-control verdicts above come from the failures, not from the stand-in itself.
+    let dir = tempfile::tempdir().unwrap();
+    let (_, controller) = pack(&dir.path().join("fmus"));
+    let plant = stand_in_plant(dir.path(), -1.0, -1.0);
+    let (r, json) = run_m1(dir.path(), &plant, &controller, "0.5");
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(json["runs"]["M1"]["stable"], true);
+    assert_eq!(json["runs"]["M1"]["t_reached"], 0.5);
 }

@@ -1,0 +1,129 @@
+/*
+ * A stand-in FMI 2.0 Co-Simulation slave whose variables simply hold their values: every
+ * variable is one double at index = value reference, started from HOLD_START (a brace list the
+ * test passes with -D, generated from the same table as its modelDescription.xml). Value
+ * references 0 and 1 are the parameters fail_at and discard_at: a step starting at
+ * t >= fail_at returns fmi2Error, one at t >= discard_at returns fmi2Discard (never while < 0).
+ * It lets the tests drive the master's loss-of-control paths, which a real plant reaches only
+ * by diverging.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+typedef void *Component;
+typedef void *Environment;
+typedef unsigned int VR;
+typedef int Status;
+typedef int Bool;
+typedef const char *Str;
+
+enum { OK = 0, WARNING = 1, DISCARD = 2, ERROR = 3 };
+
+typedef void (*Logger)(Environment, Str, Status, Str, Str, ...);
+typedef struct {
+    Logger logger;
+    void *(*allocate)(size_t, size_t);
+    void (*release)(void *);
+    void (*step_finished)(Environment, Status);
+    Environment env;
+} Callbacks;
+
+#ifndef HOLD_START
+#error "HOLD_START must list the start value of every value reference"
+#endif
+#ifndef HOLD_GUID
+#error "HOLD_GUID must be the model description's guid"
+#endif
+
+static const double START[] = HOLD_START;
+#define N (sizeof START / sizeof START[0])
+
+typedef struct {
+    double v[N];
+    const Callbacks *cb;
+    char name[64];
+} Hold;
+
+#define EXPORT __attribute__((visibility("default")))
+
+EXPORT Str fmi2GetTypesPlatform(void) { return "default"; }
+EXPORT Str fmi2GetVersion(void) { return "2.0"; }
+EXPORT Status fmi2SetDebugLogging(Component c, Bool on, size_t n, const Str *cat) { return OK; }
+
+EXPORT Component fmi2Instantiate(Str name, int type, Str guid, Str resources,
+                                 const Callbacks *cb, Bool visible, Bool logging) {
+    if (!cb || !cb->allocate || type != 1 || !guid || strcmp(guid, HOLD_GUID) != 0) return NULL;
+    Hold *m = cb->allocate(1, sizeof(Hold));
+    if (!m) return NULL;
+    m->cb = cb;
+    memcpy(m->v, START, sizeof START);
+    strncpy(m->name, name ? name : "", sizeof m->name - 1);
+    return m;
+}
+EXPORT void fmi2FreeInstance(Component c) {
+    Hold *m = c;
+    if (m) m->cb->release(m);
+}
+EXPORT Status fmi2SetupExperiment(Component c, Bool td, double tol, double t0, Bool sd, double t1) {
+    return OK;
+}
+EXPORT Status fmi2EnterInitializationMode(Component c) { return OK; }
+EXPORT Status fmi2ExitInitializationMode(Component c) { return OK; }
+EXPORT Status fmi2Terminate(Component c) { return OK; }
+EXPORT Status fmi2Reset(Component c) { return ERROR; }
+
+EXPORT Status fmi2GetReal(Component c, const VR *vr, size_t n, double *v) {
+    Hold *m = c;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= N) return ERROR;
+        v[i] = m->v[vr[i]];
+    }
+    return OK;
+}
+EXPORT Status fmi2SetReal(Component c, const VR *vr, size_t n, const double *v) {
+    Hold *m = c;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= N) return ERROR;
+        m->v[vr[i]] = v[i];
+    }
+    return OK;
+}
+
+EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
+    Hold *m = c;
+    if (m->v[0] >= 0.0 && t >= m->v[0]) {
+        m->cb->logger(m->cb->env, m->name, ERROR, "logStatusError", "fail_at reached");
+        return ERROR;
+    }
+    if (m->v[1] >= 0.0 && t >= m->v[1]) {
+        m->cb->logger(m->cb->env, m->name, DISCARD, "logStatusDiscard", "discard_at reached");
+        return DISCARD;
+    }
+    return OK;
+}
+
+#define NOT_SUPPORTED(decl) EXPORT Status decl { return ERROR; }
+NOT_SUPPORTED(fmi2GetInteger(Component c, const VR *vr, size_t n, int *v))
+NOT_SUPPORTED(fmi2GetBoolean(Component c, const VR *vr, size_t n, Bool *v))
+NOT_SUPPORTED(fmi2GetString(Component c, const VR *vr, size_t n, Str *v))
+NOT_SUPPORTED(fmi2SetInteger(Component c, const VR *vr, size_t n, const int *v))
+NOT_SUPPORTED(fmi2SetBoolean(Component c, const VR *vr, size_t n, const Bool *v))
+NOT_SUPPORTED(fmi2SetString(Component c, const VR *vr, size_t n, const Str *v))
+NOT_SUPPORTED(fmi2GetFMUstate(Component c, void **s))
+NOT_SUPPORTED(fmi2SetFMUstate(Component c, void *s))
+NOT_SUPPORTED(fmi2FreeFMUstate(Component c, void **s))
+NOT_SUPPORTED(fmi2SerializedFMUstateSize(Component c, void *s, size_t *n))
+NOT_SUPPORTED(fmi2SerializeFMUstate(Component c, void *s, char *b, size_t n))
+NOT_SUPPORTED(fmi2DeSerializeFMUstate(Component c, const char *b, size_t n, void **s))
+NOT_SUPPORTED(fmi2GetDirectionalDerivative(Component c, const VR *u, size_t nu, const VR *z,
+                                           size_t nz, const double *du, double *dz))
+NOT_SUPPORTED(fmi2SetRealInputDerivatives(Component c, const VR *vr, size_t n, const int *o,
+                                          const double *v))
+NOT_SUPPORTED(fmi2GetRealOutputDerivatives(Component c, const VR *vr, size_t n, const int *o,
+                                           double *v))
+NOT_SUPPORTED(fmi2CancelStep(Component c))
+NOT_SUPPORTED(fmi2GetStatus(Component c, int kind, Status *v))
+NOT_SUPPORTED(fmi2GetRealStatus(Component c, int kind, double *v))
+NOT_SUPPORTED(fmi2GetIntegerStatus(Component c, int kind, int *v))
+NOT_SUPPORTED(fmi2GetBooleanStatus(Component c, int kind, Bool *v))
+NOT_SUPPORTED(fmi2GetStringStatus(Component c, int kind, Str *v))
