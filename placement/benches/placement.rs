@@ -1,1 +1,33 @@
-fn main() {}
+//! Design cost on the paper-like 9-state, 2-input system: cold M1 (30 sweeps), warm one-sweep M1
+//! (the online redesign), and M2. Targets: cold ≤ 100 µs, warm ≤ 20 µs.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use pole_placement::{place_rank_one, place_robust, RobustOptions};
+
+fn designs(c: &mut Criterion) {
+    let (a, b) = common::paper_design_system();
+    let poles = common::paper_poles();
+    let cold_opts = RobustOptions::default();
+    let warm_opts = RobustOptions {
+        maxiter: 1,
+        ..cold_opts
+    };
+    let cold = place_robust(&a, &b, &poles, &cold_opts, None).expect("cold design");
+    let (k0, q) = common::paper_rank_one_setup();
+
+    c.bench_function("m1_cold_30_sweeps", |bench| {
+        bench.iter(|| place_robust(black_box(&a), &b, &poles, &cold_opts, None))
+    });
+    c.bench_function("m1_warm_one_sweep", |bench| {
+        bench.iter(|| place_robust(black_box(&a), &b, &poles, &warm_opts, Some(&cold.x)))
+    });
+    c.bench_function("m2_rank_one", |bench| {
+        bench.iter(|| place_rank_one(black_box(&a), &b, &poles, &k0, &q))
+    });
+}
+
+criterion_group!(benches, designs);
+criterion_main!(benches);

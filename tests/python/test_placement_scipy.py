@@ -1,0 +1,172 @@
+"""Cross-check of the Rust robust pole placement (M1) against scipy.signal.place_poles(method='YT').
+
+The Rust side runs through the `place_json` example of the pole-placement crate (JSON in, JSON
+out). The paper's system in design coordinates comes from the controller crate's
+`design_system` example when it builds; otherwise it is assembled here from the rigid model
+printed in plant-spec §8, augmented (controller-spec §3) and scaled (§4) the same way.
+"""
+
+import json
+import os
+import pathlib
+import subprocess
+import warnings
+
+import numpy as np
+import pytest
+from scipy.signal import place_poles
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+GAIN_RTOL = 1e-8  # controller-spec §4: the cold design reproduces scipy's gain
+KAPPA_SLACK = 1.10  # random systems: Rust κ₂ within 10 % of scipy's, or better
+RANDOM_SYSTEMS = 60
+SCIPY_POLE_RTOL = 1e-4
+
+
+def _target_dir() -> pathlib.Path:
+    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+
+
+@pytest.fixture(scope="module")
+def place_json() -> pathlib.Path:
+    subprocess.run(
+        ["cargo", "build", "--release", "-p", "pole-placement", "--example", "place_json"],
+        cwd=ROOT,
+        check=True,
+    )
+    return _target_dir() / "release" / "examples" / "place_json"
+
+
+def _printed_paper_system() -> dict:
+    """Plant-spec §8's printed A, B → A_e, B_e (controller-spec §3) → design coordinates (§4)."""
+    a = np.array([
+        [-3.76917e-04, -9.72842e+00, 2.49407e-06, 4.47664e+00, 0],
+        [2.12470e-06, 0, -4.20777e-07, 8.37404e-02, 0],
+        [0, 3.02600e+03, 0, 0, 0],
+        [-2.12470e-06, 0, 4.20777e-07, -8.37404e-02, 1],
+        [-6.20281e-06, 0, 4.10442e-08, 7.12571e+00, 0],
+    ])
+    b = np.array([
+        [2.40527e+01, 1.18664e+01],
+        [1.14036e-05, 1.35744e-02],
+        [0, 0],
+        [-1.14036e-05, -1.35744e-02],
+        [3.95828e-01, -2.32580e+00],
+    ])
+    h = np.zeros((2, 5))
+    h[0, 0] = h[1, 2] = 1.0
+    ae = np.zeros((9, 9))
+    ae[:5, :5], ae[:5, 7:], ae[5:7, :5] = a, b, h
+    be = np.zeros((9, 2))
+    be[7:, :] = np.eye(2)
+    deg = 180 / np.pi
+    d = np.array([1e-2, deg, 1e-3, deg, deg, 1e-2, 1e-3, 1, deg])
+    du = np.array([1, deg])
+    poles = [[-0.1, 0], [-0.5, 0], [-1, 0], [-2, 0], [-2, 1], [-2, -1], [-3, 0], [-4, 0], [-5, 0]]
+    return {
+        "a": (np.diag(d) @ ae @ np.diag(1 / d)).tolist(),
+        "b": (np.diag(d) @ be @ np.diag(1 / du)).tolist(),
+        "poles": poles,
+    }
+
+
+@pytest.fixture(scope="module")
+def paper_system() -> dict:
+    run = subprocess.run(
+        ["cargo", "run", "--release", "-q", "-p", "ghv-controller", "--example", "design_system"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+    )
+    if run.returncode == 0:
+        return json.loads(run.stdout)
+    warnings.warn("design_system example unavailable, using plant-spec §8's printed model")
+    return _printed_paper_system()
+
+
+def _rust(exe: pathlib.Path, problem: dict) -> dict:
+    run = subprocess.run([str(exe)], input=json.dumps(problem), capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout)
+
+
+def _scipy(a, b, poles, maxiter=30):
+    with warnings.catch_warnings():
+        # The stopping test never fires on the paper's system: 30 sweeps are the design.
+        warnings.simplefilter("ignore", UserWarning)
+        return place_poles(a, b, poles, method="YT", maxiter=maxiter)
+
+
+def _kappa(x: np.ndarray) -> float:
+    """κ₂ with each complex eigenvector scaled to unit norm (controller-spec §4)."""
+    return float(np.linalg.cond(x / np.linalg.norm(x, axis=0)))
+
+
+def _as_complex(pairs) -> np.ndarray:
+    return np.array([complex(re, im) for re, im in pairs])
+
+
+def _pole_error(achieved: np.ndarray, requested: np.ndarray) -> float:
+    """Largest relative distance from each requested pole to the nearest achieved one."""
+    return max(np.min(np.abs(achieved - r)) / abs(r) for r in requested)
+
+
+@pytest.mark.parametrize("maxiter", [1, 30])
+def test_paper_gain_equals_scipy(place_json, paper_system, maxiter):
+    a, b = np.array(paper_system["a"]), np.array(paper_system["b"])
+    poles = _as_complex(paper_system["poles"])
+    ref = _scipy(a, b, poles, maxiter)
+    got = _rust(place_json, {**paper_system, "method": "robust", "maxiter": maxiter})
+    k = np.array(got["k"])
+    rel = np.linalg.norm(k - ref.gain_matrix) / np.linalg.norm(ref.gain_matrix)
+    assert rel <= GAIN_RTOL, f"relative gain difference {rel:.3e}"
+    assert got["sweeps"] == maxiter
+    assert abs(got["kappa"] / _kappa(ref.X) - 1) < 1e-6
+
+
+def test_paper_closed_loop_has_the_requested_poles(place_json, paper_system):
+    a, b = np.array(paper_system["a"]), np.array(paper_system["b"])
+    poles = _as_complex(paper_system["poles"])
+    got = _rust(place_json, {**paper_system, "method": "robust"})
+    achieved = np.linalg.eigvals(a - b @ np.array(got["k"]))
+    assert _pole_error(achieved, poles) < 1e-8
+    assert _pole_error(_as_complex(got["poles"]), poles) < 1e-8
+
+
+def _random_problem(rng: np.random.Generator):
+    n = int(rng.integers(3, 10))
+    a = rng.standard_normal((n, n))
+    b = rng.standard_normal((n, 2))
+    pairs = int(rng.integers(0, n // 2 + 1))
+    upper = -rng.uniform(0.2, 3, pairs) + 1j * rng.uniform(0.2, 3, pairs)
+    real = -rng.uniform(0.2, 5, n - 2 * pairs)
+    return a, b, np.concatenate([real, upper, upper.conj()])
+
+
+def test_random_systems_match_scipy_conditioning_and_poles(place_json):
+    rng = np.random.default_rng(20240607)
+    for trial in range(RANDOM_SYSTEMS):
+        a, b, poles = _random_problem(rng)
+        ref = _scipy(a, b, poles)
+        problem = {
+            "a": a.tolist(),
+            "b": b.tolist(),
+            "poles": [[p.real, p.imag] for p in poles],
+            "method": "robust",
+        }
+        got = _rust(place_json, problem)
+        kappa_ref = _kappa(ref.X)
+        assert got["kappa"] <= KAPPA_SLACK * kappa_ref, (
+            f"trial {trial}: κ₂ {got['kappa']:.4g} vs scipy {kappa_ref:.4g}"
+        )
+        closed = a - b @ np.array(got["k"])
+        # Bauer–Fike: eigenvalues computed back from the gain are good to about κ₂(X) ε ‖A − BK‖;
+        # random poles can sit close together, so allow 100 times that.
+        tol = 1e-10 + 100 * got["kappa"] * np.finfo(float).eps * np.linalg.norm(closed, 2) / np.min(
+            np.abs(poles))
+        err = _pole_error(np.linalg.eigvals(closed), poles)
+        assert err < tol, f"trial {trial}: pole error {err:.3e} > {tol:.3e}"
+        # scipy's own X leaves residuals of ~1e-10 in eq. (20) on some of these systems, so its
+        # poles are checked loosely: the same poles, not the same digits.
+        theirs = _pole_error(np.linalg.eigvals(a - b @ ref.gain_matrix), poles)
+        assert theirs < SCIPY_POLE_RTOL, f"trial {trial}: scipy pole error {theirs:.3e}"
