@@ -3,6 +3,7 @@
 
 use crate::claims;
 use crate::fmu::Fmu;
+use crate::master::TimeGrid;
 use crate::pack;
 use crate::plots;
 use crate::run::{self, Flight, Method, Pair};
@@ -32,6 +33,7 @@ fn open_fmu(given: Option<&Path>, packable: &pack::Packable, tmp: &Path) -> anyh
 /// Flies every method, writes `<out>/<M>.csv`, `summary.json` and the figures, and prints the
 /// claims table on stdout.
 pub fn run(req: &RunRequest) -> anyhow::Result<()> {
+    TimeGrid::new(req.case.t_end, req.case.step)?;
     plots::init_font()?;
     let tmp = tempfile::tempdir().context("creating a temporary folder")?;
     let plant = open_fmu(req.plant.as_deref(), &pack::PLANT, tmp.path())?;

@@ -207,10 +207,18 @@ pub fn fly(
                 break;
             }
         }
+        // An FMU refusing an input (fmi2Error, e.g. outside its declared range) ends the
+        // flight like a failed step: it is the FMU's verdict on the state of the loop.
         links.plant_to_controller.gather(&p_row, &mut buf);
-        controller.set_real(&links.plant_to_controller.vrs, &buf)?;
+        let to_controller = controller.set_real(&links.plant_to_controller.vrs, &buf);
         links.controller_to_plant.gather(&c_row, &mut buf);
-        plant.set_real(&links.controller_to_plant.vrs, &buf)?;
+        let to_plant = plant.set_real(&links.controller_to_plant.vrs, &buf);
+        if let Some(why) = input_refusal("plant", t_next, to_plant)
+            .or_else(|| input_refusal("controller", t_next, to_controller))
+        {
+            lost_control = Some(why);
+            break;
+        }
         if k % 100 == 0 {
             progress.set_position(k as u64);
         }
@@ -241,6 +249,12 @@ fn step_failure(who: &str, t: f64, step: Result<StepResult, FmuError>) -> Option
         )),
         Err(e) => Some(format!("the {who} failed the step from t = {t} s: {e}")),
     }
+}
+
+/// A sentence if an FMU refused the inputs set at `t`.
+fn input_refusal(who: &str, t: f64, set: Result<(), FmuError>) -> Option<String> {
+    set.err()
+        .map(|e| format!("the {who} refused its inputs at t = {t} s: {e}"))
 }
 
 #[cfg(test)]
