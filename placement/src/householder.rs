@@ -16,52 +16,54 @@ impl<T: ComplexField<RealField = f64> + Copy> Scalar for T {}
 pub(crate) fn factor<T: Scalar>(a: &mut DMatrix<T>, tau: &mut Vec<T>) {
     let (m, n) = a.shape();
     tau.clear();
+    let data = a.as_mut_slice();
     for i in 0..m.min(n) {
-        let t = reflector(a, i);
+        let (head, rest) = data.split_at_mut((i + 1) * m);
+        let v = &mut head[i * m + i..];
+        let t = reflector(v);
         tau.push(t);
         if t == T::zero() {
             continue;
         }
         // Apply H_iᴴ = I − conj(τ) v vᴴ to the trailing columns.
-        for c in i + 1..n {
-            let mut s = a[(i, c)];
-            for r in i + 1..m {
-                s += a[(r, i)].conjugate() * a[(r, c)];
-            }
-            let s = s * t.conjugate();
-            a[(i, c)] -= s;
-            for r in i + 1..m {
-                let v = a[(r, i)];
-                a[(r, c)] -= v * s;
-            }
+        for col in rest.chunks_exact_mut(m) {
+            reflect(&v[1..], t.conjugate(), &mut col[i..]);
         }
     }
 }
 
-/// xLARFG on column `i` below row `i`: maps (α, x) to (β, 0) with β real, β = −sign(Re α)·‖(α, x)‖.
-fn reflector<T: Scalar>(a: &mut DMatrix<T>, i: usize) -> T {
-    let m = a.nrows();
-    let alpha = a[(i, i)];
+/// x ← (I − τ v vᴴ) x with v = [1; tail].
+fn reflect<T: Scalar>(tail: &[T], tau: T, x: &mut [T]) {
+    let (x0, xs) = x.split_at_mut(1);
+    let mut s = x0[0];
+    for (v, e) in tail.iter().zip(xs.iter()) {
+        s += v.conjugate() * *e;
+    }
+    let s = s * tau;
+    x0[0] -= s;
+    for (v, e) in tail.iter().zip(xs.iter_mut()) {
+        *e -= *v * s;
+    }
+}
+
+/// xLARFG on x = [α; tail]: maps it to [β; 0] with β real, β = −sign(Re α)·‖x‖, leaving the
+/// reflector's tail in x[1..]; returns τ (0 when x is already [real; 0]).
+fn reflector<T: Scalar>(x: &mut [T]) -> T {
+    let alpha = x[0];
     // Scaled like xNRM2 so that tiny or huge columns neither underflow nor overflow.
-    let big = (i + 1..m).map(|r| a[(r, i)].modulus()).fold(0.0, f64::max);
-    let xnorm = if big > 0.0 {
-        big * (i + 1..m)
-            .map(|r| (a[(r, i)].modulus() / big).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    } else {
-        0.0
-    };
-    if xnorm == 0.0 && alpha.imaginary() == 0.0 {
+    let big = x[1..].iter().map(|e| e.modulus()).fold(0.0, f64::max);
+    if big == 0.0 && alpha.imaginary() == 0.0 {
         return T::zero();
     }
-    let beta = -alpha.modulus().hypot(xnorm).copysign(alpha.real());
+    let scale = big.max(alpha.modulus());
+    let sum: f64 = x.iter().map(|e| (e.modulus() / scale).powi(2)).sum();
+    let beta = -(scale * sum.sqrt()).copysign(alpha.real());
     let beta_t = T::from_real(beta);
-    let scale = T::one() / (alpha - beta_t);
-    for r in i + 1..m {
-        a[(r, i)] *= scale;
+    let inv = T::one() / (alpha - beta_t);
+    for e in &mut x[1..] {
+        *e *= inv;
     }
-    a[(i, i)] = beta_t;
+    x[0] = beta_t;
     (beta_t - alpha) / beta_t
 }
 
@@ -78,35 +80,16 @@ pub(crate) fn q_columns<T: Scalar>(
     for c in 0..m - first {
         out[(first + c, c)] = T::one();
     }
+    let f = factored.as_slice();
     for (i, &t) in tau.iter().enumerate().rev() {
         if t == T::zero() {
             continue;
         }
-        for c in 0..out.ncols() {
-            let mut s = out[(i, c)];
-            for r in i + 1..m {
-                s += factored[(r, i)].conjugate() * out[(r, c)];
-            }
-            let s = s * t;
-            out[(i, c)] -= s;
-            for r in i + 1..m {
-                let v = factored[(r, i)];
-                out[(r, c)] -= v * s;
-            }
+        let tail = &f[i * m + i + 1..(i + 1) * m];
+        for col in out.as_mut_slice().chunks_exact_mut(m) {
+            reflect(tail, t, &mut col[i..]);
         }
     }
-}
-
-/// The last `count` columns of the full Q of `a` (an orthonormal basis of the orthogonal
-/// complement of range(a) when a has full column rank and count = m − n).
-pub(crate) fn trailing_q<T: Scalar>(a: &DMatrix<T>, count: usize) -> DMatrix<T> {
-    let mut f = a.clone();
-    let mut tau = Vec::new();
-    factor(&mut f, &mut tau);
-    let m = a.nrows();
-    let mut out = DMatrix::zeros(m, count);
-    q_columns(&f, &tau, m - count, &mut out);
-    out
 }
 
 #[cfg(test)]
@@ -122,6 +105,18 @@ mod tests {
         let mut q = DMatrix::zeros(m, m);
         q_columns(&f, &tau, 0, &mut q);
         (q, f.upper_triangle())
+    }
+
+    /// The last `count` columns of the full Q of `a` (an orthonormal basis of the orthogonal
+    /// complement of range(a) when a has full column rank and count = m − n).
+    fn trailing_q<T: Scalar>(a: &DMatrix<T>, count: usize) -> DMatrix<T> {
+        let mut f = a.clone();
+        let mut tau = Vec::new();
+        factor(&mut f, &mut tau);
+        let m = a.nrows();
+        let mut out = DMatrix::zeros(m, count);
+        q_columns(&f, &tau, m - count, &mut out);
+        out
     }
 
     #[test]

@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, SVD};
 use num_complex::Complex64;
 
-use crate::householder::{factor, q_columns, trailing_q, Scalar};
+use crate::householder::{factor, q_columns, Scalar};
 use crate::input::OrderedPoles;
 use crate::PlaceError;
 
@@ -116,11 +116,20 @@ impl PoleSpaces {
     }
 }
 
-/// Orthonormal basis of the complement of range(p), p being n × (n − m) of full column rank.
-fn kernel<T: Scalar>(p: DMatrix<T>, pole: Complex64) -> Result<DMatrix<T>, PlaceError> {
+/// Orthonormal basis of the complement of range(p), p being n × (n − m), from its full QR. The
+/// rank decision reads R's diagonal: σ_min(p) ≤ min |r_ii|, so a negligible r_ii proves a rank
+/// defect; a defect the unpivoted QR misses still shows later as a singular X, which the design
+/// then traces by the PBH test.
+fn kernel<T: Scalar>(mut p: DMatrix<T>, pole: Complex64) -> Result<DMatrix<T>, PlaceError> {
     let (n, cols) = p.shape();
-    if numerical_rank(p.clone())? < cols {
+    let mut tau = Vec::with_capacity(cols);
+    factor(&mut p, &mut tau);
+    let diag: Vec<f64> = (0..cols).map(|i| p[(i, i)].modulus()).collect();
+    let tol = diag.iter().copied().fold(0.0, f64::max) * n as f64 * f64::EPSILON;
+    if diag.iter().any(|&d| d <= tol) {
         return Err(PlaceError::Uncontrollable(pole));
     }
-    Ok(trailing_q(&p, n - cols))
+    let mut s = DMatrix::zeros(n, n - cols);
+    q_columns(&p, &tau, cols, &mut s);
+    Ok(s)
 }
