@@ -4,6 +4,8 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
+use ghv_plant::limits;
+
 use crate::command::CommandFilter;
 use crate::defaults::InitialModel;
 use crate::design::{design, GainDesign, Method, RankOneSettings, Start, PAPER_POLES};
@@ -12,15 +14,12 @@ use crate::pif::{InputLimits, PifGains, PifState};
 use crate::steady_state::{index_matrix, SteadyState};
 use crate::{ControllerError, InputMatrix, State, StateMatrix, Theta};
 
-/// Throttle δ_T range (plant spec §9).
-pub const THROTTLE_RANGE: (f64, f64) = (0.0, 1.0);
+/// Throttle δ_T range (plant spec §9): the plant's own limits, so the two can never disagree.
+pub const THROTTLE_RANGE: (f64, f64) = (limits::THROTTLE_MIN, limits::THROTTLE_MAX);
 /// Elevon δ_e,r range, rad (±20°, plant spec §9).
-pub const ELEVON_RANGE_RAD: (f64, f64) = (
-    -20.0 * std::f64::consts::PI / 180.0,
-    20.0 * std::f64::consts::PI / 180.0,
-);
+pub const ELEVON_RANGE_RAD: (f64, f64) = (-limits::ELEVON_MAX_RAD, limits::ELEVON_MAX_RAD);
 /// Largest |α| taken as a real measurement, rad (30°, as the plant's own validity test).
-pub const MAX_ALPHA_RAD: f64 = 30.0 * std::f64::consts::PI / 180.0;
+pub const MAX_ALPHA_RAD: f64 = limits::ALPHA_MEANINGFUL_RAD;
 
 /// Everything the FMU exposes as a parameter.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -162,7 +161,11 @@ impl AdaptivePif {
 
     /// u0 + Δu_k: the absolute command [δ_T, δ_e (rad)] for the current step.
     pub fn command(&self) -> Vector2<f64> {
-        self.settings.initial.u0 + self.law.du
+        // Δu is clipped as a deviation; adding u0 back can round one ulp past a limit, which
+        // a plant that checks its declared range refuses, so the sum is clamped once more.
+        (self.settings.initial.u0 + self.law.du)
+            .sup(&Vector2::new(THROTTLE_RANGE.0, ELEVON_RANGE_RAD.0))
+            .inf(&Vector2::new(THROTTLE_RANGE.1, ELEVON_RANGE_RAD.1))
     }
 
     /// z0 + Δz*_k: the absolute filtered command [V* (m/s), h* (m)] at the current time.
@@ -388,6 +391,21 @@ mod tests {
             assert_eq!(c.steady, before.steady);
         }
         assert!(c.redesign(&a0, &b0), "a good model is accepted again");
+    }
+
+    #[test]
+    fn a_saturated_command_never_leaves_the_actuator_limits() {
+        let mut c = controller(false);
+        // At the clip, u0 + (limit − u0) need not round back to the limit itself.
+        for du in [c.limits.upper, c.limits.lower] {
+            c.law.du = du;
+            let u = c.command();
+            assert!((THROTTLE_RANGE.0..=THROTTLE_RANGE.1).contains(&u[0]), "{u}");
+            assert!(
+                (ELEVON_RANGE_RAD.0..=ELEVON_RANGE_RAD.1).contains(&u[1]),
+                "{u}"
+            );
+        }
     }
 
     #[test]
