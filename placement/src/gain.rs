@@ -4,9 +4,8 @@ use nalgebra::DMatrix;
 
 use crate::input::OrderedPoles;
 use crate::pole_spaces::InputBasis;
+use crate::spectrum::svd;
 use crate::PlaceError;
-
-const SVD_MAX_ITER: usize = 1000;
 
 /// Real block-diagonal Λ_r (n × n) matching X's columns: the real poles on the diagonal, and for
 /// a pair stored as [Re x, Im x] with x the eigenvector of a + ib the block [[a, b], [−b, a]]
@@ -69,10 +68,7 @@ pub(crate) fn kappa(x: &DMatrix<f64>, nb_real: usize) -> Result<f64, PlaceError>
         xn.column_mut(c).scale_mut(scale);
         xn.column_mut(c + 1).scale_mut(scale);
     }
-    let sv = xn
-        .try_svd(false, false, f64::EPSILON, SVD_MAX_ITER)
-        .ok_or_else(|| PlaceError::Numerical("SVD of X did not converge".into()))?
-        .singular_values;
+    let sv = svd(xn, false, false)?.singular_values;
     let (max, min) = (sv.max(), sv.min());
     Ok(if min > 0.0 { max / min } else { f64::INFINITY })
 }

@@ -50,14 +50,23 @@ fn reflect<T: Scalar>(tail: &[T], tau: T, x: &mut [T]) {
 /// reflector's tail in x[1..]; returns τ (0 when x is already [real; 0]).
 fn reflector<T: Scalar>(x: &mut [T]) -> T {
     let alpha = x[0];
-    // Scaled like xNRM2 so that tiny or huge columns neither underflow nor overflow.
-    let big = x[1..].iter().map(|e| e.modulus()).fold(0.0, f64::max);
-    if big == 0.0 && alpha.imaginary() == 0.0 {
+    let tail_sq: f64 = x[1..].iter().map(|e| e.modulus_squared()).sum();
+    if tail_sq == 0.0 && alpha.imaginary() == 0.0 && x[1..].iter().all(|e| *e == T::zero()) {
         return T::zero();
     }
-    let scale = big.max(alpha.modulus());
-    let sum: f64 = x.iter().map(|e| (e.modulus() / scale).powi(2)).sum();
-    let beta = -(scale * sum.sqrt()).copysign(alpha.real());
+    let norm_sq = tail_sq + alpha.modulus_squared();
+    let norm = if norm_sq.is_normal() && norm_sq < f64::MAX / 2.0 {
+        norm_sq.sqrt()
+    } else {
+        // Rescaled like xNRM2 when the squares underflow or overflow.
+        let scale = x.iter().map(|e| e.modulus()).fold(0.0, f64::max);
+        scale
+            * x.iter()
+                .map(|e| (e.modulus() / scale).powi(2))
+                .sum::<f64>()
+                .sqrt()
+    };
+    let beta = -norm.copysign(alpha.real());
     let beta_t = T::from_real(beta);
     let inv = T::one() / (alpha - beta_t);
     for e in &mut x[1..] {

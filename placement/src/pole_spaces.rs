@@ -1,15 +1,13 @@
 //! The eigenvector freedom of eq. (21): B = [U0 U1][Z; 0] (eq. 23), and for each pole λ_j the
 //! space S_j = null(U1ᵀ(A − λ_j I)) in which its eigenvector x_j must lie.
 
-use nalgebra::{DMatrix, SVD};
+use nalgebra::DMatrix;
 use num_complex::Complex64;
 
 use crate::householder::{factor, q_columns, Scalar};
 use crate::input::OrderedPoles;
+use crate::spectrum::svd;
 use crate::PlaceError;
-
-/// Iteration cap of the small SVDs used for rank decisions.
-const SVD_MAX_ITER: usize = 1000;
 
 /// Full QR of B, eq. (23): U0 (n × m), U1 (n × (n − m)), Z (m × m, upper triangular).
 pub(crate) struct InputBasis {
@@ -44,9 +42,7 @@ impl InputBasis {
 /// Rank with numpy's `matrix_rank` threshold σ_max · max(rows, cols) · ε.
 pub(crate) fn numerical_rank<T: Scalar>(m: DMatrix<T>) -> Result<usize, PlaceError> {
     let dim = m.nrows().max(m.ncols());
-    let sv = SVD::try_new(m, false, false, f64::EPSILON, SVD_MAX_ITER)
-        .ok_or_else(|| PlaceError::Numerical("SVD did not converge".into()))?
-        .singular_values;
+    let sv = svd(m, false, false)?.singular_values;
     let tol = sv.max() * dim as f64 * f64::EPSILON;
     Ok(sv.iter().filter(|&&s| s > tol).count())
 }

@@ -39,6 +39,9 @@ pub fn place_rank_one(
     let ordered = order_poles(poles, n)?;
     let a1 = a - b * k0;
     let b1 = b * q;
+    if !a1.iter().chain(b1.iter()).all(|v| v.is_finite()) {
+        return Err(PlaceError::Numerical("A − B K0 or B q overflows".into()));
+    }
     let k = single_input_gain(&a1, &b1, &ordered.listed())?;
     let gain = k0 + q * k.transpose();
     let closed = a - b * &gain;

@@ -1,7 +1,7 @@
 //! Eigenvalues with an iteration cap, eigenvectors for a given spectrum, and the pole error
 //! used to accept a design.
 
-use nalgebra::{DMatrix, DVector, Schur, SVD};
+use nalgebra::{DMatrix, DVector, Dyn, Schur, SymmetricEigen, SVD};
 use num_complex::Complex64;
 
 use crate::householder::Scalar;
@@ -9,7 +9,39 @@ use crate::PlaceError;
 
 /// Francis QR steps allowed per eigenvalue before giving up.
 const SCHUR_ITER_PER_DIM: usize = 100;
-const SVD_MAX_ITER: usize = 1000;
+/// Iteration cap of the SVDs and Hermitian eigenproblems (n ≤ a few dozen here).
+const SMALL_SOLVER_MAX_ITER: usize = 1000;
+
+fn all_finite<T: Scalar>(m: &DMatrix<T>) -> bool {
+    m.iter()
+        .all(|v| v.real().is_finite() && v.imaginary().is_finite())
+}
+
+/// nalgebra's SVD, iteration-capped, and an error instead of its panic on non-finite input.
+pub(crate) fn svd<T: Scalar>(
+    m: DMatrix<T>,
+    compute_u: bool,
+    compute_v: bool,
+) -> Result<SVD<T, Dyn, Dyn>, PlaceError> {
+    if !all_finite(&m) {
+        return Err(PlaceError::Numerical("non-finite matrix in an SVD".into()));
+    }
+    SVD::try_new(m, compute_u, compute_v, f64::EPSILON, SMALL_SOLVER_MAX_ITER)
+        .ok_or_else(|| PlaceError::Numerical("SVD did not converge".into()))
+}
+
+/// Eigen-decomposition of a Hermitian matrix, guarded like [`svd`].
+pub(crate) fn hermitian_eigen<T: Scalar>(
+    m: DMatrix<T>,
+) -> Result<SymmetricEigen<T, Dyn>, PlaceError> {
+    if !all_finite(&m) {
+        return Err(PlaceError::Numerical(
+            "non-finite matrix in an eigenproblem".into(),
+        ));
+    }
+    SymmetricEigen::try_new(m, f64::EPSILON, SMALL_SOLVER_MAX_ITER)
+        .ok_or_else(|| PlaceError::Numerical("Hermitian eigenproblem did not converge".into()))
+}
 
 /// Eigenvalues of a real square matrix by the real Schur form, iteration-capped (an error, not a
 /// hang, if it does not converge). Real eigenvalues have Im exactly 0, pairs are exact conjugates.
@@ -140,8 +172,7 @@ pub(crate) fn eigenvector_matrix(
 }
 
 fn null_vector<T: Scalar>(m: DMatrix<T>) -> Result<DVector<T>, PlaceError> {
-    let svd = SVD::try_new(m, false, true, f64::EPSILON, SVD_MAX_ITER)
-        .ok_or_else(|| PlaceError::Numerical("SVD for an eigenvector did not converge".into()))?;
+    let svd = svd(m, false, true)?;
     let v_t = svd
         .v_t
         .ok_or_else(|| PlaceError::Numerical("SVD without vectors".into()))?;

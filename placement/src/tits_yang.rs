@@ -3,15 +3,13 @@
 //! columns of X inside their spaces S_i, S_j towards the orthogonal complement of the other
 //! columns, which increases |det X| of the column-normalised X and so lowers κ₂(X) (eq. 25).
 
-use nalgebra::{DMatrix, DVector, DVectorView, SymmetricEigen, SVD};
+use nalgebra::{DMatrix, DVector, DVectorView};
 use num_complex::Complex64;
 
 use crate::householder::{factor, q_columns};
 use crate::pole_spaces::PoleSpaces;
+use crate::spectrum::{hermitian_eigen, svd};
 use crate::{PlaceError, RobustOptions};
-
-/// Iteration cap of the small m × m SVD / Hermitian eigenproblems inside an update.
-const SMALL_MAX_ITER: usize = 1000;
 
 /// numpy's `allclose(a, b)` tolerances, which scipy's update uses for its branch decisions.
 const ALLCLOSE_RTOL: f64 = 1e-5;
@@ -42,7 +40,11 @@ pub(crate) fn iterate(
 ) -> Result<Outcome, PlaceError> {
     let floor = f64::EPSILON.sqrt();
     let order = sweep_order(spaces.nb_real(), spaces.n);
-    let mut ws = Workspace::new(spaces.n);
+    let m = spaces
+        .real
+        .first()
+        .map_or_else(|| spaces.pairs[0].ncols(), |s| s.ncols());
+    let mut ws = Workspace::new(spaces.n, m);
     for sweep in 1..=opts.maxiter {
         let det_before = x.determinant().abs();
         for &(i, j) in &order {
@@ -122,46 +124,79 @@ pub(crate) fn sweep_order(nb_real: usize, n: usize) -> Vec<(usize, usize)> {
     order.into_iter().map(|(i, j)| (i - 1, j - 1)).collect()
 }
 
-/// Buffers reused by every update of a design.
+/// Buffers reused by every update of a design, so that a sweep allocates only inside the small
+/// m × m SVD / eigen solvers.
 struct Workspace {
-    /// X without the updated column(s), factored in place.
-    rest: DMatrix<f64>,
+    /// X without the updated column(s), factored in place: [one column dropped, two dropped].
+    rest: [DMatrix<f64>; 2],
     tau: Vec<f64>,
     /// Trailing columns of the full Q of `rest`: the complement the update aims at.
-    q: DMatrix<f64>,
+    q: [DMatrix<f64>; 2],
+    /// Sᵀu-type projections (m) and the m × m matrix of an update.
+    proj: [DVector<f64>; 4],
+    small: DMatrix<f64>,
+    /// The update's target directions (2n × up to 2 real, n × up to 2 complex), the stacked
+    /// pair being moved, its coefficients on the directions, and the moved pair.
+    w: DMatrix<f64>,
+    wc: DMatrix<Complex64>,
+    pair: DVector<f64>,
+    pairc: DVector<Complex64>,
+    coef: DVector<f64>,
+    coefc: DVector<Complex64>,
+    y: DVector<f64>,
+    yc: DVector<Complex64>,
+    u: DVector<Complex64>,
+    projc: [DVector<Complex64>; 2],
+    smallc: DMatrix<Complex64>,
 }
 
 impl Workspace {
-    fn new(n: usize) -> Self {
+    fn new(n: usize, m: usize) -> Self {
+        let kept = |k: usize| n.saturating_sub(k);
         Workspace {
-            rest: DMatrix::zeros(n, n.saturating_sub(2)),
+            rest: [DMatrix::zeros(n, kept(1)), DMatrix::zeros(n, kept(2))],
             tau: Vec::with_capacity(n),
-            q: DMatrix::zeros(n, 2),
+            q: [DMatrix::zeros(n, 1), DMatrix::zeros(n, 2)],
+            proj: std::array::from_fn(|_| DVector::zeros(m)),
+            small: DMatrix::zeros(m, m),
+            w: DMatrix::zeros(2 * n, 2),
+            wc: DMatrix::zeros(n, 2),
+            pair: DVector::zeros(2 * n),
+            pairc: DVector::zeros(n),
+            coef: DVector::zeros(2),
+            coefc: DVector::zeros(2),
+            y: DVector::zeros(2 * n),
+            yc: DVector::zeros(n),
+            u: DVector::zeros(n),
+            projc: std::array::from_fn(|_| DVector::zeros(m)),
+            smallc: DMatrix::zeros(m, m),
         }
     }
 
-    /// Fills `q` with an orthonormal basis of the complement of the columns of X other than
-    /// `skip` (the trailing columns of its full QR, as scipy takes them).
-    fn complement(&mut self, x: &DMatrix<f64>, skip: &[usize]) {
+    /// An orthonormal basis (n × |skip|) of the complement of the columns of X other than
+    /// `skip`: the trailing columns of their full QR, as scipy takes them.
+    fn complement(&mut self, x: &DMatrix<f64>, skip: &[usize]) -> &DMatrix<f64> {
         let n = x.nrows();
-        let kept = n - skip.len();
-        if self.rest.ncols() != kept {
-            self.rest = DMatrix::zeros(n, kept);
-            self.q = DMatrix::zeros(n, skip.len());
-        }
+        let slot = skip.len() - 1;
+        let rest = &mut self.rest[slot];
         for (dst, src) in (0..n).filter(|c| !skip.contains(c)).enumerate() {
-            self.rest.set_column(dst, &x.column(src));
+            rest.set_column(dst, &x.column(src));
         }
-        factor(&mut self.rest, &mut self.tau);
-        q_columns(&self.rest, &self.tau, kept, &mut self.q);
+        factor(rest, &mut self.tau);
+        q_columns(rest, &self.tau, n - skip.len(), &mut self.q[slot]);
+        &self.q[slot]
     }
 
     /// KNV's single-column update: x_j ← the projection onto S_j of the complement direction.
     fn knv0_update(&mut self, s: &DMatrix<f64>, x: &mut DMatrix<f64>, j: usize) {
+        let n = x.nrows();
         self.complement(x, &[j]);
-        let y = s * (s.transpose() * self.q.column(0));
+        s.tr_mul_to(&self.q[0].column(0), &mut self.proj[0]);
+        let mut y = self.y.rows_mut(0, n);
+        y.gemv(1.0, s, &self.proj[0], 0.0);
         if !near_zero(y.iter()) {
-            x.set_column(j, &(&y / y.norm()));
+            let norm = y.norm();
+            x.column_mut(j).copy_from(&(y / norm));
         }
     }
 
@@ -175,35 +210,43 @@ impl Workspace {
         i: usize,
         j: usize,
     ) -> Result<(), PlaceError> {
+        let n = x.nrows();
         self.complement(x, &[i, j]);
-        let (u, v) = (self.q.column(0), self.q.column(1));
-        let m = (s_i.transpose() * u) * (s_j.transpose() * v).transpose()
-            - (s_i.transpose() * v) * (s_j.transpose() * u).transpose();
-        let svd = SVD::try_new(m, true, true, f64::EPSILON, SMALL_MAX_ITER)
-            .ok_or_else(|| PlaceError::Numerical("SVD in the real update".into()))?;
-        let (mu, nu) = match (&svd.u, &svd.v_t) {
-            (Some(mu), Some(nu_t)) => (mu, nu_t.transpose()),
-            _ => return Err(PlaceError::Numerical("SVD without vectors".into())),
+        let q = &self.q[1];
+        let [ai, bi, aj, bj] = &mut self.proj;
+        s_i.tr_mul_to(&q.column(0), ai);
+        s_i.tr_mul_to(&q.column(1), bi);
+        s_j.tr_mul_to(&q.column(0), aj);
+        s_j.tr_mul_to(&q.column(1), bj);
+        // S_iᵀ(u vᵀ − v uᵀ)S_j = (S_iᵀu)(S_jᵀv)ᵀ − (S_iᵀv)(S_jᵀu)ᵀ
+        self.small.ger(1.0, ai, bj, 0.0);
+        self.small.ger(-1.0, bi, aj, 1.0);
+        let svd = svd(self.small.clone(), true, true)?;
+        let (Some(mu), Some(nu_t)) = (&svd.u, &svd.v_t) else {
+            return Err(PlaceError::Numerical("SVD without vectors".into()));
         };
         let sv = &svd.singular_values;
         let used = if close(sv[0], sv[1]) { 2 } else { 1 };
-        let n = x.nrows();
-        let mut w = DMatrix::zeros(2 * n, used);
-        w.view_mut((0, 0), (n, used))
-            .copy_from(&(s_i * mu.columns(0, used)));
-        w.view_mut((n, 0), (n, used))
-            .copy_from(&(s_j * nu.columns(0, used)));
-        let mut pair = DVector::zeros(2 * n);
-        pair.rows_mut(0, n).copy_from(&x.column(i));
-        pair.rows_mut(n, n).copy_from(&x.column(j));
-        let y = &w * (w.transpose() * &pair);
-        let y = if near_zero(y.iter()) {
-            w.column(0).into_owned()
+        for k in 0..used {
+            let mut col = self.w.column_mut(k);
+            col.rows_mut(0, n).gemv(1.0, s_i, &mu.column(k), 0.0);
+            col.rows_mut(n, n)
+                .gemv(1.0, s_j, &nu_t.row(k).transpose(), 0.0);
+        }
+        self.pair.rows_mut(0, n).copy_from(&x.column(i));
+        self.pair.rows_mut(n, n).copy_from(&x.column(j));
+        let w = self.w.columns(0, used);
+        let mut coef = self.coef.rows_mut(0, used);
+        coef.gemv_tr(1.0, &w, &self.pair, 0.0);
+        self.y.gemv(1.0, &w, &coef, 0.0);
+        if near_zero(self.y.iter()) {
+            self.y.copy_from(&w.column(0));
         } else {
-            &y * (std::f64::consts::SQRT_2 / y.norm())
-        };
-        x.set_column(i, &y.rows(0, n));
-        x.set_column(j, &y.rows(n, n));
+            let scale = std::f64::consts::SQRT_2 / self.y.norm();
+            self.y *= scale;
+        }
+        x.column_mut(i).copy_from(&self.y.rows(0, n));
+        x.column_mut(j).copy_from(&self.y.rows(n, n));
         Ok(())
     }
 
@@ -216,41 +259,66 @@ impl Workspace {
         i: usize,
         j: usize,
     ) -> Result<(), PlaceError> {
+        let one = Complex64::new(1.0, 0.0);
+        let zero = Complex64::new(0.0, 0.0);
         self.complement(x, &[i, j]);
-        let u = complex_column(self.q.column(0), self.q.column(1), std::f64::consts::SQRT_2);
-        let a = s.adjoint() * &u;
-        let b = s.adjoint() * u.conjugate();
-        let m = &a * a.adjoint() - &b * b.adjoint();
-        let eig = SymmetricEigen::try_new(m, f64::EPSILON, SMALL_MAX_ITER)
-            .ok_or_else(|| PlaceError::Numerical("eigenproblem in the complex update".into()))?;
+        let q = &self.q[1];
+        set_complex(
+            &mut self.u,
+            q.column(0),
+            q.column(1),
+            std::f64::consts::SQRT_2,
+        );
+        let [a, b] = &mut self.projc;
+        a.gemv_ad(one, s, &self.u, zero);
+        self.pairc.zip_apply(&self.u, |c, v| *c = v.conj());
+        b.gemv_ad(one, s, &self.pairc, zero);
+        // Sᴴ(u uᴴ − ū uᵀ)S = a aᴴ − b bᴴ with a = Sᴴu, b = Sᴴū
+        self.smallc.gerc(one, a, a, zero);
+        self.smallc.gerc(-one, b, b, one);
+        let eig = hermitian_eigen(self.smallc.clone())?;
+        let magnitude = |k: usize| eig.eigenvalues[k].abs();
         let mut idx: Vec<usize> = (0..eig.eigenvalues.len()).collect();
-        idx.sort_by(|&p, &q| {
-            eig.eigenvalues[q]
-                .abs()
-                .total_cmp(&eig.eigenvalues[p].abs())
-        });
-        let (e1, e2) = (eig.eigenvalues[idx[0]].abs(), eig.eigenvalues[idx[1]].abs());
-        let used = if close(e1, e2) { 2 } else { 1 };
-        let mut mu = DMatrix::zeros(s.ncols(), used);
-        for (c, &k) in idx.iter().take(used).enumerate() {
-            mu.set_column(c, &eig.eigenvectors.column(k));
-        }
-        let w = s * mu;
-        let xc = complex_column(x.column(i), x.column(j), 1.0);
-        let y = &w * (w.adjoint() * xc);
-        let y = if y.iter().all(|e| e.norm() <= ALLCLOSE_ATOL) {
-            w.column(0).into_owned()
+        idx.sort_by(|&p, &q| magnitude(q).total_cmp(&magnitude(p)));
+        let used = if close(magnitude(idx[0]), magnitude(idx[1])) {
+            2
         } else {
-            &y / Complex64::new(y.norm(), 0.0)
+            1
         };
-        x.set_column(i, &y.map(|e| e.re));
-        x.set_column(j, &y.map(|e| e.im));
+        for (c, &k) in idx.iter().take(used).enumerate() {
+            self.wc
+                .column_mut(c)
+                .gemv(one, s, &eig.eigenvectors.column(k), zero);
+        }
+        set_complex(&mut self.pairc, x.column(i), x.column(j), 1.0);
+        let w = self.wc.columns(0, used);
+        let mut coef = self.coefc.rows_mut(0, used);
+        coef.gemv_ad(one, &w, &self.pairc, zero);
+        self.yc.gemv(one, &w, &coef, zero);
+        if self.yc.iter().all(|e| e.norm() <= ALLCLOSE_ATOL) {
+            self.yc.copy_from(&w.column(0));
+        } else {
+            let norm = self.yc.norm();
+            self.yc.unscale_mut(norm);
+        }
+        for r in 0..x.nrows() {
+            x[(r, i)] = self.yc[r].re;
+            x[(r, j)] = self.yc[r].im;
+        }
         Ok(())
     }
 }
 
-fn complex_column(re: DVectorView<f64>, im: DVectorView<f64>, scale: f64) -> DVector<Complex64> {
-    re.zip_map(&im, |r, i| Complex64::new(scale * r, scale * i))
+/// out ← scale · (re + i im)
+fn set_complex(
+    out: &mut DVector<Complex64>,
+    re: DVectorView<f64>,
+    im: DVectorView<f64>,
+    scale: f64,
+) {
+    for ((o, &r), &i) in out.iter_mut().zip(re.iter()).zip(im.iter()) {
+        *o = Complex64::new(scale * r, scale * i);
+    }
 }
 
 #[cfg(test)]
