@@ -46,11 +46,14 @@ pub struct Design {
     pub x: DMatrix<f64>,
     /// κ₂(X): 2-norm condition number of X with each (complex) eigenvector scaled to unit norm.
     pub kappa: f64,
-    /// Eigenvalues of A − B K as computed from the gain.
+    /// Eigenvalues of A − B K as computed from the gain: real ones ascending, then each pair
+    /// with its Im < 0 member first (scipy's order; also the order of X's columns for M1, M2b).
     pub poles: Vec<Complex64>,
-    /// Sweeps of the KNV/Tits–Yang iteration done (0 for M2 and M2b).
+    /// Sweeps of the KNV/Tits–Yang iteration done (0 for M2 and M2b, and for M1 when m = 1 or
+    /// m = n, where there is no freedom to optimise).
     pub sweeps: usize,
-    /// Whether the iteration's stopping rule fired (false after `maxiter` sweeps).
+    /// Whether the iteration's stopping rule fired (false after `maxiter` sweeps, and for M2 and
+    /// M2b; true when m = 1 or m = n, whose X is already the only or the optimal choice).
     pub converged: bool,
 }
 

@@ -166,3 +166,28 @@ fn eigenvalues_of_non_finite_or_non_square_matrices() {
     let m = DMatrix::from_element(2, 2, f64::INFINITY);
     assert!(matches!(eigenvalues(&m), Err(PlaceError::NonFinite(_))));
 }
+
+#[test]
+fn extreme_magnitudes_give_results_or_errors_never_panics() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+    let opts = RobustOptions::default();
+    for _ in 0..200 {
+        let n = rng.random_range(1..=6);
+        let m = rng.random_range(1..=n);
+        let mut wild = |_: usize, _: usize| {
+            let exponent = rng.random_range(-300.0..300.0);
+            rng.random_range(-1.0..1.0) * 10f64.powf(exponent)
+        };
+        let a = DMatrix::from_fn(n, n, &mut wild);
+        let b = DMatrix::from_fn(n, m, &mut wild);
+        let k0 = DMatrix::from_fn(m, n, &mut wild);
+        let poles: Vec<Complex64> = (0..n).map(|i| re(-1.0 - i as f64)).collect();
+        let q = DVector::from_element(m, 1.0);
+        // Each call must return, Ok or Err; a panic fails the test.
+        let _ = place_robust(&a, &b, &poles, &opts, None);
+        let _ = place_unoptimised(&a, &b, &poles);
+        let _ = place_rank_one(&a, &b, &poles, &k0, &q);
+        let _ = eigenvalues(&a);
+    }
+}
