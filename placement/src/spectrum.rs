@@ -143,7 +143,7 @@ pub(crate) fn sorted_poles(mut poles: Vec<Complex64>) -> Vec<Complex64> {
 
 /// Eigenvector matrix of `m` for its eigenvalues `poles` (ordered as [`sorted_poles`] gives
 /// them), stored real: a pair as [Re x, Im x] with x the unit eigenvector of its Im > 0 member.
-/// Each vector is the right singular vector of m − λI for the smallest singular value.
+/// Each vector comes from inverse iteration with the computed eigenvalue.
 pub(crate) fn eigenvector_matrix(
     m: &DMatrix<f64>,
     poles: &[Complex64],
@@ -171,12 +171,37 @@ pub(crate) fn eigenvector_matrix(
     Ok(x)
 }
 
-fn null_vector<T: Scalar>(m: DMatrix<T>) -> Result<DVector<T>, PlaceError> {
-    let svd = svd(m, false, true)?;
-    let v_t = svd
-        .v_t
-        .ok_or_else(|| PlaceError::Numerical("SVD without vectors".into()))?;
-    Ok(v_t.row(svd.singular_values.imin()).adjoint())
+/// Inverse iteration on m − λI (λ a computed eigenvalue): each solve multiplies the eigenvector's
+/// component by 1/|λ error| and the others by 1/separation, so a few steps suffice.
+fn null_vector<T: Scalar>(shifted: DMatrix<T>) -> Result<DVector<T>, PlaceError> {
+    const STEPS: usize = 3;
+    let n = shifted.nrows();
+    let scale = shifted
+        .iter()
+        .map(|v| v.modulus())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    // λ exact to the last bit makes a zero pivot: move off it by growing rounding-sized shifts.
+    let singular =
+        |lu: &nalgebra::LU<T, Dyn, Dyn>| lu.u().diagonal().iter().any(|d| *d == T::zero());
+    let mut lu = shifted.clone().lu();
+    let mut nudge = f64::EPSILON * scale;
+    while singular(&lu) && nudge < 1e-6 * scale {
+        lu = (&shifted + DMatrix::identity(n, n) * T::from_real(nudge)).lu();
+        nudge *= 16.0;
+    }
+    let mut x = DVector::from_element(n, T::from_real(1.0 / (n as f64).sqrt()));
+    for _ in 0..STEPS {
+        x = lu.solve(&x).ok_or_else(|| {
+            PlaceError::Numerical("inverse iteration hit a singular pivot".into())
+        })?;
+        let norm = x.norm();
+        if !(norm.is_finite() && norm > 0.0) {
+            return Err(PlaceError::Numerical("inverse iteration diverged".into()));
+        }
+        x.unscale_mut(norm);
+    }
+    Ok(x)
 }
 
 #[cfg(test)]

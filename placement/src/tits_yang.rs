@@ -8,7 +8,7 @@ use num_complex::Complex64;
 
 use crate::householder::{factor, q_columns};
 use crate::pole_spaces::PoleSpaces;
-use crate::spectrum::{hermitian_eigen, svd};
+use crate::spectrum::hermitian_eigen;
 use crate::{PlaceError, RobustOptions};
 
 /// numpy's `allclose(a, b)` tolerances, which scipy's update uses for its branch decisions.
@@ -221,17 +221,12 @@ impl Workspace {
         // S_iᵀ(u vᵀ − v uᵀ)S_j = (S_iᵀu)(S_jᵀv)ᵀ − (S_iᵀv)(S_jᵀu)ᵀ
         self.small.ger(1.0, ai, bj, 0.0);
         self.small.ger(-1.0, bi, aj, 1.0);
-        let svd = svd(self.small.clone(), true, true)?;
-        let (Some(mu), Some(nu_t)) = (&svd.u, &svd.v_t) else {
-            return Err(PlaceError::Numerical("SVD without vectors".into()));
-        };
-        let sv = &svd.singular_values;
+        let (mu, nu, sv) = leading_singular_pairs(&self.small)?;
         let used = if close(sv[0], sv[1]) { 2 } else { 1 };
         for k in 0..used {
             let mut col = self.w.column_mut(k);
             col.rows_mut(0, n).gemv(1.0, s_i, &mu.column(k), 0.0);
-            col.rows_mut(n, n)
-                .gemv(1.0, s_j, &nu_t.row(k).transpose(), 0.0);
+            col.rows_mut(n, n).gemv(1.0, s_j, &nu.column(k), 0.0);
         }
         self.pair.rows_mut(0, n).copy_from(&x.column(i));
         self.pair.rows_mut(n, n).copy_from(&x.column(j));
@@ -307,6 +302,33 @@ impl Workspace {
         }
         Ok(())
     }
+}
+
+/// (μ₁ μ₂, ν₁ ν₂, [σ₁, σ₂])
+type SingularPairs = (DMatrix<f64>, DMatrix<f64>, [f64; 2]);
+
+/// The two leading singular triplets (μ_k, ν_k, σ_k) of a small square M, from the symmetric
+/// eigenproblem of MᵀM: ν_k its eigenvectors, σ_k = √λ_k, μ_k = M ν_k / σ_k. (nalgebra's SVD
+/// returns inaccurate singular vectors for some rank-deficient 3 × 3 matrices, and M here has
+/// rank ≤ 2.) A zero σ_k gets μ_k = ν_k, as LAPACK returns for a zero matrix.
+fn leading_singular_pairs(m: &DMatrix<f64>) -> Result<SingularPairs, PlaceError> {
+    let eig = hermitian_eigen(m.tr_mul(m))?;
+    let mut idx: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    idx.sort_by(|&p, &q| eig.eigenvalues[q].total_cmp(&eig.eigenvalues[p]));
+    let mut mu = DMatrix::zeros(m.nrows(), 2);
+    let mut nu = DMatrix::zeros(m.ncols(), 2);
+    let mut sv = [0.0; 2];
+    for (k, &e) in idx.iter().take(2).enumerate() {
+        let v = eig.eigenvectors.column(e);
+        sv[k] = eig.eigenvalues[e].max(0.0).sqrt();
+        nu.set_column(k, &v);
+        if sv[k] > 0.0 {
+            mu.set_column(k, &(m * v / sv[k]));
+        } else {
+            mu.set_column(k, &v);
+        }
+    }
+    Ok((mu, nu, sv))
 }
 
 /// out ← scale · (re + i im)

@@ -39,6 +39,15 @@ fn rank_one_design_places_the_characteristic_polynomial_of_random_systems() {
         let k0 = DMatrix::from_fn(2, n, |_, _| rng.random_range(-0.1..0.1));
         let d = place_rank_one(&a, &b, &poles, &k0, &q)
             .unwrap_or_else(|e| panic!("trial {trial}: {e}"));
+        // X must be the closed loop's eigenvector matrix, wherever that is well defined: beyond
+        // κ₂ ≈ 1e8 the loop is close to defective and its eigenvectors are ill-determined.
+        let closed = &a - &b * &d.k;
+        let residual = (&closed * &d.x - &d.x * real_block_lambda(&d.poles)).norm();
+        assert!(
+            d.kappa > 1e8 || residual < 1e-9 * closed.norm() * d.x.norm(),
+            "trial {trial}: X is not the eigenvector matrix (residual {residual:e}, κ {:e})",
+            d.kappa
+        );
         let want = poly_from_roots(&poles);
         let err = poly_rel_error(&closed_loop_char_poly(&a, &b, &d.k), &want);
         if err < CHAR_POLY_RTOL {

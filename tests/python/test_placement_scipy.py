@@ -133,10 +133,10 @@ def test_paper_closed_loop_has_the_requested_poles(place_json, paper_system):
     assert _pole_error(_as_complex(got["poles"]), poles) < 1e-8
 
 
-def _random_problem(rng: np.random.Generator):
-    n = int(rng.integers(3, 10))
+def _random_problem(rng: np.random.Generator, inputs: int = 2):
+    n = int(rng.integers(inputs + 1, 10))
     a = rng.standard_normal((n, n))
-    b = rng.standard_normal((n, 2))
+    b = rng.standard_normal((n, inputs))
     pairs = int(rng.integers(0, n // 2 + 1))
     upper = -rng.uniform(0.2, 3, pairs) + 1j * rng.uniform(0.2, 3, pairs)
     real = -rng.uniform(0.2, 5, n - 2 * pairs)
@@ -170,3 +170,22 @@ def test_random_systems_match_scipy_conditioning_and_poles(place_json):
         # poles are checked loosely: the same poles, not the same digits.
         theirs = _pole_error(np.linalg.eigvals(a - b @ ref.gain_matrix), poles)
         assert theirs < SCIPY_POLE_RTOL, f"trial {trial}: scipy pole error {theirs:.3e}"
+
+
+def test_three_input_one_sweep_gain_equals_scipy(place_json):
+    """One sweep from the initial X is a smooth function of the data, so with m = 3 (rank-2
+    update matrices of size 3 × 3) the Rust gain must match scipy's closely too."""
+    rng = np.random.default_rng(7)
+    for trial in range(20):
+        a, b, poles = _random_problem(rng, inputs=3)
+        ref = _scipy(a, b, poles, maxiter=1)
+        problem = {
+            "a": a.tolist(),
+            "b": b.tolist(),
+            "poles": [[p.real, p.imag] for p in poles],
+            "method": "robust",
+            "maxiter": 1,
+        }
+        k = np.array(_rust(place_json, problem)["k"])
+        rel = np.linalg.norm(k - ref.gain_matrix) / np.linalg.norm(ref.gain_matrix)
+        assert rel <= GAIN_RTOL, f"trial {trial}: relative gain difference {rel:.3e}"
