@@ -4,7 +4,7 @@ use nalgebra::DMatrix;
 
 use crate::input::OrderedPoles;
 use crate::pole_spaces::InputBasis;
-use crate::spectrum::svd;
+use crate::spectrum::singular_values;
 use crate::PlaceError;
 
 /// Real block-diagonal Λ_r (n × n) matching X's columns: the real poles on the diagonal, and for
@@ -68,7 +68,7 @@ pub(crate) fn kappa(x: &DMatrix<f64>, nb_real: usize) -> Result<f64, PlaceError>
         xn.column_mut(c).scale_mut(scale);
         xn.column_mut(c + 1).scale_mut(scale);
     }
-    let sv = svd(xn, false, false)?.singular_values;
+    let sv = singular_values(xn)?;
     let (max, min) = (sv.max(), sv.min());
     Ok(if min > 0.0 { max / min } else { f64::INFINITY })
 }

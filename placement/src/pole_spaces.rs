@@ -6,7 +6,7 @@ use num_complex::Complex64;
 
 use crate::householder::{factor, q_columns, Scalar};
 use crate::input::OrderedPoles;
-use crate::spectrum::svd;
+use crate::spectrum::singular_values;
 use crate::PlaceError;
 
 /// Full QR of B, eq. (23): U0 (n × m), U1 (n × (n − m)), Z (m × m, upper triangular).
@@ -42,7 +42,7 @@ impl InputBasis {
 /// Rank with numpy's `matrix_rank` threshold σ_max · max(rows, cols) · ε.
 pub(crate) fn numerical_rank<T: Scalar>(m: DMatrix<T>) -> Result<usize, PlaceError> {
     let dim = m.nrows().max(m.ncols());
-    let sv = svd(m, false, false)?.singular_values;
+    let sv = singular_values(m)?;
     let tol = sv.max() * dim as f64 * f64::EPSILON;
     Ok(sv.iter().filter(|&&s| s > tol).count())
 }

@@ -17,20 +17,18 @@ fn all_finite<T: Scalar>(m: &DMatrix<T>) -> bool {
         .all(|v| v.real().is_finite() && v.imaginary().is_finite())
 }
 
-/// nalgebra's SVD, iteration-capped, and an error instead of its panic on non-finite input.
-pub(crate) fn svd<T: Scalar>(
-    m: DMatrix<T>,
-    compute_u: bool,
-    compute_v: bool,
-) -> Result<SVD<T, Dyn, Dyn>, PlaceError> {
+/// Singular values by nalgebra's SVD, iteration-capped, and an error instead of its panic on
+/// non-finite input. (Only the values: its vectors are unreliable for some rank-deficient input.)
+pub(crate) fn singular_values<T: Scalar>(m: DMatrix<T>) -> Result<DVector<f64>, PlaceError> {
     if !all_finite(&m) {
         return Err(PlaceError::Numerical("non-finite matrix in an SVD".into()));
     }
-    SVD::try_new(m, compute_u, compute_v, f64::EPSILON, SMALL_SOLVER_MAX_ITER)
+    SVD::try_new(m, false, false, f64::EPSILON, SMALL_SOLVER_MAX_ITER)
+        .map(|svd| svd.singular_values)
         .ok_or_else(|| PlaceError::Numerical("SVD did not converge".into()))
 }
 
-/// Eigen-decomposition of a Hermitian matrix, guarded like [`svd`].
+/// Eigen-decomposition of a Hermitian matrix, guarded like [`singular_values`].
 pub(crate) fn hermitian_eigen<T: Scalar>(
     m: DMatrix<T>,
 ) -> Result<SymmetricEigen<T, Dyn>, PlaceError> {
