@@ -1,29 +1,66 @@
-"""A two-FMU co-simulation master written with FMPy's FMU2Slave API.
+"""A two-FMU co-simulation master written with FMPy's FMU2Slave API: the reference that `ghv run`
+is checked against, so it follows the same scheme call for call (harness README, "Master
+scheme"; harness/src/run.rs):
 
-The same scheme as `ghv run` (README, "Master scheme"): fixed-step Jacobi. At each
-communication point t_k = k h both FMUs' outputs are read and recorded as row k, every input
-is set from the other FMU's outputs (connections by name, interfaces §2), then both FMUs step
-from t_k over h. A run stops early, as `ghv run` does, when the plant refuses a step
-(fmi2Discard/fmi2Error) or |α_r| exceeds 10°.
+- the grid t_k = k h, k = 0…n, n = ⌈t_end/h − 1e-9⌉, the last point clipped to t_end, each
+  step from t_k over t_{k+1} − t_k (not h: the difference is rounded the same way in both);
+- the plant is initialised first and its outputs at t = 0 are the trim; the controller gets
+  `method` before initialisation, `V_ref` = trim V + dv and `h_ref` = trim h + dh and the
+  plant's outputs during it; the plant then gets the controller's first commands;
+- fixed-step Jacobi: both FMUs step from t_k, then both outputs at t_{k+1} are read into row
+  k + 1 and every input is set from them (connections by name, interfaces §2);
+- control is lost when a step or an input is refused (FMPy raises on fmi2Discard/fmi2Error) or
+  |α_r| > 10° (or not finite) at a recorded row, which is still recorded.
+
+Speed: value references and value buffers are ctypes arrays made once, with numpy views over
+them; each FMU costs one fmi2GetReal (plus one per Integer/Boolean output group) and one
+fmi2SetReal per step.
 """
 
 import math
 import shutil
+import time
 
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import FMU2Slave, fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference
 
-# Plant output -> controller input; controller output -> plant input (interfaces §2).
-PLANT_TO_CONTROLLER = [("V", "V"), ("gamma", "gamma"), ("h", "h"), ("alpha", "alpha"), ("q", "q")]
-CONTROLLER_TO_PLANT = [("throttle_cmd", "throttle"), ("elevon_cmd", "elevon")]
+# (source, output, input on the other FMU), as harness/src/connect.rs.
+CONNECTIONS = [
+    ("plant", "V", "V"),
+    ("plant", "gamma", "gamma"),
+    ("plant", "h", "h"),
+    ("plant", "alpha", "alpha"),
+    ("plant", "q", "q"),
+    ("controller", "throttle_cmd", "throttle"),
+    ("controller", "elevon_cmd", "elevon"),
+]
 ALPHA_LIMIT_RAD = math.radians(10.0)
 METHODS = {"M1": 1, "M2": 2, "M2b": 3}
 
+_CTYPES = {"Real": (fmi2Real, np.float64), "Integer": (fmi2Integer, np.int32),
+           "Enumeration": (fmi2Integer, np.int32), "Boolean": (fmi2Boolean, np.int32)}
+
+
+def time_grid(t_end, step):
+    """(n, t) with t the n + 1 communication points, as harness/src/master.rs TimeGrid."""
+    if not (math.isfinite(t_end) and math.isfinite(step) and t_end > 0 and step > 0):
+        raise ValueError(f"bad grid: t_end {t_end}, step {step}")
+    n = max(math.ceil(t_end / step - 1e-9), 1)
+    return n, [k * step for k in range(n)] + [t_end]
+
+
+class _Buffer:
+    """A ctypes array and a numpy view of it."""
+
+    def __init__(self, ctype, dtype, values):
+        self.c = (ctype * len(values))(*values)
+        self.np = np.frombuffer(self.c, dtype=dtype) if values else np.empty(0, dtype)
+
 
 class Slave:
-    """One FMU instance with its variables by name."""
+    """One FMU instance, its outputs read as a row of floats in model-description order."""
 
     def __init__(self, path, name):
         self.md = read_model_description(path)
@@ -32,89 +69,213 @@ class Slave:
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
                              instanceName=name)
         self.vars = {v.name: v for v in self.md.modelVariables}
-        self.outputs = [v for v in self.md.modelVariables if v.causality == "output"]
+        outputs = [v for v in self.md.modelVariables
+                   if v.causality == "output" and v.type in _CTYPES]
+        self.output_names = [v.name for v in outputs]
+        # One (getter, vrs, values, positions in the row) per base type present.
+        getters = {"Real": self.fmu.fmi2GetReal, "Integer": self.fmu.fmi2GetInteger,
+                   "Enumeration": self.fmu.fmi2GetInteger, "Boolean": self.fmu.fmi2GetBoolean}
+        self._groups = []
+        for ty in ("Real", "Integer", "Enumeration", "Boolean"):
+            pos = [i for i, v in enumerate(outputs) if v.type == ty]
+            if pos:
+                ctype, dtype = _CTYPES[ty]
+                vrs = _Buffer(fmi2ValueReference, np.uint32, [outputs[i].valueReference for i in pos])
+                self._groups.append((getters[ty], vrs.c, len(pos), _Buffer(ctype, dtype, [0] * len(pos)),
+                                     np.array(pos)))
 
-    def vr(self, name):
-        return self.vars[name].valueReference
+    def variable(self, name, causalities):
+        v = self.vars.get(name)
+        if v is None or v.causality not in causalities:
+            raise KeyError(f"{self.md.modelName} has no {'/'.join(causalities)} {name}")
+        return v
 
     def set(self, name, value):
-        var = self.vars[name]
-        if var.type == "Real":
-            self.fmu.setReal([var.valueReference], [float(value)])
-        elif var.type == "Integer":
-            self.fmu.setInteger([var.valueReference], [int(value)])
-        elif var.type == "Boolean":
-            self.fmu.setBoolean([var.valueReference], [bool(value)])
+        """Sets a parameter or input by name, converted to its type."""
+        v = self.variable(name, ("parameter", "input"))
+        vr = [v.valueReference]
+        if v.type == "Real":
+            self.fmu.setReal(vr, [float(value)])
+        elif v.type in ("Integer", "Enumeration"):
+            self.fmu.setInteger(vr, [int(value)])
+        elif v.type == "Boolean":
+            self.fmu.setBoolean(vr, [bool(value)])
         else:
-            raise TypeError(f"{name}: unsupported type {var.type}")
+            raise TypeError(f"{name}: unsupported type {v.type}")
 
-    def read_outputs(self):
-        """Every output's value, in XML order."""
-        values = {}
-        reals = [v for v in self.outputs if v.type == "Real"]
-        ints = [v for v in self.outputs if v.type == "Integer"]
-        bools = [v for v in self.outputs if v.type == "Boolean"]
-        if reals:
-            values.update(zip((v.name for v in reals), self.fmu.getReal([v.valueReference for v in reals])))
-        if ints:
-            values.update(zip((v.name for v in ints), map(float, self.fmu.getInteger([v.valueReference for v in ints]))))
-        if bools:
-            values.update(zip((v.name for v in bools), map(float, self.fmu.getBoolean([v.valueReference for v in bools]))))
-        return [values[v.name] for v in self.outputs]
+    def read(self, row):
+        """Every output into `row` (a float64 array view of len(output_names))."""
+        component = self.fmu.component
+        for get, vrs, n, values, pos in self._groups:
+            get(component, vrs, n, values.c)
+            row[pos] = values.np
 
     def close(self):
-        self.fmu.terminate()
         self.fmu.freeInstance()
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
-def run_case(plant_path, controller_path, method="M1", dv=300.0, dh=3660.0, t_end=400.0, step=0.01):
-    """Fly the tracking case; returns (columns, rows as an (N, ncol) array, lost_control or None)."""
-    plant = Slave(plant_path, "plant")
-    ctrl = Slave(controller_path, "controller")
-    try:
-        for s in (plant, ctrl):
-            s.fmu.instantiate()
-            s.fmu.setupExperiment(startTime=0.0)
-        ctrl.set("method", METHODS[method])
-        for s in (plant, ctrl):
-            s.fmu.enterInitializationMode()
-        # The trim point: the plant's outputs once initialised (it starts at its own trim).
-        plant.fmu.exitInitializationMode()
-        v0, h0 = plant.fmu.getReal([plant.vr("V"), plant.vr("h")])
-        ctrl.set("V_ref", v0 + dv)
-        ctrl.set("h_ref", h0 + dh)
-        ctrl.fmu.exitInitializationMode()
+class Link:
+    """Outputs of one FMU (columns of its row) to Real inputs of another, by name."""
 
-        columns = ["t"] + [v.name for v in plant.outputs] + [v.name for v in ctrl.outputs]
-        n_steps = int(round(t_end / step))
-        rows = []
-        lost = None
-        alpha_col = columns.index("alpha")
-        for k in range(n_steps + 1):
-            t = k * step
-            p_out = plant.read_outputs()
-            c_out = ctrl.read_outputs()
-            row = [t] + p_out + c_out
-            rows.append(row)
-            if abs(row[alpha_col]) > ALPHA_LIMIT_RAD:
-                lost = f"|alpha| exceeded 10 deg at t = {t}"
-                break
-            if k == n_steps:
-                break
-            p = dict(zip((v.name for v in plant.outputs), p_out))
-            c = dict(zip((v.name for v in ctrl.outputs), c_out))
-            for src, dst in PLANT_TO_CONTROLLER:
-                ctrl.set(dst, p[src])
-            for src, dst in CONTROLLER_TO_PLANT:
-                plant.set(dst, c[src])
-            try:
-                plant.fmu.doStep(t, step)
-            except FMICallException as e:
-                lost = f"plant refused the step at t = {t}: {e}"
-                break
-            ctrl.fmu.doStep(t, step)
-        return columns, np.array(rows), lost
-    finally:
-        plant.close()
-        ctrl.close()
+    def __init__(self, src, dst, pairs):
+        cols, vrs = [], []
+        for out, inp in pairs:
+            o = src.variable(out, ("output",))
+            i = dst.variable(inp, ("input",))
+            if o.type != "Real" or i.type != "Real":
+                raise TypeError(f"{out} -> {inp}: only Real connections")
+            cols.append(src.output_names.index(out))
+            vrs.append(i.valueReference)
+        self.cols = np.array(cols)
+        self.dst = dst
+        self.vrs = _Buffer(fmi2ValueReference, np.uint32, vrs).c
+        self.values = _Buffer(fmi2Real, np.float64, [0.0] * len(vrs))
+
+    def apply(self, src_row):
+        np.take(src_row, self.cols, out=self.values.np)
+        self.dst.fmu.fmi2SetReal(self.dst.fmu.component, self.vrs, len(self.cols), self.values.c)
+
+
+class CoSimulation:
+    """The plant and controller FMUs flying a tracking case; rows are recorded as they are read.
+
+    `start()` initialises and records row 0, `advance(k)` flies to communication point k (the
+    end by default); between the two, `get_state()`/`set_state()` snapshot and restore both
+    FMUs and the master's position, so a stretch can be flown twice.
+    """
+
+    def __init__(self, plant_path, controller_path, method="M1", dv=300.0, dh=3660.0,
+                 t_end=400.0, step=0.01):
+        self.method, self.dv, self.dh, self.t_end, self.step = method, dv, dh, t_end, step
+        self.n, self.t = time_grid(t_end, step)
+        self.plant = Slave(plant_path, "plant")
+        self.controller = Slave(controller_path, "controller")
+        names = list(self.plant.output_names)
+        ident = self.controller.md.coSimulation.modelIdentifier
+        names += [f"{ident}.{c}" if c in names else c for c in self.controller.output_names]
+        self.columns = ["t"] + names
+        self.rows = np.full((self.n + 1, len(self.columns)), np.nan)
+        self._p = slice(1, 1 + len(self.plant.output_names))
+        self._c = slice(self._p.stop, len(self.columns))
+        self._alpha = self.columns.index("alpha")
+        by_source = {s: [(o, i) for src, o, i in CONNECTIONS if src == s] for s in ("plant", "controller")}
+        self._to_controller = Link(self.plant, self.controller, by_source["plant"])
+        self._to_plant = Link(self.controller, self.plant, by_source["controller"])
+        self.k = 0  # the last recorded row
+        self.lost_control = None
+        self.v_cmd = self.h_cmd = math.nan
+        self.wall_s = 0.0
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.plant.close()
+        self.controller.close()
+
+    @property
+    def trajectory(self):
+        """The rows flown, t_0 … t_reached."""
+        return self.rows[: self.k + 1]
+
+    @property
+    def t_reached(self):
+        return self.t[self.k]
+
+    def start(self):
+        started = time.perf_counter()
+        p, c = self.plant, self.controller
+        row = self.rows[0]
+        row[0] = self.t[0]
+        p.fmu.instantiate()
+        p.fmu.setupExperiment(startTime=0.0, stopTime=self.t_end)
+        p.fmu.enterInitializationMode()
+        p.fmu.exitInitializationMode()
+        p.read(row[self._p])
+        self.v_cmd = row[self.columns.index("V")] + self.dv
+        self.h_cmd = row[self.columns.index("h")] + self.dh
+        c.fmu.instantiate()
+        c.fmu.setupExperiment(startTime=0.0, stopTime=self.t_end)
+        c.set("method", METHODS[self.method])
+        c.fmu.enterInitializationMode()
+        c.set("V_ref", self.v_cmd)
+        c.set("h_ref", self.h_cmd)
+        self._to_controller.apply(row[self._p])
+        c.fmu.exitInitializationMode()
+        c.read(row[self._c])
+        self._to_plant.apply(row[self._c])
+        self.k = 0
+        self.wall_s += time.perf_counter() - started
+
+    def advance(self, k_stop=None, no_set_fmu_state_prior=True):
+        """Flies from the current point to point `k_stop`; returns False once control is lost.
+
+        `no_set_fmu_state_prior` is doStep's promise not to go back; pass False to be able to
+        restore a state saved before."""
+        k_stop = self.n if k_stop is None else k_stop
+        started = time.perf_counter()
+        p_step, c_step = self.plant.fmu.fmi2DoStep, self.controller.fmu.fmi2DoStep
+        p_comp, c_comp = self.plant.fmu.component, self.controller.fmu.component
+        p_read, c_read = self.plant.read, self.controller.read
+        flag = 1 if no_set_fmu_state_prior else 0
+        rows, t, alpha_col = self.rows, self.t, self._alpha
+        try:
+            while self.lost_control is None and self.k < k_stop:
+                k = self.k
+                tk, h = t[k], t[k + 1] - t[k]
+                # Both FMUs step before either failure is looked at, as ghv run does.
+                failures = []
+                for who, step_fn, comp in (("plant", p_step, p_comp), ("controller", c_step, c_comp)):
+                    try:
+                        step_fn(comp, tk, h, flag)
+                    except FMICallException as e:
+                        failures.append(f"the {who} refused the step from t = {tk} s: {e}")
+                if failures:
+                    self.lost_control = failures[0]
+                    break
+                row = rows[k + 1]
+                row[0] = t[k + 1]
+                p_read(row[self._p])
+                c_read(row[self._c])
+                self.k = k + 1
+                alpha = row[alpha_col]
+                if not abs(alpha) <= ALPHA_LIMIT_RAD:
+                    self.lost_control = f"|alpha| reached {math.degrees(abs(alpha)):.2f} deg at t = {t[k + 1]} s"
+                    break
+                try:
+                    self._to_controller.apply(row[self._p])
+                    self._to_plant.apply(row[self._c])
+                except FMICallException as e:
+                    self.lost_control = f"an input was refused at t = {t[k + 1]} s: {e}"
+                    break
+        finally:
+            self.wall_s += time.perf_counter() - started
+        return self.lost_control is None
+
+    def get_state(self):
+        """Both FMUs' states and the master's position (its inputs are inside the FMUs' states)."""
+        return self.plant.fmu.getFMUstate(), self.controller.fmu.getFMUstate(), self.k
+
+    def set_state(self, state):
+        plant_state, controller_state, k = state
+        self.plant.fmu.setFMUstate(plant_state)
+        self.controller.fmu.setFMUstate(controller_state)
+        self.k = k
+        self.rows[k + 1:] = np.nan
+        self.lost_control = None
+
+    def free_state(self, state):
+        self.plant.fmu.freeFMUstate(state[0])
+        self.controller.fmu.freeFMUstate(state[1])
+
+
+def fly(plant_path, controller_path, **case):
+    """Flies a whole case; returns the CoSimulation (closed, its rows kept)."""
+    with CoSimulation(plant_path, controller_path, **case) as sim:
+        sim.start()
+        sim.advance()
+        if sim.lost_control is None:
+            sim.plant.fmu.terminate()
+            sim.controller.fmu.terminate()
+    return sim

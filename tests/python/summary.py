@@ -1,0 +1,77 @@
+"""The metrics of `summary.json` recomputed with numpy from a recorded trajectory, from their
+definitions in harness/README.md ("Outputs of `ghv run`"), independently of harness/src/summary.rs.
+
+Over the samples flown t_0 … t_reached; V*, h* are the controller's filtered commands (eq. 33);
+the commanded values are the plant's trim at t_0 plus the increments.
+"""
+
+import csv
+
+import numpy as np
+
+HF_CORNER_RAD_S = 5.0
+
+# Keys whose value is a float computed from the trajectory (eta_* are lists of three).
+FLOAT_KEYS = [
+    "v_err_max", "h_err_max", "v_err_final", "h_err_final",
+    "v_err_max_pct_of_step", "h_err_max_pct_of_step",
+    "v_err_max_pct_of_value", "h_err_max_pct_of_value",
+    "alpha_min_deg", "alpha_max_deg", "throttle_hf_rms", "elevon_hf_rms_deg", "kappa_X_max",
+]
+LIST_KEYS = ["eta_max", "eta_rms"]
+INT_KEYS = ["designs", "designs_rejected"]
+
+
+def read_csv(path):
+    """(column names, rows) of a `ghv run` CSV; Python's float() reads the shortest round-trip
+    text back to the very same double."""
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        names = next(reader)
+        rows = np.array([[float(x) for x in line] for line in reader], dtype=np.float64)
+    return names, rows.reshape(-1, len(names))
+
+
+def high_pass_rms(u, dt, corner_rad_s=HF_CORNER_RAD_S):
+    """RMS of u through s/(s + ω_c) for u held over each step dt: y = u − x, with the low-pass
+    x_{k+1} = e^{−ω_c dt} x_k + (1 − e^{−ω_c dt}) u_k, x_0 = u_0."""
+    u = np.asarray(u, dtype=np.float64)
+    if u.size == 0:
+        return 0.0
+    a = np.exp(-corner_rad_s * dt)
+    x = np.empty_like(u)
+    x[0] = u[0]
+    for k in range(1, u.size):
+        x[k] = a * x[k - 1] + (1.0 - a) * u[k - 1]
+    return float(np.sqrt(np.mean((u - x) ** 2)))
+
+
+def summarise(names, rows, dv, dh, step):
+    """The trajectory-derived entries of one run of `summary.json`."""
+    col = {n: rows[:, i] for i, n in enumerate(names)}
+    v_cmd = col["V"][0] + dv
+    h_cmd = col["h"][0] + dh
+    v_err = np.abs(col["V"] - col["V_star"])
+    h_err = np.abs(col["h"] - col["h_star"])
+    etas = [col[f"eta{i}"] for i in (1, 2, 3)]
+    kappa = col["kappa_X"][np.isfinite(col["kappa_X"])]
+    return {
+        "v_err_max": float(v_err.max()),
+        "h_err_max": float(h_err.max()),
+        "v_err_final": float(v_err[-1]),
+        "h_err_final": float(h_err[-1]),
+        "v_err_max_pct_of_step": float(v_err.max() / dv * 100.0),
+        "h_err_max_pct_of_step": float(h_err.max() / dh * 100.0),
+        "v_err_max_pct_of_value": float(v_err.max() / v_cmd * 100.0),
+        "h_err_max_pct_of_value": float(h_err.max() / h_cmd * 100.0),
+        "alpha_min_deg": float(np.degrees(col["alpha"].min())),
+        "alpha_max_deg": float(np.degrees(col["alpha"].max())),
+        "eta_max": [float(np.abs(e).max()) for e in etas],
+        "eta_rms": [float(np.sqrt(np.mean(e ** 2))) for e in etas],
+        "throttle_hf_rms": high_pass_rms(col["throttle_cmd"], step),
+        "elevon_hf_rms_deg": high_pass_rms(np.degrees(col["elevon_cmd"]), step),
+        "kappa_X_max": float(kappa.max()) if kappa.size else float("nan"),
+        "designs": int(col["designs"][-1]),
+        "designs_rejected": int(col["designs_rejected"][-1]),
+        "t_reached": float(col["t"][-1]),
+    }

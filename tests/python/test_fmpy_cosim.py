@@ -1,0 +1,210 @@
+"""FMPy flies the plant and controller FMUs together and must agree with `ghv run`.
+
+Both masters use the same packed FMUs, the same Jacobi scheme and the same step (cosim.py), so
+their trajectories must be the same doubles: any difference is a bug in one of them. Each case
+is flown once per session by each master; the tests compare the results by column name.
+"""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+
+import cosim
+import summary
+
+REL = 1e-9
+# The paper's case (interfaces §3) and two on the other side of the trim, slowing down and
+# losing height: a descent that drives the throttle to its lower limit (both methods lose the
+# vehicle within seconds, so this compares the loss-of-control path), and a gentle one that
+# M1 flies. Those are flown for 200 s to save CI time: the filtered commands
+# (ω_n = 0.05 rad/s) have settled to 0.05 % of the step by then.
+CASES = {
+    "paper": {"dv": 300.0, "dh": 3660.0, "t_end": 400.0, "step": 0.01},
+    "descent": {"dv": -200.0, "dh": -2000.0, "t_end": 200.0, "step": 0.01},
+    "gentle_descent": {"dv": -50.0, "dh": -500.0, "t_end": 200.0, "step": 0.01},
+}
+RUNS = [(case, method) for case in CASES for method in ("M1", "M2")]
+
+
+@pytest.fixture(scope="session")
+def ghv_run(ghv_bin, plant_fmu, controller_fmu, tmp_path_factory):
+    """case name -> output directory of one `ghv run --method both` of that case."""
+    done = {}
+
+    def run(case):
+        if case not in done:
+            out = tmp_path_factory.mktemp(f"ghv-{case}")
+            c = CASES[case]
+            subprocess.run(
+                [str(ghv_bin), "run", "--method", "both", f"--dv={c['dv']!r}", f"--dh={c['dh']!r}",
+                 f"--t-end={c['t_end']!r}", f"--step={c['step']!r}", "--plant", plant_fmu,
+                 "--controller", controller_fmu, "--out", str(out)],
+                check=True, stdout=subprocess.DEVNULL)
+            done[case] = out
+        return done[case]
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def fmpy_run(plant_fmu, controller_fmu):
+    """(case, method) -> the FMPy co-simulation of it (closed, rows kept)."""
+    done = {}
+
+    def run(case, method):
+        if (case, method) not in done:
+            done[case, method] = cosim.fly(plant_fmu, controller_fmu, method=method, **CASES[case])
+        return done[case, method]
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def ghv_csv(ghv_run):
+    """(case, method) -> (column names, rows) of ghv run's CSV."""
+    done = {}
+
+    def read(case, method):
+        if (case, method) not in done:
+            done[case, method] = summary.read_csv(ghv_run(case) / f"{method}.csv")
+        return done[case, method]
+
+    return read
+
+
+def _ghv_summary(ghv_run, case):
+    return json.loads((ghv_run(case) / "summary.json").read_text())
+
+
+def _close(a, b, floor=0.0):
+    """|a − b| ≤ REL · max(|a|, |b|, floor), elementwise; NaN only against NaN, ±inf only
+    against itself."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    same = (a == b) | (np.isnan(a) & np.isnan(b))
+    with np.errstate(invalid="ignore"):
+        near = np.abs(a - b) <= REL * np.maximum(np.maximum(np.abs(a), np.abs(b)), floor)
+    return same | (near & np.isfinite(a) & np.isfinite(b))
+
+
+@pytest.mark.parametrize("case,method", RUNS)
+def test_fmpy_trajectory_equals_ghv_csv(ghv_csv, fmpy_run, case, method, record_property):
+    names, ghv_rows = ghv_csv(case, method)
+    sim = fmpy_run(case, method)
+    record_property("fmpy_wall_s", sim.wall_s)
+    assert sorted(names) == sorted(sim.columns)
+    ours = sim.trajectory
+    assert ours.shape == ghv_rows.shape, f"FMPy flew to t = {sim.t_reached}, ghv to {ghv_rows[-1, 0]}"
+    bad = []
+    for name in names:
+        a, b = ghv_rows[:, names.index(name)], ours[:, sim.columns.index(name)]
+        finite = np.abs(a[np.isfinite(a)])
+        # Relative per value; a signal crossing zero is measured against its largest magnitude
+        # there, with the same factor: floor = 1e-9 · max |column|.
+        ok = _close(a, b, floor=finite.max() if finite.size else 0.0)
+        if not ok.all():
+            k = int(np.argmin(ok))
+            bad.append(f"{name} first differs at t = {ghv_rows[k, 0]}: ghv {a[k]!r}, FMPy {b[k]!r}")
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.parametrize("case,method", RUNS)
+def test_masters_agree_bit_for_bit(ghv_csv, fmpy_run, case, method):
+    # Same FMUs, same calls in the same order, same doubles: the tolerance above is not needed.
+    names, ghv_rows = ghv_csv(case, method)
+    sim = fmpy_run(case, method)
+    ours = sim.trajectory[:, [sim.columns.index(n) for n in names]]
+    assert ours.shape == ghv_rows.shape
+    assert np.array_equal(ours, ghv_rows, equal_nan=True)
+
+
+@pytest.mark.parametrize("case,method", RUNS)
+def test_summary_recomputed_from_fmpy_equals_summary_json(ghv_run, fmpy_run, case, method):
+    c = CASES[case]
+    sim = fmpy_run(case, method)
+    ours = summary.summarise(sim.columns, sim.trajectory, c["dv"], c["dh"], c["step"])
+    doc = _ghv_summary(ghv_run, case)
+    assert doc["case"] == c
+    theirs = doc["runs"][method]
+    wrong = []
+    for key in summary.FLOAT_KEYS + summary.LIST_KEYS:
+        # JSON has no NaN: serde writes null for a metric with no finite sample.
+        value = np.nan if theirs[key] is None else theirs[key]
+        if not _close(ours[key], value).all():
+            wrong.append(f"{key}: summary.json {theirs[key]!r}, numpy {ours[key]!r}")
+    for key in summary.INT_KEYS + ["t_reached"]:
+        if ours[key] != theirs[key]:
+            wrong.append(f"{key}: summary.json {theirs[key]!r}, numpy {ours[key]!r}")
+    assert not wrong, "\n".join(wrong)
+
+
+@pytest.mark.parametrize("case,method", RUNS)
+def test_both_masters_see_the_same_outcome(ghv_run, fmpy_run, case, method):
+    sim = fmpy_run(case, method)
+    theirs = _ghv_summary(ghv_run, case)["runs"][method]
+    assert theirs["stable"] == (sim.lost_control is None), (theirs["lost_control"], sim.lost_control)
+    assert theirs["t_reached"] == sim.t_reached
+    assert (theirs["lost_control"] is None) == (sim.lost_control is None)
+
+
+def test_the_cases_cover_full_flights_and_lost_control(fmpy_run):
+    # controller-spec / paper: M1 flies the whole paper case, M2 loses the vehicle early; M1
+    # flies the gentle descent too. So the comparisons above cover full flights in two cases
+    # as well as the loss-of-control path.
+    for case in ("paper", "gentle_descent"):
+        m1 = fmpy_run(case, "M1")
+        assert m1.lost_control is None and m1.t_reached == CASES[case]["t_end"], case
+    m2 = fmpy_run("paper", "M2")
+    assert m2.lost_control is not None and m2.t_reached < CASES["paper"]["t_end"]
+
+
+def _signal(names, rows, inputs, n):
+    """The first n rows of a recorded run as an FMPy input signal (columns renamed to inputs)."""
+    dtype = [("time", np.float64)] + [(dst, np.float64) for _, dst in inputs]
+    sig = np.zeros(n, dtype=dtype)
+    sig["time"] = rows[:n, names.index("t")]
+    for src, dst in inputs:
+        sig[dst] = rows[:n, names.index(src)]
+    return sig
+
+
+REPLAY_S = 20.0
+
+
+def test_controller_alone_replays_its_closed_loop_commands(ghv_csv, controller_fmu):
+    # The controller alone in fmpy.simulate_fmu, its inputs scripted from the plant outputs
+    # recorded by ghv run (M1, paper case): FMPy applies input k before the step from t_k, as
+    # the Jacobi master does, so the commands must come out as in the closed loop.
+    names, rows = ghv_csv("paper", "M1")
+    c = CASES["paper"]
+    n = int(round(REPLAY_S / c["step"])) + 1
+    links = [(o, i) for src, o, i in cosim.CONNECTIONS if src == "plant"]
+    outputs = ["throttle_cmd", "elevon_cmd", "V_star", "h_star", "kappa_X", "designs"]
+    res = simulate_fmu(controller_fmu, stop_time=REPLAY_S, output_interval=c["step"],
+                       input=_signal(names, rows, links, n), output=outputs,
+                       start_values={"method": cosim.METHODS["M1"],
+                                     "V_ref": rows[0, names.index("V")] + c["dv"],
+                                     "h_ref": rows[0, names.index("h")] + c["dh"]})
+    assert len(res) == n
+    assert np.array_equal(res["time"], rows[:n, 0])
+    for name in outputs:
+        recorded = rows[:n, names.index(name)]
+        assert _close(res[name], recorded, floor=np.abs(recorded).max()).all(), name
+
+
+def test_plant_alone_replays_its_closed_loop_flight(ghv_csv, plant_fmu):
+    # The open-loop unstable plant (+2.6 /s) alone, driven by the commands recorded in the
+    # closed loop: only an exact replay stays on the recorded flight for 20 s.
+    names, rows = ghv_csv("paper", "M1")
+    c = CASES["paper"]
+    n = int(round(REPLAY_S / c["step"])) + 1
+    links = [(o, i) for src, o, i in cosim.CONNECTIONS if src == "controller"]
+    outputs = ["V", "gamma", "h", "alpha", "q", "eta1", "eta2", "eta3"]
+    res = simulate_fmu(plant_fmu, stop_time=REPLAY_S, output_interval=c["step"],
+                       input=_signal(names, rows, links, n), output=outputs)
+    assert len(res) == n
+    for name in outputs:
+        recorded = rows[:n, names.index(name)]
+        assert _close(res[name], recorded, floor=np.abs(recorded).max()).all(), name
