@@ -45,8 +45,8 @@ pub(crate) fn iterate(
         .first()
         .map_or_else(|| spaces.pairs[0].ncols(), |s| s.ncols());
     let mut ws = Workspace::new(spaces.n, m);
+    let mut det_before = x.determinant().abs();
     for sweep in 1..=opts.maxiter {
-        let det_before = x.determinant().abs();
         for &(i, j) in &order {
             if i == j {
                 ws.knv0_update(&spaces.real[i], x, i);
@@ -62,7 +62,8 @@ pub(crate) fn iterate(
                 "eigenvector iteration diverged".into(),
             ));
         }
-        let det_after = x.determinant().abs().max(floor);
+        let det = x.determinant().abs();
+        let det_after = det.max(floor);
         let change = ((det_after - det_before) / det_after).abs();
         if change < opts.rtol && det_after > floor {
             return Ok(Outcome {
@@ -70,6 +71,7 @@ pub(crate) fn iterate(
                 converged: true,
             });
         }
+        det_before = det;
     }
     Ok(Outcome {
         sweeps: opts.maxiter,
