@@ -64,23 +64,19 @@ impl PoleSpaces {
         basis: &InputBasis,
         poles: &OrderedPoles,
     ) -> Result<Self, PlaceError> {
+        // (A − λI)ᵀ U1 = AᵀU1 − λ U1: one product for all poles.
+        let at_u1 = a.tr_mul(&basis.u1);
         let real = poles
             .real
             .iter()
-            .map(|&p| {
-                let shifted = a - DMatrix::identity(a.nrows(), a.ncols()) * p;
-                kernel(shifted.transpose() * &basis.u1, Complex64::new(p, 0.0))
-            })
+            .map(|&p| kernel(&at_u1 - &basis.u1 * p, Complex64::new(p, 0.0)))
             .collect::<Result<_, _>>()?;
+        let at_u1_c = at_u1.map(|v| Complex64::new(v, 0.0));
+        let u1_c = basis.u1.map(|v| Complex64::new(v, 0.0));
         let pairs = poles
             .upper
             .iter()
-            .map(|&p| {
-                let shifted = a.map(|v| Complex64::new(v, 0.0))
-                    - DMatrix::identity(a.nrows(), a.ncols()) * p.conj();
-                let u1 = basis.u1.map(|v| Complex64::new(v, 0.0));
-                kernel(shifted.transpose() * u1, p)
-            })
+            .map(|&p| kernel(&at_u1_c - &u1_c * p.conj(), p))
             .collect::<Result<_, _>>()?;
         Ok(PoleSpaces {
             n: a.nrows(),
