@@ -89,6 +89,16 @@ def _close(a, b, floor=0.0):
     return same | (near & np.isfinite(a) & np.isfinite(b))
 
 
+def _zero_crossing_floor(x):
+    """Relative error means nothing where a signal passes through zero: a column that takes
+    both signs (or zero) is measured near its crossings against its largest magnitude, so
+    the tolerance there is 1e-9 · max |column|. One-signed columns are relative throughout."""
+    finite = x[np.isfinite(x)]
+    if finite.size and finite.min() <= 0.0 <= finite.max():
+        return float(np.abs(finite).max())
+    return 0.0
+
+
 @pytest.mark.parametrize("case,method", RUNS)
 def test_fmpy_trajectory_equals_ghv_csv(ghv_csv, fmpy_run, case, method, record_property):
     names, ghv_rows = ghv_csv(case, method)
@@ -100,10 +110,7 @@ def test_fmpy_trajectory_equals_ghv_csv(ghv_csv, fmpy_run, case, method, record_
     bad = []
     for name in names:
         a, b = ghv_rows[:, names.index(name)], ours[:, sim.columns.index(name)]
-        finite = np.abs(a[np.isfinite(a)])
-        # Relative per value; a signal crossing zero is measured against its largest magnitude
-        # there, with the same factor: floor = 1e-9 · max |column|.
-        ok = _close(a, b, floor=finite.max() if finite.size else 0.0)
+        ok = _close(a, b, floor=_zero_crossing_floor(a))
         if not ok.all():
             k = int(np.argmin(ok))
             bad.append(f"{name} first differs at t = {ghv_rows[k, 0]}: ghv {a[k]!r}, FMPy {b[k]!r}")
@@ -160,13 +167,18 @@ def test_the_cases_cover_full_flights_and_lost_control(fmpy_run):
     assert m2.lost_control is not None and m2.t_reached < CASES["paper"]["t_end"]
 
 
-def _signal(names, rows, inputs, n):
-    """The first n rows of a recorded run as an FMPy input signal (columns renamed to inputs)."""
-    dtype = [("time", np.float64)] + [(dst, np.float64) for _, dst in inputs]
+def _signal(names, rows, inputs, n, constants=()):
+    """The first n rows of a recorded run as an FMPy input signal: recorded columns renamed to
+    inputs, plus inputs held at constant values."""
+    constants = dict(constants)
+    dtype = [("time", np.float64)] + [(dst, np.float64) for _, dst in inputs] + \
+        [(name, np.float64) for name in constants]
     sig = np.zeros(n, dtype=dtype)
     sig["time"] = rows[:n, names.index("t")]
     for src, dst in inputs:
         sig[dst] = rows[:n, names.index(src)]
+    for name, value in constants.items():
+        sig[name] = value
     return sig
 
 
@@ -182,16 +194,15 @@ def test_controller_alone_replays_its_closed_loop_commands(ghv_csv, controller_f
     n = int(round(REPLAY_S / c["step"])) + 1
     links = [(o, i) for src, o, i in cosim.CONNECTIONS if src == "plant"]
     outputs = ["throttle_cmd", "elevon_cmd", "V_star", "h_star", "kappa_X", "designs"]
+    commands = {"V_ref": rows[0, names.index("V")] + c["dv"], "h_ref": rows[0, names.index("h")] + c["dh"]}
     res = simulate_fmu(controller_fmu, stop_time=REPLAY_S, output_interval=c["step"],
-                       input=_signal(names, rows, links, n), output=outputs,
-                       start_values={"method": cosim.METHODS["M1"],
-                                     "V_ref": rows[0, names.index("V")] + c["dv"],
-                                     "h_ref": rows[0, names.index("h")] + c["dh"]})
+                       input=_signal(names, rows, links, n, commands), output=outputs,
+                       start_values={"method": cosim.METHODS["M1"]})
     assert len(res) == n
     assert np.array_equal(res["time"], rows[:n, 0])
     for name in outputs:
         recorded = rows[:n, names.index(name)]
-        assert _close(res[name], recorded, floor=np.abs(recorded).max()).all(), name
+        assert _close(res[name], recorded, floor=_zero_crossing_floor(recorded)).all(), name
 
 
 def test_plant_alone_replays_its_closed_loop_flight(ghv_csv, plant_fmu):
@@ -207,4 +218,4 @@ def test_plant_alone_replays_its_closed_loop_flight(ghv_csv, plant_fmu):
     assert len(res) == n
     for name in outputs:
         recorded = rows[:n, names.index(name)]
-        assert _close(res[name], recorded, floor=np.abs(recorded).max()).all(), name
+        assert _close(res[name], recorded, floor=_zero_crossing_floor(recorded)).all(), name
