@@ -73,6 +73,13 @@ pub type GetIntFn =
 pub type SetIntFn =
     unsafe extern "C" fn(Component, *const ValueReference, usize, *const c_int) -> Status;
 pub type DoStepFn = unsafe extern "C" fn(Component, f64, f64, Boolean) -> Status;
+/// `fmi2FMUstate`: an opaque pointer owned by the FMU.
+pub type FmuState = *mut c_void;
+pub type GetFmuStateFn = unsafe extern "C" fn(Component, *mut FmuState) -> Status;
+pub type SetFmuStateFn = unsafe extern "C" fn(Component, FmuState) -> Status;
+pub type SerializedSizeFn = unsafe extern "C" fn(Component, FmuState, *mut usize) -> Status;
+pub type SerializeFn = unsafe extern "C" fn(Component, FmuState, *mut u8, usize) -> Status;
+pub type DeSerializeFn = unsafe extern "C" fn(Component, *const u8, usize, *mut FmuState) -> Status;
 
 /// Every function an FMI 2.0 Co-Simulation FMU must export (FMI 2.0 §2.1 and §4.2). All are
 /// resolved at load so that an incomplete binary is rejected before anything runs, as other
@@ -130,6 +137,12 @@ pub struct Functions {
     pub get_boolean: GetIntFn,
     pub set_boolean: SetIntFn,
     pub do_step: DoStepFn,
+    pub get_fmu_state: GetFmuStateFn,
+    pub set_fmu_state: SetFmuStateFn,
+    pub free_fmu_state: GetFmuStateFn,
+    pub serialized_fmu_state_size: SerializedSizeFn,
+    pub serialize_fmu_state: SerializeFn,
+    pub de_serialize_fmu_state: DeSerializeFn,
 }
 
 /// The standard's name of a status, for messages.

@@ -238,6 +238,12 @@ impl Library {
                 get_boolean: symbol(&lib, archive, "fmi2GetBoolean")?,
                 set_boolean: symbol(&lib, archive, "fmi2SetBoolean")?,
                 do_step: symbol(&lib, archive, "fmi2DoStep")?,
+                get_fmu_state: symbol(&lib, archive, "fmi2GetFMUstate")?,
+                set_fmu_state: symbol(&lib, archive, "fmi2SetFMUstate")?,
+                free_fmu_state: symbol(&lib, archive, "fmi2FreeFMUstate")?,
+                serialized_fmu_state_size: symbol(&lib, archive, "fmi2SerializedFMUstateSize")?,
+                serialize_fmu_state: symbol(&lib, archive, "fmi2SerializeFMUstate")?,
+                de_serialize_fmu_state: symbol(&lib, archive, "fmi2DeSerializeFMUstate")?,
             }
         };
         Ok(Library {
@@ -325,6 +331,14 @@ unsafe extern "C" fn log_message(
             }
         }
     }
+}
+
+/// A snapshot made by `fmi2GetFMUstate` or `fmi2DeSerializeFMUstate`. The FMU owns its memory:
+/// hand it back to [`Instance::free_fmu_state`] of an instance of the same FMU (dropping it
+/// without that leaks the snapshot inside the FMU).
+#[derive(Debug)]
+pub struct FmuState {
+    ptr: ffi::FmuState,
 }
 
 /// A live FMI 2.0 Co-Simulation instance; `fmi2FreeInstance` on drop.
@@ -497,6 +511,71 @@ impl Instance {
             )),
             _ => Err(self.status_error(format!("fmi2DoStep at t = {t} s"), s)),
         }
+    }
+}
+
+impl Instance {
+    /// `fmi2GetFMUstate` into a new snapshot (the FMU must declare `canGetAndSetFMUstate`).
+    pub fn get_fmu_state(&mut self) -> Result<FmuState, FmuError> {
+        let mut ptr: ffi::FmuState = std::ptr::null_mut();
+        // SAFETY: valid component; `ptr` is NULL, so the FMU allocates a new snapshot.
+        let s = unsafe { (self.library.fns.get_fmu_state)(self.component, &mut ptr) };
+        self.check(|| "fmi2GetFMUstate".into(), s)?;
+        Ok(FmuState { ptr })
+    }
+
+    /// `fmi2SetFMUstate`: the instance continues from `state`.
+    pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<(), FmuError> {
+        // SAFETY: valid component; `state` came from this FMU and is not freed yet.
+        let s = unsafe { (self.library.fns.set_fmu_state)(self.component, state.ptr) };
+        self.check(|| "fmi2SetFMUstate".into(), s)
+    }
+
+    /// `fmi2FreeFMUstate`.
+    pub fn free_fmu_state(&mut self, state: FmuState) -> Result<(), FmuError> {
+        let mut ptr = state.ptr;
+        // SAFETY: valid component; `state` came from this FMU and is consumed here, once.
+        let s = unsafe { (self.library.fns.free_fmu_state)(self.component, &mut ptr) };
+        self.check(|| "fmi2FreeFMUstate".into(), s)
+    }
+
+    /// `fmi2SerializedFMUstateSize` then `fmi2SerializeFMUstate`.
+    pub fn serialize_fmu_state(&self, state: &FmuState) -> Result<Vec<u8>, FmuError> {
+        let mut size = 0usize;
+        // SAFETY: valid component and snapshot; `size` lives for the call.
+        let s = unsafe {
+            (self.library.fns.serialized_fmu_state_size)(self.component, state.ptr, &mut size)
+        };
+        self.check(|| "fmi2SerializedFMUstateSize".into(), s)?;
+        let mut bytes = vec![0u8; size];
+        // SAFETY: `bytes` holds the `size` bytes the FMU asked for.
+        let s = unsafe {
+            (self.library.fns.serialize_fmu_state)(
+                self.component,
+                state.ptr,
+                bytes.as_mut_ptr(),
+                size,
+            )
+        };
+        self.check(|| "fmi2SerializeFMUstate".into(), s)?;
+        Ok(bytes)
+    }
+
+    /// `fmi2DeSerializeFMUstate` into a new snapshot.
+    pub fn de_serialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState, FmuError> {
+        let mut ptr: ffi::FmuState = std::ptr::null_mut();
+        // SAFETY: valid component; `bytes` is valid for its length; `ptr` is NULL, so the FMU
+        // allocates a new snapshot.
+        let s = unsafe {
+            (self.library.fns.de_serialize_fmu_state)(
+                self.component,
+                bytes.as_ptr(),
+                bytes.len(),
+                &mut ptr,
+            )
+        };
+        self.check(|| "fmi2DeSerializeFMUstate".into(), s)?;
+        Ok(FmuState { ptr })
     }
 }
 

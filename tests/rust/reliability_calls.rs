@@ -1,0 +1,1293 @@
+//! Call-sequence fuzzing of both FMUs through their C symbols (issue 6, item 1).
+//!
+//! Random sequences drive every `fmi2*` function of `ElasticGHV.so` and `AdaptivePIF.so` in
+//! every state, with NULL (never dangling) pointers, NaN, ±inf, huge, zero and negative step
+//! sizes and times, unknown and wrongly typed value references, corrupted serialized states,
+//! and repeated instantiate/free. An oracle that knows only the standard's state table
+//! (`fmi2_export::machine`), the settability rules (`fmi2_export::rules`), the variable tables
+//! and the log filter checks after every call:
+//! - no panic reaches C (the status is never `fmi2Fatal`) and nothing crashes;
+//! - a call illegal in the current state, or with an argument the table refuses, returns
+//!   `fmi2Error`, and the instance then accepts only what the table allows in `Error`;
+//! - every other status and transition is the one the table gives (the model decides only
+//!   between OK/Warning/Discard/Error of a valid step and OK/Error of initialisation);
+//! - each non-OK status logs exactly one line (if its category is on) naming the function;
+//! - every Real read is finite; `fmi2LastSuccessfulTime` is the oracle's time.
+//!
+//! CI runs `GHV_FUZZ_CALLS` calls (default 10⁵) from a fixed seed; the long run is
+//! `GHV_FUZZ_CALLS=1000000 cargo test --release -p ghv-system-tests --test reliability_calls`
+//! (`GHV_FUZZ_SEED` picks another seed).
+
+#[path = "reliability_fmi.rs"]
+mod fmi;
+
+use fmi::{status, Kind, Line, Raw, Sink, Str, Vr};
+use fmi2_export::logging::{Category, Filter};
+use fmi2_export::machine::{Function, State, Status};
+use fmi2_export::{rules, Value, VarType, Variable};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+use std::cell::Cell;
+use std::ffi::{c_int, CStr, CString};
+use std::ptr::{null, null_mut};
+
+/// Calls per generated sequence.
+const SEQUENCE: usize = 200;
+/// Live instances per sequence at most; instantiating beyond frees the oldest.
+const POOL: usize = 3;
+
+fn env_number(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .map(|s| {
+            s.parse()
+                .unwrap_or_else(|_| panic!("{name}={s} is no number"))
+        })
+        .unwrap_or(default)
+}
+
+// ---- what a sequence is made of ------------------------------------------------------------
+
+/// A value reference, as an index (taken modulo the count) into the variables that can be set
+/// in the instance's state, those of the call's type, or all; or any number (mostly absent).
+#[derive(Debug, Clone, Copy)]
+enum VrArg {
+    Settable(usize),
+    Typed(usize),
+    Any(usize),
+    Number(u32),
+}
+
+/// A value to set; `Plausible` is the variable's start value scaled by the factor and kept in
+/// its declared range.
+#[derive(Debug, Clone, Copy)]
+enum ValArg {
+    Plausible(f64),
+    /// The declared minimum (false) or maximum (true), else the start value.
+    Bound(bool),
+    Nan,
+    Inf(bool),
+    Huge(bool),
+    BelowMin,
+    AboveMax,
+    Int(i32),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Ty {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+#[derive(Debug, Clone)]
+enum Cats {
+    None,
+    Known(Vec<usize>),
+    Unknown,
+    NullArray,
+    NullEntry,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Corruption {
+    None,
+    Truncate(usize),
+    Flip(usize, u8),
+    Empty,
+    OtherModel,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum TimeArg {
+    Exact,
+    Off(f64),
+    Nan,
+}
+
+#[derive(Debug, Clone)]
+enum Call {
+    DebugLogging(bool, Cats),
+    Setup(f64, Option<f64>),
+    Enter,
+    Exit,
+    /// Setup at 0, enter, exit: so that stepping states are reached often.
+    Boot,
+    Terminate,
+    Reset,
+    /// The call the state leads to, so that sequences get deep: boot from Instantiated,
+    /// exit initialisation, `n` valid 50 ms steps from StepComplete, reset otherwise.
+    Progress(usize),
+    Get {
+        ty: Ty,
+        vrs: Vec<VrArg>,
+        null_vr: bool,
+        null_value: bool,
+    },
+    Set {
+        ty: Ty,
+        pairs: Vec<(VrArg, ValArg)>,
+        null_vr: bool,
+        null_value: bool,
+    },
+    GetState {
+        overwrite: Option<usize>,
+        null_slot: bool,
+    },
+    SetState(Option<usize>),
+    FreeState {
+        which: Option<usize>,
+        null_slot: bool,
+    },
+    StateSize {
+        which: Option<usize>,
+        null_size: bool,
+    },
+    Serialize {
+        which: Option<usize>,
+        size_delta: i8,
+        null_buffer: bool,
+    },
+    DeSerialize {
+        from: usize,
+        corruption: Corruption,
+        overwrite: Option<usize>,
+    },
+    Unsupported(u8),
+    DoStep(TimeArg, f64),
+    Status {
+        function: u8,
+        kind: c_int,
+        null_value: bool,
+    },
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Name {
+    Valid,
+    Empty,
+    Null,
+}
+
+#[derive(Debug, Clone)]
+enum Op {
+    Instantiate {
+        kind: Kind,
+        name: Name,
+        right_guid: Option<bool>,
+        fmu_type: c_int,
+        callbacks: bool,
+        logging_on: bool,
+    },
+    Free(usize),
+    Call(usize, Call),
+    /// The call with a NULL component.
+    Null(Kind, Call),
+    Version(Kind),
+}
+
+fn vr_arg() -> impl Strategy<Value = VrArg> {
+    prop_oneof![
+        30 => any::<usize>().prop_map(VrArg::Settable),
+        30 => any::<usize>().prop_map(VrArg::Typed),
+        1 => any::<usize>().prop_map(VrArg::Any),
+        1 => any::<u32>().prop_map(VrArg::Number),
+    ]
+}
+
+fn val_arg() -> impl Strategy<Value = ValArg> {
+    prop_oneof![
+        40 => (0.98..1.02f64).prop_map(ValArg::Plausible),
+        4 => any::<bool>().prop_map(ValArg::Bound),
+        1 => Just(ValArg::Nan),
+        1 => any::<bool>().prop_map(ValArg::Inf),
+        1 => any::<bool>().prop_map(ValArg::Huge),
+        1 => Just(ValArg::BelowMin),
+        1 => Just(ValArg::AboveMax),
+        1 => any::<i32>().prop_map(ValArg::Int),
+    ]
+}
+
+fn ty() -> impl Strategy<Value = Ty> {
+    prop_oneof![
+        16 => Just(Ty::Real),
+        1 => Just(Ty::Integer),
+        1 => Just(Ty::Boolean),
+        1 => Just(Ty::String),
+    ]
+}
+
+fn time() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => Just(0.0),
+        2 => -1e3..1e3f64,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(1e300),
+    ]
+}
+
+fn step_size() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        60 => Just(0.01),
+        10 => 1e-4..0.1f64,
+        1 => Just(1.0),
+        1 => Just(0.0),
+        1 => Just(-0.01),
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(1e300),
+        1 => Just(f64::MIN_POSITIVE),
+    ]
+}
+
+fn index() -> impl Strategy<Value = Option<usize>> {
+    prop_oneof![6 => any::<usize>().prop_map(Some), 1 => Just(None)]
+}
+
+fn call() -> impl Strategy<Value = Call> {
+    // NULL arrays one call in eight.
+    let nulls = (prop::bool::weighted(0.125), prop::bool::weighted(0.125));
+    prop_oneof![
+        1 => (any::<bool>(), prop_oneof![
+            Just(Cats::None),
+            prop::collection::vec(0..3usize, 1..3).prop_map(Cats::Known),
+            Just(Cats::Unknown),
+            Just(Cats::NullArray),
+            Just(Cats::NullEntry),
+        ]).prop_map(|(on, c)| Call::DebugLogging(on, c)),
+        2 => (time(), prop::option::of(time())).prop_map(|(s, e)| Call::Setup(s, e)),
+        3 => Just(Call::Enter),
+        3 => Just(Call::Exit),
+        4 => Just(Call::Boot),
+        1 => Just(Call::Terminate),
+        4 => Just(Call::Reset),
+        30 => (1..40usize).prop_map(Call::Progress),
+        8 => (ty(), prop::collection::vec(vr_arg(), 0..5), nulls).prop_map(
+            |(ty, vrs, (null_vr, null_value))| Call::Get { ty, vrs, null_vr, null_value }),
+        8 => (ty(), prop::collection::vec((vr_arg(), val_arg()), 0..4), nulls).prop_map(
+            |(ty, pairs, (null_vr, null_value))| Call::Set { ty, pairs, null_vr, null_value }),
+        2 => (prop::option::weighted(0.2, any::<usize>()), prop::bool::weighted(0.1))
+            .prop_map(|(overwrite, null_slot)| Call::GetState { overwrite, null_slot }),
+        2 => index().prop_map(Call::SetState),
+        1 => (index(), prop::bool::weighted(0.1))
+            .prop_map(|(which, null_slot)| Call::FreeState { which, null_slot }),
+        1 => (index(), prop::bool::weighted(0.1))
+            .prop_map(|(which, null_size)| Call::StateSize { which, null_size }),
+        2 => (index(), prop_oneof![4 => Just(0i8), 1 => any::<i8>()], prop::bool::weighted(0.1))
+            .prop_map(|(which, size_delta, null_buffer)| Call::Serialize { which, size_delta, null_buffer }),
+        2 => (any::<usize>(), prop_oneof![
+            3 => Just(Corruption::None),
+            1 => any::<usize>().prop_map(Corruption::Truncate),
+            2 => (any::<usize>(), 1..=255u8).prop_map(|(i, m)| Corruption::Flip(i, m)),
+            1 => Just(Corruption::Empty),
+            1 => Just(Corruption::OtherModel),
+        ], prop::option::weighted(0.2, any::<usize>()))
+            .prop_map(|(from, corruption, overwrite)| Call::DeSerialize { from, corruption, overwrite }),
+        1 => (0..4u8).prop_map(Call::Unsupported),
+        10 => (prop_oneof![
+            40 => Just(TimeArg::Exact),
+            1 => prop_oneof![Just(1.0), Just(-1.0), Just(1e-3)].prop_map(TimeArg::Off),
+            1 => Just(TimeArg::Nan),
+        ], step_size()).prop_map(|(t, h)| Call::DoStep(t, h)),
+        2 => (0..5u8, 0..5 as c_int, prop::bool::weighted(0.1))
+            .prop_map(|(function, kind, null_value)| Call::Status { function, kind, null_value }),
+    ]
+}
+
+fn kind() -> impl Strategy<Value = Kind> {
+    prop_oneof![Just(Kind::Plant), Just(Kind::Controller)]
+}
+
+fn op() -> impl Strategy<Value = Op> {
+    prop_oneof![
+        3 => (kind(), prop_oneof![8 => Just(Name::Valid), 1 => Just(Name::Empty), 1 => Just(Name::Null)],
+              prop_oneof![8 => Just(Some(true)), 1 => Just(Some(false)), 1 => Just(None)],
+              prop_oneof![8 => Just(1 as c_int), 1 => Just(0), 1 => Just(7)],
+              prop::bool::weighted(0.95), any::<bool>())
+            .prop_map(|(kind, name, right_guid, fmu_type, callbacks, logging_on)| Op::Instantiate {
+                kind, name, right_guid, fmu_type, callbacks, logging_on }),
+        1 => any::<usize>().prop_map(Op::Free),
+        60 => (any::<usize>(), call()).prop_map(|(i, c)| Op::Call(i, c)),
+        1 => (kind(), call()).prop_map(|(k, c)| Op::Null(k, c)),
+        1 => kind().prop_map(Op::Version),
+    ]
+}
+
+// ---- the oracle ----------------------------------------------------------------------------
+
+/// A snapshot the FMU holds, with the machine state and time it must restore.
+struct Saved {
+    ptr: fmi::FmuState,
+    state: State,
+    time: f64,
+}
+
+struct Bytes {
+    bytes: Vec<u8>,
+    state: State,
+    time: f64,
+}
+
+/// One live instance and what the oracle expects of it.
+struct Live {
+    raw: Raw,
+    state: State,
+    time: f64,
+    filter: Filter,
+}
+
+/// Snapshots and serialized states of one FMU (any instance of it may use them).
+#[derive(Default)]
+struct Store {
+    saved: Vec<Saved>,
+    bytes: Vec<Bytes>,
+}
+
+struct Run {
+    live: Vec<Live>,
+    stores: [Store; 2],
+    calls: usize,
+    /// How many calls returned each status, for the summary line.
+    statuses: [usize; 5],
+}
+
+fn store_index(k: Kind) -> usize {
+    match k {
+        Kind::Plant => 0,
+        Kind::Controller => 1,
+    }
+}
+
+fn fail(msg: String) -> TestCaseError {
+    TestCaseError::fail(msg)
+}
+
+/// The variable `arg` names on `k` in `state` for a call of type `ty`, and the value
+/// reference passed.
+fn resolve(k: Kind, state: State, ty: Ty, arg: VrArg) -> (Option<(usize, &'static Variable)>, Vr) {
+    let vars = k.info().variables;
+    let pick = |keep: &dyn Fn(&Variable) -> bool, j: usize| {
+        let matching: Vec<usize> = (0..vars.len()).filter(|&i| keep(&vars[i])).collect();
+        let i = match matching.len() {
+            0 => j % vars.len(),
+            n => matching[j % n],
+        };
+        (Some((i, &vars[i])), vars[i].vr)
+    };
+    match arg {
+        VrArg::Settable(j) => pick(&|v| var_ty(v) == ty && rules::settable(v, state), j),
+        VrArg::Typed(j) => pick(&|v| var_ty(v) == ty, j),
+        VrArg::Any(j) => pick(&|_| true, j),
+        VrArg::Number(vr) => (vars.iter().enumerate().find(|(_, v)| v.vr == vr), vr),
+    }
+}
+
+fn var_ty(v: &Variable) -> Ty {
+    match v.ty {
+        VarType::Real => Ty::Real,
+        VarType::Integer => Ty::Integer,
+        VarType::Boolean => Ty::Boolean,
+    }
+}
+
+/// The number to set for `arg` on `v` (as f64; integers and booleans are converted by the
+/// caller), and whether the table's range and finiteness accept it.
+fn value_for(k: Kind, v: Option<(usize, &Variable)>, arg: ValArg) -> (f64, bool) {
+    let (lo, hi) = v.map_or((None, None), |(_, v)| (v.min, v.max));
+    let start = v.map_or(1.0, |(i, _)| match k.starts()[i] {
+        Value::Real(x) => x,
+        Value::Integer(n) => f64::from(n),
+        Value::Boolean(b) => f64::from(u8::from(b)),
+    });
+    let x = match arg {
+        ValArg::Plausible(f) => {
+            let x = start * f;
+            x.clamp(lo.unwrap_or(f64::MIN), hi.unwrap_or(f64::MAX))
+        }
+        ValArg::Bound(upper) => (if upper { hi } else { lo }).unwrap_or(start),
+        ValArg::Nan => f64::NAN,
+        ValArg::Inf(neg) => {
+            if neg {
+                f64::NEG_INFINITY
+            } else {
+                f64::INFINITY
+            }
+        }
+        ValArg::Huge(neg) => {
+            if neg {
+                -1e300
+            } else {
+                1e300
+            }
+        }
+        ValArg::BelowMin => lo.map_or(-1e300, |lo| lo - 1.0),
+        ValArg::AboveMax => hi.map_or(1e300, |hi| hi + 1.0),
+        ValArg::Int(n) => f64::from(n),
+    };
+    let ok = x.is_finite() && lo.is_none_or(|lo| x >= lo) && hi.is_none_or(|hi| x <= hi);
+    (x, ok)
+}
+
+impl Run {
+    fn check_log(
+        lines: Vec<Line>,
+        filter: &Filter,
+        f: Function,
+        s: Status,
+    ) -> Result<(), TestCaseError> {
+        let expected = s != Status::Ok && filter.enabled(Category::of(s));
+        let prefix = format!("{}: ", f.c_name());
+        match (expected, lines.as_slice()) {
+            (false, []) => Ok(()),
+            (true, [line])
+                if line.message.starts_with(&prefix)
+                    && status(line.status) == Some(s)
+                    && line.category == Category::of(s).name() =>
+            {
+                Ok(())
+            }
+            _ => Err(fail(format!(
+                "{} returned {s:?}: expected {} log line(s), got {lines:?}",
+                f.c_name(),
+                u8::from(expected)
+            ))),
+        }
+    }
+
+    /// Checks one call's status against the expected ones, its log line, and applies the
+    /// transition: `legal` is whether the table allows `f` in the state, `valid` whether
+    /// the arguments are acceptable, and `model` the statuses the model may add for a legal
+    /// call with valid arguments (`[Ok]` when it has no say).
+    fn judge(
+        &mut self,
+        i: usize,
+        f: Function,
+        raw_status: c_int,
+        valid: bool,
+        model: &[Status],
+    ) -> Result<Status, TestCaseError> {
+        self.calls += 1;
+        let live = &mut self.live[i];
+        let lines = live.raw.sink.take();
+        let s = status(raw_status)
+            .ok_or_else(|| fail(format!("{} returned {raw_status}", f.c_name())))?;
+        let legal = f.allowed_in().contains(live.state);
+        let allowed: &[Status] = if legal && valid {
+            model
+        } else {
+            &[Status::Error]
+        };
+        if !allowed.contains(&s) {
+            return Err(fail(format!(
+                "{} in state {:?} (legal {legal}, valid arguments {valid}) returned {s:?}, expected one of {allowed:?}; log {lines:?}",
+                f.c_name(),
+                live.state
+            )));
+        }
+        Self::check_log(lines, &live.filter, f, s)?;
+        self.statuses[s as usize] += 1;
+        if s == Status::Error {
+            live.state = State::Error;
+        }
+        Ok(s)
+    }
+
+    fn null_call(&mut self, k: Kind, call: &Call) -> Result<(), TestCaseError> {
+        let api = k.api();
+        let c = null_mut();
+        let mut x = 0.0f64;
+        let mut n: c_int = 0;
+        let mut st: fmi::FmuState = null_mut();
+        let mut size = 0usize;
+        // SAFETY: a NULL component with valid or NULL other arguments; the FMU must refuse.
+        let r = unsafe {
+            match call {
+                Call::DebugLogging(..) => (api.set_debug_logging)(c, 1, 0, null()),
+                Call::Setup(..) | Call::Boot | Call::Progress(_) => {
+                    (api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0)
+                }
+                Call::Enter => (api.enter_initialization_mode)(c),
+                Call::Exit => (api.exit_initialization_mode)(c),
+                Call::Terminate => (api.terminate)(c),
+                Call::Reset => (api.reset)(c),
+                Call::Get { .. } => (api.get_real)(c, &0, 1, &mut x),
+                Call::Set { .. } => (api.set_real)(c, &0, 1, &x),
+                Call::GetState { .. } => (api.get_fmu_state)(c, &mut st),
+                Call::SetState(_) => (api.set_fmu_state)(c, st),
+                Call::FreeState { .. } => (api.free_fmu_state)(c, &mut st),
+                Call::StateSize { .. } => (api.serialized_fmu_state_size)(c, st, &mut size),
+                Call::Serialize { .. } => (api.serialize_fmu_state)(c, st, null_mut(), 0),
+                Call::DeSerialize { .. } => (api.de_serialize_fmu_state)(c, null(), 0, &mut st),
+                Call::Unsupported(_) => (api.cancel_step)(c),
+                Call::DoStep(..) => (api.do_step)(c, 0.0, 0.01, 1),
+                Call::Status { .. } => (api.get_boolean_status)(c, 3, &mut n),
+            }
+        };
+        self.calls += 1;
+        if status(r) != Some(Status::Error) || !st.is_null() {
+            return Err(fail(format!("{call:?} on a NULL component returned {r}")));
+        }
+        // SAFETY: freeing NULL must be a no-op.
+        unsafe { (api.free_instance)(c) };
+        Ok(())
+    }
+
+    fn instantiate(&mut self, op: &Op) -> Result<(), TestCaseError> {
+        let Op::Instantiate {
+            kind,
+            name,
+            right_guid,
+            fmu_type,
+            callbacks,
+            logging_on,
+        } = *op
+        else {
+            unreachable!()
+        };
+        if self.live.len() >= POOL {
+            self.free(0);
+        }
+        let sink = Box::new(Sink::default());
+        let cb = fmi::callbacks(&sink);
+        let name_c = CString::new("fuzzed").unwrap();
+        let guid_c = CString::new(match right_guid {
+            Some(true) => kind.info().guid,
+            _ => "{not-this-fmu}",
+        })
+        .unwrap();
+        let name_p = match name {
+            Name::Valid => name_c.as_ptr(),
+            Name::Empty => c"".as_ptr(),
+            Name::Null => null(),
+        };
+        let guid_p = right_guid.map_or(null(), |_| guid_c.as_ptr());
+        let cb_p = if callbacks {
+            &*cb as *const fmi::Callbacks
+        } else {
+            null()
+        };
+        // SAFETY: every pointer is NULL or valid; the callbacks outlive the instance.
+        let c = unsafe {
+            (kind.api().instantiate)(
+                name_p,
+                fmu_type,
+                guid_p,
+                null(),
+                cb_p,
+                0,
+                c_int::from(logging_on),
+            )
+        };
+        self.calls += 1;
+        let valid = matches!(name, Name::Valid) && right_guid == Some(true) && fmu_type == 1;
+        let lines = sink.take();
+        if c.is_null() {
+            if valid && callbacks {
+                return Err(fail(format!(
+                    "valid fmi2Instantiate returned NULL: {lines:?}"
+                )));
+            }
+            // A refusal explains itself when there is a logger to explain it to.
+            let logged = lines.len() == 1 && status(lines[0].status) == Some(Status::Error);
+            if callbacks && !logged {
+                return Err(fail(format!("refused fmi2Instantiate logged {lines:?}")));
+            }
+            return Ok(());
+        }
+        let raw = Raw::from_parts(kind, c, sink, cb);
+        if !(valid && callbacks) {
+            return Err(fail(format!(
+                "invalid fmi2Instantiate {op:?} returned an instance"
+            )));
+        }
+        if !lines.is_empty() {
+            return Err(fail(format!("fmi2Instantiate logged {lines:?}")));
+        }
+        self.live.push(Live {
+            raw,
+            state: State::Instantiated,
+            time: 0.0,
+            filter: Filter::at_instantiation(logging_on),
+        });
+        Ok(())
+    }
+
+    fn free(&mut self, i: usize) {
+        if !self.live.is_empty() {
+            let i = i % self.live.len();
+            self.live.remove(i);
+            self.calls += 1;
+        }
+    }
+
+    fn run(&mut self, op: &Op) -> Result<(), TestCaseError> {
+        match op {
+            Op::Instantiate { .. } => self.instantiate(op),
+            Op::Free(i) => {
+                self.free(*i);
+                Ok(())
+            }
+            Op::Null(k, c) => self.null_call(*k, c),
+            Op::Version(k) => {
+                // SAFETY: both return static C strings.
+                let (p, v) = unsafe {
+                    (
+                        CStr::from_ptr((k.api().get_types_platform)()),
+                        CStr::from_ptr((k.api().get_version)()),
+                    )
+                };
+                self.calls += 2;
+                if p != c"default" || v != c"2.0" {
+                    return Err(fail(format!("platform {p:?}, version {v:?}")));
+                }
+                Ok(())
+            }
+            Op::Call(i, c) if !self.live.is_empty() => self.call(*i % self.live.len(), c),
+            Op::Call(..) => Ok(()),
+        }
+    }
+
+    fn call(&mut self, i: usize, call: &Call) -> Result<(), TestCaseError> {
+        let k = self.live[i].raw.kind;
+        let api = k.api();
+        let c = self.live[i].raw.c;
+        let store = store_index(k);
+        match call {
+            Call::DebugLogging(on, cats) => {
+                let names: Vec<&'static str> = match cats {
+                    Cats::Known(ix) => ix.iter().map(|&j| Category::ALL[j].name()).collect(),
+                    Cats::Unknown => vec!["logAll", "logBogus"],
+                    _ => vec![],
+                };
+                let c_names: Vec<CString> =
+                    names.iter().map(|n| CString::new(*n).unwrap()).collect();
+                let mut ptrs: Vec<Str> = c_names.iter().map(|n| n.as_ptr()).collect();
+                let (n, p) = match cats {
+                    Cats::None => (0, null()),
+                    Cats::NullArray => (2, null()),
+                    Cats::NullEntry => {
+                        ptrs = vec![c"logAll".as_ptr(), null()];
+                        (2, ptrs.as_ptr())
+                    }
+                    _ => (ptrs.len(), ptrs.as_ptr()),
+                };
+                // SAFETY: `p` is NULL or holds `n` NULL-or-valid strings.
+                let r = unsafe { (api.set_debug_logging)(c, c_int::from(*on), n, p) };
+                let valid = matches!(cats, Cats::None | Cats::Known(_));
+                if self.judge(i, Function::SetDebugLogging, r, valid, &[Status::Ok])? == Status::Ok
+                {
+                    // Success logs nothing, so the oracle's filter changes after the check.
+                    self.live[i]
+                        .filter
+                        .apply(*on, &names)
+                        .map_err(|u| fail(u.into()))?;
+                }
+            }
+            Call::Setup(start, stop) => {
+                // SAFETY: scalars only.
+                let r = unsafe {
+                    (api.setup_experiment)(
+                        c,
+                        0,
+                        0.0,
+                        *start,
+                        c_int::from(stop.is_some()),
+                        stop.unwrap_or(0.0),
+                    )
+                };
+                let valid = start.is_finite() && stop.is_none_or(|e| e >= *start);
+                if self.judge(i, Function::SetupExperiment, r, valid, &[Status::Ok])? == Status::Ok
+                {
+                    self.live[i].time = *start;
+                }
+            }
+            Call::Enter => {
+                // SAFETY: live component.
+                let r = unsafe { (api.enter_initialization_mode)(c) };
+                if self.judge(i, Function::EnterInitializationMode, r, true, &[Status::Ok])?
+                    == Status::Ok
+                {
+                    self.live[i].state = State::InitializationMode;
+                }
+            }
+            Call::Exit => {
+                // SAFETY: live component.
+                let r = unsafe { (api.exit_initialization_mode)(c) };
+                // Parameters set before may leave the plant without a trim.
+                let s = self.judge(
+                    i,
+                    Function::ExitInitializationMode,
+                    r,
+                    true,
+                    &[Status::Ok, Status::Error],
+                )?;
+                if s == Status::Ok {
+                    self.live[i].state = State::StepComplete;
+                }
+            }
+            Call::Boot => {
+                for step in [Call::Setup(0.0, None), Call::Enter, Call::Exit] {
+                    self.call(i, &step)?;
+                }
+            }
+            Call::Progress(n) => {
+                let next = match self.live[i].state {
+                    State::Instantiated => vec![Call::Boot],
+                    State::InitializationMode => vec![Call::Exit],
+                    State::StepComplete => vec![Call::DoStep(TimeArg::Exact, 0.05); *n],
+                    _ => vec![Call::Reset],
+                };
+                for c in next {
+                    self.call(i, &c)?;
+                }
+            }
+            Call::Terminate => {
+                // SAFETY: live component.
+                let r = unsafe { (api.terminate)(c) };
+                if self.judge(i, Function::Terminate, r, true, &[Status::Ok])? == Status::Ok {
+                    self.live[i].state = State::Terminated;
+                }
+            }
+            Call::Reset => {
+                // SAFETY: live component.
+                let r = unsafe { (api.reset)(c) };
+                if self.judge(i, Function::Reset, r, true, &[Status::Ok])? == Status::Ok {
+                    self.live[i].state = State::Instantiated;
+                    self.live[i].time = 0.0;
+                }
+            }
+            Call::Get {
+                ty,
+                vrs,
+                null_vr,
+                null_value,
+            } => self.get(i, *ty, vrs, *null_vr, *null_value)?,
+            Call::Set {
+                ty,
+                pairs,
+                null_vr,
+                null_value,
+            } => self.set(i, *ty, pairs, *null_vr, *null_value)?,
+            Call::GetState {
+                overwrite,
+                null_slot,
+            } => {
+                let saved = &mut self.stores[store].saved;
+                let target = overwrite
+                    .filter(|_| !saved.is_empty())
+                    .map(|j| j % saved.len());
+                let mut ptr = target.map_or(null_mut(), |j| saved[j].ptr);
+                let slot: *mut fmi::FmuState = if *null_slot { null_mut() } else { &mut ptr };
+                // SAFETY: `slot` is NULL or holds NULL or a live snapshot of this FMU.
+                let r = unsafe { (api.get_fmu_state)(c, slot) };
+                let (state, time) = (self.live[i].state, self.live[i].time);
+                if self.judge(i, Function::GetFmuState, r, !null_slot, &[Status::Ok])? == Status::Ok
+                {
+                    let saved = &mut self.stores[store].saved;
+                    match target {
+                        Some(j) if saved[j].ptr == ptr => {
+                            (saved[j].state, saved[j].time) = (state, time)
+                        }
+                        Some(_) => return Err(fail("overwriting a snapshot moved it".into())),
+                        None => saved.push(Saved { ptr, state, time }),
+                    }
+                }
+            }
+            Call::SetState(which) => {
+                let saved = &self.stores[store].saved;
+                let target = which.filter(|_| !saved.is_empty()).map(|j| j % saved.len());
+                let ptr = target.map_or(null_mut(), |j| saved[j].ptr);
+                // SAFETY: NULL or a live snapshot of this FMU.
+                let r = unsafe { (api.set_fmu_state)(c, ptr) };
+                if self.judge(i, Function::SetFmuState, r, target.is_some(), &[Status::Ok])?
+                    == Status::Ok
+                {
+                    let s = &self.stores[store].saved[target.unwrap()];
+                    (self.live[i].state, self.live[i].time) = (s.state, s.time);
+                }
+            }
+            Call::FreeState { which, null_slot } => {
+                let saved = &self.stores[store].saved;
+                let target = which.filter(|_| !saved.is_empty()).map(|j| j % saved.len());
+                let mut ptr = target.map_or(null_mut(), |j| saved[j].ptr);
+                let slot: *mut fmi::FmuState = if *null_slot { null_mut() } else { &mut ptr };
+                // SAFETY: NULL, or a slot holding NULL or a live snapshot of this FMU.
+                let r = unsafe { (api.free_fmu_state)(c, slot) };
+                if self.judge(i, Function::FreeFmuState, r, !null_slot, &[Status::Ok])?
+                    == Status::Ok
+                {
+                    if !ptr.is_null() {
+                        return Err(fail("fmi2FreeFMUstate left the slot set".into()));
+                    }
+                    if let Some(j) = target {
+                        self.stores[store].saved.remove(j);
+                    }
+                }
+            }
+            Call::StateSize { which, null_size } => {
+                let saved = &self.stores[store].saved;
+                let target = which.filter(|_| !saved.is_empty()).map(|j| j % saved.len());
+                let ptr = target.map_or(null_mut(), |j| saved[j].ptr);
+                let mut size = 0usize;
+                let p: *mut usize = if *null_size { null_mut() } else { &mut size };
+                // SAFETY: NULL or valid pointers.
+                let r = unsafe { (api.serialized_fmu_state_size)(c, ptr, p) };
+                let valid = target.is_some() && !null_size;
+                self.judge(i, Function::SerializedFmuStateSize, r, valid, &[Status::Ok])?;
+            }
+            Call::Serialize {
+                which,
+                size_delta,
+                null_buffer,
+            } => self.serialize(i, *which, *size_delta, *null_buffer)?,
+            Call::DeSerialize {
+                from,
+                corruption,
+                overwrite,
+            } => self.de_serialize(i, *from, *corruption, *overwrite)?,
+            Call::Unsupported(which) => {
+                let mut out = [0.0f64; 1];
+                // SAFETY: the arguments are valid for one element; the FMU refuses anyway.
+                let (f, r) = unsafe {
+                    match which {
+                        0 => (
+                            Function::GetDirectionalDerivative,
+                            (api.get_directional_derivative)(
+                                c,
+                                &0,
+                                1,
+                                &0,
+                                1,
+                                &1.0,
+                                out.as_mut_ptr(),
+                            ),
+                        ),
+                        1 => (
+                            Function::SetRealInputDerivatives,
+                            (api.set_real_input_derivatives)(c, &1, 1, &1, &0.0),
+                        ),
+                        2 => (
+                            Function::GetRealOutputDerivatives,
+                            (api.get_real_output_derivatives)(c, &10, 1, &1, out.as_mut_ptr()),
+                        ),
+                        _ => (Function::CancelStep, (api.cancel_step)(c)),
+                    }
+                };
+                self.judge(i, f, r, false, &[Status::Ok])?;
+            }
+            Call::DoStep(t_arg, h) => {
+                let now = self.live[i].time;
+                let t = match t_arg {
+                    TimeArg::Exact => now,
+                    TimeArg::Off(d) => now + d * now.abs().max(1.0),
+                    TimeArg::Nan => f64::NAN,
+                };
+                // SAFETY: scalars only.
+                let r = unsafe { (api.do_step)(c, t, *h, 1) };
+                let valid = matches!(t_arg, TimeArg::Exact) && h.is_finite() && *h > 0.0;
+                match self.judge(
+                    i,
+                    Function::DoStep,
+                    r,
+                    valid,
+                    &[Status::Ok, Status::Warning, Status::Discard, Status::Error],
+                )? {
+                    Status::Ok | Status::Warning => self.live[i].time = t + h,
+                    Status::Discard => self.live[i].state = State::StepFailed,
+                    _ => {}
+                }
+            }
+            Call::Status {
+                function,
+                kind,
+                null_value,
+            } => self.status(i, *function, *kind, *null_value)?,
+        }
+        Ok(())
+    }
+
+    fn get(
+        &mut self,
+        i: usize,
+        ty: Ty,
+        vrs: &[VrArg],
+        null_vr: bool,
+        null_value: bool,
+    ) -> Result<(), TestCaseError> {
+        let k = self.live[i].raw.kind;
+        let api = k.api();
+        let c = self.live[i].raw.c;
+        let state = self.live[i].state;
+        let resolved: Vec<_> = vrs.iter().map(|&a| resolve(k, state, ty, a)).collect();
+        let raw: Vec<Vr> = resolved.iter().map(|r| r.1).collect();
+        let n = raw.len();
+        let types_ok = resolved
+            .iter()
+            .all(|r| r.0.is_some_and(|(_, v)| var_ty(v) == ty));
+        let nulls_ok = n == 0 || !(null_vr || null_value);
+        let vr_p = if null_vr { null() } else { raw.as_ptr() };
+        let mut reals = vec![f64::NAN; n];
+        let mut ints: Vec<c_int> = vec![0; n];
+        let mut strs: Vec<Str> = vec![null(); n];
+        // SAFETY: every buffer is NULL or holds `n` elements.
+        let (f, r) = unsafe {
+            match ty {
+                Ty::Real => {
+                    let p = if null_value {
+                        null_mut()
+                    } else {
+                        reals.as_mut_ptr()
+                    };
+                    (Function::GetReal, (api.get_real)(c, vr_p, n, p))
+                }
+                Ty::Integer | Ty::Boolean => {
+                    let p = if null_value {
+                        null_mut()
+                    } else {
+                        ints.as_mut_ptr()
+                    };
+                    if ty == Ty::Integer {
+                        (Function::GetInteger, (api.get_integer)(c, vr_p, n, p))
+                    } else {
+                        (Function::GetBoolean, (api.get_boolean)(c, vr_p, n, p))
+                    }
+                }
+                Ty::String => {
+                    let p = if null_value {
+                        null_mut()
+                    } else {
+                        strs.as_mut_ptr()
+                    };
+                    (Function::GetString, (api.get_string)(c, vr_p, n, p))
+                }
+            }
+        };
+        let s = self.judge(i, f, r, types_ok && nulls_ok, &[Status::Ok])?;
+        if s == Status::Ok && ty == Ty::Real {
+            if let Some((vr, x)) = raw.iter().zip(&reals).find(|(_, x)| !x.is_finite()) {
+                return Err(fail(format!(
+                    "{}: fmi2GetReal of vr {vr} in state {:?} gave {x}",
+                    k.info().model_name,
+                    self.live[i].state
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    fn set(
+        &mut self,
+        i: usize,
+        ty: Ty,
+        pairs: &[(VrArg, ValArg)],
+        null_vr: bool,
+        null_value: bool,
+    ) -> Result<(), TestCaseError> {
+        let k = self.live[i].raw.kind;
+        let api = k.api();
+        let c = self.live[i].raw.c;
+        let state = self.live[i].state;
+        let mut valid = pairs.is_empty() || !(null_vr || null_value);
+        let (mut raw, mut reals, mut ints) = (Vec::new(), Vec::new(), Vec::<c_int>::new());
+        for &(a, val) in pairs {
+            let (v, vr) = resolve(k, state, ty, a);
+            let (x, in_range) = value_for(k, v, val);
+            // An Integer gets the nearest i32 (NaN as 0), judged by the number passed; a
+            // Boolean is any int.
+            let m = x.clamp(f64::from(i32::MIN), f64::from(i32::MAX)) as c_int;
+            let accepted = match ty {
+                Ty::Real => in_range,
+                Ty::Integer => value_for(k, v, ValArg::Int(m)).1,
+                Ty::Boolean => true,
+                Ty::String => false,
+            };
+            valid &=
+                accepted && v.is_some_and(|(_, v)| var_ty(v) == ty && rules::settable(v, state));
+            raw.push(vr);
+            reals.push(x);
+            ints.push(if ty == Ty::Boolean {
+                c_int::from(x != 0.0)
+            } else {
+                m
+            });
+        }
+        let n = raw.len();
+        let vr_p = if null_vr { null() } else { raw.as_ptr() };
+        let strs: Vec<Str> = vec![c"x".as_ptr(); n];
+        // SAFETY: every buffer is NULL or holds `n` elements.
+        let (f, r) = unsafe {
+            match ty {
+                Ty::Real => {
+                    let p = if null_value { null() } else { reals.as_ptr() };
+                    (Function::SetReal, (api.set_real)(c, vr_p, n, p))
+                }
+                Ty::Integer => {
+                    let p = if null_value { null() } else { ints.as_ptr() };
+                    (Function::SetInteger, (api.set_integer)(c, vr_p, n, p))
+                }
+                Ty::Boolean => {
+                    let p = if null_value { null() } else { ints.as_ptr() };
+                    (Function::SetBoolean, (api.set_boolean)(c, vr_p, n, p))
+                }
+                Ty::String => {
+                    let p = if null_value { null() } else { strs.as_ptr() };
+                    (Function::SetString, (api.set_string)(c, vr_p, n, p))
+                }
+            }
+        };
+        self.judge(i, f, r, valid, &[Status::Ok])?;
+        Ok(())
+    }
+
+    fn serialize(
+        &mut self,
+        i: usize,
+        which: Option<usize>,
+        delta: i8,
+        null_buffer: bool,
+    ) -> Result<(), TestCaseError> {
+        let k = self.live[i].raw.kind;
+        let api = k.api();
+        let c = self.live[i].raw.c;
+        let store = store_index(k);
+        let saved = &self.stores[store].saved;
+        let target = which.filter(|_| !saved.is_empty()).map(|j| j % saved.len());
+        let ptr = target.map_or(null_mut(), |j| saved[j].ptr);
+        let mut size = 0usize;
+        // SAFETY: NULL or a live snapshot; `size` lives for the call.
+        let r = unsafe { (api.serialized_fmu_state_size)(c, ptr, &mut size) };
+        if self.judge(
+            i,
+            Function::SerializedFmuStateSize,
+            r,
+            target.is_some(),
+            &[Status::Ok],
+        )? != Status::Ok
+        {
+            return Ok(());
+        }
+        let asked = size.saturating_add_signed(isize::from(delta));
+        let mut buf = vec![0u8; asked];
+        let p = if null_buffer {
+            null_mut()
+        } else {
+            buf.as_mut_ptr()
+        };
+        // SAFETY: `p` is NULL or holds `asked` bytes.
+        let r = unsafe { (api.serialize_fmu_state)(c, ptr, p, asked) };
+        let valid = asked == size && !(null_buffer && size > 0);
+        if self.judge(i, Function::SerializeFmuState, r, valid, &[Status::Ok])? == Status::Ok {
+            let s = &self.stores[store].saved[target.unwrap()];
+            let (state, time) = (s.state, s.time);
+            self.stores[store].bytes.push(Bytes {
+                bytes: buf,
+                state,
+                time,
+            });
+        }
+        Ok(())
+    }
+
+    fn de_serialize(
+        &mut self,
+        i: usize,
+        from: usize,
+        corruption: Corruption,
+        overwrite: Option<usize>,
+    ) -> Result<(), TestCaseError> {
+        let k = self.live[i].raw.kind;
+        let api = k.api();
+        let c = self.live[i].raw.c;
+        let store = store_index(k);
+        let source = match corruption {
+            Corruption::OtherModel => &self.stores[1 - store].bytes,
+            _ => &self.stores[store].bytes,
+        };
+        let Some(src) = (!source.is_empty()).then(|| &source[from % source.len()]) else {
+            return Ok(());
+        };
+        let (state, time) = (src.state, src.time);
+        let mut bytes = src.bytes.clone();
+        match corruption {
+            Corruption::Truncate(n) => bytes.truncate(n % bytes.len()),
+            Corruption::Flip(j, mask) => {
+                let j = j % bytes.len();
+                bytes[j] ^= mask;
+            }
+            Corruption::Empty => bytes.clear(),
+            Corruption::None | Corruption::OtherModel => {}
+        }
+        let saved = &self.stores[store].saved;
+        let target = overwrite
+            .filter(|_| !saved.is_empty())
+            .map(|j| j % saved.len());
+        let mut ptr = target.map_or(null_mut(), |j| saved[j].ptr);
+        // SAFETY: `bytes` is valid for its length; the slot holds NULL or a live snapshot.
+        let r = unsafe { (api.de_serialize_fmu_state)(c, bytes.as_ptr(), bytes.len(), &mut ptr) };
+        let valid = matches!(corruption, Corruption::None);
+        if self.judge(i, Function::DeSerializeFmuState, r, valid, &[Status::Ok])? == Status::Ok {
+            let saved = &mut self.stores[store].saved;
+            match target {
+                Some(j) if saved[j].ptr == ptr => (saved[j].state, saved[j].time) = (state, time),
+                Some(_) => return Err(fail("overwriting a snapshot moved it".into())),
+                None => saved.push(Saved { ptr, state, time }),
+            }
+        }
+        Ok(())
+    }
+
+    fn status(
+        &mut self,
+        i: usize,
+        function: u8,
+        kind: c_int,
+        null_value: bool,
+    ) -> Result<(), TestCaseError> {
+        const LAST_SUCCESSFUL_TIME: c_int = 2;
+        const TERMINATED: c_int = 3;
+        let api = self.live[i].raw.kind.api();
+        let c = self.live[i].raw.c;
+        let mut real = f64::NAN;
+        let mut int: c_int = -1;
+        let mut text: Str = null();
+        // SAFETY: each out pointer is NULL or valid for one element.
+        let (f, r, answers) = unsafe {
+            match function {
+                0 => (
+                    Function::GetStatus,
+                    (api.get_status)(c, kind, if null_value { null_mut() } else { &mut int }),
+                    false,
+                ),
+                1 => (
+                    Function::GetRealStatus,
+                    (api.get_real_status)(c, kind, if null_value { null_mut() } else { &mut real }),
+                    kind == LAST_SUCCESSFUL_TIME,
+                ),
+                2 => (
+                    Function::GetIntegerStatus,
+                    (api.get_integer_status)(
+                        c,
+                        kind,
+                        if null_value { null_mut() } else { &mut int },
+                    ),
+                    false,
+                ),
+                3 => (
+                    Function::GetBooleanStatus,
+                    (api.get_boolean_status)(
+                        c,
+                        kind,
+                        if null_value { null_mut() } else { &mut int },
+                    ),
+                    kind == TERMINATED,
+                ),
+                _ => (
+                    Function::GetStringStatus,
+                    (api.get_string_status)(
+                        c,
+                        kind,
+                        if null_value { null_mut() } else { &mut text },
+                    ),
+                    false,
+                ),
+            }
+        };
+        let time = self.live[i].time;
+        if self.judge(i, f, r, answers && !null_value, &[Status::Ok])? == Status::Ok {
+            let right = match f {
+                Function::GetRealStatus => real.to_bits() == time.to_bits(),
+                _ => int == 0,
+            };
+            if !right {
+                return Err(fail(format!(
+                    "{} answered {real} / {int}, time is {time}",
+                    f.c_name()
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Frees every snapshot through an instance of its FMU, then every instance.
+    fn finish(&mut self) -> Result<(), TestCaseError> {
+        for k in Kind::BOTH {
+            let saved = std::mem::take(&mut self.stores[store_index(k)].saved);
+            if saved.is_empty() {
+                continue;
+            }
+            let freer = Raw::new(k, "freer").ok_or_else(|| fail("instantiate failed".into()))?;
+            for mut s in saved {
+                // SAFETY: a live snapshot of this FMU, freed once.
+                let r = unsafe { (k.api().free_fmu_state)(freer.c, &mut s.ptr) };
+                self.calls += 1;
+                if r != 0 {
+                    return Err(fail(format!(
+                        "freeing a snapshot returned {r}: {:?}",
+                        freer.sink.take()
+                    )));
+                }
+            }
+        }
+        self.calls += self.live.len();
+        self.live.clear();
+        Ok(())
+    }
+}
+
+#[test]
+fn random_call_sequences_follow_the_state_table() {
+    let target = env_number("GHV_FUZZ_CALLS", 100_000);
+    let seed = env_number("GHV_FUZZ_SEED", 0x6876_2d66_6d69);
+    let calls = Cell::new(0usize);
+    let statuses = Cell::new([0usize; 5]);
+    let cases = target.div_ceil(SEQUENCE as u64) as u32;
+    // Rounds of `cases` sequences, each from its own seed, until the target is reached.
+    for round in 0.. {
+        if calls.get() as u64 >= target {
+            break;
+        }
+        let config = Config {
+            cases,
+            failure_persistence: None,
+            max_shrink_iters: 2_000,
+            ..Config::default()
+        };
+        let mut seed_bytes = [0u8; 32];
+        seed_bytes[..8].copy_from_slice(&seed.to_le_bytes());
+        seed_bytes[8..16].copy_from_slice(&(round as u64).to_le_bytes());
+        let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes);
+        let mut runner = TestRunner::new_with_rng(config, rng);
+        let result = runner.run(&prop::collection::vec(op(), SEQUENCE), |ops| {
+            let mut run = Run {
+                live: Vec::new(),
+                stores: [Store::default(), Store::default()],
+                calls: 0,
+                statuses: [0; 5],
+            };
+            let outcome = ops.iter().try_for_each(|op| run.run(op));
+            let finished = run.finish();
+            calls.set(calls.get() + run.calls);
+            let mut sum = statuses.get();
+            sum.iter_mut().zip(run.statuses).for_each(|(a, b)| *a += b);
+            statuses.set(sum);
+            outcome.and(finished)
+        });
+        if let Err(e) = result {
+            panic!("round {round} (seed {seed:#x}): {e}");
+        }
+    }
+    let [ok, warning, discard, error, _] = statuses.get();
+    eprintln!(
+        "{} calls in sequences of {SEQUENCE} operations (seed {seed:#x}); on instances: {ok} OK, {warning} Warning, {discard} Discard, {error} Error",
+        calls.get()
+    );
+    assert!(
+        calls.get() as u64 >= target,
+        "only {} calls made",
+        calls.get()
+    );
+}

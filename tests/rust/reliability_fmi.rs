@@ -1,0 +1,407 @@
+//! Raw C access to the project's two FMU libraries, for the reliability tests that must pass
+//! what no safe master would (NULL pointers, unknown references, calls out of order): every
+//! `fmi2*` symbol resolved from the `.so` that `cargo build --release --workspace` put beside
+//! the CLI binary, and a logger that records each line per instance.
+//!
+//! Included by the reliability test binaries with `#[path]`; each uses a part of it.
+#![allow(dead_code)]
+
+use fmi2_export::machine::Status;
+use fmi2_export::{Model, ModelInfo, Value};
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr};
+use std::path::PathBuf;
+use std::sync::{Mutex, OnceLock};
+
+pub type Component = *mut c_void;
+pub type FmuState = *mut c_void;
+pub type Str = *const c_char;
+pub type Vr = c_uint;
+
+/// `fmi2CallbackLogger` without its variadic tail: on the System V x86-64 ABI a variadic caller
+/// passes the fixed arguments as for this signature, and the export layer formats `message`
+/// itself (see `harness/src/fmu/ffi.rs`).
+pub type Logger = unsafe extern "C" fn(*mut c_void, Str, c_int, Str, Str);
+
+#[repr(C)]
+pub struct Callbacks {
+    pub logger: Option<Logger>,
+    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
+    pub component_environment: *mut c_void,
+}
+
+/// One logged line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Line {
+    pub status: c_int,
+    pub category: String,
+    pub message: String,
+}
+
+/// Where an instance's logger writes; its address is the instance's `componentEnvironment`.
+#[derive(Default)]
+pub struct Sink(pub Mutex<Vec<Line>>);
+
+impl Sink {
+    pub fn take(&self) -> Vec<Line> {
+        std::mem::take(&mut *self.0.lock().unwrap())
+    }
+}
+
+fn text(p: Str) -> String {
+    if p.is_null() {
+        return String::new();
+    }
+    // SAFETY: the FMU passes NUL-terminated strings valid during the callback.
+    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+}
+
+unsafe extern "C" fn record(env: *mut c_void, _name: Str, status: c_int, cat: Str, msg: Str) {
+    // SAFETY: `env` is the `Sink` boxed beside the instance for its whole life.
+    let sink = unsafe { &*(env as *const Sink) };
+    sink.0.lock().unwrap().push(Line {
+        status,
+        category: text(cat),
+        message: text(msg),
+    });
+}
+
+/// The callback block for `sink` (with the C allocator, which these FMUs never use).
+pub fn callbacks(sink: &Sink) -> Box<Callbacks> {
+    extern "C" {
+        fn calloc(n: usize, size: usize) -> *mut c_void;
+        fn free(p: *mut c_void);
+    }
+    Box::new(Callbacks {
+        logger: Some(record),
+        allocate_memory: Some(calloc),
+        free_memory: Some(free),
+        step_finished: None,
+        component_environment: sink as *const Sink as *mut c_void,
+    })
+}
+
+/// The status a C call returned, `None` for a value outside `fmi2Status`.
+pub fn status(s: c_int) -> Option<Status> {
+    [
+        Status::Ok,
+        Status::Warning,
+        Status::Discard,
+        Status::Error,
+        Status::Fatal,
+    ]
+    .get(usize::try_from(s).ok()?)
+    .copied()
+}
+
+type C = Component;
+type R = c_int;
+
+/// Every `fmi2*` function of the common and Co-Simulation API.
+pub struct Api {
+    pub get_types_platform: unsafe extern "C" fn() -> Str,
+    pub get_version: unsafe extern "C" fn() -> Str,
+    pub set_debug_logging: unsafe extern "C" fn(C, c_int, usize, *const Str) -> R,
+    pub instantiate:
+        unsafe extern "C" fn(Str, c_int, Str, Str, *const Callbacks, c_int, c_int) -> C,
+    pub free_instance: unsafe extern "C" fn(C),
+    pub setup_experiment: unsafe extern "C" fn(C, c_int, f64, f64, c_int, f64) -> R,
+    pub enter_initialization_mode: unsafe extern "C" fn(C) -> R,
+    pub exit_initialization_mode: unsafe extern "C" fn(C) -> R,
+    pub terminate: unsafe extern "C" fn(C) -> R,
+    pub reset: unsafe extern "C" fn(C) -> R,
+    pub get_real: unsafe extern "C" fn(C, *const Vr, usize, *mut f64) -> R,
+    pub get_integer: unsafe extern "C" fn(C, *const Vr, usize, *mut c_int) -> R,
+    pub get_boolean: unsafe extern "C" fn(C, *const Vr, usize, *mut c_int) -> R,
+    pub get_string: unsafe extern "C" fn(C, *const Vr, usize, *mut Str) -> R,
+    pub set_real: unsafe extern "C" fn(C, *const Vr, usize, *const f64) -> R,
+    pub set_integer: unsafe extern "C" fn(C, *const Vr, usize, *const c_int) -> R,
+    pub set_boolean: unsafe extern "C" fn(C, *const Vr, usize, *const c_int) -> R,
+    pub set_string: unsafe extern "C" fn(C, *const Vr, usize, *const Str) -> R,
+    pub get_fmu_state: unsafe extern "C" fn(C, *mut FmuState) -> R,
+    pub set_fmu_state: unsafe extern "C" fn(C, FmuState) -> R,
+    pub free_fmu_state: unsafe extern "C" fn(C, *mut FmuState) -> R,
+    pub serialized_fmu_state_size: unsafe extern "C" fn(C, FmuState, *mut usize) -> R,
+    pub serialize_fmu_state: unsafe extern "C" fn(C, FmuState, *mut u8, usize) -> R,
+    pub de_serialize_fmu_state: unsafe extern "C" fn(C, *const u8, usize, *mut FmuState) -> R,
+    pub get_directional_derivative:
+        unsafe extern "C" fn(C, *const Vr, usize, *const Vr, usize, *const f64, *mut f64) -> R,
+    pub set_real_input_derivatives:
+        unsafe extern "C" fn(C, *const Vr, usize, *const c_int, *const f64) -> R,
+    pub get_real_output_derivatives:
+        unsafe extern "C" fn(C, *const Vr, usize, *const c_int, *mut f64) -> R,
+    pub do_step: unsafe extern "C" fn(C, f64, f64, c_int) -> R,
+    pub cancel_step: unsafe extern "C" fn(C) -> R,
+    pub get_status: unsafe extern "C" fn(C, c_int, *mut c_int) -> R,
+    pub get_real_status: unsafe extern "C" fn(C, c_int, *mut f64) -> R,
+    pub get_integer_status: unsafe extern "C" fn(C, c_int, *mut c_int) -> R,
+    pub get_boolean_status: unsafe extern "C" fn(C, c_int, *mut c_int) -> R,
+    pub get_string_status: unsafe extern "C" fn(C, c_int, *mut Str) -> R,
+    // Dropped after every use of the pointers above: the `Api` lives in a static.
+    _lib: libloading::Library,
+}
+
+/// The library of `identifier`, beside the CLI binary cargo built for these tests.
+pub fn library_path(identifier: &str) -> PathBuf {
+    let exe = PathBuf::from(env!("CARGO_BIN_EXE_ghv-under-test"));
+    exe.with_file_name(format!("lib{identifier}.so"))
+}
+
+impl Api {
+    fn load(identifier: &str) -> Api {
+        let path = library_path(identifier);
+        // SAFETY: the project's own FMU library; its initialisers are Rust's.
+        let lib = unsafe { libloading::Library::new(&path) }.unwrap_or_else(|e| {
+            panic!(
+                "{}: {e} (run `cargo build --release --workspace` first)",
+                path.display()
+            )
+        });
+        macro_rules! sym {
+            ($name:literal) => {
+                // SAFETY: the type of each field is the FMI 2.0 signature of the name.
+                *unsafe { lib.get(concat!($name, "\0").as_bytes()) }
+                    .unwrap_or_else(|e| panic!("{}: {}: {e}", path.display(), $name))
+            };
+        }
+        Api {
+            get_types_platform: sym!("fmi2GetTypesPlatform"),
+            get_version: sym!("fmi2GetVersion"),
+            set_debug_logging: sym!("fmi2SetDebugLogging"),
+            instantiate: sym!("fmi2Instantiate"),
+            free_instance: sym!("fmi2FreeInstance"),
+            setup_experiment: sym!("fmi2SetupExperiment"),
+            enter_initialization_mode: sym!("fmi2EnterInitializationMode"),
+            exit_initialization_mode: sym!("fmi2ExitInitializationMode"),
+            terminate: sym!("fmi2Terminate"),
+            reset: sym!("fmi2Reset"),
+            get_real: sym!("fmi2GetReal"),
+            get_integer: sym!("fmi2GetInteger"),
+            get_boolean: sym!("fmi2GetBoolean"),
+            get_string: sym!("fmi2GetString"),
+            set_real: sym!("fmi2SetReal"),
+            set_integer: sym!("fmi2SetInteger"),
+            set_boolean: sym!("fmi2SetBoolean"),
+            set_string: sym!("fmi2SetString"),
+            get_fmu_state: sym!("fmi2GetFMUstate"),
+            set_fmu_state: sym!("fmi2SetFMUstate"),
+            free_fmu_state: sym!("fmi2FreeFMUstate"),
+            serialized_fmu_state_size: sym!("fmi2SerializedFMUstateSize"),
+            serialize_fmu_state: sym!("fmi2SerializeFMUstate"),
+            de_serialize_fmu_state: sym!("fmi2DeSerializeFMUstate"),
+            get_directional_derivative: sym!("fmi2GetDirectionalDerivative"),
+            set_real_input_derivatives: sym!("fmi2SetRealInputDerivatives"),
+            get_real_output_derivatives: sym!("fmi2GetRealOutputDerivatives"),
+            do_step: sym!("fmi2DoStep"),
+            cancel_step: sym!("fmi2CancelStep"),
+            get_status: sym!("fmi2GetStatus"),
+            get_real_status: sym!("fmi2GetRealStatus"),
+            get_integer_status: sym!("fmi2GetIntegerStatus"),
+            get_boolean_status: sym!("fmi2GetBooleanStatus"),
+            get_string_status: sym!("fmi2GetStringStatus"),
+            _lib: lib,
+        }
+    }
+}
+
+/// One of the project's FMUs: its library and, from its crate, the variable table and the
+/// start values the XML is generated from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Plant,
+    Controller,
+}
+
+impl Kind {
+    pub const BOTH: [Kind; 2] = [Kind::Plant, Kind::Controller];
+
+    pub fn info(self) -> &'static ModelInfo {
+        match self {
+            Kind::Plant => <ghv_plant::fmu::Plant as Model>::info(),
+            Kind::Controller => <ghv_controller::fmu::Controller as Model>::info(),
+        }
+    }
+
+    pub fn api(self) -> &'static Api {
+        static PLANT: OnceLock<Api> = OnceLock::new();
+        static CONTROLLER: OnceLock<Api> = OnceLock::new();
+        let cell = match self {
+            Kind::Plant => &PLANT,
+            Kind::Controller => &CONTROLLER,
+        };
+        cell.get_or_init(|| Api::load(self.info().model_identifier))
+    }
+
+    /// Every variable's start value, as `fmi2Instantiate` holds it.
+    pub fn starts(self) -> &'static [Value] {
+        fn of<M: Model>() -> Vec<Value> {
+            let m = M::instantiate().expect("the model instantiates");
+            M::info()
+                .variables
+                .iter()
+                .map(|v| m.get(v.vr).expect("every variable reads"))
+                .collect()
+        }
+        static PLANT: OnceLock<Vec<Value>> = OnceLock::new();
+        static CONTROLLER: OnceLock<Vec<Value>> = OnceLock::new();
+        match self {
+            Kind::Plant => PLANT.get_or_init(of::<ghv_plant::fmu::Plant>),
+            Kind::Controller => CONTROLLER.get_or_init(of::<ghv_controller::fmu::Controller>),
+        }
+    }
+
+    /// The value reference of the variable `name`.
+    pub fn vr(self, name: &str) -> Vr {
+        self.info()
+            .variables
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("{} has no variable {name}", self.info().model_name))
+            .vr
+    }
+}
+
+/// An instance made through the C API, with its logger; freed on drop.
+pub struct Raw {
+    pub kind: Kind,
+    pub c: Component,
+    pub sink: Box<Sink>,
+    _callbacks: Box<Callbacks>,
+}
+
+impl Raw {
+    /// A Co-Simulation instance with logging on; `None` if `fmi2Instantiate` returned NULL.
+    pub fn new(kind: Kind, name: &str) -> Option<Raw> {
+        let sink = Box::new(Sink::default());
+        let cb = callbacks(&sink);
+        let name = std::ffi::CString::new(name).unwrap();
+        let guid = std::ffi::CString::new(kind.info().guid).unwrap();
+        // SAFETY: valid strings and callbacks, which the returned `Raw` keeps alive.
+        let c = unsafe {
+            (kind.api().instantiate)(
+                name.as_ptr(),
+                1,
+                guid.as_ptr(),
+                c"file:///nonexistent".as_ptr(),
+                &*cb,
+                0,
+                1,
+            )
+        };
+        (!c.is_null()).then(|| Raw {
+            kind,
+            c,
+            sink,
+            _callbacks: cb,
+        })
+    }
+
+    /// Takes ownership of a component made by a test's own `fmi2Instantiate` call with `cb`,
+    /// whose environment is `sink`.
+    pub fn from_parts(kind: Kind, c: Component, sink: Box<Sink>, cb: Box<Callbacks>) -> Raw {
+        Raw {
+            kind,
+            c,
+            sink,
+            _callbacks: cb,
+        }
+    }
+
+    pub fn api(&self) -> &'static Api {
+        self.kind.api()
+    }
+
+    /// Setup at t = 0, enter and (after `init`, which may set start values) exit
+    /// initialisation, each required to return fmi2OK.
+    pub fn initialise(&mut self, init: impl FnOnce(&mut Raw)) {
+        let api = self.api();
+        // SAFETY: live component; scalars only.
+        unsafe {
+            assert_eq!((api.setup_experiment)(self.c, 0, 0.0, 0.0, 0, 0.0), 0);
+            assert_eq!((api.enter_initialization_mode)(self.c), 0);
+        }
+        init(self);
+        // SAFETY: live component.
+        let s = unsafe { (api.exit_initialization_mode)(self.c) };
+        assert_eq!(s, 0, "{:?}", self.sink.take());
+    }
+
+    pub fn get_reals(&self, vrs: &[Vr]) -> (Option<Status>, Vec<f64>) {
+        let mut out = vec![f64::NAN; vrs.len()];
+        // SAFETY: both buffers hold `vrs.len()` elements.
+        let s = unsafe { (self.api().get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        (status(s), out)
+    }
+
+    pub fn set_reals(&mut self, vrs: &[Vr], values: &[f64]) -> Option<Status> {
+        assert_eq!(vrs.len(), values.len());
+        // SAFETY: both buffers hold `vrs.len()` elements.
+        status(unsafe { (self.api().set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
+    }
+
+    pub fn set_integer(&mut self, vr: Vr, value: i32) -> Option<Status> {
+        // SAFETY: one-element buffers.
+        status(unsafe { (self.api().set_integer)(self.c, &vr, 1, &value) })
+    }
+
+    pub fn do_step(&mut self, t: f64, h: f64) -> Option<Status> {
+        // SAFETY: live component; scalars only.
+        status(unsafe { (self.api().do_step)(self.c, t, h, 1) })
+    }
+
+    pub fn get_fmu_state(&mut self) -> FmuState {
+        let mut s: FmuState = std::ptr::null_mut();
+        // SAFETY: `s` is NULL, so the FMU allocates a snapshot.
+        assert_eq!(unsafe { (self.api().get_fmu_state)(self.c, &mut s) }, 0);
+        s
+    }
+
+    pub fn set_fmu_state(&mut self, s: FmuState) -> Option<Status> {
+        // SAFETY: `s` is a live snapshot of this FMU.
+        status(unsafe { (self.api().set_fmu_state)(self.c, s) })
+    }
+
+    pub fn free_fmu_state(&mut self, mut s: FmuState) {
+        // SAFETY: `s` is a live snapshot of this FMU, freed once.
+        assert_eq!(unsafe { (self.api().free_fmu_state)(self.c, &mut s) }, 0);
+        assert!(s.is_null());
+    }
+
+    pub fn serialize(&self, s: FmuState) -> Vec<u8> {
+        let mut size = 0;
+        // SAFETY: live snapshot; `size` and the buffer live for the calls.
+        unsafe {
+            assert_eq!(
+                (self.api().serialized_fmu_state_size)(self.c, s, &mut size),
+                0
+            );
+            let mut bytes = vec![0; size];
+            let r = (self.api().serialize_fmu_state)(self.c, s, bytes.as_mut_ptr(), size);
+            assert_eq!(r, 0);
+            bytes
+        }
+    }
+
+    /// `fmi2DeSerializeFMUstate` into a new snapshot, or the status it refused with.
+    pub fn de_serialize(&mut self, bytes: &[u8]) -> Result<FmuState, Option<Status>> {
+        let mut s: FmuState = std::ptr::null_mut();
+        // SAFETY: `bytes` is valid for its length; `s` is NULL, so the FMU allocates.
+        let r = unsafe {
+            (self.api().de_serialize_fmu_state)(self.c, bytes.as_ptr(), bytes.len(), &mut s)
+        };
+        if r == 0 {
+            Ok(s)
+        } else {
+            assert!(s.is_null(), "a refused state must not be allocated");
+            Err(status(r))
+        }
+    }
+}
+
+impl Drop for Raw {
+    fn drop(&mut self) {
+        // SAFETY: live component, freed once.
+        unsafe { (self.api().free_instance)(self.c) };
+    }
+}

@@ -1,0 +1,245 @@
+//! The master on bad FMUs (issue 6, item 6), beyond `simulate.rs` and `run.rs`: a corrupted
+//! (not just truncated) archive, a file that is no zip at all, a binary that is no shared
+//! library, a GUID the binary refuses, an fmi2Discard mid-run (rows so far kept) — each one
+//! clear error line and a non-zero exit — and a fuzz of the modelDescription reader, which
+//! must answer every input with a model description or an error, never a panic.
+
+use ghv_harness::model_description::ModelDescription;
+use ghv_system_tests::{
+    assert_one_error_line, build_hold, build_lag, read_csv, run_ghv, LagVariant, LAG_XML,
+};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use std::io::Write;
+use std::path::Path;
+
+const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
+
+fn simulate(fmu: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    run_ghv(GHV, args)
+}
+
+#[test]
+fn corrupted_archive_is_one_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let mut bytes = std::fs::read(&fmu).unwrap();
+    // Damage the compressed library inside the archive, leaving its directory intact.
+    let name = b"binaries/linux64/Lag.so";
+    let at = bytes.windows(name.len()).position(|w| w == name).unwrap() + name.len();
+    for b in &mut bytes[at + 64..at + 128] {
+        *b ^= 0xa5;
+    }
+    std::fs::write(&fmu, &bytes).unwrap();
+    let out = dir.path().join("o.csv");
+    assert_one_error_line(&simulate(&fmu, &out, &[]), &["Lag.fmu"]);
+    assert!(!out.exists(), "nothing to write before the FMU is loaded");
+}
+
+#[test]
+fn a_file_that_is_no_zip_is_one_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = dir.path().join("Noise.fmu");
+    std::fs::write(
+        &fmu,
+        (0..4096u32)
+            .map(|i| (i.wrapping_mul(2654435761) >> 24) as u8)
+            .collect::<Vec<_>>(),
+    )
+    .unwrap();
+    assert_one_error_line(
+        &simulate(&fmu, &dir.path().join("o.csv"), &[]),
+        &["Noise.fmu", "zip"],
+    );
+    std::fs::write(&fmu, b"").unwrap();
+    assert_one_error_line(
+        &simulate(&fmu, &dir.path().join("o.csv"), &[]),
+        &["Noise.fmu"],
+    );
+}
+
+#[test]
+fn a_binary_that_is_no_shared_library_is_one_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = dir.path().join("Lag.fmu");
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
+    let opts = zip::write::SimpleFileOptions::default();
+    zip.start_file("modelDescription.xml", opts).unwrap();
+    zip.write_all(LAG_XML.as_bytes()).unwrap();
+    zip.start_file("binaries/linux64/Lag.so", opts).unwrap();
+    zip.write_all(b"\x7fELF but not really").unwrap();
+    zip.finish().unwrap();
+    assert_one_error_line(
+        &simulate(&fmu, &dir.path().join("o.csv"), &[]),
+        &["cannot load", "Lag.fmu"],
+    );
+}
+
+#[test]
+fn a_guid_the_binary_refuses_is_one_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let guid = LAG_XML
+        .split("guid=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap();
+    let xml = LAG_XML.replace(guid, "{00000000-0000-0000-0000-000000000000}");
+    let fmu = build_lag(
+        dir.path(),
+        &LagVariant {
+            xml: Some(xml),
+            ..Default::default()
+        },
+    );
+    assert_one_error_line(
+        &simulate(&fmu, &dir.path().join("o.csv"), &[]),
+        &["fmi2Instantiate"],
+    );
+}
+
+#[test]
+fn discard_mid_run_is_one_error_line_and_keeps_the_rows_before_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_hold(dir.path(), "Hold", -1.0, 0.5, &[("y", "output", 1.0)]);
+    let out = dir.path().join("o.csv");
+    let r = simulate(&fmu, &out, &["--t-end", "1", "--step", "0.1"]);
+    assert_one_error_line(&r, &["discarded", "t = 0.5", "discard_at reached"]);
+    let (header, rows) = read_csv(&out);
+    assert_eq!(header, ["time", "y"]);
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(times, (0..=5).map(|k| k as f64 * 0.1).collect::<Vec<_>>());
+}
+
+/// The model descriptions the reader must survive damaged versions of.
+fn corpus() -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription");
+    let mut texts: Vec<String> = ["ElasticGHV.xml", "AdaptivePIF.xml"]
+        .iter()
+        .map(|f| std::fs::read_to_string(root.join(f)).unwrap())
+        .collect();
+    texts.push(LAG_XML.to_string());
+    texts
+}
+
+/// A change to a document: at a position (taken modulo its length) delete, duplicate or
+/// insert a fragment, or truncate.
+#[derive(Debug, Clone)]
+enum Edit {
+    Delete(usize, usize),
+    Duplicate(usize, usize),
+    Insert(usize, &'static str),
+    Truncate(usize),
+    Byte(usize, u8),
+}
+
+const FRAGMENTS: &[&str] = &[
+    "<",
+    ">",
+    "/>",
+    "</ScalarVariable>",
+    "<ScalarVariable name=\"x\" valueReference=\"1\">",
+    "<Real/>",
+    "<Integer start=\"9999999999999\"/>",
+    "<Real start=\"nan\"/>",
+    "\"",
+    "=",
+    " valueReference=\"-1\"",
+    " causality=\"bogus\"",
+    " variability=\"\"",
+    "&amp;",
+    "&bogus;",
+    "<![CDATA[x]]>",
+    "<!-- c -->",
+    "<?pi?>",
+    "<Vendor><Tool x=\"1\"/></Vendor>",
+    "\u{0}",
+    "é",
+    "<fmiModelDescription fmiVersion=\"2.0\">",
+    "<ModelVariables>",
+    "</ModelVariables>",
+    "<CoSimulation modelIdentifier=\"\"/>",
+    " modelIdentifier=\"../../x\"",
+];
+
+fn edit() -> impl Strategy<Value = Edit> {
+    prop_oneof![
+        (any::<usize>(), 1..64usize).prop_map(|(a, n)| Edit::Delete(a, n)),
+        (any::<usize>(), 1..256usize).prop_map(|(a, n)| Edit::Duplicate(a, n)),
+        (any::<usize>(), prop::sample::select(FRAGMENTS)).prop_map(|(a, f)| Edit::Insert(a, f)),
+        any::<usize>().prop_map(Edit::Truncate),
+        (any::<usize>(), any::<u8>()).prop_map(|(a, b)| Edit::Byte(a, b)),
+    ]
+}
+
+fn apply(doc: &str, edits: &[Edit]) -> String {
+    let mut b = doc.as_bytes().to_vec();
+    for e in edits {
+        let at = |a: usize| if b.is_empty() { 0 } else { a % b.len() };
+        match *e {
+            Edit::Delete(a, n) => {
+                let a = at(a);
+                b.drain(a..(a + n).min(b.len()));
+            }
+            Edit::Duplicate(a, n) => {
+                let a = at(a);
+                let piece = b[a..(a + n).min(b.len())].to_vec();
+                b.splice(a..a, piece);
+            }
+            Edit::Insert(a, f) => {
+                let a = at(a);
+                b.splice(a..a, f.bytes());
+            }
+            Edit::Truncate(a) => b.truncate(at(a)),
+            Edit::Byte(a, x) => {
+                if !b.is_empty() {
+                    let a = at(a);
+                    b[a] = x;
+                }
+            }
+        }
+    }
+    String::from_utf8_lossy(&b).into_owned()
+}
+
+#[test]
+fn model_description_reader_never_panics_on_damaged_xml() {
+    let cases = std::env::var("GHV_XML_FUZZ_CASES").map_or(3000, |s| s.parse().unwrap());
+    let docs = corpus();
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]);
+    let mut runner = TestRunner::new_with_rng(config, rng);
+    let parsed = std::cell::Cell::new(0u32);
+    let strategy = (0..docs.len(), prop::collection::vec(edit(), 1..6));
+    runner
+        .run(&strategy, |(d, edits)| {
+            let text = apply(&docs[d], &edits);
+            // A panic here fails the case (and proptest shrinks it to a minimal edit list).
+            if ModelDescription::parse(&text).is_ok() {
+                parsed.set(parsed.get() + 1);
+            }
+            Ok(())
+        })
+        .unwrap();
+    // Both outcomes occur, so the edits neither always break nor never touch the documents.
+    assert!(
+        parsed.get() > 0 && parsed.get() < cases,
+        "{} of {cases} parsed",
+        parsed.get()
+    );
+    for doc in &docs {
+        ModelDescription::parse(doc).expect("the undamaged documents parse");
+    }
+}
