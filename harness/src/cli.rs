@@ -10,6 +10,7 @@ use crate::summary::Case;
 use crate::tables;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
+use std::io::{self, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -117,12 +118,28 @@ pub fn main() -> ExitCode {
         .init();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
+        // A reader that stops early (`ghv trim | head -1`) is not an error of the command.
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             // `{:#}` joins the error chain on one line.
             eprintln!("ghv: error: {}", format!("{e:#}").replace('\n', " "));
             ExitCode::FAILURE
         }
     }
+}
+
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<io::Error>()
+            .is_some_and(|io| io.kind() == io::ErrorKind::BrokenPipe)
+    })
+}
+
+/// Writes to stdout, returning the error `print!` would panic on.
+fn say(text: &str) -> io::Result<()> {
+    let mut out = io::stdout().lock();
+    out.write_all(text.as_bytes())?;
+    out.flush()
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -144,7 +161,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             plant,
             controller,
             out,
-        } => paper::run(&RunRequest {
+        } => say(&paper::run(&RunRequest {
             methods: method.methods(),
             case: Case {
                 dv,
@@ -155,19 +172,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             plant,
             controller,
             out,
-        }),
-        Command::Trim { v, h } => {
-            print!("{}", tables::trim_table(v, h)?);
-            Ok(())
-        }
-        Command::Linearize => {
-            print!("{}", tables::linearize_table()?);
-            Ok(())
-        }
+        })?)
+        .map_err(Into::into),
+        Command::Trim { v, h } => Ok(say(&tables::trim_table(v, h)?)?),
+        Command::Linearize => Ok(say(&tables::linearize_table()?)?),
         Command::Pack { out } => {
             for p in [pack::PLANT, pack::CONTROLLER] {
                 let path = p.pack_into(&out)?;
-                println!("{}", path.display());
+                say(&format!("{}\n", path.display()))?;
             }
             Ok(())
         }

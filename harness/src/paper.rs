@@ -32,7 +32,7 @@ fn open_fmu(given: Option<&Path>, packable: &pack::Packable, tmp: &Path) -> anyh
 
 /// Flies every method, writes `<out>/<M>.csv`, `summary.json` and the figures, and prints the
 /// claims table on stdout.
-pub fn run(req: &RunRequest) -> anyhow::Result<()> {
+pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     TimeGrid::new(req.case.t_end, req.case.step)?;
     plots::init_font()?;
     let tmp = tempfile::tempdir().context("creating a temporary folder")?;
@@ -104,16 +104,19 @@ pub fn run(req: &RunRequest) -> anyhow::Result<()> {
                 .map(|s| (label, (s.clone(), &f.trajectory)))
         })
         .collect();
+    let mut report = String::new();
     for (label, s) in &summary.runs {
         match &s.lost_control {
-            None => println!(
-                "{label}: flew to t = {} s in {:.1} s",
-                s.t_reached, s.wall_s
-            ),
-            Some(why) => println!("{label}: lost control: {why}"),
+            None => {
+                report += &format!(
+                    "{label}: flew to t = {} s in {:.1} s\n",
+                    s.t_reached, s.wall_s
+                )
+            }
+            Some(why) => report += &format!("{label}: lost control: {why}\n"),
         }
     }
-    print!("{}", claims::table(&claims::evaluate(&with_traj)));
-    println!("results in {}", req.out.display());
-    Ok(())
+    report += &claims::table(&claims::evaluate(&with_traj));
+    report += &format!("results in {}\n", req.out.display());
+    Ok(report)
 }

@@ -4,7 +4,7 @@
 //! - `v_err_max` = max_k |V_k − V*_k| (m/s), `h_err_max` likewise with h, h* (m): errors
 //!   against the filtered commands V*, h* (controller outputs `V_star`, `h_star`, eq. 33).
 //! - `*_err_final`: the same difference at the last sample.
-//! - `*_pct_of_step`: `*_err_max` / commanded increment (dv, dh) × 100.
+//! - `*_pct_of_step`: `*_err_max` / size of the commanded increment (|dv|, |dh|) × 100.
 //! - `*_pct_of_value`: `*_err_max` / commanded value (trim V + dv, trim h + dh) × 100.
 //! - `alpha_min_deg`, `alpha_max_deg`: extremes of α_r (plant output `alpha`) in degrees.
 //! - `eta_max[i]` = max_k |η_i|, `eta_rms[i]` = √(mean_k η_i²) for the modal coordinates η1…η3.
@@ -212,8 +212,8 @@ impl RunSummary {
             h_err_max,
             v_err_final: (last(v) - last(vs)).abs(),
             h_err_final: (last(h) - last(hs)).abs(),
-            v_err_max_pct_of_step: 100.0 * v_err_max / case.dv,
-            h_err_max_pct_of_step: 100.0 * h_err_max / case.dh,
+            v_err_max_pct_of_step: 100.0 * v_err_max / case.dv.abs(),
+            h_err_max_pct_of_step: 100.0 * h_err_max / case.dh.abs(),
             v_err_max_pct_of_value: 100.0 * v_err_max / cmd.v_cmd,
             h_err_max_pct_of_value: 100.0 * h_err_max / cmd.h_cmd,
             alpha_min_deg: alpha
