@@ -27,11 +27,12 @@ use fmi2_export::machine::{Function, State, Status};
 use fmi2_export::{rules, Value, VarType, Variable};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
+use std::collections::HashSet;
 use std::ffi::{c_int, CStr, CString};
 use std::ptr::{null, null_mut};
 
-/// Calls per generated sequence.
+/// Operations per generated sequence (an operation is zero, one or several calls).
 const SEQUENCE: usize = 200;
 /// Live instances per sequence at most; instantiating beyond frees the oldest.
 const POOL: usize = 3;
@@ -114,11 +115,17 @@ enum Call {
     Exit,
     /// Setup at 0, enter, exit: so that stepping states are reached often.
     Boot,
+    /// Setup at 0 and enter: initialisation mode, where Progress stops once.
+    SetupAndEnter,
     Terminate,
     Reset,
     /// The call the state leads to, so that sequences get deep: boot from Instantiated,
-    /// exit initialisation, `n` valid 50 ms steps from StepComplete, reset otherwise.
+    /// exit initialisation, up to `n` valid 50 ms steps from StepComplete, terminate from
+    /// StepFailed (if `n` is even), reset from Error and Terminated (if `n` is even).
     Progress(usize),
+    /// Every Real that can be set to its declared minimum or maximum, then `Progress(40)`:
+    /// for the plant full throttle and elevon, which soon leave the fits and then the domain.
+    Dive(bool),
     Get {
         ty: Ty,
         vrs: Vec<VrArg>,
@@ -263,9 +270,10 @@ fn call() -> impl Strategy<Value = Call> {
         3 => Just(Call::Enter),
         3 => Just(Call::Exit),
         4 => Just(Call::Boot),
-        1 => Just(Call::Terminate),
+        3 => Just(Call::Terminate),
         4 => Just(Call::Reset),
         30 => (1..40usize).prop_map(Call::Progress),
+        6 => any::<bool>().prop_map(Call::Dive),
         8 => (ty(), prop::collection::vec(vr_arg(), 0..5), nulls).prop_map(
             |(ty, vrs, (null_vr, null_value))| Call::Get { ty, vrs, null_vr, null_value }),
         8 => (ty(), prop::collection::vec((vr_arg(), val_arg()), 0..4), nulls).prop_map(
@@ -287,13 +295,13 @@ fn call() -> impl Strategy<Value = Call> {
             1 => Just(Corruption::OtherModel),
         ], prop::option::weighted(0.2, any::<usize>()))
             .prop_map(|(from, corruption, overwrite)| Call::DeSerialize { from, corruption, overwrite }),
-        1 => (0..4u8).prop_map(Call::Unsupported),
+        3 => (0..4u8).prop_map(Call::Unsupported),
         10 => (prop_oneof![
             40 => Just(TimeArg::Exact),
             1 => prop_oneof![Just(1.0), Just(-1.0), Just(1e-3)].prop_map(TimeArg::Off),
             1 => Just(TimeArg::Nan),
         ], step_size()).prop_map(|(t, h)| Call::DoStep(t, h)),
-        2 => (0..5u8, 0..5 as c_int, prop::bool::weighted(0.1))
+        4 => (0..5u8, 0..5 as c_int, prop::bool::weighted(0.1))
             .prop_map(|(function, kind, null_value)| Call::Status { function, kind, null_value }),
     ]
 }
@@ -353,6 +361,8 @@ struct Run {
     calls: usize,
     /// How many calls returned each status, for the summary line.
     statuses: [usize; 5],
+    /// Every (function, state as its index in `State::ALL`) pair judged.
+    covered: HashSet<(&'static str, usize)>,
 }
 
 fn store_index(k: Kind) -> usize {
@@ -490,6 +500,7 @@ impl Run {
         }
         Self::check_log(lines, &live.filter, f, s)?;
         self.statuses[s as usize] += 1;
+        self.covered.insert((f.c_name(), live.state as usize));
         if s == Status::Error {
             live.state = State::Error;
         }
@@ -507,9 +518,11 @@ impl Run {
         let r = unsafe {
             match call {
                 Call::DebugLogging(..) => (api.set_debug_logging)(c, 1, 0, null()),
-                Call::Setup(..) | Call::Boot | Call::Progress(_) => {
-                    (api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0)
-                }
+                Call::Setup(..)
+                | Call::Boot
+                | Call::SetupAndEnter
+                | Call::Progress(_)
+                | Call::Dive(_) => (api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0),
                 Call::Enter => (api.enter_initialization_mode)(c),
                 Call::Exit => (api.exit_initialization_mode)(c),
                 Call::Terminate => (api.terminate)(c),
@@ -730,20 +743,58 @@ impl Run {
                 }
             }
             Call::Boot => {
-                for step in [Call::Setup(0.0, None), Call::Enter, Call::Exit] {
-                    self.call(i, &step)?;
-                }
+                self.call(i, &Call::SetupAndEnter)?;
+                self.call(i, &Call::Exit)?;
+            }
+            Call::SetupAndEnter => {
+                self.call(i, &Call::Setup(0.0, None))?;
+                self.call(i, &Call::Enter)?;
             }
             Call::Progress(n) => {
-                let next = match self.live[i].state {
-                    State::Instantiated => vec![Call::Boot],
-                    State::InitializationMode => vec![Call::Exit],
-                    State::StepComplete => vec![Call::DoStep(TimeArg::Exact, 0.05); *n],
-                    _ => vec![Call::Reset],
-                };
-                for c in next {
-                    self.call(i, &c)?;
+                let state = self.live[i].state;
+                // Odd n leaves StepFailed and Terminated alone, so that more calls meet them.
+                if n % 2 == 1 && matches!(state, State::StepFailed | State::Terminated) {
+                    return Ok(());
                 }
+                let next = match state {
+                    State::Instantiated => Call::SetupAndEnter,
+                    State::InitializationMode => Call::Exit,
+                    State::StepComplete => Call::DoStep(TimeArg::Exact, 0.05),
+                    State::StepFailed => Call::Terminate,
+                    _ => Call::Reset,
+                };
+                let repeat = if matches!(next, Call::DoStep(..)) {
+                    *n
+                } else {
+                    1
+                };
+                // Steps stop where the instance leaves StepComplete (a discard, say), so that
+                // the next operations meet the new state.
+                for _ in 0..repeat {
+                    self.call(i, &next)?;
+                    if self.live[i].state != State::StepComplete {
+                        break;
+                    }
+                }
+            }
+            Call::Dive(upper) => {
+                let settable = k
+                    .info()
+                    .variables
+                    .iter()
+                    .filter(|v| v.ty == VarType::Real && rules::settable(v, self.live[i].state))
+                    .count();
+                let pairs = (0..settable.max(1))
+                    .map(|j| (VrArg::Settable(j), ValArg::Bound(*upper)))
+                    .collect();
+                let set = Call::Set {
+                    ty: Ty::Real,
+                    pairs,
+                    null_vr: false,
+                    null_value: false,
+                };
+                self.call(i, &set)?;
+                self.call(i, &Call::Progress(40))?;
             }
             Call::Terminate => {
                 // SAFETY: live component.
@@ -1244,7 +1295,9 @@ fn random_call_sequences_follow_the_state_table() {
     let seed = env_number("GHV_FUZZ_SEED", 0x6876_2d66_6d69);
     let calls = Cell::new(0usize);
     let statuses = Cell::new([0usize; 5]);
-    let cases = target.div_ceil(SEQUENCE as u64) as u32;
+    let covered = RefCell::new(HashSet::new());
+    // Small rounds (a sequence makes a few hundred calls), so the total ends near the target.
+    let cases = target.div_ceil(4 * SEQUENCE as u64) as u32;
     // Rounds of `cases` sequences, each from its own seed, until the target is reached.
     for round in 0.. {
         if calls.get() as u64 >= target {
@@ -1262,18 +1315,14 @@ fn random_call_sequences_follow_the_state_table() {
         let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes);
         let mut runner = TestRunner::new_with_rng(config, rng);
         let result = runner.run(&prop::collection::vec(op(), SEQUENCE), |ops| {
-            let mut run = Run {
-                live: Vec::new(),
-                stores: [Store::default(), Store::default()],
-                calls: 0,
-                statuses: [0; 5],
-            };
+            let mut run = Run::new();
             let outcome = ops.iter().try_for_each(|op| run.run(op));
             let finished = run.finish();
             calls.set(calls.get() + run.calls);
             let mut sum = statuses.get();
             sum.iter_mut().zip(run.statuses).for_each(|(a, b)| *a += b);
             statuses.set(sum);
+            covered.borrow_mut().extend(run.covered);
             outcome.and(finished)
         });
         if let Err(e) = result {
@@ -1290,4 +1339,151 @@ fn random_call_sequences_follow_the_state_table() {
         "only {} calls made",
         calls.get()
     );
+    eprintln!(
+        "(function, state) pairs met: {} (every_function_in_every_state covers all)",
+        covered.into_inner().len()
+    );
+}
+
+/// One call of every function with an instance (valid arguments where there are any).
+fn probes() -> Vec<Call> {
+    let get = |ty| Call::Get {
+        ty,
+        vrs: vec![VrArg::Typed(0)],
+        null_vr: false,
+        null_value: false,
+    };
+    let set = |ty| Call::Set {
+        ty,
+        pairs: vec![(VrArg::Settable(0), ValArg::Plausible(1.0))],
+        null_vr: false,
+        null_value: false,
+    };
+    let mut calls = vec![
+        Call::DebugLogging(true, Cats::None),
+        Call::Setup(0.0, None),
+        Call::Enter,
+        Call::Exit,
+        Call::Terminate,
+        Call::Reset,
+        Call::GetState {
+            overwrite: None,
+            null_slot: false,
+        },
+        Call::SetState(Some(0)),
+        Call::FreeState {
+            which: Some(0),
+            null_slot: false,
+        },
+        Call::StateSize {
+            which: Some(0),
+            null_size: false,
+        },
+        Call::Serialize {
+            which: Some(0),
+            size_delta: 0,
+            null_buffer: false,
+        },
+        Call::DeSerialize {
+            from: 0,
+            corruption: Corruption::None,
+            overwrite: None,
+        },
+        Call::DoStep(TimeArg::Exact, 0.01),
+    ];
+    for ty in [Ty::Real, Ty::Integer, Ty::Boolean, Ty::String] {
+        calls.push(get(ty));
+        calls.push(set(ty));
+    }
+    calls.extend((0..4).map(Call::Unsupported));
+    calls.extend((0..5).map(|function| Call::Status {
+        function,
+        kind: if function == 1 { 2 } else { 3 },
+        null_value: false,
+    }));
+    calls
+}
+
+impl Run {
+    fn new() -> Run {
+        Run {
+            live: Vec::new(),
+            stores: [Store::default(), Store::default()],
+            calls: 0,
+            statuses: [0; 5],
+            covered: HashSet::new(),
+        }
+    }
+
+    /// Drives the newest instance from Instantiated into `target` through legal calls;
+    /// false if the model cannot get there (only the plant ever discards a step).
+    fn drive_to(&mut self, target: State) -> Result<bool, TestCaseError> {
+        let i = self.live.len() - 1;
+        let path: &[Call] = match target {
+            State::Instantiated => &[],
+            State::InitializationMode => &[Call::SetupAndEnter],
+            State::StepComplete => &[Call::Boot],
+            State::Terminated => &[Call::Boot, Call::Terminate],
+            State::Error => &[Call::Boot, Call::Unsupported(3)],
+            // Full throttle and elevon, then steps (odd n: Progress stops at a discard).
+            State::StepFailed => &[Call::Boot, Call::Dive(true), Call::Progress(999)],
+            State::Fatal => return Ok(false),
+        };
+        for c in path {
+            self.call(i, c)?;
+        }
+        Ok(self.live[i].state == target)
+    }
+}
+
+#[test]
+fn every_function_in_every_state_follows_the_table() {
+    let mut run = Run::new();
+    let mut reached = HashSet::new();
+    for k in Kind::BOTH {
+        for &target in &State::ALL {
+            for probe in probes() {
+                let make = Op::Instantiate {
+                    kind: k,
+                    name: Name::Valid,
+                    right_guid: Some(true),
+                    fmu_type: 1,
+                    callbacks: true,
+                    logging_on: true,
+                };
+                run.run(&make).unwrap();
+                // A snapshot and its bytes for the FMU-state probes.
+                let i = run.live.len() - 1;
+                if run.drive_to(target).unwrap() {
+                    reached.insert((k.info().model_name, target as usize));
+                    let keep = run.live[i].state;
+                    run.call(
+                        i,
+                        &Call::GetState {
+                            overwrite: None,
+                            null_slot: false,
+                        },
+                    )
+                    .unwrap();
+                    run.call(
+                        i,
+                        &Call::Serialize {
+                            which: Some(0),
+                            size_delta: 0,
+                            null_buffer: false,
+                        },
+                    )
+                    .unwrap();
+                    assert_eq!(run.live[i].state, keep);
+                    run.call(i, &probe)
+                        .unwrap_or_else(|e| panic!("{k:?} in {target:?}: {e}"));
+                }
+                run.finish().unwrap();
+            }
+        }
+    }
+    // Fatal needs a panic, which neither model has; the plant alone ever discards a step.
+    assert_eq!(reached.len(), 2 * (State::ALL.len() - 1) - 1, "{reached:?}");
+    let functions: HashSet<&str> = run.covered.iter().map(|(f, _)| *f).collect();
+    assert_eq!(functions.len(), 30, "{functions:?}");
 }
