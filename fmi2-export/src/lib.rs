@@ -33,6 +33,8 @@
 //! - [`logging`]: categories `logStatusError`, `logStatusWarning`, `logAll` and the
 //!   `fmi2SetDebugLogging` filter.
 //! - [`envelope`]: the checked byte format of serialized FMU states.
+//!
+//! Both FMUs write their variable tables with [`table`]'s builders and [`variable_table!`].
 
 pub mod description;
 pub mod envelope;
@@ -42,9 +44,11 @@ pub mod machine;
 pub mod model;
 pub mod rules;
 pub mod slave;
+pub mod table;
 mod units;
 
 pub use model::*;
+pub use table::{check_start_values, check_table};
 
 /// The raw FMI 2.0 C types the exported symbols use.
 pub use fmi_sys::fmi2 as sys;

@@ -12,91 +12,10 @@ use crate::state::{
     ALPHA, ELEVON, ETA, ETA_DOT, GAMMA, H, N_INPUT, N_STATE, Q, STATE_NAMES, THROTTLE, V,
 };
 use crate::trim::{trim, Trim};
-use fmi2_export::{
-    Causality, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef, Variability, Variable,
-};
+use fmi2_export::table::{calculated_parameter, input, output, parameter};
+use fmi2_export::VarType::Real;
+use fmi2_export::{Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
 use serde::{Deserialize, Serialize};
-
-// Inputs.
-pub const VR_THROTTLE: ValueRef = 1;
-pub const VR_ELEVON: ValueRef = 2;
-// Outputs: the states.
-pub const VR_V: ValueRef = 10;
-pub const VR_GAMMA: ValueRef = 11;
-pub const VR_H: ValueRef = 12;
-pub const VR_ALPHA: ValueRef = 13;
-pub const VR_Q: ValueRef = 14;
-pub const VR_ETA1: ValueRef = 15;
-pub const VR_ETA2: ValueRef = 16;
-pub const VR_ETA3: ValueRef = 17;
-pub const VR_ETA1_DOT: ValueRef = 18;
-pub const VR_ETA2_DOT: ValueRef = 19;
-pub const VR_ETA3_DOT: ValueRef = 20;
-// Outputs: eq. (2) and (4).
-pub const VR_ALPHA_EFF: ValueRef = 30;
-pub const VR_ELEVON_EFF: ValueRef = 31;
-pub const VR_FORE_BODY_DEFORMATION: ValueRef = 32;
-pub const VR_AFT_BODY_DEFORMATION: ValueRef = 33;
-pub const VR_MACH: ValueRef = 34;
-pub const VR_QBAR: ValueRef = 35;
-pub const VR_L: ValueRef = 36;
-pub const VR_D: ValueRef = 37;
-pub const VR_T: ValueRef = 38;
-pub const VR_MY: ValueRef = 39;
-pub const VR_P: ValueRef = 40;
-// Flight condition and integration.
-pub const VR_V0: ValueRef = 100;
-pub const VR_H0: ValueRef = 101;
-pub const VR_GAMMA0: ValueRef = 102;
-pub const VR_MAX_STEP: ValueRef = 103;
-// The trim found at initialisation.
-pub const VR_TRIM_THROTTLE: ValueRef = 200;
-pub const VR_TRIM_ELEVON: ValueRef = 201;
-pub const VR_TRIM_ALPHA: ValueRef = 202;
-// Model constants of params.json.
-pub const VR_MU: ValueRef = 300;
-pub const VR_R_E: ValueRef = 301;
-pub const VR_M: ValueRef = 302;
-pub const VR_IYY: ValueRef = 303;
-pub const VR_CBAR: ValueRef = 304;
-pub const VR_ZT: ValueRef = 305;
-pub const VR_L_BEAM: ValueRef = 306;
-pub const VR_S: ValueRef = 307;
-pub const VR_MACH_REF: ValueRef = 308;
-pub const VR_CL0: ValueRef = 309;
-pub const VR_CL_A: ValueRef = 310;
-pub const VR_CL_DE: ValueRef = 311;
-pub const VR_CL_M: ValueRef = 312;
-pub const VR_CD0: ValueRef = 313;
-pub const VR_CD_A: ValueRef = 314;
-pub const VR_CD_A2: ValueRef = 315;
-pub const VR_CD_DE: ValueRef = 316;
-pub const VR_CD_DE2: ValueRef = 317;
-pub const VR_CD_M: ValueRef = 318;
-pub const VR_CT_C1: ValueRef = 319;
-pub const VR_CT_C2: ValueRef = 320;
-pub const VR_CT_C3: ValueRef = 321;
-pub const VR_CT_C4: ValueRef = 322;
-pub const VR_CT_C5: ValueRef = 323;
-pub const VR_CT_C6: ValueRef = 324;
-pub const VR_CT_C7: ValueRef = 325;
-pub const VR_CT_C8: ValueRef = 326;
-pub const VR_K_T: ValueRef = 327;
-pub const VR_CT_M: ValueRef = 328;
-pub const VR_CM0: ValueRef = 329;
-pub const VR_CM_A: ValueRef = 330;
-pub const VR_CM_A2: ValueRef = 331;
-pub const VR_CM_DE: ValueRef = 332;
-pub const VR_C_PDE: ValueRef = 333;
-pub const VR_K_N: ValueRef = 334;
-pub const VR_K_TAIL: ValueRef = 335;
-pub const VR_MGEN_FRAC: ValueRef = 336;
-pub const VR_OMEGA1: ValueRef = 337;
-pub const VR_OMEGA2: ValueRef = 338;
-pub const VR_OMEGA3: ValueRef = 339;
-pub const VR_ZETA1: ValueRef = 340;
-pub const VR_ZETA2: ValueRef = 341;
-pub const VR_ZETA3: ValueRef = 342;
 
 /// The paper's initial condition (Section VII): Mach 10 at 30 km, level.
 const V0_DEFAULT_MPS: f64 = 3026.0;
@@ -104,367 +23,100 @@ const H0_DEFAULT_M: f64 = 30_000.0;
 /// The RK4 sub-step cap of interfaces §1 (s).
 const MAX_STEP_DEFAULT_S: f64 = 1e-3;
 
-const fn input(
-    name: &'static str,
-    vr: ValueRef,
-    unit: Option<&'static str>,
-    description: &'static str,
-) -> Variable {
-    Variable {
-        unit,
-        ..Variable::real(
-            name,
-            vr,
-            Causality::Input,
-            Variability::Continuous,
-            description,
-        )
-    }
+fmi2_export::variable_table! {
+    /// Every variable of `ElasticGHV`; the single source of `modelDescription/ElasticGHV.xml`.
+    pub static VARIABLES;
+    // Inputs.
+    VR_THROTTLE = 1 => input("throttle", Real, "δ_T, throttle setting, eq. (2); start = trim")
+        .range(THROTTLE_MIN, THROTTLE_MAX);
+    VR_ELEVON = 2 => input("elevon", Real, "δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); start = trim")
+        .angle()
+        .range(-ELEVON_MAX_RAD, ELEVON_MAX_RAD);
+    // Outputs: the states.
+    VR_V = 10 => output("V", Real, "V, speed, eq. (1)").unit("m/s");
+    VR_GAMMA = 11 => output("gamma", Real, "γ, flight-path angle, eq. (1)").angle();
+    VR_H = 12 => output("h", Real, "h, altitude, eq. (1)").unit("m");
+    VR_ALPHA = 13 => output("alpha", Real, "α_r, rigid angle of attack, eq. (1)").angle();
+    VR_Q = 14 => output("q", Real, "q, pitch rate, eq. (1)").unit("rad/s").display_unit("deg/s");
+    VR_ETA1 = 15 => output("eta1", Real, "η_1, first bending mode amplitude (hinge displacement), eq. (3)").unit("m");
+    VR_ETA2 = 16 => output("eta2", Real, "η_2, second bending mode amplitude (hinge displacement), eq. (3)").unit("m");
+    VR_ETA3 = 17 => output("eta3", Real, "η_3, third bending mode amplitude (hinge displacement), eq. (3)").unit("m");
+    VR_ETA1_DOT = 18 => output("eta1_dot", Real, "dη_1/dt, eq. (3)").unit("m/s");
+    VR_ETA2_DOT = 19 => output("eta2_dot", Real, "dη_2/dt, eq. (3)").unit("m/s");
+    VR_ETA3_DOT = 20 => output("eta3_dot", Real, "dη_3/dt, eq. (3)").unit("m/s");
+    // Outputs: eq. (2) and (4).
+    VR_ALPHA_EFF = 30 => output("alpha_eff", Real, "α = α_r + Σ τ_n,i η_i, effective angle of attack, eq. (4)").angle();
+    VR_ELEVON_EFF = 31 => output("elevon_eff", Real, "δ_e = δ_e,r + Σ τ_t,i η_i, effective elevon deflection, eq. (4)").angle();
+    VR_FORE_BODY_DEFORMATION = 32 => output("fore_body_deformation", Real, "Σ τ_n,i η_i, elastic angle of attack, eq. (4)").angle();
+    VR_AFT_BODY_DEFORMATION = 33 => output("aft_body_deformation", Real, "Σ τ_t,i η_i, elastic elevon deflection, eq. (4)").angle();
+    VR_MACH = 34 => output("Mach", Real, "Ma = V/a(h), US-76 speed of sound, eq. (2)");
+    VR_QBAR = 35 => output("qbar", Real, "q̄ = ½ρV², dynamic pressure, eq. (2)").unit("Pa");
+    VR_L = 36 => output("L", Real, "L = q̄ S C_L, lift, eq. (2)").unit("N");
+    VR_D = 37 => output("D", Real, "D = q̄ S C_D, drag, eq. (2)").unit("N");
+    VR_T = 38 => output("T", Real, "T = q̄ S C_T, thrust, eq. (2)").unit("N");
+    VR_MY = 39 => output("My", Real, "M_y = q̄ S c̄ C_M + z_T T, pitching moment, eq. (2)").unit("N*m");
+    VR_P = 40 => output("P", Real, "P = q̄ S C_Pδ (α + δ_e), normal force at the elevon hinge, eq. (3)").unit("N");
+    // Flight condition and integration.
+    VR_V0 = 100 => parameter("V0", Real, "initial speed; the plant starts at its trim there").unit("m/s");
+    VR_H0 = 101 => parameter("h0", Real, "initial altitude; the plant starts at its trim there").unit("m");
+    VR_GAMMA0 = 102 => parameter("gamma0", Real, "initial flight-path angle; the plant starts at its trim there").angle();
+    VR_MAX_STEP = 103 => parameter("max_step", Real, "largest RK4 sub-step inside one communication step").unit("s");
+    // The trim found at initialisation.
+    VR_TRIM_THROTTLE = 200 => calculated_parameter("trim_throttle", Real, "δ_T of the trim at (V0, h0, gamma0)");
+    VR_TRIM_ELEVON = 201 => calculated_parameter("trim_elevon", Real, "δ_e,r of the trim at (V0, h0, gamma0)").angle();
+    VR_TRIM_ALPHA = 202 => calculated_parameter("trim_alpha", Real, "α_r of the trim at (V0, h0, gamma0)").angle();
+    // Model constants of params.json.
+    VR_MU = 300 => parameter("mu", Real, "μ, gravitational parameter, eq. (1)").unit("m^3/s^2");
+    VR_R_E = 301 => parameter("R_E", Real, "R_E, Earth radius in r = h + R_E, eq. (1)").unit("m");
+    VR_M = 302 => parameter("m", Real, "m, vehicle mass, eq. (1)").unit("kg");
+    VR_IYY = 303 => parameter("Iyy", Real, "I_y, pitch moment of inertia, eq. (1)").unit("kg*m^2");
+    VR_CBAR = 304 => parameter("cbar", Real, "c̄, mean aerodynamic chord, eq. (2)").unit("m");
+    VR_ZT = 305 => parameter("zT", Real, "z_T, thrust moment arm").unit("m");
+    VR_L_BEAM = 306 => parameter("L_beam", Real, "L, length of the free-free beam of eq. (3)").unit("m");
+    VR_S = 307 => parameter("S", Real, "S, reference area, eq. (2)").unit("m^2");
+    VR_MACH_REF = 308 => parameter("Mach_ref", Real, "reference Mach of ΔM = Ma − Mach_ref");
+    VR_CL0 = 309 => parameter("CL0", Real, "C_L0 of C_L, eq. (2)");
+    VR_CL_A = 310 => parameter("CL_a", Real, "C_Lα of C_L, eq. (2)").unit("1/rad");
+    VR_CL_DE = 311 => parameter("CL_de", Real, "C_Lδ of C_L, eq. (2)").unit("1/rad");
+    VR_CL_M = 312 => parameter("CL_M", Real, "C_LM of C_L, eq. (2)").unit("1/Mach");
+    VR_CD0 = 313 => parameter("CD0", Real, "C_D0 of C_D, eq. (2)");
+    VR_CD_A = 314 => parameter("CD_a", Real, "C_Dα of C_D, eq. (2)").unit("1/rad");
+    VR_CD_A2 = 315 => parameter("CD_a2", Real, "C_Dα2 of C_D, eq. (2)").unit("1/rad^2");
+    VR_CD_DE = 316 => parameter("CD_de", Real, "C_Dδ of C_D, eq. (2)").unit("1/rad");
+    VR_CD_DE2 = 317 => parameter("CD_de2", Real, "C_Dδ2 of C_D, eq. (2)").unit("1/rad^2");
+    VR_CD_M = 318 => parameter("CD_M", Real, "C_DM of C_D, eq. (2)").unit("1/Mach");
+    VR_CT_C1 = 319 => parameter("CT_c1", Real, "c1 (α³ δ_T) of C_T, eq. (2)");
+    VR_CT_C2 = 320 => parameter("CT_c2", Real, "c2 (α³) of C_T, eq. (2)");
+    VR_CT_C3 = 321 => parameter("CT_c3", Real, "c3 (α² δ_T) of C_T, eq. (2)");
+    VR_CT_C4 = 322 => parameter("CT_c4", Real, "c4 (α²) of C_T, eq. (2)");
+    VR_CT_C5 = 323 => parameter("CT_c5", Real, "c5 (α δ_T) of C_T, eq. (2)");
+    VR_CT_C6 = 324 => parameter("CT_c6", Real, "c6 (α) of C_T, eq. (2)");
+    VR_CT_C7 = 325 => parameter("CT_c7", Real, "c7 (δ_T) of C_T, eq. (2)");
+    VR_CT_C8 = 326 => parameter("CT_c8", Real, "c8 (constant) of C_T, eq. (2)");
+    VR_K_T = 327 => parameter("k_T", Real, "k_T, scale of the throttle-dependent part of C_T, eq. (2)");
+    VR_CT_M = 328 => parameter("CT_M", Real, "C_TM of C_T, eq. (2)").unit("1/Mach");
+    VR_CM0 = 329 => parameter("CM0", Real, "C_M0 of C_M, eq. (2)");
+    VR_CM_A = 330 => parameter("CM_a", Real, "C_Mα of C_M, eq. (2)").unit("1/rad");
+    VR_CM_A2 = 331 => parameter("CM_a2", Real, "C_Mα2 of C_M, eq. (2)").unit("1/rad^2");
+    VR_CM_DE = 332 => parameter("CM_de", Real, "C_Mδ of C_M, eq. (2)").unit("1/rad");
+    VR_C_PDE = 333 => parameter("C_Pde", Real, "C_Pδ, hinge normal-force slope of P, eq. (3)").unit("1/rad");
+    VR_K_N = 334 => parameter("k_n", Real, "k_n: τ_n,i = k_n φ̃_i'(0), eq. (4)");
+    VR_K_TAIL = 335 => parameter("k_t", Real, "k_t: τ_t,i = −k_t φ̃_i'(L), eq. (4)");
+    VR_MGEN_FRAC = 336 => parameter("Mgen_frac", Real, "M_i/m, generalized modal mass fraction, eq. (3)");
+    VR_OMEGA1 = 337 => parameter("omega1", Real, "ω_1, in-vacuo frequency of mode 1, eq. (3)").unit("rad/s");
+    VR_OMEGA2 = 338 => parameter("omega2", Real, "ω_2, in-vacuo frequency of mode 2, eq. (3)").unit("rad/s");
+    VR_OMEGA3 = 339 => parameter("omega3", Real, "ω_3, in-vacuo frequency of mode 3, eq. (3)").unit("rad/s");
+    VR_ZETA1 = 340 => parameter("zeta1", Real, "ζ_1, damping ratio of mode 1, eq. (3)");
+    VR_ZETA2 = 341 => parameter("zeta2", Real, "ζ_2, damping ratio of mode 2, eq. (3)");
+    VR_ZETA3 = 342 => parameter("zeta3", Real, "ζ_3, damping ratio of mode 3, eq. (3)");
 }
-
-const fn output(
-    name: &'static str,
-    vr: ValueRef,
-    unit: Option<&'static str>,
-    description: &'static str,
-) -> Variable {
-    Variable {
-        unit,
-        ..Variable::real(
-            name,
-            vr,
-            Causality::Output,
-            Variability::Continuous,
-            description,
-        )
-    }
-}
-
-const fn angle(v: Variable) -> Variable {
-    Variable {
-        unit: Some("rad"),
-        display_unit: Some("deg"),
-        ..v
-    }
-}
-
-const fn parameter(
-    name: &'static str,
-    vr: ValueRef,
-    unit: Option<&'static str>,
-    description: &'static str,
-) -> Variable {
-    Variable {
-        unit,
-        ..Variable::real(
-            name,
-            vr,
-            Causality::Parameter,
-            Variability::Fixed,
-            description,
-        )
-    }
-}
-
-const fn calculated(
-    name: &'static str,
-    vr: ValueRef,
-    unit: Option<&'static str>,
-    description: &'static str,
-) -> Variable {
-    Variable {
-        unit,
-        ..Variable::real(
-            name,
-            vr,
-            Causality::CalculatedParameter,
-            Variability::Fixed,
-            description,
-        )
-    }
-}
-
-const M: Option<&str> = Some("m");
-const MPS: Option<&str> = Some("m/s");
-const PER_RAD: Option<&str> = Some("1/rad");
-const PER_RAD2: Option<&str> = Some("1/rad^2");
-const PER_MACH: Option<&str> = Some("1/Mach");
-
-/// Every variable of `ElasticGHV`; the single source of `modelDescription/ElasticGHV.xml`.
-pub static VARIABLES: [Variable; 74] = [
-    Variable {
-        min: Some(THROTTLE_MIN),
-        max: Some(THROTTLE_MAX),
-        ..input(
-            "throttle",
-            VR_THROTTLE,
-            None,
-            "δ_T, throttle setting, eq. (2); start = trim",
-        )
-    },
-    Variable {
-        min: Some(-ELEVON_MAX_RAD),
-        max: Some(ELEVON_MAX_RAD),
-        ..angle(input(
-            "elevon",
-            VR_ELEVON,
-            None,
-            "δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); start = trim",
-        ))
-    },
-    output("V", VR_V, MPS, "V, speed, eq. (1)"),
-    angle(output(
-        "gamma",
-        VR_GAMMA,
-        None,
-        "γ, flight-path angle, eq. (1)",
-    )),
-    output("h", VR_H, M, "h, altitude, eq. (1)"),
-    angle(output(
-        "alpha",
-        VR_ALPHA,
-        None,
-        "α_r, rigid angle of attack, eq. (1)",
-    )),
-    Variable {
-        display_unit: Some("deg/s"),
-        ..output("q", VR_Q, Some("rad/s"), "q, pitch rate, eq. (1)")
-    },
-    output(
-        "eta1",
-        VR_ETA1,
-        M,
-        "η_1, first bending mode amplitude (hinge displacement), eq. (3)",
-    ),
-    output(
-        "eta2",
-        VR_ETA2,
-        M,
-        "η_2, second bending mode amplitude (hinge displacement), eq. (3)",
-    ),
-    output(
-        "eta3",
-        VR_ETA3,
-        M,
-        "η_3, third bending mode amplitude (hinge displacement), eq. (3)",
-    ),
-    output("eta1_dot", VR_ETA1_DOT, MPS, "dη_1/dt, eq. (3)"),
-    output("eta2_dot", VR_ETA2_DOT, MPS, "dη_2/dt, eq. (3)"),
-    output("eta3_dot", VR_ETA3_DOT, MPS, "dη_3/dt, eq. (3)"),
-    angle(output(
-        "alpha_eff",
-        VR_ALPHA_EFF,
-        None,
-        "α = α_r + Σ τ_n,i η_i, effective angle of attack, eq. (4)",
-    )),
-    angle(output(
-        "elevon_eff",
-        VR_ELEVON_EFF,
-        None,
-        "δ_e = δ_e,r + Σ τ_t,i η_i, effective elevon deflection, eq. (4)",
-    )),
-    angle(output(
-        "fore_body_deformation",
-        VR_FORE_BODY_DEFORMATION,
-        None,
-        "Σ τ_n,i η_i, elastic angle of attack, eq. (4)",
-    )),
-    angle(output(
-        "aft_body_deformation",
-        VR_AFT_BODY_DEFORMATION,
-        None,
-        "Σ τ_t,i η_i, elastic elevon deflection, eq. (4)",
-    )),
-    output(
-        "Mach",
-        VR_MACH,
-        None,
-        "Ma = V/a(h), US-76 speed of sound, eq. (2)",
-    ),
-    output(
-        "qbar",
-        VR_QBAR,
-        Some("Pa"),
-        "q̄ = ½ρV², dynamic pressure, eq. (2)",
-    ),
-    output("L", VR_L, Some("N"), "L = q̄ S C_L, lift, eq. (2)"),
-    output("D", VR_D, Some("N"), "D = q̄ S C_D, drag, eq. (2)"),
-    output("T", VR_T, Some("N"), "T = q̄ S C_T, thrust, eq. (2)"),
-    output(
-        "My",
-        VR_MY,
-        Some("N*m"),
-        "M_y = q̄ S c̄ C_M + z_T T, pitching moment, eq. (2)",
-    ),
-    output(
-        "P",
-        VR_P,
-        Some("N"),
-        "P = q̄ S C_Pδ (α + δ_e), normal force at the elevon hinge, eq. (3)",
-    ),
-    parameter(
-        "V0",
-        VR_V0,
-        MPS,
-        "initial speed; the plant starts at its trim there",
-    ),
-    parameter(
-        "h0",
-        VR_H0,
-        M,
-        "initial altitude; the plant starts at its trim there",
-    ),
-    angle(parameter(
-        "gamma0",
-        VR_GAMMA0,
-        None,
-        "initial flight-path angle; the plant starts at its trim there",
-    )),
-    parameter(
-        "max_step",
-        VR_MAX_STEP,
-        Some("s"),
-        "largest RK4 sub-step inside one communication step",
-    ),
-    calculated(
-        "trim_throttle",
-        VR_TRIM_THROTTLE,
-        None,
-        "δ_T of the trim at (V0, h0, gamma0)",
-    ),
-    angle(calculated(
-        "trim_elevon",
-        VR_TRIM_ELEVON,
-        None,
-        "δ_e,r of the trim at (V0, h0, gamma0)",
-    )),
-    angle(calculated(
-        "trim_alpha",
-        VR_TRIM_ALPHA,
-        None,
-        "α_r of the trim at (V0, h0, gamma0)",
-    )),
-    parameter(
-        "mu",
-        VR_MU,
-        Some("m^3/s^2"),
-        "μ, gravitational parameter, eq. (1)",
-    ),
-    parameter(
-        "R_E",
-        VR_R_E,
-        M,
-        "R_E, Earth radius in r = h + R_E, eq. (1)",
-    ),
-    parameter("m", VR_M, Some("kg"), "m, vehicle mass, eq. (1)"),
-    parameter(
-        "Iyy",
-        VR_IYY,
-        Some("kg*m^2"),
-        "I_y, pitch moment of inertia, eq. (1)",
-    ),
-    parameter("cbar", VR_CBAR, M, "c̄, mean aerodynamic chord, eq. (2)"),
-    parameter("zT", VR_ZT, M, "z_T, thrust moment arm"),
-    parameter(
-        "L_beam",
-        VR_L_BEAM,
-        M,
-        "L, length of the free-free beam of eq. (3)",
-    ),
-    parameter("S", VR_S, Some("m^2"), "S, reference area, eq. (2)"),
-    parameter(
-        "Mach_ref",
-        VR_MACH_REF,
-        None,
-        "reference Mach of ΔM = Ma − Mach_ref",
-    ),
-    parameter("CL0", VR_CL0, None, "C_L0 of C_L, eq. (2)"),
-    parameter("CL_a", VR_CL_A, PER_RAD, "C_Lα of C_L, eq. (2)"),
-    parameter("CL_de", VR_CL_DE, PER_RAD, "C_Lδ of C_L, eq. (2)"),
-    parameter("CL_M", VR_CL_M, PER_MACH, "C_LM of C_L, eq. (2)"),
-    parameter("CD0", VR_CD0, None, "C_D0 of C_D, eq. (2)"),
-    parameter("CD_a", VR_CD_A, PER_RAD, "C_Dα of C_D, eq. (2)"),
-    parameter("CD_a2", VR_CD_A2, PER_RAD2, "C_Dα2 of C_D, eq. (2)"),
-    parameter("CD_de", VR_CD_DE, PER_RAD, "C_Dδ of C_D, eq. (2)"),
-    parameter("CD_de2", VR_CD_DE2, PER_RAD2, "C_Dδ2 of C_D, eq. (2)"),
-    parameter("CD_M", VR_CD_M, PER_MACH, "C_DM of C_D, eq. (2)"),
-    parameter("CT_c1", VR_CT_C1, None, "c1 (α³ δ_T) of C_T, eq. (2)"),
-    parameter("CT_c2", VR_CT_C2, None, "c2 (α³) of C_T, eq. (2)"),
-    parameter("CT_c3", VR_CT_C3, None, "c3 (α² δ_T) of C_T, eq. (2)"),
-    parameter("CT_c4", VR_CT_C4, None, "c4 (α²) of C_T, eq. (2)"),
-    parameter("CT_c5", VR_CT_C5, None, "c5 (α δ_T) of C_T, eq. (2)"),
-    parameter("CT_c6", VR_CT_C6, None, "c6 (α) of C_T, eq. (2)"),
-    parameter("CT_c7", VR_CT_C7, None, "c7 (δ_T) of C_T, eq. (2)"),
-    parameter("CT_c8", VR_CT_C8, None, "c8 (constant) of C_T, eq. (2)"),
-    parameter(
-        "k_T",
-        VR_K_T,
-        None,
-        "k_T, scale of the throttle-dependent part of C_T, eq. (2)",
-    ),
-    parameter("CT_M", VR_CT_M, PER_MACH, "C_TM of C_T, eq. (2)"),
-    parameter("CM0", VR_CM0, None, "C_M0 of C_M, eq. (2)"),
-    parameter("CM_a", VR_CM_A, PER_RAD, "C_Mα of C_M, eq. (2)"),
-    parameter("CM_a2", VR_CM_A2, PER_RAD2, "C_Mα2 of C_M, eq. (2)"),
-    parameter("CM_de", VR_CM_DE, PER_RAD, "C_Mδ of C_M, eq. (2)"),
-    parameter(
-        "C_Pde",
-        VR_C_PDE,
-        PER_RAD,
-        "C_Pδ, hinge normal-force slope of P, eq. (3)",
-    ),
-    parameter("k_n", VR_K_N, None, "k_n: τ_n,i = k_n φ̃_i'(0), eq. (4)"),
-    parameter("k_t", VR_K_TAIL, None, "k_t: τ_t,i = −k_t φ̃_i'(L), eq. (4)"),
-    parameter(
-        "Mgen_frac",
-        VR_MGEN_FRAC,
-        None,
-        "M_i/m, generalized modal mass fraction, eq. (3)",
-    ),
-    parameter(
-        "omega1",
-        VR_OMEGA1,
-        Some("rad/s"),
-        "ω_1, in-vacuo frequency of mode 1, eq. (3)",
-    ),
-    parameter(
-        "omega2",
-        VR_OMEGA2,
-        Some("rad/s"),
-        "ω_2, in-vacuo frequency of mode 2, eq. (3)",
-    ),
-    parameter(
-        "omega3",
-        VR_OMEGA3,
-        Some("rad/s"),
-        "ω_3, in-vacuo frequency of mode 3, eq. (3)",
-    ),
-    parameter(
-        "zeta1",
-        VR_ZETA1,
-        None,
-        "ζ_1, damping ratio of mode 1, eq. (3)",
-    ),
-    parameter(
-        "zeta2",
-        VR_ZETA2,
-        None,
-        "ζ_2, damping ratio of mode 2, eq. (3)",
-    ),
-    parameter(
-        "zeta3",
-        VR_ZETA3,
-        None,
-        "ζ_3, damping ratio of mode 3, eq. (3)",
-    ),
-];
 
 static INFO: ModelInfo = ModelInfo {
     model_name: "ElasticGHV",
     model_identifier: "ElasticGHV",
     guid: "{8c4e810f-5a3d-4b6e-9f21-3e7c0d95a4b8}",
     description: "Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to Tables I and II (plant-spec.md)",
-    variables: &VARIABLES,
+    variables: VARIABLES,
     default_experiment: Some((0.0, 5.0, 0.01)),
 };
 
@@ -726,6 +378,7 @@ impl Model for Plant {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fmi2_export::Causality;
 
     fn initialised() -> Plant {
         let mut p = Plant::instantiate().unwrap();
@@ -748,9 +401,15 @@ mod tests {
     }
 
     #[test]
+    fn variable_table_and_start_values_are_valid() {
+        assert_eq!(fmi2_export::check_table(VARIABLES), Ok(()));
+        assert_eq!(fmi2_export::check_start_values::<Plant>(), Ok(()));
+    }
+
+    #[test]
     fn every_variable_reads_and_every_parameter_round_trips() {
         let mut p = initialised();
-        for v in &VARIABLES {
+        for v in VARIABLES {
             let value = real(&p, v.vr);
             assert!(value.is_finite(), "{} = {value}", v.name);
         }
