@@ -1,10 +1,10 @@
 //! The FMI face of the controller (`AdaptivePIF`, interfaces.md §2): the variable table, the
 //! value references, and the mapping of FMI calls onto [`AdaptivePif`]. No math lives here.
 
-use fmi2_export::{
-    Causality, Initial, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef, VarType,
-    Variability, Variable,
-};
+use fmi2_export::table::{input, output, parameter, Row};
+use fmi2_export::Initial::Exact;
+use fmi2_export::VarType::{Boolean, Integer, Real};
+use fmi2_export::{Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -13,189 +13,69 @@ use crate::defaults::initial_model;
 use crate::design::Method;
 use crate::State;
 
-const fn var(
-    name: &'static str,
-    vr: ValueRef,
-    ty: VarType,
-    causality: Causality,
-    variability: Variability,
-    description: &'static str,
-) -> Variable {
-    let initial = match causality {
-        Causality::Parameter => Some(Initial::Exact),
-        _ => None,
-    };
-    Variable {
-        name,
-        vr,
-        ty,
-        causality,
-        variability,
-        initial,
-        unit: None,
-        display_unit: None,
-        min: None,
-        max: None,
-        description,
-    }
-}
-
-const fn degrees_if(deg: bool) -> Option<&'static str> {
-    if deg {
-        Some("deg")
-    } else {
-        None
-    }
-}
-
-/// A measured plant output or a raw command.
-const fn input(
-    name: &'static str,
-    vr: ValueRef,
-    unit: &'static str,
-    deg: bool,
-    d: &'static str,
-) -> Variable {
-    Variable {
-        unit: Some(unit),
-        display_unit: degrees_if(deg),
-        ..var(
-            name,
-            vr,
-            VarType::Real,
-            Causality::Input,
-            Variability::Continuous,
-            d,
-        )
-    }
-}
-
-/// An output that changes only at communication points.
-const fn output(
-    name: &'static str,
-    vr: ValueRef,
-    ty: VarType,
-    unit: Option<&'static str>,
-    deg: bool,
-    d: &'static str,
-) -> Variable {
-    Variable {
-        unit,
-        display_unit: degrees_if(deg),
-        ..var(name, vr, ty, Causality::Output, Variability::Discrete, d)
-    }
-}
-
-/// A fixed parameter.
-const fn param(
-    name: &'static str,
-    vr: ValueRef,
-    ty: VarType,
-    unit: Option<&'static str>,
-    d: &'static str,
-) -> Variable {
-    Variable {
-        unit,
-        ..var(name, vr, ty, Causality::Parameter, Variability::Fixed, d)
-    }
-}
-
-/// A fixed parameter with an inclusive range.
-const fn ranged(
-    name: &'static str,
-    vr: ValueRef,
-    ty: VarType,
-    min: f64,
-    max: Option<f64>,
-    d: &'static str,
-) -> Variable {
-    Variable {
-        min: Some(min),
-        max,
-        ..param(name, vr, ty, None, d)
-    }
-}
-
-/// A fixed parameter shown in degrees.
-const fn angle(name: &'static str, vr: ValueRef, unit: &'static str, d: &'static str) -> Variable {
-    Variable {
-        display_unit: Some("deg"),
-        ..param(name, vr, VarType::Real, Some(unit), d)
-    }
-}
-
 /// One entry of A0 or B0 (SI units of the rigid model, controller-spec §2).
-const fn entry(name: &'static str, vr: ValueRef) -> Variable {
-    param(
+const fn entry(name: &'static str) -> Row {
+    parameter(
         name,
-        vr,
-        VarType::Real,
-        None,
+        Real,
         "entry of the initial rigid model (SI), default: plant linearisation at trim",
     )
+    .initial(Exact)
 }
 
-macro_rules! variable_table {
-    ($( $c:ident = $vr:literal, $name:literal => $ctor:ident($($arg:expr),* $(,)?); )*) => {
-        $( #[doc = concat!("Value reference of `", $name, "`.")] pub const $c: ValueRef = $vr; )*
-        /// The controller's variables: the single source of `modelDescription/AdaptivePIF.xml`.
-        pub static VARIABLES: &[Variable] = &[ $( $ctor($name, $c, $($arg),*) ),* ];
-    };
-}
-
-use VarType::{Boolean, Integer, Real};
-
-variable_table! {
-    V = 1, "V" => input("m/s", false, "measured airspeed V");
-    GAMMA = 2, "gamma" => input("rad", true, "measured flight-path angle gamma");
-    H = 3, "h" => input("m", false, "measured altitude h");
-    ALPHA = 4, "alpha" => input("rad", true, "measured rigid angle of attack alpha_r");
-    Q = 5, "q" => input("rad/s", false, "measured pitch rate q");
-    V_REF = 6, "V_ref" => input("m/s", false, "raw airspeed command (absolute), filtered by eq. 33");
-    H_REF = 7, "h_ref" => input("m", false, "raw altitude command (absolute), filtered by eq. 33");
-    THROTTLE_CMD = 10, "throttle_cmd" => output(Real, None, false, "throttle command delta_T = u0 + du");
-    ELEVON_CMD = 11, "elevon_cmd" => output(Real, Some("rad"), true, "rigid elevon command delta_e,r = u0 + du");
-    V_STAR = 12, "V_star" => output(Real, Some("m/s"), false, "filtered airspeed command V* (eq. 33)");
-    H_STAR = 13, "h_star" => output(Real, Some("m"), false, "filtered altitude command h* (eq. 33)");
-    V_ERR = 14, "V_err" => output(Real, Some("m/s"), false, "tracking error V - V* (input V against V_star)");
-    H_ERR = 15, "h_err" => output(Real, Some("m"), false, "tracking error h - h* (input h against h_star)");
-    KAPPA_X = 16, "kappa_X" => output(Real, None, false, "condition number kappa_2(X) of the design in use");
-    EQ25_BOUND = 17, "eq25_bound" => output(Real, Some("1/s"), false, "robustness bound min Re(-lambda)/kappa_2(X), eq. 25");
-    DESIGNS = 18, "designs" => output(Integer, None, false, "accepted designs, the initial one included");
-    DESIGNS_REJECTED = 19, "designs_rejected" => output(Integer, None, false, "rejected designs (gain and G kept)");
-    SATURATED = 20, "saturated" => output(Boolean, None, false, "the actuator clip acted in the last step");
-    METHOD = 30, "method" => ranged(Integer, 1.0, Some(3.0), "1 = robust KNV/Tits-Yang (M1), 2 = rank-one (M2), 3 = unoptimised KNV (M2b)");
-    ADAPT = 31, "adapt" => param(Boolean, None, "on-line identification and redesign; false = fixed gains from A0, B0");
-    ALPHA_ID = 32, "alpha_id" => ranged(Real, 0.0, Some(2.0), "gradient gain alpha of eq. 32 (0 < alpha < 2)");
-    C_ID = 33, "c_id" => ranged(Real, 0.0, None, "normalisation c of eq. 32 (c > 0)");
-    LAMBDA_ID = 34, "lambda_id" => ranged(Real, 0.0, None, "filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s");
-    REDESIGN_EVERY = 35, "redesign_every" => ranged(Integer, 1.0, None, "redesign every this many steps");
-    SCALED_REGRESSOR = 36, "scaled_regressor" => param(Boolean, None, "gradient in design-scaled regressor coordinates; false = raw SI (the paper)");
-    M2_K0 = 37, "m2_k0" => param(Real, None, "M2 integrator pre-gain K0[0,5] = K0[1,6] (design coordinates)");
-    M2_Q1 = 38, "m2_q1" => param(Real, None, "M2 input direction q, throttle component (design coordinates)");
-    M2_Q2 = 39, "m2_q2" => param(Real, None, "M2 input direction q, elevon component (design coordinates)");
-    V_TRIM = 50, "V_trim" => param(Real, Some("m/s"), "trim airspeed V0 (deviations are taken from it)");
-    GAMMA_TRIM = 51, "gamma_trim" => angle("rad", "trim flight-path angle");
-    H_TRIM = 52, "h_trim" => param(Real, Some("m"), "trim altitude h0");
-    ALPHA_TRIM = 53, "alpha_trim" => angle("rad", "trim rigid angle of attack");
-    Q_TRIM = 54, "q_trim" => param(Real, Some("rad/s"), "trim pitch rate");
-    THROTTLE_TRIM = 55, "throttle_trim" => param(Real, None, "trim throttle u0");
-    ELEVON_TRIM = 56, "elevon_trim" => angle("rad", "trim rigid elevon u0");
-    A0_11 = 100, "A0_11" => entry(); A0_12 = 101, "A0_12" => entry(); A0_13 = 102, "A0_13" => entry();
-    A0_14 = 103, "A0_14" => entry(); A0_15 = 104, "A0_15" => entry();
-    A0_21 = 105, "A0_21" => entry(); A0_22 = 106, "A0_22" => entry(); A0_23 = 107, "A0_23" => entry();
-    A0_24 = 108, "A0_24" => entry(); A0_25 = 109, "A0_25" => entry();
-    A0_31 = 110, "A0_31" => entry(); A0_32 = 111, "A0_32" => entry(); A0_33 = 112, "A0_33" => entry();
-    A0_34 = 113, "A0_34" => entry(); A0_35 = 114, "A0_35" => entry();
-    A0_41 = 115, "A0_41" => entry(); A0_42 = 116, "A0_42" => entry(); A0_43 = 117, "A0_43" => entry();
-    A0_44 = 118, "A0_44" => entry(); A0_45 = 119, "A0_45" => entry();
-    A0_51 = 120, "A0_51" => entry(); A0_52 = 121, "A0_52" => entry(); A0_53 = 122, "A0_53" => entry();
-    A0_54 = 123, "A0_54" => entry(); A0_55 = 124, "A0_55" => entry();
-    B0_11 = 200, "B0_11" => entry(); B0_12 = 201, "B0_12" => entry();
-    B0_21 = 202, "B0_21" => entry(); B0_22 = 203, "B0_22" => entry();
-    B0_31 = 204, "B0_31" => entry(); B0_32 = 205, "B0_32" => entry();
-    B0_41 = 206, "B0_41" => entry(); B0_42 = 207, "B0_42" => entry();
-    B0_51 = 208, "B0_51" => entry(); B0_52 = 209, "B0_52" => entry();
+fmi2_export::variable_table! {
+    /// The controller's variables: the single source of `modelDescription/AdaptivePIF.xml`.
+    pub static VARIABLES;
+    V = 1 => input("V", Real, "measured airspeed V").unit("m/s");
+    GAMMA = 2 => input("gamma", Real, "measured flight-path angle gamma").angle();
+    H = 3 => input("h", Real, "measured altitude h").unit("m");
+    ALPHA = 4 => input("alpha", Real, "measured rigid angle of attack alpha_r").angle();
+    Q = 5 => input("q", Real, "measured pitch rate q").unit("rad/s");
+    V_REF = 6 => input("V_ref", Real, "raw airspeed command (absolute), filtered by eq. 33").unit("m/s");
+    H_REF = 7 => input("h_ref", Real, "raw altitude command (absolute), filtered by eq. 33").unit("m");
+    THROTTLE_CMD = 10 => output("throttle_cmd", Real, "throttle command delta_T = u0 + du").discrete();
+    ELEVON_CMD = 11 => output("elevon_cmd", Real, "rigid elevon command delta_e,r = u0 + du").discrete().angle();
+    V_STAR = 12 => output("V_star", Real, "filtered airspeed command V* (eq. 33)").discrete().unit("m/s");
+    H_STAR = 13 => output("h_star", Real, "filtered altitude command h* (eq. 33)").discrete().unit("m");
+    V_ERR = 14 => output("V_err", Real, "tracking error V - V* (input V against V_star)").discrete().unit("m/s");
+    H_ERR = 15 => output("h_err", Real, "tracking error h - h* (input h against h_star)").discrete().unit("m");
+    KAPPA_X = 16 => output("kappa_X", Real, "condition number kappa_2(X) of the design in use").discrete();
+    EQ25_BOUND = 17 => output("eq25_bound", Real, "robustness bound min Re(-lambda)/kappa_2(X), eq. 25").discrete().unit("1/s");
+    DESIGNS = 18 => output("designs", Integer, "accepted designs, the initial one included").discrete();
+    DESIGNS_REJECTED = 19 => output("designs_rejected", Integer, "rejected designs (gain and G kept)").discrete();
+    SATURATED = 20 => output("saturated", Boolean, "the actuator clip acted in the last step").discrete();
+    METHOD = 30 => parameter("method", Integer, "1 = robust KNV/Tits-Yang (M1), 2 = rank-one (M2), 3 = unoptimised KNV (M2b)").range(1.0, 3.0).initial(Exact);
+    ADAPT = 31 => parameter("adapt", Boolean, "on-line identification and redesign; false = fixed gains from A0, B0").initial(Exact);
+    ALPHA_ID = 32 => parameter("alpha_id", Real, "gradient gain alpha of eq. 32 (0 < alpha < 2)").range(0.0, 2.0).initial(Exact);
+    C_ID = 33 => parameter("c_id", Real, "normalisation c of eq. 32 (c > 0)").min(0.0).initial(Exact);
+    LAMBDA_ID = 34 => parameter("lambda_id", Real, "filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s").min(0.0).initial(Exact);
+    REDESIGN_EVERY = 35 => parameter("redesign_every", Integer, "redesign every this many steps").min(1.0).initial(Exact);
+    SCALED_REGRESSOR = 36 => parameter("scaled_regressor", Boolean, "gradient in design-scaled regressor coordinates; false = raw SI (the paper)").initial(Exact);
+    M2_K0 = 37 => parameter("m2_k0", Real, "M2 integrator pre-gain K0[0,5] = K0[1,6] (design coordinates)").initial(Exact);
+    M2_Q1 = 38 => parameter("m2_q1", Real, "M2 input direction q, throttle component (design coordinates)").initial(Exact);
+    M2_Q2 = 39 => parameter("m2_q2", Real, "M2 input direction q, elevon component (design coordinates)").initial(Exact);
+    V_TRIM = 50 => parameter("V_trim", Real, "trim airspeed V0 (deviations are taken from it)").unit("m/s").initial(Exact);
+    GAMMA_TRIM = 51 => parameter("gamma_trim", Real, "trim flight-path angle").angle().initial(Exact);
+    H_TRIM = 52 => parameter("h_trim", Real, "trim altitude h0").unit("m").initial(Exact);
+    ALPHA_TRIM = 53 => parameter("alpha_trim", Real, "trim rigid angle of attack").angle().initial(Exact);
+    Q_TRIM = 54 => parameter("q_trim", Real, "trim pitch rate").unit("rad/s").initial(Exact);
+    THROTTLE_TRIM = 55 => parameter("throttle_trim", Real, "trim throttle u0").initial(Exact);
+    ELEVON_TRIM = 56 => parameter("elevon_trim", Real, "trim rigid elevon u0").angle().initial(Exact);
+    A0_11 = 100 => entry("A0_11"); A0_12 = 101 => entry("A0_12"); A0_13 = 102 => entry("A0_13");
+    A0_14 = 103 => entry("A0_14"); A0_15 = 104 => entry("A0_15");
+    A0_21 = 105 => entry("A0_21"); A0_22 = 106 => entry("A0_22"); A0_23 = 107 => entry("A0_23");
+    A0_24 = 108 => entry("A0_24"); A0_25 = 109 => entry("A0_25");
+    A0_31 = 110 => entry("A0_31"); A0_32 = 111 => entry("A0_32"); A0_33 = 112 => entry("A0_33");
+    A0_34 = 113 => entry("A0_34"); A0_35 = 114 => entry("A0_35");
+    A0_41 = 115 => entry("A0_41"); A0_42 = 116 => entry("A0_42"); A0_43 = 117 => entry("A0_43");
+    A0_44 = 118 => entry("A0_44"); A0_45 = 119 => entry("A0_45");
+    A0_51 = 120 => entry("A0_51"); A0_52 = 121 => entry("A0_52"); A0_53 = 122 => entry("A0_53");
+    A0_54 = 123 => entry("A0_54"); A0_55 = 124 => entry("A0_55");
+    B0_11 = 200 => entry("B0_11"); B0_12 = 201 => entry("B0_12");
+    B0_21 = 202 => entry("B0_21"); B0_22 = 203 => entry("B0_22");
+    B0_31 = 204 => entry("B0_31"); B0_32 = 205 => entry("B0_32");
+    B0_41 = 206 => entry("B0_41"); B0_42 = 207 => entry("B0_42");
+    B0_51 = 208 => entry("B0_51"); B0_52 = 209 => entry("B0_52");
 }
 
 static INFO: ModelInfo = ModelInfo {
@@ -396,6 +276,7 @@ impl Model for Controller {
 mod tests {
     use super::*;
     use crate::command::unit_step_response;
+    use fmi2_export::VarType;
 
     fn started() -> Controller {
         let mut c = Controller::instantiate().unwrap();
@@ -408,6 +289,12 @@ mod tests {
             Value::Real(x) => x,
             other => panic!("vr {vr}: {other:?}"),
         }
+    }
+
+    #[test]
+    fn variable_table_and_start_values_are_valid() {
+        assert_eq!(fmi2_export::check_table(VARIABLES), Ok(()));
+        assert_eq!(fmi2_export::check_start_values::<Controller>(), Ok(()));
     }
 
     #[test]
