@@ -21,19 +21,10 @@ const fn row(
     variability: Variability,
     description: &'static str,
 ) -> Row {
+    // vr 0 is replaced by `at`; a `Row` is never a variable before that.
     Row(Variable {
-        name,
-        // Replaced by `at`; a `Row` is never a variable before that.
-        vr: 0,
         ty,
-        causality,
-        variability,
-        initial: None,
-        unit: None,
-        display_unit: None,
-        min: None,
-        max: None,
-        description,
+        ..Variable::real(name, 0, causality, variability, description)
     })
 }
 
