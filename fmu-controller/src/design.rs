@@ -5,8 +5,7 @@
 use nalgebra::{DMatrix, DVector, SMatrix};
 use num_complex::Complex64;
 use pole_placement::{
-    eigenvalues, max_pole_error, place_rank_one, place_robust, place_unoptimised, Design,
-    RobustOptions,
+    max_pole_error, place_rank_one, place_robust, place_unoptimised, Design, RobustOptions,
 };
 use serde::{Deserialize, Serialize};
 
@@ -165,15 +164,10 @@ pub fn design(
             place_rank_one(&a_s, &b_s, poles, &k0, &q)?
         }
     };
-    check(&a_s, &b_s, poles, placed)
+    check(poles, placed)
 }
 
-fn check(
-    a_s: &DMatrix<f64>,
-    b_s: &DMatrix<f64>,
-    poles: &[Complex64],
-    placed: Design,
-) -> Result<GainDesign, ControllerError> {
+fn check(poles: &[Complex64], placed: Design) -> Result<GainDesign, ControllerError> {
     if placed.k.shape() != (2, 9) {
         return Err(ControllerError::Rejected(format!(
             "gain has shape {:?}, expected (2, 9)",
@@ -185,9 +179,9 @@ fn check(
             "gain or κ₂(X) is not finite".into(),
         ));
     }
-    let closed = a_s - b_s * &placed.k;
-    let achieved = eigenvalues(&closed)?;
-    let pole_error = max_pole_error(&achieved, poles);
+    // `placed.poles` is eig(A_s − B_s K_s) of this very gain (the placement computes it from
+    // K, not from X), so a second eigen-decomposition would give the same list.
+    let pole_error = max_pole_error(&placed.poles, poles);
     if pole_error.is_nan() || pole_error > POLE_TOLERANCE {
         return Err(ControllerError::Rejected(format!(
             "closed-loop pole error {pole_error:.3e} (relative) exceeds {POLE_TOLERANCE:.0e}"
@@ -211,6 +205,7 @@ mod tests {
     use super::*;
     use crate::defaults::initial_model;
     use nalgebra::SVD;
+    use pole_placement::eigenvalues;
 
     const METHODS: [Method; 3] = [Method::Robust, Method::RankOne, Method::Unoptimised];
 

@@ -30,12 +30,21 @@ pub enum CsvError {
 /// A number in the shortest text that reads back to the same `f64`: plain decimals in the
 /// usual range, exponent notation for very small or large magnitudes.
 pub fn format_number(x: f64) -> String {
+    let mut s = String::new();
+    push_number(&mut s, x);
+    s
+}
+
+/// [`format_number`] appended to `out`, without a temporary string per value (a CSV row has
+/// dozens of them and a flight tens of thousands of rows).
+fn push_number(out: &mut String, x: f64) {
     let a = x.abs();
-    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&a) {
-        format!("{x}")
+    // Writing to a String cannot fail.
+    let _ = if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&a) {
+        write!(out, "{x}")
     } else {
-        format!("{x:e}")
-    }
+        write!(out, "{x:e}")
+    };
 }
 
 /// Writes `t` and one column per value, flushing every row.
@@ -70,10 +79,10 @@ impl CsvWriter {
     pub fn write_row(&mut self, t: f64, values: &[f64]) -> Result<(), CsvError> {
         let mut line = std::mem::take(&mut self.line);
         line.clear();
-        line.push_str(&format_number(t));
+        push_number(&mut line, t);
         for v in values {
-            // Writing to a String cannot fail.
-            let _ = write!(line, ",{}", format_number(*v));
+            line.push(',');
+            push_number(&mut line, *v);
         }
         let r = self.emit(&line);
         self.line = line;

@@ -171,8 +171,10 @@ pub fn fly(
     links.controller_to_plant.gather(&c_row, &mut buf);
     plant.set_real(&links.controller_to_plant.vrs, &buf)?;
 
+    let mut row = Vec::new();
     let mut record = |t: f64, p: &[f64], c: &[f64]| -> Result<(), CsvError> {
-        let row: Vec<f64> = p.iter().chain(c).copied().collect();
+        row.clear();
+        row.extend(p.iter().chain(c));
         trajectory.push(t, &row);
         writer.write_row(t, &row)
     };

@@ -7,9 +7,7 @@ use num_complex::Complex64;
 use crate::gain::kappa;
 use crate::householder::{factor, q_columns};
 use crate::input::{check_finite, check_system, order_poles};
-use crate::robust::finish;
 use crate::spectrum::{eigenvalues, eigenvector_matrix, sorted_poles};
-use crate::tits_yang::Outcome;
 use crate::{Design, PlaceError};
 
 /// M2 (controller spec §4). k is Ackermann's gain computed on the controller-Hessenberg form
@@ -54,11 +52,16 @@ pub fn place_rank_one(
             "closed loop is defective: X is singular".into(),
         ));
     }
-    let outcome = Outcome {
+    // `achieved` is what `finish` would compute again: eig(A − B K) of this gain, already
+    // checked finite by `eigenvalues`.
+    Ok(Design {
+        k: gain,
+        x,
+        kappa,
+        poles: achieved,
         sweeps: 0,
         converged: false,
-    };
-    finish(a, b, gain, x, kappa, outcome)
+    })
 }
 
 /// k with eig(A1 − b kᵀ) = `poles` (complex ones in conjugate pairs, Im < 0 member first).

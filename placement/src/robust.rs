@@ -142,7 +142,7 @@ fn square_input(
 }
 
 /// Checks K and fills in the achieved poles eig(A − B K).
-pub(crate) fn finish(
+fn finish(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     k: DMatrix<f64>,

@@ -84,7 +84,8 @@ pub fn max_pole_error(achieved: &[Complex64], requested: &[Complex64]) -> f64 {
         })
         .collect();
     let mut levels: Vec<f64> = cost.iter().flatten().copied().collect();
-    levels.sort_by(f64::total_cmp);
+    // Equal keys under total_cmp are equal bits, so an unstable sort gives the same list.
+    levels.sort_unstable_by(f64::total_cmp);
     levels.dedup();
     // The smallest level admitting a perfect matching; the largest always does.
     let (mut lo, mut hi) = (0, levels.len().saturating_sub(1));
