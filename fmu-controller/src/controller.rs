@@ -4,7 +4,7 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use ghv_plant::limits;
+use ghv_plant::{atmosphere, limits};
 
 use crate::command::CommandFilter;
 use crate::defaults::InitialModel;
@@ -253,25 +253,40 @@ impl AdaptivePif {
     }
 }
 
-/// Why a measured [V, γ, h, α_r, q] cannot be a flying vehicle, if it cannot.
+/// Largest speed taken as a measurement: Earth's escape speed, m/s. No atmospheric flight is
+/// faster, so a larger reading is a sensor fault, which the identifier must not learn from.
+pub const MAX_SPEED_MPS: f64 = 11_186.0;
+/// Largest |q| taken as a measurement: one revolution per second, rad/s (beyond it the vehicle
+/// tumbles, and no linear model of it means anything).
+pub const MAX_PITCH_RATE_RADPS: f64 = std::f64::consts::TAU;
+
+/// Highest altitude taken as a measurement: the top of the plant's atmosphere model, as a
+/// geometric altitude, m.
+fn max_altitude_m() -> f64 {
+    let top = atmosphere::TOP_GEOPOTENTIAL_M;
+    atmosphere::R0_M * top / (atmosphere::R0_M - top)
+}
+
+/// Why a measured [V, γ, h, α_r, q] cannot be a flying vehicle, if it cannot: a value outside
+/// the open flight envelope below.
 fn implausible(x: &State) -> Option<String> {
-    let names = ["V", "gamma", "h", "alpha", "q"];
-    if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-        return Some(format!("measured {} = {} is not finite", names[i], x[i]));
-    }
-    if x[0] <= 0.0 {
-        return Some(format!("measured V = {} m/s is not positive", x[0]));
-    }
-    if x[2] <= 0.0 {
-        return Some(format!("measured h = {} m is not positive", x[2]));
-    }
-    if x[3].abs() > MAX_ALPHA_RAD {
-        return Some(format!(
-            "measured alpha = {:.3} deg is beyond ±30 deg",
-            x[3].to_degrees()
-        ));
-    }
-    None
+    use std::f64::consts::FRAC_PI_2;
+    let envelope = [
+        ("V", "m/s", 0.0, MAX_SPEED_MPS),
+        ("gamma", "rad", -FRAC_PI_2, FRAC_PI_2),
+        ("h", "m", 0.0, max_altitude_m()),
+        ("alpha", "rad", -MAX_ALPHA_RAD, MAX_ALPHA_RAD),
+        ("q", "rad/s", -MAX_PITCH_RATE_RADPS, MAX_PITCH_RATE_RADPS),
+    ];
+    envelope
+        .iter()
+        .zip(x.iter())
+        .find(|((_, _, lo, hi), v)| !(*lo < **v && **v < *hi))
+        .map(|((name, unit, lo, hi), v)| {
+            format!(
+                "measured {name} = {v:e} {unit} is outside the flight envelope ({lo:e}, {hi:e})"
+            )
+        })
 }
 
 #[cfg(test)]
@@ -406,6 +421,25 @@ mod tests {
                 "{u}"
             );
         }
+    }
+
+    #[test]
+    fn a_huge_measurement_is_a_sensor_fault_not_plant_dynamics() {
+        let mut c = controller(true);
+        let x0 = c.settings().initial.x0;
+        let z0 = trim_index(&c);
+        excite(&mut c, 50);
+        let held = c.command();
+        let theta = *c.theta();
+        for (index, huge) in [(0, 1e300), (1, 2.0), (2, 1e9), (4, -1e3)] {
+            let mut x = x0;
+            x[index] = huge;
+            let report = c.step(&x, &z0, 0.01).unwrap();
+            assert!(matches!(report, StepReport::HeldCommand(_)), "{report:?}");
+            assert_eq!(c.command(), held);
+        }
+        // The identifier never saw the faults: it picks up from the last good sample.
+        assert_eq!(*c.theta(), theta);
     }
 
     #[test]

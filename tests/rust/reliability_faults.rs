@@ -251,27 +251,36 @@ fn controller_refuses_nan_and_holds_its_command_on_absurd_measurements() {
     assert_eq!(commands(&c), last);
 }
 
-/// Huge but finite and positive measurements pass the controller's plausibility test (it
-/// checks sign, finiteness and |alpha| only): they must still never make a command or any
-/// other output non-finite, and valid measurements afterwards must be flown on.
+/// Huge but finite measurements (a sensor fault, not a vehicle) are outside the controller's
+/// flight envelope: the step warns and holds the command, never a non-finite output, and valid
+/// measurements afterwards are flown on.
 #[test]
-fn controller_outputs_stay_finite_after_huge_measurements() {
+fn controller_holds_its_command_on_huge_measurements() {
     let p = plant(|_| {});
     let (mut c, from, to) = controller(&p);
     let (_, x) = p.get_reals(&from);
     let mut t = 0.0;
+    let mut held = commands(&c);
     for k in 0..60 {
         let mut m = x.clone();
-        if (20..25).contains(&k) {
-            m[k % 5] = if k % 5 == 3 { 0.5 } else { 1e300 };
+        let faulty = (20..25).contains(&k);
+        if faulty {
+            m[k % 5] = 1e300;
         }
         assert_eq!(c.set_reals(&to, &m), Some(Status::Ok));
         let s = c.do_step(t, STEP);
         let lines = c.sink.take();
-        assert!(
-            matches!(s, Some(Status::Ok | Status::Warning)),
-            "{s:?} {lines:?}"
-        );
+        if faulty {
+            assert_eq!(s, Some(Status::Warning), "{lines:?}");
+            assert!(
+                lines.iter().any(|l| l.message.contains("command held")),
+                "{lines:?}"
+            );
+            assert_eq!(commands(&c), held);
+        } else {
+            assert_eq!(s, Some(Status::Ok), "{lines:?}");
+            held = commands(&c);
+        }
         read_all(&c);
         t = (k + 1) as f64 * STEP;
     }
