@@ -121,11 +121,26 @@ pub fn main() -> ExitCode {
         // A reader that stops early (`ghv trim | head -1`) is not an error of the command.
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            // `{:#}` joins the error chain on one line.
-            eprintln!("ghv: error: {}", format!("{e:#}").replace('\n', " "));
+            eprintln!("ghv: error: {}", one_line(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error chain on one line. Our errors show their cause in their own text (and also link it
+/// as `source`), so a cause already quoted is not repeated.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if !line.contains(&text) {
+            if !line.is_empty() {
+                line.push_str(": ");
+            }
+            line.push_str(&text);
+        }
+    }
+    line.replace('\n', " ")
 }
 
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
@@ -222,4 +237,27 @@ fn simulate(
     })?;
     log::info!("{rows} rows written to {}", out.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("cannot read x.fmu: {source}")]
+    struct Quoting {
+        source: io::Error,
+    }
+
+    #[test]
+    fn a_quoted_cause_is_not_repeated_but_context_is_kept() {
+        let e = anyhow::Error::new(Quoting {
+            source: io::Error::other("no EOCD\nfound"),
+        })
+        .context("opening the plant");
+        assert_eq!(
+            one_line(&e),
+            "opening the plant: cannot read x.fmu: no EOCD found"
+        );
+    }
 }
