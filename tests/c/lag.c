@@ -1,7 +1,7 @@
 /*
  * A first-order lag y' = (u - y) / tau as an FMI 2.0 Co-Simulation slave, written against the
- * minimal type definitions below (not the standard's headers), so that the ghv master is
- * proven on an FMU that this project's Rust did not produce.
+ * minimal type definitions of fmi2_min.h (not the standard's headers), so that the ghv master
+ * is proven on an FMU that this project's Rust did not produce.
  *
  * Variables (value references): u input (0), y output (1), tau parameter (2), y0 parameter (3),
  * fail_at parameter (4): fmi2DoStep returns fmi2Error once the step starts at t >= fail_at
@@ -16,23 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef void *Component;
-typedef void *Environment;
-typedef unsigned int VR;
-typedef int Status;
-typedef int Bool;
-typedef const char *Str;
-
-enum { OK = 0, WARNING = 1, DISCARD = 2, ERROR = 3, FATAL = 4 };
-
-typedef void (*Logger)(Environment, Str, Status, Str, Str, ...);
-typedef struct {
-    Logger logger;
-    void *(*allocate)(size_t, size_t);
-    void (*release)(void *);
-    void (*step_finished)(Environment, Status);
-    Environment env;
-} Callbacks;
+#include "fmi2_min.h"
 
 typedef struct {
     double u, y, tau, y0, fail_at;
@@ -41,7 +25,6 @@ typedef struct {
 } Lag;
 
 #define GUID "{8c4e810f-3df3-4a00-8276-176fa3c9f000}"
-#define EXPORT __attribute__((visibility("default")))
 
 static void say(Lag *m, Status s, Str category, Str text) {
     m->cb->logger(m->cb->env, m->name, s, category, text);
@@ -122,31 +105,7 @@ EXPORT Status fmi2SetReal(Component c, const VR *vr, size_t n, const double *v) 
     return OK;
 }
 
-#define NOT_SUPPORTED(decl) EXPORT Status decl { return ERROR; }
-NOT_SUPPORTED(fmi2GetInteger(Component c, const VR *vr, size_t n, int *v))
-NOT_SUPPORTED(fmi2GetBoolean(Component c, const VR *vr, size_t n, Bool *v))
-NOT_SUPPORTED(fmi2GetString(Component c, const VR *vr, size_t n, Str *v))
-NOT_SUPPORTED(fmi2SetInteger(Component c, const VR *vr, size_t n, const int *v))
-NOT_SUPPORTED(fmi2SetBoolean(Component c, const VR *vr, size_t n, const Bool *v))
-NOT_SUPPORTED(fmi2SetString(Component c, const VR *vr, size_t n, const Str *v))
-NOT_SUPPORTED(fmi2GetFMUstate(Component c, void **s))
-NOT_SUPPORTED(fmi2SetFMUstate(Component c, void *s))
-NOT_SUPPORTED(fmi2FreeFMUstate(Component c, void **s))
-NOT_SUPPORTED(fmi2SerializedFMUstateSize(Component c, void *s, size_t *n))
-NOT_SUPPORTED(fmi2SerializeFMUstate(Component c, void *s, char *b, size_t n))
-NOT_SUPPORTED(fmi2DeSerializeFMUstate(Component c, const char *b, size_t n, void **s))
-NOT_SUPPORTED(fmi2GetDirectionalDerivative(Component c, const VR *u, size_t nu, const VR *z,
-                                           size_t nz, const double *du, double *dz))
-NOT_SUPPORTED(fmi2SetRealInputDerivatives(Component c, const VR *vr, size_t n, const int *o,
-                                          const double *v))
-NOT_SUPPORTED(fmi2GetRealOutputDerivatives(Component c, const VR *vr, size_t n, const int *o,
-                                           double *v))
-NOT_SUPPORTED(fmi2CancelStep(Component c))
-NOT_SUPPORTED(fmi2GetStatus(Component c, int kind, Status *v))
-NOT_SUPPORTED(fmi2GetRealStatus(Component c, int kind, double *v))
-NOT_SUPPORTED(fmi2GetIntegerStatus(Component c, int kind, int *v))
-NOT_SUPPORTED(fmi2GetBooleanStatus(Component c, int kind, Bool *v))
-NOT_SUPPORTED(fmi2GetStringStatus(Component c, int kind, Str *v))
+FMI2_NOT_SUPPORTED_REST
 
 #ifndef LAG_OMIT_DO_STEP
 EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
