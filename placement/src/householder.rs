@@ -26,9 +26,40 @@ pub(crate) fn factor<T: Scalar>(a: &mut DMatrix<T>, tau: &mut Vec<T>) {
             continue;
         }
         // Apply H_iᴴ = I − conj(τ) v vᴴ to the trailing columns.
-        for col in rest.chunks_exact_mut(m) {
-            reflect(&v[1..], t.conjugate(), &mut col[i..]);
-        }
+        reflect_columns(&v[1..], t.conjugate(), rest, m, i);
+    }
+}
+
+/// Applies [`reflect`] to rows `first..` of every column (length `m`) of `cols`, two columns at
+/// a time: the two dot products are independent dependency chains, so interleaving them hides
+/// the floating-point add latency that bounds one short dot product. Each column's arithmetic
+/// is the same as alone, so the result is bit-identical.
+fn reflect_columns<T: Scalar>(tail: &[T], tau: T, cols: &mut [T], m: usize, first: usize) {
+    let mut pairs = cols.chunks_exact_mut(2 * m);
+    for pair in &mut pairs {
+        let (a, b) = pair.split_at_mut(m);
+        reflect_pair(tail, tau, &mut a[first..], &mut b[first..]);
+    }
+    for col in pairs.into_remainder().chunks_exact_mut(m) {
+        reflect(tail, tau, &mut col[first..]);
+    }
+}
+
+/// [`reflect`] on two vectors at once.
+fn reflect_pair<T: Scalar>(tail: &[T], tau: T, x: &mut [T], y: &mut [T]) {
+    let mut sx = x[0];
+    let mut sy = y[0];
+    for ((v, ex), ey) in tail.iter().zip(&x[1..]).zip(&y[1..]) {
+        let vc = v.conjugate();
+        sx += vc * *ex;
+        sy += vc * *ey;
+    }
+    let (sx, sy) = (sx * tau, sy * tau);
+    x[0] -= sx;
+    y[0] -= sy;
+    for ((v, ex), ey) in tail.iter().zip(&mut x[1..]).zip(&mut y[1..]) {
+        *ex -= *v * sx;
+        *ey -= *v * sy;
     }
 }
 
@@ -95,9 +126,7 @@ pub(crate) fn q_columns<T: Scalar>(
             continue;
         }
         let tail = &f[i * m + i + 1..(i + 1) * m];
-        for col in out.as_mut_slice().chunks_exact_mut(m) {
-            reflect(tail, t, &mut col[i..]);
-        }
+        reflect_columns(tail, t, out.as_mut_slice(), m, i);
     }
 }
 
@@ -149,6 +178,29 @@ mod tests {
         assert!((&q * &r - &a).norm() < 1e-14 * a.norm());
         assert!((q.adjoint() * &q - DMatrix::identity(4, 4)).norm() < 1e-14);
         assert!((0..2).all(|i| r[(i, i)].im == 0.0));
+    }
+
+    #[test]
+    fn columns_reflected_in_pairs_match_one_at_a_time_bit_for_bit() {
+        let m = 5;
+        let tail: Vec<Complex64> = (0..m - 2)
+            .map(|k| Complex64::new(0.3 * k as f64 - 0.4, 0.1 + 0.2 * k as f64))
+            .collect();
+        let tau = Complex64::new(1.3, -0.2);
+        // Three columns: one pair and the odd one left over.
+        let cols: Vec<Complex64> = (0..3 * m)
+            .map(|k| Complex64::new((k as f64 * 0.9).sin(), (k as f64 * 0.4).cos()))
+            .collect();
+        let mut paired = cols.clone();
+        reflect_columns(&tail, tau, &mut paired, m, 1);
+        let mut single = cols;
+        for col in single.chunks_exact_mut(m) {
+            reflect(&tail, tau, &mut col[1..]);
+        }
+        assert!(paired
+            .iter()
+            .zip(&single)
+            .all(|(p, s)| p.re.to_bits() == s.re.to_bits() && p.im.to_bits() == s.im.to_bits()));
     }
 
     #[test]
