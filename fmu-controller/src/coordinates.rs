@@ -14,28 +14,27 @@ pub const STATE_SCALE: [f64; 5] = [1e-2, DEG_PER_RAD, 1e-3, DEG_PER_RAD, DEG_PER
 pub const INDEX_SCALE: [f64; 2] = [1e-2, 1e-3];
 /// D_u of §4: scale of Δu = [Δδ_T, Δδ_e].
 pub const INPUT_SCALE: [f64; 2] = [1.0, DEG_PER_RAD];
+/// Scale of [Δx; Δz]: the state and the index, as e_I's prefix and the rows of eq. (7).
+pub const STATE_INDEX_SCALE: [f64; 7] = join(STATE_SCALE, INDEX_SCALE);
 /// D of §4: scale of the augmented state e = [x̃; e_I; ũ] (eq. 16).
-pub const AUGMENTED_SCALE: [f64; 9] = [
-    STATE_SCALE[0],
-    STATE_SCALE[1],
-    STATE_SCALE[2],
-    STATE_SCALE[3],
-    STATE_SCALE[4],
-    INDEX_SCALE[0],
-    INDEX_SCALE[1],
-    INPUT_SCALE[0],
-    INPUT_SCALE[1],
-];
-/// S of §5: scale of the regressor φ = [Δx; Δu].
-pub const REGRESSOR_SCALE: [f64; 7] = [
-    STATE_SCALE[0],
-    STATE_SCALE[1],
-    STATE_SCALE[2],
-    STATE_SCALE[3],
-    STATE_SCALE[4],
-    INPUT_SCALE[0],
-    INPUT_SCALE[1],
-];
+pub const AUGMENTED_SCALE: [f64; 9] = join(STATE_INDEX_SCALE, INPUT_SCALE);
+/// S of §5: scale of the regressor φ = [Δx; Δu] (also the columns of eq. 7).
+pub const REGRESSOR_SCALE: [f64; 7] = join(STATE_SCALE, INPUT_SCALE);
+
+/// `a` followed by `b` (N = A + B), so that each scale vector is written once.
+const fn join<const A: usize, const B: usize, const N: usize>(
+    a: [f64; A],
+    b: [f64; B],
+) -> [f64; N] {
+    assert!(A + B == N);
+    let mut out = [0.0; N];
+    let mut i = 0;
+    while i < N {
+        out[i] = if i < A { a[i] } else { b[i - A] };
+        i += 1;
+    }
+    out
+}
 
 /// diag(l) M diag(r)⁻¹: a linear map written in SI, re-expressed in design units (rows scaled
 /// like their outputs, columns unscaled like their inputs).

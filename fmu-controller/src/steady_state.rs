@@ -4,7 +4,7 @@
 use nalgebra::{SMatrix, SVD};
 use serde::{Deserialize, Serialize};
 
-use crate::coordinates::{rescale, INDEX_SCALE, INPUT_SCALE, STATE_SCALE};
+use crate::coordinates::{rescale, REGRESSOR_SCALE, STATE_INDEX_SCALE};
 use crate::{ControllerError, InputMatrix, StateMatrix};
 
 /// Designability limit of controller-spec §5 on cond([[A, B], [H, 0]]) in design coordinates.
@@ -32,24 +32,10 @@ pub struct SteadyState {
     pub condition: f64,
 }
 
-const ROW_SCALE: [f64; 7] = [
-    STATE_SCALE[0],
-    STATE_SCALE[1],
-    STATE_SCALE[2],
-    STATE_SCALE[3],
-    STATE_SCALE[4],
-    INDEX_SCALE[0],
-    INDEX_SCALE[1],
-];
-const COLUMN_SCALE: [f64; 7] = [
-    STATE_SCALE[0],
-    STATE_SCALE[1],
-    STATE_SCALE[2],
-    STATE_SCALE[3],
-    STATE_SCALE[4],
-    INPUT_SCALE[0],
-    INPUT_SCALE[1],
-];
+/// [[A, B], [H, 0]] maps [Δx; Δu] to [Δẋ; Δz]: its rows scale like the state and the index,
+/// its columns like the regressor.
+const ROW_SCALE: [f64; 7] = STATE_INDEX_SCALE;
+const COLUMN_SCALE: [f64; 7] = REGRESSOR_SCALE;
 
 /// Singular value iterations before giving up (nalgebra would otherwise loop until converged).
 const SVD_MAX_ITERATIONS: usize = 500;
@@ -96,6 +82,7 @@ impl SteadyState {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::coordinates::{INPUT_SCALE, STATE_SCALE};
     use nalgebra::Vector2;
 
     /// A model that is well scaled in design units, given in SI.
