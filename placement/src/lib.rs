@@ -7,6 +7,7 @@
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
+mod dense;
 mod gain;
 mod householder;
 mod input;

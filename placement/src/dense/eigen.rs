@@ -1,0 +1,1 @@
+//! Eigenvalues of a real square matrix, allocation-free (to be written).

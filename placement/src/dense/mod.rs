@@ -1,0 +1,6 @@
+//! Small dense kernels on column-major slices that allocate nothing, so that a design made in a
+//! reused workspace costs no heap traffic (issue 7): eigenvalues of a real matrix and singular
+//! values.
+
+pub(crate) mod eigen;
+pub(crate) mod singular;

@@ -1,0 +1,1 @@
+//! Singular values of a real matrix, allocation-free (to be written).
