@@ -8,7 +8,9 @@ use ghv_plant::{atmosphere, limits};
 
 use crate::command::CommandFilter;
 use crate::defaults::InitialModel;
-use crate::design::{design, GainDesign, Method, RankOneSettings, Start, PAPER_POLES};
+use crate::design::{
+    design, Designer, GainDesign, Method, RankOneSettings, Request, Start, PAPER_POLES,
+};
 use crate::identify::{Identifier, IdentifierSettings};
 use crate::pif::{InputLimits, PifGains, PifState};
 use crate::steady_state::{index_matrix, SteadyState};
@@ -66,6 +68,8 @@ pub struct AdaptivePif {
     filter: CommandFilter,
     identifier: Identifier,
     in_use: GainDesign,
+    #[serde(skip)]
+    designer: Designer,
     steady: SteadyState,
     gains: PifGains,
     law: PifState,
@@ -121,6 +125,7 @@ impl AdaptivePif {
             identifier,
             gains: PifGains::new(&in_use.k, &steady),
             in_use,
+            designer: Designer::default(),
             steady,
             law: PifState::default(),
             step_index: 0,
@@ -223,25 +228,19 @@ impl AdaptivePif {
     /// Returns whether the new design was accepted.
     pub(crate) fn redesign(&mut self, a: &StateMatrix, b: &InputMatrix) -> bool {
         let attempt = SteadyState::new(a, b).and_then(|g| {
-            let start = match self.settings.method {
-                Method::Robust => Start::Warm(&self.in_use.x),
-                Method::RankOne | Method::Unoptimised => Start::Cold,
+            let request = Request {
+                method: self.settings.method,
+                poles: &PAPER_POLES,
+                rank_one: &self.settings.rank_one,
             };
-            design(
-                self.settings.method,
-                a,
-                b,
-                &PAPER_POLES,
-                &self.settings.rank_one,
-                start,
-            )
-            .map(|d| (g, d))
+            self.designer
+                .redesign(&request, a, b, &mut self.in_use)
+                .map(|()| g)
         });
         match attempt {
-            Ok((g, d)) => {
-                self.gains = PifGains::new(&d.k, &g);
+            Ok(g) => {
+                self.gains = PifGains::new(&self.in_use.k, &g);
                 self.steady = g;
-                self.in_use = d;
                 self.designs += 1;
                 true
             }

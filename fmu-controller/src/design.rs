@@ -4,9 +4,7 @@
 
 use nalgebra::{DMatrix, DVector, SMatrix};
 use num_complex::Complex64;
-use pole_placement::{
-    max_pole_error, place_rank_one, place_robust, place_unoptimised, Design, RobustOptions,
-};
+use pole_placement::{place_rank_one, Design, Placer, PoleMatching, RobustOptions};
 use serde::{Deserialize, Serialize};
 
 use crate::coordinates::{rescale, AUGMENTED_SCALE, INPUT_SCALE};
@@ -109,6 +107,29 @@ pub struct GainDesign {
     pub pole_error: f64,
 }
 
+impl GainDesign {
+    /// A design to be filled by [`Designer::design`].
+    pub fn empty() -> Self {
+        GainDesign {
+            x: DMatrix::zeros(9, 9),
+            ..GainDesign::placeholder()
+        }
+    }
+
+    /// [`Self::empty`] without X's storage (allocates nothing): a stand-in while a design is
+    /// being made.
+    fn placeholder() -> Self {
+        GainDesign {
+            k: Gain::zeros(),
+            k_s: SMatrix::zeros(),
+            x: DMatrix::zeros(0, 0),
+            kappa: f64::NAN,
+            eq25_bound: f64::NAN,
+            pole_error: f64::NAN,
+        }
+    }
+}
+
 /// A_e and B_e of eq. (16) for e = [x̃; e_I; ũ].
 pub fn augmented(a: &StateMatrix, b: &InputMatrix) -> (AugmentedMatrix, SMatrix<f64, 9, 2>) {
     let mut a_e = AugmentedMatrix::zeros();
@@ -123,18 +144,28 @@ pub fn augmented(a: &StateMatrix, b: &InputMatrix) -> (AugmentedMatrix, SMatrix<
 
 /// (A_s, B_s): the augmented system in design coordinates, as the placement crate takes it.
 pub fn design_system(a: &StateMatrix, b: &InputMatrix) -> (DMatrix<f64>, DMatrix<f64>) {
+    let mut a_s = DMatrix::zeros(9, 9);
+    let mut b_s = DMatrix::zeros(9, 2);
+    write_design_system(a, b, &mut a_s, &mut b_s);
+    (a_s, b_s)
+}
+
+/// [`design_system`] into existing 9×9 and 9×2 matrices.
+fn write_design_system(
+    a: &StateMatrix,
+    b: &InputMatrix,
+    a_s: &mut DMatrix<f64>,
+    b_s: &mut DMatrix<f64>,
+) {
     let (a_e, b_e) = augmented(a, b);
-    let a_s = rescale(&a_e, &AUGMENTED_SCALE, &AUGMENTED_SCALE);
-    let b_s = rescale(&b_e, &AUGMENTED_SCALE, &INPUT_SCALE);
-    (
-        DMatrix::from_column_slice(9, 9, a_s.as_slice()),
-        DMatrix::from_column_slice(9, 2, b_s.as_slice()),
-    )
+    a_s.copy_from_slice(rescale(&a_e, &AUGMENTED_SCALE, &AUGMENTED_SCALE).as_slice());
+    b_s.copy_from_slice(rescale(&b_e, &AUGMENTED_SCALE, &INPUT_SCALE).as_slice());
 }
 
 /// Design K for the model (A, B) by `method`, then check it (finite, and every closed-loop
 /// eigenvalue of A_s − B_s K_s within [`POLE_TOLERANCE`] of its requested pole). Any failure
-/// is an error, never a panic: the caller keeps its previous gain.
+/// is an error, never a panic: the caller keeps its previous gain. Fresh buffers each call:
+/// [`Designer`] reuses them.
 pub fn design(
     method: Method,
     a: &StateMatrix,
@@ -143,32 +174,143 @@ pub fn design(
     rank_one: &RankOneSettings,
     start: Start<'_>,
 ) -> Result<GainDesign, ControllerError> {
-    let (a_s, b_s) = design_system(a, b);
-    let placed: Design = match method {
-        Method::Robust => match start {
-            Start::Cold => place_robust(&a_s, &b_s, poles, &RobustOptions::default(), None)?,
-            Start::Warm(x) => {
-                let opts = RobustOptions {
-                    maxiter: 1,
-                    ..RobustOptions::default()
-                };
-                place_robust(&a_s, &b_s, poles, &opts, Some(x))?
-            }
-        },
-        Method::Unoptimised => place_unoptimised(&a_s, &b_s, poles)?,
-        Method::RankOne => {
-            let mut k0 = DMatrix::zeros(2, 9);
-            k0[(0, 5)] = rank_one.k0;
-            k0[(1, 6)] = rank_one.k0;
-            let q = DVector::from_column_slice(&rank_one.q);
-            place_rank_one(&a_s, &b_s, poles, &k0, &q)?
-        }
+    let mut out = GainDesign::empty();
+    let request = Request {
+        method,
+        poles,
+        rank_one,
     };
-    check(poles, placed)
+    Designer::default().design(&request, a, b, start, &mut out)?;
+    Ok(out)
 }
 
-fn check(poles: &[Complex64], placed: Design) -> Result<GainDesign, ControllerError> {
-    if placed.k.shape() != (2, 9) {
+/// What a design is asked for: the method, the poles and M2's free choices.
+#[derive(Debug, Clone, Copy)]
+pub struct Request<'a> {
+    pub method: Method,
+    pub poles: &'a [Complex64],
+    pub rank_one: &'a RankOneSettings,
+}
+
+/// The buffers of [`design`], reused from design to design: an M1 or M2b redesign allocates
+/// nothing (issue 7). They carry no state from one design to the next, so a clone starts with
+/// fresh buffers and any two compare equal.
+pub struct Designer {
+    placer: Placer,
+    a_s: DMatrix<f64>,
+    b_s: DMatrix<f64>,
+    placed: Design,
+    matching: PoleMatching,
+    spare: GainDesign,
+}
+
+/// Sized for the augmented system (9 states, 2 inputs): no design allocates.
+impl Default for Designer {
+    fn default() -> Self {
+        Designer {
+            placer: Placer::with_size(9, 2),
+            a_s: DMatrix::zeros(9, 9),
+            b_s: DMatrix::zeros(9, 2),
+            placed: Design::with_size(9, 2),
+            matching: PoleMatching::default(),
+            spare: GainDesign::empty(),
+        }
+    }
+}
+
+impl Clone for Designer {
+    fn clone(&self) -> Self {
+        Designer::default()
+    }
+}
+
+impl PartialEq for Designer {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for Designer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Designer { .. }")
+    }
+}
+
+impl Designer {
+    /// The on-line redesign: M1 warm-started from `in_use` (M2, M2b cold), and `in_use`
+    /// replaced by the new design if it passes the check; on an error `in_use` is untouched.
+    pub fn redesign(
+        &mut self,
+        request: &Request<'_>,
+        a: &StateMatrix,
+        b: &InputMatrix,
+        in_use: &mut GainDesign,
+    ) -> Result<(), ControllerError> {
+        let mut spare = std::mem::replace(&mut self.spare, GainDesign::placeholder());
+        let start = match request.method {
+            Method::Robust => Start::Warm(&in_use.x),
+            Method::RankOne | Method::Unoptimised => Start::Cold,
+        };
+        let result = self.design(request, a, b, start, &mut spare);
+        if result.is_ok() {
+            std::mem::swap(&mut spare, in_use);
+        }
+        self.spare = spare;
+        result
+    }
+
+    /// [`design`] into `out` (left unspecified on an error).
+    pub fn design(
+        &mut self,
+        request: &Request<'_>,
+        a: &StateMatrix,
+        b: &InputMatrix,
+        start: Start<'_>,
+        out: &mut GainDesign,
+    ) -> Result<(), ControllerError> {
+        let Request {
+            method,
+            poles,
+            rank_one,
+        } = *request;
+        write_design_system(a, b, &mut self.a_s, &mut self.b_s);
+        let (a_s, b_s) = (&self.a_s, &self.b_s);
+        let placed = &mut self.placed;
+        match method {
+            Method::Robust => match start {
+                Start::Cold => {
+                    let opts = RobustOptions::default();
+                    self.placer.robust(a_s, b_s, poles, &opts, None, placed)?
+                }
+                Start::Warm(x) => {
+                    let opts = RobustOptions {
+                        maxiter: 1,
+                        ..RobustOptions::default()
+                    };
+                    self.placer
+                        .robust(a_s, b_s, poles, &opts, Some(x), placed)?
+                }
+            },
+            Method::Unoptimised => self.placer.unoptimised(a_s, b_s, poles, placed)?,
+            Method::RankOne => {
+                let mut k0 = DMatrix::zeros(2, 9);
+                k0[(0, 5)] = rank_one.k0;
+                k0[(1, 6)] = rank_one.k0;
+                let q = DVector::from_column_slice(&rank_one.q);
+                *placed = place_rank_one(a_s, b_s, poles, &k0, &q)?;
+            }
+        };
+        check(poles, placed, &mut self.matching, out)
+    }
+}
+
+fn check(
+    poles: &[Complex64],
+    placed: &Design,
+    matching: &mut PoleMatching,
+    out: &mut GainDesign,
+) -> Result<(), ControllerError> {
+    if placed.k.shape() != (2, 9) || placed.x.shape() != (9, 9) {
         return Err(ControllerError::Rejected(format!(
             "gain has shape {:?}, expected (2, 9)",
             placed.k.shape()
@@ -181,23 +323,24 @@ fn check(poles: &[Complex64], placed: Design) -> Result<GainDesign, ControllerEr
     }
     // `placed.poles` is eig(A_s − B_s K_s) of this very gain (the placement computes it from
     // K, not from X), so a second eigen-decomposition would give the same list.
-    let pole_error = max_pole_error(&placed.poles, poles);
+    let pole_error = matching.max_error(&placed.poles, poles);
     if pole_error.is_nan() || pole_error > POLE_TOLERANCE {
         return Err(ControllerError::Rejected(format!(
             "closed-loop pole error {pole_error:.3e} (relative) exceeds {POLE_TOLERANCE:.0e}"
         )));
     }
-    let k_s = SMatrix::<f64, 2, 9>::from_fn(|i, j| placed.k[(i, j)]);
-    let k = SMatrix::<f64, 2, 9>::from_fn(|i, j| k_s[(i, j)] * AUGMENTED_SCALE[j] / INPUT_SCALE[i]);
+    out.k_s = SMatrix::<f64, 2, 9>::from_fn(|i, j| placed.k[(i, j)]);
+    out.k =
+        SMatrix::<f64, 2, 9>::from_fn(|i, j| out.k_s[(i, j)] * AUGMENTED_SCALE[j] / INPUT_SCALE[i]);
     let slowest = poles.iter().map(|p| -p.re).fold(f64::INFINITY, f64::min);
-    Ok(GainDesign {
-        k,
-        k_s,
-        kappa: placed.kappa,
-        eq25_bound: slowest / placed.kappa,
-        x: placed.x,
-        pole_error,
-    })
+    out.kappa = placed.kappa;
+    out.eq25_bound = slowest / placed.kappa;
+    if out.x.shape() != (9, 9) {
+        out.x = DMatrix::zeros(9, 9);
+    }
+    out.x.copy_from(&placed.x);
+    out.pole_error = pole_error;
+    Ok(())
 }
 
 #[cfg(test)]
@@ -205,7 +348,7 @@ mod tests {
     use super::*;
     use crate::defaults::initial_model;
     use nalgebra::SVD;
-    use pole_placement::eigenvalues;
+    use pole_placement::{eigenvalues, max_pole_error};
 
     const METHODS: [Method; 3] = [Method::Robust, Method::RankOne, Method::Unoptimised];
 

@@ -2,9 +2,10 @@
 
 use nalgebra::DMatrix;
 
+use crate::dense::lu;
+use crate::dense::singular::singular_values_in_place;
 use crate::input::OrderedPoles;
 use crate::pole_spaces::InputBasis;
-use crate::spectrum::singular_values;
 use crate::PlaceError;
 
 /// Real block-diagonal Λ_r (n × n) matching X's columns: the real poles on the diagonal, and for
@@ -26,30 +27,82 @@ pub(crate) fn real_lambda(poles: &OrderedPoles) -> DMatrix<f64> {
     l
 }
 
-/// Eq. (22): K = Z⁻¹ U0ᵀ (A − X Λ X⁻¹), so that (A − B K) X = X Λ (eq. 20) whenever every column
-/// of X lies in its space S_j (eq. 21).
-pub(crate) fn gain_from_eigenvectors(
-    a: &DMatrix<f64>,
-    basis: &InputBasis,
-    x: &DMatrix<f64>,
-    lambda: &DMatrix<f64>,
-) -> Result<DMatrix<f64>, PlaceError> {
-    let singular = || PlaceError::Numerical("eigenvector matrix X is singular".into());
-    // X Λ X⁻¹ = (X⁻ᵀ (X Λ)ᵀ)ᵀ, by one LU of Xᵀ.
-    let closed = x
-        .transpose()
-        .lu()
-        .solve(&(x * lambda).transpose())
-        .ok_or_else(singular)?
-        .transpose();
-    let k = basis
-        .z
-        .solve_upper_triangular(&(basis.u0.transpose() * (a - closed)))
-        .ok_or_else(|| PlaceError::Numerical("Z is singular".into()))?;
-    if k.iter().all(|v| v.is_finite()) {
-        Ok(k)
-    } else {
-        Err(singular())
+/// Buffers of eq. (22) and κ₂, reused from design to design.
+pub(crate) struct GainWorkspace {
+    /// X Λ, then (X Λ X⁻¹)ᵀ.
+    closed_t: DMatrix<f64>,
+    /// LU of X, then X with unit columns.
+    lu: DMatrix<f64>,
+    pivots: Vec<usize>,
+    /// A − X Λ X⁻¹.
+    rest: DMatrix<f64>,
+    singular: Vec<f64>,
+}
+
+impl GainWorkspace {
+    pub fn with_size(n: usize) -> Self {
+        GainWorkspace {
+            closed_t: DMatrix::zeros(n, n),
+            lu: DMatrix::zeros(n, n),
+            pivots: vec![0; n],
+            rest: DMatrix::zeros(n, n),
+            singular: vec![0.0; n],
+        }
+    }
+
+    /// Eq. (22): K = Z⁻¹ U0ᵀ (A − X Λ X⁻¹), so that (A − B K) X = X Λ (eq. 20) whenever every
+    /// column of X lies in its space S_j (eq. 21). Λ is the real block-diagonal form of
+    /// [`real_lambda`], applied without forming it. `k` is m × n.
+    pub fn gain(
+        &mut self,
+        a: &DMatrix<f64>,
+        basis: &InputBasis,
+        x: &DMatrix<f64>,
+        poles: &OrderedPoles,
+        k: &mut DMatrix<f64>,
+    ) -> Result<(), PlaceError> {
+        let singular = || PlaceError::Numerical("eigenvector matrix X is singular".into());
+        let n = x.nrows();
+        // (X Λ)ᵀ, row by row.
+        for (j, &p) in poles.real.iter().enumerate() {
+            for r in 0..n {
+                self.closed_t[(j, r)] = x[(r, j)] * p;
+            }
+        }
+        for (i, p) in poles.upper.iter().enumerate() {
+            let c = poles.real.len() + 2 * i;
+            for r in 0..n {
+                let (re, im) = (x[(r, c)], x[(r, c + 1)]);
+                self.closed_t[(c, r)] = re * p.re - im * p.im;
+                self.closed_t[(c + 1, r)] = re * p.im + im * p.re;
+            }
+        }
+        // X Λ X⁻¹ = (X⁻ᵀ (X Λ)ᵀ)ᵀ, by one LU of X.
+        self.lu.copy_from(x);
+        lu::factor(&mut self.lu, &mut self.pivots);
+        if !lu::solve_transposed(&self.lu, &self.pivots, &mut self.closed_t) {
+            return Err(singular());
+        }
+        for c in 0..n {
+            for r in 0..n {
+                self.rest[(r, c)] = a[(r, c)] - self.closed_t[(c, r)];
+            }
+        }
+        basis.u0.tr_mul_to(&self.rest, k);
+        if !basis.z.solve_upper_triangular_mut(k) {
+            return Err(PlaceError::Numerical("Z is singular".into()));
+        }
+        if k.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(singular())
+        }
+    }
+
+    /// [`kappa`] in this workspace.
+    pub fn kappa(&mut self, x: &DMatrix<f64>, nb_real: usize) -> Result<f64, PlaceError> {
+        self.lu.copy_from(x);
+        kappa_in(&mut self.lu, nb_real, &mut self.singular)
     }
 }
 
@@ -57,18 +110,30 @@ pub(crate) fn gain_from_eigenvectors(
 /// [Re x, Im x] by the unitary (1/√2)[[1, 1], [−i, i]], so scaling the two real columns by
 /// √2/‖x‖ gives the complex matrix's singular values. +∞ for a singular X.
 pub(crate) fn kappa(x: &DMatrix<f64>, nb_real: usize) -> Result<f64, PlaceError> {
-    let mut xn = x.clone();
+    kappa_in(&mut x.clone(), nb_real, &mut vec![0.0; x.ncols()])
+}
+
+/// [`kappa`] of `xn` (overwritten), with `singular` (n) as scratch.
+fn kappa_in(
+    xn: &mut DMatrix<f64>,
+    nb_real: usize,
+    singular: &mut [f64],
+) -> Result<f64, PlaceError> {
+    let n = xn.ncols();
     for j in 0..nb_real {
         let norm = xn.column(j).norm();
         xn.column_mut(j).unscale_mut(norm);
     }
-    for c in (nb_real..x.ncols()).step_by(2) {
+    for c in (nb_real..n).step_by(2) {
         let norm = (xn.column(c).norm_squared() + xn.column(c + 1).norm_squared()).sqrt();
         let scale = std::f64::consts::SQRT_2 / norm;
         xn.column_mut(c).scale_mut(scale);
         xn.column_mut(c + 1).scale_mut(scale);
     }
-    let sv = singular_values(xn)?;
-    let (max, min) = (sv.max(), sv.min());
+    if !xn.iter().all(|v| v.is_finite()) {
+        return Ok(f64::INFINITY);
+    }
+    singular_values_in_place(xn.as_mut_slice(), n, n, singular)?;
+    let (max, min) = (singular[0], singular[n - 1]);
     Ok(if min > 0.0 { max / min } else { f64::INFINITY })
 }

@@ -7,12 +7,14 @@ use crate::PlaceError;
 
 /// The requested poles in scipy's YT order: real ones ascending, then each complex pair with its
 /// Im < 0 member first (pairs sorted by that member, real part then imaginary part).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub(crate) struct OrderedPoles {
     /// Real poles, ascending.
     pub real: Vec<f64>,
     /// The Im > 0 member a + ib of each pair, in pair order.
     pub upper: Vec<Complex64>,
+    /// Which requested poles are already paired (scratch of [`Self::order`]).
+    paired: Vec<bool>,
 }
 
 impl OrderedPoles {
@@ -25,6 +27,44 @@ impl OrderedPoles {
         let reals = self.real.iter().map(|&r| Complex64::new(r, 0.0));
         let pairs = self.upper.iter().flat_map(|&p| [p.conj(), p]);
         reals.chain(pairs).collect()
+    }
+
+    /// Pairs the complex poles exactly (as scipy does, no tolerance) and orders them, reusing
+    /// this value's buffers (no allocation once they have held n poles).
+    pub fn order(&mut self, poles: &[Complex64], n: usize) -> Result<(), PlaceError> {
+        if poles.len() != n {
+            return Err(PlaceError::Shape(format!(
+                "{} poles requested for {n} states",
+                poles.len()
+            )));
+        }
+        if poles.iter().any(|p| !p.re.is_finite() || !p.im.is_finite()) {
+            return Err(PlaceError::NonFinite("poles"));
+        }
+        self.real.clear();
+        self.real
+            .extend(poles.iter().filter(|p| p.im == 0.0).map(|p| p.re));
+        // Equal keys under total_cmp are equal values, so an unstable sort (which never
+        // allocates) gives the same order as a stable one.
+        self.real.sort_unstable_by(f64::total_cmp);
+        self.paired.clear();
+        self.paired.extend(poles.iter().map(|p| p.im <= 0.0));
+        self.upper.clear();
+        for p in poles.iter().filter(|p| p.im < 0.0) {
+            let at = (0..n)
+                .find(|&i| !self.paired[i] && poles[i] == p.conj())
+                .ok_or(PlaceError::UnpairedComplex(*p))?;
+            self.paired[at] = true;
+            self.upper.push(poles[at]);
+        }
+        if let Some(i) = (0..n).find(|&i| !self.paired[i]) {
+            return Err(PlaceError::UnpairedComplex(poles[i]));
+        }
+        // By the Im < 0 member: real part, then imaginary part, i.e. the conjugate's real part
+        // ascending and imaginary part descending.
+        self.upper
+            .sort_unstable_by(|x, y| x.re.total_cmp(&y.re).then(y.im.total_cmp(&x.im)));
+        Ok(())
     }
 }
 
@@ -57,45 +97,30 @@ pub(crate) fn check_finite(m: &DMatrix<f64>, name: &'static str) -> Result<(), P
     }
 }
 
-/// Pairs the complex poles exactly (as scipy does, no tolerance) and orders them.
+/// [`OrderedPoles::order`] into a new value.
 pub(crate) fn order_poles(poles: &[Complex64], n: usize) -> Result<OrderedPoles, PlaceError> {
-    if poles.len() != n {
-        return Err(PlaceError::Shape(format!(
-            "{} poles requested for {n} states",
-            poles.len()
-        )));
-    }
-    if poles.iter().any(|p| !p.re.is_finite() || !p.im.is_finite()) {
-        return Err(PlaceError::NonFinite("poles"));
-    }
-    let mut real: Vec<f64> = poles.iter().filter(|p| p.im == 0.0).map(|p| p.re).collect();
-    real.sort_by(f64::total_cmp);
-    let mut lower: Vec<Complex64> = poles.iter().filter(|p| p.im < 0.0).copied().collect();
-    lower.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
-    let mut unmatched: Vec<Complex64> = poles.iter().filter(|p| p.im > 0.0).copied().collect();
-    let mut upper = Vec::with_capacity(lower.len());
-    for p in lower {
-        let at = unmatched
-            .iter()
-            .position(|&q| q == p.conj())
-            .ok_or(PlaceError::UnpairedComplex(p))?;
-        upper.push(unmatched.swap_remove(at));
-    }
-    if let Some(&p) = unmatched.first() {
-        return Err(PlaceError::UnpairedComplex(p));
-    }
-    Ok(OrderedPoles { real, upper })
+    let mut ordered = OrderedPoles::default();
+    ordered.order(poles, n)?;
+    Ok(ordered)
 }
 
 /// A pole may appear at most rank(B) times: each copy needs its own eigenvector in the
 /// m-dimensional space S_j.
 pub(crate) fn check_multiplicity(poles: &OrderedPoles, rank_b: usize) -> Result<(), PlaceError> {
-    let listed = poles.listed();
-    match listed
+    // A pair's members repeat together, so counting within each list suffices.
+    let repeated_real = poles
+        .real
         .iter()
-        .find(|&&p| listed.iter().filter(|&&q| q == p).count() > rank_b)
-    {
-        Some(&p) => Err(PlaceError::RepeatedPole(p, rank_b)),
+        .find(|&&p| poles.real.iter().filter(|&&q| q == p).count() > rank_b);
+    if let Some(&p) = repeated_real {
+        return Err(PlaceError::RepeatedPole(Complex64::new(p, 0.0), rank_b));
+    }
+    let repeated_pair = poles
+        .upper
+        .iter()
+        .find(|&&p| poles.upper.iter().filter(|&&q| q == p).count() > rank_b);
+    match repeated_pair {
+        Some(&p) => Err(PlaceError::RepeatedPole(p.conj(), rank_b)),
         None => Ok(()),
     }
 }

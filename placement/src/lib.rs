@@ -18,8 +18,8 @@ mod spectrum;
 mod tits_yang;
 
 pub use rank_one::place_rank_one;
-pub use robust::{place_robust, place_unoptimised};
-pub use spectrum::{eigenvalues, max_pole_error};
+pub use robust::{place_robust, place_unoptimised, Placer};
+pub use spectrum::{eigenvalues, max_pole_error, PoleMatching};
 
 /// Why a design failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -56,6 +56,38 @@ pub struct Design {
     /// Whether the iteration's stopping rule fired (false after `maxiter` sweeps, and for M2 and
     /// M2b; true when m = 1 or m = n, whose X is already the only or the optimal choice).
     pub converged: bool,
+}
+
+impl Design {
+    /// A design of no size, to be filled by a [`Placer`].
+    pub fn empty() -> Self {
+        Design {
+            k: DMatrix::zeros(0, 0),
+            x: DMatrix::zeros(0, 0),
+            kappa: f64::NAN,
+            poles: Vec::new(),
+            sweeps: 0,
+            converged: false,
+        }
+    }
+
+    /// A design of n states and m inputs, its entries yet to be filled by a [`Placer`].
+    pub fn with_size(n: usize, m: usize) -> Self {
+        let mut d = Design::empty();
+        d.fit(n, m);
+        d
+    }
+
+    /// Sizes the buffers for n states and m inputs (allocating only when they change).
+    pub(crate) fn fit(&mut self, n: usize, m: usize) {
+        if self.k.shape() != (m, n) {
+            self.k = DMatrix::zeros(m, n);
+        }
+        if self.x.shape() != (n, n) {
+            self.x = DMatrix::zeros(n, n);
+        }
+        self.poles.resize(n, Complex64::new(0.0, 0.0));
+    }
 }
 
 /// Options of the robust (M1) design, defaults as scipy's `place_poles(method='YT')`.

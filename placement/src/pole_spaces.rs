@@ -1,41 +1,64 @@
 //! The eigenvector freedom of eq. (21): B = [U0 U1][Z; 0] (eq. 23), and for each pole λ_j the
 //! space S_j = null(U1ᵀ(A − λ_j I)) in which its eigenvector x_j must lie.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
+use crate::dense::singular::singular_values_in_place;
 use crate::householder::{factor, q_columns, Scalar};
 use crate::input::OrderedPoles;
 use crate::spectrum::singular_values;
 use crate::PlaceError;
 
-/// Full QR of B, eq. (23): U0 (n × m), U1 (n × (n − m)), Z (m × m, upper triangular).
+/// Full QR of B, eq. (23): U0 (n × m), U1 (n × (n − m)), Z (m × m, upper triangular), in
+/// buffers reused from design to design.
 pub(crate) struct InputBasis {
     pub u0: DMatrix<f64>,
     pub u1: DMatrix<f64>,
     pub z: DMatrix<f64>,
+    factored: DMatrix<f64>,
+    tau: Vec<f64>,
+    u: DMatrix<f64>,
+    singular: Vec<f64>,
 }
 
 impl InputBasis {
-    /// Factors B (n × m, 1 ≤ m ≤ n) and requires full column rank.
-    pub fn new(b: &DMatrix<f64>) -> Result<Self, PlaceError> {
+    pub fn with_size(n: usize, m: usize) -> Self {
+        InputBasis {
+            u0: DMatrix::zeros(n, m),
+            u1: DMatrix::zeros(n, n - m),
+            z: DMatrix::zeros(m, m),
+            factored: DMatrix::zeros(n, m),
+            tau: Vec::with_capacity(m),
+            u: DMatrix::zeros(n, n),
+            singular: vec![0.0; m],
+        }
+    }
+
+    /// Factors B (n × m, as sized) and requires full column rank (numpy's `matrix_rank` rule).
+    pub fn factor(&mut self, b: &DMatrix<f64>) -> Result<(), PlaceError> {
         let (n, m) = b.shape();
-        let rank = numerical_rank(b.clone())?;
+        self.factored.copy_from(b);
+        singular_values_in_place(self.factored.as_mut_slice(), n, m, &mut self.singular)?;
+        let tol = self.singular[0] * n as f64 * f64::EPSILON;
+        let rank = self.singular.iter().filter(|&&s| s > tol).count();
         if rank < m {
             return Err(PlaceError::Shape(format!(
                 "B ({n}×{m}) has rank {rank}: full column rank needed"
             )));
         }
-        let mut f = b.clone();
-        let mut tau = Vec::new();
-        factor(&mut f, &mut tau);
-        let mut u = DMatrix::zeros(n, n);
-        q_columns(&f, &tau, 0, &mut u);
-        Ok(InputBasis {
-            u0: u.columns(0, m).into_owned(),
-            u1: u.columns(m, n - m).into_owned(),
-            z: f.view((0, 0), (m, m)).upper_triangle(),
-        })
+        self.factored.copy_from(b);
+        factor(&mut self.factored, &mut self.tau);
+        q_columns(&self.factored, &self.tau, 0, &mut self.u);
+        self.u0.copy_from(&self.u.columns(0, m));
+        self.u1.copy_from(&self.u.columns(m, n - m));
+        self.z.fill(0.0);
+        for c in 0..m {
+            for r in 0..=c {
+                self.z[(r, c)] = self.factored[(r, c)];
+            }
+        }
+        Ok(())
     }
 }
 
@@ -47,81 +70,139 @@ pub(crate) fn numerical_rank<T: Scalar>(m: DMatrix<T>) -> Result<usize, PlaceErr
     Ok(sv.iter().filter(|&&s| s > tol).count())
 }
 
-/// Orthonormal bases S_j (n × m) of the eigenvector spaces, one per real pole and one per pair.
+/// Orthonormal bases S_j (n × m) of the eigenvector spaces, one per real pole and one per pair,
+/// kept (with their scratch) from design to design.
 pub(crate) struct PoleSpaces {
     pub n: usize,
-    pub real: Vec<DMatrix<f64>>,
-    /// For the pair a ± ib: the space of the a + ib member.
-    pub pairs: Vec<DMatrix<Complex64>>,
+    /// The first `nb_real` are in use.
+    real: Vec<DMatrix<f64>>,
+    nb_real: usize,
+    /// For the pair a ± ib: the space of the a + ib member; the first `nb_pairs` are in use.
+    pairs: Vec<DMatrix<Complex64>>,
+    nb_pairs: usize,
+    at_u1: DMatrix<f64>,
+    shifted: DMatrix<f64>,
+    shifted_c: DMatrix<Complex64>,
+    tau: Vec<f64>,
+    tau_c: Vec<Complex64>,
+    sum_c: DVector<Complex64>,
 }
 
 impl PoleSpaces {
+    pub fn with_size(n: usize, m: usize) -> Self {
+        PoleSpaces {
+            n,
+            real: Vec::new(),
+            nb_real: 0,
+            pairs: Vec::new(),
+            nb_pairs: 0,
+            at_u1: DMatrix::zeros(n, n - m),
+            shifted: DMatrix::zeros(n, n - m),
+            shifted_c: DMatrix::zeros(n, n - m),
+            tau: Vec::with_capacity(n),
+            tau_c: Vec::with_capacity(n),
+            sum_c: DVector::zeros(n),
+        }
+    }
+
     /// S_j as scipy forms it: the trailing m columns of the full QR of (A − λ_j I)ᵀ U1, with λ_j
     /// the Im < 0 member for a pair; since (A − λ̄ I)ᵀ = (A − λ I)ᴴ, that is the space of λ = a + ib.
     /// A rank defect of that matrix means λ_j is an uncontrollable mode (PBH test).
-    pub fn new(
+    pub fn compute(
+        &mut self,
         a: &DMatrix<f64>,
         basis: &InputBasis,
         poles: &OrderedPoles,
-    ) -> Result<Self, PlaceError> {
+    ) -> Result<(), PlaceError> {
+        let (n, m) = (self.n, basis.u0.ncols());
         // (A − λI)ᵀ U1 = AᵀU1 − λ U1: one product for all poles.
-        let at_u1 = a.tr_mul(&basis.u1);
-        let real = poles
-            .real
-            .iter()
-            .map(|&p| kernel(&at_u1 - &basis.u1 * p, Complex64::new(p, 0.0)))
-            .collect::<Result<_, _>>()?;
-        let at_u1_c = at_u1.map(|v| Complex64::new(v, 0.0));
-        let u1_c = basis.u1.map(|v| Complex64::new(v, 0.0));
-        let pairs = poles
-            .upper
-            .iter()
-            .map(|&p| kernel(&at_u1_c - &u1_c * p.conj(), p))
-            .collect::<Result<_, _>>()?;
-        Ok(PoleSpaces {
-            n: a.nrows(),
-            real,
-            pairs,
-        })
+        a.tr_mul_to(&basis.u1, &mut self.at_u1);
+        grow(&mut self.real, poles.real.len(), || DMatrix::zeros(n, m));
+        grow(&mut self.pairs, poles.upper.len(), || DMatrix::zeros(n, m));
+        self.nb_real = poles.real.len();
+        self.nb_pairs = poles.upper.len();
+        for (s, &p) in self.real.iter_mut().zip(&poles.real) {
+            self.shifted
+                .zip_zip_apply(&self.at_u1, &basis.u1, |d, au, u| *d = au - u * p);
+            kernel(&mut self.shifted, &mut self.tau, s, Complex64::new(p, 0.0))?;
+        }
+        for (s, &p) in self.pairs.iter_mut().zip(&poles.upper) {
+            let lower = p.conj();
+            self.shifted_c
+                .zip_zip_apply(&self.at_u1, &basis.u1, |d, au, u| {
+                    *d = Complex64::new(au, 0.0) - lower * u;
+                });
+            kernel(&mut self.shifted_c, &mut self.tau_c, s, p)?;
+        }
+        Ok(())
     }
 
     /// Number of real poles: X's leading columns; the pairs' columns follow.
     pub fn nb_real(&self) -> usize {
-        self.real.len()
+        self.nb_real
+    }
+
+    pub fn real(&self) -> &[DMatrix<f64>] {
+        &self.real[..self.nb_real]
+    }
+
+    pub fn pairs(&self) -> &[DMatrix<Complex64>] {
+        &self.pairs[..self.nb_pairs]
     }
 
     /// Step 4 of the spec: x_j = normalised sum of the columns of S_j; a pair stored [Re x, Im x].
-    pub fn initial_x(&self) -> DMatrix<f64> {
-        let mut x = DMatrix::zeros(self.n, self.n);
-        for (j, s) in self.real.iter().enumerate() {
-            let sum = s.column_sum();
-            x.set_column(j, &(&sum / sum.norm()));
+    pub fn initial_x(&mut self, x: &mut DMatrix<f64>) {
+        for (j, s) in self.real[..self.nb_real].iter().enumerate() {
+            let mut col = x.column_mut(j);
+            col.fill(0.0);
+            for c in s.column_iter() {
+                col += c;
+            }
+            let norm = col.norm();
+            col.unscale_mut(norm);
         }
-        for (k, s) in self.pairs.iter().enumerate() {
-            let sum = s.column_sum();
-            let sum = &sum / Complex64::new(sum.norm(), 0.0);
-            let col = self.nb_real() + 2 * k;
-            x.set_column(col, &sum.map(|v| v.re));
-            x.set_column(col + 1, &sum.map(|v| v.im));
+        let sum = &mut self.sum_c;
+        for (k, s) in self.pairs[..self.nb_pairs].iter().enumerate() {
+            let first = self.nb_real + 2 * k;
+            sum.fill(Complex64::new(0.0, 0.0));
+            for c in s.column_iter() {
+                *sum += c;
+            }
+            let norm = Complex64::new(sum.norm(), 0.0);
+            for (r, v) in sum.iter().enumerate() {
+                let v = v / norm;
+                x[(r, first)] = v.re;
+                x[(r, first + 1)] = v.im;
+            }
         }
-        x
     }
 }
 
-/// Orthonormal basis of the complement of range(p), p being n × (n − m), from its full QR. The
-/// rank decision reads R's diagonal: σ_min(p) ≤ min |r_ii|, so a negligible r_ii proves a rank
-/// defect; a defect the unpivoted QR misses still shows later as a singular X, which the design
-/// then traces by the PBH test.
-fn kernel<T: Scalar>(mut p: DMatrix<T>, pole: Complex64) -> Result<DMatrix<T>, PlaceError> {
+/// Extends `v` to at least `len` entries (allocating only when a design needs more than any
+/// before it).
+fn grow<T>(v: &mut Vec<T>, len: usize, make: impl Fn() -> T) {
+    while v.len() < len {
+        v.push(make());
+    }
+}
+
+/// Orthonormal basis `out` (n × m) of the complement of range(p), p being n × (n − m), from its
+/// full QR (p is overwritten). The rank decision reads R's diagonal: σ_min(p) ≤ min |r_ii|, so a
+/// negligible r_ii proves a rank defect; a defect the unpivoted QR misses still shows later as a
+/// singular X, which the design then traces by the PBH test.
+fn kernel<T: Scalar>(
+    p: &mut DMatrix<T>,
+    tau: &mut Vec<T>,
+    out: &mut DMatrix<T>,
+    pole: Complex64,
+) -> Result<(), PlaceError> {
     let (n, cols) = p.shape();
-    let mut tau = Vec::with_capacity(cols);
-    factor(&mut p, &mut tau);
-    let diag: Vec<f64> = (0..cols).map(|i| p[(i, i)].modulus()).collect();
-    let tol = diag.iter().copied().fold(0.0, f64::max) * n as f64 * f64::EPSILON;
-    if diag.iter().any(|&d| d <= tol) {
+    factor(p, tau);
+    let largest = (0..cols).map(|i| p[(i, i)].modulus()).fold(0.0, f64::max);
+    let tol = largest * n as f64 * f64::EPSILON;
+    if (0..cols).any(|i| p[(i, i)].modulus() <= tol) {
         return Err(PlaceError::Uncontrollable(pole));
     }
-    let mut s = DMatrix::zeros(n, n - cols);
-    q_columns(&p, &tau, cols, &mut s);
-    Ok(s)
+    q_columns(p, tau, cols, out);
+    Ok(())
 }

@@ -1,14 +1,15 @@
 //! M1 (robust) and M2b (unoptimised) designs: eigenvectors chosen in the spaces S_j (eq. 21),
-//! gain by eq. (22).
+//! gain by eq. (22), made in a [`Placer`] whose buffers are reused from design to design.
 
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
-use crate::gain::{gain_from_eigenvectors, kappa, real_lambda};
-use crate::input::{check_finite, check_multiplicity, check_system, order_poles, OrderedPoles};
+use crate::dense::eigen::eigenvalues_in_place;
+use crate::gain::{real_lambda, GainWorkspace};
+use crate::input::{check_finite, check_multiplicity, check_system, OrderedPoles};
 use crate::pole_spaces::{numerical_rank, InputBasis, PoleSpaces};
-use crate::spectrum::{eigenvalues, sorted_poles};
-use crate::tits_yang::{iterate, Outcome};
+use crate::spectrum::{eigenvalues, sort_poles};
+use crate::tits_yang::{Outcome, Sweeper};
 use crate::{Design, PlaceError, RobustOptions};
 
 /// M1: Kautsky–Nichols–Van Dooren with the Tits–Yang update, as scipy's
@@ -24,29 +25,9 @@ pub fn place_robust(
     opts: &RobustOptions,
     warm: Option<&DMatrix<f64>>,
 ) -> Result<Design, PlaceError> {
-    if opts.maxiter == 0 || opts.rtol.is_nan() || opts.rtol > 1.0 {
-        return Err(PlaceError::Shape(format!(
-            "options need maxiter ≥ 1 and rtol ≤ 1, got {opts:?}"
-        )));
-    }
-    if let Some(w) = warm {
-        if w.shape() != a.shape() {
-            return Err(PlaceError::Shape(format!(
-                "warm X is {}×{}, A is {}×{}",
-                w.nrows(),
-                w.ncols(),
-                a.nrows(),
-                a.ncols()
-            )));
-        }
-        check_finite(w, "warm X")?;
-    }
-    design(a, b, poles, |spaces, x| {
-        if let Some(w) = warm {
-            x.copy_from(w);
-        }
-        iterate(spaces, x, opts)
-    })
+    let mut out = Design::empty();
+    Placer::default().robust(a, b, poles, opts, warm, &mut out)?;
+    Ok(out)
 }
 
 /// M2b: the robust design stopped before its first sweep (X = normalised sums of the S_j bases).
@@ -55,47 +36,158 @@ pub fn place_unoptimised(
     b: &DMatrix<f64>,
     poles: &[Complex64],
 ) -> Result<Design, PlaceError> {
-    design(a, b, poles, |_, _| {
-        Ok(Outcome {
-            sweeps: 0,
-            converged: false,
-        })
-    })
+    let mut out = Design::empty();
+    Placer::default().unoptimised(a, b, poles, &mut out)?;
+    Ok(out)
 }
 
-/// The common frame: checks, spaces S_j, initial X, `improve` (the sweeps, or nothing), gain.
-fn design(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    poles: &[Complex64],
-    improve: impl FnOnce(&PoleSpaces, &mut DMatrix<f64>) -> Result<Outcome, PlaceError>,
-) -> Result<Design, PlaceError> {
-    check_system(a, b)?;
-    let n = a.nrows();
-    let ordered = order_poles(poles, n)?;
-    let basis = InputBasis::new(b)?;
-    check_multiplicity(&ordered, b.ncols())?;
-    if b.ncols() == n {
-        return square_input(a, b, &ordered);
-    }
-    let spaces = PoleSpaces::new(a, &basis, &ordered)?;
-    let mut x = spaces.initial_x();
-    let outcome = if b.ncols() > 1 {
-        improve(&spaces, &mut x)?
-    } else {
-        Outcome {
-            sweeps: 0,
-            converged: true,
+/// The buffers of M1 and M2b designs for one size (n states, m inputs). A design of the size of
+/// the previous one, written into the `Design` of the previous one, allocates nothing (the
+/// online redesign's case, issue 7); a new size re-sizes the buffers.
+#[derive(Default)]
+pub struct Placer {
+    size: (usize, usize),
+    buffers: Option<Buffers>,
+}
+
+struct Buffers {
+    ordered: OrderedPoles,
+    basis: InputBasis,
+    spaces: PoleSpaces,
+    sweeper: Sweeper,
+    gain: GainWorkspace,
+    x: DMatrix<f64>,
+    closed: DMatrix<f64>,
+}
+
+impl Buffers {
+    fn with_size(n: usize, m: usize) -> Self {
+        Buffers {
+            ordered: OrderedPoles::default(),
+            basis: InputBasis::with_size(n, m),
+            spaces: PoleSpaces::with_size(n, m),
+            sweeper: Sweeper::with_size(n, m),
+            gain: GainWorkspace::with_size(n),
+            x: DMatrix::zeros(n, n),
+            closed: DMatrix::zeros(n, n),
         }
-    };
-    let kappa = kappa(&x, ordered.real.len())?;
-    if kappa * n as f64 * f64::EPSILON >= 1.0 {
-        // Every x_j ⟂ a left eigenvector w with wᵀB = 0 (eq. 21): singular X flags such a mode.
-        return Err(uncontrollable_mode(a, b)?
-            .map_or_else(|| singular_x(kappa), PlaceError::Uncontrollable));
     }
-    let k = gain_from_eigenvectors(a, &basis, &x, &real_lambda(&ordered))?;
-    finish(a, b, k, x, kappa, outcome)
+}
+
+impl Placer {
+    /// A placer with its buffers sized for n states and m inputs (1 ≤ m ≤ n), so that even
+    /// its first design of that size allocates nothing.
+    pub fn with_size(n: usize, m: usize) -> Self {
+        let mut placer = Placer::default();
+        placer.fit(n, m);
+        placer
+    }
+
+    fn fit(&mut self, n: usize, m: usize) {
+        if self.size != (n, m) || self.buffers.is_none() {
+            self.buffers = Some(Buffers::with_size(n, m));
+            self.size = (n, m);
+        }
+    }
+
+    /// [`place_robust`] into `out`.
+    pub fn robust(
+        &mut self,
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        poles: &[Complex64],
+        opts: &RobustOptions,
+        warm: Option<&DMatrix<f64>>,
+        out: &mut Design,
+    ) -> Result<(), PlaceError> {
+        if opts.maxiter == 0 || opts.rtol.is_nan() || opts.rtol > 1.0 {
+            return Err(PlaceError::Shape(format!(
+                "options need maxiter ≥ 1 and rtol ≤ 1, got {opts:?}"
+            )));
+        }
+        if let Some(w) = warm {
+            if w.shape() != a.shape() {
+                return Err(PlaceError::Shape(format!(
+                    "warm X is {}×{}, A is {}×{}",
+                    w.nrows(),
+                    w.ncols(),
+                    a.nrows(),
+                    a.ncols()
+                )));
+            }
+            check_finite(w, "warm X")?;
+        }
+        self.design(a, b, poles, out, |spaces, sweeper, x| {
+            if let Some(w) = warm {
+                x.copy_from(w);
+            }
+            sweeper.iterate(spaces, x, opts)
+        })
+    }
+
+    /// [`place_unoptimised`] into `out`.
+    pub fn unoptimised(
+        &mut self,
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        poles: &[Complex64],
+        out: &mut Design,
+    ) -> Result<(), PlaceError> {
+        self.design(a, b, poles, out, |_, _, _| {
+            Ok(Outcome {
+                sweeps: 0,
+                converged: false,
+            })
+        })
+    }
+
+    /// The common frame: checks, spaces S_j, initial X, `improve` (the sweeps, or nothing), gain.
+    fn design(
+        &mut self,
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        poles: &[Complex64],
+        out: &mut Design,
+        improve: impl FnOnce(
+            &PoleSpaces,
+            &mut Sweeper,
+            &mut DMatrix<f64>,
+        ) -> Result<Outcome, PlaceError>,
+    ) -> Result<(), PlaceError> {
+        check_system(a, b)?;
+        let (n, m) = b.shape();
+        self.fit(n, m);
+        let w = self.buffers.as_mut().expect("sized above");
+        w.ordered.order(poles, n)?;
+        w.basis.factor(b)?;
+        check_multiplicity(&w.ordered, m)?;
+        out.fit(n, m);
+        if m == n {
+            return square_input(a, b, &w.ordered, out);
+        }
+        w.spaces.compute(a, &w.basis, &w.ordered)?;
+        w.spaces.initial_x(&mut w.x);
+        let outcome = if m > 1 {
+            improve(&w.spaces, &mut w.sweeper, &mut w.x)?
+        } else {
+            Outcome {
+                sweeps: 0,
+                converged: true,
+            }
+        };
+        let kappa = w.gain.kappa(&w.x, w.ordered.real.len())?;
+        if kappa * n as f64 * f64::EPSILON >= 1.0 {
+            // Every x_j ⟂ a left eigenvector w with wᵀB = 0 (eq. 21): singular X flags such a mode.
+            return Err(uncontrollable_mode(a, b)?
+                .map_or_else(|| singular_x(kappa), PlaceError::Uncontrollable));
+        }
+        w.gain.gain(a, &w.basis, &w.x, &w.ordered, &mut out.k)?;
+        out.x.copy_from(&w.x);
+        out.kappa = kappa;
+        out.sweeps = outcome.sweeps;
+        out.converged = outcome.converged;
+        closed_loop_poles(a, b, &mut w.closed, out)
+    }
 }
 
 fn singular_x(kappa: f64) -> PlaceError {
@@ -127,39 +219,35 @@ fn square_input(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     ordered: &OrderedPoles,
-) -> Result<Design, PlaceError> {
+    out: &mut Design,
+) -> Result<(), PlaceError> {
     let n = a.nrows();
-    let k = b
+    out.k = b
         .clone()
         .lu()
         .solve(&(a - real_lambda(ordered)))
         .ok_or_else(|| PlaceError::Numerical("B is singular".into()))?;
-    let outcome = Outcome {
-        sweeps: 0,
-        converged: true,
-    };
-    finish(a, b, k, DMatrix::identity(n, n), 1.0, outcome)
+    out.x.fill_with_identity();
+    out.kappa = 1.0;
+    out.sweeps = 0;
+    out.converged = true;
+    closed_loop_poles(a, b, &mut DMatrix::zeros(n, n), out)
 }
 
-/// Checks K and fills in the achieved poles eig(A − B K).
-fn finish(
+/// Checks `out.k` and fills in the achieved poles eig(A − B K), `closed` (n × n) as scratch.
+fn closed_loop_poles(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
-    k: DMatrix<f64>,
-    x: DMatrix<f64>,
-    kappa: f64,
-    outcome: Outcome,
-) -> Result<Design, PlaceError> {
-    if !k.iter().all(|v| v.is_finite()) {
+    closed: &mut DMatrix<f64>,
+    out: &mut Design,
+) -> Result<(), PlaceError> {
+    if !out.k.iter().all(|v| v.is_finite()) {
         return Err(PlaceError::Numerical("gain is not finite".into()));
     }
-    let poles = sorted_poles(eigenvalues(&(a - b * &k))?);
-    Ok(Design {
-        kappa,
-        k,
-        x,
-        poles,
-        sweeps: outcome.sweeps,
-        converged: outcome.converged,
-    })
+    closed.copy_from(a);
+    closed.gemm(-1.0, b, &out.k, 1.0);
+    let n = a.nrows();
+    eigenvalues_in_place(closed.as_mut_slice(), n, &mut out.poles)?;
+    sort_poles(&mut out.poles);
+    Ok(())
 }

@@ -1,7 +1,7 @@
 //! Eigenvalues with an iteration cap, eigenvectors for a given spectrum, and the pole error
 //! used to accept a design.
 
-use nalgebra::{DMatrix, DVector, Dyn, Schur, SymmetricEigen, SVD};
+use nalgebra::{DMatrix, DVector, Dyn, Schur, SVD};
 use num_complex::Complex64;
 
 use crate::householder::Scalar;
@@ -9,7 +9,7 @@ use crate::PlaceError;
 
 /// Francis QR steps allowed per eigenvalue before giving up.
 const SCHUR_ITER_PER_DIM: usize = 100;
-/// Iteration cap of the SVDs and Hermitian eigenproblems (n ≤ a few dozen here).
+/// Iteration cap of the SVDs (n ≤ a few dozen here).
 const SMALL_SOLVER_MAX_ITER: usize = 1000;
 
 fn all_finite<T: Scalar>(m: &DMatrix<T>) -> bool {
@@ -26,19 +26,6 @@ pub(crate) fn singular_values<T: Scalar>(m: DMatrix<T>) -> Result<DVector<f64>, 
     SVD::try_new(m, false, false, f64::EPSILON, SMALL_SOLVER_MAX_ITER)
         .map(|svd| svd.singular_values)
         .ok_or_else(|| PlaceError::Numerical("SVD did not converge".into()))
-}
-
-/// Eigen-decomposition of a Hermitian matrix, guarded like [`singular_values`].
-pub(crate) fn hermitian_eigen<T: Scalar>(
-    m: DMatrix<T>,
-) -> Result<SymmetricEigen<T, Dyn>, PlaceError> {
-    if !all_finite(&m) {
-        return Err(PlaceError::Numerical(
-            "non-finite matrix in an eigenproblem".into(),
-        ));
-    }
-    SymmetricEigen::try_new(m, f64::EPSILON, SMALL_SOLVER_MAX_ITER)
-        .ok_or_else(|| PlaceError::Numerical("Hermitian eigenproblem did not converge".into()))
 }
 
 /// Eigenvalues of a real square matrix by the real Schur form, iteration-capped (an error, not a
@@ -66,78 +53,107 @@ pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex64>, PlaceError> {
 /// order eigenvalues come out in. A requested pole at 0 is compared absolutely. Lists of different
 /// length or with non-finite entries give +∞.
 pub fn max_pole_error(achieved: &[Complex64], requested: &[Complex64]) -> f64 {
-    let n = requested.len();
-    let finite = |p: &Complex64| p.re.is_finite() && p.im.is_finite();
-    if achieved.len() != n || !achieved.iter().chain(requested).all(finite) {
-        return f64::INFINITY;
-    }
-    let cost: Vec<Vec<f64>> = achieved
-        .iter()
-        .map(|a| {
-            requested
-                .iter()
-                .map(|r| {
-                    let scale = if r.norm() > 0.0 { r.norm() } else { 1.0 };
-                    (a - r).norm() / scale
-                })
-                .collect()
-        })
-        .collect();
-    let mut levels: Vec<f64> = cost.iter().flatten().copied().collect();
-    // Equal keys under total_cmp are equal bits, so an unstable sort gives the same list.
-    levels.sort_unstable_by(f64::total_cmp);
-    levels.dedup();
-    // The smallest level admitting a perfect matching; the largest always does.
-    let (mut lo, mut hi) = (0, levels.len().saturating_sub(1));
-    while lo < hi {
-        let mid = (lo + hi) / 2;
-        if perfect_matching(&cost, levels[mid]) {
-            hi = mid;
-        } else {
-            lo = mid + 1;
-        }
-    }
-    levels.get(lo).copied().unwrap_or(0.0)
+    PoleMatching::default().max_error(achieved, requested)
 }
 
-/// Whether achieved and requested poles can be paired with every cost ≤ `limit` (Kuhn's
-/// augmenting paths).
-fn perfect_matching(cost: &[Vec<f64>], limit: f64) -> bool {
-    fn augment(
-        row: usize,
-        cost: &[Vec<f64>],
-        limit: f64,
-        seen: &mut [bool],
-        owner: &mut [Option<usize>],
-    ) -> bool {
-        for col in 0..cost.len() {
-            if cost[row][col] <= limit && !seen[col] {
-                seen[col] = true;
-                if owner[col].is_none_or(|r| augment(r, cost, limit, seen, owner)) {
-                    owner[col] = Some(row);
-                    return true;
-                }
+/// The buffers of [`max_pole_error`], reused from call to call (no allocation once they have
+/// held lists of the current length).
+#[derive(Debug, Clone, Default)]
+pub struct PoleMatching {
+    /// cost[a·n + r]: relative error of achieved a against requested r.
+    cost: Vec<f64>,
+    levels: Vec<f64>,
+    owner: Vec<Option<usize>>,
+    seen: Vec<bool>,
+}
+
+impl PoleMatching {
+    /// [`max_pole_error`] in these buffers.
+    pub fn max_error(&mut self, achieved: &[Complex64], requested: &[Complex64]) -> f64 {
+        let n = requested.len();
+        let finite = |p: &Complex64| p.re.is_finite() && p.im.is_finite();
+        if achieved.len() != n || !achieved.iter().chain(requested).all(finite) {
+            return f64::INFINITY;
+        }
+        self.cost.clear();
+        for a in achieved {
+            self.cost.extend(requested.iter().map(|r| {
+                let scale = if r.norm() > 0.0 { r.norm() } else { 1.0 };
+                (a - r).norm() / scale
+            }));
+        }
+        self.levels.clear();
+        self.levels.extend_from_slice(&self.cost);
+        // Equal keys under total_cmp are equal bits, so an unstable sort gives the same list.
+        self.levels.sort_unstable_by(f64::total_cmp);
+        self.levels.dedup();
+        // The smallest level admitting a perfect matching; the largest always does.
+        let (mut lo, mut hi) = (0, self.levels.len().saturating_sub(1));
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if self.perfect_matching(n, self.levels[mid]) {
+                hi = mid;
+            } else {
+                lo = mid + 1;
             }
         }
-        false
+        self.levels.get(lo).copied().unwrap_or(0.0)
     }
-    let n = cost.len();
-    let mut owner = vec![None; n];
-    (0..n).all(|row| augment(row, cost, limit, &mut vec![false; n], &mut owner))
+
+    /// Whether achieved and requested poles can be paired with every cost ≤ `limit` (Kuhn's
+    /// augmenting paths).
+    fn perfect_matching(&mut self, n: usize, limit: f64) -> bool {
+        self.owner.clear();
+        self.owner.resize(n, None);
+        for row in 0..n {
+            self.seen.clear();
+            self.seen.resize(n, false);
+            if !augment(row, n, &self.cost, limit, &mut self.seen, &mut self.owner) {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+fn augment(
+    row: usize,
+    n: usize,
+    cost: &[f64],
+    limit: f64,
+    seen: &mut [bool],
+    owner: &mut [Option<usize>],
+) -> bool {
+    for col in 0..n {
+        if cost[row * n + col] <= limit && !seen[col] {
+            seen[col] = true;
+            if owner[col].is_none_or(|r| augment(r, n, cost, limit, seen, owner)) {
+                owner[col] = Some(row);
+                return true;
+            }
+        }
+    }
+    false
 }
 
 /// Orders poles as the designs list them: real ones ascending, then pairs (Im < 0 member first).
 /// Eigenvalues from [`eigenvalues`] have exact-zero imaginary parts when real.
 pub(crate) fn sorted_poles(mut poles: Vec<Complex64>) -> Vec<Complex64> {
+    sort_poles(&mut poles);
+    poles
+}
+
+/// [`sorted_poles`] in place. Equal keys are equal poles, so the unstable sort (which never
+/// allocates) gives the stable order.
+pub(crate) fn sort_poles(poles: &mut [Complex64]) {
     let key = |p: &Complex64| (p.im != 0.0, p.re, -p.im.abs(), p.im > 0.0);
-    poles.sort_by(|x, y| {
+    poles.sort_unstable_by(|x, y| {
         let (kx, ky) = (key(x), key(y));
         kx.0.cmp(&ky.0)
             .then(kx.1.total_cmp(&ky.1))
             .then(kx.2.total_cmp(&ky.2))
             .then(kx.3.cmp(&ky.3))
     });
-    poles
 }
 
 /// Eigenvector matrix of `m` for its eigenvalues `poles` (ordered as [`sorted_poles`] gives

@@ -6,9 +6,9 @@
 use nalgebra::{DMatrix, DVector, DVectorView};
 use num_complex::Complex64;
 
+use crate::dense::{hermitian, lu};
 use crate::householder::{factor, q_columns};
 use crate::pole_spaces::PoleSpaces;
-use crate::spectrum::hermitian_eigen;
 use crate::{PlaceError, RobustOptions};
 
 /// numpy's `allclose(a, b)` tolerances, which scipy's update uses for its branch decisions.
@@ -30,85 +30,185 @@ pub(crate) struct Outcome {
     pub converged: bool,
 }
 
-/// Runs sweeps on `x` (columns in the order of `spaces`) until the relative change of |det X|
-/// over a sweep is below `opts.rtol` while |det X| exceeds √ε (the test of Tits–Yang p. 21,
-/// as scipy applies it), or `opts.maxiter` sweeps are done.
-pub(crate) fn iterate(
-    spaces: &PoleSpaces,
-    x: &mut DMatrix<f64>,
-    opts: &RobustOptions,
-) -> Result<Outcome, PlaceError> {
-    let floor = f64::EPSILON.sqrt();
-    let order = sweep_order(spaces.nb_real(), spaces.n);
-    let m = spaces
-        .real
-        .first()
-        .map_or_else(|| spaces.pairs[0].ncols(), |s| s.ncols());
-    let mut ws = Workspace::new(spaces.n, m);
-    let mut det_before = x.determinant().abs();
-    for sweep in 1..=opts.maxiter {
-        for &(i, j) in &order {
-            if i == j {
-                ws.knv0_update(&spaces.real[i], x, i);
-            } else if i < spaces.nb_real() {
-                ws.real_update(&spaces.real[i], &spaces.real[j], x, i, j)?;
-            } else {
-                let s = &spaces.pairs[(i - spaces.nb_real()) / 2];
-                ws.pair_update(s, x, i, j)?;
+impl Sweeper {
+    /// Runs sweeps on `x` (columns in the order of `spaces`) until the relative change of |det X|
+    /// over a sweep is below `opts.rtol` while |det X| exceeds √ε (the test of Tits–Yang p. 21,
+    /// as scipy applies it), or `opts.maxiter` sweeps are done.
+    pub fn iterate(
+        &mut self,
+        spaces: &PoleSpaces,
+        x: &mut DMatrix<f64>,
+        opts: &RobustOptions,
+    ) -> Result<Outcome, PlaceError> {
+        let floor = f64::EPSILON.sqrt();
+        sweep_order(spaces.nb_real(), spaces.n, &mut self.order);
+        let mut det_before = self.refresh(x);
+        for sweep in 1..=opts.maxiter {
+            for at in 0..self.order.len() {
+                let (i, j) = self.order[at];
+                self.before.set_column(0, &x.column(i));
+                self.before.set_column(1, &x.column(j));
+                if i == j {
+                    self.knv0_update(&spaces.real()[i], x, i);
+                } else if i < spaces.nb_real() {
+                    self.real_update(&spaces.real()[i], &spaces.real()[j], x, i, j)?;
+                } else {
+                    let s = &spaces.pairs()[(i - spaces.nb_real()) / 2];
+                    self.pair_update(s, x, i, j)?;
+                }
+                self.track(x, i, j);
+            }
+            if !x.iter().all(|v| v.is_finite()) {
+                return Err(PlaceError::Numerical(
+                    "eigenvector iteration diverged".into(),
+                ));
+            }
+            let det = self.refresh(x);
+            let det_after = det.max(floor);
+            let change = ((det_after - det_before) / det_after).abs();
+            if change < opts.rtol && det_after > floor {
+                return Ok(Outcome {
+                    sweeps: sweep,
+                    converged: true,
+                });
+            }
+            det_before = det;
+        }
+        Ok(Outcome {
+            sweeps: opts.maxiter,
+            converged: false,
+        })
+    }
+
+    /// |det X|, and X⁻¹ afresh (rounding errors of the tracked inverse are dropped at every
+    /// sweep), from one LU of Xᵀ. X⁻¹ is marked unusable when the LU's pivots spread over more
+    /// than [`INVERSE_PIVOT_RATIO`] (or X is singular, as repeated poles start).
+    fn refresh(&mut self, x: &DMatrix<f64>) -> f64 {
+        let n = x.nrows();
+        x.transpose_to(&mut self.lu);
+        lu::factor(&mut self.lu, &mut self.pivots);
+        let det = lu::determinant(&self.lu, &self.pivots).abs();
+        let pivots = (0..n).map(|k| self.lu[(k, k)].abs());
+        let (lo, hi) = pivots.fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| {
+            (lo.min(p), hi.max(p))
+        });
+        self.inverse.fill_with_identity();
+        self.inverse_ok = lo > hi * INVERSE_PIVOT_RATIO
+            && lu::solve_transposed(&self.lu, &self.pivots, &mut self.inverse);
+        det
+    }
+
+    /// Keeps X⁻¹ for the columns i, j just changed (from `self.before`): with Δ the change and
+    /// E = [e_i e_j], X' = X + Δ Eᵀ and by Sherman–Morrison–Woodbury
+    /// X'⁻¹ = X⁻¹ − P (I + Eᵀ P)⁻¹ Eᵀ X⁻¹ with P = X⁻¹ Δ: about 4n² flops instead of a QR of X
+    /// without the two columns at each update. A nearly singular I + EᵀP (X' nearly singular)
+    /// drops the inverse until the next sweep.
+    fn track(&mut self, x: &DMatrix<f64>, i: usize, j: usize) {
+        if !self.inverse_ok {
+            return;
+        }
+        let cols: &[usize] = if i == j { &[i] } else { &[i, j] };
+        for (c, &col) in cols.iter().enumerate() {
+            let mut d = self.delta.column_mut(c);
+            d.copy_from(&x.column(col));
+            d -= &self.before.column(c);
+        }
+        if self.delta.columns(0, cols.len()).iter().all(|&d| d == 0.0) {
+            return;
+        }
+        let r = cols.len();
+        let n = x.nrows();
+        // P = X⁻¹ Δ, column by column as sums of X⁻¹'s columns (small sizes: plain loops beat
+        // a general matrix product's set-up).
+        let inv = self.inverse.as_slice();
+        for c in 0..r {
+            let p = &mut self.p.as_mut_slice()[c * n..(c + 1) * n];
+            p.fill(0.0);
+            for (k, &d) in self.delta.column(c).iter().enumerate() {
+                for (pe, &ie) in p.iter_mut().zip(&inv[k * n..(k + 1) * n]) {
+                    *pe += ie * d;
+                }
             }
         }
-        if !x.iter().all(|v| v.is_finite()) {
-            return Err(PlaceError::Numerical(
-                "eigenvector iteration diverged".into(),
-            ));
+        // C = I + Eᵀ P (r × r) and its inverse, written out for r ≤ 2.
+        let p = &self.p;
+        let c = |a: usize, b: usize| p[(cols[a], b)] + if a == b { 1.0 } else { 0.0 };
+        let (c_inv, det) = if r == 1 {
+            let d = c(0, 0);
+            ([[1.0 / d, 0.0], [0.0, 0.0]], d)
+        } else {
+            let d = c(0, 0) * c(1, 1) - c(0, 1) * c(1, 0);
+            (
+                [[c(1, 1) / d, -c(0, 1) / d], [-c(1, 0) / d, c(0, 0) / d]],
+                d,
+            )
+        };
+        let scale = (0..r)
+            .map(|a| c(a, a).abs())
+            .fold(1.0, f64::max)
+            .powi(r as i32);
+        // NaN fails this test too.
+        let usable = det.abs() > scale * INVERSE_PIVOT_RATIO;
+        if !usable {
+            self.inverse_ok = false;
+            return;
         }
-        let det = x.determinant().abs();
-        let det_after = det.max(floor);
-        let change = ((det_after - det_before) / det_after).abs();
-        if change < opts.rtol && det_after > floor {
-            return Ok(Outcome {
-                sweeps: sweep,
-                converged: true,
-            });
+        // X⁻¹ −= P C⁻¹ Eᵀ X⁻¹, column by column: column `col` of Eᵀ X⁻¹ is (X⁻¹[i, col], X⁻¹[j, col]).
+        let (p0, p1) = p.as_slice().split_at(n);
+        for col in self.inverse.as_mut_slice().chunks_exact_mut(n) {
+            let e = [col[cols[0]], if r == 2 { col[cols[1]] } else { 0.0 }];
+            let w0 = c_inv[0][0] * e[0] + c_inv[0][1] * e[1];
+            let w1 = c_inv[1][0] * e[0] + c_inv[1][1] * e[1];
+            if r == 1 {
+                for (v, &a) in col.iter_mut().zip(p0) {
+                    *v -= a * w0;
+                }
+            } else {
+                for ((v, &a), &b) in col.iter_mut().zip(p0).zip(&p1[..n]) {
+                    *v -= a * w0 + b * w1;
+                }
+            }
         }
-        det_before = det;
     }
-    Ok(Outcome {
-        sweeps: opts.maxiter,
-        converged: false,
-    })
 }
+
+/// Smallest accepted ratio of the smallest to the largest pivot (or of det C to its scale)
+/// for the tracked X⁻¹; below it the plane of an update comes from a QR of X without the two
+/// columns, as scipy computes it.
+const INVERSE_PIVOT_RATIO: f64 = 1e-10;
 
 /// The column pairs (0-based) of one sweep, in the order of Tits & Yang (IEEE TAC 1996, p. 1442)
 /// as scipy builds it: real poles paired so that few sweeps touch every pair, the complex pairs
 /// revisited between the real stages; (0, 0) is a single-column KNV update, used when there is
 /// exactly one real pole.
-pub(crate) fn sweep_order(nb_real: usize, n: usize) -> Vec<(usize, usize)> {
+pub(crate) fn sweep_order(nb_real: usize, n: usize, order: &mut Vec<(usize, usize)>) {
     let hnb = nb_real / 2;
     let odd = nb_real % 2;
     let lone_real = nb_real == 1;
     // 1-based as in the paper; shifted at the end.
-    let mut order: Vec<(usize, usize)> = Vec::new();
+    order.clear();
     if nb_real > 0 {
         order.push((nb_real, 1));
     }
-    let complex: Vec<(usize, usize)> = (nb_real + 1..=n).step_by(2).map(|c| (c, c + 1)).collect();
+    let complex = |order: &mut Vec<(usize, usize)>| {
+        order.extend((nb_real + 1..=n).step_by(2).map(|c| (c, c + 1)));
+    };
     let complex_stage = |order: &mut Vec<(usize, usize)>| {
         if lone_real {
             order.push((1, 1));
         }
-        order.extend_from_slice(&complex);
+        complex(order);
     };
     // Step 1.
     order.extend((1..hnb + odd).map(|p| (2 * p, 2 * p + 1)));
-    order.extend_from_slice(&complex);
+    complex(order);
     order.extend((1..=hnb).map(|p| (2 * p - 1, 2 * p)));
-    complex_stage(&mut order);
+    complex_stage(order);
     // Step 2.
     for j in 2..hnb + odd {
         order.extend((1..=hnb).map(|i| (i, i + j)));
     }
-    complex_stage(&mut order);
+    complex_stage(order);
     for j in 2..hnb + odd {
         for i in hnb + 1..=nb_real {
             let k = if i + j > nb_real {
@@ -119,16 +219,29 @@ pub(crate) fn sweep_order(nb_real: usize, n: usize) -> Vec<(usize, usize)> {
             order.push((i, k));
         }
     }
-    complex_stage(&mut order);
+    complex_stage(order);
     // Step 3.
     order.extend((1..=hnb).map(|i| (i, i + hnb)));
-    complex_stage(&mut order);
-    order.into_iter().map(|(i, j)| (i - 1, j - 1)).collect()
+    complex_stage(order);
+    for pair in order.iter_mut() {
+        *pair = (pair.0 - 1, pair.1 - 1);
+    }
 }
 
-/// Buffers reused by every update of a design, so that a sweep allocates only inside the small
-/// m × m SVD / eigen solvers.
-struct Workspace {
+/// The sweeps' buffers, reused by every update and from design to design: a sweep allocates
+/// nothing.
+pub(crate) struct Sweeper {
+    order: Vec<(usize, usize)>,
+    lu: DMatrix<f64>,
+    pivots: Vec<usize>,
+    /// X⁻¹ kept through a sweep while `inverse_ok`; its rows i, j span the complement of the
+    /// other columns.
+    inverse: DMatrix<f64>,
+    inverse_ok: bool,
+    /// The updated columns before the update, their change Δ, and P = X⁻¹Δ.
+    before: DMatrix<f64>,
+    delta: DMatrix<f64>,
+    p: DMatrix<f64>,
     /// X without the updated column(s), factored in place: [one column dropped, two dropped].
     rest: [DMatrix<f64>; 2],
     tau: Vec<f64>,
@@ -150,12 +263,27 @@ struct Workspace {
     u: DVector<Complex64>,
     projc: [DVector<Complex64>; 2],
     smallc: DMatrix<Complex64>,
+    /// The m × m eigenproblems: MᵀM and its eigenvectors, the Hermitian one's eigenvectors,
+    /// and the two leading singular pairs (μ₁ μ₂, ν₁ ν₂) of M.
+    gram: DMatrix<f64>,
+    vectors: DMatrix<f64>,
+    vectors_c: DMatrix<Complex64>,
+    mu: DMatrix<f64>,
+    nu: DMatrix<f64>,
 }
 
-impl Workspace {
-    fn new(n: usize, m: usize) -> Self {
+impl Sweeper {
+    pub fn with_size(n: usize, m: usize) -> Self {
         let kept = |k: usize| n.saturating_sub(k);
-        Workspace {
+        Sweeper {
+            order: Vec::with_capacity(4 * n * n),
+            lu: DMatrix::zeros(n, n),
+            pivots: vec![0; n],
+            inverse: DMatrix::zeros(n, n),
+            inverse_ok: false,
+            before: DMatrix::zeros(n, 2),
+            delta: DMatrix::zeros(n, 2),
+            p: DMatrix::zeros(n, 2),
             rest: [DMatrix::zeros(n, kept(1)), DMatrix::zeros(n, kept(2))],
             tau: Vec::with_capacity(n),
             q: [DMatrix::zeros(n, 1), DMatrix::zeros(n, 2)],
@@ -172,14 +300,25 @@ impl Workspace {
             u: DVector::zeros(n),
             projc: std::array::from_fn(|_| DVector::zeros(m)),
             smallc: DMatrix::zeros(m, m),
+            gram: DMatrix::zeros(m, m),
+            vectors: DMatrix::zeros(m, m),
+            vectors_c: DMatrix::zeros(m, m),
+            mu: DMatrix::zeros(m, 2),
+            nu: DMatrix::zeros(m, 2),
         }
     }
 
     /// An orthonormal basis (n × |skip|) of the complement of the columns of X other than
-    /// `skip`: the trailing columns of their full QR, as scipy takes them.
+    /// `skip`: rows `skip` of the tracked X⁻¹ (which are orthogonal to every other column of X)
+    /// orthonormalised, or, without a usable inverse, the trailing columns of the full QR of
+    /// those columns, as scipy takes them. The updates depend on the complement only, not on
+    /// its basis.
     fn complement(&mut self, x: &DMatrix<f64>, skip: &[usize]) -> &DMatrix<f64> {
         let n = x.nrows();
         let slot = skip.len() - 1;
+        if self.inverse_ok && self.inverse_rows(skip) {
+            return &self.q[slot];
+        }
         let rest = &mut self.rest[slot];
         for (dst, src) in (0..n).filter(|c| !skip.contains(c)).enumerate() {
             rest.set_column(dst, &x.column(src));
@@ -187,6 +326,30 @@ impl Workspace {
         factor(rest, &mut self.tau);
         q_columns(rest, &self.tau, n - skip.len(), &mut self.q[slot]);
         &self.q[slot]
+    }
+
+    /// Orthonormalises rows `skip` of X⁻¹ into `self.q[skip.len() − 1]` by Gram–Schmidt with
+    /// one re-orthogonalisation; false if they are numerically dependent.
+    fn inverse_rows(&mut self, skip: &[usize]) -> bool {
+        let q = &mut self.q[skip.len() - 1];
+        for (c, &row) in skip.iter().enumerate() {
+            q.set_column(c, &self.inverse.row(row).transpose());
+            let norm_in = q.column(c).norm();
+            for _ in 0..2 {
+                for prev in 0..c {
+                    let dot = q.column(prev).dot(&q.column(c));
+                    let (done, mut rest) = q.columns_range_pair_mut(prev, c);
+                    rest.axpy(-dot, &done, 1.0);
+                }
+            }
+            let norm = q.column(c).norm();
+            let independent = norm > norm_in * 1e-8;
+            if !independent {
+                return false;
+            }
+            q.column_mut(c).unscale_mut(norm);
+        }
+        true
     }
 
     /// KNV's single-column update: x_j ← the projection onto S_j of the complement direction.
@@ -198,7 +361,8 @@ impl Workspace {
         y.gemv(1.0, s, &self.proj[0], 0.0);
         if !near_zero(y.iter()) {
             let norm = y.norm();
-            x.column_mut(j).copy_from(&(y / norm));
+            y.unscale_mut(norm);
+            x.column_mut(j).copy_from(&y);
         }
     }
 
@@ -223,12 +387,12 @@ impl Workspace {
         // S_iᵀ(u vᵀ − v uᵀ)S_j = (S_iᵀu)(S_jᵀv)ᵀ − (S_iᵀv)(S_jᵀu)ᵀ
         self.small.ger(1.0, ai, bj, 0.0);
         self.small.ger(-1.0, bi, aj, 1.0);
-        let (mu, nu, sv) = leading_singular_pairs(&self.small)?;
+        let sv = self.leading_singular_pairs()?;
         let used = if close(sv[0], sv[1]) { 2 } else { 1 };
         for k in 0..used {
             let mut col = self.w.column_mut(k);
-            col.rows_mut(0, n).gemv(1.0, s_i, &mu.column(k), 0.0);
-            col.rows_mut(n, n).gemv(1.0, s_j, &nu.column(k), 0.0);
+            col.rows_mut(0, n).gemv(1.0, s_i, &self.mu.column(k), 0.0);
+            col.rows_mut(n, n).gemv(1.0, s_j, &self.nu.column(k), 0.0);
         }
         self.pair.rows_mut(0, n).copy_from(&x.column(i));
         self.pair.rows_mut(n, n).copy_from(&x.column(j));
@@ -273,10 +437,9 @@ impl Workspace {
         // Sᴴ(u uᴴ − ū uᵀ)S = a aᴴ − b bᴴ with a = Sᴴu, b = Sᴴū
         self.smallc.gerc(one, a, a, zero);
         self.smallc.gerc(-one, b, b, one);
-        let eig = hermitian_eigen(self.smallc.clone())?;
-        let magnitude = |k: usize| eig.eigenvalues[k].abs();
-        let mut idx: Vec<usize> = (0..eig.eigenvalues.len()).collect();
-        idx.sort_by(|&p, &q| magnitude(q).total_cmp(&magnitude(p)));
+        hermitian::eigen_in_place(&mut self.smallc, &mut self.vectors_c)?;
+        let magnitude = |k: usize| self.smallc[(k, k)].re.abs();
+        let idx = leading_two(self.smallc.nrows(), magnitude);
         let used = if close(magnitude(idx[0]), magnitude(idx[1])) {
             2
         } else {
@@ -285,7 +448,7 @@ impl Workspace {
         for (c, &k) in idx.iter().take(used).enumerate() {
             self.wc
                 .column_mut(c)
-                .gemv(one, s, &eig.eigenvectors.column(k), zero);
+                .gemv(one, s, &self.vectors_c.column(k), zero);
         }
         set_complex(&mut self.pairc, x.column(i), x.column(j), 1.0);
         let w = self.wc.columns(0, used);
@@ -306,31 +469,44 @@ impl Workspace {
     }
 }
 
-/// (μ₁ μ₂, ν₁ ν₂, [σ₁, σ₂])
-type SingularPairs = (DMatrix<f64>, DMatrix<f64>, [f64; 2]);
-
-/// The two leading singular triplets (μ_k, ν_k, σ_k) of a small square M, from the symmetric
-/// eigenproblem of MᵀM: ν_k its eigenvectors, σ_k = √λ_k, μ_k = M ν_k / σ_k. (nalgebra's SVD
-/// returns inaccurate singular vectors for some rank-deficient 3 × 3 matrices, and M here has
-/// rank ≤ 2.) A zero σ_k gets μ_k = ν_k, as LAPACK returns for a zero matrix.
-fn leading_singular_pairs(m: &DMatrix<f64>) -> Result<SingularPairs, PlaceError> {
-    let eig = hermitian_eigen(m.tr_mul(m))?;
-    let mut idx: Vec<usize> = (0..eig.eigenvalues.len()).collect();
-    idx.sort_by(|&p, &q| eig.eigenvalues[q].total_cmp(&eig.eigenvalues[p]));
-    let mut mu = DMatrix::zeros(m.nrows(), 2);
-    let mut nu = DMatrix::zeros(m.ncols(), 2);
-    let mut sv = [0.0; 2];
-    for (k, &e) in idx.iter().take(2).enumerate() {
-        let v = eig.eigenvectors.column(e);
-        sv[k] = eig.eigenvalues[e].max(0.0).sqrt();
-        nu.set_column(k, &v);
-        if sv[k] > 0.0 {
-            mu.set_column(k, &(m * v / sv[k]));
-        } else {
-            mu.set_column(k, &v);
+impl Sweeper {
+    /// The two leading singular triplets (μ_k, ν_k, σ_k) of the small square M = `self.small`,
+    /// from the symmetric eigenproblem of MᵀM: ν_k its eigenvectors, σ_k = √λ_k,
+    /// μ_k = M ν_k / σ_k, into `self.mu`, `self.nu`; returns [σ₁, σ₂]. (M has rank ≤ 2, and the
+    /// singular vectors of such rank-deficient matrices are where SVD codes differ most.) A zero
+    /// σ_k gets μ_k = ν_k, as LAPACK returns for a zero matrix.
+    fn leading_singular_pairs(&mut self) -> Result<[f64; 2], PlaceError> {
+        self.small.tr_mul_to(&self.small, &mut self.gram);
+        hermitian::eigen_in_place(&mut self.gram, &mut self.vectors)?;
+        let idx = leading_two(self.gram.nrows(), |k| self.gram[(k, k)]);
+        let mut sv = [0.0; 2];
+        for (k, &e) in idx.iter().enumerate() {
+            sv[k] = self.gram[(e, e)].max(0.0).sqrt();
+            let v = self.vectors.column(e);
+            self.nu.set_column(k, &v);
+            let mut mu = self.mu.column_mut(k);
+            if sv[k] > 0.0 {
+                mu.gemv(1.0, &self.small, &v, 0.0);
+                mu.unscale_mut(sv[k]);
+            } else {
+                mu.copy_from(&v);
+            }
         }
+        Ok(sv)
     }
-    Ok((mu, nu, sv))
+}
+
+/// The indices of the largest and second largest of key(0..m), m ≥ 2, the earlier one first
+/// among equals.
+fn leading_two(m: usize, key: impl Fn(usize) -> f64) -> [usize; 2] {
+    let best = |skip: Option<usize>| {
+        (0..m)
+            .filter(|&k| Some(k) != skip)
+            .reduce(|p, q| if key(q) > key(p) { q } else { p })
+            .unwrap_or(0)
+    };
+    let first = best(None);
+    [first, best(Some(first))]
 }
 
 /// out ← scale · (re + i im)
@@ -352,7 +528,8 @@ mod tests {
     #[test]
     fn paper_order_visits_every_column_and_pairs_the_complex_columns() {
         // Seven real poles and one pair, as the paper's nine.
-        let order = sweep_order(7, 9);
+        let mut order = Vec::new();
+        sweep_order(7, 9, &mut order);
         assert_eq!(
             order[0],
             (6, 0),
@@ -370,9 +547,39 @@ mod tests {
             .all(|&(i, j)| (i < 7) == (j < 7) && (i < 7 || j == i + 1)));
     }
 
+    /// The plane an update aims at is the same whether it comes from the tracked X⁻¹ or from a
+    /// QR of X without the updated columns, and the tracked inverse stays X⁻¹ across updates.
+    #[test]
+    fn tracked_inverse_gives_the_qr_complement_and_stays_the_inverse() {
+        let n = 6;
+        let mut x = DMatrix::from_fn(n, n, |r, c| {
+            ((r * 5 + c * 3) as f64 * 0.37).sin() + (r == c) as u8 as f64
+        });
+        let mut sw = Sweeper::with_size(n, 2);
+        sw.refresh(&x);
+        assert!(sw.inverse_ok);
+        for (i, j) in [(0, 3), (4, 1), (2, 2), (5, 0)] {
+            sw.before.set_column(0, &x.column(i));
+            sw.before.set_column(1, &x.column(j));
+            x[(1, i)] += 0.3;
+            x[(4, j)] -= 0.2;
+            sw.track(&x, i, j);
+            assert!(sw.inverse_ok);
+            assert!((&sw.inverse * &x - DMatrix::identity(n, n)).norm() < 1e-12);
+            let skip: &[usize] = if i == j { &[i] } else { &[i, j] };
+            let from_inverse = sw.complement(&x, skip).clone();
+            sw.inverse_ok = false;
+            let from_qr = sw.complement(&x, skip).clone();
+            sw.inverse_ok = true;
+            let projector = |q: &DMatrix<f64>| q * q.transpose();
+            assert!((projector(&from_inverse) - projector(&from_qr)).norm() < 1e-12);
+        }
+    }
+
     #[test]
     fn a_lone_real_pole_gets_single_column_updates() {
-        let order = sweep_order(1, 5);
+        let mut order = Vec::new();
+        sweep_order(1, 5, &mut order);
         assert_eq!(order[0], (0, 0));
         assert!(order
             .iter()

@@ -141,3 +141,33 @@ fn reported_poles_are_the_closed_loop_eigenvalues() {
     let direct = eigenvalues(&(&a - &b * &d.k)).expect("eigenvalues");
     assert!(max_pole_error(&direct, &d.poles) < 1e-12);
 }
+
+/// A pole repeated rank(B) = 2 times starts X with two equal columns (the same S_j): the sweeps
+/// must separate them although X⁻¹ does not exist at the start (the updates then take their
+/// planes from a QR, as scipy does).
+#[test]
+fn m1_places_a_pole_repeated_as_often_as_there_are_inputs() {
+    let (a, b) = paper_design_system();
+    let mut poles = paper_poles();
+    let doubled = poles[0];
+    let slot = poles
+        .iter()
+        .position(|p| p.im == 0.0 && *p != doubled)
+        .unwrap();
+    poles[slot] = doubled;
+    let d = place_robust(&a, &b, &poles, &RobustOptions::default(), None).expect("M1 design");
+    assert!(d.kappa.is_finite() && d.kappa < 1e8, "κ₂ = {}", d.kappa);
+    // A double eigenvalue moves by √(rounding) under perturbation at worst.
+    assert!(max_pole_error(&d.poles, &poles) < 1e-6, "{:?}", d.poles);
+    // (A − B K) X = X Λ with Λ in X's column order: real poles ascending, then the pair.
+    let mut order: Vec<_> = poles.iter().filter(|p| p.im == 0.0).copied().collect();
+    order.sort_by(|p, q| p.re.total_cmp(&q.re));
+    order.extend(
+        poles
+            .iter()
+            .filter(|p| p.im < 0.0)
+            .flat_map(|p| [*p, p.conj()]),
+    );
+    let residual = (&a - &b * &d.k) * &d.x - &d.x * real_block_lambda(&order);
+    assert!(residual.norm() < 1e-8 * d.x.norm() * a.norm(), "{residual}");
+}

@@ -1,0 +1,151 @@
+//! Eigen-decomposition of the small (m × m) Hermitian or real symmetric matrices of the sweeps
+//! by cyclic Jacobi rotations, in place. Why Jacobi: it allocates nothing, is accurate to the
+//! last bits for such sizes, and a 2 × 2 matrix (m = 2, the paper's case) takes one rotation.
+
+use nalgebra::DMatrix;
+
+use crate::householder::Scalar;
+use crate::PlaceError;
+
+/// Sweeps allowed before giving up; Jacobi converges quadratically, m ≤ a few dozen here.
+const MAX_SWEEPS: usize = 50;
+
+/// On return `a`'s diagonal holds the (real) eigenvalues and the columns of `vectors` (same
+/// size) the orthonormal eigenvectors, in no particular order.
+pub(crate) fn eigen_in_place<T: Scalar>(
+    a: &mut DMatrix<T>,
+    vectors: &mut DMatrix<T>,
+) -> Result<(), PlaceError> {
+    let m = a.nrows();
+    if a.iter()
+        .any(|v| !(v.real().is_finite() && v.imaginary().is_finite()))
+    {
+        return Err(PlaceError::Numerical(
+            "non-finite matrix in an eigenproblem".into(),
+        ));
+    }
+    vectors.fill_with_identity();
+    let floor = (f64::EPSILON * a.norm()).powi(2);
+    for _ in 0..MAX_SWEEPS {
+        let off: f64 = (0..m)
+            .flat_map(|q| (0..q).map(move |p| (p, q)))
+            .map(|(p, q)| a[(p, q)].modulus_squared())
+            .sum();
+        if off <= floor {
+            for i in 0..m {
+                a[(i, i)] = T::from_real(a[(i, i)].real());
+            }
+            return Ok(());
+        }
+        for q in 1..m {
+            for p in 0..q {
+                rotate(a, vectors, p, q);
+            }
+        }
+    }
+    Err(PlaceError::Numerical(
+        "Hermitian eigenproblem did not converge".into(),
+    ))
+}
+
+/// Zeroes a[p, q] by A ← Jᴴ A J, V ← V J with J = D R: D = diag(1, ē) on (p, q) makes the
+/// entry real (a_pq = r e, |e| = 1), R the real symmetric Schur rotation (Golub–Van Loan 8.5.2).
+fn rotate<T: Scalar>(a: &mut DMatrix<T>, v: &mut DMatrix<T>, p: usize, q: usize) {
+    let apq = a[(p, q)];
+    let r = apq.modulus();
+    if r == 0.0 {
+        return;
+    }
+    let e = apq.unscale(r);
+    let tau = (a[(q, q)].real() - a[(p, p)].real()) / (2.0 * r);
+    // |t| ≤ 1; √(1 + τ²) would overflow only for |τ| beyond 1e154, where t = 1/(2τ) exactly.
+    let t = if tau.abs() < 1e150 {
+        1.0_f64.copysign(tau) / (tau.abs() + (1.0 + tau * tau).sqrt())
+    } else {
+        0.5 / tau
+    };
+    let c = 1.0 / (1.0 + t * t).sqrt();
+    let s = t * c;
+    let (cr, sr) = (T::from_real(c), T::from_real(s));
+    let columns = |mat: &mut DMatrix<T>| {
+        for k in 0..mat.nrows() {
+            let (xp, xq) = (mat[(k, p)], mat[(k, q)]);
+            mat[(k, p)] = cr * xp - sr * e.conjugate() * xq;
+            mat[(k, q)] = sr * xp + cr * e.conjugate() * xq;
+        }
+    };
+    columns(a);
+    columns(v);
+    for k in 0..a.ncols() {
+        let (xp, xq) = (a[(p, k)], a[(q, k)]);
+        a[(p, k)] = cr * xp - sr * e * xq;
+        a[(q, k)] = sr * xp + cr * e * xq;
+    }
+    a[(p, q)] = T::zero();
+    a[(q, p)] = T::zero();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_complex::Complex64;
+
+    fn check<T: Scalar>(h: DMatrix<T>) {
+        let m = h.nrows();
+        let mut a = h.clone();
+        let mut v = DMatrix::zeros(m, m);
+        eigen_in_place(&mut a, &mut v).unwrap();
+        let lambda = DMatrix::from_diagonal(&a.diagonal());
+        let scale = h.norm().max(1.0);
+        assert!((&h * &v - &v * lambda).norm() < 1e-14 * scale, "H V = V Λ");
+        assert!((v.adjoint() * &v - DMatrix::identity(m, m)).norm() < 1e-14);
+        assert!(a.diagonal().iter().all(|d| d.imaginary() == 0.0));
+        // The eigenvalues agree with nalgebra's (sorted).
+        let mut ours: Vec<f64> = a.diagonal().iter().map(|d| d.real()).collect();
+        let mut theirs: Vec<f64> = h.symmetric_eigenvalues().iter().copied().collect();
+        ours.sort_by(f64::total_cmp);
+        theirs.sort_by(f64::total_cmp);
+        for (o, t) in ours.iter().zip(&theirs) {
+            assert!((o - t).abs() < 1e-13 * scale, "{ours:?} vs {theirs:?}");
+        }
+    }
+
+    #[test]
+    fn real_symmetric_matrices_of_several_sizes() {
+        for m in 1..=6 {
+            let b = DMatrix::from_fn(m, m, |r, c| ((2 * r + 3 * c) as f64 * 1.3).cos());
+            check(&b + b.transpose());
+        }
+    }
+
+    #[test]
+    fn complex_hermitian_matrices_including_the_sweeps_rank_two_form() {
+        for m in [2, 3, 5] {
+            let b = DMatrix::from_fn(m, m, |r, c| {
+                Complex64::new(
+                    (r as f64 + 0.5 * c as f64).sin(),
+                    (r * c) as f64 * 0.2 - 0.3,
+                )
+            });
+            check(&b + b.adjoint());
+            // a aᴴ − b bᴴ: the indefinite rank-2 matrices of the pair update.
+            let x = b.column(0).into_owned();
+            let y = b.column(1).into_owned();
+            check(&x * x.adjoint() - &y * y.adjoint());
+        }
+    }
+
+    #[test]
+    fn a_diagonal_or_zero_matrix_needs_no_rotation_and_nan_is_an_error() {
+        let mut a = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![3.0, -1.0]));
+        let mut v = DMatrix::zeros(2, 2);
+        eigen_in_place(&mut a, &mut v).unwrap();
+        assert_eq!(v, DMatrix::identity(2, 2));
+        let mut z = DMatrix::<f64>::zeros(3, 3);
+        let mut v = DMatrix::zeros(3, 3);
+        eigen_in_place(&mut z, &mut v).unwrap();
+        assert_eq!(z, DMatrix::zeros(3, 3));
+        let mut bad = DMatrix::from_element(2, 2, f64::NAN);
+        assert!(eigen_in_place(&mut bad, &mut v.columns(0, 2).into_owned()).is_err());
+    }
+}
