@@ -80,66 +80,70 @@ impl Sweeper {
         })
     }
 
-    /// |det X|, and X⁻¹ afresh (rounding errors of the tracked inverse are dropped at every
-    /// sweep), from one LU of Xᵀ. X⁻¹ is marked unusable when the LU's pivots spread over more
-    /// than [`INVERSE_PIVOT_RATIO`] (or X is singular, as repeated poles start).
+    /// |det X|, and X⁻ᵀ afresh (rounding errors of the tracked inverse are dropped at every
+    /// sweep), from one LU of X. The inverse is marked unusable when the LU's pivots spread over
+    /// more than [`INVERSE_PIVOT_RATIO`] (or X is singular, as repeated poles start).
     fn refresh(&mut self, x: &DMatrix<f64>) -> f64 {
         let n = x.nrows();
-        x.transpose_to(&mut self.lu);
+        self.lu.copy_from(x);
         lu::factor(&mut self.lu, &mut self.pivots);
         let det = lu::determinant(&self.lu, &self.pivots).abs();
         let pivots = (0..n).map(|k| self.lu[(k, k)].abs());
         let (lo, hi) = pivots.fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| {
             (lo.min(p), hi.max(p))
         });
-        self.inverse.fill_with_identity();
+        self.inverse_t.fill_with_identity();
         self.inverse_ok = lo > hi * INVERSE_PIVOT_RATIO
-            && lu::solve_transposed(&self.lu, &self.pivots, &mut self.inverse);
+            && lu::solve_transposed(&self.lu, &self.pivots, &mut self.inverse_t);
         det
     }
 
-    /// Keeps X⁻¹ for the columns i, j just changed (from `self.before`): with Δ the change and
-    /// E = [e_i e_j], X' = X + Δ Eᵀ and by Sherman–Morrison–Woodbury
-    /// X'⁻¹ = X⁻¹ − P (I + Eᵀ P)⁻¹ Eᵀ X⁻¹ with P = X⁻¹ Δ: about 4n² flops instead of a QR of X
-    /// without the two columns at each update. A nearly singular I + EᵀP (X' nearly singular)
-    /// drops the inverse until the next sweep.
+    /// Keeps T = X⁻ᵀ for the columns i, j just changed (from `self.before`): with Δ the change
+    /// and E = [e_i e_j], X' = X + Δ Eᵀ and by Sherman–Morrison–Woodbury
+    /// X'⁻¹ = X⁻¹ − P C⁻¹ Eᵀ X⁻¹ with P = X⁻¹ Δ and C = I + Eᵀ P, i.e.
+    /// T' = T − [t_i t_j] C⁻ᵀ Pᵀ: about 4n² flops instead of a QR of X without the two columns
+    /// at each update. A nearly singular C (X' nearly singular) drops the inverse until the next
+    /// sweep.
     fn track(&mut self, x: &DMatrix<f64>, i: usize, j: usize) {
         if !self.inverse_ok {
             return;
         }
-        let cols: &[usize] = if i == j { &[i] } else { &[i, j] };
-        for (c, &col) in cols.iter().enumerate() {
-            let mut d = self.delta.column_mut(c);
-            d.copy_from(&x.column(col));
-            d -= &self.before.column(c);
-        }
-        if self.delta.columns(0, cols.len()).iter().all(|&d| d == 0.0) {
-            return;
-        }
-        let r = cols.len();
         let n = x.nrows();
-        // P = X⁻¹ Δ, column by column as sums of X⁻¹'s columns (small sizes: plain loops beat
-        // a general matrix product's set-up).
-        let inv = self.inverse.as_slice();
-        for c in 0..r {
-            let p = &mut self.p.as_mut_slice()[c * n..(c + 1) * n];
-            p.fill(0.0);
-            for (k, &d) in self.delta.column(c).iter().enumerate() {
-                for (pe, &ie) in p.iter_mut().zip(&inv[k * n..(k + 1) * n]) {
-                    *pe += ie * d;
-                }
+        let cols: &[usize] = if i == j { &[i] } else { &[i, j] };
+        let r = cols.len();
+        let xs = x.as_slice();
+        let before = self.before.as_slice();
+        let delta = self.delta.as_mut_slice();
+        for (c, &col) in cols.iter().enumerate() {
+            for ((d, &new), &old) in delta[c * n..(c + 1) * n]
+                .iter_mut()
+                .zip(&xs[col * n..(col + 1) * n])
+                .zip(&before[c * n..(c + 1) * n])
+            {
+                *d = new - old;
             }
         }
-        // C = I + Eᵀ P (r × r) and its inverse, written out for r ≤ 2.
-        let p = &self.p;
-        let c = |a: usize, b: usize| p[(cols[a], b)] + if a == b { 1.0 } else { 0.0 };
-        let (c_inv, det) = if r == 1 {
+        if delta[..r * n].iter().all(|&d| d == 0.0) {
+            return;
+        }
+        // P[k, c] = t_k · Δ_c (P = X⁻¹ Δ = Tᵀ Δ).
+        let t = self.inverse_t.as_slice();
+        let p = self.p.as_mut_slice();
+        for c in 0..r {
+            let d = &delta[c * n..(c + 1) * n];
+            for (k, pk) in p[c * n..(c + 1) * n].iter_mut().enumerate() {
+                *pk = dot(&t[k * n..(k + 1) * n], d);
+            }
+        }
+        // C = I + Eᵀ P (r × r) and C⁻ᵀ, written out for r ≤ 2.
+        let c = |a: usize, b: usize| p[b * n + cols[a]] + if a == b { 1.0 } else { 0.0 };
+        let (c_inv_t, det) = if r == 1 {
             let d = c(0, 0);
             ([[1.0 / d, 0.0], [0.0, 0.0]], d)
         } else {
             let d = c(0, 0) * c(1, 1) - c(0, 1) * c(1, 0);
             (
-                [[c(1, 1) / d, -c(0, 1) / d], [-c(1, 0) / d, c(0, 0) / d]],
+                [[c(1, 1) / d, -c(1, 0) / d], [-c(0, 1) / d, c(0, 0) / d]],
                 d,
             )
         };
@@ -153,21 +157,45 @@ impl Sweeper {
             self.inverse_ok = false;
             return;
         }
-        // X⁻¹ −= P C⁻¹ Eᵀ X⁻¹, column by column: column `col` of Eᵀ X⁻¹ is (X⁻¹[i, col], X⁻¹[j, col]).
-        let (p0, p1) = p.as_slice().split_at(n);
-        for col in self.inverse.as_mut_slice().chunks_exact_mut(n) {
-            let e = [col[cols[0]], if r == 2 { col[cols[1]] } else { 0.0 }];
-            let w0 = c_inv[0][0] * e[0] + c_inv[0][1] * e[1];
-            let w1 = c_inv[1][0] * e[0] + c_inv[1][1] * e[1];
+        // t_i, t_j before the update (they change with it).
+        let ti = &mut self.t_cols.as_mut_slice()[..r * n];
+        for (a, &col) in cols.iter().enumerate() {
+            ti[a * n..(a + 1) * n].copy_from_slice(&t[col * n..(col + 1) * n]);
+        }
+        let (t0, t1) = ti.split_at(n);
+        for (k, col) in self
+            .inverse_t
+            .as_mut_slice()
+            .chunks_exact_mut(n)
+            .enumerate()
+        {
+            let pk = [p[k], if r == 2 { p[n + k] } else { 0.0 }];
+            let w0 = c_inv_t[0][0] * pk[0] + c_inv_t[0][1] * pk[1];
             if r == 1 {
-                for (v, &a) in col.iter_mut().zip(p0) {
+                for (v, &a) in col.iter_mut().zip(t0) {
                     *v -= a * w0;
                 }
             } else {
-                for ((v, &a), &b) in col.iter_mut().zip(p0).zip(&p1[..n]) {
+                let w1 = c_inv_t[1][0] * pk[0] + c_inv_t[1][1] * pk[1];
+                for ((v, &a), &b) in col.iter_mut().zip(t0).zip(t1) {
                     *v -= a * w0 + b * w1;
                 }
             }
+        }
+    }
+}
+
+/// Σ aₖ bₖ.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// out ← S c: the combination of S's columns (n each) with the coefficients c.
+fn combine(s: &DMatrix<f64>, c: &[f64], out: &mut [f64]) {
+    out.fill(0.0);
+    for (col, &ck) in s.as_slice().chunks_exact(out.len()).zip(c) {
+        for (o, &e) in out.iter_mut().zip(col) {
+            *o += e * ck;
         }
     }
 }
@@ -234,10 +262,12 @@ pub(crate) struct Sweeper {
     order: Vec<(usize, usize)>,
     lu: DMatrix<f64>,
     pivots: Vec<usize>,
-    /// X⁻¹ kept through a sweep while `inverse_ok`; its rows i, j span the complement of the
-    /// other columns.
-    inverse: DMatrix<f64>,
+    /// X⁻ᵀ kept through a sweep while `inverse_ok`: its columns i, j (rows of X⁻¹) span the
+    /// complement of the other columns of X.
+    inverse_t: DMatrix<f64>,
     inverse_ok: bool,
+    /// Columns i, j of X⁻ᵀ before an update.
+    t_cols: DMatrix<f64>,
     /// The updated columns before the update, their change Δ, and P = X⁻¹Δ.
     before: DMatrix<f64>,
     delta: DMatrix<f64>,
@@ -250,13 +280,11 @@ pub(crate) struct Sweeper {
     /// Sᵀu-type projections (m) and the m × m matrix of an update.
     proj: [DVector<f64>; 4],
     small: DMatrix<f64>,
-    /// The update's target directions (2n × up to 2 real, n × up to 2 complex), the stacked
+    /// The update's target directions (2n × up to 2 real, n × up to 2 complex), the complex
     /// pair being moved, its coefficients on the directions, and the moved pair.
     w: DMatrix<f64>,
     wc: DMatrix<Complex64>,
-    pair: DVector<f64>,
     pairc: DVector<Complex64>,
-    coef: DVector<f64>,
     coefc: DVector<Complex64>,
     y: DVector<f64>,
     yc: DVector<Complex64>,
@@ -279,8 +307,9 @@ impl Sweeper {
             order: Vec::with_capacity(4 * n * n),
             lu: DMatrix::zeros(n, n),
             pivots: vec![0; n],
-            inverse: DMatrix::zeros(n, n),
+            inverse_t: DMatrix::zeros(n, n),
             inverse_ok: false,
+            t_cols: DMatrix::zeros(n, 2),
             before: DMatrix::zeros(n, 2),
             delta: DMatrix::zeros(n, 2),
             p: DMatrix::zeros(n, 2),
@@ -291,9 +320,7 @@ impl Sweeper {
             small: DMatrix::zeros(m, m),
             w: DMatrix::zeros(2 * n, 2),
             wc: DMatrix::zeros(n, 2),
-            pair: DVector::zeros(2 * n),
             pairc: DVector::zeros(n),
-            coef: DVector::zeros(2),
             coefc: DVector::zeros(2),
             y: DVector::zeros(2 * n),
             yc: DVector::zeros(n),
@@ -328,26 +355,31 @@ impl Sweeper {
         &self.q[slot]
     }
 
-    /// Orthonormalises rows `skip` of X⁻¹ into `self.q[skip.len() − 1]` by Gram–Schmidt with
-    /// one re-orthogonalisation; false if they are numerically dependent.
+    /// Orthonormalises rows `skip` of X⁻¹ (columns of X⁻ᵀ) into `self.q[skip.len() − 1]` by
+    /// Gram–Schmidt with one re-orthogonalisation; false if they are numerically dependent.
     fn inverse_rows(&mut self, skip: &[usize]) -> bool {
-        let q = &mut self.q[skip.len() - 1];
+        let n = self.inverse_t.nrows();
+        let t = self.inverse_t.as_slice();
+        let q = self.q[skip.len() - 1].as_mut_slice();
         for (c, &row) in skip.iter().enumerate() {
-            q.set_column(c, &self.inverse.row(row).transpose());
-            let norm_in = q.column(c).norm();
+            let (done, rest) = q.split_at_mut(c * n);
+            let qc = &mut rest[..n];
+            qc.copy_from_slice(&t[row * n..(row + 1) * n]);
+            let norm_in = dot(qc, qc).sqrt();
             for _ in 0..2 {
-                for prev in 0..c {
-                    let dot = q.column(prev).dot(&q.column(c));
-                    let (done, mut rest) = q.columns_range_pair_mut(prev, c);
-                    rest.axpy(-dot, &done, 1.0);
+                for prev in done.chunks_exact(n) {
+                    let d = dot(prev, qc);
+                    for (e, &p) in qc.iter_mut().zip(prev) {
+                        *e -= d * p;
+                    }
                 }
             }
-            let norm = q.column(c).norm();
+            let norm = dot(qc, qc).sqrt();
             let independent = norm > norm_in * 1e-8;
             if !independent {
                 return false;
             }
-            q.column_mut(c).unscale_mut(norm);
+            qc.iter_mut().for_each(|e| *e /= norm);
         }
         true
     }
@@ -378,36 +410,47 @@ impl Sweeper {
     ) -> Result<(), PlaceError> {
         let n = x.nrows();
         self.complement(x, &[i, j]);
-        let q = &self.q[1];
+        let (u, v) = self.q[1].as_slice().split_at(n);
         let [ai, bi, aj, bj] = &mut self.proj;
-        s_i.tr_mul_to(&q.column(0), ai);
-        s_i.tr_mul_to(&q.column(1), bi);
-        s_j.tr_mul_to(&q.column(0), aj);
-        s_j.tr_mul_to(&q.column(1), bj);
+        project(s_i, u, ai);
+        project(s_i, v, bi);
+        project(s_j, u, aj);
+        project(s_j, v, bj);
         // S_iᵀ(u vᵀ − v uᵀ)S_j = (S_iᵀu)(S_jᵀv)ᵀ − (S_iᵀv)(S_jᵀu)ᵀ
-        self.small.ger(1.0, ai, bj, 0.0);
-        self.small.ger(-1.0, bi, aj, 1.0);
+        let m = ai.len();
+        for (c, col) in self.small.as_mut_slice().chunks_exact_mut(m).enumerate() {
+            for (r, e) in col.iter_mut().enumerate() {
+                *e = ai[r] * bj[c] - bi[r] * aj[c];
+            }
+        }
         let sv = self.leading_singular_pairs()?;
         let used = if close(sv[0], sv[1]) { 2 } else { 1 };
+        // w_k = [S_i μ_k; S_j ν_k] (2n), the target directions; y = Σ (w_kᵀ [x_i; x_j]) w_k.
+        let w = self.w.as_mut_slice();
         for k in 0..used {
-            let mut col = self.w.column_mut(k);
-            col.rows_mut(0, n).gemv(1.0, s_i, &self.mu.column(k), 0.0);
-            col.rows_mut(n, n).gemv(1.0, s_j, &self.nu.column(k), 0.0);
+            let (top, bottom) = w[2 * n * k..2 * n * (k + 1)].split_at_mut(n);
+            combine(s_i, self.mu.column(k).as_slice(), top);
+            combine(s_j, self.nu.column(k).as_slice(), bottom);
         }
-        self.pair.rows_mut(0, n).copy_from(&x.column(i));
-        self.pair.rows_mut(n, n).copy_from(&x.column(j));
-        let w = self.w.columns(0, used);
-        let mut coef = self.coef.rows_mut(0, used);
-        coef.gemv_tr(1.0, &w, &self.pair, 0.0);
-        self.y.gemv(1.0, &w, &coef, 0.0);
-        if near_zero(self.y.iter()) {
-            self.y.copy_from(&w.column(0));
+        let xs = x.as_slice();
+        let (xi, xj) = (&xs[i * n..(i + 1) * n], &xs[j * n..(j + 1) * n]);
+        let y = self.y.as_mut_slice();
+        y.fill(0.0);
+        for wk in w.chunks_exact(2 * n).take(used) {
+            let coef = dot(&wk[..n], xi) + dot(&wk[n..], xj);
+            for (e, &v) in y.iter_mut().zip(wk) {
+                *e += coef * v;
+            }
+        }
+        if near_zero(y.iter()) {
+            y.copy_from_slice(&w[..2 * n]);
         } else {
-            let scale = std::f64::consts::SQRT_2 / self.y.norm();
-            self.y *= scale;
+            let scale = std::f64::consts::SQRT_2 / dot(y, y).sqrt();
+            y.iter_mut().for_each(|e| *e *= scale);
         }
-        x.column_mut(i).copy_from(&self.y.rows(0, n));
-        x.column_mut(j).copy_from(&self.y.rows(n, n));
+        let xs = x.as_mut_slice();
+        xs[i * n..(i + 1) * n].copy_from_slice(&y[..n]);
+        xs[j * n..(j + 1) * n].copy_from_slice(&y[n..]);
         Ok(())
     }
 
@@ -509,6 +552,13 @@ fn leading_two(m: usize, key: impl Fn(usize) -> f64) -> [usize; 2] {
     [first, best(Some(first))]
 }
 
+/// out ← Sᵀ u for S (n × m) and u (n), by plain dot products (sizes here are a few).
+fn project(s: &DMatrix<f64>, u: &[f64], out: &mut DVector<f64>) {
+    for (o, col) in out.iter_mut().zip(s.as_slice().chunks_exact(u.len())) {
+        *o = col.iter().zip(u).map(|(a, b)| a * b).sum();
+    }
+}
+
 /// out ← scale · (re + i im)
 fn set_complex(
     out: &mut DVector<Complex64>,
@@ -565,7 +615,7 @@ mod tests {
             x[(4, j)] -= 0.2;
             sw.track(&x, i, j);
             assert!(sw.inverse_ok);
-            assert!((&sw.inverse * &x - DMatrix::identity(n, n)).norm() < 1e-12);
+            assert!((sw.inverse_t.transpose() * &x - DMatrix::identity(n, n)).norm() < 1e-12);
             let skip: &[usize] = if i == j { &[i] } else { &[i, j] };
             let from_inverse = sw.complement(&x, skip).clone();
             sw.inverse_ok = false;
