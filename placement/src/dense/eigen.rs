@@ -57,7 +57,7 @@ pub(crate) fn eigenvalues_in_place(
 
 /// x·2^e without intermediate overflow of the factor (2^e alone is not representable for
 /// |e| > 1023, yet x·2^e may be).
-fn mul_pow2(mut x: f64, mut e: i32) -> f64 {
+pub(super) fn mul_pow2(mut x: f64, mut e: i32) -> f64 {
     const STEP: i32 = 1000;
     while e > STEP {
         x *= 2f64.powi(STEP);
@@ -71,15 +71,21 @@ fn mul_pow2(mut x: f64, mut e: i32) -> f64 {
 }
 
 /// Scales the matrix by a power of two so its largest entry lies in [1, 2), which keeps every
-/// square and product in the iteration finite. Returns the exponent applied, or None for the
+/// square and product in the iteration finite (shared with the singular values, whose squared
+/// column norms need the same). Returns the exponent applied, or None for the
 /// zero matrix.
-fn scale_to_unit(a: &mut [f64]) -> Option<i32> {
+pub(super) fn scale_to_unit(a: &mut [f64]) -> Option<i32> {
     let max = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if max == 0.0 {
         return None;
     }
     let e = -(max.log2().floor() as i32);
-    a.iter_mut().for_each(|x| *x = mul_pow2(*x, e));
+    if e.abs() <= 1000 {
+        let f = 2f64.powi(e);
+        a.iter_mut().for_each(|x| *x *= f);
+    } else {
+        a.iter_mut().for_each(|x| *x = mul_pow2(*x, e));
+    }
     Some(e)
 }
 
@@ -114,8 +120,8 @@ fn balance_index(a: &mut [f64], n: usize, i: usize) -> bool {
         return false;
     }
     // f² ≈ r / c equalises the scaled column (c·f) and row (r/f); computed via exponents so
-    // r / c cannot overflow.
-    let e = ((r.log2() - c.log2()) / 2.0).round().clamp(-1000.0, 1000.0) as i32;
+    // r / c cannot overflow, and clamped so that 2^±e stays finite.
+    let e = ((binary_exponent(r) - binary_exponent(c)) / 2).clamp(-1000, 1000);
     if e == 0 {
         return false;
     }
@@ -133,6 +139,19 @@ fn balance_index(a: &mut [f64], n: usize, i: usize) -> bool {
         a[i + j * n] *= g;
     }
     true
+}
+
+/// ⌊log₂ x⌋ for finite x > 0, read from the bits (log2 costs more than the rest of a
+/// balancing step).
+fn binary_exponent(x: f64) -> i32 {
+    let biased = ((x.to_bits() >> 52) & 0x7ff) as i32;
+    if biased == 0 {
+        // Subnormal: the leading bit of the mantissa sets the exponent.
+        let mantissa = x.to_bits() & ((1u64 << 52) - 1);
+        -1011 - mantissa.leading_zeros() as i32
+    } else {
+        biased - 1023
+    }
 }
 
 /// Householder reduction to upper Hessenberg form, H = Qᵀ A Q. `scratch[..n]` (its Re parts)
@@ -306,18 +325,26 @@ fn double_shift_sweep(h: &mut [f64], n: usize, lo: usize, last: usize, tr: f64, 
 }
 
 /// Householder reflector P = I − τ v vᵀ, v = [1, v₁, v₂], with P x = β e₁; None when x is
-/// already a multiple of e₁. The entries are scaled first so squaring cannot overflow.
+/// already a multiple of e₁. After the unit scaling the entries are O(n²), so squaring needs no
+/// rescaling unless they are tiny enough to underflow. A single division (1/(β·d), shared by τ
+/// and v) keeps the latency of the chase short: the reflector is on its critical path.
 fn reflector(x: [f64; 3]) -> Option<(f64, [f64; 2], f64)> {
-    let scale = x[0].abs() + x[1].abs() + x[2].abs();
-    if x[1] == 0.0 && x[2] == 0.0 || scale == 0.0 {
+    if x[1] == 0.0 && x[2] == 0.0 {
         return None;
     }
-    let [x0, x1, x2] = x.map(|t| t / scale);
+    let scale = x[0].abs().max(x[1].abs()).max(x[2].abs());
+    let (unit, [x0, x1, x2]) = if scale > 1e-100 {
+        (1.0, x)
+    } else {
+        (scale, x.map(|t| t / scale))
+    };
     let norm = (x0 * x0 + x1 * x1 + x2 * x2).sqrt();
     let beta = -norm.copysign(x0);
-    let tau = (beta - x0) / beta;
     let d = x0 - beta;
-    Some((tau, [x1 / d, x2 / d], beta * scale))
+    // τ = (β − x₀)/β = −d/β and v = x_tail/d, both from r = 1/(β d).
+    let r = 1.0 / (beta * d);
+    let tau = -d * d * r;
+    Some((tau, [x1 * beta * r, x2 * beta * r], beta * unit))
 }
 
 /// H ← P H on rows k..k+rows, columns k..=last.

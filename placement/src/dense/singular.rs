@@ -1,1 +1,385 @@
-//! Singular values of a real matrix, allocation-free (to be written).
+//! Singular values of a real matrix by one-sided (Hestenes) Jacobi: plane rotations of column
+//! pairs until all columns are mutually orthogonal; the singular values are then the column
+//! norms.
+//!
+//! Accuracy (Demmel–Veselić): with A = B D, D the diagonal of column norms, each singular value
+//! is computed with relative error O(ε·κ₂(B)), not merely O(ε)·σ_max as with bidiagonal QR. So
+//! the small singular values of column-graded matrices keep their leading digits, which is what
+//! κ₂(X) = σ_max/σ_min of an ill-conditioned eigenvector matrix needs. A global power-of-two
+//! scaling (exact) keeps the squared norms from overflowing.
+
+use super::eigen::{mul_pow2, scale_to_unit};
+use crate::PlaceError;
+
+/// Sweeps over all column pairs before giving up; convergence is quadratic and small matrices
+/// need well under 10 (LAPACK dgesvj allows 30).
+const MAX_SWEEPS: usize = 30;
+
+/// Singular values of the rows×cols (rows ≥ cols ≥ 1) column-major matrix a[..rows*cols] (destroyed), written to out[..cols] in descending order.
+///
+/// Allocates nothing on success; out[..cols] doubles as the scratch for the squared column
+/// norms.
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) fn singular_values_in_place(
+    a: &mut [f64],
+    rows: usize,
+    cols: usize,
+    out: &mut [f64],
+) -> Result<(), PlaceError> {
+    if cols == 0 || rows < cols || a.len() < rows * cols || out.len() < cols {
+        return Err(PlaceError::Shape(format!(
+            "singular values of a {rows}x{cols} matrix (rows >= cols >= 1) from {} entries into {} outputs",
+            a.len(),
+            out.len()
+        )));
+    }
+    let a = &mut a[..rows * cols];
+    let out = &mut out[..cols];
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(PlaceError::NonFinite("matrix"));
+    }
+    let Some(exponent) = scale_to_unit(a) else {
+        out.fill(0.0);
+        return Ok(());
+    };
+    orthogonalise_columns(a, rows, out)?;
+    for (s, col) in out.iter_mut().zip(a.chunks_exact(rows)) {
+        *s = mul_pow2(dot(col, col).sqrt(), -exponent);
+    }
+    sort_descending(out);
+    Ok(())
+}
+
+/// Jacobi sweeps until no pair of columns is measurably non-orthogonal. `norms` holds the
+/// squared column norms, refreshed every sweep and updated cheaply after each rotation.
+fn orthogonalise_columns(a: &mut [f64], rows: usize, norms: &mut [f64]) -> Result<(), PlaceError> {
+    let cols = norms.len();
+    // Rounding leaves |cos ∠(a_p, a_q)| of order √rows·ε after exact orthogonality; a little
+    // above that is the point where a further rotation changes nothing.
+    let tol = f64::EPSILON * rows as f64;
+    for _ in 0..MAX_SWEEPS {
+        for (s, col) in norms.iter_mut().zip(a.chunks_exact(rows)) {
+            *s = dot(col, col);
+        }
+        let mut rotated = false;
+        for q in 1..cols {
+            let (head, tail) = a.split_at_mut(q * rows);
+            let aq = &mut tail[..rows];
+            for (p, ap) in head.chunks_exact_mut(rows).enumerate() {
+                rotated |= rotate_pair(ap, aq, norms, p, q, tol);
+            }
+        }
+        if !rotated {
+            return Ok(());
+        }
+    }
+    Err(PlaceError::Numerical(format!(
+        "one-sided Jacobi did not converge in {MAX_SWEEPS} sweeps"
+    )))
+}
+
+/// Rotates columns p and q to orthogonality if their cosine exceeds `tol`; true if it did.
+fn rotate_pair(
+    ap: &mut [f64],
+    aq: &mut [f64],
+    norms: &mut [f64],
+    p: usize,
+    q: usize,
+    tol: f64,
+) -> bool {
+    let (alpha, beta) = (norms[p], norms[q]);
+    if alpha == 0.0 || beta == 0.0 {
+        return false;
+    }
+    let gamma = dot(ap, aq);
+    if negligible(gamma, alpha, beta, tol) {
+        return false;
+    }
+    let t = tan_rotation(alpha, beta, gamma);
+    let c = 1.0 / (1.0 + t * t).sqrt();
+    let s = c * t;
+    for (x, y) in ap.iter_mut().zip(aq.iter_mut()) {
+        let (xp, yq) = (*x, *y);
+        *x = c * xp - s * yq;
+        *y = s * xp + c * yq;
+    }
+    // The Gram update is exact in exact arithmetic; where it cancels (a column shrinking by
+    // more than a quarter) the norm is recomputed, as the threshold test relies on it.
+    let (new_alpha, new_beta) = (alpha - t * gamma, beta + t * gamma);
+    norms[p] = if new_alpha > 0.25 * alpha {
+        new_alpha
+    } else {
+        dot(ap, ap)
+    };
+    norms[q] = if new_beta > 0.25 * beta {
+        new_beta
+    } else {
+        dot(aq, aq)
+    };
+    true
+}
+
+/// |cos ∠(a_p, a_q)| ≤ tol, i.e. |γ| ≤ tol·√(αβ), tested on squares (no square roots in the
+/// common case) unless αβ could underflow.
+fn negligible(gamma: f64, alpha: f64, beta: f64, tol: f64) -> bool {
+    let ab = alpha * beta;
+    if ab > 1e-250 {
+        gamma * gamma <= tol * tol * ab
+    } else {
+        gamma.abs() <= tol * alpha.sqrt() * beta.sqrt()
+    }
+}
+
+/// Rutishauser's rotation: t = tan θ, the smaller root of t² + 2ζt − 1 = 0 with
+/// ζ = (β − α)/(2γ), diagonalises the 2×2 Gram matrix [[α, γ], [γ, β]] with |θ| ≤ π/4. Written
+/// as sign(β − α)·2γ / (|β − α| + hypot) to save a division, except for tiny entries whose
+/// squares would underflow.
+fn tan_rotation(alpha: f64, beta: f64, gamma: f64) -> f64 {
+    let (d, g) = (beta - alpha, 2.0 * gamma);
+    if d.abs() + g.abs() > 1e-140 {
+        return 1.0f64.copysign(d) * g / (d.abs() + (d * d + g * g).sqrt());
+    }
+    let zeta = d / g;
+    if zeta.abs() > 1e150 {
+        return 0.5 / zeta; // ζ² would overflow; t ≈ 1/(2ζ) to full precision there
+    }
+    1.0f64.copysign(zeta) / (zeta.abs() + (1.0 + zeta * zeta).sqrt())
+}
+
+/// Dot product with four independent accumulators: the chains overlap in the pipeline, which
+/// matters at these sizes more than anything else.
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let (xr, yr) = (xc.remainder(), yc.remainder());
+    for (u, v) in xc.zip(yc) {
+        for k in 0..4 {
+            acc[k] += u[k] * v[k];
+        }
+    }
+    let tail: f64 = xr.iter().zip(yr).map(|(u, v)| u * v).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// Insertion sort: n ≤ a few dozen, and no allocation.
+fn sort_descending(x: &mut [f64]) {
+    for i in 1..x.len() {
+        let mut j = i;
+        while j > 0 && x[j - 1] < x[j] {
+            x.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector, SVD};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn svals(m: &DMatrix<f64>) -> Result<Vec<f64>, PlaceError> {
+        let mut a = m.as_slice().to_vec();
+        let mut out = vec![f64::NAN; m.ncols()];
+        singular_values_in_place(&mut a, m.nrows(), m.ncols(), &mut out).map(|()| out)
+    }
+
+    fn random_orthogonal(rng: &mut ChaCha8Rng, n: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0))
+            .qr()
+            .q()
+    }
+
+    #[test]
+    fn random_matrices_match_nalgebra_svd() {
+        let mut rng = ChaCha8Rng::seed_from_u64(0x05ee_d5fd);
+        let mut worst = 0.0f64;
+        for trial in 0..300 {
+            let cols = 1 + trial % 12;
+            let rows = rng.random_range(cols..=12);
+            let m = DMatrix::from_fn(rows, cols, |_, _| {
+                rng.random_range(-1.0..1.0) * 10f64.powi(rng.random_range(-2..=2))
+            });
+            let mut want: Vec<f64> = SVD::try_new(m.clone(), false, false, f64::EPSILON, 1000)
+                .expect("nalgebra SVD")
+                .singular_values
+                .iter()
+                .copied()
+                .collect();
+            want.sort_by(|x, y| y.total_cmp(x));
+            let got = svals(&m).expect("singular values");
+            assert!(
+                got.windows(2).all(|w| w[0] >= w[1]),
+                "not descending: {got:?}"
+            );
+            let err = got
+                .iter()
+                .zip(&want)
+                .map(|(g, w)| (g - w).abs())
+                .fold(0.0, f64::max)
+                / want[0];
+            assert!(
+                err <= 1e-12,
+                "trial {trial} {rows}x{cols}: {err:e}\n{got:?}\n{want:?}"
+            );
+            worst = worst.max(err);
+        }
+        assert!(
+            worst > 0.0,
+            "suspiciously exact: the comparison may be vacuous"
+        );
+    }
+
+    /// A = U Σ Vᵀ P with σ from 1 down to 1e-12, V a product of adjacent-plane rotations whose
+    /// sines are at most σ_{k+1}/σ_k, and P a random column permutation. Then A = B D with
+    /// κ₂(B) small, so the σ are determined to high relative accuracy by A's entries (a V mixing
+    /// all columns freely would leave σ_min determined only to ε·σ_max by any algorithm), while
+    /// A's columns are far from orthogonal. The permutation defeats bidiagonal QR (nalgebra's
+    /// SVD is off by ~1e-7 relative in σ_min here), not Jacobi.
+    fn graded_known(rng: &mut ChaCha8Rng, rows: usize, cols: usize) -> (DMatrix<f64>, Vec<f64>) {
+        let sigma: Vec<f64> = (0..cols)
+            .map(|k| 10f64.powf(-12.0 * k as f64 / (cols - 1).max(1) as f64))
+            .collect();
+        let u = random_orthogonal(rng, rows).columns(0, cols).into_owned();
+        let mut vt = DMatrix::<f64>::identity(cols, cols);
+        for _ in 0..3 {
+            for k in 0..cols - 1 {
+                let s = rng.random_range(-1.0..1.0) * sigma[k + 1] / sigma[k];
+                let c = (1.0 - s * s).sqrt();
+                let mut g = DMatrix::<f64>::identity(cols, cols);
+                g[(k, k)] = c;
+                g[(k + 1, k + 1)] = c;
+                g[(k, k + 1)] = s;
+                g[(k + 1, k)] = -s;
+                vt = g * vt;
+            }
+        }
+        let a = u * DMatrix::from_diagonal(&DVector::from_vec(sigma.clone())) * vt;
+        let mut perm: Vec<usize> = (0..cols).collect();
+        for i in (1..cols).rev() {
+            perm.swap(i, rng.random_range(0..=i));
+        }
+        (DMatrix::from_fn(rows, cols, |i, j| a[(i, perm[j])]), sigma)
+    }
+
+    #[test]
+    fn graded_known_singular_values_to_high_relative_accuracy() {
+        let mut rng = ChaCha8Rng::seed_from_u64(53);
+        for (rows, cols) in [(9, 9), (12, 9), (12, 12), (5, 3)] {
+            for _ in 0..10 {
+                let (a, sigma) = graded_known(&mut rng, rows, cols);
+                // The columns are genuinely coupled: Jacobi has real work to do.
+                let gram = a.transpose() * &a;
+                let coupled = (0..cols).any(|i| {
+                    (0..i).any(|j| gram[(i, j)].abs() > 0.1 * (gram[(i, i)] * gram[(j, j)]).sqrt())
+                });
+                assert!(coupled, "columns nearly orthogonal already");
+                let got = svals(&a).expect("singular values");
+                for (g, s) in got.iter().zip(&sigma) {
+                    assert!(
+                        (g - s).abs() <= 1e-8 * s,
+                        "{rows}x{cols}: {g:e} vs {s:e}\n{got:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn ill_conditioned_generic_matrix_gives_kappa_to_backward_stable_accuracy() {
+        // With a freely mixing V the rounding of A itself moves σ_min by ~ε·σ_max; κ₂ is then
+        // right to ~ε·κ₂ relative, which is what any backward stable method achieves.
+        let mut rng = ChaCha8Rng::seed_from_u64(59);
+        let n = 9;
+        let sigma: Vec<f64> = (0..n).map(|k| 10f64.powf(-10.0 * k as f64 / 8.0)).collect();
+        let a = random_orthogonal(&mut rng, n)
+            * DMatrix::from_diagonal(&DVector::from_vec(sigma.clone()))
+            * random_orthogonal(&mut rng, n);
+        let got = svals(&a).expect("singular values");
+        let kappa = got[0] / got[n - 1];
+        assert!((kappa / 1e10 - 1.0).abs() <= 1e-4, "{kappa:e}");
+        for (g, s) in got.iter().zip(&sigma) {
+            assert!((g - s).abs() <= 1e-14, "{g:e} vs {s:e}");
+        }
+    }
+
+    #[test]
+    fn duplicate_column_gives_zero_smallest_value() {
+        let mut rng = ChaCha8Rng::seed_from_u64(61);
+        let mut m = DMatrix::from_fn(9, 9, |_, _| rng.random_range(-1.0..1.0));
+        let c = m.column(2).into_owned();
+        m.set_column(6, &c);
+        let got = svals(&m).expect("singular values");
+        assert!(got.iter().all(|s| s.is_finite()), "{got:?}");
+        assert!(got[8] <= 1e-15 * got[0], "{got:?}");
+        assert!(
+            got[7] > 1e-3 * got[0],
+            "only one value should vanish: {got:?}"
+        );
+    }
+
+    #[test]
+    fn zero_column_and_zero_matrix_give_exact_zeros() {
+        let mut rng = ChaCha8Rng::seed_from_u64(67);
+        let mut m = DMatrix::from_fn(7, 4, |_, _| rng.random_range(-1.0..1.0));
+        m.set_column(1, &DVector::zeros(7));
+        let got = svals(&m).expect("singular values");
+        assert_eq!(got[3], 0.0, "{got:?}");
+        assert!(got[2] > 0.0);
+        assert_eq!(svals(&DMatrix::zeros(5, 3)), Ok(vec![0.0; 3]));
+    }
+
+    #[test]
+    fn single_column_gives_its_norm() {
+        let mut rng = ChaCha8Rng::seed_from_u64(71);
+        for rows in [1, 2, 9, 12] {
+            let m = DMatrix::from_fn(rows, 1, |_, _| rng.random_range(-3.0..3.0));
+            let got = svals(&m).expect("singular values");
+            let want = m.iter().map(|x| x * x).sum::<f64>().sqrt();
+            assert!(
+                (got[0] - want).abs() <= 4.0 * f64::EPSILON * want,
+                "{got:?} vs {want}"
+            );
+        }
+    }
+
+    #[test]
+    fn extreme_scales_neither_overflow_nor_underflow() {
+        let mut rng = ChaCha8Rng::seed_from_u64(73);
+        let m = DMatrix::from_fn(6, 4, |_, _| rng.random_range(-1.0..1.0));
+        let base = svals(&m).expect("singular values");
+        for scale in [1e300, 1e-300] {
+            let got = svals(&(&m * scale)).expect("singular values");
+            for (g, b) in got.iter().zip(&base) {
+                assert!(
+                    (g / scale - b).abs() <= 1e-13 * b,
+                    "{scale:e}: {g:e} vs {b:e}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn non_finite_input_is_rejected() {
+        for bad in [f64::NAN, f64::INFINITY] {
+            let mut m = DMatrix::<f64>::identity(4, 3);
+            m[(3, 2)] = bad;
+            assert_eq!(svals(&m), Err(PlaceError::NonFinite("matrix")));
+        }
+    }
+
+    #[test]
+    fn bad_shapes_are_rejected() {
+        let shape = |a: &mut [f64], r, c, out: &mut [f64]| {
+            matches!(
+                singular_values_in_place(a, r, c, out),
+                Err(PlaceError::Shape(_))
+            )
+        };
+        assert!(shape(&mut [0.0; 6], 2, 3, &mut [0.0; 3]), "rows < cols");
+        assert!(shape(&mut [0.0; 5], 3, 2, &mut [0.0; 2]), "short matrix");
+        assert!(shape(&mut [0.0; 6], 3, 2, &mut [0.0; 1]), "short output");
+        assert!(shape(&mut [], 0, 0, &mut []), "no columns");
+    }
+}
