@@ -53,7 +53,6 @@ pub(crate) fn singular_values_in_place(
 /// Jacobi sweeps until no pair of columns is measurably non-orthogonal. `norms` holds the
 /// squared column norms, refreshed every sweep and updated cheaply after each rotation.
 fn orthogonalise_columns(a: &mut [f64], rows: usize, norms: &mut [f64]) -> Result<(), PlaceError> {
-    let cols = norms.len();
     // Rounding leaves |cos ∠(a_p, a_q)| of order √rows·ε after exact orthogonality; a little
     // above that is the point where a further rotation changes nothing.
     let tol = f64::EPSILON * rows as f64;
@@ -61,21 +60,26 @@ fn orthogonalise_columns(a: &mut [f64], rows: usize, norms: &mut [f64]) -> Resul
         for (s, col) in norms.iter_mut().zip(a.chunks_exact(rows)) {
             *s = dot(col, col);
         }
-        let mut rotated = false;
-        for q in 1..cols {
-            let (head, tail) = a.split_at_mut(q * rows);
-            let aq = &mut tail[..rows];
-            for (p, ap) in head.chunks_exact_mut(rows).enumerate() {
-                rotated |= rotate_pair(ap, aq, norms, p, q, tol);
-            }
-        }
-        if !rotated {
+        if !sweep(a, rows, norms, tol) {
             return Ok(());
         }
     }
     Err(PlaceError::Numerical(format!(
         "one-sided Jacobi did not converge in {MAX_SWEEPS} sweeps"
     )))
+}
+
+/// One sweep over all column pairs (column-cyclic order), true if anything was rotated.
+fn sweep(a: &mut [f64], rows: usize, norms: &mut [f64], tol: f64) -> bool {
+    let mut rotated = false;
+    for q in 1..norms.len() {
+        let (head, tail) = a.split_at_mut(q * rows);
+        let aq = &mut tail[..rows];
+        for (p, ap) in head.chunks_exact_mut(rows).enumerate() {
+            rotated |= rotate_pair(ap, aq, norms, p, q, tol);
+        }
+    }
+    rotated
 }
 
 /// Rotates columns p and q to orthogonality if their cosine exceeds `tol`; true if it did.
@@ -95,17 +99,21 @@ fn rotate_pair(
     if negligible(gamma, alpha, beta, tol) {
         return false;
     }
-    let t = tan_rotation(alpha, beta, gamma);
-    let c = 1.0 / (1.0 + t * t).sqrt();
-    let s = c * t;
+    let (c, s) = rotation(alpha, beta, gamma);
     for (x, y) in ap.iter_mut().zip(aq.iter_mut()) {
         let (xp, yq) = (*x, *y);
         *x = c * xp - s * yq;
         *y = s * xp + c * yq;
     }
-    // The Gram update is exact in exact arithmetic; where it cancels (a column shrinking by
-    // more than a quarter) the norm is recomputed, as the threshold test relies on it.
-    let (new_alpha, new_beta) = (alpha - t * gamma, beta + t * gamma);
+    // The rotated Gram diagonal, exact in exact arithmetic and free of divisions; where it
+    // cancels (a column shrinking by more than a quarter) the norm is recomputed, as the
+    // threshold test relies on it.
+    let cross = 2.0 * c * s * gamma;
+    let (cc, ss) = (c * c, s * s);
+    let (new_alpha, new_beta) = (
+        cc * alpha - cross + ss * beta,
+        ss * alpha + cross + cc * beta,
+    );
     norms[p] = if new_alpha > 0.25 * alpha {
         new_alpha
     } else {
@@ -131,19 +139,33 @@ fn negligible(gamma: f64, alpha: f64, beta: f64, tol: f64) -> bool {
 }
 
 /// Rutishauser's rotation: t = tan θ, the smaller root of t² + 2ζt − 1 = 0 with
-/// ζ = (β − α)/(2γ), diagonalises the 2×2 Gram matrix [[α, γ], [γ, β]] with |θ| ≤ π/4. Written
-/// as sign(β − α)·2γ / (|β − α| + hypot) to save a division, except for tiny entries whose
-/// squares would underflow.
-fn tan_rotation(alpha: f64, beta: f64, gamma: f64) -> f64 {
+/// ζ = (β − α)/(2γ), diagonalises the 2×2 Gram matrix [[α, γ], [γ, β]] with |θ| ≤ π/4.
+/// Returns (cos θ, sin θ). With d = β − α, g = ±2γ (sign of d), r = hypot(d, g), w = |d| + r:
+/// cos θ = w/√(2rw), sin θ = g/√(2rw): two square roots and one division instead of the
+/// textbook's four steps, as the square-root/divide unit bounds the whole sweep. Small angles
+/// (g² < ε d², most rotations of the later sweeps) round to r = |d|, cos θ = 1, so there
+/// sin θ = tan θ = g/(2|d|) exactly as the full formula would give. Tiny entries, whose
+/// squares would underflow, take the textbook route through ζ.
+fn rotation(alpha: f64, beta: f64, gamma: f64) -> (f64, f64) {
     let (d, g) = (beta - alpha, 2.0 * gamma);
     if d.abs() + g.abs() > 1e-140 {
-        return 1.0f64.copysign(d) * g / (d.abs() + (d * d + g * g).sqrt());
+        let g = g * 1.0f64.copysign(d);
+        if g * g < f64::EPSILON * d * d {
+            return (1.0, g / (2.0 * d.abs()));
+        }
+        let r = (d * d + g * g).sqrt();
+        let w = d.abs() + r;
+        let inv = 1.0 / (2.0 * r * w).sqrt();
+        return (w * inv, g * inv);
     }
     let zeta = d / g;
-    if zeta.abs() > 1e150 {
-        return 0.5 / zeta; // ζ² would overflow; t ≈ 1/(2ζ) to full precision there
-    }
-    1.0f64.copysign(zeta) / (zeta.abs() + (1.0 + zeta * zeta).sqrt())
+    let t = if zeta.abs() > 1e150 {
+        0.5 / zeta // ζ² would overflow; t ≈ 1/(2ζ) to full precision there
+    } else {
+        1.0f64.copysign(zeta) / (zeta.abs() + (1.0 + zeta * zeta).sqrt())
+    };
+    let c = 1.0 / (1.0 + t * t).sqrt();
+    (c, c * t)
 }
 
 /// Dot product with four independent accumulators: the chains overlap in the pipeline, which
