@@ -96,214 +96,222 @@
       <Integer/>
     </ScalarVariable>
     <!-- index 18 -->
+    <ScalarVariable name="designs_skipped" valueReference="21" description="due redesigns skipped: the model moved less than redesign_tolerance" causality="output" variability="discrete">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 19 -->
     <ScalarVariable name="saturated" valueReference="20" description="the actuator clip acted in the last step" causality="output" variability="discrete">
       <Boolean/>
     </ScalarVariable>
-    <!-- index 19 -->
+    <!-- index 20 -->
     <ScalarVariable name="method" valueReference="30" description="1 = robust KNV/Tits-Yang (M1), 2 = rank-one (M2), 3 = unoptimised KNV (M2b)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="3" start="1"/>
     </ScalarVariable>
-    <!-- index 20 -->
+    <!-- index 21 -->
     <ScalarVariable name="adapt" valueReference="31" description="on-line identification and redesign; false = fixed gains from A0, B0" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <!-- index 21 -->
+    <!-- index 22 -->
     <ScalarVariable name="alpha_id" valueReference="32" description="gradient gain alpha of eq. 32 (0 &lt; alpha &lt; 2)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" max="2" start="0.001"/>
     </ScalarVariable>
-    <!-- index 22 -->
+    <!-- index 23 -->
     <ScalarVariable name="c_id" valueReference="33" description="normalisation c of eq. 32 (c &gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="1"/>
     </ScalarVariable>
-    <!-- index 23 -->
+    <!-- index 24 -->
     <ScalarVariable name="lambda_id" valueReference="34" description="filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="5"/>
     </ScalarVariable>
-    <!-- index 24 -->
+    <!-- index 25 -->
     <ScalarVariable name="redesign_every" valueReference="35" description="redesign every this many steps" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" start="1"/>
     </ScalarVariable>
-    <!-- index 25 -->
+    <!-- index 26 -->
+    <ScalarVariable name="redesign_tolerance" valueReference="40" description="skip a due redesign while the identified [A B] (design coordinates) moved less than this, relative, since the design in use; 0 = never skip" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="0"/>
+    </ScalarVariable>
+    <!-- index 27 -->
     <ScalarVariable name="scaled_regressor" valueReference="36" description="gradient in design-scaled regressor coordinates; false = raw SI (the paper)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <!-- index 26 -->
+    <!-- index 28 -->
     <ScalarVariable name="m2_k0" valueReference="37" description="M2 integrator pre-gain K0[0,5] = K0[1,6] (design coordinates)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1"/>
     </ScalarVariable>
-    <!-- index 27 -->
+    <!-- index 29 -->
     <ScalarVariable name="m2_q1" valueReference="38" description="M2 input direction q, throttle component (design coordinates)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.7071067811865476"/>
     </ScalarVariable>
-    <!-- index 28 -->
+    <!-- index 30 -->
     <ScalarVariable name="m2_q2" valueReference="39" description="M2 input direction q, elevon component (design coordinates)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.7071067811865476"/>
     </ScalarVariable>
-    <!-- index 29 -->
+    <!-- index 31 -->
     <ScalarVariable name="V_trim" valueReference="50" description="trim airspeed V0 (deviations are taken from it)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" start="3026"/>
     </ScalarVariable>
-    <!-- index 30 -->
+    <!-- index 32 -->
     <ScalarVariable name="gamma_trim" valueReference="51" description="trim flight-path angle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" start="0"/>
     </ScalarVariable>
-    <!-- index 31 -->
+    <!-- index 33 -->
     <ScalarVariable name="h_trim" valueReference="52" description="trim altitude h0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="30000"/>
     </ScalarVariable>
-    <!-- index 32 -->
+    <!-- index 34 -->
     <ScalarVariable name="alpha_trim" valueReference="53" description="trim rigid angle of attack" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" start="0.001434660644838835"/>
     </ScalarVariable>
-    <!-- index 33 -->
+    <!-- index 35 -->
     <ScalarVariable name="q_trim" valueReference="54" description="trim pitch rate" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="0"/>
     </ScalarVariable>
-    <!-- index 34 -->
+    <!-- index 36 -->
     <ScalarVariable name="throttle_trim" valueReference="55" description="trim throttle u0" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.06299999999999827"/>
     </ScalarVariable>
-    <!-- index 35 -->
+    <!-- index 37 -->
     <ScalarVariable name="elevon_trim" valueReference="56" description="trim rigid elevon u0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" start="-0.1376192115199706"/>
     </ScalarVariable>
-    <!-- index 36 -->
+    <!-- index 38 -->
     <ScalarVariable name="A0_11" valueReference="100" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="-0.00037691675548865133"/>
     </ScalarVariable>
-    <!-- index 37 -->
+    <!-- index 39 -->
     <ScalarVariable name="A0_12" valueReference="101" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="-9.72841573120666"/>
     </ScalarVariable>
-    <!-- index 38 -->
+    <!-- index 40 -->
     <ScalarVariable name="A0_13" valueReference="102" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="2.4940731637395285e-6"/>
     </ScalarVariable>
-    <!-- index 39 -->
+    <!-- index 41 -->
     <ScalarVariable name="A0_14" valueReference="103" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="4.476636011537528"/>
     </ScalarVariable>
-    <!-- index 40 -->
+    <!-- index 42 -->
     <ScalarVariable name="A0_15" valueReference="104" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 41 -->
+    <!-- index 43 -->
     <ScalarVariable name="A0_21" valueReference="105" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="2.1247006183188877e-6"/>
     </ScalarVariable>
-    <!-- index 42 -->
+    <!-- index 44 -->
     <ScalarVariable name="A0_22" valueReference="106" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 43 -->
+    <!-- index 45 -->
     <ScalarVariable name="A0_23" valueReference="107" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="-4.2077744508725777e-7"/>
     </ScalarVariable>
-    <!-- index 44 -->
+    <!-- index 46 -->
     <ScalarVariable name="A0_24" valueReference="108" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.08374040453852771"/>
     </ScalarVariable>
-    <!-- index 45 -->
+    <!-- index 47 -->
     <ScalarVariable name="A0_25" valueReference="109" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 46 -->
+    <!-- index 48 -->
     <ScalarVariable name="A0_31" valueReference="110" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 47 -->
+    <!-- index 49 -->
     <ScalarVariable name="A0_32" valueReference="111" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="3026"/>
     </ScalarVariable>
-    <!-- index 48 -->
+    <!-- index 50 -->
     <ScalarVariable name="A0_33" valueReference="112" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 49 -->
+    <!-- index 51 -->
     <ScalarVariable name="A0_34" valueReference="113" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 50 -->
+    <!-- index 52 -->
     <ScalarVariable name="A0_35" valueReference="114" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 51 -->
+    <!-- index 53 -->
     <ScalarVariable name="A0_41" valueReference="115" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="-2.1247006183188877e-6"/>
     </ScalarVariable>
-    <!-- index 52 -->
+    <!-- index 54 -->
     <ScalarVariable name="A0_42" valueReference="116" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 53 -->
+    <!-- index 55 -->
     <ScalarVariable name="A0_43" valueReference="117" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="4.2077744508725777e-7"/>
     </ScalarVariable>
-    <!-- index 54 -->
+    <!-- index 56 -->
     <ScalarVariable name="A0_44" valueReference="118" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="-0.08374040453852771"/>
     </ScalarVariable>
-    <!-- index 55 -->
+    <!-- index 57 -->
     <ScalarVariable name="A0_45" valueReference="119" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="1"/>
     </ScalarVariable>
-    <!-- index 56 -->
+    <!-- index 58 -->
     <ScalarVariable name="A0_51" valueReference="120" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="-6.202809682455509e-6"/>
     </ScalarVariable>
-    <!-- index 57 -->
+    <!-- index 59 -->
     <ScalarVariable name="A0_52" valueReference="121" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 58 -->
+    <!-- index 60 -->
     <ScalarVariable name="A0_53" valueReference="122" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="4.104423839884801e-8"/>
     </ScalarVariable>
-    <!-- index 59 -->
+    <!-- index 61 -->
     <ScalarVariable name="A0_54" valueReference="123" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="7.125711277309137"/>
     </ScalarVariable>
-    <!-- index 60 -->
+    <!-- index 62 -->
     <ScalarVariable name="A0_55" valueReference="124" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 61 -->
+    <!-- index 63 -->
     <ScalarVariable name="B0_11" valueReference="200" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="24.052656654079534"/>
     </ScalarVariable>
-    <!-- index 62 -->
+    <!-- index 64 -->
     <ScalarVariable name="B0_12" valueReference="201" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="11.8664183545276"/>
     </ScalarVariable>
-    <!-- index 63 -->
+    <!-- index 65 -->
     <ScalarVariable name="B0_21" valueReference="202" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.000011403642954531955"/>
     </ScalarVariable>
-    <!-- index 64 -->
+    <!-- index 66 -->
     <ScalarVariable name="B0_22" valueReference="203" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.01357443712442102"/>
     </ScalarVariable>
-    <!-- index 65 -->
+    <!-- index 67 -->
     <ScalarVariable name="B0_31" valueReference="204" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 66 -->
+    <!-- index 68 -->
     <ScalarVariable name="B0_32" valueReference="205" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 67 -->
+    <!-- index 69 -->
     <ScalarVariable name="B0_41" valueReference="206" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="-0.000011403642954531955"/>
     </ScalarVariable>
-    <!-- index 68 -->
+    <!-- index 70 -->
     <ScalarVariable name="B0_42" valueReference="207" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="-0.01357443712442102"/>
     </ScalarVariable>
-    <!-- index 69 -->
+    <!-- index 71 -->
     <ScalarVariable name="B0_51" valueReference="208" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.39582759166352427"/>
     </ScalarVariable>
-    <!-- index 70 -->
+    <!-- index 72 -->
     <ScalarVariable name="B0_52" valueReference="209" description="entry of the initial rigid model (SI), default: plant linearisation at trim" causality="parameter" variability="fixed" initial="exact">
       <Real start="-2.3258030054933796"/>
     </ScalarVariable>
@@ -321,6 +329,7 @@
       <Unknown index="16"/>
       <Unknown index="17"/>
       <Unknown index="18"/>
+      <Unknown index="19"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="8"/>
@@ -334,6 +343,7 @@
       <Unknown index="16"/>
       <Unknown index="17"/>
       <Unknown index="18"/>
+      <Unknown index="19"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

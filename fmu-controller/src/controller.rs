@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use ghv_plant::{atmosphere, limits};
 
 use crate::command::CommandFilter;
+use crate::coordinates::{rescale, REGRESSOR_SCALE, STATE_SCALE};
 use crate::defaults::InitialModel;
 use crate::design::{
     design, Designer, GainDesign, Method, RankOneSettings, Request, Start, PAPER_POLES,
@@ -32,6 +33,10 @@ pub struct Settings {
     pub identifier: IdentifierSettings,
     /// Redesign at steps k ≥ 1 with k mod `redesign_every` = 0.
     pub redesign_every: u32,
+    /// Skip a due redesign while the identified model has moved less than this since the
+    /// design in use, relative: ‖θ_s − θ_s,design‖_F ≤ tol · ‖θ_s,design‖_F with θ_s = [Â B̂] in
+    /// design coordinates (§4). 0 (the default) redesigns whenever one is due.
+    pub redesign_tolerance: f64,
     pub rank_one: RankOneSettings,
     pub initial: InitialModel,
 }
@@ -44,6 +49,7 @@ impl Settings {
             adapt: true,
             identifier: IdentifierSettings::default(),
             redesign_every: 1,
+            redesign_tolerance: 0.0,
             rank_one: RankOneSettings::default(),
             initial,
         }
@@ -68,6 +74,8 @@ pub struct AdaptivePif {
     filter: CommandFilter,
     identifier: Identifier,
     in_use: GainDesign,
+    /// θ = [Â B̂] the design in use was made from.
+    designed_from: Theta,
     #[serde(skip)]
     designer: Designer,
     steady: SteadyState,
@@ -77,6 +85,8 @@ pub struct AdaptivePif {
     step_index: u64,
     designs: u32,
     rejected: u32,
+    /// Due redesigns skipped because the model had not moved (`redesign_tolerance`).
+    skipped: u32,
     saturated: bool,
 }
 
@@ -88,6 +98,12 @@ impl AdaptivePif {
             return Err(ControllerError::BadParameter(
                 "redesign_every must be ≥ 1".into(),
             ));
+        }
+        let tol = settings.redesign_tolerance;
+        if !(tol.is_finite() && tol >= 0.0) {
+            return Err(ControllerError::BadParameter(format!(
+                "redesign_tolerance must be finite and ≥ 0, got {tol}"
+            )));
         }
         let m = &settings.initial;
         if m.x0.iter().chain(m.u0.iter()).any(|v| !v.is_finite()) {
@@ -125,12 +141,14 @@ impl AdaptivePif {
             identifier,
             gains: PifGains::new(&in_use.k, &steady),
             in_use,
+            designed_from: theta0,
             designer: Designer::default(),
             steady,
             law: PifState::default(),
             step_index: 0,
             designs: 1,
             rejected: 0,
+            skipped: 0,
             saturated: false,
         })
     }
@@ -152,6 +170,12 @@ impl AdaptivePif {
     /// Designs rejected (not designable, failed placement or failed check).
     pub fn designs_rejected(&self) -> u32 {
         self.rejected
+    }
+
+    /// Due redesigns skipped because the identified model had moved less than
+    /// `redesign_tolerance`.
+    pub fn designs_skipped(&self) -> u32 {
+        self.skipped
     }
 
     /// Whether the actuator clip acted in the last step.
@@ -210,10 +234,14 @@ impl AdaptivePif {
             let k = self.step_index;
             if k >= 1 && k.is_multiple_of(u64::from(self.settings.redesign_every)) {
                 let theta = *self.identifier.theta();
-                self.redesign(
-                    &theta.fixed_view::<5, 5>(0, 0).into_owned(),
-                    &theta.fixed_view::<5, 2>(0, 5).into_owned(),
-                );
+                if self.model_unmoved(&theta) {
+                    self.skipped += 1;
+                } else {
+                    self.redesign(
+                        &theta.fixed_view::<5, 5>(0, 0).into_owned(),
+                        &theta.fixed_view::<5, 2>(0, 5).into_owned(),
+                    );
+                }
             }
         }
         self.saturated = self
@@ -222,6 +250,18 @@ impl AdaptivePif {
         self.filter.advance(&(z_ref - z0), step_s)?;
         self.step_index += 1;
         Ok(StepReport::Done)
+    }
+
+    /// Whether θ is within `redesign_tolerance` of the θ the design in use came from, in design
+    /// coordinates (where A's and B's entries are of one order, so no entry dominates).
+    fn model_unmoved(&self, theta: &Theta) -> bool {
+        let tol = self.settings.redesign_tolerance;
+        if tol == 0.0 {
+            return false;
+        }
+        let scaled = |t: &Theta| rescale(t, &STATE_SCALE, &REGRESSOR_SCALE);
+        let last = scaled(&self.designed_from);
+        (scaled(theta) - last).norm() <= tol * last.norm()
     }
 
     /// Redesign from (Â, B̂); on any failure keep the gain and G in use and count a rejection.
@@ -241,6 +281,8 @@ impl AdaptivePif {
             Ok(g) => {
                 self.gains = PifGains::new(&self.in_use.k, &g);
                 self.steady = g;
+                self.designed_from.fixed_view_mut::<5, 5>(0, 0).copy_from(a);
+                self.designed_from.fixed_view_mut::<5, 2>(0, 5).copy_from(b);
                 self.designs += 1;
                 true
             }
@@ -372,6 +414,67 @@ mod tests {
         assert_ne!(adaptive.theta(), &theta);
         assert_ne!(adaptive.design().k, k);
         assert_eq!(adaptive.designs(), 500);
+    }
+
+    fn with_tolerance(tol: f64) -> AdaptivePif {
+        AdaptivePif::new(Settings {
+            redesign_tolerance: tol,
+            ..Settings::new(initial_model().unwrap())
+        })
+        .unwrap()
+    }
+
+    /// A due redesign is skipped exactly while the identified model stays within the tolerance
+    /// of the one the gain in use came from; every due step is either designed or skipped.
+    #[test]
+    fn redesigns_are_skipped_while_the_model_has_not_moved() {
+        let steps = 300;
+        let mut never = with_tolerance(1e9);
+        let k = never.design().k;
+        excite(&mut never, steps);
+        assert_eq!(
+            (never.designs(), never.designs_skipped()),
+            (1, steps as u32 - 1)
+        );
+        assert_eq!(never.design().k, k);
+
+        let mut always = with_tolerance(0.0);
+        excite(&mut always, steps);
+        assert_eq!(
+            (always.designs(), always.designs_skipped()),
+            (steps as u32, 0)
+        );
+
+        // Between the two: the model drifts, so some steps redesign and the rest skip.
+        let mut some = with_tolerance(1e-4);
+        excite(&mut some, steps);
+        let (d, s, r) = (
+            some.designs(),
+            some.designs_skipped(),
+            some.designs_rejected(),
+        );
+        assert!(d > 1 && s > 0, "designs {d}, skipped {s}");
+        assert_eq!(d - 1 + s + r, steps as u32 - 1);
+        // The design in use is within the tolerance of the current model or was just made.
+        let theta = *some.theta();
+        let scaled = |t: &Theta| rescale(t, &STATE_SCALE, &REGRESSOR_SCALE);
+        let moved = (scaled(&theta) - scaled(&some.designed_from)).norm()
+            / scaled(&some.designed_from).norm();
+        assert!(
+            moved <= 1e-4 || some.designed_from == theta,
+            "moved {moved:e}"
+        );
+    }
+
+    #[test]
+    fn a_negative_or_nan_tolerance_is_refused() {
+        for tol in [-1e-3, f64::NAN, f64::INFINITY] {
+            let settings = Settings {
+                redesign_tolerance: tol,
+                ..Settings::new(initial_model().unwrap())
+            };
+            assert!(AdaptivePif::new(settings).is_err(), "{tol}");
+        }
     }
 
     #[test]

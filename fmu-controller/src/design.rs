@@ -212,7 +212,7 @@ impl Default for Designer {
             a_s: DMatrix::zeros(9, 9),
             b_s: DMatrix::zeros(9, 2),
             placed: Design::with_size(9, 2),
-            matching: PoleMatching::default(),
+            matching: PoleMatching::with_capacity(9),
             spare: GainDesign::empty(),
         }
     }

@@ -43,6 +43,7 @@ fmi2_export::variable_table! {
     EQ25_BOUND = 17 => output("eq25_bound", Real, "robustness bound min Re(-lambda)/kappa_2(X), eq. 25").discrete().unit("1/s");
     DESIGNS = 18 => output("designs", Integer, "accepted designs, the initial one included").discrete();
     DESIGNS_REJECTED = 19 => output("designs_rejected", Integer, "rejected designs (gain and G kept)").discrete();
+    DESIGNS_SKIPPED = 21 => output("designs_skipped", Integer, "due redesigns skipped: the model moved less than redesign_tolerance").discrete();
     SATURATED = 20 => output("saturated", Boolean, "the actuator clip acted in the last step").discrete();
     METHOD = 30 => parameter("method", Integer, "1 = robust KNV/Tits-Yang (M1), 2 = rank-one (M2), 3 = unoptimised KNV (M2b)").range(1.0, 3.0).initial(Exact);
     ADAPT = 31 => parameter("adapt", Boolean, "on-line identification and redesign; false = fixed gains from A0, B0").initial(Exact);
@@ -50,6 +51,7 @@ fmi2_export::variable_table! {
     C_ID = 33 => parameter("c_id", Real, "normalisation c of eq. 32 (c > 0)").min(0.0).initial(Exact);
     LAMBDA_ID = 34 => parameter("lambda_id", Real, "filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s").min(0.0).initial(Exact);
     REDESIGN_EVERY = 35 => parameter("redesign_every", Integer, "redesign every this many steps").min(1.0).initial(Exact);
+    REDESIGN_TOLERANCE = 40 => parameter("redesign_tolerance", Real, "skip a due redesign while the identified [A B] (design coordinates) moved less than this, relative, since the design in use; 0 = never skip").min(0.0).initial(Exact);
     SCALED_REGRESSOR = 36 => parameter("scaled_regressor", Boolean, "gradient in design-scaled regressor coordinates; false = raw SI (the paper)").initial(Exact);
     M2_K0 = 37 => parameter("m2_k0", Real, "M2 integrator pre-gain K0[0,5] = K0[1,6] (design coordinates)").initial(Exact);
     M2_Q1 = 38 => parameter("m2_q1", Real, "M2 input direction q, throttle component (design coordinates)").initial(Exact);
@@ -190,6 +192,11 @@ impl Model for Controller {
                     .as_ref()
                     .map_or(0, AdaptivePif::designs_rejected),
             ),
+            DESIGNS_SKIPPED => count(
+                self.running
+                    .as_ref()
+                    .map_or(0, AdaptivePif::designs_skipped),
+            ),
             SATURATED => Value::Boolean(self.running.as_ref().is_some_and(AdaptivePif::saturated)),
             METHOD => Value::Integer(s.method.code()),
             ADAPT => Value::Boolean(s.adapt),
@@ -197,6 +204,7 @@ impl Model for Controller {
             C_ID => Value::Real(s.identifier.c),
             LAMBDA_ID => Value::Real(s.identifier.lambda_rad_s),
             REDESIGN_EVERY => count(s.redesign_every),
+            REDESIGN_TOLERANCE => Value::Real(s.redesign_tolerance),
             SCALED_REGRESSOR => Value::Boolean(s.identifier.scaled_regressor),
             M2_K0 => Value::Real(s.rank_one.k0),
             M2_Q1 => Value::Real(s.rank_one.q[0]),
@@ -240,6 +248,7 @@ impl Model for Controller {
                     ModelError::new(format!("redesign_every must be ≥ 1, got {n}"))
                 })?
             }
+            (REDESIGN_TOLERANCE, Value::Real(x)) => s.redesign_tolerance = x,
             (SCALED_REGRESSOR, Value::Boolean(b)) => s.identifier.scaled_regressor = b,
             (M2_K0, Value::Real(x)) => s.rank_one.k0 = x,
             (M2_Q1, Value::Real(x)) => s.rank_one.q[0] = x,
@@ -394,14 +403,15 @@ mod tests {
         c.set(METHOD, Value::Integer(3)).unwrap();
         c.set(ADAPT, Value::Boolean(false)).unwrap();
         c.set(REDESIGN_EVERY, Value::Integer(4)).unwrap();
+        c.set(REDESIGN_TOLERANCE, Value::Real(1e-3)).unwrap();
         assert!(c.set(METHOD, Value::Integer(4)).is_err());
         assert!(c.set(REDESIGN_EVERY, Value::Integer(0)).is_err());
         assert!(c.set(V, Value::Integer(1)).is_err());
         c.exit_initialization().unwrap();
         let s = c.running.as_ref().unwrap().settings();
         assert_eq!(
-            (s.method, s.adapt, s.redesign_every),
-            (Method::Unoptimised, false, 4)
+            (s.method, s.adapt, s.redesign_every, s.redesign_tolerance),
+            (Method::Unoptimised, false, 4, 1e-3)
         );
         // M2b's κ₂ is larger than the default M1's.
         assert!(get_real(&c, KAPPA_X) > get_real(&started(), KAPPA_X));

@@ -163,20 +163,34 @@ fn a_controller_step_without_redesign_allocates_nothing() {
     }
 }
 
-/// The default, a redesign every step. Fails today: the placement crate's dynamic-size API
-/// allocates (about 500 times per M1 design); BENCHMARKS.md has the figures.
+/// The default, a redesign every step: M1 (warm one-sweep) and M2b (cold, no sweep) redesign in
+/// the buffers the controller keeps.
 #[test]
-#[ignore = "the pole placement allocates; see BENCHMARKS.md"]
 fn a_controller_step_with_redesign_allocates_nothing() {
-    for method in [1, 2, 3] {
+    for method in [1, 3] {
         let designs = fly(method, 1, STEPS, |k, _, controller| {
             assert_eq!(
                 controller, 0,
                 "controller do_step (method {method}) at k = {k} allocated {controller} times"
             );
         });
-        assert!(designs > 1, "method {method}: no redesign");
+        // M2b loses control after about 2.4 s (the flight ends there); each step flown redesigns.
+        assert!(designs > 200, "method {method}: {designs} designs");
     }
+}
+
+/// M2's rank-one design still goes through dynamic-size nalgebra calls (about 130 allocations a
+/// design); BENCHMARKS.md lists it as open.
+#[test]
+#[ignore = "M2's rank-one design allocates; see BENCHMARKS.md"]
+fn an_m2_controller_step_with_redesign_allocates_nothing() {
+    let designs = fly(2, 1, STEPS, |k, _, controller| {
+        assert_eq!(
+            controller, 0,
+            "controller do_step (M2) at k = {k} allocated {controller} times"
+        );
+    });
+    assert!(designs > 1, "M2: no redesign");
 }
 
 /// The counter works: the test above could fail.

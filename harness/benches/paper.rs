@@ -226,7 +226,7 @@ fn paper_case(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("paper_case_ghv_run", |b| {
         b.iter(|| {
-            let f = run::fly(&pair, Method::M1, &CASE, &csv, &bar).expect("flight");
+            let f = run::fly(&pair, Method::M1, &CASE, &[], &csv, &bar).expect("flight");
             assert!(f.outcome.lost_control.is_none());
         })
     });

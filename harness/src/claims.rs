@@ -221,6 +221,7 @@ mod tests {
             kappa_X_max: 1.0,
             designs: 0,
             designs_rejected: 0,
+            designs_skipped: Some(0),
             stable,
             t_reached: 10.0,
             lost_control: (!stable).then(|| "lost".to_string()),

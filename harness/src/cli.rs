@@ -73,6 +73,10 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "results/paper")]
         out: PathBuf,
+        /// Set a controller parameter before initialisation (repeatable), e.g.
+        /// `--set redesign_tolerance=1e-4`; `method` comes from `--method`.
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        sets: Vec<String>,
     },
     /// The paper's Table I (trim) beside the plant model's trim.
     Trim {
@@ -176,7 +180,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             plant,
             controller,
             out,
+            sets,
         } => say(&paper::run(&RunRequest {
+            controller_sets: sets
+                .iter()
+                .map(|s| master::parse_assignment(s))
+                .collect::<Result<_, _>>()?,
             methods: method.methods(),
             case: Case {
                 dv,

@@ -18,6 +18,8 @@ pub struct RunRequest {
     pub case: Case,
     pub plant: Option<PathBuf>,
     pub controller: Option<PathBuf>,
+    /// Controller parameters set before initialisation (name, value as text).
+    pub controller_sets: Vec<(String, String)>,
     pub out: PathBuf,
 }
 
@@ -57,13 +59,14 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
         );
         bar.set_message(m.label());
         let csv = req.out.join(format!("{}.csv", m.label()));
-        let flight = run::fly(&pair, m, &req.case, &csv, &bar).with_context(|| {
-            format!(
-                "flying {} (rows so far are in {})",
-                m.label(),
-                csv.display()
-            )
-        })?;
+        let flight =
+            run::fly(&pair, m, &req.case, &req.controller_sets, &csv, &bar).with_context(|| {
+                format!(
+                    "flying {} (rows so far are in {})",
+                    m.label(),
+                    csv.display()
+                )
+            })?;
         bar.finish_and_clear();
         flights.push(flight);
     }
@@ -81,6 +84,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     }
     let summary = Summary {
         case: req.case,
+        controller_parameters: req.controller_sets.iter().cloned().collect(),
         runs,
     };
     let json_path = req.out.join("summary.json");

@@ -64,6 +64,8 @@ pub enum RunError {
     Sim(#[from] SimError),
     #[error(transparent)]
     Connect(#[from] connect::ConnectError),
+    #[error("the controller's `method` is chosen by --method, not by --set")]
+    MethodSet,
 }
 
 /// One flown run.
@@ -130,6 +132,7 @@ pub fn fly(
     pair: &Pair,
     method: Method,
     case: &Case,
+    sets: &[(String, String)],
     csv: &Path,
     progress: &ProgressBar,
 ) -> Result<Flight, RunError> {
@@ -156,6 +159,13 @@ pub fn fly(
     let cmd = &pair.controller.description;
     let mut controller = pair.controller.instantiate("controller")?;
     controller.setup_experiment(0.0, Some(case.t_end))?;
+    if sets.iter().any(|(name, _)| name == "method") {
+        return Err(RunError::MethodSet);
+    }
+    for (name, text) in sets {
+        let (vr, value) = master::settable(cmd, name, text)?;
+        controller.set_value(vr, value)?;
+    }
     let (vr, value) = master::settable(cmd, "method", &method.parameter().to_string())?;
     controller.set_value(vr, value)?;
     controller.enter_initialization_mode()?;

@@ -12,7 +12,12 @@
 //!   (–) and `elevon_cmd` (in degrees) with ω_c = [`HF_CORNER_RAD_S`].
 //! - `kappa_X_max`: max of the controller's `kappa_X` (eigenvector conditioning κ(X)) over the
 //!   finite samples.
-//! - `designs`, `designs_rejected`: the controller's counters at the last sample.
+//! - `designs`, `designs_rejected`: the controller's counters at the last sample;
+//!   `designs_skipped` likewise (null for a controller without that output): due redesigns the
+//!   controller skipped because its model had moved less than its `redesign_tolerance`.
+//!
+//! Beside the runs, `summary.json` records the `case` flown and the `controller_parameters`
+//! given with `ghv run --set` (an empty object for the FMU's defaults).
 
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -154,6 +159,7 @@ pub struct RunSummary {
     pub kappa_X_max: f64,
     pub designs: i64,
     pub designs_rejected: i64,
+    pub designs_skipped: Option<i64>,
     pub stable: bool,
     pub t_reached: f64,
     pub lost_control: Option<String>,
@@ -164,6 +170,8 @@ pub struct RunSummary {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
     pub case: Case,
+    /// The controller parameters `ghv run --set` gave (empty: the FMU's defaults).
+    pub controller_parameters: BTreeMap<String, String>,
     pub runs: BTreeMap<String, RunSummary>,
 }
 
@@ -237,6 +245,7 @@ impl RunSummary {
                 .fold(f64::NAN, f64::max),
             designs: last(col(traj, "designs")?) as i64,
             designs_rejected: last(col(traj, "designs_rejected")?) as i64,
+            designs_skipped: col(traj, "designs_skipped").ok().map(|c| last(c) as i64),
             stable: outcome.lost_control.is_none(),
             t_reached: outcome.t_reached,
             lost_control: outcome.lost_control.clone(),

@@ -18,6 +18,15 @@ pub(crate) struct OrderedPoles {
 }
 
 impl OrderedPoles {
+    /// Room for n poles, so that ordering n poles allocates nothing.
+    pub fn with_capacity(n: usize) -> Self {
+        OrderedPoles {
+            real: Vec::with_capacity(n),
+            upper: Vec::with_capacity(n / 2),
+            paired: Vec::with_capacity(n),
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.real.len() + 2 * self.upper.len()
     }

@@ -89,12 +89,13 @@ pub(crate) struct PoleSpaces {
 }
 
 impl PoleSpaces {
+    /// Room for n real poles or n/2 pairs: no later design of this size allocates.
     pub fn with_size(n: usize, m: usize) -> Self {
         PoleSpaces {
             n,
-            real: Vec::new(),
+            real: (0..n).map(|_| DMatrix::zeros(n, m)).collect(),
             nb_real: 0,
-            pairs: Vec::new(),
+            pairs: (0..n / 2).map(|_| DMatrix::zeros(n, m)).collect(),
             nb_pairs: 0,
             at_u1: DMatrix::zeros(n, n - m),
             shifted: DMatrix::zeros(n, n - m),

@@ -63,7 +63,7 @@ struct Buffers {
 impl Buffers {
     fn with_size(n: usize, m: usize) -> Self {
         Buffers {
-            ordered: OrderedPoles::default(),
+            ordered: OrderedPoles::with_capacity(n),
             basis: InputBasis::with_size(n, m),
             spaces: PoleSpaces::with_size(n, m),
             sweeper: Sweeper::with_size(n, m),

@@ -1,14 +1,13 @@
 //! Eigenvalues with an iteration cap, eigenvectors for a given spectrum, and the pole error
 //! used to accept a design.
 
-use nalgebra::{DMatrix, DVector, Dyn, Schur, SVD};
+use nalgebra::{DMatrix, DVector, Dyn, SVD};
 use num_complex::Complex64;
 
+use crate::dense::eigen::eigenvalues_in_place;
 use crate::householder::Scalar;
 use crate::PlaceError;
 
-/// Francis QR steps allowed per eigenvalue before giving up.
-const SCHUR_ITER_PER_DIM: usize = 100;
 /// Iteration cap of the SVDs (n ≤ a few dozen here).
 const SMALL_SOLVER_MAX_ITER: usize = 1000;
 
@@ -28,8 +27,9 @@ pub(crate) fn singular_values<T: Scalar>(m: DMatrix<T>) -> Result<DVector<f64>, 
         .ok_or_else(|| PlaceError::Numerical("SVD did not converge".into()))
 }
 
-/// Eigenvalues of a real square matrix by the real Schur form, iteration-capped (an error, not a
-/// hang, if it does not converge). Real eigenvalues have Im exactly 0, pairs are exact conjugates.
+/// Eigenvalues of a real square matrix (balancing, Hessenberg form, Francis double-shift QR),
+/// iteration-capped (an error, not a hang, if it does not converge). Real eigenvalues have Im
+/// exactly 0, pairs are exact conjugates.
 pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex64>, PlaceError> {
     let n = m.nrows();
     if m.ncols() != n {
@@ -43,9 +43,10 @@ pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex64>, PlaceError> {
         return Ok(Vec::new());
     }
     crate::input::check_finite(m, "matrix")?;
-    let schur = Schur::try_new(m.clone(), f64::EPSILON, SCHUR_ITER_PER_DIM * n)
-        .ok_or_else(|| PlaceError::Numerical("Schur iteration did not converge".into()))?;
-    Ok(schur.complex_eigenvalues().iter().copied().collect())
+    let mut work = m.clone();
+    let mut out = vec![Complex64::new(0.0, 0.0); n];
+    eigenvalues_in_place(work.as_mut_slice(), n, &mut out)?;
+    Ok(out)
 }
 
 /// Largest relative error |λ_achieved − λ_requested| / |λ_requested| under the pairing of the two
@@ -68,6 +69,16 @@ pub struct PoleMatching {
 }
 
 impl PoleMatching {
+    /// Room for lists of n poles.
+    pub fn with_capacity(n: usize) -> Self {
+        PoleMatching {
+            cost: Vec::with_capacity(n * n),
+            levels: Vec::with_capacity(n * n),
+            owner: Vec::with_capacity(n),
+            seen: Vec::with_capacity(n),
+        }
+    }
+
     /// [`max_pole_error`] in these buffers.
     pub fn max_error(&mut self, achieved: &[Complex64], requested: &[Complex64]) -> f64 {
         let n = requested.len();

@@ -10,7 +10,7 @@ use std::path::Path;
 const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
 
 /// The keys of a run in `summary.json`, interfaces §3.
-const RUN_KEYS: [&str; 22] = [
+const RUN_KEYS: [&str; 23] = [
     "method",
     "v_err_max",
     "h_err_max",
@@ -29,6 +29,7 @@ const RUN_KEYS: [&str; 22] = [
     "kappa_X_max",
     "designs",
     "designs_rejected",
+    "designs_skipped",
     "stable",
     "t_reached",
     "lost_control",
@@ -274,4 +275,51 @@ fn stand_in_plant_held_at_trim_flies_to_the_end() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(json["runs"]["M1"]["stable"], true);
     assert_eq!(json["runs"]["M1"]["t_reached"], 0.5);
+}
+
+/// `ghv run --set` reaches the controller and is recorded; a huge `redesign_tolerance` skips
+/// every due redesign, so the flight keeps its initial gain.
+#[test]
+fn run_sets_controller_parameters_and_records_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(&dir.path().join("fmus"));
+    let out = dir.path().join("results");
+    let fmus = [
+        "--plant",
+        plant.to_str().unwrap(),
+        "--controller",
+        controller.to_str().unwrap(),
+    ];
+    let run = |extra: &[&str], out: &Path| {
+        let mut args = vec!["run", "--method", "m1", "--t-end", "1", "--out"];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(&fmus);
+        args.extend_from_slice(extra);
+        run_ghv(GHV, args)
+    };
+    let r = run(&["--set", "redesign_tolerance=1e9"], &out);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["controller_parameters"]["redesign_tolerance"], "1e9");
+    let m1 = &json["runs"]["M1"];
+    // 100 steps, a redesign due at k = 1 … 99 (the outputs at t = 1 s follow step k = 99).
+    assert_eq!(
+        (m1["designs"].as_i64(), m1["designs_skipped"].as_i64()),
+        (Some(1), Some(99))
+    );
+
+    let r = run(&[], &dir.path().join("defaults"));
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("defaults/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(json["controller_parameters"], serde_json::json!({}));
+    assert_eq!(json["runs"]["M1"]["designs_skipped"].as_i64(), Some(0));
+
+    let refused = run(&["--set", "method=2"], &dir.path().join("o2"));
+    assert_one_error_line(&refused, &["--method"]);
+    let unknown = run(&["--set", "no_such_parameter=1"], &dir.path().join("o3"));
+    assert_one_error_line(&unknown, &["no_such_parameter"]);
 }
