@@ -186,8 +186,20 @@ impl Sweeper {
 }
 
 /// Σ aₖ bₖ.
+/// Four partial sums, so that the additions of a short product (n = 9 here) do not wait on
+/// each other: the sweep's dot products are its critical path.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    debug_assert_eq!(a.len(), b.len());
+    let (a4, a_rest) = a.as_chunks::<4>();
+    let (b4, b_rest) = b.as_chunks::<4>();
+    let mut acc = [0.0; 4];
+    for (x, y) in a4.iter().zip(b4) {
+        for lane in 0..4 {
+            acc[lane] += x[lane] * y[lane];
+        }
+    }
+    let tail: f64 = a_rest.iter().zip(b_rest).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
 /// out ← S c: the combination of S's columns (n each) with the coefficients c.
@@ -555,7 +567,7 @@ fn leading_two(m: usize, key: impl Fn(usize) -> f64) -> [usize; 2] {
 /// out ← Sᵀ u for S (n × m) and u (n), by plain dot products (sizes here are a few).
 fn project(s: &DMatrix<f64>, u: &[f64], out: &mut DVector<f64>) {
     for (o, col) in out.iter_mut().zip(s.as_slice().chunks_exact(u.len())) {
-        *o = col.iter().zip(u).map(|(a, b)| a * b).sum();
+        *o = dot(col, u);
     }
 }
 
