@@ -80,7 +80,7 @@ impl GainWorkspace {
         // X Λ X⁻¹ = (X⁻ᵀ (X Λ)ᵀ)ᵀ, by one LU of X.
         self.lu.copy_from(x);
         lu::factor(&mut self.lu, &mut self.pivots);
-        if !lu::solve_transposed(&self.lu, &self.pivots, &mut self.closed_t) {
+        if !lu::solve_transposed(&self.lu, &self.pivots, self.closed_t.as_mut_slice()) {
             return Err(singular());
         }
         for c in 0..n {
@@ -99,21 +99,17 @@ impl GainWorkspace {
         }
     }
 
-    /// [`kappa`] in this workspace.
+    /// κ₂ of X (its first `nb_real` columns real eigenvectors, then pairs) with every
+    /// eigenvector scaled to unit norm. A pair's complex columns x̄, x relate to [Re x, Im x] by
+    /// the unitary (1/√2)[[1, 1], [−i, i]], so scaling the two real columns by √2/‖x‖ gives the
+    /// complex matrix's singular values. +∞ for a singular X.
     pub fn kappa(&mut self, x: &DMatrix<f64>, nb_real: usize) -> Result<f64, PlaceError> {
         self.lu.copy_from(x);
         kappa_in(&mut self.lu, nb_real, &mut self.singular)
     }
 }
 
-/// κ₂ of X with every eigenvector scaled to unit norm. A pair's complex columns x̄, x relate to
-/// [Re x, Im x] by the unitary (1/√2)[[1, 1], [−i, i]], so scaling the two real columns by
-/// √2/‖x‖ gives the complex matrix's singular values. +∞ for a singular X.
-pub(crate) fn kappa(x: &DMatrix<f64>, nb_real: usize) -> Result<f64, PlaceError> {
-    kappa_in(&mut x.clone(), nb_real, &mut vec![0.0; x.ncols()])
-}
-
-/// [`kappa`] of `xn` (overwritten), with `singular` (n) as scratch.
+/// [`GainWorkspace::kappa`] of `xn` (overwritten), with `singular` (n) as scratch.
 fn kappa_in(
     xn: &mut DMatrix<f64>,
     nb_real: usize,

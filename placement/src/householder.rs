@@ -34,7 +34,13 @@ pub(crate) fn factor<T: Scalar>(a: &mut DMatrix<T>, tau: &mut Vec<T>) {
 /// a time: the two dot products are independent dependency chains, so interleaving them hides
 /// the floating-point add latency that bounds one short dot product. Each column's arithmetic
 /// is the same as alone, so the result is bit-identical.
-fn reflect_columns<T: Scalar>(tail: &[T], tau: T, cols: &mut [T], m: usize, first: usize) {
+pub(crate) fn reflect_columns<T: Scalar>(
+    tail: &[T],
+    tau: T,
+    cols: &mut [T],
+    m: usize,
+    first: usize,
+) {
     let mut pairs = cols.chunks_exact_mut(2 * m);
     for pair in &mut pairs {
         let (a, b) = pair.split_at_mut(m);
@@ -79,7 +85,7 @@ fn reflect<T: Scalar>(tail: &[T], tau: T, x: &mut [T]) {
 
 /// xLARFG on x = [α; tail]: maps it to [β; 0] with β real, β = −sign(Re α)·‖x‖, leaving the
 /// reflector's tail in x[1..]; returns τ (0 when x is already [real; 0]).
-fn reflector<T: Scalar>(x: &mut [T]) -> T {
+pub(crate) fn reflector<T: Scalar>(x: &mut [T]) -> T {
     let alpha = x[0];
     let tail_sq: f64 = x[1..].iter().map(|e| e.modulus_squared()).sum();
     if tail_sq == 0.0 && alpha.imaginary() == 0.0 && x[1..].iter().all(|e| *e == T::zero()) {
@@ -108,7 +114,7 @@ fn reflector<T: Scalar>(x: &mut [T]) -> T {
 }
 
 /// Writes columns `first..m` of the full Q = H_0 ⋯ H_{k−1} of a [`factor`]ed matrix into `out`
-/// (m × (m − first)), applying the reflectors to those unit columns from the last one back.
+/// (m × (m − first)), applying the reflectors to those unit columns.
 pub(crate) fn q_columns<T: Scalar>(
     factored: &DMatrix<T>,
     tau: &[T],
@@ -120,13 +126,20 @@ pub(crate) fn q_columns<T: Scalar>(
     for c in 0..m - first {
         out[(first + c, c)] = T::one();
     }
+    apply_q(factored, tau, out.as_mut_slice());
+}
+
+/// Each column (length m) of `cols` ← Q · column, Q = H_0 ⋯ H_{k−1} of a [`factor`]ed matrix
+/// (or of reflectors stored the same way), from the last reflector back.
+pub(crate) fn apply_q<T: Scalar>(factored: &DMatrix<T>, tau: &[T], cols: &mut [T]) {
+    let m = factored.nrows();
     let f = factored.as_slice();
     for (i, &t) in tau.iter().enumerate().rev() {
         if t == T::zero() {
             continue;
         }
         let tail = &f[i * m + i + 1..(i + 1) * m];
-        reflect_columns(tail, t, out.as_mut_slice(), m, i);
+        reflect_columns(tail, t, cols, m, i);
     }
 }
 

@@ -31,13 +31,6 @@ impl OrderedPoles {
         self.real.len() + 2 * self.upper.len()
     }
 
-    /// All poles, a pair as (a − ib, a + ib).
-    pub fn listed(&self) -> Vec<Complex64> {
-        let reals = self.real.iter().map(|&r| Complex64::new(r, 0.0));
-        let pairs = self.upper.iter().flat_map(|&p| [p.conj(), p]);
-        reals.chain(pairs).collect()
-    }
-
     /// Pairs the complex poles exactly (as scipy does, no tolerance) and orders them, reusing
     /// this value's buffers (no allocation once they have held n poles).
     pub fn order(&mut self, poles: &[Complex64], n: usize) -> Result<(), PlaceError> {
@@ -98,19 +91,15 @@ pub(crate) fn check_system(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<(), Pla
     check_finite(b, "B")
 }
 
-pub(crate) fn check_finite(m: &DMatrix<f64>, name: &'static str) -> Result<(), PlaceError> {
-    if m.iter().all(|v| v.is_finite()) {
+pub(crate) fn check_finite<'a>(
+    values: impl IntoIterator<Item = &'a f64>,
+    name: &'static str,
+) -> Result<(), PlaceError> {
+    if values.into_iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
         Err(PlaceError::NonFinite(name))
     }
-}
-
-/// [`OrderedPoles::order`] into a new value.
-pub(crate) fn order_poles(poles: &[Complex64], n: usize) -> Result<OrderedPoles, PlaceError> {
-    let mut ordered = OrderedPoles::default();
-    ordered.order(poles, n)?;
-    Ok(ordered)
 }
 
 /// A pole may appear at most rank(B) times: each copy needs its own eigenvector in the

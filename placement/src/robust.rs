@@ -1,5 +1,6 @@
 //! M1 (robust) and M2b (unoptimised) designs: eigenvectors chosen in the spaces S_j (eq. 21),
-//! gain by eq. (22), made in a [`Placer`] whose buffers are reused from design to design.
+//! gain by eq. (22), made in a [`Placer`] whose buffers are reused from design to design (as are
+//! those of M2, `rank_one`).
 
 use nalgebra::DMatrix;
 use num_complex::Complex64;
@@ -8,6 +9,7 @@ use crate::dense::eigen::eigenvalues_in_place;
 use crate::gain::{real_lambda, GainWorkspace};
 use crate::input::{check_finite, check_multiplicity, check_system, OrderedPoles};
 use crate::pole_spaces::{numerical_rank, InputBasis, PoleSpaces};
+use crate::rank_one::RankOneWorkspace;
 use crate::spectrum::{eigenvalues, sort_poles};
 use crate::tits_yang::{Outcome, Sweeper};
 use crate::{Design, PlaceError, RobustOptions};
@@ -41,8 +43,8 @@ pub fn place_unoptimised(
     Ok(out)
 }
 
-/// The buffers of M1 and M2b designs for one size (n states, m inputs). A design of the size of
-/// the previous one, written into the `Design` of the previous one, allocates nothing (the
+/// The buffers of M1, M2b and M2 designs for one size (n states, m inputs). A design of the size
+/// of the previous one, written into the `Design` of the previous one, allocates nothing (the
 /// online redesign's case, issue 7); a new size re-sizes the buffers.
 #[derive(Default)]
 pub struct Placer {
@@ -50,14 +52,15 @@ pub struct Placer {
     buffers: Option<Buffers>,
 }
 
-struct Buffers {
-    ordered: OrderedPoles,
+pub(crate) struct Buffers {
+    pub ordered: OrderedPoles,
     basis: InputBasis,
     spaces: PoleSpaces,
     sweeper: Sweeper,
-    gain: GainWorkspace,
+    pub gain: GainWorkspace,
     x: DMatrix<f64>,
-    closed: DMatrix<f64>,
+    pub closed: DMatrix<f64>,
+    pub rank_one: RankOneWorkspace,
 }
 
 impl Buffers {
@@ -70,6 +73,7 @@ impl Buffers {
             gain: GainWorkspace::with_size(n),
             x: DMatrix::zeros(n, n),
             closed: DMatrix::zeros(n, n),
+            rank_one: RankOneWorkspace::with_size(n),
         }
     }
 }
@@ -79,15 +83,17 @@ impl Placer {
     /// its first design of that size allocates nothing.
     pub fn with_size(n: usize, m: usize) -> Self {
         let mut placer = Placer::default();
-        placer.fit(n, m);
+        placer.buffers(n, m);
         placer
     }
 
-    fn fit(&mut self, n: usize, m: usize) {
-        if self.size != (n, m) || self.buffers.is_none() {
-            self.buffers = Some(Buffers::with_size(n, m));
+    /// The buffers for n states and m inputs, new if the last design had another size.
+    pub(crate) fn buffers(&mut self, n: usize, m: usize) -> &mut Buffers {
+        if self.size != (n, m) {
+            self.buffers = None;
             self.size = (n, m);
         }
+        self.buffers.get_or_insert_with(|| Buffers::with_size(n, m))
     }
 
     /// [`place_robust`] into `out`.
@@ -156,8 +162,7 @@ impl Placer {
     ) -> Result<(), PlaceError> {
         check_system(a, b)?;
         let (n, m) = b.shape();
-        self.fit(n, m);
-        let w = self.buffers.as_mut().expect("sized above");
+        let w = self.buffers(n, m);
         w.ordered.order(poles, n)?;
         w.basis.factor(b)?;
         check_multiplicity(&w.ordered, m)?;
@@ -235,7 +240,7 @@ fn square_input(
 }
 
 /// Checks `out.k` and fills in the achieved poles eig(A − B K), `closed` (n × n) as scratch.
-fn closed_loop_poles(
+pub(crate) fn closed_loop_poles(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     closed: &mut DMatrix<f64>,
@@ -244,10 +249,20 @@ fn closed_loop_poles(
     if !out.k.iter().all(|v| v.is_finite()) {
         return Err(PlaceError::Numerical("gain is not finite".into()));
     }
-    closed.copy_from(a);
-    closed.gemm(-1.0, b, &out.k, 1.0);
+    closed_loop(a, b, &out.k, closed);
     let n = a.nrows();
     eigenvalues_in_place(closed.as_mut_slice(), n, &mut out.poles)?;
     sort_poles(&mut out.poles);
     Ok(())
+}
+
+/// A − B K into `closed` (n × n).
+pub(crate) fn closed_loop(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    closed: &mut DMatrix<f64>,
+) {
+    closed.copy_from(a);
+    closed.gemm(-1.0, b, k, 1.0);
 }

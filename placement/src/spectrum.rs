@@ -1,10 +1,11 @@
 //! Eigenvalues with an iteration cap, eigenvectors for a given spectrum, and the pole error
 //! used to accept a design.
 
-use nalgebra::{DMatrix, DVector, Dyn, SVD};
+use nalgebra::{DMatrix, DVector, SVD};
 use num_complex::Complex64;
 
 use crate::dense::eigen::eigenvalues_in_place;
+use crate::dense::lu;
 use crate::householder::Scalar;
 use crate::PlaceError;
 
@@ -148,14 +149,8 @@ fn augment(
 }
 
 /// Orders poles as the designs list them: real ones ascending, then pairs (Im < 0 member first).
-/// Eigenvalues from [`eigenvalues`] have exact-zero imaginary parts when real.
-pub(crate) fn sorted_poles(mut poles: Vec<Complex64>) -> Vec<Complex64> {
-    sort_poles(&mut poles);
-    poles
-}
-
-/// [`sorted_poles`] in place. Equal keys are equal poles, so the unstable sort (which never
-/// allocates) gives the stable order.
+/// Eigenvalues from [`eigenvalues`] have exact-zero imaginary parts when real. Equal keys are
+/// equal poles, so the unstable sort (which never allocates) gives the stable order.
 pub(crate) fn sort_poles(poles: &mut [Complex64]) {
     let key = |p: &Complex64| (p.im != 0.0, p.re, -p.im.abs(), p.im > 0.0);
     poles.sort_unstable_by(|x, y| {
@@ -167,67 +162,119 @@ pub(crate) fn sort_poles(poles: &mut [Complex64]) {
     });
 }
 
-/// Eigenvector matrix of `m` for its eigenvalues `poles` (ordered as [`sorted_poles`] gives
-/// them), stored real: a pair as [Re x, Im x] with x the unit eigenvector of its Im > 0 member.
-/// Each vector comes from inverse iteration with the computed eigenvalue.
-pub(crate) fn eigenvector_matrix(
-    m: &DMatrix<f64>,
-    poles: &[Complex64],
-) -> Result<DMatrix<f64>, PlaceError> {
-    let n = m.nrows();
-    let mut x = DMatrix::zeros(n, n);
-    let mut col = 0;
-    while col < poles.len().min(n) {
-        let p = poles[col];
-        if p.im == 0.0 {
-            let shifted = m - DMatrix::identity(n, n) * p.re;
-            x.set_column(col, &null_vector(shifted)?);
-            col += 1;
-        } else {
-            let upper = if p.im > 0.0 { p } else { p.conj() };
-            let shifted = m.map(|v| Complex64::new(v, 0.0)) - DMatrix::identity(n, n) * upper;
-            let v = null_vector(shifted)?;
-            x.set_column(col, &v.map(|e| e.re));
-            if col + 1 < n {
-                x.set_column(col + 1, &v.map(|e| e.im));
-            }
-            col += 2;
-        }
-    }
-    Ok(x)
+/// The buffers of [`Eigenvectors::matrix`], reused from design to design: real poles are
+/// iterated in real arithmetic, pairs in complex.
+pub(crate) struct Eigenvectors {
+    real: InverseIteration<f64>,
+    complex: InverseIteration<Complex64>,
+    pivots: Vec<usize>,
 }
 
-/// Inverse iteration on m − λI (λ a computed eigenvalue): each solve multiplies the eigenvector's
-/// component by 1/|λ error| and the others by 1/separation, so a few steps suffice.
-fn null_vector<T: Scalar>(shifted: DMatrix<T>) -> Result<DVector<T>, PlaceError> {
-    const STEPS: usize = 3;
-    let n = shifted.nrows();
-    let scale = shifted
-        .iter()
-        .map(|v| v.modulus())
-        .fold(0.0, f64::max)
-        .max(f64::MIN_POSITIVE);
-    // λ exact to the last bit makes a zero pivot: move off it by growing rounding-sized shifts.
-    let singular =
-        |lu: &nalgebra::LU<T, Dyn, Dyn>| lu.u().diagonal().iter().any(|d| *d == T::zero());
-    let mut lu = shifted.clone().lu();
-    let mut nudge = f64::EPSILON * scale;
-    while singular(&lu) && nudge < 1e-6 * scale {
-        lu = (&shifted + DMatrix::identity(n, n) * T::from_real(nudge)).lu();
-        nudge *= 16.0;
-    }
-    let mut x = DVector::from_element(n, T::from_real(1.0 / (n as f64).sqrt()));
-    for _ in 0..STEPS {
-        x = lu.solve(&x).ok_or_else(|| {
-            PlaceError::Numerical("inverse iteration hit a singular pivot".into())
-        })?;
-        let norm = x.norm();
-        if !(norm.is_finite() && norm > 0.0) {
-            return Err(PlaceError::Numerical("inverse iteration diverged".into()));
+impl Eigenvectors {
+    pub fn with_size(n: usize) -> Self {
+        Eigenvectors {
+            real: InverseIteration::with_size(n),
+            complex: InverseIteration::with_size(n),
+            pivots: vec![0; n],
         }
-        x.unscale_mut(norm);
     }
-    Ok(x)
+
+    /// Eigenvector matrix `x` of `m` for its eigenvalues `poles` (ordered as [`sort_poles`]
+    /// gives them), stored real: a pair as [Re x, Im x] with x the unit eigenvector of its
+    /// Im > 0 member. Each vector comes from inverse iteration with the computed eigenvalue.
+    pub fn matrix(
+        &mut self,
+        m: &DMatrix<f64>,
+        poles: &[Complex64],
+        x: &mut DMatrix<f64>,
+    ) -> Result<(), PlaceError> {
+        debug_assert_eq!(poles.len(), m.nrows());
+        let mut col = 0;
+        while col < poles.len() {
+            let p = poles[col];
+            if p.im == 0.0 {
+                let v = self.real.null_vector(m, p.re, &mut self.pivots)?;
+                x.set_column(col, v);
+                col += 1;
+            } else {
+                // The pair's members are adjacent (Im < 0 first).
+                let v = self.complex.null_vector(m, p.conj(), &mut self.pivots)?;
+                for (r, e) in v.iter().enumerate() {
+                    x[(r, col)] = e.re;
+                    x[(r, col + 1)] = e.im;
+                }
+                col += 2;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Inverse iteration in one scalar type: the LU of the shifted matrix and the iterate.
+struct InverseIteration<T: Scalar> {
+    lu: DMatrix<T>,
+    v: DVector<T>,
+}
+
+impl<T: Scalar> InverseIteration<T> {
+    fn with_size(n: usize) -> Self {
+        InverseIteration {
+            lu: DMatrix::zeros(n, n),
+            v: DVector::zeros(n),
+        }
+    }
+
+    /// The unit null vector of m − λI (λ a computed eigenvalue) by inverse iteration: each solve
+    /// multiplies the eigenvector's component by 1/|λ error| and the others by 1/separation, so
+    /// a few steps suffice.
+    fn null_vector(
+        &mut self,
+        m: &DMatrix<f64>,
+        lambda: T,
+        pivots: &mut [usize],
+    ) -> Result<&DVector<T>, PlaceError> {
+        const STEPS: usize = 3;
+        let n = m.nrows();
+        self.shift(m, lambda, 0.0);
+        let scale = self
+            .lu
+            .iter()
+            .map(|v| v.modulus())
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        lu::factor(&mut self.lu, pivots);
+        // λ exact to the last bit makes a zero pivot: move off it by growing rounding-sized shifts.
+        let mut nudge = f64::EPSILON * scale;
+        while lu::has_zero_pivot(&self.lu) && nudge < 1e-6 * scale {
+            self.shift(m, lambda, nudge);
+            lu::factor(&mut self.lu, pivots);
+            nudge *= 16.0;
+        }
+        self.v.fill(T::from_real(1.0 / (n as f64).sqrt()));
+        for _ in 0..STEPS {
+            if !lu::solve(&self.lu, pivots, self.v.as_mut_slice()) {
+                return Err(PlaceError::Numerical(
+                    "inverse iteration hit a singular pivot".into(),
+                ));
+            }
+            let norm = self.v.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                return Err(PlaceError::Numerical("inverse iteration diverged".into()));
+            }
+            self.v.unscale_mut(norm);
+        }
+        Ok(&self.v)
+    }
+
+    /// m − λI + nudge·I into `self.lu`.
+    fn shift(&mut self, m: &DMatrix<f64>, lambda: T, nudge: f64) {
+        for (s, &v) in self.lu.iter_mut().zip(m.iter()) {
+            *s = T::from_real(v);
+        }
+        for i in 0..m.nrows() {
+            self.lu[(i, i)] = self.lu[(i, i)] - lambda + T::from_real(nudge);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -241,7 +288,8 @@ mod tests {
     #[test]
     fn eigenvalues_of_a_rotation_block_and_a_real_root() {
         let m = DMatrix::from_row_slice(3, 3, &[-1.0, 2.0, 0.0, -2.0, -1.0, 0.0, 0.0, 0.0, -3.0]);
-        let ev = sorted_poles(eigenvalues(&m).unwrap());
+        let mut ev = eigenvalues(&m).unwrap();
+        sort_poles(&mut ev);
         let want = [c(-3.0, 0.0), c(-1.0, -2.0), c(-1.0, 2.0)];
         assert!(max_pole_error(&ev, &want) < 1e-14, "{ev:?}");
     }
@@ -279,8 +327,12 @@ mod tests {
     #[test]
     fn eigenvector_matrix_satisfies_the_real_block_equation() {
         let m = DMatrix::from_row_slice(3, 3, &[-3.0, 1.0, 0.5, 0.0, 0.0, 1.0, 0.0, -5.0, -2.0]);
-        let poles = sorted_poles(eigenvalues(&m).unwrap());
-        let x = eigenvector_matrix(&m, &poles).unwrap();
+        let mut poles = eigenvalues(&m).unwrap();
+        sort_poles(&mut poles);
+        let mut x = DMatrix::zeros(3, 3);
+        Eigenvectors::with_size(3)
+            .matrix(&m, &poles, &mut x)
+            .unwrap();
         let mut lambda = DMatrix::zeros(3, 3);
         lambda[(0, 0)] = poles[0].re;
         let (a, b) = (poles[2].re, poles[2].im);

@@ -94,7 +94,7 @@ impl Sweeper {
         });
         self.inverse_t.fill_with_identity();
         self.inverse_ok = lo > hi * INVERSE_PIVOT_RATIO
-            && lu::solve_transposed(&self.lu, &self.pivots, &mut self.inverse_t);
+            && lu::solve_transposed(&self.lu, &self.pivots, self.inverse_t.as_mut_slice());
         det
     }
 

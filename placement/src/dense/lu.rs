@@ -1,19 +1,23 @@
 //! LU factorisation with partial pivoting of a square column-major matrix, in place (LAPACK's
-//! xGETF2 scheme): the determinant the sweeps' stopping test reads and the solves of eq. (22).
+//! xGETF2 scheme), real or complex: the determinant the sweeps' stopping test reads, the solves of
+//! eq. (22), and the complex inverse iteration that gives M2's eigenvectors.
 
 use nalgebra::DMatrix;
 
+use crate::householder::Scalar;
+
 /// P A = L U of `a` (n × n), overwritten by L (unit diagonal, below) and U (on and above);
-/// `pivots[k]` is the row swapped with row k at step k. An exactly zero pivot is left in U (the
-/// matrix is singular): [`solve_transposed`] then refuses, [`determinant`] gives 0.
-pub(crate) fn factor(a: &mut DMatrix<f64>, pivots: &mut [usize]) {
+/// `pivots[k]` is the row swapped with row k at step k, the largest in |Re| + |Im| as LAPACK's
+/// IxAMAX picks it (|·| for real entries). An exactly zero pivot is left in U (the matrix is
+/// singular): the solves then refuse, [`determinant`] gives 0.
+pub(crate) fn factor<T: Scalar>(a: &mut DMatrix<T>, pivots: &mut [usize]) {
     let n = a.nrows();
     debug_assert!(a.ncols() == n && pivots.len() >= n);
     let data = a.as_mut_slice();
     for k in 0..n {
         let column = &data[k * n..(k + 1) * n];
         let p = (k..n)
-            .max_by(|&i, &j| column[i].abs().total_cmp(&column[j].abs()))
+            .max_by(|&i, &j| column[i].norm1().total_cmp(&column[j].norm1()))
             .unwrap_or(k);
         pivots[k] = p;
         if p != k {
@@ -22,7 +26,7 @@ pub(crate) fn factor(a: &mut DMatrix<f64>, pivots: &mut [usize]) {
             }
         }
         let pivot = data[k * n + k];
-        if pivot == 0.0 {
+        if pivot == T::zero() {
             continue;
         }
         for e in &mut data[k * n + k + 1..(k + 1) * n] {
@@ -32,7 +36,7 @@ pub(crate) fn factor(a: &mut DMatrix<f64>, pivots: &mut [usize]) {
         let l = &done[k * n + k + 1..];
         for col in rest.chunks_exact_mut(n) {
             let ukc = col[k];
-            if ukc != 0.0 {
+            if ukc != T::zero() {
                 for (e, &lk) in col[k + 1..].iter_mut().zip(l) {
                     *e -= lk * ukc;
                 }
@@ -53,23 +57,58 @@ pub(crate) fn determinant(lu: &DMatrix<f64>, pivots: &[usize]) -> f64 {
     }
 }
 
-/// Solves Aᵀ Y = B for the [`factor`]ed A, B (n × r) overwritten by Y; false if U has a zero
-/// pivot. Aᵀ = Uᵀ Lᵀ P, so: Uᵀ w = b, Lᵀ v = w, y = Pᵀ v.
-pub(crate) fn solve_transposed(lu: &DMatrix<f64>, pivots: &[usize], b: &mut DMatrix<f64>) -> bool {
+/// Whether a [`factor`]ed matrix is exactly singular.
+pub(crate) fn has_zero_pivot<T: Scalar>(lu: &DMatrix<T>) -> bool {
+    (0..lu.nrows()).any(|k| lu[(k, k)] == T::zero())
+}
+
+/// Solves A Y = B for the [`factor`]ed A, `b` holding the columns of B (n each) overwritten by Y;
+/// false if U has a zero pivot. A = Pᵀ L U, so: v = P b, L w = v, U y = w.
+pub(crate) fn solve<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: &mut [T]) -> bool {
     let n = lu.nrows();
-    if (0..n).any(|k| lu[(k, k)] == 0.0) {
+    if has_zero_pivot(lu) {
         return false;
     }
     let f = lu.as_slice();
-    for col in b.as_mut_slice().chunks_exact_mut(n) {
+    for col in b.chunks_exact_mut(n) {
+        for (k, &p) in pivots[..n].iter().enumerate() {
+            col.swap(k, p);
+        }
+        for k in 0..n {
+            let (head, tail) = col.split_at_mut(k + 1);
+            let w = head[k];
+            for (e, &l) in tail.iter_mut().zip(&f[k * n + k + 1..(k + 1) * n]) {
+                *e -= l * w;
+            }
+        }
+        for k in (0..n).rev() {
+            let (head, tail) = col.split_at_mut(k);
+            let y = tail[0] / f[k * n + k];
+            tail[0] = y;
+            for (e, &u) in head.iter_mut().zip(&f[k * n..k * n + k]) {
+                *e -= u * y;
+            }
+        }
+    }
+    true
+}
+
+/// Solves Aᵀ Y = B for the [`factor`]ed A, `b` as in [`solve`]; false if U has a zero pivot.
+/// Aᵀ = Uᵀ Lᵀ P, so: Uᵀ w = b, Lᵀ v = w, y = Pᵀ v.
+pub(crate) fn solve_transposed<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: &mut [T]) -> bool {
+    let n = lu.nrows();
+    if has_zero_pivot(lu) {
+        return false;
+    }
+    let f = lu.as_slice();
+    let dot = |x: &[T], y: &[T]| x.iter().zip(y).fold(T::zero(), |s, (a, b)| s + *a * *b);
+    for col in b.chunks_exact_mut(n) {
         for i in 0..n {
-            let u = &f[i * n..i * n + i];
-            let s: f64 = u.iter().zip(&col[..i]).map(|(a, b)| a * b).sum();
+            let s = dot(&f[i * n..i * n + i], &col[..i]);
             col[i] = (col[i] - s) / f[i * n + i];
         }
         for i in (0..n).rev() {
-            let l = &f[i * n + i + 1..(i + 1) * n];
-            let s: f64 = l.iter().zip(&col[i + 1..]).map(|(a, b)| a * b).sum();
+            let s = dot(&f[i * n + i + 1..(i + 1) * n], &col[i + 1..]);
             col[i] -= s;
         }
         for k in (0..n).rev() {
@@ -82,6 +121,8 @@ pub(crate) fn solve_transposed(lu: &DMatrix<f64>, pivots: &[usize], b: &mut DMat
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::DVector;
+    use num_complex::Complex64;
 
     fn sample(n: usize) -> DMatrix<f64> {
         DMatrix::from_fn(n, n, |r, c| {
@@ -112,8 +153,32 @@ mod tests {
         let mut lu = a.clone();
         let mut piv = [0; 7];
         factor(&mut lu, &mut piv);
-        assert!(solve_transposed(&lu, &piv, &mut b));
+        assert!(solve_transposed(&lu, &piv, b.as_mut_slice()));
         assert!((b - y0).norm() < 1e-12);
+    }
+
+    #[test]
+    fn solve_inverts_real_and_complex_matrices() {
+        let a = sample(6);
+        let y0 = DMatrix::from_fn(6, 2, |r, c| (r as f64 + 1.0) * 0.4 - c as f64);
+        let mut b = &a * &y0;
+        let mut lu = a.clone();
+        let mut piv = [0; 6];
+        factor(&mut lu, &mut piv);
+        assert!(solve(&lu, &piv, b.as_mut_slice()));
+        assert!((b - y0).norm() < 1e-12);
+        // Complex: the shifted matrices of inverse iteration, A − λ I with λ off the real axis.
+        let lambda = Complex64::new(-0.3, 1.7);
+        let ac = a.map(|v| Complex64::new(v, 0.0)) - DMatrix::identity(6, 6) * lambda;
+        let y0 = DVector::from_fn(6, |r, _| Complex64::new(r as f64 - 2.0, 0.5 * r as f64));
+        let mut b = &ac * &y0;
+        let mut lu = ac.clone();
+        factor(&mut lu, &mut piv);
+        assert!(solve(&lu, &piv, b.as_mut_slice()));
+        assert!((b - &y0).norm() < 1e-12 * y0.norm());
+        let mut bt = ac.transpose() * &y0;
+        assert!(solve_transposed(&lu, &piv, bt.as_mut_slice()));
+        assert!((bt - y0).norm() < 1e-12);
     }
 
     #[test]
@@ -124,6 +189,7 @@ mod tests {
         factor(&mut a, &mut piv);
         let mut b = DMatrix::from_element(4, 1, 1.0);
         assert_eq!(determinant(&a, &piv), 0.0);
-        assert!(!solve_transposed(&a, &piv, &mut b));
+        assert!(!solve_transposed(&a, &piv, b.as_mut_slice()));
+        assert!(!solve(&a, &piv, b.as_mut_slice()));
     }
 }
