@@ -4,7 +4,7 @@
 
 use nalgebra::{DMatrix, DVector, SMatrix};
 use num_complex::Complex64;
-use pole_placement::{place_rank_one, Design, Placer, PoleMatching, RobustOptions};
+use pole_placement::{Design, Placer, PoleMatching, RobustOptions};
 use serde::{Deserialize, Serialize};
 
 use crate::coordinates::{rescale, AUGMENTED_SCALE, INPUT_SCALE};
@@ -78,6 +78,17 @@ impl Default for RankOneSettings {
             k0: 0.1,
             q: [std::f64::consts::FRAC_1_SQRT_2; 2],
         }
+    }
+}
+
+impl RankOneSettings {
+    /// K0 (2×9) and q (2) as the placement takes them, into existing buffers so that a
+    /// redesign allocates nothing.
+    fn write(&self, k0: &mut DMatrix<f64>, q: &mut DVector<f64>) {
+        k0.fill(0.0);
+        k0[(0, 5)] = self.k0;
+        k0[(1, 6)] = self.k0;
+        q.copy_from_slice(&self.q);
     }
 }
 
@@ -192,13 +203,16 @@ pub struct Request<'a> {
     pub rank_one: &'a RankOneSettings,
 }
 
-/// The buffers of [`design`], reused from design to design: an M1 or M2b redesign allocates
+/// The buffers of [`design`], reused from design to design: a redesign by any method allocates
 /// nothing (issue 7). They carry no state from one design to the next, so a clone starts with
 /// fresh buffers and any two compare equal.
 pub struct Designer {
     placer: Placer,
     a_s: DMatrix<f64>,
     b_s: DMatrix<f64>,
+    /// M2's K0 and q, from the request's [`RankOneSettings`].
+    k0: DMatrix<f64>,
+    q: DVector<f64>,
     placed: Design,
     matching: PoleMatching,
     spare: GainDesign,
@@ -211,6 +225,8 @@ impl Default for Designer {
             placer: Placer::with_size(9, 2),
             a_s: DMatrix::zeros(9, 9),
             b_s: DMatrix::zeros(9, 2),
+            k0: DMatrix::zeros(2, 9),
+            q: DVector::zeros(2),
             placed: Design::with_size(9, 2),
             matching: PoleMatching::with_capacity(9),
             spare: GainDesign::empty(),
@@ -293,11 +309,9 @@ impl Designer {
             },
             Method::Unoptimised => self.placer.unoptimised(a_s, b_s, poles, placed)?,
             Method::RankOne => {
-                let mut k0 = DMatrix::zeros(2, 9);
-                k0[(0, 5)] = rank_one.k0;
-                k0[(1, 6)] = rank_one.k0;
-                let q = DVector::from_column_slice(&rank_one.q);
-                *placed = place_rank_one(a_s, b_s, poles, &k0, &q)?;
+                rank_one.write(&mut self.k0, &mut self.q);
+                self.placer
+                    .rank_one(a_s, b_s, poles, &self.k0, &self.q, placed)?
             }
         };
         check(poles, placed, &mut self.matching, out)

@@ -179,18 +179,22 @@ fn a_controller_step_with_redesign_allocates_nothing() {
     }
 }
 
-/// M2's rank-one design still goes through dynamic-size nalgebra calls (about 130 allocations a
-/// design); BENCHMARKS.md lists it as open.
+/// M2's rank-one design (cold each step: controller-Hessenberg form, Ackermann, eigenvectors by
+/// inverse iteration) redesigns in the placer's buffers too. M2 loses control at about 0.8 s and
+/// the plant discards a step at about 1.1 s, so the flight is short: it must still have made
+/// the initial design and one at every step k ≥ 1 flown (a rejected one would show here).
 #[test]
-#[ignore = "M2's rank-one design allocates; see BENCHMARKS.md"]
 fn an_m2_controller_step_with_redesign_allocates_nothing() {
+    let mut flown = 0;
     let designs = fly(2, 1, STEPS, |k, _, controller| {
         assert_eq!(
             controller, 0,
             "controller do_step (M2) at k = {k} allocated {controller} times"
         );
+        flown += 1;
     });
-    assert!(designs > 1, "M2: no redesign");
+    assert!(flown > 50, "M2 flew only {flown} steps");
+    assert_eq!(designs, flown, "M2: not a design per step flown");
 }
 
 /// The counter works: the test above could fail.
