@@ -46,8 +46,10 @@ impl Sweeper {
         for sweep in 1..=opts.maxiter {
             for at in 0..self.order.len() {
                 let (i, j) = self.order[at];
-                self.before.set_column(0, &x.column(i));
-                self.before.set_column(1, &x.column(j));
+                let n = x.nrows();
+                let (xs, before) = (x.as_slice(), self.before.as_mut_slice());
+                before[..n].copy_from_slice(&xs[i * n..(i + 1) * n]);
+                before[n..2 * n].copy_from_slice(&xs[j * n..(j + 1) * n]);
                 if i == j {
                     self.knv0_update(&spaces.real()[i], x, i);
                 } else if i < spaces.nb_real() {
@@ -531,20 +533,26 @@ impl Sweeper {
     /// singular vectors of such rank-deficient matrices are where SVD codes differ most.) A zero
     /// σ_k gets μ_k = ν_k, as LAPACK returns for a zero matrix.
     fn leading_singular_pairs(&mut self) -> Result<[f64; 2], PlaceError> {
-        self.small.tr_mul_to(&self.small, &mut self.gram);
+        let m = self.small.nrows();
+        let small = self.small.as_slice();
+        for (c, col) in self.gram.as_mut_slice().chunks_exact_mut(m).enumerate() {
+            for (r, e) in col.iter_mut().enumerate() {
+                *e = dot(&small[r * m..(r + 1) * m], &small[c * m..(c + 1) * m]);
+            }
+        }
         hermitian::eigen_in_place(&mut self.gram, &mut self.vectors)?;
-        let idx = leading_two(self.gram.nrows(), |k| self.gram[(k, k)]);
+        let idx = leading_two(m, |k| self.gram[(k, k)]);
         let mut sv = [0.0; 2];
         for (k, &e) in idx.iter().enumerate() {
             sv[k] = self.gram[(e, e)].max(0.0).sqrt();
-            let v = self.vectors.column(e);
-            self.nu.set_column(k, &v);
-            let mut mu = self.mu.column_mut(k);
+            let v = &self.vectors.as_slice()[e * m..(e + 1) * m];
+            self.nu.as_mut_slice()[k * m..(k + 1) * m].copy_from_slice(v);
+            let mu = &mut self.mu.as_mut_slice()[k * m..(k + 1) * m];
             if sv[k] > 0.0 {
-                mu.gemv(1.0, &self.small, &v, 0.0);
-                mu.unscale_mut(sv[k]);
+                combine(&self.small, v, mu);
+                mu.iter_mut().for_each(|e| *e /= sv[k]);
             } else {
-                mu.copy_from(&v);
+                mu.copy_from_slice(v);
             }
         }
         Ok(sv)
