@@ -39,3 +39,23 @@ def test_v_ref_step_moves_v_star_along_p_of_s(controller_fmu):
     expected = v0 + dv * (1.0 - (1.0 + wn * t) * np.exp(-wn * t))
     assert np.max(np.abs(res["V_star"] - expected)) < 1e-6 * dv
     assert np.max(np.abs(res["h_star"] - float(s["h_trim"]))) < 1e-9
+
+
+def test_redesign_tolerance_skips_redesigns_in_fmpy(controller_fmu):
+    """The parameter `redesign_tolerance` reaches the controller through FMPy: with a huge
+    tolerance every due redesign is skipped, with the default (0) none is."""
+    s = _starts(controller_fmu)
+    assert float(s["redesign_tolerance"]) == 0.0
+    command = {"V_ref": float(s["V_trim"]) + 300.0}
+    counters = ["designs", "designs_skipped", "designs_rejected"]
+    held = simulate_fmu(controller_fmu, stop_time=1.0, output_interval=0.01,
+                        start_values={**command, "redesign_tolerance": 1e9}, output=counters)
+    steps = len(held["time"]) - 1
+    assert steps >= 99
+    assert np.all(held["designs"] == 1)
+    # A redesign is due at every step k >= 1; the last output follows step k = steps - 1.
+    assert held["designs_skipped"][-1] == steps - 1
+    default = simulate_fmu(controller_fmu, stop_time=1.0, output_interval=0.01,
+                           start_values=command, output=counters)
+    assert np.all(default["designs_skipped"] == 0)
+    assert default["designs"][-1] + default["designs_rejected"][-1] == steps
