@@ -23,6 +23,42 @@ fn near_zero<'a>(mut v: impl Iterator<Item = &'a f64>) -> bool {
     v.all(|e| e.abs() <= ALLCLOSE_ATOL)
 }
 
+/// The sizes of a sweep, n states and m inputs: compile-time constants for the size the
+/// controller uses, so that the short loops over a column unroll and lose their bounds checks,
+/// or run-time values for any other size. One source, two compilations.
+pub(crate) trait Dim: Copy {
+    fn n(self) -> usize;
+    fn m(self) -> usize;
+}
+
+#[derive(Clone, Copy)]
+pub(crate) struct Fixed<const N: usize, const M: usize>;
+
+impl<const N: usize, const M: usize> Dim for Fixed<N, M> {
+    #[inline(always)]
+    fn n(self) -> usize {
+        N
+    }
+    #[inline(always)]
+    fn m(self) -> usize {
+        M
+    }
+}
+
+#[derive(Clone, Copy)]
+pub(crate) struct Runtime(pub usize, pub usize);
+
+impl Dim for Runtime {
+    #[inline(always)]
+    fn n(self) -> usize {
+        self.0
+    }
+    #[inline(always)]
+    fn m(self) -> usize {
+        self.1
+    }
+}
+
 /// How the iteration ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Outcome {
@@ -40,25 +76,39 @@ impl Sweeper {
         x: &mut DMatrix<f64>,
         opts: &RobustOptions,
     ) -> Result<Outcome, PlaceError> {
+        // The controller's augmented system has n = 9 states and m = 2 inputs.
+        match (x.nrows(), self.small.nrows()) {
+            (9, 2) => self.sweeps(Fixed::<9, 2>, spaces, x, opts),
+            (n, m) => self.sweeps(Runtime(n, m), spaces, x, opts),
+        }
+    }
+
+    fn sweeps<D: Dim>(
+        &mut self,
+        d: D,
+        spaces: &PoleSpaces,
+        x: &mut DMatrix<f64>,
+        opts: &RobustOptions,
+    ) -> Result<Outcome, PlaceError> {
         let floor = f64::EPSILON.sqrt();
         sweep_order(spaces.nb_real(), spaces.n, &mut self.order);
         let mut det_before = self.refresh(x);
         for sweep in 1..=opts.maxiter {
             for at in 0..self.order.len() {
                 let (i, j) = self.order[at];
-                let n = x.nrows();
+                let n = d.n();
                 let (xs, before) = (x.as_slice(), self.before.as_mut_slice());
                 before[..n].copy_from_slice(&xs[i * n..(i + 1) * n]);
                 before[n..2 * n].copy_from_slice(&xs[j * n..(j + 1) * n]);
                 if i == j {
-                    self.knv0_update(&spaces.real()[i], x, i);
+                    self.knv0_update(d, &spaces.real()[i], x, i);
                 } else if i < spaces.nb_real() {
-                    self.real_update(&spaces.real()[i], &spaces.real()[j], x, i, j)?;
+                    self.real_update(d, &spaces.real()[i], &spaces.real()[j], x, i, j)?;
                 } else {
                     let s = &spaces.pairs()[(i - spaces.nb_real()) / 2];
-                    self.pair_update(s, x, i, j)?;
+                    self.pair_update(d, s, x, i, j)?;
                 }
-                self.track(x, i, j);
+                self.track(d, x, i, j);
             }
             if !x.iter().all(|v| v.is_finite()) {
                 return Err(PlaceError::Numerical(
@@ -106,11 +156,11 @@ impl Sweeper {
     /// T' = T − [t_i t_j] C⁻ᵀ Pᵀ: about 4n² flops instead of a QR of X without the two columns
     /// at each update. A nearly singular C (X' nearly singular) drops the inverse until the next
     /// sweep.
-    fn track(&mut self, x: &DMatrix<f64>, i: usize, j: usize) {
+    fn track(&mut self, d: impl Dim, x: &DMatrix<f64>, i: usize, j: usize) {
         if !self.inverse_ok {
             return;
         }
-        let n = x.nrows();
+        let n = d.n();
         let cols: &[usize] = if i == j { &[i] } else { &[i, j] };
         let r = cols.len();
         let xs = x.as_slice();
@@ -190,6 +240,7 @@ impl Sweeper {
 /// Σ aₖ bₖ.
 /// Four partial sums, so that the additions of a short product (n = 9 here) do not wait on
 /// each other: the sweep's dot products are its critical path.
+#[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     debug_assert_eq!(a.len(), b.len());
     let (a4, a_rest) = a.as_chunks::<4>();
@@ -205,6 +256,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// out ← S c: the combination of S's columns (n each) with the coefficients c.
+#[inline(always)]
 fn combine(s: &DMatrix<f64>, c: &[f64], out: &mut [f64]) {
     out.fill(0.0);
     for (col, &ck) in s.as_slice().chunks_exact(out.len()).zip(c) {
@@ -354,10 +406,10 @@ impl Sweeper {
     /// orthonormalised, or, without a usable inverse, the trailing columns of the full QR of
     /// those columns, as scipy takes them. The updates depend on the complement only, not on
     /// its basis.
-    fn complement(&mut self, x: &DMatrix<f64>, skip: &[usize]) -> &DMatrix<f64> {
-        let n = x.nrows();
+    fn complement(&mut self, d: impl Dim, x: &DMatrix<f64>, skip: &[usize]) -> &DMatrix<f64> {
+        let n = d.n();
         let slot = skip.len() - 1;
-        if self.inverse_ok && self.inverse_rows(skip) {
+        if self.inverse_ok && self.inverse_rows(d, skip) {
             return &self.q[slot];
         }
         let rest = &mut self.rest[slot];
@@ -371,8 +423,8 @@ impl Sweeper {
 
     /// Orthonormalises rows `skip` of X⁻¹ (columns of X⁻ᵀ) into `self.q[skip.len() − 1]` by
     /// Gram–Schmidt with one re-orthogonalisation; false if they are numerically dependent.
-    fn inverse_rows(&mut self, skip: &[usize]) -> bool {
-        let n = self.inverse_t.nrows();
+    fn inverse_rows(&mut self, d: impl Dim, skip: &[usize]) -> bool {
+        let n = d.n();
         let t = self.inverse_t.as_slice();
         let q = self.q[skip.len() - 1].as_mut_slice();
         for (c, &row) in skip.iter().enumerate() {
@@ -399,9 +451,9 @@ impl Sweeper {
     }
 
     /// KNV's single-column update: x_j ← the projection onto S_j of the complement direction.
-    fn knv0_update(&mut self, s: &DMatrix<f64>, x: &mut DMatrix<f64>, j: usize) {
-        let n = x.nrows();
-        self.complement(x, &[j]);
+    fn knv0_update(&mut self, d: impl Dim, s: &DMatrix<f64>, x: &mut DMatrix<f64>, j: usize) {
+        let n = d.n();
+        self.complement(d, x, &[j]);
         s.tr_mul_to(&self.q[0].column(0), &mut self.proj[0]);
         let mut y = self.y.rows_mut(0, n);
         y.gemv(1.0, s, &self.proj[0], 0.0);
@@ -416,22 +468,23 @@ impl Sweeper {
     /// S_i × S_j, from the leading singular pair of S_iᵀ(u vᵀ − v uᵀ)S_j.
     fn real_update(
         &mut self,
+        d: impl Dim,
         s_i: &DMatrix<f64>,
         s_j: &DMatrix<f64>,
         x: &mut DMatrix<f64>,
         i: usize,
         j: usize,
     ) -> Result<(), PlaceError> {
-        let n = x.nrows();
-        self.complement(x, &[i, j]);
+        let n = d.n();
+        self.complement(d, x, &[i, j]);
         let (u, v) = self.q[1].as_slice().split_at(n);
         let [ai, bi, aj, bj] = &mut self.proj;
-        project(s_i, u, ai);
-        project(s_i, v, bi);
-        project(s_j, u, aj);
-        project(s_j, v, bj);
+        project(d, s_i, u, ai);
+        project(d, s_i, v, bi);
+        project(d, s_j, u, aj);
+        project(d, s_j, v, bj);
         // S_iᵀ(u vᵀ − v uᵀ)S_j = (S_iᵀu)(S_jᵀv)ᵀ − (S_iᵀv)(S_jᵀu)ᵀ
-        let m = ai.len();
+        let m = d.m();
         for (c, col) in self.small.as_mut_slice().chunks_exact_mut(m).enumerate() {
             for (r, e) in col.iter_mut().enumerate() {
                 *e = ai[r] * bj[c] - bi[r] * aj[c];
@@ -472,6 +525,7 @@ impl Sweeper {
     /// along the dominant eigenvector of the Hermitian Sᴴ(u uᴴ − ū uᵀ)S, u = √2 (q₁ + i q₂).
     fn pair_update(
         &mut self,
+        d: impl Dim,
         s: &DMatrix<Complex64>,
         x: &mut DMatrix<f64>,
         i: usize,
@@ -479,7 +533,7 @@ impl Sweeper {
     ) -> Result<(), PlaceError> {
         let one = Complex64::new(1.0, 0.0);
         let zero = Complex64::new(0.0, 0.0);
-        self.complement(x, &[i, j]);
+        self.complement(d, x, &[i, j]);
         let q = &self.q[1];
         set_complex(
             &mut self.u,
@@ -572,10 +626,12 @@ fn leading_two(m: usize, key: impl Fn(usize) -> f64) -> [usize; 2] {
     [first, best(Some(first))]
 }
 
-/// out ← Sᵀ u for S (n × m) and u (n), by plain dot products (sizes here are a few).
-fn project(s: &DMatrix<f64>, u: &[f64], out: &mut DVector<f64>) {
-    for (o, col) in out.iter_mut().zip(s.as_slice().chunks_exact(u.len())) {
-        *o = dot(col, u);
+/// out ← Sᵀ u for S (n × m) and u (n), by plain dot products.
+#[inline(always)]
+fn project(d: impl Dim, s: &DMatrix<f64>, u: &[f64], out: &mut DVector<f64>) {
+    let (n, s) = (d.n(), s.as_slice());
+    for (c, o) in out.as_mut_slice()[..d.m()].iter_mut().enumerate() {
+        *o = dot(&s[c * n..(c + 1) * n], &u[..n]);
     }
 }
 
@@ -633,17 +689,55 @@ mod tests {
             sw.before.set_column(1, &x.column(j));
             x[(1, i)] += 0.3;
             x[(4, j)] -= 0.2;
-            sw.track(&x, i, j);
+            sw.track(Runtime(n, 2), &x, i, j);
             assert!(sw.inverse_ok);
             assert!((sw.inverse_t.transpose() * &x - DMatrix::identity(n, n)).norm() < 1e-12);
             let skip: &[usize] = if i == j { &[i] } else { &[i, j] };
-            let from_inverse = sw.complement(&x, skip).clone();
+            let from_inverse = sw.complement(Runtime(n, 2), &x, skip).clone();
             sw.inverse_ok = false;
-            let from_qr = sw.complement(&x, skip).clone();
+            let from_qr = sw.complement(Runtime(n, 2), &x, skip).clone();
             sw.inverse_ok = true;
             let projector = |q: &DMatrix<f64>| q * q.transpose();
             assert!((projector(&from_inverse) - projector(&from_qr)).norm() < 1e-12);
         }
+    }
+
+    /// The size dispatch compiles one source twice: both must give the same bits.
+    #[test]
+    fn the_fixed_and_run_time_sizes_sweep_identically() {
+        use crate::input::OrderedPoles;
+        use crate::pole_spaces::InputBasis;
+        let a = DMatrix::from_fn(9, 9, |r, c| ((r * 7 + c * 3) as f64 * 0.41).sin());
+        let b = DMatrix::from_fn(9, 2, |r, c| ((r + 5 * c) as f64 * 0.7).cos());
+        let poles: Vec<Complex64> = (1..=7)
+            .map(|p| Complex64::new(-f64::from(p), 0.0))
+            .chain([Complex64::new(-1.0, 1.0), Complex64::new(-1.0, -1.0)])
+            .collect();
+        let mut ordered = OrderedPoles::with_capacity(9);
+        ordered.order(&poles, 9).unwrap();
+        let mut basis = InputBasis::with_size(9, 2);
+        basis.factor(&b).unwrap();
+        let mut spaces = PoleSpaces::with_size(9, 2);
+        spaces.compute(&a, &basis, &ordered).unwrap();
+        let mut start = DMatrix::zeros(9, 9);
+        spaces.initial_x(&mut start);
+        let opts = RobustOptions {
+            maxiter: 5,
+            ..RobustOptions::default()
+        };
+        let (mut fixed, mut run_time) = (start.clone(), start.clone());
+        let fixed_outcome = Sweeper::with_size(9, 2)
+            .sweeps(Fixed::<9, 2>, &spaces, &mut fixed, &opts)
+            .unwrap();
+        let run_time_outcome = Sweeper::with_size(9, 2)
+            .sweeps(Runtime(9, 2), &spaces, &mut run_time, &opts)
+            .unwrap();
+        assert_eq!(fixed_outcome, run_time_outcome);
+        assert_ne!(fixed, start, "the sweeps moved X");
+        assert!(fixed
+            .iter()
+            .zip(&run_time)
+            .all(|(f, r)| f.to_bits() == r.to_bits()));
     }
 
     #[test]
