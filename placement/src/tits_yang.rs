@@ -3,11 +3,11 @@
 //! columns of X inside their spaces S_i, S_j towards the orthogonal complement of the other
 //! columns, which increases |det X| of the column-normalised X and so lowers κ₂(X) (eq. 25).
 
-use nalgebra::{DMatrix, DVector, DVectorView};
+use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
 use crate::dense::{hermitian, lu};
-use crate::householder::{factor, q_columns};
+use crate::householder::{factor, q_columns, Scalar};
 use crate::pole_spaces::PoleSpaces;
 use crate::{PlaceError, RobustOptions};
 
@@ -257,8 +257,8 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// out ← S c: the combination of S's columns (n each) with the coefficients c.
 #[inline(always)]
-fn combine(s: &DMatrix<f64>, c: &[f64], out: &mut [f64]) {
-    out.fill(0.0);
+fn combine<T: Scalar>(s: &DMatrix<T>, c: &[T], out: &mut [T]) {
+    out.fill(T::zero());
     for (col, &ck) in s.as_slice().chunks_exact(out.len()).zip(c) {
         for (o, &e) in out.iter_mut().zip(col) {
             *o += e * ck;
@@ -346,12 +346,10 @@ pub(crate) struct Sweeper {
     /// Sᵀu-type projections (m) and the m × m matrix of an update.
     proj: [DVector<f64>; 4],
     small: DMatrix<f64>,
-    /// The update's target directions (2n × up to 2 real, n × up to 2 complex), the complex
-    /// pair being moved, its coefficients on the directions, and the moved pair.
+    /// The update's target directions (2n × up to 2 real, n × up to 2 complex) and the moved
+    /// pair (stacked [x_i; x_j] real, x_i + i x_j complex).
     w: DMatrix<f64>,
     wc: DMatrix<Complex64>,
-    pairc: DVector<Complex64>,
-    coefc: DVector<Complex64>,
     y: DVector<f64>,
     yc: DVector<Complex64>,
     u: DVector<Complex64>,
@@ -386,8 +384,6 @@ impl Sweeper {
             small: DMatrix::zeros(m, m),
             w: DMatrix::zeros(2 * n, 2),
             wc: DMatrix::zeros(n, 2),
-            pairc: DVector::zeros(n),
-            coefc: DVector::zeros(2),
             y: DVector::zeros(2 * n),
             yc: DVector::zeros(n),
             u: DVector::zeros(n),
@@ -531,50 +527,68 @@ impl Sweeper {
         i: usize,
         j: usize,
     ) -> Result<(), PlaceError> {
-        let one = Complex64::new(1.0, 0.0);
         let zero = Complex64::new(0.0, 0.0);
+        let (n, m) = (d.n(), d.m());
         self.complement(d, x, &[i, j]);
-        let q = &self.q[1];
-        set_complex(
-            &mut self.u,
-            q.column(0),
-            q.column(1),
-            std::f64::consts::SQRT_2,
-        );
+        let (q1, q2) = self.q[1].as_slice().split_at(n);
+        let u = &mut self.u.as_mut_slice()[..n];
+        for ((e, &re), &im) in u.iter_mut().zip(q1).zip(&q2[..n]) {
+            *e = Complex64::new(std::f64::consts::SQRT_2 * re, std::f64::consts::SQRT_2 * im);
+        }
+        // a = Sᴴu, b = Sᴴū
         let [a, b] = &mut self.projc;
-        a.gemv_ad(one, s, &self.u, zero);
-        self.pairc.zip_apply(&self.u, |c, v| *c = v.conj());
-        b.gemv_ad(one, s, &self.pairc, zero);
-        // Sᴴ(u uᴴ − ū uᵀ)S = a aᴴ − b bᴴ with a = Sᴴu, b = Sᴴū
-        self.smallc.gerc(one, a, a, zero);
-        self.smallc.gerc(-one, b, b, one);
+        for (c, col) in s.as_slice().chunks_exact(n).take(m).enumerate() {
+            let (mut ac, mut bc) = (zero, zero);
+            for (&sc, &ue) in col.iter().zip(u.iter()) {
+                ac += sc.conj() * ue;
+                bc += sc.conj() * ue.conj();
+            }
+            a[c] = ac;
+            b[c] = bc;
+        }
+        // Sᴴ(u uᴴ − ū uᵀ)S = a aᴴ − b bᴴ
+        for (c, col) in self.smallc.as_mut_slice().chunks_exact_mut(m).enumerate() {
+            for (r, e) in col.iter_mut().enumerate() {
+                *e = a[r] * a[c].conj() - b[r] * b[c].conj();
+            }
+        }
         hermitian::eigen_in_place(&mut self.smallc, &mut self.vectors_c)?;
         let magnitude = |k: usize| self.smallc[(k, k)].re.abs();
-        let idx = leading_two(self.smallc.nrows(), magnitude);
+        let idx = leading_two(m, magnitude);
         let used = if close(magnitude(idx[0]), magnitude(idx[1])) {
             2
         } else {
             1
         };
+        // w_c = S v_k, the target directions; y = Σ (w_cᴴ x) w_c with x = x_i + i x_j.
+        let w = self.wc.as_mut_slice();
         for (c, &k) in idx.iter().take(used).enumerate() {
-            self.wc
-                .column_mut(c)
-                .gemv(one, s, &self.vectors_c.column(k), zero);
+            let v = &self.vectors_c.as_slice()[k * m..(k + 1) * m];
+            combine(s, v, &mut w[c * n..(c + 1) * n]);
         }
-        set_complex(&mut self.pairc, x.column(i), x.column(j), 1.0);
-        let w = self.wc.columns(0, used);
-        let mut coef = self.coefc.rows_mut(0, used);
-        coef.gemv_ad(one, &w, &self.pairc, zero);
-        self.yc.gemv(one, &w, &coef, zero);
-        if self.yc.iter().all(|e| e.norm() <= ALLCLOSE_ATOL) {
-            self.yc.copy_from(&w.column(0));
+        let xs = x.as_slice();
+        let (xi, xj) = (&xs[i * n..(i + 1) * n], &xs[j * n..(j + 1) * n]);
+        let y = &mut self.yc.as_mut_slice()[..n];
+        y.fill(zero);
+        for wc in w.chunks_exact(n).take(used) {
+            let mut coef = zero;
+            for ((&we, &re), &im) in wc.iter().zip(xi).zip(xj) {
+                coef += we.conj() * Complex64::new(re, im);
+            }
+            for (e, &we) in y.iter_mut().zip(wc) {
+                *e += coef * we;
+            }
+        }
+        if y.iter().all(|e| e.norm() <= ALLCLOSE_ATOL) {
+            y.copy_from_slice(&w[..n]);
         } else {
-            let norm = self.yc.norm();
-            self.yc.unscale_mut(norm);
+            let norm = y.iter().map(|e| e.norm_sqr()).sum::<f64>().sqrt();
+            y.iter_mut().for_each(|e| *e /= norm);
         }
-        for r in 0..x.nrows() {
-            x[(r, i)] = self.yc[r].re;
-            x[(r, j)] = self.yc[r].im;
+        let xs = x.as_mut_slice();
+        for (r, e) in y.iter().enumerate() {
+            xs[i * n + r] = e.re;
+            xs[j * n + r] = e.im;
         }
         Ok(())
     }
@@ -632,18 +646,6 @@ fn project(d: impl Dim, s: &DMatrix<f64>, u: &[f64], out: &mut DVector<f64>) {
     let (n, s) = (d.n(), s.as_slice());
     for (c, o) in out.as_mut_slice()[..d.m()].iter_mut().enumerate() {
         *o = dot(&s[c * n..(c + 1) * n], &u[..n]);
-    }
-}
-
-/// out ← scale · (re + i im)
-fn set_complex(
-    out: &mut DVector<Complex64>,
-    re: DVectorView<f64>,
-    im: DVectorView<f64>,
-    scale: f64,
-) {
-    for ((o, &r), &i) in out.iter_mut().zip(re.iter()).zip(im.iter()) {
-        *o = Complex64::new(scale * r, scale * i);
     }
 }
 
