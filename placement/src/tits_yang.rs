@@ -92,7 +92,8 @@ impl Sweeper {
     ) -> Result<Outcome, PlaceError> {
         let floor = f64::EPSILON.sqrt();
         sweep_order(spaces.nb_real(), spaces.n, &mut self.order);
-        let mut det_before = self.refresh(x);
+        let mut det_before = self.factor(x);
+        self.invert();
         for sweep in 1..=opts.maxiter {
             for at in 0..self.order.len() {
                 let (i, j) = self.order[at];
@@ -115,7 +116,7 @@ impl Sweeper {
                     "eigenvector iteration diverged".into(),
                 ));
             }
-            let det = self.refresh(x);
+            let det = self.factor(x);
             let det_after = det.max(floor);
             let change = ((det_after - det_before) / det_after).abs();
             if change < opts.rtol && det_after > floor {
@@ -123,6 +124,9 @@ impl Sweeper {
                     sweeps: sweep,
                     converged: true,
                 });
+            }
+            if sweep < opts.maxiter {
+                self.invert();
             }
             det_before = det;
         }
@@ -132,14 +136,18 @@ impl Sweeper {
         })
     }
 
-    /// |det X|, and X⁻ᵀ afresh (rounding errors of the tracked inverse are dropped at every
-    /// sweep), from one LU of X. The inverse is marked unusable when the LU's pivots spread over
-    /// more than [`INVERSE_PIVOT_RATIO`] (or X is singular, as repeated poles start).
-    fn refresh(&mut self, x: &DMatrix<f64>) -> f64 {
-        let n = x.nrows();
+    /// |det X| from an LU of X, kept for [`Self::invert`].
+    fn factor(&mut self, x: &DMatrix<f64>) -> f64 {
         self.lu.copy_from(x);
         lu::factor(&mut self.lu, &mut self.pivots);
-        let det = lu::determinant(&self.lu, &self.pivots).abs();
+        lu::determinant(&self.lu, &self.pivots).abs()
+    }
+
+    /// X⁻ᵀ afresh from the LU of [`Self::factor`] (rounding errors of the tracked inverse are
+    /// dropped at every sweep). The inverse is marked unusable when the LU's pivots spread over
+    /// more than [`INVERSE_PIVOT_RATIO`] (or X is singular, as repeated poles start).
+    fn invert(&mut self) {
+        let n = self.lu.nrows();
         let pivots = (0..n).map(|k| self.lu[(k, k)].abs());
         let (lo, hi) = pivots.fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| {
             (lo.min(p), hi.max(p))
@@ -147,7 +155,6 @@ impl Sweeper {
         self.inverse_t.fill_with_identity();
         self.inverse_ok = lo > hi * INVERSE_PIVOT_RATIO
             && lu::solve_transposed(&self.lu, &self.pivots, self.inverse_t.as_mut_slice());
-        det
     }
 
     /// Keeps T = X⁻ᵀ for the columns i, j just changed (from `self.before`): with Δ the change
@@ -684,7 +691,8 @@ mod tests {
             ((r * 5 + c * 3) as f64 * 0.37).sin() + (r == c) as u8 as f64
         });
         let mut sw = Sweeper::with_size(n, 2);
-        sw.refresh(&x);
+        sw.factor(&x);
+        sw.invert();
         assert!(sw.inverse_ok);
         for (i, j) in [(0, 3), (4, 1), (2, 2), (5, 0)] {
             sw.before.set_column(0, &x.column(i));

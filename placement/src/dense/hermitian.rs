@@ -26,6 +26,17 @@ pub(crate) fn eigen_in_place<T: Scalar>(
     }
     vectors.fill_with_identity();
     let floor = (f64::EPSILON * a.norm()).powi(2);
+    if m == 2 {
+        // One rotation diagonalises a 2 × 2 exactly: the loop below would do it and stop, at
+        // the price of two more passes over the off-diagonal (m = 2 is the paper's case).
+        if a[(0, 1)].modulus_squared() > floor {
+            rotate(a, vectors, 0, 1);
+        }
+        for i in 0..m {
+            a[(i, i)] = T::from_real(a[(i, i)].real());
+        }
+        return Ok(());
+    }
     for _ in 0..MAX_SWEEPS {
         let off: f64 = (0..m)
             .flat_map(|q| (0..q).map(move |p| (p, q)))
