@@ -36,6 +36,19 @@ pub(crate) fn eigenvalues_in_place(
     if n == 0 {
         return Ok(());
     }
+    // The controller's closed loop is 9 × 9: with n a constant there the loops over rows and
+    // columns unroll (the same code, compiled twice).
+    if n == 9 {
+        solve(a, 9, out)
+    } else {
+        solve(a, n, out)
+    }
+}
+
+/// Balancing, scaling, Hessenberg form and the QR iteration of [`eigenvalues_in_place`] on
+/// checked input.
+#[inline(always)]
+fn solve(a: &mut [f64], n: usize, out: &mut [Complex64]) -> Result<(), PlaceError> {
     balance(a, n);
     let Some(exponent) = scale_to_unit(a) else {
         out.fill(Complex64::new(0.0, 0.0));
@@ -91,6 +104,7 @@ pub(super) fn scale_to_unit(a: &mut [f64]) -> Option<i32> {
 /// Diagonal similarity D⁻¹ A D with power-of-two D making each row and column of similar size
 /// (LAPACK dgebal without the permutations). Badly scaled matrices otherwise lose the small
 /// eigenvalues to the rounding of the large entries. Max-norms, because sums could overflow.
+#[inline(always)]
 fn balance(a: &mut [f64], n: usize) {
     const MAX_PASSES: usize = 64;
     for _ in 0..MAX_PASSES {
@@ -105,6 +119,7 @@ fn balance(a: &mut [f64], n: usize) {
 }
 
 /// One balancing step for index i; true when it rescaled.
+#[inline(always)]
 fn balance_index(a: &mut [f64], n: usize, i: usize) -> bool {
     let col = &a[i * n..(i + 1) * n];
     let c = col
@@ -155,6 +170,7 @@ fn binary_exponent(x: f64) -> i32 {
 
 /// Householder reduction to upper Hessenberg form, H = Qᵀ A Q. `scratch[..n]` (its Re parts)
 /// holds A·v for the right-hand update, so nothing is allocated.
+#[inline(always)]
 fn hessenberg(a: &mut [f64], n: usize, scratch: &mut [Complex64]) {
     for k in 0..n.saturating_sub(2) {
         let (left, right) = a.split_at_mut((k + 1) * n);
@@ -191,12 +207,14 @@ fn hessenberg(a: &mut [f64], n: usize, scratch: &mut [Complex64]) {
     }
 }
 
+#[inline(always)]
 fn dot(x: &[f64], y: &[f64]) -> f64 {
     x.iter().zip(y).map(|(a, b)| a * b).sum()
 }
 
 /// Francis double-shift QR on the Hessenberg matrix `h`, deflating 1×1 and 2×2 blocks from the
 /// bottom of the active window [lo, hi] as subdiagonals become negligible.
+#[inline(always)]
 fn francis_qr(h: &mut [f64], n: usize, out: &mut [Complex64]) -> Result<(), PlaceError> {
     let max_iterations = 100 * n;
     let norm = h.iter().map(|x| x.abs()).sum::<f64>();
@@ -241,6 +259,7 @@ fn francis_qr(h: &mut [f64], n: usize, out: &mut [Complex64]) -> Result<(), Plac
 /// Start of the active window ending at `last`: the lowest row below which no subdiagonal is
 /// negligible (EISPACK's relative test against the neighbouring diagonal entries). Negligible
 /// subdiagonals are set to zero so the blocks decouple exactly.
+#[inline(always)]
 fn deflation_point(h: &mut [f64], n: usize, last: usize, norm: f64) -> usize {
     for k in (1..=last).rev() {
         let sub = h[k + (k - 1) * n].abs();
@@ -259,6 +278,7 @@ fn deflation_point(h: &mut [f64], n: usize, last: usize, norm: f64) -> usize {
 /// Sum and product of the two shifts. Normally the eigenvalues of the trailing 2×2 block
 /// (Wilkinson); every 10 iterations without deflation an ad hoc shift breaks the cycles that
 /// the standard shifts fall into (e.g. on permutation matrices).
+#[inline(always)]
 fn shifts(h: &[f64], n: usize, lo: usize, last: usize, its: usize) -> (f64, f64) {
     let at = |i: usize, j: usize| h[i + j * n];
     if its.is_multiple_of(10) {
@@ -285,6 +305,7 @@ fn shifts(h: &[f64], n: usize, lo: usize, last: usize, its: usize) -> (f64, f64)
 /// One implicit double-shift step on rows/columns lo..=last: a 3×3 reflector built from the
 /// first column of (H − s₁)(H − s₂), then the bulge chased down by further reflectors. Only
 /// the active window is updated, as eigenvalues alone are wanted.
+#[inline(always)]
 fn double_shift_sweep(h: &mut [f64], n: usize, lo: usize, last: usize, tr: f64, det: f64) {
     let at = |h: &[f64], i: usize, j: usize| h[i + j * n];
     let (h11, h12, h21, h22, h32) = (
@@ -347,6 +368,7 @@ fn reflector(x: [f64; 3]) -> Option<(f64, [f64; 2], f64)> {
 }
 
 /// H ← P H on rows k..k+rows, columns k..=last.
+#[inline(always)]
 fn apply_left(h: &mut [f64], n: usize, k: usize, last: usize, rows: usize, tau: f64, v: [f64; 2]) {
     for col in h[k * n..(last + 1) * n].chunks_exact_mut(n) {
         if rows == 3 {
@@ -366,6 +388,7 @@ fn apply_left(h: &mut [f64], n: usize, k: usize, last: usize, rows: usize, tau: 
 
 /// H ← H P on rows lo..=bottom, columns k..k+cols.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn apply_right(
     h: &mut [f64],
     n: usize,

@@ -45,13 +45,29 @@ pub(crate) fn singular_values_in_place(
         out.fill(0.0);
         return Ok(());
     };
+    // κ₂ of the controller's 9 × 9 X: with the size a constant there the loops unroll (the
+    // same code, compiled twice).
+    if (rows, cols) == (9, 9) {
+        solve(a, 9, 9, out)?;
+    } else {
+        solve(a, rows, cols, out)?;
+    }
+    for s in out.iter_mut() {
+        *s = mul_pow2(*s, -exponent);
+    }
+    sort_descending(out);
+    Ok(())
+}
+
+/// The singular values of the scaled, checked matrix into `out`, unsorted.
+#[inline(always)]
+fn solve(a: &mut [f64], rows: usize, cols: usize, out: &mut [f64]) -> Result<(), PlaceError> {
     triangularise(a, rows, cols);
     let a = transpose_triangle(a, rows, cols);
     orthogonalise_columns(a, cols, out)?;
     for (s, col) in out.iter_mut().zip(a.chunks_exact(cols)) {
-        *s = mul_pow2(dot(col, col).sqrt(), -exponent);
+        *s = dot(col, col).sqrt();
     }
-    sort_descending(out);
     Ok(())
 }
 
@@ -59,6 +75,7 @@ pub(crate) fn singular_values_in_place(
 /// runs on Rᵀ (Drmač–Veselić preconditioning): its columns are already nearly orthogonal and
 /// graded, so it needs about half the sweeps, and the pivoted QR keeps the singular values to
 /// the same relative accuracy as Jacobi on A.
+#[inline(always)]
 fn triangularise(a: &mut [f64], rows: usize, cols: usize) {
     for k in 0..cols {
         let pivot = (k..cols)
@@ -92,6 +109,7 @@ fn triangularise(a: &mut [f64], rows: usize, cols: usize) {
 
 /// Rᵀ (cols×cols, lower triangular) packed at the front of `a`, from the R that
 /// [`triangularise`] left in the upper triangle with leading dimension `rows`.
+#[inline(always)]
 fn transpose_triangle(a: &mut [f64], rows: usize, cols: usize) -> &mut [f64] {
     for j in 0..cols {
         a.copy_within(j * rows..j * rows + cols, j * cols);
@@ -105,12 +123,14 @@ fn transpose_triangle(a: &mut [f64], rows: usize, cols: usize) -> &mut [f64] {
     a
 }
 
+#[inline(always)]
 fn sum_squares(x: &[f64]) -> f64 {
     dot(x, x)
 }
 
 /// Jacobi sweeps until no pair of columns is measurably non-orthogonal. `norms` holds the
 /// squared column norms, refreshed every sweep and updated cheaply after each rotation.
+#[inline(always)]
 fn orthogonalise_columns(a: &mut [f64], rows: usize, norms: &mut [f64]) -> Result<(), PlaceError> {
     // Rounding leaves |cos ∠(a_p, a_q)| of order √rows·ε after exact orthogonality; a little
     // above that is the point where a further rotation changes nothing.
@@ -129,6 +149,7 @@ fn orthogonalise_columns(a: &mut [f64], rows: usize, norms: &mut [f64]) -> Resul
 }
 
 /// One sweep over all column pairs (column-cyclic order), true if anything was rotated.
+#[inline(always)]
 fn sweep(a: &mut [f64], rows: usize, norms: &mut [f64], tol: f64) -> bool {
     let mut rotated = false;
     for q in 1..norms.len() {
@@ -142,6 +163,7 @@ fn sweep(a: &mut [f64], rows: usize, norms: &mut [f64], tol: f64) -> bool {
 }
 
 /// Rotates columns p and q to orthogonality if their cosine exceeds `tol`; true if it did.
+#[inline(always)]
 fn rotate_pair(
     ap: &mut [f64],
     aq: &mut [f64],
@@ -229,6 +251,7 @@ fn rotation(alpha: f64, beta: f64, gamma: f64) -> (f64, f64) {
 
 /// Dot product with four independent accumulators: the chains overlap in the pipeline, which
 /// matters at these sizes more than anything else.
+#[inline(always)]
 fn dot(x: &[f64], y: &[f64]) -> f64 {
     let mut acc = [0.0f64; 4];
     let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
