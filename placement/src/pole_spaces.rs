@@ -115,11 +115,10 @@ impl PoleSpaces {
         basis: &InputBasis,
         poles: &OrderedPoles,
     ) -> Result<(), PlaceError> {
-        let (n, m) = (self.n, basis.u0.ncols());
         // (A − λI)ᵀ U1 = AᵀU1 − λ U1: one product for all poles.
         a.tr_mul_to(&basis.u1, &mut self.at_u1);
-        grow(&mut self.real, poles.real.len(), || DMatrix::zeros(n, m));
-        grow(&mut self.pairs, poles.upper.len(), || DMatrix::zeros(n, m));
+        // Sized for n real poles or n/2 pairs, and `poles` holds n.
+        debug_assert!(poles.real.len() <= self.real.len() && poles.upper.len() <= self.pairs.len());
         self.nb_real = poles.real.len();
         self.nb_pairs = poles.upper.len();
         for (s, &p) in self.real.iter_mut().zip(&poles.real) {
@@ -176,14 +175,6 @@ impl PoleSpaces {
                 x[(r, first + 1)] = v.im;
             }
         }
-    }
-}
-
-/// Extends `v` to at least `len` entries (allocating only when a design needs more than any
-/// before it).
-fn grow<T>(v: &mut Vec<T>, len: usize, make: impl Fn() -> T) {
-    while v.len() < len {
-        v.push(make());
     }
 }
 

@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
-use crate::dense::{hermitian, lu};
+use crate::dense::{hermitian, lu, SPECIALISED_INPUTS, SPECIALISED_STATES};
 use crate::householder::{factor, q_columns, Scalar};
 use crate::pole_spaces::PoleSpaces;
 use crate::{PlaceError, RobustOptions};
@@ -76,9 +76,10 @@ impl Sweeper {
         x: &mut DMatrix<f64>,
         opts: &RobustOptions,
     ) -> Result<Outcome, PlaceError> {
-        // The controller's augmented system has n = 9 states and m = 2 inputs.
+        const N: usize = SPECIALISED_STATES;
+        const M: usize = SPECIALISED_INPUTS;
         match (x.nrows(), self.small.nrows()) {
-            (9, 2) => self.sweeps(Fixed::<9, 2>, spaces, x, opts),
+            (N, M) => self.sweeps(Fixed::<N, M>, spaces, x, opts),
             (n, m) => self.sweeps(Runtime(n, m), spaces, x, opts),
         }
     }

@@ -7,6 +7,7 @@
 //! and the global scaling use powers of two, which are exact, so they change no rounding but
 //! keep badly scaled inputs (entries from 1e-300 to 1e300) away from overflow and underflow.
 
+use super::SPECIALISED_STATES;
 use crate::PlaceError;
 use num_complex::Complex64;
 
@@ -38,8 +39,8 @@ pub(crate) fn eigenvalues_in_place(
     }
     // The controller's closed loop is 9 × 9: with n a constant there the loops over rows and
     // columns unroll (the same code, compiled twice).
-    if n == 9 {
-        solve(a, 9, out)
+    if n == SPECIALISED_STATES {
+        solve(a, SPECIALISED_STATES, out)
     } else {
         solve(a, n, out)
     }

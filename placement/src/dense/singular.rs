@@ -13,6 +13,7 @@
 //! squared norms from overflowing.
 
 use super::eigen::{mul_pow2, scale_to_unit};
+use super::SPECIALISED_STATES;
 use crate::PlaceError;
 
 /// Sweeps over all column pairs before giving up; convergence is quadratic and small matrices
@@ -47,8 +48,9 @@ pub(crate) fn singular_values_in_place(
     };
     // κ₂ of the controller's 9 × 9 X: with the size a constant there the loops unroll (the
     // same code, compiled twice).
-    if (rows, cols) == (9, 9) {
-        solve(a, 9, 9, out)?;
+    const N: usize = SPECIALISED_STATES;
+    if (rows, cols) == (N, N) {
+        solve(a, N, N, out)?;
     } else {
         solve(a, rows, cols, out)?;
     }
