@@ -114,7 +114,8 @@ pub struct GainDesign {
     pub kappa: f64,
     /// Eq. (25): min Re(−λ) / κ₂(X), 1/s.
     pub eq25_bound: f64,
-    /// Largest closed-loop pole error found by the check, relative.
+    /// Largest closed-loop pole error found by the check, relative: the error of the computed
+    /// eigenvalues, or the bound on it when the placement enclosed them.
     pub pole_error: f64,
 }
 
@@ -336,8 +337,11 @@ fn check(
         ));
     }
     // `placed.poles` is eig(A_s − B_s K_s) of this very gain (the placement computes it from
-    // K, not from X), so a second eigen-decomposition would give the same list.
-    let pole_error = matching.max_error(&placed.poles, poles);
+    // K, not from X), so a second eigen-decomposition would give the same list. When the
+    // placement enclosed the eigenvalues instead, its bound pairs every one with its pole.
+    let pole_error = placed
+        .pole_bound
+        .unwrap_or_else(|| matching.max_error(&placed.poles, poles));
     if pole_error.is_nan() || pole_error > POLE_TOLERANCE {
         return Err(ControllerError::Rejected(format!(
             "closed-loop pole error {pole_error:.3e} (relative) exceeds {POLE_TOLERANCE:.0e}"

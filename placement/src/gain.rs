@@ -99,6 +99,12 @@ impl GainWorkspace {
         }
     }
 
+    /// Solves X Y = B, `cols` holding B's columns (n each) overwritten by Y, with the LU of X
+    /// that the last [`GainWorkspace::gain`] left; false if X is singular.
+    pub fn solve_x(&self, cols: &mut [f64]) -> bool {
+        lu::solve(&self.lu, &self.pivots, cols)
+    }
+
     /// κ₂ of X (its first `nb_real` columns real eigenvectors, then pairs) with every
     /// eigenvector scaled to unit norm. A pair's complex columns x̄, x relate to [Re x, Im x] by
     /// the unitary (1/√2)[[1, 1], [−i, i]], so scaling the two real columns by √2/‖x‖ gives the

@@ -8,6 +8,7 @@ use nalgebra::DMatrix;
 use num_complex::Complex64;
 
 mod dense;
+mod enclosure;
 mod gain;
 mod householder;
 mod input;
@@ -47,9 +48,15 @@ pub struct Design {
     pub x: DMatrix<f64>,
     /// κ₂(X): 2-norm condition number of X with each (complex) eigenvector scaled to unit norm.
     pub kappa: f64,
-    /// Eigenvalues of A − B K as computed from the gain: real ones ascending, then each pair
-    /// with its Im < 0 member first (scipy's order; also the order of X's columns for M1, M2b).
+    /// Eigenvalues of A − B K: real ones ascending, then each pair with its Im < 0 member first
+    /// (scipy's order; also the order of X's columns for M1, M2b). Computed from the gain by
+    /// the QR algorithm, or, when `pole_bound` is Some, the centres of discs that enclose them.
     pub poles: Vec<Complex64>,
+    /// Some(e) when `poles` are enclosed rather than computed (M1, M2b: Gershgorin's discs of
+    /// X⁻¹ (A − B K) X, rounding bounded to first order): every eigenvalue of A − B K lies within
+    /// e·|λ| of its requested pole λ (absolute for λ = 0), one per disc, e ≤ 10⁻³. None when
+    /// the discs are wider or overlap (e.g. κ₂(X) ≳ 10⁷), and for M2: `poles` are then computed.
+    pub pole_bound: Option<f64>,
     /// Sweeps of the KNV/Tits–Yang iteration done (0 for M2 and M2b, and for M1 when m = 1 or
     /// m = n, where there is no freedom to optimise).
     pub sweeps: usize,
@@ -66,6 +73,7 @@ impl Design {
             x: DMatrix::zeros(0, 0),
             kappa: f64::NAN,
             poles: Vec::new(),
+            pole_bound: None,
             sweeps: 0,
             converged: false,
         }

@@ -6,6 +6,7 @@ use nalgebra::DMatrix;
 use num_complex::Complex64;
 
 use crate::dense::eigen::eigenvalues_in_place;
+use crate::enclosure::Enclosure;
 use crate::gain::{real_lambda, GainWorkspace};
 use crate::input::{check_finite, check_multiplicity, check_system, OrderedPoles};
 use crate::pole_spaces::{numerical_rank, InputBasis, PoleSpaces};
@@ -58,6 +59,7 @@ pub(crate) struct Buffers {
     spaces: PoleSpaces,
     sweeper: Sweeper,
     pub gain: GainWorkspace,
+    enclosure: Enclosure,
     x: DMatrix<f64>,
     pub closed: DMatrix<f64>,
     pub rank_one: RankOneWorkspace,
@@ -71,6 +73,7 @@ impl Buffers {
             spaces: PoleSpaces::with_size(n, m),
             sweeper: Sweeper::with_size(n, m),
             gain: GainWorkspace::with_size(n),
+            enclosure: Enclosure::with_size(n),
             x: DMatrix::zeros(n, n),
             closed: DMatrix::zeros(n, n),
             rank_one: RankOneWorkspace::with_size(n),
@@ -191,7 +194,16 @@ impl Placer {
         out.kappa = kappa;
         out.sweeps = outcome.sweeps;
         out.converged = outcome.converged;
-        closed_loop_poles(a, b, &mut w.closed, out)
+        checked_closed_loop(a, b, &mut w.closed, out)?;
+        out.pole_bound = w
+            .enclosure
+            .enclose(a, b, &w.closed, &w.gain, &w.ordered, out);
+        if out.pole_bound.is_some() {
+            sort_poles(&mut out.poles);
+            Ok(())
+        } else {
+            computed_poles(&mut w.closed, out)
+        }
     }
 }
 
@@ -239,18 +251,36 @@ fn square_input(
     closed_loop_poles(a, b, &mut DMatrix::zeros(n, n), out)
 }
 
-/// Checks `out.k` and fills in the achieved poles eig(A − B K), `closed` (n × n) as scratch.
+/// Checks `out.k` and fills in the achieved poles eig(A − B K) by the QR algorithm, `closed`
+/// (n × n) as scratch.
 pub(crate) fn closed_loop_poles(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     closed: &mut DMatrix<f64>,
     out: &mut Design,
 ) -> Result<(), PlaceError> {
+    checked_closed_loop(a, b, closed, out)?;
+    computed_poles(closed, out)
+}
+
+/// A − B K into `closed`, once `out.k` is known to be finite.
+fn checked_closed_loop(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    closed: &mut DMatrix<f64>,
+    out: &Design,
+) -> Result<(), PlaceError> {
     if !out.k.iter().all(|v| v.is_finite()) {
         return Err(PlaceError::Numerical("gain is not finite".into()));
     }
     closed_loop(a, b, &out.k, closed);
-    let n = a.nrows();
+    Ok(())
+}
+
+/// `out.poles` = eig(`closed`) by the QR algorithm (`closed` is overwritten).
+fn computed_poles(closed: &mut DMatrix<f64>, out: &mut Design) -> Result<(), PlaceError> {
+    out.pole_bound = None;
+    let n = closed.nrows();
     eigenvalues_in_place(closed.as_mut_slice(), n, &mut out.poles)?;
     sort_poles(&mut out.poles);
     Ok(())

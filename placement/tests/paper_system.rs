@@ -140,6 +140,18 @@ fn reported_poles_are_the_closed_loop_eigenvalues() {
     let d = cold(&a, &b);
     let direct = eigenvalues(&(&a - &b * &d.k)).expect("eigenvalues");
     assert!(max_pole_error(&direct, &d.poles) < 1e-12);
+    // M1 encloses them (κ₂ = 3·10⁴): the bound holds the eigenvalues and is far inside the
+    // controller's 1e-2.
+    let bound = d.pole_bound.expect("M1 poles enclosed");
+    assert!(
+        max_pole_error(&direct, &paper_poles()) <= bound && bound < 1e-3,
+        "{bound}"
+    );
+    // M2b (κ₂ = 3·10⁵) is beyond the enclosure's reach: its poles are computed, from K.
+    let m2b = place_unoptimised(&a, &b, &paper_poles()).expect("M2b");
+    assert_eq!(m2b.pole_bound, None);
+    let direct = eigenvalues(&(&a - &b * &m2b.k)).expect("eigenvalues");
+    assert!(max_pole_error(&direct, &m2b.poles) < 1e-12);
 }
 
 /// A pole repeated rank(B) = 2 times starts X with two equal columns (the same S_j): the sweeps

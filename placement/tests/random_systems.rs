@@ -4,7 +4,9 @@ mod common;
 
 use common::*;
 use nalgebra::{DMatrix, DVector};
-use pole_placement::{max_pole_error, place_rank_one, place_robust, RobustOptions};
+use pole_placement::{
+    eigenvalues, max_pole_error, place_rank_one, place_robust, place_unoptimised, RobustOptions,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -23,6 +25,42 @@ fn robust_design_places_the_poles_of_random_systems() {
         assert!(d.kappa >= 1.0 && d.kappa.is_finite());
         assert!(d.sweeps >= 1 && d.sweeps <= 30);
     }
+}
+
+/// Where a design reports its poles as enclosed, the eigenvalues of A − B K, computed afresh by
+/// the QR algorithm, lie within the bound of the requested poles (the enclosure is sound), and
+/// the enclosure is used on most of these well-conditioned systems (it is not a dead branch).
+#[test]
+fn enclosed_poles_hold_the_closed_loop_eigenvalues_of_random_systems() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut enclosed = 0;
+    for trial in 0..SYSTEMS {
+        let n = rng.random_range(3..=9);
+        let (a, b, poles) = random_problem(&mut rng, n, 2);
+        let designs = [
+            place_robust(&a, &b, &poles, &RobustOptions::default(), None),
+            place_unoptimised(&a, &b, &poles),
+        ];
+        for d in designs {
+            let d = d.unwrap_or_else(|e| panic!("trial {trial}: {e}"));
+            let Some(bound) = d.pole_bound else { continue };
+            enclosed += 1;
+            assert!(bound <= 1e-3, "trial {trial}: bound {bound}");
+            let direct = eigenvalues(&(&a - &b * &d.k)).expect("eigenvalues");
+            let err = max_pole_error(&direct, &poles);
+            assert!(
+                err <= bound,
+                "trial {trial}: error {err:e} beyond the bound {bound:e}"
+            );
+            // The centres are as good as the computed eigenvalues.
+            assert!(max_pole_error(&d.poles, &poles) < 1e-8, "trial {trial}");
+        }
+    }
+    assert!(
+        enclosed > SYSTEMS,
+        "only {enclosed} of {} designs enclosed",
+        2 * SYSTEMS
+    );
 }
 
 /// Spec tolerance on the characteristic polynomial's coefficients.

@@ -1,0 +1,239 @@
+//! The achieved poles of an eigenvector design (M1, M2b) without an eigenvalue computation.
+//!
+//! With R = (A − B K) X − X Λ_r, X⁻¹ (A − B K) X = Λ_r + F, F = X⁻¹ R: similar to A − B K, so
+//! it has the same eigenvalues, and R is rounding only when every x_j lies in its S_j (eq. 20–21).
+//! T, the identity but for (1/√2)[[1, 1], [i, −i]] on each pair block, is unitary and
+//! diagonalises Λ_r, so Λ + G, G = T⁻¹ F T, is similar to A − B K too: the eigenvalues lie in
+//! Gershgorin's discs of centre λ_j + G_jj and radius Σ_{k≠j} |G_jk|, and discs apart from those
+//! of every other pole hold one eigenvalue each (by continuity from F = 0). On the paper's system
+//! the discs are about 10⁻¹² wide, against the 10⁻² of the controller's check; this replaces the
+//! 9 × 9 Francis QR (a sixth of a warm design) by two products and a triangular solve.
+
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+
+use crate::gain::GainWorkspace;
+use crate::input::OrderedPoles;
+use crate::Design;
+
+/// An enclosure looser than this (relative to its pole) is not reported: the poles are then
+/// computed. Ten times below the 10⁻² the controller's acceptance check allows.
+pub(crate) const ENCLOSURE_LIMIT: f64 = 1e-3;
+
+/// Buffers of [`Enclosure::enclose`], reused from design to design.
+pub(crate) struct Enclosure {
+    /// R, then F = X⁻¹ R.
+    f: DMatrix<f64>,
+    /// G = T⁻¹ F T.
+    g: DMatrix<Complex64>,
+    /// λ_j in X's column order: the real poles, then for each pair a + ib (Im > 0), a − ib.
+    requested: Vec<Complex64>,
+    radii: Vec<f64>,
+}
+
+impl Enclosure {
+    pub fn with_size(n: usize) -> Self {
+        Enclosure {
+            f: DMatrix::zeros(n, n),
+            g: DMatrix::zeros(n, n),
+            requested: Vec::with_capacity(n),
+            radii: vec![0.0; n],
+        }
+    }
+
+    /// The discs of the closed loop `closed` = A − B K around the requested poles, for the
+    /// design's K, its eigenvectors X (whose LU `gain` holds) and its κ₂. Some(e), with the disc
+    /// centres written to the design's `poles` (in X's column order), when every disc stands
+    /// apart from those of other poles and every eigenvalue is certified within e·|λ_j| of its
+    /// requested pole (absolute for a pole at 0), e ≤ [`ENCLOSURE_LIMIT`]; None otherwise.
+    ///
+    /// Rounding is bounded to first order in ε, norm-wise (so far above the discs themselves on
+    /// the paper's system): forming A − B K, the product with X and X Λ_r put at most
+    /// γ (2 (‖A‖ + ‖B‖ ‖K‖) ‖X‖ + ‖X‖ ‖Λ_r‖) (Frobenius, γ = (n + m + 2) ε) into R, which X⁻¹
+    /// (‖X⁻¹‖₂ ≤ κ₂ · the largest column scale of κ₂'s normalisation) carries into F; the LU
+    /// solve adds ‖X⁻¹‖ γ n ‖X‖ ‖F‖ (growth taken as ≤ n). A perturbation of F of Frobenius
+    /// norm η moves a centre by ≤ η and widens a radius by ≤ √n η.
+    pub fn enclose(
+        &mut self,
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        closed: &DMatrix<f64>,
+        gain: &GainWorkspace,
+        ordered: &OrderedPoles,
+        design: &mut Design,
+    ) -> Option<f64> {
+        let Design {
+            k, x, kappa, poles, ..
+        } = design;
+        let kappa = *kappa;
+        let n = x.nrows();
+        let nb_real = ordered.real.len();
+        self.requested.clear();
+        self.requested
+            .extend(ordered.real.iter().map(|&p| Complex64::new(p, 0.0)));
+        for p in &ordered.upper {
+            self.requested.extend([*p, p.conj()]);
+        }
+        // R = closed · X − X Λ_r; column by column, since a general gemm's packing costs more
+        // than a 9 × 9 product itself.
+        let c = closed.as_slice();
+        for (f, xc) in self
+            .f
+            .as_mut_slice()
+            .chunks_exact_mut(n)
+            .zip(x.as_slice().chunks_exact(n))
+        {
+            f.fill(0.0);
+            for (a_col, &w) in c.chunks_exact(n).zip(xc) {
+                for (e, &v) in f.iter_mut().zip(a_col) {
+                    *e += v * w;
+                }
+            }
+        }
+        for (j, &p) in ordered.real.iter().enumerate() {
+            for r in 0..n {
+                self.f[(r, j)] -= x[(r, j)] * p;
+            }
+        }
+        for (i, p) in ordered.upper.iter().enumerate() {
+            let c = nb_real + 2 * i;
+            for r in 0..n {
+                let (re, im) = (x[(r, c)], x[(r, c + 1)]);
+                self.f[(r, c)] -= re * p.re - im * p.im;
+                self.f[(r, c + 1)] -= re * p.im + im * p.re;
+            }
+        }
+        let lambda_norm = self
+            .requested
+            .iter()
+            .map(|p| p.norm_sqr())
+            .sum::<f64>()
+            .sqrt();
+        let x_norm = x.norm();
+        let gamma = (n + b.ncols() + 2) as f64 * f64::EPSILON;
+        let residual_rounding =
+            gamma * (2.0 * (a.norm() + b.norm() * k.norm()) * x_norm + x_norm * lambda_norm);
+        if !gain.solve_x(self.f.as_mut_slice()) {
+            return None;
+        }
+        let largest_scale = (0..nb_real)
+            .map(|j| 1.0 / x.column(j).norm())
+            .chain((nb_real..n).step_by(2).map(|c| {
+                std::f64::consts::SQRT_2
+                    / (x.column(c).norm_squared() + x.column(c + 1).norm_squared()).sqrt()
+            }))
+            .fold(0.0, f64::max);
+        let inverse_norm = kappa * largest_scale;
+        let f_norm = self.f.norm();
+        let eta = inverse_norm * (residual_rounding + gamma * n as f64 * x_norm * f_norm)
+            + 4.0 * f64::EPSILON * f_norm;
+        self.transform(nb_real);
+        let widening = ((n as f64).sqrt() + 1.0) * eta;
+        // Moduli bounded by |Re| + |Im| from above and max(|Re|, |Im|) from below: no hypot,
+        // and the discs only widen (by ≤ √2, against the rounding allowance that dominates).
+        let above = |z: Complex64| z.re.abs() + z.im.abs();
+        for (j, (pole, radius)) in poles.iter_mut().zip(&mut self.radii).enumerate() {
+            *pole = self.requested[j] + self.g[(j, j)];
+            let row: f64 = (0..n)
+                .filter(|&c| c != j)
+                .map(|c| above(self.g[(j, c)]))
+                .sum();
+            *radius = row + widening;
+        }
+        let mut worst: f64 = 0.0;
+        for j in 0..n {
+            let want = self.requested[j];
+            let scale = if want.norm() > 0.0 { want.norm() } else { 1.0 };
+            let error = (above(poles[j] - want) + self.radii[j]) / scale;
+            // NaN fails too.
+            if error.partial_cmp(&ENCLOSURE_LIMIT) != Some(std::cmp::Ordering::Less) {
+                return None;
+            }
+            worst = worst.max(error);
+            let apart = (j + 1..n).all(|i| {
+                let gap = poles[i] - poles[j];
+                self.requested[i] == want
+                    || gap.re.abs().max(gap.im.abs()) > self.radii[i] + self.radii[j]
+            });
+            if !apart {
+                return None;
+            }
+        }
+        Some(worst)
+    }
+
+    /// G = T⁻¹ F T: for a pair in columns (c, c + 1), rows c, c + 1 become (F_c − i F_{c+1})/√2
+    /// and (F_c + i F_{c+1})/√2, columns c, c + 1 become (F_c + i F_{c+1})/√2 and
+    /// (F_c − i F_{c+1})/√2.
+    fn transform(&mut self, nb_real: usize) {
+        let n = self.f.nrows();
+        self.g
+            .zip_apply(&self.f, |g, f| *g = Complex64::new(f, 0.0));
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        let i = Complex64::i();
+        for c in (nb_real..n).step_by(2) {
+            for col in 0..n {
+                let (p, q) = (self.g[(c, col)], self.g[(c + 1, col)]);
+                self.g[(c, col)] = (p - i * q) * s;
+                self.g[(c + 1, col)] = (p + i * q) * s;
+            }
+            for row in 0..n {
+                let (p, q) = (self.g[(row, c)], self.g[(row, c + 1)]);
+                self.g[(row, c)] = (p + i * q) * s;
+                self.g[(row, c + 1)] = (p - i * q) * s;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robust::{closed_loop, Placer};
+    use crate::spectrum::{eigenvalues, max_pole_error};
+    use crate::RobustOptions;
+
+    /// Moves one entry of a placed gain: the moved eigenvalues stay inside the enclosure while
+    /// the move is small, and a move the discs cannot hold gives no enclosure at all.
+    #[test]
+    fn a_gain_moved_off_its_design_is_enclosed_soundly_or_not_at_all() {
+        let n = 5;
+        let a = DMatrix::from_fn(n, n, |r, c| ((r * r * 3 + c * 7 + r * c + 1) as f64).sin());
+        let b = DMatrix::from_fn(n, 2, |r, c| ((r * r + c * 5 + r * c + 2) as f64).cos());
+        let c = |re, im| Complex64::new(re, im);
+        let poles = [
+            c(-1.0, 0.0),
+            c(-2.0, 0.0),
+            c(-3.0, 0.0),
+            c(-1.0, 1.0),
+            c(-1.0, -1.0),
+        ];
+        let mut placer = Placer::default();
+        let mut d = Design::empty();
+        placer
+            .robust(&a, &b, &poles, &RobustOptions::default(), None, &mut d)
+            .expect("design");
+        assert!(d.pole_bound.is_some());
+        let w = placer.buffers(n, 2);
+        let mut enclosure = Enclosure::with_size(n);
+        let mut closed = DMatrix::zeros(n, n);
+        for (relative_move, held) in [(0.0, true), (1e-6, true), (1e-2, false)] {
+            let mut moved_design = d.clone();
+            moved_design.k[(0, 0)] += relative_move * d.k.norm();
+            closed_loop(&a, &b, &moved_design.k, &mut closed);
+            let bound = enclosure.enclose(&a, &b, &closed, &w.gain, &w.ordered, &mut moved_design);
+            let moved = max_pole_error(&eigenvalues(&closed).expect("eigenvalues"), &poles);
+            assert_eq!(
+                bound.is_some(),
+                held,
+                "move {relative_move}: {bound:?}, error {moved}"
+            );
+            if let Some(bound) = bound {
+                assert!(
+                    moved <= bound,
+                    "move {relative_move}: {moved} beyond {bound}"
+                );
+            }
+        }
+    }
+}
