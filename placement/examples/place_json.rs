@@ -2,8 +2,10 @@
 //! Used by the scipy cross-check (tests/python/test_placement_scipy.py).
 //!
 //! In:  {"a": [[..]], "b": [[..]], "poles": [[re, im], ..], "method": "robust" | "unoptimised" |
-//!       "rank_one", "k0": [[..]]?, "q": [..]?, "maxiter": 30?}
-//! Out: {"k": [[..]], "kappa": f, "poles": [[re, im], ..], "sweeps": n, "converged": b}
+//!       "rank_one", "k0": [[..]]?, "q": [..]?, "maxiter": 30?, "warm": [[..]]?}
+//! Out: {"k": [[..]], "x": [[..]], "kappa": f, "poles": [[re, im], ..], "sweeps": n,
+//!       "converged": b}
+//! `warm` is the X of an earlier robust design (its "x"), as in the on-line redesign.
 
 use std::io::Read;
 use std::process::ExitCode;
@@ -32,11 +34,13 @@ struct Problem {
     k0: Option<Vec<Vec<f64>>>,
     q: Option<Vec<f64>>,
     maxiter: Option<usize>,
+    warm: Option<Vec<Vec<f64>>>,
 }
 
 #[derive(Serialize)]
 struct Answer {
     k: Vec<Vec<f64>>,
+    x: Vec<Vec<f64>>,
     kappa: f64,
     poles: Vec<[f64; 2]>,
     sweeps: usize,
@@ -70,7 +74,8 @@ fn solve(p: &Problem) -> Result<Design, String> {
                 maxiter: p.maxiter.unwrap_or(RobustOptions::default().maxiter),
                 ..RobustOptions::default()
             };
-            place_robust(&a, &b, &poles, &opts, None).map_err(err)
+            let warm = p.warm.as_deref().map(|w| matrix(w, "warm")).transpose()?;
+            place_robust(&a, &b, &poles, &opts, warm.as_ref()).map_err(err)
         }
         Method::Unoptimised => place_unoptimised(&a, &b, &poles).map_err(err),
         Method::RankOne => {
@@ -92,6 +97,7 @@ fn main() -> ExitCode {
         Ok(d) => {
             let answer = Answer {
                 k: rows(&d.k),
+                x: rows(&d.x),
                 kappa: d.kappa,
                 poles: d.poles.iter().map(|p| [p.re, p.im]).collect(),
                 sweeps: d.sweeps,
