@@ -29,30 +29,32 @@ pub(crate) fn real_lambda(poles: &OrderedPoles) -> DMatrix<f64> {
 
 /// Buffers of eq. (22) and κ₂, reused from design to design.
 pub(crate) struct GainWorkspace {
-    /// X Λ, then (X Λ X⁻¹)ᵀ.
-    closed_t: DMatrix<f64>,
-    /// LU of X, then X with unit columns.
+    /// U0ᵀ X (m × n).
+    u0_x: DMatrix<f64>,
+    /// (U0ᵀ X Λ)ᵀ, then (U0ᵀ X Λ X⁻¹)ᵀ (n × m).
+    placed_t: DMatrix<f64>,
+    /// LU of X, or X with unit columns while κ₂ is computed.
     lu: DMatrix<f64>,
     pivots: Vec<usize>,
-    /// A − X Λ X⁻¹.
-    rest: DMatrix<f64>,
     singular: Vec<f64>,
 }
 
 impl GainWorkspace {
-    pub fn with_size(n: usize) -> Self {
+    pub fn with_size(n: usize, m: usize) -> Self {
         GainWorkspace {
-            closed_t: DMatrix::zeros(n, n),
+            u0_x: DMatrix::zeros(m, n),
+            placed_t: DMatrix::zeros(n, m),
             lu: DMatrix::zeros(n, n),
             pivots: vec![0; n],
-            rest: DMatrix::zeros(n, n),
             singular: vec![0.0; n],
         }
     }
 
     /// Eq. (22): K = Z⁻¹ U0ᵀ (A − X Λ X⁻¹), so that (A − B K) X = X Λ (eq. 20) whenever every
     /// column of X lies in its space S_j (eq. 21). Λ is the real block-diagonal form of
-    /// [`real_lambda`], applied without forming it. `k` is m × n.
+    /// [`real_lambda`], applied without forming it, and U0ᵀ is applied first, so that the solve
+    /// with X has m right-hand sides, not n. `k` is m × n; the LU of X is kept (see
+    /// [`GainWorkspace::solve_x`]).
     pub fn gain(
         &mut self,
         a: &DMatrix<f64>,
@@ -62,33 +64,34 @@ impl GainWorkspace {
         k: &mut DMatrix<f64>,
     ) -> Result<(), PlaceError> {
         let singular = || PlaceError::Numerical("eigenvector matrix X is singular".into());
-        let n = x.nrows();
-        // (X Λ)ᵀ, row by row.
+        let m = k.nrows();
+        basis.u0.tr_mul_to(x, &mut self.u0_x);
+        // (U0ᵀ X Λ)ᵀ, row by row.
         for (j, &p) in poles.real.iter().enumerate() {
-            for r in 0..n {
-                self.closed_t[(j, r)] = x[(r, j)] * p;
+            for i in 0..m {
+                self.placed_t[(j, i)] = self.u0_x[(i, j)] * p;
             }
         }
-        for (i, p) in poles.upper.iter().enumerate() {
-            let c = poles.real.len() + 2 * i;
-            for r in 0..n {
-                let (re, im) = (x[(r, c)], x[(r, c + 1)]);
-                self.closed_t[(c, r)] = re * p.re - im * p.im;
-                self.closed_t[(c + 1, r)] = re * p.im + im * p.re;
+        for (pair, p) in poles.upper.iter().enumerate() {
+            let c = poles.real.len() + 2 * pair;
+            for i in 0..m {
+                let (re, im) = (self.u0_x[(i, c)], self.u0_x[(i, c + 1)]);
+                self.placed_t[(c, i)] = re * p.re - im * p.im;
+                self.placed_t[(c + 1, i)] = re * p.im + im * p.re;
             }
         }
-        // X Λ X⁻¹ = (X⁻ᵀ (X Λ)ᵀ)ᵀ, by one LU of X.
+        // U0ᵀ X Λ X⁻¹ = (X⁻ᵀ (U0ᵀ X Λ)ᵀ)ᵀ, by one LU of X.
         self.lu.copy_from(x);
         lu::factor(&mut self.lu, &mut self.pivots);
-        if !lu::solve_transposed(&self.lu, &self.pivots, self.closed_t.as_mut_slice()) {
+        if !lu::solve_transposed(&self.lu, &self.pivots, self.placed_t.as_mut_slice()) {
             return Err(singular());
         }
-        for c in 0..n {
-            for r in 0..n {
-                self.rest[(r, c)] = a[(r, c)] - self.closed_t[(c, r)];
+        basis.u0.tr_mul_to(a, k);
+        for (c, mut col) in k.column_iter_mut().enumerate() {
+            for (i, e) in col.iter_mut().enumerate() {
+                *e -= self.placed_t[(c, i)];
             }
         }
-        basis.u0.tr_mul_to(&self.rest, k);
         if !basis.z.solve_upper_triangular_mut(k) {
             return Err(PlaceError::Numerical("Z is singular".into()));
         }

@@ -20,6 +20,10 @@ pub(crate) struct InputBasis {
     tau: Vec<f64>,
     u: DMatrix<f64>,
     singular: Vec<f64>,
+    /// The B of the factors held (when `held`): the on-line redesign's B is the same every
+    /// time, so its factors are kept.
+    source: DMatrix<f64>,
+    held: bool,
 }
 
 impl InputBasis {
@@ -32,11 +36,24 @@ impl InputBasis {
             tau: Vec::with_capacity(m),
             u: DMatrix::zeros(n, n),
             singular: vec![0.0; m],
+            source: DMatrix::zeros(n, m),
+            held: false,
         }
     }
 
     /// Factors B (n × m, as sized) and requires full column rank (numpy's `matrix_rank` rule).
     pub fn factor(&mut self, b: &DMatrix<f64>) -> Result<(), PlaceError> {
+        // Bit for bit: the reflectors' signs follow the sign of a zero.
+        let same = || {
+            self.source
+                .iter()
+                .zip(b.iter())
+                .all(|(s, v)| s.to_bits() == v.to_bits())
+        };
+        if self.held && same() {
+            return Ok(());
+        }
+        self.held = false;
         let (n, m) = b.shape();
         self.factored.copy_from(b);
         singular_values_in_place(self.factored.as_mut_slice(), n, m, &mut self.singular)?;
@@ -58,6 +75,8 @@ impl InputBasis {
                 self.z[(r, c)] = self.factored[(r, c)];
             }
         }
+        self.source.copy_from(b);
+        self.held = true;
         Ok(())
     }
 }

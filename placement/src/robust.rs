@@ -72,7 +72,7 @@ impl Buffers {
             basis: InputBasis::with_size(n, m),
             spaces: PoleSpaces::with_size(n, m),
             sweeper: Sweeper::with_size(n, m),
-            gain: GainWorkspace::with_size(n),
+            gain: GainWorkspace::with_size(n, m),
             enclosure: Enclosure::with_size(n),
             x: DMatrix::zeros(n, n),
             closed: DMatrix::zeros(n, n),

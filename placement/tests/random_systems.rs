@@ -5,7 +5,8 @@ mod common;
 use common::*;
 use nalgebra::{DMatrix, DVector};
 use pole_placement::{
-    eigenvalues, max_pole_error, place_rank_one, place_robust, place_unoptimised, RobustOptions,
+    eigenvalues, max_pole_error, place_rank_one, place_robust, place_unoptimised, Design, Placer,
+    RobustOptions,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -24,6 +25,37 @@ fn robust_design_places_the_poles_of_random_systems() {
         assert!(err < 1e-8, "trial {trial} (n = {n}): pole error {err}");
         assert!(d.kappa >= 1.0 && d.kappa.is_finite());
         assert!(d.sweeps >= 1 && d.sweeps <= 30);
+    }
+}
+
+/// A reused Placer keeps buffers and the factors of the last B: designs in it, on systems that
+/// change B, keep it, and come back to an earlier one, equal fresh designs bit for bit.
+#[test]
+fn a_reused_placer_designs_as_a_fresh_one() {
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let n = 7;
+    let problems: Vec<_> = (0..4).map(|_| random_problem(&mut rng, n, 2)).collect();
+    let mut placer = Placer::with_size(n, 2);
+    let mut reused = Design::with_size(n, 2);
+    // B changes, stays (A changes), returns.
+    let sequence = [(0, 0), (1, 1), (1, 2), (3, 3), (0, 0)];
+    for (step, &(ab, poles)) in sequence.iter().enumerate() {
+        let (a, _, _) = &problems[poles];
+        let (_, b, p) = &problems[ab];
+        let fresh = place_robust(a, b, p, &RobustOptions::default(), None).expect("fresh");
+        placer
+            .robust(a, b, p, &RobustOptions::default(), None, &mut reused)
+            .expect("reused");
+        let same = |x: &DMatrix<f64>, y: &DMatrix<f64>| {
+            x.iter()
+                .zip(y.iter())
+                .all(|(u, v)| u.to_bits() == v.to_bits())
+        };
+        assert!(
+            same(&fresh.k, &reused.k) && same(&fresh.x, &reused.x),
+            "step {step}"
+        );
+        assert_eq!(fresh.kappa.to_bits(), reused.kappa.to_bits(), "step {step}");
     }
 }
 
