@@ -15,8 +15,14 @@ impl<T: ComplexField<RealField = f64> + Copy> Scalar for T {}
 /// H_i = I − τ_i v vᴴ, so that a = H_0 H_1 ⋯ H_{k−1} R with k = min(m, n).
 pub(crate) fn factor<T: Scalar>(a: &mut DMatrix<T>, tau: &mut Vec<T>) {
     let (m, n) = a.shape();
+    factor_sized(a.as_mut_slice(), m, n, tau);
+}
+
+/// [`factor`] of the column-major m × n `data`; inlined, so that a caller passing constant
+/// sizes gets loops of known length.
+#[inline(always)]
+pub(crate) fn factor_sized<T: Scalar>(data: &mut [T], m: usize, n: usize, tau: &mut Vec<T>) {
     tau.clear();
-    let data = a.as_mut_slice();
     for i in 0..m.min(n) {
         let (head, rest) = data.split_at_mut((i + 1) * m);
         let v = &mut head[i * m + i..];
@@ -34,6 +40,7 @@ pub(crate) fn factor<T: Scalar>(a: &mut DMatrix<T>, tau: &mut Vec<T>) {
 /// a time: the two dot products are independent dependency chains, so interleaving them hides
 /// the floating-point add latency that bounds one short dot product. Each column's arithmetic
 /// is the same as alone, so the result is bit-identical.
+#[inline(always)]
 pub(crate) fn reflect_columns<T: Scalar>(
     tail: &[T],
     tau: T,
@@ -52,6 +59,7 @@ pub(crate) fn reflect_columns<T: Scalar>(
 }
 
 /// [`reflect`] on two vectors at once.
+#[inline(always)]
 fn reflect_pair<T: Scalar>(tail: &[T], tau: T, x: &mut [T], y: &mut [T]) {
     let mut sx = x[0];
     let mut sy = y[0];
@@ -70,6 +78,7 @@ fn reflect_pair<T: Scalar>(tail: &[T], tau: T, x: &mut [T], y: &mut [T]) {
 }
 
 /// x ← (I − τ v vᴴ) x with v = [1; tail].
+#[inline(always)]
 fn reflect<T: Scalar>(tail: &[T], tau: T, x: &mut [T]) {
     let (x0, xs) = x.split_at_mut(1);
     let mut s = x0[0];
@@ -85,6 +94,7 @@ fn reflect<T: Scalar>(tail: &[T], tau: T, x: &mut [T]) {
 
 /// xLARFG on x = [α; tail]: maps it to [β; 0] with β real, β = −sign(Re α)·‖x‖, leaving the
 /// reflector's tail in x[1..]; returns τ (0 when x is already [real; 0]).
+#[inline(always)]
 pub(crate) fn reflector<T: Scalar>(x: &mut [T]) -> T {
     let alpha = x[0];
     let tail_sq: f64 = x[1..].iter().map(|e| e.modulus_squared()).sum();
@@ -121,19 +131,33 @@ pub(crate) fn q_columns<T: Scalar>(
     first: usize,
     out: &mut DMatrix<T>,
 ) {
-    let m = factored.nrows();
+    q_columns_sized(factored.as_slice(), factored.nrows(), tau, first, out);
+}
+
+/// [`q_columns`] of a factored column-major `f` with m rows; inlined like [`factor_sized`].
+#[inline(always)]
+pub(crate) fn q_columns_sized<T: Scalar>(
+    f: &[T],
+    m: usize,
+    tau: &[T],
+    first: usize,
+    out: &mut DMatrix<T>,
+) {
     out.fill(T::zero());
     for c in 0..m - first {
         out[(first + c, c)] = T::one();
     }
-    apply_q(factored, tau, out.as_mut_slice());
+    apply_q_sized(f, m, tau, out.as_mut_slice());
 }
 
 /// Each column (length m) of `cols` ← Q · column, Q = H_0 ⋯ H_{k−1} of a [`factor`]ed matrix
 /// (or of reflectors stored the same way), from the last reflector back.
 pub(crate) fn apply_q<T: Scalar>(factored: &DMatrix<T>, tau: &[T], cols: &mut [T]) {
-    let m = factored.nrows();
-    let f = factored.as_slice();
+    apply_q_sized(factored.as_slice(), factored.nrows(), tau, cols);
+}
+
+#[inline(always)]
+fn apply_q_sized<T: Scalar>(f: &[T], m: usize, tau: &[T], cols: &mut [T]) {
     for (i, &t) in tau.iter().enumerate().rev() {
         if t == T::zero() {
             continue;

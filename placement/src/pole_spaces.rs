@@ -5,7 +5,8 @@ use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
 use crate::dense::singular::singular_values_in_place;
-use crate::householder::{factor, q_columns, Scalar};
+use crate::dense::{SPECIALISED_INPUTS, SPECIALISED_STATES};
+use crate::householder::{factor, factor_sized, q_columns, q_columns_sized, Scalar};
 use crate::input::OrderedPoles;
 use crate::spectrum::singular_values;
 use crate::PlaceError;
@@ -207,13 +208,34 @@ fn kernel<T: Scalar>(
     out: &mut DMatrix<T>,
     pole: Complex64,
 ) -> Result<(), PlaceError> {
-    let (n, cols) = p.shape();
-    factor(p, tau);
-    let largest = (0..cols).map(|i| p[(i, i)].modulus()).fold(0.0, f64::max);
+    // The controller's 9 × 7: with the sizes constants the short loops unroll (the same code,
+    // compiled twice).
+    const N: usize = SPECIALISED_STATES;
+    const COLS: usize = SPECIALISED_STATES - SPECIALISED_INPUTS;
+    match p.shape() {
+        (N, COLS) => kernel_sized(p, N, COLS, tau, out, pole),
+        (n, cols) => kernel_sized(p, n, cols, tau, out, pole),
+    }
+}
+
+#[inline(always)]
+fn kernel_sized<T: Scalar>(
+    p: &mut DMatrix<T>,
+    n: usize,
+    cols: usize,
+    tau: &mut Vec<T>,
+    out: &mut DMatrix<T>,
+    pole: Complex64,
+) -> Result<(), PlaceError> {
+    let data = p.as_mut_slice();
+    factor_sized(data, n, cols, tau);
+    let largest = (0..cols)
+        .map(|i| data[i * n + i].modulus())
+        .fold(0.0, f64::max);
     let tol = largest * n as f64 * f64::EPSILON;
-    if (0..cols).any(|i| p[(i, i)].modulus() <= tol) {
+    if (0..cols).any(|i| data[i * n + i].modulus() <= tol) {
         return Err(PlaceError::Uncontrollable(pole));
     }
-    q_columns(p, tau, cols, out);
+    q_columns_sized(data, n, tau, cols, out);
     Ok(())
 }
