@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::dense::lu;
-use crate::dense::singular::singular_values_in_place;
+use crate::dense::singular::{singular_values_from, singular_values_in_place};
 use crate::input::OrderedPoles;
 use crate::pole_spaces::InputBasis;
 use crate::PlaceError;
@@ -37,6 +37,10 @@ pub(crate) struct GainWorkspace {
     lu: DMatrix<f64>,
     pivots: Vec<usize>,
     singular: Vec<f64>,
+    /// The right singular vectors of the last warm design's X (I when there was none since
+    /// the last cold one), where the next warm design's Jacobi sweeps start.
+    v: DMatrix<f64>,
+    rotated: DMatrix<f64>,
 }
 
 impl GainWorkspace {
@@ -47,6 +51,8 @@ impl GainWorkspace {
             lu: DMatrix::zeros(n, n),
             pivots: vec![0; n],
             singular: vec![0.0; n],
+            v: DMatrix::identity(n, n),
+            rotated: DMatrix::zeros(n, n),
         }
     }
 
@@ -111,34 +117,46 @@ impl GainWorkspace {
     /// κ₂ of X (its first `nb_real` columns real eigenvectors, then pairs) with every
     /// eigenvector scaled to unit norm. A pair's complex columns x̄, x relate to [Re x, Im x] by
     /// the unitary (1/√2)[[1, 1], [−i, i]], so scaling the two real columns by √2/‖x‖ gives the
-    /// complex matrix's singular values. +∞ for a singular X.
-    pub fn kappa(&mut self, x: &DMatrix<f64>, nb_real: usize) -> Result<f64, PlaceError> {
-        self.lu.copy_from(x);
-        kappa_in(&mut self.lu, nb_real, &mut self.singular)
+    /// complex matrix's singular values. +∞ for a singular X. `warm`: X is near the last warm
+    /// one measured, whose right singular vectors then start the Jacobi sweeps (a warm
+    /// redesign's one sweep moves X little, so one sweep of small rotations converges);
+    /// otherwise QR-preconditioned Jacobi, which depends on nothing measured before.
+    pub fn kappa(
+        &mut self,
+        x: &DMatrix<f64>,
+        nb_real: usize,
+        warm: bool,
+    ) -> Result<f64, PlaceError> {
+        let n = x.ncols();
+        let xn = &mut self.lu;
+        xn.copy_from(x);
+        for j in 0..nb_real {
+            let norm = xn.column(j).norm();
+            xn.column_mut(j).unscale_mut(norm);
+        }
+        for c in (nb_real..n).step_by(2) {
+            let norm = (xn.column(c).norm_squared() + xn.column(c + 1).norm_squared()).sqrt();
+            let scale = std::f64::consts::SQRT_2 / norm;
+            xn.column_mut(c).scale_mut(scale);
+            xn.column_mut(c + 1).scale_mut(scale);
+        }
+        if !xn.iter().all(|v| v.is_finite()) {
+            return Ok(f64::INFINITY);
+        }
+        let singular = &mut self.singular;
+        if warm {
+            singular_values_from(
+                xn.as_mut_slice(),
+                n,
+                self.v.as_mut_slice(),
+                self.rotated.as_mut_slice(),
+                singular,
+            )?;
+        } else {
+            self.v.fill_with_identity();
+            singular_values_in_place(xn.as_mut_slice(), n, n, singular)?;
+        }
+        let (max, min) = (singular[0], singular[n - 1]);
+        Ok(if min > 0.0 { max / min } else { f64::INFINITY })
     }
-}
-
-/// [`GainWorkspace::kappa`] of `xn` (overwritten), with `singular` (n) as scratch.
-fn kappa_in(
-    xn: &mut DMatrix<f64>,
-    nb_real: usize,
-    singular: &mut [f64],
-) -> Result<f64, PlaceError> {
-    let n = xn.ncols();
-    for j in 0..nb_real {
-        let norm = xn.column(j).norm();
-        xn.column_mut(j).unscale_mut(norm);
-    }
-    for c in (nb_real..n).step_by(2) {
-        let norm = (xn.column(c).norm_squared() + xn.column(c + 1).norm_squared()).sqrt();
-        let scale = std::f64::consts::SQRT_2 / norm;
-        xn.column_mut(c).scale_mut(scale);
-        xn.column_mut(c + 1).scale_mut(scale);
-    }
-    if !xn.iter().all(|v| v.is_finite()) {
-        return Ok(f64::INFINITY);
-    }
-    singular_values_in_place(xn.as_mut_slice(), n, n, singular)?;
-    let (max, min) = (singular[0], singular[n - 1]);
-    Ok(if min > 0.0 { max / min } else { f64::INFINITY })
 }

@@ -126,7 +126,7 @@ impl Placer {
             }
             check_finite(w, "warm X")?;
         }
-        self.design(a, b, poles, out, |spaces, sweeper, x| {
+        self.design(a, b, poles, warm.is_some(), out, |spaces, sweeper, x| {
             if let Some(w) = warm {
                 x.copy_from(w);
             }
@@ -142,7 +142,7 @@ impl Placer {
         poles: &[Complex64],
         out: &mut Design,
     ) -> Result<(), PlaceError> {
-        self.design(a, b, poles, out, |_, _, _| {
+        self.design(a, b, poles, false, out, |_, _, _| {
             Ok(Outcome {
                 sweeps: 0,
                 converged: false,
@@ -150,12 +150,13 @@ impl Placer {
         })
     }
 
-    /// The common frame: checks, spaces S_j, initial X, `improve` (the sweeps, or nothing), gain.
+    /// The common frame (`warm`: X starts from a nearby design's): checks, spaces S_j, initial X, `improve` (the sweeps, or nothing), gain.
     fn design(
         &mut self,
         a: &DMatrix<f64>,
         b: &DMatrix<f64>,
         poles: &[Complex64],
+        warm: bool,
         out: &mut Design,
         improve: impl FnOnce(
             &PoleSpaces,
@@ -183,7 +184,7 @@ impl Placer {
                 converged: true,
             }
         };
-        let kappa = w.gain.kappa(&w.x, w.ordered.real.len())?;
+        let kappa = w.gain.kappa(&w.x, w.ordered.real.len(), warm)?;
         if kappa * n as f64 * f64::EPSILON >= 1.0 {
             // Every x_j ⟂ a left eigenvector w with wᵀB = 0 (eq. 21): singular X flags such a mode.
             return Err(uncontrollable_mode(a, b)?

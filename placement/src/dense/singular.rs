@@ -2,7 +2,9 @@
 //! pairs until all columns are mutually orthogonal; the singular values are then the column
 //! norms. A column-pivoted Householder QR first (Drmač–Veselić preconditioning) lets Jacobi work
 //! on Rᵀ, whose columns are closer to orthogonal: on random 9×9, 5.8 sweeps and 142 rotations
-//! instead of 7.1 and 185.
+//! instead of 7.1 and 185. [`singular_values_from`] starts instead from a guess of the right
+//! singular vectors, those of the previous redesign's X, and then converges in about one sweep
+//! of small rotations.
 //!
 //! Accuracy (Demmel–Veselić): with A = B D, D the diagonal of column norms, each singular value
 //! has relative error O(ε·κ₂(B)), not merely O(ε)·σ_max as from bidiagonal QR, whatever the
@@ -61,12 +63,102 @@ pub(crate) fn singular_values_in_place(
     Ok(())
 }
 
+/// Singular values of the square n × n column-major `a` (destroyed), descending in out[..n], by
+/// one-sided Jacobi on A V, where `v` (n × n, column-major) holds a guess of A's right singular
+/// vectors and is left holding the converged ones. From the V of a nearby matrix (the previous
+/// redesign's X) the columns of A V are nearly orthogonal and one sweep of small rotations
+/// converges; from V = I this is plain one-sided Jacobi. V is re-orthonormalised first, so
+/// that its rounding does not build up from call to call; `rotated` (n × n) is scratch.
+/// Accuracy as [`singular_values_in_place`] (without its QR, which saves sweeps only).
+pub(crate) fn singular_values_from(
+    a: &mut [f64],
+    n: usize,
+    v: &mut [f64],
+    rotated: &mut [f64],
+    out: &mut [f64],
+) -> Result<(), PlaceError> {
+    let nn = n * n;
+    if n == 0 || a.len() < nn || v.len() < nn || rotated.len() < nn || out.len() < n {
+        return Err(PlaceError::Shape(format!(
+            "singular values of a {n}x{n} matrix from {} entries, {} of V, into {} outputs",
+            a.len(),
+            v.len(),
+            out.len()
+        )));
+    }
+    let (a, v, rotated, out) = (
+        &mut a[..nn],
+        &mut v[..nn],
+        &mut rotated[..nn],
+        &mut out[..n],
+    );
+    if a.iter().chain(v.iter()).any(|x| !x.is_finite()) {
+        return Err(PlaceError::NonFinite("matrix"));
+    }
+    let Some(exponent) = scale_to_unit(a) else {
+        out.fill(0.0);
+        return Ok(());
+    };
+    const N: usize = SPECIALISED_STATES;
+    if n == N {
+        solve_from(a, N, v, rotated, out)?;
+    } else {
+        solve_from(a, n, v, rotated, out)?;
+    }
+    for s in out.iter_mut() {
+        *s = mul_pow2(*s, -exponent);
+    }
+    sort_descending(out);
+    Ok(())
+}
+
+/// [`singular_values_from`] on the scaled, checked matrix, unsorted.
+#[inline(always)]
+fn solve_from(
+    a: &[f64],
+    n: usize,
+    v: &mut [f64],
+    rotated: &mut [f64],
+    out: &mut [f64],
+) -> Result<(), PlaceError> {
+    orthonormalise(v, n);
+    // A V, column by column.
+    for (col, vc) in rotated.chunks_exact_mut(n).zip(v.chunks_exact(n)) {
+        col.fill(0.0);
+        for (a_col, &w) in a.chunks_exact(n).zip(vc) {
+            for (e, &x) in col.iter_mut().zip(a_col) {
+                *e += x * w;
+            }
+        }
+    }
+    jacobi(rotated, n, out, v)?;
+    for (s, col) in out.iter_mut().zip(rotated.chunks_exact(n)) {
+        *s = dot(col, col).sqrt();
+    }
+    Ok(())
+}
+
+/// Modified Gram–Schmidt on the n columns (length n) of `v`, in place.
+#[inline(always)]
+fn orthonormalise(v: &mut [f64], n: usize) {
+    for j in 0..n {
+        let (done, rest) = v.split_at_mut(j * n);
+        let col = &mut rest[..n];
+        for basis in done.chunks_exact(n) {
+            let d = dot(basis, col);
+            col.iter_mut().zip(basis).for_each(|(c, b)| *c -= d * b);
+        }
+        let inv = 1.0 / sum_squares(col).sqrt();
+        col.iter_mut().for_each(|c| *c *= inv);
+    }
+}
+
 /// The singular values of the scaled, checked matrix into `out`, unsorted.
 #[inline(always)]
 fn solve(a: &mut [f64], rows: usize, cols: usize, out: &mut [f64]) -> Result<(), PlaceError> {
     triangularise(a, rows, cols);
     let a = transpose_triangle(a, rows, cols);
-    orthogonalise_columns(a, cols, out)?;
+    jacobi(a, cols, out, &mut [])?;
     for (s, col) in out.iter_mut().zip(a.chunks_exact(cols)) {
         *s = dot(col, col).sqrt();
     }
@@ -131,9 +223,15 @@ fn sum_squares(x: &[f64]) -> f64 {
 }
 
 /// Jacobi sweeps until no pair of columns is measurably non-orthogonal. `norms` holds the
-/// squared column norms, refreshed every sweep and updated cheaply after each rotation.
+/// squared column norms, refreshed every sweep and updated cheaply after each rotation. Every
+/// rotation is applied to the columns of `companion` as well (V, when it is wanted; or empty).
 #[inline(always)]
-fn orthogonalise_columns(a: &mut [f64], rows: usize, norms: &mut [f64]) -> Result<(), PlaceError> {
+fn jacobi(
+    a: &mut [f64],
+    rows: usize,
+    norms: &mut [f64],
+    companion: &mut [f64],
+) -> Result<(), PlaceError> {
     // Rounding leaves |cos ∠(a_p, a_q)| of order √rows·ε after exact orthogonality; a little
     // above that is the point where a further rotation changes nothing.
     let tol = f64::EPSILON * rows as f64;
@@ -141,7 +239,7 @@ fn orthogonalise_columns(a: &mut [f64], rows: usize, norms: &mut [f64]) -> Resul
         for (s, col) in norms.iter_mut().zip(a.chunks_exact(rows)) {
             *s = dot(col, col);
         }
-        if !sweep(a, rows, norms, tol) {
+        if !sweep(a, rows, norms, tol, companion) {
             return Ok(());
         }
     }
@@ -152,19 +250,38 @@ fn orthogonalise_columns(a: &mut [f64], rows: usize, norms: &mut [f64]) -> Resul
 
 /// One sweep over all column pairs (column-cyclic order), true if anything was rotated.
 #[inline(always)]
-fn sweep(a: &mut [f64], rows: usize, norms: &mut [f64], tol: f64) -> bool {
+fn sweep(a: &mut [f64], rows: usize, norms: &mut [f64], tol: f64, companion: &mut [f64]) -> bool {
     let mut rotated = false;
-    for q in 1..norms.len() {
+    let n = norms.len();
+    for q in 1..n {
         let (head, tail) = a.split_at_mut(q * rows);
         let aq = &mut tail[..rows];
         for (p, ap) in head.chunks_exact_mut(rows).enumerate() {
-            rotated |= rotate_pair(ap, aq, norms, p, q, tol);
+            let Some((c, s)) = rotate_pair(ap, aq, norms, p, q, tol) else {
+                continue;
+            };
+            rotated = true;
+            if !companion.is_empty() {
+                let (vh, vt) = companion.split_at_mut(q * n);
+                rotate(&mut vh[p * n..(p + 1) * n], &mut vt[..n], c, s);
+            }
         }
     }
     rotated
 }
 
-/// Rotates columns p and q to orthogonality if their cosine exceeds `tol`; true if it did.
+/// [x, y] ← [c x − s y, s x + c y].
+#[inline(always)]
+fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
+    for (x, y) in x.iter_mut().zip(y.iter_mut()) {
+        let (xp, yq) = (*x, *y);
+        *x = c * xp - s * yq;
+        *y = s * xp + c * yq;
+    }
+}
+
+/// Rotates columns p and q to orthogonality if their cosine exceeds `tol`; the rotation
+/// (cos, sin) if it did.
 #[inline(always)]
 fn rotate_pair(
     ap: &mut [f64],
@@ -173,21 +290,17 @@ fn rotate_pair(
     p: usize,
     q: usize,
     tol: f64,
-) -> bool {
+) -> Option<(f64, f64)> {
     let (alpha, beta) = (norms[p], norms[q]);
     if alpha == 0.0 || beta == 0.0 {
-        return false;
+        return None;
     }
     let gamma = dot(ap, aq);
     if negligible(gamma, alpha, beta, tol) {
-        return false;
+        return None;
     }
     let (c, s) = rotation(alpha, beta, gamma);
-    for (x, y) in ap.iter_mut().zip(aq.iter_mut()) {
-        let (xp, yq) = (*x, *y);
-        *x = c * xp - s * yq;
-        *y = s * xp + c * yq;
-    }
+    rotate(ap, aq, c, s);
     // The rotated Gram diagonal, exact in exact arithmetic and free of divisions; where it
     // cancels (a column shrinking by more than a quarter) the norm is recomputed, as the
     // threshold test relies on it.
@@ -207,7 +320,7 @@ fn rotate_pair(
     } else {
         dot(aq, aq)
     };
-    true
+    Some((c, s))
 }
 
 /// |cos ∠(a_p, a_q)| ≤ tol, i.e. |γ| ≤ tol·√(αβ), tested on squares (no square roots in the
@@ -335,6 +448,68 @@ mod tests {
             worst > 0.0,
             "suspiciously exact: the comparison may be vacuous"
         );
+    }
+
+    fn svals_from(m: &DMatrix<f64>, v: &mut DMatrix<f64>) -> Result<Vec<f64>, PlaceError> {
+        let n = m.ncols();
+        let mut a = m.as_slice().to_vec();
+        let mut rotated = vec![0.0; n * n];
+        let mut out = vec![f64::NAN; n];
+        singular_values_from(&mut a, n, v.as_mut_slice(), &mut rotated, &mut out).map(|()| out)
+    }
+
+    fn relative_gap(got: &[f64], want: &[f64]) -> f64 {
+        got.iter()
+            .zip(want)
+            .map(|(g, w)| ((g - w) / w).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// From V = I, from the V of the previous matrix of a slowly moving sequence (the warm
+    /// redesign's case), and from a V that is not quite orthogonal (re-orthonormalised), the
+    /// values equal those of the QR-preconditioned kernel, and the V left behind makes A V's
+    /// columns orthogonal.
+    #[test]
+    fn values_from_a_guess_of_v_match_the_preconditioned_kernel() {
+        let mut rng = ChaCha8Rng::seed_from_u64(0x0005_1c0d);
+        for n in [2, 5, 9] {
+            let mut m = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+            let mut v = DMatrix::identity(n, n);
+            for step in 0..20 {
+                let want = svals(&m).expect("preconditioned");
+                let got = svals_from(&m, &mut v).expect("from V");
+                assert!(got.windows(2).all(|w| w[0] >= w[1]), "{got:?}");
+                let gap = relative_gap(&got, &want);
+                assert!(gap < 1e-12, "n = {n}, step {step}: {gap:e}");
+                let av = &m * &v;
+                let gram = av.transpose() * &av;
+                let off: f64 = (0..n)
+                    .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
+                    .map(|(i, j)| gram[(i, j)].abs() / (gram[(i, i)] * gram[(j, j)]).sqrt())
+                    .fold(0.0, f64::max);
+                assert!(off < 1e-13, "n = {n}, step {step}: cos {off:e}");
+                m += DMatrix::from_fn(n, n, |_, _| 1e-4 * rng.random_range(-1.0..1.0));
+            }
+            v += DMatrix::from_fn(n, n, |_, _| 1e-3 * rng.random_range(-1.0..1.0));
+            let gap = relative_gap(&svals_from(&m, &mut v).unwrap(), &svals(&m).unwrap());
+            assert!(gap < 1e-12, "n = {n}, perturbed V: {gap:e}");
+        }
+    }
+
+    #[test]
+    fn values_from_a_guess_refuse_bad_input() {
+        let m = DMatrix::<f64>::identity(3, 3);
+        let mut short = DMatrix::<f64>::identity(2, 2);
+        assert!(matches!(
+            svals_from(&m, &mut short),
+            Err(PlaceError::Shape(_))
+        ));
+        let mut nan = DMatrix::<f64>::identity(3, 3);
+        nan[(1, 2)] = f64::NAN;
+        assert!(matches!(
+            svals_from(&m, &mut nan),
+            Err(PlaceError::NonFinite(_))
+        ));
     }
 
     /// A = U Σ Vᵀ P with σ from 1 down to 1e-12, V a product of adjacent-plane rotations whose
