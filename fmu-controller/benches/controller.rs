@@ -4,7 +4,7 @@
 //! `do_step` of 10 ms of the controller FMU's safe `Model` face with the redesign it does every
 //! step by default.
 
-use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion};
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fmi2_export::Model;
 use ghv_controller::defaults::initial_model;
 use ghv_controller::design::{design, Method, RankOneSettings, Start, PAPER_POLES};
@@ -53,18 +53,21 @@ fn designs(c: &mut Criterion) {
     });
 }
 
+/// One instance stepped on, as in a flight: its workspace carries what the previous redesign
+/// left (B's factors, κ₂'s singular vectors). The inputs stay at trim, so the identified model
+/// rests and each redesign's sweep moves X little, as in the paper's case.
 fn do_step(c: &mut Criterion) {
     let mut fmu = Controller::instantiate().expect("instantiate");
     fmu.exit_initialization().expect("initialise");
     // Step k = 0 never redesigns; from k = 1 every step does.
     fmu.do_step(0.0, 0.01).expect("first step");
-    let start = fmu.clone();
+    let mut steps = 1u32;
     c.bench_function("controller_do_step_10ms_m1_redesign", |bench| {
-        bench.iter_batched_ref(
-            || start.clone(),
-            |f| f.do_step(0.01, black_box(0.01)),
-            BatchSize::SmallInput,
-        )
+        bench.iter(|| {
+            let t = f64::from(steps) * 0.01;
+            steps += 1;
+            fmu.do_step(t, black_box(0.01))
+        })
     });
 }
 

@@ -5,7 +5,10 @@
 //!       "rank_one", "k0": [[..]]?, "q": [..]?, "maxiter": 30?, "warm": [[..]]?}
 //! Out: {"k": [[..]], "x": [[..]], "kappa": f, "poles": [[re, im], ..], "sweeps": n,
 //!       "converged": b}
-//! `warm` is the X of an earlier robust design (its "x"), as in the on-line redesign.
+//! `warm` is the X of an earlier robust design (its "x"), as in the on-line redesign;
+//! `repeat` (robust only, default 1) makes the design that many times in one `Placer`, each
+//! warm from the X of the one before, as the controller's redesigns on a model at rest (for
+//! profiling the state a flight's workspace is in).
 
 use std::io::Read;
 use std::process::ExitCode;
@@ -13,7 +16,7 @@ use std::process::ExitCode;
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use pole_placement::{
-    place_rank_one, place_robust, place_unoptimised, Design, PlaceError, RobustOptions,
+    place_rank_one, place_unoptimised, Design, PlaceError, Placer, RobustOptions,
 };
 use serde::{Deserialize, Serialize};
 
@@ -35,6 +38,7 @@ struct Problem {
     q: Option<Vec<f64>>,
     maxiter: Option<usize>,
     warm: Option<Vec<Vec<f64>>>,
+    repeat: Option<usize>,
 }
 
 #[derive(Serialize)]
@@ -74,8 +78,16 @@ fn solve(p: &Problem) -> Result<Design, String> {
                 maxiter: p.maxiter.unwrap_or(RobustOptions::default().maxiter),
                 ..RobustOptions::default()
             };
-            let warm = p.warm.as_deref().map(|w| matrix(w, "warm")).transpose()?;
-            place_robust(&a, &b, &poles, &opts, warm.as_ref()).map_err(err)
+            let mut start = p.warm.as_deref().map(|w| matrix(w, "warm")).transpose()?;
+            let mut placer = Placer::default();
+            let mut design = Design::empty();
+            for _ in 0..p.repeat.unwrap_or(1).max(1) {
+                placer
+                    .robust(&a, &b, &poles, &opts, start.as_ref(), &mut design)
+                    .map_err(err)?;
+                start = Some(design.x.clone());
+            }
+            Ok(design)
         }
         Method::Unoptimised => place_unoptimised(&a, &b, &poles).map_err(err),
         Method::RankOne => {

@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::dense::lu;
-use crate::dense::singular::{singular_values_from, singular_values_in_place};
+use crate::dense::singular::{singular_values_from, singular_values_with_vectors};
 use crate::input::OrderedPoles;
 use crate::pole_spaces::InputBasis;
 use crate::PlaceError;
@@ -37,8 +37,8 @@ pub(crate) struct GainWorkspace {
     lu: DMatrix<f64>,
     pivots: Vec<usize>,
     singular: Vec<f64>,
-    /// The right singular vectors of the last warm design's X (I when there was none since
-    /// the last cold one), where the next warm design's Jacobi sweeps start.
+    /// The right singular vectors of the last X measured, where the next warm design's Jacobi
+    /// sweeps start.
     v: DMatrix<f64>,
     rotated: DMatrix<f64>,
 }
@@ -117,10 +117,11 @@ impl GainWorkspace {
     /// κ₂ of X (its first `nb_real` columns real eigenvectors, then pairs) with every
     /// eigenvector scaled to unit norm. A pair's complex columns x̄, x relate to [Re x, Im x] by
     /// the unitary (1/√2)[[1, 1], [−i, i]], so scaling the two real columns by √2/‖x‖ gives the
-    /// complex matrix's singular values. +∞ for a singular X. `warm`: X is near the last warm
-    /// one measured, whose right singular vectors then start the Jacobi sweeps (a warm
-    /// redesign's one sweep moves X little, so one sweep of small rotations converges);
-    /// otherwise QR-preconditioned Jacobi, which depends on nothing measured before.
+    /// complex matrix's singular values. +∞ for a singular X. `warm`: X is near the last one
+    /// measured, whose right singular vectors then start the Jacobi sweeps (a warm redesign's
+    /// one sweep moves X little, so one sweep of small rotations converges); otherwise
+    /// QR-preconditioned Jacobi, which depends on nothing measured before. Either leaves X's
+    /// right singular vectors for the next warm design.
     pub fn kappa(
         &mut self,
         x: &DMatrix<f64>,
@@ -153,8 +154,13 @@ impl GainWorkspace {
                 singular,
             )?;
         } else {
-            self.v.fill_with_identity();
-            singular_values_in_place(xn.as_mut_slice(), n, n, singular)?;
+            singular_values_with_vectors(
+                xn.as_mut_slice(),
+                n,
+                self.v.as_mut_slice(),
+                &mut self.pivots,
+                singular,
+            )?;
         }
         let (max, min) = (singular[0], singular[n - 1]);
         Ok(if min > 0.0 { max / min } else { f64::INFINITY })

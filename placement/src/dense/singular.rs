@@ -63,6 +63,80 @@ pub(crate) fn singular_values_in_place(
     Ok(())
 }
 
+/// [`singular_values_in_place`] of the square n × n `a` (destroyed), also leaving A's right
+/// singular vectors in `v` (n × n), the start for a later [`singular_values_from`]; `order` (n)
+/// is scratch. With A P = Q R and Jacobi turning Rᵀ into G = U′ Σ (orthogonal columns),
+/// A = (Q W) Σ (P U′)ᵀ, so V = P U′: G's columns normalised, rows put back in A's column order.
+/// (V = I if A is singular: a start only needs to be orthogonal.)
+pub(crate) fn singular_values_with_vectors(
+    a: &mut [f64],
+    n: usize,
+    v: &mut [f64],
+    order: &mut [usize],
+    out: &mut [f64],
+) -> Result<(), PlaceError> {
+    let nn = n * n;
+    if n == 0 || a.len() < nn || v.len() < nn || order.len() < n || out.len() < n {
+        return Err(PlaceError::Shape(format!(
+            "singular vectors of a {n}x{n} matrix from {} entries into {} of V",
+            a.len(),
+            v.len()
+        )));
+    }
+    let (a, v, order, out) = (&mut a[..nn], &mut v[..nn], &mut order[..n], &mut out[..n]);
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(PlaceError::NonFinite("matrix"));
+    }
+    let Some(exponent) = scale_to_unit(a) else {
+        out.fill(0.0);
+        identity(v, n);
+        return Ok(());
+    };
+    const N: usize = SPECIALISED_STATES;
+    if n == N {
+        solve_with_vectors(a, N, v, order, out)?;
+    } else {
+        solve_with_vectors(a, n, v, order, out)?;
+    }
+    for s in out.iter_mut() {
+        *s = mul_pow2(*s, -exponent);
+    }
+    sort_descending(out);
+    Ok(())
+}
+
+#[inline(always)]
+fn solve_with_vectors(
+    a: &mut [f64],
+    n: usize,
+    v: &mut [f64],
+    order: &mut [usize],
+    out: &mut [f64],
+) -> Result<(), PlaceError> {
+    order.iter_mut().enumerate().for_each(|(i, o)| *o = i);
+    triangularise(a, n, n, order);
+    let g = transpose_triangle(a, n, n);
+    jacobi(g, n, out, &mut [])?;
+    for (s, col) in out.iter_mut().zip(g.chunks_exact(n)) {
+        *s = dot(col, col).sqrt();
+    }
+    if out.contains(&0.0) {
+        identity(v, n);
+        return Ok(());
+    }
+    for ((vc, col), &s) in v.chunks_exact_mut(n).zip(g.chunks_exact(n)).zip(out.iter()) {
+        for (&row, &e) in order.iter().zip(col) {
+            vc[row] = e / s;
+        }
+    }
+    Ok(())
+}
+
+fn identity(v: &mut [f64], n: usize) {
+    v.fill(0.0);
+    v.iter_mut().step_by(n + 1).for_each(|d| *d = 1.0);
+}
+
 /// Singular values of the square n × n column-major `a` (destroyed), descending in out[..n], by
 /// one-sided Jacobi on A V, where `v` (n × n, column-major) holds a guess of A's right singular
 /// vectors and is left holding the converged ones. From the V of a nearby matrix (the previous
@@ -156,7 +230,7 @@ fn orthonormalise(v: &mut [f64], n: usize) {
 /// The singular values of the scaled, checked matrix into `out`, unsorted.
 #[inline(always)]
 fn solve(a: &mut [f64], rows: usize, cols: usize, out: &mut [f64]) -> Result<(), PlaceError> {
-    triangularise(a, rows, cols);
+    triangularise(a, rows, cols, &mut []);
     let a = transpose_triangle(a, rows, cols);
     jacobi(a, cols, out, &mut [])?;
     for (s, col) in out.iter_mut().zip(a.chunks_exact(cols)) {
@@ -170,7 +244,7 @@ fn solve(a: &mut [f64], rows: usize, cols: usize, out: &mut [f64]) -> Result<(),
 /// graded, so it needs about half the sweeps, and the pivoted QR keeps the singular values to
 /// the same relative accuracy as Jacobi on A.
 #[inline(always)]
-fn triangularise(a: &mut [f64], rows: usize, cols: usize) {
+fn triangularise(a: &mut [f64], rows: usize, cols: usize, order: &mut [usize]) {
     for k in 0..cols {
         let pivot = (k..cols)
             .map(|j| (j, sum_squares(&a[j * rows + k..(j + 1) * rows])))
@@ -179,6 +253,9 @@ fn triangularise(a: &mut [f64], rows: usize, cols: usize) {
         if pivot != k {
             let (head, tail) = a.split_at_mut(pivot * rows);
             head[k * rows..(k + 1) * rows].swap_with_slice(&mut tail[..rows]);
+            if !order.is_empty() {
+                order.swap(k, pivot);
+            }
         }
         let (left, right) = a.split_at_mut((k + 1) * rows);
         let x = &mut left[k * rows + k..];
@@ -493,6 +570,33 @@ mod tests {
             v += DMatrix::from_fn(n, n, |_, _| 1e-3 * rng.random_range(-1.0..1.0));
             let gap = relative_gap(&svals_from(&m, &mut v).unwrap(), &svals(&m).unwrap());
             assert!(gap < 1e-12, "n = {n}, perturbed V: {gap:e}");
+        }
+    }
+
+    /// The preconditioned kernel's V: A V has orthogonal columns whose norms are the singular
+    /// values, which are those of the kernel without vectors, bit for bit.
+    #[test]
+    fn vectors_of_the_preconditioned_kernel_diagonalise_the_gram_matrix() {
+        let mut rng = ChaCha8Rng::seed_from_u64(0x00ec_7025);
+        for n in [1, 4, 9] {
+            let m = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+            let mut a = m.as_slice().to_vec();
+            let mut v = DMatrix::<f64>::zeros(n, n);
+            let mut order = vec![0; n];
+            let mut got = vec![0.0; n];
+            singular_values_with_vectors(&mut a, n, v.as_mut_slice(), &mut order, &mut got)
+                .expect("with vectors");
+            let want = svals(&m).unwrap();
+            assert!(got
+                .iter()
+                .zip(&want)
+                .all(|(g, w)| g.to_bits() == w.to_bits()));
+            let av = &m * &v;
+            let mut norms: Vec<f64> = av.column_iter().map(|c| c.norm()).collect();
+            norms.sort_by(|x, y| y.total_cmp(x));
+            assert!(relative_gap(&norms, &want) < 1e-13, "n = {n}");
+            let gram = v.transpose() * &v;
+            assert!((gram - DMatrix::identity(n, n)).norm() < 1e-13, "n = {n}");
         }
     }
 
