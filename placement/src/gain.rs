@@ -59,13 +59,14 @@ impl GainWorkspace {
     /// Eq. (22): K = Z⁻¹ U0ᵀ (A − X Λ X⁻¹), so that (A − B K) X = X Λ (eq. 20) whenever every
     /// column of X lies in its space S_j (eq. 21). Λ is the real block-diagonal form of
     /// [`real_lambda`], applied without forming it, and U0ᵀ is applied first, so that the solve
-    /// with X has m right-hand sides, not n. `k` is m × n; the LU of X is kept (see
-    /// [`GainWorkspace::solve_x`]).
+    /// with X has m right-hand sides, not n. `factored`: an LU of this X already made (the
+    /// sweeps end with one). `k` is m × n; the LU of X is kept (see [`GainWorkspace::solve_x`]).
     pub fn gain(
         &mut self,
         a: &DMatrix<f64>,
         basis: &InputBasis,
         x: &DMatrix<f64>,
+        factored: Option<lu::Factored<'_>>,
         poles: &OrderedPoles,
         k: &mut DMatrix<f64>,
     ) -> Result<(), PlaceError> {
@@ -87,8 +88,16 @@ impl GainWorkspace {
             }
         }
         // U0ᵀ X Λ X⁻¹ = (X⁻ᵀ (U0ᵀ X Λ)ᵀ)ᵀ, by one LU of X.
-        self.lu.copy_from(x);
-        lu::factor(&mut self.lu, &mut self.pivots);
+        match factored {
+            Some((lu, pivots)) => {
+                self.lu.copy_from(lu);
+                self.pivots.copy_from_slice(pivots);
+            }
+            None => {
+                self.lu.copy_from(x);
+                lu::factor(&mut self.lu, &mut self.pivots);
+            }
+        }
         if !lu::solve_transposed(&self.lu, &self.pivots, self.placed_t.as_mut_slice()) {
             return Err(singular());
         }

@@ -190,7 +190,10 @@ impl Placer {
             return Err(uncontrollable_mode(a, b)?
                 .map_or_else(|| singular_x(kappa), PlaceError::Uncontrollable));
         }
-        w.gain.gain(a, &w.basis, &w.x, &w.ordered, &mut out.k)?;
+        // The sweeps end with an LU of this very X.
+        let factored = (outcome.sweeps > 0).then(|| w.sweeper.lu_of_x());
+        w.gain
+            .gain(a, &w.basis, &w.x, factored, &w.ordered, &mut out.k)?;
         out.x.copy_from(&w.x);
         out.kappa = kappa;
         out.sweeps = outcome.sweeps;

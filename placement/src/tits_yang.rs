@@ -84,6 +84,12 @@ impl Sweeper {
         }
     }
 
+    /// The LU of X (factors and row pivots) at the end of the last [`Self::iterate`], which
+    /// ends with one for its stopping test: the gain's solve can use it.
+    pub fn lu_of_x(&self) -> lu::Factored<'_> {
+        (&self.lu, &self.pivots)
+    }
+
     fn sweeps<D: Dim>(
         &mut self,
         d: D,

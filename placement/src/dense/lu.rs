@@ -6,6 +6,9 @@ use nalgebra::DMatrix;
 
 use crate::householder::Scalar;
 
+/// A [`factor`]ed real matrix: its L and U, and the row pivots.
+pub(crate) type Factored<'a> = (&'a DMatrix<f64>, &'a [usize]);
+
 /// P A = L U of `a` (n × n), overwritten by L (unit diagonal, below) and U (on and above);
 /// `pivots[k]` is the row swapped with row k at step k, the largest in |Re| + |Im| as LAPACK's
 /// IxAMAX picks it (|·| for real entries). An exactly zero pivot is left in U (the matrix is
