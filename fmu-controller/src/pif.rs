@@ -86,7 +86,6 @@ mod tests {
         let g = SteadyState {
             g12: SMatrix::<f64, 5, 2>::from_fn(|i, j| (i + 2 * j) as f64 * 0.5),
             g22: Matrix2::new(0.2, -0.1, 0.05, 0.3),
-            condition: 1.0,
         };
         PifGains::new(&k, &g)
     }

@@ -28,8 +28,6 @@ pub struct SteadyState {
     pub g12: SMatrix<f64, 5, 2>,
     /// G22 (2×2): Δu* per Δz*.
     pub g22: SMatrix<f64, 2, 2>,
-    /// cond₂ of [[A, B], [H, 0]] in design coordinates.
-    pub condition: f64,
 }
 
 /// [[A, B], [H, 0]] maps [Δx; Δu] to [Δẋ; Δz]: its rows scale like the state and the index,
@@ -44,39 +42,64 @@ impl SteadyState {
     /// G from (A, B), rejected (error) when [[A, B], [H, 0]] is not finite or its design-coordinate
     /// condition number reaches [`MAX_CONDITION`]. The inverse is taken in design coordinates,
     /// where the matrix is well scaled, and mapped back.
+    ///
+    /// cond₂ ≤ ‖M‖_F ‖M⁻¹‖_F (≤ 7 cond₂), and the inverse is needed anyway: when that bound is
+    /// below the limit (it is ≈ 970 for the paper's initial model, against 1e8), so is cond₂,
+    /// and the SVD, which costs more than the rest of G, is only made when the bound cannot
+    /// tell.
     pub fn new(a: &StateMatrix, b: &InputMatrix) -> Result<Self, ControllerError> {
-        let mut m = SMatrix::<f64, 7, 7>::zeros();
-        m.fixed_view_mut::<5, 5>(0, 0).copy_from(a);
-        m.fixed_view_mut::<5, 2>(0, 5).copy_from(b);
-        m.fixed_view_mut::<2, 5>(5, 0).copy_from(&index_matrix());
-        if m.iter().any(|v| !v.is_finite()) {
-            return Err(ControllerError::NotDesignable(
-                "[[A, B], [H, 0]] has a non-finite entry".into(),
-            ));
-        }
-        let m_s = rescale(&m, &ROW_SCALE, &COLUMN_SCALE);
-        let condition = SVD::try_new_unordered(m_s, false, false, f64::EPSILON, SVD_MAX_ITERATIONS)
-            .map(|svd| {
-                let s = svd.singular_values;
-                s.max() / s.min()
-            })
-            .ok_or_else(|| ControllerError::NotDesignable("SVD did not converge".into()))?;
-        if condition.is_nan() || condition >= MAX_CONDITION {
-            return Err(ControllerError::NotDesignable(format!(
-                "cond([[A, B], [H, 0]]) = {condition:.3e} in design coordinates (limit {MAX_CONDITION:.0e})"
-            )));
-        }
+        let m_s = design_matrix(a, b)?;
         let g_s = m_s
             .try_inverse()
+            .filter(|g| g.iter().all(|v| v.is_finite()));
+        let bound = g_s.map_or(f64::INFINITY, |g| m_s.norm() * g.norm());
+        // Finite factors (H ≠ 0, G checked), so the bound is a number or +∞.
+        if bound >= MAX_CONDITION {
+            let condition = condition_of(m_s)?;
+            if condition.is_nan() || condition >= MAX_CONDITION {
+                return Err(ControllerError::NotDesignable(format!(
+                    "cond([[A, B], [H, 0]]) = {condition:.3e} in design coordinates (limit {MAX_CONDITION:.0e})"
+                )));
+            }
+        }
+        let g_s = g_s
             .ok_or_else(|| ControllerError::NotDesignable("[[A, B], [H, 0]] is singular".into()))?;
         // M = L⁻¹ M_s R with L, R the row and column scales, so G = M⁻¹ = R⁻¹ M_s⁻¹ L.
         let g = SMatrix::<f64, 7, 7>::from_fn(|i, j| g_s[(i, j)] * ROW_SCALE[j] / COLUMN_SCALE[i]);
         Ok(SteadyState {
             g12: g.fixed_view::<5, 2>(0, 5).into_owned(),
             g22: g.fixed_view::<2, 2>(5, 5).into_owned(),
-            condition,
         })
     }
+
+    /// cond₂ of [[A, B], [H, 0]] in design coordinates, the number [`SteadyState::new`] holds
+    /// below [`MAX_CONDITION`].
+    pub fn condition(a: &StateMatrix, b: &InputMatrix) -> Result<f64, ControllerError> {
+        condition_of(design_matrix(a, b)?)
+    }
+}
+
+/// [[A, B], [H, 0]] in design coordinates, refused when not finite.
+fn design_matrix(a: &StateMatrix, b: &InputMatrix) -> Result<SMatrix<f64, 7, 7>, ControllerError> {
+    let mut m = SMatrix::<f64, 7, 7>::zeros();
+    m.fixed_view_mut::<5, 5>(0, 0).copy_from(a);
+    m.fixed_view_mut::<5, 2>(0, 5).copy_from(b);
+    m.fixed_view_mut::<2, 5>(5, 0).copy_from(&index_matrix());
+    if m.iter().any(|v| !v.is_finite()) {
+        return Err(ControllerError::NotDesignable(
+            "[[A, B], [H, 0]] has a non-finite entry".into(),
+        ));
+    }
+    Ok(rescale(&m, &ROW_SCALE, &COLUMN_SCALE))
+}
+
+fn condition_of(m_s: SMatrix<f64, 7, 7>) -> Result<f64, ControllerError> {
+    SVD::try_new_unordered(m_s, false, false, f64::EPSILON, SVD_MAX_ITERATIONS)
+        .map(|svd| {
+            let s = svd.singular_values;
+            s.max() / s.min()
+        })
+        .ok_or_else(|| ControllerError::NotDesignable("SVD did not converge".into()))
 }
 
 #[cfg(test)]
@@ -116,6 +139,36 @@ mod tests {
         assert!((z - dz).norm() < 1e-9 * dz.norm());
     }
 
+    /// The Frobenius bound only short-cuts the SVD: along a family of models growing singular,
+    /// G is accepted exactly when cond₂ is below the limit, including models whose bound is
+    /// past the limit while cond₂ is not.
+    #[test]
+    fn acceptance_follows_cond2_wherever_the_bound_lies() {
+        let (a, b0) = toy();
+        let mut settled_by_svd = 0;
+        for k in 0..80 {
+            let eps = 10f64.powf(-k as f64 / 4.0);
+            let mut b = b0;
+            let second = b0.column(0) + b0.column(1) * eps;
+            b.set_column(1, &second);
+            let condition = SteadyState::condition(&a, &b).unwrap();
+            let accepted = SteadyState::new(&a, &b).is_ok();
+            assert_eq!(
+                accepted,
+                condition < MAX_CONDITION,
+                "ε = {eps:e}, cond {condition:e}"
+            );
+            let m_s = design_matrix(&a, &b).unwrap();
+            let bound = m_s
+                .try_inverse()
+                .map_or(f64::INFINITY, |g| m_s.norm() * g.norm());
+            if accepted && bound >= MAX_CONDITION {
+                settled_by_svd += 1;
+            }
+        }
+        assert!(settled_by_svd > 0, "no model between the bound and cond₂");
+    }
+
     #[test]
     fn singular_and_non_finite_models_are_rejected() {
         let (a, mut b) = toy();
@@ -138,11 +191,11 @@ mod initial_model_tests {
     #[test]
     fn initial_model_is_designable_with_the_stated_condition() {
         let m = initial_model().unwrap();
-        let g = SteadyState::new(&m.a0, &m.b0).unwrap();
+        assert!(SteadyState::new(&m.a0, &m.b0).is_ok());
+        let condition = SteadyState::condition(&m.a0, &m.b0).unwrap();
         assert!(
-            (g.condition / 830.0 - 1.0).abs() < 0.05,
-            "cond = {:.1}",
-            g.condition
+            (condition / 830.0 - 1.0).abs() < 0.05,
+            "cond = {condition:.1}"
         );
     }
 }
