@@ -150,7 +150,8 @@ impl Placer {
         })
     }
 
-    /// The common frame (`warm`: X starts from a nearby design's): checks, spaces S_j, initial X, `improve` (the sweeps, or nothing), gain.
+    /// The common frame: checks, spaces S_j, initial X, `improve` (the sweeps, or nothing), gain,
+    /// achieved poles. `warm`: `improve` replaces the initial X by a nearby design's.
     fn design(
         &mut self,
         a: &DMatrix<f64>,
