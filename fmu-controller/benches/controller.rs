@@ -7,7 +7,7 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fmi2_export::Model;
 use ghv_controller::defaults::initial_model;
-use ghv_controller::design::{design, Method, RankOneSettings, Start, PAPER_POLES};
+use ghv_controller::design::{design, Method, RankOneSettings, Start, WarmStart, PAPER_POLES};
 use ghv_controller::fmu::Controller;
 
 fn designs(c: &mut Criterion) {
@@ -35,7 +35,10 @@ fn designs(c: &mut Criterion) {
                 &b,
                 &PAPER_POLES,
                 &m2,
-                Start::Warm(&cold.x),
+                Start::Warm(WarmStart {
+                    x: &cold.x,
+                    v: Some(&cold.v),
+                }),
             )
         })
     });

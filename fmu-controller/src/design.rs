@@ -4,6 +4,7 @@
 
 use nalgebra::{DMatrix, DVector, SMatrix};
 use num_complex::Complex64;
+pub use pole_placement::WarmStart;
 use pole_placement::{Design, Placer, PoleMatching, RobustOptions};
 use serde::{Deserialize, Serialize};
 
@@ -97,8 +98,8 @@ impl RankOneSettings {
 pub enum Start<'a> {
     /// The initial X of KNV and the full iteration (30 sweeps).
     Cold,
-    /// The X of the last accepted design and one sweep: the on-line redesign.
-    Warm(&'a DMatrix<f64>),
+    /// The X (and κ₂'s V) of the last accepted design and one sweep: the on-line redesign.
+    Warm(WarmStart<'a>),
 }
 
 /// An accepted design: the SI gain and its health figures.
@@ -112,6 +113,10 @@ pub struct GainDesign {
     pub x: DMatrix<f64>,
     /// κ₂(X), unit-norm columns.
     pub kappa: f64,
+    /// The right singular vectors of X with unit columns: with `x`, where the next warm
+    /// design starts (part of the controller's state, so that a restored state replays bit for
+    /// bit).
+    pub v: DMatrix<f64>,
     /// Eq. (25): min Re(−λ) / κ₂(X), 1/s.
     pub eq25_bound: f64,
     /// Largest closed-loop pole error found by the check, relative: the error of the computed
@@ -124,11 +129,12 @@ impl GainDesign {
     pub fn empty() -> Self {
         GainDesign {
             x: DMatrix::zeros(9, 9),
+            v: DMatrix::identity(9, 9),
             ..GainDesign::placeholder()
         }
     }
 
-    /// [`Self::empty`] without X's storage (allocates nothing): a stand-in while a design is
+    /// [`Self::empty`] without X's and V's storage (allocates nothing): a stand-in while a design is
     /// being made.
     fn placeholder() -> Self {
         GainDesign {
@@ -136,6 +142,7 @@ impl GainDesign {
             k_s: SMatrix::zeros(),
             x: DMatrix::zeros(0, 0),
             kappa: f64::NAN,
+            v: DMatrix::zeros(0, 0),
             eq25_bound: f64::NAN,
             pole_error: f64::NAN,
         }
@@ -265,7 +272,10 @@ impl Designer {
     ) -> Result<(), ControllerError> {
         let mut spare = std::mem::replace(&mut self.spare, GainDesign::placeholder());
         let start = match request.method {
-            Method::Robust => Start::Warm(&in_use.x),
+            Method::Robust => Start::Warm(WarmStart {
+                x: &in_use.x,
+                v: Some(&in_use.v),
+            }),
             Method::RankOne | Method::Unoptimised => Start::Cold,
         };
         let result = self.design(request, a, b, start, &mut spare);
@@ -299,13 +309,13 @@ impl Designer {
                     let opts = RobustOptions::default();
                     self.placer.robust(a_s, b_s, poles, &opts, None, placed)?
                 }
-                Start::Warm(x) => {
+                Start::Warm(warm) => {
                     let opts = RobustOptions {
                         maxiter: 1,
                         ..RobustOptions::default()
                     };
                     self.placer
-                        .robust(a_s, b_s, poles, &opts, Some(x), placed)?
+                        .robust(a_s, b_s, poles, &opts, Some(warm), placed)?
                 }
             },
             Method::Unoptimised => self.placer.unoptimised(a_s, b_s, poles, placed)?,
@@ -357,6 +367,10 @@ fn check(
         out.x = DMatrix::zeros(9, 9);
     }
     out.x.copy_from(&placed.x);
+    if out.v.shape() != (9, 9) {
+        out.v = DMatrix::zeros(9, 9);
+    }
+    out.v.copy_from(&placed.v);
     out.pole_error = pole_error;
     Ok(())
 }
@@ -477,7 +491,10 @@ mod tests {
                 &b,
                 &PAPER_POLES,
                 &RankOneSettings::default(),
-                Start::Warm(&last.x),
+                Start::Warm(WarmStart {
+                    x: &last.x,
+                    v: Some(&last.v),
+                }),
             )
             .unwrap();
             let drift = relative(&last.k, &cold.k);
@@ -529,7 +546,7 @@ mod tests {
             &b,
             &PAPER_POLES,
             &m2,
-            Start::Warm(&wrong_warm)
+            Start::Warm(WarmStart::from_x(&wrong_warm))
         )
         .is_err());
     }

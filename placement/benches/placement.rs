@@ -35,7 +35,7 @@ fn designs(c: &mut Criterion) {
                 &b,
                 &poles,
                 &warm_opts,
-                Some(&cold.x),
+                Some((&cold).into()),
                 &mut out,
             )
         })

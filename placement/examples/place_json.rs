@@ -2,12 +2,13 @@
 //! Used by the scipy cross-check (tests/python/test_placement_scipy.py).
 //!
 //! In:  {"a": [[..]], "b": [[..]], "poles": [[re, im], ..], "method": "robust" | "unoptimised" |
-//!       "rank_one", "k0": [[..]]?, "q": [..]?, "maxiter": 30?, "warm": [[..]]?}
-//! Out: {"k": [[..]], "x": [[..]], "kappa": f, "poles": [[re, im], ..], "sweeps": n,
-//!       "converged": b}
-//! `warm` is the X of an earlier robust design (its "x"), as in the on-line redesign;
-//! `repeat` (robust only, default 1) makes the design that many times in one `Placer`, each
-//! warm from the X of the one before, as the controller's redesigns on a model at rest (for
+//!       "rank_one", "k0": [[..]]?, "q": [..]?, "maxiter": 30?, "warm": [[..]]?,
+//!       "warm_v": [[..]]?, "repeat": n?}
+//! Out: {"k": [[..]], "x": [[..]], "v": [[..]], "kappa": f, "poles": [[re, im], ..],
+//!       "sweeps": n, "converged": b}
+//! `warm` and `warm_v` are the "x" and "v" of an earlier robust design, as in the on-line
+//! redesign; `repeat` (robust only, default 1) makes the design that many times in one
+//! `Placer`, each warm from the one before, as the controller's redesigns on a model at rest (for
 //! profiling the state a flight's workspace is in).
 
 use std::io::Read;
@@ -16,7 +17,7 @@ use std::process::ExitCode;
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use pole_placement::{
-    place_rank_one, place_unoptimised, Design, PlaceError, Placer, RobustOptions,
+    place_rank_one, place_unoptimised, Design, PlaceError, Placer, RobustOptions, WarmStart,
 };
 use serde::{Deserialize, Serialize};
 
@@ -38,6 +39,7 @@ struct Problem {
     q: Option<Vec<f64>>,
     maxiter: Option<usize>,
     warm: Option<Vec<Vec<f64>>>,
+    warm_v: Option<Vec<Vec<f64>>>,
     repeat: Option<usize>,
 }
 
@@ -45,6 +47,7 @@ struct Problem {
 struct Answer {
     k: Vec<Vec<f64>>,
     x: Vec<Vec<f64>>,
+    v: Vec<Vec<f64>>,
     kappa: f64,
     poles: Vec<[f64; 2]>,
     sweeps: usize,
@@ -78,14 +81,28 @@ fn solve(p: &Problem) -> Result<Design, String> {
                 maxiter: p.maxiter.unwrap_or(RobustOptions::default().maxiter),
                 ..RobustOptions::default()
             };
-            let mut start = p.warm.as_deref().map(|w| matrix(w, "warm")).transpose()?;
+            let warm_x = p.warm.as_deref().map(|w| matrix(w, "warm")).transpose()?;
+            let warm_v = p
+                .warm_v
+                .as_deref()
+                .map(|w| matrix(w, "warm_v"))
+                .transpose()?;
             let mut placer = Placer::default();
             let mut design = Design::empty();
+            let mut previous: Option<Design> = None;
             for _ in 0..p.repeat.unwrap_or(1).max(1) {
+                let start = match (&previous, &warm_x) {
+                    (Some(d), _) => Some(WarmStart::from(d)),
+                    (None, Some(x)) => Some(WarmStart {
+                        x,
+                        v: warm_v.as_ref(),
+                    }),
+                    (None, None) => None,
+                };
                 placer
-                    .robust(&a, &b, &poles, &opts, start.as_ref(), &mut design)
+                    .robust(&a, &b, &poles, &opts, start, &mut design)
                     .map_err(err)?;
-                start = Some(design.x.clone());
+                previous = Some(design.clone());
             }
             Ok(design)
         }
@@ -110,6 +127,7 @@ fn main() -> ExitCode {
             let answer = Answer {
                 k: rows(&d.k),
                 x: rows(&d.x),
+                v: rows(&d.v),
                 kappa: d.kappa,
                 poles: d.poles.iter().map(|p| [p.re, p.im]).collect(),
                 sweeps: d.sweeps,

@@ -37,8 +37,7 @@ pub(crate) struct GainWorkspace {
     lu: DMatrix<f64>,
     pivots: Vec<usize>,
     singular: Vec<f64>,
-    /// The right singular vectors of the last X measured, where the next warm design's Jacobi
-    /// sweeps start.
+    /// The start of κ₂'s Jacobi sweeps, then the right singular vectors of the X measured.
     v: DMatrix<f64>,
     rotated: DMatrix<f64>,
 }
@@ -126,16 +125,15 @@ impl GainWorkspace {
     /// κ₂ of X (its first `nb_real` columns real eigenvectors, then pairs) with every
     /// eigenvector scaled to unit norm. A pair's complex columns x̄, x relate to [Re x, Im x] by
     /// the unitary (1/√2)[[1, 1], [−i, i]], so scaling the two real columns by √2/‖x‖ gives the
-    /// complex matrix's singular values. +∞ for a singular X. `warm`: X is near the last one
-    /// measured, whose right singular vectors then start the Jacobi sweeps (a warm redesign's
-    /// one sweep moves X little, so one sweep of small rotations converges); otherwise
-    /// QR-preconditioned Jacobi, which depends on nothing measured before. Either leaves X's
-    /// right singular vectors for the next warm design.
+    /// complex matrix's singular values. +∞ for a singular X. `start`: right singular vectors
+    /// of a nearby X (a warm redesign's one sweep moves X little, so one sweep of small
+    /// rotations converges); otherwise QR-preconditioned Jacobi. Either way X's right singular
+    /// vectors are left in [`GainWorkspace::singular_vectors`].
     pub fn kappa(
         &mut self,
         x: &DMatrix<f64>,
         nb_real: usize,
-        warm: bool,
+        start: Option<&DMatrix<f64>>,
     ) -> Result<f64, PlaceError> {
         let n = x.ncols();
         let xn = &mut self.lu;
@@ -154,7 +152,8 @@ impl GainWorkspace {
             return Ok(f64::INFINITY);
         }
         let singular = &mut self.singular;
-        if warm {
+        if let Some(v) = start {
+            self.v.copy_from(v);
             singular_values_from(
                 xn.as_mut_slice(),
                 n,
@@ -173,5 +172,10 @@ impl GainWorkspace {
         }
         let (max, min) = (singular[0], singular[n - 1]);
         Ok(if min > 0.0 { max / min } else { f64::INFINITY })
+    }
+
+    /// The right singular vectors the last [`GainWorkspace::kappa`] found.
+    pub fn singular_vectors(&self) -> &DMatrix<f64> {
+        &self.v
     }
 }

@@ -48,6 +48,9 @@ pub struct Design {
     pub x: DMatrix<f64>,
     /// κ₂(X): 2-norm condition number of X with each (complex) eigenvector scaled to unit norm.
     pub kappa: f64,
+    /// The right singular vectors of that scaled X (n × n, orthogonal), as κ₂'s computation
+    /// leaves them: with `x`, the start of the next warm design ([`WarmStart`]).
+    pub v: DMatrix<f64>,
     /// Eigenvalues of A − B K: real ones ascending, then each pair with its Im < 0 member first
     /// (scipy's order; also the order of X's columns for M1, M2b). Computed from the gain by
     /// the QR algorithm, or, when `pole_bound` is Some, the centres of discs that enclose them.
@@ -72,6 +75,7 @@ impl Design {
             k: DMatrix::zeros(0, 0),
             x: DMatrix::zeros(0, 0),
             kappa: f64::NAN,
+            v: DMatrix::zeros(0, 0),
             poles: Vec::new(),
             pole_bound: None,
             sweeps: 0,
@@ -94,7 +98,37 @@ impl Design {
         if self.x.shape() != (n, n) {
             self.x = DMatrix::zeros(n, n);
         }
+        if self.v.shape() != (n, n) {
+            self.v = DMatrix::identity(n, n);
+        }
         self.poles.resize(n, Complex64::new(0.0, 0.0));
+    }
+}
+
+/// Where a warm robust design (the on-line redesign) starts: the eigenvectors X of a design on
+/// a nearby system with the same poles, which replace the initial ones, and optionally that
+/// design's `v`, from which κ₂'s Jacobi sweeps start (one sweep of small rotations instead of
+/// about six from scratch). A design depends on its inputs only, these included, never on what
+/// the `Placer` did before: a restored simulation state replays bit for bit.
+#[derive(Debug, Clone, Copy)]
+pub struct WarmStart<'a> {
+    pub x: &'a DMatrix<f64>,
+    pub v: Option<&'a DMatrix<f64>>,
+}
+
+impl<'a> WarmStart<'a> {
+    /// From X alone (κ₂ then starts from scratch).
+    pub fn from_x(x: &'a DMatrix<f64>) -> Self {
+        WarmStart { x, v: None }
+    }
+}
+
+impl<'a> From<&'a Design> for WarmStart<'a> {
+    fn from(d: &'a Design) -> Self {
+        WarmStart {
+            x: &d.x,
+            v: Some(&d.v),
+        }
     }
 }
 

@@ -51,7 +51,8 @@ impl Placer {
             .eigenvectors
             .matrix(&w.closed, &out.poles, &mut out.x)?;
         let nb_real = out.poles.iter().filter(|p| p.im == 0.0).count();
-        out.kappa = w.gain.kappa(&out.x, nb_real, false)?;
+        out.kappa = w.gain.kappa(&out.x, nb_real, None)?;
+        out.v.copy_from(w.gain.singular_vectors());
         if !out.kappa.is_finite() {
             return Err(PlaceError::Numerical(
                 "closed loop is defective: X is singular".into(),

@@ -13,20 +13,21 @@ use crate::pole_spaces::{numerical_rank, InputBasis, PoleSpaces};
 use crate::rank_one::RankOneWorkspace;
 use crate::spectrum::{eigenvalues, sort_poles};
 use crate::tits_yang::{Outcome, Sweeper};
-use crate::{Design, PlaceError, RobustOptions};
+use crate::{Design, PlaceError, RobustOptions, WarmStart};
 
 /// M1: Kautsky–Nichols–Van Dooren with the Tits–Yang update, as scipy's
 /// `place_poles(a, b, poles, method='YT', rtol, maxiter)`.
 ///
-/// `warm`, the X of a previous design on a nearby system (same poles), replaces the initial
+/// `warm`: the X of a previous design on a nearby system (same poles) replaces the initial
 /// eigenvectors: the sweeps project its columns onto the new spaces S_j, so `maxiter = 1` is a
-/// one-sweep redesign. With m = 1 or m = n there is no freedom to optimise and no sweep is done.
+/// one-sweep redesign ([`WarmStart`]). With m = 1 or m = n there is no freedom to optimise and
+/// no sweep is done.
 pub fn place_robust(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     poles: &[Complex64],
     opts: &RobustOptions,
-    warm: Option<&DMatrix<f64>>,
+    warm: Option<WarmStart<'_>>,
 ) -> Result<Design, PlaceError> {
     let mut out = Design::empty();
     Placer::default().robust(a, b, poles, opts, warm, &mut out)?;
@@ -106,7 +107,7 @@ impl Placer {
         b: &DMatrix<f64>,
         poles: &[Complex64],
         opts: &RobustOptions,
-        warm: Option<&DMatrix<f64>>,
+        warm: Option<WarmStart<'_>>,
         out: &mut Design,
     ) -> Result<(), PlaceError> {
         if opts.maxiter == 0 || opts.rtol.is_nan() || opts.rtol > 1.0 {
@@ -115,20 +116,24 @@ impl Placer {
             )));
         }
         if let Some(w) = warm {
-            if w.shape() != a.shape() {
-                return Err(PlaceError::Shape(format!(
-                    "warm X is {}×{}, A is {}×{}",
-                    w.nrows(),
-                    w.ncols(),
-                    a.nrows(),
-                    a.ncols()
-                )));
+            let given = [Some(("warm X", w.x)), w.v.map(|v| ("warm V", v))];
+            for (name, m) in given.into_iter().flatten() {
+                if m.shape() != a.shape() {
+                    return Err(PlaceError::Shape(format!(
+                        "{name} is {}×{}, A is {}×{}",
+                        m.nrows(),
+                        m.ncols(),
+                        a.nrows(),
+                        a.ncols()
+                    )));
+                }
+                check_finite(m, name)?;
             }
-            check_finite(w, "warm X")?;
         }
-        self.design(a, b, poles, warm.is_some(), out, |spaces, sweeper, x| {
+        let kappa_start = warm.and_then(|w| w.v);
+        self.design(a, b, poles, kappa_start, out, |spaces, sweeper, x| {
             if let Some(w) = warm {
-                x.copy_from(w);
+                x.copy_from(w.x);
             }
             sweeper.iterate(spaces, x, opts)
         })
@@ -142,7 +147,7 @@ impl Placer {
         poles: &[Complex64],
         out: &mut Design,
     ) -> Result<(), PlaceError> {
-        self.design(a, b, poles, false, out, |_, _, _| {
+        self.design(a, b, poles, None, out, |_, _, _| {
             Ok(Outcome {
                 sweeps: 0,
                 converged: false,
@@ -151,13 +156,13 @@ impl Placer {
     }
 
     /// The common frame: checks, spaces S_j, initial X, `improve` (the sweeps, or nothing), gain,
-    /// achieved poles. `warm`: `improve` replaces the initial X by a nearby design's.
+    /// achieved poles. `kappa_start`: the V a warm start gives κ₂'s sweeps.
     fn design(
         &mut self,
         a: &DMatrix<f64>,
         b: &DMatrix<f64>,
         poles: &[Complex64],
-        warm: bool,
+        kappa_start: Option<&DMatrix<f64>>,
         out: &mut Design,
         improve: impl FnOnce(
             &PoleSpaces,
@@ -185,7 +190,7 @@ impl Placer {
                 converged: true,
             }
         };
-        let kappa = w.gain.kappa(&w.x, w.ordered.real.len(), warm)?;
+        let kappa = w.gain.kappa(&w.x, w.ordered.real.len(), kappa_start)?;
         if kappa * n as f64 * f64::EPSILON >= 1.0 {
             // Every x_j ⟂ a left eigenvector w with wᵀB = 0 (eq. 21): singular X flags such a mode.
             return Err(uncontrollable_mode(a, b)?
@@ -197,6 +202,7 @@ impl Placer {
             .gain(a, &w.basis, &w.x, factored, &w.ordered, &mut out.k)?;
         out.x.copy_from(&w.x);
         out.kappa = kappa;
+        out.v.copy_from(w.gain.singular_vectors());
         out.sweeps = outcome.sweeps;
         out.converged = outcome.converged;
         checked_closed_loop(a, b, &mut w.closed, out)?;
@@ -251,6 +257,7 @@ fn square_input(
         .ok_or_else(|| PlaceError::Numerical("B is singular".into()))?;
     out.x.fill_with_identity();
     out.kappa = 1.0;
+    out.v.fill_with_identity();
     out.sweeps = 0;
     out.converged = true;
     closed_loop_poles(a, b, &mut DMatrix::zeros(n, n), out)

@@ -7,6 +7,7 @@ use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use pole_placement::{
     eigenvalues, place_rank_one, place_robust, place_unoptimised, PlaceError, RobustOptions,
+    WarmStart,
 };
 
 fn re(v: f64) -> Complex64 {
@@ -36,7 +37,15 @@ fn wrong_sizes() {
     let opts = RobustOptions::default();
     let bad_warm = DMatrix::identity(8, 8);
     assert!(shape(
-        place_robust(&a, &b, &poles, &opts, Some(&bad_warm)).map(|_| ())
+        place_robust(&a, &b, &poles, &opts, Some(WarmStart::from_x(&bad_warm))).map(|_| ())
+    ));
+    let x = DMatrix::identity(9, 9);
+    let bad_v = WarmStart {
+        x: &x,
+        v: Some(&bad_warm),
+    };
+    assert!(shape(
+        place_robust(&a, &b, &poles, &opts, Some(bad_v)).map(|_| ())
     ));
     let zero_iter = RobustOptions { maxiter: 0, ..opts };
     assert!(shape(
@@ -79,8 +88,21 @@ fn non_finite_entries() {
     );
     let mut warm = DMatrix::identity(9, 9);
     warm[(0, 0)] = f64::NAN;
-    let r = place_robust(&a, &b, &poles, &RobustOptions::default(), Some(&warm));
+    let r = place_robust(
+        &a,
+        &b,
+        &poles,
+        &RobustOptions::default(),
+        Some(WarmStart::from_x(&warm)),
+    );
     assert_eq!(r.map(|_| ()), Err(PlaceError::NonFinite("warm X")));
+    let good_x = DMatrix::identity(9, 9);
+    let nan_v = WarmStart {
+        x: &good_x,
+        v: Some(&warm),
+    };
+    let r = place_robust(&a, &b, &poles, &RobustOptions::default(), Some(nan_v));
+    assert_eq!(r.map(|_| ()), Err(PlaceError::NonFinite("warm V")));
     let (mut k0, q) = paper_rank_one_setup();
     k0[(0, 0)] = f64::NAN;
     let r = place_rank_one(&a, &b, &poles, &k0, &q).map(|_| ());

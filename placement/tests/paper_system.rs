@@ -108,7 +108,7 @@ fn warm_start_after_a_one_percent_change_recovers_the_cold_conditioning_in_two_s
         maxiter: 2,
         ..RobustOptions::default()
     };
-    let warm = place_robust(&a2, &b2, &paper_poles(), &opts, Some(&before.x)).expect("warm");
+    let warm = place_robust(&a2, &b2, &paper_poles(), &opts, Some((&before).into())).expect("warm");
     assert!(warm.sweeps <= 2);
     assert!(max_pole_error(&warm.poles, &paper_poles()) < 1e-8);
     assert!(
@@ -127,7 +127,7 @@ fn one_sweep_redesign_from_its_own_x_stays_at_the_cold_design() {
         maxiter: 1,
         ..RobustOptions::default()
     };
-    let again = place_robust(&a, &b, &paper_poles(), &opts, Some(&d.x)).expect("warm");
+    let again = place_robust(&a, &b, &paper_poles(), &opts, Some((&d).into())).expect("warm");
     assert_eq!(again.sweeps, 1);
     let rel = (&again.k - &d.k).norm() / d.k.norm();
     // The cold design is at a fixed point of the sweep to within its last-sweep change.

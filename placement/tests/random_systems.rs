@@ -6,7 +6,7 @@ use common::*;
 use nalgebra::{DMatrix, DVector};
 use pole_placement::{
     eigenvalues, max_pole_error, place_rank_one, place_robust, place_unoptimised, Design, Placer,
-    RobustOptions,
+    RobustOptions, WarmStart,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -28,8 +28,10 @@ fn robust_design_places_the_poles_of_random_systems() {
     }
 }
 
-/// A reused Placer keeps buffers and the factors of the last B: designs in it, on systems that
-/// change B, keep it, and come back to an earlier one, equal fresh designs bit for bit.
+/// A reused Placer keeps buffers and the factors of the last B, yet a design depends on its
+/// inputs only: designs in it, cold and warm, on systems that change B, keep it, and come back
+/// to an earlier one, equal designs in fresh Placers bit for bit (what a restored simulation
+/// state needs to replay).
 #[test]
 fn a_reused_placer_designs_as_a_fresh_one() {
     let mut rng = ChaCha8Rng::seed_from_u64(31);
@@ -37,25 +39,36 @@ fn a_reused_placer_designs_as_a_fresh_one() {
     let problems: Vec<_> = (0..4).map(|_| random_problem(&mut rng, n, 2)).collect();
     let mut placer = Placer::with_size(n, 2);
     let mut reused = Design::with_size(n, 2);
-    // B changes, stays (A changes), returns.
-    let sequence = [(0, 0), (1, 1), (1, 2), (3, 3), (0, 0)];
+    let one_sweep = RobustOptions {
+        maxiter: 1,
+        ..RobustOptions::default()
+    };
+    let same = |x: &DMatrix<f64>, y: &DMatrix<f64>| {
+        x.iter()
+            .zip(y.iter())
+            .all(|(u, v)| u.to_bits() == v.to_bits())
+    };
+    let mut last: Option<Design> = None;
+    // B changes, stays (A changes), returns; every other design is warm from the last one.
+    let sequence = [(0, 0), (1, 1), (1, 2), (3, 3), (0, 0), (0, 2)];
     for (step, &(ab, poles)) in sequence.iter().enumerate() {
         let (a, _, _) = &problems[poles];
         let (_, b, p) = &problems[ab];
-        let fresh = place_robust(a, b, p, &RobustOptions::default(), None).expect("fresh");
-        placer
-            .robust(a, b, p, &RobustOptions::default(), None, &mut reused)
-            .expect("reused");
-        let same = |x: &DMatrix<f64>, y: &DMatrix<f64>| {
-            x.iter()
-                .zip(y.iter())
-                .all(|(u, v)| u.to_bits() == v.to_bits())
+        let (opts, warm) = match &last {
+            Some(d) if step % 2 == 1 => (one_sweep, Some(WarmStart::from(d))),
+            _ => (RobustOptions::default(), None),
         };
+        let fresh = place_robust(a, b, p, &opts, warm).expect("fresh");
+        placer
+            .robust(a, b, p, &opts, warm, &mut reused)
+            .expect("reused");
         assert!(
             same(&fresh.k, &reused.k) && same(&fresh.x, &reused.x),
             "step {step}"
         );
+        assert!(same(&fresh.v, &reused.v), "step {step}");
         assert_eq!(fresh.kappa.to_bits(), reused.kappa.to_bits(), "step {step}");
+        last = Some(fresh);
     }
 }
 

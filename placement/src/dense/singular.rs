@@ -212,17 +212,25 @@ fn solve_from(
     Ok(())
 }
 
-/// Modified Gram–Schmidt on the n columns (length n) of `v`, in place.
+/// Modified Gram–Schmidt on the n columns (length n) of `v`, in place. Where a column is
+/// (nearly) in the span of those before it, or zero, which a V from a real design never is,
+/// V becomes I: a start only has to be orthogonal.
 #[inline(always)]
 fn orthonormalise(v: &mut [f64], n: usize) {
     for j in 0..n {
         let (done, rest) = v.split_at_mut(j * n);
         let col = &mut rest[..n];
+        let before = sum_squares(col).sqrt();
         for basis in done.chunks_exact(n) {
             let d = dot(basis, col);
             col.iter_mut().zip(basis).for_each(|(c, b)| *c -= d * b);
         }
-        let inv = 1.0 / sum_squares(col).sqrt();
+        let after = sum_squares(col).sqrt();
+        if after <= 1e-3 * before {
+            identity(v, n);
+            return;
+        }
+        let inv = 1.0 / after;
         col.iter_mut().for_each(|c| *c *= inv);
     }
 }
@@ -570,6 +578,11 @@ mod tests {
             v += DMatrix::from_fn(n, n, |_, _| 1e-3 * rng.random_range(-1.0..1.0));
             let gap = relative_gap(&svals_from(&m, &mut v).unwrap(), &svals(&m).unwrap());
             assert!(gap < 1e-12, "n = {n}, perturbed V: {gap:e}");
+            // Not a start at all (equal columns): the sweeps start from I instead.
+            let mut degenerate = DMatrix::from_element(n, n, 1.0);
+            let got = svals_from(&m, &mut degenerate).unwrap();
+            let gap = relative_gap(&got, &svals(&m).unwrap());
+            assert!(gap < 1e-12, "n = {n}, degenerate V: {gap:e}");
         }
     }
 
