@@ -616,6 +616,16 @@ impl Sweeper {
     /// σ_k gets μ_k = ν_k, as LAPACK returns for a zero matrix.
     fn leading_singular_pairs(&mut self) -> Result<[f64; 2], PlaceError> {
         let m = self.small.nrows();
+        if m == 2 {
+            self.singular_pairs_2x2()
+        } else {
+            self.general_singular_pairs()
+        }
+    }
+
+    /// [`Self::leading_singular_pairs`] for any m.
+    fn general_singular_pairs(&mut self) -> Result<[f64; 2], PlaceError> {
+        let m = self.small.nrows();
         let small = self.small.as_slice();
         for (c, col) in self.gram.as_mut_slice().chunks_exact_mut(m).enumerate() {
             for (r, e) in col.iter_mut().enumerate() {
@@ -635,6 +645,67 @@ impl Sweeper {
                 mu.iter_mut().for_each(|e| *e /= sv[k]);
             } else {
                 mu.copy_from_slice(v);
+            }
+        }
+        Ok(sv)
+    }
+}
+
+impl Sweeper {
+    /// [`Self::leading_singular_pairs`] for m = 2 (the paper's case) in scalars: the same
+    /// Gram matrix, the same single Jacobi rotation as [`hermitian::eigen_in_place`] takes for
+    /// a 2 × 2 (Golub–Van Loan 8.5.2), the same choice and scaling of the vectors, without the
+    /// general code's matrices, loops and index checks (a fifth of an update's instructions).
+    fn singular_pairs_2x2(&mut self) -> Result<[f64; 2], PlaceError> {
+        let [a, c, b, d] = <[f64; 4]>::try_from(self.small.as_slice()).expect("2 × 2");
+        // MᵀM = [[g00, g01], [g01, g11]].
+        let (g00, g01, g11) = (a * a + c * c, a * b + c * d, b * b + d * d);
+        if ![g00, g01, g11].iter().all(|g| g.is_finite()) {
+            return Err(PlaceError::Numerical(
+                "non-finite matrix in an eigenproblem".into(),
+            ));
+        }
+        let floor = (f64::EPSILON * (g00 * g00 + 2.0 * g01 * g01 + g11 * g11).sqrt()).powi(2);
+        // Eigenvalues l0, l1 with unit eigenvectors v0, v1 (columns of the rotation).
+        let (l0, l1, v0, v1) = if g01 * g01 > floor {
+            let r = g01.abs();
+            let e = g01 / r;
+            let tau = (g11 - g00) / (2.0 * r);
+            let t = if tau.abs() < 1e150 {
+                1.0_f64.copysign(tau) / (tau.abs() + (1.0 + tau * tau).sqrt())
+            } else {
+                0.5 / tau
+            };
+            let cs = 1.0 / (1.0 + t * t).sqrt();
+            let sn = t * cs;
+            // Jᵀ G J with J = [[cs, sn], [−sn e, cs e]], as the general rotation computes it.
+            let (a00, a01) = (cs * g00 - sn * e * g01, sn * g00 + cs * e * g01);
+            let (a10, a11) = (cs * g01 - sn * e * g11, sn * g01 + cs * e * g11);
+            (
+                cs * a00 - sn * e * a10,
+                sn * a01 + cs * e * a11,
+                [cs, -sn * e],
+                [sn, cs * e],
+            )
+        } else {
+            (g00, g11, [1.0, 0.0], [0.0, 1.0])
+        };
+        // The larger first, the earlier among equals (as `leading_two`).
+        let order = if l1 > l0 {
+            [(l1, v1), (l0, v0)]
+        } else {
+            [(l0, v0), (l1, v1)]
+        };
+        let mut sv = [0.0; 2];
+        for (k, (l, v)) in order.into_iter().enumerate() {
+            sv[k] = l.max(0.0).sqrt();
+            self.nu.as_mut_slice()[2 * k..2 * k + 2].copy_from_slice(&v);
+            let mu = &mut self.mu.as_mut_slice()[2 * k..2 * k + 2];
+            if sv[k] > 0.0 {
+                mu[0] = (a * v[0] + b * v[1]) / sv[k];
+                mu[1] = (c * v[0] + d * v[1]) / sv[k];
+            } else {
+                mu.copy_from_slice(&v);
             }
         }
         Ok(sv)
@@ -666,6 +737,48 @@ fn project(d: impl Dim, s: &DMatrix<f64>, u: &[f64], out: &mut DVector<f64>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The scalar 2 × 2 path gives what the general one gives for m = 2: the same singular
+    /// values and the same vectors, signs included (the update's fallback uses them).
+    #[test]
+    fn scalar_2x2_singular_pairs_match_the_general_code() {
+        let mut sweeper = Sweeper::with_size(4, 2);
+        let cases: Vec<[f64; 4]> = (0..200)
+            .map(|k| {
+                let f = |j: usize| ((k * 7 + j * 3) as f64 * 0.37).sin() * (1 + k % 5) as f64;
+                [f(0), f(1), f(2), f(3)]
+            })
+            .chain([
+                [0.0; 4],
+                [1.0, 0.0, 0.0, 1.0],
+                [2.0, 0.0, 0.0, 2.0],
+                [1.0, 2.0, 2.0, 4.0],
+                [0.0, 0.0, 0.0, 3.0],
+                [1e-160, 0.0, 0.0, 1e-160],
+            ])
+            .collect();
+        for m in cases {
+            sweeper.small.as_mut_slice().copy_from_slice(&m);
+            let fast = sweeper.singular_pairs_2x2().expect("2 × 2");
+            let (mu, nu) = (sweeper.mu.clone(), sweeper.nu.clone());
+            let general = sweeper.general_singular_pairs().expect("general");
+            let near = |x: f64, y: f64| (x - y).abs() <= 1e-14 * (1.0 + x.abs().max(y.abs()));
+            assert!(
+                near(fast[0], general[0]) && near(fast[1], general[1]),
+                "{m:?}"
+            );
+            assert!(
+                mu.iter().zip(sweeper.mu.iter()).all(|(x, y)| near(*x, *y)),
+                "{m:?}"
+            );
+            assert!(
+                nu.iter().zip(sweeper.nu.iter()).all(|(x, y)| near(*x, *y)),
+                "{m:?}"
+            );
+        }
+        sweeper.small[(0, 1)] = f64::NAN;
+        assert!(sweeper.singular_pairs_2x2().is_err());
+    }
 
     #[test]
     fn paper_order_visits_every_column_and_pairs_the_complex_columns() {
