@@ -4,6 +4,7 @@
 
 use nalgebra::DMatrix;
 
+use super::SPECIALISED_STATES;
 use crate::householder::Scalar;
 
 /// A [`factor`]ed real matrix: its L and U, and the row pivots.
@@ -16,7 +17,16 @@ pub(crate) type Factored<'a> = (&'a DMatrix<f64>, &'a [usize]);
 pub(crate) fn factor<T: Scalar>(a: &mut DMatrix<T>, pivots: &mut [usize]) {
     let n = a.nrows();
     debug_assert!(a.ncols() == n && pivots.len() >= n);
-    let data = a.as_mut_slice();
+    // The controller's 9 × 9 with the size a constant (the same code, compiled twice).
+    if n == SPECIALISED_STATES {
+        factor_sized(a.as_mut_slice(), SPECIALISED_STATES, pivots);
+    } else {
+        factor_sized(a.as_mut_slice(), n, pivots);
+    }
+}
+
+#[inline(always)]
+fn factor_sized<T: Scalar>(data: &mut [T], n: usize, pivots: &mut [usize]) {
     for k in 0..n {
         let column = &data[k * n..(k + 1) * n];
         let p = (k..n)
@@ -72,7 +82,16 @@ pub(crate) fn solve<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: &mut [T]) -
     if has_zero_pivot(lu) {
         return false;
     }
-    let f = lu.as_slice();
+    if n == SPECIALISED_STATES {
+        solve_sized(lu.as_slice(), SPECIALISED_STATES, pivots, b);
+    } else {
+        solve_sized(lu.as_slice(), n, pivots, b);
+    }
+    true
+}
+
+#[inline(always)]
+fn solve_sized<T: Scalar>(f: &[T], n: usize, pivots: &[usize], b: &mut [T]) {
     for col in b.chunks_exact_mut(n) {
         for (k, &p) in pivots[..n].iter().enumerate() {
             col.swap(k, p);
@@ -93,7 +112,6 @@ pub(crate) fn solve<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: &mut [T]) -
             }
         }
     }
-    true
 }
 
 /// Solves Aᵀ Y = B for the [`factor`]ed A, `b` as in [`solve`]; false if U has a zero pivot.
@@ -103,7 +121,16 @@ pub(crate) fn solve_transposed<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: 
     if has_zero_pivot(lu) {
         return false;
     }
-    let f = lu.as_slice();
+    if n == SPECIALISED_STATES {
+        solve_transposed_sized(lu.as_slice(), SPECIALISED_STATES, pivots, b);
+    } else {
+        solve_transposed_sized(lu.as_slice(), n, pivots, b);
+    }
+    true
+}
+
+#[inline(always)]
+fn solve_transposed_sized<T: Scalar>(f: &[T], n: usize, pivots: &[usize], b: &mut [T]) {
     let dot = |x: &[T], y: &[T]| x.iter().zip(y).fold(T::zero(), |s, (a, b)| s + *a * *b);
     for col in b.chunks_exact_mut(n) {
         for i in 0..n {
@@ -118,7 +145,6 @@ pub(crate) fn solve_transposed<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: 
             col.swap(k, pivots[k]);
         }
     }
-    true
 }
 
 #[cfg(test)]
