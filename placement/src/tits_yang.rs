@@ -653,9 +653,9 @@ impl Sweeper {
 
 impl Sweeper {
     /// [`Self::leading_singular_pairs`] for m = 2 (the paper's case) in scalars: the same
-    /// Gram matrix, the same single Jacobi rotation as [`hermitian::eigen_in_place`] takes for
-    /// a 2 × 2 (Golub–Van Loan 8.5.2), the same choice and scaling of the vectors, without the
-    /// general code's matrices, loops and index checks (a fifth of an update's instructions).
+    /// Gram matrix, its one Jacobi rotation ([`hermitian::eigen_2x2`], as the general path
+    /// takes it), the same choice and scaling of the vectors, without the general code's
+    /// matrices, loops and index checks (a fifth of an update's instructions).
     fn singular_pairs_2x2(&mut self) -> Result<[f64; 2], PlaceError> {
         let [a, c, b, d] = <[f64; 4]>::try_from(self.small.as_slice()).expect("2 × 2");
         // MᵀM = [[g00, g01], [g01, g11]].
@@ -665,31 +665,7 @@ impl Sweeper {
                 "non-finite matrix in an eigenproblem".into(),
             ));
         }
-        let floor = (f64::EPSILON * (g00 * g00 + 2.0 * g01 * g01 + g11 * g11).sqrt()).powi(2);
-        // Eigenvalues l0, l1 with unit eigenvectors v0, v1 (columns of the rotation).
-        let (l0, l1, v0, v1) = if g01 * g01 > floor {
-            let r = g01.abs();
-            let e = g01 / r;
-            let tau = (g11 - g00) / (2.0 * r);
-            let t = if tau.abs() < 1e150 {
-                1.0_f64.copysign(tau) / (tau.abs() + (1.0 + tau * tau).sqrt())
-            } else {
-                0.5 / tau
-            };
-            let cs = 1.0 / (1.0 + t * t).sqrt();
-            let sn = t * cs;
-            // Jᵀ G J with J = [[cs, sn], [−sn e, cs e]], as the general rotation computes it.
-            let (a00, a01) = (cs * g00 - sn * e * g01, sn * g00 + cs * e * g01);
-            let (a10, a11) = (cs * g01 - sn * e * g11, sn * g01 + cs * e * g11);
-            (
-                cs * a00 - sn * e * a10,
-                sn * a01 + cs * e * a11,
-                [cs, -sn * e],
-                [sn, cs * e],
-            )
-        } else {
-            (g00, g11, [1.0, 0.0], [0.0, 1.0])
-        };
+        let ([l0, l1], [v0, v1]) = hermitian::eigen_2x2(g00, g01, g11);
         // The larger first, the earlier among equals (as `leading_two`).
         let order = if l1 > l0 {
             [(l1, v1), (l0, v0)]

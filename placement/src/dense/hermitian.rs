@@ -24,19 +24,15 @@ pub(crate) fn eigen_in_place<T: Scalar>(
             "non-finite matrix in an eigenproblem".into(),
         ));
     }
-    vectors.fill_with_identity();
-    let floor = (f64::EPSILON * a.norm()).powi(2);
     if m == 2 {
-        // One rotation diagonalises a 2 × 2 exactly: the loop below would do it and stop, at
-        // the price of two more passes over the off-diagonal (m = 2 is the paper's case).
-        if a[(0, 1)].modulus_squared() > floor {
-            rotate(a, vectors, 0, 1);
-        }
-        for i in 0..m {
-            a[(i, i)] = T::from_real(a[(i, i)].real());
-        }
+        // One rotation diagonalises a 2 × 2 exactly (m = 2 is the paper's case).
+        let (l, v) = eigen_2x2(a[(0, 0)].real(), a[(0, 1)], a[(1, 1)].real());
+        a.copy_from_slice(&[T::from_real(l[0]), T::zero(), T::zero(), T::from_real(l[1])]);
+        vectors.copy_from_slice(&[v[0][0], v[0][1], v[1][0], v[1][1]]);
         return Ok(());
     }
+    vectors.fill_with_identity();
+    let floor = (f64::EPSILON * a.norm()).powi(2);
     for _ in 0..MAX_SWEEPS {
         let off: f64 = (0..m)
             .flat_map(|q| (0..q).map(move |p| (p, q)))
@@ -57,6 +53,41 @@ pub(crate) fn eigen_in_place<T: Scalar>(
     Err(PlaceError::Numerical(
         "Hermitian eigenproblem did not converge".into(),
     ))
+}
+
+/// The eigenvalues [l0, l1] and unit eigenvectors [v0, v1] of the 2 × 2 Hermitian
+/// [[h00, h01], [h̄01, h11]], by the one rotation [`rotate`] would apply (its arithmetic, in
+/// scalars): no rotation when |h01| is below rounding of the matrix's norm.
+#[inline(always)]
+pub(crate) fn eigen_2x2<T: Scalar>(h00: f64, h01: T, h11: f64) -> ([f64; 2], [[T; 2]; 2]) {
+    let off = h01.modulus_squared();
+    let floor = (f64::EPSILON * (h00 * h00 + 2.0 * off + h11 * h11).sqrt()).powi(2);
+    let r = h01.modulus();
+    if off <= floor || r == 0.0 {
+        return ([h00, h11], [[T::one(), T::zero()], [T::zero(), T::one()]]);
+    }
+    let e = h01.unscale(r);
+    let tau = (h11 - h00) / (2.0 * r);
+    let t = if tau.abs() < 1e150 {
+        1.0_f64.copysign(tau) / (tau.abs() + (1.0 + tau * tau).sqrt())
+    } else {
+        0.5 / tau
+    };
+    let c = 1.0 / (1.0 + t * t).sqrt();
+    let s = t * c;
+    let (cr, sr) = (T::from_real(c), T::from_real(s));
+    let (se_bar, ce_bar) = (sr * e.conjugate(), cr * e.conjugate());
+    let (se, ce) = (sr * e, cr * e);
+    // A J by columns, then Jᴴ (A J) by rows, as `rotate`: only the diagonal is kept.
+    let (h00, h11) = (T::from_real(h00), T::from_real(h11));
+    let (a00, a01) = (cr * h00 - se_bar * h01, sr * h00 + ce_bar * h01);
+    let (a10, a11) = (
+        cr * h01.conjugate() - se_bar * h11,
+        sr * h01.conjugate() + ce_bar * h11,
+    );
+    let l0 = (cr * a00 - se * a10).real();
+    let l1 = (sr * a01 + ce * a11).real();
+    ([l0, l1], [[cr, -se_bar], [sr, ce_bar]])
 }
 
 /// Zeroes a[p, q] by A ← Jᴴ A J, V ← V J with J = D R: D = diag(1, ē) on (p, q) makes the
@@ -100,6 +131,41 @@ fn rotate<T: Scalar>(a: &mut DMatrix<T>, v: &mut DMatrix<T>, p: usize, q: usize)
 mod tests {
     use super::*;
     use num_complex::Complex64;
+
+    /// The scalar 2 × 2 path is the general rotation, entry for entry: real and complex,
+    /// with an off-diagonal from dominant to below rounding.
+    #[test]
+    fn scalar_2x2_is_the_general_rotation() {
+        fn compare<T: Scalar>(h00: f64, h01: T, h11: f64) {
+            let (l, v) = eigen_2x2(h00, h01, h11);
+            let mut a = DMatrix::from_column_slice(
+                2,
+                2,
+                &[T::from_real(h00), h01.conjugate(), h01, T::from_real(h11)],
+            );
+            let mut vectors = DMatrix::<T>::identity(2, 2);
+            if h01.modulus_squared() > (f64::EPSILON * a.norm()).powi(2) {
+                rotate(&mut a, &mut vectors, 0, 1);
+            }
+            let near = |x: f64, y: f64| (x - y).abs() <= 1e-15 * (1.0 + x.abs().max(y.abs()));
+            assert!(near(l[0], a[(0, 0)].real()) && near(l[1], a[(1, 1)].real()));
+            for (c, col) in v.iter().enumerate() {
+                for (r, e) in col.iter().enumerate() {
+                    let g = vectors[(r, c)];
+                    assert!(near(e.real(), g.real()) && near(e.imaginary(), g.imaginary()));
+                }
+            }
+        }
+        for k in 0..100 {
+            let f = |j: usize| ((k * 5 + j * 11) as f64 * 0.29).sin() * (1 + k % 4) as f64;
+            let scale = 10f64.powi(-(k as i32 % 20));
+            compare(f(0), f(1) * scale, f(2));
+            compare(f(0), Complex64::new(f(1), f(3)) * scale, f(2));
+        }
+        compare(1.0, 0.0, 1.0);
+        compare(2.0, Complex64::new(0.0, 0.0), -1.0);
+        compare(1.0, 1e-20, 1.0);
+    }
 
     fn check<T: Scalar>(h: DMatrix<T>) {
         let m = h.nrows();
