@@ -224,10 +224,12 @@ impl Sweeper {
             return;
         }
         // t_i, t_j before the update (they change with it).
-        let ti = &mut self.t_cols.as_mut_slice()[..r * n];
+        let ti = &mut self.t_cols.as_mut_slice()[..2 * n];
         for (a, &col) in cols.iter().enumerate() {
             ti[a * n..(a + 1) * n].copy_from_slice(&t[col * n..(col + 1) * n]);
         }
+        // Both of length n (t1 unused when r = 1), so that with n a constant the loops below
+        // have a known length.
         let (t0, t1) = ti.split_at(n);
         for (k, col) in self
             .inverse_t
@@ -511,7 +513,7 @@ impl Sweeper {
         }
         let xs = x.as_slice();
         let (xi, xj) = (&xs[i * n..(i + 1) * n], &xs[j * n..(j + 1) * n]);
-        let y = self.y.as_mut_slice();
+        let y = &mut self.y.as_mut_slice()[..2 * n];
         y.fill(0.0);
         for wk in w.chunks_exact(2 * n).take(used) {
             let coef = dot(&wk[..n], xi) + dot(&wk[n..], xj);
