@@ -56,8 +56,9 @@ pub(crate) fn eigen_in_place<T: Scalar>(
 }
 
 /// The eigenvalues [l0, l1] and unit eigenvectors [v0, v1] of the 2 × 2 Hermitian
-/// [[h00, h01], [h̄01, h11]], by the one rotation [`rotate`] would apply (its arithmetic, in
-/// scalars): no rotation when |h01| is below rounding of the matrix's norm.
+/// [[h00, h01], [h̄01, h11]], by the one rotation [`rotate`] would apply (the same
+/// [`schur_rotation`] and products, in scalars): no rotation when |h01| is below rounding of
+/// the matrix's norm.
 #[inline(always)]
 pub(crate) fn eigen_2x2<T: Scalar>(h00: f64, h01: T, h11: f64) -> ([f64; 2], [[T; 2]; 2]) {
     let off = h01.modulus_squared();
@@ -67,14 +68,7 @@ pub(crate) fn eigen_2x2<T: Scalar>(h00: f64, h01: T, h11: f64) -> ([f64; 2], [[T
         return ([h00, h11], [[T::one(), T::zero()], [T::zero(), T::one()]]);
     }
     let e = h01.unscale(r);
-    let tau = (h11 - h00) / (2.0 * r);
-    let t = if tau.abs() < 1e150 {
-        1.0_f64.copysign(tau) / (tau.abs() + (1.0 + tau * tau).sqrt())
-    } else {
-        0.5 / tau
-    };
-    let c = 1.0 / (1.0 + t * t).sqrt();
-    let s = t * c;
+    let (c, s) = schur_rotation(h00, h11, r);
     let (cr, sr) = (T::from_real(c), T::from_real(s));
     let (se_bar, ce_bar) = (sr * e.conjugate(), cr * e.conjugate());
     let (se, ce) = (sr * e, cr * e);
@@ -90,6 +84,21 @@ pub(crate) fn eigen_2x2<T: Scalar>(h00: f64, h01: T, h11: f64) -> ([f64; 2], [[T
     ([l0, l1], [[cr, -se_bar], [sr, ce_bar]])
 }
 
+/// (cos, sin) of the real symmetric Schur rotation that zeroes the off-diagonal r > 0 of
+/// [[app, r], [r, aqq]] (Golub–Van Loan 8.5.2), |t| = |tan| ≤ 1.
+#[inline(always)]
+fn schur_rotation(app: f64, aqq: f64, r: f64) -> (f64, f64) {
+    let tau = (aqq - app) / (2.0 * r);
+    // √(1 + τ²) would overflow only for |τ| beyond 1e154, where t = 1/(2τ) exactly.
+    let t = if tau.abs() < 1e150 {
+        1.0_f64.copysign(tau) / (tau.abs() + (1.0 + tau * tau).sqrt())
+    } else {
+        0.5 / tau
+    };
+    let c = 1.0 / (1.0 + t * t).sqrt();
+    (c, t * c)
+}
+
 /// Zeroes a[p, q] by A ← Jᴴ A J, V ← V J with J = D R: D = diag(1, ē) on (p, q) makes the
 /// entry real (a_pq = r e, |e| = 1), R the real symmetric Schur rotation (Golub–Van Loan 8.5.2).
 fn rotate<T: Scalar>(a: &mut DMatrix<T>, v: &mut DMatrix<T>, p: usize, q: usize) {
@@ -99,15 +108,7 @@ fn rotate<T: Scalar>(a: &mut DMatrix<T>, v: &mut DMatrix<T>, p: usize, q: usize)
         return;
     }
     let e = apq.unscale(r);
-    let tau = (a[(q, q)].real() - a[(p, p)].real()) / (2.0 * r);
-    // |t| ≤ 1; √(1 + τ²) would overflow only for |τ| beyond 1e154, where t = 1/(2τ) exactly.
-    let t = if tau.abs() < 1e150 {
-        1.0_f64.copysign(tau) / (tau.abs() + (1.0 + tau * tau).sqrt())
-    } else {
-        0.5 / tau
-    };
-    let c = 1.0 / (1.0 + t * t).sqrt();
-    let s = t * c;
+    let (c, s) = schur_rotation(a[(p, p)].real(), a[(q, q)].real(), r);
     let (cr, sr) = (T::from_real(c), T::from_real(s));
     let columns = |mat: &mut DMatrix<T>| {
         for k in 0..mat.nrows() {

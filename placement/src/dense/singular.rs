@@ -41,26 +41,41 @@ pub(crate) fn singular_values_in_place(
     }
     let a = &mut a[..rows * cols];
     let out = &mut out[..cols];
-    if a.iter().any(|x| !x.is_finite()) {
-        return Err(PlaceError::NonFinite("matrix"));
-    }
-    let Some(exponent) = scale_to_unit(a) else {
-        out.fill(0.0);
+    let Some(exponent) = scaled(a, out)? else {
         return Ok(());
     };
     // κ₂ of the controller's 9 × 9 X: with the size a constant there the loops unroll (the
-    // same code, compiled twice).
+    // same code, compiled twice; so in the entry points below).
     const N: usize = SPECIALISED_STATES;
     if (rows, cols) == (N, N) {
         solve(a, N, N, out)?;
     } else {
         solve(a, rows, cols, out)?;
     }
+    unscaled_sorted(out, exponent);
+    Ok(())
+}
+
+/// The entry points' start: `a` checked finite and scaled to unit by an exact power of two
+/// (so that squared norms neither overflow nor underflow), the exponent returned; None, with
+/// zeros in `out`, for a zero matrix.
+fn scaled(a: &mut [f64], out: &mut [f64]) -> Result<Option<i32>, PlaceError> {
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(PlaceError::NonFinite("matrix"));
+    }
+    let exponent = scale_to_unit(a);
+    if exponent.is_none() {
+        out.fill(0.0);
+    }
+    Ok(exponent)
+}
+
+/// The entry points' end: the scaling of [`scaled`] undone, the values sorted descending.
+fn unscaled_sorted(out: &mut [f64], exponent: i32) {
     for s in out.iter_mut() {
         *s = mul_pow2(*s, -exponent);
     }
     sort_descending(out);
-    Ok(())
 }
 
 /// [`singular_values_in_place`] of the square n × n `a` (destroyed), also leaving A's right
@@ -84,11 +99,7 @@ pub(crate) fn singular_values_with_vectors(
         )));
     }
     let (a, v, order, out) = (&mut a[..nn], &mut v[..nn], &mut order[..n], &mut out[..n]);
-    if a.iter().any(|x| !x.is_finite()) {
-        return Err(PlaceError::NonFinite("matrix"));
-    }
-    let Some(exponent) = scale_to_unit(a) else {
-        out.fill(0.0);
+    let Some(exponent) = scaled(a, out)? else {
         identity(v, n);
         return Ok(());
     };
@@ -98,10 +109,7 @@ pub(crate) fn singular_values_with_vectors(
     } else {
         solve_with_vectors(a, n, v, order, out)?;
     }
-    for s in out.iter_mut() {
-        *s = mul_pow2(*s, -exponent);
-    }
-    sort_descending(out);
+    unscaled_sorted(out, exponent);
     Ok(())
 }
 
@@ -166,11 +174,10 @@ pub(crate) fn singular_values_from(
         &mut rotated[..nn],
         &mut out[..n],
     );
-    if a.iter().chain(v.iter()).any(|x| !x.is_finite()) {
+    if v.iter().any(|x| !x.is_finite()) {
         return Err(PlaceError::NonFinite("matrix"));
     }
-    let Some(exponent) = scale_to_unit(a) else {
-        out.fill(0.0);
+    let Some(exponent) = scaled(a, out)? else {
         return Ok(());
     };
     const N: usize = SPECIALISED_STATES;
@@ -179,10 +186,7 @@ pub(crate) fn singular_values_from(
     } else {
         solve_from(a, n, v, rotated, out)?;
     }
-    for s in out.iter_mut() {
-        *s = mul_pow2(*s, -exponent);
-    }
-    sort_descending(out);
+    unscaled_sorted(out, exponent);
     Ok(())
 }
 
