@@ -287,6 +287,10 @@ fn combine<T: Scalar>(s: &DMatrix<T>, c: &[T], out: &mut [T]) {
 /// columns, as scipy computes it.
 const INVERSE_PIVOT_RATIO: f64 = 1e-10;
 
+/// Largest sin² of the angle between two rows of X⁻¹ at which the plane they span is taken
+/// from the QR instead: the Gram determinant's relative rounding is about ε / sin².
+const PARALLEL_ROWS: f64 = 1e-8;
+
 /// The column pairs (0-based) of one sweep, in the order of Tits & Yang (IEEE TAC 1996, p. 1442)
 /// as scipy builds it: real poles paired so that few sweeps touch every pair, the complex pairs
 /// revisited between the real stages; (0, 0) is a single-column KNV update, used when there is
@@ -368,7 +372,6 @@ pub(crate) struct Sweeper {
     wc: DMatrix<Complex64>,
     y: DVector<f64>,
     yc: DVector<Complex64>,
-    u: DVector<Complex64>,
     projc: [DVector<Complex64>; 2],
     smallc: DMatrix<Complex64>,
     /// The m × m eigenproblems: MᵀM and its eigenvectors, the Hermitian one's eigenvectors,
@@ -402,7 +405,6 @@ impl Sweeper {
             wc: DMatrix::zeros(n, 2),
             y: DVector::zeros(2 * n),
             yc: DVector::zeros(n),
-            u: DVector::zeros(n),
             projc: std::array::from_fn(|_| DVector::zeros(m)),
             smallc: DMatrix::zeros(m, m),
             gram: DMatrix::zeros(m, m),
@@ -413,16 +415,21 @@ impl Sweeper {
         }
     }
 
-    /// An orthonormal basis (n × |skip|) of the complement of the columns of X other than
-    /// `skip`: rows `skip` of the tracked X⁻¹ (which are orthogonal to every other column of X)
-    /// orthonormalised, or, without a usable inverse, the trailing columns of the full QR of
-    /// those columns, as scipy takes them. The updates depend on the complement only, not on
-    /// its basis.
-    fn complement(&mut self, d: impl Dim, x: &DMatrix<f64>, skip: &[usize]) -> &DMatrix<f64> {
+    /// A basis (n × |skip|) of the complement of the columns of X other than `skip`, into
+    /// `self.q[|skip| − 1]`, and its area s: for two columns u, v,
+    /// u vᵀ − v uᵀ = s (q₁ q₂ᵀ − q₂ q₁ᵀ) with (q₁, q₂) an orthonormal basis of the same plane and
+    /// orientation. The updates use the complement only through that antisymmetric form (or,
+    /// for one column, through the unit vector), so they take the basis and s as they come:
+    /// rows `skip` of the tracked X⁻¹, which are orthogonal to every other column of X, as they
+    /// stand (one column normalised), or, without a usable inverse, the trailing columns of the
+    /// full QR of the other columns, as scipy takes them (s = 1).
+    fn complement(&mut self, d: impl Dim, x: &DMatrix<f64>, skip: &[usize]) -> f64 {
         let n = d.n();
         let slot = skip.len() - 1;
-        if self.inverse_ok && self.inverse_rows(d, skip) {
-            return &self.q[slot];
+        if self.inverse_ok {
+            if let Some(area) = self.inverse_rows(d, skip) {
+                return area;
+            }
         }
         let rest = &mut self.rest[slot];
         for (dst, src) in (0..n).filter(|c| !skip.contains(c)).enumerate() {
@@ -430,36 +437,36 @@ impl Sweeper {
         }
         factor(rest, &mut self.tau);
         q_columns(rest, &self.tau, n - skip.len(), &mut self.q[slot]);
-        &self.q[slot]
+        1.0
     }
 
-    /// Orthonormalises rows `skip` of X⁻¹ (columns of X⁻ᵀ) into `self.q[skip.len() − 1]` by
-    /// Gram–Schmidt with one re-orthogonalisation; false if they are numerically dependent.
-    fn inverse_rows(&mut self, d: impl Dim, skip: &[usize]) -> bool {
+    /// Rows `skip` of X⁻¹ (columns of X⁻ᵀ) into `self.q[|skip| − 1]`, one row normalised, and
+    /// the area of two rows, √det of their Gram matrix: no orthonormalisation. None when two
+    /// rows are too close to parallel (sin² of their angle ≤ [`PARALLEL_ROWS`]) for that
+    /// determinant to be accurate, or a row is zero.
+    fn inverse_rows(&mut self, d: impl Dim, skip: &[usize]) -> Option<f64> {
         let n = d.n();
         let t = self.inverse_t.as_slice();
         let q = self.q[skip.len() - 1].as_mut_slice();
         for (c, &row) in skip.iter().enumerate() {
-            let (done, rest) = q.split_at_mut(c * n);
-            let qc = &mut rest[..n];
-            qc.copy_from_slice(&t[row * n..(row + 1) * n]);
-            let norm_in = dot(qc, qc).sqrt();
-            for _ in 0..2 {
-                for prev in done.chunks_exact(n) {
-                    let d = dot(prev, qc);
-                    for (e, &p) in qc.iter_mut().zip(prev) {
-                        *e -= d * p;
-                    }
-                }
-            }
-            let norm = dot(qc, qc).sqrt();
-            let independent = norm > norm_in * 1e-8;
-            if !independent {
-                return false;
-            }
-            qc.iter_mut().for_each(|e| *e /= norm);
+            q[c * n..(c + 1) * n].copy_from_slice(&t[row * n..(row + 1) * n]);
         }
-        true
+        let (u, v) = q.split_at_mut(n);
+        let uu = dot(u, u);
+        if skip.len() == 1 {
+            let norm = uu.sqrt();
+            if !(norm > 0.0 && norm.is_finite()) {
+                return None;
+            }
+            u.iter_mut().for_each(|e| *e /= norm);
+            return Some(1.0);
+        }
+        let v = &v[..n];
+        let (uv, vv) = (dot(u, v), dot(v, v));
+        let det = uu * vv - uv * uv;
+        // NaN fails this test too.
+        let apart = det > PARALLEL_ROWS * (uu * vv) && (uu * vv).is_finite();
+        apart.then(|| det.sqrt())
     }
 
     /// KNV's single-column update: x_j ← the projection onto S_j of the complement direction.
@@ -488,18 +495,18 @@ impl Sweeper {
         j: usize,
     ) -> Result<(), PlaceError> {
         let n = d.n();
-        self.complement(d, x, &[i, j]);
+        let area = self.complement(d, x, &[i, j]);
         let (u, v) = self.q[1].as_slice().split_at(n);
         let [ai, bi, aj, bj] = &mut self.proj;
         project(d, s_i, u, ai);
         project(d, s_i, v, bi);
         project(d, s_j, u, aj);
         project(d, s_j, v, bj);
-        // S_iᵀ(u vᵀ − v uᵀ)S_j = (S_iᵀu)(S_jᵀv)ᵀ − (S_iᵀv)(S_jᵀu)ᵀ
+        // S_iᵀ(q₁q₂ᵀ − q₂q₁ᵀ)S_j = ((S_iᵀu)(S_jᵀv)ᵀ − (S_iᵀv)(S_jᵀu)ᵀ) / s
         let m = d.m();
         for (c, col) in self.small.as_mut_slice().chunks_exact_mut(m).enumerate() {
             for (r, e) in col.iter_mut().enumerate() {
-                *e = ai[r] * bj[c] - bi[r] * aj[c];
+                *e = (ai[r] * bj[c] - bi[r] * aj[c]) / area;
             }
         }
         let sv = self.leading_singular_pairs()?;
@@ -545,27 +552,26 @@ impl Sweeper {
     ) -> Result<(), PlaceError> {
         let zero = Complex64::new(0.0, 0.0);
         let (n, m) = (d.n(), d.m());
-        self.complement(d, x, &[i, j]);
-        let (q1, q2) = self.q[1].as_slice().split_at(n);
-        let u = &mut self.u.as_mut_slice()[..n];
-        for ((e, &re), &im) in u.iter_mut().zip(q1).zip(&q2[..n]) {
-            *e = Complex64::new(std::f64::consts::SQRT_2 * re, std::f64::consts::SQRT_2 * im);
-        }
-        // a = Sᴴu, b = Sᴴū
+        let area = self.complement(d, x, &[i, j]);
+        let (t1, t2) = self.q[1].as_slice().split_at(n);
+        // a = Sᴴt₁, b = Sᴴt₂ for the real complement basis (t₁, t₂)
         let [a, b] = &mut self.projc;
         for (c, col) in s.as_slice().chunks_exact(n).take(m).enumerate() {
             let (mut ac, mut bc) = (zero, zero);
-            for (&sc, &ue) in col.iter().zip(u.iter()) {
-                ac += sc.conj() * ue;
-                bc += sc.conj() * ue.conj();
+            for ((&sc, &e1), &e2) in col.iter().zip(t1).zip(&t2[..n]) {
+                let conj = sc.conj();
+                ac += conj * e1;
+                bc += conj * e2;
             }
             a[c] = ac;
             b[c] = bc;
         }
-        // Sᴴ(u uᴴ − ū uᵀ)S = a aᴴ − b bᴴ
+        // With u = √2 (q₁ + i q₂): u uᴴ − ū uᵀ = −4i (q₁q₂ᵀ − q₂q₁ᵀ) = (−4i / s)(t₁t₂ᵀ − t₂t₁ᵀ),
+        // so Sᴴ(u uᴴ − ū uᵀ)S = (−4i / s)(a bᴴ − b aᴴ).
+        let factor = Complex64::new(0.0, -4.0 / area);
         for (c, col) in self.smallc.as_mut_slice().chunks_exact_mut(m).enumerate() {
             for (r, e) in col.iter_mut().enumerate() {
-                *e = a[r] * a[c].conj() - b[r] * b[c].conj();
+                *e = factor * (a[r] * b[c].conj() - b[r] * a[c].conj());
             }
         }
         hermitian::eigen_in_place(&mut self.smallc, &mut self.vectors_c)?;
@@ -801,12 +807,28 @@ mod tests {
             assert!(sw.inverse_ok);
             assert!((sw.inverse_t.transpose() * &x - DMatrix::identity(n, n)).norm() < 1e-12);
             let skip: &[usize] = if i == j { &[i] } else { &[i, j] };
-            let from_inverse = sw.complement(Runtime(n, 2), &x, skip).clone();
+            // What an update reads: the projector q qᵀ of one column, the antisymmetric
+            // (u vᵀ − v uᵀ) / s of two, up to the orientation of the plane.
+            let form = |sw: &mut Sweeper| {
+                let area = sw.complement(Runtime(n, 2), &x, skip);
+                let q = &sw.q[skip.len() - 1];
+                if skip.len() == 1 {
+                    assert_eq!(area, 1.0);
+                    q * q.transpose()
+                } else {
+                    let (u, v) = (q.column(0), q.column(1));
+                    (u * v.transpose() - v * u.transpose()) / area
+                }
+            };
+            let from_inverse = form(&mut sw);
             sw.inverse_ok = false;
-            let from_qr = sw.complement(Runtime(n, 2), &x, skip).clone();
+            let from_qr = form(&mut sw);
             sw.inverse_ok = true;
-            let projector = |q: &DMatrix<f64>| q * q.transpose();
-            assert!((projector(&from_inverse) - projector(&from_qr)).norm() < 1e-12);
+            assert!(
+                (&from_inverse - &from_qr).norm() < 1e-12
+                    || (&from_inverse + &from_qr).norm() < 1e-12
+            );
+            assert!(from_qr.norm() > 0.5);
         }
     }
 
