@@ -131,23 +131,30 @@ pub(crate) fn q_columns<T: Scalar>(
     first: usize,
     out: &mut DMatrix<T>,
 ) {
-    q_columns_sized(factored.as_slice(), factored.nrows(), tau, first, out);
+    q_columns_sized(
+        factored.as_slice(),
+        factored.nrows(),
+        tau,
+        first,
+        out.as_mut_slice(),
+    );
 }
 
-/// [`q_columns`] of a factored column-major `f` with m rows; inlined like [`factor_sized`].
+/// [`q_columns`] of a factored column-major `f` with m rows, into the column-major `out`
+/// (m × (m − first)); inlined like [`factor_sized`].
 #[inline(always)]
 pub(crate) fn q_columns_sized<T: Scalar>(
     f: &[T],
     m: usize,
     tau: &[T],
     first: usize,
-    out: &mut DMatrix<T>,
+    out: &mut [T],
 ) {
     out.fill(T::zero());
     for c in 0..m - first {
-        out[(first + c, c)] = T::one();
+        out[c * m + first + c] = T::one();
     }
-    apply_q_sized(f, m, tau, out.as_mut_slice());
+    apply_q_sized(f, m, tau, out);
 }
 
 /// Each column (length m) of `cols` ← Q · column, Q = H_0 ⋯ H_{k−1} of a [`factor`]ed matrix
@@ -157,7 +164,7 @@ pub(crate) fn apply_q<T: Scalar>(factored: &DMatrix<T>, tau: &[T], cols: &mut [T
 }
 
 #[inline(always)]
-fn apply_q_sized<T: Scalar>(f: &[T], m: usize, tau: &[T], cols: &mut [T]) {
+pub(crate) fn apply_q_sized<T: Scalar>(f: &[T], m: usize, tau: &[T], cols: &mut [T]) {
     for (i, &t) in tau.iter().enumerate().rev() {
         if t == T::zero() {
             continue;

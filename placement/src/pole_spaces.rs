@@ -6,7 +6,7 @@ use num_complex::Complex64;
 
 use crate::dense::singular::singular_values_in_place;
 use crate::dense::{SPECIALISED_INPUTS, SPECIALISED_STATES};
-use crate::householder::{factor, factor_sized, q_columns, q_columns_sized, Scalar};
+use crate::householder::{apply_q_sized, factor, factor_sized, q_columns, q_columns_sized, Scalar};
 use crate::input::OrderedPoles;
 use crate::spectrum::singular_values;
 use crate::PlaceError;
@@ -25,6 +25,10 @@ pub(crate) struct InputBasis {
     /// time, so its factors are kept.
     source: DMatrix<f64>,
     held: bool,
+    /// The rows of B that are exactly zero. When there are n − m of them, U1 spans exactly
+    /// their unit vectors (the augmented system's B_e = [0; 0; I], eq. 16), so U1ᵀ(A − λI) and
+    /// those rows of A − λI have the same null space.
+    pub zero_rows: Vec<usize>,
 }
 
 impl InputBasis {
@@ -39,6 +43,7 @@ impl InputBasis {
             singular: vec![0.0; m],
             source: DMatrix::zeros(n, m),
             held: false,
+            zero_rows: Vec::with_capacity(n),
         }
     }
 
@@ -76,6 +81,9 @@ impl InputBasis {
                 self.z[(r, c)] = self.factored[(r, c)];
             }
         }
+        self.zero_rows.clear();
+        self.zero_rows
+            .extend((0..n).filter(|&r| b.row(r).iter().all(|&v| v == 0.0)));
         self.source.copy_from(b);
         self.held = true;
         Ok(())
@@ -88,6 +96,77 @@ pub(crate) fn numerical_rank<T: Scalar>(m: DMatrix<T>) -> Result<usize, PlaceErr
     let sv = singular_values(m)?;
     let tol = sv.max() * dim as f64 * f64::EPSILON;
     Ok(sv.iter().filter(|&&s| s > tol).count())
+}
+
+/// Which orthonormal bases of the spaces S_j a design needs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Bases {
+    /// scipy's: the initial X is built from them, so that a cold design reproduces scipy's
+    /// gain.
+    Scipy,
+    /// Any: a warm design only projects its X onto the spaces, and the updates depend on the
+    /// spaces, not on their bases, so the cheapest exact construction serves ([`Structure`]).
+    Any,
+}
+
+/// The shape of the PIF system (eq. 15–16) in the spaces' equations, when present. With Z the
+/// rows of B that are zero and |Z| = n − m, S_j = null((A − λ_j I)[Z, :]). States e ∈ Z that
+/// no row of Z reads (A[Z, e] = 0: the integrals e_I) then enter only their own row, as −λ x_e:
+/// x_e = A[e, F] x_F / λ, F the other states, once x_F is in the null space of
+/// (A − λI)[R, F], R = Z ∖ E. For the paper's system that is a 5 × 7 problem per pole instead
+/// of 7 × 9, and no product with U1.
+struct Structure {
+    /// E, R and F, in ascending order.
+    eliminated: Vec<usize>,
+    rows: Vec<usize>,
+    free: Vec<usize>,
+    /// max |A[E, F]|: against it a pole is too small to divide by ([`Self::serves`]).
+    coupling: f64,
+}
+
+impl Structure {
+    fn with_size(n: usize) -> Self {
+        Structure {
+            eliminated: Vec::with_capacity(n),
+            rows: Vec::with_capacity(n),
+            free: Vec::with_capacity(n),
+            coupling: 0.0,
+        }
+    }
+
+    /// Reads E, R, F off `a` and B's zero rows; false when B has not n − m of them.
+    fn find(&mut self, a: &DMatrix<f64>, zero_rows: &[usize], m: usize) -> bool {
+        let n = a.nrows();
+        if zero_rows.len() != n - m {
+            return false;
+        }
+        let unread = |c: usize| zero_rows.iter().all(|&r| a[(r, c)] == 0.0);
+        self.eliminated.clear();
+        self.eliminated
+            .extend(zero_rows.iter().copied().filter(|&c| unread(c)));
+        let eliminated = &self.eliminated;
+        self.rows.clear();
+        self.rows.extend(
+            zero_rows
+                .iter()
+                .copied()
+                .filter(|r| !eliminated.contains(r)),
+        );
+        self.free.clear();
+        self.free.extend((0..n).filter(|c| !eliminated.contains(c)));
+        self.coupling = eliminated
+            .iter()
+            .flat_map(|&e| self.free.iter().map(move |&f| a[(e, f)].abs()))
+            .fold(0.0, f64::max);
+        true
+    }
+
+    /// Whether a pole of modulus `modulus` can be divided by: a pole near 0 against A[E, F]
+    /// takes the general construction, whose rank decision sees the whole matrix.
+    fn serves(&self, modulus: f64) -> bool {
+        self.eliminated.is_empty()
+            || (modulus > 0.0 && modulus > f64::EPSILON.sqrt() * self.coupling)
+    }
 }
 
 /// Orthonormal bases S_j (n × m) of the eigenvector spaces, one per real pole and one per pair,
@@ -106,6 +185,14 @@ pub(crate) struct PoleSpaces {
     tau: Vec<f64>,
     tau_c: Vec<Complex64>,
     sum_c: DVector<Complex64>,
+    structure: Structure,
+    /// [`reduced_space`]'s scratch: the reduced matrix, its null space, the lifted basis.
+    reduced: Vec<f64>,
+    reduced_c: Vec<Complex64>,
+    null: Vec<f64>,
+    null_c: Vec<Complex64>,
+    lifted: DMatrix<f64>,
+    lifted_c: DMatrix<Complex64>,
 }
 
 impl PoleSpaces {
@@ -123,30 +210,58 @@ impl PoleSpaces {
             tau: Vec::with_capacity(n),
             tau_c: Vec::with_capacity(n),
             sum_c: DVector::zeros(n),
+            structure: Structure::with_size(n),
+            reduced: Vec::with_capacity(n * n),
+            reduced_c: Vec::with_capacity(n * n),
+            null: Vec::with_capacity(n * m),
+            null_c: Vec::with_capacity(n * m),
+            lifted: DMatrix::zeros(n, m),
+            lifted_c: DMatrix::zeros(n, m),
         }
     }
 
-    /// S_j as scipy forms it: the trailing m columns of the full QR of (A − λ_j I)ᵀ U1, with λ_j
-    /// the Im < 0 member for a pair; since (A − λ̄ I)ᵀ = (A − λ I)ᴴ, that is the space of λ = a + ib.
-    /// A rank defect of that matrix means λ_j is an uncontrollable mode (PBH test).
+    /// The spaces S_j, with `bases` as the design needs them. scipy's: the trailing m columns
+    /// of the full QR of (A − λ_j I)ᵀ U1, with λ_j the Im < 0 member for a pair; since
+    /// (A − λ̄ I)ᵀ = (A − λ I)ᴴ, that is the space of λ = a + ib. A rank defect of that matrix
+    /// means λ_j is an uncontrollable mode (PBH test).
     pub fn compute(
         &mut self,
         a: &DMatrix<f64>,
         basis: &InputBasis,
         poles: &OrderedPoles,
+        bases: Bases,
     ) -> Result<(), PlaceError> {
-        // (A − λI)ᵀ U1 = AᵀU1 − λ U1: one product for all poles.
-        a.tr_mul_to(&basis.u1, &mut self.at_u1);
         // Sized for n real poles or n/2 pairs, and `poles` holds n.
         debug_assert!(poles.real.len() <= self.real.len() && poles.upper.len() <= self.pairs.len());
         self.nb_real = poles.real.len();
         self.nb_pairs = poles.upper.len();
+        let m = basis.u0.ncols();
+        let reduce = bases == Bases::Any && self.structure.find(a, &basis.zero_rows, m);
+        let structure = &self.structure;
+        let reduced = |modulus: f64| reduce && structure.serves(modulus);
+        let general = poles.real.iter().any(|p| !reduced(p.abs()))
+            || poles.upper.iter().any(|p| !reduced(p.norm()));
+        if general {
+            // (A − λI)ᵀ U1 = AᵀU1 − λ U1: one product for all the poles that need it.
+            a.tr_mul_to(&basis.u1, &mut self.at_u1);
+        }
         for (s, &p) in self.real.iter_mut().zip(&poles.real) {
+            let pole = Complex64::new(p, 0.0);
+            if reduce && self.structure.serves(p.abs()) {
+                let scratch = (&mut self.reduced, &mut self.null, &mut self.lifted);
+                reduced_space(&self.structure, a, p, scratch, &mut self.tau, s, pole)?;
+                continue;
+            }
             self.shifted
                 .zip_zip_apply(&self.at_u1, &basis.u1, |d, au, u| *d = au - u * p);
-            kernel(&mut self.shifted, &mut self.tau, s, Complex64::new(p, 0.0))?;
+            kernel(&mut self.shifted, &mut self.tau, s, pole)?;
         }
         for (s, &p) in self.pairs.iter_mut().zip(&poles.upper) {
+            if reduce && self.structure.serves(p.norm()) {
+                let scratch = (&mut self.reduced_c, &mut self.null_c, &mut self.lifted_c);
+                reduced_space(&self.structure, a, p, scratch, &mut self.tau_c, s, p)?;
+                continue;
+            }
             let lower = p.conj();
             self.shifted_c
                 .zip_zip_apply(&self.at_u1, &basis.u1, |d, au, u| {
@@ -212,22 +327,23 @@ fn kernel<T: Scalar>(
     // compiled twice).
     const N: usize = SPECIALISED_STATES;
     const COLS: usize = SPECIALISED_STATES - SPECIALISED_INPUTS;
-    match p.shape() {
-        (N, COLS) => kernel_sized(p, N, COLS, tau, out, pole),
-        (n, cols) => kernel_sized(p, n, cols, tau, out, pole),
+    let shape = p.shape();
+    let (data, out) = (p.as_mut_slice(), out.as_mut_slice());
+    match shape {
+        (N, COLS) => kernel_sized(data, N, COLS, tau, out, pole),
+        (n, cols) => kernel_sized(data, n, cols, tau, out, pole),
     }
 }
 
 #[inline(always)]
 fn kernel_sized<T: Scalar>(
-    p: &mut DMatrix<T>,
+    data: &mut [T],
     n: usize,
     cols: usize,
     tau: &mut Vec<T>,
-    out: &mut DMatrix<T>,
+    out: &mut [T],
     pole: Complex64,
 ) -> Result<(), PlaceError> {
-    let data = p.as_mut_slice();
     factor_sized(data, n, cols, tau);
     let largest = (0..cols)
         .map(|i| data[i * n + i].modulus())
@@ -238,4 +354,223 @@ fn kernel_sized<T: Scalar>(
     }
     q_columns_sized(data, n, tau, cols, out);
     Ok(())
+}
+
+/// S = null(U1ᵀ(A − λI)) by [`Structure`]: the null space N of (A − λI)[R, F] from the full QR
+/// of its conjugate transpose (the rank decision of [`kernel`] on that matrix, which has the
+/// whole matrix's rank for λ ≠ 0), lifted to x_F = N, x_E = A[E, F] N / λ and orthonormalised.
+/// `scratch`: the reduced matrix, N and the lifted basis.
+fn reduced_space<T: Scalar>(
+    structure: &Structure,
+    a: &DMatrix<f64>,
+    lambda: T,
+    scratch: (&mut Vec<T>, &mut Vec<T>, &mut DMatrix<T>),
+    tau: &mut Vec<T>,
+    out: &mut DMatrix<T>,
+    pole: Complex64,
+) -> Result<(), PlaceError> {
+    // The controller's system: a 7 × 5 reduced problem lifted to 9 × 2 (compiled twice, as
+    // `kernel`).
+    const N: usize = SPECIALISED_STATES;
+    const M: usize = SPECIALISED_INPUTS;
+    let sizes = (
+        a.nrows(),
+        structure.free.len(),
+        structure.rows.len(),
+        out.ncols(),
+    );
+    let args = (structure, a, lambda, scratch, tau, out, pole);
+    match sizes {
+        (N, 7, 5, M) => reduced_space_sized(args, N, 7, 5, M),
+        (n, nf, nr, m) => reduced_space_sized(args, n, nf, nr, m),
+    }
+}
+
+type ReducedArgs<'a, T> = (
+    &'a Structure,
+    &'a DMatrix<f64>,
+    T,
+    (&'a mut Vec<T>, &'a mut Vec<T>, &'a mut DMatrix<T>),
+    &'a mut Vec<T>,
+    &'a mut DMatrix<T>,
+    Complex64,
+);
+
+#[inline(always)]
+fn reduced_space_sized<T: Scalar>(
+    (structure, a, lambda, (reduced, null, lifted), tau, out, pole): ReducedArgs<'_, T>,
+    n: usize,
+    nf: usize,
+    nr: usize,
+    m: usize,
+) -> Result<(), PlaceError> {
+    let Structure {
+        eliminated,
+        rows,
+        free,
+        ..
+    } = structure;
+    let a = a.as_slice();
+    // Column ri: the conjugate of row rows[ri] of A − λI, on F. Within capacity: no allocation.
+    reduced.clear();
+    for &r in &rows[..nr] {
+        reduced.extend(free[..nf].iter().map(|&f| {
+            let shift = if r == f { lambda } else { T::zero() };
+            (T::from_real(a[f * n + r]) - shift).conjugate()
+        }));
+    }
+    null.clear();
+    null.resize(nf * m, T::zero());
+    kernel_sized(reduced, nf, nr, tau, null, pole)?;
+    let lifted = &mut lifted.as_mut_slice()[..n * m];
+    for (n_c, l_c) in null.chunks_exact(nf).zip(lifted.chunks_exact_mut(n)) {
+        for (&f, &v) in free[..nf].iter().zip(n_c) {
+            l_c[f] = v;
+        }
+        for &e in eliminated {
+            let read = free[..nf]
+                .iter()
+                .zip(n_c)
+                .fold(T::zero(), |acc, (&f, &v)| acc + v.scale(a[f * n + e]));
+            l_c[e] = read / lambda;
+        }
+    }
+    // The first m columns of the Q of the lifted basis.
+    factor_sized(lifted, n, m, tau);
+    let out = out.as_mut_slice();
+    out.fill(T::zero());
+    for c in 0..m {
+        out[c * n + c] = T::one();
+    }
+    apply_q_sized(lifted, n, tau, out);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A PIF system of eq. (15–16) with random plant data: x (5), e_I (2), u (2);
+    /// ẋ = A x + B u, ė_I = H x, u̇ = v, so B_e = [0; 0; I].
+    fn pif(rng: &mut ChaCha8Rng) -> (DMatrix<f64>, DMatrix<f64>) {
+        let mut a = DMatrix::zeros(9, 9);
+        let mut entry = || rng.random_range(-2.0..2.0);
+        for r in 0..5 {
+            for c in (0..5).chain(7..9) {
+                a[(r, c)] = entry();
+            }
+        }
+        for r in 5..7 {
+            for c in 0..5 {
+                a[(r, c)] = entry();
+            }
+        }
+        let mut b = DMatrix::zeros(9, 2);
+        b[(7, 0)] = 1.0;
+        b[(8, 1)] = 57.3;
+        (a, b)
+    }
+
+    fn spaces(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        poles: &[Complex64],
+        bases: Bases,
+    ) -> Result<PoleSpaces, PlaceError> {
+        let (n, m) = b.shape();
+        let mut ordered = OrderedPoles::with_capacity(n);
+        ordered.order(poles, n)?;
+        let mut basis = InputBasis::with_size(n, m);
+        basis.factor(b)?;
+        let mut s = PoleSpaces::with_size(n, m);
+        s.compute(a, &basis, &ordered, bases)?;
+        Ok(s)
+    }
+
+    fn re(p: f64) -> Complex64 {
+        Complex64::new(p, 0.0)
+    }
+
+    /// The projector S Sᴴ, which is all a warm design reads of a space.
+    fn projector<T: Scalar>(s: &DMatrix<T>) -> DMatrix<T> {
+        s * s.adjoint()
+    }
+
+    fn assert_same_spaces(any: &PoleSpaces, scipy: &PoleSpaces, m: usize) {
+        let close = |d: f64| d < 1e-12;
+        for (s, t) in any.real().iter().zip(scipy.real()) {
+            assert!(close((s.tr_mul(s) - DMatrix::identity(m, m)).norm()));
+            assert!(close((projector(s) - projector(t)).norm()));
+        }
+        for (s, t) in any.pairs().iter().zip(scipy.pairs()) {
+            assert!(close((s.adjoint() * s - DMatrix::identity(m, m)).norm()));
+            assert!(close((projector(s) - projector(t)).norm()));
+        }
+    }
+
+    /// The structured construction spans scipy's spaces on PIF systems, for real poles, pairs
+    /// and a pole at 0 (which it leaves to the general construction).
+    #[test]
+    fn structured_spaces_are_scipys_spaces() {
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        for trial in 0..40 {
+            let (a, b) = pif(&mut rng);
+            let mut poles: Vec<Complex64> = (1..=5).map(|k| re(-0.7 * k as f64)).collect();
+            poles.extend([Complex64::new(-2.0, 1.0), Complex64::new(-2.0, -1.0)]);
+            poles.extend(if trial % 2 == 0 {
+                [re(-9.0), re(0.0)]
+            } else {
+                [Complex64::new(-1.0, 3.0), Complex64::new(-1.0, -3.0)]
+            });
+            let any = spaces(&a, &b, &poles, Bases::Any).unwrap();
+            let scipy = spaces(&a, &b, &poles, Bases::Scipy).unwrap();
+            assert_same_spaces(&any, &scipy, 2);
+        }
+    }
+
+    /// The reduction is exact: the structure found on the PIF system, and with B not of that
+    /// form none, so both constructions are the same bits.
+    #[test]
+    fn the_structure_is_found_only_where_it_is() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (a, b) = pif(&mut rng);
+        let mut s = Structure::with_size(9);
+        assert!(s.find(&a, &[0, 1, 2, 3, 4, 5, 6], 2));
+        assert_eq!(s.eliminated, [5, 6]);
+        assert_eq!(s.rows, [0, 1, 2, 3, 4]);
+        assert_eq!(s.free, [0, 1, 2, 3, 4, 7, 8]);
+        assert!(!s.find(&a, &[0, 1, 2, 3, 4, 5], 2));
+        let mut mixed = b.clone();
+        mixed[(0, 0)] = 0.5;
+        let poles: Vec<Complex64> = (1..=9).map(|k| re(-(k as f64))).collect();
+        let any = spaces(&a, &mixed, &poles, Bases::Any).unwrap();
+        let scipy = spaces(&a, &mixed, &poles, Bases::Scipy).unwrap();
+        for (s, t) in any.real().iter().zip(scipy.real()) {
+            assert!(s
+                .iter()
+                .zip(t.iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits()));
+        }
+    }
+
+    /// An uncontrollable mode of the plant is an uncontrollable pole of the reduced problem
+    /// too: decouple state 0 (ẋ₀ = −3 x₀) and ask for −3.
+    #[test]
+    fn structured_spaces_report_an_uncontrollable_pole() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let (mut a, b) = pif(&mut rng);
+        for c in 0..9 {
+            a[(0, c)] = 0.0;
+        }
+        a[(0, 0)] = -3.0;
+        let poles: Vec<Complex64> = (1..=9).map(|k| re(-(k as f64))).collect();
+        for bases in [Bases::Any, Bases::Scipy] {
+            assert!(matches!(
+                spaces(&a, &b, &poles, bases),
+                Err(PlaceError::Uncontrollable(p)) if p == re(-3.0)
+            ));
+        }
+    }
 }

@@ -9,7 +9,7 @@ use crate::dense::eigen::eigenvalues_in_place;
 use crate::enclosure::Enclosure;
 use crate::gain::{real_lambda, GainWorkspace};
 use crate::input::{check_finite, check_multiplicity, check_system, OrderedPoles};
-use crate::pole_spaces::{numerical_rank, InputBasis, PoleSpaces};
+use crate::pole_spaces::{numerical_rank, Bases, InputBasis, PoleSpaces};
 use crate::rank_one::RankOneWorkspace;
 use crate::spectrum::{eigenvalues, sort_poles};
 use crate::tits_yang::{Outcome, Sweeper};
@@ -130,11 +130,7 @@ impl Placer {
                 check_finite(m, name)?;
             }
         }
-        let kappa_start = warm.and_then(|w| w.v);
-        self.design(a, b, poles, kappa_start, out, |spaces, sweeper, x| {
-            if let Some(w) = warm {
-                x.copy_from(w.x);
-            }
+        self.design(a, b, poles, warm, out, |spaces, sweeper, x| {
             sweeper.iterate(spaces, x, opts)
         })
     }
@@ -155,14 +151,15 @@ impl Placer {
         })
     }
 
-    /// The common frame: checks, spaces S_j, initial X, `improve` (the sweeps, or nothing), gain,
-    /// achieved poles. `kappa_start`: the V a warm start gives κ₂'s sweeps.
+    /// The common frame: checks, spaces S_j, initial X (scipy's, or a warm start's X, which
+    /// lets the spaces take any bases and gives κ₂'s sweeps its V), `improve` (the sweeps, or
+    /// nothing), gain, achieved poles.
     fn design(
         &mut self,
         a: &DMatrix<f64>,
         b: &DMatrix<f64>,
         poles: &[Complex64],
-        kappa_start: Option<&DMatrix<f64>>,
+        warm: Option<WarmStart<'_>>,
         out: &mut Design,
         improve: impl FnOnce(
             &PoleSpaces,
@@ -180,8 +177,16 @@ impl Placer {
         if m == n {
             return square_input(a, b, &w.ordered, out);
         }
-        w.spaces.compute(a, &w.basis, &w.ordered)?;
-        w.spaces.initial_x(&mut w.x);
+        let bases = if warm.is_some() {
+            Bases::Any
+        } else {
+            Bases::Scipy
+        };
+        w.spaces.compute(a, &w.basis, &w.ordered, bases)?;
+        match warm {
+            Some(start) => w.x.copy_from(start.x),
+            None => w.spaces.initial_x(&mut w.x),
+        }
         let outcome = if m > 1 {
             improve(&w.spaces, &mut w.sweeper, &mut w.x)?
         } else {
@@ -190,6 +195,7 @@ impl Placer {
                 converged: true,
             }
         };
+        let kappa_start = warm.and_then(|start| start.v);
         let kappa = w.gain.kappa(&w.x, w.ordered.real.len(), kappa_start)?;
         if kappa * n as f64 * f64::EPSILON >= 1.0 {
             // Every x_j ⟂ a left eigenvector w with wᵀB = 0 (eq. 21): singular X flags such a mode.

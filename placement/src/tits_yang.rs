@@ -836,7 +836,7 @@ mod tests {
     #[test]
     fn the_fixed_and_run_time_sizes_sweep_identically() {
         use crate::input::OrderedPoles;
-        use crate::pole_spaces::InputBasis;
+        use crate::pole_spaces::{Bases, InputBasis};
         let a = DMatrix::from_fn(9, 9, |r, c| ((r * 7 + c * 3) as f64 * 0.41).sin());
         let b = DMatrix::from_fn(9, 2, |r, c| ((r + 5 * c) as f64 * 0.7).cos());
         let poles: Vec<Complex64> = (1..=7)
@@ -848,7 +848,7 @@ mod tests {
         let mut basis = InputBasis::with_size(9, 2);
         basis.factor(&b).unwrap();
         let mut spaces = PoleSpaces::with_size(9, 2);
-        spaces.compute(&a, &basis, &ordered).unwrap();
+        spaces.compute(&a, &basis, &ordered, Bases::Scipy).unwrap();
         let mut start = DMatrix::zeros(9, 9);
         spaces.initial_x(&mut start);
         let opts = RobustOptions {
