@@ -4,6 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
+use crate::dense::lu;
 use crate::dense::singular::singular_values_in_place;
 use crate::dense::{SPECIALISED_INPUTS, SPECIALISED_STATES};
 use crate::householder::{apply_q_sized, factor, factor_sized, q_columns, q_columns_sized, Scalar};
@@ -116,10 +117,11 @@ pub(crate) enum Bases {
 /// (A − λI)[R, F], R = Z ∖ E. For the paper's system that is a 5 × 7 problem per pole instead
 /// of 7 × 9, and no product with U1.
 struct Structure {
-    /// E, R and F, in ascending order.
+    /// E, R and F, in ascending order, and F ∖ R (m states, the inputs' own).
     eliminated: Vec<usize>,
     rows: Vec<usize>,
     free: Vec<usize>,
+    inputs: Vec<usize>,
     /// max |A[E, F]|: against it a pole is too small to divide by ([`Self::serves`]).
     coupling: f64,
 }
@@ -130,6 +132,7 @@ impl Structure {
             eliminated: Vec::with_capacity(n),
             rows: Vec::with_capacity(n),
             free: Vec::with_capacity(n),
+            inputs: Vec::with_capacity(n),
             coupling: 0.0,
         }
     }
@@ -154,6 +157,10 @@ impl Structure {
         );
         self.free.clear();
         self.free.extend((0..n).filter(|c| !eliminated.contains(c)));
+        let rows = &self.rows;
+        self.inputs.clear();
+        self.inputs
+            .extend(self.free.iter().copied().filter(|f| !rows.contains(f)));
         self.coupling = eliminated
             .iter()
             .flat_map(|&e| self.free.iter().map(move |&f| a[(e, f)].abs()))
@@ -186,13 +193,35 @@ pub(crate) struct PoleSpaces {
     tau_c: Vec<Complex64>,
     sum_c: DVector<Complex64>,
     structure: Structure,
-    /// [`reduced_space`]'s scratch: the reduced matrix, its null space, the lifted basis.
-    reduced: Vec<f64>,
-    reduced_c: Vec<Complex64>,
-    null: Vec<f64>,
-    null_c: Vec<Complex64>,
-    lifted: DMatrix<f64>,
-    lifted_c: DMatrix<Complex64>,
+    scratch: ReducedScratch<f64>,
+    scratch_c: ReducedScratch<Complex64>,
+}
+
+/// [`reduced_space`]'s buffers for one scalar type, sized for any structure of n states and m
+/// inputs: a design allocates nothing.
+struct ReducedScratch<T> {
+    /// A[R, R] − λI, factored, and its pivots.
+    square: Vec<T>,
+    pivots: Vec<usize>,
+    /// The reduced matrix (A − λI)[R, F]ᴴ of the QR construction.
+    reduced: Vec<T>,
+    /// The null space on F (QR), or Y = (A[R, R] − λI)⁻¹ A[R, F ∖ R] (elimination).
+    null: Vec<T>,
+    lifted: DMatrix<T>,
+    tau: Vec<T>,
+}
+
+impl<T: Scalar> ReducedScratch<T> {
+    fn with_size(n: usize, m: usize) -> Self {
+        ReducedScratch {
+            square: Vec::with_capacity(n * n),
+            pivots: Vec::with_capacity(n),
+            reduced: Vec::with_capacity(n * n),
+            null: Vec::with_capacity(n * m),
+            lifted: DMatrix::zeros(n, m),
+            tau: Vec::with_capacity(n),
+        }
+    }
 }
 
 impl PoleSpaces {
@@ -211,12 +240,8 @@ impl PoleSpaces {
             tau_c: Vec::with_capacity(n),
             sum_c: DVector::zeros(n),
             structure: Structure::with_size(n),
-            reduced: Vec::with_capacity(n * n),
-            reduced_c: Vec::with_capacity(n * n),
-            null: Vec::with_capacity(n * m),
-            null_c: Vec::with_capacity(n * m),
-            lifted: DMatrix::zeros(n, m),
-            lifted_c: DMatrix::zeros(n, m),
+            scratch: ReducedScratch::with_size(n, m),
+            scratch_c: ReducedScratch::with_size(n, m),
         }
     }
 
@@ -248,8 +273,7 @@ impl PoleSpaces {
         for (s, &p) in self.real.iter_mut().zip(&poles.real) {
             let pole = Complex64::new(p, 0.0);
             if reduce && self.structure.serves(p.abs()) {
-                let scratch = (&mut self.reduced, &mut self.null, &mut self.lifted);
-                reduced_space(&self.structure, a, p, scratch, &mut self.tau, s, pole)?;
+                reduced_space(&self.structure, a, p, &mut self.scratch, s, pole)?;
                 continue;
             }
             self.shifted
@@ -258,8 +282,7 @@ impl PoleSpaces {
         }
         for (s, &p) in self.pairs.iter_mut().zip(&poles.upper) {
             if reduce && self.structure.serves(p.norm()) {
-                let scratch = (&mut self.reduced_c, &mut self.null_c, &mut self.lifted_c);
-                reduced_space(&self.structure, a, p, scratch, &mut self.tau_c, s, p)?;
+                reduced_space(&self.structure, a, p, &mut self.scratch_c, s, p)?;
                 continue;
             }
             let lower = p.conj();
@@ -356,21 +379,24 @@ fn kernel_sized<T: Scalar>(
     Ok(())
 }
 
-/// S = null(U1ᵀ(A − λI)) by [`Structure`]: the null space N of (A − λI)[R, F] from the full QR
-/// of its conjugate transpose (the rank decision of [`kernel`] on that matrix, which has the
-/// whole matrix's rank for λ ≠ 0), lifted to x_F = N, x_E = A[E, F] N / λ and orthonormalised.
-/// `scratch`: the reduced matrix, N and the lifted basis.
+/// S = null(U1ᵀ(A − λI)) by [`Structure`]: x_F in the null space of (A − λI)[R, F], lifted by
+/// x_E = A[E, F] x_F / λ and orthonormalised. That null space is, by elimination,
+/// x_R = −(A[R, R] − λI)⁻¹ A[R, F ∖ R] x_{F∖R}: one |R| × |R| LU with m right-hand sides, where
+/// the QR costs several times more. Elimination loses accuracy as A[R, R] − λI nears
+/// singularity (λ near an eigenvalue of the plant's own A), by about
+/// ρ = ‖A[R, R] − λI‖ ‖Y‖ / ‖A[R, F ∖ R]‖ (≥ 1, ≤ its condition number); beyond
+/// [`ELIMINATION_LIMIT`] the null space comes from the full QR of (A − λI)[R, F]ᴴ, with the
+/// rank decision of [`kernel`] (for λ ≠ 0 that matrix has the whole matrix's rank).
 fn reduced_space<T: Scalar>(
     structure: &Structure,
     a: &DMatrix<f64>,
     lambda: T,
-    scratch: (&mut Vec<T>, &mut Vec<T>, &mut DMatrix<T>),
-    tau: &mut Vec<T>,
+    scratch: &mut ReducedScratch<T>,
     out: &mut DMatrix<T>,
     pole: Complex64,
 ) -> Result<(), PlaceError> {
-    // The controller's system: a 7 × 5 reduced problem lifted to 9 × 2 (compiled twice, as
-    // `kernel`).
+    // The controller's system: 5 × 5 eliminations (or 7 × 5 QRs) lifted to 9 × 2, compiled
+    // twice as `kernel`.
     const N: usize = SPECIALISED_STATES;
     const M: usize = SPECIALISED_INPUTS;
     let sizes = (
@@ -379,26 +405,29 @@ fn reduced_space<T: Scalar>(
         structure.rows.len(),
         out.ncols(),
     );
-    let args = (structure, a, lambda, scratch, tau, out, pole);
+    let args = (structure, a, lambda, scratch, out, pole);
     match sizes {
         (N, 7, 5, M) => reduced_space_sized(args, N, 7, 5, M),
         (n, nf, nr, m) => reduced_space_sized(args, n, nf, nr, m),
     }
 }
 
+/// Largest accepted loss factor ρ of the elimination in [`reduced_space`]: three digits of the
+/// QR's accuracy.
+const ELIMINATION_LIMIT: f64 = 1e3;
+
 type ReducedArgs<'a, T> = (
     &'a Structure,
     &'a DMatrix<f64>,
     T,
-    (&'a mut Vec<T>, &'a mut Vec<T>, &'a mut DMatrix<T>),
-    &'a mut Vec<T>,
+    &'a mut ReducedScratch<T>,
     &'a mut DMatrix<T>,
     Complex64,
 );
 
 #[inline(always)]
 fn reduced_space_sized<T: Scalar>(
-    (structure, a, lambda, (reduced, null, lifted), tau, out, pole): ReducedArgs<'_, T>,
+    (structure, a, lambda, scratch, out, pole): ReducedArgs<'_, T>,
     n: usize,
     nf: usize,
     nr: usize,
@@ -408,30 +437,75 @@ fn reduced_space_sized<T: Scalar>(
         eliminated,
         rows,
         free,
+        inputs,
         ..
     } = structure;
+    let ReducedScratch {
+        square,
+        pivots,
+        reduced,
+        null,
+        lifted,
+        tau,
+    } = scratch;
     let a = a.as_slice();
-    // Column ri: the conjugate of row rows[ri] of A − λI, on F. Within capacity: no allocation.
-    reduced.clear();
-    for &r in &rows[..nr] {
-        reduced.extend(free[..nf].iter().map(|&f| {
-            let shift = if r == f { lambda } else { T::zero() };
-            (T::from_real(a[f * n + r]) - shift).conjugate()
-        }));
+    let entry = |r: usize, c: usize| {
+        let shift = if r == c { lambda } else { T::zero() };
+        T::from_real(a[c * n + r]) - shift
+    };
+    // Within capacity: no allocation below.
+    square.clear();
+    for &c in &rows[..nr] {
+        square.extend(rows[..nr].iter().map(|&r| entry(r, c)));
     }
     null.clear();
-    null.resize(nf * m, T::zero());
-    kernel_sized(reduced, nf, nr, tau, null, pole)?;
+    for &c in &inputs[..m] {
+        null.extend(rows[..nr].iter().map(|&r| entry(r, c)));
+    }
+    let norm = |v: &[T]| v.iter().map(|e| e.modulus_squared()).sum::<f64>().sqrt();
+    let (square_norm, rhs_norm) = (norm(square), norm(null));
+    pivots.clear();
+    pivots.resize(nr, 0);
+    lu::factor_sized(square, nr, pivots);
+    let eliminated_ok = (0..nr).all(|k| square[k * nr + k] != T::zero()) && {
+        lu::solve_sized(square, nr, pivots, null);
+        // NaN fails this test too.
+        square_norm * norm(null) <= ELIMINATION_LIMIT * rhs_norm
+    };
     let lifted = &mut lifted.as_mut_slice()[..n * m];
-    for (n_c, l_c) in null.chunks_exact(nf).zip(lifted.chunks_exact_mut(n)) {
-        for (&f, &v) in free[..nf].iter().zip(n_c) {
-            l_c[f] = v;
+    if eliminated_ok {
+        // x_R = −Y, x_{F∖R} = I.
+        lifted.fill(T::zero());
+        for (c, (y_c, l_c)) in null
+            .chunks_exact(nr)
+            .zip(lifted.chunks_exact_mut(n))
+            .enumerate()
+        {
+            for (&r, &y) in rows[..nr].iter().zip(y_c) {
+                l_c[r] = -y;
+            }
+            l_c[inputs[c]] = T::one();
         }
+    } else {
+        // Column ri: the conjugate of row rows[ri] of A − λI, on F.
+        reduced.clear();
+        for &r in &rows[..nr] {
+            reduced.extend(free[..nf].iter().map(|&f| entry(r, f).conjugate()));
+        }
+        null.clear();
+        null.resize(nf * m, T::zero());
+        kernel_sized(reduced, nf, nr, tau, null, pole)?;
+        for (n_c, l_c) in null.chunks_exact(nf).zip(lifted.chunks_exact_mut(n)) {
+            for (&f, &v) in free[..nf].iter().zip(n_c) {
+                l_c[f] = v;
+            }
+        }
+    }
+    for l_c in lifted.chunks_exact_mut(n) {
         for &e in eliminated {
             let read = free[..nf]
                 .iter()
-                .zip(n_c)
-                .fold(T::zero(), |acc, (&f, &v)| acc + v.scale(a[f * n + e]));
+                .fold(T::zero(), |acc, &f| acc + l_c[f].scale(a[f * n + e]));
             l_c[e] = read / lambda;
         }
     }
@@ -471,6 +545,12 @@ mod tests {
         b[(7, 0)] = 1.0;
         b[(8, 1)] = 57.3;
         (a, b)
+    }
+
+    /// ẋ₀ = rate · x₀ + (what it reads from states `columns..`).
+    fn decouple_state_0(a: &mut DMatrix<f64>, columns: usize, rate: f64) {
+        a.view_mut((0, 0), (1, columns)).fill(0.0);
+        a[(0, 0)] = rate;
     }
 
     fn spaces(
@@ -530,6 +610,21 @@ mod tests {
         }
     }
 
+    /// A pole at an eigenvalue of the plant's own A (here −3.3, state 0 reading only itself
+    /// among the states) makes A[R, R] − λI singular: the elimination gives way to the QR, and
+    /// the spaces are still scipy's.
+    #[test]
+    fn a_pole_at_a_plant_eigenvalue_takes_the_qr() {
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        let (mut a, b) = pif(&mut rng);
+        decouple_state_0(&mut a, 5, -3.3);
+        let mut poles: Vec<Complex64> = [-3.3, -1.0, -2.0, -4.0, -5.0, -6.0, -7.0].map(re).to_vec();
+        poles.extend([Complex64::new(-2.0, 1.0), Complex64::new(-2.0, -1.0)]);
+        let any = spaces(&a, &b, &poles, Bases::Any).unwrap();
+        let scipy = spaces(&a, &b, &poles, Bases::Scipy).unwrap();
+        assert_same_spaces(&any, &scipy, 2);
+    }
+
     /// The reduction is exact: the structure found on the PIF system, and with B not of that
     /// form none, so both constructions are the same bits.
     #[test]
@@ -541,6 +636,7 @@ mod tests {
         assert_eq!(s.eliminated, [5, 6]);
         assert_eq!(s.rows, [0, 1, 2, 3, 4]);
         assert_eq!(s.free, [0, 1, 2, 3, 4, 7, 8]);
+        assert_eq!(s.inputs, [7, 8]);
         assert!(!s.find(&a, &[0, 1, 2, 3, 4, 5], 2));
         let mut mixed = b.clone();
         mixed[(0, 0)] = 0.5;
@@ -561,10 +657,7 @@ mod tests {
     fn structured_spaces_report_an_uncontrollable_pole() {
         let mut rng = ChaCha8Rng::seed_from_u64(8);
         let (mut a, b) = pif(&mut rng);
-        for c in 0..9 {
-            a[(0, c)] = 0.0;
-        }
-        a[(0, 0)] = -3.0;
+        decouple_state_0(&mut a, 9, -3.0);
         let poles: Vec<Complex64> = (1..=9).map(|k| re(-(k as f64))).collect();
         for bases in [Bases::Any, Bases::Scipy] {
             assert!(matches!(

@@ -25,8 +25,9 @@ pub(crate) fn factor<T: Scalar>(a: &mut DMatrix<T>, pivots: &mut [usize]) {
     }
 }
 
+/// [`factor`] of the column-major n × n `data`; inlined, so that constant sizes unroll.
 #[inline(always)]
-fn factor_sized<T: Scalar>(data: &mut [T], n: usize, pivots: &mut [usize]) {
+pub(crate) fn factor_sized<T: Scalar>(data: &mut [T], n: usize, pivots: &mut [usize]) {
     for k in 0..n {
         let column = &data[k * n..(k + 1) * n];
         let p = (k..n)
@@ -90,8 +91,9 @@ pub(crate) fn solve<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: &mut [T]) -
     true
 }
 
+/// [`solve`] with a [`factor_sized`] `f` known to have no zero pivot.
 #[inline(always)]
-fn solve_sized<T: Scalar>(f: &[T], n: usize, pivots: &[usize], b: &mut [T]) {
+pub(crate) fn solve_sized<T: Scalar>(f: &[T], n: usize, pivots: &[usize], b: &mut [T]) {
     for col in b.chunks_exact_mut(n) {
         for (k, &p) in pivots[..n].iter().enumerate() {
             col.swap(k, p);
