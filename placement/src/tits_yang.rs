@@ -116,7 +116,9 @@ impl Sweeper {
                     let s = &spaces.pairs()[(i - spaces.nb_real()) / 2];
                     self.pair_update(d, s, x, i, j)?;
                 }
-                self.track(d, x, i, j);
+                if at + 1 < self.order.len() {
+                    self.track(d, x, i, j);
+                }
             }
             if !x.iter().all(|v| v.is_finite()) {
                 return Err(PlaceError::Numerical(
@@ -169,7 +171,9 @@ impl Sweeper {
     /// X'⁻¹ = X⁻¹ − P C⁻¹ Eᵀ X⁻¹ with P = X⁻¹ Δ and C = I + Eᵀ P, i.e.
     /// T' = T − [t_i t_j] C⁻ᵀ Pᵀ: about 4n² flops instead of a QR of X without the two columns
     /// at each update. A nearly singular C (X' nearly singular) drops the inverse until the next
-    /// sweep.
+    /// sweep. Not called after a sweep's last update: the next sweep inverts afresh. (Leaving
+    /// out the columns that no later update reads would save a tenth more, but the branches
+    /// cost more than that.)
     fn track(&mut self, d: impl Dim, x: &DMatrix<f64>, i: usize, j: usize) {
         if !self.inverse_ok {
             return;
