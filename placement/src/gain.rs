@@ -2,8 +2,8 @@
 
 use nalgebra::DMatrix;
 
-use crate::dense::lu;
 use crate::dense::singular::{singular_values_from, singular_values_with_vectors};
+use crate::dense::{copy_matrix, lu};
 use crate::input::OrderedPoles;
 use crate::pole_spaces::InputBasis;
 use crate::PlaceError;
@@ -89,11 +89,11 @@ impl GainWorkspace {
         // U0ᵀ X Λ X⁻¹ = (X⁻ᵀ (U0ᵀ X Λ)ᵀ)ᵀ, by one LU of X.
         match factored {
             Some((lu, pivots)) => {
-                self.lu.copy_from(lu);
+                copy_matrix(&mut self.lu, lu);
                 self.pivots.copy_from_slice(pivots);
             }
             None => {
-                self.lu.copy_from(x);
+                copy_matrix(&mut self.lu, x);
                 lu::factor(&mut self.lu, &mut self.pivots);
             }
         }
@@ -109,7 +109,7 @@ impl GainWorkspace {
         if !basis.z.solve_upper_triangular_mut(k) {
             return Err(PlaceError::Numerical("Z is singular".into()));
         }
-        if k.iter().all(|v| v.is_finite()) {
+        if k.as_slice().iter().all(|v| v.is_finite()) {
             Ok(())
         } else {
             Err(singular())
@@ -137,7 +137,7 @@ impl GainWorkspace {
     ) -> Result<f64, PlaceError> {
         let n = x.ncols();
         let xn = &mut self.lu;
-        xn.copy_from(x);
+        copy_matrix(xn, x);
         for j in 0..nb_real {
             let norm = xn.column(j).norm();
             xn.column_mut(j).unscale_mut(norm);
@@ -148,12 +148,12 @@ impl GainWorkspace {
             xn.column_mut(c).scale_mut(scale);
             xn.column_mut(c + 1).scale_mut(scale);
         }
-        if !xn.iter().all(|v| v.is_finite()) {
+        if !xn.as_slice().iter().all(|v| v.is_finite()) {
             return Ok(f64::INFINITY);
         }
         let singular = &mut self.singular;
         if let Some(v) = start {
-            self.v.copy_from(v);
+            copy_matrix(&mut self.v, v);
             singular_values_from(
                 xn.as_mut_slice(),
                 n,

@@ -87,15 +87,13 @@ pub(crate) fn check_system(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<(), Pla
             b.ncols()
         )));
     }
-    check_finite(a, "A")?;
-    check_finite(b, "B")
+    check_finite(a.as_slice(), "A")?;
+    check_finite(b.as_slice(), "B")
 }
 
-pub(crate) fn check_finite<'a>(
-    values: impl IntoIterator<Item = &'a f64>,
-    name: &'static str,
-) -> Result<(), PlaceError> {
-    if values.into_iter().all(|v| v.is_finite()) {
+/// (A slice, not a matrix's iterator, whose stride logic costs more than the test.)
+pub(crate) fn check_finite(values: &[f64], name: &'static str) -> Result<(), PlaceError> {
+    if values.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
         Err(PlaceError::NonFinite(name))

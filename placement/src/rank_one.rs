@@ -79,8 +79,8 @@ fn check_free_choices(
             q.len()
         )));
     }
-    check_finite(k0, "K0")?;
-    check_finite(q, "q")
+    check_finite(k0.as_slice(), "K0")?;
+    check_finite(q.as_slice(), "q")
 }
 
 /// The buffers of an M2 design for n states, kept in a [`Placer`].

@@ -5,6 +5,7 @@
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
+use crate::dense::copy_matrix;
 use crate::dense::eigen::eigenvalues_in_place;
 use crate::enclosure::Enclosure;
 use crate::gain::{real_lambda, GainWorkspace};
@@ -127,7 +128,7 @@ impl Placer {
                         a.ncols()
                     )));
                 }
-                check_finite(m, name)?;
+                check_finite(m.as_slice(), name)?;
             }
         }
         self.design(a, b, poles, warm, out, |spaces, sweeper, x| {
@@ -184,7 +185,7 @@ impl Placer {
         };
         w.spaces.compute(a, &w.basis, &w.ordered, bases)?;
         match warm {
-            Some(start) => w.x.copy_from(start.x),
+            Some(start) => copy_matrix(&mut w.x, start.x),
             None => w.spaces.initial_x(&mut w.x),
         }
         let outcome = if m > 1 {
@@ -206,9 +207,9 @@ impl Placer {
         let factored = (outcome.sweeps > 0).then(|| w.sweeper.lu_of_x());
         w.gain
             .gain(a, &w.basis, &w.x, factored, &w.ordered, &mut out.k)?;
-        out.x.copy_from(&w.x);
+        copy_matrix(&mut out.x, &w.x);
         out.kappa = kappa;
-        out.v.copy_from(w.gain.singular_vectors());
+        copy_matrix(&mut out.v, w.gain.singular_vectors());
         out.sweeps = outcome.sweeps;
         out.converged = outcome.converged;
         checked_closed_loop(a, b, &mut w.closed, out)?;
@@ -288,7 +289,7 @@ fn checked_closed_loop(
     closed: &mut DMatrix<f64>,
     out: &Design,
 ) -> Result<(), PlaceError> {
-    if !out.k.iter().all(|v| v.is_finite()) {
+    if !out.k.as_slice().iter().all(|v| v.is_finite()) {
         return Err(PlaceError::Numerical("gain is not finite".into()));
     }
     closed_loop(a, b, &out.k, closed);
@@ -311,6 +312,6 @@ pub(crate) fn closed_loop(
     k: &DMatrix<f64>,
     closed: &mut DMatrix<f64>,
 ) {
-    closed.copy_from(a);
+    copy_matrix(closed, a);
     closed.gemm(-1.0, b, k, 1.0);
 }

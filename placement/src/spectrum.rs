@@ -43,7 +43,7 @@ pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex64>, PlaceError> {
     if n == 0 {
         return Ok(Vec::new());
     }
-    crate::input::check_finite(m, "matrix")?;
+    crate::input::check_finite(m.as_slice(), "matrix")?;
     let mut work = m.clone();
     let mut out = vec![Complex64::new(0.0, 0.0); n];
     eigenvalues_in_place(work.as_mut_slice(), n, &mut out)?;

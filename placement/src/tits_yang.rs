@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
-use crate::dense::{hermitian, lu, SPECIALISED_INPUTS, SPECIALISED_STATES};
+use crate::dense::{copy_matrix, hermitian, lu, SPECIALISED_INPUTS, SPECIALISED_STATES};
 use crate::householder::{factor, q_columns, Scalar};
 use crate::pole_spaces::PoleSpaces;
 use crate::{PlaceError, RobustOptions};
@@ -120,7 +120,7 @@ impl Sweeper {
                     self.track(d, x, i, j);
                 }
             }
-            if !x.iter().all(|v| v.is_finite()) {
+            if !x.as_slice().iter().all(|v| v.is_finite()) {
                 return Err(PlaceError::Numerical(
                     "eigenvector iteration diverged".into(),
                 ));
@@ -145,10 +145,23 @@ impl Sweeper {
         })
     }
 
-    /// |det X| from an LU of X, kept for [`Self::invert`].
+    /// |det X| from an LU of X, kept for [`Self::invert`]. The LU held is reused when X is
+    /// bit for bit the matrix it factors: a warm design starts from the X whose LU ended the
+    /// design before.
     fn factor(&mut self, x: &DMatrix<f64>) -> f64 {
-        self.lu.copy_from(x);
-        lu::factor(&mut self.lu, &mut self.pivots);
+        let held = self.lu_held
+            && self
+                .lu_source
+                .as_slice()
+                .iter()
+                .zip(x.as_slice())
+                .all(|(s, v)| s.to_bits() == v.to_bits());
+        if !held {
+            copy_matrix(&mut self.lu, x);
+            lu::factor(&mut self.lu, &mut self.pivots);
+            copy_matrix(&mut self.lu_source, x);
+            self.lu_held = true;
+        }
         lu::determinant(&self.lu, &self.pivots).abs()
     }
 
@@ -351,6 +364,9 @@ pub(crate) fn sweep_order(nb_real: usize, n: usize, order: &mut Vec<(usize, usiz
 pub(crate) struct Sweeper {
     order: Vec<(usize, usize)>,
     lu: DMatrix<f64>,
+    /// The X that `lu` factors (while `lu_held`).
+    lu_source: DMatrix<f64>,
+    lu_held: bool,
     pivots: Vec<usize>,
     /// X⁻ᵀ kept through a sweep while `inverse_ok`: its columns i, j (rows of X⁻¹) span the
     /// complement of the other columns of X.
@@ -393,6 +409,8 @@ impl Sweeper {
         Sweeper {
             order: Vec::with_capacity(4 * n * n),
             lu: DMatrix::zeros(n, n),
+            lu_source: DMatrix::zeros(n, n),
+            lu_held: false,
             pivots: vec![0; n],
             inverse_t: DMatrix::zeros(n, n),
             inverse_ok: false,

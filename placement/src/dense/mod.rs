@@ -7,6 +7,14 @@
 pub(crate) const SPECIALISED_STATES: usize = 9;
 pub(crate) const SPECIALISED_INPUTS: usize = 2;
 
+/// dst ← src, of the same shape, as one slice copy: nalgebra's `copy_from` goes entry by entry
+/// through its indexing, which costs more than the copy on the designs' 9 × 9 matrices.
+#[inline]
+pub(crate) fn copy_matrix<T: Copy>(dst: &mut nalgebra::DMatrix<T>, src: &nalgebra::DMatrix<T>) {
+    debug_assert_eq!(dst.shape(), src.shape());
+    dst.as_mut_slice().copy_from_slice(src.as_slice());
+}
+
 pub(crate) mod eigen;
 pub(crate) mod hermitian;
 pub(crate) mod lu;
