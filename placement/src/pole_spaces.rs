@@ -453,14 +453,17 @@ fn reduced_space_sized<T: Scalar>(
         let shift = if r == c { lambda } else { T::zero() };
         T::from_real(a[c * n + r]) - shift
     };
-    // Within capacity: no allocation below.
-    square.clear();
-    for &c in &rows[..nr] {
-        square.extend(rows[..nr].iter().map(|&r| entry(r, c)));
+    // Within capacity: no allocation below. Columns of A[R, R] − λI, then of A[R, F ∖ R].
+    square.resize(nr * nr, T::zero());
+    null.resize(nr * m, T::zero());
+    let columns = square.chunks_exact_mut(nr).zip(&rows[..nr]);
+    for (col, &c) in columns.chain(null.chunks_exact_mut(nr).zip(&inputs[..m])) {
+        for (e, &r) in col.iter_mut().zip(&rows[..nr]) {
+            *e = T::from_real(a[c * n + r]);
+        }
     }
-    null.clear();
-    for &c in &inputs[..m] {
-        null.extend(rows[..nr].iter().map(|&r| entry(r, c)));
+    for k in 0..nr {
+        square[k * nr + k] -= lambda;
     }
     let norm = |v: &[T]| v.iter().map(|e| e.modulus_squared()).sum::<f64>().sqrt();
     let (square_norm, rhs_norm) = (norm(square), norm(null));
