@@ -708,8 +708,9 @@ impl Sweeper {
             self.nu.as_mut_slice()[2 * k..2 * k + 2].copy_from_slice(&v);
             let mu = &mut self.mu.as_mut_slice()[2 * k..2 * k + 2];
             if sv[k] > 0.0 {
-                mu[0] = (a * v[0] + b * v[1]) / sv[k];
-                mu[1] = (c * v[0] + d * v[1]) / sv[k];
+                let inv = 1.0 / sv[k];
+                mu[0] = (a * v[0] + b * v[1]) * inv;
+                mu[1] = (c * v[0] + d * v[1]) * inv;
             } else {
                 mu.copy_from_slice(&v);
             }

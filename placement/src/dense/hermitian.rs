@@ -56,32 +56,34 @@ pub(crate) fn eigen_in_place<T: Scalar>(
 }
 
 /// The eigenvalues [l0, l1] and unit eigenvectors [v0, v1] of the 2 × 2 Hermitian
-/// [[h00, h01], [h̄01, h11]], by the one rotation [`rotate`] would apply (the same
-/// [`schur_rotation`] and products, in scalars): no rotation when |h01| is below rounding of
-/// the matrix's norm.
+/// [[h00, h01], [h̄01, h11]], by the rotation [`rotate`] would apply (the same angle, and the
+/// same eigenvalue for each vector), in closed form: with d = (h11 − h00)/2 and r = |h01|,
+/// tan = sign(d) r / (|d| + √(d² + r²)) is [`schur_rotation`]'s, and the rotated diagonal is
+/// (h00 + h11)/2 ∓ sign(d) √(d² + r²). One division and three square roots, none of them
+/// waiting on a division, against four divisions in the rotation: the sweeps' 2 × 2
+/// eigenproblems are latency-bound. No rotation when |h01| is below rounding of the matrix's
+/// norm (which also keeps the squares below overflow).
 #[inline(always)]
 pub(crate) fn eigen_2x2<T: Scalar>(h00: f64, h01: T, h11: f64) -> ([f64; 2], [[T; 2]; 2]) {
     let off = h01.modulus_squared();
-    let floor = (f64::EPSILON * (h00 * h00 + 2.0 * off + h11 * h11).sqrt()).powi(2);
-    let r = h01.modulus();
-    if off <= floor || r == 0.0 {
+    let floor = f64::EPSILON * f64::EPSILON * (h00 * h00 + 2.0 * off + h11 * h11);
+    if off <= floor || off == 0.0 {
         return ([h00, h11], [[T::one(), T::zero()], [T::zero(), T::one()]]);
     }
+    let r = off.sqrt();
     let e = h01.unscale(r);
-    let (c, s) = schur_rotation(h00, h11, r);
+    let d = 0.5 * (h11 - h00);
+    let h = (d * d + off).sqrt();
+    let w = d.abs() + h;
+    let inv = 1.0 / (w * w + off).sqrt();
+    let (c, s) = (w * inv, r.copysign(d) * inv);
+    let (mean, shift) = (0.5 * (h00 + h11), h.copysign(d));
     let (cr, sr) = (T::from_real(c), T::from_real(s));
-    let (se_bar, ce_bar) = (sr * e.conjugate(), cr * e.conjugate());
-    let (se, ce) = (sr * e, cr * e);
-    // A J by columns, then Jᴴ (A J) by rows, as `rotate`: only the diagonal is kept.
-    let (h00, h11) = (T::from_real(h00), T::from_real(h11));
-    let (a00, a01) = (cr * h00 - se_bar * h01, sr * h00 + ce_bar * h01);
-    let (a10, a11) = (
-        cr * h01.conjugate() - se_bar * h11,
-        sr * h01.conjugate() + ce_bar * h11,
-    );
-    let l0 = (cr * a00 - se * a10).real();
-    let l1 = (sr * a01 + ce * a11).real();
-    ([l0, l1], [[cr, -se_bar], [sr, ce_bar]])
+    let e_bar = e.conjugate();
+    (
+        [mean - shift, mean + shift],
+        [[cr, -(sr * e_bar)], [sr, cr * e_bar]],
+    )
 }
 
 /// (cos, sin) of the real symmetric Schur rotation that zeroes the off-diagonal r > 0 of
@@ -133,8 +135,8 @@ mod tests {
     use super::*;
     use num_complex::Complex64;
 
-    /// The scalar 2 × 2 path is the general rotation, entry for entry: real and complex,
-    /// with an off-diagonal from dominant to below rounding.
+    /// The scalar 2 × 2 path is the general rotation, entry for entry to rounding: real and
+    /// complex, with an off-diagonal from dominant to below rounding.
     #[test]
     fn scalar_2x2_is_the_general_rotation() {
         fn compare<T: Scalar>(h00: f64, h01: T, h11: f64) {
@@ -148,7 +150,7 @@ mod tests {
             if h01.modulus_squared() > (f64::EPSILON * a.norm()).powi(2) {
                 rotate(&mut a, &mut vectors, 0, 1);
             }
-            let near = |x: f64, y: f64| (x - y).abs() <= 1e-15 * (1.0 + x.abs().max(y.abs()));
+            let near = |x: f64, y: f64| (x - y).abs() <= 4e-15 * (1.0 + x.abs().max(y.abs()));
             assert!(near(l[0], a[(0, 0)].real()) && near(l[1], a[(1, 1)].real()));
             for (c, col) in v.iter().enumerate() {
                 for (r, e) in col.iter().enumerate() {
