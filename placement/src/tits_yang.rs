@@ -6,6 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
+use crate::dense::lanes::{dot, subtract_two_scaled};
 use crate::dense::{copy_matrix, hermitian, lu, SPECIALISED_INPUTS, SPECIALISED_STATES};
 use crate::householder::{factor, q_columns, Scalar};
 use crate::pole_spaces::PoleSpaces;
@@ -240,13 +241,13 @@ impl Sweeper {
             self.inverse_ok = false;
             return;
         }
-        // t_i, t_j before the update (they change with it).
+        // t_i, t_j before the update (they change with it); t_j = 0 when r = 1.
         let ti = &mut self.t_cols.as_mut_slice()[..2 * n];
+        ti[n..].fill(0.0);
         for (a, &col) in cols.iter().enumerate() {
             ti[a * n..(a + 1) * n].copy_from_slice(&t[col * n..(col + 1) * n]);
         }
-        // Both of length n (t1 unused when r = 1), so that with n a constant the loops below
-        // have a known length.
+        // Both of length n, so that with n a constant the loops below have a known length.
         let (t0, t1) = ti.split_at(n);
         for (k, col) in self
             .inverse_t
@@ -256,36 +257,10 @@ impl Sweeper {
         {
             let pk = [p[k], if r == 2 { p[n + k] } else { 0.0 }];
             let w0 = c_inv_t[0][0] * pk[0] + c_inv_t[0][1] * pk[1];
-            if r == 1 {
-                for (v, &a) in col.iter_mut().zip(t0) {
-                    *v -= a * w0;
-                }
-            } else {
-                let w1 = c_inv_t[1][0] * pk[0] + c_inv_t[1][1] * pk[1];
-                for ((v, &a), &b) in col.iter_mut().zip(t0).zip(t1) {
-                    *v -= a * w0 + b * w1;
-                }
-            }
+            let w1 = c_inv_t[1][0] * pk[0] + c_inv_t[1][1] * pk[1];
+            subtract_two_scaled(col, t0, &t1[..n], w0, w1);
         }
     }
-}
-
-/// Σ aₖ bₖ.
-/// Four partial sums, so that the additions of a short product (n = 9 here) do not wait on
-/// each other: the sweep's dot products are its critical path.
-#[inline(always)]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    debug_assert_eq!(a.len(), b.len());
-    let (a4, a_rest) = a.as_chunks::<4>();
-    let (b4, b_rest) = b.as_chunks::<4>();
-    let mut acc = [0.0; 4];
-    for (x, y) in a4.iter().zip(b4) {
-        for lane in 0..4 {
-            acc[lane] += x[lane] * y[lane];
-        }
-    }
-    let tail: f64 = a_rest.iter().zip(b_rest).map(|(x, y)| x * y).sum();
-    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
 /// out ← S c: the combination of S's columns (n each) with the coefficients c.

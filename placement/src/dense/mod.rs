@@ -17,5 +17,6 @@ pub(crate) fn copy_matrix<T: Copy>(dst: &mut nalgebra::DMatrix<T>, src: &nalgebr
 
 pub(crate) mod eigen;
 pub(crate) mod hermitian;
+pub(crate) mod lanes;
 pub(crate) mod lu;
 pub(crate) mod singular;

@@ -15,6 +15,7 @@
 //! squared norms from overflowing.
 
 use super::eigen::{mul_pow2, scale_to_unit};
+use super::lanes::{dot, rotate};
 use super::SPECIALISED_STATES;
 use crate::PlaceError;
 
@@ -359,16 +360,6 @@ fn sweep(a: &mut [f64], rows: usize, norms: &mut [f64], tol: f64, companion: &mu
     rotated
 }
 
-/// [x, y] ← [c x − s y, s x + c y].
-#[inline(always)]
-fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
-    for (x, y) in x.iter_mut().zip(y.iter_mut()) {
-        let (xp, yq) = (*x, *y);
-        *x = c * xp - s * yq;
-        *y = s * xp + c * yq;
-    }
-}
-
 /// Rotates columns p and q to orthogonality if their cosine exceeds `tol`; the rotation
 /// (cos, sin) if it did.
 #[inline(always)]
@@ -451,22 +442,6 @@ fn rotation(alpha: f64, beta: f64, gamma: f64) -> (f64, f64) {
     };
     let c = 1.0 / (1.0 + t * t).sqrt();
     (c, c * t)
-}
-
-/// Dot product with four independent accumulators: the chains overlap in the pipeline, which
-/// matters at these sizes more than anything else.
-#[inline(always)]
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
-    let (xr, yr) = (xc.remainder(), yc.remainder());
-    for (u, v) in xc.zip(yc) {
-        for k in 0..4 {
-            acc[k] += u[k] * v[k];
-        }
-    }
-    let tail: f64 = xr.iter().zip(yr).map(|(u, v)| u * v).sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Insertion sort: n ≤ a few dozen, and no allocation.

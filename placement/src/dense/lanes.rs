@@ -1,0 +1,99 @@
+//! The short vector loops of the sweeps and the Jacobi kernels on two-lane SIMD values
+//! (`wide::f64x2`: SSE2 on x86-64, plain arrays elsewhere). Their columns are 9 long, too short
+//! for the compiler's own vectorisation, which packs across columns and spends its time
+//! shuffling. Every lane does the scalar arithmetic (no fused multiply-add), so the results do
+//! not depend on the instruction set.
+
+use wide::f64x2;
+
+fn pair(x: &[f64; 2]) -> f64x2 {
+    f64x2::new(*x)
+}
+
+/// Σ aₖ bₖ with four partial sums (lanes 0, 1 and 2, 3 of two vectors), so that the additions of
+/// a short product do not wait on each other: the sweep's dot products are its critical path.
+#[inline(always)]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    debug_assert_eq!(a.len(), b.len());
+    let (a4, a_rest) = a.as_chunks::<4>();
+    let (b4, b_rest) = b.as_chunks::<4>();
+    let (mut low, mut high) = (f64x2::ZERO, f64x2::ZERO);
+    for (x, y) in a4.iter().zip(b4) {
+        low += f64x2::new([x[0], x[1]]) * f64x2::new([y[0], y[1]]);
+        high += f64x2::new([x[2], x[3]]) * f64x2::new([y[2], y[3]]);
+    }
+    let tail: f64 = a_rest.iter().zip(b_rest).map(|(x, y)| x * y).sum();
+    let ([l0, l1], [h0, h1]) = (low.to_array(), high.to_array());
+    (l0 + h0) + (l1 + h1) + tail
+}
+
+/// v ← v − (a·wa + b·wb), element by element.
+#[inline(always)]
+pub(crate) fn subtract_two_scaled(v: &mut [f64], a: &[f64], b: &[f64], wa: f64, wb: f64) {
+    let (vp, v_rest) = v.as_chunks_mut::<2>();
+    let (ap, a_rest) = a.as_chunks::<2>();
+    let (bp, b_rest) = b.as_chunks::<2>();
+    let (wa2, wb2) = (f64x2::splat(wa), f64x2::splat(wb));
+    for ((v, a), b) in vp.iter_mut().zip(ap).zip(bp) {
+        *v = (pair(v) - (pair(a) * wa2 + pair(b) * wb2)).to_array();
+    }
+    for ((v, &a), &b) in v_rest.iter_mut().zip(a_rest).zip(b_rest) {
+        *v -= a * wa + b * wb;
+    }
+}
+
+/// [x, y] ← [c x − s y, s x + c y], element by element.
+#[inline(always)]
+pub(crate) fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
+    let (xp, x_rest) = x.as_chunks_mut::<2>();
+    let (yp, y_rest) = y.as_chunks_mut::<2>();
+    let (c2, s2) = (f64x2::splat(c), f64x2::splat(s));
+    for (x, y) in xp.iter_mut().zip(yp.iter_mut()) {
+        let (xv, yv) = (pair(x), pair(y));
+        *x = (c2 * xv - s2 * yv).to_array();
+        *y = (s2 * xv + c2 * yv).to_array();
+    }
+    for (x, y) in x_rest.iter_mut().zip(y_rest.iter_mut()) {
+        let (xp, yq) = (*x, *y);
+        *x = c * xp - s * yq;
+        *y = s * xp + c * yq;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn data(n: usize, seed: usize) -> Vec<f64> {
+        (0..n)
+            .map(|k| ((k * 7 + seed * 3) as f64 * 0.37).sin())
+            .collect()
+    }
+
+    /// Against plain scalar loops, for lengths with and without a remainder lane.
+    #[test]
+    fn lanes_do_the_scalar_arithmetic() {
+        for n in [0, 1, 2, 3, 4, 5, 8, 9, 13] {
+            let (a, b, v) = (data(n, 1), data(n, 2), data(n, 3));
+            let plain: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            assert!(
+                (dot(&a, &b) - plain).abs() <= 1e-15 * (1.0 + plain.abs()),
+                "n = {n}"
+            );
+
+            let mut w = v.clone();
+            subtract_two_scaled(&mut w, &a, &b, 0.3, -1.7);
+            for k in 0..n {
+                assert_eq!(w[k], v[k] - (a[k] * 0.3 + b[k] * -1.7));
+            }
+
+            let (mut x, mut y) = (a.clone(), b.clone());
+            let (c, s) = (0.6, 0.8);
+            rotate(&mut x, &mut y, c, s);
+            for k in 0..n {
+                assert_eq!(x[k], c * a[k] - s * b[k]);
+                assert_eq!(y[k], s * a[k] + c * b[k]);
+            }
+        }
+    }
+}
