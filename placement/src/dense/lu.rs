@@ -43,8 +43,13 @@ pub(crate) fn factor_sized<T: Scalar>(data: &mut [T], n: usize, pivots: &mut [us
         if pivot == T::zero() {
             continue;
         }
-        for e in &mut data[k * n + k + 1..(k + 1) * n] {
-            *e /= pivot;
+        // By the reciprocal, as LAPACK's xGETF2 scales, unless it would overflow.
+        let below = &mut data[k * n + k + 1..(k + 1) * n];
+        if pivot.modulus() >= f64::MIN_POSITIVE {
+            let inverse = T::one() / pivot;
+            below.iter_mut().for_each(|e| *e *= inverse);
+        } else {
+            below.iter_mut().for_each(|e| *e /= pivot);
         }
         let (done, rest) = data.split_at_mut((k + 1) * n);
         let l = &done[k * n + k + 1..];
@@ -94,23 +99,108 @@ pub(crate) fn solve<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: &mut [T]) -
 /// [`solve`] with a [`factor_sized`] `f` known to have no zero pivot.
 #[inline(always)]
 pub(crate) fn solve_sized<T: Scalar>(f: &[T], n: usize, pivots: &[usize], b: &mut [T]) {
-    for col in b.chunks_exact_mut(n) {
-        for (k, &p) in pivots[..n].iter().enumerate() {
-            col.swap(k, p);
+    in_blocks(&Substitutions::<T, false> { f, n, pivots }, n, b);
+}
+
+/// A triangular solve that runs on C columns (n each, contiguous) at once.
+trait Substitution<T> {
+    fn columns<const C: usize>(&self, cols: &mut [T]);
+}
+
+/// Runs `s` on the columns of `b` four, then two, then one at a time: the columns' chains of
+/// dependent operations (a division and a sum per row) interleave, which a short solve's
+/// latency needs more than anything; each column's arithmetic is the same as alone.
+#[inline(always)]
+fn in_blocks<T, S: Substitution<T>>(s: &S, n: usize, b: &mut [T]) {
+    let mut rest = b;
+    while rest.len() >= 4 * n {
+        let (block, tail) = rest.split_at_mut(4 * n);
+        s.columns::<4>(block);
+        rest = tail;
+    }
+    if rest.len() >= 2 * n {
+        let (block, tail) = rest.split_at_mut(2 * n);
+        s.columns::<2>(block);
+        rest = tail;
+    }
+    if rest.len() >= n {
+        s.columns::<1>(&mut rest[..n]);
+    }
+}
+
+/// The substitutions with a factored n × n `f`: of A (TRANSPOSED false) or of Aᵀ.
+struct Substitutions<'a, T, const TRANSPOSED: bool> {
+    f: &'a [T],
+    n: usize,
+    pivots: &'a [usize],
+}
+
+/// v = P b, L w = v, U y = w, in place.
+impl<T: Scalar> Substitution<T> for Substitutions<'_, T, false> {
+    #[inline(always)]
+    fn columns<const C: usize>(&self, cols: &mut [T]) {
+        let (f, n) = (self.f, self.n);
+        let at = |c: usize, i: usize| c * n + i;
+        for (k, &p) in self.pivots[..n].iter().enumerate() {
+            for c in 0..C {
+                cols.swap(at(c, k), at(c, p));
+            }
         }
         for k in 0..n {
-            let (head, tail) = col.split_at_mut(k + 1);
-            let w = head[k];
-            for (e, &l) in tail.iter_mut().zip(&f[k * n + k + 1..(k + 1) * n]) {
-                *e -= l * w;
+            let w: [T; C] = std::array::from_fn(|c| cols[at(c, k)]);
+            for (i, &l) in (k + 1..n).zip(&f[k * n + k + 1..(k + 1) * n]) {
+                for c in 0..C {
+                    cols[at(c, i)] -= l * w[c];
+                }
             }
         }
         for k in (0..n).rev() {
-            let (head, tail) = col.split_at_mut(k);
-            let y = tail[0] / f[k * n + k];
-            tail[0] = y;
-            for (e, &u) in head.iter_mut().zip(&f[k * n..k * n + k]) {
-                *e -= u * y;
+            let d = f[k * n + k];
+            let y: [T; C] = std::array::from_fn(|c| cols[at(c, k)] / d);
+            for (c, &yc) in y.iter().enumerate() {
+                cols[at(c, k)] = yc;
+            }
+            for (i, &u) in f[k * n..k * n + k].iter().enumerate() {
+                for c in 0..C {
+                    cols[at(c, i)] -= u * y[c];
+                }
+            }
+        }
+    }
+}
+
+/// Uᵀ w = b, Lᵀ v = w, y = Pᵀ v, in place.
+impl<T: Scalar> Substitution<T> for Substitutions<'_, T, true> {
+    #[inline(always)]
+    fn columns<const C: usize>(&self, cols: &mut [T]) {
+        let (f, n) = (self.f, self.n);
+        let at = |c: usize, i: usize| c * n + i;
+        for i in 0..n {
+            let mut s = [T::zero(); C];
+            for (j, &fij) in f[i * n..i * n + i].iter().enumerate() {
+                for c in 0..C {
+                    s[c] += fij * cols[at(c, j)];
+                }
+            }
+            let d = f[i * n + i];
+            for c in 0..C {
+                cols[at(c, i)] = (cols[at(c, i)] - s[c]) / d;
+            }
+        }
+        for i in (0..n).rev() {
+            let mut s = [T::zero(); C];
+            for (j, &fij) in (i + 1..n).zip(&f[i * n + i + 1..(i + 1) * n]) {
+                for c in 0..C {
+                    s[c] += fij * cols[at(c, j)];
+                }
+            }
+            for c in 0..C {
+                cols[at(c, i)] -= s[c];
+            }
+        }
+        for k in (0..n).rev() {
+            for c in 0..C {
+                cols.swap(at(c, k), at(c, self.pivots[k]));
             }
         }
     }
@@ -133,20 +223,7 @@ pub(crate) fn solve_transposed<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: 
 
 #[inline(always)]
 fn solve_transposed_sized<T: Scalar>(f: &[T], n: usize, pivots: &[usize], b: &mut [T]) {
-    let dot = |x: &[T], y: &[T]| x.iter().zip(y).fold(T::zero(), |s, (a, b)| s + *a * *b);
-    for col in b.chunks_exact_mut(n) {
-        for i in 0..n {
-            let s = dot(&f[i * n..i * n + i], &col[..i]);
-            col[i] = (col[i] - s) / f[i * n + i];
-        }
-        for i in (0..n).rev() {
-            let s = dot(&f[i * n + i + 1..(i + 1) * n], &col[i + 1..]);
-            col[i] -= s;
-        }
-        for k in (0..n).rev() {
-            col.swap(k, pivots[k]);
-        }
-    }
+    in_blocks(&Substitutions::<T, true> { f, n, pivots }, n, b);
 }
 
 #[cfg(test)]
