@@ -12,6 +12,7 @@
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
+use crate::dense::lanes::product;
 use crate::gain::GainWorkspace;
 use crate::input::OrderedPoles;
 use crate::Design;
@@ -74,22 +75,8 @@ impl Enclosure {
         for p in &ordered.upper {
             self.requested.extend([*p, p.conj()]);
         }
-        // R = closed · X − X Λ_r; column by column, since a general gemm's packing costs more
-        // than a 9 × 9 product itself.
-        let c = closed.as_slice();
-        for (f, xc) in self
-            .f
-            .as_mut_slice()
-            .chunks_exact_mut(n)
-            .zip(x.as_slice().chunks_exact(n))
-        {
-            f.fill(0.0);
-            for (a_col, &w) in c.chunks_exact(n).zip(xc) {
-                for (e, &v) in f.iter_mut().zip(a_col) {
-                    *e += v * w;
-                }
-            }
-        }
+        // R = closed · X − X Λ_r.
+        product(closed.as_slice(), x.as_slice(), n, self.f.as_mut_slice());
         for (j, &p) in ordered.real.iter().enumerate() {
             for r in 0..n {
                 self.f[(r, j)] -= x[(r, j)] * p;

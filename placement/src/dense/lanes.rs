@@ -27,6 +27,34 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (l0 + h0) + (l1 + h1) + tail
 }
 
+/// v ← v + a·w, element by element.
+#[inline(always)]
+pub(crate) fn add_scaled(v: &mut [f64], a: &[f64], w: f64) {
+    let (vp, v_rest) = v.as_chunks_mut::<2>();
+    let (ap, a_rest) = a.as_chunks::<2>();
+    let w2 = f64x2::splat(w);
+    for (v, a) in vp.iter_mut().zip(ap) {
+        *v = (pair(v) + pair(a) * w2).to_array();
+    }
+    for (v, &a) in v_rest.iter_mut().zip(a_rest) {
+        *v += a * w;
+    }
+}
+
+/// out ← A B for column-major A (rows × k) and B (k × cols), `out` rows × cols: column by
+/// column as sums of scaled columns of A (a general gemm's packing costs more than a 9 × 9
+/// product itself).
+#[inline(always)]
+pub(crate) fn product(a: &[f64], b: &[f64], rows: usize, out: &mut [f64]) {
+    let k = a.len() / rows;
+    for (col, b_col) in out.chunks_exact_mut(rows).zip(b.chunks_exact(k)) {
+        col.fill(0.0);
+        for (a_col, &w) in a.chunks_exact(rows).zip(b_col) {
+            add_scaled(col, a_col, w);
+        }
+    }
+}
+
 /// v ← v − (a·wa + b·wb), element by element.
 #[inline(always)]
 pub(crate) fn subtract_two_scaled(v: &mut [f64], a: &[f64], b: &[f64], wa: f64, wb: f64) {
@@ -80,6 +108,12 @@ mod tests {
                 (dot(&a, &b) - plain).abs() <= 1e-15 * (1.0 + plain.abs()),
                 "n = {n}"
             );
+
+            let mut u = v.clone();
+            add_scaled(&mut u, &a, -0.9);
+            for k in 0..n {
+                assert_eq!(u[k], v[k] + a[k] * -0.9);
+            }
 
             let mut w = v.clone();
             subtract_two_scaled(&mut w, &a, &b, 0.3, -1.7);

@@ -15,7 +15,7 @@
 //! squared norms from overflowing.
 
 use super::eigen::{mul_pow2, scale_to_unit};
-use super::lanes::{dot, rotate};
+use super::lanes::{dot, product, rotate};
 use super::SPECIALISED_STATES;
 use crate::PlaceError;
 
@@ -201,15 +201,7 @@ fn solve_from(
     out: &mut [f64],
 ) -> Result<(), PlaceError> {
     orthonormalise(v, n);
-    // A V, column by column.
-    for (col, vc) in rotated.chunks_exact_mut(n).zip(v.chunks_exact(n)) {
-        col.fill(0.0);
-        for (a_col, &w) in a.chunks_exact(n).zip(vc) {
-            for (e, &x) in col.iter_mut().zip(a_col) {
-                *e += x * w;
-            }
-        }
-    }
+    product(a, v, n, rotated);
     jacobi(rotated, n, out, v)?;
     for (s, col) in out.iter_mut().zip(rotated.chunks_exact(n)) {
         *s = dot(col, col).sqrt();
