@@ -2,7 +2,6 @@
 //! fails part-way leaves what it computed) and the input CSV of `ghv simulate` (a time column,
 //! then one column per input by name, zero-order hold between rows).
 
-use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -36,15 +35,22 @@ pub fn format_number(x: f64) -> String {
 }
 
 /// [`format_number`] appended to `out`, without a temporary string per value (a CSV row has
-/// dozens of them and a flight tens of thousands of rows).
+/// dozens of them and a flight tens of thousands of rows). The digits come from `zmij`
+/// (shortest round trip, about five times faster than `std::fmt`: the rows were a seventh of a
+/// paper-case flight), which switches to exponent notation at the same magnitudes; its
+/// "3026.0" and "1e+16" are written "3026" and "1e16", as `std::fmt` has them.
 fn push_number(out: &mut String, x: f64) {
-    let a = x.abs();
-    // Writing to a String cannot fail.
-    let _ = if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&a) {
-        write!(out, "{x}")
+    let mut digits = zmij::Buffer::new();
+    let s = digits.format(x);
+    if let Some(integer) = s.strip_suffix(".0") {
+        out.push_str(integer);
+    } else if let Some((mantissa, exponent)) = s.split_once("e+") {
+        out.push_str(mantissa);
+        out.push('e');
+        out.push_str(exponent);
     } else {
-        write!(out, "{x:e}")
-    };
+        out.push_str(s);
+    }
 }
 
 /// Writes `t` and one column per value, flushing every row.
@@ -204,6 +210,66 @@ mod tests {
         }
         assert_eq!(format_number(3026.0), "3026");
         assert_eq!(format_number(1e-7), "1e-7");
+    }
+
+    /// The text is as short as `std::fmt`'s (Display in 1e-5 ≤ |x| < 1e16, LowerExp outside,
+    /// both shortest round trip), in the same notation, and reads back to the same bits; it is
+    /// `std::fmt`'s text except where two 17-digit texts both read back (the last digit may
+    /// then differ). Over magnitudes from subnormal to huge, the switching points and the
+    /// special values.
+    #[test]
+    fn numbers_are_written_as_std_writes_them() {
+        let reference = |x: f64| {
+            if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&x.abs()) {
+                format!("{x}")
+            } else {
+                format!("{x:e}")
+            }
+        };
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut values = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+            1e-5,
+            9.999999999999999e-6,
+            1e16,
+            9999999999999998.0,
+            3026.0,
+            -30000.0,
+        ];
+        for _ in 0..20_000 {
+            // xorshift: every bit pattern's magnitude, and round numbers too.
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let x = f64::from_bits(state);
+            values.extend([x, (x * 1e3).round(), (state % 100_000) as f64 / 8.0]);
+        }
+        let mut differ = 0;
+        for x in values {
+            let (ours, theirs) = (format_number(x), reference(x));
+            if ours == theirs {
+                continue;
+            }
+            differ += 1;
+            let back: f64 = ours.parse().unwrap();
+            assert_eq!(back.to_bits(), x.to_bits(), "{ours} for {theirs}");
+            assert_eq!(ours.len(), theirs.len(), "{ours} for {theirs}");
+            assert_eq!(
+                ours.contains('e'),
+                theirs.contains('e'),
+                "{ours} for {theirs}"
+            );
+            let digits = |s: &str| s.chars().filter(char::is_ascii_digit).count();
+            assert!(digits(&ours) >= 16, "{ours} for {theirs}");
+        }
+        assert!(differ < 1_000, "{differ} texts differ from std's");
     }
 
     #[test]
