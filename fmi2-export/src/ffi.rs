@@ -385,11 +385,11 @@ pub unsafe fn get<M: Model, T: CType>(
             let fetched = input(vr, nvr, "vr[]").and_then(|vrs| {
                 let out = output(value, nvr, "value[]")?;
                 // `Slave::get` has checked each value's type against the table.
-                let values = inst.slave.get(vrs, Some(T::TYPE))?;
-                for (o, v) in out.iter_mut().zip(values) {
-                    *o = T::to_c(v).ok_or_else(|| format!("value {v:?} is not {:?}", T::TYPE))?;
-                }
-                Ok(())
+                inst.slave.get(vrs, Some(T::TYPE), |k, v| {
+                    out[k] =
+                        T::to_c(v).ok_or_else(|| format!("value {v:?} is not {:?}", T::TYPE))?;
+                    Ok(())
+                })
             });
             Outcome::from(fetched)
         })
@@ -408,8 +408,8 @@ pub unsafe fn set<M: Model, T: CType>(
                 input(vr, nvr, "vr[]").and_then(|vrs| Ok((vrs, input(value, nvr, "value[]")?)));
             match args {
                 Ok((vrs, cs)) => {
-                    let values: Vec<Value> = cs.iter().map(|&x| T::from_c(x)).collect();
-                    inst.slave.set(vrs, &values, Some(T::TYPE))
+                    inst.slave
+                        .set(vrs, cs.iter().map(|&x| T::from_c(x)), Some(T::TYPE))
                 }
                 Err(why) => Outcome::error(why),
             }
@@ -430,7 +430,7 @@ pub unsafe fn strings<M: Model, T>(
         call::<M>(c, f, |inst| {
             let checked = input(vr, nvr, "vr[]").and_then(|vrs| {
                 input(value, nvr, "value[]")?;
-                inst.slave.get(vrs, None)
+                inst.slave.get(vrs, None, |_, _| Ok(()))
             });
             Outcome::from(checked)
         })

@@ -78,6 +78,9 @@ pub fn violation(v: &Variable) -> Option<String> {
 /// Why a whole variable table breaks the standard (a bad row, or a repeated name or value
 /// reference), or `None` when it is well formed.
 pub fn table_violation(table: &[Variable]) -> Option<String> {
+    if table.len() > usize::from(u16::MAX) {
+        return Some(format!("{} variables, more than {}", table.len(), u16::MAX));
+    }
     for (i, v) in table.iter().enumerate() {
         if let Some(why) = violation(v) {
             return Some(format!("variable {} (vr {}): {why}", v.name, v.vr));

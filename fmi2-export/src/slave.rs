@@ -55,6 +55,9 @@ pub struct Slave<M> {
     pub state: State,
     /// The current communication point in seconds.
     pub time: f64,
+    /// (value reference, index in the variable table), sorted: every get and set looks up each
+    /// reference, and the table is in declaration order.
+    by_vr: Vec<(ValueRef, u16)>,
 }
 
 impl<M: Model> Slave<M> {
@@ -64,23 +67,33 @@ impl<M: Model> Slave<M> {
             return Err(format!("the variable table is invalid: {why}"));
         }
         let model = M::instantiate().map_err(|e| format!("model instantiation failed: {e}"))?;
+        let variables = M::info().variables;
+        // `table_violation` has checked the references unique and the table within u16.
+        let mut by_vr: Vec<(ValueRef, u16)> = (0..variables.len() as u16)
+            .map(|k| (variables[usize::from(k)].vr, k))
+            .collect();
+        by_vr.sort_unstable();
         Ok(Slave {
             model,
             state: State::Instantiated,
             time: 0.0,
+            by_vr,
         })
     }
 
-    fn variable(vr: ValueRef) -> Result<&'static Variable, String> {
-        M::info()
-            .variables
-            .iter()
-            .find(|v| v.vr == vr)
-            .ok_or_else(|| format!("unknown value reference {vr}"))
+    fn variable(&self, vr: ValueRef) -> Result<&'static Variable, String> {
+        self.by_vr
+            .binary_search_by_key(&vr, |&(r, _)| r)
+            .map(|at| &M::info().variables[usize::from(self.by_vr[at].1)])
+            .map_err(|_| format!("unknown value reference {vr}"))
     }
 
-    fn typed_variable(vr: ValueRef, ty: Option<VarType>) -> Result<&'static Variable, String> {
-        let v = Self::variable(vr)?;
+    fn typed_variable(
+        &self,
+        vr: ValueRef,
+        ty: Option<VarType>,
+    ) -> Result<&'static Variable, String> {
+        let v = self.variable(vr)?;
         match ty {
             Some(t) if t == v.ty => Ok(v),
             _ => Err(format!(
@@ -137,38 +150,49 @@ impl<M: Model> Slave<M> {
     }
 
     /// `fmi2Get*`: the values of `vrs`, each of type `ty` (`None` for String, which no model
-    /// here has, so every String reference is refused).
-    pub fn get(&self, vrs: &[ValueRef], ty: Option<VarType>) -> Result<Vec<Value>, String> {
-        vrs.iter()
-            .map(|&vr| {
-                let v = Self::typed_variable(vr, ty)?;
-                let value = self
-                    .model
-                    .get(vr)
-                    .map_err(|e| format!("getting {} (vr {vr}): {e}", v.name))?;
-                if value_type(value) != v.ty {
-                    return Err(format!(
-                        "model returned a {:?} for {} (vr {vr}), declared {:?}",
-                        value_type(value),
-                        v.name,
-                        v.ty
-                    ));
-                }
-                Ok(value)
-            })
-            .collect()
+    /// here has, so every String reference is refused), handed to `put` in order: no
+    /// allocation.
+    pub fn get(
+        &self,
+        vrs: &[ValueRef],
+        ty: Option<VarType>,
+        mut put: impl FnMut(usize, Value) -> Result<(), String>,
+    ) -> Result<(), String> {
+        for (k, &vr) in vrs.iter().enumerate() {
+            let v = self.typed_variable(vr, ty)?;
+            let value = self
+                .model
+                .get(vr)
+                .map_err(|e| format!("getting {} (vr {vr}): {e}", v.name))?;
+            if value_type(value) != v.ty {
+                return Err(format!(
+                    "model returned a {:?} for {} (vr {vr}), declared {:?}",
+                    value_type(value),
+                    v.name,
+                    v.ty
+                ));
+            }
+            put(k, value)?;
+        }
+        Ok(())
     }
 
     /// `fmi2Set*`: checks every pair first (reference, type, whether the state allows setting
     /// it, finite and within `[min, max]`), so a refused call changes nothing in the export
-    /// layer's checks, then hands them to the model in order.
-    pub fn set(&mut self, vrs: &[ValueRef], values: &[Value], ty: Option<VarType>) -> Outcome {
-        for (&vr, &value) in vrs.iter().zip(values) {
-            if let Err(why) = Self::check_set(self.state, vr, value, ty) {
+    /// layer's checks, then hands them to the model in order. `values` yields one value per
+    /// reference, twice (C arrays convert on the fly: no allocation).
+    pub fn set<I>(&mut self, vrs: &[ValueRef], values: I, ty: Option<VarType>) -> Outcome
+    where
+        I: IntoIterator<Item = Value>,
+        I::IntoIter: Clone,
+    {
+        let values = values.into_iter();
+        for (&vr, value) in vrs.iter().zip(values.clone()) {
+            if let Err(why) = self.check_set(vr, value, ty) {
                 return Outcome::error(why);
             }
         }
-        for (&vr, &value) in vrs.iter().zip(values) {
+        for (&vr, value) in vrs.iter().zip(values) {
             if let Err(e) = self.model.set(vr, value) {
                 return Outcome::error(format!("setting vr {vr}: {e}"));
             }
@@ -176,13 +200,9 @@ impl<M: Model> Slave<M> {
         Outcome::OK
     }
 
-    fn check_set(
-        state: State,
-        vr: ValueRef,
-        value: Value,
-        ty: Option<VarType>,
-    ) -> Result<(), String> {
-        let v = Self::typed_variable(vr, ty)?;
+    fn check_set(&self, vr: ValueRef, value: Value, ty: Option<VarType>) -> Result<(), String> {
+        let state = self.state;
+        let v = self.typed_variable(vr, ty)?;
         if !rules::settable(v, state) {
             return Err(format!(
                 "variable {} (vr {vr}, causality {:?}, variability {:?}) cannot be set in state {:?}",

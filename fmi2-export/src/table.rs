@@ -4,7 +4,7 @@
 //! and declares their value-reference consts from one list, and the checks a model's test
 //! runs on the result ([`check_table`], [`check_start_values`]).
 
-use crate::model::{Causality, Initial, Model, ValueRef, VarType, Variability, Variable};
+use crate::model::{Causality, Initial, Model, Value, ValueRef, VarType, Variability, Variable};
 use crate::rules;
 use crate::slave::Slave;
 
@@ -198,8 +198,12 @@ pub fn check_table(table: &[Variable]) -> Result<(), String> {
 pub fn check_start_values<M: Model>() -> Result<(), String> {
     let mut slave = Slave::<M>::new()?;
     for v in M::info().variables.iter().filter(|v| rules::has_start(v)) {
-        let start = slave.get(&[v.vr], Some(v.ty))?;
-        if let Some(why) = slave.set(&[v.vr], &start, Some(v.ty)).reason {
+        let mut start = Value::Boolean(false);
+        slave.get(&[v.vr], Some(v.ty), |_, value| {
+            start = value;
+            Ok(())
+        })?;
+        if let Some(why) = slave.set(&[v.vr], [start], Some(v.ty)).reason {
             return Err(format!("start value {start:?} of {}: {why}", v.name));
         }
     }
