@@ -21,8 +21,10 @@ use crate::{Design, PlaceError, RobustOptions, WarmStart};
 ///
 /// `warm`: the X of a previous design on a nearby system (same poles) replaces the initial
 /// eigenvectors: the sweeps project its columns onto the new spaces S_j, so `maxiter = 1` is a
-/// one-sweep redesign ([`WarmStart`]). With m = 1 or m = n there is no freedom to optimise and
-/// no sweep is done.
+/// one-sweep redesign ([`WarmStart`]). Since no initial X is built from the spaces' bases then,
+/// a warm design takes them in whatever orthonormal form is cheapest (from the PIF structure of
+/// eq. 15–16 when B has n − m zero rows); a cold one takes scipy's, whose gain it reproduces.
+/// With m = 1 or m = n there is no freedom to optimise and no sweep is done.
 pub fn place_robust(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
