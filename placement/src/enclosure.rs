@@ -12,7 +12,7 @@
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
-use crate::dense::lanes::product;
+use crate::dense::lanes::{dot, product};
 use crate::gain::GainWorkspace;
 use crate::input::OrderedPoles;
 use crate::Design;
@@ -96,10 +96,12 @@ impl Enclosure {
             .map(|p| p.norm_sqr())
             .sum::<f64>()
             .sqrt();
-        let x_norm = x.norm();
+        // Frobenius norms, on the slices (nalgebra's go entry by entry through its indexing).
+        let norm = |m: &DMatrix<f64>| dot(m.as_slice(), m.as_slice()).sqrt();
+        let x_norm = norm(x);
         let gamma = (n + b.ncols() + 2) as f64 * f64::EPSILON;
         let residual_rounding =
-            gamma * (2.0 * (a.norm() + b.norm() * k.norm()) * x_norm + x_norm * lambda_norm);
+            gamma * (2.0 * (norm(a) + norm(b) * norm(k)) * x_norm + x_norm * lambda_norm);
         if !gain.solve_x(self.f.as_mut_slice()) {
             return None;
         }
@@ -111,7 +113,7 @@ impl Enclosure {
             }))
             .fold(0.0, f64::max);
         let inverse_norm = kappa * largest_scale;
-        let f_norm = self.f.norm();
+        let f_norm = norm(&self.f);
         let eta = inverse_norm * (residual_rounding + gamma * n as f64 * x_norm * f_norm)
             + 4.0 * f64::EPSILON * f_norm;
         self.transform(nb_real);

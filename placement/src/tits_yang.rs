@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
-use crate::dense::lanes::{dot, subtract_two_scaled};
+use crate::dense::lanes::{dot, product, subtract_two_scaled};
 use crate::dense::{copy_matrix, hermitian, lu, SPECIALISED_INPUTS, SPECIALISED_STATES};
 use crate::householder::{factor, q_columns, Scalar};
 use crate::pole_spaces::PoleSpaces;
@@ -263,7 +263,8 @@ impl Sweeper {
     }
 }
 
-/// out ← S c: the combination of S's columns (n each) with the coefficients c.
+/// out ← S c: the combination of S's columns (n each) with the coefficients c (complex S; a
+/// real one takes [`product`]).
 #[inline(always)]
 fn combine<T: Scalar>(s: &DMatrix<T>, c: &[T], out: &mut [T]) {
     out.fill(T::zero());
@@ -512,8 +513,8 @@ impl Sweeper {
         let w = self.w.as_mut_slice();
         for k in 0..used {
             let (top, bottom) = w[2 * n * k..2 * n * (k + 1)].split_at_mut(n);
-            combine(s_i, self.mu.column(k).as_slice(), top);
-            combine(s_j, self.nu.column(k).as_slice(), bottom);
+            product(s_i.as_slice(), self.mu.column(k).as_slice(), n, top);
+            product(s_j.as_slice(), self.nu.column(k).as_slice(), n, bottom);
         }
         let xs = x.as_slice();
         let (xi, xj) = (&xs[i * n..(i + 1) * n], &xs[j * n..(j + 1) * n]);
@@ -646,7 +647,7 @@ impl Sweeper {
             self.nu.as_mut_slice()[k * m..(k + 1) * m].copy_from_slice(v);
             let mu = &mut self.mu.as_mut_slice()[k * m..(k + 1) * m];
             if sv[k] > 0.0 {
-                combine(&self.small, v, mu);
+                product(self.small.as_slice(), v, m, mu);
                 mu.iter_mut().for_each(|e| *e /= sv[k]);
             } else {
                 mu.copy_from_slice(v);

@@ -17,7 +17,8 @@ pub(crate) fn eigen_in_place<T: Scalar>(
     vectors: &mut DMatrix<T>,
 ) -> Result<(), PlaceError> {
     let m = a.nrows();
-    if a.iter()
+    if a.as_slice()
+        .iter()
         .any(|v| !(v.real().is_finite() && v.imaginary().is_finite()))
     {
         return Err(PlaceError::Numerical(

@@ -15,7 +15,7 @@
 //! squared norms from overflowing.
 
 use super::eigen::{mul_pow2, scale_to_unit};
-use super::lanes::{dot, product, rotate};
+use super::lanes::{add_scaled, dot, product, rotate};
 use super::SPECIALISED_STATES;
 use crate::PlaceError;
 
@@ -220,7 +220,7 @@ fn orthonormalise(v: &mut [f64], n: usize) {
         let before = sum_squares(col).sqrt();
         for basis in done.chunks_exact(n) {
             let d = dot(basis, col);
-            col.iter_mut().zip(basis).for_each(|(c, b)| *c -= d * b);
+            add_scaled(col, basis, -d);
         }
         let after = sum_squares(col).sqrt();
         if after <= 1e-3 * before {
