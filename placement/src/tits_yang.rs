@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
-use crate::dense::lanes::{dot, product, subtract_two_scaled};
+use crate::dense::lanes::{dot, dot2, product, subtract_two_scaled};
 use crate::dense::{copy_matrix, hermitian, lu, SPECIALISED_INPUTS, SPECIALISED_STATES};
 use crate::householder::{factor, q_columns, Scalar};
 use crate::pole_spaces::PoleSpaces;
@@ -213,10 +213,15 @@ impl Sweeper {
         // P[k, c] = t_k · Δ_c (P = X⁻¹ Δ = Tᵀ Δ).
         let t = self.inverse_t.as_slice();
         let p = self.p.as_mut_slice();
-        for c in 0..r {
-            let d = &delta[c * n..(c + 1) * n];
-            for (k, pk) in p[c * n..(c + 1) * n].iter_mut().enumerate() {
-                *pk = dot(&t[k * n..(k + 1) * n], d);
+        if r == 1 {
+            for (pk, tk) in p[..n].iter_mut().zip(t.chunks_exact(n)) {
+                *pk = dot(tk, &delta[..n]);
+            }
+        } else {
+            let (d0, d1) = delta[..2 * n].split_at(n);
+            let (p0, p1) = p.split_at_mut(n);
+            for ((pk0, pk1), tk) in p0.iter_mut().zip(&mut p1[..n]).zip(t.chunks_exact(n)) {
+                [*pk0, *pk1] = dot2(tk, d0, d1);
             }
         }
         // C = I + Eᵀ P (r × r) and C⁻ᵀ, written out for r ≤ 2.

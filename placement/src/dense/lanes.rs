@@ -27,6 +27,29 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     (l0 + h0) + (l1 + h1) + tail
 }
 
+/// [a · b, a · c], each summed as [`dot`] sums it (the same bits), in one pass over a.
+#[inline(always)]
+pub(crate) fn dot2(a: &[f64], b: &[f64], c: &[f64]) -> [f64; 2] {
+    debug_assert!(a.len() == b.len() && a.len() == c.len());
+    let (a4, a_rest) = a.as_chunks::<4>();
+    let (b4, b_rest) = b.as_chunks::<4>();
+    let (c4, c_rest) = c.as_chunks::<4>();
+    let (mut bl, mut bh, mut cl, mut ch) = (f64x2::ZERO, f64x2::ZERO, f64x2::ZERO, f64x2::ZERO);
+    for ((x, y), z) in a4.iter().zip(b4).zip(c4) {
+        let (xl, xh) = (f64x2::new([x[0], x[1]]), f64x2::new([x[2], x[3]]));
+        bl += xl * f64x2::new([y[0], y[1]]);
+        bh += xh * f64x2::new([y[2], y[3]]);
+        cl += xl * f64x2::new([z[0], z[1]]);
+        ch += xh * f64x2::new([z[2], z[3]]);
+    }
+    let tail = |rest: &[f64]| -> f64 { a_rest.iter().zip(rest).map(|(x, y)| x * y).sum() };
+    let sum = |low: f64x2, high: f64x2, rest: &[f64]| {
+        let ([l0, l1], [h0, h1]) = (low.to_array(), high.to_array());
+        (l0 + h0) + (l1 + h1) + tail(rest)
+    };
+    [sum(bl, bh, b_rest), sum(cl, ch, c_rest)]
+}
+
 /// v ← v + a·w, element by element.
 #[inline(always)]
 pub(crate) fn add_scaled(v: &mut [f64], a: &[f64], w: f64) {
@@ -108,6 +131,9 @@ mod tests {
                 (dot(&a, &b) - plain).abs() <= 1e-15 * (1.0 + plain.abs()),
                 "n = {n}"
             );
+            let [ab, av] = dot2(&a, &b, &v);
+            assert_eq!(ab.to_bits(), dot(&a, &b).to_bits());
+            assert_eq!(av.to_bits(), dot(&a, &v).to_bits());
 
             let mut u = v.clone();
             add_scaled(&mut u, &a, -0.9);
