@@ -604,7 +604,10 @@ impl Sweeper {
                 *e += coef * we;
             }
         }
-        if y.iter().all(|e| e.norm() <= ALLCLOSE_ATOL) {
+        // |e| ≤ atol on squares: no hypot per entry.
+        if y.iter()
+            .all(|e| e.norm_sqr() <= ALLCLOSE_ATOL * ALLCLOSE_ATOL)
+        {
             y.copy_from_slice(&w[..n]);
         } else {
             let norm = y.iter().map(|e| e.norm_sqr()).sum::<f64>().sqrt();
