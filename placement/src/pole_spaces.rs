@@ -6,7 +6,7 @@ use num_complex::Complex64;
 
 use crate::dense::lu;
 use crate::dense::singular::singular_values_in_place;
-use crate::dense::{SPECIALISED_INPUTS, SPECIALISED_STATES};
+use crate::dense::{Source, SPECIALISED_INPUTS, SPECIALISED_STATES};
 use crate::householder::{apply_q_sized, factor, factor_sized, q_columns, q_columns_sized, Scalar};
 use crate::input::OrderedPoles;
 use crate::spectrum::singular_values;
@@ -22,10 +22,9 @@ pub(crate) struct InputBasis {
     tau: Vec<f64>,
     u: DMatrix<f64>,
     singular: Vec<f64>,
-    /// The B of the factors held (when `held`): the on-line redesign's B is the same every
-    /// time, so its factors are kept.
-    source: DMatrix<f64>,
-    held: bool,
+    /// The B of the factors held: the on-line redesign's B is the same every time, so its
+    /// factors are kept.
+    source: Source,
     /// The rows of B that are exactly zero. When there are n − m of them, U1 spans exactly
     /// their unit vectors (the augmented system's B_e = [0; 0; I], eq. 16), so U1ᵀ(A − λI) and
     /// those rows of A − λI have the same null space.
@@ -42,25 +41,17 @@ impl InputBasis {
             tau: Vec::with_capacity(m),
             u: DMatrix::zeros(n, n),
             singular: vec![0.0; m],
-            source: DMatrix::zeros(n, m),
-            held: false,
+            source: Source::with_size(n, m),
             zero_rows: Vec::with_capacity(n),
         }
     }
 
     /// Factors B (n × m, as sized) and requires full column rank (numpy's `matrix_rank` rule).
     pub fn factor(&mut self, b: &DMatrix<f64>) -> Result<(), PlaceError> {
-        // Bit for bit: the reflectors' signs follow the sign of a zero.
-        let same = || {
-            self.source
-                .iter()
-                .zip(b.iter())
-                .all(|(s, v)| s.to_bits() == v.to_bits())
-        };
-        if self.held && same() {
+        if self.source.is(b) {
             return Ok(());
         }
-        self.held = false;
+        self.source.forget();
         let (n, m) = b.shape();
         self.factored.copy_from(b);
         singular_values_in_place(self.factored.as_mut_slice(), n, m, &mut self.singular)?;
@@ -85,8 +76,7 @@ impl InputBasis {
         self.zero_rows.clear();
         self.zero_rows
             .extend((0..n).filter(|&r| b.row(r).iter().all(|&v| v == 0.0)));
-        self.source.copy_from(b);
-        self.held = true;
+        self.source.set(b);
         Ok(())
     }
 }
@@ -272,8 +262,8 @@ impl PoleSpaces {
         }
         for (s, &p) in self.real.iter_mut().zip(&poles.real) {
             let pole = Complex64::new(p, 0.0);
-            if reduce && self.structure.serves(p.abs()) {
-                reduced_space(&self.structure, a, p, &mut self.scratch, s, pole)?;
+            if reduced(p.abs()) {
+                reduced_space(structure, a, p, &mut self.scratch, s, pole)?;
                 continue;
             }
             self.shifted
@@ -281,8 +271,8 @@ impl PoleSpaces {
             kernel(&mut self.shifted, &mut self.tau, s, pole)?;
         }
         for (s, &p) in self.pairs.iter_mut().zip(&poles.upper) {
-            if reduce && self.structure.serves(p.norm()) {
-                reduced_space(&self.structure, a, p, &mut self.scratch_c, s, p)?;
+            if reduced(p.norm()) {
+                reduced_space(structure, a, p, &mut self.scratch_c, s, p)?;
                 continue;
             }
             let lower = p.conj();
@@ -572,6 +562,16 @@ mod tests {
         Ok(s)
     }
 
+    /// The spaces with any bases, then with scipy's.
+    fn both_bases(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        poles: &[Complex64],
+    ) -> (PoleSpaces, PoleSpaces) {
+        let any = spaces(a, b, poles, Bases::Any).unwrap();
+        (any, spaces(a, b, poles, Bases::Scipy).unwrap())
+    }
+
     fn re(p: f64) -> Complex64 {
         Complex64::new(p, 0.0)
     }
@@ -607,8 +607,7 @@ mod tests {
             } else {
                 [Complex64::new(-1.0, 3.0), Complex64::new(-1.0, -3.0)]
             });
-            let any = spaces(&a, &b, &poles, Bases::Any).unwrap();
-            let scipy = spaces(&a, &b, &poles, Bases::Scipy).unwrap();
+            let (any, scipy) = both_bases(&a, &b, &poles);
             assert_same_spaces(&any, &scipy, 2);
         }
     }
@@ -623,8 +622,7 @@ mod tests {
         decouple_state_0(&mut a, 5, -3.3);
         let mut poles: Vec<Complex64> = [-3.3, -1.0, -2.0, -4.0, -5.0, -6.0, -7.0].map(re).to_vec();
         poles.extend([Complex64::new(-2.0, 1.0), Complex64::new(-2.0, -1.0)]);
-        let any = spaces(&a, &b, &poles, Bases::Any).unwrap();
-        let scipy = spaces(&a, &b, &poles, Bases::Scipy).unwrap();
+        let (any, scipy) = both_bases(&a, &b, &poles);
         assert_same_spaces(&any, &scipy, 2);
     }
 
@@ -644,8 +642,7 @@ mod tests {
         let mut mixed = b.clone();
         mixed[(0, 0)] = 0.5;
         let poles: Vec<Complex64> = (1..=9).map(|k| re(-(k as f64))).collect();
-        let any = spaces(&a, &mixed, &poles, Bases::Any).unwrap();
-        let scipy = spaces(&a, &mixed, &poles, Bases::Scipy).unwrap();
+        let (any, scipy) = both_bases(&a, &mixed, &poles);
         for (s, t) in any.real().iter().zip(scipy.real()) {
             assert!(s
                 .iter()

@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
 use crate::dense::lanes::{dot, dot2, product, subtract_two_scaled};
-use crate::dense::{copy_matrix, hermitian, lu, SPECIALISED_INPUTS, SPECIALISED_STATES};
+use crate::dense::{copy_matrix, hermitian, lu, Source, SPECIALISED_INPUTS, SPECIALISED_STATES};
 use crate::householder::{factor, q_columns, Scalar};
 use crate::pole_spaces::PoleSpaces;
 use crate::{PlaceError, RobustOptions};
@@ -150,18 +150,10 @@ impl Sweeper {
     /// bit for bit the matrix it factors: a warm design starts from the X whose LU ended the
     /// design before.
     fn factor(&mut self, x: &DMatrix<f64>) -> f64 {
-        let held = self.lu_held
-            && self
-                .lu_source
-                .as_slice()
-                .iter()
-                .zip(x.as_slice())
-                .all(|(s, v)| s.to_bits() == v.to_bits());
-        if !held {
+        if !self.lu_source.is(x) {
             copy_matrix(&mut self.lu, x);
             lu::factor(&mut self.lu, &mut self.pivots);
-            copy_matrix(&mut self.lu_source, x);
-            self.lu_held = true;
+            self.lu_source.set(x);
         }
         lu::determinant(&self.lu, &self.pivots).abs()
     }
@@ -345,9 +337,8 @@ pub(crate) fn sweep_order(nb_real: usize, n: usize, order: &mut Vec<(usize, usiz
 pub(crate) struct Sweeper {
     order: Vec<(usize, usize)>,
     lu: DMatrix<f64>,
-    /// The X that `lu` factors (while `lu_held`).
-    lu_source: DMatrix<f64>,
-    lu_held: bool,
+    /// The X that `lu` factors.
+    lu_source: Source,
     pivots: Vec<usize>,
     /// X⁻ᵀ kept through a sweep while `inverse_ok`: its columns i, j (rows of X⁻¹) span the
     /// complement of the other columns of X.
@@ -390,8 +381,7 @@ impl Sweeper {
         Sweeper {
             order: Vec::with_capacity(4 * n * n),
             lu: DMatrix::zeros(n, n),
-            lu_source: DMatrix::zeros(n, n),
-            lu_held: false,
+            lu_source: Source::with_size(n, n),
             pivots: vec![0; n],
             inverse_t: DMatrix::zeros(n, n),
             inverse_ok: false,

@@ -84,22 +84,37 @@ pub(crate) fn has_zero_pivot<T: Scalar>(lu: &DMatrix<T>) -> bool {
 /// Solves A Y = B for the [`factor`]ed A, `b` holding the columns of B (n each) overwritten by Y;
 /// false if U has a zero pivot. A = Pᵀ L U, so: v = P b, L w = v, U y = w.
 pub(crate) fn solve<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: &mut [T]) -> bool {
-    let n = lu.nrows();
-    if has_zero_pivot(lu) {
-        return false;
-    }
-    if n == SPECIALISED_STATES {
-        solve_sized(lu.as_slice(), SPECIALISED_STATES, pivots, b);
-    } else {
-        solve_sized(lu.as_slice(), n, pivots, b);
-    }
-    true
+    substitute::<T, false>(lu, pivots, b)
 }
 
 /// [`solve`] with a [`factor_sized`] `f` known to have no zero pivot.
 #[inline(always)]
 pub(crate) fn solve_sized<T: Scalar>(f: &[T], n: usize, pivots: &[usize], b: &mut [T]) {
     in_blocks(&Substitutions::<T, false> { f, n, pivots }, n, b);
+}
+
+/// [`solve`] (TRANSPOSED false) or [`solve_transposed`]: refused at a zero pivot, and compiled
+/// a second time for the controller's 9 × 9.
+fn substitute<T: Scalar, const TRANSPOSED: bool>(
+    lu: &DMatrix<T>,
+    pivots: &[usize],
+    b: &mut [T],
+) -> bool
+where
+    for<'a> Substitutions<'a, T, TRANSPOSED>: Substitution<T>,
+{
+    if has_zero_pivot(lu) {
+        return false;
+    }
+    let (f, n) = (lu.as_slice(), lu.nrows());
+    // Two calls, so that the inlined body sees the constant in one of them.
+    if n == SPECIALISED_STATES {
+        const N: usize = SPECIALISED_STATES;
+        in_blocks(&Substitutions::<T, TRANSPOSED> { f, n: N, pivots }, N, b);
+    } else {
+        in_blocks(&Substitutions::<T, TRANSPOSED> { f, n, pivots }, n, b);
+    }
+    true
 }
 
 /// A triangular solve that runs on C columns (n each, contiguous) at once.
@@ -209,21 +224,7 @@ impl<T: Scalar> Substitution<T> for Substitutions<'_, T, true> {
 /// Solves Aᵀ Y = B for the [`factor`]ed A, `b` as in [`solve`]; false if U has a zero pivot.
 /// Aᵀ = Uᵀ Lᵀ P, so: Uᵀ w = b, Lᵀ v = w, y = Pᵀ v.
 pub(crate) fn solve_transposed<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: &mut [T]) -> bool {
-    let n = lu.nrows();
-    if has_zero_pivot(lu) {
-        return false;
-    }
-    if n == SPECIALISED_STATES {
-        solve_transposed_sized(lu.as_slice(), SPECIALISED_STATES, pivots, b);
-    } else {
-        solve_transposed_sized(lu.as_slice(), n, pivots, b);
-    }
-    true
-}
-
-#[inline(always)]
-fn solve_transposed_sized<T: Scalar>(f: &[T], n: usize, pivots: &[usize], b: &mut [T]) {
-    in_blocks(&Substitutions::<T, true> { f, n, pivots }, n, b);
+    substitute::<T, true>(lu, pivots, b)
 }
 
 #[cfg(test)]
