@@ -77,17 +77,22 @@ impl Enclosure {
         }
         // R = closed · X − X Λ_r.
         product(closed.as_slice(), x.as_slice(), n, self.f.as_mut_slice());
-        for (j, &p) in ordered.real.iter().enumerate() {
-            for r in 0..n {
-                self.f[(r, j)] -= x[(r, j)] * p;
-            }
+        let (f, xs) = (self.f.as_mut_slice(), x.as_slice());
+        let (f_real, f_pairs) = f.split_at_mut(nb_real * n);
+        let (x_real, x_pairs) = xs.split_at(nb_real * n);
+        let columns = f_real.chunks_exact_mut(n).zip(x_real.chunks_exact(n));
+        for ((f_j, x_j), &p) in columns.zip(&ordered.real) {
+            f_j.iter_mut().zip(x_j).for_each(|(e, &v)| *e -= v * p);
         }
-        for (i, p) in ordered.upper.iter().enumerate() {
-            let c = nb_real + 2 * i;
-            for r in 0..n {
-                let (re, im) = (x[(r, c)], x[(r, c + 1)]);
-                self.f[(r, c)] -= re * p.re - im * p.im;
-                self.f[(r, c + 1)] -= re * p.im + im * p.re;
+        let pairs = f_pairs
+            .chunks_exact_mut(2 * n)
+            .zip(x_pairs.chunks_exact(2 * n));
+        for ((f_c, x_c), p) in pairs.zip(&ordered.upper) {
+            let (f_re, f_im) = f_c.split_at_mut(n);
+            let (x_re, x_im) = x_c.split_at(n);
+            for (((e_re, e_im), &re), &im) in f_re.iter_mut().zip(f_im).zip(x_re).zip(x_im) {
+                *e_re -= re * p.re - im * p.im;
+                *e_im -= re * p.im + im * p.re;
             }
         }
         let lambda_norm = self
@@ -132,7 +137,13 @@ impl Enclosure {
         let mut worst: f64 = 0.0;
         for j in 0..n {
             let want = self.requested[j];
-            let scale = if want.norm() > 0.0 { want.norm() } else { 1.0 };
+            // |λ| without hypot for a real pole.
+            let modulus = if want.im == 0.0 {
+                want.re.abs()
+            } else {
+                want.norm()
+            };
+            let scale = if modulus > 0.0 { modulus } else { 1.0 };
             let error = (above(poles[j] - want) + self.radii[j]) / scale;
             // NaN fails too.
             if error.partial_cmp(&ENCLOSURE_LIMIT) != Some(std::cmp::Ordering::Less) {

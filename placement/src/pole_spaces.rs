@@ -7,7 +7,7 @@ use num_complex::Complex64;
 use crate::dense::lu;
 use crate::dense::singular::singular_values_in_place;
 use crate::dense::{Source, SPECIALISED_INPUTS, SPECIALISED_STATES};
-use crate::householder::{apply_q_sized, factor, factor_sized, q_columns, q_columns_sized, Scalar};
+use crate::householder::{factor, factor_sized, q_columns, q_columns_sized, Scalar};
 use crate::input::OrderedPoles;
 use crate::spectrum::singular_values;
 use crate::PlaceError;
@@ -114,6 +114,14 @@ struct Structure {
     inputs: Vec<usize>,
     /// max |A[E, F]|: against it a pole is too small to divide by ([`Self::serves`]).
     coupling: f64,
+    /// A[R, R] and A[R, F ∖ R] (column-major, |R| × |R| and |R| × m), gathered once per
+    /// design for all the poles, and the Frobenius norm of A[R, F ∖ R].
+    square: Vec<f64>,
+    block: Vec<f64>,
+    block_norm: f64,
+    /// Rows E of A, one after the other (|E| × n): A[e, E] = 0 (an eliminated state reads no
+    /// eliminated state, being a row of Z), so row e is A[e, F] padded with zeros.
+    lift: Vec<f64>,
 }
 
 impl Structure {
@@ -124,6 +132,10 @@ impl Structure {
             free: Vec::with_capacity(n),
             inputs: Vec::with_capacity(n),
             coupling: 0.0,
+            square: Vec::with_capacity(n * n),
+            block: Vec::with_capacity(n * n),
+            block_norm: 0.0,
+            lift: Vec::with_capacity(n * n),
         }
     }
 
@@ -155,6 +167,21 @@ impl Structure {
             .iter()
             .flat_map(|&e| self.free.iter().map(move |&f| a[(e, f)].abs()))
             .fold(0.0, f64::max);
+        // By columns, with plain loops (a flat_map does not extend a Vec in one piece).
+        let gather = |out: &mut Vec<f64>, cols: &[usize]| {
+            out.clear();
+            for &c in cols {
+                let column = &a.as_slice()[c * n..(c + 1) * n];
+                out.extend(rows.iter().map(|&r| column[r]));
+            }
+        };
+        gather(&mut self.square, rows);
+        gather(&mut self.block, &self.inputs);
+        self.block_norm = self.block.iter().map(|v| v * v).sum::<f64>().sqrt();
+        self.lift.clear();
+        for &e in eliminated {
+            self.lift.extend(a.row(e).iter());
+        }
         true
     }
 
@@ -197,7 +224,6 @@ struct ReducedScratch<T> {
     reduced: Vec<T>,
     /// The null space on F (QR), or Y = (A[R, R] − λI)⁻¹ A[R, F ∖ R] (elimination).
     null: Vec<T>,
-    lifted: DMatrix<T>,
     tau: Vec<T>,
 }
 
@@ -208,7 +234,6 @@ impl<T: Scalar> ReducedScratch<T> {
             pivots: Vec::with_capacity(n),
             reduced: Vec::with_capacity(n * n),
             null: Vec::with_capacity(n * m),
-            lifted: DMatrix::zeros(n, m),
             tau: Vec::with_capacity(n),
         }
     }
@@ -424,10 +449,13 @@ fn reduced_space_sized<T: Scalar>(
     m: usize,
 ) -> Result<(), PlaceError> {
     let Structure {
-        eliminated,
         rows,
         free,
         inputs,
+        square: a_square,
+        block,
+        block_norm,
+        lift,
         ..
     } = structure;
     let ReducedScratch {
@@ -435,82 +463,104 @@ fn reduced_space_sized<T: Scalar>(
         pivots,
         reduced,
         null,
-        lifted,
         tau,
     } = scratch;
-    let a = a.as_slice();
-    let entry = |r: usize, c: usize| {
-        let shift = if r == c { lambda } else { T::zero() };
-        T::from_real(a[c * n + r]) - shift
-    };
-    // Within capacity: no allocation below. Columns of A[R, R] − λI, then of A[R, F ∖ R].
-    square.resize(nr * nr, T::zero());
-    null.resize(nr * m, T::zero());
-    let columns = square.chunks_exact_mut(nr).zip(&rows[..nr]);
-    for (col, &c) in columns.chain(null.chunks_exact_mut(nr).zip(&inputs[..m])) {
-        for (e, &r) in col.iter_mut().zip(&rows[..nr]) {
-            *e = T::from_real(a[c * n + r]);
-        }
-    }
+    // Within capacity: no allocation below.
+    square.clear();
+    square.extend(a_square[..nr * nr].iter().map(|&v| T::from_real(v)));
     for k in 0..nr {
         square[k * nr + k] -= lambda;
     }
-    let norm = |v: &[T]| v.iter().map(|e| e.modulus_squared()).sum::<f64>().sqrt();
-    let (square_norm, rhs_norm) = (norm(square), norm(null));
+    null.clear();
+    null.extend(block[..nr * m].iter().map(|&v| T::from_real(v)));
+    let square_norm = square[..nr * nr]
+        .iter()
+        .map(|e| e.modulus_squared())
+        .sum::<f64>()
+        .sqrt();
     pivots.clear();
     pivots.resize(nr, 0);
     lu::factor_sized(square, nr, pivots);
     let eliminated_ok = (0..nr).all(|k| square[k * nr + k] != T::zero()) && {
         lu::solve_sized(square, nr, pivots, null);
+        let y_norm = null[..nr * m]
+            .iter()
+            .map(|e| e.modulus_squared())
+            .sum::<f64>()
+            .sqrt();
         // NaN fails this test too.
-        square_norm * norm(null) <= ELIMINATION_LIMIT * rhs_norm
+        square_norm * y_norm <= ELIMINATION_LIMIT * block_norm
     };
-    let lifted = &mut lifted.as_mut_slice()[..n * m];
+    let out = &mut out.as_mut_slice()[..n * m];
+    out.fill(T::zero());
     if eliminated_ok {
         // x_R = −Y, x_{F∖R} = I.
-        lifted.fill(T::zero());
-        for (c, (y_c, l_c)) in null
+        for (c, (y_c, o_c)) in null
             .chunks_exact(nr)
-            .zip(lifted.chunks_exact_mut(n))
+            .zip(out.chunks_exact_mut(n))
             .enumerate()
         {
             for (&r, &y) in rows[..nr].iter().zip(y_c) {
-                l_c[r] = -y;
+                o_c[r] = -y;
             }
-            l_c[inputs[c]] = T::one();
+            o_c[inputs[c]] = T::one();
         }
     } else {
         // Column ri: the conjugate of row rows[ri] of A − λI, on F.
+        let a = a.as_slice();
         reduced.clear();
         for &r in &rows[..nr] {
-            reduced.extend(free[..nf].iter().map(|&f| entry(r, f).conjugate()));
+            reduced.extend(free[..nf].iter().map(|&f| {
+                let shift = if r == f { lambda } else { T::zero() };
+                (T::from_real(a[f * n + r]) - shift).conjugate()
+            }));
         }
         null.clear();
         null.resize(nf * m, T::zero());
         kernel_sized(reduced, nf, nr, tau, null, pole)?;
-        for (n_c, l_c) in null.chunks_exact(nf).zip(lifted.chunks_exact_mut(n)) {
+        for (n_c, o_c) in null.chunks_exact(nf).zip(out.chunks_exact_mut(n)) {
             for (&f, &v) in free[..nf].iter().zip(n_c) {
-                l_c[f] = v;
+                o_c[f] = v;
             }
         }
     }
-    for l_c in lifted.chunks_exact_mut(n) {
-        for &e in eliminated {
-            let read = free[..nf]
+    for o_c in out.chunks_exact_mut(n) {
+        for (k, row) in lift.chunks_exact(n).enumerate() {
+            let read = row
                 .iter()
-                .fold(T::zero(), |acc, &f| acc + l_c[f].scale(a[f * n + e]));
-            l_c[e] = read / lambda;
+                .zip(&*o_c)
+                .fold(T::zero(), |acc, (&a_ef, &x)| acc + x.scale(a_ef));
+            o_c[structure.eliminated[k]] = read / lambda;
         }
     }
-    // The first m columns of the Q of the lifted basis.
-    factor_sized(lifted, n, m, tau);
-    let out = out.as_mut_slice();
-    out.fill(T::zero());
-    for c in 0..m {
-        out[c * n + c] = T::one();
-    }
-    apply_q_sized(lifted, n, tau, out);
+    orthonormalise(out, n);
     Ok(())
+}
+
+/// Gram–Schmidt with one reorthogonalisation ("twice is enough": orthogonal to working
+/// precision) on the columns (n each) of `cols`, in place. The lifted bases of
+/// [`reduced_space`] hold an orthonormal x_F part (or the identity on F ∖ R), so their
+/// singular values are ≥ 1: no column comes near zero, and a QR would only cost more.
+#[inline(always)]
+fn orthonormalise<T: Scalar>(cols: &mut [T], n: usize) {
+    for c in 0..cols.len() / n {
+        let (done, rest) = cols.split_at_mut(c * n);
+        let col = &mut rest[..n];
+        for _ in 0..2 {
+            for q in done.chunks_exact(n) {
+                let along = q
+                    .iter()
+                    .zip(&*col)
+                    .fold(T::zero(), |acc, (&qk, &x)| acc + qk.conjugate() * x);
+                for (x, &qk) in col.iter_mut().zip(q) {
+                    *x -= qk * along;
+                }
+            }
+        }
+        let norm = col.iter().map(|e| e.modulus_squared()).sum::<f64>().sqrt();
+        let inv = 1.0 / norm;
+        col.iter_mut().for_each(|e| *e = e.scale(inv));
+    }
 }
 
 #[cfg(test)]

@@ -99,7 +99,11 @@ impl Sweeper {
         opts: &RobustOptions,
     ) -> Result<Outcome, PlaceError> {
         let floor = f64::EPSILON.sqrt();
-        sweep_order(spaces.nb_real(), spaces.n, &mut self.order);
+        let shape = (spaces.nb_real(), spaces.n);
+        if self.order_shape != Some(shape) {
+            sweep_order(shape.0, shape.1, &mut self.order);
+            self.order_shape = Some(shape);
+        }
         let mut det_before = self.factor(x);
         self.invert();
         for sweep in 1..=opts.maxiter {
@@ -228,10 +232,8 @@ impl Sweeper {
                 d,
             )
         };
-        let scale = (0..r)
-            .map(|a| c(a, a).abs())
-            .fold(1.0, f64::max)
-            .powi(r as i32);
+        let largest = (0..r).map(|a| c(a, a).abs()).fold(1.0, f64::max);
+        let scale = if r == 2 { largest * largest } else { largest };
         // NaN fails this test too.
         let usable = det.abs() > scale * INVERSE_PIVOT_RATIO;
         if !usable {
@@ -336,6 +338,8 @@ pub(crate) fn sweep_order(nb_real: usize, n: usize, order: &mut Vec<(usize, usiz
 /// nothing.
 pub(crate) struct Sweeper {
     order: Vec<(usize, usize)>,
+    /// The (real poles, states) `order` was built for: the same for every redesign.
+    order_shape: Option<(usize, usize)>,
     lu: DMatrix<f64>,
     /// The X that `lu` factors.
     lu_source: Source,
@@ -380,6 +384,7 @@ impl Sweeper {
         let kept = |k: usize| n.saturating_sub(k);
         Sweeper {
             order: Vec::with_capacity(4 * n * n),
+            order_shape: None,
             lu: DMatrix::zeros(n, n),
             lu_source: Source::with_size(n, n),
             pivots: vec![0; n],
@@ -495,14 +500,16 @@ impl Sweeper {
         project(d, s_i, v, bi);
         project(d, s_j, u, aj);
         project(d, s_j, v, bj);
-        // S_iᵀ(q₁q₂ᵀ − q₂q₁ᵀ)S_j = ((S_iᵀu)(S_jᵀv)ᵀ − (S_iᵀv)(S_jᵀu)ᵀ) / s
+        // S_iᵀ(q₁q₂ᵀ − q₂q₁ᵀ)S_j = M / s with M = (S_iᵀu)(S_jᵀv)ᵀ − (S_iᵀv)(S_jᵀu)ᵀ: M has
+        // the same singular vectors, and its singular values are s times larger, so the
+        // eigenproblem need not wait for the square root in s.
         let m = d.m();
         for (c, col) in self.small.as_mut_slice().chunks_exact_mut(m).enumerate() {
             for (r, e) in col.iter_mut().enumerate() {
-                *e = (ai[r] * bj[c] - bi[r] * aj[c]) / area;
+                *e = ai[r] * bj[c] - bi[r] * aj[c];
             }
         }
-        let sv = self.leading_singular_pairs()?;
+        let sv = self.leading_singular_pairs()?.map(|s| s / area);
         let used = if close(sv[0], sv[1]) { 2 } else { 1 };
         // w_k = [S_i μ_k; S_j ν_k] (2n), the target directions; y = Σ (w_kᵀ [x_i; x_j]) w_k.
         let w = self.w.as_mut_slice();
@@ -513,19 +520,36 @@ impl Sweeper {
         }
         let xs = x.as_slice();
         let (xi, xj) = (&xs[i * n..(i + 1) * n], &xs[j * n..(j + 1) * n]);
+        let coef = |wk: &[f64]| dot(&wk[..n], xi) + dot(&wk[n..], xj);
         let y = &mut self.y.as_mut_slice()[..2 * n];
-        y.fill(0.0);
-        for wk in w.chunks_exact(2 * n).take(used) {
-            let coef = dot(&wk[..n], xi) + dot(&wk[n..], xj);
-            for (e, &v) in y.iter_mut().zip(wk) {
-                *e += coef * v;
+        if used == 1 {
+            // y = c w₁ entry by entry, scaled to norm √2: that is ±√2 w₁/‖w₁‖, whose scale
+            // comes from w₁ alone and so runs beside the product c. y is near zero (every
+            // |c w_e| ≤ atol) exactly when |c| max|w_e| ≤ atol: rounding is monotonic.
+            let w1 = &w[..2 * n];
+            let c = coef(w1);
+            let largest = w1.iter().fold(0.0_f64, |big, e| big.max(e.abs()));
+            let scale = std::f64::consts::SQRT_2 / dot(w1, w1).sqrt();
+            if c.abs() * largest <= ALLCLOSE_ATOL {
+                y.copy_from_slice(w1);
+            } else {
+                let scale = scale.copysign(c);
+                y.iter_mut().zip(w1).for_each(|(e, &v)| *e = v * scale);
             }
-        }
-        if near_zero(y.iter()) {
-            y.copy_from_slice(&w[..2 * n]);
         } else {
-            let scale = std::f64::consts::SQRT_2 / dot(y, y).sqrt();
-            y.iter_mut().for_each(|e| *e *= scale);
+            y.fill(0.0);
+            for wk in w.chunks_exact(2 * n).take(used) {
+                let c = coef(wk);
+                for (e, &v) in y.iter_mut().zip(wk) {
+                    *e += c * v;
+                }
+            }
+            if near_zero(y.iter()) {
+                y.copy_from_slice(&w[..2 * n]);
+            } else {
+                let scale = std::f64::consts::SQRT_2 / dot(y, y).sqrt();
+                y.iter_mut().for_each(|e| *e *= scale);
+            }
         }
         let xs = x.as_mut_slice();
         xs[i * n..(i + 1) * n].copy_from_slice(&y[..n]);
