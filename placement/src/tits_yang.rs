@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
-use crate::dense::lanes::{dot, dot2, product, subtract_two_scaled};
+use crate::dense::lanes::{dot, dot2, max_abs, mix, product, subtract_two_scaled};
 use crate::dense::{copy_matrix, hermitian, lu, Source, SPECIALISED_INPUTS, SPECIALISED_STATES};
 use crate::householder::{factor, q_columns, Scalar};
 use crate::pole_spaces::PoleSpaces;
@@ -109,10 +109,6 @@ impl Sweeper {
         for sweep in 1..=opts.maxiter {
             for at in 0..self.order.len() {
                 let (i, j) = self.order[at];
-                let n = d.n();
-                let (xs, before) = (x.as_slice(), self.before.as_mut_slice());
-                before[..n].copy_from_slice(&xs[i * n..(i + 1) * n]);
-                before[n..2 * n].copy_from_slice(&xs[j * n..(j + 1) * n]);
                 if i == j {
                     self.knv0_update(d, &spaces.real()[i], x, i);
                 } else if i < spaces.nb_real() {
@@ -122,7 +118,7 @@ impl Sweeper {
                     self.pair_update(d, s, x, i, j)?;
                 }
                 if at + 1 < self.order.len() {
-                    self.track(d, x, i, j);
+                    self.track(d, i, j);
                 }
             }
             if !x.as_slice().iter().all(|v| v.is_finite()) {
@@ -176,33 +172,22 @@ impl Sweeper {
             && lu::solve_transposed(&self.lu, &self.pivots, self.inverse_t.as_mut_slice());
     }
 
-    /// Keeps T = X⁻ᵀ for the columns i, j just changed (from `self.before`): with Δ the change
-    /// and E = [e_i e_j], X' = X + Δ Eᵀ and by Sherman–Morrison–Woodbury
+    /// Keeps T = X⁻ᵀ for the columns i, j just changed by Δ (`self.delta`, as the update
+    /// left it): with E = [e_i e_j], X' = X + Δ Eᵀ and by Sherman–Morrison–Woodbury
     /// X'⁻¹ = X⁻¹ − P C⁻¹ Eᵀ X⁻¹ with P = X⁻¹ Δ and C = I + Eᵀ P, i.e.
     /// T' = T − [t_i t_j] C⁻ᵀ Pᵀ: about 4n² flops instead of a QR of X without the two columns
     /// at each update. A nearly singular C (X' nearly singular) drops the inverse until the next
     /// sweep. Not called after a sweep's last update: the next sweep inverts afresh. (Leaving
     /// out the columns that no later update reads would save a tenth more, but the branches
     /// cost more than that.)
-    fn track(&mut self, d: impl Dim, x: &DMatrix<f64>, i: usize, j: usize) {
+    fn track(&mut self, d: impl Dim, i: usize, j: usize) {
         if !self.inverse_ok {
             return;
         }
         let n = d.n();
         let cols: &[usize] = if i == j { &[i] } else { &[i, j] };
         let r = cols.len();
-        let xs = x.as_slice();
-        let before = self.before.as_slice();
-        let delta = self.delta.as_mut_slice();
-        for (c, &col) in cols.iter().enumerate() {
-            for ((d, &new), &old) in delta[c * n..(c + 1) * n]
-                .iter_mut()
-                .zip(&xs[col * n..(col + 1) * n])
-                .zip(&before[c * n..(c + 1) * n])
-            {
-                *d = new - old;
-            }
-        }
+        let delta = self.delta.as_slice();
         if delta[..r * n].iter().all(|&d| d == 0.0) {
             return;
         }
@@ -246,19 +231,28 @@ impl Sweeper {
         for (a, &col) in cols.iter().enumerate() {
             ti[a * n..(a + 1) * n].copy_from_slice(&t[col * n..(col + 1) * n]);
         }
-        // Both of length n, so that with n a constant the loops below have a known length.
-        let (t0, t1) = ti.split_at(n);
-        for (k, col) in self
-            .inverse_t
-            .as_mut_slice()
-            .chunks_exact_mut(n)
-            .enumerate()
-        {
-            let pk = [p[k], if r == 2 { p[n + k] } else { 0.0 }];
-            let w0 = c_inv_t[0][0] * pk[0] + c_inv_t[0][1] * pk[1];
-            let w1 = c_inv_t[1][0] * pk[0] + c_inv_t[1][1] * pk[1];
-            subtract_two_scaled(col, t0, &t1[..n], w0, w1);
+        // W = P C⁻¹ (rows k: the weights of t_i, t_j in column k of the update), P's second
+        // column 0 when r = 1. Both of length n, so that with n a constant the loops below have
+        // a known length.
+        let (w0, w1) = p[..2 * n].split_at_mut(n);
+        if r == 1 {
+            w1.fill(0.0);
         }
+        mix(w0, w1, c_inv_t);
+        let (t0, t1) = ti.split_at(n);
+        let columns = self.inverse_t.as_mut_slice().chunks_exact_mut(n);
+        for ((col, &w0k), &w1k) in columns.zip(&*w0).zip(&*w1) {
+            subtract_two_scaled(col, t0, &t1[..n], w0k, w1k);
+        }
+    }
+}
+
+/// x ← new, with the change new − x written to `delta` (for [`Sweeper::track`]).
+#[inline(always)]
+fn replace_column(x: &mut [f64], new: &[f64], delta: &mut [f64]) {
+    for ((x, &v), d) in x.iter_mut().zip(new).zip(delta) {
+        *d = v - *x;
+        *x = v;
     }
 }
 
@@ -350,8 +344,7 @@ pub(crate) struct Sweeper {
     inverse_ok: bool,
     /// Columns i, j of X⁻ᵀ before an update.
     t_cols: DMatrix<f64>,
-    /// The updated columns before the update, their change Δ, and P = X⁻¹Δ.
-    before: DMatrix<f64>,
+    /// The change Δ of the updated columns (written by the update), and P = X⁻¹Δ.
     delta: DMatrix<f64>,
     p: DMatrix<f64>,
     /// X without the updated column(s), factored in place: [one column dropped, two dropped].
@@ -391,7 +384,6 @@ impl Sweeper {
             inverse_t: DMatrix::zeros(n, n),
             inverse_ok: false,
             t_cols: DMatrix::zeros(n, 2),
-            before: DMatrix::zeros(n, 2),
             delta: DMatrix::zeros(n, 2),
             p: DMatrix::zeros(n, 2),
             rest: [DMatrix::zeros(n, kept(1)), DMatrix::zeros(n, kept(2))],
@@ -474,10 +466,17 @@ impl Sweeper {
         s.tr_mul_to(&self.q[0].column(0), &mut self.proj[0]);
         let mut y = self.y.rows_mut(0, n);
         y.gemv(1.0, s, &self.proj[0], 0.0);
-        if !near_zero(y.iter()) {
+        let delta = &mut self.delta.as_mut_slice()[..n];
+        if near_zero(y.iter()) {
+            delta.fill(0.0);
+        } else {
             let norm = y.norm();
             y.unscale_mut(norm);
-            x.column_mut(j).copy_from(&y);
+            replace_column(
+                &mut x.as_mut_slice()[j * n..(j + 1) * n],
+                &self.y.as_slice()[..n],
+                delta,
+            );
         }
     }
 
@@ -528,7 +527,7 @@ impl Sweeper {
             // |c w_e| ≤ atol) exactly when |c| max|w_e| ≤ atol: rounding is monotonic.
             let w1 = &w[..2 * n];
             let c = coef(w1);
-            let largest = w1.iter().fold(0.0_f64, |big, e| big.max(e.abs()));
+            let largest = max_abs(w1);
             let scale = std::f64::consts::SQRT_2 / dot(w1, w1).sqrt();
             if c.abs() * largest <= ALLCLOSE_ATOL {
                 y.copy_from_slice(w1);
@@ -551,9 +550,10 @@ impl Sweeper {
                 y.iter_mut().for_each(|e| *e *= scale);
             }
         }
-        let xs = x.as_mut_slice();
-        xs[i * n..(i + 1) * n].copy_from_slice(&y[..n]);
-        xs[j * n..(j + 1) * n].copy_from_slice(&y[n..]);
+        let (xs, delta) = (x.as_mut_slice(), self.delta.as_mut_slice());
+        let (delta_i, delta_j) = delta[..2 * n].split_at_mut(n);
+        replace_column(&mut xs[i * n..(i + 1) * n], &y[..n], delta_i);
+        replace_column(&mut xs[j * n..(j + 1) * n], &y[n..], delta_j);
         Ok(())
     }
 
@@ -627,8 +627,11 @@ impl Sweeper {
             let norm = y.iter().map(|e| e.norm_sqr()).sum::<f64>().sqrt();
             y.iter_mut().for_each(|e| *e /= norm);
         }
-        let xs = x.as_mut_slice();
+        let (xs, delta) = (x.as_mut_slice(), self.delta.as_mut_slice());
+        let (delta_i, delta_j) = delta[..2 * n].split_at_mut(n);
         for (r, e) in y.iter().enumerate() {
+            delta_i[r] = e.re - xs[i * n + r];
+            delta_j[r] = e.im - xs[j * n + r];
             xs[i * n + r] = e.re;
             xs[j * n + r] = e.im;
         }
@@ -820,11 +823,12 @@ mod tests {
         sw.invert();
         assert!(sw.inverse_ok);
         for (i, j) in [(0, 3), (4, 1), (2, 2), (5, 0)] {
-            sw.before.set_column(0, &x.column(i));
-            sw.before.set_column(1, &x.column(j));
+            let before = x.clone();
             x[(1, i)] += 0.3;
             x[(4, j)] -= 0.2;
-            sw.track(Runtime(n, 2), &x, i, j);
+            sw.delta.set_column(0, &(x.column(i) - before.column(i)));
+            sw.delta.set_column(1, &(x.column(j) - before.column(j)));
+            sw.track(Runtime(n, 2), i, j);
             assert!(sw.inverse_ok);
             assert!((sw.inverse_t.transpose() * &x - DMatrix::identity(n, n)).norm() < 1e-12);
             let skip: &[usize] = if i == j { &[i] } else { &[i, j] };

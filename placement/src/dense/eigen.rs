@@ -7,6 +7,7 @@
 //! and the global scaling use powers of two, which are exact, so they change no rounding but
 //! keep badly scaled inputs (entries from 1e-300 to 1e300) away from overflow and underflow.
 
+use super::lanes::max_abs;
 use super::SPECIALISED_STATES;
 use crate::PlaceError;
 use num_complex::Complex64;
@@ -88,16 +89,19 @@ pub(super) fn mul_pow2(mut x: f64, mut e: i32) -> f64 {
 /// column norms need the same). Returns the exponent applied, or None for the
 /// zero matrix.
 pub(super) fn scale_to_unit(a: &mut [f64]) -> Option<i32> {
-    let max = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let max = max_abs(a);
     if max == 0.0 {
         return None;
     }
     let e = -(max.log2().floor() as i32);
-    if e.abs() <= 1000 {
-        let f = 2f64.powi(e);
-        a.iter_mut().for_each(|x| *x *= f);
-    } else {
-        a.iter_mut().for_each(|x| *x = mul_pow2(*x, e));
+    match e {
+        // Already in [1, 2): a matrix of unit columns (κ₂'s) needs no pass.
+        0 => {}
+        e if e.abs() <= 1000 => {
+            let f = 2f64.powi(e);
+            a.iter_mut().for_each(|x| *x *= f);
+        }
+        e => a.iter_mut().for_each(|x| *x = mul_pow2(*x, e)),
     }
     Some(e)
 }

@@ -96,19 +96,44 @@ pub(crate) fn subtract_two_scaled(v: &mut [f64], a: &[f64], b: &[f64], wa: f64, 
 /// [x, y] ← [c x − s y, s x + c y], element by element.
 #[inline(always)]
 pub(crate) fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
+    // c x + (−s) y is c x − s y to the bit.
+    mix(x, y, [[c, -s], [s, c]]);
+}
+
+/// [x, y] ← [m₀₀ x + m₀₁ y, m₁₀ x + m₁₁ y], element by element.
+#[inline(always)]
+pub(crate) fn mix(x: &mut [f64], y: &mut [f64], m: [[f64; 2]; 2]) {
     let (xp, x_rest) = x.as_chunks_mut::<2>();
     let (yp, y_rest) = y.as_chunks_mut::<2>();
-    let (c2, s2) = (f64x2::splat(c), f64x2::splat(s));
+    let [[a, b], [c, d]] = m;
+    let (a2, b2, c2, d2) = (
+        f64x2::splat(a),
+        f64x2::splat(b),
+        f64x2::splat(c),
+        f64x2::splat(d),
+    );
     for (x, y) in xp.iter_mut().zip(yp.iter_mut()) {
         let (xv, yv) = (pair(x), pair(y));
-        *x = (c2 * xv - s2 * yv).to_array();
-        *y = (s2 * xv + c2 * yv).to_array();
+        *x = (a2 * xv + b2 * yv).to_array();
+        *y = (c2 * xv + d2 * yv).to_array();
     }
     for (x, y) in x_rest.iter_mut().zip(y_rest.iter_mut()) {
         let (xp, yq) = (*x, *y);
-        *x = c * xp - s * yq;
-        *y = s * xp + c * yq;
+        *x = a * xp + b * yq;
+        *y = c * xp + d * yq;
     }
+}
+
+/// max |x_k| (0 for an empty x; NaN entries are passed over, as by `f64::max`).
+#[inline(always)]
+pub(crate) fn max_abs(x: &[f64]) -> f64 {
+    let (xp, rest) = x.as_chunks::<2>();
+    let mut big = f64x2::ZERO;
+    for x in xp {
+        big = big.max(pair(x).abs());
+    }
+    let [b0, b1] = big.to_array();
+    rest.iter().fold(b0.max(b1), |m, e| m.max(e.abs()))
 }
 
 #[cfg(test)]
@@ -153,6 +178,23 @@ mod tests {
             for k in 0..n {
                 assert_eq!(x[k], c * a[k] - s * b[k]);
                 assert_eq!(y[k], s * a[k] + c * b[k]);
+            }
+
+            let (mut x, mut y) = (a.clone(), b.clone());
+            let m = [[0.3, -1.1], [2.5, 0.7]];
+            mix(&mut x, &mut y, m);
+            for k in 0..n {
+                assert_eq!(x[k], m[0][0] * a[k] + m[0][1] * b[k]);
+                assert_eq!(y[k], m[1][0] * a[k] + m[1][1] * b[k]);
+            }
+
+            let plain = a.iter().fold(0.0_f64, |big, e| big.max(e.abs()));
+            assert_eq!(max_abs(&a), plain, "n = {n}");
+            let mut holed = a.clone();
+            if let Some(first) = holed.first_mut() {
+                *first = f64::NAN;
+                let rest = a[1..].iter().fold(0.0_f64, |big, e| big.max(e.abs()));
+                assert_eq!(max_abs(&holed), rest, "NaN passed over, n = {n}");
             }
         }
     }

@@ -123,7 +123,7 @@ trait Substitution<T> {
 }
 
 /// Runs `s` on the columns of `b` four, then two, then one at a time: the columns' chains of
-/// dependent operations (a division and a sum per row) interleave, which a short solve's
+/// dependent operations (a product and a sum per row) interleave, which a short solve's
 /// latency needs more than anything; each column's arithmetic is the same as alone.
 #[inline(always)]
 fn in_blocks<T, S: Substitution<T>>(s: &S, n: usize, b: &mut [T]) {
@@ -170,8 +170,10 @@ impl<T: Scalar> Substitution<T> for Substitutions<'_, T, false> {
             }
         }
         for k in (0..n).rev() {
-            let d = f[k * n + k];
-            let y: [T; C] = std::array::from_fn(|c| cols[at(c, k)] / d);
+            // The reciprocal depends on U only, so it is off the columns' dependency chain,
+            // where a division would sit on it (as in the factorisation's pivot column).
+            let r = T::one() / f[k * n + k];
+            let y: [T; C] = std::array::from_fn(|c| cols[at(c, k)] * r);
             for (c, &yc) in y.iter().enumerate() {
                 cols[at(c, k)] = yc;
             }
@@ -197,9 +199,9 @@ impl<T: Scalar> Substitution<T> for Substitutions<'_, T, true> {
                     s[c] += fij * cols[at(c, j)];
                 }
             }
-            let d = f[i * n + i];
+            let r = T::one() / f[i * n + i];
             for c in 0..C {
-                cols[at(c, i)] = (cols[at(c, i)] - s[c]) / d;
+                cols[at(c, i)] = (cols[at(c, i)] - s[c]) * r;
             }
         }
         for i in (0..n).rev() {
