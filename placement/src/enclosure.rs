@@ -126,13 +126,19 @@ impl Enclosure {
         // Moduli bounded by |Re| + |Im| from above and max(|Re|, |Im|) from below: no hypot,
         // and the discs only widen (by ≤ √2, against the rounding allowance that dominates).
         let above = |z: Complex64| z.re.abs() + z.im.abs();
+        // Row sums off the diagonal, accumulated column by column (G is column-major), each
+        // in the order of its columns.
+        self.radii.fill(0.0);
+        for (c, column) in self.g.as_slice().chunks_exact(n).enumerate() {
+            for (j, (radius, &g)) in self.radii.iter_mut().zip(column).enumerate() {
+                if j != c {
+                    *radius += above(g);
+                }
+            }
+        }
         for (j, (pole, radius)) in poles.iter_mut().zip(&mut self.radii).enumerate() {
             *pole = self.requested[j] + self.g[(j, j)];
-            let row: f64 = (0..n)
-                .filter(|&c| c != j)
-                .map(|c| above(self.g[(j, c)]))
-                .sum();
-            *radius = row + widening;
+            *radius += widening;
         }
         let mut worst: f64 = 0.0;
         for j in 0..n {
@@ -171,16 +177,18 @@ impl Enclosure {
             .zip_apply(&self.f, |g, f| *g = Complex64::new(f, 0.0));
         let s = std::f64::consts::FRAC_1_SQRT_2;
         let i = Complex64::i();
+        let g = self.g.as_mut_slice();
         for c in (nb_real..n).step_by(2) {
-            for col in 0..n {
-                let (p, q) = (self.g[(c, col)], self.g[(c + 1, col)]);
-                self.g[(c, col)] = (p - i * q) * s;
-                self.g[(c + 1, col)] = (p + i * q) * s;
+            for column in g.chunks_exact_mut(n) {
+                let (p, q) = (column[c], column[c + 1]);
+                column[c] = (p - i * q) * s;
+                column[c + 1] = (p + i * q) * s;
             }
-            for row in 0..n {
-                let (p, q) = (self.g[(row, c)], self.g[(row, c + 1)]);
-                self.g[(row, c)] = (p + i * q) * s;
-                self.g[(row, c + 1)] = (p - i * q) * s;
+            let (first, second) = g[c * n..(c + 2) * n].split_at_mut(n);
+            for (x, y) in first.iter_mut().zip(second) {
+                let (p, q) = (*x, *y);
+                *x = (p + i * q) * s;
+                *y = (p - i * q) * s;
             }
         }
     }

@@ -2,6 +2,7 @@
 
 use nalgebra::DMatrix;
 
+use crate::dense::lanes::transposed_product;
 use crate::dense::singular::{singular_values_from, singular_values_with_vectors};
 use crate::dense::{copy_matrix, lu};
 use crate::input::OrderedPoles;
@@ -71,7 +72,9 @@ impl GainWorkspace {
     ) -> Result<(), PlaceError> {
         let singular = || PlaceError::Numerical("eigenvector matrix X is singular".into());
         let m = k.nrows();
-        basis.u0.tr_mul_to(x, &mut self.u0_x);
+        let n = x.nrows();
+        let u0 = basis.u0.as_slice();
+        transposed_product(u0, x.as_slice(), n, self.u0_x.as_mut_slice());
         // (U0ᵀ X Λ)ᵀ, row by row.
         for (j, &p) in poles.real.iter().enumerate() {
             for i in 0..m {
@@ -100,10 +103,11 @@ impl GainWorkspace {
         if !lu::solve_transposed(&self.lu, &self.pivots, self.placed_t.as_mut_slice()) {
             return Err(singular());
         }
-        basis.u0.tr_mul_to(a, k);
-        for (c, mut col) in k.column_iter_mut().enumerate() {
+        transposed_product(u0, a.as_slice(), n, k.as_mut_slice());
+        let placed_t = self.placed_t.as_slice();
+        for (c, col) in k.as_mut_slice().chunks_exact_mut(m).enumerate() {
             for (i, e) in col.iter_mut().enumerate() {
-                *e -= self.placed_t[(c, i)];
+                *e -= placed_t[i * n + c];
             }
         }
         if !basis.z.solve_upper_triangular_mut(k) {

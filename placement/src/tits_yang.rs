@@ -624,8 +624,8 @@ impl Sweeper {
         {
             y.copy_from_slice(&w[..n]);
         } else {
-            let norm = y.iter().map(|e| e.norm_sqr()).sum::<f64>().sqrt();
-            y.iter_mut().for_each(|e| *e /= norm);
+            let inv = 1.0 / y.iter().map(|e| e.norm_sqr()).sum::<f64>().sqrt();
+            y.iter_mut().for_each(|e| *e *= inv);
         }
         let (xs, delta) = (x.as_mut_slice(), self.delta.as_mut_slice());
         let (delta_i, delta_j) = delta[..2 * n].split_at_mut(n);
@@ -722,6 +722,7 @@ impl Sweeper {
 
 /// The indices of the largest and second largest of key(0..m), m ≥ 2, the earlier one first
 /// among equals.
+#[inline]
 fn leading_two(m: usize, key: impl Fn(usize) -> f64) -> [usize; 2] {
     let best = |skip: Option<usize>| {
         (0..m)

@@ -78,6 +78,18 @@ pub(crate) fn product(a: &[f64], b: &[f64], rows: usize, out: &mut [f64]) {
     }
 }
 
+/// out ← Aᵀ B for column-major A (rows × p) and B (rows × q), `out` p × q: every entry one
+/// [`dot`] of two columns.
+#[inline(always)]
+pub(crate) fn transposed_product(a: &[f64], b: &[f64], rows: usize, out: &mut [f64]) {
+    let p = a.len() / rows;
+    for (out_col, b_col) in out.chunks_exact_mut(p).zip(b.chunks_exact(rows)) {
+        for (o, a_col) in out_col.iter_mut().zip(a.chunks_exact(rows)) {
+            *o = dot(a_col, b_col);
+        }
+    }
+}
+
 /// v ← v − (a·wa + b·wb), element by element.
 #[inline(always)]
 pub(crate) fn subtract_two_scaled(v: &mut [f64], a: &[f64], b: &[f64], wa: f64, wb: f64) {
@@ -178,6 +190,17 @@ mod tests {
             for k in 0..n {
                 assert_eq!(x[k], c * a[k] - s * b[k]);
                 assert_eq!(y[k], s * a[k] + c * b[k]);
+            }
+
+            // Aᵀ B with A = [a v] and B = [b], as dots of the columns.
+            let stacked: Vec<f64> = a.iter().chain(&v).copied().collect();
+            let mut atb = [f64::NAN; 2];
+            if n > 0 {
+                transposed_product(&stacked, &b, n, &mut atb);
+                assert_eq!(
+                    atb.map(f64::to_bits),
+                    [dot(&a, &b), dot(&v, &b)].map(f64::to_bits)
+                );
             }
 
             let (mut x, mut y) = (a.clone(), b.clone());
