@@ -167,9 +167,8 @@ impl Sweeper {
         let (lo, hi) = pivots.fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| {
             (lo.min(p), hi.max(p))
         });
-        self.inverse_t.fill_with_identity();
         self.inverse_ok = lo > hi * INVERSE_PIVOT_RATIO
-            && lu::solve_transposed(&self.lu, &self.pivots, self.inverse_t.as_mut_slice());
+            && lu::inverse_transposed(&self.lu, &self.pivots, &mut self.inverse_t);
     }
 
     /// Keeps T = X⁻ᵀ for the columns i, j just changed by Δ (`self.delta`, as the update

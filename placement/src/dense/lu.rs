@@ -84,13 +84,13 @@ pub(crate) fn has_zero_pivot<T: Scalar>(lu: &DMatrix<T>) -> bool {
 /// Solves A Y = B for the [`factor`]ed A, `b` holding the columns of B (n each) overwritten by Y;
 /// false if U has a zero pivot. A = Pᵀ L U, so: v = P b, L w = v, U y = w.
 pub(crate) fn solve<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: &mut [T]) -> bool {
-    substitute::<T, false>(lu, pivots, b)
+    substitute::<T, false>(lu, pivots, b, false)
 }
 
 /// [`solve`] with a [`factor_sized`] `f` known to have no zero pivot.
 #[inline(always)]
 pub(crate) fn solve_sized<T: Scalar>(f: &[T], n: usize, pivots: &[usize], b: &mut [T]) {
-    in_blocks(&Substitutions::<T, false> { f, n, pivots }, n, b);
+    in_blocks(&Substitutions::<T, false> { f, n, pivots }, n, b, false);
 }
 
 /// [`solve`] (TRANSPOSED false) or [`solve_transposed`]: refused at a zero pivot, and compiled
@@ -99,6 +99,7 @@ fn substitute<T: Scalar, const TRANSPOSED: bool>(
     lu: &DMatrix<T>,
     pivots: &[usize],
     b: &mut [T],
+    identity: bool,
 ) -> bool
 where
     for<'a> Substitutions<'a, T, TRANSPOSED>: Substitution<T>,
@@ -110,36 +111,53 @@ where
     // Two calls, so that the inlined body sees the constant in one of them.
     if n == SPECIALISED_STATES {
         const N: usize = SPECIALISED_STATES;
-        in_blocks(&Substitutions::<T, TRANSPOSED> { f, n: N, pivots }, N, b);
+        in_blocks(
+            &Substitutions::<T, TRANSPOSED> { f, n: N, pivots },
+            N,
+            b,
+            identity,
+        );
     } else {
-        in_blocks(&Substitutions::<T, TRANSPOSED> { f, n, pivots }, n, b);
+        in_blocks(
+            &Substitutions::<T, TRANSPOSED> { f, n, pivots },
+            n,
+            b,
+            identity,
+        );
     }
     true
 }
 
-/// A triangular solve that runs on C columns (n each, contiguous) at once.
+/// A triangular solve that runs on C columns (n each, contiguous) at once. `first`: the
+/// columns are zero above row `first` (the block of the identity that starts at column
+/// `first`), or 0.
 trait Substitution<T> {
-    fn columns<const C: usize>(&self, cols: &mut [T]);
+    fn columns<const C: usize>(&self, cols: &mut [T], first: usize);
 }
 
 /// Runs `s` on the columns of `b` four, then two, then one at a time: the columns' chains of
 /// dependent operations (a product and a sum per row) interleave, which a short solve's
 /// latency needs more than anything; each column's arithmetic is the same as alone.
+/// `identity`: b is the identity, so a block's columns are zero above its first column's index.
 #[inline(always)]
-fn in_blocks<T, S: Substitution<T>>(s: &S, n: usize, b: &mut [T]) {
+fn in_blocks<T, S: Substitution<T>>(s: &S, n: usize, b: &mut [T], identity: bool) {
     let mut rest = b;
+    let mut column = 0;
+    let first = |column: usize| if identity { column } else { 0 };
     while rest.len() >= 4 * n {
         let (block, tail) = rest.split_at_mut(4 * n);
-        s.columns::<4>(block);
+        s.columns::<4>(block, first(column));
         rest = tail;
+        column += 4;
     }
     if rest.len() >= 2 * n {
         let (block, tail) = rest.split_at_mut(2 * n);
-        s.columns::<2>(block);
+        s.columns::<2>(block, first(column));
         rest = tail;
+        column += 2;
     }
     if rest.len() >= n {
-        s.columns::<1>(&mut rest[..n]);
+        s.columns::<1>(&mut rest[..n], first(column));
     }
 }
 
@@ -150,10 +168,11 @@ struct Substitutions<'a, T, const TRANSPOSED: bool> {
     pivots: &'a [usize],
 }
 
-/// v = P b, L w = v, U y = w, in place.
+/// v = P b, L w = v, U y = w, in place (the rows of P b are not ordered, so `first` serves
+/// nothing here).
 impl<T: Scalar> Substitution<T> for Substitutions<'_, T, false> {
     #[inline(always)]
-    fn columns<const C: usize>(&self, cols: &mut [T]) {
+    fn columns<const C: usize>(&self, cols: &mut [T], _first: usize) {
         let (f, n) = (self.f, self.n);
         let at = |c: usize, i: usize| c * n + i;
         for (k, &p) in self.pivots[..n].iter().enumerate() {
@@ -186,15 +205,28 @@ impl<T: Scalar> Substitution<T> for Substitutions<'_, T, false> {
     }
 }
 
-/// Uᵀ w = b, Lᵀ v = w, y = Pᵀ v, in place.
+/// Uᵀ w = b, Lᵀ v = w, y = Pᵀ v, in place. Uᵀ is lower triangular, so w is zero where b is
+/// above row `first`: those rows and terms are skipped.
 impl<T: Scalar> Substitution<T> for Substitutions<'_, T, true> {
     #[inline(always)]
-    fn columns<const C: usize>(&self, cols: &mut [T]) {
+    fn columns<const C: usize>(&self, cols: &mut [T], first: usize) {
+        // A literal 0 in the common case, so that its loops keep their constant lengths.
+        if first == 0 {
+            self.transposed_from::<C>(cols, 0);
+        } else {
+            self.transposed_from::<C>(cols, first);
+        }
+    }
+}
+
+impl<T: Scalar> Substitutions<'_, T, true> {
+    #[inline(always)]
+    fn transposed_from<const C: usize>(&self, cols: &mut [T], first: usize) {
         let (f, n) = (self.f, self.n);
         let at = |c: usize, i: usize| c * n + i;
-        for i in 0..n {
+        for i in first..n {
             let mut s = [T::zero(); C];
-            for (j, &fij) in f[i * n..i * n + i].iter().enumerate() {
+            for (j, &fij) in (first..).zip(&f[i * n + first..i * n + i]) {
                 for c in 0..C {
                     s[c] += fij * cols[at(c, j)];
                 }
@@ -226,7 +258,19 @@ impl<T: Scalar> Substitution<T> for Substitutions<'_, T, true> {
 /// Solves Aᵀ Y = B for the [`factor`]ed A, `b` as in [`solve`]; false if U has a zero pivot.
 /// Aᵀ = Uᵀ Lᵀ P, so: Uᵀ w = b, Lᵀ v = w, y = Pᵀ v.
 pub(crate) fn solve_transposed<T: Scalar>(lu: &DMatrix<T>, pivots: &[usize], b: &mut [T]) -> bool {
-    substitute::<T, true>(lu, pivots, b)
+    substitute::<T, true>(lu, pivots, b, false)
+}
+
+/// A⁻ᵀ into `out` (n × n) for the [`factor`]ed A: [`solve_transposed`] on the identity,
+/// without the zeros above each column's unit (a quarter of the work); false if U has a zero
+/// pivot.
+pub(crate) fn inverse_transposed(
+    lu: &DMatrix<f64>,
+    pivots: &[usize],
+    out: &mut DMatrix<f64>,
+) -> bool {
+    out.fill_with_identity();
+    substitute::<f64, true>(lu, pivots, out.as_mut_slice(), true)
 }
 
 #[cfg(test)]
@@ -266,6 +310,33 @@ mod tests {
         factor(&mut lu, &mut piv);
         assert!(solve_transposed(&lu, &piv, b.as_mut_slice()));
         assert!((b - y0).norm() < 1e-12);
+    }
+
+    /// The inverse that skips the identity's zeros is the full transposed solve on the
+    /// identity, value for value (block starts at 0, 4, 8 and the odd remainders covered), and
+    /// refuses a singular matrix.
+    #[test]
+    fn transposed_inverse_is_the_solve_on_the_identity() {
+        for n in [1, 2, 3, 5, 7, 9, 11] {
+            let mut lu = sample(n);
+            let mut piv = vec![0; n];
+            factor(&mut lu, &mut piv);
+            let mut full = DMatrix::<f64>::identity(n, n);
+            assert!(solve_transposed(&lu, &piv, full.as_mut_slice()));
+            let mut skipped = DMatrix::from_element(n, n, f64::NAN);
+            assert!(inverse_transposed(&lu, &piv, &mut skipped));
+            assert_eq!(skipped, full, "n = {n}");
+            assert!((sample(n).transpose() * &skipped - DMatrix::identity(n, n)).norm() < 1e-12);
+        }
+        let mut singular = sample(4);
+        singular.column_mut(1).fill(0.0);
+        let mut piv = [0; 4];
+        factor(&mut singular, &mut piv);
+        assert!(!inverse_transposed(
+            &singular,
+            &piv,
+            &mut DMatrix::zeros(4, 4)
+        ));
     }
 
     #[test]
