@@ -473,23 +473,15 @@ fn reduced_space_sized<T: Scalar>(
     }
     null.clear();
     null.extend(block[..nr * m].iter().map(|&v| T::from_real(v)));
-    let square_norm = square[..nr * nr]
-        .iter()
-        .map(|e| e.modulus_squared())
-        .sum::<f64>()
-        .sqrt();
+    let norm = |v: &[T]| v.iter().map(|e| e.modulus_squared()).sum::<f64>().sqrt();
+    let square_norm = norm(&square[..nr * nr]);
     pivots.clear();
     pivots.resize(nr, 0);
     lu::factor_sized(square, nr, pivots);
     let eliminated_ok = (0..nr).all(|k| square[k * nr + k] != T::zero()) && {
         lu::solve_sized(square, nr, pivots, null);
-        let y_norm = null[..nr * m]
-            .iter()
-            .map(|e| e.modulus_squared())
-            .sum::<f64>()
-            .sqrt();
         // NaN fails this test too.
-        square_norm * y_norm <= ELIMINATION_LIMIT * block_norm
+        square_norm * norm(&null[..nr * m]) <= ELIMINATION_LIMIT * block_norm
     };
     let out = &mut out.as_mut_slice()[..n * m];
     out.fill(T::zero());
