@@ -4,6 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
+use crate::dense::lanes::max_abs;
 use crate::dense::lu;
 use crate::dense::singular::singular_values_in_place;
 use crate::dense::{Source, SPECIALISED_INPUTS, SPECIALISED_STATES};
@@ -163,10 +164,6 @@ impl Structure {
         self.inputs.clear();
         self.inputs
             .extend(self.free.iter().copied().filter(|f| !rows.contains(f)));
-        self.coupling = eliminated
-            .iter()
-            .flat_map(|&e| self.free.iter().map(move |&f| a[(e, f)].abs()))
-            .fold(0.0, f64::max);
         // By columns, with plain loops (a flat_map does not extend a Vec in one piece).
         let gather = |out: &mut Vec<f64>, cols: &[usize]| {
             out.clear();
@@ -182,6 +179,8 @@ impl Structure {
         for &e in eliminated {
             self.lift.extend(a.row(e).iter());
         }
+        // max |A[E, F]|: the rows' E entries are zero.
+        self.coupling = max_abs(&self.lift);
         true
     }
 

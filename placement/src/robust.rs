@@ -214,7 +214,8 @@ impl Placer {
         copy_matrix(&mut out.v, w.gain.singular_vectors());
         out.sweeps = outcome.sweeps;
         out.converged = outcome.converged;
-        checked_closed_loop(a, b, &mut w.closed, out)?;
+        // `gain` has refused a K that is not finite.
+        closed_loop(a, b, &out.k, &mut w.closed);
         out.pole_bound = w
             .enclosure
             .enclose(a, b, &w.closed, &w.gain, &w.ordered, out);
@@ -280,22 +281,11 @@ pub(crate) fn closed_loop_poles(
     closed: &mut DMatrix<f64>,
     out: &mut Design,
 ) -> Result<(), PlaceError> {
-    checked_closed_loop(a, b, closed, out)?;
-    computed_poles(closed, out)
-}
-
-/// A − B K into `closed`, once `out.k` is known to be finite.
-fn checked_closed_loop(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    closed: &mut DMatrix<f64>,
-    out: &Design,
-) -> Result<(), PlaceError> {
     if !out.k.as_slice().iter().all(|v| v.is_finite()) {
         return Err(PlaceError::Numerical("gain is not finite".into()));
     }
     closed_loop(a, b, &out.k, closed);
-    Ok(())
+    computed_poles(closed, out)
 }
 
 /// `out.poles` = eig(`closed`) by the QR algorithm (`closed` is overwritten).
