@@ -107,6 +107,7 @@ impl Sweeper {
         let mut det_before = self.factor(x);
         self.invert();
         for sweep in 1..=opts.maxiter {
+            let last = sweep == opts.maxiter;
             for at in 0..self.order.len() {
                 let (i, j) = self.order[at];
                 if i == j {
@@ -117,7 +118,8 @@ impl Sweeper {
                     let s = &spaces.pairs()[(i - spaces.nb_real()) / 2];
                     self.pair_update(d, s, x, i, j)?;
                 }
-                if at + 1 < self.order.len() {
+                // The last sweep ends with an LU of X (for the gain), not with X⁻ᵀ.
+                if !(last && at + 1 == self.order.len()) {
                     self.track(d, i, j);
                 }
             }
@@ -126,16 +128,25 @@ impl Sweeper {
                     "eigenvector iteration diverged".into(),
                 ));
             }
-            let det = self.factor(x);
+            // Between sweeps the tracked X⁻ᵀ goes on, with |det X| by the determinant lemma,
+            // as long as it stays an inverse of X to a few hundred roundings: an LU of X and
+            // X⁻ᵀ afresh only when it does not (together a fifth of a sweep).
+            let tracked = self.inverse_ok && !last && self.inverse_drift(d, x) <= INVERSE_DRIFT;
+            let det = if tracked {
+                self.tracked_det
+            } else {
+                self.factor(x)
+            };
             let det_after = det.max(floor);
             let change = ((det_after - det_before) / det_after).abs();
             if change < opts.rtol && det_after > floor {
+                self.factor(x);
                 return Ok(Outcome {
                     sweeps: sweep,
                     converged: true,
                 });
             }
-            if sweep < opts.maxiter {
+            if !last && !tracked {
                 self.invert();
             }
             det_before = det;
@@ -144,6 +155,27 @@ impl Sweeper {
             sweeps: opts.maxiter,
             converged: false,
         })
+    }
+
+    /// How far the tracked T = X⁻ᵀ is from an inverse of X, as the update reads it: the largest
+    /// |x_lᵀ t_k − δ_lk| / ‖t_k‖ (the sine of the angle by which t_k misses the complement of
+    /// the other columns, X's columns being unit vectors). A fresh inverse is at about n ε.
+    fn inverse_drift(&self, d: impl Dim, x: &DMatrix<f64>) -> f64 {
+        let n = d.n();
+        let columns = x.as_slice().chunks_exact(n);
+        let t = self.inverse_t.as_slice().chunks_exact(n);
+        let mut drift = 0.0_f64;
+        for (k, tk) in t.enumerate() {
+            let worst = columns
+                .clone()
+                .enumerate()
+                .map(|(l, xl)| (dot(xl, tk) - if l == k { 1.0 } else { 0.0 }).abs())
+                .fold(0.0, f64::max);
+            // NaN is no drift to trust: infinite.
+            let off = worst / dot(tk, tk).sqrt();
+            drift = drift.max(if off.is_nan() { f64::INFINITY } else { off });
+        }
+        drift
     }
 
     /// |det X| from an LU of X, kept for [`Self::invert`]. The LU held is reused when X is
@@ -155,7 +187,8 @@ impl Sweeper {
             lu::factor(&mut self.lu, &mut self.pivots);
             self.lu_source.set(x);
         }
-        lu::determinant(&self.lu, &self.pivots).abs()
+        self.tracked_det = lu::determinant(&self.lu, &self.pivots).abs();
+        self.tracked_det
     }
 
     /// X⁻ᵀ afresh from the LU of [`Self::factor`] (rounding errors of the tracked inverse are
@@ -176,7 +209,7 @@ impl Sweeper {
     /// X'⁻¹ = X⁻¹ − P C⁻¹ Eᵀ X⁻¹ with P = X⁻¹ Δ and C = I + Eᵀ P, i.e.
     /// T' = T − [t_i t_j] C⁻ᵀ Pᵀ: about 4n² flops instead of a QR of X without the two columns
     /// at each update. A nearly singular C (X' nearly singular) drops the inverse until the next
-    /// sweep. Not called after a sweep's last update: the next sweep inverts afresh. (Leaving
+    /// sweep. Not called after the last sweep's last update, which the LU of X follows. (Leaving
     /// out the columns that no later update reads would save a tenth more, but the branches
     /// cost more than that.)
     fn track(&mut self, d: impl Dim, i: usize, j: usize) {
@@ -224,6 +257,8 @@ impl Sweeper {
             self.inverse_ok = false;
             return;
         }
+        // det X' = det X · det C (the matrix determinant lemma).
+        self.tracked_det *= det.abs();
         // t_i, t_j before the update (they change with it); t_j = 0 when r = 1.
         let ti = &mut self.t_cols.as_mut_slice()[..2 * n];
         ti[n..].fill(0.0);
@@ -271,6 +306,11 @@ fn combine<T: Scalar>(s: &DMatrix<T>, c: &[T], out: &mut [T]) {
 /// for the tracked X⁻¹; below it the plane of an update comes from a QR of X without the two
 /// columns, as scipy computes it.
 const INVERSE_PIVOT_RATIO: f64 = 1e-10;
+
+/// Largest drift ([`Sweeper::inverse_drift`]) of the tracked X⁻ᵀ carried into the next sweep:
+/// about a thousand times a fresh inverse's, and far below the 1e-8 to which the cold gain
+/// reproduces scipy's.
+const INVERSE_DRIFT: f64 = 1e-12;
 
 /// Largest sin² of the angle between two rows of X⁻¹ at which the plane they span is taken
 /// from the QR instead: the Gram determinant's relative rounding is about ε / sin².
@@ -341,6 +381,8 @@ pub(crate) struct Sweeper {
     /// complement of the other columns of X.
     inverse_t: DMatrix<f64>,
     inverse_ok: bool,
+    /// |det X| kept with `inverse_t` from the last LU of X.
+    tracked_det: f64,
     /// Columns i, j of X⁻ᵀ before an update.
     t_cols: DMatrix<f64>,
     /// The change Δ of the updated columns (written by the update), and P = X⁻¹Δ.
@@ -382,6 +424,7 @@ impl Sweeper {
             pivots: vec![0; n],
             inverse_t: DMatrix::zeros(n, n),
             inverse_ok: false,
+            tracked_det: 0.0,
             t_cols: DMatrix::zeros(n, 2),
             delta: DMatrix::zeros(n, 2),
             p: DMatrix::zeros(n, 2),
@@ -831,6 +874,13 @@ mod tests {
             sw.track(Runtime(n, 2), i, j);
             assert!(sw.inverse_ok);
             assert!((sw.inverse_t.transpose() * &x - DMatrix::identity(n, n)).norm() < 1e-12);
+            let det = x.determinant().abs();
+            assert!(
+                (sw.tracked_det - det).abs() < 1e-12 * det,
+                "{} vs {det}",
+                sw.tracked_det
+            );
+            assert!(sw.inverse_drift(Runtime(n, 2), &x) <= INVERSE_DRIFT);
             let skip: &[usize] = if i == j { &[i] } else { &[i, j] };
             // What an update reads: the projector q qᵀ of one column, the antisymmetric
             // (u vᵀ − v uᵀ) / s of two, up to the orientation of the plane.
@@ -855,6 +905,11 @@ mod tests {
             );
             assert!(from_qr.norm() > 0.5);
         }
+        // A tracked inverse that has drifted is told apart from one that has not.
+        sw.inverse_t[(2, 3)] += 1e-9;
+        assert!(sw.inverse_drift(Runtime(n, 2), &x) > INVERSE_DRIFT);
+        sw.inverse_t[(2, 3)] = f64::NAN;
+        assert!(sw.inverse_drift(Runtime(n, 2), &x) > INVERSE_DRIFT);
     }
 
     /// The size dispatch compiles one source twice: both must give the same bits.
