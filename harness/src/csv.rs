@@ -44,10 +44,11 @@ fn push_number(out: &mut String, x: f64) {
     let s = digits.format(x);
     if let Some(integer) = s.strip_suffix(".0") {
         out.push_str(integer);
-    } else if let Some((mantissa, exponent)) = s.split_once("e+") {
-        out.push_str(mantissa);
-        out.push('e');
-        out.push_str(exponent);
+    } else if let Some(e) = s.find('e').filter(|&e| s[e + 1..].starts_with('+')) {
+        // A char search, not `split_once("e+")`: the substring searcher it sets up for every
+        // number was a third of the formatting.
+        out.push_str(&s[..=e]);
+        out.push_str(&s[e + 2..]);
     } else {
         out.push_str(s);
     }
