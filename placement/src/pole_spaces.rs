@@ -448,6 +448,7 @@ fn reduced_space_sized<T: Scalar>(
     m: usize,
 ) -> Result<(), PlaceError> {
     let Structure {
+        eliminated,
         rows,
         free,
         inputs,
@@ -521,7 +522,7 @@ fn reduced_space_sized<T: Scalar>(
                 .iter()
                 .zip(&*o_c)
                 .fold(T::zero(), |acc, (&a_ef, &x)| acc + x.scale(a_ef));
-            o_c[structure.eliminated[k]] = read / lambda;
+            o_c[eliminated[k]] = read / lambda;
         }
     }
     orthonormalise(out, n);

@@ -140,6 +140,7 @@ impl Sweeper {
             let det_after = det.max(floor);
             let change = ((det_after - det_before) / det_after).abs();
             if change < opts.rtol && det_after > floor {
+                // The gain's LU of this X (a bit compare when it has just been made).
                 self.factor(x);
                 return Ok(Outcome {
                     sweeps: sweep,
@@ -381,7 +382,7 @@ pub(crate) struct Sweeper {
     /// complement of the other columns of X.
     inverse_t: DMatrix<f64>,
     inverse_ok: bool,
-    /// |det X| kept with `inverse_t` from the last LU of X.
+    /// |det X|: from the last LU of X, then multiplied by each tracked update's |det C|.
     tracked_det: f64,
     /// Columns i, j of X⁻ᵀ before an update.
     t_cols: DMatrix<f64>,
