@@ -230,21 +230,29 @@ fn simulate(
     let grid = TimeGrid::new(t_end, step)?;
     let out = out
         .unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", fmu.description.model_identifier)));
-    let names = master::OutputReader::new(&fmu.description).names;
+    let columns = master::OutputReader::new(&fmu.description);
+    columns.warn_unrecorded(&fmu.description.model_identifier);
+    let names = columns.names;
     let mut writer = CsvWriter::create(&out, "time", &names)?;
     let req = SimulateRequest {
         sets: &sets,
         input: input.as_ref(),
         grid,
     };
-    let rows = master::simulate(&fmu, &req, &mut writer).with_context(|| {
+    let done = master::simulate(&fmu, &req, &mut writer).with_context(|| {
         format!(
             "simulating {} (rows so far are in {})",
             path.display(),
             out.display()
         )
     })?;
-    log::info!("{rows} rows written to {}", out.display());
+    if let Some(at) = done.ended_at {
+        log::warn!(
+            "{} ended the simulation at t = {at} s, before the stop time {t_end} s (fmi2Terminated)",
+            fmu.description.model_identifier
+        );
+    }
+    log::info!("{} rows written to {}", done.rows, out.display());
     Ok(())
 }
 

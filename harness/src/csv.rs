@@ -123,7 +123,8 @@ impl InputTable {
         Self::parse(&text, path)
     }
 
-    /// Parses CSV text: header `time,<input>...`, then rows of numbers with non-decreasing time.
+    /// Parses CSV text: header `time,<input>...`, then rows of numbers (`true`/`false` read as
+    /// 1/0) with non-decreasing time.
     pub fn parse(text: &str, path: &Path) -> Result<Self, CsvError> {
         let err = |line: usize, message: String| CsvError::Parse {
             path: path.to_path_buf(),
@@ -161,9 +162,13 @@ impl InputTable {
             }
             let nums = cells
                 .iter()
-                .map(|c| {
-                    c.parse::<f64>()
-                        .map_err(|_| err(n, format!("{c:?} is not a number")))
+                .map(|c| match c.to_ascii_lowercase().as_str() {
+                    // Boolean inputs as FMPy and fmusim write them.
+                    "true" => Ok(1.0),
+                    "false" => Ok(0.0),
+                    _ => c
+                        .parse::<f64>()
+                        .map_err(|_| err(n, format!("{c:?} is not a number"))),
                 })
                 .collect::<Result<Vec<f64>, _>>()?;
             let t = nums[0];
@@ -177,6 +182,11 @@ impl InputTable {
             return Err(err(2, "no data rows".into()));
         }
         Ok(InputTable { names, times, rows })
+    }
+
+    /// Every row's value in column `col` (0 = the first after `time`).
+    pub fn column(&self, col: usize) -> impl Iterator<Item = f64> + '_ {
+        self.rows.iter().map(move |r| r[col])
     }
 
     /// The values held at `t`: the last row whose time is at or before `t` (within a relative

@@ -83,6 +83,8 @@ impl TimeGrid {
 /// (Integer and Enumeration as their value, Boolean as 0/1; String outputs are not recorded).
 pub struct OutputReader {
     pub names: Vec<String>,
+    /// The String outputs, left out (a command that writes the columns says so, once).
+    pub unrecorded: Vec<String>,
     /// For each column: its base type and position in that type's value-reference list.
     slots: Vec<(VarType, usize)>,
     real_vrs: Vec<u32>,
@@ -97,6 +99,7 @@ impl OutputReader {
     pub fn new(md: &ModelDescription) -> Self {
         let mut r = OutputReader {
             names: Vec::new(),
+            unrecorded: Vec::new(),
             slots: Vec::new(),
             real_vrs: Vec::new(),
             int_vrs: Vec::new(),
@@ -111,7 +114,7 @@ impl OutputReader {
                 VarType::Integer | VarType::Enumeration => &mut r.int_vrs,
                 VarType::Boolean => &mut r.bool_vrs,
                 VarType::String => {
-                    log::warn!("String output {} is not recorded", v.name);
+                    r.unrecorded.push(v.name.clone());
                     continue;
                 }
             };
@@ -123,6 +126,16 @@ impl OutputReader {
         r.ints = vec![0; r.int_vrs.len()];
         r.bools = vec![false; r.bool_vrs.len()];
         r
+    }
+
+    /// Says once which outputs of `model` the rows leave out.
+    pub fn warn_unrecorded(&self, model: &str) {
+        if !self.unrecorded.is_empty() {
+            log::warn!(
+                "{model}: String outputs are not recorded: {}",
+                self.unrecorded.join(", ")
+            );
+        }
     }
 
     /// Index of output `name` in a row.
@@ -181,12 +194,25 @@ pub fn settable(md: &ModelDescription, name: &str, text: &str) -> Result<(u32, V
     Ok((v.value_reference, value))
 }
 
-/// Value references of the Real inputs that an input table's columns drive, in column order.
-fn input_vrs(md: &ModelDescription, table: &InputTable) -> Result<Vec<u32>, SimError> {
-    table
-        .names
-        .iter()
-        .map(|name| {
+/// The inputs an input table's columns drive, by base type: for each type the value
+/// references and the table columns that feed them, and the buffer of one call.
+struct InputColumns {
+    reals: (Vec<u32>, Vec<usize>, Vec<f64>),
+    ints: (Vec<u32>, Vec<usize>, Vec<i32>),
+    bools: (Vec<u32>, Vec<usize>, Vec<bool>),
+}
+
+impl InputColumns {
+    /// Resolves every column to an input and checks its values against the input's type:
+    /// Integer and Enumeration columns hold whole numbers in `i32`'s range, Boolean columns 0
+    /// or 1 (or `true`/`false`); a String input cannot be driven from a table of numbers.
+    fn new(md: &ModelDescription, table: &InputTable) -> Result<Self, SimError> {
+        let mut c = InputColumns {
+            reals: Default::default(),
+            ints: Default::default(),
+            bools: Default::default(),
+        };
+        for (col, name) in table.names.iter().enumerate() {
             let v = md.variable(name).ok_or_else(|| SimError::UnknownVariable {
                 model: md.model_name.clone(),
                 name: name.clone(),
@@ -198,17 +224,55 @@ fn input_vrs(md: &ModelDescription, table: &InputTable) -> Result<Vec<u32>, SimE
                     causality: v.causality.as_str(),
                 });
             }
-            if v.ty != VarType::Real {
+            let fits = |x: f64| match v.ty {
+                VarType::Real => true,
+                VarType::Integer | VarType::Enumeration => {
+                    x.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&x)
+                }
+                VarType::Boolean => x == 0.0 || x == 1.0,
+                VarType::String => false,
+            };
+            if let Some(x) = table.column(col).find(|&x| !fits(x)) {
                 return Err(SimError::BadValue {
                     model: md.model_name.clone(),
                     name: name.clone(),
                     ty: v.ty,
-                    text: "a Real input column".into(),
+                    text: format!("{x}"),
                 });
             }
-            Ok(v.value_reference)
-        })
-        .collect()
+            let vr = v.value_reference;
+            match v.ty {
+                VarType::Real => (c.reals.0.push(vr), c.reals.1.push(col)),
+                VarType::Integer | VarType::Enumeration => (c.ints.0.push(vr), c.ints.1.push(col)),
+                VarType::Boolean => (c.bools.0.push(vr), c.bools.1.push(col)),
+                VarType::String => unreachable!("a String column fits no value"),
+            };
+        }
+        Ok(c)
+    }
+
+    /// Sets the inputs from one row of the table (values checked by [`Self::new`]).
+    fn apply(&mut self, inst: &mut Instance, row: &[f64]) -> Result<(), FmuError> {
+        let (vrs, cols, values) = &mut self.reals;
+        if !vrs.is_empty() {
+            values.clear();
+            values.extend(cols.iter().map(|&c| row[c]));
+            inst.set_real(vrs, values)?;
+        }
+        let (vrs, cols, values) = &mut self.ints;
+        if !vrs.is_empty() {
+            values.clear();
+            values.extend(cols.iter().map(|&c| row[c] as i32));
+            inst.set_integer(vrs, values)?;
+        }
+        let (vrs, cols, values) = &mut self.bools;
+        if !vrs.is_empty() {
+            values.clear();
+            values.extend(cols.iter().map(|&c| row[c] != 0.0));
+            inst.set_boolean(vrs, values)?;
+        }
+        Ok(())
+    }
 }
 
 /// What `ghv simulate` was asked to do.
@@ -218,18 +282,33 @@ pub struct SimulateRequest<'a> {
     pub grid: TimeGrid,
 }
 
+/// How a `ghv simulate` run ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Simulated {
+    /// Rows written, the initial one included.
+    pub rows: usize,
+    /// When the slave ended the simulation before the stop time (`fmi2Terminated`): the time
+    /// it reached, the last row's.
+    pub ended_at: Option<f64>,
+}
+
 /// Simulates one FMU from t = 0 on `grid`, writing `time` and every output per communication
-/// point to `out`. Inputs from the table are set before each step (zero-order hold). Returns
-/// the number of rows written; on an error the rows so far are already in the file.
-pub fn simulate(fmu: &Fmu, req: &SimulateRequest, out: &mut CsvWriter) -> Result<usize, SimError> {
+/// point to `out`. Inputs from the table are set before each step (zero-order hold). A slave
+/// may end the simulation early (a discarded step with `fmi2Terminated`): the last row is then
+/// at the time it reached. On an error the rows so far are already in the file.
+pub fn simulate(
+    fmu: &Fmu,
+    req: &SimulateRequest,
+    out: &mut CsvWriter,
+) -> Result<Simulated, SimError> {
     let md = &fmu.description;
     let assignments = req
         .sets
         .iter()
         .map(|(n, v)| settable(md, n, v))
         .collect::<Result<Vec<_>, _>>()?;
-    let inputs = match req.input {
-        Some(table) => Some((table, input_vrs(md, table)?)),
+    let mut inputs = match req.input {
+        Some(table) => Some((table, InputColumns::new(md, table)?)),
         None => None,
     };
     let mut reader = OutputReader::new(md);
@@ -239,9 +318,9 @@ pub fn simulate(fmu: &Fmu, req: &SimulateRequest, out: &mut CsvWriter) -> Result
         inst.set_value(vr, value)?;
     }
     inst.enter_initialization_mode()?;
-    let apply_inputs = |inst: &mut Instance, t: f64| -> Result<(), FmuError> {
-        match &inputs {
-            Some((table, vrs)) => inst.set_real(vrs, table.at(t)),
+    let mut apply_inputs = |inst: &mut Instance, t: f64| -> Result<(), FmuError> {
+        match &mut inputs {
+            Some((table, columns)) => columns.apply(inst, table.at(t)),
             None => Ok(()),
         }
     };
@@ -250,21 +329,41 @@ pub fn simulate(fmu: &Fmu, req: &SimulateRequest, out: &mut CsvWriter) -> Result
     let mut row = Vec::new();
     reader.read(&inst, &mut row)?;
     out.write_row(0.0, &row)?;
+    let mut rows = 1;
     for k in 0..req.grid.n {
         let (t, t_next) = (req.grid.t(k), req.grid.t(k + 1));
         apply_inputs(&mut inst, t)?;
-        if let StepResult::Discarded(reason) = inst.do_step(t, t_next - t)? {
-            return Err(SimError::Discarded {
-                instance: inst.name().to_string(),
-                t,
-                reason,
-            });
+        match inst.do_step(t, t_next - t)? {
+            StepResult::Completed => {}
+            StepResult::Discarded(reason) => {
+                return Err(SimError::Discarded {
+                    instance: inst.name().to_string(),
+                    t,
+                    reason,
+                })
+            }
+            StepResult::Ended { at } => {
+                if at > t {
+                    reader.read(&inst, &mut row)?;
+                    out.write_row(at, &row)?;
+                    rows += 1;
+                }
+                inst.terminate()?;
+                return Ok(Simulated {
+                    rows,
+                    ended_at: Some(at),
+                });
+            }
         }
         reader.read(&inst, &mut row)?;
         out.write_row(t_next, &row)?;
+        rows += 1;
     }
     inst.terminate()?;
-    Ok(req.grid.n + 1)
+    Ok(Simulated {
+        rows,
+        ended_at: None,
+    })
 }
 
 #[cfg(test)]
@@ -329,6 +428,7 @@ mod tests {
     fn output_reader_lists_outputs_in_order() {
         let r = OutputReader::new(&md());
         assert_eq!(r.names, ["y", "b"]);
+        assert!(r.unrecorded.is_empty());
         assert_eq!(r.column("b"), Some(1));
     }
 }

@@ -93,12 +93,16 @@ impl<'a> Pair<'a> {
         for (name, text) in [("method", "1"), ("V_ref", "0"), ("h_ref", "0")] {
             master::settable(&controller.description, name, text)?;
         }
+        let plant_columns = OutputReader::new(&plant.description);
+        let controller_columns = OutputReader::new(&controller.description);
+        plant_columns.warn_unrecorded(&plant.description.model_identifier);
+        controller_columns.warn_unrecorded(&controller.description.model_identifier);
         Ok(Pair {
             plant,
             controller,
             wiring,
-            plant_columns: OutputReader::new(&plant.description),
-            controller_columns: OutputReader::new(&controller.description),
+            plant_columns,
+            controller_columns,
         })
     }
 
@@ -259,6 +263,9 @@ fn step_failure(who: &str, t: f64, step: Result<StepResult, FmuError>) -> Option
         Ok(StepResult::Discarded(reason)) => Some(format!(
             "the {who} discarded the step from t = {t} s: {reason}"
         )),
+        Ok(StepResult::Ended { at }) => Some(format!(
+            "the {who} ended the simulation at t = {at} s (fmi2Terminated)"
+        )),
         Err(e) => Some(format!("the {who} failed the step from t = {t} s: {e}")),
     }
 }
@@ -288,6 +295,11 @@ mod tests {
         let s = step_failure("plant", 2.5, Ok(StepResult::Discarded("V <= 0".into()))).unwrap();
         assert!(
             s.contains("plant") && s.contains("2.5") && s.contains("V <= 0"),
+            "{s}"
+        );
+        let s = step_failure("controller", 3.0, Ok(StepResult::Ended { at: 3.004 })).unwrap();
+        assert!(
+            s.contains("controller") && s.contains("3.004") && s.contains("fmi2Terminated"),
             "{s}"
         );
     }

@@ -28,15 +28,11 @@ typedef struct {
 
 #define EXPORT __attribute__((visibility("default")))
 
-/* Everything a Real-only slave without FMU state, derivatives or asynchronous steps refuses;
- * expanded once in each test FMU's source. */
+/* Everything a slave without String variables, FMU state, derivatives or asynchronous steps
+ * refuses; expanded once in each test FMU's source. */
 #define NOT_SUPPORTED(decl) EXPORT Status decl { return ERROR; }
 #define FMI2_NOT_SUPPORTED_REST                                                                 \
-    NOT_SUPPORTED(fmi2GetInteger(Component c, const VR *vr, size_t n, int *v))                  \
-    NOT_SUPPORTED(fmi2GetBoolean(Component c, const VR *vr, size_t n, Bool *v))                 \
     NOT_SUPPORTED(fmi2GetString(Component c, const VR *vr, size_t n, Str *v))                   \
-    NOT_SUPPORTED(fmi2SetInteger(Component c, const VR *vr, size_t n, const int *v))            \
-    NOT_SUPPORTED(fmi2SetBoolean(Component c, const VR *vr, size_t n, const Bool *v))           \
     NOT_SUPPORTED(fmi2SetString(Component c, const VR *vr, size_t n, const Str *v))             \
     NOT_SUPPORTED(fmi2GetFMUstate(Component c, void **s))                                       \
     NOT_SUPPORTED(fmi2SetFMUstate(Component c, void *s))                                        \
@@ -53,9 +49,23 @@ typedef struct {
                                                const int *o, double *v))                        \
     NOT_SUPPORTED(fmi2CancelStep(Component c))                                                  \
     NOT_SUPPORTED(fmi2GetStatus(Component c, int kind, Status *v))                              \
-    NOT_SUPPORTED(fmi2GetRealStatus(Component c, int kind, double *v))                          \
     NOT_SUPPORTED(fmi2GetIntegerStatus(Component c, int kind, int *v))                          \
-    NOT_SUPPORTED(fmi2GetBooleanStatus(Component c, int kind, Bool *v))                         \
     NOT_SUPPORTED(fmi2GetStringStatus(Component c, int kind, Str *v))
+
+/* Integer and Boolean access, for a Real-only slave. */
+#define FMI2_NO_INTEGER_BOOLEAN                                                                 \
+    NOT_SUPPORTED(fmi2GetInteger(Component c, const VR *vr, size_t n, int *v))                  \
+    NOT_SUPPORTED(fmi2GetBoolean(Component c, const VR *vr, size_t n, Bool *v))                 \
+    NOT_SUPPORTED(fmi2SetInteger(Component c, const VR *vr, size_t n, const int *v))            \
+    NOT_SUPPORTED(fmi2SetBoolean(Component c, const VR *vr, size_t n, const Bool *v))
+
+/* The two status questions a master asks after fmi2Discard, for a slave that cannot answer
+ * them (one that can defines them itself). */
+#define FMI2_NO_STEP_STATUS                                                                     \
+    NOT_SUPPORTED(fmi2GetRealStatus(Component c, int kind, double *v))                          \
+    NOT_SUPPORTED(fmi2GetBooleanStatus(Component c, int kind, Bool *v))
+
+/* fmi2StatusKind */
+enum { LAST_SUCCESSFUL_TIME = 2, TERMINATED = 3 };
 
 #endif

@@ -5,7 +5,9 @@
  * references 0 and 1 are the parameters fail_at and discard_at: a step starting at
  * t >= fail_at returns fmi2Error, one at t >= discard_at returns fmi2Discard (never while < 0).
  * It lets the tests drive the master's loss-of-control paths, which a real plant reaches only
- * by diverging.
+ * by diverging. Integer and Boolean variables are held as doubles too (Boolean as 0/1), and
+ * HOLD_COPY, a brace list of value-reference pairs {from, to, ...}, copies v[from] to v[to]
+ * after each step (an output following an input).
  */
 #include <stdlib.h>
 #include <string.h>
@@ -19,8 +21,13 @@
 #error "HOLD_GUID must be the model description's guid"
 #endif
 
+#ifndef HOLD_COPY
+#define HOLD_COPY {0, 0}
+#endif
+
 static const double START[] = HOLD_START;
 #define N (sizeof START / sizeof START[0])
+static const unsigned COPY[] = HOLD_COPY;
 
 typedef struct {
     double v[N];
@@ -55,23 +62,6 @@ EXPORT Status fmi2ExitInitializationMode(Component c) { return OK; }
 EXPORT Status fmi2Terminate(Component c) { return OK; }
 EXPORT Status fmi2Reset(Component c) { return ERROR; }
 
-EXPORT Status fmi2GetReal(Component c, const VR *vr, size_t n, double *v) {
-    Hold *m = c;
-    for (size_t i = 0; i < n; i++) {
-        if (vr[i] >= N) return ERROR;
-        v[i] = m->v[vr[i]];
-    }
-    return OK;
-}
-EXPORT Status fmi2SetReal(Component c, const VR *vr, size_t n, const double *v) {
-    Hold *m = c;
-    for (size_t i = 0; i < n; i++) {
-        if (vr[i] >= N) return ERROR;
-        m->v[vr[i]] = v[i];
-    }
-    return OK;
-}
-
 EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
     Hold *m = c;
     if (m->v[0] >= 0.0 && t >= m->v[0]) {
@@ -82,7 +72,39 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
         m->cb->logger(m->cb->env, m->name, DISCARD, "logStatusDiscard", "discard_at reached");
         return DISCARD;
     }
+    for (size_t i = 0; i + 1 < sizeof COPY / sizeof COPY[0]; i += 2) {
+        if (COPY[i] < N && COPY[i + 1] < N) m->v[COPY[i + 1]] = m->v[COPY[i]];
+    }
     return OK;
 }
 
+/* fmi2Get<type> and fmi2Set<type> over the doubles: `get` converts a held value to the type,
+ * `ok` accepts a value to set. */
+#define AS_IS(x) (x)
+#define AS_INT(x) ((int)(x))
+#define AS_BOOL(x) ((x) != 0.0)
+#define ANY(x) 1
+#define ZERO_ONE(x) ((x) == 0 || (x) == 1)
+#define ACCESSORS(T, type, get, ok)                                                             \
+    EXPORT Status fmi2Get##type(Component c, const VR *vr, size_t n, T *v) {                   \
+        Hold *m = c;                                                                           \
+        for (size_t i = 0; i < n; i++) {                                                       \
+            if (vr[i] >= N) return ERROR;                                                      \
+            v[i] = get(m->v[vr[i]]);                                                           \
+        }                                                                                      \
+        return OK;                                                                             \
+    }                                                                                          \
+    EXPORT Status fmi2Set##type(Component c, const VR *vr, size_t n, const T *v) {             \
+        Hold *m = c;                                                                           \
+        for (size_t i = 0; i < n; i++) {                                                       \
+            if (vr[i] >= N || !ok(v[i])) return ERROR;                                         \
+            m->v[vr[i]] = v[i];                                                                \
+        }                                                                                      \
+        return OK;                                                                             \
+    }
+ACCESSORS(double, Real, AS_IS, ANY)
+ACCESSORS(int, Integer, AS_INT, ANY)
+ACCESSORS(Bool, Boolean, AS_BOOL, ZERO_ONE)
+
 FMI2_NOT_SUPPORTED_REST
+FMI2_NO_STEP_STATUS

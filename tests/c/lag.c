@@ -5,12 +5,15 @@
  *
  * Variables (value references): u input (0), y output (1), tau parameter (2), y0 parameter (3),
  * fail_at parameter (4): fmi2DoStep returns fmi2Error once the step starts at t >= fail_at
- * (never while fail_at < 0).
+ * (never while fail_at < 0); end_at parameter (5): the slave ends the simulation at
+ * t = end_at (never while end_at < 0): the step that reaches it stops there and returns
+ * fmi2Discard, with fmi2Terminated true and fmi2LastSuccessfulTime = end_at.
  *
  * Each step is the exact solution for an input held over the step, so the master's
  * zero-order-hold result has a closed form.
  *
- * Build variants: -DLAG_OMIT_DO_STEP leaves fmi2DoStep out (a broken binary).
+ * Build variants: -DLAG_OMIT_DO_STEP leaves fmi2DoStep out (a broken binary);
+ * -DLAG_WRONG_END_TIME answers fmi2LastSuccessfulTime a second after the time reached.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -19,7 +22,9 @@
 #include "fmi2_min.h"
 
 typedef struct {
-    double u, y, tau, y0, fail_at;
+    double u, y, tau, y0, fail_at, end_at;
+    double time;
+    Bool ended;
     const Callbacks *cb;
     char name[64];
 } Lag;
@@ -37,6 +42,7 @@ static double *slot(Lag *m, VR vr) {
     case 2: return &m->tau;
     case 3: return &m->y0;
     case 4: return &m->fail_at;
+    case 5: return &m->end_at;
     default: return NULL;
     }
 }
@@ -61,6 +67,7 @@ EXPORT Component fmi2Instantiate(Str name, int type, Str guid, Str resources,
     m->cb = cb;
     m->tau = 1.0;
     m->fail_at = -1.0;
+    m->end_at = -1.0;
     strncpy(m->name, name ? name : "", sizeof m->name - 1);
     return m;
 }
@@ -83,6 +90,8 @@ EXPORT Status fmi2ExitInitializationMode(Component c) {
         return ERROR;
     }
     m->y = m->y0;
+    m->time = 0.0;
+    m->ended = 0;
     return OK;
 }
 EXPORT Status fmi2Terminate(Component c) { (void)c; return OK; }
@@ -106,6 +115,7 @@ EXPORT Status fmi2SetReal(Component c, const VR *vr, size_t n, const double *v) 
 }
 
 FMI2_NOT_SUPPORTED_REST
+FMI2_NO_INTEGER_BOOLEAN
 
 #ifndef LAG_OMIT_DO_STEP
 EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
@@ -115,7 +125,31 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
         say(m, ERROR, "logStatusError", "fail_at reached");
         return ERROR;
     }
+    if (m->ended) {
+        say(m, ERROR, "logStatusError", "the simulation has ended");
+        return ERROR;
+    }
+    int ending = m->end_at >= 0.0 && t + h >= m->end_at;
+    if (ending) h = m->end_at - t;
     m->y = m->u + (m->y - m->u) * exp(-h / m->tau);
-    return OK;
+    m->time = t + h;
+    m->ended = ending;
+    return ending ? DISCARD : OK;
 }
 #endif
+
+EXPORT Status fmi2GetRealStatus(Component c, int kind, double *v) {
+    Lag *m = c;
+    if (kind != LAST_SUCCESSFUL_TIME) return DISCARD;
+    *v = m->time;
+#ifdef LAG_WRONG_END_TIME
+    *v += 1.0;
+#endif
+    return OK;
+}
+EXPORT Status fmi2GetBooleanStatus(Component c, int kind, Bool *v) {
+    Lag *m = c;
+    if (kind != TERMINATED) return DISCARD;
+    *v = m->ended;
+    return OK;
+}

@@ -30,6 +30,9 @@
     <ScalarVariable name="fail_at" valueReference="4" causality="parameter" variability="fixed" initial="exact">
       <Real start="-1" unit="s"/>
     </ScalarVariable>
+    <ScalarVariable name="end_at" valueReference="5" causality="parameter" variability="fixed" initial="exact">
+      <Real start="-1" unit="s"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs><Unknown index="2"/></Outputs>

@@ -14,6 +14,8 @@ pub const LAG_XML: &str = include_str!("../c/lag.xml");
 pub struct LagVariant {
     /// Leave `fmi2DoStep` out of the binary.
     pub omit_do_step: bool,
+    /// Answer `fmi2LastSuccessfulTime` a second after the time the slave ended at.
+    pub wrong_end_time: bool,
     /// Leave the binary out of the archive.
     pub omit_binary: bool,
     /// Replace the model description.
@@ -22,13 +24,16 @@ pub struct LagVariant {
 
 /// Compiles the lag FMU with gcc and zips it into `<dir>/Lag.fmu`.
 pub fn build_lag(dir: &Path, variant: &LagVariant) -> PathBuf {
-    let defines: &[String] = if variant.omit_do_step {
-        &["-DLAG_OMIT_DO_STEP".to_string()]
-    } else {
-        &[]
-    };
+    let defines: Vec<String> = [
+        (variant.omit_do_step, "-DLAG_OMIT_DO_STEP"),
+        (variant.wrong_end_time, "-DLAG_WRONG_END_TIME"),
+    ]
+    .iter()
+    .filter(|(on, _)| *on)
+    .map(|(_, d)| d.to_string())
+    .collect();
     let xml = variant.xml.as_deref().unwrap_or(LAG_XML);
-    compile_and_zip(dir, LAG_C, "Lag", defines, xml, !variant.omit_binary)
+    compile_and_zip(dir, LAG_C, "Lag", &defines, xml, !variant.omit_binary)
 }
 
 /// Builds `source` with gcc into a shared library and zips it with `xml` into `<dir>/<id>.fmu`.
@@ -90,10 +95,30 @@ pub fn build_hold(
     discard_at: f64,
     vars: &[(&str, &str, f64)],
 ) -> PathBuf {
+    let typed: Vec<HoldVariable> = vars
+        .iter()
+        .map(|&(name, causality, start)| (name, causality, "Real", start))
+        .collect();
+    build_hold_typed(dir, identifier, fail_at, discard_at, &typed, &[])
+}
+
+/// A hold FMU variable: name, causality, base type (`Real`, `Integer` or `Boolean`), start.
+pub type HoldVariable<'a> = (&'a str, &'a str, &'a str, f64);
+
+/// [`build_hold`] with typed variables, and `copies` (from, to) by name: after each step the
+/// slave copies variable `from` to `to`, so that an output can show what an input was set to.
+pub fn build_hold_typed(
+    dir: &Path,
+    identifier: &str,
+    fail_at: f64,
+    discard_at: f64,
+    vars: &[HoldVariable],
+    copies: &[(&str, &str)],
+) -> PathBuf {
     let guid = format!("hold-{identifier}");
-    let all: Vec<(&str, &str, f64)> = [
-        ("fail_at", "parameter", fail_at),
-        ("discard_at", "parameter", discard_at),
+    let all: Vec<HoldVariable> = [
+        ("fail_at", "parameter", "Real", fail_at),
+        ("discard_at", "parameter", "Real", discard_at),
     ]
     .into_iter()
     .chain(vars.iter().copied())
@@ -101,23 +126,44 @@ pub fn build_hold(
     let scalars: String = all
         .iter()
         .enumerate()
-        .map(|(vr, (name, causality, start))| {
-            let variability = if *causality == "parameter" { "fixed" } else { "continuous" };
+        .map(|(vr, (name, causality, ty, start))| {
+            let variability = match (*causality, *ty) {
+                ("parameter", _) => "fixed",
+                (_, "Real") => "continuous",
+                _ => "discrete",
+            };
             // FMI 2.0 lets only inputs and parameters carry a start value here.
-            let start = if *causality == "output" { String::new() } else { format!(" start=\"{start:?}\"") };
+            let start = match (*causality, *ty) {
+                ("output", _) => String::new(),
+                (_, "Boolean") => format!(" start=\"{}\"", *start != 0.0),
+                (_, "Integer") => format!(" start=\"{}\"", *start as i32),
+                _ => format!(" start=\"{start:?}\""),
+            };
             format!(
-                "    <ScalarVariable name=\"{name}\" valueReference=\"{vr}\" causality=\"{causality}\" variability=\"{variability}\"><Real{start}/></ScalarVariable>\n"
+                "    <ScalarVariable name=\"{name}\" valueReference=\"{vr}\" causality=\"{causality}\" variability=\"{variability}\"><{ty}{start}/></ScalarVariable>\n"
             )
         })
         .collect();
     let xml = format!(
         "<?xml version=\"1.0\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{identifier}\" guid=\"{guid}\">\n  <CoSimulation modelIdentifier=\"{identifier}\"/>\n  <ModelVariables>\n{scalars}  </ModelVariables>\n  <ModelStructure/>\n</fmiModelDescription>\n"
     );
-    let starts: Vec<String> = all.iter().map(|(_, _, s)| format!("{s:?}")).collect();
-    let defines = [
+    let vr = |name: &str| {
+        all.iter()
+            .position(|v| v.0 == name)
+            .unwrap_or_else(|| panic!("no hold variable {name}"))
+    };
+    let starts: Vec<String> = all.iter().map(|v| format!("{:?}", v.3)).collect();
+    let mut defines = vec![
         format!("-DHOLD_START={{{}}}", starts.join(",")),
         format!("-DHOLD_GUID=\"{guid}\""),
     ];
+    if !copies.is_empty() {
+        let pairs: Vec<String> = copies
+            .iter()
+            .map(|(from, to)| format!("{},{}", vr(from), vr(to)))
+            .collect();
+        defines.push(format!("-DHOLD_COPY={{{}}}", pairs.join(",")));
+    }
     compile_and_zip(dir, HOLD_C, identifier, &defines, &xml, true)
 }
 

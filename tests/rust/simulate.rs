@@ -1,15 +1,26 @@
 //! `ghv simulate` on the C lag FMU: the analytic solution, and every way an FMU can be broken.
 
-use ghv_system_tests::{assert_one_error_line, build_lag, read_csv, run_ghv, LagVariant, LAG_XML};
+use ghv_system_tests::{
+    assert_one_error_line, build_hold_typed, build_lag, read_csv, run_ghv, LagVariant, LAG_XML,
+};
 use std::path::Path;
 
 const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
+const NO_ARGS: &[&str] = &[];
 
-fn simulate(fmu: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+fn simulate<S: AsRef<str>>(fmu: &Path, out: &Path, extra: &[S]) -> std::process::Output {
     let mut args = vec!["simulate".to_string(), fmu.display().to_string()];
     args.extend(["--out".to_string(), out.display().to_string()]);
-    args.extend(extra.iter().map(|s| s.to_string()));
+    args.extend(extra.iter().map(|s| s.as_ref().to_string()));
     run_ghv(GHV, args)
+}
+
+/// `--set name=value` for each pair.
+fn sets(pairs: &[(&str, f64)]) -> Vec<String> {
+    pairs
+        .iter()
+        .flat_map(|(name, v)| ["--set".to_string(), format!("{name}={v}")])
+        .collect()
 }
 
 /// y(t) of y' = (u − y)/τ from y(0) = y0 under a piecewise-constant u given as (t_i, u_i).
@@ -39,21 +50,21 @@ fn lag_follows_its_analytic_solution_under_held_inputs() {
     std::fs::write(&input, text).unwrap();
     let out = dir.path().join("out.csv");
     let (t_end, h) = (1.2f64, 0.01f64);
-    let r = simulate(
-        &fmu,
-        &out,
-        &[
-            "--set",
-            &format!("tau={tau}"),
-            "--set",
-            &format!("y0={y0}"),
+    let mut args = sets(&[("tau", tau), ("y0", y0)]);
+    args.extend(
+        [
             "--input",
             input.to_str().unwrap(),
             "--t-end",
             &t_end.to_string(),
-            "--step",
-            &h.to_string(),
-        ],
+        ]
+        .map(String::from),
+    );
+    args.extend(["--step".to_string(), h.to_string()]);
+    let r = simulate(
+        &fmu,
+        &out,
+        &args.iter().map(String::as_str).collect::<Vec<_>>(),
     );
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let (header, rows) = read_csv(&out);
@@ -113,7 +124,7 @@ fn truncated_archive_is_one_error_line() {
     let fmu = build_lag(dir.path(), &LagVariant::default());
     let bytes = std::fs::read(&fmu).unwrap();
     std::fs::write(&fmu, &bytes[..bytes.len() / 2]).unwrap();
-    let r = simulate(&fmu, &dir.path().join("o.csv"), &[]);
+    let r = simulate(&fmu, &dir.path().join("o.csv"), NO_ARGS);
     assert_one_error_line(&r, &["Lag.fmu", "zip"]);
 }
 
@@ -128,7 +139,7 @@ fn wrong_fmi_version_is_one_error_line() {
             ..Default::default()
         },
     );
-    let r = simulate(&fmu, &dir.path().join("o.csv"), &[]);
+    let r = simulate(&fmu, &dir.path().join("o.csv"), NO_ARGS);
     assert_one_error_line(&r, &["fmiVersion=\"3.0\""]);
 }
 
@@ -144,7 +155,7 @@ fn missing_required_attribute_is_one_error_line() {
             ..Default::default()
         },
     );
-    let r = simulate(&fmu, &dir.path().join("o.csv"), &[]);
+    let r = simulate(&fmu, &dir.path().join("o.csv"), NO_ARGS);
     assert_one_error_line(&r, &["valueReference", "\"y\""]);
 }
 
@@ -158,7 +169,7 @@ fn missing_binary_is_one_error_line() {
             ..Default::default()
         },
     );
-    let r = simulate(&fmu, &dir.path().join("o.csv"), &[]);
+    let r = simulate(&fmu, &dir.path().join("o.csv"), NO_ARGS);
     assert_one_error_line(&r, &["binaries/linux64/Lag.so"]);
 }
 
@@ -172,7 +183,7 @@ fn missing_symbol_is_one_error_line_naming_it() {
             ..Default::default()
         },
     );
-    let r = simulate(&fmu, &dir.path().join("o.csv"), &[]);
+    let r = simulate(&fmu, &dir.path().join("o.csv"), NO_ARGS);
     assert_one_error_line(&r, &["fmi2DoStep"]);
 }
 
@@ -193,11 +204,125 @@ fn error_status_mid_run_keeps_the_rows_computed_before_it() {
 }
 
 #[test]
+fn a_slave_that_ends_the_simulation_ends_it_after_a_last_row_at_its_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let out = dir.path().join("o.csv");
+    let (tau, y0, end_at) = (0.4, 1.0, 0.55);
+    let mut args = sets(&[("tau", tau), ("y0", y0), ("end_at", end_at)]);
+    args.extend(["--t-end", "2", "--step", "0.1"].map(String::from));
+    let r = simulate(
+        &fmu,
+        &out,
+        &args.iter().map(String::as_str).collect::<Vec<_>>(),
+    );
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        r.status.success(),
+        "a requested end is no failure: {stderr}"
+    );
+    assert!(
+        stderr.contains("ended the simulation at t = 0.55 s") && stderr.contains("fmi2Terminated"),
+        "the early end is reported: {stderr}"
+    );
+    let (_, rows) = read_csv(&out);
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    let mut expected: Vec<f64> = (0..=5).map(|k| k as f64 * 0.1).collect();
+    expected.push(end_at);
+    assert_eq!(
+        times, expected,
+        "the grid up to the end, then the time the slave reached"
+    );
+    let last = rows.last().unwrap();
+    let exact = analytic(end_at, tau, y0, &[(0.0, 0.0)]);
+    assert!(
+        (last[1] - exact).abs() <= 1e-12,
+        "y at the end {} vs {exact}",
+        last[1]
+    );
+}
+
+#[test]
+fn an_end_time_outside_the_step_is_one_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let variant = LagVariant {
+        wrong_end_time: true,
+        ..Default::default()
+    };
+    let fmu = build_lag(dir.path(), &variant);
+    let r = simulate(
+        &fmu,
+        &dir.path().join("o.csv"),
+        &["--set", "end_at=0.55", "--step", "0.1"],
+    );
+    assert_one_error_line(
+        &r,
+        &["fmi2LastSuccessfulTime", "1.55 s", "outside the step"],
+    );
+}
+
+#[test]
+fn input_columns_drive_integer_and_boolean_inputs_by_their_type() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_hold_typed(
+        dir.path(),
+        "Typed",
+        -1.0,
+        -1.0,
+        &[
+            ("x", "input", "Real", 0.0),
+            ("n", "input", "Integer", 0.0),
+            ("b", "input", "Boolean", 0.0),
+            ("x_out", "output", "Real", 0.0),
+            ("n_out", "output", "Integer", 0.0),
+            ("b_out", "output", "Boolean", 0.0),
+        ],
+        &[("x", "x_out"), ("n", "n_out"), ("b", "b_out")],
+    );
+    let input = dir.path().join("in.csv");
+    std::fs::write(
+        &input,
+        "time,n,b,x\n0,-7,false,0.25\n0.3,2147483647,true,-1.5\n0.6,3,0,2\n",
+    )
+    .unwrap();
+    let out = dir.path().join("o.csv");
+    let args = [
+        "--input",
+        input.to_str().unwrap(),
+        "--t-end",
+        "1",
+        "--step",
+        "0.1",
+    ];
+    let r = simulate(&fmu, &out, &args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (header, rows) = read_csv(&out);
+    assert_eq!(header, ["time", "x_out", "n_out", "b_out"]);
+    // The outputs show, after each step, the inputs held over it (set at its start).
+    for row in &rows[1..] {
+        let held = ((row[0] - 0.1) / 0.1).round() * 0.1;
+        let expected = match held {
+            h if h < 0.3 - 1e-9 => [0.25, -7.0, 0.0],
+            h if h < 0.6 - 1e-9 => [-1.5, 2_147_483_647.0, 1.0],
+            _ => [2.0, 3.0, 0.0],
+        };
+        assert_eq!(row[1..], expected, "t = {}", row[0]);
+    }
+
+    for (column, value) in [("n", "2.5"), ("n", "3e9"), ("b", "2")] {
+        std::fs::write(&input, format!("time,{column}\n0,{value}\n")).unwrap();
+        let r = simulate(&fmu, &out, &args);
+        let kind = if column == "n" { "Integer" } else { "Boolean" };
+        assert_one_error_line(&r, &[column, kind, "not a valid"]);
+    }
+}
+
+#[test]
 fn unwritable_output_is_one_error_line() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_lag(dir.path(), &LagVariant::default());
     let out = dir.path().join("no-such-dir/o.csv");
-    let r = simulate(&fmu, &out, &[]);
+    let r = simulate(&fmu, &out, NO_ARGS);
     assert_one_error_line(&r, &["cannot write", "no-such-dir/o.csv"]);
 }
 
@@ -210,7 +335,7 @@ fn unknown_or_unsettable_variables_are_one_error_line() {
     assert_one_error_line(&simulate(&fmu, &out, &["--set", "y=2"]), &["y is output"]);
     assert_one_error_line(&simulate(&fmu, &out, &["--set", "tau=x"]), &["tau"]);
     assert_one_error_line(
-        &simulate(&dir.path().join("none.fmu"), &out, &[]),
+        &simulate(&dir.path().join("none.fmu"), &out, NO_ARGS),
         &["none.fmu"],
     );
 }

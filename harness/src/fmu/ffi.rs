@@ -73,6 +73,12 @@ pub type GetIntFn =
 pub type SetIntFn =
     unsafe extern "C" fn(Component, *const ValueReference, usize, *const c_int) -> Status;
 pub type DoStepFn = unsafe extern "C" fn(Component, f64, f64, Boolean) -> Status;
+/// `fmi2StatusKind`.
+pub type StatusKind = c_int;
+pub const LAST_SUCCESSFUL_TIME: StatusKind = 2;
+pub const TERMINATED: StatusKind = 3;
+pub type GetRealStatusFn = unsafe extern "C" fn(Component, StatusKind, *mut f64) -> Status;
+pub type GetBooleanStatusFn = unsafe extern "C" fn(Component, StatusKind, *mut Boolean) -> Status;
 /// `fmi2FMUstate`: an opaque pointer owned by the FMU.
 pub type FmuState = *mut c_void;
 pub type GetFmuStateFn = unsafe extern "C" fn(Component, *mut FmuState) -> Status;
@@ -137,6 +143,8 @@ pub struct Functions {
     pub get_boolean: GetIntFn,
     pub set_boolean: SetIntFn,
     pub do_step: DoStepFn,
+    pub get_real_status: GetRealStatusFn,
+    pub get_boolean_status: GetBooleanStatusFn,
     pub get_fmu_state: GetFmuStateFn,
     pub set_fmu_state: SetFmuStateFn,
     pub free_fmu_state: GetFmuStateFn,

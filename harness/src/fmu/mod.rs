@@ -56,6 +56,13 @@ pub enum FmuError {
         instance: String,
         detail: Option<String>,
     },
+    #[error("{instance}: {call} answered {answer}, {problem}")]
+    Answer {
+        instance: String,
+        call: &'static str,
+        answer: String,
+        problem: &'static str,
+    },
     #[error("{0} contains a NUL byte and cannot be passed to C")]
     Nul(String),
 }
@@ -92,6 +99,9 @@ pub enum StepResult {
     Completed,
     /// `fmi2Discard`: the slave could not complete the step; the text is its last complaint.
     Discarded(String),
+    /// `fmi2Discard` with the slave's `fmi2Terminated` status true: it ended the simulation,
+    /// at `at` (its `fmi2LastSuccessfulTime`), where its outputs can still be read.
+    Ended { at: f64 },
 }
 
 struct Library {
@@ -238,6 +248,8 @@ impl Library {
                 get_boolean: symbol(&lib, archive, "fmi2GetBoolean")?,
                 set_boolean: symbol(&lib, archive, "fmi2SetBoolean")?,
                 do_step: symbol(&lib, archive, "fmi2DoStep")?,
+                get_real_status: symbol(&lib, archive, "fmi2GetRealStatus")?,
+                get_boolean_status: symbol(&lib, archive, "fmi2GetBooleanStatus")?,
                 get_fmu_state: symbol(&lib, archive, "fmi2GetFMUstate")?,
                 set_fmu_state: symbol(&lib, archive, "fmi2SetFMUstate")?,
                 free_fmu_state: symbol(&lib, archive, "fmi2FreeFMUstate")?,
@@ -504,13 +516,52 @@ impl Instance {
         let s = unsafe { (self.library.fns.do_step)(self.component, t, h, ffi::TRUE) };
         match s {
             ffi::OK | ffi::WARNING => Ok(StepResult::Completed),
-            ffi::DISCARD => Ok(StepResult::Discarded(
-                self.sink
-                    .take()
-                    .unwrap_or_else(|| "no reason logged".to_string()),
-            )),
+            ffi::DISCARD => {
+                let reason = self.sink.take();
+                Ok(match self.ended_at(t, h)? {
+                    Some(at) => StepResult::Ended { at },
+                    None => StepResult::Discarded(
+                        reason.unwrap_or_else(|| "no reason logged".to_string()),
+                    ),
+                })
+            }
             _ => Err(self.status_error(format!("fmi2DoStep at t = {t} s"), s)),
         }
+    }
+
+    /// After the step from `t` of `h` was discarded: the time the slave reached, if its
+    /// `fmi2Terminated` status says it ended the simulation there (FMI 2.0 §4.2.3), as FMPy and
+    /// fmusim ask. A slave that cannot answer `fmi2Terminated` has not ended it: that step was
+    /// discarded.
+    fn ended_at(&self, t: f64, h: f64) -> Result<Option<f64>, FmuError> {
+        let mut ended = ffi::FALSE;
+        // SAFETY: valid component; `ended` lives for the call.
+        let s = unsafe {
+            (self.library.fns.get_boolean_status)(self.component, ffi::TERMINATED, &mut ended)
+        };
+        // The complaint of a slave that cannot answer is not the step's.
+        self.sink.take();
+        if s != ffi::OK || ended == ffi::FALSE {
+            return Ok(None);
+        }
+        let call = "fmi2GetRealStatus(fmi2LastSuccessfulTime)";
+        let mut at = f64::NAN;
+        // SAFETY: valid component; `at` lives for the call.
+        let s = unsafe {
+            (self.library.fns.get_real_status)(self.component, ffi::LAST_SUCCESSFUL_TIME, &mut at)
+        };
+        self.check(|| call.into(), s)?;
+        // The slave keeps its own time, which may round differently from t + h.
+        let slack = 1e-9 * (t.abs() + h);
+        if !(t - slack..=t + h + slack).contains(&at) {
+            return Err(FmuError::Answer {
+                instance: self.name.clone(),
+                call,
+                answer: format!("{at} s"),
+                problem: "outside the step the slave ended in",
+            });
+        }
+        Ok(Some(at))
     }
 }
 
