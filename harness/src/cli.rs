@@ -230,9 +230,8 @@ fn simulate(
     let grid = TimeGrid::new(t_end, step)?;
     let out = out
         .unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", fmu.description.model_identifier)));
-    let columns = master::OutputReader::new(&fmu.description);
-    columns.warn_unrecorded(&fmu.description.model_identifier);
-    let names = columns.names;
+    let mut names = master::OutputReader::new(&fmu.description).names;
+    names.extend(master::TextReader::new(&fmu.description).names);
     let mut writer = CsvWriter::create(&out, "time", &names)?;
     let req = SimulateRequest {
         sets: &sets,

@@ -54,6 +54,20 @@ fn push_number(out: &mut String, x: f64) {
     }
 }
 
+/// A text field as RFC 4180 has it: quoted, with its quotes doubled, when it holds a comma,
+/// a quote or a line break (structured names such as `a[1,2]` do), or starts or ends with
+/// blanks that a reader would trim.
+fn push_text(out: &mut String, text: &str) {
+    let quote = text.contains([',', '"', '\n', '\r']) || text.trim() != text;
+    if quote {
+        out.push('"');
+        out.push_str(&text.replace('"', "\"\""));
+        out.push('"');
+    } else {
+        out.push_str(text);
+    }
+}
+
 /// Writes `t` and one column per value, flushing every row.
 pub struct CsvWriter {
     out: BufWriter<File>,
@@ -74,22 +88,38 @@ impl CsvWriter {
             path: path.to_path_buf(),
             line: String::new(),
         };
-        let header = std::iter::once(time_column)
-            .chain(names.iter().map(String::as_str))
-            .collect::<Vec<_>>()
-            .join(",");
+        let mut header = String::new();
+        push_text(&mut header, time_column);
+        for name in names {
+            header.push(',');
+            push_text(&mut header, name);
+        }
         w.emit(&header)?;
         Ok(w)
     }
 
     /// Appends one row and flushes it to the file.
     pub fn write_row(&mut self, t: f64, values: &[f64]) -> Result<(), CsvError> {
+        self.write_row_with_text(t, values, &[])
+    }
+
+    /// [`Self::write_row`], then one column per text.
+    pub fn write_row_with_text(
+        &mut self,
+        t: f64,
+        values: &[f64],
+        texts: &[String],
+    ) -> Result<(), CsvError> {
         let mut line = std::mem::take(&mut self.line);
         line.clear();
         push_number(&mut line, t);
         for v in values {
             line.push(',');
             push_number(&mut line, *v);
+        }
+        for text in texts {
+            line.push(',');
+            push_text(&mut line, text);
         }
         let r = self.emit(&line);
         self.line = line;
@@ -124,26 +154,38 @@ impl InputTable {
     }
 
     /// Parses CSV text: header `time,<input>...`, then rows of numbers (`true`/`false` read as
-    /// 1/0) with non-decreasing time.
+    /// 1/0) with non-decreasing time. Fields may be quoted as RFC 4180 has it (names such as
+    /// `"a[1,2]"`, as the result CSV writes them); blank lines are skipped.
     pub fn parse(text: &str, path: &Path) -> Result<Self, CsvError> {
-        let err = |line: usize, message: String| CsvError::Parse {
+        let err = |line: u64, message: String| CsvError::Parse {
             path: path.to_path_buf(),
-            line,
+            line: line as usize,
             message,
         };
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty());
-        let (_, header) = lines
-            .next()
-            .ok_or_else(|| err(1, "empty file: expected a header".into()))?;
-        let names: Vec<String> = header
-            .split(',')
-            .skip(1)
-            .map(|s| s.trim().trim_matches('"').to_string())
-            .collect();
+        let mut reader = ::csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .trim(::csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let mut records = reader.records();
+        // From the byte offset, past the blank lines the record starts with: the reader's own
+        // line count leaves out the blank lines it skips.
+        let line_at = |p: Option<&::csv::Position>| {
+            let bytes = text.as_bytes();
+            let from = p.map_or(0, |p| p.byte() as usize).min(bytes.len());
+            let blank = bytes[from..]
+                .iter()
+                .take_while(|b| b"\r\n".contains(b))
+                .count();
+            let start = from + blank;
+            1 + bytes[..start].iter().filter(|&&b| b == b'\n').count() as u64
+        };
+        let line_of = |e: &::csv::Error| line_at(e.position());
+        let header = match records.next() {
+            None => return Err(err(1, "empty file: expected a header".into())),
+            Some(r) => r.map_err(|e| err(line_of(&e), e.to_string()))?,
+        };
+        let names: Vec<String> = header.iter().skip(1).map(str::to_string).collect();
         if names.is_empty() {
             return Err(err(
                 1,
@@ -152,15 +194,16 @@ impl InputTable {
         }
         let mut times = Vec::new();
         let mut rows = Vec::new();
-        for (n, line) in lines {
-            let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-            if cells.len() != names.len() + 1 {
+        for record in records {
+            let record = record.map_err(|e| err(line_of(&e), e.to_string()))?;
+            let n = line_at(record.position());
+            if record.len() != names.len() + 1 {
                 return Err(err(
                     n,
-                    format!("{} cells, expected {}", cells.len(), names.len() + 1),
+                    format!("{} cells, expected {}", record.len(), names.len() + 1),
                 ));
             }
-            let nums = cells
+            let nums = record
                 .iter()
                 .map(|c| match c.to_ascii_lowercase().as_str() {
                     // Boolean inputs as FMPy and fmusim write them.
@@ -202,6 +245,22 @@ impl InputTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn texts_are_quoted_only_where_a_reader_needs_it() {
+        let quoted = |t: &str| {
+            let mut s = String::new();
+            push_text(&mut s, t);
+            s
+        };
+        assert_eq!(quoted("alpha"), "alpha");
+        assert_eq!(quoted("der(x)"), "der(x)");
+        assert_eq!(quoted("a[1,2]"), "\"a[1,2]\"");
+        assert_eq!(quoted("say \"hi\""), "\"say \"\"hi\"\"\"");
+        assert_eq!(quoted("two\nlines"), "\"two\nlines\"");
+        assert_eq!(quoted(" padded"), "\" padded\"");
+        assert_eq!(quoted(""), "");
+    }
 
     #[test]
     fn numbers_round_trip_in_short_form() {
@@ -306,6 +365,20 @@ mod tests {
         assert!(InputTable::parse("time,u\n0,1,2\n", p).is_err());
         assert!(InputTable::parse("time\n0\n", p).is_err());
         assert!(InputTable::parse("", p).is_err());
+        let e = InputTable::parse("time,u\n0,1\n\n1,\"2,3\"\n", p).unwrap_err();
+        assert!(e.to_string().contains("line 4"), "{e}");
+    }
+
+    #[test]
+    fn input_table_reads_quoted_fields_as_the_writer_writes_them() {
+        let t = InputTable::parse(
+            "time,\"a[1,2]\", b \n\n0,\"1.5\",true\n 1 ,-2,FALSE\n",
+            Path::new("in.csv"),
+        )
+        .unwrap();
+        assert_eq!(t.names, ["a[1,2]", "b"]);
+        assert_eq!(t.at(0.0), [1.5, 1.0]);
+        assert_eq!(t.at(1.0), [-2.0, 0.0]);
     }
 
     #[test]

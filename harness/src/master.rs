@@ -164,6 +164,34 @@ impl OutputReader {
     }
 }
 
+/// Reads the String outputs of one instance, in the model description's order: the columns
+/// `ghv simulate` writes after the numbers of [`OutputReader`].
+pub struct TextReader {
+    pub names: Vec<String>,
+    vrs: Vec<u32>,
+    texts: Vec<String>,
+}
+
+impl TextReader {
+    pub fn new(md: &ModelDescription) -> Self {
+        let (names, vrs): (Vec<String>, Vec<u32>) = md
+            .with_causality(Causality::Output)
+            .filter(|v| v.ty == VarType::String)
+            .map(|v| (v.name.clone(), v.value_reference))
+            .unzip();
+        let texts = vec![String::new(); vrs.len()];
+        TextReader { names, vrs, texts }
+    }
+
+    /// Reads all String outputs; the texts live until the next read.
+    pub fn read(&mut self, inst: &Instance) -> Result<&[String], FmuError> {
+        if !self.vrs.is_empty() {
+            inst.get_string(&self.vrs, &mut self.texts)?;
+        }
+        Ok(&self.texts)
+    }
+}
+
 /// Splits `name=value`.
 pub fn parse_assignment(text: &str) -> Result<(String, String), SimError> {
     text.split_once('=')
@@ -293,7 +321,7 @@ pub struct Simulated {
 }
 
 /// Simulates one FMU from t = 0 on `grid`, writing `time` and every output per communication
-/// point to `out`. Inputs from the table are set before each step (zero-order hold). A slave
+/// point to `out`: the numbers of [`OutputReader`], then the texts of [`TextReader`]. Inputs from the table are set before each step (zero-order hold). A slave
 /// may end the simulation early (a discarded step with `fmi2Terminated`): the last row is then
 /// at the time it reached. On an error the rows so far are already in the file.
 pub fn simulate(
@@ -312,6 +340,7 @@ pub fn simulate(
         None => None,
     };
     let mut reader = OutputReader::new(md);
+    let mut texts = TextReader::new(md);
     let mut inst = fmu.instantiate(&md.model_identifier)?;
     inst.setup_experiment(0.0, Some(req.grid.t_end))?;
     for &(vr, value) in &assignments {
@@ -328,7 +357,7 @@ pub fn simulate(
     inst.exit_initialization_mode()?;
     let mut row = Vec::new();
     reader.read(&inst, &mut row)?;
-    out.write_row(0.0, &row)?;
+    out.write_row_with_text(0.0, &row, texts.read(&inst)?)?;
     let mut rows = 1;
     for k in 0..req.grid.n {
         let (t, t_next) = (req.grid.t(k), req.grid.t(k + 1));
@@ -345,7 +374,7 @@ pub fn simulate(
             StepResult::Ended { at } => {
                 if at > t {
                     reader.read(&inst, &mut row)?;
-                    out.write_row(at, &row)?;
+                    out.write_row_with_text(at, &row, texts.read(&inst)?)?;
                     rows += 1;
                 }
                 inst.terminate()?;
@@ -356,7 +385,7 @@ pub fn simulate(
             }
         }
         reader.read(&inst, &mut row)?;
-        out.write_row(t_next, &row)?;
+        out.write_row_with_text(t_next, &row, texts.read(&inst)?)?;
         rows += 1;
     }
     inst.terminate()?;

@@ -7,8 +7,10 @@
  * It lets the tests drive the master's loss-of-control paths, which a real plant reaches only
  * by diverging. Integer and Boolean variables are held as doubles too (Boolean as 0/1), and
  * HOLD_COPY, a brace list of value-reference pairs {from, to, ...}, copies v[from] to v[to]
- * after each step (an output following an input).
+ * after each step (an output following an input). A String variable reads as its held value
+ * in a text with a comma and quotes ("v = 1.5, \"held\""), which a CSV must quote.
  */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -31,6 +33,7 @@ static const unsigned COPY[] = HOLD_COPY;
 
 typedef struct {
     double v[N];
+    char text[N][48];
     const Callbacks *cb;
     char name[64];
 } Hold;
@@ -105,6 +108,16 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
 ACCESSORS(double, Real, AS_IS, ANY)
 ACCESSORS(int, Integer, AS_INT, ANY)
 ACCESSORS(Bool, Boolean, AS_BOOL, ZERO_ONE)
+
+EXPORT Status fmi2GetString(Component c, const VR *vr, size_t n, Str *v) {
+    Hold *m = c;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= N) return ERROR;
+        snprintf(m->text[vr[i]], sizeof m->text[0], "v = %g, \"held\"", m->v[vr[i]]);
+        v[i] = m->text[vr[i]];
+    }
+    return OK;
+}
 
 FMI2_NOT_SUPPORTED_REST
 FMI2_NO_STEP_STATUS

@@ -115,7 +115,7 @@ EXPORT Status fmi2SetReal(Component c, const VR *vr, size_t n, const double *v) 
 }
 
 FMI2_NOT_SUPPORTED_REST
-FMI2_NO_INTEGER_BOOLEAN
+FMI2_REAL_ONLY
 
 #ifndef LAG_OMIT_DO_STEP
 EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {

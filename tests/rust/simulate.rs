@@ -3,7 +3,7 @@
 use ghv_system_tests::{
     assert_one_error_line, build_hold_typed, build_lag, read_csv, run_ghv, LagVariant, LAG_XML,
 };
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
 const NO_ARGS: &[&str] = &[];
@@ -13,6 +13,24 @@ fn simulate<S: AsRef<str>>(fmu: &Path, out: &Path, extra: &[S]) -> std::process:
     args.extend(["--out".to_string(), out.display().to_string()]);
     args.extend(extra.iter().map(|s| s.as_ref().to_string()));
     run_ghv(GHV, args)
+}
+
+/// `fmu` simulated to `t_end` in steps of 0.1 s under the input table `table` (CSV text,
+/// written beside the FMU); the command's output and the result CSV's path.
+fn simulate_with_input(fmu: &Path, table: &str, t_end: &str) -> (std::process::Output, PathBuf) {
+    let dir = fmu.parent().unwrap();
+    let input = dir.join("in.csv");
+    std::fs::write(&input, table).unwrap();
+    let out = dir.join("o.csv");
+    let args = [
+        "--input",
+        input.to_str().unwrap(),
+        "--t-end",
+        t_end,
+        "--step",
+        "0.1",
+    ];
+    (simulate(fmu, &out, &args), out)
 }
 
 /// `--set name=value` for each pair.
@@ -279,22 +297,8 @@ fn input_columns_drive_integer_and_boolean_inputs_by_their_type() {
         ],
         &[("x", "x_out"), ("n", "n_out"), ("b", "b_out")],
     );
-    let input = dir.path().join("in.csv");
-    std::fs::write(
-        &input,
-        "time,n,b,x\n0,-7,false,0.25\n0.3,2147483647,true,-1.5\n0.6,3,0,2\n",
-    )
-    .unwrap();
-    let out = dir.path().join("o.csv");
-    let args = [
-        "--input",
-        input.to_str().unwrap(),
-        "--t-end",
-        "1",
-        "--step",
-        "0.1",
-    ];
-    let r = simulate(&fmu, &out, &args);
+    let table = "time,n,b,x\n0,-7,false,0.25\n0.3,2147483647,true,-1.5\n0.6,3,0,2\n";
+    let (r, out) = simulate_with_input(&fmu, table, "1");
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let (header, rows) = read_csv(&out);
     assert_eq!(header, ["time", "x_out", "n_out", "b_out"]);
@@ -310,11 +314,44 @@ fn input_columns_drive_integer_and_boolean_inputs_by_their_type() {
     }
 
     for (column, value) in [("n", "2.5"), ("n", "3e9"), ("b", "2")] {
-        std::fs::write(&input, format!("time,{column}\n0,{value}\n")).unwrap();
-        let r = simulate(&fmu, &out, &args);
+        let (r, _) = simulate_with_input(&fmu, &format!("time,{column}\n0,{value}\n"), "1");
         let kind = if column == "n" { "Integer" } else { "Boolean" };
         assert_one_error_line(&r, &[column, kind, "not a valid"]);
     }
+}
+
+#[test]
+fn string_outputs_and_names_with_commas_are_quoted_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_hold_typed(
+        dir.path(),
+        "Texts",
+        -1.0,
+        -1.0,
+        &[
+            ("x", "input", "Real", 0.0),
+            ("label", "output", "String", 0.0),
+            ("a[1,2]", "output", "Real", 0.0),
+        ],
+        &[("x", "label"), ("x", "a[1,2]")],
+    );
+    let (r, out) = simulate_with_input(&fmu, "time,x\n0,1.5\n0.2,-3\n", "0.3");
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert!(!stderr.contains("not recorded"), "{stderr}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    // The numbers first, then the texts; RFC 4180 quoting where a field holds a comma or quote.
+    assert_eq!(
+        lines,
+        [
+            "time,\"a[1,2]\",label",
+            "0,0,\"v = 0, \"\"held\"\"\"",
+            "0.1,1.5,\"v = 1.5, \"\"held\"\"\"",
+            "0.2,1.5,\"v = 1.5, \"\"held\"\"\"",
+            "0.3,-3,\"v = -3, \"\"held\"\"\"",
+        ]
+    );
 }
 
 #[test]

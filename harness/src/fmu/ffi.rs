@@ -72,6 +72,8 @@ pub type GetIntFn =
     unsafe extern "C" fn(Component, *const ValueReference, usize, *mut c_int) -> Status;
 pub type SetIntFn =
     unsafe extern "C" fn(Component, *const ValueReference, usize, *const c_int) -> Status;
+pub type GetStringFn =
+    unsafe extern "C" fn(Component, *const ValueReference, usize, *mut Str) -> Status;
 pub type DoStepFn = unsafe extern "C" fn(Component, f64, f64, Boolean) -> Status;
 /// `fmi2StatusKind`.
 pub type StatusKind = c_int;
@@ -142,6 +144,7 @@ pub struct Functions {
     pub set_integer: SetIntFn,
     pub get_boolean: GetIntFn,
     pub set_boolean: SetIntFn,
+    pub get_string: GetStringFn,
     pub do_step: DoStepFn,
     pub get_real_status: GetRealStatusFn,
     pub get_boolean_status: GetBooleanStatusFn,

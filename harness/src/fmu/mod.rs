@@ -247,6 +247,7 @@ impl Library {
                 set_integer: symbol(&lib, archive, "fmi2SetInteger")?,
                 get_boolean: symbol(&lib, archive, "fmi2GetBoolean")?,
                 set_boolean: symbol(&lib, archive, "fmi2SetBoolean")?,
+                get_string: symbol(&lib, archive, "fmi2GetString")?,
                 do_step: symbol(&lib, archive, "fmi2DoStep")?,
                 get_real_status: symbol(&lib, archive, "fmi2GetRealStatus")?,
                 get_boolean_status: symbol(&lib, archive, "fmi2GetBooleanStatus")?,
@@ -314,7 +315,8 @@ fn c_text(p: ffi::Str) -> String {
     if p.is_null() {
         String::new()
     } else {
-        // SAFETY: the FMU passes NUL-terminated strings valid for the callback's duration.
+        // SAFETY: the FMU passes NUL-terminated strings, valid for the call or callback that
+        // hands them over.
         unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
     }
 }
@@ -498,6 +500,30 @@ impl Instance {
             (self.library.fns.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_ptr())
         };
         self.check(|| "fmi2SetBoolean".into(), s)
+    }
+
+    /// `fmi2GetString` of `vrs` into `out` (same length), copied at once: the FMU's strings
+    /// live only until its next call.
+    pub fn get_string(&self, vrs: &[u32], out: &mut [String]) -> Result<(), FmuError> {
+        assert_eq!(vrs.len(), out.len(), "one value per value reference");
+        let mut raw: Vec<ffi::Str> = vec![std::ptr::null(); vrs.len()];
+        // SAFETY: both buffers hold `vrs.len()` elements for the call.
+        let s = unsafe {
+            (self.library.fns.get_string)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
+        };
+        self.check(|| "fmi2GetString".into(), s)?;
+        for ((o, &p), &vr) in out.iter_mut().zip(&raw).zip(vrs) {
+            if p.is_null() {
+                return Err(FmuError::Answer {
+                    instance: self.name.clone(),
+                    call: "fmi2GetString",
+                    answer: format!("NULL for value reference {vr}"),
+                    problem: "not a string",
+                });
+            }
+            *o = c_text(p);
+        }
+        Ok(())
     }
 
     /// Sets one variable of any supported type.
