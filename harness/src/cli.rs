@@ -228,6 +228,7 @@ fn simulate(
     let t_end = t_end.or(de.stop_time).unwrap_or(1.0);
     let step = step.or(de.step_size).unwrap_or(t_end / 500.0);
     let grid = TimeGrid::new(t_end, step)?;
+    grid.check(&fmu.description)?;
     let out = out
         .unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", fmu.description.model_identifier)));
     let mut names = master::OutputReader::new(&fmu.description).names;

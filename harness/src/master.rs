@@ -41,6 +41,15 @@ pub enum SimError {
     BadAssignment(String),
     #[error("the stop time ({t_end}) and step ({step}) must be finite and positive")]
     BadGrid { t_end: f64, step: f64 },
+    #[error(
+        "{model} takes only steps of one size (canHandleVariableCommunicationStepSize is not \
+         true), but the stop time {t_end} s is not a whole number of {step} s steps"
+    )]
+    VariableStep {
+        model: String,
+        t_end: f64,
+        step: f64,
+    },
     #[error("{instance} discarded the step at t = {t} s: {reason}")]
     Discarded {
         instance: String,
@@ -67,6 +76,28 @@ impl TimeGrid {
         // A t_end that is a whole number of steps up to rounding gets exactly that many.
         let n = (t_end / step - 1e-9).ceil().max(1.0) as usize;
         Ok(TimeGrid { step, t_end, n })
+    }
+
+    /// Whether every step has one length: the last one is shorter when `t_end` is not a whole
+    /// number of steps (a single step is `t_end` long).
+    pub fn uniform(&self) -> bool {
+        if self.n == 1 {
+            return true;
+        }
+        let last = self.t_end - self.t(self.n - 1);
+        (last - self.step).abs() <= 1e-9 * self.step
+    }
+
+    /// Refuses a grid whose last step is shorter for an FMU that takes steps of one size only.
+    pub fn check(&self, md: &ModelDescription) -> Result<(), SimError> {
+        if md.variable_step || self.uniform() {
+            return Ok(());
+        }
+        Err(SimError::VariableStep {
+            model: md.model_name.clone(),
+            t_end: self.t_end,
+            step: self.step,
+        })
     }
 
     /// t_k.
@@ -405,9 +436,16 @@ mod tests {
         assert_eq!(g.n, 40_000);
         assert_eq!(g.t(12_345), 12_345.0 * 0.01);
         assert_eq!(g.t(g.n), 400.0);
+        assert!(g.uniform());
         let g = TimeGrid::new(1.05, 0.1).unwrap();
         assert_eq!(g.n, 11);
         assert_eq!(g.t(11), 1.05);
+        assert!(!g.uniform());
+        assert!(TimeGrid::new(0.3, 0.1).unwrap().uniform());
+        assert!(
+            TimeGrid::new(0.05, 0.1).unwrap().uniform(),
+            "one step, of t_end"
+        );
         assert!(TimeGrid::new(1.0, 0.0).is_err());
         assert!(TimeGrid::new(f64::NAN, 0.1).is_err());
     }

@@ -30,6 +30,11 @@ pub enum ModelDescriptionError {
     MissingType(String),
     #[error("modelDescription.xml: variable name {0} appears more than once")]
     DuplicateName(String),
+    #[error("modelDescription.xml: <CoSimulation> {attribute}=\"{value}\" is not a boolean")]
+    BadFlag {
+        attribute: &'static str,
+        value: String,
+    },
 }
 
 /// FMI 2.0 base type of a scalar variable.
@@ -107,6 +112,9 @@ pub struct ModelDescription {
     pub model_identifier: String,
     pub variables: Vec<ScalarVariable>,
     pub default_experiment: Option<DefaultExperiment>,
+    /// `canHandleVariableCommunicationStepSize` (false when absent, as the standard has it):
+    /// whether the slave takes steps of another size than the first.
+    pub variable_step: bool,
 }
 
 impl ModelDescription {
@@ -153,6 +161,8 @@ struct RawModelDescription {
 struct RawCoSimulation {
     #[serde(rename = "@modelIdentifier")]
     model_identifier: Option<String>,
+    #[serde(rename = "@canHandleVariableCommunicationStepSize")]
+    variable_step: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -220,6 +230,16 @@ impl RawModelDescription {
             .co_simulation
             .ok_or(ModelDescriptionError::NotCoSimulation)?;
         let model_identifier = required(cs.model_identifier, "CoSimulation", "modelIdentifier")?;
+        let variable_step = match cs.variable_step.as_deref().map(str::trim) {
+            None | Some("false" | "0") => false,
+            Some("true" | "1") => true,
+            Some(other) => {
+                return Err(ModelDescriptionError::BadFlag {
+                    attribute: "canHandleVariableCommunicationStepSize",
+                    value: other.to_string(),
+                })
+            }
+        };
         let raw_vars = self
             .model_variables
             .map(|m| m.variables)
@@ -242,6 +262,7 @@ impl RawModelDescription {
                 stop_time: d.stop_time,
                 step_size: d.step_size,
             }),
+            variable_step,
         })
     }
 }
@@ -325,6 +346,37 @@ mod tests {
         assert_eq!(md.variable("n").unwrap().causality, Causality::Local);
         assert_eq!(md.variable("n").unwrap().ty, VarType::Integer);
         assert_eq!(md.with_causality(Causality::Output).count(), 1);
+    }
+
+    #[test]
+    fn variable_steps_only_when_declared() {
+        let with = |attrs: &str| {
+            let text = xml(OK_ROOT, OK_VARS).replace(
+                " canHandleVariableCommunicationStepSize=\"true\"/>",
+                &format!("{attrs}/>"),
+            );
+            ModelDescription::parse(&text)
+        };
+        assert!(
+            with(" canHandleVariableCommunicationStepSize=\"true\"")
+                .unwrap()
+                .variable_step
+        );
+        assert!(
+            with(" canHandleVariableCommunicationStepSize=\"1\"")
+                .unwrap()
+                .variable_step
+        );
+        assert!(
+            !with(" canHandleVariableCommunicationStepSize=\"false\"")
+                .unwrap()
+                .variable_step
+        );
+        assert!(!with("").unwrap().variable_step, "absent is false");
+        assert!(matches!(
+            with(" canHandleVariableCommunicationStepSize=\"yes\""),
+            Err(ModelDescriptionError::BadFlag { .. })
+        ));
     }
 
     #[test]

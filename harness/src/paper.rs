@@ -35,11 +35,13 @@ fn open_fmu(given: Option<&Path>, packable: &pack::Packable, tmp: &Path) -> anyh
 /// Flies every method, writes `<out>/<M>.csv`, `summary.json` and the figures, and prints the
 /// claims table on stdout.
 pub fn run(req: &RunRequest) -> anyhow::Result<String> {
-    TimeGrid::new(req.case.t_end, req.case.step)?;
+    let grid = TimeGrid::new(req.case.t_end, req.case.step)?;
     plots::init_font()?;
     let tmp = tempfile::tempdir().context("creating a temporary folder")?;
     let plant = open_fmu(req.plant.as_deref(), &pack::PLANT, tmp.path())?;
     let controller = open_fmu(req.controller.as_deref(), &pack::CONTROLLER, tmp.path())?;
+    grid.check(&plant.description)?;
+    grid.check(&controller.description)?;
     let pair = Pair::new(&plant, &controller)?;
     let names = pair.column_names();
     if let Some(missing) = summary::REQUIRED_COLUMNS

@@ -280,6 +280,32 @@ fn an_end_time_outside_the_step_is_one_error_line() {
 }
 
 #[test]
+fn a_fixed_step_slave_gets_no_shorter_last_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = LAG_XML.replace(
+        "canHandleVariableCommunicationStepSize=\"true\"",
+        "canHandleVariableCommunicationStepSize=\"false\"",
+    );
+    assert_ne!(xml, LAG_XML);
+    let fmu = build_lag(
+        dir.path(),
+        &LagVariant {
+            xml: Some(xml),
+            ..Default::default()
+        },
+    );
+    let out = dir.path().join("o.csv");
+    let r = simulate(&fmu, &out, &["--t-end", "1.05", "--step", "0.1"]);
+    assert_one_error_line(
+        &r,
+        &["canHandleVariableCommunicationStepSize", "1.05 s", "0.1 s"],
+    );
+    let r = simulate(&fmu, &out, &["--t-end", "1", "--step", "0.1"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(read_csv(&out).1.len(), 11);
+}
+
+#[test]
 fn input_columns_drive_integer_and_boolean_inputs_by_their_type() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_hold_typed(
