@@ -36,6 +36,19 @@ pub fn build_lag(dir: &Path, variant: &LagVariant) -> PathBuf {
     compile_and_zip(dir, LAG_C, "Lag", &defines, xml, !variant.omit_binary)
 }
 
+/// The lag FMU with `xml` for its model description, which must differ from the lag's own
+/// (so that a replacement a test relies on cannot silently miss).
+pub fn build_lag_with_xml(dir: &Path, xml: String) -> PathBuf {
+    assert_ne!(xml, LAG_XML, "the model description is changed");
+    build_lag(
+        dir,
+        &LagVariant {
+            xml: Some(xml),
+            ..Default::default()
+        },
+    )
+}
+
 /// Builds `source` with gcc into a shared library and zips it with `xml` into `<dir>/<id>.fmu`.
 fn compile_and_zip(
     dir: &Path,

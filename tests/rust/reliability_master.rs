@@ -6,7 +6,8 @@
 
 use ghv_harness::model_description::ModelDescription;
 use ghv_system_tests::{
-    assert_one_error_line, build_hold, build_lag, read_csv, run_ghv, LagVariant, LAG_XML,
+    assert_one_error_line, build_hold, build_lag, build_lag_with_xml, read_csv, run_ghv,
+    LagVariant, LAG_XML,
 };
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -93,13 +94,7 @@ fn a_guid_the_binary_refuses_is_one_error_line() {
         .next()
         .unwrap();
     let xml = LAG_XML.replace(guid, "{00000000-0000-0000-0000-000000000000}");
-    let fmu = build_lag(
-        dir.path(),
-        &LagVariant {
-            xml: Some(xml),
-            ..Default::default()
-        },
-    );
+    let fmu = build_lag_with_xml(dir.path(), xml);
     assert_one_error_line(
         &simulate(&fmu, &dir.path().join("o.csv"), &[]),
         &["fmi2Instantiate"],

@@ -1,7 +1,8 @@
 //! `ghv simulate` on the C lag FMU: the analytic solution, and every way an FMU can be broken.
 
 use ghv_system_tests::{
-    assert_one_error_line, build_hold_typed, build_lag, read_csv, run_ghv, LagVariant, LAG_XML,
+    assert_one_error_line, build_hold_typed, build_lag, build_lag_with_xml, read_csv, run_ghv,
+    LagVariant, LAG_XML,
 };
 use std::path::{Path, PathBuf};
 
@@ -124,14 +125,7 @@ fn unknown_extra_elements_and_attributes_are_accepted() {
             "<FutureThing level=\"3\"><Deep/></FutureThing>\n  <ModelVariables>",
         )
         .replace("name=\"u\"", "name=\"u\" vendorHint=\"fast\"");
-    assert_ne!(xml, LAG_XML);
-    let fmu = build_lag(
-        dir.path(),
-        &LagVariant {
-            xml: Some(xml),
-            ..Default::default()
-        },
-    );
+    let fmu = build_lag_with_xml(dir.path(), xml);
     let r = simulate(&fmu, &dir.path().join("o.csv"), &["--t-end", "0.1"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
 }
@@ -150,13 +144,7 @@ fn truncated_archive_is_one_error_line() {
 fn wrong_fmi_version_is_one_error_line() {
     let dir = tempfile::tempdir().unwrap();
     let xml = LAG_XML.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"");
-    let fmu = build_lag(
-        dir.path(),
-        &LagVariant {
-            xml: Some(xml),
-            ..Default::default()
-        },
-    );
+    let fmu = build_lag_with_xml(dir.path(), xml);
     let r = simulate(&fmu, &dir.path().join("o.csv"), NO_ARGS);
     assert_one_error_line(&r, &["fmiVersion=\"3.0\""]);
 }
@@ -165,14 +153,7 @@ fn wrong_fmi_version_is_one_error_line() {
 fn missing_required_attribute_is_one_error_line() {
     let dir = tempfile::tempdir().unwrap();
     let xml = LAG_XML.replace("name=\"y\" valueReference=\"1\"", "name=\"y\"");
-    assert_ne!(xml, LAG_XML);
-    let fmu = build_lag(
-        dir.path(),
-        &LagVariant {
-            xml: Some(xml),
-            ..Default::default()
-        },
-    );
+    let fmu = build_lag_with_xml(dir.path(), xml);
     let r = simulate(&fmu, &dir.path().join("o.csv"), NO_ARGS);
     assert_one_error_line(&r, &["valueReference", "\"y\""]);
 }
@@ -286,14 +267,7 @@ fn a_fixed_step_slave_gets_no_shorter_last_step() {
         "canHandleVariableCommunicationStepSize=\"true\"",
         "canHandleVariableCommunicationStepSize=\"false\"",
     );
-    assert_ne!(xml, LAG_XML);
-    let fmu = build_lag(
-        dir.path(),
-        &LagVariant {
-            xml: Some(xml),
-            ..Default::default()
-        },
-    );
+    let fmu = build_lag_with_xml(dir.path(), xml);
     let out = dir.path().join("o.csv");
     let r = simulate(&fmu, &out, &["--t-end", "1.05", "--step", "0.1"]);
     assert_one_error_line(
