@@ -16,7 +16,7 @@ const STEP_S: f64 = 0.01;
 
 fn started(fmu: &Fmu, name: &str, t_end: f64) -> Instance {
     let mut i = fmu.instantiate(name).expect("instantiate");
-    i.setup_experiment(0.0, Some(t_end)).expect("setup");
+    i.setup_experiment(None, 0.0, Some(t_end)).expect("setup");
     i.enter_initialization_mode().expect("init");
     i.exit_initialization_mode().expect("init");
     i

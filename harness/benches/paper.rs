@@ -159,7 +159,7 @@ fn direct_pair(w: &Wires) -> (Direct<Plant>, Direct<Controller>) {
 fn fmi_pair(plant_fmu: &Fmu, controller_fmu: &Fmu, w: &Wires) -> (Instance, Instance) {
     let mut plant = plant_fmu.instantiate("plant").expect("plant");
     plant
-        .setup_experiment(0.0, Some(CASE.t_end))
+        .setup_experiment(None, 0.0, Some(CASE.t_end))
         .expect("setup");
     plant.enter_initialization_mode().expect("init");
     plant.exit_initialization_mode().expect("init");
@@ -169,7 +169,7 @@ fn fmi_pair(plant_fmu: &Fmu, controller_fmu: &Fmu, w: &Wires) -> (Instance, Inst
         .instantiate("controller")
         .expect("controller");
     controller
-        .setup_experiment(0.0, Some(CASE.t_end))
+        .setup_experiment(None, 0.0, Some(CASE.t_end))
         .expect("setup");
     controller
         .set_integer(&[vr::<Controller>("method")], &[Method::M1.parameter()])

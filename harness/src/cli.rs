@@ -37,12 +37,20 @@ enum Command {
         /// CSV with a time column then input columns by name (held between rows).
         #[arg(long)]
         input: Option<PathBuf>,
-        /// Stop time in seconds (default: the FMU's DefaultExperiment, else 1).
-        #[arg(long)]
+        /// Start time in seconds (default: the FMU's DefaultExperiment, else 0).
+        #[arg(long, allow_negative_numbers = true)]
+        start_time: Option<f64>,
+        /// Stop time in seconds (default: the FMU's DefaultExperiment, else the start + 1).
+        #[arg(long, allow_negative_numbers = true)]
         t_end: Option<f64>,
-        /// Communication step in seconds (default: the FMU's DefaultExperiment, else t_end/500).
-        #[arg(long)]
+        /// Communication step in seconds (default: the FMU's DefaultExperiment, else 1/500 of
+        /// the span).
+        #[arg(long, allow_negative_numbers = true)]
         step: Option<f64>,
+        /// Relative tolerance for the FMU's own solver, passed in fmi2SetupExperiment
+        /// (default: the FMU's DefaultExperiment, else none).
+        #[arg(long, allow_negative_numbers = true)]
+        tolerance: Option<f64>,
         /// Result CSV (default: <model identifier>_out.csv).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -53,16 +61,16 @@ enum Command {
         #[arg(long, value_enum, default_value = "both")]
         method: MethodArg,
         /// Velocity command step, m/s.
-        #[arg(long, default_value_t = 300.0)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 300.0)]
         dv: f64,
         /// Altitude command step, m.
-        #[arg(long, default_value_t = 3660.0)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 3660.0)]
         dh: f64,
         /// Stop time, s.
-        #[arg(long, default_value_t = 400.0)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 400.0)]
         t_end: f64,
         /// Communication step, s.
-        #[arg(long, default_value_t = 0.01)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 0.01)]
         step: f64,
         /// Plant FMU (default: ElasticGHV packed from this build).
         #[arg(long)]
@@ -81,10 +89,10 @@ enum Command {
     /// The paper's Table I (trim) beside the plant model's trim.
     Trim {
         /// Speed, m/s.
-        #[arg(long = "V", default_value_t = tables::PAPER_V_MPS)]
+        #[arg(long = "V", allow_negative_numbers = true, default_value_t = tables::PAPER_V_MPS)]
         v: f64,
         /// Altitude, m.
-        #[arg(long, default_value_t = tables::PAPER_H_M)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = tables::PAPER_H_M)]
         h: f64,
     },
     /// The paper's Table II (open-loop poles) beside the plant model's linearisation.
@@ -167,10 +175,23 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             fmu,
             sets,
             input,
+            start_time,
             t_end,
             step,
+            tolerance,
             out,
-        } => simulate(fmu, &sets, input, t_end, step, out),
+        } => simulate(
+            fmu,
+            &sets,
+            input,
+            Experiment {
+                start_time,
+                t_end,
+                step,
+                tolerance,
+            },
+            out,
+        ),
         Command::Run {
             method,
             dv,
@@ -210,12 +231,20 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
+/// The experiment asked for on the command line; what it leaves open comes from the FMU's
+/// `DefaultExperiment`.
+struct Experiment {
+    start_time: Option<f64>,
+    t_end: Option<f64>,
+    step: Option<f64>,
+    tolerance: Option<f64>,
+}
+
 fn simulate(
     path: PathBuf,
     sets: &[String],
     input: Option<PathBuf>,
-    t_end: Option<f64>,
-    step: Option<f64>,
+    asked: Experiment,
     out: Option<PathBuf>,
 ) -> anyhow::Result<()> {
     let sets = sets
@@ -225,9 +254,17 @@ fn simulate(
     let input = input.map(|p| InputTable::read(&p)).transpose()?;
     let fmu = Fmu::open(&path)?;
     let de = fmu.description.default_experiment.unwrap_or_default();
-    let t_end = t_end.or(de.stop_time).unwrap_or(1.0);
-    let step = step.or(de.step_size).unwrap_or(t_end / 500.0);
-    let grid = TimeGrid::new(t_end, step)?;
+    let start = asked.start_time.or(de.start_time).unwrap_or(0.0);
+    let t_end = asked.t_end.or(de.stop_time).unwrap_or(start + 1.0);
+    let step = asked
+        .step
+        .or(de.step_size)
+        .unwrap_or((t_end - start) / 500.0);
+    let tolerance = asked.tolerance.or(de.tolerance);
+    if let Some(t) = tolerance.filter(|t| !(t.is_finite() && *t > 0.0)) {
+        anyhow::bail!("the tolerance must be finite and positive, got {t}");
+    }
+    let grid = TimeGrid::starting(start, t_end, step)?;
     grid.check(&fmu.description)?;
     let out = out
         .unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", fmu.description.model_identifier)));
@@ -238,6 +275,7 @@ fn simulate(
         sets: &sets,
         input: input.as_ref(),
         grid,
+        tolerance,
     };
     let done = master::simulate(&fmu, &req, &mut writer).with_context(|| {
         format!(
@@ -264,6 +302,26 @@ mod tests {
     #[error("cannot read x.fmu: {source}")]
     struct Quoting {
         source: io::Error,
+    }
+
+    #[test]
+    fn numbers_may_be_negative() {
+        let cli = Cli::try_parse_from(["ghv", "run", "--dv", "-50", "--dh", "-500"]).unwrap();
+        assert!(matches!(cli.command, Command::Run { dv, dh, .. } if dv == -50.0 && dh == -500.0));
+        let args = [
+            "ghv",
+            "simulate",
+            "x.fmu",
+            "--start-time",
+            "-1",
+            "--t-end",
+            "-0.5",
+        ];
+        let cli = Cli::try_parse_from(args).unwrap();
+        assert!(matches!(
+            cli.command,
+            Command::Simulate { start_time: Some(s), t_end: Some(e), .. } if s == -1.0 && e == -0.5
+        ));
     }
 
     #[test]

@@ -39,8 +39,11 @@ pub enum SimError {
     },
     #[error("--set expects name=value, got {0:?}")]
     BadAssignment(String),
-    #[error("the stop time ({t_end}) and step ({step}) must be finite and positive")]
-    BadGrid { t_end: f64, step: f64 },
+    #[error(
+        "the start time ({start}), stop time ({t_end}) and step ({step}) must be finite, the \
+         step positive and the stop after the start"
+    )]
+    BadGrid { start: f64, t_end: f64, step: f64 },
     #[error(
         "{model} takes only steps of one size (canHandleVariableCommunicationStepSize is not \
          true), but the stop time {t_end} s is not a whole number of {step} s steps"
@@ -58,10 +61,12 @@ pub enum SimError {
     },
 }
 
-/// Communication points t_k = k·h for k = 0…n, the last one clipped to `t_end`. Each point is
-/// computed from k, never by accumulating h, so rounding does not drift.
+/// Communication points t_k = t_0 + k·h for k = 0…n, the last one clipped to `t_end`. Each
+/// point is computed from k, never by accumulating h, so rounding does not drift.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeGrid {
+    /// t_0.
+    pub start: f64,
     pub step: f64,
     pub t_end: f64,
     /// Number of steps.
@@ -69,13 +74,24 @@ pub struct TimeGrid {
 }
 
 impl TimeGrid {
+    /// The grid from t = 0.
     pub fn new(t_end: f64, step: f64) -> Result<Self, SimError> {
-        if !(t_end.is_finite() && step.is_finite() && t_end > 0.0 && step > 0.0) {
-            return Err(SimError::BadGrid { t_end, step });
+        Self::starting(0.0, t_end, step)
+    }
+
+    pub fn starting(start: f64, t_end: f64, step: f64) -> Result<Self, SimError> {
+        let finite = start.is_finite() && t_end.is_finite() && step.is_finite();
+        if !(finite && t_end > start && step > 0.0) {
+            return Err(SimError::BadGrid { start, t_end, step });
         }
-        // A t_end that is a whole number of steps up to rounding gets exactly that many.
-        let n = (t_end / step - 1e-9).ceil().max(1.0) as usize;
-        Ok(TimeGrid { step, t_end, n })
+        // A span that is a whole number of steps up to rounding gets exactly that many.
+        let n = ((t_end - start) / step - 1e-9).ceil().max(1.0) as usize;
+        Ok(TimeGrid {
+            start,
+            step,
+            t_end,
+            n,
+        })
     }
 
     /// Whether every step has one length: the last one is shorter when `t_end` is not a whole
@@ -105,7 +121,7 @@ impl TimeGrid {
         if k >= self.n {
             self.t_end
         } else {
-            k as f64 * self.step
+            self.start + k as f64 * self.step
         }
     }
 }
@@ -339,6 +355,8 @@ pub struct SimulateRequest<'a> {
     pub sets: &'a [(String, String)],
     pub input: Option<&'a InputTable>,
     pub grid: TimeGrid,
+    /// The relative tolerance for `fmi2SetupExperiment`, if one is asked for.
+    pub tolerance: Option<f64>,
 }
 
 /// How a `ghv simulate` run ended.
@@ -373,7 +391,7 @@ pub fn simulate(
     let mut reader = OutputReader::new(md);
     let mut texts = TextReader::new(md);
     let mut inst = fmu.instantiate(&md.model_identifier)?;
-    inst.setup_experiment(0.0, Some(req.grid.t_end))?;
+    inst.setup_experiment(req.tolerance, req.grid.start, Some(req.grid.t_end))?;
     for &(vr, value) in &assignments {
         inst.set_value(vr, value)?;
     }
@@ -384,11 +402,11 @@ pub fn simulate(
             None => Ok(()),
         }
     };
-    apply_inputs(&mut inst, 0.0)?;
+    apply_inputs(&mut inst, req.grid.start)?;
     inst.exit_initialization_mode()?;
     let mut row = Vec::new();
     reader.read(&inst, &mut row)?;
-    out.write_row_with_text(0.0, &row, texts.read(&inst)?)?;
+    out.write_row_with_text(req.grid.start, &row, texts.read(&inst)?)?;
     let mut rows = 1;
     for k in 0..req.grid.n {
         let (t, t_next) = (req.grid.t(k), req.grid.t(k + 1));
@@ -448,6 +466,11 @@ mod tests {
         );
         assert!(TimeGrid::new(1.0, 0.0).is_err());
         assert!(TimeGrid::new(f64::NAN, 0.1).is_err());
+        let g = TimeGrid::starting(2.0, 3.0, 0.25).unwrap();
+        assert_eq!((g.n, g.t(0), g.t(3), g.t(4)), (4, 2.0, 2.75, 3.0));
+        assert!(g.uniform());
+        assert!(TimeGrid::starting(1.0, 1.0, 0.1).is_err());
+        assert!(TimeGrid::starting(f64::NAN, 1.0, 0.1).is_err());
     }
 
     #[test]

@@ -100,6 +100,8 @@ pub struct ScalarVariable {
 pub struct DefaultExperiment {
     pub start_time: Option<f64>,
     pub stop_time: Option<f64>,
+    /// Relative tolerance, for the slave's own solver.
+    pub tolerance: Option<f64>,
     pub step_size: Option<f64>,
 }
 
@@ -203,6 +205,8 @@ struct RawDefaultExperiment {
     start_time: Option<f64>,
     #[serde(rename = "@stopTime")]
     stop_time: Option<f64>,
+    #[serde(rename = "@tolerance")]
+    tolerance: Option<f64>,
     #[serde(rename = "@stepSize")]
     step_size: Option<f64>,
 }
@@ -260,6 +264,7 @@ impl RawModelDescription {
             default_experiment: self.default_experiment.map(|d| DefaultExperiment {
                 start_time: d.start_time,
                 stop_time: d.stop_time,
+                tolerance: d.tolerance,
                 step_size: d.step_size,
             }),
             variable_step,

@@ -149,7 +149,7 @@ pub fn fly(
     let mut trajectory = Trajectory::new(names);
 
     let mut plant = pair.plant.instantiate("plant")?;
-    plant.setup_experiment(0.0, Some(case.t_end))?;
+    plant.setup_experiment(None, 0.0, Some(case.t_end))?;
     plant.enter_initialization_mode()?;
     plant.exit_initialization_mode()?;
     let (mut p_row, mut c_row, mut buf) = (Vec::new(), Vec::new(), Vec::new());
@@ -162,7 +162,7 @@ pub fn fly(
 
     let cmd = &pair.controller.description;
     let mut controller = pair.controller.instantiate("controller")?;
-    controller.setup_experiment(0.0, Some(case.t_end))?;
+    controller.setup_experiment(None, 0.0, Some(case.t_end))?;
     if sets.iter().any(|(name, _)| name == "method") {
         return Err(RunError::MethodSet);
     }

@@ -9,6 +9,9 @@
  * t = end_at (never while end_at < 0): the step that reaches it stops there and returns
  * fmi2Discard, with fmi2Terminated true and fmi2LastSuccessfulTime = end_at.
  *
+ * fmi2SetupExperiment logs the relative tolerance when the master defines one (category
+ * logAll, status OK), so that a test can see it passed on.
+ *
  * Each step is the exact solution for an input held over the step, so the master's
  * zero-order-hold result has a closed form.
  *
@@ -16,6 +19,7 @@
  * -DLAG_WRONG_END_TIME answers fmi2LastSuccessfulTime a second after the time reached.
  */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -23,7 +27,7 @@
 
 typedef struct {
     double u, y, tau, y0, fail_at, end_at;
-    double time;
+    double start, time;
     Bool ended;
     const Callbacks *cb;
     char name[64];
@@ -79,7 +83,14 @@ EXPORT void fmi2FreeInstance(Component c) {
 
 EXPORT Status fmi2SetupExperiment(Component c, Bool tol_defined, double tol, double start,
                                   Bool stop_defined, double stop) {
-    (void)c; (void)tol_defined; (void)tol; (void)start; (void)stop_defined; (void)stop;
+    Lag *m = c;
+    (void)stop_defined; (void)stop;
+    if (tol_defined) {
+        char text[64];
+        snprintf(text, sizeof text, "relative tolerance %g", tol);
+        say(m, OK, "logAll", text);
+    }
+    m->start = start;
     return OK;
 }
 EXPORT Status fmi2EnterInitializationMode(Component c) { (void)c; return OK; }
@@ -90,7 +101,7 @@ EXPORT Status fmi2ExitInitializationMode(Component c) {
         return ERROR;
     }
     m->y = m->y0;
-    m->time = 0.0;
+    m->time = m->start;
     m->ended = 0;
     return OK;
 }

@@ -9,6 +9,7 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logStatusError"/>
+    <Category name="logAll"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="2" stepSize="0.01"/>
   <VendorAnnotations>

@@ -67,7 +67,7 @@ impl Flight {
         let (mut p_row, mut c_row, mut buf) = (Vec::new(), Vec::new(), Vec::new());
 
         let mut plant = fmus.plant.instantiate(&format!("plant-{name}")).unwrap();
-        plant.setup_experiment(0.0, None).unwrap();
+        plant.setup_experiment(None, 0.0, None).unwrap();
         plant.enter_initialization_mode().unwrap();
         plant.exit_initialization_mode().unwrap();
         p_reader.read(&plant, &mut p_row).unwrap();
@@ -79,7 +79,7 @@ impl Flight {
             .controller
             .instantiate(&format!("controller-{name}"))
             .unwrap();
-        controller.setup_experiment(0.0, None).unwrap();
+        controller.setup_experiment(None, 0.0, None).unwrap();
         let (vr, value) = master::settable(md, "method", "1").unwrap();
         controller.set_value(vr, value).unwrap();
         controller.enter_initialization_mode().unwrap();

@@ -102,6 +102,56 @@ fn lag_follows_its_analytic_solution_under_held_inputs() {
 }
 
 #[test]
+fn start_time_and_tolerance_reach_the_slave() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let out = dir.path().join("o.csv");
+    let mut args = vec!["simulate".to_string(), fmu.display().to_string()];
+    args.extend(sets(&[("tau", 0.5), ("y0", 2.0), ("end_at", 1.35)]));
+    args.extend(
+        [
+            "--start-time",
+            "1",
+            "--t-end",
+            "3",
+            "--step",
+            "0.1",
+            "--tolerance",
+            "1e-7",
+            "--out",
+            out.to_str().unwrap(),
+        ]
+        .map(String::from),
+    );
+    let r = std::process::Command::new(GHV)
+        .args(&args)
+        .env("RUST_LOG", "fmu=info")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert!(stderr.contains("relative tolerance 1e-07"), "{stderr}");
+    let (_, rows) = read_csv(&out);
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    // From t_0 = 1 on k·h, until the slave ends at its own clock's 1.35 s.
+    assert_eq!(times, [1.0, 1.1, 1.2, 1.3, 1.35]);
+    for row in &rows {
+        let exact = analytic(row[0] - 1.0, 0.5, 2.0, &[(0.0, 0.0)]);
+        assert!(
+            (row[1] - exact).abs() <= 1e-12,
+            "t = {}: {} vs {exact}",
+            row[0],
+            row[1]
+        );
+    }
+
+    let r = simulate(&fmu, &out, &["--tolerance", "-1"]);
+    assert_one_error_line(&r, &["tolerance", "-1"]);
+    let r = simulate(&fmu, &out, &["--start-time", "2", "--t-end", "1"]);
+    assert_one_error_line(&r, &["start time (2)", "stop time (1)"]);
+}
+
+#[test]
 fn default_experiment_sets_the_grid() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_lag(dir.path(), &LagVariant::default());

@@ -389,20 +389,28 @@ impl Instance {
         }
     }
 
-    /// `fmi2SetupExperiment` without tolerance; `stop_time` when the master knows it.
-    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), FmuError> {
-        let (defined, stop) = match stop {
-            Some(t) => (ffi::TRUE, t),
+    /// `fmi2SetupExperiment`, with the relative `tolerance` and the `stop` time when the master
+    /// has them.
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<(), FmuError> {
+        let defined = |x: Option<f64>| match x {
+            Some(v) => (ffi::TRUE, v),
             None => (ffi::FALSE, 0.0),
         };
+        let (tol_defined, tolerance) = defined(tolerance);
+        let (stop_defined, stop) = defined(stop);
         // SAFETY: valid component; scalars only.
         let s = unsafe {
             (self.library.fns.setup_experiment)(
                 self.component,
-                ffi::FALSE,
-                0.0,
+                tol_defined,
+                tolerance,
                 start,
-                defined,
+                stop_defined,
                 stop,
             )
         };
