@@ -392,8 +392,8 @@ pub fn simulate(
     let mut texts = TextReader::new(md);
     let mut inst = fmu.instantiate(&md.model_identifier)?;
     inst.setup_experiment(req.tolerance, req.grid.start, Some(req.grid.t_end))?;
-    for &(vr, value) in &assignments {
-        inst.set_value(vr, value)?;
+    for (vr, value) in &assignments {
+        inst.set_value(*vr, value)?;
     }
     inst.enter_initialization_mode()?;
     let mut apply_inputs = |inst: &mut Instance, t: f64| -> Result<(), FmuError> {

@@ -168,14 +168,14 @@ pub fn fly(
     }
     for (name, text) in sets {
         let (vr, value) = master::settable(cmd, name, text)?;
-        controller.set_value(vr, value)?;
+        controller.set_value(vr, &value)?;
     }
     let (vr, value) = master::settable(cmd, "method", &method.parameter().to_string())?;
-    controller.set_value(vr, value)?;
+    controller.set_value(vr, &value)?;
     controller.enter_initialization_mode()?;
     for (name, v) in [("V_ref", commands.v_cmd), ("h_ref", commands.h_cmd)] {
         let (vr, value) = master::settable(cmd, name, &v.to_string())?;
-        controller.set_value(vr, value)?;
+        controller.set_value(vr, &value)?;
     }
     let links = &pair.wiring;
     links.plant_to_controller.gather(&p_row, &mut buf);

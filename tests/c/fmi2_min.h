@@ -28,11 +28,10 @@ typedef struct {
 
 #define EXPORT __attribute__((visibility("default")))
 
-/* Everything a slave without String inputs, FMU state, derivatives or asynchronous steps
- * refuses; expanded once in each test FMU's source. */
+/* Everything a slave without FMU state, derivatives or asynchronous steps refuses; expanded
+ * once in each test FMU's source. */
 #define NOT_SUPPORTED(decl) EXPORT Status decl { return ERROR; }
 #define FMI2_NOT_SUPPORTED_REST                                                                 \
-    NOT_SUPPORTED(fmi2SetString(Component c, const VR *vr, size_t n, const Str *v))             \
     NOT_SUPPORTED(fmi2GetFMUstate(Component c, void **s))                                       \
     NOT_SUPPORTED(fmi2SetFMUstate(Component c, void *s))                                        \
     NOT_SUPPORTED(fmi2FreeFMUstate(Component c, void **s))                                      \
@@ -54,6 +53,7 @@ typedef struct {
 /* Integer, Boolean and String reads and writes, for a Real-only slave. */
 #define FMI2_REAL_ONLY                                                                          \
     NOT_SUPPORTED(fmi2GetString(Component c, const VR *vr, size_t n, Str *v))                   \
+    NOT_SUPPORTED(fmi2SetString(Component c, const VR *vr, size_t n, const Str *v))             \
     NOT_SUPPORTED(fmi2GetInteger(Component c, const VR *vr, size_t n, int *v))                  \
     NOT_SUPPORTED(fmi2GetBoolean(Component c, const VR *vr, size_t n, Bool *v))                 \
     NOT_SUPPORTED(fmi2SetInteger(Component c, const VR *vr, size_t n, const int *v))            \

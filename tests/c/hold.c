@@ -7,8 +7,9 @@
  * It lets the tests drive the master's loss-of-control paths, which a real plant reaches only
  * by diverging. Integer and Boolean variables are held as doubles too (Boolean as 0/1), and
  * HOLD_COPY, a brace list of value-reference pairs {from, to, ...}, copies v[from] to v[to]
- * after each step (an output following an input). A String variable reads as its held value
- * in a text with a comma and quotes ("v = 1.5, \"held\""), which a CSV must quote.
+ * after each step (an output following an input). A String variable holds the text last set,
+ * copied with it; never set, it reads as its held number in a text with a comma and quotes
+ * ("v = 1.5, \"held\""), which a CSV must quote.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,7 +34,8 @@ static const unsigned COPY[] = HOLD_COPY;
 
 typedef struct {
     double v[N];
-    char text[N][48];
+    char text[N][64];
+    int has_text[N];
     const Callbacks *cb;
     char name[64];
 } Hold;
@@ -76,7 +78,11 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
         return DISCARD;
     }
     for (size_t i = 0; i + 1 < sizeof COPY / sizeof COPY[0]; i += 2) {
-        if (COPY[i] < N && COPY[i + 1] < N) m->v[COPY[i + 1]] = m->v[COPY[i]];
+        unsigned from = COPY[i], to = COPY[i + 1];
+        if (from >= N || to >= N) continue;
+        m->v[to] = m->v[from];
+        m->has_text[to] = m->has_text[from];
+        memcpy(m->text[to], m->text[from], sizeof m->text[0]);
     }
     return OK;
 }
@@ -113,8 +119,18 @@ EXPORT Status fmi2GetString(Component c, const VR *vr, size_t n, Str *v) {
     Hold *m = c;
     for (size_t i = 0; i < n; i++) {
         if (vr[i] >= N) return ERROR;
-        snprintf(m->text[vr[i]], sizeof m->text[0], "v = %g, \"held\"", m->v[vr[i]]);
+        if (!m->has_text[vr[i]])
+            snprintf(m->text[vr[i]], sizeof m->text[0], "v = %g, \"held\"", m->v[vr[i]]);
         v[i] = m->text[vr[i]];
+    }
+    return OK;
+}
+EXPORT Status fmi2SetString(Component c, const VR *vr, size_t n, const Str *v) {
+    Hold *m = c;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= N || !v[i] || strlen(v[i]) >= sizeof m->text[0]) return ERROR;
+        strcpy(m->text[vr[i]], v[i]);
+        m->has_text[vr[i]] = 1;
     }
     return OK;
 }

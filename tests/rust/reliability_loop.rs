@@ -81,11 +81,11 @@ impl Flight {
             .unwrap();
         controller.setup_experiment(None, 0.0, None).unwrap();
         let (vr, value) = master::settable(md, "method", "1").unwrap();
-        controller.set_value(vr, value).unwrap();
+        controller.set_value(vr, &value).unwrap();
         controller.enter_initialization_mode().unwrap();
         for (n, v) in [("V_ref", v_cmd), ("h_ref", h_cmd)] {
             let (vr, value) = master::settable(md, n, &v.to_string()).unwrap();
-            controller.set_value(vr, value).unwrap();
+            controller.set_value(vr, &value).unwrap();
         }
         wiring.plant_to_controller.gather(&p_row, &mut buf);
         controller

@@ -16,21 +16,19 @@ fn simulate<S: AsRef<str>>(fmu: &Path, out: &Path, extra: &[S]) -> std::process:
     run_ghv(GHV, args)
 }
 
-/// `fmu` simulated to `t_end` in steps of 0.1 s under the input table `table` (CSV text,
-/// written beside the FMU); the command's output and the result CSV's path.
-fn simulate_with_input(fmu: &Path, table: &str, t_end: &str) -> (std::process::Output, PathBuf) {
+/// `fmu` simulated in steps of 0.1 s (to 0.3 s unless `extra` says `--t-end`) under the input
+/// table `table` (CSV text, written beside the FMU); the command's output and the result
+/// CSV's path.
+fn simulate_with_input(fmu: &Path, table: &str, extra: &[&str]) -> (std::process::Output, PathBuf) {
     let dir = fmu.parent().unwrap();
     let input = dir.join("in.csv");
     std::fs::write(&input, table).unwrap();
     let out = dir.join("o.csv");
-    let args = [
-        "--input",
-        input.to_str().unwrap(),
-        "--t-end",
-        t_end,
-        "--step",
-        "0.1",
-    ];
+    let mut args = vec!["--input", input.to_str().unwrap(), "--step", "0.1"];
+    args.extend(extra);
+    if !extra.contains(&"--t-end") {
+        args.extend(["--t-end", "0.3"]);
+    }
     (simulate(fmu, &out, &args), out)
 }
 
@@ -348,7 +346,7 @@ fn input_columns_drive_integer_and_boolean_inputs_by_their_type() {
         &[("x", "x_out"), ("n", "n_out"), ("b", "b_out")],
     );
     let table = "time,n,b,x\n0,-7,false,0.25\n0.3,2147483647,true,-1.5\n0.6,3,0,2\n";
-    let (r, out) = simulate_with_input(&fmu, table, "1");
+    let (r, out) = simulate_with_input(&fmu, table, &["--t-end", "1"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let (header, rows) = read_csv(&out);
     assert_eq!(header, ["time", "x_out", "n_out", "b_out"]);
@@ -364,7 +362,8 @@ fn input_columns_drive_integer_and_boolean_inputs_by_their_type() {
     }
 
     for (column, value) in [("n", "2.5"), ("n", "3e9"), ("b", "2")] {
-        let (r, _) = simulate_with_input(&fmu, &format!("time,{column}\n0,{value}\n"), "1");
+        let table = format!("time,{column}\n0,{value}\n");
+        let (r, _) = simulate_with_input(&fmu, &table, NO_ARGS);
         let kind = if column == "n" { "Integer" } else { "Boolean" };
         assert_one_error_line(&r, &[column, kind, "not a valid"]);
     }
@@ -382,10 +381,16 @@ fn string_outputs_and_names_with_commas_are_quoted_columns() {
             ("x", "input", "Real", 0.0),
             ("label", "output", "String", 0.0),
             ("a[1,2]", "output", "Real", 0.0),
+            ("greeting", "parameter", "String", 0.0),
+            ("echo", "output", "String", 0.0),
         ],
-        &[("x", "label"), ("x", "a[1,2]")],
+        &[("x", "label"), ("x", "a[1,2]"), ("greeting", "echo")],
     );
-    let (r, out) = simulate_with_input(&fmu, "time,x\n0,1.5\n0.2,-3\n", "0.3");
+    let (r, out) = simulate_with_input(
+        &fmu,
+        "time,x\n0,1.5\n0.2,-3\n",
+        &["--set", "greeting=say \"hi\", then go"],
+    );
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{stderr}");
     assert!(!stderr.contains("not recorded"), "{stderr}");
@@ -395,11 +400,11 @@ fn string_outputs_and_names_with_commas_are_quoted_columns() {
     assert_eq!(
         lines,
         [
-            "time,\"a[1,2]\",label",
-            "0,0,\"v = 0, \"\"held\"\"\"",
-            "0.1,1.5,\"v = 1.5, \"\"held\"\"\"",
-            "0.2,1.5,\"v = 1.5, \"\"held\"\"\"",
-            "0.3,-3,\"v = -3, \"\"held\"\"\"",
+            "time,\"a[1,2]\",label,echo",
+            "0,0,\"v = 0, \"\"held\"\"\",\"v = 0, \"\"held\"\"\"",
+            "0.1,1.5,\"v = 1.5, \"\"held\"\"\",\"say \"\"hi\"\", then go\"",
+            "0.2,1.5,\"v = 1.5, \"\"held\"\"\",\"say \"\"hi\"\", then go\"",
+            "0.3,-3,\"v = -3, \"\"held\"\"\",\"say \"\"hi\"\", then go\"",
         ]
     );
 }

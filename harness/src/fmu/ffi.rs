@@ -74,6 +74,8 @@ pub type SetIntFn =
     unsafe extern "C" fn(Component, *const ValueReference, usize, *const c_int) -> Status;
 pub type GetStringFn =
     unsafe extern "C" fn(Component, *const ValueReference, usize, *mut Str) -> Status;
+pub type SetStringFn =
+    unsafe extern "C" fn(Component, *const ValueReference, usize, *const Str) -> Status;
 pub type DoStepFn = unsafe extern "C" fn(Component, f64, f64, Boolean) -> Status;
 /// `fmi2StatusKind`.
 pub type StatusKind = c_int;
@@ -145,6 +147,7 @@ pub struct Functions {
     pub get_boolean: GetIntFn,
     pub set_boolean: SetIntFn,
     pub get_string: GetStringFn,
+    pub set_string: SetStringFn,
     pub do_step: DoStepFn,
     pub get_real_status: GetRealStatusFn,
     pub get_boolean_status: GetBooleanStatusFn,

@@ -68,15 +68,17 @@ pub enum FmuError {
 }
 
 /// A value of one of the base types this master exchanges.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Value {
     Real(f64),
     Integer(i32),
     Boolean(bool),
+    String(String),
 }
 
 impl Value {
-    /// Parses `text` as a value of base type `ty` (`true`/`false`/`1`/`0` for Boolean).
+    /// Parses `text` as a value of base type `ty` (`true`/`false`/`1`/`0` for Boolean; a
+    /// String is the text as it is).
     pub fn parse(ty: VarType, text: &str) -> Option<Value> {
         let t = text.trim();
         match ty {
@@ -87,7 +89,7 @@ impl Value {
                 "false" | "0" => Some(Value::Boolean(false)),
                 _ => None,
             },
-            VarType::String => None,
+            VarType::String => Some(Value::String(text.to_string())),
         }
     }
 }
@@ -248,6 +250,7 @@ impl Library {
                 get_boolean: symbol(&lib, archive, "fmi2GetBoolean")?,
                 set_boolean: symbol(&lib, archive, "fmi2SetBoolean")?,
                 get_string: symbol(&lib, archive, "fmi2GetString")?,
+                set_string: symbol(&lib, archive, "fmi2SetString")?,
                 do_step: symbol(&lib, archive, "fmi2DoStep")?,
                 get_real_status: symbol(&lib, archive, "fmi2GetRealStatus")?,
                 get_boolean_status: symbol(&lib, archive, "fmi2GetBooleanStatus")?,
@@ -534,12 +537,29 @@ impl Instance {
         Ok(())
     }
 
+    /// `fmi2SetString`; a text holding a NUL byte cannot reach C and is refused.
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmuError> {
+        assert_eq!(vrs.len(), values.len(), "one value per value reference");
+        let owned = values
+            .iter()
+            .map(|v| CString::new(*v).map_err(|_| FmuError::Nul(format!("the text {v:?}"))))
+            .collect::<Result<Vec<_>, _>>()?;
+        let raw: Vec<ffi::Str> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: both buffers hold `vrs.len()` elements, and the strings `owned` keeps are
+        // NUL-terminated and outlive the call (the FMU copies what it keeps).
+        let s = unsafe {
+            (self.library.fns.set_string)(self.component, vrs.as_ptr(), vrs.len(), raw.as_ptr())
+        };
+        self.check(|| "fmi2SetString".into(), s)
+    }
+
     /// Sets one variable of any supported type.
-    pub fn set_value(&mut self, vr: u32, value: Value) -> Result<(), FmuError> {
+    pub fn set_value(&mut self, vr: u32, value: &Value) -> Result<(), FmuError> {
         match value {
-            Value::Real(x) => self.set_real(&[vr], &[x]),
-            Value::Integer(i) => self.set_integer(&[vr], &[i]),
-            Value::Boolean(b) => self.set_boolean(&[vr], &[b]),
+            Value::Real(x) => self.set_real(&[vr], &[*x]),
+            Value::Integer(i) => self.set_integer(&[vr], &[*i]),
+            Value::Boolean(b) => self.set_boolean(&[vr], &[*b]),
+            Value::String(t) => self.set_string(&[vr], &[t]),
         }
     }
 
@@ -691,7 +711,10 @@ mod tests {
             Some(Value::Boolean(true))
         );
         assert_eq!(Value::parse(VarType::Boolean, "yes"), None);
-        assert_eq!(Value::parse(VarType::String, "x"), None);
+        assert_eq!(
+            Value::parse(VarType::String, "a, b"),
+            Some(Value::String("a, b".into()))
+        );
     }
 
     #[test]
