@@ -37,6 +37,10 @@ pub enum SimError {
         ty: VarType,
         text: String,
     },
+    #[error(
+        "{model}: {name} is a String input, which a column of numbers cannot drive (use --set)"
+    )]
+    TextInput { model: String, name: String },
     #[error("--set expects name=value, got {0:?}")]
     BadAssignment(String),
     #[error(
@@ -299,29 +303,41 @@ impl InputColumns {
                     causality: v.causality.as_str(),
                 });
             }
-            let fits = |x: f64| match v.ty {
-                VarType::Real => true,
-                VarType::Integer | VarType::Enumeration => {
-                    x.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&x)
-                }
-                VarType::Boolean => x == 0.0 || x == 1.0,
-                VarType::String => false,
+            let bad = |x: f64| SimError::BadValue {
+                model: md.model_name.clone(),
+                name: name.clone(),
+                ty: v.ty,
+                text: format!("{x}"),
             };
-            if let Some(x) = table.column(col).find(|&x| !fits(x)) {
-                return Err(SimError::BadValue {
-                    model: md.model_name.clone(),
-                    name: name.clone(),
-                    ty: v.ty,
-                    text: format!("{x}"),
-                });
-            }
+            let check = |fits: fn(f64) -> bool| match table.column(col).find(|&x| !fits(x)) {
+                Some(x) => Err(bad(x)),
+                None => Ok(()),
+            };
             let vr = v.value_reference;
             match v.ty {
-                VarType::Real => (c.reals.0.push(vr), c.reals.1.push(col)),
-                VarType::Integer | VarType::Enumeration => (c.ints.0.push(vr), c.ints.1.push(col)),
-                VarType::Boolean => (c.bools.0.push(vr), c.bools.1.push(col)),
-                VarType::String => unreachable!("a String column fits no value"),
-            };
+                VarType::Real => {
+                    c.reals.0.push(vr);
+                    c.reals.1.push(col);
+                }
+                VarType::Integer | VarType::Enumeration => {
+                    check(|x| {
+                        x.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&x)
+                    })?;
+                    c.ints.0.push(vr);
+                    c.ints.1.push(col);
+                }
+                VarType::Boolean => {
+                    check(|x| x == 0.0 || x == 1.0)?;
+                    c.bools.0.push(vr);
+                    c.bools.1.push(col);
+                }
+                VarType::String => {
+                    return Err(SimError::TextInput {
+                        model: md.model_name.clone(),
+                        name: name.clone(),
+                    })
+                }
+            }
         }
         Ok(c)
     }

@@ -342,6 +342,7 @@ fn input_columns_drive_integer_and_boolean_inputs_by_their_type() {
             ("x_out", "output", "Real", 0.0),
             ("n_out", "output", "Integer", 0.0),
             ("b_out", "output", "Boolean", 0.0),
+            ("s", "input", "String", 0.0),
         ],
         &[("x", "x_out"), ("n", "n_out"), ("b", "b_out")],
     );
@@ -367,6 +368,8 @@ fn input_columns_drive_integer_and_boolean_inputs_by_their_type() {
         let kind = if column == "n" { "Integer" } else { "Boolean" };
         assert_one_error_line(&r, &[column, kind, "not a valid"]);
     }
+    let (r, _) = simulate_with_input(&fmu, "time,s\n0,1\n", NO_ARGS);
+    assert_one_error_line(&r, &["s is a String input", "--set"]);
 }
 
 #[test]
