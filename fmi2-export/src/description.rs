@@ -25,6 +25,9 @@ pub fn model_description_xml<M: Model>() -> Result<String, ModelError> {
             ("modelName", info.model_name.into()),
             ("guid", info.guid.into()),
             ("description", info.description.into()),
+            // The workspace's version and licence, which every crate of it shares.
+            ("version", env!("CARGO_PKG_VERSION").into()),
+            ("license", env!("CARGO_PKG_LICENSE").into()),
             ("generationTool", "ghv-fmi".into()),
             ("variableNamingConvention", "flat".into()),
             ("numberOfEventIndicators", "0".into()),
