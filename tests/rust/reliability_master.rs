@@ -1,9 +1,10 @@
 //! The master on bad FMUs (issue 6, item 6), beyond `simulate.rs` and `run.rs`: a corrupted
 //! (not just truncated) archive, a file that is no zip at all, a binary that is no shared
 //! library, a GUID the binary refuses, an fmi2Discard mid-run (rows so far kept) — each one
-//! clear error line and a non-zero exit — and a fuzz of the modelDescription reader, which
-//! must answer every input with a model description or an error, never a panic.
+//! clear error line and a non-zero exit — and fuzzes of the modelDescription and input-table
+//! readers, which must answer every input with a result or an error, never a panic.
 
+use ghv_harness::csv::InputTable;
 use ghv_harness::model_description::ModelDescription;
 use ghv_system_tests::{
     assert_one_error_line, build_hold, build_lag, build_lag_with_xml, read_csv, run_ghv,
@@ -165,11 +166,12 @@ const FRAGMENTS: &[&str] = &[
     " modelIdentifier=\"../../x\"",
 ];
 
-fn edit() -> impl Strategy<Value = Edit> {
+/// Edits that insert one of `fragments`.
+fn edit(fragments: &'static [&'static str]) -> impl Strategy<Value = Edit> {
     prop_oneof![
         (any::<usize>(), 1..64usize).prop_map(|(a, n)| Edit::Delete(a, n)),
         (any::<usize>(), 1..256usize).prop_map(|(a, n)| Edit::Duplicate(a, n)),
-        (any::<usize>(), prop::sample::select(FRAGMENTS)).prop_map(|(a, f)| Edit::Insert(a, f)),
+        (any::<usize>(), prop::sample::select(fragments)).prop_map(|(a, f)| Edit::Insert(a, f)),
         any::<usize>().prop_map(Edit::Truncate),
         (any::<usize>(), any::<u8>()).prop_map(|(a, b)| Edit::Byte(a, b)),
     ]
@@ -205,36 +207,80 @@ fn apply(doc: &str, edits: &[Edit]) -> String {
     String::from_utf8_lossy(&b).into_owned()
 }
 
-#[test]
-fn model_description_reader_never_panics_on_damaged_xml() {
-    let cases = std::env::var("GHV_XML_FUZZ_CASES").map_or(3000, |s| s.parse().unwrap());
-    let docs = corpus();
+/// Runs `read` on `docs` damaged by 1 to `max_edits` edits inserting `fragments` (fixed seed;
+/// the number of cases from `cases_var`, else 3000). `read` says whether the damaged text was
+/// accepted; a panic in it fails the case, and proptest shrinks it to a minimal edit list.
+/// Both outcomes must occur, so that the edits neither always break nor never touch the
+/// documents.
+fn fuzz_reader(
+    cases_var: &str,
+    seed: u8,
+    docs: &[String],
+    fragments: &'static [&'static str],
+    max_edits: usize,
+    read: impl Fn(&str) -> Result<bool, TestCaseError>,
+) {
+    let cases = std::env::var(cases_var).map_or(3000, |s| s.parse().unwrap());
     let config = Config {
         cases,
         failure_persistence: None,
         ..Config::default()
     };
-    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]);
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[seed; 32]);
     let mut runner = TestRunner::new_with_rng(config, rng);
-    let parsed = std::cell::Cell::new(0u32);
-    let strategy = (0..docs.len(), prop::collection::vec(edit(), 1..6));
+    let accepted = std::cell::Cell::new(0u32);
+    let strategy = (
+        0..docs.len(),
+        prop::collection::vec(edit(fragments), 1..max_edits + 1),
+    );
     runner
         .run(&strategy, |(d, edits)| {
-            let text = apply(&docs[d], &edits);
-            // A panic here fails the case (and proptest shrinks it to a minimal edit list).
-            if ModelDescription::parse(&text).is_ok() {
-                parsed.set(parsed.get() + 1);
+            if read(&apply(&docs[d], &edits))? {
+                accepted.set(accepted.get() + 1);
             }
             Ok(())
         })
         .unwrap();
-    // Both outcomes occur, so the edits neither always break nor never touch the documents.
     assert!(
-        parsed.get() > 0 && parsed.get() < cases,
-        "{} of {cases} parsed",
-        parsed.get()
+        accepted.get() > 0 && accepted.get() < cases,
+        "{} of {cases} accepted",
+        accepted.get()
     );
-    for doc in &docs {
-        ModelDescription::parse(doc).expect("the undamaged documents parse");
+    for doc in docs {
+        assert!(read(doc).unwrap(), "the undamaged documents are accepted");
     }
+}
+
+#[test]
+fn model_description_reader_never_panics_on_damaged_xml() {
+    fuzz_reader("GHV_XML_FUZZ_CASES", 7, &corpus(), FRAGMENTS, 5, |text| {
+        Ok(ModelDescription::parse(text).is_ok())
+    });
+}
+
+/// Pieces of CSV that input tables get wrong: separators, quotes, line ends, words and
+/// numbers a reader must refuse or read right.
+const CSV_FRAGMENTS: &[&str] = &[
+    ",", "\"", "\n", "\r\n", "\n\n", " ", "time", "true", "FALSE", "NaN", "-inf", "1e309", "-0",
+    "\"a,b\"", "\"\"", "0.5", "\u{0}", "é", "\u{feff}",
+];
+
+#[test]
+fn input_table_reader_never_panics_on_damaged_csv() {
+    let docs = [
+        "time,u\n0,1\n0.5,2\n",
+        "time,\"a[1,2]\",b\n0,1.5,true\n1,-2,false\n2,3,1\n",
+        "time,x\r\n0,0.25\r\n\r\n0.3,-1e-7\r\n",
+    ]
+    .map(String::from);
+    fuzz_reader("GHV_CSV_FUZZ_CASES", 11, &docs, CSV_FRAGMENTS, 3, |text| {
+        let Ok(table) = InputTable::parse(text, Path::new("in.csv")) else {
+            return Ok(false);
+        };
+        // Every time reads a full row, before, inside and after the table.
+        for t in [-10.0, 0.0, 0.3, 0.7, 1e9] {
+            prop_assert_eq!(table.at(t).len(), table.names.len());
+        }
+        Ok(true)
+    });
 }
