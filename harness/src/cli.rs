@@ -97,6 +97,12 @@ enum Command {
     },
     /// The paper's Table II (open-loop poles) beside the plant model's linearisation.
     Linearize,
+    /// What an FMU's modelDescription.xml says: the model, its capabilities, its default
+    /// experiment and every variable (nothing is loaded or run).
+    Info {
+        /// The .fmu archive.
+        fmu: PathBuf,
+    },
     /// Write ElasticGHV.fmu and AdaptivePIF.fmu.
     Pack {
         /// Output folder.
@@ -221,6 +227,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         .map_err(Into::into),
         Command::Trim { v, h } => Ok(say(&tables::trim_table(v, h)?)?),
         Command::Linearize => Ok(say(&tables::linearize_table()?)?),
+        Command::Info { fmu } => {
+            let (md, platforms) = crate::fmu::read_description(&fmu)?;
+            Ok(say(&crate::info::report(&md, &platforms))?)
+        }
         Command::Pack { out } => {
             for p in [pack::PLANT, pack::CONTROLLER] {
                 let path = p.pack_into(&out)?;

@@ -6,6 +6,7 @@ pub mod cli;
 pub mod connect;
 pub mod csv;
 pub mod fmu;
+pub mod info;
 pub mod master;
 pub mod model_description;
 pub mod pack;

@@ -93,6 +93,9 @@ pub struct ScalarVariable {
     pub ty: VarType,
     /// The `start` attribute as written, if any.
     pub start: Option<String>,
+    /// The `unit` of a Real, and the variable's `description`, if given.
+    pub unit: Option<String>,
+    pub description: Option<String>,
 }
 
 /// `DefaultExperiment` (all optional in the standard).
@@ -109,6 +112,10 @@ pub struct DefaultExperiment {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelDescription {
     pub model_name: String,
+    /// The optional `description`, `version` and `generationTool` of the model.
+    pub description: Option<String>,
+    pub version: Option<String>,
+    pub generation_tool: Option<String>,
     pub guid: String,
     /// Also the shared library's stem: `binaries/linux64/<model_identifier>.so`.
     pub model_identifier: String,
@@ -151,6 +158,12 @@ struct RawModelDescription {
     model_name: Option<String>,
     #[serde(rename = "@guid")]
     guid: Option<String>,
+    #[serde(rename = "@description")]
+    description: Option<String>,
+    #[serde(rename = "@version")]
+    version: Option<String>,
+    #[serde(rename = "@generationTool")]
+    generation_tool: Option<String>,
     #[serde(rename = "CoSimulation")]
     co_simulation: Option<RawCoSimulation>,
     #[serde(rename = "ModelVariables")]
@@ -181,6 +194,8 @@ struct RawScalarVariable {
     value_reference: Option<String>,
     #[serde(rename = "@causality")]
     causality: Option<String>,
+    #[serde(rename = "@description")]
+    description: Option<String>,
     #[serde(rename = "Real")]
     real: Option<RawTypeAttributes>,
     #[serde(rename = "Integer")]
@@ -197,6 +212,8 @@ struct RawScalarVariable {
 struct RawTypeAttributes {
     #[serde(rename = "@start")]
     start: Option<String>,
+    #[serde(rename = "@unit")]
+    unit: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -258,6 +275,9 @@ impl RawModelDescription {
         }
         Ok(ModelDescription {
             model_name,
+            description: self.description,
+            version: self.version,
+            generation_tool: self.generation_tool,
             guid,
             model_identifier,
             variables,
@@ -310,6 +330,8 @@ impl RawScalarVariable {
             causality,
             ty,
             start: attrs.start,
+            unit: attrs.unit,
+            description: self.description,
         })
     }
 }

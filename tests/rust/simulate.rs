@@ -150,6 +150,36 @@ fn start_time_and_tolerance_reach_the_slave() {
 }
 
 #[test]
+fn info_reads_the_description_without_loading_anything() {
+    let dir = tempfile::tempdir().unwrap();
+    let with = build_lag(dir.path(), &LagVariant::default());
+    let r = run_ghv(GHV, ["info", with.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&r.stdout);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(text.contains("Model         Lag\n"), "{text}");
+    assert!(text.contains("Platforms     linux64\n"), "{text}");
+    assert!(text.contains("Variables (6)\n"), "{text}");
+    assert!(text
+        .lines()
+        .any(|l| l.starts_with("end_at ") && l.contains("parameter")));
+
+    let other = tempfile::tempdir().unwrap();
+    let without = build_lag(
+        other.path(),
+        &LagVariant {
+            omit_binary: true,
+            ..Default::default()
+        },
+    );
+    let r = run_ghv(GHV, ["info", without.to_str().unwrap()]);
+    assert!(
+        r.status.success(),
+        "no binary is needed to read the description"
+    );
+    assert!(String::from_utf8_lossy(&r.stdout).contains("Platforms     \n"));
+}
+
+#[test]
 fn default_experiment_sets_the_grid() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_lag(dir.path(), &LagVariant::default());

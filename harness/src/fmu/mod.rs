@@ -125,6 +125,38 @@ pub struct Fmu {
     _dir: tempfile::TempDir,
 }
 
+/// The model description of the `.fmu` at `path` and the platforms it has binaries for (the
+/// folders under `binaries/`), read from the archive without unpacking or loading anything.
+pub fn read_description(path: &Path) -> Result<(ModelDescription, Vec<String>), FmuError> {
+    let file = File::open(path).map_err(|source| FmuError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let zip_err = |source| FmuError::Zip {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut archive = zip::ZipArchive::new(file).map_err(zip_err)?;
+    let mut platforms: Vec<String> = archive
+        .file_names()
+        .filter_map(|n| n.strip_prefix("binaries/")?.split_once('/'))
+        .map(|(platform, _)| platform.to_string())
+        .collect();
+    platforms.sort();
+    platforms.dedup();
+    let mut xml = String::new();
+    let entry = archive.by_name("modelDescription.xml").map_err(zip_err)?;
+    std::io::Read::read_to_string(&mut { entry }, &mut xml).map_err(|source| FmuError::Io {
+        path: path.join("modelDescription.xml"),
+        source,
+    })?;
+    let description = ModelDescription::parse(&xml).map_err(|source| FmuError::Description {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok((description, platforms))
+}
+
 impl Fmu {
     /// Unpacks `path` into a temporary folder, validates its `modelDescription.xml`, and loads
     /// `binaries/linux64/<modelIdentifier>.so`, resolving every required `fmi2*` symbol.
