@@ -13,6 +13,7 @@ mod ffi;
 use crate::model_description::{ModelDescription, ModelDescriptionError, VarType};
 use std::ffi::{c_int, CStr, CString};
 use std::fs::File;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -125,18 +126,45 @@ pub struct Fmu {
     _dir: tempfile::TempDir,
 }
 
-/// The model description of the `.fmu` at `path` and the platforms it has binaries for (the
-/// folders under `binaries/`), read from the archive without unpacking or loading anything.
-pub fn read_description(path: &Path) -> Result<(ModelDescription, Vec<String>), FmuError> {
+/// The `.fmu` at `path` as a zip archive.
+fn open_archive(path: &Path) -> Result<zip::ZipArchive<File>, FmuError> {
     let file = File::open(path).map_err(|source| FmuError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    let zip_err = |source| FmuError::Zip {
+    zip::ZipArchive::new(file).map_err(|source| FmuError::Zip {
         path: path.to_path_buf(),
         source,
+    })
+}
+
+/// The archive's `modelDescription.xml`, read and validated.
+fn description_in(
+    archive: &mut zip::ZipArchive<File>,
+    path: &Path,
+) -> Result<ModelDescription, FmuError> {
+    let io_err = |source| FmuError::Io {
+        path: path.join("modelDescription.xml"),
+        source,
     };
-    let mut archive = zip::ZipArchive::new(file).map_err(zip_err)?;
+    let mut entry = archive.by_name("modelDescription.xml").map_err(|_| {
+        io_err(std::io::Error::new(
+            std::io::ErrorKind::NotFound,
+            "not in the archive",
+        ))
+    })?;
+    let mut xml = String::new();
+    entry.read_to_string(&mut xml).map_err(io_err)?;
+    ModelDescription::parse(&xml).map_err(|source| FmuError::Description {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The model description of the `.fmu` at `path` and the platforms it has binaries for (the
+/// folders under `binaries/`), read from the archive without unpacking or loading anything.
+pub fn read_description(path: &Path) -> Result<(ModelDescription, Vec<String>), FmuError> {
+    let mut archive = open_archive(path)?;
     let mut platforms: Vec<String> = archive
         .file_names()
         .filter_map(|n| n.strip_prefix("binaries/")?.split_once('/'))
@@ -144,46 +172,25 @@ pub fn read_description(path: &Path) -> Result<(ModelDescription, Vec<String>), 
         .collect();
     platforms.sort();
     platforms.dedup();
-    let mut xml = String::new();
-    let entry = archive.by_name("modelDescription.xml").map_err(zip_err)?;
-    std::io::Read::read_to_string(&mut { entry }, &mut xml).map_err(|source| FmuError::Io {
-        path: path.join("modelDescription.xml"),
-        source,
-    })?;
-    let description = ModelDescription::parse(&xml).map_err(|source| FmuError::Description {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    Ok((description, platforms))
+    Ok((description_in(&mut archive, path)?, platforms))
 }
 
 impl Fmu {
     /// Unpacks `path` into a temporary folder, validates its `modelDescription.xml`, and loads
     /// `binaries/linux64/<modelIdentifier>.so`, resolving every required `fmi2*` symbol.
     pub fn open(path: &Path) -> Result<Fmu, FmuError> {
-        let io_err = |p: &Path| {
-            let p = p.to_path_buf();
-            move |source| FmuError::Io { path: p, source }
-        };
-        let file = File::open(path).map_err(io_err(path))?;
-        let zip_err = |source| FmuError::Zip {
-            path: path.to_path_buf(),
-            source,
-        };
-        let mut archive = zip::ZipArchive::new(file).map_err(zip_err)?;
+        let mut archive = open_archive(path)?;
+        let description = description_in(&mut archive, path)?;
         let dir = tempfile::Builder::new()
             .prefix("ghv-fmu-")
             .tempdir()
-            .map_err(io_err(&std::env::temp_dir()))?;
-        archive.extract(dir.path()).map_err(zip_err)?;
-
-        let xml_path = dir.path().join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&xml_path).map_err(|source| FmuError::Io {
-            path: path.join("modelDescription.xml"),
-            source,
-        })?;
-        let description =
-            ModelDescription::parse(&xml).map_err(|source| FmuError::Description {
+            .map_err(|source| FmuError::Io {
+                path: std::env::temp_dir(),
+                source,
+            })?;
+        archive
+            .extract(dir.path())
+            .map_err(|source| FmuError::Zip {
                 path: path.to_path_buf(),
                 source,
             })?;
