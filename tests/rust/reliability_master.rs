@@ -68,6 +68,23 @@ fn a_file_that_is_no_zip_is_one_error_line() {
 }
 
 #[test]
+fn an_archive_without_a_model_description_is_one_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = dir.path().join("Bare.fmu");
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
+    zip.start_file(
+        "binaries/linux64/Bare.so",
+        zip::write::SimpleFileOptions::default(),
+    )
+    .unwrap();
+    zip.write_all(b"\x7fELF").unwrap();
+    zip.finish().unwrap();
+    let needles = ["Bare.fmu/modelDescription.xml", "not in the archive"];
+    assert_one_error_line(&simulate(&fmu, &dir.path().join("o.csv"), &[]), &needles);
+    assert_one_error_line(&run_ghv(GHV, ["info", fmu.to_str().unwrap()]), &needles);
+}
+
+#[test]
 fn a_binary_that_is_no_shared_library_is_one_error_line() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = dir.path().join("Lag.fmu");
