@@ -2,7 +2,7 @@
 
 use crate::csv::{CsvWriter, InputTable};
 use crate::fmu::Fmu;
-use crate::master::{self, SimulateRequest, TimeGrid};
+use crate::master::{self, SimulateRequest, Simulation, TimeGrid};
 use crate::pack;
 use crate::paper::{self, RunRequest};
 use crate::run::Method;
@@ -278,16 +278,15 @@ fn simulate(
     grid.check(&fmu.description)?;
     let out = out
         .unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", fmu.description.model_identifier)));
-    let mut names = master::OutputReader::new(&fmu.description).names;
-    names.extend(master::TextReader::new(&fmu.description).names);
-    let mut writer = CsvWriter::create(&out, "time", &names)?;
     let req = SimulateRequest {
         sets: &sets,
         input: input.as_ref(),
         grid,
         tolerance,
     };
-    let done = master::simulate(&fmu, &req, &mut writer).with_context(|| {
+    let simulation = Simulation::new(&fmu, &req)?;
+    let mut writer = CsvWriter::create(&out, "time", &simulation.columns())?;
+    let done = simulation.run(&mut writer).with_context(|| {
         format!(
             "simulating {} (rows so far are in {})",
             path.display(),

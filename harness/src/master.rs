@@ -385,79 +385,112 @@ pub struct Simulated {
     pub ended_at: Option<f64>,
 }
 
-/// Simulates one FMU from t = 0 on `grid`, writing `time` and every output per communication
-/// point to `out`: the numbers of [`OutputReader`], then the texts of [`TextReader`]. Inputs from the table are set before each step (zero-order hold). A slave
-/// may end the simulation early (a discarded step with `fmi2Terminated`): the last row is then
-/// at the time it reached. On an error the rows so far are already in the file.
-pub fn simulate(
-    fmu: &Fmu,
-    req: &SimulateRequest,
-    out: &mut CsvWriter,
-) -> Result<Simulated, SimError> {
-    let md = &fmu.description;
-    let assignments = req
-        .sets
-        .iter()
-        .map(|(n, v)| settable(md, n, v))
-        .collect::<Result<Vec<_>, _>>()?;
-    let mut inputs = match req.input {
-        Some(table) => Some((table, InputColumns::new(md, table)?)),
-        None => None,
-    };
-    let mut reader = OutputReader::new(md);
-    let mut texts = TextReader::new(md);
-    let mut inst = fmu.instantiate(&md.model_identifier)?;
-    inst.setup_experiment(req.tolerance, req.grid.start, Some(req.grid.t_end))?;
-    for (vr, value) in &assignments {
-        inst.set_value(*vr, value)?;
+/// A `ghv simulate` run whose request is checked against the model description: every `--set`
+/// resolves to a settable variable with a valid value and every input column to an input its
+/// values fit. Nothing is instantiated and no file is touched until [`Self::run`], so a
+/// mistake in the request leaves an earlier result file as it was.
+pub struct Simulation<'a> {
+    fmu: &'a Fmu,
+    req: &'a SimulateRequest<'a>,
+    assignments: Vec<(u32, Value)>,
+    inputs: Option<InputColumns>,
+    reader: OutputReader,
+    texts: TextReader,
+}
+
+impl<'a> Simulation<'a> {
+    pub fn new(fmu: &'a Fmu, req: &'a SimulateRequest<'a>) -> Result<Self, SimError> {
+        let md = &fmu.description;
+        let assignments = req
+            .sets
+            .iter()
+            .map(|(n, v)| settable(md, n, v))
+            .collect::<Result<Vec<_>, _>>()?;
+        let inputs = req
+            .input
+            .map(|table| InputColumns::new(md, table))
+            .transpose()?;
+        Ok(Simulation {
+            fmu,
+            req,
+            assignments,
+            inputs,
+            reader: OutputReader::new(md),
+            texts: TextReader::new(md),
+        })
     }
-    inst.enter_initialization_mode()?;
-    let mut apply_inputs = |inst: &mut Instance, t: f64| -> Result<(), FmuError> {
-        match &mut inputs {
-            Some((table, columns)) => columns.apply(inst, table.at(t)),
-            None => Ok(()),
+
+    /// The columns of a row after `time`: the numbers of [`OutputReader`], then the texts of
+    /// [`TextReader`].
+    pub fn columns(&self) -> Vec<String> {
+        let mut names = self.reader.names.clone();
+        names.extend(self.texts.names.iter().cloned());
+        names
+    }
+
+    /// Simulates the FMU on the request's grid, writing `time` and every output per
+    /// communication point to `out` (header [`Self::columns`]). Inputs from the table are set
+    /// before each step (zero-order hold). A slave may end the simulation early (a discarded
+    /// step with `fmi2Terminated`): the last row is then at the time it reached. On an error
+    /// the rows so far are already in the file.
+    pub fn run(mut self, out: &mut CsvWriter) -> Result<Simulated, SimError> {
+        let (md, grid) = (&self.fmu.description, self.req.grid);
+        let mut inst = self.fmu.instantiate(&md.model_identifier)?;
+        inst.setup_experiment(self.req.tolerance, grid.start, Some(grid.t_end))?;
+        for (vr, value) in &self.assignments {
+            inst.set_value(*vr, value)?;
         }
-    };
-    apply_inputs(&mut inst, req.grid.start)?;
-    inst.exit_initialization_mode()?;
-    let mut row = Vec::new();
-    reader.read(&inst, &mut row)?;
-    out.write_row_with_text(req.grid.start, &row, texts.read(&inst)?)?;
-    let mut rows = 1;
-    for k in 0..req.grid.n {
-        let (t, t_next) = (req.grid.t(k), req.grid.t(k + 1));
-        apply_inputs(&mut inst, t)?;
-        match inst.do_step(t, t_next - t)? {
-            StepResult::Completed => {}
-            StepResult::Discarded(reason) => {
-                return Err(SimError::Discarded {
-                    instance: inst.name().to_string(),
-                    t,
-                    reason,
-                })
+        inst.enter_initialization_mode()?;
+        let table = self.req.input;
+        let mut apply_inputs = |inst: &mut Instance, t: f64| -> Result<(), FmuError> {
+            match (&mut self.inputs, table) {
+                (Some(columns), Some(table)) => columns.apply(inst, table.at(t)),
+                _ => Ok(()),
             }
-            StepResult::Ended { at } => {
-                if at > t {
-                    reader.read(&inst, &mut row)?;
-                    out.write_row_with_text(at, &row, texts.read(&inst)?)?;
-                    rows += 1;
+        };
+        apply_inputs(&mut inst, grid.start)?;
+        inst.exit_initialization_mode()?;
+        let (reader, texts) = (&mut self.reader, &mut self.texts);
+        let mut row = Vec::new();
+        let mut record = |inst: &Instance, t: f64| -> Result<(), SimError> {
+            reader.read(inst, &mut row)?;
+            Ok(out.write_row_with_text(t, &row, texts.read(inst)?)?)
+        };
+        record(&inst, grid.start)?;
+        let mut rows = 1;
+        for k in 0..grid.n {
+            let (t, t_next) = (grid.t(k), grid.t(k + 1));
+            apply_inputs(&mut inst, t)?;
+            match inst.do_step(t, t_next - t)? {
+                StepResult::Completed => {}
+                StepResult::Discarded(reason) => {
+                    return Err(SimError::Discarded {
+                        instance: inst.name().to_string(),
+                        t,
+                        reason,
+                    })
                 }
-                inst.terminate()?;
-                return Ok(Simulated {
-                    rows,
-                    ended_at: Some(at),
-                });
+                StepResult::Ended { at } => {
+                    if at > t {
+                        record(&inst, at)?;
+                        rows += 1;
+                    }
+                    inst.terminate()?;
+                    return Ok(Simulated {
+                        rows,
+                        ended_at: Some(at),
+                    });
+                }
             }
+            record(&inst, t_next)?;
+            rows += 1;
         }
-        reader.read(&inst, &mut row)?;
-        out.write_row_with_text(t_next, &row, texts.read(&inst)?)?;
-        rows += 1;
+        inst.terminate()?;
+        Ok(Simulated {
+            rows,
+            ended_at: None,
+        })
     }
-    inst.terminate()?;
-    Ok(Simulated {
-        rows,
-        ended_at: None,
-    })
 }
 
 #[cfg(test)]

@@ -456,11 +456,19 @@ fn unknown_or_unsettable_variables_are_one_error_line() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_lag(dir.path(), &LagVariant::default());
     let out = dir.path().join("o.csv");
+    // A result from before: a mistake in the request must leave it as it was.
+    std::fs::write(&out, "time,y\n0,1\n").unwrap();
     assert_one_error_line(&simulate(&fmu, &out, &["--set", "gain=2"]), &["gain"]);
     assert_one_error_line(&simulate(&fmu, &out, &["--set", "y=2"]), &["y is output"]);
     assert_one_error_line(&simulate(&fmu, &out, &["--set", "tau=x"]), &["tau"]);
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, "time,y\n0,1\n").unwrap();
+    let r = simulate(&fmu, &out, &["--input", input.to_str().unwrap()]);
+    let line = assert_one_error_line(&r, &["y is not an input"]);
+    assert!(!line.contains("rows so far"), "{line}");
     assert_one_error_line(
         &simulate(&dir.path().join("none.fmu"), &out, NO_ARGS),
         &["none.fmu"],
     );
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "time,y\n0,1\n");
 }
