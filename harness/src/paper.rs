@@ -43,6 +43,8 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     grid.check(&plant.description)?;
     grid.check(&controller.description)?;
     let pair = Pair::new(&plant, &controller)?;
+    // Checked here too, so that a mistake leaves the results of an earlier run as they were.
+    pair.controller_assignments(&req.controller_sets)?;
     let names = pair.column_names();
     if let Some(missing) = summary::REQUIRED_COLUMNS
         .iter()

@@ -4,7 +4,7 @@
 
 use crate::connect::{self, Wiring};
 use crate::csv::{CsvError, CsvWriter};
-use crate::fmu::{Fmu, FmuError, StepResult};
+use crate::fmu::{Fmu, FmuError, StepResult, Value};
 use crate::master::{self, OutputReader, SimError, TimeGrid};
 use crate::summary::{Case, Commands, Outcome, Trajectory};
 use indicatif::ProgressBar;
@@ -106,6 +106,21 @@ impl<'a> Pair<'a> {
         })
     }
 
+    /// The controller parameters `sets` (name, value text) resolved to value references and
+    /// values: an unknown, unsettable or mistyped name, or `method` (which `--method` chooses),
+    /// is an error before anything is flown or written.
+    pub fn controller_assignments(
+        &self,
+        sets: &[(String, String)],
+    ) -> Result<Vec<(u32, Value)>, RunError> {
+        if sets.iter().any(|(name, _)| name == "method") {
+            return Err(RunError::MethodSet);
+        }
+        sets.iter()
+            .map(|(name, text)| Ok(master::settable(&self.controller.description, name, text)?))
+            .collect()
+    }
+
     /// Columns of a row after `t`: every plant output, then every controller output (a name the
     /// plant already uses gets the controller's model identifier as prefix).
     pub fn column_names(&self) -> Vec<String> {
@@ -163,11 +178,7 @@ pub fn fly(
     let cmd = &pair.controller.description;
     let mut controller = pair.controller.instantiate("controller")?;
     controller.setup_experiment(None, 0.0, Some(case.t_end))?;
-    if sets.iter().any(|(name, _)| name == "method") {
-        return Err(RunError::MethodSet);
-    }
-    for (name, text) in sets {
-        let (vr, value) = master::settable(cmd, name, text)?;
+    for (vr, value) in pair.controller_assignments(sets)? {
         controller.set_value(vr, &value)?;
     }
     let (vr, value) = master::settable(cmd, "method", &method.parameter().to_string())?;

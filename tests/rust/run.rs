@@ -318,8 +318,13 @@ fn run_sets_controller_parameters_and_records_them() {
     assert_eq!(json["controller_parameters"], serde_json::json!({}));
     assert_eq!(json["runs"]["M1"]["designs_skipped"].as_i64(), Some(0));
 
-    let refused = run(&["--set", "method=2"], &dir.path().join("o2"));
+    // A mistake is found before anything is flown: the results of the run before stay.
+    let before = std::fs::read(out.join("M1.csv")).unwrap();
+    let refused = run(&["--set", "method=2"], &out);
     assert_one_error_line(&refused, &["--method"]);
-    let unknown = run(&["--set", "no_such_parameter=1"], &dir.path().join("o3"));
+    let unknown = run(&["--set", "no_such_parameter=1"], &out);
     assert_one_error_line(&unknown, &["no_such_parameter"]);
+    let mistyped = run(&["--set", "redesign_every=x"], &out);
+    assert_one_error_line(&mistyped, &["redesign_every"]);
+    assert!(std::fs::read(out.join("M1.csv")).unwrap() == before);
 }
