@@ -1,6 +1,6 @@
 //! The `ghv` command line: argument parsing and the one-line error report.
 
-use crate::csv::{CsvWriter, InputTable};
+use crate::csv::InputTable;
 use crate::fmu::Fmu;
 use crate::master::{self, SimulateRequest, Simulation, TimeGrid};
 use crate::pack;
@@ -8,7 +8,6 @@ use crate::paper::{self, RunRequest};
 use crate::run::Method;
 use crate::summary::Case;
 use crate::tables;
-use anyhow::Context;
 use clap::{Parser, Subcommand};
 use std::io::{self, Write};
 use std::path::PathBuf;
@@ -284,14 +283,12 @@ fn simulate(
         grid,
         tolerance,
     };
-    let simulation = Simulation::new(&fmu, &req)?;
-    let mut writer = CsvWriter::create(&out, "time", &simulation.columns())?;
-    let done = simulation.run(&mut writer).with_context(|| {
-        format!(
-            "simulating {} (rows so far are in {})",
-            path.display(),
-            out.display()
-        )
+    let done = Simulation::new(&fmu, &req)?.run(&out).map_err(|failed| {
+        let kept = match failed.rows {
+            0 => String::new(),
+            n => format!(" ({n} rows so far are in {})", out.display()),
+        };
+        anyhow::Error::new(failed.error).context(format!("simulating {}{kept}", path.display()))
     })?;
     if let Some(at) = done.ended_at {
         log::warn!(

@@ -5,6 +5,7 @@
 use crate::csv::{CsvError, CsvWriter, InputTable};
 use crate::fmu::{Fmu, FmuError, Instance, StepResult, Value};
 use crate::model_description::{Causality, ModelDescription, VarType};
+use std::path::Path;
 
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
@@ -375,6 +376,14 @@ pub struct SimulateRequest<'a> {
     pub tolerance: Option<f64>,
 }
 
+/// A `ghv simulate` run that failed: why, and the rows it had written by then (0: the result
+/// file was not created).
+#[derive(Debug)]
+pub struct Failed {
+    pub error: SimError,
+    pub rows: usize,
+}
+
 /// How a `ghv simulate` run ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Simulated {
@@ -429,12 +438,20 @@ impl<'a> Simulation<'a> {
     }
 
     /// Simulates the FMU on the request's grid, writing `time` and every output per
-    /// communication point to `out` (header [`Self::columns`]). Inputs from the table are set
-    /// before each step (zero-order hold). A slave may end the simulation early (a discarded
-    /// step with `fmi2Terminated`): the last row is then at the time it reached. On an error
-    /// the rows so far are already in the file.
-    pub fn run(mut self, out: &mut CsvWriter) -> Result<Simulated, SimError> {
+    /// communication point to a CSV at `out` (header [`Self::columns`]). Inputs from the table
+    /// are set before each step (zero-order hold). A slave may end the simulation early (a
+    /// discarded step with `fmi2Terminated`): the last row is then at the time it reached.
+    /// The file is created once the FMU is initialised, so an FMU that refuses its parameters
+    /// leaves an earlier result as it was; after that, on an error the rows so far are in it.
+    pub fn run(mut self, out: &Path) -> Result<Simulated, Failed> {
+        let mut rows = 0;
+        self.steps(out, &mut rows)
+            .map_err(|error| Failed { error, rows })
+    }
+
+    fn steps(&mut self, out: &Path, rows: &mut usize) -> Result<Simulated, SimError> {
         let (md, grid) = (&self.fmu.description, self.req.grid);
+        let columns = self.columns();
         let mut inst = self.fmu.instantiate(&md.model_identifier)?;
         inst.setup_experiment(self.req.tolerance, grid.start, Some(grid.t_end))?;
         for (vr, value) in &self.assignments {
@@ -450,6 +467,7 @@ impl<'a> Simulation<'a> {
         };
         apply_inputs(&mut inst, grid.start)?;
         inst.exit_initialization_mode()?;
+        let mut out = CsvWriter::create(out, "time", &columns)?;
         let (reader, texts) = (&mut self.reader, &mut self.texts);
         let mut row = Vec::new();
         let mut record = |inst: &Instance, t: f64| -> Result<(), SimError> {
@@ -457,7 +475,7 @@ impl<'a> Simulation<'a> {
             Ok(out.write_row_with_text(t, &row, texts.read(inst)?)?)
         };
         record(&inst, grid.start)?;
-        let mut rows = 1;
+        *rows = 1;
         for k in 0..grid.n {
             let (t, t_next) = (grid.t(k), grid.t(k + 1));
             apply_inputs(&mut inst, t)?;
@@ -473,21 +491,21 @@ impl<'a> Simulation<'a> {
                 StepResult::Ended { at } => {
                     if at > t {
                         record(&inst, at)?;
-                        rows += 1;
+                        *rows += 1;
                     }
                     inst.terminate()?;
                     return Ok(Simulated {
-                        rows,
+                        rows: *rows,
                         ended_at: Some(at),
                     });
                 }
             }
             record(&inst, t_next)?;
-            rows += 1;
+            *rows += 1;
         }
         inst.terminate()?;
         Ok(Simulated {
-            rows,
+            rows: *rows,
             ended_at: None,
         })
     }

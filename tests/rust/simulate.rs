@@ -274,7 +274,10 @@ fn error_status_mid_run_keeps_the_rows_computed_before_it() {
         &out,
         &["--set", "fail_at=0.5", "--set", "y0=1", "--step", "0.1"],
     );
-    assert_one_error_line(&r, &["fmi2Error", "fail_at reached", "t = 0.5"]);
+    assert_one_error_line(
+        &r,
+        &["fmi2Error", "fail_at reached", "t = 0.5", "6 rows so far"],
+    );
     let (_, rows) = read_csv(&out);
     let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     assert_eq!(times, (0..=5).map(|k| k as f64 * 0.1).collect::<Vec<_>>());
@@ -440,6 +443,18 @@ fn string_outputs_and_names_with_commas_are_quoted_columns() {
             "0.3,-3,\"v = -3, \"\"held\"\"\",\"say \"\"hi\"\", then go\"",
         ]
     );
+}
+
+#[test]
+fn an_fmu_that_refuses_to_initialise_leaves_an_earlier_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let out = dir.path().join("o.csv");
+    std::fs::write(&out, "time,y\n0,1\n").unwrap();
+    let r = simulate(&fmu, &out, &["--set", "tau=-1"]);
+    let line = assert_one_error_line(&r, &["fmi2ExitInitializationMode", "tau must be positive"]);
+    assert!(!line.contains("rows so far"), "{line}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "time,y\n0,1\n");
 }
 
 #[test]
