@@ -6,7 +6,7 @@ use crate::fmu::Fmu;
 use crate::master::TimeGrid;
 use crate::pack;
 use crate::plots;
-use crate::run::{self, Flight, Method, Pair};
+use crate::run::{self, Flight, Method, Pair, RunError};
 use crate::summary::{self, Case, RunSummary, Summary};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -63,14 +63,19 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
         );
         bar.set_message(m.label());
         let csv = req.out.join(format!("{}.csv", m.label()));
-        let flight =
-            run::fly(&pair, m, &req.case, &req.controller_sets, &csv, &bar).with_context(|| {
-                format!(
+        let flight = run::fly(&pair, m, &req.case, &req.controller_sets, &csv, &bar).map_err(
+            |e| match e {
+                // Before its CSV was created: an earlier run's file is as it was.
+                RunError::Start(e) => {
+                    anyhow::Error::new(*e).context(format!("starting {}", m.label()))
+                }
+                e => anyhow::Error::new(e).context(format!(
                     "flying {} (rows so far are in {})",
                     m.label(),
                     csv.display()
-                )
-            })?;
+                )),
+            },
+        )?;
         bar.finish_and_clear();
         flights.push(flight);
     }

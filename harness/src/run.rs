@@ -4,7 +4,7 @@
 
 use crate::connect::{self, Wiring};
 use crate::csv::{CsvError, CsvWriter};
-use crate::fmu::{Fmu, FmuError, StepResult, Value};
+use crate::fmu::{Fmu, FmuError, Instance, StepResult, Value};
 use crate::master::{self, OutputReader, SimError, TimeGrid};
 use crate::summary::{Case, Commands, Outcome, Trajectory};
 use indicatif::ProgressBar;
@@ -66,6 +66,9 @@ pub enum RunError {
     Connect(#[from] connect::ConnectError),
     #[error("the controller's `method` is chosen by --method, not by --set")]
     MethodSet,
+    /// Failed before the flight's CSV was created (instantiation, parameters, initialisation).
+    #[error(transparent)]
+    Start(Box<RunError>),
 }
 
 /// One flown run.
@@ -159,43 +162,22 @@ pub fn fly(
     let grid = TimeGrid::new(case.t_end, case.step)?;
     let mut p_reader = OutputReader::new(&pair.plant.description);
     let mut c_reader = OutputReader::new(&pair.controller.description);
+    let Started {
+        mut plant,
+        mut controller,
+        mut p_row,
+        mut c_row,
+        mut buf,
+        commands,
+    } = start(pair, method, case, sets, &mut p_reader, &mut c_reader)
+        .map_err(|e| RunError::Start(Box::new(e)))?;
+    let links = &pair.wiring;
+
+    // Created once both FMUs are initialised: one that refuses its parameters leaves the
+    // results of an earlier run as they were.
     let names = pair.column_names();
     let mut writer = CsvWriter::create(csv, "t", &names)?;
     let mut trajectory = Trajectory::new(names);
-
-    let mut plant = pair.plant.instantiate("plant")?;
-    plant.setup_experiment(None, 0.0, Some(case.t_end))?;
-    plant.enter_initialization_mode()?;
-    plant.exit_initialization_mode()?;
-    let (mut p_row, mut c_row, mut buf) = (Vec::new(), Vec::new(), Vec::new());
-    p_reader.read(&plant, &mut p_row)?;
-    // The plant starts at its trim; the commands are steps from there.
-    let commands = Commands {
-        v_cmd: plant_value(&p_reader, &p_row, "V") + case.dv,
-        h_cmd: plant_value(&p_reader, &p_row, "h") + case.dh,
-    };
-
-    let cmd = &pair.controller.description;
-    let mut controller = pair.controller.instantiate("controller")?;
-    controller.setup_experiment(None, 0.0, Some(case.t_end))?;
-    for (vr, value) in pair.controller_assignments(sets)? {
-        controller.set_value(vr, &value)?;
-    }
-    let (vr, value) = master::settable(cmd, "method", &method.parameter().to_string())?;
-    controller.set_value(vr, &value)?;
-    controller.enter_initialization_mode()?;
-    for (name, v) in [("V_ref", commands.v_cmd), ("h_ref", commands.h_cmd)] {
-        let (vr, value) = master::settable(cmd, name, &v.to_string())?;
-        controller.set_value(vr, &value)?;
-    }
-    let links = &pair.wiring;
-    links.plant_to_controller.gather(&p_row, &mut buf);
-    controller.set_real(&links.plant_to_controller.vrs, &buf)?;
-    controller.exit_initialization_mode()?;
-    c_reader.read(&controller, &mut c_row)?;
-    links.controller_to_plant.gather(&c_row, &mut buf);
-    plant.set_real(&links.controller_to_plant.vrs, &buf)?;
-
     let mut row = Vec::new();
     let mut record = |t: f64, p: &[f64], c: &[f64]| -> Result<(), CsvError> {
         row.clear();
@@ -263,6 +245,68 @@ pub fn fly(
             lost_control,
             wall_s: started.elapsed().as_secs_f64(),
         },
+        commands,
+    })
+}
+
+/// Both FMUs of a flight instantiated, parameterised and initialised, with their first
+/// outputs read and the controller's commands set: where a flight starts.
+struct Started {
+    plant: Instance,
+    controller: Instance,
+    p_row: Vec<f64>,
+    c_row: Vec<f64>,
+    /// Scratch for the connections.
+    buf: Vec<f64>,
+    commands: Commands,
+}
+
+fn start(
+    pair: &Pair,
+    method: Method,
+    case: &Case,
+    sets: &[(String, String)],
+    p_reader: &mut OutputReader,
+    c_reader: &mut OutputReader,
+) -> Result<Started, RunError> {
+    let mut plant = pair.plant.instantiate("plant")?;
+    plant.setup_experiment(None, 0.0, Some(case.t_end))?;
+    plant.enter_initialization_mode()?;
+    plant.exit_initialization_mode()?;
+    let (mut p_row, mut c_row, mut buf) = (Vec::new(), Vec::new(), Vec::new());
+    p_reader.read(&plant, &mut p_row)?;
+    // The plant starts at its trim; the commands are steps from there.
+    let commands = Commands {
+        v_cmd: plant_value(p_reader, &p_row, "V") + case.dv,
+        h_cmd: plant_value(p_reader, &p_row, "h") + case.dh,
+    };
+
+    let cmd = &pair.controller.description;
+    let mut controller = pair.controller.instantiate("controller")?;
+    controller.setup_experiment(None, 0.0, Some(case.t_end))?;
+    for (vr, value) in pair.controller_assignments(sets)? {
+        controller.set_value(vr, &value)?;
+    }
+    let (vr, value) = master::settable(cmd, "method", &method.parameter().to_string())?;
+    controller.set_value(vr, &value)?;
+    controller.enter_initialization_mode()?;
+    for (name, v) in [("V_ref", commands.v_cmd), ("h_ref", commands.h_cmd)] {
+        let (vr, value) = master::settable(cmd, name, &v.to_string())?;
+        controller.set_value(vr, &value)?;
+    }
+    let links = &pair.wiring;
+    links.plant_to_controller.gather(&p_row, &mut buf);
+    controller.set_real(&links.plant_to_controller.vrs, &buf)?;
+    controller.exit_initialization_mode()?;
+    c_reader.read(&controller, &mut c_row)?;
+    links.controller_to_plant.gather(&c_row, &mut buf);
+    plant.set_real(&links.controller_to_plant.vrs, &buf)?;
+    Ok(Started {
+        plant,
+        controller,
+        p_row,
+        c_row,
+        buf,
         commands,
     })
 }

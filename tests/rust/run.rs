@@ -326,5 +326,9 @@ fn run_sets_controller_parameters_and_records_them() {
     assert_one_error_line(&unknown, &["no_such_parameter"]);
     let mistyped = run(&["--set", "redesign_every=x"], &out);
     assert_one_error_line(&mistyped, &["redesign_every"]);
+    // Refused by the FMU itself (outside its range): still before the CSV is created.
+    let out_of_range = run(&["--set", "alpha_id=-1"], &out);
+    let line = assert_one_error_line(&out_of_range, &["starting M1", "alpha_id"]);
+    assert!(!line.contains("rows so far"), "{line}");
     assert!(std::fs::read(out.join("M1.csv")).unwrap() == before);
 }
