@@ -50,6 +50,10 @@ enum Command {
         /// (default: the FMU's DefaultExperiment, else none).
         #[arg(long, allow_negative_numbers = true)]
         tolerance: Option<f64>,
+        /// Variables to record, by name, comma-separated (default: every output; any
+        /// variable may be named, parameters and locals too).
+        #[arg(long, value_delimiter = ',')]
+        record: Option<Vec<String>>,
         /// Result CSV (default: <model identifier>_out.csv).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -184,6 +188,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             t_end,
             step,
             tolerance,
+            record,
             out,
         } => simulate(
             fmu,
@@ -195,6 +200,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 step,
                 tolerance,
             },
+            record.as_deref(),
             out,
         ),
         Command::Run {
@@ -254,6 +260,7 @@ fn simulate(
     sets: &[String],
     input: Option<PathBuf>,
     asked: Experiment,
+    record: Option<&[String]>,
     out: Option<PathBuf>,
 ) -> anyhow::Result<()> {
     let sets = sets
@@ -282,6 +289,7 @@ fn simulate(
         input: input.as_ref(),
         grid,
         tolerance,
+        record,
     };
     let done = Simulation::new(&fmu, &req)?.run(&out).map_err(|failed| {
         let kept = match failed.rows {

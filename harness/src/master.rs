@@ -4,7 +4,7 @@
 
 use crate::csv::{CsvError, CsvWriter, InputTable};
 use crate::fmu::{Fmu, FmuError, Instance, StepResult, Value};
-use crate::model_description::{Causality, ModelDescription, VarType};
+use crate::model_description::{Causality, ModelDescription, ScalarVariable, VarType};
 use std::path::Path;
 
 #[derive(Debug, thiserror::Error)]
@@ -148,7 +148,13 @@ pub struct OutputReader {
 }
 
 impl OutputReader {
+    /// Every output of `md`.
     pub fn new(md: &ModelDescription) -> Self {
+        Self::of(md.with_causality(Causality::Output))
+    }
+
+    /// The non-String variables of `vars`, in their order (the String ones are `unrecorded`).
+    pub fn of<'v>(vars: impl IntoIterator<Item = &'v ScalarVariable>) -> Self {
         let mut r = OutputReader {
             names: Vec::new(),
             unrecorded: Vec::new(),
@@ -160,7 +166,7 @@ impl OutputReader {
             ints: Vec::new(),
             bools: Vec::new(),
         };
-        for v in md.with_causality(Causality::Output) {
+        for v in vars {
             let list = match v.ty {
                 VarType::Real => &mut r.real_vrs,
                 VarType::Integer | VarType::Enumeration => &mut r.int_vrs,
@@ -225,9 +231,10 @@ pub struct TextReader {
 }
 
 impl TextReader {
-    pub fn new(md: &ModelDescription) -> Self {
-        let (names, vrs): (Vec<String>, Vec<u32>) = md
-            .with_causality(Causality::Output)
+    /// The String variables of `vars`, in their order.
+    pub fn of<'v>(vars: impl IntoIterator<Item = &'v ScalarVariable>) -> Self {
+        let (names, vrs): (Vec<String>, Vec<u32>) = vars
+            .into_iter()
             .filter(|v| v.ty == VarType::String)
             .map(|v| (v.name.clone(), v.value_reference))
             .unzip();
@@ -374,6 +381,8 @@ pub struct SimulateRequest<'a> {
     pub grid: TimeGrid,
     /// The relative tolerance for `fmi2SetupExperiment`, if one is asked for.
     pub tolerance: Option<f64>,
+    /// The variables to record, by name (any causality); every output when `None`.
+    pub record: Option<&'a [String]>,
 }
 
 /// A `ghv simulate` run that failed: why, and the rows it had written by then (0: the result
@@ -419,13 +428,25 @@ impl<'a> Simulation<'a> {
             .input
             .map(|table| InputColumns::new(md, table))
             .transpose()?;
+        let recorded: Vec<&ScalarVariable> = match req.record {
+            None => md.with_causality(Causality::Output).collect(),
+            Some(names) => names
+                .iter()
+                .map(|name| {
+                    md.variable(name).ok_or_else(|| SimError::UnknownVariable {
+                        model: md.model_name.clone(),
+                        name: name.clone(),
+                    })
+                })
+                .collect::<Result<_, _>>()?,
+        };
         Ok(Simulation {
             fmu,
             req,
             assignments,
             inputs,
-            reader: OutputReader::new(md),
-            texts: TextReader::new(md),
+            reader: OutputReader::of(recorded.iter().copied()),
+            texts: TextReader::of(recorded),
         })
     }
 

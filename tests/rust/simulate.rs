@@ -446,6 +446,32 @@ fn string_outputs_and_names_with_commas_are_quoted_columns() {
 }
 
 #[test]
+fn record_names_the_columns_of_any_causality() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let out = dir.path().join("o.csv");
+    let args = [
+        "--record", "tau,y,u", "--set", "tau=0.5", "--set", "u=2", "--t-end", "0.2",
+    ];
+    let r = simulate(&fmu, &out, &args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (header, rows) = read_csv(&out);
+    assert_eq!(header, ["time", "tau", "y", "u"]);
+    for row in &rows {
+        let exact = analytic(row[0], 0.5, 0.0, &[(0.0, 2.0)]);
+        assert_eq!((row[1], row[3]), (0.5, 2.0), "t = {}", row[0]);
+        assert!((row[2] - exact).abs() <= 1e-12, "t = {}", row[0]);
+    }
+    let r = simulate(&fmu, &out, &["--record", "y,nope"]);
+    assert_one_error_line(&r, &["no variable nope"]);
+    assert_eq!(
+        read_csv(&out).0,
+        ["time", "tau", "y", "u"],
+        "the result before is kept"
+    );
+}
+
+#[test]
 fn an_fmu_that_refuses_to_initialise_leaves_an_earlier_result() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_lag(dir.path(), &LagVariant::default());
