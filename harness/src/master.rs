@@ -1,6 +1,6 @@
-//! Fixed-step stepping of FMI 2.0 Co-Simulation slaves: the communication grid, reading every
-//! output into a row, setting parameters by name, and `ghv simulate` (one FMU, like the
-//! standard's `fmusim`).
+//! Fixed-step stepping of FMI 2.0 Co-Simulation slaves: the communication grid, reading the
+//! recorded variables into a row, setting parameters by name, and `ghv simulate` (one FMU, like
+//! the standard's `fmusim`).
 
 use crate::csv::{CsvError, CsvWriter, InputTable};
 use crate::fmu::{Fmu, FmuError, Instance, StepResult, Value};
@@ -131,8 +131,9 @@ impl TimeGrid {
     }
 }
 
-/// Reads every output of one instance, in the model description's order, as `f64`
-/// (Integer and Enumeration as their value, Boolean as 0/1; String outputs are not recorded).
+/// Reads the recorded variables of one instance (every output, in the model description's
+/// order, unless chosen) as `f64`: Integer and Enumeration as their value, Boolean as 0/1;
+/// String variables are left to [`TextReader`].
 pub struct OutputReader {
     pub names: Vec<String>,
     /// The String outputs, left out (a command that writes the columns says so, once).
@@ -222,8 +223,8 @@ impl OutputReader {
     }
 }
 
-/// Reads the String outputs of one instance, in the model description's order: the columns
-/// `ghv simulate` writes after the numbers of [`OutputReader`].
+/// Reads the recorded String variables of one instance: the columns `ghv simulate` writes
+/// after the numbers of [`OutputReader`].
 pub struct TextReader {
     pub names: Vec<String>,
     vrs: Vec<u32>,
@@ -242,7 +243,7 @@ impl TextReader {
         TextReader { names, vrs, texts }
     }
 
-    /// Reads all String outputs; the texts live until the next read.
+    /// Reads the texts; they live until the next read.
     pub fn read(&mut self, inst: &Instance) -> Result<&[String], FmuError> {
         if !self.vrs.is_empty() {
             inst.get_string(&self.vrs, &mut self.texts)?;
