@@ -282,12 +282,45 @@ pub fn settable(md: &ModelDescription, name: &str, text: &str) -> Result<(u32, V
     Ok((v.value_reference, value))
 }
 
-/// The inputs an input table's columns drive, by base type: for each type the value
-/// references and the table columns that feed them, and the buffer of one call.
+/// The inputs of one base type an input table drives: their value references, the table
+/// columns that feed them, and the buffer of one call.
+struct Group<T> {
+    vrs: Vec<u32>,
+    cols: Vec<usize>,
+    values: Vec<T>,
+}
+
+impl<T> Group<T> {
+    fn new() -> Self {
+        Group {
+            vrs: Vec::new(),
+            cols: Vec::new(),
+            values: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, vr: u32, col: usize) {
+        self.vrs.push(vr);
+        self.cols.push(col);
+    }
+
+    /// The group's value references and its values in `row`, converted; `None` when empty.
+    fn gather(&mut self, row: &[f64], convert: fn(f64) -> T) -> Option<(&[u32], &[T])> {
+        if self.vrs.is_empty() {
+            return None;
+        }
+        self.values.clear();
+        self.values
+            .extend(self.cols.iter().map(|&c| convert(row[c])));
+        Some((&self.vrs, &self.values))
+    }
+}
+
+/// The inputs an input table's columns drive, by base type.
 struct InputColumns {
-    reals: (Vec<u32>, Vec<usize>, Vec<f64>),
-    ints: (Vec<u32>, Vec<usize>, Vec<i32>),
-    bools: (Vec<u32>, Vec<usize>, Vec<bool>),
+    reals: Group<f64>,
+    ints: Group<i32>,
+    bools: Group<bool>,
 }
 
 impl InputColumns {
@@ -296,9 +329,9 @@ impl InputColumns {
     /// or 1 (or `true`/`false`); a String input cannot be driven from a table of numbers.
     fn new(md: &ModelDescription, table: &InputTable) -> Result<Self, SimError> {
         let mut c = InputColumns {
-            reals: Default::default(),
-            ints: Default::default(),
-            bools: Default::default(),
+            reals: Group::new(),
+            ints: Group::new(),
+            bools: Group::new(),
         };
         for (col, name) in table.names.iter().enumerate() {
             let v = md.variable(name).ok_or_else(|| SimError::UnknownVariable {
@@ -324,21 +357,16 @@ impl InputColumns {
             };
             let vr = v.value_reference;
             match v.ty {
-                VarType::Real => {
-                    c.reals.0.push(vr);
-                    c.reals.1.push(col);
-                }
+                VarType::Real => c.reals.push(vr, col),
                 VarType::Integer | VarType::Enumeration => {
                     check(|x| {
                         x.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&x)
                     })?;
-                    c.ints.0.push(vr);
-                    c.ints.1.push(col);
+                    c.ints.push(vr, col);
                 }
                 VarType::Boolean => {
                     check(|x| x == 0.0 || x == 1.0)?;
-                    c.bools.0.push(vr);
-                    c.bools.1.push(col);
+                    c.bools.push(vr, col);
                 }
                 VarType::String => {
                     return Err(SimError::TextInput {
@@ -353,22 +381,13 @@ impl InputColumns {
 
     /// Sets the inputs from one row of the table (values checked by [`Self::new`]).
     fn apply(&mut self, inst: &mut Instance, row: &[f64]) -> Result<(), FmuError> {
-        let (vrs, cols, values) = &mut self.reals;
-        if !vrs.is_empty() {
-            values.clear();
-            values.extend(cols.iter().map(|&c| row[c]));
+        if let Some((vrs, values)) = self.reals.gather(row, |x| x) {
             inst.set_real(vrs, values)?;
         }
-        let (vrs, cols, values) = &mut self.ints;
-        if !vrs.is_empty() {
-            values.clear();
-            values.extend(cols.iter().map(|&c| row[c] as i32));
+        if let Some((vrs, values)) = self.ints.gather(row, |x| x as i32) {
             inst.set_integer(vrs, values)?;
         }
-        let (vrs, cols, values) = &mut self.bools;
-        if !vrs.is_empty() {
-            values.clear();
-            values.extend(cols.iter().map(|&c| row[c] != 0.0));
+        if let Some((vrs, values)) = self.bools.gather(row, |x| x != 0.0) {
             inst.set_boolean(vrs, values)?;
         }
         Ok(())
