@@ -35,6 +35,9 @@ impl Discretisation {
             0.0, 0.0,          0.0,
         ) * step_s;
         let e = augmented.exp();
+        if e.iter().any(|x| !x.is_finite()) {
+            return Err(ControllerError::BadStep(step_s));
+        }
         Ok(Discretisation {
             step_s,
             phi: e.fixed_view::<2, 2>(0, 0).into_owned(),
@@ -82,7 +85,16 @@ impl CommandFilter {
                 d
             }
         };
-        self.state = disc.phi * self.state + disc.gamma * dz_ref.transpose();
+        let state = disc.phi * self.state + disc.gamma * dz_ref.transpose();
+        // A command near the float range can overflow inside the filter; refusing it keeps
+        // Δz* finite for the law and the outputs.
+        if state.iter().any(|x| !x.is_finite()) {
+            return Err(ControllerError::Diverged(format!(
+                "the command filter left the floating-point range with the raw command [{:e}, {:e}]",
+                dz_ref[0], dz_ref[1]
+            )));
+        }
+        self.state = state;
         Ok(())
     }
 }

@@ -246,7 +246,7 @@ impl AdaptivePif {
         }
         self.saturated = self
             .law
-            .advance(&self.gains, &dx, &dz_star, &self.limits, step_s);
+            .advance(&self.gains, &dx, &dz_star, &self.limits, step_s)?;
         self.filter.advance(&(z_ref - z0), step_s)?;
         self.step_index += 1;
         Ok(StepReport::Done)
@@ -523,6 +523,22 @@ mod tests {
                 "{u}"
             );
         }
+    }
+
+    #[test]
+    fn commands_beyond_the_float_range_end_in_an_error_never_in_a_non_finite_command() {
+        let mut c = controller(false);
+        let x0 = c.settings().initial.x0;
+        let z = Vector2::new(f64::MAX, -f64::MAX);
+        // e_I gains about |Δz*| h a step: the float range is left within a few hundred steps
+        // once the filter has risen.
+        let failed = (0..40_000).find_map(|_| c.step(&x0, &z, 0.01).err());
+        assert!(
+            matches!(failed, Some(ControllerError::Diverged(_))),
+            "{failed:?}"
+        );
+        assert!(c.command().iter().all(|u| u.is_finite()), "{}", c.command());
+        assert!(c.filtered_command().iter().all(|z| z.is_finite()));
     }
 
     #[test]

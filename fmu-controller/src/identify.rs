@@ -45,8 +45,9 @@ impl IdentifierSettings {
             Ok(())
         } else {
             Err(ControllerError::BadParameter(format!(
-                "identifier needs 0 < alpha < 2, c > 0, lambda > 0 (got {:?})",
-                self
+                "the identifier needs 0 < alpha_id < 2, c_id > 0 and lambda_id > 0 (got \
+                 alpha_id = {}, c_id = {}, lambda_id = {} rad/s)",
+                self.alpha, self.c, self.lambda_rad_s
             )))
         }
     }

@@ -39,4 +39,6 @@ pub enum ControllerError {
     Rejected(String),
     #[error("initial trim/linearisation from the plant failed: {0}")]
     Defaults(String),
+    #[error("diverged: {0}")]
+    Diverged(String),
 }

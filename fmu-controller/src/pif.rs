@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::design::Gain;
 use crate::steady_state::{index_matrix, SteadyState};
-use crate::State;
+use crate::{ControllerError, State};
 
 /// The gains of eq. (18) from K = [K1 K2 K3] and G.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -53,6 +53,10 @@ impl PifState {
     /// One communication step of `step_s` seconds: v_k (step 4), the clipped Euler update of
     /// Δu (step 5; the clip is the only anti-windup) and of e_I (step 6). Returns whether the
     /// clip acted.
+    ///
+    /// A law that has left the floating-point range (an integral grown to ±∞ over huge steps,
+    /// a gain times ∞) is an error and leaves the state as it was: the clip would otherwise
+    /// turn a NaN into a limit, a command that looks valid.
     pub fn advance(
         &mut self,
         gains: &PifGains,
@@ -60,13 +64,21 @@ impl PifState {
         dz_star: &Vector2<f64>,
         limits: &InputLimits,
         step_s: f64,
-    ) -> bool {
+    ) -> Result<bool, ControllerError> {
         let v = gains.kff * dz_star - gains.k1 * dx - gains.k2 * self.e_i - gains.k3 * self.du;
         let unclipped = self.du + v * step_s;
+        let e_i = self.e_i + (index_matrix() * dx - dz_star) * step_s;
+        if unclipped.iter().chain(e_i.iter()).any(|x| !x.is_finite()) {
+            return Err(ControllerError::Diverged(format!(
+                "the PIF law left the floating-point range over a step of {step_s} s \
+                 (du + h v = [{:e}, {:e}], e_I = [{:e}, {:e}])",
+                unclipped[0], unclipped[1], e_i[0], e_i[1]
+            )));
+        }
         let clipped = unclipped.sup(&limits.lower).inf(&limits.upper);
         self.du = clipped;
-        self.e_i += (index_matrix() * dx - dz_star) * step_s;
-        clipped != unclipped
+        self.e_i = e_i;
+        Ok(clipped != unclipped)
     }
 }
 
@@ -101,7 +113,7 @@ mod tests {
         let dz = Vector2::new(1.5, -2.5);
         let h = 0.01;
         let before = s;
-        let saturated = s.advance(&g, &dx, &dz, &wide(), h);
+        let saturated = s.advance(&g, &dx, &dz, &wide(), h).unwrap();
         let v = g.kff * dz - g.k1 * dx - g.k2 * before.e_i - g.k3 * before.du;
         assert!(!saturated);
         assert_eq!(s.du, before.du + v * h);
@@ -116,12 +128,31 @@ mod tests {
             lower: Vector2::new(-0.05, -0.1),
             upper: Vector2::new(0.05, 0.1),
         };
-        let saturated = s.advance(&g, &State::zeros(), &Vector2::new(1e6, 1e6), &limits, 0.01);
+        let saturated = s
+            .advance(&g, &State::zeros(), &Vector2::new(1e6, 1e6), &limits, 0.01)
+            .unwrap();
         assert!(saturated);
         assert!(s
             .du
             .iter()
             .zip(limits.lower.iter().zip(limits.upper.iter()))
             .all(|(u, (l, h))| u >= l && u <= h));
+    }
+
+    #[test]
+    fn a_law_beyond_the_float_range_is_an_error_and_changes_nothing() {
+        let g = gains();
+        let mut s = PifState {
+            du: Vector2::new(0.01, -0.02),
+            e_i: Vector2::new(f64::MAX, -4.0),
+        };
+        let before = s;
+        let dx = State::from_element(1.0);
+        let result = s.advance(&g, &dx, &Vector2::zeros(), &wide(), 1e300);
+        assert!(
+            matches!(result, Err(ControllerError::Diverged(_))),
+            "{result:?}"
+        );
+        assert_eq!(s, before);
     }
 }
