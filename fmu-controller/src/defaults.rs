@@ -10,10 +10,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::{ControllerError, InputMatrix, State, StateMatrix};
 
-/// Initial flight condition of section VII: V (m/s), h (m), γ (rad).
-pub const TRIM_V_MPS: f64 = 3026.0;
-pub const TRIM_H_M: f64 = 30_000.0;
-pub const TRIM_GAMMA_RAD: f64 = 0.0;
+/// The initial flight condition of section VII, the plant's own.
+pub use ghv_plant::trim::{PAPER_GAMMA_RAD, PAPER_H_M, PAPER_V_MPS};
 
 /// The operating point deviations are taken from, and the model the first design uses.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -35,8 +33,8 @@ pub fn initial_model() -> Result<InitialModel, ControllerError> {
     INITIAL
         .get_or_init(|| {
             let p = Params::default();
-            let t =
-                trim::trim(&p, TRIM_V_MPS, TRIM_H_M, TRIM_GAMMA_RAD).map_err(|e| e.to_string())?;
+            let t = trim::trim(&p, PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD)
+                .map_err(|e| e.to_string())?;
             let (a0, b0) = linearize::rigid_model(&p, &t);
             Ok(InitialModel {
                 x0: State::from_fn(|i, _| t.x[i]),
@@ -57,7 +55,7 @@ mod tests {
     fn defaults_are_the_plants_trim_and_linearisation() {
         let m = initial_model().unwrap();
         let p = Params::default();
-        let t = trim::trim(&p, TRIM_V_MPS, TRIM_H_M, TRIM_GAMMA_RAD).unwrap();
+        let t = trim::trim(&p, PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD).unwrap();
         let (a, b) = linearize::rigid_model(&p, &t);
         assert_eq!(m.x0.as_slice(), &t.x[..5]);
         assert_eq!(m.u0.as_slice(), &t.u[..]);
@@ -66,7 +64,7 @@ mod tests {
         // And the trim is the requested flight condition.
         assert_eq!(
             (m.x0[0], m.x0[1], m.x0[2]),
-            (TRIM_V_MPS, TRIM_GAMMA_RAD, TRIM_H_M)
+            (PAPER_V_MPS, PAPER_GAMMA_RAD, PAPER_H_M)
         );
     }
 }

@@ -5,7 +5,7 @@
 //! M2 loses the vehicle within about a second, M2b (unoptimised) in about two.
 
 use ghv_controller::controller::{AdaptivePif, Settings, StepReport};
-use ghv_controller::defaults::{initial_model, TRIM_GAMMA_RAD, TRIM_H_M, TRIM_V_MPS};
+use ghv_controller::defaults::{initial_model, PAPER_GAMMA_RAD, PAPER_H_M, PAPER_V_MPS};
 use ghv_controller::design::Method;
 use ghv_controller::State;
 use ghv_plant::{integrate::rk4_step, params::Params, trim::trim};
@@ -33,7 +33,7 @@ struct Flight {
 
 fn fly(method: Method, t_end_s: f64) -> Flight {
     let p = Params::default();
-    let mut x = trim(&p, TRIM_V_MPS, TRIM_H_M, TRIM_GAMMA_RAD).unwrap().x;
+    let mut x = trim(&p, PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD).unwrap().x;
     let mut c = AdaptivePif::new(Settings {
         method,
         ..Settings::new(initial_model().unwrap())

@@ -11,15 +11,12 @@ use crate::params::Params;
 use crate::state::{
     ALPHA, ELEVON, ETA, ETA_DOT, GAMMA, H, N_INPUT, N_STATE, Q, STATE_NAMES, THROTTLE, V,
 };
-use crate::trim::{trim, Trim};
+use crate::trim::{trim, Trim, PAPER_GAMMA_RAD, PAPER_H_M, PAPER_V_MPS};
 use fmi2_export::table::{calculated_parameter, input, output, parameter};
 use fmi2_export::VarType::Real;
 use fmi2_export::{Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
 use serde::{Deserialize, Serialize};
 
-/// The paper's initial condition (Section VII): Mach 10 at 30 km, level.
-const V0_DEFAULT_MPS: f64 = 3026.0;
-const H0_DEFAULT_M: f64 = 30_000.0;
 /// The RK4 sub-step cap of interfaces §1 (s).
 const MAX_STEP_DEFAULT_S: f64 = 1e-3;
 
@@ -259,12 +256,12 @@ impl Model for Plant {
 
     fn instantiate() -> Result<Self, ModelError> {
         let params = Params::default();
-        let trim = Self::trimmed(&params, V0_DEFAULT_MPS, H0_DEFAULT_M, 0.0)?;
+        let trim = Self::trimmed(&params, PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD)?;
         Ok(Plant {
             params,
-            v0: V0_DEFAULT_MPS,
-            h0: H0_DEFAULT_M,
-            gamma0: 0.0,
+            v0: PAPER_V_MPS,
+            h0: PAPER_H_M,
+            gamma0: PAPER_GAMMA_RAD,
             max_step: MAX_STEP_DEFAULT_S,
             x: trim.x,
             u: trim.u,

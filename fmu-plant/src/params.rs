@@ -162,14 +162,10 @@ mod tests {
     }
 
     #[test]
+    #[ignore = "needs ../shared/model/params.json beside the checkout; scripts/test runs it where that file exists"]
     fn embedded_file_is_the_shared_one() {
-        // The shared model folder is beside the workspace on the development machine; a
-        // checkout without it has nothing to compare against.
-        let path = std::path::Path::new(SHARED);
-        if !path.exists() {
-            return;
-        }
-        let shared = std::fs::read_to_string(path).unwrap();
+        let shared =
+            std::fs::read_to_string(SHARED).unwrap_or_else(|e| panic!("cannot read {SHARED}: {e}"));
         assert_eq!(
             shared, PARAMS_JSON,
             "fmu-plant/params.json differs from {SHARED}"

@@ -13,6 +13,15 @@ use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
+/// The paper's flight condition (section VII, Tables I and II): Mach 10 at 30 km, level.
+/// The plant FMU starts here by default, and the controller's trim point and initial model
+/// are taken here, so the two agree by construction. V in m/s.
+pub const PAPER_V_MPS: f64 = 3026.0;
+/// h in m.
+pub const PAPER_H_M: f64 = 30_000.0;
+/// γ in rad.
+pub const PAPER_GAMMA_RAD: f64 = 0.0;
+
 /// Newton iterations before giving up.
 pub const MAX_ITERATIONS: usize = 50;
 /// Converged when every Newton update is below this, relative to the largest unknown.

@@ -8,9 +8,8 @@ use ghv_plant::state::{ALPHA, ELEVON, GAMMA, H, Q, THROTTLE, V};
 use ghv_plant::trim::{trim, Trim, TrimError};
 use num_complex::Complex64;
 
-/// The flight condition of Tables I and II: V (m/s), h (m), γ = 0.
-pub const PAPER_V_MPS: f64 = 3026.0;
-pub const PAPER_H_M: f64 = 30_000.0;
+/// The flight condition of Tables I and II (γ = 0), the plant crate's.
+pub use ghv_plant::trim::{PAPER_GAMMA_RAD, PAPER_H_M, PAPER_V_MPS};
 
 #[derive(Debug, thiserror::Error)]
 pub enum TableError {
@@ -42,9 +41,9 @@ pub fn trim_rows(t: &Trim) -> Vec<Row> {
         model,
     };
     vec![
-        row("V (m/s)", 3026.0, t.x[V]),
+        row("V (m/s)", PAPER_V_MPS, t.x[V]),
         row("gamma (deg)", 0.0, t.x[GAMMA].to_degrees()),
-        row("h (m)", 30_000.0, t.x[H]),
+        row("h (m)", PAPER_H_M, t.x[H]),
         row("alpha (deg)", 0.0822, t.x[ALPHA].to_degrees()),
         row("q (deg/s)", 0.0, t.x[Q].to_degrees()),
         row(
@@ -149,7 +148,7 @@ pub fn trim_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
 /// trim.
 pub fn linearize_table() -> Result<String, TableError> {
     let p = Params::default();
-    let t = trim(&p, PAPER_V_MPS, PAPER_H_M, 0.0)?;
+    let t = trim(&p, PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD)?;
     let (a, _) = linearize::linearize(&p, &t.x, &t.u);
     let poles = linearize::eigenvalues(&a)?;
     let mut out = format!(
@@ -211,7 +210,7 @@ mod tests {
     fn tables_reproduce_the_specs_stated_agreement() {
         // plant-spec §6: every Table I entry within 1e-4 relative; §7: elastic poles and
         // short period within 1 %, the phugoid the known exception.
-        let t = trim(&Params::default(), PAPER_V_MPS, PAPER_H_M, 0.0).unwrap();
+        let t = trim(&Params::default(), PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD).unwrap();
         for r in trim_rows(&t) {
             match relative_difference(r.paper, r.model) {
                 Some(d) => assert!(d < 1e-4, "{}: {} vs {}", r.quantity, r.model, r.paper),
