@@ -1,6 +1,7 @@
 //! The paper's case (400 s at 10 ms, M1, redesign every step) three ways:
-//! - `paper_case_ghv_run`: `ghv run`'s own loop (`run::fly`: FMI calls, every output read,
-//!   CSV row written and trajectory kept each step);
+//! - `paper_case_ghv_run`: `ghv run`'s own loop (`run::Coupled::start` and `run::fly`: FMI
+//!   calls, the connected outputs read and set, every output read, CSV row written and
+//!   trajectory kept each step);
 //! - `paper_case_fmi_loop`: the same Jacobi loop through FMI with only the connected variables;
 //! - `paper_case_direct`: that loop calling the two models' safe `Model` faces, no FMI.
 //!
@@ -18,7 +19,7 @@ use ghv_harness::connect::{From, CONNECTIONS};
 use ghv_harness::fmu::{Fmu, Instance, StepResult};
 use ghv_harness::master::TimeGrid;
 use ghv_harness::pack::{self, Packable};
-use ghv_harness::run::{self, Method, Pair};
+use ghv_harness::run::{self, Coupled, Method, Pair};
 use ghv_harness::summary::Case;
 use ghv_plant::fmu::Plant;
 
@@ -226,7 +227,8 @@ fn paper_case(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("paper_case_ghv_run", |b| {
         b.iter(|| {
-            let f = run::fly(&pair, Method::M1, &CASE, &[], &csv, &bar).expect("flight");
+            let started = Coupled::start(&pair, Method::M1, &CASE, &[]).expect("start");
+            let f = run::fly(started, pair.column_names(), &csv, &bar).expect("flight");
             assert!(f.outcome.lost_control.is_none());
         })
     });

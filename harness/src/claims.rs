@@ -1,11 +1,12 @@
-//! The paper's claims (Section 5, Figs. 5–13), each checked against the measured numbers.
+//! The paper's claims (section VII, Figs. 5–13), each checked against the measured numbers.
 
-use crate::summary::{RunSummary, Trajectory};
+use crate::summary::{high_pass_rms, RunSummary, Trajectory, HF_CORNER_RAD_S};
 use std::collections::BTreeMap;
 
 /// Tracking error bound of the claim "small tracking errors", % of the commanded value.
 pub const TRACKING_PCT: f64 = 1.0;
-/// The scramjet's angle-of-attack window, degrees (paper §5: ±2°).
+/// The scramjet's angle-of-attack window on α_eff, degrees (paper section VII: ±2°; plant
+/// spec §9 puts the operating limit on α_eff).
 pub const ALPHA_WINDOW_DEG: f64 = 2.0;
 /// "Damped" elastic modes: the swing of η_i over the last [`TAIL_FRACTION`] of the time flown
 /// is below this fraction of its swing over the whole flight.
@@ -77,8 +78,30 @@ fn tracking_pct(s: &RunSummary) -> f64 {
     s.v_err_max_pct_of_value.max(s.h_err_max_pct_of_value)
 }
 
-/// Evaluates every claim on what was flown.
-pub fn evaluate(runs: &Runs) -> Vec<Claim> {
+#[derive(Debug, Clone, Copy)]
+enum Control {
+    Throttle,
+    Elevon,
+}
+
+/// High-pass RMS (as `summary.json`'s `throttle_hf_rms`, `elevon_hf_rms_deg`) of a command
+/// over the samples with t ≤ `until`, on a grid of `step` (s).
+fn hf_rms_until(traj: &Trajectory, control: Control, until: f64, step: f64) -> f64 {
+    let n = traj.t.iter().take_while(|t| **t <= until).count();
+    let (name, unit): (&str, fn(f64) -> f64) = match control {
+        Control::Throttle => ("throttle_cmd", |x| x),
+        Control::Elevon => ("elevon_cmd", f64::to_degrees),
+    };
+    let Some(u) = traj.column(name) else {
+        return f64::NAN;
+    };
+    let u: Vec<f64> = u[..n].iter().map(|&x| unit(x)).collect();
+    high_pass_rms(&u, step, HF_CORNER_RAD_S)
+}
+
+/// Evaluates every claim on what was flown on a grid of `step` (s). The controls of M1 and M2
+/// are compared over the time both flew: a flight lost early has no later samples to compare.
+pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
     let m1 = runs.get("M1");
     let m2 = runs.get("M2");
     let not_measured = |claim, needs: &str| Claim {
@@ -103,35 +126,50 @@ pub fn evaluate(runs: &Runs) -> Vec<Claim> {
         None => not_measured(c, "M1"),
     });
 
-    let c = "M1 keeps the angle of attack within +/-2 deg";
+    let c = "M1 keeps the angle of attack alpha_eff within +/-2 deg";
     claims.push(match m1 {
-        Some((s, _)) => Claim {
-            claim: c,
-            measured: format!(
-                "alpha in [{:.3}, {:.3}] deg",
-                s.alpha_min_deg, s.alpha_max_deg
-            ),
-            verdict: verdict(
-                s.stable && s.alpha_min_deg.abs().max(s.alpha_max_deg.abs()) <= ALPHA_WINDOW_DEG,
-            ),
+        Some((s, _)) => match (s.alpha_eff_min_deg, s.alpha_eff_max_deg) {
+            (Some(lo), Some(hi)) => Claim {
+                claim: c,
+                measured: format!(
+                    "alpha_eff in [{lo:.3}, {hi:.3}] deg (alpha_r in [{:.3}, {:.3}] deg)",
+                    s.alpha_min_deg, s.alpha_max_deg
+                ),
+                verdict: verdict(s.stable && lo.abs().max(hi.abs()) <= ALPHA_WINDOW_DEG),
+            },
+            _ => not_measured(c, "the plant's output alpha_eff"),
         },
         None => not_measured(c, "M1"),
     });
 
-    let c = "M1's controls are smoother than M2's (5 rad/s high-pass RMS)";
-    claims.push(match (m1, m2) {
-        (Some((a, _)), Some((b, _))) => Claim {
-            claim: c,
-            measured: format!(
-                "throttle {:.3e} vs {:.3e}, elevon {:.3e} vs {:.3e} deg",
-                a.throttle_hf_rms, b.throttle_hf_rms, a.elevon_hf_rms_deg, b.elevon_hf_rms_deg
-            ),
-            verdict: verdict(
-                a.throttle_hf_rms < b.throttle_hf_rms && a.elevon_hf_rms_deg < b.elevon_hf_rms_deg,
-            ),
-        },
-        _ => not_measured(c, "M1 and M2"),
-    });
+    for (c, control, unit) in [
+        (
+            "M1's throttle is smoother than M2's over the time both flew (5 rad/s high-pass RMS)",
+            Control::Throttle,
+            "",
+        ),
+        (
+            "M1's elevon is smoother than M2's over the time both flew (5 rad/s high-pass RMS)",
+            Control::Elevon,
+            " deg",
+        ),
+    ] {
+        claims.push(match (m1, m2) {
+            (Some((a, ta)), Some((b, tb))) => {
+                let window = a.t_reached.min(b.t_reached);
+                let (ra, rb) = (
+                    hf_rms_until(ta, control, window, step),
+                    hf_rms_until(tb, control, window, step),
+                );
+                Claim {
+                    claim: c,
+                    measured: format!("0-{window} s: {ra:.3e} vs {rb:.3e}{unit}"),
+                    verdict: verdict(ra < rb),
+                }
+            }
+            _ => not_measured(c, "M1 and M2"),
+        });
+    }
 
     let c = "M1 damps the elastic modes (eta swing over the last 10 % < 10 % of its swing)";
     claims.push(match m1 {
@@ -214,6 +252,8 @@ mod tests {
             h_err_max_pct_of_value: pct / 2.0,
             alpha_min_deg: -alpha,
             alpha_max_deg: alpha,
+            alpha_eff_min_deg: Some(-alpha),
+            alpha_eff_max_deg: Some(alpha),
             eta_max: [0.0; 3],
             eta_rms: [0.0; 3],
             throttle_hf_rms: hf,
@@ -229,16 +269,23 @@ mod tests {
         }
     }
 
-    /// η_i = e^{−t/τ}·cos(ωt) (decaying) or cos(ωt) (not), sampled at 0.01 s for 10 s.
-    fn modal(decay_tau: Option<f64>) -> Trajectory {
-        let mut t = Trajectory::new(vec!["eta1".into(), "eta2".into(), "eta3".into()]);
+    /// η_i = e^{−t/τ}·cos(ωt) (decaying) or cos(ωt) (not), sampled at 0.01 s for 10 s, and
+    /// controls oscillating at 30 rad/s with amplitude `control(t)`.
+    fn flight(decay_tau: Option<f64>, control: impl Fn(f64) -> f64) -> Trajectory {
+        let names = ["eta1", "eta2", "eta3", "throttle_cmd", "elevon_cmd"];
+        let mut t = Trajectory::new(names.map(String::from).to_vec());
         for k in 0..=1000 {
             let tk = k as f64 * 0.01;
             let env = decay_tau.map_or(1.0, |tau| (-tk / tau).exp());
             let v = env * (20.0 * tk).cos();
-            t.push(tk, &[v, v, v]);
+            let u = control(tk) * (30.0 * tk).sin();
+            t.push(tk, &[v, v, v, 0.1 + u, -0.1 + u]);
         }
         t
+    }
+
+    fn modal(decay_tau: Option<f64>) -> Trajectory {
+        flight(decay_tau, |_| 0.0)
     }
 
     #[test]
@@ -252,29 +299,84 @@ mod tests {
 
     #[test]
     fn claims_follow_the_numbers() {
-        let damped = modal(Some(1.0));
-        let ringing = modal(None);
+        let damped = flight(Some(1.0), |_| 1e-4);
+        let ringing = flight(None, |_| 1e-2);
         let mut runs = Runs::new();
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
         runs.insert("M2".into(), (summary(2.0, 3.0, 1e-2, true), &ringing));
-        let claims = evaluate(&runs);
-        assert_eq!(claims.len(), 5);
+        let claims = evaluate(&runs, 0.01);
+        assert_eq!(claims.len(), 6);
         assert!(
             claims.iter().all(|c| c.verdict == Verdict::Holds),
             "{claims:?}"
         );
 
         runs.insert("M1".into(), (summary(2.5, 2.5, 1e-1, true), &ringing));
-        let claims = evaluate(&runs);
+        runs.insert("M2".into(), (summary(2.0, 3.0, 1e-2, true), &damped));
+        let claims = evaluate(&runs, 0.01);
         assert!(
             claims.iter().all(|c| c.verdict == Verdict::Fails),
             "{claims:?}"
         );
 
         runs.remove("M2");
-        let claims = evaluate(&runs);
+        let claims = evaluate(&runs, 0.01);
         assert_eq!(claims[2].verdict, Verdict::NotMeasured);
         assert!(table(&claims).contains("n/a"));
+    }
+
+    /// The angle-of-attack claim is judged on α_eff, not α_r: α_r inside ±2° does not make it
+    /// hold when α_eff leaves the window.
+    #[test]
+    fn the_angle_of_attack_claim_is_judged_on_alpha_eff() {
+        let damped = modal(Some(1.0));
+        let mut s = summary(0.5, 1.5, 1e-4, true);
+        s.alpha_eff_max_deg = Some(2.3);
+        let mut runs = Runs::new();
+        runs.insert("M1".into(), (s.clone(), &damped));
+        let c = &evaluate(&runs, 0.01)[1];
+        assert_eq!(c.verdict, Verdict::Fails);
+        assert!(
+            c.measured.contains("alpha_eff in [-1.500, 2.300]"),
+            "{}",
+            c.measured
+        );
+        assert!(
+            c.measured.contains("alpha_r in [-1.500, 1.500]"),
+            "{}",
+            c.measured
+        );
+        s.alpha_eff_max_deg = None;
+        runs.insert("M1".into(), (s, &damped));
+        assert_eq!(evaluate(&runs, 0.01)[1].verdict, Verdict::NotMeasured);
+    }
+
+    /// The controls are compared over the time both flew: M1 smooth for its first 2 s and
+    /// rough after is smoother than an M2 lost at 2 s, whatever its whole-flight RMS says.
+    #[test]
+    fn controls_are_compared_over_the_common_window() {
+        let m1 = flight(Some(1.0), |t| if t <= 2.0 { 1e-4 } else { 1.0 });
+        let m2_full = flight(Some(1.0), |_| 1e-2);
+        let m2 = Trajectory {
+            t: m2_full.t[..=200].to_vec(),
+            columns: m2_full.columns.iter().map(|c| c[..=200].to_vec()).collect(),
+            names: m2_full.names.clone(),
+        };
+        let mut lost = summary(0.1, 1.0, 1e-2, false);
+        lost.t_reached = 2.0;
+        let mut runs = Runs::new();
+        runs.insert("M1".into(), (summary(0.5, 1.5, 1.0, true), &m1));
+        runs.insert("M2".into(), (lost, &m2));
+        let claims = evaluate(&runs, 0.01);
+        for c in &claims[2..4] {
+            assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
+            assert!(c.measured.starts_with("0-2 s: "), "{}", c.measured);
+        }
+        // Over M1's whole flight its controls are the rougher.
+        assert!(
+            high_pass_rms(m1.column("throttle_cmd").unwrap(), 0.01, HF_CORNER_RAD_S)
+                > high_pass_rms(m2.column("throttle_cmd").unwrap(), 0.01, HF_CORNER_RAD_S)
+        );
     }
 
     #[test]
@@ -283,8 +385,8 @@ mod tests {
         let mut runs = Runs::new();
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
         runs.insert("M2".into(), (summary(0.1, 1.0, 1.0, false), &damped));
-        let claims = evaluate(&runs);
-        assert_eq!(claims[4].verdict, Verdict::Holds);
-        assert!(claims[4].measured.contains("lost control"));
+        let claims = evaluate(&runs, 0.01);
+        assert_eq!(claims[5].verdict, Verdict::Holds);
+        assert!(claims[5].measured.contains("lost control"));
     }
 }

@@ -1,7 +1,6 @@
 //! The plant–controller connections by name (interfaces §2), checked against both model
 //! descriptions before anything runs.
 
-use crate::master::OutputReader;
 use crate::model_description::{Causality, ModelDescription, VarType};
 
 /// Which FMU a connection starts from.
@@ -47,20 +46,14 @@ pub enum ConnectError {
     },
 }
 
-/// One direction of the connections, resolved: for each link, the column of the source's
-/// output row and the value reference of the destination's input.
+/// One direction of the connections, resolved: for each link, the source's output (name and
+/// value reference) and the value reference of the destination's input, so that one
+/// `fmi2GetReal` and one `fmi2SetReal` carry them all.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Links {
-    pub columns: Vec<usize>,
+    pub names: Vec<&'static str>,
+    pub src_vrs: Vec<u32>,
     pub vrs: Vec<u32>,
-}
-
-impl Links {
-    /// The destination's input values from the source's output row.
-    pub fn gather(&self, outputs: &[f64], buf: &mut Vec<f64>) {
-        buf.clear();
-        buf.extend(self.columns.iter().map(|&c| outputs[c]));
-    }
 }
 
 /// Both directions, resolved.
@@ -107,43 +100,24 @@ pub fn wire(
     plant: &ModelDescription,
     controller: &ModelDescription,
 ) -> Result<Wiring, ConnectError> {
-    let plant_out = OutputReader::new(plant);
-    let ctrl_out = OutputReader::new(controller);
     let mut wiring = Wiring {
         plant_to_controller: Links::default(),
         controller_to_plant: Links::default(),
     };
     for (side, out_name, in_name) in CONNECTIONS {
-        let (src, dst, reader, links) = match side {
-            From::Plant => (
-                plant,
-                controller,
-                &plant_out,
-                &mut wiring.plant_to_controller,
-            ),
-            From::Controller => (
-                controller,
-                plant,
-                &ctrl_out,
-                &mut wiring.controller_to_plant,
-            ),
+        let (src, dst, links) = match side {
+            From::Plant => (plant, controller, &mut wiring.plant_to_controller),
+            From::Controller => (controller, plant, &mut wiring.controller_to_plant),
         };
         let label = (
             format!("{}.{out_name}", src.model_name),
             format!("{}.{in_name}", dst.model_name),
         );
         let label = (label.0.as_str(), label.1.as_str());
-        check_end(src, out_name, Causality::Output, label)?;
+        let src_vr = check_end(src, out_name, Causality::Output, label)?;
         let vr = check_end(dst, in_name, Causality::Input, label)?;
-        // An output that passed the check is a Real output, so the reader has its column.
-        let column = reader
-            .column(out_name)
-            .ok_or_else(|| ConnectError::Unknown {
-                link: format!("{} -> {}", label.0, label.1),
-                model: src.model_name.clone(),
-                name: out_name.to_string(),
-            })?;
-        links.columns.push(column);
+        links.names.push(out_name);
+        links.src_vrs.push(src_vr);
         links.vrs.push(vr);
     }
     Ok(wiring)
@@ -190,15 +164,18 @@ mod tests {
     #[test]
     fn resolves_every_connection() {
         let w = wire(&plant(&[]), &controller("Real")).unwrap();
-        // Plant outputs in XML order: Mach, V, gamma, h, alpha, q.
-        assert_eq!(w.plant_to_controller.columns, [1, 2, 3, 4, 5]);
-        assert_eq!(w.plant_to_controller.vrs, [10, 11, 12, 13, 14]);
-        assert_eq!(w.controller_to_plant.columns, [0, 1]);
-        assert_eq!(w.controller_to_plant.vrs, [10, 11]);
-        let mut buf = Vec::new();
-        w.plant_to_controller
-            .gather(&[9.0, 1.0, 2.0, 3.0, 4.0, 5.0], &mut buf);
-        assert_eq!(buf, [1.0, 2.0, 3.0, 4.0, 5.0]);
+        // Value references are 10 + the position in the description: the plant's throttle,
+        // elevon, Mach, V, gamma, h, alpha, q; the controller's V … q, throttle_cmd, elevon_cmd.
+        let p2c = &w.plant_to_controller;
+        assert_eq!(p2c.names, ["V", "gamma", "h", "alpha", "q"]);
+        assert_eq!(p2c.src_vrs, [13, 14, 15, 16, 17]);
+        assert_eq!(p2c.vrs, [10, 11, 12, 13, 14]);
+        let c2p = &w.controller_to_plant;
+        assert_eq!(c2p.names, ["throttle_cmd", "elevon_cmd"]);
+        assert_eq!(
+            (c2p.src_vrs.as_slice(), c2p.vrs.as_slice()),
+            (&[15, 16][..], &[10, 11][..])
+        );
     }
 
     #[test]

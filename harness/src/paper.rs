@@ -6,7 +6,7 @@ use crate::fmu::Fmu;
 use crate::master::TimeGrid;
 use crate::pack;
 use crate::plots;
-use crate::run::{self, Flight, Method, Pair, RunError};
+use crate::run::{self, Coupled, Flight, Method, Pair};
 use crate::summary::{self, Case, RunSummary, Summary};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -32,8 +32,28 @@ fn open_fmu(given: Option<&Path>, packable: &pack::Packable, tmp: &Path) -> anyh
     Ok(Fmu::open(&path)?)
 }
 
+/// ghv's own result files in an output folder: every method's CSV, `summary.json` and the
+/// figures. A run that starts writing removes those it will not rewrite, so that the folder
+/// never mixes its results with an earlier run's; nothing else in the folder is touched.
+fn own_files(dir: &Path) -> Vec<PathBuf> {
+    [Method::M1, Method::M2, Method::M2b]
+        .iter()
+        .map(|m| csv_path(dir, *m))
+        .chain(std::iter::once(dir.join(SUMMARY)))
+        .chain(plots::FIGURES.iter().map(|f| dir.join(f.file)))
+        .collect()
+}
+
+const SUMMARY: &str = "summary.json";
+
+fn csv_path(dir: &Path, m: Method) -> PathBuf {
+    dir.join(format!("{}.csv", m.label()))
+}
+
 /// Flies every method, writes `<out>/<M>.csv`, `summary.json` and the figures, and prints the
-/// claims table on stdout.
+/// claims table on stdout. Every check, and the start (instantiation and initialisation) of
+/// every method's pair of FMUs, comes before anything is written, so a refusal leaves the
+/// output folder as it was.
 pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     let grid = TimeGrid::new(req.case.t_end, req.case.step)?;
     plots::init_font()?;
@@ -43,8 +63,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     grid.check(&plant.description)?;
     grid.check(&controller.description)?;
     let pair = Pair::new(&plant, &controller)?;
-    // Checked here too, so that a mistake leaves the results of an earlier run as they were.
-    pair.controller_assignments(&req.controller_sets)?;
+    let assignments = pair.controller_assignments(&req.controller_sets)?;
     let names = pair.column_names();
     if let Some(missing) = summary::REQUIRED_COLUMNS
         .iter()
@@ -52,30 +71,43 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     {
         anyhow::bail!("neither FMU has the output {missing}, which the summary needs");
     }
+    let case = req.case.flown(&grid);
+    let started = req
+        .methods
+        .iter()
+        .map(|&m| {
+            Coupled::start(&pair, m, &case, &assignments)
+                .with_context(|| format!("starting {}", m.label()))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+
     std::fs::create_dir_all(&req.out)
         .with_context(|| format!("cannot create {}", req.out.display()))?;
-
+    for f in own_files(&req.out) {
+        match std::fs::remove_file(&f) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(anyhow::Error::new(e)
+                    .context(format!("cannot remove the earlier {}", f.display())))
+            }
+            _ => {}
+        }
+    }
     let mut flights: Vec<Flight> = Vec::new();
-    for &m in &req.methods {
+    for coupled in started {
+        let m = coupled.method;
         let bar = ProgressBar::new(0).with_style(
             ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% {elapsed} (eta {eta})")
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         bar.set_message(m.label());
-        let csv = req.out.join(format!("{}.csv", m.label()));
-        let flight = run::fly(&pair, m, &req.case, &req.controller_sets, &csv, &bar).map_err(
-            |e| match e {
-                // Before its CSV was created: an earlier run's file is as it was.
-                RunError::Start(e) => {
-                    anyhow::Error::new(*e).context(format!("starting {}", m.label()))
-                }
-                e => anyhow::Error::new(e).context(format!(
-                    "flying {} (rows so far are in {})",
-                    m.label(),
-                    csv.display()
-                )),
-            },
-        )?;
+        let csv = csv_path(&req.out, m);
+        let flight = run::fly(coupled, names.clone(), &csv, &bar).map_err(|failed| {
+            let kept = match failed.rows {
+                0 => String::new(),
+                _ => format!(" (rows so far are in {})", csv.display()),
+            };
+            anyhow::Error::new(failed.error).context(format!("flying {}{kept}", m.label()))
+        })?;
         bar.finish_and_clear();
         flights.push(flight);
     }
@@ -85,18 +117,18 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
         let s = RunSummary::compute(
             f.method.description(),
             &f.trajectory,
-            &req.case,
+            &case,
             &f.commands,
             &f.outcome,
         )?;
         runs.insert(f.method.label().to_string(), s);
     }
     let summary = Summary {
-        case: req.case,
+        case,
         controller_parameters: req.controller_sets.iter().cloned().collect(),
         runs,
     };
-    let json_path = req.out.join("summary.json");
+    let json_path = req.out.join(SUMMARY);
     let json = serde_json::to_string_pretty(&summary).context("serialising the summary")?;
     std::fs::write(&json_path, json + "\n")
         .with_context(|| format!("cannot write {}", json_path.display()))?;
@@ -129,7 +161,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
             Some(why) => report += &format!("{label}: lost control: {why}\n"),
         }
     }
-    report += &claims::table(&claims::evaluate(&with_traj));
+    report += &claims::table(&claims::evaluate(&with_traj, case.step));
     report += &format!("results in {}\n", req.out.display());
     Ok(report)
 }

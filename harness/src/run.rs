@@ -1,11 +1,15 @@
 //! `ghv run`: the paper's case flown by the plant and controller FMUs coupled through
-//! [`crate::connect`], fixed-step Jacobi: at each communication point t_k = k·h both FMUs'
-//! outputs are read, every input is set, then both step to t_{k+1}.
+//! [`crate::connect`], fixed-step Jacobi. At each communication point t_k = k·h the connected
+//! outputs of both FMUs are read, every input is set from them, and only then is the row of
+//! t_k read and recorded, so that outputs with direct feedthrough (the plant's forces and
+//! moments, the controller's `V_err`, `h_err`) show the inputs of the same t_k; then both
+//! FMUs step to t_{k+1}.
 
-use crate::connect::{self, Wiring};
+use crate::connect::{self, Links, Wiring};
 use crate::csv::{CsvError, CsvWriter};
 use crate::fmu::{Fmu, FmuError, Instance, StepResult, Value};
 use crate::master::{self, OutputReader, SimError, TimeGrid};
+use crate::model_description::Causality;
 use crate::summary::{Case, Commands, Outcome, Trajectory};
 use indicatif::ProgressBar;
 use std::path::Path;
@@ -66,9 +70,22 @@ pub enum RunError {
     Connect(#[from] connect::ConnectError),
     #[error("the controller's `method` is chosen by --method, not by --set")]
     MethodSet,
-    /// Failed before the flight's CSV was created (instantiation, parameters, initialisation).
-    #[error(transparent)]
-    Start(Box<RunError>),
+    #[error(
+        "the controller's {0} is an input, which ghv run drives itself (V_ref, h_ref from the \
+         trim and --dv, --dh; the measurements from the plant), so --set cannot set it"
+    )]
+    InputSet(String),
+    #[error(
+        "the commanded {what} = trim {trim} + {step} = {value} {unit} is not a positive, \
+         finite value: choose a smaller decrease"
+    )]
+    Command {
+        what: &'static str,
+        trim: f64,
+        step: f64,
+        value: f64,
+        unit: &'static str,
+    },
 }
 
 /// One flown run.
@@ -110,17 +127,27 @@ impl<'a> Pair<'a> {
     }
 
     /// The controller parameters `sets` (name, value text) resolved to value references and
-    /// values: an unknown, unsettable or mistyped name, or `method` (which `--method` chooses),
-    /// is an error before anything is flown or written.
+    /// values: an unknown, unsettable or mistyped name, `method` (which `--method` chooses) or
+    /// an input (which the run drives: `V_ref`, `h_ref` and the measurements) is an error
+    /// before anything is flown or written.
     pub fn controller_assignments(
         &self,
         sets: &[(String, String)],
     ) -> Result<Vec<(u32, Value)>, RunError> {
-        if sets.iter().any(|(name, _)| name == "method") {
-            return Err(RunError::MethodSet);
-        }
+        let md = &self.controller.description;
         sets.iter()
-            .map(|(name, text)| Ok(master::settable(&self.controller.description, name, text)?))
+            .map(|(name, text)| {
+                if name == "method" {
+                    return Err(RunError::MethodSet);
+                }
+                if md
+                    .variable(name)
+                    .is_some_and(|v| v.causality == Causality::Input)
+                {
+                    return Err(RunError::InputSet(name.clone()));
+                }
+                Ok(master::settable(md, name, text)?)
+            })
             .collect()
     }
 
@@ -142,172 +169,299 @@ impl<'a> Pair<'a> {
     }
 }
 
-fn plant_value(reader: &OutputReader, row: &[f64], name: &str) -> f64 {
-    reader.column(name).map_or(f64::NAN, |c| row[c])
+/// What one [`Coupled::step`] came to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Step {
+    /// The next communication point is reached; [`Coupled::row`] holds its values.
+    Reached,
+    /// Reached, but the vehicle is lost there (|α_r| > [`ALPHA_LIMIT_RAD`]); its row is one to
+    /// record, the last of the flight.
+    LostAt(String),
+    /// Not reached: an FMU discarded or failed the step, a connected output came out
+    /// non-finite, or an FMU refused its inputs. The FMUs hold no consistent point there, so
+    /// the flight ends at the point before, whose row [`Coupled::row`] still holds.
+    Lost(String),
 }
 
-/// Flies `case` with `method` from the plant's trim at t = 0, writing every row to `csv` as it
-/// goes. Losing control (a step that the plant or controller discards or fails, or
-/// |α_r| > [`ALPHA_LIMIT_RAD`]) ends the flight with `lost_control` set; other failures
-/// (setting up, reading outputs, writing) are errors.
-pub fn fly(
-    pair: &Pair,
-    method: Method,
-    case: &Case,
-    sets: &[(String, String)],
-    csv: &Path,
-    progress: &ProgressBar,
-) -> Result<Flight, RunError> {
-    let started = Instant::now();
-    let grid = TimeGrid::new(case.t_end, case.step)?;
-    let mut p_reader = OutputReader::new(&pair.plant.description);
-    let mut c_reader = OutputReader::new(&pair.controller.description);
-    let Started {
-        mut plant,
-        mut controller,
-        mut p_row,
-        mut c_row,
-        mut buf,
-        commands,
-    } = start(pair, method, case, sets, &mut p_reader, &mut c_reader)
-        .map_err(|e| RunError::Start(Box::new(e)))?;
-    let links = &pair.wiring;
+/// A plant–controller pair started for one flight and stepped one communication point at a
+/// time: the one closed loop of `ghv run`, which the tests drive too.
+pub struct Coupled {
+    pub plant: Instance,
+    pub controller: Instance,
+    pub commands: Commands,
+    pub method: Method,
+    pub grid: TimeGrid,
+    wiring: Wiring,
+    p_reader: OutputReader,
+    c_reader: OutputReader,
+    /// Connected values at the current point: plant outputs for the controller's inputs,
+    /// controller outputs for the plant's.
+    to_controller: Vec<f64>,
+    to_plant: Vec<f64>,
+    /// Index of α_r in `to_controller`.
+    alpha: usize,
+    p_row: Vec<f64>,
+    c_row: Vec<f64>,
+    row: Vec<f64>,
+    k: usize,
+    /// Wall time spent instantiating and initialising (s).
+    pub start_s: f64,
+}
 
-    // Created once both FMUs are initialised: one that refuses its parameters leaves the
-    // results of an earlier run as they were.
-    let names = pair.column_names();
-    let mut writer = CsvWriter::create(csv, "t", &names)?;
-    let mut trajectory = Trajectory::new(names);
-    let mut row = Vec::new();
-    let mut record = |t: f64, p: &[f64], c: &[f64]| -> Result<(), CsvError> {
-        row.clear();
-        row.extend(p.iter().chain(c));
-        trajectory.push(t, &row);
-        writer.write_row(t, &row)
-    };
-    record(0.0, &p_row, &c_row)?;
-    let alpha_col = p_reader.column("alpha");
-    let mut lost_control = None;
-    let mut t_reached = 0.0;
-    progress.set_length(grid.n as u64);
-    progress.set_position(0);
-    for k in 0..grid.n {
-        let (t, t_next) = (grid.t(k), grid.t(k + 1));
+impl Coupled {
+    /// Instantiates and initialises both FMUs for `method` on `case`: the plant at its trim,
+    /// the controller with `assignments` (from [`Pair::controller_assignments`]), `method`,
+    /// `V_ref` = trim V + dv, `h_ref` = trim h + dh and the plant's outputs; then the plant
+    /// gets the controller's first commands and the row of t = 0 is read. A commanded V or h
+    /// that is not positive is refused here, before anything flies.
+    pub fn start(
+        pair: &Pair,
+        method: Method,
+        case: &Case,
+        assignments: &[(u32, Value)],
+    ) -> Result<Self, RunError> {
+        let started = Instant::now();
+        let grid = TimeGrid::new(case.t_end, case.step)?;
+        let links = &pair.wiring;
+        let mut plant = pair.plant.instantiate("plant")?;
+        plant.setup_experiment(None, 0.0, Some(case.t_end))?;
+        plant.enter_initialization_mode()?;
+        plant.exit_initialization_mode()?;
+        let mut to_controller = vec![0.0; links.plant_to_controller.src_vrs.len()];
+        plant.get_real(&links.plant_to_controller.src_vrs, &mut to_controller)?;
+        let connected = |name| {
+            let i = links
+                .plant_to_controller
+                .names
+                .iter()
+                .position(|n| *n == name);
+            // Every connection of `connect::CONNECTIONS` is resolved by `wire`.
+            i.expect("V, h and alpha are connected")
+        };
+        // The plant starts at its trim; the commands are steps from there.
+        let commands = Commands {
+            v_cmd: command("V", to_controller[connected("V")], case.dv, "m/s")?,
+            h_cmd: command("h", to_controller[connected("h")], case.dh, "m")?,
+        };
+
+        let cmd = &pair.controller.description;
+        let mut controller = pair.controller.instantiate("controller")?;
+        controller.setup_experiment(None, 0.0, Some(case.t_end))?;
+        for (vr, value) in assignments {
+            controller.set_value(*vr, value)?;
+        }
+        let (vr, value) = master::settable(cmd, "method", &method.parameter().to_string())?;
+        controller.set_value(vr, &value)?;
+        controller.enter_initialization_mode()?;
+        for (name, v) in [("V_ref", commands.v_cmd), ("h_ref", commands.h_cmd)] {
+            let (vr, value) = master::settable(cmd, name, &v.to_string())?;
+            controller.set_value(vr, &value)?;
+        }
+        controller.set_real(&links.plant_to_controller.vrs, &to_controller)?;
+        controller.exit_initialization_mode()?;
+        let mut to_plant = vec![0.0; links.controller_to_plant.src_vrs.len()];
+        controller.get_real(&links.controller_to_plant.src_vrs, &mut to_plant)?;
+        plant.set_real(&links.controller_to_plant.vrs, &to_plant)?;
+        let mut c = Coupled {
+            plant,
+            controller,
+            commands,
+            method,
+            grid,
+            wiring: links.clone(),
+            p_reader: OutputReader::new(&pair.plant.description),
+            c_reader: OutputReader::new(&pair.controller.description),
+            to_controller,
+            to_plant,
+            alpha: connected("alpha"),
+            p_row: Vec::new(),
+            c_row: Vec::new(),
+            row: Vec::new(),
+            k: 0,
+            start_s: 0.0,
+        };
+        c.read_row()?;
+        c.start_s = started.elapsed().as_secs_f64();
+        Ok(c)
+    }
+
+    /// The current communication point's index k and time t_k.
+    pub fn k(&self) -> usize {
+        self.k
+    }
+
+    pub fn t(&self) -> f64 {
+        self.grid.t(self.k)
+    }
+
+    /// Whether the stop time is reached.
+    pub fn done(&self) -> bool {
+        self.k >= self.grid.n
+    }
+
+    /// Every output of the plant then of the controller at the current point (columns
+    /// [`Pair::column_names`]).
+    pub fn row(&self) -> &[f64] {
+        &self.row
+    }
+
+    fn read_row(&mut self) -> Result<(), FmuError> {
+        self.p_reader.read(&self.plant, &mut self.p_row)?;
+        self.c_reader.read(&self.controller, &mut self.c_row)?;
+        self.row.clear();
+        self.row.extend(self.p_row.iter().chain(&self.c_row));
+        Ok(())
+    }
+
+    /// One Jacobi step from t_k to t_{k+1}: both FMUs step; their connected outputs at
+    /// t_{k+1} are read and, if finite, set as the other's inputs; then the row of t_{k+1} is
+    /// read. Errors are failures to read outputs; what ends a flight is a [`Step`].
+    pub fn step(&mut self) -> Result<Step, RunError> {
+        let (t, t_next) = (self.grid.t(self.k), self.grid.t(self.k + 1));
         let h = t_next - t;
-        let plant_step = plant.do_step(t, h);
-        let controller_step = controller.do_step(t, h);
+        let plant_step = self.plant.do_step(t, h);
+        let controller_step = self.controller.do_step(t, h);
         if let Some(why) = step_failure("plant", t, plant_step)
             .or_else(|| step_failure("controller", t, controller_step))
         {
-            lost_control = Some(why);
-            break;
+            return Ok(Step::Lost(why));
         }
-        p_reader.read(&plant, &mut p_row)?;
-        c_reader.read(&controller, &mut c_row)?;
-        record(t_next, &p_row, &c_row)?;
-        t_reached = t_next;
-        if let Some(alpha) = alpha_col.map(|c| p_row[c]) {
-            if alpha.abs() > ALPHA_LIMIT_RAD || !alpha.is_finite() {
-                lost_control = Some(format!(
-                    "|alpha| reached {:.2} deg, beyond the {:.0} deg limit, at t = {t_next} s",
-                    alpha.abs().to_degrees(),
-                    ALPHA_LIMIT_RAD.to_degrees()
-                ));
-                break;
-            }
+        let links = &self.wiring;
+        let p2c = &links.plant_to_controller;
+        let c2p = &links.controller_to_plant;
+        self.plant.get_real(&p2c.src_vrs, &mut self.to_controller)?;
+        self.controller.get_real(&c2p.src_vrs, &mut self.to_plant)?;
+        if let Some(why) = non_finite("plant", p2c, &self.to_controller, t_next)
+            .or_else(|| non_finite("controller", c2p, &self.to_plant, t_next))
+        {
+            return Ok(Step::Lost(why));
         }
         // An FMU refusing an input (fmi2Error, e.g. outside its declared range) ends the
         // flight like a failed step: it is the FMU's verdict on the state of the loop.
-        links.plant_to_controller.gather(&p_row, &mut buf);
-        let to_controller = controller.set_real(&links.plant_to_controller.vrs, &buf);
-        links.controller_to_plant.gather(&c_row, &mut buf);
-        let to_plant = plant.set_real(&links.controller_to_plant.vrs, &buf);
+        let to_controller = self.controller.set_real(&p2c.vrs, &self.to_controller);
+        let to_plant = self.plant.set_real(&c2p.vrs, &self.to_plant);
         if let Some(why) = input_refusal("plant", t_next, to_plant)
             .or_else(|| input_refusal("controller", t_next, to_controller))
         {
-            lost_control = Some(why);
-            break;
+            return Ok(Step::Lost(why));
         }
-        if k % 100 == 0 {
-            progress.set_position(k as u64);
+        self.read_row()?;
+        self.k += 1;
+        let alpha = self.to_controller[self.alpha];
+        if alpha.abs() > ALPHA_LIMIT_RAD {
+            return Ok(Step::LostAt(format!(
+                "|alpha| reached {:.2} deg, beyond the {:.0} deg limit, at t = {t_next} s",
+                alpha.abs().to_degrees(),
+                ALPHA_LIMIT_RAD.to_degrees()
+            )));
         }
+        Ok(Step::Reached)
     }
-    progress.set_position(grid.n as u64);
-    if lost_control.is_none() {
-        plant.terminate()?;
-        controller.terminate()?;
+
+    /// Continues from communication point `k` once both FMUs are restored to states saved
+    /// there (`fmi2SetFMUstate`): the inputs set at `k` are part of those states, so `k` is
+    /// the master's only state; the row is read again.
+    pub fn resume_at(&mut self, k: usize) -> Result<(), FmuError> {
+        self.k = k;
+        self.read_row()
     }
-    Ok(Flight {
-        method,
-        trajectory,
-        outcome: Outcome {
-            t_reached,
-            lost_control,
-            wall_s: started.elapsed().as_secs_f64(),
-        },
-        commands,
-    })
 }
 
-/// Both FMUs of a flight instantiated, parameterised and initialised, with their first
-/// outputs read and the controller's commands set: where a flight starts.
-struct Started {
-    plant: Instance,
-    controller: Instance,
-    p_row: Vec<f64>,
-    c_row: Vec<f64>,
-    /// Scratch for the connections.
-    buf: Vec<f64>,
-    commands: Commands,
+/// trim + step, refused unless positive and finite (`what`: "V" or "h").
+fn command(what: &'static str, trim: f64, step: f64, unit: &'static str) -> Result<f64, RunError> {
+    let value = trim + step;
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(RunError::Command {
+            what,
+            trim,
+            step,
+            value,
+            unit,
+        })
+    }
 }
 
-fn start(
-    pair: &Pair,
-    method: Method,
-    case: &Case,
-    sets: &[(String, String)],
-    p_reader: &mut OutputReader,
-    c_reader: &mut OutputReader,
-) -> Result<Started, RunError> {
-    let mut plant = pair.plant.instantiate("plant")?;
-    plant.setup_experiment(None, 0.0, Some(case.t_end))?;
-    plant.enter_initialization_mode()?;
-    plant.exit_initialization_mode()?;
-    let (mut p_row, mut c_row, mut buf) = (Vec::new(), Vec::new(), Vec::new());
-    p_reader.read(&plant, &mut p_row)?;
-    // The plant starts at its trim; the commands are steps from there.
-    let commands = Commands {
-        v_cmd: plant_value(p_reader, &p_row, "V") + case.dv,
-        h_cmd: plant_value(p_reader, &p_row, "h") + case.dh,
+/// A sentence naming the first connected output of `who` that is not finite.
+fn non_finite(who: &str, links: &Links, values: &[f64], t: f64) -> Option<String> {
+    let i = values.iter().position(|v| !v.is_finite())?;
+    Some(format!(
+        "the {who}'s output {} is {} at t = {t} s",
+        links.names[i], values[i]
+    ))
+}
+
+/// A flight that failed (an error, not a loss of control) and the rows it had written by then
+/// (0: its CSV was not created).
+#[derive(Debug)]
+pub struct Failed {
+    pub error: RunError,
+    pub rows: usize,
+}
+
+/// Flies a started pair to the end of its grid, writing every row to `csv` as it goes (the
+/// file is created here, so a pair that failed to start left an earlier one as it was).
+/// Losing control (see [`Step`]) ends the flight with `lost_control` set; other failures
+/// (reading outputs, writing) are errors.
+pub fn fly(
+    mut c: Coupled,
+    names: Vec<String>,
+    csv: &Path,
+    progress: &ProgressBar,
+) -> Result<Flight, Failed> {
+    let started = Instant::now();
+    let mut rows = 0;
+    let mut writer = CsvWriter::create(csv, "t", &names).map_err(|e| Failed {
+        error: e.into(),
+        rows,
+    })?;
+    let mut trajectory = Trajectory::new(names);
+    let mut record = |c: &Coupled, rows: &mut usize| -> Result<(), RunError> {
+        trajectory.push(c.t(), c.row());
+        writer.write_row(c.t(), c.row())?;
+        *rows += 1;
+        Ok(())
     };
-
-    let cmd = &pair.controller.description;
-    let mut controller = pair.controller.instantiate("controller")?;
-    controller.setup_experiment(None, 0.0, Some(case.t_end))?;
-    for (vr, value) in pair.controller_assignments(sets)? {
-        controller.set_value(vr, &value)?;
-    }
-    let (vr, value) = master::settable(cmd, "method", &method.parameter().to_string())?;
-    controller.set_value(vr, &value)?;
-    controller.enter_initialization_mode()?;
-    for (name, v) in [("V_ref", commands.v_cmd), ("h_ref", commands.h_cmd)] {
-        let (vr, value) = master::settable(cmd, name, &v.to_string())?;
-        controller.set_value(vr, &value)?;
-    }
-    let links = &pair.wiring;
-    links.plant_to_controller.gather(&p_row, &mut buf);
-    controller.set_real(&links.plant_to_controller.vrs, &buf)?;
-    controller.exit_initialization_mode()?;
-    c_reader.read(&controller, &mut c_row)?;
-    links.controller_to_plant.gather(&c_row, &mut buf);
-    plant.set_real(&links.controller_to_plant.vrs, &buf)?;
-    Ok(Started {
-        plant,
-        controller,
-        p_row,
-        c_row,
-        buf,
-        commands,
+    let mut lost_control = None;
+    let n = c.grid.n as u64;
+    progress.set_length(n);
+    progress.set_position(0);
+    let flown = (|| -> Result<(), RunError> {
+        record(&c, &mut rows)?;
+        while !c.done() {
+            match c.step()? {
+                Step::Reached => record(&c, &mut rows)?,
+                Step::LostAt(why) => {
+                    record(&c, &mut rows)?;
+                    lost_control = Some(why);
+                }
+                Step::Lost(why) => lost_control = Some(why),
+            }
+            if lost_control.is_some() {
+                break;
+            }
+            if c.k().is_multiple_of(100) {
+                progress.set_position(c.k() as u64);
+            }
+        }
+        progress.set_position(n);
+        if lost_control.is_none() {
+            c.plant.terminate()?;
+            c.controller.terminate()?;
+        }
+        Ok(())
+    })();
+    flown.map_err(|error| Failed { error, rows })?;
+    Ok(Flight {
+        method: c.method,
+        outcome: Outcome {
+            t_reached: c.t(),
+            lost_control,
+            wall_s: c.start_s + started.elapsed().as_secs_f64(),
+        },
+        commands: c.commands,
+        trajectory,
     })
 }
 
@@ -356,6 +510,29 @@ mod tests {
         assert!(
             s.contains("controller") && s.contains("3.004") && s.contains("fmi2Terminated"),
             "{s}"
+        );
+    }
+
+    #[test]
+    fn commands_must_be_positive_and_finite() {
+        assert_eq!(command("V", 3026.0, 300.0, "m/s").unwrap(), 3326.0);
+        for step in [-3026.0, -4000.0, f64::NAN, f64::INFINITY] {
+            let e = command("V", 3026.0, step, "m/s").unwrap_err().to_string();
+            assert!(e.contains("commanded V") && e.contains("positive"), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_non_finite_connected_output_is_named_with_its_time() {
+        let links = Links {
+            names: vec!["V", "alpha"],
+            src_vrs: vec![1, 2],
+            vrs: vec![3, 4],
+        };
+        assert_eq!(non_finite("plant", &links, &[1.0, 2.0], 0.5), None);
+        assert_eq!(
+            non_finite("plant", &links, &[1.0, f64::NAN], 0.5).unwrap(),
+            "the plant's output alpha is NaN at t = 0.5 s"
         );
     }
 }

@@ -4,20 +4,27 @@
 //! - `v_err_max` = max_k |V_k − V*_k| (m/s), `h_err_max` likewise with h, h* (m): errors
 //!   against the filtered commands V*, h* (controller outputs `V_star`, `h_star`, eq. 33).
 //! - `*_err_final`: the same difference at the last sample.
-//! - `*_pct_of_step`: `*_err_max` / size of the commanded increment (|dv|, |dh|) × 100.
+//! - `*_pct_of_step`: `*_err_max` / size of the commanded increment (|dv|, |dh|) × 100; null
+//!   for a zero increment, which has no size to divide by.
 //! - `*_pct_of_value`: `*_err_max` / commanded value (trim V + dv, trim h + dh) × 100.
 //! - `alpha_min_deg`, `alpha_max_deg`: extremes of α_r (plant output `alpha`) in degrees.
+//! - `alpha_eff_min_deg`, `alpha_eff_max_deg`: extremes of α_eff (plant output `alpha_eff`,
+//!   eq. 4: α_r plus the elastic rotation), in degrees, the angle plant spec §9 bounds to ±2°;
+//!   null for a plant without that output.
 //! - `eta_max[i]` = max_k |η_i|, `eta_rms[i]` = √(mean_k η_i²) for the modal coordinates η1…η3.
 //! - `throttle_hf_rms`, `elevon_hf_rms_deg`: [`high_pass_rms`] of the commands `throttle_cmd`
 //!   (–) and `elevon_cmd` (in degrees) with ω_c = [`HF_CORNER_RAD_S`].
-//! - `kappa_X_max`: max of the controller's `kappa_X` (eigenvector conditioning κ(X)) over the
-//!   finite samples.
+//! - `kappa_X_max`: max of the controller's `kappa_X` (eigenvector conditioning κ(X)).
 //! - `designs`, `designs_rejected`: the controller's counters at the last sample;
 //!   `designs_skipped` likewise (null for a controller without that output): due redesigns the
 //!   controller skipped because its model had moved less than its `redesign_tolerance`.
 //!
+//! A metric whose samples include a non-finite value (NaN, ±∞) is NaN here and null in
+//! `summary.json`: it is not computed over the finite samples only.
+//!
 //! Beside the runs, `summary.json` records the `case` flown and the `controller_parameters`
-//! given with `ghv run --set` (an empty object for the FMU's defaults).
+//! given with `ghv run --set`, name → value as the text given (an empty object for the FMU's
+//! defaults).
 
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -86,8 +93,37 @@ fn col<'a>(t: &'a Trajectory, name: &str) -> Result<&'a [f64], MissingColumn> {
         .ok_or_else(|| MissingColumn(name.to_string()))
 }
 
-/// max_k |x_k − r_k| (0 for empty signals).
+/// `f(x)`, or NaN when a sample of `x` is not finite: `f64::max` and `f64::min` would skip a
+/// NaN and report the other samples' extreme as if the run had been fine.
+fn of_finite(x: &[f64], f: impl FnOnce(&[f64]) -> f64) -> f64 {
+    if x.iter().all(|v| v.is_finite()) {
+        f(x)
+    } else {
+        f64::NAN
+    }
+}
+
+/// max_k |x_k| (0 for an empty signal; NaN if a sample is not finite).
+pub fn max_abs(x: &[f64]) -> f64 {
+    of_finite(x, |x| x.iter().map(|v| v.abs()).fold(0.0, f64::max))
+}
+
+/// (min_k x_k, max_k x_k) (NaN if a sample is not finite or there is none).
+pub fn extremes(x: &[f64]) -> (f64, f64) {
+    if x.is_empty() || !x.iter().all(|v| v.is_finite()) {
+        return (f64::NAN, f64::NAN);
+    }
+    x.iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        })
+}
+
+/// max_k |x_k − r_k| (0 for empty signals; NaN if a sample of either is not finite).
 pub fn max_abs_error(x: &[f64], r: &[f64]) -> f64 {
+    if !(x.iter().chain(r).all(|v| v.is_finite())) {
+        return f64::NAN;
+    }
     x.iter()
         .zip(r)
         .map(|(a, b)| (a - b).abs())
@@ -119,13 +155,25 @@ pub fn high_pass_rms(u: &[f64], dt: f64, corner_rad_s: f64) -> f64 {
     (sum / u.len() as f64).sqrt()
 }
 
-/// The case flown, as in `summary.json`.
+/// The case, as in `summary.json`: commanded increments dv (m/s), dh (m), stop time and
+/// communication step (s).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Case {
     pub dv: f64,
     pub dh: f64,
     pub t_end: f64,
     pub step: f64,
+}
+
+impl Case {
+    /// The case as flown on `grid`: a step longer than `t_end` is flown as one step of `t_end`,
+    /// so that is the step `summary.json` reports (and the high-pass filter holds samples for).
+    pub fn flown(&self, grid: &crate::master::TimeGrid) -> Case {
+        Case {
+            step: if grid.n == 1 { grid.t_end } else { grid.step },
+            ..*self
+        }
+    }
 }
 
 /// How a run ended.
@@ -152,6 +200,8 @@ pub struct RunSummary {
     pub h_err_max_pct_of_value: f64,
     pub alpha_min_deg: f64,
     pub alpha_max_deg: f64,
+    pub alpha_eff_min_deg: Option<f64>,
+    pub alpha_eff_max_deg: Option<f64>,
     pub eta_max: [f64; 3],
     pub eta_rms: [f64; 3],
     pub throttle_hf_rms: f64,
@@ -201,12 +251,13 @@ impl RunSummary {
             col(traj, "h")?,
             col(traj, "h_star")?,
         );
-        let alpha = col(traj, "alpha")?;
+        let (alpha_min, alpha_max) = extremes(col(traj, "alpha")?);
+        let alpha_eff = traj.column("alpha_eff").map(extremes);
         let mut eta_max = [0.0; 3];
         let mut eta_rms = [0.0; 3];
         for i in 0..3 {
             let eta = col(traj, &format!("eta{}", i + 1))?;
-            eta_max[i] = eta.iter().map(|e| e.abs()).fold(0.0, f64::max);
+            eta_max[i] = max_abs(eta);
             eta_rms[i] = rms(eta);
         }
         let elevon_deg: Vec<f64> = col(traj, "elevon_cmd")?
@@ -224,25 +275,15 @@ impl RunSummary {
             h_err_max_pct_of_step: 100.0 * h_err_max / case.dh.abs(),
             v_err_max_pct_of_value: 100.0 * v_err_max / cmd.v_cmd,
             h_err_max_pct_of_value: 100.0 * h_err_max / cmd.h_cmd,
-            alpha_min_deg: alpha
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min)
-                .to_degrees(),
-            alpha_max_deg: alpha
-                .iter()
-                .copied()
-                .fold(f64::NEG_INFINITY, f64::max)
-                .to_degrees(),
+            alpha_min_deg: alpha_min.to_degrees(),
+            alpha_max_deg: alpha_max.to_degrees(),
+            alpha_eff_min_deg: alpha_eff.map(|(lo, _)| lo.to_degrees()),
+            alpha_eff_max_deg: alpha_eff.map(|(_, hi)| hi.to_degrees()),
             eta_max,
             eta_rms,
             throttle_hf_rms: high_pass_rms(col(traj, "throttle_cmd")?, case.step, HF_CORNER_RAD_S),
             elevon_hf_rms_deg: high_pass_rms(&elevon_deg, case.step, HF_CORNER_RAD_S),
-            kappa_X_max: col(traj, "kappa_X")?
-                .iter()
-                .copied()
-                .filter(|k| k.is_finite())
-                .fold(f64::NAN, f64::max),
+            kappa_X_max: extremes(col(traj, "kappa_X")?).1,
             designs: last(col(traj, "designs")?) as i64,
             designs_rejected: last(col(traj, "designs_rejected")?) as i64,
             designs_skipped: col(traj, "designs_skipped").ok().map(|c| last(c) as i64),
@@ -368,11 +409,75 @@ mod tests {
             (4.0 * (0..=10).map(|k| (k as f64 * 0.1).powi(2)).sum::<f64>() / 11.0).sqrt();
         assert!((s.eta_rms[0] - eta1_rms).abs() < 1e-12);
         assert_eq!(s.throttle_hf_rms, 0.0);
-        assert_eq!(s.kappa_X_max, 1.0);
+        // κ(X) = ∞ at one sample: the maximum is not that of the other samples.
+        assert!(s.kappa_X_max.is_nan());
+        assert_eq!((s.alpha_eff_min_deg, s.alpha_eff_max_deg), (None, None));
         assert_eq!((s.designs, s.designs_rejected), (10, 0));
         assert!(s.stable && s.lost_control.is_none());
         let json = serde_json::to_value(&s).unwrap();
-        assert!(json.get("kappa_X_max").is_some() && json.get("lost_control").unwrap().is_null());
+        assert!(json["kappa_X_max"].is_null() && json["lost_control"].is_null());
+        assert!(json["alpha_eff_min_deg"].is_null());
+    }
+
+    /// One non-finite sample makes every metric over it NaN (null in JSON) alike, maxima and
+    /// extremes included, instead of their being taken over the other samples.
+    #[test]
+    fn a_non_finite_sample_makes_its_metrics_null() {
+        let (mut t, case, cmd) = synthetic();
+        let col = |t: &Trajectory, n: &str| t.names.iter().position(|x| x == n).unwrap();
+        let (v, eta1, alpha) = (col(&t, "V"), col(&t, "eta1"), col(&t, "alpha"));
+        t.columns[v][5] = f64::NAN;
+        t.columns[eta1][3] = f64::NAN;
+        t.columns[alpha][7] = f64::NEG_INFINITY;
+        let outcome = Outcome {
+            t_reached: 1.0,
+            lost_control: None,
+            wall_s: 0.0,
+        };
+        let s = RunSummary::compute("robust", &t, &case, &cmd, &outcome).unwrap();
+        let json = serde_json::to_value(&s).unwrap();
+        for key in [
+            "v_err_max",
+            "v_err_max_pct_of_step",
+            "v_err_max_pct_of_value",
+            "alpha_min_deg",
+            "alpha_max_deg",
+        ] {
+            assert!(json[key].is_null(), "{key}: {}", json[key]);
+        }
+        assert!(json["eta_max"][0].is_null() && json["eta_rms"][0].is_null());
+        // The other samples and columns are still measured.
+        assert!((s.v_err_final - 1.0).abs() < 1e-9 && (s.h_err_max - 1.0).abs() < 1e-9);
+        assert_eq!(s.eta_max[1], 1.0);
+    }
+
+    #[test]
+    fn a_zero_increment_has_no_percentage_of_step() {
+        let (t, mut case, cmd) = synthetic();
+        case.dv = 0.0;
+        let outcome = Outcome {
+            t_reached: 1.0,
+            lost_control: None,
+            wall_s: 0.0,
+        };
+        let s = RunSummary::compute("robust", &t, &case, &cmd, &outcome).unwrap();
+        let json = serde_json::to_value(&s).unwrap();
+        assert!(json["v_err_max_pct_of_step"].is_null());
+        assert!(json["v_err_max_pct_of_value"].is_number());
+    }
+
+    #[test]
+    fn a_step_longer_than_the_flight_is_reported_as_flown() {
+        let case = Case {
+            dv: 1.0,
+            dh: 1.0,
+            t_end: 0.05,
+            step: 0.1,
+        };
+        let grid = crate::master::TimeGrid::new(case.t_end, case.step).unwrap();
+        assert_eq!(case.flown(&grid).step, 0.05);
+        let grid = crate::master::TimeGrid::new(1.0, 0.1).unwrap();
+        assert_eq!(case.flown(&grid).step, 0.1);
     }
 
     #[test]

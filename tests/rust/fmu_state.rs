@@ -3,10 +3,9 @@
 //! place or serialized and deserialized into other instances; a truncated or corrupted
 //! serialized state is refused with fmi2Error naming why, and a valid one still restores.
 
-#[path = "reliability_loop.rs"]
-mod closed_loop;
+use ghv_system_tests::closed_loop::{first_difference, Flight, Fmus};
 
-use closed_loop::{first_difference, Flight, Fmus};
+const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
 
 /// The paper's commands (Section VII): +300 m/s and +3660 m from the trim, 10 ms steps.
 const DV: f64 = 300.0;
@@ -19,8 +18,8 @@ fn steps(seconds: f64) -> usize {
 
 #[test]
 fn state_saved_at_100_s_replays_to_200_s_bit_identically() {
-    let fmus = Fmus::pack();
-    let mut flight = Flight::start(&fmus, "a", DV, DH, STEP);
+    let fmus = Fmus::pack(GHV);
+    let mut flight = Flight::start(&fmus, DV, DH, STEP);
     flight.fly(steps(100.0));
     let snap = flight.save();
     let bytes = flight.serialize(&snap);
@@ -33,7 +32,7 @@ fn state_saved_at_100_s_replays_to_200_s_bit_identically() {
     flight.free(snap);
 
     // Other instances, flying another command, continue from the serialized snapshot.
-    let mut other = Flight::start(&fmus, "b", -DV, -DH, STEP);
+    let mut other = Flight::start(&fmus, -DV, -DH, STEP);
     other.fly(10);
     let snap = other.deserialize(&bytes).unwrap();
     other.restore(&snap);
@@ -44,8 +43,8 @@ fn state_saved_at_100_s_replays_to_200_s_bit_identically() {
 
 #[test]
 fn truncated_or_corrupted_serialized_state_is_refused() {
-    let fmus = Fmus::pack();
-    let mut flight = Flight::start(&fmus, "a", DV, DH, STEP);
+    let fmus = Fmus::pack(GHV);
+    let mut flight = Flight::start(&fmus, DV, DH, STEP);
     flight.fly(50);
     let snap = flight.save();
     let good = flight.serialize(&snap);
@@ -99,8 +98,8 @@ fn truncated_or_corrupted_serialized_state_is_refused() {
 
 #[test]
 fn a_state_of_one_fmu_is_refused_by_the_other() {
-    let fmus = Fmus::pack();
-    let mut flight = Flight::start(&fmus, "a", DV, DH, STEP);
+    let fmus = Fmus::pack(GHV);
+    let mut flight = Flight::start(&fmus, DV, DH, STEP);
     let snap = flight.save();
     let mut crossed = flight.serialize(&snap);
     std::mem::swap(&mut crossed.plant, &mut crossed.controller);

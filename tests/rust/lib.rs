@@ -1,5 +1,12 @@
 //! Shared helpers of the system tests: the C test FMU (a first-order lag, `tests/c/lag.c`)
-//! built with gcc into `.fmu` variants, and running the `ghv` CLI.
+//! built with gcc into `.fmu` variants, running the `ghv` CLI, the paper's closed loop
+//! stepped through the harness ([`closed_loop`]) and raw C access to the FMU libraries
+//! ([`fmi`]).
+
+#[path = "reliability_loop.rs"]
+pub mod closed_loop;
+#[path = "reliability_fmi.rs"]
+pub mod fmi;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -18,8 +18,7 @@
 //! `GHV_FUZZ_CALLS=1000000 cargo test --release -p ghv-system-tests --test reliability_calls`
 //! (`GHV_FUZZ_SEED` picks another seed).
 
-#[path = "reliability_fmi.rs"]
-mod fmi;
+use ghv_system_tests::fmi;
 
 use fmi::{status, Kind, Line, Raw, Sink, Str, Vr};
 use fmi2_export::logging::{Category, Filter};

@@ -5,8 +5,7 @@
 //! controller refuses a non-finite measurement with fmi2Error and keeps its command readable;
 //! an absurd finite one is a warning and the command is held.
 
-#[path = "reliability_fmi.rs"]
-mod fmi;
+use ghv_system_tests::fmi;
 
 use fmi::{Kind, Raw};
 use fmi2_export::machine::Status;

@@ -3,8 +3,7 @@
 //! `fmi2*` symbol resolved from the `.so` that `cargo build --release --workspace` put beside
 //! the CLI binary, and a logger that records each line per instance.
 //!
-//! Included by the reliability test binaries with `#[path]`; each uses a part of it.
-#![allow(dead_code)]
+//! Module `fmi` of the system tests' library, shared by the reliability test binaries.
 
 use fmi2_export::machine::Status;
 use fmi2_export::{Model, ModelInfo, Value};
@@ -142,10 +141,15 @@ pub struct Api {
     _lib: libloading::Library,
 }
 
-/// The library of `identifier`, beside the CLI binary cargo built for these tests.
+/// The library of `identifier` that `cargo build --release --workspace` put in the folder of
+/// the test binaries' parent (`target/release`, beside the CLI binary).
 pub fn library_path(identifier: &str) -> PathBuf {
-    let exe = PathBuf::from(env!("CARGO_BIN_EXE_ghv-under-test"));
-    exe.with_file_name(format!("lib{identifier}.so"))
+    let exe = std::env::current_exe().expect("the test binary's path");
+    let release = exe
+        .ancestors()
+        .nth(2)
+        .expect("the test binary is in target/release/deps");
+    release.join(format!("lib{identifier}.so"))
 }
 
 impl Api {
@@ -340,62 +344,9 @@ impl Raw {
         status(unsafe { (self.api().set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
     }
 
-    pub fn set_integer(&mut self, vr: Vr, value: i32) -> Option<Status> {
-        // SAFETY: one-element buffers.
-        status(unsafe { (self.api().set_integer)(self.c, &vr, 1, &value) })
-    }
-
     pub fn do_step(&mut self, t: f64, h: f64) -> Option<Status> {
         // SAFETY: live component; scalars only.
         status(unsafe { (self.api().do_step)(self.c, t, h, 1) })
-    }
-
-    pub fn get_fmu_state(&mut self) -> FmuState {
-        let mut s: FmuState = std::ptr::null_mut();
-        // SAFETY: `s` is NULL, so the FMU allocates a snapshot.
-        assert_eq!(unsafe { (self.api().get_fmu_state)(self.c, &mut s) }, 0);
-        s
-    }
-
-    pub fn set_fmu_state(&mut self, s: FmuState) -> Option<Status> {
-        // SAFETY: `s` is a live snapshot of this FMU.
-        status(unsafe { (self.api().set_fmu_state)(self.c, s) })
-    }
-
-    pub fn free_fmu_state(&mut self, mut s: FmuState) {
-        // SAFETY: `s` is a live snapshot of this FMU, freed once.
-        assert_eq!(unsafe { (self.api().free_fmu_state)(self.c, &mut s) }, 0);
-        assert!(s.is_null());
-    }
-
-    pub fn serialize(&self, s: FmuState) -> Vec<u8> {
-        let mut size = 0;
-        // SAFETY: live snapshot; `size` and the buffer live for the calls.
-        unsafe {
-            assert_eq!(
-                (self.api().serialized_fmu_state_size)(self.c, s, &mut size),
-                0
-            );
-            let mut bytes = vec![0; size];
-            let r = (self.api().serialize_fmu_state)(self.c, s, bytes.as_mut_ptr(), size);
-            assert_eq!(r, 0);
-            bytes
-        }
-    }
-
-    /// `fmi2DeSerializeFMUstate` into a new snapshot, or the status it refused with.
-    pub fn de_serialize(&mut self, bytes: &[u8]) -> Result<FmuState, Option<Status>> {
-        let mut s: FmuState = std::ptr::null_mut();
-        // SAFETY: `bytes` is valid for its length; `s` is NULL, so the FMU allocates.
-        let r = unsafe {
-            (self.api().de_serialize_fmu_state)(self.c, bytes.as_ptr(), bytes.len(), &mut s)
-        };
-        if r == 0 {
-            Ok(s)
-        } else {
-            assert!(s.is_null(), "a refused state must not be allocated");
-            Err(status(r))
-        }
     }
 }
 

@@ -1,17 +1,17 @@
-//! The paper's closed loop (plant and controller FMUs, Jacobi, fixed step) through the
-//! harness's import layer, one step at a time, so a test can save, restore and compare
-//! mid-flight. It sets up the flight exactly as `ghv run` does (`harness/src/run.rs`).
-//!
-//! Included by the reliability test binaries with `#[path]`.
-#![allow(dead_code)]
+//! The paper's closed loop (plant and controller FMUs, Jacobi, fixed step) flown one step at a
+//! time by `ghv run`'s own loop (`ghv_harness::run::Coupled`), so a test can save, restore and
+//! compare mid-flight.
 
-use ghv_harness::connect::{self, Wiring};
-use ghv_harness::fmu::{Fmu, FmuError, FmuState, Instance, StepResult};
-use ghv_harness::master::{self, OutputReader};
+use ghv_harness::fmu::{Fmu, FmuError, FmuState};
 use ghv_harness::pack;
+use ghv_harness::run::{Coupled, Method, Pair, Step};
+use ghv_harness::summary::Case;
 use std::path::Path;
 
-/// The two FMUs packed from the libraries beside the test's CLI binary.
+/// The grid the test flights are on: the paper's 400 s (a test flies part of it).
+pub const T_END_S: f64 = 400.0;
+
+/// The two FMUs packed from the libraries beside the `ghv` binary `ghv_bin` of this build.
 pub struct Fmus {
     pub plant: Fmu,
     pub controller: Fmu,
@@ -19,9 +19,9 @@ pub struct Fmus {
 }
 
 impl Fmus {
-    pub fn pack() -> Fmus {
+    pub fn pack(ghv_bin: &str) -> Fmus {
         let dir = tempfile::tempdir().unwrap();
-        let exe = Path::new(env!("CARGO_BIN_EXE_ghv-under-test"));
+        let exe = Path::new(ghv_bin);
         let open = |p: &pack::Packable| {
             let lib = exe.with_file_name(format!("lib{}.so", p.model_identifier));
             let fmu = p.write_fmu(&lib, dir.path()).unwrap();
@@ -33,117 +33,51 @@ impl Fmus {
             _dir: dir,
         }
     }
+
+    pub fn pair(&self) -> Pair<'_> {
+        Pair::new(&self.plant, &self.controller).unwrap()
+    }
 }
 
-/// A flight of the robust controller (method 1) toward trim + (`dv`, `dh`).
-pub struct Flight {
-    pub plant: Instance,
-    pub controller: Instance,
-    wiring: Wiring,
-    p_reader: OutputReader,
-    c_reader: OutputReader,
-    p_row: Vec<f64>,
-    c_row: Vec<f64>,
-    buf: Vec<f64>,
-    pub step: f64,
-    /// Steps taken.
-    pub k: usize,
-}
+/// A flight of the robust controller (M1) toward trim + (`dv`, `dh`).
+pub struct Flight(pub Coupled);
 
-/// A snapshot of both FMUs and the master's own state at a communication point.
+/// A snapshot of both FMUs (their inputs included) and the master's communication point.
 pub struct Snapshot {
     plant: FmuState,
     controller: FmuState,
     k: usize,
-    p_row: Vec<f64>,
-    c_row: Vec<f64>,
+}
+
+/// A [`Snapshot`] serialized.
+#[derive(Clone)]
+pub struct Serialized {
+    pub plant: Vec<u8>,
+    pub controller: Vec<u8>,
+    k: usize,
 }
 
 impl Flight {
-    pub fn start(fmus: &Fmus, name: &str, dv: f64, dh: f64, step: f64) -> Flight {
-        let wiring = connect::wire(&fmus.plant.description, &fmus.controller.description).unwrap();
-        let mut p_reader = OutputReader::new(&fmus.plant.description);
-        let mut c_reader = OutputReader::new(&fmus.controller.description);
-        let (mut p_row, mut c_row, mut buf) = (Vec::new(), Vec::new(), Vec::new());
-
-        let mut plant = fmus.plant.instantiate(&format!("plant-{name}")).unwrap();
-        plant.setup_experiment(None, 0.0, None).unwrap();
-        plant.enter_initialization_mode().unwrap();
-        plant.exit_initialization_mode().unwrap();
-        p_reader.read(&plant, &mut p_row).unwrap();
-        let col = |n: &str| p_row[p_reader.column(n).unwrap()];
-        let (v_cmd, h_cmd) = (col("V") + dv, col("h") + dh);
-
-        let md = &fmus.controller.description;
-        let mut controller = fmus
-            .controller
-            .instantiate(&format!("controller-{name}"))
-            .unwrap();
-        controller.setup_experiment(None, 0.0, None).unwrap();
-        let (vr, value) = master::settable(md, "method", "1").unwrap();
-        controller.set_value(vr, &value).unwrap();
-        controller.enter_initialization_mode().unwrap();
-        for (n, v) in [("V_ref", v_cmd), ("h_ref", h_cmd)] {
-            let (vr, value) = master::settable(md, n, &v.to_string()).unwrap();
-            controller.set_value(vr, &value).unwrap();
-        }
-        wiring.plant_to_controller.gather(&p_row, &mut buf);
-        controller
-            .set_real(&wiring.plant_to_controller.vrs, &buf)
-            .unwrap();
-        controller.exit_initialization_mode().unwrap();
-        c_reader.read(&controller, &mut c_row).unwrap();
-        wiring.controller_to_plant.gather(&c_row, &mut buf);
-        plant
-            .set_real(&wiring.controller_to_plant.vrs, &buf)
-            .unwrap();
-        Flight {
-            plant,
-            controller,
-            wiring,
-            p_reader,
-            c_reader,
-            p_row,
-            c_row,
-            buf,
+    pub fn start(fmus: &Fmus, dv: f64, dh: f64, step: f64) -> Flight {
+        let case = Case {
+            dv,
+            dh,
+            t_end: T_END_S,
             step,
-            k: 0,
-        }
+        };
+        Flight(Coupled::start(&fmus.pair(), Method::M1, &case, &[]).unwrap())
     }
 
-    /// t_k of the current communication point.
     pub fn t(&self) -> f64 {
-        self.k as f64 * self.step
+        self.0.t()
     }
 
-    /// One Jacobi step; the row of every plant and controller output after it.
+    /// One Jacobi step, which must reach the next point; the row of every plant and controller
+    /// output there.
     pub fn advance(&mut self) -> Vec<f64> {
-        let (t, h) = (self.t(), self.step);
-        for (who, s) in [
-            ("plant", self.plant.do_step(t, h)),
-            ("controller", self.controller.do_step(t, h)),
-        ] {
-            assert_eq!(s.unwrap(), StepResult::Completed, "{who} at t = {t} s");
-        }
-        self.k += 1;
-        self.p_reader.read(&self.plant, &mut self.p_row).unwrap();
-        self.c_reader
-            .read(&self.controller, &mut self.c_row)
-            .unwrap();
-        self.connect();
-        self.p_row.iter().chain(&self.c_row).copied().collect()
-    }
-
-    fn connect(&mut self) {
-        let w = &self.wiring;
-        w.plant_to_controller.gather(&self.p_row, &mut self.buf);
-        self.controller
-            .set_real(&w.plant_to_controller.vrs, &self.buf)
-            .unwrap();
-        w.controller_to_plant.gather(&self.c_row, &mut self.buf);
-        self.plant
-            .set_real(&w.controller_to_plant.vrs, &self.buf)
-            .unwrap();
+        let t = self.t();
+        assert_eq!(self.0.step().unwrap(), Step::Reached, "step from t = {t} s");
+        self.0.row().to_vec()
     }
 
     /// `n` steps; their rows.
@@ -153,41 +87,38 @@ impl Flight {
 
     pub fn save(&mut self) -> Snapshot {
         Snapshot {
-            plant: self.plant.get_fmu_state().unwrap(),
-            controller: self.controller.get_fmu_state().unwrap(),
-            k: self.k,
-            p_row: self.p_row.clone(),
-            c_row: self.c_row.clone(),
+            plant: self.0.plant.get_fmu_state().unwrap(),
+            controller: self.0.controller.get_fmu_state().unwrap(),
+            k: self.0.k(),
         }
     }
 
-    /// Continues from `s`: both FMUs' states and the master's time and last outputs.
+    /// Continues from `s`.
     pub fn restore(&mut self, s: &Snapshot) {
-        self.plant.set_fmu_state(&s.plant).unwrap();
-        self.controller.set_fmu_state(&s.controller).unwrap();
-        self.k = s.k;
-        self.p_row.clone_from(&s.p_row);
-        self.c_row.clone_from(&s.c_row);
+        self.0.plant.set_fmu_state(&s.plant).unwrap();
+        self.0.controller.set_fmu_state(&s.controller).unwrap();
+        self.0.resume_at(s.k).unwrap();
     }
 
-    /// `s` as bytes (both FMUs' serialized states) beside the master's part.
     pub fn serialize(&self, s: &Snapshot) -> Serialized {
         Serialized {
-            plant: self.plant.serialize_fmu_state(&s.plant).unwrap(),
-            controller: self.controller.serialize_fmu_state(&s.controller).unwrap(),
+            plant: self.0.plant.serialize_fmu_state(&s.plant).unwrap(),
+            controller: self
+                .0
+                .controller
+                .serialize_fmu_state(&s.controller)
+                .unwrap(),
             k: s.k,
-            p_row: s.p_row.clone(),
-            c_row: s.c_row.clone(),
         }
     }
 
     /// A snapshot of these instances from serialized bytes.
     pub fn deserialize(&mut self, s: &Serialized) -> Result<Snapshot, FmuError> {
-        let plant = self.plant.de_serialize_fmu_state(&s.plant)?;
-        let controller = match self.controller.de_serialize_fmu_state(&s.controller) {
+        let plant = self.0.plant.de_serialize_fmu_state(&s.plant)?;
+        let controller = match self.0.controller.de_serialize_fmu_state(&s.controller) {
             Ok(c) => c,
             Err(e) => {
-                self.plant.free_fmu_state(plant)?;
+                self.0.plant.free_fmu_state(plant)?;
                 return Err(e);
             }
         };
@@ -195,25 +126,13 @@ impl Flight {
             plant,
             controller,
             k: s.k,
-            p_row: s.p_row.clone(),
-            c_row: s.c_row.clone(),
         })
     }
 
     pub fn free(&mut self, s: Snapshot) {
-        self.plant.free_fmu_state(s.plant).unwrap();
-        self.controller.free_fmu_state(s.controller).unwrap();
+        self.0.plant.free_fmu_state(s.plant).unwrap();
+        self.0.controller.free_fmu_state(s.controller).unwrap();
     }
-}
-
-/// A [`Snapshot`] serialized.
-#[derive(Clone)]
-pub struct Serialized {
-    pub plant: Vec<u8>,
-    pub controller: Vec<u8>,
-    k: usize,
-    p_row: Vec<f64>,
-    c_row: Vec<f64>,
 }
 
 /// Rows compared bit for bit: the first differing step and column, if any.

@@ -10,7 +10,7 @@ use std::path::Path;
 const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
 
 /// The keys of a run in `summary.json`, interfaces §3.
-const RUN_KEYS: [&str; 23] = [
+const RUN_KEYS: [&str; 25] = [
     "method",
     "v_err_max",
     "h_err_max",
@@ -22,6 +22,8 @@ const RUN_KEYS: [&str; 23] = [
     "h_err_max_pct_of_value",
     "alpha_min_deg",
     "alpha_max_deg",
+    "alpha_eff_min_deg",
+    "alpha_eff_max_deg",
     "eta_max",
     "eta_rms",
     "throttle_hf_rms",

@@ -3,10 +3,9 @@
 //! give trajectories bit-identical to the same loops flown one after another, and to all 16
 //! interleaved step by step on one thread; so no two instances share state.
 
-#[path = "reliability_loop.rs"]
-mod closed_loop;
+use ghv_system_tests::closed_loop::{first_difference, Flight, Fmus};
 
-use closed_loop::{first_difference, Flight, Fmus};
+const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
 
 const LOOPS: usize = 16;
 const STEP: f64 = 0.01;
@@ -21,12 +20,12 @@ fn command(j: usize) -> (f64, f64) {
 
 fn start(fmus: &Fmus, j: usize) -> Flight {
     let (dv, dh) = command(j);
-    Flight::start(fmus, &j.to_string(), dv, dh, STEP)
+    Flight::start(fmus, dv, dh, STEP)
 }
 
 #[test]
 fn sixteen_threads_match_serial_and_interleaved_runs_bit_for_bit() {
-    let fmus = Fmus::pack();
+    let fmus = Fmus::pack(GHV);
     let serial: Vec<Vec<Vec<f64>>> = (0..LOOPS).map(|j| start(&fmus, j).fly(STEPS)).collect();
 
     let threaded: Vec<Vec<Vec<f64>>> = std::thread::scope(|s| {
