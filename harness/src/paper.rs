@@ -83,7 +83,15 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
 
     std::fs::create_dir_all(&req.out)
         .with_context(|| format!("cannot create {}", req.out.display()))?;
-    for f in own_files(&req.out) {
+    let own = own_files(&req.out);
+    // Checked before any is removed, so that this refusal too leaves the folder as it was.
+    if let Some(dir) = own.iter().find(|f| f.is_dir()) {
+        anyhow::bail!(
+            "{} is a folder, where ghv run writes one of its result files",
+            dir.display()
+        );
+    }
+    for f in own {
         match std::fs::remove_file(&f) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
                 return Err(anyhow::Error::new(e)

@@ -25,6 +25,11 @@ pub enum PlotError {
     BadFont(PathBuf),
     #[error("cannot draw {}: {message}", path.display())]
     Draw { path: PathBuf, message: String },
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
 }
 
 /// Loads and registers the font once per process; call before flying so that a missing font
@@ -198,17 +203,17 @@ pub const FIGURES: [Figure; 6] = [
         panels: &[
             Panel {
                 title: "eta1",
-                unit: "-",
+                unit: "m",
                 series: &[col("eta1", "eta1", 1.0)],
             },
             Panel {
                 title: "eta2",
-                unit: "-",
+                unit: "m",
                 series: &[col("eta2", "eta2", 1.0)],
             },
             Panel {
                 title: "eta3",
-                unit: "-",
+                unit: "m",
                 series: &[col("eta3", "eta3", 1.0)],
             },
         ],
@@ -282,56 +287,77 @@ pub fn draw(
     let path = dir.join(fig.file);
     let err = draw_err(&path);
     let size = (640 * runs.len() as u32, 40 + 280 * panels.len() as u32);
-    let root = BitMapBackend::new(&path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let root = root
-        .titled(fig.title, (FONT, 22))
-        .map_err(|e| err(e.to_string()))?;
-    let cells = root.split_evenly((panels.len(), runs.len()));
-    for (i, cell) in cells.iter().enumerate() {
-        let (panel, (label, traj)) = (panels[i / runs.len()], runs[i % runs.len()]);
-        let data: Vec<(&Series, Vec<(f64, f64)>)> = panel
-            .series
-            .iter()
-            .filter_map(|s| samples(traj, s).map(|d| (s, d)))
-            .collect();
-        let t_max = traj.t.last().copied().filter(|t| *t > 0.0).unwrap_or(1.0);
-        let (lo, hi) = y_range(&data.iter().map(|(_, d)| d.clone()).collect::<Vec<_>>());
-        let mut chart = ChartBuilder::on(cell)
-            .caption(format!("{label}: {}", panel.title), (FONT, 16))
-            .margin(8)
-            .x_label_area_size(32)
-            .y_label_area_size(72)
-            .build_cartesian_2d(0.0..t_max, lo..hi)
+    let mut pixels = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+    // Drawn into memory, so that writing the file is one plain io::Error.
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+        let root = root
+            .titled(fig.title, (FONT, 22))
             .map_err(|e| err(e.to_string()))?;
-        chart
-            .configure_mesh()
-            .x_desc("t (s)")
-            .y_desc(panel.unit)
-            .label_style((FONT, 12))
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
-        for (j, (s, d)) in data.into_iter().enumerate() {
-            let color = Palette99::pick(j).to_rgba();
+        let cells = root.split_evenly((panels.len(), runs.len()));
+        for (i, cell) in cells.iter().enumerate() {
+            let (panel, (label, traj)) = (panels[i / runs.len()], runs[i % runs.len()]);
+            let data: Vec<(&Series, Vec<(f64, f64)>)> = panel
+                .series
+                .iter()
+                .filter_map(|s| samples(traj, s).map(|d| (s, d)))
+                .collect();
+            let t_max = traj.t.last().copied().filter(|t| *t > 0.0).unwrap_or(1.0);
+            let (lo, hi) = y_range(&data.iter().map(|(_, d)| d.clone()).collect::<Vec<_>>());
+            let mut chart = ChartBuilder::on(cell)
+                .caption(format!("{label}: {}", panel.title), (FONT, 16))
+                .margin(8)
+                .x_label_area_size(32)
+                .y_label_area_size(72)
+                .build_cartesian_2d(0.0..t_max, lo..hi)
+                .map_err(|e| err(e.to_string()))?;
             chart
-                .draw_series(LineSeries::new(
-                    d.into_iter().filter(|p| p.1.is_finite()),
-                    color,
-                ))
-                .map_err(|e| err(e.to_string()))?
-                .label(s.legend)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
+                .configure_mesh()
+                .x_desc("t (s)")
+                .y_desc(panel.unit)
+                .label_style((FONT, 12))
+                .draw()
+                .map_err(|e| err(e.to_string()))?;
+            for (j, (s, d)) in data.into_iter().enumerate() {
+                let color = Palette99::pick(j).to_rgba();
+                chart
+                    .draw_series(LineSeries::new(
+                        d.into_iter().filter(|p| p.1.is_finite()),
+                        color,
+                    ))
+                    .map_err(|e| err(e.to_string()))?
+                    .label(s.legend)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
+            }
+            chart
+                .configure_series_labels()
+                .label_font((FONT, 12))
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()
+                .map_err(|e| err(e.to_string()))?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 12))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(e.to_string()))?;
+        root.present().map_err(|e| err(e.to_string()))?;
     }
-    root.present().map_err(|e| err(e.to_string()))?;
+    write_png(&path, &pixels, size)?;
     Ok(Some(dir.join(fig.file)))
+}
+
+/// Encodes RGB `pixels` of `size` as PNG into `path`.
+fn write_png(path: &Path, pixels: &[u8], size: (u32, u32)) -> Result<(), PlotError> {
+    use image::ImageEncoder;
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(pixels, size.0, size.1, image::ColorType::Rgb8)
+        .map_err(|e| PlotError::Draw {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+    std::fs::write(path, png).map_err(|source| PlotError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Every figure of [`FIGURES`] for `runs`; returns the files written.
@@ -383,5 +409,24 @@ mod tests {
         assert_eq!(files, [dir.path().join("fig10_11_gamma_alpha.png")]);
         let bytes = std::fs::read(&files[0]).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
+
+        // A figure path that is a folder is a plain sentence, not the encoder's Debug text.
+        std::fs::remove_file(&files[0]).unwrap();
+        std::fs::create_dir(&files[0]).unwrap();
+        let e = draw_all(dir.path(), &[("M1", &t)]).unwrap_err().to_string();
+        assert!(
+            e.starts_with("cannot write ") && e.contains("fig10_11_gamma_alpha.png: "),
+            "{e}"
+        );
+        assert!(!e.contains("Error(") && !e.contains("Os {"), "{e}");
+    }
+
+    #[test]
+    fn modal_coordinates_are_plotted_in_metres() {
+        let fig = FIGURES
+            .iter()
+            .find(|f| f.file == "fig12_13_modal.png")
+            .unwrap();
+        assert!(fig.panels.iter().all(|p| p.unit == "m"));
     }
 }

@@ -172,7 +172,14 @@ pub fn build_hold_typed(
             .position(|v| v.0 == name)
             .unwrap_or_else(|| panic!("no hold variable {name}"))
     };
-    let starts: Vec<String> = all.iter().map(|v| format!("{:?}", v.3)).collect();
+    // C has no NaN literal; gcc's builtin is a constant expression.
+    let starts: Vec<String> = all
+        .iter()
+        .map(|v| match v.3 {
+            x if x.is_nan() => "__builtin_nan(\"\")".to_string(),
+            x => format!("{x:?}"),
+        })
+        .collect();
     let mut defines = vec![
         format!("-DHOLD_START={{{}}}", starts.join(",")),
         format!("-DHOLD_GUID=\"{guid}\""),

@@ -3,7 +3,8 @@
 
 use ghv_plant::state::{ALPHA, ELEVON, ETA, GAMMA, H, Q, THROTTLE, V};
 use ghv_system_tests::{
-    assert_one_error_line, build_hold, build_lag, read_csv, run_ghv, LagVariant,
+    assert_one_error_line, build_hold, build_hold_typed, build_lag, read_csv, run_ghv,
+    HoldVariable, LagVariant,
 };
 use std::path::Path;
 
@@ -188,12 +189,12 @@ fn plant_fmu_alone_holds_its_trim() {
     }
 }
 
-/// A stand-in plant that holds the real plant's trim and fails or discards at a set time.
-fn stand_in_plant(dir: &Path, fail_at: f64, discard_at: f64) -> std::path::PathBuf {
+/// The stand-in plant's variables: the real plant's trim, held.
+fn stand_in_variables() -> Vec<(&'static str, &'static str, f64)> {
     let p = ghv_plant::params::Params::default();
     let t = ghv_plant::trim::trim(&p, 3026.0, 30_000.0, 0.0).unwrap();
     let out = |name, i: usize| (name, "output", t.x[i]);
-    let vars = [
+    vec![
         ("throttle", "input", t.u[THROTTLE]),
         ("elevon", "input", t.u[ELEVON]),
         out("V", V),
@@ -204,8 +205,30 @@ fn stand_in_plant(dir: &Path, fail_at: f64, discard_at: f64) -> std::path::PathB
         out("eta1", ETA[0]),
         out("eta2", ETA[1]),
         out("eta3", ETA[2]),
-    ];
-    build_hold(dir, "StandInPlant", fail_at, discard_at, &vars)
+    ]
+}
+
+/// A stand-in plant that holds the real plant's trim and fails or discards at a set time.
+fn stand_in_plant(dir: &Path, fail_at: f64, discard_at: f64) -> std::path::PathBuf {
+    build_hold(
+        dir,
+        "StandInPlant",
+        fail_at,
+        discard_at,
+        &stand_in_variables(),
+    )
+}
+
+/// The stand-in plant whose outputs `poisoned` turn NaN after the first step (each copies a
+/// local variable that holds NaN).
+fn nan_plant(dir: &Path, poisoned: &[&str]) -> std::path::PathBuf {
+    let mut vars: Vec<HoldVariable> = stand_in_variables()
+        .into_iter()
+        .map(|(n, c, s)| (n, c, "Real", s))
+        .collect();
+    vars.push(("poison", "local", "Real", f64::NAN));
+    let copies: Vec<(&str, &str)> = poisoned.iter().map(|&n| ("poison", n)).collect();
+    build_hold_typed(dir, "NanPlant", -1.0, -1.0, &vars, &copies)
 }
 
 fn run_m1(
@@ -214,29 +237,237 @@ fn run_m1(
     controller: &Path,
     t_end: &str,
 ) -> (std::process::Output, serde_json::Value) {
-    let out = dir.join("results");
-    let r = run_ghv(
-        GHV,
-        [
-            "run",
-            "--method",
-            "m1",
-            "--t-end",
-            t_end,
-            "--step",
-            "0.01",
-            "--plant",
-            plant.to_str().unwrap(),
-            "--controller",
-            controller.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
+    run_in(
+        &dir.join("results"),
+        plant,
+        controller,
+        &["--method", "m1", "--t-end", t_end, "--step", "0.01"],
+    )
+}
+
+/// `ghv run` of `plant` and `controller` into `out` with `args`; its `summary.json` (null if
+/// none was written).
+fn run_in(
+    out: &Path,
+    plant: &Path,
+    controller: &Path,
+    args: &[&str],
+) -> (std::process::Output, serde_json::Value) {
+    let mut all = vec![
+        "run",
+        "--plant",
+        plant.to_str().unwrap(),
+        "--controller",
+        controller.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    all.extend_from_slice(args);
+    let r = run_ghv(GHV, all);
     let json = std::fs::read_to_string(out.join("summary.json"))
         .map(|s| serde_json::from_str(&s).unwrap())
         .unwrap_or(serde_json::Value::Null);
     (r, json)
+}
+
+/// Every file of a folder with its bytes, to tell whether a command left it as it was.
+fn contents(dir: &Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .map(|p| {
+            let bytes = std::fs::read(&p).unwrap();
+            (p, bytes)
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+/// Each row holds the values of one time: the controller's `V_err`, `h_err` (direct
+/// feedthrough of its inputs V, h) are V − V*, h − h* of the same row, which they were not
+/// while rows were read before the inputs of their time were set.
+#[test]
+fn each_row_holds_the_values_of_one_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(&dir.path().join("fmus"));
+    let (r, _) = run_in(
+        &dir.path().join("real"),
+        &plant,
+        &controller,
+        &["--method", "m1", "--t-end", "0.5"],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (header, rows) = read_csv(&dir.path().join("real/M1.csv"));
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    for row in &rows {
+        assert_eq!(
+            row[col("V_err")],
+            row[col("V")] - row[col("V_star")],
+            "t = {}",
+            row[0]
+        );
+        assert_eq!(
+            row[col("h_err")],
+            row[col("h")] - row[col("h_star")],
+            "t = {}",
+            row[0]
+        );
+    }
+    // The errors do change, so the equality above is not that of zeros.
+    assert!(rows.iter().any(|r| r[col("V_err")] != 0.0));
+}
+
+/// A non-finite connected output ends the flight at the time before with a sentence naming
+/// it; a non-finite output that is not connected makes its metrics null, not 0.
+#[test]
+fn non_finite_outputs_end_the_flight_or_make_metrics_null() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, controller) = pack(&dir.path().join("fmus"));
+    for (poisoned, name) in [(&["alpha"][..], "alpha"), (&["V", "eta1"][..], "V")] {
+        let case = tempfile::tempdir().unwrap();
+        let plant = nan_plant(case.path(), poisoned);
+        let (r, json) = run_m1(case.path(), &plant, &controller, "0.05");
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let m1 = &json["runs"]["M1"];
+        assert_eq!(m1["stable"], false);
+        assert_eq!(m1["t_reached"], 0.0);
+        assert_eq!(
+            m1["lost_control"],
+            format!("the plant's output {name} is NaN at t = 0.01 s")
+        );
+    }
+    // eta1 alone: not connected, so the flight goes on; its metrics are null.
+    let case = tempfile::tempdir().unwrap();
+    let plant = nan_plant(case.path(), &["eta1"]);
+    let (r, json) = run_m1(case.path(), &plant, &controller, "0.05");
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let m1 = &json["runs"]["M1"];
+    assert_eq!(m1["stable"], true);
+    assert!(
+        m1["eta_max"][0].is_null() && m1["eta_rms"][0].is_null(),
+        "{m1}"
+    );
+    let eta2 = stand_in_variables()
+        .into_iter()
+        .find(|v| v.0 == "eta2")
+        .unwrap()
+        .2;
+    assert_eq!(m1["eta_max"][1].as_f64(), Some(eta2.abs()));
+}
+
+/// Mistakes that only the plant's trim reveals (a commanded V or h that is not positive) and
+/// --set of what the run drives are refused before anything is written.
+#[test]
+fn meaningless_commands_and_driven_inputs_are_refused_before_flying() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(&dir.path().join("fmus"));
+    let out = dir.path().join("results");
+    let (r, _) = run_in(&out, &plant, &controller, &["--t-end", "0.1"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let before = contents(&out);
+    for (args, needles) in [
+        (
+            &["--dv", "-4000"][..],
+            &["starting M1", "commanded V", "-4000"][..],
+        ),
+        (&["--dv", "-3026"][..], &["commanded V", "positive"][..]),
+        (&["--dh", "-30000"][..], &["commanded h"][..]),
+        (
+            &["--set", "V_ref=3500"][..],
+            &["V_ref", "input", "--set"][..],
+        ),
+        (&["--set", "alpha=0.1"][..], &["alpha", "input"][..]),
+    ] {
+        let mut all = vec!["--t-end", "0.1"];
+        all.extend_from_slice(args);
+        let (r, _) = run_in(&out, &plant, &controller, &all);
+        assert_one_error_line(&r, needles);
+        assert!(contents(&out) == before, "{args:?} changed the folder");
+    }
+    // A zero increment flies; its percentage of the step is null, of the value a number.
+    let (r, json) = run_in(&out, &plant, &controller, &["--t-end", "0.1", "--dv", "0"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let m1 = &json["runs"]["M1"];
+    assert!(m1["v_err_max_pct_of_step"].is_null(), "{m1}");
+    assert!(m1["v_err_max_pct_of_value"].is_number(), "{m1}");
+    assert!(m1["h_err_max_pct_of_step"].is_number(), "{m1}");
+}
+
+/// Every method's FMUs are started before anything is written: M2 refusing a parameter in a
+/// `both` run leaves the folder of the run before exactly as it was.
+#[test]
+fn a_method_that_refuses_to_start_leaves_the_folder_as_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(&dir.path().join("fmus"));
+    let out = dir.path().join("results");
+    let (r, _) = run_in(&out, &plant, &controller, &["--t-end", "0.1"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let before = contents(&out);
+    let (r, _) = run_in(
+        &out,
+        &plant,
+        &controller,
+        &["--t-end", "0.2", "--set", "m2_k0=0"],
+    );
+    assert_one_error_line(&r, &["starting M2", "initial design failed"]);
+    assert!(contents(&out) == before);
+
+    // A result file that is a folder: refused before anything is removed or written.
+    std::fs::create_dir(out.join("M2.csv.tmp")).unwrap();
+    std::fs::remove_file(out.join("M2.csv")).unwrap();
+    std::fs::rename(out.join("M2.csv.tmp"), out.join("M2.csv")).unwrap();
+    let before = contents(&out);
+    let (r, _) = run_in(&out, &plant, &controller, &["--t-end", "0.2"]);
+    let line = assert_one_error_line(&r, &["M2.csv", "folder"]);
+    assert!(!line.contains("rows so far"), "{line}");
+    assert!(contents(&out) == before);
+}
+
+/// A run over the folder of an earlier one replaces ghv's own result files: the CSVs of
+/// methods it does not fly go, anything else stays.
+#[test]
+fn a_run_removes_the_results_of_methods_it_does_not_fly() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(&dir.path().join("fmus"));
+    let out = dir.path().join("results");
+    let (r, _) = run_in(&out, &plant, &controller, &["--t-end", "0.1"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let (r, json) = run_in(
+        &out,
+        &plant,
+        &controller,
+        &["--t-end", "0.1", "--method", "m2b"],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(!out.join("M1.csv").exists() && !out.join("M2.csv").exists());
+    assert!(out.join("M2b.csv").is_file());
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    let runs: Vec<&String> = json["runs"].as_object().unwrap().keys().collect();
+    assert_eq!(runs, ["M2b"]);
+}
+
+/// A step longer than the flight is flown as one step of t_end, and reported so.
+#[test]
+fn summary_reports_the_step_flown() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(&dir.path().join("fmus"));
+    let out = dir.path().join("results");
+    let (r, json) = run_in(
+        &out,
+        &plant,
+        &controller,
+        &["--method", "m1", "--t-end", "0.05", "--step", "0.1"],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(json["case"]["step"], 0.05);
+    let (_, rows) = read_csv(&out.join("M1.csv"));
+    assert_eq!(rows.iter().map(|r| r[0]).collect::<Vec<_>>(), [0.0, 0.05]);
 }
 
 #[test]
