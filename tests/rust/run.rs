@@ -357,15 +357,22 @@ fn non_finite_outputs_end_the_flight_or_make_metrics_null() {
     assert_eq!(m1["eta_max"][1].as_f64(), Some(eta2.abs()));
 }
 
+/// Packs the FMUs into `dir` and flies a short `both` run into `<dir>/results`: the folder of
+/// an earlier run for the next command. Returns (plant, controller, folder).
+fn earlier_run(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf, std::path::PathBuf) {
+    let (plant, controller) = pack(&dir.join("fmus"));
+    let out = dir.join("results");
+    let (r, _) = run_in(&out, &plant, &controller, &["--t-end", "0.1"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    (plant, controller, out)
+}
+
 /// Mistakes that only the plant's trim reveals (a commanded V or h that is not positive) and
 /// --set of what the run drives are refused before anything is written.
 #[test]
 fn meaningless_commands_and_driven_inputs_are_refused_before_flying() {
     let dir = tempfile::tempdir().unwrap();
-    let (plant, controller) = pack(&dir.path().join("fmus"));
-    let out = dir.path().join("results");
-    let (r, _) = run_in(&out, &plant, &controller, &["--t-end", "0.1"]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (plant, controller, out) = earlier_run(dir.path());
     let before = contents(&out);
     for (args, needles) in [
         (
@@ -400,10 +407,7 @@ fn meaningless_commands_and_driven_inputs_are_refused_before_flying() {
 #[test]
 fn a_method_that_refuses_to_start_leaves_the_folder_as_it_was() {
     let dir = tempfile::tempdir().unwrap();
-    let (plant, controller) = pack(&dir.path().join("fmus"));
-    let out = dir.path().join("results");
-    let (r, _) = run_in(&out, &plant, &controller, &["--t-end", "0.1"]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (plant, controller, out) = earlier_run(dir.path());
     let before = contents(&out);
     let (r, _) = run_in(
         &out,
@@ -430,10 +434,7 @@ fn a_method_that_refuses_to_start_leaves_the_folder_as_it_was() {
 #[test]
 fn a_run_removes_the_results_of_methods_it_does_not_fly() {
     let dir = tempfile::tempdir().unwrap();
-    let (plant, controller) = pack(&dir.path().join("fmus"));
-    let out = dir.path().join("results");
-    let (r, _) = run_in(&out, &plant, &controller, &["--t-end", "0.1"]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (plant, controller, out) = earlier_run(dir.path());
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     let (r, json) = run_in(
         &out,
