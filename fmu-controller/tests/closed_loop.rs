@@ -2,7 +2,11 @@
 //! communication steps, 10 RK4 sub-steps of the plant per step, a +300 m/s / +3660 m command.
 //! Reference behaviour (controller-spec §4 and the issue): M1 tracks with max |V − V*| ≈ 10 m/s
 //! and max |h − h*| ≈ 80 m over 400 s, α_r within about −0.2°…+1.2°, throttle peak ≈ 0.31;
-//! M2 loses the vehicle within about a second, M2b (unoptimised) in about two.
+//! M2 loses the vehicle at about 0.8 s, M2b (unoptimised) at about 2 s.
+//!
+//! This loop calls the models directly (no FMI, the plant integrated here); `ghv run` flies the
+//! same case through both FMUs and `tests/rust/paper_case.rs` checks it against the same
+//! expectations.
 
 use ghv_controller::controller::{AdaptivePif, Settings, StepReport};
 use ghv_controller::defaults::{initial_model, TRIM_GAMMA_RAD, TRIM_H_M, TRIM_V_MPS};
@@ -15,6 +19,20 @@ const STEP_S: f64 = 0.01;
 const SUBSTEPS: usize = 10;
 /// The vehicle counts as lost beyond this |α_r| (interfaces.md §3).
 const LOST_ALPHA_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
+/// When M2 and M2b lose the vehicle (controller-spec §4: ≈ 0.8 s, about 2 s), and how far from
+/// that a run may be (s).
+const M2_LOST_S: (f64, f64) = (0.8, 0.15);
+const M2B_LOST_S: (f64, f64) = (2.0, 0.3);
+
+/// Asserts that `f` lost the vehicle within `tolerance` of `expected` (s).
+fn assert_lost_at(f: &Flight, (expected, tolerance): (f64, f64)) {
+    assert!(
+        f.lost && (f.t_reached_s - expected).abs() <= tolerance,
+        "lost: {}, at {} s; expected lost at {expected} ± {tolerance} s",
+        f.lost,
+        f.t_reached_s
+    );
+}
 
 #[derive(Debug, Default)]
 struct Flight {
@@ -101,22 +119,12 @@ fn robust_design_tracks_the_paper_case_for_400_s() {
 
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a closed-loop run: use --release")]
-fn rank_one_design_loses_the_vehicle_within_two_seconds() {
-    let f = fly(Method::RankOne, 5.0);
-    assert!(
-        f.lost && f.t_reached_s < 2.0,
-        "M2 still flying at {} s",
-        f.t_reached_s
-    );
+fn rank_one_design_loses_the_vehicle_at_about_0_8_s() {
+    assert_lost_at(&fly(Method::RankOne, 5.0), M2_LOST_S);
 }
 
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a closed-loop run: use --release")]
-fn unoptimised_design_loses_the_vehicle_within_five_seconds() {
-    let f = fly(Method::Unoptimised, 10.0);
-    assert!(
-        f.lost && f.t_reached_s < 5.0,
-        "M2b still flying at {} s",
-        f.t_reached_s
-    );
+fn unoptimised_design_loses_the_vehicle_at_about_2_s() {
+    assert_lost_at(&fly(Method::Unoptimised, 10.0), M2B_LOST_S);
 }

@@ -10,6 +10,31 @@ use pole_placement::{eigenvalues, max_pole_error};
 
 const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
 
+/// When M2 and M2b lose the vehicle (controller-spec §4: ≈ 0.8 s, about 2 s), and how far from
+/// that a run may be (s).
+const M2_LOST_S: (f64, f64) = (0.8, 0.15);
+const M2B_LOST_S: (f64, f64) = (2.0, 0.3);
+
+/// Asserts that `run` of `summary` lost control (and says why) within `tolerance` of
+/// `expected` (s), its CSV ending there.
+fn assert_lost_at(
+    summary: &serde_json::Value,
+    out: &std::path::Path,
+    run: &str,
+    (expected, tolerance): (f64, f64),
+) {
+    let r = &summary["runs"][run];
+    assert_eq!(r["stable"], false, "{run}: {r}");
+    assert!(r["lost_control"].is_string(), "{run}: {r}");
+    let t = r["t_reached"].as_f64().unwrap();
+    assert!(
+        (t - expected).abs() <= tolerance,
+        "{run} lost at {t} s; expected {expected} ± {tolerance} s"
+    );
+    let (_, rows) = read_csv(&out.join(format!("{run}.csv")));
+    assert_eq!(rows.last().unwrap()[0], t);
+}
+
 #[test]
 #[cfg_attr(debug_assertions, ignore = "a 400 s flight: use --release")]
 fn paper_case_holds_the_papers_claims() {
@@ -29,33 +54,45 @@ fn paper_case_holds_the_papers_claims() {
     let num = |run: &str, key: &str| summary["runs"][run][key].as_f64().unwrap();
 
     // M1: stable for the whole flight, tracking error < 1 % of the commanded value, errors
-    // gone (< 0.1 % of the step) at the end, |α_r| ≤ 2° throughout.
+    // gone (< 0.1 % of the step) at the end, |α_eff| ≤ 2° throughout (plant spec §9).
     assert_eq!(summary["runs"]["M1"]["stable"], true);
     assert_eq!(num("M1", "t_reached"), 400.0);
     assert!(num("M1", "v_err_max_pct_of_value") < 1.0);
     assert!(num("M1", "h_err_max_pct_of_value") < 1.0);
     assert!(num("M1", "v_err_final").abs() < 1e-3 * dv);
     assert!(num("M1", "h_err_final").abs() < 1e-3 * dh);
-    assert!(num("M1", "alpha_min_deg") >= -2.0 && num("M1", "alpha_max_deg") <= 2.0);
+    assert!(num("M1", "alpha_eff_min_deg") >= -2.0 && num("M1", "alpha_eff_max_deg") <= 2.0);
     assert_eq!(num("M1", "designs_rejected"), 0.0);
     let (header, rows) = read_csv(&out.join("M1.csv"));
     assert_eq!(header[0], "t");
     assert_eq!(rows.len(), 40_001);
 
-    // M2: lost (and reported so) or visibly rougher controls than M1.
-    let m2_lost = summary["runs"]["M2"]["stable"] == false;
-    if m2_lost {
-        assert!(summary["runs"]["M2"]["lost_control"].is_string());
-        assert!(num("M2", "t_reached") < 400.0);
-    } else {
-        assert!(num("M2", "elevon_hf_rms_deg") > num("M1", "elevon_hf_rms_deg"));
-    }
-    let (_, m2_rows) = read_csv(&out.join("M2.csv"));
-    assert_eq!(
-        *m2_rows.last().unwrap().first().unwrap(),
-        num("M2", "t_reached")
-    );
+    // M2: lost, and reported so, at about 0.8 s.
+    assert_lost_at(&summary, &out, "M2", M2_LOST_S);
     assert!(out.join("fig05_velocity_altitude.png").is_file());
+}
+
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a closed-loop run: use --release")]
+fn unoptimised_design_loses_the_vehicle_at_about_2_s() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m2b");
+    let r = run_ghv(
+        GHV,
+        [
+            "run",
+            "--method",
+            "m2b",
+            "--t-end",
+            "10",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_lost_at(&summary, &out, "M2b", M2B_LOST_S);
 }
 
 /// Both methods place the same nine poles on the rigid model (the initial A0, B0): they differ
