@@ -4,17 +4,20 @@ scheme"; harness/src/run.rs):
 
 - the grid t_k = k h, k = 0…n, n = ⌈t_end/h − 1e-9⌉, the last point clipped to t_end, each
   step from t_k over t_{k+1} − t_k (not h: the difference is rounded the same way in both);
-- the plant is initialised first and its outputs at t = 0 are the trim; the controller gets
-  `method` before initialisation, `V_ref` = trim V + dv and `h_ref` = trim h + dh and the
-  plant's outputs during it; the plant then gets the controller's first commands;
-- fixed-step Jacobi: both FMUs step from t_k, then both outputs at t_{k+1} are read into row
-  k + 1 and every input is set from them (connections by name, interfaces §2);
-- control is lost when a step or an input is refused (FMPy raises on fmi2Discard/fmi2Error) or
-  |α_r| > 10° (or not finite) at a recorded row, which is still recorded.
+- the plant is initialised first and its connected outputs at t = 0 are the trim; the
+  controller gets `method` before initialisation, `V_ref` = trim V + dv and `h_ref` = trim h +
+  dh and the plant's connected outputs during it; the plant then gets the controller's first
+  commands, and only then is row 0 read;
+- fixed-step Jacobi: both FMUs step from t_k; at t_{k+1} the connected outputs of both are read
+  and every input is set from them (connections by name, interfaces §2), and then row k + 1 is
+  read, so that outputs with direct feedthrough show the inputs of their own time;
+- control is lost when a step is refused (FMPy raises on fmi2Discard/fmi2Error), a connected
+  output is not finite or an input is refused (row k + 1 is then not recorded: the flight ends
+  at t_k), or |α_r| > 10° at t_{k+1} (that row is recorded, the last).
 
 Speed: value references and value buffers are ctypes arrays made once, with numpy views over
-them; each FMU costs one fmi2GetReal (plus one per Integer/Boolean output group) and one
-fmi2SetReal per step.
+them; each FMU costs two fmi2GetReal (the connected outputs, then the row; plus one per
+Integer/Boolean output group) and one fmi2SetReal per step.
 """
 
 import math
@@ -116,25 +119,37 @@ class Slave:
 
 
 class Link:
-    """Outputs of one FMU (columns of its row) to Real inputs of another, by name."""
+    """Real outputs of one FMU to Real inputs of another, by name: one fmi2GetReal reads them
+    all into `values`, one fmi2SetReal sets them."""
 
     def __init__(self, src, dst, pairs):
-        cols, vrs = [], []
+        src_vrs, vrs = [], []
         for out, inp in pairs:
             o = src.variable(out, ("output",))
             i = dst.variable(inp, ("input",))
             if o.type != "Real" or i.type != "Real":
                 raise TypeError(f"{out} -> {inp}: only Real connections")
-            cols.append(src.output_names.index(out))
+            src_vrs.append(o.valueReference)
             vrs.append(i.valueReference)
-        self.cols = np.array(cols)
-        self.dst = dst
+        self.names = [out for out, _ in pairs]
+        self.src, self.dst = src, dst
+        self.src_vrs = _Buffer(fmi2ValueReference, np.uint32, src_vrs).c
         self.vrs = _Buffer(fmi2ValueReference, np.uint32, vrs).c
         self.values = _Buffer(fmi2Real, np.float64, [0.0] * len(vrs))
 
-    def apply(self, src_row):
-        np.take(src_row, self.cols, out=self.values.np)
-        self.dst.fmu.fmi2SetReal(self.dst.fmu.component, self.vrs, len(self.cols), self.values.c)
+    def read(self):
+        self.src.fmu.fmi2GetReal(self.src.fmu.component, self.src_vrs, len(self.names), self.values.c)
+
+    def non_finite(self, who, t):
+        """A sentence naming the first connected output that is not finite, or None."""
+        bad = np.flatnonzero(~np.isfinite(self.values.np))
+        if bad.size == 0:
+            return None
+        i = int(bad[0])
+        return f"the {who}'s output {self.names[i]} is {self.values.np[i]} at t = {t} s"
+
+    def write(self):
+        self.dst.fmu.fmi2SetReal(self.dst.fmu.component, self.vrs, len(self.names), self.values.c)
 
 
 class CoSimulation:
@@ -158,10 +173,10 @@ class CoSimulation:
         self.rows = np.full((self.n + 1, len(self.columns)), np.nan)
         self._p = slice(1, 1 + len(self.plant.output_names))
         self._c = slice(self._p.stop, len(self.columns))
-        self._alpha = self.columns.index("alpha")
         by_source = {s: [(o, i) for src, o, i in CONNECTIONS if src == s] for s in ("plant", "controller")}
         self._to_controller = Link(self.plant, self.controller, by_source["plant"])
         self._to_plant = Link(self.controller, self.plant, by_source["controller"])
+        self._alpha = self._to_controller.names.index("alpha")
         self.k = 0  # the last recorded row
         self.lost_control = None
         self.v_cmd = self.h_cmd = math.nan
@@ -186,25 +201,28 @@ class CoSimulation:
     def start(self):
         started = time.perf_counter()
         p, c = self.plant, self.controller
-        row = self.rows[0]
-        row[0] = self.t[0]
+        to_c, to_p = self._to_controller, self._to_plant
         p.fmu.instantiate()
         p.fmu.setupExperiment(startTime=0.0, stopTime=self.t_end)
         p.fmu.enterInitializationMode()
         p.fmu.exitInitializationMode()
-        p.read(row[self._p])
-        self.v_cmd = row[self.columns.index("V")] + self.dv
-        self.h_cmd = row[self.columns.index("h")] + self.dh
+        to_c.read()
+        self.v_cmd = to_c.values.np[to_c.names.index("V")] + self.dv
+        self.h_cmd = to_c.values.np[to_c.names.index("h")] + self.dh
         c.fmu.instantiate()
         c.fmu.setupExperiment(startTime=0.0, stopTime=self.t_end)
         c.set("method", METHODS[self.method])
         c.fmu.enterInitializationMode()
         c.set("V_ref", self.v_cmd)
         c.set("h_ref", self.h_cmd)
-        self._to_controller.apply(row[self._p])
+        to_c.write()
         c.fmu.exitInitializationMode()
+        to_p.read()
+        to_p.write()
+        row = self.rows[0]
+        row[0] = self.t[0]
+        p.read(row[self._p])
         c.read(row[self._c])
-        self._to_plant.apply(row[self._c])
         self.k = 0
         self.wall_s += time.perf_counter() - started
 
@@ -218,8 +236,9 @@ class CoSimulation:
         p_step, c_step = self.plant.fmu.fmi2DoStep, self.controller.fmu.fmi2DoStep
         p_comp, c_comp = self.plant.fmu.component, self.controller.fmu.component
         p_read, c_read = self.plant.read, self.controller.read
+        to_c, to_p = self._to_controller, self._to_plant
         flag = 1 if no_set_fmu_state_prior else 0
-        rows, t, alpha_col = self.rows, self.t, self._alpha
+        rows, t, alpha = self.rows, self.t, self._alpha
         try:
             while self.lost_control is None and self.k < k_stop:
                 k = self.k
@@ -234,20 +253,25 @@ class CoSimulation:
                 if failures:
                     self.lost_control = failures[0]
                     break
+                to_c.read()
+                to_p.read()
+                self.lost_control = to_c.non_finite("plant", t[k + 1]) or to_p.non_finite("controller", t[k + 1])
+                if self.lost_control is not None:
+                    break
+                try:
+                    to_c.write()
+                    to_p.write()
+                except FMICallException as e:
+                    self.lost_control = f"an input was refused at t = {t[k + 1]} s: {e}"
+                    break
                 row = rows[k + 1]
                 row[0] = t[k + 1]
                 p_read(row[self._p])
                 c_read(row[self._c])
                 self.k = k + 1
-                alpha = row[alpha_col]
-                if not abs(alpha) <= ALPHA_LIMIT_RAD:
-                    self.lost_control = f"|alpha| reached {math.degrees(abs(alpha)):.2f} deg at t = {t[k + 1]} s"
-                    break
-                try:
-                    self._to_controller.apply(row[self._p])
-                    self._to_plant.apply(row[self._c])
-                except FMICallException as e:
-                    self.lost_control = f"an input was refused at t = {t[k + 1]} s: {e}"
+                a = to_c.values.np[alpha]
+                if abs(a) > ALPHA_LIMIT_RAD:
+                    self.lost_control = f"|alpha| reached {math.degrees(abs(a)):.2f} deg at t = {t[k + 1]} s"
                     break
         finally:
             self.wall_s += time.perf_counter() - started

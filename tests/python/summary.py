@@ -2,7 +2,9 @@
 definitions in harness/README.md ("Outputs of `ghv run`"), independently of harness/src/summary.rs.
 
 Over the samples flown t_0 … t_reached; V*, h* are the controller's filtered commands (eq. 33);
-the commanded values are the plant's trim at t_0 plus the increments.
+the commanded values are the plant's trim at t_0 plus the increments. A maximum or minimum over
+a non-finite sample is NaN (`_max`, `_min`), as summary.json's null; numpy's own would return
+an infinite sample, or pass over a −∞ one.
 """
 
 import csv
@@ -16,7 +18,7 @@ FLOAT_KEYS = [
     "v_err_max", "h_err_max", "v_err_final", "h_err_final",
     "v_err_max_pct_of_step", "h_err_max_pct_of_step",
     "v_err_max_pct_of_value", "h_err_max_pct_of_value",
-    "alpha_min_deg", "alpha_max_deg", "throttle_hf_rms", "elevon_hf_rms_deg", "kappa_X_max",
+    "alpha_min_deg", "alpha_max_deg", "alpha_eff_min_deg", "alpha_eff_max_deg", "throttle_hf_rms", "elevon_hf_rms_deg", "kappa_X_max",
 ]
 LIST_KEYS = ["eta_max", "eta_rms"]
 INT_KEYS = ["designs", "designs_rejected"]
@@ -46,6 +48,15 @@ def high_pass_rms(u, dt, corner_rad_s=HF_CORNER_RAD_S):
     return float(np.sqrt(np.mean((u - x) ** 2)))
 
 
+def _max(x):
+    """max x, or NaN (null in summary.json) when a sample is not finite."""
+    return float(x.max()) if np.isfinite(x).all() else float("nan")
+
+
+def _min(x):
+    return -_max(-x)
+
+
 def summarise(names, rows, dv, dh, step):
     """The trajectory-derived entries of one run of `summary.json`."""
     col = {n: rows[:, i] for i, n in enumerate(names)}
@@ -54,23 +65,24 @@ def summarise(names, rows, dv, dh, step):
     v_err = np.abs(col["V"] - col["V_star"])
     h_err = np.abs(col["h"] - col["h_star"])
     etas = [col[f"eta{i}"] for i in (1, 2, 3)]
-    kappa = col["kappa_X"][np.isfinite(col["kappa_X"])]
     return {
-        "v_err_max": float(v_err.max()),
-        "h_err_max": float(h_err.max()),
+        "v_err_max": _max(v_err),
+        "h_err_max": _max(h_err),
         "v_err_final": float(v_err[-1]),
         "h_err_final": float(h_err[-1]),
-        "v_err_max_pct_of_step": float(v_err.max() / abs(dv) * 100.0),
-        "h_err_max_pct_of_step": float(h_err.max() / abs(dh) * 100.0),
-        "v_err_max_pct_of_value": float(v_err.max() / v_cmd * 100.0),
-        "h_err_max_pct_of_value": float(h_err.max() / h_cmd * 100.0),
-        "alpha_min_deg": float(np.degrees(col["alpha"].min())),
-        "alpha_max_deg": float(np.degrees(col["alpha"].max())),
-        "eta_max": [float(np.abs(e).max()) for e in etas],
+        "v_err_max_pct_of_step": _max(v_err) / abs(dv) * 100.0,
+        "h_err_max_pct_of_step": _max(h_err) / abs(dh) * 100.0,
+        "v_err_max_pct_of_value": _max(v_err) / v_cmd * 100.0,
+        "h_err_max_pct_of_value": _max(h_err) / h_cmd * 100.0,
+        "alpha_min_deg": float(np.degrees(_min(col["alpha"]))),
+        "alpha_max_deg": float(np.degrees(_max(col["alpha"]))),
+        "alpha_eff_min_deg": float(np.degrees(_min(col["alpha_eff"]))),
+        "alpha_eff_max_deg": float(np.degrees(_max(col["alpha_eff"]))),
+        "eta_max": [_max(np.abs(e)) for e in etas],
         "eta_rms": [float(np.sqrt(np.mean(e ** 2))) for e in etas],
         "throttle_hf_rms": high_pass_rms(col["throttle_cmd"], step),
         "elevon_hf_rms_deg": high_pass_rms(np.degrees(col["elevon_cmd"]), step),
-        "kappa_X_max": float(kappa.max()) if kappa.size else float("nan"),
+        "kappa_X_max": _max(col["kappa_X"]),
         "designs": int(col["designs"][-1]),
         "designs_rejected": int(col["designs_rejected"][-1]),
         "t_reached": float(col["t"][-1]),
