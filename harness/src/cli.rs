@@ -63,16 +63,16 @@ enum Command {
         /// Design method: m1 (robust), m2 (rank-one), m2b (unoptimised KNV), or both (M1 and M2).
         #[arg(long, value_enum, default_value = "both")]
         method: MethodArg,
-        /// Velocity command step, m/s.
+        /// Velocity command step, m/s (trim V + dv must be positive).
         #[arg(long, allow_negative_numbers = true, default_value_t = 300.0)]
         dv: f64,
-        /// Altitude command step, m.
+        /// Altitude command step, m (trim h + dh must be positive).
         #[arg(long, allow_negative_numbers = true, default_value_t = 3660.0)]
         dh: f64,
         /// Stop time, s.
         #[arg(long, allow_negative_numbers = true, default_value_t = 400.0)]
         t_end: f64,
-        /// Communication step, s.
+        /// Communication step, s (one step of t_end if longer).
         #[arg(long, allow_negative_numbers = true, default_value_t = 0.01)]
         step: f64,
         /// Plant FMU (default: ElasticGHV packed from this build).
@@ -85,7 +85,8 @@ enum Command {
         #[arg(long, default_value = "results/paper")]
         out: PathBuf,
         /// Set a controller parameter before initialisation (repeatable), e.g.
-        /// `--set redesign_tolerance=1e-4`; `method` comes from `--method`.
+        /// `--set redesign_tolerance=1e-4`; `method` comes from `--method`, and the inputs
+        /// (`V_ref`, `h_ref`, the measurements) are driven by the run, so neither can be set.
         #[arg(long = "set", value_name = "NAME=VALUE")]
         sets: Vec<String>,
     },
