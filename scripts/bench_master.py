@@ -30,8 +30,9 @@ def lag_pair(lag_fmu):
     sim.columns = ["t", "y", "b.y"]
     sim.rows = np.full((sim.n + 1, 3), np.nan)
     sim._p, sim._c = slice(1, 2), slice(2, 3)
-    # The loop checks |alpha| on this column; the lags stay at rest, far inside the limit.
-    sim._alpha = 1
+    # The loop checks |alpha| on this connected value (the one y -> u of 'plant' to
+    # 'controller'); the lags stay at rest, far inside the limit.
+    sim._alpha = 0
     sim._to_controller = cosim.Link(sim.plant, sim.controller, [("y", "u")])
     sim._to_plant = cosim.Link(sim.controller, sim.plant, [("y", "u")])
     sim.k, sim.lost_control, sim.wall_s = 0, None, 0.0

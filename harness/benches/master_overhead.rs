@@ -1,7 +1,8 @@
 //! The master's own cost per communication step, for `scripts/bench-master`: two instances of
 //! an FMU whose step costs almost nothing (the C lag of `tests/c/lag.c`, given as
-//! `GHV_LAG_FMU`), y of each connected to u of the other, stepped as `ghv run` steps its pair:
-//! both `fmi2DoStep`, every output read (`OutputReader`), the connected inputs gathered and set.
+//! `GHV_LAG_FMU`), y of each connected to u of the other, stepped as `ghv run` steps its pair
+//! (`run::Coupled::step`): both `fmi2DoStep`, the connected outputs read and checked finite,
+//! the inputs set, then every output read (`OutputReader`) for the row.
 //! Prints one line, `ghv_master_us_per_step <median over repeats>`.
 
 use std::time::Instant;
@@ -31,6 +32,7 @@ fn main() {
     let fmu = Fmu::open(std::path::Path::new(&path)).expect("open lag FMU");
     let md = &fmu.description;
     let u = md.variable("u").expect("lag has u").value_reference;
+    let y = md.variable("y").expect("lag has y").value_reference;
     let t_end = STEPS as f64 * STEP_S;
     let grid = TimeGrid::new(t_end, STEP_S).expect("grid");
     let mut per_step = Vec::with_capacity(REPEATS);
@@ -38,8 +40,8 @@ fn main() {
         let mut a = started(&fmu, "a", t_end);
         let mut b = started(&fmu, "b", t_end);
         let (mut ra, mut rb) = (OutputReader::new(md), OutputReader::new(md));
-        let y = ra.column("y").expect("lag has y");
         let (mut row_a, mut row_b) = (Vec::new(), Vec::new());
+        let (mut ya, mut yb) = ([0.0], [0.0]);
         let begin = Instant::now();
         for k in 0..grid.n {
             let (t, t_next) = (grid.t(k), grid.t(k + 1));
@@ -47,10 +49,13 @@ fn main() {
             assert!(
                 matches!(sa, Ok(StepResult::Completed)) && matches!(sb, Ok(StepResult::Completed))
             );
+            a.get_real(&[y], &mut ya).expect("get a");
+            b.get_real(&[y], &mut yb).expect("get b");
+            assert!(ya[0].is_finite() && yb[0].is_finite());
+            a.set_real(&[u], &yb).expect("set a");
+            b.set_real(&[u], &ya).expect("set b");
             ra.read(&a, &mut row_a).expect("read a");
             rb.read(&b, &mut row_b).expect("read b");
-            a.set_real(&[u], &[row_b[y]]).expect("set a");
-            b.set_real(&[u], &[row_a[y]]).expect("set b");
         }
         per_step.push(begin.elapsed().as_secs_f64() / grid.n as f64);
     }
