@@ -1,5 +1,12 @@
 //! Shared helpers of the system tests: the C test FMU (a first-order lag, `tests/c/lag.c`)
-//! built with gcc into `.fmu` variants, and running the `ghv` CLI.
+//! built with gcc into `.fmu` variants, running the `ghv` CLI, the paper's closed loop
+//! stepped through the harness ([`closed_loop`]) and raw C access to the FMU libraries
+//! ([`fmi`]).
+
+#[path = "reliability_loop.rs"]
+pub mod closed_loop;
+#[path = "reliability_fmi.rs"]
+pub mod fmi;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -165,7 +172,14 @@ pub fn build_hold_typed(
             .position(|v| v.0 == name)
             .unwrap_or_else(|| panic!("no hold variable {name}"))
     };
-    let starts: Vec<String> = all.iter().map(|v| format!("{:?}", v.3)).collect();
+    // C has no NaN literal; gcc's builtin is a constant expression.
+    let starts: Vec<String> = all
+        .iter()
+        .map(|v| match v.3 {
+            x if x.is_nan() => "__builtin_nan(\"\")".to_string(),
+            x => format!("{x:?}"),
+        })
+        .collect();
     let mut defines = vec![
         format!("-DHOLD_START={{{}}}", starts.join(",")),
         format!("-DHOLD_GUID=\"{guid}\""),
