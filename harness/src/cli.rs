@@ -10,7 +10,7 @@ use crate::summary::Case;
 use crate::tables;
 use clap::{Parser, Subcommand};
 use std::io::{self, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -40,7 +40,7 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         start_time: Option<f64>,
         /// Stop time in seconds (default: the FMU's DefaultExperiment, else the start + 1).
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, visible_alias = "stop-time", allow_negative_numbers = true)]
         t_end: Option<f64>,
         /// Communication step in seconds (default: the FMU's DefaultExperiment, else 1/500 of
         /// the span).
@@ -133,11 +133,36 @@ impl MethodArg {
     }
 }
 
-/// Runs the command line and turns any error into one line on stderr and exit status 1.
+/// Runs the command line and turns any error into one line on stderr and exit status 1
+/// (usage errors are clap's: its message and exit status 2). Log records are lines like the
+/// errors, `ghv: warning: ...`; an FMU's own, when `RUST_LOG` asks for them, are
+/// `fmu: <level>: <instance> [<category>] ...`.
 pub fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,fmu=off"))
+        .format(|f, record| {
+            let level = match record.level() {
+                log::Level::Error => "error",
+                log::Level::Warn => "warning",
+                log::Level::Info => "info",
+                log::Level::Debug => "debug",
+                log::Level::Trace => "trace",
+            };
+            // An FMU's messages are told apart from the master's own.
+            let source = if record.target() == "fmu" {
+                "fmu"
+            } else {
+                "ghv"
+            };
+            writeln!(f, "{source}: {level}: {}", record.args())
+        })
         .init();
-    match run(Cli::parse()) {
+    let cli = Cli::parse();
+    if let Err(e) = master::stop_on_signals() {
+        log::warn!(
+            "cannot catch interrupts ({e}): an interrupted run leaves its temporary folders"
+        );
+    }
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         // A reader that stops early (`ghv trim | head -1`) is not an error of the command.
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
@@ -227,7 +252,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             },
             plant,
             controller,
-            out,
+            out: folder(out)?,
         })?)
         .map_err(Into::into),
         Command::Trim { v, h } => Ok(say(&tables::trim_table(v, h)?)?),
@@ -237,6 +262,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(say(&crate::info::report(&md, &platforms))?)
         }
         Command::Pack { out } => {
+            let out = folder(out)?;
             for p in [pack::PLANT, pack::CONTROLLER] {
                 let path = p.pack_into(&out)?;
                 say(&format!("{}\n", path.display()))?;
@@ -244,6 +270,32 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+/// `path` as an output folder: refused when it is an existing file, which creating the folder
+/// would report only as "File exists".
+fn folder(path: PathBuf) -> anyhow::Result<PathBuf> {
+    if path.exists() && !path.is_dir() {
+        anyhow::bail!("{} is a file, not a folder", path.display());
+    }
+    Ok(path)
+}
+
+/// Refuses a result path that is one of the command's own inputs (the FMU or the input table,
+/// compared as canonical paths), which writing the result would destroy.
+fn not_an_input(out: &Path, inputs: &[(&str, &Path)]) -> anyhow::Result<()> {
+    let Ok(out_real) = out.canonicalize() else {
+        return Ok(()); // Not there yet, so none of the inputs.
+    };
+    for (what, input) in inputs {
+        if input.canonicalize().is_ok_and(|p| p == out_real) {
+            anyhow::bail!(
+                "--out {} is the {what}; writing the result there would destroy it",
+                out.display()
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The experiment asked for on the command line; what it leaves open comes from the FMU's
@@ -267,7 +319,7 @@ fn simulate(
         .iter()
         .map(|s| master::parse_assignment(s))
         .collect::<Result<Vec<_>, _>>()?;
-    let input = input.map(|p| InputTable::read(&p)).transpose()?;
+    let input_table = input.as_deref().map(InputTable::read).transpose()?;
     let fmu = Fmu::open(&path)?;
     let de = fmu.description.default_experiment.unwrap_or_default();
     let start = asked.start_time.or(de.start_time).unwrap_or(0.0);
@@ -284,16 +336,20 @@ fn simulate(
     grid.check(&fmu.description)?;
     let out = out
         .unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", fmu.description.model_identifier)));
+    let mut inputs = vec![("FMU", path.as_path())];
+    inputs.extend(input.as_deref().map(|p| ("input file", p)));
+    not_an_input(&out, &inputs)?;
     let req = SimulateRequest {
         sets: &sets,
-        input: input.as_ref(),
+        input: input_table.as_ref(),
         grid,
         tolerance,
         record,
     };
     let done = Simulation::new(&fmu, &req)?.run(&out).map_err(|failed| {
         let kept = match failed.rows {
-            0 => String::new(),
+            0 => format!(" (no rows are kept: {} is as it was)", out.display()),
+            1 => format!(" (1 row so far is in {})", out.display()),
             n => format!(" ({n} rows so far are in {})", out.display()),
         };
         anyhow::Error::new(failed.error).context(format!("simulating {}{kept}", path.display()))
@@ -304,7 +360,11 @@ fn simulate(
             fmu.description.model_identifier
         );
     }
-    log::info!("{} rows written to {}", done.rows, out.display());
+    let rows = match done.rows {
+        1 => "1 row".to_string(),
+        n => format!("{n} rows"),
+    };
+    log::info!("{rows} written to {}", out.display());
     Ok(())
 }
 

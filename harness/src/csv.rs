@@ -140,6 +140,9 @@ impl CsvWriter {
 #[derive(Debug, Clone, PartialEq)]
 pub struct InputTable {
     pub names: Vec<String>,
+    /// The file read, and each row's line in it, for messages about its values.
+    pub path: PathBuf,
+    lines: Vec<usize>,
     times: Vec<f64>,
     rows: Vec<Vec<f64>>,
 }
@@ -153,9 +156,10 @@ impl InputTable {
         Self::parse(&text, path)
     }
 
-    /// Parses CSV text: header `time,<input>...`, then rows of numbers (`true`/`false` read as
-    /// 1/0) with non-decreasing time. Fields may be quoted as RFC 4180 has it (names such as
-    /// `"a[1,2]"`, as the result CSV writes them); blank lines are skipped.
+    /// Parses CSV text: header `time,<input>...` (each input once), then rows of finite numbers
+    /// (`true`/`false` read as 1/0) with non-decreasing time. Fields may be quoted as RFC 4180
+    /// has it (names such as `"a[1,2]"`, as the result CSV writes them); blank lines are
+    /// skipped.
     pub fn parse(text: &str, path: &Path) -> Result<Self, CsvError> {
         let err = |line: u64, message: String| CsvError::Parse {
             path: path.to_path_buf(),
@@ -167,12 +171,11 @@ impl InputTable {
             .flexible(true)
             .trim(::csv::Trim::All)
             .from_reader(text.as_bytes());
-        let mut records = reader.records();
+        let bytes = text.as_bytes();
         // From the byte offset, past the blank lines the record starts with: the reader's own
         // line count leaves out the blank lines it skips.
-        let line_at = |p: Option<&::csv::Position>| {
-            let bytes = text.as_bytes();
-            let from = p.map_or(0, |p| p.byte() as usize).min(bytes.len());
+        let line_at = |from: u64| {
+            let from = (from as usize).min(bytes.len());
             let blank = bytes[from..]
                 .iter()
                 .take_while(|b| b"\r\n".contains(b))
@@ -180,56 +183,102 @@ impl InputTable {
             let start = from + blank;
             1 + bytes[..start].iter().filter(|&&b| b == b'\n').count() as u64
         };
-        let line_of = |e: &::csv::Error| line_at(e.position());
-        let header = match records.next() {
-            None => return Err(err(1, "empty file: expected a header".into())),
-            Some(r) => r.map_err(|e| err(line_of(&e), e.to_string()))?,
+        let mut record = ::csv::StringRecord::new();
+        // The next record and its first line, or `None` at the end. The reader takes a quote
+        // that is never closed to run to the end of the file; quotes balance in any record
+        // whose quoted fields are closed, so an odd count is that mistake (or a stray quote,
+        // which no number has either).
+        let mut next = |record: &mut ::csv::StringRecord| -> Result<Option<u64>, CsvError> {
+            let from = reader.position().byte();
+            let more = reader.read_record(record).map_err(|e| {
+                err(
+                    line_at(e.position().map_or(from, |p| p.byte())),
+                    e.to_string(),
+                )
+            })?;
+            let line = line_at(from);
+            let to = (reader.position().byte() as usize).min(bytes.len());
+            let quotes = bytes[from as usize..to]
+                .iter()
+                .filter(|&&b| b == b'"')
+                .count();
+            if quotes % 2 == 1 {
+                return Err(err(
+                    line,
+                    "unterminated quote: a quoted field is not closed".into(),
+                ));
+            }
+            Ok(more.then_some(line))
         };
-        let names: Vec<String> = header.iter().skip(1).map(str::to_string).collect();
+        if next(&mut record)?.is_none() {
+            return Err(err(1, "empty file: expected a header".into()));
+        }
+        let names: Vec<String> = record.iter().skip(1).map(str::to_string).collect();
         if names.is_empty() {
             return Err(err(
                 1,
                 "expected a time column and at least one input column".into(),
             ));
         }
-        let mut times = Vec::new();
-        let mut rows = Vec::new();
-        for record in records {
-            let record = record.map_err(|e| err(line_of(&e), e.to_string()))?;
-            let n = line_at(record.position());
-            if record.len() != names.len() + 1 {
+        if let Some(twice) = names
+            .iter()
+            .enumerate()
+            .find_map(|(i, n)| names[..i].contains(n).then_some(n))
+        {
+            return Err(err(
+                1,
+                format!("the column {twice:?} appears more than once"),
+            ));
+        }
+        let (mut lines, mut times, mut rows) = (Vec::new(), Vec::new(), Vec::new());
+        while let Some(n) = next(&mut record)? {
+            let cells = record.len();
+            if cells != names.len() + 1 {
+                let plural = if cells == 1 { "" } else { "s" };
                 return Err(err(
                     n,
-                    format!("{} cells, expected {}", record.len(), names.len() + 1),
+                    format!("{cells} cell{plural}, expected {}", names.len() + 1),
                 ));
             }
             let nums = record
                 .iter()
-                .map(|c| match c.to_ascii_lowercase().as_str() {
-                    // Boolean inputs as FMPy and fmusim write them.
-                    "true" => Ok(1.0),
-                    "false" => Ok(0.0),
-                    _ => c
-                        .parse::<f64>()
-                        .map_err(|_| err(n, format!("{c:?} is not a number"))),
+                .map(|c| match crate::fmu::number(c) {
+                    Some(x) if x.is_finite() => Ok(x),
+                    Some(_) => Err(err(n, format!("{c:?} is not a finite number"))),
+                    None => Err(err(n, format!("{c:?} is not a number"))),
                 })
                 .collect::<Result<Vec<f64>, _>>()?;
             let t = nums[0];
-            if !t.is_finite() || times.last().is_some_and(|&last| t < last) {
-                return Err(err(n, format!("time {t} is not finite and non-decreasing")));
+            if times.last().is_some_and(|&last| t < last) {
+                return Err(err(
+                    n,
+                    format!("time {t} is before the row above's: times must be non-decreasing"),
+                ));
             }
+            lines.push(n as usize);
             times.push(t);
             rows.push(nums[1..].to_vec());
         }
         if rows.is_empty() {
             return Err(err(2, "no data rows".into()));
         }
-        Ok(InputTable { names, times, rows })
+        Ok(InputTable {
+            names,
+            path: path.to_path_buf(),
+            lines,
+            times,
+            rows,
+        })
     }
 
-    /// Every row's value in column `col` (0 = the first after `time`).
-    pub fn column(&self, col: usize) -> impl Iterator<Item = f64> + '_ {
-        self.rows.iter().map(move |r| r[col])
+    /// The first value in column `col` (0 = the first after `time`) that `fits` refuses, with
+    /// its line in the file.
+    pub fn misfit(&self, col: usize, fits: impl Fn(f64) -> bool) -> Option<(usize, f64)> {
+        self.rows
+            .iter()
+            .zip(&self.lines)
+            .find(|(r, _)| !fits(r[col]))
+            .map(|(r, &line)| (line, r[col]))
     }
 
     /// The values held at `t`: the last row whose time is at or before `t` (within a relative
@@ -367,6 +416,35 @@ mod tests {
         assert!(InputTable::parse("", p).is_err());
         let e = InputTable::parse("time,u\n0,1\n\n1,\"2,3\"\n", p).unwrap_err();
         assert!(e.to_string().contains("line 4"), "{e}");
+    }
+
+    #[test]
+    fn input_table_refuses_duplicates_infinities_and_open_quotes() {
+        let p = Path::new("in.csv");
+        let message = |text: &str| InputTable::parse(text, p).unwrap_err().to_string();
+        assert_eq!(
+            message("time,u,u\n0,1,2\n"),
+            "in.csv, line 1: the column \"u\" appears more than once"
+        );
+        assert_eq!(
+            message("time,u\n0,1\n1,1e400\n"),
+            "in.csv, line 3: \"1e400\" is not a finite number"
+        );
+        assert!(message("time,u\n0,nan\n").contains("not a finite number"));
+        assert!(message("time,u\ninf,1\n").contains("not a finite number"));
+        assert_eq!(
+            message("time,u\n0,1\n1,\"2\n"),
+            "in.csv, line 3: unterminated quote: a quoted field is not closed"
+        );
+        assert!(message("time,\"u\n0,1\n").contains("line 1: unterminated quote"));
+        assert_eq!(message("time,u\n0\n"), "in.csv, line 2: 1 cell, expected 2");
+        assert_eq!(
+            message("time,u\n0,1,2\n"),
+            "in.csv, line 2: 3 cells, expected 2"
+        );
+        let t = InputTable::parse("time,u\n0,1\n\n2,3e0\n", p).unwrap();
+        assert_eq!(t.misfit(0, |x| x < 2.0), Some((4, 3.0)), "with its line");
+        assert_eq!(t.misfit(0, |x| x < 5.0), None);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! recorded variables into a row, setting parameters by name, and `ghv simulate` (one FMU, like
 //! the standard's `fmusim`).
 
-use crate::csv::{CsvError, CsvWriter, InputTable};
+use crate::csv::{format_number, CsvError, CsvWriter, InputTable};
 use crate::fmu::{Fmu, FmuError, Instance, StepResult, Value};
 use crate::model_description::{Causality, ModelDescription, ScalarVariable, VarType};
 use std::path::Path;
@@ -45,10 +45,17 @@ pub enum SimError {
     #[error("--set expects name=value, got {0:?}")]
     BadAssignment(String),
     #[error(
-        "the start time ({start}), stop time ({t_end}) and step ({step}) must be finite, the \
-         step positive and the stop after the start"
+        "cannot step from t = {} s to the stop time {} s in steps of {} s: {problem}",
+        format_number(*start),
+        format_number(*t_end),
+        format_number(*step)
     )]
-    BadGrid { start: f64, t_end: f64, step: f64 },
+    BadGrid {
+        start: f64,
+        t_end: f64,
+        step: f64,
+        problem: String,
+    },
     #[error(
         "{model} takes only steps of one size (canHandleVariableCommunicationStepSize is not \
          true), but the stop time {t_end} s is not a whole number of {step} s steps"
@@ -57,6 +64,19 @@ pub enum SimError {
         model: String,
         t_end: f64,
         step: f64,
+    },
+    #[error("interrupted at t = {t} s")]
+    Interrupted { t: f64 },
+    #[error("--record has an empty name in its list: name the variables, comma-separated")]
+    NothingToRecord,
+    #[error("{}, line {line}: {value} is not a valid {ty:?} value for {model}'s input {name}", path.display())]
+    BadCell {
+        path: std::path::PathBuf,
+        line: usize,
+        model: String,
+        name: String,
+        ty: VarType,
+        value: f64,
     },
     #[error("{instance} discarded the step at t = {t} s: {reason}")]
     Discarded {
@@ -78,25 +98,71 @@ pub struct TimeGrid {
     pub n: usize,
 }
 
+/// The absolute part of a grid's slack, in steps: a span within it of a whole number of steps
+/// is that many steps (`tests/python/cosim.py`'s `time_grid` has the same rule).
+const SLACK_STEPS: f64 = 1e-9;
+/// The relative part, in units of ε·max(|t_0|, |t_end|), well above the few roundings a
+/// computed t_k carries.
+const SLACK_ROUNDINGS: f64 = 16.0;
+/// The smallest step, in the same units: below it, consecutive computed points could be equal.
+const MIN_STEP_ROUNDINGS: f64 = 8.0;
+
 impl TimeGrid {
     /// The grid from t = 0.
     pub fn new(t_end: f64, step: f64) -> Result<Self, SimError> {
         Self::starting(0.0, t_end, step)
     }
 
+    /// The grid from `start` to `t_end` in steps of `step`. A span within the slack
+    /// (1e-9 steps plus 16 roundings of the largest time) of a whole number of steps is that
+    /// many steps; otherwise the last step is the shorter remainder, never shorter than the
+    /// slack, so no step is empty. Refused: times that are not finite, a step that is not
+    /// positive, a stop time not after the start, a span that overflows, and a step below
+    /// 8 roundings (8·ε·max(|t_0|, |t_end|)), where the computed points would stop being
+    /// strictly increasing. That bound also keeps n below 1/(4ε) ≈ 1.1e15, so the count fits
+    /// and each k is exact as a double.
     pub fn starting(start: f64, t_end: f64, step: f64) -> Result<Self, SimError> {
-        let finite = start.is_finite() && t_end.is_finite() && step.is_finite();
-        if !(finite && t_end > start && step > 0.0) {
-            return Err(SimError::BadGrid { start, t_end, step });
+        let bad = |problem: String| SimError::BadGrid {
+            start,
+            t_end,
+            step,
+            problem,
+        };
+        if !(start.is_finite() && t_end.is_finite() && step.is_finite()) {
+            return Err(bad("the times and the step must be finite".into()));
         }
-        // A span that is a whole number of steps up to rounding gets exactly that many.
-        let n = ((t_end - start) / step - 1e-9).ceil().max(1.0) as usize;
+        if step <= 0.0 {
+            return Err(bad("the step must be positive".into()));
+        }
+        if t_end <= start {
+            return Err(bad("the stop time must be after the start".into()));
+        }
+        let span = t_end - start;
+        if !span.is_finite() {
+            return Err(bad("the span overflows a double".into()));
+        }
+        let rounding = f64::EPSILON * start.abs().max(t_end.abs());
+        if step < MIN_STEP_ROUNDINGS * rounding {
+            return Err(bad(format!(
+                "the step is below the time resolution there ({} s), so the communication \
+                 points would not be distinct",
+                format_number(MIN_STEP_ROUNDINGS * rounding)
+            )));
+        }
+        let slack = SLACK_STEPS + SLACK_ROUNDINGS * rounding / step;
+        let n = (span / step - slack).ceil().max(1.0) as usize;
         Ok(TimeGrid {
             start,
             step,
             t_end,
             n,
         })
+    }
+
+    /// The slack of [`Self::starting`] as a length, s.
+    fn slack(&self) -> f64 {
+        let rounding = f64::EPSILON * self.start.abs().max(self.t_end.abs());
+        SLACK_STEPS * self.step + SLACK_ROUNDINGS * rounding
     }
 
     /// Whether every step has one length: the last one is shorter when `t_end` is not a whole
@@ -106,7 +172,7 @@ impl TimeGrid {
             return true;
         }
         let last = self.t_end - self.t(self.n - 1);
-        (last - self.step).abs() <= 1e-9 * self.step
+        (last - self.step).abs() <= self.slack()
     }
 
     /// Refuses a grid whose last step is shorter for an FMU that takes steps of one size only.
@@ -202,16 +268,32 @@ impl OutputReader {
         self.names.iter().position(|n| n == name)
     }
 
-    /// Reads all outputs into `row` (resized to the number of columns).
+    /// The columns read by the call for base types `tys`, for messages.
+    fn names_of(&self, tys: &[VarType]) -> Vec<&str> {
+        self.names
+            .iter()
+            .zip(&self.slots)
+            .filter(|(_, (ty, _))| tys.contains(ty))
+            .map(|(n, _)| n.as_str())
+            .collect()
+    }
+
+    /// Reads all outputs into `row` (resized to the number of columns); a failed call's error
+    /// names the variables it asked for.
     pub fn read(&mut self, inst: &Instance, row: &mut Vec<f64>) -> Result<(), FmuError> {
         if !self.real_vrs.is_empty() {
-            inst.get_real(&self.real_vrs, &mut self.reals)?;
+            inst.get_real(&self.real_vrs, &mut self.reals)
+                .map_err(|e| e.asking_for(&self.names_of(&[VarType::Real])))?;
         }
         if !self.int_vrs.is_empty() {
-            inst.get_integer(&self.int_vrs, &mut self.ints)?;
+            inst.get_integer(&self.int_vrs, &mut self.ints)
+                .map_err(|e| {
+                    e.asking_for(&self.names_of(&[VarType::Integer, VarType::Enumeration]))
+                })?;
         }
         if !self.bool_vrs.is_empty() {
-            inst.get_boolean(&self.bool_vrs, &mut self.bools)?;
+            inst.get_boolean(&self.bool_vrs, &mut self.bools)
+                .map_err(|e| e.asking_for(&self.names_of(&[VarType::Boolean])))?;
         }
         row.clear();
         row.extend(self.slots.iter().map(|&(ty, i)| match ty {
@@ -246,18 +328,44 @@ impl TextReader {
     /// Reads the texts; they live until the next read.
     pub fn read(&mut self, inst: &Instance) -> Result<&[String], FmuError> {
         if !self.vrs.is_empty() {
-            inst.get_string(&self.vrs, &mut self.texts)?;
+            inst.get_string(&self.vrs, &mut self.texts).map_err(|e| {
+                let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
+                e.asking_for(&names)
+            })?;
         }
         Ok(&self.texts)
     }
 }
 
-/// Splits `name=value`.
+/// Splits `name=value` at the first `=`: the name trimmed, the value as written (a String
+/// value is exactly the text after `=`; [`Value::parse`] trims numbers itself).
 pub fn parse_assignment(text: &str) -> Result<(String, String), SimError> {
     text.split_once('=')
-        .map(|(n, v)| (n.trim().to_string(), v.trim().to_string()))
+        .map(|(n, v)| (n.trim().to_string(), v.to_string()))
         .filter(|(n, _)| !n.is_empty())
         .ok_or_else(|| SimError::BadAssignment(text.to_string()))
+}
+
+static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Makes SIGINT, SIGTERM and SIGHUP ask the stepping loops to stop (see [`check_interrupt`]),
+/// so that they return an error and every instance and unpacked FMU folder is dropped as on
+/// any other error. A second signal, for a loop stuck inside an FMU, exits at once.
+pub fn stop_on_signals() -> Result<(), ctrlc::Error> {
+    use std::sync::atomic::Ordering;
+    ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    })
+}
+
+/// An error once a signal asked to stop, at communication point `t` (s).
+pub fn check_interrupt(t: f64) -> Result<(), SimError> {
+    match INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+        true => Err(SimError::Interrupted { t }),
+        false => Ok(()),
+    }
 }
 
 /// Resolves `name` to a settable variable (parameter or input) and parses `text` for it.
@@ -324,9 +432,10 @@ struct InputColumns {
 }
 
 impl InputColumns {
-    /// Resolves every column to an input and checks its values against the input's type:
-    /// Integer and Enumeration columns hold whole numbers in `i32`'s range, Boolean columns 0
-    /// or 1 (or `true`/`false`); a String input cannot be driven from a table of numbers.
+    /// Resolves every column to an input and checks its values against the input's type by
+    /// the rule of `--set` ([`Value::of_number`]): Integer and Enumeration columns hold whole
+    /// numbers in `i32`'s range, Boolean columns 0 or 1 (or `true`/`false`); a String input
+    /// cannot be driven from a table of numbers.
     fn new(md: &ModelDescription, table: &InputTable) -> Result<Self, SimError> {
         let mut c = InputColumns {
             reals: Group::new(),
@@ -345,27 +454,26 @@ impl InputColumns {
                     causality: v.causality.as_str(),
                 });
             }
-            let bad = |x: f64| SimError::BadValue {
-                model: md.model_name.clone(),
-                name: name.clone(),
-                ty: v.ty,
-                text: format!("{x}"),
-            };
-            let check = |fits: fn(f64) -> bool| match table.column(col).find(|&x| !fits(x)) {
-                Some(x) => Err(bad(x)),
+            let check = || match table.misfit(col, |x| Value::of_number(v.ty, x).is_some()) {
+                Some((line, value)) => Err(SimError::BadCell {
+                    path: table.path.clone(),
+                    line,
+                    model: md.model_name.clone(),
+                    name: name.clone(),
+                    ty: v.ty,
+                    value,
+                }),
                 None => Ok(()),
             };
             let vr = v.value_reference;
             match v.ty {
                 VarType::Real => c.reals.push(vr, col),
                 VarType::Integer | VarType::Enumeration => {
-                    check(|x| {
-                        x.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&x)
-                    })?;
+                    check()?;
                     c.ints.push(vr, col);
                 }
                 VarType::Boolean => {
-                    check(|x| x == 0.0 || x == 1.0)?;
+                    check()?;
                     c.bools.push(vr, col);
                 }
                 VarType::String => {
@@ -450,6 +558,9 @@ impl<'a> Simulation<'a> {
             .transpose()?;
         let recorded: Vec<&ScalarVariable> = match req.record {
             None => md.with_causality(Causality::Output).collect(),
+            Some(names) if names.iter().any(String::is_empty) => {
+                return Err(SimError::NothingToRecord)
+            }
             Some(names) => names
                 .iter()
                 .map(|name| {
@@ -482,8 +593,10 @@ impl<'a> Simulation<'a> {
     /// communication point to a CSV at `out` (header [`Self::columns`]). Inputs from the table
     /// are set before each step (zero-order hold). A slave may end the simulation early (a
     /// discarded step with `fmi2Terminated`): the last row is then at the time it reached.
-    /// The file is created once the FMU is initialised, so an FMU that refuses its parameters
-    /// leaves an earlier result as it was; after that, on an error the rows so far are in it.
+    /// The file is created once the FMU is initialised and its first row read, so an FMU that
+    /// refuses its parameters or cannot answer leaves an earlier result as it was; after
+    /// that, on an error the rows so far are in it. A signal ([`stop_on_signals`]) ends the
+    /// run with [`SimError::Interrupted`] before the next step.
     pub fn run(mut self, out: &Path) -> Result<Simulated, Failed> {
         let mut rows = 0;
         self.steps(out, &mut rows)
@@ -508,17 +621,20 @@ impl<'a> Simulation<'a> {
         };
         apply_inputs(&mut inst, grid.start)?;
         inst.exit_initialization_mode()?;
-        let mut out = CsvWriter::create(out, "time", &columns)?;
         let (reader, texts) = (&mut self.reader, &mut self.texts);
         let mut row = Vec::new();
+        reader.read(&inst, &mut row)?;
+        let first_texts = texts.read(&inst)?;
+        let mut out = CsvWriter::create(out, "time", &columns)?;
+        out.write_row_with_text(grid.start, &row, first_texts)?;
+        *rows = 1;
         let mut record = |inst: &Instance, t: f64| -> Result<(), SimError> {
             reader.read(inst, &mut row)?;
             Ok(out.write_row_with_text(t, &row, texts.read(inst)?)?)
         };
-        record(&inst, grid.start)?;
-        *rows = 1;
         for k in 0..grid.n {
             let (t, t_next) = (grid.t(k), grid.t(k + 1));
+            check_interrupt(t)?;
             apply_inputs(&mut inst, t)?;
             match inst.do_step(t, t_next - t)? {
                 StepResult::Completed => {}
@@ -581,11 +697,73 @@ mod tests {
         assert!(TimeGrid::starting(f64::NAN, 1.0, 0.1).is_err());
     }
 
+    /// Every step of `g` has positive length and the points increase strictly, checked on
+    /// the points themselves, as the master computes them.
+    fn assert_strictly_increasing(g: &TimeGrid) {
+        for k in 0..g.n {
+            assert!(
+                g.t(k + 1) > g.t(k),
+                "t({}) = {} >= t({k}) = {}",
+                k + 1,
+                g.t(k + 1),
+                g.t(k)
+            );
+        }
+    }
+
+    #[test]
+    fn long_spans_get_no_empty_last_step() {
+        // A whole number of steps whose ratio rounds above it: an absolute slack of 1e-9
+        // steps gave a 987654322nd step of length 0.
+        let g = TimeGrid::new(9876543.21, 0.01).unwrap();
+        assert_eq!(g.n, 987_654_321);
+        assert!(g.t(g.n) - g.t(g.n - 1) > 0.0);
+        assert!(g.uniform());
+        // Near the end of a long span, late in a grid that is not whole.
+        let g = TimeGrid::starting(1e6, 1e6 + 1000.05, 0.1).unwrap();
+        assert_eq!(g.n, 10_001);
+        assert!(!g.uniform());
+        for k in g.n - 3..g.n {
+            assert!(g.t(k + 1) > g.t(k));
+        }
+        let g = TimeGrid::starting(-3.0, 3.0, 0.3).unwrap();
+        assert_eq!(g.n, 20);
+        assert_strictly_increasing(&g);
+        assert!(g.uniform());
+    }
+
+    #[test]
+    fn grids_the_doubles_cannot_hold_are_refused() {
+        let problem =
+            |start: f64, t_end: f64, step: f64| match TimeGrid::starting(start, t_end, step) {
+                Err(SimError::BadGrid { problem, .. }) => problem,
+                other => panic!("{start} {t_end} {step}: {other:?}"),
+            };
+        assert!(problem(-1e308, 1e308, 1e307).contains("overflows"));
+        assert!(problem(1e6, 1000000.5, 1e-11).contains("below the time resolution"));
+        assert!(problem(1.0, 1.0000000000000002, 1e-20).contains("below the time resolution"));
+        assert!(problem(0.0, 1.0, 0.0).contains("positive"));
+        assert!(problem(0.0, f64::INFINITY, 0.1).contains("finite"));
+        assert!(problem(1.0, 0.5, 0.1).contains("after the start"));
+        // The message names no option: `ghv run` has no start time to set.
+        let e = TimeGrid::new(1.0, 0.0).unwrap_err().to_string();
+        assert_eq!(e, "cannot step from t = 0 s to the stop time 1 s in steps of 0 s: the step must be positive");
+        // Just above the resolution the points still increase strictly.
+        let g = TimeGrid::starting(1e6, 1e6 + 1e-6, 1.9e-9).unwrap();
+        assert_strictly_increasing(&g);
+        assert!(g.n > 500);
+    }
+
     #[test]
     fn assignments_split_at_the_first_equals() {
         assert_eq!(
             parse_assignment("tau = 0.3").unwrap(),
-            ("tau".to_string(), "0.3".to_string())
+            ("tau".to_string(), " 0.3".to_string())
+        );
+        assert_eq!(
+            parse_assignment("s=  a = b  ").unwrap(),
+            ("s".to_string(), "  a = b  ".to_string()),
+            "the value is the text after the first ="
         );
         assert!(parse_assignment("tau").is_err());
         assert!(parse_assignment("=1").is_err());

@@ -1,8 +1,11 @@
 //! Reading `modelDescription.xml` (FMI 2.0 §2.2): tolerant of what the standard lets tools add
 //! (vendor annotations, extra attributes such as `author`, unknown elements), strict about what
-//! a master needs to drive a Co-Simulation slave: `fmiVersion="2.0"`, a `CoSimulation` element
-//! with a `modelIdentifier`, a `guid`, and for every `ScalarVariable` a unique `name`, a
-//! `valueReference` and a known `causality` and base type.
+//! a master needs: `fmiVersion="2.0"`, a `CoSimulation` or `ModelExchange` element with a
+//! `modelIdentifier` that is a C identifier (it names the binary and its functions' prefix), a
+//! `guid`, and for every `ScalarVariable` a unique `name`, a `valueReference`, a known
+//! `causality` and base type, and a `declaredType` (if any) that `TypeDefinitions` defines with
+//! that base type. Only a Co-Simulation FMU can be simulated ([`ModelDescription::require_co_simulation`]);
+//! any can be described.
 
 use serde::Deserialize;
 
@@ -20,6 +23,19 @@ pub enum ModelDescriptionError {
     },
     #[error("modelDescription.xml has no <CoSimulation> element: not a Co-Simulation FMU")]
     NotCoSimulation,
+    #[error("modelDescription.xml has neither <CoSimulation> nor <ModelExchange>: no FMU type")]
+    NoFmuType,
+    #[error("modelDescription.xml: <{element}> modelIdentifier=\"{value}\" is not a C identifier (letters, digits and _, not starting with a digit): it names the binary and its functions")]
+    BadIdentifier {
+        element: &'static str,
+        value: String,
+    },
+    #[error("modelDescription.xml: variable {name}: declaredType=\"{declared}\" {problem}")]
+    BadDeclaredType {
+        name: String,
+        declared: String,
+        problem: String,
+    },
     #[error("modelDescription.xml: variable {name}: {attribute}=\"{value}\" is not valid")]
     BadAttribute {
         name: String,
@@ -93,8 +109,15 @@ pub struct ScalarVariable {
     pub ty: VarType,
     /// The `start` attribute as written, if any.
     pub start: Option<String>,
-    /// The `unit` of a Real, and the variable's `description`, if given.
+    /// The variable's `quantity`, `unit`, `displayUnit`, `min` and `max` as written, each
+    /// from its `declaredType` (a `TypeDefinitions/SimpleType`) where the variable does not
+    /// give it itself (FMI 2.0 §2.2.3).
+    pub quantity: Option<String>,
     pub unit: Option<String>,
+    pub display_unit: Option<String>,
+    pub min: Option<String>,
+    pub max: Option<String>,
+    /// The variable's `description`, if given.
     pub description: Option<String>,
 }
 
@@ -117,8 +140,12 @@ pub struct ModelDescription {
     pub version: Option<String>,
     pub generation_tool: Option<String>,
     pub guid: String,
-    /// Also the shared library's stem: `binaries/linux64/<model_identifier>.so`.
+    /// Also the shared library's stem: `binaries/linux64/<model_identifier>.so`. The
+    /// `CoSimulation` one, or the `ModelExchange` one of a Model-Exchange-only FMU.
     pub model_identifier: String,
+    /// Which interfaces the FMU declares (at least one).
+    pub co_simulation: bool,
+    pub model_exchange: bool,
     pub variables: Vec<ScalarVariable>,
     pub default_experiment: Option<DefaultExperiment>,
     /// `canHandleVariableCommunicationStepSize` (false when absent, as the standard has it):
@@ -132,6 +159,14 @@ impl ModelDescription {
         let raw: RawModelDescription =
             quick_xml::de::from_str(xml).map_err(|e| ModelDescriptionError::Xml(e.to_string()))?;
         raw.validate()
+    }
+
+    /// Refuses a Model-Exchange-only FMU, which this master cannot drive.
+    pub fn require_co_simulation(&self) -> Result<(), ModelDescriptionError> {
+        match self.co_simulation {
+            true => Ok(()),
+            false => Err(ModelDescriptionError::NotCoSimulation),
+        }
     }
 
     /// The variable called `name`, if declared.
@@ -166,6 +201,10 @@ struct RawModelDescription {
     generation_tool: Option<String>,
     #[serde(rename = "CoSimulation")]
     co_simulation: Option<RawCoSimulation>,
+    #[serde(rename = "ModelExchange")]
+    model_exchange: Option<RawModelExchange>,
+    #[serde(rename = "TypeDefinitions")]
+    type_definitions: Option<RawTypeDefinitions>,
     #[serde(rename = "ModelVariables")]
     model_variables: Option<RawModelVariables>,
     #[serde(rename = "DefaultExperiment")]
@@ -178,6 +217,56 @@ struct RawCoSimulation {
     model_identifier: Option<String>,
     #[serde(rename = "@canHandleVariableCommunicationStepSize")]
     variable_step: Option<String>,
+}
+
+#[derive(Deserialize)]
+struct RawModelExchange {
+    #[serde(rename = "@modelIdentifier")]
+    model_identifier: Option<String>,
+}
+
+#[derive(Deserialize)]
+struct RawTypeDefinitions {
+    #[serde(rename = "SimpleType", default)]
+    types: Vec<RawSimpleType>,
+}
+
+#[derive(Deserialize)]
+struct RawSimpleType {
+    #[serde(rename = "@name")]
+    name: Option<String>,
+    #[serde(flatten)]
+    ty: RawTyped,
+}
+
+/// The one base-type element of a `ScalarVariable` or `SimpleType`.
+#[derive(Deserialize)]
+struct RawTyped {
+    #[serde(rename = "Real")]
+    real: Option<RawTypeAttributes>,
+    #[serde(rename = "Integer")]
+    integer: Option<RawTypeAttributes>,
+    #[serde(rename = "Boolean")]
+    boolean: Option<RawTypeAttributes>,
+    #[serde(rename = "String")]
+    string: Option<RawTypeAttributes>,
+    #[serde(rename = "Enumeration")]
+    enumeration: Option<RawTypeAttributes>,
+}
+
+impl RawTyped {
+    /// The base type and its attributes, if an element of a known base type is there.
+    fn base(self) -> Option<(VarType, RawTypeAttributes)> {
+        [
+            (VarType::Real, self.real),
+            (VarType::Integer, self.integer),
+            (VarType::Boolean, self.boolean),
+            (VarType::String, self.string),
+            (VarType::Enumeration, self.enumeration),
+        ]
+        .into_iter()
+        .find_map(|(ty, attrs)| attrs.map(|a| (ty, a)))
+    }
 }
 
 #[derive(Deserialize)]
@@ -196,24 +285,33 @@ struct RawScalarVariable {
     causality: Option<String>,
     #[serde(rename = "@description")]
     description: Option<String>,
-    #[serde(rename = "Real")]
-    real: Option<RawTypeAttributes>,
-    #[serde(rename = "Integer")]
-    integer: Option<RawTypeAttributes>,
-    #[serde(rename = "Boolean")]
-    boolean: Option<RawTypeAttributes>,
-    #[serde(rename = "String")]
-    string: Option<RawTypeAttributes>,
-    #[serde(rename = "Enumeration")]
-    enumeration: Option<RawTypeAttributes>,
+    #[serde(flatten)]
+    ty: RawTyped,
 }
 
-#[derive(Deserialize)]
+#[derive(Deserialize, Default)]
 struct RawTypeAttributes {
+    #[serde(rename = "@declaredType")]
+    declared_type: Option<String>,
     #[serde(rename = "@start")]
     start: Option<String>,
+    #[serde(rename = "@quantity")]
+    quantity: Option<String>,
     #[serde(rename = "@unit")]
     unit: Option<String>,
+    #[serde(rename = "@displayUnit")]
+    display_unit: Option<String>,
+    #[serde(rename = "@min")]
+    min: Option<String>,
+    #[serde(rename = "@max")]
+    max: Option<String>,
+}
+
+/// A `SimpleType` of `TypeDefinitions`: its base type and the attributes it gives variables.
+struct SimpleType {
+    name: String,
+    ty: VarType,
+    attrs: RawTypeAttributes,
 }
 
 #[derive(Deserialize)]
@@ -226,6 +324,23 @@ struct RawDefaultExperiment {
     tolerance: Option<f64>,
     #[serde(rename = "@stepSize")]
     step_size: Option<f64>,
+}
+
+/// `text` as a `modelIdentifier` of `element`: a C identifier, so that it can neither leave
+/// the folder its binary is looked up in nor fail to prefix the binary's function names.
+fn identifier(text: String, element: &'static str) -> Result<String, ModelDescriptionError> {
+    let mut chars = text.chars();
+    let c_identifier = chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_');
+    match c_identifier {
+        true => Ok(text),
+        false => Err(ModelDescriptionError::BadIdentifier {
+            element,
+            value: text,
+        }),
+    }
 }
 
 fn required(
@@ -247,27 +362,37 @@ impl RawModelDescription {
         }
         let model_name = required(self.model_name, "fmiModelDescription", "modelName")?;
         let guid = required(self.guid, "fmiModelDescription", "guid")?;
-        let cs = self
-            .co_simulation
-            .ok_or(ModelDescriptionError::NotCoSimulation)?;
-        let model_identifier = required(cs.model_identifier, "CoSimulation", "modelIdentifier")?;
-        let variable_step = match cs.variable_step.as_deref().map(str::trim) {
-            None | Some("false" | "0") => false,
-            Some("true" | "1") => true,
-            Some(other) => {
-                return Err(ModelDescriptionError::BadFlag {
-                    attribute: "canHandleVariableCommunicationStepSize",
-                    value: other.to_string(),
-                })
+        let me_identifier = self
+            .model_exchange
+            .map(|me| {
+                let id = required(me.model_identifier, "ModelExchange", "modelIdentifier")?;
+                identifier(id, "ModelExchange")
+            })
+            .transpose()?;
+        let (co_simulation, model_exchange) =
+            (self.co_simulation.is_some(), me_identifier.is_some());
+        let (model_identifier, variable_step) = match (self.co_simulation, me_identifier) {
+            (Some(cs), _) => {
+                let id = required(cs.model_identifier, "CoSimulation", "modelIdentifier")?;
+                (identifier(id, "CoSimulation")?, flag(cs.variable_step)?)
             }
+            (None, Some(id)) => (id, false),
+            (None, None) => return Err(ModelDescriptionError::NoFmuType),
         };
+        let types = self
+            .type_definitions
+            .map(|t| t.types)
+            .unwrap_or_default()
+            .into_iter()
+            .map(RawSimpleType::validate)
+            .collect::<Result<Vec<_>, _>>()?;
         let raw_vars = self
             .model_variables
             .map(|m| m.variables)
             .unwrap_or_default();
         let mut variables: Vec<ScalarVariable> = Vec::with_capacity(raw_vars.len());
         for raw in raw_vars {
-            let v = raw.validate()?;
+            let v = raw.validate(&types)?;
             if variables.iter().any(|w| w.name == v.name) {
                 return Err(ModelDescriptionError::DuplicateName(v.name));
             }
@@ -280,6 +405,8 @@ impl RawModelDescription {
             generation_tool: self.generation_tool,
             guid,
             model_identifier,
+            co_simulation,
+            model_exchange,
             variables,
             default_experiment: self.default_experiment.map(|d| DefaultExperiment {
                 start_time: d.start_time,
@@ -292,8 +419,34 @@ impl RawModelDescription {
     }
 }
 
+/// `canHandleVariableCommunicationStepSize` (false when absent).
+fn flag(value: Option<String>) -> Result<bool, ModelDescriptionError> {
+    match value.as_deref().map(str::trim) {
+        None | Some("false" | "0") => Ok(false),
+        Some("true" | "1") => Ok(true),
+        Some(other) => Err(ModelDescriptionError::BadFlag {
+            attribute: "canHandleVariableCommunicationStepSize",
+            value: other.to_string(),
+        }),
+    }
+}
+
+impl RawSimpleType {
+    fn validate(self) -> Result<SimpleType, ModelDescriptionError> {
+        let name = required(self.name, "SimpleType", "name")?;
+        let (ty, attrs) =
+            self.ty
+                .base()
+                .ok_or_else(|| ModelDescriptionError::MissingAttribute {
+                    element: format!("SimpleType name=\"{name}\""),
+                    attribute: "a Real, Integer, Boolean, String or Enumeration element",
+                })?;
+        Ok(SimpleType { name, ty, attrs })
+    }
+}
+
 impl RawScalarVariable {
-    fn validate(self) -> Result<ScalarVariable, ModelDescriptionError> {
+    fn validate(self, types: &[SimpleType]) -> Result<ScalarVariable, ModelDescriptionError> {
         let name = required(self.name, "ScalarVariable", "name")?;
         let element = format!("ScalarVariable name=\"{name}\"");
         let vr_text = required(self.value_reference, &element, "valueReference")?;
@@ -314,23 +467,43 @@ impl RawScalarVariable {
                 value: c,
             })?,
         };
-        let (ty, attrs) = [
-            (VarType::Real, self.real),
-            (VarType::Integer, self.integer),
-            (VarType::Boolean, self.boolean),
-            (VarType::String, self.string),
-            (VarType::Enumeration, self.enumeration),
-        ]
-        .into_iter()
-        .find_map(|(ty, attrs)| attrs.map(|a| (ty, a)))
-        .ok_or_else(|| ModelDescriptionError::MissingType(name.clone()))?;
+        let (ty, attrs) = self
+            .ty
+            .base()
+            .ok_or_else(|| ModelDescriptionError::MissingType(name.clone()))?;
+        let declared = match &attrs.declared_type {
+            None => None,
+            Some(d) => {
+                let bad = |problem: String| ModelDescriptionError::BadDeclaredType {
+                    name: name.clone(),
+                    declared: d.clone(),
+                    problem,
+                };
+                let t = types
+                    .iter()
+                    .find(|t| &t.name == d)
+                    .ok_or_else(|| bad("is not a SimpleType of TypeDefinitions".into()))?;
+                if t.ty != ty {
+                    return Err(bad(format!("is {:?}, but the variable is {ty:?}", t.ty)));
+                }
+                Some(&t.attrs)
+            }
+        };
+        // The variable's own attribute, else its declared type's.
+        let inherit = |own: Option<String>, of: fn(&RawTypeAttributes) -> &Option<String>| {
+            own.or_else(|| declared.and_then(|t| of(t).clone()))
+        };
         Ok(ScalarVariable {
             name,
             value_reference,
             causality,
             ty,
             start: attrs.start,
-            unit: attrs.unit,
+            quantity: inherit(attrs.quantity, |t| &t.quantity),
+            unit: inherit(attrs.unit, |t| &t.unit),
+            display_unit: inherit(attrs.display_unit, |t| &t.display_unit),
+            min: inherit(attrs.min, |t| &t.min),
+            max: inherit(attrs.max, |t| &t.max),
             description: self.description,
         })
     }
@@ -438,18 +611,139 @@ mod tests {
     }
 
     #[test]
-    fn rejects_model_exchange_only_and_broken_xml() {
-        let text = xml(OK_ROOT, OK_VARS).replace(
-            "<CoSimulation modelIdentifier=\"Lag\" canHandleVariableCommunicationStepSize=\"true\"/>",
-            "<ModelExchange modelIdentifier=\"Lag\"/>",
+    fn reads_model_exchange_only_but_refuses_to_simulate_it_and_broken_xml() {
+        let cs = "<CoSimulation modelIdentifier=\"Lag\" canHandleVariableCommunicationStepSize=\"true\"/>";
+        let text = xml(OK_ROOT, OK_VARS).replace(cs, "<ModelExchange modelIdentifier=\"LagMe\"/>");
+        let md = ModelDescription::parse(&text).unwrap();
+        assert_eq!(
+            (
+                md.co_simulation,
+                md.model_exchange,
+                md.model_identifier.as_str()
+            ),
+            (false, true, "LagMe")
         );
         assert!(matches!(
-            ModelDescription::parse(&text).unwrap_err(),
+            md.require_co_simulation().unwrap_err(),
             ModelDescriptionError::NotCoSimulation
+        ));
+        let both = xml(OK_ROOT, OK_VARS).replace(
+            cs,
+            &format!("{cs}<ModelExchange modelIdentifier=\"LagMe\"/>"),
+        );
+        let md = ModelDescription::parse(&both).unwrap();
+        assert_eq!(
+            (
+                md.co_simulation,
+                md.model_exchange,
+                md.model_identifier.as_str()
+            ),
+            (true, true, "Lag")
+        );
+        assert!(md.require_co_simulation().is_ok());
+        assert!(matches!(
+            ModelDescription::parse(&xml(OK_ROOT, OK_VARS).replace(cs, "")).unwrap_err(),
+            ModelDescriptionError::NoFmuType
         ));
         assert!(matches!(
             ModelDescription::parse("<fmiModelDescription fmiVersion=\"2.0\"").unwrap_err(),
             ModelDescriptionError::Xml(_)
         ));
+    }
+
+    #[test]
+    fn model_identifiers_must_be_c_identifiers() {
+        for bad in ["../../x", "a/b", "", "1abc", "a b", "a.so", "é"] {
+            let text = xml(OK_ROOT, OK_VARS).replace(
+                "modelIdentifier=\"Lag\"",
+                &format!("modelIdentifier=\"{bad}\""),
+            );
+            let err = ModelDescription::parse(&text).unwrap_err();
+            assert!(
+                matches!(&err, ModelDescriptionError::BadIdentifier { value, .. } if value == bad),
+                "{bad}: {err}"
+            );
+            assert!(err.to_string().contains("not a C identifier"), "{err}");
+        }
+        for good in ["_x", "Lag_2", "BouncingBall"] {
+            let text = xml(OK_ROOT, OK_VARS).replace(
+                "modelIdentifier=\"Lag\"",
+                &format!("modelIdentifier=\"{good}\""),
+            );
+            assert_eq!(
+                ModelDescription::parse(&text).unwrap().model_identifier,
+                good
+            );
+        }
+        let me = xml(OK_ROOT, OK_VARS).replace(
+            "/>\n  <ModelVariables>",
+            "/><ModelExchange modelIdentifier=\"../y\"/>\n  <ModelVariables>",
+        );
+        assert!(matches!(
+            ModelDescription::parse(&me).unwrap_err(),
+            ModelDescriptionError::BadIdentifier {
+                element: "ModelExchange",
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn variables_inherit_attributes_from_their_declared_type() {
+        let types = r#"<TypeDefinitions>
+    <SimpleType name="Position"><Real quantity="Length" unit="m" displayUnit="km" min="0" max="1e5"/></SimpleType>
+    <SimpleType name="Count"><Integer min="0"/></SimpleType>
+  </TypeDefinitions>"#;
+        let vars = r#"<ModelVariables>
+    <ScalarVariable name="h" valueReference="0" causality="output"><Real declaredType="Position"/></ScalarVariable>
+    <ScalarVariable name="v" valueReference="1" causality="output"><Real declaredType="Position" unit="m/s" max="10"/></ScalarVariable>
+    <ScalarVariable name="n" valueReference="2" causality="output"><Integer declaredType="Count"/></ScalarVariable>
+  </ModelVariables>"#;
+        let md = ModelDescription::parse(&xml(OK_ROOT, &format!("{types}{vars}"))).unwrap();
+        let h = md.variable("h").unwrap();
+        let attrs = |v: &ScalarVariable| {
+            [&v.quantity, &v.unit, &v.display_unit, &v.min, &v.max].map(|a| a.clone())
+        };
+        let some = |s: &str| Some(s.to_string());
+        assert_eq!(
+            attrs(h),
+            [
+                some("Length"),
+                some("m"),
+                some("km"),
+                some("0"),
+                some("1e5")
+            ]
+        );
+        let v = md.variable("v").unwrap();
+        assert_eq!(
+            attrs(v),
+            [
+                some("Length"),
+                some("m/s"),
+                some("km"),
+                some("0"),
+                some("10")
+            ],
+            "its own win"
+        );
+        assert_eq!(md.variable("n").unwrap().min.as_deref(), Some("0"));
+        let unknown = vars.replace("declaredType=\"Count\"", "declaredType=\"Nope\"");
+        let err = ModelDescription::parse(&xml(OK_ROOT, &format!("{types}{unknown}"))).unwrap_err();
+        assert!(
+            err.to_string().contains("\"Nope\" is not a SimpleType"),
+            "{err}"
+        );
+        let mismatch = vars.replace(
+            "<Integer declaredType=\"Count\"/>",
+            "<Integer declaredType=\"Position\"/>",
+        );
+        let err =
+            ModelDescription::parse(&xml(OK_ROOT, &format!("{types}{mismatch}"))).unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("is Real, but the variable is Integer"),
+            "{err}"
+        );
     }
 }

@@ -193,6 +193,7 @@ pub fn fly(
     progress.set_position(0);
     for k in 0..grid.n {
         let (t, t_next) = (grid.t(k), grid.t(k + 1));
+        master::check_interrupt(t)?;
         let h = t_next - t;
         let plant_step = plant.do_step(t, h);
         let controller_step = controller.do_step(t, h);

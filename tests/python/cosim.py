@@ -19,6 +19,7 @@ fmi2SetReal per step.
 
 import math
 import shutil
+import sys
 import time
 
 import numpy as np
@@ -44,10 +45,16 @@ _CTYPES = {"Real": (fmi2Real, np.float64), "Integer": (fmi2Integer, np.int32),
 
 
 def time_grid(t_end, step):
-    """(n, t) with t the n + 1 communication points, as harness/src/master.rs TimeGrid."""
-    if not (math.isfinite(t_end) and math.isfinite(step) and t_end > 0 and step > 0):
+    """(n, t) with t the n + 1 communication points from 0, as harness/src/master.rs TimeGrid
+    (the same checks, slack and points)."""
+    eps = sys.float_info.epsilon
+    if not (math.isfinite(t_end) and math.isfinite(step) and step > 0 and t_end > 0):
         raise ValueError(f"bad grid: t_end {t_end}, step {step}")
-    n = max(math.ceil(t_end / step - 1e-9), 1)
+    rounding = eps * abs(t_end)
+    if step < 8.0 * rounding:
+        raise ValueError(f"bad grid: step {step} below the time resolution at {t_end}")
+    slack = 1e-9 + 16.0 * rounding / step
+    n = max(math.ceil(t_end / step - slack), 1)
     return n, [k * step for k in range(n)] + [t_end]
 
 

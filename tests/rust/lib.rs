@@ -33,7 +33,7 @@ pub fn build_lag(dir: &Path, variant: &LagVariant) -> PathBuf {
     .map(|(_, d)| d.to_string())
     .collect();
     let xml = variant.xml.as_deref().unwrap_or(LAG_XML);
-    compile_and_zip(dir, LAG_C, "Lag", &defines, xml, !variant.omit_binary)
+    compile_and_zip(dir, LAG_C, "Lag", &defines, xml, !variant.omit_binary, &[])
 }
 
 /// The lag FMU with `xml` for its model description, which must differ from the lag's own
@@ -49,7 +49,8 @@ pub fn build_lag_with_xml(dir: &Path, xml: String) -> PathBuf {
     )
 }
 
-/// Builds `source` with gcc into a shared library and zips it with `xml` into `<dir>/<id>.fmu`.
+/// Builds `source` with gcc into a shared library and zips it with `xml` and `resources`
+/// (name under `resources/`, content) into `<dir>/<id>.fmu`.
 fn compile_and_zip(
     dir: &Path,
     source: &str,
@@ -57,6 +58,7 @@ fn compile_and_zip(
     defines: &[String],
     xml: &str,
     with_binary: bool,
+    resources: &[(&str, &str)],
 ) -> PathBuf {
     let so = dir.join(format!("{identifier}.so"));
     let out = Command::new("gcc")
@@ -91,8 +93,40 @@ fn compile_and_zip(
             .unwrap();
         zip.write_all(&std::fs::read(&so).unwrap()).unwrap();
     }
+    for (name, content) in resources {
+        zip.start_file(format!("resources/{name}"), opts).unwrap();
+        zip.write_all(content.as_bytes()).unwrap();
+    }
     zip.finish().unwrap();
     fmu
+}
+
+/// The chatty FMU of `tests/c/chatty.c`: it logs printf-style messages with arguments and
+/// reads its output `gain` from `resources/gain.txt` at every step.
+pub const CHATTY_C: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/c/chatty.c");
+
+/// Builds `<dir>/Chatty.fmu` with `gain` as the text of its `resources/gain.txt`.
+pub fn build_chatty(dir: &Path, gain: &str) -> PathBuf {
+    let xml = r#"<?xml version="1.0"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Chatty" guid="chatty-1">
+  <CoSimulation modelIdentifier="Chatty" canHandleVariableCommunicationStepSize="true"/>
+  <LogCategories><Category name="logAll"/><Category name="logStatusError"/></LogCategories>
+  <ModelVariables>
+    <ScalarVariable name="gain" valueReference="0" causality="output"><Real/></ScalarVariable>
+    <ScalarVariable name="pad" valueReference="1" causality="parameter" variability="fixed"><Real start="0"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure>
+</fmiModelDescription>
+"#;
+    compile_and_zip(
+        dir,
+        CHATTY_C,
+        "Chatty",
+        &[],
+        xml,
+        true,
+        &[("gain.txt", gain)],
+    )
 }
 
 /// The stand-in FMU of `tests/c/hold.c`, whose variables hold their values.
@@ -177,7 +211,7 @@ pub fn build_hold_typed(
             .collect();
         defines.push(format!("-DHOLD_COPY={{{}}}", pairs.join(",")));
     }
-    compile_and_zip(dir, HOLD_C, identifier, &defines, &xml, true)
+    compile_and_zip(dir, HOLD_C, identifier, &defines, &xml, true, &[])
 }
 
 /// Runs the CLI binary `bin` with `args` (FMU log lines silenced unless RUST_LOG asks).
@@ -190,6 +224,13 @@ where
         .args(args)
         .output()
         .expect("the ghv binary runs")
+}
+
+/// `ghv info` (of the CLI binary `bin`) on `fmu`, which must succeed: its report.
+pub fn info_of(bin: &str, fmu: &Path) -> String {
+    let r = run_ghv(bin, ["info".as_ref(), fmu.as_os_str()]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    String::from_utf8_lossy(&r.stdout).into_owned()
 }
 
 /// Asserts that a command failed with exactly one `ghv: error:` line on stderr, containing

@@ -2,13 +2,17 @@
 //! (not just truncated) archive, a file that is no zip at all, a binary that is no shared
 //! library, a GUID the binary refuses, an fmi2Discard mid-run (rows so far kept) — each one
 //! clear error line and a non-zero exit — and fuzzes of the modelDescription and input-table
-//! readers, which must answer every input with a result or an error, never a panic.
+//! readers, which must answer every input with a result or an error, never a panic. Also the
+//! importer's own contract: an instance outliving its `Fmu`, the FMU's printf-style log
+//! messages, a `modelIdentifier` that would leave the unpacked folder, a Model-Exchange-only
+//! FMU, signals, and results that would overwrite an input.
 
 use ghv_harness::csv::InputTable;
+use ghv_harness::fmu::{Fmu, StepResult};
 use ghv_harness::model_description::ModelDescription;
 use ghv_system_tests::{
-    assert_one_error_line, build_hold, build_lag, build_lag_with_xml, read_csv, run_ghv,
-    LagVariant, LAG_XML,
+    assert_one_error_line, build_chatty, build_hold, build_lag, build_lag_with_xml, info_of,
+    read_csv, run_ghv, LagVariant, LAG_XML,
 };
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -130,6 +134,198 @@ fn discard_mid_run_is_one_error_line_and_keeps_the_rows_before_it() {
     assert_eq!(header, ["time", "y"]);
     let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     assert_eq!(times, (0..=5).map(|k| k as f64 * 0.1).collect::<Vec<_>>());
+}
+
+#[test]
+fn an_instance_keeps_the_unpacked_fmu_after_the_fmu_is_dropped() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(&build_chatty(dir.path(), "2.5")).unwrap();
+    let mut inst = fmu.instantiate("chatty").unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    drop(fmu);
+    // The step reads resources/gain.txt: the folder must still be there.
+    assert_eq!(inst.do_step(0.0, 0.1).unwrap(), StepResult::Completed);
+    let mut gain = [0.0];
+    inst.get_real(&[0], &mut gain).unwrap();
+    assert_eq!(gain, [2.5]);
+}
+
+/// `ghv simulate` of the chatty FMU with its messages shown; its stderr.
+fn chatty_messages(extra: &[&str]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_chatty(dir.path(), "0.125");
+    let out = dir.path().join("o.csv");
+    let mut args = vec![
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(["--t-end", "0.2", "--step", "0.1"]);
+    args.extend(extra);
+    let r = std::process::Command::new(GHV)
+        .args(args)
+        .env("RUST_LOG", "fmu=info")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&r.stderr).into_owned();
+    assert!(r.status.success(), "{stderr}");
+    stderr
+}
+
+#[test]
+fn fmu_log_messages_are_formatted_with_their_arguments() {
+    let stderr = chatty_messages(&[]);
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(
+        lines,
+        [
+            "fmu: info: Chatty [logAll] step 1 from t = 0 s: gain 0.125 (resources/gain.txt) 100%",
+            "fmu: info: Chatty [logAll] step 2 from t = 0.1 s: gain 0.125 (resources/gain.txt) 100%",
+        ]
+    );
+    // A message longer than the logger keeps is cut, and says so.
+    let stderr = chatty_messages(&["--set", "pad=10000"]);
+    let line = stderr.lines().find(|l| l.contains("pad [")).unwrap();
+    let prefix = "fmu: warning: Chatty [logAll] pad [";
+    assert!(line.starts_with(&format!("{prefix}0000")), "{line}");
+    assert!(line.ends_with(" [... truncated]"), "{line}");
+    assert_eq!(
+        line.len(),
+        prefix.len() - "pad [".len() + 4095,
+        "4 KiB kept"
+    );
+}
+
+#[test]
+fn a_model_identifier_that_is_no_c_identifier_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = LAG_XML.replace("modelIdentifier=\"Lag\"", "modelIdentifier=\"../../x\"");
+    let fmu = build_lag_with_xml(dir.path(), xml);
+    let out = dir.path().join("o.csv");
+    let r = simulate(&fmu, &out, &[]);
+    assert_one_error_line(&r, &["modelIdentifier=\"../../x\" is not a C identifier"]);
+    let r = run_ghv(GHV, ["info", fmu.to_str().unwrap()]);
+    assert_one_error_line(&r, &["not a C identifier"]);
+}
+
+#[test]
+fn a_model_exchange_only_fmu_is_described_but_not_simulated() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = LAG_XML.replace(
+        "<CoSimulation modelIdentifier=\"Lag\" canHandleVariableCommunicationStepSize=\"true\"\n      canNotUseMemoryManagementFunctions=\"false\"/>",
+        "<ModelExchange modelIdentifier=\"Lag\"/>",
+    );
+    let fmu = build_lag_with_xml(dir.path(), xml);
+    let text = info_of(GHV, &fmu);
+    assert!(
+        text.contains("FMI           2.0 Model Exchange only"),
+        "{text}"
+    );
+    assert!(text.contains("Variables (6)"), "{text}");
+    let r = simulate(&fmu, &dir.path().join("o.csv"), &[]);
+    assert_one_error_line(&r, &["not a Co-Simulation FMU", "ghv info describes it"]);
+}
+
+#[test]
+fn a_signal_stops_the_run_and_removes_the_unpacked_fmu() {
+    for signal in ["INT", "TERM"] {
+        let dir = tempfile::tempdir().unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let fmu = build_lag(dir.path(), &LagVariant::default());
+        let out = dir.path().join("o.csv");
+        let child = std::process::Command::new(GHV)
+            .args([
+                "simulate",
+                fmu.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .args(["--t-end", "1e6", "--step", "0.001"])
+            .env("TMPDIR", tmp.path())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Until it has written rows, so that it is inside the stepping loop.
+        let started = std::time::Instant::now();
+        while std::fs::read_to_string(&out).map_or(0, |t| t.lines().count()) < 10 {
+            assert!(
+                started.elapsed().as_secs() < 30,
+                "ghv never started stepping"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        assert_eq!(
+            std::fs::read_dir(tmp.path()).unwrap().count(),
+            1,
+            "the unpacked FMU is in TMPDIR"
+        );
+        let kill = std::process::Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        let r = child.wait_with_output().unwrap();
+        assert_one_error_line(&r, &["interrupted at t = ", "rows so far are in"]);
+        let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
+        assert!(left.is_empty(), "SIG{signal} left {left:?}");
+    }
+}
+
+#[test]
+fn a_result_path_that_is_an_input_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let before = std::fs::read(&fmu).unwrap();
+    // The same file by another path.
+    let other_path = dir.path().join(".").join("Lag.fmu");
+    let r = simulate(&fmu, &other_path, &[]);
+    assert_one_error_line(&r, &["is the FMU", "would destroy it"]);
+    assert_eq!(std::fs::read(&fmu).unwrap(), before);
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, "time,u\n0,1\n").unwrap();
+    let r = simulate(&fmu, &input, &["--input", input.to_str().unwrap()]);
+    assert_one_error_line(&r, &["is the input file"]);
+    assert_eq!(std::fs::read_to_string(&input).unwrap(), "time,u\n0,1\n");
+}
+
+#[test]
+fn messages_say_what_is_wrong_in_their_own_words() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("afile");
+    std::fs::write(&file, "").unwrap();
+    for command in ["pack", "run"] {
+        let r = run_ghv(GHV, [command, "--out", file.to_str().unwrap()]);
+        assert_one_error_line(&r, &["afile is a file, not a folder"]);
+    }
+    // A wrong-platform FMU says what it has.
+    let no_binary = build_lag(
+        dir.path(),
+        &LagVariant {
+            omit_binary: true,
+            ..Default::default()
+        },
+    );
+    let r = simulate(&no_binary, &dir.path().join("o.csv"), &[]);
+    assert_one_error_line(
+        &r,
+        &["no binary binaries/linux64/Lag.so", "its binaries: none"],
+    );
+    // Warnings are lines like the errors.
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let r = simulate(&fmu, &dir.path().join("o.csv"), &["--set", "end_at=0.5"]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with("ghv: warning: Lag ended the simulation at t = 0.5 s"),
+        "{stderr}"
+    );
+    // Usage errors are clap's, with its status 2.
+    let r = run_ghv(GHV, ["simulate"]);
+    assert_eq!(r.status.code(), Some(2));
 }
 
 /// The model descriptions the reader must survive damaged versions of.

@@ -1,8 +1,8 @@
 //! `ghv simulate` on the C lag FMU: the analytic solution, and every way an FMU can be broken.
 
 use ghv_system_tests::{
-    assert_one_error_line, build_hold_typed, build_lag, build_lag_with_xml, read_csv, run_ghv,
-    LagVariant, LAG_XML,
+    assert_one_error_line, build_hold_typed, build_lag, build_lag_with_xml, info_of, read_csv,
+    run_ghv, LagVariant, LAG_XML,
 };
 use std::path::{Path, PathBuf};
 
@@ -146,16 +146,47 @@ fn start_time_and_tolerance_reach_the_slave() {
     let r = simulate(&fmu, &out, &["--tolerance", "-1"]);
     assert_one_error_line(&r, &["tolerance", "-1"]);
     let r = simulate(&fmu, &out, &["--start-time", "2", "--t-end", "1"]);
-    assert_one_error_line(&r, &["start time (2)", "stop time (1)"]);
+    assert_one_error_line(&r, &["t = 2 s", "stop time 1 s", "after the start"]);
+    // Steps the doubles near t_0 cannot tell apart, and a span that overflows.
+    let r = simulate(
+        &fmu,
+        &out,
+        &[
+            "--start-time",
+            "1e6",
+            "--t-end",
+            "1000000.5",
+            "--step",
+            "1e-11",
+        ],
+    );
+    assert_one_error_line(&r, &["below the time resolution", "1e-11 s"]);
+    let r = simulate(
+        &fmu,
+        &out,
+        &[
+            "--start-time",
+            "-1e308",
+            "--t-end",
+            "1e308",
+            "--step",
+            "1e307",
+        ],
+    );
+    assert_one_error_line(&r, &["overflows"]);
+    // `--stop-time` is `--t-end`, as fmusim and FMPy users write it.
+    let r = simulate(&fmu, &out, &["--stop-time", "0.05", "--step", "0.01"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (_, rows) = read_csv(&out);
+    assert_eq!(rows.last().unwrap()[0], 0.05);
+    assert_eq!(rows.len(), 6);
 }
 
 #[test]
 fn info_reads_the_description_without_loading_anything() {
     let dir = tempfile::tempdir().unwrap();
     let with = build_lag(dir.path(), &LagVariant::default());
-    let r = run_ghv(GHV, ["info", with.to_str().unwrap()]);
-    let text = String::from_utf8_lossy(&r.stdout);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = info_of(GHV, &with);
     assert!(text.contains("Model         Lag\n"), "{text}");
     assert!(text.contains("Platforms     linux64\n"), "{text}");
     assert!(text.contains("Variables (6)\n"), "{text}");
@@ -171,12 +202,47 @@ fn info_reads_the_description_without_loading_anything() {
             ..Default::default()
         },
     );
-    let r = run_ghv(GHV, ["info", without.to_str().unwrap()]);
+    // No binary is needed to read the description.
+    assert!(info_of(GHV, &without).contains("Platforms     none\n"));
+
+    // A linux64 folder without the model's binary (the archive's Lag.so is not Other.so), and
+    // a unit that comes from a declared type.
+    let third = tempfile::tempdir().unwrap();
+    let xml = LAG_XML
+        .replace("modelIdentifier=\"Lag\"", "modelIdentifier=\"Other\"")
+        .replace(
+            "<UnitDefinitions>",
+            "<UnitDefinitions><Unit name=\"m\"/>",
+        )
+        .replace(
+            "<LogCategories>",
+            "<TypeDefinitions><SimpleType name=\"Length\"><Real unit=\"m\" min=\"-5\"/></SimpleType></TypeDefinitions><LogCategories>",
+        )
+        .replace(
+            "initial=\"calculated\">\n      <Real/>",
+            "initial=\"calculated\">\n      <Real declaredType=\"Length\"/>",
+        );
+    let other_id = build_lag_with_xml(third.path(), xml);
+    let text = info_of(GHV, &other_id);
     assert!(
-        r.status.success(),
-        "no binary is needed to read the description"
+        text.contains("Platforms     linux64 (no binaries/linux64/Other.so)\n"),
+        "{text}"
     );
-    assert!(String::from_utf8_lossy(&r.stdout).contains("Platforms     \n"));
+    let y: Vec<&str> = text
+        .lines()
+        .find(|l| l.starts_with("y "))
+        .unwrap()
+        .split_whitespace()
+        .collect();
+    assert_eq!(y[..6], ["y", "output", "Real", "-", "m", "-5"], "{text}");
+    let r = simulate(&other_id, &third.path().join("o.csv"), NO_ARGS);
+    assert_one_error_line(
+        &r,
+        &[
+            "no binary binaries/linux64/Other.so",
+            "its binaries: linux64 (no binaries/linux64/Other.so)",
+        ],
+    );
 }
 
 #[test]
@@ -396,10 +462,37 @@ fn input_columns_drive_integer_and_boolean_inputs_by_their_type() {
     }
 
     for (column, value) in [("n", "2.5"), ("n", "3e9"), ("b", "2")] {
-        let table = format!("time,{column}\n0,{value}\n");
+        let table = format!("time,{column}\n0,0\n0.1,{value}\n");
         let (r, _) = simulate_with_input(&fmu, &table, NO_ARGS);
         let kind = if column == "n" { "Integer" } else { "Boolean" };
-        assert_one_error_line(&r, &[column, kind, "not a valid"]);
+        assert_one_error_line(&r, &[column, kind, "not a valid", "in.csv, line 3"]);
+    }
+
+    // Whole numbers however written, the same from the table and from --set.
+    let (r, out) = simulate_with_input(&fmu, "time,n,b\n0,1.0,1.0\n0.1,1e3,0e0\n", NO_ARGS);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let n_out: Vec<f64> = read_csv(&out).1.iter().map(|r| r[2]).collect();
+    assert_eq!(n_out, [0.0, 1.0, 1000.0, 1000.0]);
+    for (set, expected) in [
+        ("n=1e3", Some(1000.0)),
+        ("n= -2.0 ", Some(-2.0)),
+        ("n=3e9", None),
+        ("n=1.5", None),
+    ] {
+        let (r, out) = simulate_with_input(&fmu, "time,x\n0,0\n", &["--set", set]);
+        match expected {
+            Some(v) => {
+                assert!(
+                    r.status.success(),
+                    "{set}: {}",
+                    String::from_utf8_lossy(&r.stderr)
+                );
+                assert_eq!(read_csv(&out).1[1][2], v, "{set}");
+            }
+            None => {
+                assert_one_error_line(&r, &["not a valid Integer value for n"]);
+            }
+        }
     }
     let (r, _) = simulate_with_input(&fmu, "time,s\n0,1\n", NO_ARGS);
     assert_one_error_line(&r, &["s is a String input", "--set"]);
@@ -425,7 +518,8 @@ fn string_outputs_and_names_with_commas_are_quoted_columns() {
     let (r, out) = simulate_with_input(
         &fmu,
         "time,x\n0,1.5\n0.2,-3\n",
-        &["--set", "greeting=say \"hi\", then go"],
+        // A String value is the text after `=` exactly, blanks included.
+        &["--set", "greeting=  say \"hi\", then go "],
     );
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{stderr}");
@@ -438,9 +532,9 @@ fn string_outputs_and_names_with_commas_are_quoted_columns() {
         [
             "time,\"a[1,2]\",label,echo",
             "0,0,\"v = 0, \"\"held\"\"\",\"v = 0, \"\"held\"\"\"",
-            "0.1,1.5,\"v = 1.5, \"\"held\"\"\",\"say \"\"hi\"\", then go\"",
-            "0.2,1.5,\"v = 1.5, \"\"held\"\"\",\"say \"\"hi\"\", then go\"",
-            "0.3,-3,\"v = -3, \"\"held\"\"\",\"say \"\"hi\"\", then go\"",
+            "0.1,1.5,\"v = 1.5, \"\"held\"\"\",\"  say \"\"hi\"\", then go \"",
+            "0.2,1.5,\"v = 1.5, \"\"held\"\"\",\"  say \"\"hi\"\", then go \"",
+            "0.3,-3,\"v = -3, \"\"held\"\"\",\"  say \"\"hi\"\", then go \"",
         ]
     );
 }
@@ -464,6 +558,8 @@ fn record_names_the_columns_of_any_causality() {
     }
     let r = simulate(&fmu, &out, &["--record", "y,nope"]);
     assert_one_error_line(&r, &["no variable nope"]);
+    let r = simulate(&fmu, &out, &["--record", ""]);
+    assert_one_error_line(&r, &["--record has an empty name"]);
     assert_eq!(
         read_csv(&out).0,
         ["time", "tau", "y", "u"],
@@ -478,9 +574,45 @@ fn an_fmu_that_refuses_to_initialise_leaves_an_earlier_result() {
     let out = dir.path().join("o.csv");
     std::fs::write(&out, "time,y\n0,1\n").unwrap();
     let r = simulate(&fmu, &out, &["--set", "tau=-1"]);
-    let line = assert_one_error_line(&r, &["fmi2ExitInitializationMode", "tau must be positive"]);
+    let line = assert_one_error_line(
+        &r,
+        &[
+            "fmi2ExitInitializationMode",
+            "tau must be positive",
+            "no rows are kept",
+        ],
+    );
     assert!(!line.contains("rows so far"), "{line}");
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "time,y\n0,1\n");
+}
+
+#[test]
+fn an_fmu_that_cannot_answer_its_first_read_leaves_an_earlier_result() {
+    let dir = tempfile::tempdir().unwrap();
+    // y at a value reference the slave does not have: its fmi2GetReal fails.
+    let xml = LAG_XML.replace(
+        "name=\"y\" valueReference=\"1\"",
+        "name=\"y\" valueReference=\"9\"",
+    );
+    let fmu = build_lag_with_xml(dir.path(), xml);
+    let out = dir.path().join("o.csv");
+    std::fs::write(&out, "time,y\n0,1\n").unwrap();
+    let r = simulate(&fmu, &out, NO_ARGS);
+    assert_one_error_line(
+        &r,
+        &["fmi2GetReal of y returned fmi2Error", "no rows are kept"],
+    );
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "time,y\n0,1\n");
+}
+
+#[test]
+fn a_failure_after_one_row_says_one_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let out = dir.path().join("o.csv");
+    let r = simulate(&fmu, &out, &["--set", "fail_at=0"]);
+    assert_one_error_line(&r, &["(1 row so far is in", "fail_at reached"]);
+    assert_eq!(read_csv(&out).1.len(), 1);
 }
 
 #[test]

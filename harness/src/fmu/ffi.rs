@@ -1,9 +1,9 @@
 //! The C side of FMI 2.0 Co-Simulation as this master calls it: our own minimal type
 //! definitions (FMI 2.0 §2.1) and the table of every `fmi2*` function, resolved once at load.
 //!
-//! Own definitions rather than `fmi-sys`: the subset is small, and defining the logger as a
-//! non-variadic function pointer is what lets us implement it in stable Rust (see
-//! [`Logger`]).
+//! Own definitions rather than `fmi-sys`: the subset is small. The variadic logger FMI 2.0
+//! requires is the C shim `logger.c` (stable Rust cannot define a variadic function), which
+//! formats the message and forwards it to a plain [`Forward`] function in Rust.
 
 use std::ffi::{c_char, c_int, c_uint, c_void};
 
@@ -26,11 +26,10 @@ pub const CO_SIMULATION: c_int = 1;
 pub const FALSE: Boolean = 0;
 pub const TRUE: Boolean = 1;
 
-/// `fmi2CallbackLogger`. The standard declares it variadic (`message, ...`); we receive only
-/// the fixed arguments and use `message` as it is. On the System V x86-64 ABI (linux64, the
-/// only platform this master loads) a variadic caller passes the fixed arguments exactly as for
-/// a non-variadic callee, so this is sound; we merely ignore any printf arguments.
-pub type Logger = unsafe extern "C" fn(ComponentEnvironment, Str, Status, Str, Str);
+/// `fmi2CallbackLogger` (FMI 2.0 §2.1.5): `message` is a printf format for the arguments after it.
+pub type Logger = unsafe extern "C" fn(ComponentEnvironment, Str, Status, Str, Str, ...);
+/// What the C logger shim calls with the message formatted (bounded, a cut marked).
+pub type Forward = unsafe extern "C" fn(ComponentEnvironment, Str, Status, Str, Str);
 pub type AllocateMemory = unsafe extern "C" fn(usize, usize) -> *mut c_void;
 pub type FreeMemory = unsafe extern "C" fn(*mut c_void);
 pub type StepFinished = unsafe extern "C" fn(ComponentEnvironment, Status);
@@ -46,6 +45,17 @@ pub struct CallbackFunctions {
 }
 
 extern "C" {
+    /// The shim's logger, given to every instance (`logger.c`).
+    pub fn ghv_fmi2_logger(
+        env: ComponentEnvironment,
+        instance: Str,
+        status: Status,
+        category: Str,
+        message: Str,
+        ...
+    );
+    /// Registers the function the shim forwards formatted messages to.
+    pub fn ghv_logger_forward_to(forward: Forward);
     /// The C library's allocator, as the standard expects for `allocateMemory`.
     pub fn calloc(n: usize, size: usize) -> *mut c_void;
     pub fn free(p: *mut c_void);

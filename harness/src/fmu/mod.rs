@@ -2,7 +2,8 @@
 //! `binaries/linux64/<modelIdentifier>.so` with every `fmi2*` symbol resolved up front, and
 //! drive instances through a safe type. This module (with [`ffi`]) is the harness's only
 //! `unsafe` code: each call passes pointers that live for the call, and an [`Instance`] keeps its
-//! library and callback block alive until it frees itself on drop.
+//! library, the unpacked folder (its `resources/` and the binary itself) and its callback block
+//! alive until it frees itself on drop.
 //!
 //! The `fmi` crate's importer is not used: this master needs only unpack, a lenient-but-strict
 //! XML reader, and a dozen calls, and owning them lets every failure become one error naming
@@ -15,7 +16,7 @@ use std::ffi::{c_int, CStr, CString};
 use std::fs::File;
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, Once};
 
 /// Why an FMU could not be loaded or a call into it failed.
 #[derive(Debug, thiserror::Error)]
@@ -35,8 +36,18 @@ pub enum FmuError {
         path: PathBuf,
         source: ModelDescriptionError,
     },
-    #[error("{} has no binary binaries/linux64/{identifier}.so", path.display())]
-    MissingBinary { path: PathBuf, identifier: String },
+    #[error("{} has no binary binaries/linux64/{identifier}.so, which this master (linux64) loads; its binaries: {platforms}", path.display())]
+    MissingBinary {
+        path: PathBuf,
+        identifier: String,
+        /// What the archive has instead, as [`platforms_text`] words it.
+        platforms: String,
+    },
+    #[error("{}: {source}; ghv info describes it", path.display())]
+    NotCoSimulation {
+        path: PathBuf,
+        source: ModelDescriptionError,
+    },
     #[error("cannot load {}: {source}", path.display())]
     Load {
         path: PathBuf,
@@ -68,6 +79,27 @@ pub enum FmuError {
     Nul(String),
 }
 
+impl FmuError {
+    /// The error of a call that asked for the variables `names`, naming them: its value
+    /// references say nothing to the person reading the message.
+    pub fn asking_for(self, names: &[&str]) -> Self {
+        match self {
+            FmuError::Status {
+                instance,
+                call,
+                status,
+                detail,
+            } => FmuError::Status {
+                instance,
+                call: format!("{call} of {}", names.join(", ")),
+                status,
+                detail,
+            },
+            other => other,
+        }
+    }
+}
+
 /// A value of one of the base types this master exchanges.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
@@ -78,20 +110,50 @@ pub enum Value {
 }
 
 impl Value {
-    /// Parses `text` as a value of base type `ty` (`true`/`false`/`1`/`0` for Boolean; a
-    /// String is the text as it is).
+    /// Parses `text` as a value of base type `ty`, accepting what an input CSV cell may hold
+    /// (see [`number`]): a finite Real; for Integer and Enumeration a whole number within
+    /// `i32`, however written (`3`, `3.0`, `3e0`); for Boolean 0 or 1 or `true`/`false`. A
+    /// String is the text exactly as given.
     pub fn parse(ty: VarType, text: &str) -> Option<Value> {
-        let t = text.trim();
+        if ty == VarType::String {
+            return Some(Value::String(text.to_string()));
+        }
+        Value::of_number(ty, number(text.trim())?)
+    }
+
+    /// The value of base type `ty` that the number `x` stands for, if it is one: the rule of
+    /// [`Self::parse`], for numbers already read (an input CSV's cells).
+    pub fn of_number(ty: VarType, x: f64) -> Option<Value> {
+        if !x.is_finite() {
+            return None;
+        }
         match ty {
-            VarType::Real => t.parse().ok().map(Value::Real),
-            VarType::Integer | VarType::Enumeration => t.parse().ok().map(Value::Integer),
-            VarType::Boolean => match t {
-                "true" | "1" => Some(Value::Boolean(true)),
-                "false" | "0" => Some(Value::Boolean(false)),
+            VarType::Real => Some(Value::Real(x)),
+            VarType::Integer | VarType::Enumeration => {
+                let whole =
+                    x.fract() == 0.0 && (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&x);
+                // Exact: a whole number within i32's range.
+                whole.then_some(Value::Integer(x as i32))
+            }
+            VarType::Boolean => match x {
+                0.0 => Some(Value::Boolean(false)),
+                1.0 => Some(Value::Boolean(true)),
                 _ => None,
             },
-            VarType::String => Some(Value::String(text.to_string())),
+            VarType::String => None,
         }
+    }
+}
+
+/// A number as `--set` and input CSV cells write it: decimal or exponent notation, or
+/// `true`/`false` (any case, as FMPy and fmusim write Booleans) for 1 and 0.
+pub fn number(text: &str) -> Option<f64> {
+    if text.eq_ignore_ascii_case("true") {
+        Some(1.0)
+    } else if text.eq_ignore_ascii_case("false") {
+        Some(0.0)
+    } else {
+        text.parse().ok()
     }
 }
 
@@ -107,11 +169,16 @@ pub enum StepResult {
     Ended { at: f64 },
 }
 
+/// A loaded binary and the folder it was unpacked into, shared by the [`Fmu`] and every
+/// [`Instance`] of it: the folder holds the binary and the `resources/` an instance may read
+/// at any time, so it goes only when the last of them does.
 struct Library {
     path: PathBuf,
     fns: ffi::Functions,
-    // Declared last so that it is dropped after every use of `fns`.
+    // Fields drop in order: the library is unloaded after every use of `fns`, and the folder
+    // is deleted after the library is unloaded.
     _lib: libloading::Library,
+    _dir: tempfile::TempDir,
 }
 
 /// An unpacked FMU with its model description read and its binary loaded.
@@ -122,8 +189,60 @@ pub struct Fmu {
     guid: CString,
     /// The archive's name, for messages.
     pub label: String,
-    // Dropped last: the loaded library file lives in here.
-    _dir: tempfile::TempDir,
+}
+
+/// A folder under `binaries/` of an archive, and whether it holds the binary of the model.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Platform {
+    pub name: String,
+    /// The name the model's binary has there (`<modelIdentifier>.so`, `.dll` or `.dylib`).
+    pub binary: String,
+    pub has_binary: bool,
+}
+
+/// The platforms of an archive with the files `names`, for the model `identifier`.
+fn platforms_in<'n>(names: impl Iterator<Item = &'n str>, identifier: &str) -> Vec<Platform> {
+    let files: Vec<&str> = names.filter_map(|n| n.strip_prefix("binaries/")).collect();
+    let mut dirs: Vec<&str> = files
+        .iter()
+        .filter_map(|f| Some(f.split_once('/')?.0))
+        .collect();
+    dirs.sort_unstable();
+    dirs.dedup();
+    dirs.into_iter()
+        .map(|dir| {
+            // The extension FMI 2.0 §2.4 gives each platform family's binaries.
+            let ext = if dir.starts_with("win") {
+                "dll"
+            } else if dir.starts_with("darwin") {
+                "dylib"
+            } else {
+                "so"
+            };
+            let binary = format!("{identifier}.{ext}");
+            let has_binary = files.contains(&format!("{dir}/{binary}").as_str());
+            Platform {
+                name: dir.to_string(),
+                binary,
+                has_binary,
+            }
+        })
+        .collect()
+}
+
+/// The platforms in words: `linux64, win64 (no binaries/win64/M.dll)`, or `none`.
+pub fn platforms_text(platforms: &[Platform]) -> String {
+    if platforms.is_empty() {
+        return "none".into();
+    }
+    let named: Vec<String> = platforms
+        .iter()
+        .map(|p| match p.has_binary {
+            true => p.name.clone(),
+            false => format!("{} (no binaries/{}/{})", p.name, p.name, p.binary),
+        })
+        .collect();
+    named.join(", ")
 }
 
 /// The `.fmu` at `path` as a zip archive.
@@ -161,26 +280,30 @@ fn description_in(
     })
 }
 
-/// The model description of the `.fmu` at `path` and the platforms it has binaries for (the
-/// folders under `binaries/`), read from the archive without unpacking or loading anything.
-pub fn read_description(path: &Path) -> Result<(ModelDescription, Vec<String>), FmuError> {
+/// The model description of the `.fmu` at `path` (of any FMU type: a Model-Exchange-only one
+/// is described too) and its platforms (the folders under `binaries/`), read from the archive
+/// without unpacking or loading anything.
+pub fn read_description(path: &Path) -> Result<(ModelDescription, Vec<Platform>), FmuError> {
     let mut archive = open_archive(path)?;
-    let mut platforms: Vec<String> = archive
-        .file_names()
-        .filter_map(|n| n.strip_prefix("binaries/")?.split_once('/'))
-        .map(|(platform, _)| platform.to_string())
-        .collect();
-    platforms.sort();
-    platforms.dedup();
-    Ok((description_in(&mut archive, path)?, platforms))
+    let md = description_in(&mut archive, path)?;
+    let platforms = platforms_in(archive.file_names(), &md.model_identifier);
+    Ok((md, platforms))
 }
 
 impl Fmu {
-    /// Unpacks `path` into a temporary folder, validates its `modelDescription.xml`, and loads
-    /// `binaries/linux64/<modelIdentifier>.so`, resolving every required `fmi2*` symbol.
+    /// Unpacks `path` into a temporary folder, validates its `modelDescription.xml` (a
+    /// Co-Simulation FMU's), and loads `binaries/linux64/<modelIdentifier>.so`, resolving every
+    /// required `fmi2*` symbol.
     pub fn open(path: &Path) -> Result<Fmu, FmuError> {
         let mut archive = open_archive(path)?;
         let description = description_in(&mut archive, path)?;
+        description
+            .require_co_simulation()
+            .map_err(|source| FmuError::NotCoSimulation {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        let platforms = platforms_in(archive.file_names(), &description.model_identifier);
         let dir = tempfile::Builder::new()
             .prefix("ghv-fmu-")
             .tempdir()
@@ -202,20 +325,20 @@ impl Fmu {
             return Err(FmuError::MissingBinary {
                 path: path.to_path_buf(),
                 identifier: description.model_identifier.clone(),
+                platforms: platforms_text(&platforms),
             });
         }
-        let library = Library::load(&so, path)?;
         let resource_uri = CString::new(file_uri(&dir.path().join("resources")))
             .map_err(|_| FmuError::Nul(dir.path().display().to_string()))?;
         let guid = CString::new(description.guid.clone())
             .map_err(|_| FmuError::Nul(format!("guid {}", description.guid)))?;
+        let library = Library::load(&so, path, dir)?;
         Ok(Fmu {
             description,
             library: Arc::new(library),
             resource_uri,
             guid,
             label: path.display().to_string(),
-            _dir: dir,
         })
     }
 
@@ -224,9 +347,12 @@ impl Fmu {
     pub fn instantiate(&self, instance_name: &str) -> Result<Instance, FmuError> {
         let name_c =
             CString::new(instance_name).map_err(|_| FmuError::Nul(instance_name.to_string()))?;
+        static FORWARD: Once = Once::new();
+        // SAFETY: `log_message` has the signature the shim calls and lives for the program.
+        FORWARD.call_once(|| unsafe { ffi::ghv_logger_forward_to(log_message) });
         let sink = Box::new(LogSink::default());
         let callbacks = Box::new(ffi::CallbackFunctions {
-            logger: log_message,
+            logger: ffi::ghv_fmi2_logger,
             allocate_memory: ffi::calloc,
             free_memory: ffi::free,
             step_finished: None,
@@ -262,7 +388,8 @@ impl Fmu {
 }
 
 impl Library {
-    fn load(so: &Path, archive: &Path) -> Result<Library, FmuError> {
+    /// Loads `so`, which lies in `dir`, the folder `archive` was unpacked into.
+    fn load(so: &Path, archive: &Path, dir: tempfile::TempDir) -> Result<Library, FmuError> {
         // SAFETY: loading runs the library's initialisers; an FMU binary is trusted code by
         // the nature of co-simulation.
         let lib = unsafe { libloading::Library::new(so) }.map_err(|source| FmuError::Load {
@@ -305,6 +432,7 @@ impl Library {
             path: so.to_path_buf(),
             fns,
             _lib: lib,
+            _dir: dir,
         })
     }
 }
@@ -363,8 +491,8 @@ fn c_text(p: ffi::Str) -> String {
     }
 }
 
-/// The `fmi2CallbackLogger` given to every instance: routes the message to the `log` facade
-/// (target `fmu`) at the level of its status.
+/// Where the logger shim sends every instance's messages, formatted: routes the message to the
+/// `log` facade (target `fmu`) at the level of its status.
 unsafe extern "C" fn log_message(
     env: ffi::ComponentEnvironment,
     instance: ffi::Str,
@@ -743,17 +871,61 @@ mod tests {
     #[test]
     fn values_parse_by_type() {
         assert_eq!(Value::parse(VarType::Real, " 2.5"), Some(Value::Real(2.5)));
+        assert_eq!(Value::parse(VarType::Real, "1e400"), None, "not finite");
+        assert_eq!(Value::parse(VarType::Real, "nan"), None);
         assert_eq!(Value::parse(VarType::Integer, "3"), Some(Value::Integer(3)));
         assert_eq!(Value::parse(VarType::Integer, "3.5"), None);
+        assert_eq!(
+            Value::parse(VarType::Integer, "-3.0"),
+            Some(Value::Integer(-3))
+        );
+        assert_eq!(
+            Value::parse(VarType::Integer, "1e3"),
+            Some(Value::Integer(1000))
+        );
+        assert_eq!(
+            Value::parse(VarType::Integer, "-2147483648"),
+            Some(Value::Integer(i32::MIN))
+        );
+        assert_eq!(Value::parse(VarType::Integer, "3e9"), None);
+        assert_eq!(Value::parse(VarType::Integer, "2147483648"), None);
         assert_eq!(
             Value::parse(VarType::Boolean, "1"),
             Some(Value::Boolean(true))
         );
-        assert_eq!(Value::parse(VarType::Boolean, "yes"), None);
         assert_eq!(
-            Value::parse(VarType::String, "a, b"),
-            Some(Value::String("a, b".into()))
+            Value::parse(VarType::Boolean, "FALSE"),
+            Some(Value::Boolean(false))
         );
+        assert_eq!(Value::parse(VarType::Boolean, "yes"), None);
+        assert_eq!(Value::parse(VarType::Boolean, "2"), None);
+        assert_eq!(
+            Value::parse(VarType::String, "  a, b  "),
+            Some(Value::String("  a, b  ".into())),
+            "a String is the text as given"
+        );
+    }
+
+    #[test]
+    fn platforms_say_which_lack_the_binary() {
+        let names = [
+            "modelDescription.xml",
+            "binaries/linux64/M.so",
+            "binaries/win64/Other.dll",
+            "binaries/darwin64/M.dylib",
+            "binaries/linux64/libextra.so",
+        ];
+        let p = platforms_in(names.into_iter(), "M");
+        let found: Vec<(&str, bool)> = p.iter().map(|p| (p.name.as_str(), p.has_binary)).collect();
+        assert_eq!(
+            found,
+            [("darwin64", true), ("linux64", true), ("win64", false)]
+        );
+        assert_eq!(
+            platforms_text(&p),
+            "darwin64, linux64, win64 (no binaries/win64/M.dll)"
+        );
+        assert_eq!(platforms_text(&[]), "none");
     }
 
     #[test]
