@@ -107,6 +107,12 @@ const SLACK_ROUNDINGS: f64 = 16.0;
 /// The smallest step, in the same units: below it, consecutive computed points could be equal.
 const MIN_STEP_ROUNDINGS: f64 = 8.0;
 
+/// ε·max(|t_0|, |t_end|): the spacing of doubles (within a factor of 2) at the grid's largest
+/// time, which bounds the rounding of each computed t_k, s.
+fn rounding(start: f64, t_end: f64) -> f64 {
+    f64::EPSILON * start.abs().max(t_end.abs())
+}
+
 impl TimeGrid {
     /// The grid from t = 0.
     pub fn new(t_end: f64, step: f64) -> Result<Self, SimError> {
@@ -141,7 +147,7 @@ impl TimeGrid {
         if !span.is_finite() {
             return Err(bad("the span overflows a double".into()));
         }
-        let rounding = f64::EPSILON * start.abs().max(t_end.abs());
+        let rounding = rounding(start, t_end);
         if step < MIN_STEP_ROUNDINGS * rounding {
             return Err(bad(format!(
                 "the step is below the time resolution there ({} s), so the communication \
@@ -161,8 +167,7 @@ impl TimeGrid {
 
     /// The slack of [`Self::starting`] as a length, s.
     fn slack(&self) -> f64 {
-        let rounding = f64::EPSILON * self.start.abs().max(self.t_end.abs());
-        SLACK_STEPS * self.step + SLACK_ROUNDINGS * rounding
+        SLACK_STEPS * self.step + SLACK_ROUNDINGS * rounding(self.start, self.t_end)
     }
 
     /// Whether every step has one length: the last one is shorter when `t_end` is not a whole
