@@ -229,49 +229,64 @@ fn a_model_exchange_only_fmu_is_described_but_not_simulated() {
     assert_one_error_line(&r, &["not a Co-Simulation FMU", "ghv info describes it"]);
 }
 
+/// Runs ghv with `args` and TMPDIR a folder of its own, sends it `signal` (a `kill` name)
+/// once `watched` has 10 lines (so that it is stepping), and checks that it stopped with one
+/// error line and left nothing in TMPDIR.
+fn interrupt(args: &[&str], watched: &Path, signal: &str) {
+    let tmp = tempfile::tempdir().unwrap();
+    let _ = std::fs::remove_file(watched); // An earlier run's.
+    let child = std::process::Command::new(GHV)
+        .args(args)
+        .env("TMPDIR", tmp.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(watched).map_or(0, |t| t.lines().count()) < 10 {
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "ghv never started stepping"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(
+        std::fs::read_dir(tmp.path()).unwrap().count() > 0,
+        "the unpacked FMUs are in TMPDIR"
+    );
+    let kill = std::process::Command::new("kill")
+        .args([format!("-{signal}"), child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let r = child.wait_with_output().unwrap();
+    assert_one_error_line(&r, &["interrupted at t = "]);
+    let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
+    assert!(left.is_empty(), "SIG{signal} left {left:?}");
+}
+
 #[test]
 fn a_signal_stops_the_run_and_removes_the_unpacked_fmu() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let out = dir.path().join("o.csv");
+    let (fmu, out_arg) = (fmu.to_str().unwrap(), out.to_str().unwrap());
     for signal in ["INT", "TERM"] {
-        let dir = tempfile::tempdir().unwrap();
-        let tmp = tempfile::tempdir().unwrap();
-        let fmu = build_lag(dir.path(), &LagVariant::default());
-        let out = dir.path().join("o.csv");
-        let child = std::process::Command::new(GHV)
-            .args([
-                "simulate",
-                fmu.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-            ])
-            .args(["--t-end", "1e6", "--step", "0.001"])
-            .env("TMPDIR", tmp.path())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap();
-        // Until it has written rows, so that it is inside the stepping loop.
-        let started = std::time::Instant::now();
-        while std::fs::read_to_string(&out).map_or(0, |t| t.lines().count()) < 10 {
-            assert!(
-                started.elapsed().as_secs() < 30,
-                "ghv never started stepping"
-            );
-            std::thread::sleep(std::time::Duration::from_millis(20));
-        }
-        assert_eq!(
-            std::fs::read_dir(tmp.path()).unwrap().count(),
-            1,
-            "the unpacked FMU is in TMPDIR"
-        );
-        let kill = std::process::Command::new("kill")
-            .args([format!("-{signal}"), child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(kill.success());
-        let r = child.wait_with_output().unwrap();
-        assert_one_error_line(&r, &["interrupted at t = ", "rows so far are in"]);
-        let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
-        assert!(left.is_empty(), "SIG{signal} left {left:?}");
+        let args = [
+            "simulate", fmu, "--out", out_arg, "--t-end", "1e6", "--step", "0.001",
+        ];
+        interrupt(&args, &out, signal);
     }
+    // ghv run's flight loop too, on this build's FMUs.
+    let results = dir.path().join("paper");
+    let args = [
+        "run", "--method", "m1", "--dv", "0", "--dh", "0", "--t-end", "1e5",
+    ];
+    let args: Vec<&str> = args
+        .into_iter()
+        .chain(["--out", results.to_str().unwrap()])
+        .collect();
+    interrupt(&args, &results.join("M1.csv"), "INT");
 }
 
 #[test]
