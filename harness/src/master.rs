@@ -358,8 +358,10 @@ static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBoo
 /// any other error. A second signal, for a loop stuck inside an FMU, exits at once.
 pub fn stop_on_signals() -> Result<(), ctrlc::Error> {
     use std::sync::atomic::Ordering;
+    // ctrlc runs this on a thread of its own, not in the signal handler, so it may print.
     ctrlc::set_handler(|| {
         if INTERRUPTED.swap(true, Ordering::SeqCst) {
+            eprintln!("ghv: error: interrupted twice: exiting now, temporary folders may be left");
             std::process::exit(130);
         }
     })
