@@ -430,6 +430,7 @@ pub fn fly(
     let flown = (|| -> Result<(), RunError> {
         record(&c, &mut rows)?;
         while !c.done() {
+            master::check_interrupt(c.t())?;
             match c.step()? {
                 Step::Reached => record(&c, &mut rows)?,
                 Step::LostAt(why) => {
