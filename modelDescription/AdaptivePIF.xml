@@ -21,8 +21,10 @@
     </Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logStatusError" description="Calls that return fmi2Error or fmi2Fatal, with the reason"/>
-    <Category name="logStatusWarning" description="Calls that return fmi2Warning or fmi2Discard, with the reason"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning, with the reason"/>
+    <Category name="logStatusDiscard" description="Calls that return fmi2Discard, with the reason"/>
+    <Category name="logStatusError" description="Calls that return fmi2Error, with the reason; always logged"/>
+    <Category name="logStatusFatal" description="Calls that return fmi2Fatal (an internal fault), with the reason; always logged"/>
     <Category name="logAll" description="All messages; enabling it enables every category"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="400" stepSize="0.01"/>
@@ -120,7 +122,7 @@
       <Real min="0" start="1"/>
     </ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="lambda_id" valueReference="34" description="filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="lambda_id" valueReference="34" description="filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s (lambda &gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="5"/>
     </ScalarVariable>
     <!-- index 25 -->
@@ -318,18 +320,18 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
-      <Unknown index="10"/>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="13"/>
-      <Unknown index="14"/>
-      <Unknown index="15"/>
-      <Unknown index="16"/>
-      <Unknown index="17"/>
-      <Unknown index="18"/>
-      <Unknown index="19"/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="13" dependencies="3" dependenciesKind="dependent"/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies=""/>
+      <Unknown index="16" dependencies=""/>
+      <Unknown index="17" dependencies=""/>
+      <Unknown index="18" dependencies=""/>
+      <Unknown index="19" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="8"/>

@@ -51,18 +51,20 @@
     </Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logStatusError" description="Calls that return fmi2Error or fmi2Fatal, with the reason"/>
-    <Category name="logStatusWarning" description="Calls that return fmi2Warning or fmi2Discard, with the reason"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning, with the reason"/>
+    <Category name="logStatusDiscard" description="Calls that return fmi2Discard, with the reason"/>
+    <Category name="logStatusError" description="Calls that return fmi2Error, with the reason; always logged"/>
+    <Category name="logStatusFatal" description="Calls that return fmi2Fatal (an internal fault), with the reason; always logged"/>
     <Category name="logAll" description="All messages; enabling it enables every category"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="5" stepSize="0.01"/>
   <ModelVariables>
     <!-- index 1 -->
-    <ScalarVariable name="throttle" valueReference="1" description="δ_T, throttle setting, eq. (2); start = trim" causality="input" variability="continuous">
+    <ScalarVariable name="throttle" valueReference="1" description="δ_T, throttle setting, eq. (2); start = trim at the default V0, h0, gamma0; left unset, it takes the trim at the V0, h0, gamma0 set" causality="input" variability="continuous">
       <Real min="0" max="1" start="0.06299999999999827"/>
     </ScalarVariable>
     <!-- index 2 -->
-    <ScalarVariable name="elevon" valueReference="2" description="δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); start = trim" causality="input" variability="continuous">
+    <ScalarVariable name="elevon" valueReference="2" description="δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); start = trim at the default V0, h0, gamma0; left unset, it takes the trim at the V0, h0, gamma0 set" causality="input" variability="continuous">
       <Real unit="rad" displayUnit="deg" min="-0.3490658503988659" max="0.3490658503988659" start="-0.1376192115199706"/>
     </ScalarVariable>
     <!-- index 3 -->
@@ -155,11 +157,11 @@
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="V0" valueReference="100" description="initial speed; the plant starts at its trim there" causality="parameter" variability="fixed">
-      <Real unit="m/s" start="3026"/>
+      <Real unit="m/s" min="0" start="3026"/>
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="h0" valueReference="101" description="initial altitude; the plant starts at its trim there" causality="parameter" variability="fixed">
-      <Real unit="m" start="30000"/>
+      <Real unit="m" min="0" start="30000"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="gamma0" valueReference="102" description="initial flight-path angle; the plant starts at its trim there" causality="parameter" variability="fixed">
@@ -167,7 +169,7 @@
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="max_step" valueReference="103" description="largest RK4 sub-step inside one communication step" causality="parameter" variability="fixed">
-      <Real unit="s" start="0.001"/>
+      <Real unit="s" min="0" start="0.001"/>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="trim_throttle" valueReference="200" description="δ_T of the trim at (V0, h0, gamma0)" causality="calculatedParameter" variability="fixed">
@@ -183,23 +185,23 @@
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="mu" valueReference="300" description="μ, gravitational parameter, eq. (1)" causality="parameter" variability="fixed">
-      <Real unit="m^3/s^2" start="398600441800000"/>
+      <Real unit="m^3/s^2" min="0" start="398600441800000"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="R_E" valueReference="301" description="R_E, Earth radius in r = h + R_E, eq. (1)" causality="parameter" variability="fixed">
-      <Real unit="m" start="6371000"/>
+      <Real unit="m" min="0" start="6371000"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="m" valueReference="302" description="m, vehicle mass, eq. (1)" causality="parameter" variability="fixed">
-      <Real unit="kg" start="43781.70882"/>
+      <Real unit="kg" min="0" start="43781.70882"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="Iyy" valueReference="303" description="I_y, pitch moment of inertia, eq. (1)" causality="parameter" variability="fixed">
-      <Real unit="kg*m^2" start="6779089.742954688"/>
+      <Real unit="kg*m^2" min="0" start="6779089.742954688"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="cbar" valueReference="304" description="c̄, mean aerodynamic chord, eq. (2)" causality="parameter" variability="fixed">
-      <Real unit="m" start="5.1816"/>
+      <Real unit="m" min="0" start="5.1816"/>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="zT" valueReference="305" description="z_T, thrust moment arm" causality="parameter" variability="fixed">
@@ -207,15 +209,15 @@
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="L_beam" valueReference="306" description="L, length of the free-free beam of eq. (3)" causality="parameter" variability="fixed">
-      <Real unit="m" start="30.48"/>
+      <Real unit="m" min="0" start="30.48"/>
     </ScalarVariable>
     <!-- index 39 -->
     <ScalarVariable name="S" valueReference="307" description="S, reference area, eq. (2)" causality="parameter" variability="fixed">
-      <Real unit="m^2" start="27.991501809015094"/>
+      <Real unit="m^2" min="0" start="27.991501809015094"/>
     </ScalarVariable>
     <!-- index 40 -->
     <ScalarVariable name="Mach_ref" valueReference="308" description="reference Mach of ΔM = Ma − Mach_ref" causality="parameter" variability="fixed">
-      <Real start="10"/>
+      <Real min="0" start="10"/>
     </ScalarVariable>
     <!-- index 41 -->
     <ScalarVariable name="CL0" valueReference="309" description="C_L0 of C_L, eq. (2)" causality="parameter" variability="fixed">
@@ -291,7 +293,7 @@
     </ScalarVariable>
     <!-- index 59 -->
     <ScalarVariable name="k_T" valueReference="327" description="k_T, scale of the throttle-dependent part of C_T, eq. (2)" causality="parameter" variability="fixed">
-      <Real start="2.3325215806390354"/>
+      <Real min="0" start="2.3325215806390354"/>
     </ScalarVariable>
     <!-- index 60 -->
     <ScalarVariable name="CT_M" valueReference="328" description="C_TM of C_T, eq. (2)" causality="parameter" variability="fixed">
@@ -327,57 +329,57 @@
     </ScalarVariable>
     <!-- index 68 -->
     <ScalarVariable name="Mgen_frac" valueReference="336" description="M_i/m, generalized modal mass fraction, eq. (3)" causality="parameter" variability="fixed">
-      <Real start="0.25"/>
+      <Real min="0" start="0.25"/>
     </ScalarVariable>
     <!-- index 69 -->
     <ScalarVariable name="omega1" valueReference="337" description="ω_1, in-vacuo frequency of mode 1, eq. (3)" causality="parameter" variability="fixed">
-      <Real unit="rad/s" start="20.225102613575597"/>
+      <Real unit="rad/s" min="0" start="20.225102613575597"/>
     </ScalarVariable>
     <!-- index 70 -->
     <ScalarVariable name="omega2" valueReference="338" description="ω_2, in-vacuo frequency of mode 2, eq. (3)" causality="parameter" variability="fixed">
-      <Real unit="rad/s" start="58.80126210393992"/>
+      <Real unit="rad/s" min="0" start="58.80126210393992"/>
     </ScalarVariable>
     <!-- index 71 -->
     <ScalarVariable name="omega3" valueReference="339" description="ω_3, in-vacuo frequency of mode 3, eq. (3)" causality="parameter" variability="fixed">
-      <Real unit="rad/s" start="115.84772617382117"/>
+      <Real unit="rad/s" min="0" start="115.84772617382117"/>
     </ScalarVariable>
     <!-- index 72 -->
     <ScalarVariable name="zeta1" valueReference="340" description="ζ_1, damping ratio of mode 1, eq. (3)" causality="parameter" variability="fixed">
-      <Real start="0.0097940696398282"/>
+      <Real min="0" start="0.0097940696398282"/>
     </ScalarVariable>
     <!-- index 73 -->
     <ScalarVariable name="zeta2" valueReference="341" description="ζ_2, damping ratio of mode 2, eq. (3)" causality="parameter" variability="fixed">
-      <Real start="0.01003759545096953"/>
+      <Real min="0" start="0.01003759545096953"/>
     </ScalarVariable>
     <!-- index 74 -->
     <ScalarVariable name="zeta3" valueReference="342" description="ζ_3, damping ratio of mode 3, eq. (3)" causality="parameter" variability="fixed">
-      <Real start="0.010012795901804624"/>
+      <Real min="0" start="0.010012795901804624"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="3"/>
-      <Unknown index="4"/>
-      <Unknown index="5"/>
-      <Unknown index="6"/>
-      <Unknown index="7"/>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
-      <Unknown index="10"/>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="13"/>
-      <Unknown index="14"/>
-      <Unknown index="15"/>
-      <Unknown index="16"/>
-      <Unknown index="17"/>
-      <Unknown index="18"/>
-      <Unknown index="19"/>
-      <Unknown index="20"/>
-      <Unknown index="21"/>
-      <Unknown index="22"/>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies="2" dependenciesKind="dependent"/>
+      <Unknown index="16" dependencies=""/>
+      <Unknown index="17" dependencies=""/>
+      <Unknown index="18" dependencies=""/>
+      <Unknown index="19" dependencies=""/>
+      <Unknown index="20" dependencies="2" dependenciesKind="dependent"/>
+      <Unknown index="21" dependencies="2" dependenciesKind="dependent"/>
+      <Unknown index="22" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="23" dependencies="1 2" dependenciesKind="dependent dependent"/>
+      <Unknown index="24" dependencies="2" dependenciesKind="dependent"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="3"/>

@@ -262,17 +262,44 @@ fn write_structure(x: &mut String, vars: &[Variable]) {
         _ => false,
     });
     x.push_str("  <ModelStructure>\n");
-    for (element, list) in [("Outputs", outputs), ("InitialUnknowns", initial_unknowns)] {
+    for (element, list, with_dependencies) in [
+        ("Outputs", outputs, true),
+        ("InitialUnknowns", initial_unknowns, false),
+    ] {
         if list.is_empty() {
             continue;
         }
         let _ = writeln!(x, "    <{element}>");
         for i in list {
-            let _ = writeln!(x, "      <Unknown index=\"{i}\"/>");
+            let mut attrs = vec![("index", i.to_string())];
+            if with_dependencies {
+                attrs.extend(dependencies(vars, &vars[i - 1]));
+            }
+            let _ = writeln!(x, "      {}", open_tag("Unknown", &attrs, true));
         }
         let _ = writeln!(x, "    </{element}>");
     }
     x.push_str("  </ModelStructure>\n");
+}
+
+/// `dependencies` (the 1-based indices of the inputs an output depends on directly) and
+/// `dependenciesKind`, when the table declares them. Every direct dependence is `dependent`:
+/// nothing here promises more structure (linearity) than that.
+fn dependencies(vars: &[Variable], output: &Variable) -> Vec<(&'static str, String)> {
+    let Some(known) = output.depends_on else {
+        return Vec::new();
+    };
+    let indices: Vec<String> = known
+        .iter()
+        .filter_map(|vr| vars.iter().position(|v| v.vr == *vr))
+        .map(|i| (i + 1).to_string())
+        .collect();
+    let kinds = vec!["dependent"; indices.len()].join(" ");
+    let mut attrs = vec![("dependencies", indices.join(" "))];
+    if !indices.is_empty() {
+        attrs.push(("dependenciesKind", kinds));
+    }
+    attrs
 }
 
 fn causality(c: Causality) -> &'static str {

@@ -43,10 +43,14 @@ impl Log {
     /// finished text is the `message` argument and no variadic arguments follow, so masters
     /// that read only `message` (FMPy) see the whole text.
     fn line(&self, status: Status, function: &str, reason: &str) {
-        let category = Category::of(status);
-        if !self.filter.enabled(category) {
-            return;
+        if self.filter.enabled(Category::of(status)) {
+            self.write(status, function, reason);
         }
+    }
+
+    /// The line whatever the filter says.
+    fn write(&self, status: Status, function: &str, reason: &str) {
+        let category = Category::of(status);
         // `message` removes NUL bytes, so this cannot fail; an empty line is the fallback.
         let text = CString::new(logging::message(function, reason)).unwrap_or_default();
         // SAFETY: the callback is the master's logger with the standard's signature; every
@@ -112,7 +116,13 @@ unsafe fn call<M: Model>(
             ))
         };
         if let Some(reason) = &outcome.reason {
-            inst.log.line(outcome.status, f.c_name(), reason);
+            // A master that has just configured logging must learn which part of its request
+            // was not understood, whatever the request itself switched off.
+            if f == Function::SetDebugLogging {
+                inst.log.write(outcome.status, f.c_name(), reason);
+            } else {
+                inst.log.line(outcome.status, f.c_name(), reason);
+            }
         }
         inst.slave.state = machine::after(inst.slave.state, outcome.status);
         c_status(outcome.status)
@@ -198,10 +208,9 @@ pub unsafe fn instantiate<M: Model>(
         filter: Filter::at_instantiation(logging_on != 0),
     };
     let made = catch_unwind(AssertUnwindSafe(|| -> Result<Slave<M>, String> {
-        match name {
-            Ok("") => return Err("instanceName is empty".to_owned()),
-            Ok(_) => {}
-            Err(why) => return Err(why),
+        // FMI 2.0 §2.1.5: a name has at least one non-white-space character.
+        if name?.trim().is_empty() {
+            return Err("instanceName is empty or only white space".to_owned());
         }
         if fmu_type != fmi2Type_fmi2CoSimulation {
             return Err(format!(
@@ -258,13 +267,19 @@ pub unsafe fn set_debug_logging<M: Model>(
                 Ok(n) => n,
                 Err(why) => return Outcome::error(why),
             };
-            match inst.log.filter.apply(logging_on != 0, &names) {
-                Ok(()) => Outcome::OK,
-                Err(unknown) => Outcome::error(format!(
-                    "unknown log category {unknown}; known: {}",
-                    Category::ALL.map(Category::name).join(", ")
-                )),
+            let unknown = inst.log.filter.apply(logging_on != 0, &names);
+            if unknown.is_empty() {
+                return Outcome::OK;
             }
+            Outcome::new(
+                Status::Warning,
+                format!(
+                    "unknown log categor{} {} ignored, the others applied; known: {}",
+                    if unknown.len() == 1 { "y" } else { "ies" },
+                    unknown.join(", "),
+                    Category::ALL.map(Category::name).join(", ")
+                ),
+            )
         })
     }
 }
@@ -473,8 +488,9 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::FreeFmuState, |_| {
+            // FMI 2.0 §2.1.8: "If a null pointer is provided, the call is ignored."
             let Some(slot) = state.as_mut() else {
-                return Outcome::error("FMUstate is NULL");
+                return Outcome::OK;
             };
             if !slot.is_null() {
                 drop(Box::from_raw(slot.cast::<Slave<M>>()));
@@ -486,7 +502,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
 }
 
 fn sealed<M: Model>(saved: &Slave<M>) -> Result<Vec<u8>, String> {
-    envelope::seal(M::info().guid, saved).map_err(|e| e.to_string())
+    envelope::seal(envelope::Identity::of(M::info()), saved).map_err(|e| e.to_string())
 }
 
 pub unsafe fn serialized_fmu_state_size<M: Model>(
@@ -516,15 +532,16 @@ pub unsafe fn serialize_fmu_state<M: Model>(
             let Some(saved) = (state as *const Slave<M>).as_ref() else {
                 return Outcome::error("FMUstate is NULL");
             };
+            // A larger buffer is fine (the state fills its start); a smaller one cannot hold it.
             let written = sealed(saved).and_then(|bytes| {
-                if bytes.len() != size {
+                if bytes.len() > size {
                     return Err(format!(
-                        "size {size} is not the {} bytes fmi2SerializedFMUstateSize gives",
+                        "size {size} is less than the {} bytes fmi2SerializedFMUstateSize gives",
                         bytes.len()
                     ));
                 }
                 let out = output(serialized.cast::<u8>(), size, "serializedState")?;
-                out.copy_from_slice(&bytes);
+                out[..bytes.len()].copy_from_slice(&bytes);
                 Ok(())
             });
             Outcome::from(written)
@@ -544,7 +561,8 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
                 return Outcome::error("FMUstate is NULL");
             };
             let opened = input(serialized.cast::<u8>(), size, "serializedState").and_then(|b| {
-                envelope::open::<Slave<M>>(M::info().guid, b).map_err(|e| e.to_string())
+                envelope::open::<Slave<M>>(envelope::Identity::of(M::info()), b)
+                    .map_err(|e| e.to_string())
             });
             match opened {
                 Ok(restored) => {
@@ -588,7 +606,9 @@ pub unsafe fn do_step<M: Model>(
 }
 
 /// The status functions: only `fmi2LastSuccessfulTime` and `fmi2Terminated` have answers,
-/// as nothing here runs asynchronously.
+/// as nothing here runs asynchronously; any other kind is `fmi2Discard` (FMI 2.0 §4.2.3: "If
+/// a status is required which cannot be retrieved by the slave it returns fmi2Discard"), which
+/// leaves the state as it was.
 pub unsafe fn status<M: Model, T>(
     c: fmi2Component,
     f: Function,
@@ -606,9 +626,13 @@ pub unsafe fn status<M: Model, T>(
                     *out = v;
                     Outcome::OK
                 }
-                None => Outcome::error(format!(
-                    "status kind {kind} has no answer: this FMU never runs a step asynchronously"
-                )),
+                None => Outcome::new(
+                    Status::Discard,
+                    format!(
+                        "status kind {kind} has no answer here: this FMU never runs a step \
+                         asynchronously"
+                    ),
+                ),
             }
         })
     }

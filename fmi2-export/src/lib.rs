@@ -3,7 +3,7 @@
 //! # The seam
 //!
 //! A model implements the safe [`Model`] trait: a variable table ([`ModelInfo`]), start values
-//! (`instantiate`), `get`/`set` by value reference, `exit_initialization` and `do_step`. It
+//! (`instantiate`), `get`/`set` by value reference, `compute_initial_values` and `do_step`. It
 //! never sees a pointer, a status code or the call order. [`export_fmu!`] then emits every
 //! `fmi2*` symbol of the common and Co-Simulation API for that type; each symbol is one call
 //! into a generic function of [`ffi`], so the FMI logic exists once for all models. The same
@@ -22,17 +22,23 @@
 //!   |---|---|
 //!   | Instantiated | setup experiment, enter initialisation, set (start values), FMU state, reset, free, debug logging |
 //!   | InitializationMode | exit initialisation, get, set (`initial = exact` and inputs), FMU state, reset, free, debug logging |
-//!   | StepComplete | do step, get, set (inputs, tunable parameters), status, terminate, FMU state, reset, free, debug logging |
+//!   | StepComplete | do step (not past a defined `stopTime`), get, set (inputs, tunable parameters), status, terminate, FMU state, reset, free, debug logging |
 //!   | StepFailed (after `fmi2Discard`) | get, status, terminate, FMU state, reset, free, debug logging |
 //!   | Terminated | get, status, FMU state, reset, free, debug logging |
-//!   | Error | get, FMU state (restoring one leaves Error), reset, free, debug logging |
+//!   | Error | get, FMU state (restoring one puts the instance in the state the snapshot saved), reset, free, debug logging |
 //!   | Fatal | free only |
+//!
+//!   In Initialization Mode a get after a set first has the model compute its initial values
+//!   again ([`Model::compute_initial_values`]), so outputs and calculated parameters are
+//!   functions of what was set (§4.2.4); the exit computes them only if something changed.
 //! - [`slave`]: the safe per-instance logic — argument checks (value references, types,
 //!   settability by causality/variability/`initial` ([`rules`]), finite and in-range Reals, step
 //!   size and communication point) and the model calls.
-//! - [`logging`]: categories `logStatusError`, `logStatusWarning`, `logAll` and the
-//!   `fmi2SetDebugLogging` filter.
-//! - [`envelope`]: the checked byte format of serialized FMU states.
+//! - [`logging`]: categories `logStatusWarning`, `logStatusDiscard`, `logStatusError`,
+//!   `logStatusFatal` (the last two always on) and `logAll`, and the `fmi2SetDebugLogging`
+//!   filter.
+//! - [`envelope`]: the checked byte format of serialized FMU states (model GUID and
+//!   variable-table checksum, length, CRC).
 //!
 //! Both FMUs write their variable tables with [`table`]'s builders and [`variable_table!`].
 
@@ -48,7 +54,7 @@ pub mod table;
 mod units;
 
 pub use model::*;
-pub use table::{check_start_values, check_table};
+pub use table::{check_dependencies, check_start_values, check_table};
 
 /// The raw FMI 2.0 C types the exported symbols use.
 pub use fmi_sys::fmi2 as sys;

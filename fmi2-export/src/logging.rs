@@ -3,24 +3,37 @@
 
 use crate::machine::Status;
 
-/// The log categories this crate declares in every `modelDescription.xml`.
+/// The log categories this crate declares in every `modelDescription.xml`: the standardized
+/// names of FMI 2.0 §2.2.4 for the statuses it returns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Category {
-    /// Calls that returned `fmi2Error` or `fmi2Fatal`.
-    Error,
-    /// Calls that returned `fmi2Warning` or `fmi2Discard`.
+    /// Calls that returned `fmi2Warning`.
     Warning,
-    /// Everything else (informational messages of successful calls).
+    /// Calls that returned `fmi2Discard`.
+    Discard,
+    /// Calls that returned `fmi2Error`: always logged.
+    Error,
+    /// Calls that returned `fmi2Fatal`: always logged.
+    Fatal,
+    /// Everything; enabling it enables every category.
     All,
 }
 
 impl Category {
-    pub const ALL: [Category; 3] = [Category::Error, Category::Warning, Category::All];
+    pub const ALL: [Category; 5] = [
+        Category::Warning,
+        Category::Discard,
+        Category::Error,
+        Category::Fatal,
+        Category::All,
+    ];
 
     pub const fn name(self) -> &'static str {
         match self {
-            Category::Error => "logStatusError",
             Category::Warning => "logStatusWarning",
+            Category::Discard => "logStatusDiscard",
+            Category::Error => "logStatusError",
+            Category::Fatal => "logStatusFatal",
             Category::All => "logAll",
         }
     }
@@ -28,16 +41,22 @@ impl Category {
     /// The name as the C string handed to the logger.
     pub const fn c_name(self) -> &'static std::ffi::CStr {
         match self {
-            Category::Error => c"logStatusError",
             Category::Warning => c"logStatusWarning",
+            Category::Discard => c"logStatusDiscard",
+            Category::Error => c"logStatusError",
+            Category::Fatal => c"logStatusFatal",
             Category::All => c"logAll",
         }
     }
 
     pub const fn description(self) -> &'static str {
         match self {
-            Category::Error => "Calls that return fmi2Error or fmi2Fatal, with the reason",
-            Category::Warning => "Calls that return fmi2Warning or fmi2Discard, with the reason",
+            Category::Warning => "Calls that return fmi2Warning, with the reason",
+            Category::Discard => "Calls that return fmi2Discard, with the reason",
+            Category::Error => "Calls that return fmi2Error, with the reason; always logged",
+            Category::Fatal => {
+                "Calls that return fmi2Fatal (an internal fault), with the reason; always logged"
+            }
             Category::All => "All messages; enabling it enables every category",
         }
     }
@@ -49,10 +68,18 @@ impl Category {
     /// The category of a message explaining a call's `status`.
     pub fn of(status: Status) -> Category {
         match status {
-            Status::Error | Status::Fatal => Category::Error,
-            Status::Warning | Status::Discard => Category::Warning,
+            Status::Warning => Category::Warning,
+            Status::Discard => Category::Discard,
+            Status::Error => Category::Error,
+            Status::Fatal => Category::Fatal,
             Status::Ok => Category::All,
         }
+    }
+
+    /// Whether no `loggingOn` or `fmi2SetDebugLogging` can silence it: a master must always
+    /// learn why a call failed.
+    pub const fn always_on(self) -> bool {
+        matches!(self, Category::Error | Category::Fatal)
     }
 
     const fn index(self) -> usize {
@@ -62,44 +89,69 @@ impl Category {
 
 /// Which categories reach the logger.
 ///
-/// At instantiation errors are always on (a master should learn why a call failed even without
-/// debug logging) and the others follow `loggingOn`. `fmi2SetDebugLogging(on, 0, _)` sets every
-/// category to `on`; with categories listed and `on = true` exactly those are on (`logAll` means
-/// all); with `on = false` the listed ones are switched off and the rest kept.
+/// Errors and fatal errors always do. The others follow `loggingOn` at instantiation;
+/// `fmi2SetDebugLogging(on, 0, _)` sets every category to `on`; with categories listed and
+/// `on = true` exactly those are on (`logAll` means all); with `on = false` the listed ones are
+/// switched off and the rest kept.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Filter {
-    enabled: [bool; 3],
+    enabled: [bool; 5],
 }
 
 impl Filter {
     pub fn at_instantiation(logging_on: bool) -> Filter {
-        let mut enabled = [logging_on; 3];
-        enabled[Category::Error.index()] = true;
-        Filter { enabled }
+        Filter {
+            enabled: [logging_on; 5],
+        }
     }
 
     pub fn enabled(&self, c: Category) -> bool {
-        self.enabled[c.index()]
+        c.always_on() || self.enabled[c.index()]
     }
 
-    /// Applies `fmi2SetDebugLogging`; an unknown category name is returned and nothing changes.
-    pub fn apply<'a>(&mut self, on: bool, categories: &[&'a str]) -> Result<(), &'a str> {
-        let parsed = categories
+    /// Applies `fmi2SetDebugLogging` for the categories it knows and returns the names it does
+    /// not know (a category another tool's master asks for, e.g. `logEvents`).
+    pub fn apply<'a>(&mut self, on: bool, categories: &[&'a str]) -> Vec<&'a str> {
+        let (known, unknown): (Vec<_>, Vec<_>) = categories
             .iter()
             .map(|&name| Category::from_name(name).ok_or(name))
-            .collect::<Result<Vec<_>, _>>()?;
-        if parsed.is_empty() || parsed.contains(&Category::All) {
-            self.enabled = [on; 3];
-            return Ok(());
+            .partition(Result::is_ok);
+        let known: Vec<Category> = known.into_iter().flatten().collect();
+        if categories.is_empty() || known.contains(&Category::All) {
+            self.enabled = [on; 5];
+        } else {
+            if on {
+                self.enabled = [false; 5];
+            }
+            for c in known {
+                self.enabled[c.index()] = on;
+            }
         }
-        if on {
-            self.enabled = [false; 3];
-        }
-        for c in parsed {
-            self.enabled[c.index()] = on;
-        }
-        Ok(())
+        unknown.into_iter().filter_map(Result::err).collect()
     }
+}
+
+/// A number for a log line: six significant digits at most, trailing zeros dropped, exponent
+/// notation only far from 1 (`-3.0000000000000004` → `-3`, `1e0` → `1`, `1.2e-7` stays).
+pub fn readable(x: f64) -> String {
+    let a = x.abs();
+    if !x.is_finite() || a == 0.0 {
+        return format!("{x}");
+    }
+    if (1e-4..1e6).contains(&a) {
+        let decimals = (5 - a.log10().floor() as i32).max(0) as usize;
+        let text = format!("{x:.decimals$}");
+        let text = if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            &text
+        };
+        return text.to_owned();
+    }
+    let text = format!("{x:.5e}");
+    let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+    let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+    format!("{mantissa}e{exponent}")
 }
 
 /// The text given to the logger as its `message`: the function's C name, then the reason.
@@ -118,38 +170,46 @@ mod tests {
     #[test]
     fn errors_are_on_even_without_logging() {
         let f = Filter::at_instantiation(false);
-        assert!(f.enabled(Category::Error));
+        assert!(f.enabled(Category::Error) && f.enabled(Category::Fatal));
         assert!(!f.enabled(Category::Warning));
+        assert!(!f.enabled(Category::Discard));
         assert!(!f.enabled(Category::All));
     }
 
     #[test]
-    fn listed_categories_are_exactly_the_enabled_ones() {
+    fn listed_categories_are_exactly_the_enabled_ones_but_errors_stay_on() {
         let mut f = Filter::at_instantiation(true);
-        f.apply(true, &["logStatusWarning"]).unwrap();
+        assert!(f.apply(true, &["logStatusWarning"]).is_empty());
         assert!(f.enabled(Category::Warning));
-        assert!(!f.enabled(Category::Error));
-        f.apply(false, &[]).unwrap();
+        assert!(!f.enabled(Category::Discard));
+        assert!(f.enabled(Category::Error), "errors are always on");
+        assert!(f.apply(false, &[]).is_empty());
         assert!(!f.enabled(Category::Warning));
-        f.apply(true, &["logAll"]).unwrap();
+        assert!(f.enabled(Category::Fatal), "fatal errors are always on");
+        assert!(f.apply(true, &["logAll"]).is_empty());
         assert!(Category::ALL.iter().all(|&c| f.enabled(c)));
-        f.apply(false, &["logStatusError"]).unwrap();
-        assert!(!f.enabled(Category::Error));
+        assert!(f
+            .apply(false, &["logStatusError", "logStatusDiscard"])
+            .is_empty());
+        assert!(f.enabled(Category::Error));
+        assert!(!f.enabled(Category::Discard));
         assert!(f.enabled(Category::Warning));
     }
 
     #[test]
-    fn unknown_category_changes_nothing() {
-        let mut f = Filter::at_instantiation(true);
-        let before = f;
-        assert_eq!(f.apply(false, &["logAll", "logBogus"]), Err("logBogus"));
-        assert_eq!(f, before);
+    fn unknown_categories_are_returned_and_the_known_ones_applied() {
+        let mut f = Filter::at_instantiation(false);
+        let unknown = f.apply(true, &["logEvents", "logStatusDiscard", "logStatusPending"]);
+        assert_eq!(unknown, ["logEvents", "logStatusPending"]);
+        assert!(f.enabled(Category::Discard));
+        assert!(!f.enabled(Category::Warning));
     }
 
     #[test]
     fn c_names_match_names() {
         for c in Category::ALL {
             assert_eq!(c.c_name().to_str().unwrap(), c.name());
+            assert_eq!(Category::from_name(c.name()), Some(c));
         }
     }
 
@@ -159,5 +219,23 @@ mod tests {
         assert!(!m.contains('%'));
         assert!(!m.contains('\0'));
         assert!(m.starts_with("fmi2DoStep: "));
+    }
+
+    #[test]
+    fn numbers_read_as_a_person_writes_them() {
+        for (x, text) in [
+            (-3.0000000000000004, "-3"),
+            (1e0, "1"),
+            (5.0, "5"),
+            (0.3490658503988659, "0.349066"),
+            (-20.000000000000004, "-20"),
+            (30_000.0, "30000"),
+            (3026.123456, "3026.12"),
+            (1.25e-7, "1.25e-7"),
+            (6.02214076e23, "6.02214e23"),
+            (0.0, "0"),
+        ] {
+            assert_eq!(readable(x), text, "{x}");
+        }
     }
 }

@@ -15,7 +15,8 @@ pub enum State {
     Terminated,
     /// After any call returned `fmi2Error`: only reset, free, reads and FMU-state restore.
     Error,
-    /// After any call returned `fmi2Fatal` (e.g. a caught panic): only `fmi2FreeInstance`.
+    /// After any call returned `fmi2Fatal` (e.g. a caught panic): nothing but
+    /// `fmi2FreeInstance`, which needs no state check (it is legal everywhere).
     Fatal,
 }
 
@@ -69,11 +70,11 @@ impl States {
     }
 }
 
-/// Every `fmi2*` function that takes an instance.
+/// Every `fmi2*` function that takes an instance and is checked against the state table
+/// (`fmi2FreeInstance` is legal in every state, so `ffi::free_instance` frees directly).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Function {
     SetDebugLogging,
-    FreeInstance,
     SetupExperiment,
     EnterInitializationMode,
     ExitInitializationMode,
@@ -110,7 +111,6 @@ impl Function {
     pub const fn c_name(self) -> &'static str {
         match self {
             Function::SetDebugLogging => "fmi2SetDebugLogging",
-            Function::FreeInstance => "fmi2FreeInstance",
             Function::SetupExperiment => "fmi2SetupExperiment",
             Function::EnterInitializationMode => "fmi2EnterInitializationMode",
             Function::ExitInitializationMode => "fmi2ExitInitializationMode",
@@ -167,16 +167,6 @@ impl Function {
         const STATUS: States = States::of(&[StepComplete, StepFailed, Terminated]);
         match self {
             Function::SetDebugLogging | Function::Reset => ANY_BUT_FATAL,
-            // Freeing must always be possible, or a fatal instance would leak.
-            Function::FreeInstance => States::of(&[
-                Instantiated,
-                InitializationMode,
-                StepComplete,
-                StepFailed,
-                Terminated,
-                Error,
-                Fatal,
-            ]),
             Function::SetupExperiment | Function::EnterInitializationMode => {
                 States::of(&[Instantiated])
             }
@@ -238,11 +228,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn only_free_instance_is_legal_when_fatal() {
+    fn nothing_in_the_table_is_legal_when_fatal() {
         use Function::*;
         let all = [
             SetDebugLogging,
-            FreeInstance,
             SetupExperiment,
             EnterInitializationMode,
             ExitInitializationMode,
@@ -256,11 +245,7 @@ mod tests {
             GetStatus,
         ];
         for f in all {
-            assert_eq!(
-                f.allowed_in().contains(State::Fatal),
-                f == FreeInstance,
-                "{f:?}"
-            );
+            assert!(!f.allowed_in().contains(State::Fatal), "{f:?}");
         }
     }
 

@@ -66,9 +66,18 @@ pub struct Variable {
     pub unit: Option<&'static str>,
     /// Display unit, e.g. `"deg"` for a `"rad"` variable a person reads in degrees.
     pub display_unit: Option<&'static str>,
-    /// Inclusive range checked on every set (out of range → `fmi2Error`).
+    /// Range checked on every set (out of range → `fmi2Error`); inclusive, as the XML's
+    /// `min`/`max` say, unless [`Variable::open`] excludes a bound.
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// Whether `min` (`.0`) and `max` (`.1`) are themselves refused: FMI 2.0 can only write
+    /// inclusive bounds, so the XML says `min="0"` for a quantity that must be positive and the
+    /// set refuses 0 with a message saying so.
+    pub open: (bool, bool),
+    /// For an output: the value references of the inputs it depends on directly at a
+    /// communication point (`dependencies` of `ModelStructure/Outputs`, FMI 2.0 §2.2.8);
+    /// `None` keeps the standard's default, a dependence on every input.
+    pub depends_on: Option<&'static [ValueRef]>,
     pub description: &'static str,
 }
 
@@ -93,6 +102,8 @@ impl Variable {
             display_unit: None,
             min: None,
             max: None,
+            open: (false, false),
+            depends_on: None,
             description,
         }
     }
@@ -145,8 +156,13 @@ pub trait Model: Clone + Send + Serialize + DeserializeOwned + 'static {
     fn info() -> &'static ModelInfo;
     /// A fresh instance holding every variable's start value (`fmi2Instantiate`, `fmi2Reset`).
     fn instantiate() -> Result<Self, ModelError>;
-    /// `fmi2ExitInitializationMode`: compute calculated parameters and the initial state.
-    fn exit_initialization(&mut self) -> Result<(), ModelError>;
+    /// The initial values: calculated parameters, the initial state and everything outputs
+    /// are read from, computed **from scratch** from the start values and whatever was set
+    /// since instantiation. The export layer calls it at `fmi2ExitInitializationMode` and
+    /// before a get in Initialization Mode that follows a set (FMI 2.0 §4.2.4: initial
+    /// unknowns are functions of the knowns set so far), so it may run several times and must
+    /// not depend on an earlier run.
+    fn compute_initial_values(&mut self) -> Result<(), ModelError>;
     /// Current value of a variable the table declares.
     fn get(&self, vr: ValueRef) -> Result<Value, ModelError>;
     /// Set a variable the table declares (already checked as described above).

@@ -2,6 +2,7 @@
 //! which combinations exist, the default `initial`, whether a start value is written, and when
 //! `fmi2Set*` may change the variable.
 
+use crate::logging::readable;
 use crate::machine::State;
 use crate::model::{Causality, Initial, VarType, Variability, Variable};
 
@@ -68,11 +69,38 @@ pub fn violation(v: &Variable) -> Option<String> {
         }
     }
     if let (Some(lo), Some(hi)) = (v.min, v.max) {
-        if lo > hi {
-            return Some(format!("min {lo} exceeds max {hi}"));
+        if lo > hi || (lo == hi && (v.open.0 || v.open.1)) {
+            return Some(format!("the range {} is empty", range_text(v)));
         }
     }
+    if (v.open.0 && v.min.is_none()) || (v.open.1 && v.max.is_none()) {
+        return Some("an excluded bound needs the bound".to_owned());
+    }
+    if v.depends_on.is_some() && v.causality != C::Output {
+        return Some("only an output declares the inputs it depends on".to_owned());
+    }
     None
+}
+
+/// The range a set accepts, for messages: `[lo, hi]` with `(`/`)` for an excluded bound and
+/// `inf` for a missing one.
+pub fn range_text(v: &Variable) -> String {
+    let end = |b: Option<f64>, infinite: &str| b.map_or(infinite.to_owned(), readable);
+    format!(
+        "{}{}, {}{}",
+        if v.open.0 || v.min.is_none() {
+            '('
+        } else {
+            '['
+        },
+        end(v.min, "-inf"),
+        end(v.max, "inf"),
+        if v.open.1 || v.max.is_none() {
+            ')'
+        } else {
+            ']'
+        },
+    )
 }
 
 /// Why a whole variable table breaks the standard (a bad row, or a repeated name or value
@@ -90,6 +118,17 @@ pub fn table_violation(table: &[Variable]) -> Option<String> {
                 "variables {} (vr {}) and {} (vr {}) share a name or value reference",
                 w.name, w.vr, v.name, v.vr
             ));
+        }
+        for &known in v.depends_on.unwrap_or_default() {
+            if !table
+                .iter()
+                .any(|w| w.vr == known && w.causality == Causality::Input)
+            {
+                return Some(format!(
+                    "output {} (vr {}) depends on vr {known}, which is no input",
+                    v.name, v.vr
+                ));
+            }
         }
     }
     None

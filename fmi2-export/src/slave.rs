@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::logging::readable;
 use crate::machine::{State, Status};
 use crate::model::{Model, StepOutcome, Value, ValueRef, VarType, Variable};
 use crate::rules;
@@ -43,21 +44,46 @@ impl<T> From<Result<T, String>> for Outcome {
     }
 }
 
-/// Relative tolerance for `currentCommunicationPoint` against the slave's time: masters add
-/// step sizes in floating point, so exact equality would reject valid steps.
+/// Relative tolerance for `currentCommunicationPoint` against the slave's time, and for the end
+/// of a step against `stopTime`: masters add step sizes in floating point (FMPy, fmusim) or
+/// compute the last point as `t_end` itself (`ghv`), so exact comparisons would reject valid
+/// steps. A step may end up to 1e-9·max(|stopTime|, 1 s) past `stopTime`: over 10⁶ steps an
+/// accumulating master is off by far less, and no model here changes measurably in that time.
 pub const TIME_TOLERANCE: f64 = 1e-9;
 
 /// What `fmi2GetFMUstate` copies and `fmi2SerializeFMUstate` writes: the model and the export
-/// layer's state, so restoring a snapshot also restores the time and the machine state.
+/// layer's state, so restoring a snapshot also restores the time, the stop time, the machine
+/// state and whether the initial values are current.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(bound(serialize = "M: Serialize", deserialize = "M: Model"))]
 pub struct Slave<M> {
     pub model: M,
     pub state: State,
     /// The current communication point in seconds.
     pub time: f64,
+    /// `stopTime` of `fmi2SetupExperiment` when defined (s): no step may end past it.
+    pub stop: Option<f64>,
+    /// Whether something was set since the model last computed its initial values (true until
+    /// it first has): the next get in Initialization Mode, or the exit, computes them again.
+    initial_values_stale: bool,
     /// (value reference, index in the variable table), sorted: every get and set looks up each
-    /// reference, and the table is in declaration order.
+    /// reference, and the table is in declaration order. Derived from the table, so never
+    /// serialized: a restored state is indexed by the table of the build that reads it.
+    #[serde(skip, default = "index_of::<M>")]
     by_vr: Vec<(ValueRef, u16)>,
+}
+
+/// The sorted index of `M`'s variable table; empty for a table `rules::table_violation`
+/// refuses, which `Slave::new` never serves.
+fn index_of<M: Model>() -> Vec<(ValueRef, u16)> {
+    let variables = M::info().variables;
+    let Ok(n) = u16::try_from(variables.len()) else {
+        return Vec::new();
+    };
+    let mut by_vr: Vec<(ValueRef, u16)> =
+        (0..n).map(|k| (variables[usize::from(k)].vr, k)).collect();
+    by_vr.sort_unstable();
+    by_vr
 }
 
 impl<M: Model> Slave<M> {
@@ -67,25 +93,22 @@ impl<M: Model> Slave<M> {
             return Err(format!("the variable table is invalid: {why}"));
         }
         let model = M::instantiate().map_err(|e| format!("model instantiation failed: {e}"))?;
-        let variables = M::info().variables;
-        // `table_violation` has checked the references unique and the table within u16.
-        let mut by_vr: Vec<(ValueRef, u16)> = (0..variables.len() as u16)
-            .map(|k| (variables[usize::from(k)].vr, k))
-            .collect();
-        by_vr.sort_unstable();
         Ok(Slave {
             model,
             state: State::Instantiated,
             time: 0.0,
-            by_vr,
+            stop: None,
+            initial_values_stale: true,
+            by_vr: index_of::<M>(),
         })
     }
 
     fn variable(&self, vr: ValueRef) -> Result<&'static Variable, String> {
         self.by_vr
             .binary_search_by_key(&vr, |&(r, _)| r)
-            .map(|at| &M::info().variables[usize::from(self.by_vr[at].1)])
-            .map_err(|_| format!("unknown value reference {vr}"))
+            .ok()
+            .and_then(|at| M::info().variables.get(usize::from(self.by_vr[at].1)))
+            .ok_or_else(|| format!("unknown value reference {vr}"))
     }
 
     fn typed_variable(
@@ -108,14 +131,19 @@ impl<M: Model> Slave<M> {
     /// `fmi2SetupExperiment`: the start time becomes the slave's time.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Outcome {
         if !start.is_finite() {
-            return Outcome::error(format!("startTime {start} is not finite"));
+            return Outcome::error(format!("startTime {start} s is not finite"));
         }
         if let Some(stop) = stop {
             if stop.is_nan() || stop < start {
-                return Outcome::error(format!("stopTime {stop} is before startTime {start}"));
+                return Outcome::error(format!(
+                    "stopTime {} s is before startTime {} s",
+                    readable(stop),
+                    readable(start)
+                ));
             }
         }
         self.time = start;
+        self.stop = stop;
         Outcome::OK
     }
 
@@ -124,14 +152,23 @@ impl<M: Model> Slave<M> {
         Outcome::OK
     }
 
-    pub fn exit_initialization(&mut self) -> Outcome {
-        match self.model.exit_initialization() {
-            Ok(()) => {
-                self.state = State::StepComplete;
-                Outcome::OK
-            }
-            Err(e) => Outcome::error(format!("model initialisation failed: {e}")),
+    /// Brings the initial values up to date with everything set so far.
+    fn compute_initial_values(&mut self) -> Result<(), String> {
+        if self.initial_values_stale {
+            self.model
+                .compute_initial_values()
+                .map_err(|e| format!("model initialisation failed: {e}"))?;
+            self.initial_values_stale = false;
         }
+        Ok(())
+    }
+
+    pub fn exit_initialization(&mut self) -> Outcome {
+        let computed = self.compute_initial_values();
+        if computed.is_ok() {
+            self.state = State::StepComplete;
+        }
+        Outcome::from(computed)
     }
 
     pub fn terminate(&mut self) -> Outcome {
@@ -151,15 +188,19 @@ impl<M: Model> Slave<M> {
 
     /// `fmi2Get*`: the values of `vrs`, each of type `ty` (`None` for String, which no model
     /// here has, so every String reference is refused), handed to `put` in order: no
-    /// allocation.
+    /// allocation. In Initialization Mode the initial values are first brought up to date, so
+    /// outputs and calculated parameters reflect what was set (FMI 2.0 §4.2.4).
     pub fn get(
-        &self,
+        &mut self,
         vrs: &[ValueRef],
         ty: Option<VarType>,
         mut put: impl FnMut(usize, Value) -> Result<(), String>,
     ) -> Result<(), String> {
         for (k, &vr) in vrs.iter().enumerate() {
             let v = self.typed_variable(vr, ty)?;
+            if self.state == State::InitializationMode {
+                self.compute_initial_values()?;
+            }
             let value = self
                 .model
                 .get(vr)
@@ -193,6 +234,7 @@ impl<M: Model> Slave<M> {
             }
         }
         for (&vr, value) in vrs.iter().zip(values) {
+            self.initial_values_stale = true;
             if let Err(e) = self.model.set(vr, value) {
                 return Outcome::error(format!("setting vr {vr}: {e}"));
             }
@@ -217,14 +259,15 @@ impl<M: Model> Slave<M> {
             Value::Integer(i) => f64::from(i),
             Value::Boolean(_) => return Ok(()),
         };
-        let below = v.min.is_some_and(|lo| x < lo);
-        let above = v.max.is_some_and(|hi| x > hi);
+        let (open_min, open_max) = v.open;
+        let below = v.min.is_some_and(|lo| x < lo || (open_min && x == lo));
+        let above = v.max.is_some_and(|hi| x > hi || (open_max && x == hi));
         if below || above {
             return Err(format!(
-                "value {x} for {} (vr {vr}) is outside [{}, {}]",
+                "value {} for {} (vr {vr}) is outside {}",
+                readable(x),
                 v.name,
-                v.min.unwrap_or(f64::NEG_INFINITY),
-                v.max.unwrap_or(f64::INFINITY)
+                rules::range_text(v)
             ));
         }
         Ok(())
@@ -240,9 +283,17 @@ impl<M: Model> Slave<M> {
         }
         if !t.is_finite() || (t - self.time).abs() > TIME_TOLERANCE * self.time.abs().max(1.0) {
             return Outcome::error(format!(
-                "currentCommunicationPoint {t} does not match the FMU's time {}",
+                "currentCommunicationPoint {t} s does not match the FMU's time {} s",
                 self.time
             ));
+        }
+        if let Some(stop) = self.stop {
+            // FMI 2.0 §2.1.6: computing past a defined stopTime is an error.
+            if t + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
+                return Outcome::error(format!(
+                    "the step from t = {t} s over h = {h} s would end past stopTime {stop} s"
+                ));
+            }
         }
         match self.model.do_step(t, h) {
             Ok(StepOutcome::Ok) => {
@@ -268,5 +319,75 @@ pub fn value_type(v: Value) -> VarType {
         Value::Real(_) => VarType::Real,
         Value::Integer(_) => VarType::Integer,
         Value::Boolean(_) => VarType::Boolean,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{ModelError, ModelInfo};
+    use crate::table::output;
+
+    crate::variable_table! {
+        pub static TABLE;
+        A = 7 => output("a", VarType::Real, "a");
+        B = 3 => output("b", VarType::Real, "b");
+    }
+
+    #[derive(Debug, Clone, Serialize, Deserialize)]
+    struct Two;
+
+    impl Model for Two {
+        fn info() -> &'static ModelInfo {
+            static INFO: ModelInfo = ModelInfo {
+                model_name: "two",
+                model_identifier: "two",
+                guid: "{two}",
+                description: "",
+                variables: TABLE,
+                default_experiment: None,
+            };
+            &INFO
+        }
+        fn instantiate() -> Result<Self, ModelError> {
+            Ok(Two)
+        }
+        fn compute_initial_values(&mut self) -> Result<(), ModelError> {
+            Ok(())
+        }
+        fn get(&self, vr: ValueRef) -> Result<Value, ModelError> {
+            Ok(Value::Real(f64::from(vr)))
+        }
+        fn set(&mut self, _: ValueRef, _: Value) -> Result<(), ModelError> {
+            Ok(())
+        }
+        fn do_step(&mut self, _: f64, _: f64) -> Result<StepOutcome, ModelError> {
+            Ok(StepOutcome::Ok)
+        }
+    }
+
+    /// The index is derived from the table: not in the bytes, rebuilt when they are read.
+    #[test]
+    fn the_index_is_not_serialized_and_is_rebuilt() {
+        let mut slave = Slave::<Two>::new().unwrap();
+        slave.state = State::StepComplete;
+        let bytes = postcard::to_allocvec(&slave).unwrap();
+        let fields = (
+            &slave.model,
+            slave.state,
+            slave.time,
+            slave.stop,
+            slave.initial_values_stale,
+        );
+        assert_eq!(bytes, postcard::to_allocvec(&fields).unwrap());
+        let mut back: Slave<Two> = postcard::from_bytes(&bytes).unwrap();
+        assert_eq!(back.by_vr, [(B, 1), (A, 0)]);
+        let mut read = Vec::new();
+        back.get(&[A, B], Some(VarType::Real), |_, v| {
+            read.push(v);
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(read, [Value::Real(7.0), Value::Real(3.0)]);
     }
 }

@@ -4,6 +4,7 @@
 //! and declares their value-reference consts from one list, and the checks a model's test
 //! runs on the result ([`check_table`], [`check_start_values`]).
 
+use crate::machine::Status;
 use crate::model::{Causality, Initial, Model, Value, ValueRef, VarType, Variability, Variable};
 use crate::rules;
 use crate::slave::Slave;
@@ -119,6 +120,40 @@ impl Row {
         self.min(min).max(max)
     }
 
+    /// Values above `min` only (`min` itself refused at set; the XML says `min`, the most FMI
+    /// 2.0 can say).
+    pub const fn above(self, min: f64) -> Row {
+        let Row(v) = self.min(min);
+        Row(Variable {
+            open: (true, v.open.1),
+            ..v
+        })
+    }
+
+    /// Values below `max` only (`max` itself refused at set).
+    pub const fn below(self, max: f64) -> Row {
+        let Row(v) = self.max(max);
+        Row(Variable {
+            open: (v.open.0, true),
+            ..v
+        })
+    }
+
+    /// A physically positive quantity: 0 and below are refused.
+    pub const fn positive(self) -> Row {
+        self.above(0.0)
+    }
+
+    /// For an output: the inputs (value references) it depends on directly, i.e. those that
+    /// change it when set at a communication point without a step; `&[]` for none. Written as
+    /// `dependencies` in `ModelStructure/Outputs`; check it with [`check_dependencies`].
+    pub const fn depends_on(self, inputs: &'static [ValueRef]) -> Row {
+        Row(Variable {
+            depends_on: Some(inputs),
+            ..self.0
+        })
+    }
+
     /// An explicit `initial` attribute instead of the standard's default.
     pub const fn initial(self, initial: Initial) -> Row {
         Row(Variable {
@@ -205,6 +240,86 @@ pub fn check_start_values<M: Model>() -> Result<(), String> {
         })?;
         if let Some(why) = slave.set(&[v.vr], [start], Some(v.ty)).reason {
             return Err(format!("start value {start:?} of {}: {why}", v.name));
+        }
+    }
+    Ok(())
+}
+
+/// Why the outputs' declared direct dependencies ([`Row::depends_on`]) disagree with the
+/// model `M`. A fresh instance is initialised at t = 0 and stepped once over `h`; then each
+/// input in `deltas` (every input of the table, Real) is moved by its delta at that
+/// communication point and back. An output that moves must be declared dependent on the input,
+/// and one declared dependent (explicitly or by the standard's default) must move. For a
+/// model's unit test, so that the declaration cannot drift from the code.
+pub fn check_dependencies<M: Model>(h: f64, deltas: &[(ValueRef, f64)]) -> Result<(), String> {
+    let vars = M::info().variables;
+    if let Some(v) = vars
+        .iter()
+        .find(|v| v.causality == Causality::Input && !deltas.iter().any(|d| d.0 == v.vr))
+    {
+        return Err(format!("input {} (vr {}) has no delta", v.name, v.vr));
+    }
+    let mut slave = Slave::<M>::new()?;
+    for outcome in [
+        slave.setup_experiment(0.0, None),
+        slave.enter_initialization(),
+        slave.exit_initialization(),
+        slave.do_step(0.0, h),
+    ] {
+        if let Some(why) = outcome.reason.filter(|_| outcome.status > Status::Warning) {
+            return Err(why);
+        }
+    }
+    let outputs: Vec<&Variable> = vars
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .collect();
+    let read = |slave: &mut Slave<M>, v: &Variable| -> Result<Value, String> {
+        let mut value = Value::Boolean(false);
+        slave.get(&[v.vr], Some(v.ty), |_, x| {
+            value = x;
+            Ok(())
+        })?;
+        Ok(value)
+    };
+    let base = outputs
+        .iter()
+        .map(|v| read(&mut slave, v))
+        .collect::<Result<Vec<_>, _>>()?;
+    for &(input, delta) in deltas {
+        let Some(iv) = vars.iter().find(|v| v.vr == input) else {
+            return Err(format!("vr {input} is no variable"));
+        };
+        let Value::Real(before) = read(&mut slave, iv)? else {
+            return Err(format!("input {} is not a Real", iv.name));
+        };
+        for x in [before + delta, before] {
+            if let Some(why) = slave
+                .set(&[input], [Value::Real(x)], Some(VarType::Real))
+                .reason
+            {
+                return Err(why);
+            }
+            let restored = x == before;
+            for (v, was) in outputs.iter().zip(&base) {
+                let moves = read(&mut slave, v)? != *was;
+                let declared = v.depends_on.is_none_or(|d| d.contains(&input));
+                if restored && moves {
+                    return Err(format!(
+                        "output {} does not return with {}",
+                        v.name, iv.name
+                    ));
+                }
+                if !restored && moves != declared {
+                    return Err(format!(
+                        "output {} {} when input {} moves by {delta}, but declares {}",
+                        v.name,
+                        if moves { "moves" } else { "stays" },
+                        iv.name,
+                        if declared { "a dependence" } else { "none" },
+                    ));
+                }
+            }
         }
     }
     Ok(())
@@ -359,7 +474,7 @@ mod tests {
             fn instantiate() -> Result<Self, ModelError> {
                 Ok(Ranged(f64::from(START_PERCENT) / 100.0))
             }
-            fn exit_initialization(&mut self) -> Result<(), ModelError> {
+            fn compute_initial_values(&mut self) -> Result<(), ModelError> {
                 Ok(())
             }
             fn get(&self, _: ValueRef) -> Result<Value, ModelError> {

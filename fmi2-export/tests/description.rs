@@ -94,7 +94,16 @@ fn root_and_capabilities() {
         .filter(|(n, _)| n == "Category")
         .map(|(_, a)| a["name"].as_str())
         .collect();
-    assert_eq!(categories, ["logStatusError", "logStatusWarning", "logAll"]);
+    assert_eq!(
+        categories,
+        [
+            "logStatusWarning",
+            "logStatusDiscard",
+            "logStatusError",
+            "logStatusFatal",
+            "logAll"
+        ]
+    );
 }
 
 #[test]
@@ -199,6 +208,42 @@ fn model_structure_lists_outputs_and_initial_unknowns() {
         index_of(&|c| matches!(c, Causality::Output | Causality::CalculatedParameter))
     );
     assert!(unknowns.windows(2).all(|w| w[0] < w[1]));
+}
+
+#[test]
+fn outputs_carry_their_declared_direct_dependencies() {
+    let xml = xml();
+    let body = xml.split("<Outputs>").nth(1).unwrap();
+    let body = body.split("</Outputs>").next().unwrap();
+    let index = |vr| 1 + VARIABLES.iter().position(|v| v.vr == vr).unwrap();
+    let mut seen = 0;
+    for (_, a) in elements(body) {
+        let v = &VARIABLES[a["index"].parse::<usize>().unwrap() - 1];
+        let declared = v
+            .depends_on
+            .expect("the lag declares every output's inputs");
+        let expected: Vec<String> = declared.iter().map(|&vr| index(vr).to_string()).collect();
+        assert_eq!(a["dependencies"], expected.join(" "), "{}", v.name);
+        match declared.len() {
+            0 => assert!(!a.contains_key("dependenciesKind"), "{}", v.name),
+            n => assert_eq!(a["dependenciesKind"], vec!["dependent"; n].join(" ")),
+        }
+        seen += 1;
+    }
+    assert_eq!(seen, 3);
+    assert!(xml.contains(&format!(
+        "<Unknown index=\"{}\" dependencies=\"{}\" dependenciesKind=\"dependent\"/>",
+        index(lag::TARGET),
+        index(lag::U)
+    )));
+}
+
+#[test]
+fn declared_dependencies_match_the_model() {
+    assert_eq!(
+        fmi2_export::check_dependencies::<Lag>(0.1, &[(lag::U, 0.5)]),
+        Ok(())
+    );
 }
 
 #[test]

@@ -10,7 +10,7 @@ use std::ptr;
 use common::*;
 use fmi2_export::machine::{Function, State};
 use fmi2_export::slave::TIME_TOLERANCE;
-use lag::{Lag, EXACT, GAIN, INFO, RATE, SUBSTEPS, TAU, U, Y, Y0};
+use lag::{Lag, EXACT, GAIN, INFO, RATE, SUBSTEPS, TAU, THETA, U, Y, Y0};
 
 fmi2_export::export_fmu!(lag::Lag);
 
@@ -66,7 +66,6 @@ fn call(s: &Slave, f: Function) -> fmi2Status {
     unsafe {
         match f {
             Function::SetDebugLogging => s.set_debug_logging(true, &[]),
-            Function::FreeInstance => unreachable!("freed by Drop"),
             Function::SetupExperiment => s.setup(0.0),
             Function::EnterInitializationMode => s.enter(),
             Function::ExitInitializationMode => s.exit(),
@@ -442,7 +441,13 @@ fn instantiation_refuses_wrong_guid_type_and_name_with_one_line() {
             Some(""),
             fmi2Type_fmi2CoSimulation,
             INFO.guid,
-            "instanceName is empty",
+            "instanceName is empty or only white space",
+        ),
+        (
+            Some(" \t "),
+            fmi2Type_fmi2CoSimulation,
+            INFO.guid,
+            "instanceName is empty or only white space",
         ),
     ] {
         for logging_on in [true, false] {
@@ -559,16 +564,34 @@ fn discard_leads_to_step_failed_with_status_answers() {
 }
 
 #[test]
-fn status_kinds_without_an_answer_are_errors() {
+fn status_kinds_without_an_answer_are_discards_and_stepping_goes_on() {
     let s = initialised();
+    assert_eq!(s.step(0.0, 0.1), OK);
     let mut status = OK;
     let got = unsafe { fmi2GetStatus(s.c, fmi2StatusKind_fmi2DoStepStatus, &mut status) };
     s.expect(
-        ERROR,
+        DISCARD,
         got,
         "fmi2GetStatus",
         "never runs a step asynchronously",
     );
+    let mut text: fmi2String = ptr::null();
+    let got = unsafe { fmi2GetStringStatus(s.c, fmi2StatusKind_fmi2PendingStatus, &mut text) };
+    s.expect(DISCARD, got, "fmi2GetStringStatus", "status kind");
+    let mut n = 0;
+    let got = unsafe { fmi2GetIntegerStatus(s.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut n) };
+    s.expect(DISCARD, got, "fmi2GetIntegerStatus", "status kind");
+    let mut t = 0.0;
+    let got = unsafe { fmi2GetRealStatus(s.c, fmi2StatusKind_fmi2Terminated, &mut t) };
+    s.expect(DISCARD, got, "fmi2GetRealStatus", "status kind");
+    assert_eq!(
+        s.step(0.1, 0.1),
+        OK,
+        "a discarded status query leaves StepComplete"
+    );
+    assert_eq!(s.last_successful_time(), (OK, 0.2));
+    let got = unsafe { fmi2GetStatus(s.c, fmi2StatusKind_fmi2DoStepStatus, ptr::null_mut()) };
+    s.expect(ERROR, got, "fmi2GetStatus", "value is NULL");
 }
 
 #[test]
@@ -592,7 +615,7 @@ fn unsupported_functions_say_so() {
 }
 
 #[test]
-fn debug_logging_filters_categories() {
+fn debug_logging_filters_warnings_and_discards_but_never_errors() {
     // Logging off at instantiation: warnings and discards are silent, errors are not.
     let s = Slave::try_new(INFO.guid, false).unwrap();
     s.initialise(0.0);
@@ -601,26 +624,45 @@ fn debug_logging_filters_categories() {
     s.no_lines();
     s.expect(ERROR, s.step(0.0, 0.1), "fmi2DoStep", "StepFailed");
 
+    // Only warnings asked for: errors still come.
     let s = initialised();
     assert_eq!(s.set_debug_logging(true, &["logStatusWarning"]), OK);
-    assert_eq!(s.get_real(99).0, ERROR);
-    s.no_lines();
-    assert_eq!(s.set_debug_logging(true, &[]), OK);
     s.expect(ERROR, s.get_real(99).0, "fmi2GetReal", "unknown");
 
-    let s = initialised();
-    assert_eq!(s.set_debug_logging(false, &[]), OK);
-    assert_eq!(s.get_real(99).0, ERROR);
-    s.no_lines();
+    // All off, or errors off by name: errors still come.
+    for categories in [&[][..], &["logStatusError", "logStatusFatal"][..]] {
+        let s = initialised();
+        assert_eq!(s.set_debug_logging(false, categories), OK);
+        s.expect(ERROR, s.get_real(99).0, "fmi2GetReal", "unknown");
+    }
 
+    // A discard is logged under logStatusDiscard, and only when that category is on.
     let s = initialised();
-    let got = s.set_debug_logging(true, &["logStatusError", "logBogus"]);
-    s.expect(
-        ERROR,
-        got,
-        "fmi2SetDebugLogging",
-        "unknown log category logBogus",
-    );
+    assert_eq!(s.set_debug_logging(true, &["logStatusWarning"]), OK);
+    assert_eq!(s.set_real(U, 2.0 * lag::U_DISCARD), OK);
+    assert_eq!(s.step(0.0, 0.1), DISCARD);
+    s.no_lines();
+    let s = initialised();
+    assert_eq!(s.set_debug_logging(true, &["logStatusDiscard"]), OK);
+    assert_eq!(s.set_real(U, 2.0 * lag::U_DISCARD), OK);
+    s.expect(DISCARD, s.step(0.0, 0.1), "fmi2DoStep", "100 percent");
+}
+
+#[test]
+fn unknown_log_categories_warn_and_the_known_ones_apply() {
+    for unknown in ["logEvents", "logStatusPending"] {
+        let s = Slave::try_new(INFO.guid, false).unwrap();
+        s.initialise(0.0);
+        let got = s.set_debug_logging(true, &[unknown, "logStatusDiscard"]);
+        s.expect(WARNING, got, "fmi2SetDebugLogging", unknown);
+        assert_eq!(s.set_real(U, 2.0 * lag::U_DISCARD), OK);
+        s.expect(DISCARD, s.step(0.0, 0.1), "fmi2DoStep", "100 percent");
+        assert_eq!(unsafe { fmi2Terminate(s.c) }, OK, "the instance lives on");
+    }
+    // The warning is logged even when the request leaves warnings off.
+    let s = initialised();
+    let got = s.set_debug_logging(true, &["logEvents"]);
+    s.expect(WARNING, got, "fmi2SetDebugLogging", "logEvents");
 }
 
 fn get_state(s: &Slave, state: &mut fmi2FMUstate) {
@@ -739,4 +781,132 @@ fn truncated_or_corrupted_serialized_state_is_refused() {
     let got = unsafe { fmi2SerializeFMUstate(s.c, saved, short.as_mut_ptr().cast(), short.len()) };
     s.expect(ERROR, got, "fmi2SerializeFMUstate", "size");
     unsafe { fmi2FreeFMUstate(s.c, &mut saved) };
+}
+
+#[test]
+fn serializing_into_a_larger_buffer_writes_the_state_at_its_start() {
+    let s = initialised();
+    assert_eq!(s.step(0.0, 0.4), OK);
+    let mut saved = ptr::null_mut();
+    get_state(&s, &mut saved);
+    let exact = serialize(&s, saved);
+    let mut larger = vec![0xAAu8; exact.len() + 17];
+    let got =
+        unsafe { fmi2SerializeFMUstate(s.c, saved, larger.as_mut_ptr().cast(), larger.len()) };
+    assert_eq!(got, OK);
+    assert_eq!(larger[..exact.len()], exact[..]);
+    s.no_lines();
+    // Deserialization stays exact: the state's own length, not the buffer's.
+    let mut restored = ptr::null_mut();
+    let got = deserialize(&s, &larger, &mut restored);
+    s.expect(ERROR, got, "fmi2DeSerializeFMUstate", "declares");
+    let s = initialised();
+    assert_eq!(deserialize(&s, &exact, &mut restored), OK);
+    assert_eq!(unsafe { fmi2SetFMUstate(s.c, restored) }, OK);
+    assert_eq!(s.last_successful_time(), (OK, 0.4));
+    unsafe {
+        fmi2FreeFMUstate(s.c, &mut saved);
+        fmi2FreeFMUstate(s.c, &mut restored);
+    }
+}
+
+#[test]
+fn a_state_of_a_build_with_another_table_is_refused() {
+    use fmi2_export::envelope::{seal, Identity};
+    let s = initialised();
+    let slave = fmi2_export::slave::Slave::<Lag>::new().unwrap();
+    let other = Identity {
+        table: Identity::of(&INFO).table ^ 0x5a5a,
+        ..Identity::of(&INFO)
+    };
+    let bytes = seal(other, &slave).unwrap();
+    let mut restored = ptr::null_mut();
+    let got = deserialize(&s, &bytes, &mut restored);
+    s.expect(
+        ERROR,
+        got,
+        "fmi2DeSerializeFMUstate",
+        "another variable table",
+    );
+    assert!(restored.is_null());
+}
+
+#[test]
+fn freeing_a_null_fmu_state_pointer_is_ignored() {
+    let s = initialised();
+    assert_eq!(unsafe { fmi2FreeFMUstate(s.c, ptr::null_mut()) }, OK);
+    let mut none: fmi2FMUstate = ptr::null_mut();
+    assert_eq!(unsafe { fmi2FreeFMUstate(s.c, &mut none) }, OK);
+    s.no_lines();
+    assert_eq!(s.step(0.0, 0.1), OK);
+}
+
+#[test]
+fn initialization_mode_reads_follow_what_was_set() {
+    let s = slave();
+    assert_eq!(s.set_real(Y0, 0.5), OK);
+    assert_eq!(s.set_real(TAU, 4.0), OK);
+    assert_eq!(s.setup(0.0), OK);
+    assert_eq!(s.enter(), OK);
+    assert_eq!(s.real(Y), 0.5, "set before Initialization Mode");
+    assert_eq!(s.real(RATE), 0.25);
+    assert_eq!(s.set_real(Y0, -0.75), OK);
+    assert_eq!(s.real(Y), -0.75, "set in Initialization Mode");
+    assert_eq!(s.real(THETA), -0.75);
+    assert_eq!(s.exit(), OK);
+    assert_eq!(s.real(Y), -0.75);
+    assert_eq!(s.step(0.0, 1.0), OK);
+    let expected = lag::lag_step(-0.75, s.real(GAIN) * s.real(U), 4.0, 1.0, true, 10);
+    assert_eq!(s.real(Y), expected);
+    s.no_lines();
+}
+
+#[test]
+fn a_failing_initial_computation_fails_the_get_that_needed_it() {
+    let s = slave_in(State::InitializationMode);
+    assert_eq!(s.set_real(Y0, 2.0 * lag::Y0_MAX), OK);
+    s.expect(ERROR, s.get_real(Y).0, "fmi2GetReal", "is beyond");
+    s.expect(ERROR, s.exit(), "fmi2ExitInitializationMode", "state Error");
+    // A get that needs no recomputation (nothing set since) succeeds without a second run.
+    let s = slave_in(State::InitializationMode);
+    assert_eq!(s.real(Y), s.real(Y0));
+    assert_eq!(s.exit(), OK);
+    s.no_lines();
+}
+
+#[test]
+fn stop_time_is_enforced_with_the_documented_tolerance() {
+    // An accumulating master: 0.1 added ten times is 0.9999999999999999, then one more step
+    // whose end rounds past 1 by far less than the tolerance.
+    let s = slave();
+    assert_eq!(s.setup_until(0.0, 1.0), OK);
+    assert_eq!(s.enter(), OK);
+    assert_eq!(s.exit(), OK);
+    let mut t = 0.0;
+    for _ in 0..10 {
+        assert_eq!(s.step(t, 0.1), OK, "t = {t}");
+        t += 0.1;
+    }
+    assert!(t != 1.0, "the accumulated clock is not exactly 1: {t}");
+    s.expect(ERROR, s.step(t, 0.1), "fmi2DoStep", "past stopTime 1 s");
+
+    // The last step ends within 1e-9·max(|stop|, 1 s) of stopTime: accepted; beyond: refused.
+    let stop = 1000.0;
+    for (overshoot, status) in [(0.5, OK), (2.0, ERROR)] {
+        let s = slave();
+        assert_eq!(s.setup_until(0.0, stop), OK);
+        assert_eq!(s.enter(), OK);
+        assert_eq!(s.exit(), OK);
+        let got = s.step(0.0, stop * (1.0 + overshoot * TIME_TOLERANCE));
+        assert_eq!(got, status, "overshoot {overshoot}e-9");
+        s.log.take();
+    }
+
+    // Without a defined stopTime any step is fine; Reset forgets the stop time.
+    let s = slave();
+    assert_eq!(s.setup_until(0.0, 0.5), OK);
+    assert_eq!(unsafe { fmi2Reset(s.c) }, OK);
+    s.initialise(0.0);
+    assert_eq!(s.step(0.0, 10.0), OK);
+    s.no_lines();
 }

@@ -36,7 +36,7 @@ impl Model for Panicky {
     fn instantiate() -> Result<Self, ModelError> {
         Ok(Panicky)
     }
-    fn exit_initialization(&mut self) -> Result<(), ModelError> {
+    fn compute_initial_values(&mut self) -> Result<(), ModelError> {
         Ok(())
     }
     fn get(&self, _: ValueRef) -> Result<Value, ModelError> {

@@ -61,7 +61,7 @@ fn designs(c: &mut Criterion) {
 /// rests and each redesign's sweep moves X little, as in the paper's case.
 fn do_step(c: &mut Criterion) {
     let mut fmu = Controller::instantiate().expect("instantiate");
-    fmu.exit_initialization().expect("initialise");
+    fmu.compute_initial_values().expect("initialise");
     // Step k = 0 never redesigns; from k = 1 every step does.
     fmu.do_step(0.0, 0.01).expect("first step");
     let mut steps = 1u32;

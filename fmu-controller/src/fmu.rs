@@ -23,6 +23,13 @@ const fn entry(name: &'static str) -> Row {
     .initial(Exact)
 }
 
+/// The outputs' direct dependencies (`ModelStructure`): the command, the filtered command and
+/// the design figures change only in a step; the tracking errors subtract V* and h* from the
+/// measured V and h as set.
+const NO_INPUT: &[ValueRef] = &[];
+const ON_V: &[ValueRef] = &[V];
+const ON_H: &[ValueRef] = &[H];
+
 fmi2_export::variable_table! {
     /// The controller's variables: the single source of `modelDescription/AdaptivePIF.xml`.
     pub static VARIABLES;
@@ -33,23 +40,23 @@ fmi2_export::variable_table! {
     Q = 5 => input("q", Real, "measured pitch rate q").unit("rad/s");
     V_REF = 6 => input("V_ref", Real, "raw airspeed command (absolute), filtered by eq. 33").unit("m/s");
     H_REF = 7 => input("h_ref", Real, "raw altitude command (absolute), filtered by eq. 33").unit("m");
-    THROTTLE_CMD = 10 => output("throttle_cmd", Real, "throttle command delta_T = u0 + du").discrete();
-    ELEVON_CMD = 11 => output("elevon_cmd", Real, "rigid elevon command delta_e,r = u0 + du").discrete().angle();
-    V_STAR = 12 => output("V_star", Real, "filtered airspeed command V* (eq. 33)").discrete().unit("m/s");
-    H_STAR = 13 => output("h_star", Real, "filtered altitude command h* (eq. 33)").discrete().unit("m");
-    V_ERR = 14 => output("V_err", Real, "tracking error V - V* (input V against V_star)").discrete().unit("m/s");
-    H_ERR = 15 => output("h_err", Real, "tracking error h - h* (input h against h_star)").discrete().unit("m");
-    KAPPA_X = 16 => output("kappa_X", Real, "condition number kappa_2(X) of the design in use").discrete();
-    EQ25_BOUND = 17 => output("eq25_bound", Real, "robustness bound min Re(-lambda)/kappa_2(X), eq. 25").discrete().unit("1/s");
-    DESIGNS = 18 => output("designs", Integer, "accepted designs, the initial one included").discrete();
-    DESIGNS_REJECTED = 19 => output("designs_rejected", Integer, "rejected designs (gain and G kept)").discrete();
-    DESIGNS_SKIPPED = 21 => output("designs_skipped", Integer, "due redesigns skipped: the model moved less than redesign_tolerance").discrete();
-    SATURATED = 20 => output("saturated", Boolean, "the actuator clip acted in the last step").discrete();
+    THROTTLE_CMD = 10 => output("throttle_cmd", Real, "throttle command delta_T = u0 + du").discrete().depends_on(NO_INPUT);
+    ELEVON_CMD = 11 => output("elevon_cmd", Real, "rigid elevon command delta_e,r = u0 + du").discrete().angle().depends_on(NO_INPUT);
+    V_STAR = 12 => output("V_star", Real, "filtered airspeed command V* (eq. 33)").discrete().unit("m/s").depends_on(NO_INPUT);
+    H_STAR = 13 => output("h_star", Real, "filtered altitude command h* (eq. 33)").discrete().unit("m").depends_on(NO_INPUT);
+    V_ERR = 14 => output("V_err", Real, "tracking error V - V* (input V against V_star)").discrete().unit("m/s").depends_on(ON_V);
+    H_ERR = 15 => output("h_err", Real, "tracking error h - h* (input h against h_star)").discrete().unit("m").depends_on(ON_H);
+    KAPPA_X = 16 => output("kappa_X", Real, "condition number kappa_2(X) of the design in use").discrete().depends_on(NO_INPUT);
+    EQ25_BOUND = 17 => output("eq25_bound", Real, "robustness bound min Re(-lambda)/kappa_2(X), eq. 25").discrete().unit("1/s").depends_on(NO_INPUT);
+    DESIGNS = 18 => output("designs", Integer, "accepted designs, the initial one included").discrete().depends_on(NO_INPUT);
+    DESIGNS_REJECTED = 19 => output("designs_rejected", Integer, "rejected designs (gain and G kept)").discrete().depends_on(NO_INPUT);
+    DESIGNS_SKIPPED = 21 => output("designs_skipped", Integer, "due redesigns skipped: the model moved less than redesign_tolerance").discrete().depends_on(NO_INPUT);
+    SATURATED = 20 => output("saturated", Boolean, "the actuator clip acted in the last step").discrete().depends_on(NO_INPUT);
     METHOD = 30 => parameter("method", Integer, "1 = robust KNV/Tits-Yang (M1), 2 = rank-one (M2), 3 = unoptimised KNV (M2b)").range(1.0, 3.0).initial(Exact);
     ADAPT = 31 => parameter("adapt", Boolean, "on-line identification and redesign; false = fixed gains from A0, B0").initial(Exact);
-    ALPHA_ID = 32 => parameter("alpha_id", Real, "gradient gain alpha of eq. 32 (0 < alpha < 2)").range(0.0, 2.0).initial(Exact);
-    C_ID = 33 => parameter("c_id", Real, "normalisation c of eq. 32 (c > 0)").min(0.0).initial(Exact);
-    LAMBDA_ID = 34 => parameter("lambda_id", Real, "filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s").min(0.0).initial(Exact);
+    ALPHA_ID = 32 => parameter("alpha_id", Real, "gradient gain alpha of eq. 32 (0 < alpha < 2)").above(0.0).below(2.0).initial(Exact);
+    C_ID = 33 => parameter("c_id", Real, "normalisation c of eq. 32 (c > 0)").positive().initial(Exact);
+    LAMBDA_ID = 34 => parameter("lambda_id", Real, "filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s (lambda > 0)").positive().initial(Exact);
     REDESIGN_EVERY = 35 => parameter("redesign_every", Integer, "redesign every this many steps").min(1.0).initial(Exact);
     REDESIGN_TOLERANCE = 40 => parameter("redesign_tolerance", Real, "skip a due redesign while the identified [A B] (design coordinates) moved less than this, relative, since the design in use; 0 = never skip").min(0.0).initial(Exact);
     SCALED_REGRESSOR = 36 => parameter("scaled_regressor", Boolean, "gradient in design-scaled regressor coordinates; false = raw SI (the paper)").initial(Exact);
@@ -157,7 +164,10 @@ impl Model for Controller {
         })
     }
 
-    fn exit_initialization(&mut self) -> Result<(), ModelError> {
+    /// The initial design from the settings as set; the previous one, if any, is dropped
+    /// first, so every run starts from scratch (it may run again in Initialization Mode).
+    fn compute_initial_values(&mut self) -> Result<(), ModelError> {
+        self.running = None;
         let c = AdaptivePif::new(self.settings)
             .map_err(|e| ModelError::new(format!("initial design failed: {e}")))?;
         self.running = Some(c);
@@ -285,11 +295,13 @@ impl Model for Controller {
 mod tests {
     use super::*;
     use crate::command::unit_step_response;
+    use fmi2_export::machine::Status;
+    use fmi2_export::slave::{Outcome, Slave};
     use fmi2_export::VarType;
 
     fn started() -> Controller {
         let mut c = Controller::instantiate().unwrap();
-        c.exit_initialization().unwrap();
+        c.compute_initial_values().unwrap();
         c
     }
 
@@ -407,7 +419,7 @@ mod tests {
         assert!(c.set(METHOD, Value::Integer(4)).is_err());
         assert!(c.set(REDESIGN_EVERY, Value::Integer(0)).is_err());
         assert!(c.set(V, Value::Integer(1)).is_err());
-        c.exit_initialization().unwrap();
+        c.compute_initial_values().unwrap();
         let s = c.running.as_ref().unwrap().settings();
         assert_eq!(
             (s.method, s.adapt, s.redesign_every, s.redesign_tolerance),
@@ -423,9 +435,91 @@ mod tests {
         for vr in B0_11..=B0_52 {
             c.set(vr, Value::Real(0.0)).unwrap();
         }
-        let e = c.exit_initialization().unwrap_err();
+        let e = c.compute_initial_values().unwrap_err();
         assert!(e.0.contains("initial design failed"), "{e}");
         assert!(c.do_step(0.0, 0.01).is_err());
+    }
+
+    fn slave_get(s: &mut Slave<Controller>, vr: ValueRef, ty: VarType) -> Value {
+        let mut x = Value::Boolean(false);
+        s.get(&[vr], Some(ty), |_, v| {
+            x = v;
+            Ok(())
+        })
+        .unwrap();
+        x
+    }
+
+    /// FMI 2.0 §4.2.4: the design figures are readable in Initialization Mode and follow the
+    /// parameters set there.
+    #[test]
+    fn initialization_mode_reads_the_design_of_the_settings() {
+        let mut s = Slave::<Controller>::new().unwrap();
+        assert_eq!(s.setup_experiment(0.0, None), Outcome::OK);
+        assert_eq!(s.enter_initialization(), Outcome::OK);
+        let kappa = slave_get(&mut s, KAPPA_X, VarType::Real);
+        assert_eq!(kappa, Value::Real(get_real(&started(), KAPPA_X)));
+        assert_eq!(
+            slave_get(&mut s, DESIGNS, VarType::Integer),
+            Value::Integer(1)
+        );
+        let bound = slave_get(&mut s, EQ25_BOUND, VarType::Real);
+        assert!(matches!(bound, Value::Real(b) if b > 0.0), "{bound:?}");
+        assert_eq!(
+            s.set(&[METHOD], [Value::Integer(3)], Some(VarType::Integer)),
+            Outcome::OK
+        );
+        let mut m2b = Controller::instantiate().unwrap();
+        m2b.set(METHOD, Value::Integer(3)).unwrap();
+        m2b.compute_initial_values().unwrap();
+        let expected = Value::Real(get_real(&m2b, KAPPA_X));
+        assert_eq!(slave_get(&mut s, KAPPA_X, VarType::Real), expected);
+        assert_ne!(expected, kappa);
+        assert_eq!(s.exit_initialization(), Outcome::OK);
+        assert_eq!(slave_get(&mut s, KAPPA_X, VarType::Real), expected);
+    }
+
+    #[test]
+    fn declared_dependencies_match_the_controller() {
+        let deltas = [
+            (V, 1.0),
+            (GAMMA, 1e-3),
+            (H, 1.0),
+            (ALPHA, 1e-3),
+            (Q, 1e-3),
+            (V_REF, 10.0),
+            (H_REF, 10.0),
+        ];
+        assert_eq!(
+            fmi2_export::check_dependencies::<Controller>(0.01, &deltas),
+            Ok(())
+        );
+    }
+
+    /// c > 0, λ > 0 and 0 < α < 2 (eq. 31-32): the boundary is refused at set, not at
+    /// initialisation; the XML keeps the inclusive min/max FMI 2.0 can write.
+    #[test]
+    fn identifier_gains_refuse_their_boundaries_at_set() {
+        for (vr, x, range) in [
+            (C_ID, 0.0, "(0, inf)"),
+            (LAMBDA_ID, 0.0, "(0, inf)"),
+            (ALPHA_ID, 0.0, "(0, 2)"),
+            (ALPHA_ID, 2.0, "(0, 2)"),
+        ] {
+            let mut s = Slave::<Controller>::new().unwrap();
+            let refused = s.set(&[vr], [Value::Real(x)], Some(VarType::Real));
+            assert_eq!(refused.status, Status::Error, "vr {vr} = {x}");
+            let why = refused.reason.unwrap();
+            assert!(why.contains(range), "{why}");
+        }
+        let mut s = Slave::<Controller>::new().unwrap();
+        let inside = [Value::Real(1e-3), Value::Real(1.999)];
+        assert_eq!(
+            s.set(&[C_ID, ALPHA_ID], inside, Some(VarType::Real)),
+            Outcome::OK
+        );
+        let alpha = VARIABLES.iter().find(|v| v.vr == ALPHA_ID).unwrap();
+        assert_eq!((alpha.min, alpha.max), (Some(0.0), Some(2.0)));
     }
 
     #[test]

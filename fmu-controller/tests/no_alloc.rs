@@ -86,7 +86,7 @@ fn fly(
     mut check: impl FnMut(usize, u64, u64),
 ) -> i32 {
     let mut plant = Plant::instantiate().unwrap();
-    plant.exit_initialization().unwrap();
+    plant.compute_initial_values().unwrap();
     let mut ctrl = Controller::instantiate().unwrap();
     ctrl.set(vr::<Controller>("method"), Value::Integer(method))
         .unwrap();
@@ -102,7 +102,7 @@ fn fly(
         .unwrap();
     ctrl.set(vr::<Controller>("h_ref"), Value::Real(h_ref))
         .unwrap();
-    ctrl.exit_initialization().unwrap();
+    ctrl.compute_initial_values().unwrap();
     let h = 0.01;
     for k in 0..steps {
         let t = k as f64 * h;

@@ -24,7 +24,7 @@ fn real(m: &Plant, name: &str) -> f64 {
 
 fn plant(c: &mut Criterion) {
     let mut fmu = Plant::instantiate().expect("instantiate");
-    fmu.exit_initialization().expect("initialise");
+    fmu.compute_initial_values().expect("initialise");
     // The FMU's default start, the paper's operating point (Mach 10, 30 km, level).
     let p = Params::default();
     let t = trim(&p, real(&fmu, "V0"), real(&fmu, "h0"), real(&fmu, "gamma0")).expect("trim");

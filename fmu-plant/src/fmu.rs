@@ -12,6 +12,7 @@ use crate::state::{
     ALPHA, ELEVON, ETA, ETA_DOT, GAMMA, H, N_INPUT, N_STATE, Q, STATE_NAMES, THROTTLE, V,
 };
 use crate::trim::{trim, Trim};
+use fmi2_export::logging::readable;
 use fmi2_export::table::{calculated_parameter, input, output, parameter};
 use fmi2_export::VarType::Real;
 use fmi2_export::{Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
@@ -23,58 +24,67 @@ const H0_DEFAULT_M: f64 = 30_000.0;
 /// The RK4 sub-step cap of interfaces §1 (s).
 const MAX_STEP_DEFAULT_S: f64 = 1e-3;
 
+/// The direct dependencies of the outputs (`ModelStructure`): the states and what follows
+/// from them alone (the angles of eq. (4) but δ_e, Mach, q̄) depend on no input at a
+/// communication point; the forces of eq. (2) and (3) read δ_e (C_L, C_D, C_M, P) and δ_T
+/// (C_T) as set.
+const NO_INPUT: &[ValueRef] = &[];
+const ELEVON_ONLY: &[ValueRef] = &[VR_ELEVON];
+const THROTTLE_ONLY: &[ValueRef] = &[VR_THROTTLE];
+const BOTH_INPUTS: &[ValueRef] = &[VR_THROTTLE, VR_ELEVON];
+
 fmi2_export::variable_table! {
     /// Every variable of `ElasticGHV`; the single source of `modelDescription/ElasticGHV.xml`.
     pub static VARIABLES;
     // Inputs.
-    VR_THROTTLE = 1 => input("throttle", Real, "δ_T, throttle setting, eq. (2); start = trim")
+    VR_THROTTLE = 1 => input("throttle", Real, "δ_T, throttle setting, eq. (2); start = trim at the default V0, h0, gamma0; left unset, it takes the trim at the V0, h0, gamma0 set")
         .range(THROTTLE_MIN, THROTTLE_MAX);
-    VR_ELEVON = 2 => input("elevon", Real, "δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); start = trim")
+    VR_ELEVON = 2 => input("elevon", Real, "δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); start = trim at the default V0, h0, gamma0; left unset, it takes the trim at the V0, h0, gamma0 set")
         .angle()
         .range(-ELEVON_MAX_RAD, ELEVON_MAX_RAD);
     // Outputs: the states.
-    VR_V = 10 => output("V", Real, "V, speed, eq. (1)").unit("m/s");
-    VR_GAMMA = 11 => output("gamma", Real, "γ, flight-path angle, eq. (1)").angle();
-    VR_H = 12 => output("h", Real, "h, altitude, eq. (1)").unit("m");
-    VR_ALPHA = 13 => output("alpha", Real, "α_r, rigid angle of attack, eq. (1)").angle();
-    VR_Q = 14 => output("q", Real, "q, pitch rate, eq. (1)").unit("rad/s").display_unit("deg/s");
-    VR_ETA1 = 15 => output("eta1", Real, "η_1, first bending mode amplitude (hinge displacement), eq. (3)").unit("m");
-    VR_ETA2 = 16 => output("eta2", Real, "η_2, second bending mode amplitude (hinge displacement), eq. (3)").unit("m");
-    VR_ETA3 = 17 => output("eta3", Real, "η_3, third bending mode amplitude (hinge displacement), eq. (3)").unit("m");
-    VR_ETA1_DOT = 18 => output("eta1_dot", Real, "dη_1/dt, eq. (3)").unit("m/s");
-    VR_ETA2_DOT = 19 => output("eta2_dot", Real, "dη_2/dt, eq. (3)").unit("m/s");
-    VR_ETA3_DOT = 20 => output("eta3_dot", Real, "dη_3/dt, eq. (3)").unit("m/s");
+    VR_V = 10 => output("V", Real, "V, speed, eq. (1)").unit("m/s").depends_on(NO_INPUT);
+    VR_GAMMA = 11 => output("gamma", Real, "γ, flight-path angle, eq. (1)").angle().depends_on(NO_INPUT);
+    VR_H = 12 => output("h", Real, "h, altitude, eq. (1)").unit("m").depends_on(NO_INPUT);
+    VR_ALPHA = 13 => output("alpha", Real, "α_r, rigid angle of attack, eq. (1)").angle().depends_on(NO_INPUT);
+    VR_Q = 14 => output("q", Real, "q, pitch rate, eq. (1)").unit("rad/s").display_unit("deg/s").depends_on(NO_INPUT);
+    VR_ETA1 = 15 => output("eta1", Real, "η_1, first bending mode amplitude (hinge displacement), eq. (3)").unit("m").depends_on(NO_INPUT);
+    VR_ETA2 = 16 => output("eta2", Real, "η_2, second bending mode amplitude (hinge displacement), eq. (3)").unit("m").depends_on(NO_INPUT);
+    VR_ETA3 = 17 => output("eta3", Real, "η_3, third bending mode amplitude (hinge displacement), eq. (3)").unit("m").depends_on(NO_INPUT);
+    VR_ETA1_DOT = 18 => output("eta1_dot", Real, "dη_1/dt, eq. (3)").unit("m/s").depends_on(NO_INPUT);
+    VR_ETA2_DOT = 19 => output("eta2_dot", Real, "dη_2/dt, eq. (3)").unit("m/s").depends_on(NO_INPUT);
+    VR_ETA3_DOT = 20 => output("eta3_dot", Real, "dη_3/dt, eq. (3)").unit("m/s").depends_on(NO_INPUT);
     // Outputs: eq. (2) and (4).
-    VR_ALPHA_EFF = 30 => output("alpha_eff", Real, "α = α_r + Σ τ_n,i η_i, effective angle of attack, eq. (4)").angle();
-    VR_ELEVON_EFF = 31 => output("elevon_eff", Real, "δ_e = δ_e,r + Σ τ_t,i η_i, effective elevon deflection, eq. (4)").angle();
-    VR_FORE_BODY_DEFORMATION = 32 => output("fore_body_deformation", Real, "Σ τ_n,i η_i, elastic angle of attack, eq. (4)").angle();
-    VR_AFT_BODY_DEFORMATION = 33 => output("aft_body_deformation", Real, "Σ τ_t,i η_i, elastic elevon deflection, eq. (4)").angle();
-    VR_MACH = 34 => output("Mach", Real, "Ma = V/a(h), US-76 speed of sound, eq. (2)");
-    VR_QBAR = 35 => output("qbar", Real, "q̄ = ½ρV², dynamic pressure, eq. (2)").unit("Pa");
-    VR_L = 36 => output("L", Real, "L = q̄ S C_L, lift, eq. (2)").unit("N");
-    VR_D = 37 => output("D", Real, "D = q̄ S C_D, drag, eq. (2)").unit("N");
-    VR_T = 38 => output("T", Real, "T = q̄ S C_T, thrust, eq. (2)").unit("N");
-    VR_MY = 39 => output("My", Real, "M_y = q̄ S c̄ C_M + z_T T, pitching moment, eq. (2)").unit("N*m");
-    VR_P = 40 => output("P", Real, "P = q̄ S C_Pδ (α + δ_e), normal force at the elevon hinge, eq. (3)").unit("N");
+    VR_ALPHA_EFF = 30 => output("alpha_eff", Real, "α = α_r + Σ τ_n,i η_i, effective angle of attack, eq. (4)").angle().depends_on(NO_INPUT);
+    VR_ELEVON_EFF = 31 => output("elevon_eff", Real, "δ_e = δ_e,r + Σ τ_t,i η_i, effective elevon deflection, eq. (4)").angle().depends_on(ELEVON_ONLY);
+    VR_FORE_BODY_DEFORMATION = 32 => output("fore_body_deformation", Real, "Σ τ_n,i η_i, elastic angle of attack, eq. (4)").angle().depends_on(NO_INPUT);
+    VR_AFT_BODY_DEFORMATION = 33 => output("aft_body_deformation", Real, "Σ τ_t,i η_i, elastic elevon deflection, eq. (4)").angle().depends_on(NO_INPUT);
+    VR_MACH = 34 => output("Mach", Real, "Ma = V/a(h), US-76 speed of sound, eq. (2)").depends_on(NO_INPUT);
+    VR_QBAR = 35 => output("qbar", Real, "q̄ = ½ρV², dynamic pressure, eq. (2)").unit("Pa").depends_on(NO_INPUT);
+    VR_L = 36 => output("L", Real, "L = q̄ S C_L, lift, eq. (2)").unit("N").depends_on(ELEVON_ONLY);
+    VR_D = 37 => output("D", Real, "D = q̄ S C_D, drag, eq. (2)").unit("N").depends_on(ELEVON_ONLY);
+    VR_T = 38 => output("T", Real, "T = q̄ S C_T, thrust, eq. (2)").unit("N").depends_on(THROTTLE_ONLY);
+    VR_MY = 39 => output("My", Real, "M_y = q̄ S c̄ C_M + z_T T, pitching moment, eq. (2)").unit("N*m").depends_on(BOTH_INPUTS);
+    VR_P = 40 => output("P", Real, "P = q̄ S C_Pδ (α + δ_e), normal force at the elevon hinge, eq. (3)").unit("N").depends_on(ELEVON_ONLY);
     // Flight condition and integration.
-    VR_V0 = 100 => parameter("V0", Real, "initial speed; the plant starts at its trim there").unit("m/s");
-    VR_H0 = 101 => parameter("h0", Real, "initial altitude; the plant starts at its trim there").unit("m");
+    VR_V0 = 100 => parameter("V0", Real, "initial speed; the plant starts at its trim there").unit("m/s").positive();
+    VR_H0 = 101 => parameter("h0", Real, "initial altitude; the plant starts at its trim there").unit("m").positive();
     VR_GAMMA0 = 102 => parameter("gamma0", Real, "initial flight-path angle; the plant starts at its trim there").angle();
-    VR_MAX_STEP = 103 => parameter("max_step", Real, "largest RK4 sub-step inside one communication step").unit("s");
+    VR_MAX_STEP = 103 => parameter("max_step", Real, "largest RK4 sub-step inside one communication step").unit("s").positive();
     // The trim found at initialisation.
     VR_TRIM_THROTTLE = 200 => calculated_parameter("trim_throttle", Real, "δ_T of the trim at (V0, h0, gamma0)");
     VR_TRIM_ELEVON = 201 => calculated_parameter("trim_elevon", Real, "δ_e,r of the trim at (V0, h0, gamma0)").angle();
     VR_TRIM_ALPHA = 202 => calculated_parameter("trim_alpha", Real, "α_r of the trim at (V0, h0, gamma0)").angle();
     // Model constants of params.json.
-    VR_MU = 300 => parameter("mu", Real, "μ, gravitational parameter, eq. (1)").unit("m^3/s^2");
-    VR_R_E = 301 => parameter("R_E", Real, "R_E, Earth radius in r = h + R_E, eq. (1)").unit("m");
-    VR_M = 302 => parameter("m", Real, "m, vehicle mass, eq. (1)").unit("kg");
-    VR_IYY = 303 => parameter("Iyy", Real, "I_y, pitch moment of inertia, eq. (1)").unit("kg*m^2");
-    VR_CBAR = 304 => parameter("cbar", Real, "c̄, mean aerodynamic chord, eq. (2)").unit("m");
+    VR_MU = 300 => parameter("mu", Real, "μ, gravitational parameter, eq. (1)").unit("m^3/s^2").positive();
+    VR_R_E = 301 => parameter("R_E", Real, "R_E, Earth radius in r = h + R_E, eq. (1)").unit("m").positive();
+    VR_M = 302 => parameter("m", Real, "m, vehicle mass, eq. (1)").unit("kg").positive();
+    VR_IYY = 303 => parameter("Iyy", Real, "I_y, pitch moment of inertia, eq. (1)").unit("kg*m^2").positive();
+    VR_CBAR = 304 => parameter("cbar", Real, "c̄, mean aerodynamic chord, eq. (2)").unit("m").positive();
     VR_ZT = 305 => parameter("zT", Real, "z_T, thrust moment arm").unit("m");
-    VR_L_BEAM = 306 => parameter("L_beam", Real, "L, length of the free-free beam of eq. (3)").unit("m");
-    VR_S = 307 => parameter("S", Real, "S, reference area, eq. (2)").unit("m^2");
-    VR_MACH_REF = 308 => parameter("Mach_ref", Real, "reference Mach of ΔM = Ma − Mach_ref");
+    VR_L_BEAM = 306 => parameter("L_beam", Real, "L, length of the free-free beam of eq. (3)").unit("m").positive();
+    VR_S = 307 => parameter("S", Real, "S, reference area, eq. (2)").unit("m^2").positive();
+    VR_MACH_REF = 308 => parameter("Mach_ref", Real, "reference Mach of ΔM = Ma − Mach_ref").positive();
     VR_CL0 = 309 => parameter("CL0", Real, "C_L0 of C_L, eq. (2)");
     VR_CL_A = 310 => parameter("CL_a", Real, "C_Lα of C_L, eq. (2)").unit("1/rad");
     VR_CL_DE = 311 => parameter("CL_de", Real, "C_Lδ of C_L, eq. (2)").unit("1/rad");
@@ -93,7 +103,7 @@ fmi2_export::variable_table! {
     VR_CT_C6 = 324 => parameter("CT_c6", Real, "c6 (α) of C_T, eq. (2)");
     VR_CT_C7 = 325 => parameter("CT_c7", Real, "c7 (δ_T) of C_T, eq. (2)");
     VR_CT_C8 = 326 => parameter("CT_c8", Real, "c8 (constant) of C_T, eq. (2)");
-    VR_K_T = 327 => parameter("k_T", Real, "k_T, scale of the throttle-dependent part of C_T, eq. (2)");
+    VR_K_T = 327 => parameter("k_T", Real, "k_T, scale of the throttle-dependent part of C_T, eq. (2)").positive();
     VR_CT_M = 328 => parameter("CT_M", Real, "C_TM of C_T, eq. (2)").unit("1/Mach");
     VR_CM0 = 329 => parameter("CM0", Real, "C_M0 of C_M, eq. (2)");
     VR_CM_A = 330 => parameter("CM_a", Real, "C_Mα of C_M, eq. (2)").unit("1/rad");
@@ -102,13 +112,13 @@ fmi2_export::variable_table! {
     VR_C_PDE = 333 => parameter("C_Pde", Real, "C_Pδ, hinge normal-force slope of P, eq. (3)").unit("1/rad");
     VR_K_N = 334 => parameter("k_n", Real, "k_n: τ_n,i = k_n φ̃_i'(0), eq. (4)");
     VR_K_TAIL = 335 => parameter("k_t", Real, "k_t: τ_t,i = −k_t φ̃_i'(L), eq. (4)");
-    VR_MGEN_FRAC = 336 => parameter("Mgen_frac", Real, "M_i/m, generalized modal mass fraction, eq. (3)");
-    VR_OMEGA1 = 337 => parameter("omega1", Real, "ω_1, in-vacuo frequency of mode 1, eq. (3)").unit("rad/s");
-    VR_OMEGA2 = 338 => parameter("omega2", Real, "ω_2, in-vacuo frequency of mode 2, eq. (3)").unit("rad/s");
-    VR_OMEGA3 = 339 => parameter("omega3", Real, "ω_3, in-vacuo frequency of mode 3, eq. (3)").unit("rad/s");
-    VR_ZETA1 = 340 => parameter("zeta1", Real, "ζ_1, damping ratio of mode 1, eq. (3)");
-    VR_ZETA2 = 341 => parameter("zeta2", Real, "ζ_2, damping ratio of mode 2, eq. (3)");
-    VR_ZETA3 = 342 => parameter("zeta3", Real, "ζ_3, damping ratio of mode 3, eq. (3)");
+    VR_MGEN_FRAC = 336 => parameter("Mgen_frac", Real, "M_i/m, generalized modal mass fraction, eq. (3)").positive();
+    VR_OMEGA1 = 337 => parameter("omega1", Real, "ω_1, in-vacuo frequency of mode 1, eq. (3)").unit("rad/s").positive();
+    VR_OMEGA2 = 338 => parameter("omega2", Real, "ω_2, in-vacuo frequency of mode 2, eq. (3)").unit("rad/s").positive();
+    VR_OMEGA3 = 339 => parameter("omega3", Real, "ω_3, in-vacuo frequency of mode 3, eq. (3)").unit("rad/s").positive();
+    VR_ZETA1 = 340 => parameter("zeta1", Real, "ζ_1, damping ratio of mode 1, eq. (3)").min(0.0);
+    VR_ZETA2 = 341 => parameter("zeta2", Real, "ζ_2, damping ratio of mode 2, eq. (3)").min(0.0);
+    VR_ZETA3 = 342 => parameter("zeta3", Real, "ζ_3, damping ratio of mode 3, eq. (3)").min(0.0);
 }
 
 static INFO: ModelInfo = ModelInfo {
@@ -227,8 +237,8 @@ impl Plant {
             message = format!(
                 "alpha_eff = {:.3} deg left the range of the aerodynamic fits ({} to {} deg)",
                 f.alpha_eff.to_degrees(),
-                ALPHA_EFF_FIT_RAD.0.to_degrees(),
-                ALPHA_EFF_FIT_RAD.1.to_degrees()
+                readable(ALPHA_EFF_FIT_RAD.0.to_degrees()),
+                readable(ALPHA_EFF_FIT_RAD.1.to_degrees())
             );
         }
         if mach_out && !self.outside.mach {
@@ -275,8 +285,9 @@ impl Model for Plant {
     }
 
     /// Trims at (V0, h0, gamma0) with the parameters as set, starts the state there, and gives
-    /// the inputs the master left alone their trim values.
-    fn exit_initialization(&mut self) -> Result<(), ModelError> {
+    /// the inputs the master left alone their trim values: from the settings alone, so it may
+    /// run again after any set in Initialization Mode.
+    fn compute_initial_values(&mut self) -> Result<(), ModelError> {
         if !(self.max_step.is_finite() && self.max_step > 0.0) {
             return Err(ModelError::new(format!(
                 "ElasticGHV: max_step = {} s must be positive",
@@ -378,11 +389,13 @@ impl Model for Plant {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fmi2_export::Causality;
+    use fmi2_export::machine::Status;
+    use fmi2_export::slave::{Outcome, Slave};
+    use fmi2_export::{Causality, VarType};
 
     fn initialised() -> Plant {
         let mut p = Plant::instantiate().unwrap();
-        p.exit_initialization().unwrap();
+        p.compute_initial_values().unwrap();
         p
     }
 
@@ -479,7 +492,7 @@ mod tests {
         p.set(VR_V0, Value::Real(3200.0)).unwrap();
         p.set(VR_H0, Value::Real(32_000.0)).unwrap();
         p.set(VR_S, Value::Real(p.params.s * 1.1)).unwrap();
-        p.exit_initialization().unwrap();
+        p.compute_initial_values().unwrap();
         assert_eq!((real(&p, VR_V), real(&p, VR_H)), (3200.0, 32_000.0));
         assert_eq!(real(&p, VR_THROTTLE), real(&p, VR_TRIM_THROTTLE));
         let default_trim = Plant::instantiate().unwrap().trim;
@@ -492,7 +505,7 @@ mod tests {
     fn an_input_set_before_initialisation_is_kept() {
         let mut p = Plant::instantiate().unwrap();
         p.set(VR_THROTTLE, Value::Real(0.2)).unwrap();
-        p.exit_initialization().unwrap();
+        p.compute_initial_values().unwrap();
         assert_eq!(real(&p, VR_THROTTLE), 0.2);
         assert_eq!(real(&p, VR_ELEVON), real(&p, VR_TRIM_ELEVON));
     }
@@ -501,11 +514,11 @@ mod tests {
     fn impossible_trim_is_an_error() {
         let mut p = Plant::instantiate().unwrap();
         p.set(VR_V0, Value::Real(300.0)).unwrap();
-        let err = p.exit_initialization().unwrap_err();
+        let err = p.compute_initial_values().unwrap_err();
         assert!(err.0.contains("V0 = 300"), "{err}");
         let mut p = Plant::instantiate().unwrap();
         p.set(VR_MAX_STEP, Value::Real(0.0)).unwrap();
-        assert!(p.exit_initialization().is_err());
+        assert!(p.compute_initial_values().is_err());
     }
 
     #[test]
@@ -558,6 +571,121 @@ mod tests {
         assert!(
             matches!(p.do_step(0.0, 0.01).unwrap(), StepOutcome::Warning(m) if m.contains("Mach"))
         );
+    }
+
+    fn slave_get(s: &mut Slave<Plant>, vr: ValueRef) -> f64 {
+        let mut x = f64::NAN;
+        s.get(&[vr], Some(VarType::Real), |_, v| {
+            if let Value::Real(r) = v {
+                x = r;
+            }
+            Ok(())
+        })
+        .unwrap();
+        x
+    }
+
+    fn slave_set(s: &mut Slave<Plant>, vr: ValueRef, x: f64) -> Outcome {
+        s.set(&[vr], [Value::Real(x)], Some(VarType::Real))
+    }
+
+    /// FMI 2.0 §4.2.4: in Initialization Mode the outputs and calculated parameters are those
+    /// of the trim at the V0, h0 set so far, not the default flight's.
+    #[test]
+    fn initialization_mode_reads_the_trim_of_the_condition_set() {
+        let default_trim = Plant::instantiate().unwrap().trim;
+        let mut s = Slave::<Plant>::new().unwrap();
+        assert_eq!(slave_set(&mut s, VR_V0, 3100.0), Outcome::OK);
+        assert_eq!(s.setup_experiment(0.0, Some(10.0)), Outcome::OK);
+        assert_eq!(s.enter_initialization(), Outcome::OK);
+        assert_eq!(slave_get(&mut s, VR_V), 3100.0);
+        let throttle = slave_get(&mut s, VR_TRIM_THROTTLE);
+        assert_ne!(throttle, default_trim.u[THROTTLE]);
+        assert_eq!(
+            slave_get(&mut s, VR_THROTTLE),
+            throttle,
+            "unset input follows"
+        );
+        let elevon = slave_get(&mut s, VR_TRIM_ELEVON);
+        assert_eq!(slave_set(&mut s, VR_H0, 31_000.0), Outcome::OK);
+        assert_eq!(slave_get(&mut s, VR_H), 31_000.0);
+        assert_ne!(slave_get(&mut s, VR_TRIM_ELEVON), elevon);
+        let mut direct = Plant::instantiate().unwrap();
+        direct.set(VR_V0, Value::Real(3100.0)).unwrap();
+        direct.set(VR_H0, Value::Real(31_000.0)).unwrap();
+        direct.compute_initial_values().unwrap();
+        assert_eq!(s.exit_initialization(), Outcome::OK);
+        for vr in [
+            VR_V,
+            VR_H,
+            VR_ALPHA,
+            VR_TRIM_THROTTLE,
+            VR_TRIM_ELEVON,
+            VR_THROTTLE,
+        ] {
+            assert_eq!(slave_get(&mut s, vr), real(&direct, vr), "vr {vr}");
+        }
+    }
+
+    #[test]
+    fn declared_dependencies_match_the_forces() {
+        let deltas = [(VR_THROTTLE, 0.05), (VR_ELEVON, 0.05)];
+        assert_eq!(
+            fmi2_export::check_dependencies::<Plant>(0.01, &deltas),
+            Ok(())
+        );
+    }
+
+    /// Mass, inertia, lengths, areas, frequencies, … must be positive: 0 is refused at set
+    /// (the XML can only say min = 0), with a message naming the variable and the range.
+    #[test]
+    fn physically_positive_parameters_refuse_zero_and_below() {
+        let positive: Vec<&str> = VARIABLES
+            .iter()
+            .filter(|v| v.min == Some(0.0) && v.open.0)
+            .map(|v| v.name)
+            .collect();
+        for name in [
+            "m",
+            "Iyy",
+            "S",
+            "L_beam",
+            "cbar",
+            "Mgen_frac",
+            "omega1",
+            "V0",
+            "h0",
+        ] {
+            assert!(positive.contains(&name), "{name} is not declared positive");
+        }
+        for v in VARIABLES.iter().filter(|v| positive.contains(&v.name)) {
+            for x in [0.0, -1.0] {
+                let mut s = Slave::<Plant>::new().unwrap();
+                let refused = slave_set(&mut s, v.vr, x);
+                assert_eq!(refused.status, Status::Error, "{} = {x}", v.name);
+                let why = refused.reason.unwrap();
+                assert!(
+                    why.contains(&format!("for {} ", v.name)) && why.contains("(0, inf)"),
+                    "{why}"
+                );
+            }
+        }
+        let mut s = Slave::<Plant>::new().unwrap();
+        assert_eq!(
+            slave_set(&mut s, VR_ZETA1, 0.0),
+            Outcome::OK,
+            "undamped is physical"
+        );
+    }
+
+    #[test]
+    fn fit_range_warning_reads_in_plain_degrees() {
+        let mut p = initialised();
+        p.x[ALPHA] = 6f64.to_radians();
+        match p.do_step(0.0, 0.01).unwrap() {
+            StepOutcome::Warning(m) => assert!(m.contains("(-3 to 5 deg)"), "{m}"),
+            other => panic!("{other:?}"),
+        }
     }
 
     #[test]

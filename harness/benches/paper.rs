@@ -132,7 +132,7 @@ fn fly(plant: &mut impl Slave, controller: &mut impl Slave, w: &Wires) -> f64 {
 /// V_ref, h_ref and the plant's outputs; then the plant gets the first commands.
 fn direct_pair(w: &Wires) -> (Direct<Plant>, Direct<Controller>) {
     let mut plant = Direct(Plant::instantiate().expect("plant"));
-    plant.0.exit_initialization().expect("plant init");
+    plant.0.compute_initial_values().expect("plant init");
     let mut controller = Direct(Controller::instantiate().expect("controller"));
     let mut y = vec![0.0; w.p_out.len()];
     plant.read(&w.p_out, &mut y);
@@ -148,7 +148,10 @@ fn direct_pair(w: &Wires) -> (Direct<Plant>, Direct<Controller>) {
         &[y[0] + CASE.dv, y[2] + CASE.dh],
     );
     controller.write(&w.c_in, &y);
-    controller.0.exit_initialization().expect("controller init");
+    controller
+        .0
+        .compute_initial_values()
+        .expect("controller init");
     let mut u = vec![0.0; w.p_in.len()];
     controller.read(&w.c_out, &mut u);
     plant.write(&w.p_in, &u);

@@ -16,6 +16,7 @@ pub const EXACT: ValueRef = 5;
 pub const RATE: ValueRef = 6;
 pub const Y0: ValueRef = 7;
 pub const THETA: ValueRef = 8;
+pub const TARGET: ValueRef = 9;
 
 /// |u| beyond this makes `do_step` discard the step; |y| beyond `Y_WARN` makes it warn;
 /// |y0| beyond `Y0_MAX` fails initialisation.
@@ -29,13 +30,16 @@ pub const VARIABLES: &[Variable] = &[
         max: Some(1000.0),
         ..Variable::real("u", U, Causality::Input, Variability::Continuous, "Input u")
     },
-    Variable::real(
-        "y",
-        Y,
-        Causality::Output,
-        Variability::Continuous,
-        "Output y & its <lag>",
-    ),
+    Variable {
+        depends_on: Some(&[]),
+        ..Variable::real(
+            "y",
+            Y,
+            Causality::Output,
+            Variability::Continuous,
+            "Output y & its <lag>",
+        )
+    },
     Variable {
         unit: Some("s"),
         min: Some(1e-6),
@@ -99,12 +103,23 @@ pub const VARIABLES: &[Variable] = &[
     Variable {
         unit: Some("rad"),
         display_unit: Some("deg"),
+        depends_on: Some(&[]),
         ..Variable::real(
             "theta",
             THETA,
             Causality::Output,
             Variability::Continuous,
             "y as an angle",
+        )
+    },
+    Variable {
+        depends_on: Some(&[U]),
+        ..Variable::real(
+            "target",
+            TARGET,
+            Causality::Output,
+            Variability::Continuous,
+            "k u, where y tends to (direct feedthrough of u)",
         )
     },
 ];
@@ -146,7 +161,7 @@ impl Model for Lag {
         })
     }
 
-    fn exit_initialization(&mut self) -> Result<(), ModelError> {
+    fn compute_initial_values(&mut self) -> Result<(), ModelError> {
         if self.y0.abs() > Y0_MAX {
             return Err(ModelError::new(format!(
                 "y0 = {} is beyond {Y0_MAX}",
@@ -161,6 +176,7 @@ impl Model for Lag {
         Ok(match vr {
             U => Value::Real(self.u),
             Y | THETA => Value::Real(self.y),
+            TARGET => Value::Real(self.k * self.u),
             TAU => Value::Real(self.tau),
             GAIN => Value::Real(self.k),
             SUBSTEPS => Value::Integer(self.substeps),

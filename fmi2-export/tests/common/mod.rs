@@ -253,7 +253,9 @@ impl Slave {
         let line = self.one_line();
         assert_eq!(line.status, status);
         let category = match status {
-            ERROR | FATAL => "logStatusError",
+            ERROR => "logStatusError",
+            FATAL => "logStatusFatal",
+            DISCARD => "logStatusDiscard",
             _ => "logStatusWarning",
         };
         assert_eq!(line.category, category, "{line:?}");
@@ -271,6 +273,11 @@ impl Slave {
 
     pub fn setup(&self, start: f64) -> fmi2Status {
         unsafe { fmi2SetupExperiment(self.c, 0, 0.0, start, 0, 0.0) }
+    }
+
+    /// `fmi2SetupExperiment` from `start` with `stopTime` defined.
+    pub fn setup_until(&self, start: f64, stop: f64) -> fmi2Status {
+        unsafe { fmi2SetupExperiment(self.c, 0, 0.0, start, 1, stop) }
     }
 
     pub fn enter(&self) -> fmi2Status {
