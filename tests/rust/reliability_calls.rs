@@ -24,6 +24,7 @@ mod fmi;
 use fmi::{status, Kind, Line, Raw, Sink, Str, Vr};
 use fmi2_export::logging::{Category, Filter};
 use fmi2_export::machine::{Function, State, Status};
+use fmi2_export::slave::TIME_TOLERANCE;
 use fmi2_export::{rules, Value, VarType, Variable};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
@@ -174,6 +175,8 @@ enum Call {
 enum Name {
     Valid,
     Empty,
+    /// White space only, which FMI 2.0 §2.1.5 counts as empty.
+    Blank,
     Null,
 }
 
@@ -261,7 +264,7 @@ fn call() -> impl Strategy<Value = Call> {
     prop_oneof![
         1 => (any::<bool>(), prop_oneof![
             Just(Cats::None),
-            prop::collection::vec(0..3usize, 1..3).prop_map(Cats::Known),
+            prop::collection::vec(0..Category::ALL.len(), 1..3).prop_map(Cats::Known),
             Just(Cats::Unknown),
             Just(Cats::NullArray),
             Just(Cats::NullEntry),
@@ -312,7 +315,7 @@ fn kind() -> impl Strategy<Value = Kind> {
 
 fn op() -> impl Strategy<Value = Op> {
     prop_oneof![
-        3 => (kind(), prop_oneof![8 => Just(Name::Valid), 1 => Just(Name::Empty), 1 => Just(Name::Null)],
+        3 => (kind(), prop_oneof![8 => Just(Name::Valid), 1 => Just(Name::Empty), 1 => Just(Name::Blank), 1 => Just(Name::Null)],
               prop_oneof![8 => Just(Some(true)), 1 => Just(Some(false)), 1 => Just(None)],
               prop_oneof![8 => Just(1 as c_int), 1 => Just(0), 1 => Just(7)],
               prop::bool::weighted(0.95), any::<bool>())
@@ -327,17 +330,23 @@ fn op() -> impl Strategy<Value = Op> {
 
 // ---- the oracle ----------------------------------------------------------------------------
 
-/// A snapshot the FMU holds, with the machine state and time it must restore.
-struct Saved {
-    ptr: fmi::FmuState,
+/// What a snapshot restores besides the model: the machine state, the time and the stop time.
+#[derive(Debug, Clone, Copy)]
+struct Clock {
     state: State,
     time: f64,
+    stop: Option<f64>,
+}
+
+/// A snapshot the FMU holds, with what it must restore.
+struct Saved {
+    ptr: fmi::FmuState,
+    clock: Clock,
 }
 
 struct Bytes {
     bytes: Vec<u8>,
-    state: State,
-    time: f64,
+    clock: Clock,
 }
 
 /// One live instance and what the oracle expects of it.
@@ -345,7 +354,22 @@ struct Live {
     raw: Raw,
     state: State,
     time: f64,
+    stop: Option<f64>,
     filter: Filter,
+}
+
+impl Live {
+    fn clock(&self) -> Clock {
+        Clock {
+            state: self.state,
+            time: self.time,
+            stop: self.stop,
+        }
+    }
+
+    fn restore(&mut self, c: Clock) {
+        (self.state, self.time, self.stop) = (c.state, c.time, c.stop);
+    }
 }
 
 /// Snapshots and serialized states of one FMU (any instance of it may use them).
@@ -408,6 +432,7 @@ fn var_ty(v: &Variable) -> Ty {
 /// caller), and whether the table's range and finiteness accept it.
 fn value_for(k: Kind, v: Option<(usize, &Variable)>, arg: ValArg) -> (f64, bool) {
     let (lo, hi) = v.map_or((None, None), |(_, v)| (v.min, v.max));
+    let (open_lo, open_hi) = v.map_or((false, false), |(_, v)| v.open);
     let start = v.map_or(1.0, |(i, _)| match k.starts()[i] {
         Value::Real(x) => x,
         Value::Integer(n) => f64::from(n),
@@ -438,7 +463,10 @@ fn value_for(k: Kind, v: Option<(usize, &Variable)>, arg: ValArg) -> (f64, bool)
         ValArg::AboveMax => hi.map_or(1e300, |hi| hi + 1.0),
         ValArg::Int(n) => f64::from(n),
     };
-    let ok = x.is_finite() && lo.is_none_or(|lo| x >= lo) && hi.is_none_or(|hi| x <= hi);
+    // An excluded bound (a quantity that must be positive, say) is itself refused.
+    let ok = x.is_finite()
+        && lo.is_none_or(|lo| x > lo || (x == lo && !open_lo))
+        && hi.is_none_or(|hi| x < hi || (x == hi && !open_hi));
     (x, ok)
 }
 
@@ -449,7 +477,9 @@ impl Run {
         f: Function,
         s: Status,
     ) -> Result<(), TestCaseError> {
-        let expected = s != Status::Ok && filter.enabled(Category::of(s));
+        // A line about fmi2SetDebugLogging itself is shown whatever the request switched off.
+        let expected =
+            s != Status::Ok && (filter.enabled(Category::of(s)) || f == Function::SetDebugLogging);
         let prefix = format!("{}: ", f.c_name());
         match (expected, lines.as_slice()) {
             (false, []) => Ok(()),
@@ -575,6 +605,7 @@ impl Run {
         let name_p = match name {
             Name::Valid => name_c.as_ptr(),
             Name::Empty => c"".as_ptr(),
+            Name::Blank => c" \t ".as_ptr(),
             Name::Null => null(),
         };
         let guid_p = right_guid.map_or(null(), |_| guid_c.as_ptr());
@@ -624,6 +655,7 @@ impl Run {
             raw,
             state: State::Instantiated,
             time: 0.0,
+            stop: None,
             filter: Filter::at_instantiation(logging_on),
         });
         Ok(())
@@ -690,14 +722,25 @@ impl Run {
                 };
                 // SAFETY: `p` is NULL or holds `n` NULL-or-valid strings.
                 let r = unsafe { (api.set_debug_logging)(c, c_int::from(*on), n, p) };
-                let valid = matches!(cats, Cats::None | Cats::Known(_));
-                if self.judge(i, Function::SetDebugLogging, r, valid, &[Status::Ok])? == Status::Ok
-                {
-                    // Success logs nothing, so the oracle's filter changes after the check.
-                    self.live[i]
-                        .filter
-                        .apply(*on, &names)
-                        .map_err(|u| fail(u.into()))?;
+                let valid = matches!(cats, Cats::None | Cats::Known(_) | Cats::Unknown);
+                // An unknown category is a warning; the known ones are applied all the same.
+                let expected = if matches!(cats, Cats::Unknown) {
+                    Status::Warning
+                } else {
+                    Status::Ok
+                };
+                if self.judge(i, Function::SetDebugLogging, r, valid, &[expected])? == expected {
+                    // The line (if any) is checked first, so the oracle's filter changes after.
+                    let unknown = self.live[i].filter.apply(*on, &names);
+                    if unknown
+                        != names
+                            .iter()
+                            .copied()
+                            .filter(|n| *n == "logBogus")
+                            .collect::<Vec<_>>()
+                    {
+                        return Err(fail(format!("unknown categories {unknown:?}")));
+                    }
                 }
             }
             Call::Setup(start, stop) => {
@@ -716,6 +759,7 @@ impl Run {
                 if self.judge(i, Function::SetupExperiment, r, valid, &[Status::Ok])? == Status::Ok
                 {
                     self.live[i].time = *start;
+                    self.live[i].stop = *stop;
                 }
             }
             Call::Enter => {
@@ -807,8 +851,11 @@ impl Run {
                 // SAFETY: live component.
                 let r = unsafe { (api.reset)(c) };
                 if self.judge(i, Function::Reset, r, true, &[Status::Ok])? == Status::Ok {
-                    self.live[i].state = State::Instantiated;
-                    self.live[i].time = 0.0;
+                    self.live[i].restore(Clock {
+                        state: State::Instantiated,
+                        time: 0.0,
+                        stop: None,
+                    });
                 }
             }
             Call::Get {
@@ -835,16 +882,14 @@ impl Run {
                 let slot: *mut fmi::FmuState = if *null_slot { null_mut() } else { &mut ptr };
                 // SAFETY: `slot` is NULL or holds NULL or a live snapshot of this FMU.
                 let r = unsafe { (api.get_fmu_state)(c, slot) };
-                let (state, time) = (self.live[i].state, self.live[i].time);
+                let clock = self.live[i].clock();
                 if self.judge(i, Function::GetFmuState, r, !null_slot, &[Status::Ok])? == Status::Ok
                 {
                     let saved = &mut self.stores[store].saved;
                     match target {
-                        Some(j) if saved[j].ptr == ptr => {
-                            (saved[j].state, saved[j].time) = (state, time)
-                        }
+                        Some(j) if saved[j].ptr == ptr => saved[j].clock = clock,
                         Some(_) => return Err(fail("overwriting a snapshot moved it".into())),
-                        None => saved.push(Saved { ptr, state, time }),
+                        None => saved.push(Saved { ptr, clock }),
                     }
                 }
             }
@@ -857,8 +902,8 @@ impl Run {
                 if self.judge(i, Function::SetFmuState, r, target.is_some(), &[Status::Ok])?
                     == Status::Ok
                 {
-                    let s = &self.stores[store].saved[target.unwrap()];
-                    (self.live[i].state, self.live[i].time) = (s.state, s.time);
+                    let clock = self.stores[store].saved[target.unwrap()].clock;
+                    self.live[i].restore(clock);
                 }
             }
             Call::FreeState { which, null_slot } => {
@@ -868,8 +913,9 @@ impl Run {
                 let slot: *mut fmi::FmuState = if *null_slot { null_mut() } else { &mut ptr };
                 // SAFETY: NULL, or a slot holding NULL or a live snapshot of this FMU.
                 let r = unsafe { (api.free_fmu_state)(c, slot) };
-                if self.judge(i, Function::FreeFmuState, r, !null_slot, &[Status::Ok])?
-                    == Status::Ok
+                // A NULL slot is ignored (FMI 2.0 §2.1.8), and frees nothing.
+                if self.judge(i, Function::FreeFmuState, r, true, &[Status::Ok])? == Status::Ok
+                    && !null_slot
                 {
                     if !ptr.is_null() {
                         return Err(fail("fmi2FreeFMUstate left the slot set".into()));
@@ -931,7 +977,7 @@ impl Run {
                 self.judge(i, f, r, false, &[Status::Ok])?;
             }
             Call::DoStep(t_arg, h) => {
-                let now = self.live[i].time;
+                let (now, stop) = (self.live[i].time, self.live[i].stop);
                 let t = match t_arg {
                     TimeArg::Exact => now,
                     TimeArg::Off(d) => now + d * now.abs().max(1.0),
@@ -939,7 +985,10 @@ impl Run {
                 };
                 // SAFETY: scalars only.
                 let r = unsafe { (api.do_step)(c, t, *h, 1) };
-                let valid = matches!(t_arg, TimeArg::Exact) && h.is_finite() && *h > 0.0;
+                let before_stop =
+                    stop.is_none_or(|e| t + h <= e + TIME_TOLERANCE * e.abs().max(1.0));
+                let valid =
+                    matches!(t_arg, TimeArg::Exact) && h.is_finite() && *h > 0.0 && before_stop;
                 match self.judge(
                     i,
                     Function::DoStep,
@@ -1017,7 +1066,14 @@ impl Run {
                 }
             }
         };
-        let s = self.judge(i, f, r, types_ok && nulls_ok, &[Status::Ok])?;
+        // In Initialization Mode a read may first compute the initial values, which fails
+        // for parameters without a trim or design.
+        let model: &[Status] = if state == State::InitializationMode {
+            &[Status::Ok, Status::Error]
+        } else {
+            &[Status::Ok]
+        };
+        let s = self.judge(i, f, r, types_ok && nulls_ok, model)?;
         if s == Status::Ok && ty == Ty::Real {
             if let Some((vr, x)) = raw.iter().zip(&reals).find(|(_, x)| !x.is_finite()) {
                 return Err(fail(format!(
@@ -1130,15 +1186,12 @@ impl Run {
         };
         // SAFETY: `p` is NULL or holds `asked` bytes.
         let r = unsafe { (api.serialize_fmu_state)(c, ptr, p, asked) };
-        let valid = asked == size && !(null_buffer && size > 0);
+        // A larger buffer is fine: the state fills its start.
+        let valid = asked >= size && !(null_buffer && asked > 0);
         if self.judge(i, Function::SerializeFmuState, r, valid, &[Status::Ok])? == Status::Ok {
-            let s = &self.stores[store].saved[target.unwrap()];
-            let (state, time) = (s.state, s.time);
-            self.stores[store].bytes.push(Bytes {
-                bytes: buf,
-                state,
-                time,
-            });
+            let clock = self.stores[store].saved[target.unwrap()].clock;
+            buf.truncate(size);
+            self.stores[store].bytes.push(Bytes { bytes: buf, clock });
         }
         Ok(())
     }
@@ -1161,7 +1214,7 @@ impl Run {
         let Some(src) = (!source.is_empty()).then(|| &source[from % source.len()]) else {
             return Ok(());
         };
-        let (state, time) = (src.state, src.time);
+        let clock = src.clock;
         let mut bytes = src.bytes.clone();
         match corruption {
             Corruption::Truncate(n) => bytes.truncate(n % bytes.len()),
@@ -1183,9 +1236,9 @@ impl Run {
         if self.judge(i, Function::DeSerializeFmuState, r, valid, &[Status::Ok])? == Status::Ok {
             let saved = &mut self.stores[store].saved;
             match target {
-                Some(j) if saved[j].ptr == ptr => (saved[j].state, saved[j].time) = (state, time),
+                Some(j) if saved[j].ptr == ptr => saved[j].clock = clock,
                 Some(_) => return Err(fail("overwriting a snapshot moved it".into())),
-                None => saved.push(Saved { ptr, state, time }),
+                None => saved.push(Saved { ptr, clock }),
             }
         }
         Ok(())
@@ -1248,7 +1301,9 @@ impl Run {
             }
         };
         let time = self.live[i].time;
-        if self.judge(i, f, r, answers && !null_value, &[Status::Ok])? == Status::Ok {
+        // A kind without an answer is fmi2Discard (FMI 2.0 §4.2.3), which changes no state.
+        let expected = if answers { Status::Ok } else { Status::Discard };
+        if self.judge(i, f, r, !null_value, &[expected])? == Status::Ok {
             let right = match f {
                 Function::GetRealStatus => real.to_bits() == time.to_bits(),
                 _ => int == 0,
@@ -1486,4 +1541,99 @@ fn every_function_in_every_state_follows_the_table() {
     assert_eq!(reached.len(), 2 * (State::ALL.len() - 1) - 1, "{reached:?}");
     let functions: HashSet<&str> = run.covered.iter().map(|(f, _)| *f).collect();
     assert_eq!(functions.len(), 30, "{functions:?}");
+}
+
+/// FMI 2.0 §4.2.4 through the shared libraries: in Initialization Mode the initial unknowns are
+/// functions of what was set so far, and the exit keeps them.
+#[test]
+fn initialization_mode_reads_follow_what_was_set() {
+    let k = Kind::Plant;
+    let mut p = Raw::new(k, "plant").unwrap();
+    let api = k.api();
+    let (v, h, trim) = (k.vr("V"), k.vr("h"), k.vr("trim_throttle"));
+    assert_eq!(p.set_reals(&[k.vr("V0")], &[3100.0]), Some(Status::Ok));
+    // SAFETY: live component; scalars only.
+    unsafe {
+        assert_eq!((api.setup_experiment)(p.c, 0, 0.0, 0.0, 1, 10.0), 0);
+        assert_eq!((api.enter_initialization_mode)(p.c), 0);
+    }
+    let (s, read) = p.get_reals(&[v, trim, k.vr("throttle")]);
+    assert_eq!(s, Some(Status::Ok));
+    assert_eq!(read[0], 3100.0);
+    assert_eq!(read[1], read[2], "the unset throttle is the new trim's");
+    let default = k.starts();
+    let at = |vr| k.info().variables.iter().position(|v| v.vr == vr).unwrap();
+    assert_ne!(Value::Real(read[2]), default[at(k.vr("throttle"))]);
+    assert_eq!(p.set_reals(&[k.vr("h0")], &[31_000.0]), Some(Status::Ok));
+    let (_, moved) = p.get_reals(&[h, trim]);
+    assert_eq!(moved[0], 31_000.0);
+    assert_ne!(moved[1], read[1]);
+    // SAFETY: live component.
+    assert_eq!(unsafe { (api.exit_initialization_mode)(p.c) }, 0);
+    assert_eq!(p.get_reals(&[h, trim]).1, moved);
+    assert_eq!(p.sink.take(), []);
+
+    let k = Kind::Controller;
+    let mut c = Raw::new(k, "controller").unwrap();
+    let api = k.api();
+    // SAFETY: live component; scalars only.
+    unsafe {
+        assert_eq!((api.setup_experiment)(c.c, 0, 0.0, 0.0, 0, 0.0), 0);
+        assert_eq!((api.enter_initialization_mode)(c.c), 0);
+    }
+    let kappa = c.get_reals(&[k.vr("kappa_X"), k.vr("eq25_bound")]).1;
+    assert!(kappa[0] > 1.0 && kappa[1] > 0.0, "{kappa:?}");
+    assert_eq!(c.set_integer(k.vr("method"), 3), Some(Status::Ok));
+    let m2b = c.get_reals(&[k.vr("kappa_X")]).1[0];
+    assert!(m2b > kappa[0], "M2b's κ₂ {m2b} is above M1's {}", kappa[0]);
+    assert_eq!(c.sink.take(), []);
+}
+
+/// FMI 2.0 §2.1.6 on both FMUs: an accumulating master reaches stopTime, the step after it is
+/// an error.
+#[test]
+fn both_fmus_refuse_to_compute_past_stop_time() {
+    for k in Kind::BOTH {
+        let mut f = Raw::new(k, "stop").unwrap();
+        let api = k.api();
+        // SAFETY: live component; scalars only.
+        unsafe {
+            assert_eq!((api.setup_experiment)(f.c, 0, 0.0, 0.0, 1, 0.05), 0);
+            assert_eq!((api.enter_initialization_mode)(f.c), 0);
+            assert_eq!((api.exit_initialization_mode)(f.c), 0);
+        }
+        let mut t = 0.0;
+        for _ in 0..5 {
+            assert_eq!(f.do_step(t, 0.01), Some(Status::Ok), "{k:?} at {t}");
+            t += 0.01;
+        }
+        assert_eq!(f.do_step(t, 0.01), Some(Status::Error), "{k:?}");
+        let lines = f.sink.take();
+        assert_eq!(lines.len(), 1, "{lines:?}");
+        assert!(
+            lines[0].message.contains("past stopTime 0.05 s"),
+            "{lines:?}"
+        );
+    }
+}
+
+/// Errors reach the logger whatever `fmi2SetDebugLogging` switched off.
+#[test]
+fn both_fmus_log_errors_with_debug_logging_off() {
+    for k in Kind::BOTH {
+        for categories in [&[][..], &[c"logStatusWarning".as_ptr()][..]] {
+            let f = Raw::new(k, "quiet").unwrap();
+            let on = c_int::from(!categories.is_empty());
+            // SAFETY: `categories` holds its length of valid strings.
+            let r = unsafe {
+                (k.api().set_debug_logging)(f.c, on, categories.len(), categories.as_ptr())
+            };
+            assert_eq!(r, 0);
+            let (s, _) = f.get_reals(&[k.vr("V")]);
+            assert_eq!(s, Some(Status::Error), "a read in Instantiated is illegal");
+            let lines = f.sink.take();
+            assert_eq!(lines.len(), 1, "{k:?}: {lines:?}");
+            assert_eq!(lines[0].category, "logStatusError");
+        }
+    }
 }

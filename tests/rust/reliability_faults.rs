@@ -125,7 +125,7 @@ fn plant_beyond_the_calibrated_mach_range_warns_naming_mach() {
 
 #[test]
 fn plant_without_a_trim_is_an_error_naming_the_condition() {
-    for (name, value) in [("h0", -100.0), ("V0", 1.0)] {
+    for (name, value) in [("V0", 300.0), ("V0", 1.0)] {
         let mut p = Raw::new(Kind::Plant, "plant").unwrap();
         // SAFETY: live component; scalars only.
         unsafe {
@@ -148,6 +148,27 @@ fn plant_without_a_trim_is_an_error_naming_the_condition() {
         );
         // Sticky: stepping is refused.
         assert_eq!(p.do_step(0.0, STEP), Some(Status::Error));
+    }
+}
+
+/// A condition that is no flight at all (h0 or V0 not positive) is refused when set, naming
+/// the range, before any trim is tried.
+#[test]
+fn plant_refuses_a_non_positive_condition_at_set() {
+    for (name, value) in [("h0", -100.0), ("h0", 0.0), ("V0", 0.0)] {
+        let mut p = Raw::new(Kind::Plant, "plant").unwrap();
+        assert_eq!(
+            p.set_reals(&[Kind::Plant.vr(name)], &[value]),
+            Some(Status::Error)
+        );
+        let lines = p.sink.take();
+        assert_eq!(lines.len(), 1, "{lines:?}");
+        assert!(
+            lines[0].message.contains(&format!("for {name} "))
+                && lines[0].message.contains("(0, inf)"),
+            "{:?}",
+            lines[0]
+        );
     }
 }
 
