@@ -1,0 +1,170 @@
+"""Both FMUs in FMPy against the FMI 2.0 rules an FMI vendor checks: initial unknowns in
+Initialization Mode (§4.2.4), status kinds without an answer (§4.2.3), stopTime (§2.1.6), the
+logger's categories (§2.2.4) and FMU-state edge cases (§2.1.8)."""
+
+import ctypes
+
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    fmi2Discard,
+    fmi2DoStepStatus,
+    fmi2Error,
+    fmi2PendingStatus,
+    defaultCallbacks,
+)
+
+
+class Slave:
+    """An FMPy slave of one FMU whose logger records (status, category, message)."""
+
+    def __init__(self, path, logging_on=True):
+        md = read_model_description(path)
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="rules")
+        self.lines = []
+
+        def record(_env, _name, status, category, message):
+            self.lines.append((status, category.decode(), message.decode()))
+
+        self._logger = fmi2CallbackLoggerTYPE(record)
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = self._logger
+        self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        self._callbacks.freeMemory = defaultCallbacks.freeMemory
+        self.fmu.instantiate(callbacks=self._callbacks, loggingOn=logging_on)
+
+    def get(self, *names):
+        return self.fmu.getReal([self.vr[n] for n in names])
+
+    def set(self, **values):
+        self.fmu.setReal([self.vr[n] for n in values], list(values.values()))
+
+    def free(self):
+        self.fmu.freeInstance()
+
+
+def _after_exit(path, **parameters):
+    """The variables' values once initialisation ends with `parameters` set before it."""
+    s = Slave(path)
+    s.set(**parameters)
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    s.fmu.exitInitializationMode()
+    return s
+
+
+def test_plant_initial_unknowns_follow_the_condition_set_in_initialization_mode(plant_fmu):
+    s = Slave(plant_fmu)
+    s.set(V0=3100.0)
+    s.fmu.setupExperiment(startTime=0.0, stopTime=10.0)
+    s.fmu.enterInitializationMode()
+    v, trim, throttle = s.get("V", "trim_throttle", "throttle")
+    assert v == 3100.0
+    assert throttle == trim
+    s.set(h0=31000.0)
+    h, trim_elevon = s.get("h", "trim_elevon")
+    assert h == 31000.0
+    s.fmu.exitInitializationMode()
+    names = ("V", "h", "trim_throttle", "trim_elevon", "throttle", "alpha")
+    reference = _after_exit(plant_fmu, V0=3100.0, h0=31000.0)
+    expected = reference.get(*names)
+    assert s.get(*names) == expected
+    assert [v, h, trim_elevon] == [expected[0], expected[1], expected[3]]
+    assert expected[2] != _after_exit(plant_fmu).get("trim_throttle")[0]
+    assert s.lines == []
+    s.free()
+    reference.free()
+
+
+def test_controller_design_figures_read_in_initialization_mode(controller_fmu):
+    s = Slave(controller_fmu)
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    kappa, bound = s.get("kappa_X", "eq25_bound")
+    designs = s.fmu.getInteger([s.vr["designs"]])[0]
+    s.fmu.exitInitializationMode()
+    assert (kappa, bound) == tuple(s.get("kappa_X", "eq25_bound"))
+    assert kappa > 1.0 and bound > 0.0 and designs == 1
+    s.free()
+
+
+def test_status_kinds_without_an_answer_are_discards_and_stepping_goes_on(plant_fmu,
+                                                                         controller_fmu):
+    for path in (plant_fmu, controller_fmu):
+        s = Slave(path)
+        s.fmu.setupExperiment(startTime=0.0)
+        s.fmu.enterInitializationMode()
+        s.fmu.exitInitializationMode()
+        s.fmu.doStep(0.0, 0.01)
+        with pytest.raises(FMICallException) as e:
+            s.fmu.getStatus(fmi2DoStepStatus)
+        assert e.value.status == fmi2Discard
+        with pytest.raises(FMICallException) as e:
+            s.fmu.getStringStatus(fmi2PendingStatus)
+        assert e.value.status == fmi2Discard
+        assert [line[1] for line in s.lines] == ["logStatusDiscard", "logStatusDiscard"]
+        s.fmu.doStep(0.01, 0.01)
+        s.free()
+
+
+def test_stop_time_ends_fmpy_runs_and_refuses_a_step_beyond(plant_fmu, controller_fmu):
+    # simulate_fmu passes stopTime and steps up to it exactly.
+    res = simulate_fmu(plant_fmu, stop_time=0.3, output_interval=0.01, output=["V"])
+    assert len(res) == 31 and res["time"][-1] == pytest.approx(0.3)
+    for path in (plant_fmu, controller_fmu):
+        s = Slave(path)
+        s.fmu.setupExperiment(startTime=0.0, stopTime=0.05)
+        s.fmu.enterInitializationMode()
+        s.fmu.exitInitializationMode()
+        t = 0.0
+        for _ in range(5):
+            s.fmu.doStep(t, 0.01)
+            t += 0.01
+        with pytest.raises(FMICallException) as e:
+            s.fmu.doStep(t, 0.01)
+        assert e.value.status == fmi2Error
+        assert "past stopTime" in s.lines[-1][2]
+        s.free()
+
+
+def test_errors_reach_the_logger_with_debug_logging_off(plant_fmu):
+    s = Slave(plant_fmu, logging_on=False)
+    s.fmu.setDebugLogging(False, [])
+    with pytest.raises(FMICallException):
+        s.get("V")  # a read before Initialization Mode is illegal
+    assert [(line[0], line[1]) for line in s.lines] == [(fmi2Error, "logStatusError")]
+    s.free()
+
+
+def test_unknown_log_category_warns_and_the_instance_lives_on(plant_fmu):
+    s = Slave(plant_fmu)
+    s.fmu.setDebugLogging(True, ["logEvents", "logStatusDiscard"])
+    assert "logEvents" in s.lines[-1][2] and s.lines[-1][1] == "logStatusWarning"
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    s.fmu.exitInitializationMode()
+    s.fmu.doStep(0.0, 0.01)
+    s.free()
+
+
+def test_freeing_a_null_state_pointer_is_ignored_and_a_larger_buffer_serializes(plant_fmu):
+    s = Slave(plant_fmu)
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    s.fmu.exitInitializationMode()
+    s.fmu.doStep(0.0, 0.01)
+    assert s.fmu.fmi2FreeFMUstate(s.fmu.component, None) == 0
+    state = s.fmu.getFMUstate()
+    exact = s.fmu.serializeFMUstate(state)
+    larger = (ctypes.c_char * (len(exact) + 32))()
+    assert s.fmu.fmi2SerializeFMUstate(s.fmu.component, state, larger, len(larger)) == 0
+    assert bytes(larger)[:len(exact)] == bytes(exact)
+    s.fmu.freeFMUstate(state)
+    assert s.lines == []
+    s.free()
