@@ -5,7 +5,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::logging::readable;
 use crate::machine::{State, Status};
 use crate::model::{Model, StepOutcome, Value, ValueRef, VarType, Variable};
 use crate::rules;
@@ -135,11 +134,7 @@ impl<M: Model> Slave<M> {
         }
         if let Some(stop) = stop {
             if stop.is_nan() || stop < start {
-                return Outcome::error(format!(
-                    "stopTime {} s is before startTime {} s",
-                    readable(stop),
-                    readable(start)
-                ));
+                return Outcome::error(format!("stopTime {stop} s is before startTime {start} s"));
             }
         }
         self.time = start;
@@ -263,9 +258,9 @@ impl<M: Model> Slave<M> {
         let below = v.min.is_some_and(|lo| x < lo || (open_min && x == lo));
         let above = v.max.is_some_and(|hi| x > hi || (open_max && x == hi));
         if below || above {
+            // The refused value exactly (it may be a hair outside), the bounds readably.
             return Err(format!(
-                "value {} for {} (vr {vr}) is outside {}",
-                readable(x),
+                "value {x} for {} (vr {vr}) is outside {}",
                 v.name,
                 rules::range_text(v)
             ));
