@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{6c1f0d3e-5b7a-4f2e-9a41-8d2c7e9b3a15}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{3d832360-37f4-8497-9ab2-8bbb5c8b9e7c}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AdaptivePIF" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">

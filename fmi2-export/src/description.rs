@@ -11,29 +11,73 @@ use crate::units;
 
 /// The complete FMI 2.0 `modelDescription.xml` of `M`.
 pub fn model_description_xml<M: Model>() -> Result<String, ModelError> {
+    let model = M::instantiate()?;
+    description_xml(Some((guid::<M>()?, &model)))
+}
+
+/// The GUID of `M`, computed once per process: a UUID (RFC 9562 version 8, the layout for
+/// custom hashes) from the SHA-256 of `M`'s model description without the GUID and the start
+/// values. Any change of the contract — a variable, its reference, causality, range, unit,
+/// description or dependencies, the capabilities, the version — changes it, so an XML and a
+/// binary from different builds are refused together at `fmi2Instantiate`, and a serialized
+/// state from another build at `fmi2DeSerializeFMUstate`. The start values are left out because
+/// some are computed (the plant's trim): their last digits may differ between C libraries, and
+/// the binary must accept its own XML on every machine it runs on.
+pub fn guid<M: Model>() -> Result<&'static str, ModelError> {
+    let cell = &M::info().guid.0;
+    if let Some(g) = cell.get() {
+        return Ok(g);
+    }
+    let derived = uuid_of(&description_xml::<M>(None)?);
+    // Another thread may have stored the same text meanwhile; either is the one.
+    let _ = cell.set(derived);
+    Ok(cell.get().map_or("", String::as_str))
+}
+
+/// `{xxxxxxxx-xxxx-8xxx-yxxx-xxxxxxxxxxxx}` from the first 128 bits of SHA-256(`text`).
+pub fn uuid_of(text: &str) -> String {
+    use sha2::{Digest, Sha256};
+    let digest = Sha256::digest(text.as_bytes());
+    let mut b = [0u8; 16];
+    b.copy_from_slice(&digest[..16]);
+    b[6] = (b[6] & 0x0f) | 0x80;
+    b[8] = (b[8] & 0x3f) | 0x80;
+    let hex: String = b.iter().map(|x| format!("{x:02x}")).collect();
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &hex[..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..]
+    )
+}
+
+/// The description with its GUID and the start values of `model`, or with neither (the text
+/// the GUID is derived from).
+fn description_xml<M: Model>(full: Option<(&str, &M)>) -> Result<String, ModelError> {
+    let (guid, model) = (full.map(|f| f.0), full.map(|f| f.1));
     let info = M::info();
     if let Some(why) = rules::table_violation(info.variables) {
         return Err(ModelError::new(why));
     }
-    let model = M::instantiate()?;
     let mut x = String::new();
     x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    x.push_str(&open_tag(
-        "fmiModelDescription",
-        &[
-            ("fmiVersion", "2.0".into()),
-            ("modelName", info.model_name.into()),
-            ("guid", info.guid.into()),
-            ("description", info.description.into()),
-            // The workspace's version and licence, which every crate of it shares.
-            ("version", env!("CARGO_PKG_VERSION").into()),
-            ("license", env!("CARGO_PKG_LICENSE").into()),
-            ("generationTool", "ghv-fmi".into()),
-            ("variableNamingConvention", "flat".into()),
-            ("numberOfEventIndicators", "0".into()),
-        ],
-        false,
-    ));
+    let mut root = vec![
+        ("fmiVersion", "2.0".to_owned()),
+        ("modelName", info.model_name.into()),
+    ];
+    root.extend(guid.map(|g| ("guid", g.to_owned())));
+    root.extend([
+        ("description", info.description.into()),
+        // The workspace's version and licence, which every crate of it shares.
+        ("version", env!("CARGO_PKG_VERSION").into()),
+        ("license", env!("CARGO_PKG_LICENSE").into()),
+        ("generationTool", "ghv-fmi".into()),
+        ("variableNamingConvention", "flat".into()),
+        ("numberOfEventIndicators", "0".into()),
+    ]);
+    x.push_str(&open_tag("fmiModelDescription", &root, false));
     x.push('\n');
     write_co_simulation(&mut x, info.model_identifier);
     write_units(&mut x, info.variables)?;
@@ -51,7 +95,7 @@ pub fn model_description_xml<M: Model>() -> Result<String, ModelError> {
         ));
         x.push('\n');
     }
-    write_variables(&mut x, &model, info.variables)?;
+    write_variables(&mut x, model, info.variables)?;
     write_structure(&mut x, info.variables);
     x.push_str("</fmiModelDescription>\n");
     Ok(x)
@@ -175,7 +219,7 @@ fn write_log_categories(x: &mut String) {
 
 fn write_variables<M: Model>(
     x: &mut String,
-    model: &M,
+    model: Option<&M>,
     vars: &[Variable],
 ) -> Result<(), ModelError> {
     x.push_str("  <ModelVariables>\n");
@@ -201,8 +245,9 @@ fn write_variables<M: Model>(
     Ok(())
 }
 
-/// The `<Real>`/`<Integer>`/`<Boolean>` element: unit, range and the instance's start value.
-fn type_element<M: Model>(model: &M, v: &Variable) -> Result<String, ModelError> {
+/// The `<Real>`/`<Integer>`/`<Boolean>` element: unit, range and the instance's start value
+/// (if there is an instance).
+fn type_element<M: Model>(model: Option<&M>, v: &Variable) -> Result<String, ModelError> {
     let mut attrs: Vec<(&str, String)> = Vec::new();
     if let Some(u) = v.unit {
         attrs.push(("unit", u.into()));
@@ -220,7 +265,7 @@ fn type_element<M: Model>(model: &M, v: &Variable) -> Result<String, ModelError>
     if let Some(hi) = v.max {
         attrs.push(("max", bound(hi)?));
     }
-    if rules::has_start(v) {
+    if let Some(model) = model.filter(|_| rules::has_start(v)) {
         let start = match (v.ty, model.get(v.vr)?) {
             (VarType::Real, Value::Real(r)) => {
                 real(r).map_err(|e| ModelError::new(format!("start of {}: {e}", v.name)))?
@@ -407,6 +452,22 @@ mod tests {
             assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{s}");
         }
         assert!(real(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn uuids_are_version_8_and_follow_every_byte_of_the_text() {
+        let a = uuid_of("<fmiModelDescription a=\"1\"/>");
+        assert_eq!(a, uuid_of("<fmiModelDescription a=\"1\"/>"));
+        assert_ne!(a, uuid_of("<fmiModelDescription a=\"2\"/>"));
+        let groups: Vec<&str> = a.trim_matches(['{', '}']).split('-').collect();
+        let lengths: Vec<usize> = groups.iter().map(|g| g.len()).collect();
+        assert_eq!(lengths, [8, 4, 4, 4, 12], "{a}");
+        assert!(groups[2].starts_with('8'), "version 8: {a}");
+        assert!(
+            matches!(groups[3].as_bytes()[0], b'8' | b'9' | b'a' | b'b'),
+            "{a}"
+        );
+        assert!(a.chars().all(|c| "{}-0123456789abcdef".contains(c)), "{a}");
     }
 
     #[test]

@@ -14,6 +14,7 @@ use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
+use crate::description;
 use crate::envelope;
 use crate::logging::{self, Category, Filter};
 use crate::machine::{self, Function, State, Status};
@@ -217,7 +218,8 @@ pub unsafe fn instantiate<M: Model>(
                 "this FMU supports Co-Simulation only, fmuType {fmu_type} was requested"
             ));
         }
-        let expected = M::info().guid;
+        let expected =
+            description::guid::<M>().map_err(|e| format!("cannot derive this FMU's GUID: {e}"))?;
         // SAFETY: NULL or NUL-terminated by the contract.
         let guid = unsafe { text(fmu_guid, "fmuGUID") }?;
         if guid != expected {
@@ -502,7 +504,8 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
 }
 
 fn sealed<M: Model>(saved: &Slave<M>) -> Result<Vec<u8>, String> {
-    envelope::seal(envelope::Identity::of(M::info()), saved).map_err(|e| e.to_string())
+    let guid = description::guid::<M>().map_err(|e| e.to_string())?;
+    envelope::seal(guid, saved).map_err(|e| e.to_string())
 }
 
 pub unsafe fn serialized_fmu_state_size<M: Model>(
@@ -561,8 +564,8 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
                 return Outcome::error("FMUstate is NULL");
             };
             let opened = input(serialized.cast::<u8>(), size, "serializedState").and_then(|b| {
-                envelope::open::<Slave<M>>(envelope::Identity::of(M::info()), b)
-                    .map_err(|e| e.to_string())
+                let guid = description::guid::<M>().map_err(|e| e.to_string())?;
+                envelope::open::<Slave<M>>(guid, b).map_err(|e| e.to_string())
             });
             match opened {
                 Ok(restored) => {

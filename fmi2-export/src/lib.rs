@@ -37,8 +37,9 @@
 //! - [`logging`]: categories `logStatusWarning`, `logStatusDiscard`, `logStatusError`,
 //!   `logStatusFatal` (the last two always on) and `logAll`, and the `fmi2SetDebugLogging`
 //!   filter.
-//! - [`envelope`]: the checked byte format of serialized FMU states (model GUID and
-//!   variable-table checksum, length, CRC).
+//! - [`envelope`]: the checked byte format of serialized FMU states (model GUID, length, CRC).
+//! - [`description`]: `modelDescription.xml` and the GUID, derived from a hash of it, so the
+//!   GUID changes whenever the contract does.
 //!
 //! Both FMUs write their variable tables with [`table`]'s builders and [`variable_table!`].
 

@@ -110,17 +110,30 @@ impl Variable {
 }
 
 /// Static facts about a model: the `fmiModelDescription` attributes and its variable table.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug)]
 pub struct ModelInfo {
     pub model_name: &'static str,
     /// Also the shared library's file stem (`binaries/linux64/<id>.so`).
     pub model_identifier: &'static str,
-    /// Checked against `fmuGUID` at `fmi2Instantiate`.
-    pub guid: &'static str,
+    /// Checked against `fmuGUID` at `fmi2Instantiate`; derived from the description
+    /// ([`crate::description::guid`]), so write `Guid::derived()`.
+    pub guid: Guid,
     pub description: &'static str,
     pub variables: &'static [Variable],
     /// `DefaultExperiment`: (start, stop, step size) in seconds.
     pub default_experiment: Option<(f64, f64, f64)>,
+}
+
+/// Where a model's GUID is kept once [`crate::description::guid`] has derived it: a hand-written
+/// GUID would let an XML and a binary from builds with different tables pass as one FMU.
+#[derive(Debug)]
+pub struct Guid(pub(crate) std::sync::OnceLock<String>);
+
+impl Guid {
+    /// Empty until first asked for (a `const fn`, so a `static ModelInfo` can hold it).
+    pub const fn derived() -> Guid {
+        Guid(std::sync::OnceLock::new())
+    }
 }
 
 /// An error inside a model; the export layer turns it into `fmi2Error` plus one log line.

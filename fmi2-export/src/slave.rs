@@ -320,7 +320,7 @@ pub fn value_type(v: Value) -> VarType {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{ModelError, ModelInfo};
+    use crate::model::{Guid, ModelError, ModelInfo};
     use crate::table::output;
 
     crate::variable_table! {
@@ -337,7 +337,7 @@ mod tests {
             static INFO: ModelInfo = ModelInfo {
                 model_name: "two",
                 model_identifier: "two",
-                guid: "{two}",
+                guid: Guid::derived(),
                 description: "",
                 variables: TABLE,
                 default_experiment: None,

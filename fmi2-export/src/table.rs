@@ -448,7 +448,7 @@ mod tests {
     /// A one-parameter model whose start value is whatever `START` holds.
     mod start {
         use super::*;
-        use crate::model::{ModelError, ModelInfo, StepOutcome, Value};
+        use crate::model::{Guid, ModelError, ModelInfo, StepOutcome, Value};
         use serde::{Deserialize, Serialize};
 
         crate::variable_table! {
@@ -464,7 +464,7 @@ mod tests {
                 static INFO: ModelInfo = ModelInfo {
                     model_name: "ranged",
                     model_identifier: "ranged",
-                    guid: "{ranged}",
+                    guid: Guid::derived(),
                     description: "",
                     variables: TABLE,
                     default_experiment: None,

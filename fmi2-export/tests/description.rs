@@ -48,6 +48,19 @@ fn xml() -> String {
     xml
 }
 
+/// `text` without every attribute that begins with `attr` (e.g. ` start="`).
+fn without_attribute(text: &str, attr: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(at) = rest.find(attr) {
+        out.push_str(&rest[..at]);
+        let value = &rest[at + attr.len()..];
+        rest = &value[value.find('"').unwrap() + 1..];
+    }
+    out.push_str(rest);
+    out
+}
+
 fn first<'a>(
     els: &'a [(String, HashMap<String, String>)],
     name: &str,
@@ -60,12 +73,18 @@ fn first<'a>(
 
 #[test]
 fn root_and_capabilities() {
-    let els = elements(&xml());
+    let xml = xml();
+    let els = elements(&xml);
     assert_eq!(els[0].0, "fmiModelDescription");
     let root = &els[0].1;
     assert_eq!(root["fmiVersion"], "2.0");
     assert_eq!(root["modelName"], INFO.model_name);
-    assert_eq!(root["guid"], INFO.guid);
+    let guid = fmi2_export::description::guid::<Lag>().unwrap();
+    assert_eq!(root["guid"], guid);
+    // The GUID is the hash of the description without it and without the start values.
+    let without = xml.replace(&format!(" guid=\"{guid}\""), "");
+    let starts = without_attribute(&without, " start=\"");
+    assert_eq!(fmi2_export::description::uuid_of(&starts), guid);
     assert_eq!(root["generationTool"], "ghv-fmi");
     assert_eq!(root["variableNamingConvention"], "flat");
     assert_eq!(root["numberOfEventIndicators"], "0");

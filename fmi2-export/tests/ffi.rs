@@ -10,12 +10,17 @@ use std::ptr;
 use common::*;
 use fmi2_export::machine::{Function, State};
 use fmi2_export::slave::TIME_TOLERANCE;
-use lag::{Lag, EXACT, GAIN, INFO, RATE, SUBSTEPS, TAU, THETA, U, Y, Y0};
+use lag::{Lag, EXACT, GAIN, RATE, SUBSTEPS, TAU, THETA, U, Y, Y0};
 
 fmi2_export::export_fmu!(lag::Lag);
 
+/// The lag's GUID (derived from its description).
+fn guid() -> &'static str {
+    fmi2_export::description::guid::<Lag>().unwrap()
+}
+
 fn slave() -> Slave {
-    Slave::new(INFO.guid)
+    Slave::new(guid())
 }
 
 fn initialised() -> Slave {
@@ -428,25 +433,25 @@ fn instantiation_refuses_wrong_guid_type_and_name_with_one_line() {
         (
             Some(NAME),
             fmi2Type_fmi2ModelExchange,
-            INFO.guid,
+            guid(),
             "Co-Simulation only",
         ),
         (
             None,
             fmi2Type_fmi2CoSimulation,
-            INFO.guid,
+            guid(),
             "instanceName is NULL",
         ),
         (
             Some(""),
             fmi2Type_fmi2CoSimulation,
-            INFO.guid,
+            guid(),
             "instanceName is empty or only white space",
         ),
         (
             Some(" \t "),
             fmi2Type_fmi2CoSimulation,
-            INFO.guid,
+            guid(),
             "instanceName is empty or only white space",
         ),
     ] {
@@ -470,7 +475,7 @@ fn instantiation_refuses_wrong_guid_type_and_name_with_one_line() {
 
 #[test]
 fn instantiation_without_callbacks_or_logger_is_refused() {
-    let g = INFO.guid;
+    let g = guid();
     assert!(instantiate_raw(Some(NAME), fmi2Type_fmi2CoSimulation, g, None, true).is_null());
     let rec = Recorder::default();
     let no_logger = fmi2CallbackFunctions {
@@ -617,7 +622,7 @@ fn unsupported_functions_say_so() {
 #[test]
 fn debug_logging_filters_warnings_and_discards_but_never_errors() {
     // Logging off at instantiation: warnings and discards are silent, errors are not.
-    let s = Slave::try_new(INFO.guid, false).unwrap();
+    let s = Slave::try_new(guid(), false).unwrap();
     s.initialise(0.0);
     assert_eq!(s.set_real(U, 2.0 * lag::U_DISCARD), OK);
     assert_eq!(s.step(0.0, 0.1), DISCARD);
@@ -651,7 +656,7 @@ fn debug_logging_filters_warnings_and_discards_but_never_errors() {
 #[test]
 fn unknown_log_categories_warn_and_the_known_ones_apply() {
     for unknown in ["logEvents", "logStatusPending"] {
-        let s = Slave::try_new(INFO.guid, false).unwrap();
+        let s = Slave::try_new(guid(), false).unwrap();
         s.initialise(0.0);
         let got = s.set_debug_logging(true, &[unknown, "logStatusDiscard"]);
         s.expect(WARNING, got, "fmi2SetDebugLogging", unknown);
@@ -810,23 +815,23 @@ fn serializing_into_a_larger_buffer_writes_the_state_at_its_start() {
     }
 }
 
+/// A build with another table has another GUID (it is derived from the description), and a
+/// state sealed under another GUID is refused.
 #[test]
-fn a_state_of_a_build_with_another_table_is_refused() {
-    use fmi2_export::envelope::{seal, Identity};
+fn a_state_of_another_build_is_refused() {
     let s = initialised();
     let slave = fmi2_export::slave::Slave::<Lag>::new().unwrap();
-    let other = Identity {
-        table: Identity::of(&INFO).table ^ 0x5a5a,
-        ..Identity::of(&INFO)
-    };
-    let bytes = seal(other, &slave).unwrap();
+    let xml = fmi2_export::description::model_description_xml::<Lag>().unwrap();
+    let other_build = fmi2_export::description::uuid_of(&xml.replace("Gain k", "Gain K"));
+    assert_ne!(other_build, guid());
+    let bytes = fmi2_export::envelope::seal(&other_build, &slave).unwrap();
     let mut restored = ptr::null_mut();
     let got = deserialize(&s, &bytes, &mut restored);
     s.expect(
         ERROR,
         got,
         "fmi2DeSerializeFMUstate",
-        "another variable table",
+        "belongs to model GUID",
     );
     assert!(restored.is_null());
 }

@@ -5,7 +5,8 @@ mod common;
 
 use common::*;
 use fmi2_export::{
-    Causality, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef, Variability, Variable,
+    Causality, Guid, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef, Variability,
+    Variable,
 };
 use serde::{Deserialize, Serialize};
 
@@ -14,7 +15,7 @@ const OUT: ValueRef = 0;
 static INFO: ModelInfo = ModelInfo {
     model_name: "Panicky",
     model_identifier: "panicky",
-    guid: "{panicky}",
+    guid: Guid::derived(),
     description: "Panics in every step",
     variables: &[Variable::real(
         "out",
@@ -59,7 +60,7 @@ fmi2_export::export_fmu!(Panicky);
 
 #[test]
 fn panic_in_do_step_is_fatal_and_then_only_free_is_accepted() {
-    let s = Slave::new(INFO.guid);
+    let s = Slave::new(fmi2_export::description::guid::<Panicky>().unwrap());
     s.initialise(0.0);
     s.expect(FATAL, s.step(0.0, 0.1), "fmi2DoStep", "panic");
     s.expect(ERROR, s.get_real(OUT).0, "fmi2GetReal", "state Fatal");

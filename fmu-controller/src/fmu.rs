@@ -4,7 +4,7 @@
 use fmi2_export::table::{input, output, parameter, Row};
 use fmi2_export::Initial::Exact;
 use fmi2_export::VarType::{Boolean, Integer, Real};
-use fmi2_export::{Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
+use fmi2_export::{Guid, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -90,7 +90,7 @@ fmi2_export::variable_table! {
 static INFO: ModelInfo = ModelInfo {
     model_name: "AdaptivePIF",
     model_identifier: "AdaptivePIF",
-    guid: "{6c1f0d3e-5b7a-4f2e-9a41-8d2c7e9b3a15}",
+    guid: Guid::derived(),
     description:
         "Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)",
     variables: VARIABLES,

@@ -15,7 +15,7 @@ use crate::trim::{trim, Trim};
 use fmi2_export::logging::readable;
 use fmi2_export::table::{calculated_parameter, input, output, parameter};
 use fmi2_export::VarType::Real;
-use fmi2_export::{Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
+use fmi2_export::{Guid, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
 use serde::{Deserialize, Serialize};
 
 /// The paper's initial condition (Section VII): Mach 10 at 30 km, level.
@@ -124,7 +124,7 @@ fmi2_export::variable_table! {
 static INFO: ModelInfo = ModelInfo {
     model_name: "ElasticGHV",
     model_identifier: "ElasticGHV",
-    guid: "{8c4e810f-5a3d-4b6e-9f21-3e7c0d95a4b8}",
+    guid: Guid::derived(),
     description: "Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to Tables I and II (plant-spec.md)",
     variables: VARIABLES,
     default_experiment: Some((0.0, 5.0, 0.01)),

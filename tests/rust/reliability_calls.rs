@@ -598,7 +598,7 @@ impl Run {
         let cb = fmi::callbacks(&sink);
         let name_c = CString::new("fuzzed").unwrap();
         let guid_c = CString::new(match right_guid {
-            Some(true) => kind.info().guid,
+            Some(true) => kind.guid(),
             _ => "{not-this-fmu}",
         })
         .unwrap();

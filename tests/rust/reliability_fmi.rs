@@ -251,6 +251,15 @@ impl Kind {
         }
     }
 
+    /// The GUID the binary expects (derived from the model description).
+    pub fn guid(self) -> &'static str {
+        match self {
+            Kind::Plant => fmi2_export::description::guid::<ghv_plant::fmu::Plant>(),
+            Kind::Controller => fmi2_export::description::guid::<ghv_controller::fmu::Controller>(),
+        }
+        .expect("the model description is valid")
+    }
+
     /// The value reference of the variable `name`.
     pub fn vr(self, name: &str) -> Vr {
         self.info()
@@ -276,7 +285,7 @@ impl Raw {
         let sink = Box::new(Sink::default());
         let cb = callbacks(&sink);
         let name = std::ffi::CString::new(name).unwrap();
-        let guid = std::ffi::CString::new(kind.info().guid).unwrap();
+        let guid = std::ffi::CString::new(kind.guid()).unwrap();
         // SAFETY: valid strings and callbacks, which the returned `Raw` keeps alive.
         let c = unsafe {
             (kind.api().instantiate)(

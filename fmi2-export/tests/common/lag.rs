@@ -2,7 +2,7 @@
 //! (or by explicit Euler sub-steps), with parameters of every exported base type.
 
 use fmi2_export::{
-    Causality, Initial, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef, VarType,
+    Causality, Guid, Initial, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef, VarType,
     Variability, Variable,
 };
 use serde::{Deserialize, Serialize};
@@ -127,7 +127,7 @@ pub const VARIABLES: &[Variable] = &[
 pub static INFO: ModelInfo = ModelInfo {
     model_name: "FirstOrderLag",
     model_identifier: "first_order_lag",
-    guid: "{5b1f2a3c-lag-test}",
+    guid: Guid::derived(),
     description: "First-order lag for the export tests",
     variables: VARIABLES,
     default_experiment: Some((0.0, 10.0, 0.01)),
