@@ -632,8 +632,9 @@ pub unsafe fn status<M: Model, T>(
                 None => Outcome::new(
                     Status::Discard,
                     format!(
-                        "status kind {kind} has no answer here: this FMU never runs a step \
-                         asynchronously"
+                        "status kind {kind} has no answer from this function: the FMU answers \
+                         fmi2LastSuccessfulTime (fmi2GetRealStatus) and fmi2Terminated \
+                         (fmi2GetBooleanStatus) only, as it never runs a step asynchronously"
                     ),
                 ),
             }
