@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{6c1f0d3e-5b7a-4f2e-9a41-8d2c7e9b3a15}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{3d832360-37f4-8497-9ab2-8bbb5c8b9e7c}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AdaptivePIF" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -21,8 +21,10 @@
     </Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logStatusError" description="Calls that return fmi2Error or fmi2Fatal, with the reason"/>
-    <Category name="logStatusWarning" description="Calls that return fmi2Warning or fmi2Discard, with the reason"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning, with the reason"/>
+    <Category name="logStatusDiscard" description="Calls that return fmi2Discard, with the reason"/>
+    <Category name="logStatusError" description="Calls that return fmi2Error, with the reason; always logged"/>
+    <Category name="logStatusFatal" description="Calls that return fmi2Fatal (an internal fault), with the reason; always logged"/>
     <Category name="logAll" description="All messages; enabling it enables every category"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="400" stepSize="0.01"/>
@@ -120,7 +122,7 @@
       <Real min="0" start="1"/>
     </ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="lambda_id" valueReference="34" description="filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="lambda_id" valueReference="34" description="filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s (lambda &gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="5"/>
     </ScalarVariable>
     <!-- index 25 -->
@@ -318,18 +320,18 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
-      <Unknown index="10"/>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="13"/>
-      <Unknown index="14"/>
-      <Unknown index="15"/>
-      <Unknown index="16"/>
-      <Unknown index="17"/>
-      <Unknown index="18"/>
-      <Unknown index="19"/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="13" dependencies="3" dependenciesKind="dependent"/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies=""/>
+      <Unknown index="16" dependencies=""/>
+      <Unknown index="17" dependencies=""/>
+      <Unknown index="18" dependencies=""/>
+      <Unknown index="19" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="8"/>

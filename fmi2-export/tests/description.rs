@@ -48,6 +48,19 @@ fn xml() -> String {
     xml
 }
 
+/// `text` without every attribute that begins with `attr` (e.g. ` start="`).
+fn without_attribute(text: &str, attr: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(at) = rest.find(attr) {
+        out.push_str(&rest[..at]);
+        let value = &rest[at + attr.len()..];
+        rest = &value[value.find('"').unwrap() + 1..];
+    }
+    out.push_str(rest);
+    out
+}
+
 fn first<'a>(
     els: &'a [(String, HashMap<String, String>)],
     name: &str,
@@ -60,12 +73,18 @@ fn first<'a>(
 
 #[test]
 fn root_and_capabilities() {
-    let els = elements(&xml());
+    let xml = xml();
+    let els = elements(&xml);
     assert_eq!(els[0].0, "fmiModelDescription");
     let root = &els[0].1;
     assert_eq!(root["fmiVersion"], "2.0");
     assert_eq!(root["modelName"], INFO.model_name);
-    assert_eq!(root["guid"], INFO.guid);
+    let guid = fmi2_export::description::guid::<Lag>().unwrap();
+    assert_eq!(root["guid"], guid);
+    // The GUID is the hash of the description without it and without the start values.
+    let without = xml.replace(&format!(" guid=\"{guid}\""), "");
+    let starts = without_attribute(&without, " start=\"");
+    assert_eq!(fmi2_export::description::uuid_of(&starts), guid);
     assert_eq!(root["generationTool"], "ghv-fmi");
     assert_eq!(root["variableNamingConvention"], "flat");
     assert_eq!(root["numberOfEventIndicators"], "0");
@@ -94,7 +113,16 @@ fn root_and_capabilities() {
         .filter(|(n, _)| n == "Category")
         .map(|(_, a)| a["name"].as_str())
         .collect();
-    assert_eq!(categories, ["logStatusError", "logStatusWarning", "logAll"]);
+    assert_eq!(
+        categories,
+        [
+            "logStatusWarning",
+            "logStatusDiscard",
+            "logStatusError",
+            "logStatusFatal",
+            "logAll"
+        ]
+    );
 }
 
 #[test]
@@ -199,6 +227,42 @@ fn model_structure_lists_outputs_and_initial_unknowns() {
         index_of(&|c| matches!(c, Causality::Output | Causality::CalculatedParameter))
     );
     assert!(unknowns.windows(2).all(|w| w[0] < w[1]));
+}
+
+#[test]
+fn outputs_carry_their_declared_direct_dependencies() {
+    let xml = xml();
+    let body = xml.split("<Outputs>").nth(1).unwrap();
+    let body = body.split("</Outputs>").next().unwrap();
+    let index = |vr| 1 + VARIABLES.iter().position(|v| v.vr == vr).unwrap();
+    let mut seen = 0;
+    for (_, a) in elements(body) {
+        let v = &VARIABLES[a["index"].parse::<usize>().unwrap() - 1];
+        let declared = v
+            .depends_on
+            .expect("the lag declares every output's inputs");
+        let expected: Vec<String> = declared.iter().map(|&vr| index(vr).to_string()).collect();
+        assert_eq!(a["dependencies"], expected.join(" "), "{}", v.name);
+        match declared.len() {
+            0 => assert!(!a.contains_key("dependenciesKind"), "{}", v.name),
+            n => assert_eq!(a["dependenciesKind"], vec!["dependent"; n].join(" ")),
+        }
+        seen += 1;
+    }
+    assert_eq!(seen, 3);
+    assert!(xml.contains(&format!(
+        "<Unknown index=\"{}\" dependencies=\"{}\" dependenciesKind=\"dependent\"/>",
+        index(lag::TARGET),
+        index(lag::U)
+    )));
+}
+
+#[test]
+fn declared_dependencies_match_the_model() {
+    assert_eq!(
+        fmi2_export::check_dependencies::<Lag>(0.1, &[(lag::U, 0.5)]),
+        Ok(())
+    );
 }
 
 #[test]

@@ -255,6 +255,15 @@ impl Kind {
         }
     }
 
+    /// The GUID the binary expects (derived from the model description).
+    pub fn guid(self) -> &'static str {
+        match self {
+            Kind::Plant => fmi2_export::description::guid::<ghv_plant::fmu::Plant>(),
+            Kind::Controller => fmi2_export::description::guid::<ghv_controller::fmu::Controller>(),
+        }
+        .expect("the model description is valid")
+    }
+
     /// The value reference of the variable `name`.
     pub fn vr(self, name: &str) -> Vr {
         self.info()
@@ -280,7 +289,7 @@ impl Raw {
         let sink = Box::new(Sink::default());
         let cb = callbacks(&sink);
         let name = std::ffi::CString::new(name).unwrap();
-        let guid = std::ffi::CString::new(kind.info().guid).unwrap();
+        let guid = std::ffi::CString::new(kind.guid()).unwrap();
         // SAFETY: valid strings and callbacks, which the returned `Raw` keeps alive.
         let c = unsafe {
             (kind.api().instantiate)(
@@ -342,6 +351,11 @@ impl Raw {
         assert_eq!(vrs.len(), values.len());
         // SAFETY: both buffers hold `vrs.len()` elements.
         status(unsafe { (self.api().set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) })
+    }
+
+    pub fn set_integer(&mut self, vr: Vr, value: i32) -> Option<Status> {
+        // SAFETY: one-element buffers.
+        status(unsafe { (self.api().set_integer)(self.c, &vr, 1, &value) })
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Option<Status> {
