@@ -25,33 +25,49 @@ pub fn model_description_xml<M: Model>() -> Result<String, ModelError> {
 /// the binary must accept its own XML on every machine it runs on.
 pub fn guid<M: Model>() -> Result<&'static str, ModelError> {
     let cell = &M::info().guid.0;
-    if let Some(g) = cell.get() {
-        return Ok(g);
+    if cell.get().is_none() {
+        let derived = uuid_text(&description_xml::<M>(None)?);
+        // Another thread may have stored the same text meanwhile; either is the one.
+        let _ = cell.set(derived);
     }
-    let derived = uuid_of(&description_xml::<M>(None)?);
-    // Another thread may have stored the same text meanwhile; either is the one.
-    let _ = cell.set(derived);
-    Ok(cell.get().map_or("", String::as_str))
+    Ok(cell
+        .get()
+        .and_then(|g| std::str::from_utf8(g).ok())
+        .unwrap_or(""))
 }
 
 /// `{xxxxxxxx-xxxx-8xxx-yxxx-xxxxxxxxxxxx}` from the first 128 bits of SHA-256(`text`).
 pub fn uuid_of(text: &str) -> String {
+    String::from_utf8_lossy(&uuid_text(text)).into_owned()
+}
+
+/// [`uuid_of`] as bytes in place: the cell of a `static ModelInfo` keeps them without a heap
+/// block, which would outlive an unloaded FMU library as a leak.
+fn uuid_text(text: &str) -> [u8; GUID_LEN] {
     use sha2::{Digest, Sha256};
+    const HEX: &[u8; 16] = b"0123456789abcdef";
     let digest = Sha256::digest(text.as_bytes());
     let mut b = [0u8; 16];
     b.copy_from_slice(&digest[..16]);
     b[6] = (b[6] & 0x0f) | 0x80;
     b[8] = (b[8] & 0x3f) | 0x80;
-    let hex: String = b.iter().map(|x| format!("{x:02x}")).collect();
-    format!(
-        "{{{}-{}-{}-{}-{}}}",
-        &hex[..8],
-        &hex[8..12],
-        &hex[12..16],
-        &hex[16..20],
-        &hex[20..]
-    )
+    let mut out = [b'-'; GUID_LEN];
+    (out[0], out[GUID_LEN - 1]) = (b'{', b'}');
+    // Hex digits of byte i land after the dashes that precede them (8-4-4-4-12 groups).
+    let mut at = 1;
+    for (i, byte) in b.iter().enumerate() {
+        if matches!(i, 4 | 6 | 8 | 10) {
+            at += 1;
+        }
+        out[at] = HEX[usize::from(byte >> 4)];
+        out[at + 1] = HEX[usize::from(byte & 0x0f)];
+        at += 2;
+    }
+    out
 }
+
+/// Length of `{` + 36-character UUID + `}`.
+pub(crate) const GUID_LEN: usize = 38;
 
 /// The description with its GUID and the start values of `model`, or with neither (the text
 /// the GUID is derived from).

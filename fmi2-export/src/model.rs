@@ -127,7 +127,7 @@ pub struct ModelInfo {
 /// Where a model's GUID is kept once [`crate::description::guid`] has derived it: a hand-written
 /// GUID would let an XML and a binary from builds with different tables pass as one FMU.
 #[derive(Debug)]
-pub struct Guid(pub(crate) std::sync::OnceLock<String>);
+pub struct Guid(pub(crate) std::sync::OnceLock<[u8; crate::description::GUID_LEN]>);
 
 impl Guid {
     /// Empty until first asked for (a `const fn`, so a `static ModelInfo` can hold it).
