@@ -110,3 +110,22 @@ fn a_state_of_one_fmu_is_refused_by_the_other() {
     assert!(err.to_string().contains("belongs to model GUID"), "{err}");
     flight.free(snap);
 }
+
+#[test]
+fn a_snapshot_serves_only_the_instance_that_made_it() {
+    use ghv_harness::fmu::FmuError;
+    let fmus = Fmus::pack(GHV);
+    let mut a = Flight::start(&fmus, DV, DH, STEP);
+    let mut b = Flight::start(&fmus, DV, DH, STEP);
+    let snap = a.0.plant.get_fmu_state().unwrap();
+    // The pointer is another component's: refused by the master, never passed to the FMU.
+    let err = b.0.plant.set_fmu_state(&snap).unwrap_err();
+    assert!(matches!(err, FmuError::ForeignState { .. }), "{err}");
+    assert!(err.to_string().contains("plant"), "{err}");
+    assert!(b.0.plant.serialize_fmu_state(&snap).is_err());
+    let err = b.0.plant.free_fmu_state(snap).unwrap_err();
+    assert!(matches!(err, FmuError::ForeignState { .. }), "{err}");
+    // b is untouched and flies on; a frees the snapshot it still tracks when it goes.
+    b.fly(10);
+    a.fly(10);
+}

@@ -1,6 +1,6 @@
 //! The driver `scripts/memcheck` runs under valgrind (issue 6, item 3): cycles of instantiate,
 //! initialise, closed-loop steps (`ghv run`'s own loop), get/serialize/deserialize/set/free FMU
-//! state, a refused call and free, on both FMUs through the harness's importer, which calls
+//! state, a snapshot left to its instance, a refused call and free, on both FMUs through the harness's importer, which calls
 //! their C symbols. In `cargo test` it runs a few cycles (so the driver itself stays correct);
 //! `GHV_MEMCHECK_CYCLES` sets the count.
 
@@ -18,6 +18,8 @@ fn state_cycle(inst: &mut Instance) {
     inst.set_fmu_state(&copy).unwrap();
     inst.free_fmu_state(copy).unwrap();
     inst.free_fmu_state(s).unwrap();
+    // A snapshot never handed back is freed with the instance, not leaked.
+    drop(inst.get_fmu_state().unwrap());
     // A refused state allocates nothing; the refusal's log line is freed.
     assert!(inst
         .de_serialize_fmu_state(&bytes[..bytes.len() / 2])

@@ -77,6 +77,12 @@ pub enum FmuError {
     },
     #[error("{0} contains a NUL byte and cannot be passed to C")]
     Nul(String),
+    #[error("{instance}: {call} was given a snapshot of instance {owner}; snapshots serve the instance that made them (move one through serialization)")]
+    ForeignState {
+        instance: String,
+        call: &'static str,
+        owner: String,
+    },
 }
 
 impl FmuError {
@@ -383,6 +389,7 @@ impl Fmu {
             library: Arc::clone(&self.library),
             _callbacks: callbacks,
             sink,
+            snapshots: Vec::new(),
         })
     }
 }
@@ -517,12 +524,15 @@ unsafe extern "C" fn log_message(
     }
 }
 
-/// A snapshot made by `fmi2GetFMUstate` or `fmi2DeSerializeFMUstate`. The FMU owns its memory:
-/// hand it back to [`Instance::free_fmu_state`] of an instance of the same FMU (dropping it
-/// without that leaks the snapshot inside the FMU).
+/// A snapshot made by `fmi2GetFMUstate` or `fmi2DeSerializeFMUstate` of one instance, which
+/// alone takes it back ([`Instance::set_fmu_state`], [`Instance::free_fmu_state`]). The FMU owns
+/// its memory: a snapshot dropped without being freed is freed with its instance, never leaked.
 #[derive(Debug)]
 pub struct FmuState {
     ptr: ffi::FmuState,
+    /// The component that made it.
+    owner: ffi::Component,
+    owner_name: String,
 }
 
 /// A live FMI 2.0 Co-Simulation instance; `fmi2FreeInstance` on drop.
@@ -532,6 +542,8 @@ pub struct Instance {
     library: Arc<Library>,
     _callbacks: Box<ffi::CallbackFunctions>,
     sink: Box<LogSink>,
+    /// Snapshots made and not yet freed, freed before the instance is.
+    snapshots: Vec<ffi::FmuState>,
 }
 
 impl Instance {
@@ -793,26 +805,54 @@ impl Instance {
         // SAFETY: valid component; `ptr` is NULL, so the FMU allocates a new snapshot.
         let s = unsafe { (self.library.fns.get_fmu_state)(self.component, &mut ptr) };
         self.check(|| "fmi2GetFMUstate".into(), s)?;
-        Ok(FmuState { ptr })
+        Ok(self.snapshot(ptr))
+    }
+
+    /// A snapshot the FMU has just made, tracked until it is freed.
+    fn snapshot(&mut self, ptr: ffi::FmuState) -> FmuState {
+        self.snapshots.push(ptr);
+        FmuState {
+            ptr,
+            owner: self.component,
+            owner_name: self.name.clone(),
+        }
+    }
+
+    /// Refuses a snapshot another instance made: its pointer means nothing to this one.
+    fn own(&self, state: &FmuState, call: &'static str) -> Result<(), FmuError> {
+        if state.owner == self.component && self.snapshots.contains(&state.ptr) {
+            Ok(())
+        } else {
+            Err(FmuError::ForeignState {
+                instance: self.name.clone(),
+                call,
+                owner: state.owner_name.clone(),
+            })
+        }
     }
 
     /// `fmi2SetFMUstate`: the instance continues from `state`.
     pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<(), FmuError> {
-        // SAFETY: valid component; `state` came from this FMU and is not freed yet.
+        self.own(state, "fmi2SetFMUstate")?;
+        // SAFETY: valid component; `state` is a live snapshot of this instance (checked).
         let s = unsafe { (self.library.fns.set_fmu_state)(self.component, state.ptr) };
         self.check(|| "fmi2SetFMUstate".into(), s)
     }
 
     /// `fmi2FreeFMUstate`.
     pub fn free_fmu_state(&mut self, state: FmuState) -> Result<(), FmuError> {
+        self.own(&state, "fmi2FreeFMUstate")?;
+        self.snapshots.retain(|p| *p != state.ptr);
         let mut ptr = state.ptr;
-        // SAFETY: valid component; `state` came from this FMU and is consumed here, once.
+        // SAFETY: valid component; `state` is a live snapshot of this instance (checked),
+        // consumed here and no longer tracked, so it is freed once.
         let s = unsafe { (self.library.fns.free_fmu_state)(self.component, &mut ptr) };
         self.check(|| "fmi2FreeFMUstate".into(), s)
     }
 
     /// `fmi2SerializedFMUstateSize` then `fmi2SerializeFMUstate`.
     pub fn serialize_fmu_state(&self, state: &FmuState) -> Result<Vec<u8>, FmuError> {
+        self.own(state, "fmi2SerializedFMUstateSize")?;
         let mut size = 0usize;
         // SAFETY: valid component and snapshot; `size` lives for the call.
         let s = unsafe {
@@ -847,13 +887,18 @@ impl Instance {
             )
         };
         self.check(|| "fmi2DeSerializeFMUstate".into(), s)?;
-        Ok(FmuState { ptr })
+        Ok(self.snapshot(ptr))
     }
 }
 
 impl Drop for Instance {
     fn drop(&mut self) {
         log::debug!(target: "fmu", "freeing {} of {}", self.name, self.library.path.display());
+        for mut ptr in std::mem::take(&mut self.snapshots) {
+            // SAFETY: a live snapshot of this still-live component, freed once (the list is
+            // emptied). A failure cannot be reported from a drop; the instance goes next.
+            unsafe { (self.library.fns.free_fmu_state)(self.component, &mut ptr) };
+        }
         // SAFETY: the component came from this library's fmi2Instantiate and is freed once.
         unsafe { (self.library.fns.free_instance)(self.component) };
     }
