@@ -1,6 +1,6 @@
 //! The paper's claims (section VII, Figs. 5–13), each checked against the measured numbers.
 
-use crate::summary::{high_pass_rms, RunSummary, Trajectory, HF_CORNER_RAD_S};
+use crate::summary::{high_pass_rms, percent_set, RunSummary, Trajectory, HF_CORNER_RAD_S};
 use std::collections::BTreeMap;
 
 /// Tracking error bound of the claim "small tracking errors", % of the commanded value.
@@ -99,6 +99,12 @@ fn hf_rms_until(traj: &Trajectory, control: Control, until: f64, step: f64) -> f
     high_pass_rms(&u, step, HF_CORNER_RAD_S)
 }
 
+/// [`percent_set`] of the controller's `saturated` output over the points up to `until` (s).
+fn saturated_pct_until(traj: &Trajectory, until: f64) -> Option<f64> {
+    let n = traj.t.iter().take_while(|t| **t <= until).count();
+    traj.column("saturated").map(|s| percent_set(&s[..n]))
+}
+
 /// Evaluates every claim on what was flown on a grid of `step` (s). The controls of M1 and M2
 /// are compared over the time both flew: a flight lost early has no later samples to compare.
 pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
@@ -161,9 +167,20 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
                     hf_rms_until(ta, control, window, step),
                     hf_rms_until(tb, control, window, step),
                 );
+                // A command held at its limit has no high-frequency content, so say how much of
+                // the window each spent clipped: it is what the RMS cannot show.
+                let clipped = |t: &Trajectory| {
+                    saturated_pct_until(t, window).map_or(String::new(), |p| format!("{p:.0} %"))
+                };
+                let (sa, sb) = (clipped(ta), clipped(tb));
+                let saturation = if sa.is_empty() || sb.is_empty() {
+                    String::new()
+                } else {
+                    format!("; saturated {sa} vs {sb} of it")
+                };
                 Claim {
                     claim: c,
-                    measured: format!("0-{window} s: {ra:.3e} vs {rb:.3e}{unit}"),
+                    measured: format!("0-{window} s: {ra:.3e} vs {rb:.3e}{unit}{saturation}"),
                     verdict: verdict(ra < rb),
                 }
             }
@@ -258,6 +275,7 @@ mod tests {
             eta_rms: [0.0; 3],
             throttle_hf_rms: hf,
             elevon_hf_rms_deg: hf,
+            saturated_pct: None,
             kappa_X_max: 1.0,
             designs: 0,
             designs_rejected: 0,
@@ -376,6 +394,38 @@ mod tests {
         assert!(
             high_pass_rms(m1.column("throttle_cmd").unwrap(), 0.01, HF_CORNER_RAD_S)
                 > high_pass_rms(m2.column("throttle_cmd").unwrap(), 0.01, HF_CORNER_RAD_S)
+        );
+    }
+
+    /// The window's clipped share is reported beside the RMS it explains, per run.
+    #[test]
+    fn the_smoothness_claims_say_how_long_each_run_was_saturated() {
+        let with_clip = |clipped_from: f64| {
+            let mut t = flight(Some(1.0), |_| 1e-3);
+            let flags =
+                t.t.iter()
+                    .map(|&tk| f64::from(tk >= clipped_from))
+                    .collect();
+            t.names.push("saturated".into());
+            t.columns.push(flags);
+            t
+        };
+        let (m1, m2) = (with_clip(f64::INFINITY), with_clip(7.5));
+        let mut runs = Runs::new();
+        runs.insert("M1".into(), (summary(0.5, 1.5, 1e-3, true), &m1));
+        runs.insert("M2".into(), (summary(0.5, 1.5, 1e-3, true), &m2));
+        let claims = evaluate(&runs, 0.01);
+        for c in &claims[2..4] {
+            // The 251 of the 1001 points from t = 7.5 s on: 25 %.
+            assert!(
+                c.measured.ends_with("; saturated 0 % vs 25 % of it"),
+                "{}",
+                c.measured
+            );
+        }
+        assert_eq!(
+            percent_set(m2.column("saturated").unwrap()),
+            100.0 * 251.0 / 1001.0
         );
     }
 

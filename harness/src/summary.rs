@@ -206,6 +206,9 @@ pub struct RunSummary {
     pub eta_rms: [f64; 3],
     pub throttle_hf_rms: f64,
     pub elevon_hf_rms_deg: f64,
+    /// Share of the recorded points, %, at which the controller clipped a command to an
+    /// actuator limit (its `saturated` output); `None` for a controller without that output.
+    pub saturated_pct: Option<f64>,
     pub kappa_X_max: f64,
     pub designs: i64,
     pub designs_rejected: i64,
@@ -231,6 +234,11 @@ pub struct Commands {
     /// Trim V + dv (m/s) and trim h + dh (m).
     pub v_cmd: f64,
     pub h_cmd: f64,
+}
+
+/// Percentage of the samples of a Boolean column (0/1) that are set; NaN for none.
+pub fn percent_set(x: &[f64]) -> f64 {
+    100.0 * x.iter().filter(|b| **b != 0.0).count() as f64 / x.len() as f64
 }
 
 fn last(x: &[f64]) -> f64 {
@@ -283,6 +291,7 @@ impl RunSummary {
             eta_rms,
             throttle_hf_rms: high_pass_rms(col(traj, "throttle_cmd")?, case.step, HF_CORNER_RAD_S),
             elevon_hf_rms_deg: high_pass_rms(&elevon_deg, case.step, HF_CORNER_RAD_S),
+            saturated_pct: traj.column("saturated").map(percent_set),
             kappa_X_max: extremes(col(traj, "kappa_X")?).1,
             designs: last(col(traj, "designs")?) as i64,
             designs_rejected: last(col(traj, "designs_rejected")?) as i64,

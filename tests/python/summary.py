@@ -18,7 +18,7 @@ FLOAT_KEYS = [
     "v_err_max", "h_err_max", "v_err_final", "h_err_final",
     "v_err_max_pct_of_step", "h_err_max_pct_of_step",
     "v_err_max_pct_of_value", "h_err_max_pct_of_value",
-    "alpha_min_deg", "alpha_max_deg", "alpha_eff_min_deg", "alpha_eff_max_deg", "throttle_hf_rms", "elevon_hf_rms_deg", "kappa_X_max",
+    "alpha_min_deg", "alpha_max_deg", "alpha_eff_min_deg", "alpha_eff_max_deg", "throttle_hf_rms", "elevon_hf_rms_deg", "saturated_pct", "kappa_X_max",
 ]
 LIST_KEYS = ["eta_max", "eta_rms"]
 INT_KEYS = ["designs", "designs_rejected"]
@@ -82,6 +82,7 @@ def summarise(names, rows, dv, dh, step):
         "eta_rms": [float(np.sqrt(np.mean(e ** 2))) for e in etas],
         "throttle_hf_rms": high_pass_rms(col["throttle_cmd"], step),
         "elevon_hf_rms_deg": high_pass_rms(np.degrees(col["elevon_cmd"]), step),
+        "saturated_pct": float(np.mean(col["saturated"] != 0) * 100.0),
         "kappa_X_max": _max(col["kappa_X"]),
         "designs": int(col["designs"][-1]),
         "designs_rejected": int(col["designs_rejected"][-1]),

@@ -11,7 +11,7 @@ use std::path::Path;
 const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
 
 /// The keys of a run in `summary.json`, interfaces §3.
-const RUN_KEYS: [&str; 25] = [
+const RUN_KEYS: [&str; 26] = [
     "method",
     "v_err_max",
     "h_err_max",
@@ -29,6 +29,7 @@ const RUN_KEYS: [&str; 25] = [
     "eta_rms",
     "throttle_hf_rms",
     "elevon_hf_rms_deg",
+    "saturated_pct",
     "kappa_X_max",
     "designs",
     "designs_rejected",
