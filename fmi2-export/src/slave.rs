@@ -191,11 +191,11 @@ impl<M: Model> Slave<M> {
         ty: Option<VarType>,
         mut put: impl FnMut(usize, Value) -> Result<(), String>,
     ) -> Result<(), String> {
+        if self.state == State::InitializationMode && !vrs.is_empty() {
+            self.compute_initial_values()?;
+        }
         for (k, &vr) in vrs.iter().enumerate() {
             let v = self.typed_variable(vr, ty)?;
-            if self.state == State::InitializationMode {
-                self.compute_initial_values()?;
-            }
             let value = self
                 .model
                 .get(vr)
@@ -228,8 +228,8 @@ impl<M: Model> Slave<M> {
                 return Outcome::error(why);
             }
         }
+        self.initial_values_stale |= !vrs.is_empty();
         for (&vr, value) in vrs.iter().zip(values) {
-            self.initial_values_stale = true;
             if let Err(e) = self.model.set(vr, value) {
                 return Outcome::error(format!("setting vr {vr}: {e}"));
             }

@@ -397,6 +397,15 @@ mod tests {
         )
     }
 
+    /// A flight that kept control up to `t_reached` (s).
+    fn flown_to(t_reached: f64) -> Outcome {
+        Outcome {
+            t_reached,
+            lost_control: None,
+            wall_s: 0.0,
+        }
+    }
+
     #[test]
     fn summary_of_a_synthetic_trajectory() {
         let (t, case, cmd) = synthetic();
@@ -438,11 +447,7 @@ mod tests {
         t.columns[v][5] = f64::NAN;
         t.columns[eta1][3] = f64::NAN;
         t.columns[alpha][7] = f64::NEG_INFINITY;
-        let outcome = Outcome {
-            t_reached: 1.0,
-            lost_control: None,
-            wall_s: 0.0,
-        };
+        let outcome = flown_to(1.0);
         let s = RunSummary::compute("robust", &t, &case, &cmd, &outcome).unwrap();
         let json = serde_json::to_value(&s).unwrap();
         for key in [
@@ -464,11 +469,7 @@ mod tests {
     fn a_zero_increment_has_no_percentage_of_step() {
         let (t, mut case, cmd) = synthetic();
         case.dv = 0.0;
-        let outcome = Outcome {
-            t_reached: 1.0,
-            lost_control: None,
-            wall_s: 0.0,
-        };
+        let outcome = flown_to(1.0);
         let s = RunSummary::compute("robust", &t, &case, &cmd, &outcome).unwrap();
         let json = serde_json::to_value(&s).unwrap();
         assert!(json["v_err_max_pct_of_step"].is_null());
@@ -493,11 +494,7 @@ mod tests {
     fn missing_column_is_an_error() {
         let (mut t, case, cmd) = synthetic();
         t.names[2] = "other".into();
-        let outcome = Outcome {
-            t_reached: 1.0,
-            lost_control: None,
-            wall_s: 0.0,
-        };
+        let outcome = flown_to(1.0);
         let e = RunSummary::compute("robust", &t, &case, &cmd, &outcome).unwrap_err();
         assert_eq!(e, MissingColumn("V_star".into()));
     }

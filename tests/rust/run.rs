@@ -135,19 +135,11 @@ fn run_with_an_unconnectable_fmu_is_one_error_line() {
     let dir = tempfile::tempdir().unwrap();
     let lag = build_lag(dir.path(), &LagVariant::default());
     let (_, controller) = pack(&dir.path().join("fmus"));
-    let r = run_ghv(
-        GHV,
-        [
-            "run",
-            "--t-end",
-            "0.1",
-            "--plant",
-            lag.to_str().unwrap(),
-            "--controller",
-            controller.to_str().unwrap(),
-            "--out",
-            dir.path().join("o").to_str().unwrap(),
-        ],
+    let (r, _) = run_in(
+        &dir.path().join("o"),
+        &lag,
+        &controller,
+        &["--t-end", "0.1"],
     );
     assert_one_error_line(&r, &["connection", "Lag has no variable V"]);
 }
