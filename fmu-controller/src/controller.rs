@@ -64,6 +64,11 @@ pub enum StepReport {
     /// The measurement was not believable: the command was held, nothing learnt; the text
     /// names the offending value.
     HeldCommand(String),
+    /// The full step of §3, but its due redesign was rejected and the gain and G in use were
+    /// kept; the text says why. Reported for the first rejection of a run only (see
+    /// [`AdaptivePif::designs_rejected`] for the count), so that a model that stays
+    /// undesignable does not flood the log with one line a step.
+    DesignRejected(String),
 }
 
 /// The controller's whole state.
@@ -85,6 +90,8 @@ pub struct AdaptivePif {
     step_index: u64,
     designs: u32,
     rejected: u32,
+    /// Whether the last due redesign was rejected, so that only the first of a run is reported.
+    rejecting: bool,
     /// Due redesigns skipped because the model had not moved (`redesign_tolerance`).
     skipped: u32,
     saturated: bool,
@@ -148,6 +155,7 @@ impl AdaptivePif {
             step_index: 0,
             designs: 1,
             rejected: 0,
+            rejecting: false,
             skipped: 0,
             saturated: false,
         })
@@ -176,6 +184,12 @@ impl AdaptivePif {
     /// `redesign_tolerance`.
     pub fn designs_skipped(&self) -> u32 {
         self.skipped
+    }
+
+    /// The identifier, for tests that need a model no measurement would teach.
+    #[cfg(test)]
+    pub(crate) fn identifier_mut(&mut self) -> &mut Identifier {
+        &mut self.identifier
     }
 
     /// Whether the actuator clip acted in the last step.
@@ -229,6 +243,7 @@ impl AdaptivePif {
             return Ok(StepReport::HeldCommand(why));
         }
         let dx = x - self.settings.initial.x0;
+        let mut report = StepReport::Done;
         if self.settings.adapt {
             self.identifier.observe(&dx, &self.law.du, step_s)?;
             let k = self.step_index;
@@ -237,10 +252,18 @@ impl AdaptivePif {
                 if self.model_unmoved(&theta) {
                     self.skipped += 1;
                 } else {
-                    self.redesign(
+                    let outcome = self.redesign(
                         &theta.fixed_view::<5, 5>(0, 0).into_owned(),
                         &theta.fixed_view::<5, 2>(0, 5).into_owned(),
                     );
+                    if let Err(e) = &outcome {
+                        if !self.rejecting {
+                            report = StepReport::DesignRejected(format!(
+                                "redesign at step {k} rejected, gain and G kept: {e}"
+                            ));
+                        }
+                    }
+                    self.rejecting = outcome.is_err();
                 }
             }
         }
@@ -249,7 +272,7 @@ impl AdaptivePif {
             .advance(&self.gains, &dx, &dz_star, &self.limits, step_s)?;
         self.filter.advance(&(z_ref - z0), step_s)?;
         self.step_index += 1;
-        Ok(StepReport::Done)
+        Ok(report)
     }
 
     /// Whether θ is within `redesign_tolerance` of the θ the design in use came from, in design
@@ -264,9 +287,13 @@ impl AdaptivePif {
         (scaled(theta) - last).norm() <= tol * last.norm()
     }
 
-    /// Redesign from (Â, B̂); on any failure keep the gain and G in use and count a rejection.
-    /// Returns whether the new design was accepted.
-    pub(crate) fn redesign(&mut self, a: &StateMatrix, b: &InputMatrix) -> bool {
+    /// Redesign from (Â, B̂); on any failure keep the gain and G in use, count a rejection and
+    /// return why.
+    pub(crate) fn redesign(
+        &mut self,
+        a: &StateMatrix,
+        b: &InputMatrix,
+    ) -> Result<(), ControllerError> {
         let attempt = SteadyState::new(a, b).and_then(|g| {
             let request = Request {
                 method: self.settings.method,
@@ -284,11 +311,11 @@ impl AdaptivePif {
                 self.designed_from.fixed_view_mut::<5, 5>(0, 0).copy_from(a);
                 self.designed_from.fixed_view_mut::<5, 2>(0, 5).copy_from(b);
                 self.designs += 1;
-                true
+                Ok(())
             }
-            Err(_) => {
+            Err(e) => {
                 self.rejected += 1;
-                false
+                Err(e)
             }
         }
     }
@@ -331,7 +358,7 @@ fn implausible(x: &State) -> Option<String> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::command::unit_step_response;
     use crate::defaults::initial_model;
@@ -501,13 +528,51 @@ mod tests {
         let bad: [(StateMatrix, InputMatrix); 3] =
             [(nan_a, b0), (a0, InputMatrix::zeros()), (a0, elevon_only)];
         for (i, (a, b)) in bad.iter().enumerate() {
-            assert!(!c.redesign(a, b));
+            assert!(c.redesign(a, b).is_err());
             assert_eq!(c.designs_rejected(), i as u32 + 1);
             assert_eq!(c.design(), before.design());
             assert_eq!(c.gains, before.gains);
             assert_eq!(c.steady, before.steady);
         }
-        assert!(c.redesign(&a0, &b0), "a good model is accepted again");
+        assert_eq!(
+            c.redesign(&a0, &b0),
+            Ok(()),
+            "a good model is accepted again"
+        );
+    }
+
+    /// Θ̂ with a zero throttle column: V is then uncontrollable, so no design can be made.
+    pub(crate) fn lose_the_throttle(c: &mut AdaptivePif) {
+        c.identifier_mut().theta_mut().column_mut(5).fill(0.0);
+    }
+
+    #[test]
+    fn a_rejected_redesign_is_reported_once_a_run_and_keeps_the_gain() {
+        let mut c = controller(true);
+        let (x0, z0) = (c.settings().initial.x0, trim_index(&c));
+        let step = |c: &mut AdaptivePif| c.step(&x0, &z0, 0.01).unwrap();
+        // Step k = 0 never redesigns; at the trim Θ̂ stays where it is put.
+        assert_eq!(step(&mut c), StepReport::Done);
+        lose_the_throttle(&mut c);
+        let (design, gains) = (c.design().clone(), c.gains);
+        match step(&mut c) {
+            StepReport::DesignRejected(why) => {
+                assert!(why.contains("step 1 rejected, gain and G kept"), "{why}")
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(step(&mut c), StepReport::Done, "reported once a run");
+        assert_eq!((c.designs_rejected(), c.designs()), (2, 1));
+        assert_eq!((c.design(), c.gains), (&design, gains));
+        // A designable model ends the run; the next rejection is reported again.
+        let undesignable = *c.identifier_mut().theta_mut();
+        let throttle = c.settings().initial.b0.column(0).into_owned();
+        c.identifier_mut().theta_mut().set_column(5, &throttle);
+        assert_eq!(step(&mut c), StepReport::Done);
+        assert_eq!(c.designs(), 2);
+        *c.identifier_mut().theta_mut() = undesignable;
+        assert!(matches!(step(&mut c), StepReport::DesignRejected(_)));
+        assert_eq!(c.designs_rejected(), 3);
     }
 
     #[test]

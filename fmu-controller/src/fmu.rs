@@ -286,6 +286,7 @@ impl Model for Controller {
             Ok(StepReport::HeldCommand(why)) => {
                 Ok(StepOutcome::Warning(format!("{why}: command held")))
             }
+            Ok(StepReport::DesignRejected(why)) => Ok(StepOutcome::Warning(why)),
             Err(e) => Err(ModelError::new(e.to_string())),
         }
     }
@@ -407,6 +408,23 @@ mod tests {
             other => panic!("{other:?}"),
         }
         assert_eq!((get_real(&c, THROTTLE_CMD), get_real(&c, ELEVON_CMD)), held);
+    }
+
+    #[test]
+    fn a_rejected_redesign_is_a_warning_and_keeps_the_commands_at_trim() {
+        let mut c = started();
+        c.do_step(0.0, 0.01).unwrap();
+        crate::controller::tests::lose_the_throttle(c.running.as_mut().unwrap());
+        match c.do_step(0.01, 0.01).unwrap() {
+            StepOutcome::Warning(why) => {
+                assert!(why.contains("rejected, gain and G kept"), "{why}")
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(c.get(DESIGNS_REJECTED).unwrap(), Value::Integer(1));
+        let m = initial_model().unwrap();
+        assert_eq!(get_real(&c, THROTTLE_CMD), m.u0[0]);
+        assert_eq!(get_real(&c, ELEVON_CMD), m.u0[1]);
     }
 
     #[test]

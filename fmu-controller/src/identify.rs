@@ -131,6 +131,12 @@ impl Identifier {
         &self.theta
     }
 
+    /// Θ̂ itself, for tests that need a model no measurement would teach.
+    #[cfg(test)]
+    pub(crate) fn theta_mut(&mut self) -> &mut Theta {
+        &mut self.theta
+    }
+
     /// Take the sample of step k: Δx_k and the command Δu_k applied during step k, which lasts
     /// `step_s`. From the second sample on (k ≥ 1) this advances the filters over
     /// [t_{k−1}, t_k] and applies eq. (32) once.
