@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{1c34f0f2-ae1b-8599-b812-a63ac964a441}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to Tables I and II (plant-spec.md)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{09bf9afa-68fb-88aa-874e-c502f423509e}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to Tables I and II (plant-spec.md)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ElasticGHV" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -156,15 +156,15 @@
       <Real unit="N"/>
     </ScalarVariable>
     <!-- index 25 -->
-    <ScalarVariable name="V0" valueReference="100" description="initial speed; the plant starts at its trim there" causality="parameter" variability="fixed">
+    <ScalarVariable name="V0" valueReference="100" description="initial speed; the plant starts at its trim there (AdaptivePIF&apos;s V_trim)" causality="parameter" variability="fixed">
       <Real unit="m/s" min="0" start="3026"/>
     </ScalarVariable>
     <!-- index 26 -->
-    <ScalarVariable name="h0" valueReference="101" description="initial altitude; the plant starts at its trim there" causality="parameter" variability="fixed">
+    <ScalarVariable name="h0" valueReference="101" description="initial altitude; the plant starts at its trim there (AdaptivePIF&apos;s h_trim)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="30000"/>
     </ScalarVariable>
     <!-- index 27 -->
-    <ScalarVariable name="gamma0" valueReference="102" description="initial flight-path angle; the plant starts at its trim there" causality="parameter" variability="fixed">
+    <ScalarVariable name="gamma0" valueReference="102" description="initial flight-path angle; the plant starts at its trim there (AdaptivePIF&apos;s gamma_trim)" causality="parameter" variability="fixed">
       <Real unit="rad" displayUnit="deg" start="0"/>
     </ScalarVariable>
     <!-- index 28 -->
@@ -172,186 +172,326 @@
       <Real unit="s" min="0" start="0.001"/>
     </ScalarVariable>
     <!-- index 29 -->
-    <ScalarVariable name="trim_throttle" valueReference="200" description="δ_T of the trim at (V0, h0, gamma0)" causality="calculatedParameter" variability="fixed">
+    <ScalarVariable name="trim_throttle" valueReference="200" description="δ_T of the trim at (V0, h0, gamma0) (AdaptivePIF&apos;s throttle_trim)" causality="calculatedParameter" variability="fixed">
       <Real/>
     </ScalarVariable>
     <!-- index 30 -->
-    <ScalarVariable name="trim_elevon" valueReference="201" description="δ_e,r of the trim at (V0, h0, gamma0)" causality="calculatedParameter" variability="fixed">
+    <ScalarVariable name="trim_elevon" valueReference="201" description="δ_e,r of the trim at (V0, h0, gamma0) (AdaptivePIF&apos;s elevon_trim)" causality="calculatedParameter" variability="fixed">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 31 -->
-    <ScalarVariable name="trim_alpha" valueReference="202" description="α_r of the trim at (V0, h0, gamma0)" causality="calculatedParameter" variability="fixed">
+    <ScalarVariable name="trim_alpha" valueReference="202" description="α_r of the trim at (V0, h0, gamma0) (AdaptivePIF&apos;s alpha_trim)" causality="calculatedParameter" variability="fixed">
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 32 -->
+    <ScalarVariable name="A0_11" valueReference="210" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="A0_12" valueReference="211" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="A0_13" valueReference="212" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="A0_14" valueReference="213" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="A0_15" valueReference="214" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="A0_21" valueReference="215" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="A0_22" valueReference="216" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="A0_23" valueReference="217" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="A0_24" valueReference="218" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="A0_25" valueReference="219" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="A0_31" valueReference="220" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="A0_32" valueReference="221" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="A0_33" valueReference="222" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="A0_34" valueReference="223" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="A0_35" valueReference="224" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="A0_41" valueReference="225" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="A0_42" valueReference="226" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="A0_43" valueReference="227" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 50 -->
+    <ScalarVariable name="A0_44" valueReference="228" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 51 -->
+    <ScalarVariable name="A0_45" valueReference="229" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 52 -->
+    <ScalarVariable name="A0_51" valueReference="230" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 53 -->
+    <ScalarVariable name="A0_52" valueReference="231" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 54 -->
+    <ScalarVariable name="A0_53" valueReference="232" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 55 -->
+    <ScalarVariable name="A0_54" valueReference="233" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 56 -->
+    <ScalarVariable name="A0_55" valueReference="234" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="B0_11" valueReference="240" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="B0_12" valueReference="241" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 59 -->
+    <ScalarVariable name="B0_21" valueReference="242" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 60 -->
+    <ScalarVariable name="B0_22" valueReference="243" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 61 -->
+    <ScalarVariable name="B0_31" valueReference="244" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="B0_32" valueReference="245" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 63 -->
+    <ScalarVariable name="B0_41" valueReference="246" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 64 -->
+    <ScalarVariable name="B0_42" valueReference="247" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 65 -->
+    <ScalarVariable name="B0_51" valueReference="248" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 66 -->
+    <ScalarVariable name="B0_52" valueReference="249" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 67 -->
     <ScalarVariable name="mu" valueReference="300" description="μ, gravitational parameter, eq. (1)" causality="parameter" variability="fixed">
       <Real unit="m^3/s^2" min="0" start="398600441800000"/>
     </ScalarVariable>
-    <!-- index 33 -->
+    <!-- index 68 -->
     <ScalarVariable name="R_E" valueReference="301" description="R_E, Earth radius in r = h + R_E, eq. (1)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="6371000"/>
     </ScalarVariable>
-    <!-- index 34 -->
+    <!-- index 69 -->
     <ScalarVariable name="m" valueReference="302" description="m, vehicle mass, eq. (1)" causality="parameter" variability="fixed">
       <Real unit="kg" min="0" start="43781.70882"/>
     </ScalarVariable>
-    <!-- index 35 -->
+    <!-- index 70 -->
     <ScalarVariable name="Iyy" valueReference="303" description="I_y, pitch moment of inertia, eq. (1)" causality="parameter" variability="fixed">
       <Real unit="kg*m^2" min="0" start="6779089.742954688"/>
     </ScalarVariable>
-    <!-- index 36 -->
+    <!-- index 71 -->
     <ScalarVariable name="cbar" valueReference="304" description="c̄, mean aerodynamic chord, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="5.1816"/>
     </ScalarVariable>
-    <!-- index 37 -->
+    <!-- index 72 -->
     <ScalarVariable name="zT" valueReference="305" description="z_T, thrust moment arm" causality="parameter" variability="fixed">
       <Real unit="m" start="2.548128"/>
     </ScalarVariable>
-    <!-- index 38 -->
+    <!-- index 73 -->
     <ScalarVariable name="L_beam" valueReference="306" description="L, length of the free-free beam of eq. (3)" causality="parameter" variability="fixed">
       <Real unit="m" min="0" start="30.48"/>
     </ScalarVariable>
-    <!-- index 39 -->
+    <!-- index 74 -->
     <ScalarVariable name="S" valueReference="307" description="S, reference area, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="m^2" min="0" start="27.991501809015094"/>
     </ScalarVariable>
-    <!-- index 40 -->
+    <!-- index 75 -->
     <ScalarVariable name="Mach_ref" valueReference="308" description="reference Mach of ΔM = Ma − Mach_ref" causality="parameter" variability="fixed">
       <Real min="0" start="10"/>
     </ScalarVariable>
-    <!-- index 41 -->
+    <!-- index 76 -->
     <ScalarVariable name="CL0" valueReference="309" description="C_L0 of C_L, eq. (2)" causality="parameter" variability="fixed">
       <Real start="0.23968600728435038"/>
     </ScalarVariable>
-    <!-- index 42 -->
+    <!-- index 77 -->
     <ScalarVariable name="CL_a" valueReference="310" description="C_Lα of C_L, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="1/rad" start="4.6773"/>
     </ScalarVariable>
-    <!-- index 43 -->
+    <!-- index 78 -->
     <ScalarVariable name="CL_de" valueReference="311" description="C_Lδ of C_L, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="1/rad" start="0.76224"/>
     </ScalarVariable>
-    <!-- index 44 -->
+    <!-- index 79 -->
     <ScalarVariable name="CL_M" valueReference="312" description="C_LM of C_L, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="1/Mach" start="0"/>
     </ScalarVariable>
-    <!-- index 45 -->
+    <!-- index 80 -->
     <ScalarVariable name="CD0" valueReference="313" description="C_D0 of C_D, eq. (2)" causality="parameter" variability="fixed">
       <Real start="0.010131"/>
     </ScalarVariable>
-    <!-- index 46 -->
+    <!-- index 81 -->
     <ScalarVariable name="CD_a" valueReference="314" description="C_Dα of C_D, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="1/rad" start="-0.045315"/>
     </ScalarVariable>
-    <!-- index 47 -->
+    <!-- index 82 -->
     <ScalarVariable name="CD_a2" valueReference="315" description="C_Dα2 of C_D, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="1/rad^2" start="5.8224"/>
     </ScalarVariable>
-    <!-- index 48 -->
+    <!-- index 83 -->
     <ScalarVariable name="CD_de" valueReference="316" description="C_Dδ of C_D, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="1/rad" start="0.00027699"/>
     </ScalarVariable>
-    <!-- index 49 -->
+    <!-- index 84 -->
     <ScalarVariable name="CD_de2" valueReference="317" description="C_Dδ2 of C_D, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="1/rad^2" start="0.81993"/>
     </ScalarVariable>
-    <!-- index 50 -->
+    <!-- index 85 -->
     <ScalarVariable name="CD_M" valueReference="318" description="C_DM of C_D, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="1/Mach" start="0"/>
     </ScalarVariable>
-    <!-- index 51 -->
+    <!-- index 86 -->
     <ScalarVariable name="CT_c1" valueReference="319" description="c1 (α³ δ_T) of C_T, eq. (2)" causality="parameter" variability="fixed">
       <Real start="-11.086176470588235"/>
     </ScalarVariable>
-    <!-- index 52 -->
+    <!-- index 87 -->
     <ScalarVariable name="CT_c2" valueReference="320" description="c2 (α³) of C_T, eq. (2)" causality="parameter" variability="fixed">
       <Real start="-1.0948529411764707"/>
     </ScalarVariable>
-    <!-- index 53 -->
+    <!-- index 88 -->
     <ScalarVariable name="CT_c3" valueReference="321" description="c3 (α² δ_T) of C_T, eq. (2)" causality="parameter" variability="fixed">
       <Real start="0.7886470588235294"/>
     </ScalarVariable>
-    <!-- index 54 -->
+    <!-- index 89 -->
     <ScalarVariable name="CT_c4" valueReference="322" description="c4 (α²) of C_T, eq. (2)" causality="parameter" variability="fixed">
       <Real start="-0.5081470588235294"/>
     </ScalarVariable>
-    <!-- index 55 -->
+    <!-- index 90 -->
     <ScalarVariable name="CT_c5" valueReference="323" description="c5 (α δ_T) of C_T, eq. (2)" causality="parameter" variability="fixed">
       <Real start="1.0453529411764706"/>
     </ScalarVariable>
-    <!-- index 56 -->
+    <!-- index 91 -->
     <ScalarVariable name="CT_c6" valueReference="324" description="c6 (α) of C_T, eq. (2)" causality="parameter" variability="fixed">
       <Real start="-0.0712235294117647"/>
     </ScalarVariable>
-    <!-- index 57 -->
+    <!-- index 92 -->
     <ScalarVariable name="CT_c7" valueReference="325" description="c7 (δ_T) of C_T, eq. (2)" causality="parameter" variability="fixed">
       <Real start="0.18760294117647058"/>
     </ScalarVariable>
-    <!-- index 58 -->
+    <!-- index 93 -->
     <ScalarVariable name="CT_c8" valueReference="326" description="c8 (constant) of C_T, eq. (2)" causality="parameter" variability="fixed">
       <Real start="-0.0029676470588235297"/>
     </ScalarVariable>
-    <!-- index 59 -->
+    <!-- index 94 -->
     <ScalarVariable name="k_T" valueReference="327" description="k_T, scale of the throttle-dependent part of C_T, eq. (2)" causality="parameter" variability="fixed">
       <Real min="0" start="2.3325215806390354"/>
     </ScalarVariable>
-    <!-- index 60 -->
+    <!-- index 95 -->
     <ScalarVariable name="CT_M" valueReference="328" description="C_TM of C_T, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="1/Mach" start="-0.0021102535938822596"/>
     </ScalarVariable>
-    <!-- index 61 -->
+    <!-- index 96 -->
     <ScalarVariable name="CM0" valueReference="329" description="C_M0 of C_M, eq. (2)" causality="parameter" variability="fixed">
       <Real start="-0.19953315794498064"/>
     </ScalarVariable>
-    <!-- index 62 -->
+    <!-- index 97 -->
     <ScalarVariable name="CM_a" valueReference="330" description="C_Mα of C_M, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="1/rad" start="3.8672015043252412"/>
     </ScalarVariable>
-    <!-- index 63 -->
+    <!-- index 98 -->
     <ScalarVariable name="CM_a2" valueReference="331" description="C_Mα2 of C_M, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="1/rad^2" start="6.2926"/>
     </ScalarVariable>
-    <!-- index 64 -->
+    <!-- index 99 -->
     <ScalarVariable name="CM_de" valueReference="332" description="C_Mδ of C_M, eq. (2)" causality="parameter" variability="fixed">
       <Real unit="1/rad" start="-1.2897"/>
     </ScalarVariable>
-    <!-- index 65 -->
+    <!-- index 100 -->
     <ScalarVariable name="C_Pde" valueReference="333" description="C_Pδ, hinge normal-force slope of P, eq. (3)" causality="parameter" variability="fixed">
       <Real unit="1/rad" start="0.2339338290905437"/>
     </ScalarVariable>
-    <!-- index 66 -->
+    <!-- index 101 -->
     <ScalarVariable name="k_n" valueReference="334" description="k_n: τ_n,i = k_n φ̃_i&apos;(0), eq. (4)" causality="parameter" variability="fixed">
       <Real start="1"/>
     </ScalarVariable>
-    <!-- index 67 -->
+    <!-- index 102 -->
     <ScalarVariable name="k_t" valueReference="335" description="k_t: τ_t,i = −k_t φ̃_i&apos;(L), eq. (4)" causality="parameter" variability="fixed">
       <Real start="1.012855649188684"/>
     </ScalarVariable>
-    <!-- index 68 -->
+    <!-- index 103 -->
     <ScalarVariable name="Mgen_frac" valueReference="336" description="M_i/m, generalized modal mass fraction, eq. (3)" causality="parameter" variability="fixed">
       <Real min="0" start="0.25"/>
     </ScalarVariable>
-    <!-- index 69 -->
+    <!-- index 104 -->
     <ScalarVariable name="omega1" valueReference="337" description="ω_1, in-vacuo frequency of mode 1, eq. (3)" causality="parameter" variability="fixed">
       <Real unit="rad/s" min="0" start="20.225102613575597"/>
     </ScalarVariable>
-    <!-- index 70 -->
+    <!-- index 105 -->
     <ScalarVariable name="omega2" valueReference="338" description="ω_2, in-vacuo frequency of mode 2, eq. (3)" causality="parameter" variability="fixed">
       <Real unit="rad/s" min="0" start="58.80126210393992"/>
     </ScalarVariable>
-    <!-- index 71 -->
+    <!-- index 106 -->
     <ScalarVariable name="omega3" valueReference="339" description="ω_3, in-vacuo frequency of mode 3, eq. (3)" causality="parameter" variability="fixed">
       <Real unit="rad/s" min="0" start="115.84772617382117"/>
     </ScalarVariable>
-    <!-- index 72 -->
+    <!-- index 107 -->
     <ScalarVariable name="zeta1" valueReference="340" description="ζ_1, damping ratio of mode 1, eq. (3)" causality="parameter" variability="fixed">
       <Real min="0" start="0.0097940696398282"/>
     </ScalarVariable>
-    <!-- index 73 -->
+    <!-- index 108 -->
     <ScalarVariable name="zeta2" valueReference="341" description="ζ_2, damping ratio of mode 2, eq. (3)" causality="parameter" variability="fixed">
       <Real min="0" start="0.01003759545096953"/>
     </ScalarVariable>
-    <!-- index 74 -->
+    <!-- index 109 -->
     <ScalarVariable name="zeta3" valueReference="342" description="ζ_3, damping ratio of mode 3, eq. (3)" causality="parameter" variability="fixed">
       <Real min="0" start="0.010012795901804624"/>
     </ScalarVariable>
@@ -407,6 +547,41 @@
       <Unknown index="29"/>
       <Unknown index="30"/>
       <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

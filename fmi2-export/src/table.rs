@@ -185,6 +185,20 @@ impl Row {
     }
 }
 
+/// (row, column) of the entry of a row-major matrix with `columns` columns whose entries have
+/// the consecutive value references `first` ..= `last`; `None` for a value reference outside.
+pub fn matrix_index(
+    vr: ValueRef,
+    first: ValueRef,
+    last: ValueRef,
+    columns: usize,
+) -> Option<(usize, usize)> {
+    (first..=last).contains(&vr).then(|| {
+        let offset = (vr - first) as usize;
+        (offset / columns, offset % columns)
+    })
+}
+
 /// Declares a model's value references and its variable table from one list: each row
 /// `CONST = vr => builder;` becomes `pub const CONST: ValueRef = vr;` and the entry
 /// `builder.at(CONST)` of the `pub static` table named in the header, in list order (the order

@@ -1,7 +1,7 @@
 //! The FMI face of the controller (`AdaptivePIF`, interfaces.md §2): the variable table, the
 //! value references, and the mapping of FMI calls onto [`AdaptivePif`]. No math lives here.
 
-use fmi2_export::table::{input, output, parameter, Row};
+use fmi2_export::table::{input, matrix_index, output, parameter, Row};
 use fmi2_export::Initial::Exact;
 use fmi2_export::VarType::{Boolean, Integer, Real};
 use fmi2_export::{Guid, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
@@ -96,19 +96,6 @@ static INFO: ModelInfo = ModelInfo {
     variables: VARIABLES,
     default_experiment: Some((0.0, 400.0, 0.01)),
 };
-
-/// (row, column) of a row-major matrix entry whose value references start at `first`.
-fn matrix_index(
-    vr: ValueRef,
-    first: ValueRef,
-    last: ValueRef,
-    columns: usize,
-) -> Option<(usize, usize)> {
-    (first..=last).contains(&vr).then(|| {
-        let offset = (vr - first) as usize;
-        (offset / columns, offset % columns)
-    })
-}
 
 /// The controller FMU: parameters until initialisation, then an [`AdaptivePif`].
 #[derive(Debug, Clone, Serialize, Deserialize)]

@@ -7,13 +7,14 @@ use crate::limits::{
     within, ALPHA_EFF_FIT_RAD, ALPHA_MEANINGFUL_RAD, ELEVON_MAX_RAD, MACH_FIT, THROTTLE_MAX,
     THROTTLE_MIN,
 };
+use crate::linearize::{rigid_model, RigidModel};
 use crate::params::Params;
 use crate::state::{
-    ALPHA, ELEVON, ETA, ETA_DOT, GAMMA, H, N_INPUT, N_STATE, Q, STATE_NAMES, THROTTLE, V,
+    ALPHA, ELEVON, ETA, ETA_DOT, GAMMA, H, N_INPUT, N_RIGID, N_STATE, Q, STATE_NAMES, THROTTLE, V,
 };
 use crate::trim::{trim, Trim, PAPER_GAMMA_RAD, PAPER_H_M, PAPER_V_MPS};
 use fmi2_export::logging::readable;
-use fmi2_export::table::{calculated_parameter, input, output, parameter};
+use fmi2_export::table::{calculated_parameter, input, matrix_index, output, parameter, Row};
 use fmi2_export::VarType::Real;
 use fmi2_export::{Guid, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
 use serde::{Deserialize, Serialize};
@@ -29,6 +30,24 @@ const NO_INPUT: &[ValueRef] = &[];
 const ELEVON_ONLY: &[ValueRef] = &[VR_ELEVON];
 const THROTTLE_ONLY: &[ValueRef] = &[VR_THROTTLE];
 const BOTH_INPUTS: &[ValueRef] = &[VR_THROTTLE, VR_ELEVON];
+
+/// An entry of A0 = ∂ẋ/∂x of the truncated rigid model (plant spec §8), x = [V, γ, h, α_r, q].
+const fn a0_entry(name: &'static str) -> Row {
+    calculated_parameter(
+        name,
+        Real,
+        "entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF's parameter of the same name",
+    )
+}
+
+/// An entry of B0 = ∂ẋ/∂u of the truncated rigid model (plant spec §8), u = [δ_T, δ_e,r].
+const fn b0_entry(name: &'static str) -> Row {
+    calculated_parameter(
+        name,
+        Real,
+        "entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF's parameter of the same name",
+    )
+}
 
 fmi2_export::variable_table! {
     /// Every variable of `ElasticGHV`; the single source of `modelDescription/ElasticGHV.xml`.
@@ -64,14 +83,31 @@ fmi2_export::variable_table! {
     VR_MY = 39 => output("My", Real, "M_y = q̄ S c̄ C_M + z_T T, pitching moment, eq. (2)").unit("N*m").depends_on(BOTH_INPUTS);
     VR_P = 40 => output("P", Real, "P = q̄ S C_Pδ (α + δ_e), normal force at the elevon hinge, eq. (3)").unit("N").depends_on(ELEVON_ONLY);
     // Flight condition and integration.
-    VR_V0 = 100 => parameter("V0", Real, "initial speed; the plant starts at its trim there").unit("m/s").positive();
-    VR_H0 = 101 => parameter("h0", Real, "initial altitude; the plant starts at its trim there").unit("m").positive();
-    VR_GAMMA0 = 102 => parameter("gamma0", Real, "initial flight-path angle; the plant starts at its trim there").angle();
+    VR_V0 = 100 => parameter("V0", Real, "initial speed; the plant starts at its trim there (AdaptivePIF's V_trim)").unit("m/s").positive();
+    VR_H0 = 101 => parameter("h0", Real, "initial altitude; the plant starts at its trim there (AdaptivePIF's h_trim)").unit("m").positive();
+    VR_GAMMA0 = 102 => parameter("gamma0", Real, "initial flight-path angle; the plant starts at its trim there (AdaptivePIF's gamma_trim)").angle();
     VR_MAX_STEP = 103 => parameter("max_step", Real, "largest RK4 sub-step inside one communication step").unit("s").positive();
     // The trim found at initialisation.
-    VR_TRIM_THROTTLE = 200 => calculated_parameter("trim_throttle", Real, "δ_T of the trim at (V0, h0, gamma0)");
-    VR_TRIM_ELEVON = 201 => calculated_parameter("trim_elevon", Real, "δ_e,r of the trim at (V0, h0, gamma0)").angle();
-    VR_TRIM_ALPHA = 202 => calculated_parameter("trim_alpha", Real, "α_r of the trim at (V0, h0, gamma0)").angle();
+    VR_TRIM_THROTTLE = 200 => calculated_parameter("trim_throttle", Real, "δ_T of the trim at (V0, h0, gamma0) (AdaptivePIF's throttle_trim)");
+    VR_TRIM_ELEVON = 201 => calculated_parameter("trim_elevon", Real, "δ_e,r of the trim at (V0, h0, gamma0) (AdaptivePIF's elevon_trim)").angle();
+    VR_TRIM_ALPHA = 202 => calculated_parameter("trim_alpha", Real, "α_r of the trim at (V0, h0, gamma0) (AdaptivePIF's alpha_trim)").angle();
+    // The truncated rigid model at that trim (plant spec §8), named as AdaptivePIF's initial
+    // model so that a master copies it by name.
+    VR_A0_11 = 210 => a0_entry("A0_11"); VR_A0_12 = 211 => a0_entry("A0_12"); VR_A0_13 = 212 => a0_entry("A0_13");
+    VR_A0_14 = 213 => a0_entry("A0_14"); VR_A0_15 = 214 => a0_entry("A0_15");
+    VR_A0_21 = 215 => a0_entry("A0_21"); VR_A0_22 = 216 => a0_entry("A0_22"); VR_A0_23 = 217 => a0_entry("A0_23");
+    VR_A0_24 = 218 => a0_entry("A0_24"); VR_A0_25 = 219 => a0_entry("A0_25");
+    VR_A0_31 = 220 => a0_entry("A0_31"); VR_A0_32 = 221 => a0_entry("A0_32"); VR_A0_33 = 222 => a0_entry("A0_33");
+    VR_A0_34 = 223 => a0_entry("A0_34"); VR_A0_35 = 224 => a0_entry("A0_35");
+    VR_A0_41 = 225 => a0_entry("A0_41"); VR_A0_42 = 226 => a0_entry("A0_42"); VR_A0_43 = 227 => a0_entry("A0_43");
+    VR_A0_44 = 228 => a0_entry("A0_44"); VR_A0_45 = 229 => a0_entry("A0_45");
+    VR_A0_51 = 230 => a0_entry("A0_51"); VR_A0_52 = 231 => a0_entry("A0_52"); VR_A0_53 = 232 => a0_entry("A0_53");
+    VR_A0_54 = 233 => a0_entry("A0_54"); VR_A0_55 = 234 => a0_entry("A0_55");
+    VR_B0_11 = 240 => b0_entry("B0_11"); VR_B0_12 = 241 => b0_entry("B0_12");
+    VR_B0_21 = 242 => b0_entry("B0_21"); VR_B0_22 = 243 => b0_entry("B0_22");
+    VR_B0_31 = 244 => b0_entry("B0_31"); VR_B0_32 = 245 => b0_entry("B0_32");
+    VR_B0_41 = 246 => b0_entry("B0_41"); VR_B0_42 = 247 => b0_entry("B0_42");
+    VR_B0_51 = 248 => b0_entry("B0_51"); VR_B0_52 = 249 => b0_entry("B0_52");
     // Model constants of params.json.
     VR_MU = 300 => parameter("mu", Real, "μ, gravitational parameter, eq. (1)").unit("m^3/s^2").positive();
     VR_R_E = 301 => parameter("R_E", Real, "R_E, Earth radius in r = h + R_E, eq. (1)").unit("m").positive();
@@ -174,7 +210,8 @@ struct Excursions {
     mach: bool,
 }
 
-/// The `ElasticGHV` slave: parameters, the trim it started from, and the 11-state x.
+/// The `ElasticGHV` slave: parameters, the trim it started from and its rigid model, and the
+/// 11-state x.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Plant {
     params: Params,
@@ -183,6 +220,8 @@ pub struct Plant {
     gamma0: f64,
     max_step: f64,
     trim: Trim,
+    /// (A0, B0) of [`rigid_model`] at `trim`.
+    rigid: RigidModel,
     x: [f64; N_STATE],
     u: [f64; N_INPUT],
     /// Inputs the master set before initialisation; the others take the new trim's values.
@@ -191,12 +230,19 @@ pub struct Plant {
 }
 
 impl Plant {
-    fn trimmed(params: &Params, v0: f64, h0: f64, gamma0: f64) -> Result<Trim, ModelError> {
-        trim(params, v0, h0, gamma0).map_err(|e| {
+    /// The trim at (V0, h0, γ0) and the rigid model there.
+    fn trimmed(
+        params: &Params,
+        v0: f64,
+        h0: f64,
+        gamma0: f64,
+    ) -> Result<(Trim, RigidModel), ModelError> {
+        let t = trim(params, v0, h0, gamma0).map_err(|e| {
             ModelError::new(format!(
                 "ElasticGHV: no trim at V0 = {v0} m/s, h0 = {h0} m, gamma0 = {gamma0} rad: {e}"
             ))
-        })
+        })?;
+        Ok((t, rigid_model(params, &t)))
     }
 
     fn forces(&self) -> Forces<f64> {
@@ -266,7 +312,7 @@ impl Model for Plant {
 
     fn instantiate() -> Result<Self, ModelError> {
         let params = Params::default();
-        let trim = Self::trimmed(&params, PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD)?;
+        let (trim, rigid) = Self::trimmed(&params, PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD)?;
         Ok(Plant {
             params,
             v0: PAPER_V_MPS,
@@ -276,12 +322,14 @@ impl Model for Plant {
             x: trim.x,
             u: trim.u,
             trim,
+            rigid,
             u_set: [false; N_INPUT],
             outside: Excursions::default(),
         })
     }
 
-    /// Trims at (V0, h0, gamma0) with the parameters as set, starts the state there, and gives
+    /// Trims at (V0, h0, gamma0) with the parameters as set, linearises there, starts the state
+    /// there, and gives
     /// the inputs the master left alone their trim values: from the settings alone, so it may
     /// run again after any set in Initialization Mode.
     fn compute_initial_values(&mut self) -> Result<(), ModelError> {
@@ -291,7 +339,7 @@ impl Model for Plant {
                 self.max_step
             )));
         }
-        self.trim = Self::trimmed(&self.params, self.v0, self.h0, self.gamma0)?;
+        (self.trim, self.rigid) = Self::trimmed(&self.params, self.v0, self.h0, self.gamma0)?;
         self.x = self.trim.x;
         for k in 0..N_INPUT {
             if !self.u_set[k] {
@@ -303,6 +351,13 @@ impl Model for Plant {
     }
 
     fn get(&self, vr: ValueRef) -> Result<Value, ModelError> {
+        let (a0, b0) = &self.rigid;
+        if let Some(ij) = matrix_index(vr, VR_A0_11, VR_A0_55, N_RIGID) {
+            return Ok(Value::Real(a0[ij]));
+        }
+        if let Some(ij) = matrix_index(vr, VR_B0_11, VR_B0_52, N_INPUT) {
+            return Ok(Value::Real(b0[ij]));
+        }
         let x = &self.x;
         let v = match vr {
             VR_THROTTLE => self.u[THROTTLE],
@@ -622,6 +677,42 @@ mod tests {
         ] {
             assert_eq!(slave_get(&mut s, vr), real(&direct, vr), "vr {vr}");
         }
+    }
+
+    /// The calculated A0_ij, B0_ij (1-based, row-major names) are the rigid model of plant
+    /// spec §8 at the trim of the V0, h0 set in Initialization Mode, not the default flight's.
+    #[test]
+    fn calculated_rigid_model_is_the_linearisation_at_the_condition_set() {
+        let p = Params::default();
+        let there = trim(&p, 3100.0, 31_000.0, PAPER_GAMMA_RAD).unwrap();
+        let (a, b) = rigid_model(&p, &there);
+        let (a_paper, _) = rigid_model(&p, &Plant::instantiate().unwrap().trim);
+        let mut s = Slave::<Plant>::new().unwrap();
+        assert_eq!(slave_set(&mut s, VR_V0, 3100.0), Outcome::OK);
+        assert_eq!(slave_set(&mut s, VR_H0, 31_000.0), Outcome::OK);
+        assert_eq!(s.setup_experiment(0.0, None), Outcome::OK);
+        assert_eq!(s.enter_initialization(), Outcome::OK);
+        let mut seen = 0;
+        for v in VARIABLES {
+            let (matrix, rest) = match v.name.split_at_checked(3) {
+                Some(("A0_", rest)) => (a.as_slice(), rest),
+                Some(("B0_", rest)) => (b.as_slice(), rest),
+                _ => continue,
+            };
+            assert_eq!(v.causality, Causality::CalculatedParameter, "{}", v.name);
+            let digits: Vec<usize> = rest.bytes().map(|d| usize::from(d - b'0')).collect();
+            // Both matrices have five rows; as_slice is column-major.
+            let want = matrix[(digits[0] - 1) + 5 * (digits[1] - 1)];
+            assert_eq!(slave_get(&mut s, v.vr), want, "{}", v.name);
+            seen += 1;
+        }
+        assert_eq!(seen, 35);
+        assert_ne!(a, a_paper, "the condition moved the model");
+        assert_eq!(
+            slave_get(&mut s, VR_A0_32),
+            3100.0,
+            "dh/dt = V sin γ: ∂/∂γ = V"
+        );
     }
 
     #[test]

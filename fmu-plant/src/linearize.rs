@@ -46,15 +46,15 @@ pub fn linearize(
     (a, b)
 }
 
-/// The rigid model of plant spec §8: x = [V, γ, h, α_r, q], u = [δ_T, δ_e,r], elastic states
-/// frozen at the trim (truncation, not residualisation).
-pub fn rigid_model(
-    p: &Params,
-    t: &Trim,
-) -> (
+/// (A, B) of the rigid model: 5×5 and 5×2, SI.
+pub type RigidModel = (
     SMatrix<f64, N_RIGID, N_RIGID>,
     SMatrix<f64, N_RIGID, N_INPUT>,
-) {
+);
+
+/// The rigid model of plant spec §8: x = [V, γ, h, α_r, q], u = [δ_T, δ_e,r], elastic states
+/// frozen at the trim (truncation, not residualisation).
+pub fn rigid_model(p: &Params, t: &Trim) -> RigidModel {
     let (a, b) = linearize(p, &t.x, &t.u);
     (
         a.fixed_view::<N_RIGID, N_RIGID>(0, 0).into_owned(),
