@@ -63,6 +63,13 @@ enum Command {
         /// Design method: m1 (robust), m2 (rank-one), m2b (unoptimised KNV), or both (M1 and M2).
         #[arg(long, value_enum, default_value = "both")]
         method: MethodArg,
+        /// The plant's initial speed V0, m/s: it starts at its trim there, and the controller
+        /// takes its trim point and initial model from the plant's trim values.
+        #[arg(long = "V0", allow_negative_numbers = true, default_value_t = tables::PAPER_V_MPS)]
+        v0: f64,
+        /// The plant's initial altitude h0, m (as --V0).
+        #[arg(long = "h0", allow_negative_numbers = true, default_value_t = tables::PAPER_H_M)]
+        h0: f64,
         /// Velocity command step, m/s (trim V + dv must be positive).
         #[arg(long, allow_negative_numbers = true, default_value_t = 300.0)]
         dv: f64,
@@ -85,8 +92,9 @@ enum Command {
         #[arg(long, default_value = "results/paper")]
         out: PathBuf,
         /// Set a controller parameter before initialisation (repeatable), e.g.
-        /// `--set redesign_tolerance=1e-4`; `method` comes from `--method`, and the inputs
-        /// (`V_ref`, `h_ref`, the measurements) are driven by the run, so neither can be set.
+        /// `--set redesign_tolerance=1e-4`; it wins over the value taken from the plant's trim.
+        /// `method` comes from `--method`, and the inputs (`V_ref`, `h_ref`, the measurements)
+        /// are driven by the run, so neither can be set.
         #[arg(long = "set", value_name = "NAME=VALUE")]
         sets: Vec<String>,
     },
@@ -99,8 +107,20 @@ enum Command {
         #[arg(long, allow_negative_numbers = true, default_value_t = tables::PAPER_H_M)]
         h: f64,
     },
-    /// The paper's Table II (open-loop poles) beside the plant model's linearisation.
-    Linearize,
+    /// The paper's Table II (open-loop poles) beside the plant model's linearisation, and the
+    /// rigid model A0, B0 there (the controller's initial model).
+    Linearize {
+        /// Speed, m/s.
+        #[arg(long = "V", allow_negative_numbers = true, default_value_t = tables::PAPER_V_MPS)]
+        v: f64,
+        /// Altitude, m.
+        #[arg(long, allow_negative_numbers = true, default_value_t = tables::PAPER_H_M)]
+        h: f64,
+        /// Print only the controller's trim point and initial model at (V, h) as `name=value`
+        /// lines, each usable as `ghv run --set`.
+        #[arg(long)]
+        controller_params: bool,
+    },
     /// What an FMU's modelDescription.xml says: the model, its capabilities, its default
     /// experiment and every variable (nothing is loaded or run).
     Info {
@@ -231,6 +251,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         ),
         Command::Run {
             method,
+            v0,
+            h0,
             dv,
             dh,
             t_end,
@@ -246,6 +268,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 .collect::<Result<_, _>>()?,
             methods: method.methods(),
             case: Case {
+                v0,
+                h0,
                 dv,
                 dh,
                 t_end,
@@ -257,7 +281,15 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         })?)
         .map_err(Into::into),
         Command::Trim { v, h } => Ok(say(&tables::trim_table(v, h)?)?),
-        Command::Linearize => Ok(say(&tables::linearize_table()?)?),
+        Command::Linearize {
+            v,
+            h,
+            controller_params,
+        } => Ok(say(&if controller_params {
+            tables::controller_parameters(v, h)?
+        } else {
+            tables::linearize_table(v, h)?
+        })?),
         Command::Info { fmu } => {
             let (md, platforms) = crate::fmu::read_description(&fmu)?;
             Ok(say(&crate::info::report(&md, &platforms))?)

@@ -46,12 +46,25 @@ pub enum ConnectError {
     },
 }
 
-/// One direction of the connections, resolved: for each link, the source's output (name and
-/// value reference) and the value reference of the destination's input, so that one
-/// `fmi2GetReal` and one `fmi2SetReal` carry them all.
+/// The controller parameters that take the plant's values at its trim under another name
+/// (plant variable, controller parameter); the rigid model's entries `A0_ij`, `B0_ij` have the
+/// same name on both, and q at trim is 0, the controller's default (README, "Using the FMUs
+/// in another master").
+pub const TRIM_RENAMED: [(&str, &str); 6] = [
+    ("V0", "V_trim"),
+    ("gamma0", "gamma_trim"),
+    ("h0", "h_trim"),
+    ("trim_alpha", "alpha_trim"),
+    ("trim_throttle", "throttle_trim"),
+    ("trim_elevon", "elevon_trim"),
+];
+
+/// One direction of the connections, resolved: for each link, the source's variable (name and
+/// value reference) and the value reference of the destination's, so that one `fmi2GetReal`
+/// and one `fmi2SetReal` carry them all.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Links {
-    pub names: Vec<&'static str>,
+    pub names: Vec<String>,
     pub src_vrs: Vec<u32>,
     pub vrs: Vec<u32>,
 }
@@ -116,11 +129,40 @@ pub fn wire(
         let label = (label.0.as_str(), label.1.as_str());
         let src_vr = check_end(src, out_name, Causality::Output, label)?;
         let vr = check_end(dst, in_name, Causality::Input, label)?;
-        links.names.push(out_name);
+        links.names.push(out_name.to_string());
         links.src_vrs.push(src_vr);
         links.vrs.push(vr);
     }
     Ok(wiring)
+}
+
+/// The controller's trim point and initial model from the plant's trim (names: the source's):
+/// each pair of [`TRIM_RENAMED`], and each calculated parameter of the plant named like a
+/// controller parameter, that both FMUs have as Real variables of those causalities. A pair the
+/// FMUs lack is not copied: a stand-in plant flies at the controller's defaults.
+pub fn trim_copies(plant: &ModelDescription, controller: &ModelDescription) -> Links {
+    let same_name = plant
+        .with_causality(Causality::CalculatedParameter)
+        .map(|v| (v.name.as_str(), v.name.as_str()));
+    let mut links = Links::default();
+    for (from, to) in TRIM_RENAMED.into_iter().chain(same_name) {
+        let source = plant.variable(from).filter(|v| {
+            v.ty == VarType::Real
+                && matches!(
+                    v.causality,
+                    Causality::Parameter | Causality::CalculatedParameter
+                )
+        });
+        let destination = controller
+            .variable(to)
+            .filter(|v| v.ty == VarType::Real && v.causality == Causality::Parameter);
+        if let (Some(source), Some(destination)) = (source, destination) {
+            links.names.push(from.to_string());
+            links.src_vrs.push(source.value_reference);
+            links.vrs.push(destination.value_reference);
+        }
+    }
+    links
 }
 
 #[cfg(test)]
@@ -176,6 +218,29 @@ mod tests {
             (c2p.src_vrs.as_slice(), c2p.vrs.as_slice()),
             (&[15, 16][..], &[10, 11][..])
         );
+    }
+
+    #[test]
+    fn trim_copies_take_renamed_and_same_named_calculated_parameters() {
+        let p = plant(&[
+            ("V0", "parameter", "Real"),
+            ("trim_alpha", "calculatedParameter", "Real"),
+            ("A0_12", "calculatedParameter", "Real"),
+            ("B0_11", "calculatedParameter", "Real"),
+            ("trim_elevon", "calculatedParameter", "Real"),
+        ]);
+        let mut vars: Vec<_> = ["V_trim", "h_trim", "alpha_trim", "A0_12", "B0_11"]
+            .map(|n| (n, "parameter", "Real"))
+            .to_vec();
+        // Not copied: a controller output, and a parameter of another type.
+        vars.push(("elevon_trim", "output", "Real"));
+        vars[4].2 = "Integer";
+        let c = md("C", &vars);
+        let copies = trim_copies(&p, &c);
+        // The plant's V0 … trim_elevon are at 18 … 22; the controller's parameters at 10 … 14.
+        assert_eq!(copies.names, ["V0", "trim_alpha", "A0_12"]);
+        assert_eq!(copies.src_vrs, [18, 19, 20]);
+        assert_eq!(copies.vrs, [10, 12, 13]);
     }
 
     #[test]

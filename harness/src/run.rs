@@ -9,7 +9,7 @@ use crate::connect::{self, Links, Wiring};
 use crate::csv::{CsvError, CsvWriter};
 use crate::fmu::{Fmu, FmuError, Instance, StepResult, Value};
 use crate::master::{self, OutputReader, SimError, TimeGrid};
-use crate::model_description::Causality;
+use crate::model_description::{Causality, ModelDescription, VarType};
 use crate::summary::{Case, Commands, Outcome, Trajectory};
 use indicatif::ProgressBar;
 use std::path::Path;
@@ -76,6 +76,19 @@ pub enum RunError {
     )]
     InputSet(String),
     #[error(
+        "the plant started at {what} = {start} {unit}, not at the {parameter} = {asked} {unit} \
+         asked for{why}"
+    )]
+    Condition {
+        what: &'static str,
+        parameter: &'static str,
+        start: f64,
+        asked: f64,
+        unit: &'static str,
+        /// Empty, or why the plant could not be asked.
+        why: String,
+    },
+    #[error(
         "the commanded {what} = trim {trim} + {step} = {value} {unit} is not a positive, \
          finite value: choose a smaller decrease"
     )]
@@ -101,6 +114,8 @@ pub struct Pair<'a> {
     pub plant: &'a Fmu,
     pub controller: &'a Fmu,
     pub wiring: Wiring,
+    /// The plant's trim values the controller's trim point and initial model take.
+    pub trim_copies: Links,
     plant_columns: OutputReader,
     controller_columns: OutputReader,
 }
@@ -117,10 +132,12 @@ impl<'a> Pair<'a> {
         let controller_columns = OutputReader::new(&controller.description);
         plant_columns.warn_unrecorded(&plant.description.model_identifier);
         controller_columns.warn_unrecorded(&controller.description.model_identifier);
+        let trim_copies = connect::trim_copies(&plant.description, &controller.description);
         Ok(Pair {
             plant,
             controller,
             wiring,
+            trim_copies,
             plant_columns,
             controller_columns,
         })
@@ -209,11 +226,14 @@ pub struct Coupled {
 }
 
 impl Coupled {
-    /// Instantiates and initialises both FMUs for `method` on `case`: the plant at its trim,
-    /// the controller with `assignments` (from [`Pair::controller_assignments`]), `method`,
-    /// `V_ref` = trim V + dv, `h_ref` = trim h + dh and the plant's outputs; then the plant
-    /// gets the controller's first commands and the row of t = 0 is read. A commanded V or h
-    /// that is not positive is refused here, before anything flies.
+    /// Instantiates and initialises both FMUs for `method` on `case`: the plant at its trim at
+    /// `case`'s V0, h0; the controller with the plant's trim values ([`Pair::trim_copies`],
+    /// read in the plant's Initialization Mode), then `assignments` (from
+    /// [`Pair::controller_assignments`], so the user's win), `method`, `V_ref` = trim V + dv,
+    /// `h_ref` = trim h + dh and the plant's outputs; then the plant gets the controller's
+    /// first commands and the row of t = 0 is read. A plant that did not start at V0, h0 (one
+    /// without those parameters, at its own condition) or a commanded V or h that is not
+    /// positive is refused here, before anything flies.
     pub fn start(
         pair: &Pair,
         method: Method,
@@ -225,7 +245,18 @@ impl Coupled {
         let links = &pair.wiring;
         let mut plant = pair.plant.instantiate("plant")?;
         plant.setup_experiment(None, 0.0, Some(case.t_end))?;
+        let pmd = &pair.plant.description;
+        let condition = [("V", "V0", case.v0, "m/s"), ("h", "h0", case.h0, "m")];
+        for (_, parameter, value, _) in condition {
+            if let Some(vr) = real_parameter(pmd, parameter) {
+                plant.set_real(&[vr], &[value])?;
+            }
+        }
         plant.enter_initialization_mode()?;
+        // Calculated parameters are known from here on: the trim at the condition just set.
+        let copies = &pair.trim_copies;
+        let mut trim = vec![0.0; copies.src_vrs.len()];
+        plant.get_real(&copies.src_vrs, &mut trim)?;
         plant.exit_initialization_mode()?;
         let mut to_controller = vec![0.0; links.plant_to_controller.src_vrs.len()];
         plant.get_real(&links.plant_to_controller.src_vrs, &mut to_controller)?;
@@ -238,6 +269,23 @@ impl Coupled {
             // Every connection of `connect::CONNECTIONS` is resolved by `wire`.
             i.expect("V, h and alpha are connected")
         };
+        for (what, parameter, asked, unit) in condition {
+            let start = to_controller[connected(what)];
+            if start != asked {
+                let why = match real_parameter(pmd, parameter) {
+                    Some(_) => String::new(),
+                    None => format!(": it has no Real parameter {parameter}"),
+                };
+                return Err(RunError::Condition {
+                    what,
+                    parameter,
+                    start,
+                    asked,
+                    unit,
+                    why,
+                });
+            }
+        }
         // The plant starts at its trim; the commands are steps from there.
         let commands = Commands {
             v_cmd: command("V", to_controller[connected("V")], case.dv, "m/s")?,
@@ -247,6 +295,7 @@ impl Coupled {
         let cmd = &pair.controller.description;
         let mut controller = pair.controller.instantiate("controller")?;
         controller.setup_experiment(None, 0.0, Some(case.t_end))?;
+        controller.set_real(&copies.vrs, &trim)?;
         for (vr, value) in assignments {
             controller.set_value(*vr, value)?;
         }
@@ -365,6 +414,13 @@ impl Coupled {
         self.k = k;
         self.read_row()
     }
+}
+
+/// The value reference of `md`'s Real parameter `name`, if it has one.
+fn real_parameter(md: &ModelDescription, name: &str) -> Option<u32> {
+    md.variable(name)
+        .filter(|v| v.causality == Causality::Parameter && v.ty == VarType::Real)
+        .map(|v| v.value_reference)
 }
 
 /// trim + step, refused unless positive and finite (`what`: "V" or "h").
@@ -526,7 +582,7 @@ mod tests {
     #[test]
     fn a_non_finite_connected_output_is_named_with_its_time() {
         let links = Links {
-            names: vec!["V", "alpha"],
+            names: vec!["V".into(), "alpha".into()],
             src_vrs: vec![1, 2],
             vrs: vec![3, 4],
         };

@@ -1,7 +1,10 @@
 //! `ghv trim` and `ghv linearize`: the paper's Table I (trim) and Table II (open-loop poles)
 //! beside the plant model's values (through the `ghv_plant` crate, not FMI), with relative
-//! differences.
+//! differences; and the rigid model A0, B0 at a trim, also as the controller's parameters.
 
+use crate::connect::TRIM_RENAMED;
+use fmi2_export::{Causality, Model, ModelError, Value};
+use ghv_plant::fmu::{Plant, VARIABLES, VR_H0, VR_V0};
 use ghv_plant::linearize::{self, EigenError};
 use ghv_plant::params::Params;
 use ghv_plant::state::{ALPHA, ELEVON, GAMMA, H, Q, THROTTLE, V};
@@ -17,6 +20,8 @@ pub enum TableError {
     Trim(#[from] TrimError),
     #[error(transparent)]
     Eigen(#[from] EigenError),
+    #[error(transparent)]
+    Model(#[from] ModelError),
 }
 
 /// One line of a comparison: quantity, paper value, model value.
@@ -106,6 +111,15 @@ fn fmt_num(x: f64) -> String {
     }
 }
 
+/// Seven significant digits with a signed two-digit exponent, so that a column lines up.
+fn fmt_sci(x: f64) -> String {
+    let text = format!("{x:.6e}");
+    match text.split_once('e').map(|(m, e)| (m, e.parse::<i32>())) {
+        Some((mantissa, Ok(exponent))) => format!("{mantissa}e{exponent:+03}"),
+        _ => text, // NaN, inf
+    }
+}
+
 fn fmt_pole(l: Complex64) -> String {
     if l.im == 0.0 {
         fmt_num(l.re)
@@ -114,16 +128,21 @@ fn fmt_pole(l: Complex64) -> String {
     }
 }
 
+/// A note when (V, h) is not the paper's condition, which `table` ("Table I") is for.
+fn condition_note(table: &str, what: &str, v_mps: f64, h_m: f64) -> String {
+    if (v_mps, h_m) == (PAPER_V_MPS, PAPER_H_M) {
+        return String::new();
+    }
+    format!(
+        "note: {table} is for V = {PAPER_V_MPS} m/s, h = {PAPER_H_M} m; this {what} is at V = {v_mps} m/s, h = {h_m} m\n"
+    )
+}
+
 /// `ghv trim`: the table as text.
 pub fn trim_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
     let p = Params::default();
     let t = trim(&p, v_mps, h_m, 0.0)?;
-    let mut out = String::new();
-    if (v_mps, h_m) != (PAPER_V_MPS, PAPER_H_M) {
-        out.push_str(&format!(
-            "note: Table I is for V = {PAPER_V_MPS} m/s, h = {PAPER_H_M} m; this trim is at V = {v_mps} m/s, h = {h_m} m\n"
-        ));
-    }
+    let mut out = condition_note("Table I", "trim", v_mps, h_m);
     out.push_str(&format!(
         "{:<30} {:>14} {:>14} {:>10}\n",
         "quantity", "paper", "model", "rel. diff"
@@ -144,17 +163,18 @@ pub fn trim_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
     Ok(out)
 }
 
-/// `ghv linearize`: Table II against the 11-state linearisation's eigenvalues at the paper's
-/// trim.
-pub fn linearize_table() -> Result<String, TableError> {
+/// `ghv linearize`: Table II against the 11-state linearisation's eigenvalues at the trim at
+/// (V, h), level flight; then the rigid model A0, B0 there (plant spec §8), row by row.
+pub fn linearize_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
     let p = Params::default();
-    let t = trim(&p, PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD)?;
+    let t = trim(&p, v_mps, h_m, PAPER_GAMMA_RAD)?;
     let (a, _) = linearize::linearize(&p, &t.x, &t.u);
     let poles = linearize::eigenvalues(&a)?;
-    let mut out = format!(
+    let mut out = condition_note("Table II", "linearisation", v_mps, h_m);
+    out.push_str(&format!(
         "{:<24} {:>26} {:>28} {:>10}\n",
         "mode", "paper", "model", "|dl|/|l|"
-    );
+    ));
     for (mode, paper, model) in pair_poles(&poles) {
         let (m, rel) = match model {
             Some(m) => (
@@ -167,6 +187,48 @@ pub fn linearize_table() -> Result<String, TableError> {
             "{mode:<24} {:>26} {m:>28} {rel:>10}\n",
             fmt_pole(paper)
         ));
+    }
+    let (a0, b0) = linearize::rigid_model(&p, &t);
+    out.push_str("\nrigid model (x = [V, gamma, h, alpha, q], u = [throttle, elevon], SI):\n");
+    let lines = |name: &str, rows: Vec<String>| -> String {
+        rows.iter()
+            .enumerate()
+            .map(|(i, row)| format!("{:<3}{row}\n", if i == 0 { name } else { "" }))
+            .collect()
+    };
+    let row = |entries: &mut dyn Iterator<Item = &f64>| -> String {
+        entries.map(|x| format!(" {:>13}", fmt_sci(*x))).collect()
+    };
+    out += &lines("A0", a0.row_iter().map(|r| row(&mut r.iter())).collect());
+    out += &lines("B0", b0.row_iter().map(|r| row(&mut r.iter())).collect());
+    Ok(out)
+}
+
+/// `ghv linearize --controller-params`: the controller's trim point and initial model from the
+/// plant FMU's own model at its trim at (V, h), as `name=value` lines for `ghv run --set`,
+/// copied by the rule `ghv run` follows ([`crate::connect::trim_copies`]): the pairs of
+/// [`TRIM_RENAMED`] under the controller's name, the other calculated parameters (A0_ij,
+/// B0_ij) under their own. Values are written in full, to round-trip exactly.
+pub fn controller_parameters(v_mps: f64, h_m: f64) -> Result<String, TableError> {
+    let mut plant = Plant::instantiate()?;
+    plant.set(VR_V0, Value::Real(v_mps))?;
+    plant.set(VR_H0, Value::Real(h_m))?;
+    plant.compute_initial_values()?;
+    let renamed = TRIM_RENAMED.iter().map(|&(from, to)| (from, to));
+    let same_name = VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::CalculatedParameter)
+        .filter(|v| !TRIM_RENAMED.iter().any(|(from, _)| *from == v.name))
+        .map(|v| (v.name, v.name));
+    let mut out = String::new();
+    for (from, to) in renamed.chain(same_name) {
+        // Every name is the plant's own: TRIM_RENAMED's sources are its variables.
+        let Some(v) = VARIABLES.iter().find(|v| v.name == from) else {
+            continue;
+        };
+        if let Value::Real(x) = plant.get(v.vr)? {
+            out.push_str(&format!("{to}={x}\n"));
+        }
     }
     Ok(out)
 }
@@ -224,8 +286,86 @@ mod tests {
             let bound = if mode.contains("phugoid") { 0.3 } else { 0.01 };
             assert!(rel < bound, "{mode}: {rel}");
         }
-        assert!(linearize_table().unwrap().contains("elastic 3"));
+        assert!(linearize_table(PAPER_V_MPS, PAPER_H_M)
+            .unwrap()
+            .contains("elastic 3"));
         assert!(trim_table(3026.0, 30_000.0).unwrap().contains("elevon"));
         assert!(trim_table(-1.0, 30_000.0).is_err());
+    }
+
+    /// The rigid model printed row by row is the plant's at the trim asked for.
+    #[test]
+    fn linearize_prints_the_rigid_model_at_the_condition_asked() {
+        let p = Params::default();
+        let (a0, b0) = linearize::rigid_model(&p, &trim(&p, 3100.0, 31_000.0, 0.0).unwrap());
+        let text = linearize_table(3100.0, 31_000.0).unwrap();
+        assert!(
+            text.starts_with("note: Table II is for V = 3026 m/s"),
+            "{text}"
+        );
+        let rows: Vec<Vec<f64>> = text
+            .lines()
+            .skip_while(|l| !l.starts_with("A0"))
+            .map(|l| {
+                l.trim_start_matches(['A', 'B', '0'])
+                    .split_whitespace()
+                    .map(|x| x.parse().unwrap())
+                    .collect()
+            })
+            .collect();
+        assert_eq!(rows.len(), 10, "{text}");
+        for i in 0..5 {
+            for j in 0..5 {
+                let want = a0[(i, j)];
+                assert!(
+                    (rows[i][j] - want).abs() <= 1e-6 * want.abs(),
+                    "A0[{i},{j}]"
+                );
+            }
+            for j in 0..2 {
+                let want = b0[(i, j)];
+                assert!(
+                    (rows[5 + i][j] - want).abs() <= 1e-6 * want.abs(),
+                    "B0[{i},{j}]"
+                );
+            }
+        }
+    }
+
+    /// Every line is `name=value` for a controller parameter, the value exact: the trim point
+    /// and all 35 entries of A0, B0 at the trim asked for.
+    #[test]
+    fn controller_parameters_are_the_controllers_names_with_the_plants_values() {
+        let p = Params::default();
+        let t = trim(&p, 3100.0, 31_000.0, 0.0).unwrap();
+        let (a0, b0) = linearize::rigid_model(&p, &t);
+        let text = controller_parameters(3100.0, 31_000.0).unwrap();
+        let lines: Vec<(&str, f64)> = text
+            .lines()
+            .map(|l| {
+                let (name, value) = l.split_once('=').unwrap();
+                (name, value.parse().unwrap())
+            })
+            .collect();
+        assert_eq!(lines.len(), 6 + 35, "{text}");
+        for (name, _) in &lines {
+            let v = ghv_controller::fmu::VARIABLES
+                .iter()
+                .find(|v| v.name == *name);
+            assert!(
+                v.is_some_and(|v| v.causality == Causality::Parameter),
+                "{name} is no controller parameter"
+            );
+        }
+        let value = |name: &str| lines.iter().find(|(n, _)| *n == name).unwrap().1;
+        assert_eq!(value("V_trim"), 3100.0);
+        assert_eq!(value("h_trim"), 31_000.0);
+        assert_eq!(value("alpha_trim"), t.x[ALPHA]);
+        assert_eq!(value("throttle_trim"), t.u[THROTTLE]);
+        assert_eq!(value("elevon_trim"), t.u[ELEVON]);
+        assert_eq!(value("A0_32"), a0[(2, 1)]);
+        assert_eq!(value("A0_14"), a0[(0, 3)]);
+        assert_eq!(value("B0_52"), b0[(4, 1)]);
+        assert!(controller_parameters(300.0, 31_000.0).is_err());
     }
 }

@@ -60,6 +60,8 @@ pub struct Serialized {
 impl Flight {
     pub fn start(fmus: &Fmus, dv: f64, dh: f64, step: f64) -> Flight {
         let case = Case {
+            v0: ghv_harness::tables::PAPER_V_MPS,
+            h0: ghv_harness::tables::PAPER_H_M,
             dv,
             dh,
             t_end: T_END_S,
