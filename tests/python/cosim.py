@@ -4,10 +4,12 @@ scheme"; harness/src/run.rs):
 
 - the grid t_k = k h, k = 0…n, n = ⌈t_end/h − 1e-9⌉, the last point clipped to t_end, each
   step from t_k over t_{k+1} − t_k (not h: the difference is rounded the same way in both);
-- the plant is initialised first and its connected outputs at t = 0 are the trim; the
-  controller gets `method` before initialisation, `V_ref` = trim V + dv and `h_ref` = trim h +
-  dh and the plant's connected outputs during it; the plant then gets the controller's first
-  commands, and only then is row 0 read;
+- the plant gets its flight condition V0, h0 and is initialised first; in its Initialization
+  Mode its trim values are read (TRIM_RENAMED and every calculated parameter named like a
+  controller parameter: A0_ij, B0_ij), and its connected outputs at t = 0 are the trim; the
+  controller gets those trim values, then `method`, before initialisation, `V_ref` = trim V +
+  dv and `h_ref` = trim h + dh and the plant's connected outputs during it; the plant then
+  gets the controller's first commands, and only then is row 0 read;
 - fixed-step Jacobi: both FMUs step from t_k; at t_{k+1} the connected outputs of both are read
   and every input is set from them (connections by name, interfaces §2), and then row k + 1 is
   read, so that outputs with direct feedthrough show the inputs of their own time;
@@ -39,6 +41,16 @@ CONNECTIONS = [
     ("plant", "q", "q"),
     ("controller", "throttle_cmd", "throttle"),
     ("controller", "elevon_cmd", "elevon"),
+]
+# (plant variable, controller parameter) of the trim values named differently, as
+# harness/src/connect.rs TRIM_RENAMED; the rigid model A0_ij, B0_ij has the same names on both.
+TRIM_RENAMED = [
+    ("V0", "V_trim"),
+    ("gamma0", "gamma_trim"),
+    ("h0", "h_trim"),
+    ("trim_alpha", "alpha_trim"),
+    ("trim_throttle", "throttle_trim"),
+    ("trim_elevon", "elevon_trim"),
 ]
 ALPHA_LIMIT_RAD = math.radians(10.0)
 METHODS = {"M1": 1, "M2": 2, "M2b": 3}
@@ -100,6 +112,11 @@ class Slave:
             raise KeyError(f"{self.md.modelName} has no {'/'.join(causalities)} {name}")
         return v
 
+    def real(self, name, causalities):
+        """The Real variable `name` of one of `causalities`, or None."""
+        v = self.vars.get(name)
+        return v if v is not None and v.causality in causalities and v.type == "Real" else None
+
     def set(self, name, value):
         """Sets a parameter or input by name, converted to its type."""
         v = self.variable(name, ("parameter", "input"))
@@ -159,17 +176,35 @@ class Link:
         self.dst.fmu.fmi2SetReal(self.dst.fmu.component, self.vrs, len(self.names), self.values.c)
 
 
+def trim_copies(plant, controller):
+    """[(plant name, plant vr, controller vr)]: the plant's trim values the controller's trim
+    point and initial model take, those that both FMUs have (harness/src/connect.rs
+    trim_copies)."""
+    same_name = [(v.name, v.name) for v in plant.md.modelVariables
+                 if v.causality == "calculatedParameter"]
+    copies = []
+    for src, dst in TRIM_RENAMED + same_name:
+        s = plant.real(src, ("parameter", "calculatedParameter"))
+        d = controller.real(dst, ("parameter",))
+        if s is not None and d is not None:
+            copies.append((src, s.valueReference, d.valueReference))
+    return copies
+
+
 class CoSimulation:
-    """The plant and controller FMUs flying a tracking case; rows are recorded as they are read.
+    """The plant and controller FMUs flying a tracking case from the plant's trim at (V0, h0);
+    rows are recorded as they are read.
 
     `start()` initialises and records row 0, `advance(k)` flies to communication point k (the
     end by default); between the two, `get_state()`/`set_state()` snapshot and restore both
-    FMUs and the master's position, so a stretch can be flown twice.
+    FMUs and the master's position, so a stretch can be flown twice. `copy_trim=False` leaves
+    the controller's trim point and initial model at its defaults (the paper's condition).
     """
 
-    def __init__(self, plant_path, controller_path, method="M1", dv=300.0, dh=3660.0,
-                 t_end=400.0, step=0.01):
+    def __init__(self, plant_path, controller_path, method="M1", V0=3026.0, h0=30000.0,
+                 dv=300.0, dh=3660.0, t_end=400.0, step=0.01, copy_trim=True):
         self.method, self.dv, self.dh, self.t_end, self.step = method, dv, dh, t_end, step
+        self.V0, self.h0, self.copy_trim = V0, h0, copy_trim
         self.n, self.t = time_grid(t_end, step)
         self.plant = Slave(plant_path, "plant")
         self.controller = Slave(controller_path, "controller")
@@ -211,13 +246,25 @@ class CoSimulation:
         to_c, to_p = self._to_controller, self._to_plant
         p.fmu.instantiate()
         p.fmu.setupExperiment(startTime=0.0, stopTime=self.t_end)
+        for name, value in (("V0", self.V0), ("h0", self.h0)):
+            if p.real(name, ("parameter",)) is not None:
+                p.set(name, value)
         p.fmu.enterInitializationMode()
+        # The calculated parameters follow V0, h0 from here on.
+        copies = trim_copies(p, c) if self.copy_trim else []
+        trim = p.fmu.getReal([vr for _, vr, _ in copies]) if copies else []
         p.fmu.exitInitializationMode()
         to_c.read()
-        self.v_cmd = to_c.values.np[to_c.names.index("V")] + self.dv
-        self.h_cmd = to_c.values.np[to_c.names.index("h")] + self.dh
+        start = {"V": to_c.values.np[to_c.names.index("V")], "h": to_c.values.np[to_c.names.index("h")]}
+        if (start["V"], start["h"]) != (self.V0, self.h0):
+            raise ValueError(f"the plant started at V = {start['V']}, h = {start['h']}, "
+                             f"not at V0 = {self.V0}, h0 = {self.h0}")
+        self.v_cmd = start["V"] + self.dv
+        self.h_cmd = start["h"] + self.dh
         c.fmu.instantiate()
         c.fmu.setupExperiment(startTime=0.0, stopTime=self.t_end)
+        if copies:
+            c.fmu.setReal([vr for _, _, vr in copies], trim)
         c.set("method", METHODS[self.method])
         c.fmu.enterInitializationMode()
         c.set("V_ref", self.v_cmd)

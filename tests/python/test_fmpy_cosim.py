@@ -20,11 +20,16 @@ REL = 1e-9
 # losing height: a descent that drives the throttle to its lower limit (both methods lose the
 # vehicle within seconds, so this compares the loss-of-control path), and a gentle one that
 # M1 flies. Those are flown for 200 s to save CI time: the filtered commands
-# (ω_n = 0.05 rad/s) have settled to 0.05 % of the step by then.
+# (ω_n = 0.05 rad/s) have settled to 0.05 % of the step by then. And the paper's steps from
+# another flight condition, where both masters copy the plant's trim values into the
+# controller (README, "Using the FMUs in another master").
+PAPER = {"V0": 3026.0, "h0": 30000.0}
 CASES = {
-    "paper": {"dv": 300.0, "dh": 3660.0, "t_end": 400.0, "step": 0.01},
-    "descent": {"dv": -200.0, "dh": -2000.0, "t_end": 200.0, "step": 0.01},
-    "gentle_descent": {"dv": -50.0, "dh": -500.0, "t_end": 200.0, "step": 0.01},
+    "paper": {**PAPER, "dv": 300.0, "dh": 3660.0, "t_end": 400.0, "step": 0.01},
+    "descent": {**PAPER, "dv": -200.0, "dh": -2000.0, "t_end": 200.0, "step": 0.01},
+    "gentle_descent": {**PAPER, "dv": -50.0, "dh": -500.0, "t_end": 200.0, "step": 0.01},
+    "other_condition": {"V0": 3100.0, "h0": 31000.0, "dv": 300.0, "dh": 3660.0, "t_end": 200.0,
+                        "step": 0.01},
 }
 RUNS = [(case, method) for case in CASES for method in ("M1", "M2")]
 
@@ -39,7 +44,8 @@ def ghv_run(ghv_bin, plant_fmu, controller_fmu, tmp_path_factory):
             out = tmp_path_factory.mktemp(f"ghv-{case}")
             c = CASES[case]
             subprocess.run(
-                [str(ghv_bin), "run", "--method", "both", f"--dv={c['dv']!r}", f"--dh={c['dh']!r}",
+                [str(ghv_bin), "run", "--method", "both", f"--V0={c['V0']!r}", f"--h0={c['h0']!r}",
+                 f"--dv={c['dv']!r}", f"--dh={c['dh']!r}",
                  f"--t-end={c['t_end']!r}", f"--step={c['step']!r}", "--plant", plant_fmu,
                  "--controller", controller_fmu, "--out", str(out)],
                 check=True, stdout=subprocess.DEVNULL)
@@ -160,11 +166,33 @@ def test_the_cases_cover_full_flights_and_lost_control(fmpy_run):
     # controller-spec / paper: M1 flies the whole paper case, M2 loses the vehicle early; M1
     # flies the gentle descent too. So the comparisons above cover full flights in two cases
     # as well as the loss-of-control path.
-    for case in ("paper", "gentle_descent"):
+    for case in ("paper", "gentle_descent", "other_condition"):
         m1 = fmpy_run(case, "M1")
         assert m1.lost_control is None and m1.t_reached == CASES[case]["t_end"], case
     m2 = fmpy_run("paper", "M2")
     assert m2.lost_control is not None and m2.t_reached < CASES["paper"]["t_end"]
+
+
+def test_another_condition_is_tracked_only_with_the_plants_trim_copied(fmpy_run, plant_fmu,
+                                                                     controller_fmu):
+    # At V0 = 3100 m/s, h0 = 31 km M1 tracks as at the paper's condition (errors < 1 % of the
+    # commanded value, gone at the end) because the controller took the plant's trim point and
+    # A0, B0 by name; left at its defaults (the paper's condition) it loses the vehicle at once.
+    c = CASES["other_condition"]
+    sim = fmpy_run("other_condition", "M1")
+    s = summary.summarise(sim.columns, sim.trajectory, c["dv"], c["dh"], c["step"])
+    rows, col = sim.trajectory, sim.columns.index
+    assert (rows[0, col("V")], rows[0, col("h")]) == (c["V0"], c["h0"])
+    assert (rows[0, col("V_star")], rows[0, col("h_star")]) == (c["V0"], c["h0"]), "controller trim"
+    assert s["v_err_max_pct_of_value"] < 1.0 and s["h_err_max_pct_of_value"] < 1.0, s
+    assert abs(rows[-1, col("V")] - (c["V0"] + c["dv"])) < 0.01 * c["dv"]
+    assert abs(rows[-1, col("h")] - (c["h0"] + c["dh"])) < 0.01 * c["dh"]
+    assert s["designs_rejected"] == 0
+    with cosim.CoSimulation(plant_fmu, controller_fmu, method="M1", copy_trim=False,
+                            **{**c, "t_end": 10.0}) as stale:
+        stale.start()
+        assert not stale.advance()
+        assert stale.t_reached < 2.0, stale.lost_control
 
 
 def _signal(names, rows, inputs, n, constants=()):
