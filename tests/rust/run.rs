@@ -504,6 +504,32 @@ fn stand_in_plant_held_at_trim_flies_to_the_end() {
     assert_eq!(json["runs"]["M1"]["t_reached"], 0.5);
 }
 
+/// A plant without the parameters V0, h0 flies only at its own condition: asking another is
+/// refused before anything is written, naming the parameter it lacks.
+#[test]
+fn another_condition_for_a_plant_without_v0_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, controller) = pack(&dir.path().join("fmus"));
+    let plant = stand_in_plant(dir.path(), -1.0, -1.0);
+    let out = dir.path().join("results");
+    let (r, json) = run_in(
+        &out,
+        &plant,
+        &controller,
+        &["--method", "m1", "--V0", "3100"],
+    );
+    assert_one_error_line(
+        &r,
+        &[
+            "started at V = 3026 m/s",
+            "V0 = 3100 m/s",
+            "no Real parameter V0",
+        ],
+    );
+    assert_eq!(json, serde_json::Value::Null);
+    assert!(!out.join("M1.csv").exists());
+}
+
 /// `ghv run --set` reaches the controller and is recorded; a huge `redesign_tolerance` skips
 /// every due redesign, so the flight keeps its initial gain.
 #[test]
