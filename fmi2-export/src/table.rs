@@ -368,6 +368,17 @@ mod tests {
     }
 
     #[test]
+    fn matrix_entries_are_numbered_row_major() {
+        // A 2×3 matrix at value references 10 … 15.
+        let at = |vr| matrix_index(vr, 10, 15, 3);
+        assert_eq!(
+            [at(10), at(12), at(13), at(15)],
+            [(0, 0), (0, 2), (1, 0), (1, 2)].map(Some)
+        );
+        assert_eq!((at(9), at(16)), (None, None));
+    }
+
+    #[test]
     fn builders_set_causality_variability_and_nothing_else() {
         let cases = [
             (

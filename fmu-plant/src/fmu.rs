@@ -784,5 +784,6 @@ mod tests {
         let q: Plant = serde_json::from_str(&text).unwrap();
         assert_eq!(q.x, p.x);
         assert_eq!(q.trim, p.trim);
+        assert_eq!(q.rigid, p.rigid);
     }
 }
