@@ -185,6 +185,20 @@ impl Row {
     }
 }
 
+/// (row, column) of the entry of a row-major matrix with `columns` columns whose entries have
+/// the consecutive value references `first` ..= `last`; `None` for a value reference outside.
+pub fn matrix_index(
+    vr: ValueRef,
+    first: ValueRef,
+    last: ValueRef,
+    columns: usize,
+) -> Option<(usize, usize)> {
+    (first..=last).contains(&vr).then(|| {
+        let offset = (vr - first) as usize;
+        (offset / columns, offset % columns)
+    })
+}
+
 /// Declares a model's value references and its variable table from one list: each row
 /// `CONST = vr => builder;` becomes `pub const CONST: ValueRef = vr;` and the entry
 /// `builder.at(CONST)` of the `pub static` table named in the header, in list order (the order
@@ -351,6 +365,17 @@ mod tests {
         let names: Vec<&str> = TABLE.iter().map(|v| v.name).collect();
         assert_eq!(names, ["speed", "angle", "rate", "count", "gain", "flag"]);
         assert_eq!(check_table(TABLE), Ok(()));
+    }
+
+    #[test]
+    fn matrix_entries_are_numbered_row_major() {
+        // A 2×3 matrix at value references 10 … 15.
+        let at = |vr| matrix_index(vr, 10, 15, 3);
+        assert_eq!(
+            [at(10), at(12), at(13), at(15)],
+            [(0, 0), (0, 2), (1, 0), (1, 2)].map(Some)
+        );
+        assert_eq!((at(9), at(16)), (None, None));
     }
 
     #[test]
