@@ -21,7 +21,7 @@ FLOAT_KEYS = [
     "alpha_min_deg", "alpha_max_deg", "alpha_eff_min_deg", "alpha_eff_max_deg", "throttle_hf_rms", "elevon_hf_rms_deg", "saturated_pct", "kappa_X_max",
 ]
 LIST_KEYS = ["eta_max", "eta_rms"]
-INT_KEYS = ["designs", "designs_rejected"]
+INT_KEYS = ["designs", "designs_rejected", "designs_skipped"]
 
 
 def read_csv(path):
@@ -86,5 +86,6 @@ def summarise(names, rows, dv, dh, step):
         "kappa_X_max": _max(col["kappa_X"]),
         "designs": int(col["designs"][-1]),
         "designs_rejected": int(col["designs_rejected"][-1]),
+        "designs_skipped": int(col["designs_skipped"][-1]),
         "t_reached": float(col["t"][-1]),
     }
