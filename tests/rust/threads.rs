@@ -24,6 +24,7 @@ fn start(fmus: &Fmus, j: usize) -> Flight {
 }
 
 #[test]
+#[cfg_attr(debug_assertions, ignore = "48 closed-loop runs: use --release")]
 fn sixteen_threads_match_serial_and_interleaved_runs_bit_for_bit() {
     let fmus = Fmus::pack(GHV);
     let serial: Vec<Vec<Vec<f64>>> = (0..LOOPS).map(|j| start(&fmus, j).fly(STEPS)).collect();
