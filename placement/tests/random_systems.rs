@@ -21,8 +21,14 @@ fn robust_design_places_the_poles_of_random_systems() {
         let (a, b, poles) = random_problem(&mut rng, n, 2);
         let d = place_robust(&a, &b, &poles, &RobustOptions::default(), None)
             .unwrap_or_else(|e| panic!("trial {trial}: {e}"));
-        let err = max_pole_error(&d.poles, &poles);
-        assert!(err < 1e-8, "trial {trial} (n = {n}): pole error {err}");
+        // M1's eigenvectors are well conditioned (κ₂ ≤ 5·10⁵ here), so the closed loop has the
+        // requested eigenvalues to near rounding (measured worst 2e-9); 1e-8 catches a gain
+        // that is wrong anywhere near the spec's 1e-2 acceptance.
+        let err = max_pole_error(&closed_loop_eigenvalues(&a, &b, &d.k), &poles);
+        assert!(
+            err < 1e-8,
+            "trial {trial} (n = {n}): closed-loop eigenvalues off by {err:e}"
+        );
         assert!(d.kappa >= 1.0 && d.kappa.is_finite());
         assert!(d.sweeps >= 1 && d.sweeps <= 30);
     }
@@ -110,12 +116,27 @@ fn enclosed_poles_hold_the_closed_loop_eigenvalues_of_random_systems() {
 
 /// Spec tolerance on the characteristic polynomial's coefficients.
 const CHAR_POLY_RTOL: f64 = 1e-9;
+/// Controller-spec §4's acceptance of a design: every closed-loop eigenvalue within 1e-2 of its
+/// requested pole, relative to |λ_requested|.
+const EIG_RTOL: f64 = 1e-2;
+
+/// Bauer–Fike radius of rounding: a change of A − B K by its own rounding, ε ‖A − B K‖ (the
+/// Frobenius norm, ≥ ‖·‖₂), may move an eigenvalue by κ₂(X) times that, relative here to the
+/// smallest requested |λ|. Where this exceeds [`EIG_RTOL`], not even the exact design rounded
+/// to f64 is guaranteed to pass the spec's check, so the check cannot be asked of that system.
+/// The limit is fixed by κ₂ and the gain's size before any eigenvalue is computed, not by the
+/// error found. Here it excludes 3 of 60, κ₂ ≥ 2·10⁹ (the paper's M2 has 10⁹), one of them
+/// 3e-2 off; a scipy-generated system with κ₂ = 4.4·10¹⁰ was found 1.44e-2 off.
+fn rounding_radius(kappa: f64, closed: &DMatrix<f64>, poles: &[num_complex::Complex64]) -> f64 {
+    let smallest = poles.iter().map(|p| p.norm()).fold(f64::INFINITY, f64::min);
+    kappa * f64::EPSILON * closed.norm() / smallest
+}
 
 #[test]
-fn rank_one_design_places_the_characteristic_polynomial_of_random_systems() {
+fn rank_one_design_places_the_characteristic_polynomial_and_poles_of_random_systems() {
     let mut rng = ChaCha8Rng::seed_from_u64(99);
     let q = DVector::from_element(2, std::f64::consts::FRAC_1_SQRT_2);
-    let mut within_spec = 0;
+    let (mut within_spec, mut eig_checked) = (0, 0);
     for trial in 0..SYSTEMS {
         let n = rng.random_range(2..=9);
         let (a, b, poles) = random_problem(&mut rng, n, 2);
@@ -131,30 +152,39 @@ fn rank_one_design_places_the_characteristic_polynomial_of_random_systems() {
             "trial {trial}: X is not the eigenvector matrix (residual {residual:e}, κ {:e})",
             d.kappa
         );
+        // The coefficients are evaluated exactly from the f64 gain. A poorly controllable
+        // random (A1, b) needs a gain so large that merely rounding it to f64 moves them past
+        // the spec's 1e-9: there the rounding floor, a bound computed from the system and the
+        // gain's size (not from the design's error), is the tolerance instead.
         let want = poly_from_roots(&poles);
         let err = poly_rel_error(&closed_loop_char_poly(&a, &b, &d.k), &want);
-        if err < CHAR_POLY_RTOL {
-            within_spec += 1;
-            continue;
-        }
-        // A poorly controllable random (A1, b) needs a large k whose mere rounding to f64
-        // moves the coefficients past 1e-9: measure that floor by rounding-sized changes of K.
-        let floor = (0..2)
-            .map(|_| {
-                let kp =
-                    d.k.map(|v| v * (1.0 + f64::EPSILON * rng.random_range(-1.0..1.0)));
-                poly_rel_error(&closed_loop_char_poly(&a, &b, &kp), &want)
-            })
-            .fold(0.0, f64::max);
+        let floor = char_poly_rounding_floor(&a, &b, &d.k, &want);
         assert!(
-            err < CHAR_POLY_RTOL.max(10.0 * floor),
+            err < CHAR_POLY_RTOL.max(floor),
             "trial {trial} (n = {n}): characteristic polynomial off by {err:e}, rounding floor {floor:e}"
         );
+        if floor < CHAR_POLY_RTOL {
+            within_spec += 1;
+        }
+        if rounding_radius(d.kappa, &closed, &poles) > EIG_RTOL {
+            continue;
+        }
+        eig_checked += 1;
+        let err = max_pole_error(&closed_loop_eigenvalues(&a, &b, &d.k), &poles);
+        assert!(
+            err < EIG_RTOL,
+            "trial {trial} (n = {n}, κ₂ {:e}): closed-loop eigenvalues off by {err:e}",
+            d.kappa
+        );
     }
-    // Most random systems are well enough conditioned for the spec's tolerance itself.
+    // The floor and the exclusion are for the rare near-defective design, not most of them.
     assert!(
         within_spec * 10 >= SYSTEMS * 9,
-        "{within_spec}/{SYSTEMS} within 1e-9"
+        "{within_spec}/{SYSTEMS} held to 1e-9"
+    );
+    assert!(
+        eig_checked * 10 >= SYSTEMS * 9,
+        "eigenvalues checked on {eig_checked}/{SYSTEMS} systems only"
     );
 }
 

@@ -96,9 +96,47 @@ pub fn random_problem(
 /// Coefficients c_0..c_n (c_n = 1) of det(sI − (A − B K)) for the floating-point A, B, K taken
 /// as exact numbers: the true polynomial of the computed design, with no rounding of its own (a
 /// rank-one gain puts 10⁶ entries in a few rows, which any floating-point evaluation would blur
-/// at the 1e-9 level being checked). Every f64 is m·2^e, so 2^s (A − B K) is an integer matrix,
-/// whose characteristic polynomial Faddeev–LeVerrier gives in integers with exact divisions.
+/// at the 1e-9 level being checked).
 pub fn closed_loop_char_poly(a: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>) -> Vec<f64> {
+    faddeev_leverrier(a, b, k).0
+}
+
+/// The least relative error of each coefficient c_0..c_{n−1} of det(sI − (A − B K)) that any
+/// f64 gain near K can have: the first-order change when every entry of K moves by its
+/// rounding, ε |K_li|. With adj(sI − A_cl) = Σ_j M_j s^{n−j}, d det = tr(adj · B dK), so
+/// |δc_{n−j}| ≤ ε Σ_il |(M_j B)_il| |K_li|, relative to |want_{n−j}|. It depends on the
+/// system and the size of its gain only, not on how accurately K was computed.
+pub fn char_poly_rounding_floor(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    want: &[f64],
+) -> f64 {
+    let n = a.nrows();
+    let (_, adjugate) = faddeev_leverrier(a, b, k);
+    adjugate
+        .iter()
+        .enumerate()
+        .map(|(j, m)| {
+            let mb = m * b;
+            let sum: f64 = (0..n)
+                .flat_map(|i| (0..b.ncols()).map(move |l| (i, l)))
+                .map(|(i, l)| (mb[(i, l)] * k[(l, i)]).abs())
+                .sum();
+            f64::EPSILON * sum / want[n - 1 - j].abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Faddeev–LeVerrier in exact integers: (c_0..c_n of det(sI − A_cl), [M_1 … M_n] of
+/// adj(sI − A_cl) = Σ_j M_j s^{n−j}, rounded to f64) for A_cl = A − B K with its f64 entries
+/// taken as exact. Every f64 is m·2^e, so 2^s A_cl is an integer matrix, whose recursion runs in
+/// integers with exact divisions.
+fn faddeev_leverrier(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+) -> (Vec<f64>, Vec<DMatrix<f64>>) {
     let n = a.nrows();
     // (mantissa, exponent) of each entry's terms: a_rc and −b_rl k_lc.
     let terms = |r: usize, c: usize| {
@@ -123,14 +161,22 @@ pub fn closed_loop_char_poly(a: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64
             .map(|(m, e)| m << ((e + shift) as usize))
             .sum::<BigInt>()
     });
+    // x / 2^(s·p) as f64: Ã = 2^s A_cl scales c_{n−p} and M_{p+1} by 2^(s·p).
+    let unscale = |x: &BigInt, p: usize| {
+        BigRational::new(x.clone(), BigInt::one() << ((shift as usize) * p))
+            .to_f64()
+            .unwrap_or(f64::NAN)
+    };
     // M_0 = 0, c_n = 1; M_j = Ã M_{j−1} + c_{n−j+1} I, c_{n−j} = −tr(Ã M_j)/j.
     let mut coeffs = vec![BigInt::zero(); n + 1];
     coeffs[n] = BigInt::one();
     let mut mj = DMatrix::from_element(n, n, BigInt::zero());
+    let mut adjugate = Vec::with_capacity(n);
     for step in 1..=n {
         for i in 0..n {
             mj[(i, i)] += &coeffs[n - step + 1];
         }
+        adjugate.push(mj.map(|x| unscale(&x, step - 1)));
         let prod = DMatrix::from_fn(n, n, |r, c| {
             (0..n)
                 .map(|l| &closed[(r, l)] * &mj[(l, c)])
@@ -140,15 +186,12 @@ pub fn closed_loop_char_poly(a: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64
         coeffs[n - step] = -trace / BigInt::from(step);
         mj = prod;
     }
-    // c_i of Ã = 2^s A_cl is 2^(s(n−i)) times that of A_cl.
-    coeffs
-        .into_iter()
+    let coeffs = coeffs
+        .iter()
         .enumerate()
-        .map(|(i, c)| {
-            let scale = BigInt::one() << ((shift as usize) * (n - i));
-            BigRational::new(c, scale).to_f64().unwrap_or(f64::NAN)
-        })
-        .collect()
+        .map(|(i, c)| unscale(c, n - i))
+        .collect();
+    (coeffs, adjugate)
 }
 
 /// v = m · 2^e exactly.
@@ -205,4 +248,15 @@ pub fn real_block_lambda(poles: &[Complex64]) -> DMatrix<f64> {
         j += 1;
     }
     l
+}
+
+/// Eigenvalues of A − B K by nalgebra's real Schur decomposition: independent of the crate's
+/// own QR kernel (`eigenvalues`) and of the poles a design reports (for an enclosed design
+/// those are the centres of the enclosing discs, not eigenvalues).
+pub fn closed_loop_eigenvalues(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+) -> Vec<Complex64> {
+    (a - b * k).complex_eigenvalues().iter().copied().collect()
 }
