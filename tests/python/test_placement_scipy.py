@@ -2,8 +2,7 @@
 
 The Rust side runs through the `place_json` example of the pole-placement crate (JSON in, JSON
 out). The paper's system in design coordinates comes from the controller crate's
-`design_system` example when it builds; otherwise it is assembled here from the rigid model
-printed in plant-spec §8, augmented (controller-spec §3) and scaled (§4) the same way.
+`design_system` example (the initial model, augmented and scaled as the controller does).
 """
 
 import json
@@ -21,6 +20,7 @@ GAIN_RTOL = 1e-8  # controller-spec §4: the cold design reproduces scipy's gain
 KAPPA_SLACK = 1.10  # random systems: Rust κ₂ within 10 % of scipy's, or better
 RANDOM_SYSTEMS = 60
 SCIPY_POLE_RTOL = 1e-4
+CLOSED_LOOP_POLE_RTOL = 1e-8
 
 
 def _target_dir() -> pathlib.Path:
@@ -37,51 +37,19 @@ def place_json() -> pathlib.Path:
     return _target_dir() / "release" / "examples" / "place_json"
 
 
-def _printed_paper_system() -> dict:
-    """Plant-spec §8's printed A, B → A_e, B_e (controller-spec §3) → design coordinates (§4)."""
-    a = np.array([
-        [-3.76917e-04, -9.72842e+00, 2.49407e-06, 4.47664e+00, 0],
-        [2.12470e-06, 0, -4.20777e-07, 8.37404e-02, 0],
-        [0, 3.02600e+03, 0, 0, 0],
-        [-2.12470e-06, 0, 4.20777e-07, -8.37404e-02, 1],
-        [-6.20281e-06, 0, 4.10442e-08, 7.12571e+00, 0],
-    ])
-    b = np.array([
-        [2.40527e+01, 1.18664e+01],
-        [1.14036e-05, 1.35744e-02],
-        [0, 0],
-        [-1.14036e-05, -1.35744e-02],
-        [3.95828e-01, -2.32580e+00],
-    ])
-    h = np.zeros((2, 5))
-    h[0, 0] = h[1, 2] = 1.0
-    ae = np.zeros((9, 9))
-    ae[:5, :5], ae[:5, 7:], ae[5:7, :5] = a, b, h
-    be = np.zeros((9, 2))
-    be[7:, :] = np.eye(2)
-    deg = 180 / np.pi
-    d = np.array([1e-2, deg, 1e-3, deg, deg, 1e-2, 1e-3, 1, deg])
-    du = np.array([1, deg])
-    poles = [[-0.1, 0], [-0.5, 0], [-1, 0], [-2, 0], [-2, 1], [-2, -1], [-3, 0], [-4, 0], [-5, 0]]
-    return {
-        "a": (np.diag(d) @ ae @ np.diag(1 / d)).tolist(),
-        "b": (np.diag(d) @ be @ np.diag(1 / du)).tolist(),
-        "poles": poles,
-    }
-
-
 @pytest.fixture(scope="module")
 def paper_system() -> dict:
+    # The system the controller designs on, from its own code: a fallback to the rounded
+    # matrices printed in plant-spec §8 would compare scipy with Rust on another system and
+    # hide a broken example.
     run = subprocess.run(
         ["cargo", "run", "--release", "-q", "-p", "ghv-controller", "--example", "design_system"],
         cwd=ROOT,
         capture_output=True,
         text=True,
     )
-    if run.returncode == 0:
-        return json.loads(run.stdout)
-    warnings.warn("design_system example unavailable, using plant-spec §8's printed model")
-    return _printed_paper_system()
+    assert run.returncode == 0, f"design_system example failed:\n{run.stderr}"
+    return json.loads(run.stdout)
 
 
 def _rust(exe: pathlib.Path, problem: dict) -> dict:
@@ -160,12 +128,10 @@ def test_random_systems_match_scipy_conditioning_and_poles(place_json):
             f"trial {trial}: κ₂ {got['kappa']:.4g} vs scipy {kappa_ref:.4g}"
         )
         closed = a - b @ np.array(got["k"])
-        # Bauer–Fike: eigenvalues computed back from the gain are good to about κ₂(X) ε ‖A − BK‖;
-        # random poles can sit close together, so allow 100 times that.
-        tol = 1e-10 + 100 * got["kappa"] * np.finfo(float).eps * np.linalg.norm(closed, 2) / np.min(
-            np.abs(poles))
+        # M1's eigenvectors are well conditioned, so the eigenvalues computed back from the gain
+        # are the requested ones to near rounding (worst ≈ 6e-11 on these systems): 1e-8 flat.
         err = _pole_error(np.linalg.eigvals(closed), poles)
-        assert err < tol, f"trial {trial}: pole error {err:.3e} > {tol:.3e}"
+        assert err < CLOSED_LOOP_POLE_RTOL, f"trial {trial}: pole error {err:.3e}"
         # scipy's own X leaves residuals of ~1e-10 in eq. (20) on some of these systems, so its
         # poles are checked loosely: the same poles, not the same digits.
         theirs = _pole_error(np.linalg.eigvals(a - b @ ref.gain_matrix), poles)
