@@ -410,18 +410,20 @@ mod tests {
         (a - b).norm() / b.norm()
     }
 
-    /// Controller-spec §4: on the initial model M1 gives κ₂(X) = 3.08e4 and ‖K_s‖₂ = 5.7e3.
+    /// Controller-spec §4: on the initial model M1 gives κ₂(X) = 3.08e4 and ‖K_s‖₂ = 5.7e3, to
+    /// the rounding of the quoted digits: ±0.16 % for κ₂ (taken as ±0.5 %), ±0.9 % for ‖K_s‖₂
+    /// (taken as ±1 %).
     #[test]
     fn robust_design_matches_the_reference_values() {
         let d = cold(Method::Robust);
         assert!(
-            (d.kappa / 3.08e4 - 1.0).abs() < 0.03,
+            (d.kappa / 3.08e4 - 1.0).abs() <= 0.005,
             "κ₂(X) = {:.4e}",
             d.kappa
         );
         let ks = spectral_norm(&d.k_s);
         eprintln!("M1: κ₂(X) = {:.5e}, ‖K_s‖₂ = {ks:.5e}", d.kappa);
-        assert!((ks / 5.7e3 - 1.0).abs() < 0.03, "‖K_s‖₂ = {ks:.4e}");
+        assert!((ks / 5.7e3 - 1.0).abs() <= 0.01, "‖K_s‖₂ = {ks:.4e}");
         assert!((d.eq25_bound - 0.1 / d.kappa).abs() < 1e-18);
     }
 

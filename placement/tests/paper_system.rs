@@ -15,9 +15,16 @@ fn cold(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Design {
     place_robust(a, b, &paper_poles(), &RobustOptions::default(), None).expect("M1 design")
 }
 
-/// Spec §4 reference values on the plant's initial model (the printed A0 differs slightly).
-const REFERENCE_KAPPA_M1: f64 = 3.08e4;
-const REFERENCE_GAIN_NORM_M1: f64 = 5.7e3;
+/// Spec §4 reference values on the plant's initial model (the printed A0 differs slightly),
+/// and how far a design may be from each: the rounding of the quoted digits. 3.08·10⁴ is
+/// good to ±0.005·10⁴ (0.16 %), taken as ±0.5 %; 5.7·10³ to ±0.05·10³ (0.9 %), taken as ±1 %.
+const REFERENCE_KAPPA_M1: (f64, f64) = (3.08e4, 0.005);
+const REFERENCE_GAIN_NORM_M1: (f64, f64) = (5.7e3, 0.01);
+
+/// |value / reference − 1| within the reference's relative tolerance.
+fn near((reference, rtol): (f64, f64), value: f64) -> bool {
+    (value / reference - 1.0).abs() <= rtol
+}
 
 #[test]
 fn m1_places_the_poles_with_the_reference_conditioning() {
@@ -28,16 +35,9 @@ fn m1_places_the_poles_with_the_reference_conditioning() {
         "{:?}",
         d.poles
     );
-    assert!(
-        (d.kappa / REFERENCE_KAPPA_M1 - 1.0).abs() < 0.2,
-        "κ₂ = {}",
-        d.kappa
-    );
+    assert!(near(REFERENCE_KAPPA_M1, d.kappa), "κ₂ = {}", d.kappa);
     let gain_norm = d.k.clone().svd(false, false).singular_values.max();
-    assert!(
-        (gain_norm / REFERENCE_GAIN_NORM_M1 - 1.0).abs() < 0.2,
-        "‖K‖ = {gain_norm}"
-    );
+    assert!(near(REFERENCE_GAIN_NORM_M1, gain_norm), "‖K‖ = {gain_norm}");
     // The spec: |det X| stays below √ε, so scipy's stopping test never fires.
     assert_eq!((d.sweeps, d.converged), (30, false));
 }
@@ -97,6 +97,10 @@ fn perturbed(m: &DMatrix<f64>, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
     m.map(|v| v * (1.0 + 0.01 * rng.random_range(-1.0..1.0)))
 }
 
+/// Issue 3: after a 1 % change of A, B a warm-started M1 "converges in ≤ 2 sweeps to within 1 %
+/// of the cold design's κ₂(X) or better". The stopping test never fires on this system, warm or
+/// cold (controller-spec §4), so "converges" can only mean κ₂: the default run goes all 30
+/// sweeps unconverged, and 2 sweeps reach within 1 % of the cold κ₂ and of the warm 30-sweep one.
 #[test]
 fn warm_start_after_a_one_percent_change_recovers_the_cold_conditioning_in_two_sweeps() {
     let (a, b) = paper_design_system();
@@ -104,19 +108,26 @@ fn warm_start_after_a_one_percent_change_recovers_the_cold_conditioning_in_two_s
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let (a2, b2) = (perturbed(&a, &mut rng), perturbed(&b, &mut rng));
     let reference = cold(&a2, &b2);
-    let opts = RobustOptions {
-        maxiter: 2,
-        ..RobustOptions::default()
+    let warm_from = |maxiter| {
+        let opts = RobustOptions {
+            maxiter,
+            ..RobustOptions::default()
+        };
+        place_robust(&a2, &b2, &paper_poles(), &opts, Some((&before).into())).expect("warm")
     };
-    let warm = place_robust(&a2, &b2, &paper_poles(), &opts, Some((&before).into())).expect("warm");
-    assert!(warm.sweeps <= 2);
-    assert!(max_pole_error(&warm.poles, &paper_poles()) < 1e-8);
-    assert!(
-        warm.kappa <= 1.01 * reference.kappa,
-        "warm κ₂ {} vs cold {}",
-        warm.kappa,
-        reference.kappa
-    );
+    let full = warm_from(RobustOptions::default().maxiter);
+    assert_eq!((full.sweeps, full.converged), (30, false));
+    let warm = warm_from(2);
+    assert_eq!(warm.sweeps, 2);
+    let err = max_pole_error(&closed_loop_eigenvalues(&a2, &b2, &warm.k), &paper_poles());
+    assert!(err < 1e-8, "closed-loop eigenvalues off by {err:e}");
+    for target in [reference.kappa, full.kappa] {
+        assert!(
+            warm.kappa <= 1.01 * target,
+            "warm κ₂ {} after 2 sweeps vs {target}",
+            warm.kappa
+        );
+    }
 }
 
 #[test]
