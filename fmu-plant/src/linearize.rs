@@ -116,24 +116,61 @@ mod tests {
             .collect()
     }
 
-    /// Plant spec §7, column "this model".
+    /// A number as plant spec quotes it, and half a unit of its last digit: "−9.46e-7" is
+    /// −9.46e-7 ± 0.005e-7, "20.600" is 20.600 ± 0.0005, "0" an exact zero.
+    fn quoted(text: &str) -> (f64, f64) {
+        let (mantissa, exponent) = text.split_once('e').unwrap_or((text, "0"));
+        let decimals = mantissa.split_once('.').map_or(0, |(_, f)| f.len());
+        let exponent: i32 = exponent.parse().unwrap();
+        let half_unit = if mantissa.trim_start_matches(['-', '0', '.']).is_empty() {
+            0.0
+        } else {
+            0.5 * 10f64.powi(exponent - decimals as i32)
+        };
+        (text.parse().unwrap(), half_unit)
+    }
+
+    /// Plant spec §7, column "this model": each pole's real and imaginary parts to the digits
+    /// quoted (a relative |Δλ|/|λ| would let the phugoid's real part, 4 digits below its
+    /// imaginary part, change sign); and every mode but the +2.62 short-period one stable.
     #[test]
     fn open_loop_poles_match_the_spec() {
         let p = Params::default();
         let t = paper_trim(&p);
         let (a, _) = linearize(&p, &t.x, &t.u);
-        let want = with_conjugates(&[
-            (-0.00036004, 0.0),
-            (-9.46e-7, 0.03681),
-            (2.6180, 0.0),
-            (-2.7001, 0.0),
-            (-0.1990, 20.600),
-            (-0.5901, 58.800),
-            (-1.1600, 116.00),
-        ]);
+        // (mode, Re, Im of the Im ≥ 0 member)
+        let spec = [
+            ("height", "-0.00036004", "0"),
+            ("phugoid", "-9.46e-7", "0.03681"),
+            ("short period (unstable)", "2.6180", "0"),
+            ("short period", "-2.7001", "0"),
+            ("elastic 1", "-0.1990", "20.600"),
+            ("elastic 2", "-0.5901", "58.800"),
+            ("elastic 3", "-1.1600", "116.00"),
+        ];
         let got = eigenvalues(&a).unwrap();
-        let err = worst_relative_error(&got, &want);
-        assert!(err <= 1e-4, "worst relative pole error {err:e}: {got:?}");
+        // One pole per real mode, two per pair (exact conjugates of a real matrix).
+        let count: usize = spec.iter().map(|m| if m.2 == "0" { 1 } else { 2 }).sum();
+        assert_eq!(got.len(), count);
+        for (mode, re, im) in spec {
+            let ((re, d_re), (im, d_im)) = (quoted(re), quoted(im));
+            let pole = got
+                .iter()
+                .filter(|g| g.im >= 0.0)
+                .min_by(|x, y| {
+                    let d = |g: &Complex64| (g - Complex64::new(re, im)).norm();
+                    d(x).total_cmp(&d(y))
+                })
+                .unwrap();
+            assert!(
+                (pole.re - re).abs() <= d_re && (pole.im - im).abs() <= d_im,
+                "{mode}: {pole} is not {re} ± {d_re} + ({im} ± {d_im}) i"
+            );
+            assert!(
+                mode.ends_with("(unstable)") || pole.re < 0.0,
+                "{mode}: {pole}"
+            );
+        }
     }
 
     /// Plant spec §8: every quoted entry to its 6 digits; quoted zeros stay zero.
