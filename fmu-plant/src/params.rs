@@ -161,6 +161,27 @@ mod tests {
         assert!(p.m > 0.0 && p.s > 0.0 && p.omega.iter().all(|w| *w > 0.0));
     }
 
+    /// SHA-256 of shared/model/params.json, the calibrated parameter set of plant spec §5, as it
+    /// was when fmu-plant/params.json was last copied from it.
+    const SHARED_SHA256: &str = "b5b028652592691d1e2a5a22e072b53fe50ec76116b23ad14af2c791c870c52e";
+
+    fn sha256_hex(text: &str) -> String {
+        use sha2::{Digest, Sha256};
+        Sha256::digest(text.as_bytes())
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
+
+    /// Guards the calibrated copy: an edit of fmu-plant/params.json (a parameter retuned here,
+    /// say) without the shared file and the spec's record being updated with it fails here, in
+    /// CI too, where the shared file itself is not beside the checkout. A deliberate change of
+    /// the shared set updates both files and this digest together.
+    #[test]
+    fn embedded_file_has_the_recorded_digest() {
+        assert_eq!(sha256_hex(PARAMS_JSON), SHARED_SHA256);
+    }
+
     #[test]
     #[ignore = "needs ../shared/model/params.json beside the checkout; scripts/test runs it where that file exists"]
     fn embedded_file_is_the_shared_one() {
@@ -170,6 +191,7 @@ mod tests {
             shared, PARAMS_JSON,
             "fmu-plant/params.json differs from {SHARED}"
         );
+        assert_eq!(sha256_hex(&shared), SHARED_SHA256, "{SHARED} changed");
     }
 
     #[test]
