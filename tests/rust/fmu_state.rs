@@ -43,7 +43,7 @@ fn state_saved_at_100_s_replays_to_200_s_bit_identically() {
 }
 
 #[test]
-#[cfg_attr(debug_assertions, ignore = "a closed-loop run restored hundreds of times: use --release")]
+#[cfg_attr(debug_assertions, ignore = "a closed-loop run: use --release")]
 fn truncated_or_corrupted_serialized_state_is_refused() {
     let fmus = Fmus::pack(GHV);
     let mut flight = Flight::start(&fmus, DV, DH, STEP);

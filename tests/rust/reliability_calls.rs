@@ -1344,7 +1344,7 @@ impl Run {
 }
 
 #[test]
-#[cfg_attr(debug_assertions, ignore = "10⁵ FMI calls, many of them steps: use --release")]
+#[cfg_attr(debug_assertions, ignore = "10⁵ FMI calls: use --release")]
 fn random_call_sequences_follow_the_state_table() {
     let target = env_number("GHV_FUZZ_CALLS", 100_000);
     let seed = env_number("GHV_FUZZ_SEED", 0x6876_2d66_6d69);
