@@ -54,14 +54,21 @@ fn paper_case_holds_the_papers_claims() {
     let num = |run: &str, key: &str| summary["runs"][run][key].as_f64().unwrap();
 
     // M1: stable for the whole flight, tracking error < 1 % of the commanded value, errors
-    // gone (< 0.1 % of the step) at the end, |α_eff| ≤ 2° throughout (plant spec §9).
+    // gone (< 0.1 % of the step) at the end; α_r within ±2° throughout (issue 4) and so is
+    // α_eff, the angle plant spec §9 bounds.
     assert_eq!(summary["runs"]["M1"]["stable"], true);
     assert_eq!(num("M1", "t_reached"), 400.0);
     assert!(num("M1", "v_err_max_pct_of_value") < 1.0);
     assert!(num("M1", "h_err_max_pct_of_value") < 1.0);
     assert!(num("M1", "v_err_final").abs() < 1e-3 * dv);
     assert!(num("M1", "h_err_final").abs() < 1e-3 * dh);
-    assert!(num("M1", "alpha_eff_min_deg") >= -2.0 && num("M1", "alpha_eff_max_deg") <= 2.0);
+    for (min, max) in [
+        ("alpha_min_deg", "alpha_max_deg"),
+        ("alpha_eff_min_deg", "alpha_eff_max_deg"),
+    ] {
+        let (lo, hi) = (num("M1", min), num("M1", max));
+        assert!(lo >= -2.0 && hi <= 2.0, "{min} {lo}, {max} {hi}");
+    }
     assert_eq!(num("M1", "designs_rejected"), 0.0);
     let (header, rows) = read_csv(&out.join("M1.csv"));
     assert_eq!(header[0], "t");
