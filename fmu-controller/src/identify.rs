@@ -342,13 +342,47 @@ mod tests {
         );
     }
 
-    /// The paper's α = 0.001 learns, but slowly: 1000× smaller steps.
+    /// The paper's α = 0.001 learns, but slowly. Each step multiplies the parameter error by
+    /// I − α r_k φ̄_k φ̄_kᵀ (r_k = 1/(c + ‖φ̄_k‖²)), so a step is exactly α times the α = 1 step;
+    /// and for α this small the product over steps is exp(−α Σ_k r_k φ̄_k φ̄_kᵀ) to first order,
+    /// the sum growing in proportion to t under the stationary excitation: the error is a
+    /// function of α·t. So 120 s at α = 0.001 leave the error of 60 s at α = 0.002, to the few
+    /// per cent that the second-order term and the different data windows make (5 % allowed).
     #[test]
     fn paper_gain_learns_slowly() {
-        let ratio = identification_error_ratio(0.001, false, 120.0);
+        let (a, b) = test_plant();
+        let mut theta0 = Theta::zeros();
+        theta0.fixed_view_mut::<5, 5>(0, 0).copy_from(&(a * 0.7));
+        theta0.fixed_view_mut::<5, 2>(0, 5).copy_from(&b);
+        let first_step = |alpha| {
+            let settings = IdentifierSettings {
+                alpha,
+                scaled_regressor: false,
+                ..IdentifierSettings::default()
+            };
+            let mut id = Identifier::new(settings, theta0).unwrap();
+            let x = State::from_fn(|i, _| 0.1 * (i + 1) as f64);
+            id.observe(&State::zeros(), &Vector2::new(1.0, -1.0), 0.01)
+                .unwrap();
+            id.observe(&x, &Vector2::new(1.0, -1.0), 0.01).unwrap();
+            id.theta() - theta0
+        };
+        let (paper_step, unit_step) = (first_step(0.001), first_step(1.0));
+        assert!(unit_step.norm() > 0.0);
+        // Up to the rounding of Θ0 + step: ε‖Θ0‖ on a paper step of ~1e-5.
         assert!(
-            ratio < 1.0 && ratio > 0.5,
-            "error ratio after 120 s: {ratio}"
+            (paper_step * 1000.0 - unit_step).norm() <= 1e-9 * unit_step.norm(),
+            "{:e} of {:e}",
+            (paper_step * 1000.0 - unit_step).norm(),
+            unit_step.norm()
+        );
+
+        let paper = identification_error_ratio(0.001, false, 120.0);
+        assert!(paper < 1.0, "error ratio after 120 s: {paper}");
+        let twice_as_fast = identification_error_ratio(0.002, false, 60.0);
+        assert!(
+            (paper / twice_as_fast - 1.0).abs() < 0.05,
+            "α = 0.001 for 120 s: {paper}; α = 0.002 for 60 s: {twice_as_fast}"
         );
     }
 

@@ -1,7 +1,8 @@
 //! The paper's case closed around the elastic plant model in plain Rust (no FMI): 10 ms
 //! communication steps, 10 RK4 sub-steps of the plant per step, a +300 m/s / +3660 m command.
-//! Reference behaviour (controller-spec §4 and the issue): M1 tracks with max |V − V*| ≈ 10 m/s
-//! and max |h − h*| ≈ 80 m over 400 s, α_r within about −0.2°…+1.2°, throttle peak ≈ 0.31;
+//! Reference behaviour (controller-spec §4 and issue 4): M1 tracks with max |V − V*| ≈ 10 m/s
+//! and max |h − h*| ≈ 80 m over 400 s, α_r within about −0.2°…+1.2°, throttle peak ≈ 0.31,
+//! elevon within about −7.9°…−3.4°;
 //! M2 loses the vehicle at about 0.8 s, M2b (unoptimised) at about 2 s.
 //!
 //! This loop calls the models directly (no FMI, the plant integrated here); `ghv run` flies the
@@ -43,6 +44,8 @@ struct Flight {
     alpha_min_deg: f64,
     alpha_max_deg: f64,
     throttle_max: f64,
+    elevon_min_deg: f64,
+    elevon_max_deg: f64,
     designs: u32,
     rejected: u32,
     /// ‖Θ̂ − Θ0‖_F / ‖Θ0‖_F at the end.
@@ -62,6 +65,8 @@ fn fly(method: Method, t_end_s: f64) -> Flight {
     let mut f = Flight {
         alpha_min_deg: f64::INFINITY,
         alpha_max_deg: f64::NEG_INFINITY,
+        elevon_min_deg: f64::INFINITY,
+        elevon_max_deg: f64::NEG_INFINITY,
         ..Flight::default()
     };
     let steps = (t_end_s / STEP_S).round() as usize;
@@ -73,6 +78,8 @@ fn fly(method: Method, t_end_s: f64) -> Flight {
         f.alpha_min_deg = f.alpha_min_deg.min(x[3].to_degrees());
         f.alpha_max_deg = f.alpha_max_deg.max(x[3].to_degrees());
         f.throttle_max = f.throttle_max.max(u[0]);
+        f.elevon_min_deg = f.elevon_min_deg.min(u[1].to_degrees());
+        f.elevon_max_deg = f.elevon_max_deg.max(u[1].to_degrees());
         f.t_reached_s = k as f64 * STEP_S;
         if !x.iter().all(|v| v.is_finite()) || x[3].abs() > LOST_ALPHA_RAD {
             f.lost = true;
@@ -98,16 +105,25 @@ fn fly(method: Method, t_end_s: f64) -> Flight {
 fn robust_design_tracks_the_paper_case_for_400_s() {
     let f = fly(Method::Robust, 400.0);
     assert!(!f.lost, "lost at {} s", f.t_reached_s);
-    // The reference maxima (10 m/s, 80 m over 400 s) with a factor two of margin.
-    assert!(f.v_err_max < 20.0, "max |V − V*| = {} m/s", f.v_err_max);
-    assert!(f.h_err_max < 160.0, "max |h − h*| = {} m", f.h_err_max);
-    assert!(
-        f.alpha_min_deg > -0.5 && f.alpha_max_deg < 1.5,
-        "α_r in [{}, {}] deg",
-        f.alpha_min_deg,
-        f.alpha_max_deg
-    );
-    assert!(f.throttle_max < 0.4, "throttle peak {}", f.throttle_max);
+    // Issue 4's independent reference simulation of the same spec: "figures far from these
+    // (more than ~10 %) mean a bug". Each within 10 % of the reference, or within the rounding
+    // of the digits quoted where that is wider (α_r's "about −0.2°" has one: ±0.05°).
+    let expected: [(&str, f64, f64, f64); 7] = [
+        ("max |V − V*| (m/s)", f.v_err_max, 10.0, 0.5),
+        ("max |h − h*| (m)", f.h_err_max, 80.0, 5.0),
+        ("min α_r (deg)", f.alpha_min_deg, -0.2, 0.05),
+        ("max α_r (deg)", f.alpha_max_deg, 1.2, 0.05),
+        ("throttle peak", f.throttle_max, 0.31, 0.005),
+        ("min elevon (deg)", f.elevon_min_deg, -7.9, 0.05),
+        ("max elevon (deg)", f.elevon_max_deg, -3.4, 0.05),
+    ];
+    for (what, got, reference, rounding) in expected {
+        let tolerance = (0.1 * reference.abs()).max(rounding);
+        assert!(
+            (got - reference).abs() <= tolerance,
+            "{what}: {got}, reference {reference} ± {tolerance}"
+        );
+    }
     assert_eq!(f.rejected, 0);
     // Controller-spec §5: with α = 0.001 Θ̂ moves by well under 1 % over 400 s.
     assert!(
