@@ -165,6 +165,80 @@ const FUNCTIONS: [Function; 30] = [
     Function::GetStringStatus,
 ];
 
+/// The Co-Simulation state table of the FMI 2.0 standard (§4.2.4), row by row as printed there,
+/// written out here rather than taken from `Function::allowed_in`, so that the implementation is
+/// checked against the standard and not against itself. Columns, in the standard's order:
+/// instantiated, initialization mode, stepComplete, stepInProgress, stepFailed, stepCanceled,
+/// terminated, error, fatal; `x` where the call is allowed.
+const FMI2_CS_STATE_TABLE: [(Function, &str); 30] = [
+    (Function::SetDebugLogging, "xxxxxxxx-"),
+    (Function::SetupExperiment, "x--------"),
+    (Function::EnterInitializationMode, "x--------"),
+    (Function::ExitInitializationMode, "-x-------"),
+    (Function::Terminate, "--x-x----"),
+    (Function::Reset, "xxx-xxxx-"),
+    (Function::GetReal, "-xx-xxxx-"),
+    (Function::GetInteger, "-xx-xxxx-"),
+    (Function::GetBoolean, "-xx-xxxx-"),
+    (Function::GetString, "-xx-xxxx-"),
+    (Function::SetReal, "xxx------"),
+    (Function::SetInteger, "xxx------"),
+    (Function::SetBoolean, "xxx------"),
+    (Function::SetString, "xxx------"),
+    (Function::GetFmuState, "xxx-xxxx-"),
+    (Function::SetFmuState, "xxx-xxxx-"),
+    (Function::FreeFmuState, "xxx-xxxx-"),
+    (Function::SerializedFmuStateSize, "xxx-xxxx-"),
+    (Function::SerializeFmuState, "xxx-xxxx-"),
+    (Function::DeSerializeFmuState, "xxx-xxxx-"),
+    (Function::GetDirectionalDerivative, "-xx-xxxx-"),
+    (Function::SetRealInputDerivatives, "xxx------"),
+    (Function::GetRealOutputDerivatives, "--x-xxxx-"),
+    (Function::DoStep, "--x------"),
+    (Function::CancelStep, "---x-----"),
+    (Function::GetStatus, "--xxx-x--"),
+    (Function::GetRealStatus, "--xxx-x--"),
+    (Function::GetIntegerStatus, "--xxx-x--"),
+    (Function::GetBooleanStatus, "--xxx-x--"),
+    (Function::GetStringStatus, "--xxx-x--"),
+];
+
+/// Whether the standard's table allows `f` in `state`. This implementation has no asynchronous
+/// steps, so its states are the table's columns but stepInProgress and stepCanceled.
+fn standard_allows(f: Function, state: State) -> bool {
+    let column = match state {
+        State::Instantiated => 0,
+        State::InitializationMode => 1,
+        State::StepComplete => 2,
+        State::StepFailed => 4,
+        State::Terminated => 6,
+        State::Error => 7,
+        State::Fatal => 8,
+    };
+    let (_, row) = FMI2_CS_STATE_TABLE
+        .iter()
+        .find(|(g, _)| *g == f)
+        .unwrap_or_else(|| panic!("{f:?} is not in the table"));
+    row.as_bytes()[column] == b'x'
+}
+
+/// `Function::allowed_in`, which the exported functions and the fuzz oracle of the system tests
+/// use, is the standard's table in every state, Fatal (unreachable through a model) included.
+#[test]
+fn allowed_states_are_the_standards_table() {
+    assert_eq!(FMI2_CS_STATE_TABLE.map(|(f, _)| f), FUNCTIONS);
+    for (f, row) in FMI2_CS_STATE_TABLE {
+        assert_eq!(row.len(), 9, "{f:?}");
+        for state in State::ALL {
+            assert_eq!(
+                f.allowed_in().contains(state),
+                standard_allows(f, state),
+                "{f:?} in {state:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn every_call_outside_its_states_is_refused_with_one_line() {
     let reachable = [
@@ -184,7 +258,7 @@ fn every_call_outside_its_states_is_refused_with_one_line() {
                 l.message
                     .contains(&format!("illegal call in state {state:?}"))
             });
-            if f.allowed_in().contains(state) {
+            if standard_allows(f, state) {
                 assert!(!refused, "{f:?} in {state:?} was refused: {lines:?}");
             } else {
                 assert_eq!(got, ERROR, "{f:?} in {state:?}");
