@@ -5,6 +5,7 @@ GHV_FMU_DIR and GHV_BIN. Run alone (`pytest tests/python`), the suite builds and
 itself, so a stale FMU is never tested by accident.
 """
 
+import json
 import os
 import pathlib
 import subprocess
@@ -43,3 +44,21 @@ def plant_fmu(fmu_dir) -> str:
 @pytest.fixture(scope="session")
 def controller_fmu(fmu_dir) -> str:
     return str(fmu_dir / "AdaptivePIF.fmu")
+
+
+@pytest.fixture(scope="session")
+def rust_example():
+    """run(package, example): the JSON an example of the workspace prints. A failing example is
+    a test failure, never a reason to compare against something else."""
+
+    def run(package: str, example: str):
+        done = subprocess.run(
+            ["cargo", "run", "--release", "-q", "-p", package, "--example", example],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+        )
+        assert done.returncode == 0, f"{example} example failed:\n{done.stderr}"
+        return json.loads(done.stdout)
+
+    return run

@@ -1,9 +1,11 @@
-"""The ElasticGHV FMU in FMPy: validation, trim hold, an input-signal run, bad calls."""
+"""The ElasticGHV FMU in FMPy: validation, trim hold, an elevon doublet against the plant's
+linearisation, bad calls."""
 
 import math
 
 import numpy as np
 import pytest
+from scipy.linalg import expm
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 from fmpy.fmi1 import FMICallException
@@ -26,25 +28,65 @@ def test_plant_holds_trim_for_5_s(plant_fmu):
     assert res["h"][0] == pytest.approx(30000.0, rel=1e-12)
 
 
-def _start(md, name):
-    return float(next(v for v in md.modelVariables if v.name == name).start)
+@pytest.fixture(scope="module")
+def linearization(rust_example) -> dict:
+    """The plant's trim and 11-state (A, B) at the paper's point, from the plant crate's own
+    linearisation."""
+    return rust_example("ghv-plant", "linearization")
 
 
-def test_plant_follows_an_elevon_doublet(plant_fmu):
-    md = read_model_description(plant_fmu)
-    de0 = _start(md, "elevon")
-    step = math.radians(0.05)
-    t = [0.0, 0.2, 0.2, 0.4, 0.4, 1.0]
-    de = [de0, de0, de0 + step, de0 + step, de0 - step, de0 - step]
-    signal = np.array(list(zip(t, de)), dtype=[("time", np.float64), ("elevon", np.float64)])
-    res = simulate_fmu(plant_fmu, stop_time=1.0, output_interval=0.01, input=signal,
-                       output=["alpha", "q", "elevon_eff"])
-    # Trailing edge up (negative) gives nose-up pitch rate for C_Mδ < 0: a doublet first
-    # pitches one way, then the other, so q must change sign.
-    q = res["q"]
-    assert np.all(np.isfinite(q))
-    assert np.max(np.abs(q)) > 1e-4
-    assert np.sign(q[30]) != np.sign(q[70])
+# Small enough for the quadratic terms (drag in δ_e) to stay well inside 1 % of the peaks, as
+# in fmu-plant/tests/linear_response.rs.
+DOUBLET_RAD = math.radians(0.01)
+DOUBLET_STEP = 0.01
+
+
+def _doublet(k):
+    """Elevon increment over communication step k: 0 until 0.2 s, +a until 0.4 s, then −a."""
+    return 0.0 if k < 20 else DOUBLET_RAD if k < 40 else -DOUBLET_RAD
+
+
+def test_plant_follows_an_elevon_doublet(plant_fmu, linearization):
+    names = linearization["states"]
+    a, b = np.array(linearization["a"]), np.array(linearization["b"])
+    steps = 100
+    fmu, vrs = _instance(plant_fmu)
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    states = [vrs[n] for n in names]
+    x = np.empty((steps + 1, len(names)))
+    x[0] = fmu.getReal(states)
+    de0 = fmu.getReal([vrs["elevon"]])[0]
+    for k in range(steps):
+        fmu.setReal([vrs["elevon"]], [de0 + _doublet(k)])
+        fmu.doStep(k * DOUBLET_STEP, DOUBLET_STEP)
+        x[k + 1] = fmu.getReal(states)
+    fmu.terminate()
+    fmu.freeInstance()
+    np.testing.assert_allclose(x[0], linearization["x"], rtol=1e-12, atol=1e-15)
+
+    # The same doublet through ẋ = A Δx + B Δu, exact for an input held over each step.
+    n = len(names)
+    aug = np.zeros((n + 2, n + 2))
+    aug[:n, :n], aug[:n, n:] = a, b
+    phi = expm(aug * DOUBLET_STEP)
+    linear = np.zeros_like(x)
+    for k in range(steps):
+        linear[k + 1] = phi[:n, :n] @ linear[k] + phi[:n, n:] @ np.array([0.0, _doublet(k)])
+    moved = x - x[0]
+    for i, name in enumerate(names):
+        peak = np.max(np.abs(linear[:, i]))
+        worst = np.max(np.abs(moved[:, i] - linear[:, i]))
+        assert peak > 0.0, name
+        assert worst <= 0.01 * peak, f"{name}: FMU − linear = {100 * worst / peak:.2f} % of the peak {peak:e}"
+
+    # Positive δ_e is trailing edge down and C_Mδ < 0 (plant spec §2, §5): the +a pulse pitches
+    # the nose down, the −a one back up.
+    q = moved[:, names.index("q")]
+    assert b[names.index("q"), 1] < 0.0
+    assert q[40] < 0.0 < q[100], (q[40], q[100])
 
 
 def _instance(fmu_path):

@@ -38,18 +38,11 @@ def place_json() -> pathlib.Path:
 
 
 @pytest.fixture(scope="module")
-def paper_system() -> dict:
+def paper_system(rust_example) -> dict:
     # The system the controller designs on, from its own code: a fallback to the rounded
     # matrices printed in plant-spec §8 would compare scipy with Rust on another system and
     # hide a broken example.
-    run = subprocess.run(
-        ["cargo", "run", "--release", "-q", "-p", "ghv-controller", "--example", "design_system"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-    )
-    assert run.returncode == 0, f"design_system example failed:\n{run.stderr}"
-    return json.loads(run.stdout)
+    return rust_example("ghv-controller", "design_system")
 
 
 def _rust(exe: pathlib.Path, problem: dict) -> dict:
