@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{3d832360-37f4-8497-9ab2-8bbb5c8b9e7c}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{875e28f5-8426-8507-92a5-47eb5f07e7d6}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AdaptivePIF" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -47,7 +47,7 @@
     </ScalarVariable>
     <!-- index 5 -->
     <ScalarVariable name="q" valueReference="5" description="measured pitch rate q" causality="input" variability="continuous">
-      <Real unit="rad/s" start="0"/>
+      <Real unit="rad/s" displayUnit="deg/s" start="0"/>
     </ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable name="V_ref" valueReference="6" description="raw airspeed command (absolute), filtered by eq. 33" causality="input" variability="continuous">
@@ -122,8 +122,8 @@
       <Real min="0" start="1"/>
     </ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="lambda_id" valueReference="34" description="filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s (lambda &gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="5"/>
+    <ScalarVariable name="lambda_id" valueReference="34" description="filter pole lambda of Lambda(s) = s + lambda, eq. 31 (lambda &gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0" start="5"/>
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="redesign_every" valueReference="35" description="redesign every this many steps" causality="parameter" variability="fixed" initial="exact">
@@ -167,7 +167,7 @@
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="q_trim" valueReference="54" description="trim pitch rate" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="0"/>
+      <Real unit="rad/s" displayUnit="deg/s" start="0"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="throttle_trim" valueReference="55" description="trim throttle u0" causality="parameter" variability="fixed" initial="exact">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{1c34f0f2-ae1b-8599-b812-a63ac964a441}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to Tables I and II (plant-spec.md)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{a744bb58-63cb-8a90-b320-94da7f84c8b8}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ElasticGHV" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -57,7 +57,7 @@
     <Category name="logStatusFatal" description="Calls that return fmi2Fatal (an internal fault), with the reason; always logged"/>
     <Category name="logAll" description="All messages; enabling it enables every category"/>
   </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="5" stepSize="0.01"/>
+  <DefaultExperiment startTime="0" stopTime="400" stepSize="0.01"/>
   <ModelVariables>
     <!-- index 1 -->
     <ScalarVariable name="throttle" valueReference="1" description="δ_T, throttle setting, eq. (2); start = trim at the default V0, h0, gamma0; left unset, it takes the trim at the V0, h0, gamma0 set" causality="input" variability="continuous">

@@ -5,6 +5,7 @@
 use crate::logging::readable;
 use crate::machine::State;
 use crate::model::{Causality, Initial, VarType, Variability, Variable};
+use crate::units;
 
 /// The `initial` a variable has once the standard's default is applied; `None` for inputs,
 /// which have no `initial` but always a start value.
@@ -85,7 +86,13 @@ pub fn violation(v: &Variable) -> Option<String> {
 /// The range a set accepts, for messages: `[lo, hi]` with `(`/`)` for an excluded bound and
 /// `inf` for a missing one.
 pub fn range_text(v: &Variable) -> String {
-    let end = |b: Option<f64>, infinite: &str| b.map_or(infinite.to_owned(), readable);
+    scaled_range_text(v, 1.0)
+}
+
+/// [`range_text`] with each bound multiplied by `factor` (a display unit's).
+fn scaled_range_text(v: &Variable, factor: f64) -> String {
+    let end =
+        |b: Option<f64>, infinite: &str| b.map_or(infinite.to_owned(), |b| readable(b * factor));
     format!(
         "{}{}, {}{}",
         if v.open.0 || v.min.is_none() {
@@ -101,6 +108,27 @@ pub fn range_text(v: &Variable) -> String {
             ']'
         },
     )
+}
+
+/// [`range_text`] followed by the variable's unit and, when it has a display unit, the range
+/// in that unit too (`[-0.349066, 0.349066] rad ([-20, 20] deg)`): a bound in rad says little
+/// to someone who set an angle.
+pub fn range_with_unit(v: &Variable) -> String {
+    let range = range_text(v);
+    let Some(unit) = v.unit else {
+        return range;
+    };
+    let display = v.display_unit.and_then(|d| {
+        units::display_units(unit)
+            .iter()
+            .find(|(name, _)| *name == d)
+    });
+    match display {
+        Some((name, factor)) => {
+            format!("{range} {unit} ({} {name})", scaled_range_text(v, *factor))
+        }
+        None => format!("{range} {unit}"),
+    }
 }
 
 /// Why a whole variable table breaks the standard (a bad row, or a repeated name or value
@@ -167,6 +195,34 @@ mod tests {
 
     const fn var(causality: Causality, variability: Variability) -> Variable {
         Variable::real("x", 0, causality, variability, "")
+    }
+
+    #[test]
+    fn ranges_in_messages_carry_the_unit_and_the_display_unit() {
+        let angle = Variable {
+            unit: Some("rad"),
+            display_unit: Some("deg"),
+            min: Some(-20f64.to_radians()),
+            max: Some(20f64.to_radians()),
+            ..var(Causality::Input, Variability::Continuous)
+        };
+        assert_eq!(
+            range_with_unit(&angle),
+            "[-0.349066, 0.349066] rad ([-20, 20] deg)"
+        );
+        let speed = Variable {
+            unit: Some("m/s"),
+            min: Some(0.0),
+            open: (true, false),
+            ..var(Causality::Parameter, Variability::Fixed)
+        };
+        assert_eq!(range_with_unit(&speed), "(0, inf) m/s");
+        let ratio = Variable {
+            min: Some(0.0),
+            max: Some(1.0),
+            ..var(Causality::Input, Variability::Continuous)
+        };
+        assert_eq!(range_with_unit(&ratio), "[0, 1]");
     }
 
     #[test]

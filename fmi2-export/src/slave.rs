@@ -262,7 +262,7 @@ impl<M: Model> Slave<M> {
             return Err(format!(
                 "value {x} for {} (vr {vr}) is outside {}",
                 v.name,
-                rules::range_text(v)
+                rules::range_with_unit(v)
             ));
         }
         Ok(())

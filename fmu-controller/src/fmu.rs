@@ -37,7 +37,7 @@ fmi2_export::variable_table! {
     GAMMA = 2 => input("gamma", Real, "measured flight-path angle gamma").angle();
     H = 3 => input("h", Real, "measured altitude h").unit("m");
     ALPHA = 4 => input("alpha", Real, "measured rigid angle of attack alpha_r").angle();
-    Q = 5 => input("q", Real, "measured pitch rate q").unit("rad/s");
+    Q = 5 => input("q", Real, "measured pitch rate q").unit("rad/s").display_unit("deg/s");
     V_REF = 6 => input("V_ref", Real, "raw airspeed command (absolute), filtered by eq. 33").unit("m/s");
     H_REF = 7 => input("h_ref", Real, "raw altitude command (absolute), filtered by eq. 33").unit("m");
     THROTTLE_CMD = 10 => output("throttle_cmd", Real, "throttle command delta_T = u0 + du").discrete().depends_on(NO_INPUT);
@@ -56,7 +56,7 @@ fmi2_export::variable_table! {
     ADAPT = 31 => parameter("adapt", Boolean, "on-line identification and redesign; false = fixed gains from A0, B0").initial(Exact);
     ALPHA_ID = 32 => parameter("alpha_id", Real, "gradient gain alpha of eq. 32 (0 < alpha < 2)").above(0.0).below(2.0).initial(Exact);
     C_ID = 33 => parameter("c_id", Real, "normalisation c of eq. 32 (c > 0)").positive().initial(Exact);
-    LAMBDA_ID = 34 => parameter("lambda_id", Real, "filter pole lambda of Lambda(s) = s + lambda, eq. 31, rad/s (lambda > 0)").positive().initial(Exact);
+    LAMBDA_ID = 34 => parameter("lambda_id", Real, "filter pole lambda of Lambda(s) = s + lambda, eq. 31 (lambda > 0)").unit("1/s").positive().initial(Exact);
     REDESIGN_EVERY = 35 => parameter("redesign_every", Integer, "redesign every this many steps").min(1.0).initial(Exact);
     REDESIGN_TOLERANCE = 40 => parameter("redesign_tolerance", Real, "skip a due redesign while the identified [A B] (design coordinates) moved less than this, relative, since the design in use; 0 = never skip").min(0.0).initial(Exact);
     SCALED_REGRESSOR = 36 => parameter("scaled_regressor", Boolean, "gradient in design-scaled regressor coordinates; false = raw SI (the paper)").initial(Exact);
@@ -67,7 +67,7 @@ fmi2_export::variable_table! {
     GAMMA_TRIM = 51 => parameter("gamma_trim", Real, "trim flight-path angle").angle().initial(Exact);
     H_TRIM = 52 => parameter("h_trim", Real, "trim altitude h0").unit("m").initial(Exact);
     ALPHA_TRIM = 53 => parameter("alpha_trim", Real, "trim rigid angle of attack").angle().initial(Exact);
-    Q_TRIM = 54 => parameter("q_trim", Real, "trim pitch rate").unit("rad/s").initial(Exact);
+    Q_TRIM = 54 => parameter("q_trim", Real, "trim pitch rate").unit("rad/s").display_unit("deg/s").initial(Exact);
     THROTTLE_TRIM = 55 => parameter("throttle_trim", Real, "trim throttle u0").initial(Exact);
     ELEVON_TRIM = 56 => parameter("elevon_trim", Real, "trim rigid elevon u0").angle().initial(Exact);
     A0_11 = 100 => entry("A0_11"); A0_12 = 101 => entry("A0_12"); A0_13 = 102 => entry("A0_13");

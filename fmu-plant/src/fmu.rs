@@ -122,9 +122,9 @@ static INFO: ModelInfo = ModelInfo {
     model_name: "ElasticGHV",
     model_identifier: "ElasticGHV",
     guid: Guid::derived(),
-    description: "Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to Tables I and II (plant-spec.md)",
+    description: "Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper's Tables I and II",
     variables: VARIABLES,
-    default_experiment: Some((0.0, 5.0, 0.01)),
+    default_experiment: Some((0.0, 400.0, 0.01)),
 };
 
 /// The model constant behind a value reference, for both reading and writing.

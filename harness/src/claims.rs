@@ -1,5 +1,6 @@
 //! The paper's claims (section VII, Figs. 5–13), each checked against the measured numbers.
 
+use crate::master::shown_time;
 use crate::summary::{high_pass_rms, percent_set, RunSummary, Trajectory, HF_CORNER_RAD_S};
 use std::collections::BTreeMap;
 
@@ -122,9 +123,11 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
         Some((s, _)) => Claim {
             claim: c,
             measured: format!(
-                "V {:.3} %, h {:.3} %{}",
+                "V {:.3} %, h {:.3} % (max {:.1} m/s, {:.1} m against the filtered command){}",
                 s.v_err_max_pct_of_value,
                 s.h_err_max_pct_of_value,
+                s.v_err_max,
+                s.h_err_max,
                 if s.stable { "" } else { " (lost control)" }
             ),
             verdict: verdict(s.stable && tracking_pct(s) < TRACKING_PCT),
@@ -163,6 +166,7 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
         claims.push(match (m1, m2) {
             (Some((a, ta)), Some((b, tb))) => {
                 let window = a.t_reached.min(b.t_reached);
+                let shown = shown_time(window, &[step]);
                 let (ra, rb) = (
                     hf_rms_until(ta, control, window, step),
                     hf_rms_until(tb, control, window, step),
@@ -180,7 +184,7 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
                 };
                 Claim {
                     claim: c,
-                    measured: format!("0-{window} s: {ra:.3e} vs {rb:.3e}{unit}{saturation}"),
+                    measured: format!("0-{shown} s: {ra:.3e} vs {rb:.3e}{unit}{saturation}"),
                     verdict: verdict(ra < rb),
                 }
             }
@@ -212,7 +216,10 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
                     tracking_pct(a)
                 )
             } else {
-                format!("M2 lost control at t = {} s", b.t_reached)
+                format!(
+                    "M2 lost control at t = {} s",
+                    shown_time(b.t_reached, &[step])
+                )
             },
             verdict: verdict(!b.stable || tracking_pct(b) > tracking_pct(a)),
         },
@@ -434,9 +441,31 @@ mod tests {
         let damped = modal(Some(1.0));
         let mut runs = Runs::new();
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
-        runs.insert("M2".into(), (summary(0.1, 1.0, 1.0, false), &damped));
+        let mut lost = summary(0.1, 1.0, 1.0, false);
+        // A point as computed, 3 · 0.1 s = 0.30000000000000004 s: shown at the resolution
+        // of the 0.01 s step.
+        lost.t_reached = 3.0 * 0.1;
+        assert_ne!(lost.t_reached.to_string(), "0.3");
+        runs.insert("M2".into(), (lost, &damped));
         let claims = evaluate(&runs, 0.01);
         assert_eq!(claims[5].verdict, Verdict::Holds);
-        assert!(claims[5].measured.contains("lost control"));
+        assert_eq!(claims[5].measured, "M2 lost control at t = 0.3 s");
+        assert!(
+            claims[2].measured.starts_with("0-0.3 s: "),
+            "{}",
+            claims[2].measured
+        );
+    }
+
+    #[test]
+    fn the_tracking_claim_gives_the_largest_errors_in_si() {
+        let damped = modal(Some(1.0));
+        let mut s = summary(0.305, 1.5, 1e-4, true);
+        (s.v_err_max, s.h_err_max) = (10.14, 79.63);
+        let runs = Runs::from([("M1".to_string(), (s, &damped))]);
+        assert_eq!(
+            evaluate(&runs, 0.01)[0].measured,
+            "V 0.305 %, h 0.152 % (max 10.1 m/s, 79.6 m against the filtered command)"
+        );
     }
 }

@@ -85,7 +85,7 @@ enum Command {
         #[arg(long, default_value = "results/paper")]
         out: PathBuf,
         /// Set a controller parameter before initialisation (repeatable), e.g.
-        /// `--set redesign_tolerance=1e-4`; `method` comes from `--method`, and the inputs
+        /// `--set redesign_tolerance=1e-6`; `method` comes from `--method`, and the inputs
         /// (`V_ref`, `h_ref`, the measurements) are driven by the run, so neither can be set.
         #[arg(long = "set", value_name = "NAME=VALUE")]
         sets: Vec<String>,

@@ -65,8 +65,11 @@ pub enum SimError {
         t_end: f64,
         step: f64,
     },
-    #[error("interrupted at t = {t} s")]
-    Interrupted { t: f64 },
+    #[error("interrupted at t = {} s", format_number(*t))]
+    Interrupted {
+        /// Rounded to the grid's resolution ([`TimeGrid::shown`]).
+        t: f64,
+    },
     #[error("--record has an empty name in its list: name the variables, comma-separated")]
     NothingToRecord,
     #[error("{}, line {line}: {value} is not a valid {ty:?} value for {model}'s input {name}", path.display())]
@@ -78,9 +81,10 @@ pub enum SimError {
         ty: VarType,
         value: f64,
     },
-    #[error("{instance} discarded the step at t = {t} s: {reason}")]
+    #[error("{instance} discarded the step at t = {} s: {reason}", format_number(*t))]
     Discarded {
         instance: String,
+        /// Rounded to the grid's resolution ([`TimeGrid::shown`]).
         t: f64,
         reason: String,
     },
@@ -111,6 +115,32 @@ const MIN_STEP_ROUNDINGS: f64 = 8.0;
 /// time, which bounds the rounding of each computed t_k, s.
 fn rounding(start: f64, t_end: f64) -> f64 {
     f64::EPSILON * start.abs().max(t_end.abs())
+}
+
+/// The fewest decimals, up to 15, in which `x` is written to within 1e-6 of its last digit
+/// (`0.01` → 2, `0.025` → 3, `3` → 0); `None` for a value with no short decimal form (1/3).
+fn decimals(x: f64) -> Option<i32> {
+    (0..=15).find(|&d| {
+        let scaled = x * 10f64.powi(d);
+        (scaled - scaled.round()).abs() <= 1e-6
+    })
+}
+
+/// `t` (s) rounded to the decimals its grid is written in (the most any of `resolution`
+/// needs), for messages: a computed point such as 635 · 0.01 = 6.3500000000000005 s is
+/// shown as 6.35. Unchanged when a resolution has no short decimal form or the rounding would
+/// lose more than it removes (beyond 2^52 after scaling).
+pub fn shown_time(t: f64, resolution: &[f64]) -> f64 {
+    let d = resolution
+        .iter()
+        .map(|&r| decimals(r))
+        .try_fold(0, |most, d| d.map(|d| most.max(d)));
+    match d {
+        Some(d) if (t * 10f64.powi(d)).abs() < 2f64.powi(52) => {
+            (t * 10f64.powi(d)).round() / 10f64.powi(d)
+        }
+        _ => t,
+    }
 }
 
 impl TimeGrid {
@@ -190,6 +220,12 @@ impl TimeGrid {
             t_end: self.t_end,
             step: self.step,
         })
+    }
+
+    /// `t` as messages show it: rounded to the decimals of the start, the step and the stop
+    /// time ([`shown_time`]).
+    pub fn shown(&self, t: f64) -> f64 {
+        shown_time(t, &[self.start, self.step, self.t_end])
     }
 
     /// t_k.
@@ -367,10 +403,10 @@ pub fn stop_on_signals() -> Result<(), ctrlc::Error> {
     })
 }
 
-/// An error once a signal asked to stop, at communication point `t` (s).
-pub fn check_interrupt(t: f64) -> Result<(), SimError> {
+/// An error once a signal asked to stop, at communication point `t` (s) of `grid`.
+pub fn check_interrupt(grid: &TimeGrid, t: f64) -> Result<(), SimError> {
     match INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
-        true => Err(SimError::Interrupted { t }),
+        true => Err(SimError::Interrupted { t: grid.shown(t) }),
         false => Ok(()),
     }
 }
@@ -641,14 +677,14 @@ impl<'a> Simulation<'a> {
         };
         for k in 0..grid.n {
             let (t, t_next) = (grid.t(k), grid.t(k + 1));
-            check_interrupt(t)?;
+            check_interrupt(&grid, t)?;
             apply_inputs(&mut inst, t)?;
             match inst.do_step(t, t_next - t)? {
                 StepResult::Completed => {}
                 StepResult::Discarded(reason) => {
                     return Err(SimError::Discarded {
                         instance: inst.name().to_string(),
-                        t,
+                        t: grid.shown(t),
                         reason,
                     })
                 }
@@ -716,6 +752,25 @@ mod tests {
                 g.t(k)
             );
         }
+    }
+
+    #[test]
+    fn messages_show_grid_points_at_the_grid_resolution() {
+        let g = TimeGrid::new(400.0, 0.01).unwrap();
+        assert_eq!(g.t(635), 6.3500000000000005);
+        assert_eq!(format_number(g.shown(g.t(635))), "6.35");
+        assert_eq!(format_number(g.shown(g.t(12_096))), "120.96");
+        let e = SimError::Interrupted {
+            t: g.shown(g.t(12_096)),
+        };
+        assert_eq!(e.to_string(), "interrupted at t = 120.96 s");
+        // A start or stop time with more decimals than the step keeps them.
+        let g = TimeGrid::starting(0.005, 1.0, 0.1).unwrap();
+        assert_eq!(format_number(g.shown(g.t(3))), "0.305");
+        // A step with no short decimal form leaves the point as computed.
+        assert_eq!(shown_time(2.0 / 3.0, &[1.0 / 3.0]), 2.0 / 3.0);
+        assert_eq!(decimals(0.025), Some(3));
+        assert_eq!(decimals(3.0), Some(0));
     }
 
     #[test]

@@ -163,7 +163,8 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
             None => {
                 report += &format!(
                     "{label}: flew to t = {} s in {:.1} s\n",
-                    s.t_reached, s.wall_s
+                    crate::master::shown_time(s.t_reached, &[case.step]),
+                    s.wall_s
                 )
             }
             Some(why) => report += &format!("{label}: lost control: {why}\n"),

@@ -319,10 +319,12 @@ impl Coupled {
     pub fn step(&mut self) -> Result<Step, RunError> {
         let (t, t_next) = (self.grid.t(self.k), self.grid.t(self.k + 1));
         let h = t_next - t;
+        // Messages show the points as the grid is written (6.35 s, not 6.3500000000000005 s).
+        let (shown, shown_next) = (self.grid.shown(t), self.grid.shown(t_next));
         let plant_step = self.plant.do_step(t, h);
         let controller_step = self.controller.do_step(t, h);
-        if let Some(why) = step_failure("plant", t, plant_step)
-            .or_else(|| step_failure("controller", t, controller_step))
+        if let Some(why) = step_failure("plant", shown, plant_step)
+            .or_else(|| step_failure("controller", shown, controller_step))
         {
             return Ok(Step::Lost(why));
         }
@@ -331,8 +333,8 @@ impl Coupled {
         let c2p = &links.controller_to_plant;
         self.plant.get_real(&p2c.src_vrs, &mut self.to_controller)?;
         self.controller.get_real(&c2p.src_vrs, &mut self.to_plant)?;
-        if let Some(why) = non_finite("plant", p2c, &self.to_controller, t_next)
-            .or_else(|| non_finite("controller", c2p, &self.to_plant, t_next))
+        if let Some(why) = non_finite("plant", p2c, &self.to_controller, shown_next)
+            .or_else(|| non_finite("controller", c2p, &self.to_plant, shown_next))
         {
             return Ok(Step::Lost(why));
         }
@@ -340,8 +342,8 @@ impl Coupled {
         // flight like a failed step: it is the FMU's verdict on the state of the loop.
         let to_controller = self.controller.set_real(&p2c.vrs, &self.to_controller);
         let to_plant = self.plant.set_real(&c2p.vrs, &self.to_plant);
-        if let Some(why) = input_refusal("plant", t_next, to_plant)
-            .or_else(|| input_refusal("controller", t_next, to_controller))
+        if let Some(why) = input_refusal("plant", shown_next, to_plant)
+            .or_else(|| input_refusal("controller", shown_next, to_controller))
         {
             return Ok(Step::Lost(why));
         }
@@ -350,7 +352,7 @@ impl Coupled {
         let alpha = self.to_controller[self.alpha];
         if alpha.abs() > ALPHA_LIMIT_RAD {
             return Ok(Step::LostAt(format!(
-                "|alpha| reached {:.2} deg, beyond the {:.0} deg limit, at t = {t_next} s",
+                "|alpha| reached {:.2} deg, beyond the {:.0} deg limit, at t = {shown_next} s",
                 alpha.abs().to_degrees(),
                 ALPHA_LIMIT_RAD.to_degrees()
             )));
@@ -430,7 +432,7 @@ pub fn fly(
     let flown = (|| -> Result<(), RunError> {
         record(&c, &mut rows)?;
         while !c.done() {
-            master::check_interrupt(c.t())?;
+            master::check_interrupt(&c.grid, c.t())?;
             match c.step()? {
                 Step::Reached => record(&c, &mut rows)?,
                 Step::LostAt(why) => {

@@ -29,11 +29,11 @@ pub enum PlaceError {
     Shape(String),
     #[error("non-finite entry in {0}")]
     NonFinite(&'static str),
-    #[error("pole {0} is requested more than rank(B) = {1} times")]
+    #[error("pole {} is requested more than rank(B) = {} times", pole_text(*.0), .1)]
     RepeatedPole(Complex64, usize),
-    #[error("pole {0} cannot be placed: (A, B) is uncontrollable there (PBH)")]
+    #[error("pole {} cannot be placed: (A, B) is uncontrollable there (PBH)", pole_text(*.0))]
     Uncontrollable(Complex64),
-    #[error("complex poles must come in conjugate pairs: {0}")]
+    #[error("complex poles must come in conjugate pairs: {}", pole_text(*.0))]
     UnpairedComplex(Complex64),
     #[error("numerical failure: {0}")]
     Numerical(String),
@@ -145,5 +145,36 @@ impl Default for RobustOptions {
             rtol: 1e-3,
             maxiter: 30,
         }
+    }
+}
+
+/// A pole for a message, each part to six significant digits in exponent form
+/// (`-3e0`, `1.97548e-16+2e0i`): `Complex64`'s own display writes every digit of a round-off
+/// residue such as 0.00000000000000019754801901326952.
+fn pole_text(p: Complex64) -> String {
+    let six = |x: f64| format!("{x:.5e}").parse::<f64>().unwrap_or(x);
+    if p.im == 0.0 {
+        format!("{:e}", six(p.re))
+    } else {
+        format!("{:e}{:+e}i", six(p.re), six(p.im))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn poles_in_messages_are_short() {
+        let e = PlaceError::Uncontrollable(Complex64::new(1.9754801901326952e-16, -2.0));
+        assert_eq!(
+            e.to_string(),
+            "pole 1.97548e-16-2e0i cannot be placed: (A, B) is uncontrollable there (PBH)"
+        );
+        let e = PlaceError::RepeatedPole(Complex64::new(-3.0, 0.0), 2);
+        assert_eq!(
+            e.to_string(),
+            "pole -3e0 is requested more than rank(B) = 2 times"
+        );
     }
 }
