@@ -136,8 +136,9 @@ impl MethodArg {
 
 /// Runs the command line and turns any error into one line on stderr and exit status 1
 /// (usage errors are clap's: its message and exit status 2). Log records are lines like the
-/// errors, `ghv: warning: ...`; an FMU's own, when `RUST_LOG` asks for them, are
-/// `fmu: <level>: <instance> [<category>] ...`.
+/// errors, `ghv: warning: ...`, an FMU's warnings and errors among them
+/// (`ghv: warning: <instance> at t = ... s: ...`); every FMU message, when `RUST_LOG` asks for
+/// target `fmu`, is `fmu: <level>: <instance> [<category>] ...`.
 pub fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,fmu=off"))
         .format(|f, record| {

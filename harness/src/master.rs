@@ -633,9 +633,12 @@ impl<'a> Simulation<'a> {
     }
 
     /// Simulates the FMU on the request's grid, writing `time` and every output per
-    /// communication point to a CSV at `out` (header [`Self::columns`]). Inputs from the table
-    /// are set before each step (zero-order hold). A slave may end the simulation early (a
-    /// discarded step with `fmi2Terminated`): the last row is then at the time it reached.
+    /// communication point to a CSV at `out` (header [`Self::columns`]). The inputs of each
+    /// point t_k (the table's row at or before it, held: zero-order hold) are set before its
+    /// row is read, so each row shows the inputs of its own time, and they are held over the
+    /// step from t_k. A slave may end the simulation early (a discarded step with
+    /// `fmi2Terminated`): the last row is then at the time it reached, read without setting
+    /// inputs (the standard allows only reads after a discarded step).
     /// The file is created once the FMU is initialised and its first row read, so an FMU that
     /// refuses its parameters or cannot answer leaves an earlier result as it was; after
     /// that, on an error the rows so far are in it. A signal ([`stop_on_signals`]) ends the
@@ -678,7 +681,6 @@ impl<'a> Simulation<'a> {
         for k in 0..grid.n {
             let (t, t_next) = (grid.t(k), grid.t(k + 1));
             check_interrupt(&grid, t)?;
-            apply_inputs(&mut inst, t)?;
             match inst.do_step(t, t_next - t)? {
                 StepResult::Completed => {}
                 StepResult::Discarded(reason) => {
@@ -700,6 +702,9 @@ impl<'a> Simulation<'a> {
                     });
                 }
             }
+            // The inputs of t_next are set before its row is read, as `ghv run` does: an output
+            // with direct feedthrough, or a recorded input, shows the inputs of its own time.
+            apply_inputs(&mut inst, t_next)?;
             record(&inst, t_next)?;
             *rows += 1;
         }

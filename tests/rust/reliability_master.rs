@@ -175,6 +175,36 @@ fn chatty_messages(extra: &[&str]) -> String {
     stderr
 }
 
+/// An FMU's warning reaches the user without `RUST_LOG`, once, as a `ghv: warning:` line with
+/// the instance and the time (the chatty FMU warns in fmi2ExitInitializationMode, at the
+/// start time); its information messages do not.
+#[test]
+fn fmu_warnings_are_shown_by_default_with_instance_and_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_chatty(dir.path(), "0.125");
+    let out = dir.path().join("o.csv");
+    let r = simulate(
+        &fmu,
+        &out,
+        &[
+            "--set",
+            "pad=3",
+            "--start-time",
+            "0.5",
+            "--t-end",
+            "0.7",
+            "--step",
+            "0.1",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert_eq!(
+        stderr.lines().collect::<Vec<_>>(),
+        ["ghv: warning: Chatty at t = 0.5 s: pad [007]"]
+    );
+}
+
 #[test]
 fn fmu_log_messages_are_formatted_with_their_arguments() {
     let stderr = chatty_messages(&[]);

@@ -144,25 +144,44 @@ fn run_with_an_unconnectable_fmu_is_one_error_line() {
     assert_one_error_line(&r, &["connection", "Lag has no variable V"]);
 }
 
+/// The plant FMU packed into `dir` and run alone by `ghv simulate` with `args`: the command's
+/// output and the result CSV.
+fn simulate_plant(dir: &Path, args: &[&str]) -> (std::process::Output, std::path::PathBuf) {
+    let (plant, _) = pack(dir);
+    let out = dir.join("plant.csv");
+    let mut all = vec![
+        "simulate",
+        plant.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    all.extend(args);
+    (run_ghv(GHV, all), out)
+}
+
+/// The plant's warning on leaving its fits' range (interfaces §1: fmi2Warning, once per
+/// excursion) is shown by default, with the time of the step that left it.
+#[test]
+fn the_plant_warns_once_on_leaving_the_calibrated_range() {
+    let dir = tempfile::tempdir().unwrap();
+    // Trimmed at 2600 m/s, 30 km: Mach 8.6, below the fits' Mach 9.
+    let (r, _) = simulate_plant(dir.path(), &["--set", "V0=2600", "--t-end", "0.05"]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "once per excursion: {stderr}");
+    assert!(
+        lines[0].starts_with("ghv: warning: ElasticGHV at t = 0 s: fmi2DoStep: Mach = 8.6")
+            && lines[0].contains("left the calibrated range (9 to 11.5)"),
+        "{stderr}"
+    );
+}
+
 #[test]
 fn plant_fmu_alone_holds_its_trim() {
     // With its inputs at their start values (the trim), the plant stays at 3026 m/s, 30 km.
     let dir = tempfile::tempdir().unwrap();
-    let (plant, _) = pack(dir.path());
-    let out = dir.path().join("plant.csv");
-    let r = run_ghv(
-        GHV,
-        [
-            "simulate",
-            plant.to_str().unwrap(),
-            "--t-end",
-            "1",
-            "--step",
-            "0.01",
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
+    let (r, out) = simulate_plant(dir.path(), &["--t-end", "1", "--step", "0.01"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let (header, rows) = read_csv(&out);
     let col = |n: &str| header.iter().position(|h| h == n).unwrap();

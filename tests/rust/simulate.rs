@@ -426,6 +426,37 @@ fn a_fixed_step_slave_gets_no_shorter_last_step() {
     assert_eq!(read_csv(&out).1.len(), 11);
 }
 
+/// Each row shows the inputs of its own time, as in `ghv run`: the input table's value at
+/// t_k is set before the row of t_k is read (a recorded input, and any output with direct
+/// feedthrough, would otherwise show the previous step's), while an output the slave updates
+/// in a step shows the input held over the step before.
+#[test]
+fn each_row_shows_the_inputs_of_its_own_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_hold_typed(
+        dir.path(),
+        "Rows",
+        -1.0,
+        -1.0,
+        &[
+            ("x", "input", "Real", 0.0),
+            ("x_out", "output", "Real", 0.0),
+        ],
+        &[("x", "x_out")],
+    );
+    let table = "time,x\n0,1\n0.1,2\n0.2,3\n0.3,4\n";
+    let (r, out) = simulate_with_input(&fmu, table, &["--record", "x,x_out"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (header, rows) = read_csv(&out);
+    assert_eq!(header, ["time", "x", "x_out"]);
+    let columns: Vec<[f64; 2]> = rows.iter().map(|r| [r[1], r[2]]).collect();
+    assert_eq!(
+        columns,
+        [[1.0, 0.0], [2.0, 1.0], [3.0, 2.0], [4.0, 3.0]],
+        "x of its own time; x_out copied in the step from the point before"
+    );
+}
+
 #[test]
 fn input_columns_drive_integer_and_boolean_inputs_by_their_type() {
     let dir = tempfile::tempdir().unwrap();

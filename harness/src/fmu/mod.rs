@@ -475,16 +475,96 @@ fn file_uri(path: &Path) -> String {
     uri
 }
 
-/// Where an instance's log callback leaves its last complaint, so that a failing call's error
-/// can say why.
+/// What an FMU logs that its user must see (FMI 2.0 §2.1.5), kept per instance by its log
+/// callback: the communication point its messages are told at, and its problems (messages of
+/// status Discard or worse), held until the call that logged them returns. A call that fails
+/// takes the last one as its reason ([`Self::take`]); one that returns OK or Warning after all
+/// has them printed ([`Self::flush`]). Either way each reaches the user once.
 #[derive(Default)]
 struct LogSink {
-    last_problem: Mutex<Option<String>>,
+    state: Mutex<SinkState>,
+}
+
+#[derive(Default)]
+struct SinkState {
+    /// The time the instance is at and the resolution it is shown at (s); `None` before
+    /// `fmi2SetupExperiment`.
+    time: Option<(f64, f64)>,
+    problems: Vec<Problem>,
+}
+
+/// A held problem: the level it is printed at, the line printed, and the FMU's message.
+struct Problem {
+    level: log::Level,
+    line: String,
+    message: String,
 }
 
 impl LogSink {
+    fn lock(&self) -> std::sync::MutexGuard<'_, SinkState> {
+        // A panic while holding it cannot leave the state inconsistent: take it anyway.
+        self.state.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The last problem, the reason of the call that failed; earlier ones are printed.
     fn take(&self) -> Option<String> {
-        self.last_problem.lock().ok().and_then(|mut m| m.take())
+        let mut problems = std::mem::take(&mut self.lock().problems);
+        let last = problems.pop();
+        print_problems(problems);
+        last.map(|p| p.message)
+    }
+
+    /// Drops the problems of a call whose failure the master expected.
+    fn forget(&self) {
+        self.lock().problems.clear();
+    }
+
+    /// Prints the problems of a call that returned OK or Warning.
+    fn flush(&self) {
+        let problems = std::mem::take(&mut self.lock().problems);
+        print_problems(problems);
+    }
+
+    /// Messages from now on are told at `t`, shown at the decimals of `resolution` (s).
+    fn set_time(&self, t: f64, resolution: f64) {
+        self.lock().time = Some((t, resolution));
+    }
+
+    /// The line that tells the user `message` of `instance`: `<instance> at t = <t> s: ...`.
+    fn line(&self, instance: &str, message: &str) -> String {
+        user_line(instance, self.lock().time, message)
+    }
+}
+
+fn print_problems(problems: Vec<Problem>) {
+    for p in problems {
+        log::log!(p.level, "{}", p.line);
+    }
+}
+
+fn user_line(instance: &str, time: Option<(f64, f64)>, message: &str) -> String {
+    match time {
+        Some((t, resolution)) => format!(
+            "{instance} at t = {} s: {message}",
+            crate::csv::format_number(crate::master::shown_time(t, &[resolution]))
+        ),
+        None => format!("{instance}: {message}"),
+    }
+}
+
+/// The level at which a message reaches the user: by its status, or by the `logStatus*`
+/// category an FMU logs it under (FMI 2.0 §2.1.5 suggests them; some FMUs log a warning with
+/// status OK). A discard is a warning: the FMU declines a step, which is no error of the
+/// master's. `None`: information, shown only when `RUST_LOG` asks for target `fmu`.
+fn severity(status: ffi::Status, category: &str) -> Option<log::Level> {
+    match (status, category) {
+        (ffi::ERROR | ffi::FATAL, _) | (_, "logStatusError" | "logStatusFatal") => {
+            Some(log::Level::Error)
+        }
+        (ffi::WARNING | ffi::DISCARD, _) | (_, "logStatusWarning" | "logStatusDiscard") => {
+            Some(log::Level::Warn)
+        }
+        _ => None,
     }
 }
 
@@ -498,8 +578,11 @@ fn c_text(p: ffi::Str) -> String {
     }
 }
 
-/// Where the logger shim sends every instance's messages, formatted: routes the message to the
-/// `log` facade (target `fmu`) at the level of its status.
+/// Where the logger shim sends every instance's messages, formatted. Each goes to the `log`
+/// facade under target `fmu` at its [`severity`] (info when none), off unless `RUST_LOG` asks;
+/// warnings and errors also reach the user by default as `<instance> at t = ... s: <message>`
+/// (the master's own target): at once, or, for a status of Discard or worse, once the call
+/// that logged it returns ([`LogSink`]).
 unsafe extern "C" fn log_message(
     env: ffi::ComponentEnvironment,
     instance: ffi::Str,
@@ -508,19 +591,26 @@ unsafe extern "C" fn log_message(
     message: ffi::Str,
 ) {
     let (instance, category, message) = (c_text(instance), c_text(category), c_text(message));
-    match status {
-        ffi::OK | ffi::PENDING => log::info!(target: "fmu", "{instance} [{category}] {message}"),
-        ffi::WARNING => log::warn!(target: "fmu", "{instance} [{category}] {message}"),
-        _ => {
-            log::error!(target: "fmu", "{instance} [{category}] {message}");
-            if !env.is_null() {
-                // SAFETY: `env` is the boxed `LogSink` of the instance, alive while it exists.
-                let sink = unsafe { &*(env as *const LogSink) };
-                if let Ok(mut last) = sink.last_problem.lock() {
-                    *last = Some(message);
-                }
-            }
-        }
+    let level = severity(status, &category);
+    log::log!(target: "fmu", level.unwrap_or(log::Level::Info), "{instance} [{category}] {message}");
+    let Some(level) = level else {
+        return;
+    };
+    // SAFETY: a non-null `env` is the boxed `LogSink` of the instance, alive while it exists.
+    let sink = (!env.is_null()).then(|| unsafe { &*(env as *const LogSink) });
+    let Some(sink) = sink else {
+        log::log!(level, "{}", user_line(&instance, None, &message));
+        return;
+    };
+    let line = sink.line(&instance, &message);
+    if matches!(status, ffi::OK | ffi::WARNING | ffi::PENDING) {
+        log::log!(level, "{line}");
+    } else {
+        sink.lock().problems.push(Problem {
+            level,
+            line,
+            message,
+        });
     }
 }
 
@@ -555,7 +645,7 @@ impl Instance {
     fn check(&self, call: impl FnOnce() -> String, status: ffi::Status) -> Result<(), FmuError> {
         match status {
             ffi::OK | ffi::WARNING => {
-                self.sink.take();
+                self.sink.flush();
                 Ok(())
             }
             _ => Err(self.status_error(call(), status)),
@@ -585,6 +675,7 @@ impl Instance {
         };
         let (tol_defined, tolerance) = defined(tolerance);
         let (stop_defined, stop) = defined(stop);
+        self.sink.set_time(start, start);
         // SAFETY: valid component; scalars only.
         let s = unsafe {
             (self.library.fns.setup_experiment)(
@@ -745,10 +836,16 @@ impl Instance {
     /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)`: `Discard` is an outcome,
     /// `Error`/`Fatal`/`Pending` are errors (this master never asks for asynchronous steps).
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<StepResult, FmuError> {
+        // Its messages are told at the step's start; what follows it, at its end.
+        self.sink.set_time(t, h);
         // SAFETY: valid component; scalars only.
         let s = unsafe { (self.library.fns.do_step)(self.component, t, h, ffi::TRUE) };
         match s {
-            ffi::OK | ffi::WARNING => Ok(StepResult::Completed),
+            ffi::OK | ffi::WARNING => {
+                self.sink.flush();
+                self.sink.set_time(t + h, h);
+                Ok(StepResult::Completed)
+            }
             ffi::DISCARD => {
                 let reason = self.sink.take();
                 Ok(match self.ended_at(t, h)? {
@@ -772,8 +869,8 @@ impl Instance {
         let s = unsafe {
             (self.library.fns.get_boolean_status)(self.component, ffi::TERMINATED, &mut ended)
         };
-        // The complaint of a slave that cannot answer is not the step's.
-        self.sink.take();
+        // The complaint of a slave that cannot answer is not the step's, nor the user's.
+        self.sink.forget();
         if s != ffi::OK || ended == ffi::FALSE {
             return Ok(None);
         }
@@ -901,12 +998,49 @@ impl Drop for Instance {
         }
         // SAFETY: the component came from this library's fmi2Instantiate and is freed once.
         unsafe { (self.library.fns.free_instance)(self.component) };
+        self.sink.flush();
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn warnings_discards_and_errors_reach_the_user_by_status_or_category() {
+        use log::Level::{Error, Warn};
+        assert_eq!(severity(ffi::OK, "logAll"), None);
+        assert_eq!(severity(ffi::WARNING, "logAll"), Some(Warn));
+        assert_eq!(severity(ffi::OK, "logStatusWarning"), Some(Warn));
+        // A discard is the FMU declining a step: a warning, not an error of the master.
+        assert_eq!(severity(ffi::DISCARD, "logStatusDiscard"), Some(Warn));
+        assert_eq!(severity(ffi::OK, "logStatusDiscard"), Some(Warn));
+        assert_eq!(severity(ffi::ERROR, "logAll"), Some(Error));
+        assert_eq!(severity(ffi::OK, "logStatusFatal"), Some(Error));
+    }
+
+    #[test]
+    fn a_held_problem_is_the_reason_of_the_failed_call_or_printed() {
+        let sink = LogSink::default();
+        assert_eq!(
+            sink.line("plant", "m"),
+            "plant: m",
+            "no time before fmi2SetupExperiment"
+        );
+        sink.set_time(635.0 * 0.01, 0.01);
+        assert_eq!(sink.line("plant", "m"), "plant at t = 6.35 s: m");
+        for message in ["first", "second"] {
+            let line = sink.line("plant", message);
+            sink.lock().problems.push(Problem {
+                level: log::Level::Warn,
+                line,
+                message: message.into(),
+            });
+        }
+        assert_eq!(sink.take().as_deref(), Some("second"));
+        assert!(sink.lock().problems.is_empty(), "the first is printed");
+        assert_eq!(sink.take(), None);
+    }
 
     #[test]
     fn file_uri_encodes_unsafe_bytes() {
