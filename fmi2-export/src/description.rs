@@ -122,13 +122,98 @@ fn description_xml<M: Model>(full: Option<(&str, &M)>) -> Result<String, ModelEr
 pub fn assert_committed_xml<M: Model>(path: &Path) {
     let generated = model_description_xml::<M>()
         .unwrap_or_else(|e| panic!("cannot generate the model description: {e}"));
+    assert_committed(path, |_| generated);
+}
+
+/// The parameters and calculated parameters of `M` as a Markdown table, in table order: name,
+/// unit (with its display unit), the start value of a fresh instance to six significant digits
+/// (a computed one may differ in its last digits between C libraries), the range a set
+/// accepts, and the description.
+pub fn parameter_table<M: Model>() -> Result<String, ModelError> {
+    let model = M::instantiate()?;
+    let mut t = String::from(
+        "| name | kind | unit | start | range | meaning |\n|---|---|---|---|---|---|\n",
+    );
+    let parameters = M::info().variables.iter().filter(|v| {
+        matches!(
+            v.causality,
+            Causality::Parameter | Causality::CalculatedParameter
+        )
+    });
+    for v in parameters {
+        let unit = match (v.unit, v.display_unit) {
+            (Some(u), Some(d)) => format!("{u} (shown in {d})"),
+            (Some(u), None) => u.to_owned(),
+            _ => "–".to_owned(),
+        };
+        let (kind, start) = if v.causality == Causality::CalculatedParameter {
+            ("calculated", "at initialisation".to_owned())
+        } else {
+            let start = match model.get(v.vr)? {
+                Value::Real(x) => crate::logging::readable(x),
+                Value::Integer(i) => i.to_string(),
+                Value::Boolean(b) => b.to_string(),
+            };
+            (
+                if v.variability == Variability::Tunable {
+                    "tunable"
+                } else {
+                    "fixed"
+                },
+                start,
+            )
+        };
+        let range = if v.min.is_some() || v.max.is_some() {
+            rules::range_text(v)
+        } else {
+            "–".to_owned()
+        };
+        let _ = writeln!(
+            t,
+            "| `{}` | {kind} | {unit} | {start} | {range} | {} |",
+            v.name,
+            v.description.replace('|', "\\|")
+        );
+    }
+    Ok(t)
+}
+
+/// Test helper: in the Markdown file at `path`, the lines between `<!-- generated: NAME -->`
+/// and `<!-- end generated: NAME -->` must be [`parameter_table`] of `M`; with `GHV_BLESS=1`
+/// they are rewritten instead. Panics (fails the test) on a mismatch or a missing marker.
+pub fn assert_committed_parameter_table<M: Model>(path: &Path, name: &str) {
+    let table = parameter_table::<M>()
+        .unwrap_or_else(|e| panic!("cannot generate the parameter table: {e}"));
+    let (begin, end) = (
+        format!("<!-- generated: {name} -->\n"),
+        format!("<!-- end generated: {name} -->"),
+    );
+    assert_committed(path, |committed| {
+        let from = committed
+            .find(&begin)
+            .map(|i| i + begin.len())
+            .unwrap_or_else(|| panic!("{} has no line {begin:?}", path.display()));
+        let to = committed[from..]
+            .find(&end)
+            .map(|i| from + i)
+            .unwrap_or_else(|| panic!("{} has no line {end:?}", path.display()));
+        format!("{}{table}{}", &committed[..from], &committed[to..])
+    });
+}
+
+/// The committed file at `path` must equal `generate(committed text)`; with `GHV_BLESS=1` it
+/// is rewritten to that instead.
+fn assert_committed(path: &Path, generate: impl FnOnce(&str) -> String) {
+    let committed = std::fs::read_to_string(path).unwrap_or_default();
+    let generated = generate(&committed);
     if std::env::var("GHV_BLESS").as_deref() == Ok("1") {
         std::fs::write(path, &generated)
             .unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
         return;
     }
-    let committed = std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    if committed.is_empty() {
+        panic!("cannot read {}", path.display());
+    }
     if committed != generated {
         let line = committed
             .lines()

@@ -6,7 +6,7 @@ mod lag;
 use std::collections::HashMap;
 
 use fmi2_export::description::{assert_committed_xml, model_description_xml};
-use fmi2_export::{Causality, Model, Value};
+use fmi2_export::{Causality, Model, Value, Variable};
 use lag::{Lag, INFO, VARIABLES};
 use quick_xml::events::Event;
 use quick_xml::Reader;
@@ -275,5 +275,50 @@ fn committed_file_check_detects_staleness() {
     let stale = std::panic::catch_unwind(|| assert_committed_xml::<Lag>(&path));
     if std::env::var("GHV_BLESS").as_deref() != Ok("1") {
         assert!(stale.is_err(), "a changed file must fail the check");
+    }
+}
+
+#[test]
+fn the_parameter_table_lists_every_parameter_with_unit_start_and_range() {
+    let table = fmi2_export::description::parameter_table::<Lag>().unwrap();
+    let rows: Vec<&str> = table.lines().skip(2).collect();
+    let parameters: Vec<&Variable> = VARIABLES
+        .iter()
+        .filter(|v| {
+            matches!(
+                v.causality,
+                Causality::Parameter | Causality::CalculatedParameter
+            )
+        })
+        .collect();
+    assert_eq!(rows.len(), parameters.len(), "{table}");
+    for (row, v) in rows.iter().zip(&parameters) {
+        assert!(row.starts_with(&format!("| `{}` |", v.name)), "{row}");
+    }
+    assert!(
+        table.contains("| `tau` | fixed | s | 2 | [1e-6, inf) | Time constant τ |"),
+        "{table}"
+    );
+    assert!(table.contains("| `k` | tunable | – |"), "{table}");
+}
+
+#[test]
+fn a_generated_section_is_checked_between_its_markers() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let path = dir.join("lag_parameters.md");
+    let table = fmi2_export::description::parameter_table::<Lag>().unwrap();
+    let doc = |body: &str| {
+        format!(
+            "# Lag\n\nprose\n<!-- generated: Lag -->\n{body}<!-- end generated: Lag -->\nmore\n"
+        )
+    };
+    std::fs::write(&path, doc(&table)).unwrap();
+    fmi2_export::description::assert_committed_parameter_table::<Lag>(&path, "Lag");
+    std::fs::write(&path, doc(&table.replace("`tau`", "`tau2`"))).unwrap();
+    let stale = std::panic::catch_unwind(|| {
+        fmi2_export::description::assert_committed_parameter_table::<Lag>(&path, "Lag")
+    });
+    if std::env::var("GHV_BLESS").as_deref() != Ok("1") {
+        assert!(stale.is_err(), "a changed table must fail the check");
     }
 }

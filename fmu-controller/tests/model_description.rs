@@ -12,3 +12,10 @@ fn model_description_is_current() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription/AdaptivePIF.xml");
     assert_committed_xml::<Controller>(&path);
 }
+
+/// docs/parameters.md lists every parameter of the table, with its unit, start and range.
+#[test]
+fn parameter_table_is_current() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/parameters.md");
+    fmi2_export::description::assert_committed_parameter_table::<Controller>(&path, "AdaptivePIF");
+}

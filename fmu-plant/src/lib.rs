@@ -1,4 +1,6 @@
-//! The elastic hypersonic vehicle of Yan, eqs. (1)-(4), calibrated per `shared/model/plant-spec.md`.
+//! The elastic hypersonic vehicle of Yan, eqs. (1)-(4), calibrated per the project's plant
+//! specification (`../shared/model/plant-spec.md`, beside the repository; `docs/parameters.md`
+//! lists the parameters).
 //!
 //! Trim and linearise at the paper's initial condition (Tables I and II):
 //!

@@ -27,7 +27,12 @@ pub const CONTROLLER: Packable = Packable {
 pub enum PackError {
     #[error("modelDescription/{0}.xml was missing when ghv was built; generate it (see modelDescription/README.md) and rebuild")]
     NoDescription(&'static str),
-    #[error("{} not found: run `cargo build --release` first (it builds the FMU libraries beside ghv)", .0.display())]
+    #[error(
+        "{} not found: ghv packs the FMUs from the libraries `cargo build --release` puts beside \
+         it, so run target/release/ghv of such a build (ghv copied elsewhere has none), or give \
+         `ghv run` packed FMUs with --plant and --controller",
+        .0.display()
+    )]
     NoLibrary(PathBuf),
     #[error("cannot locate the running ghv executable: {0}")]
     NoExe(std::io::Error),
@@ -124,7 +129,15 @@ mod tests {
         let err = XML
             .write_fmu(&dir.path().join("libDemo.so"), dir.path())
             .unwrap_err();
-        assert!(err.to_string().contains("cargo build --release"), "{err}");
+        let text = err.to_string();
+        for needle in [
+            "libDemo.so not found",
+            "cargo build --release",
+            "target/release/ghv",
+        ] {
+            assert!(text.contains(needle), "{needle}: {text}");
+        }
+        assert!(text.contains("--plant and --controller"), "{text}");
         let empty = Packable {
             model_identifier: "Demo",
             xml: " ",

@@ -144,6 +144,37 @@ fn run_with_an_unconnectable_fmu_is_one_error_line() {
     assert_one_error_line(&r, &["connection", "Lag has no variable V"]);
 }
 
+/// A ghv copied away from its build has no FMU libraries beside it: `pack` says what to do,
+/// and `run` flies FMUs given with --plant and --controller.
+#[test]
+fn a_copied_ghv_says_how_to_get_fmus_and_runs_given_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(dir.path());
+    let copy = dir.path().join("bin/ghv");
+    std::fs::create_dir_all(copy.parent().unwrap()).unwrap();
+    std::fs::copy(GHV, &copy).unwrap();
+    let copy = copy.to_str().unwrap();
+    let r = run_ghv(
+        copy,
+        ["pack", "--out", dir.path().join("p").to_str().unwrap()],
+    );
+    assert_one_error_line(
+        &r,
+        &[
+            "libElasticGHV.so not found",
+            "target/release/ghv",
+            "--plant and --controller",
+        ],
+    );
+    let out = dir.path().join("r");
+    let (plant, controller) = (plant.to_str().unwrap(), controller.to_str().unwrap());
+    let mut args = vec!["run", "--method", "m1", "--t-end", "0.05", "--plant", plant];
+    args.extend(["--controller", controller, "--out", out.to_str().unwrap()]);
+    let r = run_ghv(copy, args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(out.join("M1.csv").is_file());
+}
+
 /// The plant FMU packed into `dir` and run alone by `ghv simulate` with `args`: the command's
 /// output and the result CSV.
 fn simulate_plant(dir: &Path, args: &[&str]) -> (std::process::Output, std::path::PathBuf) {
