@@ -92,7 +92,7 @@ enum Command {
         #[arg(long, default_value = "results/paper")]
         out: PathBuf,
         /// Set a controller parameter before initialisation (repeatable), e.g.
-        /// `--set redesign_tolerance=1e-4`; it wins over the value taken from the plant's trim.
+        /// `--set redesign_tolerance=1e-6`; it wins over the value taken from the plant's trim.
         /// `method` comes from `--method`, and the inputs (`V_ref`, `h_ref`, the measurements)
         /// are driven by the run, so neither can be set.
         #[arg(long = "set", value_name = "NAME=VALUE")]
@@ -156,8 +156,9 @@ impl MethodArg {
 
 /// Runs the command line and turns any error into one line on stderr and exit status 1
 /// (usage errors are clap's: its message and exit status 2). Log records are lines like the
-/// errors, `ghv: warning: ...`; an FMU's own, when `RUST_LOG` asks for them, are
-/// `fmu: <level>: <instance> [<category>] ...`.
+/// errors, `ghv: warning: ...`, an FMU's warnings and errors among them
+/// (`ghv: warning: <instance> at t = ... s: ...`); every FMU message, when `RUST_LOG` asks for
+/// target `fmu`, is `fmu: <level>: <instance> [<category>] ...`.
 pub fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,fmu=off"))
         .format(|f, record| {
