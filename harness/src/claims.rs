@@ -75,6 +75,17 @@ pub fn tail_swing_ratios(traj: &Trajectory) -> [f64; 3] {
     })
 }
 
+/// The maximum errors as shares of the commanded increments, where both are defined (a zero
+/// increment has none): the stricter measure beside the claim's.
+fn of_the_steps(s: &RunSummary) -> String {
+    let (v, h) = (s.v_err_max_pct_of_step, s.h_err_max_pct_of_step);
+    if v.is_finite() && h.is_finite() {
+        format!(": {v:.2} %, {h:.2} % of the step")
+    } else {
+        String::new()
+    }
+}
+
 fn tracking_pct(s: &RunSummary) -> f64 {
     s.v_err_max_pct_of_value.max(s.h_err_max_pct_of_value)
 }
@@ -123,11 +134,12 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
         Some((s, _)) => Claim {
             claim: c,
             measured: format!(
-                "V {:.3} %, h {:.3} % (max {:.1} m/s, {:.1} m against the filtered command){}",
+                "V {:.3} %, h {:.3} % (max {:.1} m/s, {:.1} m against the filtered command{}){}",
                 s.v_err_max_pct_of_value,
                 s.h_err_max_pct_of_value,
                 s.v_err_max,
                 s.h_err_max,
+                of_the_steps(s),
                 if s.stable { "" } else { " (lost control)" }
             ),
             verdict: verdict(s.stable && tracking_pct(s) < TRACKING_PCT),
@@ -192,7 +204,7 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
         });
     }
 
-    let c = "M1 damps the elastic modes (eta swing over the last 10 % < 10 % of its swing)";
+    let c = "M1 keeps the elastic modes damped: they settle (eta swing over the last 10 % < 10 % of its swing)";
     claims.push(match m1 {
         Some((s, traj)) => {
             let r = tail_swing_ratios(traj);
@@ -462,7 +474,16 @@ mod tests {
         let damped = modal(Some(1.0));
         let mut s = summary(0.305, 1.5, 1e-4, true);
         (s.v_err_max, s.h_err_max) = (10.14, 79.63);
-        let runs = Runs::from([("M1".to_string(), (s, &damped))]);
+        (s.v_err_max_pct_of_step, s.h_err_max_pct_of_step) = (3.38, 2.1757);
+        let mut runs = Runs::from([("M1".to_string(), (s.clone(), &damped))]);
+        assert_eq!(
+            evaluate(&runs, 0.01)[0].measured,
+            "V 0.305 %, h 0.152 % (max 10.1 m/s, 79.6 m against the filtered command: \
+             3.38 %, 2.18 % of the step)"
+        );
+        // A zero increment has no share of the step (summary.json's null): none is shown.
+        s.v_err_max_pct_of_step = f64::NAN;
+        runs.insert("M1".into(), (s, &damped));
         assert_eq!(
             evaluate(&runs, 0.01)[0].measured,
             "V 0.305 %, h 0.152 % (max 10.1 m/s, 79.6 m against the filtered command)"

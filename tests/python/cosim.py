@@ -198,12 +198,15 @@ class CoSimulation:
     `start()` initialises and records row 0, `advance(k)` flies to communication point k (the
     end by default); between the two, `get_state()`/`set_state()` snapshot and restore both
     FMUs and the master's position, so a stretch can be flown twice. `copy_trim=False` leaves
-    the controller's trim point and initial model at its defaults (the paper's condition).
+    the controller's trim point and initial model at its defaults (the paper's condition);
+    `plant_parameters` (name -> value) are set on the plant before its initialisation.
     """
 
     def __init__(self, plant_path, controller_path, method="M1", V0=3026.0, h0=30000.0,
-                 dv=300.0, dh=3660.0, t_end=400.0, step=0.01, copy_trim=True):
+                 dv=300.0, dh=3660.0, t_end=400.0, step=0.01, copy_trim=True,
+                 plant_parameters=()):
         self.method, self.dv, self.dh, self.t_end, self.step = method, dv, dh, t_end, step
+        self.plant_parameters = dict(plant_parameters)
         self.V0, self.h0, self.copy_trim = V0, h0, copy_trim
         self.n, self.t = time_grid(t_end, step)
         self.plant = Slave(plant_path, "plant")
@@ -249,6 +252,8 @@ class CoSimulation:
         for name, value in (("V0", self.V0), ("h0", self.h0)):
             if p.real(name, ("parameter",)) is not None:
                 p.set(name, value)
+        for name, value in self.plant_parameters.items():
+            p.set(name, value)
         p.fmu.enterInitializationMode()
         # The calculated parameters follow V0, h0 from here on.
         copies = trim_copies(p, c) if self.copy_trim else []

@@ -195,6 +195,24 @@ def test_another_condition_is_tracked_only_with_the_plants_trim_copied(fmpy_run,
         assert stale.t_reached < 2.0, stale.lost_control
 
 
+def test_m2_is_lost_by_saturation_not_by_the_bending_modes(fmpy_run, plant_fmu, controller_fmu):
+    # M2's huge gains pin both controls at their limits within 0.06 s and the unstable short
+    # period takes α_r past 10° (README). With the elastic modes neither forced by the hinge
+    # force nor coupled into α and δ_e (C_Pde = k_n = k_t = 0) the loss comes just as early,
+    # so the bending instability of M2's linear loop is not what loses the vehicle.
+    elastic = fmpy_run("paper", "M2")
+    c = {**CASES["paper"], "t_end": 3.0}
+    rigid = cosim.fly(plant_fmu, controller_fmu, method="M2", **c,
+                      plant_parameters={"C_Pde": 0.0, "k_n": 0.0, "k_t": 0.0})
+    rows, col = rigid.trajectory, rigid.columns.index
+    assert np.all(rows[:, col("eta1")] == 0.0), "the modes stay at rest"
+    assert rigid.lost_control is not None and elastic.lost_control is not None
+    assert abs(rigid.t_reached - elastic.t_reached) <= 0.05, (rigid.t_reached, elastic.t_reached)
+    pinned = rows[rows[:, col("t")] >= 0.1]
+    assert np.all(pinned[:, col("throttle_cmd")] == 0.0)
+    assert np.all(pinned[:, col("elevon_cmd")] == np.deg2rad(-20.0))
+
+
 def _signal(names, rows, inputs, n, constants=()):
     """The first n rows of a recorded run as an FMPy input signal: recorded columns renamed to
     inputs, plus inputs held at constant values."""
