@@ -123,6 +123,52 @@ mod tests {
         assert_eq!(text, XML.xml);
     }
 
+    fn description(p: &Packable) -> crate::model_description::ModelDescription {
+        crate::model_description::ModelDescription::parse(p.xml).unwrap()
+    }
+
+    /// A tool that takes the system's end time from either FMU flies the paper's 400 s case.
+    #[test]
+    fn both_fmus_propose_the_paper_case_as_default_experiment() {
+        for p in [PLANT, CONTROLLER] {
+            let de = description(&p).default_experiment.unwrap();
+            assert_eq!(
+                (de.start_time, de.stop_time, de.step_size),
+                (Some(0.0), Some(400.0), Some(0.01)),
+                "{}",
+                p.model_identifier
+            );
+        }
+    }
+
+    /// Every angle, and the pitch rate wherever it appears, is shown in degrees by tools that
+    /// read `displayUnit` (a mode frequency in rad/s is not an angular rate a person reads in
+    /// deg/s); the units are attributes, not words in the descriptions.
+    #[test]
+    fn angles_and_the_pitch_rate_have_degree_display_units() {
+        for p in [PLANT, CONTROLLER] {
+            for v in description(&p).variables {
+                let expected = match (v.unit.as_deref(), v.name.as_str()) {
+                    (Some("rad"), _) => Some("deg"),
+                    (Some("rad/s"), "q" | "q_trim") => Some("deg/s"),
+                    _ => v.display_unit.as_deref(),
+                };
+                assert_eq!(v.display_unit.as_deref(), expected, "{}", v.name);
+                let text = v.description.as_deref().unwrap_or("");
+                assert!(!text.contains(", rad/s"), "{}: {text}", v.name);
+            }
+        }
+        let md = description(&CONTROLLER);
+        assert_eq!(
+            md.variable("q_trim").unwrap().display_unit.as_deref(),
+            Some("deg/s")
+        );
+        assert_eq!(
+            md.variable("lambda_id").unwrap().unit.as_deref(),
+            Some("1/s")
+        );
+    }
+
     #[test]
     fn missing_library_says_to_build() {
         let dir = tempfile::tempdir().unwrap();
