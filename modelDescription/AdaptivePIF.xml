@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{c1c7c9ae-125d-8c3e-a904-de195a4a0a43}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{d25054df-1ca6-860b-9981-a42ed2b3dd6d}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AdaptivePIF" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -205,143 +205,143 @@
       <Real unit="rad" displayUnit="deg" start="-0.1376192115199706"/>
     </ScalarVariable>
     <!-- index 38 -->
-    <ScalarVariable name="A0_11" valueReference="100" description="initial rigid model: d(dV/dt)/dV at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_11" valueReference="100" description="rigid model at the trim: d(dV/dt)/dV" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="-0.00037691675548865133"/>
     </ScalarVariable>
     <!-- index 39 -->
-    <ScalarVariable name="A0_12" valueReference="101" description="initial rigid model: d(dV/dt)/dgamma at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_12" valueReference="101" description="rigid model at the trim: d(dV/dt)/dgamma" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s^2/rad" start="-9.72841573120666"/>
     </ScalarVariable>
     <!-- index 40 -->
-    <ScalarVariable name="A0_13" valueReference="102" description="initial rigid model: d(dV/dt)/dh at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_13" valueReference="102" description="rigid model at the trim: d(dV/dt)/dh" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s^2" start="2.4940731637395285e-6"/>
     </ScalarVariable>
     <!-- index 41 -->
-    <ScalarVariable name="A0_14" valueReference="103" description="initial rigid model: d(dV/dt)/dalpha at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_14" valueReference="103" description="rigid model at the trim: d(dV/dt)/dalpha" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s^2/rad" start="4.476636011537528"/>
     </ScalarVariable>
     <!-- index 42 -->
-    <ScalarVariable name="A0_15" valueReference="104" description="initial rigid model: d(dV/dt)/dq at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_15" valueReference="104" description="rigid model at the trim: d(dV/dt)/dq" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s/rad" start="0"/>
     </ScalarVariable>
     <!-- index 43 -->
-    <ScalarVariable name="A0_21" valueReference="105" description="initial rigid model: d(dgamma/dt)/dV at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_21" valueReference="105" description="rigid model at the trim: d(dgamma/dt)/dV" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/m" start="2.1247006183188877e-6"/>
     </ScalarVariable>
     <!-- index 44 -->
-    <ScalarVariable name="A0_22" valueReference="106" description="initial rigid model: d(dgamma/dt)/dgamma at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_22" valueReference="106" description="rigid model at the trim: d(dgamma/dt)/dgamma" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0"/>
     </ScalarVariable>
     <!-- index 45 -->
-    <ScalarVariable name="A0_23" valueReference="107" description="initial rigid model: d(dgamma/dt)/dh at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_23" valueReference="107" description="rigid model at the trim: d(dgamma/dt)/dh" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/m/s" start="-4.2077744508725777e-7"/>
     </ScalarVariable>
     <!-- index 46 -->
-    <ScalarVariable name="A0_24" valueReference="108" description="initial rigid model: d(dgamma/dt)/dalpha at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_24" valueReference="108" description="rigid model at the trim: d(dgamma/dt)/dalpha" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0.08374040453852771"/>
     </ScalarVariable>
     <!-- index 47 -->
-    <ScalarVariable name="A0_25" valueReference="109" description="initial rigid model: d(dgamma/dt)/dq at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_25" valueReference="109" description="rigid model at the trim: d(dgamma/dt)/dq" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
     <!-- index 48 -->
-    <ScalarVariable name="A0_31" valueReference="110" description="initial rigid model: d(dh/dt)/dV at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_31" valueReference="110" description="rigid model at the trim: d(dh/dt)/dV" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
     <!-- index 49 -->
-    <ScalarVariable name="A0_32" valueReference="111" description="initial rigid model: d(dh/dt)/dgamma at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_32" valueReference="111" description="rigid model at the trim: d(dh/dt)/dgamma" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s/rad" start="3026"/>
     </ScalarVariable>
     <!-- index 50 -->
-    <ScalarVariable name="A0_33" valueReference="112" description="initial rigid model: d(dh/dt)/dh at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_33" valueReference="112" description="rigid model at the trim: d(dh/dt)/dh" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0"/>
     </ScalarVariable>
     <!-- index 51 -->
-    <ScalarVariable name="A0_34" valueReference="113" description="initial rigid model: d(dh/dt)/dalpha at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_34" valueReference="113" description="rigid model at the trim: d(dh/dt)/dalpha" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s/rad" start="0"/>
     </ScalarVariable>
     <!-- index 52 -->
-    <ScalarVariable name="A0_35" valueReference="114" description="initial rigid model: d(dh/dt)/dq at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_35" valueReference="114" description="rigid model at the trim: d(dh/dt)/dq" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/rad" start="0"/>
     </ScalarVariable>
     <!-- index 53 -->
-    <ScalarVariable name="A0_41" valueReference="115" description="initial rigid model: d(dalpha/dt)/dV at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_41" valueReference="115" description="rigid model at the trim: d(dalpha/dt)/dV" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/m" start="-2.1247006183188877e-6"/>
     </ScalarVariable>
     <!-- index 54 -->
-    <ScalarVariable name="A0_42" valueReference="116" description="initial rigid model: d(dalpha/dt)/dgamma at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_42" valueReference="116" description="rigid model at the trim: d(dalpha/dt)/dgamma" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0"/>
     </ScalarVariable>
     <!-- index 55 -->
-    <ScalarVariable name="A0_43" valueReference="117" description="initial rigid model: d(dalpha/dt)/dh at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_43" valueReference="117" description="rigid model at the trim: d(dalpha/dt)/dh" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/m/s" start="4.2077744508725777e-7"/>
     </ScalarVariable>
     <!-- index 56 -->
-    <ScalarVariable name="A0_44" valueReference="118" description="initial rigid model: d(dalpha/dt)/dalpha at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_44" valueReference="118" description="rigid model at the trim: d(dalpha/dt)/dalpha" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="-0.08374040453852771"/>
     </ScalarVariable>
     <!-- index 57 -->
-    <ScalarVariable name="A0_45" valueReference="119" description="initial rigid model: d(dalpha/dt)/dq at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_45" valueReference="119" description="rigid model at the trim: d(dalpha/dt)/dq" causality="parameter" variability="fixed" initial="exact">
       <Real start="1"/>
     </ScalarVariable>
     <!-- index 58 -->
-    <ScalarVariable name="A0_51" valueReference="120" description="initial rigid model: d(dq/dt)/dV at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_51" valueReference="120" description="rigid model at the trim: d(dq/dt)/dV" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/m/s" start="-6.202809682455509e-6"/>
     </ScalarVariable>
     <!-- index 59 -->
-    <ScalarVariable name="A0_52" valueReference="121" description="initial rigid model: d(dq/dt)/dgamma at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_52" valueReference="121" description="rigid model at the trim: d(dq/dt)/dgamma" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s^2" start="0"/>
     </ScalarVariable>
     <!-- index 60 -->
-    <ScalarVariable name="A0_53" valueReference="122" description="initial rigid model: d(dq/dt)/dh at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_53" valueReference="122" description="rigid model at the trim: d(dq/dt)/dh" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/m/s^2" start="4.104423839884801e-8"/>
     </ScalarVariable>
     <!-- index 61 -->
-    <ScalarVariable name="A0_54" valueReference="123" description="initial rigid model: d(dq/dt)/dalpha at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_54" valueReference="123" description="rigid model at the trim: d(dq/dt)/dalpha" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s^2" start="7.125711277309137"/>
     </ScalarVariable>
     <!-- index 62 -->
-    <ScalarVariable name="A0_55" valueReference="124" description="initial rigid model: d(dq/dt)/dq at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="A0_55" valueReference="124" description="rigid model at the trim: d(dq/dt)/dq" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0"/>
     </ScalarVariable>
     <!-- index 63 -->
-    <ScalarVariable name="B0_11" valueReference="200" description="initial rigid model: d(dV/dt)/dthrottle at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B0_11" valueReference="200" description="rigid model at the trim: d(dV/dt)/dthrottle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s^2" start="24.052656654079534"/>
     </ScalarVariable>
     <!-- index 64 -->
-    <ScalarVariable name="B0_12" valueReference="201" description="initial rigid model: d(dV/dt)/delevon at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B0_12" valueReference="201" description="rigid model at the trim: d(dV/dt)/delevon" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s^2/rad" start="11.8664183545276"/>
     </ScalarVariable>
     <!-- index 65 -->
-    <ScalarVariable name="B0_21" valueReference="202" description="initial rigid model: d(dgamma/dt)/dthrottle at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B0_21" valueReference="202" description="rigid model at the trim: d(dgamma/dt)/dthrottle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="0.000011403642954531955"/>
     </ScalarVariable>
     <!-- index 66 -->
-    <ScalarVariable name="B0_22" valueReference="203" description="initial rigid model: d(dgamma/dt)/delevon at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B0_22" valueReference="203" description="rigid model at the trim: d(dgamma/dt)/delevon" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0.01357443712442102"/>
     </ScalarVariable>
     <!-- index 67 -->
-    <ScalarVariable name="B0_31" valueReference="204" description="initial rigid model: d(dh/dt)/dthrottle at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B0_31" valueReference="204" description="rigid model at the trim: d(dh/dt)/dthrottle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
     <!-- index 68 -->
-    <ScalarVariable name="B0_32" valueReference="205" description="initial rigid model: d(dh/dt)/delevon at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B0_32" valueReference="205" description="rigid model at the trim: d(dh/dt)/delevon" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s/rad" start="0"/>
     </ScalarVariable>
     <!-- index 69 -->
-    <ScalarVariable name="B0_41" valueReference="206" description="initial rigid model: d(dalpha/dt)/dthrottle at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B0_41" valueReference="206" description="rigid model at the trim: d(dalpha/dt)/dthrottle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="-0.000011403642954531955"/>
     </ScalarVariable>
     <!-- index 70 -->
-    <ScalarVariable name="B0_42" valueReference="207" description="initial rigid model: d(dalpha/dt)/delevon at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B0_42" valueReference="207" description="rigid model at the trim: d(dalpha/dt)/delevon" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="-0.01357443712442102"/>
     </ScalarVariable>
     <!-- index 71 -->
-    <ScalarVariable name="B0_51" valueReference="208" description="initial rigid model: d(dq/dt)/dthrottle at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B0_51" valueReference="208" description="rigid model at the trim: d(dq/dt)/dthrottle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s^2" start="0.39582759166352427"/>
     </ScalarVariable>
     <!-- index 72 -->
-    <ScalarVariable name="B0_52" valueReference="209" description="initial rigid model: d(dq/dt)/delevon at trim (default: the plant&apos;s linearisation)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="B0_52" valueReference="209" description="rigid model at the trim: d(dq/dt)/delevon" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s^2" start="-2.3258030054933796"/>
     </ScalarVariable>
   </ModelVariables>

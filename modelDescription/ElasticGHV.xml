@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{b741186f-6a4b-8758-8964-e49a1a3f445d}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{aca42704-8f93-8107-a873-9a1de488b871}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ElasticGHV" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -27,6 +27,36 @@
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="m/s^2/rad">
+      <BaseUnit m="1" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="1/s^2">
+      <BaseUnit s="-2"/>
+    </Unit>
+    <Unit name="m/s/rad">
+      <BaseUnit m="1" s="-1" rad="-1"/>
+    </Unit>
+    <Unit name="rad/m">
+      <BaseUnit m="-1" rad="1"/>
+    </Unit>
+    <Unit name="rad/m/s">
+      <BaseUnit m="-1" s="-1" rad="1"/>
+    </Unit>
+    <Unit name="m/rad">
+      <BaseUnit m="1" rad="-1"/>
+    </Unit>
+    <Unit name="rad/m/s^2">
+      <BaseUnit m="-1" s="-2" rad="1"/>
+    </Unit>
+    <Unit name="m/s^2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad/s^2">
+      <BaseUnit s="-2" rad="1"/>
     </Unit>
     <Unit name="m^3/s^2">
       <BaseUnit m="3" s="-2"/>
@@ -184,144 +214,144 @@
       <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <!-- index 32 -->
-    <ScalarVariable name="A0_11" valueReference="210" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_11" valueReference="210" description="rigid model at the trim: d(dV/dt)/dV" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 33 -->
-    <ScalarVariable name="A0_12" valueReference="211" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_12" valueReference="211" description="rigid model at the trim: d(dV/dt)/dgamma" causality="calculatedParameter" variability="fixed">
+      <Real unit="m/s^2/rad"/>
     </ScalarVariable>
     <!-- index 34 -->
-    <ScalarVariable name="A0_13" valueReference="212" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_13" valueReference="212" description="rigid model at the trim: d(dV/dt)/dh" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s^2"/>
     </ScalarVariable>
     <!-- index 35 -->
-    <ScalarVariable name="A0_14" valueReference="213" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_14" valueReference="213" description="rigid model at the trim: d(dV/dt)/dalpha" causality="calculatedParameter" variability="fixed">
+      <Real unit="m/s^2/rad"/>
     </ScalarVariable>
     <!-- index 36 -->
-    <ScalarVariable name="A0_15" valueReference="214" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_15" valueReference="214" description="rigid model at the trim: d(dV/dt)/dq" causality="calculatedParameter" variability="fixed">
+      <Real unit="m/s/rad"/>
     </ScalarVariable>
     <!-- index 37 -->
-    <ScalarVariable name="A0_21" valueReference="215" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_21" valueReference="215" description="rigid model at the trim: d(dgamma/dt)/dV" causality="calculatedParameter" variability="fixed">
+      <Real unit="rad/m"/>
     </ScalarVariable>
     <!-- index 38 -->
-    <ScalarVariable name="A0_22" valueReference="216" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_22" valueReference="216" description="rigid model at the trim: d(dgamma/dt)/dgamma" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 39 -->
-    <ScalarVariable name="A0_23" valueReference="217" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_23" valueReference="217" description="rigid model at the trim: d(dgamma/dt)/dh" causality="calculatedParameter" variability="fixed">
+      <Real unit="rad/m/s"/>
     </ScalarVariable>
     <!-- index 40 -->
-    <ScalarVariable name="A0_24" valueReference="218" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_24" valueReference="218" description="rigid model at the trim: d(dgamma/dt)/dalpha" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 41 -->
-    <ScalarVariable name="A0_25" valueReference="219" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+    <ScalarVariable name="A0_25" valueReference="219" description="rigid model at the trim: d(dgamma/dt)/dq" causality="calculatedParameter" variability="fixed">
       <Real/>
     </ScalarVariable>
     <!-- index 42 -->
-    <ScalarVariable name="A0_31" valueReference="220" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+    <ScalarVariable name="A0_31" valueReference="220" description="rigid model at the trim: d(dh/dt)/dV" causality="calculatedParameter" variability="fixed">
       <Real/>
     </ScalarVariable>
     <!-- index 43 -->
-    <ScalarVariable name="A0_32" valueReference="221" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_32" valueReference="221" description="rigid model at the trim: d(dh/dt)/dgamma" causality="calculatedParameter" variability="fixed">
+      <Real unit="m/s/rad"/>
     </ScalarVariable>
     <!-- index 44 -->
-    <ScalarVariable name="A0_33" valueReference="222" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_33" valueReference="222" description="rigid model at the trim: d(dh/dt)/dh" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 45 -->
-    <ScalarVariable name="A0_34" valueReference="223" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_34" valueReference="223" description="rigid model at the trim: d(dh/dt)/dalpha" causality="calculatedParameter" variability="fixed">
+      <Real unit="m/s/rad"/>
     </ScalarVariable>
     <!-- index 46 -->
-    <ScalarVariable name="A0_35" valueReference="224" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_35" valueReference="224" description="rigid model at the trim: d(dh/dt)/dq" causality="calculatedParameter" variability="fixed">
+      <Real unit="m/rad"/>
     </ScalarVariable>
     <!-- index 47 -->
-    <ScalarVariable name="A0_41" valueReference="225" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_41" valueReference="225" description="rigid model at the trim: d(dalpha/dt)/dV" causality="calculatedParameter" variability="fixed">
+      <Real unit="rad/m"/>
     </ScalarVariable>
     <!-- index 48 -->
-    <ScalarVariable name="A0_42" valueReference="226" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_42" valueReference="226" description="rigid model at the trim: d(dalpha/dt)/dgamma" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 49 -->
-    <ScalarVariable name="A0_43" valueReference="227" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_43" valueReference="227" description="rigid model at the trim: d(dalpha/dt)/dh" causality="calculatedParameter" variability="fixed">
+      <Real unit="rad/m/s"/>
     </ScalarVariable>
     <!-- index 50 -->
-    <ScalarVariable name="A0_44" valueReference="228" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_44" valueReference="228" description="rigid model at the trim: d(dalpha/dt)/dalpha" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 51 -->
-    <ScalarVariable name="A0_45" valueReference="229" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
+    <ScalarVariable name="A0_45" valueReference="229" description="rigid model at the trim: d(dalpha/dt)/dq" causality="calculatedParameter" variability="fixed">
       <Real/>
     </ScalarVariable>
     <!-- index 52 -->
-    <ScalarVariable name="A0_51" valueReference="230" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_51" valueReference="230" description="rigid model at the trim: d(dq/dt)/dV" causality="calculatedParameter" variability="fixed">
+      <Real unit="rad/m/s"/>
     </ScalarVariable>
     <!-- index 53 -->
-    <ScalarVariable name="A0_52" valueReference="231" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_52" valueReference="231" description="rigid model at the trim: d(dq/dt)/dgamma" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s^2"/>
     </ScalarVariable>
     <!-- index 54 -->
-    <ScalarVariable name="A0_53" valueReference="232" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_53" valueReference="232" description="rigid model at the trim: d(dq/dt)/dh" causality="calculatedParameter" variability="fixed">
+      <Real unit="rad/m/s^2"/>
     </ScalarVariable>
     <!-- index 55 -->
-    <ScalarVariable name="A0_54" valueReference="233" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_54" valueReference="233" description="rigid model at the trim: d(dq/dt)/dalpha" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s^2"/>
     </ScalarVariable>
     <!-- index 56 -->
-    <ScalarVariable name="A0_55" valueReference="234" description="entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="A0_55" valueReference="234" description="rigid model at the trim: d(dq/dt)/dq" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 57 -->
-    <ScalarVariable name="B0_11" valueReference="240" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="B0_11" valueReference="240" description="rigid model at the trim: d(dV/dt)/dthrottle" causality="calculatedParameter" variability="fixed">
+      <Real unit="m/s^2"/>
     </ScalarVariable>
     <!-- index 58 -->
-    <ScalarVariable name="B0_12" valueReference="241" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="B0_12" valueReference="241" description="rigid model at the trim: d(dV/dt)/delevon" causality="calculatedParameter" variability="fixed">
+      <Real unit="m/s^2/rad"/>
     </ScalarVariable>
     <!-- index 59 -->
-    <ScalarVariable name="B0_21" valueReference="242" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="B0_21" valueReference="242" description="rigid model at the trim: d(dgamma/dt)/dthrottle" causality="calculatedParameter" variability="fixed">
+      <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 60 -->
-    <ScalarVariable name="B0_22" valueReference="243" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="B0_22" valueReference="243" description="rigid model at the trim: d(dgamma/dt)/delevon" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 61 -->
-    <ScalarVariable name="B0_31" valueReference="244" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="B0_31" valueReference="244" description="rigid model at the trim: d(dh/dt)/dthrottle" causality="calculatedParameter" variability="fixed">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 62 -->
-    <ScalarVariable name="B0_32" valueReference="245" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="B0_32" valueReference="245" description="rigid model at the trim: d(dh/dt)/delevon" causality="calculatedParameter" variability="fixed">
+      <Real unit="m/s/rad"/>
     </ScalarVariable>
     <!-- index 63 -->
-    <ScalarVariable name="B0_41" valueReference="246" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="B0_41" valueReference="246" description="rigid model at the trim: d(dalpha/dt)/dthrottle" causality="calculatedParameter" variability="fixed">
+      <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 64 -->
-    <ScalarVariable name="B0_42" valueReference="247" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="B0_42" valueReference="247" description="rigid model at the trim: d(dalpha/dt)/delevon" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 65 -->
-    <ScalarVariable name="B0_51" valueReference="248" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="B0_51" valueReference="248" description="rigid model at the trim: d(dq/dt)/dthrottle" causality="calculatedParameter" variability="fixed">
+      <Real unit="rad/s^2"/>
     </ScalarVariable>
     <!-- index 66 -->
-    <ScalarVariable name="B0_52" valueReference="249" description="entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF&apos;s parameter of the same name" causality="calculatedParameter" variability="fixed">
-      <Real/>
+    <ScalarVariable name="B0_52" valueReference="249" description="rigid model at the trim: d(dq/dt)/delevon" causality="calculatedParameter" variability="fixed">
+      <Real unit="1/s^2"/>
     </ScalarVariable>
     <!-- index 67 -->
     <ScalarVariable name="mu" valueReference="300" description="μ, gravitational parameter, eq. (1)" causality="parameter" variability="fixed">

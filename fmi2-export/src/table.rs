@@ -86,6 +86,11 @@ impl Row {
         })
     }
 
+    /// SI unit where there is one (`None`: dimensionless), for rows built from a table.
+    pub const fn unit_if(self, unit: Option<&'static str>) -> Row {
+        Row(Variable { unit, ..self.0 })
+    }
+
     /// The unit a person reads the value in, e.g. `"deg/s"` for `"rad/s"`.
     pub const fn display_unit(self, display_unit: &'static str) -> Row {
         Row(Variable {

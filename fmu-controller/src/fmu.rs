@@ -12,11 +12,15 @@ use crate::controller::{AdaptivePif, Settings, StepReport};
 use crate::defaults::initial_model;
 use crate::design::Method;
 use crate::State;
+use ghv_plant::linearize::RIGID_ENTRIES;
 
-/// One entry of A0 or B0, the rigid model Δẋ = A0 Δx + B0 Δu at the trim (controller-spec
-/// §2), in the SI unit of its derivative per its state or input.
-const fn entry(name: &'static str, description: &'static str) -> Row {
-    parameter(name, Real, description).initial(Exact)
+/// Entry `k` of A0 or B0, the initial model Δẋ = A0 Δx + B0 Δu at the trim (controller-spec
+/// §2): named, described and in the unit of the plant's calculated parameter it defaults to.
+const fn entry(k: usize) -> Row {
+    let e = RIGID_ENTRIES[k];
+    parameter(e.name, Real, e.description)
+        .initial(Exact)
+        .unit_if(e.unit)
 }
 
 /// The outputs' direct dependencies (`ModelStructure`): the command, the filtered command and
@@ -66,41 +70,41 @@ fmi2_export::variable_table! {
     Q_TRIM = 54 => parameter("q_trim", Real, "trim pitch rate").unit("rad/s").display_unit("deg/s").initial(Exact);
     THROTTLE_TRIM = 55 => parameter("throttle_trim", Real, "trim throttle u0").initial(Exact);
     ELEVON_TRIM = 56 => parameter("elevon_trim", Real, "trim rigid elevon u0").angle().initial(Exact);
-    A0_11 = 100 => entry("A0_11", "initial rigid model: d(dV/dt)/dV at trim (default: the plant's linearisation)").unit("1/s");
-    A0_12 = 101 => entry("A0_12", "initial rigid model: d(dV/dt)/dgamma at trim (default: the plant's linearisation)").unit("m/s^2/rad");
-    A0_13 = 102 => entry("A0_13", "initial rigid model: d(dV/dt)/dh at trim (default: the plant's linearisation)").unit("1/s^2");
-    A0_14 = 103 => entry("A0_14", "initial rigid model: d(dV/dt)/dalpha at trim (default: the plant's linearisation)").unit("m/s^2/rad");
-    A0_15 = 104 => entry("A0_15", "initial rigid model: d(dV/dt)/dq at trim (default: the plant's linearisation)").unit("m/s/rad");
-    A0_21 = 105 => entry("A0_21", "initial rigid model: d(dgamma/dt)/dV at trim (default: the plant's linearisation)").unit("rad/m");
-    A0_22 = 106 => entry("A0_22", "initial rigid model: d(dgamma/dt)/dgamma at trim (default: the plant's linearisation)").unit("1/s");
-    A0_23 = 107 => entry("A0_23", "initial rigid model: d(dgamma/dt)/dh at trim (default: the plant's linearisation)").unit("rad/m/s");
-    A0_24 = 108 => entry("A0_24", "initial rigid model: d(dgamma/dt)/dalpha at trim (default: the plant's linearisation)").unit("1/s");
-    A0_25 = 109 => entry("A0_25", "initial rigid model: d(dgamma/dt)/dq at trim (default: the plant's linearisation)");
-    A0_31 = 110 => entry("A0_31", "initial rigid model: d(dh/dt)/dV at trim (default: the plant's linearisation)");
-    A0_32 = 111 => entry("A0_32", "initial rigid model: d(dh/dt)/dgamma at trim (default: the plant's linearisation)").unit("m/s/rad");
-    A0_33 = 112 => entry("A0_33", "initial rigid model: d(dh/dt)/dh at trim (default: the plant's linearisation)").unit("1/s");
-    A0_34 = 113 => entry("A0_34", "initial rigid model: d(dh/dt)/dalpha at trim (default: the plant's linearisation)").unit("m/s/rad");
-    A0_35 = 114 => entry("A0_35", "initial rigid model: d(dh/dt)/dq at trim (default: the plant's linearisation)").unit("m/rad");
-    A0_41 = 115 => entry("A0_41", "initial rigid model: d(dalpha/dt)/dV at trim (default: the plant's linearisation)").unit("rad/m");
-    A0_42 = 116 => entry("A0_42", "initial rigid model: d(dalpha/dt)/dgamma at trim (default: the plant's linearisation)").unit("1/s");
-    A0_43 = 117 => entry("A0_43", "initial rigid model: d(dalpha/dt)/dh at trim (default: the plant's linearisation)").unit("rad/m/s");
-    A0_44 = 118 => entry("A0_44", "initial rigid model: d(dalpha/dt)/dalpha at trim (default: the plant's linearisation)").unit("1/s");
-    A0_45 = 119 => entry("A0_45", "initial rigid model: d(dalpha/dt)/dq at trim (default: the plant's linearisation)");
-    A0_51 = 120 => entry("A0_51", "initial rigid model: d(dq/dt)/dV at trim (default: the plant's linearisation)").unit("rad/m/s");
-    A0_52 = 121 => entry("A0_52", "initial rigid model: d(dq/dt)/dgamma at trim (default: the plant's linearisation)").unit("1/s^2");
-    A0_53 = 122 => entry("A0_53", "initial rigid model: d(dq/dt)/dh at trim (default: the plant's linearisation)").unit("rad/m/s^2");
-    A0_54 = 123 => entry("A0_54", "initial rigid model: d(dq/dt)/dalpha at trim (default: the plant's linearisation)").unit("1/s^2");
-    A0_55 = 124 => entry("A0_55", "initial rigid model: d(dq/dt)/dq at trim (default: the plant's linearisation)").unit("1/s");
-    B0_11 = 200 => entry("B0_11", "initial rigid model: d(dV/dt)/dthrottle at trim (default: the plant's linearisation)").unit("m/s^2");
-    B0_12 = 201 => entry("B0_12", "initial rigid model: d(dV/dt)/delevon at trim (default: the plant's linearisation)").unit("m/s^2/rad");
-    B0_21 = 202 => entry("B0_21", "initial rigid model: d(dgamma/dt)/dthrottle at trim (default: the plant's linearisation)").unit("rad/s");
-    B0_22 = 203 => entry("B0_22", "initial rigid model: d(dgamma/dt)/delevon at trim (default: the plant's linearisation)").unit("1/s");
-    B0_31 = 204 => entry("B0_31", "initial rigid model: d(dh/dt)/dthrottle at trim (default: the plant's linearisation)").unit("m/s");
-    B0_32 = 205 => entry("B0_32", "initial rigid model: d(dh/dt)/delevon at trim (default: the plant's linearisation)").unit("m/s/rad");
-    B0_41 = 206 => entry("B0_41", "initial rigid model: d(dalpha/dt)/dthrottle at trim (default: the plant's linearisation)").unit("rad/s");
-    B0_42 = 207 => entry("B0_42", "initial rigid model: d(dalpha/dt)/delevon at trim (default: the plant's linearisation)").unit("1/s");
-    B0_51 = 208 => entry("B0_51", "initial rigid model: d(dq/dt)/dthrottle at trim (default: the plant's linearisation)").unit("rad/s^2");
-    B0_52 = 209 => entry("B0_52", "initial rigid model: d(dq/dt)/delevon at trim (default: the plant's linearisation)").unit("1/s^2");
+    A0_11 = 100 => entry(0);
+    A0_12 = 101 => entry(1);
+    A0_13 = 102 => entry(2);
+    A0_14 = 103 => entry(3);
+    A0_15 = 104 => entry(4);
+    A0_21 = 105 => entry(5);
+    A0_22 = 106 => entry(6);
+    A0_23 = 107 => entry(7);
+    A0_24 = 108 => entry(8);
+    A0_25 = 109 => entry(9);
+    A0_31 = 110 => entry(10);
+    A0_32 = 111 => entry(11);
+    A0_33 = 112 => entry(12);
+    A0_34 = 113 => entry(13);
+    A0_35 = 114 => entry(14);
+    A0_41 = 115 => entry(15);
+    A0_42 = 116 => entry(16);
+    A0_43 = 117 => entry(17);
+    A0_44 = 118 => entry(18);
+    A0_45 = 119 => entry(19);
+    A0_51 = 120 => entry(20);
+    A0_52 = 121 => entry(21);
+    A0_53 = 122 => entry(22);
+    A0_54 = 123 => entry(23);
+    A0_55 = 124 => entry(24);
+    B0_11 = 200 => entry(25);
+    B0_12 = 201 => entry(26);
+    B0_21 = 202 => entry(27);
+    B0_22 = 203 => entry(28);
+    B0_31 = 204 => entry(29);
+    B0_32 = 205 => entry(30);
+    B0_41 = 206 => entry(31);
+    B0_42 = 207 => entry(32);
+    B0_51 = 208 => entry(33);
+    B0_52 = 209 => entry(34);
 }
 
 static INFO: ModelInfo = ModelInfo {

@@ -7,7 +7,7 @@ use crate::limits::{
     within, ALPHA_EFF_FIT_RAD, ALPHA_MEANINGFUL_RAD, ELEVON_MAX_RAD, MACH_FIT, THROTTLE_MAX,
     THROTTLE_MIN,
 };
-use crate::linearize::{rigid_model, RigidModel};
+use crate::linearize::{rigid_model, RigidModel, RIGID_ENTRIES};
 use crate::params::Params;
 use crate::state::{
     ALPHA, ELEVON, ETA, ETA_DOT, GAMMA, H, N_INPUT, N_RIGID, N_STATE, Q, STATE_NAMES, THROTTLE, V,
@@ -31,22 +31,11 @@ const ELEVON_ONLY: &[ValueRef] = &[VR_ELEVON];
 const THROTTLE_ONLY: &[ValueRef] = &[VR_THROTTLE];
 const BOTH_INPUTS: &[ValueRef] = &[VR_THROTTLE, VR_ELEVON];
 
-/// An entry of A0 = ∂ẋ/∂x of the truncated rigid model (plant spec §8), x = [V, γ, h, α_r, q].
-const fn a0_entry(name: &'static str) -> Row {
-    calculated_parameter(
-        name,
-        Real,
-        "entry of A0 = ∂f/∂x, x = [V, γ, h, α_r, q] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF's parameter of the same name",
-    )
-}
-
-/// An entry of B0 = ∂ẋ/∂u of the truncated rigid model (plant spec §8), u = [δ_T, δ_e,r].
-const fn b0_entry(name: &'static str) -> Row {
-    calculated_parameter(
-        name,
-        Real,
-        "entry of B0 = ∂f/∂u, u = [δ_T, δ_e,r] (SI), of the rigid model (plant spec §8) at the trim at (V0, h0, gamma0); AdaptivePIF's parameter of the same name",
-    )
+/// Entry `k` of [`RIGID_ENTRIES`]: the truncated rigid model (plant spec §8) at the trim at
+/// (V0, h0, gamma0), a calculated parameter named as AdaptivePIF's initial-model parameter.
+const fn rigid_entry(k: usize) -> Row {
+    let e = RIGID_ENTRIES[k];
+    calculated_parameter(e.name, Real, e.description).unit_if(e.unit)
 }
 
 fmi2_export::variable_table! {
@@ -93,21 +82,21 @@ fmi2_export::variable_table! {
     VR_TRIM_ALPHA = 202 => calculated_parameter("trim_alpha", Real, "α_r of the trim at (V0, h0, gamma0) (AdaptivePIF's alpha_trim)").angle();
     // The truncated rigid model at that trim (plant spec §8), named as AdaptivePIF's initial
     // model so that a master copies it by name.
-    VR_A0_11 = 210 => a0_entry("A0_11"); VR_A0_12 = 211 => a0_entry("A0_12"); VR_A0_13 = 212 => a0_entry("A0_13");
-    VR_A0_14 = 213 => a0_entry("A0_14"); VR_A0_15 = 214 => a0_entry("A0_15");
-    VR_A0_21 = 215 => a0_entry("A0_21"); VR_A0_22 = 216 => a0_entry("A0_22"); VR_A0_23 = 217 => a0_entry("A0_23");
-    VR_A0_24 = 218 => a0_entry("A0_24"); VR_A0_25 = 219 => a0_entry("A0_25");
-    VR_A0_31 = 220 => a0_entry("A0_31"); VR_A0_32 = 221 => a0_entry("A0_32"); VR_A0_33 = 222 => a0_entry("A0_33");
-    VR_A0_34 = 223 => a0_entry("A0_34"); VR_A0_35 = 224 => a0_entry("A0_35");
-    VR_A0_41 = 225 => a0_entry("A0_41"); VR_A0_42 = 226 => a0_entry("A0_42"); VR_A0_43 = 227 => a0_entry("A0_43");
-    VR_A0_44 = 228 => a0_entry("A0_44"); VR_A0_45 = 229 => a0_entry("A0_45");
-    VR_A0_51 = 230 => a0_entry("A0_51"); VR_A0_52 = 231 => a0_entry("A0_52"); VR_A0_53 = 232 => a0_entry("A0_53");
-    VR_A0_54 = 233 => a0_entry("A0_54"); VR_A0_55 = 234 => a0_entry("A0_55");
-    VR_B0_11 = 240 => b0_entry("B0_11"); VR_B0_12 = 241 => b0_entry("B0_12");
-    VR_B0_21 = 242 => b0_entry("B0_21"); VR_B0_22 = 243 => b0_entry("B0_22");
-    VR_B0_31 = 244 => b0_entry("B0_31"); VR_B0_32 = 245 => b0_entry("B0_32");
-    VR_B0_41 = 246 => b0_entry("B0_41"); VR_B0_42 = 247 => b0_entry("B0_42");
-    VR_B0_51 = 248 => b0_entry("B0_51"); VR_B0_52 = 249 => b0_entry("B0_52");
+    VR_A0_11 = 210 => rigid_entry(0); VR_A0_12 = 211 => rigid_entry(1); VR_A0_13 = 212 => rigid_entry(2);
+    VR_A0_14 = 213 => rigid_entry(3); VR_A0_15 = 214 => rigid_entry(4);
+    VR_A0_21 = 215 => rigid_entry(5); VR_A0_22 = 216 => rigid_entry(6); VR_A0_23 = 217 => rigid_entry(7);
+    VR_A0_24 = 218 => rigid_entry(8); VR_A0_25 = 219 => rigid_entry(9);
+    VR_A0_31 = 220 => rigid_entry(10); VR_A0_32 = 221 => rigid_entry(11); VR_A0_33 = 222 => rigid_entry(12);
+    VR_A0_34 = 223 => rigid_entry(13); VR_A0_35 = 224 => rigid_entry(14);
+    VR_A0_41 = 225 => rigid_entry(15); VR_A0_42 = 226 => rigid_entry(16); VR_A0_43 = 227 => rigid_entry(17);
+    VR_A0_44 = 228 => rigid_entry(18); VR_A0_45 = 229 => rigid_entry(19);
+    VR_A0_51 = 230 => rigid_entry(20); VR_A0_52 = 231 => rigid_entry(21); VR_A0_53 = 232 => rigid_entry(22);
+    VR_A0_54 = 233 => rigid_entry(23); VR_A0_55 = 234 => rigid_entry(24);
+    VR_B0_11 = 240 => rigid_entry(25); VR_B0_12 = 241 => rigid_entry(26);
+    VR_B0_21 = 242 => rigid_entry(27); VR_B0_22 = 243 => rigid_entry(28);
+    VR_B0_31 = 244 => rigid_entry(29); VR_B0_32 = 245 => rigid_entry(30);
+    VR_B0_41 = 246 => rigid_entry(31); VR_B0_42 = 247 => rigid_entry(32);
+    VR_B0_51 = 248 => rigid_entry(33); VR_B0_52 = 249 => rigid_entry(34);
     // Model constants of params.json.
     VR_MU = 300 => parameter("mu", Real, "μ, gravitational parameter, eq. (1)").unit("m^3/s^2").positive();
     VR_R_E = 301 => parameter("R_E", Real, "R_E, Earth radius in r = h + R_E, eq. (1)").unit("m").positive();

@@ -46,6 +46,74 @@ pub fn linearize(
     (a, b)
 }
 
+/// One entry of the rigid model's A0 (ẋ_i per x_j) or B0 (ẋ_i per u_j), as both FMUs name
+/// it: the plant's calculated parameter and the controller's initial-model parameter share
+/// name, description and SI unit, so a master that copies one to the other by name copies
+/// like units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidEntry {
+    /// `A0_ij` or `B0_ij`, i the row, j the column, 1-based.
+    pub name: &'static str,
+    /// Which derivative it is.
+    pub description: &'static str,
+    /// The SI unit of ẋ_i per unit of x_j or u_j; `None` where that is 1.
+    pub unit: Option<&'static str>,
+}
+
+impl RigidEntry {
+    const fn new(
+        name: &'static str,
+        description: &'static str,
+        unit: Option<&'static str>,
+    ) -> Self {
+        RigidEntry {
+            name,
+            description,
+            unit,
+        }
+    }
+}
+
+/// The entries of A0 (x = [V, γ, h, α_r, q]) row by row, then those of B0 (u = [δ_T, δ_e,r]).
+#[rustfmt::skip] // one entry a line reads as the table it is
+pub const RIGID_ENTRIES: [RigidEntry; N_RIGID * (N_RIGID + N_INPUT)] = [
+    RigidEntry::new("A0_11", "rigid model at the trim: d(dV/dt)/dV", Some("1/s")),
+    RigidEntry::new("A0_12", "rigid model at the trim: d(dV/dt)/dgamma", Some("m/s^2/rad")),
+    RigidEntry::new("A0_13", "rigid model at the trim: d(dV/dt)/dh", Some("1/s^2")),
+    RigidEntry::new("A0_14", "rigid model at the trim: d(dV/dt)/dalpha", Some("m/s^2/rad")),
+    RigidEntry::new("A0_15", "rigid model at the trim: d(dV/dt)/dq", Some("m/s/rad")),
+    RigidEntry::new("A0_21", "rigid model at the trim: d(dgamma/dt)/dV", Some("rad/m")),
+    RigidEntry::new("A0_22", "rigid model at the trim: d(dgamma/dt)/dgamma", Some("1/s")),
+    RigidEntry::new("A0_23", "rigid model at the trim: d(dgamma/dt)/dh", Some("rad/m/s")),
+    RigidEntry::new("A0_24", "rigid model at the trim: d(dgamma/dt)/dalpha", Some("1/s")),
+    RigidEntry::new("A0_25", "rigid model at the trim: d(dgamma/dt)/dq", None),
+    RigidEntry::new("A0_31", "rigid model at the trim: d(dh/dt)/dV", None),
+    RigidEntry::new("A0_32", "rigid model at the trim: d(dh/dt)/dgamma", Some("m/s/rad")),
+    RigidEntry::new("A0_33", "rigid model at the trim: d(dh/dt)/dh", Some("1/s")),
+    RigidEntry::new("A0_34", "rigid model at the trim: d(dh/dt)/dalpha", Some("m/s/rad")),
+    RigidEntry::new("A0_35", "rigid model at the trim: d(dh/dt)/dq", Some("m/rad")),
+    RigidEntry::new("A0_41", "rigid model at the trim: d(dalpha/dt)/dV", Some("rad/m")),
+    RigidEntry::new("A0_42", "rigid model at the trim: d(dalpha/dt)/dgamma", Some("1/s")),
+    RigidEntry::new("A0_43", "rigid model at the trim: d(dalpha/dt)/dh", Some("rad/m/s")),
+    RigidEntry::new("A0_44", "rigid model at the trim: d(dalpha/dt)/dalpha", Some("1/s")),
+    RigidEntry::new("A0_45", "rigid model at the trim: d(dalpha/dt)/dq", None),
+    RigidEntry::new("A0_51", "rigid model at the trim: d(dq/dt)/dV", Some("rad/m/s")),
+    RigidEntry::new("A0_52", "rigid model at the trim: d(dq/dt)/dgamma", Some("1/s^2")),
+    RigidEntry::new("A0_53", "rigid model at the trim: d(dq/dt)/dh", Some("rad/m/s^2")),
+    RigidEntry::new("A0_54", "rigid model at the trim: d(dq/dt)/dalpha", Some("1/s^2")),
+    RigidEntry::new("A0_55", "rigid model at the trim: d(dq/dt)/dq", Some("1/s")),
+    RigidEntry::new("B0_11", "rigid model at the trim: d(dV/dt)/dthrottle", Some("m/s^2")),
+    RigidEntry::new("B0_12", "rigid model at the trim: d(dV/dt)/delevon", Some("m/s^2/rad")),
+    RigidEntry::new("B0_21", "rigid model at the trim: d(dgamma/dt)/dthrottle", Some("rad/s")),
+    RigidEntry::new("B0_22", "rigid model at the trim: d(dgamma/dt)/delevon", Some("1/s")),
+    RigidEntry::new("B0_31", "rigid model at the trim: d(dh/dt)/dthrottle", Some("m/s")),
+    RigidEntry::new("B0_32", "rigid model at the trim: d(dh/dt)/delevon", Some("m/s/rad")),
+    RigidEntry::new("B0_41", "rigid model at the trim: d(dalpha/dt)/dthrottle", Some("rad/s")),
+    RigidEntry::new("B0_42", "rigid model at the trim: d(dalpha/dt)/delevon", Some("1/s")),
+    RigidEntry::new("B0_51", "rigid model at the trim: d(dq/dt)/dthrottle", Some("rad/s^2")),
+    RigidEntry::new("B0_52", "rigid model at the trim: d(dq/dt)/delevon", Some("1/s^2")),
+];
+
 /// (A, B) of the rigid model: 5×5 and 5×2, SI.
 pub type RigidModel = (
     SMatrix<f64, N_RIGID, N_RIGID>,
