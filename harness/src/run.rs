@@ -243,7 +243,10 @@ impl Coupled {
         let started = Instant::now();
         let grid = TimeGrid::new(case.t_end, case.step)?;
         let links = &pair.wiring;
-        let mut plant = pair.plant.instantiate("plant")?;
+        // Instance names carry the method, so that what an FMU logs during `both` says whose
+        // flight it is in ("M2 plant at t = 0.59 s: ...").
+        let label = method.label();
+        let mut plant = pair.plant.instantiate(&format!("{label} plant"))?;
         plant.setup_experiment(None, 0.0, Some(case.t_end))?;
         let pmd = &pair.plant.description;
         let condition = [("V", "V0", case.v0, "m/s"), ("h", "h0", case.h0, "m")];
@@ -293,7 +296,9 @@ impl Coupled {
         };
 
         let cmd = &pair.controller.description;
-        let mut controller = pair.controller.instantiate("controller")?;
+        let mut controller = pair
+            .controller
+            .instantiate(&format!("{label} controller"))?;
         controller.setup_experiment(None, 0.0, Some(case.t_end))?;
         controller.set_real(&copies.vrs, &trim)?;
         for (vr, value) in assignments {

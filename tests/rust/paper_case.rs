@@ -77,6 +77,18 @@ fn paper_case_holds_the_papers_claims() {
     // M2: lost, and reported so, at about 0.8 s.
     assert_lost_at(&summary, &out, "M2", M2_LOST_S);
     assert!(out.join("fig05_velocity_altitude.png").is_file());
+    // On its way M2's plant leaves the aerodynamic fits, and the warning says whose flight it
+    // is in; M1's never does.
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    let warnings: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.contains("left the range"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{stderr}");
+    assert!(
+        warnings[0].starts_with("ghv: warning: M2 plant at t = "),
+        "{stderr}"
+    );
 }
 
 #[test]
