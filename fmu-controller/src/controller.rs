@@ -1,6 +1,7 @@
 //! One adaptive PIF controller: the communication step of controller-spec §3 tying together
 //! the command filter, the identifier, the (re)design and the PIF law.
 
+use fmi2_export::logging::readable;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -62,8 +63,11 @@ pub enum StepReport {
     /// The full step of §3.
     Done,
     /// The measurement was not believable: the command was held, nothing learnt; the text
-    /// names the offending value.
+    /// names the offending value. Reported on the first step of an excursion only (the first
+    /// of consecutive implausible steps with the same offending variable).
     HeldCommand(String),
+    /// The command is still held, for the same reason as the step before.
+    StillHeld,
     /// The full step of §3, but its due redesign was rejected and the gain and G in use were
     /// kept; the text says why. Reported for the first rejection of a run only (see
     /// [`AdaptivePif::designs_rejected`] for the count), so that a model that stays
@@ -92,6 +96,8 @@ pub struct AdaptivePif {
     rejected: u32,
     /// Whether the last due redesign was rejected, so that only the first of a run is reported.
     rejecting: bool,
+    /// The measured variable (index into [V, γ, h, α_r, q]) the command is held for, if it is.
+    holding: Option<usize>,
     /// Due redesigns skipped because the model had not moved (`redesign_tolerance`).
     skipped: u32,
     saturated: bool,
@@ -156,6 +162,7 @@ impl AdaptivePif {
             designs: 1,
             rejected: 0,
             rejecting: false,
+            holding: None,
             skipped: 0,
             saturated: false,
         })
@@ -236,12 +243,19 @@ impl AdaptivePif {
         }
         let z0 = index_matrix() * self.settings.initial.x0;
         let dz_star = self.filter.output();
-        if let Some(why) = implausible(x) {
+        if let Some((variable, why)) = implausible(x) {
             self.identifier.skip(step_s);
             self.filter.advance(&(z_ref - z0), step_s)?;
             self.step_index += 1;
-            return Ok(StepReport::HeldCommand(why));
+            let first = self.holding != Some(variable);
+            self.holding = Some(variable);
+            return Ok(if first {
+                StepReport::HeldCommand(why)
+            } else {
+                StepReport::StillHeld
+            });
         }
+        self.holding = None;
         let dx = x - self.settings.initial.x0;
         let mut report = StepReport::Done;
         if self.settings.adapt {
@@ -335,9 +349,9 @@ fn max_altitude_m() -> f64 {
     atmosphere::R0_M * top / (atmosphere::R0_M - top)
 }
 
-/// Why a measured [V, γ, h, α_r, q] cannot be a flying vehicle, if it cannot: a value outside
-/// the open flight envelope below.
-fn implausible(x: &State) -> Option<String> {
+/// Why a measured [V, γ, h, α_r, q] cannot be a flying vehicle, if it cannot: the index of the
+/// first value outside the open flight envelope below, and a sentence naming it.
+fn implausible(x: &State) -> Option<(usize, String)> {
     use std::f64::consts::FRAC_PI_2;
     let envelope = [
         ("V", "m/s", 0.0, MAX_SPEED_MPS),
@@ -349,11 +363,14 @@ fn implausible(x: &State) -> Option<String> {
     envelope
         .iter()
         .zip(x.iter())
-        .find(|((_, _, lo, hi), v)| !(*lo < **v && **v < *hi))
-        .map(|((name, unit, lo, hi), v)| {
-            format!(
-                "measured {name} = {v:e} {unit} is outside the flight envelope ({lo:e}, {hi:e})"
-            )
+        .position(|((_, _, lo, hi), v)| !(*lo < *v && *v < *hi))
+        .map(|i| {
+            let (name, unit, lo, hi) = envelope[i];
+            let [v, lo, hi] = [x[i], lo, hi].map(readable);
+            let why = format!(
+                "measured {name} = {v} {unit} is outside the flight envelope ({lo}, {hi}) {unit}"
+            );
+            (i, why)
         })
 }
 
@@ -623,6 +640,41 @@ pub(crate) mod tests {
         }
         // The identifier never saw the faults: it picks up from the last good sample.
         assert_eq!(*c.theta(), theta);
+    }
+
+    #[test]
+    fn a_held_command_is_reported_once_an_excursion() {
+        let mut c = controller(true);
+        let (x0, z0) = (c.settings().initial.x0, trim_index(&c));
+        let mut no_h = x0;
+        no_h[2] = -5.0;
+        let mut no_v = x0;
+        no_v[0] = -5.0;
+        let reports: Vec<StepReport> = [no_h, no_h, no_h, no_v, x0, no_h]
+            .iter()
+            .map(|x| c.step(x, &z0, 0.01).unwrap())
+            .collect();
+        let why = |r: &StepReport| match r {
+            StepReport::HeldCommand(why) => why.clone(),
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(
+            why(&reports[0]),
+            "measured h = -5 m is outside the flight envelope (0, 86000) m"
+        );
+        assert_eq!(
+            reports[1..3],
+            [StepReport::StillHeld, StepReport::StillHeld]
+        );
+        assert!(
+            why(&reports[3]).starts_with("measured V = -5 m/s"),
+            "another variable"
+        );
+        assert_eq!(reports[4], StepReport::Done);
+        assert!(
+            why(&reports[5]).starts_with("measured h"),
+            "a new excursion"
+        );
     }
 
     #[test]

@@ -294,6 +294,7 @@ impl Model for Controller {
                 Ok(StepOutcome::Warning(format!("{why}: command held")))
             }
             Ok(StepReport::DesignRejected(why)) => Ok(StepOutcome::Warning(why)),
+            Ok(StepReport::StillHeld) => Ok(StepOutcome::Ok),
             Err(e) => Err(ModelError::new(e.to_string())),
         }
     }

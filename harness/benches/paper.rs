@@ -25,8 +25,8 @@ use ghv_plant::fmu::Plant;
 
 /// The paper's case as `ghv run` flies it by default: +300 m/s, +3660 m, 400 s at 10 ms.
 const CASE: Case = Case {
-    v0: ghv_harness::tables::PAPER_V_MPS,
-    h0: ghv_harness::tables::PAPER_H_M,
+    v0: None,
+    h0: None,
     dv: 300.0,
     dh: 3660.0,
     t_end: 400.0,

@@ -64,12 +64,14 @@ enum Command {
         #[arg(long, value_enum, default_value = "both")]
         method: MethodArg,
         /// The plant's initial speed V0, m/s: it starts at its trim there, and the controller
-        /// takes its trim point and initial model from the plant's trim values.
-        #[arg(long = "V0", allow_negative_numbers = true, default_value_t = tables::PAPER_V_MPS)]
-        v0: f64,
-        /// The plant's initial altitude h0, m (as --V0).
-        #[arg(long = "h0", allow_negative_numbers = true, default_value_t = tables::PAPER_H_M)]
-        h0: f64,
+        /// takes its trim point and initial model from the plant's trim values [default: the
+        /// plant's own, 3026 for ElasticGHV]
+        #[arg(long = "V0", allow_negative_numbers = true)]
+        v0: Option<f64>,
+        /// The plant's initial altitude h0, m (as --V0) [default: the plant's own, 30000 for
+        /// ElasticGHV]
+        #[arg(long = "h0", allow_negative_numbers = true)]
+        h0: Option<f64>,
         /// Velocity command step, m/s (trim V + dv must be positive).
         #[arg(long, allow_negative_numbers = true, default_value_t = 300.0)]
         dv: f64,

@@ -100,6 +100,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
             _ => {}
         }
     }
+    let started_at = started.first().map(|c| c.commands);
     let mut flights: Vec<Flight> = Vec::new();
     for coupled in started {
         let m = coupled.method;
@@ -132,7 +133,12 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
         runs.insert(f.method.label().to_string(), s);
     }
     let summary = Summary {
-        case,
+        // The condition flown (every method starts the same plant the same way).
+        case: Case {
+            v0: started_at.map(|c| c.v_trim),
+            h0: started_at.map(|c| c.h_trim),
+            ..case
+        },
         controller_parameters: req.controller_sets.iter().cloned().collect(),
         runs,
     };

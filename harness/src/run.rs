@@ -249,9 +249,11 @@ impl Coupled {
         let mut plant = pair.plant.instantiate(&format!("{label} plant"))?;
         plant.setup_experiment(None, 0.0, Some(case.t_end))?;
         let pmd = &pair.plant.description;
+        // Only a condition asked for is set and checked: without one the plant flies at its
+        // own (the paper's, for ElasticGHV), whatever plant it is.
         let condition = [("V", "V0", case.v0, "m/s"), ("h", "h0", case.h0, "m")];
         for (_, parameter, value, _) in condition {
-            if let Some(vr) = real_parameter(pmd, parameter) {
+            if let (Some(vr), Some(value)) = (real_parameter(pmd, parameter), value) {
                 plant.set_real(&[vr], &[value])?;
             }
         }
@@ -273,8 +275,9 @@ impl Coupled {
             i.expect("V, h and alpha are connected")
         };
         for (what, parameter, asked, unit) in condition {
+            let Some(asked) = asked else { continue };
             let start = to_controller[connected(what)];
-            if start != asked {
+            if (start - asked).abs() > CONDITION_TOLERANCE * asked.abs() {
                 let why = match real_parameter(pmd, parameter) {
                     Some(_) => String::new(),
                     None => format!(": it has no Real parameter {parameter}"),
@@ -290,9 +293,12 @@ impl Coupled {
             }
         }
         // The plant starts at its trim; the commands are steps from there.
+        let (v_trim, h_trim) = (to_controller[connected("V")], to_controller[connected("h")]);
         let commands = Commands {
-            v_cmd: command("V", to_controller[connected("V")], case.dv, "m/s")?,
-            h_cmd: command("h", to_controller[connected("h")], case.dh, "m")?,
+            v_trim,
+            h_trim,
+            v_cmd: command("V", v_trim, case.dv, "m/s")?,
+            h_cmd: command("h", h_trim, case.dh, "m")?,
         };
 
         let cmd = &pair.controller.description;
@@ -424,6 +430,10 @@ impl Coupled {
 }
 
 /// The value reference of `md`'s Real parameter `name`, if it has one.
+/// How far (relative) a plant's V, h at t = 0 may be from the V0, h0 asked for: a trim that
+/// is the condition asked for up to its own rounding.
+const CONDITION_TOLERANCE: f64 = 1e-9;
+
 fn real_parameter(md: &ModelDescription, name: &str) -> Option<u32> {
     md.variable(name)
         .filter(|v| v.causality == Causality::Parameter && v.ty == VarType::Real)

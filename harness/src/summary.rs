@@ -155,14 +155,14 @@ pub fn high_pass_rms(u: &[f64], dt: f64, corner_rad_s: f64) -> f64 {
     (sum / u.len() as f64).sqrt()
 }
 
-/// The case, as in `summary.json`: the plant's flight condition V0 (m/s), h0 (m), the
-/// commanded increments dv (m/s), dh (m) from its trim there, stop time and communication
-/// step (s).
+/// The case, as in `summary.json`: the plant's flight condition V0 (m/s), h0 (m) (asked for,
+/// or `None`: the plant's own; `summary.json` records the condition flown), the commanded
+/// increments dv (m/s), dh (m) from its trim there, stop time and communication step (s).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Case {
     #[serde(rename = "V0")]
-    pub v0: f64,
-    pub h0: f64,
+    pub v0: Option<f64>,
+    pub h0: Option<f64>,
     pub dv: f64,
     pub dh: f64,
     pub t_end: f64,
@@ -235,6 +235,9 @@ pub struct Summary {
 /// The commanded values the percentages divide by.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Commands {
+    /// The plant's V (m/s) and h (m) at t = 0, its trim.
+    pub v_trim: f64,
+    pub h_trim: f64,
     /// Trim V + dv (m/s) and trim h + dh (m).
     pub v_cmd: f64,
     pub h_cmd: f64,
@@ -360,8 +363,8 @@ mod tests {
         let names: Vec<String> = REQUIRED_COLUMNS.iter().map(|s| s.to_string()).collect();
         let mut t = Trajectory::new(names.clone());
         let case = Case {
-            v0: crate::tables::PAPER_V_MPS,
-            h0: crate::tables::PAPER_H_M,
+            v0: Some(crate::tables::PAPER_V_MPS),
+            h0: Some(crate::tables::PAPER_H_M),
             dv: 300.0,
             dh: 3660.0,
             t_end: 1.0,
@@ -397,6 +400,8 @@ mod tests {
             t,
             case,
             Commands {
+                v_trim: 3000.0,
+                h_trim: 30000.0,
                 v_cmd: 3300.0,
                 h_cmd: 33660.0,
             },
@@ -485,8 +490,8 @@ mod tests {
     #[test]
     fn a_step_longer_than_the_flight_is_reported_as_flown() {
         let case = Case {
-            v0: crate::tables::PAPER_V_MPS,
-            h0: crate::tables::PAPER_H_M,
+            v0: Some(crate::tables::PAPER_V_MPS),
+            h0: Some(crate::tables::PAPER_H_M),
             dv: 1.0,
             dh: 1.0,
             t_end: 0.05,

@@ -145,6 +145,7 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
     m->y = m->u + (m->y - m->u) * exp(-h / m->tau);
     m->time = t + h;
     m->ended = ending;
+    if (ending) say(m, DISCARD, "logStatusDiscard", "end_at reached");
     return ending ? DISCARD : OK;
 }
 #endif

@@ -228,21 +228,32 @@ fn controller_refuses_nan_and_holds_its_command_on_absurd_measurements() {
         t = (k + 1) as f64 * STEP;
     }
     let held = commands(&c);
-    // Absurd but finite: each a warning naming the measurement, the command unchanged.
-    for (i, bad) in [(0, -5.0), (2, -1.0e3), (3, 2.0), (3, -0.6), (0, 0.0)] {
+    // Absurd but finite: the command unchanged, and a warning naming the measurement on the
+    // first step of each excursion; a fault of the same variable on the next step is the same
+    // excursion, held without another line.
+    for (i, bad, first) in [
+        (0, -5.0, true),
+        (2, -1.0e3, true),
+        (3, 2.0, true),
+        (3, -0.6, false),
+        (0, 0.0, true),
+    ] {
         let mut m = x.clone();
         m[i] = bad;
         assert_eq!(c.set_reals(&to, &m), Some(Status::Ok));
         let s = c.do_step(t, STEP);
+        let expected = if first { Status::Warning } else { Status::Ok };
         assert_eq!(
             s,
-            Some(Status::Warning),
+            Some(expected),
             "measurement {i} = {bad}: {:?}",
             c.sink.take()
         );
         let lines = c.sink.take();
-        assert_eq!(lines.len(), 1, "{lines:?}");
-        assert!(lines[0].message.contains("command held"), "{:?}", lines[0]);
+        assert_eq!(lines.len(), usize::from(first), "{lines:?}");
+        if first {
+            assert!(lines[0].message.contains("command held"), "{:?}", lines[0]);
+        }
         assert_eq!(commands(&c), held, "measurement {i} = {bad}");
         t += STEP;
     }

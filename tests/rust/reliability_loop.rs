@@ -60,8 +60,8 @@ pub struct Serialized {
 impl Flight {
     pub fn start(fmus: &Fmus, dv: f64, dh: f64, step: f64) -> Flight {
         let case = Case {
-            v0: ghv_harness::tables::PAPER_V_MPS,
-            h0: ghv_harness::tables::PAPER_H_M,
+            v0: None,
+            h0: None,
             dv,
             dh,
             t_end: T_END_S,

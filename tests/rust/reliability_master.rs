@@ -363,9 +363,15 @@ fn messages_say_what_is_wrong_in_their_own_words() {
     let r = simulate(&fmu, &dir.path().join("o.csv"), &["--set", "end_at=0.5"]);
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{stderr}");
-    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    // The slave's own word on why it ended comes first, once, then the master's.
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 2, "{stderr}");
+    assert_eq!(
+        lines[0], "ghv: warning: Lag at t = 0.49 s: end_at reached",
+        "{stderr}"
+    );
     assert!(
-        stderr.starts_with("ghv: warning: Lag ended the simulation at t = 0.5 s"),
+        lines[1].starts_with("ghv: warning: Lag ended the simulation at t = 0.5 s"),
         "{stderr}"
     );
     // Usage errors are clap's, with its status 2.

@@ -554,6 +554,23 @@ fn stand_in_plant_held_at_trim_flies_to_the_end() {
     assert_eq!(json["runs"]["M1"]["t_reached"], 0.5);
 }
 
+/// Without `--V0`/`--h0` any plant flies at its own condition, even one off the paper's and
+/// without those parameters, and `summary.json` records the condition flown.
+#[test]
+fn a_plant_flies_at_its_own_condition_when_none_is_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, controller) = pack(&dir.path().join("fmus"));
+    let mut vars = stand_in_variables();
+    let v = vars.iter_mut().find(|(name, ..)| *name == "V").unwrap();
+    v.2 += 0.5;
+    let plant = build_hold(dir.path(), "OffPlant", -1.0, -1.0, &vars);
+    let (r, json) = run_m1(dir.path(), &plant, &controller, "0.5");
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(json["runs"]["M1"]["t_reached"], 0.5);
+    assert_eq!(json["case"]["V0"], 3026.5);
+    assert_eq!(json["case"]["h0"], 30_000.0);
+}
+
 /// A plant without the parameters V0, h0 flies only at its own condition: asking another is
 /// refused before anything is written, naming the parameter it lacks.
 #[test]

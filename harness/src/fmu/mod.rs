@@ -487,8 +487,10 @@ struct LogSink {
 
 #[derive(Default)]
 struct SinkState {
-    /// The time the instance is at and the resolution it is shown at (s); `None` before
-    /// `fmi2SetupExperiment`.
+    /// The start time of `fmi2SetupExperiment` (s): its decimals are shown too.
+    start: f64,
+    /// The time the instance is at and the step whose decimals it is shown at (s); `None`
+    /// before `fmi2SetupExperiment`.
     time: Option<(f64, f64)>,
     problems: Vec<Problem>,
 }
@@ -508,10 +510,13 @@ impl LogSink {
 
     /// The last problem, the reason of the call that failed; earlier ones are printed.
     fn take(&self) -> Option<String> {
-        let mut problems = std::mem::take(&mut self.lock().problems);
-        let last = problems.pop();
-        print_problems(problems);
-        last.map(|p| p.message)
+        reason_of(self.hold())
+    }
+
+    /// The problems logged so far, taken out of the sink (so that a later call's do not mix
+    /// with them).
+    fn hold(&self) -> Vec<Problem> {
+        std::mem::take(&mut self.lock().problems)
     }
 
     /// Drops the problems of a call whose failure the master expected.
@@ -525,15 +530,47 @@ impl LogSink {
         print_problems(problems);
     }
 
-    /// Messages from now on are told at `t`, shown at the decimals of `resolution` (s).
-    fn set_time(&self, t: f64, resolution: f64) {
-        self.lock().time = Some((t, resolution));
+    /// Messages from now on are told at the experiment's start (s).
+    fn set_start(&self, start: f64) {
+        let mut s = self.lock();
+        s.start = start;
+        s.time = Some((start, start));
+    }
+
+    /// Messages from now on are told at `t`, a point of the grid from the start in steps of
+    /// `step` (s).
+    fn set_time(&self, t: f64, step: f64) {
+        self.lock().time = Some((t, step));
+    }
+
+    /// A step that returned OK or Warning: its problems are printed, and messages from now
+    /// on are told at `t_next`, the point it reached (s).
+    fn step_done(&self, t_next: f64, step: f64) {
+        let problems = {
+            let mut s = self.lock();
+            s.time = Some((t_next, step));
+            std::mem::take(&mut s.problems)
+        };
+        print_problems(problems);
+    }
+
+    /// `t` (s) as the grid from the start in steps of `step` writes it.
+    fn shown(&self, t: f64, step: f64) -> f64 {
+        crate::master::shown_time(t, &[self.lock().start, step])
     }
 
     /// The line that tells the user `message` of `instance`: `<instance> at t = <t> s: ...`.
     fn line(&self, instance: &str, message: &str) -> String {
-        user_line(instance, self.lock().time, message)
+        let time = self.lock().time;
+        user_line(instance, time.map(|(t, step)| self.shown(t, step)), message)
     }
+}
+
+/// The last of `problems`, the reason of the call that failed; the earlier ones are printed.
+fn reason_of(mut problems: Vec<Problem>) -> Option<String> {
+    let last = problems.pop();
+    print_problems(problems);
+    last.map(|p| p.message)
 }
 
 fn print_problems(problems: Vec<Problem>) {
@@ -542,11 +579,12 @@ fn print_problems(problems: Vec<Problem>) {
     }
 }
 
-fn user_line(instance: &str, time: Option<(f64, f64)>, message: &str) -> String {
-    match time {
-        Some((t, resolution)) => format!(
+/// `t`: the time to tell, already as shown (s).
+fn user_line(instance: &str, t: Option<f64>, message: &str) -> String {
+    match t {
+        Some(t) => format!(
             "{instance} at t = {} s: {message}",
-            crate::csv::format_number(crate::master::shown_time(t, &[resolution]))
+            crate::csv::format_number(t)
         ),
         None => format!("{instance}: {message}"),
     }
@@ -675,7 +713,7 @@ impl Instance {
         };
         let (tol_defined, tolerance) = defined(tolerance);
         let (stop_defined, stop) = defined(stop);
-        self.sink.set_time(start, start);
+        self.sink.set_start(start);
         // SAFETY: valid component; scalars only.
         let s = unsafe {
             (self.library.fns.setup_experiment)(
@@ -842,20 +880,28 @@ impl Instance {
         let s = unsafe { (self.library.fns.do_step)(self.component, t, h, ffi::TRUE) };
         match s {
             ffi::OK | ffi::WARNING => {
-                self.sink.flush();
-                self.sink.set_time(t + h, h);
+                self.sink.step_done(t + h, h);
                 Ok(StepResult::Completed)
             }
             ffi::DISCARD => {
-                let reason = self.sink.take();
+                // The step's own messages, before the status queries log theirs.
+                let problems = self.sink.hold();
                 Ok(match self.ended_at(t, h)? {
-                    Some(at) => StepResult::Ended { at },
+                    // Ending the simulation is an outcome, not a failure of the call: what the
+                    // slave said about it is shown as it said it.
+                    Some(at) => {
+                        print_problems(problems);
+                        StepResult::Ended { at }
+                    }
                     None => StepResult::Discarded(
-                        reason.unwrap_or_else(|| "no reason logged".to_string()),
+                        reason_of(problems).unwrap_or_else(|| "no reason logged".to_string()),
                     ),
                 })
             }
-            _ => Err(self.status_error(format!("fmi2DoStep at t = {t} s"), s)),
+            _ => {
+                let t = crate::csv::format_number(self.sink.shown(t, h));
+                Err(self.status_error(format!("fmi2DoStep at t = {t} s"), s))
+            }
         }
     }
 
@@ -1029,6 +1075,12 @@ mod tests {
         );
         sink.set_time(635.0 * 0.01, 0.01);
         assert_eq!(sink.line("plant", "m"), "plant at t = 6.35 s: m");
+        // A start with more decimals than the step shows them (the grid 0.125, 0.375, ...).
+        sink.set_start(0.125);
+        sink.set_time(0.125 + 0.25, 0.25);
+        assert_eq!(sink.line("plant", "m"), "plant at t = 0.375 s: m");
+        sink.set_start(0.0);
+        sink.set_time(635.0 * 0.01, 0.01);
         for message in ["first", "second"] {
             let line = sink.line("plant", message);
             sink.lock().problems.push(Problem {
