@@ -208,6 +208,16 @@ impl<M: Model> Slave<M> {
                     v.ty
                 ));
             }
+            // A master must never be handed a silent NaN or infinity: a model whose values
+            // overflow (parameters far outside anything physical) says so instead.
+            if let Value::Real(x) = value {
+                if !x.is_finite() {
+                    return Err(format!(
+                        "{} (vr {vr}) is {x}: the model's parameters or state leave the float range",
+                        v.name
+                    ));
+                }
+            }
             put(k, value)?;
         }
         Ok(())
@@ -327,6 +337,7 @@ mod tests {
         pub static TABLE;
         A = 7 => output("a", VarType::Real, "a");
         B = 3 => output("b", VarType::Real, "b");
+        C = 5 => output("c", VarType::Real, "c, overflowed");
     }
 
     #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -351,7 +362,11 @@ mod tests {
             Ok(())
         }
         fn get(&self, vr: ValueRef) -> Result<Value, ModelError> {
-            Ok(Value::Real(f64::from(vr)))
+            Ok(Value::Real(if vr == C {
+                f64::INFINITY
+            } else {
+                f64::from(vr)
+            }))
         }
         fn set(&mut self, _: ValueRef, _: Value) -> Result<(), ModelError> {
             Ok(())
@@ -376,7 +391,7 @@ mod tests {
         );
         assert_eq!(bytes, postcard::to_allocvec(&fields).unwrap());
         let mut back: Slave<Two> = postcard::from_bytes(&bytes).unwrap();
-        assert_eq!(back.by_vr, [(B, 1), (A, 0)]);
+        assert_eq!(back.by_vr, [(B, 1), (C, 2), (A, 0)]);
         let mut read = Vec::new();
         back.get(&[A, B], Some(VarType::Real), |_, v| {
             read.push(v);
@@ -384,5 +399,21 @@ mod tests {
         })
         .unwrap();
         assert_eq!(read, [Value::Real(7.0), Value::Real(3.0)]);
+    }
+
+    /// A value that is not a number never reaches the master: the get fails naming it.
+    #[test]
+    fn a_non_finite_value_is_an_error_not_a_result() {
+        let mut slave = Slave::<Two>::new().unwrap();
+        slave.state = State::StepComplete;
+        let mut read = Vec::new();
+        let e = slave
+            .get(&[A, C], Some(VarType::Real), |_, v| {
+                read.push(v);
+                Ok(())
+            })
+            .unwrap_err();
+        assert!(e.starts_with("c (vr 5) is inf"), "{e}");
+        assert_eq!(read, [Value::Real(7.0)]);
     }
 }

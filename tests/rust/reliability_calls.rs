@@ -1066,8 +1066,10 @@ impl Run {
             }
         };
         // In Initialization Mode a read may first compute the initial values, which fails
-        // for parameters without a trim or design.
-        let model: &[Status] = if state == State::InitializationMode {
+        // for parameters without a trim or design. In Error those may have failed already,
+        // leaving values from parameters nothing was computed from (a k_n of −1e300 gave
+        // My = inf): a value that is not finite is then an error, never a result.
+        let model: &[Status] = if matches!(state, State::InitializationMode | State::Error) {
             &[Status::Ok, Status::Error]
         } else {
             &[Status::Ok]
