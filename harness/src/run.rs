@@ -379,12 +379,11 @@ impl Coupled {
     pub fn step(&mut self) -> Result<Step, RunError> {
         let (t, t_next) = (self.grid.t(self.k), self.grid.t(self.k + 1));
         let h = t_next - t;
-        // Messages show the points as the grid is written (6.35 s, not 6.3500000000000005 s).
-        let (shown, shown_next) = (self.grid.shown(t), self.grid.shown(t_next));
+        let grid = &self.grid;
         let plant_step = self.plant.do_step(t, h);
         let controller_step = self.controller.do_step(t, h);
-        if let Some(why) = step_failure("plant", shown, plant_step)
-            .or_else(|| step_failure("controller", shown, controller_step))
+        if let Some(why) = step_failure("plant", grid, t, plant_step)
+            .or_else(|| step_failure("controller", grid, t, controller_step))
         {
             return Ok(Step::Lost(why));
         }
@@ -393,8 +392,8 @@ impl Coupled {
         let c2p = &links.controller_to_plant;
         self.plant.get_real(&p2c.src_vrs, &mut self.to_controller)?;
         self.controller.get_real(&c2p.src_vrs, &mut self.to_plant)?;
-        if let Some(why) = non_finite("plant", p2c, &self.to_controller, shown_next)
-            .or_else(|| non_finite("controller", c2p, &self.to_plant, shown_next))
+        if let Some(why) = non_finite("plant", p2c, &self.to_controller, grid, t_next)
+            .or_else(|| non_finite("controller", c2p, &self.to_plant, grid, t_next))
         {
             return Ok(Step::Lost(why));
         }
@@ -402,8 +401,8 @@ impl Coupled {
         // flight like a failed step: it is the FMU's verdict on the state of the loop.
         let to_controller = self.controller.set_real(&p2c.vrs, &self.to_controller);
         let to_plant = self.plant.set_real(&c2p.vrs, &self.to_plant);
-        if let Some(why) = input_refusal("plant", shown_next, to_plant)
-            .or_else(|| input_refusal("controller", shown_next, to_controller))
+        if let Some(why) = input_refusal("plant", grid, t_next, to_plant)
+            .or_else(|| input_refusal("controller", grid, t_next, to_controller))
         {
             return Ok(Step::Lost(why));
         }
@@ -412,9 +411,10 @@ impl Coupled {
         let alpha = self.to_controller[self.alpha];
         if alpha.abs() > ALPHA_LIMIT_RAD {
             return Ok(Step::LostAt(format!(
-                "|alpha| reached {:.2} deg, beyond the {:.0} deg limit, at t = {shown_next} s",
+                "|alpha| reached {:.2} deg, beyond the {:.0} deg limit, at t = {} s",
                 alpha.abs().to_degrees(),
-                ALPHA_LIMIT_RAD.to_degrees()
+                ALPHA_LIMIT_RAD.to_degrees(),
+                self.grid.shown(t_next)
             )));
         }
         Ok(Step::Reached)
@@ -456,12 +456,16 @@ fn command(what: &'static str, trim: f64, step: f64, unit: &'static str) -> Resu
     }
 }
 
-/// A sentence naming the first connected output of `who` that is not finite.
-fn non_finite(who: &str, links: &Links, values: &[f64], t: f64) -> Option<String> {
+/// A sentence naming the first connected output of `who` that is not finite at point `t`
+/// of `grid`. Messages show the points as the grid is written (6.35 s, not
+/// 6.3500000000000005 s), rounded only when there is a sentence to write.
+fn non_finite(who: &str, links: &Links, values: &[f64], grid: &TimeGrid, t: f64) -> Option<String> {
     let i = values.iter().position(|v| !v.is_finite())?;
     Some(format!(
-        "the {who}'s output {} is {} at t = {t} s",
-        links.names[i], values[i]
+        "the {who}'s output {} is {} at t = {} s",
+        links.names[i],
+        values[i],
+        grid.shown(t)
     ))
 }
 
@@ -539,24 +543,37 @@ pub fn fly(
     })
 }
 
-/// A sentence if a step did not complete.
-fn step_failure(who: &str, t: f64, step: Result<StepResult, FmuError>) -> Option<String> {
+/// A sentence if the step from point `t` of `grid` did not complete.
+fn step_failure(
+    who: &str,
+    grid: &TimeGrid,
+    t: f64,
+    step: Result<StepResult, FmuError>,
+) -> Option<String> {
     match step {
         Ok(StepResult::Completed) => None,
         Ok(StepResult::Discarded(reason)) => Some(format!(
-            "the {who} discarded the step from t = {t} s: {reason}"
+            "the {who} discarded the step from t = {} s: {reason}",
+            grid.shown(t)
         )),
         Ok(StepResult::Ended { at }) => Some(format!(
             "the {who} ended the simulation at t = {at} s (fmi2Terminated)"
         )),
-        Err(e) => Some(format!("the {who} failed the step from t = {t} s: {e}")),
+        Err(e) => Some(format!(
+            "the {who} failed the step from t = {} s: {e}",
+            grid.shown(t)
+        )),
     }
 }
 
-/// A sentence if an FMU refused the inputs set at `t`.
-fn input_refusal(who: &str, t: f64, set: Result<(), FmuError>) -> Option<String> {
-    set.err()
-        .map(|e| format!("the {who} refused its inputs at t = {t} s: {e}"))
+/// A sentence if an FMU refused the inputs set at point `t` of `grid`.
+fn input_refusal(who: &str, grid: &TimeGrid, t: f64, set: Result<(), FmuError>) -> Option<String> {
+    set.err().map(|e| {
+        format!(
+            "the {who} refused its inputs at t = {} s: {e}",
+            grid.shown(t)
+        )
+    })
 }
 
 #[cfg(test)]
@@ -574,13 +591,19 @@ mod tests {
 
     #[test]
     fn step_failures_become_sentences() {
-        assert_eq!(step_failure("plant", 1.0, Ok(StepResult::Completed)), None);
-        let s = step_failure("plant", 2.5, Ok(StepResult::Discarded("V <= 0".into()))).unwrap();
+        let grid = TimeGrid::new(10.0, 0.5).unwrap();
+        assert_eq!(
+            step_failure("plant", &grid, 1.0, Ok(StepResult::Completed)),
+            None
+        );
+        let discarded = Ok(StepResult::Discarded("V <= 0".into()));
+        let s = step_failure("plant", &grid, 2.5, discarded).unwrap();
         assert!(
             s.contains("plant") && s.contains("2.5") && s.contains("V <= 0"),
             "{s}"
         );
-        let s = step_failure("controller", 3.0, Ok(StepResult::Ended { at: 3.004 })).unwrap();
+        let ended = Ok(StepResult::Ended { at: 3.004 });
+        let s = step_failure("controller", &grid, 3.0, ended).unwrap();
         assert!(
             s.contains("controller") && s.contains("3.004") && s.contains("fmi2Terminated"),
             "{s}"
@@ -603,9 +626,10 @@ mod tests {
             src_vrs: vec![1, 2],
             vrs: vec![3, 4],
         };
-        assert_eq!(non_finite("plant", &links, &[1.0, 2.0], 0.5), None);
+        let grid = TimeGrid::new(10.0, 0.5).unwrap();
+        assert_eq!(non_finite("plant", &links, &[1.0, 2.0], &grid, 0.5), None);
         assert_eq!(
-            non_finite("plant", &links, &[1.0, f64::NAN], 0.5).unwrap(),
+            non_finite("plant", &links, &[1.0, f64::NAN], &grid, 0.5).unwrap(),
             "the plant's output alpha is NaN at t = 0.5 s"
         );
     }

@@ -561,8 +561,12 @@ impl LogSink {
 
     /// The line that tells the user `message` of `instance`: `<instance> at t = <t> s: ...`.
     fn line(&self, instance: &str, message: &str) -> String {
-        let time = self.lock().time;
-        user_line(instance, time.map(|(t, step)| self.shown(t, step)), message)
+        let (start, time) = {
+            let s = self.lock();
+            (s.start, s.time)
+        };
+        let shown = time.map(|(t, step)| crate::master::shown_time(t, &[start, step]));
+        user_line(instance, shown, message)
     }
 }
 
