@@ -5,6 +5,7 @@ pub mod claims;
 pub mod cli;
 pub mod connect;
 pub mod csv;
+pub mod documentation;
 pub mod fmu;
 pub mod info;
 pub mod master;

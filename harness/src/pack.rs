@@ -1,6 +1,9 @@
 //! `ghv pack`: the two FMUs as `.fmu` archives, from the committed model descriptions (embedded
-//! at build time) and the shared libraries cargo built beside the running `ghv`.
+//! at build time) and the shared libraries cargo built beside the running `ghv`, each with its
+//! documentation page and licences (`crate::documentation`).
 
+use crate::documentation;
+use crate::model_description::{ModelDescription, ModelDescriptionError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -27,6 +30,8 @@ pub const CONTROLLER: Packable = Packable {
 pub enum PackError {
     #[error("modelDescription/{0}.xml was missing when ghv was built; generate it (see modelDescription/README.md) and rebuild")]
     NoDescription(&'static str),
+    #[error("modelDescription/{0}.xml, embedded when ghv was built, does not parse: {1}")]
+    BadDescription(&'static str, ModelDescriptionError),
     #[error(
         "{} not found: ghv packs the FMUs from the libraries `cargo build --release` puts beside \
          it, so run target/release/ghv of such a build (ghv copied elsewhere has none), or give \
@@ -61,11 +66,14 @@ impl Packable {
         self.write_fmu(&lib, dir)
     }
 
-    /// The archive: `modelDescription.xml` and `binaries/linux64/<id>.so` from `lib`.
+    /// The archive: `modelDescription.xml`, `binaries/linux64/<id>.so` from `lib`, and
+    /// `documentation/` (`index.html` and the licences).
     pub fn write_fmu(&self, lib: &Path, dir: &Path) -> Result<PathBuf, PackError> {
         if self.xml.trim().is_empty() {
             return Err(PackError::NoDescription(self.model_identifier));
         }
+        let description = ModelDescription::parse(self.xml)
+            .map_err(|e| PackError::BadDescription(self.model_identifier, e))?;
         let binary = std::fs::read(lib).map_err(|_| PackError::NoLibrary(lib.to_path_buf()))?;
         let path = dir.join(format!("{}.fmu", self.model_identifier));
         let write_err = |source| PackError::Write {
@@ -93,6 +101,15 @@ impl Packable {
         )
         .map_err(zip_err)?;
         zip.write_all(&binary).map_err(write_err)?;
+        let index = documentation::index_html(&description);
+        let pages = [("index.html", index.as_str())]
+            .into_iter()
+            .chain(documentation::LICENSES);
+        for (name, text) in pages {
+            zip.start_file(format!("documentation/{name}"), opts)
+                .map_err(zip_err)?;
+            zip.write_all(text.as_bytes()).map_err(write_err)?;
+        }
         zip.finish().map_err(zip_err)?;
         Ok(path)
     }
@@ -104,11 +121,27 @@ mod tests {
 
     const XML: Packable = Packable {
         model_identifier: "Demo",
-        xml: "<fmiModelDescription/>",
+        xml: r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Demo" guid="{demo}">
+  <CoSimulation modelIdentifier="Demo"/>
+  <ModelVariables>
+    <ScalarVariable name="y" valueReference="0" causality="output" variability="continuous">
+      <Real/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure>
+</fmiModelDescription>
+"#,
     };
 
+    fn read(z: &mut zip::ZipArchive<std::fs::File>, name: &str) -> String {
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut z.by_name(name).unwrap(), &mut text).unwrap();
+        text
+    }
+
     #[test]
-    fn archive_holds_description_and_binary() {
+    fn archive_holds_description_binary_documentation_and_licences() {
         let dir = tempfile::tempdir().unwrap();
         let lib = dir.path().join("libDemo.so");
         std::fs::write(&lib, b"ELF").unwrap();
@@ -116,11 +149,52 @@ mod tests {
         let mut z = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
         let mut names: Vec<_> = z.file_names().map(str::to_string).collect();
         names.sort();
-        assert_eq!(names, ["binaries/linux64/Demo.so", "modelDescription.xml"]);
-        let mut text = String::new();
-        std::io::Read::read_to_string(&mut z.by_name("modelDescription.xml").unwrap(), &mut text)
-            .unwrap();
-        assert_eq!(text, XML.xml);
+        assert_eq!(
+            names,
+            [
+                "binaries/linux64/Demo.so",
+                "documentation/index.html",
+                "documentation/licenses/LICENSE-APACHE.txt",
+                "documentation/licenses/LICENSE-MIT.txt",
+                "modelDescription.xml"
+            ]
+        );
+        assert_eq!(read(&mut z, "modelDescription.xml"), XML.xml);
+        let page = read(&mut z, "documentation/index.html");
+        assert!(
+            page.contains("<h1>Demo</h1>") && page.contains("<code>y</code>"),
+            "{page}"
+        );
+        let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        for (file, archived) in [
+            ("LICENSE-MIT", "documentation/licenses/LICENSE-MIT.txt"),
+            (
+                "LICENSE-APACHE",
+                "documentation/licenses/LICENSE-APACHE.txt",
+            ),
+        ] {
+            let committed = std::fs::read_to_string(repo.join(file)).unwrap();
+            assert!(committed.len() > 1000, "{file}");
+            assert_eq!(read(&mut z, archived), committed, "{file}");
+        }
+    }
+
+    #[test]
+    fn an_embedded_description_that_does_not_parse_is_an_error_naming_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let lib = dir.path().join("libBad.so");
+        std::fs::write(&lib, b"ELF").unwrap();
+        let bad = Packable {
+            model_identifier: "Bad",
+            xml: "<fmiModelDescription/>",
+        };
+        let err = bad.write_fmu(&lib, dir.path()).unwrap_err();
+        assert!(matches!(err, PackError::BadDescription("Bad", _)), "{err}");
+        assert!(
+            err.to_string().starts_with("modelDescription/Bad.xml"),
+            "{err}"
+        );
+        assert!(!dir.path().join("Bad.fmu").exists());
     }
 
     fn description(p: &Packable) -> crate::model_description::ModelDescription {
