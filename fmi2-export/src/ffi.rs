@@ -5,14 +5,16 @@
 //!
 //! Safety contract of every function here (that of the FMI 2.0 C API): `c` is NULL or a
 //! component returned by `instantiate::<M>` for the same `M` and not yet freed; every non-NULL
-//! pointer is valid for the element count the standard gives it; FMU states passed in were
-//! made by this FMU's `get_fmu_state`/`de_serialize_fmu_state` and not yet freed; and calls
-//! on one instance are not concurrent.
+//! pointer is valid for the element count the standard gives it; and calls on one instance
+//! are not concurrent. An FMU state passed in is checked against the states this library made
+//! and has not freed before it is followed.
 #![allow(clippy::missing_safety_doc)]
 
+use std::any::TypeId;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use crate::description;
 use crate::envelope;
@@ -456,19 +458,71 @@ pub unsafe fn strings<M: Model, T>(
 
 // ---- FMU state ----------------------------------------------------------------------------
 
+/// The FMU states this library handed out and has not freed, by address and model type. A
+/// state pointer from the master is followed only if it is one of them: FMI 2.0 leaves a wrong
+/// pointer undefined, and following one (a state freed twice, a master passing a state where
+/// the address of its pointer is due) would corrupt memory instead of failing the call. One
+/// list for the process, so that a state one instance made can be set into another instance
+/// of the same FMU, which the standard does not forbid.
+static LIVE_STATES: Mutex<Vec<(usize, TypeId)>> = Mutex::new(Vec::new());
+
+fn live_states() -> MutexGuard<'static, Vec<(usize, TypeId)>> {
+    LIVE_STATES.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+fn state_key<M: Model>(state: fmi2FMUstate) -> (usize, TypeId) {
+    (state as usize, TypeId::of::<M>())
+}
+
+/// A new FMU state holding `saved`, recorded as live.
+fn adopt<M: Model>(saved: Slave<M>) -> fmi2FMUstate {
+    let state: fmi2FMUstate = Box::into_raw(Box::new(saved)).cast();
+    live_states().push(state_key::<M>(state));
+    state
+}
+
+/// Why `state` cannot be used, if it is not a live state of this FMU (NULL included).
+fn unusable<M: Model>(state: fmi2FMUstate) -> Option<String> {
+    if state.is_null() {
+        Some("FMUstate is NULL".to_owned())
+    } else if live_states().contains(&state_key::<M>(state)) {
+        None
+    } else {
+        Some(format!(
+            "FMUstate {state:p} is not a state this FMU made, or it was freed"
+        ))
+    }
+}
+
+/// The live state `state` points to.
+///
+/// # Safety
+/// `unusable::<M>(state)` is `None`: a live state is a boxed `Slave<M>` not yet freed.
+unsafe fn saved<'a, M: Model>(state: fmi2FMUstate) -> &'a mut Slave<M> {
+    // SAFETY: by the caller's check, made by `adopt::<M>` and not released.
+    unsafe { &mut *state.cast::<Slave<M>>() }
+}
+
+/// `*slot` becomes `value`: written into the state it points to, which the standard lets a
+/// master hand back for reuse, or into a new one when it is NULL.
+fn store<M: Model>(slot: &mut fmi2FMUstate, value: Slave<M>) -> Outcome {
+    if slot.is_null() {
+        *slot = adopt(value);
+        return Outcome::OK;
+    }
+    match unusable::<M>(*slot) {
+        // SAFETY: checked live just above.
+        None => *unsafe { saved::<M>(*slot) } = value,
+        Some(why) => return Outcome::error(why),
+    }
+    Outcome::OK
+}
+
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
-        call::<M>(c, Function::GetFmuState, |inst| {
-            let Some(slot) = state.as_mut() else {
-                return Outcome::error("FMUstate is NULL");
-            };
-            let copy = inst.slave.clone();
-            match (*slot as *mut Slave<M>).as_mut() {
-                // The standard lets a master hand back a state to overwrite in place.
-                Some(existing) => *existing = copy,
-                None => *slot = Box::into_raw(Box::new(copy)).cast(),
-            }
-            Outcome::OK
+        call::<M>(c, Function::GetFmuState, |inst| match state.as_mut() {
+            Some(slot) => store(slot, inst.slave.clone()),
+            None => Outcome::error("FMUstate is NULL"),
         })
     }
 }
@@ -476,13 +530,11 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::SetFmuState, |inst| {
-            match (state as *const Slave<M>).as_ref() {
-                Some(saved) => {
-                    inst.slave = saved.clone();
-                    Outcome::OK
-                }
-                None => Outcome::error("FMUstate is NULL"),
+            if let Some(why) = unusable::<M>(state) {
+                return Outcome::error(why);
             }
+            inst.slave = saved::<M>(state).clone();
+            Outcome::OK
         })
     }
 }
@@ -494,10 +546,26 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
             let Some(slot) = state.as_mut() else {
                 return Outcome::OK;
             };
-            if !slot.is_null() {
-                drop(Box::from_raw(slot.cast::<Slave<M>>()));
-                *slot = ptr::null_mut();
+            if slot.is_null() {
+                return Outcome::OK;
             }
+            let key = state_key::<M>(*slot);
+            let mut live = live_states();
+            let Some(i) = live.iter().position(|k| *k == key) else {
+                return Outcome::error(format!(
+                    "FMUstate {:p} is not a state this FMU made, or it was freed already",
+                    *slot
+                ));
+            };
+            live.swap_remove(i);
+            if live.is_empty() {
+                // A static is never dropped, and the master may unload this library: with
+                // every state freed, its list must own no memory either.
+                *live = Vec::new();
+            }
+            drop(live);
+            drop(Box::from_raw(slot.cast::<Slave<M>>()));
+            *slot = ptr::null_mut();
             Outcome::OK
         })
     }
@@ -515,11 +583,13 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 ) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::SerializedFmuStateSize, |_| {
-            let (Some(saved), Some(size)) = ((state as *const Slave<M>).as_ref(), size.as_mut())
-            else {
-                return Outcome::error("FMUstate or size is NULL");
+            if let Some(why) = unusable::<M>(state) {
+                return Outcome::error(why);
+            }
+            let Some(size) = size.as_mut() else {
+                return Outcome::error("size is NULL");
             };
-            Outcome::from(sealed(saved).map(|bytes| *size = bytes.len()))
+            Outcome::from(sealed(saved::<M>(state)).map(|bytes| *size = bytes.len()))
         })
     }
 }
@@ -532,11 +602,11 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::SerializeFmuState, |_| {
-            let Some(saved) = (state as *const Slave<M>).as_ref() else {
-                return Outcome::error("FMUstate is NULL");
-            };
+            if let Some(why) = unusable::<M>(state) {
+                return Outcome::error(why);
+            }
             // A larger buffer is fine (the state fills its start); a smaller one cannot hold it.
-            let written = sealed(saved).and_then(|bytes| {
+            let written = sealed(saved::<M>(state)).and_then(|bytes| {
                 if bytes.len() > size {
                     return Err(format!(
                         "size {size} is less than the {} bytes fmi2SerializedFMUstateSize gives",
@@ -568,13 +638,7 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
                 envelope::open::<Slave<M>>(guid, b).map_err(|e| e.to_string())
             });
             match opened {
-                Ok(restored) => {
-                    match (*slot as *mut Slave<M>).as_mut() {
-                        Some(existing) => *existing = restored,
-                        None => *slot = Box::into_raw(Box::new(restored)).cast(),
-                    }
-                    Outcome::OK
-                }
+                Ok(restored) => store(slot, restored),
                 Err(why) => Outcome::error(why),
             }
         })

@@ -51,7 +51,9 @@ impl Category {
 
     pub const fn description(self) -> &'static str {
         match self {
-            Category::Warning => "Calls that return fmi2Warning, with the reason",
+            Category::Warning => {
+                "Calls that return fmi2Warning, with the reason; on from instantiation"
+            }
             Category::Discard => "Calls that return fmi2Discard, with the reason",
             Category::Error => "Calls that return fmi2Error, with the reason; always logged",
             Category::Fatal => {
@@ -89,7 +91,10 @@ impl Category {
 
 /// Which categories reach the logger.
 ///
-/// Errors and fatal errors always do. The others follow `loggingOn` at instantiation;
+/// Errors and fatal errors always do. Warnings do from instantiation whatever `loggingOn`
+/// says: FMI 2.0 §2.1.3 has the logger called for every `fmi2Warning` (and for `fmi2Discard`
+/// only in debug mode), and a master that gets a warning without a message cannot tell the
+/// user why; `fmi2SetDebugLogging` can still switch them off. The others follow `loggingOn`;
 /// `fmi2SetDebugLogging(on, 0, _)` sets every category to `on`; with categories listed and
 /// `on = true` exactly those are on (`logAll` means all); with `on = false` the listed ones are
 /// switched off and the rest kept.
@@ -100,9 +105,9 @@ pub struct Filter {
 
 impl Filter {
     pub fn at_instantiation(logging_on: bool) -> Filter {
-        Filter {
-            enabled: [logging_on; 5],
-        }
+        let mut enabled = [logging_on; 5];
+        enabled[Category::Warning.index()] = true;
+        Filter { enabled }
     }
 
     pub fn enabled(&self, c: Category) -> bool {
@@ -155,11 +160,13 @@ pub fn readable(x: f64) -> String {
 }
 
 /// The text given to the logger as its `message`: the function's C name, then the reason.
-/// `%` becomes "percent" because a C master may pass `message` to printf as a format, and NUL
-/// bytes are dropped because the text must be a C string.
+/// `%` becomes "percent" because a C master may pass `message` to printf as a format, `#`
+/// is written `##` because FMI 2.0 §2.1.5 reserves it for variable references (`#r12#`),
+/// and NUL bytes are dropped because the text must be a C string.
 pub fn message(function: &str, reason: &str) -> String {
     format!("{function}: {reason}")
         .replace('%', " percent")
+        .replace('#', "##")
         .replace('\0', "")
 }
 
@@ -168,12 +175,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn errors_are_on_even_without_logging() {
+    fn errors_and_warnings_are_on_even_without_logging() {
         let f = Filter::at_instantiation(false);
         assert!(f.enabled(Category::Error) && f.enabled(Category::Fatal));
-        assert!(!f.enabled(Category::Warning));
+        assert!(f.enabled(Category::Warning));
         assert!(!f.enabled(Category::Discard));
         assert!(!f.enabled(Category::All));
+        let mut f = f;
+        assert!(f.apply(false, &["logStatusWarning"]).is_empty());
+        assert!(
+            !f.enabled(Category::Warning),
+            "a master may still silence warnings"
+        );
+        assert!(f.enabled(Category::Error));
     }
 
     #[test]
@@ -214,11 +228,12 @@ mod tests {
     }
 
     #[test]
-    fn message_has_no_percent_sign() {
-        let m = message("fmi2DoStep", "error of 5% \0x");
-        assert!(!m.contains('%'));
-        assert!(!m.contains('\0'));
-        assert!(m.starts_with("fmi2DoStep: "));
+    fn message_has_no_percent_sign_nul_or_lone_hash() {
+        let m = message("fmi2DoStep", "error of 5% \0x in #r1# of category #2");
+        assert_eq!(
+            m,
+            "fmi2DoStep: error of 5 percent x in ##r1## of category ##2"
+        );
     }
 
     #[test]

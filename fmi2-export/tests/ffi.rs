@@ -787,6 +787,60 @@ fn fmu_state_recovers_from_error() {
     assert_eq!(unsafe { fmi2FreeFMUstate(s.c, &mut saved) }, OK);
 }
 
+/// A pointer that is no live state of this FMU (freed already, or the address of the
+/// master's own variable where the state itself is due) is refused before it is followed,
+/// by every function that takes one, and nothing is freed or written.
+#[test]
+fn a_state_this_fmu_did_not_make_or_freed_is_refused_not_followed() {
+    let s = initialised();
+    let mut saved = ptr::null_mut();
+    get_state(&s, &mut saved);
+    let mut stale = saved;
+    assert_eq!(unsafe { fmi2FreeFMUstate(s.c, &mut saved) }, OK);
+    let got = unsafe { fmi2FreeFMUstate(s.c, &mut stale) };
+    s.expect(ERROR, got, "fmi2FreeFMUstate", "freed");
+    assert!(!stale.is_null(), "the master's pointer is left as it was");
+
+    let s = initialised();
+    let mut live = ptr::null_mut();
+    get_state(&s, &mut live);
+    let mut foreign: fmi2FMUstate = (&mut live as *mut fmi2FMUstate).cast();
+    let got = unsafe { fmi2FreeFMUstate(s.c, &mut foreign) };
+    s.expect(ERROR, got, "fmi2FreeFMUstate", "not a state this FMU made");
+    let s = initialised();
+    let got = unsafe { fmi2SetFMUstate(s.c, foreign) };
+    s.expect(ERROR, got, "fmi2SetFMUstate", "not a state this FMU made");
+    let s = initialised();
+    let mut size = 0;
+    let got = unsafe { fmi2SerializedFMUstateSize(s.c, foreign, &mut size) };
+    s.expect(
+        ERROR,
+        got,
+        "fmi2SerializedFMUstateSize",
+        "not a state this FMU made",
+    );
+    let s = initialised();
+    let mut buffer = [0u8; 64];
+    let got = unsafe { fmi2SerializeFMUstate(s.c, foreign, buffer.as_mut_ptr().cast(), 64) };
+    s.expect(
+        ERROR,
+        got,
+        "fmi2SerializeFMUstate",
+        "not a state this FMU made",
+    );
+    assert_eq!(buffer, [0u8; 64]);
+    let s = initialised();
+    let got = unsafe { fmi2GetFMUstate(s.c, &mut foreign) };
+    s.expect(ERROR, got, "fmi2GetFMUstate", "not a state this FMU made");
+
+    // the live state itself is untouched by all of it and frees once
+    let s = initialised();
+    assert_eq!(unsafe { fmi2SetFMUstate(s.c, live) }, OK);
+    assert_eq!(unsafe { fmi2FreeFMUstate(s.c, &mut live) }, OK);
+    assert!(live.is_null());
+    s.no_lines();
+}
+
 fn serialize(s: &Slave, state: fmi2FMUstate) -> Vec<u8> {
     let mut size = 0;
     assert_eq!(
