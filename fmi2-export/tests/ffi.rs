@@ -627,6 +627,28 @@ fn model_warning_is_logged_once_and_stepping_continues() {
     assert_eq!(s.step(t, 1.0), WARNING, "still StepComplete");
 }
 
+/// FMI 2.0 §2.1.3: the logger is called for every fmi2Warning, but for fmi2Discard only in
+/// debug mode, so with `loggingOn` false a warning still comes with its line and a discard
+/// comes alone.
+#[test]
+fn without_logging_a_warning_keeps_its_line_and_a_discard_has_none() {
+    let s = Slave::try_new(guid(), false).unwrap();
+    s.initialise(0.0);
+    assert_eq!(s.set_real(GAIN, 10.0 * lag::Y_WARN), OK);
+    let mut t = 0.0;
+    let warned = loop {
+        let got = s.step(t, 1.0);
+        t += 1.0;
+        if got != OK {
+            break got;
+        }
+    };
+    s.expect(WARNING, warned, "fmi2DoStep", "beyond");
+    assert_eq!(s.set_real(U, 2.0 * lag::U_DISCARD), OK);
+    assert_eq!(s.step(t, 1.0), DISCARD);
+    s.no_lines();
+}
+
 #[test]
 fn discard_leads_to_step_failed_with_status_answers() {
     let s = initialised();
