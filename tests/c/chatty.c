@@ -1,8 +1,9 @@
 /*
  * An FMI 2.0 Co-Simulation slave that logs printf-style messages with arguments (FMI 2.0
  * section 2.1.5: the logger's `message` is a format for the arguments after it) and reads its
- * resources folder at every step, so that a test can see the master format the messages and
- * keep the unpacked FMU alive while an instance uses it.
+ * resources folder at every step, so that a test can see the master format the messages (and
+ * read the section's variable reference #r0# as the name `gain`, and ## as #) and keep the
+ * unpacked FMU alive while an instance uses it.
  *
  * Variables (value references): gain output (0), the number in resources/gain.txt as read at
  * the last step (fmi2Error if the file cannot be read then); pad parameter (1): when positive,
@@ -95,7 +96,7 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
     int read = fscanf(f, "%lf", &m->v[GAIN]);
     fclose(f);
     if (read != 1) return ERROR;
-    m->cb->logger(m->cb->env, m->name, OK, "logAll", "step %d from t = %g s: gain %.3f (%s) 100%%",
+    m->cb->logger(m->cb->env, m->name, OK, "logAll", "step %d from t = %g s: #r0# %.3f (%s) 100%% ##1",
                   (int)(t / h + 0.5) + 1, t, m->v[GAIN], "resources/gain.txt");
     return OK;
 }

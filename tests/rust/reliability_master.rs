@@ -206,14 +206,14 @@ fn fmu_warnings_are_shown_by_default_with_instance_and_time() {
 }
 
 #[test]
-fn fmu_log_messages_are_formatted_with_their_arguments() {
+fn fmu_log_messages_are_formatted_with_their_arguments_and_references_named() {
     let stderr = chatty_messages(&[]);
     let lines: Vec<&str> = stderr.lines().collect();
     assert_eq!(
         lines,
         [
-            "fmu: info: Chatty [logAll] step 1 from t = 0 s: gain 0.125 (resources/gain.txt) 100%",
-            "fmu: info: Chatty [logAll] step 2 from t = 0.1 s: gain 0.125 (resources/gain.txt) 100%",
+            "fmu: info: Chatty [logAll] step 1 from t = 0 s: gain 0.125 (resources/gain.txt) 100% #1",
+            "fmu: info: Chatty [logAll] step 2 from t = 0.1 s: gain 0.125 (resources/gain.txt) 100% #1",
         ]
     );
     // A message longer than the logger keeps is cut, and says so.

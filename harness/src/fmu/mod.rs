@@ -12,6 +12,7 @@
 mod ffi;
 
 use crate::model_description::{ModelDescription, ModelDescriptionError, VarType};
+use std::collections::HashMap;
 use std::ffi::{c_int, CStr, CString};
 use std::fs::File;
 use std::io::Read;
@@ -356,7 +357,7 @@ impl Fmu {
         static FORWARD: Once = Once::new();
         // SAFETY: `log_message` has the signature the shim calls and lives for the program.
         FORWARD.call_once(|| unsafe { ffi::ghv_logger_forward_to(log_message) });
-        let sink = Box::new(LogSink::default());
+        let sink = Box::new(LogSink::for_description(&self.description));
         let callbacks = Box::new(ffi::CallbackFunctions {
             logger: ffi::ghv_fmi2_logger,
             allocate_memory: ffi::calloc,
@@ -483,6 +484,9 @@ fn file_uri(path: &Path) -> String {
 #[derive(Default)]
 struct LogSink {
     state: Mutex<SinkState>,
+    /// The variables a message may refer to as `#<type><vr>#`, by type letter and value
+    /// reference.
+    names: HashMap<(char, u32), String>,
 }
 
 #[derive(Default)]
@@ -502,7 +506,77 @@ struct Problem {
     message: String,
 }
 
+/// The letter FMI 2.0 §2.1.5 gives a base type in a variable reference `#<type><vr>#`: an
+/// enumeration is an fmi2Integer.
+fn reference_letter(ty: VarType) -> char {
+    match ty {
+        VarType::Real => 'r',
+        VarType::Integer | VarType::Enumeration => 'i',
+        VarType::Boolean => 'b',
+        VarType::String => 's',
+    }
+}
+
+/// A message as its reader should see it (FMI 2.0 §2.1.5): `##` is one `#`, and a reference
+/// `#r12#` (or `i`, `b`, `s`) is the name of that variable, left as written when `name_of`
+/// knows none. Any other `#` stays.
+fn expand_references<'a>(message: &str, name_of: impl Fn(char, u32) -> Option<&'a str>) -> String {
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(at) = rest.find('#') {
+        out.push_str(&rest[..at]);
+        let after = &rest[at + 1..];
+        if let Some(tail) = after.strip_prefix('#') {
+            out.push('#');
+            rest = tail;
+            continue;
+        }
+        let reference = after.split_once('#').and_then(|(inside, tail)| {
+            let mut chars = inside.chars();
+            let letter = chars.next().filter(|c| "ribs".contains(*c))?;
+            let digits = chars.as_str();
+            if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+                return None;
+            }
+            let name = name_of(letter, digits.parse().ok()?)?;
+            Some((name, tail))
+        });
+        match reference {
+            Some((name, tail)) => {
+                out.push_str(name);
+                rest = tail;
+            }
+            None => {
+                out.push('#');
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
 impl LogSink {
+    /// The sink of an instance of the FMU `description` describes.
+    fn for_description(description: &ModelDescription) -> LogSink {
+        let names = description
+            .variables
+            .iter()
+            .map(|v| ((reference_letter(v.ty), v.value_reference), v.name.clone()))
+            .collect();
+        LogSink {
+            names,
+            ..LogSink::default()
+        }
+    }
+
+    /// `message` with its variable references by name and `##` as `#`.
+    fn expand(&self, message: &str) -> String {
+        expand_references(message, |letter, vr| {
+            self.names.get(&(letter, vr)).map(String::as_str)
+        })
+    }
+
     fn lock(&self) -> std::sync::MutexGuard<'_, SinkState> {
         // A panic while holding it cannot leave the state inconsistent: take it anyway.
         self.state.lock().unwrap_or_else(|e| e.into_inner())
@@ -632,14 +706,18 @@ unsafe extern "C" fn log_message(
     category: ffi::Str,
     message: ffi::Str,
 ) {
-    let (instance, category, message) = (c_text(instance), c_text(category), c_text(message));
+    let (instance, category) = (c_text(instance), c_text(category));
+    // SAFETY: a non-null `env` is the boxed `LogSink` of the instance, alive while it exists.
+    let sink = (!env.is_null()).then(|| unsafe { &*(env as *const LogSink) });
+    let message = match sink {
+        Some(sink) => sink.expand(&c_text(message)),
+        None => expand_references(&c_text(message), |_, _| None),
+    };
     let level = severity(status, &category);
     log::log!(target: "fmu", level.unwrap_or(log::Level::Info), "{instance} [{category}] {message}");
     let Some(level) = level else {
         return;
     };
-    // SAFETY: a non-null `env` is the boxed `LogSink` of the instance, alive while it exists.
-    let sink = (!env.is_null()).then(|| unsafe { &*(env as *const LogSink) });
     let Some(sink) = sink else {
         log::log!(level, "{}", user_line(&instance, None, &message));
         return;
@@ -1067,6 +1145,44 @@ mod tests {
         assert_eq!(severity(ffi::OK, "logStatusDiscard"), Some(Warn));
         assert_eq!(severity(ffi::ERROR, "logAll"), Some(Error));
         assert_eq!(severity(ffi::OK, "logStatusFatal"), Some(Error));
+    }
+
+    #[test]
+    fn variable_references_read_as_names_and_a_double_hash_as_one() {
+        let names = |letter, vr| match (letter, vr) {
+            ('r', 12) => Some("V"),
+            ('i', 3) => Some("method"),
+            _ => None,
+        };
+        for (message, shown) in [
+            ("#r12# = 5 at #i3#", "V = 5 at method"),
+            ("category ##2 and ## alone", "category #2 and # alone"),
+            ("unknown #r99# and #b1#", "unknown #r99# and #b1#"),
+            (
+                "not a reference: #x12#, #r# #r1a# #",
+                "not a reference: #x12#, #r# #r1a# #",
+            ),
+            ("####r12##", "##r12#"),
+            ("end #r12", "end #r12"),
+            ("", ""),
+        ] {
+            assert_eq!(expand_references(message, names), shown, "{message}");
+        }
+    }
+
+    #[test]
+    fn a_sink_names_the_references_of_its_fmus_variables() {
+        let xml = r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="g">
+  <CoSimulation modelIdentifier="M"/>
+  <ModelVariables>
+    <ScalarVariable name="x" valueReference="7" causality="output"><Real/></ScalarVariable>
+    <ScalarVariable name="n" valueReference="7" causality="parameter" variability="fixed"><Integer start="1"/></ScalarVariable>
+    <ScalarVariable name="on" valueReference="7" causality="parameter" variability="fixed"><Boolean start="true"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure>
+</fmiModelDescription>"#;
+        let sink = LogSink::for_description(&ModelDescription::parse(xml).unwrap());
+        assert_eq!(sink.expand("#r7#, #i7#, #b7#, #s7#"), "x, n, on, #s7#");
     }
 
     #[test]
