@@ -503,6 +503,26 @@ unsafe fn saved<'a, M: Model>(state: fmi2FMUstate) -> &'a mut Slave<M> {
     unsafe { &mut *state.cast::<Slave<M>>() }
 }
 
+/// The master's `fmi2FMUstate*` argument as the slot it points to, `None` when NULL; refused
+/// when it points at one of this FMU's states instead, the state passed where the address of
+/// the master's pointer to it is due (seen in fmusim 0.0.39's `fmi2FreeFMUstate`): reading
+/// the state's first bytes as a pointer would free or overwrite whatever they point to.
+///
+/// # Safety
+/// A non-NULL `slot` that is no live state is valid to read and write.
+unsafe fn slot_of<'a, M: Model>(
+    slot: *mut fmi2FMUstate,
+) -> Result<Option<&'a mut fmi2FMUstate>, String> {
+    if !slot.is_null() && unusable::<M>(slot.cast()).is_none() {
+        return Err(format!(
+            "FMUstate {slot:p} is one of this FMU's states, where the address of a pointer to \
+             one is due"
+        ));
+    }
+    // SAFETY: by the caller's contract.
+    Ok(unsafe { slot.as_mut() })
+}
+
 /// `*slot` becomes `value`: written into the state it points to, which the standard lets a
 /// master hand back for reuse, or into a new one when it is NULL.
 fn store<M: Model>(slot: &mut fmi2FMUstate, value: Slave<M>) -> Outcome {
@@ -520,9 +540,10 @@ fn store<M: Model>(slot: &mut fmi2FMUstate, value: Slave<M>) -> Outcome {
 
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
-        call::<M>(c, Function::GetFmuState, |inst| match state.as_mut() {
-            Some(slot) => store(slot, inst.slave.clone()),
-            None => Outcome::error("FMUstate is NULL"),
+        call::<M>(c, Function::GetFmuState, |inst| match slot_of::<M>(state) {
+            Ok(Some(slot)) => store(slot, inst.slave.clone()),
+            Ok(None) => Outcome::error("FMUstate is NULL"),
+            Err(why) => Outcome::error(why),
         })
     }
 }
@@ -543,8 +564,10 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
     unsafe {
         call::<M>(c, Function::FreeFmuState, |_| {
             // FMI 2.0 §2.1.8: "If a null pointer is provided, the call is ignored."
-            let Some(slot) = state.as_mut() else {
-                return Outcome::OK;
+            let slot = match slot_of::<M>(state) {
+                Ok(Some(slot)) => slot,
+                Ok(None) => return Outcome::OK,
+                Err(why) => return Outcome::error(why),
             };
             if slot.is_null() {
                 return Outcome::OK;
@@ -630,8 +653,10 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::DeSerializeFmuState, |_| {
-            let Some(slot) = state.as_mut() else {
-                return Outcome::error("FMUstate is NULL");
+            let slot = match slot_of::<M>(state) {
+                Ok(Some(slot)) => slot,
+                Ok(None) => return Outcome::error("FMUstate is NULL"),
+                Err(why) => return Outcome::error(why),
             };
             let opened = input(serialized.cast::<u8>(), size, "serializedState").and_then(|b| {
                 let guid = description::guid::<M>().map_err(|e| e.to_string())?;

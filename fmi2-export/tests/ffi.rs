@@ -855,6 +855,35 @@ fn a_state_this_fmu_did_not_make_or_freed_is_refused_not_followed() {
     let got = unsafe { fmi2GetFMUstate(s.c, &mut foreign) };
     s.expect(ERROR, got, "fmi2GetFMUstate", "not a state this FMU made");
 
+    // The state itself where the address of a pointer to it is due (fmusim 0.0.39's
+    // fmi2FreeFMUstate): refused, not read as a pointer.
+    let s = initialised();
+    let state_as_slot: *mut fmi2FMUstate = live.cast();
+    let got = unsafe { fmi2FreeFMUstate(s.c, state_as_slot) };
+    s.expect(
+        ERROR,
+        got,
+        "fmi2FreeFMUstate",
+        "where the address of a pointer",
+    );
+    let s = initialised();
+    let got = unsafe { fmi2GetFMUstate(s.c, state_as_slot) };
+    s.expect(
+        ERROR,
+        got,
+        "fmi2GetFMUstate",
+        "where the address of a pointer",
+    );
+    let s = initialised();
+    let bytes = [0u8; 8];
+    let got = unsafe { fmi2DeSerializeFMUstate(s.c, bytes.as_ptr().cast(), 8, state_as_slot) };
+    s.expect(
+        ERROR,
+        got,
+        "fmi2DeSerializeFMUstate",
+        "where the address of a pointer",
+    );
+
     // the live state itself is untouched by all of it and frees once
     let s = initialised();
     assert_eq!(unsafe { fmi2SetFMUstate(s.c, live) }, OK);
