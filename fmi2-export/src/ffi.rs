@@ -11,6 +11,7 @@
 #![allow(clippy::missing_safety_doc)]
 
 use std::any::TypeId;
+use std::collections::BTreeSet;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
@@ -463,10 +464,11 @@ pub unsafe fn strings<M: Model, T>(
 /// pointer undefined, and following one (a state freed twice, a master passing a state where
 /// the address of its pointer is due) would corrupt memory instead of failing the call. One
 /// list for the process, so that a state one instance made can be set into another instance
-/// of the same FMU, which the standard does not forbid.
-static LIVE_STATES: Mutex<Vec<(usize, TypeId)>> = Mutex::new(Vec::new());
+/// of the same FMU, which the standard does not forbid. A set, so that a master keeping many
+/// snapshots pays log n a call.
+static LIVE_STATES: Mutex<BTreeSet<(usize, TypeId)>> = Mutex::new(BTreeSet::new());
 
-fn live_states() -> MutexGuard<'static, Vec<(usize, TypeId)>> {
+fn live_states() -> MutexGuard<'static, BTreeSet<(usize, TypeId)>> {
     LIVE_STATES.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
@@ -477,7 +479,7 @@ fn state_key<M: Model>(state: fmi2FMUstate) -> (usize, TypeId) {
 /// A new FMU state holding `saved`, recorded as live.
 fn adopt<M: Model>(saved: Slave<M>) -> fmi2FMUstate {
     let state: fmi2FMUstate = Box::into_raw(Box::new(saved)).cast();
-    live_states().push(state_key::<M>(state));
+    live_states().insert(state_key::<M>(state));
     state
 }
 
@@ -572,19 +574,19 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
             if slot.is_null() {
                 return Outcome::OK;
             }
-            let key = state_key::<M>(*slot);
+            // Checked and removed under one lock: a state is freed once.
             let mut live = live_states();
-            let Some(i) = live.iter().position(|k| *k == key) else {
+            if !live.remove(&state_key::<M>(*slot)) {
                 return Outcome::error(format!(
                     "FMUstate {:p} is not a state this FMU made, or it was freed already",
                     *slot
                 ));
-            };
-            live.swap_remove(i);
+            }
             if live.is_empty() {
-                // A static is never dropped, and the master may unload this library: with
-                // every state freed, its list must own no memory either.
-                *live = Vec::new();
+                // A set emptied by removals keeps its root node, and a static is never
+                // dropped: once every state is freed the master may unload this library, and
+                // the set must then own no memory.
+                live.clear();
             }
             drop(live);
             drop(Box::from_raw(slot.cast::<Slave<M>>()));
