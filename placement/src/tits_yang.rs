@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
-use crate::dense::lanes::{dot, dot2, max_abs, mix, product, subtract_two_scaled};
+use crate::dense::lanes::{dot, dot2, max_abs, mix, product, replace_scaled, subtract_two_scaled};
 use crate::dense::{copy_matrix, hermitian, lu, Source, SPECIALISED_INPUTS, SPECIALISED_STATES};
 use crate::householder::{factor, q_columns, Scalar};
 use crate::pole_spaces::PoleSpaces;
@@ -282,15 +282,6 @@ impl Sweeper {
     }
 }
 
-/// x ← new, with the change new − x written to `delta` (for [`Sweeper::track`]).
-#[inline(always)]
-fn replace_column(x: &mut [f64], new: &[f64], delta: &mut [f64]) {
-    for ((x, &v), d) in x.iter_mut().zip(new).zip(delta) {
-        *d = v - *x;
-        *x = v;
-    }
-}
-
 /// out ← S c: the combination of S's columns (n each) with the coefficients c (complex S; a
 /// real one takes [`product`]).
 #[inline(always)]
@@ -515,9 +506,10 @@ impl Sweeper {
         } else {
             let norm = y.norm();
             y.unscale_mut(norm);
-            replace_column(
+            replace_scaled(
                 &mut x.as_mut_slice()[j * n..(j + 1) * n],
                 &self.y.as_slice()[..n],
+                1.0,
                 delta,
             );
         }
@@ -563,8 +555,8 @@ impl Sweeper {
         let xs = x.as_slice();
         let (xi, xj) = (&xs[i * n..(i + 1) * n], &xs[j * n..(j + 1) * n]);
         let coef = |wk: &[f64]| dot(&wk[..n], xi) + dot(&wk[n..], xj);
-        let y = &mut self.y.as_mut_slice()[..2 * n];
-        if used == 1 {
+        // The new pair is `source` times `scale`.
+        let (source, scale) = if used == 1 {
             // y = c w₁ entry by entry, scaled to norm √2: that is ±√2 w₁/‖w₁‖, whose scale
             // comes from w₁ alone and so runs beside the product c. y is near zero (every
             // |c w_e| ≤ atol) exactly when |c| max|w_e| ≤ atol: rounding is monotonic.
@@ -573,12 +565,12 @@ impl Sweeper {
             let largest = max_abs(w1);
             let scale = std::f64::consts::SQRT_2 / dot(w1, w1).sqrt();
             if c.abs() * largest <= ALLCLOSE_ATOL {
-                y.copy_from_slice(w1);
+                (w1, 1.0)
             } else {
-                let scale = scale.copysign(c);
-                y.iter_mut().zip(w1).for_each(|(e, &v)| *e = v * scale);
+                (w1, scale.copysign(c))
             }
         } else {
+            let y = &mut self.y.as_mut_slice()[..2 * n];
             y.fill(0.0);
             for wk in w.chunks_exact(2 * n).take(used) {
                 let c = coef(wk);
@@ -587,16 +579,15 @@ impl Sweeper {
                 }
             }
             if near_zero(y.iter()) {
-                y.copy_from_slice(&w[..2 * n]);
+                (&w[..2 * n], 1.0)
             } else {
-                let scale = std::f64::consts::SQRT_2 / dot(y, y).sqrt();
-                y.iter_mut().for_each(|e| *e *= scale);
+                (&*y, std::f64::consts::SQRT_2 / dot(y, y).sqrt())
             }
-        }
+        };
         let (xs, delta) = (x.as_mut_slice(), self.delta.as_mut_slice());
         let (delta_i, delta_j) = delta[..2 * n].split_at_mut(n);
-        replace_column(&mut xs[i * n..(i + 1) * n], &y[..n], delta_i);
-        replace_column(&mut xs[j * n..(j + 1) * n], &y[n..], delta_j);
+        replace_scaled(&mut xs[i * n..(i + 1) * n], &source[..n], scale, delta_i);
+        replace_scaled(&mut xs[j * n..(j + 1) * n], &source[n..], scale, delta_j);
         Ok(())
     }
 

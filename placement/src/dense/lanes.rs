@@ -64,6 +64,26 @@ pub(crate) fn add_scaled(v: &mut [f64], a: &[f64], w: f64) {
     }
 }
 
+/// x ← s·w, with the change s·w − x written to `delta`, element by element (an update's new
+/// columns and the Δ that the inverse tracking reads, in one pass; s = 1 copies w exactly).
+#[inline(always)]
+pub(crate) fn replace_scaled(x: &mut [f64], w: &[f64], s: f64, delta: &mut [f64]) {
+    let (xp, x_rest) = x.as_chunks_mut::<2>();
+    let (wp, w_rest) = w.as_chunks::<2>();
+    let (dp, d_rest) = delta.as_chunks_mut::<2>();
+    let s2 = f64x2::splat(s);
+    for ((x, w), d) in xp.iter_mut().zip(wp).zip(dp.iter_mut()) {
+        let new = pair(w) * s2;
+        *d = (new - pair(x)).to_array();
+        *x = new.to_array();
+    }
+    for ((x, &w), d) in x_rest.iter_mut().zip(w_rest).zip(d_rest) {
+        let new = w * s;
+        *d = new - *x;
+        *x = new;
+    }
+}
+
 /// out ← A B for column-major A (rows × k) and B (k × cols), `out` rows × cols: column by
 /// column as sums of scaled columns of A (a general gemm's packing costs more than a 9 × 9
 /// product itself).
@@ -156,6 +176,23 @@ mod tests {
         (0..n)
             .map(|k| ((k * 7 + seed * 3) as f64 * 0.37).sin())
             .collect()
+    }
+
+    /// x ← s·w and Δ as scalar loops give them, with and without a remainder lane; s = 1
+    /// copies w bit for bit.
+    #[test]
+    fn replace_scaled_writes_the_column_and_its_change() {
+        for n in [0, 1, 2, 5, 9] {
+            let (old, w) = (data(n, 4), data(n, 5));
+            for s in [1.0, -0.7] {
+                let (mut x, mut delta) = (old.clone(), vec![f64::NAN; n]);
+                replace_scaled(&mut x, &w, s, &mut delta);
+                for k in 0..n {
+                    assert_eq!(x[k].to_bits(), (w[k] * s).to_bits(), "n = {n}");
+                    assert_eq!(delta[k].to_bits(), (w[k] * s - old[k]).to_bits(), "n = {n}");
+                }
+            }
+        }
     }
 
     /// Against plain scalar loops, for lengths with and without a remainder lane.
