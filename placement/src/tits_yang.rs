@@ -6,9 +6,11 @@
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
-use crate::dense::lanes::{dot, dot2, max_abs, mix, product, replace_scaled, subtract_two_scaled};
+use crate::dense::lanes::{
+    add_scaled, dot, dot2, max_abs, mix, product, replace_scaled, subtract_two_scaled,
+};
 use crate::dense::{copy_matrix, hermitian, lu, Source, SPECIALISED_INPUTS, SPECIALISED_STATES};
-use crate::householder::{factor, q_columns, Scalar};
+use crate::householder::{factor, q_columns};
 use crate::pole_spaces::PoleSpaces;
 use crate::{PlaceError, RobustOptions};
 
@@ -104,6 +106,7 @@ impl Sweeper {
             sweep_order(shape.0, shape.1, &mut self.order);
             self.order_shape = Some(shape);
         }
+        self.split_pairs(spaces);
         let mut det_before = self.factor(x);
         self.invert();
         for sweep in 1..=opts.maxiter {
@@ -115,8 +118,7 @@ impl Sweeper {
                 } else if i < spaces.nb_real() {
                     self.real_update(d, &spaces.real()[i], &spaces.real()[j], x, i, j)?;
                 } else {
-                    let s = &spaces.pairs()[(i - spaces.nb_real()) / 2];
-                    self.pair_update(d, s, x, i, j)?;
+                    self.pair_update(d, x, (i - spaces.nb_real()) / 2, i, j)?;
                 }
                 // The last sweep ends with an LU of X (for the gain), not with X⁻ᵀ.
                 if !(last && at + 1 == self.order.len()) {
@@ -282,18 +284,6 @@ impl Sweeper {
     }
 }
 
-/// out ← S c: the combination of S's columns (n each) with the coefficients c (complex S; a
-/// real one takes [`product`]).
-#[inline(always)]
-fn combine<T: Scalar>(s: &DMatrix<T>, c: &[T], out: &mut [T]) {
-    out.fill(T::zero());
-    for (col, &ck) in s.as_slice().chunks_exact(out.len()).zip(c) {
-        for (o, &e) in out.iter_mut().zip(col) {
-            *o += e * ck;
-        }
-    }
-}
-
 /// Smallest accepted ratio of the smallest to the largest pivot (or of det C to its scale)
 /// for the tracked X⁻¹; below it the plane of an update comes from a QR of X without the two
 /// columns, as scipy computes it.
@@ -388,12 +378,12 @@ pub(crate) struct Sweeper {
     /// Sᵀu-type projections (m) and the m × m matrix of an update.
     proj: [DVector<f64>; 4],
     small: DMatrix<f64>,
-    /// The update's target directions (2n × up to 2 real, n × up to 2 complex) and the moved
-    /// pair (stacked [x_i; x_j] real, x_i + i x_j complex).
+    /// The update's target directions (2n × up to 2) and the moved pair: stacked [x_i; x_j]
+    /// for a real update, [Re; Im] for a complex one.
     w: DMatrix<f64>,
-    wc: DMatrix<Complex64>,
     y: DVector<f64>,
-    yc: DVector<Complex64>,
+    /// The pairs' S split into real and imaginary parts ([`Sweeper::split_pairs`]).
+    pair_parts: Vec<f64>,
     projc: [DVector<Complex64>; 2],
     smallc: DMatrix<Complex64>,
     /// The m × m eigenproblems: MᵀM and its eigenvectors, the Hermitian one's eigenvectors,
@@ -426,9 +416,9 @@ impl Sweeper {
             proj: std::array::from_fn(|_| DVector::zeros(m)),
             small: DMatrix::zeros(m, m),
             w: DMatrix::zeros(2 * n, 2),
-            wc: DMatrix::zeros(n, 2),
             y: DVector::zeros(2 * n),
-            yc: DVector::zeros(n),
+            // At most n / 2 pairs of 2 n m parts each.
+            pair_parts: Vec::with_capacity(n * n * m),
             projc: std::array::from_fn(|_| DVector::zeros(m)),
             smallc: DMatrix::zeros(m, m),
             gram: DMatrix::zeros(m, m),
@@ -593,83 +583,168 @@ impl Sweeper {
 
     /// Tits–Yang §6.2 for a complex pair stored as x_i = Re x, x_j = Im x: x is moved inside S
     /// along the dominant eigenvector of the Hermitian Sᴴ(u uᴴ − ū uᵀ)S, u = √2 (q₁ + i q₂).
+    /// `pair`: the index of S among the pairs, whose real and imaginary parts
+    /// [`Self::split_pairs`] laid out, so that the n-long loops run on real lanes as the real
+    /// update's do.
     fn pair_update(
         &mut self,
         d: impl Dim,
-        s: &DMatrix<Complex64>,
         x: &mut DMatrix<f64>,
+        pair: usize,
         i: usize,
         j: usize,
     ) -> Result<(), PlaceError> {
-        let zero = Complex64::new(0.0, 0.0);
         let (n, m) = (d.n(), d.m());
         let area = self.complement(d, x, &[i, j]);
         let (t1, t2) = self.q[1].as_slice().split_at(n);
-        // a = Sᴴt₁, b = Sᴴt₂ for the real complement basis (t₁, t₂)
+        let t2 = &t2[..n];
+        // S = P + iQ, its columns P_c and Q_c n long.
+        let parts = &self.pair_parts[2 * n * m * pair..2 * n * m * (pair + 1)];
+        let (p, q) = parts.split_at(n * m);
+        fn column(s: &[f64], n: usize, c: usize) -> &[f64] {
+            &s[c * n..(c + 1) * n]
+        }
+        // a = Sᴴt₁, b = Sᴴt₂ for the real complement basis (t₁, t₂): Sᴴt = Pᵀt − i Qᵀt.
         let [a, b] = &mut self.projc;
-        for (c, col) in s.as_slice().chunks_exact(n).take(m).enumerate() {
-            let (mut ac, mut bc) = (zero, zero);
-            for ((&sc, &e1), &e2) in col.iter().zip(t1).zip(&t2[..n]) {
-                let conj = sc.conj();
-                ac += conj * e1;
-                bc += conj * e2;
-            }
-            a[c] = ac;
-            b[c] = bc;
+        for c in 0..m {
+            let [ap, aq] = dot2(t1, column(p, n, c), column(q, n, c));
+            let [bp, bq] = dot2(t2, column(p, n, c), column(q, n, c));
+            a[c] = Complex64::new(ap, -aq);
+            b[c] = Complex64::new(bp, -bq);
         }
         // With u = √2 (q₁ + i q₂): u uᴴ − ū uᵀ = −4i (q₁q₂ᵀ − q₂q₁ᵀ) = (−4i / s)(t₁t₂ᵀ − t₂t₁ᵀ),
-        // so Sᴴ(u uᴴ − ū uᵀ)S = (−4i / s)(a bᴴ − b aᴴ).
-        let factor = Complex64::new(0.0, -4.0 / area);
+        // so Sᴴ(u uᴴ − ū uᵀ)S = H / s with H = −4i (a bᴴ − b aᴴ): the same eigenvectors, the
+        // eigenvalues s times larger, so that the eigenproblem need not wait for s's square root.
+        let factor = Complex64::new(0.0, -4.0);
         for (c, col) in self.smallc.as_mut_slice().chunks_exact_mut(m).enumerate() {
             for (r, e) in col.iter_mut().enumerate() {
                 *e = factor * (a[r] * b[c].conj() - b[r] * a[c].conj());
             }
         }
-        hermitian::eigen_in_place(&mut self.smallc, &mut self.vectors_c)?;
-        let magnitude = |k: usize| self.smallc[(k, k)].re.abs();
-        let idx = leading_two(m, magnitude);
-        let used = if close(magnitude(idx[0]), magnitude(idx[1])) {
+        // The two leading eigenpairs, by magnitude; for m = 2 in scalars (the general code's
+        // one rotation, [`hermitian::eigen_2x2`], without its matrices).
+        let two: [Complex64; 4];
+        let (values, vectors): ([f64; 2], [&[Complex64]; 2]) = if m == 2 {
+            let [h00, _, h01, h11] =
+                <[Complex64; 4]>::try_from(self.smallc.as_slice()).expect("2 × 2");
+            if !(h00.re.is_finite() && h11.re.is_finite() && h01.is_finite()) {
+                return Err(PlaceError::Numerical(
+                    "non-finite matrix in an eigenproblem".into(),
+                ));
+            }
+            let ([l0, l1], [v0, v1]) = hermitian::eigen_2x2(h00.re, h01, h11.re);
+            two = [v0[0], v0[1], v1[0], v1[1]];
+            let (first, second) = two.split_at(2);
+            // The larger first, the earlier among equals (as `leading_two`).
+            if l1.abs() > l0.abs() {
+                ([l1, l0], [second, first])
+            } else {
+                ([l0, l1], [first, second])
+            }
+        } else {
+            hermitian::eigen_in_place(&mut self.smallc, &mut self.vectors_c)?;
+            let idx = leading_two(m, |k| self.smallc[(k, k)].re.abs());
+            let vectors = self.vectors_c.as_slice();
+            (
+                idx.map(|k| self.smallc[(k, k)].re),
+                idx.map(|k| &vectors[k * m..(k + 1) * m]),
+            )
+        };
+        let magnitude = values.map(|l| l.abs() / area);
+        let used = if close(magnitude[0], magnitude[1]) {
             2
         } else {
             1
         };
-        // w_c = S v_k, the target directions; y = Σ (w_cᴴ x) w_c with x = x_i + i x_j.
-        let w = self.wc.as_mut_slice();
-        for (c, &k) in idx.iter().take(used).enumerate() {
-            let v = &self.vectors_c.as_slice()[k * m..(k + 1) * m];
-            combine(s, v, &mut w[c * n..(c + 1) * n]);
+        // w_k = S v_k, the target directions, as [Re w_k; Im w_k] (2n each):
+        // Re w = Σ_c P_c Re v_c − Q_c Im v_c, Im w = Σ_c P_c Im v_c + Q_c Re v_c.
+        let w = self.w.as_mut_slice();
+        for (k, v) in vectors.iter().take(used).enumerate() {
+            let (w_re, w_im) = w[2 * n * k..2 * n * (k + 1)].split_at_mut(n);
+            w_re.fill(0.0);
+            w_im.fill(0.0);
+            for (c, vc) in v.iter().enumerate() {
+                add_scaled(w_re, column(p, n, c), vc.re);
+                add_scaled(w_re, column(q, n, c), -vc.im);
+                add_scaled(w_im, column(p, n, c), vc.im);
+                add_scaled(w_im, column(q, n, c), vc.re);
+            }
         }
+        // y = Σ (w_kᴴ x) w_k with x = x_i + i x_j, normalised: wᴴx = (Re w · x_i + Im w · x_j)
+        // + i (Re w · x_j − Im w · x_i).
         let xs = x.as_slice();
         let (xi, xj) = (&xs[i * n..(i + 1) * n], &xs[j * n..(j + 1) * n]);
-        let y = &mut self.yc.as_mut_slice()[..n];
-        y.fill(zero);
-        for wc in w.chunks_exact(n).take(used) {
-            let mut coef = zero;
-            for ((&we, &re), &im) in wc.iter().zip(xi).zip(xj) {
-                coef += we.conj() * Complex64::new(re, im);
+        let coef = move |wk: &[f64]| {
+            let (w_re, w_im) = wk.split_at(n);
+            let [ir, ii] = dot2(xi, w_re, &w_im[..n]);
+            let [jr, ji] = dot2(xj, w_re, &w_im[..n]);
+            Complex64::new(ir + ji, jr - ii)
+        };
+        let y = &mut self.y.as_mut_slice()[..2 * n];
+        let (y_re, y_im) = y.split_at_mut(n);
+        if used == 1 {
+            // y = c w₁ entry by entry, normalised: (c / |c|) w₁ / ‖w₁‖, whose norm ‖w₁‖² comes
+            // from w₁ alone and so runs beside the product c. y is near zero (every
+            // |c w_e| ≤ atol) exactly when |c|² max |w_e|² ≤ atol².
+            let (w_re, w_im) = w[..2 * n].split_at(n);
+            let c = coef(&w[..2 * n]);
+            let largest = w_re
+                .iter()
+                .zip(w_im)
+                .map(|(re, im)| re * re + im * im)
+                .fold(0.0, f64::max);
+            let norm_sqr = dot(w_re, w_re) + dot(w_im, w_im);
+            let c_sqr = c.norm_sqr();
+            if c_sqr * largest <= ALLCLOSE_ATOL * ALLCLOSE_ATOL {
+                y_re.copy_from_slice(w_re);
+                y_im.copy_from_slice(w_im);
+            } else {
+                let c = c / (c_sqr * norm_sqr).sqrt();
+                for (((yr, yi), &re), &im) in
+                    y_re.iter_mut().zip(y_im.iter_mut()).zip(w_re).zip(w_im)
+                {
+                    *yr = c.re * re - c.im * im;
+                    *yi = c.re * im + c.im * re;
+                }
             }
-            for (e, &we) in y.iter_mut().zip(wc) {
-                *e += coef * we;
-            }
-        }
-        // |e| ≤ atol on squares: no hypot per entry.
-        if y.iter()
-            .all(|e| e.norm_sqr() <= ALLCLOSE_ATOL * ALLCLOSE_ATOL)
-        {
-            y.copy_from_slice(&w[..n]);
         } else {
-            let inv = 1.0 / y.iter().map(|e| e.norm_sqr()).sum::<f64>().sqrt();
-            y.iter_mut().for_each(|e| *e *= inv);
+            y_re.fill(0.0);
+            y_im.fill(0.0);
+            for wk in w.chunks_exact(2 * n).take(used) {
+                let c = coef(wk);
+                let (w_re, w_im) = wk.split_at(n);
+                add_scaled(y_re, w_re, c.re);
+                add_scaled(y_re, w_im, -c.im);
+                add_scaled(y_im, w_im, c.re);
+                add_scaled(y_im, w_re, c.im);
+            }
+            // |y_e| ≤ atol on squares: no hypot per entry.
+            let squares = y_re
+                .iter()
+                .zip(y_im.iter())
+                .map(|(re, im)| re * re + im * im);
+            if squares.clone().all(|e| e <= ALLCLOSE_ATOL * ALLCLOSE_ATOL) {
+                y.copy_from_slice(&w[..2 * n]);
+            } else {
+                let inv = 1.0 / squares.sum::<f64>().sqrt();
+                y.iter_mut().for_each(|e| *e *= inv);
+            }
         }
         let (xs, delta) = (x.as_mut_slice(), self.delta.as_mut_slice());
         let (delta_i, delta_j) = delta[..2 * n].split_at_mut(n);
-        for (r, e) in y.iter().enumerate() {
-            delta_i[r] = e.re - xs[i * n + r];
-            delta_j[r] = e.im - xs[j * n + r];
-            xs[i * n + r] = e.re;
-            xs[j * n + r] = e.im;
-        }
+        replace_scaled(&mut xs[i * n..(i + 1) * n], &y[..n], 1.0, delta_i);
+        replace_scaled(&mut xs[j * n..(j + 1) * n], &y[n..], 1.0, delta_j);
         Ok(())
+    }
+
+    /// The real and imaginary parts of every pair's S (n × m complex), [P; Q] column by
+    /// column, into `pair_parts` (once a design: every update of the pair reads them).
+    fn split_pairs(&mut self, spaces: &PoleSpaces) {
+        self.pair_parts.clear();
+        for s in spaces.pairs() {
+            self.pair_parts.extend(s.iter().map(|e| e.re));
+            self.pair_parts.extend(s.iter().map(|e| e.im));
+        }
     }
 }
 
