@@ -437,14 +437,22 @@ impl Sweeper {
     /// rows `skip` of the tracked X⁻¹, which are orthogonal to every other column of X, as they
     /// stand (one column normalised), or, without a usable inverse, the trailing columns of the
     /// full QR of the other columns, as scipy takes them (s = 1).
+    #[inline(always)]
     fn complement(&mut self, d: impl Dim, x: &DMatrix<f64>, skip: &[usize]) -> f64 {
-        let n = d.n();
-        let slot = skip.len() - 1;
         if self.inverse_ok {
             if let Some(area) = self.inverse_rows(d, skip) {
                 return area;
             }
         }
+        self.complement_by_qr(d, x, skip)
+    }
+
+    /// [`Self::complement`] without a usable inverse, out of line: the updates inline the
+    /// common path.
+    #[inline(never)]
+    fn complement_by_qr(&mut self, d: impl Dim, x: &DMatrix<f64>, skip: &[usize]) -> f64 {
+        let n = d.n();
+        let slot = skip.len() - 1;
         let rest = &mut self.rest[slot];
         for (dst, src) in (0..n).filter(|c| !skip.contains(c)).enumerate() {
             rest.set_column(dst, &x.column(src));
@@ -458,6 +466,7 @@ impl Sweeper {
     /// the area of two rows, √det of their Gram matrix: no orthonormalisation. None when two
     /// rows are too close to parallel (sin² of their angle ≤ [`PARALLEL_ROWS`]) for that
     /// determinant to be accurate, or a row is zero.
+    #[inline(always)]
     fn inverse_rows(&mut self, d: impl Dim, skip: &[usize]) -> Option<f64> {
         let n = d.n();
         let t = self.inverse_t.as_slice();
@@ -754,6 +763,7 @@ impl Sweeper {
     /// μ_k = M ν_k / σ_k, into `self.mu`, `self.nu`; returns [σ₁, σ₂]. (M has rank ≤ 2, and the
     /// singular vectors of such rank-deficient matrices are where SVD codes differ most.) A zero
     /// σ_k gets μ_k = ν_k, as LAPACK returns for a zero matrix.
+    #[inline(always)]
     fn leading_singular_pairs(&mut self) -> Result<[f64; 2], PlaceError> {
         let m = self.small.nrows();
         if m == 2 {
@@ -764,6 +774,7 @@ impl Sweeper {
     }
 
     /// [`Self::leading_singular_pairs`] for any m.
+    #[inline(never)]
     fn general_singular_pairs(&mut self) -> Result<[f64; 2], PlaceError> {
         let m = self.small.nrows();
         let small = self.small.as_slice();
@@ -796,6 +807,7 @@ impl Sweeper {
     /// Gram matrix, its one Jacobi rotation ([`hermitian::eigen_2x2`], as the general path
     /// takes it), the same choice and scaling of the vectors, without the general code's
     /// matrices, loops and index checks (a fifth of an update's instructions).
+    #[inline(always)]
     fn singular_pairs_2x2(&mut self) -> Result<[f64; 2], PlaceError> {
         let [a, c, b, d] = <[f64; 4]>::try_from(self.small.as_slice()).expect("2 × 2");
         // MᵀM = [[g00, g01], [g01, g11]].
