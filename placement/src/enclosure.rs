@@ -13,6 +13,7 @@ use nalgebra::DMatrix;
 use num_complex::Complex64;
 
 use crate::dense::lanes::{dot, product};
+use crate::dense::SPECIALISED_STATES;
 use crate::gain::GainWorkspace;
 use crate::input::OrderedPoles;
 use crate::Design;
@@ -20,6 +21,16 @@ use crate::Design;
 /// An enclosure looser than this (relative to its pole) is not reported: the poles are then
 /// computed. Ten times below the 10⁻² the controller's acceptance check allows.
 pub(crate) const ENCLOSURE_LIMIT: f64 = 1e-3;
+
+/// [`Enclosure::enclose`]'s arguments, passed on to its sized body.
+type EncloseArgs<'a> = (
+    &'a DMatrix<f64>,
+    &'a DMatrix<f64>,
+    &'a DMatrix<f64>,
+    &'a GainWorkspace,
+    &'a OrderedPoles,
+    &'a mut Design,
+);
 
 /// Buffers of [`Enclosure::enclose`], reused from design to design.
 pub(crate) struct Enclosure {
@@ -63,11 +74,27 @@ impl Enclosure {
         ordered: &OrderedPoles,
         design: &mut Design,
     ) -> Option<f64> {
+        // The controller's 9 × 9 with the size a constant, so that the loops over a column
+        // unroll (the same code, compiled twice).
+        const N: usize = SPECIALISED_STATES;
+        let args = (a, b, closed, gain, ordered, design);
+        match args.5.x.nrows() {
+            N => self.enclose_sized(N, args),
+            n => self.enclose_sized(n, args),
+        }
+    }
+
+    /// [`Self::enclose`] for X of n rows.
+    #[inline(always)]
+    fn enclose_sized(
+        &mut self,
+        n: usize,
+        (a, b, closed, gain, ordered, design): EncloseArgs<'_>,
+    ) -> Option<f64> {
         let Design {
             k, x, kappa, poles, ..
         } = design;
         let kappa = *kappa;
-        let n = x.nrows();
         let nb_real = ordered.real.len();
         self.requested.clear();
         self.requested
@@ -121,7 +148,7 @@ impl Enclosure {
         let f_norm = norm(&self.f);
         let eta = inverse_norm * (residual_rounding + gamma * n as f64 * x_norm * f_norm)
             + 4.0 * f64::EPSILON * f_norm;
-        self.transform(nb_real);
+        self.transform(nb_real, n);
         let widening = ((n as f64).sqrt() + 1.0) * eta;
         // Moduli bounded by |Re| + |Im| from above and max(|Re|, |Im|) from below: no hypot,
         // and the discs only widen (by ≤ √2, against the rounding allowance that dominates).
@@ -171,8 +198,8 @@ impl Enclosure {
     /// G = T⁻¹ F T: for a pair in columns (c, c + 1), rows c, c + 1 become (F_c − i F_{c+1})/√2
     /// and (F_c + i F_{c+1})/√2, columns c, c + 1 become (F_c + i F_{c+1})/√2 and
     /// (F_c − i F_{c+1})/√2.
-    fn transform(&mut self, nb_real: usize) {
-        let n = self.f.nrows();
+    #[inline(always)]
+    fn transform(&mut self, nb_real: usize, n: usize) {
         self.g
             .zip_apply(&self.f, |g, f| *g = Complex64::new(f, 0.0));
         let s = std::f64::consts::FRAC_1_SQRT_2;
