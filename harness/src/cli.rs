@@ -294,8 +294,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             tables::linearize_table(v, h)?
         })?),
         Command::Info { fmu } => {
-            let (md, platforms) = crate::fmu::read_description(&fmu)?;
-            Ok(say(&crate::info::report(&md, &platforms))?)
+            let (md, contents) = crate::fmu::read_description(&fmu)?;
+            Ok(say(&crate::info::report(&md, &contents))?)
         }
         Command::Pack { out } => {
             let out = folder(out)?;

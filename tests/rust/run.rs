@@ -3,7 +3,7 @@
 
 use ghv_plant::state::{ALPHA, ELEVON, ETA, GAMMA, H, Q, THROTTLE, V};
 use ghv_system_tests::{
-    assert_one_error_line, build_hold, build_hold_typed, build_lag, read_csv, run_ghv,
+    assert_one_error_line, build_hold, build_hold_typed, build_lag, info_of, read_csv, run_ghv,
     HoldVariable, LagVariant,
 };
 use std::path::Path;
@@ -128,6 +128,23 @@ fn run_writes_csv_summary_figures_and_claims() {
     ] {
         assert!(out.join(fig).is_file(), "{fig}");
     }
+}
+
+/// `ghv info` on a packed FMU points to the documentation page the pack put in it; an FMU
+/// without one says none.
+#[test]
+fn packed_fmus_show_their_documentation_in_info() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(&dir.path().join("fmus"));
+    for fmu in [&plant, &controller] {
+        let text = info_of(GHV, fmu);
+        assert!(
+            text.contains("Documentation documentation/index.html\n"),
+            "{text}"
+        );
+    }
+    let lag = build_lag(dir.path(), &LagVariant::default());
+    assert!(info_of(GHV, &lag).contains("Documentation none\n"));
 }
 
 #[test]

@@ -287,14 +287,29 @@ fn description_in(
     })
 }
 
+/// What an archive holds besides its model description.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Contents {
+    /// The folders under `binaries/`.
+    pub platforms: Vec<Platform>,
+    /// Whether it has `documentation/index.html`, the entry point FMI 2.0 §2.3 gives an FMU's
+    /// documentation.
+    pub documentation: bool,
+}
+
 /// The model description of the `.fmu` at `path` (of any FMU type: a Model-Exchange-only one
-/// is described too) and its platforms (the folders under `binaries/`), read from the archive
-/// without unpacking or loading anything.
-pub fn read_description(path: &Path) -> Result<(ModelDescription, Vec<Platform>), FmuError> {
+/// is described too) and what else the archive holds, read without unpacking or loading
+/// anything.
+pub fn read_description(path: &Path) -> Result<(ModelDescription, Contents), FmuError> {
     let mut archive = open_archive(path)?;
     let md = description_in(&mut archive, path)?;
-    let platforms = platforms_in(archive.file_names(), &md.model_identifier);
-    Ok((md, platforms))
+    let contents = Contents {
+        platforms: platforms_in(archive.file_names(), &md.model_identifier),
+        documentation: archive
+            .file_names()
+            .any(|n| n == "documentation/index.html"),
+    };
+    Ok((md, contents))
 }
 
 impl Fmu {
