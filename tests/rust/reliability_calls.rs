@@ -143,6 +143,9 @@ enum Call {
         null_slot: bool,
     },
     SetState(Option<usize>),
+    /// A pointer that is no live state where one is due (the address of a master's variable),
+    /// or a live state where the address of a pointer to one is due: refused, nothing freed.
+    ForeignState(u8),
     FreeState {
         which: Option<usize>,
         null_slot: bool,
@@ -283,6 +286,7 @@ fn call() -> impl Strategy<Value = Call> {
         2 => (prop::option::weighted(0.2, any::<usize>()), prop::bool::weighted(0.1))
             .prop_map(|(overwrite, null_slot)| Call::GetState { overwrite, null_slot }),
         2 => index().prop_map(Call::SetState),
+        1 => any::<u8>().prop_map(Call::ForeignState),
         1 => (index(), prop::bool::weighted(0.1))
             .prop_map(|(which, null_slot)| Call::FreeState { which, null_slot }),
         1 => (index(), prop::bool::weighted(0.1))
@@ -559,7 +563,7 @@ impl Run {
                 Call::Get { .. } => (api.get_real)(c, &0, 1, &mut x),
                 Call::Set { .. } => (api.set_real)(c, &0, 1, &x),
                 Call::GetState { .. } => (api.get_fmu_state)(c, &mut st),
-                Call::SetState(_) => (api.set_fmu_state)(c, st),
+                Call::SetState(_) | Call::ForeignState(_) => (api.set_fmu_state)(c, st),
                 Call::FreeState { .. } => (api.free_fmu_state)(c, &mut st),
                 Call::StateSize { .. } => (api.serialized_fmu_state_size)(c, st, &mut size),
                 Call::Serialize { .. } => (api.serialize_fmu_state)(c, st, null_mut(), 0),
@@ -903,6 +907,38 @@ impl Run {
                 {
                     let clock = self.stores[store].saved[target.unwrap()].clock;
                     self.live[i].restore(clock);
+                }
+            }
+            Call::ForeignState(which) => {
+                let mut decoy: fmi::FmuState = null_mut();
+                let foreign: fmi::FmuState = (&mut decoy as *mut fmi::FmuState).cast();
+                let mut held = foreign;
+                // A live snapshot passed as the slot, where there is one; else the decoy.
+                let as_slot: *mut fmi::FmuState = match self.stores[store].saved.first() {
+                    Some(s) => s.ptr.cast(),
+                    None => &mut held,
+                };
+                // SAFETY: every pointer is valid memory; the FMU must refuse each without
+                // following it.
+                let (f, r) = unsafe {
+                    match which % 5 {
+                        0 => (Function::SetFmuState, (api.set_fmu_state)(c, foreign)),
+                        1 => {
+                            let mut size = 0usize;
+                            let r = (api.serialized_fmu_state_size)(c, foreign, &mut size);
+                            (Function::SerializedFmuStateSize, r)
+                        }
+                        2 => (Function::FreeFmuState, (api.free_fmu_state)(c, &mut held)),
+                        3 => (Function::FreeFmuState, (api.free_fmu_state)(c, as_slot)),
+                        _ => (Function::GetFmuState, (api.get_fmu_state)(c, as_slot)),
+                    }
+                };
+                self.judge(i, f, r, false, &[Status::Ok])?;
+                if !decoy.is_null() || held != foreign {
+                    return Err(fail(format!(
+                        "{} wrote through a foreign state",
+                        f.c_name()
+                    )));
                 }
             }
             Call::FreeState { which, null_slot } => {
