@@ -6,12 +6,12 @@
 //! Safety contract of every function here (that of the FMI 2.0 C API): `c` is NULL or a
 //! component returned by `instantiate::<M>` for the same `M` and not yet freed; every non-NULL
 //! pointer is valid for the element count the standard gives it; and calls on one instance
-//! are not concurrent. An FMU state passed in is checked against the states this library made
-//! and has not freed before it is followed.
+//! are not concurrent. An FMU state is a handle into this library's table of states, never
+//! an address a master could get wrong.
 #![allow(clippy::missing_safety_doc)]
 
-use std::any::TypeId;
-use std::collections::BTreeSet;
+use std::any::Any;
+use std::collections::BTreeMap;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
@@ -459,90 +459,92 @@ pub unsafe fn strings<M: Model, T>(
 
 // ---- FMU state ----------------------------------------------------------------------------
 
-/// The FMU states this library handed out and has not freed, by address and model type. A
-/// state pointer from the master is followed only if it is one of them: FMI 2.0 leaves a wrong
-/// pointer undefined, and following one (a state freed twice, a master passing a state where
-/// the address of its pointer is due) would corrupt memory instead of failing the call. One
-/// list for the process, so that a state one instance made can be set into another instance
-/// of the same FMU, which the standard does not forbid. A set, so that a master keeping many
-/// snapshots pays log n a call.
-static LIVE_STATES: Mutex<BTreeSet<(usize, TypeId)>> = Mutex::new(BTreeSet::new());
-
-fn live_states() -> MutexGuard<'static, BTreeSet<(usize, TypeId)>> {
-    LIVE_STATES.lock().unwrap_or_else(PoisonError::into_inner)
+/// The FMU states this library handed out and has not freed, by handle. The `fmi2FMUstate` a
+/// master gets is a handle, not an address: a number never handed out twice, with the top 16
+/// bits set, which no user-space address has. So a state freed twice, used after its free
+/// (even when a newer state took its memory), or passed where the address of a pointer to one
+/// is due (fmusim 0.0.39's `fmi2FreeFMUstate` does that) is recognised and refused, and no
+/// pointer a master passes as a state is ever followed. One table for the process, so that a
+/// state one instance made can be set into another instance of the same FMU, which the
+/// standard does not forbid; each state is read and written under its lock.
+struct States {
+    /// The number of states handed out so far, the next handle's low bits.
+    issued: usize,
+    live: BTreeMap<usize, Box<dyn Any + Send>>,
 }
 
-fn state_key<M: Model>(state: fmi2FMUstate) -> (usize, TypeId) {
-    (state as usize, TypeId::of::<M>())
+static STATES: Mutex<States> = Mutex::new(States {
+    issued: 0,
+    live: BTreeMap::new(),
+});
+
+/// The bits every handle has set.
+const HANDLE_TAG: usize = usize::MAX << (usize::BITS - 16);
+
+fn states() -> MutexGuard<'static, States> {
+    STATES.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
-/// A new FMU state holding `saved`, recorded as live.
+/// A new FMU state holding `saved`.
 fn adopt<M: Model>(saved: Slave<M>) -> fmi2FMUstate {
-    let state: fmi2FMUstate = Box::into_raw(Box::new(saved)).cast();
-    live_states().insert(state_key::<M>(state));
-    state
+    let mut states = states();
+    let handle = HANDLE_TAG | states.issued;
+    states.issued += 1;
+    states.live.insert(handle, Box::new(saved));
+    handle as fmi2FMUstate
 }
 
-/// Why `state` cannot be used, if it is not a live state of this FMU (NULL included).
-fn unusable<M: Model>(state: fmi2FMUstate) -> Option<String> {
+/// `f` of the live state `state` of this FMU, under the table's lock; why not, if `state` is
+/// none (NULL included).
+fn with_state<M: Model, R>(
+    state: fmi2FMUstate,
+    f: impl FnOnce(&mut Slave<M>) -> R,
+) -> Result<R, String> {
     if state.is_null() {
-        Some("FMUstate is NULL".to_owned())
-    } else if live_states().contains(&state_key::<M>(state)) {
-        None
-    } else {
-        Some(format!(
+        return Err("FMUstate is NULL".to_owned());
+    }
+    match states()
+        .live
+        .get_mut(&(state as usize))
+        .and_then(|saved| saved.downcast_mut::<Slave<M>>())
+    {
+        Some(saved) => Ok(f(saved)),
+        None => Err(format!(
             "FMUstate {state:p} is not a state this FMU made, or it was freed"
-        ))
+        )),
     }
 }
 
-/// The live state `state` points to.
-///
-/// # Safety
-/// `unusable::<M>(state)` is `None`: a live state is a boxed `Slave<M>` not yet freed.
-unsafe fn saved<'a, M: Model>(state: fmi2FMUstate) -> &'a mut Slave<M> {
-    // SAFETY: by the caller's check, made by `adopt::<M>` and not released.
-    unsafe { &mut *state.cast::<Slave<M>>() }
-}
-
 /// The master's `fmi2FMUstate*` argument as the slot it points to, `None` when NULL; refused
-/// when it points at one of this FMU's states instead, the state passed where the address of
-/// the master's pointer to it is due (seen in fmusim 0.0.39's `fmi2FreeFMUstate`): reading
-/// the state's first bytes as a pointer would free or overwrite whatever they point to.
+/// when it is a handle itself, a state passed where the address of the master's pointer to
+/// one is due.
 ///
 /// # Safety
-/// A non-NULL `slot` that is no live state is valid to read and write.
-unsafe fn slot_of<'a, M: Model>(
-    slot: *mut fmi2FMUstate,
-) -> Result<Option<&'a mut fmi2FMUstate>, String> {
-    if !slot.is_null() && unusable::<M>(slot.cast()).is_none() {
+/// A non-NULL `slot` that is no handle is valid to read and write.
+unsafe fn slot_of<'a>(slot: *mut fmi2FMUstate) -> Result<Option<&'a mut fmi2FMUstate>, String> {
+    if slot as usize & HANDLE_TAG == HANDLE_TAG {
         return Err(format!(
-            "FMUstate {slot:p} is one of this FMU's states, where the address of a pointer to \
-             one is due"
+            "FMUstate {slot:p} is a state of this FMU (live or freed), where the address of a \
+             pointer to one is due"
         ));
     }
     // SAFETY: by the caller's contract.
     Ok(unsafe { slot.as_mut() })
 }
 
-/// `*slot` becomes `value`: written into the state it points to, which the standard lets a
-/// master hand back for reuse, or into a new one when it is NULL.
+/// `*slot` becomes `value`: written into the state it holds, which the standard lets a master
+/// hand back for reuse, or into a new one when it is NULL.
 fn store<M: Model>(slot: &mut fmi2FMUstate, value: Slave<M>) -> Outcome {
     if slot.is_null() {
         *slot = adopt(value);
         return Outcome::OK;
     }
-    match unusable::<M>(*slot) {
-        // SAFETY: checked live just above.
-        None => *unsafe { saved::<M>(*slot) } = value,
-        Some(why) => return Outcome::error(why),
-    }
-    Outcome::OK
+    Outcome::from(with_state(*slot, |saved| *saved = value))
 }
 
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
-        call::<M>(c, Function::GetFmuState, |inst| match slot_of::<M>(state) {
+        call::<M>(c, Function::GetFmuState, |inst| match slot_of(state) {
             Ok(Some(slot)) => store(slot, inst.slave.clone()),
             Ok(None) => Outcome::error("FMUstate is NULL"),
             Err(why) => Outcome::error(why),
@@ -553,11 +555,13 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::SetFmuState, |inst| {
-            if let Some(why) = unusable::<M>(state) {
-                return Outcome::error(why);
+            match with_state::<M, _>(state, |saved| saved.clone()) {
+                Ok(saved) => {
+                    inst.slave = saved;
+                    Outcome::OK
+                }
+                Err(why) => Outcome::error(why),
             }
-            inst.slave = saved::<M>(state).clone();
-            Outcome::OK
         })
     }
 }
@@ -566,7 +570,7 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
     unsafe {
         call::<M>(c, Function::FreeFmuState, |_| {
             // FMI 2.0 §2.1.8: "If a null pointer is provided, the call is ignored."
-            let slot = match slot_of::<M>(state) {
+            let slot = match slot_of(state) {
                 Ok(Some(slot)) => slot,
                 Ok(None) => return Outcome::OK,
                 Err(why) => return Outcome::error(why),
@@ -574,22 +578,23 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
             if slot.is_null() {
                 return Outcome::OK;
             }
-            // Checked and removed under one lock: a state is freed once.
-            let mut live = live_states();
-            if !live.remove(&state_key::<M>(*slot)) {
+            let handle = *slot as usize;
+            let mut states = states();
+            if !states.live.get(&handle).is_some_and(|s| s.is::<Slave<M>>()) {
                 return Outcome::error(format!(
                     "FMUstate {:p} is not a state this FMU made, or it was freed already",
                     *slot
                 ));
             }
-            if live.is_empty() {
-                // A set emptied by removals keeps its root node, and a static is never
+            let freed = states.live.remove(&handle);
+            if states.live.is_empty() {
+                // A map emptied by removals keeps its root node, and a static is never
                 // dropped: once every state is freed the master may unload this library, and
-                // the set must then own no memory.
-                live.clear();
+                // the table must then own no memory.
+                states.live.clear();
             }
-            drop(live);
-            drop(Box::from_raw(slot.cast::<Slave<M>>()));
+            drop(states);
+            drop(freed);
             *slot = ptr::null_mut();
             Outcome::OK
         })
@@ -608,13 +613,11 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 ) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::SerializedFmuStateSize, |_| {
-            if let Some(why) = unusable::<M>(state) {
-                return Outcome::error(why);
-            }
             let Some(size) = size.as_mut() else {
                 return Outcome::error("size is NULL");
             };
-            Outcome::from(sealed(saved::<M>(state)).map(|bytes| *size = bytes.len()))
+            let bytes = with_state(state, |saved| sealed::<M>(saved)).and_then(|b| b);
+            Outcome::from(bytes.map(|bytes| *size = bytes.len()))
         })
     }
 }
@@ -627,11 +630,9 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::SerializeFmuState, |_| {
-            if let Some(why) = unusable::<M>(state) {
-                return Outcome::error(why);
-            }
             // A larger buffer is fine (the state fills its start); a smaller one cannot hold it.
-            let written = sealed(saved::<M>(state)).and_then(|bytes| {
+            let bytes = with_state(state, |saved| sealed::<M>(saved)).and_then(|b| b);
+            let written = bytes.and_then(|bytes| {
                 if bytes.len() > size {
                     return Err(format!(
                         "size {size} is less than the {} bytes fmi2SerializedFMUstateSize gives",
@@ -655,7 +656,7 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::DeSerializeFmuState, |_| {
-            let slot = match slot_of::<M>(state) {
+            let slot = match slot_of(state) {
                 Ok(Some(slot)) => slot,
                 Ok(None) => return Outcome::error("FMUstate is NULL"),
                 Err(why) => return Outcome::error(why),

@@ -94,10 +94,11 @@ impl Category {
 /// Errors and fatal errors always do. Warnings do from instantiation whatever `loggingOn`
 /// says: FMI 2.0 §2.1.3 has the logger called for every `fmi2Warning` (and for `fmi2Discard`
 /// only in debug mode), and a master that gets a warning without a message cannot tell the
-/// user why; `fmi2SetDebugLogging` can still switch them off. The others follow `loggingOn`;
-/// `fmi2SetDebugLogging(on, 0, _)` sets every category to `on`; with categories listed and
-/// `on = true` exactly those are on (`logAll` means all); with `on = false` the listed ones are
-/// switched off and the rest kept.
+/// user why; only an explicit `fmi2SetDebugLogging(false, ...)` switches them off. The others
+/// follow `loggingOn`; `fmi2SetDebugLogging(on, 0, _)` sets every category to `on`; with
+/// categories listed and `on = true` exactly those are on (`logAll` means all), warnings kept
+/// as they were unless listed; with `on = false` the listed ones are switched off and the rest
+/// kept.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Filter {
     enabled: [bool; 5],
@@ -126,7 +127,11 @@ impl Filter {
             self.enabled = [on; 5];
         } else {
             if on {
+                // Asking for some categories silences the other debug ones, but not warnings:
+                // a master asking for more logging must not lose what it had.
+                let warnings = self.enabled[Category::Warning.index()];
                 self.enabled = [false; 5];
+                self.enabled[Category::Warning.index()] = warnings;
             }
             for c in known {
                 self.enabled[c.index()] = on;
@@ -182,6 +187,19 @@ mod tests {
         assert!(!f.enabled(Category::Discard));
         assert!(!f.enabled(Category::All));
         let mut f = f;
+        for asked in [&["logStatusDiscard"][..], &["logEvents"]] {
+            f.apply(true, asked);
+            assert!(
+                f.enabled(Category::Warning),
+                "asking for {asked:?} keeps warnings"
+            );
+        }
+        assert!(
+            !f.enabled(Category::Discard),
+            "only what the last call listed"
+        );
+        f.apply(true, &["logStatusDiscard"]);
+        assert!(f.enabled(Category::Discard));
         assert!(f.apply(false, &["logStatusWarning"]).is_empty());
         assert!(
             !f.enabled(Category::Warning),
@@ -216,7 +234,11 @@ mod tests {
         let unknown = f.apply(true, &["logEvents", "logStatusDiscard", "logStatusPending"]);
         assert_eq!(unknown, ["logEvents", "logStatusPending"]);
         assert!(f.enabled(Category::Discard));
-        assert!(!f.enabled(Category::Warning));
+        assert!(
+            f.enabled(Category::Warning),
+            "on from instantiation, and not listed off"
+        );
+        assert!(!f.enabled(Category::All));
     }
 
     #[test]

@@ -823,6 +823,28 @@ fn a_state_this_fmu_did_not_make_or_freed_is_refused_not_followed() {
     s.expect(ERROR, got, "fmi2FreeFMUstate", "freed");
     assert!(!stale.is_null(), "the master's pointer is left as it was");
 
+    // A state made after the free (which may take the freed one's memory) is no target for
+    // the stale copy: neither freed nor overwritten through it.
+    let s = initialised();
+    assert_eq!(s.step(0.0, 0.5), OK);
+    let mut newer = ptr::null_mut();
+    get_state(&s, &mut newer);
+    assert_ne!(newer, stale, "a handle is never handed out twice");
+    let got = unsafe { fmi2FreeFMUstate(s.c, &mut stale) };
+    s.expect(ERROR, got, "fmi2FreeFMUstate", "freed");
+    let s = initialised();
+    let got = unsafe { fmi2GetFMUstate(s.c, &mut stale) };
+    s.expect(ERROR, got, "fmi2GetFMUstate", "freed");
+    let s = initialised();
+    assert_eq!(unsafe { fmi2SetFMUstate(s.c, newer) }, OK);
+    assert_eq!(
+        s.last_successful_time(),
+        (OK, 0.5),
+        "the newer state is intact"
+    );
+    assert_eq!(unsafe { fmi2FreeFMUstate(s.c, &mut newer) }, OK);
+    s.no_lines();
+
     let s = initialised();
     let mut live = ptr::null_mut();
     get_state(&s, &mut live);
