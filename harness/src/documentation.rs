@@ -7,7 +7,8 @@
 //! FMU's model description (inputs and outputs) and its section of `docs/parameters.md`, whose
 //! parameter tables a test regenerates from the variable tables.
 
-use crate::model_description::{Causality, ModelDescription};
+use crate::model_description::{Causality, ModelDescription, VarType};
+use fmi2_export::logging::readable;
 use pulldown_cmark::{Event, HeadingLevel, Options, Parser, Tag, TagEnd};
 use quick_xml::escape::escape;
 use std::fmt::Write as _;
@@ -85,11 +86,16 @@ fn variable_table(html: &mut String, md: &ModelDescription, causality: Causality
             (Some(u), Some(d)) if u != d => format!("{} (shown in {})", escape(u), escape(d)),
             (u, _) => cell(u.as_deref()),
         };
+        // Six significant digits, as the parameter tables below show them (the XML has the
+        // exact value).
+        let start = match (v.ty, v.start.as_deref().map(str::parse::<f64>)) {
+            (VarType::Real, Some(Ok(x))) => readable(x),
+            _ => cell(v.start.as_deref()),
+        };
         let _ = writeln!(
             html,
-            "<tr><td><code>{}</code></td><td>{unit}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td><code>{}</code></td><td>{unit}</td><td>{start}</td><td>{}</td></tr>",
             escape(&v.name),
-            cell(v.start.as_deref()),
             cell(v.description.as_deref()),
         );
     }
@@ -136,7 +142,9 @@ pub fn index_html(md: &ModelDescription) -> String {
     }
     html.push_str(
         "<p>Units are SI; an angle is set and read in rad (tools that read \
-         <code>displayUnit</code> show it in deg).</p>\n",
+         <code>displayUnit</code> show it in deg). Start values are shown to six significant \
+         digits (the model description has them exactly). Files and <code>ghv</code> commands \
+         named below are those of the ghv-fmi repository this FMU was built from.</p>\n",
     );
     for (causality, heading) in [(Causality::Input, "Inputs"), (Causality::Output, "Outputs")] {
         if md.with_causality(causality).next().is_some() {
@@ -215,8 +223,24 @@ mod tests {
 
     #[test]
     fn the_controller_page_has_its_own_section_and_not_the_plants() {
-        let html = index_html(&description(CONTROLLER.xml));
+        let md = description(CONTROLLER.xml);
+        let html = index_html(&md);
         assert!(html.contains("<h2>Index order of A0 and B0</h2>"));
+        // the measured α input starts at the trim, shown as the parameter tables show numbers
+        let alpha: f64 = md
+            .variable("alpha")
+            .unwrap()
+            .start
+            .as_ref()
+            .unwrap()
+            .parse()
+            .unwrap();
+        let shown = format!(
+            "<td><code>alpha</code></td><td>rad (shown in deg)</td><td>{}</td>",
+            readable(alpha)
+        );
+        assert!(html.contains(&shown), "{shown}");
+        assert!(readable(alpha).len() < 12, "six significant digits");
         assert!(!html.contains("<code>C_Pde</code>"), "a plant parameter");
         let html = index_html(&description(PLANT.xml));
         assert!(!html.contains("Index order of A0 and B0"));

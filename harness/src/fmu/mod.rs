@@ -533,8 +533,8 @@ fn reference_letter(ty: VarType) -> char {
 }
 
 /// A message as its reader should see it (FMI 2.0 §2.1.5): `##` is one `#`, and a reference
-/// `#r12#` (or `i`, `b`, `s`) is the name of that variable, left as written when `name_of`
-/// knows none. Any other `#` stays.
+/// `#r12#` (or `i`, `b`, `s`) is the name of that variable, left as written, both its `#`
+/// included, when `name_of` knows none. Any other `#` stays.
 fn expand_references<'a>(message: &str, name_of: impl Fn(char, u32) -> Option<&'a str>) -> String {
     let mut out = String::with_capacity(message.len());
     let mut rest = message;
@@ -546,19 +546,29 @@ fn expand_references<'a>(message: &str, name_of: impl Fn(char, u32) -> Option<&'
             rest = tail;
             continue;
         }
-        let reference = after.split_once('#').and_then(|(inside, tail)| {
+        // A well-formed reference: a type letter and digits, then the closing `#`.
+        let reference = after.split_once('#').filter(|(inside, _)| {
             let mut chars = inside.chars();
-            let letter = chars.next().filter(|c| "ribs".contains(*c))?;
-            let digits = chars.as_str();
-            if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
-                return None;
-            }
-            let name = name_of(letter, digits.parse().ok()?)?;
-            Some((name, tail))
+            let digits = chars
+                .next()
+                .is_some_and(|c| "ribs".contains(c))
+                .then(|| chars.as_str());
+            digits.is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
         });
         match reference {
-            Some((name, tail)) => {
-                out.push_str(name);
+            Some((inside, tail)) => {
+                let named = inside[1..]
+                    .parse()
+                    .ok()
+                    .and_then(|vr| name_of(inside.as_bytes()[0] as char, vr));
+                match named {
+                    Some(name) => out.push_str(name),
+                    None => {
+                        out.push('#');
+                        out.push_str(inside);
+                        out.push('#');
+                    }
+                }
                 rest = tail;
             }
             None => {
@@ -1178,6 +1188,9 @@ mod tests {
                 "not a reference: #x12#, #r# #r1a# #",
             ),
             ("####r12##", "##r12#"),
+            ("#r99##r12#", "#r99#V"),
+            ("#r99#r12#", "#r99#r12#"),
+            ("#r99999999999# x", "#r99999999999# x"),
             ("end #r12", "end #r12"),
             ("", ""),
         ] {
