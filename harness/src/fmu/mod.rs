@@ -549,11 +549,9 @@ fn expand_references<'a>(message: &str, name_of: impl Fn(char, u32) -> Option<&'
         // A well-formed reference: a type letter and digits, then the closing `#`.
         let reference = after.split_once('#').filter(|(inside, _)| {
             let mut chars = inside.chars();
-            let digits = chars
-                .next()
-                .is_some_and(|c| "ribs".contains(c))
-                .then(|| chars.as_str());
-            digits.is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+            let letter = chars.next().is_some_and(|c| "ribs".contains(c));
+            let digits = chars.as_str();
+            letter && !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit())
         });
         match reference {
             Some((inside, tail)) => {
