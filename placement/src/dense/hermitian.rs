@@ -25,13 +25,6 @@ pub(crate) fn eigen_in_place<T: Scalar>(
             "non-finite matrix in an eigenproblem".into(),
         ));
     }
-    if m == 2 {
-        // One rotation diagonalises a 2 × 2 exactly (m = 2 is the paper's case).
-        let (l, v) = eigen_2x2(a[(0, 0)].real(), a[(0, 1)], a[(1, 1)].real());
-        a.copy_from_slice(&[T::from_real(l[0]), T::zero(), T::zero(), T::from_real(l[1])]);
-        vectors.copy_from_slice(&[v[0][0], v[0][1], v[1][0], v[1][1]]);
-        return Ok(());
-    }
     vectors.fill_with_identity();
     let floor = (f64::EPSILON * a.norm()).powi(2);
     for _ in 0..MAX_SWEEPS {
