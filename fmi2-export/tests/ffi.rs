@@ -611,9 +611,10 @@ fn an_accumulating_master_clock_is_followed() {
     s.no_lines();
 }
 
-#[test]
-fn model_warning_is_logged_once_and_stepping_continues() {
-    let s = initialised();
+/// Steps `s` (initialised at 0) by 1 s with a gain that takes the lag beyond its warning
+/// level, expects the first non-OK step to be that warning with its one line, and returns the
+/// time it reached (s).
+fn step_to_the_warning(s: &Slave) -> f64 {
     assert_eq!(s.set_real(GAIN, 10.0 * lag::Y_WARN), OK);
     let mut t = 0.0;
     let warned = loop {
@@ -624,6 +625,13 @@ fn model_warning_is_logged_once_and_stepping_continues() {
         }
     };
     s.expect(WARNING, warned, "fmi2DoStep", "beyond");
+    t
+}
+
+#[test]
+fn model_warning_is_logged_once_and_stepping_continues() {
+    let s = initialised();
+    let t = step_to_the_warning(&s);
     assert_eq!(s.step(t, 1.0), WARNING, "still StepComplete");
 }
 
@@ -634,16 +642,7 @@ fn model_warning_is_logged_once_and_stepping_continues() {
 fn without_logging_a_warning_keeps_its_line_and_a_discard_has_none() {
     let s = Slave::try_new(guid(), false).unwrap();
     s.initialise(0.0);
-    assert_eq!(s.set_real(GAIN, 10.0 * lag::Y_WARN), OK);
-    let mut t = 0.0;
-    let warned = loop {
-        let got = s.step(t, 1.0);
-        t += 1.0;
-        if got != OK {
-            break got;
-        }
-    };
-    s.expect(WARNING, warned, "fmi2DoStep", "beyond");
+    let t = step_to_the_warning(&s);
     assert_eq!(s.set_real(U, 2.0 * lag::U_DISCARD), OK);
     assert_eq!(s.step(t, 1.0), DISCARD);
     s.no_lines();
