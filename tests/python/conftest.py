@@ -1,8 +1,9 @@
-"""Shared fixtures of the Python suite: the packed FMUs and the `ghv` binary.
+"""Shared fixtures of the Python suite: the packed FMUs, the `ghv` binary and the fmi-sim master.
 
 `scripts/test` builds everything and packs the FMUs into target/fmus, passing the paths in
-GHV_FMU_DIR and GHV_BIN. Run alone (`pytest tests/python`), the suite builds and packs them
-itself, so a stale FMU is never tested by accident.
+GHV_FMU_DIR and GHV_BIN, and installs the third-party master fmi-sim, passing GHV_FMI_SIM. Run
+alone (`pytest tests/python`), the suite builds, packs and installs them itself, so a stale FMU
+is never tested by accident.
 """
 
 import json
@@ -25,6 +26,16 @@ def ghv_bin() -> pathlib.Path:
         return pathlib.Path(os.environ["GHV_BIN"])
     subprocess.run(["cargo", "build", "--release", "--workspace"], cwd=ROOT, check=True)
     return _target_dir() / "release" / "ghv"
+
+
+@pytest.fixture(scope="session")
+def fmi_sim_bin() -> pathlib.Path:
+    """rust-fmi's fmi-sim, installed by scripts/fmi-sim (the pinned version) unless given."""
+    if "GHV_FMI_SIM" in os.environ:
+        return pathlib.Path(os.environ["GHV_FMI_SIM"])
+    done = subprocess.run([str(ROOT / "scripts" / "fmi-sim")], check=True, capture_output=True,
+                          text=True)
+    return pathlib.Path(done.stdout.strip())
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,230 @@
+"""A third master nobody here wrote: `fmi-sim`, rust-fmi's single-FMU simulator from crates.io
+(scripts/fmi-sim installs a pinned version into target/tools), runs each FMU alone and
+must give the bits `ghv simulate` and `ghv run` give.
+
+The two masters share no code: fmi-sim loads the FMU with its own unpacking, XML reading and
+`fmi` crate bindings, keeps its results in Arrow arrays and writes its own CSV. They differ
+where their schemes differ, and the tests are built around that, not around a tolerance:
+
+- fmi-sim always passes its output interval h to `fmi2DoStep`, `ghv` passes t_{k+1} − t_k with
+  t_k = k·h, so the grid is h = 2⁻⁷ s, where both are exact (but for the controller's default
+  experiment at 0.01 s, whose trim inputs hold it at rest, so the rounding of h cannot enter);
+- fmi-sim interpolates inputs linearly and takes the left value at a repeated time, `ghv` holds
+  each row from its time on, so input changes are written as a repeated time halfway between
+  grid points, where both set the same value at every point;
+- fmi-sim reads a row before it sets that time's inputs, `ghv` after, so the outputs that
+  ModelStructure declares with direct inputs (the plant's forces, the controller's errors)
+  differ at the rows where an input changed since the point before, and only there.
+"""
+
+import csv
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+
+import cosim
+import summary
+
+H = 2.0**-7  # s: a step both masters' grids hold exactly
+
+
+def fmi_sim(fmi_sim_bin, fmu, work: pathlib.Path, *, interval, stop, table=None, sets=()):
+    """(column names, rows) of one `fmi-sim co-simulation` of fmu, every output at every step;
+    Booleans as 0/1, as ghv writes them."""
+    out = work / "fmi-sim.csv"
+    args = [str(fmi_sim_bin), "--model", str(fmu), "-o", str(out)]
+    if table is not None:
+        args += ["-i", str(table)]
+    args += ["co-simulation", "--output-interval", repr(interval), "-f", repr(stop)]
+    for name, value in dict(sets).items():
+        args += ["--init-values", f"{name}={value!r}"]
+    done = subprocess.run(args, capture_output=True, text=True)
+    assert done.returncode == 0, f"fmi-sim failed:\n{done.stderr[-2000:]}"
+    with open(out, newline="") as f:
+        reader = csv.reader(f)
+        names = next(reader)
+        cell = {"true": 1.0, "false": 0.0}
+        rows = np.array([[cell[x] if x in cell else float(x) for x in r] for r in reader])
+    return names, rows.reshape(-1, len(names))
+
+
+def ghv_simulate(ghv_bin, fmu, work: pathlib.Path, *, step, stop, table=None, sets=()):
+    out = work / "ghv.csv"
+    args = [str(ghv_bin), "simulate", str(fmu), "--step", repr(step), "--t-end", repr(stop),
+            "--out", str(out)]
+    if table is not None:
+        args += ["--input", str(table)]
+    for name, value in dict(sets).items():
+        args += ["--set", f"{name}={value!r}"]
+    subprocess.run(args, check=True, capture_output=True)
+    return summary.read_csv(out)
+
+
+def write_table(path: pathlib.Path, names, rows):
+    """An input table both masters read: every cell written as a float (fmi-sim infers a
+    column's type from its text, and a column of whole numbers would read as integers)."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["time", *names])
+        for r in rows:
+            w.writerow([repr(float(x)) for x in r])
+
+
+def steps_between_grid_points(initial: dict, changes):
+    """Rows of a piecewise-constant table: `initial` from 0, then each (k, name, value) of
+    `changes` in force from halfway between grid points k − 1 and k, written twice (left and
+    right value) at that time. Returns (input names, rows)."""
+    names = list(initial)
+    now = dict(initial)
+    rows = [[0.0, *now.values()]]
+    for k, name, value in changes:
+        t = (k - 0.5) * H
+        rows.append([t, *now.values()])
+        now[name] = value
+        rows.append([t, *now.values()])
+    rows.append([1e6, *now.values()])
+    return names, rows
+
+
+def direct_outputs(fmu) -> dict:
+    """Output name -> the inputs its ModelStructure entry lists among its dependencies, for the
+    outputs that list any."""
+    md = read_model_description(str(fmu))
+    inputs_of = {u.variable.name: {d.name for d in (u.dependencies or []) if d.causality == "input"}
+                 for u in md.outputs}
+    return {name: inputs for name, inputs in inputs_of.items() if inputs}
+
+
+def assert_same_bits_but(names_a, a, names_b, b, excluded=()):
+    """Every cell equal to the bit, but the (row, column name) cells in `excluded`."""
+    assert names_a == names_b
+    assert a.shape == b.shape
+    np.testing.assert_array_equal(a[:, 0], b[:, 0])
+    for j, name in enumerate(names_a):
+        keep = np.ones(len(a), dtype=bool)
+        keep[[k for k, n in excluded if n == name]] = False
+        np.testing.assert_array_equal(a[keep, j], b[keep, j], err_msg=name)
+
+
+@pytest.mark.parametrize("fmu_name, interval, stop", [
+    # The open-loop vehicle leaves its aerodynamic fits at 18.8 s and is lost at 19.7 s, which
+    # fmi-sim cannot step past (a discard without fmi2Terminated is an error to it).
+    ("ElasticGHV.fmu", H, 18.0),
+    # The controller's default experiment: 40 000 redesigns, at rest on its own trim inputs.
+    ("AdaptivePIF.fmu", 0.01, 400.0),
+], ids=["plant", "controller"])
+def test_each_fmu_alone_gives_the_same_bits_in_fmi_sim(fmi_sim_bin, ghv_bin, fmu_dir, tmp_path,
+                                                       fmu_name, interval, stop):
+    fmu = fmu_dir / fmu_name
+    names, rows = fmi_sim(fmi_sim_bin, fmu, tmp_path, interval=interval, stop=stop)
+    ghv_names, ghv_rows = ghv_simulate(ghv_bin, fmu, tmp_path, step=interval, stop=stop)
+    assert len(rows) == round(stop / interval) + 1
+    assert_same_bits_but(names, rows, ghv_names, ghv_rows)
+
+
+# Each FMU under steps of its inputs from their start values (the trim), with one parameter set
+# before initialisation: the plant under an elevon doublet and a throttle step (mild and short:
+# the open-loop vehicle diverges, and fmi-sim cannot step past a discard), the controller
+# under command steps and measurements that jump (so its errors, with direct feedthrough, move
+# at once). Changes as (grid index, input, value).
+STEPPED = {
+    "plant": ("ElasticGHV.fmu", 2.0,
+              [(32, "elevon", -0.1356), (64, "elevon", -0.1396), (96, "elevon", -0.1376),
+               (128, "throttle", 0.065)],
+              {"zeta1": 0.03}),
+    "controller": ("AdaptivePIF.fmu", 30.0,
+                   [(64, "V_ref", 3326.0), (640, "h_ref", 33660.0), (1280, "V", 3030.0),
+                    (2560, "q", 0.001)],
+                   {"lambda_id": 4.0}),
+}
+
+
+def start_values_of_inputs(fmu) -> dict:
+    md = read_model_description(str(fmu))
+    return {v.name: float(v.start) for v in md.modelVariables if v.causality == "input"}
+
+
+@pytest.mark.parametrize("case", STEPPED)
+def test_inputs_stepped_between_grid_points_give_the_same_bits(fmi_sim_bin, ghv_bin, fmu_dir,
+                                                               tmp_path, case):
+    fmu_name, stop, changes, sets = STEPPED[case]
+    fmu = fmu_dir / fmu_name
+    inputs, table_rows = steps_between_grid_points(start_values_of_inputs(fmu), changes)
+    table = tmp_path / "inputs.csv"
+    write_table(table, inputs, table_rows)
+    names, rows = fmi_sim(fmi_sim_bin, fmu, tmp_path, interval=H, stop=stop, table=table,
+                          sets=sets)
+    ghv_names, ghv_rows = ghv_simulate(ghv_bin, fmu, tmp_path, step=H, stop=stop, table=table,
+                                       sets=sets)
+    # The outputs depending directly on an input differ at the grid point where it changed:
+    # ghv sets it, then reads them; fmi-sim reads them, then sets it.
+    direct = direct_outputs(fmu)
+    moved = {(k, n) for k, changed, _ in changes
+             for n, depends_on in direct.items() if changed in depends_on}
+    assert moved, "each FMU has outputs with direct inputs among those stepped"
+    assert_same_bits_but(names, rows, ghv_names, ghv_rows, moved)
+    # ...and each step did reach the FMU at that point: in ghv already, in fmi-sim not yet.
+    for k, changed, _ in changes:
+        cols = [names.index(n) for row, n in moved if row == k]
+        if cols:
+            assert not np.array_equal(rows[k, cols], ghv_rows[k, cols]), (changed, rows[k, 0])
+
+
+REPLAY_S = 20.0
+
+
+@pytest.fixture(scope="module")
+def closed_loop(ghv_bin, plant_fmu, controller_fmu, tmp_path_factory):
+    """(names, rows) of `ghv run --method m1` of the paper's case on the 2⁻⁷ s grid."""
+    out = tmp_path_factory.mktemp("ghv-run-h7")
+    subprocess.run([str(ghv_bin), "run", "--method", "m1", f"--step={H!r}",
+                    f"--t-end={REPLAY_S!r}", "--plant", plant_fmu, "--controller",
+                    controller_fmu, "--out", str(out)], check=True, stdout=subprocess.DEVNULL)
+    return summary.read_csv(out / "M1.csv")
+
+
+def replay_table(path, names, rows, links, constants=()):
+    """The recorded columns of `links` (recorded name, input name), each value in force from
+    halfway before its grid point (written twice there), plus inputs held at constants."""
+    col = [names.index(src) for src, _ in links]
+    constants = dict(constants)
+    out = [[0.0, *rows[0, col], *constants.values()]]
+    for k in range(1, len(rows)):
+        t = (k - 0.5) * H
+        out.append([t, *rows[k - 1, col], *constants.values()])
+        out.append([t, *rows[k, col], *constants.values()])
+    write_table(path, [dst for _, dst in links] + list(constants), out)
+
+
+@pytest.mark.parametrize("fmu_name, source", [("AdaptivePIF.fmu", "plant"),
+                                              ("ElasticGHV.fmu", "controller")],
+                         ids=["controller", "plant"])
+def test_each_fmu_alone_replays_the_closed_loop_bit_for_bit(fmi_sim_bin, fmu_dir, tmp_path,
+                                                            closed_loop, fmu_name, source):
+    # Each FMU alone in fmi-sim, its inputs the other FMU's outputs as ghv run recorded them
+    # (M1, paper case, 20 s): its outputs must be the closed loop's, bit for bit, the open-loop
+    # unstable plant (+2.6 /s) included; only the controller's errors, read by fmi-sim before
+    # the point's inputs are set, are left out.
+    names, rows = closed_loop
+    assert rows[-1, 0] == REPLAY_S
+    links = [(o, i) for src, o, i in cosim.CONNECTIONS if src == source]
+    commands = {}
+    if source == "plant":
+        commands = {"V_ref": rows[0, names.index("V")] + 300.0,
+                    "h_ref": rows[0, names.index("h")] + 3660.0}
+    fmu = fmu_dir / fmu_name
+    table = tmp_path / "replay.csv"
+    replay_table(table, names, rows, links, commands)
+    sim_names, sim_rows = fmi_sim(fmi_sim_bin, fmu, tmp_path, interval=H, stop=REPLAY_S,
+                                  table=table)
+    assert len(sim_rows) == len(rows)
+    np.testing.assert_array_equal(sim_rows[:, 0], rows[:, 0])
+    direct = direct_outputs(fmu)
+    compared = [n for n in sim_names[1:] if n not in direct]
+    assert "throttle_cmd" in compared or "alpha" in compared
+    for name in compared:
+        np.testing.assert_array_equal(sim_rows[:, sim_names.index(name)],
+                                      rows[:, names.index(name)], err_msg=name)
