@@ -229,15 +229,26 @@ pub fn build_hold_typed(
 }
 
 /// Runs the CLI binary `bin` with `args` (FMU log lines silenced unless RUST_LOG asks).
+///
+/// A binary a test has just copied can be refused with ETXTBSY for a moment: a child that
+/// another test thread forks meanwhile holds the copy's open file until it execs. That is
+/// retried; every other failure to start is a test failure.
 pub fn run_ghv<I, S>(bin: &str, args: I) -> Output
 where
     I: IntoIterator<Item = S>,
     S: AsRef<std::ffi::OsStr>,
 {
-    Command::new(bin)
-        .args(args)
-        .output()
-        .expect("the ghv binary runs")
+    let args: Vec<std::ffi::OsString> = args.into_iter().map(|a| a.as_ref().into()).collect();
+    let mut tries = 0;
+    loop {
+        match Command::new(bin).args(&args).output() {
+            Err(e) if e.kind() == std::io::ErrorKind::ExecutableFileBusy && tries < 50 => {
+                tries += 1;
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            r => return r.expect("the ghv binary runs"),
+        }
+    }
 }
 
 /// `ghv info` (of the CLI binary `bin`) on `fmu`, which must succeed: its report.
