@@ -147,6 +147,34 @@ fn packed_fmus_show_their_documentation_in_info() {
     assert!(info_of(GHV, &lag).contains("Documentation none\n"));
 }
 
+/// The binaries in the packed FMUs export the FMI 2.0 Co-Simulation functions, every one
+/// (the set a master resolves at load) and nothing else: no symbol of a linked-in crate leaks
+/// into a master's namespace.
+#[test]
+fn packed_fmu_binaries_export_exactly_the_fmi2_functions() {
+    use object::{Object, ObjectSymbol};
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(&dir.path().join("fmus"));
+    let wanted: std::collections::BTreeSet<&str> =
+        ghv_harness::fmu::REQUIRED_SYMBOLS.into_iter().collect();
+    for (fmu, id) in [(&plant, "ElasticGHV"), (&controller, "AdaptivePIF")] {
+        let mut z = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
+        let mut so = Vec::new();
+        std::io::Read::read_to_end(
+            &mut z.by_name(&format!("binaries/linux64/{id}.so")).unwrap(),
+            &mut so,
+        )
+        .unwrap();
+        let elf = object::File::parse(&*so).unwrap();
+        let exported: std::collections::BTreeSet<&str> = elf
+            .dynamic_symbols()
+            .filter(|s| s.is_definition() && s.is_global())
+            .map(|s| s.name().unwrap())
+            .collect();
+        assert_eq!(exported, wanted, "{id}");
+    }
+}
+
 #[test]
 fn run_with_an_unconnectable_fmu_is_one_error_line() {
     let dir = tempfile::tempdir().unwrap();

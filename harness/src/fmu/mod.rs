@@ -10,6 +10,7 @@
 //! the file, function and the FMU's own last log message.
 
 mod ffi;
+pub use ffi::REQUIRED_SYMBOLS;
 
 use crate::model_description::{ModelDescription, ModelDescriptionError, VarType};
 use std::collections::HashMap;
