@@ -61,7 +61,9 @@ pub use table::{check_dependencies, check_start_values, check_table};
 pub use fmi_sys::fmi2 as sys;
 
 /// Exports every `fmi2*` function of the FMI 2.0 common and Co-Simulation API for a type that
-/// implements [`Model`]. Invoke it once, in the crate that becomes the FMU's shared library.
+/// implements [`Model`]. Invoke it once, in the crate that becomes the FMU's shared library,
+/// and give that crate `build = "<path to>/fmi2-export/cdylib-build.rs"`, so that the library
+/// exports these functions and no other.
 #[macro_export]
 macro_rules! export_fmu {
     ($t:ty) => {
