@@ -199,15 +199,18 @@ def replay_table(path, names, rows, links, constants=()):
     write_table(path, [dst for _, dst in links] + list(constants), out)
 
 
-@pytest.mark.parametrize("fmu_name, source", [("AdaptivePIF.fmu", "plant"),
-                                              ("ElasticGHV.fmu", "controller")],
-                         ids=["controller", "plant"])
+@pytest.mark.parametrize("fmu_name, source, state_output", [
+    ("AdaptivePIF.fmu", "plant", "throttle_cmd"),
+    ("ElasticGHV.fmu", "controller", "alpha"),
+], ids=["controller", "plant"])
 def test_each_fmu_alone_replays_the_closed_loop_bit_for_bit(fmi_sim_bin, fmu_dir, tmp_path,
-                                                            closed_loop, fmu_name, source):
+                                                            closed_loop, fmu_name, source,
+                                                            state_output):
     # Each FMU alone in fmi-sim, its inputs the other FMU's outputs as ghv run recorded them
     # (M1, paper case, 20 s): its outputs must be the closed loop's, bit for bit, the open-loop
-    # unstable plant (+2.6 /s) included; only the controller's errors, read by fmi-sim before
-    # the point's inputs are set, are left out.
+    # unstable plant (+2.6 /s) included. The outputs with direct inputs (the plant's forces,
+    # the controller's errors), which fmi-sim reads before it sets the point's inputs, are left
+    # out: those inputs change at every point here.
     names, rows = closed_loop
     assert rows[-1, 0] == REPLAY_S
     links = [(o, i) for src, o, i in cosim.CONNECTIONS if src == source]
@@ -224,7 +227,7 @@ def test_each_fmu_alone_replays_the_closed_loop_bit_for_bit(fmi_sim_bin, fmu_dir
     np.testing.assert_array_equal(sim_rows[:, 0], rows[:, 0])
     direct = direct_outputs(fmu)
     compared = [n for n in sim_names[1:] if n not in direct]
-    assert "throttle_cmd" in compared or "alpha" in compared
+    assert state_output in compared
     for name in compared:
         np.testing.assert_array_equal(sim_rows[:, sim_names.index(name)],
                                       rows[:, names.index(name)], err_msg=name)
