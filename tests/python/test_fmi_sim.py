@@ -63,30 +63,25 @@ def ghv_simulate(ghv_bin, fmu, work: pathlib.Path, *, step, stop, table=None, se
     return summary.read_csv(out)
 
 
-def write_table(path: pathlib.Path, names, rows):
-    """An input table both masters read: every cell written as a float (fmi-sim infers a
-    column's type from its text, and a column of whole numbers would read as integers)."""
+def write_halfway_table(path: pathlib.Path, names, first, changes):
+    """An input table both masters read alike: the values `first` of the inputs `names` from
+    0, then each (k, values) of `changes` in force from halfway between grid points k − 1 and
+    k, written twice (left and right value) at that time, and a last row far ahead, so that no
+    point lies beyond the table. Every cell is written as a float: fmi-sim infers a column's
+    type from its text, and a column of whole numbers would read as integers."""
+    now = list(first)
+    rows = [[0.0, *now]]
+    for k, values in changes:
+        t = (k - 0.5) * H
+        rows.append([t, *now])
+        now = list(values)
+        rows.append([t, *now])
+    rows.append([1e6, *now])
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["time", *names])
         for r in rows:
             w.writerow([repr(float(x)) for x in r])
-
-
-def steps_between_grid_points(initial: dict, changes):
-    """Rows of a piecewise-constant table: `initial` from 0, then each (k, name, value) of
-    `changes` in force from halfway between grid points k − 1 and k, written twice (left and
-    right value) at that time. Returns (input names, rows)."""
-    names = list(initial)
-    now = dict(initial)
-    rows = [[0.0, *now.values()]]
-    for k, name, value in changes:
-        t = (k - 0.5) * H
-        rows.append([t, *now.values()])
-        now[name] = value
-        rows.append([t, *now.values()])
-    rows.append([1e6, *now.values()])
-    return names, rows
 
 
 def direct_outputs(fmu) -> dict:
@@ -152,9 +147,13 @@ def test_inputs_stepped_between_grid_points_give_the_same_bits(fmi_sim_bin, ghv_
                                                                tmp_path, case):
     fmu_name, stop, changes, sets = STEPPED[case]
     fmu = fmu_dir / fmu_name
-    inputs, table_rows = steps_between_grid_points(start_values_of_inputs(fmu), changes)
+    now = start_values_of_inputs(fmu)
+    first, steps = list(now.values()), []
+    for k, name, value in changes:
+        now[name] = value
+        steps.append((k, list(now.values())))
     table = tmp_path / "inputs.csv"
-    write_table(table, inputs, table_rows)
+    write_halfway_table(table, list(now), first, steps)
     names, rows = fmi_sim(fmi_sim_bin, fmu, tmp_path, interval=H, stop=stop, table=table,
                           sets=sets)
     ghv_names, ghv_rows = ghv_simulate(ghv_bin, fmu, tmp_path, step=H, stop=stop, table=table,
@@ -186,19 +185,6 @@ def closed_loop(ghv_bin, plant_fmu, controller_fmu, tmp_path_factory):
     return summary.read_csv(out / "M1.csv")
 
 
-def replay_table(path, names, rows, links, constants=()):
-    """The recorded columns of `links` (recorded name, input name), each value in force from
-    halfway before its grid point (written twice there), plus inputs held at constants."""
-    col = [names.index(src) for src, _ in links]
-    constants = dict(constants)
-    out = [[0.0, *rows[0, col], *constants.values()]]
-    for k in range(1, len(rows)):
-        t = (k - 0.5) * H
-        out.append([t, *rows[k - 1, col], *constants.values()])
-        out.append([t, *rows[k, col], *constants.values()])
-    write_table(path, [dst for _, dst in links] + list(constants), out)
-
-
 @pytest.mark.parametrize("fmu_name, source, state_output", [
     ("AdaptivePIF.fmu", "plant", "throttle_cmd"),
     ("ElasticGHV.fmu", "controller", "alpha"),
@@ -220,7 +206,11 @@ def test_each_fmu_alone_replays_the_closed_loop_bit_for_bit(fmi_sim_bin, fmu_dir
                     "h_ref": rows[0, names.index("h")] + 3660.0}
     fmu = fmu_dir / fmu_name
     table = tmp_path / "replay.csv"
-    replay_table(table, names, rows, links, commands)
+    col = [names.index(src) for src, _ in links]
+    held = list(commands.values())
+    write_halfway_table(table, [dst for _, dst in links] + list(commands),
+                        [*rows[0, col], *held],
+                        ((k, [*rows[k, col], *held]) for k in range(1, len(rows))))
     sim_names, sim_rows = fmi_sim(fmi_sim_bin, fmu, tmp_path, interval=H, stop=REPLAY_S,
                                   table=table)
     assert len(sim_rows) == len(rows)
