@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{5799707c-663f-8321-aa64-de8e3a8f2139}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{dd5d1c6a-8f3b-8d79-8cd4-65d47357d1f2}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AdaptivePIF" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -78,11 +78,11 @@
     </ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable name="V_ref" valueReference="6" description="raw airspeed command (absolute), filtered by eq. 33" causality="input" variability="continuous">
-      <Real unit="m/s" start="3026"/>
+      <Real unit="m/s" min="0" max="11186" start="3026"/>
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable name="h_ref" valueReference="7" description="raw altitude command (absolute), filtered by eq. 33" causality="input" variability="continuous">
-      <Real unit="m" start="30000"/>
+      <Real unit="m" min="0" max="85999.95290624202" start="30000"/>
     </ScalarVariable>
     <!-- index 8 -->
     <ScalarVariable name="throttle_cmd" valueReference="10" description="throttle command delta_T = u0 + du" causality="output" variability="discrete">
@@ -178,31 +178,31 @@
     </ScalarVariable>
     <!-- index 31 -->
     <ScalarVariable name="V_trim" valueReference="50" description="trim airspeed V0 (deviations are taken from it)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" start="3026"/>
+      <Real unit="m/s" min="0" max="11186" start="3026"/>
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="gamma_trim" valueReference="51" description="trim flight-path angle" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" displayUnit="deg" start="0"/>
+      <Real unit="rad" displayUnit="deg" min="-1.5707963267948966" max="1.5707963267948966" start="0"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="h_trim" valueReference="52" description="trim altitude h0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="30000"/>
+      <Real unit="m" min="0" max="85999.95290624202" start="30000"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="alpha_trim" valueReference="53" description="trim rigid angle of attack" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" displayUnit="deg" start="0.001434660644838835"/>
+      <Real unit="rad" displayUnit="deg" min="-0.5235987755982988" max="0.5235987755982988" start="0.001434660644838835"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="q_trim" valueReference="54" description="trim pitch rate" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" displayUnit="deg/s" start="0"/>
+      <Real unit="rad/s" displayUnit="deg/s" min="-6.283185307179586" max="6.283185307179586" start="0"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="throttle_trim" valueReference="55" description="trim throttle u0" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.06299999999999827"/>
+      <Real min="0" max="1" start="0.06299999999999827"/>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="elevon_trim" valueReference="56" description="trim rigid elevon u0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" displayUnit="deg" start="-0.1376192115199706"/>
+      <Real unit="rad" displayUnit="deg" min="-0.3490658503988659" max="0.3490658503988659" start="-0.1376192115199706"/>
     </ScalarVariable>
     <!-- index 38 -->
     <ScalarVariable name="A0_11" valueReference="100" description="rigid model at the trim: d(dV/dt)/dV" causality="parameter" variability="fixed" initial="exact">

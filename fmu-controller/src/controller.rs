@@ -246,6 +246,8 @@ impl AdaptivePif {
         if let Some((variable, why)) = implausible(x) {
             self.identifier.skip(step_s);
             self.filter.advance(&(z_ref - z0), step_s)?;
+            // The command is held, not clipped.
+            self.saturated = false;
             self.step_index += 1;
             let first = self.holding != Some(variable);
             self.holding = Some(variable);
@@ -344,28 +346,35 @@ pub const MAX_PITCH_RATE_RADPS: f64 = std::f64::consts::TAU;
 
 /// Highest altitude taken as a measurement: the top of the plant's atmosphere model, as a
 /// geometric altitude, m.
-fn max_altitude_m() -> f64 {
-    let top = atmosphere::TOP_GEOPOTENTIAL_M;
-    atmosphere::R0_M * top / (atmosphere::R0_M - top)
-}
+pub const MAX_ALTITUDE_M: f64 = atmosphere::R0_M * atmosphere::TOP_GEOPOTENTIAL_M
+    / (atmosphere::R0_M - atmosphere::TOP_GEOPOTENTIAL_M);
+
+/// The open flight envelope (lower, upper) of [V, γ, h, α_r, q], SI: a measurement outside it
+/// is a sensor fault, not a flying vehicle, and a trim point outside it no flight condition.
+pub const FLIGHT_ENVELOPE: [(f64, f64); 5] = [
+    (0.0, MAX_SPEED_MPS),
+    (-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2),
+    (0.0, MAX_ALTITUDE_M),
+    (-MAX_ALPHA_RAD, MAX_ALPHA_RAD),
+    (-MAX_PITCH_RATE_RADPS, MAX_PITCH_RATE_RADPS),
+];
 
 /// Why a measured [V, γ, h, α_r, q] cannot be a flying vehicle, if it cannot: the index of the
-/// first value outside the open flight envelope below, and a sentence naming it.
+/// first value outside [`FLIGHT_ENVELOPE`], and a sentence naming it.
 fn implausible(x: &State) -> Option<(usize, String)> {
-    use std::f64::consts::FRAC_PI_2;
-    let envelope = [
-        ("V", "m/s", 0.0, MAX_SPEED_MPS),
-        ("gamma", "rad", -FRAC_PI_2, FRAC_PI_2),
-        ("h", "m", 0.0, max_altitude_m()),
-        ("alpha", "rad", -MAX_ALPHA_RAD, MAX_ALPHA_RAD),
-        ("q", "rad/s", -MAX_PITCH_RATE_RADPS, MAX_PITCH_RATE_RADPS),
+    const NAMES: [(&str, &str); 5] = [
+        ("V", "m/s"),
+        ("gamma", "rad"),
+        ("h", "m"),
+        ("alpha", "rad"),
+        ("q", "rad/s"),
     ];
-    envelope
+    FLIGHT_ENVELOPE
         .iter()
         .zip(x.iter())
-        .position(|((_, _, lo, hi), v)| !(*lo < *v && *v < *hi))
+        .position(|((lo, hi), v)| !(*lo < *v && *v < *hi))
         .map(|i| {
-            let (name, unit, lo, hi) = envelope[i];
+            let ((name, unit), (lo, hi)) = (NAMES[i], FLIGHT_ENVELOPE[i]);
             let [v, lo, hi] = [x[i], lo, hi].map(readable);
             let why = format!(
                 "measured {name} = {v} {unit} is outside the flight envelope ({lo}, {hi}) {unit}"
@@ -698,9 +707,14 @@ pub(crate) mod tests {
         }
         let mut x = x0;
         x[3] = 0.6;
+        // A step that saturates first, so that the held step has a flag to clear.
+        c.step(&x0, &(z0 + Vector2::new(0.0, 1e6)), 0.01).unwrap();
+        assert!(c.saturated());
+        let held = c.command();
         assert!(
             matches!(c.step(&x, &z0, 0.01).unwrap(), StepReport::HeldCommand(ref why) if why.contains("alpha"))
         );
+        assert!(!c.saturated(), "a held command is not clipped");
         assert_eq!(c.command(), held);
         assert!(c.step(&x0, &z0, -0.01).is_err());
         assert!(c.step(&x0, &Vector2::new(f64::NAN, 0.0), 0.01).is_err());

@@ -8,7 +8,9 @@ use fmi2_export::{Guid, Model, ModelError, ModelInfo, StepOutcome, Value, ValueR
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use crate::controller::{AdaptivePif, Settings, StepReport};
+use crate::controller::{
+    AdaptivePif, Settings, StepReport, ELEVON_RANGE_RAD, FLIGHT_ENVELOPE, THROTTLE_RANGE,
+};
 use crate::defaults::initial_model;
 use crate::design::Method;
 use crate::State;
@@ -21,6 +23,19 @@ const fn entry(k: usize) -> Row {
     parameter(e.name, Real, e.description)
         .initial(Exact)
         .unit_if(e.unit)
+}
+
+/// `row` for state `k` of [V, γ, h, α_r, q], bounded by the flight envelope the controller
+/// takes measurements in: a trim point or a command outside it (a negative speed, an altitude
+/// below the ground) is no flight condition, so setting one is refused rather than flown.
+const fn in_envelope(k: usize, row: Row) -> Row {
+    let (lo, hi) = FLIGHT_ENVELOPE[k];
+    row.above(lo).below(hi)
+}
+
+/// Trim state `k`, a parameter in the flight envelope.
+const fn trim(k: usize, row: Row) -> Row {
+    in_envelope(k, row).initial(Exact)
 }
 
 /// The outputs' direct dependencies (`ModelStructure`): the command, the filtered command and
@@ -38,8 +53,8 @@ fmi2_export::variable_table! {
     H = 3 => input("h", Real, "measured altitude h").unit("m");
     ALPHA = 4 => input("alpha", Real, "measured rigid angle of attack alpha_r").angle();
     Q = 5 => input("q", Real, "measured pitch rate q").unit("rad/s").display_unit("deg/s");
-    V_REF = 6 => input("V_ref", Real, "raw airspeed command (absolute), filtered by eq. 33").unit("m/s");
-    H_REF = 7 => input("h_ref", Real, "raw altitude command (absolute), filtered by eq. 33").unit("m");
+    V_REF = 6 => in_envelope(0, input("V_ref", Real, "raw airspeed command (absolute), filtered by eq. 33").unit("m/s"));
+    H_REF = 7 => in_envelope(2, input("h_ref", Real, "raw altitude command (absolute), filtered by eq. 33").unit("m"));
     THROTTLE_CMD = 10 => output("throttle_cmd", Real, "throttle command delta_T = u0 + du").discrete().depends_on(NO_INPUT);
     ELEVON_CMD = 11 => output("elevon_cmd", Real, "rigid elevon command delta_e,r = u0 + du").discrete().angle().depends_on(NO_INPUT);
     V_STAR = 12 => output("V_star", Real, "filtered airspeed command V* (eq. 33)").discrete().unit("m/s").depends_on(NO_INPUT);
@@ -63,13 +78,13 @@ fmi2_export::variable_table! {
     M2_K0 = 37 => parameter("m2_k0", Real, "M2 integrator pre-gain K0[0,5] = K0[1,6] (design coordinates)").initial(Exact);
     M2_Q1 = 38 => parameter("m2_q1", Real, "M2 input direction q, throttle component (design coordinates)").initial(Exact);
     M2_Q2 = 39 => parameter("m2_q2", Real, "M2 input direction q, elevon component (design coordinates)").initial(Exact);
-    V_TRIM = 50 => parameter("V_trim", Real, "trim airspeed V0 (deviations are taken from it)").unit("m/s").initial(Exact);
-    GAMMA_TRIM = 51 => parameter("gamma_trim", Real, "trim flight-path angle").angle().initial(Exact);
-    H_TRIM = 52 => parameter("h_trim", Real, "trim altitude h0").unit("m").initial(Exact);
-    ALPHA_TRIM = 53 => parameter("alpha_trim", Real, "trim rigid angle of attack").angle().initial(Exact);
-    Q_TRIM = 54 => parameter("q_trim", Real, "trim pitch rate").unit("rad/s").display_unit("deg/s").initial(Exact);
-    THROTTLE_TRIM = 55 => parameter("throttle_trim", Real, "trim throttle u0").initial(Exact);
-    ELEVON_TRIM = 56 => parameter("elevon_trim", Real, "trim rigid elevon u0").angle().initial(Exact);
+    V_TRIM = 50 => trim(0, parameter("V_trim", Real, "trim airspeed V0 (deviations are taken from it)").unit("m/s"));
+    GAMMA_TRIM = 51 => trim(1, parameter("gamma_trim", Real, "trim flight-path angle").angle());
+    H_TRIM = 52 => trim(2, parameter("h_trim", Real, "trim altitude h0").unit("m"));
+    ALPHA_TRIM = 53 => trim(3, parameter("alpha_trim", Real, "trim rigid angle of attack").angle());
+    Q_TRIM = 54 => trim(4, parameter("q_trim", Real, "trim pitch rate").unit("rad/s").display_unit("deg/s"));
+    THROTTLE_TRIM = 55 => parameter("throttle_trim", Real, "trim throttle u0").range(THROTTLE_RANGE.0, THROTTLE_RANGE.1).initial(Exact);
+    ELEVON_TRIM = 56 => parameter("elevon_trim", Real, "trim rigid elevon u0").angle().range(ELEVON_RANGE_RAD.0, ELEVON_RANGE_RAD.1).initial(Exact);
     A0_11 = 100 => entry(0);
     A0_12 = 101 => entry(1);
     A0_13 = 102 => entry(2);
