@@ -4,7 +4,8 @@
 //! the FMPy tests to compare the FMU with ẋ = A Δx + B Δu.
 
 use ghv_plant::state::STATE_NAMES;
-use ghv_plant::{linearize::linearize, params::Params, trim::trim};
+use ghv_plant::trim::{trim, PAPER_GAMMA_RAD, PAPER_H_M, PAPER_V_MPS};
+use ghv_plant::{linearize::linearize, params::Params};
 use nalgebra::SMatrix;
 
 fn rows<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<Vec<f64>> {
@@ -13,7 +14,7 @@ fn rows<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<Vec<f64>>
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let p = Params::default();
-    let t = trim(&p, 3026.0, 30_000.0, 0.0)?;
+    let t = trim(&p, PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD)?;
     let (a, b) = linearize(&p, &t.x, &t.u);
     let json = serde_json::json!({
         "states": STATE_NAMES,

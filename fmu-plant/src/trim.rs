@@ -65,10 +65,15 @@ pub enum TrimError {
     NonFinite(usize),
     #[error("trim did not converge in {MAX_ITERATIONS} iterations (last update {0:e})")]
     NotConverged(f64),
-    #[error("trim solution has {name} = {value}, outside {limit}")]
+    /// An angle is shown in rad, the unit it is set in, and in deg, the unit of its limit.
+    #[error(
+        "trim solution has {name} = {value}{}, outside {limit}",
+        if *angle { format!(" rad ({:.2} deg)", value.to_degrees()) } else { String::new() }
+    )]
     OutOfLimits {
         name: &'static str,
         value: f64,
+        angle: bool,
         limit: &'static str,
     },
 }
@@ -114,15 +119,22 @@ fn check_condition(v_mps: f64, h_m: f64, gamma_rad: f64) -> Result<(), TrimError
 }
 
 fn check_limits(x: &[f64; N_STATE], u: &[f64; N_INPUT]) -> Result<(), TrimError> {
-    let out = |name, value, limit| Err(TrimError::OutOfLimits { name, value, limit });
+    let out = |name, value, angle, limit| {
+        Err(TrimError::OutOfLimits {
+            name,
+            value,
+            angle,
+            limit,
+        })
+    };
     if !(THROTTLE_MIN..=THROTTLE_MAX).contains(&u[THROTTLE]) {
-        return out("throttle", u[THROTTLE], "[0, 1]");
+        return out("throttle", u[THROTTLE], false, "[0, 1]");
     }
     if u[ELEVON].abs() > ELEVON_MAX_RAD {
-        return out("elevon", u[ELEVON], "±20°");
+        return out("elevon", u[ELEVON], true, "±20 deg");
     }
     if x[ALPHA].abs() > ALPHA_MEANINGFUL_RAD {
-        return out("alpha", x[ALPHA], "±30°");
+        return out("alpha", x[ALPHA], true, "±30 deg");
     }
     Ok(())
 }
@@ -288,5 +300,21 @@ mod tests {
         // Far too slow for lift to carry the weight within the fits' angles and controls.
         let slow = trim(&p, 300.0, 30_000.0, 0.0);
         assert!(slow.is_err(), "{slow:?}");
+    }
+
+    /// An angle out of its limit is shown in rad, as it is set, and in deg, as the limit is.
+    #[test]
+    fn an_angle_out_of_limits_is_shown_in_both_units() {
+        // 30 m instead of 30 km: the air is so dense that the elevon trims beyond its stop.
+        let e = trim(&Params::default(), 3026.0, 30.0, 0.0).unwrap_err();
+        let TrimError::OutOfLimits { value, .. } = e else {
+            panic!("{e:?}");
+        };
+        let text = e.to_string();
+        let deg = format!("({:.2} deg)", value.to_degrees());
+        assert!(
+            text.contains(&format!("{value} rad {deg}, outside ±")) && text.ends_with(" deg"),
+            "{text}"
+        );
     }
 }
