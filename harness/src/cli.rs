@@ -79,7 +79,12 @@ enum Command {
         #[arg(long, allow_negative_numbers = true, default_value_t = 3660.0)]
         dh: f64,
         /// Stop time, s.
-        #[arg(long, allow_negative_numbers = true, default_value_t = 400.0)]
+        #[arg(
+            long,
+            visible_alias = "stop-time",
+            allow_negative_numbers = true,
+            default_value_t = 400.0
+        )]
         t_end: f64,
         /// Communication step, s (one step of t_end if longer).
         #[arg(long, allow_negative_numbers = true, default_value_t = 0.01)]
@@ -418,6 +423,8 @@ mod tests {
     fn numbers_may_be_negative() {
         let cli = Cli::try_parse_from(["ghv", "run", "--dv", "-50", "--dh", "-500"]).unwrap();
         assert!(matches!(cli.command, Command::Run { dv, dh, .. } if dv == -50.0 && dh == -500.0));
+        let cli = Cli::try_parse_from(["ghv", "run", "--stop-time", "20"]).unwrap();
+        assert!(matches!(cli.command, Command::Run { t_end, .. } if t_end == 20.0));
         let args = [
             "ghv",
             "simulate",

@@ -1,7 +1,7 @@
 //! The plant–controller connections by name (interfaces §2), checked against both model
 //! descriptions before anything runs.
 
-use crate::model_description::{Causality, ModelDescription, VarType};
+use crate::model_description::{Causality, ModelDescription, ScalarVariable, VarType};
 
 /// Which FMU a connection starts from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -141,28 +141,40 @@ pub fn wire(
 /// controller parameter, that both FMUs have as Real variables of those causalities. A pair the
 /// FMUs lack is not copied: a stand-in plant flies at the controller's defaults.
 pub fn trim_copies(plant: &ModelDescription, controller: &ModelDescription) -> Links {
+    let mut links = Links::default();
+    for (source, destination) in trim_copy_pairs(plant, controller) {
+        links.names.push(source.name.clone());
+        links.src_vrs.push(source.value_reference);
+        links.vrs.push(destination.value_reference);
+    }
+    links
+}
+
+/// [`trim_copies`] as (plant variable, controller parameter) pairs.
+pub fn trim_copy_pairs<'a>(
+    plant: &'a ModelDescription,
+    controller: &'a ModelDescription,
+) -> Vec<(&'a ScalarVariable, &'a ScalarVariable)> {
     let same_name = plant
         .with_causality(Causality::CalculatedParameter)
         .map(|v| (v.name.as_str(), v.name.as_str()));
-    let mut links = Links::default();
-    for (from, to) in TRIM_RENAMED.into_iter().chain(same_name) {
-        let source = plant.variable(from).filter(|v| {
-            v.ty == VarType::Real
-                && matches!(
-                    v.causality,
-                    Causality::Parameter | Causality::CalculatedParameter
-                )
-        });
-        let destination = controller
-            .variable(to)
-            .filter(|v| v.ty == VarType::Real && v.causality == Causality::Parameter);
-        if let (Some(source), Some(destination)) = (source, destination) {
-            links.names.push(from.to_string());
-            links.src_vrs.push(source.value_reference);
-            links.vrs.push(destination.value_reference);
-        }
-    }
-    links
+    TRIM_RENAMED
+        .into_iter()
+        .chain(same_name)
+        .filter_map(|(from, to)| {
+            let source = plant.variable(from).filter(|v| {
+                v.ty == VarType::Real
+                    && matches!(
+                        v.causality,
+                        Causality::Parameter | Causality::CalculatedParameter
+                    )
+            })?;
+            let destination = controller
+                .variable(to)
+                .filter(|v| v.ty == VarType::Real && v.causality == Causality::Parameter)?;
+            Some((source, destination))
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -81,6 +81,25 @@ pub enum SimError {
         ty: VarType,
         value: f64,
     },
+    #[error(
+        "{}, line {line}: {value} is outside {range}, the range {model} declares for its input {name}",
+        path.display()
+    )]
+    CellOutOfRange {
+        path: std::path::PathBuf,
+        line: usize,
+        model: String,
+        name: String,
+        value: f64,
+        /// `[min, max]` as declared, with the unit.
+        range: String,
+    },
+    /// A column of an input table that names no input of the FMU (line 1 is the header).
+    #[error("{}, line 1: {source}", path.display())]
+    BadColumn {
+        path: std::path::PathBuf,
+        source: Box<SimError>,
+    },
     #[error("{instance} discarded the step at t = {} s: {reason}", format_number(*t))]
     Discarded {
         instance: String,
@@ -485,17 +504,49 @@ impl InputColumns {
             ints: Group::new(),
             bools: Group::new(),
         };
+        let in_header = |source| SimError::BadColumn {
+            path: table.path.clone(),
+            source: Box::new(source),
+        };
         for (col, name) in table.names.iter().enumerate() {
-            let v = md.variable(name).ok_or_else(|| SimError::UnknownVariable {
-                model: md.model_name.clone(),
-                name: name.clone(),
+            let v = md.variable(name).ok_or_else(|| {
+                in_header(SimError::UnknownVariable {
+                    model: md.model_name.clone(),
+                    name: name.clone(),
+                })
             })?;
             if v.causality != Causality::Input {
-                return Err(SimError::NotAnInput {
+                return Err(in_header(SimError::NotAnInput {
                     model: md.model_name.clone(),
                     name: name.clone(),
                     causality: v.causality.as_str(),
-                });
+                }));
+            }
+            // FMI 2.0 §2.2.7: a declared min/max bounds every value the master sets, so a
+            // value outside is refused here, before anything runs, rather than by the FMU
+            // (if at all) in the middle of the run.
+            let bound = |b: &Option<String>| b.as_deref().and_then(crate::fmu::number);
+            let (min, max) = (bound(&v.min), bound(&v.max));
+            if matches!(v.ty, VarType::Real | VarType::Integer) {
+                let inside = |x: f64| min.is_none_or(|m| x >= m) && max.is_none_or(|m| x <= m);
+                if let Some((line, value)) = table.misfit(col, inside) {
+                    let shown = |b: &Option<String>, none: &str| {
+                        b.clone().unwrap_or_else(|| none.to_string())
+                    };
+                    let unit = v.unit.as_deref().map_or(String::new(), |u| format!(" {u}"));
+                    return Err(SimError::CellOutOfRange {
+                        path: table.path.clone(),
+                        line,
+                        model: md.model_name.clone(),
+                        name: name.clone(),
+                        value,
+                        range: format!(
+                            "[{}, {}]{unit}",
+                            shown(&v.min, "-inf"),
+                            shown(&v.max, "inf")
+                        ),
+                    });
+                }
             }
             let check = || match table.misfit(col, |x| Value::of_number(v.ty, x).is_some()) {
                 Some((line, value)) => Err(SimError::BadCell {
@@ -520,10 +571,10 @@ impl InputColumns {
                     c.bools.push(vr, col);
                 }
                 VarType::String => {
-                    return Err(SimError::TextInput {
+                    return Err(in_header(SimError::TextInput {
                         model: md.model_name.clone(),
                         name: name.clone(),
-                    })
+                    }))
                 }
             }
         }
@@ -601,15 +652,17 @@ impl<'a> Simulation<'a> {
             .transpose()?;
         let recorded: Vec<&ScalarVariable> = match req.record {
             None => md.with_causality(Causality::Output).collect(),
-            Some(names) if names.iter().any(String::is_empty) => {
+            // Blanks around a name are dropped, as in `--set` and an input table's header.
+            Some(names) if names.iter().any(|n| n.trim().is_empty()) => {
                 return Err(SimError::NothingToRecord)
             }
             Some(names) => names
                 .iter()
                 .map(|name| {
+                    let name = name.trim();
                     md.variable(name).ok_or_else(|| SimError::UnknownVariable {
                         model: md.model_name.clone(),
-                        name: name.clone(),
+                        name: name.to_string(),
                     })
                 })
                 .collect::<Result<_, _>>()?,

@@ -80,6 +80,10 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
                 .with_context(|| format!("starting {}", m.label()))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
+    // Every method's controller gets the same assignments over the same trim: said once.
+    for warning in started.first().map_or(&[][..], |c| &c.trim_overrides) {
+        log::warn!("{warning}");
+    }
 
     std::fs::create_dir_all(&req.out)
         .with_context(|| format!("cannot create {}", req.out.display()))?;

@@ -200,6 +200,43 @@ pub enum Step {
     Lost(String),
 }
 
+/// The assignments that set a controller trim parameter ([`connect::TRIM_RENAMED`]) to another
+/// value than the plant's trim it is copied from (`trim`, in the order of
+/// [`Pair::trim_copies`]), as warnings. They are flown as asked, but the controller then
+/// regulates about a point the plant is not at, which loses the vehicle within about a second
+/// (README, "Using the FMUs in another master"): the usual cause is a unit (km for m) or a
+/// condition meant for `--V0`, `--h0`. The rigid model's entries are left out: an initial
+/// model other than the plant's is a fair experiment for an adaptive controller.
+fn trim_overrides(pair: &Pair, trim: &[f64], assignments: &[(u32, Value)]) -> Vec<String> {
+    let copies = &pair.trim_copies;
+    assignments
+        .iter()
+        .filter_map(|(vr, value)| {
+            let Value::Real(set) = *value else {
+                return None;
+            };
+            let i = copies.vrs.iter().position(|v| v == vr)?;
+            let from = copies.names[i].as_str();
+            let (_, to) = connect::TRIM_RENAMED.iter().find(|(f, _)| *f == from)?;
+            let plant = trim[i];
+            if (set - plant).abs() <= CONDITION_TOLERANCE * plant.abs().max(set.abs()) {
+                return None;
+            }
+            let unit = pair
+                .plant
+                .description
+                .variable(from)
+                .and_then(|v| v.unit.as_deref())
+                .map_or(String::new(), |u| format!(" {u}"));
+            Some(format!(
+                "--set {to}={set} is not the plant's trim ({from} = {plant}{unit}): the \
+                 controller regulates about a point the plant does not fly at (--V0 and --h0 \
+                 choose another flight condition)"
+            ))
+        })
+        .collect()
+}
+
 /// A plant–controller pair started for one flight and stepped one communication point at a
 /// time: the one closed loop of `ghv run`, which the tests drive too.
 pub struct Coupled {
@@ -223,6 +260,9 @@ pub struct Coupled {
     k: usize,
     /// Wall time spent instantiating and initialising (s).
     pub start_s: f64,
+    /// Warnings for the controller trim parameters the assignments set away from the plant's
+    /// trim ([`trim_overrides`]).
+    pub trim_overrides: Vec<String>,
 }
 
 impl Coupled {
@@ -307,6 +347,7 @@ impl Coupled {
             .instantiate(&format!("{label} controller"))?;
         controller.setup_experiment(None, 0.0, Some(case.t_end))?;
         controller.set_real(&copies.vrs, &trim)?;
+        let trim_overrides = trim_overrides(pair, &trim, assignments);
         for (vr, value) in assignments {
             controller.set_value(*vr, value)?;
         }
@@ -339,6 +380,7 @@ impl Coupled {
             row: Vec::new(),
             k: 0,
             start_s: 0.0,
+            trim_overrides,
         };
         c.read_row()?;
         c.start_s = started.elapsed().as_secs_f64();
@@ -429,11 +471,11 @@ impl Coupled {
     }
 }
 
-/// The value reference of `md`'s Real parameter `name`, if it has one.
 /// How far (relative) a plant's V, h at t = 0 may be from the V0, h0 asked for: a trim that
 /// is the condition asked for up to its own rounding.
 const CONDITION_TOLERANCE: f64 = 1e-9;
 
+/// The value reference of `md`'s Real parameter `name`, if it has one.
 fn real_parameter(md: &ModelDescription, name: &str) -> Option<u32> {
     md.variable(name)
         .filter(|v| v.causality == Causality::Parameter && v.ty == VarType::Real)

@@ -2,9 +2,11 @@
 //! beside the plant model's values (through the `ghv_plant` crate, not FMI), with relative
 //! differences; and the rigid model A0, B0 at a trim, also as the controller's parameters.
 
-use crate::connect::TRIM_RENAMED;
-use fmi2_export::{Causality, Model, ModelError, Value};
-use ghv_plant::fmu::{Plant, VARIABLES, VR_H0, VR_V0};
+use crate::connect::trim_copy_pairs;
+use crate::model_description::{ModelDescription, ModelDescriptionError};
+use crate::pack;
+use fmi2_export::{Model, ModelError, Value};
+use ghv_plant::fmu::{Plant, VR_H0, VR_V0};
 use ghv_plant::linearize::{self, EigenError};
 use ghv_plant::params::Params;
 use ghv_plant::state::{ALPHA, ELEVON, GAMMA, H, Q, THROTTLE, V};
@@ -16,12 +18,18 @@ pub use ghv_plant::trim::{PAPER_GAMMA_RAD, PAPER_H_M, PAPER_V_MPS};
 
 #[derive(Debug, thiserror::Error)]
 pub enum TableError {
-    #[error(transparent)]
-    Trim(#[from] TrimError),
+    #[error("no trim at V = {v_mps} m/s, h = {h_m} m: {source}")]
+    Trim {
+        v_mps: f64,
+        h_m: f64,
+        source: TrimError,
+    },
     #[error(transparent)]
     Eigen(#[from] EigenError),
     #[error(transparent)]
     Model(#[from] ModelError),
+    #[error(transparent)]
+    Description(#[from] ModelDescriptionError),
 }
 
 /// One line of a comparison: quantity, paper value, model value.
@@ -138,10 +146,15 @@ fn condition_note(table: &str, what: &str, v_mps: f64, h_m: f64) -> String {
     )
 }
 
+/// The level-flight trim at (V, h), an error naming the condition.
+fn trim_at(p: &Params, v_mps: f64, h_m: f64) -> Result<Trim, TableError> {
+    trim(p, v_mps, h_m, PAPER_GAMMA_RAD).map_err(|source| TableError::Trim { v_mps, h_m, source })
+}
+
 /// `ghv trim`: the table as text.
 pub fn trim_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
     let p = Params::default();
-    let t = trim(&p, v_mps, h_m, 0.0)?;
+    let t = trim_at(&p, v_mps, h_m)?;
     let mut out = condition_note("Table I", "trim", v_mps, h_m);
     out.push_str(&format!(
         "{:<30} {:>14} {:>14} {:>10}\n",
@@ -167,7 +180,7 @@ pub fn trim_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
 /// (V, h), level flight; then the rigid model A0, B0 there (plant spec §8), row by row.
 pub fn linearize_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
     let p = Params::default();
-    let t = trim(&p, v_mps, h_m, PAPER_GAMMA_RAD)?;
+    let t = trim_at(&p, v_mps, h_m)?;
     let (a, _) = linearize::linearize(&p, &t.x, &t.u);
     let poles = linearize::eigenvalues(&a)?;
     let mut out = condition_note("Table II", "linearisation", v_mps, h_m);
@@ -206,28 +219,19 @@ pub fn linearize_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
 
 /// `ghv linearize --controller-params`: the controller's trim point and initial model from the
 /// plant FMU's own model at its trim at (V, h), as `name=value` lines for `ghv run --set`,
-/// copied by the rule `ghv run` follows ([`crate::connect::trim_copies`]): the pairs of
-/// [`TRIM_RENAMED`] under the controller's name, the other calculated parameters (A0_ij,
-/// B0_ij) under their own. Values are written in full, to round-trip exactly.
+/// copied by the rule `ghv run` follows ([`crate::connect::trim_copy_pairs`] on the two
+/// packed model descriptions). Values are written in full, to round-trip exactly.
 pub fn controller_parameters(v_mps: f64, h_m: f64) -> Result<String, TableError> {
+    let plant_md = ModelDescription::parse(pack::PLANT.xml)?;
+    let controller_md = ModelDescription::parse(pack::CONTROLLER.xml)?;
     let mut plant = Plant::instantiate()?;
     plant.set(VR_V0, Value::Real(v_mps))?;
     plant.set(VR_H0, Value::Real(h_m))?;
     plant.compute_initial_values()?;
-    let renamed = TRIM_RENAMED.iter().map(|&(from, to)| (from, to));
-    let same_name = VARIABLES
-        .iter()
-        .filter(|v| v.causality == Causality::CalculatedParameter)
-        .filter(|v| !TRIM_RENAMED.iter().any(|(from, _)| *from == v.name))
-        .map(|v| (v.name, v.name));
     let mut out = String::new();
-    for (from, to) in renamed.chain(same_name) {
-        // Every name is the plant's own: TRIM_RENAMED's sources are its variables.
-        let Some(v) = VARIABLES.iter().find(|v| v.name == from) else {
-            continue;
-        };
-        if let Value::Real(x) = plant.get(v.vr)? {
-            out.push_str(&format!("{to}={x}\n"));
+    for (source, destination) in trim_copy_pairs(&plant_md, &controller_md) {
+        if let Value::Real(x) = plant.get(source.value_reference)? {
+            out.push_str(&format!("{}={x}\n", destination.name));
         }
     }
     Ok(out)
@@ -290,7 +294,8 @@ mod tests {
             .unwrap()
             .contains("elastic 3"));
         assert!(trim_table(3026.0, 30_000.0).unwrap().contains("elevon"));
-        assert!(trim_table(-1.0, 30_000.0).is_err());
+        let e = trim_table(-1.0, 30_000.0).unwrap_err().to_string();
+        assert!(e.starts_with("no trim at V = -1 m/s, h = 30000 m: "), "{e}");
     }
 
     /// The rigid model printed row by row is the plant's at the trim asked for.
@@ -353,7 +358,7 @@ mod tests {
                 .iter()
                 .find(|v| v.name == *name);
             assert!(
-                v.is_some_and(|v| v.causality == Causality::Parameter),
+                v.is_some_and(|v| v.causality == fmi2_export::Causality::Parameter),
                 "{name} is no controller parameter"
             );
         }

@@ -94,7 +94,9 @@ fn another_condition_is_flown_under_control_and_tracked() {
             out.to_str().unwrap(),
         ],
     );
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert!(!stderr.contains("not the plant's trim"), "{stderr}");
     let summary = summary_of(&out);
     let case = &summary["case"];
     assert_eq!(
@@ -148,7 +150,20 @@ fn the_papers_controller_parameters_at_another_condition_lose_the_vehicle() {
     ];
     args.extend(lines.lines().map(|l| format!("--set={l}")));
     let r = run_ghv(GHV, &args);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    // Flown as asked, but said, once for each trim value the plant does not share.
+    for (set, plant) in [
+        ("V_trim=3026", format!("V0 = {v0} m/s")),
+        ("h_trim=30000", format!("h0 = {h0} m")),
+    ] {
+        let warning = format!("warning: --set {set} is not the plant's trim ({plant})");
+        assert_eq!(stderr.matches(&warning).count(), 1, "{warning}: {stderr}");
+    }
+    assert!(
+        !stderr.contains("--set gamma_trim="),
+        "0 at both conditions: {stderr}"
+    );
     let summary = summary_of(&out);
     assert_eq!(summary["controller_parameters"]["V_trim"], "3026");
     let m1 = &summary["runs"]["M1"];

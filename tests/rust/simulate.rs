@@ -576,7 +576,14 @@ fn record_names_the_columns_of_any_causality() {
     let fmu = build_lag(dir.path(), &LagVariant::default());
     let out = dir.path().join("o.csv");
     let args = [
-        "--record", "tau,y,u", "--set", "tau=0.5", "--set", "u=2", "--t-end", "0.2",
+        "--record",
+        "tau, y ,u",
+        "--set",
+        "tau=0.5",
+        "--set",
+        "u=2",
+        "--t-end",
+        "0.2",
     ];
     let r = simulate(&fmu, &out, &args);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -587,9 +594,9 @@ fn record_names_the_columns_of_any_causality() {
         assert_eq!((row[1], row[3]), (0.5, 2.0), "t = {}", row[0]);
         assert!((row[2] - exact).abs() <= 1e-12, "t = {}", row[0]);
     }
-    let r = simulate(&fmu, &out, &["--record", "y,nope"]);
+    let r = simulate(&fmu, &out, &["--record", "y, nope"]);
     assert_one_error_line(&r, &["no variable nope"]);
-    let r = simulate(&fmu, &out, &["--record", ""]);
+    let r = simulate(&fmu, &out, &["--record", "y, "]);
     assert_one_error_line(&r, &["--record has an empty name"]);
     assert_eq!(
         read_csv(&out).0,
@@ -675,4 +682,39 @@ fn unknown_or_unsettable_variables_are_one_error_line() {
         &["none.fmu"],
     );
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "time,y\n0,1\n");
+}
+
+/// A value outside an input's declared range, and a column that names no input, are refused
+/// before anything runs, by the file and line of the mistake.
+#[test]
+fn input_table_values_outside_the_declared_range_name_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = LAG_XML.replace(
+        "causality=\"input\" variability=\"continuous\">\n      <Real start=\"0\"/>",
+        "causality=\"input\" variability=\"continuous\">\n      <Real start=\"0\" min=\"-1\" max=\"2\"/>",
+    );
+    let fmu = build_lag_with_xml(dir.path(), xml);
+    let (r, out) = simulate_with_input(&fmu, "time,u\n0,-1\n0.5,2\n", NO_ARGS);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    std::fs::write(&out, "kept\n").unwrap();
+    for (table, line, value) in [
+        ("time,u\n0,0\n0.5,2.5\n", 3, "2.5"),
+        ("time,u\n0,-1.5\n", 2, "-1.5"),
+    ] {
+        let (r, _) = simulate_with_input(&fmu, table, NO_ARGS);
+        let shown = assert_one_error_line(
+            &r,
+            &[
+                &format!("in.csv, line {line}: {value} is outside [-1, 2]"),
+                "input u",
+            ],
+        );
+        assert!(
+            !shown.contains("rows so far"),
+            "before anything runs: {shown}"
+        );
+    }
+    let (r, _) = simulate_with_input(&fmu, "time,uu\n0,0\n", NO_ARGS);
+    assert_one_error_line(&r, &["in.csv, line 1: ", "has no variable uu"]);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "kept\n");
 }

@@ -730,6 +730,23 @@ unsafe extern "C" fn log_message(
     category: ffi::Str,
     message: ffi::Str,
 ) {
+    // Called from C: a panic (an allocation failure, a logging backend's own) must not
+    // unwind into the FMU, which would abort the master; the message is lost instead.
+    let _ = std::panic::catch_unwind(|| {
+        // SAFETY: the caller's guarantees, passed on unchanged.
+        unsafe { log_message_unguarded(env, instance, status, category, message) }
+    });
+}
+
+/// [`log_message`]'s body. Safety: `instance`, `category` and `message` are NUL-terminated
+/// strings (or null) valid for the call, and `env` is null or an instance's `LogSink`.
+unsafe fn log_message_unguarded(
+    env: ffi::ComponentEnvironment,
+    instance: ffi::Str,
+    status: ffi::Status,
+    category: ffi::Str,
+    message: ffi::Str,
+) {
     let (instance, category) = (c_text(instance), c_text(category));
     // SAFETY: a non-null `env` is the boxed `LogSink` of the instance, alive while it exists.
     let sink = (!env.is_null()).then(|| unsafe { &*(env as *const LogSink) });
