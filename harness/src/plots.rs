@@ -171,7 +171,7 @@ pub const FIGURES: [Figure; 6] = [
         panels: &[
             Panel {
                 title: "throttle",
-                unit: "-",
+                unit: "fraction of full (0 to 1)",
                 series: &[col("throttle_cmd", "throttle", 1.0)],
             },
             Panel {
