@@ -99,8 +99,9 @@ impl CommandFilter {
     }
 }
 
-/// The analytic unit step response of eq. (33), for checks: with ζ = 1 the double pole at −ω
-/// gives y(t) = 1 − (1 + ω t) e^(−ω t), t in s.
+/// The analytic unit step response of eq. (33), for the tests' checks: with ζ = 1 the double
+/// pole at −ω gives y(t) = 1 − (1 + ω t) e^(−ω t), t in s.
+#[cfg(test)]
 pub fn unit_step_response(t_s: f64) -> f64 {
     1.0 - (1.0 + OMEGA_RAD_S * t_s) * (-OMEGA_RAD_S * t_s).exp()
 }

@@ -73,7 +73,8 @@ impl SteadyState {
     }
 
     /// cond₂ of [[A, B], [H, 0]] in design coordinates, the number [`SteadyState::new`] holds
-    /// below [`MAX_CONDITION`].
+    /// below [`MAX_CONDITION`] (for the tests, which check the figure the spec states).
+    #[cfg(test)]
     pub fn condition(a: &StateMatrix, b: &InputMatrix) -> Result<f64, ControllerError> {
         condition_of(design_matrix(a, b)?)
     }
