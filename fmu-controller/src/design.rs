@@ -67,7 +67,7 @@ impl Method {
 /// M2's free choices, in design coordinates (controller-spec §4).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RankOneSettings {
-    /// Integrator pre-gain: K0[0,5] = K0[1,6] = k0, all else zero.
+    /// Integrator pre-gain: `K0[0,5]` = `K0[1,6]` = k0, all else zero.
     pub k0: f64,
     /// Input direction q (B_s q is the single input that is placed).
     pub q: [f64; 2],

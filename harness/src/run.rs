@@ -261,7 +261,7 @@ pub struct Coupled {
     /// Wall time spent instantiating and initialising (s).
     pub start_s: f64,
     /// Warnings for the controller trim parameters the assignments set away from the plant's
-    /// trim ([`trim_overrides`]).
+    /// trim (see `trim_overrides`).
     pub trim_overrides: Vec<String>,
 }
 

@@ -1,6 +1,6 @@
 //! FMU import: unpack a `.fmu`, read its `modelDescription.xml`, load
 //! `binaries/linux64/<modelIdentifier>.so` with every `fmi2*` symbol resolved up front, and
-//! drive instances through a safe type. This module (with [`ffi`]) is the harness's only
+//! drive instances through a safe type. This module (with its `ffi`) is the harness's only
 //! `unsafe` code: each call passes pointers that live for the call, and an [`Instance`] keeps its
 //! library, the unpacked folder (its `resources/` and the binary itself) and its callback block
 //! alive until it frees itself on drop.
