@@ -730,8 +730,8 @@ unsafe extern "C" fn log_message(
     category: ffi::Str,
     message: ffi::Str,
 ) {
-    // Called from C: a panic (an allocation failure, a logging backend's own) must not
-    // unwind into the FMU, which would abort the master; the message is lost instead.
+    // Called from C: a panic here (a logging backend's own, say) must not unwind into the
+    // FMU, which would abort the master; the message is lost instead.
     let _ = std::panic::catch_unwind(|| {
         // SAFETY: the caller's guarantees, passed on unchanged.
         unsafe { log_message_unguarded(env, instance, status, category, message) }
