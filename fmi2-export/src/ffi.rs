@@ -114,8 +114,12 @@ unsafe fn call<M: Model>(
         let outcome = if legal.contains(state) {
             body(inst)
         } else {
+            let discarded = match (state, &inst.slave.discarded) {
+                (State::StepFailed, Some(why)) => format!(" (the step was discarded: {why})"),
+                _ => String::new(),
+            };
             Outcome::error(format!(
-                "illegal call in state {state:?}; legal in {}",
+                "illegal call in state {state:?}{discarded}; legal in {}",
                 legal.describe()
             ))
         };

@@ -65,6 +65,10 @@ pub struct Slave<M> {
     /// Whether something was set since the model last computed its initial values (true until
     /// it first has): the next get in Initialization Mode, or the exit, computes them again.
     initial_values_stale: bool,
+    /// Why the last step was discarded, said again by a call refused in StepFailed: masters
+    /// that step on past a discard (FMPy's `simulate_fmu`, fmi-sim) leave the user with that
+    /// refusal, as the discard's own message is logged only with debug logging (FMI 2.0 §2.1.3).
+    pub(crate) discarded: Option<String>,
     /// (value reference, index in the variable table), sorted: every get and set looks up each
     /// reference, and the table is in declaration order. Derived from the table, so never
     /// serialized: a restored state is indexed by the table of the build that reads it.
@@ -98,6 +102,7 @@ impl<M: Model> Slave<M> {
             time: 0.0,
             stop: None,
             initial_values_stale: true,
+            discarded: None,
             by_vr: index_of::<M>(),
         })
     }
@@ -311,6 +316,7 @@ impl<M: Model> Slave<M> {
             }
             Ok(StepOutcome::Discard(why)) => {
                 self.state = State::StepFailed;
+                self.discarded = Some(why.clone());
                 Outcome::new(Status::Discard, why)
             }
             Err(e) => Outcome::error(format!("step from t = {t} s over h = {h} s failed: {e}")),
@@ -388,6 +394,7 @@ mod tests {
             slave.time,
             slave.stop,
             slave.initial_values_stale,
+            &slave.discarded,
         );
         assert_eq!(bytes, postcard::to_allocvec(&fields).unwrap());
         let mut back: Slave<Two> = postcard::from_bytes(&bytes).unwrap();

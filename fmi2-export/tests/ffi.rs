@@ -660,7 +660,14 @@ fn discard_leads_to_step_failed_with_status_answers() {
     let mut terminated = 1;
     let got = unsafe { fmi2GetBooleanStatus(s.c, fmi2StatusKind_fmi2Terminated, &mut terminated) };
     assert_eq!((got, terminated), (OK, 0));
-    s.expect(ERROR, s.step(0.5, 0.5), "fmi2DoStep", "state StepFailed");
+    // A master that steps on past the discard learns why from the refusal, logged whatever the
+    // debug logging: the discard's own message is a debug one.
+    s.expect(
+        ERROR,
+        s.step(0.5, 0.5),
+        "fmi2DoStep",
+        "state StepFailed (the step was discarded: input u = ",
+    );
 }
 
 #[test]
