@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{dd5d1c6a-8f3b-8d79-8cd4-65d47357d1f2}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{ebe21f2c-dc25-8cd1-8138-6308b79fd354}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AdaptivePIF" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">

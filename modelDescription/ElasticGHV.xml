@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{8e47f58d-5b8a-8645-a3a4-f4f8987c0c1e}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" version="0.1.0" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{b7650076-7407-8fbe-bf9a-bfa8ed5e6b99}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ElasticGHV" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">

@@ -71,6 +71,14 @@ pub(crate) const GUID_LEN: usize = 38;
 
 /// The description with its GUID and the start values of `model`, or with neither (the text
 /// the GUID is derived from).
+/// The copyright line of the workspace's MIT licence text, the one place it is written.
+fn copyright() -> &'static str {
+    include_str!("../../LICENSE-MIT")
+        .lines()
+        .find(|line| line.starts_with("Copyright"))
+        .unwrap_or_default()
+}
+
 fn description_xml<M: Model>(full: Option<(&str, &M)>) -> Result<String, ModelError> {
     let (guid, model) = (full.map(|f| f.0), full.map(|f| f.1));
     let info = M::info();
@@ -86,8 +94,11 @@ fn description_xml<M: Model>(full: Option<(&str, &M)>) -> Result<String, ModelEr
     root.extend(guid.map(|g| ("guid", g.to_owned())));
     root.extend([
         ("description", info.description.into()),
-        // The workspace's version and licence, which every crate of it shares.
+        // The workspace's authors, version and licence, which every crate of it shares, and
+        // the copyright line of its licence text.
+        ("author", env!("CARGO_PKG_AUTHORS").into()),
         ("version", env!("CARGO_PKG_VERSION").into()),
+        ("copyright", copyright().into()),
         ("license", env!("CARGO_PKG_LICENSE").into()),
         ("generationTool", "ghv-fmi".into()),
         ("variableNamingConvention", "flat".into()),

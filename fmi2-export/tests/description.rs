@@ -86,6 +86,14 @@ fn root_and_capabilities() {
     let starts = without_attribute(&without, " start=\"");
     assert_eq!(fmi2_export::description::uuid_of(&starts), guid);
     assert_eq!(root["generationTool"], "ghv-fmi");
+    // Who made it and under which terms, as a vendor's tool shows them: the licence's own.
+    let licence = include_str!("../../LICENSE-MIT");
+    assert!(
+        licence.contains(&format!("\n{}\n", root["copyright"])),
+        "{root:?}"
+    );
+    assert!(root["copyright"].ends_with(&root["author"]), "{root:?}");
+    assert_eq!(root["license"], "MIT OR Apache-2.0");
     assert_eq!(root["variableNamingConvention"], "flat");
     assert_eq!(root["numberOfEventIndicators"], "0");
     let cs = first(&els, "CoSimulation");
