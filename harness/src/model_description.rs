@@ -135,9 +135,13 @@ pub struct DefaultExperiment {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelDescription {
     pub model_name: String,
-    /// The optional `description`, `version` and `generationTool` of the model.
+    /// The optional `description`, `author`, `version`, `copyright`, `license` and
+    /// `generationTool` of the model.
     pub description: Option<String>,
+    pub author: Option<String>,
     pub version: Option<String>,
+    pub copyright: Option<String>,
+    pub license: Option<String>,
     pub generation_tool: Option<String>,
     pub guid: String,
     /// Also the shared library's stem: `binaries/linux64/<model_identifier>.so`. The
@@ -195,8 +199,14 @@ struct RawModelDescription {
     guid: Option<String>,
     #[serde(rename = "@description")]
     description: Option<String>,
+    #[serde(rename = "@author")]
+    author: Option<String>,
     #[serde(rename = "@version")]
     version: Option<String>,
+    #[serde(rename = "@copyright")]
+    copyright: Option<String>,
+    #[serde(rename = "@license")]
+    license: Option<String>,
     #[serde(rename = "@generationTool")]
     generation_tool: Option<String>,
     #[serde(rename = "CoSimulation")]
@@ -401,7 +411,10 @@ impl RawModelDescription {
         Ok(ModelDescription {
             model_name,
             description: self.description,
+            author: self.author,
             version: self.version,
+            copyright: self.copyright,
+            license: self.license,
             generation_tool: self.generation_tool,
             guid,
             model_identifier,
