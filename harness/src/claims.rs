@@ -1,7 +1,10 @@
 //! The paper's claims (section VII, Figs. 5–13), each checked against the measured numbers.
 
 use crate::master::shown_time;
-use crate::summary::{high_pass_rms, percent_set, RunSummary, Trajectory, HF_CORNER_RAD_S};
+use crate::summary::{
+    high_pass, percent_set, rms, vibration, RunSummary, Trajectory, HF_CORNER_RAD_S,
+};
+use serde::Serialize;
 use std::collections::BTreeMap;
 
 /// Tracking error bound of the claim "small tracking errors", % of the commanded value.
@@ -9,20 +12,30 @@ pub const TRACKING_PCT: f64 = 1.0;
 /// The scramjet's angle-of-attack window on α_eff, degrees (paper section VII: ±2°; plant
 /// spec §9 puts the operating limit on α_eff).
 pub const ALPHA_WINDOW_DEG: f64 = 2.0;
-/// "Damped" elastic modes: the swing of η_i over the last [`TAIL_FRACTION`] of the time flown
-/// is below this fraction of its swing over the whole flight.
-pub const DAMPED_SWING_RATIO: f64 = 0.1;
+/// "Damped" elastic modes: the vibration of each η_i (the RMS of its [`vibration`], as
+/// `eta_vibration_rms`) over the last [`TAIL_FRACTION`] of the time flown is below this fraction of its vibration
+/// over the whole flight. A sustained or growing oscillation gives 1 or more.
+pub const DAMPED_VIBRATION_RATIO: f64 = 0.1;
 pub const TAIL_FRACTION: f64 = 0.1;
+/// A command clipped to its actuator limit for more than this share (%) of the compared
+/// window: a clipped command is smooth to the high-pass filter, so looking the smoother there
+/// says nothing of oscillation.
+pub const CLIPPED_PCT: f64 = 50.0;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Verdict {
     Holds,
     Fails,
+    /// The measure cannot decide it: the run that looks the smoother held its command at a
+    /// limit for most of the window compared.
+    Inconclusive,
     /// The runs needed for it were not flown.
     NotMeasured,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+/// One row of the claims table, as `summary.json`'s `claims` records it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Claim {
     pub claim: &'static str,
     pub measured: String,
@@ -40,39 +53,31 @@ fn verdict(ok: bool) -> Verdict {
     }
 }
 
-/// max − min of the samples with t ≥ `from`.
-fn swing(t: &[f64], x: &[f64], from: f64) -> f64 {
-    let tail = t
-        .iter()
-        .zip(x)
-        .filter(|(ti, _)| **ti >= from)
-        .map(|(_, v)| *v);
-    let (lo, hi) = tail.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-        (lo.min(v), hi.max(v))
-    });
-    if hi >= lo {
-        hi - lo
-    } else {
-        0.0
-    }
-}
-
-/// Swing of η_i over the final [`TAIL_FRACTION`] of the flight over its whole swing, i = 1…3
-/// (NaN for a mode the trajectory lacks).
-pub fn tail_swing_ratios(traj: &Trajectory) -> [f64; 3] {
+/// The elastic vibration of mode i over the final [`TAIL_FRACTION`] of the flight over its
+/// vibration over the whole flight, i = 1…3: RMS of the [`vibration`] over the tail over its
+/// RMS over all samples; 0 for a mode that never vibrates, NaN where the vibration is not
+/// known (the plant lacks `P` or the parameters of its hinge compliance).
+pub fn tail_vibration_ratios(traj: &Trajectory) -> [f64; 3] {
     let t_end = traj.t.last().copied().unwrap_or(0.0);
     let from = t_end * (1.0 - TAIL_FRACTION);
-    [1, 2, 3].map(|i| match traj.column(&format!("eta{i}")) {
-        Some(eta) => {
-            let all = swing(&traj.t, eta, f64::NEG_INFINITY);
+    let tail = traj.t.iter().take_while(|t| **t < from).count();
+    [1, 2, 3].map(|i| match vibration(traj, i, traj.t.len()) {
+        Some(y) => {
+            let all = rms(&y);
             if all == 0.0 {
                 0.0
             } else {
-                swing(&traj.t, eta, from) / all
+                rms(&y[tail..]) / all
             }
         }
         None => f64::NAN,
     })
+}
+
+/// RMS of each mode's [`vibration`] over the samples with t ≤ `until` (NaN where unknown).
+fn vibration_rms_until(traj: &Trajectory, until: f64) -> [f64; 3] {
+    let n = traj.t.iter().take_while(|t| **t <= until).count();
+    [1, 2, 3].map(|i| vibration(traj, i, n).map_or(f64::NAN, |v| rms(&v)))
 }
 
 /// The maximum errors as shares of the commanded increments, where both are defined (a zero
@@ -90,25 +95,16 @@ fn tracking_pct(s: &RunSummary) -> f64 {
     s.v_err_max_pct_of_value.max(s.h_err_max_pct_of_value)
 }
 
-#[derive(Debug, Clone, Copy)]
-enum Control {
-    Throttle,
-    Elevon,
-}
-
-/// High-pass RMS (as `summary.json`'s `throttle_hf_rms`, `elevon_hf_rms_deg`) of a command
-/// over the samples with t ≤ `until`, on a grid of `step` (s).
-fn hf_rms_until(traj: &Trajectory, control: Control, until: f64, step: f64) -> f64 {
+/// High-pass RMS (as `summary.json`'s `_hf_rms` keys) of the column `name`, in the unit
+/// `unit` gives, over the samples with t ≤ `until`, on a grid of `step` (s); NaN for a column
+/// the trajectory lacks.
+fn hf_rms_until(traj: &Trajectory, name: &str, unit: fn(f64) -> f64, until: f64, step: f64) -> f64 {
     let n = traj.t.iter().take_while(|t| **t <= until).count();
-    let (name, unit): (&str, fn(f64) -> f64) = match control {
-        Control::Throttle => ("throttle_cmd", |x| x),
-        Control::Elevon => ("elevon_cmd", f64::to_degrees),
-    };
     let Some(u) = traj.column(name) else {
         return f64::NAN;
     };
     let u: Vec<f64> = u[..n].iter().map(|&x| unit(x)).collect();
-    high_pass_rms(&u, step, HF_CORNER_RAD_S)
+    rms(&high_pass(&u, step, HF_CORNER_RAD_S))
 }
 
 /// [`percent_set`] of the controller's `saturated` output over the points up to `until` (s).
@@ -163,79 +159,144 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
         None => not_measured(c, "M1"),
     });
 
-    for (c, control, unit) in [
+    let both = match (m1, m2) {
+        (Some(a), Some(b)) => Some((a, b)),
+        _ => None,
+    };
+    // The controls and modes of M1 and M2 are compared up to the end of the shorter flight.
+    let window = both.map(|((a, _), (b, _))| a.t_reached.min(b.t_reached));
+    let shown_window = window.map(|w| shown_time(w, &[step]));
+    let degrees: fn(f64) -> f64 = f64::to_degrees;
+    let as_is: fn(f64) -> f64 = |x| x;
+
+    for (c, name, unit, shown_unit) in [
         (
             "M1's throttle is smoother than M2's over the time both flew (5 rad/s high-pass RMS)",
-            Control::Throttle,
+            "throttle_cmd",
+            as_is,
             "",
         ),
         (
             "M1's elevon is smoother than M2's over the time both flew (5 rad/s high-pass RMS)",
-            Control::Elevon,
+            "elevon_cmd",
+            degrees,
             " deg",
         ),
     ] {
-        claims.push(match (m1, m2) {
-            (Some((a, ta)), Some((b, tb))) => {
-                let window = a.t_reached.min(b.t_reached);
-                let shown = shown_time(window, &[step]);
+        claims.push(match (both, window, &shown_window) {
+            (Some(((_, ta), (_, tb))), Some(window), Some(shown)) => {
                 let (ra, rb) = (
-                    hf_rms_until(ta, control, window, step),
-                    hf_rms_until(tb, control, window, step),
+                    hf_rms_until(ta, name, unit, window, step),
+                    hf_rms_until(tb, name, unit, window, step),
                 );
                 // A command held at its limit has no high-frequency content, so say how much of
                 // the window each spent clipped: it is what the RMS cannot show.
-                let clipped = |t: &Trajectory| {
-                    saturated_pct_until(t, window).map_or(String::new(), |p| format!("{p:.0} %"))
+                let (pa, pb) = (
+                    saturated_pct_until(ta, window),
+                    saturated_pct_until(tb, window),
+                );
+                let saturation = match (pa, pb) {
+                    (Some(pa), Some(pb)) => format!("; saturated {pa:.0} % vs {pb:.0} % of it"),
+                    _ => String::new(),
                 };
-                let (sa, sb) = (clipped(ta), clipped(tb));
-                let saturation = if sa.is_empty() || sb.is_empty() {
-                    String::new()
+                let clipped = |p: Option<f64>| p.is_some_and(|p| p > CLIPPED_PCT);
+                let (smoother, smoother_clipped) = if ra < rb {
+                    ("M1", clipped(pa))
                 } else {
-                    format!("; saturated {sa} vs {sb} of it")
+                    ("M2", clipped(pb))
+                };
+                let (verdict, why) = if smoother_clipped {
+                    (
+                        Verdict::Inconclusive,
+                        format!(" ({smoother}, the smoother, was clipped most of the time)"),
+                    )
+                } else {
+                    (verdict(ra < rb), String::new())
                 };
                 Claim {
                     claim: c,
-                    measured: format!("0-{shown} s: {ra:.3e} vs {rb:.3e}{unit}{saturation}"),
-                    verdict: verdict(ra < rb),
+                    measured: format!(
+                        "0-{shown} s: {ra:.3e} vs {rb:.3e}{shown_unit}{saturation}{why}"
+                    ),
+                    verdict,
                 }
             }
             _ => not_measured(c, "M1 and M2"),
         });
     }
 
-    let c = "M1 keeps the elastic modes damped: they settle (eta swing over the last 10 % < 10 % of its swing)";
+    let c = "M1 keeps the elastic modes damped: their vibration dies out (RMS over the last \
+             10 % < 10 % of the flight's)";
+    let needs_modes = "the plant's P, m, Mgen_frac and omega1-3";
     claims.push(match m1 {
+        Some((_, traj)) if traj.hinge_compliance.is_none() => not_measured(c, needs_modes),
         Some((s, traj)) => {
-            let r = tail_swing_ratios(traj);
+            let r = tail_vibration_ratios(traj);
             Claim {
                 claim: c,
                 measured: format!("ratios {:.2e}, {:.2e}, {:.2e}", r[0], r[1], r[2]),
-                verdict: verdict(s.stable && r.iter().all(|x| *x < DAMPED_SWING_RATIO)),
+                verdict: verdict(s.stable && r.iter().all(|x| *x < DAMPED_VIBRATION_RATIO)),
             }
         }
         None => not_measured(c, "M1"),
     });
 
-    let c = "M2 does worse than M1 (larger tracking error, or loses control)";
-    claims.push(match (m1, m2) {
-        (Some((a, _)), Some((b, _))) => Claim {
-            claim: c,
-            measured: if b.stable {
-                format!(
-                    "max error {:.3} % (M2) vs {:.3} % (M1) of the commanded value",
-                    tracking_pct(b),
-                    tracking_pct(a)
-                )
-            } else {
-                format!(
-                    "M2 lost control at t = {} s",
-                    shown_time(b.t_reached, &[step])
-                )
-            },
-            verdict: verdict(!b.stable || tracking_pct(b) > tracking_pct(a)),
-        },
+    let c = "M1's elastic modes vibrate less than M2's over the time both flew (vibration RMS)";
+    claims.push(match (both, window, &shown_window) {
+        (Some(((_, ta), (_, tb))), _, _)
+            if ta.hinge_compliance.is_none() || tb.hinge_compliance.is_none() =>
+        {
+            not_measured(c, needs_modes)
+        }
+        (Some(((_, ta), (_, tb))), Some(window), Some(shown)) => {
+            let (va, vb) = (
+                vibration_rms_until(ta, window),
+                vibration_rms_until(tb, window),
+            );
+            let list = |v: [f64; 3]| format!("{:.2e}, {:.2e}, {:.2e}", v[0], v[1], v[2]);
+            Claim {
+                claim: c,
+                measured: format!("0-{shown} s: {} m vs {} m", list(va), list(vb)),
+                verdict: verdict(va.iter().zip(&vb).all(|(a, b)| a < b)),
+            }
+        }
         _ => not_measured(c, "M1 and M2"),
+    });
+
+    let c = "M2 does worse than M1 (larger tracking error, or loses control first)";
+    claims.push(match both {
+        Some(((a, _), (b, _))) => {
+            let lost_at = |s: &RunSummary| shown_time(s.t_reached, &[step]);
+            let (measured, worse) = match (a.stable, b.stable) {
+                (true, true) => (
+                    format!(
+                        "max error {:.3} % (M2) vs {:.3} % (M1) of the commanded value",
+                        tracking_pct(b),
+                        tracking_pct(a)
+                    ),
+                    tracking_pct(b) > tracking_pct(a),
+                ),
+                (true, false) => (format!("M2 lost control at t = {} s", lost_at(b)), true),
+                (false, true) => (
+                    format!("M1 lost control at t = {} s, M2 did not", lost_at(a)),
+                    false,
+                ),
+                (false, false) => (
+                    format!(
+                        "M2 lost control at t = {} s, M1 at t = {} s",
+                        lost_at(b),
+                        lost_at(a)
+                    ),
+                    b.t_reached < a.t_reached,
+                ),
+            };
+            Claim {
+                claim: c,
+                measured,
+                verdict: verdict(worse),
+            }
+        }
+        None => not_measured(c, "M1 and M2"),
     });
     claims
 }
@@ -264,6 +325,7 @@ pub fn table(claims: &[Claim]) -> String {
         let v = match c.verdict {
             Verdict::Holds => "holds",
             Verdict::Fails => "FAILS",
+            Verdict::Inconclusive => "inconclusive",
             Verdict::NotMeasured => "n/a",
         };
         out.push_str(&format!("{:<w0$}  {:<w1$}  {v}\n", c.claim, c.measured));
@@ -274,6 +336,7 @@ pub fn table(claims: &[Claim]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::summary::high_pass_rms;
 
     fn summary(pct: f64, alpha: f64, hf: f64, stable: bool) -> RunSummary {
         RunSummary {
@@ -292,6 +355,7 @@ mod tests {
             alpha_eff_max_deg: Some(alpha),
             eta_max: [0.0; 3],
             eta_rms: [0.0; 3],
+            eta_vibration_rms: [None; 3],
             throttle_hf_rms: hf,
             elevon_hf_rms_deg: hf,
             saturated_pct: None,
@@ -306,17 +370,23 @@ mod tests {
         }
     }
 
-    /// η_i = e^{−t/τ}·cos(ωt) (decaying) or cos(ωt) (not), sampled at 0.01 s for 10 s, and
-    /// controls oscillating at 30 rad/s with amplitude `control(t)`.
+    /// The compliance 1/(M_i ω_i²) of the fixtures' modes (m/N).
+    const COMPLIANCE: f64 = 1e-6;
+
+    /// η_i = COMPLIANCE·P + e^{−t/τ}·cos(ωt) (decaying) or + cos(ωt) (not), under a hinge force
+    /// P growing from 10 kN at 1 kN/s, sampled at 0.01 s for 10 s, and controls oscillating at
+    /// 30 rad/s with amplitude `control(t)`.
     fn flight(decay_tau: Option<f64>, control: impl Fn(f64) -> f64) -> Trajectory {
-        let names = ["eta1", "eta2", "eta3", "throttle_cmd", "elevon_cmd"];
+        let names = ["eta1", "eta2", "eta3", "P", "throttle_cmd", "elevon_cmd"];
         let mut t = Trajectory::new(names.map(String::from).to_vec());
+        t.hinge_compliance = Some([COMPLIANCE; 3]);
         for k in 0..=1000 {
             let tk = k as f64 * 0.01;
+            let p = 1e4 + 1e3 * tk;
             let env = decay_tau.map_or(1.0, |tau| (-tk / tau).exp());
-            let v = env * (20.0 * tk).cos();
+            let v = COMPLIANCE * p + env * (20.0 * tk).cos();
             let u = control(tk) * (30.0 * tk).sin();
-            t.push(tk, &[v, v, v, 0.1 + u, -0.1 + u]);
+            t.push(tk, &[v, v, v, p, 0.1 + u, -0.1 + u]);
         }
         t
     }
@@ -327,11 +397,43 @@ mod tests {
 
     #[test]
     fn decaying_modes_are_damped_and_sustained_ones_are_not() {
-        // With τ = 1 s the swing over the last second is ≤ 2·e^{−9}, far below 10 %.
-        let r = tail_swing_ratios(&modal(Some(1.0)));
-        assert!(r.iter().all(|x| *x <= 2.0 * (-9.0f64).exp()), "{r:?}");
-        let r = tail_swing_ratios(&modal(None));
-        assert!(r.iter().all(|x| (*x - 1.0).abs() < 1e-3), "{r:?}");
+        // With τ = 1 s the vibration's RMS over the last second is about 5.7e-5, over the
+        // whole 10 s about √(τ/(4·10 s)) = 0.16: a ratio near 3.6e-4.
+        let r = tail_vibration_ratios(&modal(Some(1.0)));
+        assert!(r.iter().all(|x| *x > 1e-4 && *x < 1e-3), "{r:?}");
+        // A sustained oscillation vibrates as much at the end as throughout.
+        let r = tail_vibration_ratios(&modal(None));
+        assert!(r.iter().all(|x| (*x - 1.0).abs() < 0.05), "{r:?}");
+    }
+
+    /// The quasi-static deflection, however it moves with the hinge force, is not vibration;
+    /// without the plant's compliance the vibration is not known and the claims say so.
+    #[test]
+    fn a_deflection_that_follows_the_hinge_force_is_not_vibration() {
+        let mut t = Trajectory::new(["eta1", "eta2", "eta3", "P"].map(String::from).to_vec());
+        t.hinge_compliance = Some([COMPLIANCE, 2.0 * COMPLIANCE, 3.0 * COMPLIANCE]);
+        for k in 0..=1000 {
+            let tk = k as f64 * 0.01;
+            let p = 1e4 * (1.0 + (0.5 * tk).sin() + 0.1 * tk * tk);
+            let [a, b, c] = [1.0, 2.0, 3.0].map(|i| i * COMPLIANCE * p);
+            t.push(tk, &[a, b, c, p]);
+        }
+        assert_eq!(tail_vibration_ratios(&t), [0.0; 3]);
+        // A high-pass filter would take the sweep of that deflection for motion.
+        let once = high_pass(t.column("eta1").unwrap(), 0.01, HF_CORNER_RAD_S);
+        assert!(rms(&once[900..]) > 1e-4, "{}", rms(&once[900..]));
+
+        t.hinge_compliance = None;
+        assert!(tail_vibration_ratios(&t).iter().all(|r| r.is_nan()));
+        let runs = Runs::from([
+            ("M1".to_string(), (summary(0.5, 1.5, 1e-4, true), &t)),
+            ("M2".to_string(), (summary(0.5, 1.5, 1e-4, true), &t)),
+        ]);
+        let claims = evaluate(&runs, 0.01);
+        for c in &claims[4..6] {
+            assert_eq!(c.verdict, Verdict::NotMeasured, "{c:?}");
+            assert_eq!(c.measured, "needs the plant's P, m, Mgen_frac and omega1-3");
+        }
     }
 
     #[test]
@@ -342,7 +444,7 @@ mod tests {
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
         runs.insert("M2".into(), (summary(2.0, 3.0, 1e-2, true), &ringing));
         let claims = evaluate(&runs, 0.01);
-        assert_eq!(claims.len(), 6);
+        assert_eq!(claims.len(), 7);
         assert!(
             claims.iter().all(|c| c.verdict == Verdict::Holds),
             "{claims:?}"
@@ -398,6 +500,7 @@ mod tests {
             t: m2_full.t[..=200].to_vec(),
             columns: m2_full.columns.iter().map(|c| c[..=200].to_vec()).collect(),
             names: m2_full.names.clone(),
+            hinge_compliance: m2_full.hinge_compliance,
         };
         let mut lost = summary(0.1, 1.0, 1e-2, false);
         lost.t_reached = 2.0;
@@ -460,13 +563,108 @@ mod tests {
         assert_ne!(lost.t_reached.to_string(), "0.3");
         runs.insert("M2".into(), (lost, &damped));
         let claims = evaluate(&runs, 0.01);
-        assert_eq!(claims[5].verdict, Verdict::Holds);
-        assert_eq!(claims[5].measured, "M2 lost control at t = 0.3 s");
+        assert_eq!(claims[6].verdict, Verdict::Holds);
+        assert_eq!(claims[6].measured, "M2 lost control at t = 0.3 s");
         assert!(
             claims[2].measured.starts_with("0-0.3 s: "),
             "{}",
             claims[2].measured
         );
+    }
+
+    /// Losing control is worse only if it comes first: an M1 lost earlier than M2, or lost
+    /// while M2 flies on, does not make M2 the worse.
+    #[test]
+    fn m2_is_worse_only_if_it_loses_control_first() {
+        let damped = modal(Some(1.0));
+        let lost_at = |t: f64| {
+            let mut s = summary(0.1, 1.0, 1e-4, false);
+            s.t_reached = t;
+            s
+        };
+        let judge = |m1: RunSummary, m2: RunSummary| {
+            let runs = Runs::from([
+                ("M1".to_string(), (m1, &damped)),
+                ("M2".to_string(), (m2, &damped)),
+            ]);
+            evaluate(&runs, 0.01).swap_remove(6)
+        };
+        let c = judge(lost_at(2.0), lost_at(5.0));
+        assert_eq!(c.verdict, Verdict::Fails);
+        assert_eq!(c.measured, "M2 lost control at t = 5 s, M1 at t = 2 s");
+        let c = judge(lost_at(5.0), lost_at(2.0));
+        assert_eq!(c.verdict, Verdict::Holds);
+        let c = judge(lost_at(2.0), summary(0.5, 1.0, 1e-4, true));
+        assert_eq!(c.verdict, Verdict::Fails);
+        assert_eq!(c.measured, "M1 lost control at t = 2 s, M2 did not");
+    }
+
+    /// A command held at its limit is smooth to the high-pass: where the run that looks the
+    /// smoother was clipped for most of the window, the smoothness claim is not decided either
+    /// way; where the rougher one was, the comparison stands.
+    #[test]
+    fn a_smoother_command_that_was_clipped_most_of_the_time_decides_nothing() {
+        let with_clip = |amplitude: f64, clipped_from: f64| {
+            let mut t = flight(Some(1.0), move |_| amplitude);
+            let flags =
+                t.t.iter()
+                    .map(|&tk| f64::from(tk >= clipped_from))
+                    .collect();
+            t.names.push("saturated".into());
+            t.columns.push(flags);
+            t
+        };
+        let rough = with_clip(1e-2, f64::INFINITY);
+        let smooth_but_clipped = with_clip(1e-4, 4.0);
+        let mut runs = Runs::new();
+        runs.insert("M1".into(), (summary(0.5, 1.5, 1e-2, true), &rough));
+        runs.insert(
+            "M2".into(),
+            (summary(0.5, 1.5, 1e-4, true), &smooth_but_clipped),
+        );
+        let claims = evaluate(&runs, 0.01);
+        for c in &claims[2..4] {
+            assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
+            assert!(
+                c.measured
+                    .ends_with("; saturated 0 % vs 60 % of it (M2, the smoother, was clipped most of the time)"),
+                "{}",
+                c.measured
+            );
+        }
+        assert!(table(&claims).contains("inconclusive"));
+        // The same clipping on the rougher run leaves the verdict to the numbers.
+        let rough_and_clipped = with_clip(1e-2, 4.0);
+        let smooth = with_clip(1e-4, f64::INFINITY);
+        runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &smooth));
+        runs.insert(
+            "M2".into(),
+            (summary(0.5, 1.5, 1e-2, true), &rough_and_clipped),
+        );
+        for c in &evaluate(&runs, 0.01)[2..4] {
+            assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
+        }
+    }
+
+    /// The modes are compared over the window both flew, per mode, in metres.
+    #[test]
+    fn the_modes_of_m1_and_m2_are_compared_by_their_vibration() {
+        let (damped, ringing) = (modal(Some(1.0)), modal(None));
+        let mut runs = Runs::new();
+        runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
+        runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &ringing));
+        let c = &evaluate(&runs, 0.01)[5];
+        assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
+        let m = |t: &Trajectory| rms(&vibration(t, 1, t.t.len()).unwrap());
+        let (a, b) = (m(&damped), m(&ringing));
+        assert!(a < b / 3.0, "{a} vs {b}");
+        assert_eq!(
+            c.measured,
+            format!("0-10 s: {a:.2e}, {a:.2e}, {a:.2e} m vs {b:.2e}, {b:.2e}, {b:.2e} m")
+        );
+        runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &ringing));
+        runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
+        assert_eq!(evaluate(&runs, 0.01)[5].verdict, Verdict::Fails);
     }
 
     #[test]

@@ -136,6 +136,15 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
         )?;
         runs.insert(f.method.label().to_string(), s);
     }
+    let with_traj: claims::Runs = flights
+        .iter()
+        .filter_map(|f| {
+            let label = f.method.label().to_string();
+            runs.get(&label)
+                .map(|s| (label, (s.clone(), &f.trajectory)))
+        })
+        .collect();
+    let claims = claims::evaluate(&with_traj, case.step);
     let summary = Summary {
         // The condition flown (every method starts the same plant the same way).
         case: Case {
@@ -145,6 +154,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
         },
         controller_parameters: req.controller_sets.iter().cloned().collect(),
         runs,
+        claims,
     };
     let json_path = req.out.join(SUMMARY);
     let json = serde_json::to_string_pretty(&summary).context("serialising the summary")?;
@@ -157,16 +167,6 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
         .collect();
     plots::draw_all(&req.out, &labelled)?;
 
-    let with_traj: claims::Runs = flights
-        .iter()
-        .filter_map(|f| {
-            let label = f.method.label().to_string();
-            summary
-                .runs
-                .get(&label)
-                .map(|s| (label, (s.clone(), &f.trajectory)))
-        })
-        .collect();
     let mut report = String::new();
     for (label, s) in &summary.runs {
         match &s.lost_control {
@@ -180,7 +180,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
             Some(why) => report += &format!("{label}: lost control: {why}\n"),
         }
     }
-    report += &claims::table(&claims::evaluate(&with_traj, case.step));
+    report += &claims::table(&summary.claims);
     report += &format!("results in {}\n", req.out.display());
     Ok(report)
 }

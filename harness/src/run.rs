@@ -263,6 +263,8 @@ pub struct Coupled {
     /// Warnings for the controller trim parameters the assignments set away from the plant's
     /// trim (see `trim_overrides`).
     pub trim_overrides: Vec<String>,
+    /// The plant's [`Trajectory::hinge_compliance`], from its parameters.
+    pub hinge_compliance: Option<[f64; 3]>,
 }
 
 impl Coupled {
@@ -303,6 +305,7 @@ impl Coupled {
         let mut trim = vec![0.0; copies.src_vrs.len()];
         plant.get_real(&copies.src_vrs, &mut trim)?;
         plant.exit_initialization_mode()?;
+        let hinge_compliance = hinge_compliance(pmd, &mut plant)?;
         let mut to_controller = vec![0.0; links.plant_to_controller.src_vrs.len()];
         plant.get_real(&links.plant_to_controller.src_vrs, &mut to_controller)?;
         let connected = |name| {
@@ -381,6 +384,7 @@ impl Coupled {
             k: 0,
             start_s: 0.0,
             trim_overrides,
+            hinge_compliance,
         };
         c.read_row()?;
         c.start_s = started.elapsed().as_secs_f64();
@@ -476,6 +480,26 @@ impl Coupled {
 const CONDITION_TOLERANCE: f64 = 1e-9;
 
 /// The value reference of `md`'s Real parameter `name`, if it has one.
+/// 1/(M_i ω_i²), i = 1…3 (m/N), from the plant's parameters `m`, `Mgen_frac` (M_i/m) and
+/// `omega1`…`omega3` (eq. 3), as the instance holds them; `None` for a plant without them all.
+fn hinge_compliance(
+    md: &ModelDescription,
+    plant: &mut Instance,
+) -> Result<Option<[f64; 3]>, RunError> {
+    let names = ["m", "Mgen_frac", "omega1", "omega2", "omega3"];
+    let Some(vrs) = names
+        .iter()
+        .map(|n| real_parameter(md, n))
+        .collect::<Option<Vec<u32>>>()
+    else {
+        return Ok(None);
+    };
+    let mut p = [0.0; 5];
+    plant.get_real(&vrs, &mut p)?;
+    let [m, fraction, omega @ ..] = p;
+    Ok(Some(omega.map(|w| 1.0 / (fraction * m * w * w))))
+}
+
 fn real_parameter(md: &ModelDescription, name: &str) -> Option<u32> {
     md.variable(name)
         .filter(|v| v.causality == Causality::Parameter && v.ty == VarType::Real)
@@ -536,6 +560,7 @@ pub fn fly(
         rows,
     })?;
     let mut trajectory = Trajectory::new(names);
+    trajectory.hinge_compliance = c.hinge_compliance;
     let mut record = |c: &Coupled, rows: &mut usize| -> Result<(), RunError> {
         trajectory.push(c.t(), c.row());
         writer.write_row(c.t(), c.row())?;

@@ -12,6 +12,8 @@
 //!   eq. 4: α_r plus the elastic rotation), in degrees, the angle plant spec §9 bounds to ±2°;
 //!   null for a plant without that output.
 //! - `eta_max[i]` = max_k |η_i|, `eta_rms[i]` = √(mean_k η_i²) for the modal coordinates η1…η3.
+//! - `eta_vibration_rms[i]`: RMS of η_i's [`vibration`] (m); null without the plant's `P`
+//!   and the parameters of its hinge compliance.
 //! - `throttle_hf_rms`, `elevon_hf_rms_deg`: [`high_pass_rms`] of the commands `throttle_cmd`
 //!   (–) and `elevon_cmd` (in degrees) with ω_c = [`HF_CORNER_RAD_S`].
 //! - `kappa_X_max`: max of the controller's `kappa_X` (eigenvector conditioning κ(X)).
@@ -56,6 +58,10 @@ pub struct Trajectory {
     pub names: Vec<String>,
     pub t: Vec<f64>,
     pub columns: Vec<Vec<f64>>,
+    /// The plant's quasi-static deflection of each mode per newton of hinge force,
+    /// 1/(M_i ω_i²) (m/N, eq. 3 at rest), where the plant has those parameters: what
+    /// [`vibration`] takes out of η_i.
+    pub hinge_compliance: Option<[f64; 3]>,
 }
 
 impl Trajectory {
@@ -65,6 +71,7 @@ impl Trajectory {
             names,
             t: Vec::new(),
             columns,
+            hinge_compliance: None,
         }
     }
 
@@ -143,16 +150,34 @@ pub fn rms(x: &[f64]) -> f64 {
 /// x_{k+1} = e^{−ω_c dt} x_k + (1 − e^{−ω_c dt}) u_k, started at rest on the first sample
 /// (x_0 = u_0), so a constant trim value contributes nothing.
 pub fn high_pass_rms(u: &[f64], dt: f64, corner_rad_s: f64) -> f64 {
-    let Some(&u0) = u.first() else { return 0.0 };
+    rms(&high_pass(u, dt, corner_rad_s))
+}
+
+/// The elastic vibration of mode i = 1…3 over the first `n` samples (m): η_i less its
+/// quasi-static deflection P/(M_i ω_i²), the deflection at which eq. (3)'s spring balances the
+/// hinge force P of the same sample. That deflection follows the flight condition and the
+/// elevon (over seconds, and from the trim's on); what is left is the bending modes' own
+/// motion. `None` without the plant's `P`, `eta{i}` or [`Trajectory::hinge_compliance`].
+pub fn vibration(traj: &Trajectory, i: usize, n: usize) -> Option<Vec<f64>> {
+    let c = traj.hinge_compliance?[i - 1];
+    let (eta, p) = (traj.column(&format!("eta{i}"))?, traj.column("P")?);
+    Some(eta[..n].iter().zip(p).map(|(e, p)| e - c * p).collect())
+}
+
+/// The output y_k of the high-pass of [`high_pass_rms`], one per sample of u.
+pub fn high_pass(u: &[f64], dt: f64, corner_rad_s: f64) -> Vec<f64> {
+    let Some(&u0) = u.first() else {
+        return Vec::new();
+    };
     let a = (-corner_rad_s * dt).exp();
     let mut x = u0;
-    let mut sum = 0.0;
-    for &uk in u {
-        let y = uk - x;
-        sum += y * y;
-        x = a * x + (1.0 - a) * uk;
-    }
-    (sum / u.len() as f64).sqrt()
+    u.iter()
+        .map(|&uk| {
+            let y = uk - x;
+            x = a * x + (1.0 - a) * uk;
+            y
+        })
+        .collect()
 }
 
 /// The case, as in `summary.json`: the plant's flight condition V0 (m/s), h0 (m) (asked for,
@@ -208,6 +233,7 @@ pub struct RunSummary {
     pub alpha_eff_max_deg: Option<f64>,
     pub eta_max: [f64; 3],
     pub eta_rms: [f64; 3],
+    pub eta_vibration_rms: [Option<f64>; 3],
     pub throttle_hf_rms: f64,
     pub elevon_hf_rms_deg: f64,
     /// Share of the recorded points, %, at which the controller clipped a command to an
@@ -230,6 +256,8 @@ pub struct Summary {
     /// The controller parameters `ghv run --set` gave (empty: the FMU's defaults).
     pub controller_parameters: BTreeMap<String, String>,
     pub runs: BTreeMap<String, RunSummary>,
+    /// The paper's claims judged on these runs: the table `ghv run` prints.
+    pub claims: Vec<crate::claims::Claim>,
 }
 
 /// The commanded values the percentages divide by.
@@ -270,10 +298,12 @@ impl RunSummary {
         let alpha_eff = traj.column("alpha_eff").map(extremes);
         let mut eta_max = [0.0; 3];
         let mut eta_rms = [0.0; 3];
+        let mut eta_vibration_rms = [None; 3];
         for i in 0..3 {
             let eta = col(traj, &format!("eta{}", i + 1))?;
             eta_max[i] = max_abs(eta);
             eta_rms[i] = rms(eta);
+            eta_vibration_rms[i] = vibration(traj, i + 1, eta.len()).map(|v| rms(&v));
         }
         let elevon_deg: Vec<f64> = col(traj, "elevon_cmd")?
             .iter()
@@ -296,6 +326,7 @@ impl RunSummary {
             alpha_eff_max_deg: alpha_eff.map(|(_, hi)| hi.to_degrees()),
             eta_max,
             eta_rms,
+            eta_vibration_rms,
             throttle_hf_rms: high_pass_rms(col(traj, "throttle_cmd")?, case.step, HF_CORNER_RAD_S),
             elevon_hf_rms_deg: high_pass_rms(&elevon_deg, case.step, HF_CORNER_RAD_S),
             saturated_pct: traj.column("saturated").map(percent_set),

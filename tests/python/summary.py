@@ -20,7 +20,7 @@ FLOAT_KEYS = [
     "v_err_max_pct_of_value", "h_err_max_pct_of_value",
     "alpha_min_deg", "alpha_max_deg", "alpha_eff_min_deg", "alpha_eff_max_deg", "throttle_hf_rms", "elevon_hf_rms_deg", "saturated_pct", "kappa_X_max",
 ]
-LIST_KEYS = ["eta_max", "eta_rms"]
+LIST_KEYS = ["eta_max", "eta_rms", "eta_vibration_rms"]
 INT_KEYS = ["designs", "designs_rejected", "designs_skipped"]
 
 
@@ -48,6 +48,15 @@ def high_pass_rms(u, dt, corner_rad_s=HF_CORNER_RAD_S):
     return float(np.sqrt(np.mean((u - x) ** 2)))
 
 
+def hinge_compliance(model_description):
+    """1/(M_i ω_i²) of the three modes (m/N), from the start values of the plant's parameters
+    m, Mgen_frac (M_i/m) and omega1..3 in its model description (eq. 3)."""
+    start = {v.name: float(v.start) for v in model_description.modelVariables
+             if v.causality == "parameter" and v.start is not None}
+    mass = start["m"] * start["Mgen_frac"]
+    return [1.0 / (mass * start[f"omega{i}"] ** 2) for i in (1, 2, 3)]
+
+
 def _max(x):
     """max x, or NaN (null in summary.json) when a sample is not finite."""
     return float(x.max()) if np.isfinite(x).all() else float("nan")
@@ -57,8 +66,9 @@ def _min(x):
     return -_max(-x)
 
 
-def summarise(names, rows, dv, dh, step):
-    """The trajectory-derived entries of one run of `summary.json`."""
+def summarise(names, rows, dv, dh, step, compliance):
+    """The trajectory-derived entries of one run of `summary.json`; `compliance` is the plant's
+    `hinge_compliance`: the vibration of mode i is η_i − compliance[i]·P."""
     col = {n: rows[:, i] for i, n in enumerate(names)}
     v_cmd = col["V"][0] + dv
     h_cmd = col["h"][0] + dh
@@ -80,6 +90,8 @@ def summarise(names, rows, dv, dh, step):
         "alpha_eff_max_deg": float(np.degrees(_max(col["alpha_eff"]))),
         "eta_max": [_max(np.abs(e)) for e in etas],
         "eta_rms": [float(np.sqrt(np.mean(e ** 2))) for e in etas],
+        "eta_vibration_rms": [float(np.sqrt(np.mean((e - c * col["P"]) ** 2)))
+                              for e, c in zip(etas, compliance)],
         "throttle_hf_rms": high_pass_rms(col["throttle_cmd"], step),
         "elevon_hf_rms_deg": high_pass_rms(np.degrees(col["elevon_cmd"]), step),
         "saturated_pct": float(np.mean(col["saturated"] != 0) * 100.0),

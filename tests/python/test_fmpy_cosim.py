@@ -10,7 +10,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
 
 import cosim
 import summary
@@ -134,10 +134,12 @@ def test_masters_agree_bit_for_bit(ghv_csv, fmpy_run, case, method):
 
 
 @pytest.mark.parametrize("case,method", RUNS)
-def test_summary_recomputed_from_fmpy_equals_summary_json(ghv_run, fmpy_run, case, method):
+def test_summary_recomputed_from_fmpy_equals_summary_json(ghv_run, fmpy_run, plant_fmu, case,
+                                                           method):
     c = CASES[case]
     sim = fmpy_run(case, method)
-    ours = summary.summarise(sim.columns, sim.trajectory, c["dv"], c["dh"], c["step"])
+    compliance = summary.hinge_compliance(read_model_description(plant_fmu))
+    ours = summary.summarise(sim.columns, sim.trajectory, c["dv"], c["dh"], c["step"], compliance)
     doc = _ghv_summary(ghv_run, case)
     assert doc["case"] == c
     theirs = doc["runs"][method]
@@ -180,7 +182,8 @@ def test_another_condition_is_tracked_only_with_the_plants_trim_copied(fmpy_run,
     # A0, B0 by name; left at its defaults (the paper's condition) it loses the vehicle at once.
     c = CASES["other_condition"]
     sim = fmpy_run("other_condition", "M1")
-    s = summary.summarise(sim.columns, sim.trajectory, c["dv"], c["dh"], c["step"])
+    compliance = summary.hinge_compliance(read_model_description(plant_fmu))
+    s = summary.summarise(sim.columns, sim.trajectory, c["dv"], c["dh"], c["step"], compliance)
     rows, col = sim.trajectory, sim.columns.index
     assert (rows[0, col("V")], rows[0, col("h")]) == (c["V0"], c["h0"])
     assert (rows[0, col("V_star")], rows[0, col("h_star")]) == (c["V0"], c["h0"]), "controller trim"

@@ -76,6 +76,24 @@ fn paper_case_holds_the_papers_claims() {
 
     // M2: lost, and reported so, at about 0.8 s.
     assert_lost_at(&summary, &out, "M2", M2_LOST_S);
+
+    // The claims table: every claim the paper makes holds but the throttle's smoothness,
+    // which the 0.79 s both flew cannot decide (M2's throttle sits at its limit).
+    let verdicts: Vec<(&str, &str)> = summary["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c["claim"].as_str().unwrap(), c["verdict"].as_str().unwrap()))
+        .collect();
+    assert_eq!(verdicts.len(), 7);
+    for (claim, verdict) in &verdicts {
+        let expected = if claim.starts_with("M1's throttle") {
+            "inconclusive"
+        } else {
+            "holds"
+        };
+        assert_eq!(*verdict, expected, "{claim}");
+    }
     assert!(out.join("fig05_velocity_altitude.png").is_file());
     // On its way M2's plant leaves the aerodynamic fits, and the warning says whose flight it
     // is in; M1's never does.

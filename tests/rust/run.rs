@@ -11,7 +11,7 @@ use std::path::Path;
 const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
 
 /// The keys of a run in `summary.json`, interfaces §3.
-const RUN_KEYS: [&str; 26] = [
+const RUN_KEYS: [&str; 27] = [
     "method",
     "v_err_max",
     "h_err_max",
@@ -27,6 +27,7 @@ const RUN_KEYS: [&str; 26] = [
     "alpha_eff_max_deg",
     "eta_max",
     "eta_rms",
+    "eta_vibration_rms",
     "throttle_hf_rms",
     "elevon_hf_rms_deg",
     "saturated_pct",
@@ -115,6 +116,34 @@ fn run_writes_csv_summary_figures_and_claims() {
         }
     }
     assert_eq!(runs["M1"]["method"], "robust");
+    // The claims table on stdout, row for row, is what summary.json records.
+    let claims = json["claims"].as_array().unwrap();
+    assert_eq!(claims.len(), 7);
+    for c in claims {
+        let (claim, measured) = (
+            c["claim"].as_str().unwrap(),
+            c["measured"].as_str().unwrap(),
+        );
+        let verdict = match c["verdict"].as_str().unwrap() {
+            "holds" => "holds",
+            "fails" => "FAILS",
+            "inconclusive" => "inconclusive",
+            other => panic!("verdict {other}"),
+        };
+        let row = stdout
+            .lines()
+            .find(|l| l.starts_with(claim))
+            .unwrap_or_else(|| panic!("{claim} not in {stdout}"));
+        let rest = row[claim.len()..].trim_start();
+        assert!(rest.starts_with(measured), "{row}");
+        assert_eq!(rest[measured.len()..].trim(), verdict, "{row}");
+    }
+    // The plant has the parameters of its hinge compliance, so the vibration is known.
+    assert!(runs["M1"]["eta_vibration_rms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|v| v.as_f64().is_some_and(|v| v > 0.0)));
 
     let (header, _) = read_csv(&out.join("M1.csv"));
     let mut want = vec!["t".to_string()];
