@@ -519,20 +519,23 @@ mod tests {
         );
     }
 
+    /// A damped [`flight`] with controls of `amplitude`, its controller's `saturated` output
+    /// set from `clipped_from` (s) on.
+    fn with_clip(amplitude: f64, clipped_from: f64) -> Trajectory {
+        let mut t = flight(Some(1.0), move |_| amplitude);
+        let flags =
+            t.t.iter()
+                .map(|&tk| f64::from(tk >= clipped_from))
+                .collect();
+        t.names.push("saturated".into());
+        t.columns.push(flags);
+        t
+    }
+
     /// The window's clipped share is reported beside the RMS it explains, per run.
     #[test]
     fn the_smoothness_claims_say_how_long_each_run_was_saturated() {
-        let with_clip = |clipped_from: f64| {
-            let mut t = flight(Some(1.0), |_| 1e-3);
-            let flags =
-                t.t.iter()
-                    .map(|&tk| f64::from(tk >= clipped_from))
-                    .collect();
-            t.names.push("saturated".into());
-            t.columns.push(flags);
-            t
-        };
-        let (m1, m2) = (with_clip(f64::INFINITY), with_clip(7.5));
+        let (m1, m2) = (with_clip(1e-3, f64::INFINITY), with_clip(1e-3, 7.5));
         let mut runs = Runs::new();
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-3, true), &m1));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-3, true), &m2));
@@ -604,16 +607,6 @@ mod tests {
     /// way; where the rougher one was, the comparison stands.
     #[test]
     fn a_smoother_command_that_was_clipped_most_of_the_time_decides_nothing() {
-        let with_clip = |amplitude: f64, clipped_from: f64| {
-            let mut t = flight(Some(1.0), move |_| amplitude);
-            let flags =
-                t.t.iter()
-                    .map(|&tk| f64::from(tk >= clipped_from))
-                    .collect();
-            t.names.push("saturated".into());
-            t.columns.push(flags);
-            t
-        };
         let rough = with_clip(1e-2, f64::INFINITY);
         let smooth_but_clipped = with_clip(1e-4, 4.0);
         let mut runs = Runs::new();
