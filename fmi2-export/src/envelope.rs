@@ -20,6 +20,8 @@ pub enum EnvelopeError {
     Length { declared: u64, actual: usize },
     #[error("serialized FMU state fails its checksum (corrupted bytes)")]
     Checksum,
+    #[error("serialized FMU state has {0} bytes after its payload's value")]
+    Trailing(usize),
     #[error("serialized FMU state payload: {0}")]
     Payload(#[from] postcard::Error),
 }
@@ -75,7 +77,11 @@ pub fn open<T: DeserializeOwned>(guid: &str, bytes: &[u8]) -> Result<T, Envelope
     if checksum(&bytes[..header_len], payload) != crc {
         return Err(EnvelopeError::Checksum);
     }
-    Ok(postcard::from_bytes(payload)?)
+    let (value, trailing) = postcard::take_from_bytes(payload)?;
+    if !trailing.is_empty() {
+        return Err(EnvelopeError::Trailing(trailing.len()));
+    }
+    Ok(value)
 }
 
 fn checksum(header: &[u8], payload: &[u8]) -> u32 {
@@ -126,6 +132,24 @@ mod tests {
             b[i] ^= 0x40;
             assert!(open::<(f64, Vec<i32>, bool)>(GUID, &b).is_err(), "{i}");
         }
+    }
+
+    /// A checksum is no seal: bytes appended to a payload and checksummed again are refused
+    /// by the payload's own end.
+    #[test]
+    fn bytes_after_the_value_are_rejected() {
+        let payload = postcard::to_allocvec(&(1.5_f64, vec![1_i32, 2, 3], true)).unwrap();
+        let mut longer = payload.clone();
+        longer.push(0);
+        let mut bytes = MAGIC.to_vec();
+        bytes.extend_from_slice(&(GUID.len() as u32).to_le_bytes());
+        bytes.extend_from_slice(GUID.as_bytes());
+        bytes.extend_from_slice(&(longer.len() as u64).to_le_bytes());
+        let crc = checksum(&bytes, &longer);
+        bytes.extend_from_slice(&crc.to_le_bytes());
+        bytes.extend_from_slice(&longer);
+        let r = open::<(f64, Vec<i32>, bool)>(GUID, &bytes);
+        assert!(matches!(r, Err(EnvelopeError::Trailing(1))), "{r:?}");
     }
 
     #[test]

@@ -254,7 +254,11 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     }
     // SAFETY: a live instance made by `instantiate::<M>`, freed only here.
     let boxed = unsafe { Box::from_raw(c.cast::<Instance<M>>()) };
-    let _ = catch_unwind(AssertUnwindSafe(move || drop(boxed)));
+    let owner = owner_of(&*boxed);
+    let _ = catch_unwind(AssertUnwindSafe(move || {
+        free_states_of(owner);
+        drop(boxed)
+    }));
 }
 
 // ---- common functions ----------------------------------------------------------------------
@@ -468,16 +472,32 @@ pub unsafe fn strings<M: Model, T>(
 /// bits set, which no user-space address has. So a state freed twice, used after its free
 /// (even when a newer state took its memory), or passed where the address of a pointer to one
 /// is due (fmusim 0.0.39's `fmi2FreeFMUstate` does that) is recognised and refused, and no
-/// pointer a master passes as a state is ever followed. One table for the process, so that a
+/// pointer a master passes as a state is ever followed. One table for the library, so that a
 /// state one instance made can be set into another instance of the same FMU, which the
 /// standard does not forbid; each state is read and written under its lock.
+///
+/// Every library that links this crate (each FMU, and each copy of one FMU unpacked to its own
+/// folder) has a table of its own, so its handles start at a random offset of its own: counted
+/// from 0 in each, the first state of the plant would have been taken for the controller's
+/// first. Two libraries' handles meet only if their ranges of 2⁴⁸ overlap where both issued.
 struct States {
-    /// The number of states handed out so far, the next handle's low bits.
+    /// The first handle's low bits, drawn at the first state; `None` before.
+    base: Option<usize>,
+    /// The number of states handed out so far.
     issued: usize,
-    live: BTreeMap<usize, Box<dyn Any + Send>>,
+    live: BTreeMap<usize, Saved>,
+}
+
+/// A live state and the instance it belongs to, which frees it with itself
+/// (`fmi2FreeInstance` "frees all the allocated memory ... allocated by the functions of the
+/// FMU interface", FMI 2.0 §2.1.5).
+struct Saved {
+    owner: usize,
+    slave: Box<dyn Any + Send>,
 }
 
 static STATES: Mutex<States> = Mutex::new(States {
+    base: None,
     issued: 0,
     live: BTreeMap::new(),
 });
@@ -489,34 +509,69 @@ fn states() -> MutexGuard<'static, States> {
     STATES.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
-/// A new FMU state holding `saved`.
-fn adopt<M: Model>(saved: Slave<M>) -> fmi2FMUstate {
-    let mut states = states();
-    let handle = HANDLE_TAG | states.issued;
-    states.issued += 1;
-    states.live.insert(handle, Box::new(saved));
-    handle as fmi2FMUstate
+/// The owner key of an instance: its address, unique while it lives (its states go with it).
+fn owner_of<M>(inst: &Instance<M>) -> usize {
+    ptr::from_ref(inst) as usize
 }
 
-/// `f` of the live state `state` of this FMU, under the table's lock; why not, if `state` is
-/// none (NULL included).
+/// A new FMU state holding `saved`, owned by the instance `owner`.
+fn adopt<M: Model>(owner: usize, saved: Slave<M>) -> Result<fmi2FMUstate, String> {
+    let mut states = states();
+    let base = *states.base.get_or_insert_with(|| {
+        use std::hash::BuildHasher;
+        // std's hasher keys are drawn from the operating system's random source, afresh in
+        // each library's own copy of std.
+        std::collections::hash_map::RandomState::new().hash_one(0_u8) as usize
+    });
+    if states.issued > !HANDLE_TAG {
+        return Err("this FMU has handed out all 2^48 of its FMU state handles".to_owned());
+    }
+    let handle = HANDLE_TAG | (base.wrapping_add(states.issued) & !HANDLE_TAG);
+    states.issued += 1;
+    states.live.insert(
+        handle,
+        Saved {
+            owner,
+            slave: Box::new(saved),
+        },
+    );
+    Ok(handle as fmi2FMUstate)
+}
+
+/// Frees the states `owner` made (and did not free), when the instance is freed.
+fn free_states_of(owner: usize) {
+    let freed: Vec<Saved> = {
+        let mut states = states();
+        let (mine, others) = std::mem::take(&mut states.live)
+            .into_iter()
+            .partition(|(_, s)| s.owner == owner);
+        states.live = others;
+        mine.into_values().collect()
+    };
+    drop(freed);
+}
+
+/// `f` of the live state `state` of this FMU and its owner, under the table's lock; why not,
+/// if `state` is none (NULL included).
 fn with_state<M: Model, R>(
     state: fmi2FMUstate,
-    f: impl FnOnce(&mut Slave<M>) -> R,
+    f: impl FnOnce(&mut usize, &mut Slave<M>) -> R,
 ) -> Result<R, String> {
     if state.is_null() {
         return Err("FMUstate is NULL".to_owned());
     }
-    match states()
-        .live
-        .get_mut(&(state as usize))
-        .and_then(|saved| saved.downcast_mut::<Slave<M>>())
-    {
-        Some(saved) => Ok(f(saved)),
-        None => Err(format!(
-            "FMUstate {state:p} is not a state this FMU made, or it was freed"
-        )),
+    let mut states = states();
+    let Some(Saved { owner, slave }) = states.live.get_mut(&(state as usize)) else {
+        return Err(not_made_here(state));
+    };
+    match slave.downcast_mut::<Slave<M>>() {
+        Some(slave) => Ok(f(owner, slave)),
+        None => Err(not_made_here(state)),
     }
+}
+
+fn not_made_here(state: fmi2FMUstate) -> String {
+    format!("FMUstate {state:p} is not a state this FMU made, or it was freed")
 }
 
 /// The master's `fmi2FMUstate*` argument as the slot it points to, `None` when NULL; refused
@@ -536,20 +591,28 @@ unsafe fn slot_of<'a>(slot: *mut fmi2FMUstate) -> Result<Option<&'a mut fmi2FMUs
     Ok(unsafe { slot.as_mut() })
 }
 
-/// `*slot` becomes `value`: written into the state it holds, which the standard lets a master
-/// hand back for reuse, or into a new one when it is NULL.
-fn store<M: Model>(slot: &mut fmi2FMUstate, value: Slave<M>) -> Outcome {
+/// `*slot` becomes `value`, owned by `owner` from now on: written into the state it holds,
+/// which the standard lets a master hand back for reuse, or into a new one when it is NULL.
+fn store<M: Model>(owner: usize, slot: &mut fmi2FMUstate, value: Slave<M>) -> Outcome {
     if slot.is_null() {
-        *slot = adopt(value);
-        return Outcome::OK;
+        return match adopt(owner, value) {
+            Ok(handle) => {
+                *slot = handle;
+                Outcome::OK
+            }
+            Err(why) => Outcome::error(why),
+        };
     }
-    Outcome::from(with_state(*slot, |saved| *saved = value))
+    Outcome::from(with_state(*slot, |made_by, slave| {
+        *made_by = owner;
+        *slave = value;
+    }))
 }
 
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::GetFmuState, |inst| match slot_of(state) {
-            Ok(Some(slot)) => store(slot, inst.slave.clone()),
+            Ok(Some(slot)) => store(owner_of(inst), slot, inst.slave.clone()),
             Ok(None) => Outcome::error("FMUstate is NULL"),
             Err(why) => Outcome::error(why),
         })
@@ -559,7 +622,7 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::SetFmuState, |inst| {
-            match with_state::<M, _>(state, |saved| saved.clone()) {
+            match with_state::<M, _>(state, |_, saved| saved.clone()) {
                 Ok(saved) => {
                     inst.slave = saved;
                     Outcome::OK
@@ -584,7 +647,11 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
             }
             let handle = *slot as usize;
             let mut states = states();
-            if !states.live.get(&handle).is_some_and(|s| s.is::<Slave<M>>()) {
+            if !states
+                .live
+                .get(&handle)
+                .is_some_and(|s| s.slave.is::<Slave<M>>())
+            {
                 return Outcome::error(format!(
                     "FMUstate {:p} is not a state this FMU made, or it was freed already",
                     *slot
@@ -620,7 +687,7 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
             let Some(size) = size.as_mut() else {
                 return Outcome::error("size is NULL");
             };
-            let bytes = with_state(state, |saved| sealed::<M>(saved)).and_then(|b| b);
+            let bytes = with_state(state, |_, saved| sealed::<M>(saved)).and_then(|b| b);
             Outcome::from(bytes.map(|bytes| *size = bytes.len()))
         })
     }
@@ -635,7 +702,7 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     unsafe {
         call::<M>(c, Function::SerializeFmuState, |_| {
             // A larger buffer is fine (the state fills its start); a smaller one cannot hold it.
-            let bytes = with_state(state, |saved| sealed::<M>(saved)).and_then(|b| b);
+            let bytes = with_state(state, |_, saved| sealed::<M>(saved)).and_then(|b| b);
             let written = bytes.and_then(|bytes| {
                 if bytes.len() > size {
                     return Err(format!(
@@ -659,7 +726,7 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     unsafe {
-        call::<M>(c, Function::DeSerializeFmuState, |_| {
+        call::<M>(c, Function::DeSerializeFmuState, |inst| {
             let slot = match slot_of(state) {
                 Ok(Some(slot)) => slot,
                 Ok(None) => return Outcome::error("FMUstate is NULL"),
@@ -667,10 +734,12 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
             };
             let opened = input(serialized.cast::<u8>(), size, "serializedState").and_then(|b| {
                 let guid = description::guid::<M>().map_err(|e| e.to_string())?;
-                envelope::open::<Slave<M>>(guid, b).map_err(|e| e.to_string())
+                let restored = envelope::open::<Slave<M>>(guid, b).map_err(|e| e.to_string())?;
+                restored.check_restored()?;
+                Ok(restored)
             });
             match opened {
-                Ok(restored) => store(slot, restored),
+                Ok(restored) => store(owner_of(inst), slot, restored),
                 Err(why) => Outcome::error(why),
             }
         })

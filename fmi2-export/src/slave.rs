@@ -90,6 +90,26 @@ fn index_of<M: Model>() -> Vec<(ValueRef, u16)> {
 }
 
 impl<M: Model> Slave<M> {
+    /// Why a state read back by `fmi2DeSerializeFMUstate` is not one `fmi2GetFMUstate` could
+    /// have made, if it is not: its checksum holds for any bytes that were sealed, forged
+    /// ones included. A non-finite time would pass every later time check (NaN compares
+    /// false) and be returned by `fmi2GetRealStatus`; no state is saved in Fatal.
+    pub fn check_restored(&self) -> Result<(), String> {
+        if !self.time.is_finite() {
+            return Err(format!("serialized FMU state has time {}", self.time));
+        }
+        if let Some(stop) = self.stop.filter(|s| !s.is_finite() || *s < self.time) {
+            return Err(format!(
+                "serialized FMU state has stop time {stop} (time {})",
+                self.time
+            ));
+        }
+        if self.state == State::Fatal {
+            return Err("serialized FMU state is in state Fatal, where none is saved".to_owned());
+        }
+        Ok(())
+    }
+
     /// `fmi2Instantiate` and `fmi2Reset`: the model's start values at time 0.
     pub fn new() -> Result<Slave<M>, String> {
         if let Some(why) = rules::table_violation(M::info().variables) {
@@ -422,5 +442,28 @@ mod tests {
             .unwrap_err();
         assert!(e.starts_with("c (vr 5) is inf"), "{e}");
         assert_eq!(read, [Value::Real(7.0)]);
+    }
+
+    /// A state read back must be one `fmi2GetFMUstate` could have saved: finite time, a finite
+    /// stop time not before it, and not Fatal.
+    #[test]
+    fn a_restored_state_is_checked_for_what_no_saved_state_has() {
+        let mut slave = Slave::<Two>::new().unwrap();
+        slave.state = State::StepComplete;
+        slave.time = 2.0;
+        slave.stop = Some(10.0);
+        assert_eq!(slave.check_restored(), Ok(()));
+        for (time, stop, state, why) in [
+            (f64::NAN, None, State::StepComplete, "time NaN"),
+            (f64::INFINITY, None, State::StepComplete, "time inf"),
+            (2.0, Some(f64::NAN), State::StepComplete, "stop time NaN"),
+            (2.0, Some(1.0), State::StepComplete, "stop time 1 (time 2)"),
+            (2.0, None, State::Fatal, "state Fatal"),
+        ] {
+            let mut forged = slave.clone();
+            (forged.time, forged.stop, forged.state) = (time, stop, state);
+            let e = forged.check_restored().unwrap_err();
+            assert!(e.contains(why), "{e}");
+        }
     }
 }

@@ -341,10 +341,12 @@ struct Clock {
     stop: Option<f64>,
 }
 
-/// A snapshot the FMU holds, with what it must restore.
+/// A snapshot the FMU holds, with what it must restore and the instance it belongs to (which
+/// frees it with itself: the one that made it, or last wrote it).
 struct Saved {
     ptr: fmi::FmuState,
     clock: Clock,
+    owner: fmi::Component,
 }
 
 struct Bytes {
@@ -375,7 +377,8 @@ impl Live {
     }
 }
 
-/// Snapshots and serialized states of one FMU (any instance of it may use them).
+/// Snapshots and serialized states of one FMU (any instance of it may use them while the
+/// instance that owns them lives).
 #[derive(Default)]
 struct Store {
     saved: Vec<Saved>,
@@ -667,8 +670,18 @@ impl Run {
     fn free(&mut self, i: usize) {
         if !self.live.is_empty() {
             let i = i % self.live.len();
-            self.live.remove(i);
+            self.drop_instance(i);
             self.calls += 1;
+        }
+    }
+
+    /// Frees instance `i`, and with it (FMI 2.0 §2.1.5) the snapshots it owns.
+    fn drop_instance(&mut self, i: usize) {
+        let gone = self.live.remove(i);
+        let c = gone.raw.c;
+        drop(gone);
+        for store in &mut self.stores {
+            store.saved.retain(|s| s.owner != c);
         }
     }
 
@@ -890,9 +903,15 @@ impl Run {
                 {
                     let saved = &mut self.stores[store].saved;
                     match target {
-                        Some(j) if saved[j].ptr == ptr => saved[j].clock = clock,
+                        Some(j) if saved[j].ptr == ptr => {
+                            (saved[j].clock, saved[j].owner) = (clock, c);
+                        }
                         Some(_) => return Err(fail("overwriting a snapshot moved it".into())),
-                        None => saved.push(Saved { ptr, clock }),
+                        None => saved.push(Saved {
+                            ptr,
+                            clock,
+                            owner: c,
+                        }),
                     }
                 }
             }
@@ -1273,9 +1292,13 @@ impl Run {
         if self.judge(i, Function::DeSerializeFmuState, r, valid, &[Status::Ok])? == Status::Ok {
             let saved = &mut self.stores[store].saved;
             match target {
-                Some(j) if saved[j].ptr == ptr => saved[j].clock = clock,
+                Some(j) if saved[j].ptr == ptr => (saved[j].clock, saved[j].owner) = (clock, c),
                 Some(_) => return Err(fail("overwriting a snapshot moved it".into())),
-                None => saved.push(Saved { ptr, clock }),
+                None => saved.push(Saved {
+                    ptr,
+                    clock,
+                    owner: c,
+                }),
             }
         }
         Ok(())
@@ -1674,4 +1697,123 @@ fn both_fmus_log_errors_with_debug_logging_off() {
             assert_eq!(lines[0].category, "logStatusError");
         }
     }
+}
+
+/// `fmi2GetFMUstate` of `f`, required to succeed.
+fn saved(f: &Raw) -> *mut std::ffi::c_void {
+    let mut state = null_mut();
+    // SAFETY: live component; `state` is a NULL slot to fill.
+    let s = unsafe { (f.api().get_fmu_state)(f.c, &mut state) };
+    assert_eq!(status(s), Some(Status::Ok), "{:?}", f.sink.take());
+    state
+}
+
+/// Each FMU's library hands out FMU state handles of its own: the plant's state is not taken
+/// for one of the controller's (counted from 0 in each library, the first of each were the
+/// same number), and refusing it frees nothing of either.
+#[test]
+fn a_state_of_the_other_fmu_is_refused_and_frees_nothing() {
+    let [plant, controller] = Kind::BOTH.map(|k| {
+        let mut f = Raw::new(k, "own states").unwrap();
+        f.initialise(|_| {});
+        f
+    });
+    let (mut ps, cs) = (saved(&plant), saved(&controller));
+    assert_ne!(ps, cs);
+    let api = controller.api();
+    let plant_state = ps;
+    // SAFETY: live component; the state is passed as a value, and `ps` is a valid slot.
+    let (set, free) = unsafe {
+        (
+            (api.set_fmu_state)(controller.c, ps),
+            (api.free_fmu_state)(controller.c, &mut ps),
+        )
+    };
+    assert_eq!(status(set), Some(Status::Error));
+    assert_eq!(status(free), Some(Status::Error));
+    assert_eq!(ps, plant_state, "the slot is left as it was");
+    let lines = controller.sink.take();
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert!(
+        lines
+            .iter()
+            .all(|l| l.message.contains("is not a state this FMU made")),
+        "{lines:?}"
+    );
+    // Both states live on: each serializes in its own FMU and is freed there.
+    for (f, mut state) in [(&plant, ps), (&controller, cs)] {
+        let mut size = 0;
+        // SAFETY: live component and state; valid out-pointers.
+        unsafe {
+            let s = (f.api().serialized_fmu_state_size)(f.c, state, &mut size);
+            assert_eq!(status(s), Some(Status::Ok), "{:?}", f.sink.take());
+            assert!(size > 0);
+            assert_eq!((f.api().free_fmu_state)(f.c, &mut state), 0);
+        }
+        assert!(state.is_null());
+    }
+}
+
+/// `fmi2FreeInstance` frees the states its instance made and did not free (FMI 2.0 §2.1.5),
+/// so a master that leaves them to it leaks nothing; until then another instance may use
+/// them, after that none can.
+#[test]
+fn freeing_an_instance_frees_the_states_it_made() {
+    for k in Kind::BOTH {
+        let mut maker = Raw::new(k, "maker").unwrap();
+        maker.initialise(|_| {});
+        let mut user = Raw::new(k, "user").unwrap();
+        user.initialise(|_| {});
+        let (left, freed_by_hand) = (saved(&maker), saved(&maker));
+        let mut kept = saved(&user);
+        let api = k.api();
+        // SAFETY: live components and states.
+        unsafe {
+            assert_eq!((api.set_fmu_state)(user.c, left), 0, "{k:?}");
+            let mut slot = freed_by_hand;
+            assert_eq!((api.free_fmu_state)(maker.c, &mut slot), 0);
+        }
+        drop(maker);
+        // SAFETY: live component; `left` is only compared by the FMU, never followed.
+        let s = unsafe { (api.set_fmu_state)(user.c, left) };
+        assert_eq!(status(s), Some(Status::Error), "{k:?}");
+        let lines = user.sink.take();
+        assert!(
+            lines.iter().any(|l| l.message.contains("or it was freed")),
+            "{lines:?}"
+        );
+        // The user's own state outlived the maker.
+        // SAFETY: live component and state.
+        unsafe {
+            assert_eq!((api.reset)(user.c), 0);
+            assert_eq!((api.set_fmu_state)(user.c, kept), 0, "{k:?}");
+            assert_eq!((api.free_fmu_state)(user.c, &mut kept), 0);
+        }
+    }
+}
+
+/// A serialized state whose envelope holds but whose content no saved state can have (here
+/// a NaN time, sealed afresh as anyone can) is refused: it would pass every time check after.
+#[test]
+fn a_forged_serialized_state_is_refused() {
+    use fmi2_export::slave::Slave;
+    let mut forged = Slave::<ghv_plant::fmu::Plant>::new().unwrap();
+    forged.state = State::StepComplete;
+    forged.time = f64::NAN;
+    let bytes = fmi2_export::envelope::seal(Kind::Plant.guid(), &forged).unwrap();
+    let f = Raw::new(Kind::Plant, "forged").unwrap();
+    let mut state = null_mut();
+    // SAFETY: live component; `bytes` holds its length; `state` is a NULL slot.
+    let s =
+        unsafe { (f.api().de_serialize_fmu_state)(f.c, bytes.as_ptr(), bytes.len(), &mut state) };
+    assert_eq!(status(s), Some(Status::Error));
+    assert!(state.is_null());
+    let lines = f.sink.take();
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(
+        lines[0]
+            .message
+            .contains("serialized FMU state has time NaN"),
+        "{lines:?}"
+    );
 }
