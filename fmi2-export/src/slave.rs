@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::machine::{State, Status};
-use crate::model::{Model, StepOutcome, Value, ValueRef, VarType, Variable};
+use crate::model::{Causality, Initial, Model, StepOutcome, Value, ValueRef, VarType, Variable};
 use crate::rules;
 
 /// A call's status and, unless it is `fmi2OK`, the reason for the one log line.
@@ -74,6 +74,15 @@ pub struct Slave<M> {
     /// serialized: a restored state is indexed by the table of the build that reads it.
     #[serde(skip, default = "index_of::<M>")]
     by_vr: Vec<(ValueRef, u16)>,
+}
+
+/// Whether a variable's value in Initialization Mode comes from the model's computation of its
+/// initial values rather than from what was set.
+fn is_computed(v: &Variable) -> bool {
+    matches!(
+        v.causality,
+        Causality::Output | Causality::CalculatedParameter | Causality::Local
+    ) || v.initial == Some(Initial::Calculated)
 }
 
 /// The sorted index of `M`'s variable table; empty for a table `rules::table_violation`
@@ -208,15 +217,23 @@ impl<M: Model> Slave<M> {
 
     /// `fmi2Get*`: the values of `vrs`, each of type `ty` (`None` for String, which no model
     /// here has, so every String reference is refused), handed to `put` in order: no
-    /// allocation. In Initialization Mode the initial values are first brought up to date, so
-    /// outputs and calculated parameters reflect what was set (FMI 2.0 §4.2.4).
+    /// allocation. In Initialization Mode the initial values are first brought up to date when
+    /// one of `vrs` is computed from what was set (an output, a calculated parameter or
+    /// local, a calculated initial value), so that it reflects what was set (FMI 2.0 §4.2.4).
+    /// A read of parameters and inputs only is what was set, and computes nothing: a master
+    /// that reads each parameter back as it sets it must not meet the failure of a
+    /// combination it has not finished setting (a trim condition half changed).
     pub fn get(
         &mut self,
         vrs: &[ValueRef],
         ty: Option<VarType>,
         mut put: impl FnMut(usize, Value) -> Result<(), String>,
     ) -> Result<(), String> {
-        if self.state == State::InitializationMode && !vrs.is_empty() {
+        if self.state == State::InitializationMode
+            && vrs
+                .iter()
+                .any(|&vr| self.variable(vr).is_ok_and(is_computed))
+        {
             self.compute_initial_values()?;
         }
         for (k, &vr) in vrs.iter().enumerate() {

@@ -1817,3 +1817,55 @@ fn a_forged_serialized_state_is_refused() {
         "{lines:?}"
     );
 }
+
+/// In Initialization Mode a read of parameters only is what was set and computes nothing, so a
+/// master that reads each parameter back as it sets it gets through a combination that has no
+/// trim on the way (V0 changed before h0); a read of an output there fails, naming the trim.
+#[test]
+fn reading_parameters_back_in_initialization_mode_does_not_trim() {
+    let k = Kind::Plant;
+    let mut p = Raw::new(k, "read back").unwrap();
+    let api = k.api();
+    let (v0, h0, v) = (k.vr("V0"), k.vr("h0"), k.vr("V"));
+    // SAFETY: live component; scalars only.
+    unsafe {
+        assert_eq!((api.setup_experiment)(p.c, 0, 0.0, 0.0, 0, 0.0), 0);
+        assert_eq!((api.enter_initialization_mode)(p.c), 0);
+    }
+    assert_eq!(
+        p.set_reals(&[v0, h0], &[4000.0, 40_000.0]),
+        Some(Status::Ok)
+    );
+    assert_eq!(p.get_reals(&[v]), (Some(Status::Ok), vec![4000.0]));
+    // 2000 m/s at 40 km is no condition the vehicle trims at, on the way to (2000, 35 000).
+    assert_eq!(p.set_reals(&[v0], &[2000.0]), Some(Status::Ok));
+    assert_eq!(
+        p.get_reals(&[v0, h0]),
+        (Some(Status::Ok), vec![2000.0, 40_000.0])
+    );
+    assert_eq!(p.sink.take(), []);
+    let probe = Raw::new(k, "probe").map(|mut q| {
+        // SAFETY: live component; scalars only.
+        unsafe {
+            assert_eq!((api.setup_experiment)(q.c, 0, 0.0, 0.0, 0, 0.0), 0);
+            assert_eq!((api.enter_initialization_mode)(q.c), 0);
+        }
+        assert_eq!(
+            q.set_reals(&[v0, h0], &[2000.0, 40_000.0]),
+            Some(Status::Ok)
+        );
+        let (s, _) = q.get_reals(&[v]);
+        (s, q.sink.take())
+    });
+    let (s, lines) = probe.unwrap();
+    assert_eq!(
+        s,
+        Some(Status::Error),
+        "an output of that combination needs its trim"
+    );
+    assert!(lines[0].message.contains("trim"), "{lines:?}");
+    assert_eq!(p.set_reals(&[h0], &[35_000.0]), Some(Status::Ok));
+    // SAFETY: live component.
+    assert_eq!(unsafe { (api.exit_initialization_mode)(p.c) }, 0);
+    assert_eq!(p.get_reals(&[v]), (Some(Status::Ok), vec![2000.0]));
+}
