@@ -271,15 +271,22 @@ pub unsafe fn set_debug_logging<M: Model>(
 ) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::SetDebugLogging, |inst| {
+            // A name that is not UTF-8 is no category this FMU knows: ignored with the other
+            // unknown ones (a warning), as read with its bad bytes replaced.
             let names = input(categories, n_categories, "categories").and_then(|ptrs| {
                 ptrs.iter()
-                    .map(|&p| text(p, "a category"))
+                    .map(|&p| match p.is_null() {
+                        true => Err("a category is NULL".to_owned()),
+                        // SAFETY: non-NULL and, by the contract, NUL-terminated.
+                        false => Ok(CStr::from_ptr(p).to_string_lossy()),
+                    })
                     .collect::<Result<Vec<_>, _>>()
             });
             let names = match names {
                 Ok(n) => n,
                 Err(why) => return Outcome::error(why),
             };
+            let names: Vec<&str> = names.iter().map(|n| n.as_ref()).collect();
             let unknown = inst.log.filter.apply(logging_on != 0, &names);
             if unknown.is_empty() {
                 return Outcome::OK;

@@ -141,6 +141,17 @@ impl Filter {
     }
 }
 
+/// A number for a log line exactly as given (the shortest text that reads back to the same
+/// double), in exponent notation only far from 1: `{}` writes 1e300 with 301 digits and the
+/// smallest subnormal with 324 (`1` → `1`, `0.9999999999999999` stays, `1e300`, `5e-324`).
+pub fn exact(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// A number for a log line: six significant digits at most, trailing zeros dropped, exponent
 /// notation only far from 1 (`-3.0000000000000004` → `-3`, `1e0` → `1`, `1.2e-7` stays).
 pub fn readable(x: f64) -> String {
@@ -178,6 +189,26 @@ pub fn message(function: &str, reason: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn exact_numbers_are_short_far_from_one_and_read_back() {
+        for (x, text) in [
+            (1.0, "1"),
+            (0.9999999999999999, "0.9999999999999999"),
+            (-0.01, "-0.01"),
+            (1e300, "1e300"),
+            (-1.5e-300, "-1.5e-300"),
+            (5e-324, "5e-324"),
+            (0.0, "0"),
+            (f64::NAN, "NaN"),
+            (f64::NEG_INFINITY, "-inf"),
+        ] {
+            assert_eq!(exact(x), text);
+            if x.is_finite() {
+                assert_eq!(text.parse::<f64>().unwrap(), x);
+            }
+        }
+    }
 
     #[test]
     fn errors_and_warnings_are_on_even_without_logging() {

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::logging::exact;
 use crate::machine::{State, Status};
 use crate::model::{Causality, Initial, Model, StepOutcome, Value, ValueRef, VarType, Variable};
 use crate::rules;
@@ -105,12 +106,16 @@ impl<M: Model> Slave<M> {
     /// false) and be returned by `fmi2GetRealStatus`; no state is saved in Fatal.
     pub fn check_restored(&self) -> Result<(), String> {
         if !self.time.is_finite() {
-            return Err(format!("serialized FMU state has time {}", self.time));
+            return Err(format!(
+                "serialized FMU state has time {}",
+                exact(self.time)
+            ));
         }
         if let Some(stop) = self.stop.filter(|s| !s.is_finite() || *s < self.time) {
             return Err(format!(
-                "serialized FMU state has stop time {stop} (time {})",
-                self.time
+                "serialized FMU state has stop time {} (time {})",
+                exact(stop),
+                exact(self.time)
             ));
         }
         if self.state == State::Fatal {
@@ -164,11 +169,15 @@ impl<M: Model> Slave<M> {
     /// `fmi2SetupExperiment`: the start time becomes the slave's time.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Outcome {
         if !start.is_finite() {
-            return Outcome::error(format!("startTime {start} s is not finite"));
+            return Outcome::error(format!("startTime {} s is not finite", exact(start)));
         }
         if let Some(stop) = stop {
             if stop.is_nan() || stop < start {
-                return Outcome::error(format!("stopTime {stop} s is before startTime {start} s"));
+                return Outcome::error(format!(
+                    "stopTime {} s is before startTime {} s",
+                    exact(stop),
+                    exact(start)
+                ));
             }
         }
         self.time = start;
@@ -312,7 +321,8 @@ impl<M: Model> Slave<M> {
         if below || above {
             // The refused value exactly (it may be a hair outside), the bounds readably.
             return Err(format!(
-                "value {x} for {} (vr {vr}) is outside {}",
+                "value {} for {} (vr {vr}) is outside {}",
+                exact(x),
                 v.name,
                 rules::range_with_unit(v)
             ));
@@ -325,20 +335,25 @@ impl<M: Model> Slave<M> {
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
         if !(h.is_finite() && h > 0.0) {
             return Outcome::error(format!(
-                "communicationStepSize {h} is not a positive finite number"
+                "communicationStepSize {} is not a positive finite number",
+                exact(h)
             ));
         }
         if !t.is_finite() || (t - self.time).abs() > TIME_TOLERANCE * self.time.abs().max(1.0) {
             return Outcome::error(format!(
-                "currentCommunicationPoint {t} s does not match the FMU's time {} s",
-                self.time
+                "currentCommunicationPoint {} s does not match the FMU's time {} s",
+                exact(t),
+                exact(self.time)
             ));
         }
         if let Some(stop) = self.stop {
             // FMI 2.0 §2.1.6: computing past a defined stopTime is an error.
             if t + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
                 return Outcome::error(format!(
-                    "the step from t = {t} s over h = {h} s would end past stopTime {stop} s"
+                    "the step from t = {} s over h = {} s would end past stopTime {} s",
+                    exact(t),
+                    exact(h),
+                    exact(stop)
                 ));
             }
         }
@@ -356,7 +371,11 @@ impl<M: Model> Slave<M> {
                 self.discarded = Some(why.clone());
                 Outcome::new(Status::Discard, why)
             }
-            Err(e) => Outcome::error(format!("step from t = {t} s over h = {h} s failed: {e}")),
+            Err(e) => Outcome::error(format!(
+                "step from t = {} s over h = {} s failed: {e}",
+                exact(t),
+                exact(h)
+            )),
         }
     }
 }

@@ -770,6 +770,14 @@ fn unknown_log_categories_warn_and_the_known_ones_apply() {
     let s = initialised();
     let got = s.set_debug_logging(true, &["logEvents"]);
     s.expect(WARNING, got, "fmi2SetDebugLogging", "logEvents");
+    // A name that is not UTF-8 names no category either: the same warning, and the instance
+    // lives on (an error would have ended it).
+    let s = initialised();
+    let bad = c"log\xffEvents";
+    let names = [bad.as_ptr(), c"logStatusDiscard".as_ptr()];
+    let got = unsafe { fmi2SetDebugLogging(s.c, 1, names.len(), names.as_ptr()) };
+    s.expect(WARNING, got, "fmi2SetDebugLogging", "log\u{fffd}Events");
+    assert_eq!(s.step(0.0, 0.1), OK, "the instance lives on");
 }
 
 fn get_state(s: &Slave, state: &mut fmi2FMUstate) {

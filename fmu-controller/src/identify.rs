@@ -46,7 +46,7 @@ impl IdentifierSettings {
         } else {
             Err(ControllerError::BadParameter(format!(
                 "the identifier needs 0 < alpha_id < 2, c_id > 0 and lambda_id > 0 (got \
-                 alpha_id = {}, c_id = {}, lambda_id = {} rad/s)",
+                 alpha_id = {:?}, c_id = {:?}, lambda_id = {:?} rad/s)",
                 self.alpha, self.c, self.lambda_rad_s
             )))
         }

@@ -27,7 +27,7 @@ pub type Theta = SMatrix<f64, 5, 7>;
 /// Why the controller could not do what was asked.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ControllerError {
-    #[error("invalid step size {0} s")]
+    #[error("invalid step size {0:?} s")]
     BadStep(f64),
     #[error("invalid parameter: {0}")]
     BadParameter(String),

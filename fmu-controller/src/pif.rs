@@ -70,7 +70,7 @@ impl PifState {
         let e_i = self.e_i + (index_matrix() * dx - dz_star) * step_s;
         if unclipped.iter().chain(e_i.iter()).any(|x| !x.is_finite()) {
             return Err(ControllerError::Diverged(format!(
-                "the PIF law left the floating-point range over a step of {step_s} s \
+                "the PIF law left the floating-point range over a step of {step_s:?} s \
                  (du + h v = [{:e}, {:e}], e_I = [{:e}, {:e}])",
                 unclipped[0], unclipped[1], e_i[0], e_i[1]
             )));

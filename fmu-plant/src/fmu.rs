@@ -13,7 +13,7 @@ use crate::state::{
     ALPHA, ELEVON, ETA, ETA_DOT, GAMMA, H, N_INPUT, N_RIGID, N_STATE, Q, STATE_NAMES, THROTTLE, V,
 };
 use crate::trim::{trim, Trim, PAPER_GAMMA_RAD, PAPER_H_M, PAPER_V_MPS};
-use fmi2_export::logging::readable;
+use fmi2_export::logging::{exact, readable};
 use fmi2_export::table::{calculated_parameter, input, matrix_index, output, parameter, Row};
 use fmi2_export::VarType::Real;
 use fmi2_export::{Guid, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
@@ -228,7 +228,10 @@ impl Plant {
     ) -> Result<(Trim, RigidModel), ModelError> {
         let t = trim(params, v0, h0, gamma0).map_err(|e| {
             ModelError::new(format!(
-                "ElasticGHV: no trim at V0 = {v0} m/s, h0 = {h0} m, gamma0 = {gamma0} rad: {e}"
+                "ElasticGHV: no trim at V0 = {} m/s, h0 = {} m, gamma0 = {} rad: {e}",
+                exact(v0),
+                exact(h0),
+                exact(gamma0)
             ))
         })?;
         Ok((t, rigid_model(params, &t)))
@@ -244,15 +247,15 @@ impl Plant {
             return Some(format!("{} = {} is not finite", STATE_NAMES[i], x[i]));
         }
         if x[V] <= 0.0 {
-            return Some(format!("V = {} m/s is not positive", x[V]));
+            return Some(format!("V = {} m/s is not positive", exact(x[V])));
         }
         if x[H] <= 0.0 {
-            return Some(format!("h = {} m is not positive", x[H]));
+            return Some(format!("h = {} m is not positive", exact(x[H])));
         }
         if x[ALPHA].abs() > ALPHA_MEANINGFUL_RAD {
             return Some(format!(
                 "alpha = {} rad ({:.2} deg) is beyond ±30 deg",
-                x[ALPHA],
+                exact(x[ALPHA]),
                 x[ALPHA].to_degrees()
             ));
         }
@@ -325,7 +328,7 @@ impl Model for Plant {
         if !(self.max_step.is_finite() && self.max_step > 0.0) {
             return Err(ModelError::new(format!(
                 "ElasticGHV: max_step = {} s must be positive",
-                self.max_step
+                exact(self.max_step)
             )));
         }
         (self.trim, self.rigid) = Self::trimmed(&self.params, self.v0, self.h0, self.gamma0)?;

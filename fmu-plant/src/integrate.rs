@@ -7,11 +7,11 @@ use crate::state::{N_INPUT, N_STATE};
 /// A step request that cannot be integrated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IntegrateError {
-    #[error("step size {0} s is not a positive finite number")]
+    #[error("step size {0:?} s is not a positive finite number")]
     BadInterval(f64),
-    #[error("max_step {0} s is not a positive finite number")]
+    #[error("max_step {0:?} s is not a positive finite number")]
     BadMaxStep(f64),
-    #[error("a step of {0} s would need more than {MAX_SUBSTEPS} RK4 sub-steps")]
+    #[error("a step of {0:?} s would need more than {MAX_SUBSTEPS} RK4 sub-steps")]
     TooLong(f64),
 }
 

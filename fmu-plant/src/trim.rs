@@ -53,7 +53,7 @@ pub struct Trim {
 /// Why no trim was returned.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TrimError {
-    #[error("trim condition {name} = {value} is not valid: {why}")]
+    #[error("trim condition {name} = {value:?} is not valid: {why}")]
     BadCondition {
         name: &'static str,
         value: f64,
@@ -67,7 +67,7 @@ pub enum TrimError {
     NotConverged(f64),
     /// An angle is shown in rad, the unit it is set in, and in deg, the unit of its limit.
     #[error(
-        "trim solution has {name} = {value}{}, outside {limit}",
+        "trim solution has {name} = {value:?}{}, outside {limit}",
         if *angle { format!(" rad ({:.2} deg)", value.to_degrees()) } else { String::new() }
     )]
     OutOfLimits {
