@@ -161,9 +161,22 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     std::fs::write(&json_path, json + "\n")
         .with_context(|| format!("cannot write {}", json_path.display()))?;
 
-    let labelled: Vec<(&str, &summary::Trajectory)> = flights
+    // A lost run's panels say so in their captions: its column ends early.
+    let labels: Vec<String> = flights
         .iter()
-        .map(|f| (f.method.label(), &f.trajectory))
+        .map(|f| match f.outcome.lost_control {
+            None => f.method.label().to_owned(),
+            Some(_) => format!(
+                "{} (lost control at t = {} s)",
+                f.method.label(),
+                crate::master::shown_time(f.outcome.t_reached, &[case.step])
+            ),
+        })
+        .collect();
+    let labelled: Vec<(&str, &summary::Trajectory)> = labels
+        .iter()
+        .zip(&flights)
+        .map(|(label, f)| (label.as_str(), &f.trajectory))
         .collect();
     plots::draw_all(&req.out, &labelled)?;
 

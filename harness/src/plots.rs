@@ -88,7 +88,46 @@ pub struct Panel {
     pub title: &'static str,
     pub unit: &'static str,
     pub series: &'static [Series],
+    /// Limits drawn as dashed horizontal lines, in the plotted unit.
+    pub limits: Limits,
 }
+
+/// Horizontal reference lines of a panel.
+#[derive(Debug, Clone, Copy)]
+pub struct Limits {
+    pub values: &'static [f64],
+    pub legend: &'static str,
+    /// Whether the axes always show the lines (a window the claim is about), or only where
+    /// the data reach them (an actuator limit that would otherwise squash the curves).
+    pub always_shown: bool,
+}
+
+const NO_LIMITS: Limits = Limits {
+    values: &[],
+    legend: "",
+    always_shown: false,
+};
+
+/// The throttle's and the elevon's travel (plant spec §9; the controller clips to them).
+const THROTTLE_LIMITS: Limits = Limits {
+    values: &[0.0, 1.0],
+    legend: "limit",
+    always_shown: false,
+};
+const ELEVON_LIMITS: Limits = Limits {
+    values: &[-20.0, 20.0],
+    legend: "limit",
+    always_shown: false,
+};
+/// The ±2° window the angle-of-attack claim checks α_eff against (`claims::ALPHA_WINDOW_DEG`).
+const ALPHA_WINDOW: Limits = Limits {
+    values: &[
+        -crate::claims::ALPHA_WINDOW_DEG,
+        crate::claims::ALPHA_WINDOW_DEG,
+    ],
+    legend: "+/-2 deg",
+    always_shown: true,
+};
 
 #[derive(Debug, Clone, Copy)]
 pub struct Figure {
@@ -107,11 +146,13 @@ pub const FIGURES: [Figure; 6] = [
                 title: "velocity",
                 unit: "m/s",
                 series: &[col("V", "V", 1.0), col("V_star", "V*", 1.0)],
+                limits: NO_LIMITS,
             },
             Panel {
                 title: "altitude",
                 unit: "m",
                 series: &[col("h", "h", 1.0), col("h_star", "h*", 1.0)],
+                limits: NO_LIMITS,
             },
             Panel {
                 title: "velocity error",
@@ -121,6 +162,7 @@ pub const FIGURES: [Figure; 6] = [
                     legend: "V - V*",
                     scale: 1.0,
                 }],
+                limits: NO_LIMITS,
             },
             Panel {
                 title: "altitude error",
@@ -130,6 +172,7 @@ pub const FIGURES: [Figure; 6] = [
                     legend: "h - h*",
                     scale: 1.0,
                 }],
+                limits: NO_LIMITS,
             },
         ],
     },
@@ -141,11 +184,13 @@ pub const FIGURES: [Figure; 6] = [
                 title: "fore-body",
                 unit: "deg",
                 series: &[col("fore_body_deformation", "fore", DEG)],
+                limits: NO_LIMITS,
             },
             Panel {
                 title: "aft-body",
                 unit: "deg",
                 series: &[col("aft_body_deformation", "aft", DEG)],
+                limits: NO_LIMITS,
             },
         ],
     },
@@ -155,13 +200,19 @@ pub const FIGURES: [Figure; 6] = [
         panels: &[
             Panel {
                 title: "lift, drag, thrust",
-                unit: "N",
-                series: &[col("L", "L", 1.0), col("D", "D", 1.0), col("T", "T", 1.0)],
+                unit: "kN",
+                series: &[
+                    col("L", "L", 1e-3),
+                    col("D", "D", 1e-3),
+                    col("T", "T", 1e-3),
+                ],
+                limits: NO_LIMITS,
             },
             Panel {
                 title: "pitching moment",
-                unit: "N m",
-                series: &[col("My", "My", 1.0)],
+                unit: "MN m",
+                series: &[col("My", "My", 1e-6)],
+                limits: NO_LIMITS,
             },
         ],
     },
@@ -173,11 +224,13 @@ pub const FIGURES: [Figure; 6] = [
                 title: "throttle",
                 unit: "fraction of full (0 to 1)",
                 series: &[col("throttle_cmd", "throttle", 1.0)],
+                limits: THROTTLE_LIMITS,
             },
             Panel {
                 title: "elevon",
                 unit: "deg",
                 series: &[col("elevon_cmd", "elevon", DEG)],
+                limits: ELEVON_LIMITS,
             },
         ],
     },
@@ -189,11 +242,16 @@ pub const FIGURES: [Figure; 6] = [
                 title: "flight-path angle",
                 unit: "deg",
                 series: &[col("gamma", "gamma", DEG)],
+                limits: NO_LIMITS,
             },
             Panel {
                 title: "angle of attack",
                 unit: "deg",
-                series: &[col("alpha", "alpha", DEG)],
+                series: &[
+                    col("alpha_eff", "alpha_eff", DEG),
+                    col("alpha", "alpha_r", DEG),
+                ],
+                limits: ALPHA_WINDOW,
             },
         ],
     },
@@ -205,16 +263,19 @@ pub const FIGURES: [Figure; 6] = [
                 title: "eta1",
                 unit: "m",
                 series: &[col("eta1", "eta1", 1.0)],
+                limits: NO_LIMITS,
             },
             Panel {
                 title: "eta2",
                 unit: "m",
                 series: &[col("eta2", "eta2", 1.0)],
+                limits: NO_LIMITS,
             },
             Panel {
                 title: "eta3",
                 unit: "m",
                 series: &[col("eta3", "eta3", 1.0)],
+                limits: NO_LIMITS,
             },
         ],
     },
@@ -257,6 +318,25 @@ fn y_range(data: &[Vec<(f64, f64)>]) -> (f64, f64) {
         0.5 * lo.abs().max(1e-9)
     };
     (lo - pad, hi + pad)
+}
+
+/// A tick label: the value to 6 significant digits, without the trailing zeros and ".0" that
+/// plotters' own labels carry (a tick at 0.1 + 0.2 reads 0.3).
+fn tick(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return "0".to_owned();
+    }
+    let decimals = (5 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let text = format!("{v:.decimals$}");
+    let text = if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &text
+    };
+    match text {
+        "-0" => "0".to_owned(),
+        t => t.to_owned(),
+    }
 }
 
 fn draw_err(path: &Path) -> impl Fn(String) -> PlotError + '_ {
@@ -304,7 +384,12 @@ pub fn draw(
                 .filter_map(|s| samples(traj, s).map(|d| (s, d)))
                 .collect();
             let t_max = traj.t.last().copied().filter(|t| *t > 0.0).unwrap_or(1.0);
-            let (lo, hi) = y_range(&data.iter().map(|(_, d)| d.clone()).collect::<Vec<_>>());
+            let limits = &panel.limits;
+            let mut ranged: Vec<Vec<(f64, f64)>> = data.iter().map(|(_, d)| d.clone()).collect();
+            if limits.always_shown {
+                ranged.push(limits.values.iter().map(|&v| (0.0, v)).collect());
+            }
+            let (lo, hi) = y_range(&ranged);
             let mut chart = ChartBuilder::on(cell)
                 .caption(format!("{label}: {}", panel.title), (FONT, 16))
                 .margin(8)
@@ -316,9 +401,12 @@ pub fn draw(
                 .configure_mesh()
                 .x_desc("t (s)")
                 .y_desc(panel.unit)
+                .x_label_formatter(&|v| tick(*v))
+                .y_label_formatter(&|v| tick(*v))
                 .label_style((FONT, 12))
                 .draw()
                 .map_err(|e| err(e.to_string()))?;
+            let mut legends = data.len();
             for (j, (s, d)) in data.into_iter().enumerate() {
                 let color = Palette99::pick(j).to_rgba();
                 chart
@@ -330,13 +418,39 @@ pub fn draw(
                     .label(s.legend)
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
             }
-            chart
-                .configure_series_labels()
-                .label_font((FONT, 12))
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()
-                .map_err(|e| err(e.to_string()))?;
+            let shown: Vec<f64> = limits
+                .values
+                .iter()
+                .copied()
+                .filter(|v| (lo..=hi).contains(v))
+                .collect();
+            for (k, &v) in shown.iter().enumerate() {
+                let line = chart
+                    .draw_series(DashedLineSeries::new(
+                        [(0.0, v), (t_max, v)],
+                        6,
+                        4,
+                        BLACK.mix(0.6).stroke_width(1),
+                    ))
+                    .map_err(|e| err(e.to_string()))?;
+                if k == 0 {
+                    legends += 1;
+                    line.label(limits.legend).legend(|(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 16, y)], BLACK.mix(0.6))
+                    });
+                }
+            }
+            // A single curve is named by the panel's title; a legend would only hide it.
+            if legends > 1 {
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::LowerRight)
+                    .label_font((FONT, 12))
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(|e| err(e.to_string()))?;
+            }
         }
         root.present().map_err(|e| err(e.to_string()))?;
     }
@@ -385,6 +499,22 @@ mod tests {
         };
         assert_eq!(samples(&t, &s).unwrap(), [(0.0, 4.0), (1.0, -1.0)]);
         assert!(samples(&t, &col("h", "", 1.0)).is_none());
+    }
+
+    #[test]
+    fn ticks_read_as_numbers_are_written() {
+        for (v, text) in [
+            (0.0, "0"),
+            (2_000_000.0, "2000000"),
+            (0.1 + 0.2, "0.3"),
+            (-7.885, "-7.885"),
+            (0.063, "0.063"),
+            (1.5e-5, "0.000015"),
+            (-1e-13, "0"),
+            (400.0, "400"),
+        ] {
+            assert_eq!(tick(v), text, "{v}");
+        }
     }
 
     #[test]
