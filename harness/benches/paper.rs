@@ -232,7 +232,8 @@ fn paper_case(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("paper_case_ghv_run", |b| {
         b.iter(|| {
-            let started = Coupled::start(&pair, Method::M1, &CASE, &[]).expect("start");
+            let started =
+                Coupled::start(&pair, Method::M1, &CASE, &Default::default()).expect("start");
             let f = run::fly(started, pair.column_names(), &csv, &bar).expect("flight");
             assert!(f.outcome.lost_control.is_none());
         })

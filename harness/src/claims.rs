@@ -254,10 +254,20 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
                 vibration_rms_until(tb, window),
             );
             let list = |v: [f64; 3]| format!("{:.2e}, {:.2e}, {:.2e}", v[0], v[1], v[2]);
+            let still = va.iter().chain(&vb).all(|v| *v == 0.0);
             Claim {
                 claim: c,
-                measured: format!("0-{shown} s: {} m vs {} m", list(va), list(vb)),
-                verdict: verdict(va.iter().zip(&vb).all(|(a, b)| a < b)),
+                measured: format!(
+                    "0-{shown} s: {} m vs {} m{}",
+                    list(va),
+                    list(vb),
+                    if still { " (no mode moved)" } else { "" }
+                ),
+                // Modes that never moved (no hinge force) cannot show which design damps them.
+                verdict: match still {
+                    true => Verdict::Inconclusive,
+                    false => verdict(va.iter().zip(&vb).all(|(a, b)| a < b)),
+                },
             }
         }
         _ => not_measured(c, "M1 and M2"),
@@ -658,6 +668,17 @@ mod tests {
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &ringing));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
         assert_eq!(evaluate(&runs, 0.01)[5].verdict, Verdict::Fails);
+        // Modes at rest in both runs decide nothing.
+        let mut still = Trajectory::new(["eta1", "eta2", "eta3", "P"].map(String::from).to_vec());
+        still.hinge_compliance = Some([COMPLIANCE; 3]);
+        for k in 0..=100 {
+            still.push(k as f64 * 0.01, &[0.0; 4]);
+        }
+        runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &still));
+        runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &still));
+        let c = &evaluate(&runs, 0.01)[5];
+        assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
+        assert!(c.measured.ends_with(" (no mode moved)"), "{}", c.measured);
     }
 
     #[test]

@@ -61,7 +61,7 @@ enum Command {
     /// Fly the paper's case (+dv, +dh from the plant's trim) with the plant and controller FMUs.
     Run {
         /// Design method: m1 (robust), m2 (rank-one), m2b (unoptimised KNV), or both (M1 and M2).
-        #[arg(long, value_enum, default_value = "both")]
+        #[arg(long, value_enum, default_value = "both", ignore_case = true)]
         method: MethodArg,
         /// The plant's initial speed V0, m/s: it starts at its trim there, and the controller
         /// takes its trim point and initial model from the plant's trim values [default: the
@@ -104,6 +104,11 @@ enum Command {
         /// are driven by the run, so neither can be set.
         #[arg(long = "set", value_name = "NAME=VALUE")]
         sets: Vec<String>,
+        /// Set a plant parameter before initialisation (repeatable), e.g. `--set-plant C_Pde=0`
+        /// (no elevon hinge force: the bending modes unforced). The plant trims with it, and
+        /// the controller takes that trim. V0, h0 come from --V0, --h0; the inputs are driven.
+        #[arg(long = "set-plant", value_name = "NAME=VALUE")]
+        plant_sets: Vec<String>,
     },
     /// The paper's Table I (trim) beside the plant model's trim.
     Trim {
@@ -269,8 +274,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             controller,
             out,
             sets,
+            plant_sets,
         } => say(&paper::run(&RunRequest {
             controller_sets: sets
+                .iter()
+                .map(|s| master::parse_assignment(s))
+                .collect::<Result<_, _>>()?,
+            plant_sets: plant_sets
                 .iter()
                 .map(|s| master::parse_assignment(s))
                 .collect::<Result<_, _>>()?,

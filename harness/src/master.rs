@@ -13,8 +13,13 @@ pub enum SimError {
     Fmu(#[from] FmuError),
     #[error(transparent)]
     Csv(#[from] CsvError),
-    #[error("{model} has no variable {name}")]
-    UnknownVariable { model: String, name: String },
+    #[error("{model} has no variable {name}{hint}")]
+    UnknownVariable {
+        model: String,
+        name: String,
+        /// " (did you mean …?)" naming the closest variable, or empty.
+        hint: String,
+    },
     #[error(
         "{model}: {name} is {causality}, so it cannot be set (only parameters and inputs can)"
     )]
@@ -431,11 +436,31 @@ pub fn check_interrupt(grid: &TimeGrid, t: f64) -> Result<(), SimError> {
 }
 
 /// Resolves `name` to a settable variable (parameter or input) and parses `text` for it.
-pub fn settable(md: &ModelDescription, name: &str, text: &str) -> Result<(u32, Value), SimError> {
-    let v = md.variable(name).ok_or_else(|| SimError::UnknownVariable {
+/// `name` is no variable of `md`: the error, with the closest name when one is close enough to
+/// be a slip (`redesign_tolerence`, `v0`), case included.
+pub fn unknown(md: &ModelDescription, name: &str) -> SimError {
+    let closest = md
+        .variables
+        .iter()
+        .map(|v| {
+            (
+                strsim::jaro_winkler(&name.to_lowercase(), &v.name.to_lowercase()),
+                v,
+            )
+        })
+        .filter(|(score, _)| *score >= 0.85)
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    SimError::UnknownVariable {
         model: md.model_name.clone(),
         name: name.to_string(),
-    })?;
+        hint: closest.map_or(String::new(), |(_, v)| {
+            format!(" (did you mean {}?)", v.name)
+        }),
+    }
+}
+
+pub fn settable(md: &ModelDescription, name: &str, text: &str) -> Result<(u32, Value), SimError> {
+    let v = md.variable(name).ok_or_else(|| unknown(md, name))?;
     if !matches!(v.causality, Causality::Parameter | Causality::Input) {
         return Err(SimError::NotSettable {
             model: md.model_name.clone(),
@@ -509,12 +534,9 @@ impl InputColumns {
             source: Box::new(source),
         };
         for (col, name) in table.names.iter().enumerate() {
-            let v = md.variable(name).ok_or_else(|| {
-                in_header(SimError::UnknownVariable {
-                    model: md.model_name.clone(),
-                    name: name.clone(),
-                })
-            })?;
+            let v = md
+                .variable(name)
+                .ok_or_else(|| in_header(unknown(md, name)))?;
             if v.causality != Causality::Input {
                 return Err(in_header(SimError::NotAnInput {
                     model: md.model_name.clone(),
@@ -660,10 +682,7 @@ impl<'a> Simulation<'a> {
                 .iter()
                 .map(|name| {
                     let name = name.trim();
-                    md.variable(name).ok_or_else(|| SimError::UnknownVariable {
-                        model: md.model_name.clone(),
-                        name: name.to_string(),
-                    })
+                    md.variable(name).ok_or_else(|| unknown(md, name))
                 })
                 .collect::<Result<_, _>>()?,
         };
@@ -918,6 +937,11 @@ mod tests {
             settable(&md, "zz", "1"),
             Err(SimError::UnknownVariable { .. })
         ));
+        // A slip of a letter or of case names the variable meant; a name far from all does not.
+        let e = settable(&md, "P", "1").unwrap_err().to_string();
+        assert!(e.ends_with("has no variable P (did you mean p?)"), "{e}");
+        let e = settable(&md, "zz", "1").unwrap_err().to_string();
+        assert!(e.ends_with("has no variable zz"), "{e}");
     }
 
     #[test]

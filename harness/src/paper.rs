@@ -6,7 +6,7 @@ use crate::fmu::Fmu;
 use crate::master::TimeGrid;
 use crate::pack;
 use crate::plots;
-use crate::run::{self, Coupled, Flight, Method, Pair};
+use crate::run::{self, Assignments, Coupled, Flight, Method, Pair};
 use crate::summary::{self, Case, RunSummary, Summary};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -20,6 +20,8 @@ pub struct RunRequest {
     pub controller: Option<PathBuf>,
     /// Controller parameters set before initialisation (name, value as text).
     pub controller_sets: Vec<(String, String)>,
+    /// Plant parameters set before initialisation (name, value as text).
+    pub plant_sets: Vec<(String, String)>,
     pub out: PathBuf,
 }
 
@@ -63,7 +65,10 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     grid.check(&plant.description)?;
     grid.check(&controller.description)?;
     let pair = Pair::new(&plant, &controller)?;
-    let assignments = pair.controller_assignments(&req.controller_sets)?;
+    let assignments = Assignments {
+        plant: pair.plant_assignments(&req.plant_sets)?,
+        controller: pair.controller_assignments(&req.controller_sets)?,
+    };
     let names = pair.column_names();
     if let Some(missing) = summary::REQUIRED_COLUMNS
         .iter()
@@ -153,6 +158,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
             ..case
         },
         controller_parameters: req.controller_sets.iter().cloned().collect(),
+        plant_parameters: req.plant_sets.iter().cloned().collect(),
         runs,
         claims,
     };

@@ -71,6 +71,16 @@ pub enum RunError {
     #[error("the controller's `method` is chosen by --method, not by --set")]
     MethodSet,
     #[error(
+        "the controller has no variable {0}; the plant has: set it with --set-plant {0}=VALUE"
+    )]
+    PlantParameterSet(String),
+    #[error(
+        "the plant's {0} is an input, which the controller drives, so --set-plant cannot set it"
+    )]
+    PlantInputSet(String),
+    #[error("the plant's flight condition {0} is chosen by --{0}, not by --set-plant")]
+    ConditionSet(&'static str),
+    #[error(
         "the controller's {0} is an input, which ghv run drives itself (V_ref, h_ref from the \
          trim and --dv, --dh; the measurements from the plant), so --set cannot set it"
     )]
@@ -152,20 +162,35 @@ impl<'a> Pair<'a> {
         sets: &[(String, String)],
     ) -> Result<Vec<(u32, Value)>, RunError> {
         let md = &self.controller.description;
-        sets.iter()
-            .map(|(name, text)| {
-                if name == "method" {
-                    return Err(RunError::MethodSet);
-                }
-                if md
-                    .variable(name)
-                    .is_some_and(|v| v.causality == Causality::Input)
-                {
-                    return Err(RunError::InputSet(name.clone()));
-                }
-                Ok(master::settable(md, name, text)?)
-            })
-            .collect()
+        let plant = &self.plant.description;
+        resolve(md, sets, |name| {
+            if name == "method" {
+                return Some(RunError::MethodSet);
+            }
+            let is = |md: &ModelDescription, c| md.variable(name).is_some_and(|v| v.causality == c);
+            if md.variable(name).is_none() && is(plant, Causality::Parameter) {
+                return Some(RunError::PlantParameterSet(name.to_owned()));
+            }
+            is(md, Causality::Input).then(|| RunError::InputSet(name.to_owned()))
+        })
+    }
+
+    /// The plant parameters `sets` (name, value text) resolved as [`master::settable`] does:
+    /// an input (which the controller drives) or the condition V0, h0 (which `--V0`, `--h0`
+    /// choose) is an error before anything is flown or written.
+    pub fn plant_assignments(
+        &self,
+        sets: &[(String, String)],
+    ) -> Result<Vec<(u32, Value)>, RunError> {
+        let md = &self.plant.description;
+        resolve(md, sets, |name| {
+            if let Some(c) = ["V0", "h0"].into_iter().find(|c| *c == name) {
+                return Some(RunError::ConditionSet(c));
+            }
+            md.variable(name)
+                .is_some_and(|v| v.causality == Causality::Input)
+                .then(|| RunError::PlantInputSet(name.to_owned()))
+        })
     }
 
     /// Columns of a row after `t`: every plant output, then every controller output (a name the
@@ -237,6 +262,14 @@ fn trim_overrides(pair: &Pair, trim: &[f64], assignments: &[(u32, Value)]) -> Ve
         .collect()
 }
 
+/// What the user set before initialisation: plant parameters (from
+/// [`Pair::plant_assignments`]) and controller parameters (from [`Pair::controller_assignments`]).
+#[derive(Debug, Clone, Default)]
+pub struct Assignments {
+    pub plant: Vec<(u32, Value)>,
+    pub controller: Vec<(u32, Value)>,
+}
+
 /// A plant–controller pair started for one flight and stepped one communication point at a
 /// time: the one closed loop of `ghv run`, which the tests drive too.
 pub struct Coupled {
@@ -268,10 +301,10 @@ pub struct Coupled {
 }
 
 impl Coupled {
-    /// Instantiates and initialises both FMUs for `method` on `case`: the plant at its trim at
-    /// `case`'s V0, h0; the controller with the plant's trim values ([`Pair::trim_copies`],
-    /// read in the plant's Initialization Mode), then `assignments` (from
-    /// [`Pair::controller_assignments`], so the user's win), `method`, `V_ref` = trim V + dv,
+    /// Instantiates and initialises both FMUs for `method` on `case`: the plant with the plant
+    /// `assignments` at its trim at `case`'s V0, h0; the controller with the plant's trim
+    /// values ([`Pair::trim_copies`], read in the plant's Initialization Mode), then the
+    /// controller `assignments` (so the user's win), `method`, `V_ref` = trim V + dv,
     /// `h_ref` = trim h + dh and the plant's outputs; then the plant gets the controller's
     /// first commands and the row of t = 0 is read. A plant that did not start at V0, h0 (one
     /// without those parameters, at its own condition) or a commanded V or h that is not
@@ -280,7 +313,7 @@ impl Coupled {
         pair: &Pair,
         method: Method,
         case: &Case,
-        assignments: &[(u32, Value)],
+        assignments: &Assignments,
     ) -> Result<Self, RunError> {
         let started = Instant::now();
         let grid = TimeGrid::new(case.t_end, case.step)?;
@@ -290,6 +323,9 @@ impl Coupled {
         let label = method.label();
         let mut plant = pair.plant.instantiate(&format!("{label} plant"))?;
         plant.setup_experiment(None, 0.0, Some(case.t_end))?;
+        for (vr, value) in &assignments.plant {
+            plant.set_value(*vr, value)?;
+        }
         let pmd = &pair.plant.description;
         // Only a condition asked for is set and checked: without one the plant flies at its
         // own (the paper's, for ElasticGHV), whatever plant it is.
@@ -350,8 +386,8 @@ impl Coupled {
             .instantiate(&format!("{label} controller"))?;
         controller.setup_experiment(None, 0.0, Some(case.t_end))?;
         controller.set_real(&copies.vrs, &trim)?;
-        let trim_overrides = trim_overrides(pair, &trim, assignments);
-        for (vr, value) in assignments {
+        let trim_overrides = trim_overrides(pair, &trim, &assignments.controller);
+        for (vr, value) in &assignments.controller {
             controller.set_value(*vr, value)?;
         }
         let (vr, value) = master::settable(cmd, "method", &method.parameter().to_string())?;
@@ -480,6 +516,21 @@ impl Coupled {
 const CONDITION_TOLERANCE: f64 = 1e-9;
 
 /// The value reference of `md`'s Real parameter `name`, if it has one.
+/// `sets` (name, value text) as [`master::settable`] resolves them against `md`, unless
+/// `refused` names why one of them is not for the user to set.
+fn resolve(
+    md: &ModelDescription,
+    sets: &[(String, String)],
+    refused: impl Fn(&str) -> Option<RunError>,
+) -> Result<Vec<(u32, Value)>, RunError> {
+    sets.iter()
+        .map(|(name, text)| match refused(name) {
+            Some(why) => Err(why),
+            None => Ok(master::settable(md, name, text)?),
+        })
+        .collect()
+}
+
 /// 1/(M_i ω_i²), i = 1…3 (m/N), from the plant's parameters `m`, `Mgen_frac` (M_i/m) and
 /// `omega1`…`omega3` (eq. 3), as the instance holds them; `None` for a plant without them all.
 fn hinge_compliance(

@@ -24,9 +24,9 @@
 //! A metric whose samples include a non-finite value (NaN, ±∞) is NaN here and null in
 //! `summary.json`: it is not computed over the finite samples only.
 //!
-//! Beside the runs, `summary.json` records the `case` flown and the `controller_parameters`
-//! given with `ghv run --set`, name → value as the text given (an empty object for the FMU's
-//! defaults).
+//! Beside the runs, `summary.json` records the `case` flown, the `controller_parameters`
+//! given with `ghv run --set` and the `plant_parameters` given with `--set-plant`, name →
+//! value as the text given (an empty object for the FMU's defaults).
 
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -255,6 +255,8 @@ pub struct Summary {
     pub case: Case,
     /// The controller parameters `ghv run --set` gave (empty: the FMU's defaults).
     pub controller_parameters: BTreeMap<String, String>,
+    /// The plant parameters `ghv run --set-plant` gave (empty: the FMU's defaults).
+    pub plant_parameters: BTreeMap<String, String>,
     pub runs: BTreeMap<String, RunSummary>,
     /// The paper's claims judged on these runs: the table `ghv run` prints.
     pub claims: Vec<crate::claims::Claim>,

@@ -67,7 +67,7 @@ impl Flight {
             t_end: T_END_S,
             step,
         };
-        Flight(Coupled::start(&fmus.pair(), Method::M1, &case, &[]).unwrap())
+        Flight(Coupled::start(&fmus.pair(), Method::M1, &case, &Default::default()).unwrap())
     }
 
     pub fn t(&self) -> f64 {

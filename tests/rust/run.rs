@@ -724,5 +724,44 @@ fn run_sets_controller_parameters_and_records_them() {
     let out_of_range = run(&["--set", "alpha_id=-1"], &out);
     let line = assert_one_error_line(&out_of_range, &["starting M1", "alpha_id"]);
     assert!(!line.contains("rows so far"), "{line}");
+    // A slip names the parameter meant; a plant parameter given to --set names --set-plant.
+    let slip = run(&["--set", "redesign_tolerence=1e-6"], &out);
+    assert_one_error_line(&slip, &["did you mean redesign_tolerance?"]);
+    let plant_side = run(&["--set", "C_Pde=0"], &out);
+    assert_one_error_line(&plant_side, &["--set-plant C_Pde=VALUE"]);
+    for (set, needle) in [("V0=3100", "--V0"), ("throttle=0.1", "is an input")] {
+        let refused = run(&["--set-plant", set], &out);
+        assert_one_error_line(&refused, &[needle]);
+    }
     assert!(std::fs::read(out.join("M1.csv")).unwrap() == before);
+}
+
+/// `--set-plant` sets a plant parameter before the plant trims: without the hinge force
+/// (`C_Pde = 0`) nothing forces the bending modes, so from their trim at rest they never
+/// move, and summary.json records the setting.
+#[test]
+fn run_sets_plant_parameters_and_records_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(&dir.path().join("fmus"));
+    let out = dir.path().join("results");
+    let mut args: Vec<&str> = "run --method M1 --t-end 2 --set-plant C_Pde=0"
+        .split(' ')
+        .collect();
+    for (option, path) in [
+        ("--plant", &plant),
+        ("--controller", &controller),
+        ("--out", &out),
+    ] {
+        args.extend([option, path.to_str().unwrap()]);
+    }
+    let r = run_ghv(GHV, args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(json["plant_parameters"], serde_json::json!({"C_Pde": "0"}));
+    let m1 = &json["runs"]["M1"];
+    assert_eq!(m1["stable"], true);
+    for key in ["eta_max", "eta_vibration_rms"] {
+        assert_eq!(m1[key], serde_json::json!([0.0, 0.0, 0.0]), "{key}");
+    }
 }
