@@ -176,6 +176,12 @@ pub trait Model: Clone + Send + Serialize + DeserializeOwned + 'static {
     /// unknowns are functions of the knowns set so far), so it may run several times and must
     /// not depend on an earlier run.
     fn compute_initial_values(&mut self) -> Result<(), ModelError>;
+    /// A warning about the initial values just computed, if any: `fmi2ExitInitializationMode`
+    /// then returns `fmi2Warning` with it (a start outside what the model's data cover, say),
+    /// and the instance goes on as after `fmi2OK`.
+    fn initial_warning(&self) -> Option<String> {
+        None
+    }
     /// Current value of a variable the table declares.
     fn get(&self, vr: ValueRef) -> Result<Value, ModelError>;
     /// Set a variable the table declares (already checked as described above).

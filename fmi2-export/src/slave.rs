@@ -202,11 +202,14 @@ impl<M: Model> Slave<M> {
     }
 
     pub fn exit_initialization(&mut self) -> Outcome {
-        let computed = self.compute_initial_values();
-        if computed.is_ok() {
-            self.state = State::StepComplete;
+        if let Err(why) = self.compute_initial_values() {
+            return Outcome::error(why);
         }
-        Outcome::from(computed)
+        self.state = State::StepComplete;
+        match self.model.initial_warning() {
+            Some(why) => Outcome::new(Status::Warning, why),
+            None => Outcome::OK,
+        }
     }
 
     pub fn terminate(&mut self) -> Outcome {

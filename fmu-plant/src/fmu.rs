@@ -4,8 +4,8 @@
 use crate::aero::{forces, Forces};
 use crate::integrate::integrate;
 use crate::limits::{
-    within, ALPHA_EFF_FIT_RAD, ALPHA_MEANINGFUL_RAD, ELEVON_MAX_RAD, MACH_FIT, THROTTLE_MAX,
-    THROTTLE_MIN,
+    within, ALPHA_EFF_FIT_RAD, ALPHA_MEANINGFUL_RAD, ELEVON_MAX_RAD, H_FIT_M, MACH_FIT,
+    THROTTLE_MAX, THROTTLE_MIN,
 };
 use crate::linearize::{rigid_model, RigidModel, RIGID_ENTRIES};
 use crate::params::Params;
@@ -197,6 +197,7 @@ fn param_slot(p: &mut Params, vr: ValueRef) -> Option<&mut f64> {
 struct Excursions {
     alpha_eff: bool,
     mach: bool,
+    altitude: bool,
 }
 
 /// The `ElasticGHV` slave: parameters, the trim it started from and its rigid model, and the
@@ -262,37 +263,59 @@ impl Plant {
         None
     }
 
-    /// A warning for each fit whose range the committed state has just left.
-    fn report_excursions(&mut self) -> StepOutcome {
+    /// The ranges of the aerodynamic fits and of the calibration (plant spec §9) the current
+    /// state is outside.
+    fn excursions(&self) -> Excursions {
         let f = self.forces();
-        let alpha_out = !within(f.alpha_eff, ALPHA_EFF_FIT_RAD);
-        let mach_out = !within(f.mach, MACH_FIT);
-        let mut message = String::new();
-        if alpha_out && !self.outside.alpha_eff {
-            message = format!(
-                "alpha_eff = {:.3} deg left the range of the aerodynamic fits ({} to {} deg)",
+        Excursions {
+            alpha_eff: !within(f.alpha_eff, ALPHA_EFF_FIT_RAD),
+            mach: !within(f.mach, MACH_FIT),
+            altitude: !within(self.x[H], H_FIT_M),
+        }
+    }
+
+    /// "<value> <verb> <range>" for each range `which` flags, joined by "; ".
+    fn describe(&self, which: Excursions, verb: &str) -> String {
+        let f = self.forces();
+        let mut said = Vec::new();
+        if which.alpha_eff {
+            said.push(format!(
+                "alpha_eff = {:.3} deg {verb} the range of the aerodynamic fits ({} to {} deg)",
                 f.alpha_eff.to_degrees(),
                 readable(ALPHA_EFF_FIT_RAD.0.to_degrees()),
                 readable(ALPHA_EFF_FIT_RAD.1.to_degrees())
-            );
+            ));
         }
-        if mach_out && !self.outside.mach {
-            if !message.is_empty() {
-                message.push_str("; ");
-            }
-            message.push_str(&format!(
-                "Mach = {:.3} left the calibrated range ({} to {})",
+        if which.mach {
+            said.push(format!(
+                "Mach = {:.3} {verb} the calibrated range ({} to {})",
                 f.mach, MACH_FIT.0, MACH_FIT.1
             ));
         }
-        self.outside = Excursions {
-            alpha_eff: alpha_out,
-            mach: mach_out,
+        if which.altitude {
+            said.push(format!(
+                "h = {} m {verb} the calibrated range ({} to {} m)",
+                readable(self.x[H]),
+                readable(H_FIT_M.0),
+                readable(H_FIT_M.1)
+            ));
+        }
+        said.join("; ")
+    }
+
+    /// A warning for each range the committed state has just left, once per excursion.
+    fn report_excursions(&mut self) -> StepOutcome {
+        let out = self.excursions();
+        let left = Excursions {
+            alpha_eff: out.alpha_eff && !self.outside.alpha_eff,
+            mach: out.mach && !self.outside.mach,
+            altitude: out.altitude && !self.outside.altitude,
         };
-        if message.is_empty() {
+        self.outside = out;
+        if left == Excursions::default() {
             StepOutcome::Ok
         } else {
-            StepOutcome::Warning(message)
+            StepOutcome::Warning(self.describe(left, "left"))
         }
     }
 }
@@ -338,8 +361,20 @@ impl Model for Plant {
                 self.u[k] = self.trim.u[k];
             }
         }
-        self.outside = Excursions::default();
+        // A start outside a range is said once, here; the steps then report leaving another.
+        self.outside = self.excursions();
         Ok(())
+    }
+
+    fn initial_warning(&self) -> Option<String> {
+        (self.outside != Excursions::default()).then(|| {
+            format!(
+                "the trim at V0 = {} m/s, h0 = {} m starts outside what the model covers: {}",
+                readable(self.v0),
+                readable(self.h0),
+                self.describe(self.outside, "is outside")
+            )
+        })
     }
 
     fn get(&self, vr: ValueRef) -> Result<Value, ModelError> {
@@ -543,6 +578,31 @@ mod tests {
         assert_ne!(p.trim.u, default_trim.u);
         let dx = crate::dynamics::derivatives(&p.params, &p.x, &p.u);
         assert!(dx[V].abs() < 1e-9 && dx[Q].abs() < 1e-9, "{dx:?}");
+    }
+
+    /// A start outside the calibrated envelope (plant spec §9) is said once, at the start
+    /// (fmi2ExitInitializationMode's warning), and not again by the first step; leaving
+    /// another range later is.
+    #[test]
+    fn a_start_outside_the_calibration_warns_at_the_start() {
+        assert_eq!(initialised().initial_warning(), None);
+        let mut p = Plant::instantiate().unwrap();
+        p.set(VR_H0, Value::Real(40_000.0)).unwrap();
+        p.compute_initial_values().unwrap();
+        let w = p.initial_warning().expect("a warning at 40 km");
+        assert!(
+            w.ends_with(
+                "h0 = 40000 m starts outside what the model covers: h = 40000 m is outside \
+                 the calibrated range (28000 to 36000 m)"
+            ),
+            "{w}"
+        );
+        assert_eq!(p.do_step(0.0, 0.01).unwrap(), StepOutcome::Ok);
+        p.x[ALPHA] = 6f64.to_radians();
+        match p.do_step(0.01, 0.01).unwrap() {
+            StepOutcome::Warning(m) => assert!(m.starts_with("alpha_eff = "), "{m}"),
+            other => panic!("{other:?}"),
+        }
     }
 
     #[test]

@@ -146,6 +146,41 @@ fn condition_note(table: &str, what: &str, v_mps: f64, h_m: f64) -> String {
     )
 }
 
+/// A note when the trim at (V, h) lies outside the model's calibrated envelope or its
+/// aerodynamic fits (plant spec §9), which the plant FMU warns about when it starts there.
+fn envelope_note(t: &Trim, h_m: f64) -> String {
+    use ghv_plant::limits::{within, ALPHA_EFF_FIT_RAD, H_FIT_M, MACH_FIT};
+    let f = &t.forces;
+    let mut outside = Vec::new();
+    if !within(f.mach, MACH_FIT) {
+        outside.push(format!(
+            "Mach {:.2} (calibrated {} to {})",
+            f.mach, MACH_FIT.0, MACH_FIT.1
+        ));
+    }
+    if !within(h_m, H_FIT_M) {
+        outside.push(format!(
+            "h = {h_m} m (calibrated {} to {} m)",
+            H_FIT_M.0, H_FIT_M.1
+        ));
+    }
+    if !within(f.alpha_eff, ALPHA_EFF_FIT_RAD) {
+        outside.push(format!(
+            "alpha_eff = {:.2} deg (fits {} to {} deg)",
+            f.alpha_eff.to_degrees(),
+            ALPHA_EFF_FIT_RAD.0.to_degrees().round(),
+            ALPHA_EFF_FIT_RAD.1.to_degrees().round()
+        ));
+    }
+    match outside.is_empty() {
+        true => String::new(),
+        false => format!(
+            "note: outside what the model covers: {}\n",
+            outside.join(", ")
+        ),
+    }
+}
+
 /// The level-flight trim at (V, h), an error naming the condition.
 fn trim_at(p: &Params, v_mps: f64, h_m: f64) -> Result<Trim, TableError> {
     trim(p, v_mps, h_m, PAPER_GAMMA_RAD).map_err(|source| TableError::Trim { v_mps, h_m, source })
@@ -156,6 +191,7 @@ pub fn trim_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
     let p = Params::default();
     let t = trim_at(&p, v_mps, h_m)?;
     let mut out = condition_note("Table I", "trim", v_mps, h_m);
+    out += &envelope_note(&t, h_m);
     out.push_str(&format!(
         "{:<30} {:>14} {:>14} {:>10}\n",
         "quantity", "paper", "model", "rel. diff"
@@ -184,6 +220,7 @@ pub fn linearize_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
     let (a, _) = linearize::linearize(&p, &t.x, &t.u);
     let poles = linearize::eigenvalues(&a)?;
     let mut out = condition_note("Table II", "linearisation", v_mps, h_m);
+    out += &envelope_note(&t, h_m);
     out.push_str(&format!(
         "{:<24} {:>26} {:>28} {:>10}\n",
         "mode", "paper", "model", "|dl|/|l|"
@@ -240,6 +277,23 @@ pub fn controller_parameters(v_mps: f64, h_m: f64) -> Result<String, TableError>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A condition outside the calibrated envelope says so; the paper's does not.
+    #[test]
+    fn the_trim_table_notes_a_condition_outside_the_calibration() {
+        let note = "note: outside what the model covers: ";
+        assert!(!trim_table(PAPER_V_MPS, PAPER_H_M).unwrap().contains(note));
+        let t = trim_table(2000.0, 20_000.0).unwrap();
+        let line = t
+            .lines()
+            .find(|l| l.starts_with(note))
+            .unwrap_or_else(|| panic!("{t}"));
+        assert!(line.contains("Mach 6.78 (calibrated 9 to 11.5)"), "{line}");
+        assert!(
+            line.contains("h = 20000 m (calibrated 28000 to 36000 m)"),
+            "{line}"
+        );
+    }
 
     #[test]
     fn relative_difference_skips_zero_references() {

@@ -790,15 +790,16 @@ impl Run {
             Call::Exit => {
                 // SAFETY: live component.
                 let r = unsafe { (api.exit_initialization_mode)(c) };
-                // Parameters set before may leave the plant without a trim.
+                // Parameters set before may leave the plant without a trim, or with one outside
+                // its calibrated envelope (a warning).
                 let s = self.judge(
                     i,
                     Function::ExitInitializationMode,
                     r,
                     true,
-                    &[Status::Ok, Status::Error],
+                    &[Status::Ok, Status::Warning, Status::Error],
                 )?;
-                if s == Status::Ok {
+                if matches!(s, Status::Ok | Status::Warning) {
                     self.live[i].state = State::StepComplete;
                 }
             }
@@ -1865,7 +1866,11 @@ fn reading_parameters_back_in_initialization_mode_does_not_trim() {
     );
     assert!(lines[0].message.contains("trim"), "{lines:?}");
     assert_eq!(p.set_reals(&[h0], &[35_000.0]), Some(Status::Ok));
+    // Mach 6.7 trims, outside the calibrated Mach 9 to 11.5: a warning, and the flight goes on.
     // SAFETY: live component.
-    assert_eq!(unsafe { (api.exit_initialization_mode)(p.c) }, 0);
+    let s = unsafe { (api.exit_initialization_mode)(p.c) };
+    assert_eq!(status(s), Some(Status::Warning));
+    let lines = p.sink.take();
+    assert!(lines[0].message.contains("starts outside"), "{lines:?}");
     assert_eq!(p.get_reals(&[v]), (Some(Status::Ok), vec![2000.0]));
 }
