@@ -216,7 +216,9 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
                 Claim {
                     claim: c,
                     measured: format!(
-                        "0-{shown} s: {ra:.3e} vs {rb:.3e}{shown_unit}{saturation}{why}"
+                        "0-{shown} s: {} vs {}{shown_unit}{saturation}{why}",
+                        three_digits(ra),
+                        three_digits(rb)
                     ),
                     verdict,
                 }
@@ -311,26 +313,25 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
     claims
 }
 
-/// The claims as a plain-text table.
+/// `x` to three significant digits, in plain decimals from 0.001 to 9999 (`0.0284`, `4.37`),
+/// in exponent notation beyond (`1.23e-5`).
+fn three_digits(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    if (1e-3..1e4).contains(&x.abs()) {
+        let decimals = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.2e}")
+    }
+}
+
+/// The claims as plain text for a terminal: each claim on a line after its verdict, what was
+/// measured indented below it (one row of claim, measured and verdict side by side ran past
+/// 200 columns).
 pub fn table(claims: &[Claim]) -> String {
-    let w0 = claims
-        .iter()
-        .map(|c| c.claim.len())
-        .max()
-        .unwrap_or(5)
-        .max(5);
-    let w1 = claims
-        .iter()
-        .map(|c| c.measured.len())
-        .max()
-        .unwrap_or(8)
-        .max(8);
-    let mut out = format!("{:<w0$}  {:<w1$}  verdict\n", "claim", "measured");
-    out.push_str(&format!(
-        "{}  {}  -------\n",
-        "-".repeat(w0),
-        "-".repeat(w1)
-    ));
+    let mut out = String::from("verdict       claim\n                measured\n");
     for c in claims {
         let v = match c.verdict {
             Verdict::Holds => "holds",
@@ -338,7 +339,10 @@ pub fn table(claims: &[Claim]) -> String {
             Verdict::Inconclusive => "inconclusive",
             Verdict::NotMeasured => "n/a",
         };
-        out.push_str(&format!("{:<w0$}  {:<w1$}  {v}\n", c.claim, c.measured));
+        out.push_str(&format!(
+            "{v:<12}  {}\n                {}\n",
+            c.claim, c.measured
+        ));
     }
     out
 }
@@ -646,6 +650,20 @@ mod tests {
         );
         for c in &evaluate(&runs, 0.01)[2..4] {
             assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
+        }
+    }
+
+    #[test]
+    fn measured_numbers_have_three_digits() {
+        for (x, text) in [
+            (2.843e-2, "0.0284"),
+            (4.372, "4.37"),
+            (0.2393, "0.239"),
+            (123.45, "123"),
+            (1.234e-5, "1.23e-5"),
+            (0.0, "0"),
+        ] {
+            assert_eq!(three_digits(x), text);
         }
     }
 

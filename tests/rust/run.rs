@@ -116,9 +116,11 @@ fn run_writes_csv_summary_figures_and_claims() {
         }
     }
     assert_eq!(runs["M1"]["method"], "robust");
-    // The claims table on stdout, row for row, is what summary.json records.
+    // The claims table on stdout, claim for claim, is what summary.json records: the verdict
+    // and the claim on one line, what was measured on the next.
     let claims = json["claims"].as_array().unwrap();
     assert_eq!(claims.len(), 7);
+    let lines: Vec<&str> = stdout.lines().collect();
     for c in claims {
         let (claim, measured) = (
             c["claim"].as_str().unwrap(),
@@ -130,13 +132,12 @@ fn run_writes_csv_summary_figures_and_claims() {
             "inconclusive" => "inconclusive",
             other => panic!("verdict {other}"),
         };
-        let row = stdout
-            .lines()
-            .find(|l| l.starts_with(claim))
+        let at = lines
+            .iter()
+            .position(|l| l.ends_with(claim))
             .unwrap_or_else(|| panic!("{claim} not in {stdout}"));
-        let rest = row[claim.len()..].trim_start();
-        assert!(rest.starts_with(measured), "{row}");
-        assert_eq!(rest[measured.len()..].trim(), verdict, "{row}");
+        assert_eq!(lines[at].strip_suffix(claim).unwrap().trim(), verdict);
+        assert_eq!(lines[at + 1].trim(), measured);
     }
     // The plant has the parameters of its hinge compliance, so the vibration is known.
     assert!(runs["M1"]["eta_vibration_rms"]
@@ -267,17 +268,20 @@ fn simulate_plant(dir: &Path, args: &[&str]) -> (std::process::Output, std::path
 /// The plant's warning on leaving its fits' range (interfaces §1: fmi2Warning, once per
 /// excursion) is shown by default, with the time of the step that left it.
 #[test]
-fn the_plant_warns_once_on_leaving_the_calibrated_range() {
+fn the_plant_warns_once_when_it_starts_outside_the_calibrated_range() {
     let dir = tempfile::tempdir().unwrap();
-    // Trimmed at 2600 m/s, 30 km: Mach 8.6, below the fits' Mach 9.
+    // Trimmed at 2600 m/s, 30 km: Mach 8.6, below the fits' Mach 9. Said at the start, once:
+    // the steps that stay outside say nothing more.
     let (r, _) = simulate_plant(dir.path(), &["--set", "V0=2600", "--t-end", "0.05"]);
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{stderr}");
     let lines: Vec<&str> = stderr.lines().collect();
     assert_eq!(lines.len(), 1, "once per excursion: {stderr}");
     assert!(
-        lines[0].starts_with("ghv: warning: ElasticGHV at t = 0 s: fmi2DoStep: Mach = 8.6")
-            && lines[0].contains("left the calibrated range (9 to 11.5)"),
+        lines[0].starts_with(
+            "ghv: warning: ElasticGHV at t = 0 s: fmi2ExitInitializationMode: the trim at \
+             V0 = 2600 m/s"
+        ) && lines[0].contains("Mach = 8.618 is outside the calibrated range (9 to 11.5)"),
         "{stderr}"
     );
 }
