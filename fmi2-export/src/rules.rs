@@ -277,4 +277,113 @@ mod tests {
         assert!(violation(&bad_initial).is_some());
         assert!(violation(&var(Causality::Output, Variability::Continuous)).is_none());
     }
+
+    /// Each attribute rule on its own: a Boolean with only one bound, an Integer with only a
+    /// unit, an excluded bound that is missing.
+    #[test]
+    fn each_attribute_rule_holds_alone() {
+        let input = var(Causality::Input, Variability::Discrete);
+        for (v, why) in [
+            (
+                Variable {
+                    ty: VarType::Boolean,
+                    min: Some(0.0),
+                    ..input
+                },
+                "a Boolean has no min/max",
+            ),
+            (
+                Variable {
+                    ty: VarType::Boolean,
+                    max: Some(1.0),
+                    ..input
+                },
+                "a Boolean has no min/max",
+            ),
+            (
+                Variable {
+                    ty: VarType::Integer,
+                    unit: Some("m"),
+                    ..input
+                },
+                "only a Real has a unit",
+            ),
+            (
+                Variable {
+                    min: Some(0.0),
+                    open: (false, true),
+                    ..input
+                },
+                "an excluded bound needs the bound",
+            ),
+            (
+                Variable {
+                    max: Some(0.0),
+                    open: (true, false),
+                    ..input
+                },
+                "an excluded bound needs the bound",
+            ),
+        ] {
+            assert_eq!(violation(&v).as_deref(), Some(why), "{v:?}");
+        }
+    }
+
+    /// A range is empty when its bounds cross, or meet at a bound that is excluded; a single
+    /// point with both bounds included is a valid (if fixed) range.
+    #[test]
+    fn empty_ranges_are_refused_and_a_single_point_is_not() {
+        let input = var(Causality::Input, Variability::Continuous);
+        let ranged = |lo, hi, open| Variable {
+            min: Some(lo),
+            max: Some(hi),
+            open,
+            ..input
+        };
+        assert_eq!(
+            violation(&ranged(1.0, 0.0, (false, false))).as_deref(),
+            Some("the range [1, 0] is empty")
+        );
+        assert_eq!(violation(&ranged(1.0, 1.0, (false, false))), None);
+        for open in [(true, false), (false, true)] {
+            let why = violation(&ranged(1.0, 1.0, open)).unwrap();
+            assert!(why.ends_with("is empty"), "{why}");
+        }
+        assert_eq!(violation(&ranged(0.0, 1.0, (true, true))), None);
+    }
+
+    /// An output may depend on inputs only: a dependency on a parameter, or on another output,
+    /// is refused even when an input exists beside it.
+    #[test]
+    fn an_output_depends_on_inputs_only() {
+        let input = Variable {
+            vr: 1,
+            name: "u",
+            ..var(Causality::Input, Variability::Continuous)
+        };
+        let parameter = Variable {
+            vr: 2,
+            name: "p",
+            ..var(Causality::Parameter, Variability::Fixed)
+        };
+        let output = |on: &'static [crate::model::ValueRef]| Variable {
+            vr: 3,
+            name: "y",
+            depends_on: Some(on),
+            ..var(Causality::Output, Variability::Continuous)
+        };
+        assert_eq!(table_violation(&[input, parameter, output(&[1])]), None);
+        let why = table_violation(&[input, parameter, output(&[2])]).unwrap();
+        assert!(why.ends_with("depends on vr 2, which is no input"), "{why}");
+        let why = table_violation(&[input, parameter, output(&[3])]).unwrap();
+        assert!(why.ends_with("depends on vr 3, which is no input"), "{why}");
+    }
+
+    /// The slave indexes a table by u16: a longer one is refused before anything else.
+    #[test]
+    fn a_table_longer_than_u16_indexes_is_refused() {
+        let long = vec![var(Causality::Local, Variability::Continuous); usize::from(u16::MAX) + 1];
+        let why = table_violation(&long).unwrap();
+        assert_eq!(why, "65536 variables, more than 65535");
+    }
 }

@@ -209,6 +209,53 @@ mod tests {
     use crate::coordinates::{rescale, INPUT_SCALE, STATE_SCALE};
     use nalgebra::SMatrix;
 
+    /// Each bound of the gradient law is open (controller spec §5): α = 0 never learns,
+    /// α = 2 oscillates without converging, c = 0 divides a zero regressor by zero, λ = 0
+    /// leaves the filter 1/Λ(s) without a pole; each is refused, as is a step of no length.
+    #[test]
+    fn the_bounds_of_the_law_are_refused_and_so_is_a_step_of_no_length() {
+        let settings = IdentifierSettings::default();
+        let theta0 = Theta::zeros();
+        for (name, bad) in [
+            (
+                "alpha 0",
+                IdentifierSettings {
+                    alpha: 0.0,
+                    ..settings
+                },
+            ),
+            (
+                "alpha 2",
+                IdentifierSettings {
+                    alpha: 2.0,
+                    ..settings
+                },
+            ),
+            ("c 0", IdentifierSettings { c: 0.0, ..settings }),
+            (
+                "lambda 0",
+                IdentifierSettings {
+                    lambda_rad_s: 0.0,
+                    ..settings
+                },
+            ),
+        ] {
+            let r = Identifier::new(bad, theta0);
+            assert!(matches!(r, Err(ControllerError::BadParameter(_))), "{name}");
+        }
+        let mut id = Identifier::new(settings, theta0).unwrap();
+        let (dx, du) = (State::zeros(), Vector2::zeros());
+        assert_eq!(
+            id.observe(&dx, &du, 0.0),
+            Err(ControllerError::BadStep(0.0))
+        );
+        id.observe(&dx, &du, 0.01).unwrap();
+        assert_eq!(
+            id.observe(&dx, &du, 0.0),
+            Err(ControllerError::BadStep(0.0))
+        );
+    }
+
     /// A stable 5-state, 2-input test plant (not the vehicle) in design units: two lightly
     /// damped oscillators (1 and 2.5 rad/s) and a real mode, coupled, so that a broadband input
     /// excites all five state directions.

@@ -120,6 +120,33 @@ mod tests {
         assert_eq!(s.e_i, before.e_i + (Vector2::new(dx[0], dx[2]) - dz) * h);
     }
 
+    /// K_ff = K1 G12 + K3 G22 is what makes the steady state of eq. (7)-(9) an equilibrium of
+    /// the law: at Δx = G12 Δz*, Δu = G22 Δz*, e_I = 0 the law asks for no change (v = 0),
+    /// whatever K. Checked on the state the law moves, not on K_ff itself.
+    #[test]
+    fn the_steady_state_of_g_is_an_equilibrium_of_the_law() {
+        let g = gains();
+        let gs = SteadyState {
+            g12: SMatrix::<f64, 5, 2>::from_fn(|i, j| (i + 2 * j) as f64 * 0.5),
+            g22: Matrix2::new(0.2, -0.1, 0.05, 0.3),
+        };
+        let dz = Vector2::new(1.5, -2.5);
+        let mut s = PifState {
+            du: gs.g22 * dz,
+            e_i: Vector2::zeros(),
+        };
+        let before = s;
+        s.advance(&g, &(gs.g12 * dz), &dz, &wide(), 0.01).unwrap();
+        let moved = (s.du - before.du).amax();
+        assert!(moved <= 1e-12 * before.du.amax(), "du moved by {moved:e}");
+        // Any other feedforward moves it: the law is not at rest there.
+        let mut off = g;
+        off.kff = g.k1 * gs.g12;
+        let mut s = before;
+        s.advance(&off, &(gs.g12 * dz), &dz, &wide(), 0.01).unwrap();
+        assert!((s.du - before.du).amax() > 1e-4);
+    }
+
     #[test]
     fn clip_holds_the_limits_and_raises_the_flag() {
         let g = gains();
