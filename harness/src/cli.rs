@@ -112,21 +112,41 @@ enum Command {
     },
     /// The paper's Table I (trim) beside the plant model's trim.
     Trim {
-        /// Speed, m/s.
-        #[arg(long = "V", allow_negative_numbers = true, default_value_t = tables::PAPER_V_MPS)]
+        /// Speed, m/s (`--V0`, as `ghv run` calls it, is another name).
+        #[arg(
+            long = "V",
+            visible_alias = "V0",
+            allow_negative_numbers = true,
+            default_value_t = tables::PAPER_V_MPS
+        )]
         v: f64,
-        /// Altitude, m.
-        #[arg(long, allow_negative_numbers = true, default_value_t = tables::PAPER_H_M)]
+        /// Altitude, m (`--h0` is another name).
+        #[arg(
+            long,
+            visible_alias = "h0",
+            allow_negative_numbers = true,
+            default_value_t = tables::PAPER_H_M
+        )]
         h: f64,
     },
     /// The paper's Table II (open-loop poles) beside the plant model's linearisation, and the
     /// rigid model A0, B0 there (the controller's initial model).
     Linearize {
-        /// Speed, m/s.
-        #[arg(long = "V", allow_negative_numbers = true, default_value_t = tables::PAPER_V_MPS)]
+        /// Speed, m/s (`--V0`, as `ghv run` calls it, is another name).
+        #[arg(
+            long = "V",
+            visible_alias = "V0",
+            allow_negative_numbers = true,
+            default_value_t = tables::PAPER_V_MPS
+        )]
         v: f64,
-        /// Altitude, m.
-        #[arg(long, allow_negative_numbers = true, default_value_t = tables::PAPER_H_M)]
+        /// Altitude, m (`--h0` is another name).
+        #[arg(
+            long,
+            visible_alias = "h0",
+            allow_negative_numbers = true,
+            default_value_t = tables::PAPER_H_M
+        )]
         h: f64,
         /// Print only the controller's trim point and initial model at (V, h) as `name=value`
         /// lines, each usable as `ghv run --set`.
@@ -427,6 +447,24 @@ mod tests {
     #[error("cannot read x.fmu: {source}")]
     struct Quoting {
         source: io::Error,
+    }
+
+    /// The names users carry over from one command to another: `ghv run`'s --V0, --h0 on
+    /// trim and linearize, and the method as the docs write it (M1).
+    #[test]
+    fn names_carry_over_between_commands() {
+        let cli = Cli::try_parse_from(["ghv", "trim", "--V0", "3100", "--h0", "31000"]).unwrap();
+        assert!(matches!(cli.command, Command::Trim { v, h } if (v, h) == (3100.0, 31_000.0)));
+        let cli = Cli::try_parse_from(["ghv", "linearize", "--V0", "3100"]).unwrap();
+        assert!(matches!(cli.command, Command::Linearize { v, .. } if v == 3100.0));
+        let cli = Cli::try_parse_from(["ghv", "run", "--method", "M2B"]).unwrap();
+        assert!(matches!(
+            cli.command,
+            Command::Run {
+                method: MethodArg::M2b,
+                ..
+            }
+        ));
     }
 
     #[test]
