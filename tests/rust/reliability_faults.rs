@@ -7,7 +7,7 @@
 
 use ghv_system_tests::fmi;
 
-use fmi::{Kind, Raw};
+use fmi::{status, Kind, Raw};
 use fmi2_export::machine::Status;
 use ghv_plant::limits::{ELEVON_MAX_RAD, MACH_FIT};
 
@@ -93,6 +93,9 @@ fn plant_warns_once_per_fit_excursion_then_discards_a_meaningless_state() {
     }
 }
 
+/// A plant trimmed beyond the calibrated Mach range warns once, naming Mach, when its
+/// initialisation ends (fmi2Warning from fmi2ExitInitializationMode), and flies on: the steps
+/// that stay beyond say nothing more.
 #[test]
 fn plant_beyond_the_calibrated_mach_range_warns_naming_mach() {
     let reference = plant(|_| {});
@@ -102,23 +105,31 @@ fn plant_beyond_the_calibrated_mach_range_warns_naming_mach() {
     };
     // 3 % beyond the top of the range at the default altitude.
     let v0 = 1.03 * MACH_FIT.1 * v / mach;
-    let mut p = plant(|p| {
-        assert_eq!(
-            p.set_reals(&[Kind::Plant.vr("V0")], &[v0]),
-            Some(Status::Ok)
-        )
-    });
-    assert_eq!(p.do_step(0.0, STEP), Some(Status::Warning));
+    let mut p = Raw::new(Kind::Plant, "plant").unwrap();
+    let api = p.api();
+    // SAFETY: live component; scalars only.
+    unsafe {
+        assert_eq!((api.setup_experiment)(p.c, 0, 0.0, 0.0, 0, 0.0), 0);
+        assert_eq!((api.enter_initialization_mode)(p.c), 0);
+    }
+    assert_eq!(
+        p.set_reals(&[Kind::Plant.vr("V0")], &[v0]),
+        Some(Status::Ok)
+    );
+    // SAFETY: live component.
+    let s = unsafe { (api.exit_initialization_mode)(p.c) };
+    assert_eq!(status(s), Some(Status::Warning));
     let lines = p.sink.take();
     assert_eq!(lines.len(), 1, "{lines:?}");
-    assert!(lines[0].message.contains("Mach = 11."), "{:?}", lines[0]);
-    // Once per excursion: the next step, still beyond, says nothing.
-    assert_eq!(
-        p.do_step(STEP, STEP),
-        Some(Status::Ok),
+    assert!(
+        lines[0].message.contains("Mach = 11.") && lines[0].message.contains("(9 to 11.5)"),
         "{:?}",
-        p.sink.take()
+        lines[0]
     );
+    for k in 0..2 {
+        let t = k as f64 * STEP;
+        assert_eq!(p.do_step(t, STEP), Some(Status::Ok), "{:?}", p.sink.take());
+    }
     read_all(&p);
 }
 
