@@ -6,6 +6,7 @@
 //! `fonts-dejavu-core`.
 
 use crate::summary::Trajectory;
+use ghv_plant::limits;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -110,12 +111,12 @@ const NO_LIMITS: Limits = Limits {
 
 /// The throttle's and the elevon's travel (plant spec §9; the controller clips to them).
 const THROTTLE_LIMITS: Limits = Limits {
-    values: &[0.0, 1.0],
+    values: &[limits::THROTTLE_MIN, limits::THROTTLE_MAX],
     legend: "limit",
     always_shown: false,
 };
 const ELEVON_LIMITS: Limits = Limits {
-    values: &[-20.0, 20.0],
+    values: &[-limits::ELEVON_MAX_RAD * DEG, limits::ELEVON_MAX_RAD * DEG],
     legend: "limit",
     always_shown: false,
 };
