@@ -4,8 +4,7 @@
 use crate::aero::{forces, Forces};
 use crate::integrate::integrate;
 use crate::limits::{
-    within, ALPHA_EFF_FIT_RAD, ALPHA_MEANINGFUL_RAD, ELEVON_MAX_RAD, H_FIT_M, MACH_FIT,
-    THROTTLE_MAX, THROTTLE_MIN,
+    Condition, Excursions, ALPHA_MEANINGFUL_RAD, ELEVON_MAX_RAD, THROTTLE_MAX, THROTTLE_MIN,
 };
 use crate::linearize::{rigid_model, RigidModel, RIGID_ENTRIES};
 use crate::params::Params;
@@ -191,15 +190,6 @@ fn param_slot(p: &mut Params, vr: ValueRef) -> Option<&mut f64> {
     })
 }
 
-/// Whether the last committed state was outside a fit's range, so that each excursion is
-/// reported once.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-struct Excursions {
-    alpha_eff: bool,
-    mach: bool,
-    altitude: bool,
-}
-
 /// The `ElasticGHV` slave: parameters, the trim it started from and its rigid model, and the
 /// 11-state x.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -216,6 +206,8 @@ pub struct Plant {
     u: [f64; N_INPUT],
     /// Inputs the master set before initialisation; the others take the new trim's values.
     u_set: [bool; N_INPUT],
+    /// The ranges the last committed state was outside, so that each excursion is reported
+    /// once.
     outside: Excursions,
 }
 
@@ -263,59 +255,26 @@ impl Plant {
         None
     }
 
-    /// The ranges of the aerodynamic fits and of the calibration (plant spec §9) the current
-    /// state is outside.
-    fn excursions(&self) -> Excursions {
+    /// Where the current state is, for the ranges of plant spec §9.
+    fn condition(&self) -> Condition {
         let f = self.forces();
-        Excursions {
-            alpha_eff: !within(f.alpha_eff, ALPHA_EFF_FIT_RAD),
-            mach: !within(f.mach, MACH_FIT),
-            altitude: !within(self.x[H], H_FIT_M),
+        Condition {
+            alpha_eff_rad: f.alpha_eff,
+            mach: f.mach,
+            h_m: self.x[H],
         }
-    }
-
-    /// "<value> <verb> <range>" for each range `which` flags, joined by "; ".
-    fn describe(&self, which: Excursions, verb: &str) -> String {
-        let f = self.forces();
-        let mut said = Vec::new();
-        if which.alpha_eff {
-            said.push(format!(
-                "alpha_eff = {:.3} deg {verb} the range of the aerodynamic fits ({} to {} deg)",
-                f.alpha_eff.to_degrees(),
-                readable(ALPHA_EFF_FIT_RAD.0.to_degrees()),
-                readable(ALPHA_EFF_FIT_RAD.1.to_degrees())
-            ));
-        }
-        if which.mach {
-            said.push(format!(
-                "Mach = {:.3} {verb} the calibrated range ({} to {})",
-                f.mach, MACH_FIT.0, MACH_FIT.1
-            ));
-        }
-        if which.altitude {
-            said.push(format!(
-                "h = {} m {verb} the calibrated range ({} to {} m)",
-                readable(self.x[H]),
-                readable(H_FIT_M.0),
-                readable(H_FIT_M.1)
-            ));
-        }
-        said.join("; ")
     }
 
     /// A warning for each range the committed state has just left, once per excursion.
     fn report_excursions(&mut self) -> StepOutcome {
-        let out = self.excursions();
-        let left = Excursions {
-            alpha_eff: out.alpha_eff && !self.outside.alpha_eff,
-            mach: out.mach && !self.outside.mach,
-            altitude: out.altitude && !self.outside.altitude,
-        };
+        let c = self.condition();
+        let out = Excursions::of(&c);
+        let left = out.since(self.outside);
         self.outside = out;
-        if left == Excursions::default() {
-            StepOutcome::Ok
+        if left.any() {
+            StepOutcome::Warning(left.describe(&c, "left"))
         } else {
-            StepOutcome::Warning(self.describe(left, "left"))
+            StepOutcome::Ok
         }
     }
 }
@@ -362,17 +321,17 @@ impl Model for Plant {
             }
         }
         // A start outside a range is said once, here; the steps then report leaving another.
-        self.outside = self.excursions();
+        self.outside = Excursions::of(&self.condition());
         Ok(())
     }
 
     fn initial_warning(&self) -> Option<String> {
-        (self.outside != Excursions::default()).then(|| {
+        self.outside.any().then(|| {
             format!(
                 "the trim at V0 = {} m/s, h0 = {} m starts outside what the model covers: {}",
                 readable(self.v0),
                 readable(self.h0),
-                self.describe(self.outside, "is outside")
+                self.outside.describe(&self.condition(), "is outside")
             )
         })
     }

@@ -74,9 +74,14 @@ pub fn tail_vibration_ratios(traj: &Trajectory) -> [f64; 3] {
     })
 }
 
+/// The number of samples with t ≤ `until` (s): the window two flights are compared over.
+fn samples_until(traj: &Trajectory, until: f64) -> usize {
+    traj.t.iter().take_while(|t| **t <= until).count()
+}
+
 /// RMS of each mode's [`vibration`] over the samples with t ≤ `until` (NaN where unknown).
 fn vibration_rms_until(traj: &Trajectory, until: f64) -> [f64; 3] {
-    let n = traj.t.iter().take_while(|t| **t <= until).count();
+    let n = samples_until(traj, until);
     [1, 2, 3].map(|i| vibration(traj, i, n).map_or(f64::NAN, |v| rms(&v)))
 }
 
@@ -99,7 +104,7 @@ fn tracking_pct(s: &RunSummary) -> f64 {
 /// `unit` gives, over the samples with t ≤ `until`, on a grid of `step` (s); NaN for a column
 /// the trajectory lacks.
 fn hf_rms_until(traj: &Trajectory, name: &str, unit: fn(f64) -> f64, until: f64, step: f64) -> f64 {
-    let n = traj.t.iter().take_while(|t| **t <= until).count();
+    let n = samples_until(traj, until);
     let Some(u) = traj.column(name) else {
         return f64::NAN;
     };
@@ -109,7 +114,7 @@ fn hf_rms_until(traj: &Trajectory, name: &str, unit: fn(f64) -> f64, until: f64,
 
 /// [`percent_set`] of the controller's `saturated` output over the points up to `until` (s).
 fn saturated_pct_until(traj: &Trajectory, until: f64) -> Option<f64> {
-    let n = traj.t.iter().take_while(|t| **t <= until).count();
+    let n = samples_until(traj, until);
     traj.column("saturated").map(|s| percent_set(&s[..n]))
 }
 
@@ -163,9 +168,12 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
         (Some(a), Some(b)) => Some((a, b)),
         _ => None,
     };
-    // The controls and modes of M1 and M2 are compared up to the end of the shorter flight.
-    let window = both.map(|((a, _), (b, _))| a.t_reached.min(b.t_reached));
-    let shown_window = window.map(|w| shown_time(w, &[step]));
+    // The controls and modes of M1 and M2 are compared up to the end of the shorter flight:
+    // the trajectories, that time (s) and the time as shown.
+    let compared = both.map(|((a, ta), (b, tb))| {
+        let window = a.t_reached.min(b.t_reached);
+        (*ta, *tb, window, shown_time(window, &[step]))
+    });
     let degrees: fn(f64) -> f64 = f64::to_degrees;
     let as_is: fn(f64) -> f64 = |x| x;
 
@@ -183,8 +191,9 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
             " deg",
         ),
     ] {
-        claims.push(match (both, window, &shown_window) {
-            (Some(((_, ta), (_, tb))), Some(window), Some(shown)) => {
+        claims.push(match &compared {
+            Some((ta, tb, window, shown)) => {
+                let (ta, tb, window) = (*ta, *tb, *window);
                 let (ra, rb) = (
                     hf_rms_until(ta, name, unit, window, step),
                     hf_rms_until(tb, name, unit, window, step),
@@ -244,13 +253,12 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
     });
 
     let c = "M1's elastic modes vibrate less than M2's over the time both flew (vibration RMS)";
-    claims.push(match (both, window, &shown_window) {
-        (Some(((_, ta), (_, tb))), _, _)
-            if ta.hinge_compliance.is_none() || tb.hinge_compliance.is_none() =>
-        {
+    claims.push(match &compared {
+        Some((ta, tb, ..)) if ta.hinge_compliance.is_none() || tb.hinge_compliance.is_none() => {
             not_measured(c, needs_modes)
         }
-        (Some(((_, ta), (_, tb))), Some(window), Some(shown)) => {
+        Some((ta, tb, window, shown)) => {
+            let (ta, tb, window) = (*ta, *tb, *window);
             let (va, vb) = (
                 vibration_rms_until(ta, window),
                 vibration_rms_until(tb, window),

@@ -147,37 +147,21 @@ fn condition_note(table: &str, what: &str, v_mps: f64, h_m: f64) -> String {
 }
 
 /// A note when the trim at (V, h) lies outside the model's calibrated envelope or its
-/// aerodynamic fits (plant spec §9), which the plant FMU warns about when it starts there.
+/// aerodynamic fits (plant spec §9), in the words the plant FMU warns with when it starts there.
 fn envelope_note(t: &Trim, h_m: f64) -> String {
-    use ghv_plant::limits::{within, ALPHA_EFF_FIT_RAD, H_FIT_M, MACH_FIT};
-    let f = &t.forces;
-    let mut outside = Vec::new();
-    if !within(f.mach, MACH_FIT) {
-        outside.push(format!(
-            "Mach {:.2} (calibrated {} to {})",
-            f.mach, MACH_FIT.0, MACH_FIT.1
-        ));
-    }
-    if !within(h_m, H_FIT_M) {
-        outside.push(format!(
-            "h = {h_m} m (calibrated {} to {} m)",
-            H_FIT_M.0, H_FIT_M.1
-        ));
-    }
-    if !within(f.alpha_eff, ALPHA_EFF_FIT_RAD) {
-        outside.push(format!(
-            "alpha_eff = {:.2} deg (fits {} to {} deg)",
-            f.alpha_eff.to_degrees(),
-            ALPHA_EFF_FIT_RAD.0.to_degrees().round(),
-            ALPHA_EFF_FIT_RAD.1.to_degrees().round()
-        ));
-    }
-    match outside.is_empty() {
-        true => String::new(),
-        false => format!(
+    use ghv_plant::limits::{Condition, Excursions};
+    let c = Condition {
+        alpha_eff_rad: t.forces.alpha_eff,
+        mach: t.forces.mach,
+        h_m,
+    };
+    let outside = Excursions::of(&c);
+    match outside.any() {
+        true => format!(
             "note: outside what the model covers: {}\n",
-            outside.join(", ")
+            outside.describe(&c, "is outside")
         ),
+        false => String::new(),
     }
 }
 
@@ -288,9 +272,12 @@ mod tests {
             .lines()
             .find(|l| l.starts_with(note))
             .unwrap_or_else(|| panic!("{t}"));
-        assert!(line.contains("Mach 6.78 (calibrated 9 to 11.5)"), "{line}");
         assert!(
-            line.contains("h = 20000 m (calibrated 28000 to 36000 m)"),
+            line.contains("Mach = 6.778 is outside the calibrated range (9 to 11.5)"),
+            "{line}"
+        );
+        assert!(
+            line.contains("h = 20000 m is outside the calibrated range (28000 to 36000 m)"),
             "{line}"
         );
     }

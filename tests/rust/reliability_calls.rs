@@ -1637,12 +1637,7 @@ fn initialization_mode_reads_follow_what_was_set() {
 
     let k = Kind::Controller;
     let mut c = Raw::new(k, "controller").unwrap();
-    let api = k.api();
-    // SAFETY: live component; scalars only.
-    unsafe {
-        assert_eq!((api.setup_experiment)(c.c, 0, 0.0, 0.0, 0, 0.0), 0);
-        assert_eq!((api.enter_initialization_mode)(c.c), 0);
-    }
+    c.enter_initialization();
     let kappa = c.get_reals(&[k.vr("kappa_X"), k.vr("eq25_bound")]).1;
     assert!(kappa[0] > 1.0 && kappa[1] > 0.0, "{kappa:?}");
     assert_eq!(c.set_integer(k.vr("method"), 3), Some(Status::Ok));
@@ -1828,11 +1823,7 @@ fn reading_parameters_back_in_initialization_mode_does_not_trim() {
     let mut p = Raw::new(k, "read back").unwrap();
     let api = k.api();
     let (v0, h0, v) = (k.vr("V0"), k.vr("h0"), k.vr("V"));
-    // SAFETY: live component; scalars only.
-    unsafe {
-        assert_eq!((api.setup_experiment)(p.c, 0, 0.0, 0.0, 0, 0.0), 0);
-        assert_eq!((api.enter_initialization_mode)(p.c), 0);
-    }
+    p.enter_initialization();
     assert_eq!(
         p.set_reals(&[v0, h0], &[4000.0, 40_000.0]),
         Some(Status::Ok)
@@ -1846,11 +1837,7 @@ fn reading_parameters_back_in_initialization_mode_does_not_trim() {
     );
     assert_eq!(p.sink.take(), []);
     let probe = Raw::new(k, "probe").map(|mut q| {
-        // SAFETY: live component; scalars only.
-        unsafe {
-            assert_eq!((api.setup_experiment)(q.c, 0, 0.0, 0.0, 0, 0.0), 0);
-            assert_eq!((api.enter_initialization_mode)(q.c), 0);
-        }
+        q.enter_initialization();
         assert_eq!(
             q.set_reals(&[v0, h0], &[2000.0, 40_000.0]),
             Some(Status::Ok)

@@ -107,11 +107,7 @@ fn plant_beyond_the_calibrated_mach_range_warns_naming_mach() {
     let v0 = 1.03 * MACH_FIT.1 * v / mach;
     let mut p = Raw::new(Kind::Plant, "plant").unwrap();
     let api = p.api();
-    // SAFETY: live component; scalars only.
-    unsafe {
-        assert_eq!((api.setup_experiment)(p.c, 0, 0.0, 0.0, 0, 0.0), 0);
-        assert_eq!((api.enter_initialization_mode)(p.c), 0);
-    }
+    p.enter_initialization();
     assert_eq!(
         p.set_reals(&[Kind::Plant.vr("V0")], &[v0]),
         Some(Status::Ok)
@@ -137,11 +133,7 @@ fn plant_beyond_the_calibrated_mach_range_warns_naming_mach() {
 fn plant_without_a_trim_is_an_error_naming_the_condition() {
     for (name, value) in [("V0", 300.0), ("V0", 1.0)] {
         let mut p = Raw::new(Kind::Plant, "plant").unwrap();
-        // SAFETY: live component; scalars only.
-        unsafe {
-            assert_eq!((p.api().setup_experiment)(p.c, 0, 0.0, 0.0, 0, 0.0), 0);
-            assert_eq!((p.api().enter_initialization_mode)(p.c), 0);
-        }
+        p.enter_initialization();
         assert_eq!(
             p.set_reals(&[Kind::Plant.vr(name)], &[value]),
             Some(Status::Ok)

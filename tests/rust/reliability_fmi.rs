@@ -325,18 +325,24 @@ impl Raw {
         self.kind.api()
     }
 
-    /// Setup at t = 0, enter and (after `init`, which may set start values) exit
-    /// initialisation, each required to return fmi2OK.
-    pub fn initialise(&mut self, init: impl FnOnce(&mut Raw)) {
+    /// Setup at t = 0 without a stop time and Initialization Mode, each required to return
+    /// fmi2OK.
+    pub fn enter_initialization(&mut self) {
         let api = self.api();
         // SAFETY: live component; scalars only.
         unsafe {
             assert_eq!((api.setup_experiment)(self.c, 0, 0.0, 0.0, 0, 0.0), 0);
             assert_eq!((api.enter_initialization_mode)(self.c), 0);
         }
+    }
+
+    /// [`Raw::enter_initialization`] and (after `init`, which may set start values) exit,
+    /// required to return fmi2OK.
+    pub fn initialise(&mut self, init: impl FnOnce(&mut Raw)) {
+        self.enter_initialization();
         init(self);
         // SAFETY: live component.
-        let s = unsafe { (api.exit_initialization_mode)(self.c) };
+        let s = unsafe { (self.api().exit_initialization_mode)(self.c) };
         assert_eq!(s, 0, "{:?}", self.sink.take());
     }
 
