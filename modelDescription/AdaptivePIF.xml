@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{ebe21f2c-dc25-8cd1-8138-6308b79fd354}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{fee74666-8207-8acc-83d2-3d93318db7e7}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AdaptivePIF" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -129,220 +129,364 @@
       <Integer/>
     </ScalarVariable>
     <!-- index 19 -->
+    <ScalarVariable name="theta_drift" valueReference="22" description="identified model&apos;s move from [A0 B0]: |Theta - Theta0|_F / |Theta0|_F in design coordinates (as redesign_tolerance)" causality="output" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 20 -->
     <ScalarVariable name="saturated" valueReference="20" description="the actuator clip acted in the last step" causality="output" variability="discrete">
       <Boolean/>
     </ScalarVariable>
-    <!-- index 20 -->
+    <!-- index 21 -->
     <ScalarVariable name="method" valueReference="30" description="1 = robust KNV/Tits-Yang (M1), 2 = rank-one (M2), 3 = unoptimised KNV (M2b)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="3" start="1"/>
     </ScalarVariable>
-    <!-- index 21 -->
+    <!-- index 22 -->
     <ScalarVariable name="adapt" valueReference="31" description="on-line identification and redesign; false = fixed gains from A0, B0" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <!-- index 22 -->
+    <!-- index 23 -->
     <ScalarVariable name="alpha_id" valueReference="32" description="gradient gain alpha of eq. 32 (0 &lt; alpha &lt; 2)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" max="2" start="0.001"/>
     </ScalarVariable>
-    <!-- index 23 -->
+    <!-- index 24 -->
     <ScalarVariable name="c_id" valueReference="33" description="normalisation c of eq. 32 (c &gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="1"/>
     </ScalarVariable>
-    <!-- index 24 -->
+    <!-- index 25 -->
     <ScalarVariable name="lambda_id" valueReference="34" description="filter pole lambda of Lambda(s) = s + lambda, eq. 31 (lambda &gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" min="0" start="5"/>
     </ScalarVariable>
-    <!-- index 25 -->
+    <!-- index 26 -->
     <ScalarVariable name="redesign_every" valueReference="35" description="redesign every this many steps" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" start="1"/>
     </ScalarVariable>
-    <!-- index 26 -->
+    <!-- index 27 -->
     <ScalarVariable name="redesign_tolerance" valueReference="40" description="skip a due redesign while the identified [A B] (design coordinates) moved less than this, relative, since the design in use; 0 = never skip" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
     </ScalarVariable>
-    <!-- index 27 -->
+    <!-- index 28 -->
     <ScalarVariable name="scaled_regressor" valueReference="36" description="gradient in design-scaled regressor coordinates; false = raw SI (the paper)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <!-- index 28 -->
+    <!-- index 29 -->
     <ScalarVariable name="m2_k0" valueReference="37" description="M2 integrator pre-gain K0[0,5] = K0[1,6] (design coordinates)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1"/>
     </ScalarVariable>
-    <!-- index 29 -->
+    <!-- index 30 -->
     <ScalarVariable name="m2_q1" valueReference="38" description="M2 input direction q, throttle component (design coordinates)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.7071067811865476"/>
     </ScalarVariable>
-    <!-- index 30 -->
+    <!-- index 31 -->
     <ScalarVariable name="m2_q2" valueReference="39" description="M2 input direction q, elevon component (design coordinates)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.7071067811865476"/>
     </ScalarVariable>
-    <!-- index 31 -->
+    <!-- index 32 -->
     <ScalarVariable name="V_trim" valueReference="50" description="trim airspeed V0 (deviations are taken from it)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0" max="11186" start="3026"/>
     </ScalarVariable>
-    <!-- index 32 -->
+    <!-- index 33 -->
     <ScalarVariable name="gamma_trim" valueReference="51" description="trim flight-path angle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="-1.5707963267948966" max="1.5707963267948966" start="0"/>
     </ScalarVariable>
-    <!-- index 33 -->
+    <!-- index 34 -->
     <ScalarVariable name="h_trim" valueReference="52" description="trim altitude h0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" max="85999.95290624202" start="30000"/>
     </ScalarVariable>
-    <!-- index 34 -->
+    <!-- index 35 -->
     <ScalarVariable name="alpha_trim" valueReference="53" description="trim rigid angle of attack" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="-0.5235987755982988" max="0.5235987755982988" start="0.001434660644838835"/>
     </ScalarVariable>
-    <!-- index 35 -->
+    <!-- index 36 -->
     <ScalarVariable name="q_trim" valueReference="54" description="trim pitch rate" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" displayUnit="deg/s" min="-6.283185307179586" max="6.283185307179586" start="0"/>
     </ScalarVariable>
-    <!-- index 36 -->
+    <!-- index 37 -->
     <ScalarVariable name="throttle_trim" valueReference="55" description="trim throttle u0" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" max="1" start="0.06299999999999827"/>
     </ScalarVariable>
-    <!-- index 37 -->
+    <!-- index 38 -->
     <ScalarVariable name="elevon_trim" valueReference="56" description="trim rigid elevon u0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" displayUnit="deg" min="-0.3490658503988659" max="0.3490658503988659" start="-0.1376192115199706"/>
     </ScalarVariable>
-    <!-- index 38 -->
+    <!-- index 39 -->
     <ScalarVariable name="A0_11" valueReference="100" description="rigid model at the trim: d(dV/dt)/dV" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="-0.00037691675548865133"/>
     </ScalarVariable>
-    <!-- index 39 -->
+    <!-- index 40 -->
     <ScalarVariable name="A0_12" valueReference="101" description="rigid model at the trim: d(dV/dt)/dgamma" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s^2/rad" start="-9.72841573120666"/>
     </ScalarVariable>
-    <!-- index 40 -->
+    <!-- index 41 -->
     <ScalarVariable name="A0_13" valueReference="102" description="rigid model at the trim: d(dV/dt)/dh" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s^2" start="2.4940731637395285e-6"/>
     </ScalarVariable>
-    <!-- index 41 -->
+    <!-- index 42 -->
     <ScalarVariable name="A0_14" valueReference="103" description="rigid model at the trim: d(dV/dt)/dalpha" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s^2/rad" start="4.476636011537528"/>
     </ScalarVariable>
-    <!-- index 42 -->
+    <!-- index 43 -->
     <ScalarVariable name="A0_15" valueReference="104" description="rigid model at the trim: d(dV/dt)/dq" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s/rad" start="0"/>
     </ScalarVariable>
-    <!-- index 43 -->
+    <!-- index 44 -->
     <ScalarVariable name="A0_21" valueReference="105" description="rigid model at the trim: d(dgamma/dt)/dV" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/m" start="2.1247006183188877e-6"/>
     </ScalarVariable>
-    <!-- index 44 -->
+    <!-- index 45 -->
     <ScalarVariable name="A0_22" valueReference="106" description="rigid model at the trim: d(dgamma/dt)/dgamma" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0"/>
     </ScalarVariable>
-    <!-- index 45 -->
+    <!-- index 46 -->
     <ScalarVariable name="A0_23" valueReference="107" description="rigid model at the trim: d(dgamma/dt)/dh" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/m/s" start="-4.2077744508725777e-7"/>
     </ScalarVariable>
-    <!-- index 46 -->
+    <!-- index 47 -->
     <ScalarVariable name="A0_24" valueReference="108" description="rigid model at the trim: d(dgamma/dt)/dalpha" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0.08374040453852771"/>
     </ScalarVariable>
-    <!-- index 47 -->
+    <!-- index 48 -->
     <ScalarVariable name="A0_25" valueReference="109" description="rigid model at the trim: d(dgamma/dt)/dq" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 48 -->
+    <!-- index 49 -->
     <ScalarVariable name="A0_31" valueReference="110" description="rigid model at the trim: d(dh/dt)/dV" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
-    <!-- index 49 -->
+    <!-- index 50 -->
     <ScalarVariable name="A0_32" valueReference="111" description="rigid model at the trim: d(dh/dt)/dgamma" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s/rad" start="3026"/>
     </ScalarVariable>
-    <!-- index 50 -->
+    <!-- index 51 -->
     <ScalarVariable name="A0_33" valueReference="112" description="rigid model at the trim: d(dh/dt)/dh" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0"/>
     </ScalarVariable>
-    <!-- index 51 -->
+    <!-- index 52 -->
     <ScalarVariable name="A0_34" valueReference="113" description="rigid model at the trim: d(dh/dt)/dalpha" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s/rad" start="0"/>
     </ScalarVariable>
-    <!-- index 52 -->
+    <!-- index 53 -->
     <ScalarVariable name="A0_35" valueReference="114" description="rigid model at the trim: d(dh/dt)/dq" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/rad" start="0"/>
     </ScalarVariable>
-    <!-- index 53 -->
+    <!-- index 54 -->
     <ScalarVariable name="A0_41" valueReference="115" description="rigid model at the trim: d(dalpha/dt)/dV" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/m" start="-2.1247006183188877e-6"/>
     </ScalarVariable>
-    <!-- index 54 -->
+    <!-- index 55 -->
     <ScalarVariable name="A0_42" valueReference="116" description="rigid model at the trim: d(dalpha/dt)/dgamma" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0"/>
     </ScalarVariable>
-    <!-- index 55 -->
+    <!-- index 56 -->
     <ScalarVariable name="A0_43" valueReference="117" description="rigid model at the trim: d(dalpha/dt)/dh" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/m/s" start="4.2077744508725777e-7"/>
     </ScalarVariable>
-    <!-- index 56 -->
+    <!-- index 57 -->
     <ScalarVariable name="A0_44" valueReference="118" description="rigid model at the trim: d(dalpha/dt)/dalpha" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="-0.08374040453852771"/>
     </ScalarVariable>
-    <!-- index 57 -->
+    <!-- index 58 -->
     <ScalarVariable name="A0_45" valueReference="119" description="rigid model at the trim: d(dalpha/dt)/dq" causality="parameter" variability="fixed" initial="exact">
       <Real start="1"/>
     </ScalarVariable>
-    <!-- index 58 -->
+    <!-- index 59 -->
     <ScalarVariable name="A0_51" valueReference="120" description="rigid model at the trim: d(dq/dt)/dV" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/m/s" start="-6.202809682455509e-6"/>
     </ScalarVariable>
-    <!-- index 59 -->
+    <!-- index 60 -->
     <ScalarVariable name="A0_52" valueReference="121" description="rigid model at the trim: d(dq/dt)/dgamma" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s^2" start="0"/>
     </ScalarVariable>
-    <!-- index 60 -->
+    <!-- index 61 -->
     <ScalarVariable name="A0_53" valueReference="122" description="rigid model at the trim: d(dq/dt)/dh" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/m/s^2" start="4.104423839884801e-8"/>
     </ScalarVariable>
-    <!-- index 61 -->
+    <!-- index 62 -->
     <ScalarVariable name="A0_54" valueReference="123" description="rigid model at the trim: d(dq/dt)/dalpha" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s^2" start="7.125711277309137"/>
     </ScalarVariable>
-    <!-- index 62 -->
+    <!-- index 63 -->
     <ScalarVariable name="A0_55" valueReference="124" description="rigid model at the trim: d(dq/dt)/dq" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0"/>
     </ScalarVariable>
-    <!-- index 63 -->
+    <!-- index 64 -->
     <ScalarVariable name="B0_11" valueReference="200" description="rigid model at the trim: d(dV/dt)/dthrottle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s^2" start="24.052656654079534"/>
     </ScalarVariable>
-    <!-- index 64 -->
+    <!-- index 65 -->
     <ScalarVariable name="B0_12" valueReference="201" description="rigid model at the trim: d(dV/dt)/delevon" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s^2/rad" start="11.8664183545276"/>
     </ScalarVariable>
-    <!-- index 65 -->
+    <!-- index 66 -->
     <ScalarVariable name="B0_21" valueReference="202" description="rigid model at the trim: d(dgamma/dt)/dthrottle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="0.000011403642954531955"/>
     </ScalarVariable>
-    <!-- index 66 -->
+    <!-- index 67 -->
     <ScalarVariable name="B0_22" valueReference="203" description="rigid model at the trim: d(dgamma/dt)/delevon" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0.01357443712442102"/>
     </ScalarVariable>
-    <!-- index 67 -->
+    <!-- index 68 -->
     <ScalarVariable name="B0_31" valueReference="204" description="rigid model at the trim: d(dh/dt)/dthrottle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" start="0"/>
     </ScalarVariable>
-    <!-- index 68 -->
+    <!-- index 69 -->
     <ScalarVariable name="B0_32" valueReference="205" description="rigid model at the trim: d(dh/dt)/delevon" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s/rad" start="0"/>
     </ScalarVariable>
-    <!-- index 69 -->
+    <!-- index 70 -->
     <ScalarVariable name="B0_41" valueReference="206" description="rigid model at the trim: d(dalpha/dt)/dthrottle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="-0.000011403642954531955"/>
     </ScalarVariable>
-    <!-- index 70 -->
+    <!-- index 71 -->
     <ScalarVariable name="B0_42" valueReference="207" description="rigid model at the trim: d(dalpha/dt)/delevon" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="-0.01357443712442102"/>
     </ScalarVariable>
-    <!-- index 71 -->
+    <!-- index 72 -->
     <ScalarVariable name="B0_51" valueReference="208" description="rigid model at the trim: d(dq/dt)/dthrottle" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s^2" start="0.39582759166352427"/>
     </ScalarVariable>
-    <!-- index 72 -->
+    <!-- index 73 -->
     <ScalarVariable name="B0_52" valueReference="209" description="rigid model at the trim: d(dq/dt)/delevon" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s^2" start="-2.3258030054933796"/>
+    </ScalarVariable>
+    <!-- index 74 -->
+    <ScalarVariable name="A_hat_11" valueReference="300" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s"/>
+    </ScalarVariable>
+    <!-- index 75 -->
+    <ScalarVariable name="A_hat_12" valueReference="301" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="m/s^2/rad"/>
+    </ScalarVariable>
+    <!-- index 76 -->
+    <ScalarVariable name="A_hat_13" valueReference="302" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s^2"/>
+    </ScalarVariable>
+    <!-- index 77 -->
+    <ScalarVariable name="A_hat_14" valueReference="303" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="m/s^2/rad"/>
+    </ScalarVariable>
+    <!-- index 78 -->
+    <ScalarVariable name="A_hat_15" valueReference="304" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="m/s/rad"/>
+    </ScalarVariable>
+    <!-- index 79 -->
+    <ScalarVariable name="A_hat_21" valueReference="305" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="rad/m"/>
+    </ScalarVariable>
+    <!-- index 80 -->
+    <ScalarVariable name="A_hat_22" valueReference="306" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s"/>
+    </ScalarVariable>
+    <!-- index 81 -->
+    <ScalarVariable name="A_hat_23" valueReference="307" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="rad/m/s"/>
+    </ScalarVariable>
+    <!-- index 82 -->
+    <ScalarVariable name="A_hat_24" valueReference="308" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s"/>
+    </ScalarVariable>
+    <!-- index 83 -->
+    <ScalarVariable name="A_hat_25" valueReference="309" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 84 -->
+    <ScalarVariable name="A_hat_31" valueReference="310" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 85 -->
+    <ScalarVariable name="A_hat_32" valueReference="311" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="m/s/rad"/>
+    </ScalarVariable>
+    <!-- index 86 -->
+    <ScalarVariable name="A_hat_33" valueReference="312" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s"/>
+    </ScalarVariable>
+    <!-- index 87 -->
+    <ScalarVariable name="A_hat_34" valueReference="313" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="m/s/rad"/>
+    </ScalarVariable>
+    <!-- index 88 -->
+    <ScalarVariable name="A_hat_35" valueReference="314" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="m/rad"/>
+    </ScalarVariable>
+    <!-- index 89 -->
+    <ScalarVariable name="A_hat_41" valueReference="315" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="rad/m"/>
+    </ScalarVariable>
+    <!-- index 90 -->
+    <ScalarVariable name="A_hat_42" valueReference="316" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s"/>
+    </ScalarVariable>
+    <!-- index 91 -->
+    <ScalarVariable name="A_hat_43" valueReference="317" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="rad/m/s"/>
+    </ScalarVariable>
+    <!-- index 92 -->
+    <ScalarVariable name="A_hat_44" valueReference="318" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s"/>
+    </ScalarVariable>
+    <!-- index 93 -->
+    <ScalarVariable name="A_hat_45" valueReference="319" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 94 -->
+    <ScalarVariable name="A_hat_51" valueReference="320" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="rad/m/s"/>
+    </ScalarVariable>
+    <!-- index 95 -->
+    <ScalarVariable name="A_hat_52" valueReference="321" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s^2"/>
+    </ScalarVariable>
+    <!-- index 96 -->
+    <ScalarVariable name="A_hat_53" valueReference="322" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="rad/m/s^2"/>
+    </ScalarVariable>
+    <!-- index 97 -->
+    <ScalarVariable name="A_hat_54" valueReference="323" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s^2"/>
+    </ScalarVariable>
+    <!-- index 98 -->
+    <ScalarVariable name="A_hat_55" valueReference="324" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s"/>
+    </ScalarVariable>
+    <!-- index 99 -->
+    <ScalarVariable name="B_hat_11" valueReference="400" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="m/s^2"/>
+    </ScalarVariable>
+    <!-- index 100 -->
+    <ScalarVariable name="B_hat_12" valueReference="401" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="m/s^2/rad"/>
+    </ScalarVariable>
+    <!-- index 101 -->
+    <ScalarVariable name="B_hat_21" valueReference="402" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 102 -->
+    <ScalarVariable name="B_hat_22" valueReference="403" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s"/>
+    </ScalarVariable>
+    <!-- index 103 -->
+    <ScalarVariable name="B_hat_31" valueReference="404" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- index 104 -->
+    <ScalarVariable name="B_hat_32" valueReference="405" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="m/s/rad"/>
+    </ScalarVariable>
+    <!-- index 105 -->
+    <ScalarVariable name="B_hat_41" valueReference="406" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 106 -->
+    <ScalarVariable name="B_hat_42" valueReference="407" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s"/>
+    </ScalarVariable>
+    <!-- index 107 -->
+    <ScalarVariable name="B_hat_51" valueReference="408" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="rad/s^2"/>
+    </ScalarVariable>
+    <!-- index 108 -->
+    <ScalarVariable name="B_hat_52" valueReference="409" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+      <Real unit="1/s^2"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -359,6 +503,7 @@
       <Unknown index="17" dependencies=""/>
       <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>
+      <Unknown index="20" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="8"/>
@@ -373,6 +518,7 @@
       <Unknown index="17"/>
       <Unknown index="18"/>
       <Unknown index="19"/>
+      <Unknown index="20"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

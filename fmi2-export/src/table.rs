@@ -1,5 +1,5 @@
 //! The vocabulary both FMUs write their variable tables in: const builders for a row
-//! ([`input`], [`output`], [`parameter`], [`calculated_parameter`] refined by chained
+//! ([`input`], [`output`], [`local`], [`parameter`], [`calculated_parameter`] refined by chained
 //! [`Row`] methods), the [`variable_table!`](crate::variable_table) macro that numbers the rows
 //! and declares their value-reference consts from one list, and the checks a model's test
 //! runs on the result ([`check_table`], [`check_start_values`]).
@@ -46,6 +46,18 @@ pub const fn output(name: &'static str, ty: VarType, description: &'static str) 
         name,
         ty,
         Causality::Output,
+        Variability::Continuous,
+        description,
+    )
+}
+
+/// A continuous local variable (refine with [`Row::discrete`]): the model's own, readable
+/// for inspection, never set, and not listed among the outputs a master connects.
+pub const fn local(name: &'static str, ty: VarType, description: &'static str) -> Row {
+    row(
+        name,
+        ty,
+        Causality::Local,
         Variability::Continuous,
         description,
     )
@@ -392,6 +404,7 @@ mod tests {
                 Variability::Continuous,
             ),
             (output, Causality::Output, Variability::Continuous),
+            (local, Causality::Local, Variability::Continuous),
             (parameter, Causality::Parameter, Variability::Fixed),
             (
                 calculated_parameter,

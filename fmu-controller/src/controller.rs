@@ -134,9 +134,7 @@ impl AdaptivePif {
                 m.u0.as_slice()
             )));
         }
-        let mut theta0 = Theta::zeros();
-        theta0.fixed_view_mut::<5, 5>(0, 0).copy_from(&m.a0);
-        theta0.fixed_view_mut::<5, 2>(0, 5).copy_from(&m.b0);
+        let theta0 = m.theta();
         let identifier = Identifier::new(settings.identifier, theta0)?;
         let steady = SteadyState::new(&m.a0, &m.b0)?;
         let in_use = design(
@@ -207,6 +205,13 @@ impl AdaptivePif {
     /// The identified Θ̂ = [Â B̂].
     pub fn theta(&self) -> &Theta {
         self.identifier.theta()
+    }
+
+    /// How far Θ̂ has moved from the initial model Θ0 = [A0 B0]: ‖Θ̂ − Θ0‖_F / ‖Θ0‖_F in
+    /// design coordinates, the measure `redesign_tolerance` applies to the design in use.
+    pub fn theta_drift(&self) -> f64 {
+        let (moved, size) = movement(self.theta(), &self.settings.initial.theta());
+        moved / size
     }
 
     /// u0 + Δu_k: the absolute command [δ_T, δ_e (rad)] for the current step.
@@ -291,16 +296,14 @@ impl AdaptivePif {
         Ok(report)
     }
 
-    /// Whether θ is within `redesign_tolerance` of the θ the design in use came from, in design
-    /// coordinates (where A's and B's entries are of one order, so no entry dominates).
+    /// Whether θ is within `redesign_tolerance` of the θ the design in use came from.
     fn model_unmoved(&self, theta: &Theta) -> bool {
         let tol = self.settings.redesign_tolerance;
         if tol == 0.0 {
             return false;
         }
-        let scaled = |t: &Theta| rescale(t, &STATE_SCALE, &REGRESSOR_SCALE);
-        let last = scaled(&self.designed_from);
-        (scaled(theta) - last).norm() <= tol * last.norm()
+        let (moved, size) = movement(theta, &self.designed_from);
+        moved <= tol * size
     }
 
     /// Redesign from (Â, B̂); on any failure keep the gain and G in use, count a rejection and
@@ -335,6 +338,15 @@ impl AdaptivePif {
             }
         }
     }
+}
+
+/// (‖θ − from‖_F, ‖from‖_F) in design coordinates, where A's and B's entries are of one order,
+/// so no entry dominates (in SI, A0_32 = V ≈ 3000 m/s outweighs the rest).
+/// The difference is taken in SI before scaling, so that a move smaller than the entries'
+/// rounding in design units still counts.
+fn movement(theta: &Theta, from: &Theta) -> (f64, f64) {
+    let scaled = |t: &Theta| rescale(t, &STATE_SCALE, &REGRESSOR_SCALE);
+    (scaled(&(theta - from)).norm(), scaled(from).norm())
 }
 
 /// Largest speed taken as a measurement: Earth's escape speed, m/s. No atmospheric flight is
@@ -510,9 +522,8 @@ pub(crate) mod tests {
         assert_eq!(d - 1 + s + r, steps as u32 - 1);
         // The design in use is within the tolerance of the current model or was just made.
         let theta = *some.theta();
-        let scaled = |t: &Theta| rescale(t, &STATE_SCALE, &REGRESSOR_SCALE);
-        let moved = (scaled(&theta) - scaled(&some.designed_from)).norm()
-            / scaled(&some.designed_from).norm();
+        let (moved, size) = movement(&theta, &some.designed_from);
+        let moved = moved / size;
         assert!(
             moved <= 1e-4 || some.designed_from == theta,
             "moved {moved:e}"

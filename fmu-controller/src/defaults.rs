@@ -8,7 +8,7 @@ use ghv_plant::{linearize, params::Params, trim};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use crate::{ControllerError, InputMatrix, State, StateMatrix};
+use crate::{ControllerError, InputMatrix, State, StateMatrix, Theta};
 
 /// The initial flight condition of section VII, the plant's own.
 pub use ghv_plant::trim::{PAPER_GAMMA_RAD, PAPER_H_M, PAPER_V_MPS};
@@ -24,6 +24,16 @@ pub struct InitialModel {
     pub a0: StateMatrix,
     /// B0 (5×2).
     pub b0: InputMatrix,
+}
+
+impl InitialModel {
+    /// Θ0 = [A0 B0], where the identifier starts (controller-spec §5).
+    pub fn theta(&self) -> Theta {
+        let mut theta = Theta::zeros();
+        theta.fixed_view_mut::<5, 5>(0, 0).copy_from(&self.a0);
+        theta.fixed_view_mut::<5, 2>(0, 5).copy_from(&self.b0);
+        theta
+    }
 }
 
 static INITIAL: OnceLock<Result<InitialModel, String>> = OnceLock::new();

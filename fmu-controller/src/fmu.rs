@@ -1,7 +1,7 @@
 //! The FMI face of the controller (`AdaptivePIF`, interfaces.md §2): the variable table, the
 //! value references, and the mapping of FMI calls onto [`AdaptivePif`]. No math lives here.
 
-use fmi2_export::table::{input, matrix_index, output, parameter, Row};
+use fmi2_export::table::{input, local, matrix_index, output, parameter, Row};
 use fmi2_export::Initial::Exact;
 use fmi2_export::VarType::{Boolean, Integer, Real};
 use fmi2_export::{Guid, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
@@ -23,6 +23,19 @@ const fn entry(k: usize) -> Row {
     parameter(e.name, Real, e.description)
         .initial(Exact)
         .unit_if(e.unit)
+}
+
+/// Entry `k` (in `RIGID_ENTRIES`' order) of the identified Θ̂ = [Â B̂] (eq. 32) at the time
+/// reached, in SI: it starts at the A0 or B0 entry of the same indices, in that entry's unit.
+/// A local, so that a master records its 35 columns only when asked for them.
+const fn estimate(name: &'static str, k: usize) -> Row {
+    local(
+        name,
+        Real,
+        "identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices",
+    )
+    .discrete()
+    .unit_if(RIGID_ENTRIES[k].unit)
 }
 
 /// `row` for state `k` of [V, γ, h, α_r, q], bounded by the flight envelope the controller
@@ -66,6 +79,7 @@ fmi2_export::variable_table! {
     DESIGNS = 18 => output("designs", Integer, "accepted designs, the initial one included").discrete().depends_on(NO_INPUT);
     DESIGNS_REJECTED = 19 => output("designs_rejected", Integer, "rejected designs (gain and G kept)").discrete().depends_on(NO_INPUT);
     DESIGNS_SKIPPED = 21 => output("designs_skipped", Integer, "due redesigns skipped: the model moved less than redesign_tolerance").discrete().depends_on(NO_INPUT);
+    THETA_DRIFT = 22 => output("theta_drift", Real, "identified model's move from [A0 B0]: |Theta - Theta0|_F / |Theta0|_F in design coordinates (as redesign_tolerance)").discrete().depends_on(NO_INPUT);
     SATURATED = 20 => output("saturated", Boolean, "the actuator clip acted in the last step").discrete().depends_on(NO_INPUT);
     METHOD = 30 => parameter("method", Integer, "1 = robust KNV/Tits-Yang (M1), 2 = rank-one (M2), 3 = unoptimised KNV (M2b)").range(1.0, 3.0).initial(Exact);
     ADAPT = 31 => parameter("adapt", Boolean, "on-line identification and redesign; false = fixed gains from A0, B0").initial(Exact);
@@ -120,6 +134,41 @@ fmi2_export::variable_table! {
     B0_42 = 207 => entry(32);
     B0_51 = 208 => entry(33);
     B0_52 = 209 => entry(34);
+    A_HAT_11 = 300 => estimate("A_hat_11", 0);
+    A_HAT_12 = 301 => estimate("A_hat_12", 1);
+    A_HAT_13 = 302 => estimate("A_hat_13", 2);
+    A_HAT_14 = 303 => estimate("A_hat_14", 3);
+    A_HAT_15 = 304 => estimate("A_hat_15", 4);
+    A_HAT_21 = 305 => estimate("A_hat_21", 5);
+    A_HAT_22 = 306 => estimate("A_hat_22", 6);
+    A_HAT_23 = 307 => estimate("A_hat_23", 7);
+    A_HAT_24 = 308 => estimate("A_hat_24", 8);
+    A_HAT_25 = 309 => estimate("A_hat_25", 9);
+    A_HAT_31 = 310 => estimate("A_hat_31", 10);
+    A_HAT_32 = 311 => estimate("A_hat_32", 11);
+    A_HAT_33 = 312 => estimate("A_hat_33", 12);
+    A_HAT_34 = 313 => estimate("A_hat_34", 13);
+    A_HAT_35 = 314 => estimate("A_hat_35", 14);
+    A_HAT_41 = 315 => estimate("A_hat_41", 15);
+    A_HAT_42 = 316 => estimate("A_hat_42", 16);
+    A_HAT_43 = 317 => estimate("A_hat_43", 17);
+    A_HAT_44 = 318 => estimate("A_hat_44", 18);
+    A_HAT_45 = 319 => estimate("A_hat_45", 19);
+    A_HAT_51 = 320 => estimate("A_hat_51", 20);
+    A_HAT_52 = 321 => estimate("A_hat_52", 21);
+    A_HAT_53 = 322 => estimate("A_hat_53", 22);
+    A_HAT_54 = 323 => estimate("A_hat_54", 23);
+    A_HAT_55 = 324 => estimate("A_hat_55", 24);
+    B_HAT_11 = 400 => estimate("B_hat_11", 25);
+    B_HAT_12 = 401 => estimate("B_hat_12", 26);
+    B_HAT_21 = 402 => estimate("B_hat_21", 27);
+    B_HAT_22 = 403 => estimate("B_hat_22", 28);
+    B_HAT_31 = 404 => estimate("B_hat_31", 29);
+    B_HAT_32 = 405 => estimate("B_hat_32", 30);
+    B_HAT_41 = 406 => estimate("B_hat_41", 31);
+    B_HAT_42 = 407 => estimate("B_hat_42", 32);
+    B_HAT_51 = 408 => estimate("B_hat_51", 33);
+    B_HAT_52 = 409 => estimate("B_hat_52", 34);
 }
 
 static INFO: ModelInfo = ModelInfo {
@@ -205,6 +254,16 @@ impl Model for Controller {
         if let Some(ij) = matrix_index(vr, B0_11, B0_52, 2) {
             return Ok(Value::Real(m.b0[ij]));
         }
+        let theta = |i, j| match &self.running {
+            Some(c) => c.theta()[(i, j)],
+            None => m.theta()[(i, j)],
+        };
+        if let Some((i, j)) = matrix_index(vr, A_HAT_11, A_HAT_55, 5) {
+            return Ok(Value::Real(theta(i, j)));
+        }
+        if let Some((i, j)) = matrix_index(vr, B_HAT_11, B_HAT_52, 2) {
+            return Ok(Value::Real(theta(i, 5 + j)));
+        }
         let design = self.running.as_ref().map(AdaptivePif::design);
         Ok(match vr {
             V..=Q => Value::Real(self.measured[(vr - V) as usize]),
@@ -229,6 +288,7 @@ impl Model for Controller {
                     .as_ref()
                     .map_or(0, AdaptivePif::designs_skipped),
             ),
+            THETA_DRIFT => Value::Real(self.running.as_ref().map_or(0.0, AdaptivePif::theta_drift)),
             SATURATED => Value::Boolean(self.running.as_ref().is_some_and(AdaptivePif::saturated)),
             METHOD => Value::Integer(s.method.code()),
             ADAPT => Value::Boolean(s.adapt),
@@ -379,6 +439,68 @@ mod tests {
             seen += 1;
         }
         assert_eq!(seen, 35);
+    }
+
+    /// Steps `c` through `n` steps of a measurement wandering around the trim, so that the
+    /// identifier has something to learn from.
+    fn wander(c: &mut Controller, n: usize) {
+        let m = initial_model().unwrap();
+        for k in 0..n {
+            let t = 0.01 * k as f64;
+            c.set(V, Value::Real(m.x0[0] + 2.0 * (3.0 * t).sin()))
+                .unwrap();
+            c.set(ALPHA, Value::Real(m.x0[3] + 1e-3 * (7.0 * t).cos()))
+                .unwrap();
+            c.do_step(t, 0.01).unwrap();
+        }
+    }
+
+    /// A_hat_ij / B_hat_ij read Θ̂ (row i, column j of Â, or of B̂ after Â's five columns):
+    /// A0 / B0 before the first step, the identifier's estimate after it; `theta_drift` is
+    /// the estimate's move in design coordinates.
+    #[test]
+    fn the_identified_model_is_readable_entry_by_entry() {
+        let mut c = started();
+        let hats: Vec<_> = VARIABLES
+            .iter()
+            .filter(|v| v.name.contains("_hat_"))
+            .collect();
+        assert_eq!(hats.len(), 35);
+        let index = |name: &str| {
+            let d: Vec<usize> = name[6..]
+                .chars()
+                .map(|ch| ch.to_digit(10).unwrap() as usize - 1)
+                .collect();
+            let column = if name.starts_with('B') {
+                5 + d[1]
+            } else {
+                d[1]
+            };
+            (d[0], column)
+        };
+        let theta0 = initial_model().unwrap().theta();
+        for v in &hats {
+            assert_eq!(v.causality, fmi2_export::Causality::Local, "{}", v.name);
+            assert_eq!(get_real(&c, v.vr), theta0[index(v.name)], "{}", v.name);
+        }
+        assert_eq!(get_real(&c, THETA_DRIFT), 0.0);
+        wander(&mut c, 100);
+        let running = c.running.as_ref().unwrap();
+        let theta = *running.theta();
+        assert_ne!(theta, theta0);
+        for v in &hats {
+            assert_eq!(get_real(&c, v.vr), theta[index(v.name)], "{}", v.name);
+        }
+        let drift = get_real(&c, THETA_DRIFT);
+        assert!(drift > 0.0 && drift.is_finite(), "{drift}");
+        assert_eq!(drift, running.theta_drift());
+        // Without adaptation Θ̂ stays Θ0.
+        let mut fixed = Controller::instantiate().unwrap();
+        fixed.set(ADAPT, Value::Boolean(false)).unwrap();
+        fixed.compute_initial_values().unwrap();
+        wander(&mut fixed, 100);
+        assert_eq!(get_real(&fixed, THETA_DRIFT), 0.0);
+        assert_eq!(get_real(&fixed, A_HAT_14), theta0[(0, 3)]);
     }
 
     #[test]

@@ -64,7 +64,7 @@ impl Excursions {
         }
     }
 
-    /// "<value of c> <verb> <range>" for each range flagged here, joined by "; ".
+    /// `<value of c> <verb> <range>` for each range flagged here, joined by "; ".
     pub fn describe(self, c: &Condition, verb: &str) -> String {
         let mut said = Vec::new();
         if self.alpha_eff {

@@ -385,6 +385,7 @@ mod tests {
             designs: 0,
             designs_rejected: 0,
             designs_skipped: Some(0),
+            theta_drift_final: Some(0.0),
             stable,
             t_reached: 10.0,
             lost_control: (!stable).then(|| "lost".to_string()),

@@ -109,6 +109,12 @@ enum Command {
         /// the controller takes that trim. V0, h0 come from --V0, --h0; the inputs are driven.
         #[arg(long = "set-plant", value_name = "NAME=VALUE")]
         plant_sets: Vec<String>,
+        /// Record these variables too, comma-separated (every output of both FMUs is always
+        /// recorded), e.g. `--record A_hat_12,B_hat_12` for the controller's identified model;
+        /// a name both FMUs have takes its model identifier as prefix (`AdaptivePIF.V`, the
+        /// controller's measured V).
+        #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+        record: Vec<String>,
     },
     /// The paper's Table I (trim) beside the plant model's trim.
     Trim {
@@ -295,7 +301,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             out,
             sets,
             plant_sets,
+            record,
         } => say(&paper::run(&RunRequest {
+            record,
             controller_sets: sets
                 .iter()
                 .map(|s| master::parse_assignment(s))

@@ -4,7 +4,7 @@
 //! user should find there what the model is, its variables with their units, and its licence.
 //!
 //! The page is made from what the rest of the project already keeps in step with the code: the
-//! FMU's model description (inputs and outputs) and its section of `docs/parameters.md`, whose
+//! FMU's model description (inputs, outputs and locals) and its section of `docs/parameters.md`, whose
 //! parameter tables a test regenerates from the variable tables.
 
 use crate::model_description::{Causality, ModelDescription, VarType};
@@ -146,7 +146,14 @@ pub fn index_html(md: &ModelDescription) -> String {
          digits (the model description has them exactly). Files and <code>ghv</code> commands \
          named below are those of the ghv-fmi repository this FMU was built from.</p>\n",
     );
-    for (causality, heading) in [(Causality::Input, "Inputs"), (Causality::Output, "Outputs")] {
+    for (causality, heading) in [
+        (Causality::Input, "Inputs"),
+        (Causality::Output, "Outputs"),
+        (
+            Causality::Local,
+            "Local variables (read-only, for inspection)",
+        ),
+    ] {
         if md.with_causality(causality).next().is_some() {
             let _ = writeln!(html, "<h2>{heading}</h2>");
             variable_table(&mut html, md, causality);

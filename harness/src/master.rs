@@ -265,6 +265,7 @@ impl TimeGrid {
 /// Reads the recorded variables of one instance (every output, in the model description's
 /// order, unless chosen) as `f64`: Integer and Enumeration as their value, Boolean as 0/1;
 /// String variables are left to [`TextReader`].
+#[derive(Debug, Clone)]
 pub struct OutputReader {
     pub names: Vec<String>,
     /// The String outputs, left out (a command that writes the columns says so, once).
@@ -439,8 +440,17 @@ pub fn check_interrupt(grid: &TimeGrid, t: f64) -> Result<(), SimError> {
 /// `name` is no variable of `md`: the error, with the closest name when one is close enough to
 /// be a slip (`redesign_tolerence`, `v0`), case included.
 pub fn unknown(md: &ModelDescription, name: &str) -> SimError {
-    let closest = md
-        .variables
+    SimError::UnknownVariable {
+        model: md.model_name.clone(),
+        name: name.to_string(),
+        hint: hint(closest(md, name)),
+    }
+}
+
+/// The variable of `md` whose name is closest to `name` (Jaro–Winkler, case ignored) if it is
+/// close enough to be a slip, with its score.
+pub fn closest<'m>(md: &'m ModelDescription, name: &str) -> Option<(f64, &'m ScalarVariable)> {
+    md.variables
         .iter()
         .map(|v| {
             (
@@ -449,14 +459,14 @@ pub fn unknown(md: &ModelDescription, name: &str) -> SimError {
             )
         })
         .filter(|(score, _)| *score >= 0.85)
-        .max_by(|a, b| a.0.total_cmp(&b.0));
-    SimError::UnknownVariable {
-        model: md.model_name.clone(),
-        name: name.to_string(),
-        hint: closest.map_or(String::new(), |(_, v)| {
-            format!(" (did you mean {}?)", v.name)
-        }),
-    }
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+/// " (did you mean …?)" for a [`closest`] variable, or empty.
+pub fn hint(closest: Option<(f64, &ScalarVariable)>) -> String {
+    closest.map_or(String::new(), |(_, v)| {
+        format!(" (did you mean {}?)", v.name)
+    })
 }
 
 pub fn settable(md: &ModelDescription, name: &str, text: &str) -> Result<(u32, Value), SimError> {

@@ -22,6 +22,8 @@ pub struct RunRequest {
     pub controller_sets: Vec<(String, String)>,
     /// Plant parameters set before initialisation (name, value as text).
     pub plant_sets: Vec<(String, String)>,
+    /// Variables recorded beside every output ([`Pair::recording`]).
+    pub record: Vec<String>,
     pub out: PathBuf,
 }
 
@@ -64,7 +66,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     let controller = open_fmu(req.controller.as_deref(), &pack::CONTROLLER, tmp.path())?;
     grid.check(&plant.description)?;
     grid.check(&controller.description)?;
-    let pair = Pair::new(&plant, &controller)?;
+    let pair = Pair::new(&plant, &controller)?.recording(&req.record)?;
     let assignments = Assignments {
         plant: pair.plant_assignments(&req.plant_sets)?,
         controller: pair.controller_assignments(&req.controller_sets)?,

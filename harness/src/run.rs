@@ -9,7 +9,7 @@ use crate::connect::{self, Links, Wiring};
 use crate::csv::{CsvError, CsvWriter};
 use crate::fmu::{Fmu, FmuError, Instance, StepResult, Value};
 use crate::master::{self, OutputReader, SimError, TimeGrid};
-use crate::model_description::{Causality, ModelDescription, VarType};
+use crate::model_description::{Causality, ModelDescription, ScalarVariable, VarType};
 use crate::summary::{Case, Commands, Outcome, Trajectory};
 use indicatif::ProgressBar;
 use std::path::Path;
@@ -78,6 +78,20 @@ pub enum RunError {
         "the plant's {0} is an input, which the controller drives, so --set-plant cannot set it"
     )]
     PlantInputSet(String),
+    #[error("both FMUs have a variable {name}: record {plant}.{name} or {controller}.{name}")]
+    RecordAmbiguous {
+        name: String,
+        plant: String,
+        controller: String,
+    },
+    #[error("neither FMU has a variable {name}{hint}")]
+    RecordUnknown {
+        name: String,
+        /// " (did you mean …?)" naming the closest variable of either FMU, or empty.
+        hint: String,
+    },
+    #[error("{model}'s {name} is a String, which a CSV column of numbers cannot record")]
+    RecordString { model: String, name: String },
     #[error("the plant's flight condition {0} is chosen by --{0}, not by --set-plant")]
     ConditionSet(&'static str),
     #[error(
@@ -193,16 +207,66 @@ impl<'a> Pair<'a> {
         })
     }
 
+    /// The pair recording, beside every output, the variables `names` of either FMU (a local
+    /// such as the controller's `A_hat_12`, a parameter, an input), each after its FMU's
+    /// outputs: named as in its model description, or as `<model identifier>.<name>`, which
+    /// a name both FMUs have needs (and its column keeps). An output, or a name given twice,
+    /// is recorded once.
+    pub fn recording(mut self, names: &[String]) -> Result<Self, RunError> {
+        let fmus = [&self.plant.description, &self.controller.description];
+        let mut extra: [Vec<&ScalarVariable>; 2] = [Vec::new(), Vec::new()];
+        for name in names {
+            // Blanks around a name are dropped, as in `ghv simulate --record`.
+            let name = name.trim();
+            if name.is_empty() {
+                return Err(SimError::NothingToRecord.into());
+            }
+            let (side, v) = find_recorded(fmus, name)?;
+            if v.ty == VarType::String {
+                return Err(RunError::RecordString {
+                    model: fmus[side].model_identifier.clone(),
+                    name: v.name.clone(),
+                });
+            }
+            if v.causality != Causality::Output && !extra[side].contains(&v) {
+                extra[side].push(v);
+            }
+        }
+        let [plant, controller] = extra.map(|vars| vars.into_iter());
+        self.plant_columns =
+            OutputReader::of(fmus[0].with_causality(Causality::Output).chain(plant));
+        self.controller_columns =
+            OutputReader::of(fmus[1].with_causality(Causality::Output).chain(controller));
+        Ok(self)
+    }
+
     /// Columns of a row after `t`: every plant output, then every controller output (a name the
-    /// plant already uses gets the controller's model identifier as prefix).
+    /// plant already uses gets the controller's model identifier as prefix), each FMU's
+    /// output followed by the variables [`Pair::recording`] added.
     pub fn column_names(&self) -> Vec<String> {
-        let mut names = self.plant_columns.names.clone();
+        let [p, c] = [&self.plant.description, &self.controller.description];
+        let qualified = |md: &ModelDescription, n: &str| format!("{}.{n}", md.model_identifier);
+        // An added variable of a name the other FMU has too was asked for with its prefix.
+        let added_and_shared = |md: &ModelDescription, other: &ModelDescription, n: &str| {
+            md.variable(n)
+                .is_some_and(|v| v.causality != Causality::Output)
+                && other.variable(n).is_some()
+        };
+        let mut names: Vec<String> = self
+            .plant_columns
+            .names
+            .iter()
+            .map(|n| {
+                if added_and_shared(p, c, n) {
+                    qualified(p, n)
+                } else {
+                    n.clone()
+                }
+            })
+            .collect();
         for n in &self.controller_columns.names {
-            if names.contains(n) {
-                names.push(format!(
-                    "{}.{n}",
-                    self.controller.description.model_identifier
-                ));
+            if names.contains(n) || added_and_shared(c, p, n) {
+                names.push(qualified(c, n));
             } else {
                 names.push(n.clone());
             }
@@ -409,8 +473,8 @@ impl Coupled {
             method,
             grid,
             wiring: links.clone(),
-            p_reader: OutputReader::new(&pair.plant.description),
-            c_reader: OutputReader::new(&pair.controller.description),
+            p_reader: pair.plant_columns.clone(),
+            c_reader: pair.controller_columns.clone(),
             to_controller,
             to_plant,
             alpha: connected("alpha"),
@@ -529,6 +593,44 @@ fn resolve(
             None => Ok(master::settable(md, name, text)?),
         })
         .collect()
+}
+
+/// The variable `name` names in the plant (0) or the controller (1): prefixed by one's model
+/// identifier, or plain if only one of them has it.
+fn find_recorded<'m>(
+    fmus: [&'m ModelDescription; 2],
+    name: &str,
+) -> Result<(usize, &'m ScalarVariable), RunError> {
+    // A variable's own name may hold a dot (`body.v`), so a prefix counts only when it is
+    // one of the two model identifiers.
+    if let Some((model, rest)) = name.split_once('.') {
+        if let Some(side) = fmus.iter().position(|md| md.model_identifier == model) {
+            let md = fmus[side];
+            return match md.variable(rest) {
+                Some(v) => Ok((side, v)),
+                None => Err(master::unknown(md, rest).into()),
+            };
+        }
+    }
+    match fmus.map(|md| md.variable(name)) {
+        [Some(_), Some(_)] => Err(RunError::RecordAmbiguous {
+            name: name.to_owned(),
+            plant: fmus[0].model_identifier.clone(),
+            controller: fmus[1].model_identifier.clone(),
+        }),
+        [Some(v), None] => Ok((0, v)),
+        [None, Some(v)] => Ok((1, v)),
+        [None, None] => {
+            let near = fmus
+                .iter()
+                .filter_map(|md| master::closest(md, name))
+                .max_by(|a, b| a.0.total_cmp(&b.0));
+            Err(RunError::RecordUnknown {
+                name: name.to_owned(),
+                hint: master::hint(near),
+            })
+        }
+    }
 }
 
 /// 1/(M_i ω_i²), i = 1…3 (m/N), from the plant's parameters `m`, `Mgen_frac` (M_i/m) and

@@ -20,6 +20,8 @@
 //! - `designs`, `designs_rejected`: the controller's counters at the last sample;
 //!   `designs_skipped` likewise (null for a controller without that output): due redesigns the
 //!   controller skipped because its model had moved less than its `redesign_tolerance`.
+//! - `theta_drift_final`: the controller's `theta_drift` at the last sample, how far its
+//!   identified model has moved from the initial one (null for a controller without it).
 //!
 //! A metric whose samples include a non-finite value (NaN, ±∞) is NaN here and null in
 //! `summary.json`: it is not computed over the finite samples only.
@@ -243,6 +245,7 @@ pub struct RunSummary {
     pub designs: i64,
     pub designs_rejected: i64,
     pub designs_skipped: Option<i64>,
+    pub theta_drift_final: Option<f64>,
     pub stable: bool,
     pub t_reached: f64,
     pub lost_control: Option<String>,
@@ -336,6 +339,7 @@ impl RunSummary {
             designs: last(col(traj, "designs")?) as i64,
             designs_rejected: last(col(traj, "designs_rejected")?) as i64,
             designs_skipped: col(traj, "designs_skipped").ok().map(|c| last(c) as i64),
+            theta_drift_final: traj.column("theta_drift").map(last),
             stable: outcome.lost_control.is_none(),
             t_reached: outcome.t_reached,
             lost_control: outcome.lost_control.clone(),

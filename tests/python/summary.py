@@ -19,6 +19,7 @@ FLOAT_KEYS = [
     "v_err_max_pct_of_step", "h_err_max_pct_of_step",
     "v_err_max_pct_of_value", "h_err_max_pct_of_value",
     "alpha_min_deg", "alpha_max_deg", "alpha_eff_min_deg", "alpha_eff_max_deg", "throttle_hf_rms", "elevon_hf_rms_deg", "saturated_pct", "kappa_X_max",
+    "theta_drift_final",
 ]
 LIST_KEYS = ["eta_max", "eta_rms", "eta_vibration_rms"]
 INT_KEYS = ["designs", "designs_rejected", "designs_skipped"]
@@ -99,5 +100,6 @@ def summarise(names, rows, dv, dh, step, compliance):
         "designs": int(col["designs"][-1]),
         "designs_rejected": int(col["designs_rejected"][-1]),
         "designs_skipped": int(col["designs_skipped"][-1]),
+        "theta_drift_final": float(col["theta_drift"][-1]),
         "t_reached": float(col["t"][-1]),
     }

@@ -11,7 +11,7 @@ use std::path::Path;
 const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
 
 /// The keys of a run in `summary.json`, interfaces §3.
-const RUN_KEYS: [&str; 27] = [
+const RUN_KEYS: [&str; 28] = [
     "method",
     "v_err_max",
     "h_err_max",
@@ -35,6 +35,7 @@ const RUN_KEYS: [&str; 27] = [
     "designs",
     "designs_rejected",
     "designs_skipped",
+    "theta_drift_final",
     "stable",
     "t_reached",
     "lost_control",
@@ -767,5 +768,72 @@ fn run_sets_plant_parameters_and_records_them() {
     assert_eq!(m1["stable"], true);
     for key in ["eta_max", "eta_vibration_rms"] {
         assert_eq!(m1[key], serde_json::json!([0.0, 0.0, 0.0]), "{key}");
+    }
+}
+
+/// `--record` adds variables of either FMU after that FMU's outputs: the controller's
+/// identified model (locals A_hat_ij, starting at A0_ij and moving as it learns), its measured
+/// V (prefixed, as the plant has a V too, and equal to the plant's V in every row, which is
+/// read after the inputs are set), a plant parameter; an output asked for is not repeated.
+/// A name that is ambiguous, unknown or empty is refused before anything is flown.
+#[test]
+fn run_records_the_variables_asked_for_beside_every_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(&dir.path().join("fmus"));
+    let out = dir.path().join("results");
+    let asked = "A_hat_12,AdaptivePIF.V,designs,AdaptivePIF.A0_12,omega1,A_hat_12";
+    let (r, json) = run_in(
+        &out,
+        &plant,
+        &controller,
+        &["--method", "m1", "--t-end", "2", "--record", asked],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (names, rows) = read_csv(&out.join("M1.csv"));
+    let mut want = vec!["t".to_owned()];
+    want.extend(outputs(&plant));
+    want.push("omega1".into());
+    want.extend(outputs(&controller));
+    want.extend(["A_hat_12", "AdaptivePIF.V", "AdaptivePIF.A0_12"].map(String::from));
+    assert_eq!(names, want);
+    let col = |name: &str| names.iter().position(|n| n == name).unwrap();
+    let (a_hat, a0) = (col("A_hat_12"), col("AdaptivePIF.A0_12"));
+    assert_eq!(rows[0][a_hat], rows[0][a0]);
+    let last = rows.last().unwrap();
+    assert!(last[a_hat] != last[a0], "A_hat_12 never moved");
+    for row in &rows {
+        assert_eq!(row[col("AdaptivePIF.V")], row[col("V")]);
+        assert_eq!(row[col("omega1")], rows[0][col("omega1")]);
+        assert_eq!(row[a0], rows[0][a0]);
+    }
+    assert!(rows[0][col("omega1")] > 0.0);
+    // The drift the summary reports is the last row's.
+    let drift = json["runs"]["M1"]["theta_drift_final"].as_f64().unwrap();
+    assert_eq!(drift, last[col("theta_drift")]);
+    assert!(drift > 0.0, "{drift}");
+
+    let before = contents(&out);
+    for (record, needles) in [
+        ("V", &["both FMUs", "ElasticGHV.V", "AdaptivePIF.V"][..]),
+        ("A0_12", &["both FMUs", "AdaptivePIF.A0_12"][..]),
+        ("A_hat_21,B_hat_6", &["neither FMU", "B_hat_6"][..]),
+        ("theta_drfit", &["did you mean theta_drift?"][..]),
+        (
+            "ElasticGHV.A_hat_12",
+            &["ElasticGHV has no variable A_hat_12"][..],
+        ),
+        ("A_hat_12,", &["empty name"][..]),
+    ] {
+        let (r, _) = run_in(
+            &out,
+            &plant,
+            &controller,
+            &["--method", "m1", "--t-end", "0.1", "--record", record],
+        );
+        assert_one_error_line(&r, needles);
+        assert!(
+            contents(&out) == before,
+            "--record {record} changed the folder"
+        );
     }
 }
