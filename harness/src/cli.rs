@@ -60,7 +60,8 @@ enum Command {
     },
     /// Fly the paper's case (+dv, +dh from the plant's trim) with the plant and controller FMUs.
     Run {
-        /// Design method: m1 (robust), m2 (rank-one), m2b (unoptimised KNV), or both (M1 and M2).
+        /// Design method: m1 (robust), m2 (rank-one), m2b (unoptimised KNV), both (M1 and M2)
+        /// or all three.
         #[arg(long, value_enum, default_value = "both", ignore_case = true)]
         method: MethodArg,
         /// The plant's initial speed V0, m/s: it starts at its trim there, and the controller
@@ -179,6 +180,7 @@ enum MethodArg {
     M2,
     M2b,
     Both,
+    All,
 }
 
 impl MethodArg {
@@ -188,6 +190,7 @@ impl MethodArg {
             MethodArg::M2 => vec![Method::M2],
             MethodArg::M2b => vec![Method::M2b],
             MethodArg::Both => vec![Method::M1, Method::M2],
+            MethodArg::All => vec![Method::M1, Method::M2, Method::M2b],
         }
     }
 }

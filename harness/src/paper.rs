@@ -45,6 +45,7 @@ fn own_files(dir: &Path) -> Vec<PathBuf> {
         .map(|m| csv_path(dir, *m))
         .chain(std::iter::once(dir.join(SUMMARY)))
         .chain(plots::FIGURES.iter().map(|f| dir.join(f.file)))
+        .chain(std::iter::once(dir.join(plots::COMPARED.file)))
         .collect()
 }
 

@@ -1,5 +1,6 @@
 //! PNG figures mirroring the paper's Figs. 5–13: one file per figure, one column per run
-//! (M1 and M2 side by side where the paper compares them), one row per panel.
+//! (M1 and M2 side by side where the paper compares them), one row per panel; and the controls
+//! of every run overlaid over the time all flew, the window their smoothness is compared over.
 //!
 //! Text is drawn with plotters' `ab_glyph` backend from a TrueType file read at run time
 //! (no fontconfig/freetype at build time): `$GHV_FONT`, else DejaVu Sans from Debian's
@@ -347,6 +348,167 @@ fn draw_err(path: &Path) -> impl Fn(String) -> PlotError + '_ {
     }
 }
 
+/// One curve of a panel: its legend and its samples (t, value), in the panel's unit.
+type Curve = (String, Vec<(f64, f64)>);
+
+/// Draws one panel into `cell`: the curves over 0..`t_max`, the panel's limit lines, and a
+/// legend where there is more than one line to tell apart.
+fn draw_cell(
+    cell: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    caption: &str,
+    panel: &Panel,
+    curves: Vec<Curve>,
+    t_max: f64,
+    err: &impl Fn(String) -> PlotError,
+) -> Result<(), PlotError> {
+    let limits = &panel.limits;
+    let mut ranged: Vec<Vec<(f64, f64)>> = curves.iter().map(|(_, d)| d.clone()).collect();
+    if limits.always_shown {
+        ranged.push(limits.values.iter().map(|&v| (0.0, v)).collect());
+    }
+    let (lo, hi) = y_range(&ranged);
+    let mut chart = ChartBuilder::on(cell)
+        .caption(caption, (FONT, 16))
+        .margin(8)
+        .x_label_area_size(32)
+        .y_label_area_size(72)
+        .build_cartesian_2d(0.0..t_max, lo..hi)
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc(panel.unit)
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .label_style((FONT, 12))
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    let n_curves = curves.len();
+    let mut legends = n_curves;
+    for (j, (legend, d)) in curves.into_iter().enumerate() {
+        let color = Palette99::pick(j).to_rgba();
+        chart
+            .draw_series(LineSeries::new(
+                d.into_iter().filter(|p| p.1.is_finite()),
+                color,
+            ))
+            .map_err(|e| err(e.to_string()))?
+            .label(legend)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
+    }
+    let shown: Vec<f64> = limits
+        .values
+        .iter()
+        .copied()
+        .filter(|v| (lo..=hi).contains(v))
+        .collect();
+    for (k, &v) in shown.iter().enumerate() {
+        let line = chart
+            .draw_series(DashedLineSeries::new(
+                [(0.0, v), (t_max, v)],
+                6,
+                4,
+                BLACK.mix(0.6).stroke_width(1),
+            ))
+            .map_err(|e| err(e.to_string()))?;
+        if k == 0 {
+            legends += 1;
+            line.label(limits.legend)
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK.mix(0.6)));
+        }
+    }
+    // A single curve is named by the panel's title; a legend would only hide it.
+    if legends > 1 {
+        let lines = shown.iter().map(|&v| vec![(0.0, v), (t_max, v)]);
+        let drawn: Vec<Vec<(f64, f64)>> = ranged.into_iter().take(n_curves).chain(lines).collect();
+        chart
+            .configure_series_labels()
+            .position(legend_corner(&drawn, (0.0, t_max), (lo, hi)))
+            .label_font((FONT, 12))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+    }
+    Ok(())
+}
+
+/// The corner of the plot whose box (40 % of the width, 35 % of the height) the fewest of
+/// `lines`' points fall in, lower right first among equals: where the legend hides least.
+/// A line's straight segments are sampled, so that a limit drawn from end to end counts.
+fn legend_corner(
+    lines: &[Vec<(f64, f64)>],
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> SeriesLabelPosition {
+    let (w, h) = (0.4 * (x1 - x0), 0.35 * (y1 - y0));
+    let corners = [
+        (SeriesLabelPosition::LowerRight, x1 - w..=x1, y0..=y0 + h),
+        (SeriesLabelPosition::UpperRight, x1 - w..=x1, y1 - h..=y1),
+        (SeriesLabelPosition::LowerLeft, x0..=x0 + w, y0..=y0 + h),
+        (SeriesLabelPosition::UpperLeft, x0..=x0 + w, y1 - h..=y1),
+    ];
+    let points: Vec<(f64, f64)> = lines
+        .iter()
+        .flat_map(|line| {
+            line.windows(2).flat_map(|ab| {
+                let ((xa, ya), (xb, yb)) = (ab[0], ab[1]);
+                (0..16).map(move |k| {
+                    let f = f64::from(k) / 16.0;
+                    (xa + f * (xb - xa), ya + f * (yb - ya))
+                })
+            })
+        })
+        .collect();
+    let inside = |xs: &std::ops::RangeInclusive<f64>, ys: &std::ops::RangeInclusive<f64>| {
+        points
+            .iter()
+            .filter(|(x, y)| xs.contains(x) && ys.contains(y))
+            .count()
+    };
+    corners
+        .into_iter()
+        .min_by_key(|(_, xs, ys)| inside(xs, ys))
+        .map_or(SeriesLabelPosition::LowerRight, |(corner, _, _)| corner)
+}
+
+/// Draws a figure of `panels` in `columns` columns, one cell per (panel, column) row by row,
+/// each drawn by `cell`, into `path`.
+fn draw_grid(
+    path: &Path,
+    title: &str,
+    panels: usize,
+    columns: usize,
+    mut cell: impl FnMut(
+        usize,
+        usize,
+        &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    ) -> Result<(), PlotError>,
+) -> Result<(), PlotError> {
+    let err = draw_err(path);
+    let size = (640 * columns as u32, 40 + 280 * panels as u32);
+    let mut pixels = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+    // Drawn into memory, so that writing the file is one plain io::Error.
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+        let root = root
+            .titled(title, (FONT, 22))
+            .map_err(|e| err(e.to_string()))?;
+        let cells = root.split_evenly((panels, columns));
+        for (i, area) in cells.iter().enumerate() {
+            cell(i / columns, i % columns, area)?;
+        }
+        root.present().map_err(|e| err(e.to_string()))?;
+    }
+    write_png(path, &pixels, size)
+}
+
+/// The end of the time every run flew (s; 1 when there is no such time to plot).
+fn last_time(traj: &Trajectory) -> f64 {
+    traj.t.last().copied().filter(|t| *t > 0.0).unwrap_or(1.0)
+}
+
 /// Draws `fig` for `runs` (label, trajectory) into `dir`; panels whose columns no run has are
 /// left out. Returns the file written, or `None` if nothing of it was recorded.
 pub fn draw(
@@ -367,96 +529,78 @@ pub fn draw(
     }
     let path = dir.join(fig.file);
     let err = draw_err(&path);
-    let size = (640 * runs.len() as u32, 40 + 280 * panels.len() as u32);
-    let mut pixels = vec![0u8; 3 * size.0 as usize * size.1 as usize];
-    // Drawn into memory, so that writing the file is one plain io::Error.
-    {
-        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-        let root = root
-            .titled(fig.title, (FONT, 22))
-            .map_err(|e| err(e.to_string()))?;
-        let cells = root.split_evenly((panels.len(), runs.len()));
-        for (i, cell) in cells.iter().enumerate() {
-            let (panel, (label, traj)) = (panels[i / runs.len()], runs[i % runs.len()]);
-            let data: Vec<(&Series, Vec<(f64, f64)>)> = panel
+    draw_grid(
+        &path,
+        fig.title,
+        panels.len(),
+        runs.len(),
+        |row, column, area| {
+            let (panel, (label, traj)) = (panels[row], runs[column]);
+            let curves = panel
                 .series
                 .iter()
-                .filter_map(|s| samples(traj, s).map(|d| (s, d)))
+                .filter_map(|s| samples(traj, s).map(|d| (s.legend.to_owned(), d)))
                 .collect();
-            let t_max = traj.t.last().copied().filter(|t| *t > 0.0).unwrap_or(1.0);
-            let limits = &panel.limits;
-            let mut ranged: Vec<Vec<(f64, f64)>> = data.iter().map(|(_, d)| d.clone()).collect();
-            if limits.always_shown {
-                ranged.push(limits.values.iter().map(|&v| (0.0, v)).collect());
-            }
-            let (lo, hi) = y_range(&ranged);
-            let mut chart = ChartBuilder::on(cell)
-                .caption(format!("{label}: {}", panel.title), (FONT, 16))
-                .margin(8)
-                .x_label_area_size(32)
-                .y_label_area_size(72)
-                .build_cartesian_2d(0.0..t_max, lo..hi)
-                .map_err(|e| err(e.to_string()))?;
-            chart
-                .configure_mesh()
-                .x_desc("t (s)")
-                .y_desc(panel.unit)
-                .x_label_formatter(&|v| tick(*v))
-                .y_label_formatter(&|v| tick(*v))
-                .label_style((FONT, 12))
-                .draw()
-                .map_err(|e| err(e.to_string()))?;
-            let mut legends = data.len();
-            for (j, (s, d)) in data.into_iter().enumerate() {
-                let color = Palette99::pick(j).to_rgba();
-                chart
-                    .draw_series(LineSeries::new(
-                        d.into_iter().filter(|p| p.1.is_finite()),
-                        color,
-                    ))
-                    .map_err(|e| err(e.to_string()))?
-                    .label(s.legend)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
-            }
-            let shown: Vec<f64> = limits
-                .values
-                .iter()
-                .copied()
-                .filter(|v| (lo..=hi).contains(v))
-                .collect();
-            for (k, &v) in shown.iter().enumerate() {
-                let line = chart
-                    .draw_series(DashedLineSeries::new(
-                        [(0.0, v), (t_max, v)],
-                        6,
-                        4,
-                        BLACK.mix(0.6).stroke_width(1),
-                    ))
-                    .map_err(|e| err(e.to_string()))?;
-                if k == 0 {
-                    legends += 1;
-                    line.label(limits.legend).legend(|(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 16, y)], BLACK.mix(0.6))
-                    });
-                }
-            }
-            // A single curve is named by the panel's title; a legend would only hide it.
-            if legends > 1 {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::LowerRight)
-                    .label_font((FONT, 12))
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()
-                    .map_err(|e| err(e.to_string()))?;
-            }
-        }
-        root.present().map_err(|e| err(e.to_string()))?;
-    }
-    write_png(&path, &pixels, size)?;
+            let caption = format!("{label}: {}", panel.title);
+            draw_cell(area, &caption, panel, curves, last_time(traj), &err)
+        },
+    )?;
     Ok(Some(dir.join(fig.file)))
+}
+
+/// The controls of every run overlaid, over the time all of them flew: the window the
+/// claims compare their smoothness over, which side-by-side columns of different lengths
+/// hide (M2 is lost at 0.79 s of a 400 s flight).
+pub const COMPARED: Figure = Figure {
+    file: "fig08_09_controls_compared.png",
+    title: "Figs. 8-9 compared: controls over the time every run flew",
+    panels: FIGURES[3].panels,
+};
+
+/// Draws [`COMPARED`] for `runs` (label, trajectory) into `dir`: one column, each run one
+/// curve up to the shortest run's last sample. `None` for fewer than two runs, or none with
+/// the controls.
+pub fn draw_compared(
+    dir: &Path,
+    runs: &[(&str, &Trajectory)],
+) -> Result<Option<PathBuf>, PlotError> {
+    let panels: Vec<&Panel> = COMPARED
+        .panels
+        .iter()
+        .filter(|p| runs.iter().all(|(_, t)| samples(t, &p.series[0]).is_some()))
+        .collect();
+    if panels.is_empty() || runs.len() < 2 {
+        return Ok(None);
+    }
+    let path = dir.join(COMPARED.file);
+    let err = draw_err(&path);
+    draw_grid(&path, COMPARED.title, panels.len(), 1, |row, _, area| {
+        let panel = panels[row];
+        let (until, curves) = overlaid(runs, &panel.series[0]);
+        let caption = format!("{} to t = {} s", panel.title, tick(until));
+        draw_cell(area, &caption, panel, curves, until, &err)
+    })?;
+    Ok(Some(dir.join(COMPARED.file)))
+}
+
+/// `series` of every run that has it, named by the run's label, up to the end of the shortest
+/// run, and that end (s).
+fn overlaid(runs: &[(&str, &Trajectory)], series: &Series) -> (f64, Vec<Curve>) {
+    let until = runs
+        .iter()
+        .map(|(_, t)| last_time(t))
+        .fold(f64::INFINITY, f64::min);
+    let curves = runs
+        .iter()
+        .filter_map(|(label, traj)| {
+            let d = samples(traj, series)?;
+            Some((
+                label.to_string(),
+                d.into_iter().take_while(|p| p.0 <= until).collect(),
+            ))
+        })
+        .collect();
+    (until, curves)
 }
 
 /// Encodes RGB `pixels` of `size` as PNG into `path`.
@@ -475,12 +619,14 @@ fn write_png(path: &Path, pixels: &[u8], size: (u32, u32)) -> Result<(), PlotErr
     })
 }
 
-/// Every figure of [`FIGURES`] for `runs`; returns the files written.
+/// Every figure of [`FIGURES`] for `runs`, and [`COMPARED`] for two or more; returns the
+/// files written.
 pub fn draw_all(dir: &Path, runs: &[(&str, &Trajectory)]) -> Result<Vec<PathBuf>, PlotError> {
     let mut written = Vec::new();
     for fig in &FIGURES {
         written.extend(draw(dir, fig, runs)?);
     }
+    written.extend(draw_compared(dir, runs)?);
     Ok(written)
 }
 
@@ -550,6 +696,56 @@ mod tests {
             "{e}"
         );
         assert!(!e.contains("Error(") && !e.contains("Os {"), "{e}");
+    }
+
+    /// The compared figure overlays every run up to the shortest one's end, in one column;
+    /// a single run has nothing to compare.
+    #[test]
+    fn compared_controls_overlay_the_runs_over_the_time_all_flew() {
+        init_font().expect("a font: install fonts-dejavu-core or set GHV_FONT");
+        let names = vec!["throttle_cmd".into(), "elevon_cmd".into()];
+        let (mut long, mut short) = (Trajectory::new(names.clone()), Trajectory::new(names));
+        for k in 0..=100 {
+            let t = k as f64 * 0.01;
+            long.push(t, &[0.1 + 0.01 * t, 0.01]);
+            if k <= 40 {
+                short.push(t, &[0.2, -0.01 * t]);
+            }
+        }
+        let runs = [("M1", &long), ("M2 (lost control at t = 0.4 s)", &short)];
+        let (until, curves) = overlaid(&runs, &FIGURES[3].panels[1].series[0]);
+        assert_eq!(until, 0.4);
+        assert_eq!(curves.len(), 2);
+        assert_eq!(curves[0].0, "M1");
+        assert_eq!(curves[0].1.len(), 41);
+        assert_eq!(curves[1].1.last(), Some(&(0.4, -0.004 * DEG)));
+
+        let dir = tempfile::tempdir().unwrap();
+        let file = draw_compared(dir.path(), &runs).unwrap().unwrap();
+        assert_eq!(file, dir.path().join(COMPARED.file));
+        let png = image::open(&file).unwrap();
+        assert_eq!((png.width(), png.height()), (640, 40 + 2 * 280));
+        assert_eq!(draw_compared(dir.path(), &runs[..1]).unwrap(), None);
+        let files = draw_all(dir.path(), &runs).unwrap();
+        assert!(files.contains(&file) && files.contains(&dir.path().join(FIGURES[3].file)));
+    }
+
+    #[test]
+    fn the_legend_goes_where_the_lines_are_not() {
+        let (x, y) = ((0.0, 10.0), (0.0, 1.0));
+        assert_eq!(legend_corner(&[], x, y), SeriesLabelPosition::LowerRight);
+        // A rising line fills the lower left and upper right; a limit along the bottom the
+        // lower right too.
+        let rising = vec![(0.0, 0.0), (10.0, 1.0)];
+        let floor = vec![(0.0, 0.02), (10.0, 0.02)];
+        assert_eq!(
+            legend_corner(std::slice::from_ref(&rising), x, y),
+            SeriesLabelPosition::LowerRight
+        );
+        assert_eq!(
+            legend_corner(&[rising, floor], x, y),
+            SeriesLabelPosition::UpperLeft
+        );
     }
 
     #[test]

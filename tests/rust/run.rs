@@ -48,6 +48,34 @@ fn pack(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf) {
     (dir.join("ElasticGHV.fmu"), dir.join("AdaptivePIF.fmu"))
 }
 
+/// A temporary folder (deleted when dropped) with both FMUs packed into `fmus/`, and its
+/// `results/` for a run's output.
+struct Packed {
+    dir: tempfile::TempDir,
+    plant: std::path::PathBuf,
+    controller: std::path::PathBuf,
+    out: std::path::PathBuf,
+}
+
+fn packed() -> Packed {
+    let dir = tempfile::tempdir().unwrap();
+    let (plant, controller) = pack(&dir.path().join("fmus"));
+    let out = dir.path().join("results");
+    Packed {
+        dir,
+        plant,
+        controller,
+        out,
+    }
+}
+
+impl Packed {
+    /// `ghv run` of the packed FMUs into `out` with `args` ([`run_in`]).
+    fn run(&self, args: &[&str]) -> (std::process::Output, serde_json::Value) {
+        run_in(&self.out, &self.plant, &self.controller, args)
+    }
+}
+
 /// Output names of an FMU's model description, in order.
 fn outputs(fmu: &Path) -> Vec<String> {
     let z = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap());
@@ -575,21 +603,34 @@ fn a_run_removes_the_results_of_methods_it_does_not_fly() {
     assert_eq!(runs, ["M2b"]);
 }
 
+/// `--method all` flies M1, M2 and M2b, and judges the claims on M1 and M2 as `both` does.
+#[test]
+fn method_all_flies_the_three_designs() {
+    let p = packed();
+    let (r, json) = p.run(&["--t-end", "0.5", "--method", "All"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let runs: Vec<&String> = json["runs"].as_object().unwrap().keys().collect();
+    assert_eq!(runs, ["M1", "M2", "M2b"]);
+    assert_eq!(json["runs"]["M2b"]["method"], "unoptimised");
+    for label in runs {
+        assert!(p.out.join(format!("{label}.csv")).is_file(), "{label}");
+    }
+    let both_out = p.dir.path().join("both");
+    let args = ["--t-end", "0.5", "--method", "both"];
+    let (_, both) = run_in(&both_out, &p.plant, &p.controller, &args);
+    assert_eq!(json["claims"], both["claims"]);
+    let measured = |c: &serde_json::Value| c["verdict"] != "not_measured";
+    assert!(json["claims"].as_array().unwrap().iter().all(measured));
+}
+
 /// A step longer than the flight is flown as one step of t_end, and reported so.
 #[test]
 fn summary_reports_the_step_flown() {
-    let dir = tempfile::tempdir().unwrap();
-    let (plant, controller) = pack(&dir.path().join("fmus"));
-    let out = dir.path().join("results");
-    let (r, json) = run_in(
-        &out,
-        &plant,
-        &controller,
-        &["--method", "m1", "--t-end", "0.05", "--step", "0.1"],
-    );
+    let p = packed();
+    let (r, json) = p.run(&["--method", "m1", "--t-end", "0.05", "--step", "0.1"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(json["case"]["step"], 0.05);
-    let (_, rows) = read_csv(&out.join("M1.csv"));
+    let (_, rows) = read_csv(&p.out.join("M1.csv"));
     assert_eq!(rows.iter().map(|r| r[0]).collect::<Vec<_>>(), [0.0, 0.05]);
 }
 
@@ -778,22 +819,15 @@ fn run_sets_plant_parameters_and_records_them() {
 /// A name that is ambiguous, unknown or empty is refused before anything is flown.
 #[test]
 fn run_records_the_variables_asked_for_beside_every_output() {
-    let dir = tempfile::tempdir().unwrap();
-    let (plant, controller) = pack(&dir.path().join("fmus"));
-    let out = dir.path().join("results");
+    let p = packed();
     let asked = "A_hat_12,AdaptivePIF.V,designs,AdaptivePIF.A0_12,omega1,A_hat_12";
-    let (r, json) = run_in(
-        &out,
-        &plant,
-        &controller,
-        &["--method", "m1", "--t-end", "2", "--record", asked],
-    );
+    let (r, json) = p.run(&["--method", "m1", "--t-end", "2", "--record", asked]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let (names, rows) = read_csv(&out.join("M1.csv"));
+    let (names, rows) = read_csv(&p.out.join("M1.csv"));
     let mut want = vec!["t".to_owned()];
-    want.extend(outputs(&plant));
+    want.extend(outputs(&p.plant));
     want.push("omega1".into());
-    want.extend(outputs(&controller));
+    want.extend(outputs(&p.controller));
     want.extend(["A_hat_12", "AdaptivePIF.V", "AdaptivePIF.A0_12"].map(String::from));
     assert_eq!(names, want);
     let col = |name: &str| names.iter().position(|n| n == name).unwrap();
@@ -812,7 +846,7 @@ fn run_records_the_variables_asked_for_beside_every_output() {
     assert_eq!(drift, last[col("theta_drift")]);
     assert!(drift > 0.0, "{drift}");
 
-    let before = contents(&out);
+    let before = contents(&p.out);
     for (record, needles) in [
         ("V", &["both FMUs", "ElasticGHV.V", "AdaptivePIF.V"][..]),
         ("A0_12", &["both FMUs", "AdaptivePIF.A0_12"][..]),
@@ -824,15 +858,10 @@ fn run_records_the_variables_asked_for_beside_every_output() {
         ),
         ("A_hat_12,", &["empty name"][..]),
     ] {
-        let (r, _) = run_in(
-            &out,
-            &plant,
-            &controller,
-            &["--method", "m1", "--t-end", "0.1", "--record", record],
-        );
+        let (r, _) = p.run(&["--method", "m1", "--t-end", "0.1", "--record", record]);
         assert_one_error_line(&r, needles);
         assert!(
-            contents(&out) == before,
+            contents(&p.out) == before,
             "--record {record} changed the folder"
         );
     }
