@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{fee74666-8207-8acc-83d2-3d93318db7e7}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{99de3cfc-05c9-8c46-ae41-9bbcf1fe8e28}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AdaptivePIF" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -129,12 +129,12 @@
       <Integer/>
     </ScalarVariable>
     <!-- index 19 -->
-    <ScalarVariable name="theta_drift" valueReference="22" description="identified model&apos;s move from [A0 B0]: |Theta - Theta0|_F / |Theta0|_F in design coordinates (as redesign_tolerance)" causality="output" variability="discrete">
-      <Real/>
-    </ScalarVariable>
-    <!-- index 20 -->
     <ScalarVariable name="saturated" valueReference="20" description="the actuator clip acted in the last step" causality="output" variability="discrete">
       <Boolean/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="theta_drift" valueReference="22" description="identified model&apos;s move from [A0 B0]: |Theta - Theta0|_F / |Theta0|_F in design coordinates (as redesign_tolerance)" causality="output" variability="discrete">
+      <Real/>
     </ScalarVariable>
     <!-- index 21 -->
     <ScalarVariable name="method" valueReference="30" description="1 = robust KNV/Tits-Yang (M1), 2 = rank-one (M2), 3 = unoptimised KNV (M2b)" causality="parameter" variability="fixed" initial="exact">
@@ -349,143 +349,143 @@
       <Real unit="1/s^2" start="-2.3258030054933796"/>
     </ScalarVariable>
     <!-- index 74 -->
-    <ScalarVariable name="A_hat_11" valueReference="300" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_11" valueReference="300" description="identified d(dV/dt)/dV (eq. 32) at the time reached; starts at A0_11" causality="local" variability="discrete">
       <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 75 -->
-    <ScalarVariable name="A_hat_12" valueReference="301" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_12" valueReference="301" description="identified d(dV/dt)/dgamma (eq. 32) at the time reached; starts at A0_12" causality="local" variability="discrete">
       <Real unit="m/s^2/rad"/>
     </ScalarVariable>
     <!-- index 76 -->
-    <ScalarVariable name="A_hat_13" valueReference="302" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_13" valueReference="302" description="identified d(dV/dt)/dh (eq. 32) at the time reached; starts at A0_13" causality="local" variability="discrete">
       <Real unit="1/s^2"/>
     </ScalarVariable>
     <!-- index 77 -->
-    <ScalarVariable name="A_hat_14" valueReference="303" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_14" valueReference="303" description="identified d(dV/dt)/dalpha (eq. 32) at the time reached; starts at A0_14" causality="local" variability="discrete">
       <Real unit="m/s^2/rad"/>
     </ScalarVariable>
     <!-- index 78 -->
-    <ScalarVariable name="A_hat_15" valueReference="304" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_15" valueReference="304" description="identified d(dV/dt)/dq (eq. 32) at the time reached; starts at A0_15" causality="local" variability="discrete">
       <Real unit="m/s/rad"/>
     </ScalarVariable>
     <!-- index 79 -->
-    <ScalarVariable name="A_hat_21" valueReference="305" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_21" valueReference="305" description="identified d(dgamma/dt)/dV (eq. 32) at the time reached; starts at A0_21" causality="local" variability="discrete">
       <Real unit="rad/m"/>
     </ScalarVariable>
     <!-- index 80 -->
-    <ScalarVariable name="A_hat_22" valueReference="306" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_22" valueReference="306" description="identified d(dgamma/dt)/dgamma (eq. 32) at the time reached; starts at A0_22" causality="local" variability="discrete">
       <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 81 -->
-    <ScalarVariable name="A_hat_23" valueReference="307" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_23" valueReference="307" description="identified d(dgamma/dt)/dh (eq. 32) at the time reached; starts at A0_23" causality="local" variability="discrete">
       <Real unit="rad/m/s"/>
     </ScalarVariable>
     <!-- index 82 -->
-    <ScalarVariable name="A_hat_24" valueReference="308" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_24" valueReference="308" description="identified d(dgamma/dt)/dalpha (eq. 32) at the time reached; starts at A0_24" causality="local" variability="discrete">
       <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 83 -->
-    <ScalarVariable name="A_hat_25" valueReference="309" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_25" valueReference="309" description="identified d(dgamma/dt)/dq (eq. 32) at the time reached; starts at A0_25" causality="local" variability="discrete">
       <Real/>
     </ScalarVariable>
     <!-- index 84 -->
-    <ScalarVariable name="A_hat_31" valueReference="310" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_31" valueReference="310" description="identified d(dh/dt)/dV (eq. 32) at the time reached; starts at A0_31" causality="local" variability="discrete">
       <Real/>
     </ScalarVariable>
     <!-- index 85 -->
-    <ScalarVariable name="A_hat_32" valueReference="311" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_32" valueReference="311" description="identified d(dh/dt)/dgamma (eq. 32) at the time reached; starts at A0_32" causality="local" variability="discrete">
       <Real unit="m/s/rad"/>
     </ScalarVariable>
     <!-- index 86 -->
-    <ScalarVariable name="A_hat_33" valueReference="312" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_33" valueReference="312" description="identified d(dh/dt)/dh (eq. 32) at the time reached; starts at A0_33" causality="local" variability="discrete">
       <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 87 -->
-    <ScalarVariable name="A_hat_34" valueReference="313" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_34" valueReference="313" description="identified d(dh/dt)/dalpha (eq. 32) at the time reached; starts at A0_34" causality="local" variability="discrete">
       <Real unit="m/s/rad"/>
     </ScalarVariable>
     <!-- index 88 -->
-    <ScalarVariable name="A_hat_35" valueReference="314" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_35" valueReference="314" description="identified d(dh/dt)/dq (eq. 32) at the time reached; starts at A0_35" causality="local" variability="discrete">
       <Real unit="m/rad"/>
     </ScalarVariable>
     <!-- index 89 -->
-    <ScalarVariable name="A_hat_41" valueReference="315" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_41" valueReference="315" description="identified d(dalpha/dt)/dV (eq. 32) at the time reached; starts at A0_41" causality="local" variability="discrete">
       <Real unit="rad/m"/>
     </ScalarVariable>
     <!-- index 90 -->
-    <ScalarVariable name="A_hat_42" valueReference="316" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_42" valueReference="316" description="identified d(dalpha/dt)/dgamma (eq. 32) at the time reached; starts at A0_42" causality="local" variability="discrete">
       <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 91 -->
-    <ScalarVariable name="A_hat_43" valueReference="317" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_43" valueReference="317" description="identified d(dalpha/dt)/dh (eq. 32) at the time reached; starts at A0_43" causality="local" variability="discrete">
       <Real unit="rad/m/s"/>
     </ScalarVariable>
     <!-- index 92 -->
-    <ScalarVariable name="A_hat_44" valueReference="318" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_44" valueReference="318" description="identified d(dalpha/dt)/dalpha (eq. 32) at the time reached; starts at A0_44" causality="local" variability="discrete">
       <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 93 -->
-    <ScalarVariable name="A_hat_45" valueReference="319" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_45" valueReference="319" description="identified d(dalpha/dt)/dq (eq. 32) at the time reached; starts at A0_45" causality="local" variability="discrete">
       <Real/>
     </ScalarVariable>
     <!-- index 94 -->
-    <ScalarVariable name="A_hat_51" valueReference="320" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_51" valueReference="320" description="identified d(dq/dt)/dV (eq. 32) at the time reached; starts at A0_51" causality="local" variability="discrete">
       <Real unit="rad/m/s"/>
     </ScalarVariable>
     <!-- index 95 -->
-    <ScalarVariable name="A_hat_52" valueReference="321" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_52" valueReference="321" description="identified d(dq/dt)/dgamma (eq. 32) at the time reached; starts at A0_52" causality="local" variability="discrete">
       <Real unit="1/s^2"/>
     </ScalarVariable>
     <!-- index 96 -->
-    <ScalarVariable name="A_hat_53" valueReference="322" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_53" valueReference="322" description="identified d(dq/dt)/dh (eq. 32) at the time reached; starts at A0_53" causality="local" variability="discrete">
       <Real unit="rad/m/s^2"/>
     </ScalarVariable>
     <!-- index 97 -->
-    <ScalarVariable name="A_hat_54" valueReference="323" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_54" valueReference="323" description="identified d(dq/dt)/dalpha (eq. 32) at the time reached; starts at A0_54" causality="local" variability="discrete">
       <Real unit="1/s^2"/>
     </ScalarVariable>
     <!-- index 98 -->
-    <ScalarVariable name="A_hat_55" valueReference="324" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="A_hat_55" valueReference="324" description="identified d(dq/dt)/dq (eq. 32) at the time reached; starts at A0_55" causality="local" variability="discrete">
       <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 99 -->
-    <ScalarVariable name="B_hat_11" valueReference="400" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="B_hat_11" valueReference="400" description="identified d(dV/dt)/dthrottle (eq. 32) at the time reached; starts at B0_11" causality="local" variability="discrete">
       <Real unit="m/s^2"/>
     </ScalarVariable>
     <!-- index 100 -->
-    <ScalarVariable name="B_hat_12" valueReference="401" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="B_hat_12" valueReference="401" description="identified d(dV/dt)/delevon (eq. 32) at the time reached; starts at B0_12" causality="local" variability="discrete">
       <Real unit="m/s^2/rad"/>
     </ScalarVariable>
     <!-- index 101 -->
-    <ScalarVariable name="B_hat_21" valueReference="402" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="B_hat_21" valueReference="402" description="identified d(dgamma/dt)/dthrottle (eq. 32) at the time reached; starts at B0_21" causality="local" variability="discrete">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 102 -->
-    <ScalarVariable name="B_hat_22" valueReference="403" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="B_hat_22" valueReference="403" description="identified d(dgamma/dt)/delevon (eq. 32) at the time reached; starts at B0_22" causality="local" variability="discrete">
       <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 103 -->
-    <ScalarVariable name="B_hat_31" valueReference="404" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="B_hat_31" valueReference="404" description="identified d(dh/dt)/dthrottle (eq. 32) at the time reached; starts at B0_31" causality="local" variability="discrete">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- index 104 -->
-    <ScalarVariable name="B_hat_32" valueReference="405" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="B_hat_32" valueReference="405" description="identified d(dh/dt)/delevon (eq. 32) at the time reached; starts at B0_32" causality="local" variability="discrete">
       <Real unit="m/s/rad"/>
     </ScalarVariable>
     <!-- index 105 -->
-    <ScalarVariable name="B_hat_41" valueReference="406" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="B_hat_41" valueReference="406" description="identified d(dalpha/dt)/dthrottle (eq. 32) at the time reached; starts at B0_41" causality="local" variability="discrete">
       <Real unit="rad/s"/>
     </ScalarVariable>
     <!-- index 106 -->
-    <ScalarVariable name="B_hat_42" valueReference="407" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="B_hat_42" valueReference="407" description="identified d(dalpha/dt)/delevon (eq. 32) at the time reached; starts at B0_42" causality="local" variability="discrete">
       <Real unit="1/s"/>
     </ScalarVariable>
     <!-- index 107 -->
-    <ScalarVariable name="B_hat_51" valueReference="408" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="B_hat_51" valueReference="408" description="identified d(dq/dt)/dthrottle (eq. 32) at the time reached; starts at B0_51" causality="local" variability="discrete">
       <Real unit="rad/s^2"/>
     </ScalarVariable>
     <!-- index 108 -->
-    <ScalarVariable name="B_hat_52" valueReference="409" description="identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices" causality="local" variability="discrete">
+    <ScalarVariable name="B_hat_52" valueReference="409" description="identified d(dq/dt)/delevon (eq. 32) at the time reached; starts at B0_52" causality="local" variability="discrete">
       <Real unit="1/s^2"/>
     </ScalarVariable>
   </ModelVariables>

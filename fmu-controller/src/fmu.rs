@@ -25,17 +25,25 @@ const fn entry(k: usize) -> Row {
         .unit_if(e.unit)
 }
 
-/// Entry `k` (in `RIGID_ENTRIES`' order) of the identified Θ̂ = [Â B̂] (eq. 32) at the time
-/// reached, in SI: it starts at the A0 or B0 entry of the same indices, in that entry's unit.
-/// A local, so that a master records its 35 columns only when asked for them.
-const fn estimate(name: &'static str, k: usize) -> Row {
-    local(
-        name,
-        Real,
-        "identified model entry (eq. 32) at the time reached; starts at the A0/B0 entry of the same indices",
-    )
-    .discrete()
-    .unit_if(RIGID_ENTRIES[k].unit)
+/// Entry `$k` (in `RIGID_ENTRIES`' order) of the identified Θ̂ = [Â B̂] (eq. 32) at the time
+/// reached, in SI: it starts at the A0 or B0 entry of the same indices, whose derivative and
+/// unit it takes. A local, so that a master records its 35 columns only when asked for them.
+/// A macro, as the description is put together at compile time from that entry's texts.
+macro_rules! estimate {
+    ($name:literal, $k:literal) => {
+        local(
+            $name,
+            Real,
+            const_format::concatcp!(
+                "identified ",
+                RIGID_ENTRIES[$k].derivative,
+                " (eq. 32) at the time reached; starts at ",
+                RIGID_ENTRIES[$k].name
+            ),
+        )
+        .discrete()
+        .unit_if(RIGID_ENTRIES[$k].unit)
+    };
 }
 
 /// `row` for state `k` of [V, γ, h, α_r, q], bounded by the flight envelope the controller
@@ -79,8 +87,8 @@ fmi2_export::variable_table! {
     DESIGNS = 18 => output("designs", Integer, "accepted designs, the initial one included").discrete().depends_on(NO_INPUT);
     DESIGNS_REJECTED = 19 => output("designs_rejected", Integer, "rejected designs (gain and G kept)").discrete().depends_on(NO_INPUT);
     DESIGNS_SKIPPED = 21 => output("designs_skipped", Integer, "due redesigns skipped: the model moved less than redesign_tolerance").discrete().depends_on(NO_INPUT);
-    THETA_DRIFT = 22 => output("theta_drift", Real, "identified model's move from [A0 B0]: |Theta - Theta0|_F / |Theta0|_F in design coordinates (as redesign_tolerance)").discrete().depends_on(NO_INPUT);
     SATURATED = 20 => output("saturated", Boolean, "the actuator clip acted in the last step").discrete().depends_on(NO_INPUT);
+    THETA_DRIFT = 22 => output("theta_drift", Real, "identified model's move from [A0 B0]: |Theta - Theta0|_F / |Theta0|_F in design coordinates (as redesign_tolerance)").discrete().depends_on(NO_INPUT);
     METHOD = 30 => parameter("method", Integer, "1 = robust KNV/Tits-Yang (M1), 2 = rank-one (M2), 3 = unoptimised KNV (M2b)").range(1.0, 3.0).initial(Exact);
     ADAPT = 31 => parameter("adapt", Boolean, "on-line identification and redesign; false = fixed gains from A0, B0").initial(Exact);
     ALPHA_ID = 32 => parameter("alpha_id", Real, "gradient gain alpha of eq. 32 (0 < alpha < 2)").above(0.0).below(2.0).initial(Exact);
@@ -134,41 +142,41 @@ fmi2_export::variable_table! {
     B0_42 = 207 => entry(32);
     B0_51 = 208 => entry(33);
     B0_52 = 209 => entry(34);
-    A_HAT_11 = 300 => estimate("A_hat_11", 0);
-    A_HAT_12 = 301 => estimate("A_hat_12", 1);
-    A_HAT_13 = 302 => estimate("A_hat_13", 2);
-    A_HAT_14 = 303 => estimate("A_hat_14", 3);
-    A_HAT_15 = 304 => estimate("A_hat_15", 4);
-    A_HAT_21 = 305 => estimate("A_hat_21", 5);
-    A_HAT_22 = 306 => estimate("A_hat_22", 6);
-    A_HAT_23 = 307 => estimate("A_hat_23", 7);
-    A_HAT_24 = 308 => estimate("A_hat_24", 8);
-    A_HAT_25 = 309 => estimate("A_hat_25", 9);
-    A_HAT_31 = 310 => estimate("A_hat_31", 10);
-    A_HAT_32 = 311 => estimate("A_hat_32", 11);
-    A_HAT_33 = 312 => estimate("A_hat_33", 12);
-    A_HAT_34 = 313 => estimate("A_hat_34", 13);
-    A_HAT_35 = 314 => estimate("A_hat_35", 14);
-    A_HAT_41 = 315 => estimate("A_hat_41", 15);
-    A_HAT_42 = 316 => estimate("A_hat_42", 16);
-    A_HAT_43 = 317 => estimate("A_hat_43", 17);
-    A_HAT_44 = 318 => estimate("A_hat_44", 18);
-    A_HAT_45 = 319 => estimate("A_hat_45", 19);
-    A_HAT_51 = 320 => estimate("A_hat_51", 20);
-    A_HAT_52 = 321 => estimate("A_hat_52", 21);
-    A_HAT_53 = 322 => estimate("A_hat_53", 22);
-    A_HAT_54 = 323 => estimate("A_hat_54", 23);
-    A_HAT_55 = 324 => estimate("A_hat_55", 24);
-    B_HAT_11 = 400 => estimate("B_hat_11", 25);
-    B_HAT_12 = 401 => estimate("B_hat_12", 26);
-    B_HAT_21 = 402 => estimate("B_hat_21", 27);
-    B_HAT_22 = 403 => estimate("B_hat_22", 28);
-    B_HAT_31 = 404 => estimate("B_hat_31", 29);
-    B_HAT_32 = 405 => estimate("B_hat_32", 30);
-    B_HAT_41 = 406 => estimate("B_hat_41", 31);
-    B_HAT_42 = 407 => estimate("B_hat_42", 32);
-    B_HAT_51 = 408 => estimate("B_hat_51", 33);
-    B_HAT_52 = 409 => estimate("B_hat_52", 34);
+    A_HAT_11 = 300 => estimate!("A_hat_11", 0);
+    A_HAT_12 = 301 => estimate!("A_hat_12", 1);
+    A_HAT_13 = 302 => estimate!("A_hat_13", 2);
+    A_HAT_14 = 303 => estimate!("A_hat_14", 3);
+    A_HAT_15 = 304 => estimate!("A_hat_15", 4);
+    A_HAT_21 = 305 => estimate!("A_hat_21", 5);
+    A_HAT_22 = 306 => estimate!("A_hat_22", 6);
+    A_HAT_23 = 307 => estimate!("A_hat_23", 7);
+    A_HAT_24 = 308 => estimate!("A_hat_24", 8);
+    A_HAT_25 = 309 => estimate!("A_hat_25", 9);
+    A_HAT_31 = 310 => estimate!("A_hat_31", 10);
+    A_HAT_32 = 311 => estimate!("A_hat_32", 11);
+    A_HAT_33 = 312 => estimate!("A_hat_33", 12);
+    A_HAT_34 = 313 => estimate!("A_hat_34", 13);
+    A_HAT_35 = 314 => estimate!("A_hat_35", 14);
+    A_HAT_41 = 315 => estimate!("A_hat_41", 15);
+    A_HAT_42 = 316 => estimate!("A_hat_42", 16);
+    A_HAT_43 = 317 => estimate!("A_hat_43", 17);
+    A_HAT_44 = 318 => estimate!("A_hat_44", 18);
+    A_HAT_45 = 319 => estimate!("A_hat_45", 19);
+    A_HAT_51 = 320 => estimate!("A_hat_51", 20);
+    A_HAT_52 = 321 => estimate!("A_hat_52", 21);
+    A_HAT_53 = 322 => estimate!("A_hat_53", 22);
+    A_HAT_54 = 323 => estimate!("A_hat_54", 23);
+    A_HAT_55 = 324 => estimate!("A_hat_55", 24);
+    B_HAT_11 = 400 => estimate!("B_hat_11", 25);
+    B_HAT_12 = 401 => estimate!("B_hat_12", 26);
+    B_HAT_21 = 402 => estimate!("B_hat_21", 27);
+    B_HAT_22 = 403 => estimate!("B_hat_22", 28);
+    B_HAT_31 = 404 => estimate!("B_hat_31", 29);
+    B_HAT_32 = 405 => estimate!("B_hat_32", 30);
+    B_HAT_41 = 406 => estimate!("B_hat_41", 31);
+    B_HAT_42 = 407 => estimate!("B_hat_42", 32);
+    B_HAT_51 = 408 => estimate!("B_hat_51", 33);
+    B_HAT_52 = 409 => estimate!("B_hat_52", 34);
 }
 
 static INFO: ModelInfo = ModelInfo {
@@ -481,6 +489,20 @@ mod tests {
         let theta0 = initial_model().unwrap().theta();
         for v in &hats {
             assert_eq!(v.causality, fmi2_export::Causality::Local, "{}", v.name);
+            // Named, described and in the unit of the entry it starts from.
+            let start = v.name.replace("_hat_", "0_");
+            let entry = RIGID_ENTRIES.iter().find(|e| e.name == start).unwrap();
+            assert_eq!(v.unit, entry.unit, "{}", v.name);
+            let from = format!(
+                "{} (eq. 32) at the time reached; starts at {start}",
+                entry.derivative
+            );
+            assert!(
+                v.description.ends_with(&from),
+                "{}: {}",
+                v.name,
+                v.description
+            );
             assert_eq!(get_real(&c, v.vr), theta0[index(v.name)], "{}", v.name);
         }
         assert_eq!(get_real(&c, THETA_DRIFT), 0.0);

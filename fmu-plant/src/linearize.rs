@@ -54,64 +54,64 @@ pub fn linearize(
 pub struct RigidEntry {
     /// `A0_ij` or `B0_ij`, i the row, j the column, 1-based.
     pub name: &'static str,
-    /// Which derivative it is.
+    /// Which derivative it is, e.g. `d(dV/dt)/dgamma`.
+    pub derivative: &'static str,
+    /// "rigid model at the trim: " and the derivative.
     pub description: &'static str,
     /// The SI unit of ẋ_i per unit of x_j or u_j; `None` where that is 1.
     pub unit: Option<&'static str>,
 }
 
-impl RigidEntry {
-    const fn new(
-        name: &'static str,
-        description: &'static str,
-        unit: Option<&'static str>,
-    ) -> Self {
+/// A [`RigidEntry`] from its name, derivative and unit, the description written once.
+macro_rules! entry {
+    ($name:literal, $derivative:literal, $unit:expr) => {
         RigidEntry {
-            name,
-            description,
-            unit,
+            name: $name,
+            derivative: $derivative,
+            description: concat!("rigid model at the trim: ", $derivative),
+            unit: $unit,
         }
-    }
+    };
 }
 
 /// The entries of A0 (x = [V, γ, h, α_r, q]) row by row, then those of B0 (u = [δ_T, δ_e,r]).
 #[rustfmt::skip] // one entry a line reads as the table it is
 pub const RIGID_ENTRIES: [RigidEntry; N_RIGID * (N_RIGID + N_INPUT)] = [
-    RigidEntry::new("A0_11", "rigid model at the trim: d(dV/dt)/dV", Some("1/s")),
-    RigidEntry::new("A0_12", "rigid model at the trim: d(dV/dt)/dgamma", Some("m/s^2/rad")),
-    RigidEntry::new("A0_13", "rigid model at the trim: d(dV/dt)/dh", Some("1/s^2")),
-    RigidEntry::new("A0_14", "rigid model at the trim: d(dV/dt)/dalpha", Some("m/s^2/rad")),
-    RigidEntry::new("A0_15", "rigid model at the trim: d(dV/dt)/dq", Some("m/s/rad")),
-    RigidEntry::new("A0_21", "rigid model at the trim: d(dgamma/dt)/dV", Some("rad/m")),
-    RigidEntry::new("A0_22", "rigid model at the trim: d(dgamma/dt)/dgamma", Some("1/s")),
-    RigidEntry::new("A0_23", "rigid model at the trim: d(dgamma/dt)/dh", Some("rad/m/s")),
-    RigidEntry::new("A0_24", "rigid model at the trim: d(dgamma/dt)/dalpha", Some("1/s")),
-    RigidEntry::new("A0_25", "rigid model at the trim: d(dgamma/dt)/dq", None),
-    RigidEntry::new("A0_31", "rigid model at the trim: d(dh/dt)/dV", None),
-    RigidEntry::new("A0_32", "rigid model at the trim: d(dh/dt)/dgamma", Some("m/s/rad")),
-    RigidEntry::new("A0_33", "rigid model at the trim: d(dh/dt)/dh", Some("1/s")),
-    RigidEntry::new("A0_34", "rigid model at the trim: d(dh/dt)/dalpha", Some("m/s/rad")),
-    RigidEntry::new("A0_35", "rigid model at the trim: d(dh/dt)/dq", Some("m/rad")),
-    RigidEntry::new("A0_41", "rigid model at the trim: d(dalpha/dt)/dV", Some("rad/m")),
-    RigidEntry::new("A0_42", "rigid model at the trim: d(dalpha/dt)/dgamma", Some("1/s")),
-    RigidEntry::new("A0_43", "rigid model at the trim: d(dalpha/dt)/dh", Some("rad/m/s")),
-    RigidEntry::new("A0_44", "rigid model at the trim: d(dalpha/dt)/dalpha", Some("1/s")),
-    RigidEntry::new("A0_45", "rigid model at the trim: d(dalpha/dt)/dq", None),
-    RigidEntry::new("A0_51", "rigid model at the trim: d(dq/dt)/dV", Some("rad/m/s")),
-    RigidEntry::new("A0_52", "rigid model at the trim: d(dq/dt)/dgamma", Some("1/s^2")),
-    RigidEntry::new("A0_53", "rigid model at the trim: d(dq/dt)/dh", Some("rad/m/s^2")),
-    RigidEntry::new("A0_54", "rigid model at the trim: d(dq/dt)/dalpha", Some("1/s^2")),
-    RigidEntry::new("A0_55", "rigid model at the trim: d(dq/dt)/dq", Some("1/s")),
-    RigidEntry::new("B0_11", "rigid model at the trim: d(dV/dt)/dthrottle", Some("m/s^2")),
-    RigidEntry::new("B0_12", "rigid model at the trim: d(dV/dt)/delevon", Some("m/s^2/rad")),
-    RigidEntry::new("B0_21", "rigid model at the trim: d(dgamma/dt)/dthrottle", Some("rad/s")),
-    RigidEntry::new("B0_22", "rigid model at the trim: d(dgamma/dt)/delevon", Some("1/s")),
-    RigidEntry::new("B0_31", "rigid model at the trim: d(dh/dt)/dthrottle", Some("m/s")),
-    RigidEntry::new("B0_32", "rigid model at the trim: d(dh/dt)/delevon", Some("m/s/rad")),
-    RigidEntry::new("B0_41", "rigid model at the trim: d(dalpha/dt)/dthrottle", Some("rad/s")),
-    RigidEntry::new("B0_42", "rigid model at the trim: d(dalpha/dt)/delevon", Some("1/s")),
-    RigidEntry::new("B0_51", "rigid model at the trim: d(dq/dt)/dthrottle", Some("rad/s^2")),
-    RigidEntry::new("B0_52", "rigid model at the trim: d(dq/dt)/delevon", Some("1/s^2")),
+    entry!("A0_11", "d(dV/dt)/dV", Some("1/s")),
+    entry!("A0_12", "d(dV/dt)/dgamma", Some("m/s^2/rad")),
+    entry!("A0_13", "d(dV/dt)/dh", Some("1/s^2")),
+    entry!("A0_14", "d(dV/dt)/dalpha", Some("m/s^2/rad")),
+    entry!("A0_15", "d(dV/dt)/dq", Some("m/s/rad")),
+    entry!("A0_21", "d(dgamma/dt)/dV", Some("rad/m")),
+    entry!("A0_22", "d(dgamma/dt)/dgamma", Some("1/s")),
+    entry!("A0_23", "d(dgamma/dt)/dh", Some("rad/m/s")),
+    entry!("A0_24", "d(dgamma/dt)/dalpha", Some("1/s")),
+    entry!("A0_25", "d(dgamma/dt)/dq", None),
+    entry!("A0_31", "d(dh/dt)/dV", None),
+    entry!("A0_32", "d(dh/dt)/dgamma", Some("m/s/rad")),
+    entry!("A0_33", "d(dh/dt)/dh", Some("1/s")),
+    entry!("A0_34", "d(dh/dt)/dalpha", Some("m/s/rad")),
+    entry!("A0_35", "d(dh/dt)/dq", Some("m/rad")),
+    entry!("A0_41", "d(dalpha/dt)/dV", Some("rad/m")),
+    entry!("A0_42", "d(dalpha/dt)/dgamma", Some("1/s")),
+    entry!("A0_43", "d(dalpha/dt)/dh", Some("rad/m/s")),
+    entry!("A0_44", "d(dalpha/dt)/dalpha", Some("1/s")),
+    entry!("A0_45", "d(dalpha/dt)/dq", None),
+    entry!("A0_51", "d(dq/dt)/dV", Some("rad/m/s")),
+    entry!("A0_52", "d(dq/dt)/dgamma", Some("1/s^2")),
+    entry!("A0_53", "d(dq/dt)/dh", Some("rad/m/s^2")),
+    entry!("A0_54", "d(dq/dt)/dalpha", Some("1/s^2")),
+    entry!("A0_55", "d(dq/dt)/dq", Some("1/s")),
+    entry!("B0_11", "d(dV/dt)/dthrottle", Some("m/s^2")),
+    entry!("B0_12", "d(dV/dt)/delevon", Some("m/s^2/rad")),
+    entry!("B0_21", "d(dgamma/dt)/dthrottle", Some("rad/s")),
+    entry!("B0_22", "d(dgamma/dt)/delevon", Some("1/s")),
+    entry!("B0_31", "d(dh/dt)/dthrottle", Some("m/s")),
+    entry!("B0_32", "d(dh/dt)/delevon", Some("m/s/rad")),
+    entry!("B0_41", "d(dalpha/dt)/dthrottle", Some("rad/s")),
+    entry!("B0_42", "d(dalpha/dt)/delevon", Some("1/s")),
+    entry!("B0_51", "d(dq/dt)/dthrottle", Some("rad/s^2")),
+    entry!("B0_52", "d(dq/dt)/delevon", Some("1/s^2")),
 ];
 
 /// (A, B) of the rigid model: 5×5 and 5×2, SI.

@@ -688,13 +688,18 @@ impl<'a> Simulation<'a> {
             Some(names) if names.iter().any(|n| n.trim().is_empty()) => {
                 return Err(SimError::NothingToRecord)
             }
-            Some(names) => names
-                .iter()
-                .map(|name| {
+            Some(names) => {
+                let mut recorded: Vec<&ScalarVariable> = Vec::new();
+                for name in names {
                     let name = name.trim();
-                    md.variable(name).ok_or_else(|| unknown(md, name))
-                })
-                .collect::<Result<_, _>>()?,
+                    let v = md.variable(name).ok_or_else(|| unknown(md, name))?;
+                    // A name given twice is one column, as in `ghv run --record`.
+                    if !recorded.iter().any(|r| r.name == v.name) {
+                        recorded.push(v);
+                    }
+                }
+                recorded
+            }
         };
         Ok(Simulation {
             fmu,

@@ -341,13 +341,6 @@ fn tick(v: f64) -> String {
     }
 }
 
-fn draw_err(path: &Path) -> impl Fn(String) -> PlotError + '_ {
-    move |message| PlotError::Draw {
-        path: path.to_path_buf(),
-        message,
-    }
-}
-
 /// One curve of a panel: its legend and its samples (t, value), in the panel's unit.
 type Curve = (String, Vec<(f64, f64)>);
 
@@ -359,8 +352,7 @@ fn draw_cell(
     panel: &Panel,
     curves: Vec<Curve>,
     t_max: f64,
-    err: &impl Fn(String) -> PlotError,
-) -> Result<(), PlotError> {
+) -> Result<(), String> {
     let limits = &panel.limits;
     let mut ranged: Vec<Vec<(f64, f64)>> = curves.iter().map(|(_, d)| d.clone()).collect();
     if limits.always_shown {
@@ -373,7 +365,7 @@ fn draw_cell(
         .x_label_area_size(32)
         .y_label_area_size(72)
         .build_cartesian_2d(0.0..t_max, lo..hi)
-        .map_err(|e| err(e.to_string()))?;
+        .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
         .x_desc("t (s)")
@@ -382,7 +374,7 @@ fn draw_cell(
         .y_label_formatter(&|v| tick(*v))
         .label_style((FONT, 12))
         .draw()
-        .map_err(|e| err(e.to_string()))?;
+        .map_err(|e| e.to_string())?;
     let n_curves = curves.len();
     let mut legends = n_curves;
     for (j, (legend, d)) in curves.into_iter().enumerate() {
@@ -392,7 +384,7 @@ fn draw_cell(
                 d.into_iter().filter(|p| p.1.is_finite()),
                 color,
             ))
-            .map_err(|e| err(e.to_string()))?
+            .map_err(|e| e.to_string())?
             .label(legend)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color));
     }
@@ -410,7 +402,7 @@ fn draw_cell(
                 4,
                 BLACK.mix(0.6).stroke_width(1),
             ))
-            .map_err(|e| err(e.to_string()))?;
+            .map_err(|e| e.to_string())?;
         if k == 0 {
             legends += 1;
             line.label(limits.legend)
@@ -428,54 +420,80 @@ fn draw_cell(
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .draw()
-            .map_err(|e| err(e.to_string()))?;
+            .map_err(|e| e.to_string())?;
     }
     Ok(())
 }
 
-/// The corner of the plot whose box (40 % of the width, 35 % of the height) the fewest of
-/// `lines`' points fall in, lower right first among equals: where the legend hides least.
-/// A line's straight segments are sampled, so that a limit drawn from end to end counts.
+/// Where the legend hides least: of the nine places plotters offers (lower right first among
+/// equals, then the other corners, then the edges' middles and the centre), the one whose box
+/// (40 % of the width, 35 % of the height) the fewest cells that `lines` pass through fall in,
+/// on a 40 × 40 grid of the plot. Cells, not samples, so that a limit line drawn from end to
+/// end weighs as much as a curve of 40 000 samples along it.
 fn legend_corner(
     lines: &[Vec<(f64, f64)>],
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
 ) -> SeriesLabelPosition {
-    let (w, h) = (0.4 * (x1 - x0), 0.35 * (y1 - y0));
-    let corners = [
-        (SeriesLabelPosition::LowerRight, x1 - w..=x1, y0..=y0 + h),
-        (SeriesLabelPosition::UpperRight, x1 - w..=x1, y1 - h..=y1),
-        (SeriesLabelPosition::LowerLeft, x0..=x0 + w, y0..=y0 + h),
-        (SeriesLabelPosition::UpperLeft, x0..=x0 + w, y1 - h..=y1),
+    use SeriesLabelPosition as P;
+    const N: usize = 40;
+    let mut occupied = [[false; N]; N];
+    let cell = |x: f64, y: f64| {
+        let at = |v: f64, lo: f64, hi: f64| ((v - lo) / (hi - lo) * N as f64).floor();
+        let (i, j) = (at(x, x0, x1), at(y, y0, y1));
+        let inside = |k: f64| (0.0..N as f64).contains(&k);
+        (inside(i) && inside(j)).then_some((i as usize, j as usize))
+    };
+    for line in lines {
+        for ab in line.windows(2) {
+            let ((xa, ya), (xb, yb)) = (ab[0], ab[1]);
+            if !(xa.is_finite() && ya.is_finite() && xb.is_finite() && yb.is_finite()) {
+                continue;
+            }
+            // Two samples per cell crossed, so that no cell on the segment is skipped.
+            let span = ((xb - xa) / (x1 - x0))
+                .abs()
+                .max(((yb - ya) / (y1 - y0)).abs());
+            let n = (2.0 * span * N as f64).ceil().clamp(1.0, 4.0 * N as f64) as usize;
+            for k in 0..=n {
+                let f = k as f64 / n as f64;
+                if let Some((i, j)) = cell(xa + f * (xb - xa), ya + f * (yb - ya)) {
+                    occupied[i][j] = true;
+                }
+            }
+        }
+    }
+    let (w, h) = ((N * 2 / 5) as i64, (N * 7 / 20) as i64);
+    let n = N as i64;
+    let (left, centre_x, right) = (0, (n - w) / 2, n - w);
+    let (bottom, middle_y, top) = (0, (n - h) / 2, n - h);
+    let places = [
+        (P::LowerRight, right, bottom),
+        (P::UpperRight, right, top),
+        (P::LowerLeft, left, bottom),
+        (P::UpperLeft, left, top),
+        (P::MiddleRight, right, middle_y),
+        (P::MiddleLeft, left, middle_y),
+        (P::UpperMiddle, centre_x, top),
+        (P::LowerMiddle, centre_x, bottom),
+        (P::MiddleMiddle, centre_x, middle_y),
     ];
-    let points: Vec<(f64, f64)> = lines
-        .iter()
-        .flat_map(|line| {
-            line.windows(2).flat_map(|ab| {
-                let ((xa, ya), (xb, yb)) = (ab[0], ab[1]);
-                (0..16).map(move |k| {
-                    let f = f64::from(k) / 16.0;
-                    (xa + f * (xb - xa), ya + f * (yb - ya))
-                })
-            })
-        })
-        .collect();
-    let inside = |xs: &std::ops::RangeInclusive<f64>, ys: &std::ops::RangeInclusive<f64>| {
-        points
-            .iter()
-            .filter(|(x, y)| xs.contains(x) && ys.contains(y))
+    let covered = |i0: i64, j0: i64| {
+        (i0..i0 + w)
+            .flat_map(|i| (j0..j0 + h).map(move |j| (i as usize, j as usize)))
+            .filter(|&(i, j)| occupied[i][j])
             .count()
     };
-    corners
+    places
         .into_iter()
-        .min_by_key(|(_, xs, ys)| inside(xs, ys))
-        .map_or(SeriesLabelPosition::LowerRight, |(corner, _, _)| corner)
+        .min_by_key(|&(_, i0, j0)| covered(i0, j0))
+        .map_or(P::LowerRight, |(place, _, _)| place)
 }
 
 /// Draws a figure of `panels` in `columns` columns, one cell per (panel, column) row by row,
-/// each drawn by `cell`, into `path`.
+/// each drawn by `cell`, into `path`, and returns it.
 fn draw_grid(
-    path: &Path,
+    path: PathBuf,
     title: &str,
     panels: usize,
     columns: usize,
@@ -483,30 +501,32 @@ fn draw_grid(
         usize,
         usize,
         &DrawingArea<BitMapBackend, plotters::coord::Shift>,
-    ) -> Result<(), PlotError>,
-) -> Result<(), PlotError> {
-    let err = draw_err(path);
+    ) -> Result<(), String>,
+) -> Result<PathBuf, PlotError> {
     let size = (640 * columns as u32, 40 + 280 * panels as u32);
     let mut pixels = vec![0u8; 3 * size.0 as usize * size.1 as usize];
     // Drawn into memory, so that writing the file is one plain io::Error.
-    {
+    let drawn = (|| {
         let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-        let root = root
-            .titled(title, (FONT, 22))
-            .map_err(|e| err(e.to_string()))?;
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let root = root.titled(title, (FONT, 22)).map_err(|e| e.to_string())?;
         let cells = root.split_evenly((panels, columns));
         for (i, area) in cells.iter().enumerate() {
             cell(i / columns, i % columns, area)?;
         }
-        root.present().map_err(|e| err(e.to_string()))?;
-    }
-    write_png(path, &pixels, size)
+        root.present().map_err(|e| e.to_string())
+    })();
+    drawn.map_err(|message| PlotError::Draw {
+        path: path.clone(),
+        message,
+    })?;
+    write_png(&path, &pixels, size)?;
+    Ok(path)
 }
 
-/// The end of the time every run flew (s; 1 when there is no such time to plot).
-fn last_time(traj: &Trajectory) -> f64 {
-    traj.t.last().copied().filter(|t| *t > 0.0).unwrap_or(1.0)
+/// The time a run flew to (s), or `None` if it has no sample after t = 0.
+fn flown_until(traj: &Trajectory) -> Option<f64> {
+    traj.t.last().copied().filter(|t| *t > 0.0)
 }
 
 /// Draws `fig` for `runs` (label, trajectory) into `dir`; panels whose columns no run has are
@@ -527,10 +547,8 @@ pub fn draw(
     if panels.is_empty() || runs.is_empty() {
         return Ok(None);
     }
-    let path = dir.join(fig.file);
-    let err = draw_err(&path);
-    draw_grid(
-        &path,
+    let path = draw_grid(
+        dir.join(fig.file),
         fig.title,
         panels.len(),
         runs.len(),
@@ -542,10 +560,12 @@ pub fn draw(
                 .filter_map(|s| samples(traj, s).map(|d| (s.legend.to_owned(), d)))
                 .collect();
             let caption = format!("{label}: {}", panel.title);
-            draw_cell(area, &caption, panel, curves, last_time(traj), &err)
+            // A run without a sample after t = 0 gets an axis of 1 s.
+            let t_max = flown_until(traj).unwrap_or(1.0);
+            draw_cell(area, &caption, panel, curves, t_max)
         },
     )?;
-    Ok(Some(dir.join(fig.file)))
+    Ok(Some(path))
 }
 
 /// The controls of every run overlaid, over the time all of them flew: the window the
@@ -558,8 +578,8 @@ pub const COMPARED: Figure = Figure {
 };
 
 /// Draws [`COMPARED`] for `runs` (label, trajectory) into `dir`: one column, each run one
-/// curve up to the shortest run's last sample. `None` for fewer than two runs, or none with
-/// the controls.
+/// curve up to the shortest run's last sample. `None` for fewer than two runs, a run with no
+/// sample after t = 0 (no time all flew), or no run with the controls.
 pub fn draw_compared(
     dir: &Path,
     runs: &[(&str, &Trajectory)],
@@ -567,31 +587,40 @@ pub fn draw_compared(
     let panels: Vec<&Panel> = COMPARED
         .panels
         .iter()
-        .filter(|p| runs.iter().all(|(_, t)| samples(t, &p.series[0]).is_some()))
+        .filter(|p| runs.iter().any(|(_, t)| samples(t, &p.series[0]).is_some()))
         .collect();
+    let Some(until) = common_window(runs) else {
+        return Ok(None);
+    };
     if panels.is_empty() || runs.len() < 2 {
         return Ok(None);
     }
-    let path = dir.join(COMPARED.file);
-    let err = draw_err(&path);
-    draw_grid(&path, COMPARED.title, panels.len(), 1, |row, _, area| {
-        let panel = panels[row];
-        let (until, curves) = overlaid(runs, &panel.series[0]);
-        let caption = format!("{} to t = {} s", panel.title, tick(until));
-        draw_cell(area, &caption, panel, curves, until, &err)
-    })?;
-    Ok(Some(dir.join(COMPARED.file)))
+    let path = draw_grid(
+        dir.join(COMPARED.file),
+        COMPARED.title,
+        panels.len(),
+        1,
+        |row, _, area| {
+            let panel = panels[row];
+            let curves = overlaid(runs, &panel.series[0], until);
+            let caption = format!("{} to t = {} s", panel.title, tick(until));
+            draw_cell(area, &caption, panel, curves, until)
+        },
+    )?;
+    Ok(Some(path))
 }
 
-/// `series` of every run that has it, named by the run's label, up to the end of the shortest
-/// run, and that end (s).
-fn overlaid(runs: &[(&str, &Trajectory)], series: &Series) -> (f64, Vec<Curve>) {
-    let until = runs
-        .iter()
-        .map(|(_, t)| last_time(t))
-        .fold(f64::INFINITY, f64::min);
-    let curves = runs
-        .iter()
+/// The time every run flew to (s): the shortest run's; `None` if one flew no time at all.
+fn common_window(runs: &[(&str, &Trajectory)]) -> Option<f64> {
+    runs.iter()
+        .map(|(_, t)| flown_until(t))
+        .collect::<Option<Vec<f64>>>()
+        .map(|ends| ends.into_iter().fold(f64::INFINITY, f64::min))
+}
+
+/// `series` of every run that has it, named by the run's label, up to `until` (s).
+fn overlaid(runs: &[(&str, &Trajectory)], series: &Series, until: f64) -> Vec<Curve> {
+    runs.iter()
         .filter_map(|(label, traj)| {
             let d = samples(traj, series)?;
             Some((
@@ -599,8 +628,7 @@ fn overlaid(runs: &[(&str, &Trajectory)], series: &Series) -> (f64, Vec<Curve>) 
                 d.into_iter().take_while(|p| p.0 <= until).collect(),
             ))
         })
-        .collect();
-    (until, curves)
+        .collect()
 }
 
 /// Encodes RGB `pixels` of `size` as PNG into `path`.
@@ -713,8 +741,9 @@ mod tests {
             }
         }
         let runs = [("M1", &long), ("M2 (lost control at t = 0.4 s)", &short)];
-        let (until, curves) = overlaid(&runs, &FIGURES[3].panels[1].series[0]);
+        let until = common_window(&runs).unwrap();
         assert_eq!(until, 0.4);
+        let curves = overlaid(&runs, &FIGURES[3].panels[1].series[0], until);
         assert_eq!(curves.len(), 2);
         assert_eq!(curves[0].0, "M1");
         assert_eq!(curves[0].1.len(), 41);
@@ -726,26 +755,35 @@ mod tests {
         let png = image::open(&file).unwrap();
         assert_eq!((png.width(), png.height()), (640, 40 + 2 * 280));
         assert_eq!(draw_compared(dir.path(), &runs[..1]).unwrap(), None);
+        // A run that flew no time leaves no window to compare over.
+        let mut unflown = Trajectory::new(vec!["throttle_cmd".into(), "elevon_cmd".into()]);
+        unflown.push(0.0, &[0.1, 0.0]);
+        let with_unflown = [runs[0], ("M2", &unflown)];
+        assert_eq!(common_window(&with_unflown), None);
+        assert_eq!(draw_compared(dir.path(), &with_unflown).unwrap(), None);
         let files = draw_all(dir.path(), &runs).unwrap();
         assert!(files.contains(&file) && files.contains(&dir.path().join(FIGURES[3].file)));
     }
 
     #[test]
     fn the_legend_goes_where_the_lines_are_not() {
+        use SeriesLabelPosition as P;
         let (x, y) = ((0.0, 10.0), (0.0, 1.0));
-        assert_eq!(legend_corner(&[], x, y), SeriesLabelPosition::LowerRight);
-        // A rising line fills the lower left and upper right; a limit along the bottom the
-        // lower right too.
+        assert_eq!(legend_corner(&[], x, y), P::LowerRight);
+        // A rising line crosses the lower left and upper right only.
         let rising = vec![(0.0, 0.0), (10.0, 1.0)];
-        let floor = vec![(0.0, 0.02), (10.0, 0.02)];
         assert_eq!(
             legend_corner(std::slice::from_ref(&rising), x, y),
-            SeriesLabelPosition::LowerRight
+            P::LowerRight
         );
-        assert_eq!(
-            legend_corner(&[rising, floor], x, y),
-            SeriesLabelPosition::UpperLeft
-        );
+        // A limit along the bottom, two samples end to end, weighs as a curve: upper left.
+        let floor = vec![(0.0, 0.02), (10.0, 0.02)];
+        assert_eq!(legend_corner(&[rising, floor.clone()], x, y), P::UpperLeft);
+        // A densely sampled curve along the top and the limit along the bottom leave the
+        // middle of the right-hand edge.
+        let top: Vec<(f64, f64)> = (0..=40_000).map(|k| (k as f64 / 4000.0, 0.97)).collect();
+        let drop = vec![(0.5, 0.97), (0.6, 0.02)];
+        assert_eq!(legend_corner(&[top, drop, floor], x, y), P::MiddleRight);
     }
 
     #[test]

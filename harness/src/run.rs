@@ -90,6 +90,13 @@ pub enum RunError {
         /// " (did you mean …?)" naming the closest variable of either FMU, or empty.
         hint: String,
     },
+    #[error("{model} has no variable {name}{hint}")]
+    RecordUnknownIn {
+        model: String,
+        name: String,
+        /// The other FMU's variable of that name, or the closest name of either, or empty.
+        hint: String,
+    },
     #[error("{model}'s {name} is a String, which a CSV column of numbers cannot record")]
     RecordString { model: String, name: String },
     #[error("the plant's flight condition {0} is chosen by --{0}, not by --set-plant")]
@@ -505,8 +512,8 @@ impl Coupled {
         self.k >= self.grid.n
     }
 
-    /// Every output of the plant then of the controller at the current point (columns
-    /// [`Pair::column_names`]).
+    /// Every output of the plant then its recorded variables, then the controller's likewise,
+    /// at the current point (columns [`Pair::column_names`]).
     pub fn row(&self) -> &[f64] {
         &self.row
     }
@@ -606,9 +613,16 @@ fn find_recorded<'m>(
     if let Some((model, rest)) = name.split_once('.') {
         if let Some(side) = fmus.iter().position(|md| md.model_identifier == model) {
             let md = fmus[side];
+            if rest.trim().is_empty() {
+                return Err(SimError::NothingToRecord.into());
+            }
             return match md.variable(rest) {
                 Some(v) => Ok((side, v)),
-                None => Err(master::unknown(md, rest).into()),
+                None => Err(RunError::RecordUnknownIn {
+                    model: model.to_owned(),
+                    name: rest.to_owned(),
+                    hint: hint_over_both(fmus, side, rest),
+                }),
             };
         }
     }
@@ -631,6 +645,27 @@ fn find_recorded<'m>(
             })
         }
     }
+}
+
+/// For `name`, which FMU `side` lacks: the other FMU's variable of that very name, as it must
+/// be recorded, else the closest name of either FMU, prefixed as it was asked for.
+fn hint_over_both(fmus: [&ModelDescription; 2], side: usize, name: &str) -> String {
+    let other = fmus[1 - side];
+    if other.variable(name).is_some() {
+        return format!(
+            " ({} has it: {}.{name})",
+            other.model_identifier, other.model_identifier
+        );
+    }
+    let prefixed = |md: &ModelDescription| {
+        master::closest(md, name)
+            .map(|(score, v)| (score, format!("{}.{}", md.model_identifier, v.name)))
+    };
+    prefixed(fmus[side])
+        .into_iter()
+        .chain(prefixed(other))
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map_or(String::new(), |(_, n)| format!(" (did you mean {n}?)"))
 }
 
 /// 1/(M_i ω_i²), i = 1…3 (m/N), from the plant's parameters `m`, `Mgen_frac` (M_i/m) and

@@ -854,8 +854,13 @@ fn run_records_the_variables_asked_for_beside_every_output() {
         ("theta_drfit", &["did you mean theta_drift?"][..]),
         (
             "ElasticGHV.A_hat_12",
-            &["ElasticGHV has no variable A_hat_12"][..],
+            &["ElasticGHV has no variable A_hat_12 (AdaptivePIF has it: AdaptivePIF.A_hat_12)"][..],
         ),
+        (
+            "AdaptivePIF.theta_drfit",
+            &["did you mean AdaptivePIF.theta_drift?"][..],
+        ),
+        ("ElasticGHV.", &["empty name"][..]),
         ("A_hat_12,", &["empty name"][..]),
     ] {
         let (r, _) = p.run(&["--method", "m1", "--t-end", "0.1", "--record", record]);

@@ -575,9 +575,10 @@ fn record_names_the_columns_of_any_causality() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_lag(dir.path(), &LagVariant::default());
     let out = dir.path().join("o.csv");
+    // A name given twice is one column.
     let args = [
         "--record",
-        "tau, y ,u",
+        "tau, y ,u,tau",
         "--set",
         "tau=0.5",
         "--set",
