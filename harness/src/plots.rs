@@ -415,7 +415,7 @@ fn draw_cell(
         let drawn: Vec<Vec<(f64, f64)>> = ranged.into_iter().take(n_curves).chain(lines).collect();
         chart
             .configure_series_labels()
-            .position(legend_corner(&drawn, (0.0, t_max), (lo, hi)))
+            .position(legend_place(&drawn, (0.0, t_max), (lo, hi)))
             .label_font((FONT, 12))
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
@@ -430,7 +430,7 @@ fn draw_cell(
 /// (40 % of the width, 35 % of the height) the fewest cells that `lines` pass through fall in,
 /// on a 40 × 40 grid of the plot. Cells, not samples, so that a limit line drawn from end to
 /// end weighs as much as a curve of 40 000 samples along it.
-fn legend_corner(
+fn legend_place(
     lines: &[Vec<(f64, f64)>],
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
@@ -769,21 +769,21 @@ mod tests {
     fn the_legend_goes_where_the_lines_are_not() {
         use SeriesLabelPosition as P;
         let (x, y) = ((0.0, 10.0), (0.0, 1.0));
-        assert_eq!(legend_corner(&[], x, y), P::LowerRight);
+        assert_eq!(legend_place(&[], x, y), P::LowerRight);
         // A rising line crosses the lower left and upper right only.
         let rising = vec![(0.0, 0.0), (10.0, 1.0)];
         assert_eq!(
-            legend_corner(std::slice::from_ref(&rising), x, y),
+            legend_place(std::slice::from_ref(&rising), x, y),
             P::LowerRight
         );
         // A limit along the bottom, two samples end to end, weighs as a curve: upper left.
         let floor = vec![(0.0, 0.02), (10.0, 0.02)];
-        assert_eq!(legend_corner(&[rising, floor.clone()], x, y), P::UpperLeft);
+        assert_eq!(legend_place(&[rising, floor.clone()], x, y), P::UpperLeft);
         // A densely sampled curve along the top and the limit along the bottom leave the
         // middle of the right-hand edge.
         let top: Vec<(f64, f64)> = (0..=40_000).map(|k| (k as f64 / 4000.0, 0.97)).collect();
         let drop = vec![(0.5, 0.97), (0.6, 0.02)];
-        assert_eq!(legend_corner(&[top, drop, floor], x, y), P::MiddleRight);
+        assert_eq!(legend_place(&[top, drop, floor], x, y), P::MiddleRight);
     }
 
     #[test]
