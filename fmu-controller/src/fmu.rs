@@ -525,6 +525,30 @@ mod tests {
         assert_eq!(get_real(&fixed, A_HAT_14), theta0[(0, 3)]);
     }
 
+    /// The identified model is the controller's own: no state lets a master set it.
+    #[test]
+    fn the_identified_model_cannot_be_set() {
+        let mut s = Slave::<Controller>::new().unwrap();
+        let refused = |s: &mut Slave<Controller>| {
+            let o = s.set(&[A_HAT_12], [Value::Real(1.0)], Some(VarType::Real));
+            assert_eq!(o.status, Status::Error);
+            assert!(o.reason.unwrap().contains("A_hat_12"));
+            let o = s.set(&[THETA_DRIFT], [Value::Real(0.0)], Some(VarType::Real));
+            assert_eq!(o.status, Status::Error);
+        };
+        refused(&mut s);
+        assert_eq!(s.setup_experiment(0.0, None), Outcome::OK);
+        assert_eq!(s.enter_initialization(), Outcome::OK);
+        refused(&mut s);
+        assert_eq!(s.exit_initialization(), Outcome::OK);
+        refused(&mut s);
+        let theta0 = initial_model().unwrap().theta();
+        assert_eq!(
+            slave_get(&mut s, A_HAT_12, VarType::Real),
+            Value::Real(theta0[(0, 1)])
+        );
+    }
+
     #[test]
     fn start_values_are_the_trim_and_the_outputs_show_the_trim_commands() {
         let c = started();
