@@ -529,6 +529,17 @@ fn flown_until(traj: &Trajectory) -> Option<f64> {
     traj.t.last().copied().filter(|t| *t > 0.0)
 }
 
+/// The panels of `fig` of which some run recorded a series.
+fn recorded<'f>(fig: &'f Figure, runs: &[(&str, &Trajectory)]) -> Vec<&'f Panel> {
+    fig.panels
+        .iter()
+        .filter(|p| {
+            runs.iter()
+                .any(|(_, t)| p.series.iter().any(|s| samples(t, s).is_some()))
+        })
+        .collect()
+}
+
 /// Draws `fig` for `runs` (label, trajectory) into `dir`; panels whose columns no run has are
 /// left out. Returns the file written, or `None` if nothing of it was recorded.
 pub fn draw(
@@ -536,14 +547,7 @@ pub fn draw(
     fig: &Figure,
     runs: &[(&str, &Trajectory)],
 ) -> Result<Option<PathBuf>, PlotError> {
-    let panels: Vec<&Panel> = fig
-        .panels
-        .iter()
-        .filter(|p| {
-            runs.iter()
-                .any(|(_, t)| p.series.iter().any(|s| samples(t, s).is_some()))
-        })
-        .collect();
+    let panels = recorded(fig, runs);
     if panels.is_empty() || runs.is_empty() {
         return Ok(None);
     }
@@ -584,11 +588,7 @@ pub fn draw_compared(
     dir: &Path,
     runs: &[(&str, &Trajectory)],
 ) -> Result<Option<PathBuf>, PlotError> {
-    let panels: Vec<&Panel> = COMPARED
-        .panels
-        .iter()
-        .filter(|p| runs.iter().any(|(_, t)| samples(t, &p.series[0]).is_some()))
-        .collect();
+    let panels = recorded(&COMPARED, runs);
     let Some(until) = common_window(runs) else {
         return Ok(None);
     };

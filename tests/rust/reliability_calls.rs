@@ -1614,11 +1614,7 @@ fn initialization_mode_reads_follow_what_was_set() {
     let api = k.api();
     let (v, h, trim) = (k.vr("V"), k.vr("h"), k.vr("trim_throttle"));
     assert_eq!(p.set_reals(&[k.vr("V0")], &[3100.0]), Some(Status::Ok));
-    // SAFETY: live component; scalars only.
-    unsafe {
-        assert_eq!((api.setup_experiment)(p.c, 0, 0.0, 0.0, 1, 10.0), 0);
-        assert_eq!((api.enter_initialization_mode)(p.c), 0);
-    }
+    p.enter_initialization();
     let (s, read) = p.get_reals(&[v, trim, k.vr("throttle")]);
     assert_eq!(s, Some(Status::Ok));
     assert_eq!(read[0], 3100.0);
