@@ -6,6 +6,7 @@ use crate::master::{self, SimulateRequest, Simulation, TimeGrid};
 use crate::pack;
 use crate::paper::{self, RunRequest};
 use crate::run::Method;
+use crate::ssp;
 use crate::summary::Case;
 use crate::tables;
 use clap::{Parser, Subcommand};
@@ -74,21 +75,21 @@ enum Command {
         #[arg(long = "h0", allow_negative_numbers = true)]
         h0: Option<f64>,
         /// Velocity command step, m/s (trim V + dv must be positive).
-        #[arg(long, allow_negative_numbers = true, default_value_t = 300.0)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = paper::DV_MPS)]
         dv: f64,
         /// Altitude command step, m (trim h + dh must be positive).
-        #[arg(long, allow_negative_numbers = true, default_value_t = 3660.0)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = paper::DH_M)]
         dh: f64,
         /// Stop time, s.
         #[arg(
             long,
             visible_alias = "stop-time",
             allow_negative_numbers = true,
-            default_value_t = 400.0
+            default_value_t = paper::T_END_S
         )]
         t_end: f64,
         /// Communication step, s (one step of t_end if longer).
-        #[arg(long, allow_negative_numbers = true, default_value_t = 0.01)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = paper::STEP_S)]
         step: f64,
         /// Plant FMU (default: ElasticGHV packed from this build).
         #[arg(long)]
@@ -166,7 +167,8 @@ enum Command {
         /// The .fmu archive.
         fmu: PathBuf,
     },
-    /// Write ElasticGHV.fmu and AdaptivePIF.fmu.
+    /// Write ElasticGHV.fmu, AdaptivePIF.fmu and PaperCase.ssp (both FMUs connected, with the
+    /// paper's commands, for SSP tools).
     Pack {
         /// Output folder.
         #[arg(long, default_value = ".")]
@@ -345,8 +347,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Pack { out } => {
             let out = folder(out)?;
-            for p in [pack::PLANT, pack::CONTROLLER] {
-                let path = p.pack_into(&out)?;
+            let plant = pack::PLANT.pack_into(&out)?;
+            let controller = pack::CONTROLLER.pack_into(&out)?;
+            let (plant_md, controller_md) =
+                (pack::PLANT.description()?, pack::CONTROLLER.description()?);
+            let ssp =
+                ssp::PaperCase::new(&plant_md, &controller_md)?.write(&out, &plant, &controller)?;
+            for path in [plant, controller, ssp] {
                 say(&format!("{}\n", path.display()))?;
             }
             Ok(())

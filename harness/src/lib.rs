@@ -14,5 +14,6 @@ pub mod pack;
 pub mod paper;
 pub mod plots;
 pub mod run;
+pub mod ssp;
 pub mod summary;
 pub mod tables;

@@ -131,6 +131,20 @@ pub struct DefaultExperiment {
     pub step_size: Option<f64>,
 }
 
+/// One `UnitDefinitions/Unit` (FMI 2.0 §2.2.2): the unit `name` variables refer to, as
+/// `factor · (SI base units with these exponents) + offset`; display units are left out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnitDefinition {
+    pub name: String,
+    /// Exponents of kg, m, s, A, K, mol, cd and rad, in [`BASE_UNITS`]' order.
+    pub exponents: [i32; 8],
+    pub factor: f64,
+    pub offset: f64,
+}
+
+/// The SI base units of `BaseUnit`'s exponents, with rad, by their attribute names.
+pub const BASE_UNITS: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
+
 /// A validated FMI 2.0 Co-Simulation model description.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelDescription {
@@ -151,6 +165,8 @@ pub struct ModelDescription {
     pub co_simulation: bool,
     pub model_exchange: bool,
     pub variables: Vec<ScalarVariable>,
+    /// `UnitDefinitions`, in the XML's order.
+    pub units: Vec<UnitDefinition>,
     pub default_experiment: Option<DefaultExperiment>,
     /// `canHandleVariableCommunicationStepSize` (false when absent, as the standard has it):
     /// whether the slave takes steps of another size than the first.
@@ -176,6 +192,11 @@ impl ModelDescription {
     /// The variable called `name`, if declared.
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
         self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The definition of unit `name`, if `UnitDefinitions` has one.
+    pub fn unit(&self, name: &str) -> Option<&UnitDefinition> {
+        self.units.iter().find(|u| u.name == name)
     }
 
     /// Variables of one causality, in the XML's order.
@@ -213,6 +234,8 @@ struct RawModelDescription {
     co_simulation: Option<RawCoSimulation>,
     #[serde(rename = "ModelExchange")]
     model_exchange: Option<RawModelExchange>,
+    #[serde(rename = "UnitDefinitions")]
+    unit_definitions: Option<RawUnitDefinitions>,
     #[serde(rename = "TypeDefinitions")]
     type_definitions: Option<RawTypeDefinitions>,
     #[serde(rename = "ModelVariables")]
@@ -233,6 +256,59 @@ struct RawCoSimulation {
 struct RawModelExchange {
     #[serde(rename = "@modelIdentifier")]
     model_identifier: Option<String>,
+}
+
+#[derive(Deserialize)]
+struct RawUnitDefinitions {
+    #[serde(rename = "Unit", default)]
+    units: Vec<RawUnit>,
+}
+
+#[derive(Deserialize)]
+struct RawUnit {
+    #[serde(rename = "@name")]
+    name: Option<String>,
+    #[serde(rename = "BaseUnit")]
+    base: Option<RawBaseUnit>,
+}
+
+/// `BaseUnit`: every attribute optional, exponents 0, factor 1 and offset 0 by default.
+#[derive(Deserialize, Default)]
+struct RawBaseUnit {
+    #[serde(rename = "@kg")]
+    kg: Option<i32>,
+    #[serde(rename = "@m")]
+    m: Option<i32>,
+    #[serde(rename = "@s")]
+    s: Option<i32>,
+    #[serde(rename = "@A")]
+    a: Option<i32>,
+    #[serde(rename = "@K")]
+    k: Option<i32>,
+    #[serde(rename = "@mol")]
+    mol: Option<i32>,
+    #[serde(rename = "@cd")]
+    cd: Option<i32>,
+    #[serde(rename = "@rad")]
+    rad: Option<i32>,
+    #[serde(rename = "@factor")]
+    factor: Option<f64>,
+    #[serde(rename = "@offset")]
+    offset: Option<f64>,
+}
+
+impl RawUnit {
+    fn validate(self) -> Result<UnitDefinition, ModelDescriptionError> {
+        let name = required(self.name, "Unit", "name")?;
+        let b = self.base.unwrap_or_default();
+        let exponents = [b.kg, b.m, b.s, b.a, b.k, b.mol, b.cd, b.rad].map(|e| e.unwrap_or(0));
+        Ok(UnitDefinition {
+            name,
+            exponents,
+            factor: b.factor.unwrap_or(1.0),
+            offset: b.offset.unwrap_or(0.0),
+        })
+    }
 }
 
 #[derive(Deserialize)]
@@ -389,6 +465,13 @@ impl RawModelDescription {
             (None, Some(id)) => (id, false),
             (None, None) => return Err(ModelDescriptionError::NoFmuType),
         };
+        let units = self
+            .unit_definitions
+            .map(|u| u.units)
+            .unwrap_or_default()
+            .into_iter()
+            .map(RawUnit::validate)
+            .collect::<Result<Vec<_>, _>>()?;
         let types = self
             .type_definitions
             .map(|t| t.types)
@@ -421,6 +504,7 @@ impl RawModelDescription {
             co_simulation,
             model_exchange,
             variables,
+            units,
             default_experiment: self.default_experiment.map(|d| DefaultExperiment {
                 start_time: d.start_time,
                 stop_time: d.stop_time,
@@ -758,5 +842,41 @@ mod tests {
                 .contains("is Real, but the variable is Integer"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn reads_unit_definitions_with_the_standards_defaults() {
+        let units = r#"<UnitDefinitions>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="degC"><BaseUnit K="1" offset="273.15"/><DisplayUnit name="degF" factor="1.8"/></Unit>
+    <Unit name="1"/>
+  </UnitDefinitions>"#;
+        let md = ModelDescription::parse(&xml(OK_ROOT, &format!("{units}{OK_VARS}"))).unwrap();
+        let names: Vec<_> = md.units.iter().map(|u| u.name.as_str()).collect();
+        assert_eq!(names, ["m/s", "degC", "1"]);
+        let speed = md.unit("m/s").unwrap();
+        assert_eq!(speed.exponents, [0, 1, -1, 0, 0, 0, 0, 0]);
+        assert_eq!((speed.factor, speed.offset), (1.0, 0.0));
+        let celsius = md.unit("degC").unwrap();
+        assert_eq!(
+            celsius.exponents[BASE_UNITS.iter().position(|b| *b == "K").unwrap()],
+            1
+        );
+        assert_eq!(
+            (celsius.factor, celsius.offset),
+            (1.0, 273.15),
+            "not the display unit's"
+        );
+        assert_eq!(md.unit("1").unwrap().exponents, [0; 8]);
+        assert!(md.unit("rad").is_none());
+        let unnamed = units.replace("<Unit name=\"1\"/>", "<Unit/>");
+        let err = ModelDescription::parse(&xml(OK_ROOT, &unnamed)).unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("<Unit> lacks the required attribute name"),
+            "{err}"
+        );
+        let fractional = units.replace("s=\"-1\"", "s=\"-0.5\"");
+        assert!(ModelDescription::parse(&xml(OK_ROOT, &fractional)).is_err());
     }
 }

@@ -66,14 +66,19 @@ impl Packable {
         self.write_fmu(&lib, dir)
     }
 
-    /// The archive: `modelDescription.xml`, `binaries/linux64/<id>.so` from `lib`, and
-    /// `documentation/` (`index.html` and the licences).
-    pub fn write_fmu(&self, lib: &Path, dir: &Path) -> Result<PathBuf, PackError> {
+    /// The embedded model description, parsed.
+    pub fn description(&self) -> Result<ModelDescription, PackError> {
         if self.xml.trim().is_empty() {
             return Err(PackError::NoDescription(self.model_identifier));
         }
-        let description = ModelDescription::parse(self.xml)
-            .map_err(|e| PackError::BadDescription(self.model_identifier, e))?;
+        ModelDescription::parse(self.xml)
+            .map_err(|e| PackError::BadDescription(self.model_identifier, e))
+    }
+
+    /// The archive: `modelDescription.xml`, `binaries/linux64/<id>.so` from `lib`, and
+    /// `documentation/` (`index.html` and the licences).
+    pub fn write_fmu(&self, lib: &Path, dir: &Path) -> Result<PathBuf, PackError> {
+        let description = self.description()?;
         let binary = std::fs::read(lib).map_err(|_| PackError::NoLibrary(lib.to_path_buf()))?;
         let path = dir.join(format!("{}.fmu", self.model_identifier));
         let write_err = |source| PackError::Write {

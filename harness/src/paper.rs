@@ -13,6 +13,13 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// The paper's case (section VII): commands of +300 m/s and +3660 m from the trim, flown for
+/// 400 s with a communication step of 10 ms (`ghv run`'s defaults, and `PaperCase.ssp`'s).
+pub const DV_MPS: f64 = 300.0;
+pub const DH_M: f64 = 3660.0;
+pub const T_END_S: f64 = 400.0;
+pub const STEP_S: f64 = 0.01;
+
 pub struct RunRequest {
     pub methods: Vec<Method>,
     pub case: Case,

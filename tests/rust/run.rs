@@ -48,6 +48,35 @@ fn pack(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf) {
     (dir.join("ElasticGHV.fmu"), dir.join("AdaptivePIF.fmu"))
 }
 
+#[test]
+fn pack_writes_both_fmus_and_the_paper_case_holding_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = run_ghv(GHV, ["pack", "--out", dir.path().to_str().unwrap()]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let printed: Vec<std::path::PathBuf> = String::from_utf8(r.stdout)
+        .unwrap()
+        .lines()
+        .map(Into::into)
+        .collect();
+    let names = ["ElasticGHV.fmu", "AdaptivePIF.fmu", "PaperCase.ssp"];
+    assert_eq!(printed, names.map(|n| dir.path().join(n)));
+    let ssp = std::fs::File::open(dir.path().join("PaperCase.ssp")).unwrap();
+    let mut z = zip::ZipArchive::new(ssp).unwrap();
+    for fmu in &names[..2] {
+        let mut embedded = Vec::new();
+        std::io::Read::read_to_end(
+            &mut z.by_name(&format!("resources/{fmu}")).unwrap(),
+            &mut embedded,
+        )
+        .unwrap();
+        assert!(
+            embedded == std::fs::read(dir.path().join(fmu)).unwrap(),
+            "{fmu}"
+        );
+    }
+    assert!(z.by_name("SystemStructure.ssd").is_ok());
+}
+
 /// A temporary folder (deleted when dropped) with both FMUs packed into `fmus/`, and its
 /// `results/` for a run's output.
 struct Packed {
