@@ -89,6 +89,26 @@ fn an_archive_without_a_model_description_is_one_error_line() {
 }
 
 #[test]
+fn an_ssp_archive_where_an_fmu_is_expected_is_one_error_line_naming_its_fmus() {
+    let dir = tempfile::tempdir().unwrap();
+    let ssp = dir.path().join("System.ssp");
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&ssp).unwrap());
+    let opts = zip::write::SimpleFileOptions::default();
+    for name in ["SystemStructure.ssd", "resources/A.fmu", "resources/B.fmu"] {
+        zip.start_file(name, opts).unwrap();
+        zip.write_all(b"-").unwrap();
+    }
+    zip.finish().unwrap();
+    let needles = [
+        "System.ssp is an SSP archive",
+        "not an FMU",
+        "(resources/A.fmu, resources/B.fmu)",
+    ];
+    assert_one_error_line(&simulate(&ssp, &dir.path().join("o.csv"), &[]), &needles);
+    assert_one_error_line(&run_ghv(GHV, ["info", ssp.to_str().unwrap()]), &needles);
+}
+
+#[test]
 fn a_binary_that_is_no_shared_library_is_one_error_line() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = dir.path().join("Lag.fmu");

@@ -28,6 +28,13 @@ pub enum FmuError {
         path: PathBuf,
         source: std::io::Error,
     },
+    #[error(
+        "{} is an SSP archive (a system of FMUs, as `ghv pack` writes PaperCase.ssp), not an \
+         FMU: give one of the FMUs it holds ({}), or load it in an SSP tool",
+        path.display(),
+        fmus.join(", ")
+    )]
+    SspNotFmu { path: PathBuf, fmus: Vec<String> },
     #[error("{} is not a readable FMU (zip) archive: {source}", path.display())]
     Zip {
         path: PathBuf,
@@ -274,6 +281,15 @@ fn description_in(
         path: path.join("modelDescription.xml"),
         source,
     };
+    if archive.index_for_name("modelDescription.xml").is_none()
+        && archive.index_for_name("SystemStructure.ssd").is_some()
+    {
+        let fmus = archive.file_names().filter(|n| n.ends_with(".fmu"));
+        return Err(FmuError::SspNotFmu {
+            path: path.to_path_buf(),
+            fmus: fmus.map(str::to_string).collect(),
+        });
+    }
     let mut entry = archive.by_name("modelDescription.xml").map_err(|_| {
         io_err(std::io::Error::new(
             std::io::ErrorKind::NotFound,
