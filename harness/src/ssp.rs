@@ -5,7 +5,7 @@
 //! [`CONNECTIONS`], the paper's commands bound to the controller's `V_ref`, `h_ref`, and the
 //! stop time. Everything in it comes from the two model descriptions and those tables.
 
-use crate::connect::{From, CONNECTIONS};
+use crate::connect::{From, CONNECTIONS, TRIM_RENAMED};
 use crate::model_description::{
     Causality, ModelDescription, ScalarVariable, UnitDefinition, VarType, BASE_UNITS,
 };
@@ -36,6 +36,19 @@ pub enum SspError {
         name: String,
         unit: String,
     },
+    #[error("{model} has no Real input {name}, to which the SSD binds the paper's command")]
+    NoCommand { model: String, name: String },
+    #[error(
+        "the controller's {controller} starts at {controller_value}, the plant's {plant} at \
+         {plant_value}: the SSD flies both FMUs at their defaults, so the controller's trim \
+         point must be the plant's (README, \"Using the FMUs in another master\")"
+    )]
+    TrimMismatch {
+        plant: &'static str,
+        plant_value: f64,
+        controller: &'static str,
+        controller_value: f64,
+    },
     #[error("both FMUs define the unit {0}, differently")]
     UnitClash(String),
     #[error("{model}'s {name} is of type {ty:?}, which this SSD writer does not describe")]
@@ -65,28 +78,65 @@ pub struct PaperCase<'a> {
     pub h_ref_m: f64,
 }
 
+/// The start value of `md`'s `name`, if it declares a finite one.
+fn start(md: &ModelDescription, name: &str) -> Option<f64> {
+    md.variable(name)
+        .and_then(|v| v.start.as_deref())
+        .and_then(|s| s.trim().parse::<f64>().ok())
+        .filter(|x| x.is_finite())
+}
+
 impl<'a> PaperCase<'a> {
-    /// The case from the plant's default flight condition (its `V0`, `h0` start values).
+    /// The case from the plant's default flight condition (its `V0`, `h0` start values),
+    /// refused unless the controller's default trim point is that condition's (every pair of
+    /// [`TRIM_RENAMED`] whose both sides declare a start value) and it has the command inputs.
     pub fn new(
         plant: &'a ModelDescription,
         controller: &'a ModelDescription,
     ) -> Result<Self, SspError> {
-        let start = |name: &str| {
-            plant
-                .variable(name)
-                .and_then(|v| v.start.as_deref())
-                .and_then(|s| s.trim().parse::<f64>().ok())
-                .ok_or_else(|| SspError::NoStart {
-                    model: plant.model_identifier.clone(),
-                    name: name.to_string(),
-                })
+        let condition = |name: &str| {
+            start(plant, name).ok_or_else(|| SspError::NoStart {
+                model: plant.model_identifier.clone(),
+                name: name.to_string(),
+            })
         };
-        Ok(PaperCase {
+        let case = PaperCase {
             plant,
             controller,
-            v_ref_mps: start("V0")? + paper::DV_MPS,
-            h_ref_m: start("h0")? + paper::DH_M,
-        })
+            v_ref_mps: condition("V0")? + paper::DV_MPS,
+            h_ref_m: condition("h0")? + paper::DH_M,
+        };
+        for (p, c) in TRIM_RENAMED {
+            if let (Some(plant_value), Some(controller_value)) =
+                (start(plant, p), start(controller, c))
+            {
+                if plant_value != controller_value {
+                    return Err(SspError::TrimMismatch {
+                        plant: p,
+                        plant_value,
+                        controller: c,
+                        controller_value,
+                    });
+                }
+            }
+        }
+        for (name, _) in case.commands() {
+            let real_input = controller
+                .variable(name)
+                .is_some_and(|v| v.causality == Causality::Input && v.ty == VarType::Real);
+            if !real_input {
+                return Err(SspError::NoCommand {
+                    model: controller.model_identifier.clone(),
+                    name: name.to_string(),
+                });
+            }
+        }
+        Ok(case)
+    }
+
+    /// The controller inputs the SSD binds, and their values.
+    fn commands(&self) -> [(&'static str, f64); 2] {
+        [("V_ref", self.v_ref_mps), ("h_ref", self.h_ref_m)]
     }
 
     /// The components in the order of [`From`]: plant, then controller.
@@ -99,22 +149,19 @@ impl<'a> PaperCase<'a> {
 
     /// Every unit a connector uses, once, from the FMU that defines it.
     fn units(&self) -> Result<Vec<&'a UnitDefinition>, SspError> {
-        let mut units: Vec<&UnitDefinition> = Vec::new();
+        let mut units = Vec::new();
         for (md, side) in self.components() {
-            for v in connectors(md, side) {
-                let Some(name) = &v.unit else { continue };
-                let unit = md.unit(name).ok_or_else(|| SspError::UndefinedUnit {
-                    model: md.model_identifier.clone(),
-                    name: v.name.clone(),
-                    unit: name.clone(),
-                })?;
-                match units.iter().find(|u| u.name == *name) {
-                    None => units.push(unit),
-                    Some(known) if *known == unit => {}
-                    Some(_) => return Err(SspError::UnitClash(name.clone())),
-                }
-            }
+            add_units(&mut units, md, connectors(md, side))?;
         }
+        Ok(units)
+    }
+
+    /// The units of the commands, which their parameter set must define itself (SSV §6.3.1).
+    fn command_units(&self) -> Result<Vec<&'a UnitDefinition>, SspError> {
+        let mut units = Vec::new();
+        let md = self.controller;
+        let commands = self.commands().map(|(name, _)| md.variable(name));
+        add_units(&mut units, md, commands.into_iter().flatten())?;
         Ok(units)
     }
 
@@ -131,16 +178,28 @@ impl<'a> PaperCase<'a> {
                 });
             }
         }
-        let units = self.units()?;
+        let units = [self.units()?, self.command_units()?];
         let mut x = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
         self.write_ssd(&mut x, &units)
             .expect("writing XML into memory does not fail");
         Ok(String::from_utf8(x.0.into_inner()).expect("the XML written is UTF-8") + "\n")
     }
 
-    fn write_ssd(&self, x: &mut Xml, units: &[&UnitDefinition]) -> io::Result<()> {
+    /// `units`: the connectors', then the commands'.
+    fn write_ssd(&self, x: &mut Xml, units: &[Vec<&UnitDefinition>; 2]) -> io::Result<()> {
+        let [units, command_units] = units;
         x.0.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
         let tool = format!("ghv {}", env!("CARGO_PKG_VERSION"));
+        let description = format!(
+            "Yan's adaptive pole assignment (M1) flying the elastic hypersonic vehicle \
+             +{} m/s, +{} m from its trim (V_ref = {} m/s, h_ref = {} m); communication step \
+             {} s",
+            paper::DV_MPS,
+            paper::DH_M,
+            self.v_ref_mps,
+            self.h_ref_m,
+            paper::STEP_S
+        );
         let root = "ssd:SystemStructureDescription";
         x.open(
             root,
@@ -152,11 +211,7 @@ impl<'a> PaperCase<'a> {
                 ("version", "1.0"),
                 ("name", "PaperCase"),
                 ("generationTool", &tool),
-                (
-                    "description",
-                    "Yan's adaptive pole assignment (M1) flying the elastic hypersonic vehicle \
-                     +300 m/s, +3660 m from Mach 10, 30 km; communication step 10 ms",
-                ),
+                ("description", &description),
             ],
         )?;
         x.open("ssd:System", &[("name", "ClosedLoop")])?;
@@ -178,7 +233,7 @@ impl<'a> PaperCase<'a> {
             }
             x.close("ssd:Connectors")?;
             if side == From::Controller {
-                self.write_commands(x)?;
+                self.write_commands(x, command_units)?;
             }
             x.close("ssd:Component")?;
         }
@@ -200,7 +255,9 @@ impl<'a> PaperCase<'a> {
             )?;
         }
         x.close("ssd:Connections")?;
-        // OMSimulator's fixed-step master at the paper's communication step.
+        // OMSimulator's fixed-step master at the paper's communication step, as its SSP
+        // importer reads it: its `description` names the master, and a tolerance left out
+        // would be read as 0 (these FMUs, fixed-step inside, ignore it).
         x.open("ssd:Annotations", &[])?;
         x.open("ssc:Annotation", &[("type", "org.openmodelica")])?;
         x.open("oms:Annotations", &[])?;
@@ -208,7 +265,11 @@ impl<'a> PaperCase<'a> {
         let step = paper::STEP_S.to_string();
         x.empty(
             "oms:FixedStepMaster",
-            &[("description", "oms-ma"), ("stepSize", &step)],
+            &[
+                ("description", "oms-ma"),
+                ("stepSize", &step),
+                ("relativeTolerance", "1e-4"),
+            ],
         )?;
         for name in [
             "oms:SimulationInformation",
@@ -219,13 +280,7 @@ impl<'a> PaperCase<'a> {
         ] {
             x.close(name)?;
         }
-        if !units.is_empty() {
-            x.open("ssd:Units", &[])?;
-            for u in units {
-                write_unit(x, u)?;
-            }
-            x.close("ssd:Units")?;
-        }
+        write_units(x, "ssd:Units", units)?;
         let stop = paper::T_END_S.to_string();
         x.empty(
             "ssd:DefaultExperiment",
@@ -234,9 +289,11 @@ impl<'a> PaperCase<'a> {
         x.close(root)
     }
 
-    /// The paper's commands, inline in the controller's parameter binding: SSP applies such
-    /// values as start values before the FMU's initialisation, inputs included.
-    fn write_commands(&self, x: &mut Xml) -> io::Result<()> {
+    /// The paper's commands, inline in the controller's parameter binding, with the units
+    /// they name. SSP applies a binding before the FMU's initialisation, where FMI 2.0 lets
+    /// a master set variables with an `initial` attribute, which inputs have not: binding an
+    /// input is a convention (OMSimulator and FMPy set it then, and these FMUs take it).
+    fn write_commands(&self, x: &mut Xml, units: &[&UnitDefinition]) -> io::Result<()> {
         x.open("ssd:ParameterBindings", &[])?;
         x.open("ssd:ParameterBinding", &[])?;
         x.open("ssd:ParameterValues", &[])?;
@@ -245,7 +302,7 @@ impl<'a> PaperCase<'a> {
             &[("version", "1.0"), ("name", "PaperCommands")],
         )?;
         x.open("ssv:Parameters", &[])?;
-        for (name, value) in [("V_ref", self.v_ref_mps), ("h_ref", self.h_ref_m)] {
+        for (name, value) in self.commands() {
             let value = value.to_string();
             let mut real = vec![("value", value.as_str())];
             if let Some(unit) = self
@@ -259,8 +316,9 @@ impl<'a> PaperCase<'a> {
             x.empty("ssv:Real", &real)?;
             x.close("ssv:Parameter")?;
         }
+        x.close("ssv:Parameters")?;
+        write_units(x, "ssv:Units", units)?;
         for name in [
-            "ssv:Parameters",
             "ssv:ParameterSet",
             "ssd:ParameterValues",
             "ssd:ParameterBinding",
@@ -315,6 +373,28 @@ impl<'a> PaperCase<'a> {
     }
 }
 
+/// Adds the definitions of the units of `variables` of `md` to `units`, once each.
+fn add_units<'m>(
+    units: &mut Vec<&'m UnitDefinition>,
+    md: &'m ModelDescription,
+    variables: impl Iterator<Item = &'m ScalarVariable>,
+) -> Result<(), SspError> {
+    for v in variables {
+        let Some(name) = &v.unit else { continue };
+        let unit = md.unit(name).ok_or_else(|| SspError::UndefinedUnit {
+            model: md.model_identifier.clone(),
+            name: v.name.clone(),
+            unit: name.clone(),
+        })?;
+        match units.iter().find(|u| u.name == *name) {
+            None => units.push(unit),
+            Some(known) if *known == unit => {}
+            Some(_) => return Err(SspError::UnitClash(name.clone())),
+        }
+    }
+    Ok(())
+}
+
 /// The variables the SSD component of `side` shows as connectors: every output, and the
 /// inputs a connection drives. The other inputs (`V_ref`, `h_ref`) are set by the parameter
 /// binding alone: FMPy 0.3's `get_connections` pairs an unconnected input connector with the
@@ -346,6 +426,18 @@ fn write_connector(x: &mut Xml, v: &ScalarVariable) -> io::Result<()> {
         (_, None) => x.empty("ssc:Real", &[])?,
     }
     x.close("ssd:Connector")
+}
+
+/// `<element>` (`ssd:Units` or `ssv:Units`) holding `units`, unless there are none.
+fn write_units(x: &mut Xml, element: &str, units: &[&UnitDefinition]) -> io::Result<()> {
+    if units.is_empty() {
+        return Ok(());
+    }
+    x.open(element, &[])?;
+    for u in units {
+        write_unit(x, u)?;
+    }
+    x.close(element)
 }
 
 fn write_unit(x: &mut Xml, u: &UnitDefinition) -> io::Result<()> {
@@ -525,7 +617,7 @@ mod tests {
 
     #[test]
     fn the_commands_are_the_plants_condition_plus_the_papers_steps() {
-        let (mut plant, controller) = ours();
+        let (plant, controller) = ours();
         let case = PaperCase::new(&plant, &controller).unwrap();
         assert_eq!((case.v_ref_mps, case.h_ref_m), (3326.0, 33660.0));
         let found = elements(&case.system_structure().unwrap());
@@ -546,23 +638,62 @@ mod tests {
             ("33660", "m")
         );
 
-        let v0 = plant.variables.iter_mut().find(|v| v.name == "V0").unwrap();
-        v0.start = Some("2900.5".into());
+        let set_start = |md: &mut ModelDescription, name: &str, start: Option<&str>| {
+            let v = md.variables.iter_mut().find(|v| v.name == name).unwrap();
+            v.start = start.map(str::to_string);
+        };
+        let (mut plant, mut controller) = ours();
+        set_start(&mut plant, "V0", Some("2900.5"));
+        let err = PaperCase::new(&plant, &controller).err().unwrap();
+        assert!(
+            err.to_string().starts_with(
+                "the controller's V_trim starts at 3026, the plant's V0 at 2900.5: the SSD flies"
+            ),
+            "{err}"
+        );
+        set_start(&mut controller, "V_trim", Some("2900.5"));
         assert_eq!(
             PaperCase::new(&plant, &controller).unwrap().v_ref_mps,
             3200.5
         );
-        plant
-            .variables
-            .iter_mut()
-            .find(|v| v.name == "h0")
-            .unwrap()
-            .start = None;
+        for start in [None, Some("inf")] {
+            set_start(&mut plant, "h0", start);
+            let err = PaperCase::new(&plant, &controller).err().unwrap();
+            assert_eq!(
+                err.to_string(),
+                "ElasticGHV declares no start value for h0, from which the paper's command is set"
+            );
+        }
+        let (plant, mut controller) = ours();
+        let h_ref = controller.variables.iter_mut().find(|v| v.name == "h_ref");
+        h_ref.unwrap().causality = Causality::Parameter;
         let err = PaperCase::new(&plant, &controller).err().unwrap();
         assert_eq!(
             err.to_string(),
-            "ElasticGHV declares no start value for h0, from which the paper's command is set"
+            "AdaptivePIF has no Real input h_ref, to which the SSD binds the paper's command"
         );
+    }
+
+    #[test]
+    fn the_command_units_are_defined_in_their_parameter_set_and_the_step_for_omsimulator() {
+        let found = our_elements();
+        let set = format!(
+            "{SYSTEM}/ssd:Elements/ssd:Component/ssd:ParameterBindings/ssd:ParameterBinding/\
+             ssd:ParameterValues/ssv:ParameterSet"
+        );
+        let units: Vec<_> = with(&found, &format!("{set}/ssv:Units/ssc:Unit"))
+            .iter()
+            .map(|u| u["name"].clone())
+            .collect();
+        assert_eq!(units, ["m/s", "m"]);
+        let master = format!(
+            "{SYSTEM}/ssd:Annotations/ssc:Annotation/oms:Annotations/\
+             oms:SimulationInformation/oms:FixedStepMaster"
+        );
+        let master = with(&found, &master);
+        assert_eq!(master.len(), 1);
+        let attrs = ["description", "stepSize", "relativeTolerance"].map(|k| master[0][k].as_str());
+        assert_eq!(attrs, ["oms-ma", "0.01", "1e-4"]);
     }
 
     /// Why the SSD of `plant` and `controller` cannot be written.

@@ -141,6 +141,9 @@ def test_the_commands_are_the_paper_case_bound_as_a_valid_parameter_set(tree, em
         "h_ref": (float(plant["h0"].start) + 3660.0, "m"),
     }
     assert values["V_ref"][0] == 3326.0 and values["h_ref"][0] == 33660.0
+    # SSV §6.3.1: a value's unit is one its parameter set defines.
+    defined = {u.get("name") for u in parameter_set.iterfind("ssv:Units/ssc:Unit", NS)}
+    assert {unit for _, unit in values.values()} <= defined
 
 
 def test_the_step_is_the_papers_in_omsimulators_annotation(tree):
@@ -148,11 +151,16 @@ def test_the_step_is_the_papers_in_omsimulators_annotation(tree):
         "ssd:System/ssd:Annotations/ssc:Annotation[@type='org.openmodelica']"
         "/oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster", NS)
     assert float(master.get("stepSize")) == 0.01
+    # OMSimulator's importer refuses the annotation without the master's name, and reads a
+    # tolerance left out as 0.
+    assert master.get("description") == "oms-ma"
+    assert float(master.get("relativeTolerance")) > 0.0
 
 
 class SspMaster:
     """Flies an SSP from what it says alone: its components, connections (as FMPy resolves
-    them), inline parameter sets (set before initialisation, as SSP prescribes), stop time and
+    them), inline parameter sets (set before initialisation, where SSP applies them: the
+    commands are inputs, which these FMUs take then, as OMSimulator and FMPy set them), stop time and
     fixed step (read from `tree`, the SSD: FMPy 0.3 reads neither). Fixed-step Jacobi on the grid of cosim.time_grid; the connections are
     propagated in Initialization Mode, after it and after every step."""
 
@@ -236,7 +244,7 @@ def test_a_master_reading_only_the_ssp_flies_ghv_runs_flight(ssp, tree, ghv_bin,
 
 def test_fmpys_own_ssp_master_flies_the_paper_case(ssd, tree, ssp):
     # FMPy 0.3's simulate_ssp applies only the parameter set it is given, by hierarchical name,
-    # not the SSD's bindings: it gets those. It starts every connection at 0, so its first
+    # not the SSD's bindings, and reads neither the stop time nor the step: it gets those. It starts every connection at 0, so its first
     # step is flown on zero commands while the controller holds its output on a measured
     # V = 0 (with a warning); the loop must recover from that and track.
     bound = ParameterSet(name="from the SSD", parameters=[
