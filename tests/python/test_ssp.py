@@ -166,11 +166,12 @@ class SspMaster:
 
     def __init__(self, ssp_path, tree):
         ssd = read_ssd(str(ssp_path))
-        self.dir = extract(str(ssp_path))
+        self.dirs = [extract(str(ssp_path))]
         self.slaves = {}
         for c in find_components(ssd.system):
-            md = read_model_description(f"{self.dir}/{c.source}")
-            fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(f"{self.dir}/{c.source}"),
+            md = read_model_description(f"{self.dirs[0]}/{c.source}")
+            self.dirs.append(extract(f"{self.dirs[0]}/{c.source}"))
+            fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.dirs[-1],
                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=c.name)
             variables = {v.name: v for v in md.modelVariables}
             values = [(variables[p.name].valueReference, float(p.value))
@@ -214,7 +215,8 @@ class SspMaster:
         for fmu, _, _ in self.slaves.values():
             fmu.terminate()
             fmu.freeInstance()
-        shutil.rmtree(self.dir, ignore_errors=True)
+        for d in self.dirs:
+            shutil.rmtree(d, ignore_errors=True)
         return np.array(rows)
 
 

@@ -32,7 +32,7 @@ pub enum FmuError {
         "{} is an SSP archive (a system of FMUs, as `ghv pack` writes PaperCase.ssp), not an \
          FMU: give one of the FMUs it holds ({}), or load it in an SSP tool",
         path.display(),
-        fmus.join(", ")
+        if fmus.is_empty() { "none".to_string() } else { fmus.join(", ") }
     )]
     SspNotFmu { path: PathBuf, fmus: Vec<String> },
     #[error("{} is not a readable FMU (zip) archive: {source}", path.display())]
