@@ -33,6 +33,12 @@ pub fn report(md: &ModelDescription, contents: &Contents) -> String {
     line("Documentation", documentation);
     let variable = if md.variable_step { "yes" } else { "no" };
     line("Variable step", variable);
+    let instances = if md.once_per_process {
+        "one per process"
+    } else {
+        "any number"
+    };
+    line("Instances", instances);
     let de = md.default_experiment.unwrap_or_default();
     let seconds = |t: Option<f64>| t.map_or_else(|| "-".into(), |t| format!("{t} s"));
     line(
@@ -157,6 +163,7 @@ mod tests {
             "{text}"
         );
         assert!(lines.contains(&"Variable step yes"), "{text}");
+        assert!(lines.contains(&"Instances     any number"), "{text}");
         assert!(
             lines.contains(&"Experiment    start -, stop 2 s, step 0.01 s, tolerance -"),
             "{text}"

@@ -171,6 +171,9 @@ pub struct ModelDescription {
     /// `canHandleVariableCommunicationStepSize` (false when absent, as the standard has it):
     /// whether the slave takes steps of another size than the first.
     pub variable_step: bool,
+    /// `canBeInstantiatedOnlyOncePerProcess` (false when absent): whether a master may hold
+    /// at most one instance of the FMU at a time.
+    pub once_per_process: bool,
 }
 
 impl ModelDescription {
@@ -250,6 +253,8 @@ struct RawCoSimulation {
     model_identifier: Option<String>,
     #[serde(rename = "@canHandleVariableCommunicationStepSize")]
     variable_step: Option<String>,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
+    once_per_process: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -457,14 +462,19 @@ impl RawModelDescription {
             .transpose()?;
         let (co_simulation, model_exchange) =
             (self.co_simulation.is_some(), me_identifier.is_some());
-        let (model_identifier, variable_step) = match (self.co_simulation, me_identifier) {
-            (Some(cs), _) => {
-                let id = required(cs.model_identifier, "CoSimulation", "modelIdentifier")?;
-                (identifier(id, "CoSimulation")?, flag(cs.variable_step)?)
-            }
-            (None, Some(id)) => (id, false),
-            (None, None) => return Err(ModelDescriptionError::NoFmuType),
-        };
+        let (model_identifier, variable_step, once_per_process) =
+            match (self.co_simulation, me_identifier) {
+                (Some(cs), _) => {
+                    let id = required(cs.model_identifier, "CoSimulation", "modelIdentifier")?;
+                    (
+                        identifier(id, "CoSimulation")?,
+                        flag(cs.variable_step, "canHandleVariableCommunicationStepSize")?,
+                        flag(cs.once_per_process, "canBeInstantiatedOnlyOncePerProcess")?,
+                    )
+                }
+                (None, Some(id)) => (id, false, false),
+                (None, None) => return Err(ModelDescriptionError::NoFmuType),
+            };
         let units = self
             .unit_definitions
             .map(|u| u.units)
@@ -512,17 +522,18 @@ impl RawModelDescription {
                 step_size: d.step_size,
             }),
             variable_step,
+            once_per_process,
         })
     }
 }
 
-/// `canHandleVariableCommunicationStepSize` (false when absent).
-fn flag(value: Option<String>) -> Result<bool, ModelDescriptionError> {
+/// A boolean capability flag of `<CoSimulation>` (false when absent).
+fn flag(value: Option<String>, attribute: &'static str) -> Result<bool, ModelDescriptionError> {
     match value.as_deref().map(str::trim) {
         None | Some("false" | "0") => Ok(false),
         Some("true" | "1") => Ok(true),
         Some(other) => Err(ModelDescriptionError::BadFlag {
-            attribute: "canHandleVariableCommunicationStepSize",
+            attribute,
             value: other.to_string(),
         }),
     }
@@ -674,6 +685,16 @@ mod tests {
             with(" canHandleVariableCommunicationStepSize=\"yes\""),
             Err(ModelDescriptionError::BadFlag { .. })
         ));
+        let once = " canBeInstantiatedOnlyOncePerProcess";
+        assert!(with(&format!("{once}=\"true\"")).unwrap().once_per_process);
+        assert!(!with(&format!("{once}=\"false\"")).unwrap().once_per_process);
+        assert!(!with("").unwrap().once_per_process, "absent is false");
+        let err = with(&format!("{once}=\"maybe\"")).unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("canBeInstantiatedOnlyOncePerProcess=\"maybe\""),
+            "{err}"
+        );
     }
 
     #[test]

@@ -74,6 +74,19 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     let controller = open_fmu(req.controller.as_deref(), &pack::CONTROLLER, tmp.path())?;
     grid.check(&plant.description)?;
     grid.check(&controller.description)?;
+    // Every method's pair is started before any flies (so that a refusal writes nothing).
+    if req.methods.len() > 1 {
+        if let Some(once) = [&plant, &controller]
+            .into_iter()
+            .find(|f| f.description.once_per_process)
+        {
+            anyhow::bail!(
+                "{} declares canBeInstantiatedOnlyOncePerProcess, and ghv run holds one \
+                 instance per method flown: fly one method per run (--method m1, m2 or m2b)",
+                once.description.model_identifier
+            );
+        }
+    }
     let pair = Pair::new(&plant, &controller)?.recording(&req.record)?;
     let assignments = Assignments {
         plant: pair.plant_assignments(&req.plant_sets)?,

@@ -77,6 +77,56 @@ fn pack_writes_both_fmus_and_the_paper_case_holding_them() {
     assert!(z.by_name("SystemStructure.ssd").is_ok());
 }
 
+/// A copy of the FMU archive `fmu` at `to` whose `modelDescription.xml` has `from` replaced by
+/// `by` (which must occur).
+fn with_description_edit(fmu: &Path, to: &Path, from: &str, by: &str) {
+    let mut source = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
+    let mut copy = zip::ZipWriter::new(std::fs::File::create(to).unwrap());
+    for i in 0..source.len() {
+        let mut entry = source.by_index(i).unwrap();
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut entry, &mut bytes).unwrap();
+        if entry.name() == "modelDescription.xml" {
+            let xml = String::from_utf8(bytes).unwrap();
+            assert!(xml.contains(from), "{from}");
+            bytes = xml.replace(from, by).into_bytes();
+        }
+        copy.start_file(entry.name(), zip::write::SimpleFileOptions::default())
+            .unwrap();
+        std::io::Write::write_all(&mut copy, &bytes).unwrap();
+    }
+    copy.finish().unwrap();
+}
+
+#[test]
+fn an_fmu_allowing_one_instance_per_process_flies_one_method_per_run() {
+    let p = packed();
+    let once = p.dir.path().join("Once.fmu");
+    let flag = "canBeInstantiatedOnlyOncePerProcess";
+    with_description_edit(
+        &p.controller,
+        &once,
+        &format!("{flag}=\"false\""),
+        &format!("{flag}=\"true\""),
+    );
+    let info = info_of(GHV, &once);
+    assert!(
+        info.lines().any(|l| l == "Instances     one per process"),
+        "{info}"
+    );
+    let (r, _) = run_in(&p.out, &p.plant, &once, &["--method", "both"]);
+    assert_one_error_line(&r, &["AdaptivePIF declares ", flag, "--method m1"]);
+    assert!(!p.out.exists(), "a refusal writes nothing");
+    let (r, summary) = run_in(
+        &p.out,
+        &p.plant,
+        &once,
+        &["--method", "m1", "--t-end", "0.5"],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(summary["runs"]["M1"]["t_reached"], 0.5);
+}
+
 /// A temporary folder (deleted when dropped) with both FMUs packed into `fmus/`, and its
 /// `results/` for a run's output.
 struct Packed {
