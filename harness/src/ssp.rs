@@ -68,14 +68,15 @@ pub enum SspError {
     },
 }
 
-/// The closed loop of the paper's case: the plant and controller and the commands it flies.
+/// The closed loop of the paper's case: the plant and controller and the commands it flies
+/// (made by [`PaperCase::new`] only, which checks them).
 pub struct PaperCase<'a> {
-    pub plant: &'a ModelDescription,
-    pub controller: &'a ModelDescription,
+    plant: &'a ModelDescription,
+    controller: &'a ModelDescription,
     /// `V_ref` = the plant's `V0` + [`paper::DV_MPS`], m/s.
-    pub v_ref_mps: f64,
+    v_ref_mps: f64,
     /// `h_ref` = the plant's `h0` + [`paper::DH_M`], m.
-    pub h_ref_m: f64,
+    h_ref_m: f64,
 }
 
 /// The start value of `md`'s `name`, if it declares a finite one.
