@@ -162,9 +162,10 @@ enum Command {
         controller_params: bool,
     },
     /// What an FMU's modelDescription.xml says: the model, its capabilities, its default
-    /// experiment and every variable (nothing is loaded or run).
+    /// experiment and every variable (nothing is loaded or run); for an SSP archive (.ssp),
+    /// its components, connections and parameter values, and what does not fit its FMUs.
     Info {
-        /// The .fmu archive.
+        /// The .fmu (or .ssp) archive.
         fmu: PathBuf,
     },
     /// Write ElasticGHV.fmu, AdaptivePIF.fmu and PaperCase.ssp (both FMUs connected, with the
@@ -341,10 +342,15 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         } else {
             tables::linearize_table(v, h)?
         })?),
-        Command::Info { fmu } => {
-            let (md, contents) = crate::fmu::read_description(&fmu)?;
-            Ok(say(&crate::info::report(&md, &contents))?)
-        }
+        Command::Info { fmu } => match crate::fmu::read_description(&fmu) {
+            Err(crate::fmu::FmuError::SspNotFmu { .. }) => {
+                Ok(say(&crate::info::system_report(&crate::ssd::read(&fmu)?))?)
+            }
+            read => {
+                let (md, contents) = read?;
+                Ok(say(&crate::info::report(&md, &contents))?)
+            }
+        },
         Command::Pack { out } => {
             let out = folder(out)?;
             let plant = pack::PLANT.pack_into(&out)?;

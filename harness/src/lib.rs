@@ -14,6 +14,7 @@ pub mod pack;
 pub mod paper;
 pub mod plots;
 pub mod run;
+pub mod ssd;
 pub mod ssp;
 pub mod summary;
 pub mod tables;

@@ -105,7 +105,11 @@ fn an_ssp_archive_where_an_fmu_is_expected_is_one_error_line_naming_its_fmus() {
         "(resources/A.fmu, resources/B.fmu)",
     ];
     assert_one_error_line(&simulate(&ssp, &dir.path().join("o.csv"), &[]), &needles);
-    assert_one_error_line(&run_ghv(GHV, ["info", ssp.to_str().unwrap()]), &needles);
+    // ghv info describes an SSP archive, and says when its system structure is broken.
+    assert_one_error_line(
+        &run_ghv(GHV, ["info", ssp.to_str().unwrap()]),
+        &["System.ssp/SystemStructure.ssd is malformed"],
+    );
 }
 
 #[test]

@@ -75,6 +75,24 @@ fn pack_writes_both_fmus_and_the_paper_case_holding_them() {
         );
     }
     assert!(z.by_name("SystemStructure.ssd").is_ok());
+    // ghv info describes it, with the FMUs it holds, and finds nothing amiss.
+    let info = info_of(GHV, &dir.path().join("PaperCase.ssp"));
+    for fmu in &names[..2] {
+        let guid = info_of(GHV, &dir.path().join(fmu))
+            .lines()
+            .find_map(|l| l.strip_prefix("GUID").map(|g| g.trim().to_string()))
+            .unwrap();
+        assert!(info.contains(&guid), "{fmu} {guid}\n{info}");
+    }
+    let lines: Vec<&str> = info.lines().collect();
+    for expected in [
+        "Connections (7)",
+        "AdaptivePIF.elevon_cmd -> ElasticGHV.elevon",
+        "AdaptivePIF.V_ref  Real  3326   m/s",
+        "Problems (0)",
+    ] {
+        assert!(lines.contains(&expected), "{expected:?} in\n{info}");
+    }
 }
 
 /// A copy of the FMU archive `fmu` at `to` whose `modelDescription.xml` has `from` replaced by

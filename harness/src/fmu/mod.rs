@@ -30,7 +30,7 @@ pub enum FmuError {
     },
     #[error(
         "{} is an SSP archive (a system of FMUs, as `ghv pack` writes PaperCase.ssp), not an \
-         FMU: give one of the FMUs it holds ({}), or load it in an SSP tool",
+         FMU: give one of the FMUs it holds ({}); `ghv info` describes the system",
         path.display(),
         if fmus.is_empty() { "none".to_string() } else { fmus.join(", ") }
     )]

@@ -1,0 +1,454 @@
+//! Reading an SSP archive (SSP 1.0) for `ghv info`: its `SystemStructure.ssd` (the system,
+//! its components and their sources, connections, inline parameter values and default
+//! experiment) and the model description of each FMU it holds. Element and attribute names
+//! are matched without their namespace prefix, as the SSP schemas qualify every element.
+
+use crate::model_description::ModelDescription;
+use serde::Deserialize;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum SsdError {
+    #[error("cannot read {}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{} is not a readable SSP (zip) archive: {source}", path.display())]
+    Zip {
+        path: PathBuf,
+        source: zip::result::ZipError,
+    },
+    #[error("{}/SystemStructure.ssd is malformed: {reason}", path.display())]
+    Malformed { path: PathBuf, reason: String },
+}
+
+/// One component (an FMU, for the systems this reads) and what its archive entry says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Component {
+    pub name: String,
+    /// The `source` URI, relative to the archive's root for an FMU it holds.
+    pub source: String,
+    /// The connectors: name, kind and the unit of a Real one.
+    pub connectors: Vec<(String, String, Option<String>)>,
+    /// The model description of the FMU at `source` in the archive, or why there is none.
+    pub model: Result<ModelDescription, String>,
+}
+
+/// A connection; an absent element is the system itself.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Connection {
+    pub start: (Option<String>, String),
+    pub end: (Option<String>, String),
+}
+
+/// An inline parameter value bound to a component or the system: (element, name, type, value,
+/// unit).
+pub type Parameter = (Option<String>, String, &'static str, String, Option<String>);
+
+/// What an SSP archive describes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SystemStructure {
+    pub name: String,
+    pub version: String,
+    pub description: Option<String>,
+    pub generation_tool: Option<String>,
+    pub system: String,
+    pub components: Vec<Component>,
+    /// Names of nested systems (not described further).
+    pub subsystems: Vec<String>,
+    pub connections: Vec<Connection>,
+    pub parameters: Vec<Parameter>,
+    /// Parameter bindings whose values are in another file (`source`), by element.
+    pub parameter_files: Vec<(Option<String>, String)>,
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+}
+
+/// Reads the SSP archive at `path`.
+pub fn read(path: &Path) -> Result<SystemStructure, SsdError> {
+    let file = std::fs::File::open(path).map_err(|source| SsdError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut archive = zip::ZipArchive::new(file).map_err(|source| SsdError::Zip {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut xml = String::new();
+    archive
+        .by_name("SystemStructure.ssd")
+        .map_err(|source| SsdError::Zip {
+            path: path.join("SystemStructure.ssd"),
+            source,
+        })?
+        .read_to_string(&mut xml)
+        .map_err(|source| SsdError::Io {
+            path: path.join("SystemStructure.ssd"),
+            source,
+        })?;
+    let malformed = |reason: String| SsdError::Malformed {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let raw: RawSsd = quick_xml::de::from_str(&xml).map_err(|e| malformed(e.to_string()))?;
+    let required = |value: Option<String>, what: &str| {
+        value.ok_or_else(|| malformed(format!("{what} is missing")))
+    };
+    let system = raw.system;
+    let elements = system.elements.unwrap_or_default();
+    let mut parameters = Vec::new();
+    let mut parameter_files = Vec::new();
+    let mut bindings = |element: Option<&str>, b: Option<RawBindings>| {
+        for binding in b.map(|b| b.bindings).unwrap_or_default() {
+            if let Some(source) = binding.source.filter(|s| !s.is_empty()) {
+                parameter_files.push((element.map(str::to_string), source));
+            }
+            let sets = binding.values.map(|v| v.sets).unwrap_or_default();
+            for p in sets.into_iter().flat_map(|s| s.parameters.parameters) {
+                let (ty, typed) = p.typed();
+                let value = typed.and_then(|t| t.value.clone()).unwrap_or_default();
+                let unit = typed.and_then(|t| t.unit.clone());
+                parameters.push((element.map(str::to_string), p.name, ty, value, unit));
+            }
+        }
+    };
+    bindings(None, system.bindings);
+    let mut components = Vec::new();
+    for c in elements.components {
+        let name = required(c.name, "a Component's name")?;
+        let source = required(c.source, &format!("Component {name}'s source"))?;
+        bindings(Some(&name), c.bindings);
+        let connectors = c
+            .connectors
+            .map(|c| c.connectors)
+            .unwrap_or_default()
+            .into_iter()
+            .map(|k| {
+                let unit = k.real.and_then(|r| r.unit);
+                (k.name.unwrap_or_default(), k.kind.unwrap_or_default(), unit)
+            })
+            .collect();
+        let model = embedded_description(&mut archive, &source);
+        components.push(Component {
+            name,
+            source,
+            connectors,
+            model,
+        });
+    }
+    let connections = system
+        .connections
+        .map(|c| c.connections)
+        .unwrap_or_default()
+        .into_iter()
+        .map(|c| {
+            Ok(Connection {
+                start: (
+                    c.start_element.filter(|e| !e.is_empty()),
+                    required(c.start_connector, "a Connection's startConnector")?,
+                ),
+                end: (
+                    c.end_element.filter(|e| !e.is_empty()),
+                    required(c.end_connector, "a Connection's endConnector")?,
+                ),
+            })
+        })
+        .collect::<Result<_, SsdError>>()?;
+    let experiment = raw.default_experiment.unwrap_or_default();
+    Ok(SystemStructure {
+        name: required(raw.name, "the SystemStructureDescription's name")?,
+        version: required(raw.version, "the SystemStructureDescription's version")?,
+        description: raw.description,
+        generation_tool: raw.generation_tool,
+        system: required(system.name, "the System's name")?,
+        components,
+        subsystems: elements
+            .systems
+            .into_iter()
+            .map(|s| s.name.unwrap_or_default())
+            .collect(),
+        connections,
+        parameters,
+        parameter_files,
+        start_time: experiment.start_time,
+        stop_time: experiment.stop_time,
+    })
+}
+
+/// The model description of the FMU the archive holds at `source`, or why it has none.
+fn embedded_description(
+    archive: &mut zip::ZipArchive<std::fs::File>,
+    source: &str,
+) -> Result<ModelDescription, String> {
+    let mut bytes = Vec::new();
+    archive
+        .by_name(source)
+        .map_err(|_| "not in the archive".to_string())?
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    let mut fmu = zip::ZipArchive::new(std::io::Cursor::new(bytes))
+        .map_err(|e| format!("not a readable FMU (zip) archive: {e}"))?;
+    let mut xml = String::new();
+    fmu.by_name("modelDescription.xml")
+        .map_err(|_| "no modelDescription.xml".to_string())?
+        .read_to_string(&mut xml)
+        .map_err(|e| e.to_string())?;
+    ModelDescription::parse(&xml).map_err(|e| e.to_string())
+}
+
+// Raw serde mirror, every field optional so that a missing one is a message naming it.
+
+#[derive(Deserialize)]
+struct RawSsd {
+    #[serde(rename = "@name")]
+    name: Option<String>,
+    #[serde(rename = "@version")]
+    version: Option<String>,
+    #[serde(rename = "@description")]
+    description: Option<String>,
+    #[serde(rename = "@generationTool")]
+    generation_tool: Option<String>,
+    #[serde(rename = "System")]
+    system: RawSystem,
+    #[serde(rename = "DefaultExperiment")]
+    default_experiment: Option<RawExperiment>,
+}
+
+#[derive(Deserialize)]
+struct RawSystem {
+    #[serde(rename = "@name")]
+    name: Option<String>,
+    #[serde(rename = "ParameterBindings")]
+    bindings: Option<RawBindings>,
+    #[serde(rename = "Elements")]
+    elements: Option<RawElements>,
+    #[serde(rename = "Connections")]
+    connections: Option<RawConnections>,
+}
+
+#[derive(Deserialize, Default)]
+struct RawElements {
+    #[serde(rename = "Component", default)]
+    components: Vec<RawComponent>,
+    #[serde(rename = "System", default)]
+    systems: Vec<RawNamed>,
+}
+
+#[derive(Deserialize)]
+struct RawNamed {
+    #[serde(rename = "@name")]
+    name: Option<String>,
+}
+
+#[derive(Deserialize)]
+struct RawComponent {
+    #[serde(rename = "@name")]
+    name: Option<String>,
+    #[serde(rename = "@source")]
+    source: Option<String>,
+    #[serde(rename = "Connectors")]
+    connectors: Option<RawConnectors>,
+    #[serde(rename = "ParameterBindings")]
+    bindings: Option<RawBindings>,
+}
+
+#[derive(Deserialize)]
+struct RawConnectors {
+    #[serde(rename = "Connector", default)]
+    connectors: Vec<RawConnector>,
+}
+
+#[derive(Deserialize)]
+struct RawConnector {
+    #[serde(rename = "@name")]
+    name: Option<String>,
+    #[serde(rename = "@kind")]
+    kind: Option<String>,
+    #[serde(rename = "Real")]
+    real: Option<RawTyped>,
+}
+
+#[derive(Deserialize)]
+struct RawConnections {
+    #[serde(rename = "Connection", default)]
+    connections: Vec<RawConnection>,
+}
+
+#[derive(Deserialize)]
+struct RawConnection {
+    #[serde(rename = "@startElement")]
+    start_element: Option<String>,
+    #[serde(rename = "@startConnector")]
+    start_connector: Option<String>,
+    #[serde(rename = "@endElement")]
+    end_element: Option<String>,
+    #[serde(rename = "@endConnector")]
+    end_connector: Option<String>,
+}
+
+#[derive(Deserialize)]
+struct RawBindings {
+    #[serde(rename = "ParameterBinding", default)]
+    bindings: Vec<RawBinding>,
+}
+
+#[derive(Deserialize)]
+struct RawBinding {
+    #[serde(rename = "@source")]
+    source: Option<String>,
+    #[serde(rename = "ParameterValues")]
+    values: Option<RawValues>,
+}
+
+#[derive(Deserialize)]
+struct RawValues {
+    #[serde(rename = "ParameterSet", default)]
+    sets: Vec<RawSet>,
+}
+
+#[derive(Deserialize)]
+struct RawSet {
+    #[serde(rename = "Parameters")]
+    parameters: RawParameters,
+}
+
+#[derive(Deserialize)]
+struct RawParameters {
+    #[serde(rename = "Parameter", default)]
+    parameters: Vec<RawParameter>,
+}
+
+#[derive(Deserialize)]
+struct RawParameter {
+    #[serde(rename = "@name")]
+    name: String,
+    #[serde(rename = "Real")]
+    real: Option<RawTyped>,
+    #[serde(rename = "Integer")]
+    integer: Option<RawTyped>,
+    #[serde(rename = "Boolean")]
+    boolean: Option<RawTyped>,
+    #[serde(rename = "String")]
+    string: Option<RawTyped>,
+}
+
+impl RawParameter {
+    /// The value's type and element, of the first type given.
+    fn typed(&self) -> (&'static str, Option<&RawTyped>) {
+        [
+            ("Real", &self.real),
+            ("Integer", &self.integer),
+            ("Boolean", &self.boolean),
+            ("String", &self.string),
+        ]
+        .into_iter()
+        .find_map(|(ty, t)| t.as_ref().map(|t| (ty, Some(t))))
+        .unwrap_or(("-", None))
+    }
+}
+
+#[derive(Deserialize)]
+struct RawTyped {
+    #[serde(rename = "@value")]
+    value: Option<String>,
+    #[serde(rename = "@unit")]
+    unit: Option<String>,
+}
+
+#[derive(Deserialize, Default)]
+struct RawExperiment {
+    #[serde(rename = "@startTime")]
+    start_time: Option<f64>,
+    #[serde(rename = "@stopTime")]
+    stop_time: Option<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{pack, ssp};
+
+    fn zip_of(path: &Path, entries: &[(&str, &[u8])]) {
+        let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+        for (name, bytes) in entries {
+            zip.start_file(*name, zip::write::SimpleFileOptions::default())
+                .unwrap();
+            std::io::Write::write_all(&mut zip, bytes).unwrap();
+        }
+        zip.finish().unwrap();
+    }
+
+    #[test]
+    fn reads_back_what_ghv_pack_writes() {
+        let dir = tempfile::tempdir().unwrap();
+        let (plant, controller) = (
+            pack::PLANT.description().unwrap(),
+            pack::CONTROLLER.description().unwrap(),
+        );
+        // A real FMU archive for the plant, a broken one for the controller.
+        let p = dir.path().join("p.fmu");
+        zip_of(&p, &[("modelDescription.xml", pack::PLANT.xml.as_bytes())]);
+        let c = dir.path().join("c.fmu");
+        std::fs::write(&c, b"no zip").unwrap();
+        let case = ssp::PaperCase::new(&plant, &controller).unwrap();
+        let ssd = read(&case.write(dir.path(), &p, &c).unwrap()).unwrap();
+        assert_eq!(
+            (ssd.name.as_str(), ssd.version.as_str()),
+            ("PaperCase", "1.0")
+        );
+        assert_eq!(ssd.system, "ClosedLoop");
+        assert_eq!((ssd.start_time, ssd.stop_time), (Some(0.0), Some(400.0)));
+        let names: Vec<_> = ssd.components.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["ElasticGHV", "AdaptivePIF"]);
+        assert_eq!(ssd.components[0].model.as_ref().unwrap().guid, plant.guid);
+        let broken = ssd.components[1].model.as_ref().unwrap_err();
+        assert!(broken.starts_with("not a readable FMU"), "{broken}");
+        let q = ssd.components[0].connectors.iter().find(|k| k.0 == "q");
+        assert_eq!(
+            q,
+            Some(&("q".into(), "output".into(), Some("rad/s".into())))
+        );
+        assert_eq!(ssd.connections.len(), crate::connect::CONNECTIONS.len());
+        assert_eq!(
+            ssd.connections[0],
+            Connection {
+                start: (Some("ElasticGHV".into()), "V".into()),
+                end: (Some("AdaptivePIF".into()), "V".into()),
+            }
+        );
+        let values: Vec<_> = ssd
+            .parameters
+            .iter()
+            .map(|p| (p.1.as_str(), p.3.as_str()))
+            .collect();
+        assert_eq!(values, [("V_ref", "3326"), ("h_ref", "33660")]);
+        assert_eq!(ssd.parameters[0].0.as_deref(), Some("AdaptivePIF"));
+        assert!(ssd.parameter_files.is_empty() && ssd.subsystems.is_empty());
+    }
+
+    #[test]
+    fn a_broken_archive_or_description_is_an_error_naming_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.ssp");
+        zip_of(&path, &[("resources/a.fmu", b"-")]);
+        let err = read(&path).unwrap_err().to_string();
+        assert!(err.contains("s.ssp/SystemStructure.ssd"), "{err}");
+        zip_of(
+            &path,
+            &[("SystemStructure.ssd", b"<ssd:SystemStructureDescription")],
+        );
+        let err = read(&path).unwrap_err().to_string();
+        assert!(err.contains("SystemStructure.ssd is malformed"), "{err}");
+        let no_source = br#"<ssd:SystemStructureDescription xmlns:ssd="s" name="n" version="1.0">
+            <ssd:System name="r"><ssd:Elements><ssd:Component name="A"/></ssd:Elements></ssd:System>
+            </ssd:SystemStructureDescription>"#;
+        zip_of(&path, &[("SystemStructure.ssd", no_source)]);
+        let err = read(&path).unwrap_err().to_string();
+        assert!(err.ends_with("Component A's source is missing"), "{err}");
+        std::fs::write(&path, b"plain text").unwrap();
+        let err = read(&path).unwrap_err().to_string();
+        assert!(err.contains("not a readable SSP (zip) archive"), "{err}");
+    }
+}
