@@ -150,10 +150,6 @@ pub fn system_report(ssd: &SystemStructure) -> String {
         })
         .collect();
     out += &aligned(&header, &rows);
-    let end = |(element, connector): &(Option<String>, String)| match element {
-        Some(e) => format!("{e}.{connector}"),
-        None => connector.clone(),
-    };
     out.push_str(&format!("\nConnections ({})\n", ssd.connections.len()));
     for c in &ssd.connections {
         out.push_str(&format!("{} -> {}\n", end(&c.start), end(&c.end)));
@@ -205,20 +201,36 @@ fn problems(ssd: &SystemStructure) -> Vec<String> {
         }
     }
     for c in &ssd.connections {
-        for (element, connector) in [&c.start, &c.end] {
+        let link = format!("connection {} -> {}", end(&c.start), end(&c.end));
+        // A component's input cannot feed a connection, nor its output take one.
+        for ((element, connector), wrong, role) in
+            [(&c.start, "input", "start"), (&c.end, "output", "end")]
+        {
             let Some(element) = element else { continue };
-            match ssd.components.iter().find(|k| &k.name == element) {
-                None if !ssd.subsystems.contains(element) => found.push(format!(
-                    "connection {element}.{connector}: no element {element}"
+            let Some(k) = ssd.components.iter().find(|k| &k.name == element) else {
+                if !ssd.subsystems.contains(element) {
+                    found.push(format!("{link}: no element {element}"));
+                }
+                continue;
+            };
+            match k.connectors.iter().find(|(n, _, _)| n == connector) {
+                None => found.push(format!("{link}: {element} has no connector {connector}")),
+                Some((_, kind, _)) if kind == wrong => found.push(format!(
+                    "{link}: {element}.{connector} is an {kind}, which cannot {role} a connection"
                 )),
-                Some(k) if !k.connectors.iter().any(|(n, _, _)| n == connector) => found.push(
-                    format!("connection {element}.{connector}: {element} has no such connector"),
-                ),
-                _ => {}
+                Some(_) => {}
             }
         }
     }
     found
+}
+
+/// A connection's end as `element.connector`, or the system's own `connector`.
+fn end((element, connector): &(Option<String>, String)) -> String {
+    match element {
+        Some(e) => format!("{e}.{connector}"),
+        None => connector.clone(),
+    }
 }
 
 /// The unit, with the display unit after it where that differs: `rad (deg)`.
@@ -283,7 +295,18 @@ mod tests {
                 component("B", Err("not in the archive".into())),
             ],
             subsystems: vec![],
-            connections: vec![link("A", "B"), link("A", "C")],
+            connections: vec![
+                link("A", "B"),
+                link("A", "C"),
+                Connection {
+                    start: (Some("B".into()), "z".into()),
+                    end: (Some("A".into()), "z".into()),
+                },
+                Connection {
+                    start: (Some("B".into()), "w".into()),
+                    end: (None, "out".into()),
+                },
+            ],
             parameters: vec![(
                 Some("A".into()),
                 "u".into(),
@@ -307,11 +330,16 @@ mod tests {
             "A.y -> B.u",
             "A.u   Real  2.5    m",
             "(and the values of resources/more.ssv, bound to the system)",
-            "Problems (4)",
+            "B.w -> out",
+            "Problems (8)",
             "A.y: connector of kind input, but the FMU's variable is output",
             "A.z: the FMU has no such variable",
             "B: its FMU resources/B.fmu cannot be read",
-            "connection C.u: no element C",
+            "connection A.y -> B.u: A.y is an input, which cannot start a connection",
+            "connection A.y -> C.u: A.y is an input, which cannot start a connection",
+            "connection A.y -> C.u: no element C",
+            "connection B.z -> A.z: A.z is an output, which cannot end a connection",
+            "connection B.w -> out: B has no connector w",
         ] {
             assert!(lines.contains(&expected), "{expected:?} in\n{text}");
         }
