@@ -79,9 +79,9 @@ pub fn read(path: &Path) -> Result<SystemStructure, SsdError> {
     let mut xml = String::new();
     archive
         .by_name("SystemStructure.ssd")
-        .map_err(|source| SsdError::Zip {
+        .map_err(|_| SsdError::Io {
             path: path.join("SystemStructure.ssd"),
-            source,
+            source: std::io::Error::new(std::io::ErrorKind::NotFound, "not in the archive"),
         })?
         .read_to_string(&mut xml)
         .map_err(|source| SsdError::Io {
@@ -434,7 +434,10 @@ mod tests {
         let path = dir.path().join("s.ssp");
         zip_of(&path, &[("resources/a.fmu", b"-")]);
         let err = read(&path).unwrap_err().to_string();
-        assert!(err.contains("s.ssp/SystemStructure.ssd"), "{err}");
+        assert!(
+            err.ends_with("s.ssp/SystemStructure.ssd: not in the archive"),
+            "{err}"
+        );
         zip_of(
             &path,
             &[("SystemStructure.ssd", b"<ssd:SystemStructureDescription")],
