@@ -3,6 +3,7 @@
 //! experiment) and the model description of each FMU it holds. Element and attribute names
 //! are matched without their namespace prefix, as the SSP schemas qualify every element.
 
+use crate::fmu::{self, FmuError};
 use crate::model_description::ModelDescription;
 use serde::Deserialize;
 use std::io::Read;
@@ -188,14 +189,12 @@ fn embedded_description(
         .map_err(|_| "not in the archive".to_string())?
         .read_to_end(&mut bytes)
         .map_err(|e| e.to_string())?;
-    let mut fmu = zip::ZipArchive::new(std::io::Cursor::new(bytes))
-        .map_err(|e| format!("not a readable FMU (zip) archive: {e}"))?;
-    let mut xml = String::new();
-    fmu.by_name("modelDescription.xml")
-        .map_err(|_| "no modelDescription.xml".to_string())?
-        .read_to_string(&mut xml)
-        .map_err(|e| e.to_string())?;
-    ModelDescription::parse(&xml).map_err(|e| e.to_string())
+    let path = Path::new(source);
+    let mut fmu = zip::ZipArchive::new(std::io::Cursor::new(bytes)).map_err(|source| {
+        let path = path.to_path_buf();
+        FmuError::Zip { path, source }.to_string()
+    })?;
+    fmu::description_in(&mut fmu, path).map_err(|e| e.to_string())
 }
 
 // Raw serde mirror, every field optional so that a missing one is a message naming it.
@@ -404,7 +403,10 @@ mod tests {
         assert_eq!(names, ["ElasticGHV", "AdaptivePIF"]);
         assert_eq!(ssd.components[0].model.as_ref().unwrap().guid, plant.guid);
         let broken = ssd.components[1].model.as_ref().unwrap_err();
-        assert!(broken.starts_with("not a readable FMU"), "{broken}");
+        assert!(
+            broken.starts_with("resources/AdaptivePIF.fmu is not a readable FMU (zip) archive"),
+            "{broken}"
+        );
         let q = ssd.components[0].connectors.iter().find(|k| k.0 == "q");
         assert_eq!(
             q,

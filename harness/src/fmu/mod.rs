@@ -272,9 +272,10 @@ fn open_archive(path: &Path) -> Result<zip::ZipArchive<File>, FmuError> {
     })
 }
 
-/// The archive's `modelDescription.xml`, read and validated.
-fn description_in(
-    archive: &mut zip::ZipArchive<File>,
+/// The archive's `modelDescription.xml`, read and validated (`path` names the archive in
+/// messages).
+pub(crate) fn description_in<R: Read + std::io::Seek>(
+    archive: &mut zip::ZipArchive<R>,
     path: &Path,
 ) -> Result<ModelDescription, FmuError> {
     let io_err = |source| FmuError::Io {
