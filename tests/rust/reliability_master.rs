@@ -1,8 +1,8 @@
 //! The master on bad FMUs (issue 6, item 6), beyond `simulate.rs` and `run.rs`: a corrupted
 //! (not just truncated) archive, a file that is no zip at all, a binary that is no shared
 //! library, a GUID the binary refuses, an fmi2Discard mid-run (rows so far kept) — each one
-//! clear error line and a non-zero exit — and fuzzes of the modelDescription and input-table
-//! readers, which must answer every input with a result or an error, never a panic. Also the
+//! clear error line and a non-zero exit — and fuzzes of the modelDescription, input-table and
+//! SSP readers, which must answer every input with a result or an error, never a panic. Also the
 //! importer's own contract: an instance outliving its `Fmu`, the FMU's printf-style log
 //! messages, a `modelIdentifier` that would leave the unpacked folder, a Model-Exchange-only
 //! FMU, signals, and results that would overwrite an input.
@@ -10,6 +10,7 @@
 use ghv_harness::csv::InputTable;
 use ghv_harness::fmu::{Fmu, StepResult};
 use ghv_harness::model_description::ModelDescription;
+use ghv_harness::{info, pack, ssd, ssp};
 use ghv_system_tests::{
     assert_one_error_line, build_chatty, build_hold, build_lag, build_lag_with_xml, info_of,
     read_csv, run_ghv, LagVariant, LAG_XML,
@@ -499,7 +500,7 @@ fn apply(doc: &str, edits: &[Edit]) -> String {
 /// the number of cases from `cases_var`, else 3000). `read` says whether the damaged text was
 /// accepted; a panic in it fails the case, and proptest shrinks it to a minimal edit list.
 /// Both outcomes must occur, so that the edits neither always break nor never touch the
-/// documents.
+/// documents. Returns the number of damaged texts accepted.
 fn fuzz_reader(
     cases_var: &str,
     seed: u8,
@@ -507,7 +508,7 @@ fn fuzz_reader(
     fragments: &'static [&'static str],
     max_edits: usize,
     read: impl Fn(&str) -> Result<bool, TestCaseError>,
-) {
+) -> u32 {
     let cases = std::env::var(cases_var).map_or(3000, |s| s.parse().unwrap());
     let config = Config {
         cases,
@@ -537,6 +538,7 @@ fn fuzz_reader(
     for doc in docs {
         assert!(read(doc).unwrap(), "the undamaged documents are accepted");
     }
+    accepted.get()
 }
 
 #[test]
@@ -571,4 +573,111 @@ fn input_table_reader_never_panics_on_damaged_csv() {
         }
         Ok(true)
     });
+}
+
+/// Pieces of SSD that a system description gets wrong: its namespaces, elements a reader must
+/// find or skip, references to elements, connectors and files that are not there, and values
+/// that are no numbers.
+const SSD_FRAGMENTS: &[&str] = &[
+    "<",
+    ">",
+    "/>",
+    "\"",
+    "=",
+    "</ssd:Connection>",
+    "<ssd:Connection startElement=\"X\" startConnector=\"V\" endElement=\"AdaptivePIF\" endConnector=\"q\"/>",
+    "<ssd:Connection startConnector=\"V\" endConnector=\"V\"/>",
+    "<ssd:Component name=\"C\" source=\"resources/none.fmu\"/>",
+    "<ssd:Component name=\"D\" source=\"resources/ElasticGHV.fmu\"><ssd:Connectors><ssd:Connector name=\"nope\" kind=\"input\"/></ssd:Connectors></ssd:Component>",
+    "<ssd:System name=\"inner\"/>",
+    "<ssd:ParameterBinding source=\"values.ssv\"/>",
+    "<ssv:Parameter name=\"V_ref\"><ssv:Real value=\"nan\"/></ssv:Parameter>",
+    "<ssv:Parameter name=\"x\"/>",
+    " source=\"\"",
+    " source=\"../../etc/passwd\"",
+    " kind=\"output\"",
+    " kind=\"bogus\"",
+    " startTime=\"x\"",
+    " stopTime=\"-1e309\"",
+    " xmlns:ssd=\"bogus\"",
+    "&amp;",
+    "&bogus;",
+    "<![CDATA[x]]>",
+    "<!-- c -->",
+    "\u{0}",
+    "é",
+];
+
+/// The SSP archive `ghv pack` writes, with the system description damaged: `ghv info`'s reader
+/// and report answer each with a report or an error. The archive holds both FMUs as archives
+/// of their model descriptions only, so that the report's checks against them run.
+#[test]
+fn ssp_reader_and_report_never_panic_on_a_damaged_system_description() {
+    let plant = pack::PLANT.description().unwrap();
+    let controller = pack::CONTROLLER.description().unwrap();
+    let ssd_text = ssp::PaperCase::new(&plant, &controller)
+        .unwrap()
+        .system_structure()
+        .unwrap();
+    let fmu_of = |xml: &str| {
+        let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+        zip.start_file(
+            "modelDescription.xml",
+            zip::write::SimpleFileOptions::default(),
+        )
+        .unwrap();
+        zip.write_all(xml.as_bytes()).unwrap();
+        zip.finish().unwrap().into_inner()
+    };
+    let fmus = [
+        ("resources/ElasticGHV.fmu", fmu_of(pack::PLANT.xml)),
+        ("resources/AdaptivePIF.fmu", fmu_of(pack::CONTROLLER.xml)),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("PaperCase.ssp");
+    let with_problems = std::cell::Cell::new(0u32);
+    let accepted = fuzz_reader(
+        "GHV_SSD_FUZZ_CASES",
+        13,
+        &[ssd_text],
+        SSD_FRAGMENTS,
+        4,
+        |text| {
+            let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+            zip.start_file(
+                "SystemStructure.ssd",
+                zip::write::SimpleFileOptions::default(),
+            )
+            .unwrap();
+            zip.write_all(text.as_bytes()).unwrap();
+            for (name, bytes) in &fmus {
+                zip.start_file(*name, zip::write::SimpleFileOptions::default())
+                    .unwrap();
+                zip.write_all(bytes).unwrap();
+            }
+            zip.finish().unwrap();
+            match ssd::read(&path) {
+                Ok(system) => {
+                    let report = info::system_report(&system);
+                    prop_assert!(report.contains(&system.name), "{}", report);
+                    if !report.contains("Problems (0)") {
+                        with_problems.set(with_problems.get() + 1);
+                    }
+                    Ok(true)
+                }
+                Err(e) => {
+                    let message = e.to_string();
+                    prop_assert!(message.contains("PaperCase.ssp"), "{}", message);
+                    Ok(false)
+                }
+            }
+        },
+    );
+    // The damage reaches the report's checks as well as the reader: some systems it reads
+    // have problems to report, and some have none.
+    assert!(
+        with_problems.get() > 0 && with_problems.get() < accepted,
+        "{} of {accepted} read systems with problems",
+        with_problems.get()
+    );
 }
