@@ -2,8 +2,9 @@
 //! Parameterization, a Modelica Association standard beside FMI), for tools that load a system
 //! of FMUs from a file instead of a script: both FMUs in `resources/`, and in
 //! `SystemStructure.ssd` their inputs and outputs as connectors, the connections of
-//! [`CONNECTIONS`], the paper's commands bound to the controller's `V_ref`, `h_ref`, and the
-//! stop time. Everything in it comes from the two model descriptions and those tables.
+//! [`CONNECTIONS`], the paper's commands bound to the controller's `V_ref`, `h_ref`, the stop
+//! time, and the step in the annotations OMSimulator and libcosim read. Everything in it comes
+//! from the two model descriptions and those tables.
 
 use crate::connect::{From, CONNECTIONS, TRIM_RENAMED};
 use crate::model_description::{
@@ -25,6 +26,8 @@ const SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 /// OMSimulator reads it from its own (other tools skip annotations they do not know).
 const OMS: &str =
     "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+/// The Open Simulation Platform's annotations, which its libcosim reads the step from.
+const OSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
 
 #[derive(Debug, thiserror::Error)]
 pub enum SspError {
@@ -209,6 +212,7 @@ impl<'a> PaperCase<'a> {
                 ("xmlns:ssc", SSC),
                 ("xmlns:ssv", SSV),
                 ("xmlns:oms", OMS),
+                ("xmlns:osp", OSP),
                 ("version", "1.0"),
                 ("name", "PaperCase"),
                 ("generationTool", &tool),
@@ -283,10 +287,24 @@ impl<'a> PaperCase<'a> {
         }
         write_units(x, "ssd:Units", units)?;
         let stop = paper::T_END_S.to_string();
-        x.empty(
+        x.open(
             "ssd:DefaultExperiment",
             &[("startTime", "0"), ("stopTime", &stop)],
         )?;
+        // libcosim's fixed-step algorithm at the paper's step, where its SSP importer looks
+        // for it; without one it has no step to run with.
+        x.open("ssd:Annotations", &[])?;
+        x.open("ssc:Annotation", &[("type", "com.opensimulationplatform")])?;
+        x.open("osp:Algorithm", &[])?;
+        x.empty("osp:FixedStepAlgorithm", &[("baseStepSize", &step)])?;
+        for name in [
+            "osp:Algorithm",
+            "ssc:Annotation",
+            "ssd:Annotations",
+            "ssd:DefaultExperiment",
+        ] {
+            x.close(name)?;
+        }
         x.close(root)
     }
 
@@ -676,7 +694,7 @@ mod tests {
     }
 
     #[test]
-    fn the_command_units_are_defined_in_their_parameter_set_and_the_step_for_omsimulator() {
+    fn the_command_units_are_defined_in_their_parameter_set_and_the_step_for_two_tools() {
         let found = our_elements();
         let set = format!(
             "{SYSTEM}/ssd:Elements/ssd:Component/ssd:ParameterBindings/ssd:ParameterBinding/\
@@ -695,6 +713,11 @@ mod tests {
         assert_eq!(master.len(), 1);
         let attrs = ["description", "stepSize", "relativeTolerance"].map(|k| master[0][k].as_str());
         assert_eq!(attrs, ["oms-ma", "0.01", "1e-4"]);
+        let algorithm = "ssd:SystemStructureDescription/ssd:DefaultExperiment/ssd:Annotations/\
+                         ssc:Annotation/osp:Algorithm/osp:FixedStepAlgorithm";
+        let algorithm = with(&found, algorithm);
+        assert_eq!(algorithm.len(), 1);
+        assert_eq!(algorithm[0]["baseStepSize"], "0.01");
     }
 
     /// Why the SSD of `plant` and `controller` cannot be written.

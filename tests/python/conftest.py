@@ -58,6 +58,12 @@ def controller_fmu(fmu_dir) -> str:
 
 
 @pytest.fixture(scope="session")
+def ssp(fmu_dir) -> pathlib.Path:
+    """PaperCase.ssp, the closed loop `ghv pack` writes beside the FMUs."""
+    return fmu_dir / "PaperCase.ssp"
+
+
+@pytest.fixture(scope="session")
 def rust_example():
     """run(package, example): the JSON an example of the workspace prints. A failing example is
     a test failure, never a reason to compare against something else."""

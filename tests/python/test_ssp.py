@@ -7,35 +7,23 @@ case from it too.
 
 import math
 import pathlib
-import shutil
 import subprocess
 import zipfile
 
 import fmpy.ssp
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy import read_model_description
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import Parameter, ParameterSet, find_components, get_connections, read_ssd
 from lxml import etree
 
 import cosim
 import summary
+from ssp_master import NS, SspMaster, system_structure
 
-NS = {
-    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
-    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
-    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
-    "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd",
-}
 SIDES = {"plant": "ElasticGHV", "controller": "AdaptivePIF"}
 BASE_UNITS = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"]
-
-
-@pytest.fixture(scope="module")
-def ssp(fmu_dir):
-    return fmu_dir / "PaperCase.ssp"
 
 
 @pytest.fixture(scope="module")
@@ -46,8 +34,7 @@ def ssd(ssp):
 
 @pytest.fixture(scope="module")
 def tree(ssp):
-    with zipfile.ZipFile(ssp) as z:
-        return etree.fromstring(z.read("SystemStructure.ssd"))
+    return system_structure(ssp)
 
 
 @pytest.fixture(scope="module")
@@ -146,7 +133,7 @@ def test_the_commands_are_the_paper_case_bound_as_a_valid_parameter_set(tree, em
     assert {unit for _, unit in values.values()} <= defined
 
 
-def test_the_step_is_the_papers_in_omsimulators_annotation(tree):
+def test_the_step_is_the_papers_in_omsimulators_and_libcosims_annotations(tree):
     (master,) = tree.findall(
         "ssd:System/ssd:Annotations/ssc:Annotation[@type='org.openmodelica']"
         "/oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster", NS)
@@ -155,69 +142,11 @@ def test_the_step_is_the_papers_in_omsimulators_annotation(tree):
     # tolerance left out as 0.
     assert master.get("description") == "oms-ma"
     assert float(master.get("relativeTolerance")) > 0.0
-
-
-class SspMaster:
-    """Flies an SSP from what it says alone: its components, connections (as FMPy resolves
-    them), inline parameter sets (set before initialisation, where SSP applies them: the
-    commands are inputs, which these FMUs take then, as OMSimulator and FMPy set them), stop time and
-    fixed step (read from `tree`, the SSD: FMPy 0.3 reads neither). Fixed-step Jacobi on the grid of cosim.time_grid; the connections are
-    propagated in Initialization Mode, after it and after every step."""
-
-    def __init__(self, ssp_path, tree):
-        ssd = read_ssd(str(ssp_path))
-        self.dirs = [extract(str(ssp_path))]
-        self.slaves = {}
-        for c in find_components(ssd.system):
-            md = read_model_description(f"{self.dirs[0]}/{c.source}")
-            self.dirs.append(extract(f"{self.dirs[0]}/{c.source}"))
-            fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.dirs[-1],
-                            modelIdentifier=md.coSimulation.modelIdentifier, instanceName=c.name)
-            variables = {v.name: v for v in md.modelVariables}
-            values = [(variables[p.name].valueReference, float(p.value))
-                      for b in c.parameterBindings for s in b.parameterValues for p in s.parameters]
-            self.slaves[c.name] = (fmu, variables, values)
-        self.links = [(self.slaves[a.parent.name], a.name, self.slaves[b.parent.name], b.name)
-                      for a, b in get_connections(ssd.system)]
-        self.t_end = float(tree.find("ssd:DefaultExperiment", NS).get("stopTime"))
-        self.step = float(tree.find(".//oms:FixedStepMaster", NS).get("stepSize"))
-
-    def propagate(self):
-        for (src, src_vars, _), out, (dst, dst_vars, _), inp in self.links:
-            dst.setReal([dst_vars[inp].valueReference], src.getReal([src_vars[out].valueReference]))
-
-    def fly(self, names):
-        """Rows [t, *names] at every communication point; names as `Component.variable`."""
-        where = [(self.slaves[n.split(".")[0]], n.split(".")[1]) for n in names]
-
-        def row(t):
-            return [t] + [fmu.getReal([variables[v].valueReference])[0]
-                          for (fmu, variables, _), v in where]
-
-        for fmu, _, values in self.slaves.values():
-            fmu.instantiate()
-            fmu.setupExperiment(startTime=0.0, stopTime=self.t_end)
-            for vr, value in values:
-                fmu.setReal([vr], [value])
-        for fmu, _, _ in self.slaves.values():
-            fmu.enterInitializationMode()
-        self.propagate()
-        for fmu, _, _ in self.slaves.values():
-            fmu.exitInitializationMode()
-        self.propagate()
-        n, t = cosim.time_grid(self.t_end, self.step)
-        rows = [row(t[0])]
-        for k in range(n):
-            for fmu, _, _ in self.slaves.values():
-                fmu.doStep(currentCommunicationPoint=t[k], communicationStepSize=t[k + 1] - t[k])
-            self.propagate()
-            rows.append(row(t[k + 1]))
-        for fmu, _, _ in self.slaves.values():
-            fmu.terminate()
-            fmu.freeInstance()
-        for d in self.dirs:
-            shutil.rmtree(d, ignore_errors=True)
-        return np.array(rows)
+    # libcosim reads its algorithm from the default experiment (test_libcosim.py flies it).
+    (algorithm,) = tree.findall(
+        "ssd:DefaultExperiment/ssd:Annotations/ssc:Annotation[@type='com.opensimulationplatform']"
+        "/osp:Algorithm/osp:FixedStepAlgorithm", NS)
+    assert float(algorithm.get("baseStepSize")) == 0.01
 
 
 def test_a_master_reading_only_the_ssp_flies_ghv_runs_flight(ssp, tree, ghv_bin, plant_fmu,
