@@ -65,6 +65,9 @@ pub struct SystemStructure {
     pub parameter_files: Vec<(Option<String>, String)>,
     pub start_time: Option<f64>,
     pub stop_time: Option<f64>,
+    /// The communication step as tools' annotations give it (SSP 1.0 has no field for it):
+    /// (which annotation, the step in seconds as written).
+    pub steps: Vec<(&'static str, String)>,
 }
 
 /// Reads the SSP archive at `path`.
@@ -158,6 +161,22 @@ pub fn read(path: &Path) -> Result<SystemStructure, SsdError> {
         })
         .collect::<Result<_, SsdError>>()?;
     let experiment = raw.default_experiment.unwrap_or_default();
+    let mut steps = Vec::new();
+    for a in annotations(system.annotations, "org.openmodelica") {
+        let master = a.oms.and_then(|o| o.information).and_then(|i| i.master);
+        if let Some(step) = master.and_then(|m| m.step_size) {
+            steps.push(("OMSimulator's oms:FixedStepMaster", step));
+        }
+    }
+    for a in annotations(experiment.annotations, "com.opensimulationplatform") {
+        if let Some(step) = a
+            .osp
+            .and_then(|o| o.fixed_step)
+            .and_then(|f| f.base_step_size)
+        {
+            steps.push(("libcosim's osp:FixedStepAlgorithm", step));
+        }
+    }
     Ok(SystemStructure {
         name: required(raw.name, "the SystemStructureDescription's name")?,
         version: required(raw.version, "the SystemStructureDescription's version")?,
@@ -175,7 +194,16 @@ pub fn read(path: &Path) -> Result<SystemStructure, SsdError> {
         parameter_files,
         start_time: experiment.start_time,
         stop_time: experiment.stop_time,
+        steps,
     })
+}
+
+/// The annotations of type `kind` among `a`.
+fn annotations(a: Option<RawAnnotations>, kind: &str) -> impl Iterator<Item = RawAnnotation> + '_ {
+    a.map(|a| a.annotations)
+        .unwrap_or_default()
+        .into_iter()
+        .filter(move |a| a.kind.as_deref() == Some(kind))
 }
 
 /// The model description of the FMU the archive holds at `source`, or why it has none.
@@ -225,6 +253,8 @@ struct RawSystem {
     elements: Option<RawElements>,
     #[serde(rename = "Connections")]
     connections: Option<RawConnections>,
+    #[serde(rename = "Annotations")]
+    annotations: Option<RawAnnotations>,
 }
 
 #[derive(Deserialize, Default)]
@@ -362,6 +392,57 @@ struct RawExperiment {
     start_time: Option<f64>,
     #[serde(rename = "@stopTime")]
     stop_time: Option<f64>,
+    #[serde(rename = "Annotations")]
+    annotations: Option<RawAnnotations>,
+}
+
+#[derive(Deserialize)]
+struct RawAnnotations {
+    #[serde(rename = "Annotation", default)]
+    annotations: Vec<RawAnnotation>,
+}
+
+/// A tool's annotation, with the parts that give a step in the two tools' schemas read.
+#[derive(Deserialize)]
+struct RawAnnotation {
+    #[serde(rename = "@type")]
+    kind: Option<String>,
+    /// OMSimulator's `oms:Annotations`.
+    #[serde(rename = "Annotations")]
+    oms: Option<RawOms>,
+    /// libcosim's `osp:Algorithm`.
+    #[serde(rename = "Algorithm")]
+    osp: Option<RawOsp>,
+}
+
+#[derive(Deserialize)]
+struct RawOms {
+    #[serde(rename = "SimulationInformation")]
+    information: Option<RawOmsInformation>,
+}
+
+#[derive(Deserialize)]
+struct RawOmsInformation {
+    #[serde(rename = "FixedStepMaster")]
+    master: Option<RawOmsMaster>,
+}
+
+#[derive(Deserialize)]
+struct RawOmsMaster {
+    #[serde(rename = "@stepSize")]
+    step_size: Option<String>,
+}
+
+#[derive(Deserialize)]
+struct RawOsp {
+    #[serde(rename = "FixedStepAlgorithm")]
+    fixed_step: Option<RawOspFixedStep>,
+}
+
+#[derive(Deserialize)]
+struct RawOspFixedStep {
+    #[serde(rename = "@baseStepSize")]
+    base_step_size: Option<String>,
 }
 
 #[cfg(test)]
@@ -428,6 +509,13 @@ mod tests {
         assert_eq!(values, [("V_ref", "3326"), ("h_ref", "33660")]);
         assert_eq!(ssd.parameters[0].0.as_deref(), Some("AdaptivePIF"));
         assert!(ssd.parameter_files.is_empty() && ssd.subsystems.is_empty());
+        assert_eq!(
+            ssd.steps,
+            [
+                ("OMSimulator's oms:FixedStepMaster", "0.01".to_string()),
+                ("libcosim's osp:FixedStepAlgorithm", "0.01".to_string())
+            ]
+        );
     }
 
     #[test]
