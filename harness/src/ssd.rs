@@ -66,8 +66,9 @@ pub struct SystemStructure {
     pub start_time: Option<f64>,
     pub stop_time: Option<f64>,
     /// The communication step as tools' annotations give it (SSP 1.0 has no field for it):
-    /// (which annotation, the step in seconds as written).
-    pub steps: Vec<(&'static str, String)>,
+    /// (which annotation, the step in seconds as written), or why the annotations cannot be
+    /// read.
+    pub steps: Result<Vec<(&'static str, String)>, String>,
 }
 
 /// Reads the SSP archive at `path`.
@@ -161,22 +162,6 @@ pub fn read(path: &Path) -> Result<SystemStructure, SsdError> {
         })
         .collect::<Result<_, SsdError>>()?;
     let experiment = raw.default_experiment.unwrap_or_default();
-    let mut steps = Vec::new();
-    for a in annotations(system.annotations, "org.openmodelica") {
-        let master = a.oms.and_then(|o| o.information).and_then(|i| i.master);
-        if let Some(step) = master.and_then(|m| m.step_size) {
-            steps.push(("OMSimulator's oms:FixedStepMaster", step));
-        }
-    }
-    for a in annotations(experiment.annotations, "com.opensimulationplatform") {
-        if let Some(step) = a
-            .osp
-            .and_then(|o| o.fixed_step)
-            .and_then(|f| f.base_step_size)
-        {
-            steps.push(("libcosim's osp:FixedStepAlgorithm", step));
-        }
-    }
     Ok(SystemStructure {
         name: required(raw.name, "the SystemStructureDescription's name")?,
         version: required(raw.version, "the SystemStructureDescription's version")?,
@@ -194,16 +179,34 @@ pub fn read(path: &Path) -> Result<SystemStructure, SsdError> {
         parameter_files,
         start_time: experiment.start_time,
         stop_time: experiment.stop_time,
-        steps,
+        steps: steps(&xml),
     })
 }
 
-/// The annotations of type `kind` among `a`.
-fn annotations(a: Option<RawAnnotations>, kind: &str) -> impl Iterator<Item = RawAnnotation> + '_ {
-    a.map(|a| a.annotations)
-        .unwrap_or_default()
-        .into_iter()
-        .filter(move |a| a.kind.as_deref() == Some(kind))
+/// The steps OMSimulator's annotation of the system and libcosim's of the default experiment
+/// give, every one found, in the order written. A pass of its own over the SSD: another
+/// tool's annotation may hold anything, and must not make the system unreadable.
+fn steps(xml: &str) -> Result<Vec<(&'static str, String)>, String> {
+    let raw: RawAnnotatedSsd = quick_xml::de::from_str(xml).map_err(|e| e.to_string())?;
+    let of_type = |a: Option<RawAnnotated>, kind: &'static str| {
+        a.and_then(|a| a.annotations)
+            .map(|a| a.annotations)
+            .unwrap_or_default()
+            .into_iter()
+            .filter(move |a| a.kind.as_deref() == Some(kind))
+    };
+    let oms = of_type(raw.system, "org.openmodelica")
+        .flat_map(|a| a.oms)
+        .flat_map(|o| o.information)
+        .flat_map(|i| i.masters)
+        .filter_map(|m| m.step_size)
+        .map(|step| ("OMSimulator's oms:FixedStepMaster", step));
+    let osp = of_type(raw.experiment, "com.opensimulationplatform")
+        .flat_map(|a| a.osp)
+        .flat_map(|o| o.fixed_steps)
+        .filter_map(|f| f.base_step_size)
+        .map(|step| ("libcosim's osp:FixedStepAlgorithm", step));
+    Ok(oms.chain(osp).collect())
 }
 
 /// The model description of the FMU the archive holds at `source`, or why it has none.
@@ -253,8 +256,6 @@ struct RawSystem {
     elements: Option<RawElements>,
     #[serde(rename = "Connections")]
     connections: Option<RawConnections>,
-    #[serde(rename = "Annotations")]
-    annotations: Option<RawAnnotations>,
 }
 
 #[derive(Deserialize, Default)]
@@ -392,6 +393,21 @@ struct RawExperiment {
     start_time: Option<f64>,
     #[serde(rename = "@stopTime")]
     stop_time: Option<f64>,
+}
+
+// The annotations' pass: only the elements on the way to the two tools' steps, every level a
+// list, since another tool may repeat any element in its own annotation.
+
+#[derive(Deserialize)]
+struct RawAnnotatedSsd {
+    #[serde(rename = "System")]
+    system: Option<RawAnnotated>,
+    #[serde(rename = "DefaultExperiment")]
+    experiment: Option<RawAnnotated>,
+}
+
+#[derive(Deserialize)]
+struct RawAnnotated {
     #[serde(rename = "Annotations")]
     annotations: Option<RawAnnotations>,
 }
@@ -408,23 +424,23 @@ struct RawAnnotation {
     #[serde(rename = "@type")]
     kind: Option<String>,
     /// OMSimulator's `oms:Annotations`.
-    #[serde(rename = "Annotations")]
-    oms: Option<RawOms>,
+    #[serde(rename = "Annotations", default)]
+    oms: Vec<RawOms>,
     /// libcosim's `osp:Algorithm`.
-    #[serde(rename = "Algorithm")]
-    osp: Option<RawOsp>,
+    #[serde(rename = "Algorithm", default)]
+    osp: Vec<RawOsp>,
 }
 
 #[derive(Deserialize)]
 struct RawOms {
-    #[serde(rename = "SimulationInformation")]
-    information: Option<RawOmsInformation>,
+    #[serde(rename = "SimulationInformation", default)]
+    information: Vec<RawOmsInformation>,
 }
 
 #[derive(Deserialize)]
 struct RawOmsInformation {
-    #[serde(rename = "FixedStepMaster")]
-    master: Option<RawOmsMaster>,
+    #[serde(rename = "FixedStepMaster", default)]
+    masters: Vec<RawOmsMaster>,
 }
 
 #[derive(Deserialize)]
@@ -435,8 +451,8 @@ struct RawOmsMaster {
 
 #[derive(Deserialize)]
 struct RawOsp {
-    #[serde(rename = "FixedStepAlgorithm")]
-    fixed_step: Option<RawOspFixedStep>,
+    #[serde(rename = "FixedStepAlgorithm", default)]
+    fixed_steps: Vec<RawOspFixedStep>,
 }
 
 #[derive(Deserialize)]
@@ -510,12 +526,43 @@ mod tests {
         assert_eq!(ssd.parameters[0].0.as_deref(), Some("AdaptivePIF"));
         assert!(ssd.parameter_files.is_empty() && ssd.subsystems.is_empty());
         assert_eq!(
-            ssd.steps,
+            ssd.steps.unwrap(),
             [
                 ("OMSimulator's oms:FixedStepMaster", "0.01".to_string()),
                 ("libcosim's osp:FixedStepAlgorithm", "0.01".to_string())
             ]
         );
+    }
+
+    #[test]
+    fn other_tools_annotations_leave_the_system_readable_and_every_step_is_found() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.ssp");
+        // Another tool's annotations with the names the two tools' own use, repeated or holding
+        // text; OMSimulator's and libcosim's beside them, libcosim's twice.
+        let ssd = br#"<ssd:SystemStructureDescription xmlns:ssd="s" xmlns:ssc="c" name="n" version="1.0">
+            <ssd:System name="r">
+              <ssd:Annotations>
+                <ssc:Annotation type="com.vendor"><v:Annotations>
+                  <v:SimulationInformation a="1"/><v:SimulationInformation a="2"/>
+                </v:Annotations></ssc:Annotation>
+                <ssc:Annotation type="org.openmodelica"><oms:Annotations><oms:SimulationInformation>
+                  <oms:FixedStepMaster description="oms-ma" stepSize="0.02"/>
+                </oms:SimulationInformation></oms:Annotations></ssc:Annotation>
+              </ssd:Annotations>
+            </ssd:System>
+            <ssd:DefaultExperiment stopTime="1"><ssd:Annotations>
+              <ssc:Annotation type="com.vendor"><v:Algorithm>fast</v:Algorithm></ssc:Annotation>
+              <ssc:Annotation type="com.opensimulationplatform"><osp:Algorithm>
+                <osp:FixedStepAlgorithm baseStepSize="0.01"/><osp:FixedStepAlgorithm baseStepSize="0.005"/>
+              </osp:Algorithm></ssc:Annotation>
+            </ssd:Annotations></ssd:DefaultExperiment>
+            </ssd:SystemStructureDescription>"#;
+        zip_of(&path, &[("SystemStructure.ssd", ssd)]);
+        let system = read(&path).unwrap();
+        assert_eq!(system.stop_time, Some(1.0));
+        let steps: Vec<_> = system.steps.unwrap().into_iter().map(|s| s.1).collect();
+        assert_eq!(steps, ["0.02", "0.01", "0.005"]);
     }
 
     #[test]

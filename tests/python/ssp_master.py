@@ -22,6 +22,13 @@ NS = {
 }
 
 
+# Where each tool's SSP importer reads the communication step (SSP 1.0 has no field for it).
+OMS_STEP = ("ssd:System/ssd:Annotations/ssc:Annotation[@type='org.openmodelica']"
+            "/oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster")
+OSP_STEP = ("ssd:DefaultExperiment/ssd:Annotations/ssc:Annotation"
+            "[@type='com.opensimulationplatform']/osp:Algorithm/osp:FixedStepAlgorithm")
+
+
 def system_structure(ssp_path):
     """The archive's SystemStructure.ssd as an lxml tree."""
     with zipfile.ZipFile(ssp_path) as z:
@@ -52,7 +59,7 @@ class SspMaster:
         self.links = [(self.slaves[a.parent.name], a.name, self.slaves[b.parent.name], b.name)
                       for a, b in get_connections(ssd.system)]
         self.t_end = float(tree.find("ssd:DefaultExperiment", NS).get("stopTime"))
-        self.step = float(tree.find(".//oms:FixedStepMaster", NS).get("stepSize"))
+        self.step = float(tree.find(OMS_STEP, NS).get("stepSize"))
 
     def propagate(self):
         for (src, src_vars, _), out, (dst, dst_vars, _), inp in self.links:

@@ -25,7 +25,7 @@ from libcosimpy.CosimSlave import CosimLocalSlave
 
 import cosim
 import summary
-from ssp_master import NS, SspMaster, system_structure
+from ssp_master import NS, OSP_STEP, SspMaster, system_structure
 
 STEP_NS = 10_000_000
 T_END_S = 400.0
@@ -42,7 +42,7 @@ def from_archive(ssp):
     """libcosim's execution of the archive, with the algorithm and step it says."""
     # libcosimpy 0.0.6 crashes the process on an archive without an algorithm: make that a
     # failure of this test instead.
-    assert system_structure(ssp).find(".//osp:FixedStepAlgorithm", NS) is not None
+    assert system_structure(ssp).find(OSP_STEP, NS) is not None
     return CosimExecution.from_ssp_file(str(ssp))
 
 
@@ -129,7 +129,7 @@ def test_libcosim_flies_the_paper_case_from_the_archive_alone(ssp, reference, gh
                    check=True, stdout=subprocess.DEVNULL)
     names, ghv = summary.read_csv(out / "M1.csv")
     want = ghv[1:, [names.index(c.split(".")[1]) for c in COLUMNS]]
-    scale = np.max(np.abs(want), axis=0)
+    scale = np.ptp(want, axis=0)
     assert np.all(np.max(np.abs(flown[:, 1:] - want), axis=0) <= 1e-9 * scale)
 
 

@@ -20,7 +20,7 @@ from lxml import etree
 
 import cosim
 import summary
-from ssp_master import NS, SspMaster, system_structure
+from ssp_master import NS, OMS_STEP, OSP_STEP, SspMaster, system_structure
 
 SIDES = {"plant": "ElasticGHV", "controller": "AdaptivePIF"}
 BASE_UNITS = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"]
@@ -134,18 +134,14 @@ def test_the_commands_are_the_paper_case_bound_as_a_valid_parameter_set(tree, em
 
 
 def test_the_step_is_the_papers_in_omsimulators_and_libcosims_annotations(tree):
-    (master,) = tree.findall(
-        "ssd:System/ssd:Annotations/ssc:Annotation[@type='org.openmodelica']"
-        "/oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster", NS)
+    (master,) = tree.findall(OMS_STEP, NS)
     assert float(master.get("stepSize")) == 0.01
     # OMSimulator's importer refuses the annotation without the master's name, and reads a
     # tolerance left out as 0.
     assert master.get("description") == "oms-ma"
     assert float(master.get("relativeTolerance")) > 0.0
     # libcosim reads its algorithm from the default experiment (test_libcosim.py flies it).
-    (algorithm,) = tree.findall(
-        "ssd:DefaultExperiment/ssd:Annotations/ssc:Annotation[@type='com.opensimulationplatform']"
-        "/osp:Algorithm/osp:FixedStepAlgorithm", NS)
+    (algorithm,) = tree.findall(OSP_STEP, NS)
     assert float(algorithm.get("baseStepSize")) == 0.01
 
 
@@ -184,7 +180,7 @@ def test_fmpys_own_ssp_master_flies_the_paper_case(ssd, tree, ssp):
         for s in b.parameterValues for p in s.parameters])
     assert len(bound.parameters) == 2
     stop = float(tree.find("ssd:DefaultExperiment", NS).get("stopTime"))
-    step = float(tree.find(".//oms:FixedStepMaster", NS).get("stepSize"))
+    step = float(tree.find(OMS_STEP, NS).get("stepSize"))
     result = simulate_ssp(str(ssp), stop_time=stop, step_size=step, parameter_set=bound)
     # It accumulates its time (and records it before each step): the last row is near stop.
     assert result["time"][-1] >= stop - 1.5 * step
