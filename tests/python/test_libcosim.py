@@ -30,9 +30,12 @@ from ssp_master import NS, OSP_STEP, SspMaster, system_structure
 STEP_NS = 10_000_000
 T_END_S = 400.0
 N_STEPS = 40_000
+# Outputs of both FMUs and two of the controller's locals (the identified model), which
+# fmi-sim cannot record.
+LOCALS = ["A_hat_12", "B_hat_12"]
 COLUMNS = ["ElasticGHV.V", "ElasticGHV.h", "ElasticGHV.alpha_eff", "ElasticGHV.eta1",
            "AdaptivePIF.throttle_cmd", "AdaptivePIF.elevon_cmd", "AdaptivePIF.V_star",
-           "AdaptivePIF.h_star", "AdaptivePIF.kappa_X"]
+           "AdaptivePIF.h_star", "AdaptivePIF.kappa_X"] + [f"AdaptivePIF.{n}" for n in LOCALS]
 # libcosim's own messages at warning and above reach the test's output; its info and debug
 # lines (every file it unpacks) do not.
 log_output_level(CosimLogLevel.WARNING)
@@ -125,7 +128,8 @@ def test_libcosim_flies_the_paper_case_from_the_archive_alone(ssp, reference, gh
     # And ghv run's flight of the same case, on ghv's grid, to the grids' rounding.
     out = tmp_path / "ghv"
     subprocess.run([str(ghv_bin), "run", "--method", "m1", "--plant", plant_fmu,
-                    "--controller", controller_fmu, "--out", str(out)],
+                    "--controller", controller_fmu, "--record", ",".join(LOCALS),
+                    "--out", str(out)],
                    check=True, stdout=subprocess.DEVNULL)
     names, ghv = summary.read_csv(out / "M1.csv")
     want = ghv[1:, [names.index(c.split(".")[1]) for c in COLUMNS]]
