@@ -10,6 +10,7 @@ use crate::ssp;
 use crate::summary::Case;
 use crate::tables;
 use clap::{Parser, Subcommand};
+use std::borrow::Cow;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -219,7 +220,8 @@ pub fn main() -> ExitCode {
             } else {
                 "ghv"
             };
-            writeln!(f, "{source}: {level}: {}", record.args())
+            let text = record.args().to_string();
+            writeln!(f, "{source}: {level}: {}", printable(&text, false))
         })
         .init();
     let cli = Cli::parse();
@@ -233,7 +235,7 @@ pub fn main() -> ExitCode {
         // A reader that stops early (`ghv trim | head -1`) is not an error of the command.
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("ghv: error: {}", one_line(&e));
+            eprintln!("ghv: error: {}", printable(&one_line(&e), false));
             ExitCode::FAILURE
         }
     }
@@ -263,9 +265,28 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 }
 
 /// Writes to stdout, returning the error `print!` would panic on.
+/// `text` with its control characters written as escapes (`\u{1b}`, `\r`), tabs and, where
+/// `lines`, line ends kept. Model descriptions, SSDs and FMU messages are other tools' text,
+/// and a terminal obeys an escape sequence in them (clear the screen, rewrite a line).
+fn printable(text: &str, lines: bool) -> Cow<'_, str> {
+    let escaped = |c: char| c.is_control() && c != '\t' && !(lines && c == '\n');
+    if !text.chars().any(escaped) {
+        return Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if escaped(c) {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    Cow::Owned(out)
+}
+
 fn say(text: &str) -> io::Result<()> {
     let mut out = io::stdout().lock();
-    out.write_all(text.as_bytes())?;
+    out.write_all(printable(text, true).as_bytes())?;
     out.flush()
 }
 
@@ -466,6 +487,14 @@ fn simulate(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn control_characters_are_shown_escaped_and_line_ends_kept_where_asked() {
+        let text = "a\tb\u{1b}[2J\r\u{9b}c\nd";
+        assert_eq!(printable(text, true), "a\tb\\u{1b}[2J\\r\\u{9b}c\nd");
+        assert_eq!(printable(text, false), "a\tb\\u{1b}[2J\\r\\u{9b}c\\nd");
+        assert!(matches!(printable("plain °, é\n", true), Cow::Borrowed(_)));
+    }
 
     #[derive(Debug, thiserror::Error)]
     #[error("cannot read x.fmu: {source}")]

@@ -7,7 +7,8 @@
  *
  * Variables (value references): gain output (0), the number in resources/gain.txt as read at
  * the last step (fmi2Error if the file cannot be read then); pad parameter (1): when positive,
- * fmi2ExitInitializationMode logs a warning with a field of that many characters.
+ * fmi2ExitInitializationMode logs a warning with a field of that many characters, ended by a
+ * terminal's erase-line sequence, which the master must show, not send.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -58,7 +59,7 @@ EXPORT Status fmi2EnterInitializationMode(Component c) { return OK; }
 EXPORT Status fmi2ExitInitializationMode(Component c) {
     Chatty *m = c;
     if (m->v[PAD] > 0.0)
-        m->cb->logger(m->cb->env, m->name, WARNING, "logAll", "pad [%0*d]", (int)m->v[PAD], 7);
+        m->cb->logger(m->cb->env, m->name, WARNING, "logAll", "pad [%0*d]\033[2K", (int)m->v[PAD], 7);
     return OK;
 }
 EXPORT Status fmi2Terminate(Component c) { return OK; }

@@ -202,7 +202,7 @@ fn chatty_messages(extra: &[&str]) -> String {
 
 /// An FMU's warning reaches the user without `RUST_LOG`, once, as a `ghv: warning:` line with
 /// the instance and the time (the chatty FMU warns in fmi2ExitInitializationMode, at the
-/// start time); its information messages do not.
+/// start time), its control characters escaped; its information messages do not.
 #[test]
 fn fmu_warnings_are_shown_by_default_with_instance_and_time() {
     let dir = tempfile::tempdir().unwrap();
@@ -226,7 +226,7 @@ fn fmu_warnings_are_shown_by_default_with_instance_and_time() {
     assert!(r.status.success(), "{stderr}");
     assert_eq!(
         stderr.lines().collect::<Vec<_>>(),
-        ["ghv: warning: Chatty at t = 0.5 s: pad [007]"]
+        ["ghv: warning: Chatty at t = 0.5 s: pad [007]\\u{1b}[2K"]
     );
 }
 
