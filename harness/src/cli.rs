@@ -264,7 +264,6 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
-/// Writes to stdout, returning the error `print!` would panic on.
 /// `text` with its control characters written as escapes (`\u{1b}`, `\r`), tabs and, where
 /// `lines`, line ends kept. Model descriptions, SSDs and FMU messages are other tools' text,
 /// and a terminal obeys an escape sequence in them (clear the screen, rewrite a line).
@@ -284,6 +283,7 @@ fn printable(text: &str, lines: bool) -> Cow<'_, str> {
     Cow::Owned(out)
 }
 
+/// Writes to stdout, returning the error `print!` would panic on.
 fn say(text: &str) -> io::Result<()> {
     let mut out = io::stdout().lock();
     out.write_all(printable(text, true).as_bytes())?;
