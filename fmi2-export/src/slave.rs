@@ -51,6 +51,15 @@ impl<T> From<Result<T, String>> for Outcome {
 /// accumulating master is off by far less, and no model here changes measurably in that time.
 pub const TIME_TOLERANCE: f64 = 1e-9;
 
+/// Whether a time `t` lies past `stop` by more than [`TIME_TOLERANCE`]: the one rule for a
+/// step's end and for a restored state's time, so every state a step can reach can be
+/// restored. An infinite `stopTime` (`fmi2SetupExperiment` takes one) is never passed.
+fn past_stop(t: f64, stop: f64) -> bool {
+    let limit = stop + TIME_TOLERANCE * stop.abs().max(1.0);
+    // A NaN limit (a NaN stop, or −inf + inf) is passed by every time.
+    limit.is_nan() || t > limit
+}
+
 /// What `fmi2GetFMUstate` copies and `fmi2SerializeFMUstate` writes: the model and the export
 /// layer's state, so restoring a snapshot also restores the time, the stop time, the machine
 /// state and whether the initial values are current.
@@ -111,7 +120,7 @@ impl<M: Model> Slave<M> {
                 exact(self.time)
             ));
         }
-        if let Some(stop) = self.stop.filter(|s| !s.is_finite() || *s < self.time) {
+        if let Some(stop) = self.stop.filter(|&s| past_stop(self.time, s)) {
             return Err(format!(
                 "serialized FMU state has stop time {} (time {})",
                 exact(stop),
@@ -351,7 +360,7 @@ impl<M: Model> Slave<M> {
         }
         if let Some(stop) = self.stop {
             // FMI 2.0 §2.1.6: computing past a defined stopTime is an error.
-            if t + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
+            if past_stop(t + h, stop) {
                 return Outcome::error(format!(
                     "the step from t = {} s over h = {} s would end past stopTime {} s",
                     exact(t),
@@ -483,8 +492,10 @@ mod tests {
         assert_eq!(read, [Value::Real(7.0)]);
     }
 
-    /// A state read back must be one `fmi2GetFMUstate` could have saved: finite time, a finite
-    /// stop time not before it, and not Fatal.
+    /// A state read back must be one `fmi2GetFMUstate` could have saved: finite time, a stop
+    /// time not before it by more than a step may overrun it, and not Fatal. A time a hair past
+    /// the stop time (three steps of 0.1 s end at 0.30000000000000004 s) and an infinite stop
+    /// time are states a run reaches, so they are restored.
     #[test]
     fn a_restored_state_is_checked_for_what_no_saved_state_has() {
         let mut slave = Slave::<Two>::new().unwrap();
@@ -492,11 +503,30 @@ mod tests {
         slave.time = 2.0;
         slave.stop = Some(10.0);
         assert_eq!(slave.check_restored(), Ok(()));
+        let reached = 0.1 + 0.1 + 0.1;
+        assert!(reached > 0.3);
+        for (time, stop) in [(reached, 0.3), (2.0, f64::INFINITY)] {
+            let mut saved = slave.clone();
+            (saved.time, saved.stop) = (time, Some(stop));
+            assert_eq!(saved.check_restored(), Ok(()), "time {time}, stop {stop}");
+        }
         for (time, stop, state, why) in [
             (f64::NAN, None, State::StepComplete, "time NaN"),
             (f64::INFINITY, None, State::StepComplete, "time inf"),
             (2.0, Some(f64::NAN), State::StepComplete, "stop time NaN"),
             (2.0, Some(1.0), State::StepComplete, "stop time 1 (time 2)"),
+            (
+                2.0,
+                Some(f64::NEG_INFINITY),
+                State::StepComplete,
+                "stop time -inf",
+            ),
+            (
+                0.300001,
+                Some(0.3),
+                State::StepComplete,
+                "stop time 0.3 (time 0.300001)",
+            ),
             (2.0, None, State::Fatal, "state Fatal"),
         ] {
             let mut forged = slave.clone();

@@ -1643,7 +1643,8 @@ fn initialization_mode_reads_follow_what_was_set() {
 }
 
 /// FMI 2.0 §2.1.6 on both FMUs: an accumulating master reaches stopTime, the step after it is
-/// an error.
+/// an error. The state at the end, a rounding past stopTime (three steps of 0.1 s end at
+/// 0.30000000000000004 s), serializes and deserializes like any other.
 #[test]
 fn both_fmus_refuse_to_compute_past_stop_time() {
     for k in Kind::BOTH {
@@ -1651,20 +1652,38 @@ fn both_fmus_refuse_to_compute_past_stop_time() {
         let api = k.api();
         // SAFETY: live component; scalars only.
         unsafe {
-            assert_eq!((api.setup_experiment)(f.c, 0, 0.0, 0.0, 1, 0.05), 0);
+            assert_eq!((api.setup_experiment)(f.c, 0, 0.0, 0.0, 1, 0.3), 0);
             assert_eq!((api.enter_initialization_mode)(f.c), 0);
             assert_eq!((api.exit_initialization_mode)(f.c), 0);
         }
         let mut t = 0.0;
-        for _ in 0..5 {
-            assert_eq!(f.do_step(t, 0.01), Some(Status::Ok), "{k:?} at {t}");
-            t += 0.01;
+        for _ in 0..3 {
+            assert_eq!(f.do_step(t, 0.1), Some(Status::Ok), "{k:?} at {t}");
+            t += 0.1;
         }
-        assert_eq!(f.do_step(t, 0.01), Some(Status::Error), "{k:?}");
+        assert!(t > 0.3);
+        let end = saved(&f);
+        let mut size = 0;
+        // SAFETY: live component and state; valid out-pointers; `bytes` holds `size` bytes.
+        unsafe {
+            assert_eq!((api.serialized_fmu_state_size)(f.c, end, &mut size), 0);
+            let mut bytes = vec![0_u8; size];
+            let s = (api.serialize_fmu_state)(f.c, end, bytes.as_mut_ptr(), size);
+            assert_eq!(s, 0);
+            let mut back = null_mut();
+            let s = (api.de_serialize_fmu_state)(f.c, bytes.as_ptr(), size, &mut back);
+            assert_eq!(status(s), Some(Status::Ok), "{k:?}: {:?}", f.sink.take());
+            assert_eq!((api.set_fmu_state)(f.c, back), 0);
+            for mut state in [end, back] {
+                assert_eq!((api.free_fmu_state)(f.c, &mut state), 0);
+            }
+        }
+        assert_eq!(f.sink.take(), []);
+        assert_eq!(f.do_step(t, 0.1), Some(Status::Error), "{k:?}");
         let lines = f.sink.take();
         assert_eq!(lines.len(), 1, "{lines:?}");
         assert!(
-            lines[0].message.contains("past stopTime 0.05 s"),
+            lines[0].message.contains("past stopTime 0.3 s"),
             "{lines:?}"
         );
     }
