@@ -41,9 +41,9 @@ fmi2_export::variable_table! {
     /// Every variable of `ElasticGHV`; the single source of `modelDescription/ElasticGHV.xml`.
     pub static VARIABLES;
     // Inputs.
-    VR_THROTTLE = 1 => input("throttle", Real, "δ_T, throttle setting, eq. (2); start = trim at the default V0, h0, gamma0; left unset, it takes the trim at the V0, h0, gamma0 set")
+    VR_THROTTLE = 1 => input("throttle", Real, "δ_T, throttle setting, eq. (2); start = trim at the default V0, h0, gamma0 (trim_throttle is the trim at the V0, h0, gamma0 set)")
         .range(THROTTLE_MIN, THROTTLE_MAX);
-    VR_ELEVON = 2 => input("elevon", Real, "δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); start = trim at the default V0, h0, gamma0; left unset, it takes the trim at the V0, h0, gamma0 set")
+    VR_ELEVON = 2 => input("elevon", Real, "δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); start = trim at the default V0, h0, gamma0 (trim_elevon is the trim at the V0, h0, gamma0 set)")
         .angle()
         .range(-ELEVON_MAX_RAD, ELEVON_MAX_RAD);
     // Outputs: the states.
@@ -204,8 +204,6 @@ pub struct Plant {
     rigid: RigidModel,
     x: [f64; N_STATE],
     u: [f64; N_INPUT],
-    /// Inputs the master set before initialisation; the others take the new trim's values.
-    u_set: [bool; N_INPUT],
     /// The ranges the last committed state was outside, so that each excursion is reported
     /// once.
     outside: Excursions,
@@ -297,15 +295,15 @@ impl Model for Plant {
             u: trim.u,
             trim,
             rigid,
-            u_set: [false; N_INPUT],
             outside: Excursions::default(),
         })
     }
 
-    /// Trims at (V0, h0, gamma0) with the parameters as set, linearises there, starts the state
-    /// there, and gives
-    /// the inputs the master left alone their trim values: from the settings alone, so it may
-    /// run again after any set in Initialization Mode.
+    /// Trims at (V0, h0, gamma0) with the parameters as set, linearises there and starts the
+    /// state there: from the settings alone, so it may run again after any set in
+    /// Initialization Mode. The inputs keep what was set, else their start values (FMI 2.0
+    /// §2.2.7: a start value the master does not write is the value the FMU holds), the trim
+    /// at the default condition; `trim_throttle`, `trim_elevon` give this condition's.
     fn compute_initial_values(&mut self) -> Result<(), ModelError> {
         if !(self.max_step.is_finite() && self.max_step > 0.0) {
             return Err(ModelError::new(format!(
@@ -315,11 +313,6 @@ impl Model for Plant {
         }
         (self.trim, self.rigid) = Self::trimmed(&self.params, self.v0, self.h0, self.gamma0)?;
         self.x = self.trim.x;
-        for k in 0..N_INPUT {
-            if !self.u_set[k] {
-                self.u[k] = self.trim.u[k];
-            }
-        }
         // A start outside a range is said once, here; the steps then report leaving another.
         self.outside = Excursions::of(&self.condition());
         Ok(())
@@ -392,11 +385,8 @@ impl Model for Plant {
             )));
         };
         let slot = match vr {
-            VR_THROTTLE | VR_ELEVON => {
-                let k = if vr == VR_THROTTLE { THROTTLE } else { ELEVON };
-                self.u_set[k] = true;
-                &mut self.u[k]
-            }
+            VR_THROTTLE => &mut self.u[THROTTLE],
+            VR_ELEVON => &mut self.u[ELEVON],
             VR_V0 => &mut self.v0,
             VR_H0 => &mut self.h0,
             VR_GAMMA0 => &mut self.gamma0,
@@ -532,9 +522,18 @@ mod tests {
         p.set(VR_S, Value::Real(p.params.s * 1.1)).unwrap();
         p.compute_initial_values().unwrap();
         assert_eq!((real(&p, VR_V), real(&p, VR_H)), (3200.0, 32_000.0));
-        assert_eq!(real(&p, VR_THROTTLE), real(&p, VR_TRIM_THROTTLE));
         let default_trim = Plant::instantiate().unwrap().trim;
         assert_ne!(p.trim.u, default_trim.u);
+        // The inputs keep their start values, the default trim, until set.
+        assert_eq!(p.u, default_trim.u);
+        for (vr, value) in [
+            (VR_THROTTLE, p.trim.u[THROTTLE]),
+            (VR_ELEVON, p.trim.u[ELEVON]),
+        ] {
+            p.set(vr, Value::Real(value)).unwrap();
+        }
+        assert_eq!(real(&p, VR_THROTTLE), real(&p, VR_TRIM_THROTTLE));
+        assert_eq!(real(&p, VR_ELEVON), real(&p, VR_TRIM_ELEVON));
         let dx = crate::dynamics::derivatives(&p.params, &p.x, &p.u);
         assert!(dx[V].abs() < 1e-9 && dx[Q].abs() < 1e-9, "{dx:?}");
     }
@@ -653,7 +652,8 @@ mod tests {
     }
 
     /// FMI 2.0 §4.2.4: in Initialization Mode the outputs and calculated parameters are those
-    /// of the trim at the V0, h0 set so far, not the default flight's.
+    /// of the trim at the V0, h0 set so far, not the default flight's; the inputs not set keep
+    /// their start values.
     #[test]
     fn initialization_mode_reads_the_trim_of_the_condition_set() {
         let default_trim = Plant::instantiate().unwrap().trim;
@@ -666,8 +666,8 @@ mod tests {
         assert_ne!(throttle, default_trim.u[THROTTLE]);
         assert_eq!(
             slave_get(&mut s, VR_THROTTLE),
-            throttle,
-            "unset input follows"
+            default_trim.u[THROTTLE],
+            "an unset input keeps its start value"
         );
         let elevon = slave_get(&mut s, VR_TRIM_ELEVON);
         assert_eq!(slave_set(&mut s, VR_H0, 31_000.0), Outcome::OK);

@@ -25,6 +25,8 @@ class Slave:
     def __init__(self, path, logging_on=True):
         md = read_model_description(path)
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.variables = md.modelVariables
+        self.start = {v.name: v.start for v in md.modelVariables}
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="rules")
         self.lines = []
@@ -66,7 +68,9 @@ def test_plant_initial_unknowns_follow_the_condition_set_in_initialization_mode(
     s.fmu.enterInitializationMode()
     v, trim, throttle = s.get("V", "trim_throttle", "throttle")
     assert v == 3100.0
-    assert throttle == trim
+    # An input not set holds its start value (FMI 2.0 §2.2.7), the trim at the default
+    # condition, not the new one's.
+    assert throttle == float(s.start["throttle"]) != trim
     s.set(h0=31000.0)
     h, trim_elevon = s.get("h", "trim_elevon")
     assert h == 31000.0
@@ -80,6 +84,36 @@ def test_plant_initial_unknowns_follow_the_condition_set_in_initialization_mode(
     assert s.lines == []
     s.free()
     reference.free()
+
+
+def test_writing_every_start_value_changes_nothing(plant_fmu, controller_fmu):
+    """FMI 2.0 §2.2.7: a master need not write start values, so one that writes every one
+    (some do) flies as one that writes none: here with the plant's condition moved, whose trim
+    is not the inputs' start values, and the controller with its trim point moved."""
+    moved = {plant_fmu: {"V0": 3100.0, "h0": 31000.0},
+             controller_fmu: {"V_trim": 3100.0, "h_trim": 31000.0}}
+    for path, condition in moved.items():
+        flights = []
+        for write_starts in (False, True):
+            s = Slave(path)
+            if write_starts:
+                for v in s.variables:
+                    settable = v.causality in ("input", "parameter") and v.variability != "constant"
+                    if settable and v.type == "Real" and v.name not in condition:
+                        s.set(**{v.name: float(v.start)})
+            s.set(**condition)
+            s.fmu.setupExperiment(startTime=0.0)
+            s.fmu.enterInitializationMode()
+            s.fmu.exitInitializationMode()
+            outputs = [v.name for v in s.variables if v.causality == "output" and v.type == "Real"]
+            flight = [s.get(*outputs)]
+            for k in range(10):
+                s.fmu.doStep(currentCommunicationPoint=k * 0.01, communicationStepSize=0.01)
+                flight.append(s.get(*outputs))
+            assert s.lines == [], s.lines
+            flights.append(flight)
+            s.free()
+        assert flights[0] == flights[1], path
 
 
 def test_controller_design_figures_read_in_initialization_mode(controller_fmu):

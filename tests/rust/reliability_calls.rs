@@ -1618,10 +1618,14 @@ fn initialization_mode_reads_follow_what_was_set() {
     let (s, read) = p.get_reals(&[v, trim, k.vr("throttle")]);
     assert_eq!(s, Some(Status::Ok));
     assert_eq!(read[0], 3100.0);
-    assert_eq!(read[1], read[2], "the unset throttle is the new trim's");
     let default = k.starts();
     let at = |vr| k.info().variables.iter().position(|v| v.vr == vr).unwrap();
-    assert_ne!(Value::Real(read[2]), default[at(k.vr("throttle"))]);
+    assert_eq!(
+        Value::Real(read[2]),
+        default[at(k.vr("throttle"))],
+        "the unset throttle keeps its start value"
+    );
+    assert_ne!(read[1], read[2], "the new trim is another");
     assert_eq!(p.set_reals(&[k.vr("h0")], &[31_000.0]), Some(Status::Ok));
     let (_, moved) = p.get_reals(&[h, trim]);
     assert_eq!(moved[0], 31_000.0);
