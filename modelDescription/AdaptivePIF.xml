@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{99de3cfc-05c9-8c46-ae41-9bbcf1fe8e28}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{583b0cfb-db55-8942-ac35-062fd9133874}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AdaptivePIF" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -78,11 +78,11 @@
     </ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable name="V_ref" valueReference="6" description="raw airspeed command (absolute), filtered by eq. 33" causality="input" variability="continuous">
-      <Real unit="m/s" min="0" max="11186" start="3026"/>
+      <Real unit="m/s" min="2.2250738585072014e-308" max="11185.999999999998" start="3026"/>
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable name="h_ref" valueReference="7" description="raw altitude command (absolute), filtered by eq. 33" causality="input" variability="continuous">
-      <Real unit="m" min="0" max="85999.95290624202" start="30000"/>
+      <Real unit="m" min="2.2250738585072014e-308" max="85999.952906242" start="30000"/>
     </ScalarVariable>
     <!-- index 8 -->
     <ScalarVariable name="throttle_cmd" valueReference="10" description="throttle command delta_T = u0 + du" causality="output" variability="discrete">
@@ -146,15 +146,15 @@
     </ScalarVariable>
     <!-- index 23 -->
     <ScalarVariable name="alpha_id" valueReference="32" description="gradient gain alpha of eq. 32 (0 &lt; alpha &lt; 2)" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" max="2" start="0.001"/>
+      <Real min="2.2250738585072014e-308" max="1.9999999999999998" start="0.001"/>
     </ScalarVariable>
     <!-- index 24 -->
     <ScalarVariable name="c_id" valueReference="33" description="normalisation c of eq. 32 (c &gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="1"/>
+      <Real min="2.2250738585072014e-308" start="1"/>
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="lambda_id" valueReference="34" description="filter pole lambda of Lambda(s) = s + lambda, eq. 31 (lambda &gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/s" min="0" start="5"/>
+      <Real unit="1/s" min="2.2250738585072014e-308" start="5"/>
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="redesign_every" valueReference="35" description="redesign every this many steps" causality="parameter" variability="fixed" initial="exact">
@@ -182,23 +182,23 @@
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="V_trim" valueReference="50" description="trim airspeed V0 (deviations are taken from it)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" min="0" max="11186" start="3026"/>
+      <Real unit="m/s" min="2.2250738585072014e-308" max="11185.999999999998" start="3026"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="gamma_trim" valueReference="51" description="trim flight-path angle" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" displayUnit="deg" min="-1.5707963267948966" max="1.5707963267948966" start="0"/>
+      <Real unit="rad" displayUnit="deg" min="-1.5707963267948963" max="1.5707963267948963" start="0"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="h_trim" valueReference="52" description="trim altitude h0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" max="85999.95290624202" start="30000"/>
+      <Real unit="m" min="2.2250738585072014e-308" max="85999.952906242" start="30000"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="alpha_trim" valueReference="53" description="trim rigid angle of attack" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad" displayUnit="deg" min="-0.5235987755982988" max="0.5235987755982988" start="0.001434660644838835"/>
+      <Real unit="rad" displayUnit="deg" min="-0.5235987755982987" max="0.5235987755982987" start="0.001434660644838835"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="q_trim" valueReference="54" description="trim pitch rate" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" displayUnit="deg/s" min="-6.283185307179586" max="6.283185307179586" start="0"/>
+      <Real unit="rad/s" displayUnit="deg/s" min="-6.283185307179585" max="6.283185307179585" start="0"/>
     </ScalarVariable>
     <!-- index 37 -->
     <ScalarVariable name="throttle_trim" valueReference="55" description="trim throttle u0" causality="parameter" variability="fixed" initial="exact">

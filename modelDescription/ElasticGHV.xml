@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{cf9b13cc-0c72-8cc1-af52-10a92a1c5b21}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{9020f2a8-117a-8942-a61f-f9071c2e43c2}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ElasticGHV" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -187,11 +187,11 @@
     </ScalarVariable>
     <!-- index 25 -->
     <ScalarVariable name="V0" valueReference="100" description="initial speed; the plant starts at its trim there (AdaptivePIF&apos;s V_trim)" causality="parameter" variability="fixed">
-      <Real unit="m/s" min="0" start="3026"/>
+      <Real unit="m/s" min="2.2250738585072014e-308" start="3026"/>
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="h0" valueReference="101" description="initial altitude; the plant starts at its trim there (AdaptivePIF&apos;s h_trim)" causality="parameter" variability="fixed">
-      <Real unit="m" min="0" start="30000"/>
+      <Real unit="m" min="2.2250738585072014e-308" start="30000"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="gamma0" valueReference="102" description="initial flight-path angle; the plant starts at its trim there (AdaptivePIF&apos;s gamma_trim)" causality="parameter" variability="fixed">
@@ -199,7 +199,7 @@
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="max_step" valueReference="103" description="largest RK4 sub-step inside one communication step" causality="parameter" variability="fixed">
-      <Real unit="s" min="0" start="0.001"/>
+      <Real unit="s" min="2.2250738585072014e-308" start="0.001"/>
     </ScalarVariable>
     <!-- index 29 -->
     <ScalarVariable name="trim_throttle" valueReference="200" description="δ_T of the trim at (V0, h0, gamma0) (AdaptivePIF&apos;s throttle_trim)" causality="calculatedParameter" variability="fixed">
@@ -355,23 +355,23 @@
     </ScalarVariable>
     <!-- index 67 -->
     <ScalarVariable name="mu" valueReference="300" description="μ, gravitational parameter, eq. (1)" causality="parameter" variability="fixed">
-      <Real unit="m^3/s^2" min="0" start="398600441800000"/>
+      <Real unit="m^3/s^2" min="2.2250738585072014e-308" start="398600441800000"/>
     </ScalarVariable>
     <!-- index 68 -->
     <ScalarVariable name="R_E" valueReference="301" description="R_E, Earth radius in r = h + R_E, eq. (1)" causality="parameter" variability="fixed">
-      <Real unit="m" min="0" start="6371000"/>
+      <Real unit="m" min="2.2250738585072014e-308" start="6371000"/>
     </ScalarVariable>
     <!-- index 69 -->
     <ScalarVariable name="m" valueReference="302" description="m, vehicle mass, eq. (1)" causality="parameter" variability="fixed">
-      <Real unit="kg" min="0" start="43781.70882"/>
+      <Real unit="kg" min="2.2250738585072014e-308" start="43781.70882"/>
     </ScalarVariable>
     <!-- index 70 -->
     <ScalarVariable name="Iyy" valueReference="303" description="I_y, pitch moment of inertia, eq. (1)" causality="parameter" variability="fixed">
-      <Real unit="kg*m^2" min="0" start="6779089.742954688"/>
+      <Real unit="kg*m^2" min="2.2250738585072014e-308" start="6779089.742954688"/>
     </ScalarVariable>
     <!-- index 71 -->
     <ScalarVariable name="cbar" valueReference="304" description="c̄, mean aerodynamic chord, eq. (2)" causality="parameter" variability="fixed">
-      <Real unit="m" min="0" start="5.1816"/>
+      <Real unit="m" min="2.2250738585072014e-308" start="5.1816"/>
     </ScalarVariable>
     <!-- index 72 -->
     <ScalarVariable name="zT" valueReference="305" description="z_T, thrust moment arm" causality="parameter" variability="fixed">
@@ -379,15 +379,15 @@
     </ScalarVariable>
     <!-- index 73 -->
     <ScalarVariable name="L_beam" valueReference="306" description="L, length of the free-free beam of eq. (3)" causality="parameter" variability="fixed">
-      <Real unit="m" min="0" start="30.48"/>
+      <Real unit="m" min="2.2250738585072014e-308" start="30.48"/>
     </ScalarVariable>
     <!-- index 74 -->
     <ScalarVariable name="S" valueReference="307" description="S, reference area, eq. (2)" causality="parameter" variability="fixed">
-      <Real unit="m^2" min="0" start="27.991501809015094"/>
+      <Real unit="m^2" min="2.2250738585072014e-308" start="27.991501809015094"/>
     </ScalarVariable>
     <!-- index 75 -->
     <ScalarVariable name="Mach_ref" valueReference="308" description="reference Mach of ΔM = Ma − Mach_ref" causality="parameter" variability="fixed">
-      <Real min="0" start="10"/>
+      <Real min="2.2250738585072014e-308" start="10"/>
     </ScalarVariable>
     <!-- index 76 -->
     <ScalarVariable name="CL0" valueReference="309" description="C_L0 of C_L, eq. (2)" causality="parameter" variability="fixed">
@@ -463,7 +463,7 @@
     </ScalarVariable>
     <!-- index 94 -->
     <ScalarVariable name="k_T" valueReference="327" description="k_T, scale of the throttle-dependent part of C_T, eq. (2)" causality="parameter" variability="fixed">
-      <Real min="0" start="2.3325215806390354"/>
+      <Real min="2.2250738585072014e-308" start="2.3325215806390354"/>
     </ScalarVariable>
     <!-- index 95 -->
     <ScalarVariable name="CT_M" valueReference="328" description="C_TM of C_T, eq. (2)" causality="parameter" variability="fixed">
@@ -499,19 +499,19 @@
     </ScalarVariable>
     <!-- index 103 -->
     <ScalarVariable name="Mgen_frac" valueReference="336" description="M_i/m, generalized modal mass fraction, eq. (3)" causality="parameter" variability="fixed">
-      <Real min="0" start="0.25"/>
+      <Real min="2.2250738585072014e-308" start="0.25"/>
     </ScalarVariable>
     <!-- index 104 -->
     <ScalarVariable name="omega1" valueReference="337" description="ω_1, in-vacuo frequency of mode 1, eq. (3)" causality="parameter" variability="fixed">
-      <Real unit="rad/s" min="0" start="20.225102613575597"/>
+      <Real unit="rad/s" min="2.2250738585072014e-308" start="20.225102613575597"/>
     </ScalarVariable>
     <!-- index 105 -->
     <ScalarVariable name="omega2" valueReference="338" description="ω_2, in-vacuo frequency of mode 2, eq. (3)" causality="parameter" variability="fixed">
-      <Real unit="rad/s" min="0" start="58.80126210393992"/>
+      <Real unit="rad/s" min="2.2250738585072014e-308" start="58.80126210393992"/>
     </ScalarVariable>
     <!-- index 106 -->
     <ScalarVariable name="omega3" valueReference="339" description="ω_3, in-vacuo frequency of mode 3, eq. (3)" causality="parameter" variability="fixed">
-      <Real unit="rad/s" min="0" start="115.84772617382117"/>
+      <Real unit="rad/s" min="2.2250738585072014e-308" start="115.84772617382117"/>
     </ScalarVariable>
     <!-- index 107 -->
     <ScalarVariable name="zeta1" valueReference="340" description="ζ_1, damping ratio of mode 1, eq. (3)" causality="parameter" variability="fixed">

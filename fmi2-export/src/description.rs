@@ -371,10 +371,11 @@ fn type_element<M: Model>(model: Option<&M>, v: &Variable) -> Result<String, Mod
         VarType::Integer => integer(b, v),
         _ => real(b),
     };
-    if let Some(lo) = v.min {
+    let (min, max) = rules::declared_bounds(v);
+    if let Some(lo) = min {
         attrs.push(("min", bound(lo)?));
     }
-    if let Some(hi) = v.max {
+    if let Some(hi) = max {
         attrs.push(("max", bound(hi)?));
     }
     if let Some(model) = model.filter(|_| rules::has_start(v)) {

@@ -71,8 +71,9 @@ pub struct Variable {
     pub min: Option<f64>,
     pub max: Option<f64>,
     /// Whether `min` (`.0`) and `max` (`.1`) are themselves refused: FMI 2.0 can only write
-    /// inclusive bounds, so the XML says `min="0"` for a quantity that must be positive and the
-    /// set refuses 0 with a message saying so.
+    /// inclusive bounds, so the XML declares the nearest value inside
+    /// ([`crate::rules::declared_bounds`]: `min="2.2250738585072014e-308"` for a quantity that
+    /// must be positive) and the set refuses 0 with a message saying `(0, …)`.
     pub open: (bool, bool),
     /// For an output: the value references of the inputs it depends on directly at a
     /// communication point (`dependencies` of `ModelStructure/Outputs`, FMI 2.0 §2.2.8);

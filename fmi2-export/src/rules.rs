@@ -2,7 +2,7 @@
 //! which combinations exist, the default `initial`, whether a start value is written, and when
 //! `fmi2Set*` may change the variable.
 
-use crate::logging::readable;
+use crate::logging::{exact, readable};
 use crate::machine::State;
 use crate::model::{Causality, Initial, VarType, Variability, Variable};
 use crate::units;
@@ -83,16 +83,50 @@ pub fn violation(v: &Variable) -> Option<String> {
     None
 }
 
-/// The range a set accepts, for messages: `[lo, hi]` with `(`/`)` for an excluded bound and
-/// `inf` for a missing one.
-pub fn range_text(v: &Variable) -> String {
-    scaled_range_text(v, 1.0)
+/// The inclusive bounds the model description declares (FMI 2.0 §2.2.7: value ≥ min, value
+/// ≤ max), so that every value in them is accepted, the ends too, which a sweep over
+/// [min, max] takes: an excluded bound is declared as the nearest value inside it, the next
+/// integer for an Integer, and an excluded 0 of a Real as the smallest normal number (not a
+/// subnormal, which some parsers report as an underflow).
+pub fn declared_bounds(v: &Variable) -> (Option<f64>, Option<f64>) {
+    let inside = |b: f64, up: bool| match (v.ty, b == 0.0, up) {
+        (VarType::Integer, _, true) => b + 1.0,
+        (VarType::Integer, _, false) => b - 1.0,
+        (_, true, true) => f64::MIN_POSITIVE,
+        (_, true, false) => -f64::MIN_POSITIVE,
+        (_, false, true) => b.next_up(),
+        (_, false, false) => b.next_down(),
+    };
+    let (open_min, open_max) = v.open;
+    (
+        v.min.map(|lo| if open_min { inside(lo, true) } else { lo }),
+        v.max
+            .map(|hi| if open_max { inside(hi, false) } else { hi }),
+    )
 }
 
-/// [`range_text`] with each bound multiplied by `factor` (a display unit's).
-fn scaled_range_text(v: &Variable, factor: f64) -> String {
+/// The range a set accepts, for people: `[lo, hi]` with `(`/`)` for an excluded bound and
+/// `inf` for a missing one, the bounds to six digits.
+pub fn range_text(v: &Variable) -> String {
+    scaled_range_text(v, 1.0, readable)
+}
+
+/// A bound as [`readable`] writes it where that is the bound exactly, else every digit: a
+/// refusal next to a bound must not show a rounded bound the value is inside of.
+fn faithful(b: f64) -> String {
+    let short = readable(b);
+    if short.parse::<f64>() == Ok(b) {
+        short
+    } else {
+        exact(b)
+    }
+}
+
+/// [`range_text`] with each bound multiplied by `factor` (a display unit's), written by
+/// `number`.
+fn scaled_range_text(v: &Variable, factor: f64, number: fn(f64) -> String) -> String {
     let end =
-        |b: Option<f64>, infinite: &str| b.map_or(infinite.to_owned(), |b| readable(b * factor));
+        |b: Option<f64>, infinite: &str| b.map_or(infinite.to_owned(), |b| number(b * factor));
     format!(
         "{}{}, {}{}",
         if v.open.0 || v.min.is_none() {
@@ -110,11 +144,12 @@ fn scaled_range_text(v: &Variable, factor: f64) -> String {
     )
 }
 
-/// [`range_text`] followed by the variable's unit and, when it has a display unit, the range
-/// in that unit too (`[-0.349066, 0.349066] rad ([-20, 20] deg)`): a bound in rad says little
-/// to someone who set an angle.
+/// The range a set accepts for a refusal: each bound exactly, followed by the variable's unit
+/// and, when it has a display unit, the range in that unit too, readably
+/// (`[-0.3490658503988659, 0.3490658503988659] rad ([-20, 20] deg)`): a bound in rad says
+/// little to someone who set an angle.
 pub fn range_with_unit(v: &Variable) -> String {
-    let range = range_text(v);
+    let range = scaled_range_text(v, 1.0, faithful);
     let Some(unit) = v.unit else {
         return range;
     };
@@ -125,7 +160,10 @@ pub fn range_with_unit(v: &Variable) -> String {
     });
     match display {
         Some((name, factor)) => {
-            format!("{range} {unit} ({} {name})", scaled_range_text(v, *factor))
+            format!(
+                "{range} {unit} ({} {name})",
+                scaled_range_text(v, *factor, readable)
+            )
         }
         None => format!("{range} {unit}"),
     }
@@ -197,6 +235,36 @@ mod tests {
         Variable::real("x", 0, causality, variability, "")
     }
 
+    /// The declared bounds are inclusive and inside what a set accepts: an excluded bound
+    /// moves to the nearest value inside, which a set accepts, and 0 to the smallest normal.
+    #[test]
+    fn excluded_bounds_are_declared_as_the_nearest_value_inside() {
+        let ranged = |ty, lo, hi, open| Variable {
+            ty,
+            min: Some(lo),
+            max: Some(hi),
+            open,
+            ..var(Causality::Parameter, Variability::Fixed)
+        };
+        let gain = ranged(VarType::Real, 0.0, 2.0, (true, true));
+        let (lo, hi) = declared_bounds(&gain);
+        assert_eq!(
+            (lo, hi),
+            (Some(f64::MIN_POSITIVE), Some(2.0_f64.next_down()))
+        );
+        let closed = ranged(VarType::Real, -1.5, 86_000.0, (false, false));
+        assert_eq!(declared_bounds(&closed), (Some(-1.5), Some(86_000.0)));
+        let below = ranged(VarType::Real, -3.0, -1e-3, (true, true));
+        assert_eq!(
+            declared_bounds(&below),
+            (Some((-3.0_f64).next_up()), Some((-1e-3_f64).next_down()))
+        );
+        let upper_zero = ranged(VarType::Real, -1.0, 0.0, (false, true));
+        assert_eq!(declared_bounds(&upper_zero).1, Some(-f64::MIN_POSITIVE));
+        let count = ranged(VarType::Integer, 0.0, 10.0, (true, true));
+        assert_eq!(declared_bounds(&count), (Some(1.0), Some(9.0)));
+    }
+
     #[test]
     fn ranges_in_messages_carry_the_unit_and_the_display_unit() {
         let angle = Variable {
@@ -208,8 +276,9 @@ mod tests {
         };
         assert_eq!(
             range_with_unit(&angle),
-            "[-0.349066, 0.349066] rad ([-20, 20] deg)"
+            "[-0.3490658503988659, 0.3490658503988659] rad ([-20, 20] deg)"
         );
+        assert_eq!(range_text(&angle), "[-0.349066, 0.349066]");
         let speed = Variable {
             unit: Some("m/s"),
             min: Some(0.0),

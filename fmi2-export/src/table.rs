@@ -137,8 +137,8 @@ impl Row {
         self.min(min).max(max)
     }
 
-    /// Values above `min` only (`min` itself refused at set; the XML says `min`, the most FMI
-    /// 2.0 can say).
+    /// Values above `min` only (`min` itself refused at set; the XML declares the nearest
+    /// value above it, FMI 2.0's bounds being inclusive).
     pub const fn above(self, min: f64) -> Row {
         let Row(v) = self.min(min);
         Row(Variable {

@@ -706,7 +706,8 @@ mod tests {
     }
 
     /// c > 0, λ > 0 and 0 < α < 2 (eq. 31-32): the boundary is refused at set, not at
-    /// initialisation; the XML keeps the inclusive min/max FMI 2.0 can write.
+    /// initialisation; the XML declares the nearest values inside, FMI 2.0's bounds being
+    /// inclusive.
     #[test]
     fn identifier_gains_refuse_their_boundaries_at_set() {
         for (vr, x, range) in [

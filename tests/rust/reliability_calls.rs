@@ -1693,6 +1693,75 @@ fn both_fmus_refuse_to_compute_past_stop_time() {
     }
 }
 
+/// FMI 2.0 §2.2.7's `min` and `max` are inclusive: through the shared libraries, every
+/// settable Real accepts its declared bounds as the packed model descriptions write them (a
+/// sweep over [min, max] takes both ends), and a bound its table excludes (a mass is positive,
+/// 0 < α < 2) is declared inside the range, so the excluded value is outside it, and refused.
+#[test]
+fn declared_bounds_are_accepted_and_excluded_ones_lie_outside_them() {
+    use ghv_harness::model_description::{Causality, ModelDescription};
+    let mut excluded = 0;
+    for (k, xml) in [
+        (Kind::Plant, ghv_harness::pack::PLANT.xml),
+        (Kind::Controller, ghv_harness::pack::CONTROLLER.xml),
+    ] {
+        let md = ModelDescription::parse(xml).unwrap();
+        for v in &md.variables {
+            let input = v.causality == Causality::Input;
+            let settable = input || v.causality == Causality::Parameter;
+            if !settable || v.ty != ghv_harness::model_description::VarType::Real {
+                continue;
+            }
+            // Parameters before initialisation, inputs in Initialization Mode (FMI 2.0 §4.2.4).
+            let fresh = |name| {
+                let mut f = Raw::new(k, name).unwrap();
+                if input {
+                    f.enter_initialization();
+                }
+                f
+            };
+            let row = k
+                .info()
+                .variables
+                .iter()
+                .find(|r| r.name == v.name)
+                .unwrap();
+            let ends = [(&v.min, row.min, row.open.0), (&v.max, row.max, row.open.1)];
+            for (declared, bound, open) in ends {
+                let Some(declared) = declared else { continue };
+                let declared: f64 = declared.parse().unwrap();
+                let mut f = fresh("bounds");
+                let vr = [v.value_reference];
+                let at = f.set_reals(&vr, &[declared]);
+                assert_eq!(
+                    at,
+                    Some(Status::Ok),
+                    "{} = {declared}: {:?}",
+                    v.name,
+                    f.sink.take()
+                );
+                let bound = bound.unwrap();
+                if open {
+                    excluded += 1;
+                    assert_ne!(declared, bound, "{}", v.name);
+                    let mut f = fresh("excluded");
+                    assert_eq!(
+                        f.set_reals(&vr, &[bound]),
+                        Some(Status::Error),
+                        "{}",
+                        v.name
+                    );
+                    assert_eq!(f.sink.take().len(), 1, "{}: one line says why", v.name);
+                } else {
+                    assert_eq!(declared, bound, "{}", v.name);
+                }
+            }
+        }
+    }
+    // The plant's masses, lengths and condition, the controller's gains and envelope.
+    assert!(excluded > 30, "{excluded} excluded bounds");
+}
+
 /// Errors reach the logger whatever `fmi2SetDebugLogging` switched off.
 #[test]
 fn both_fmus_log_errors_with_debug_logging_off() {
