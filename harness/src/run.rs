@@ -533,8 +533,8 @@ impl Coupled {
         let (t, t_next) = (self.grid.t(self.k), self.grid.t(self.k + 1));
         let h = t_next - t;
         let grid = &self.grid;
-        let plant_step = self.plant.do_step(t, h);
-        let controller_step = self.controller.do_step(t, h);
+        let plant_step = unless_fatal(self.plant.do_step(t, h))?;
+        let controller_step = unless_fatal(self.controller.do_step(t, h))?;
         if let Some(why) = step_failure("plant", grid, t, plant_step)
             .or_else(|| step_failure("controller", grid, t, controller_step))
         {
@@ -552,8 +552,8 @@ impl Coupled {
         }
         // An FMU refusing an input (fmi2Error, e.g. outside its declared range) ends the
         // flight like a failed step: it is the FMU's verdict on the state of the loop.
-        let to_controller = self.controller.set_real(&p2c.vrs, &self.to_controller);
-        let to_plant = self.plant.set_real(&c2p.vrs, &self.to_plant);
+        let to_controller = unless_fatal(self.controller.set_real(&p2c.vrs, &self.to_controller))?;
+        let to_plant = unless_fatal(self.plant.set_real(&c2p.vrs, &self.to_plant))?;
         if let Some(why) = input_refusal("plant", grid, t_next, to_plant)
             .or_else(|| input_refusal("controller", grid, t_next, to_controller))
         {
@@ -818,6 +818,16 @@ fn step_failure(
             "the {who} failed the step from t = {} s: {e}",
             grid.shown(t)
         )),
+    }
+}
+
+/// A call's result, unless the FMU answered `fmi2Fatal`: that is no verdict on the flight
+/// but a broken FMU, which no method can fly any more (FMI 2.0 §2.1.3), so the run ends
+/// with it as its error.
+fn unless_fatal<T>(result: Result<T, FmuError>) -> Result<Result<T, FmuError>, FmuError> {
+    match result {
+        Err(e) if e.is_fatal() => Err(e),
+        other => Ok(other),
     }
 }
 

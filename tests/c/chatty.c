@@ -83,6 +83,7 @@ EXPORT Status fmi2SetReal(Component c, const VR *vr, size_t n, const double *v) 
 }
 
 FMI2_NOT_SUPPORTED_REST
+FMI2_SYNCHRONOUS
 FMI2_REAL_ONLY
 FMI2_NO_STEP_STATUS
 

@@ -15,7 +15,7 @@ typedef int Status;
 typedef int Bool;
 typedef const char *Str;
 
-enum { OK = 0, WARNING = 1, DISCARD = 2, ERROR = 3, FATAL = 4 };
+enum { OK = 0, WARNING = 1, DISCARD = 2, ERROR = 3, FATAL = 4, PENDING = 5 };
 
 typedef void (*Logger)(Environment, Str, Status, Str, Str, ...);
 typedef struct {
@@ -45,8 +45,6 @@ typedef struct {
                                               const int *o, const double *v))                   \
     NOT_SUPPORTED(fmi2GetRealOutputDerivatives(Component c, const VR *vr, size_t n,             \
                                                const int *o, double *v))                        \
-    NOT_SUPPORTED(fmi2CancelStep(Component c))                                                  \
-    NOT_SUPPORTED(fmi2GetStatus(Component c, int kind, Status *v))                              \
     NOT_SUPPORTED(fmi2GetIntegerStatus(Component c, int kind, int *v))                          \
     NOT_SUPPORTED(fmi2GetStringStatus(Component c, int kind, Str *v))
 
@@ -65,7 +63,11 @@ typedef struct {
     NOT_SUPPORTED(fmi2GetRealStatus(Component c, int kind, double *v))                          \
     NOT_SUPPORTED(fmi2GetBooleanStatus(Component c, int kind, Bool *v))
 
+/* The questions about an asynchronous step, for a slave whose steps never run on. */
+#define FMI2_SYNCHRONOUS                                                                        \
+    NOT_SUPPORTED(fmi2CancelStep(Component c))                                                  \
+    NOT_SUPPORTED(fmi2GetStatus(Component c, int kind, Status *v))
 /* fmi2StatusKind */
-enum { LAST_SUCCESSFUL_TIME = 2, TERMINATED = 3 };
+enum { DO_STEP_STATUS = 0, LAST_SUCCESSFUL_TIME = 2, TERMINATED = 3 };
 
 #endif

@@ -10,6 +10,11 @@
  * after each step (an output following an input). A String variable holds the text last set,
  * copied with it; never set, it reads as its held number in a text with a comma and quotes
  * ("v = 1.5, \"held\""), which a CSV must quote.
+ *
+ * HOLD_FAIL_STATUS is what a step at t >= fail_at returns: ERROR (the default); FATAL, after
+ * which any further call of any instance aborts the process (FMI 2.0 §2.1.3 allows none); or
+ * PENDING: the step is done but said to run on, fmi2GetStatus(fmi2DoStepStatus) delivers
+ * fmi2Pending twice and then fmi2OK, and any other call meanwhile aborts (§4.2.3).
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,6 +33,10 @@
 #define HOLD_COPY {0, 0}
 #endif
 
+#ifndef HOLD_FAIL_STATUS
+#define HOLD_FAIL_STATUS ERROR
+#endif
+
 static const double START[] = HOLD_START;
 #define N (sizeof START / sizeof START[0])
 static const unsigned COPY[] = HOLD_COPY;
@@ -38,7 +47,16 @@ typedef struct {
     int has_text[N];
     const Callbacks *cb;
     char name[64];
+    /* Answers of fmi2GetStatus(fmi2DoStepStatus) left before a pending step is done. */
+    int polls;
 } Hold;
+
+static int fatal_returned;
+
+/* Aborts on a call the standard forbids: any after fmi2Fatal, any during a pending step. */
+static void alive(const Hold *m) {
+    if (fatal_returned || (m && m->polls > 0)) abort();
+}
 
 
 EXPORT Str fmi2GetTypesPlatform(void) { return "default"; }
@@ -57,26 +75,28 @@ EXPORT Component fmi2Instantiate(Str name, int type, Str guid, Str resources,
 }
 EXPORT void fmi2FreeInstance(Component c) {
     Hold *m = c;
+    alive(m);
     if (m) m->cb->release(m);
 }
 EXPORT Status fmi2SetupExperiment(Component c, Bool td, double tol, double t0, Bool sd, double t1) {
+    alive(c);
     return OK;
 }
-EXPORT Status fmi2EnterInitializationMode(Component c) { return OK; }
-EXPORT Status fmi2ExitInitializationMode(Component c) { return OK; }
-EXPORT Status fmi2Terminate(Component c) { return OK; }
+EXPORT Status fmi2EnterInitializationMode(Component c) {
+    alive(c);
+    return OK;
+}
+EXPORT Status fmi2ExitInitializationMode(Component c) {
+    alive(c);
+    return OK;
+}
+EXPORT Status fmi2Terminate(Component c) {
+    alive(c);
+    return OK;
+}
 EXPORT Status fmi2Reset(Component c) { return ERROR; }
 
-EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
-    Hold *m = c;
-    if (m->v[0] >= 0.0 && t >= m->v[0]) {
-        m->cb->logger(m->cb->env, m->name, ERROR, "logStatusError", "fail_at reached");
-        return ERROR;
-    }
-    if (m->v[1] >= 0.0 && t >= m->v[1]) {
-        m->cb->logger(m->cb->env, m->name, DISCARD, "logStatusDiscard", "discard_at reached");
-        return DISCARD;
-    }
+static void copy_outputs(Hold *m) {
     for (size_t i = 0; i + 1 < sizeof COPY / sizeof COPY[0]; i += 2) {
         unsigned from = COPY[i], to = COPY[i + 1];
         if (from >= N || to >= N) continue;
@@ -84,6 +104,46 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
         m->has_text[to] = m->has_text[from];
         memcpy(m->text[to], m->text[from], sizeof m->text[0]);
     }
+}
+
+EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
+    Hold *m = c;
+    alive(m);
+    if (m->v[0] >= 0.0 && t >= m->v[0]) {
+        switch (HOLD_FAIL_STATUS) {
+        case PENDING:
+            copy_outputs(m);
+            m->polls = 3;
+            return PENDING;
+        case FATAL:
+            fatal_returned = 1;
+            m->cb->logger(m->cb->env, m->name, FATAL, "logStatusFatal", "fail_at reached");
+            return FATAL;
+        default:
+            m->cb->logger(m->cb->env, m->name, ERROR, "logStatusError", "fail_at reached");
+            return ERROR;
+        }
+    }
+    if (m->v[1] >= 0.0 && t >= m->v[1]) {
+        m->cb->logger(m->cb->env, m->name, DISCARD, "logStatusDiscard", "discard_at reached");
+        return DISCARD;
+    }
+    copy_outputs(m);
+    return OK;
+}
+
+EXPORT Status fmi2GetStatus(Component c, int kind, Status *v) {
+    Hold *m = c;
+    if (fatal_returned) abort();
+    if (kind != DO_STEP_STATUS || m->polls == 0) return DISCARD;
+    *v = --m->polls > 0 ? PENDING : OK;
+    return OK;
+}
+EXPORT Status fmi2CancelStep(Component c) {
+    Hold *m = c;
+    if (fatal_returned) abort();
+    if (m->polls == 0) return ERROR;
+    m->polls = 0;
     return OK;
 }
 
@@ -97,6 +157,7 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
 #define ACCESSORS(T, type, get, ok)                                                             \
     EXPORT Status fmi2Get##type(Component c, const VR *vr, size_t n, T *v) {                   \
         Hold *m = c;                                                                           \
+        alive(m);                                                                              \
         for (size_t i = 0; i < n; i++) {                                                       \
             if (vr[i] >= N) return ERROR;                                                      \
             v[i] = get(m->v[vr[i]]);                                                           \
@@ -105,6 +166,7 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
     }                                                                                          \
     EXPORT Status fmi2Set##type(Component c, const VR *vr, size_t n, const T *v) {             \
         Hold *m = c;                                                                           \
+        alive(m);                                                                              \
         for (size_t i = 0; i < n; i++) {                                                       \
             if (vr[i] >= N || !ok(v[i])) return ERROR;                                         \
             m->v[vr[i]] = v[i];                                                                \
@@ -117,6 +179,7 @@ ACCESSORS(Bool, Boolean, AS_BOOL, ZERO_ONE)
 
 EXPORT Status fmi2GetString(Component c, const VR *vr, size_t n, Str *v) {
     Hold *m = c;
+    alive(m);
     for (size_t i = 0; i < n; i++) {
         if (vr[i] >= N) return ERROR;
         if (!m->has_text[vr[i]])
@@ -127,6 +190,7 @@ EXPORT Status fmi2GetString(Component c, const VR *vr, size_t n, Str *v) {
 }
 EXPORT Status fmi2SetString(Component c, const VR *vr, size_t n, const Str *v) {
     Hold *m = c;
+    alive(m);
     for (size_t i = 0; i < n; i++) {
         if (vr[i] >= N || !v[i] || strlen(v[i]) >= sizeof m->text[0]) return ERROR;
         strcpy(m->text[vr[i]], v[i]);

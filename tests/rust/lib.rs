@@ -169,6 +169,41 @@ pub fn build_hold_typed(
     vars: &[HoldVariable],
     copies: &[(&str, &str)],
 ) -> PathBuf {
+    build_hold_with(
+        dir,
+        identifier,
+        (fail_at, "ERROR"),
+        discard_at,
+        vars,
+        copies,
+    )
+}
+
+/// [`build_hold`] whose steps from `fail_at` on return `status` (`"FATAL"`, after which the
+/// FMU aborts the process on any call, or `"PENDING"`, a step that runs on for two
+/// `fmi2GetStatus` questions; see `tests/c/hold.c`), with `copies` as for [`build_hold_typed`].
+pub fn build_hold_failing(
+    dir: &Path,
+    identifier: &str,
+    (fail_at, status): (f64, &str),
+    vars: &[(&str, &str, f64)],
+    copies: &[(&str, &str)],
+) -> PathBuf {
+    let typed: Vec<HoldVariable> = vars
+        .iter()
+        .map(|&(name, causality, start)| (name, causality, "Real", start))
+        .collect();
+    build_hold_with(dir, identifier, (fail_at, status), -1.0, &typed, copies)
+}
+
+fn build_hold_with(
+    dir: &Path,
+    identifier: &str,
+    (fail_at, fail_status): (f64, &str),
+    discard_at: f64,
+    vars: &[HoldVariable],
+    copies: &[(&str, &str)],
+) -> PathBuf {
     let guid = format!("hold-{identifier}");
     let all: Vec<HoldVariable> = [
         ("fail_at", "parameter", "Real", fail_at),
@@ -217,6 +252,7 @@ pub fn build_hold_typed(
     let mut defines = vec![
         format!("-DHOLD_START={{{}}}", starts.join(",")),
         format!("-DHOLD_GUID=\"{guid}\""),
+        format!("-DHOLD_FAIL_STATUS={fail_status}"),
     ];
     if !copies.is_empty() {
         let pairs: Vec<String> = copies

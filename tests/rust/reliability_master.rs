@@ -12,8 +12,8 @@ use ghv_harness::fmu::{Fmu, StepResult};
 use ghv_harness::model_description::ModelDescription;
 use ghv_harness::{info, pack, ssd, ssp};
 use ghv_system_tests::{
-    assert_one_error_line, build_chatty, build_hold, build_lag, build_lag_with_xml, info_of,
-    read_csv, run_ghv, LagVariant, LAG_XML,
+    assert_one_error_line, build_chatty, build_hold, build_hold_failing, build_lag,
+    build_lag_with_xml, info_of, read_csv, run_ghv, LagVariant, LAG_XML,
 };
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -159,6 +159,91 @@ fn discard_mid_run_is_one_error_line_and_keeps_the_rows_before_it() {
     assert_eq!(header, ["time", "y"]);
     let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     assert_eq!(times, (0..=5).map(|k| k as f64 * 0.1).collect::<Vec<_>>());
+}
+
+/// FMI 2.0 §2.1.3: after `fmi2Fatal` no function of the FMU may be called, `fmi2FreeInstance`
+/// included. The hold FMU aborts the process on any such call, so `ghv simulate` ending with
+/// one error line and exit 1 (not a signal) shows it called nothing more; the rows before stay.
+#[test]
+fn after_a_fatal_step_the_fmu_is_never_called_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_hold_failing(
+        dir.path(),
+        "Fatal",
+        (0.5, "FATAL"),
+        &[("u", "input", 2.0), ("y", "output", 1.0)],
+        &[("u", "y")],
+    );
+    let out = dir.path().join("o.csv");
+    let r = simulate(&fmu, &out, &["--t-end", "1", "--step", "0.1"]);
+    assert_eq!(r.status.code(), Some(1), "{r:?}");
+    assert_one_error_line(
+        &r,
+        &[
+            "fmi2DoStep at t = 0.5 s returned fmi2Fatal",
+            "fail_at reached",
+        ],
+    );
+    let (_, rows) = read_csv(&out);
+    assert_eq!(rows.len(), 6);
+
+    // Through the API: every later call, and a new instance, is refused before the FMU.
+    let fmu = Fmu::open(&fmu).unwrap();
+    let mut inst = fmu.instantiate("fatal").unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    let e = inst.do_step(0.5, 0.1).unwrap_err();
+    assert!(e.is_fatal(), "{e}");
+    let mut y = [0.0];
+    let e = inst.get_real(&[3], &mut y).unwrap_err();
+    assert!(
+        e.is_fatal() && e.to_string().contains("fmi2GetReal not called"),
+        "{e}"
+    );
+    let e = fmu.instantiate("another").err().unwrap();
+    assert!(
+        e.is_fatal() && e.to_string().contains("fmi2Instantiate not called"),
+        "{e}"
+    );
+    drop(inst);
+}
+
+/// FMI 2.0 §4.2.3: a step answered `fmi2Pending` is awaited through
+/// `fmi2GetStatus(fmi2DoStepStatus)`, with no other call meanwhile (the hold FMU aborts on
+/// one), and its result is what that answer delivers: the flight is the synchronous one's.
+#[test]
+fn a_pending_step_is_awaited_and_its_result_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let vars = [("u", "input", 2.0), ("y", "output", 1.0)];
+    let copies = [("u", "y")];
+    let pending = build_hold_failing(dir.path(), "Pending", (0.3, "PENDING"), &vars, &copies);
+    let plain = build_hold_failing(dir.path(), "Plain", (-1.0, "ERROR"), &vars, &copies);
+    let input = dir.path().join("u.csv");
+    std::fs::write(&input, "time,u\n0,2\n0.45,5\n").unwrap();
+    let mut flights = Vec::new();
+    for fmu in [&pending, &plain] {
+        let out = dir.path().join("o.csv");
+        let args = [
+            "--t-end",
+            "1",
+            "--step",
+            "0.1",
+            "--input",
+            input.to_str().unwrap(),
+        ];
+        let r = simulate(fmu, &out, &args);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        assert_eq!(String::from_utf8_lossy(&r.stderr), "");
+        flights.push(read_csv(&out).1);
+    }
+    assert_eq!(flights[0].len(), 11);
+    assert_eq!(flights[0], flights[1]);
+    assert_eq!(
+        flights[0].last().unwrap()[1],
+        5.0,
+        "the pending steps were done"
+    );
 }
 
 #[test]

@@ -3,8 +3,8 @@
 
 use ghv_plant::state::{ALPHA, ELEVON, ETA, GAMMA, H, Q, THROTTLE, V};
 use ghv_system_tests::{
-    assert_one_error_line, build_hold, build_hold_typed, build_lag, info_of, read_csv, run_ghv,
-    HoldVariable, LagVariant,
+    assert_one_error_line, build_hold, build_hold_failing, build_hold_typed, build_lag, info_of,
+    read_csv, run_ghv, HoldVariable, LagVariant,
 };
 use std::path::Path;
 
@@ -756,6 +756,21 @@ fn plant_discard_or_error_ends_the_run_as_lost_control_with_exit_0() {
         assert_eq!(rows.last().unwrap()[0], t_fail);
         assert!(String::from_utf8_lossy(&r.stdout).contains("lost control"));
     }
+}
+
+/// A plant answering `fmi2Fatal` is a broken FMU, not a lost flight, and no other method can
+/// fly it (FMI 2.0 §2.1.3): `ghv run` ends with its error, exit 1 and not a signal (the
+/// stand-in aborts the process on any call after its fatal step, `fmi2FreeInstance` too).
+#[test]
+fn a_fatal_plant_ends_the_run_with_its_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, controller) = pack(&dir.path().join("fmus"));
+    let vars = stand_in_variables();
+    let plant = build_hold_failing(dir.path(), "FatalPlant", (0.05, "FATAL"), &vars, &[]);
+    let args = ["--method", "both", "--t-end", "0.2", "--step", "0.01"];
+    let (r, _) = run_in(&dir.path().join("results"), &plant, &controller, &args);
+    assert_eq!(r.status.code(), Some(1), "{r:?}");
+    assert_one_error_line(&r, &["M1 plant", "returned fmi2Fatal", "fail_at reached"]);
 }
 
 #[test]

@@ -89,8 +89,10 @@ pub type SetStringFn =
 pub type DoStepFn = unsafe extern "C" fn(Component, f64, f64, Boolean) -> Status;
 /// `fmi2StatusKind`.
 pub type StatusKind = c_int;
+pub const DO_STEP_STATUS: StatusKind = 0;
 pub const LAST_SUCCESSFUL_TIME: StatusKind = 2;
 pub const TERMINATED: StatusKind = 3;
+pub type GetStatusFn = unsafe extern "C" fn(Component, StatusKind, *mut Status) -> Status;
 pub type GetRealStatusFn = unsafe extern "C" fn(Component, StatusKind, *mut f64) -> Status;
 pub type GetBooleanStatusFn = unsafe extern "C" fn(Component, StatusKind, *mut Boolean) -> Status;
 /// `fmi2FMUstate`: an opaque pointer owned by the FMU.
@@ -159,6 +161,8 @@ pub struct Functions {
     pub get_string: GetStringFn,
     pub set_string: SetStringFn,
     pub do_step: DoStepFn,
+    pub cancel_step: ComponentFn,
+    pub get_status: GetStatusFn,
     pub get_real_status: GetRealStatusFn,
     pub get_boolean_status: GetBooleanStatusFn,
     pub get_fmu_state: GetFmuStateFn,

@@ -18,6 +18,7 @@ use std::ffi::{c_int, CStr, CString};
 use std::fs::File;
 use std::io::Read;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, Once};
 
 /// Why an FMU could not be loaded or a call into it failed.
@@ -72,6 +73,12 @@ pub enum FmuError {
         /// The FMU's last log message at Discard level or worse, if it logged one.
         detail: Option<String>,
     },
+    #[error("{instance}: {call} not called: {why}")]
+    NotCalled {
+        instance: String,
+        call: &'static str,
+        why: &'static str,
+    },
     #[error("{instance}: fmi2Instantiate failed (returned NULL){}", detail.as_deref().map(|d| format!(": {d}")).unwrap_or_default())]
     Instantiate {
         instance: String,
@@ -94,7 +101,25 @@ pub enum FmuError {
     },
 }
 
+/// Why no call reaches a binary one of whose instances answered `fmi2Fatal`.
+const FATAL_BEFORE: &str = "an instance of this FMU returned fmi2Fatal, after which FMI 2.0 \
+    (§2.1.3) allows no call to any of its instances";
+
+/// Why no call reaches an instance whose step is still running.
+const STILL_PENDING: &str = "its step is still pending (fmi2Pending), during which FMI 2.0 \
+    (§4.2.3) allows only fmi2GetStatus and fmi2CancelStep";
+
 impl FmuError {
+    /// Whether the FMU answered `fmi2Fatal`, or was not called because it had: nothing more
+    /// can be asked of any of its instances.
+    pub fn is_fatal(&self) -> bool {
+        match self {
+            FmuError::Status { status, .. } => *status == ffi::status_name(ffi::FATAL),
+            FmuError::NotCalled { why, .. } => *why == FATAL_BEFORE,
+            _ => false,
+        }
+    }
+
     /// The error of a call that asked for the variables `names`, naming them: its value
     /// references say nothing to the person reading the message.
     pub fn asking_for(self, names: &[&str]) -> Self {
@@ -190,6 +215,11 @@ pub enum StepResult {
 struct Library {
     path: PathBuf,
     fns: ffi::Functions,
+    /// Set once any instance answered `fmi2Fatal`: "the model computations are irreparably
+    /// corrupted for all FMU instances" (FMI 2.0 §2.1.3), so no function of this binary is
+    /// called again, `fmi2FreeInstance` included (the instances are leaked, the folder still
+    /// deleted).
+    fatal: AtomicBool,
     // Fields drop in order: the library is unloaded after every use of `fns`, and the folder
     // is deleted after the library is unloaded.
     _lib: libloading::Library,
@@ -385,6 +415,13 @@ impl Fmu {
     /// `fmi2Instantiate` as a Co-Simulation slave, invisible, with logging on (messages go to
     /// the `log` facade; filter them there).
     pub fn instantiate(&self, instance_name: &str) -> Result<Instance, FmuError> {
+        if self.library.fatal.load(Ordering::Relaxed) {
+            return Err(FmuError::NotCalled {
+                instance: instance_name.to_string(),
+                call: "fmi2Instantiate",
+                why: FATAL_BEFORE,
+            });
+        }
         let name_c =
             CString::new(instance_name).map_err(|_| FmuError::Nul(instance_name.to_string()))?;
         static FORWARD: Once = Once::new();
@@ -421,9 +458,10 @@ impl Fmu {
             component,
             name: instance_name.to_string(),
             library: Arc::clone(&self.library),
-            _callbacks: callbacks,
+            callbacks: Some(callbacks),
             sink,
             snapshots: Vec::new(),
+            pending: false,
         })
     }
 }
@@ -459,6 +497,8 @@ impl Library {
                 get_string: symbol(&lib, archive, "fmi2GetString")?,
                 set_string: symbol(&lib, archive, "fmi2SetString")?,
                 do_step: symbol(&lib, archive, "fmi2DoStep")?,
+                cancel_step: symbol(&lib, archive, "fmi2CancelStep")?,
+                get_status: symbol(&lib, archive, "fmi2GetStatus")?,
                 get_real_status: symbol(&lib, archive, "fmi2GetRealStatus")?,
                 get_boolean_status: symbol(&lib, archive, "fmi2GetBooleanStatus")?,
                 get_fmu_state: symbol(&lib, archive, "fmi2GetFMUstate")?,
@@ -472,6 +512,7 @@ impl Library {
         Ok(Library {
             path: so.to_path_buf(),
             fns,
+            fatal: AtomicBool::new(false),
             _lib: lib,
             _dir: dir,
         })
@@ -808,10 +849,14 @@ pub struct Instance {
     component: ffi::Component,
     name: String,
     library: Arc<Library>,
-    _callbacks: Box<ffi::CallbackFunctions>,
+    /// The callbacks the component holds, kept as long as it may call them.
+    callbacks: Option<Box<ffi::CallbackFunctions>>,
     sink: Box<LogSink>,
     /// Snapshots made and not yet freed, freed before the instance is.
     snapshots: Vec<ffi::FmuState>,
+    /// A step answered `fmi2Pending` and was neither seen to finish nor cancelled: the
+    /// instance may not be called, nor freed.
+    pending: bool,
 }
 
 impl Instance {
@@ -830,7 +875,33 @@ impl Instance {
         }
     }
 
+    /// Leaves the callbacks to a component that is not freed, which may still hold them.
+    fn leak_callbacks(&mut self) {
+        if let Some(callbacks) = self.callbacks.take() {
+            Box::leak(callbacks);
+        }
+    }
+
+    /// Refuses to call `call` on an instance that may not be called any more.
+    fn callable(&self, call: &'static str) -> Result<(), FmuError> {
+        let why = if self.library.fatal.load(Ordering::Relaxed) {
+            FATAL_BEFORE
+        } else if self.pending {
+            STILL_PENDING
+        } else {
+            return Ok(());
+        };
+        Err(FmuError::NotCalled {
+            instance: self.name.clone(),
+            call,
+            why,
+        })
+    }
+
     fn status_error(&self, call: String, status: ffi::Status) -> FmuError {
+        if status == ffi::FATAL {
+            self.library.fatal.store(true, Ordering::Relaxed);
+        }
         FmuError::Status {
             instance: self.name.clone(),
             call,
@@ -847,6 +918,7 @@ impl Instance {
         start: f64,
         stop: Option<f64>,
     ) -> Result<(), FmuError> {
+        self.callable("fmi2SetupExperiment")?;
         let defined = |x: Option<f64>| match x {
             Some(v) => (ffi::TRUE, v),
             None => (ffi::FALSE, 0.0),
@@ -869,18 +941,21 @@ impl Instance {
     }
 
     pub fn enter_initialization_mode(&mut self) -> Result<(), FmuError> {
+        self.callable("fmi2EnterInitializationMode")?;
         // SAFETY: valid component.
         let s = unsafe { (self.library.fns.enter_initialization_mode)(self.component) };
         self.check(|| "fmi2EnterInitializationMode".into(), s)
     }
 
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
+        self.callable("fmi2ExitInitializationMode")?;
         // SAFETY: valid component.
         let s = unsafe { (self.library.fns.exit_initialization_mode)(self.component) };
         self.check(|| "fmi2ExitInitializationMode".into(), s)
     }
 
     pub fn terminate(&mut self) -> Result<(), FmuError> {
+        self.callable("fmi2Terminate")?;
         // SAFETY: valid component.
         let s = unsafe { (self.library.fns.terminate)(self.component) };
         self.check(|| "fmi2Terminate".into(), s)
@@ -888,6 +963,7 @@ impl Instance {
 
     /// `fmi2GetReal` of `vrs` into `out` (same length).
     pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmuError> {
+        self.callable("fmi2GetReal")?;
         assert_eq!(vrs.len(), out.len(), "one value per value reference");
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
         let s = unsafe {
@@ -897,6 +973,7 @@ impl Instance {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
+        self.callable("fmi2SetReal")?;
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
         let s = unsafe {
@@ -907,6 +984,7 @@ impl Instance {
 
     /// `fmi2GetInteger` (also used for `fmi2GetBoolean` values through [`Self::get_boolean`]).
     pub fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmuError> {
+        self.callable("fmi2GetInteger")?;
         assert_eq!(vrs.len(), out.len(), "one value per value reference");
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
         let s = unsafe {
@@ -921,6 +999,7 @@ impl Instance {
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
+        self.callable("fmi2SetInteger")?;
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
         let s = unsafe {
@@ -931,6 +1010,7 @@ impl Instance {
 
     /// `fmi2GetBoolean`; `fmi2Boolean` is a C `int`.
     pub fn get_boolean(&self, vrs: &[u32], out: &mut [bool]) -> Result<(), FmuError> {
+        self.callable("fmi2GetBoolean")?;
         let mut raw: Vec<c_int> = vec![0; vrs.len()];
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
         let s = unsafe {
@@ -949,6 +1029,7 @@ impl Instance {
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
+        self.callable("fmi2SetBoolean")?;
         let raw: Vec<c_int> = values
             .iter()
             .map(|&b| if b { ffi::TRUE } else { ffi::FALSE })
@@ -964,6 +1045,7 @@ impl Instance {
     /// `fmi2GetString` of `vrs` into `out` (same length), copied at once: the FMU's strings
     /// live only until its next call.
     pub fn get_string(&self, vrs: &[u32], out: &mut [String]) -> Result<(), FmuError> {
+        self.callable("fmi2GetString")?;
         assert_eq!(vrs.len(), out.len(), "one value per value reference");
         let mut raw: Vec<ffi::Str> = vec![std::ptr::null(); vrs.len()];
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
@@ -987,6 +1069,7 @@ impl Instance {
 
     /// `fmi2SetString`; a text holding a NUL byte cannot reach C and is refused.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmuError> {
+        self.callable("fmi2SetString")?;
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         let owned = values
             .iter()
@@ -1014,10 +1097,16 @@ impl Instance {
     /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)`: `Discard` is an outcome,
     /// `Error`/`Fatal`/`Pending` are errors (this master never asks for asynchronous steps).
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<StepResult, FmuError> {
+        self.callable("fmi2DoStep")?;
         // Its messages are told at the step's start; what follows it, at its end.
         self.sink.set_time(t, h);
         // SAFETY: valid component; scalars only.
         let s = unsafe { (self.library.fns.do_step)(self.component, t, h, ffi::TRUE) };
+        let s = if s == ffi::PENDING {
+            self.finish_pending(t, h)?
+        } else {
+            s
+        };
         match s {
             ffi::OK | ffi::WARNING => {
                 self.sink.step_done(t + h, h);
@@ -1045,6 +1134,39 @@ impl Instance {
         }
     }
 
+    /// A step answered `fmi2Pending` runs on (FMI 2.0 §4.2.3). This master passes no
+    /// `stepFinished` callback, so it asks `fmi2GetStatus(fmi2DoStepStatus)` until the step is
+    /// done, calling nothing else meanwhile, and the status that answer delivers is the
+    /// step's. A slave that cannot say has the step cancelled (`fmi2CancelStep`, after which
+    /// it may be freed); one that cannot cancel it either is never called again.
+    fn finish_pending(&mut self, t: f64, h: f64) -> Result<ffi::Status, FmuError> {
+        self.pending = true;
+        loop {
+            let mut result = ffi::PENDING;
+            // SAFETY: valid component; `result` lives for the call.
+            let s = unsafe {
+                (self.library.fns.get_status)(self.component, ffi::DO_STEP_STATUS, &mut result)
+            };
+            if !matches!(s, ffi::OK | ffi::WARNING) {
+                let t = crate::csv::format_number(self.sink.shown(t, h));
+                let call =
+                    format!("fmi2GetStatus(fmi2DoStepStatus) of the pending step at t = {t} s");
+                let error = self.status_error(call, s);
+                if s != ffi::FATAL {
+                    // SAFETY: valid component whose step is pending.
+                    let cancelled = unsafe { (self.library.fns.cancel_step)(self.component) };
+                    self.pending = !matches!(cancelled, ffi::OK | ffi::WARNING);
+                }
+                return Err(error);
+            }
+            if result != ffi::PENDING {
+                self.pending = false;
+                return Ok(result);
+            }
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+    }
+
     /// After the step from `t` of `h` was discarded: the time the slave reached, if its
     /// `fmi2Terminated` status says it ended the simulation there (FMI 2.0 §4.2.3), as FMPy and
     /// fmusim ask. A slave that cannot answer `fmi2Terminated` has not ended it: that step was
@@ -1055,9 +1177,12 @@ impl Instance {
         let s = unsafe {
             (self.library.fns.get_boolean_status)(self.component, ffi::TERMINATED, &mut ended)
         };
+        if s == ffi::FATAL {
+            return Err(self.status_error("fmi2GetBooleanStatus(fmi2Terminated)".into(), s));
+        }
         // The complaint of a slave that cannot answer is not the step's, nor the user's.
         self.sink.forget();
-        if s != ffi::OK || ended == ffi::FALSE {
+        if !matches!(s, ffi::OK | ffi::WARNING) || ended == ffi::FALSE {
             return Ok(None);
         }
         let call = "fmi2GetRealStatus(fmi2LastSuccessfulTime)";
@@ -1084,6 +1209,7 @@ impl Instance {
 impl Instance {
     /// `fmi2GetFMUstate` into a new snapshot (the FMU must declare `canGetAndSetFMUstate`).
     pub fn get_fmu_state(&mut self) -> Result<FmuState, FmuError> {
+        self.callable("fmi2GetFMUstate")?;
         let mut ptr: ffi::FmuState = std::ptr::null_mut();
         // SAFETY: valid component; `ptr` is NULL, so the FMU allocates a new snapshot.
         let s = unsafe { (self.library.fns.get_fmu_state)(self.component, &mut ptr) };
@@ -1116,6 +1242,7 @@ impl Instance {
 
     /// `fmi2SetFMUstate`: the instance continues from `state`.
     pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<(), FmuError> {
+        self.callable("fmi2SetFMUstate")?;
         self.own(state, "fmi2SetFMUstate")?;
         // SAFETY: valid component; `state` is a live snapshot of this instance (checked).
         let s = unsafe { (self.library.fns.set_fmu_state)(self.component, state.ptr) };
@@ -1124,6 +1251,7 @@ impl Instance {
 
     /// `fmi2FreeFMUstate`.
     pub fn free_fmu_state(&mut self, state: FmuState) -> Result<(), FmuError> {
+        self.callable("fmi2FreeFMUstate")?;
         self.own(&state, "fmi2FreeFMUstate")?;
         self.snapshots.retain(|p| *p != state.ptr);
         let mut ptr = state.ptr;
@@ -1135,6 +1263,7 @@ impl Instance {
 
     /// `fmi2SerializedFMUstateSize` then `fmi2SerializeFMUstate`.
     pub fn serialize_fmu_state(&self, state: &FmuState) -> Result<Vec<u8>, FmuError> {
+        self.callable("fmi2SerializedFMUstateSize")?;
         self.own(state, "fmi2SerializedFMUstateSize")?;
         let mut size = 0usize;
         // SAFETY: valid component and snapshot; `size` lives for the call.
@@ -1158,6 +1287,7 @@ impl Instance {
 
     /// `fmi2DeSerializeFMUstate` into a new snapshot.
     pub fn de_serialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState, FmuError> {
+        self.callable("fmi2DeSerializeFMUstate")?;
         let mut ptr: ffi::FmuState = std::ptr::null_mut();
         // SAFETY: valid component; `bytes` is valid for its length; `ptr` is NULL, so the FMU
         // allocates a new snapshot.
@@ -1176,7 +1306,27 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
-        log::debug!(target: "fmu", "freeing {} of {}", self.name, self.library.path.display());
+        let path = self.library.path.display();
+        if self.library.fatal.load(Ordering::Relaxed) {
+            // No call after fmi2Fatal (FMI 2.0 §2.1.3), not even a free: the instance and its
+            // callbacks are leaked; the binary, which calls nothing by itself, is unloaded.
+            log::debug!(target: "fmu", "not freeing {} of {path}: {FATAL_BEFORE}", self.name);
+            self.sink.flush();
+            Box::leak(std::mem::take(&mut self.sink));
+            self.leak_callbacks();
+            return;
+        }
+        if self.pending {
+            // A step may still be running in the slave, which may call back: its callbacks
+            // and its binary (and so its folder) stay for the rest of the process.
+            log::debug!(target: "fmu", "not freeing {} of {path}: {STILL_PENDING}", self.name);
+            self.sink.flush();
+            Box::leak(std::mem::take(&mut self.sink));
+            self.leak_callbacks();
+            std::mem::forget(Arc::clone(&self.library));
+            return;
+        }
+        log::debug!(target: "fmu", "freeing {} of {path}", self.name);
         for mut ptr in std::mem::take(&mut self.snapshots) {
             // SAFETY: a live snapshot of this still-live component, freed once (the list is
             // emptied). A failure cannot be reported from a drop; the instance goes next.
