@@ -664,7 +664,10 @@ pub struct Simulated {
 pub struct Simulation<'a> {
     fmu: &'a Fmu,
     req: &'a SimulateRequest<'a>,
-    assignments: Vec<(u32, Value)>,
+    /// `--set` of parameters, sent before initialisation, and of inputs, sent in
+    /// Initialization Mode (FMI 2.0 §4.2.4: inputs have no `initial`, so not before).
+    parameters: Vec<(u32, Value)>,
+    input_values: Vec<(u32, Value)>,
     inputs: Option<InputColumns>,
     reader: OutputReader,
     texts: TextReader,
@@ -673,11 +676,14 @@ pub struct Simulation<'a> {
 impl<'a> Simulation<'a> {
     pub fn new(fmu: &'a Fmu, req: &'a SimulateRequest<'a>) -> Result<Self, SimError> {
         let md = &fmu.description;
-        let assignments = req
-            .sets
-            .iter()
-            .map(|(n, v)| settable(md, n, v))
-            .collect::<Result<Vec<_>, _>>()?;
+        let (mut parameters, mut input_values) = (Vec::new(), Vec::new());
+        for (name, text) in req.sets {
+            let assignment = settable(md, name, text)?;
+            match md.variable(name).map(|v| v.causality) {
+                Some(Causality::Input) => input_values.push(assignment),
+                _ => parameters.push(assignment),
+            }
+        }
         let inputs = req
             .input
             .map(|table| InputColumns::new(md, table))
@@ -704,7 +710,8 @@ impl<'a> Simulation<'a> {
         Ok(Simulation {
             fmu,
             req,
-            assignments,
+            parameters,
+            input_values,
             inputs,
             reader: OutputReader::of(recorded.iter().copied()),
             texts: TextReader::of(recorded),
@@ -741,10 +748,13 @@ impl<'a> Simulation<'a> {
         let columns = self.columns();
         let mut inst = self.fmu.instantiate(&md.model_identifier)?;
         inst.setup_experiment(self.req.tolerance, grid.start, Some(grid.t_end))?;
-        for (vr, value) in &self.assignments {
+        for (vr, value) in &self.parameters {
             inst.set_value(*vr, value)?;
         }
         inst.enter_initialization_mode()?;
+        for (vr, value) in &self.input_values {
+            inst.set_value(*vr, value)?;
+        }
         let table = self.req.input;
         let mut apply_inputs = |inst: &mut Instance, t: f64| -> Result<(), FmuError> {
             match (&mut self.inputs, table) {

@@ -37,6 +37,13 @@
 #define HOLD_FAIL_STATUS ERROR
 #endif
 
+/* The value references of the inputs (a brace list), which FMI 2.0 §4.2.4 lets a master set
+ * only from fmi2EnterInitializationMode on: a set before is refused, as a strict slave may. */
+#ifndef HOLD_INPUTS
+#define HOLD_INPUTS {~0u}
+#endif
+static const unsigned INPUTS[] = HOLD_INPUTS;
+
 static const double START[] = HOLD_START;
 #define N (sizeof START / sizeof START[0])
 static const unsigned COPY[] = HOLD_COPY;
@@ -49,6 +56,7 @@ typedef struct {
     char name[64];
     /* Answers of fmi2GetStatus(fmi2DoStepStatus) left before a pending step is done. */
     int polls;
+    int entered;
 } Hold;
 
 static int fatal_returned;
@@ -83,8 +91,22 @@ EXPORT Status fmi2SetupExperiment(Component c, Bool td, double tol, double t0, B
     return OK;
 }
 EXPORT Status fmi2EnterInitializationMode(Component c) {
-    alive(c);
+    Hold *m = c;
+    alive(m);
+    m->entered = 1;
     return OK;
+}
+
+/* Whether `vr` may be set now: an input only from Initialization Mode on. */
+static int settable(Hold *m, VR vr) {
+    for (size_t i = 0; i < sizeof INPUTS / sizeof INPUTS[0]; i++) {
+        if (INPUTS[i] == vr && !m->entered) {
+            m->cb->logger(m->cb->env, m->name, ERROR, "logStatusError",
+                          "input set before fmi2EnterInitializationMode");
+            return 0;
+        }
+    }
+    return 1;
 }
 EXPORT Status fmi2ExitInitializationMode(Component c) {
     alive(c);
@@ -168,7 +190,7 @@ EXPORT Status fmi2CancelStep(Component c) {
         Hold *m = c;                                                                           \
         alive(m);                                                                              \
         for (size_t i = 0; i < n; i++) {                                                       \
-            if (vr[i] >= N || !ok(v[i])) return ERROR;                                         \
+            if (vr[i] >= N || !ok(v[i]) || !settable(m, vr[i])) return ERROR;                  \
             m->v[vr[i]] = v[i];                                                                \
         }                                                                                      \
         return OK;                                                                             \
@@ -192,7 +214,8 @@ EXPORT Status fmi2SetString(Component c, const VR *vr, size_t n, const Str *v) {
     Hold *m = c;
     alive(m);
     for (size_t i = 0; i < n; i++) {
-        if (vr[i] >= N || !v[i] || strlen(v[i]) >= sizeof m->text[0]) return ERROR;
+        if (vr[i] >= N || !v[i] || strlen(v[i]) >= sizeof m->text[0] || !settable(m, vr[i]))
+            return ERROR;
         strcpy(m->text[vr[i]], v[i]);
         m->has_text[vr[i]] = 1;
     }

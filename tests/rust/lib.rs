@@ -254,6 +254,15 @@ fn build_hold_with(
         format!("-DHOLD_GUID=\"{guid}\""),
         format!("-DHOLD_FAIL_STATUS={fail_status}"),
     ];
+    let inputs: Vec<String> = all
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.1 == "input")
+        .map(|(vr, _)| vr.to_string())
+        .collect();
+    if !inputs.is_empty() {
+        defines.push(format!("-DHOLD_INPUTS={{{}}}", inputs.join(",")));
+    }
     if !copies.is_empty() {
         let pairs: Vec<String> = copies
             .iter()

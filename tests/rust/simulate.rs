@@ -570,6 +570,40 @@ fn string_outputs_and_names_with_commas_are_quoted_columns() {
     );
 }
 
+/// FMI 2.0 §4.2.4: an input has no `initial`, so a master may set it only from
+/// `fmi2EnterInitializationMode` on; the hold FMU refuses one earlier, as a strict slave may.
+/// `--set` of an input reaches it there, and of a parameter before.
+#[test]
+fn set_sends_an_input_in_initialization_mode() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_hold_typed(
+        dir.path(),
+        "Strict",
+        -1.0,
+        -1.0,
+        &[("u", "input", "Real", 0.0), ("y", "output", "Real", 0.0)],
+        &[("u", "y")],
+    );
+    let out = dir.path().join("o.csv");
+    let args = [
+        "--set",
+        "u=3",
+        "--set",
+        "fail_at=5",
+        "--t-end",
+        "0.2",
+        "--step",
+        "0.1",
+    ];
+    let r = simulate(&fmu, &out, &args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (_, rows) = read_csv(&out);
+    assert_eq!(
+        rows.iter().map(|r| r[1]).collect::<Vec<_>>(),
+        [0.0, 3.0, 3.0]
+    );
+}
+
 #[test]
 fn record_names_the_columns_of_any_causality() {
     let dir = tempfile::tempdir().unwrap();
