@@ -540,7 +540,8 @@ unsafe fn symbol<T: Copy>(
 /// `file://` URI of a local path (RFC 8089), percent-encoding what a URI path may not hold.
 fn file_uri(path: &Path) -> String {
     let mut uri = String::from("file://");
-    for b in path.to_string_lossy().bytes() {
+    // The path's own bytes: a lossy text would turn a non-UTF-8 byte into U+FFFD, another path.
+    for &b in std::os::unix::ffi::OsStrExt::as_bytes(path.as_os_str()) {
         if b.is_ascii_alphanumeric() || b"/-._~".contains(&b) {
             uri.push(b as char);
         } else {
@@ -1428,6 +1429,10 @@ mod tests {
     #[test]
     fn file_uri_encodes_unsafe_bytes() {
         assert_eq!(file_uri(Path::new("/tmp/a b/r")), "file:///tmp/a%20b/r");
+        assert_eq!(file_uri(Path::new("/tmp/é")), "file:///tmp/%C3%A9");
+        // A byte that is no UTF-8 is encoded as itself, not as U+FFFD.
+        let raw: &std::ffi::OsStr = std::os::unix::ffi::OsStrExt::from_bytes(b"/tmp/\xff");
+        assert_eq!(file_uri(Path::new(raw)), "file:///tmp/%FF");
     }
 
     #[test]
