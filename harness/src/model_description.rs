@@ -280,25 +280,25 @@ struct RawUnit {
 /// `BaseUnit`: every attribute optional, exponents 0, factor 1 and offset 0 by default.
 #[derive(Deserialize, Default)]
 struct RawBaseUnit {
-    #[serde(rename = "@kg")]
+    #[serde(rename = "@kg", default, deserialize_with = "number_attribute")]
     kg: Option<i32>,
-    #[serde(rename = "@m")]
+    #[serde(rename = "@m", default, deserialize_with = "number_attribute")]
     m: Option<i32>,
-    #[serde(rename = "@s")]
+    #[serde(rename = "@s", default, deserialize_with = "number_attribute")]
     s: Option<i32>,
-    #[serde(rename = "@A")]
+    #[serde(rename = "@A", default, deserialize_with = "number_attribute")]
     a: Option<i32>,
-    #[serde(rename = "@K")]
+    #[serde(rename = "@K", default, deserialize_with = "number_attribute")]
     k: Option<i32>,
-    #[serde(rename = "@mol")]
+    #[serde(rename = "@mol", default, deserialize_with = "number_attribute")]
     mol: Option<i32>,
-    #[serde(rename = "@cd")]
+    #[serde(rename = "@cd", default, deserialize_with = "number_attribute")]
     cd: Option<i32>,
-    #[serde(rename = "@rad")]
+    #[serde(rename = "@rad", default, deserialize_with = "number_attribute")]
     rad: Option<i32>,
-    #[serde(rename = "@factor")]
+    #[serde(rename = "@factor", default, deserialize_with = "number_attribute")]
     factor: Option<f64>,
-    #[serde(rename = "@offset")]
+    #[serde(rename = "@offset", default, deserialize_with = "number_attribute")]
     offset: Option<f64>,
 }
 
@@ -380,6 +380,22 @@ struct RawScalarVariable {
     ty: RawTyped,
 }
 
+/// A numeric attribute as XML Schema reads an `xs:double` or `xs:int`: blanks around it
+/// collapsed (`stopTime=" 1 "` is 1), then parsed.
+fn number_attribute<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: std::str::FromStr,
+{
+    let Some(text) = Option::<String>::deserialize(d)? else {
+        return Ok(None);
+    };
+    text.trim()
+        .parse()
+        .map(Some)
+        .map_err(|_| serde::de::Error::custom(format!("{text:?} is not a number")))
+}
+
 #[derive(Deserialize, Default)]
 struct RawTypeAttributes {
     #[serde(rename = "@declaredType")]
@@ -407,13 +423,13 @@ struct SimpleType {
 
 #[derive(Deserialize)]
 struct RawDefaultExperiment {
-    #[serde(rename = "@startTime")]
+    #[serde(rename = "@startTime", default, deserialize_with = "number_attribute")]
     start_time: Option<f64>,
-    #[serde(rename = "@stopTime")]
+    #[serde(rename = "@stopTime", default, deserialize_with = "number_attribute")]
     stop_time: Option<f64>,
-    #[serde(rename = "@tolerance")]
+    #[serde(rename = "@tolerance", default, deserialize_with = "number_attribute")]
     tolerance: Option<f64>,
-    #[serde(rename = "@stepSize")]
+    #[serde(rename = "@stepSize", default, deserialize_with = "number_attribute")]
     step_size: Option<f64>,
 }
 
@@ -601,6 +617,22 @@ impl RawScalarVariable {
         let inherit = |own: Option<String>, of: fn(&RawTypeAttributes) -> &Option<String>| {
             own.or_else(|| declared.and_then(|t| of(t).clone()))
         };
+        // A bound is a number (blanks around it collapsed, as for any xs:double): one that
+        // is not would silently bound nothing.
+        let bound = |text: Option<String>, attribute| match text {
+            Some(t) if ty != VarType::String && crate::fmu::number(t.trim()).is_none() => {
+                Err(ModelDescriptionError::BadAttribute {
+                    name: name.clone(),
+                    attribute,
+                    value: t,
+                })
+            }
+            other => Ok(other.map(|t| t.trim().to_string())),
+        };
+        let (min, max) = (
+            bound(inherit(attrs.min, |t| &t.min), "min")?,
+            bound(inherit(attrs.max, |t| &t.max), "max")?,
+        );
         Ok(ScalarVariable {
             name,
             value_reference,
@@ -610,8 +642,8 @@ impl RawScalarVariable {
             quantity: inherit(attrs.quantity, |t| &t.quantity),
             unit: inherit(attrs.unit, |t| &t.unit),
             display_unit: inherit(attrs.display_unit, |t| &t.display_unit),
-            min: inherit(attrs.min, |t| &t.min),
-            max: inherit(attrs.max, |t| &t.max),
+            min,
+            max,
             description: self.description,
         })
     }
@@ -899,5 +931,41 @@ mod tests {
         );
         let fractional = units.replace("s=\"-1\"", "s=\"-0.5\"");
         assert!(ModelDescription::parse(&xml(OK_ROOT, &fractional)).is_err());
+    }
+
+    /// XML Schema collapses the blanks around an `xs:double` or `xs:int`, so `" 1 "` is 1 in a
+    /// unit's exponent, the default experiment and a bound; a bound that is no number is
+    /// refused rather than bounding nothing.
+    #[test]
+    fn numbers_may_have_blanks_around_them() {
+        let body = r#"<UnitDefinitions><Unit name="m/s"><BaseUnit m=" 1" s="-1 "/></Unit></UnitDefinitions>
+  <DefaultExperiment startTime=" 0" stopTime=" 2.5 " stepSize="0.5 "/>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" causality="input"><Real start="0" min=" -1" max="1 "/></ScalarVariable>
+  </ModelVariables>"#;
+        let md = ModelDescription::parse(&xml(OK_ROOT, body)).unwrap();
+        assert_eq!(md.unit("m/s").unwrap().exponents, [0, 1, -1, 0, 0, 0, 0, 0]);
+        let d = md.default_experiment.unwrap();
+        assert_eq!(
+            (d.start_time, d.stop_time, d.step_size),
+            (Some(0.0), Some(2.5), Some(0.5))
+        );
+        let u = md.variable("u").unwrap();
+        assert_eq!(
+            (u.min.as_deref(), u.max.as_deref()),
+            (Some("-1"), Some("1"))
+        );
+        let bad = body.replace("max=\"1 \"", "max=\"one\"");
+        let err = ModelDescription::parse(&xml(OK_ROOT, &bad)).unwrap_err();
+        assert!(
+            err.to_string().contains("max=\"one\" is not valid"),
+            "{err}"
+        );
+        let bad = body.replace("stopTime=\" 2.5 \"", "stopTime=\"later\"");
+        let err = ModelDescription::parse(&xml(OK_ROOT, &bad)).unwrap_err();
+        assert!(
+            err.to_string().contains("\"later\" is not a number"),
+            "{err}"
+        );
     }
 }
