@@ -387,9 +387,16 @@ impl Model for Controller {
 mod tests {
     use super::*;
     use crate::command::unit_step_response;
+    use crate::coordinates::{rescale, REGRESSOR_SCALE, STATE_SCALE};
+    use crate::design::{augmented, design, RankOneSettings, Start, PAPER_POLES, POLE_TOLERANCE};
+    use crate::identify::{Identifier, IdentifierSettings};
+    use crate::Theta;
     use fmi2_export::machine::Status;
     use fmi2_export::slave::{Outcome, Slave};
-    use fmi2_export::VarType;
+    use fmi2_export::{Causality, VarType};
+    use ghv_plant::fmu as plant;
+    use nalgebra::DMatrix;
+    use pole_placement::{eigenvalues, max_pole_error};
 
     fn started() -> Controller {
         let mut c = Controller::instantiate().unwrap();
@@ -730,6 +737,249 @@ mod tests {
         );
         let alpha = VARIABLES.iter().find(|v| v.vr == ALPHA_ID).unwrap();
         assert_eq!((alpha.min, alpha.max), (Some(0.0), Some(2.0)));
+    }
+
+    /// Every parameter (Real, Integer and Boolean) takes a valid value other than its start
+    /// and reads it back: Reals halfway to their upper bound (doubled plus one without one),
+    /// Integers one up, Booleans negated. All are set before any is read, so that a setter that
+    /// is missing, refused inside the declared range or writing another parameter's slot shows.
+    #[test]
+    fn every_parameter_round_trips() {
+        let mut s = Slave::<Controller>::new().unwrap();
+        let parameters: Vec<_> = VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+            .collect();
+        let changed: Vec<Value> = parameters
+            .iter()
+            .map(|v| {
+                let start = slave_get(&mut s, v.vr, v.ty);
+                let value = match start {
+                    Value::Real(x) => {
+                        Value::Real(v.max.map_or(2.0 * x + 1.0, |max| (x + max) / 2.0))
+                    }
+                    Value::Integer(n) => Value::Integer(n + 1),
+                    Value::Boolean(b) => Value::Boolean(!b),
+                };
+                assert_ne!(value, start, "{}", v.name);
+                value
+            })
+            .collect();
+        for (v, value) in parameters.iter().zip(&changed) {
+            assert_eq!(
+                s.set(&[v.vr], [*value], Some(v.ty)),
+                Outcome::OK,
+                "{}",
+                v.name
+            );
+        }
+        for (v, value) in parameters.iter().zip(&changed) {
+            assert_eq!(slave_get(&mut s, v.vr, v.ty), *value, "{}", v.name);
+        }
+        let count = |ty| parameters.iter().filter(|v| v.ty == ty).count();
+        // METHOD, REDESIGN_EVERY; ADAPT, SCALED_REGRESSOR; 14 more Reals and A0, B0.
+        assert_eq!(
+            (
+                count(VarType::Integer),
+                count(VarType::Boolean),
+                count(VarType::Real)
+            ),
+            (2, 2, 14 + 35)
+        );
+    }
+
+    /// The communication step of [`fly`], s.
+    const STEP_S: f64 = 0.01;
+
+    /// `c` flies the plant FMU from its default trim (the controller's x0, u0) for `n` steps,
+    /// connected as a master connects them, with h_ref raised by 100 m. Returns the samples
+    /// the identifier takes, one a step (controller.rs, `observe`): Δx_k = x_k − x0, the
+    /// measurement at t_k, and Δu_k = u_k − u0, the command held over the step, each read at
+    /// the controller's face.
+    fn fly(c: &mut Controller, n: usize) -> Vec<(State, Vector2<f64>)> {
+        let mut p = plant::Plant::instantiate().unwrap();
+        p.compute_initial_values().unwrap();
+        let x0 = State::from_fn(|i, _| get_real(c, V_TRIM + i as ValueRef));
+        let u0 = Vector2::new(get_real(c, THROTTLE_TRIM), get_real(c, ELEVON_TRIM));
+        c.set(H_REF, Value::Real(x0[2] + 100.0)).unwrap();
+        let measured = [
+            plant::VR_V,
+            plant::VR_GAMMA,
+            plant::VR_H,
+            plant::VR_ALPHA,
+            plant::VR_Q,
+        ];
+        (0..n)
+            .map(|k| {
+                let t = k as f64 * STEP_S;
+                let u = Vector2::new(get_real(c, THROTTLE_CMD), get_real(c, ELEVON_CMD));
+                p.set(plant::VR_THROTTLE, Value::Real(u[0])).unwrap();
+                p.set(plant::VR_ELEVON, Value::Real(u[1])).unwrap();
+                for (vr, from) in (V..=Q).zip(measured) {
+                    c.set(vr, p.get(from).unwrap()).unwrap();
+                }
+                let x = State::from_fn(|i, _| get_real(c, V + i as ValueRef));
+                assert_eq!(c.do_step(t, STEP_S).unwrap(), StepOutcome::Ok, "step {k}");
+                assert_eq!(p.do_step(t, STEP_S).unwrap(), StepOutcome::Ok, "step {k}");
+                (x - x0, u - u0)
+            })
+            .collect()
+    }
+
+    /// Θ̂ = [Â B̂] as the locals A_hat_ij, B_hat_ij read it (row-major value references).
+    fn theta_hat(c: &Controller) -> Theta {
+        Theta::from_fn(|i, j| {
+            if j < 5 {
+                get_real(c, A_HAT_11 + (5 * i + j) as ValueRef)
+            } else {
+                get_real(c, B_HAT_11 + (2 * i + j - 5) as ValueRef)
+            }
+        })
+    }
+
+    /// `lambda_id`, `c_id`, `alpha_id` and `scaled_regressor` reach the running identifier:
+    /// for each set alone, the Θ̂ read after 50 steps of flight is that of an [`Identifier`]
+    /// built directly with those settings (λ of Λ(s) = s + λ, eq. (31); α, c and the regressor
+    /// coordinates of eq. (32)) and fed the same samples, to rounding (the samples' Δu is
+    /// u − u0 taken back from the command), and far from what the default settings make of
+    /// those samples. Distances in design coordinates, where no entry of Θ dominates.
+    #[test]
+    fn identifier_settings_reach_the_running_identifier() {
+        let theta0 = initial_model().unwrap().theta();
+        let default = IdentifierSettings::default();
+        let distance =
+            |a: &Theta, b: &Theta| rescale(&(a - b), &STATE_SCALE, &REGRESSOR_SCALE).norm();
+        for (vr, value, settings) in [
+            (
+                LAMBDA_ID,
+                Value::Real(2.0),
+                IdentifierSettings {
+                    lambda_rad_s: 2.0,
+                    ..default
+                },
+            ),
+            (
+                C_ID,
+                Value::Real(0.05),
+                IdentifierSettings { c: 0.05, ..default },
+            ),
+            (
+                ALPHA_ID,
+                Value::Real(0.05),
+                IdentifierSettings {
+                    alpha: 0.05,
+                    ..default
+                },
+            ),
+            (
+                SCALED_REGRESSOR,
+                Value::Boolean(false),
+                IdentifierSettings {
+                    scaled_regressor: false,
+                    ..default
+                },
+            ),
+        ] {
+            let mut c = Controller::instantiate().unwrap();
+            c.set(vr, value).unwrap();
+            c.compute_initial_values().unwrap();
+            let samples = fly(&mut c, 50);
+            let identified = |settings| {
+                let mut id = Identifier::new(settings, theta0).unwrap();
+                for (dx, du) in &samples {
+                    id.observe(dx, du, STEP_S).unwrap();
+                }
+                *id.theta()
+            };
+            let theta = theta_hat(&c);
+            let moved = distance(&theta, &theta0);
+            let off = distance(&theta, &identified(settings));
+            let off_default = distance(&theta, &identified(default));
+            assert!(moved > 0.0, "vr {vr}: Θ̂ never moved");
+            assert!(
+                off <= 1e-9 * moved,
+                "vr {vr}: {off:e} off the oracle, moved {moved:e}"
+            );
+            assert!(
+                off_default >= 0.1 * moved,
+                "vr {vr}: {off_default:e} off the default settings' Θ̂, moved {moved:e}"
+            );
+        }
+    }
+
+    /// `m2_q1`, `m2_q2` and `m2_k0` (controller-spec §4) reach the M2 design (method = 2): with
+    /// q = [1, 0], q = [0, 1] or k0 = 0.2 the initial gain is that of the rank-one design made
+    /// directly with those settings on (A0, B0), to rounding (only q's direction matters, not
+    /// its length, so each of q's components left at its default shows in one of the cases),
+    /// it is not the default M2's, and it still places the paper's poles: eig(A_e − B_e K) of
+    /// the SI augmented system (eq. 16) within the accepted pole error.
+    #[test]
+    fn m2_settings_shape_the_rank_one_design() {
+        let m = initial_model().unwrap();
+        let gain = |set: &[(ValueRef, f64)]| {
+            let mut c = Controller::instantiate().unwrap();
+            c.set(METHOD, Value::Integer(Method::RankOne.code()))
+                .unwrap();
+            for (vr, x) in set {
+                c.set(*vr, Value::Real(*x)).unwrap();
+            }
+            c.compute_initial_values().unwrap();
+            c.running.unwrap().design().k
+        };
+        let default = gain(&[]);
+        let (a_e, b_e) = augmented(&m.a0, &m.b0);
+        for (set, settings) in [
+            (
+                &[(M2_Q1, 1.0), (M2_Q2, 0.0)][..],
+                RankOneSettings {
+                    q: [1.0, 0.0],
+                    ..RankOneSettings::default()
+                },
+            ),
+            (
+                &[(M2_Q1, 0.0), (M2_Q2, 1.0)][..],
+                RankOneSettings {
+                    q: [0.0, 1.0],
+                    ..RankOneSettings::default()
+                },
+            ),
+            (
+                &[(M2_K0, 0.2)][..],
+                RankOneSettings {
+                    k0: 0.2,
+                    ..RankOneSettings::default()
+                },
+            ),
+        ] {
+            let k = gain(set);
+            let direct = design(
+                Method::RankOne,
+                &m.a0,
+                &m.b0,
+                &PAPER_POLES,
+                &settings,
+                Start::Cold,
+            )
+            .unwrap()
+            .k;
+            let off = (k - direct).norm() / direct.norm();
+            assert!(
+                off <= 1e-9,
+                "{settings:?}: K {off:e} off the direct design's"
+            );
+            let change = (k - default).norm() / default.norm();
+            assert!(
+                change > 0.1,
+                "{settings:?}: K moved {change:e} from the default M2's"
+            );
+            let closed = a_e - b_e * k;
+            let poles = eigenvalues(&DMatrix::from_column_slice(9, 9, closed.as_slice())).unwrap();
+            let error = max_pole_error(&poles, &PAPER_POLES);
+            assert!(
+                error <= POLE_TOLERANCE,
+                "{settings:?}: pole error {error:e}"
+            );
+        }
     }
 
     #[test]

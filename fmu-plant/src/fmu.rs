@@ -538,6 +538,36 @@ mod tests {
         assert!(dx[V].abs() < 1e-9 && dx[Q].abs() < 1e-9, "{dx:?}");
     }
 
+    /// gamma0 = 0.5° (a climb) starts the plant at the trim of that flight-path angle, not the
+    /// level one: the output gamma is gamma0; the altitude rate of the dynamics is the
+    /// kinematic ḣ = V sin gamma0 of eq. (1), V as read; and with the inputs set to this
+    /// trim's (they keep their start values, the level trim's, until set) the flight balances,
+    /// V̇, γ̇, α̇_r and q̇ vanishing to the tolerance of `a_changed_condition_trims_there`.
+    #[test]
+    fn a_changed_flight_path_angle_trims_there() {
+        let gamma0 = 0.5f64.to_radians();
+        let mut p = Plant::instantiate().unwrap();
+        p.set(VR_GAMMA0, Value::Real(gamma0)).unwrap();
+        p.compute_initial_values().unwrap();
+        assert_eq!(real(&p, VR_GAMMA), gamma0);
+        for (vr, value) in [
+            (VR_THROTTLE, real(&p, VR_TRIM_THROTTLE)),
+            (VR_ELEVON, real(&p, VR_TRIM_ELEVON)),
+        ] {
+            p.set(vr, Value::Real(value)).unwrap();
+        }
+        let dx = crate::dynamics::derivatives(&p.params, &p.x, &p.u);
+        let climb = real(&p, VR_V) * gamma0.sin();
+        assert!(
+            (dx[H] - climb).abs() <= 1e-12 * climb,
+            "{} vs {climb}",
+            dx[H]
+        );
+        for k in [V, GAMMA, ALPHA, Q] {
+            assert!(dx[k].abs() < 1e-9, "{}: {dx:?}", STATE_NAMES[k]);
+        }
+    }
+
     /// A start outside the calibrated envelope (plant spec §9) is said once, at the start
     /// (fmi2ExitInitializationMode's warning), and not again by the first step; leaving
     /// another range later is.
