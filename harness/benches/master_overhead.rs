@@ -2,7 +2,7 @@
 //! an FMU whose step costs almost nothing (the C lag of `tests/c/lag.c`, given as
 //! `GHV_LAG_FMU`), y of each connected to u of the other, stepped as `ghv run` steps its pair
 //! (`run::Coupled::step`): both `fmi2DoStep`, the connected outputs read and checked finite,
-//! the inputs set, then every output read (`OutputReader`) for the row.
+//! every output read (`OutputReader`) for the row, then the inputs set.
 //! Prints one line, `ghv_master_us_per_step <median over repeats>`.
 
 use std::time::Instant;
@@ -52,10 +52,10 @@ fn main() {
             a.get_real(&[y], &mut ya).expect("get a");
             b.get_real(&[y], &mut yb).expect("get b");
             assert!(ya[0].is_finite() && yb[0].is_finite());
-            a.set_real(&[u], &yb).expect("set a");
-            b.set_real(&[u], &ya).expect("set b");
             ra.read(&a, &mut row_a).expect("read a");
             rb.read(&b, &mut row_b).expect("read b");
+            a.set_real(&[u], &yb).expect("set a");
+            b.set_real(&[u], &ya).expect("set b");
         }
         per_step.push(begin.elapsed().as_secs_f64() / grid.n as f64);
     }

@@ -728,11 +728,13 @@ impl<'a> Simulation<'a> {
 
     /// Simulates the FMU on the request's grid, writing `time` and every output per
     /// communication point to a CSV at `out` (header [`Self::columns`]). The inputs of each
-    /// point t_k (the table's row at or before it, held: zero-order hold) are set before its
-    /// row is read, so each row shows the inputs of its own time, and they are held over the
-    /// step from t_k. A slave may end the simulation early (a discarded step with
-    /// `fmi2Terminated`): the last row is then at the time it reached, read without setting
-    /// inputs (the standard allows only reads after a discarded step).
+    /// point t_k (the table's row at or before it, held: zero-order hold) are set after its
+    /// row is read (those of t_0 in Initialization Mode, before row 0) and held over the step
+    /// from t_k: each row is what the step to its time left, so an output with direct
+    /// feedthrough, or a recorded input, shows the inputs held over that step, as FMPy,
+    /// fmusim and fmi-sim record (FMI 2.0 §4.2.4 allows no read after a set without a step
+    /// between). A slave may end the simulation early (a discarded step with
+    /// `fmi2Terminated`): the last row is then at the time it reached.
     /// The file is created once the FMU is initialised and its first row read, so an FMU that
     /// refuses its parameters or cannot answer leaves an earlier result as it was; after
     /// that, on an error the rows so far are in it. A signal ([`stop_on_signals`]) ends the
@@ -778,6 +780,12 @@ impl<'a> Simulation<'a> {
         for k in 0..grid.n {
             let (t, t_next) = (grid.t(k), grid.t(k + 1));
             check_interrupt(&grid, t)?;
+            // The inputs of t are set after its row was read, for the step from t (those of
+            // t_0 in Initialization Mode): FMI 2.0 §4.2.4 allows no fmi2Get after an fmi2Set
+            // without a step between.
+            if k > 0 {
+                apply_inputs(&mut inst, t)?;
+            }
             match inst.do_step(t, t_next - t)? {
                 StepResult::Completed => {}
                 StepResult::Discarded(reason) => {
@@ -799,9 +807,6 @@ impl<'a> Simulation<'a> {
                     });
                 }
             }
-            // The inputs of t_next are set before its row is read, as `ghv run` does: an output
-            // with direct feedthrough, or a recorded input, shows the inputs of its own time.
-            apply_inputs(&mut inst, t_next)?;
             record(&inst, t_next)?;
             *rows += 1;
         }

@@ -406,12 +406,14 @@ impl Coupled {
                 plant.set_real(&[vr], &[value])?;
             }
         }
+        // The plant stays in Initialization Mode until it has the controller's first commands,
+        // so that row 0 is read after both left it (FMI 2.0 §4.2.4 allows no read after a set
+        // in a step's state without a step between).
         plant.enter_initialization_mode()?;
         // Calculated parameters are known from here on: the trim at the condition just set.
         let copies = &pair.trim_copies;
         let mut trim = vec![0.0; copies.src_vrs.len()];
         plant.get_real(&copies.src_vrs, &mut trim)?;
-        plant.exit_initialization_mode()?;
         let hinge_compliance = hinge_compliance(pmd, &mut plant)?;
         let mut to_controller = vec![0.0; links.plant_to_controller.src_vrs.len()];
         plant.get_real(&links.plant_to_controller.src_vrs, &mut to_controller)?;
@@ -473,6 +475,7 @@ impl Coupled {
         let mut to_plant = vec![0.0; links.controller_to_plant.src_vrs.len()];
         controller.get_real(&links.controller_to_plant.src_vrs, &mut to_plant)?;
         plant.set_real(&links.controller_to_plant.vrs, &to_plant)?;
+        plant.exit_initialization_mode()?;
         let mut c = Coupled {
             plant,
             controller,
@@ -526,23 +529,27 @@ impl Coupled {
         Ok(())
     }
 
-    /// One Jacobi step from t_k to t_{k+1}: both FMUs step; their connected outputs at
-    /// t_{k+1} are read and, if finite, set as the other's inputs; then the row of t_{k+1} is
-    /// read. Errors are failures to read outputs; what ends a flight is a [`Step`].
+    /// One Jacobi step from t_k to t_{k+1}: both FMUs step; their connected outputs and the
+    /// row of t_{k+1} are read, and the connected outputs, if finite, set as the other's
+    /// inputs for the next step (after the reads: FMI 2.0 §4.2.4 allows no read after a set
+    /// without a step between, so an output with direct feedthrough shows the inputs held over
+    /// the step that ended). Errors are failures to read outputs; what ends a flight is a
+    /// [`Step`].
     pub fn step(&mut self) -> Result<Step, RunError> {
         let (t, t_next) = (self.grid.t(self.k), self.grid.t(self.k + 1));
         let h = t_next - t;
-        let grid = &self.grid;
         let plant_step = unless_fatal(self.plant.do_step(t, h))?;
         let controller_step = unless_fatal(self.controller.do_step(t, h))?;
+        let grid = &self.grid;
         if let Some(why) = step_failure("plant", grid, t, plant_step)
             .or_else(|| step_failure("controller", grid, t, controller_step))
         {
             return Ok(Step::Lost(why));
         }
-        let links = &self.wiring;
-        let p2c = &links.plant_to_controller;
-        let c2p = &links.controller_to_plant;
+        let (p2c, c2p) = (
+            &self.wiring.plant_to_controller,
+            &self.wiring.controller_to_plant,
+        );
         self.plant.get_real(&p2c.src_vrs, &mut self.to_controller)?;
         self.controller.get_real(&c2p.src_vrs, &mut self.to_plant)?;
         if let Some(why) = non_finite("plant", p2c, &self.to_controller, grid, t_next)
@@ -550,16 +557,21 @@ impl Coupled {
         {
             return Ok(Step::Lost(why));
         }
+        self.read_row()?;
+        let (p2c, c2p) = (
+            &self.wiring.plant_to_controller,
+            &self.wiring.controller_to_plant,
+        );
         // An FMU refusing an input (fmi2Error, e.g. outside its declared range) ends the
         // flight like a failed step: it is the FMU's verdict on the state of the loop.
         let to_controller = unless_fatal(self.controller.set_real(&p2c.vrs, &self.to_controller))?;
         let to_plant = unless_fatal(self.plant.set_real(&c2p.vrs, &self.to_plant))?;
+        let grid = &self.grid;
         if let Some(why) = input_refusal("plant", grid, t_next, to_plant)
             .or_else(|| input_refusal("controller", grid, t_next, to_controller))
         {
             return Ok(Step::Lost(why));
         }
-        self.read_row()?;
         self.k += 1;
         let alpha = self.to_controller[self.alpha];
         if alpha.abs() > ALPHA_LIMIT_RAD {
@@ -575,7 +587,8 @@ impl Coupled {
 
     /// Continues from communication point `k` once both FMUs are restored to states saved
     /// there (`fmi2SetFMUstate`): the inputs set at `k` are part of those states, so `k` is
-    /// the master's only state; the row is read again.
+    /// the master's only state; the row is read again (with those inputs: an output with
+    /// direct feedthrough may differ from the row first read at `k`, before they were set).
     pub fn resume_at(&mut self, k: usize) -> Result<(), FmuError> {
         self.k = k;
         self.read_row()

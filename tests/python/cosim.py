@@ -9,10 +9,12 @@ scheme"; harness/src/run.rs):
   controller parameter: A0_ij, B0_ij), and its connected outputs at t = 0 are the trim; the
   controller gets those trim values, then `method`, before initialisation, `V_ref` = trim V +
   dv and `h_ref` = trim h + dh and the plant's connected outputs during it; the plant then
-  gets the controller's first commands, and only then is row 0 read;
-- fixed-step Jacobi: both FMUs step from t_k; at t_{k+1} the connected outputs of both are read
-  and every input is set from them (connections by name, interfaces §2), and then row k + 1 is
-  read, so that outputs with direct feedthrough show the inputs of their own time;
+  gets the controller's first commands, still in its Initialization Mode, which it then leaves,
+  and only then is row 0 read;
+- fixed-step Jacobi: both FMUs step from t_k; at t_{k+1} the connected outputs of both and row
+  k + 1 are read, and then every input is set from them (connections by name, interfaces §2):
+  FMI 2.0 §4.2.4 allows no read after a set without a step between, so outputs with direct
+  feedthrough show the inputs held over the step that ended;
 - control is lost when a step is refused (FMPy raises on fmi2Discard/fmi2Error), a connected
   output is not finite or an input is refused (row k + 1 is then not recorded: the flight ends
   at t_k), or |α_r| > 10° at t_{k+1} (that row is recorded, the last).
@@ -258,7 +260,7 @@ class CoSimulation:
         # The calculated parameters follow V0, h0 from here on.
         copies = trim_copies(p, c) if self.copy_trim else []
         trim = p.fmu.getReal([vr for _, vr, _ in copies]) if copies else []
-        p.fmu.exitInitializationMode()
+        # The plant leaves Initialization Mode once it has the controller's first commands.
         to_c.read()
         start = {"V": to_c.values.np[to_c.names.index("V")], "h": to_c.values.np[to_c.names.index("h")]}
         if (start["V"], start["h"]) != (self.V0, self.h0):
@@ -278,6 +280,7 @@ class CoSimulation:
         c.fmu.exitInitializationMode()
         to_p.read()
         to_p.write()
+        p.fmu.exitInitializationMode()
         row = self.rows[0]
         row[0] = self.t[0]
         p.read(row[self._p])
@@ -317,16 +320,19 @@ class CoSimulation:
                 self.lost_control = to_c.non_finite("plant", t[k + 1]) or to_p.non_finite("controller", t[k + 1])
                 if self.lost_control is not None:
                     break
+                # The row before the inputs are set (FMI 2.0 §4.2.4: no read after a set
+                # without a step between); it counts only if the inputs are taken.
+                row = rows[k + 1]
+                row[0] = t[k + 1]
+                p_read(row[self._p])
+                c_read(row[self._c])
                 try:
                     to_c.write()
                     to_p.write()
                 except FMICallException as e:
                     self.lost_control = f"an input was refused at t = {t[k + 1]} s: {e}"
+                    row[:] = np.nan
                     break
-                row = rows[k + 1]
-                row[0] = t[k + 1]
-                p_read(row[self._p])
-                c_read(row[self._c])
                 self.k = k + 1
                 a = to_c.values.np[alpha]
                 if abs(a) > ALPHA_LIMIT_RAD:

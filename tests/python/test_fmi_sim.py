@@ -93,15 +93,13 @@ def direct_outputs(fmu) -> dict:
     return {name: inputs for name, inputs in inputs_of.items() if inputs}
 
 
-def assert_same_bits_but(names_a, a, names_b, b, excluded=()):
-    """Every cell equal to the bit, but the (row, column name) cells in `excluded`."""
+def assert_same_bits(names_a, a, names_b, b):
+    """Every cell equal to the bit."""
     assert names_a == names_b
     assert a.shape == b.shape
     np.testing.assert_array_equal(a[:, 0], b[:, 0])
     for j, name in enumerate(names_a):
-        keep = np.ones(len(a), dtype=bool)
-        keep[[k for k, n in excluded if n == name]] = False
-        np.testing.assert_array_equal(a[keep, j], b[keep, j], err_msg=name)
+        np.testing.assert_array_equal(a[:, j], b[:, j], err_msg=name)
 
 
 @pytest.mark.parametrize("fmu_name, interval, stop", [
@@ -117,7 +115,7 @@ def test_each_fmu_alone_gives_the_same_bits_in_fmi_sim(fmi_sim_bin, ghv_bin, fmu
     names, rows = fmi_sim(fmi_sim_bin, fmu, tmp_path, interval=interval, stop=stop)
     ghv_names, ghv_rows = ghv_simulate(ghv_bin, fmu, tmp_path, step=interval, stop=stop)
     assert len(rows) == round(stop / interval) + 1
-    assert_same_bits_but(names, rows, ghv_names, ghv_rows)
+    assert_same_bits(names, rows, ghv_names, ghv_rows)
 
 
 # Each FMU under steps of its inputs from their start values (the trim), with one parameter set
@@ -158,18 +156,19 @@ def test_inputs_stepped_between_grid_points_give_the_same_bits(fmi_sim_bin, ghv_
                           sets=sets)
     ghv_names, ghv_rows = ghv_simulate(ghv_bin, fmu, tmp_path, step=H, stop=stop, table=table,
                                        sets=sets)
-    # The outputs depending directly on an input differ at the grid point where it changed:
-    # ghv sets it, then reads them; fmi-sim reads them, then sets it.
+    # Both read a point's row before setting its inputs (FMI 2.0 §4.2.4 allows no read after
+    # a set without a step between), so even the outputs depending directly on an input agree
+    # where it changed: every value, to the bit.
     direct = direct_outputs(fmu)
     moved = {(k, n) for k, changed, _ in changes
              for n, depends_on in direct.items() if changed in depends_on}
     assert moved, "each FMU has outputs with direct inputs among those stepped"
-    assert_same_bits_but(names, rows, ghv_names, ghv_rows, moved)
-    # ...and each step did reach the FMU at that point: in ghv already, in fmi-sim not yet.
+    assert_same_bits(names, rows, ghv_names, ghv_rows)
+    # ...and each step did reach the FMU: the row after the point where it changed shows it.
     for k, changed, _ in changes:
         cols = [names.index(n) for row, n in moved if row == k]
         if cols:
-            assert not np.array_equal(rows[k, cols], ghv_rows[k, cols]), (changed, rows[k, 0])
+            assert not np.array_equal(rows[k, cols], rows[k + 1, cols]), (changed, rows[k, 0])
 
 
 REPLAY_S = 20.0

@@ -532,11 +532,13 @@ fn contents(dir: &Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
     files
 }
 
-/// Each row holds the values of one time: the controller's `V_err`, `h_err` (direct
-/// feedthrough of its inputs V, h) are V − V*, h − h* of the same row, which they were not
-/// while rows were read before the inputs of their time were set.
+/// Each row is what the step to its time left, read before the inputs of that time are set
+/// (FMI 2.0 §4.2.4 allows no read after a set without a step between): the controller's
+/// `V_err`, `h_err` (direct feedthrough of its inputs V, h) are the measurement held over the
+/// step that ended, the previous row's V, h, minus this row's V*, h*; in row 0, after
+/// Initialization Mode, the measurement of t = 0.
 #[test]
-fn each_row_holds_the_values_of_one_time() {
+fn each_row_holds_what_the_step_to_it_left() {
     let dir = tempfile::tempdir().unwrap();
     let (plant, controller) = pack(&dir.path().join("fmus"));
     let (r, _) = run_in(
@@ -548,22 +550,21 @@ fn each_row_holds_the_values_of_one_time() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let (header, rows) = read_csv(&dir.path().join("real/M1.csv"));
     let col = |n: &str| header.iter().position(|h| h == n).unwrap();
-    for row in &rows {
-        assert_eq!(
-            row[col("V_err")],
-            row[col("V")] - row[col("V_star")],
-            "t = {}",
-            row[0]
-        );
-        assert_eq!(
-            row[col("h_err")],
-            row[col("h")] - row[col("h_star")],
-            "t = {}",
-            row[0]
-        );
+    for (k, row) in rows.iter().enumerate() {
+        let measured = &rows[k.saturating_sub(1)];
+        for (err, x, star) in [("V_err", "V", "V_star"), ("h_err", "h", "h_star")] {
+            assert_eq!(
+                row[col(err)],
+                measured[col(x)] - row[col(star)],
+                "{err} at t = {}",
+                row[0]
+            );
+        }
     }
-    // The errors do change, so the equality above is not that of zeros.
+    // The errors do change, so the equality above is not that of zeros, and the measurement
+    // does move, so it is not that of the row's own V either.
     assert!(rows.iter().any(|r| r[col("V_err")] != 0.0));
+    assert!(rows.windows(2).any(|w| w[0][col("V")] != w[1][col("V")]));
 }
 
 /// A non-finite connected output ends the flight at the time before with a sentence naming
@@ -926,8 +927,9 @@ fn run_sets_plant_parameters_and_records_them() {
 
 /// `--record` adds variables of either FMU after that FMU's outputs: the controller's
 /// identified model (locals A_hat_ij, starting at A0_ij and moving as it learns), its measured
-/// V (prefixed, as the plant has a V too, and equal to the plant's V in every row, which is
-/// read after the inputs are set), a plant parameter; an output asked for is not repeated.
+/// V (prefixed, as the plant has a V too: the plant's V of the row before, held over the step
+/// that ended, as the row is read before the inputs are set), a plant parameter; an output
+/// asked for is not repeated.
 /// A name that is ambiguous, unknown or empty is refused before anything is flown.
 #[test]
 fn run_records_the_variables_asked_for_beside_every_output() {
@@ -947,8 +949,11 @@ fn run_records_the_variables_asked_for_beside_every_output() {
     assert_eq!(rows[0][a_hat], rows[0][a0]);
     let last = rows.last().unwrap();
     assert!(last[a_hat] != last[a0], "A_hat_12 never moved");
-    for row in &rows {
-        assert_eq!(row[col("AdaptivePIF.V")], row[col("V")]);
+    for (k, row) in rows.iter().enumerate() {
+        assert_eq!(
+            row[col("AdaptivePIF.V")],
+            rows[k.saturating_sub(1)][col("V")]
+        );
         assert_eq!(row[col("omega1")], rows[0][col("omega1")]);
         assert_eq!(row[a0], rows[0][a0]);
     }

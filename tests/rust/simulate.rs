@@ -426,12 +426,13 @@ fn a_fixed_step_slave_gets_no_shorter_last_step() {
     assert_eq!(read_csv(&out).1.len(), 11);
 }
 
-/// Each row shows the inputs of its own time, as in `ghv run`: the input table's value at
-/// t_k is set before the row of t_k is read (a recorded input, and any output with direct
-/// feedthrough, would otherwise show the previous step's), while an output the slave updates
-/// in a step shows the input held over the step before.
+/// Each row is what the step to its time left, as in `ghv run`, FMPy and fmusim: the input
+/// table's value at t_k is set after the row of t_k is read (FMI 2.0 §4.2.4 allows no read
+/// after a set without a step between), those of t_0 in Initialization Mode, before row 0. So
+/// a recorded input shows the value held over the step that ended, as does an output the
+/// slave updates in a step.
 #[test]
-fn each_row_shows_the_inputs_of_its_own_time() {
+fn each_row_shows_the_inputs_held_over_the_step_to_it() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_hold_typed(
         dir.path(),
@@ -452,8 +453,8 @@ fn each_row_shows_the_inputs_of_its_own_time() {
     let columns: Vec<[f64; 2]> = rows.iter().map(|r| [r[1], r[2]]).collect();
     assert_eq!(
         columns,
-        [[1.0, 0.0], [2.0, 1.0], [3.0, 2.0], [4.0, 3.0]],
-        "x of its own time; x_out copied in the step from the point before"
+        [[1.0, 0.0], [1.0, 1.0], [2.0, 2.0], [3.0, 3.0]],
+        "x as held over the step to the row (t_0's from Initialization Mode); x_out its copy"
     );
 }
 
