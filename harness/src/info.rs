@@ -10,7 +10,9 @@ use crate::ssd::SystemStructure;
 /// The report for `md`, whose archive holds `contents`.
 pub fn report(md: &ModelDescription, contents: &Contents) -> String {
     let mut out = String::new();
-    let mut line = |label: &str, value: &str| out.push_str(&format!("{label:<14}{value}\n"));
+    let mut line = |label: &str, value: &str| {
+        out.push_str(&format!("{label:<14}{}\n", one_line(value)));
+    };
     line("Model", &md.model_name);
     line("Description", &or_dash(&md.description));
     let kind = match (md.co_simulation, md.model_exchange) {
@@ -82,16 +84,36 @@ pub fn report(md: &ModelDescription, contents: &Contents) -> String {
     out + &aligned(&header, &rows)
 }
 
-/// `header` and `rows` in columns two spaces apart, each as wide as its widest cell.
+/// `text` on one line: a line break or tab in a value (a description or a String start may
+/// hold any) would break a report's lines and columns, so every control character is written
+/// as its escape (`\n`, `\t`, `\u{1b}`).
+fn one_line(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+/// `header` and `rows` in columns two spaces apart, each as wide as its widest cell, each
+/// cell on one line ([`one_line`]).
 fn aligned<const N: usize>(header: &[String; N], rows: &[[String; N]]) -> String {
+    let rows: Vec<[String; N]> = rows
+        .iter()
+        .map(|r| r.clone().map(|c| one_line(&c)))
+        .collect();
     let mut widths = header.clone().map(|h| h.chars().count());
-    for row in rows {
+    for row in &rows {
         for (w, cell) in widths.iter_mut().zip(row) {
             *w = (*w).max(cell.chars().count());
         }
     }
     let mut out = String::new();
-    for row in std::iter::once(header).chain(rows) {
+    for row in std::iter::once(header).chain(&rows) {
         let cells: Vec<String> = row
             .iter()
             .zip(widths)
@@ -108,7 +130,9 @@ fn aligned<const N: usize>(header: &[String; N], rows: &[[String; N]]) -> String
 /// fit together (a connector or connection the FMUs do not have, or of another causality).
 pub fn system_report(ssd: &SystemStructure) -> String {
     let mut out = String::new();
-    let mut line = |label: &str, value: &str| out.push_str(&format!("{label:<14}{value}\n"));
+    let mut line = |label: &str, value: &str| {
+        out.push_str(&format!("{label:<14}{}\n", one_line(value)));
+    };
     line(
         "System",
         &format!("{} (SSP {}), system {}", ssd.name, ssd.version, ssd.system),
@@ -459,6 +483,38 @@ mod tests {
             lines.contains(&"a     output     Real  -      rad (deg)  -1   1    -"),
             "{text}"
         );
+    }
+
+    /// A line break or tab inside a value (here a description and a String start, written as
+    /// XML character references) is shown as its escape, so every variable stays one row of
+    /// aligned columns, and the model's own description one line.
+    #[test]
+    fn values_with_line_breaks_stay_on_their_row() {
+        let md = ModelDescription::parse(
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="M" guid="{g}" description="one&#10;two">
+            <CoSimulation modelIdentifier="M"/>
+            <ModelVariables>
+              <ScalarVariable name="s" valueReference="0" causality="parameter" variability="fixed" description="a&#10;b&#9;c"><String start="x&#13;&#10;y"/></ScalarVariable>
+              <ScalarVariable name="t" valueReference="1" causality="output"><Real/></ScalarVariable>
+            </ModelVariables></fmiModelDescription>"#,
+        )
+        .unwrap();
+        let text = report(&md, &Contents::default());
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(lines.contains(&"Description   one\\ntwo"), "{text}");
+        let table: Vec<&str> = lines
+            .iter()
+            .skip_while(|l| !l.starts_with("name"))
+            .copied()
+            .collect();
+        assert_eq!(table.len(), 3, "{text}");
+        assert!(
+            table[1].starts_with("s  ") && table[1].ends_with("a\\nb\\tc"),
+            "{text}"
+        );
+        assert!(table[1].contains("x\\r\\ny"), "{text}");
+        let at = |line: &str, word: &str| line.find(word).unwrap();
+        assert_eq!(at(table[1], "parameter"), at(table[2], "output"), "{text}");
     }
 
     #[test]
