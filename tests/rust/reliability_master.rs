@@ -130,6 +130,29 @@ fn a_binary_that_is_no_shared_library_is_one_error_line() {
     );
 }
 
+/// A symbolic link in the archive (here its binary, pointing at a real lag library outside
+/// the folder it would be unpacked into) is refused before anything is unpacked or loaded.
+#[test]
+fn a_symbolic_link_in_the_archive_is_one_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    // The library beside the lag's archive, which building it leaves there.
+    build_lag(dir.path(), &LagVariant::default());
+    let outside = dir.path().join("Lag.so");
+    assert!(outside.is_file());
+    let fmu = dir.path().join("Linked.fmu");
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
+    let opts = zip::write::SimpleFileOptions::default();
+    zip.start_file("modelDescription.xml", opts).unwrap();
+    zip.write_all(LAG_XML.as_bytes()).unwrap();
+    zip.add_symlink("binaries/linux64/Lag.so", outside.to_str().unwrap(), opts)
+        .unwrap();
+    zip.finish().unwrap();
+    assert_one_error_line(
+        &simulate(&fmu, &dir.path().join("o.csv"), &[]),
+        &["Linked.fmu", "binaries/linux64/Lag.so is a symbolic link"],
+    );
+}
+
 #[test]
 fn a_guid_the_binary_refuses_is_one_error_line() {
     let dir = tempfile::tempdir().unwrap();

@@ -73,6 +73,8 @@ pub enum FmuError {
         /// The FMU's last log message at Discard level or worse, if it logged one.
         detail: Option<String>,
     },
+    #[error("{}: the archive entry {entry} is a symbolic link, which an FMU does not need and ghv does not unpack (it could point outside the unpacked folder)", path.display())]
+    Symlink { path: PathBuf, entry: String },
     #[error("{instance}: {call} not called: {why}")]
     NotCalled {
         instance: String,
@@ -381,6 +383,21 @@ impl Fmu {
                 path: std::env::temp_dir(),
                 source,
             })?;
+        // An FMU is files and folders; a symbolic link would let its binary or resources
+        // come from outside the folder it is unpacked into, which the identifier check keeps
+        // the binary within.
+        for i in 0..archive.len() {
+            let entry = archive.by_index_raw(i).map_err(|source| FmuError::Zip {
+                path: path.to_path_buf(),
+                source,
+            })?;
+            if entry.is_symlink() {
+                return Err(FmuError::Symlink {
+                    path: path.to_path_buf(),
+                    entry: entry.name().to_string(),
+                });
+            }
+        }
         archive
             .extract(dir.path())
             .map_err(|source| FmuError::Zip {
