@@ -77,6 +77,14 @@ pub fn violation(v: &Variable) -> Option<String> {
     if (v.open.0 && v.min.is_none()) || (v.open.1 && v.max.is_none()) {
         return Some("an excluded bound needs the bound".to_owned());
     }
+    if let (Some(lo), Some(hi)) = declared_bounds(v) {
+        if lo > hi {
+            return Some(format!(
+                "the range {} holds no value inclusive bounds can declare",
+                range_text(v)
+            ));
+        }
+    }
     if v.depends_on.is_some() && v.causality != C::Output {
         return Some("only an output declares the inputs it depends on".to_owned());
     }
@@ -263,6 +271,18 @@ mod tests {
         assert_eq!(declared_bounds(&upper_zero).1, Some(-f64::MIN_POSITIVE));
         let count = ranged(VarType::Integer, 0.0, 10.0, (true, true));
         assert_eq!(declared_bounds(&count), (Some(1.0), Some(9.0)));
+        // Ranges with no value between their excluded bounds cannot be declared.
+        for empty in [
+            ranged(VarType::Integer, 0.0, 1.0, (true, true)),
+            ranged(VarType::Real, 1.0, 1.0_f64.next_up(), (true, true)),
+        ] {
+            let why = violation(&empty).unwrap();
+            assert!(why.contains("holds no value"), "{why}");
+        }
+        assert_eq!(
+            violation(&ranged(VarType::Integer, 0.0, 2.0, (true, true))),
+            None
+        );
     }
 
     #[test]

@@ -186,7 +186,8 @@ pub fn system_report(ssd: &SystemStructure) -> String {
     out += &aligned(&header, &rows);
     out.push_str(&format!("\nConnections ({})\n", ssd.connections.len()));
     for c in &ssd.connections {
-        out.push_str(&format!("{} -> {}\n", end(&c.start), end(&c.end)));
+        let link = format!("{} -> {}", end(&c.start), end(&c.end));
+        out.push_str(&format!("{}\n", one_line(&link)));
     }
     out.push_str(&format!("\nParameter values ({})\n", ssd.parameters.len()));
     let rows: Vec<[String; 4]> = ssd
@@ -204,12 +205,13 @@ pub fn system_report(ssd: &SystemStructure) -> String {
     out += &aligned(&["name", "type", "value", "unit"].map(String::from), &rows);
     for (element, source) in &ssd.parameter_files {
         let of = element.as_deref().unwrap_or("the system");
-        out.push_str(&format!("(and the values of {source}, bound to {of})\n"));
+        let bound = format!("(and the values of {source}, bound to {of})");
+        out.push_str(&format!("{}\n", one_line(&bound)));
     }
     let problems = problems(ssd);
     out.push_str(&format!("\nProblems ({})\n", problems.len()));
     for p in problems {
-        out.push_str(&format!("{p}\n"));
+        out.push_str(&format!("{}\n", one_line(&p)));
     }
     out
 }

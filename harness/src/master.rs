@@ -428,9 +428,14 @@ pub fn stop_on_signals() -> Result<(), ctrlc::Error> {
     })
 }
 
+/// Whether a signal asked to stop ([`stop_on_signals`]).
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+}
+
 /// An error once a signal asked to stop, at communication point `t` (s) of `grid`.
 pub fn check_interrupt(grid: &TimeGrid, t: f64) -> Result<(), SimError> {
-    match INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+    match interrupted() {
         true => Err(SimError::Interrupted { t: grid.shown(t) }),
         false => Ok(()),
     }

@@ -617,17 +617,27 @@ impl RawScalarVariable {
         let inherit = |own: Option<String>, of: fn(&RawTypeAttributes) -> &Option<String>| {
             own.or_else(|| declared.and_then(|t| of(t).clone()))
         };
-        // A bound is a number (blanks around it collapsed, as for any xs:double): one that
-        // is not would silently bound nothing.
+        // A bound is a number of the variable's type, an xs:double or an xs:int (blanks
+        // around it collapsed): one that is not would silently bound nothing.
         let bound = |text: Option<String>, attribute| match text {
-            Some(t) if ty != VarType::String && crate::fmu::number(t.trim()).is_none() => {
-                Err(ModelDescriptionError::BadAttribute {
-                    name: name.clone(),
-                    attribute,
-                    value: t,
-                })
+            Some(t) => {
+                let trimmed = t.trim();
+                let valid = match ty {
+                    VarType::Real => trimmed.parse::<f64>().is_ok(),
+                    VarType::Integer | VarType::Enumeration => trimmed.parse::<i32>().is_ok(),
+                    VarType::Boolean | VarType::String => true,
+                };
+                if valid {
+                    Ok(Some(trimmed.to_string()))
+                } else {
+                    Err(ModelDescriptionError::BadAttribute {
+                        name: name.clone(),
+                        attribute,
+                        value: t,
+                    })
+                }
             }
-            other => Ok(other.map(|t| t.trim().to_string())),
+            None => Ok(None),
         };
         let (min, max) = (
             bound(inherit(attrs.min, |t| &t.min), "min")?,
@@ -961,6 +971,14 @@ mod tests {
             err.to_string().contains("max=\"one\" is not valid"),
             "{err}"
         );
+        for (bound, why) in [("true", "not a number"), ("1.5", "not an Integer")] {
+            let integer = body.replace(
+                "<Real start=\"0\" min=\" -1\" max=\"1 \"/>",
+                &format!("<Integer start=\"0\" min=\"{bound}\"/>"),
+            );
+            let err = ModelDescription::parse(&xml(OK_ROOT, &integer)).unwrap_err();
+            assert!(err.to_string().contains("is not valid"), "{why}: {err}");
+        }
         let bad = body.replace("stopTime=\" 2.5 \"", "stopTime=\"later\"");
         let err = ModelDescription::parse(&xml(OK_ROOT, &bad)).unwrap_err();
         assert!(

@@ -1,9 +1,9 @@
 //! `ghv run`: the paper's case flown by the plant and controller FMUs coupled through
 //! [`crate::connect`], fixed-step Jacobi. At each communication point t_k = k·h the connected
-//! outputs of both FMUs are read, every input is set from them, and only then is the row of
-//! t_k read and recorded, so that outputs with direct feedthrough (the plant's forces and
-//! moments, the controller's `V_err`, `h_err`) show the inputs of the same t_k; then both
-//! FMUs step to t_{k+1}.
+//! outputs of both FMUs and the row of t_k are read, and only then is every input set from
+//! them (FMI 2.0 §4.2.4 allows no read after a set without a step between), so that outputs
+//! with direct feedthrough (the plant's forces and moments, the controller's `V_err`,
+//! `h_err`) show the inputs held over the step to t_k; then both FMUs step to t_{k+1}.
 
 use crate::connect::{self, Links, Wiring};
 use crate::csv::{CsvError, CsvWriter};
@@ -533,8 +533,9 @@ impl Coupled {
     /// row of t_{k+1} are read, and the connected outputs, if finite, set as the other's
     /// inputs for the next step (after the reads: FMI 2.0 §4.2.4 allows no read after a set
     /// without a step between, so an output with direct feedthrough shows the inputs held over
-    /// the step that ended). Errors are failures to read outputs; what ends a flight is a
-    /// [`Step`].
+    /// the step that ended). Errors are failures to read outputs and an FMU's `fmi2Fatal`;
+    /// what ends a flight is a [`Step`] (on [`Step::Lost`] by a refused input, the row read
+    /// is of t_{k+1}, which the flight does not reach).
     pub fn step(&mut self) -> Result<Step, RunError> {
         let (t, t_next) = (self.grid.t(self.k), self.grid.t(self.k + 1));
         let h = t_next - t;

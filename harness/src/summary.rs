@@ -157,7 +157,8 @@ pub fn high_pass_rms(u: &[f64], dt: f64, corner_rad_s: f64) -> f64 {
 
 /// The elastic vibration of mode i = 1…3 over the first `n` samples (m): η_i less its
 /// quasi-static deflection P/(M_i ω_i²), the deflection at which eq. (3)'s spring balances the
-/// hinge force P of the same sample. That deflection follows the flight condition and the
+/// hinge force P of the same sample (its row's: the sample's state, the elevon held over the
+/// step to it). That deflection follows the flight condition and the
 /// elevon (over seconds, and from the trim's on); what is left is the bending modes' own
 /// motion. `None` without the plant's `P`, `eta{i}` or [`Trajectory::hinge_compliance`].
 pub fn vibration(traj: &Trajectory, i: usize, n: usize) -> Option<Vec<f64>> {

@@ -14,7 +14,9 @@
  * HOLD_FAIL_STATUS is what a step at t >= fail_at returns: ERROR (the default); FATAL, after
  * which any further call of any instance aborts the process (FMI 2.0 §2.1.3 allows none); or
  * PENDING: the step is done but said to run on, fmi2GetStatus(fmi2DoStepStatus) delivers
- * fmi2Pending twice and then fmi2OK, and any other call meanwhile aborts (§4.2.3).
+ * fmi2Pending twice and then fmi2OK, and any other call meanwhile aborts (§4.2.3); or STUCK:
+ * the step is said to run on, fmi2GetStatus cannot say (fmi2Discard), and once fmi2CancelStep
+ * has cancelled it any call but fmi2FreeInstance aborts.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,6 +35,7 @@
 #define HOLD_COPY {0, 0}
 #endif
 
+#define STUCK 6
 #ifndef HOLD_FAIL_STATUS
 #define HOLD_FAIL_STATUS ERROR
 #endif
@@ -57,13 +60,15 @@ typedef struct {
     /* Answers of fmi2GetStatus(fmi2DoStepStatus) left before a pending step is done. */
     int polls;
     int entered;
+    int cancelled;
 } Hold;
 
 static int fatal_returned;
 
-/* Aborts on a call the standard forbids: any after fmi2Fatal, any during a pending step. */
+/* Aborts on a call the standard forbids: any after fmi2Fatal, any during a pending step,
+ * any but fmi2FreeInstance after a cancelled one. */
 static void alive(const Hold *m) {
-    if (fatal_returned || (m && m->polls > 0)) abort();
+    if (fatal_returned || (m && (m->polls != 0 || m->cancelled))) abort();
 }
 
 
@@ -83,7 +88,7 @@ EXPORT Component fmi2Instantiate(Str name, int type, Str guid, Str resources,
 }
 EXPORT void fmi2FreeInstance(Component c) {
     Hold *m = c;
-    alive(m);
+    if (fatal_returned || (m && m->polls != 0)) abort();
     if (m) m->cb->release(m);
 }
 EXPORT Status fmi2SetupExperiment(Component c, Bool td, double tol, double t0, Bool sd, double t1) {
@@ -132,10 +137,13 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
     Hold *m = c;
     alive(m);
     if (m->v[0] >= 0.0 && t >= m->v[0]) {
-        switch (HOLD_FAIL_STATUS) {
+        switch ((int)(HOLD_FAIL_STATUS)) {
         case PENDING:
             copy_outputs(m);
             m->polls = 3;
+            return PENDING;
+        case STUCK:
+            m->polls = -1;
             return PENDING;
         case FATAL:
             fatal_returned = 1;
@@ -157,7 +165,7 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
 EXPORT Status fmi2GetStatus(Component c, int kind, Status *v) {
     Hold *m = c;
     if (fatal_returned) abort();
-    if (kind != DO_STEP_STATUS || m->polls == 0) return DISCARD;
+    if (kind != DO_STEP_STATUS || m->polls <= 0) return DISCARD;
     *v = --m->polls > 0 ? PENDING : OK;
     return OK;
 }
@@ -166,6 +174,7 @@ EXPORT Status fmi2CancelStep(Component c) {
     if (fatal_returned) abort();
     if (m->polls == 0) return ERROR;
     m->polls = 0;
+    m->cancelled = 1;
     return OK;
 }
 

@@ -12,9 +12,9 @@ where their schemes differ, and the tests are built around that, not around a to
 - fmi-sim interpolates inputs linearly and takes the left value at a repeated time, `ghv` holds
   each row from its time on, so input changes are written as a repeated time halfway between
   grid points, where both set the same value at every point;
-- fmi-sim reads a row before it sets that time's inputs, `ghv` after, so the outputs that
+- both read a row before they set that time's inputs (FMI 2.0 §4.2.4), so even the outputs
   ModelStructure declares with direct inputs (the plant's forces, the controller's errors)
-  differ at the rows where an input changed since the point before, and only there.
+  agree everywhere.
 """
 
 import csv
@@ -193,9 +193,9 @@ def test_each_fmu_alone_replays_the_closed_loop_bit_for_bit(fmi_sim_bin, fmu_dir
                                                             state_output):
     # Each FMU alone in fmi-sim, its inputs the other FMU's outputs as ghv run recorded them
     # (M1, paper case, 20 s): its outputs must be the closed loop's, bit for bit, the open-loop
-    # unstable plant (+2.6 /s) included. The outputs with direct inputs (the plant's forces,
-    # the controller's errors), which fmi-sim reads before it sets the point's inputs, are left
-    # out: those inputs change at every point here.
+    # unstable plant (+2.6 /s) included, and those with direct inputs (the plant's forces, the
+    # controller's errors) too, whose inputs change at every point here: both masters read a
+    # row before they set that point's inputs.
     names, rows = closed_loop
     assert rows[-1, 0] == REPLAY_S
     links = [(o, i) for src, o, i in cosim.CONNECTIONS if src == source]
@@ -214,9 +214,8 @@ def test_each_fmu_alone_replays_the_closed_loop_bit_for_bit(fmi_sim_bin, fmu_dir
                                   table=table)
     assert len(sim_rows) == len(rows)
     np.testing.assert_array_equal(sim_rows[:, 0], rows[:, 0])
-    direct = direct_outputs(fmu)
-    compared = [n for n in sim_names[1:] if n not in direct]
-    assert state_output in compared
+    compared = sim_names[1:]
+    assert state_output in compared and set(direct_outputs(fmu)) <= set(compared)
     for name in compared:
         np.testing.assert_array_equal(sim_rows[:, sim_names.index(name)],
                                       rows[:, names.index(name)], err_msg=name)

@@ -180,8 +180,9 @@ pub fn build_hold_typed(
 }
 
 /// [`build_hold`] whose steps from `fail_at` on return `status` (`"FATAL"`, after which the
-/// FMU aborts the process on any call, or `"PENDING"`, a step that runs on for two
-/// `fmi2GetStatus` questions; see `tests/c/hold.c`), with `copies` as for [`build_hold_typed`].
+/// FMU aborts the process on any call; `"PENDING"`, a step that runs on for two
+/// `fmi2GetStatus` questions; or `"STUCK"`, one `fmi2GetStatus` cannot report on, to be
+/// cancelled; see `tests/c/hold.c`), with `copies` as for [`build_hold_typed`].
 pub fn build_hold_failing(
     dir: &Path,
     identifier: &str,

@@ -269,6 +269,24 @@ fn a_pending_step_is_awaited_and_its_result_kept() {
     );
 }
 
+/// A pending step the slave cannot report on (`fmi2GetStatus` answers fmi2Discard) is
+/// cancelled, the step is the error, and the instance is then only freed: the hold FMU
+/// aborts on any other call after a cancel, so exit 1 shows none was made.
+#[test]
+fn a_pending_step_the_slave_cannot_report_is_cancelled() {
+    let dir = tempfile::tempdir().unwrap();
+    let vars = [("y", "output", 1.0)];
+    let fmu = build_hold_failing(dir.path(), "Stuck", (0.3, "STUCK"), &vars, &[]);
+    let out = dir.path().join("o.csv");
+    let r = simulate(&fmu, &out, &["--t-end", "1", "--step", "0.1"]);
+    assert_eq!(r.status.code(), Some(1), "{r:?}");
+    assert_one_error_line(
+        &r,
+        &["fmi2GetStatus(fmi2DoStepStatus) of the pending step at t = 0.3 s returned fmi2Discard"],
+    );
+    assert_eq!(read_csv(&out).1.len(), 4);
+}
+
 #[test]
 fn an_instance_keeps_the_unpacked_fmu_after_the_fmu_is_dropped() {
     let dir = tempfile::tempdir().unwrap();

@@ -3,7 +3,8 @@
 //! drive instances through a safe type. This module (with its `ffi`) is the harness's only
 //! `unsafe` code: each call passes pointers that live for the call, and an [`Instance`] keeps its
 //! library, the unpacked folder (its `resources/` and the binary itself) and its callback block
-//! alive until it frees itself on drop.
+//! alive until it frees itself on drop (or, after `fmi2Fatal` or during a pending step, when
+//! no call may be made, until the end of the process).
 //!
 //! The `fmi` crate's importer is not used: this master needs only unpack, a lenient-but-strict
 //! XML reader, and a dozen calls, and owning them lets every failure become one error naming
@@ -75,6 +76,10 @@ pub enum FmuError {
     },
     #[error("{}: the archive entry {entry} is a symbolic link, which an FMU does not need and ghv does not unpack (it could point outside the unpacked folder)", path.display())]
     Symlink { path: PathBuf, entry: String },
+    #[error(
+        "{instance}: interrupted while its step at t = {t} s was pending; the step is cancelled"
+    )]
+    Interrupted { instance: String, t: String },
     #[error("{instance}: {call} not called: {why}")]
     NotCalled {
         instance: String,
@@ -110,6 +115,22 @@ const FATAL_BEFORE: &str = "an instance of this FMU returned fmi2Fatal, after wh
 /// Why no call reaches an instance whose step is still running.
 const STILL_PENDING: &str = "its step is still pending (fmi2Pending), during which FMI 2.0 \
     (§4.2.3) allows only fmi2GetStatus and fmi2CancelStep";
+
+/// Why no call reaches an instance whose step was cancelled.
+const CANCELLED: &str = "its step was cancelled (fmi2CancelStep), after which FMI 2.0 \
+    (§4.2.3) allows only fmi2FreeInstance and fmi2Reset";
+
+/// Where an instance's last step stands, for what may still be called.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum StepState {
+    /// Done (or none yet): any call the standard allows.
+    Done,
+    /// Answered `fmi2Pending` and neither seen to finish nor cancelled: nothing may be called,
+    /// not even `fmi2FreeInstance`, and the slave may still be running it and call back.
+    Pending,
+    /// Cancelled: only `fmi2FreeInstance` (or `fmi2Reset`, which this master does not use).
+    Cancelled,
+}
 
 impl FmuError {
     /// Whether the FMU answered `fmi2Fatal`, or was not called because it had: nothing more
@@ -478,7 +499,7 @@ impl Fmu {
             callbacks: Some(callbacks),
             sink,
             snapshots: Vec::new(),
-            pending: false,
+            step: StepState::Done,
         })
     }
 }
@@ -853,7 +874,8 @@ unsafe fn log_message_unguarded(
 
 /// A snapshot made by `fmi2GetFMUstate` or `fmi2DeSerializeFMUstate` of one instance, which
 /// alone takes it back ([`Instance::set_fmu_state`], [`Instance::free_fmu_state`]). The FMU owns
-/// its memory: a snapshot dropped without being freed is freed with its instance, never leaked.
+/// its memory: a snapshot dropped without being freed is freed with its instance (which, after
+/// `fmi2Fatal` or during a pending step, frees nothing).
 #[derive(Debug)]
 pub struct FmuState {
     ptr: ffi::FmuState,
@@ -862,7 +884,8 @@ pub struct FmuState {
     owner_name: String,
 }
 
-/// A live FMI 2.0 Co-Simulation instance; `fmi2FreeInstance` on drop.
+/// A live FMI 2.0 Co-Simulation instance; `fmi2FreeInstance` on drop, unless the standard
+/// forbids any call by then.
 pub struct Instance {
     component: ffi::Component,
     name: String,
@@ -872,9 +895,7 @@ pub struct Instance {
     sink: Box<LogSink>,
     /// Snapshots made and not yet freed, freed before the instance is.
     snapshots: Vec<ffi::FmuState>,
-    /// A step answered `fmi2Pending` and was neither seen to finish nor cancelled: the
-    /// instance may not be called, nor freed.
-    pending: bool,
+    step: StepState,
 }
 
 impl Instance {
@@ -902,12 +923,11 @@ impl Instance {
 
     /// Refuses to call `call` on an instance that may not be called any more.
     fn callable(&self, call: &'static str) -> Result<(), FmuError> {
-        let why = if self.library.fatal.load(Ordering::Relaxed) {
-            FATAL_BEFORE
-        } else if self.pending {
-            STILL_PENDING
-        } else {
-            return Ok(());
+        let why = match self.step {
+            _ if self.library.fatal.load(Ordering::Relaxed) => FATAL_BEFORE,
+            StepState::Pending => STILL_PENDING,
+            StepState::Cancelled => CANCELLED,
+            StepState::Done => return Ok(()),
         };
         Err(FmuError::NotCalled {
             instance: self.name.clone(),
@@ -1113,7 +1133,8 @@ impl Instance {
     }
 
     /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)`: `Discard` is an outcome,
-    /// `Error`/`Fatal`/`Pending` are errors (this master never asks for asynchronous steps).
+    /// `Error`/`Fatal` are errors, and a `Pending` step is awaited ([`Self::finish_pending`])
+    /// and ends as its final status says.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<StepResult, FmuError> {
         self.callable("fmi2DoStep")?;
         // Its messages are told at the step's start; what follows it, at its end.
@@ -1153,36 +1174,55 @@ impl Instance {
     }
 
     /// A step answered `fmi2Pending` runs on (FMI 2.0 §4.2.3). This master passes no
-    /// `stepFinished` callback, so it asks `fmi2GetStatus(fmi2DoStepStatus)` until the step is
-    /// done, calling nothing else meanwhile, and the status that answer delivers is the
-    /// step's. A slave that cannot say has the step cancelled (`fmi2CancelStep`, after which
-    /// it may be freed); one that cannot cancel it either is never called again.
+    /// `stepFinished` callback, so it asks `fmi2GetStatus(fmi2DoStepStatus)` every millisecond
+    /// until the step is done, calling nothing else meanwhile, and the status that answer
+    /// delivers is the step's. A slave that cannot say, or a signal asking ghv to stop
+    /// ([`crate::master::interrupted`]), has the step cancelled (`fmi2CancelStep`, after which
+    /// the instance may only be freed); one that cannot cancel it is never called again.
     fn finish_pending(&mut self, t: f64, h: f64) -> Result<ffi::Status, FmuError> {
-        self.pending = true;
+        self.step = StepState::Pending;
+        let shown = crate::csv::format_number(self.sink.shown(t, h));
         loop {
             let mut result = ffi::PENDING;
             // SAFETY: valid component; `result` lives for the call.
             let s = unsafe {
                 (self.library.fns.get_status)(self.component, ffi::DO_STEP_STATUS, &mut result)
             };
-            if !matches!(s, ffi::OK | ffi::WARNING) {
-                let t = crate::csv::format_number(self.sink.shown(t, h));
+            let error = if !matches!(s, ffi::OK | ffi::WARNING) {
                 let call =
-                    format!("fmi2GetStatus(fmi2DoStepStatus) of the pending step at t = {t} s");
-                let error = self.status_error(call, s);
-                if s != ffi::FATAL {
-                    // SAFETY: valid component whose step is pending.
-                    let cancelled = unsafe { (self.library.fns.cancel_step)(self.component) };
-                    self.pending = !matches!(cancelled, ffi::OK | ffi::WARNING);
-                }
-                return Err(error);
-            }
-            if result != ffi::PENDING {
-                self.pending = false;
+                    format!("fmi2GetStatus(fmi2DoStepStatus) of the pending step at t = {shown} s");
+                self.status_error(call, s)
+            } else if result != ffi::PENDING {
+                self.step = StepState::Done;
                 return Ok(result);
+            } else if crate::master::interrupted() {
+                FmuError::Interrupted {
+                    instance: self.name.clone(),
+                    t: shown,
+                }
+            } else {
+                std::thread::sleep(std::time::Duration::from_millis(1));
+                continue;
+            };
+            if s != ffi::FATAL {
+                self.cancel();
             }
-            std::thread::sleep(std::time::Duration::from_millis(1));
+            return Err(error);
         }
+    }
+
+    /// `fmi2CancelStep` of the pending step; the instance may then only be freed, or, if the
+    /// slave could not cancel it, not even that.
+    fn cancel(&mut self) {
+        // SAFETY: valid component whose step is pending.
+        let s = unsafe { (self.library.fns.cancel_step)(self.component) };
+        match s {
+            ffi::OK | ffi::WARNING => self.step = StepState::Cancelled,
+            ffi::FATAL => self.library.fatal.store(true, Ordering::Relaxed),
+            _ => {}
+        }
+        // What the slave said of it is not the user's question: the error is the step's.
+        self.sink.forget();
     }
 
     /// After the step from `t` of `h` was discarded: the time the slave reached, if its
@@ -1325,23 +1365,21 @@ impl Instance {
 impl Drop for Instance {
     fn drop(&mut self) {
         let path = self.library.path.display();
-        if self.library.fatal.load(Ordering::Relaxed) {
-            // No call after fmi2Fatal (FMI 2.0 §2.1.3), not even a free: the instance and its
-            // callbacks are leaked; the binary, which calls nothing by itself, is unloaded.
-            log::debug!(target: "fmu", "not freeing {} of {path}: {FATAL_BEFORE}", self.name);
+        let fatal = self.library.fatal.load(Ordering::Relaxed);
+        if fatal || self.step == StepState::Pending {
+            // No call after fmi2Fatal (FMI 2.0 §2.1.3) nor during a pending step (§4.2.3),
+            // not even a free: the component keeps its callbacks. A step may still be running
+            // in the slave, which may call back into them and runs the binary's code, so then
+            // the binary (and its folder) stays loaded for the rest of the process too; after
+            // fmi2Fatal alone the binary, of which nothing runs any more, is unloaded.
+            let why = if fatal { FATAL_BEFORE } else { STILL_PENDING };
+            log::debug!(target: "fmu", "not freeing {} of {path}: {why}", self.name);
             self.sink.flush();
             Box::leak(std::mem::take(&mut self.sink));
             self.leak_callbacks();
-            return;
-        }
-        if self.pending {
-            // A step may still be running in the slave, which may call back: its callbacks
-            // and its binary (and so its folder) stay for the rest of the process.
-            log::debug!(target: "fmu", "not freeing {} of {path}: {STILL_PENDING}", self.name);
-            self.sink.flush();
-            Box::leak(std::mem::take(&mut self.sink));
-            self.leak_callbacks();
-            std::mem::forget(Arc::clone(&self.library));
+            if self.step == StepState::Pending {
+                std::mem::forget(Arc::clone(&self.library));
+            }
             return;
         }
         log::debug!(target: "fmu", "freeing {} of {path}", self.name);
