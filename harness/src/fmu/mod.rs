@@ -1133,8 +1133,8 @@ impl Instance {
     }
 
     /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)`: `Discard` is an outcome,
-    /// `Error`/`Fatal` are errors, and a `Pending` step is awaited ([`Self::finish_pending`])
-    /// and ends as its final status says.
+    /// `Error`/`Fatal` are errors, and a `Pending` step is awaited through
+    /// `fmi2GetStatus(fmi2DoStepStatus)` and ends as its final status says.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<StepResult, FmuError> {
         self.callable("fmi2DoStep")?;
         // Its messages are told at the step's start; what follows it, at its end.
