@@ -113,10 +113,11 @@ pub fn declared_bounds(v: &Variable) -> (Option<f64>, Option<f64>) {
     )
 }
 
-/// The range a set accepts, for people: `[lo, hi]` with `(`/`)` for an excluded bound and
-/// `inf` for a missing one, the bounds to six digits.
+/// The range a set accepts: `[lo, hi]` with `(`/`)` for an excluded bound and `inf` for a
+/// missing one, each bound as [`faithful`] writes it (a bound rounded to six digits could
+/// look like it holds a value the set refuses).
 pub fn range_text(v: &Variable) -> String {
-    scaled_range_text(v, 1.0, readable)
+    scaled_range_text(v, 1.0, faithful)
 }
 
 /// A bound as [`readable`] writes it where that is the bound exactly, else every digit: a
@@ -152,12 +153,12 @@ fn scaled_range_text(v: &Variable, factor: f64, number: fn(f64) -> String) -> St
     )
 }
 
-/// The range a set accepts for a refusal: each bound exactly, followed by the variable's unit
+/// The range a set accepts for a refusal: [`range_text`], followed by the variable's unit
 /// and, when it has a display unit, the range in that unit too, readably
 /// (`[-0.3490658503988659, 0.3490658503988659] rad ([-20, 20] deg)`): a bound in rad says
 /// little to someone who set an angle.
 pub fn range_with_unit(v: &Variable) -> String {
-    let range = scaled_range_text(v, 1.0, faithful);
+    let range = range_text(v);
     let Some(unit) = v.unit else {
         return range;
     };
@@ -298,7 +299,10 @@ mod tests {
             range_with_unit(&angle),
             "[-0.3490658503988659, 0.3490658503988659] rad ([-20, 20] deg)"
         );
-        assert_eq!(range_text(&angle), "[-0.349066, 0.349066]");
+        assert_eq!(
+            range_text(&angle),
+            "[-0.3490658503988659, 0.3490658503988659]"
+        );
         let speed = Variable {
             unit: Some("m/s"),
             min: Some(0.0),

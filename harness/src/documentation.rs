@@ -76,10 +76,12 @@ fn cell(text: Option<&str>) -> String {
     text.map_or_else(|| "–".to_owned(), |t| escape(t).into_owned())
 }
 
-/// The table of the variables of one causality: name, unit, start value and description.
+/// The table of the variables of one causality: name, unit, start value, the range the XML
+/// declares (inclusive, as FMI 2.0's `min` and `max`, every digit: an FMU refuses a value
+/// outside it) and description.
 fn variable_table(html: &mut String, md: &ModelDescription, causality: Causality) {
     html.push_str(
-        "<table>\n<thead><tr><th>name</th><th>unit</th><th>start</th><th>meaning</th></tr></thead>\n<tbody>\n",
+        "<table>\n<thead><tr><th>name</th><th>unit</th><th>start</th><th>range</th><th>meaning</th></tr></thead>\n<tbody>\n",
     );
     for v in md.with_causality(causality) {
         let unit = match (&v.unit, &v.display_unit) {
@@ -92,9 +94,17 @@ fn variable_table(html: &mut String, md: &ModelDescription, causality: Causality
             (VarType::Real, Some(Ok(x))) => readable(x),
             _ => cell(v.start.as_deref()),
         };
+        let range = match (v.min.as_deref(), v.max.as_deref()) {
+            (None, None) => "–".to_owned(),
+            (lo, hi) => format!(
+                "[{}, {}]",
+                escape(lo.unwrap_or("-inf")),
+                escape(hi.unwrap_or("inf"))
+            ),
+        };
         let _ = writeln!(
             html,
-            "<tr><td><code>{}</code></td><td>{unit}</td><td>{start}</td><td>{}</td></tr>",
+            "<tr><td><code>{}</code></td><td>{unit}</td><td>{start}</td><td>{range}</td><td>{}</td></tr>",
             escape(&v.name),
             cell(v.description.as_deref()),
         );
@@ -213,6 +223,19 @@ mod tests {
                     v.name
                 );
             }
+            // An input's declared range is on its row, every digit: the FMU refuses values
+            // outside it (the throttle's [0, 1], the commands' envelope).
+            let mut ranged = 0;
+            for v in md.with_causality(Causality::Input) {
+                if let (Some(lo), Some(hi)) = (&v.min, &v.max) {
+                    let row = format!("<td><code>{}</code></td>", v.name);
+                    let line = html.lines().find(|l| l.starts_with(&format!("<tr>{row}")));
+                    let line = line.unwrap_or_else(|| panic!("no row of {}", v.name));
+                    assert!(line.contains(&format!("<td>[{lo}, {hi}]</td>")), "{line}");
+                    ranged += 1;
+                }
+            }
+            assert!(ranged >= 2, "{}", p.model_identifier);
             assert!(html.contains(&format!("<h1>{}</h1>", md.model_name)));
             assert!(html.contains(&md.guid));
             // the section of docs/parameters.md, with its headings one level up
