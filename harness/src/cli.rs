@@ -9,8 +9,8 @@ use crate::run::Method;
 use crate::ssp;
 use crate::summary::Case;
 use crate::tables;
+use crate::text::printable;
 use clap::{Parser, Subcommand};
-use std::borrow::Cow;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -221,7 +221,7 @@ pub fn main() -> ExitCode {
                 "ghv"
             };
             let text = record.args().to_string();
-            writeln!(f, "{source}: {level}: {}", printable(&text, false))
+            writeln!(f, "{source}: {level}: {}", printable(&text, LINE))
         })
         .init();
     let cli = Cli::parse();
@@ -235,7 +235,7 @@ pub fn main() -> ExitCode {
         // A reader that stops early (`ghv trim | head -1`) is not an error of the command.
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("ghv: error: {}", printable(&one_line(&e), false));
+            eprintln!("ghv: error: {}", printable(&one_line(&e), LINE));
             ExitCode::FAILURE
         }
     }
@@ -264,29 +264,15 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
-/// `text` with its control characters written as escapes (`\u{1b}`, `\r`), tabs and, where
-/// `lines`, line ends kept. Model descriptions, SSDs and FMU messages are other tools' text,
-/// and a terminal obeys an escape sequence in them (clear the screen, rewrite a line).
-fn printable(text: &str, lines: bool) -> Cow<'_, str> {
-    let escaped = |c: char| c.is_control() && c != '\t' && !(lines && c == '\n');
-    if !text.chars().any(escaped) {
-        return Cow::Borrowed(text);
-    }
-    let mut out = String::with_capacity(text.len() + 8);
-    for c in text.chars() {
-        if escaped(c) {
-            out.extend(c.escape_default());
-        } else {
-            out.push(c);
-        }
-    }
-    Cow::Owned(out)
-}
+/// What a line of a log or an error keeps of other tools' text: its tabs.
+const LINE: &[char] = &['\t'];
+/// What a report keeps: tabs and line ends.
+const LINES: &[char] = &['\t', '\n'];
 
 /// Writes to stdout, returning the error `print!` would panic on.
 fn say(text: &str) -> io::Result<()> {
     let mut out = io::stdout().lock();
-    out.write_all(printable(text, true).as_bytes())?;
+    out.write_all(printable(text, LINES).as_bytes())?;
     out.flush()
 }
 
@@ -487,14 +473,6 @@ fn simulate(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn control_characters_are_shown_escaped_and_line_ends_kept_where_asked() {
-        let text = "a\tb\u{1b}[2J\r\u{9b}c\nd";
-        assert_eq!(printable(text, true), "a\tb\\u{1b}[2J\\r\\u{9b}c\nd");
-        assert_eq!(printable(text, false), "a\tb\\u{1b}[2J\\r\\u{9b}c\\nd");
-        assert!(matches!(printable("plain °, é\n", true), Cow::Borrowed(_)));
-    }
 
     #[derive(Debug, thiserror::Error)]
     #[error("cannot read x.fmu: {source}")]

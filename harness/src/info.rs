@@ -6,6 +6,7 @@
 use crate::fmu::{platforms_text, Contents};
 use crate::model_description::{ModelDescription, ScalarVariable, VarType};
 use crate::ssd::SystemStructure;
+use crate::text::printable;
 
 /// The report for `md`, whose archive holds `contents`.
 pub fn report(md: &ModelDescription, contents: &Contents) -> String {
@@ -88,15 +89,7 @@ pub fn report(md: &ModelDescription, contents: &Contents) -> String {
 /// hold any) would break a report's lines and columns, so every control character is written
 /// as its escape (`\n`, `\t`, `\u{1b}`).
 fn one_line(text: &str) -> String {
-    text.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
+    printable(text, &[]).into_owned()
 }
 
 /// `header` and `rows` in columns two spaces apart, each as wide as its widest cell, each

@@ -18,3 +18,4 @@ pub mod ssd;
 pub mod ssp;
 pub mod summary;
 pub mod tables;
+pub mod text;

@@ -149,15 +149,24 @@ pub fn read(path: &Path) -> Result<SystemStructure, SsdError> {
         .unwrap_or_default()
         .into_iter()
         .map(|c| {
+            // An empty element is the system itself, as an absent one.
+            let end = |element: Option<String>, connector, what| {
+                Ok((
+                    element.filter(|e| !e.is_empty()),
+                    required(connector, what)?,
+                ))
+            };
             Ok(Connection {
-                start: (
-                    c.start_element.filter(|e| !e.is_empty()),
-                    required(c.start_connector, "a Connection's startConnector")?,
-                ),
-                end: (
-                    c.end_element.filter(|e| !e.is_empty()),
-                    required(c.end_connector, "a Connection's endConnector")?,
-                ),
+                start: end(
+                    c.start_element,
+                    c.start_connector,
+                    "a Connection's startConnector",
+                )?,
+                end: end(
+                    c.end_element,
+                    c.end_connector,
+                    "a Connection's endConnector",
+                )?,
             })
         })
         .collect::<Result<_, SsdError>>()?;

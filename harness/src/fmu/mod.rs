@@ -921,13 +921,15 @@ impl Instance {
         }
     }
 
-    /// Refuses to call `call` on an instance that may not be called any more.
-    fn callable(&self, call: &'static str) -> Result<(), FmuError> {
+    /// The binary's functions, for a call of `call`, unless the instance may not be called any
+    /// more: every call a method makes goes through here (only the status questions right
+    /// after a step, and the frees of [`Drop`], which decides for itself, do not).
+    fn fns(&self, call: &'static str) -> Result<&ffi::Functions, FmuError> {
         let why = match self.step {
             _ if self.library.fatal.load(Ordering::Relaxed) => FATAL_BEFORE,
             StepState::Pending => STILL_PENDING,
             StepState::Cancelled => CANCELLED,
-            StepState::Done => return Ok(()),
+            StepState::Done => return Ok(&self.library.fns),
         };
         Err(FmuError::NotCalled {
             instance: self.name.clone(),
@@ -956,7 +958,7 @@ impl Instance {
         start: f64,
         stop: Option<f64>,
     ) -> Result<(), FmuError> {
-        self.callable("fmi2SetupExperiment")?;
+        let fns = self.fns("fmi2SetupExperiment")?;
         let defined = |x: Option<f64>| match x {
             Some(v) => (ffi::TRUE, v),
             None => (ffi::FALSE, 0.0),
@@ -966,7 +968,7 @@ impl Instance {
         self.sink.set_start(start);
         // SAFETY: valid component; scalars only.
         let s = unsafe {
-            (self.library.fns.setup_experiment)(
+            (fns.setup_experiment)(
                 self.component,
                 tol_defined,
                 tolerance,
@@ -979,86 +981,70 @@ impl Instance {
     }
 
     pub fn enter_initialization_mode(&mut self) -> Result<(), FmuError> {
-        self.callable("fmi2EnterInitializationMode")?;
+        let fns = self.fns("fmi2EnterInitializationMode")?;
         // SAFETY: valid component.
-        let s = unsafe { (self.library.fns.enter_initialization_mode)(self.component) };
+        let s = unsafe { (fns.enter_initialization_mode)(self.component) };
         self.check(|| "fmi2EnterInitializationMode".into(), s)
     }
 
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmuError> {
-        self.callable("fmi2ExitInitializationMode")?;
+        let fns = self.fns("fmi2ExitInitializationMode")?;
         // SAFETY: valid component.
-        let s = unsafe { (self.library.fns.exit_initialization_mode)(self.component) };
+        let s = unsafe { (fns.exit_initialization_mode)(self.component) };
         self.check(|| "fmi2ExitInitializationMode".into(), s)
     }
 
     pub fn terminate(&mut self) -> Result<(), FmuError> {
-        self.callable("fmi2Terminate")?;
+        let fns = self.fns("fmi2Terminate")?;
         // SAFETY: valid component.
-        let s = unsafe { (self.library.fns.terminate)(self.component) };
+        let s = unsafe { (fns.terminate)(self.component) };
         self.check(|| "fmi2Terminate".into(), s)
     }
 
     /// `fmi2GetReal` of `vrs` into `out` (same length).
     pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Result<(), FmuError> {
-        self.callable("fmi2GetReal")?;
+        let fns = self.fns("fmi2GetReal")?;
         assert_eq!(vrs.len(), out.len(), "one value per value reference");
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
-        let s = unsafe {
-            (self.library.fns.get_real)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
-        };
+        let s =
+            unsafe { (fns.get_real)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         self.check(|| "fmi2GetReal".into(), s)
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmuError> {
-        self.callable("fmi2SetReal")?;
+        let fns = self.fns("fmi2SetReal")?;
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
-        let s = unsafe {
-            (self.library.fns.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
+        let s = unsafe { (fns.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
         self.check(|| "fmi2SetReal".into(), s)
     }
 
     /// `fmi2GetInteger` (also used for `fmi2GetBoolean` values through [`Self::get_boolean`]).
     pub fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmuError> {
-        self.callable("fmi2GetInteger")?;
+        let fns = self.fns("fmi2GetInteger")?;
         assert_eq!(vrs.len(), out.len(), "one value per value reference");
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
-        let s = unsafe {
-            (self.library.fns.get_integer)(
-                self.component,
-                vrs.as_ptr(),
-                vrs.len(),
-                out.as_mut_ptr(),
-            )
-        };
+        let s =
+            unsafe { (fns.get_integer)(self.component, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         self.check(|| "fmi2GetInteger".into(), s)
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmuError> {
-        self.callable("fmi2SetInteger")?;
+        let fns = self.fns("fmi2SetInteger")?;
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
-        let s = unsafe {
-            (self.library.fns.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
+        let s =
+            unsafe { (fns.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
         self.check(|| "fmi2SetInteger".into(), s)
     }
 
     /// `fmi2GetBoolean`; `fmi2Boolean` is a C `int`.
     pub fn get_boolean(&self, vrs: &[u32], out: &mut [bool]) -> Result<(), FmuError> {
-        self.callable("fmi2GetBoolean")?;
+        let fns = self.fns("fmi2GetBoolean")?;
         let mut raw: Vec<c_int> = vec![0; vrs.len()];
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
-        let s = unsafe {
-            (self.library.fns.get_boolean)(
-                self.component,
-                vrs.as_ptr(),
-                vrs.len(),
-                raw.as_mut_ptr(),
-            )
-        };
+        let s =
+            unsafe { (fns.get_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) };
         self.check(|| "fmi2GetBoolean".into(), s)?;
         for (o, r) in out.iter_mut().zip(raw) {
             *o = r != ffi::FALSE;
@@ -1067,29 +1053,26 @@ impl Instance {
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
-        self.callable("fmi2SetBoolean")?;
+        let fns = self.fns("fmi2SetBoolean")?;
         let raw: Vec<c_int> = values
             .iter()
             .map(|&b| if b { ffi::TRUE } else { ffi::FALSE })
             .collect();
         assert_eq!(vrs.len(), raw.len(), "one value per value reference");
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
-        let s = unsafe {
-            (self.library.fns.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_ptr())
-        };
+        let s = unsafe { (fns.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_ptr()) };
         self.check(|| "fmi2SetBoolean".into(), s)
     }
 
     /// `fmi2GetString` of `vrs` into `out` (same length), copied at once: the FMU's strings
     /// live only until its next call.
     pub fn get_string(&self, vrs: &[u32], out: &mut [String]) -> Result<(), FmuError> {
-        self.callable("fmi2GetString")?;
+        let fns = self.fns("fmi2GetString")?;
         assert_eq!(vrs.len(), out.len(), "one value per value reference");
         let mut raw: Vec<ffi::Str> = vec![std::ptr::null(); vrs.len()];
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
-        let s = unsafe {
-            (self.library.fns.get_string)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
-        };
+        let s =
+            unsafe { (fns.get_string)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr()) };
         self.check(|| "fmi2GetString".into(), s)?;
         for ((o, &p), &vr) in out.iter_mut().zip(&raw).zip(vrs) {
             if p.is_null() {
@@ -1107,7 +1090,7 @@ impl Instance {
 
     /// `fmi2SetString`; a text holding a NUL byte cannot reach C and is refused.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), FmuError> {
-        self.callable("fmi2SetString")?;
+        let fns = self.fns("fmi2SetString")?;
         assert_eq!(vrs.len(), values.len(), "one value per value reference");
         let owned = values
             .iter()
@@ -1116,9 +1099,7 @@ impl Instance {
         let raw: Vec<ffi::Str> = owned.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: both buffers hold `vrs.len()` elements, and the strings `owned` keeps are
         // NUL-terminated and outlive the call (the FMU copies what it keeps).
-        let s = unsafe {
-            (self.library.fns.set_string)(self.component, vrs.as_ptr(), vrs.len(), raw.as_ptr())
-        };
+        let s = unsafe { (fns.set_string)(self.component, vrs.as_ptr(), vrs.len(), raw.as_ptr()) };
         self.check(|| "fmi2SetString".into(), s)
     }
 
@@ -1136,11 +1117,11 @@ impl Instance {
     /// `Error`/`Fatal` are errors, and a `Pending` step is awaited through
     /// `fmi2GetStatus(fmi2DoStepStatus)` and ends as its final status says.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<StepResult, FmuError> {
-        self.callable("fmi2DoStep")?;
+        let fns = self.fns("fmi2DoStep")?;
         // Its messages are told at the step's start; what follows it, at its end.
         self.sink.set_time(t, h);
         // SAFETY: valid component; scalars only.
-        let s = unsafe { (self.library.fns.do_step)(self.component, t, h, ffi::TRUE) };
+        let s = unsafe { (fns.do_step)(self.component, t, h, ffi::TRUE) };
         let s = if s == ffi::PENDING {
             self.finish_pending(t, h)?
         } else {
@@ -1267,10 +1248,10 @@ impl Instance {
 impl Instance {
     /// `fmi2GetFMUstate` into a new snapshot (the FMU must declare `canGetAndSetFMUstate`).
     pub fn get_fmu_state(&mut self) -> Result<FmuState, FmuError> {
-        self.callable("fmi2GetFMUstate")?;
+        let fns = self.fns("fmi2GetFMUstate")?;
         let mut ptr: ffi::FmuState = std::ptr::null_mut();
         // SAFETY: valid component; `ptr` is NULL, so the FMU allocates a new snapshot.
-        let s = unsafe { (self.library.fns.get_fmu_state)(self.component, &mut ptr) };
+        let s = unsafe { (fns.get_fmu_state)(self.component, &mut ptr) };
         self.check(|| "fmi2GetFMUstate".into(), s)?;
         Ok(self.snapshot(ptr))
     }
@@ -1300,44 +1281,37 @@ impl Instance {
 
     /// `fmi2SetFMUstate`: the instance continues from `state`.
     pub fn set_fmu_state(&mut self, state: &FmuState) -> Result<(), FmuError> {
-        self.callable("fmi2SetFMUstate")?;
+        let fns = self.fns("fmi2SetFMUstate")?;
         self.own(state, "fmi2SetFMUstate")?;
         // SAFETY: valid component; `state` is a live snapshot of this instance (checked).
-        let s = unsafe { (self.library.fns.set_fmu_state)(self.component, state.ptr) };
+        let s = unsafe { (fns.set_fmu_state)(self.component, state.ptr) };
         self.check(|| "fmi2SetFMUstate".into(), s)
     }
 
     /// `fmi2FreeFMUstate`.
     pub fn free_fmu_state(&mut self, state: FmuState) -> Result<(), FmuError> {
-        self.callable("fmi2FreeFMUstate")?;
+        let free = self.fns("fmi2FreeFMUstate")?.free_fmu_state;
         self.own(&state, "fmi2FreeFMUstate")?;
         self.snapshots.retain(|p| *p != state.ptr);
         let mut ptr = state.ptr;
         // SAFETY: valid component; `state` is a live snapshot of this instance (checked),
         // consumed here and no longer tracked, so it is freed once.
-        let s = unsafe { (self.library.fns.free_fmu_state)(self.component, &mut ptr) };
+        let s = unsafe { free(self.component, &mut ptr) };
         self.check(|| "fmi2FreeFMUstate".into(), s)
     }
 
     /// `fmi2SerializedFMUstateSize` then `fmi2SerializeFMUstate`.
     pub fn serialize_fmu_state(&self, state: &FmuState) -> Result<Vec<u8>, FmuError> {
-        self.callable("fmi2SerializedFMUstateSize")?;
+        let fns = self.fns("fmi2SerializedFMUstateSize")?;
         self.own(state, "fmi2SerializedFMUstateSize")?;
         let mut size = 0usize;
         // SAFETY: valid component and snapshot; `size` lives for the call.
-        let s = unsafe {
-            (self.library.fns.serialized_fmu_state_size)(self.component, state.ptr, &mut size)
-        };
+        let s = unsafe { (fns.serialized_fmu_state_size)(self.component, state.ptr, &mut size) };
         self.check(|| "fmi2SerializedFMUstateSize".into(), s)?;
         let mut bytes = vec![0u8; size];
         // SAFETY: `bytes` holds the `size` bytes the FMU asked for.
         let s = unsafe {
-            (self.library.fns.serialize_fmu_state)(
-                self.component,
-                state.ptr,
-                bytes.as_mut_ptr(),
-                size,
-            )
+            (fns.serialize_fmu_state)(self.component, state.ptr, bytes.as_mut_ptr(), size)
         };
         self.check(|| "fmi2SerializeFMUstate".into(), s)?;
         Ok(bytes)
@@ -1345,17 +1319,12 @@ impl Instance {
 
     /// `fmi2DeSerializeFMUstate` into a new snapshot.
     pub fn de_serialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState, FmuError> {
-        self.callable("fmi2DeSerializeFMUstate")?;
+        let fns = self.fns("fmi2DeSerializeFMUstate")?;
         let mut ptr: ffi::FmuState = std::ptr::null_mut();
         // SAFETY: valid component; `bytes` is valid for its length; `ptr` is NULL, so the FMU
         // allocates a new snapshot.
         let s = unsafe {
-            (self.library.fns.de_serialize_fmu_state)(
-                self.component,
-                bytes.as_ptr(),
-                bytes.len(),
-                &mut ptr,
-            )
+            (fns.de_serialize_fmu_state)(self.component, bytes.as_ptr(), bytes.len(), &mut ptr)
         };
         self.check(|| "fmi2DeSerializeFMUstate".into(), s)?;
         Ok(self.snapshot(ptr))
