@@ -114,8 +114,8 @@ pub fn declared_bounds(v: &Variable) -> (Option<f64>, Option<f64>) {
 }
 
 /// The range a set accepts: `[lo, hi]` with `(`/`)` for an excluded bound and `inf` for a
-/// missing one, each bound in six digits where those are the bound exactly, else in full (a bound rounded to six digits could
-/// look like it holds a value the set refuses).
+/// missing one, each bound in six digits where those are the bound exactly, else in full (a
+/// bound rounded to six digits could look like it holds a value the set refuses).
 pub fn range_text(v: &Variable) -> String {
     scaled_range_text(v, 1.0, faithful)
 }
