@@ -383,14 +383,15 @@ fn folder(path: PathBuf) -> anyhow::Result<PathBuf> {
     Ok(path)
 }
 
-/// Refuses a result path that is one of the command's own inputs (the FMU or the input table,
-/// compared as canonical paths), which writing the result would destroy.
+/// Refuses a result path that is one of the command's own inputs (the FMU or the input table),
+/// which writing the result would destroy. Compared as files, not paths, so that another
+/// name of the same file (a `..` detour, a symbolic or a hard link) is caught too.
 fn not_an_input(out: &Path, inputs: &[(&str, &Path)]) -> anyhow::Result<()> {
-    let Ok(out_real) = out.canonicalize() else {
+    if !out.exists() {
         return Ok(()); // Not there yet, so none of the inputs.
-    };
+    }
     for (what, input) in inputs {
-        if input.canonicalize().is_ok_and(|p| p == out_real) {
+        if same_file::is_same_file(out, input).unwrap_or(false) {
             anyhow::bail!(
                 "--out {} is the {what}; writing the result there would destroy it",
                 out.display()

@@ -14,6 +14,10 @@ use serde::Deserialize;
 pub enum ModelDescriptionError {
     #[error("malformed modelDescription.xml: {0}")]
     Xml(String),
+    #[error(
+        "modelDescription.xml nests elements more than {MAX_DEPTH} deep: no model description does"
+    )]
+    TooDeep,
     #[error("modelDescription.xml has fmiVersion=\"{0}\", but only FMI 2.0 is supported")]
     WrongVersion(String),
     #[error("modelDescription.xml: <{element}> lacks the required attribute {attribute}")]
@@ -179,6 +183,7 @@ pub struct ModelDescription {
 impl ModelDescription {
     /// Parses and validates the text of a `modelDescription.xml`.
     pub fn parse(xml: &str) -> Result<Self, ModelDescriptionError> {
+        within_depth(xml)?;
         let raw: RawModelDescription =
             quick_xml::de::from_str(xml).map_err(|e| ModelDescriptionError::Xml(e.to_string()))?;
         raw.validate()
@@ -378,6 +383,33 @@ struct RawScalarVariable {
     description: Option<String>,
     #[serde(flatten)]
     ty: RawTyped,
+}
+
+/// Elements a `modelDescription.xml` may nest: the schema's deepest path is 5, vendor
+/// annotations may add their own levels.
+pub const MAX_DEPTH: usize = 256;
+
+/// Refuses XML nested deeper than [`MAX_DEPTH`] before serde sees it: the deserializer
+/// buffers an unknown element inside a `ScalarVariable` (the `flatten`ed base type) by
+/// recursion, so a few thousand levels there would overflow the stack and abort the process.
+fn within_depth(xml: &str) -> Result<(), ModelDescriptionError> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(xml);
+    let mut depth = 0usize;
+    loop {
+        match reader.read_event() {
+            Ok(Event::Start(_)) => {
+                depth += 1;
+                if depth > MAX_DEPTH {
+                    return Err(ModelDescriptionError::TooDeep);
+                }
+            }
+            Ok(Event::End(_)) => depth = depth.saturating_sub(1),
+            Ok(Event::Eof) => return Ok(()),
+            Ok(_) => {}
+            Err(e) => return Err(ModelDescriptionError::Xml(e.to_string())),
+        }
+    }
 }
 
 /// A numeric attribute as XML Schema reads an `xs:double` or `xs:int`: blanks around it
@@ -679,6 +711,24 @@ mod tests {
     <ScalarVariable name="y" valueReference="1" causality="output"><Real/><Annotations/></ScalarVariable>
     <ScalarVariable name="n" valueReference="0"><Integer start="3"/></ScalarVariable>
   </ModelVariables>"#;
+
+    #[test]
+    fn deep_nesting_is_refused_not_a_stack_overflow() {
+        let nested = |depth: usize| "<x>".repeat(depth) + &"</x>".repeat(depth);
+        // Inside a ScalarVariable, 20 000 levels used to overflow the stack and abort.
+        let deep = OK_VARS.replace("<Real start=\"0\"/>", &(nested(20_000) + "<Real/>"));
+        let err = ModelDescription::parse(&xml(OK_ROOT, &deep)).err();
+        assert!(
+            matches!(err, Some(ModelDescriptionError::TooDeep)),
+            "{err:?}"
+        );
+        // Vendor annotations may nest, within the limit (root, annotations, tool: 3 levels).
+        let body = format!(
+            "<VendorAnnotations><Tool name=\"t\">{}</Tool></VendorAnnotations>{OK_VARS}",
+            nested(MAX_DEPTH - 3)
+        );
+        assert!(ModelDescription::parse(&xml(OK_ROOT, &body)).is_ok());
+    }
 
     #[test]
     fn reads_variables_and_tolerates_vendor_additions() {

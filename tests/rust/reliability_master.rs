@@ -485,6 +485,12 @@ fn a_result_path_that_is_an_input_is_refused() {
     let r = simulate(&fmu, &input, &["--input", input.to_str().unwrap()]);
     assert_one_error_line(&r, &["is the input file"]);
     assert_eq!(std::fs::read_to_string(&input).unwrap(), "time,u\n0,1\n");
+    // A hard link has a canonical path of its own, yet it is the same file.
+    let linked = dir.path().join("linked.csv");
+    std::fs::hard_link(&fmu, &linked).unwrap();
+    let r = simulate(&fmu, &linked, &[]);
+    assert_one_error_line(&r, &["is the FMU", "would destroy it"]);
+    assert_eq!(std::fs::read(&fmu).unwrap(), before);
 }
 
 #[test]
