@@ -2,7 +2,7 @@
 //! [`Model`] implementation the export layer serves.
 
 use crate::aero::{forces, Forces};
-use crate::integrate::integrate;
+use crate::integrate::{integrate, IntegrateError};
 use crate::limits::{
     Condition, Excursions, ALPHA_MEANINGFUL_RAD, ELEVON_MAX_RAD, THROTTLE_MAX, THROTTLE_MIN,
 };
@@ -399,16 +399,21 @@ impl Model for Plant {
         Ok(())
     }
 
-    /// RK4 sub-steps of at most `max_step` over [t, t + h]; a meaningless end state is
-    /// discarded and the last valid one kept.
+    /// RK4 sub-steps of at most `max_step` over [t, t + h]; a step through a meaningless
+    /// state (checked after every sub-step) is discarded and the last valid state kept. The
+    /// fit ranges are judged where the step ends, at the communication points.
     fn do_step(&mut self, _t: f64, h: f64) -> Result<StepOutcome, ModelError> {
-        let next = integrate(&self.params, &self.x, &self.u, h, self.max_step)
-            .map_err(|e| ModelError::new(format!("ElasticGHV: {e}")))?;
-        if let Some(why) = Self::meaningless(&next) {
-            return Ok(StepOutcome::Discard(format!(
-                "ElasticGHV: step discarded, {why}; the state stays at the last valid one"
-            )));
-        }
+        let next = match integrate(&self.params, &self.x, &self.u, h, self.max_step, |x| {
+            Self::meaningless(x)
+        }) {
+            Ok(next) => next,
+            Err(e @ IntegrateError::Refused { .. }) => {
+                return Ok(StepOutcome::Discard(format!(
+                    "ElasticGHV: step discarded, {e}; the state stays at the last valid one"
+                )))
+            }
+            Err(e) => return Err(ModelError::new(format!("ElasticGHV: {e}"))),
+        };
         self.x = next;
         Ok(self.report_excursions())
     }
@@ -633,6 +638,42 @@ mod tests {
             }
             assert_eq!(format!("{:?}", p.x), format!("{before:?}"), "{expected}");
         }
+    }
+
+    #[test]
+    fn a_long_step_through_a_meaningless_state_is_discarded_as_short_steps_are() {
+        // Elevon −0.1 rad pitches the vehicle down past |α| = 30° in about 1.8 s.
+        let start = |p: &mut Plant| p.set(VR_ELEVON, Value::Real(-0.1)).unwrap();
+        let mut short = initialised();
+        start(&mut short);
+        let mut t = 0.0;
+        while let StepOutcome::Ok | StepOutcome::Warning(_) = short.do_step(t, 0.01).unwrap() {
+            t += 0.01;
+            assert!(t < 3.0, "short steps never stopped");
+        }
+        let mut long = initialised();
+        start(&mut long);
+        let before = long.x;
+        let StepOutcome::Discard(msg) = long.do_step(0.0, 3.0).unwrap() else {
+            panic!("one step of 3 s went through |alpha| > 30 deg");
+        };
+        assert!(
+            msg.contains("alpha = ") && msg.contains("beyond ±30 deg"),
+            "{msg}"
+        );
+        let after_s: f64 = msg
+            .split(", ")
+            .find_map(|part| {
+                part.strip_suffix(" s into the step; the state stays at the last valid one")
+            })
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("{msg}"));
+        // The same sub-steps: the long step stops inside the short step that did.
+        assert!(
+            t < after_s && after_s <= t + 0.01 + 1e-12,
+            "{t} vs {after_s}"
+        );
+        assert_eq!(long.x, before);
     }
 
     #[test]

@@ -13,6 +13,9 @@ pub enum IntegrateError {
     BadMaxStep(f64),
     #[error("a step of {0:?} s would need more than {MAX_SUBSTEPS} RK4 sub-steps")]
     TooLong(f64),
+    /// The check of [`integrate`] refused a sub-step's state, `after_s` into the step.
+    #[error("{why}, {after_s:?} s into the step")]
+    Refused { after_s: f64, why: String },
 }
 
 /// Sub-steps allowed in one call, so that an absurd interval is refused instead of hanging.
@@ -45,19 +48,26 @@ pub fn substeps(h: f64, max_step: f64) -> Result<usize, IntegrateError> {
     Ok((n as usize).max(1))
 }
 
-/// x(t + h) from x(t) with `u` held, in [`substeps`] equal RK4 steps.
+/// x(t + h) from x(t) with `u` held, in [`substeps`] equal RK4 steps. `check` sees the state
+/// after every sub-step and stops the integration with its reason: a step is judged by its
+/// whole path, so a long step cannot pass through a state a short one would stop at.
 pub fn integrate(
     p: &Params,
     x: &[f64; N_STATE],
     u: &[f64; N_INPUT],
     h: f64,
     max_step: f64,
+    check: impl Fn(&[f64; N_STATE]) -> Option<String>,
 ) -> Result<[f64; N_STATE], IntegrateError> {
     let n = substeps(h, max_step)?;
     let dt = h / n as f64;
     let mut state = *x;
-    for _ in 0..n {
+    for k in 1..=n {
         state = rk4_step(p, &state, u, dt);
+        if let Some(why) = check(&state) {
+            let after_s = k as f64 * dt;
+            return Err(IntegrateError::Refused { after_s, why });
+        }
     }
     Ok(state)
 }
@@ -76,5 +86,30 @@ mod tests {
         assert!(substeps(f64::NAN, 0.001).is_err());
         assert!(substeps(0.01, -1.0).is_err());
         assert_eq!(substeps(1e9, 1e-3), Err(IntegrateError::TooLong(1e9)));
+    }
+
+    #[test]
+    fn the_check_sees_every_sub_step_and_stops_at_the_first_refusal() {
+        let p = Params::default();
+        let (x, u) = ([1.0; N_STATE], [0.0; N_INPUT]);
+        let seen = std::cell::Cell::new(0);
+        let count = |_: &[f64; N_STATE]| {
+            seen.set(seen.get() + 1);
+            None
+        };
+        assert!(integrate(&p, &x, &u, 0.01, 0.001, count).is_ok());
+        assert_eq!(seen.get(), 10);
+        seen.set(0);
+        let third = |_: &[f64; N_STATE]| {
+            seen.set(seen.get() + 1);
+            (seen.get() == 3).then(|| "refused".to_string())
+        };
+        match integrate(&p, &x, &u, 0.01, 0.001, third) {
+            Err(IntegrateError::Refused { after_s, why }) => {
+                assert_eq!((why.as_str(), seen.get()), ("refused", 3));
+                assert!((after_s - 0.003).abs() < 1e-15, "{after_s}");
+            }
+            other => panic!("{other:?}"),
+        }
     }
 }
