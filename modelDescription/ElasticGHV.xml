@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{9020f2a8-117a-8942-a61f-f9071c2e43c2}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{54ba89e2-74c7-8c4f-a8b4-87e40a26adbd}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ElasticGHV" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -90,11 +90,11 @@
   <DefaultExperiment startTime="0" stopTime="400" stepSize="0.01"/>
   <ModelVariables>
     <!-- index 1 -->
-    <ScalarVariable name="throttle" valueReference="1" description="δ_T, throttle setting, eq. (2); start = trim at the default V0, h0, gamma0 (trim_throttle is the trim at the V0, h0, gamma0 set)" causality="input" variability="continuous">
+    <ScalarVariable name="throttle" valueReference="1" description="δ_T, throttle setting, eq. (2); saturates at 0 and 1 (fmi2Warning); start = trim at the default V0, h0, gamma0 (trim_throttle is the trim at the V0, h0, gamma0 set)" causality="input" variability="continuous">
       <Real min="0" max="1" start="0.06299999999999827"/>
     </ScalarVariable>
     <!-- index 2 -->
-    <ScalarVariable name="elevon" valueReference="2" description="δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); start = trim at the default V0, h0, gamma0 (trim_elevon is the trim at the V0, h0, gamma0 set)" causality="input" variability="continuous">
+    <ScalarVariable name="elevon" valueReference="2" description="δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); saturates at ±20° (fmi2Warning); start = trim at the default V0, h0, gamma0 (trim_elevon is the trim at the V0, h0, gamma0 set)" causality="input" variability="continuous">
       <Real unit="rad" displayUnit="deg" min="-0.3490658503988659" max="0.3490658503988659" start="-0.1376192115199706"/>
     </ScalarVariable>
     <!-- index 3 -->

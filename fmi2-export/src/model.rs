@@ -75,6 +75,9 @@ pub struct Variable {
     /// ([`crate::rules::declared_bounds`]: `min="2.2250738585072014e-308"` for a quantity that
     /// must be positive) and the set refuses 0 with a message saying `(0, …)`.
     pub open: (bool, bool),
+    /// For a Real input with both bounds, inclusive: a finite value beyond them is clipped to
+    /// the nearer one (`fmi2Warning`) instead of refused, as an actuator saturates.
+    pub saturates: bool,
     /// For an output: the value references of the inputs it depends on directly at a
     /// communication point (`dependencies` of `ModelStructure/Outputs`, FMI 2.0 §2.2.8);
     /// `None` keeps the standard's default, a dependence on every input.
@@ -104,6 +107,7 @@ impl Variable {
             min: None,
             max: None,
             open: (false, false),
+            saturates: false,
             depends_on: None,
             description,
         }

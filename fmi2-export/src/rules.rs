@@ -85,6 +85,14 @@ pub fn violation(v: &Variable) -> Option<String> {
             ));
         }
     }
+    let clip_ok = v.causality == C::Input
+        && v.ty == VarType::Real
+        && v.min.is_some()
+        && v.max.is_some()
+        && v.open == (false, false);
+    if v.saturates && !clip_ok {
+        return Some("only a Real input with an inclusive range can saturate".to_owned());
+    }
     if v.depends_on.is_some() && v.causality != C::Output {
         return Some("only an output declares the inputs it depends on".to_owned());
     }
@@ -416,6 +424,33 @@ mod tests {
                     ..input
                 },
                 "an excluded bound needs the bound",
+            ),
+            (
+                Variable {
+                    min: Some(0.0),
+                    saturates: true,
+                    ..input
+                },
+                "only a Real input with an inclusive range can saturate",
+            ),
+            (
+                Variable {
+                    min: Some(0.0),
+                    max: Some(1.0),
+                    open: (true, false),
+                    saturates: true,
+                    ..input
+                },
+                "only a Real input with an inclusive range can saturate",
+            ),
+            (
+                Variable {
+                    min: Some(0.0),
+                    max: Some(1.0),
+                    saturates: true,
+                    ..var(Causality::Parameter, Variability::Fixed)
+                },
+                "only a Real input with an inclusive range can saturate",
             ),
         ] {
             assert_eq!(violation(&v).as_deref(), Some(why), "{v:?}");

@@ -84,6 +84,11 @@ pub struct Slave<M> {
     /// serialized: a restored state is indexed by the table of the build that reads it.
     #[serde(skip, default = "index_of::<M>")]
     by_vr: Vec<(ValueRef, u16)>,
+    /// The saturating inputs ([`Variable::saturates`]) last set beyond their range: the log
+    /// says when one starts to saturate, not at every set while it stays there. Not
+    /// serialized: a restored state says it again at its first clipped set.
+    #[serde(skip)]
+    saturated: Vec<ValueRef>,
 }
 
 /// Whether a variable's value in Initialization Mode comes from the model's computation of its
@@ -147,6 +152,7 @@ impl<M: Model> Slave<M> {
             initial_values_stale: true,
             discarded: None,
             by_vr: index_of::<M>(),
+            saturated: Vec::new(),
         })
     }
 
@@ -302,12 +308,52 @@ impl<M: Model> Slave<M> {
             }
         }
         self.initial_values_stale |= !vrs.is_empty();
+        let mut outcome = Outcome::OK;
         for (&vr, value) in vrs.iter().zip(values) {
+            let value = match self.variable(vr) {
+                Ok(v) if v.saturates => self.saturate(v, value, &mut outcome),
+                _ => value,
+            };
             if let Err(e) = self.model.set(vr, value) {
                 return Outcome::error(format!("setting vr {vr}: {e}"));
             }
         }
-        Outcome::OK
+        outcome
+    }
+
+    /// `value` of a saturating input clipped to its range. An input that starts saturating
+    /// makes `outcome` a warning with a message; while it stays beyond, it is clipped with
+    /// `fmi2OK`, so that a lasting saturation is one log line (as the controller's held
+    /// commands are).
+    fn saturate(&mut self, v: &Variable, value: Value, outcome: &mut Outcome) -> Value {
+        let (Value::Real(x), Some(lo), Some(hi)) = (value, v.min, v.max) else {
+            return value;
+        };
+        let clipped = x.clamp(lo, hi);
+        let known = self.saturated.iter().position(|&r| r == v.vr);
+        match (clipped == x, known) {
+            (true, Some(at)) => {
+                self.saturated.swap_remove(at);
+            }
+            (false, None) => {
+                self.saturated.push(v.vr);
+                let said = format!(
+                    "{} = {} is beyond {}: it saturates at {} (further values beyond the range \
+                     are clipped with fmi2OK until it is set inside)",
+                    v.name,
+                    exact(x),
+                    rules::range_with_unit(v),
+                    exact(clipped)
+                );
+                outcome.reason = Some(match outcome.reason.take() {
+                    Some(before) => format!("{before}; {said}"),
+                    None => said,
+                });
+                outcome.status = Status::Warning;
+            }
+            (true, None) | (false, Some(_)) => {}
+        }
+        Value::Real(clipped)
     }
 
     fn check_set(&self, vr: ValueRef, value: Value, ty: Option<VarType>) -> Result<(), String> {
@@ -327,6 +373,9 @@ impl<M: Model> Slave<M> {
             Value::Integer(i) => f64::from(i),
             Value::Boolean(_) => return Ok(()),
         };
+        if v.saturates {
+            return Ok(()); // A finite value beyond the range is clipped, not refused.
+        }
         let (open_min, open_max) = v.open;
         let below = v.min.is_some_and(|lo| x < lo || (open_min && x == lo));
         let above = v.max.is_some_and(|hi| x > hi || (open_max && x == hi));

@@ -156,6 +156,15 @@ impl Row {
         })
     }
 
+    /// For an input with a [`Row::range`]: a finite value beyond it is clipped to the nearer
+    /// bound with `fmi2Warning`, as an actuator saturates, instead of refused.
+    pub const fn saturating(self) -> Row {
+        Row(Variable {
+            saturates: true,
+            ..self.0
+        })
+    }
+
     /// A physically positive quantity: 0 and below are refused.
     pub const fn positive(self) -> Row {
         self.above(0.0)

@@ -41,11 +41,14 @@ fmi2_export::variable_table! {
     /// Every variable of `ElasticGHV`; the single source of `modelDescription/ElasticGHV.xml`.
     pub static VARIABLES;
     // Inputs.
-    VR_THROTTLE = 1 => input("throttle", Real, "δ_T, throttle setting, eq. (2); start = trim at the default V0, h0, gamma0 (trim_throttle is the trim at the V0, h0, gamma0 set)")
-        .range(THROTTLE_MIN, THROTTLE_MAX);
-    VR_ELEVON = 2 => input("elevon", Real, "δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); start = trim at the default V0, h0, gamma0 (trim_elevon is the trim at the V0, h0, gamma0 set)")
+    // Plant spec §9: the inputs saturate at their limits (the states are only reported).
+    VR_THROTTLE = 1 => input("throttle", Real, "δ_T, throttle setting, eq. (2); saturates at 0 and 1 (fmi2Warning); start = trim at the default V0, h0, gamma0 (trim_throttle is the trim at the V0, h0, gamma0 set)")
+        .range(THROTTLE_MIN, THROTTLE_MAX)
+        .saturating();
+    VR_ELEVON = 2 => input("elevon", Real, "δ_e,r, rigid elevon deflection (trailing edge down positive), eq. (2); saturates at ±20° (fmi2Warning); start = trim at the default V0, h0, gamma0 (trim_elevon is the trim at the V0, h0, gamma0 set)")
         .angle()
-        .range(-ELEVON_MAX_RAD, ELEVON_MAX_RAD);
+        .range(-ELEVON_MAX_RAD, ELEVON_MAX_RAD)
+        .saturating();
     // Outputs: the states.
     VR_V = 10 => output("V", Real, "V, speed, eq. (1)").unit("m/s").depends_on(NO_INPUT);
     VR_GAMMA = 11 => output("gamma", Real, "γ, flight-path angle, eq. (1)").angle().depends_on(NO_INPUT);

@@ -224,7 +224,7 @@ mod tests {
                 );
             }
             // An input's declared range is on its row, every digit: the FMU refuses values
-            // outside it (the throttle's [0, 1], the commands' envelope).
+            // outside it or saturates there (the commands' envelope, the throttle's [0, 1]).
             let mut ranged = 0;
             for v in md.with_causality(Causality::Input) {
                 if let (Some(lo), Some(hi)) = (&v.min, &v.max) {

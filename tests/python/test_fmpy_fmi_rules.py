@@ -3,6 +3,7 @@ Initialization Mode (§4.2.4), status kinds without an answer (§4.2.3), stopTim
 logger's categories (§2.2.4) and FMU-state edge cases (§2.1.8)."""
 
 import ctypes
+import math
 
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
@@ -59,6 +60,24 @@ def _after_exit(path, **parameters):
     s.fmu.enterInitializationMode()
     s.fmu.exitInitializationMode()
     return s
+
+
+def test_plant_inputs_saturate_at_their_limits(plant_fmu):
+    # Plant spec §9: only the inputs are clipped. A warning, not an exception in FMPy; one line
+    # names both inputs where they start to saturate.
+    s = _after_exit(plant_fmu)
+    s.lines.clear()
+    s.set(throttle=1.5, elevon=-1.0)
+    assert s.get("throttle", "elevon") == [1.0, -math.radians(20.0)]
+    assert len(s.lines) == 1, s.lines
+    message = s.lines[0][2]
+    assert "throttle = 1.5 " in message and "saturates at 1 " in message, message
+    assert "elevon = -1 " in message, message
+    s.set(throttle=2.0)
+    assert len(s.lines) == 1, s.lines
+    assert s.get("throttle") == [1.0]
+    s.fmu.doStep(0.0, 0.01)
+    s.free()
 
 
 def test_plant_initial_unknowns_follow_the_condition_set_in_initialization_mode(plant_fmu):

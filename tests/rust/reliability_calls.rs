@@ -469,11 +469,26 @@ fn value_for(k: Kind, v: Option<(usize, &Variable)>, arg: ValArg) -> (f64, bool)
         ValArg::AboveMax => hi.map_or(1e300, |hi| hi + 1.0),
         ValArg::Int(n) => f64::from(n),
     };
-    // An excluded bound (a quantity that must be positive, say) is itself refused.
+    // An excluded bound (a quantity that must be positive, say) is itself refused; a
+    // saturating input takes any finite value.
+    let saturates = v.is_some_and(|(_, v)| v.saturates);
     let ok = x.is_finite()
-        && lo.is_none_or(|lo| x > lo || (x == lo && !open_lo))
-        && hi.is_none_or(|hi| x < hi || (x == hi && !open_hi));
+        && (saturates
+            || lo.is_none_or(|lo| x > lo || (x == lo && !open_lo))
+                && hi.is_none_or(|hi| x < hi || (x == hi && !open_hi)));
     (x, ok)
+}
+
+/// Whether setting `x` on `v` clips it: `fmi2Warning` when the input starts saturating, else
+/// `fmi2OK` (which of the two depends on the sets before).
+fn clips(v: Option<(usize, &Variable)>, x: f64) -> bool {
+    v.is_some_and(|(_, v)| {
+        v.saturates
+            && x.is_finite()
+            && v.min
+                .zip(v.max)
+                .is_some_and(|(lo, hi)| x.clamp(lo, hi) != x)
+    })
 }
 
 impl Run {
@@ -1156,6 +1171,7 @@ impl Run {
         let c = self.live[i].raw.c;
         let state = self.live[i].state;
         let mut valid = pairs.is_empty() || !(null_vr || null_value);
+        let mut clipped = false;
         let (mut raw, mut reals, mut ints) = (Vec::new(), Vec::new(), Vec::<c_int>::new());
         for &(a, val) in pairs {
             let (v, vr) = resolve(k, state, ty, a);
@@ -1171,6 +1187,7 @@ impl Run {
             };
             valid &=
                 accepted && v.is_some_and(|(_, v)| var_ty(v) == ty && rules::settable(v, state));
+            clipped |= ty == Ty::Real && clips(v, x);
             raw.push(vr);
             reals.push(x);
             ints.push(if ty == Ty::Boolean {
@@ -1203,7 +1220,12 @@ impl Run {
                 }
             }
         };
-        self.judge(i, f, r, valid, &[Status::Ok])?;
+        let model: &[Status] = if clipped {
+            &[Status::Ok, Status::Warning]
+        } else {
+            &[Status::Ok]
+        };
+        self.judge(i, f, r, valid, model)?;
         Ok(())
     }
 

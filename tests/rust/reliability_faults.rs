@@ -175,11 +175,11 @@ fn plant_refuses_a_non_positive_condition_at_set() {
 }
 
 #[test]
-fn plant_refuses_non_finite_and_out_of_range_inputs_naming_them() {
+fn plant_refuses_non_finite_inputs_naming_them() {
     let mut p = plant(|_| {});
     let before = read_all(&p);
     let throttle = Kind::Plant.vr("throttle");
-    for bad in [f64::NAN, f64::INFINITY, -1.0, 2.0] {
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let mut fresh = plant(|_| {});
         assert_eq!(fresh.set_reals(&[throttle], &[bad]), Some(Status::Error));
         let lines = fresh.sink.take();
@@ -196,6 +196,58 @@ fn plant_refuses_non_finite_and_out_of_range_inputs_naming_them() {
         );
     }
     assert_eq!(p.do_step(0.0, STEP), Some(Status::Ok));
+}
+
+/// Plant spec §9: the inputs saturate. A finite value beyond a limit is flown at the limit;
+/// fmi2Warning and one log line when the input starts saturating.
+#[test]
+fn plant_inputs_beyond_their_limits_saturate_and_say_so_once() {
+    let limit = 20f64.to_radians();
+    for (name, beyond, at) in [
+        ("throttle", 2.0, 1.0),
+        ("throttle", -1.0, 0.0),
+        ("elevon", 0.5, limit),
+        ("elevon", -1e300, -limit),
+    ] {
+        let vr = Kind::Plant.vr(name);
+        let mut clipped = plant(|_| {});
+        let mut at_limit = plant(|_| {});
+        assert_eq!(at_limit.set_reals(&[vr], &[at]), Some(Status::Ok));
+        assert_eq!(clipped.set_reals(&[vr], &[beyond]), Some(Status::Warning));
+        let lines = clipped.sink.take();
+        assert_eq!(lines.len(), 1, "{name} = {beyond}: {lines:?}");
+        assert!(
+            lines[0].message.contains(&format!("{name} = "))
+                && lines[0].message.contains("saturates at"),
+            "{:?}",
+            lines[0]
+        );
+        assert_eq!(
+            clipped.get_reals(&[vr]).1,
+            vec![at],
+            "{name} reads its limit"
+        );
+        // Still beyond: clipped again, without a second warning.
+        assert_eq!(clipped.set_reals(&[vr], &[beyond * 1.5]), Some(Status::Ok));
+        assert!(clipped.sink.take().is_empty(), "{name}: said twice");
+        assert_eq!(
+            clipped.get_reals(&[vr]).1,
+            vec![at],
+            "{name} reads its limit"
+        );
+        for p in [&mut clipped, &mut at_limit] {
+            assert_eq!(p.do_step(0.0, STEP), Some(Status::Ok));
+        }
+        assert_eq!(read_all(&clipped), read_all(&at_limit), "{name} = {beyond}");
+        // Back inside and out again: a new excursion, said again.
+        assert_eq!(clipped.set_reals(&[vr], &[at]), Some(Status::Ok));
+        assert_eq!(clipped.set_reals(&[vr], &[beyond]), Some(Status::Warning));
+        assert_eq!(
+            clipped.sink.take().len(),
+            1,
+            "{name}: second excursion unsaid"
+        );
+    }
 }
 
 /// A controller initialised on the plant's trim, measuring it.
