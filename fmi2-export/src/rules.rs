@@ -425,36 +425,33 @@ mod tests {
                 },
                 "an excluded bound needs the bound",
             ),
-            (
-                Variable {
-                    min: Some(0.0),
-                    saturates: true,
-                    ..input
-                },
-                "only a Real input with an inclusive range can saturate",
-            ),
-            (
-                Variable {
-                    min: Some(0.0),
-                    max: Some(1.0),
-                    open: (true, false),
-                    saturates: true,
-                    ..input
-                },
-                "only a Real input with an inclusive range can saturate",
-            ),
-            (
-                Variable {
-                    min: Some(0.0),
-                    max: Some(1.0),
-                    saturates: true,
-                    ..var(Causality::Parameter, Variability::Fixed)
-                },
-                "only a Real input with an inclusive range can saturate",
-            ),
         ] {
             assert_eq!(violation(&v).as_deref(), Some(why), "{v:?}");
         }
+        // Saturating needs both bounds, inclusive, on an input.
+        let saturating = |max, open, causality| {
+            let variability = match causality {
+                Causality::Input => Variability::Continuous,
+                _ => Variability::Fixed,
+            };
+            Variable {
+                min: Some(0.0),
+                max,
+                open,
+                saturates: true,
+                ..var(causality, variability)
+            }
+        };
+        let why = Some("only a Real input with an inclusive range can saturate");
+        for v in [
+            saturating(None, (false, false), Causality::Input),
+            saturating(Some(1.0), (true, false), Causality::Input),
+            saturating(Some(1.0), (false, false), Causality::Parameter),
+        ] {
+            assert_eq!(violation(&v).as_deref(), why, "{v:?}");
+        }
+        let ok = saturating(Some(1.0), (false, false), Causality::Input);
+        assert_eq!(violation(&ok), None);
     }
 
     /// A range is empty when its bounds cross, or meet at a bound that is excluded; a single
