@@ -193,4 +193,11 @@ pub trait Model: Clone + Send + Serialize + DeserializeOwned + 'static {
     fn set(&mut self, vr: ValueRef, value: Value) -> Result<(), ModelError>;
     /// `fmi2DoStep` from communication point `t` over `h > 0` seconds.
     fn do_step(&mut self, t: f64, h: f64) -> Result<StepOutcome, ModelError>;
+    /// Why a state read back by `fmi2DeSerializeFMUstate` is not one this model can be in,
+    /// beyond what its variables show (the export layer checks that every variable reads, is
+    /// finite and, for parameters and inputs, lies in its range): the shapes of internal
+    /// matrices, say. The checksum catches damaged bytes, not bytes sealed again by hand.
+    fn check_restored(&self) -> Result<(), ModelError> {
+        Ok(())
+    }
 }

@@ -91,6 +91,14 @@ pub struct Slave<M> {
     saturated: Vec<ValueRef>,
 }
 
+/// Whether `x` is outside the range of `v`, or on a bound it excludes.
+fn beyond(v: &Variable, x: f64) -> bool {
+    let (open_min, open_max) = v.open;
+    let below = v.min.is_some_and(|lo| x < lo || (open_min && x == lo));
+    let above = v.max.is_some_and(|hi| x > hi || (open_max && x == hi));
+    below || above
+}
+
 /// Whether a variable's value in Initialization Mode comes from the model's computation of its
 /// initial values rather than from what was set.
 fn is_computed(v: &Variable) -> bool {
@@ -134,6 +142,37 @@ impl<M: Model> Slave<M> {
         }
         if self.state == State::Fatal {
             return Err("serialized FMU state is in state Fatal, where none is saved".to_owned());
+        }
+        let forged = |why: String| format!("serialized FMU state: {why}");
+        self.model
+            .check_restored()
+            .map_err(|e| forged(e.to_string()))?;
+        // Values computed from the others are there from the first step on.
+        let computed = matches!(
+            self.state,
+            State::StepComplete | State::StepFailed | State::Terminated
+        );
+        for v in M::info().variables {
+            let given = matches!(v.causality, Causality::Parameter | Causality::Input);
+            if !(given || computed) {
+                continue;
+            }
+            let value = self
+                .model
+                .get(v.vr)
+                .map_err(|e| forged(format!("{} cannot be read: {e}", v.name)))?;
+            let x = match value {
+                Value::Real(x) => x,
+                Value::Integer(i) => f64::from(i),
+                Value::Boolean(_) => continue,
+            };
+            if !x.is_finite() || (given && beyond(v, x)) {
+                return Err(forged(format!(
+                    "{} = {} is no value it can hold",
+                    v.name,
+                    exact(x)
+                )));
+            }
         }
         Ok(())
     }
@@ -376,10 +415,7 @@ impl<M: Model> Slave<M> {
         if v.saturates {
             return Ok(()); // A finite value beyond the range is clipped, not refused.
         }
-        let (open_min, open_max) = v.open;
-        let below = v.min.is_some_and(|lo| x < lo || (open_min && x == lo));
-        let above = v.max.is_some_and(|hi| x > hi || (open_max && x == hi));
-        if below || above {
+        if beyond(v, x) {
             // The refused value exactly (it may be a hair outside), the bounds readably.
             return Err(format!(
                 "value {} for {} (vr {vr}) is outside {}",
@@ -542,13 +578,14 @@ mod tests {
     }
 
     /// A state read back must be one `fmi2GetFMUstate` could have saved: finite time, a stop
-    /// time not before it by more than a step may overrun it, and not Fatal. A time a hair past
+    /// time not before it by more than a step may overrun it, not Fatal, and variables that
+    /// read finite. A time a hair past
     /// the stop time (three steps of 0.1 s end at 0.30000000000000004 s) and an infinite stop
     /// time are states a run reaches, so they are restored.
     #[test]
     fn a_restored_state_is_checked_for_what_no_saved_state_has() {
         let mut slave = Slave::<Two>::new().unwrap();
-        slave.state = State::StepComplete;
+        slave.state = State::Instantiated;
         slave.time = 2.0;
         slave.stop = Some(10.0);
         assert_eq!(slave.check_restored(), Ok(()));
@@ -560,23 +597,25 @@ mod tests {
             assert_eq!(saved.check_restored(), Ok(()), "time {time}, stop {stop}");
         }
         for (time, stop, state, why) in [
-            (f64::NAN, None, State::StepComplete, "time NaN"),
-            (f64::INFINITY, None, State::StepComplete, "time inf"),
-            (2.0, Some(f64::NAN), State::StepComplete, "stop time NaN"),
-            (2.0, Some(1.0), State::StepComplete, "stop time 1 (time 2)"),
+            (f64::NAN, None, State::Instantiated, "time NaN"),
+            (f64::INFINITY, None, State::Instantiated, "time inf"),
+            (2.0, Some(f64::NAN), State::Instantiated, "stop time NaN"),
+            (2.0, Some(1.0), State::Instantiated, "stop time 1 (time 2)"),
             (
                 2.0,
                 Some(f64::NEG_INFINITY),
-                State::StepComplete,
+                State::Instantiated,
                 "stop time -inf",
             ),
             (
                 0.300001,
                 Some(0.3),
-                State::StepComplete,
+                State::Instantiated,
                 "stop time 0.3 (time 0.300001)",
             ),
             (2.0, None, State::Fatal, "state Fatal"),
+            // Once stepping has begun every variable must read finite: Two's c is infinite.
+            (2.0, None, State::StepComplete, "c = inf is no value it can hold"),
         ] {
             let mut forged = slave.clone();
             (forged.time, forged.stop, forged.state) = (time, stop, state);

@@ -214,6 +214,22 @@ impl AdaptivePif {
         moved / size
     }
 
+    /// Why a restored controller is not one a run can reach, if it is not: X and V of the
+    /// design in use, where the next warm design starts, are the only matrices whose size
+    /// their types leave open (9 × 9, the augmented system of eq. (15)).
+    pub fn check_restored(&self) -> Result<(), String> {
+        for (name, m) in [("X", &self.in_use.x), ("V", &self.in_use.v)] {
+            if m.shape() != (9, 9) || m.iter().any(|e| !e.is_finite()) {
+                return Err(format!(
+                    "the design in use has a {}×{} {name} (9×9 and finite expected)",
+                    m.nrows(),
+                    m.ncols()
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// u0 + Δu_k: the absolute command [δ_T, δ_e (rad)] for the current step.
     pub fn command(&self) -> Vector2<f64> {
         // Δu is clipped as a deviation; adding u0 back can round one ulp past a limit, which
@@ -411,6 +427,18 @@ pub(crate) mod tests {
 
     fn trim_index(c: &AdaptivePif) -> Vector2<f64> {
         index_matrix() * c.settings().initial.x0
+    }
+
+    #[test]
+    fn a_restored_controller_needs_a_warm_start_of_the_augmented_size() {
+        let mut c = controller(true);
+        assert_eq!(c.check_restored(), Ok(()));
+        let good = c.in_use.clone();
+        c.in_use.x = nalgebra::DMatrix::zeros(3, 27);
+        assert!(c.check_restored().unwrap_err().contains("3×27 X"));
+        c.in_use = good;
+        c.in_use.v[(4, 4)] = f64::NAN;
+        assert!(c.check_restored().unwrap_err().contains("9×9 V"));
     }
 
     #[test]

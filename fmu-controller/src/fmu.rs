@@ -381,6 +381,13 @@ impl Model for Controller {
             Err(e) => Err(ModelError::new(e.to_string())),
         }
     }
+
+    fn check_restored(&self) -> Result<(), ModelError> {
+        match &self.running {
+            Some(c) => c.check_restored().map_err(ModelError::new),
+            None => Ok(()),
+        }
+    }
 }
 
 #[cfg(test)]

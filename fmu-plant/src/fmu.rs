@@ -420,6 +420,14 @@ impl Model for Plant {
         self.x = next;
         Ok(self.report_excursions())
     }
+
+    /// A state no step commits (a meaningless one) is no state to restore.
+    fn check_restored(&self) -> Result<(), ModelError> {
+        match Self::meaningless(&self.x) {
+            Some(why) => Err(ModelError::new(format!("ElasticGHV: {why}"))),
+            None => Ok(()),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -641,6 +649,15 @@ mod tests {
             }
             assert_eq!(format!("{:?}", p.x), format!("{before:?}"), "{expected}");
         }
+    }
+
+    #[test]
+    fn a_restored_state_must_be_one_a_step_can_commit() {
+        let mut p = initialised();
+        assert_eq!(p.check_restored().map_err(|e| e.to_string()), Ok(()));
+        p.x[ALPHA] = 1.0;
+        let why = p.check_restored().unwrap_err().to_string();
+        assert!(why.contains("alpha = 1 rad"), "{why}");
     }
 
     #[test]

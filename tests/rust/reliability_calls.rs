@@ -1898,30 +1898,72 @@ fn freeing_an_instance_frees_the_states_it_made() {
     }
 }
 
-/// A serialized state whose envelope holds but whose content no saved state can have (here
-/// a NaN time, sealed afresh as anyone can) is refused: it would pass every time check after.
+/// A serialized state whose envelope holds but whose content no saved state can have, sealed
+/// afresh as anyone can, is refused: a NaN time would pass every time check after, a NaN
+/// parameter or an input beyond its range would be flown (the model's own `set` skips the
+/// checks `fmi2SetReal` makes).
 #[test]
 fn a_forged_serialized_state_is_refused() {
     use fmi2_export::slave::Slave;
-    let mut forged = Slave::<ghv_plant::fmu::Plant>::new().unwrap();
-    forged.state = State::StepComplete;
-    forged.time = f64::NAN;
-    let bytes = fmi2_export::envelope::seal(Kind::Plant.guid(), &forged).unwrap();
-    let f = Raw::new(Kind::Plant, "forged").unwrap();
+    use fmi2_export::{Model, Value};
+    let k = Kind::Plant;
+    type Forge = fn(&mut Slave<ghv_plant::fmu::Plant>);
+    let forgeries: [(&str, Forge); 4] = [
+        ("serialized FMU state has time NaN", |s| s.time = f64::NAN),
+        (
+            "serialized FMU state: V0 = NaN is no value it can hold",
+            |s| {
+                s.model
+                    .set(Kind::Plant.vr("V0"), Value::Real(f64::NAN))
+                    .unwrap()
+            },
+        ),
+        (
+            "serialized FMU state: throttle = 2 is no value it can hold",
+            |s| {
+                s.model
+                    .set(Kind::Plant.vr("throttle"), Value::Real(2.0))
+                    .unwrap()
+            },
+        ),
+        (
+            "serialized FMU state: max_step = 0 is no value it can hold",
+            |s| {
+                s.model
+                    .set(Kind::Plant.vr("max_step"), Value::Real(0.0))
+                    .unwrap()
+            },
+        ),
+    ];
+    for (why, forge) in forgeries {
+        let mut forged = Slave::<ghv_plant::fmu::Plant>::new().unwrap();
+        forged.state = State::StepComplete;
+        forge(&mut forged);
+        let bytes = fmi2_export::envelope::seal(k.guid(), &forged).unwrap();
+        let f = Raw::new(k, "forged").unwrap();
+        let mut state = null_mut();
+        // SAFETY: live component; `bytes` holds its length; `state` is a NULL slot.
+        let s = unsafe {
+            (f.api().de_serialize_fmu_state)(f.c, bytes.as_ptr(), bytes.len(), &mut state)
+        };
+        assert_eq!(status(s), Some(Status::Error), "{why}");
+        assert!(state.is_null());
+        let lines = f.sink.take();
+        assert_eq!(lines.len(), 1, "{lines:?}");
+        assert!(lines[0].message.contains(why), "{lines:?}");
+    }
+    // The same state unforged is restored.
+    let mut saved = Slave::<ghv_plant::fmu::Plant>::new().unwrap();
+    saved.state = State::StepComplete;
+    let bytes = fmi2_export::envelope::seal(k.guid(), &saved).unwrap();
+    let f = Raw::new(k, "saved").unwrap();
     let mut state = null_mut();
-    // SAFETY: live component; `bytes` holds its length; `state` is a NULL slot.
+    // SAFETY: as above.
     let s =
         unsafe { (f.api().de_serialize_fmu_state)(f.c, bytes.as_ptr(), bytes.len(), &mut state) };
-    assert_eq!(status(s), Some(Status::Error));
-    assert!(state.is_null());
-    let lines = f.sink.take();
-    assert_eq!(lines.len(), 1, "{lines:?}");
-    assert!(
-        lines[0]
-            .message
-            .contains("serialized FMU state has time NaN"),
-        "{lines:?}"
-    );
+    assert_eq!(status(s), Some(Status::Ok), "{:?}", f.sink.take());
+    // SAFETY: live component and the state it has just made.
+    unsafe { assert_eq!((f.api().free_fmu_state)(f.c, &mut state), 0) };
 }
 
 /// In Initialization Mode a read of parameters only is what was set and computes nothing, so a
