@@ -1,18 +1,19 @@
 //! The byte format of `fmi2SerializeFMUstate`: a postcard payload inside an envelope that lets
 //! `fmi2DeSerializeFMUstate` reject bytes that are truncated, corrupted or from another model.
 //!
-//! Layout (integers little-endian): magic `GHVFMUS3` · GUID length (u32) · GUID · payload length
+//! Layout (integers little-endian): magic `GHVFMUS4` · GUID length (u32) · GUID · payload length
 //! (u64) · CRC-32 of everything before it and of the payload (u32) · payload.
 //!
 //! The GUID changes with the FMU's contract, not with the fields of a model's state, which
 //! postcard writes without names: the magic's digit is raised whenever a serialized struct of
 //! either FMU changes, so that bytes of an older layout are refused rather than misread
 //! (2: the plant's record of the ranges it is outside gained the altitude; 3: the plant no
-//! longer records which inputs were set).
+//! longer records which inputs were set; 4: the controller records when it last reported a
+//! rejected redesign).
 
 use serde::{de::DeserializeOwned, Serialize};
 
-const MAGIC: &[u8; 8] = b"GHVFMUS3";
+const MAGIC: &[u8; 8] = b"GHVFMUS4";
 
 #[derive(Debug, thiserror::Error)]
 pub enum EnvelopeError {

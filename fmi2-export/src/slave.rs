@@ -615,7 +615,12 @@ mod tests {
             ),
             (2.0, None, State::Fatal, "state Fatal"),
             // Once stepping has begun every variable must read finite: Two's c is infinite.
-            (2.0, None, State::StepComplete, "c = inf is no value it can hold"),
+            (
+                2.0,
+                None,
+                State::StepComplete,
+                "c = inf is no value it can hold",
+            ),
         ] {
             let mut forged = slave.clone();
             (forged.time, forged.stop, forged.state) = (time, stop, state);

@@ -69,11 +69,16 @@ pub enum StepReport {
     /// The command is still held, for the same reason as the step before.
     StillHeld,
     /// The full step of §3, but its due redesign was rejected and the gain and G in use were
-    /// kept; the text says why. Reported for the first rejection of a run only (see
+    /// kept; the text says why. Reported for the first rejection of a run only, and not for
+    /// a run that starts within [`QUIET_STEPS`] of the last report (see
     /// [`AdaptivePif::designs_rejected`] for the count), so that a model that stays
-    /// undesignable does not flood the log with one line a step.
+    /// undesignable, or flips between designable and not, does not flood the log.
     DesignRejected(String),
 }
+
+/// Steps after a reported rejected redesign in which a new run of rejections is counted but
+/// not reported: 1 s at the paper's 10 ms.
+pub const QUIET_STEPS: u64 = 100;
 
 /// The controller's whole state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -96,6 +101,8 @@ pub struct AdaptivePif {
     rejected: u32,
     /// Whether the last due redesign was rejected, so that only the first of a run is reported.
     rejecting: bool,
+    /// The step index of the last reported rejection.
+    reported_at: Option<u64>,
     /// The measured variable (index into [V, γ, h, α_r, q]) the command is held for, if it is.
     holding: Option<usize>,
     /// Due redesigns skipped because the model had not moved (`redesign_tolerance`).
@@ -160,6 +167,7 @@ impl AdaptivePif {
             designs: 1,
             rejected: 0,
             rejecting: false,
+            reported_at: None,
             holding: None,
             skipped: 0,
             saturated: false,
@@ -294,9 +302,13 @@ impl AdaptivePif {
                         &theta.fixed_view::<5, 2>(0, 5).into_owned(),
                     );
                     if let Err(e) = &outcome {
-                        if !self.rejecting {
+                        let quiet = self.reported_at.is_some_and(|at| k - at < QUIET_STEPS);
+                        if !self.rejecting && !quiet {
+                            self.reported_at = Some(k);
                             report = StepReport::DesignRejected(format!(
-                                "redesign at step {k} rejected, gain and G kept: {e}"
+                                "redesign at step {k} rejected, gain and G kept: {e} ({} rejected \
+                                 so far)",
+                                self.rejected
                             ));
                         }
                     }
@@ -629,15 +641,39 @@ pub(crate) mod tests {
         assert_eq!(step(&mut c), StepReport::Done, "reported once a run");
         assert_eq!((c.designs_rejected(), c.designs()), (2, 1));
         assert_eq!((c.design(), c.gains), (&design, gains));
-        // A designable model ends the run; the next rejection is reported again.
+        // A designable model ends the run. A run that starts soon after the report is counted
+        // only, so that a model flipping between designable and not logs no line a step.
         let undesignable = *c.identifier_mut().theta_mut();
         let throttle = c.settings().initial.b0.column(0).into_owned();
-        c.identifier_mut().theta_mut().set_column(5, &throttle);
+        let designable = |c: &mut AdaptivePif| {
+            c.identifier_mut().theta_mut().set_column(5, &throttle);
+        };
+        designable(&mut c);
         assert_eq!(step(&mut c), StepReport::Done);
         assert_eq!(c.designs(), 2);
         *c.identifier_mut().theta_mut() = undesignable;
-        assert!(matches!(step(&mut c), StepReport::DesignRejected(_)));
+        assert_eq!(
+            step(&mut c),
+            StepReport::Done,
+            "reported within QUIET_STEPS"
+        );
         assert_eq!(c.designs_rejected(), 3);
+        // QUIET_STEPS after the report (step 1), the next run is reported again.
+        designable(&mut c);
+        while c.step_index < 1 + QUIET_STEPS {
+            assert_eq!(step(&mut c), StepReport::Done);
+        }
+        *c.identifier_mut().theta_mut() = undesignable;
+        let rejected = c.designs_rejected() + 1;
+        match step(&mut c) {
+            StepReport::DesignRejected(why) => {
+                assert!(
+                    why.ends_with(&format!("({rejected} rejected so far)")),
+                    "{why}"
+                )
+            }
+            other => panic!("{other:?}"),
+        }
     }
 
     #[test]
