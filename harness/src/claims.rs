@@ -21,6 +21,12 @@ pub const TAIL_FRACTION: f64 = 0.1;
 /// window: a clipped command is smooth to the high-pass filter, so looking the smoother there
 /// says nothing of oscillation.
 pub const CLIPPED_PCT: f64 = 50.0;
+/// A command within this fraction of its range from a limit is at the limit.
+pub const AT_LIMIT: f64 = 1e-9;
+/// "Smooth" controls: the high-pass RMS (as `summary.json`'s `_hf_rms` keys) of each command
+/// over the flight is below this share (%) of its actuator's range. M2's, over the 0.79 s it
+/// flies, are 2.2 % (throttle) and 11 % (elevon).
+pub const SMOOTH_PCT_OF_RANGE: f64 = 1.0;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -112,10 +118,19 @@ fn hf_rms_until(traj: &Trajectory, name: &str, unit: fn(f64) -> f64, until: f64,
     rms(&high_pass(&u, step, HF_CORNER_RAD_S))
 }
 
-/// [`percent_set`] of the controller's `saturated` output over the points up to `until` (s).
-fn saturated_pct_until(traj: &Trajectory, until: f64) -> Option<f64> {
+/// The share (%) of the points up to `until` (s) at which the command `name` sits at a limit
+/// of the plant input it drives (to [`AT_LIMIT`] of the range: the controller's clip may
+/// land an ulp inside); `None` where the plant declares no range.
+fn clipped_pct_until(traj: &Trajectory, name: &str, until: f64) -> Option<f64> {
+    let (lo, hi) = traj.limits_of(name)?;
+    let u = traj.column(name)?;
     let n = samples_until(traj, until);
-    traj.column("saturated").map(|s| percent_set(&s[..n]))
+    let tol = AT_LIMIT * (hi - lo);
+    let at: Vec<f64> = u[..n]
+        .iter()
+        .map(|&x| f64::from(u8::from(x <= lo + tol || x >= hi - tol)))
+        .collect();
+    Some(percent_set(&at))
 }
 
 /// Evaluates every claim on what was flown on a grid of `step` (s). The controls of M1 and M2
@@ -164,6 +179,44 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
         None => not_measured(c, "M1"),
     });
 
+    let c = "M1's controls are smooth (5 rad/s high-pass RMS over the flight < 1 % of each \
+             actuator's range)";
+    claims.push(match m1 {
+        Some((s, traj)) => match (traj.limits_of("throttle_cmd"), traj.limits_of("elevon_cmd")) {
+            (Some(throttle), Some(elevon)) => {
+                let share = |rms: f64, (lo, hi): (f64, f64)| 100.0 * rms / (hi - lo);
+                let (pt, pe) = (
+                    share(s.throttle_hf_rms, throttle),
+                    share(s.elevon_hf_rms_deg.to_radians(), elevon),
+                );
+                let clipped = ["throttle_cmd", "elevon_cmd"]
+                    .map(|name| clipped_pct_until(traj, name, f64::INFINITY).unwrap_or(0.0));
+                let (verdict, why) = if clipped.iter().any(|p| *p > CLIPPED_PCT) {
+                    (
+                        Verdict::Inconclusive,
+                        " (clipped most of the time)".to_string(),
+                    )
+                } else {
+                    (
+                        verdict(s.stable && pt.max(pe) < SMOOTH_PCT_OF_RANGE),
+                        String::new(),
+                    )
+                };
+                Claim {
+                    claim: c,
+                    measured: format!(
+                        "throttle {} ({pt:.2} % of its range), elevon {} deg ({pe:.3} %){why}",
+                        three_digits(s.throttle_hf_rms),
+                        three_digits(s.elevon_hf_rms_deg)
+                    ),
+                    verdict,
+                }
+            }
+            _ => not_measured(c, "the plant's declared throttle and elevon ranges"),
+        },
+        None => not_measured(c, "M1"),
+    });
+
     let both = match (m1, m2) {
         (Some(a), Some(b)) => Some((a, b)),
         _ => None,
@@ -199,13 +252,15 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
                     hf_rms_until(tb, name, unit, window, step),
                 );
                 // A command held at its limit has no high-frequency content, so say how much of
-                // the window each spent clipped: it is what the RMS cannot show.
+                // the window each spent there: it is what the RMS cannot show.
                 let (pa, pb) = (
-                    saturated_pct_until(ta, window),
-                    saturated_pct_until(tb, window),
+                    clipped_pct_until(ta, name, window),
+                    clipped_pct_until(tb, name, window),
                 );
                 let saturation = match (pa, pb) {
-                    (Some(pa), Some(pb)) => format!("; saturated {pa:.0} % vs {pb:.0} % of it"),
+                    (Some(pa), Some(pb)) => {
+                        format!("; at its limits {pa:.0} % vs {pb:.0} % of it")
+                    }
                     _ => String::new(),
                 };
                 let clipped = |p: Option<f64>| p.is_some_and(|p| p > CLIPPED_PCT);
@@ -411,6 +466,10 @@ mod tests {
             let u = control(tk) * (30.0 * tk).sin();
             t.push(tk, &[v, v, v, p, 0.1 + u, -0.1 + u]);
         }
+        t.limits = vec![
+            ("throttle_cmd".into(), (0.0, 1.0)),
+            ("elevon_cmd".into(), (-0.35, 0.35)),
+        ];
         t
     }
 
@@ -453,10 +512,37 @@ mod tests {
             ("M2".to_string(), (summary(0.5, 1.5, 1e-4, true), &t)),
         ]);
         let claims = evaluate(&runs, 0.01);
-        for c in &claims[4..6] {
+        for c in &claims[5..7] {
             assert_eq!(c.verdict, Verdict::NotMeasured, "{c:?}");
             assert_eq!(c.measured, "needs the plant's P, m, Mgen_frac and omega1-3");
         }
+    }
+
+    /// M1's own smoothness: the whole flight's high-pass RMS against 1 % of each actuator's
+    /// range; a command clipped most of the time decides nothing, an unknown range is not
+    /// measured.
+    #[test]
+    fn m1_is_smooth_when_its_commands_move_less_than_a_percent_of_their_range() {
+        let judge = |hf: f64, traj: &Trajectory| {
+            let runs = Runs::from([("M1".to_string(), (summary(0.5, 1.5, hf, true), traj))]);
+            evaluate(&runs, 0.01).swap_remove(2)
+        };
+        let quiet = flight(Some(1.0), |_| 1e-4);
+        // The elevon's range is 0.7 rad: 1 % of it is 0.401 deg, the throttle's 0.01.
+        let c = judge(0.009, &quiet);
+        assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
+        assert_eq!(
+            c.measured,
+            "throttle 0.00900 (0.90 % of its range), elevon 0.00900 deg (0.022 %)"
+        );
+        assert_eq!(judge(0.011, &quiet).verdict, Verdict::Fails);
+        let pinned = with_clip(1e-4, 2.0);
+        let c = judge(0.001, &pinned);
+        assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
+        assert!(c.measured.ends_with(" (clipped most of the time)"), "{c:?}");
+        let mut unbounded = quiet.clone();
+        unbounded.limits.clear();
+        assert_eq!(judge(0.001, &unbounded).verdict, Verdict::NotMeasured);
     }
 
     #[test]
@@ -467,7 +553,7 @@ mod tests {
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
         runs.insert("M2".into(), (summary(2.0, 3.0, 1e-2, true), &ringing));
         let claims = evaluate(&runs, 0.01);
-        assert_eq!(claims.len(), 7);
+        assert_eq!(claims.len(), 8);
         assert!(
             claims.iter().all(|c| c.verdict == Verdict::Holds),
             "{claims:?}"
@@ -483,7 +569,7 @@ mod tests {
 
         runs.remove("M2");
         let claims = evaluate(&runs, 0.01);
-        assert_eq!(claims[2].verdict, Verdict::NotMeasured);
+        assert_eq!(claims[3].verdict, Verdict::NotMeasured);
         assert!(table(&claims).contains("n/a"));
     }
 
@@ -524,6 +610,7 @@ mod tests {
             columns: m2_full.columns.iter().map(|c| c[..=200].to_vec()).collect(),
             names: m2_full.names.clone(),
             hinge_compliance: m2_full.hinge_compliance,
+            limits: m2_full.limits.clone(),
         };
         let mut lost = summary(0.1, 1.0, 1e-2, false);
         lost.t_reached = 2.0;
@@ -531,7 +618,7 @@ mod tests {
         runs.insert("M1".into(), (summary(0.5, 1.5, 1.0, true), &m1));
         runs.insert("M2".into(), (lost, &m2));
         let claims = evaluate(&runs, 0.01);
-        for c in &claims[2..4] {
+        for c in &claims[3..5] {
             assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
             assert!(c.measured.starts_with("0-2 s: "), "{}", c.measured);
         }
@@ -542,39 +629,44 @@ mod tests {
         );
     }
 
-    /// A damped [`flight`] with controls of `amplitude`, its controller's `saturated` output
-    /// set from `clipped_from` (s) on.
+    /// A damped [`flight`] with controls of `amplitude`, their upper limits their largest
+    /// value, and held there from `clipped_from` (s) on, as a clip holds them.
     fn with_clip(amplitude: f64, clipped_from: f64) -> Trajectory {
         let mut t = flight(Some(1.0), move |_| amplitude);
-        let flags =
-            t.t.iter()
-                .map(|&tk| f64::from(tk >= clipped_from))
-                .collect();
-        t.names.push("saturated".into());
-        t.columns.push(flags);
+        for name in ["throttle_cmd", "elevon_cmd"] {
+            let at = t.names.iter().position(|n| n == name).unwrap();
+            let u = &mut t.columns[at];
+            let hi = u.iter().copied().fold(f64::MIN, f64::max);
+            for (x, tk) in u.iter_mut().zip(&t.t) {
+                if *tk >= clipped_from {
+                    *x = hi;
+                }
+            }
+            t.limits.retain(|(n, _)| n != name);
+            t.limits.push((name.to_string(), (hi - 1.0, hi)));
+        }
         t
     }
 
-    /// The window's clipped share is reported beside the RMS it explains, per run.
+    /// The window's clipped share of each command is reported beside the RMS it explains,
+    /// per run.
     #[test]
-    fn the_smoothness_claims_say_how_long_each_run_was_saturated() {
+    fn the_smoothness_claims_say_how_long_each_command_was_at_its_limits() {
         let (m1, m2) = (with_clip(1e-3, f64::INFINITY), with_clip(1e-3, 7.5));
         let mut runs = Runs::new();
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-3, true), &m1));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-3, true), &m2));
         let claims = evaluate(&runs, 0.01);
-        for c in &claims[2..4] {
-            // The 251 of the 1001 points from t = 7.5 s on: 25 %.
+        for (c, name) in claims[3..5].iter().zip(["throttle_cmd", "elevon_cmd"]) {
+            // The 251 of the 1001 points from t = 7.5 s on, and the maximum before: 25 %.
             assert!(
-                c.measured.ends_with("; saturated 0 % vs 25 % of it"),
+                c.measured.ends_with("; at its limits 0 % vs 25 % of it"),
                 "{}",
                 c.measured
             );
+            let pct = clipped_pct_until(&m2, name, f64::INFINITY).unwrap();
+            assert!((pct - 100.0 * 252.0 / 1001.0).abs() < 1e-9, "{name}: {pct}");
         }
-        assert_eq!(
-            percent_set(m2.column("saturated").unwrap()),
-            100.0 * 251.0 / 1001.0
-        );
     }
 
     #[test]
@@ -589,12 +681,12 @@ mod tests {
         assert_ne!(lost.t_reached.to_string(), "0.3");
         runs.insert("M2".into(), (lost, &damped));
         let claims = evaluate(&runs, 0.01);
-        assert_eq!(claims[6].verdict, Verdict::Holds);
-        assert_eq!(claims[6].measured, "M2 lost control at t = 0.3 s");
+        assert_eq!(claims[7].verdict, Verdict::Holds);
+        assert_eq!(claims[7].measured, "M2 lost control at t = 0.3 s");
         assert!(
-            claims[2].measured.starts_with("0-0.3 s: "),
+            claims[3].measured.starts_with("0-0.3 s: "),
             "{}",
-            claims[2].measured
+            claims[3].measured
         );
     }
 
@@ -613,7 +705,7 @@ mod tests {
                 ("M1".to_string(), (m1, &damped)),
                 ("M2".to_string(), (m2, &damped)),
             ]);
-            evaluate(&runs, 0.01).swap_remove(6)
+            evaluate(&runs, 0.01).swap_remove(7)
         };
         let c = judge(lost_at(2.0), lost_at(5.0));
         assert_eq!(c.verdict, Verdict::Fails);
@@ -639,11 +731,11 @@ mod tests {
             (summary(0.5, 1.5, 1e-4, true), &smooth_but_clipped),
         );
         let claims = evaluate(&runs, 0.01);
-        for c in &claims[2..4] {
+        for c in &claims[3..5] {
             assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
             assert!(
                 c.measured
-                    .ends_with("; saturated 0 % vs 60 % of it (M2, the smoother, was clipped most of the time)"),
+                    .ends_with("; at its limits 0 % vs 60 % of it (M2, the smoother, was clipped most of the time)"),
                 "{}",
                 c.measured
             );
@@ -657,7 +749,7 @@ mod tests {
             "M2".into(),
             (summary(0.5, 1.5, 1e-2, true), &rough_and_clipped),
         );
-        for c in &evaluate(&runs, 0.01)[2..4] {
+        for c in &evaluate(&runs, 0.01)[3..5] {
             assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
         }
     }
@@ -683,7 +775,7 @@ mod tests {
         let mut runs = Runs::new();
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &ringing));
-        let c = &evaluate(&runs, 0.01)[5];
+        let c = &evaluate(&runs, 0.01)[6];
         assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
         let m = |t: &Trajectory| rms(&vibration(t, 1, t.t.len()).unwrap());
         let (a, b) = (m(&damped), m(&ringing));
@@ -694,7 +786,7 @@ mod tests {
         );
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &ringing));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
-        assert_eq!(evaluate(&runs, 0.01)[5].verdict, Verdict::Fails);
+        assert_eq!(evaluate(&runs, 0.01)[6].verdict, Verdict::Fails);
         // Modes at rest in both runs decide nothing.
         let mut still = Trajectory::new(["eta1", "eta2", "eta3", "P"].map(String::from).to_vec());
         still.hinge_compliance = Some([COMPLIANCE; 3]);
@@ -703,7 +795,7 @@ mod tests {
         }
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &still));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &still));
-        let c = &evaluate(&runs, 0.01)[5];
+        let c = &evaluate(&runs, 0.01)[6];
         assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
         assert!(c.measured.ends_with(" (no mode moved)"), "{}", c.measured);
     }

@@ -369,6 +369,8 @@ pub struct Coupled {
     pub trim_overrides: Vec<String>,
     /// The plant's [`Trajectory::hinge_compliance`], from its parameters.
     pub hinge_compliance: Option<[f64; 3]>,
+    /// The [`Trajectory::limits`] of the commands, from the plant's declared input ranges.
+    pub command_limits: Vec<(String, (f64, f64))>,
 }
 
 impl Coupled {
@@ -495,6 +497,7 @@ impl Coupled {
             start_s: 0.0,
             trim_overrides,
             hinge_compliance,
+            command_limits: command_limits(pmd),
         };
         c.read_row()?;
         c.start_s = started.elapsed().as_secs_f64();
@@ -702,6 +705,20 @@ fn hinge_compliance(
     Ok(Some(omega.map(|w| 1.0 / (fraction * m * w * w))))
 }
 
+/// For each command the controller sends, the plant's declared `[min, max]` of the input it
+/// drives, where the plant declares both.
+fn command_limits(md: &ModelDescription) -> Vec<(String, (f64, f64))> {
+    let bound = |b: &Option<String>| b.as_deref().and_then(crate::fmu::number);
+    connect::CONNECTIONS
+        .iter()
+        .filter(|(side, ..)| *side == connect::From::Controller)
+        .filter_map(|(_, command, input)| {
+            let v = md.variable(input)?;
+            Some((command.to_string(), (bound(&v.min)?, bound(&v.max)?)))
+        })
+        .collect()
+}
+
 fn real_parameter(md: &ModelDescription, name: &str) -> Option<u32> {
     md.variable(name)
         .filter(|v| v.causality == Causality::Parameter && v.ty == VarType::Real)
@@ -763,6 +780,7 @@ pub fn fly(
     })?;
     let mut trajectory = Trajectory::new(names);
     trajectory.hinge_compliance = c.hinge_compliance;
+    trajectory.limits = c.command_limits.clone();
     let mut record = |c: &Coupled, rows: &mut usize| -> Result<(), RunError> {
         trajectory.push(c.t(), c.row());
         writer.write_row(c.t(), c.row())?;

@@ -64,6 +64,9 @@ pub struct Trajectory {
     /// 1/(M_i ω_i²) (m/N, eq. 3 at rest), where the plant has those parameters: what
     /// [`vibration`] takes out of η_i.
     pub hinge_compliance: Option<[f64; 3]>,
+    /// For each command column (the controller's output, by name), the `[min, max]` the plant
+    /// declares for the input it drives, where it declares both: where a command is clipped.
+    pub limits: Vec<(String, (f64, f64))>,
 }
 
 impl Trajectory {
@@ -74,6 +77,7 @@ impl Trajectory {
             t: Vec::new(),
             columns,
             hinge_compliance: None,
+            limits: Vec::new(),
         }
     }
 
@@ -83,6 +87,11 @@ impl Trajectory {
         for (c, &v) in self.columns.iter_mut().zip(row) {
             c.push(v);
         }
+    }
+
+    /// The [`Trajectory::limits`] of the command column `name`, if known.
+    pub fn limits_of(&self, name: &str) -> Option<(f64, f64)> {
+        self.limits.iter().find(|(n, _)| n == name).map(|(_, l)| *l)
     }
 
     pub fn column(&self, name: &str) -> Option<&[f64]> {
