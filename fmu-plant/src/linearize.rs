@@ -234,6 +234,14 @@ mod tests {
                 (pole.re - re).abs() <= d_re && (pole.im - im).abs() <= d_im,
                 "{mode}: {pole} is not {re} ± {d_re} + ({im} ± {d_im}) i"
             );
+            // Issue 2's measure besides: the quoted digits allow the phugoid's 0.03681 i
+            // 1.4e-4 relative.
+            let spec_pole = Complex64::new(re, im);
+            let relative = (pole - spec_pole).norm() / spec_pole.norm();
+            assert!(
+                relative <= 1e-4,
+                "{mode}: {pole} is {relative:e} from {spec_pole}"
+            );
             assert!(
                 mode.ends_with("(unstable)") || pole.re < 0.0,
                 "{mode}: {pole}"

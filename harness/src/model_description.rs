@@ -392,22 +392,40 @@ pub const MAX_DEPTH: usize = 256;
 /// Refuses XML nested deeper than [`MAX_DEPTH`] before serde sees it: the deserializer
 /// buffers an unknown element inside a `ScalarVariable` (the `flatten`ed base type) by
 /// recursion, so a few thousand levels there would overflow the stack and abort the process.
+/// Also refuses content after the root element, which the deserializer never reads: an XML
+/// document has one root (comments and processing instructions may follow it).
 fn within_depth(xml: &str) -> Result<(), ModelDescriptionError> {
     use quick_xml::events::Event;
     let mut reader = quick_xml::Reader::from_str(xml);
-    let mut depth = 0usize;
+    let (mut depth, mut rooted) = (0usize, false);
     loop {
-        match reader.read_event() {
-            Ok(Event::Start(_)) => {
+        let event = reader
+            .read_event()
+            .map_err(|e| ModelDescriptionError::Xml(e.to_string()))?;
+        let content = match &event {
+            Event::Start(_) | Event::Empty(_) | Event::CData(_) => true,
+            Event::Text(t) => !t.iter().all(u8::is_ascii_whitespace),
+            _ => false,
+        };
+        if content && rooted && depth == 0 {
+            return Err(ModelDescriptionError::Xml(
+                "content after the root element".to_owned(),
+            ));
+        }
+        match event {
+            Event::Start(_) => {
                 depth += 1;
                 if depth > MAX_DEPTH {
                     return Err(ModelDescriptionError::TooDeep);
                 }
             }
-            Ok(Event::End(_)) => depth = depth.saturating_sub(1),
-            Ok(Event::Eof) => return Ok(()),
-            Ok(_) => {}
-            Err(e) => return Err(ModelDescriptionError::Xml(e.to_string())),
+            Event::End(_) => {
+                depth = depth.saturating_sub(1);
+                rooted |= depth == 0;
+            }
+            Event::Empty(_) => rooted |= depth == 0,
+            Event::Eof => return Ok(()),
+            _ => {}
         }
     }
 }
@@ -711,6 +729,19 @@ mod tests {
     <ScalarVariable name="y" valueReference="1" causality="output"><Real/><Annotations/></ScalarVariable>
     <ScalarVariable name="n" valueReference="0"><Integer start="3"/></ScalarVariable>
   </ModelVariables>"#;
+
+    #[test]
+    fn content_after_the_root_element_is_refused() {
+        let ok = xml(OK_ROOT, OK_VARS);
+        assert!(ModelDescription::parse(&format!("{ok}\n<!-- a comment -->\n")).is_ok());
+        for tail in ["<junk/>", "<bad>x</bad>", "text", "<![CDATA[x]]>"] {
+            let err = ModelDescription::parse(&format!("{ok}\n{tail}")).err();
+            assert!(
+                matches!(&err, Some(ModelDescriptionError::Xml(e)) if e.contains("after the root")),
+                "{tail}: {err:?}"
+            );
+        }
+    }
 
     #[test]
     fn deep_nesting_is_refused_not_a_stack_overflow() {
