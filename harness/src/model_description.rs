@@ -50,6 +50,8 @@ pub enum ModelDescriptionError {
     MissingType(String),
     #[error("modelDescription.xml: variable name {0} appears more than once")]
     DuplicateName(String),
+    #[error("modelDescription.xml: variables {0} and {1} are aliases (one base type and valueReference) and both have a start value, which FMI 2.0 allows one of an alias set that is not constant")]
+    AliasStarts(String, String),
     #[error("modelDescription.xml: <CoSimulation> {attribute}=\"{value}\" is not a boolean")]
     BadFlag {
         attribute: &'static str,
@@ -379,6 +381,8 @@ struct RawScalarVariable {
     value_reference: Option<String>,
     #[serde(rename = "@causality")]
     causality: Option<String>,
+    #[serde(rename = "@variability")]
+    variability: Option<String>,
     #[serde(rename = "@description")]
     description: Option<String>,
     #[serde(flatten)]
@@ -560,10 +564,24 @@ impl RawModelDescription {
             .map(|m| m.variables)
             .unwrap_or_default();
         let mut variables: Vec<ScalarVariable> = Vec::with_capacity(raw_vars.len());
+        // The non-constant variables with a start value, as (base type, value reference).
+        let mut started = Vec::new();
         for raw in raw_vars {
+            let constant = raw.variability.as_deref() == Some("constant");
             let v = raw.validate(&types)?;
             if variables.iter().any(|w| w.name == v.name) {
                 return Err(ModelDescriptionError::DuplicateName(v.name));
+            }
+            if v.start.is_some() && !constant {
+                let alias = (v.ty, v.value_reference);
+                if let Some(&(_, _, at)) = started.iter().find(|(ty, vr, _)| (*ty, *vr) == alias) {
+                    let first: &ScalarVariable = &variables[at];
+                    return Err(ModelDescriptionError::AliasStarts(
+                        first.name.clone(),
+                        v.name,
+                    ));
+                }
+                started.push((alias.0, alias.1, variables.len()));
             }
             variables.push(v);
         }
@@ -849,6 +867,22 @@ mod tests {
         let vars = OK_VARS.replace("<Integer start=\"3\"/>", "");
         let err = ModelDescription::parse(&xml(OK_ROOT, &vars)).unwrap_err();
         assert!(matches!(err, ModelDescriptionError::MissingType(n) if n == "n"));
+        // Aliases: one start value a set, unless constant; another base type is no alias.
+        let alias = |attrs: &str, start: &str| {
+            let extra = format!("<ScalarVariable name=\"w\" valueReference=\"0\" {attrs}><Real {start}/></ScalarVariable>\n  </ModelVariables>");
+            ModelDescription::parse(&xml(OK_ROOT, &OK_VARS.replace("</ModelVariables>", &extra)))
+        };
+        let err = alias(
+            "causality=\"parameter\" variability=\"fixed\"",
+            "start=\"1\"",
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&err, ModelDescriptionError::AliasStarts(a, b) if a == "u" && b == "w"),
+            "{err}"
+        );
+        assert!(alias("causality=\"output\"", "").is_ok());
+        assert!(alias("variability=\"constant\"", "start=\"1\"").is_ok());
     }
 
     #[test]
