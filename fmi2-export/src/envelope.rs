@@ -9,7 +9,7 @@
 //! either FMU changes, so that bytes of an older layout are refused rather than misread
 //! (2: the plant's record of the ranges it is outside gained the altitude; 3: the plant no
 //! longer records which inputs were set; 4: the controller records when it last reported a
-//! rejected redesign).
+//! rejected redesign and whether the current run of rejections is unreported).
 
 use serde::{de::DeserializeOwned, Serialize};
 

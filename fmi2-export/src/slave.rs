@@ -84,11 +84,12 @@ pub struct Slave<M> {
     /// serialized: a restored state is indexed by the table of the build that reads it.
     #[serde(skip, default = "index_of::<M>")]
     by_vr: Vec<(ValueRef, u16)>,
-    /// The saturating inputs ([`Variable::saturates`]) last set beyond their range: the log
-    /// says when one starts to saturate, not at every set while it stays there. Not
-    /// serialized: a restored state says it again at its first clipped set.
+    /// The saturating inputs ([`Variable::saturates`]) last set beyond their range, with the
+    /// bound they were clipped to: the log says when one starts to saturate at a bound, not
+    /// at every set while it stays there. Not serialized: a restored state says it again at
+    /// its first clipped set.
     #[serde(skip)]
-    saturated: Vec<ValueRef>,
+    saturated: Vec<(ValueRef, f64)>,
 }
 
 /// Whether `x` is outside the range of `v`, or on a bound it excludes.
@@ -332,8 +333,9 @@ impl<M: Model> Slave<M> {
     }
 
     /// `fmi2Set*`: checks every pair first (reference, type, whether the state allows setting
-    /// it, finite and within `[min, max]`), so a refused call changes nothing in the export
-    /// layer's checks, then hands them to the model in order. `values` yields one value per
+    /// it, finite and within `[min, max]` unless the input saturates), so a refused call
+    /// changes nothing in the export layer's checks, then hands them to the model in order,
+    /// a saturating input's value clipped to its range. `values` yields one value per
     /// reference, twice (C arrays convert on the fly: no allocation).
     pub fn set<I>(&mut self, vrs: &[ValueRef], values: I, ty: Option<VarType>) -> Outcome
     where
@@ -360,22 +362,26 @@ impl<M: Model> Slave<M> {
         outcome
     }
 
-    /// `value` of a saturating input clipped to its range. An input that starts saturating
-    /// makes `outcome` a warning with a message; while it stays beyond, it is clipped with
-    /// `fmi2OK`, so that a lasting saturation is one log line (as the controller's held
-    /// commands are).
+    /// `value` of a saturating input clipped to its range. An input that starts saturating at
+    /// a bound makes `outcome` a warning with a message; while it stays beyond that bound, it
+    /// is clipped with `fmi2OK`, so that a lasting saturation is one log line (as the
+    /// controller's held commands are).
     fn saturate(&mut self, v: &Variable, value: Value, outcome: &mut Outcome) -> Value {
         let (Value::Real(x), Some(lo), Some(hi)) = (value, v.min, v.max) else {
             return value;
         };
         let clipped = x.clamp(lo, hi);
-        let known = self.saturated.iter().position(|&r| r == v.vr);
+        let known = self.saturated.iter().position(|&(r, _)| r == v.vr);
         match (clipped == x, known) {
             (true, Some(at)) => {
                 self.saturated.swap_remove(at);
             }
-            (false, None) => {
-                self.saturated.push(v.vr);
+            (false, Some(at)) if self.saturated[at].1 == clipped => {}
+            (false, known) => {
+                match known {
+                    Some(at) => self.saturated[at].1 = clipped,
+                    None => self.saturated.push((v.vr, clipped)),
+                }
                 let said = format!(
                     "{} = {} is beyond {}: it saturates at {} (further values beyond the range \
                      are clipped with fmi2OK until it is set inside)",
@@ -390,7 +396,7 @@ impl<M: Model> Slave<M> {
                 });
                 outcome.status = Status::Warning;
             }
-            (true, None) | (false, Some(_)) => {}
+            (true, None) => {}
         }
         Value::Real(clipped)
     }

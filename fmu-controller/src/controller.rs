@@ -69,9 +69,9 @@ pub enum StepReport {
     /// The command is still held, for the same reason as the step before.
     StillHeld,
     /// The full step of §3, but its due redesign was rejected and the gain and G in use were
-    /// kept; the text says why. Reported for the first rejection of a run only, and not for
-    /// a run that starts within [`QUIET_STEPS`] of the last report (see
-    /// [`AdaptivePif::designs_rejected`] for the count), so that a model that stays
+    /// kept; the text says why. Reported for the first rejection of a run only, and for a
+    /// run that starts within [`QUIET_STEPS`] of the last report only once it outlasts them
+    /// (see [`AdaptivePif::designs_rejected`] for the count), so that a model that stays
     /// undesignable, or flips between designable and not, does not flood the log.
     DesignRejected(String),
 }
@@ -103,6 +103,10 @@ pub struct AdaptivePif {
     rejecting: bool,
     /// The step index of the last reported rejection.
     reported_at: Option<u64>,
+    /// Whether the current run of rejections started unreported (within [`QUIET_STEPS`] of
+    /// a report): it is reported once the quiet time is over, so that no lasting rejection
+    /// goes unsaid.
+    run_unreported: bool,
     /// The measured variable (index into [V, γ, h, α_r, q]) the command is held for, if it is.
     holding: Option<usize>,
     /// Due redesigns skipped because the model had not moved (`redesign_tolerance`).
@@ -168,6 +172,7 @@ impl AdaptivePif {
             rejected: 0,
             rejecting: false,
             reported_at: None,
+            run_unreported: false,
             holding: None,
             skipped: 0,
             saturated: false,
@@ -226,6 +231,9 @@ impl AdaptivePif {
     /// design in use, where the next warm design starts, are the only matrices whose size
     /// their types leave open (9 × 9, the augmented system of eq. (15)).
     pub fn check_restored(&self) -> Result<(), String> {
+        if self.reported_at.is_some_and(|at| at >= self.step_index) {
+            return Err("a rejection reported at a step not yet taken".to_owned());
+        }
         for (name, m) in [("X", &self.in_use.x), ("V", &self.in_use.v)] {
             if m.shape() != (9, 9) || m.iter().any(|e| !e.is_finite()) {
                 return Err(format!(
@@ -301,16 +309,23 @@ impl AdaptivePif {
                         &theta.fixed_view::<5, 5>(0, 0).into_owned(),
                         &theta.fixed_view::<5, 2>(0, 5).into_owned(),
                     );
-                    if let Err(e) = &outcome {
-                        let quiet = self.reported_at.is_some_and(|at| k - at < QUIET_STEPS);
-                        if !self.rejecting && !quiet {
-                            self.reported_at = Some(k);
-                            report = StepReport::DesignRejected(format!(
-                                "redesign at step {k} rejected, gain and G kept: {e} ({} rejected \
-                                 so far)",
-                                self.rejected
-                            ));
+                    match &outcome {
+                        Err(e) if !self.rejecting || self.run_unreported => {
+                            let quiet = self
+                                .reported_at
+                                .is_some_and(|at| k.saturating_sub(at) < QUIET_STEPS);
+                            self.run_unreported = quiet;
+                            if !quiet {
+                                self.reported_at = Some(k);
+                                report = StepReport::DesignRejected(format!(
+                                    "redesign at step {k} rejected, gain and G kept: {e} ({} \
+                                     rejected so far)",
+                                    self.rejected
+                                ));
+                            }
                         }
+                        Err(_) => {}
+                        Ok(()) => self.run_unreported = false,
                     }
                     self.rejecting = outcome.is_err();
                 }
@@ -658,22 +673,36 @@ pub(crate) mod tests {
             "reported within QUIET_STEPS"
         );
         assert_eq!(c.designs_rejected(), 3);
-        // QUIET_STEPS after the report (step 1), the next run is reported again.
-        designable(&mut c);
+        // That run lasts: it is reported once QUIET_STEPS have passed since the report at
+        // step 1, and once only.
         while c.step_index < 1 + QUIET_STEPS {
             assert_eq!(step(&mut c), StepReport::Done);
         }
-        *c.identifier_mut().theta_mut() = undesignable;
         let rejected = c.designs_rejected() + 1;
         match step(&mut c) {
             StepReport::DesignRejected(why) => {
                 assert!(
+                    why.contains(&format!("step {} rejected", 1 + QUIET_STEPS)),
+                    "{why}"
+                );
+                assert!(
                     why.ends_with(&format!("({rejected} rejected so far)")),
                     "{why}"
-                )
+                );
             }
             other => panic!("{other:?}"),
         }
+        assert_eq!(step(&mut c), StepReport::Done, "reported once a run");
+        // A run that starts QUIET_STEPS after the last report is reported at once.
+        designable(&mut c);
+        while c.step_index < 2 + 2 * QUIET_STEPS {
+            assert_eq!(step(&mut c), StepReport::Done);
+        }
+        *c.identifier_mut().theta_mut() = undesignable;
+        assert!(matches!(step(&mut c), StepReport::DesignRejected(_)));
+        assert_eq!(c.check_restored(), Ok(()));
+        c.reported_at = Some(c.step_index);
+        assert!(c.check_restored().is_err(), "a report from the future");
     }
 
     #[test]

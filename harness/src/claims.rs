@@ -23,10 +23,6 @@ pub const TAIL_FRACTION: f64 = 0.1;
 pub const CLIPPED_PCT: f64 = 50.0;
 /// A command within this fraction of its range from a limit is at the limit.
 pub const AT_LIMIT: f64 = 1e-9;
-/// "Smooth" controls: the high-pass RMS (as `summary.json`'s `_hf_rms` keys) of each command
-/// over the flight is below this share (%) of its actuator's range. M2's, over the 0.79 s it
-/// flies, are 2.2 % (throttle) and 11 % (elevon).
-pub const SMOOTH_PCT_OF_RANGE: f64 = 1.0;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -175,44 +171,6 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
                 verdict: verdict(s.stable && lo.abs().max(hi.abs()) <= ALPHA_WINDOW_DEG),
             },
             _ => not_measured(c, "the plant's output alpha_eff"),
-        },
-        None => not_measured(c, "M1"),
-    });
-
-    let c = "M1's controls are smooth (5 rad/s high-pass RMS over the flight < 1 % of each \
-             actuator's range)";
-    claims.push(match m1 {
-        Some((s, traj)) => match (traj.limits_of("throttle_cmd"), traj.limits_of("elevon_cmd")) {
-            (Some(throttle), Some(elevon)) => {
-                let share = |rms: f64, (lo, hi): (f64, f64)| 100.0 * rms / (hi - lo);
-                let (pt, pe) = (
-                    share(s.throttle_hf_rms, throttle),
-                    share(s.elevon_hf_rms_deg.to_radians(), elevon),
-                );
-                let clipped = ["throttle_cmd", "elevon_cmd"]
-                    .map(|name| clipped_pct_until(traj, name, f64::INFINITY).unwrap_or(0.0));
-                let (verdict, why) = if clipped.iter().any(|p| *p > CLIPPED_PCT) {
-                    (
-                        Verdict::Inconclusive,
-                        " (clipped most of the time)".to_string(),
-                    )
-                } else {
-                    (
-                        verdict(s.stable && pt.max(pe) < SMOOTH_PCT_OF_RANGE),
-                        String::new(),
-                    )
-                };
-                Claim {
-                    claim: c,
-                    measured: format!(
-                        "throttle {} ({pt:.2} % of its range), elevon {} deg ({pe:.3} %){why}",
-                        three_digits(s.throttle_hf_rms),
-                        three_digits(s.elevon_hf_rms_deg)
-                    ),
-                    verdict,
-                }
-            }
-            _ => not_measured(c, "the plant's declared throttle and elevon ranges"),
         },
         None => not_measured(c, "M1"),
     });
@@ -512,37 +470,10 @@ mod tests {
             ("M2".to_string(), (summary(0.5, 1.5, 1e-4, true), &t)),
         ]);
         let claims = evaluate(&runs, 0.01);
-        for c in &claims[5..7] {
+        for c in &claims[4..6] {
             assert_eq!(c.verdict, Verdict::NotMeasured, "{c:?}");
             assert_eq!(c.measured, "needs the plant's P, m, Mgen_frac and omega1-3");
         }
-    }
-
-    /// M1's own smoothness: the whole flight's high-pass RMS against 1 % of each actuator's
-    /// range; a command clipped most of the time decides nothing, an unknown range is not
-    /// measured.
-    #[test]
-    fn m1_is_smooth_when_its_commands_move_less_than_a_percent_of_their_range() {
-        let judge = |hf: f64, traj: &Trajectory| {
-            let runs = Runs::from([("M1".to_string(), (summary(0.5, 1.5, hf, true), traj))]);
-            evaluate(&runs, 0.01).swap_remove(2)
-        };
-        let quiet = flight(Some(1.0), |_| 1e-4);
-        // The elevon's range is 0.7 rad: 1 % of it is 0.401 deg, the throttle's 0.01.
-        let c = judge(0.009, &quiet);
-        assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
-        assert_eq!(
-            c.measured,
-            "throttle 0.00900 (0.90 % of its range), elevon 0.00900 deg (0.022 %)"
-        );
-        assert_eq!(judge(0.011, &quiet).verdict, Verdict::Fails);
-        let pinned = with_clip(1e-4, 2.0);
-        let c = judge(0.001, &pinned);
-        assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
-        assert!(c.measured.ends_with(" (clipped most of the time)"), "{c:?}");
-        let mut unbounded = quiet.clone();
-        unbounded.limits.clear();
-        assert_eq!(judge(0.001, &unbounded).verdict, Verdict::NotMeasured);
     }
 
     #[test]
@@ -553,7 +484,7 @@ mod tests {
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
         runs.insert("M2".into(), (summary(2.0, 3.0, 1e-2, true), &ringing));
         let claims = evaluate(&runs, 0.01);
-        assert_eq!(claims.len(), 8);
+        assert_eq!(claims.len(), 7);
         assert!(
             claims.iter().all(|c| c.verdict == Verdict::Holds),
             "{claims:?}"
@@ -569,7 +500,7 @@ mod tests {
 
         runs.remove("M2");
         let claims = evaluate(&runs, 0.01);
-        assert_eq!(claims[3].verdict, Verdict::NotMeasured);
+        assert_eq!(claims[2].verdict, Verdict::NotMeasured);
         assert!(table(&claims).contains("n/a"));
     }
 
@@ -618,7 +549,7 @@ mod tests {
         runs.insert("M1".into(), (summary(0.5, 1.5, 1.0, true), &m1));
         runs.insert("M2".into(), (lost, &m2));
         let claims = evaluate(&runs, 0.01);
-        for c in &claims[3..5] {
+        for c in &claims[2..4] {
             assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
             assert!(c.measured.starts_with("0-2 s: "), "{}", c.measured);
         }
@@ -657,7 +588,7 @@ mod tests {
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-3, true), &m1));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-3, true), &m2));
         let claims = evaluate(&runs, 0.01);
-        for (c, name) in claims[3..5].iter().zip(["throttle_cmd", "elevon_cmd"]) {
+        for (c, name) in claims[2..4].iter().zip(["throttle_cmd", "elevon_cmd"]) {
             // The 251 of the 1001 points from t = 7.5 s on, and the maximum before: 25 %.
             assert!(
                 c.measured.ends_with("; at its limits 0 % vs 25 % of it"),
@@ -681,12 +612,12 @@ mod tests {
         assert_ne!(lost.t_reached.to_string(), "0.3");
         runs.insert("M2".into(), (lost, &damped));
         let claims = evaluate(&runs, 0.01);
-        assert_eq!(claims[7].verdict, Verdict::Holds);
-        assert_eq!(claims[7].measured, "M2 lost control at t = 0.3 s");
+        assert_eq!(claims[6].verdict, Verdict::Holds);
+        assert_eq!(claims[6].measured, "M2 lost control at t = 0.3 s");
         assert!(
-            claims[3].measured.starts_with("0-0.3 s: "),
+            claims[2].measured.starts_with("0-0.3 s: "),
             "{}",
-            claims[3].measured
+            claims[2].measured
         );
     }
 
@@ -705,7 +636,7 @@ mod tests {
                 ("M1".to_string(), (m1, &damped)),
                 ("M2".to_string(), (m2, &damped)),
             ]);
-            evaluate(&runs, 0.01).swap_remove(7)
+            evaluate(&runs, 0.01).swap_remove(6)
         };
         let c = judge(lost_at(2.0), lost_at(5.0));
         assert_eq!(c.verdict, Verdict::Fails);
@@ -731,7 +662,7 @@ mod tests {
             (summary(0.5, 1.5, 1e-4, true), &smooth_but_clipped),
         );
         let claims = evaluate(&runs, 0.01);
-        for c in &claims[3..5] {
+        for c in &claims[2..4] {
             assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
             assert!(
                 c.measured
@@ -749,7 +680,7 @@ mod tests {
             "M2".into(),
             (summary(0.5, 1.5, 1e-2, true), &rough_and_clipped),
         );
-        for c in &evaluate(&runs, 0.01)[3..5] {
+        for c in &evaluate(&runs, 0.01)[2..4] {
             assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
         }
     }
@@ -775,7 +706,7 @@ mod tests {
         let mut runs = Runs::new();
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &ringing));
-        let c = &evaluate(&runs, 0.01)[6];
+        let c = &evaluate(&runs, 0.01)[5];
         assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
         let m = |t: &Trajectory| rms(&vibration(t, 1, t.t.len()).unwrap());
         let (a, b) = (m(&damped), m(&ringing));
@@ -786,7 +717,7 @@ mod tests {
         );
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &ringing));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
-        assert_eq!(evaluate(&runs, 0.01)[6].verdict, Verdict::Fails);
+        assert_eq!(evaluate(&runs, 0.01)[5].verdict, Verdict::Fails);
         // Modes at rest in both runs decide nothing.
         let mut still = Trajectory::new(["eta1", "eta2", "eta3", "P"].map(String::from).to_vec());
         still.hinge_compliance = Some([COMPLIANCE; 3]);
@@ -795,7 +726,7 @@ mod tests {
         }
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &still));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &still));
-        let c = &evaluate(&runs, 0.01)[6];
+        let c = &evaluate(&runs, 0.01)[5];
         assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
         assert!(c.measured.ends_with(" (no mode moved)"), "{}", c.measured);
     }

@@ -384,14 +384,18 @@ fn folder(path: PathBuf) -> anyhow::Result<PathBuf> {
 }
 
 /// Refuses a result path that is one of the command's own inputs (the FMU or the input table),
-/// which writing the result would destroy. Compared as files, not paths, so that another
-/// name of the same file (a `..` detour, a symbolic or a hard link) is caught too.
+/// which writing the result would destroy. Compared as files (device and inode), not paths,
+/// so that another name of the same file (a `..` detour, a symbolic or a hard link) is caught
+/// too; from their metadata, since opening `out` to compare could block (a named pipe).
 fn not_an_input(out: &Path, inputs: &[(&str, &Path)]) -> anyhow::Result<()> {
-    if !out.exists() {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(out_file) = std::fs::metadata(out) else {
         return Ok(()); // Not there yet, so none of the inputs.
-    }
+    };
     for (what, input) in inputs {
-        if same_file::is_same_file(out, input).unwrap_or(false) {
+        let same = std::fs::metadata(input)
+            .is_ok_and(|f| (f.dev(), f.ino()) == (out_file.dev(), out_file.ino()));
+        if same {
             anyhow::bail!(
                 "--out {} is the {what}; writing the result there would destroy it",
                 out.display()

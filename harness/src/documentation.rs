@@ -78,7 +78,7 @@ fn cell(text: Option<&str>) -> String {
 
 /// The table of the variables of one causality: name, unit, start value, the range the XML
 /// declares (inclusive, as FMI 2.0's `min` and `max`, every digit: an FMU refuses a value
-/// outside it) and description.
+/// outside it, or saturates there as the plant's inputs do) and description.
 fn variable_table(html: &mut String, md: &ModelDescription, causality: Causality) {
     html.push_str(
         "<table>\n<thead><tr><th>name</th><th>unit</th><th>start</th><th>range</th><th>meaning</th></tr></thead>\n<tbody>\n",

@@ -564,7 +564,12 @@ impl RawModelDescription {
             .map(|m| m.variables)
             .unwrap_or_default();
         let mut variables: Vec<ScalarVariable> = Vec::with_capacity(raw_vars.len());
-        // The non-constant variables with a start value, as (base type, value reference).
+        // The non-constant variables with a start value, as (reference space, value
+        // reference): Integer and Enumeration share fmi2Get/SetInteger, so one space.
+        let space = |ty| match ty {
+            VarType::Enumeration => VarType::Integer,
+            other => other,
+        };
         let mut started = Vec::new();
         for raw in raw_vars {
             let constant = raw.variability.as_deref() == Some("constant");
@@ -573,7 +578,7 @@ impl RawModelDescription {
                 return Err(ModelDescriptionError::DuplicateName(v.name));
             }
             if v.start.is_some() && !constant {
-                let alias = (v.ty, v.value_reference);
+                let alias = (space(v.ty), v.value_reference);
                 if let Some(&(_, _, at)) = started.iter().find(|(ty, vr, _)| (*ty, *vr) == alias) {
                     let first: &ScalarVariable = &variables[at];
                     return Err(ModelDescriptionError::AliasStarts(
@@ -777,6 +782,12 @@ mod tests {
             nested(MAX_DEPTH - 3)
         );
         assert!(ModelDescription::parse(&xml(OK_ROOT, &body)).is_ok());
+        // And inside a ScalarVariable, where the recursion was (root, variables, variable).
+        let deepest = OK_VARS.replace(
+            "<Real start=\"0\"/>",
+            &(nested(MAX_DEPTH - 3) + "<Real start=\"0\"/>"),
+        );
+        assert!(ModelDescription::parse(&xml(OK_ROOT, &deepest)).is_ok());
     }
 
     #[test]
@@ -867,7 +878,8 @@ mod tests {
         let vars = OK_VARS.replace("<Integer start=\"3\"/>", "");
         let err = ModelDescription::parse(&xml(OK_ROOT, &vars)).unwrap_err();
         assert!(matches!(err, ModelDescriptionError::MissingType(n) if n == "n"));
-        // Aliases: one start value a set, unless constant; another base type is no alias.
+        // Aliases: one start value a set, unless constant; another base type is no alias
+        // (u, Real, and n, Integer, share reference 0), but Enumeration is Integer's.
         let alias = |attrs: &str, start: &str| {
             let extra = format!("<ScalarVariable name=\"w\" valueReference=\"0\" {attrs}><Real {start}/></ScalarVariable>\n  </ModelVariables>");
             ModelDescription::parse(&xml(OK_ROOT, &OK_VARS.replace("</ModelVariables>", &extra)))
@@ -883,6 +895,14 @@ mod tests {
         );
         assert!(alias("causality=\"output\"", "").is_ok());
         assert!(alias("variability=\"constant\"", "start=\"1\"").is_ok());
+        let enumeration = OK_VARS.replace("</ModelVariables>", "<ScalarVariable name=\"e\" valueReference=\"0\" causality=\"parameter\" variability=\"fixed\"><Enumeration declaredType=\"E\" start=\"1\"/></ScalarVariable>\n  </ModelVariables>");
+        let types = "<TypeDefinitions><SimpleType name=\"E\"><Enumeration><Item name=\"a\" value=\"1\"/></Enumeration></SimpleType></TypeDefinitions>";
+        let err =
+            ModelDescription::parse(&xml(OK_ROOT, &format!("{types}{enumeration}"))).unwrap_err();
+        assert!(
+            matches!(&err, ModelDescriptionError::AliasStarts(a, b) if a == "n" && b == "e"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -85,7 +85,7 @@ fn paper_case_holds_the_papers_claims() {
         .iter()
         .map(|c| (c["claim"].as_str().unwrap(), c["verdict"].as_str().unwrap()))
         .collect();
-    assert_eq!(verdicts.len(), 8);
+    assert_eq!(verdicts.len(), 7);
     for (claim, verdict) in &verdicts {
         let expected = if claim.starts_with("M1's throttle") {
             "inconclusive"

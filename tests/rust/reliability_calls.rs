@@ -1966,6 +1966,47 @@ fn a_forged_serialized_state_is_refused() {
     unsafe { assert_eq!((f.api().free_fmu_state)(f.c, &mut state), 0) };
 }
 
+/// The controller's hidden state is checked too: a warm-start X of the wrong size, which no
+/// variable shows, is refused.
+#[test]
+fn a_forged_controller_state_with_a_misshapen_warm_start_is_refused() {
+    use fmi2_export::slave::Slave;
+    use ghv_controller::fmu::Controller;
+    let k = Kind::Controller;
+    let mut running = Slave::<Controller>::new().unwrap();
+    assert_eq!(running.enter_initialization().status, Status::Ok);
+    assert_eq!(running.exit_initialization().status, Status::Ok);
+    let deserialize = |bytes: &[u8]| {
+        let f = Raw::new(k, "forged").unwrap();
+        let mut state = null_mut();
+        // SAFETY: live component; `bytes` holds its length; `state` is a NULL slot.
+        let s = unsafe {
+            (f.api().de_serialize_fmu_state)(f.c, bytes.as_ptr(), bytes.len(), &mut state)
+        };
+        if !state.is_null() {
+            // SAFETY: live component and the state it has just made.
+            unsafe { assert_eq!((f.api().free_fmu_state)(f.c, &mut state), 0) };
+        }
+        (status(s), f.sink.take())
+    };
+    let sealed = |slave: &Slave<Controller>| fmi2_export::envelope::seal(k.guid(), slave).unwrap();
+    assert_eq!(deserialize(&sealed(&running)), (Some(Status::Ok), vec![]));
+    // Through JSON, the one way to reach the private matrix from here.
+    let mut json = serde_json::to_value(&running).unwrap();
+    json["model"]["running"]["in_use"]["x"] =
+        serde_json::to_value(nalgebra::DMatrix::<f64>::zeros(3, 27)).unwrap();
+    let forged: Slave<Controller> = serde_json::from_value(json).unwrap();
+    let (s, lines) = deserialize(&sealed(&forged));
+    assert_eq!(s, Some(Status::Error));
+    assert!(
+        lines.len() == 1
+            && lines[0]
+                .message
+                .contains("has a 3×27 X (9×9 and finite expected)"),
+        "{lines:?}"
+    );
+}
+
 /// In Initialization Mode a read of parameters only is what was set and computes nothing, so a
 /// master that reads each parameter back as it sets it gets through a combination that has no
 /// trim on the way (V0 changed before h0); a read of an output there fails, naming the trim.

@@ -8,6 +8,7 @@
 use ghv_system_tests::fmi;
 
 use fmi::{status, Kind, Raw};
+use fmi2_export::logging::exact;
 use fmi2_export::machine::Status;
 use ghv_plant::limits::{ELEVON_MAX_RAD, MACH_FIT};
 
@@ -203,11 +204,11 @@ fn plant_refuses_non_finite_inputs_naming_them() {
 #[test]
 fn plant_inputs_beyond_their_limits_saturate_and_say_so_once() {
     let limit = 20f64.to_radians();
-    for (name, beyond, at) in [
-        ("throttle", 2.0, 1.0),
-        ("throttle", -1.0, 0.0),
-        ("elevon", 0.5, limit),
-        ("elevon", -1e300, -limit),
+    for (name, (beyond, at), other) in [
+        ("throttle", (2.0, 1.0), (-1.0, 0.0)),
+        ("throttle", (-1.0, 0.0), (2.0, 1.0)),
+        ("elevon", (0.5, limit), (-0.5, -limit)),
+        ("elevon", (-1e300, -limit), (1e300, limit)),
     ] {
         let vr = Kind::Plant.vr(name);
         let mut clipped = plant(|_| {});
@@ -247,6 +248,15 @@ fn plant_inputs_beyond_their_limits_saturate_and_say_so_once() {
             1,
             "{name}: second excursion unsaid"
         );
+        // Straight to the other limit: another excursion, said.
+        assert_eq!(clipped.set_reals(&[vr], &[other.0]), Some(Status::Warning));
+        let lines = clipped.sink.take();
+        let said = format!("saturates at {}", exact(other.1));
+        assert!(
+            lines.len() == 1 && lines[0].message.contains(&said),
+            "{name}: {lines:?}"
+        );
+        assert_eq!(clipped.get_reals(&[vr]).1, vec![other.1]);
     }
 }
 

@@ -493,6 +493,31 @@ fn a_result_path_that_is_an_input_is_refused() {
     assert_eq!(std::fs::read(&fmu).unwrap(), before);
 }
 
+/// A named pipe as the result: the check that it is no input must not open it (a second
+/// reader would wait for a writer for ever); the rows go to whoever reads the pipe.
+#[test]
+fn a_named_pipe_as_the_result_is_written_not_waited_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let pipe = dir.path().join("rows");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&pipe)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let reader = {
+        let pipe = pipe.clone();
+        std::thread::spawn(move || std::fs::read_to_string(pipe).unwrap())
+    };
+    let r = simulate(&fmu, &pipe, &["--t-end", "0.05"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let rows = reader.join().unwrap();
+    assert!(
+        rows.starts_with("time,") && rows.lines().count() > 2,
+        "{rows}"
+    );
+}
+
 #[test]
 fn messages_say_what_is_wrong_in_their_own_words() {
     let dir = tempfile::tempdir().unwrap();

@@ -245,7 +245,7 @@ fn run_writes_csv_summary_figures_and_claims() {
     // The claims table on stdout, claim for claim, is what summary.json records: the verdict
     // and the claim on one line, what was measured on the next.
     let claims = json["claims"].as_array().unwrap();
-    assert_eq!(claims.len(), 8);
+    assert_eq!(claims.len(), 7);
     let lines: Vec<&str> = stdout.lines().collect();
     for c in claims {
         let (claim, measured) = (
