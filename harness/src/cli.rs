@@ -439,7 +439,27 @@ fn simulate(
     if let Some(t) = tolerance.filter(|t| !(t.is_finite() && *t > 0.0)) {
         anyhow::bail!("the tolerance must be finite and positive, got {t}");
     }
-    let grid = TimeGrid::starting(start, t_end, step)?;
+    // A grid that cannot be stepped may be the FMU's own DefaultExperiment: say so.
+    let from_fmu: Vec<&str> = [
+        (
+            "startTime",
+            asked.start_time.is_none() && de.start_time.is_some(),
+        ),
+        ("stopTime", asked.t_end.is_none() && de.stop_time.is_some()),
+        ("stepSize", asked.step.is_none() && de.step_size.is_some()),
+    ]
+    .iter()
+    .filter(|(_, taken)| *taken)
+    .map(|(name, _)| *name)
+    .collect();
+    let grid = TimeGrid::starting(start, t_end, step).map_err(|e| match from_fmu.as_slice() {
+        [] => anyhow::Error::new(e),
+        taken => anyhow::anyhow!(
+            "{e} ({} from the FMU's DefaultExperiment; --start-time, --t-end and --step \
+             override it)",
+            taken.join(", ")
+        ),
+    })?;
     grid.check(&fmu.description)?;
     let out = out
         .unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", fmu.description.model_identifier)));

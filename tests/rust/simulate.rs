@@ -260,6 +260,26 @@ fn default_experiment_sets_the_grid() {
     assert!((last[1] - (-2.0f64).exp()).abs() < 1e-12);
 }
 
+/// A DefaultExperiment that cannot be stepped is named as the FMU's, with the options that
+/// override it; a grid wholly asked for on the command line is not.
+#[test]
+fn an_unsteppable_default_experiment_is_named_as_the_fmus() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = LAG_XML.replace("stepSize=\"0.01\"", "stepSize=\"-0.01\"");
+    let fmu = build_lag_with_xml(dir.path(), xml);
+    let out = dir.path().join("o.csv");
+    let r = simulate(&fmu, &out, NO_ARGS);
+    let from_fmu = "(startTime, stopTime, stepSize from the FMU's DefaultExperiment; \
+                    --start-time, --t-end and --step override it)";
+    assert_one_error_line(&r, &["the step must be positive", from_fmu]);
+    let asked = ["--step", "-0.01", "--t-end", "1", "--start-time", "0"];
+    let r = simulate(&fmu, &out, &asked);
+    let line = assert_one_error_line(&r, &["the step must be positive"]);
+    assert!(!line.contains("DefaultExperiment"), "{line}");
+    let r = simulate(&fmu, &out, &["--step", "0.01"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+}
+
 #[test]
 fn unknown_extra_elements_and_attributes_are_accepted() {
     let dir = tempfile::tempdir().unwrap();
