@@ -372,32 +372,30 @@ impl<M: Model> Slave<M> {
         };
         let clipped = x.clamp(lo, hi);
         let known = self.saturated.iter().position(|&(r, _)| r == v.vr);
-        match (clipped == x, known) {
-            (true, Some(at)) => {
+        if clipped == x {
+            if let Some(at) = known {
                 self.saturated.swap_remove(at);
             }
-            (false, Some(at)) if self.saturated[at].1 == clipped => {}
-            (false, known) => {
-                match known {
-                    Some(at) => self.saturated[at].1 = clipped,
-                    None => self.saturated.push((v.vr, clipped)),
-                }
-                let said = format!(
-                    "{} = {} is beyond {}: it saturates at {} (further values beyond the range \
-                     are clipped with fmi2OK until it is set inside)",
-                    v.name,
-                    exact(x),
-                    rules::range_with_unit(v),
-                    exact(clipped)
-                );
-                outcome.reason = Some(match outcome.reason.take() {
-                    Some(before) => format!("{before}; {said}"),
-                    None => said,
-                });
-                outcome.status = Status::Warning;
-            }
-            (true, None) => {}
+            return value;
         }
+        match known {
+            Some(at) if self.saturated[at].1 == clipped => return Value::Real(clipped),
+            Some(at) => self.saturated[at].1 = clipped,
+            None => self.saturated.push((v.vr, clipped)),
+        }
+        let said = format!(
+            "{} = {} is beyond {}: it saturates at {} (further values beyond the range are \
+             clipped with fmi2OK until it is set inside)",
+            v.name,
+            exact(x),
+            rules::range_with_unit(v),
+            exact(clipped)
+        );
+        outcome.reason = Some(match outcome.reason.take() {
+            Some(before) => format!("{before}; {said}"),
+            None => said,
+        });
+        outcome.status = Status::Warning;
         Value::Real(clipped)
     }
 

@@ -562,8 +562,7 @@ impl InputColumns {
             // FMI 2.0 §2.2.7: a declared min/max bounds every value the master sets, so a
             // value outside is refused here, before anything runs, rather than by the FMU
             // (if at all) in the middle of the run.
-            let bound = |b: &Option<String>| b.as_deref().and_then(crate::fmu::number);
-            let (min, max) = (bound(&v.min), bound(&v.max));
+            let (min, max) = v.bounds();
             if matches!(v.ty, VarType::Real | VarType::Integer) {
                 let inside = |x: f64| min.is_none_or(|m| x >= m) && max.is_none_or(|m| x <= m);
                 if let Some((line, value)) = table.misfit(col, inside) {

@@ -127,6 +127,14 @@ pub struct ScalarVariable {
     pub description: Option<String>,
 }
 
+impl ScalarVariable {
+    /// `min` and `max` as numbers (blanks around them dropped, as they were validated).
+    pub fn bounds(&self) -> (Option<f64>, Option<f64>) {
+        let bound = |b: &Option<String>| b.as_deref().and_then(|t| t.trim().parse().ok());
+        (bound(&self.min), bound(&self.max))
+    }
+}
+
 /// `DefaultExperiment` (all optional in the standard).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DefaultExperiment {

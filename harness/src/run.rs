@@ -708,13 +708,12 @@ fn hinge_compliance(
 /// For each command the controller sends, the plant's declared `[min, max]` of the input it
 /// drives, where the plant declares both.
 fn command_limits(md: &ModelDescription) -> Vec<(String, (f64, f64))> {
-    let bound = |b: &Option<String>| b.as_deref().and_then(crate::fmu::number);
     connect::CONNECTIONS
         .iter()
         .filter(|(side, ..)| *side == connect::From::Controller)
         .filter_map(|(_, command, input)| {
-            let v = md.variable(input)?;
-            Some((command.to_string(), (bound(&v.min)?, bound(&v.max)?)))
+            let (min, max) = md.variable(input)?.bounds();
+            Some((command.to_string(), (min?, max?)))
         })
         .collect()
 }
