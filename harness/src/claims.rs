@@ -256,10 +256,24 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
         Some((_, traj)) if traj.hinge_compliance.is_none() => not_measured(c, needs_modes),
         Some((s, traj)) => {
             let r = tail_vibration_ratios(traj);
+            let still = vibration_rms_until(traj, f64::INFINITY)
+                .iter()
+                .all(|v| *v == 0.0);
             Claim {
                 claim: c,
-                measured: format!("ratios {:.2e}, {:.2e}, {:.2e}", r[0], r[1], r[2]),
-                verdict: verdict(s.stable && r.iter().all(|x| *x < DAMPED_VIBRATION_RATIO)),
+                measured: format!(
+                    "ratios {:.2e}, {:.2e}, {:.2e}{}",
+                    r[0],
+                    r[1],
+                    r[2],
+                    if still { " (no mode moved)" } else { "" }
+                ),
+                // Modes that never moved (no hinge force) show no damping: their ratio is
+                // 0 / 0, written 0.
+                verdict: match still {
+                    true => Verdict::Inconclusive,
+                    false => verdict(s.stable && r.iter().all(|x| *x < DAMPED_VIBRATION_RATIO)),
+                },
             }
         }
         None => not_measured(c, "M1"),
@@ -726,9 +740,11 @@ mod tests {
         }
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &still));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &still));
-        let c = &evaluate(&runs, 0.01)[5];
-        assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
-        assert!(c.measured.ends_with(" (no mode moved)"), "{}", c.measured);
+        // Nor do they show M1 damping them (their ratios are 0 / 0).
+        for c in &evaluate(&runs, 0.01)[4..6] {
+            assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
+            assert!(c.measured.ends_with(" (no mode moved)"), "{}", c.measured);
+        }
     }
 
     #[test]

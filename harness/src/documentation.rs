@@ -153,8 +153,12 @@ pub fn index_html(md: &ModelDescription) -> String {
     html.push_str(
         "<p>Units are SI; an angle is set and read in rad (tools that read \
          <code>displayUnit</code> show it in deg). Start values are shown to six significant \
-         digits (the model description has them exactly). Files and <code>ghv</code> commands \
-         named below are those of the ghv-fmi repository this FMU was built from.</p>\n",
+         digits (the model description has them exactly). A range is the model description's \
+         <code>min</code> and <code>max</code>, both included as FMI 2.0 has them, every \
+         digit: an excluded bound is declared as the nearest value inside it (the smallest \
+         normal number, 2.2250738585072014e-308, for an excluded 0), where the parameter \
+         tables below write an open interval such as <code>(0, 11186)</code>. Files and \
+         <code>ghv</code> commands named below are those of the ghv-fmi repository this FMU was built from.</p>\n",
     );
     for (causality, heading) in [
         (Causality::Input, "Inputs"),
