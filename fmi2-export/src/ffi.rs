@@ -125,8 +125,15 @@ unsafe fn call<M: Model>(
         };
         if let Some(reason) = &outcome.reason {
             // A master that has just configured logging must learn which part of its request
-            // was not understood, whatever the request itself switched off.
-            if f == Function::SetDebugLogging {
+            // was not understood, whatever the request itself switched off; and a refused
+            // value is said as an error is, since no later call repeats it (a discarded step's
+            // reason is repeated by the calls the step failed state refuses).
+            let refused_set = outcome.status == Status::Discard
+                && matches!(
+                    f,
+                    Function::SetReal | Function::SetInteger | Function::SetBoolean
+                );
+            if f == Function::SetDebugLogging || refused_set {
                 inst.log.write(outcome.status, f.c_name(), reason);
             } else {
                 inst.log.line(outcome.status, f.c_name(), reason);

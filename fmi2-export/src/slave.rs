@@ -336,17 +336,26 @@ impl<M: Model> Slave<M> {
     /// it, finite and within `[min, max]` unless the input saturates), so a refused call
     /// changes nothing in the export layer's checks, then hands them to the model in order,
     /// a saturating input's value clipped to its range. `values` yields one value per
-    /// reference, twice (C arrays convert on the fly: no allocation).
+    /// reference, twice (C arrays convert on the fly: no allocation). A call whose only
+    /// fault is a parameter's value is discarded, not an error (see [`Self::check_set`]).
     pub fn set<I>(&mut self, vrs: &[ValueRef], values: I, ty: Option<VarType>) -> Outcome
     where
         I: IntoIterator<Item = Value>,
         I::IntoIter: Clone,
     {
         let values = values.into_iter();
+        let mut discarded = None;
         for (&vr, value) in vrs.iter().zip(values.clone()) {
-            if let Err(why) = self.check_set(vr, value, ty) {
-                return Outcome::error(why);
+            match self.check_set(vr, value, ty) {
+                Ok(()) => {}
+                Err(refused) if refused.status == Status::Discard => {
+                    discarded.get_or_insert(refused);
+                }
+                Err(refused) => return refused,
             }
+        }
+        if let Some(refused) = discarded {
+            return refused;
         }
         self.initial_values_stale |= !vrs.is_empty();
         let mut outcome = Outcome::OK;
@@ -399,18 +408,33 @@ impl<M: Model> Slave<M> {
         Value::Real(clipped)
     }
 
-    fn check_set(&self, vr: ValueRef, value: Value, ty: Option<VarType>) -> Result<(), String> {
+    /// Whether one pair of `fmi2Set*` may be set: an error for a call the model description
+    /// or the state does not allow, and for an input's value; a discard for a parameter's
+    /// value, the strategy FMI 2.0 §2.2.3 recommends to an FMU that checks min and max ("on
+    /// a fixed or tunable parameter fmi2Status = fmi2Discard is returned"), so that a master
+    /// probing a parameter's range keeps its instance and every value set before.
+    fn check_set(&self, vr: ValueRef, value: Value, ty: Option<VarType>) -> Result<(), Outcome> {
         let state = self.state;
-        let v = self.typed_variable(vr, ty)?;
+        let v = self.typed_variable(vr, ty).map_err(Outcome::error)?;
         if !rules::settable(v, state) {
-            return Err(format!(
+            return Err(Outcome::error(format!(
                 "variable {} (vr {vr}, causality {:?}, variability {:?}) cannot be set in state {:?}",
                 v.name, v.causality, v.variability, state
-            ));
+            )));
         }
+        let refused = |why: String| match v.causality {
+            Causality::Parameter => Outcome::new(
+                Status::Discard,
+                format!("{why}: refused, {} keeps the value it had", v.name),
+            ),
+            _ => Outcome::error(why),
+        };
         let x = match value {
             Value::Real(x) if !x.is_finite() => {
-                return Err(format!("value {x} for {} (vr {vr}) is not finite", v.name))
+                return Err(refused(format!(
+                    "value {x} for {} (vr {vr}) is not finite",
+                    v.name
+                )))
             }
             Value::Real(x) => x,
             Value::Integer(i) => f64::from(i),
@@ -421,12 +445,12 @@ impl<M: Model> Slave<M> {
         }
         if beyond(v, x) {
             // The refused value exactly (it may be a hair outside), the bounds readably.
-            return Err(format!(
+            return Err(refused(format!(
                 "value {} for {} (vr {vr}) is outside {}",
                 exact(x),
                 v.name,
                 rules::range_with_unit(v)
-            ));
+            )));
         }
         Ok(())
     }

@@ -419,18 +419,39 @@ fn non_finite_and_out_of_range_values_are_refused() {
         (U, f64::INFINITY, "not finite"),
         (U, f64::NEG_INFINITY, "not finite"),
         (U, 1e4, "outside"),
-        (TAU, 0.0, "outside"),
     ] {
         let s = slave();
         s.expect(ERROR, s.set_real(vr, x), "fmi2SetReal", why);
     }
+    // A parameter's value is discarded, FMI 2.0 §2.2.3's strategy: the instance goes on
+    // with the value it had, and says why even with logging off.
+    for (x, why) in [
+        (0.0, "outside"),
+        (-1.0, "outside"),
+        (f64::NAN, "not finite"),
+    ] {
+        let s = Slave::try_new(guid(), false).unwrap();
+        assert_eq!(s.set_real(TAU, 0.5), OK);
+        s.expect(DISCARD, s.set_real(TAU, x), "fmi2SetReal", why);
+        assert_eq!(s.setup(0.0), OK);
+        assert_eq!(s.enter(), OK);
+        assert_eq!(s.real(TAU), 0.5);
+    }
     let s = slave();
     s.expect(
-        ERROR,
+        DISCARD,
         s.set_integer(SUBSTEPS, 0),
         "fmi2SetInteger",
         "outside",
     );
+    assert_eq!(s.set_integer(SUBSTEPS, 5), OK, "the instance goes on");
+    // A call with a discarded value and a fault of the call itself is an error, whatever
+    // the order, and changes nothing.
+    for (vrs, xs) in [([TAU, Y], [0.0, 1.0]), ([Y, TAU], [1.0, 0.0])] {
+        let s = slave();
+        let got = unsafe { fmi2SetReal(s.c, vrs.as_ptr(), 2, xs.as_ptr()) };
+        s.expect(ERROR, got, "fmi2SetReal", "cannot be set");
+    }
     let s = slave();
     let top = lag::VARIABLES[0].max.unwrap();
     assert_eq!(s.set_real(U, top), OK, "the bounds are inclusive");

@@ -732,7 +732,7 @@ mod tests {
         ] {
             let mut s = Slave::<Controller>::new().unwrap();
             let refused = s.set(&[vr], [Value::Real(x)], Some(VarType::Real));
-            assert_eq!(refused.status, Status::Error, "vr {vr} = {x}");
+            assert_eq!(refused.status, Status::Discard, "vr {vr} = {x}");
             let why = refused.reason.unwrap();
             assert!(why.contains(range), "{why}");
         }

@@ -852,7 +852,7 @@ mod tests {
             for x in [0.0, -1.0] {
                 let mut s = Slave::<Plant>::new().unwrap();
                 let refused = slave_set(&mut s, v.vr, x);
-                assert_eq!(refused.status, Status::Error, "{} = {x}", v.name);
+                assert_eq!(refused.status, Status::Discard, "{} = {x}", v.name);
                 let why = refused.reason.unwrap();
                 assert!(
                     why.contains(&format!("for {} ", v.name)) && why.contains("(0, inf)"),

@@ -1,6 +1,7 @@
 """Both FMUs in FMPy against the FMI 2.0 rules an FMI vendor checks: initial unknowns in
 Initialization Mode (§4.2.4), status kinds without an answer (§4.2.3), stopTime (§2.1.6), the
-logger's categories (§2.2.4) and FMU-state edge cases (§2.1.8)."""
+logger's categories (§2.2.4), a parameter set out of its range (§2.2.3) and FMU-state edge
+cases (§2.1.8)."""
 
 import ctypes
 import math
@@ -208,6 +209,25 @@ def test_errors_reach_the_logger_with_debug_logging_off(plant_fmu):
         s.get("V")  # a read before Initialization Mode is illegal
     assert [(line[0], line[1]) for line in s.lines] == [(fmi2Error, "logStatusError")]
     s.free()
+
+
+def test_a_parameter_out_of_range_is_discarded_and_the_instance_goes_on(plant_fmu,
+                                                                        controller_fmu):
+    # FMI 2.0 §2.2.3: "on a fixed or tunable parameter fmi2Status = fmi2Discard is returned".
+    # Said with logging off too (nothing else repeats it); the value the parameter had stays.
+    for path, name, bad in ((plant_fmu, "max_step", -1.0), (controller_fmu, "alpha_id", 2.0)):
+        s = Slave(path, logging_on=False)
+        with pytest.raises(FMICallException) as e:
+            s.set(**{name: bad})
+        assert e.value.status == fmi2Discard
+        assert len(s.lines) == 1 and s.lines[0][:2] == (fmi2Discard, "logStatusDiscard"), s.lines
+        assert f"for {name} " in s.lines[0][2] and "keeps the value it had" in s.lines[0][2]
+        s.fmu.setupExperiment(startTime=0.0)
+        s.fmu.enterInitializationMode()
+        assert s.get(name) == [float(s.start[name])]
+        s.fmu.exitInitializationMode()
+        s.fmu.doStep(0.0, 0.01)
+        s.free()
 
 
 def test_unknown_log_category_warns_and_the_instance_lives_on(plant_fmu):

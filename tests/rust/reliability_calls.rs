@@ -498,9 +498,16 @@ impl Run {
         f: Function,
         s: Status,
     ) -> Result<(), TestCaseError> {
-        // A line about fmi2SetDebugLogging itself is shown whatever the request switched off.
-        let expected =
-            s != Status::Ok && (filter.enabled(Category::of(s)) || f == Function::SetDebugLogging);
+        // A line about fmi2SetDebugLogging itself, and a discarded set, are shown whatever
+        // the filter says.
+        let set = matches!(
+            f,
+            Function::SetReal | Function::SetInteger | Function::SetBoolean
+        );
+        let expected = s != Status::Ok
+            && (filter.enabled(Category::of(s))
+                || f == Function::SetDebugLogging
+                || (set && s == Status::Discard));
         let prefix = format!("{}: ", f.c_name());
         match (expected, lines.as_slice()) {
             (false, []) => Ok(()),
@@ -1171,6 +1178,8 @@ impl Run {
         let c = self.live[i].raw.c;
         let state = self.live[i].state;
         let mut valid = pairs.is_empty() || !(null_vr || null_value);
+        // A refused value of a parameter is discarded (FMI 2.0 §2.2.3), of an input an error.
+        let mut discarded = false;
         let mut clipped = false;
         let (mut raw, mut reals, mut ints) = (Vec::new(), Vec::new(), Vec::<c_int>::new());
         for &(a, val) in pairs {
@@ -1185,8 +1194,11 @@ impl Run {
                 Ty::Boolean => true,
                 Ty::String => false,
             };
-            valid &=
-                accepted && v.is_some_and(|(_, v)| var_ty(v) == ty && rules::settable(v, state));
+            let parameter =
+                v.is_some_and(|(_, v)| v.causality == fmi2_export::Causality::Parameter);
+            valid &= (accepted || parameter)
+                && v.is_some_and(|(_, v)| var_ty(v) == ty && rules::settable(v, state));
+            discarded |= !accepted && parameter;
             clipped |= ty == Ty::Real && clips(v, x);
             raw.push(vr);
             reals.push(x);
@@ -1220,10 +1232,10 @@ impl Run {
                 }
             }
         };
-        let model: &[Status] = if clipped {
-            &[Status::Ok, Status::Warning]
-        } else {
-            &[Status::Ok]
+        let model: &[Status] = match (discarded, clipped) {
+            (true, _) => &[Status::Discard],
+            (false, true) => &[Status::Ok, Status::Warning],
+            (false, false) => &[Status::Ok],
         };
         self.judge(i, f, r, valid, model)?;
         Ok(())
@@ -1767,12 +1779,13 @@ fn declared_bounds_are_accepted_and_excluded_ones_lie_outside_them() {
                     excluded += 1;
                     assert_ne!(declared, bound, "{}", v.name);
                     let mut f = fresh("excluded");
-                    assert_eq!(
-                        f.set_reals(&vr, &[bound]),
-                        Some(Status::Error),
-                        "{}",
-                        v.name
-                    );
+                    // A parameter's value is discarded (FMI 2.0 §2.2.3), an input's an error.
+                    let refusal = if input {
+                        Status::Error
+                    } else {
+                        Status::Discard
+                    };
+                    assert_eq!(f.set_reals(&vr, &[bound]), Some(refusal), "{}", v.name);
                     assert_eq!(f.sink.take().len(), 1, "{}: one line says why", v.name);
                 } else {
                     assert_eq!(declared, bound, "{}", v.name);

@@ -162,7 +162,7 @@ fn plant_refuses_a_non_positive_condition_at_set() {
         let mut p = Raw::new(Kind::Plant, "plant").unwrap();
         assert_eq!(
             p.set_reals(&[Kind::Plant.vr(name)], &[value]),
-            Some(Status::Error)
+            Some(Status::Discard)
         );
         let lines = p.sink.take();
         assert_eq!(lines.len(), 1, "{lines:?}");
