@@ -69,8 +69,6 @@ fn uuid_text(text: &str) -> [u8; GUID_LEN] {
 /// Length of `{` + 36-character UUID + `}`.
 pub(crate) const GUID_LEN: usize = 38;
 
-/// The description with its GUID and the start values of `model`, or with neither (the text
-/// the GUID is derived from).
 /// The copyright line of the workspace's MIT licence text, the one place it is written.
 fn copyright() -> &'static str {
     include_str!("../../LICENSE-MIT")
@@ -79,6 +77,8 @@ fn copyright() -> &'static str {
         .unwrap_or_default()
 }
 
+/// The description with its GUID and the start values of `model`, or with neither (the text
+/// the GUID is derived from).
 fn description_xml<M: Model>(full: Option<(&str, &M)>) -> Result<String, ModelError> {
     let (guid, model) = (full.map(|f| f.0), full.map(|f| f.1));
     let info = M::info();

@@ -4,6 +4,7 @@
 
 use std::sync::OnceLock;
 
+use ghv_plant::state::{ELEVON, THROTTLE};
 use ghv_plant::{linearize, params::Params, trim};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -48,7 +49,7 @@ pub fn initial_model() -> Result<InitialModel, ControllerError> {
             let (a0, b0) = linearize::rigid_model(&p, &t);
             Ok(InitialModel {
                 x0: State::from_fn(|i, _| t.x[i]),
-                u0: Vector2::new(t.u[0], t.u[1]),
+                u0: Vector2::new(t.u[THROTTLE], t.u[ELEVON]),
                 a0,
                 b0,
             })

@@ -15,6 +15,7 @@ use crate::defaults::initial_model;
 use crate::design::Method;
 use crate::State;
 use ghv_plant::linearize::RIGID_ENTRIES;
+use ghv_plant::state::{N_INPUT, N_RIGID};
 
 /// Entry `k` of A0 or B0, the initial model Δẋ = A0 Δx + B0 Δu at the trim (controller-spec
 /// §2): named, described and in the unit of the plant's calculated parameter it defaults to.
@@ -256,20 +257,20 @@ impl Model for Controller {
     fn get(&self, vr: ValueRef) -> Result<Value, ModelError> {
         let s = &self.settings;
         let m = &s.initial;
-        if let Some(ij) = matrix_index(vr, A0_11, A0_55, 5) {
+        if let Some(ij) = matrix_index(vr, A0_11, A0_55, N_RIGID) {
             return Ok(Value::Real(m.a0[ij]));
         }
-        if let Some(ij) = matrix_index(vr, B0_11, B0_52, 2) {
+        if let Some(ij) = matrix_index(vr, B0_11, B0_52, N_INPUT) {
             return Ok(Value::Real(m.b0[ij]));
         }
         let theta = |i, j| match &self.running {
             Some(c) => c.theta()[(i, j)],
             None => m.theta()[(i, j)],
         };
-        if let Some((i, j)) = matrix_index(vr, A_HAT_11, A_HAT_55, 5) {
+        if let Some((i, j)) = matrix_index(vr, A_HAT_11, A_HAT_55, N_RIGID) {
             return Ok(Value::Real(theta(i, j)));
         }
-        if let Some((i, j)) = matrix_index(vr, B_HAT_11, B_HAT_52, 2) {
+        if let Some((i, j)) = matrix_index(vr, B_HAT_11, B_HAT_52, N_INPUT) {
             return Ok(Value::Real(theta(i, 5 + j)));
         }
         let design = self.running.as_ref().map(AdaptivePif::design);
@@ -322,11 +323,11 @@ impl Model for Controller {
 
     fn set(&mut self, vr: ValueRef, value: Value) -> Result<(), ModelError> {
         let s = &mut self.settings;
-        if let Some(ij) = matrix_index(vr, A0_11, A0_55, 5) {
+        if let Some(ij) = matrix_index(vr, A0_11, A0_55, N_RIGID) {
             s.initial.a0[ij] = real(value)?;
             return Ok(());
         }
-        if let Some(ij) = matrix_index(vr, B0_11, B0_52, 2) {
+        if let Some(ij) = matrix_index(vr, B0_11, B0_52, N_INPUT) {
             s.initial.b0[ij] = real(value)?;
             return Ok(());
         }

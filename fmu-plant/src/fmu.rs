@@ -4,12 +4,12 @@
 use crate::aero::{forces, Forces};
 use crate::integrate::{integrate, IntegrateError};
 use crate::limits::{
-    Condition, Excursions, ALPHA_MEANINGFUL_RAD, ELEVON_MAX_RAD, THROTTLE_MAX, THROTTLE_MIN,
+    meaningless, Condition, Excursions, ELEVON_MAX_RAD, THROTTLE_MAX, THROTTLE_MIN,
 };
 use crate::linearize::{rigid_model, RigidModel, RIGID_ENTRIES};
 use crate::params::Params;
 use crate::state::{
-    ALPHA, ELEVON, ETA, ETA_DOT, GAMMA, H, N_INPUT, N_RIGID, N_STATE, Q, STATE_NAMES, THROTTLE, V,
+    ALPHA, ELEVON, ETA, ETA_DOT, GAMMA, H, N_INPUT, N_RIGID, N_STATE, Q, THROTTLE, V,
 };
 use crate::trim::{trim, Trim, PAPER_GAMMA_RAD, PAPER_H_M, PAPER_V_MPS};
 use fmi2_export::logging::{exact, readable};
@@ -235,27 +235,6 @@ impl Plant {
         forces(&self.params, &self.x, &self.u)
     }
 
-    /// Why `x` is no flight of this model (interfaces §1), naming the variable and its value.
-    fn meaningless(x: &[f64; N_STATE]) -> Option<String> {
-        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-            return Some(format!("{} = {} is not finite", STATE_NAMES[i], x[i]));
-        }
-        if x[V] <= 0.0 {
-            return Some(format!("V = {} m/s is not positive", exact(x[V])));
-        }
-        if x[H] <= 0.0 {
-            return Some(format!("h = {} m is not positive", exact(x[H])));
-        }
-        if x[ALPHA].abs() > ALPHA_MEANINGFUL_RAD {
-            return Some(format!(
-                "alpha = {} rad ({:.2} deg) is beyond ±30 deg",
-                exact(x[ALPHA]),
-                x[ALPHA].to_degrees()
-            ));
-        }
-        None
-    }
-
     /// Where the current state is, for the ranges of plant spec §9.
     fn condition(&self) -> Condition {
         let f = self.forces();
@@ -407,7 +386,7 @@ impl Model for Plant {
     /// fit ranges are judged where the step ends, at the communication points.
     fn do_step(&mut self, _t: f64, h: f64) -> Result<StepOutcome, ModelError> {
         let next = match integrate(&self.params, &self.x, &self.u, h, self.max_step, |x| {
-            Self::meaningless(x)
+            meaningless(x)
         }) {
             Ok(next) => next,
             Err(e @ IntegrateError::Refused { .. }) => {
@@ -423,7 +402,7 @@ impl Model for Plant {
 
     /// A state no step commits (a meaningless one) is no state to restore.
     fn check_restored(&self) -> Result<(), ModelError> {
-        match Self::meaningless(&self.x) {
+        match meaningless(&self.x) {
             Some(why) => Err(ModelError::new(format!("ElasticGHV: {why}"))),
             None => Ok(()),
         }
@@ -580,7 +559,11 @@ mod tests {
             dx[H]
         );
         for k in [V, GAMMA, ALPHA, Q] {
-            assert!(dx[k].abs() < 1e-9, "{}: {dx:?}", STATE_NAMES[k]);
+            assert!(
+                dx[k].abs() < 1e-9,
+                "{}: {dx:?}",
+                crate::state::STATE_NAMES[k]
+            );
         }
     }
 

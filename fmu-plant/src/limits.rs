@@ -1,7 +1,9 @@
 //! Operating limits of plant spec §9 and the bounds of a meaningful state (interfaces §1).
 
-use fmi2_export::logging::readable;
+use fmi2_export::logging::{exact, readable};
 use serde::{Deserialize, Serialize};
+
+use crate::state::{ALPHA, H, N_STATE, STATE_NAMES, V};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -18,6 +20,28 @@ pub const MACH_FIT: (f64, f64) = (9.0, 11.5);
 pub const H_FIT_M: (f64, f64) = (28_000.0, 36_000.0);
 /// Beyond |α_r| = 30° the state is no longer a flight of this model (rad).
 pub const ALPHA_MEANINGFUL_RAD: f64 = 30.0 * DEG;
+
+/// Why `x` is no flight of this model (interfaces §1: V, h positive, |α_r| ≤ 30°, every
+/// state finite), naming the variable and its value; `None` for a flight.
+pub fn meaningless(x: &[f64; N_STATE]) -> Option<String> {
+    if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+        return Some(format!("{} = {} is not finite", STATE_NAMES[i], x[i]));
+    }
+    if x[V] <= 0.0 {
+        return Some(format!("V = {} m/s is not positive", exact(x[V])));
+    }
+    if x[H] <= 0.0 {
+        return Some(format!("h = {} m is not positive", exact(x[H])));
+    }
+    if x[ALPHA].abs() > ALPHA_MEANINGFUL_RAD {
+        return Some(format!(
+            "alpha = {} rad ({:.2} deg) is beyond ±30 deg",
+            exact(x[ALPHA]),
+            x[ALPHA].to_degrees()
+        ));
+    }
+    None
+}
 
 /// Whether `value` lies in the closed range.
 pub fn within(value: f64, (lo, hi): (f64, f64)) -> bool {
@@ -90,5 +114,28 @@ impl Excursions {
             ));
         }
         said.join("; ")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_meaningless_state_is_named_by_its_first_fault() {
+        let mut x = [0.0; N_STATE];
+        (x[V], x[H], x[ALPHA]) = (3026.0, 30_000.0, 29.9 * DEG);
+        assert_eq!(meaningless(&x), None);
+        for (k, value, why) in [
+            (ALPHA, -30.1 * DEG, "alpha = -0.525"),
+            (H, 0.0, "h = 0 m is not positive"),
+            (V, -1.0, "V = -1 m/s is not positive"),
+            (STATE_NAMES.len() - 1, f64::NAN, "= NaN is not finite"),
+        ] {
+            let mut bad = x;
+            bad[k] = value;
+            let said = meaningless(&bad).unwrap();
+            assert!(said.contains(why), "{said}");
+        }
     }
 }

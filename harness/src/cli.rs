@@ -121,42 +121,14 @@ enum Command {
     },
     /// The paper's Table I (trim) beside the plant model's trim.
     Trim {
-        /// Speed, m/s (`--V0`, as `ghv run` calls it, is another name).
-        #[arg(
-            long = "V",
-            visible_alias = "V0",
-            allow_negative_numbers = true,
-            default_value_t = tables::PAPER_V_MPS
-        )]
-        v: f64,
-        /// Altitude, m (`--h0` is another name).
-        #[arg(
-            long,
-            visible_alias = "h0",
-            allow_negative_numbers = true,
-            default_value_t = tables::PAPER_H_M
-        )]
-        h: f64,
+        #[command(flatten)]
+        at: Condition,
     },
     /// The paper's Table II (open-loop poles) beside the plant model's linearisation, and the
     /// rigid model A0, B0 there (the controller's initial model).
     Linearize {
-        /// Speed, m/s (`--V0`, as `ghv run` calls it, is another name).
-        #[arg(
-            long = "V",
-            visible_alias = "V0",
-            allow_negative_numbers = true,
-            default_value_t = tables::PAPER_V_MPS
-        )]
-        v: f64,
-        /// Altitude, m (`--h0` is another name).
-        #[arg(
-            long,
-            visible_alias = "h0",
-            allow_negative_numbers = true,
-            default_value_t = tables::PAPER_H_M
-        )]
-        h: f64,
+        #[command(flatten)]
+        at: Condition,
         /// Print only the controller's trim point and initial model at (V, h) as `name=value`
         /// lines, each usable as `ghv run --set`.
         #[arg(long)]
@@ -176,6 +148,27 @@ enum Command {
         #[arg(long, default_value = ".")]
         out: PathBuf,
     },
+}
+
+/// The level flight condition `trim` and `linearize` take.
+#[derive(clap::Args)]
+struct Condition {
+    /// Speed, m/s (`--V0`, as `ghv run` calls it, is another name).
+    #[arg(
+        long = "V",
+        visible_alias = "V0",
+        allow_negative_numbers = true,
+        default_value_t = tables::PAPER_V_MPS
+    )]
+    v: f64,
+    /// Altitude, m (`--h0` is another name).
+    #[arg(
+        long,
+        visible_alias = "h0",
+        allow_negative_numbers = true,
+        default_value_t = tables::PAPER_H_M
+    )]
+    h: f64,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -339,10 +332,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             out: folder(out)?,
         })?)
         .map_err(Into::into),
-        Command::Trim { v, h } => Ok(say(&tables::trim_table(v, h)?)?),
+        Command::Trim {
+            at: Condition { v, h },
+        } => Ok(say(&tables::trim_table(v, h)?)?),
         Command::Linearize {
-            v,
-            h,
+            at: Condition { v, h },
             controller_params,
         } => Ok(say(&if controller_params {
             tables::controller_parameters(v, h)?
@@ -510,9 +504,13 @@ mod tests {
     #[test]
     fn names_carry_over_between_commands() {
         let cli = Cli::try_parse_from(["ghv", "trim", "--V0", "3100", "--h0", "31000"]).unwrap();
-        assert!(matches!(cli.command, Command::Trim { v, h } if (v, h) == (3100.0, 31_000.0)));
+        assert!(
+            matches!(cli.command, Command::Trim { at: Condition { v, h } } if (v, h) == (3100.0, 31_000.0))
+        );
         let cli = Cli::try_parse_from(["ghv", "linearize", "--V0", "3100"]).unwrap();
-        assert!(matches!(cli.command, Command::Linearize { v, .. } if v == 3100.0));
+        assert!(
+            matches!(cli.command, Command::Linearize { at: Condition { v, .. }, .. } if v == 3100.0)
+        );
         let cli = Cli::try_parse_from(["ghv", "run", "--method", "M2B"]).unwrap();
         assert!(matches!(
             cli.command,

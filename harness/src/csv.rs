@@ -139,6 +139,9 @@ impl CsvWriter {
 /// Input signals by name, sampled at given times and held constant until the next row.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InputTable {
+    /// The first column's header, the time's (its name is not prescribed).
+    pub time_name: String,
+    /// The other columns' headers: the inputs they drive.
     pub names: Vec<String>,
     /// The file read, and each row's line in it, for messages about its values.
     pub path: PathBuf,
@@ -213,6 +216,7 @@ impl InputTable {
         if next(&mut record)?.is_none() {
             return Err(err(1, "empty file: expected a header".into()));
         }
+        let time_name = record.get(0).unwrap_or_default().to_string();
         let names: Vec<String> = record.iter().skip(1).map(str::to_string).collect();
         if names.is_empty() {
             return Err(err(
@@ -263,6 +267,7 @@ impl InputTable {
             return Err(err(2, "no data rows".into()));
         }
         Ok(InputTable {
+            time_name,
             names,
             path: path.to_path_buf(),
             lines,

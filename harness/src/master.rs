@@ -36,6 +36,15 @@ pub enum SimError {
         name: String,
         causality: &'static str,
     },
+    #[error(
+        "the first column is the time, but its header {name:?} names a variable of {model} \
+         (causality {causality}): is the time column missing?"
+    )]
+    TimeColumnNamesAVariable {
+        model: String,
+        name: String,
+        causality: &'static str,
+    },
     #[error("{model}: {text:?} is not a valid {ty:?} value for {name}")]
     BadValue {
         model: String,
@@ -441,7 +450,6 @@ pub fn check_interrupt(grid: &TimeGrid, t: f64) -> Result<(), SimError> {
     }
 }
 
-/// Resolves `name` to a settable variable (parameter or input) and parses `text` for it.
 /// `name` is no variable of `md`: the error, with the closest name when one is close enough to
 /// be a slip (`redesign_tolerence`, `v0`), case included.
 pub fn unknown(md: &ModelDescription, name: &str) -> SimError {
@@ -474,6 +482,7 @@ pub fn hint(closest: Option<(f64, &ScalarVariable)>) -> String {
     })
 }
 
+/// Resolves `name` to a settable variable (parameter or input) and parses `text` for it.
 pub fn settable(md: &ModelDescription, name: &str, text: &str) -> Result<(u32, Value), SimError> {
     let v = md.variable(name).ok_or_else(|| unknown(md, name))?;
     if !matches!(v.causality, Causality::Parameter | Causality::Input) {
@@ -548,6 +557,18 @@ impl InputColumns {
             path: table.path.clone(),
             source: Box::new(source),
         };
+        // The time column is taken by its place, whatever its name; one named like a
+        // variable is a table without time, whose first input would be read as time.
+        if let Some(v) = md
+            .variable(&table.time_name)
+            .filter(|v| v.causality != Causality::Independent)
+        {
+            return Err(in_header(SimError::TimeColumnNamesAVariable {
+                model: md.model_name.clone(),
+                name: table.time_name.clone(),
+                causality: v.causality.as_str(),
+            }));
+        }
         for (col, name) in table.names.iter().enumerate() {
             let v = md
                 .variable(name)

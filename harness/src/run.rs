@@ -876,13 +876,19 @@ fn input_refusal(who: &str, grid: &TimeGrid, t: f64, set: Result<(), FmuError>) 
 mod tests {
     use super::*;
 
+    /// The master names the controller's codes without linking the controller (it flies any
+    /// controller FMU): they must be the codes the controller itself decodes.
     #[test]
     fn methods_map_to_the_controller_parameter() {
-        assert_eq!(
-            [Method::M1, Method::M2, Method::M2b].map(|m| (m.label(), m.parameter())),
-            [("M1", 1), ("M2", 2), ("M2b", 3)]
-        );
-        assert_eq!(Method::M1.description(), "robust");
+        use ghv_controller::design::Method as Design;
+        for (m, design) in [
+            (Method::M1, Design::Robust),
+            (Method::M2, Design::RankOne),
+            (Method::M2b, Design::Unoptimised),
+        ] {
+            assert_eq!(m.parameter(), design.code(), "{}", m.label());
+            assert_eq!(Design::from_code(m.parameter()), Some(design));
+        }
     }
 
     #[test]

@@ -36,7 +36,7 @@ use std::collections::BTreeMap;
 /// Corner of the high-pass filter s/(s + ω_c) that measures "oscillating controls" (rad/s).
 pub const HF_CORNER_RAD_S: f64 = 5.0;
 
-/// The outputs the metrics read; `ghv run` checks them before flying.
+/// The outputs the metrics and the figures read; `ghv run` checks them before flying.
 pub const REQUIRED_COLUMNS: [&str; 14] = [
     "V",
     "h",

@@ -194,6 +194,7 @@ fn extreme_magnitudes_give_results_or_errors_never_panics() {
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
     let opts = RobustOptions::default();
+    let mut designed = 0;
     for _ in 0..200 {
         let n = rng.random_range(1..=6);
         let m = rng.random_range(1..=n);
@@ -206,10 +207,37 @@ fn extreme_magnitudes_give_results_or_errors_never_panics() {
         let k0 = DMatrix::from_fn(m, n, &mut wild);
         let poles: Vec<Complex64> = (0..n).map(|i| re(-1.0 - i as f64)).collect();
         let q = DVector::from_element(m, 1.0);
-        // Each call must return, Ok or Err; a panic fails the test.
-        let _ = place_robust(&a, &b, &poles, &opts, None);
-        let _ = place_unoptimised(&a, &b, &poles);
-        let _ = place_rank_one(&a, &b, &poles, &k0, &q);
-        let _ = eigenvalues(&a);
+        // Each call must return, Ok or Err (a panic fails the test), and an Ok is a design
+        // whose every figure is a number: a silent NaN or infinity would pass for a gain.
+        for (method, design) in [
+            ("M1", place_robust(&a, &b, &poles, &opts, None)),
+            ("M2b", place_unoptimised(&a, &b, &poles)),
+            ("M2", place_rank_one(&a, &b, &poles, &k0, &q)),
+        ] {
+            if let Ok(d) = design {
+                designed += 1;
+                let finite = |m: &DMatrix<f64>| m.iter().all(|v| v.is_finite());
+                assert!(
+                    finite(&d.k) && finite(&d.x) && finite(&d.v),
+                    "{method}: {d:?}"
+                );
+                assert!(
+                    d.kappa >= 1.0 && d.kappa.is_finite(),
+                    "{method}: κ₂ {}",
+                    d.kappa
+                );
+                assert!(
+                    d.poles.len() == n && d.poles.iter().all(|p| p.is_finite()),
+                    "{method}: {:?}",
+                    d.poles
+                );
+                assert!(d.pole_bound.is_none_or(|e| e <= 1e-3), "{method}");
+            }
+        }
+        if let Ok(values) = eigenvalues(&a) {
+            assert!(values.len() == n && values.iter().all(|v| v.is_finite()));
+        }
     }
+    // Some of these systems are designable (66 designs with this seed): the checks above ran.
+    assert!(designed > 10, "{designed}");
 }

@@ -3,9 +3,7 @@
 //! stepped through the harness ([`closed_loop`]) and raw C access to the FMU libraries
 //! ([`fmi`]).
 
-#[path = "reliability_loop.rs"]
 pub mod closed_loop;
-#[path = "reliability_fmi.rs"]
 pub mod fmi;
 
 use std::io::Write;

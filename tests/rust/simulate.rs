@@ -733,6 +733,26 @@ fn unknown_or_unsettable_variables_are_one_error_line() {
     let r = simulate(&fmu, &out, &["--input", input.to_str().unwrap()]);
     let line = assert_one_error_line(&r, &["y is not an input"]);
     assert!(!line.contains("rows so far"), "{line}");
+    // A table without its time column would fly its first input as time (with one input,
+    // a table that names it twice).
+    std::fs::write(&input, "u,u\n0,0\n1,1\n").unwrap();
+    let r = simulate(&fmu, &out, &["--input", input.to_str().unwrap()]);
+    assert_one_error_line(
+        &r,
+        &[
+            "in.csv, line 1: ",
+            "\"u\" names a variable",
+            "time column missing",
+        ],
+    );
+    // Any other name is the time's, as FMPy and fmusim read the first column.
+    std::fs::write(&input, "t [s],u\n0,1\n").unwrap();
+    let r = simulate(
+        &fmu,
+        &dir.path().join("o2.csv"),
+        &["--input", input.to_str().unwrap()],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_one_error_line(
         &simulate(&dir.path().join("none.fmu"), &out, NO_ARGS),
         &["none.fmu"],

@@ -1019,7 +1019,7 @@ impl Instance {
         self.check(|| "fmi2SetReal".into(), s)
     }
 
-    /// `fmi2GetInteger` (also used for `fmi2GetBoolean` values through [`Self::get_boolean`]).
+    /// `fmi2GetInteger` of `vrs` into `out` (same length).
     pub fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Result<(), FmuError> {
         let fns = self.fns("fmi2GetInteger")?;
         assert_eq!(vrs.len(), out.len(), "one value per value reference");
@@ -1038,9 +1038,10 @@ impl Instance {
         self.check(|| "fmi2SetInteger".into(), s)
     }
 
-    /// `fmi2GetBoolean`; `fmi2Boolean` is a C `int`.
+    /// `fmi2GetBoolean` of `vrs` into `out` (same length); `fmi2Boolean` is a C `int`.
     pub fn get_boolean(&self, vrs: &[u32], out: &mut [bool]) -> Result<(), FmuError> {
         let fns = self.fns("fmi2GetBoolean")?;
+        assert_eq!(vrs.len(), out.len(), "one value per value reference");
         let mut raw: Vec<c_int> = vec![0; vrs.len()];
         // SAFETY: both buffers hold `vrs.len()` elements for the call.
         let s =
