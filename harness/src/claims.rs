@@ -132,220 +132,252 @@ fn clipped_pct_until(traj: &Trajectory, name: &str, until: f64) -> Option<f64> {
 /// Evaluates every claim on what was flown on a grid of `step` (s). The controls of M1 and M2
 /// are compared over the time both flew: a flight lost early has no later samples to compare.
 pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
-    let m1 = runs.get("M1");
-    let m2 = runs.get("M2");
-    let not_measured = |claim, needs: &str| Claim {
+    let (m1, m2) = (runs.get("M1"), runs.get("M2"));
+    let both = m1.zip(m2);
+    let compared = both.map(|(a, b)| Compared::new(a, b, step));
+    let degrees: fn(f64) -> f64 = f64::to_degrees;
+    let as_is: fn(f64) -> f64 = |x| x;
+    vec![
+        tracking(m1),
+        alpha_window(m1),
+        smoother(
+            "M1's throttle is smoother than M2's over the time both flew (5 rad/s high-pass RMS)",
+            compared.as_ref(),
+            ("throttle_cmd", as_is, ""),
+            step,
+        ),
+        smoother(
+            "M1's elevon is smoother than M2's over the time both flew (5 rad/s high-pass RMS)",
+            compared.as_ref(),
+            ("elevon_cmd", degrees, " deg"),
+            step,
+        ),
+        damped(m1),
+        modes_compared(compared.as_ref()),
+        m2_worse(both, step),
+    ]
+}
+
+/// One flight: its summary and trajectory.
+type Flight<'r, 't> = &'r (RunSummary, &'t Trajectory);
+
+fn not_measured(claim: &'static str, needs: &str) -> Claim {
+    Claim {
         claim,
         measured: format!("needs {needs}"),
         verdict: Verdict::NotMeasured,
-    };
-    let mut claims = Vec::new();
-
-    let c = "M1 tracks V and h with error < 1 % of the commanded value";
-    claims.push(match m1 {
-        Some((s, _)) => Claim {
-            claim: c,
-            measured: format!(
-                "V {:.3} %, h {:.3} % (max {:.1} m/s, {:.1} m against the filtered command{}){}",
-                s.v_err_max_pct_of_value,
-                s.h_err_max_pct_of_value,
-                s.v_err_max,
-                s.h_err_max,
-                of_the_steps(s),
-                if s.stable { "" } else { " (lost control)" }
-            ),
-            verdict: verdict(s.stable && tracking_pct(s) < TRACKING_PCT),
-        },
-        None => not_measured(c, "M1"),
-    });
-
-    let c = "M1 keeps the angle of attack alpha_eff within +/-2 deg";
-    claims.push(match m1 {
-        Some((s, _)) => match (s.alpha_eff_min_deg, s.alpha_eff_max_deg) {
-            (Some(lo), Some(hi)) => Claim {
-                claim: c,
-                measured: format!(
-                    "alpha_eff in [{lo:.3}, {hi:.3}] deg (alpha_r in [{:.3}, {:.3}] deg)",
-                    s.alpha_min_deg, s.alpha_max_deg
-                ),
-                verdict: verdict(s.stable && lo.abs().max(hi.abs()) <= ALPHA_WINDOW_DEG),
-            },
-            _ => not_measured(c, "the plant's output alpha_eff"),
-        },
-        None => not_measured(c, "M1"),
-    });
-
-    let both = match (m1, m2) {
-        (Some(a), Some(b)) => Some((a, b)),
-        _ => None,
-    };
-    // The controls and modes of M1 and M2 are compared up to the end of the shorter flight:
-    // the trajectories, that time (s) and the time as shown.
-    let compared = both.map(|((a, ta), (b, tb))| {
-        let window = a.t_reached.min(b.t_reached);
-        (*ta, *tb, window, shown_time(window, &[step]))
-    });
-    let degrees: fn(f64) -> f64 = f64::to_degrees;
-    let as_is: fn(f64) -> f64 = |x| x;
-
-    for (c, name, unit, shown_unit) in [
-        (
-            "M1's throttle is smoother than M2's over the time both flew (5 rad/s high-pass RMS)",
-            "throttle_cmd",
-            as_is,
-            "",
-        ),
-        (
-            "M1's elevon is smoother than M2's over the time both flew (5 rad/s high-pass RMS)",
-            "elevon_cmd",
-            degrees,
-            " deg",
-        ),
-    ] {
-        claims.push(match &compared {
-            Some((ta, tb, window, shown)) => {
-                let (ta, tb, window) = (*ta, *tb, *window);
-                let (ra, rb) = (
-                    hf_rms_until(ta, name, unit, window, step),
-                    hf_rms_until(tb, name, unit, window, step),
-                );
-                // A command held at its limit has no high-frequency content, so say how much of
-                // the window each spent there: it is what the RMS cannot show.
-                let (pa, pb) = (
-                    clipped_pct_until(ta, name, window),
-                    clipped_pct_until(tb, name, window),
-                );
-                let saturation = match (pa, pb) {
-                    (Some(pa), Some(pb)) => {
-                        format!("; at its limits {pa:.0} % vs {pb:.0} % of it")
-                    }
-                    _ => String::new(),
-                };
-                let clipped = |p: Option<f64>| p.is_some_and(|p| p > CLIPPED_PCT);
-                let (smoother, smoother_clipped) = if ra < rb {
-                    ("M1", clipped(pa))
-                } else {
-                    ("M2", clipped(pb))
-                };
-                let (verdict, why) = if smoother_clipped {
-                    (
-                        Verdict::Inconclusive,
-                        format!(" ({smoother}, the smoother, was clipped most of the time)"),
-                    )
-                } else {
-                    (verdict(ra < rb), String::new())
-                };
-                Claim {
-                    claim: c,
-                    measured: format!(
-                        "0-{shown} s: {} vs {}{shown_unit}{saturation}{why}",
-                        three_digits(ra),
-                        three_digits(rb)
-                    ),
-                    verdict,
-                }
-            }
-            _ => not_measured(c, "M1 and M2"),
-        });
     }
+}
 
+/// What the modal claims need of the plant.
+const NEEDS_MODES: &str = "the plant's P, m, Mgen_frac and omega1-3";
+
+/// M1's and M2's trajectories up to the end of the shorter flight, `window` (s), that time
+/// as shown.
+struct Compared<'t> {
+    m1: &'t Trajectory,
+    m2: &'t Trajectory,
+    window: f64,
+    shown: f64,
+}
+
+impl<'t> Compared<'t> {
+    fn new((a, ta): Flight<'_, 't>, (b, tb): Flight<'_, 't>, step: f64) -> Self {
+        let window = a.t_reached.min(b.t_reached);
+        Compared {
+            m1: ta,
+            m2: tb,
+            window,
+            shown: shown_time(window, &[step]),
+        }
+    }
+}
+
+fn tracking(m1: Option<Flight>) -> Claim {
+    let c = "M1 tracks V and h with error < 1 % of the commanded value";
+    let Some((s, _)) = m1 else {
+        return not_measured(c, "M1");
+    };
+    Claim {
+        claim: c,
+        measured: format!(
+            "V {:.3} %, h {:.3} % (max {:.1} m/s, {:.1} m against the filtered command{}){}",
+            s.v_err_max_pct_of_value,
+            s.h_err_max_pct_of_value,
+            s.v_err_max,
+            s.h_err_max,
+            of_the_steps(s),
+            if s.stable { "" } else { " (lost control)" }
+        ),
+        verdict: verdict(s.stable && tracking_pct(s) < TRACKING_PCT),
+    }
+}
+
+fn alpha_window(m1: Option<Flight>) -> Claim {
+    let c = "M1 keeps the angle of attack alpha_eff within +/-2 deg";
+    let Some((s, _)) = m1 else {
+        return not_measured(c, "M1");
+    };
+    let (Some(lo), Some(hi)) = (s.alpha_eff_min_deg, s.alpha_eff_max_deg) else {
+        return not_measured(c, "the plant's output alpha_eff");
+    };
+    Claim {
+        claim: c,
+        measured: format!(
+            "alpha_eff in [{lo:.3}, {hi:.3}] deg (alpha_r in [{:.3}, {:.3}] deg)",
+            s.alpha_min_deg, s.alpha_max_deg
+        ),
+        verdict: verdict(s.stable && lo.abs().max(hi.abs()) <= ALPHA_WINDOW_DEG),
+    }
+}
+
+/// The claim `c` that M1's command `name` (converted by `unit`, shown with `shown_unit`) is
+/// smoother than M2's over the time both flew.
+fn smoother(
+    c: &'static str,
+    compared: Option<&Compared>,
+    (name, unit, shown_unit): (&str, fn(f64) -> f64, &str),
+    step: f64,
+) -> Claim {
+    let Some(w) = compared else {
+        return not_measured(c, "M1 and M2");
+    };
+    let (ra, rb) = (
+        hf_rms_until(w.m1, name, unit, w.window, step),
+        hf_rms_until(w.m2, name, unit, w.window, step),
+    );
+    // A command held at its limit has no high-frequency content, so say how much of the
+    // window each spent there: it is what the RMS cannot show.
+    let (pa, pb) = (
+        clipped_pct_until(w.m1, name, w.window),
+        clipped_pct_until(w.m2, name, w.window),
+    );
+    let saturation = match (pa, pb) {
+        (Some(pa), Some(pb)) => format!("; at its limits {pa:.0} % vs {pb:.0} % of it"),
+        _ => String::new(),
+    };
+    let clipped = |p: Option<f64>| p.is_some_and(|p| p > CLIPPED_PCT);
+    let (smoother, smoother_clipped) = if ra < rb {
+        ("M1", clipped(pa))
+    } else {
+        ("M2", clipped(pb))
+    };
+    let (verdict, why) = if smoother_clipped {
+        (
+            Verdict::Inconclusive,
+            format!(" ({smoother}, the smoother, was clipped most of the time)"),
+        )
+    } else {
+        (verdict(ra < rb), String::new())
+    };
+    Claim {
+        claim: c,
+        measured: format!(
+            "0-{} s: {} vs {}{shown_unit}{saturation}{why}",
+            w.shown,
+            three_digits(ra),
+            three_digits(rb)
+        ),
+        verdict,
+    }
+}
+
+fn damped(m1: Option<Flight>) -> Claim {
     let c = "M1 keeps the elastic modes damped: their vibration dies out (RMS over the last \
              10 % < 10 % of the flight's)";
-    let needs_modes = "the plant's P, m, Mgen_frac and omega1-3";
-    claims.push(match m1 {
-        Some((_, traj)) if traj.hinge_compliance.is_none() => not_measured(c, needs_modes),
-        Some((s, traj)) => {
-            let r = tail_vibration_ratios(traj);
-            let still = vibration_rms_until(traj, f64::INFINITY)
-                .iter()
-                .all(|v| *v == 0.0);
-            Claim {
-                claim: c,
-                measured: format!(
-                    "ratios {:.2e}, {:.2e}, {:.2e}{}",
-                    r[0],
-                    r[1],
-                    r[2],
-                    if still { " (no mode moved)" } else { "" }
-                ),
-                // Modes that never moved (no hinge force) show no damping: their ratio is
-                // 0 / 0, written 0.
-                verdict: match still {
-                    true => Verdict::Inconclusive,
-                    false => verdict(s.stable && r.iter().all(|x| *x < DAMPED_VIBRATION_RATIO)),
-                },
-            }
-        }
-        None => not_measured(c, "M1"),
-    });
+    let Some((s, traj)) = m1 else {
+        return not_measured(c, "M1");
+    };
+    if traj.hinge_compliance.is_none() {
+        return not_measured(c, NEEDS_MODES);
+    }
+    let r = tail_vibration_ratios(traj);
+    let still = vibration_rms_until(traj, f64::INFINITY)
+        .iter()
+        .all(|v| *v == 0.0);
+    Claim {
+        claim: c,
+        measured: format!(
+            "ratios {:.2e}, {:.2e}, {:.2e}{}",
+            r[0],
+            r[1],
+            r[2],
+            if still { " (no mode moved)" } else { "" }
+        ),
+        // Modes that never moved (no hinge force) show no damping: their ratio is 0 / 0,
+        // written 0.
+        verdict: match still {
+            true => Verdict::Inconclusive,
+            false => verdict(s.stable && r.iter().all(|x| *x < DAMPED_VIBRATION_RATIO)),
+        },
+    }
+}
 
+fn modes_compared(compared: Option<&Compared>) -> Claim {
     let c = "M1's elastic modes vibrate less than M2's over the time both flew (vibration RMS)";
-    claims.push(match &compared {
-        Some((ta, tb, ..)) if ta.hinge_compliance.is_none() || tb.hinge_compliance.is_none() => {
-            not_measured(c, needs_modes)
-        }
-        Some((ta, tb, window, shown)) => {
-            let (ta, tb, window) = (*ta, *tb, *window);
-            let (va, vb) = (
-                vibration_rms_until(ta, window),
-                vibration_rms_until(tb, window),
-            );
-            let list = |v: [f64; 3]| format!("{:.2e}, {:.2e}, {:.2e}", v[0], v[1], v[2]);
-            let still = va.iter().chain(&vb).all(|v| *v == 0.0);
-            Claim {
-                claim: c,
-                measured: format!(
-                    "0-{shown} s: {} m vs {} m{}",
-                    list(va),
-                    list(vb),
-                    if still { " (no mode moved)" } else { "" }
-                ),
-                // Modes that never moved (no hinge force) cannot show which design damps them.
-                verdict: match still {
-                    true => Verdict::Inconclusive,
-                    false => verdict(va.iter().zip(&vb).all(|(a, b)| a < b)),
-                },
-            }
-        }
-        _ => not_measured(c, "M1 and M2"),
-    });
+    let Some(w) = compared else {
+        return not_measured(c, "M1 and M2");
+    };
+    if w.m1.hinge_compliance.is_none() || w.m2.hinge_compliance.is_none() {
+        return not_measured(c, NEEDS_MODES);
+    }
+    let (va, vb) = (
+        vibration_rms_until(w.m1, w.window),
+        vibration_rms_until(w.m2, w.window),
+    );
+    let list = |v: [f64; 3]| format!("{:.2e}, {:.2e}, {:.2e}", v[0], v[1], v[2]);
+    let still = va.iter().chain(&vb).all(|v| *v == 0.0);
+    Claim {
+        claim: c,
+        measured: format!(
+            "0-{} s: {} m vs {} m{}",
+            w.shown,
+            list(va),
+            list(vb),
+            if still { " (no mode moved)" } else { "" }
+        ),
+        // Modes that never moved (no hinge force) cannot show which design damps them.
+        verdict: match still {
+            true => Verdict::Inconclusive,
+            false => verdict(va.iter().zip(&vb).all(|(a, b)| a < b)),
+        },
+    }
+}
 
+fn m2_worse(both: Option<(Flight, Flight)>, step: f64) -> Claim {
     let c = "M2 does worse than M1 (larger tracking error, or loses control first)";
-    claims.push(match both {
-        Some(((a, _), (b, _))) => {
-            let lost_at = |s: &RunSummary| shown_time(s.t_reached, &[step]);
-            let (measured, worse) = match (a.stable, b.stable) {
-                (true, true) => (
-                    format!(
-                        "max error {:.3} % (M2) vs {:.3} % (M1) of the commanded value",
-                        tracking_pct(b),
-                        tracking_pct(a)
-                    ),
-                    tracking_pct(b) > tracking_pct(a),
-                ),
-                (true, false) => (format!("M2 lost control at t = {} s", lost_at(b)), true),
-                (false, true) => (
-                    format!("M1 lost control at t = {} s, M2 did not", lost_at(a)),
-                    false,
-                ),
-                (false, false) => (
-                    format!(
-                        "M2 lost control at t = {} s, M1 at t = {} s",
-                        lost_at(b),
-                        lost_at(a)
-                    ),
-                    b.t_reached < a.t_reached,
-                ),
-            };
-            Claim {
-                claim: c,
-                measured,
-                verdict: verdict(worse),
-            }
-        }
-        None => not_measured(c, "M1 and M2"),
-    });
-    claims
+    let Some(((a, _), (b, _))) = both else {
+        return not_measured(c, "M1 and M2");
+    };
+    let lost_at = |s: &RunSummary| shown_time(s.t_reached, &[step]);
+    let (measured, worse) = match (a.stable, b.stable) {
+        (true, true) => (
+            format!(
+                "max error {:.3} % (M2) vs {:.3} % (M1) of the commanded value",
+                tracking_pct(b),
+                tracking_pct(a)
+            ),
+            tracking_pct(b) > tracking_pct(a),
+        ),
+        (true, false) => (format!("M2 lost control at t = {} s", lost_at(b)), true),
+        (false, true) => (
+            format!("M1 lost control at t = {} s, M2 did not", lost_at(a)),
+            false,
+        ),
+        (false, false) => (
+            format!(
+                "M2 lost control at t = {} s, M1 at t = {} s",
+                lost_at(b),
+                lost_at(a)
+            ),
+            b.t_reached < a.t_reached,
+        ),
+    };
+    Claim {
+        claim: c,
+        measured,
+        verdict: verdict(worse),
+    }
 }
 
 /// `x` to three significant digits, in plain decimals from 0.001 to 9999 (`0.0284`, `4.37`),
