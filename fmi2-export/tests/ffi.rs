@@ -457,6 +457,24 @@ fn non_finite_and_out_of_range_values_are_refused() {
     assert_eq!(s.set_real(U, top), OK, "the bounds are inclusive");
 }
 
+/// What docs/bad-input.md says the FMUs accept of the calls FMI 2.0 puts on the master: an
+/// input set before initialisation, no fmi2SetupExperiment (t = 0, no stop time), reads of
+/// what was set in Initialization Mode, and a read after a set without a step between.
+#[test]
+fn the_master_obligations_the_fmus_accept() {
+    let s = slave();
+    assert_eq!(s.set_real(U, 0.5), OK, "an input before initialisation");
+    assert_eq!(s.enter(), OK, "no fmi2SetupExperiment before");
+    assert_eq!(s.real(U), 0.5, "an input read in Initialization Mode");
+    let fresh = <Lag as fmi2_export::Model>::instantiate().unwrap();
+    assert_eq!(s.real(TAU), fresh.tau, "a parameter read there");
+    assert_eq!(s.exit(), OK);
+    assert_eq!(s.step(0.0, 1e6), OK, "started at t = 0, no stop time");
+    assert_eq!(s.set_real(U, 0.25), OK);
+    assert_eq!(s.real(U), 0.25, "a read after a set, no step between");
+    s.no_lines();
+}
+
 #[test]
 fn settability_follows_causality_variability_and_state() {
     let s = slave();
