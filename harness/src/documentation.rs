@@ -1,6 +1,6 @@
 //! The page each packed FMU carries as `documentation/index.html` (the entry point FMI 2.0
 //! §2.3 gives an FMU's documentation), with the licence texts beside it in
-//! `documentation/licenses/`: an `.fmu` travels alone, into tools that show this page, and its
+//! `documentation/licenses/` (`crate::licenses`): an `.fmu` travels alone, into tools that show this page, and its
 //! user should find there what the model is, its variables with their units, and its licence.
 //!
 //! The page is made from what the rest of the project already keeps in step with the code: the
@@ -15,18 +15,6 @@ use std::fmt::Write as _;
 
 /// `docs/parameters.md`: one `## <modelIdentifier> (...)` section per FMU.
 const PARAMETERS_MD: &str = include_str!("../../docs/parameters.md");
-
-/// The licence files, as archive paths under `documentation/` and their texts.
-pub const LICENSES: [(&str, &str); 2] = [
-    (
-        "licenses/LICENSE-MIT.txt",
-        include_str!("../../LICENSE-MIT"),
-    ),
-    (
-        "licenses/LICENSE-APACHE.txt",
-        include_str!("../../LICENSE-APACHE"),
-    ),
-];
 
 /// The body of `docs/parameters.md`'s section for `model_identifier`, without its heading, or
 /// `None` if it has none.
@@ -180,7 +168,10 @@ pub fn index_html(md: &ModelDescription) -> String {
         "<h2>Licence</h2>\n<p>Licensed under either of the MIT licence \
          (<a href=\"licenses/LICENSE-MIT.txt\">licenses/LICENSE-MIT.txt</a>) or the Apache \
          License, Version 2.0 (<a href=\"licenses/LICENSE-APACHE.txt\">\
-         licenses/LICENSE-APACHE.txt</a>), at your option.</p>\n</body>\n</html>\n",
+         licenses/LICENSE-APACHE.txt</a>), at your option. The crates compiled into the \
+         library, each under its own licence, are listed in \
+         <a href=\"licenses/license.txt\">licenses/license.txt</a>, with their licence files \
+         beside it.</p>\n</body>\n</html>\n",
     );
     html
 }
@@ -249,9 +240,10 @@ mod tests {
                 p.model_identifier
             );
             assert!(!html.contains("<h3>Every parameter</h3>"));
-            for (path, _) in LICENSES {
+            for (path, _) in crate::licenses::OWN {
                 assert!(html.contains(&format!("href=\"{path}\"")), "{path}");
             }
+            assert!(html.contains("href=\"licenses/license.txt\""));
         }
     }
 

@@ -8,6 +8,7 @@ pub mod csv;
 pub mod documentation;
 pub mod fmu;
 pub mod info;
+pub mod licenses;
 pub mod master;
 pub mod model_description;
 pub mod pack;

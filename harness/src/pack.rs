@@ -1,8 +1,9 @@
 //! `ghv pack`: the two FMUs as `.fmu` archives, from the committed model descriptions (embedded
 //! at build time) and the shared libraries cargo built beside the running `ghv`, each with its
-//! documentation page and licences (`crate::documentation`).
+//! documentation page and licences (`crate::documentation`, `crate::licenses`).
 
 use crate::documentation;
+use crate::licenses::{self, ThirdParty};
 use crate::model_description::{ModelDescription, ModelDescriptionError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -12,18 +13,22 @@ pub struct Packable {
     pub model_identifier: &'static str,
     /// The committed `modelDescription/<id>.xml`, empty if it did not exist at build time.
     pub xml: &'static str,
+    /// The registry crates its library links, whose licences it carries.
+    pub third_party: &'static [ThirdParty],
 }
 
 /// The plant, `ElasticGHV`.
 pub const PLANT: Packable = Packable {
     model_identifier: "ElasticGHV",
     xml: include_str!(concat!(env!("OUT_DIR"), "/ElasticGHV.xml")),
+    third_party: licenses::ELASTIC_GHV,
 };
 
 /// The controller, `AdaptivePIF`.
 pub const CONTROLLER: Packable = Packable {
     model_identifier: "AdaptivePIF",
     xml: include_str!(concat!(env!("OUT_DIR"), "/AdaptivePIF.xml")),
+    third_party: licenses::ADAPTIVE_PIF,
 };
 
 #[derive(Debug, thiserror::Error)]
@@ -107,9 +112,9 @@ impl Packable {
         .map_err(zip_err)?;
         zip.write_all(&binary).map_err(write_err)?;
         let index = documentation::index_html(&description);
-        let pages = [("index.html", index.as_str())]
+        let pages = [("index.html".to_owned(), index.into())]
             .into_iter()
-            .chain(documentation::LICENSES);
+            .chain(licenses::files(self.model_identifier, self.third_party));
         for (name, text) in pages {
             zip.start_file(format!("documentation/{name}"), opts)
                 .map_err(zip_err)?;
@@ -137,6 +142,12 @@ mod tests {
   <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure>
 </fmiModelDescription>
 "#,
+        third_party: &[ThirdParty {
+            name: "demo-dep",
+            version: "1.0.0",
+            license: "MIT",
+            files: &[("LICENSE-MIT", "Copyright (c) the demo authors")],
+        }],
     };
 
     fn read(z: &mut zip::ZipArchive<std::fs::File>, name: &str) -> String {
@@ -161,8 +172,22 @@ mod tests {
                 "documentation/index.html",
                 "documentation/licenses/LICENSE-APACHE.txt",
                 "documentation/licenses/LICENSE-MIT.txt",
+                "documentation/licenses/license.txt",
+                "documentation/licenses/third-party/demo-dep-1.0.0/LICENSE-MIT",
                 "modelDescription.xml"
             ]
+        );
+        let entry = read(&mut z, "documentation/licenses/license.txt");
+        assert!(
+            entry.contains("  demo-dep 1.0.0  MIT  LICENSE-MIT\n"),
+            "{entry}"
+        );
+        assert_eq!(
+            read(
+                &mut z,
+                "documentation/licenses/third-party/demo-dep-1.0.0/LICENSE-MIT"
+            ),
+            "Copyright (c) the demo authors"
         );
         assert_eq!(read(&mut z, "modelDescription.xml"), XML.xml);
         let page = read(&mut z, "documentation/index.html");
@@ -192,6 +217,7 @@ mod tests {
         let bad = Packable {
             model_identifier: "Bad",
             xml: "<fmiModelDescription/>",
+            third_party: &[],
         };
         let err = bad.write_fmu(&lib, dir.path()).unwrap_err();
         assert!(matches!(err, PackError::BadDescription("Bad", _)), "{err}");
@@ -266,6 +292,7 @@ mod tests {
         let empty = Packable {
             model_identifier: "Demo",
             xml: " ",
+            third_party: &[],
         };
         assert!(matches!(
             empty.write_fmu(&dir.path().join("x"), dir.path()),

@@ -1,0 +1,136 @@
+//! The licences each packed FMU carries in `documentation/licenses/` (FMI 2.0 §2.3 strongly
+//! recommends all licence and copyright information there, with `license.txt` as the entry
+//! point): the project's own, under which the FMU is distributed, and those of the crates
+//! compiled into its library, whose MIT, Apache-2.0, Zlib, ISC and Unicode licences ask that
+//! their notices travel with the binary. The list of crates comes from `cargo metadata` when
+//! `ghv` is built (`build.rs`).
+
+use std::borrow::Cow;
+
+/// A registry crate linked into an FMU library.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ThirdParty {
+    pub name: &'static str,
+    pub version: &'static str,
+    /// The SPDX expression its package declares.
+    pub license: &'static str,
+    /// Its licence files as published (name, text); none when the package ships none.
+    pub files: &'static [(&'static str, &'static str)],
+}
+
+// `ELASTIC_GHV` and `ADAPTIVE_PIF`: the crates of each FMU library.
+include!(concat!(env!("OUT_DIR"), "/third_party.rs"));
+
+/// The project's licence files, as paths under `documentation/` and their texts.
+pub const OWN: [(&str, &str); 2] = [
+    (
+        "licenses/LICENSE-MIT.txt",
+        include_str!("../../LICENSE-MIT"),
+    ),
+    (
+        "licenses/LICENSE-APACHE.txt",
+        include_str!("../../LICENSE-APACHE"),
+    ),
+];
+
+/// Where a crate's licence file goes under `documentation/`.
+fn third_party_path(c: &ThirdParty, file: &str) -> String {
+    format!("licenses/third-party/{}-{}/{file}", c.name, c.version)
+}
+
+/// Every licence file of the FMU `model_identifier`, whose library links `crates`, as paths
+/// under `documentation/` and texts: `licenses/license.txt` first, saying which licence covers
+/// what, then the project's texts and each crate's.
+pub fn files(
+    model_identifier: &str,
+    crates: &'static [ThirdParty],
+) -> Vec<(String, Cow<'static, str>)> {
+    let mut entry = format!(
+        "{model_identifier}.fmu, from ghv-fmi {}, is licensed under either of the MIT licence \
+         (LICENSE-MIT.txt) or the Apache License, Version 2.0 (LICENSE-APACHE.txt), at your \
+         option.\n\nIts library binaries/linux64/{model_identifier}.so also holds the Rust \
+         standard library (MIT OR Apache-2.0, the texts above) and these crates, compiled in, \
+         each under its own licence, whose files are in third-party/<crate>-<version>/:\n\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    for c in crates {
+        let shipped = if c.files.is_empty() {
+            "(the package ships no licence file; the texts above are those of MIT and Apache-2.0)"
+                .to_owned()
+        } else {
+            c.files
+                .iter()
+                .map(|(f, _)| *f)
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        entry.push_str(&format!(
+            "  {} {}  {}  {shipped}\n",
+            c.name, c.version, c.license
+        ));
+    }
+    let mut all = vec![("licenses/license.txt".to_owned(), Cow::Owned(entry))];
+    all.extend(
+        OWN.iter()
+            .map(|(path, text)| (path.to_string(), Cow::Borrowed(*text))),
+    );
+    for c in crates {
+        all.extend(
+            c.files
+                .iter()
+                .map(|(f, text)| (third_party_path(c, f), Cow::Borrowed(*text))),
+        );
+    }
+    all
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The build found the crates each FMU links: the numerics and the serialisation of the
+    /// FMU state, but no proc-macro crate and none of the workspace's own.
+    #[test]
+    fn each_fmu_lists_the_crates_its_library_links() {
+        for (crates, only) in [(ELASTIC_GHV, None), (ADAPTIVE_PIF, Some("const_format"))] {
+            let names: Vec<&str> = crates.iter().map(|c| c.name).collect();
+            for linked in ["nalgebra", "num-complex", "serde", "postcard", "sha2"] {
+                assert!(names.contains(&linked), "{linked} missing from {names:?}");
+            }
+            for not_linked in ["serde_derive", "syn", "ghv-plant", "fmi2-export", "cc"] {
+                assert!(!names.contains(&not_linked), "{not_linked} in {names:?}");
+            }
+            if let Some(controller_only) = only {
+                assert!(names.contains(&controller_only));
+            }
+            let nalgebra = crates.iter().find(|c| c.name == "nalgebra").unwrap();
+            assert_eq!(nalgebra.license, "Apache-2.0");
+            assert!(nalgebra
+                .files
+                .iter()
+                .any(|(_, t)| t.contains("Apache License")));
+        }
+        assert!(!ELASTIC_GHV.iter().any(|c| c.name == "const_format"));
+    }
+
+    #[test]
+    fn the_entry_point_names_every_crate_and_every_file_is_there() {
+        let all = files("ElasticGHV", ELASTIC_GHV);
+        let (entry_path, entry) = &all[0];
+        assert_eq!(entry_path, "licenses/license.txt");
+        assert!(entry.contains("binaries/linux64/ElasticGHV.so"), "{entry}");
+        for c in ELASTIC_GHV {
+            assert!(
+                entry.contains(&format!("  {} {}  {}  ", c.name, c.version, c.license)),
+                "{} not in {entry}",
+                c.name
+            );
+            for (f, text) in c.files {
+                let path = third_party_path(c, f);
+                assert!(all.iter().any(|(p, t)| *p == path && t == text), "{path}");
+            }
+        }
+        let paths: std::collections::BTreeSet<&String> = all.iter().map(|(p, _)| p).collect();
+        assert_eq!(paths.len(), all.len(), "a path twice");
+    }
+}
