@@ -38,6 +38,11 @@ pub enum PackError {
     #[error("modelDescription/{0}.xml, embedded when ghv was built, does not parse: {1}")]
     BadDescription(&'static str, ModelDescriptionError),
     #[error(
+        "modelDescription/{0}.xml, embedded when ghv was built, names the model identifier \
+         {1:?}: the archive's binary would not be the one it names"
+    )]
+    WrongIdentifier(&'static str, String),
+    #[error(
         "{} not found: ghv packs the FMUs from the libraries `cargo build --release` puts beside \
          it, so run target/release/ghv of such a build (ghv copied elsewhere has none), or give \
          `ghv run` packed FMUs with --plant and --controller",
@@ -76,8 +81,15 @@ impl Packable {
         if self.xml.trim().is_empty() {
             return Err(PackError::NoDescription(self.model_identifier));
         }
-        ModelDescription::parse(self.xml)
-            .map_err(|e| PackError::BadDescription(self.model_identifier, e))
+        let md = ModelDescription::parse(self.xml)
+            .map_err(|e| PackError::BadDescription(self.model_identifier, e))?;
+        if md.model_identifier != self.model_identifier {
+            return Err(PackError::WrongIdentifier(
+                self.model_identifier,
+                md.model_identifier,
+            ));
+        }
+        Ok(md)
     }
 
     /// The archive: `modelDescription.xml`, `binaries/linux64/<id>.so` from `lib`, and
@@ -289,6 +301,17 @@ mod tests {
             assert!(text.contains(needle), "{needle}: {text}");
         }
         assert!(text.contains("--plant and --controller"), "{text}");
+        let renamed = Packable {
+            model_identifier: "Other",
+            ..XML
+        };
+        let e = renamed
+            .write_fmu(&dir.path().join("x"), dir.path())
+            .unwrap_err();
+        assert!(
+            matches!(&e, PackError::WrongIdentifier("Other", id) if id == "Demo"),
+            "{e}"
+        );
         let empty = Packable {
             model_identifier: "Demo",
             xml: " ",
