@@ -1,10 +1,10 @@
 //! `modelDescription/AdaptivePIF.xml` is generated from the variable table and the start
-//! values of a fresh instance; this fails when the committed file is stale
-//! (regenerate with `GHV_BLESS=1`).
+//! values of a fresh instance, and docs/parameters.md's controller table from the same table;
+//! these fail when a committed file is stale (regenerate with `GHV_BLESS=1`).
 
 use std::path::Path;
 
-use fmi2_export::description::assert_committed_xml;
+use fmi2_export::description::{assert_committed_parameter_table, assert_committed_xml};
 use ghv_controller::fmu::Controller;
 
 #[test]
@@ -17,5 +17,5 @@ fn model_description_is_current() {
 #[test]
 fn parameter_table_is_current() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/parameters.md");
-    fmi2_export::description::assert_committed_parameter_table::<Controller>(&path, "AdaptivePIF");
+    assert_committed_parameter_table::<Controller>(&path, "AdaptivePIF");
 }

@@ -430,13 +430,6 @@ mod tests {
     }
 
     #[test]
-    fn model_description_is_current() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../modelDescription/ElasticGHV.xml");
-        fmi2_export::description::assert_committed_xml::<Plant>(&path);
-    }
-
-    #[test]
     fn variable_table_and_start_values_are_valid() {
         assert_eq!(fmi2_export::check_table(VARIABLES), Ok(()));
         assert_eq!(fmi2_export::check_start_values::<Plant>(), Ok(()));
