@@ -337,7 +337,7 @@ impl<M: Model> Slave<M> {
     /// changes nothing in the export layer's checks, then hands them to the model in order,
     /// a saturating input's value clipped to its range. `values` yields one value per
     /// reference, twice (C arrays convert on the fly: no allocation). A call whose only
-    /// fault is a parameter's value is discarded, not an error (see [`Self::check_set`]).
+    /// fault is a parameter's value is discarded, not an error (FMI 2.0 §2.2.3).
     pub fn set<I>(&mut self, vrs: &[ValueRef], values: I, ty: Option<VarType>) -> Outcome
     where
         I: IntoIterator<Item = Value>,
