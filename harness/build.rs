@@ -5,8 +5,9 @@
 //! Compiles the FMU importer's C logger shim (`src/fmu/logger.c`): FMI 2.0's logger is
 //! variadic, which stable Rust cannot define.
 
+use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The cdylib package of each FMU, by the name of the list `src/licenses.rs` includes.
 const FMU_PACKAGES: [(&str, &str); 2] = [
@@ -14,12 +15,19 @@ const FMU_PACKAGES: [(&str, &str); 2] = [
     ("ADAPTIVE_PIF", "adaptive-pif-fmu"),
 ];
 
-/// The file names a crate's licence texts go by.
+/// The file names a crate's licence texts go by, at its top or in a REUSE `LICENSES/` folder.
 fn is_licence_file(name: &str) -> bool {
     let upper = name.to_ascii_uppercase();
-    ["LICENSE", "LICENCE", "COPYING", "NOTICE", "UNLICENSE"]
-        .iter()
-        .any(|p| upper.starts_with(p))
+    [
+        "LICENSE",
+        "LICENCE",
+        "COPYING",
+        "COPYRIGHT",
+        "NOTICE",
+        "UNLICENSE",
+    ]
+    .iter()
+    .any(|p| upper.starts_with(p))
 }
 
 /// Runs cargo with `args` on the workspace, offline and as locked: its stdout, or why not.
@@ -42,91 +50,156 @@ fn cargo(args: &[&str]) -> Result<String, String> {
     String::from_utf8(out.stdout).map_err(|e| format!("cargo {}: {e}", args[0]))
 }
 
-/// The registry crates linked into each FMU library, as `cargo tree` resolves them for the
-/// target (features as a build has them): normal dependencies, no proc-macro crates (compiled
-/// for the build only) and none of the workspace's own (under the FMU's licence), each with
-/// its licence files from `cargo metadata`'s manifest paths. Rust source for
-/// `src/licenses.rs`, or why cargo could not say.
-fn third_party_source() -> Result<String, String> {
+/// A crate's licence files: the one its manifest names (`license-file`), those at its top
+/// and in `LICENSES/`, as (path in the crate, file).
+fn licence_files(package: &Value, dir: &Path) -> Result<BTreeMap<String, PathBuf>, String> {
+    let mut files = BTreeMap::new();
+    if let Some(named) = package["license_file"].as_str() {
+        files.insert(named.replace('\\', "/"), dir.join(named));
+    }
+    for (prefix, folder) in [("", dir.to_path_buf()), ("LICENSES/", dir.join("LICENSES"))] {
+        let Ok(entries) = std::fs::read_dir(&folder) else {
+            continue; // no LICENSES/ folder
+        };
+        for entry in entries {
+            let entry = entry.map_err(|e| format!("{}: {e}", folder.display()))?;
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if entry.path().is_file() && (!prefix.is_empty() || is_licence_file(&name)) {
+                files.insert(format!("{prefix}{name}"), entry.path());
+            }
+        }
+    }
+    Ok(files)
+}
+
+/// The crates outside the workspace linked into each FMU library, as a workspace build
+/// resolves them for the target (`cargo tree --workspace`, features unified as the scripts'
+/// `cargo build --workspace` has them): normal dependencies, no proc-macro crates (compiled for
+/// the build only), each with its licence files, copied into `out` (as UTF-8, lossily) so that
+/// any file and path can be embedded. Rust source for `src/licenses.rs`, or why cargo could
+/// not say.
+fn third_party_source(out: &Path) -> Result<String, String> {
     let target = std::env::var("TARGET").map_err(|e| format!("TARGET: {e}"))?;
-    let meta = cargo(&["metadata", "--format-version", "1"])?;
-    let meta: serde_json::Value =
-        serde_json::from_str(&meta).map_err(|e| format!("cargo metadata: {e}"))?;
-    let manifests: BTreeMap<(String, String), String> = meta["packages"]
+    let meta = cargo(&[
+        "metadata",
+        "--format-version",
+        "1",
+        "--filter-platform",
+        &target,
+    ])?;
+    let meta: Value = serde_json::from_str(&meta).map_err(|e| format!("cargo metadata: {e}"))?;
+    let members: BTreeSet<&str> = meta["workspace_members"]
+        .as_array()
+        .ok_or("cargo metadata: no workspace members")?
+        .iter()
+        .filter_map(Value::as_str)
+        .collect();
+    let mut by_name: BTreeMap<(&str, &str), Vec<&Value>> = BTreeMap::new();
+    for p in meta["packages"]
         .as_array()
         .ok_or("cargo metadata: no packages")?
-        .iter()
-        .filter_map(|p| {
-            let text = |k: &str| p[k].as_str().map(str::to_owned);
-            Some(((text("name")?, text("version")?), text("manifest_path")?))
-        })
-        .collect();
+    {
+        let (Some(id), Some(name), Some(version)) =
+            (p["id"].as_str(), p["name"].as_str(), p["version"].as_str())
+        else {
+            continue;
+        };
+        if members.contains(id) {
+            // A member's features decide what the FMUs link.
+            println!(
+                "cargo:rerun-if-changed={}",
+                p["manifest_path"].as_str().unwrap_or("")
+            );
+        }
+        by_name.entry((name, version)).or_default().push(p);
+    }
+    let root = Path::new(meta["workspace_root"].as_str().ok_or("no workspace root")?);
+    // Only files that exist: one that does not would rerun this script at every build.
+    for file in ["Cargo.toml", ".cargo/config.toml", ".cargo/config"] {
+        let path = root.join(file);
+        if path.exists() {
+            println!("cargo:rerun-if-changed={}", path.display());
+        }
+    }
+    let tree = cargo(&[
+        "tree",
+        "--workspace",
+        "-e",
+        "normal,no-proc-macro",
+        "--target",
+        &target,
+        "--prefix",
+        "depth",
+        "--no-dedupe",
+        "--format",
+        "{p}|{l}",
+    ])?;
     let mut source = String::new();
     for (list, package) in FMU_PACKAGES {
-        let tree = cargo(&[
-            "tree",
-            "-p",
-            package,
-            "-e",
-            "normal,no-proc-macro",
-            "--target",
-            &target,
-            "--prefix",
-            "none",
-            "--format",
-            "{p}|{l}",
-        ])?;
-        // "name vX.Y.Z|licence", a workspace crate with its path after the version, a
-        // repeated one with " (*)" after the licence.
+        // Lines "<depth><name> v<version>[ (<source>)]|<licence>"; the package's own tree runs
+        // from its line at depth 0 to the next member's.
         let mut crates = BTreeSet::new();
-        for line in tree.lines() {
-            let line = line.trim_end_matches(" (*)");
-            let Some((package, license)) = line.split_once('|') else {
-                continue;
+        let mut inside = false;
+        for line in tree.lines().filter(|l| !l.trim().is_empty()) {
+            let depth_digits = line.bytes().take_while(u8::is_ascii_digit).count();
+            let (depth, rest) = line.split_at(depth_digits);
+            let Some((what, license)) = rest.split_once('|') else {
+                return Err(format!("cargo tree: unexpected line {line:?}"));
             };
-            let mut words = package.split(' ');
-            let (Some(name), Some(version), None) = (words.next(), words.next(), words.next())
-            else {
-                continue; // a workspace crate (or another source): no registry package
-            };
-            let version = version.trim_start_matches('v');
-            crates.insert((name.to_owned(), version.to_owned(), license.to_owned()));
+            let mut words = what.splitn(3, ' ');
+            let (name, version) = (words.next().unwrap_or(""), words.next().unwrap_or(""));
+            if depth == "0" {
+                inside = name == package;
+            } else if inside {
+                crates.insert((name, version.trim_start_matches('v'), license));
+            }
         }
         let mut rows = Vec::new();
         for (name, version, license) in crates {
-            let manifest = manifests
-                .get(&(name.clone(), version.clone()))
-                .ok_or(format!("cargo metadata has no {name} {version}"))?;
-            let dir = Path::new(manifest)
-                .parent()
-                .ok_or("a manifest without a folder")?;
-            let mut files: Vec<String> = std::fs::read_dir(dir)
-                .map_err(|e| format!("{}: {e}", dir.display()))?
-                .filter_map(|e| e.ok())
-                .filter(|e| e.path().is_file())
-                .filter_map(|e| e.file_name().into_string().ok())
-                .filter(|name| is_licence_file(name))
-                .collect();
-            files.sort();
-            let files: Vec<String> = files
-                .iter()
-                .map(|f| {
-                    let path = dir.join(f);
-                    println!("cargo:rerun-if-changed={}", path.display());
-                    format!("({f:?}, include_str!({:?}))", path.display().to_string())
-                })
-                .collect();
+            let p = match by_name.get(&(name, version)).map(Vec::as_slice) {
+                Some([p]) => *p,
+                _ => {
+                    return Err(format!(
+                        "cargo metadata has not exactly one {name} {version}"
+                    ))
+                }
+            };
+            if members.contains(p["id"].as_str().unwrap_or("")) {
+                continue; // under the FMU's own licence
+            }
+            let manifest = Path::new(p["manifest_path"].as_str().unwrap_or(""));
+            let dir = manifest.parent().ok_or("a manifest without a folder")?;
+            let mut files = Vec::new();
+            for (in_crate, path) in licence_files(p, dir)? {
+                let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+                let copy = out
+                    .join("licences")
+                    .join(format!("{name}-{version}"))
+                    .join(&in_crate);
+                std::fs::create_dir_all(copy.parent().unwrap_or(out))
+                    .and_then(|()| {
+                        std::fs::write(&copy, String::from_utf8_lossy(&bytes).as_bytes())
+                    })
+                    .map_err(|e| format!("{}: {e}", copy.display()))?;
+                println!("cargo:rerun-if-changed={}", path.display());
+                let copy = copy.to_str().ok_or("OUT_DIR is not UTF-8")?;
+                files.push(format!("({in_crate:?}, include_str!({copy:?}))"));
+            }
             rows.push(format!(
                 "ThirdParty {{ name: {name:?}, version: {version:?}, license: {license:?}, \
                  files: &[{}] }}",
                 files.join(", ")
             ));
         }
+        if rows.is_empty() {
+            return Err(format!("cargo tree lists no crates for {package}"));
+        }
         source.push_str(&format!(
             "pub const {list}: &[ThirdParty] = &[\n    {}\n];\n",
             rows.join(",\n    ")
         ));
     }
+    source.push_str("pub const NOT_LISTED: Option<&str> = None;\n");
     Ok(source)
 }
 
@@ -139,13 +212,18 @@ fn main() {
         std::fs::write(Path::new(&out).join(name), text).expect("OUT_DIR is writable");
     }
     println!("cargo:rerun-if-changed=../Cargo.lock");
-    let third_party = third_party_source().unwrap_or_else(|why| {
-        // Empty lists, which a test of `ghv pack` refuses: a build that cannot list them
-        // still builds, and says why.
+    let third_party = third_party_source(Path::new(&out)).unwrap_or_else(|why| {
+        // A build that cannot list them still builds (`ghv run` flies without them) and says
+        // why; `ghv pack` refuses to pack FMUs without them. A path that does not exist makes
+        // cargo run this script again at the next build, which may then list them.
         println!("cargo:warning=the FMUs' third-party licences are not listed: {why}");
-        FMU_PACKAGES
-            .map(|(list, _)| format!("pub const {list}: &[ThirdParty] = &[];\n"))
-            .concat()
+        println!("cargo:rerun-if-changed=retry-the-licence-listing");
+        let empty =
+            FMU_PACKAGES.map(|(list, _)| format!("pub const {list}: &[ThirdParty] = &[];\n"));
+        format!(
+            "{}pub const NOT_LISTED: Option<&str> = Some({why:?});\n",
+            empty.concat()
+        )
     });
     std::fs::write(Path::new(&out).join("third_party.rs"), third_party)
         .expect("OUT_DIR is writable");

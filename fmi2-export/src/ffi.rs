@@ -127,12 +127,10 @@ unsafe fn call<M: Model>(
             // A master that has just configured logging must learn which part of its request
             // was not understood, whatever the request itself switched off; and a refused
             // value is said as an error is, since no later call repeats it (a discarded step's
-            // reason is repeated by the calls the step failed state refuses).
+            // reason is repeated by the calls the step failed state refuses). Only Real and
+            // Integer values have a range to be refused by.
             let refused_set = outcome.status == Status::Discard
-                && matches!(
-                    f,
-                    Function::SetReal | Function::SetInteger | Function::SetBoolean
-                );
+                && matches!(f, Function::SetReal | Function::SetInteger);
             if f == Function::SetDebugLogging || refused_set {
                 inst.log.write(outcome.status, f.c_name(), reason);
             } else {

@@ -95,7 +95,8 @@ impl Category {
 /// says: FMI 2.0 §2.1.3 has the logger called for every `fmi2Warning` (and for `fmi2Discard`
 /// only in debug mode), and a master that gets a warning without a message cannot tell the
 /// user why; only an explicit `fmi2SetDebugLogging(false, ...)` switches them off. The others
-/// follow `loggingOn`; `fmi2SetDebugLogging(on, 0, _)` sets every category to `on`; with
+/// follow `loggingOn` (the FMI layer writes a discarded `fmi2Set*` past the filter: nothing
+/// repeats its reason); `fmi2SetDebugLogging(on, 0, _)` sets every category to `on`; with
 /// categories listed and `on = true` exactly those are on (`logAll` means all), warnings kept
 /// as they were unless listed; with `on = false` the listed ones are switched off and the rest
 /// kept.

@@ -66,8 +66,8 @@ pub struct Variable {
     pub unit: Option<&'static str>,
     /// Display unit, e.g. `"deg"` for a `"rad"` variable a person reads in degrees.
     pub display_unit: Option<&'static str>,
-    /// Range checked on every set (out of range → `fmi2Error`, or clipped where
-    /// [`Variable::saturates`]); inclusive, as the XML's `min`/`max` say, unless
+    /// Range checked on every set (out of range: an input's value `fmi2Error`, a parameter's
+    /// `fmi2Discard`, clipped where [`Variable::saturates`]); inclusive, as the XML's `min`/`max` say, unless
     /// [`Variable::open`] excludes a bound.
     pub min: Option<f64>,
     pub max: Option<f64>,

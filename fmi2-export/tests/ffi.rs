@@ -445,8 +445,17 @@ fn non_finite_and_out_of_range_values_are_refused() {
         "outside",
     );
     assert_eq!(s.set_integer(SUBSTEPS, 5), OK, "the instance goes on");
+    // A discarded call sets none of its values, the valid ones included.
+    let s = slave();
+    let (vrs, xs) = ([U, TAU], [0.5, 0.0]);
+    let got = unsafe { fmi2SetReal(s.c, vrs.as_ptr(), 2, xs.as_ptr()) };
+    s.expect(DISCARD, got, "fmi2SetReal", "outside");
+    assert_eq!(s.setup(0.0), OK);
+    assert_eq!(s.enter(), OK);
+    let fresh = <Lag as fmi2_export::Model>::instantiate().unwrap();
+    assert_eq!((s.real(U), s.real(TAU)), (fresh.u, fresh.tau));
     // A call with a discarded value and a fault of the call itself is an error, whatever
-    // the order, and changes nothing.
+    // the order.
     for (vrs, xs) in [([TAU, Y], [0.0, 1.0]), ([Y, TAU], [1.0, 0.0])] {
         let s = slave();
         let got = unsafe { fmi2SetReal(s.c, vrs.as_ptr(), 2, xs.as_ptr()) };

@@ -271,7 +271,7 @@ impl Model for Controller {
             return Ok(Value::Real(theta(i, j)));
         }
         if let Some((i, j)) = matrix_index(vr, B_HAT_11, B_HAT_52, N_INPUT) {
-            return Ok(Value::Real(theta(i, 5 + j)));
+            return Ok(Value::Real(theta(i, N_RIGID + j)));
         }
         let design = self.running.as_ref().map(AdaptivePif::design);
         Ok(match vr {

@@ -30,7 +30,7 @@ pub enum Verdict {
     Holds,
     Fails,
     /// The measure cannot decide it: the run that looks the smoother held its command at a
-    /// limit for most of the window compared.
+    /// limit for most of the window compared, or no elastic mode moved at all.
     Inconclusive,
     /// The runs needed for it were not flown.
     NotMeasured,
@@ -305,10 +305,11 @@ fn damped(m1: Option<Flight>) -> Claim {
             if still { " (no mode moved)" } else { "" }
         ),
         // Modes that never moved (no hinge force) show no damping: their ratio is 0 / 0,
-        // written 0.
-        verdict: match still {
-            true => Verdict::Inconclusive,
-            false => verdict(s.stable && r.iter().all(|x| *x < DAMPED_VIBRATION_RATIO)),
+        // written 0. A flight that was lost fails whatever its modes did.
+        verdict: match (s.stable, still) {
+            (false, _) => Verdict::Fails,
+            (true, true) => Verdict::Inconclusive,
+            (true, false) => verdict(r.iter().all(|x| *x < DAMPED_VIBRATION_RATIO)),
         },
     }
 }

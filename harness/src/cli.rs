@@ -354,6 +354,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         },
         Command::Pack { out } => {
             let out = folder(out)?;
+            // FMUs to hand on carry their crates' licences (`ghv run` flies its own without).
+            pack::PLANT.check_licences()?;
+            pack::CONTROLLER.check_licences()?;
             let plant = pack::PLANT.pack_into(&out)?;
             let controller = pack::CONTROLLER.pack_into(&out)?;
             let (plant_md, controller_md) =

@@ -1,7 +1,8 @@
 //! The page each packed FMU carries as `documentation/index.html` (the entry point FMI 2.0
 //! §2.3 gives an FMU's documentation), with the licence texts beside it in
-//! `documentation/licenses/` (`crate::licenses`): an `.fmu` travels alone, into tools that show this page, and its
-//! user should find there what the model is, its variables with their units, and its licence.
+//! `documentation/licenses/` (`crate::licenses`): an `.fmu` travels alone, into tools that show
+//! this page, and its user should find there what the model is, its variables with their
+//! units, and its licence.
 //!
 //! The page is made from what the rest of the project already keeps in step with the code: the
 //! FMU's model description (inputs, outputs and locals) and its section of `docs/parameters.md`, whose

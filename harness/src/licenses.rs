@@ -2,8 +2,9 @@
 //! recommends all licence and copyright information there, with `license.txt` as the entry
 //! point): the project's own, under which the FMU is distributed, and those of the crates
 //! compiled into its library, whose MIT, Apache-2.0, Zlib, ISC and Unicode licences ask that
-//! their notices travel with the binary. The list of crates comes from `cargo metadata` when
-//! `ghv` is built (`build.rs`).
+//! their notices travel with the binary. The list of crates comes from `cargo tree` when `ghv`
+//! is built, their licence files from where `cargo metadata` says their sources are
+//! (`build.rs`).
 
 use std::borrow::Cow;
 
@@ -18,8 +19,19 @@ pub struct ThirdParty {
     pub files: &'static [(&'static str, &'static str)],
 }
 
-// `ELASTIC_GHV` and `ADAPTIVE_PIF`: the crates of each FMU library.
+// `ELASTIC_GHV` and `ADAPTIVE_PIF`, the crates of each FMU library, and `NOT_LISTED`, why
+// the build could not list them (then both are empty).
 include!(concat!(env!("OUT_DIR"), "/third_party.rs"));
+
+/// Whether the standard MIT and Apache-2.0 texts are the licence `expression` names (for a
+/// crate that ships no licence file of its own).
+fn mit_or_apache(expression: &str) -> bool {
+    let ids: Vec<&str> = expression
+        .split(|c: char| c.is_whitespace() || "()/".contains(c))
+        .filter(|t| !t.is_empty() && *t != "OR" && *t != "AND")
+        .collect();
+    !ids.is_empty() && ids.iter().all(|id| matches!(*id, "MIT" | "Apache-2.0"))
+}
 
 /// The project's licence files, as paths under `documentation/` and their texts.
 pub const OWN: [(&str, &str); 2] = [
@@ -54,9 +66,11 @@ pub fn files(
         env!("CARGO_PKG_VERSION")
     );
     for c in crates {
-        let shipped = if c.files.is_empty() {
+        let shipped = if c.files.is_empty() && mit_or_apache(c.license) {
             "(the package ships no licence file; the texts above are those of MIT and Apache-2.0)"
                 .to_owned()
+        } else if c.files.is_empty() {
+            "(the package ships no licence file)".to_owned()
         } else {
             c.files
                 .iter()
@@ -111,6 +125,31 @@ mod tests {
                 .any(|(_, t)| t.contains("Apache License")));
         }
         assert!(!ELASTIC_GHV.iter().any(|c| c.name == "const_format"));
+    }
+
+    #[test]
+    fn the_build_listed_the_crates() {
+        assert_eq!(NOT_LISTED, None);
+    }
+
+    #[test]
+    fn standard_texts_stand_for_mit_and_apache_only() {
+        for covered in [
+            "MIT",
+            "MIT OR Apache-2.0",
+            "MIT/Apache-2.0",
+            "(MIT OR Apache-2.0)",
+        ] {
+            assert!(mit_or_apache(covered), "{covered}");
+        }
+        for not in [
+            "",
+            "ISC",
+            "Zlib OR Apache-2.0 OR MIT",
+            "(MIT OR Apache-2.0) AND Unicode-3.0",
+        ] {
+            assert!(!mit_or_apache(not), "{not}");
+        }
     }
 
     #[test]

@@ -37,10 +37,10 @@ pub enum SimError {
         causality: &'static str,
     },
     #[error(
-        "the first column is the time, but its header {name:?} names a variable of {model} \
+        "the first column is the time, but its header {name:?} names an input of {model} \
          (causality {causality}): is the time column missing?"
     )]
-    TimeColumnNamesAVariable {
+    TimeColumnNamesAnInput {
         model: String,
         name: String,
         causality: &'static str,
@@ -557,13 +557,13 @@ impl InputColumns {
             path: table.path.clone(),
             source: Box::new(source),
         };
-        // The time column is taken by its place, whatever its name; one named like a
-        // variable is a table without time, whose first input would be read as time.
+        // The time column is taken by its place, whatever its name; one named like an input
+        // is a table without time, whose first input would be read as time.
         if let Some(v) = md
             .variable(&table.time_name)
-            .filter(|v| v.causality != Causality::Independent)
+            .filter(|v| v.causality == Causality::Input)
         {
-            return Err(in_header(SimError::TimeColumnNamesAVariable {
+            return Err(in_header(SimError::TimeColumnNamesAnInput {
                 model: md.model_name.clone(),
                 name: table.time_name.clone(),
                 causality: v.causality.as_str(),

@@ -49,6 +49,11 @@ pub enum PackError {
         .0.display()
     )]
     NoLibrary(PathBuf),
+    #[error(
+        "the licences of the crates compiled into {0} were not listed when ghv was built \
+         ({1}); run `cargo fetch --locked` and build again (`cargo build --release --workspace`)"
+    )]
+    NoLicences(&'static str, String),
     #[error("cannot locate the running ghv executable: {0}")]
     NoExe(std::io::Error),
     #[error("cannot write {}: {source}", path.display())]
@@ -74,6 +79,19 @@ impl Packable {
     pub fn pack_into(&self, dir: &Path) -> Result<PathBuf, PackError> {
         let lib = exe_dir()?.join(format!("lib{}.so", self.model_identifier));
         self.write_fmu(&lib, dir)
+    }
+
+    /// Whether the build listed the crates compiled into this FMU's library, whose licences
+    /// an archive to hand on must carry.
+    pub fn check_licences(&self) -> Result<(), PackError> {
+        match (licenses::NOT_LISTED, self.third_party.is_empty()) {
+            (Some(why), _) => Err(PackError::NoLicences(self.model_identifier, why.to_owned())),
+            (None, true) => Err(PackError::NoLicences(
+                self.model_identifier,
+                "none found".to_owned(),
+            )),
+            (None, false) => Ok(()),
+        }
     }
 
     /// The embedded model description, parsed.
@@ -317,6 +335,12 @@ mod tests {
             xml: " ",
             third_party: &[],
         };
+        let e = empty.check_licences().unwrap_err().to_string();
+        assert!(
+            e.contains("Demo") && e.contains("cargo fetch --locked"),
+            "{e}"
+        );
+        XML.check_licences().unwrap();
         assert!(matches!(
             empty.write_fmu(&dir.path().join("x"), dir.path()),
             Err(PackError::NoDescription(_))

@@ -881,13 +881,15 @@ mod tests {
     #[test]
     fn methods_map_to_the_controller_parameter() {
         use ghv_controller::design::Method as Design;
-        for (m, design) in [
-            (Method::M1, Design::Robust),
-            (Method::M2, Design::RankOne),
-            (Method::M2b, Design::Unoptimised),
+        // Labels and summary.json's `method` as interfaces §2–3 name them.
+        for (m, design, label, description) in [
+            (Method::M1, Design::Robust, "M1", "robust"),
+            (Method::M2, Design::RankOne, "M2", "rank-one"),
+            (Method::M2b, Design::Unoptimised, "M2b", "unoptimised"),
         ] {
-            assert_eq!(m.parameter(), design.code(), "{}", m.label());
+            assert_eq!(m.parameter(), design.code(), "{label}");
             assert_eq!(Design::from_code(m.parameter()), Some(design));
+            assert_eq!((m.label(), m.description()), (label, description));
         }
     }
 

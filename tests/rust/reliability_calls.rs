@@ -500,10 +500,7 @@ impl Run {
     ) -> Result<(), TestCaseError> {
         // A line about fmi2SetDebugLogging itself, and a discarded set, are shown whatever
         // the filter says.
-        let set = matches!(
-            f,
-            Function::SetReal | Function::SetInteger | Function::SetBoolean
-        );
+        let set = matches!(f, Function::SetReal | Function::SetInteger);
         let expected = s != Status::Ok
             && (filter.enabled(Category::of(s))
                 || f == Function::SetDebugLogging

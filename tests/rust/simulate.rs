@@ -741,7 +741,7 @@ fn unknown_or_unsettable_variables_are_one_error_line() {
         &r,
         &[
             "in.csv, line 1: ",
-            "\"u\" names a variable",
+            "\"u\" names an input",
             "time column missing",
         ],
     );
