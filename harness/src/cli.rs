@@ -147,6 +147,10 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = ".")]
         out: PathBuf,
+        /// Folder of the FMU libraries to pack (`libElasticGHV.so`, `libAdaptivePIF.so`), e.g.
+        /// the portable build of `scripts/portable` [default: beside this ghv]
+        #[arg(long, value_name = "DIR")]
+        libs: Option<PathBuf>,
     },
 }
 
@@ -352,13 +356,21 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 Ok(say(&crate::info::report(&md, &contents))?)
             }
         },
-        Command::Pack { out } => {
+        Command::Pack { out, libs } => {
             let out = folder(out)?;
             // FMUs to hand on carry their crates' licences (`ghv run` flies its own without).
             pack::PLANT.check_licences()?;
             pack::CONTROLLER.check_licences()?;
-            let plant = pack::PLANT.pack_into(&out)?;
-            let controller = pack::CONTROLLER.pack_into(&out)?;
+            let (plant, controller) = match &libs {
+                Some(libs) => (
+                    pack::PLANT.pack_from(libs, &out)?,
+                    pack::CONTROLLER.pack_from(libs, &out)?,
+                ),
+                None => (
+                    pack::PLANT.pack_into(&out)?,
+                    pack::CONTROLLER.pack_into(&out)?,
+                ),
+            };
             let (plant_md, controller_md) =
                 (pack::PLANT.description()?, pack::CONTROLLER.description()?);
             let ssp =

@@ -75,9 +75,14 @@ fn exe_dir() -> Result<PathBuf, PackError> {
 }
 
 impl Packable {
-    /// Writes `<dir>/<id>.fmu` and returns its path.
+    /// Writes `<dir>/<id>.fmu` from the library beside the running `ghv` and returns its path.
     pub fn pack_into(&self, dir: &Path) -> Result<PathBuf, PackError> {
-        let lib = exe_dir()?.join(format!("lib{}.so", self.model_identifier));
+        self.pack_from(&exe_dir()?, dir)
+    }
+
+    /// Writes `<dir>/<id>.fmu` from `<libs>/lib<id>.so` and returns its path.
+    pub fn pack_from(&self, libs: &Path, dir: &Path) -> Result<PathBuf, PackError> {
+        let lib = libs.join(format!("lib{}.so", self.model_identifier));
         self.write_fmu(&lib, dir)
     }
 
