@@ -367,6 +367,17 @@ fn a_copied_ghv_says_how_to_get_fmus_and_runs_given_ones() {
             "--plant and --controller",
         ],
     );
+    // Told where the libraries are (as scripts/portable tells it), it packs the same FMUs.
+    let libs = Path::new(GHV).parent().unwrap().to_str().unwrap();
+    let p = dir.path().join("p");
+    let r = run_ghv(copy, ["pack", "--libs", libs, "--out", p.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for fmu in ["ElasticGHV.fmu", "AdaptivePIF.fmu"] {
+        assert!(
+            std::fs::read(p.join(fmu)).unwrap() == std::fs::read(dir.path().join(fmu)).unwrap(),
+            "{fmu}"
+        );
+    }
     let out = dir.path().join("r");
     let (plant, controller) = (plant.to_str().unwrap(), controller.to_str().unwrap());
     let mut args = vec!["run", "--method", "m1", "--t-end", "0.05", "--plant", plant];
