@@ -49,6 +49,8 @@ pub enum PackError {
         .0.display()
     )]
     NoLibrary(PathBuf),
+    #[error("{} not found in the folder --libs gives", .0.display())]
+    NoGivenLibrary(PathBuf),
     #[error(
         "the licences of the crates compiled into {0} were not listed when ghv was built \
          ({1}); run `cargo fetch --locked` and build again (`cargo build --release --workspace`)"
@@ -77,13 +79,21 @@ fn exe_dir() -> Result<PathBuf, PackError> {
 impl Packable {
     /// Writes `<dir>/<id>.fmu` from the library beside the running `ghv` and returns its path.
     pub fn pack_into(&self, dir: &Path) -> Result<PathBuf, PackError> {
-        self.pack_from(&exe_dir()?, dir)
+        self.write_fmu(&self.library_in(&exe_dir()?), dir)
     }
 
-    /// Writes `<dir>/<id>.fmu` from `<libs>/lib<id>.so` and returns its path.
+    /// Writes `<dir>/<id>.fmu` from the library in the folder `libs` and returns its path.
     pub fn pack_from(&self, libs: &Path, dir: &Path) -> Result<PathBuf, PackError> {
-        let lib = libs.join(format!("lib{}.so", self.model_identifier));
-        self.write_fmu(&lib, dir)
+        self.write_fmu(&self.library_in(libs), dir)
+            .map_err(|e| match e {
+                PackError::NoLibrary(lib) => PackError::NoGivenLibrary(lib),
+                other => other,
+            })
+    }
+
+    /// `<folder>/lib<id>.so`, as cargo names the FMU's library.
+    fn library_in(&self, folder: &Path) -> PathBuf {
+        folder.join(format!("lib{}.so", self.model_identifier))
     }
 
     /// Whether the build listed the crates compiled into this FMU's library, whose licences

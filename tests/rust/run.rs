@@ -368,6 +368,12 @@ fn a_copied_ghv_says_how_to_get_fmus_and_runs_given_ones() {
         ],
     );
     // Told where the libraries are (as scripts/portable tells it), it packs the same FMUs.
+    let nowhere = dir.path().join("none");
+    let r = run_ghv(copy, ["pack", "--libs", nowhere.to_str().unwrap()]);
+    assert_one_error_line(
+        &r,
+        &["none/libElasticGHV.so not found in the folder --libs gives"],
+    );
     let libs = Path::new(GHV).parent().unwrap().to_str().unwrap();
     let p = dir.path().join("p");
     let r = run_ghv(copy, ["pack", "--libs", libs, "--out", p.to_str().unwrap()]);
