@@ -67,8 +67,8 @@ pub struct Variable {
     /// Display unit, e.g. `"deg"` for a `"rad"` variable a person reads in degrees.
     pub display_unit: Option<&'static str>,
     /// Range checked on every set (out of range: an input's value `fmi2Error`, a parameter's
-    /// `fmi2Discard`, clipped where [`Variable::saturates`]); inclusive, as the XML's `min`/`max` say, unless
-    /// [`Variable::open`] excludes a bound.
+    /// `fmi2Discard`, clipped where [`Variable::saturates`]); inclusive, as the XML's
+    /// `min`/`max` say, unless [`Variable::open`] excludes a bound.
     pub min: Option<f64>,
     pub max: Option<f64>,
     /// Whether `min` (`.0`) and `max` (`.1`) are themselves refused: FMI 2.0 can only write

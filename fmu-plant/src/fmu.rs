@@ -385,9 +385,14 @@ impl Model for Plant {
     /// state (checked after every sub-step) is discarded and the last valid state kept. The
     /// fit ranges are judged where the step ends, at the communication points.
     fn do_step(&mut self, _t: f64, h: f64) -> Result<StepOutcome, ModelError> {
-        let next = match integrate(&self.params, &self.x, &self.u, h, self.max_step, |x| {
-            meaningless(x)
-        }) {
+        let next = match integrate(
+            &self.params,
+            &self.x,
+            &self.u,
+            h,
+            self.max_step,
+            meaningless,
+        ) {
             Ok(next) => next,
             Err(e @ IntegrateError::Refused { .. }) => {
                 return Ok(StepOutcome::Discard(format!(
