@@ -99,11 +99,13 @@ impl CommandFilter {
     }
 }
 
-/// The analytic unit step response of eq. (33), for the tests' checks: with ζ = 1 the double
-/// pole at −ω gives y(t) = 1 − (1 + ω t) e^(−ω t), t in s.
+/// The analytic unit step response of eq. (33), for the tests' checks: P(s) = 0.05²/(s² +
+/// 0.1 s + 0.05²) is the double pole at −ω, ω = 0.05 rad/s (written out here, not taken from
+/// the filter, so that a wrong filter constant fails them), y(t) = 1 − (1 + ω t) e^(−ω t).
 #[cfg(test)]
 pub fn unit_step_response(t_s: f64) -> f64 {
-    1.0 - (1.0 + OMEGA_RAD_S * t_s) * (-OMEGA_RAD_S * t_s).exp()
+    let omega = 0.05;
+    1.0 - (1.0 + omega * t_s) * (-omega * t_s).exp()
 }
 
 #[cfg(test)]

@@ -62,20 +62,43 @@ pub fn initial_model() -> Result<InitialModel, ControllerError> {
 mod tests {
     use super::*;
 
+    /// Against what the plant spec prints and eq. (1) implies, not against the plant calls
+    /// `initial_model` makes: Table I's trim (§6) and entries of the rigid model (§8).
     #[test]
     fn defaults_are_the_plants_trim_and_linearisation() {
         let m = initial_model().unwrap();
-        let p = Params::default();
-        let t = trim::trim(&p, PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD).unwrap();
-        let (a, b) = linearize::rigid_model(&p, &t);
-        assert_eq!(m.x0.as_slice(), &t.x[..5]);
-        assert_eq!(m.u0.as_slice(), &t.u[..]);
-        assert_eq!(m.a0, a);
-        assert_eq!(m.b0, b);
-        // And the trim is the requested flight condition.
+        let deg = std::f64::consts::PI / 180.0;
         assert_eq!(
-            (m.x0[0], m.x0[1], m.x0[2]),
-            (PAPER_V_MPS, PAPER_GAMMA_RAD, PAPER_H_M)
+            (m.x0[0], m.x0[1], m.x0[2], m.x0[4]),
+            (PAPER_V_MPS, PAPER_GAMMA_RAD, PAPER_H_M, 0.0)
         );
+        assert!((m.x0[3] / deg - 0.0822).abs() < 5e-5, "alpha_r {}", m.x0[3]);
+        assert!((m.u0[0] - 0.0630).abs() < 5e-5, "throttle {}", m.u0[0]);
+        assert!((m.u0[1] / deg + 7.8850).abs() < 5e-5, "elevon {}", m.u0[1]);
+        // eq. (1): ḣ = V sin γ, α̇_r = q − γ̇, and only α̇_r and q̇ see q.
+        assert_eq!(m.a0[(2, 1)], PAPER_V_MPS);
+        assert_eq!(m.a0.row(2).iter().filter(|v| **v != 0.0).count(), 1);
+        assert_eq!(m.b0.row(2).iter().filter(|v| **v != 0.0).count(), 0);
+        assert_eq!(
+            m.a0.column(4).transpose().as_slice(),
+            &[0.0, 0.0, 0.0, 1.0, 0.0]
+        );
+        for j in 0..4 {
+            assert_eq!(m.a0[(3, j)], -m.a0[(1, j)], "A0[3][{j}]");
+        }
+        for j in 0..2 {
+            assert_eq!(m.b0[(3, j)], -m.b0[(1, j)], "B0[3][{j}]");
+        }
+        // Plant spec §8, one entry of each kind: gravity in V̇, lift in γ̇, the moment in q̇.
+        let spec = [
+            (m.a0[(0, 1)], -9.72842),
+            (m.a0[(1, 3)], 8.37404e-2),
+            (m.a0[(4, 3)], 7.12571),
+            (m.b0[(0, 0)], 24.0527),
+            (m.b0[(4, 1)], -2.32580),
+        ];
+        for (got, want) in spec {
+            assert!((got / want - 1.0).abs() < 1e-5, "{got} against {want}");
+        }
     }
 }

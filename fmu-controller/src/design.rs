@@ -437,19 +437,26 @@ mod tests {
             "κ₂(X): M1 {:.4e}, M2 {:.4e}, M2b {:.4e}",
             m1.kappa, m2.kappa, m2b.kappa
         );
+        // The spec's figures to the digit it quotes them with.
         assert!(
-            (m2.kappa.log10() - 9.0).abs() < 0.5,
+            (m2.kappa.log10() - 9.0).abs() < 0.3,
             "M2 κ₂(X) = {:.3e}",
             m2.kappa
         );
         let gain_ratio = spectral_norm(&m2.k_s) / spectral_norm(&m1.k_s);
+        eprintln!("M2/M1 gain ratio {gain_ratio:.1}");
         assert!(
-            gain_ratio > 50.0 && gain_ratio < 1250.0,
+            (200.0..300.0).contains(&gain_ratio),
             "M2/M1 gain ratio {gain_ratio:.1}"
+        );
+        assert!(
+            (2.5e5..3.5e5).contains(&m2b.kappa),
+            "M2b κ₂(X) = {:.3e}",
+            m2b.kappa
         );
         let kappa_ratio = m2b.kappa / m1.kappa;
         assert!(
-            kappa_ratio > 3.0 && kappa_ratio < 30.0,
+            (8.0..12.0).contains(&kappa_ratio),
             "M2b/M1 κ ratio {kappa_ratio:.2}"
         );
     }

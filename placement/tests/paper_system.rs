@@ -64,7 +64,8 @@ fn m2b_is_the_unswept_start_and_about_ten_times_worse() {
     assert_eq!(m2b.sweeps, 0);
     assert!(max_pole_error(&m2b.poles, &paper_poles()) < 1e-8);
     let ratio = m2b.kappa / m1.kappa;
-    assert!((3.0..30.0).contains(&ratio), "κ ratio {ratio}");
+    // "κ₂(X) ≈ 3·10⁵, ten times M1's" (controller-spec §4).
+    assert!((8.0..12.0).contains(&ratio), "κ ratio {ratio}");
 }
 
 #[test]
