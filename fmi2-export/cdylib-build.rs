@@ -7,6 +7,12 @@
 //! takes its side); the lld of `zig cc` (`scripts/portable`) has no `--exclude-libs` but lets a
 //! version script of only `fmi2*` decide, so both are given where each is understood.
 fn main() {
+    if std::env::var("CARGO_CFG_TARGET_OS").is_ok_and(|os| os == "windows") {
+        // A DLL's symbols live in its own namespace, whatever a master loads: nothing to keep
+        // local. (Its exports are rustc's list, `callback_log` included, which the PE linker
+        // takes as given.)
+        return;
+    }
     let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
     let script = std::path::Path::new(&out).join("fmi2-exports.map");
     std::fs::write(&script, "{\n  global: fmi2*;\n  local: *;\n};\n").expect("OUT_DIR is writable");

@@ -9,6 +9,9 @@ use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
+/// The other platform whose FMU libraries `scripts/portable` builds (as `binaries/win64`).
+const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
+
 /// The cdylib package of each FMU, by the name of the list `src/licenses.rs` includes.
 const FMU_PACKAGES: [(&str, &str); 2] = [
     ("ELASTIC_GHV", "elastic-ghv-fmu"),
@@ -80,13 +83,17 @@ fn licence_files(package: &Value, dir: &Path) -> Result<BTreeMap<String, PathBuf
 /// not say.
 fn third_party_source(out: &Path) -> Result<String, String> {
     let target = std::env::var("TARGET").map_err(|e| format!("TARGET: {e}"))?;
-    let meta = cargo(&[
-        "metadata",
-        "--format-version",
-        "1",
-        "--filter-platform",
-        &target,
-    ])?;
+    // The crates of every platform `ghv pack` may put a library of into an FMU: this build's,
+    // and Windows' (`scripts/portable` adds a win64 library built for it).
+    let mut targets = vec![target.as_str()];
+    if target != WINDOWS_TARGET {
+        targets.push(WINDOWS_TARGET);
+    }
+    let mut args = vec!["metadata", "--format-version", "1"];
+    for t in &targets {
+        args.extend(["--filter-platform", t]);
+    }
+    let meta = cargo(&args)?;
     let meta: Value = serde_json::from_str(&meta).map_err(|e| format!("cargo metadata: {e}"))?;
     let members: BTreeSet<&str> = meta["workspace_members"]
         .as_array()
@@ -121,19 +128,12 @@ fn third_party_source(out: &Path) -> Result<String, String> {
             println!("cargo:rerun-if-changed={}", path.display());
         }
     }
-    let tree = cargo(&[
-        "tree",
-        "--workspace",
-        "-e",
-        "normal,no-proc-macro",
-        "--target",
-        &target,
-        "--prefix",
-        "depth",
-        "--no-dedupe",
-        "--format",
-        "{p}|{l}",
-    ])?;
+    let mut args = vec!["tree", "--workspace", "-e", "normal,no-proc-macro"];
+    for t in &targets {
+        args.extend(["--target", t]);
+    }
+    args.extend(["--prefix", "depth", "--no-dedupe", "--format", "{p}|{l}"]);
+    let tree = cargo(&args)?;
     let mut source = String::new();
     for (list, package) in FMU_PACKAGES {
         // Lines "<depth><name> v<version>[ (<source>)]|<licence>"; the package's own tree runs

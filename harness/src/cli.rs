@@ -2,6 +2,7 @@
 
 use crate::csv::InputTable;
 use crate::fmu::Fmu;
+use crate::licenses;
 use crate::master::{self, SimulateRequest, Simulation, TimeGrid};
 use crate::pack;
 use crate::paper::{self, RunRequest};
@@ -151,6 +152,16 @@ enum Command {
         /// the portable build of `scripts/portable` [default: beside this ghv]
         #[arg(long, value_name = "DIR")]
         libs: Option<PathBuf>,
+        /// Also pack the libraries built for another FMI platform, from the folder cargo put
+        /// them in, e.g. `win64=target/x86_64-pc-windows-gnu/release` (`ElasticGHV.dll`,
+        /// `AdaptivePIF.dll`); may be given once per platform
+        #[arg(long, value_name = "PLATFORM=DIR", value_parser = platform_folder)]
+        platform: Vec<(String, PathBuf)>,
+        /// A licence or copyright file to carry in each FMU's documentation/licenses/
+        /// third-party/NAME/, for what a library links that is no crate (e.g. the C runtime of
+        /// a Windows build); may be given more than once
+        #[arg(long, value_name = "NAME=FILE", value_parser = notice)]
+        notice: Vec<licenses::Notice>,
     },
 }
 
@@ -356,19 +367,28 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 Ok(say(&crate::info::report(&md, &contents))?)
             }
         },
-        Command::Pack { out, libs } => {
+        Command::Pack {
+            out,
+            libs,
+            platform,
+            notice,
+        } => {
             let out = folder(out)?;
             // FMUs to hand on carry their crates' licences (`ghv run` flies its own without).
             pack::PLANT.check_licences()?;
             pack::CONTROLLER.check_licences()?;
+            let extras = pack::Extras {
+                platforms: platform,
+                notices: notice,
+            };
             let (plant, controller) = match &libs {
                 Some(libs) => (
-                    pack::PLANT.pack_from(libs, &out)?,
-                    pack::CONTROLLER.pack_from(libs, &out)?,
+                    pack::PLANT.pack_from(libs, &extras, &out)?,
+                    pack::CONTROLLER.pack_from(libs, &extras, &out)?,
                 ),
                 None => (
-                    pack::PLANT.pack_into(&out)?,
-                    pack::CONTROLLER.pack_into(&out)?,
+                    pack::PLANT.pack_into(&extras, &out)?,
+                    pack::CONTROLLER.pack_into(&extras, &out)?,
                 ),
             };
             let (plant_md, controller_md) =
@@ -393,18 +413,13 @@ fn folder(path: PathBuf) -> anyhow::Result<PathBuf> {
 }
 
 /// Refuses a result path that is one of the command's own inputs (the FMU or the input table),
-/// which writing the result would destroy. Compared as files (device and inode), not paths,
-/// so that another name of the same file (a `..` detour, a symbolic or a hard link) is caught
-/// too; from their metadata, since opening `out` to compare could block (a named pipe).
+/// which writing the result would destroy.
 fn not_an_input(out: &Path, inputs: &[(&str, &Path)]) -> anyhow::Result<()> {
-    use std::os::unix::fs::MetadataExt;
-    let Ok(out_file) = std::fs::metadata(out) else {
+    if !out.exists() {
         return Ok(()); // Not there yet, so none of the inputs.
-    };
+    }
     for (what, input) in inputs {
-        let same = std::fs::metadata(input)
-            .is_ok_and(|f| (f.dev(), f.ino()) == (out_file.dev(), out_file.ino()));
-        if same {
+        if same_file(out, input) {
             anyhow::bail!(
                 "--out {} is the {what}; writing the result there would destroy it",
                 out.display()
@@ -412,6 +427,67 @@ fn not_an_input(out: &Path, inputs: &[(&str, &Path)]) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// `--platform PLATFORM=DIR`: an FMI 2.0 platform (§2.4) and a folder.
+fn platform_folder(arg: &str) -> Result<(String, PathBuf), String> {
+    let (name, dir) = arg
+        .split_once('=')
+        .ok_or("expected PLATFORM=DIR, e.g. win64=target/x86_64-pc-windows-gnu/release")?;
+    const KNOWN: [&str; 6] = [
+        "win32", "win64", "linux32", "linux64", "darwin32", "darwin64",
+    ];
+    if !KNOWN.contains(&name) {
+        return Err(format!(
+            "{name:?} is no FMI 2.0 platform (one of {})",
+            KNOWN.join(", ")
+        ));
+    }
+    Ok((name.to_owned(), PathBuf::from(dir)))
+}
+
+/// `--notice NAME=FILE`: the file read now, carried under NAME.
+fn notice(arg: &str) -> Result<licenses::Notice, String> {
+    let (name, file) = arg.split_once('=').ok_or("expected NAME=FILE")?;
+    let plain = |c: char| c.is_ascii_alphanumeric() || "-_.+".contains(c);
+    if name.is_empty() || name.starts_with('.') || !name.chars().all(plain) {
+        return Err(format!(
+            "{name:?} is no folder name (letters, digits, - _ . +, not starting with .)"
+        ));
+    }
+    let path = Path::new(file);
+    let text = std::fs::read(path).map_err(|e| format!("{file}: {e}"))?;
+    let file_name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .ok_or_else(|| format!("{file} names no file"))?;
+    Ok(licenses::Notice {
+        name: name.to_owned(),
+        file_name,
+        text: String::from_utf8_lossy(&text).into_owned(),
+    })
+}
+
+/// Whether two paths name one file. On Unix compared as files (device and inode), so that
+/// another name of it (a `..` detour, a symbolic or a hard link) is caught too; from their
+/// metadata, since opening a path to compare could block (a named pipe).
+#[cfg(unix)]
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(a), Ok(b)) => (a.dev(), a.ino()) == (b.dev(), b.ino()),
+        _ => false,
+    }
+}
+
+/// Whether two paths name one file: elsewhere their canonical paths are compared (a `..`
+/// detour and a symbolic link are caught; another hard link of the file is not).
+#[cfg(not(unix))]
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
 }
 
 /// The experiment asked for on the command line; what it leaves open comes from the FMU's
@@ -512,6 +588,46 @@ mod tests {
     #[error("cannot read x.fmu: {source}")]
     struct Quoting {
         source: io::Error,
+    }
+
+    #[test]
+    fn pack_takes_platform_folders_and_notices() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("copyright");
+        std::fs::write(&file, "notice text").unwrap();
+        let notice_arg = format!("mingw-w64-runtime={}", file.display());
+        let cli = Cli::try_parse_from([
+            "ghv",
+            "pack",
+            "--platform",
+            "win64=dlls",
+            "--notice",
+            notice_arg.as_str(),
+        ])
+        .unwrap();
+        let Command::Pack {
+            platform,
+            notice: notices,
+            ..
+        } = cli.command
+        else {
+            panic!("not pack");
+        };
+        assert_eq!(platform, [("win64".to_owned(), PathBuf::from("dlls"))]);
+        assert_eq!(
+            (notices[0].name.as_str(), notices[0].file_name.as_str()),
+            ("mingw-w64-runtime", "copyright")
+        );
+        assert_eq!(notices[0].text, "notice text");
+        for bad in ["win64", "windows=dlls", "=dlls"] {
+            assert!(platform_folder(bad).is_err(), "{bad}");
+        }
+        for bad in ["copyright".to_owned(), format!("../x={}", file.display())] {
+            assert!(notice(&bad).is_err(), "{bad}");
+        }
+        let missing = dir.path().join("none");
+        let e = notice(&format!("n={}", missing.display())).unwrap_err();
+        assert!(e.contains("none"), "{e}");
     }
 
     /// The names users carry over from one command to another: `ghv run`'s --V0, --h0 on

@@ -1,5 +1,5 @@
 //! `ghv`: an FMI 2.0 Co-Simulation master for the two FMUs of ghv-fmi (and any other FMI 2.0
-//! CS FMU for `linux64`), with the paper's case, its metrics, figures and claims.
+//! CS FMU for the platform it runs on: `linux64`, `win64`), with the paper's case, its metrics, figures and claims.
 
 pub mod claims;
 pub mod cli;
@@ -13,6 +13,7 @@ pub mod master;
 pub mod model_description;
 pub mod pack;
 pub mod paper;
+pub mod platform;
 pub mod plots;
 pub mod run;
 pub mod ssd;

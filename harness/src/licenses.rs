@@ -23,6 +23,16 @@ pub struct ThirdParty {
 // the build could not list them (then both are empty).
 include!(concat!(env!("OUT_DIR"), "/third_party.rs"));
 
+/// A licence or copyright file given when packing, for what a library links that is no crate
+/// (such as the C runtime a cross-built Windows library holds): carried as
+/// `licenses/third-party/<name>/<file_name>`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Notice {
+    pub name: String,
+    pub file_name: String,
+    pub text: String,
+}
+
 /// Whether the standard MIT and Apache-2.0 texts are the licence `expression` names (for a
 /// crate that ships no licence file of its own).
 fn mit_or_apache(expression: &str) -> bool {
@@ -50,19 +60,26 @@ fn third_party_path(c: &ThirdParty, file: &str) -> String {
     format!("licenses/third-party/{}-{}/{file}", c.name, c.version)
 }
 
-/// Every licence file of the FMU `model_identifier`, whose library links `crates`, as paths
-/// under `documentation/` and texts: `licenses/license.txt` first, saying which licence covers
-/// what, then the project's texts and each crate's.
+/// Every licence file of the FMU `model_identifier`, whose libraries (the archive's entries
+/// `binaries`) link `crates`, as paths under `documentation/` and texts: `licenses/license.txt`
+/// first, saying which licence covers what, then the project's texts, each crate's and the
+/// `notices`.
 pub fn files(
     model_identifier: &str,
+    binaries: &[&str],
     crates: &'static [ThirdParty],
+    notices: &[Notice],
 ) -> Vec<(String, Cow<'static, str>)> {
+    let (its, holds) = match binaries {
+        [one] => ("Its library", format!("{one} also holds")),
+        many => ("Its libraries", format!("{} also hold", many.join(", "))),
+    };
     let mut entry = format!(
         "{model_identifier}.fmu, from ghv-fmi {}, is licensed under either of the MIT licence \
          (LICENSE-MIT.txt) or the Apache License, Version 2.0 (LICENSE-APACHE.txt), at your \
-         option.\n\nIts library binaries/linux64/{model_identifier}.so also holds the Rust \
-         standard library (MIT OR Apache-2.0, the texts above) and these crates, compiled in, \
-         each under its own licence, whose files are in third-party/<crate>-<version>/:\n\n",
+         option.\n\n{its} {holds} the Rust standard library (MIT OR Apache-2.0, the texts \
+         above) and these crates, compiled in, each under its own licence, whose files are in \
+         third-party/<crate>-<version>/:\n\n",
         env!("CARGO_PKG_VERSION")
     );
     for c in crates {
@@ -83,6 +100,15 @@ pub fn files(
             c.name, c.version, c.license
         ));
     }
+    if !notices.is_empty() {
+        entry.push_str(
+            "\nand, given when the FMU was packed, the licence and copyright notices of what \
+             they link that is no crate, in third-party/<name>/:\n\n",
+        );
+        for n in notices {
+            entry.push_str(&format!("  {}  {}\n", n.name, n.file_name));
+        }
+    }
     let mut all = vec![("licenses/license.txt".to_owned(), Cow::Owned(entry))];
     all.extend(
         OWN.iter()
@@ -95,6 +121,12 @@ pub fn files(
                 .map(|(f, text)| (third_party_path(c, f), Cow::Borrowed(*text))),
         );
     }
+    all.extend(notices.iter().map(|n| {
+        (
+            format!("licenses/third-party/{}/{}", n.name, n.file_name),
+            Cow::Owned(n.text.clone()),
+        )
+    }));
     all
 }
 
@@ -154,10 +186,19 @@ mod tests {
 
     #[test]
     fn the_entry_point_names_every_crate_and_every_file_is_there() {
-        let all = files("ElasticGHV", ELASTIC_GHV);
+        let all = files(
+            "ElasticGHV",
+            &["binaries/linux64/ElasticGHV.so"],
+            ELASTIC_GHV,
+            &[],
+        );
         let (entry_path, entry) = &all[0];
         assert_eq!(entry_path, "licenses/license.txt");
-        assert!(entry.contains("binaries/linux64/ElasticGHV.so"), "{entry}");
+        assert!(
+            entry.contains("Its library binaries/linux64/ElasticGHV.so also holds"),
+            "{entry}"
+        );
+        assert!(!entry.contains("given when the FMU was packed"), "{entry}");
         for c in ELASTIC_GHV {
             assert!(
                 entry.contains(&format!("  {} {}  {}  ", c.name, c.version, c.license)),
@@ -171,5 +212,35 @@ mod tests {
         }
         let paths: std::collections::BTreeSet<&String> = all.iter().map(|(p, _)| p).collect();
         assert_eq!(paths.len(), all.len(), "a path twice");
+    }
+
+    #[test]
+    fn every_library_and_every_notice_is_named() {
+        let notice = Notice {
+            name: "mingw-w64-runtime".into(),
+            file_name: "copyright".into(),
+            text: "Copyright (c) the runtime's authors".into(),
+        };
+        let binaries = [
+            "binaries/linux64/AdaptivePIF.so",
+            "binaries/win64/AdaptivePIF.dll",
+        ];
+        let all = files("AdaptivePIF", &binaries, ADAPTIVE_PIF, std::slice::from_ref(&notice));
+        let entry = &all[0].1;
+        assert!(
+            entry.contains(
+                "Its libraries binaries/linux64/AdaptivePIF.so, binaries/win64/AdaptivePIF.dll \
+                 also hold"
+            ),
+            "{entry}"
+        );
+        assert!(
+            entry.contains("  mingw-w64-runtime  copyright\n"),
+            "{entry}"
+        );
+        let carried = all
+            .iter()
+            .find(|(p, _)| p == "licenses/third-party/mingw-w64-runtime/copyright");
+        assert_eq!(carried.map(|(_, t)| t.as_ref()), Some(notice.text.as_str()));
     }
 }

@@ -1,10 +1,12 @@
 //! `ghv pack`: the two FMUs as `.fmu` archives, from the committed model descriptions (embedded
-//! at build time) and the shared libraries cargo built beside the running `ghv`, each with its
-//! documentation page and licences (`crate::documentation`, `crate::licenses`).
+//! at build time) and the shared libraries cargo built beside the running `ghv` (or in folders
+//! given, one per platform), each with its documentation page and licences
+//! (`crate::documentation`, `crate::licenses`).
 
 use crate::documentation;
-use crate::licenses::{self, ThirdParty};
+use crate::licenses::{self, Notice, ThirdParty};
 use crate::model_description::{ModelDescription, ModelDescriptionError};
+use crate::platform;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -51,6 +53,10 @@ pub enum PackError {
     NoLibrary(PathBuf),
     #[error("{} not found in the folder --libs gives", .0.display())]
     NoGivenLibrary(PathBuf),
+    #[error("{} not found in the folder --platform gives for {platform}", library.display())]
+    NoPlatformLibrary { library: PathBuf, platform: String },
+    #[error("--platform {0}: the library of {0} is packed already (this ghv's own platform, or given twice)")]
+    PlatformTwice(String),
     #[error(
         "the licences of the crates compiled into {0} were not listed when ghv was built \
          ({1}); run `cargo fetch --locked` and build again (`cargo build --release --workspace`)"
@@ -76,24 +82,63 @@ fn exe_dir() -> Result<PathBuf, PackError> {
     Ok(exe.parent().map(Path::to_path_buf).unwrap_or_default())
 }
 
+/// What `ghv pack` puts in an archive besides the model description and the library of this
+/// platform: other platforms' libraries, and notices that come with them.
+#[derive(Debug, Clone, Default)]
+pub struct Extras {
+    /// (FMI platform, the folder cargo built that platform's libraries into).
+    pub platforms: Vec<(String, PathBuf)>,
+    pub notices: Vec<Notice>,
+}
+
 impl Packable {
-    /// Writes `<dir>/<id>.fmu` from the library beside the running `ghv` and returns its path.
-    pub fn pack_into(&self, dir: &Path) -> Result<PathBuf, PackError> {
-        self.write_fmu(&self.library_in(&exe_dir()?), dir)
+    /// Writes `<dir>/<id>.fmu` from the library beside the running `ghv` and the `extras`, and
+    /// returns its path.
+    pub fn pack_into(&self, extras: &Extras, dir: &Path) -> Result<PathBuf, PackError> {
+        self.pack(&exe_dir()?, extras, dir)
     }
 
-    /// Writes `<dir>/<id>.fmu` from the library in the folder `libs` and returns its path.
-    pub fn pack_from(&self, libs: &Path, dir: &Path) -> Result<PathBuf, PackError> {
-        self.write_fmu(&self.library_in(libs), dir)
-            .map_err(|e| match e {
-                PackError::NoLibrary(lib) => PackError::NoGivenLibrary(lib),
-                other => other,
-            })
+    /// Writes `<dir>/<id>.fmu` from the library of this platform in `libs` and the `extras`,
+    /// and returns its path.
+    pub fn pack_from(
+        &self,
+        libs: &Path,
+        extras: &Extras,
+        dir: &Path,
+    ) -> Result<PathBuf, PackError> {
+        self.pack(libs, extras, dir).map_err(|e| match e {
+            PackError::NoLibrary(lib) => PackError::NoGivenLibrary(lib),
+            other => other,
+        })
     }
 
-    /// `<folder>/lib<id>.so`, as cargo names the FMU's library.
-    fn library_in(&self, folder: &Path) -> PathBuf {
-        folder.join(format!("lib{}.so", self.model_identifier))
+    fn pack(&self, libs: &Path, extras: &Extras, dir: &Path) -> Result<PathBuf, PackError> {
+        let mut binaries = vec![(
+            platform::HOST.to_owned(),
+            self.library_in(platform::HOST, libs),
+        )];
+        for (name, folder) in &extras.platforms {
+            if binaries.iter().any(|(packed, _)| packed == name) {
+                return Err(PackError::PlatformTwice(name.clone()));
+            }
+            let lib = self.library_in(name, folder);
+            if !lib.is_file() {
+                return Err(PackError::NoPlatformLibrary {
+                    library: lib,
+                    platform: name.clone(),
+                });
+            }
+            binaries.push((name.clone(), lib));
+        }
+        self.write_archive(&binaries, &extras.notices, dir)
+    }
+
+    /// `<folder>/<library>`, as cargo names the FMU's library for `platform`.
+    fn library_in(&self, platform: &str, folder: &Path) -> PathBuf {
+        folder.join(platform::cargo_library_name(
+            platform,
+            self.model_identifier,
+        ))
     }
 
     /// Whether the build listed the crates compiled into this FMU's library, whose licences
@@ -125,11 +170,30 @@ impl Packable {
         Ok(md)
     }
 
-    /// The archive: `modelDescription.xml`, `binaries/linux64/<id>.so` from `lib`, and
-    /// `documentation/` (`index.html` and the licences).
+    /// The archive with this platform's library `lib` only.
     pub fn write_fmu(&self, lib: &Path, dir: &Path) -> Result<PathBuf, PackError> {
+        self.write_archive(&[(platform::HOST.to_owned(), lib.to_path_buf())], &[], dir)
+    }
+
+    /// The archive: `modelDescription.xml`, `binaries/<platform>/<id>.<ext>` from each
+    /// (platform, library) of `binaries`, and `documentation/` (`index.html`, the licences and
+    /// the `notices`).
+    pub fn write_archive(
+        &self,
+        binaries: &[(String, PathBuf)],
+        notices: &[Notice],
+        dir: &Path,
+    ) -> Result<PathBuf, PackError> {
         let description = self.description()?;
-        let binary = std::fs::read(lib).map_err(|_| PackError::NoLibrary(lib.to_path_buf()))?;
+        let mut libraries = Vec::new();
+        for (name, lib) in binaries {
+            let bytes = std::fs::read(lib).map_err(|_| PackError::NoLibrary(lib.to_path_buf()))?;
+            let entry = format!(
+                "binaries/{name}/{}",
+                platform::binary_name(name, self.model_identifier)
+            );
+            libraries.push((entry, bytes));
+        }
         let path = dir.join(format!("{}.fmu", self.model_identifier));
         let write_err = |source| PackError::Write {
             path: path.clone(),
@@ -150,16 +214,21 @@ impl Packable {
         zip.start_file("modelDescription.xml", opts)
             .map_err(zip_err)?;
         zip.write_all(self.xml.as_bytes()).map_err(write_err)?;
-        zip.start_file(
-            format!("binaries/linux64/{}.so", self.model_identifier),
-            opts,
-        )
-        .map_err(zip_err)?;
-        zip.write_all(&binary).map_err(write_err)?;
-        let index = documentation::index_html(&description);
+        for (entry, bytes) in &libraries {
+            zip.start_file(entry.as_str(), opts).map_err(zip_err)?;
+            zip.write_all(bytes).map_err(write_err)?;
+        }
+        let names: Vec<&str> = binaries.iter().map(|(name, _)| name.as_str()).collect();
+        let index = documentation::index_html(&description, &names);
+        let entries: Vec<&str> = libraries.iter().map(|(e, _)| e.as_str()).collect();
         let pages = [("index.html".to_owned(), index.into())]
             .into_iter()
-            .chain(licenses::files(self.model_identifier, self.third_party));
+            .chain(licenses::files(
+                self.model_identifier,
+                &entries,
+                self.third_party,
+                notices,
+            ));
         for (name, text) in pages {
             zip.start_file(format!("documentation/{name}"), opts)
                 .map_err(zip_err)?;
@@ -252,6 +321,64 @@ mod tests {
             assert!(committed.len() > 1000, "{file}");
             assert_eq!(read(&mut z, archived), committed, "{file}");
         }
+    }
+
+    /// A folder per platform, as cargo fills them: the host's `libDemo.so` and Windows'
+    /// `Demo.dll` land in one archive, each in its platform's folder, with the notice given.
+    #[cfg(unix)]
+    #[test]
+    fn libraries_of_several_platforms_and_their_notices_are_packed() {
+        let dir = tempfile::tempdir().unwrap();
+        let (host, windows) = (dir.path().join("host"), dir.path().join("win"));
+        std::fs::create_dir_all(&host).unwrap();
+        std::fs::create_dir_all(&windows).unwrap();
+        std::fs::write(host.join("libDemo.so"), b"ELF").unwrap();
+        std::fs::write(windows.join("Demo.dll"), b"MZ").unwrap();
+        let notice = Notice {
+            name: "c-runtime".into(),
+            file_name: "copyright".into(),
+            text: "the runtime's notice".into(),
+        };
+        let extras = Extras {
+            platforms: vec![("win64".into(), windows.clone())],
+            notices: vec![notice],
+        };
+        let out = dir.path().join("out");
+        let fmu = XML.pack_from(&host, &extras, &out).unwrap();
+        let mut z = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+        assert_eq!(read(&mut z, "binaries/linux64/Demo.so"), "ELF");
+        assert_eq!(read(&mut z, "binaries/win64/Demo.dll"), "MZ");
+        assert_eq!(
+            read(
+                &mut z,
+                "documentation/licenses/third-party/c-runtime/copyright"
+            ),
+            "the runtime's notice"
+        );
+        let entry = read(&mut z, "documentation/licenses/license.txt");
+        assert!(
+            entry.contains("binaries/linux64/Demo.so, binaries/win64/Demo.dll also hold"),
+            "{entry}"
+        );
+        let page = read(&mut z, "documentation/index.html");
+        assert!(
+            page.contains("<code>linux64</code>, <code>win64</code>"),
+            "{page}"
+        );
+
+        std::fs::remove_file(windows.join("Demo.dll")).unwrap();
+        let e = XML.pack_from(&host, &extras, &out).unwrap_err();
+        assert!(matches!(e, PackError::NoPlatformLibrary { .. }), "{e}");
+        assert!(e.to_string().contains("Demo.dll not found") && e.to_string().contains("win64"));
+        let twice = Extras {
+            platforms: vec![("linux64".into(), host.clone())],
+            notices: vec![],
+        };
+        let e = XML.pack_from(&host, &twice, &out).unwrap_err();
+        assert!(
+            matches!(&e, PackError::PlatformTwice(p) if p == "linux64"),
+            "{e}"
+        );
     }
 
     #[test]

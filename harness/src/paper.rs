@@ -38,7 +38,7 @@ pub struct RunRequest {
 fn open_fmu(given: Option<&Path>, packable: &pack::Packable, tmp: &Path) -> anyhow::Result<Fmu> {
     let path = match given {
         Some(p) => p.to_path_buf(),
-        None => packable.pack_into(tmp)?,
+        None => packable.pack_into(&pack::Extras::default(), tmp)?,
     };
     Ok(Fmu::open(&path)?)
 }

@@ -4,7 +4,7 @@
 //!
 //! Text is drawn with plotters' `ab_glyph` backend from a TrueType file read at run time
 //! (no fontconfig/freetype at build time): `$GHV_FONT`, else DejaVu Sans from Debian's
-//! `fonts-dejavu-core`.
+//! `fonts-dejavu-core` (on Windows, Arial or Segoe UI from the system's fonts).
 
 use crate::summary::Trajectory;
 use ghv_plant::limits;
@@ -12,9 +12,16 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Where the font is looked for when `GHV_FONT` is not set.
+#[cfg(not(windows))]
 pub const FONT_CANDIDATES: [&str; 2] = [
     "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
     "/usr/share/fonts/TTF/DejaVuSans.ttf",
+];
+/// Where the font is looked for when `GHV_FONT` is not set.
+#[cfg(windows)]
+pub const FONT_CANDIDATES: [&str; 2] = [
+    r"C:\Windows\Fonts\arial.ttf",
+    r"C:\Windows\Fonts\segoeui.ttf",
 ];
 
 const FONT: &str = "sans-serif";

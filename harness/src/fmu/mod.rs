@@ -1,5 +1,5 @@
-//! FMU import: unpack a `.fmu`, read its `modelDescription.xml`, load
-//! `binaries/linux64/<modelIdentifier>.so` with every `fmi2*` symbol resolved up front, and
+//! FMU import: unpack a `.fmu`, read its `modelDescription.xml`, load the library of the
+//! platform `ghv` runs on (`binaries/linux64/<modelIdentifier>.so`, `binaries/win64/….dll`) with every `fmi2*` symbol resolved up front, and
 //! drive instances through a safe type. This module (with its `ffi`) is the harness's only
 //! `unsafe` code: each call passes pointers that live for the call, and an [`Instance`] keeps its
 //! library, the unpacked folder (its `resources/` and the binary itself) and its callback block
@@ -14,6 +14,7 @@ mod ffi;
 pub use ffi::REQUIRED_SYMBOLS;
 
 use crate::model_description::{ModelDescription, ModelDescriptionError, VarType};
+use crate::platform;
 use std::collections::HashMap;
 use std::ffi::{c_int, CStr, CString};
 use std::fs::File;
@@ -47,10 +48,11 @@ pub enum FmuError {
         path: PathBuf,
         source: ModelDescriptionError,
     },
-    #[error("{} has no binary binaries/linux64/{identifier}.so, which this master (linux64) loads; its binaries: {platforms}", path.display())]
+    #[error("{} has no binary binaries/{}/{binary}, which this master ({}) loads; its binaries: {platforms}", path.display(), platform::HOST, platform::HOST)]
     MissingBinary {
         path: PathBuf,
-        identifier: String,
+        /// The library's name in `binaries/<host>/`.
+        binary: String,
         /// What the archive has instead, as [`platforms_text`] words it.
         platforms: String,
     },
@@ -279,15 +281,7 @@ fn platforms_in<'n>(names: impl Iterator<Item = &'n str>, identifier: &str) -> V
     dirs.dedup();
     dirs.into_iter()
         .map(|dir| {
-            // The extension FMI 2.0 §2.4 gives each platform family's binaries.
-            let ext = if dir.starts_with("win") {
-                "dll"
-            } else if dir.starts_with("darwin") {
-                "dylib"
-            } else {
-                "so"
-            };
-            let binary = format!("{identifier}.{ext}");
+            let binary = platform::binary_name(dir, identifier);
             let has_binary = files.contains(&format!("{dir}/{binary}").as_str());
             Platform {
                 name: dir.to_string(),
@@ -385,7 +379,8 @@ pub fn read_description(path: &Path) -> Result<(ModelDescription, Contents), Fmu
 
 impl Fmu {
     /// Unpacks `path` into a temporary folder, validates its `modelDescription.xml` (a
-    /// Co-Simulation FMU's), and loads `binaries/linux64/<modelIdentifier>.so`, resolving every
+    /// Co-Simulation FMU's), and loads the library of this platform
+    /// (`binaries/linux64/<modelIdentifier>.so` on Linux), resolving every
     /// required `fmi2*` symbol.
     pub fn open(path: &Path) -> Result<Fmu, FmuError> {
         let mut archive = open_archive(path)?;
@@ -425,14 +420,16 @@ impl Fmu {
                 path: path.to_path_buf(),
                 source,
             })?;
+        let binary = platform::binary_name(platform::HOST, &description.model_identifier);
         let so = dir
             .path()
-            .join("binaries/linux64")
-            .join(format!("{}.so", description.model_identifier));
+            .join("binaries")
+            .join(platform::HOST)
+            .join(&binary);
         if !so.is_file() {
             return Err(FmuError::MissingBinary {
                 path: path.to_path_buf(),
-                identifier: description.model_identifier.clone(),
+                binary,
                 platforms: platforms_text(&platforms),
             });
         }
@@ -578,15 +575,34 @@ unsafe fn symbol<T: Copy>(
 /// `file://` URI of a local path (RFC 8089), percent-encoding what a URI path may not hold.
 fn file_uri(path: &Path) -> String {
     let mut uri = String::from("file://");
-    // The path's own bytes: a lossy text would turn a non-UTF-8 byte into U+FFFD, another path.
-    for &b in std::os::unix::ffi::OsStrExt::as_bytes(path.as_os_str()) {
-        if b.is_ascii_alphanumeric() || b"/-._~".contains(&b) {
+    for b in uri_path_bytes(path) {
+        // A drive's colon (`file:///C:/…`) is kept as RFC 8089 writes it.
+        if b.is_ascii_alphanumeric() || b"/-._~:".contains(&b) {
             uri.push(b as char);
         } else {
             uri.push_str(&format!("%{b:02X}"));
         }
     }
     uri
+}
+
+/// The bytes of a URI's path for `path`: its own bytes on Unix (a lossy text would turn a
+/// byte that is no UTF-8 into U+FFFD, another path).
+#[cfg(unix)]
+fn uri_path_bytes(path: &Path) -> Vec<u8> {
+    std::os::unix::ffi::OsStrExt::as_bytes(path.as_os_str()).to_vec()
+}
+
+/// The bytes of a URI's path for `path`: on Windows, `C:\a\b` as `/C:/a/b` in UTF-8 (a path
+/// of unpaired UTF-16 surrogates, which no folder `ghv` makes has, loses them).
+#[cfg(windows)]
+fn uri_path_bytes(path: &Path) -> Vec<u8> {
+    let text = path.to_string_lossy().replace('\\', "/");
+    let text = text.strip_prefix("//?/").unwrap_or(&text);
+    match text.starts_with('/') {
+        true => text.as_bytes().to_vec(),
+        false => format!("/{text}").into_bytes(),
+    }
 }
 
 /// What an FMU logs that its user must see (FMI 2.0 §2.1.5), kept per instance by its log
@@ -1451,6 +1467,7 @@ mod tests {
         assert_eq!(sink.take(), None);
     }
 
+    #[cfg(unix)]
     #[test]
     fn file_uri_encodes_unsafe_bytes() {
         assert_eq!(file_uri(Path::new("/tmp/a b/r")), "file:///tmp/a%20b/r");
@@ -1458,6 +1475,12 @@ mod tests {
         // A byte that is no UTF-8 is encoded as itself, not as U+FFFD.
         let raw: &std::ffi::OsStr = std::os::unix::ffi::OsStrExt::from_bytes(b"/tmp/\xff");
         assert_eq!(file_uri(Path::new(raw)), "file:///tmp/%FF");
+    }
+
+    #[cfg(windows)]
+    #[test]
+    fn file_uri_of_a_drive_path() {
+        assert_eq!(file_uri(Path::new(r"C:\Temp\a b")), "file:///C:/Temp/a%20b");
     }
 
     #[test]
