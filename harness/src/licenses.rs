@@ -225,7 +225,12 @@ mod tests {
             "binaries/linux64/AdaptivePIF.so",
             "binaries/win64/AdaptivePIF.dll",
         ];
-        let all = files("AdaptivePIF", &binaries, ADAPTIVE_PIF, std::slice::from_ref(&notice));
+        let all = files(
+            "AdaptivePIF",
+            &binaries,
+            ADAPTIVE_PIF,
+            std::slice::from_ref(&notice),
+        );
         let entry = &all[0].1;
         assert!(
             entry.contains(

@@ -764,6 +764,8 @@ impl<'a> Simulation<'a> {
     /// refuses its parameters or cannot answer leaves an earlier result as it was; after
     /// that, on an error the rows so far are in it. A signal ([`stop_on_signals`]) ends the
     /// run with [`SimError::Interrupted`] before the next step.
+    // Windows' larger paths take the error past clippy's 128 bytes; it is returned once a run.
+    #[cfg_attr(windows, allow(clippy::result_large_err))]
     pub fn run(mut self, out: &Path) -> Result<Simulated, Failed> {
         let mut rows = 0;
         self.steps(out, &mut rows)

@@ -765,6 +765,8 @@ pub struct Failed {
 /// file is created here, so a pair that failed to start left an earlier one as it was).
 /// Losing control (see [`Step`]) ends the flight with `lost_control` set; other failures
 /// (reading outputs, writing) are errors.
+// Windows' larger paths take the error past clippy's 128 bytes; it is returned once a flight.
+#[cfg_attr(windows, allow(clippy::result_large_err))]
 pub fn fly(
     mut c: Coupled,
     names: Vec<String>,
