@@ -279,10 +279,15 @@ mod tests {
         let mut z = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
         let mut names: Vec<_> = z.file_names().map(str::to_string).collect();
         names.sort();
+        let binary = format!(
+            "binaries/{}/{}",
+            platform::HOST,
+            platform::binary_name(platform::HOST, "Demo")
+        );
         assert_eq!(
             names,
             [
-                "binaries/linux64/Demo.so",
+                binary.as_str(),
                 "documentation/index.html",
                 "documentation/licenses/LICENSE-APACHE.txt",
                 "documentation/licenses/LICENSE-MIT.txt",

@@ -580,8 +580,9 @@ mod tests {
         let path = dir.path().join("s.ssp");
         zip_of(&path, &[("resources/a.fmu", b"-")]);
         let err = read(&path).unwrap_err().to_string();
+        let inside = path.join("SystemStructure.ssd");
         assert!(
-            err.ends_with("s.ssp/SystemStructure.ssd: not in the archive"),
+            err.ends_with(&format!("{}: not in the archive", inside.display())),
             "{err}"
         );
         zip_of(
