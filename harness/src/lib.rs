@@ -1,5 +1,6 @@
 //! `ghv`: an FMI 2.0 Co-Simulation master for the two FMUs of ghv-fmi (and any other FMI 2.0
-//! CS FMU for the platform it runs on: `linux64`, `win64`), with the paper's case, its metrics, figures and claims.
+//! CS FMU for the platform it runs on: `linux64`, `win64`), with the paper's case, its
+//! metrics, figures and claims.
 
 pub mod claims;
 pub mod cli;

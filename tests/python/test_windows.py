@@ -81,7 +81,8 @@ def test_the_windows_libraries_fly_the_paper_case_as_the_linux_ones(
     # below: the damped modes' ratios, of vibrations died out to rounding, differ in their
     # second digit).
     def verdicts(out):
-        return [line for line in out.splitlines()[1:] if line[:1].isalpha() and "results" not in line]
+        lines = out.splitlines()[1:]
+        return [line for line in lines if line[:1].isalpha() and "results" not in line]
     assert verdicts(done.stdout) == verdicts(linux.stdout), done.stdout
     assert len(verdicts(done.stdout)) == 8, done.stdout
 

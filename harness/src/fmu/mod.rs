@@ -1,10 +1,11 @@
 //! FMU import: unpack a `.fmu`, read its `modelDescription.xml`, load the library of the
-//! platform `ghv` runs on (`binaries/linux64/<modelIdentifier>.so`, `binaries/win64/….dll`) with every `fmi2*` symbol resolved up front, and
-//! drive instances through a safe type. This module (with its `ffi`) is the harness's only
-//! `unsafe` code: each call passes pointers that live for the call, and an [`Instance`] keeps its
-//! library, the unpacked folder (its `resources/` and the binary itself) and its callback block
-//! alive until it frees itself on drop (or, after `fmi2Fatal` or during a pending step, when
-//! no call may be made, until the end of the process).
+//! platform `ghv` runs on (`binaries/linux64/<modelIdentifier>.so`, `binaries/win64/….dll`)
+//! with every `fmi2*` symbol resolved up front, and drive instances through a safe type. This
+//! module (with its `ffi`) is the harness's only `unsafe` code: each call passes pointers that
+//! live for the call, and an [`Instance`] keeps its library, the unpacked folder (its
+//! `resources/` and the binary itself) and its callback block alive until it frees itself on
+//! drop (or, after `fmi2Fatal` or during a pending step, when no call may be made, until the
+//! end of the process).
 //!
 //! The `fmi` crate's importer is not used: this master needs only unpack, a lenient-but-strict
 //! XML reader, and a dozen calls, and owning them lets every failure become one error naming
