@@ -9,8 +9,24 @@ use serde_json::Value;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// The other platform whose FMU libraries `scripts/portable` builds (as `binaries/win64`).
-const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
+/// The FMI platforms `ghv pack` packs libraries of, with the Rust target each is built for:
+/// the Linux build, and the Windows one `scripts/portable` cross-builds. A `ghv` built for
+/// another target adds its own.
+const PLATFORMS: [(&str, &str); 2] = [
+    ("linux64", "x86_64-unknown-linux-gnu"),
+    ("win64", "x86_64-pc-windows-gnu"),
+];
+
+/// The FMI 2.0 platform (§2.4) of a Rust target triple.
+fn fmi_platform(triple: &str) -> &'static str {
+    if triple.contains("windows") {
+        "win64"
+    } else if triple.contains("apple") {
+        "darwin64"
+    } else {
+        "linux64"
+    }
+}
 
 /// The cdylib package of each FMU, by the name of the list `src/licenses.rs` includes.
 const FMU_PACKAGES: [(&str, &str); 2] = [
@@ -83,14 +99,21 @@ fn licence_files(package: &Value, dir: &Path) -> Result<BTreeMap<String, PathBuf
 /// not say.
 fn third_party_source(out: &Path) -> Result<String, String> {
     let target = std::env::var("TARGET").map_err(|e| format!("TARGET: {e}"))?;
-    // The crates of every platform `ghv pack` may put a library of into an FMU: this build's,
-    // and Windows' (`scripts/portable` adds a win64 library built for it).
-    let mut targets = vec![target.as_str()];
-    if target != WINDOWS_TARGET {
-        targets.push(WINDOWS_TARGET);
+    // Each platform's own list: a crate one target needs (windows-link on Windows) is no part
+    // of another's library. This build's target stands for its platform.
+    let host = fmi_platform(&target);
+    let mut targets: Vec<(&str, &str)> = PLATFORMS
+        .into_iter()
+        .map(|(platform, triple)| match platform == host {
+            true => (platform, target.as_str()),
+            false => (platform, triple),
+        })
+        .collect();
+    if !targets.iter().any(|(platform, _)| *platform == host) {
+        targets.push((host, target.as_str()));
     }
     let mut args = vec!["metadata", "--format-version", "1"];
-    for t in &targets {
+    for (_, t) in &targets {
         args.extend(["--filter-platform", t]);
     }
     let meta = cargo(&args)?;
@@ -128,34 +151,49 @@ fn third_party_source(out: &Path) -> Result<String, String> {
             println!("cargo:rerun-if-changed={}", path.display());
         }
     }
-    let mut args = vec!["tree", "--workspace", "-e", "normal,no-proc-macro"];
-    for t in &targets {
-        args.extend(["--target", t]);
+    let mut trees = Vec::new();
+    for (platform, triple) in &targets {
+        let tree = cargo(&[
+            "tree",
+            "--workspace",
+            "-e",
+            "normal,no-proc-macro",
+            "--target",
+            triple,
+            "--prefix",
+            "depth",
+            "--no-dedupe",
+            "--format",
+            "{p}|{l}",
+        ])?;
+        trees.push((*platform, tree));
     }
-    args.extend(["--prefix", "depth", "--no-dedupe", "--format", "{p}|{l}"]);
-    let tree = cargo(&args)?;
     let mut source = String::new();
     for (list, package) in FMU_PACKAGES {
         // Lines "<depth><name> v<version>[ (<source>)]|<licence>"; the package's own tree runs
-        // from its line at depth 0 to the next member's.
-        let mut crates = BTreeSet::new();
-        let mut inside = false;
-        for line in tree.lines().filter(|l| !l.trim().is_empty()) {
-            let depth_digits = line.bytes().take_while(u8::is_ascii_digit).count();
-            let (depth, rest) = line.split_at(depth_digits);
-            let Some((what, license)) = rest.split_once('|') else {
-                return Err(format!("cargo tree: unexpected line {line:?}"));
-            };
-            let mut words = what.splitn(3, ' ');
-            let (name, version) = (words.next().unwrap_or(""), words.next().unwrap_or(""));
-            if depth == "0" {
-                inside = name == package;
-            } else if inside {
-                crates.insert((name, version.trim_start_matches('v'), license));
+        // from its line at depth 0 to the next member's. Each crate with the platforms it is
+        // compiled into.
+        let mut crates: BTreeMap<(&str, &str, &str), BTreeSet<&str>> = BTreeMap::new();
+        for (platform, tree) in &trees {
+            let mut inside = false;
+            for line in tree.lines().filter(|l| !l.trim().is_empty()) {
+                let depth_digits = line.bytes().take_while(u8::is_ascii_digit).count();
+                let (depth, rest) = line.split_at(depth_digits);
+                let Some((what, license)) = rest.split_once('|') else {
+                    return Err(format!("cargo tree: unexpected line {line:?}"));
+                };
+                let mut words = what.splitn(3, ' ');
+                let (name, version) = (words.next().unwrap_or(""), words.next().unwrap_or(""));
+                if depth == "0" {
+                    inside = name == package;
+                } else if inside {
+                    let key = (name, version.trim_start_matches('v'), license);
+                    crates.entry(key).or_default().insert(*platform);
+                }
             }
         }
         let mut rows = Vec::new();
-        for (name, version, license) in crates {
+        for ((name, version, license), platforms) in crates {
             let p = match by_name.get(&(name, version)).map(Vec::as_slice) {
                 Some([p]) => *p,
                 _ => {
@@ -187,8 +225,9 @@ fn third_party_source(out: &Path) -> Result<String, String> {
             }
             rows.push(format!(
                 "ThirdParty {{ name: {name:?}, version: {version:?}, license: {license:?}, \
-                 files: &[{}] }}",
-                files.join(", ")
+                 files: &[{}], platforms: &{:?} }}",
+                files.join(", "),
+                platforms.iter().collect::<Vec<_>>()
             ));
         }
         if rows.is_empty() {
@@ -199,7 +238,10 @@ fn third_party_source(out: &Path) -> Result<String, String> {
             rows.join(",\n    ")
         ));
     }
-    source.push_str("pub const NOT_LISTED: Option<&str> = None;\n");
+    let listed: Vec<&str> = targets.iter().map(|(platform, _)| *platform).collect();
+    source.push_str(&format!(
+        "pub const PLATFORMS: &[&str] = &{listed:?};\npub const NOT_LISTED: Option<&str> = None;\n"
+    ));
     Ok(source)
 }
 
@@ -221,7 +263,8 @@ fn main() {
         let empty =
             FMU_PACKAGES.map(|(list, _)| format!("pub const {list}: &[ThirdParty] = &[];\n"));
         format!(
-            "{}pub const NOT_LISTED: Option<&str> = Some({why:?});\n",
+            "{}pub const PLATFORMS: &[&str] = &[];\n\
+             pub const NOT_LISTED: Option<&str> = Some({why:?});\n",
             empty.concat()
         )
     });

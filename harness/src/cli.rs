@@ -148,8 +148,9 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = ".")]
         out: PathBuf,
-        /// Folder of the FMU libraries to pack (`libElasticGHV.so`, `libAdaptivePIF.so`), e.g.
-        /// the portable build of `scripts/portable` [default: beside this ghv]
+        /// Folder of this platform's FMU libraries to pack (`libElasticGHV.so`,
+        /// `libAdaptivePIF.so`; `ElasticGHV.dll`, `AdaptivePIF.dll` for ghv.exe), e.g. the
+        /// portable build of `scripts/portable` [default: beside this ghv]
         #[arg(long, value_name = "DIR")]
         libs: Option<PathBuf>,
         /// Also pack the libraries built for another FMI platform, from the folder cargo put
@@ -157,9 +158,9 @@ enum Command {
         /// `AdaptivePIF.dll`); may be given once per platform
         #[arg(long, value_name = "PLATFORM=DIR", value_parser = platform_folder)]
         platform: Vec<(String, PathBuf)>,
-        /// A licence or copyright file to carry in each FMU's documentation/licenses/
-        /// third-party/NAME/, for what a library links that is no crate (e.g. the C runtime of
-        /// a Windows build); may be given more than once
+        /// A licence or copyright file to carry in each FMU's
+        /// `documentation/licenses/third-party/NAME/`, for what a library links that is no
+        /// crate (e.g. the C runtime of a Windows build); may be given more than once
         #[arg(long, value_name = "NAME=FILE", value_parser = notice)]
         notice: Vec<licenses::Notice>,
     },
@@ -443,6 +444,9 @@ fn platform_folder(arg: &str) -> Result<(String, PathBuf), String> {
             KNOWN.join(", ")
         ));
     }
+    if dir.is_empty() {
+        return Err(format!("{name}= names no folder"));
+    }
     Ok((name.to_owned(), PathBuf::from(dir)))
 }
 
@@ -619,7 +623,7 @@ mod tests {
             ("mingw-w64-runtime", "copyright")
         );
         assert_eq!(notices[0].text, "notice text");
-        for bad in ["win64", "windows=dlls", "=dlls"] {
+        for bad in ["win64", "windows=dlls", "=dlls", "win64="] {
             assert!(platform_folder(bad).is_err(), "{bad}");
         }
         for bad in ["copyright".to_owned(), format!("../x={}", file.display())] {

@@ -17,15 +17,18 @@ pub struct ThirdParty {
     pub license: &'static str,
     /// Its licence files as published (name, text); none when the package ships none.
     pub files: &'static [(&'static str, &'static str)],
+    /// The FMI platforms whose library it is compiled into (windows-link on win64 only).
+    pub platforms: &'static [&'static str],
 }
 
-// `ELASTIC_GHV` and `ADAPTIVE_PIF`, the crates of each FMU library, and `NOT_LISTED`, why
-// the build could not list them (then both are empty).
+// `ELASTIC_GHV` and `ADAPTIVE_PIF`, the crates of each FMU library, `PLATFORMS`, the FMI
+// platforms they were listed for (this build's and win64, linux64), and `NOT_LISTED`, why the
+// build could not list them (then all are empty).
 include!(concat!(env!("OUT_DIR"), "/third_party.rs"));
 
-/// A licence or copyright file given when packing, for what a library links that is no crate
-/// (such as the C runtime a cross-built Windows library holds): carried as
-/// `licenses/third-party/<name>/<file_name>`.
+/// A licence or copyright file given when packing, for what one of the libraries links that is
+/// no crate (such as the C runtime start-up code a cross-built Windows library holds): carried
+/// as `licenses/third-party/<name>/<file_name>`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Notice {
     pub name: String,
@@ -61,15 +64,23 @@ fn third_party_path(c: &ThirdParty, file: &str) -> String {
 }
 
 /// Every licence file of the FMU `model_identifier`, whose libraries (the archive's entries
-/// `binaries`) link `crates`, as paths under `documentation/` and texts: `licenses/license.txt`
-/// first, saying which licence covers what, then the project's texts, each crate's and the
-/// `notices`.
+/// `binaries/<platform>/<file>`) link those of `crates` listed for their platforms, as paths
+/// under `documentation/` and texts: `licenses/license.txt` first, saying which licence covers
+/// what, then the project's texts, each crate's and the `notices`.
 pub fn files(
     model_identifier: &str,
     binaries: &[&str],
     crates: &'static [ThirdParty],
     notices: &[Notice],
 ) -> Vec<(String, Cow<'static, str>)> {
+    let packed: Vec<&str> = binaries
+        .iter()
+        .filter_map(|entry| entry.split('/').nth(1))
+        .collect();
+    let crates: Vec<&ThirdParty> = crates
+        .iter()
+        .filter(|c| c.platforms.iter().any(|p| packed.contains(p)))
+        .collect();
     let (its, holds) = match binaries {
         [one] => ("Its library", format!("{one} also holds")),
         many => ("Its libraries", format!("{} also hold", many.join(", "))),
@@ -82,7 +93,7 @@ pub fn files(
          third-party/<crate>-<version>/:\n\n",
         env!("CARGO_PKG_VERSION")
     );
-    for c in crates {
+    for c in &crates {
         let shipped = if c.files.is_empty() && mit_or_apache(c.license) {
             "(the package ships no licence file; the texts above are those of MIT and Apache-2.0)"
                 .to_owned()
@@ -95,15 +106,20 @@ pub fn files(
                 .collect::<Vec<_>>()
                 .join(", ")
         };
+        // A crate of some of the packed libraries only says which.
+        let only = match packed.iter().all(|p| c.platforms.contains(p)) {
+            true => String::new(),
+            false => format!("  ({} only)", c.platforms.join(", ")),
+        };
         entry.push_str(&format!(
-            "  {} {}  {}  {shipped}\n",
+            "  {} {}  {}  {shipped}{only}\n",
             c.name, c.version, c.license
         ));
     }
     if !notices.is_empty() {
         entry.push_str(
-            "\nand, given when the FMU was packed, the licence and copyright notices of what \
-             they link that is no crate, in third-party/<name>/:\n\n",
+            "\nand, given when the FMU was packed, the licence and copyright notices of what one \
+             of them links that is no crate, in third-party/<name>/:\n\n",
         );
         for n in notices {
             entry.push_str(&format!("  {}  {}\n", n.name, n.file_name));
@@ -114,7 +130,7 @@ pub fn files(
         OWN.iter()
             .map(|(path, text)| (path.to_string(), Cow::Borrowed(*text))),
     );
-    for c in crates {
+    for c in &crates {
         all.extend(
             c.files
                 .iter()
@@ -199,7 +215,16 @@ mod tests {
             "{entry}"
         );
         assert!(!entry.contains("given when the FMU was packed"), "{entry}");
-        for c in ELASTIC_GHV {
+        // The crates of the Linux library, not those the Windows one adds.
+        let windows_only = ELASTIC_GHV.iter().find(|c| c.platforms == ["win64"]);
+        assert!(
+            windows_only.is_some_and(|c| !entry.contains(c.name)),
+            "{entry}"
+        );
+        for c in ELASTIC_GHV
+            .iter()
+            .filter(|c| c.platforms.contains(&"linux64"))
+        {
             assert!(
                 entry.contains(&format!("  {} {}  {}  ", c.name, c.version, c.license)),
                 "{} not in {entry}",

@@ -58,6 +58,12 @@ pub enum PackError {
     #[error("--platform {0}: the library of {0} is packed already (this ghv's own platform, or given twice)")]
     PlatformTwice(String),
     #[error(
+        "--platform {0}: this ghv lists the crates, and so the licences, of {1} libraries only"
+    )]
+    PlatformNotListed(String, String),
+    #[error("--notice {0} is given twice")]
+    NoticeTwice(String),
+    #[error(
         "the licences of the crates compiled into {0} were not listed when ghv was built \
          ({1}); run `cargo fetch --locked` and build again (`cargo build --release --workspace`)"
     )]
@@ -121,6 +127,12 @@ impl Packable {
             if binaries.iter().any(|(packed, _)| packed == name) {
                 return Err(PackError::PlatformTwice(name.clone()));
             }
+            if !licenses::PLATFORMS.contains(&name.as_str()) {
+                return Err(PackError::PlatformNotListed(
+                    name.clone(),
+                    licenses::PLATFORMS.join(", "),
+                ));
+            }
             let lib = self.library_in(name, folder);
             if !lib.is_file() {
                 return Err(PackError::NoPlatformLibrary {
@@ -129,6 +141,11 @@ impl Packable {
                 });
             }
             binaries.push((name.clone(), lib));
+        }
+        for (k, notice) in extras.notices.iter().enumerate() {
+            if extras.notices[..k].iter().any(|n| n.name == notice.name) {
+                return Err(PackError::NoticeTwice(notice.name.clone()));
+            }
         }
         self.write_archive(&binaries, &extras.notices, dir)
     }
@@ -207,8 +224,10 @@ impl Packable {
             path: dir.to_path_buf(),
             source,
         })?;
-        let file = std::fs::File::create(&path).map_err(write_err)?;
-        let mut zip = zip::ZipWriter::new(file);
+        // Written beside and renamed at the end: an archive that fails half-way (a notice's
+        // file twice) neither stays behind looking whole nor replaces an earlier good one.
+        let partial = tempfile::NamedTempFile::new_in(dir).map_err(write_err)?;
+        let mut zip = zip::ZipWriter::new(partial);
         let opts = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated);
         zip.start_file("modelDescription.xml", opts)
@@ -234,7 +253,8 @@ impl Packable {
                 .map_err(zip_err)?;
             zip.write_all(text.as_bytes()).map_err(write_err)?;
         }
-        zip.finish().map_err(zip_err)?;
+        let partial = zip.finish().map_err(zip_err)?;
+        partial.persist(&path).map_err(|e| write_err(e.error))?;
         Ok(path)
     }
 }
@@ -261,6 +281,7 @@ mod tests {
             version: "1.0.0",
             license: "MIT",
             files: &[("LICENSE-MIT", "Copyright (c) the demo authors")],
+            platforms: &["linux64", "win64"],
         }],
     };
 
@@ -330,7 +351,7 @@ mod tests {
 
     /// A folder per platform, as cargo fills them: the host's `libDemo.so` and Windows'
     /// `Demo.dll` land in one archive, each in its platform's folder, with the notice given.
-    #[cfg(unix)]
+    #[cfg(target_os = "linux")]
     #[test]
     fn libraries_of_several_platforms_and_their_notices_are_packed() {
         let dir = tempfile::tempdir().unwrap();
@@ -384,6 +405,99 @@ mod tests {
             matches!(&e, PackError::PlatformTwice(p) if p == "linux64"),
             "{e}"
         );
+        let unlisted = Extras {
+            platforms: vec![("darwin64".into(), host.clone())],
+            notices: vec![],
+        };
+        let e = XML.pack_from(&host, &unlisted, &out).unwrap_err();
+        assert!(
+            matches!(&e, PackError::PlatformNotListed(p, _) if p == "darwin64"),
+            "{e}"
+        );
+    }
+
+    /// Only the crates of the packed platforms are named, a crate of some of them as such;
+    /// a failed archive leaves nothing, not even over an earlier good one.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn licences_follow_the_platforms_packed_and_a_failed_pack_leaves_no_archive() {
+        const LINKED: &[ThirdParty] = &[
+            ThirdParty {
+                name: "everywhere",
+                version: "1.0.0",
+                license: "MIT",
+                files: &[],
+                platforms: &["linux64", "win64"],
+            },
+            ThirdParty {
+                name: "windows-only",
+                version: "0.2.0",
+                license: "MIT",
+                files: &[],
+                platforms: &["win64"],
+            },
+        ];
+        let demo = Packable {
+            third_party: LINKED,
+            ..XML
+        };
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("libDemo.so"), b"ELF").unwrap();
+        std::fs::write(dir.path().join("Demo.dll"), b"MZ").unwrap();
+        let out = dir.path().join("out");
+        let entry_of = |fmu: &Path| {
+            let mut z = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
+            read(&mut z, "documentation/licenses/license.txt")
+        };
+        let linux = demo
+            .pack_from(dir.path(), &Extras::default(), &out)
+            .unwrap();
+        let entry = entry_of(&linux);
+        assert!(entry.contains("  everywhere 1.0.0  MIT  "), "{entry}");
+        assert!(!entry.contains("windows-only"), "{entry}");
+        let both = Extras {
+            platforms: vec![("win64".into(), dir.path().to_path_buf())],
+            notices: vec![],
+        };
+        let entry = entry_of(&demo.pack_from(dir.path(), &both, &out).unwrap());
+        let windows_only = entry
+            .lines()
+            .find(|l| l.contains("windows-only 0.2.0  MIT  "));
+        assert!(
+            windows_only.is_some_and(|l| l.ends_with("  (win64 only)")),
+            "{entry}"
+        );
+        let everywhere = entry.lines().find(|l| l.contains("everywhere 1.0.0"));
+        assert!(everywhere.is_some_and(|l| !l.contains("only)")), "{entry}");
+
+        let notice = |name: &str| Notice {
+            name: name.into(),
+            file_name: "LICENSE-MIT".into(),
+            text: "x".into(),
+        };
+        let twice = Extras {
+            platforms: vec![],
+            notices: vec![notice("rt"), notice("rt")],
+        };
+        let e = demo.pack_from(dir.path(), &twice, &out).unwrap_err();
+        assert!(matches!(&e, PackError::NoticeTwice(n) if n == "rt"), "{e}");
+        // A notice in a crate's folder collides inside the archive, half-way through it.
+        let clash = Extras {
+            platforms: vec![],
+            notices: vec![notice("demo-dep-1.0.0")],
+        };
+        let before = std::fs::read(out.join("Demo.fmu")).unwrap();
+        assert!(XML.pack_from(dir.path(), &clash, &out).is_err());
+        assert_eq!(
+            std::fs::read(out.join("Demo.fmu")).unwrap(),
+            before,
+            "replaced"
+        );
+        let left: Vec<_> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(left, ["Demo.fmu"], "a partial archive stayed");
     }
 
     #[test]

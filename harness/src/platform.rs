@@ -50,6 +50,11 @@ mod tests {
         assert_eq!(cargo_library_name("linux64", "M"), "libM.so");
         assert_eq!(cargo_library_name("win64", "M"), "M.dll");
         assert_eq!(cargo_library_name("darwin64", "M"), "libM.dylib");
-        assert_eq!(HOST, if cfg!(windows) { "win64" } else { "linux64" });
+        let expected = match (cfg!(windows), cfg!(target_os = "macos")) {
+            (true, _) => "win64",
+            (_, true) => "darwin64",
+            _ => "linux64",
+        };
+        assert_eq!(HOST, expected);
     }
 }

@@ -4,7 +4,7 @@
 //!
 //! Text is drawn with plotters' `ab_glyph` backend from a TrueType file read at run time
 //! (no fontconfig/freetype at build time): `$GHV_FONT`, else DejaVu Sans from Debian's
-//! `fonts-dejavu-core` (on Windows, Arial or Segoe UI from the system's fonts).
+//! `fonts-dejavu-core` (on Windows, Arial or Segoe UI from `%SystemRoot%\Fonts`).
 
 use crate::summary::Trajectory;
 use ghv_plant::limits;
@@ -13,22 +13,35 @@ use std::path::{Path, PathBuf};
 
 /// Where the font is looked for when `GHV_FONT` is not set.
 #[cfg(not(windows))]
-pub const FONT_CANDIDATES: [&str; 2] = [
-    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/TTF/DejaVuSans.ttf",
-];
-/// Where the font is looked for when `GHV_FONT` is not set.
+fn font_candidates() -> Vec<PathBuf> {
+    [
+        "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+        "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    ]
+    .map(PathBuf::from)
+    .into()
+}
+
+/// Where the font is looked for when `GHV_FONT` is not set: the system's fonts folder.
 #[cfg(windows)]
-pub const FONT_CANDIDATES: [&str; 2] = [
-    r"C:\Windows\Fonts\arial.ttf",
-    r"C:\Windows\Fonts\segoeui.ttf",
-];
+fn font_candidates() -> Vec<PathBuf> {
+    let root = std::env::var_os("SystemRoot").unwrap_or_else(|| r"C:\Windows".into());
+    let fonts = PathBuf::from(root).join("Fonts");
+    ["arial.ttf", "segoeui.ttf"].map(|f| fonts.join(f)).into()
+}
+
+/// What makes a font available where `font_candidates` looks.
+const FONT_HINT: &str = if cfg!(windows) {
+    "Arial or Segoe UI in the system's Fonts folder"
+} else {
+    "install fonts-dejavu-core"
+};
 
 const FONT: &str = "sans-serif";
 
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
-    #[error("no font for the figures: set GHV_FONT to a .ttf file or install fonts-dejavu-core (tried {0})")]
+    #[error("no font for the figures: set GHV_FONT to a .ttf file, or {FONT_HINT} (tried {0})")]
     NoFont(String),
     #[error("{} is not a usable TrueType font", .0.display())]
     BadFont(PathBuf),
@@ -46,7 +59,7 @@ pub enum PlotError {
 pub fn init_font() -> Result<(), PlotError> {
     let candidates: Vec<PathBuf> = match std::env::var_os("GHV_FONT") {
         Some(p) => vec![PathBuf::from(p)],
-        None => FONT_CANDIDATES.iter().map(PathBuf::from).collect(),
+        None => font_candidates(),
     };
     let path = candidates.iter().find(|p| p.is_file()).ok_or_else(|| {
         PlotError::NoFont(

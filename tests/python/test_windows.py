@@ -2,13 +2,13 @@
 scripts/portable, loads each FMU's `binaries/win64` library under Wine and flies the paper's
 case as the Linux `ghv` flies it from `binaries/linux64`.
 
-The two flights are not bit for bit the same: the libraries take sin, cos, exp and pow from
-their platform's C library (glibc, msvcrt), which round differently in the last bit, and the
-closed loop carries that on. They must agree to rounding: every recorded variable within 1e-8
+The two flights are not bit for bit the same: the elementary functions of the Windows build
+(sin and cos from MinGW-w64's own library, exp, pow and others from msvcrt, here Wine's)
+round differently from glibc's in the last bit, and the closed loop carries that on. They must agree to rounding: every recorded variable within 1e-8
 of its column's largest magnitude, every figure of the summary to 1e-9.
 
-scripts/test sets GHV_WIN_GHV (ghv.exe, with the Wine stand-in of tests/c/bcryptprimitives.c
-beside it); run without it the tests are skipped, since they need the cross-build and Wine.
+scripts/test sets GHV_WIN_GHV (a copy of ghv.exe in a folder of the tests' own, with the Wine
+stand-in of tests/c/bcryptprimitives.c beside it); run without it the tests are skipped, since they need the cross-build and Wine.
 """
 
 import csv

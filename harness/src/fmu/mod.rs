@@ -502,12 +502,27 @@ impl Fmu {
     }
 }
 
+/// The shared library `so`. On Windows the DLLs it needs are also looked for in its own
+/// folder, as an FMU's `binaries/win64` may ship them (the default search starts at ghv.exe's).
+fn open_library(so: &Path) -> Result<libloading::Library, libloading::Error> {
+    // SAFETY (both): loading runs the library's initialisers; an FMU binary is trusted code by
+    // the nature of co-simulation.
+    #[cfg(windows)]
+    {
+        use libloading::os::windows;
+        unsafe { windows::Library::load_with_flags(so, windows::LOAD_WITH_ALTERED_SEARCH_PATH) }
+            .map(libloading::Library::from)
+    }
+    #[cfg(not(windows))]
+    unsafe {
+        libloading::Library::new(so)
+    }
+}
+
 impl Library {
     /// Loads `so`, which lies in `dir`, the folder `archive` was unpacked into.
     fn load(so: &Path, archive: &Path, dir: tempfile::TempDir) -> Result<Library, FmuError> {
-        // SAFETY: loading runs the library's initialisers; an FMU binary is trusted code by
-        // the nature of co-simulation.
-        let lib = unsafe { libloading::Library::new(so) }.map_err(|source| FmuError::Load {
+        let lib = open_library(so).map_err(|source| FmuError::Load {
             path: archive.to_path_buf(),
             source,
         })?;
@@ -587,23 +602,27 @@ fn file_uri(path: &Path) -> String {
     uri
 }
 
-/// The bytes of a URI's path for `path`: its own bytes on Unix (a lossy text would turn a
+/// What follows `file://` in the URI of `path`: its own bytes on Unix (a lossy text would turn a
 /// byte that is no UTF-8 into U+FFFD, another path).
 #[cfg(unix)]
 fn uri_path_bytes(path: &Path) -> Vec<u8> {
     std::os::unix::ffi::OsStrExt::as_bytes(path.as_os_str()).to_vec()
 }
 
-/// The bytes of a URI's path for `path`: on Windows, `C:\a\b` as `/C:/a/b` in UTF-8 (a path
-/// of unpaired UTF-16 surrogates, which no folder `ghv` makes has, loses them).
+/// What follows `file://` in the URI of `path`, on Windows: `C:\a\b` as `/C:/a/b`, a share
+/// `\\srv\s\a` as `srv/s/a` (its host, then its path: RFC 8089), in UTF-8 (a path of unpaired
+/// UTF-16 surrogates, which no folder `ghv` makes has, loses them).
 #[cfg(windows)]
 fn uri_path_bytes(path: &Path) -> Vec<u8> {
     let text = path.to_string_lossy().replace('\\', "/");
-    let text = text.strip_prefix("//?/").unwrap_or(&text);
-    match text.starts_with('/') {
-        true => text.as_bytes().to_vec(),
-        false => format!("/{text}").into_bytes(),
+    if let Some(share) = text
+        .strip_prefix("//?/UNC/")
+        .or_else(|| text.strip_prefix("//").filter(|t| !t.starts_with("?/")))
+    {
+        return share.as_bytes().to_vec();
     }
+    let local = text.strip_prefix("//?/").unwrap_or(&text);
+    format!("/{}", local.trim_start_matches('/')).into_bytes()
 }
 
 /// What an FMU logs that its user must see (FMI 2.0 §2.1.5), kept per instance by its log
@@ -1482,6 +1501,9 @@ mod tests {
     #[test]
     fn file_uri_of_a_drive_path() {
         assert_eq!(file_uri(Path::new(r"C:\Temp\a b")), "file:///C:/Temp/a%20b");
+        assert_eq!(file_uri(Path::new(r"\\?\C:\Temp\r")), "file:///C:/Temp/r");
+        assert_eq!(file_uri(Path::new(r"\\?\UNC\srv\s\r")), "file://srv/s/r");
+        assert_eq!(file_uri(Path::new(r"\\srv\s\r")), "file://srv/s/r");
     }
 
     #[test]
