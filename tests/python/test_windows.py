@@ -7,8 +7,8 @@ The two flights are not bit for bit the same: the elementary functions of the Wi
 round differently from glibc's in the last bit, and the closed loop carries that on. They must agree to rounding: every recorded variable within 1e-8
 of its column's largest magnitude, every figure of the summary to 1e-9.
 
-scripts/test sets GHV_WIN_GHV (a copy of ghv.exe in a folder of the tests' own, with the Wine
-stand-in of tests/c/bcryptprimitives.c beside it); run without it the tests are skipped, since they need the cross-build and Wine.
+scripts/test sets GHV_WIN_GHV (ghv.exe) and WINEPATH (the folder of the Wine stand-in of
+tests/c/bcryptprimitives.c); run without it the tests are skipped, since they need the cross-build and Wine.
 """
 
 import csv
