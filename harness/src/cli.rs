@@ -6,6 +6,7 @@ use crate::licenses;
 use crate::master::{self, SimulateRequest, Simulation, TimeGrid};
 use crate::pack;
 use crate::paper::{self, RunRequest};
+use crate::platform;
 use crate::run::Method;
 use crate::ssp;
 use crate::summary::Case;
@@ -435,13 +436,10 @@ fn platform_folder(arg: &str) -> Result<(String, PathBuf), String> {
     let (name, dir) = arg
         .split_once('=')
         .ok_or("expected PLATFORM=DIR, e.g. win64=target/x86_64-pc-windows-gnu/release")?;
-    const KNOWN: [&str; 6] = [
-        "win32", "win64", "linux32", "linux64", "darwin32", "darwin64",
-    ];
-    if !KNOWN.contains(&name) {
+    if !platform::ALL.contains(&name) {
         return Err(format!(
             "{name:?} is no FMI 2.0 platform (one of {})",
-            KNOWN.join(", ")
+            platform::ALL.join(", ")
         ));
     }
     if dir.is_empty() {

@@ -4,6 +4,11 @@
 #[cfg(not(target_pointer_width = "64"))]
 compile_error!("ghv loads FMU binaries of the 64-bit platforms linux64, win64 and darwin64 only");
 
+/// The platforms FMI 2.0 names (§2.4), each a folder under `binaries/`.
+pub const ALL: [&str; 6] = [
+    "win32", "win64", "linux32", "linux64", "darwin32", "darwin64",
+];
+
 /// The platform of the running `ghv`: the `binaries/` folder it loads an FMU's library from.
 pub const HOST: &str = if cfg!(windows) {
     "win64"
@@ -56,5 +61,6 @@ mod tests {
             _ => "linux64",
         };
         assert_eq!(HOST, expected);
+        assert!(ALL.contains(&HOST));
     }
 }
