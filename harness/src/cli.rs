@@ -395,10 +395,15 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             };
             let (plant_md, controller_md) =
                 (pack::PLANT.description()?, pack::CONTROLLER.description()?);
-            let ssp =
-                ssp::PaperCase::new(&plant_md, &controller_md)?.write(&out, &plant, &controller)?;
-            for path in [plant, controller, ssp] {
-                say(&format!("{}\n", path.display()))?;
+            let ssp = ssp::PaperCase::new(&plant_md, &controller_md)?.write(
+                &out,
+                plant.path(),
+                controller.path(),
+            )?;
+            // Renamed into place only now that all three are whole: a pack that fails leaves
+            // the folder as it was, not one FMU of the two.
+            for staged in [plant, controller, ssp] {
+                say(&format!("{}\n", staged.persist()?.display()))?;
             }
             Ok(())
         }

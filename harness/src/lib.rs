@@ -19,6 +19,7 @@ pub mod plots;
 pub mod run;
 pub mod ssd;
 pub mod ssp;
+pub mod staged;
 pub mod summary;
 pub mod tables;
 pub mod text;

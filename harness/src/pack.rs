@@ -7,6 +7,7 @@ use crate::documentation;
 use crate::licenses::{self, Notice, ThirdParty};
 use crate::model_description::{ModelDescription, ModelDescriptionError};
 use crate::platform;
+use crate::staged::{PersistError, Staged};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -80,6 +81,8 @@ pub enum PackError {
         path: PathBuf,
         source: zip::result::ZipError,
     },
+    #[error(transparent)]
+    Persist(#[from] PersistError),
 }
 
 /// Folder of the running executable, where cargo puts the workspace's cdylibs too.
@@ -98,27 +101,20 @@ pub struct Extras {
 }
 
 impl Packable {
-    /// Writes `<dir>/<id>.fmu` from the library beside the running `ghv` and the `extras`, and
-    /// returns its path.
-    pub fn pack_into(&self, extras: &Extras, dir: &Path) -> Result<PathBuf, PackError> {
+    /// Stages `<dir>/<id>.fmu` from the library beside the running `ghv` and the `extras`.
+    pub fn pack_into(&self, extras: &Extras, dir: &Path) -> Result<Staged, PackError> {
         self.pack(&exe_dir()?, extras, dir)
     }
 
-    /// Writes `<dir>/<id>.fmu` from the library of this platform in `libs` and the `extras`,
-    /// and returns its path.
-    pub fn pack_from(
-        &self,
-        libs: &Path,
-        extras: &Extras,
-        dir: &Path,
-    ) -> Result<PathBuf, PackError> {
+    /// Stages `<dir>/<id>.fmu` from the library of this platform in `libs` and the `extras`.
+    pub fn pack_from(&self, libs: &Path, extras: &Extras, dir: &Path) -> Result<Staged, PackError> {
         self.pack(libs, extras, dir).map_err(|e| match e {
             PackError::NoLibrary(lib) => PackError::NoGivenLibrary(lib),
             other => other,
         })
     }
 
-    fn pack(&self, libs: &Path, extras: &Extras, dir: &Path) -> Result<PathBuf, PackError> {
+    fn pack(&self, libs: &Path, extras: &Extras, dir: &Path) -> Result<Staged, PackError> {
         let mut binaries = vec![(
             platform::HOST.to_owned(),
             self.library_in(platform::HOST, libs),
@@ -187,20 +183,22 @@ impl Packable {
         Ok(md)
     }
 
-    /// The archive with this platform's library `lib` only.
+    /// Writes `<dir>/<id>.fmu` with this platform's library `lib` only, and returns its path.
     pub fn write_fmu(&self, lib: &Path, dir: &Path) -> Result<PathBuf, PackError> {
-        self.write_archive(&[(platform::HOST.to_owned(), lib.to_path_buf())], &[], dir)
+        let staged =
+            self.write_archive(&[(platform::HOST.to_owned(), lib.to_path_buf())], &[], dir)?;
+        Ok(staged.persist()?)
     }
 
-    /// The archive: `modelDescription.xml`, `binaries/<platform>/<id>.<ext>` from each
-    /// (platform, library) of `binaries`, and `documentation/` (`index.html`, the licences and
-    /// the `notices`).
+    /// The archive `<dir>/<id>.fmu`, staged: `modelDescription.xml`,
+    /// `binaries/<platform>/<id>.<ext>` from each (platform, library) of `binaries`, and
+    /// `documentation/` (`index.html`, the licences and the `notices`).
     pub fn write_archive(
         &self,
         binaries: &[(String, PathBuf)],
         notices: &[Notice],
         dir: &Path,
-    ) -> Result<PathBuf, PackError> {
+    ) -> Result<Staged, PackError> {
         let description = self.description()?;
         let mut libraries = Vec::new();
         for (name, lib) in binaries {
@@ -224,10 +222,8 @@ impl Packable {
             path: dir.to_path_buf(),
             source,
         })?;
-        // Written beside and renamed at the end: an archive that fails half-way (a notice's
-        // file twice) neither stays behind looking whole nor replaces an earlier good one.
-        let partial = tempfile::NamedTempFile::new_in(dir).map_err(write_err)?;
-        let mut zip = zip::ZipWriter::new(partial);
+        let mut staged = Staged::create(path.clone()).map_err(write_err)?;
+        let mut zip = zip::ZipWriter::new(staged.file());
         let opts = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated);
         zip.start_file("modelDescription.xml", opts)
@@ -253,9 +249,8 @@ impl Packable {
                 .map_err(zip_err)?;
             zip.write_all(text.as_bytes()).map_err(write_err)?;
         }
-        let partial = zip.finish().map_err(zip_err)?;
-        partial.persist(&path).map_err(|e| write_err(e.error))?;
-        Ok(path)
+        zip.finish().map_err(zip_err)?;
+        Ok(staged)
     }
 }
 
@@ -370,7 +365,11 @@ mod tests {
             notices: vec![notice],
         };
         let out = dir.path().join("out");
-        let fmu = XML.pack_from(&host, &extras, &out).unwrap();
+        let fmu = XML
+            .pack_from(&host, &extras, &out)
+            .unwrap()
+            .persist()
+            .unwrap();
         let mut z = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
         assert_eq!(read(&mut z, "binaries/linux64/Demo.so"), "ELF");
         assert_eq!(read(&mut z, "binaries/win64/Demo.dll"), "MZ");
@@ -451,6 +450,8 @@ mod tests {
         };
         let linux = demo
             .pack_from(dir.path(), &Extras::default(), &out)
+            .unwrap()
+            .persist()
             .unwrap();
         let entry = entry_of(&linux);
         assert!(entry.contains("  everywhere 1.0.0  MIT  "), "{entry}");
@@ -459,7 +460,8 @@ mod tests {
             platforms: vec![("win64".into(), dir.path().to_path_buf())],
             notices: vec![],
         };
-        let entry = entry_of(&demo.pack_from(dir.path(), &both, &out).unwrap());
+        let staged = demo.pack_from(dir.path(), &both, &out).unwrap();
+        let entry = entry_of(&staged.persist().unwrap());
         let windows_only = entry
             .lines()
             .find(|l| l.contains("windows-only 0.2.0  MIT  "));

@@ -38,7 +38,9 @@ pub struct RunRequest {
 fn open_fmu(given: Option<&Path>, packable: &pack::Packable, tmp: &Path) -> anyhow::Result<Fmu> {
     let path = match given {
         Some(p) => p.to_path_buf(),
-        None => packable.pack_into(&pack::Extras::default(), tmp)?,
+        None => packable
+            .pack_into(&pack::Extras::default(), tmp)?
+            .persist()?,
     };
     Ok(Fmu::open(&path)?)
 }

@@ -498,7 +498,7 @@ mod tests {
         let c = dir.path().join("c.fmu");
         std::fs::write(&c, b"no zip").unwrap();
         let case = ssp::PaperCase::new(&plant, &controller).unwrap();
-        let ssd = read(&case.write(dir.path(), &p, &c).unwrap()).unwrap();
+        let ssd = read(&case.write(dir.path(), &p, &c).unwrap().persist().unwrap()).unwrap();
         assert_eq!(
             (ssd.name.as_str(), ssd.version.as_str()),
             ("PaperCase", "1.0")

@@ -11,6 +11,7 @@ use crate::model_description::{
     Causality, ModelDescription, ScalarVariable, UnitDefinition, VarType, BASE_UNITS,
 };
 use crate::paper;
+use crate::staged::Staged;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 use std::io::{self, Write};
@@ -348,14 +349,14 @@ impl<'a> PaperCase<'a> {
         Ok(())
     }
 
-    /// Writes `<dir>/PaperCase.ssp` holding the FMU archives `plant_fmu` and `controller_fmu`
-    /// (those of this case's model descriptions) and returns its path.
+    /// Stages `<dir>/PaperCase.ssp` holding the FMU archives `plant_fmu` and `controller_fmu`
+    /// (those of this case's model descriptions).
     pub fn write(
         &self,
         dir: &Path,
         plant_fmu: &Path,
         controller_fmu: &Path,
-    ) -> Result<PathBuf, SspError> {
+    ) -> Result<Staged, SspError> {
         let ssd = self.system_structure()?;
         let path = dir.join(FILE);
         let write_err = |source| SspError::Write {
@@ -374,8 +375,8 @@ impl<'a> PaperCase<'a> {
             })?;
             fmus.push((format!("resources/{}.fmu", md.model_identifier), bytes));
         }
-        let file = std::fs::File::create(&path).map_err(write_err)?;
-        let mut zip = zip::ZipWriter::new(file);
+        let mut staged = Staged::create(path.clone()).map_err(write_err)?;
+        let mut zip = zip::ZipWriter::new(staged.file());
         let deflated = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated);
         // An FMU is a zip archive already: stored as it is, it can be read without inflating.
@@ -388,7 +389,7 @@ impl<'a> PaperCase<'a> {
             zip.write_all(&bytes).map_err(write_err)?;
         }
         zip.finish().map_err(zip_err)?;
-        Ok(path)
+        Ok(staged)
     }
 }
 
@@ -760,7 +761,7 @@ mod tests {
         std::fs::write(&p, b"plant archive").unwrap();
         std::fs::write(&c, b"controller archive").unwrap();
         let case = PaperCase::new(&plant, &controller).unwrap();
-        let path = case.write(dir.path(), &p, &c).unwrap();
+        let path = case.write(dir.path(), &p, &c).unwrap().persist().unwrap();
         assert_eq!(path, dir.path().join(FILE));
         let mut z = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
         let mut read = |name: &str| {

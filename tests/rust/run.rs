@@ -393,6 +393,36 @@ fn a_copied_ghv_says_how_to_get_fmus_and_runs_given_ones() {
     assert!(out.join("M1.csv").is_file());
 }
 
+/// A pack that fails on the second FMU (its library missing from --libs) writes nothing: not
+/// the first FMU alone, nor temporary files.
+#[test]
+fn a_failed_pack_leaves_the_folder_as_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    let libs = dir.path().join("libs");
+    std::fs::create_dir_all(&libs).unwrap();
+    let plant_lib = Path::new(GHV).parent().unwrap().join("libElasticGHV.so");
+    std::fs::copy(plant_lib, libs.join("libElasticGHV.so")).unwrap();
+    let out = dir.path().join("out");
+    let r = run_ghv(
+        GHV,
+        [
+            "pack",
+            "--libs",
+            libs.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_one_error_line(
+        &r,
+        &["libAdaptivePIF.so not found in the folder --libs gives"],
+    );
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .map(|d| d.map(|e| e.unwrap().file_name()).collect())
+        .unwrap_or_default();
+    assert!(left.is_empty(), "{left:?}");
+}
+
 /// The plant FMU packed into `dir` and run alone by `ghv simulate` with `args`: the command's
 /// output and the result CSV.
 fn simulate_plant(dir: &Path, args: &[&str]) -> (std::process::Output, std::path::PathBuf) {

@@ -1,0 +1,98 @@
+//! Archives written beside their destination and renamed into place only when every file of a
+//! command is whole: `ghv pack` writes two FMUs and an SSP that embeds them, and a failure in
+//! any of them (a missing library, a full disk) leaves the output folder as it was, neither a
+//! half-written archive nor one FMU of the two.
+
+use std::path::{Path, PathBuf};
+
+/// A finished archive still under a temporary name in its destination's folder; dropped
+/// without [`Staged::persist`], it is deleted.
+#[derive(Debug)]
+pub struct Staged {
+    file: tempfile::NamedTempFile,
+    destination: PathBuf,
+}
+
+/// A staged file that could not be renamed into place.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {}: {source}", path.display())]
+pub struct PersistError {
+    pub path: PathBuf,
+    pub source: std::io::Error,
+}
+
+impl Staged {
+    /// An empty temporary file in `destination`'s folder (which must exist), so that the final
+    /// rename stays within one file system.
+    pub fn create(destination: PathBuf) -> std::io::Result<Self> {
+        let dir = match destination.parent() {
+            Some(dir) if !dir.as_os_str().is_empty() => dir,
+            _ => Path::new("."),
+        };
+        let file = tempfile::NamedTempFile::new_in(dir)?;
+        Ok(Staged { file, destination })
+    }
+
+    /// The temporary file, to write the archive into.
+    pub fn file(&mut self) -> &mut tempfile::NamedTempFile {
+        &mut self.file
+    }
+
+    /// Where the archive is now: it can be read, as the SSP reads the FMUs it embeds.
+    pub fn path(&self) -> &Path {
+        self.file.path()
+    }
+
+    /// Renames the archive to its destination, replacing any file there, and returns that path.
+    pub fn persist(self) -> Result<PathBuf, PersistError> {
+        let path = self.destination;
+        self.file.persist(&path).map_err(|e| PersistError {
+            path: path.clone(),
+            source: e.error,
+        })?;
+        Ok(path)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    #[test]
+    fn a_staged_file_appears_only_when_persisted_and_replaces_the_old_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let destination = dir.path().join("a.fmu");
+        std::fs::write(&destination, b"old").unwrap();
+        let entries = || std::fs::read_dir(dir.path()).unwrap().count();
+
+        let mut dropped = Staged::create(destination.clone()).unwrap();
+        dropped.file().write_all(b"half").unwrap();
+        assert_eq!(entries(), 2);
+        drop(dropped);
+        assert_eq!(entries(), 1);
+        assert_eq!(std::fs::read(&destination).unwrap(), b"old");
+
+        let mut staged = Staged::create(destination.clone()).unwrap();
+        staged.file().write_all(b"new").unwrap();
+        assert_eq!(std::fs::read(staged.path()).unwrap(), b"new");
+        assert_eq!(staged.persist().unwrap(), destination);
+        assert_eq!(std::fs::read(&destination).unwrap(), b"new");
+        assert_eq!(entries(), 1);
+
+        let gone = dir.path().join("gone").join("b.fmu");
+        let e = Staged::create(gone).unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::NotFound);
+
+        // A folder in the way: the error names the destination, and the staged file goes.
+        let folder = dir.path().join("c.fmu");
+        std::fs::create_dir_all(folder.join("inside")).unwrap();
+        let e = Staged::create(folder.clone())
+            .unwrap()
+            .persist()
+            .unwrap_err();
+        assert_eq!(e.path, folder);
+        assert!(e.to_string().starts_with("cannot write "), "{e}");
+        assert_eq!(entries(), 2);
+    }
+}
