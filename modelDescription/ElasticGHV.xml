@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{54ba89e2-74c7-8c4f-a8b4-87e40a26adbd}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{55c3153a-2a45-8b36-94a2-481b0b8430d6}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ElasticGHV" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -191,11 +191,11 @@
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="h0" valueReference="101" description="initial altitude; the plant starts at its trim there (AdaptivePIF&apos;s h_trim)" causality="parameter" variability="fixed">
-      <Real unit="m" min="2.2250738585072014e-308" start="30000"/>
+      <Real unit="m" min="2.2250738585072014e-308" max="85999.95290624202" start="30000"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="gamma0" valueReference="102" description="initial flight-path angle; the plant starts at its trim there (AdaptivePIF&apos;s gamma_trim)" causality="parameter" variability="fixed">
-      <Real unit="rad" displayUnit="deg" start="0"/>
+      <Real unit="rad" displayUnit="deg" min="-1.5707963267948963" max="1.5707963267948963" start="0"/>
     </ScalarVariable>
     <!-- index 28 -->
     <ScalarVariable name="max_step" valueReference="103" description="largest RK4 sub-step inside one communication step" causality="parameter" variability="fixed">

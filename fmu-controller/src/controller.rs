@@ -401,8 +401,7 @@ pub const MAX_PITCH_RATE_RADPS: f64 = std::f64::consts::TAU;
 
 /// Highest altitude taken as a measurement: the top of the plant's atmosphere model, as a
 /// geometric altitude, m.
-pub const MAX_ALTITUDE_M: f64 = atmosphere::R0_M * atmosphere::TOP_GEOPOTENTIAL_M
-    / (atmosphere::R0_M - atmosphere::TOP_GEOPOTENTIAL_M);
+pub const MAX_ALTITUDE_M: f64 = atmosphere::TOP_ALTITUDE_M;
 
 /// The open flight envelope (lower, upper) of [V, γ, h, α_r, q], SI: a measurement outside it
 /// is a sensor fault, not a flying vehicle, and a trim point outside it no flight condition.

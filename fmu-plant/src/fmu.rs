@@ -2,6 +2,7 @@
 //! [`Model`] implementation the export layer serves.
 
 use crate::aero::{forces, Forces};
+use crate::atmosphere::TOP_ALTITUDE_M;
 use crate::integrate::{integrate, IntegrateError};
 use crate::limits::{
     meaningless, Condition, Excursions, ELEVON_MAX_RAD, THROTTLE_MAX, THROTTLE_MIN,
@@ -17,6 +18,7 @@ use fmi2_export::table::{calculated_parameter, input, matrix_index, output, para
 use fmi2_export::VarType::Real;
 use fmi2_export::{Guid, Model, ModelError, ModelInfo, StepOutcome, Value, ValueRef};
 use serde::{Deserialize, Serialize};
+use std::f64::consts::FRAC_PI_2;
 
 /// The RK4 sub-step cap of interfaces §1 (s).
 const MAX_STEP_DEFAULT_S: f64 = 1e-3;
@@ -75,8 +77,8 @@ fmi2_export::variable_table! {
     VR_P = 40 => output("P", Real, "P = q̄ S C_Pδ (α + δ_e), normal force at the elevon hinge, eq. (3)").unit("N").depends_on(ELEVON_ONLY);
     // Flight condition and integration.
     VR_V0 = 100 => parameter("V0", Real, "initial speed; the plant starts at its trim there (AdaptivePIF's V_trim)").unit("m/s").positive();
-    VR_H0 = 101 => parameter("h0", Real, "initial altitude; the plant starts at its trim there (AdaptivePIF's h_trim)").unit("m").positive();
-    VR_GAMMA0 = 102 => parameter("gamma0", Real, "initial flight-path angle; the plant starts at its trim there (AdaptivePIF's gamma_trim)").angle();
+    VR_H0 = 101 => parameter("h0", Real, "initial altitude; the plant starts at its trim there (AdaptivePIF's h_trim)").unit("m").positive().max(TOP_ALTITUDE_M);
+    VR_GAMMA0 = 102 => parameter("gamma0", Real, "initial flight-path angle; the plant starts at its trim there (AdaptivePIF's gamma_trim)").angle().above(-FRAC_PI_2).below(FRAC_PI_2);
     VR_MAX_STEP = 103 => parameter("max_step", Real, "largest RK4 sub-step inside one communication step").unit("s").positive();
     // The trim found at initialisation.
     VR_TRIM_THROTTLE = 200 => calculated_parameter("trim_throttle", Real, "δ_T of the trim at (V0, h0, gamma0) (AdaptivePIF's throttle_trim)");
@@ -836,11 +838,33 @@ mod tests {
                 assert_eq!(refused.status, Status::Discard, "{} = {x}", v.name);
                 let why = refused.reason.unwrap();
                 assert!(
-                    why.contains(&format!("for {} ", v.name)) && why.contains("(0, inf)"),
+                    why.contains(&format!("for {} ", v.name)) && why.contains("(0, "),
                     "{why}"
                 );
             }
         }
+        // The trim's flight conditions end at the atmosphere table's top and short of ±90°.
+        for (vr, x, range) in [
+            (VR_H0, 86_000.0, "(0, 85999.95290624202] m"),
+            (
+                VR_GAMMA0,
+                1.6,
+                "(-1.5707963267948966, 1.5707963267948966) rad",
+            ),
+            (
+                VR_GAMMA0,
+                -FRAC_PI_2,
+                "(-1.5707963267948966, 1.5707963267948966) rad",
+            ),
+        ] {
+            let mut s = Slave::<Plant>::new().unwrap();
+            let refused = slave_set(&mut s, vr, x);
+            assert_eq!(refused.status, Status::Discard, "{vr} = {x}");
+            let why = refused.reason.unwrap();
+            assert!(why.contains(range), "{why}");
+        }
+        let mut s = Slave::<Plant>::new().unwrap();
+        assert_eq!(slave_set(&mut s, VR_H0, TOP_ALTITUDE_M), Outcome::OK);
         let mut s = Slave::<Plant>::new().unwrap();
         assert_eq!(
             slave_set(&mut s, VR_ZETA1, 0.0),

@@ -31,7 +31,15 @@ pub fn rk4_step(p: &Params, x: &[f64; N_STATE], u: &[f64; N_INPUT], dt: f64) -> 
     std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
 }
 
-/// The number of equal sub-steps, none longer than `max_step`, that cover `h`.
+/// Relative slack in h / max_step before a sub-step is added. Masters compute h as
+/// t_{k+1} − t_k, which at t = 400 s misses 10 ms by up to ulp(400 s) ≈ 6e-14 s, some 6e-12
+/// relative: a ratio that is an integer up to such rounding must not grow an extra sub-step
+/// (11 instead of 10 on a third of the paper case's steps with a slack of a few ε). A sub-step
+/// may so exceed `max_step` by 1e-9 of it, which no accuracy notices.
+const RATIO_SLACK: f64 = 1e-9;
+
+/// The number of equal sub-steps, none longer than `max_step` (up to [`RATIO_SLACK`]), that
+/// cover `h`.
 pub fn substeps(h: f64, max_step: f64) -> Result<usize, IntegrateError> {
     if !(h.is_finite() && h > 0.0) {
         return Err(IntegrateError::BadInterval(h));
@@ -39,9 +47,7 @@ pub fn substeps(h: f64, max_step: f64) -> Result<usize, IntegrateError> {
     if !(max_step.is_finite() && max_step > 0.0) {
         return Err(IntegrateError::BadMaxStep(max_step));
     }
-    // A ratio that is an integer up to rounding must not grow an extra sub-step.
-    let ratio = h / max_step;
-    let n = (ratio * (1.0 - 4.0 * f64::EPSILON)).ceil();
+    let n = (h / max_step * (1.0 - RATIO_SLACK)).ceil();
     if n > MAX_SUBSTEPS as f64 {
         return Err(IntegrateError::TooLong(h));
     }
@@ -86,6 +92,23 @@ mod tests {
         assert!(substeps(f64::NAN, 0.001).is_err());
         assert!(substeps(0.01, -1.0).is_err());
         assert_eq!(substeps(1e9, 1e-3), Err(IntegrateError::TooLong(1e9)));
+        assert_eq!(substeps(0.01 * (1.0 + 2e-9), 0.001), Ok(11));
+    }
+
+    /// Every step of the paper's grid, h = t_{k+1} − t_k with t_k = k · 10 ms as masters
+    /// compute it, takes the 10 sub-steps of 1 ms that 10 ms needs, to t = 400 s and beyond.
+    #[test]
+    fn steps_between_grid_times_take_no_extra_sub_step() {
+        let t = |k: u32| f64::from(k) * 0.01;
+        let mut last = 0.0;
+        for k in 0..400_000 {
+            let (t0, t1) = (t(k), t(k + 1));
+            assert_eq!(substeps(t1 - t0, 0.001), Ok(10), "t = {t0}");
+            // The same grid as a running sum, as some masters keep their time.
+            let next = last + 0.01;
+            assert_eq!(substeps(next - last, 0.001), Ok(10), "sum at {last}");
+            last = next;
+        }
     }
 
     #[test]

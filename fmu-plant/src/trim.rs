@@ -2,7 +2,7 @@
 //! method on the six equilibrium equations with the exact complex-step Jacobian.
 
 use crate::aero::{forces, Forces};
-use crate::atmosphere::{geopotential, TOP_GEOPOTENTIAL_M};
+use crate::atmosphere::TOP_ALTITUDE_M;
 use crate::beam::MODES;
 use crate::dynamics::derivatives;
 use crate::limits::{ALPHA_MEANINGFUL_RAD, ELEVON_MAX_RAD, THROTTLE_MAX, THROTTLE_MIN};
@@ -101,11 +101,11 @@ fn check_condition(v_mps: f64, h_m: f64, gamma_rad: f64) -> Result<(), TrimError
     if !(v_mps.is_finite() && v_mps > 0.0) {
         return bad("V", v_mps, "speed must be positive and finite");
     }
-    if !(h_m.is_finite() && h_m > 0.0 && geopotential(h_m) <= TOP_GEOPOTENTIAL_M) {
+    if !(h_m.is_finite() && h_m > 0.0 && h_m <= TOP_ALTITUDE_M) {
         return bad(
             "h",
             h_m,
-            "altitude must lie inside the US-76 table (0 to 84.852 km geopotential)",
+            "altitude must lie inside the US-76 table (0 to 84.852 km geopotential, about 86 km geometric)",
         );
     }
     if !(gamma_rad.is_finite() && gamma_rad.abs() < std::f64::consts::FRAC_PI_2) {

@@ -45,6 +45,17 @@ fn open_fmu(given: Option<&Path>, packable: &pack::Packable, tmp: &Path) -> anyh
     Ok(Fmu::open(&path)?)
 }
 
+/// A wall time (s) to two significant figures, so that a short flight does not read as
+/// taking no time ("0.043", not "0.0"), and a long one to a tenth of a second.
+fn two_figures(seconds: f64) -> String {
+    let decimals = if seconds > 0.0 {
+        (1 - seconds.log10().floor() as i32).clamp(1, 4)
+    } else {
+        1
+    };
+    format!("{seconds:.*}", decimals as usize)
+}
+
 /// ghv's own result files in an output folder: every method's CSV, `summary.json` and the
 /// figures. A run that starts writing removes those it will not rewrite, so that the folder
 /// never mixes its results with an earlier run's; nothing else in the folder is touched.
@@ -216,9 +227,9 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
         match &s.lost_control {
             None => {
                 report += &format!(
-                    "{label}: flew to t = {} s in {:.1} s\n",
+                    "{label}: flew to t = {} s in {} s\n",
                     crate::master::shown_time(s.t_reached, &[case.step]),
-                    s.wall_s
+                    two_figures(s.wall_s)
                 )
             }
             Some(why) => report += &format!("{label}: lost control: {why}\n"),
@@ -227,4 +238,23 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     report += &claims::table(&summary.claims);
     report += &format!("results in {}\n", req.out.display());
     Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::two_figures;
+
+    #[test]
+    fn wall_times_keep_two_significant_figures() {
+        for (seconds, shown) in [
+            (0.0432, "0.043"),
+            (0.65, "0.65"),
+            (0.004_56, "0.0046"),
+            (5.94, "5.9"),
+            (21.26, "21.3"),
+            (0.0, "0.0"),
+        ] {
+            assert_eq!(two_figures(seconds), shown, "{seconds}");
+        }
+    }
 }

@@ -29,7 +29,15 @@ impl Staged {
             Some(dir) if !dir.as_os_str().is_empty() => dir,
             _ => Path::new("."),
         };
-        let file = tempfile::NamedTempFile::new_in(dir)?;
+        let mut builder = tempfile::Builder::new();
+        // A temporary file is the owner's alone (0600); an archive to hand on gets what
+        // `File::create` would give it, 0666 less the umask.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let file = builder.tempfile_in(dir)?;
         Ok(Staged { file, destination })
     }
 
@@ -79,6 +87,19 @@ mod tests {
         assert_eq!(staged.persist().unwrap(), destination);
         assert_eq!(std::fs::read(&destination).unwrap(), b"new");
         assert_eq!(entries(), 1);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+            let created = dir.path().join("created");
+            std::fs::File::create(&created).unwrap();
+            assert_eq!(
+                mode(&destination),
+                mode(&created),
+                "as File::create makes it"
+            );
+            std::fs::remove_file(created).unwrap();
+        }
 
         let gone = dir.path().join("gone").join("b.fmu");
         let e = Staged::create(gone).unwrap_err();

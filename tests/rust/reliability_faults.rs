@@ -154,11 +154,22 @@ fn plant_without_a_trim_is_an_error_naming_the_condition() {
     }
 }
 
-/// A condition that is no flight at all (h0 or V0 not positive) is refused when set, naming
-/// the range, before any trim is tried.
+/// A condition that is no flight at all (h0 or V0 not positive, h0 above the atmosphere
+/// table, a vertical flight path) is refused when set, naming the range, before any trim is
+/// tried.
 #[test]
-fn plant_refuses_a_non_positive_condition_at_set() {
-    for (name, value) in [("h0", -100.0), ("h0", 0.0), ("V0", 0.0)] {
+fn plant_refuses_a_condition_outside_the_trim_domain_at_set() {
+    for (name, value, range) in [
+        ("h0", -100.0, "(0, 85999.95290624202] m"),
+        ("h0", 0.0, "(0, 85999.95290624202] m"),
+        ("h0", 90_000.0, "(0, 85999.95290624202] m"),
+        ("V0", 0.0, "(0, inf) m/s"),
+        (
+            "gamma0",
+            2.0,
+            "(-1.5707963267948966, 1.5707963267948966) rad",
+        ),
+    ] {
         let mut p = Raw::new(Kind::Plant, "plant").unwrap();
         assert_eq!(
             p.set_reals(&[Kind::Plant.vr(name)], &[value]),
@@ -167,8 +178,7 @@ fn plant_refuses_a_non_positive_condition_at_set() {
         let lines = p.sink.take();
         assert_eq!(lines.len(), 1, "{lines:?}");
         assert!(
-            lines[0].message.contains(&format!("for {name} "))
-                && lines[0].message.contains("(0, inf)"),
+            lines[0].message.contains(&format!("for {name} ")) && lines[0].message.contains(range),
             "{:?}",
             lines[0]
         );
