@@ -81,7 +81,7 @@ pub enum StepReport {
 pub const QUIET_STEPS: u64 = 100;
 
 /// The controller's whole state.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct AdaptivePif {
     settings: Settings,
     limits: InputLimits,

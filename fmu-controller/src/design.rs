@@ -248,12 +248,6 @@ impl Clone for Designer {
     }
 }
 
-impl PartialEq for Designer {
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
-}
-
 impl std::fmt::Debug for Designer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str("Designer { .. }")

@@ -1,5 +1,6 @@
 //! The FMI face of the controller (`AdaptivePIF`, interfaces.md §2): the variable table, the
-//! value references, and the mapping of FMI calls onto [`AdaptivePif`]. No math lives here.
+//! value references, and the mapping of FMI calls onto [`AdaptivePif`]. No math lives here
+//! but the tracking errors' one subtraction.
 
 use fmi2_export::table::{input, local, matrix_index, output, parameter, Row};
 use fmi2_export::Initial::Exact;
@@ -15,7 +16,7 @@ use crate::defaults::initial_model;
 use crate::design::Method;
 use crate::State;
 use ghv_plant::linearize::RIGID_ENTRIES;
-use ghv_plant::state::{N_INPUT, N_RIGID};
+use ghv_plant::state::{self, N_INPUT, N_RIGID};
 
 /// Entry `k` of A0 or B0, the initial model Δẋ = A0 Δx + B0 Δu at the trim (controller-spec
 /// §2): named, described and in the unit of the plant's calculated parameter it defaults to.
@@ -75,8 +76,8 @@ fmi2_export::variable_table! {
     H = 3 => input("h", Real, "measured altitude h").unit("m");
     ALPHA = 4 => input("alpha", Real, "measured rigid angle of attack alpha_r").angle();
     Q = 5 => input("q", Real, "measured pitch rate q").unit("rad/s").display_unit("deg/s");
-    V_REF = 6 => in_envelope(0, input("V_ref", Real, "raw airspeed command (absolute), filtered by eq. 33").unit("m/s"));
-    H_REF = 7 => in_envelope(2, input("h_ref", Real, "raw altitude command (absolute), filtered by eq. 33").unit("m"));
+    V_REF = 6 => in_envelope(state::V, input("V_ref", Real, "raw airspeed command (absolute), filtered by eq. 33").unit("m/s"));
+    H_REF = 7 => in_envelope(state::H, input("h_ref", Real, "raw altitude command (absolute), filtered by eq. 33").unit("m"));
     THROTTLE_CMD = 10 => output("throttle_cmd", Real, "throttle command delta_T = u0 + du").discrete().depends_on(NO_INPUT);
     ELEVON_CMD = 11 => output("elevon_cmd", Real, "rigid elevon command delta_e,r = u0 + du").discrete().angle().depends_on(NO_INPUT);
     V_STAR = 12 => output("V_star", Real, "filtered airspeed command V* (eq. 33)").discrete().unit("m/s").depends_on(NO_INPUT);
@@ -101,10 +102,10 @@ fmi2_export::variable_table! {
     M2_K0 = 37 => parameter("m2_k0", Real, "M2 integrator pre-gain K0[0,5] = K0[1,6] (design coordinates)").initial(Exact);
     M2_Q1 = 38 => parameter("m2_q1", Real, "M2 input direction q, throttle component (design coordinates)").initial(Exact);
     M2_Q2 = 39 => parameter("m2_q2", Real, "M2 input direction q, elevon component (design coordinates)").initial(Exact);
-    V_TRIM = 50 => trim(0, parameter("V_trim", Real, "trim airspeed V0 (deviations are taken from it)").unit("m/s"));
-    GAMMA_TRIM = 51 => trim(1, parameter("gamma_trim", Real, "trim flight-path angle").angle());
-    H_TRIM = 52 => trim(2, parameter("h_trim", Real, "trim altitude h0").unit("m"));
-    ALPHA_TRIM = 53 => trim(3, parameter("alpha_trim", Real, "trim rigid angle of attack").angle());
+    V_TRIM = 50 => trim(state::V, parameter("V_trim", Real, "trim airspeed V0 (deviations are taken from it)").unit("m/s"));
+    GAMMA_TRIM = 51 => trim(state::GAMMA, parameter("gamma_trim", Real, "trim flight-path angle").angle());
+    H_TRIM = 52 => trim(state::H, parameter("h_trim", Real, "trim altitude h0").unit("m"));
+    ALPHA_TRIM = 53 => trim(state::ALPHA, parameter("alpha_trim", Real, "trim rigid angle of attack").angle());
     Q_TRIM = 54 => trim(4, parameter("q_trim", Real, "trim pitch rate").unit("rad/s").display_unit("deg/s"));
     THROTTLE_TRIM = 55 => parameter("throttle_trim", Real, "trim throttle u0").range(THROTTLE_RANGE.0, THROTTLE_RANGE.1).initial(Exact);
     ELEVON_TRIM = 56 => parameter("elevon_trim", Real, "trim rigid elevon u0").angle().range(ELEVON_RANGE_RAD.0, ELEVON_RANGE_RAD.1).initial(Exact);
@@ -206,7 +207,10 @@ impl Controller {
     fn filtered_command(&self) -> Vector2<f64> {
         match &self.running {
             Some(c) => c.filtered_command(),
-            None => Vector2::new(self.settings.initial.x0[0], self.settings.initial.x0[2]),
+            None => Vector2::new(
+                self.settings.initial.x0[state::V],
+                self.settings.initial.x0[state::H],
+            ),
         }
     }
 
@@ -238,7 +242,7 @@ impl Model for Controller {
         let settings = Settings::new(initial);
         Ok(Controller {
             measured: initial.x0,
-            reference: Vector2::new(initial.x0[0], initial.x0[2]),
+            reference: Vector2::new(initial.x0[state::V], initial.x0[state::H]),
             settings,
             running: None,
         })
@@ -282,8 +286,8 @@ impl Model for Controller {
             ELEVON_CMD => Value::Real(self.command()[1]),
             V_STAR => Value::Real(self.filtered_command()[0]),
             H_STAR => Value::Real(self.filtered_command()[1]),
-            V_ERR => Value::Real(self.measured[0] - self.filtered_command()[0]),
-            H_ERR => Value::Real(self.measured[2] - self.filtered_command()[1]),
+            V_ERR => Value::Real(self.measured[state::V] - self.filtered_command()[0]),
+            H_ERR => Value::Real(self.measured[state::H] - self.filtered_command()[1]),
             KAPPA_X => Value::Real(design.map_or(0.0, |d| d.kappa)),
             EQ25_BOUND => Value::Real(design.map_or(0.0, |d| d.eq25_bound)),
             DESIGNS => count(self.running.as_ref().map_or(0, AdaptivePif::designs)),

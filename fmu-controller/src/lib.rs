@@ -3,6 +3,9 @@
 //! pole assignment on the augmented system (eqs. 15–25) and the PIF law (eq. 18). Everything
 //! but [`fmu`] is plain math, usable and tested without FMI.
 
+// The math is plain safe Rust: the FMI face's `unsafe` lives in fmi2-export alone.
+#![forbid(unsafe_code)]
+
 pub mod command;
 pub mod controller;
 pub mod coordinates;

@@ -224,7 +224,7 @@ impl Plant {
     ) -> Result<(Trim, RigidModel), ModelError> {
         let t = trim(params, v0, h0, gamma0).map_err(|e| {
             ModelError::new(format!(
-                "ElasticGHV: no trim at V0 = {} m/s, h0 = {} m, gamma0 = {} rad: {e}",
+                "no trim at V0 = {} m/s, h0 = {} m, gamma0 = {} rad: {e}",
                 exact(v0),
                 exact(h0),
                 exact(gamma0)
@@ -291,7 +291,7 @@ impl Model for Plant {
     fn compute_initial_values(&mut self) -> Result<(), ModelError> {
         if !(self.max_step.is_finite() && self.max_step > 0.0) {
             return Err(ModelError::new(format!(
-                "ElasticGHV: max_step = {} s must be positive",
+                "max_step = {} s must be positive",
                 exact(self.max_step)
             )));
         }
@@ -365,7 +365,7 @@ impl Model for Plant {
     fn set(&mut self, vr: ValueRef, value: Value) -> Result<(), ModelError> {
         let Value::Real(v) = value else {
             return Err(ModelError::new(format!(
-                "ElasticGHV: value reference {vr} is a Real, got {value:?}"
+                "value reference {vr} is a Real, got {value:?}"
             )));
         };
         let slot = match vr {
@@ -375,9 +375,8 @@ impl Model for Plant {
             VR_H0 => &mut self.h0,
             VR_GAMMA0 => &mut self.gamma0,
             VR_MAX_STEP => &mut self.max_step,
-            _ => param_slot(&mut self.params, vr).ok_or_else(|| {
-                ModelError::new(format!("ElasticGHV: value reference {vr} cannot be set"))
-            })?,
+            _ => param_slot(&mut self.params, vr)
+                .ok_or_else(|| ModelError::new(format!("value reference {vr} cannot be set")))?,
         };
         *slot = v;
         Ok(())
@@ -398,10 +397,10 @@ impl Model for Plant {
             Ok(next) => next,
             Err(e @ IntegrateError::Refused { .. }) => {
                 return Ok(StepOutcome::Discard(format!(
-                    "ElasticGHV: step discarded, {e}; the state stays at the last valid one"
+                    "step discarded, {e}; the state stays at the last valid one"
                 )))
             }
-            Err(e) => return Err(ModelError::new(format!("ElasticGHV: {e}"))),
+            Err(e) => return Err(ModelError::new(e.to_string())),
         };
         self.x = next;
         Ok(self.report_excursions())
@@ -410,7 +409,7 @@ impl Model for Plant {
     /// A state no step commits (a meaningless one) is no state to restore.
     fn check_restored(&self) -> Result<(), ModelError> {
         match meaningless(&self.x) {
-            Some(why) => Err(ModelError::new(format!("ElasticGHV: {why}"))),
+            Some(why) => Err(ModelError::new(why)),
             None => Ok(()),
         }
     }

@@ -18,6 +18,9 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+// The math is plain safe Rust: the FMI face's `unsafe` lives in fmi2-export alone.
+#![forbid(unsafe_code)]
+
 pub mod aero;
 pub mod atmosphere;
 pub mod beam;

@@ -25,25 +25,28 @@ pub fn linearize(
 ) {
     let xc = x.map(Complex64::from);
     let uc = u.map(Complex64::from);
-    let mut a = SMatrix::zeros();
-    for j in 0..N_STATE {
-        let mut xs = xc;
-        xs[j].im = COMPLEX_STEP;
-        let f = derivatives(p, &xs, &uc);
-        for i in 0..N_STATE {
-            a[(i, j)] = f[i].im / COMPLEX_STEP;
-        }
-    }
-    let mut b = SMatrix::zeros();
-    for j in 0..N_INPUT {
-        let mut us = uc;
-        us[j].im = COMPLEX_STEP;
-        let f = derivatives(p, &xc, &us);
-        for i in 0..N_STATE {
-            b[(i, j)] = f[i].im / COMPLEX_STEP;
-        }
-    }
+    let a = complex_step_jacobian(x, |xs| derivatives(p, xs, &uc));
+    let b = complex_step_jacobian(u, |us| derivatives(p, &xc, us));
     (a, b)
+}
+
+/// ∂g/∂z at `z` by the complex step: column j is Im g(z + i h e_j) / h with h =
+/// [`COMPLEX_STEP`], exact to working precision for any g analytic in z (the model's
+/// equations, written over [`crate::scalar::Scalar`]).
+pub(crate) fn complex_step_jacobian<const N: usize, const M: usize>(
+    z: &[f64; N],
+    g: impl Fn(&[Complex64; N]) -> [Complex64; M],
+) -> SMatrix<f64, M, N> {
+    let zc = z.map(Complex64::from);
+    let mut jac = SMatrix::zeros();
+    for j in 0..N {
+        let mut stepped = zc;
+        stepped[j].im = COMPLEX_STEP;
+        for (i, r) in g(&stepped).iter().enumerate() {
+            jac[(i, j)] = r.im / COMPLEX_STEP;
+        }
+    }
+    jac
 }
 
 /// One entry of the rigid model's A0 (ẋ_i per x_j) or B0 (ẋ_i per u_j), as both FMUs name

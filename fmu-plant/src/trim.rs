@@ -6,11 +6,11 @@ use crate::atmosphere::TOP_ALTITUDE_M;
 use crate::beam::MODES;
 use crate::dynamics::derivatives;
 use crate::limits::{ALPHA_MEANINGFUL_RAD, ELEVON_MAX_RAD, THROTTLE_MAX, THROTTLE_MIN};
+use crate::linearize::complex_step_jacobian;
 use crate::params::Params;
 use crate::scalar::Scalar;
 use crate::state::{ALPHA, ELEVON, ETA, ETA_DOT, GAMMA, H, N_INPUT, N_STATE, Q, THROTTLE, V};
 use nalgebra::{SMatrix, SVector};
-use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 /// The paper's flight condition (section VII, Tables I and II): Mach 10 at 30 km, level.
@@ -186,18 +186,8 @@ fn residual_and_jacobian(
     base: &[f64; N_STATE],
     z: &[f64; N_UNKNOWN],
 ) -> (SVector<f64, N_UNKNOWN>, SMatrix<f64, N_UNKNOWN, N_UNKNOWN>) {
-    const EPS: f64 = 1e-30;
     let f = SVector::from(residual(p, base, z));
-    let mut jac = SMatrix::zeros();
-    for j in 0..N_UNKNOWN {
-        let mut zc = z.map(Complex64::from);
-        zc[j].im = EPS;
-        let column = residual(p, base, &zc);
-        for (i, r) in column.iter().enumerate() {
-            jac[(i, j)] = r.im / EPS;
-        }
-    }
-    (f, jac)
+    (f, complex_step_jacobian(z, |zc| residual(p, base, zc)))
 }
 
 /// The equilibrium residuals as fractions of the terms that balance in them.

@@ -176,7 +176,10 @@ impl InputTable {
             .from_reader(text.as_bytes());
         let bytes = text.as_bytes();
         // From the byte offset, past the blank lines the record starts with: the reader's own
-        // line count leaves out the blank lines it skips.
+        // line count leaves out the blank lines it skips. The records come in order, so the
+        // newlines are counted on from the last offset asked for (a count from the start each
+        // time would make a long table quadratic).
+        let counted = std::cell::Cell::new((0_usize, 1_u64));
         let line_at = |from: u64| {
             let from = (from as usize).min(bytes.len());
             let blank = bytes[from..]
@@ -184,7 +187,13 @@ impl InputTable {
                 .take_while(|b| b"\r\n".contains(b))
                 .count();
             let start = from + blank;
-            1 + bytes[..start].iter().filter(|&&b| b == b'\n').count() as u64
+            let (at, line) = match counted.get() {
+                (at, line) if at <= start => (at, line),
+                _ => (0, 1),
+            };
+            let line = line + bytes[at..start].iter().filter(|&&b| b == b'\n').count() as u64;
+            counted.set((start, line));
+            line
         };
         let mut record = ::csv::StringRecord::new();
         // The next record and its first line, or `None` at the end. The reader takes a quote
@@ -421,6 +430,17 @@ mod tests {
         assert!(InputTable::parse("", p).is_err());
         let e = InputTable::parse("time,u\n0,1\n\n1,\"2,3\"\n", p).unwrap_err();
         assert!(e.to_string().contains("line 4"), "{e}");
+        // A long table, blank lines among its rows: the lines are counted on, not restarted.
+        let mut long = String::from("time,u\n");
+        for k in 0..20_000 {
+            long += &format!("{k},1\n");
+            if k % 1000 == 0 {
+                long += "\n";
+            }
+        }
+        long += "20000,x\n";
+        let e = InputTable::parse(&long, p).unwrap_err();
+        assert!(e.to_string().contains("line 20022:"), "{e}");
     }
 
     #[test]

@@ -2,11 +2,15 @@
 //! CS FMU for the platform it runs on: `linux64`, `win64`), with the paper's case, its
 //! metrics, figures and claims.
 
+#![deny(unsafe_code)]
+
 pub mod claims;
 pub mod cli;
 pub mod connect;
 pub mod csv;
 pub mod documentation;
+// Calling an FMU's C functions is the only unsafe code of the master, kept in `fmu`.
+#[allow(unsafe_code)]
 pub mod fmu;
 pub mod info;
 pub mod licenses;

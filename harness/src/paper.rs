@@ -75,8 +75,8 @@ fn csv_path(dir: &Path, m: Method) -> PathBuf {
     dir.join(format!("{}.csv", m.label()))
 }
 
-/// Flies every method, writes `<out>/<M>.csv`, `summary.json` and the figures, and prints the
-/// claims table on stdout. Every check, and the start (instantiation and initialisation) of
+/// Flies every method, writes `<out>/<M>.csv`, `summary.json` and the figures, and returns the
+/// report `ghv run` prints: how far each method flew and the claims table. Every check, and the start (instantiation and initialisation) of
 /// every method's pair of FMUs, comes before anything is written, so a refusal leaves the
 /// output folder as it was.
 pub fn run(req: &RunRequest) -> anyhow::Result<String> {

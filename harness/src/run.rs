@@ -603,7 +603,6 @@ impl Coupled {
 /// is the condition asked for up to its own rounding.
 const CONDITION_TOLERANCE: f64 = 1e-9;
 
-/// The value reference of `md`'s Real parameter `name`, if it has one.
 /// `sets` (name, value text) as [`master::settable`] resolves them against `md`, unless
 /// `refused` names why one of them is not for the user to set.
 fn resolve(
@@ -718,6 +717,7 @@ fn command_limits(md: &ModelDescription) -> Vec<(String, (f64, f64))> {
         .collect()
 }
 
+/// The value reference of `md`'s Real parameter `name`, if it has one.
 fn real_parameter(md: &ModelDescription, name: &str) -> Option<u32> {
     md.variable(name)
         .filter(|v| v.causality == Causality::Parameter && v.ty == VarType::Real)

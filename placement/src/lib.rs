@@ -4,6 +4,9 @@
 //! All functions work in whatever (design) coordinates the caller chooses; units are the
 //! caller's. Poles are `Complex64`, a complex pair listed with both members.
 
+// Plain safe Rust, as all the math of both FMUs: `unsafe` lives in the FMI layers alone.
+#![forbid(unsafe_code)]
+
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
