@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use criterion::{criterion_group, criterion_main, Criterion};
 use fmi2_export::{Model, Value};
 use ghv_controller::fmu::Controller;
-use ghv_harness::connect::{From, CONNECTIONS};
+use ghv_harness::connect::{Side, CONNECTIONS};
 use ghv_harness::fmu::{Fmu, Instance, StepResult};
 use ghv_harness::master::TimeGrid;
 use ghv_harness::pack::{self, Packable};
@@ -101,11 +101,11 @@ fn wires() -> Wires {
     };
     for (from, out, input) in CONNECTIONS {
         match from {
-            From::Plant => {
+            Side::Plant => {
                 w.p_out.push(vr::<Plant>(out));
                 w.c_in.push(vr::<Controller>(input));
             }
-            From::Controller => {
+            Side::Controller => {
                 w.c_out.push(vr::<Controller>(out));
                 w.p_in.push(vr::<Plant>(input));
             }

@@ -3,22 +3,22 @@
 
 use crate::model_description::{Causality, ModelDescription, ScalarVariable, VarType};
 
-/// Which FMU a connection starts from.
+/// Which of the two FMUs: the side a connection starts from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum From {
+pub enum Side {
     Plant,
     Controller,
 }
 
 /// `(source FMU, output name, input name on the other FMU)`.
-pub const CONNECTIONS: [(From, &str, &str); 7] = [
-    (From::Plant, "V", "V"),
-    (From::Plant, "gamma", "gamma"),
-    (From::Plant, "h", "h"),
-    (From::Plant, "alpha", "alpha"),
-    (From::Plant, "q", "q"),
-    (From::Controller, "throttle_cmd", "throttle"),
-    (From::Controller, "elevon_cmd", "elevon"),
+pub const CONNECTIONS: [(Side, &str, &str); 7] = [
+    (Side::Plant, "V", "V"),
+    (Side::Plant, "gamma", "gamma"),
+    (Side::Plant, "h", "h"),
+    (Side::Plant, "alpha", "alpha"),
+    (Side::Plant, "q", "q"),
+    (Side::Controller, "throttle_cmd", "throttle"),
+    (Side::Controller, "elevon_cmd", "elevon"),
 ];
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -119,8 +119,8 @@ pub fn wire(
     };
     for (side, out_name, in_name) in CONNECTIONS {
         let (src, dst, links) = match side {
-            From::Plant => (plant, controller, &mut wiring.plant_to_controller),
-            From::Controller => (controller, plant, &mut wiring.controller_to_plant),
+            Side::Plant => (plant, controller, &mut wiring.plant_to_controller),
+            Side::Controller => (controller, plant, &mut wiring.controller_to_plant),
         };
         let label = (
             format!("{}.{out_name}", src.model_name),

@@ -255,7 +255,7 @@ impl InputTable {
             }
             let nums = record
                 .iter()
-                .map(|c| match crate::fmu::number(c) {
+                .map(|c| match crate::value::number(c) {
                     Some(x) if x.is_finite() => Ok(x),
                     Some(_) => Err(err(n, format!("{c:?} is not a finite number"))),
                     None => Err(err(n, format!("{c:?} is not a number"))),

@@ -27,3 +27,4 @@ pub mod staged;
 pub mod summary;
 pub mod tables;
 pub mod text;
+pub mod value;

@@ -3,8 +3,9 @@
 //! the standard's `fmusim`).
 
 use crate::csv::{format_number, CsvError, CsvWriter, InputTable};
-use crate::fmu::{Fmu, FmuError, Instance, StepResult, Value};
+use crate::fmu::{Fmu, FmuError, Instance, StepResult};
 use crate::model_description::{Causality, ModelDescription, ScalarVariable, VarType};
+use crate::value::Value;
 use std::path::Path;
 
 #[derive(Debug, thiserror::Error)]

@@ -7,10 +7,11 @@
 
 use crate::connect::{self, Links, Wiring};
 use crate::csv::{CsvError, CsvWriter};
-use crate::fmu::{Fmu, FmuError, Instance, StepResult, Value};
+use crate::fmu::{Fmu, FmuError, Instance, StepResult};
 use crate::master::{self, OutputReader, SimError, TimeGrid};
 use crate::model_description::{Causality, ModelDescription, ScalarVariable, VarType};
 use crate::summary::{Case, Commands, Outcome, Trajectory};
+use crate::value::Value;
 use indicatif::ProgressBar;
 use std::path::Path;
 use std::time::Instant;
@@ -709,7 +710,7 @@ fn hinge_compliance(
 fn command_limits(md: &ModelDescription) -> Vec<(String, (f64, f64))> {
     connect::CONNECTIONS
         .iter()
-        .filter(|(side, ..)| *side == connect::From::Controller)
+        .filter(|(side, ..)| *side == connect::Side::Controller)
         .filter_map(|(_, command, input)| {
             let (min, max) = md.variable(input)?.bounds();
             Some((command.to_string(), (min?, max?)))

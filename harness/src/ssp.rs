@@ -6,7 +6,7 @@
 //! time, and the step in the annotations OMSimulator and libcosim read. Everything in it comes
 //! from the two model descriptions and those tables.
 
-use crate::connect::{From, CONNECTIONS, TRIM_RENAMED};
+use crate::connect::{Side, CONNECTIONS, TRIM_RENAMED};
 use crate::model_description::{
     Causality, ModelDescription, ScalarVariable, UnitDefinition, VarType, BASE_UNITS,
 };
@@ -144,11 +144,11 @@ impl<'a> PaperCase<'a> {
         [("V_ref", self.v_ref_mps), ("h_ref", self.h_ref_m)]
     }
 
-    /// The components in the order of [`From`]: plant, then controller.
-    fn components(&self) -> [(&'a ModelDescription, From); 2] {
+    /// The components in the order of [`Side`]: plant, then controller.
+    fn components(&self) -> [(&'a ModelDescription, Side); 2] {
         [
-            (self.plant, From::Plant),
-            (self.controller, From::Controller),
+            (self.plant, Side::Plant),
+            (self.controller, Side::Controller),
         ]
     }
 
@@ -238,7 +238,7 @@ impl<'a> PaperCase<'a> {
                 write_connector(x, v)?;
             }
             x.close("ssd:Connectors")?;
-            if side == From::Controller {
+            if side == Side::Controller {
                 self.write_commands(x, command_units)?;
             }
             x.close("ssd:Component")?;
@@ -247,8 +247,8 @@ impl<'a> PaperCase<'a> {
         x.open("ssd:Connections", &[])?;
         for (side, output, input) in CONNECTIONS {
             let (from, to) = match side {
-                From::Plant => (self.plant, self.controller),
-                From::Controller => (self.controller, self.plant),
+                Side::Plant => (self.plant, self.controller),
+                Side::Controller => (self.controller, self.plant),
             };
             x.empty(
                 "ssd:Connection",
@@ -419,7 +419,7 @@ fn add_units<'m>(
 /// inputs a connection drives. The other inputs (`V_ref`, `h_ref`) are set by the parameter
 /// binding alone: FMPy 0.3's `get_connections` pairs an unconnected input connector with the
 /// source of the connection it looked at last.
-fn connectors(md: &ModelDescription, side: From) -> impl Iterator<Item = &ScalarVariable> {
+fn connectors(md: &ModelDescription, side: Side) -> impl Iterator<Item = &ScalarVariable> {
     md.variables.iter().filter(move |v| match v.causality {
         Causality::Output => true,
         Causality::Input => CONNECTIONS

@@ -29,6 +29,7 @@ impl Staged {
             Some(dir) if !dir.as_os_str().is_empty() => dir,
             _ => Path::new("."),
         };
+        #[cfg_attr(not(unix), allow(unused_mut))]
         let mut builder = tempfile::Builder::new();
         // A temporary file is the owner's alone (0600); an archive to hand on gets what
         // `File::create` would give it, 0666 less the umask.

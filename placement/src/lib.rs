@@ -30,6 +30,8 @@ pub use spectrum::{eigenvalues, max_pole_error, PoleMatching};
 pub enum PlaceError {
     #[error("wrong sizes: {0}")]
     Shape(String),
+    #[error("bad options: {0}")]
+    BadOptions(String),
     #[error("non-finite entry in {0}")]
     NonFinite(&'static str),
     #[error("pole {} is requested more than rank(B) = {} times", pole_text(*.0), .1)]

@@ -114,8 +114,8 @@ impl Placer {
         out: &mut Design,
     ) -> Result<(), PlaceError> {
         if opts.maxiter == 0 || opts.rtol.is_nan() || opts.rtol > 1.0 {
-            return Err(PlaceError::Shape(format!(
-                "options need maxiter ≥ 1 and rtol ≤ 1, got {opts:?}"
+            return Err(PlaceError::BadOptions(format!(
+                "maxiter must be ≥ 1 and rtol ≤ 1, got {opts:?}"
             )));
         }
         if let Some(w) = warm {

@@ -47,10 +47,19 @@ fn wrong_sizes() {
     assert!(shape(
         place_robust(&a, &b, &poles, &opts, Some(bad_v)).map(|_| ())
     ));
-    let zero_iter = RobustOptions { maxiter: 0, ..opts };
-    assert!(shape(
-        place_robust(&a, &b, &poles, &zero_iter, None).map(|_| ())
-    ));
+    for bad in [
+        RobustOptions { maxiter: 0, ..opts },
+        RobustOptions {
+            rtol: f64::NAN,
+            ..opts
+        },
+        RobustOptions { rtol: 2.0, ..opts },
+    ] {
+        assert!(matches!(
+            place_robust(&a, &b, &poles, &bad, None),
+            Err(PlaceError::BadOptions(_))
+        ));
+    }
     let (k0, q) = paper_rank_one_setup();
     assert!(shape(
         place_rank_one(&a, &b, &poles, &k0.transpose(), &q).map(|_| ())

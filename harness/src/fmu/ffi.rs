@@ -99,6 +99,7 @@ pub type GetBooleanStatusFn = unsafe extern "C" fn(Component, StatusKind, *mut B
 pub type FmuState = *mut c_void;
 pub type GetFmuStateFn = unsafe extern "C" fn(Component, *mut FmuState) -> Status;
 pub type SetFmuStateFn = unsafe extern "C" fn(Component, FmuState) -> Status;
+pub type FreeFmuStateFn = unsafe extern "C" fn(Component, *mut FmuState) -> Status;
 pub type SerializedSizeFn = unsafe extern "C" fn(Component, FmuState, *mut usize) -> Status;
 pub type SerializeFn = unsafe extern "C" fn(Component, FmuState, *mut u8, usize) -> Status;
 pub type DeSerializeFn = unsafe extern "C" fn(Component, *const u8, usize, *mut FmuState) -> Status;
@@ -167,7 +168,7 @@ pub struct Functions {
     pub get_boolean_status: GetBooleanStatusFn,
     pub get_fmu_state: GetFmuStateFn,
     pub set_fmu_state: SetFmuStateFn,
-    pub free_fmu_state: GetFmuStateFn,
+    pub free_fmu_state: FreeFmuStateFn,
     pub serialized_fmu_state_size: SerializedSizeFn,
     pub serialize_fmu_state: SerializeFn,
     pub de_serialize_fmu_state: DeSerializeFn,
