@@ -2,7 +2,6 @@
 //! fresh instance, so the XML can never disagree with the code.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use crate::logging::Category;
 use crate::model::{Causality, Initial, Model, ModelError, Value, VarType, Variability, Variable};
@@ -128,14 +127,6 @@ fn description_xml<M: Model>(full: Option<(&str, &M)>) -> Result<String, ModelEr
     Ok(x)
 }
 
-/// Test helper: the committed file at `path` must equal the generated XML; with
-/// `GHV_BLESS=1` the file is rewritten instead. Panics (fails the test) on a mismatch.
-pub fn assert_committed_xml<M: Model>(path: &Path) {
-    let generated = model_description_xml::<M>()
-        .unwrap_or_else(|e| panic!("cannot generate the model description: {e}"));
-    assert_committed(path, |_| generated);
-}
-
 /// The parameters and calculated parameters of `M` as a Markdown table, in table order: name,
 /// unit (with its display unit), the start value of a fresh instance to six significant digits
 /// (a computed one may differ in its last digits between C libraries), the range a set
@@ -187,56 +178,6 @@ pub fn parameter_table<M: Model>() -> Result<String, ModelError> {
         );
     }
     Ok(t)
-}
-
-/// Test helper: in the Markdown file at `path`, the lines between `<!-- generated: NAME -->`
-/// and `<!-- end generated: NAME -->` must be [`parameter_table`] of `M`; with `GHV_BLESS=1`
-/// they are rewritten instead. Panics (fails the test) on a mismatch or a missing marker.
-pub fn assert_committed_parameter_table<M: Model>(path: &Path, name: &str) {
-    let table = parameter_table::<M>()
-        .unwrap_or_else(|e| panic!("cannot generate the parameter table: {e}"));
-    let (begin, end) = (
-        format!("<!-- generated: {name} -->\n"),
-        format!("<!-- end generated: {name} -->"),
-    );
-    assert_committed(path, |committed| {
-        let from = committed
-            .find(&begin)
-            .map(|i| i + begin.len())
-            .unwrap_or_else(|| panic!("{} has no line {begin:?}", path.display()));
-        let to = committed[from..]
-            .find(&end)
-            .map(|i| from + i)
-            .unwrap_or_else(|| panic!("{} has no line {end:?}", path.display()));
-        format!("{}{table}{}", &committed[..from], &committed[to..])
-    });
-}
-
-/// The committed file at `path` must equal `generate(committed text)`; with `GHV_BLESS=1` it
-/// is rewritten to that instead.
-fn assert_committed(path: &Path, generate: impl FnOnce(&str) -> String) {
-    let committed = std::fs::read_to_string(path).unwrap_or_default();
-    let generated = generate(&committed);
-    if std::env::var("GHV_BLESS").as_deref() == Ok("1") {
-        std::fs::write(path, &generated)
-            .unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
-        return;
-    }
-    if committed.is_empty() {
-        panic!("cannot read {}", path.display());
-    }
-    if committed != generated {
-        let line = committed
-            .lines()
-            .zip(generated.lines())
-            .position(|(a, b)| a != b)
-            .unwrap_or_else(|| committed.lines().count().min(generated.lines().count()));
-        panic!(
-            "{} is stale (first difference at line {}); regenerate with GHV_BLESS=1",
-            path.display(),
-            line + 1
-        );
-    }
 }
 
 fn write_co_simulation(x: &mut String, model_identifier: &str) {

@@ -52,10 +52,11 @@ pub mod model;
 pub mod rules;
 pub mod slave;
 pub mod table;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
 mod units;
 
 pub use model::*;
-pub use table::{check_dependencies, check_start_values, check_table};
 
 /// The raw FMI 2.0 C types the exported symbols use.
 pub use fmi_sys::fmi2 as sys;

@@ -1,13 +1,10 @@
 //! The vocabulary both FMUs write their variable tables in: const builders for a row
 //! ([`input`], [`output`], [`local`], [`parameter`], [`calculated_parameter`] refined by chained
 //! [`Row`] methods), the [`variable_table!`](crate::variable_table) macro that numbers the rows
-//! and declares their value-reference consts from one list, and the checks a model's test
-//! runs on the result ([`check_table`], [`check_start_values`]).
+//! and declares their value-reference consts from one list; a model's tests check the result
+//! with `crate::testing` (feature `testing`).
 
-use crate::machine::Status;
-use crate::model::{Causality, Initial, Model, Value, ValueRef, VarType, Variability, Variable};
-use crate::rules;
-use crate::slave::Slave;
+use crate::model::{Causality, Initial, ValueRef, VarType, Variability, Variable};
 
 /// A variable-table row still without its value reference: only
 /// [`variable_table!`](crate::variable_table) (through [`Row::at`]) turns it into a
@@ -172,7 +169,8 @@ impl Row {
 
     /// For an output: the inputs (value references) it depends on directly, i.e. those that
     /// change it when set at a communication point without a step; `&[]` for none. Written as
-    /// `dependencies` in `ModelStructure/Outputs`; check it with [`check_dependencies`].
+    /// `dependencies` in `ModelStructure/Outputs`; a model's test checks it with
+    /// `testing::check_dependencies`.
     pub const fn depends_on(self, inputs: &'static [ValueRef]) -> Row {
         Row(Variable {
             depends_on: Some(inputs),
@@ -242,7 +240,7 @@ pub fn matrix_index(
 /// }
 ///
 /// assert_eq!((VARIABLES[1].name, VARIABLES[1].vr), ("y", Y));
-/// assert_eq!(fmi2_export::check_table(VARIABLES), Ok(()));
+/// assert_eq!(fmi2_export::testing::check_table(VARIABLES), Ok(()));
 /// ```
 #[macro_export]
 macro_rules! variable_table {
@@ -257,118 +255,11 @@ macro_rules! variable_table {
     };
 }
 
-/// Why `table` is no valid FMI 2.0 variable table: a row whose causality, variability and
-/// `initial` do not combine (which decides whether it has a start value), a bad unit or range,
-/// or a name or value reference used twice. For a model's unit test.
-pub fn check_table(table: &[Variable]) -> Result<(), String> {
-    match rules::table_violation(table) {
-        Some(why) => Err(why),
-        None => Ok(()),
-    }
-}
-
-/// Why a fresh instance of `M` has a start value the export layer itself would refuse to set
-/// (wrong type, not finite, outside the row's range) or the model refuses to take back. For a
-/// model's unit test: the XML writer only checks that the start values can be written.
-pub fn check_start_values<M: Model>() -> Result<(), String> {
-    let mut slave = Slave::<M>::new()?;
-    for v in M::info().variables.iter().filter(|v| rules::has_start(v)) {
-        let mut start = Value::Boolean(false);
-        slave.get(&[v.vr], Some(v.ty), |_, value| {
-            start = value;
-            Ok(())
-        })?;
-        if let Some(why) = slave.set(&[v.vr], [start], Some(v.ty)).reason {
-            return Err(format!("start value {start:?} of {}: {why}", v.name));
-        }
-    }
-    Ok(())
-}
-
-/// Why the outputs' declared direct dependencies ([`Row::depends_on`]) disagree with the
-/// model `M`. A fresh instance is initialised at t = 0 and stepped once over `h`; then each
-/// input in `deltas` (every input of the table, Real) is moved by its delta at that
-/// communication point and back. An output that moves must be declared dependent on the input,
-/// and one declared dependent (explicitly or by the standard's default) must move. For a
-/// model's unit test, so that the declaration cannot drift from the code.
-pub fn check_dependencies<M: Model>(h: f64, deltas: &[(ValueRef, f64)]) -> Result<(), String> {
-    let vars = M::info().variables;
-    if let Some(v) = vars
-        .iter()
-        .find(|v| v.causality == Causality::Input && !deltas.iter().any(|d| d.0 == v.vr))
-    {
-        return Err(format!("input {} (vr {}) has no delta", v.name, v.vr));
-    }
-    let mut slave = Slave::<M>::new()?;
-    for outcome in [
-        slave.setup_experiment(0.0, None),
-        slave.enter_initialization(),
-        slave.exit_initialization(),
-        slave.do_step(0.0, h),
-    ] {
-        if let Some(why) = outcome.reason.filter(|_| outcome.status > Status::Warning) {
-            return Err(why);
-        }
-    }
-    let outputs: Vec<&Variable> = vars
-        .iter()
-        .filter(|v| v.causality == Causality::Output)
-        .collect();
-    let read = |slave: &mut Slave<M>, v: &Variable| -> Result<Value, String> {
-        let mut value = Value::Boolean(false);
-        slave.get(&[v.vr], Some(v.ty), |_, x| {
-            value = x;
-            Ok(())
-        })?;
-        Ok(value)
-    };
-    let base = outputs
-        .iter()
-        .map(|v| read(&mut slave, v))
-        .collect::<Result<Vec<_>, _>>()?;
-    for &(input, delta) in deltas {
-        let Some(iv) = vars.iter().find(|v| v.vr == input) else {
-            return Err(format!("vr {input} is no variable"));
-        };
-        let Value::Real(before) = read(&mut slave, iv)? else {
-            return Err(format!("input {} is not a Real", iv.name));
-        };
-        for x in [before + delta, before] {
-            if let Some(why) = slave
-                .set(&[input], [Value::Real(x)], Some(VarType::Real))
-                .reason
-            {
-                return Err(why);
-            }
-            let restored = x == before;
-            for (v, was) in outputs.iter().zip(&base) {
-                let moves = read(&mut slave, v)? != *was;
-                let declared = v.depends_on.is_none_or(|d| d.contains(&input));
-                if restored && moves {
-                    return Err(format!(
-                        "output {} does not return with {}",
-                        v.name, iv.name
-                    ));
-                }
-                if !restored && moves != declared {
-                    return Err(format!(
-                        "output {} {} when input {} moves by {delta}, but declares {}",
-                        v.name,
-                        if moves { "moves" } else { "stays" },
-                        iv.name,
-                        if declared { "a dependence" } else { "none" },
-                    ));
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::model::VarType::{Boolean, Integer, Real};
+    use crate::testing::{check_start_values, check_table};
 
     crate::variable_table! {
         /// A table using every builder.
@@ -500,7 +391,7 @@ mod tests {
     /// A one-parameter model whose start value is whatever `START` holds.
     mod start {
         use super::*;
-        use crate::model::{Guid, ModelError, ModelInfo, StepOutcome, Value};
+        use crate::model::{Guid, Model, ModelError, ModelInfo, StepOutcome, Value};
         use serde::{Deserialize, Serialize};
 
         crate::variable_table! {

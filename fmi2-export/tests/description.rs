@@ -5,7 +5,8 @@ mod lag;
 
 use std::collections::HashMap;
 
-use fmi2_export::description::{assert_committed_xml, model_description_xml};
+use fmi2_export::description::model_description_xml;
+use fmi2_export::testing::assert_committed_xml;
 use fmi2_export::{Causality, Model, Value, Variable};
 use lag::{Lag, INFO, VARIABLES};
 use quick_xml::events::Event;
@@ -268,7 +269,7 @@ fn outputs_carry_their_declared_direct_dependencies() {
 #[test]
 fn declared_dependencies_match_the_model() {
     assert_eq!(
-        fmi2_export::check_dependencies::<Lag>(0.1, &[(lag::U, 0.5)]),
+        fmi2_export::testing::check_dependencies::<Lag>(0.1, &[(lag::U, 0.5)]),
         Ok(())
     );
 }
@@ -321,10 +322,10 @@ fn a_generated_section_is_checked_between_its_markers() {
         )
     };
     std::fs::write(&path, doc(&table)).unwrap();
-    fmi2_export::description::assert_committed_parameter_table::<Lag>(&path, "Lag");
+    fmi2_export::testing::assert_committed_parameter_table::<Lag>(&path, "Lag");
     std::fs::write(&path, doc(&table.replace("`tau`", "`tau2`"))).unwrap();
     let stale = std::panic::catch_unwind(|| {
-        fmi2_export::description::assert_committed_parameter_table::<Lag>(&path, "Lag")
+        fmi2_export::testing::assert_committed_parameter_table::<Lag>(&path, "Lag")
     });
     if std::env::var("GHV_BLESS").as_deref() != Ok("1") {
         assert!(stale.is_err(), "a changed table must fail the check");

@@ -425,8 +425,11 @@ mod tests {
 
     #[test]
     fn variable_table_and_start_values_are_valid() {
-        assert_eq!(fmi2_export::check_table(VARIABLES), Ok(()));
-        assert_eq!(fmi2_export::check_start_values::<Controller>(), Ok(()));
+        assert_eq!(fmi2_export::testing::check_table(VARIABLES), Ok(()));
+        assert_eq!(
+            fmi2_export::testing::check_start_values::<Controller>(),
+            Ok(())
+        );
     }
 
     #[test]
@@ -719,7 +722,7 @@ mod tests {
             (H_REF, 10.0),
         ];
         assert_eq!(
-            fmi2_export::check_dependencies::<Controller>(0.01, &deltas),
+            fmi2_export::testing::check_dependencies::<Controller>(0.01, &deltas),
             Ok(())
         );
     }

@@ -437,8 +437,8 @@ mod tests {
 
     #[test]
     fn variable_table_and_start_values_are_valid() {
-        assert_eq!(fmi2_export::check_table(VARIABLES), Ok(()));
-        assert_eq!(fmi2_export::check_start_values::<Plant>(), Ok(()));
+        assert_eq!(fmi2_export::testing::check_table(VARIABLES), Ok(()));
+        assert_eq!(fmi2_export::testing::check_start_values::<Plant>(), Ok(()));
     }
 
     #[test]
@@ -803,7 +803,7 @@ mod tests {
     fn declared_dependencies_match_the_forces() {
         let deltas = [(VR_THROTTLE, 0.05), (VR_ELEVON, 0.05)];
         assert_eq!(
-            fmi2_export::check_dependencies::<Plant>(0.01, &deltas),
+            fmi2_export::testing::check_dependencies::<Plant>(0.01, &deltas),
             Ok(())
         );
     }

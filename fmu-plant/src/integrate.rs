@@ -38,7 +38,7 @@ pub fn rk4_step(p: &Params, x: &[f64; N_STATE], u: &[f64; N_INPUT], dt: f64) -> 
 /// may so exceed `max_step` by 1e-9 of it, which no accuracy notices.
 const RATIO_SLACK: f64 = 1e-9;
 
-/// The number of equal sub-steps, none longer than `max_step` (up to [`RATIO_SLACK`]), that
+/// The number of equal sub-steps, none longer than `max_step` (up to `RATIO_SLACK`), that
 /// cover `h`.
 pub fn substeps(h: f64, max_step: f64) -> Result<usize, IntegrateError> {
     if !(h.is_finite() && h > 0.0) {

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use fmi2_export::description::{assert_committed_parameter_table, assert_committed_xml};
+use fmi2_export::testing::{assert_committed_parameter_table, assert_committed_xml};
 use ghv_plant::fmu::Plant;
 
 #[test]
