@@ -80,6 +80,41 @@ pub enum StepReport {
 /// not reported: 1 s at the paper's 10 ms.
 pub const QUIET_STEPS: u64 = 100;
 
+/// Which rejected redesigns are reported: the first of a run of rejections, so that a lasting
+/// one does not flood the log, and a run that started within [`QUIET_STEPS`] of the last
+/// report once the quiet time is over, so that no lasting rejection goes unsaid.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+struct RejectionReports {
+    /// Whether the last due redesign was rejected.
+    rejecting: bool,
+    /// The step index of the last reported rejection.
+    reported_at: Option<u64>,
+    /// Whether the current run of rejections started unreported (within the quiet time).
+    run_unreported: bool,
+}
+
+impl RejectionReports {
+    /// Records the redesign due at step `k`, rejected or not, and says whether it is to be
+    /// reported (only a rejected one ever is).
+    fn record(&mut self, k: u64, rejected: bool) -> bool {
+        let mut report = false;
+        if !rejected {
+            self.run_unreported = false;
+        } else if !self.rejecting || self.run_unreported {
+            let quiet = self
+                .reported_at
+                .is_some_and(|at| k.saturating_sub(at) < QUIET_STEPS);
+            self.run_unreported = quiet;
+            if !quiet {
+                self.reported_at = Some(k);
+                report = true;
+            }
+        }
+        self.rejecting = rejected;
+        report
+    }
+}
+
 /// The controller's whole state.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct AdaptivePif {
@@ -99,14 +134,7 @@ pub struct AdaptivePif {
     step_index: u64,
     designs: u32,
     rejected: u32,
-    /// Whether the last due redesign was rejected, so that only the first of a run is reported.
-    rejecting: bool,
-    /// The step index of the last reported rejection.
-    reported_at: Option<u64>,
-    /// Whether the current run of rejections started unreported (within [`QUIET_STEPS`] of
-    /// a report): it is reported once the quiet time is over, so that no lasting rejection
-    /// goes unsaid.
-    run_unreported: bool,
+    rejections: RejectionReports,
     /// The measured variable (index into [V, γ, h, α_r, q]) the command is held for, if it is.
     holding: Option<usize>,
     /// Due redesigns skipped because the model had not moved (`redesign_tolerance`).
@@ -170,9 +198,7 @@ impl AdaptivePif {
             step_index: 0,
             designs: 1,
             rejected: 0,
-            rejecting: false,
-            reported_at: None,
-            run_unreported: false,
+            rejections: RejectionReports::default(),
             holding: None,
             skipped: 0,
             saturated: false,
@@ -231,7 +257,11 @@ impl AdaptivePif {
     /// design in use, where the next warm design starts, are the only matrices whose size
     /// their types leave open (9 × 9, the augmented system of eq. (15)).
     pub fn check_restored(&self) -> Result<(), String> {
-        if self.reported_at.is_some_and(|at| at >= self.step_index) {
+        if self
+            .rejections
+            .reported_at
+            .is_some_and(|at| at >= self.step_index)
+        {
             return Err("a rejection reported at a step not yet taken".to_owned());
         }
         for (name, m) in [("X", &self.in_use.x), ("V", &self.in_use.v)] {
@@ -309,25 +339,14 @@ impl AdaptivePif {
                         &theta.fixed_view::<5, 5>(0, 0).into_owned(),
                         &theta.fixed_view::<5, 2>(0, 5).into_owned(),
                     );
-                    match &outcome {
-                        Err(e) if !self.rejecting || self.run_unreported => {
-                            let quiet = self
-                                .reported_at
-                                .is_some_and(|at| k.saturating_sub(at) < QUIET_STEPS);
-                            self.run_unreported = quiet;
-                            if !quiet {
-                                self.reported_at = Some(k);
-                                report = StepReport::DesignRejected(format!(
-                                    "redesign at step {k} rejected, gain and G kept: {e} ({} \
-                                     rejected so far)",
-                                    self.rejected
-                                ));
-                            }
-                        }
-                        Err(_) => {}
-                        Ok(()) => self.run_unreported = false,
+                    let said = self.rejections.record(k, outcome.is_err());
+                    if let (true, Err(e)) = (said, &outcome) {
+                        report = StepReport::DesignRejected(format!(
+                            "redesign at step {k} rejected, gain and G kept: {e} ({} rejected \
+                             so far)",
+                            self.rejected
+                        ));
                     }
-                    self.rejecting = outcome.is_err();
                 }
             }
         }
@@ -700,7 +719,7 @@ pub(crate) mod tests {
         *c.identifier_mut().theta_mut() = undesignable;
         assert!(matches!(step(&mut c), StepReport::DesignRejected(_)));
         assert_eq!(c.check_restored(), Ok(()));
-        c.reported_at = Some(c.step_index);
+        c.rejections.reported_at = Some(c.step_index);
         assert!(c.check_restored().is_err(), "a report from the future");
     }
 

@@ -33,9 +33,10 @@ pub struct Params {
     /// S, reference area (m²), eq. (2).
     #[serde(rename = "S")]
     pub s: f64,
-    /// Reference Mach of the ΔM terms.
+    /// Reference Mach of ΔM = Ma − Mach_ref in C_L, C_D, C_T (plant spec §3).
     #[serde(rename = "Mach_ref")]
     pub mach_ref: f64,
+    /// C_L0, lift coefficient at α = δ_e = ΔM = 0, eq. (2) (plant spec §3).
     #[serde(rename = "CL0")]
     pub cl0: f64,
     /// ∂C_L/∂α (1/rad).
@@ -47,16 +48,22 @@ pub struct Params {
     /// ∂C_L/∂Ma (1/Mach).
     #[serde(rename = "CL_M")]
     pub cl_m: f64,
+    /// C_D0, drag coefficient at α = δ_e = ΔM = 0, eq. (2).
     #[serde(rename = "CD0")]
     pub cd0: f64,
+    /// C_Dα, ∂C_D/∂α (1/rad).
     #[serde(rename = "CD_a")]
     pub cd_a: f64,
+    /// C_Dα2, the coefficient of α² in C_D (1/rad²).
     #[serde(rename = "CD_a2")]
     pub cd_a2: f64,
+    /// C_Dδ, ∂C_D/∂δ_e (1/rad).
     #[serde(rename = "CD_de")]
     pub cd_de: f64,
+    /// C_Dδ2, the coefficient of δ_e² in C_D (1/rad²).
     #[serde(rename = "CD_de2")]
     pub cd_de2: f64,
+    /// C_DM, ∂C_D/∂Ma (1/Mach).
     #[serde(rename = "CD_M")]
     pub cd_m: f64,
     /// c1…c8 of the thrust coefficient (Parker β1…β8 / 34 000 lbf/ft).
@@ -65,14 +72,19 @@ pub struct Params {
     /// k_T, scale of the throttle-dependent part of C_T.
     #[serde(rename = "k_T")]
     pub k_thrust: f64,
+    /// C_TM, ∂C_T/∂Ma (1/Mach), eq. (2): with the thrust ∝ q̄ it sets the height mode.
     #[serde(rename = "CT_M")]
     pub ct_m: f64,
+    /// C_M0, pitch-moment coefficient at α = δ_e = 0, eq. (2).
     #[serde(rename = "CM0")]
     pub cm0: f64,
+    /// C_Mα, ∂C_M/∂α (1/rad): positive, the vehicle is statically unstable.
     #[serde(rename = "CM_a")]
     pub cm_a: f64,
+    /// C_Mα2, the coefficient of α² in C_M (1/rad²).
     #[serde(rename = "CM_a2")]
     pub cm_a2: f64,
+    /// C_Mδ, ∂C_M/∂δ_e (1/rad).
     #[serde(rename = "CM_de")]
     pub cm_de: f64,
     /// C_Pδ, hinge normal-force slope (1/rad, reference S).
