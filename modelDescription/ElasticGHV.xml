@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{55c3153a-2a45-8b36-94a2-481b0b8430d6}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ElasticGHV" guid="{3c87f026-4ea4-82cf-9a7f-a2891055f5f9}" description="Elastic generic hypersonic vehicle, Yan eqs. (1)-(4), calibrated to the paper&apos;s Tables I and II" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ElasticGHV" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -191,7 +191,7 @@
     </ScalarVariable>
     <!-- index 26 -->
     <ScalarVariable name="h0" valueReference="101" description="initial altitude; the plant starts at its trim there (AdaptivePIF&apos;s h_trim)" causality="parameter" variability="fixed">
-      <Real unit="m" min="2.2250738585072014e-308" max="85999.95290624202" start="30000"/>
+      <Real unit="m" min="2.2250738585072014e-308" max="85999.952906242" start="30000"/>
     </ScalarVariable>
     <!-- index 27 -->
     <ScalarVariable name="gamma0" valueReference="102" description="initial flight-path angle; the plant starts at its trim there (AdaptivePIF&apos;s gamma_trim)" causality="parameter" variability="fixed">

@@ -1,7 +1,8 @@
 //! Checks for a model crate's own tests (feature `testing`, which a model enables for its
 //! dev-dependency on this crate): the variable table, the start values and the declared
 //! dependencies against the model, and the committed model description and parameter table
-//! against what the table generates. No FMU library links them.
+//! against what the table generates. No FMU library calls them (a build of the workspace's
+//! tests compiles them into the crate all of it shares, unused there).
 
 use std::path::Path;
 
@@ -39,7 +40,7 @@ pub fn check_start_values<M: Model>() -> Result<(), String> {
     Ok(())
 }
 
-/// Why the outputs' declared direct dependencies ([`Row::depends_on`]) disagree with the
+/// Why the outputs' declared direct dependencies ([`Row::depends_on`](crate::table::Row::depends_on)) disagree with the
 /// model `M`. A fresh instance is initialised at t = 0 and stepped once over `h`; then each
 /// input in `deltas` (every input of the table, Real) is moved by its delta at that
 /// communication point and back. An output that moves must be declared dependent on the input,

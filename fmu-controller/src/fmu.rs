@@ -106,7 +106,7 @@ fmi2_export::variable_table! {
     GAMMA_TRIM = 51 => trim(state::GAMMA, parameter("gamma_trim", Real, "trim flight-path angle").angle());
     H_TRIM = 52 => trim(state::H, parameter("h_trim", Real, "trim altitude h0").unit("m"));
     ALPHA_TRIM = 53 => trim(state::ALPHA, parameter("alpha_trim", Real, "trim rigid angle of attack").angle());
-    Q_TRIM = 54 => trim(4, parameter("q_trim", Real, "trim pitch rate").unit("rad/s").display_unit("deg/s"));
+    Q_TRIM = 54 => trim(state::Q, parameter("q_trim", Real, "trim pitch rate").unit("rad/s").display_unit("deg/s"));
     THROTTLE_TRIM = 55 => parameter("throttle_trim", Real, "trim throttle u0").range(THROTTLE_RANGE.0, THROTTLE_RANGE.1).initial(Exact);
     ELEVON_TRIM = 56 => parameter("elevon_trim", Real, "trim rigid elevon u0").angle().range(ELEVON_RANGE_RAD.0, ELEVON_RANGE_RAD.1).initial(Exact);
     A0_11 = 100 => entry(0);

@@ -12,8 +12,8 @@ pub const GAMMA_AIR: f64 = 1.4;
 pub const G0: f64 = 9.806_65;
 /// Top of the table (geopotential m); above it the last layer is extended.
 pub const TOP_GEOPOTENTIAL_M: f64 = 84_852.0;
-/// The top of the table as a geometric altitude (m), ≈ 86 km: the highest flight condition
-/// the plant trims at.
+/// The top of the table as a geometric altitude (m), ≈ 86 km: the plant trims below it (and
+/// the controller takes measurements below it), as both FMUs' variable tables declare.
 pub const TOP_ALTITUDE_M: f64 = R0_M * TOP_GEOPOTENTIAL_M / (R0_M - TOP_GEOPOTENTIAL_M);
 
 /// One layer: base geopotential H_b (m), lapse rate L_b (K/m), base temperature T_b (K),

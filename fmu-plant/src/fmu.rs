@@ -77,7 +77,7 @@ fmi2_export::variable_table! {
     VR_P = 40 => output("P", Real, "P = q̄ S C_Pδ (α + δ_e), normal force at the elevon hinge, eq. (3)").unit("N").depends_on(ELEVON_ONLY);
     // Flight condition and integration.
     VR_V0 = 100 => parameter("V0", Real, "initial speed; the plant starts at its trim there (AdaptivePIF's V_trim)").unit("m/s").positive();
-    VR_H0 = 101 => parameter("h0", Real, "initial altitude; the plant starts at its trim there (AdaptivePIF's h_trim)").unit("m").positive().max(TOP_ALTITUDE_M);
+    VR_H0 = 101 => parameter("h0", Real, "initial altitude; the plant starts at its trim there (AdaptivePIF's h_trim)").unit("m").positive().below(TOP_ALTITUDE_M);
     VR_GAMMA0 = 102 => parameter("gamma0", Real, "initial flight-path angle; the plant starts at its trim there (AdaptivePIF's gamma_trim)").angle().above(-FRAC_PI_2).below(FRAC_PI_2);
     VR_MAX_STEP = 103 => parameter("max_step", Real, "largest RK4 sub-step inside one communication step").unit("s").positive();
     // The trim found at initialisation.
@@ -844,7 +844,8 @@ mod tests {
         }
         // The trim's flight conditions end at the atmosphere table's top and short of ±90°.
         for (vr, x, range) in [
-            (VR_H0, 86_000.0, "(0, 85999.95290624202] m"),
+            (VR_H0, 86_000.0, "(0, 85999.95290624202) m"),
+            (VR_H0, TOP_ALTITUDE_M, "(0, 85999.95290624202) m"),
             (
                 VR_GAMMA0,
                 1.6,
@@ -863,7 +864,7 @@ mod tests {
             assert!(why.contains(range), "{why}");
         }
         let mut s = Slave::<Plant>::new().unwrap();
-        assert_eq!(slave_set(&mut s, VR_H0, TOP_ALTITUDE_M), Outcome::OK);
+        assert_eq!(slave_set(&mut s, VR_H0, 85_999.0), Outcome::OK);
         let mut s = Slave::<Plant>::new().unwrap();
         assert_eq!(
             slave_set(&mut s, VR_ZETA1, 0.0),

@@ -35,7 +35,8 @@ pub fn rk4_step(p: &Params, x: &[f64; N_STATE], u: &[f64; N_INPUT], dt: f64) -> 
 /// t_{k+1} − t_k, which at t = 400 s misses 10 ms by up to ulp(400 s) ≈ 6e-14 s, some 6e-12
 /// relative: a ratio that is an integer up to such rounding must not grow an extra sub-step
 /// (11 instead of 10 on a third of the paper case's steps with a slack of a few ε). A sub-step
-/// may so exceed `max_step` by 1e-9 of it, which no accuracy notices.
+/// may so exceed `max_step` by 1e-9 of it, which no accuracy notices. The slack covers
+/// ulp(t) up to 1e-9 h: to t ≈ 65 000 s at h = 10 ms, 8 000 s at 1 ms.
 const RATIO_SLACK: f64 = 1e-9;
 
 /// The number of equal sub-steps, none longer than `max_step` (up to `RATIO_SLACK`), that

@@ -101,7 +101,7 @@ fn check_condition(v_mps: f64, h_m: f64, gamma_rad: f64) -> Result<(), TrimError
     if !(v_mps.is_finite() && v_mps > 0.0) {
         return bad("V", v_mps, "speed must be positive and finite");
     }
-    if !(h_m.is_finite() && h_m > 0.0 && h_m <= TOP_ALTITUDE_M) {
+    if !(h_m.is_finite() && h_m > 0.0 && h_m < TOP_ALTITUDE_M) {
         return bad(
             "h",
             h_m,

@@ -400,10 +400,15 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 plant.path(),
                 controller.path(),
             )?;
-            // Renamed into place only now that all three are whole: a pack that fails leaves
-            // the folder as it was, not one FMU of the two.
+            // Renamed into place only now that all three are whole, and all three before
+            // anything is printed: a pack that fails while writing leaves the folder as it
+            // was, not one FMU of the two (only a rename itself failing could).
+            let mut written = Vec::new();
             for staged in [plant, controller, ssp] {
-                say(&format!("{}\n", staged.persist()?.display()))?;
+                written.push(staged.persist()?);
+            }
+            for path in written {
+                say(&format!("{}\n", path.display()))?;
             }
             Ok(())
         }

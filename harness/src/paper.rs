@@ -76,9 +76,9 @@ fn csv_path(dir: &Path, m: Method) -> PathBuf {
 }
 
 /// Flies every method, writes `<out>/<M>.csv`, `summary.json` and the figures, and returns the
-/// report `ghv run` prints: how far each method flew and the claims table. Every check, and the start (instantiation and initialisation) of
-/// every method's pair of FMUs, comes before anything is written, so a refusal leaves the
-/// output folder as it was.
+/// report `ghv run` prints: how far each method flew and the claims table. Every check, and
+/// the start (instantiation and initialisation) of every method's pair of FMUs, comes before
+/// anything is written, so a refusal leaves the output folder as it was.
 pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     let grid = TimeGrid::new(req.case.t_end, req.case.step)?;
     plots::init_font()?;

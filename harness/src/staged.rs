@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 /// A finished archive still under a temporary name in its destination's folder; dropped
 /// without [`Staged::persist`], it is deleted.
 #[derive(Debug)]
+#[must_use = "dropped without persist(), the archive is deleted"]
 pub struct Staged {
     file: tempfile::NamedTempFile,
     destination: PathBuf,
@@ -38,7 +39,8 @@ impl Staged {
             use std::os::unix::fs::PermissionsExt;
             builder.permissions(std::fs::Permissions::from_mode(0o666));
         }
-        let file = builder.tempfile_in(dir)?;
+        // Named for who left it, should a killed `ghv` leave it behind.
+        let file = builder.prefix(".ghv-partial-").tempfile_in(dir)?;
         Ok(Staged { file, destination })
     }
 

@@ -47,19 +47,6 @@ fn wrong_sizes() {
     assert!(shape(
         place_robust(&a, &b, &poles, &opts, Some(bad_v)).map(|_| ())
     ));
-    for bad in [
-        RobustOptions { maxiter: 0, ..opts },
-        RobustOptions {
-            rtol: f64::NAN,
-            ..opts
-        },
-        RobustOptions { rtol: 2.0, ..opts },
-    ] {
-        assert!(matches!(
-            place_robust(&a, &b, &poles, &bad, None),
-            Err(PlaceError::BadOptions(_))
-        ));
-    }
     let (k0, q) = paper_rank_one_setup();
     assert!(shape(
         place_rank_one(&a, &b, &poles, &k0.transpose(), &q).map(|_| ())
@@ -249,4 +236,27 @@ fn extreme_magnitudes_give_results_or_errors_never_panics() {
     }
     // Some of these systems are designable (66 designs with this seed): the checks above ran.
     assert!(designed > 10, "{designed}");
+}
+
+#[test]
+fn options_outside_their_domain_are_refused_as_options() {
+    let (a, b) = paper_design_system();
+    let poles = paper_poles();
+    let opts = RobustOptions::default();
+    for bad in [
+        RobustOptions { maxiter: 0, ..opts },
+        RobustOptions {
+            rtol: f64::NAN,
+            ..opts
+        },
+        RobustOptions { rtol: 2.0, ..opts },
+    ] {
+        assert!(
+            matches!(
+                place_robust(&a, &b, &poles, &bad, None),
+                Err(PlaceError::BadOptions(_))
+            ),
+            "{bad:?}"
+        );
+    }
 }

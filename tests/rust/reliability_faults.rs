@@ -160,9 +160,9 @@ fn plant_without_a_trim_is_an_error_naming_the_condition() {
 #[test]
 fn plant_refuses_a_condition_outside_the_trim_domain_at_set() {
     for (name, value, range) in [
-        ("h0", -100.0, "(0, 85999.95290624202] m"),
-        ("h0", 0.0, "(0, 85999.95290624202] m"),
-        ("h0", 90_000.0, "(0, 85999.95290624202] m"),
+        ("h0", -100.0, "(0, 85999.95290624202) m"),
+        ("h0", 0.0, "(0, 85999.95290624202) m"),
+        ("h0", 90_000.0, "(0, 85999.95290624202) m"),
         ("V0", 0.0, "(0, inf) m/s"),
         (
             "gamma0",
