@@ -415,7 +415,7 @@ fn within_depth(xml: &str) -> Result<(), ModelDescriptionError> {
             .read_event()
             .map_err(|e| ModelDescriptionError::Xml(e.to_string()))?;
         let content = match &event {
-            Event::Start(_) | Event::Empty(_) | Event::CData(_) => true,
+            Event::Start(_) | Event::Empty(_) | Event::CData(_) | Event::GeneralRef(_) => true,
             Event::Text(t) => !t.iter().all(u8::is_ascii_whitespace),
             _ => false,
         };
@@ -765,7 +765,7 @@ mod tests {
     fn content_after_the_root_element_is_refused() {
         let ok = xml(OK_ROOT, OK_VARS);
         assert!(ModelDescription::parse(&format!("{ok}\n<!-- a comment -->\n")).is_ok());
-        for tail in ["<junk/>", "<bad>x</bad>", "text", "<![CDATA[x]]>"] {
+        for tail in ["<junk/>", "<bad>x</bad>", "text", "&amp;", "<![CDATA[x]]>"] {
             let err = ModelDescription::parse(&format!("{ok}\n{tail}")).err();
             assert!(
                 matches!(&err, Some(ModelDescriptionError::Xml(e)) if e.contains("after the root")),
