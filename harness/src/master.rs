@@ -422,16 +422,22 @@ pub fn parse_assignment(text: &str) -> Result<(String, String), SimError> {
         .ok_or_else(|| SimError::BadAssignment(text.to_string()))
 }
 
-static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+/// When the first stopping signal came ([`stop_on_signals`]).
+static FIRST_SIGNAL: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+
+/// Signals within this time of the first count as the same request: `timeout` sends SIGTERM
+/// to ghv and then to its process group, i.e. to ghv twice within microseconds.
+const SAME_REQUEST: std::time::Duration = std::time::Duration::from_millis(500);
 
 /// Makes SIGINT, SIGTERM and SIGHUP ask the stepping loops to stop (see [`check_interrupt`]),
 /// so that they return an error and every instance and unpacked FMU folder is dropped as on
-/// any other error. A second signal, for a loop stuck inside an FMU, exits at once.
+/// any other error. A second signal, later than [`SAME_REQUEST`] after the first, for a loop
+/// stuck inside an FMU, exits at once.
 pub fn stop_on_signals() -> Result<(), ctrlc::Error> {
-    use std::sync::atomic::Ordering;
     // ctrlc runs this on a thread of its own, not in the signal handler, so it may print.
     ctrlc::set_handler(|| {
-        if INTERRUPTED.swap(true, Ordering::SeqCst) {
+        let now = std::time::Instant::now();
+        if now.duration_since(*FIRST_SIGNAL.get_or_init(|| now)) > SAME_REQUEST {
             eprintln!("ghv: error: interrupted twice: exiting now, temporary folders may be left");
             std::process::exit(130);
         }
@@ -440,7 +446,7 @@ pub fn stop_on_signals() -> Result<(), ctrlc::Error> {
 
 /// Whether a signal asked to stop ([`stop_on_signals`]).
 pub fn interrupted() -> bool {
-    INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+    FIRST_SIGNAL.get().is_some()
 }
 
 /// An error once a signal asked to stop, at communication point `t` (s) of `grid`.

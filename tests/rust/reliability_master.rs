@@ -411,9 +411,9 @@ fn a_model_exchange_only_fmu_is_described_but_not_simulated() {
 }
 
 /// Runs ghv with `args` and TMPDIR a folder of its own, sends it `signal` (a `kill` name)
-/// once `watched` has 10 lines (so that it is stepping), and checks that it stopped with one
-/// error line and left nothing in TMPDIR.
-fn interrupt(args: &[&str], watched: &Path, signal: &str) {
+/// `times` times in a row once `watched` has 10 lines (so that it is stepping), and checks
+/// that it stopped with one error line and left nothing in TMPDIR.
+fn interrupt(args: &[&str], watched: &Path, signal: &str, times: usize) {
     let tmp = tempfile::tempdir().unwrap();
     let _ = std::fs::remove_file(watched); // An earlier run's.
     let child = std::process::Command::new(GHV)
@@ -436,7 +436,8 @@ fn interrupt(args: &[&str], watched: &Path, signal: &str) {
         "the unpacked FMUs are in TMPDIR"
     );
     let kill = std::process::Command::new("kill")
-        .args([format!("-{signal}"), child.id().to_string()])
+        .arg(format!("-{signal}"))
+        .args(std::iter::repeat_n(child.id().to_string(), times))
         .status()
         .unwrap();
     assert!(kill.success());
@@ -452,11 +453,13 @@ fn a_signal_stops_the_run_and_removes_the_unpacked_fmu() {
     let fmu = build_lag(dir.path(), &LagVariant::default());
     let out = dir.path().join("o.csv");
     let (fmu, out_arg) = (fmu.to_str().unwrap(), out.to_str().unwrap());
-    for signal in ["INT", "TERM"] {
+    // SIGTERM twice at once is what `timeout` sends (to ghv, then to its process group): one
+    // request to stop, not the second signal that exits at once.
+    for (signal, times) in [("INT", 1), ("TERM", 1), ("TERM", 2)] {
         let args = [
             "simulate", fmu, "--out", out_arg, "--t-end", "1e6", "--step", "0.001",
         ];
-        interrupt(&args, &out, signal);
+        interrupt(&args, &out, signal, times);
     }
     // ghv run's flight loop too, on this build's FMUs.
     let results = dir.path().join("paper");
@@ -467,7 +470,7 @@ fn a_signal_stops_the_run_and_removes_the_unpacked_fmu() {
         .into_iter()
         .chain(["--out", results.to_str().unwrap()])
         .collect();
-    interrupt(&args, &results.join("M1.csv"), "INT");
+    interrupt(&args, &results.join("M1.csv"), "INT", 1);
 }
 
 #[test]
