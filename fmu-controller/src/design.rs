@@ -455,28 +455,29 @@ mod tests {
         );
     }
 
+    /// K = D_u⁻¹ K_s D: every method's SI gain places the requested poles on the SI augmented
+    /// system, by eigenvalues computed here rather than the design's own acceptance figure.
     #[test]
-    fn every_method_places_the_requested_poles() {
+    fn every_methods_si_gain_places_the_requested_poles() {
+        let (a, b) = initial();
+        let (a_e, b_e) = augmented(&a, &b);
         for method in METHODS {
             let d = cold(method);
-            assert!(
-                d.pole_error <= POLE_TOLERANCE,
-                "{method:?}: {}",
-                d.pole_error
-            );
-            assert!(d.k.iter().all(|v| v.is_finite()));
+            let closed = a_e - b_e * d.k;
+            let poles = eigenvalues(&DMatrix::from_column_slice(9, 9, closed.as_slice())).unwrap();
+            let err = max_pole_error(&poles, &PAPER_POLES);
+            eprintln!("{method:?}: SI closed-loop pole error {err:.2e}");
+            // M2's eigenvectors (κ₂ ≈ 1e9) leave its computed eigenvalues good to only about
+            // 1e-4 in SI coordinates (2e-5 measured; its characteristic polynomial is checked
+            // to 1e-9 by the placement crate's tests); M1's and M2b's (κ₂ ≤ 3e5) are good to
+            // near rounding.
+            let tolerance = if method == Method::RankOne {
+                1e-4
+            } else {
+                1e-8
+            };
+            assert!(err < tolerance, "{method:?}: pole error {err:.3e}");
         }
-    }
-
-    /// K = D_u⁻¹ K_s D: the SI gain places the same poles on the SI augmented system.
-    #[test]
-    fn si_gain_is_the_design_gain_mapped_back() {
-        let (a, b) = initial();
-        let d = cold(Method::Robust);
-        let (a_e, b_e) = augmented(&a, &b);
-        let closed = a_e - b_e * d.k;
-        let poles = eigenvalues(&DMatrix::from_column_slice(9, 9, closed.as_slice())).unwrap();
-        assert!(max_pole_error(&poles, &PAPER_POLES) < 1e-6);
     }
 
     /// Controller-spec §4: a warm one-sweep redesign, repeated, stays within 4e-6 (relative K)

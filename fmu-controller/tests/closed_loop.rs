@@ -7,14 +7,18 @@
 //!
 //! This loop calls the models directly (no FMI, the plant integrated here); `ghv run` flies the
 //! same case through both FMUs and `tests/rust/paper_case.rs` checks it against the same
-//! expectations.
+//! expectations (M1's figures from the same file, `tests/reference/paper-case-m1.json`).
 
 use ghv_controller::controller::{AdaptivePif, Settings, StepReport};
 use ghv_controller::defaults::{initial_model, PAPER_GAMMA_RAD, PAPER_H_M, PAPER_V_MPS};
-use ghv_controller::design::Method;
+use ghv_controller::design::{design, Method, RankOneSettings, Start, PAPER_POLES};
 use ghv_controller::State;
 use ghv_plant::{integrate::rk4_step, params::Params, trim::trim};
 use nalgebra::Vector2;
+
+#[path = "../../tests/reference/reference.rs"]
+mod reference;
+use reference::assert_matches_reference;
 
 const STEP_S: f64 = 0.01;
 const SUBSTEPS: usize = 10;
@@ -50,7 +54,13 @@ struct Flight {
     rejected: u32,
     /// ‖Θ̂ − Θ0‖_F / ‖Θ0‖_F at the end.
     theta_change: f64,
+    /// M1 only: the largest ‖K − K_cold‖_F / ‖K_cold‖_F, every [`COLD_CHECK_EVERY`] steps, of
+    /// the warm-started gain in use against a cold 30-sweep design on the same Θ̂.
+    warm_drift_max: f64,
 }
+
+/// Steps between the cold designs a robust flight's warm gain is compared with (5 s).
+const COLD_CHECK_EVERY: usize = 500;
 
 fn fly(method: Method, t_end_s: f64) -> Flight {
     let p = Params::default();
@@ -89,6 +99,25 @@ fn fly(method: Method, t_end_s: f64) -> Flight {
             f.lost = true;
             break;
         }
+        // The gain in use was designed from the Θ̂ this very step identified (spec §3).
+        if method == Method::Robust && k % COLD_CHECK_EVERY == 0 {
+            let theta = c.theta();
+            let (a, b) = (
+                theta.fixed_view::<5, 5>(0, 0),
+                theta.fixed_view::<5, 2>(0, 5),
+            );
+            let cold = design(
+                Method::Robust,
+                &a.into_owned(),
+                &b.into_owned(),
+                &PAPER_POLES,
+                &RankOneSettings::default(),
+                Start::Cold,
+            )
+            .unwrap();
+            let drift = (c.design().k - cold.k).norm() / cold.k.norm();
+            f.warm_drift_max = f.warm_drift_max.max(drift);
+        }
         for _ in 0..SUBSTEPS {
             x = rk4_step(&p, &x, &[u[0], u[1]], STEP_S / SUBSTEPS as f64);
         }
@@ -105,26 +134,23 @@ fn fly(method: Method, t_end_s: f64) -> Flight {
 fn robust_design_tracks_the_paper_case_for_400_s() {
     let f = fly(Method::Robust, 400.0);
     assert!(!f.lost, "lost at {} s", f.t_reached_s);
-    // Issue 4's independent reference simulation of the same spec: "figures far from these
-    // (more than ~10 %) mean a bug". Each within 10 % of the reference, or within the rounding
-    // of the digits quoted where that is wider (α_r's "about −0.2°" has one: ±0.05°).
-    let expected: [(&str, f64, f64, f64); 7] = [
-        ("max |V − V*| (m/s)", f.v_err_max, 10.0, 0.5),
-        ("max |h − h*| (m)", f.h_err_max, 80.0, 5.0),
-        ("min α_r (deg)", f.alpha_min_deg, -0.2, 0.05),
-        ("max α_r (deg)", f.alpha_max_deg, 1.2, 0.05),
-        ("throttle peak", f.throttle_max, 0.31, 0.005),
-        ("min elevon (deg)", f.elevon_min_deg, -7.9, 0.05),
-        ("max elevon (deg)", f.elevon_max_deg, -3.4, 0.05),
-    ];
-    for (what, got, reference, rounding) in expected {
-        let tolerance = (0.1 * reference.abs()).max(rounding);
-        assert!(
-            (got - reference).abs() <= tolerance,
-            "{what}: {got}, reference {reference} ± {tolerance}"
-        );
-    }
+    assert_matches_reference(&[
+        ("v_err_max", f.v_err_max),
+        ("h_err_max", f.h_err_max),
+        ("alpha_min_deg", f.alpha_min_deg),
+        ("alpha_max_deg", f.alpha_max_deg),
+        ("throttle_max", f.throttle_max),
+        ("elevon_min_deg", f.elevon_min_deg),
+        ("elevon_max_deg", f.elevon_max_deg),
+    ]);
     assert_eq!(f.rejected, 0);
+    // Controller-spec §4: on the paper's case a warm one-sweep redesign every step stays within
+    // 4e-6 (relative K) of a cold 30-sweep design.
+    assert!(
+        f.warm_drift_max > 0.0 && f.warm_drift_max < 4e-6,
+        "warm against cold gain: {:.3e}",
+        f.warm_drift_max
+    );
     // Controller-spec §5: with α = 0.001 Θ̂ moves by well under 1 % over 400 s.
     assert!(
         f.theta_change > 0.0 && f.theta_change < 0.01,

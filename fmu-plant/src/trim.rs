@@ -227,8 +227,10 @@ mod tests {
             ("fore", t.forces.fore_body_deformation / DEG, 0.1229),
             ("aft", t.forces.aft_body_deformation / DEG, 0.1816),
         ];
+        // The spec's calibration met these to < 1e-14; params.json's constants, rounded in
+        // their last digits, leave 2.1e-10 (α_r): 1e-9 holds the entries to that.
         for (name, got, want) in cases {
-            assert!(rel(got, want) <= 1e-6, "{name}: {got} vs {want}");
+            assert!(rel(got, want) <= 1e-9, "{name}: {got} vs {want}");
         }
         assert!(t.residual < 1e-12, "residual {}", t.residual);
         assert_eq!((t.x[Q], t.x[GAMMA]), (0.0, 0.0));

@@ -315,12 +315,13 @@ mod tests {
 
     #[test]
     fn tables_reproduce_the_specs_stated_agreement() {
-        // plant-spec §6: every Table I entry within 1e-4 relative; §7: elastic poles and
-        // short period within 1 %, the phugoid the known exception.
+        // plant-spec §6: every Table I entry met (< 1e-14 there; 2.1e-10 with params.json's
+        // rounded constants, so 1e-9 here); §7: elastic poles and short period within 1 %, the
+        // phugoid the known exception.
         let t = trim(&Params::default(), PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD).unwrap();
         for r in trim_rows(&t) {
             match relative_difference(r.paper, r.model) {
-                Some(d) => assert!(d < 1e-4, "{}: {} vs {}", r.quantity, r.model, r.paper),
+                Some(d) => assert!(d < 1e-9, "{}: {} vs {}", r.quantity, r.model, r.paper),
                 None => assert!(r.model.abs() < 1e-9, "{}: {}", r.quantity, r.model),
             }
         }

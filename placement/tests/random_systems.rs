@@ -29,8 +29,8 @@ fn robust_design_places_the_poles_of_random_systems() {
             err < 1e-8,
             "trial {trial} (n = {n}): closed-loop eigenvalues off by {err:e}"
         );
+        // The sweep count and κ₂ against scipy's: tests/python/test_placement_scipy.py.
         assert!(d.kappa >= 1.0 && d.kappa.is_finite());
-        assert!(d.sweeps >= 1 && d.sweeps <= 30);
     }
 }
 

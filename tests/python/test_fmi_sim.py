@@ -145,13 +145,18 @@ def test_inputs_stepped_between_grid_points_give_the_same_bits(fmi_sim_bin, ghv_
                                                                tmp_path, case):
     fmu_name, stop, changes, sets = STEPPED[case]
     fmu = fmu_dir / fmu_name
-    now = start_values_of_inputs(fmu)
-    first, steps = list(now.values()), []
-    for k, name, value in changes:
-        now[name] = value
-        steps.append((k, list(now.values())))
-    table = tmp_path / "inputs.csv"
-    write_halfway_table(table, list(now), first, steps)
+    inputs = start_values_of_inputs(fmu)
+
+    def table_of(changes, work):
+        now, steps = dict(inputs), []
+        for k, name, value in changes:
+            now[name] = value
+            steps.append((k, list(now.values())))
+        work.mkdir(exist_ok=True)
+        write_halfway_table(work / "inputs.csv", list(inputs), list(inputs.values()), steps)
+        return work / "inputs.csv"
+
+    table = table_of(changes, tmp_path)
     names, rows = fmi_sim(fmi_sim_bin, fmu, tmp_path, interval=H, stop=stop, table=table,
                           sets=sets)
     ghv_names, ghv_rows = ghv_simulate(ghv_bin, fmu, tmp_path, step=H, stop=stop, table=table,
@@ -160,15 +165,17 @@ def test_inputs_stepped_between_grid_points_give_the_same_bits(fmi_sim_bin, ghv_
     # a set without a step between), so even the outputs depending directly on an input agree
     # where it changed: every value, to the bit.
     direct = direct_outputs(fmu)
-    moved = {(k, n) for k, changed, _ in changes
-             for n, depends_on in direct.items() if changed in depends_on}
-    assert moved, "each FMU has outputs with direct inputs among those stepped"
+    assert any(changed in depends_on for _, changed, _ in changes
+               for depends_on in direct.values()), "outputs with direct inputs among those stepped"
     assert_same_bits(names, rows, ghv_names, ghv_rows)
-    # ...and each step did reach the FMU: the row after the point where it changed shows it.
-    for k, changed, _ in changes:
-        cols = [names.index(n) for row, n in moved if row == k]
-        if cols:
-            assert not np.array_equal(rows[k, cols], rows[k + 1, cols]), (changed, rows[k, 0])
+    # ...and each step did reach the FMU at its point, not before: without it, every row up to
+    # its point is the same, and some row after it is not.
+    for i, (k, changed, _) in enumerate(changes):
+        work = tmp_path / f"without-{i}"
+        table = table_of(changes[:i] + changes[i + 1:], work)
+        _, without = ghv_simulate(ghv_bin, fmu, work, step=H, stop=stop, table=table, sets=sets)
+        assert np.array_equal(rows[:k + 1], without[:k + 1]), (changed, k)
+        assert not np.array_equal(rows[k + 1:], without[k + 1:]), (changed, k)
 
 
 REPLAY_S = 20.0

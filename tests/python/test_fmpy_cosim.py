@@ -166,13 +166,18 @@ def test_both_masters_see_the_same_outcome(ghv_run, fmpy_run, case, method):
 
 def test_the_cases_cover_full_flights_and_lost_control(fmpy_run):
     # controller-spec / paper: M1 flies the whole paper case, M2 loses the vehicle early; M1
-    # flies the gentle descent too. So the comparisons above cover full flights in two cases
-    # as well as the loss-of-control path.
+    # flies the gentle descent too, and both lose it in the steep one. So the comparisons above
+    # cover full flights in three cases as well as the loss-of-control path of both methods.
     for case in ("paper", "gentle_descent", "other_condition"):
         m1 = fmpy_run(case, "M1")
         assert m1.lost_control is None and m1.t_reached == CASES[case]["t_end"], case
     m2 = fmpy_run("paper", "M2")
     assert m2.lost_control is not None and m2.t_reached < CASES["paper"]["t_end"]
+    # README, "Known deviations and limits": a descent of 1.3 km or more drives the throttle
+    # to 0 and loses even M1 within seconds (2.6 s for -2000 m), M2 sooner.
+    for method in ("M1", "M2"):
+        lost = fmpy_run("descent", method)
+        assert lost.lost_control is not None and lost.t_reached < 5.0, (method, lost.t_reached)
 
 
 def test_another_condition_is_tracked_only_with_the_plants_trim_copied(fmpy_run, plant_fmu,

@@ -17,7 +17,11 @@ from scipy.signal import place_poles
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 GAIN_RTOL = 1e-8  # controller-spec §4: the cold design reproduces scipy's gain
-KAPPA_SLACK = 1.10  # random systems: Rust κ₂ within 10 % of scipy's, or better
+# Random systems: the same algorithm, the same sweeps, but rounding in another order, which the
+# sweeps amplify on the worse-conditioned systems (up to 3.5e-5 in gain and 2.2e-5 in κ₂ on
+# these 60, the worst an n = 9 system with κ₂ ≈ 8.6e3; most agree to 1e-9). The issue asks for
+# κ₂ within 10 % of scipy's or better; both gain and κ₂ are held to 1e-4 here.
+RANDOM_RTOL = 1e-4
 RANDOM_SYSTEMS = 60
 SCIPY_POLE_RTOL = 1e-4
 CLOSED_LOOP_POLE_RTOL = 1e-8
@@ -104,7 +108,7 @@ def _random_problem(rng: np.random.Generator, inputs: int = 2):
     return a, b, np.concatenate([real, upper, upper.conj()])
 
 
-def test_random_systems_match_scipy_conditioning_and_poles(place_json):
+def test_random_systems_match_scipy_sweeps_gain_conditioning_and_poles(place_json):
     rng = np.random.default_rng(20240607)
     for trial in range(RANDOM_SYSTEMS):
         a, b, poles = _random_problem(rng)
@@ -116,11 +120,18 @@ def test_random_systems_match_scipy_conditioning_and_poles(place_json):
             "method": "robust",
         }
         got = _rust(place_json, problem)
+        # scipy's stopping test (rtol 1e-3 on det X) fires after 2-8 sweeps on all but two of
+        # these systems: the sweep count tells whether Rust stops where scipy does.
+        assert got["sweeps"] == ref.nb_iter, f"trial {trial}: {got['sweeps']} sweeps vs scipy's {ref.nb_iter}"
+        assert got["converged"] == (ref.nb_iter < 30), f"trial {trial}: converged {got['converged']}"
         kappa_ref = _kappa(ref.X)
-        assert got["kappa"] <= KAPPA_SLACK * kappa_ref, (
-            f"trial {trial}: κ₂ {got['kappa']:.4g} vs scipy {kappa_ref:.4g}"
+        assert abs(got["kappa"] / kappa_ref - 1) <= RANDOM_RTOL, (
+            f"trial {trial}: κ₂ {got['kappa']:.6g} vs scipy {kappa_ref:.6g}"
         )
-        closed = a - b @ np.array(got["k"])
+        k = np.array(got["k"])
+        rel = np.linalg.norm(k - ref.gain_matrix) / np.linalg.norm(ref.gain_matrix)
+        assert rel <= RANDOM_RTOL, f"trial {trial}: relative gain difference {rel:.3e}"
+        closed = a - b @ k
         # M1's eigenvectors are well conditioned, so the eigenvalues computed back from the gain
         # are the requested ones to near rounding (worst ≈ 6e-11 on these systems): 1e-8 flat.
         err = _pole_error(np.linalg.eigvals(closed), poles)

@@ -8,6 +8,10 @@ use ghv_system_tests::{read_csv, run_ghv};
 use nalgebra::DMatrix;
 use pole_placement::{eigenvalues, max_pole_error};
 
+#[path = "../reference/reference.rs"]
+mod reference;
+use reference::assert_matches_reference;
+
 const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
 
 /// When M2 and M2b lose the vehicle (controller-spec §4: ≈ 0.8 s, about 2 s), and how far from
@@ -73,6 +77,25 @@ fn paper_case_holds_the_papers_claims() {
     let (header, rows) = read_csv(&out.join("M1.csv"));
     assert_eq!(header[0], "t");
     assert_eq!(rows.len(), 40_001);
+    // The flight through the FMUs against the independent reference, as the plain-Rust loop
+    // of fmu-controller/tests/closed_loop.rs is: a fault on the FMU path alone shows here.
+    let column = |name: &str| {
+        let j = header.iter().position(|h| h == name).unwrap();
+        rows.iter().map(move |r| r[j])
+    };
+    let elevon_deg = || column("elevon_cmd").map(f64::to_degrees);
+    assert_matches_reference(&[
+        ("v_err_max", num("M1", "v_err_max")),
+        ("h_err_max", num("M1", "h_err_max")),
+        ("alpha_min_deg", num("M1", "alpha_min_deg")),
+        ("alpha_max_deg", num("M1", "alpha_max_deg")),
+        (
+            "throttle_max",
+            column("throttle_cmd").fold(f64::MIN, f64::max),
+        ),
+        ("elevon_min_deg", elevon_deg().fold(f64::MAX, f64::min)),
+        ("elevon_max_deg", elevon_deg().fold(f64::MIN, f64::max)),
+    ]);
 
     // M2: lost, and reported so, at about 0.8 s.
     assert_lost_at(&summary, &out, "M2", M2_LOST_S);
@@ -151,9 +174,18 @@ fn m1_and_m2_place_the_same_poles_on_the_rigid_model() {
         .unwrap();
         let k_s = DMatrix::from_column_slice(2, 9, d.k_s.as_slice());
         let closed = eigenvalues(&(&a_s - &b_s * k_s)).unwrap();
-        // M2's κ₂(X) ≈ 1e9 leaves its computed eigenvalues good to about 1e-6 only (spec §4).
+        // M2's κ₂(X) ≈ 1e9 leaves its computed eigenvalues good to about 1e-6 only (spec §4);
+        // M1's (κ₂ ≈ 3e4) are good to near rounding.
+        let tolerance = if method == Method::RankOne {
+            1e-4
+        } else {
+            1e-8
+        };
         let err = max_pole_error(&closed, &PAPER_POLES);
-        assert!(err < 1e-4, "{method:?}: closed-loop poles off by {err:e}");
+        assert!(
+            err < tolerance,
+            "{method:?}: closed-loop poles off by {err:e}"
+        );
         kappas.push(d.kappa);
     }
     assert!(kappas[1] > 100.0 * kappas[0], "κ₂: {kappas:?}");

@@ -220,6 +220,11 @@ fn run_writes_csv_summary_figures_and_claims() {
     assert_eq!(json["case"]["step"], step);
     let runs = json["runs"].as_object().unwrap();
     assert_eq!(runs.keys().collect::<Vec<_>>(), ["M1", "M2"]);
+    // Both outcomes appear in 2 s: M1 flies, M2 is lost at about 0.8 s.
+    assert_eq!(
+        (&runs["M1"]["stable"], &runs["M2"]["stable"]),
+        (&serde_json::json!(true), &serde_json::json!(false))
+    );
     for (label, run) in runs {
         let mut keys: Vec<&str> = run
             .as_object()
@@ -239,6 +244,8 @@ fn run_writes_csv_summary_figures_and_claims() {
         if stable {
             assert_eq!(t_last, t_end);
             assert_eq!(rows.len(), (t_end / step).round() as usize + 1);
+        } else {
+            assert!(t_last < t_end, "{label}");
         }
     }
     assert_eq!(runs["M1"]["method"], "robust");

@@ -91,7 +91,9 @@ fn lag_follows_its_analytic_solution_under_held_inputs() {
         assert_eq!(row[0], k as f64 * h, "communication points are k·h");
         let exact = analytic(row[0], tau, y0, &u);
         assert!(
-            (row[1] - exact).abs() <= 1e-6,
+            // The lag steps exactly under a held input and the switches lie on the grid:
+            // only rounding separates it from the analytic solution.
+            (row[1] - exact).abs() <= 1e-12,
             "t={} y={} exact={exact}",
             row[0],
             row[1]
