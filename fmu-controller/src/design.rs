@@ -448,6 +448,13 @@ mod tests {
             "M2b κ₂(X) = {:.3e}",
             m2b.kappa
         );
+        // Issue 3: on the paper's system M2's κ₂(X) is at least 100× M1's.
+        assert!(
+            m2.kappa >= 100.0 * m1.kappa,
+            "κ₂: M1 {}, M2 {}",
+            m1.kappa,
+            m2.kappa
+        );
         let kappa_ratio = m2b.kappa / m1.kappa;
         assert!(
             (8.0..12.0).contains(&kappa_ratio),
@@ -468,9 +475,9 @@ mod tests {
             let err = max_pole_error(&poles, &PAPER_POLES);
             eprintln!("{method:?}: SI closed-loop pole error {err:.2e}");
             // M2's eigenvectors (κ₂ ≈ 1e9) leave its computed eigenvalues good to only about
-            // 1e-4 in SI coordinates (2e-5 measured; its characteristic polynomial is checked
-            // to 1e-9 by the placement crate's tests); M1's and M2b's (κ₂ ≤ 3e5) are good to
-            // near rounding.
+            // 1e-4 in SI coordinates (1.9e-5 measured; its characteristic polynomial is checked
+            // to 1e-9 by the placement crate's tests); M1's and M2b's (κ₂ ≤ 3e5) to near
+            // rounding (1.8e-13 and 1.9e-12 measured).
             let tolerance = if method == Method::RankOne {
                 1e-4
             } else {

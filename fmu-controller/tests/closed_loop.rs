@@ -99,8 +99,9 @@ fn fly(method: Method, t_end_s: f64) -> Flight {
             f.lost = true;
             break;
         }
-        // The gain in use was designed from the Θ̂ this very step identified (spec §3).
-        if method == Method::Robust && k % COLD_CHECK_EVERY == 0 {
+        // The gain in use was designed from the Θ̂ this very step identified (spec §3); at
+        // k = 0 there is no redesign yet (the initial cold design is in use).
+        if method == Method::Robust && k > 0 && k % COLD_CHECK_EVERY == 0 {
             let theta = c.theta();
             let (a, b) = (
                 theta.fixed_view::<5, 5>(0, 0),

@@ -431,17 +431,23 @@ const SAME_REQUEST: std::time::Duration = std::time::Duration::from_millis(500);
 
 /// Makes SIGINT, SIGTERM and SIGHUP ask the stepping loops to stop (see [`check_interrupt`]),
 /// so that they return an error and every instance and unpacked FMU folder is dropped as on
-/// any other error. A second signal, later than [`SAME_REQUEST`] after the first, for a loop
-/// stuck inside an FMU, exits at once.
+/// any other error. A second signal, [`SAME_REQUEST`] or more after the first, for a loop
+/// stuck inside an FMU, exits at once. The handlers replace whatever the signals' dispositions
+/// were, an ignored SIGHUP under `nohup` included.
 pub fn stop_on_signals() -> Result<(), ctrlc::Error> {
     // ctrlc runs this on a thread of its own, not in the signal handler, so it may print.
     ctrlc::set_handler(|| {
         let now = std::time::Instant::now();
-        if now.duration_since(*FIRST_SIGNAL.get_or_init(|| now)) > SAME_REQUEST {
+        if !same_request(*FIRST_SIGNAL.get_or_init(|| now), now) {
             eprintln!("ghv: error: interrupted twice: exiting now, temporary folders may be left");
             std::process::exit(130);
         }
     })
+}
+
+/// Whether a signal at `now` repeats the request of the first, at `first`.
+fn same_request(first: std::time::Instant, now: std::time::Instant) -> bool {
+    now.duration_since(first) < SAME_REQUEST
 }
 
 /// Whether a signal asked to stop ([`stop_on_signals`]).
@@ -855,6 +861,16 @@ impl<'a> Simulation<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn signals_within_half_a_second_of_the_first_are_one_request() {
+        let first = std::time::Instant::now();
+        let after = |ms| first + std::time::Duration::from_millis(ms);
+        assert!(same_request(first, first));
+        assert!(same_request(first, after(499)));
+        assert!(!same_request(first, after(500)));
+        assert!(!same_request(first, after(5000)));
+    }
 
     #[test]
     fn grid_points_are_multiples_of_the_step() {

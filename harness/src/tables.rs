@@ -315,9 +315,9 @@ mod tests {
 
     #[test]
     fn tables_reproduce_the_specs_stated_agreement() {
-        // plant-spec §6: every Table I entry met (< 1e-14 there; 2.1e-10 with params.json's
-        // rounded constants, so 1e-9 here); §7: elastic poles and short period within 1 %, the
-        // phugoid the known exception.
+        // The rows `ghv trim` prints carry the trim's values in the table's units, each beside
+        // its Table I entry (the trim itself meets them to 2.1e-10: trim.rs); §7: elastic poles
+        // and short period within 1 %, the phugoid the known exception.
         let t = trim(&Params::default(), PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD).unwrap();
         for r in trim_rows(&t) {
             match relative_difference(r.paper, r.model) {

@@ -16,11 +16,13 @@
  * PENDING: the step is done but said to run on, fmi2GetStatus(fmi2DoStepStatus) delivers
  * fmi2Pending twice and then fmi2OK, and any other call meanwhile aborts (§4.2.3); or STUCK:
  * the step is said to run on, fmi2GetStatus cannot say (fmi2Discard), and once fmi2CancelStep
- * has cancelled it any call but fmi2FreeInstance aborts.
+ * has cancelled it any call but fmi2FreeInstance aborts; or BLOCK: the step does not return
+ * for 30 s (an FMU stuck in a call, which no master's flag can reach), then fails.
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "fmi2_min.h"
 
@@ -36,6 +38,7 @@
 #endif
 
 #define STUCK 6
+#define BLOCK 7
 #ifndef HOLD_FAIL_STATUS
 #define HOLD_FAIL_STATUS ERROR
 #endif
@@ -145,6 +148,12 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
         case STUCK:
             m->polls = -1;
             return PENDING;
+        case BLOCK: {
+            /* A signal handler ends sleep() early; a stuck call sleeps on. */
+            unsigned left = 30;
+            while ((left = sleep(left)) > 0) {}
+            return ERROR;
+        }
         case FATAL:
             fatal_returned = 1;
             m->cb->logger(m->cb->env, m->name, FATAL, "logStatusFatal", "fail_at reached");

@@ -168,14 +168,14 @@ def test_inputs_stepped_between_grid_points_give_the_same_bits(fmi_sim_bin, ghv_
     assert any(changed in depends_on for _, changed, _ in changes
                for depends_on in direct.values()), "outputs with direct inputs among those stepped"
     assert_same_bits(names, rows, ghv_names, ghv_rows)
-    # ...and each step did reach the FMU at its point, not before: without it, every row up to
-    # its point is the same, and some row after it is not.
+    # ...and each step did reach the FMU at its point, neither before nor after: without it,
+    # every row up to its point is the same, and the row after it is not.
     for i, (k, changed, _) in enumerate(changes):
         work = tmp_path / f"without-{i}"
         table = table_of(changes[:i] + changes[i + 1:], work)
         _, without = ghv_simulate(ghv_bin, fmu, work, step=H, stop=stop, table=table, sets=sets)
         assert np.array_equal(rows[:k + 1], without[:k + 1]), (changed, k)
-        assert not np.array_equal(rows[k + 1:], without[k + 1:]), (changed, k)
+        assert not np.array_equal(rows[k + 1], without[k + 1]), (changed, k)
 
 
 REPLAY_S = 20.0

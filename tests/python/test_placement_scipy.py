@@ -19,9 +19,10 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 GAIN_RTOL = 1e-8  # controller-spec §4: the cold design reproduces scipy's gain
 # Random systems: the same algorithm, the same sweeps, but rounding in another order, which the
 # sweeps amplify on the worse-conditioned systems (up to 3.5e-5 in gain and 2.2e-5 in κ₂ on
-# these 60, the worst an n = 9 system with κ₂ ≈ 8.6e3; most agree to 1e-9). The issue asks for
-# κ₂ within 10 % of scipy's or better; both gain and κ₂ are held to 1e-4 here.
-RANDOM_RTOL = 1e-4
+# these 60, the worst an n = 9 system with κ₂ ≈ 8.6e3; most agree to 1e-9), and scipy's LAPACK
+# rounds by the kernels it picks for the CPU. The issue asks for κ₂ within 10 % of scipy's or
+# better; both gain and κ₂ are held to 1e-3 here.
+RANDOM_RTOL = 1e-3
 RANDOM_SYSTEMS = 60
 SCIPY_POLE_RTOL = 1e-4
 CLOSED_LOOP_POLE_RTOL = 1e-8
@@ -56,10 +57,16 @@ def _rust(exe: pathlib.Path, problem: dict) -> dict:
 
 
 def _scipy(a, b, poles, maxiter=30):
-    with warnings.catch_warnings():
+    return _scipy_and_convergence(a, b, poles, maxiter)[0]
+
+
+def _scipy_and_convergence(a, b, poles, maxiter=30):
+    """scipy's design, and whether its stopping test fired (scipy warns when it did not)."""
+    with warnings.catch_warnings(record=True) as caught:
         # The stopping test never fires on the paper's system: 30 sweeps are the design.
-        warnings.simplefilter("ignore", UserWarning)
-        return place_poles(a, b, poles, method="YT", maxiter=maxiter)
+        warnings.simplefilter("always", UserWarning)
+        ref = place_poles(a, b, poles, method="YT", maxiter=maxiter)
+    return ref, not any("Convergence was not reached" in str(w.message) for w in caught)
 
 
 def _kappa(x: np.ndarray) -> float:
@@ -112,7 +119,7 @@ def test_random_systems_match_scipy_sweeps_gain_conditioning_and_poles(place_jso
     rng = np.random.default_rng(20240607)
     for trial in range(RANDOM_SYSTEMS):
         a, b, poles = _random_problem(rng)
-        ref = _scipy(a, b, poles)
+        ref, scipy_converged = _scipy_and_convergence(a, b, poles)
         problem = {
             "a": a.tolist(),
             "b": b.tolist(),
@@ -123,7 +130,7 @@ def test_random_systems_match_scipy_sweeps_gain_conditioning_and_poles(place_jso
         # scipy's stopping test (rtol 1e-3 on det X) fires after 2-8 sweeps on all but two of
         # these systems: the sweep count tells whether Rust stops where scipy does.
         assert got["sweeps"] == ref.nb_iter, f"trial {trial}: {got['sweeps']} sweeps vs scipy's {ref.nb_iter}"
-        assert got["converged"] == (ref.nb_iter < 30), f"trial {trial}: converged {got['converged']}"
+        assert got["converged"] == scipy_converged, f"trial {trial}: converged {got['converged']}"
         kappa_ref = _kappa(ref.X)
         assert abs(got["kappa"] / kappa_ref - 1) <= RANDOM_RTOL, (
             f"trial {trial}: κ₂ {got['kappa']:.6g} vs scipy {kappa_ref:.6g}"

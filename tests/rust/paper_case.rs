@@ -2,11 +2,7 @@
 //! from the trim at Mach 10, 30 km, 400 s, 10 ms, M1 and M2) through both FMUs, checked against
 //! the paper's claims (section VII) and the controller spec's M2 outcome.
 
-use ghv_controller::defaults::initial_model;
-use ghv_controller::design::{design, design_system, Method, RankOneSettings, Start, PAPER_POLES};
 use ghv_system_tests::{read_csv, run_ghv};
-use nalgebra::DMatrix;
-use pole_placement::{eigenvalues, max_pole_error};
 
 #[path = "../reference/reference.rs"]
 mod reference;
@@ -153,40 +149,4 @@ fn unoptimised_design_loses_the_vehicle_at_about_2_s() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_lost_at(&summary, &out, "M2b", M2B_LOST_S);
-}
-
-/// Both methods place the same nine poles on the rigid model (the initial A0, B0): they differ
-/// only in the eigenvectors, which is the paper's comparison.
-#[test]
-fn m1_and_m2_place_the_same_poles_on_the_rigid_model() {
-    let m = initial_model().unwrap();
-    let (a_s, b_s) = design_system(&m.a0, &m.b0);
-    let mut kappas = Vec::new();
-    for method in [Method::Robust, Method::RankOne] {
-        let d = design(
-            method,
-            &m.a0,
-            &m.b0,
-            &PAPER_POLES,
-            &RankOneSettings::default(),
-            Start::Cold,
-        )
-        .unwrap();
-        let k_s = DMatrix::from_column_slice(2, 9, d.k_s.as_slice());
-        let closed = eigenvalues(&(&a_s - &b_s * k_s)).unwrap();
-        // M2's κ₂(X) ≈ 1e9 leaves its computed eigenvalues good to about 1e-6 only (spec §4);
-        // M1's (κ₂ ≈ 3e4) are good to near rounding.
-        let tolerance = if method == Method::RankOne {
-            1e-4
-        } else {
-            1e-8
-        };
-        let err = max_pole_error(&closed, &PAPER_POLES);
-        assert!(
-            err < tolerance,
-            "{method:?}: closed-loop poles off by {err:e}"
-        );
-        kappas.push(d.kappa);
-    }
-    assert!(kappas[1] > 100.0 * kappas[0], "κ₂: {kappas:?}");
 }

@@ -443,6 +443,7 @@ fn interrupt(args: &[&str], watched: &Path, signal: &str, times: usize) {
     assert!(kill.success());
     let r = child.wait_with_output().unwrap();
     assert_one_error_line(&r, &["interrupted at t = "]);
+    assert_eq!(r.status.code(), Some(1), "SIG{signal}: exit status");
     let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
     assert!(left.is_empty(), "SIG{signal} left {left:?}");
 }
@@ -471,6 +472,76 @@ fn a_signal_stops_the_run_and_removes_the_unpacked_fmu() {
         .chain(["--out", results.to_str().unwrap()])
         .collect();
     interrupt(&args, &results.join("M1.csv"), "INT", 1);
+}
+
+/// A step that does not return (an FMU stuck in a call) never lets the loop see a request to
+/// stop: a second signal half a second or more after the first exits at once (status 130),
+/// while two sent together, as `timeout` sends them, stay one request.
+#[test]
+fn a_second_signal_exits_a_run_stuck_in_a_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_hold_failing(
+        dir.path(),
+        "Stuck",
+        (0.05, "BLOCK"),
+        &[("y", "output", 0.0)],
+        &[],
+    );
+    let out = dir.path().join("o.csv");
+    let tmp = tempfile::tempdir().unwrap();
+    let mut child = std::process::Command::new(GHV)
+        .args([
+            "simulate",
+            fmu.to_str().unwrap(),
+            "--t-end",
+            "1",
+            "--step",
+            "0.01",
+        ])
+        .args(["--out", out.to_str().unwrap()])
+        .env("TMPDIR", tmp.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pid = child.id().to_string();
+    // The rows of t = 0 … 0.05 are on disk once the step from 0.05 has begun.
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&out).map_or(0, |t| t.lines().count()) < 7 {
+        assert!(
+            started.elapsed().as_secs() < 20,
+            "ghv never reached the stuck step"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let kill = |pids: &[&str]| {
+        let status = std::process::Command::new("kill")
+            .arg("-INT")
+            .args(pids)
+            .status()
+            .unwrap();
+        assert!(status.success());
+    };
+    let first = std::time::Instant::now();
+    kill(&[&pid, &pid]);
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "ghv exited on signals sent together"
+    );
+    std::thread::sleep(std::time::Duration::from_millis(600).saturating_sub(first.elapsed()));
+    kill(&[&pid]);
+    let waited = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        assert!(
+            waited.elapsed().as_secs() < 10,
+            "a second signal did not end ghv"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let r = child.wait_with_output().unwrap();
+    assert_eq!(r.status.code(), Some(130));
+    assert_one_error_line(&r, &["interrupted twice"]);
 }
 
 #[test]
