@@ -431,7 +431,7 @@ const SAME_REQUEST: std::time::Duration = std::time::Duration::from_millis(500);
 
 /// Makes SIGINT, SIGTERM and SIGHUP ask the stepping loops to stop (see [`check_interrupt`]),
 /// so that they return an error and every instance and unpacked FMU folder is dropped as on
-/// any other error. A second signal, [`SAME_REQUEST`] or more after the first, for a loop
+/// any other error. A second signal, half a second or more after the first, for a loop
 /// stuck inside an FMU, exits at once. The handlers replace whatever the signals' dispositions
 /// were, an ignored SIGHUP under `nohup` included.
 pub fn stop_on_signals() -> Result<(), ctrlc::Error> {
