@@ -429,20 +429,51 @@ static FIRST_SIGNAL: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLo
 /// to ghv and then to its process group, i.e. to ghv twice within microseconds.
 const SAME_REQUEST: std::time::Duration = std::time::Duration::from_millis(500);
 
-/// Makes SIGINT, SIGTERM and SIGHUP ask the stepping loops to stop (see [`check_interrupt`]),
-/// so that they return an error and every instance and unpacked FMU folder is dropped as on
-/// any other error. A second signal, half a second or more after the first, for a loop
-/// stuck inside an FMU, exits at once. The handlers replace whatever the signals' dispositions
-/// were, an ignored SIGHUP under `nohup` included.
-pub fn stop_on_signals() -> Result<(), ctrlc::Error> {
-    // ctrlc runs this on a thread of its own, not in the signal handler, so it may print.
-    ctrlc::set_handler(|| {
-        let now = std::time::Instant::now();
-        if !same_request(*FIRST_SIGNAL.get_or_init(|| now), now) {
-            eprintln!("ghv: error: interrupted twice: exiting now, temporary folders may be left");
-            std::process::exit(130);
-        }
-    })
+/// Makes SIGINT, SIGTERM and SIGHUP (on Windows, Ctrl-C and the console's close) ask the
+/// stepping loops to stop (see [`check_interrupt`]), so that they return an error and every
+/// instance and unpacked FMU folder is dropped as on any other error. A second signal, half a
+/// second or more after the first, for a loop stuck inside an FMU, exits at once. A signal
+/// the parent process ignores (SIGHUP under `nohup`) stays ignored, as the convention for
+/// programs that catch signals has it.
+pub fn stop_on_signals() -> std::io::Result<()> {
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        let ignored = ignored_signals();
+        let caught: Vec<i32> = [SIGINT, SIGTERM, SIGHUP]
+            .into_iter()
+            .filter(|s| !ignored.contains(s))
+            .collect();
+        let mut signals = signal_hook::iterator::Signals::new(&caught)?;
+        // A thread of its own, not the signal handler, so it may print.
+        std::thread::spawn(move || signals.forever().for_each(|_| on_signal()));
+    }
+    #[cfg(windows)]
+    ctrlc::set_handler(on_signal).map_err(std::io::Error::other)?;
+    Ok(())
+}
+
+/// The signals this process was started with ignored, from Linux's `/proc/self/status`
+/// (`SigIgn`, a hexadecimal mask with bit n − 1 for signal n); none where that cannot be read.
+#[cfg(unix)]
+fn ignored_signals() -> Vec<i32> {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|status| {
+            let mask = status.lines().find_map(|l| l.strip_prefix("SigIgn:"))?;
+            u64::from_str_radix(mask.trim(), 16).ok()
+        })
+        .map_or_else(Vec::new, |mask| {
+            (1..=64).filter(|n| (mask >> (n - 1)) & 1 == 1).collect()
+        })
+}
+
+fn on_signal() {
+    let now = std::time::Instant::now();
+    if !same_request(*FIRST_SIGNAL.get_or_init(|| now), now) {
+        eprintln!("ghv: error: interrupted twice: exiting now, temporary folders may be left");
+        std::process::exit(130);
+    }
 }
 
 /// Whether a signal at `now` repeats the request of the first, at `first`.

@@ -474,6 +474,57 @@ fn a_signal_stops_the_run_and_removes_the_unpacked_fmu() {
     interrupt(&args, &results.join("M1.csv"), "INT", 1);
 }
 
+/// A signal the parent ignores stays ignored: under `nohup` a hangup leaves the run going, and
+/// SIGINT still stops it.
+#[test]
+fn a_hangup_under_nohup_leaves_the_run_going() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let out = dir.path().join("o.csv");
+    let mut child = std::process::Command::new("nohup")
+        .args([
+            GHV,
+            "simulate",
+            fmu.to_str().unwrap(),
+            "--t-end",
+            "1e6",
+            "--step",
+            "0.001",
+        ])
+        .args(["--out", out.to_str().unwrap()])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&out).map_or(0, |t| t.lines().count()) < 10 {
+        assert!(
+            started.elapsed().as_secs() < 20,
+            "ghv never started stepping"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    // nohup execs ghv: the child's pid is ghv's.
+    let pid = child.id().to_string();
+    let kill = |signal: &str| {
+        let status = std::process::Command::new("kill")
+            .args([signal, &pid])
+            .status()
+            .unwrap();
+        assert!(status.success());
+    };
+    kill("-HUP");
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "a hangup under nohup ended ghv"
+    );
+    kill("-INT");
+    let r = child.wait_with_output().unwrap();
+    assert_one_error_line(&r, &["interrupted at t = "]);
+    assert_eq!(r.status.code(), Some(1));
+}
+
 /// A step that does not return (an FMU stuck in a call) never lets the loop see a request to
 /// stop: a second signal half a second or more after the first exits at once (status 130),
 /// while two sent together, as `timeout` sends them, stay one request.
