@@ -410,13 +410,22 @@ fn a_model_exchange_only_fmu_is_described_but_not_simulated() {
     assert_one_error_line(&r, &["not a Co-Simulation FMU", "ghv info describes it"]);
 }
 
+/// `program` (ghv, or a command that execs it, keeping the pid) started with SIGINT, SIGTERM
+/// and SIGHUP at their default disposition: ghv leaves ignored signals ignored, and these
+/// tests may run where they are (a job in the background of a script ignores SIGINT).
+fn with_default_signals(program: &[&str]) -> std::process::Command {
+    let mut command = std::process::Command::new("env");
+    command.arg("--default-signal=INT,TERM,HUP").args(program);
+    command
+}
+
 /// Runs ghv with `args` and TMPDIR a folder of its own, sends it `signal` (a `kill` name)
 /// `times` times in a row once `watched` has 10 lines (so that it is stepping), and checks
 /// that it stopped with one error line and left nothing in TMPDIR.
 fn interrupt(args: &[&str], watched: &Path, signal: &str, times: usize) {
     let tmp = tempfile::tempdir().unwrap();
     let _ = std::fs::remove_file(watched); // An earlier run's.
-    let child = std::process::Command::new(GHV)
+    let child = with_default_signals(&[GHV])
         .args(args)
         .env("TMPDIR", tmp.path())
         .stdout(std::process::Stdio::null())
@@ -481,9 +490,8 @@ fn a_hangup_under_nohup_leaves_the_run_going() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_lag(dir.path(), &LagVariant::default());
     let out = dir.path().join("o.csv");
-    let mut child = std::process::Command::new("nohup")
+    let mut child = with_default_signals(&["nohup", GHV])
         .args([
-            GHV,
             "simulate",
             fmu.to_str().unwrap(),
             "--t-end",
@@ -504,7 +512,7 @@ fn a_hangup_under_nohup_leaves_the_run_going() {
         );
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
-    // nohup execs ghv: the child's pid is ghv's.
+    // env and nohup exec ghv: the child's pid is ghv's.
     let pid = child.id().to_string();
     let kill = |signal: &str| {
         let status = std::process::Command::new("kill")
@@ -540,7 +548,7 @@ fn a_second_signal_exits_a_run_stuck_in_a_step() {
     );
     let out = dir.path().join("o.csv");
     let tmp = tempfile::tempdir().unwrap();
-    let mut child = std::process::Command::new(GHV)
+    let mut child = with_default_signals(&[GHV])
         .args([
             "simulate",
             fmu.to_str().unwrap(),
