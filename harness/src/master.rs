@@ -429,7 +429,7 @@ static FIRST_SIGNAL: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLo
 /// to ghv and then to its process group, i.e. to ghv twice within microseconds.
 const SAME_REQUEST: std::time::Duration = std::time::Duration::from_millis(500);
 
-/// Makes SIGINT, SIGTERM and SIGHUP (on Windows, Ctrl-C and the console's close) ask the
+/// Makes SIGINT, SIGTERM and SIGHUP (on Windows, Ctrl-C and Ctrl-Break) ask the
 /// stepping loops to stop (see [`check_interrupt`]), so that they return an error and every
 /// instance and unpacked FMU folder is dropped as on any other error. A second signal, half a
 /// second or more after the first, for a loop stuck inside an FMU, exits at once. A signal
@@ -454,14 +454,18 @@ pub fn stop_on_signals() -> std::io::Result<()> {
 }
 
 /// The signals this process was started with ignored, from Linux's `/proc/self/status`
-/// (`SigIgn`, a hexadecimal mask with bit n − 1 for signal n); none where that cannot be read.
+/// (`SigIgn`, a hexadecimal mask with bit n − 1 for signal n, 128 bits on MIPS: its last 16
+/// digits hold the three asked about); none where that cannot be read.
 #[cfg(unix)]
 fn ignored_signals() -> Vec<i32> {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|status| {
-            let mask = status.lines().find_map(|l| l.strip_prefix("SigIgn:"))?;
-            u64::from_str_radix(mask.trim(), 16).ok()
+            let mask = status
+                .lines()
+                .find_map(|l| l.strip_prefix("SigIgn:"))?
+                .trim();
+            u64::from_str_radix(mask.get(mask.len().saturating_sub(16)..)?, 16).ok()
         })
         .map_or_else(Vec::new, |mask| {
             (1..=64).filter(|n| (mask >> (n - 1)) & 1 == 1).collect()

@@ -419,27 +419,35 @@ fn with_default_signals(program: &[&str]) -> std::process::Command {
     command
 }
 
+/// Waits until `file` has `lines` lines (ghv is stepping past them); fails if `child` exits
+/// first (`env` without `--default-signal`, coreutils before 8.31, exits at once) or after
+/// 60 s.
+fn wait_for_lines(child: &mut std::process::Child, file: &Path, lines: usize) {
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(file).map_or(0, |t| t.lines().count()) < lines {
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("ghv (or env) exited before stepping: {status}");
+        }
+        assert!(started.elapsed().as_secs() < 60, "ghv never got there");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
 /// Runs ghv with `args` and TMPDIR a folder of its own, sends it `signal` (a `kill` name)
 /// `times` times in a row once `watched` has 10 lines (so that it is stepping), and checks
 /// that it stopped with one error line and left nothing in TMPDIR.
 fn interrupt(args: &[&str], watched: &Path, signal: &str, times: usize) {
     let tmp = tempfile::tempdir().unwrap();
     let _ = std::fs::remove_file(watched); // An earlier run's.
-    let child = with_default_signals(&[GHV])
+    let mut child = with_default_signals(&[GHV])
         .args(args)
         .env("TMPDIR", tmp.path())
+        .stdin(std::process::Stdio::null())
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let started = std::time::Instant::now();
-    while std::fs::read_to_string(watched).map_or(0, |t| t.lines().count()) < 10 {
-        assert!(
-            started.elapsed().as_secs() < 60,
-            "ghv never started stepping"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    wait_for_lines(&mut child, watched, 10);
     assert!(
         std::fs::read_dir(tmp.path()).unwrap().count() > 0,
         "the unpacked FMUs are in TMPDIR"
@@ -486,6 +494,7 @@ fn a_signal_stops_the_run_and_removes_the_unpacked_fmu() {
 /// A signal the parent ignores stays ignored: under `nohup` a hangup leaves the run going, and
 /// SIGINT still stops it.
 #[test]
+#[cfg(target_os = "linux")]
 fn a_hangup_under_nohup_leaves_the_run_going() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_lag(dir.path(), &LagVariant::default());
@@ -500,18 +509,12 @@ fn a_hangup_under_nohup_leaves_the_run_going() {
             "0.001",
         ])
         .args(["--out", out.to_str().unwrap()])
+        .stdin(std::process::Stdio::null())
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let started = std::time::Instant::now();
-    while std::fs::read_to_string(&out).map_or(0, |t| t.lines().count()) < 10 {
-        assert!(
-            started.elapsed().as_secs() < 20,
-            "ghv never started stepping"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
+    wait_for_lines(&mut child, &out, 10);
     // env and nohup exec ghv: the child's pid is ghv's.
     let pid = child.id().to_string();
     let kill = |signal: &str| {
@@ -559,20 +562,14 @@ fn a_second_signal_exits_a_run_stuck_in_a_step() {
         ])
         .args(["--out", out.to_str().unwrap()])
         .env("TMPDIR", tmp.path())
+        .stdin(std::process::Stdio::null())
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
     let pid = child.id().to_string();
     // The rows of t = 0 … 0.05 are on disk once the step from 0.05 has begun.
-    let started = std::time::Instant::now();
-    while std::fs::read_to_string(&out).map_or(0, |t| t.lines().count()) < 7 {
-        assert!(
-            started.elapsed().as_secs() < 20,
-            "ghv never reached the stuck step"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
+    wait_for_lines(&mut child, &out, 7);
     let kill = |pids: &[&str]| {
         let status = std::process::Command::new("kill")
             .arg("-INT")
@@ -581,14 +578,15 @@ fn a_second_signal_exits_a_run_stuck_in_a_step() {
             .unwrap();
         assert!(status.success());
     };
-    let first = std::time::Instant::now();
     kill(&[&pid, &pid]);
+    // Taken once the signals are sent: ghv's clock for the first starts later still.
+    let first = std::time::Instant::now();
     std::thread::sleep(std::time::Duration::from_millis(200));
     assert!(
         child.try_wait().unwrap().is_none(),
         "ghv exited on signals sent together"
     );
-    std::thread::sleep(std::time::Duration::from_millis(600).saturating_sub(first.elapsed()));
+    std::thread::sleep(std::time::Duration::from_millis(1000).saturating_sub(first.elapsed()));
     kill(&[&pid]);
     let waited = std::time::Instant::now();
     while child.try_wait().unwrap().is_none() {
