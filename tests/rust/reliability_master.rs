@@ -426,7 +426,11 @@ fn wait_for_lines(child: &mut std::process::Child, file: &Path, lines: usize) {
     let started = std::time::Instant::now();
     while std::fs::read_to_string(file).map_or(0, |t| t.lines().count()) < lines {
         if let Some(status) = child.try_wait().unwrap() {
-            panic!("ghv (or env) exited before stepping: {status}");
+            let mut stderr = String::new();
+            if let Some(mut e) = child.stderr.take() {
+                std::io::Read::read_to_string(&mut e, &mut stderr).unwrap();
+            }
+            panic!("ghv (or env) exited before stepping: {status}: {stderr}");
         }
         assert!(started.elapsed().as_secs() < 60, "ghv never got there");
         std::thread::sleep(std::time::Duration::from_millis(10));
