@@ -410,13 +410,35 @@ fn a_model_exchange_only_fmu_is_described_but_not_simulated() {
     assert_one_error_line(&r, &["not a Co-Simulation FMU", "ghv info describes it"]);
 }
 
-/// `program` (ghv, or a command that execs it, keeping the pid) started with SIGINT, SIGTERM
-/// and SIGHUP at their default disposition: ghv leaves ignored signals ignored, and these
-/// tests may run where they are (a job in the background of a script ignores SIGINT).
-fn with_default_signals(program: &[&str]) -> std::process::Command {
-    let mut command = std::process::Command::new("env");
-    command.arg("--default-signal=INT,TERM,HUP").args(program);
-    command
+/// Starts `program` (ghv, or a command that execs it, keeping the pid) with `args`, TMPDIR
+/// `tmpdir`, no stdin or stdout, stderr piped, and SIGINT, SIGTERM and SIGHUP at their default
+/// disposition: ghv leaves ignored signals ignored, and these tests may run where they are (a
+/// job in the background of a script ignores SIGINT).
+fn spawn_with_default_signals(
+    program: &[&str],
+    args: &[&str],
+    tmpdir: &Path,
+) -> std::process::Child {
+    std::process::Command::new("env")
+        .arg("--default-signal=INT,TERM,HUP")
+        .args(program)
+        .args(args)
+        .env("TMPDIR", tmpdir)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Sends `signal` (a `kill` name) to `child` `times` times in one `kill`.
+fn send(signal: &str, child: &std::process::Child, times: usize) {
+    let status = std::process::Command::new("kill")
+        .arg(format!("-{signal}"))
+        .args(std::iter::repeat_n(child.id().to_string(), times))
+        .status()
+        .unwrap();
+    assert!(status.success(), "kill -{signal}");
 }
 
 /// Waits until `file` has `lines` lines (ghv is stepping past them); fails if `child` exits
@@ -443,25 +465,13 @@ fn wait_for_lines(child: &mut std::process::Child, file: &Path, lines: usize) {
 fn interrupt(args: &[&str], watched: &Path, signal: &str, times: usize) {
     let tmp = tempfile::tempdir().unwrap();
     let _ = std::fs::remove_file(watched); // An earlier run's.
-    let mut child = with_default_signals(&[GHV])
-        .args(args)
-        .env("TMPDIR", tmp.path())
-        .stdin(std::process::Stdio::null())
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_with_default_signals(&[GHV], args, tmp.path());
     wait_for_lines(&mut child, watched, 10);
     assert!(
         std::fs::read_dir(tmp.path()).unwrap().count() > 0,
         "the unpacked FMUs are in TMPDIR"
     );
-    let kill = std::process::Command::new("kill")
-        .arg(format!("-{signal}"))
-        .args(std::iter::repeat_n(child.id().to_string(), times))
-        .status()
-        .unwrap();
-    assert!(kill.success());
+    send(signal, &child, times);
     let r = child.wait_with_output().unwrap();
     assert_one_error_line(&r, &["interrupted at t = "]);
     assert_eq!(r.status.code(), Some(1), "SIG{signal}: exit status");
@@ -503,38 +513,20 @@ fn a_hangup_under_nohup_leaves_the_run_going() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_lag(dir.path(), &LagVariant::default());
     let out = dir.path().join("o.csv");
-    let mut child = with_default_signals(&["nohup", GHV])
-        .args([
-            "simulate",
-            fmu.to_str().unwrap(),
-            "--t-end",
-            "1e6",
-            "--step",
-            "0.001",
-        ])
-        .args(["--out", out.to_str().unwrap()])
-        .stdin(std::process::Stdio::null())
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    wait_for_lines(&mut child, &out, 10);
+    let (fmu, out_arg) = (fmu.to_str().unwrap(), out.to_str().unwrap());
+    let args = [
+        "simulate", fmu, "--out", out_arg, "--t-end", "1e6", "--step", "0.001",
+    ];
     // env and nohup exec ghv: the child's pid is ghv's.
-    let pid = child.id().to_string();
-    let kill = |signal: &str| {
-        let status = std::process::Command::new("kill")
-            .args([signal, &pid])
-            .status()
-            .unwrap();
-        assert!(status.success());
-    };
-    kill("-HUP");
+    let mut child = spawn_with_default_signals(&["nohup", GHV], &args, dir.path());
+    wait_for_lines(&mut child, &out, 10);
+    send("HUP", &child, 1);
     std::thread::sleep(std::time::Duration::from_millis(300));
     assert!(
         child.try_wait().unwrap().is_none(),
         "a hangup under nohup ended ghv"
     );
-    kill("-INT");
+    send("INT", &child, 1);
     let r = child.wait_with_output().unwrap();
     assert_one_error_line(&r, &["interrupted at t = "]);
     assert_eq!(r.status.code(), Some(1));
@@ -554,35 +546,15 @@ fn a_second_signal_exits_a_run_stuck_in_a_step() {
         &[],
     );
     let out = dir.path().join("o.csv");
+    let (fmu, out_arg) = (fmu.to_str().unwrap(), out.to_str().unwrap());
+    let args = [
+        "simulate", fmu, "--out", out_arg, "--t-end", "1", "--step", "0.01",
+    ];
     let tmp = tempfile::tempdir().unwrap();
-    let mut child = with_default_signals(&[GHV])
-        .args([
-            "simulate",
-            fmu.to_str().unwrap(),
-            "--t-end",
-            "1",
-            "--step",
-            "0.01",
-        ])
-        .args(["--out", out.to_str().unwrap()])
-        .env("TMPDIR", tmp.path())
-        .stdin(std::process::Stdio::null())
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let pid = child.id().to_string();
+    let mut child = spawn_with_default_signals(&[GHV], &args, tmp.path());
     // The rows of t = 0 … 0.05 are on disk once the step from 0.05 has begun.
     wait_for_lines(&mut child, &out, 7);
-    let kill = |pids: &[&str]| {
-        let status = std::process::Command::new("kill")
-            .arg("-INT")
-            .args(pids)
-            .status()
-            .unwrap();
-        assert!(status.success());
-    };
-    kill(&[&pid, &pid]);
+    send("INT", &child, 2);
     // Taken once the signals are sent: ghv's clock for the first starts later still.
     let first = std::time::Instant::now();
     std::thread::sleep(std::time::Duration::from_millis(200));
@@ -591,7 +563,7 @@ fn a_second_signal_exits_a_run_stuck_in_a_step() {
         "ghv exited on signals sent together"
     );
     std::thread::sleep(std::time::Duration::from_millis(1000).saturating_sub(first.elapsed()));
-    kill(&[&pid]);
+    send("INT", &child, 1);
     let waited = std::time::Instant::now();
     while child.try_wait().unwrap().is_none() {
         assert!(
