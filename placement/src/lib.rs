@@ -1,8 +1,56 @@
 //! State-feedback pole assignment (Yan, eqs. 19-27): find K with eig(A − B K) = the requested
-//! poles. Robust KNV/Tits–Yang (M1), its unoptimised start (M2b), and the rank-one design (M2).
+//! poles, for any controllable (A, B) with n states and 1 ≤ m ≤ n inputs. Three designs:
 //!
-//! All functions work in whatever (design) coordinates the caller chooses; units are the
-//! caller's. Poles are `Complex64`, a complex pair listed with both members.
+//! - [`place_robust`] (the paper's M1): Kautsky–Nichols–Van Dooren with the Tits–Yang update,
+//!   as scipy's `place_poles(method='YT')`; its eigenvector matrix X is as well conditioned as
+//!   the sweeps make it, so the poles are insensitive to errors in A, B and K (eq. 25).
+//! - [`place_unoptimised`] (M2b): the same algorithm stopped before its first sweep.
+//! - [`place_rank_one`] (M2): the textbook cyclic design K = K0 + q kᵀ (Ackermann on the single
+//!   input b = B q of A − B K0), for comparison: it uses none of the eigenvector freedom.
+//!
+//! Conventions, for all three:
+//! - The control law is u = −K x, K is m × n.
+//! - `poles` holds n values, a complex pair with both members, which must be exact conjugates
+//!   (`p` and `p.conj()`; they are paired by equality, as scipy pairs them). A pole may repeat
+//!   at most rank(B) times.
+//! - (A, B) must be controllable: an uncontrollable mode is an error even where its own
+//!   value is among the requested poles.
+//! - Units and coordinates are the caller's; scale the states so that no entry of A, B
+//!   dominates by its unit (the paper's design coordinates) for the best conditioning.
+//! - Bad input (wrong sizes, non-finite entries, an unpaired complex pole, a pole repeated too
+//!   often, an uncontrollable pair) is a [`PlaceError`], never a panic.
+//!
+//! ```
+//! use nalgebra::DMatrix;
+//! use num_complex::Complex64;
+//! use pole_placement::{eigenvalues, max_pole_error, place_robust, RobustOptions, WarmStart};
+//!
+//! // A chain of four integrators, two inputs.
+//! let a = DMatrix::from_row_slice(4, 4, &[
+//!     0.0, 1.0, 0.0, 0.0,
+//!     0.0, 0.0, 1.0, 0.0,
+//!     0.0, 0.0, 0.0, 1.0,
+//!     0.0, 0.0, 0.0, 0.0,
+//! ]);
+//! let b = DMatrix::from_row_slice(4, 2, &[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+//! let pair = Complex64::new(-1.0, 2.0);
+//! let poles = [Complex64::new(-3.0, 0.0), Complex64::new(-4.0, 0.0), pair, pair.conj()];
+//!
+//! let design = place_robust(&a, &b, &poles, &RobustOptions::default(), None)?;
+//! let closed_loop = eigenvalues(&(&a - &b * &design.k))?;
+//! assert!(max_pole_error(&closed_loop, &poles) < 1e-10);
+//! println!("κ₂(X) = {:.3}, {} sweeps", design.kappa, design.sweeps);
+//!
+//! // On-line redesign: a nearby system, one sweep from the design before.
+//! let a2 = &a * 1.01;
+//! let one_sweep = RobustOptions { maxiter: 1, ..RobustOptions::default() };
+//! let redesign = place_robust(&a2, &b, &poles, &one_sweep, Some(WarmStart::from(&design)))?;
+//! assert!(max_pole_error(&eigenvalues(&(&a2 - &b * &redesign.k))?, &poles) < 1e-10);
+//! # Ok::<(), pole_placement::PlaceError>(())
+//! ```
+//!
+//! Designs in a loop go through one [`Placer`], which keeps its buffers: a design of the same
+//! size as the one before, into the same [`Design`], allocates nothing.
 
 // Plain safe Rust, as all the math of both FMUs: `unsafe` lives in the FMI layers alone.
 #![forbid(unsafe_code)]
@@ -49,7 +97,9 @@ pub enum PlaceError {
 pub struct Design {
     /// Gain K (m × n), u = −K x.
     pub k: DMatrix<f64>,
-    /// Eigenvector matrix X (n × n, real: a complex pair stored as [Re x, Im x]).
+    /// Eigenvector matrix X (n × n, real), its columns in the order of `poles` for M1 and
+    /// M2b: a complex pair a ± ib takes two columns [Re x, Im x], x the eigenvector of the
+    /// member a + ib (b > 0), so that (A − B K) [Re x, Im x] = [Re x, Im x] [[a, b], [−b, a]].
     pub x: DMatrix<f64>,
     /// κ₂(X): 2-norm condition number of X with each (complex) eigenvector scaled to unit norm.
     pub kappa: f64,
@@ -58,7 +108,9 @@ pub struct Design {
     pub v: DMatrix<f64>,
     /// Eigenvalues of A − B K: real ones ascending, then each pair with its Im < 0 member first
     /// (scipy's order; also the order of X's columns for M1, M2b). Computed from the gain by
-    /// the QR algorithm, or, when `pole_bound` is Some, the centres of discs that enclose them.
+    /// the QR algorithm, or, when `pole_bound` is Some, the centres of discs that enclose them
+    /// (the requested poles to rounding: to check a design independently, compute
+    /// [`eigenvalues`] of A − B K).
     pub poles: Vec<Complex64>,
     /// Some(e) when `poles` are enclosed rather than computed (M1, M2b: Gershgorin's discs of
     /// X⁻¹ (A − B K) X, rounding bounded to first order): every eigenvalue of A − B K lies within
@@ -114,7 +166,8 @@ impl Design {
 /// a nearby system with the same poles, which replace the initial ones, and optionally that
 /// design's `v`, from which κ₂'s Jacobi sweeps start (one sweep of small rotations instead of
 /// about six from scratch). A design depends on its inputs only, these included, never on what
-/// the `Placer` did before: a restored simulation state replays bit for bit.
+/// the `Placer` did before: a restored simulation state replays bit for bit. With one input
+/// there is nothing to start from (each eigenvector is fixed by its pole) and it is not used.
 #[derive(Debug, Clone, Copy)]
 pub struct WarmStart<'a> {
     pub x: &'a DMatrix<f64>,
@@ -140,7 +193,10 @@ impl<'a> From<&'a Design> for WarmStart<'a> {
 /// Options of the robust (M1) design, defaults as scipy's `place_poles(method='YT')`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobustOptions {
+    /// Stop after a sweep that changed |det X| by less than this, relative, while |det X| is
+    /// above √ε (scipy's rule; ≤ 1, 1e-3 by default).
     pub rtol: f64,
+    /// Most sweeps to do (≥ 1, 30 by default; 1 for a warm on-line redesign).
     pub maxiter: usize,
 }
 

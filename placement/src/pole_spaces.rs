@@ -486,12 +486,9 @@ fn reduced_space_sized<T: Scalar>(
     let out = &mut out.as_mut_slice()[..n * m];
     out.fill(T::zero());
     if eliminated_ok {
-        // x_R = −Y, x_{F∖R} = I.
-        for (c, (y_c, o_c)) in null
-            .chunks_exact(nr)
-            .zip(out.chunks_exact_mut(n))
-            .enumerate()
-        {
+        // x_R = −Y, x_{F∖R} = I (R may be empty: every row of Z an integral's).
+        for (c, o_c) in out.chunks_exact_mut(n).enumerate() {
+            let y_c = &null[c * nr..(c + 1) * nr];
             for (&r, &y) in rows[..nr].iter().zip(y_c) {
                 o_c[r] = -y;
             }

@@ -10,7 +10,15 @@ use crate::robust::{closed_loop, closed_loop_poles};
 use crate::spectrum::{eigenvalues, Eigenvectors};
 use crate::{Design, PlaceError, Placer};
 
-/// M2 (controller spec §4). k is Ackermann's gain computed on the controller-Hessenberg form
+/// M2: K = K0 + q kᵀ. `k0` (m × n) is a fixed gain applied first and `q` (m) the direction in
+/// input space that the single-input design drives: K0 makes (A − B K0, B q) controllable where
+/// (A, B) needs more than one input for it (the controller spec's K0 feeds each integral to its
+/// own input), and any q with B q ≠ 0 serves otherwise. A repeated pole is placed as any other,
+/// by the characteristic polynomial; the cyclic closed loop has one eigenvector for it (it is
+/// defective there), so its computed eigenvalues split around the pole (by 9e-6, relative, for
+/// a double pole on the paper's system).
+///
+/// k is Ackermann's gain computed on the controller-Hessenberg form
 /// (H, β e₁) = (Tᵀ A1 T, Tᵀ b) with T orthogonal: there the controllability matrix is upper
 /// triangular, so Ackermann's kᵀ = e_nᵀ C⁻¹ p(A1) reduces to e_nᵀ p(H) / (β ∏ h_{i+1,i}), which is
 /// evaluated factor by factor with one division per degree to stay well scaled. X is the

@@ -50,7 +50,8 @@ pub fn place_unoptimised(
 
 /// The buffers of M1, M2b and M2 designs for one size (n states, m inputs). A design of the size
 /// of the previous one, written into the `Design` of the previous one, allocates nothing (the
-/// online redesign's case, issue 7); a new size re-sizes the buffers.
+/// online redesign's case); a new size re-sizes the buffers. After an error the `Design`
+/// written into holds no design: its entries are unspecified until the next success.
 #[derive(Default)]
 pub struct Placer {
     size: (usize, usize),
@@ -86,11 +87,14 @@ impl Buffers {
 }
 
 impl Placer {
-    /// A placer with its buffers sized for n states and m inputs (1 ≤ m ≤ n), so that even
-    /// its first design of that size allocates nothing.
+    /// A placer with its buffers sized for n states and m inputs, so that even its first
+    /// design of that size allocates nothing. Sizes no system can have (m = 0 or m > n) size
+    /// nothing: designs of that size are refused as [`PlaceError::Shape`] anyway.
     pub fn with_size(n: usize, m: usize) -> Self {
         let mut placer = Placer::default();
-        placer.buffers(n, m);
+        if (1..=n).contains(&m) {
+            placer.buffers(n, m);
+        }
         placer
     }
 
@@ -180,6 +184,9 @@ impl Placer {
         if m == n {
             return square_input(a, b, &w.ordered, out);
         }
+        // With one input each eigenvector is fixed by its pole up to scale: a warm X from
+        // another system would be kept unprojected (no sweep runs) and give a wrong gain.
+        let warm = warm.filter(|_| m > 1);
         let bases = if warm.is_some() {
             Bases::Any
         } else {

@@ -54,6 +54,7 @@ pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex64>, PlaceError> {
 /// lists that makes it smallest (a bottleneck assignment), so the check does not depend on the
 /// order eigenvalues come out in. A requested pole at 0 is compared absolutely. Lists of different
 /// length or with non-finite entries give +∞.
+#[must_use]
 pub fn max_pole_error(achieved: &[Complex64], requested: &[Complex64]) -> f64 {
     PoleMatching::default().max_error(achieved, requested)
 }
@@ -81,6 +82,7 @@ impl PoleMatching {
     }
 
     /// [`max_pole_error`] in these buffers.
+    #[must_use]
     pub fn max_error(&mut self, achieved: &[Complex64], requested: &[Complex64]) -> f64 {
         let n = requested.len();
         let finite = |p: &Complex64| p.re.is_finite() && p.im.is_finite();

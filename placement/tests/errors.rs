@@ -6,8 +6,8 @@ use common::*;
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 use pole_placement::{
-    eigenvalues, place_rank_one, place_robust, place_unoptimised, PlaceError, RobustOptions,
-    WarmStart,
+    eigenvalues, place_rank_one, place_robust, place_unoptimised, Design, PlaceError, Placer,
+    RobustOptions, WarmStart,
 };
 
 fn re(v: f64) -> Complex64 {
@@ -54,6 +54,32 @@ fn wrong_sizes() {
     assert!(shape(
         place_rank_one(&a, &b, &poles, &k0, &q.rows(0, 1).into_owned()).map(|_| ())
     ));
+}
+
+/// A placer sized for a system no design can have (no inputs, more inputs than states) is
+/// made without its buffers, and its designs report the sizes as wrong.
+#[test]
+fn a_placer_for_impossible_sizes_refuses_the_designs() {
+    let (a, b) = paper_design_system();
+    let poles = paper_poles();
+    for (n, m) in [(9, 0), (2, 3), (0, 0)] {
+        let mut placer = Placer::with_size(n, m);
+        let mut out = Design::empty();
+        let wide = DMatrix::zeros(n, m);
+        let square = DMatrix::zeros(n, n);
+        let r = placer.robust(
+            &square,
+            &wide,
+            &poles[..n],
+            &RobustOptions::default(),
+            None,
+            &mut out,
+        );
+        assert!(matches!(r, Err(PlaceError::Shape(_))), "{n} × {m}: {r:?}");
+        // The placer still serves a system of a possible size.
+        let r = placer.robust(&a, &b, &poles, &RobustOptions::default(), None, &mut out);
+        assert!(r.is_ok(), "{n} × {m}, then 9 × 2: {r:?}");
+    }
 }
 
 #[test]

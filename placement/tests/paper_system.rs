@@ -195,3 +195,22 @@ fn m1_places_a_pole_repeated_as_often_as_there_are_inputs() {
     let residual = (&a - &b * &d.k) * &d.x - &d.x * real_block_lambda(&order);
     assert!(residual.norm() < 1e-8 * d.x.norm() * a.norm(), "{residual}");
 }
+
+/// M2 takes a repeated pole as Ackermann's formula does, by the characteristic polynomial; the
+/// cyclic closed loop is then defective there (one eigenvector for the double eigenvalue), so
+/// its computed eigenvalues split around it, yet within the spec's 1e-2 acceptance.
+#[test]
+fn m2_places_a_repeated_pole_by_its_characteristic_polynomial() {
+    let (a, b) = paper_design_system();
+    let (k0, q) = paper_rank_one_setup();
+    let mut poles = paper_poles();
+    poles[1] = poles[0];
+    let m2 = place_rank_one(&a, &b, &poles, &k0, &q).expect("M2 design");
+    let err = poly_rel_error(
+        &closed_loop_char_poly(&a, &b, &m2.k),
+        &poly_from_roots(&poles),
+    );
+    assert!(err < 1e-9, "characteristic polynomial off by {err}");
+    let split = max_pole_error(&m2.poles, &poles);
+    assert!(split < 1e-2, "computed eigenvalues off by {split:e}");
+}

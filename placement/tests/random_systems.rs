@@ -201,3 +201,68 @@ fn single_input_and_full_input_systems_need_no_sweeps() {
         }
     }
 }
+
+/// Where the design has no freedom (m = 1: each eigenvector is fixed by its pole; m = n: the
+/// closed loop is set directly), a warm start from another system's design cannot change it:
+/// the warm design equals the cold one, and places the poles.
+#[test]
+fn a_warm_start_without_freedom_gives_the_cold_design() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    for m in [1, 4] {
+        let (a, b, poles) = random_problem(&mut rng, 4, m);
+        let (other_a, other_b, _) = random_problem(&mut rng, 4, m);
+        let opts = RobustOptions::default();
+        let before = place_robust(&other_a, &other_b, &poles, &opts, None).expect("before");
+        let cold = place_robust(&a, &b, &poles, &opts, None).expect("cold");
+        let warm =
+            place_robust(&a, &b, &poles, &opts, Some(WarmStart::from(&before))).expect("warm");
+        let err = max_pole_error(&closed_loop_eigenvalues(&a, &b, &warm.k), &poles);
+        assert!(err < 1e-8, "m = {m}: warm design off by {err:e}");
+        assert!(
+            (&warm.k - &cold.k).norm() <= 1e-12 * cold.k.norm(),
+            "m = {m}: warm gain {} against cold {}",
+            warm.k,
+            cold.k
+        );
+    }
+}
+
+/// Warm one-sweep redesigns on sparse systems whose B has n − m zero rows (the structure the
+/// warm spaces exploit, here also with zero rows that read only states no zero row reads, so
+/// that no row is left to eliminate, as in a chain of integrators): from the cold design of a
+/// 1 % different A, every redesign places the poles.
+#[test]
+fn warm_redesigns_of_sparse_structured_systems_place_the_poles() {
+    let mut rng = ChaCha8Rng::seed_from_u64(78);
+    let one_sweep = RobustOptions {
+        maxiter: 1,
+        ..RobustOptions::default()
+    };
+    let mut designed = 0;
+    for trial in 0..200 {
+        let n = rng.random_range(2..=9);
+        let m = rng.random_range(1..n.min(4));
+        let (a, b, poles) = random_sparse_problem(&mut rng, n, m);
+        let before = a.map(|v| v * 1.01);
+        let Ok(cold) = place_robust(&before, &b, &poles, &RobustOptions::default(), None) else {
+            // Uncontrollable draws: half of A is zero.
+            continue;
+        };
+        let warm = place_robust(&a, &b, &poles, &one_sweep, Some(WarmStart::from(&cold)))
+            .unwrap_or_else(|e| panic!("trial {trial} (n = {n}, m = {m}): {e}"));
+        // Sparse draws are often poorly conditioned (κ₂ up to 10⁶ and more): the eigenvalues
+        // of even an exact gain rounded to f64 move by up to the rounding radius.
+        let radius = rounding_radius(warm.kappa, &(&a - &b * &warm.k), &poles);
+        if radius > 1e-4 {
+            continue;
+        }
+        let err = max_pole_error(&closed_loop_eigenvalues(&a, &b, &warm.k), &poles);
+        assert!(
+            err < 1e-8_f64.max(10.0 * radius),
+            "trial {trial} (n = {n}, m = {m}, κ₂ {:e}): poles off by {err:e}",
+            warm.kappa
+        );
+        designed += 1;
+    }
+    assert!(designed >= 100, "only {designed} of 200 systems checked");
+}

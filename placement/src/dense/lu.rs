@@ -141,6 +141,10 @@ trait Substitution<T> {
 /// `identity`: b is the identity, so a block's columns are zero above its first column's index.
 #[inline(always)]
 fn in_blocks<T, S: Substitution<T>>(s: &S, n: usize, b: &mut [T], identity: bool) {
+    if n == 0 {
+        // Nothing to solve (and no block of 4 × 0 entries would ever exhaust `b`).
+        return;
+    }
     let mut rest = b;
     let mut column = 0;
     let first = |column: usize| if identity { column } else { 0 };

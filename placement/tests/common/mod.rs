@@ -93,6 +93,37 @@ pub fn random_problem(
     (a, b, poles)
 }
 
+/// A random sparse system (half of A's entries zero) whose B has one non-zero entry per input
+/// in distinct rows, so n − m zero rows: the structure the warm designs exploit, with every mix
+/// of states that the zero rows read or not. Its poles are stable, a pair among them from n = 4.
+pub fn random_sparse_problem(
+    rng: &mut ChaCha8Rng,
+    n: usize,
+    m: usize,
+) -> (DMatrix<f64>, DMatrix<f64>, Vec<Complex64>) {
+    let a = DMatrix::from_fn(n, n, |_, _| {
+        if rng.random_bool(0.5) {
+            rng.random_range(-2.0..2.0)
+        } else {
+            0.0
+        }
+    });
+    let mut b = DMatrix::zeros(n, m);
+    let mut rows: Vec<usize> = (0..n).collect();
+    for c in 0..m {
+        let r = rows.swap_remove(rng.random_range(0..rows.len()));
+        b[(r, c)] = rng.random_range(0.5..2.0);
+    }
+    let mut poles = Vec::with_capacity(n);
+    if n >= 4 {
+        poles.extend([Complex64::new(-1.5, 0.7), Complex64::new(-1.5, -0.7)]);
+    }
+    while poles.len() < n {
+        poles.push(Complex64::new(-0.3 - 0.45 * poles.len() as f64, 0.0));
+    }
+    (a, b, poles)
+}
+
 /// Coefficients c_0..c_n (c_n = 1) of det(sI − (A − B K)) for the floating-point A, B, K taken
 /// as exact numbers: the true polynomial of the computed design, with no rounding of its own (a
 /// rank-one gain puts 10⁶ entries in a few rows, which any floating-point evaluation would blur
