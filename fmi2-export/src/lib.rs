@@ -42,6 +42,24 @@
 //!   GUID changes whenever the contract does.
 //!
 //! Both FMUs write their variable tables with [`table`]'s builders and [`variable_table!`].
+//!
+//! # A further FMU
+//!
+//! The crate serves this workspace's FMUs, and a third one is made as they are:
+//! 1. A plain-Rust crate with the model and a type implementing [`Model`] (its table with
+//!    [`variable_table!`]); `examples/first_order_lag.rs` with `tests/common/lag.rs` is a
+//!    complete small one.
+//! 2. A `cdylib` crate that invokes [`export_fmu!`] once for that type, with
+//!    `build = "../../fmi2-export/cdylib-build.rs"` (the path from that crate), so that the
+//!    library exports the `fmi2*` symbols and nothing else.
+//! 3. A test, with this crate's `testing` feature, that calls `testing::assert_committed_xml`
+//!    on `modelDescription/<model_identifier>.xml` (written with `GHV_BLESS=1`), and
+//!    `testing::check_table` and `testing::check_start_values` on the table.
+//! 4. The archive: `modelDescription.xml` and the library as
+//!    `binaries/linux64/<model_identifier>.so` (cargo names it `lib<crate name>.so`). The
+//!    harness's `pack` writes the two FMUs of this project and is where a third one is added.
+//!
+//! The XML's `generationTool`, `author` and `version` are this project's.
 
 pub mod description;
 pub mod envelope;

@@ -160,7 +160,8 @@ pub enum StepOutcome {
     Ok,
     /// `fmi2Warning`: the step was taken; the text is logged under `logStatusWarning`.
     Warning(String),
-    /// `fmi2Discard`: the step was not (wholly) taken; outputs keep their last valid values.
+    /// `fmi2Discard`: the step was not (wholly) taken. The model must leave its outputs at
+    /// their last valid values (the layer restores nothing: gets are served from the model).
     Discard(String),
 }
 
@@ -169,7 +170,9 @@ pub enum StepOutcome {
 /// and that a Real is finite and within `[min, max]`.
 ///
 /// `Clone` gives `fmi2GetFMUstate`; `Serialize`/`DeserializeOwned` give
-/// `fmi2SerializeFMUstate`/`fmi2DeSerializeFMUstate`.
+/// `fmi2SerializeFMUstate`/`fmi2DeSerializeFMUstate`, in postcard's format, which is not
+/// self-describing: serde attributes that need one (`untagged`, `flatten`,
+/// `skip_serializing_if`) fail when a state is read back.
 pub trait Model: Clone + Send + Serialize + DeserializeOwned + 'static {
     /// The variable table and the XML attributes.
     fn info() -> &'static ModelInfo;
