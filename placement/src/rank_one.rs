@@ -16,7 +16,9 @@ use crate::{Design, PlaceError, Placer};
 /// own input), and any q with B q ≠ 0 serves otherwise. A repeated pole is placed as any other,
 /// by the characteristic polynomial; the cyclic closed loop has one eigenvector for it (it is
 /// defective there), so its computed eigenvalues split around the pole (by 9e-6, relative, for
-/// a double pole on the paper's system).
+/// a double pole on the paper's system), and where they do not split far enough for inverse
+/// iteration to tell their eigenvectors apart, X is singular and the design is refused as
+/// [`PlaceError::Numerical`].
 ///
 /// k is Ackermann's gain computed on the controller-Hessenberg form
 /// (H, β e₁) = (Tᵀ A1 T, Tᵀ b) with T orthogonal: there the controllability matrix is upper

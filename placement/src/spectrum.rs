@@ -238,11 +238,12 @@ impl<T: Scalar> InverseIteration<T> {
         const STEPS: usize = 3;
         let n = m.nrows();
         self.shift(m, lambda, 0.0);
-        let scale = self
-            .lu
+        // The scale of m, not of m − λI, whose diagonal may cancel to zero (all of it for
+        // n = 1: a nudge of ε times that zero would make the first solve overflow).
+        let scale = m
             .iter()
-            .map(|v| v.modulus())
-            .fold(0.0, f64::max)
+            .map(|v| v.abs())
+            .fold(lambda.modulus(), f64::max)
             .max(f64::MIN_POSITIVE);
         lu::factor(&mut self.lu, pivots);
         // λ exact to the last bit makes a zero pivot: move off it by growing rounding-sized shifts.

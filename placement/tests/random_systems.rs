@@ -4,6 +4,7 @@ mod common;
 
 use common::*;
 use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
 use pole_placement::{
     eigenvalues, max_pole_error, place_rank_one, place_robust, place_unoptimised, Design, Placer,
     RobustOptions, WarmStart,
@@ -127,7 +128,7 @@ const EIG_RTOL: f64 = 1e-2;
 /// The limit is fixed by κ₂ and the gain's size before any eigenvalue is computed, not by the
 /// error found. Here it excludes 3 of 60, κ₂ ≥ 2·10⁹ (the paper's M2 has 10⁹), one of them
 /// 3e-2 off; a scipy-generated system with κ₂ = 4.4·10¹⁰ was found 1.44e-2 off.
-fn rounding_radius(kappa: f64, closed: &DMatrix<f64>, poles: &[num_complex::Complex64]) -> f64 {
+fn rounding_radius(kappa: f64, closed: &DMatrix<f64>, poles: &[Complex64]) -> f64 {
     let smallest = poles.iter().map(|p| p.norm()).fold(f64::INFINITY, f64::min);
     kappa * f64::EPSILON * closed.norm() / smallest
 }
@@ -265,4 +266,71 @@ fn warm_redesigns_of_sparse_structured_systems_place_the_poles() {
         designed += 1;
     }
     assert!(designed >= 100, "only {designed} of 200 systems checked");
+}
+
+/// The smallest system, ẋ = 2x + 3u with the pole −1: every method finds K = 1.
+#[test]
+fn scalar_systems_are_placed_by_every_method() {
+    let a = DMatrix::from_element(1, 1, 2.0);
+    let b = DMatrix::from_element(1, 1, 3.0);
+    let pole = [Complex64::new(-1.0, 0.0)];
+    let designs = [
+        place_robust(&a, &b, &pole, &RobustOptions::default(), None),
+        place_unoptimised(&a, &b, &pole),
+        place_rank_one(
+            &a,
+            &b,
+            &pole,
+            &DMatrix::zeros(1, 1),
+            &DVector::from_element(1, 1.0),
+        ),
+    ];
+    for (method, d) in designs.into_iter().enumerate() {
+        let d = d.unwrap_or_else(|e| panic!("method {method}: {e}"));
+        assert!(
+            (d.k[(0, 0)] - 1.0).abs() < 1e-15,
+            "method {method}: {}",
+            d.k
+        );
+        assert_eq!(
+            d.x.abs(),
+            DMatrix::from_element(1, 1, 1.0),
+            "method {method}"
+        );
+        assert_eq!(d.kappa, 1.0, "method {method}");
+    }
+}
+
+/// A pole repeated as often as there are inputs, on systems whose A is large against the poles
+/// (entries to 100): M1 places it, and the closed loop's eigenvalues, a multiple one small
+/// against ‖A − B K‖ among them, are computed (the QR iteration deflates such a block once it
+/// stagnates at the rounding level).
+#[test]
+fn robust_designs_place_a_pole_repeated_rank_b_times_on_large_systems() {
+    let mut rng = ChaCha8Rng::seed_from_u64(43);
+    for trial in 0..100 {
+        let n = rng.random_range(5..=9);
+        let m = rng.random_range(2..=4);
+        let (a, b, mut poles) = random_problem(&mut rng, n, m);
+        let a = a * 100.0;
+        let repeated = Complex64::new(-0.3, 0.0);
+        let reals: Vec<usize> = (0..n).filter(|&i| poles[i].im == 0.0).take(m).collect();
+        if reals.len() < m {
+            continue;
+        }
+        for i in reals {
+            poles[i] = repeated;
+        }
+        let d = place_robust(&a, &b, &poles, &RobustOptions::default(), None)
+            .unwrap_or_else(|e| panic!("trial {trial} (n = {n}, m = {m}): {e}"));
+        let closed = eigenvalues(&(&a - &b * &d.k))
+            .unwrap_or_else(|e| panic!("trial {trial} (n = {n}, m = {m}): {e}"));
+        let err = max_pole_error(&closed, &poles);
+        let radius = rounding_radius(d.kappa, &(&a - &b * &d.k), &poles);
+        assert!(
+            err < 1e-8_f64.max(10.0 * radius),
+            "trial {trial} (n = {n}, m = {m}, κ₂ {:e}): poles off by {err:e}",
+            d.kappa
+        );
+    }
 }

@@ -228,7 +228,7 @@ fn francis_qr(h: &mut [f64], n: usize, out: &mut [Complex64]) -> Result<(), Plac
     let mut hi = n; // one past the last row of the active window
     while hi > 0 {
         let last = hi - 1;
-        let lo = deflation_point(h, n, last, norm);
+        let lo = deflation_point(h, n, last, norm, stagnation_floor(its, norm));
         if lo == last {
             out[last] = Complex64::new(h[last + last * n], 0.0);
             hi -= 1;
@@ -261,17 +261,35 @@ fn francis_qr(h: &mut [f64], n: usize, out: &mut [Complex64]) -> Result<(), Plac
     Ok(())
 }
 
+/// The least scale a subdiagonal is compared with (ε times it), after `its` iterations
+/// without a deflation: 0 at first (the relative test alone), then ε‖H‖ (the rounding level
+/// of the whole matrix) after 10 and ten times more after every 10 further ones, up to 10⁸.
+/// The relative test never fires on a multiple eigenvalue much smaller than ‖H‖, as a closed
+/// loop with a pole repeated up to rank(B) times has: its block is λI to within the rounding
+/// of the iterations so far, the subdiagonals stay at that level and no shift reduces them.
+/// Deflating there perturbs the matrix by that level, which is what the eigenvalues are good
+/// to anyway.
+fn stagnation_floor(its: usize, norm: f64) -> f64 {
+    const STAGNATION: usize = 10;
+    if its < STAGNATION {
+        return 0.0;
+    }
+    let decades = (its / STAGNATION - 1).min(8) as i32;
+    norm * 10f64.powi(decades)
+}
+
 /// Start of the active window ending at `last`: the lowest row below which no subdiagonal is
 /// negligible (EISPACK's relative test against the neighbouring diagonal entries). Negligible
 /// subdiagonals are set to zero so the blocks decouple exactly.
 #[inline(always)]
-fn deflation_point(h: &mut [f64], n: usize, last: usize, norm: f64) -> usize {
+fn deflation_point(h: &mut [f64], n: usize, last: usize, norm: f64, floor: f64) -> usize {
     for k in (1..=last).rev() {
         let sub = h[k + (k - 1) * n].abs();
         let mut s = h[(k - 1) + (k - 1) * n].abs() + h[k + k * n].abs();
         if s == 0.0 {
             s = norm;
         }
+        let s = s.max(floor);
         if sub <= f64::EPSILON * s || sub < f64::MIN_POSITIVE {
             h[k + (k - 1) * n] = 0.0;
             return k;
@@ -791,6 +809,34 @@ mod tests {
             eigenvalues_in_place(&mut a, 3, &mut out),
             Err(PlaceError::Shape(_))
         ));
+    }
+
+    /// A semisimple eigenvalue repeated up to four times and small against ‖A‖, as a closed
+    /// loop with a pole repeated rank(B) times has: its block stays λI to within ε‖H‖ and
+    /// needs the stagnation test to deflate (the relative test alone ran out of iterations).
+    #[test]
+    fn small_repeated_semisimple_eigenvalue_deflates() {
+        let mut rng = ChaCha8Rng::seed_from_u64(41);
+        for trial in 0..200 {
+            let n = rng.random_range(4..=12);
+            let repeats = rng.random_range(2..=4.min(n - 2));
+            let small = rng.random_range(0.1..0.5);
+            let mut reals = vec![small; repeats];
+            while reals.len() < n - 2 {
+                reals.push(rng.random_range(-5.0..-1.0));
+            }
+            let (d, spectrum) = block_diagonal(&reals, &[(-4.2, 2.2)]);
+            let t = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+            let Some(t_inv) = t.clone().try_inverse() else {
+                continue;
+            };
+            let m = &t * d * &t_inv;
+            let got = eig(&m).unwrap_or_else(|e| panic!("trial {trial} (n = {n}): {e}"));
+            // A semisimple eigenvalue moves by up to κ(T) ε ‖A‖ under rounding.
+            let bound = 1e3 * t.norm() * t_inv.norm() * f64::EPSILON * m.norm() / small;
+            let rel = max_relative_error(&got, &spectrum);
+            assert!(rel <= bound.max(1e-10), "trial {trial} (n = {n}): {rel:e}");
+        }
     }
 
     #[test]
