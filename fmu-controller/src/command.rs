@@ -12,6 +12,9 @@ pub const OMEGA_RAD_S: f64 = 0.05;
 /// The damping term 0.1 of eq. (33), 1/s (so ζ = 1: a critically damped filter).
 pub const DAMPING_1_S: f64 = 0.1;
 
+/// ωh beyond which e^(−ωh)(1 + ωh) underflows to zero (it does from about 745).
+const SETTLED: f64 = 800.0;
+
 /// The filter's exact ZOH discretisation for one step size: ξ_{k+1} = Φ ξ_k + Γ r_k with the
 /// state ξ = [y, ẏ] of the companion form of P(s).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -26,6 +29,16 @@ impl Discretisation {
     fn new(step_s: f64) -> Result<Self, ControllerError> {
         if !(step_s.is_finite() && step_s > 0.0) {
             return Err(ControllerError::BadStep(step_s));
+        }
+        if OMEGA_RAD_S * step_s > SETTLED {
+            // Φ's entries, e^(−ωh) times polynomials in ωh, are below the smallest f64: the
+            // filter has settled on the held command (P(0) = 1). The exponential is not asked:
+            // nalgebra's squaring count overflows for h near 1e39 s and never returns.
+            return Ok(Discretisation {
+                step_s,
+                phi: Matrix2::zeros(),
+                gamma: Vector2::new(1.0, 0.0),
+            });
         }
         let w2 = OMEGA_RAD_S * OMEGA_RAD_S;
         #[rustfmt::skip]
@@ -136,6 +149,26 @@ mod tests {
         f.advance(&r, 0.5).unwrap();
         f.advance(&r, 2.0).unwrap();
         assert!((f.output()[0] - unit_step_response(2.5)).abs() < 1e-13);
+    }
+
+    /// Steps long enough for the filter to settle, up to those near 1e39 s whose matrix
+    /// exponential never returned: the output is the held command, and on either side of the
+    /// settled branch's threshold the same to rounding.
+    #[test]
+    fn a_step_the_filter_settles_in_gives_the_held_command() {
+        let r = Vector2::new(300.0, 3660.0);
+        for h in [
+            0.99 * SETTLED / OMEGA_RAD_S,
+            1.01 * SETTLED / OMEGA_RAD_S,
+            1e5,
+            5.2e39,
+            f64::MAX,
+        ] {
+            let mut f = CommandFilter::new();
+            f.advance(&r, h).unwrap();
+            let err = (f.output() - r).norm() / r.norm();
+            assert!(err < 1e-13, "h = {h:e} s: {:?}", f.output());
+        }
     }
 
     #[test]

@@ -293,6 +293,10 @@ impl AdaptivePif {
     /// One communication step of `step_s` seconds from t_k (controller-spec §3): `x` is the
     /// measured [V, γ, h, α_r, q] at t_k, `z_ref` the raw command [V_ref, h_ref] (absolute).
     /// Afterwards [`Self::command`] and [`Self::filtered_command`] belong to t_{k+1}.
+    ///
+    /// A bad step size or command is refused before anything changes; a step that fails
+    /// later (the law or the filter leaving the floating-point range) may have taught the
+    /// identifier and redesigned: retry from a clone taken before it.
     pub fn step(
         &mut self,
         x: &State,
@@ -311,7 +315,7 @@ impl AdaptivePif {
         let z0 = index_matrix() * self.settings.initial.x0;
         let dz_star = self.filter.output();
         if let Some((variable, why)) = implausible(x) {
-            self.identifier.skip(step_s);
+            self.identifier.skip(step_s)?;
             self.filter.advance(&(z_ref - z0), step_s)?;
             // The command is held, not clipped.
             self.saturated = false;

@@ -53,6 +53,10 @@ impl IdentifierSettings {
     }
 }
 
+/// λh below which [`FilterCoefficients`] take their series (the spec's λ = 5 rad/s at 10 ms
+/// is 0.05: the closed forms).
+const SMALL_LAMBDA_H: f64 = 1e-2;
+
 /// Coefficients of 1/Λ(s) sampled at h: a = e^(−λh); triangle hold for states (b0, b1) and
 /// zero-order hold for inputs (bu).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -69,11 +73,23 @@ impl FilterCoefficients {
         if !(step_s.is_finite() && step_s > 0.0) {
             return Err(ControllerError::BadStep(step_s));
         }
-        let a = (-lambda * step_s).exp();
-        // 1 − a loses digits for small λh; exp_m1 keeps them.
-        let one_minus_a = -(-lambda * step_s).exp_m1();
-        let b1 = (1.0 - one_minus_a / (lambda * step_s)) / lambda;
-        let bu = one_minus_a / lambda;
+        let x = lambda * step_s;
+        let a = (-x).exp();
+        let (b1, bu) = if x < SMALL_LAMBDA_H {
+            // b1 = h (x − (1 − a))/x² and bu = h (1 − a)/x by their series: b1's closed form
+            // cancels to 2ε/x, and both are 0/0 once λh underflows (λ = 1e-323 rad/s). The
+            // terms dropped are below 3e-16 (relative) at x = 1e-2.
+            let b1 = 0.5
+                - x * (1.0 / 6.0
+                    - x * (1.0 / 24.0 - x * (1.0 / 120.0 - x * (1.0 / 720.0 - x / 5040.0))));
+            let bu = 1.0
+                - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0 - x / 720.0))));
+            (step_s * b1, step_s * bu)
+        } else {
+            // 1 − a loses digits for small λh; exp_m1 keeps them.
+            let one_minus_a = -(-x).exp_m1();
+            ((1.0 - one_minus_a / x) / lambda, one_minus_a / lambda)
+        };
         Ok(FilterCoefficients {
             step_s,
             a,
@@ -149,6 +165,14 @@ impl Identifier {
         if !(step_s.is_finite() && step_s > 0.0) {
             return Err(ControllerError::BadStep(step_s));
         }
+        // One NaN would stay in x̄ and Θ̂ for good.
+        if dx.iter().chain(du.iter()).any(|v| !v.is_finite()) {
+            return Err(ControllerError::BadParameter(format!(
+                "sample Δx = {:?}, Δu = {:?} is not finite",
+                dx.as_slice(),
+                du.as_slice()
+            )));
+        }
         if let Some(prev) = self.previous {
             let f = self.coefficients_for(prev.interval_s)?;
             self.x_bar = self.x_bar * f.a + prev.dx * f.b0 + dx * f.b1;
@@ -164,11 +188,20 @@ impl Identifier {
     }
 
     /// A step of `step_s` without a usable sample, the previous command still held: the next
-    /// sample's triangle hold spans the gap from the last good one.
-    pub fn skip(&mut self, step_s: f64) {
-        if let Some(prev) = &mut self.previous {
-            prev.interval_s += step_s;
+    /// sample's triangle hold spans the gap from the last good one. A step that is not
+    /// positive and finite, or a gap that would overflow, is refused and changes nothing.
+    pub fn skip(&mut self, step_s: f64) -> Result<(), ControllerError> {
+        if !(step_s.is_finite() && step_s > 0.0) {
+            return Err(ControllerError::BadStep(step_s));
         }
+        if let Some(prev) = &mut self.previous {
+            let gap = prev.interval_s + step_s;
+            if !gap.is_finite() {
+                return Err(ControllerError::BadStep(gap));
+            }
+            prev.interval_s = gap;
+        }
+        Ok(())
     }
 
     fn coefficients_for(&mut self, step_s: f64) -> Result<FilterCoefficients, ControllerError> {
@@ -461,12 +494,86 @@ mod tests {
             gapped.observe(&ramp(k), &du, 0.01).unwrap();
         }
         every.observe(&ramp(3), &du, 0.01).unwrap();
-        gapped.skip(0.01);
+        gapped.skip(0.01).unwrap();
         every.observe(&ramp(4), &du, 0.01).unwrap();
         gapped.observe(&ramp(4), &du, 0.01).unwrap();
         assert!((every.x_bar - gapped.x_bar).norm() < 1e-15);
         assert!((every.u_bar - gapped.u_bar).norm() < 1e-15);
         assert_ne!(gapped.theta(), &theta0);
+    }
+
+    /// Below the series' threshold the coefficients are the integrals' closed forms to those
+    /// forms' rounding, and at a λh that underflows they are the trapezoid's (b0 = b1 = h/2,
+    /// bu = h) instead of 0/0.
+    #[test]
+    fn filter_coefficients_hold_down_to_an_underflowing_lambda_h() {
+        let h = 0.01;
+        for x in [0.999 * SMALL_LAMBDA_H, 0.5 * SMALL_LAMBDA_H, 1e-4] {
+            let f = FilterCoefficients::new(x / h, h).unwrap();
+            let one_minus_a = -(-x).exp_m1();
+            let bu = h * one_minus_a / x;
+            let b1 = h * (x - one_minus_a) / (x * x);
+            // The closed forms' own rounding, 2ε/x relative.
+            let tol = 4.0 * f64::EPSILON / x;
+            assert!(
+                (f.bu - bu).abs() <= tol * bu,
+                "x = {x}: bu {:e} against {bu:e}",
+                f.bu
+            );
+            assert!(
+                (f.b1 - b1).abs() <= tol * b1,
+                "x = {x}: b1 {:e} against {b1:e}",
+                f.b1
+            );
+            assert!((f.b0 - (bu - b1)).abs() <= tol * bu, "x = {x}: b0");
+        }
+        let tiny = FilterCoefficients::new(1e-323, h).unwrap();
+        assert_eq!(
+            (tiny.a, tiny.b0, tiny.b1, tiny.bu),
+            (1.0, h / 2.0, h / 2.0, h)
+        );
+        let settings = IdentifierSettings {
+            lambda_rad_s: 1e-323,
+            ..IdentifierSettings::default()
+        };
+        let mut id = Identifier::new(settings, Theta::zeros()).unwrap();
+        for k in 0..3 {
+            let dx = State::from_element(0.1 * k as f64);
+            id.observe(&dx, &Vector2::new(0.01, 0.0), h).unwrap();
+        }
+        assert!(id.theta().iter().all(|v| v.is_finite()));
+        assert_ne!(id.theta(), &Theta::zeros());
+    }
+
+    /// A bad sample or skipped step is refused and leaves the identifier as it was, able to
+    /// go on: a NaN would have stayed in x̄ and Θ̂, a bad gap in every later step.
+    #[test]
+    fn bad_samples_and_gaps_are_refused_and_change_nothing() {
+        let theta0 = Theta::from_fn(|i, j| 0.1 * (i as f64 - j as f64));
+        let mut id = Identifier::new(IdentifierSettings::default(), theta0).unwrap();
+        id.observe(&State::from_element(0.1), &Vector2::new(0.5, 0.0), 0.01)
+            .unwrap();
+        let before = id.clone();
+        let mut nan = State::from_element(0.2);
+        nan[3] = f64::NAN;
+        assert!(id.observe(&nan, &Vector2::zeros(), 0.01).is_err());
+        assert!(id
+            .observe(&State::zeros(), &Vector2::new(f64::INFINITY, 0.0), 0.01)
+            .is_err());
+        for gap in [-0.01, 0.0, f64::NAN, f64::INFINITY] {
+            assert!(id.skip(gap).is_err(), "{gap}");
+        }
+        id.skip(1e308).unwrap();
+        let once = id.clone();
+        assert!(id.skip(1e308).is_err());
+        assert_eq!(id, once);
+        let mut fresh = before.clone();
+        fresh.skip(1e308).unwrap();
+        assert_eq!(fresh, once);
+        assert!(before
+            .clone()
+            .observe(&State::zeros(), &Vector2::zeros(), 0.01)
+            .is_ok());
     }
 
     #[test]

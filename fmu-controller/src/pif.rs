@@ -65,6 +65,17 @@ impl PifState {
         limits: &InputLimits,
         step_s: f64,
     ) -> Result<bool, ControllerError> {
+        if !(step_s.is_finite() && step_s > 0.0) {
+            return Err(ControllerError::BadStep(step_s));
+        }
+        // NaN fails the comparison too (the clip would pass a NaN limit on as the command).
+        if !(0..2).all(|i| limits.lower[i] <= limits.upper[i]) {
+            return Err(ControllerError::BadParameter(format!(
+                "input limits need lower ≤ upper, got lower {:?}, upper {:?}",
+                limits.lower.as_slice(),
+                limits.upper.as_slice()
+            )));
+        }
         let v = gains.kff * dz_star - gains.k1 * dx - gains.k2 * self.e_i - gains.k3 * self.du;
         let unclipped = self.du + v * step_s;
         let e_i = self.e_i + (index_matrix() * dx - dz_star) * step_s;
@@ -164,6 +175,36 @@ mod tests {
             .iter()
             .zip(limits.lower.iter().zip(limits.upper.iter()))
             .all(|(u, (l, h))| u >= l && u <= h));
+    }
+
+    /// Limits that cross or hold a NaN, and steps of no length or backwards, are refused
+    /// before the law changes: the clip would turn them into a command that looks valid.
+    #[test]
+    fn bad_limits_and_steps_are_refused_and_change_nothing() {
+        let g = gains();
+        let mut s = PifState {
+            du: Vector2::new(0.01, -0.02),
+            e_i: Vector2::new(3.0, -4.0),
+        };
+        let before = s;
+        let dx = State::from_element(1.0);
+        let crossed = InputLimits {
+            lower: Vector2::new(0.1, -0.1),
+            upper: Vector2::new(-0.1, 0.1),
+        };
+        let nan = InputLimits {
+            lower: Vector2::new(f64::NAN, -0.1),
+            upper: Vector2::new(0.1, 0.1),
+        };
+        for limits in [crossed, nan] {
+            let r = s.advance(&g, &dx, &Vector2::zeros(), &limits, 0.01);
+            assert!(matches!(r, Err(ControllerError::BadParameter(_))), "{r:?}");
+        }
+        for h in [0.0, -0.01, f64::NAN] {
+            let r = s.advance(&g, &dx, &Vector2::zeros(), &wide(), h);
+            assert!(matches!(r, Err(ControllerError::BadStep(_))), "{r:?}");
+        }
+        assert_eq!(s, before);
     }
 
     #[test]

@@ -252,6 +252,8 @@ fn step_size() -> impl Strategy<Value = f64> {
         1 => Just(f64::INFINITY),
         1 => Just(f64::NEG_INFINITY),
         1 => Just(1e300),
+        // Where nalgebra's matrix exponential of the command filter never returned.
+        1 => Just(5.2e39),
         1 => Just(f64::MIN_POSITIVE),
     ]
 }
