@@ -808,6 +808,30 @@ mod tests {
         );
     }
 
+    /// The FMU's declared domain of each model constant is the plain-Rust [`Params::check`]'s:
+    /// a value one refuses the other refuses, naming the same variable.
+    #[test]
+    fn the_fmu_refuses_the_constants_params_check_refuses() {
+        let constants: Vec<_> = VARIABLES
+            .iter()
+            .filter(|v| param_slot(&mut Params::default(), v.vr).is_some())
+            .collect();
+        assert_eq!(constants.len(), 43);
+        for v in constants {
+            for x in [-1.0, -1e-12, 0.0, 1e-12, 1.0, f64::NAN, f64::INFINITY] {
+                let mut s = Slave::<Plant>::new().unwrap();
+                let fmu = slave_set(&mut s, v.vr, x).status == Status::Ok;
+                let mut p = Params::default();
+                *param_slot(&mut p, v.vr).unwrap() = x;
+                let check = p.check();
+                assert_eq!(fmu, check.is_ok(), "{} = {x}: {check:?}", v.name);
+                if let Err(e) = check {
+                    assert_eq!(e.name, v.name);
+                }
+            }
+        }
+    }
+
     /// Mass, inertia, lengths, areas, frequencies, … must be positive: 0 is refused at set
     /// (the XML can only say min = 0), with a message naming the variable and the range.
     #[test]

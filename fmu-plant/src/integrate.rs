@@ -58,6 +58,10 @@ pub fn substeps(h: f64, max_step: f64) -> Result<usize, IntegrateError> {
 /// x(t + h) from x(t) with `u` held, in [`substeps`] equal RK4 steps. `check` sees the state
 /// after every sub-step and stops the integration with its reason: a step is judged by its
 /// whole path, so a long step cannot pass through a state a short one would stop at.
+///
+/// `u` is taken as it is: the actuator limits (throttle in [0, 1], elevon ±20°) are the
+/// FMU's, which clips its inputs to them ([`crate::limits`]); a loop calling this directly
+/// clips its own commands.
 pub fn integrate(
     p: &Params,
     x: &[f64; N_STATE],

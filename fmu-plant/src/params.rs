@@ -114,13 +114,51 @@ struct Entry {
     value: serde_json::Value,
 }
 
-/// A parameter file that does not describe a [`Params`].
+/// A parameter file that does not describe a [`Params`], or describes one outside the model's
+/// domain.
 #[derive(Debug, thiserror::Error)]
-#[error("parameter file: {0}")]
-pub struct ParamsError(#[from] serde_json::Error);
+pub enum ParamsError {
+    #[error("parameter file: {0}")]
+    Format(#[from] serde_json::Error),
+    #[error("parameter file: {0}")]
+    Domain(#[from] DomainError),
+}
+
+/// A constant outside the domain eqs. (1)–(4) are defined on ([`Params::check`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("parameter {name} = {value:?} must be {must}")]
+pub struct DomainError {
+    /// The json key, with the mode's number for the arrays (`omega2`, `CT_c3`, as the FMU
+    /// names them).
+    pub name: String,
+    pub value: f64,
+    pub must: &'static str,
+}
+
+/// The constants that are positive by their meaning: mass, inertia, lengths, area, μ, R_E, the
+/// reference Mach, the throttle scale, the modal mass fraction and frequencies.
+const POSITIVE: [&str; 13] = [
+    "mu",
+    "R_E",
+    "m",
+    "Iyy",
+    "cbar",
+    "L_beam",
+    "S",
+    "Mach_ref",
+    "k_T",
+    "Mgen_frac",
+    "omega1",
+    "omega2",
+    "omega3",
+];
+
+/// The damping ratios: 0 is an undamped mode, below it a mode that grows.
+const NON_NEGATIVE: [&str; 3] = ["zeta1", "zeta2", "zeta3"];
 
 impl Params {
-    /// Reads a file shaped like `params.json` (`parameters.<key>.value`).
+    /// Reads a file shaped like `params.json` (`parameters.<key>.value`) and [`Self::check`]s
+    /// it.
     pub fn from_json(text: &str) -> Result<Self, ParamsError> {
         let file: ParamFile = serde_json::from_str(text)?;
         let mut values = serde_json::Map::new();
@@ -128,7 +166,84 @@ impl Params {
             let entry: Entry = serde_json::from_value(entry)?;
             values.insert(key, entry.value);
         }
-        Ok(serde_json::from_value(serde_json::Value::Object(values))?)
+        let p: Params = serde_json::from_value(serde_json::Value::Object(values))?;
+        p.check()?;
+        Ok(p)
+    }
+
+    /// Whether every constant is in the domain the model is defined on, the one the FMU
+    /// declares for its parameters: all finite, the [`POSITIVE`] ones above 0 and the damping
+    /// ratios not below it. A set outside it may still trim (a negative ζ changes neither the
+    /// trim nor the rigid model) and then diverge, or give NaN, in every step; [`crate::trim`]
+    /// refuses it first.
+    pub fn check(&self) -> Result<(), DomainError> {
+        for (name, value) in self.named_values() {
+            let (must, inside) = if POSITIVE.contains(&name.as_str()) {
+                ("finite and positive", value > 0.0)
+            } else if NON_NEGATIVE.contains(&name.as_str()) {
+                ("finite and not negative", value >= 0.0)
+            } else {
+                ("finite", true)
+            };
+            if !(value.is_finite() && inside) {
+                return Err(DomainError { name, value, must });
+            }
+        }
+        Ok(())
+    }
+
+    /// Every constant by its json key, arrays entry by entry under the FMU's names (`CT_c1`,
+    /// `omega1`, …); a test holds the list to serde's keys, so that none is left out.
+    fn named_values(&self) -> Vec<(String, f64)> {
+        let scalars = [
+            ("mu", self.mu),
+            ("R_E", self.r_e),
+            ("m", self.m),
+            ("Iyy", self.iyy),
+            ("cbar", self.cbar),
+            ("zT", self.z_t),
+            ("L_beam", self.l_beam),
+            ("S", self.s),
+            ("Mach_ref", self.mach_ref),
+            ("CL0", self.cl0),
+            ("CL_a", self.cl_a),
+            ("CL_de", self.cl_de),
+            ("CL_M", self.cl_m),
+            ("CD0", self.cd0),
+            ("CD_a", self.cd_a),
+            ("CD_a2", self.cd_a2),
+            ("CD_de", self.cd_de),
+            ("CD_de2", self.cd_de2),
+            ("CD_M", self.cd_m),
+            ("k_T", self.k_thrust),
+            ("CT_M", self.ct_m),
+            ("CM0", self.cm0),
+            ("CM_a", self.cm_a),
+            ("CM_a2", self.cm_a2),
+            ("CM_de", self.cm_de),
+            ("C_Pde", self.c_pde),
+            ("k_n", self.k_n),
+            ("k_t", self.k_t),
+            ("Mgen_frac", self.mgen_frac),
+        ];
+        let arrays: [(&str, &[f64]); 3] = [
+            ("CT_c", &self.ct_poly),
+            ("omega", &self.omega),
+            ("zeta", &self.zeta),
+        ];
+        let mut out: Vec<(String, f64)> = scalars
+            .iter()
+            .map(|&(name, value)| (name.to_string(), value))
+            .collect();
+        for (stem, values) in arrays {
+            out.extend(
+                values
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &value)| (format!("{stem}{}", i + 1), value)),
+            );
+        }
+        out
     }
 
     /// τ_n,i = k_n φ̃_i'(0) (rad/m), eq. (4).
@@ -204,6 +319,78 @@ mod tests {
             "fmu-plant/params.json differs from {SHARED}"
         );
         assert_eq!(sha256_hex(&shared), SHARED_SHA256, "{SHARED} changed");
+    }
+
+    /// The domain check reads every constant: its names are serde's keys, arrays entry by
+    /// entry.
+    #[test]
+    fn the_domain_check_names_every_constant() {
+        let p = Params::default();
+        let serde_json::Value::Object(keys) = serde_json::to_value(&p).unwrap() else {
+            panic!("Params is not a json object");
+        };
+        let mut expected: Vec<String> = Vec::new();
+        for (key, value) in &keys {
+            match value.as_array() {
+                Some(entries) => {
+                    let stem = if key == "CT_poly" { "CT_c" } else { key };
+                    expected.extend((1..=entries.len()).map(|i| format!("{stem}{i}")));
+                }
+                None => expected.push(key.clone()),
+            }
+        }
+        let mut named: Vec<String> = p.named_values().into_iter().map(|(n, _)| n).collect();
+        expected.sort();
+        named.sort();
+        assert_eq!(named, expected);
+    }
+
+    /// A Monte Carlo draw that makes a damping ratio negative, a mass zero or a coefficient
+    /// NaN is refused, naming it; so is a file holding one.
+    #[test]
+    fn constants_outside_the_domain_are_refused() {
+        let d = Params::default();
+        assert_eq!(d.check(), Ok(()));
+        let cases = [
+            (
+                Params {
+                    zeta: [d.zeta[0], -1e-3, d.zeta[2]],
+                    ..d.clone()
+                },
+                "zeta2",
+            ),
+            (
+                Params {
+                    m: 0.0,
+                    ..d.clone()
+                },
+                "m",
+            ),
+            (
+                Params {
+                    cm_a: f64::NAN,
+                    ..d.clone()
+                },
+                "CM_a",
+            ),
+            (
+                Params {
+                    omega: [d.omega[0], d.omega[1], -40.0],
+                    ..d.clone()
+                },
+                "omega3",
+            ),
+        ];
+        for (p, name) in cases {
+            assert_eq!(p.check().unwrap_err().name, name);
+        }
+        let mut file: serde_json::Value = serde_json::from_str(PARAMS_JSON).unwrap();
+        file["parameters"]["zeta"]["value"][0] = serde_json::json!(-0.01);
+        let err = Params::from_json(&file.to_string()).unwrap_err();
+        assert!(
+            matches!(err, ParamsError::Domain(ref e) if e.name == "zeta1"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -53,6 +53,8 @@ pub struct Trim {
 /// Why no trim was returned.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TrimError {
+    #[error("{0}")]
+    BadParameters(#[from] crate::params::DomainError),
     #[error("trim condition {name} = {value:?} is not valid: {why}")]
     BadCondition {
         name: &'static str,
@@ -142,6 +144,7 @@ fn check_limits(x: &[f64; N_STATE], u: &[f64; N_INPUT]) -> Result<(), TrimError>
 /// The trim at speed `v_mps`, altitude `h_m`, flight-path angle `gamma_rad`, solved from the
 /// neutral guess of plant spec §6.
 pub fn trim(p: &Params, v_mps: f64, h_m: f64, gamma_rad: f64) -> Result<Trim, TrimError> {
+    p.check()?;
     check_condition(v_mps, h_m, gamma_rad)?;
     let mut base = [0.0; N_STATE];
     base[V] = v_mps;
