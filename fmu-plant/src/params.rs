@@ -172,8 +172,8 @@ impl Params {
     }
 
     /// Whether every constant is in the domain the model is defined on, the one the FMU
-    /// declares for its parameters: all finite, the [`POSITIVE`] ones above 0 and the damping
-    /// ratios not below it. A set outside it may still trim (a negative ζ changes neither the
+    /// declares for its parameters: all finite; μ, R_E, m, I_y, c̄, L, S, Mach_ref, k_T,
+    /// Mgen_frac and the modal frequencies above 0; the damping ratios not below it. A set outside it may still trim (a negative ζ changes neither the
     /// trim nor the rigid model) and then diverge, or give NaN, in every step; [`crate::trim`]
     /// refuses it first.
     pub fn check(&self) -> Result<(), DomainError> {
