@@ -164,10 +164,16 @@ mod tests {
             5.2e39,
             f64::MAX,
         ] {
+            // From a state in motion towards another command, so that Φ is seen too.
             let mut f = CommandFilter::new();
+            for _ in 0..100 {
+                f.advance(&Vector2::new(-50.0, 900.0), 0.5).unwrap();
+            }
             f.advance(&r, h).unwrap();
             let err = (f.output() - r).norm() / r.norm();
             assert!(err < 1e-13, "h = {h:e} s: {:?}", f.output());
+            let rate = f.state.row(1);
+            assert!(rate.amax() < 1e-13 * r.norm(), "h = {h:e} s: rate {rate:?}");
         }
     }
 

@@ -75,19 +75,22 @@ impl FilterCoefficients {
         }
         let x = lambda * step_s;
         let a = (-x).exp();
+        // 1 − a loses digits for small λh; exp_m1 keeps them.
+        let one_minus_a = -(-x).exp_m1();
         let (b1, bu) = if x < SMALL_LAMBDA_H {
-            // b1 = h (x − (1 − a))/x² and bu = h (1 − a)/x by their series: b1's closed form
-            // cancels to 2ε/x, and both are 0/0 once λh underflows (λ = 1e-323 rad/s). The
-            // terms dropped are below 3e-16 (relative) at x = 1e-2.
+            // b1 = h (x − (1 − a))/x² by its series: the closed form cancels to 2ε/x and is
+            // 0/0 once λh underflows (λ = 1e-323 rad/s), where bu's closed form is 0 instead
+            // of h. The terms dropped are below 5e-17 (relative) at x = 1e-2.
             let b1 = 0.5
                 - x * (1.0 / 6.0
                     - x * (1.0 / 24.0 - x * (1.0 / 120.0 - x * (1.0 / 720.0 - x / 5040.0))));
-            let bu = 1.0
-                - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0 - x / 720.0))));
-            (step_s * b1, step_s * bu)
+            let bu = if x < f64::EPSILON {
+                step_s * (1.0 - 0.5 * x)
+            } else {
+                one_minus_a / lambda
+            };
+            (step_s * b1, bu)
         } else {
-            // 1 − a loses digits for small λh; exp_m1 keeps them.
-            let one_minus_a = -(-x).exp_m1();
             ((1.0 - one_minus_a / x) / lambda, one_minus_a / lambda)
         };
         Ok(FilterCoefficients {
@@ -197,7 +200,10 @@ impl Identifier {
         if let Some(prev) = &mut self.previous {
             let gap = prev.interval_s + step_s;
             if !gap.is_finite() {
-                return Err(ControllerError::BadStep(gap));
+                return Err(ControllerError::Diverged(format!(
+                    "the gap since the last sample, {} s + {step_s:e} s, overflows",
+                    prev.interval_s
+                )));
             }
             prev.interval_s = gap;
         }
@@ -502,31 +508,37 @@ mod tests {
         assert_ne!(gapped.theta(), &theta0);
     }
 
-    /// Below the series' threshold the coefficients are the integrals' closed forms to those
-    /// forms' rounding, and at a λh that underflows they are the trapezoid's (b0 = b1 = h/2,
+    /// Below the series' threshold the coefficients are the integrals' values to a few ε
+    /// (references from their series in exact rational arithmetic, at λh = 2⁻⁷, 2⁻¹⁰, 2⁻²⁰
+    /// with h = 2⁻⁷ s), and at a λh that underflows they are the trapezoid's (b0 = b1 = h/2,
     /// bu = h) instead of 0/0.
     #[test]
     fn filter_coefficients_hold_down_to_an_underflowing_lambda_h() {
-        let h = 0.01;
-        for x in [0.999 * SMALL_LAMBDA_H, 0.5 * SMALL_LAMBDA_H, 1e-4] {
+        let h = 0.0078125;
+        // (λh, b1/h, bu/h).
+        let references = [
+            (0.0078125, 0.49870045582970235, 0.9961039026888304),
+            (0.0009765625, 0.49983727931200345, 0.9995118776569218),
+            (9.5367431640625e-7, 0.4999998410543185, 0.9999995231629933),
+        ];
+        for (x, b1, bu) in references {
             let f = FilterCoefficients::new(x / h, h).unwrap();
-            let one_minus_a = -(-x).exp_m1();
-            let bu = h * one_minus_a / x;
-            let b1 = h * (x - one_minus_a) / (x * x);
-            // The closed forms' own rounding, 2ε/x relative.
-            let tol = 4.0 * f64::EPSILON / x;
+            let near = |got: f64, want: f64| (got - want).abs() <= 4.0 * f64::EPSILON * want;
             assert!(
-                (f.bu - bu).abs() <= tol * bu,
-                "x = {x}: bu {:e} against {bu:e}",
-                f.bu
+                near(f.b1, b1 * h),
+                "x = {x}: b1 {:e} against {:e}",
+                f.b1,
+                b1 * h
             );
             assert!(
-                (f.b1 - b1).abs() <= tol * b1,
-                "x = {x}: b1 {:e} against {b1:e}",
-                f.b1
+                near(f.bu, bu * h),
+                "x = {x}: bu {:e} against {:e}",
+                f.bu,
+                bu * h
             );
-            assert!((f.b0 - (bu - b1)).abs() <= tol * bu, "x = {x}: b0");
+            assert_eq!(f.b0, f.bu - f.b1);
         }
+        let h = 0.01;
         let tiny = FilterCoefficients::new(1e-323, h).unwrap();
         assert_eq!(
             (tiny.a, tiny.b0, tiny.b1, tiny.bu),
@@ -563,17 +575,19 @@ mod tests {
         for gap in [-0.01, 0.0, f64::NAN, f64::INFINITY] {
             assert!(id.skip(gap).is_err(), "{gap}");
         }
-        id.skip(1e308).unwrap();
-        let once = id.clone();
-        assert!(id.skip(1e308).is_err());
-        assert_eq!(id, once);
-        let mut fresh = before.clone();
-        fresh.skip(1e308).unwrap();
-        assert_eq!(fresh, once);
-        assert!(before
-            .clone()
-            .observe(&State::zeros(), &Vector2::zeros(), 0.01)
-            .is_ok());
+        assert_eq!(id, before);
+        let mut gapped = id.clone();
+        gapped.skip(1e308).unwrap();
+        let once = gapped.clone();
+        assert!(gapped.skip(1e308).is_err());
+        assert_eq!(gapped, once);
+        // The refusals left `id` able to go on: the same as an identifier that never saw them.
+        let mut clean = before.clone();
+        let sample = (State::from_element(0.3), Vector2::new(0.5, 0.0));
+        id.observe(&sample.0, &sample.1, 0.01).unwrap();
+        clean.observe(&sample.0, &sample.1, 0.01).unwrap();
+        assert_eq!(id, clean);
+        assert_ne!(id.theta(), before.theta());
     }
 
     #[test]

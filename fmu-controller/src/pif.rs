@@ -68,8 +68,13 @@ impl PifState {
         if !(step_s.is_finite() && step_s > 0.0) {
             return Err(ControllerError::BadStep(step_s));
         }
-        // NaN fails the comparison too (the clip would pass a NaN limit on as the command).
-        if !(0..2).all(|i| limits.lower[i] <= limits.upper[i]) {
+        // NaN fails the comparisons too (the clip would pass a NaN limit on as the command),
+        // and a lower bound of +∞ or an upper one of −∞ would make the command infinite.
+        let usable = |i: usize| {
+            let (lo, hi) = (limits.lower[i], limits.upper[i]);
+            lo <= hi && lo < f64::INFINITY && hi > f64::NEG_INFINITY
+        };
+        if !(0..2).all(usable) {
             return Err(ControllerError::BadParameter(format!(
                 "input limits need lower ≤ upper, got lower {:?}, upper {:?}",
                 limits.lower.as_slice(),
@@ -196,7 +201,11 @@ mod tests {
             lower: Vector2::new(f64::NAN, -0.1),
             upper: Vector2::new(0.1, 0.1),
         };
-        for limits in [crossed, nan] {
+        let infinite = InputLimits {
+            lower: Vector2::new(-0.1, f64::INFINITY),
+            upper: Vector2::new(0.1, f64::INFINITY),
+        };
+        for limits in [crossed, nan, infinite] {
             let r = s.advance(&g, &dx, &Vector2::zeros(), &limits, 0.01);
             assert!(matches!(r, Err(ControllerError::BadParameter(_))), "{r:?}");
         }

@@ -128,7 +128,7 @@ pub enum ParamsError {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("parameter {name} = {value:?} must be {must}")]
 pub struct DomainError {
-    /// The json key, with the mode's number for the arrays (`omega2`, `CT_c3`, as the FMU
+    /// The json key, with the entry's number for the arrays (`omega2`, `CT_c3`, as the FMU
     /// names them).
     pub name: String,
     pub value: f64,
@@ -173,9 +173,9 @@ impl Params {
 
     /// Whether every constant is in the domain the model is defined on, the one the FMU
     /// declares for its parameters: all finite; μ, R_E, m, I_y, c̄, L, S, Mach_ref, k_T,
-    /// Mgen_frac and the modal frequencies above 0; the damping ratios not below it. A set outside it may still trim (a negative ζ changes neither the
-    /// trim nor the rigid model) and then diverge, or give NaN, in every step; [`crate::trim`]
-    /// refuses it first.
+    /// Mgen_frac and the modal frequencies above 0; the damping ratios not below it. A set
+    /// outside it may still trim (a negative ζ changes neither the trim nor the rigid model)
+    /// and then diverge, or give NaN, in every step; [`crate::trim`] refuses it first.
     pub fn check(&self) -> Result<(), DomainError> {
         for (name, value) in self.named_values() {
             let (must, inside) = if POSITIVE.contains(&name.as_str()) {

@@ -11,14 +11,14 @@
 //! Conventions, for all three:
 //! - The control law is u = −K x, K is m × n.
 //! - `poles` holds n values, a complex pair with both members, which must be exact conjugates
-//!   (`p` and `p.conj()`; they are paired by equality, as scipy pairs them). A pole may repeat
-//!   at most rank(B) times.
+//!   (`p` and `p.conj()`; they are paired by equality, as scipy pairs them). For M1 and M2b a
+//!   pole may repeat at most rank(B) times; M2 places any multiplicity (see its docs).
 //! - (A, B) must be controllable: an uncontrollable mode is an error even where its own
 //!   value is among the requested poles.
 //! - Units and coordinates are the caller's; scale the states so that no entry of A, B
 //!   dominates by its unit (the paper's design coordinates) for the best conditioning.
 //! - Bad input (wrong sizes, non-finite entries, an unpaired complex pole, a pole repeated too
-//!   often, an uncontrollable pair) is a [`PlaceError`], never a panic.
+//!   often for M1 and M2b, an uncontrollable pair) is a [`PlaceError`], never a panic.
 //!
 //! ```
 //! use nalgebra::DMatrix;

@@ -198,7 +198,7 @@ fn m1_places_a_pole_repeated_as_often_as_there_are_inputs() {
 
 /// M2 takes a repeated pole as Ackermann's formula does, by the characteristic polynomial; the
 /// cyclic closed loop is then defective there (one eigenvector for the double eigenvalue), so
-/// its computed eigenvalues split around it, yet within the spec's 1e-2 acceptance.
+/// its computed eigenvalues split around it (9e-6, relative), well within the spec's 1e-2.
 #[test]
 fn m2_places_a_repeated_pole_by_its_characteristic_polynomial() {
     let (a, b) = paper_design_system();
@@ -212,5 +212,5 @@ fn m2_places_a_repeated_pole_by_its_characteristic_polynomial() {
     );
     assert!(err < 1e-9, "characteristic polynomial off by {err}");
     let split = max_pole_error(&m2.poles, &poles);
-    assert!(split < 1e-2, "computed eigenvalues off by {split:e}");
+    assert!(split < 1e-4, "computed eigenvalues off by {split:e}");
 }

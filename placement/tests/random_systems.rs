@@ -203,15 +203,15 @@ fn single_input_and_full_input_systems_need_no_sweeps() {
     }
 }
 
-/// Where the design has no freedom (m = 1: each eigenvector is fixed by its pole; m = n: the
-/// closed loop is set directly), a warm start from another system's design cannot change it:
-/// the warm design equals the cold one, and places the poles.
+/// With one input each eigenvector is fixed by its pole: a warm start from another system's
+/// design cannot change the design, which equals the cold one and places the poles.
 #[test]
-fn a_warm_start_without_freedom_gives_the_cold_design() {
+fn a_warm_start_with_one_input_gives_the_cold_design() {
     let mut rng = ChaCha8Rng::seed_from_u64(12);
-    for m in [1, 4] {
-        let (a, b, poles) = random_problem(&mut rng, 4, m);
-        let (other_a, other_b, _) = random_problem(&mut rng, 4, m);
+    for n in [2, 4, 7] {
+        let m = 1;
+        let (a, b, poles) = random_problem(&mut rng, n, m);
+        let (other_a, other_b, _) = random_problem(&mut rng, n, m);
         let opts = RobustOptions::default();
         let before = place_robust(&other_a, &other_b, &poles, &opts, None).expect("before");
         let cold = place_robust(&a, &b, &poles, &opts, None).expect("cold");
@@ -308,6 +308,7 @@ fn scalar_systems_are_placed_by_every_method() {
 #[test]
 fn robust_designs_place_a_pole_repeated_rank_b_times_on_large_systems() {
     let mut rng = ChaCha8Rng::seed_from_u64(43);
+    let mut checked = 0;
     for trial in 0..100 {
         let n = rng.random_range(5..=9);
         let m = rng.random_range(2..=4);
@@ -332,5 +333,10 @@ fn robust_designs_place_a_pole_repeated_rank_b_times_on_large_systems() {
             "trial {trial} (n = {n}, m = {m}, κ₂ {:e}): poles off by {err:e}",
             d.kappa
         );
+        checked += 1;
     }
+    assert!(
+        checked >= 40,
+        "only {checked} of 100 systems had m real poles to repeat"
+    );
 }

@@ -262,25 +262,27 @@ fn francis_qr(h: &mut [f64], n: usize, out: &mut [Complex64]) -> Result<(), Plac
 }
 
 /// The least scale a subdiagonal is compared with (ε times it), after `its` iterations
-/// without a deflation: 0 at first (the relative test alone), then ε‖H‖ (the rounding level
-/// of the whole matrix) after 10 and ten times more after every 10 further ones, up to 10⁸.
-/// The relative test never fires on a multiple eigenvalue much smaller than ‖H‖, as a closed
-/// loop with a pole repeated up to rank(B) times has: its block is λI to within the rounding
-/// of the iterations so far, the subdiagonals stay at that level and no shift reduces them.
-/// Deflating there perturbs the matrix by that level, which is what the eigenvalues are good
-/// to anyway.
+/// without a deflation: 0 at first (the relative test alone), then N = Σ|h_ij| after 10, and
+/// ten times more after every 10 further ones, up to 1000 N. The relative test never fires on
+/// a multiple eigenvalue much smaller than ‖H‖, as a closed loop with a pole repeated up to
+/// rank(B) times has: its block is λI to within the rounding of the iterations so far, the
+/// subdiagonals stay at that level and no shift reduces them. Deflating there perturbs the
+/// matrix by at most 1000 ε N (a backward error of the order of the iterations' own rounding,
+/// which is what such an eigenvalue is good to); a block still not deflated after that is an
+/// error, as before.
 fn stagnation_floor(its: usize, norm: f64) -> f64 {
     const STAGNATION: usize = 10;
     if its < STAGNATION {
         return 0.0;
     }
-    let decades = (its / STAGNATION - 1).min(8) as i32;
+    let decades = (its / STAGNATION - 1).min(3) as i32;
     norm * 10f64.powi(decades)
 }
 
 /// Start of the active window ending at `last`: the lowest row below which no subdiagonal is
-/// negligible (EISPACK's relative test against the neighbouring diagonal entries). Negligible
-/// subdiagonals are set to zero so the blocks decouple exactly.
+/// negligible (EISPACK's relative test against the neighbouring diagonal entries, or against
+/// `floor` where that is larger: [`stagnation_floor`]). Negligible subdiagonals are set to
+/// zero so the blocks decouple exactly.
 #[inline(always)]
 fn deflation_point(h: &mut [f64], n: usize, last: usize, norm: f64, floor: f64) -> usize {
     for k in (1..=last).rev() {
