@@ -74,11 +74,11 @@ pub enum FmuError {
     },
     #[error("{} does not export {symbol}, which FMI 2.0 Co-Simulation requires", path.display())]
     MissingSymbol { path: PathBuf, symbol: &'static str },
-    #[error("{instance}: {call} returned {status}{}", detail.as_deref().map(|d| format!(": {d}")).unwrap_or_default())]
+    #[error("{instance}: {call} returned {}{}", ffi::status_name(*status), detail.as_deref().map(|d| format!(": {d}")).unwrap_or_default())]
     Status {
         instance: String,
         call: String,
-        status: &'static str,
+        status: ffi::Status,
         /// The FMU's last log message at Discard level or worse, if it logged one.
         detail: Option<String>,
     },
@@ -92,7 +92,7 @@ pub enum FmuError {
     NotCalled {
         instance: String,
         call: &'static str,
-        why: &'static str,
+        why: Barred,
     },
     #[error("{instance}: fmi2Instantiate failed (returned NULL){}", detail.as_deref().map(|d| format!(": {d}")).unwrap_or_default())]
     Instantiate {
@@ -116,17 +116,28 @@ pub enum FmuError {
     },
 }
 
-/// Why no call reaches a binary one of whose instances answered `fmi2Fatal`.
-const FATAL_BEFORE: &str = "an instance of this FMU returned fmi2Fatal, after which FMI 2.0 \
-    (§2.1.3) allows no call to any of its instances";
-
-/// Why no call reaches an instance whose step is still running.
-const STILL_PENDING: &str = "its step is still pending (fmi2Pending), during which FMI 2.0 \
-    (§4.2.3) allows only fmi2GetStatus and fmi2CancelStep";
-
-/// Why no call reaches an instance whose step was cancelled.
-const CANCELLED: &str = "its step was cancelled (fmi2CancelStep), after which FMI 2.0 \
-    (§4.2.3) allows only fmi2FreeInstance and fmi2Reset";
+/// Why the master makes no call to an instance, which the standard then forbids.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum Barred {
+    /// An instance of the same binary answered `fmi2Fatal`.
+    #[error(
+        "an instance of this FMU returned fmi2Fatal, after which FMI 2.0 (§2.1.3) allows no \
+         call to any of its instances"
+    )]
+    FatalBefore,
+    /// The instance's step is still running.
+    #[error(
+        "its step is still pending (fmi2Pending), during which FMI 2.0 (§4.2.3) allows only \
+         fmi2GetStatus and fmi2CancelStep"
+    )]
+    StillPending,
+    /// The instance's step was cancelled.
+    #[error(
+        "its step was cancelled (fmi2CancelStep), after which FMI 2.0 (§4.2.3) allows only \
+         fmi2FreeInstance and fmi2Reset"
+    )]
+    Cancelled,
+}
 
 /// Where an instance's last step stands, for what may still be called.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -145,8 +156,8 @@ impl FmuError {
     /// can be asked of any of its instances.
     pub fn is_fatal(&self) -> bool {
         match self {
-            FmuError::Status { status, .. } => *status == ffi::status_name(ffi::FATAL),
-            FmuError::NotCalled { why, .. } => *why == FATAL_BEFORE,
+            FmuError::Status { status, .. } => *status == ffi::FATAL,
+            FmuError::NotCalled { why, .. } => *why == Barred::FatalBefore,
             _ => false,
         }
     }
@@ -287,7 +298,7 @@ impl Fmu {
             return Err(FmuError::NotCalled {
                 instance: instance_name.to_string(),
                 call: "fmi2Instantiate",
-                why: FATAL_BEFORE,
+                why: Barred::FatalBefore,
             });
         }
         let name_c =
@@ -511,9 +522,9 @@ impl Instance {
     /// after a step, and the frees of [`Drop`], which decides for itself, do not).
     fn fns(&self, call: &'static str) -> Result<&ffi::Functions, FmuError> {
         let why = match self.step {
-            _ if self.library.fatal.load(Ordering::Relaxed) => FATAL_BEFORE,
-            StepState::Pending => STILL_PENDING,
-            StepState::Cancelled => CANCELLED,
+            _ if self.library.fatal.load(Ordering::Relaxed) => Barred::FatalBefore,
+            StepState::Pending => Barred::StillPending,
+            StepState::Cancelled => Barred::Cancelled,
             StepState::Done => return Ok(&self.library.fns),
         };
         Err(FmuError::NotCalled {
@@ -530,7 +541,7 @@ impl Instance {
         FmuError::Status {
             instance: self.name.clone(),
             call,
-            status: ffi::status_name(status),
+            status,
             detail: self.sink.take(),
         }
     }
@@ -927,7 +938,11 @@ impl Drop for Instance {
             // in the slave, which may call back into them and runs the binary's code, so then
             // the binary (and its folder) stays loaded for the rest of the process too; after
             // fmi2Fatal alone the binary, of which nothing runs any more, is unloaded.
-            let why = if fatal { FATAL_BEFORE } else { STILL_PENDING };
+            let why = if fatal {
+                Barred::FatalBefore
+            } else {
+                Barred::StillPending
+            };
             log::debug!(target: "fmu", "not freeing {} of {path}: {why}", self.name);
             self.sink.flush();
             Box::leak(std::mem::take(&mut self.sink));
