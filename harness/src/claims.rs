@@ -441,6 +441,7 @@ mod tests {
             throttle_hf_rms: hf,
             elevon_hf_rms_deg: hf,
             saturated_pct: None,
+            saturated_first_t: None,
             kappa_X_max: 1.0,
             designs: 0,
             designs_rejected: 0,

@@ -232,7 +232,16 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
                     two_figures(s.wall_s)
                 )
             }
-            Some(why) => report += &format!("{label}: lost control: {why}\n"),
+            Some(why) => {
+                report += &format!("{label}: lost control: {why}");
+                if let Some(t) = s.saturated_first_t {
+                    report += &format!(
+                        " (a command at its actuator limit from t = {} s)",
+                        crate::master::shown_time(t, &[case.step])
+                    );
+                }
+                report += "\n";
+            }
         }
     }
     report += &claims::table(&summary.claims);

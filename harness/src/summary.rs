@@ -251,6 +251,10 @@ pub struct RunSummary {
     /// Share of the recorded points, %, at which the controller clipped a command to an
     /// actuator limit (its `saturated` output); `None` for a controller without that output.
     pub saturated_pct: Option<f64>,
+    /// t (s) of the first recorded point at which the `saturated` output is set: where a
+    /// lost flight's clipping began (M1 stabilises the short period with the throttle too);
+    /// `None` when it never is, or for a controller without that output.
+    pub saturated_first_t: Option<f64>,
     pub kappa_X_max: f64,
     pub designs: i64,
     pub designs_rejected: i64,
@@ -345,6 +349,10 @@ impl RunSummary {
             throttle_hf_rms: high_pass_rms(col(traj, "throttle_cmd")?, case.step, HF_CORNER_RAD_S),
             elevon_hf_rms_deg: high_pass_rms(&elevon_deg, case.step, HF_CORNER_RAD_S),
             saturated_pct: traj.column("saturated").map(percent_set),
+            saturated_first_t: traj
+                .column("saturated")
+                .and_then(|s| s.iter().position(|b| *b != 0.0))
+                .map(|k| traj.t[k]),
             kappa_X_max: extremes(col(traj, "kappa_X")?).1,
             designs: last(col(traj, "designs")?) as i64,
             designs_rejected: last(col(traj, "designs_rejected")?) as i64,

@@ -84,7 +84,10 @@ pub enum PlaceError {
     NonFinite(&'static str),
     #[error("pole {} is requested more than rank(B) = {} times", pole_text(*.0), .1)]
     RepeatedPole(Complex64, usize),
-    #[error("pole {} cannot be placed: (A, B) is uncontrollable there (PBH)", pole_text(*.0))]
+    /// An eigenvalue λ with rank [A − λI, B] < n of the pair the design places on ((A, B), or
+    /// for M2 (A − B K0, B q), whose single input may reach fewer modes than B): a requested
+    /// pole that falls on such a mode, or else the mode.
+    #[error("(A, B) is uncontrollable at {} (PBH: rank [A - lambda I, B] < n), an eigenvalue of A that no gain moves", pole_text(*.0))]
     Uncontrollable(Complex64),
     #[error("complex poles must come in conjugate pairs: {}", pole_text(*.0))]
     UnpairedComplex(Complex64),
@@ -230,7 +233,8 @@ mod tests {
         let e = PlaceError::Uncontrollable(Complex64::new(1.9754801901326952e-16, -2.0));
         assert_eq!(
             e.to_string(),
-            "pole 1.97548e-16-2e0i cannot be placed: (A, B) is uncontrollable there (PBH)"
+            "(A, B) is uncontrollable at 1.97548e-16-2e0i (PBH: rank [A - lambda I, B] < n), \
+             an eigenvalue of A that no gain moves"
         );
         let e = PlaceError::RepeatedPole(Complex64::new(-3.0, 0.0), 2);
         assert_eq!(

@@ -18,7 +18,7 @@ FLOAT_KEYS = [
     "v_err_max", "h_err_max", "v_err_final", "h_err_final",
     "v_err_max_pct_of_step", "h_err_max_pct_of_step",
     "v_err_max_pct_of_value", "h_err_max_pct_of_value",
-    "alpha_min_deg", "alpha_max_deg", "alpha_eff_min_deg", "alpha_eff_max_deg", "throttle_hf_rms", "elevon_hf_rms_deg", "saturated_pct", "kappa_X_max",
+    "alpha_min_deg", "alpha_max_deg", "alpha_eff_min_deg", "alpha_eff_max_deg", "throttle_hf_rms", "elevon_hf_rms_deg", "saturated_pct", "saturated_first_t", "kappa_X_max",
     "theta_drift_final",
 ]
 LIST_KEYS = ["eta_max", "eta_rms", "eta_vibration_rms"]
@@ -67,6 +67,12 @@ def _min(x):
     return -_max(-x)
 
 
+def _first_time_set(t, flag):
+    """t of the first sample whose flag is set, or NaN (null in summary.json) for none."""
+    set_at = np.flatnonzero(flag != 0)
+    return float(t[set_at[0]]) if set_at.size else float("nan")
+
+
 def summarise(names, rows, dv, dh, step, compliance):
     """The trajectory-derived entries of one run of `summary.json`; `compliance` is the plant's
     `hinge_compliance`: the vibration of mode i is η_i − compliance[i]·P."""
@@ -96,6 +102,7 @@ def summarise(names, rows, dv, dh, step, compliance):
         "throttle_hf_rms": high_pass_rms(col["throttle_cmd"], step),
         "elevon_hf_rms_deg": high_pass_rms(np.degrees(col["elevon_cmd"]), step),
         "saturated_pct": float(np.mean(col["saturated"] != 0) * 100.0),
+        "saturated_first_t": _first_time_set(col["t"], col["saturated"]),
         "kappa_X_max": _max(col["kappa_X"]),
         "designs": int(col["designs"][-1]),
         "designs_rejected": int(col["designs_rejected"][-1]),

@@ -11,7 +11,7 @@ use std::path::Path;
 const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
 
 /// The keys of a run in `summary.json`, interfaces §3.
-const RUN_KEYS: [&str; 28] = [
+const RUN_KEYS: [&str; 29] = [
     "method",
     "v_err_max",
     "h_err_max",
@@ -31,6 +31,7 @@ const RUN_KEYS: [&str; 28] = [
     "throttle_hf_rms",
     "elevon_hf_rms_deg",
     "saturated_pct",
+    "saturated_first_t",
     "kappa_X_max",
     "designs",
     "designs_rejected",
@@ -717,7 +718,10 @@ fn a_method_that_refuses_to_start_leaves_the_folder_as_it_was() {
         &controller,
         &["--t-end", "0.2", "--set", "m2_k0=0"],
     );
-    assert_one_error_line(&r, &["starting M2", "initial design failed"]);
+    assert_one_error_line(
+        &r,
+        &["starting M2", "initial design failed", "uncontrollable at"],
+    );
     assert!(contents(&out) == before);
 
     // A result file that is a folder: refused before anything is removed or written.
@@ -773,6 +777,56 @@ fn method_all_flies_the_three_designs() {
     assert_eq!(json["claims"], both["claims"]);
     let measured = |c: &serde_json::Value| c["verdict"] != "not_measured";
     assert!(json["claims"].as_array().unwrap().iter().all(measured));
+}
+
+/// README, "Known deviations and limits": from the paper's trim M1 flies the commands whose
+/// transient keeps the throttle inside [0, 1], and loses the others once it clips there (M1
+/// stabilises the short period with the throttle too). Each pair is a step inside and one
+/// outside the bounds of the README's table; all of those losses come within 25 s.
+#[test]
+fn m1_loses_the_commands_whose_throttle_clips_and_flies_those_inside() {
+    let p = packed();
+    for (dv, dh, flies) in [
+        ("-80", "0", true),
+        ("-90", "0", false),
+        ("1300", "0", true),
+        ("1400", "0", false),
+        ("0", "-1200", true),
+        ("0", "-1300", false),
+        ("0", "5500", true),
+        ("0", "6000", false),
+    ] {
+        let (dv_arg, dh_arg) = (format!("--dv={dv}"), format!("--dh={dh}"));
+        let (r, json) = p.run(&["--method", "m1", &dv_arg, &dh_arg, "--t-end", "40"]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let m1 = &json["runs"]["M1"];
+        assert_eq!(
+            m1["lost_control"].is_null(),
+            flies,
+            "dv {dv}, dh {dh}: {m1}"
+        );
+        let (header, rows) = read_csv(&p.out.join("M1.csv"));
+        let throttle = header.iter().position(|h| h == "throttle_cmd").unwrap();
+        let saturated = header.iter().position(|h| h == "saturated").unwrap();
+        let at_limit = |row: &Vec<f64>| row[throttle] == 0.0 || row[throttle] == 1.0;
+        let last = rows.last().unwrap();
+        if flies {
+            assert_eq!(last[0], 40.0, "dv {dv}, dh {dh}");
+            continue;
+        }
+        assert!(at_limit(last), "dv {dv}, dh {dh}: {}", last[throttle]);
+        // Where the clipping began, in summary.json and on the lost flight's line.
+        let first = rows.iter().position(|row| row[saturated] != 0.0).unwrap();
+        assert!(first > 0 && rows[first..].iter().all(|row| row[saturated] != 0.0));
+        assert_eq!(m1["saturated_first_t"], rows[first][0], "dv {dv}, dh {dh}");
+        let stdout = String::from_utf8_lossy(&r.stdout);
+        let shown: f64 = stdout
+            .split_once("a command at its actuator limit from t = ")
+            .and_then(|(_, rest)| rest.split_once(" s)"))
+            .and_then(|(t, _)| t.parse().ok())
+            .unwrap_or_else(|| panic!("{stdout}"));
+        assert!((shown - rows[first][0]).abs() < 1e-9, "{stdout}");
+    }
 }
 
 /// A step longer than the flight is flown as one step of t_end, and reported so.
