@@ -130,6 +130,14 @@ pub struct ModelInfo {
     pub default_experiment: Option<(f64, f64, f64)>,
 }
 
+impl ModelInfo {
+    /// The variable named `name`, if the table has one: how code outside the table (a master,
+    /// a benchmark, a test) finds a value reference without writing it down again.
+    pub fn variable(&self, name: &str) -> Option<&'static Variable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+}
+
 /// Where a model's GUID is kept once [`crate::description::guid`] has derived it: a hand-written
 /// GUID would let an XML and a binary from builds with different tables pass as one FMU.
 #[derive(Debug)]

@@ -5,6 +5,7 @@ use fmi2_export::logging::readable;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
+use ghv_plant::state::STATE_NAMES;
 use ghv_plant::{atmosphere, limits};
 
 use crate::command::CommandFilter;
@@ -127,7 +128,6 @@ pub struct AdaptivePif {
     designed_from: Theta,
     #[serde(skip)]
     designer: Designer,
-    steady: SteadyState,
     gains: PifGains,
     law: PifState,
     /// k, the index of the next step.
@@ -193,7 +193,6 @@ impl AdaptivePif {
             in_use,
             designed_from: theta0,
             designer: Designer::default(),
-            steady,
             law: PifState::default(),
             step_index: 0,
             designs: 1,
@@ -392,7 +391,6 @@ impl AdaptivePif {
         match attempt {
             Ok(g) => {
                 self.gains = PifGains::new(&self.in_use.k, &g);
-                self.steady = g;
                 self.designed_from.fixed_view_mut::<5, 5>(0, 0).copy_from(a);
                 self.designed_from.fixed_view_mut::<5, 2>(0, 5).copy_from(b);
                 self.designs += 1;
@@ -420,7 +418,7 @@ fn movement(theta: &Theta, from: &Theta) -> (f64, f64) {
 pub const MAX_SPEED_MPS: f64 = 11_186.0;
 /// Largest |q| taken as a measurement: one revolution per second, rad/s (beyond it the vehicle
 /// tumbles, and no linear model of it means anything).
-pub const MAX_PITCH_RATE_RADPS: f64 = std::f64::consts::TAU;
+pub const MAX_PITCH_RATE_RAD_S: f64 = std::f64::consts::TAU;
 
 /// Highest altitude taken as a measurement: the top of the plant's atmosphere model, as a
 /// geometric altitude, m.
@@ -433,25 +431,19 @@ pub const FLIGHT_ENVELOPE: [(f64, f64); 5] = [
     (-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2),
     (0.0, MAX_ALTITUDE_M),
     (-MAX_ALPHA_RAD, MAX_ALPHA_RAD),
-    (-MAX_PITCH_RATE_RADPS, MAX_PITCH_RATE_RADPS),
+    (-MAX_PITCH_RATE_RAD_S, MAX_PITCH_RATE_RAD_S),
 ];
 
 /// Why a measured [V, γ, h, α_r, q] cannot be a flying vehicle, if it cannot: the index of the
 /// first value outside [`FLIGHT_ENVELOPE`], and a sentence naming it.
 fn implausible(x: &State) -> Option<(usize, String)> {
-    const NAMES: [(&str, &str); 5] = [
-        ("V", "m/s"),
-        ("gamma", "rad"),
-        ("h", "m"),
-        ("alpha", "rad"),
-        ("q", "rad/s"),
-    ];
+    const UNITS: [&str; 5] = ["m/s", "rad", "m", "rad", "rad/s"];
     FLIGHT_ENVELOPE
         .iter()
         .zip(x.iter())
         .position(|((lo, hi), v)| !(*lo < *v && *v < *hi))
         .map(|i| {
-            let ((name, unit), (lo, hi)) = (NAMES[i], FLIGHT_ENVELOPE[i]);
+            let (name, unit, (lo, hi)) = (STATE_NAMES[i], UNITS[i], FLIGHT_ENVELOPE[i]);
             let [v, lo, hi] = [x[i], lo, hi].map(readable);
             let why = format!(
                 "measured {name} = {v} {unit} is outside the flight envelope ({lo}, {hi}) {unit}"
@@ -646,7 +638,6 @@ pub(crate) mod tests {
             assert_eq!(c.designs_rejected(), i as u32 + 1);
             assert_eq!(c.design(), before.design());
             assert_eq!(c.gains, before.gains);
-            assert_eq!(c.steady, before.steady);
         }
         assert_eq!(
             c.redesign(&a0, &b0),

@@ -15,7 +15,8 @@ pub struct IdentifierSettings {
     pub alpha: f64,
     /// c of eq. (32), c > 0.
     pub c: f64,
-    /// λ of Λ(s) = s + λ (eq. 31), rad/s.
+    /// λ of Λ(s) = s + λ (eq. 31), rad/s as the spec writes it (the FMU's `lambda_id`, which
+    /// declares it as 1/s, the same unit, as a pole).
     pub lambda_rad_s: f64,
     /// Gradient in the design-scaled regressor S φ̄ (true) or the paper's raw SI φ̄ (false).
     pub scaled_regressor: bool,
@@ -46,7 +47,7 @@ impl IdentifierSettings {
         } else {
             Err(ControllerError::BadParameter(format!(
                 "the identifier needs 0 < alpha_id < 2, c_id > 0 and lambda_id > 0 (got \
-                 alpha_id = {:?}, c_id = {:?}, lambda_id = {:?} rad/s)",
+                 alpha_id = {:?}, c_id = {:?}, lambda_id = {:?} 1/s)",
                 self.alpha, self.c, self.lambda_rad_s
             )))
         }

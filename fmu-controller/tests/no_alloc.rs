@@ -61,11 +61,9 @@ fn allocations(f: impl FnOnce()) -> u64 {
 
 fn vr<M: Model>(name: &str) -> u32 {
     M::info()
-        .variables
-        .iter()
-        .find(|v| v.name == name)
-        .map(|v| v.vr)
+        .variable(name)
         .unwrap_or_else(|| panic!("no variable {name}"))
+        .vr
 }
 
 fn real<M: Model>(m: &M, name: &str) -> f64 {

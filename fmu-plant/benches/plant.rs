@@ -11,11 +11,7 @@ use ghv_plant::trim::trim;
 
 /// A Real of the FMU by its variable name.
 fn real(m: &Plant, name: &str) -> f64 {
-    let v = Plant::info()
-        .variables
-        .iter()
-        .find(|v| v.name == name)
-        .expect("variable");
+    let v = Plant::info().variable(name).expect("variable");
     match m.get(v.vr).expect("get") {
         Value::Real(x) => x,
         other => panic!("{name}: {other:?}"),

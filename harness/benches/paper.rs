@@ -19,6 +19,7 @@ use ghv_harness::connect::{Side, CONNECTIONS};
 use ghv_harness::fmu::{Fmu, Instance, StepResult};
 use ghv_harness::master::TimeGrid;
 use ghv_harness::pack::{self, Packable};
+use ghv_harness::platform::{cargo_library_name, HOST};
 use ghv_harness::run::{self, Coupled, Method, Pair};
 use ghv_harness::summary::Case;
 use ghv_plant::fmu::Plant;
@@ -85,11 +86,9 @@ struct Wires {
 
 fn vr<M: Model>(name: &str) -> u32 {
     M::info()
-        .variables
-        .iter()
-        .find(|v| v.name == name)
-        .map(|v| v.vr)
+        .variable(name)
         .unwrap_or_else(|| panic!("no variable {name}"))
+        .vr
 }
 
 fn wires() -> Wires {
@@ -201,7 +200,7 @@ fn packed(p: &Packable, dir: &Path) -> Fmu {
         .nth(2)
         .expect("target/release")
         .to_path_buf();
-    let lib = release.join(format!("lib{}.so", p.model_identifier));
+    let lib = release.join(cargo_library_name(HOST, p.model_identifier));
     let path = p
         .write_fmu(&lib, dir)
         .unwrap_or_else(|e| panic!("{e} (run `cargo build --release --workspace` first)"));

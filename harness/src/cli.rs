@@ -34,7 +34,7 @@ enum Command {
     Simulate {
         /// The .fmu archive.
         fmu: PathBuf,
-        /// Set a parameter or input before initialisation (repeatable).
+        /// Set a parameter before initialisation or an input in Initialization Mode (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         sets: Vec<String>,
         /// CSV with a time column then input columns by name (held between rows).

@@ -4,6 +4,7 @@
 
 use ghv_harness::fmu::{Fmu, FmuError, FmuState};
 use ghv_harness::pack;
+use ghv_harness::platform::{cargo_library_name, HOST};
 use ghv_harness::run::{Coupled, Method, Pair, Step};
 use ghv_harness::summary::Case;
 use std::path::Path;
@@ -23,7 +24,7 @@ impl Fmus {
         let dir = tempfile::tempdir().unwrap();
         let exe = Path::new(ghv_bin);
         let open = |p: &pack::Packable| {
-            let lib = exe.with_file_name(format!("lib{}.so", p.model_identifier));
+            let lib = exe.with_file_name(cargo_library_name(HOST, p.model_identifier));
             let fmu = p.write_fmu(&lib, dir.path()).unwrap();
             Fmu::open(&fmu).unwrap()
         };

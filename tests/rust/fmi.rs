@@ -267,9 +267,7 @@ impl Kind {
     /// The value reference of the variable `name`.
     pub fn vr(self, name: &str) -> Vr {
         self.info()
-            .variables
-            .iter()
-            .find(|v| v.name == name)
+            .variable(name)
             .unwrap_or_else(|| panic!("{} has no variable {name}", self.info().model_name))
             .vr
     }

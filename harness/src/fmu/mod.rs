@@ -217,8 +217,6 @@ pub struct Fmu {
     library: Arc<Library>,
     resource_uri: CString,
     guid: CString,
-    /// The archive's name, for messages.
-    pub label: String,
 }
 
 impl Fmu {
@@ -287,7 +285,6 @@ impl Fmu {
             library: Arc::new(library),
             resource_uri,
             guid,
-            label: path.display().to_string(),
         })
     }
 
