@@ -72,9 +72,22 @@ mod tests {
             (m.x0[0], m.x0[1], m.x0[2], m.x0[4]),
             (PAPER_V_MPS, PAPER_GAMMA_RAD, PAPER_H_M, 0.0)
         );
-        assert!((m.x0[3] / deg - 0.0822).abs() < 5e-5, "alpha_r {}", m.x0[3]);
-        assert!((m.u0[0] - 0.0630).abs() < 5e-5, "throttle {}", m.u0[0]);
-        assert!((m.u0[1] / deg + 7.8850).abs() < 5e-5, "elevon {}", m.u0[1]);
+        let table = ghv_plant::trim::TABLE_I;
+        assert!(
+            (m.x0[3] / deg - table.alpha_deg).abs() < 5e-5,
+            "alpha_r {}",
+            m.x0[3]
+        );
+        assert!(
+            (m.u0[0] - table.throttle).abs() < 5e-5,
+            "throttle {}",
+            m.u0[0]
+        );
+        assert!(
+            (m.u0[1] / deg - table.elevon_deg).abs() < 5e-5,
+            "elevon {}",
+            m.u0[1]
+        );
         // eq. (1): ḣ = V sin γ, α̇_r = q − γ̇, and only α̇_r and q̇ see q.
         assert_eq!(m.a0[(2, 1)], PAPER_V_MPS);
         assert_eq!(m.a0.row(2).iter().filter(|v| **v != 0.0).count(), 1);

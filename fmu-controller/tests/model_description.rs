@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use fmi2_export::testing::{assert_committed_parameter_table, assert_committed_xml};
+use fmi2_export::Model;
 use ghv_controller::fmu::Controller;
 
 #[test]
@@ -18,4 +19,24 @@ fn model_description_is_current() {
 fn parameter_table_is_current() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/parameters.md");
     assert_committed_parameter_table::<Controller>(&path, "AdaptivePIF");
+}
+
+/// The value references docs/parameters.md's prose gives the initial model, written there by
+/// hand: `A0_ij` = 100 + 5(i−1) + (j−1), `B0_ij` = 200 + 2(i−1) + (j−1).
+#[test]
+fn initial_model_has_the_value_references_the_docs_give() {
+    let vr = |name: &str| {
+        Controller::info()
+            .variable(name)
+            .unwrap_or_else(|| panic!("{name}"))
+            .vr
+    };
+    for i in 1..=5 {
+        for j in 1..=5 {
+            assert_eq!(vr(&format!("A0_{i}{j}")), 100 + 5 * (i - 1) + (j - 1));
+        }
+        for j in 1..=2 {
+            assert_eq!(vr(&format!("B0_{i}{j}")), 200 + 2 * (i - 1) + (j - 1));
+        }
+    }
 }

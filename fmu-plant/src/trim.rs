@@ -22,6 +22,31 @@ pub const PAPER_H_M: f64 = 30_000.0;
 /// γ in rad.
 pub const PAPER_GAMMA_RAD: f64 = 0.0;
 
+/// The paper's Table I, the trim at its flight condition, as printed there (angles in deg):
+/// what the plant's calibration reproduces (plant spec §6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TableOne {
+    /// α_r (deg).
+    pub alpha_deg: f64,
+    /// Fore-body deformation angle (deg).
+    pub fore_body_deformation_deg: f64,
+    /// Aft-body deformation angle (deg).
+    pub aft_body_deformation_deg: f64,
+    /// δ_T.
+    pub throttle: f64,
+    /// δ_e,r (deg).
+    pub elevon_deg: f64,
+}
+
+/// The values of [`TableOne`].
+pub const TABLE_I: TableOne = TableOne {
+    alpha_deg: 0.0822,
+    fore_body_deformation_deg: 0.1229,
+    aft_body_deformation_deg: 0.1816,
+    throttle: 0.0630,
+    elevon_deg: -7.8850,
+};
+
 /// Newton iterations before giving up.
 pub const MAX_ITERATIONS: usize = 50;
 /// Converged when every Newton update is below this, relative to the largest unknown.
@@ -224,11 +249,19 @@ mod tests {
         let p = Params::default();
         let t = trim(&p, 3026.0, 30_000.0, 0.0).unwrap();
         let cases = [
-            ("alpha", t.x[ALPHA] / DEG, 0.0822),
-            ("throttle", t.u[THROTTLE], 0.0630),
-            ("elevon", t.u[ELEVON] / DEG, -7.8850),
-            ("fore", t.forces.fore_body_deformation / DEG, 0.1229),
-            ("aft", t.forces.aft_body_deformation / DEG, 0.1816),
+            ("alpha", t.x[ALPHA] / DEG, TABLE_I.alpha_deg),
+            ("throttle", t.u[THROTTLE], TABLE_I.throttle),
+            ("elevon", t.u[ELEVON] / DEG, TABLE_I.elevon_deg),
+            (
+                "fore",
+                t.forces.fore_body_deformation / DEG,
+                TABLE_I.fore_body_deformation_deg,
+            ),
+            (
+                "aft",
+                t.forces.aft_body_deformation / DEG,
+                TABLE_I.aft_body_deformation_deg,
+            ),
         ];
         // The spec's calibration met these to < 1e-14; params.json's constants, rounded in
         // their last digits, leave 2.1e-10 (α_r): 1e-9 holds the entries to that.

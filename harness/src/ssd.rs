@@ -204,13 +204,13 @@ fn steps(xml: &str) -> Result<Vec<(&'static str, String)>, String> {
             .into_iter()
             .filter(move |a| a.kind.as_deref() == Some(kind))
     };
-    let oms = of_type(raw.system, "org.openmodelica")
+    let oms = of_type(raw.system, crate::ssp::OMS_ANNOTATION)
         .flat_map(|a| a.oms)
         .flat_map(|o| o.information)
         .flat_map(|i| i.masters)
         .filter_map(|m| m.step_size)
         .map(|step| ("OMSimulator's oms:FixedStepMaster", step));
-    let osp = of_type(raw.experiment, "com.opensimulationplatform")
+    let osp = of_type(raw.experiment, crate::ssp::OSP_ANNOTATION)
         .flat_map(|a| a.osp)
         .flat_map(|o| o.fixed_steps)
         .filter_map(|f| f.base_step_size)

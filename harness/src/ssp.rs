@@ -29,6 +29,10 @@ const OMS: &str =
     "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 /// The Open Simulation Platform's annotations, which its libcosim reads the step from.
 const OSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
+/// The `type` of an `ssc:Annotation` holding OMSimulator's elements, as it writes them.
+pub const OMS_ANNOTATION: &str = "org.openmodelica";
+/// The `type` of an `ssc:Annotation` holding the OSP elements, as libcosim reads them.
+pub const OSP_ANNOTATION: &str = "com.opensimulationplatform";
 
 #[derive(Debug, thiserror::Error)]
 pub enum SspError {
@@ -265,7 +269,7 @@ impl<'a> PaperCase<'a> {
         // importer reads it: its `description` names the master, and a tolerance left out
         // would be read as 0 (these FMUs, fixed-step inside, ignore it).
         x.open("ssd:Annotations", &[])?;
-        x.open("ssc:Annotation", &[("type", "org.openmodelica")])?;
+        x.open("ssc:Annotation", &[("type", OMS_ANNOTATION)])?;
         x.open("oms:Annotations", &[])?;
         x.open("oms:SimulationInformation", &[])?;
         let step = paper::STEP_S.to_string();
@@ -295,7 +299,7 @@ impl<'a> PaperCase<'a> {
         // libcosim's fixed-step algorithm at the paper's step, where its SSP importer looks
         // for it; without one it has no step to run with.
         x.open("ssd:Annotations", &[])?;
-        x.open("ssc:Annotation", &[("type", "com.opensimulationplatform")])?;
+        x.open("ssc:Annotation", &[("type", OSP_ANNOTATION)])?;
         x.open("osp:Algorithm", &[])?;
         x.empty("osp:FixedStepAlgorithm", &[("baseStepSize", &step)])?;
         for name in [

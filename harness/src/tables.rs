@@ -10,7 +10,7 @@ use ghv_plant::fmu::{Plant, VR_H0, VR_V0};
 use ghv_plant::linearize::{self, EigenError};
 use ghv_plant::params::Params;
 use ghv_plant::state::{ALPHA, ELEVON, GAMMA, H, Q, THROTTLE, V};
-use ghv_plant::trim::{trim, Trim, TrimError};
+use ghv_plant::trim::{trim, Trim, TrimError, TABLE_I};
 use num_complex::Complex64;
 
 /// The flight condition of Tables I and II (γ = 0), the plant crate's.
@@ -57,20 +57,20 @@ pub fn trim_rows(t: &Trim) -> Vec<Row> {
         row("V (m/s)", PAPER_V_MPS, t.x[V]),
         row("gamma (deg)", 0.0, t.x[GAMMA].to_degrees()),
         row("h (m)", PAPER_H_M, t.x[H]),
-        row("alpha (deg)", 0.0822, t.x[ALPHA].to_degrees()),
+        row("alpha (deg)", TABLE_I.alpha_deg, t.x[ALPHA].to_degrees()),
         row("q (deg/s)", 0.0, t.x[Q].to_degrees()),
         row(
             "fore-body deformation (deg)",
-            0.1229,
+            TABLE_I.fore_body_deformation_deg,
             f.fore_body_deformation.to_degrees(),
         ),
         row(
             "aft-body deformation (deg)",
-            0.1816,
+            TABLE_I.aft_body_deformation_deg,
             f.aft_body_deformation.to_degrees(),
         ),
-        row("throttle", 0.0630, t.u[THROTTLE]),
-        row("elevon (deg)", -7.8850, t.u[ELEVON].to_degrees()),
+        row("throttle", TABLE_I.throttle, t.u[THROTTLE]),
+        row("elevon (deg)", TABLE_I.elevon_deg, t.u[ELEVON].to_degrees()),
     ]
 }
 
