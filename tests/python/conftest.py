@@ -21,11 +21,23 @@ def _target_dir() -> pathlib.Path:
 
 
 @pytest.fixture(scope="session")
-def ghv_bin() -> pathlib.Path:
+def repo_root() -> pathlib.Path:
+    """The repository's root folder, where the suite builds and finds its sources."""
+    return ROOT
+
+
+@pytest.fixture(scope="session")
+def release_dir() -> pathlib.Path:
+    """Cargo's release folder (under CARGO_TARGET_DIR when it is set), where builds land."""
+    return _target_dir() / "release"
+
+
+@pytest.fixture(scope="session")
+def ghv_bin(release_dir) -> pathlib.Path:
     if "GHV_BIN" in os.environ:
         return pathlib.Path(os.environ["GHV_BIN"])
     subprocess.run(["cargo", "build", "--release", "--workspace"], cwd=ROOT, check=True)
-    return _target_dir() / "release" / "ghv"
+    return release_dir / "ghv"
 
 
 @pytest.fixture(scope="session")

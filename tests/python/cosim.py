@@ -61,6 +61,11 @@ _CTYPES = {"Real": (fmi2Real, np.float64), "Integer": (fmi2Integer, np.int32),
            "Enumeration": (fmi2Integer, np.int32), "Boolean": (fmi2Boolean, np.int32)}
 
 
+def start_values(md):
+    """Every variable's start value by name (None where it has none), as the XML writes it."""
+    return {v.name: v.start for v in md.modelVariables}
+
+
 def time_grid(t_end, step):
     """(n, t) with t the n + 1 communication points from 0, as harness/src/master.rs TimeGrid
     (the same checks, slack and points)."""

@@ -15,14 +15,12 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from scipy.linalg import expm
 
+from cosim import start_values
+
 STEP = 0.01
 T_END = 60.0
 STATES = ["V", "gamma", "h", "alpha", "q"]
 TRIM_STATES = ["V_trim", "gamma_trim", "h_trim", "alpha_trim", "q_trim"]
-
-
-def _starts(md):
-    return {v.name: v.start for v in md.modelVariables}
 
 
 def _linear_plant(s):
@@ -36,7 +34,7 @@ def _linear_plant(s):
 
 def _fly(path, adapt):
     md = read_model_description(path)
-    s = _starts(md)
+    s = start_values(md)
     vr = {v.name: v.valueReference for v in md.modelVariables}
     ad, bd = _linear_plant(s)
     x0 = np.array([float(s[n]) for n in TRIM_STATES])

@@ -5,14 +5,15 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
+from cosim import start_values
+
 
 def test_controller_fmu_validates(controller_fmu):
     assert validate_fmu(controller_fmu) == []
 
 
 def _starts(fmu_path):
-    md = read_model_description(fmu_path)
-    return {v.name: v.start for v in md.modelVariables}
+    return start_values(read_model_description(fmu_path))
 
 
 def test_controller_at_trim_outputs_trim_commands(controller_fmu):

@@ -20,6 +20,8 @@ from fmpy.fmi2 import (
     defaultCallbacks,
 )
 
+from cosim import start_values
+
 
 class Slave:
     """An FMPy slave of one FMU whose logger records (status, category, message)."""
@@ -28,7 +30,7 @@ class Slave:
         md = read_model_description(path)
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.variables = md.modelVariables
-        self.start = {v.name: v.start for v in md.modelVariables}
+        self.start = start_values(md)
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="rules")
         self.lines = []

@@ -13,8 +13,6 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-
 # u steps at grid points, written twice at each step (left and right value): FMPy reads a
 # table linearly interpolated with events at repeated times, ghv holds each row until the next;
 # on this table both hold u constant over every step.
@@ -22,16 +20,16 @@ U_TABLE = [(0.0, 1.0), (0.5, 1.0), (0.5, -2.0), (0.73, -2.0), (0.73, 0.25), (1.2
 
 
 @pytest.fixture(scope="module")
-def lag_fmu(tmp_path_factory) -> pathlib.Path:
+def lag_fmu(tmp_path_factory, repo_root) -> pathlib.Path:
     work = tmp_path_factory.mktemp("lag")
     so = work / "Lag.so"
     subprocess.run(
-        ["gcc", "-shared", "-fPIC", "-O2", "-o", str(so), str(ROOT / "tests/c/lag.c"), "-lm"],
+        ["gcc", "-shared", "-fPIC", "-O2", "-o", str(so), str(repo_root / "tests/c/lag.c"), "-lm"],
         check=True,
     )
     fmu = work / "Lag.fmu"
     with zipfile.ZipFile(fmu, "w") as z:
-        z.write(ROOT / "tests/c/lag.xml", "modelDescription.xml")
+        z.write(repo_root / "tests/c/lag.xml", "modelDescription.xml")
         z.write(so, "binaries/linux64/Lag.so")
     return fmu
 

@@ -6,7 +6,6 @@ out). The paper's system in design coordinates comes from the controller crate's
 """
 
 import json
-import os
 import pathlib
 import subprocess
 import warnings
@@ -15,7 +14,6 @@ import numpy as np
 import pytest
 from scipy.signal import place_poles
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
 GAIN_RTOL = 1e-8  # controller-spec §4: the cold design reproduces scipy's gain
 # Random systems: the same algorithm, the same sweeps, but rounding in another order, which the
 # sweeps amplify on the worse-conditioned systems (up to 3.5e-5 in gain and 2.2e-5 in κ₂ on
@@ -28,18 +26,14 @@ SCIPY_POLE_RTOL = 1e-4
 CLOSED_LOOP_POLE_RTOL = 1e-8
 
 
-def _target_dir() -> pathlib.Path:
-    return pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
-
-
 @pytest.fixture(scope="module")
-def place_json() -> pathlib.Path:
+def place_json(repo_root, release_dir) -> pathlib.Path:
     subprocess.run(
         ["cargo", "build", "--release", "-p", "pole-placement", "--example", "place_json"],
-        cwd=ROOT,
+        cwd=repo_root,
         check=True,
     )
-    return _target_dir() / "release" / "examples" / "place_json"
+    return release_dir / "examples" / "place_json"
 
 
 @pytest.fixture(scope="module")
