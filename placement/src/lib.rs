@@ -20,6 +20,19 @@
 //! - Bad input (wrong sizes, non-finite entries, an unpaired complex pole, a pole repeated too
 //!   often for M1 and M2b, an uncontrollable pair) is a [`PlaceError`], never a panic.
 //!
+//! Where M1 departs from scipy: in a real pair's update whose two leading singular values
+//! scipy finds `allclose` (within 1e-8 absolute, so in practice both below about 1e-8: an
+//! update that hardly moves X), scipy projects onto a plane that turns with the orientation of
+//! its QR basis of the complement relative to the signs of the two columns, conventions of its
+//! arithmetic that carry no meaning. This crate takes the complement from the tracked X⁻¹
+//! (which is what makes a sweep fast), whose orientation follows the columns instead, so there
+//! it makes another, equally valid update: the poles are placed either way, and the next
+//! updates pull X back (reproducing scipy would need its QR in every update). On the paper's
+//! system the branch never fires (the smallest leading singular value is 1.3e-7 over its cold
+//! and warm designs); in a deliberately wild adaptive run (`alpha_id` = 1.9, raw regressor) it
+//! fired in 667 of about 18 000 updates, where one warm gain differed from scipy's single sweep
+//! by 1 % to 230 %, the designs meeting again within about 5 steps.
+//!
 //! ```
 //! use nalgebra::DMatrix;
 //! use num_complex::Complex64;

@@ -433,7 +433,9 @@ impl Sweeper {
     /// `self.q[|skip| − 1]`, and its area s: for two columns u, v,
     /// u vᵀ − v uᵀ = s (q₁ q₂ᵀ − q₂ q₁ᵀ) with (q₁, q₂) an orthonormal basis of the same plane and
     /// orientation. The updates use the complement only through that antisymmetric form (or,
-    /// for one column, through the unit vector), so they take the basis and s as they come:
+    /// for one column, through the unit vector), so they take the basis and s as they come
+    /// (all but scipy's two-direction branch of the real update, whose plane turns with the
+    /// orientation: see the crate docs, "Where M1 departs from scipy"):
     /// rows `skip` of the tracked X⁻¹, which are orthogonal to every other column of X, as they
     /// stand (one column normalised), or, without a usable inverse, the trailing columns of the
     /// full QR of the other columns, as scipy takes them (s = 1).
