@@ -423,6 +423,15 @@ mod tests {
         }
     }
 
+    /// The layout the envelope's magic digit names (`fmi2-export/src/envelope.rs`): postcard
+    /// writes no field names, so a changed serialized struct shows as another length here.
+    /// Then raise the digit, and record the new length.
+    #[test]
+    fn serialized_state_has_the_layout_its_magic_names() {
+        let bytes = fmi2_export::envelope::seal("", &started()).unwrap();
+        assert_eq!((&bytes[..8], bytes.len()), (&b"GHVFMUS5"[..], 3412));
+    }
+
     #[test]
     fn variable_table_and_start_values_are_valid() {
         assert_eq!(fmi2_export::testing::check_table(VARIABLES), Ok(()));

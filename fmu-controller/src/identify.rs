@@ -15,8 +15,7 @@ pub struct IdentifierSettings {
     pub alpha: f64,
     /// c of eq. (32), c > 0.
     pub c: f64,
-    /// λ of Λ(s) = s + λ (eq. 31), rad/s as the spec writes it (the FMU's `lambda_id`, which
-    /// declares it as 1/s, the same unit, as a pole).
+    /// λ of Λ(s) = s + λ (eq. 31), 1/s (the spec writes rad/s); the FMU's `lambda_id`.
     pub lambda_rad_s: f64,
     /// Gradient in the design-scaled regressor S φ̄ (true) or the paper's raw SI φ̄ (false).
     pub scaled_regressor: bool,

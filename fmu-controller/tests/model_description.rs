@@ -22,9 +22,17 @@ fn parameter_table_is_current() {
 }
 
 /// The value references docs/parameters.md's prose gives the initial model, written there by
-/// hand: `A0_ij` = 100 + 5(i−1) + (j−1), `B0_ij` = 200 + 2(i−1) + (j−1).
+/// hand (the generated table has none): the text as this test reads it, and the table's
+/// references as it says.
 #[test]
 fn initial_model_has_the_value_references_the_docs_give() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/parameters.md");
+    let doc = std::fs::read_to_string(path).unwrap();
+    let said = "(value references: `A0_ij` = 100 + 5(i−1) + (j−1), `B0_ij` = 200 + 2(i−1) + (j−1))";
+    assert!(
+        doc.contains(said),
+        "docs/parameters.md no longer says {said:?}"
+    );
     let vr = |name: &str| {
         Controller::info()
             .variable(name)

@@ -428,6 +428,15 @@ mod tests {
         p
     }
 
+    /// The layout the envelope's magic digit names (`fmi2-export/src/envelope.rs`): postcard
+    /// writes no field names, so a changed serialized struct shows as another length here.
+    /// Then raise the digit, and record the new length.
+    #[test]
+    fn serialized_state_has_the_layout_its_magic_names() {
+        let bytes = fmi2_export::envelope::seal("", &initialised()).unwrap();
+        assert_eq!((&bytes[..8], bytes.len()), (&b"GHVFMUS5"[..], 988));
+    }
+
     fn real(p: &Plant, vr: ValueRef) -> f64 {
         match p.get(vr).unwrap() {
             Value::Real(v) => v,
@@ -477,9 +486,8 @@ mod tests {
                     (_, "CT_poly") => format!("CT_c{}", i + 1),
                     _ => format!("{key}{}", i + 1),
                 };
-                let var = VARIABLES
-                    .iter()
-                    .find(|v| v.name == name)
+                let var = Plant::info()
+                    .variable(&name)
                     .unwrap_or_else(|| panic!("no variable {name}"));
                 assert_eq!(var.causality, Causality::Parameter);
                 assert_eq!(real(&p, var.vr), *want, "{name}");

@@ -21,12 +21,21 @@ fn parameter_table_is_current() {
     assert_committed_parameter_table::<Plant>(&path, "ElasticGHV");
 }
 
-/// The value references docs/parameters.md's prose gives the plant's parameter groups ("Flight
-/// condition and integration" 100–103, "Trim" 200–202, "Rigid model at the trim" 210–249 with
-/// A0_ij at 210 + 5(i−1) + (j−1) and B0_ij at 240 + 2(i−1) + (j−1), "Model constants"
-/// 300–342), which are written there by hand.
+/// The value references docs/parameters.md's prose gives the plant's parameter groups, which
+/// are written there by hand (the generated table has none): the text as this test reads it,
+/// and the table's references as it says.
 #[test]
 fn parameter_groups_have_the_value_references_the_docs_give() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/parameters.md");
+    let doc = std::fs::read_to_string(path).unwrap();
+    for said in [
+        "(value references 100–103)",
+        "(calculated, 200–202)",
+        "(calculated, 210–249): `A0_ij` (210 + 5(i−1) + (j−1)) and\n  `B0_ij` (240 + 2(i−1) + (j−1))",
+        "(300–342, the values of `fmu-plant/params.json`)",
+    ] {
+        assert!(doc.contains(said), "docs/parameters.md no longer says {said:?}");
+    }
     let info = Plant::info();
     let vr = |name: &str| info.variable(name).unwrap_or_else(|| panic!("{name}")).vr;
     let groups: [(&[&str], u32); 2] = [

@@ -236,7 +236,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
                 report += &format!("{label}: lost control: {why}");
                 if let Some(t) = s.saturated_first_t {
                     report += &format!(
-                        " (a command at its actuator limit from t = {} s)",
+                        " (a command first at its actuator limit at t = {} s)",
                         crate::master::shown_time(t, &[case.step])
                     );
                 }

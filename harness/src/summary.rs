@@ -251,9 +251,10 @@ pub struct RunSummary {
     /// Share of the recorded points, %, at which the controller clipped a command to an
     /// actuator limit (its `saturated` output); `None` for a controller without that output.
     pub saturated_pct: Option<f64>,
-    /// t (s) of the first recorded point at which the `saturated` output is set: where a
-    /// lost flight's clipping began (M1 stabilises the short period with the throttle too);
-    /// `None` when it never is, or for a controller without that output.
+    /// t (s) of the first recorded point at which the `saturated` output is set: when the
+    /// controller first clipped a command (before a lost flight, M1 stabilising the short
+    /// period with the throttle too, typically where the loss began); `None` when it never
+    /// is, or for a controller without that output.
     pub saturated_first_t: Option<f64>,
     pub kappa_X_max: f64,
     pub designs: i64,

@@ -396,9 +396,7 @@ mod tests {
             .collect();
         assert_eq!(lines.len(), 6 + 35, "{text}");
         for (name, _) in &lines {
-            let v = ghv_controller::fmu::VARIABLES
-                .iter()
-                .find(|v| v.name == *name);
+            let v = ghv_controller::fmu::Controller::info().variable(name);
             assert!(
                 v.is_some_and(|v| v.causality == fmi2_export::Causality::Parameter),
                 "{name} is no controller parameter"

@@ -21,15 +21,15 @@
 //!   often for M1 and M2b, an uncontrollable pair) is a [`PlaceError`], never a panic.
 //!
 //! Where M1 departs from scipy: in a real pair's update whose two leading singular values
-//! scipy finds `allclose` (within 1e-8 absolute, so in practice both below about 1e-8: an
-//! update that hardly moves X), scipy projects onto a plane that turns with the orientation of
-//! its QR basis of the complement relative to the signs of the two columns, conventions of its
+//! scipy finds `allclose` (|σ₁ − σ₂| ≤ 1e-8 + 1e-5 σ₂: equal to five digits, or both below
+//! about 1e-8, an update that hardly moves X), scipy projects onto a plane that turns with the
+//! orientation of its QR basis of the complement relative to the signs of the two columns, conventions of its
 //! arithmetic that carry no meaning. This crate takes the complement from the tracked X⁻¹
 //! (which is what makes a sweep fast), whose orientation follows the columns instead, so there
 //! it makes another, equally valid update: the poles are placed either way, and the next
 //! updates pull X back (reproducing scipy would need its QR in every update). On the paper's
-//! system the branch never fires (the smallest leading singular value is 1.3e-7 over its cold
-//! and warm designs); in a deliberately wild adaptive run (`alpha_id` = 1.9, raw regressor) it
+//! system the branch never fires: over a cold design and 20 warm ones on its initial model
+//! (1200 real updates) σ₁ − σ₂ stays at least 3.8 times the tolerance (σ₁/σ₂ ≥ 1.43); in a deliberately wild adaptive run (`alpha_id` = 1.9, raw regressor) it
 //! fired in 667 of about 18 000 updates, where one warm gain differed from scipy's single sweep
 //! by 1 % to 230 %, the designs meeting again within about 5 steps.
 //!
@@ -100,7 +100,7 @@ pub enum PlaceError {
     /// An eigenvalue λ with rank [A − λI, B] < n of the pair the design places on ((A, B), or
     /// for M2 (A − B K0, B q), whose single input may reach fewer modes than B): a requested
     /// pole that falls on such a mode, or else the mode.
-    #[error("(A, B) is uncontrollable at {} (PBH: rank [A - lambda I, B] < n), an eigenvalue of A that no gain moves", pole_text(*.0))]
+    #[error("the pair placed on is uncontrollable at {} (PBH: rank [A - lambda I, B] < n): no gain moves that mode", pole_text(*.0))]
     Uncontrollable(Complex64),
     #[error("complex poles must come in conjugate pairs: {}", pole_text(*.0))]
     UnpairedComplex(Complex64),
@@ -246,8 +246,8 @@ mod tests {
         let e = PlaceError::Uncontrollable(Complex64::new(1.9754801901326952e-16, -2.0));
         assert_eq!(
             e.to_string(),
-            "(A, B) is uncontrollable at 1.97548e-16-2e0i (PBH: rank [A - lambda I, B] < n), \
-             an eigenvalue of A that no gain moves"
+            "the pair placed on is uncontrollable at 1.97548e-16-2e0i (PBH: rank [A - lambda I, B] \
+             < n): no gain moves that mode"
         );
         let e = PlaceError::RepeatedPole(Complex64::new(-3.0, 0.0), 2);
         assert_eq!(

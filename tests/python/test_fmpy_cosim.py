@@ -173,9 +173,9 @@ def test_the_cases_cover_full_flights_and_lost_control(fmpy_run):
         assert m1.lost_control is None and m1.t_reached == CASES[case]["t_end"], case
     m2 = fmpy_run("paper", "M2")
     assert m2.lost_control is not None and m2.t_reached < CASES["paper"]["t_end"]
-    # README, "Known deviations and limits": descents beyond about 1.25 km drive the throttle
-    # to its lower limit and lose even M1 within 5 s (its table, of descents at constant speed;
-    # this one, -200 m/s with -2000 m, is lost at 2.51 s by M1 and 0.75 s by M2).
+    # README, "Known deviations and limits": descents beyond about 1.25 km hold the throttle at
+    # its lower limit and lose even M1 within seconds (its table, of descents at constant
+    # speed); this one, -200 m/s with -2000 m, is lost at 2.51 s by M1 and 0.75 s by M2.
     for method in ("M1", "M2"):
         lost = fmpy_run("descent", method)
         assert lost.lost_control is not None and lost.t_reached < 4.0, (method, lost.t_reached)

@@ -779,10 +779,10 @@ fn method_all_flies_the_three_designs() {
     assert!(json["claims"].as_array().unwrap().iter().all(measured));
 }
 
-/// README, "Known deviations and limits": from the paper's trim M1 flies the commands whose
-/// transient keeps the throttle inside [0, 1], and loses the others once it clips there (M1
-/// stabilises the short period with the throttle too). Each pair is a step inside and one
-/// outside the bounds of the README's table; all of those losses come within 25 s.
+/// README, "Known deviations and limits": from the paper's trim M1 loses the commands whose
+/// transient holds the throttle at a limit (M1 stabilises the short period with the throttle
+/// too), and flies those that clip it briefly or not at all. Each pair is a step inside and
+/// one outside the bounds of the README's table; all of those losses come within 25 s.
 #[test]
 fn m1_loses_the_commands_whose_throttle_clips_and_flies_those_inside() {
     let p = packed();
@@ -812,6 +812,8 @@ fn m1_loses_the_commands_whose_throttle_clips_and_flies_those_inside() {
         let last = rows.last().unwrap();
         if flies {
             assert_eq!(last[0], 40.0, "dv {dv}, dh {dh}");
+            let clipped = m1["saturated_pct"].as_f64().unwrap();
+            assert!(clipped < 1.0, "dv {dv}, dh {dh}: clipped {clipped} %");
             continue;
         }
         assert!(at_limit(last), "dv {dv}, dh {dh}: {}", last[throttle]);
@@ -821,7 +823,7 @@ fn m1_loses_the_commands_whose_throttle_clips_and_flies_those_inside() {
         assert_eq!(m1["saturated_first_t"], rows[first][0], "dv {dv}, dh {dh}");
         let stdout = String::from_utf8_lossy(&r.stdout);
         let shown: f64 = stdout
-            .split_once("a command at its actuator limit from t = ")
+            .split_once("a command first at its actuator limit at t = ")
             .and_then(|(_, rest)| rest.split_once(" s)"))
             .and_then(|(t, _)| t.parse().ok())
             .unwrap_or_else(|| panic!("{stdout}"));
