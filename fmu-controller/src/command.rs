@@ -27,9 +27,7 @@ struct Discretisation {
 impl Discretisation {
     /// Φ and Γ from one matrix exponential of the augmented matrix [[A, B], [0, 0]] h.
     fn new(step_s: f64) -> Result<Self, ControllerError> {
-        if !(step_s.is_finite() && step_s > 0.0) {
-            return Err(ControllerError::BadStep(step_s));
-        }
+        crate::check_step(step_s)?;
         if OMEGA_RAD_S * step_s > SETTLED {
             // Φ's entries, e^(−ωh) times polynomials in ωh, are below the smallest f64: the
             // filter has settled on the held command (P(0) = 1). The exponential is not asked:

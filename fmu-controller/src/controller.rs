@@ -302,9 +302,7 @@ impl AdaptivePif {
         z_ref: &Vector2<f64>,
         step_s: f64,
     ) -> Result<StepReport, ControllerError> {
-        if !(step_s.is_finite() && step_s > 0.0) {
-            return Err(ControllerError::BadStep(step_s));
-        }
+        crate::check_step(step_s)?;
         if z_ref.iter().any(|r| !r.is_finite()) {
             return Err(ControllerError::BadParameter(format!(
                 "command [V_ref, h_ref] = {:?} is not finite",

@@ -70,9 +70,7 @@ struct FilterCoefficients {
 
 impl FilterCoefficients {
     fn new(lambda: f64, step_s: f64) -> Result<Self, ControllerError> {
-        if !(step_s.is_finite() && step_s > 0.0) {
-            return Err(ControllerError::BadStep(step_s));
-        }
+        crate::check_step(step_s)?;
         let x = lambda * step_s;
         let a = (-x).exp();
         // 1 − a loses digits for small λh; exp_m1 keeps them.
@@ -165,9 +163,7 @@ impl Identifier {
         du: &Vector2<f64>,
         step_s: f64,
     ) -> Result<(), ControllerError> {
-        if !(step_s.is_finite() && step_s > 0.0) {
-            return Err(ControllerError::BadStep(step_s));
-        }
+        crate::check_step(step_s)?;
         // One NaN would stay in x̄ and Θ̂ for good.
         if dx.iter().chain(du.iter()).any(|v| !v.is_finite()) {
             return Err(ControllerError::BadParameter(format!(
@@ -194,9 +190,7 @@ impl Identifier {
     /// sample's triangle hold spans the gap from the last good one. A step that is not
     /// positive and finite, or a gap that would overflow, is refused and changes nothing.
     pub fn skip(&mut self, step_s: f64) -> Result<(), ControllerError> {
-        if !(step_s.is_finite() && step_s > 0.0) {
-            return Err(ControllerError::BadStep(step_s));
-        }
+        crate::check_step(step_s)?;
         if let Some(prev) = &mut self.previous {
             let gap = prev.interval_s + step_s;
             if !gap.is_finite() {

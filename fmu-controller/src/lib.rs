@@ -45,3 +45,13 @@ pub enum ControllerError {
     #[error("diverged: {0}")]
     Diverged(String),
 }
+
+/// A step `step_s` (s) every discrete recipe can take: positive and finite, else
+/// [`ControllerError::BadStep`].
+pub(crate) fn check_step(step_s: f64) -> Result<(), ControllerError> {
+    if step_s.is_finite() && step_s > 0.0 {
+        Ok(())
+    } else {
+        Err(ControllerError::BadStep(step_s))
+    }
+}

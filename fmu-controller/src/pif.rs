@@ -65,9 +65,7 @@ impl PifState {
         limits: &InputLimits,
         step_s: f64,
     ) -> Result<bool, ControllerError> {
-        if !(step_s.is_finite() && step_s > 0.0) {
-            return Err(ControllerError::BadStep(step_s));
-        }
+        crate::check_step(step_s)?;
         // NaN fails the comparisons too (the clip would pass a NaN limit on as the command),
         // and a lower bound of +∞ or an upper one of −∞ would make the command infinite.
         let usable = |i: usize| {
@@ -109,13 +107,16 @@ mod tests {
         }
     }
 
-    fn gains() -> PifGains {
-        let k = Gain::from_fn(|i, j| 0.1 * (i + 1) as f64 + 0.01 * j as f64);
-        let g = SteadyState {
+    fn steady() -> SteadyState {
+        SteadyState {
             g12: SMatrix::<f64, 5, 2>::from_fn(|i, j| (i + 2 * j) as f64 * 0.5),
             g22: Matrix2::new(0.2, -0.1, 0.05, 0.3),
-        };
-        PifGains::new(&k, &g)
+        }
+    }
+
+    fn gains() -> PifGains {
+        let k = Gain::from_fn(|i, j| 0.1 * (i + 1) as f64 + 0.01 * j as f64);
+        PifGains::new(&k, &steady())
     }
 
     #[test]
@@ -141,11 +142,7 @@ mod tests {
     /// whatever K. Checked on the state the law moves, not on K_ff itself.
     #[test]
     fn the_steady_state_of_g_is_an_equilibrium_of_the_law() {
-        let g = gains();
-        let gs = SteadyState {
-            g12: SMatrix::<f64, 5, 2>::from_fn(|i, j| (i + 2 * j) as f64 * 0.5),
-            g22: Matrix2::new(0.2, -0.1, 0.05, 0.3),
-        };
+        let (g, gs) = (gains(), steady());
         let dz = Vector2::new(1.5, -2.5);
         let mut s = PifState {
             du: gs.g22 * dz,

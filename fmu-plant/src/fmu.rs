@@ -472,27 +472,16 @@ mod tests {
     /// Each params.json value is exposed under its key (arrays as key stems 1…n).
     #[test]
     fn parameter_names_are_the_json_keys() {
+        // The names as Params::check reports them, which a test there holds to serde's keys.
         let p = initialised();
-        let defaults = serde_json::to_value(Params::default()).unwrap();
         let mut seen = 0;
-        for (key, value) in defaults.as_object().unwrap() {
-            let values: Vec<f64> = match value.as_array() {
-                Some(items) => items.iter().map(|v| v.as_f64().unwrap()).collect(),
-                None => vec![value.as_f64().unwrap()],
-            };
-            for (i, want) in values.iter().enumerate() {
-                let name = match (values.len(), key.as_str()) {
-                    (1, _) => key.clone(),
-                    (_, "CT_poly") => format!("CT_c{}", i + 1),
-                    _ => format!("{key}{}", i + 1),
-                };
-                let var = Plant::info()
-                    .variable(&name)
-                    .unwrap_or_else(|| panic!("no variable {name}"));
-                assert_eq!(var.causality, Causality::Parameter);
-                assert_eq!(real(&p, var.vr), *want, "{name}");
-                seen += 1;
-            }
+        for (name, want) in Params::default().named_values() {
+            let var = Plant::info()
+                .variable(&name)
+                .unwrap_or_else(|| panic!("no variable {name}"));
+            assert_eq!(var.causality, Causality::Parameter);
+            assert_eq!(real(&p, var.vr), want, "{name}");
+            seen += 1;
         }
         assert_eq!(seen, VARIABLES.iter().filter(|v| v.vr >= VR_MU).count());
     }

@@ -194,7 +194,7 @@ impl Params {
 
     /// Every constant by its json key, arrays entry by entry under the FMU's names (`CT_c1`,
     /// `omega1`, …); a test holds the list to serde's keys, so that none is left out.
-    fn named_values(&self) -> Vec<(String, f64)> {
+    pub(crate) fn named_values(&self) -> Vec<(String, f64)> {
         let scalars = [
             ("mu", self.mu),
             ("R_E", self.r_e),

@@ -271,11 +271,12 @@ fn francis_qr(h: &mut [f64], n: usize, out: &mut [Complex64]) -> Result<(), Plac
 /// which is what such an eigenvalue is good to); a block still not deflated after that is an
 /// error, as before.
 fn stagnation_floor(its: usize, norm: f64) -> f64 {
-    const STAGNATION: usize = 10;
-    if its < STAGNATION {
+    // At the cadence of the exceptional shifts: each looser test comes after a shift that
+    // tried to break the stagnation first.
+    if its < EXCEPTIONAL_SHIFT_EVERY {
         return 0.0;
     }
-    let decades = (its / STAGNATION - 1).min(3) as i32;
+    let decades = (its / EXCEPTIONAL_SHIFT_EVERY - 1).min(3) as i32;
     norm * 10f64.powi(decades)
 }
 
@@ -300,14 +301,18 @@ fn deflation_point(h: &mut [f64], n: usize, last: usize, norm: f64, floor: f64) 
     0
 }
 
+/// Iterations without a deflation between two exceptional shifts.
+const EXCEPTIONAL_SHIFT_EVERY: usize = 10;
+
 /// Sum and product of the two shifts. Normally the eigenvalues of the trailing 2×2 block
-/// (Wilkinson); every 10 iterations without deflation an ad hoc shift breaks the cycles that
-/// the standard shifts fall into (e.g. on permutation matrices).
+/// (Wilkinson); every [`EXCEPTIONAL_SHIFT_EVERY`] iterations without deflation an ad hoc shift
+/// breaks the cycles that the standard shifts fall into (e.g. on permutation matrices),
+/// alternating between two of them.
 #[inline(always)]
 fn shifts(h: &[f64], n: usize, lo: usize, last: usize, its: usize) -> (f64, f64) {
     let at = |i: usize, j: usize| h[i + j * n];
-    if its.is_multiple_of(10) {
-        let (s, d) = if its % 20 == 10 {
+    if its.is_multiple_of(EXCEPTIONAL_SHIFT_EVERY) {
+        let (s, d) = if its % (2 * EXCEPTIONAL_SHIFT_EVERY) == EXCEPTIONAL_SHIFT_EVERY {
             (at(lo + 1, lo).abs() + at(lo + 2, lo + 1).abs(), at(lo, lo))
         } else {
             (
