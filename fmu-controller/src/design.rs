@@ -96,7 +96,8 @@ impl RankOneSettings {
 /// Where a robust design starts from.
 #[derive(Debug, Clone, Copy)]
 pub enum Start<'a> {
-    /// The initial X of KNV and the full iteration (30 sweeps).
+    /// The initial X of KNV and the full iteration: scipy's (30 sweeps on the paper's system),
+    /// stopped where the sweeps no longer move the gain ([`RobustOptions::gain_rtol`]: 13).
     Cold,
     /// The X (and κ₂'s V) of the last accepted design and one sweep: the on-line redesign.
     Warm(WarmStart<'a>),
@@ -488,7 +489,7 @@ mod tests {
     }
 
     /// Controller-spec §4: a warm one-sweep redesign, repeated, stays within 4e-6 (relative K)
-    /// of the cold 30-sweep design on the initial model.
+    /// of the cold design on the initial model.
     #[test]
     fn warm_one_sweep_redesign_stays_near_the_cold_design() {
         let (a, b) = initial();

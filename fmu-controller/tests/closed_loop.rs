@@ -55,7 +55,7 @@ struct Flight {
     /// ‖Θ̂ − Θ0‖_F / ‖Θ0‖_F at the end.
     theta_change: f64,
     /// M1 only: the largest ‖K − K_cold‖_F / ‖K_cold‖_F, every [`COLD_CHECK_EVERY`] steps, of
-    /// the warm-started gain in use against a cold 30-sweep design on the same Θ̂.
+    /// the warm-started gain in use against a cold design on the same Θ̂.
     warm_drift_max: f64,
 }
 
@@ -146,7 +146,8 @@ fn robust_design_tracks_the_paper_case_for_400_s() {
     ]);
     assert_eq!(f.rejected, 0);
     // Controller-spec §4: on the paper's case a warm one-sweep redesign every step stays within
-    // 4e-6 (relative K) of a cold 30-sweep design.
+    // 4e-6 (relative K) of a cold design (30 sweeps there; the stationarity stop's 13 give
+    // the same gain to 1e-11).
     assert!(
         f.warm_drift_max > 0.0 && f.warm_drift_max < 4e-6,
         "warm against cold gain: {:.3e}",

@@ -1,4 +1,5 @@
-//! Design cost on the paper-like 9-state, 2-input system: cold M1 (30 sweeps), warm one-sweep M1
+//! Design cost on the paper-like 9-state, 2-input system: cold M1 (by default, stopped where a
+//! sweeps no longer move the gain: 13 sweeps; and scipy's iteration, all 30), warm one-sweep M1
 //! (the online redesign), and M2. Targets: cold ≤ 100 µs, warm ≤ 20 µs.
 //!
 //! Each design is made in a reused `Placer`, as the controller makes them: its buffers, B's
@@ -15,6 +16,10 @@ fn designs(c: &mut Criterion) {
     let (a, b) = common::paper_design_system();
     let poles = common::paper_poles();
     let cold_opts = RobustOptions::default();
+    let scipy_iteration = RobustOptions {
+        gain_rtol: 0.0,
+        ..cold_opts
+    };
     let warm_opts = RobustOptions {
         maxiter: 1,
         ..cold_opts
@@ -25,8 +30,11 @@ fn designs(c: &mut Criterion) {
     let mut placer = Placer::with_size(n, m);
     let mut out = Design::with_size(n, m);
 
-    c.bench_function("m1_cold_30_sweeps", |bench| {
+    c.bench_function("m1_cold", |bench| {
         bench.iter(|| placer.robust(black_box(&a), &b, &poles, &cold_opts, None, &mut out))
+    });
+    c.bench_function("m1_cold_30_sweeps", |bench| {
+        bench.iter(|| placer.robust(black_box(&a), &b, &poles, &scipy_iteration, None, &mut out))
     });
     c.bench_function("m1_warm_one_sweep", |bench| {
         bench.iter(|| {

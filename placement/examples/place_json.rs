@@ -2,11 +2,11 @@
 //! Used by the scipy cross-check (tests/python/test_placement_scipy.py).
 //!
 //! In:  {"a": [[..]], "b": [[..]], "poles": [[re, im], ..], "method": "robust" | "unoptimised" |
-//!       "rank_one", "k0": [[..]]?, "q": [..]?, "maxiter": 30?, "warm": [[..]]?,
-//!       "warm_v": [[..]]?, "repeat": n?}
+//!       "rank_one", "k0": [[..]]?, "q": [..]?, "maxiter": 30?, "gain_rtol": 1e-11?,
+//!       "warm": [[..]]?, "warm_v": [[..]]?, "repeat": n?}
 //! Out: {"k": [[..]], "x": [[..]], "v": [[..]], "kappa": f, "poles": [[re, im], ..],
 //!       "sweeps": n, "converged": b}
-//! `warm` and `warm_v` are the "x" and "v" of an earlier robust design, as in the on-line
+//! `gain_rtol` 0 is scipy's iteration to the sweep (no stationarity stop). `warm` and `warm_v` are the "x" and "v" of an earlier robust design, as in the on-line
 //! redesign; `repeat` (robust only, default 1) makes the design that many times in one
 //! `Placer`, each warm from the one before, as the controller's redesigns on a model at rest (for
 //! profiling the state a flight's workspace is in).
@@ -38,6 +38,7 @@ struct Problem {
     k0: Option<Vec<Vec<f64>>>,
     q: Option<Vec<f64>>,
     maxiter: Option<usize>,
+    gain_rtol: Option<f64>,
     warm: Option<Vec<Vec<f64>>>,
     warm_v: Option<Vec<Vec<f64>>>,
     repeat: Option<usize>,
@@ -77,9 +78,11 @@ fn solve(p: &Problem) -> Result<Design, String> {
     let err = |e: PlaceError| e.to_string();
     match p.method {
         Method::Robust => {
+            let defaults = RobustOptions::default();
             let opts = RobustOptions {
-                maxiter: p.maxiter.unwrap_or(RobustOptions::default().maxiter),
-                ..RobustOptions::default()
+                maxiter: p.maxiter.unwrap_or(defaults.maxiter),
+                gain_rtol: p.gain_rtol.unwrap_or(defaults.gain_rtol),
+                ..defaults
             };
             let warm_x = p.warm.as_deref().map(|w| matrix(w, "warm")).transpose()?;
             let warm_v = p

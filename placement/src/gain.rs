@@ -28,6 +28,151 @@ pub(crate) fn real_lambda(poles: &OrderedPoles) -> DMatrix<f64> {
     l
 }
 
+/// (U0ᵀ X Λ)ᵀ into `placed_t` (n × m), through `u0_x` = U0ᵀ X (m × n): eq. (22) up to the
+/// X⁻¹, Λ applied without forming it.
+// Both helpers are kept in line: called from two places, they were compiled out of line,
+// which cost the warm design 12 % (its whole gain step is a few hundred operations).
+#[inline(always)]
+fn placed_transposed(
+    u0: &[f64],
+    x: &DMatrix<f64>,
+    poles: &OrderedPoles,
+    u0_x: &mut DMatrix<f64>,
+    placed_t: &mut DMatrix<f64>,
+) {
+    let m = u0_x.nrows();
+    transposed_product(u0, x.as_slice(), x.nrows(), u0_x.as_mut_slice());
+    for (j, &p) in poles.real.iter().enumerate() {
+        for i in 0..m {
+            placed_t[(j, i)] = u0_x[(i, j)] * p;
+        }
+    }
+    for (pair, p) in poles.upper.iter().enumerate() {
+        let c = poles.real.len() + 2 * pair;
+        for i in 0..m {
+            let (re, im) = (u0_x[(i, c)], u0_x[(i, c + 1)]);
+            placed_t[(c, i)] = re * p.re - im * p.im;
+            placed_t[(c + 1, i)] = re * p.im + im * p.re;
+        }
+    }
+}
+
+/// K = Z⁻¹ (`k` − `placed_t`ᵀ) in place, `k` holding U0ᵀ A (m × n) and `placed_t` the
+/// (U0ᵀ X Λ X⁻¹)ᵀ of eq. (22); false if Z is singular.
+#[inline(always)]
+fn subtract_and_solve(k: &mut DMatrix<f64>, placed_t: &DMatrix<f64>, z: &DMatrix<f64>) -> bool {
+    let (m, n) = k.shape();
+    let placed_t = placed_t.as_slice();
+    for (c, col) in k.as_mut_slice().chunks_exact_mut(m).enumerate() {
+        for (i, e) in col.iter_mut().enumerate() {
+            *e -= placed_t[i * n + c];
+        }
+    }
+    z.solve_upper_triangular_mut(k)
+}
+
+/// The gain of eq. (22) after each sweep of a cold design, from the X⁻ᵀ that the sweeps keep
+/// (no LU), to see how far the sweeps still move it: the stationarity stop of
+/// [`crate::RobustOptions::gain_rtol`]. About 2 n² m multiply–adds: on the paper's system 4.2 k
+/// instructions, 6 % of a sweep's (callgrind).
+pub(crate) struct GainWatch {
+    /// U0ᵀ A (m × n) of the design under way.
+    u0_a: DMatrix<f64>,
+    u0_x: DMatrix<f64>,
+    /// (U0ᵀ X Λ)ᵀ (n × m).
+    placed_t: DMatrix<f64>,
+    /// X⁻ᵀ (U0ᵀ X Λ)ᵀ (n × m).
+    applied: DMatrix<f64>,
+    k: DMatrix<f64>,
+    /// The K of the sweep before, if `has_before` (a sweep since [`GainWatch::start`]).
+    before: DMatrix<f64>,
+    has_before: bool,
+    /// ‖K − K_before‖_F / ‖K‖_F of the last sweep, if known.
+    last_change: Option<f64>,
+}
+
+/// What the gain of eq. (22) is made of, besides X.
+#[derive(Clone, Copy)]
+pub(crate) struct GainInputs<'a> {
+    pub a: &'a DMatrix<f64>,
+    pub basis: &'a InputBasis,
+    pub poles: &'a OrderedPoles,
+}
+
+impl GainWatch {
+    pub fn with_size(n: usize, m: usize) -> Self {
+        GainWatch {
+            u0_a: DMatrix::zeros(m, n),
+            u0_x: DMatrix::zeros(m, n),
+            placed_t: DMatrix::zeros(n, m),
+            applied: DMatrix::zeros(n, m),
+            k: DMatrix::zeros(m, n),
+            before: DMatrix::zeros(m, n),
+            has_before: false,
+            last_change: None,
+        }
+    }
+
+    /// A new design on `inputs`: no gain before.
+    pub fn start(&mut self, inputs: GainInputs<'_>) {
+        let n = inputs.a.nrows();
+        transposed_product(
+            inputs.basis.u0.as_slice(),
+            inputs.a.as_slice(),
+            n,
+            self.u0_a.as_mut_slice(),
+        );
+        self.has_before = false;
+        self.last_change = None;
+    }
+
+    /// How much the sweeps still to come would move the gain (relative, Frobenius norm), for X
+    /// after a sweep, `inverse_t` = X⁻ᵀ: the changes c of the last two sweeps extrapolated as a
+    /// geometric series, c ρ / (1 − ρ) with ρ = c / c_before, the iteration's linear rate near
+    /// its fixed point. `None` until two changes are known, and while they do not shrink.
+    pub fn still_to_come(
+        &mut self,
+        x: &DMatrix<f64>,
+        inverse_t: &DMatrix<f64>,
+        inputs: GainInputs<'_>,
+    ) -> Option<f64> {
+        let change = self.change(x, inverse_t, inputs);
+        let before = std::mem::replace(&mut self.last_change, change);
+        let (c, b) = (change?, before?);
+        if c == 0.0 {
+            return Some(0.0);
+        }
+        let rate = c / b;
+        (rate < 1.0).then(|| c * rate / (1.0 - rate))
+    }
+
+    /// ‖K − K_before‖_F / ‖K‖_F for the gain K of `x`, with `inverse_t` = X⁻ᵀ, against the
+    /// gain of the last call since [`GainWatch::start`]; `None` at the first call, or when K
+    /// is not finite (which the design's own gain then reports).
+    fn change(
+        &mut self,
+        x: &DMatrix<f64>,
+        inverse_t: &DMatrix<f64>,
+        inputs: GainInputs<'_>,
+    ) -> Option<f64> {
+        let u0 = inputs.basis.u0.as_slice();
+        placed_transposed(u0, x, inputs.poles, &mut self.u0_x, &mut self.placed_t);
+        self.applied.gemm(1.0, inverse_t, &self.placed_t, 0.0);
+        copy_matrix(&mut self.k, &self.u0_a);
+        let solved = subtract_and_solve(&mut self.k, &self.applied, &inputs.basis.z);
+        let norm = self.k.norm();
+        if !(solved && norm.is_finite()) {
+            self.has_before = false;
+            return None;
+        }
+        let change = self
+            .has_before
+            .then(|| self.k.metric_distance(&self.before) / norm);
+        std::mem::swap(&mut self.k, &mut self.before);
+        self.has_before = true;
+        change
+    }
+}
 /// Buffers of eq. (22) and κ₂, reused from design to design.
 pub(crate) struct GainWorkspace {
     /// U0ᵀ X (m × n).
@@ -71,24 +216,9 @@ impl GainWorkspace {
         k: &mut DMatrix<f64>,
     ) -> Result<(), PlaceError> {
         let singular = || PlaceError::Numerical("eigenvector matrix X is singular".into());
-        let m = k.nrows();
         let n = x.nrows();
         let u0 = basis.u0.as_slice();
-        transposed_product(u0, x.as_slice(), n, self.u0_x.as_mut_slice());
-        // (U0ᵀ X Λ)ᵀ, row by row.
-        for (j, &p) in poles.real.iter().enumerate() {
-            for i in 0..m {
-                self.placed_t[(j, i)] = self.u0_x[(i, j)] * p;
-            }
-        }
-        for (pair, p) in poles.upper.iter().enumerate() {
-            let c = poles.real.len() + 2 * pair;
-            for i in 0..m {
-                let (re, im) = (self.u0_x[(i, c)], self.u0_x[(i, c + 1)]);
-                self.placed_t[(c, i)] = re * p.re - im * p.im;
-                self.placed_t[(c + 1, i)] = re * p.im + im * p.re;
-            }
-        }
+        placed_transposed(u0, x, poles, &mut self.u0_x, &mut self.placed_t);
         // U0ᵀ X Λ X⁻¹ = (X⁻ᵀ (U0ᵀ X Λ)ᵀ)ᵀ, by one LU of X.
         match factored {
             Some((lu, pivots)) => {
@@ -104,13 +234,7 @@ impl GainWorkspace {
             return Err(singular());
         }
         transposed_product(u0, a.as_slice(), n, k.as_mut_slice());
-        let placed_t = self.placed_t.as_slice();
-        for (c, col) in k.as_mut_slice().chunks_exact_mut(m).enumerate() {
-            for (i, e) in col.iter_mut().enumerate() {
-                *e -= placed_t[i * n + c];
-            }
-        }
-        if !basis.z.solve_upper_triangular_mut(k) {
+        if !subtract_and_solve(k, &self.placed_t, &basis.z) {
             return Err(PlaceError::Numerical("Z is singular".into()));
         }
         if k.as_slice().iter().all(|v| v.is_finite()) {

@@ -20,18 +20,29 @@
 //! - Bad input (wrong sizes, non-finite entries, an unpaired complex pole, a pole repeated too
 //!   often for M1 and M2b, an uncontrollable pair) is a [`PlaceError`], never a panic.
 //!
-//! Where M1 departs from scipy: in a real pair's update whose two leading singular values
-//! scipy finds `allclose` (|σ₁ − σ₂| ≤ 1e-8 + 1e-5 σ₂: equal to five digits, or both below
-//! about 1e-8, an update that hardly moves X), scipy projects onto a plane that turns with the
-//! orientation of its QR basis of the complement relative to the signs of the two columns, conventions of its
-//! arithmetic that carry no meaning. This crate takes the complement from the tracked X⁻¹
-//! (which is what makes a sweep fast), whose orientation follows the columns instead, so there
-//! it makes another, equally valid update: the poles are placed either way, and the next
-//! updates pull X back (reproducing scipy would need its QR in every update). On the paper's
-//! system the branch never fires: over a cold design and 20 warm ones on its initial model
-//! (1200 real updates) σ₁ − σ₂ stays at least 3.8 times the tolerance (σ₁/σ₂ ≥ 1.43); in a deliberately wild adaptive run (`alpha_id` = 1.9, raw regressor) it
-//! fired in 667 of about 18 000 updates, where one warm gain differed from scipy's single sweep
-//! by 1 % to 230 %, the designs meeting again within about 5 steps.
+//! Where M1 departs from scipy: first, by default it also stops where the sweeps still to come
+//! would move the gain by less than 1e-11 (relative; [`RobustOptions::gain_rtol`]), besides
+//! scipy's rule on |det X| and its sweep limit. scipy's rule never fires on the paper's system (|det X| stays below √ε), so scipy
+//! does all 30 sweeps, but its gain is stationary to rounding from the 15th on: the stop comes
+//! after 13, 1.9× faster, with the gain of all 30 to 9.9e-12 (relative; the spec asks 1e-8 of
+//! scipy's). Over 2 881 random systems (n ≤ 9, m = 2, dense and sparse) it stopped 288 designs
+//! early, each within 3.0e-11 of its full-iteration gain, about what the saved sweeps' rounding
+//! moves it by. The gain is watched through the X⁻¹ that the sweeps track, at 6 % of a sweep's
+//! instructions; a one-sweep (warm) design has no sweep before to compare with and is unchanged.
+//! `gain_rtol = 0` is scipy's iteration to the sweep.
+//!
+//! Second, in a real pair's update whose two leading singular values scipy finds `allclose`
+//! (|σ₁ − σ₂| ≤ 1e-8 + 1e-5 σ₂: equal to five digits, or both below about 1e-8, an update that hardly
+//! moves X), scipy projects onto a plane that turns with the orientation of its QR basis of the
+//! complement relative to the signs of the two columns, conventions of its arithmetic that carry no
+//! meaning. This crate takes the complement from the tracked X⁻¹ (which is what makes a sweep
+//! fast), whose orientation follows the columns instead, so there it makes another, equally valid
+//! update: the poles are placed either way, and the next updates pull X back (reproducing scipy
+//! would need its QR in every update). On the paper's system the branch never fires: over a cold
+//! design and 20 warm ones on its initial model (1200 real updates) σ₁ − σ₂ stays at least 3.8
+//! times the tolerance (σ₁/σ₂ ≥ 1.43); in a deliberately wild adaptive run (`alpha_id` = 1.9, raw
+//! regressor) it fired in 667 of about 18 000 updates, where one warm gain differed from scipy's
+//! single sweep by 1 % to 230 %, the designs meeting again within about 5 steps.
 //!
 //! ```
 //! use nalgebra::DMatrix;
@@ -136,8 +147,9 @@ pub struct Design {
     /// Sweeps of the KNV/Tits–Yang iteration done (0 for M2 and M2b, and for M1 when m = 1 or
     /// m = n, where there is no freedom to optimise).
     pub sweeps: usize,
-    /// Whether the iteration's stopping rule fired (false after `maxiter` sweeps, and for M2 and
-    /// M2b; true when m = 1 or m = n, whose X is already the only or the optimal choice).
+    /// Whether a stopping rule fired, scipy's on |det X| or the gain's
+    /// ([`RobustOptions::gain_rtol`]): false after `maxiter` sweeps, and for M2 and M2b; true
+    /// when m = 1 or m = n, whose X is already the only or the optimal choice.
     pub converged: bool,
 }
 
@@ -214,6 +226,14 @@ pub struct RobustOptions {
     pub rtol: f64,
     /// Most sweeps to do (≥ 1, 30 by default; 1 for a warm on-line redesign).
     pub maxiter: usize,
+    /// Stop once the sweeps still to come would move the gain K of eq. (22) by less than this,
+    /// relative in the Frobenius norm, as the last two sweeps' changes extrapolate (≥ 0; 1e-11
+    /// by default, 0 for scipy's iteration to the sweep): the sweeps converge linearly near
+    /// their fixed point, so K is then where the rest of `maxiter` would take it, to about this
+    /// accuracy. Where scipy's rule never fires, as on the paper's system, scipy's 30 sweeps
+    /// give its gain to rounding after 15; see the crate documentation, "Where M1 departs from
+    /// scipy".
+    pub gain_rtol: f64,
 }
 
 impl Default for RobustOptions {
@@ -221,6 +241,7 @@ impl Default for RobustOptions {
         RobustOptions {
             rtol: 1e-3,
             maxiter: 30,
+            gain_rtol: 1e-11,
         }
     }
 }

@@ -8,7 +8,7 @@ use num_complex::Complex64;
 use crate::dense::copy_matrix;
 use crate::dense::eigen::eigenvalues_in_place;
 use crate::enclosure::Enclosure;
-use crate::gain::{real_lambda, GainWorkspace};
+use crate::gain::{real_lambda, GainInputs, GainWorkspace};
 use crate::input::{check_finite, check_multiplicity, check_system, OrderedPoles};
 use crate::pole_spaces::{numerical_rank, Bases, InputBasis, PoleSpaces};
 use crate::rank_one::RankOneWorkspace;
@@ -117,9 +117,14 @@ impl Placer {
         warm: Option<WarmStart<'_>>,
         out: &mut Design,
     ) -> Result<(), PlaceError> {
-        if opts.maxiter == 0 || opts.rtol.is_nan() || opts.rtol > 1.0 {
+        if opts.maxiter == 0
+            || opts.rtol.is_nan()
+            || opts.rtol > 1.0
+            || opts.gain_rtol.is_nan()
+            || opts.gain_rtol < 0.0
+        {
             return Err(PlaceError::BadOptions(format!(
-                "maxiter must be ≥ 1 and rtol ≤ 1, got {opts:?}"
+                "maxiter must be ≥ 1, rtol ≤ 1 and gain_rtol ≥ 0, got {opts:?}"
             )));
         }
         if let Some(w) = warm {
@@ -137,8 +142,8 @@ impl Placer {
                 check_finite(m.as_slice(), name)?;
             }
         }
-        self.design(a, b, poles, warm, out, |spaces, sweeper, x| {
-            sweeper.iterate(spaces, x, opts)
+        self.design(a, b, poles, warm, out, |spaces, sweeper, x, inputs| {
+            sweeper.iterate(spaces, x, opts, inputs)
         })
     }
 
@@ -150,7 +155,7 @@ impl Placer {
         poles: &[Complex64],
         out: &mut Design,
     ) -> Result<(), PlaceError> {
-        self.design(a, b, poles, None, out, |_, _, _| {
+        self.design(a, b, poles, None, out, |_, _, _, _| {
             Ok(Outcome {
                 sweeps: 0,
                 converged: false,
@@ -172,6 +177,7 @@ impl Placer {
             &PoleSpaces,
             &mut Sweeper,
             &mut DMatrix<f64>,
+            GainInputs<'_>,
         ) -> Result<Outcome, PlaceError>,
     ) -> Result<(), PlaceError> {
         check_system(a, b)?;
@@ -198,7 +204,12 @@ impl Placer {
             None => w.spaces.initial_x(&mut w.x),
         }
         let outcome = if m > 1 {
-            improve(&w.spaces, &mut w.sweeper, &mut w.x)?
+            let inputs = GainInputs {
+                a,
+                basis: &w.basis,
+                poles: &w.ordered,
+            };
+            improve(&w.spaces, &mut w.sweeper, &mut w.x, inputs)?
         } else {
             Outcome {
                 sweeps: 0,

@@ -10,6 +10,7 @@ use crate::dense::lanes::{
     add_scaled, dot, dot2, max_abs, mix, product, replace_scaled, subtract_two_scaled,
 };
 use crate::dense::{copy_matrix, hermitian, lu, Source, SPECIALISED_INPUTS, SPECIALISED_STATES};
+use crate::gain::{GainInputs, GainWatch};
 use crate::householder::{factor, q_columns};
 use crate::pole_spaces::PoleSpaces;
 use crate::{PlaceError, RobustOptions};
@@ -72,18 +73,20 @@ pub(crate) struct Outcome {
 impl Sweeper {
     /// Runs sweeps on `x` (columns in the order of `spaces`) until the relative change of |det X|
     /// over a sweep is below `opts.rtol` while |det X| exceeds √ε (the test of Tits–Yang p. 21,
-    /// as scipy applies it), or `opts.maxiter` sweeps are done.
+    /// as scipy applies it), the gain of eq. (22) on `inputs` moves by less than
+    /// `opts.gain_rtol`, or `opts.maxiter` sweeps are done.
     pub fn iterate(
         &mut self,
         spaces: &PoleSpaces,
         x: &mut DMatrix<f64>,
         opts: &RobustOptions,
+        inputs: GainInputs<'_>,
     ) -> Result<Outcome, PlaceError> {
         const N: usize = SPECIALISED_STATES;
         const M: usize = SPECIALISED_INPUTS;
         match (x.nrows(), self.small.nrows()) {
-            (N, M) => self.sweeps(Fixed::<N, M>, spaces, x, opts),
-            (n, m) => self.sweeps(Runtime(n, m), spaces, x, opts),
+            (N, M) => self.sweeps(Fixed::<N, M>, spaces, x, opts, inputs),
+            (n, m) => self.sweeps(Runtime(n, m), spaces, x, opts, inputs),
         }
     }
 
@@ -99,8 +102,14 @@ impl Sweeper {
         spaces: &PoleSpaces,
         x: &mut DMatrix<f64>,
         opts: &RobustOptions,
+        inputs: GainInputs<'_>,
     ) -> Result<Outcome, PlaceError> {
         let floor = f64::EPSILON.sqrt();
+        // A one-sweep design has no sweep before to compare with.
+        let watching = opts.gain_rtol > 0.0 && opts.maxiter > 1;
+        if watching {
+            self.watch.start(inputs);
+        }
         let shape = (spaces.nb_real(), spaces.n);
         if self.order_shape != Some(shape) {
             sweep_order(shape.0, shape.1, &mut self.order);
@@ -151,6 +160,17 @@ impl Sweeper {
             }
             if !last && !tracked {
                 self.invert();
+            }
+            // The gain through the X⁻ᵀ just kept or made: no LU, 6 % of a sweep.
+            if watching && !last && self.inverse_ok {
+                let to_come = self.watch.still_to_come(x, &self.inverse_t, inputs);
+                if to_come.is_some_and(|c| c < opts.gain_rtol) {
+                    self.factor(x);
+                    return Ok(Outcome {
+                        sweeps: sweep,
+                        converged: true,
+                    });
+                }
             }
             det_before = det;
         }
@@ -393,6 +413,7 @@ pub(crate) struct Sweeper {
     vectors_c: DMatrix<Complex64>,
     mu: DMatrix<f64>,
     nu: DMatrix<f64>,
+    watch: GainWatch,
 }
 
 impl Sweeper {
@@ -426,6 +447,7 @@ impl Sweeper {
             vectors_c: DMatrix::zeros(m, m),
             mu: DMatrix::zeros(m, 2),
             nu: DMatrix::zeros(m, 2),
+            watch: GainWatch::with_size(n, m),
         }
     }
 
@@ -1016,12 +1038,17 @@ mod tests {
             maxiter: 5,
             ..RobustOptions::default()
         };
+        let inputs = GainInputs {
+            a: &a,
+            basis: &basis,
+            poles: &ordered,
+        };
         let (mut fixed, mut run_time) = (start.clone(), start.clone());
         let fixed_outcome = Sweeper::with_size(9, 2)
-            .sweeps(Fixed::<9, 2>, &spaces, &mut fixed, &opts)
+            .sweeps(Fixed::<9, 2>, &spaces, &mut fixed, &opts, inputs)
             .unwrap();
         let run_time_outcome = Sweeper::with_size(9, 2)
-            .sweeps(Runtime(9, 2), &spaces, &mut run_time, &opts)
+            .sweeps(Runtime(9, 2), &spaces, &mut run_time, &opts, inputs)
             .unwrap();
         assert_eq!(fixed_outcome, run_time_outcome);
         assert_ne!(fixed, start, "the sweeps moved X");

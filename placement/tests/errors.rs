@@ -276,6 +276,14 @@ fn options_outside_their_domain_are_refused_as_options() {
             ..opts
         },
         RobustOptions { rtol: 2.0, ..opts },
+        RobustOptions {
+            gain_rtol: f64::NAN,
+            ..opts
+        },
+        RobustOptions {
+            gain_rtol: -1e-11,
+            ..opts
+        },
     ] {
         assert!(
             matches!(

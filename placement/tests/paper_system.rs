@@ -15,6 +15,13 @@ fn cold(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Design {
     place_robust(a, b, &paper_poles(), &RobustOptions::default(), None).expect("M1 design")
 }
 
+/// scipy's iteration to the sweep: no stationarity stop.
+const SCIPY_ITERATION: RobustOptions = RobustOptions {
+    rtol: 1e-3,
+    maxiter: 30,
+    gain_rtol: 0.0,
+};
+
 /// Spec §4 reference values on the plant's initial model (the printed A0 differs slightly),
 /// and how far a design may be from each: the rounding of the quoted digits. 3.08·10⁴ is
 /// good to ±0.005·10⁴ (0.16 %), taken as ±0.5 %; 5.7·10³ to ±0.05·10³ (0.9 %), taken as ±1 %.
@@ -38,8 +45,19 @@ fn m1_places_the_poles_with_the_reference_conditioning() {
     assert!(near(REFERENCE_KAPPA_M1, d.kappa), "κ₂ = {}", d.kappa);
     let gain_norm = d.k.clone().svd(false, false).singular_values.max();
     assert!(near(REFERENCE_GAIN_NORM_M1, gain_norm), "‖K‖ = {gain_norm}");
-    // The spec: |det X| stays below √ε, so scipy's stopping test never fires.
-    assert_eq!((d.sweeps, d.converged), (30, false));
+    // The spec: |det X| stays below √ε, so scipy's stopping test never fires and its
+    // iteration is 30 sweeps; the gain stops moving long before.
+    let scipy = place_robust(&a, &b, &paper_poles(), &SCIPY_ITERATION, None).expect("M1");
+    assert_eq!((scipy.sweeps, scipy.converged), (30, false));
+    assert!(d.converged && d.sweeps < 20, "{} sweeps", d.sweeps);
+    // Measured 9.9e-12: the stop's estimate of what 17 more sweeps would change.
+    let rel = (&d.k - &scipy.k).norm() / scipy.k.norm();
+    assert!(
+        rel < 1e-10,
+        "stopped {} sweeps early, gain off by {rel:e}",
+        30 - d.sweeps
+    );
+    assert!((d.kappa / scipy.kappa - 1.0).abs() < 1e-10);
 }
 
 #[test]
@@ -100,7 +118,7 @@ fn perturbed(m: &DMatrix<f64>, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
 
 /// Issue 3: after a 1 % change of A, B a warm-started M1 "converges in ≤ 2 sweeps to within 1 %
 /// of the cold design's κ₂(X) or better". The stopping test never fires on this system, warm or
-/// cold (controller-spec §4), so "converges" can only mean κ₂: the default run goes all 30
+/// cold (controller-spec §4), so "converges" can only mean κ₂: scipy's iteration goes all 30
 /// sweeps unconverged, and 2 sweeps reach within 1 % of the cold κ₂ and of the warm 30-sweep one.
 #[test]
 fn warm_start_after_a_one_percent_change_recovers_the_cold_conditioning_in_two_sweeps() {
@@ -109,16 +127,15 @@ fn warm_start_after_a_one_percent_change_recovers_the_cold_conditioning_in_two_s
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let (a2, b2) = (perturbed(&a, &mut rng), perturbed(&b, &mut rng));
     let reference = cold(&a2, &b2);
-    let warm_from = |maxiter| {
-        let opts = RobustOptions {
-            maxiter,
-            ..RobustOptions::default()
-        };
+    let warm_from = |opts: RobustOptions| {
         place_robust(&a2, &b2, &paper_poles(), &opts, Some((&before).into())).expect("warm")
     };
-    let full = warm_from(RobustOptions::default().maxiter);
+    let full = warm_from(SCIPY_ITERATION);
     assert_eq!((full.sweeps, full.converged), (30, false));
-    let warm = warm_from(2);
+    let warm = warm_from(RobustOptions {
+        maxiter: 2,
+        ..RobustOptions::default()
+    });
     assert_eq!(warm.sweeps, 2);
     let err = max_pole_error(&closed_loop_eigenvalues(&a2, &b2, &warm.k), &paper_poles());
     assert!(err < 1e-8, "closed-loop eigenvalues off by {err:e}");

@@ -35,6 +35,52 @@ fn robust_design_places_the_poles_of_random_systems() {
     }
 }
 
+/// The stationarity stop (`gain_rtol`) ends the sweeps where the gain has stopped moving: the
+/// gain is then the one that scipy's iteration, all its sweeps done, would give, to about the
+/// rounding that those sweeps add (measured worst 3.0e-11 over 2 881 random systems, dense and
+/// sparse, 288 of them stopped early; 9.9e-12 on the paper's system).
+#[test]
+fn the_stationarity_stop_keeps_the_gain_of_all_the_sweeps() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let scipy_iteration = RobustOptions {
+        gain_rtol: 0.0,
+        ..RobustOptions::default()
+    };
+    let (mut stopped, mut saved) = (0, 0);
+    for trial in 0..400 {
+        let (a, b, poles) = if trial % 3 == 2 {
+            let n = rng.random_range(4..=9);
+            random_sparse_problem(&mut rng, n, 2)
+        } else {
+            let n = rng.random_range(3..=9);
+            random_problem(&mut rng, n, 2)
+        };
+        let Ok(full) = place_robust(&a, &b, &poles, &scipy_iteration, None) else {
+            continue;
+        };
+        let d = place_robust(&a, &b, &poles, &RobustOptions::default(), None)
+            .unwrap_or_else(|e| panic!("trial {trial}: {e}"));
+        assert!(d.sweeps <= full.sweeps, "trial {trial}");
+        if d.sweeps < full.sweeps {
+            assert!(d.converged, "trial {trial}");
+            stopped += 1;
+            saved += full.sweeps - d.sweeps;
+        }
+        let rel = (&d.k - &full.k).norm() / full.k.norm();
+        assert!(
+            rel < 1e-10,
+            "trial {trial}: stopped after {} of {} sweeps, gain off by {rel:e}",
+            d.sweeps,
+            full.sweeps
+        );
+    }
+    // The stop fires where scipy's rule does not (43 systems, 534 sweeps saved, with this seed).
+    assert!(
+        stopped >= 10 && saved >= 100,
+        "{stopped} stopped, {saved} sweeps saved"
+    );
+}
+
 /// A reused Placer keeps buffers and the factors of the last B, yet a design depends on its
 /// inputs only: designs in it, cold and warm, on systems that change B, keep it, and come back
 /// to an earlier one, equal designs in fresh Placers bit for bit (what a restored simulation

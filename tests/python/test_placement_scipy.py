@@ -57,7 +57,7 @@ def _scipy(a, b, poles, maxiter=30):
 def _scipy_and_convergence(a, b, poles, maxiter=30):
     """scipy's design, and whether its stopping test fired (scipy warns when it did not)."""
     with warnings.catch_warnings(record=True) as caught:
-        # The stopping test never fires on the paper's system: 30 sweeps are the design.
+        # The stopping test never fires on the paper's system: 30 sweeps are scipy's design.
         warnings.simplefilter("always", UserWarning)
         ref = place_poles(a, b, poles, method="YT", maxiter=maxiter)
     return ref, not any("Convergence was not reached" in str(w.message) for w in caught)
@@ -77,16 +77,25 @@ def _pole_error(achieved: np.ndarray, requested: np.ndarray) -> float:
     return max(np.min(np.abs(achieved - r)) / abs(r) for r in requested)
 
 
-@pytest.mark.parametrize("maxiter", [1, 30])
-def test_paper_gain_equals_scipy(place_json, paper_system, maxiter):
+# gain_rtol 0: scipy's iteration to the sweep; None: the default, which stops once a sweep
+# the sweeps still to come would move the gain by less than 1e-11 (relative): at 13 of scipy's 30
+# sweeps on this system.
+@pytest.mark.parametrize("maxiter, gain_rtol", [(1, None), (30, 0.0), (30, None)])
+def test_paper_gain_equals_scipy(place_json, paper_system, maxiter, gain_rtol):
     a, b = np.array(paper_system["a"]), np.array(paper_system["b"])
     poles = _as_complex(paper_system["poles"])
     ref = _scipy(a, b, poles, maxiter)
-    got = _rust(place_json, {**paper_system, "method": "robust", "maxiter": maxiter})
+    problem = {**paper_system, "method": "robust", "maxiter": maxiter}
+    if gain_rtol is not None:
+        problem["gain_rtol"] = gain_rtol
+    got = _rust(place_json, problem)
     k = np.array(got["k"])
     rel = np.linalg.norm(k - ref.gain_matrix) / np.linalg.norm(ref.gain_matrix)
     assert rel <= GAIN_RTOL, f"relative gain difference {rel:.3e}"
-    assert got["sweeps"] == maxiter
+    if maxiter == 1 or gain_rtol == 0.0:
+        assert got["sweeps"] == maxiter
+    else:
+        assert got["converged"] and got["sweeps"] < maxiter, got["sweeps"]
     assert abs(got["kappa"] / _kappa(ref.X) - 1) < 1e-6
 
 
@@ -120,7 +129,8 @@ def test_random_systems_match_scipy_sweeps_gain_conditioning_and_poles(place_jso
             "poles": [[p.real, p.imag] for p in poles],
             "method": "robust",
         }
-        got = _rust(place_json, problem)
+        # scipy's iteration to the sweep, without the stationarity stop.
+        got = _rust(place_json, {**problem, "gain_rtol": 0.0})
         # scipy's stopping test (rtol 1e-3 on det X) fires after 2-8 sweeps on all but two of
         # these systems: the sweep count tells whether Rust stops where scipy does.
         assert got["sweeps"] == ref.nb_iter, f"trial {trial}: {got['sweeps']} sweeps vs scipy's {ref.nb_iter}"
@@ -141,6 +151,10 @@ def test_random_systems_match_scipy_sweeps_gain_conditioning_and_poles(place_jso
         # poles are checked loosely: the same poles, not the same digits.
         theirs = _pole_error(np.linalg.eigvals(a - b @ ref.gain_matrix), poles)
         assert theirs < SCIPY_POLE_RTOL, f"trial {trial}: scipy pole error {theirs:.3e}"
+        # The default design, which may stop before scipy's rule or sweep limit, keeps the gain.
+        stopped = np.array(_rust(place_json, problem)["k"])
+        rel = np.linalg.norm(stopped - ref.gain_matrix) / np.linalg.norm(ref.gain_matrix)
+        assert rel <= RANDOM_RTOL, f"trial {trial}: default design's gain off by {rel:.3e}"
 
 
 def test_three_input_one_sweep_gain_equals_scipy(place_json):
