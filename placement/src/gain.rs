@@ -28,10 +28,11 @@ pub(crate) fn real_lambda(poles: &OrderedPoles) -> DMatrix<f64> {
     l
 }
 
-/// (U0ᵀ X Λ)ᵀ into `placed_t` (n × m), through `u0_x` = U0ᵀ X (m × n): eq. (22) up to the
-/// X⁻¹, Λ applied without forming it.
 // Both helpers are kept in line: called from two places, they were compiled out of line,
 // which cost the warm design 12 % (its whole gain step is a few hundred operations).
+
+/// (U0ᵀ X Λ)ᵀ into `placed_t` (n × m), through `u0_x` = U0ᵀ X (m × n): eq. (22) up to the
+/// X⁻¹, Λ applied without forming it.
 #[inline(always)]
 fn placed_transposed(
     u0: &[f64],
@@ -73,7 +74,7 @@ fn subtract_and_solve(k: &mut DMatrix<f64>, placed_t: &DMatrix<f64>, z: &DMatrix
 
 /// The gain of eq. (22) after each sweep of a cold design, from the X⁻ᵀ that the sweeps keep
 /// (no LU), to see how far the sweeps still move it: the stationarity stop of
-/// [`crate::RobustOptions::gain_rtol`]. About 2 n² m multiply–adds: on the paper's system 4.2 k
+/// [`crate::RobustOptions::gain_rtol`]. About 2 n² m multiply–adds: on the paper's system 3.9 k
 /// instructions, 6 % of a sweep's (callgrind).
 pub(crate) struct GainWatch {
     /// U0ᵀ A (m × n) of the design under way.
@@ -138,12 +139,7 @@ impl GainWatch {
     ) -> Option<f64> {
         let change = self.change(x, inverse_t, inputs);
         let before = std::mem::replace(&mut self.last_change, change);
-        let (c, b) = (change?, before?);
-        if c == 0.0 {
-            return Some(0.0);
-        }
-        let rate = c / b;
-        (rate < 1.0).then(|| c * rate / (1.0 - rate))
+        geometric_tail(change?, before?)
     }
 
     /// ‖K − K_before‖_F / ‖K‖_F for the gain K of `x`, with `inverse_t` = X⁻ᵀ, against the
@@ -173,6 +169,17 @@ impl GainWatch {
         change
     }
 }
+
+/// c ρ / (1 − ρ), ρ = c / c_before: what changes shrinking by ρ a sweep add up to after the last
+/// one, c; `None` unless they shrink (0 once a sweep changed nothing).
+fn geometric_tail(c: f64, c_before: f64) -> Option<f64> {
+    if c == 0.0 {
+        return Some(0.0);
+    }
+    let rate = c / c_before;
+    (rate < 1.0).then(|| c * rate / (1.0 - rate))
+}
+
 /// Buffers of eq. (22) and κ₂, reused from design to design.
 pub(crate) struct GainWorkspace {
     /// U0ᵀ X (m × n).
@@ -305,5 +312,23 @@ impl GainWorkspace {
     /// The right singular vectors the last [`GainWorkspace::kappa`] found.
     pub fn singular_vectors(&self) -> &DMatrix<f64> {
         &self.v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::geometric_tail;
+
+    #[test]
+    fn the_tail_of_shrinking_changes_is_their_geometric_sum() {
+        // 1e-10 then 1e-11: ρ = 0.1, what is left 1e-12 + 1e-13 + … = 1e-12 / 0.9.
+        let tail = geometric_tail(1e-11, 1e-10).unwrap();
+        assert!((tail - 1e-12 / 0.9).abs() < 1e-24, "{tail:e}");
+        assert_eq!(geometric_tail(0.0, 1e-10), Some(0.0));
+        assert_eq!(geometric_tail(0.0, 0.0), Some(0.0));
+        // Changes that do not shrink promise nothing.
+        for (c, before) in [(1e-11, 1e-11), (2e-11, 1e-11), (1e-11, 0.0)] {
+            assert_eq!(geometric_tail(c, before), None, "{c:e} after {before:e}");
+        }
     }
 }

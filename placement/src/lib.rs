@@ -21,19 +21,19 @@
 //!   often for M1 and M2b, an uncontrollable pair) is a [`PlaceError`], never a panic.
 //!
 //! Where M1 departs from scipy: first, by default it also stops where the sweeps still to come
-//! would move the gain by less than 1e-11 (relative; [`RobustOptions::gain_rtol`]), besides
-//! scipy's rule on |det X| and its sweep limit. scipy's rule never fires on the paper's system (|det X| stays below √ε), so scipy
-//! does all 30 sweeps, but its gain is stationary to rounding from the 15th on: the stop comes
-//! after 13, 1.9× faster, with the gain of all 30 to 9.9e-12 (relative; the spec asks 1e-8 of
-//! scipy's). Over 2 881 random systems (n ≤ 9, m = 2, dense and sparse) it stopped 288 designs
-//! early, each within 3.0e-11 of its full-iteration gain, about what the saved sweeps' rounding
-//! moves it by. The gain is watched through the X⁻¹ that the sweeps track, at 6 % of a sweep's
-//! instructions; a one-sweep (warm) design has no sweep before to compare with and is unchanged.
-//! `gain_rtol = 0` is scipy's iteration to the sweep.
+//! would move the gain by less than 1e-11 (relative; [`RobustOptions::gain_rtol`]), besides scipy's
+//! rule on |det X| and its sweep limit. scipy's rule never fires on the paper's system (|det X|
+//! stays below √ε), so scipy does all 30 sweeps, but its gain is stationary to rounding from the
+//! 15th on: the stop comes after 13, 1.9× faster, with the gain of all 30 to 9.9e-12 (relative; the
+//! spec asks 1e-8 of scipy's). Over 2 881 random systems (n ≤ 9, m = 2, dense and sparse) it
+//! stopped 288 designs early, each within 3.0e-11 of its full-iteration gain, about what the saved
+//! sweeps' rounding moves it by. The gain is watched through the X⁻¹ that the sweeps track, at 6 %
+//! of a sweep's instructions; a warm design (one sweep) never runs the watch: its estimate needs
+//! three sweeps. `gain_rtol = 0` is scipy's iteration to the sweep.
 //!
 //! Second, in a real pair's update whose two leading singular values scipy finds `allclose`
-//! (|σ₁ − σ₂| ≤ 1e-8 + 1e-5 σ₂: equal to five digits, or both below about 1e-8, an update that hardly
-//! moves X), scipy projects onto a plane that turns with the orientation of its QR basis of the
+//! (|σ₁ − σ₂| ≤ 1e-8 + 1e-5 σ₂: equal to five digits, or both below about 1e-8, an update that
+//! hardly moves X), scipy projects onto a plane that turns with the orientation of its QR basis of the
 //! complement relative to the signs of the two columns, conventions of its arithmetic that carry no
 //! meaning. This crate takes the complement from the tracked X⁻¹ (which is what makes a sweep
 //! fast), whose orientation follows the columns instead, so there it makes another, equally valid

@@ -73,8 +73,9 @@ pub(crate) struct Outcome {
 impl Sweeper {
     /// Runs sweeps on `x` (columns in the order of `spaces`) until the relative change of |det X|
     /// over a sweep is below `opts.rtol` while |det X| exceeds √ε (the test of Tits–Yang p. 21,
-    /// as scipy applies it), the gain of eq. (22) on `inputs` moves by less than
-    /// `opts.gain_rtol`, or `opts.maxiter` sweeps are done.
+    /// as scipy applies it), the sweeps still to come would move the gain of eq. (22) on
+    /// `inputs` by less than `opts.gain_rtol` ([`GainWatch::still_to_come`]), or
+    /// `opts.maxiter` sweeps are done.
     pub fn iterate(
         &mut self,
         spaces: &PoleSpaces,
@@ -105,8 +106,9 @@ impl Sweeper {
         inputs: GainInputs<'_>,
     ) -> Result<Outcome, PlaceError> {
         let floor = f64::EPSILON.sqrt();
-        // A one-sweep design has no sweep before to compare with.
-        let watching = opts.gain_rtol > 0.0 && opts.maxiter > 1;
+        // The estimate needs the changes of two sweeps, so three sweeps, and a stop after the
+        // last sweep saves nothing: a warm design (one sweep) never pays for the watch.
+        let watching = opts.gain_rtol > 0.0 && opts.maxiter > 3;
         if watching {
             self.watch.start(inputs);
         }
