@@ -123,6 +123,12 @@ impl GainWatch {
             n,
             self.u0_a.as_mut_slice(),
         );
+        self.forget();
+    }
+
+    /// No gain before: the next changes start afresh, so that the rate ρ of
+    /// [`GainWatch::still_to_come`] compares the changes of consecutive sweeps only.
+    pub fn forget(&mut self) {
         self.has_before = false;
         self.last_change = None;
     }

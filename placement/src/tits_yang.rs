@@ -164,9 +164,14 @@ impl Sweeper {
                 self.invert();
             }
             // The gain through the X⁻ᵀ just kept or made: no LU, 6 % of a sweep.
-            if watching && !last && self.inverse_ok {
-                let to_come = self.watch.still_to_come(x, &self.inverse_t, inputs);
-                if to_come.is_some_and(|c| c < opts.gain_rtol) {
+            if watching && !last {
+                if !self.inverse_ok {
+                    self.watch.forget();
+                } else if self
+                    .watch
+                    .still_to_come(x, &self.inverse_t, inputs)
+                    .is_some_and(|c| c < opts.gain_rtol)
+                {
                     self.factor(x);
                     return Ok(Outcome {
                         sweeps: sweep,
