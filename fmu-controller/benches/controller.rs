@@ -1,6 +1,6 @@
 //! Controller cost on the paper's augmented system (eqs. 15–16 around the initial model, in
-//! design coordinates): one M1 design cold (13 sweeps, where the gain stops moving) and warm (one sweep from the last X, the
-//! on-line redesign), one M2 design, each with the controller's acceptance check; and one
+//! design coordinates): one M1 design cold (13 sweeps, where the gain stops moving) and warm
+//! (one sweep from the last X, the on-line redesign), one M2 design, each with the controller's acceptance check; and one
 //! `do_step` of 10 ms of the controller FMU's safe `Model` face with the redesign it does every
 //! step by default.
 

@@ -77,9 +77,9 @@ def _pole_error(achieved: np.ndarray, requested: np.ndarray) -> float:
     return max(np.min(np.abs(achieved - r)) / abs(r) for r in requested)
 
 
-# gain_rtol 0: scipy's iteration to the sweep; None: the default, which stops once a sweep
-# the sweeps still to come would move the gain by less than 1e-11 (relative): at 13 of scipy's 30
-# sweeps on this system.
+# gain_rtol 0: scipy's iteration to the sweep; None: the default, which stops once the sweeps
+# still to come would move the gain by less than 1e-11 (relative): at 13 of scipy's 30 sweeps
+# on this system.
 @pytest.mark.parametrize("maxiter, gain_rtol", [(1, None), (30, 0.0), (30, None)])
 def test_paper_gain_equals_scipy(place_json, paper_system, maxiter, gain_rtol):
     a, b = np.array(paper_system["a"]), np.array(paper_system["b"])
