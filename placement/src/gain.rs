@@ -88,8 +88,8 @@ pub(crate) struct GainWatch {
     /// The K of the sweep before, if `has_before` (a sweep since [`GainWatch::start`]).
     before: DMatrix<f64>,
     has_before: bool,
-    /// ‖K − K_before‖_F / ‖K‖_F of the last sweep, if known.
-    last_change: Option<f64>,
+    /// ‖K − K_before‖_F / ‖K‖_F of the sweep before the last and of the last, where known.
+    changes: [Option<f64>; 2],
 }
 
 /// What the gain of eq. (22) is made of, besides X.
@@ -110,7 +110,7 @@ impl GainWatch {
             k: DMatrix::zeros(m, n),
             before: DMatrix::zeros(m, n),
             has_before: false,
-            last_change: None,
+            changes: [None; 2],
         }
     }
 
@@ -130,13 +130,13 @@ impl GainWatch {
     /// [`GainWatch::still_to_come`] compares the changes of consecutive sweeps only.
     pub fn forget(&mut self) {
         self.has_before = false;
-        self.last_change = None;
+        self.changes = [None; 2];
     }
 
     /// How much the sweeps still to come would move the gain (relative, Frobenius norm), for X
-    /// after a sweep, `inverse_t` = X⁻ᵀ: the changes c of the last two sweeps extrapolated as a
-    /// geometric series, c ρ / (1 − ρ) with ρ = c / c_before, the iteration's linear rate near
-    /// its fixed point. `None` until two changes are known, and while they do not shrink.
+    /// after a sweep, `inverse_t` = X⁻ᵀ: the changes of the last three sweeps extrapolated as a
+    /// geometric series ([`geometric_tail`]), the iteration's linear rate near its fixed point.
+    /// `None` until three changes are known, and while they do not shrink.
     pub fn still_to_come(
         &mut self,
         x: &DMatrix<f64>,
@@ -144,8 +144,9 @@ impl GainWatch {
         inputs: GainInputs<'_>,
     ) -> Option<f64> {
         let change = self.change(x, inverse_t, inputs);
-        let before = std::mem::replace(&mut self.last_change, change);
-        geometric_tail(change?, before?)
+        let [older, before] = self.changes;
+        self.changes = [before, change];
+        geometric_tail(change?, [older?, before?])
     }
 
     /// ‖K − K_before‖_F / ‖K‖_F for the gain K of `x`, with `inverse_t` = X⁻ᵀ, against the
@@ -176,13 +177,17 @@ impl GainWatch {
     }
 }
 
-/// c ρ / (1 − ρ), ρ = c / c_before: what changes shrinking by ρ a sweep add up to after the last
-/// one, c; `None` unless they shrink (0 once a sweep changed nothing).
-fn geometric_tail(c: f64, c_before: f64) -> Option<f64> {
+/// c ρ / (1 − ρ): what changes shrinking by ρ a sweep add up to after the last one, c, with ρ
+/// the larger of the last two ratios of the changes `before` (older first) and c; `None`
+/// unless both shrink (0 once a sweep changed nothing). Two ratios, not one: where the
+/// iteration wanders at its rounding floor instead of converging (κ₂ ≈ 10⁸ and more), one
+/// change may happen to be far smaller than the one before, and would promise a tail of
+/// nothing.
+fn geometric_tail(c: f64, before: [f64; 2]) -> Option<f64> {
     if c == 0.0 {
         return Some(0.0);
     }
-    let rate = c / c_before;
+    let rate = (before[1] / before[0]).max(c / before[1]);
     (rate < 1.0).then(|| c * rate / (1.0 - rate))
 }
 
@@ -327,14 +332,24 @@ mod tests {
 
     #[test]
     fn the_tail_of_shrinking_changes_is_their_geometric_sum() {
-        // 1e-10 then 1e-11: ρ = 0.1, what is left 1e-12 + 1e-13 + … = 1e-12 / 0.9.
-        let tail = geometric_tail(1e-11, 1e-10).unwrap();
+        // 1e-9, 1e-10, then 1e-11: ρ = 0.1, what is left 1e-12 + 1e-13 + … = 1e-12 / 0.9.
+        let tail = geometric_tail(1e-11, [1e-9, 1e-10]).unwrap();
         assert!((tail - 1e-12 / 0.9).abs() < 1e-24, "{tail:e}");
-        assert_eq!(geometric_tail(0.0, 1e-10), Some(0.0));
-        assert_eq!(geometric_tail(0.0, 0.0), Some(0.0));
-        // Changes that do not shrink promise nothing.
-        for (c, before) in [(1e-11, 1e-11), (2e-11, 1e-11), (1e-11, 0.0)] {
-            assert_eq!(geometric_tail(c, before), None, "{c:e} after {before:e}");
+        // The slower of the two rates counts: 1e-9, 5e-10 (ρ = 0.5), 1e-11.
+        let tail = geometric_tail(1e-11, [1e-9, 5e-10]).unwrap();
+        assert!((tail - 1e-11).abs() < 1e-24, "{tail:e}");
+        assert_eq!(geometric_tail(0.0, [1e-9, 1e-10]), Some(0.0));
+        assert_eq!(geometric_tail(0.0, [0.0, 0.0]), Some(0.0));
+        // Changes that do not both shrink promise nothing: among them a wander at the
+        // rounding floor whose last step happens to be small (6e-9, 8.2e-9, 1.4e-10).
+        for (c, before) in [
+            (1e-11, [1e-9, 1e-11]),
+            (2e-11, [1e-9, 1e-11]),
+            (1e-11, [1e-9, 0.0]),
+            (1e-11, [0.0, 1e-10]),
+            (1.4e-10, [6e-9, 8.2e-9]),
+        ] {
+            assert_eq!(geometric_tail(c, before), None, "{c:e} after {before:?}");
         }
     }
 }

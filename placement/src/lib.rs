@@ -21,28 +21,31 @@
 //!   often for M1 and M2b, an uncontrollable pair) is a [`PlaceError`], never a panic.
 //!
 //! Where M1 departs from scipy: first, by default it also stops where the sweeps still to come
-//! would move the gain by less than 1e-11 (relative; [`RobustOptions::gain_rtol`]), besides scipy's
-//! rule on |det X| and its sweep limit. scipy's rule never fires on the paper's system (|det X|
-//! stays below √ε), so scipy does all 30 sweeps, but its gain is stationary to rounding from the
-//! 15th on: the stop comes after 13, 1.9× faster, with the gain of all 30 to 9.9e-12 (relative; the
-//! spec asks 1e-8 of scipy's). Over 2 881 random systems (n ≤ 9, m = 2, dense and sparse) it
-//! stopped 288 designs early, each within 3.0e-11 of its full-iteration gain, about what the saved
-//! sweeps' rounding moves it by. The gain is watched through the X⁻¹ that the sweeps track, at 6 %
-//! of a sweep's instructions; a warm design (one sweep) never runs the watch: its estimate needs
-//! three sweeps. `gain_rtol = 0` is scipy's iteration to the sweep.
+//! would move the gain by less than 1e-11 (relative; [`RobustOptions::gain_rtol`]), besides
+//! scipy's rule on |det X| and its sweep limit. scipy's rule never fires on the paper's system
+//! (|det X| stays below √ε), so scipy does all 30 sweeps, but its gain is stationary to rounding
+//! from the 15th on: the stop comes after 13, 1.9× faster, with the gain of all 30 to 9.9e-12
+//! (relative; the spec asks 1e-8 of scipy's). Over 2 881 random systems (n ≤ 9, m = 2, dense and
+//! sparse) it stopped 287 designs early, each within 2.5e-11 of its full-iteration gain, about
+//! what the saved sweeps' rounding moves it by; over 2 907 more with 2 to 4 inputs, n ≤ 12,
+//! repeated and scaled poles, 321, each within 7.3e-11. The rate of convergence is taken as the
+//! slower of the last two sweeps' (a single ratio was fooled where the iteration wanders at its
+//! rounding floor, κ₂ ≈ 5·10⁸, and stopped 2.4e-9 away). The gain is watched through the X⁻¹ that
+//! the sweeps track, at 6 % of a sweep's instructions; a warm design (one sweep) never runs the
+//! watch: its estimate needs four sweeps. `gain_rtol = 0` is scipy's iteration to the sweep.
 //!
 //! Second, in a real pair's update whose two leading singular values scipy finds `allclose`
 //! (|σ₁ − σ₂| ≤ 1e-8 + 1e-5 σ₂: equal to five digits, or both below about 1e-8, an update that
-//! hardly moves X), scipy projects onto a plane that turns with the orientation of its QR basis of the
-//! complement relative to the signs of the two columns, conventions of its arithmetic that carry no
-//! meaning. This crate takes the complement from the tracked X⁻¹ (which is what makes a sweep
-//! fast), whose orientation follows the columns instead, so there it makes another, equally valid
-//! update: the poles are placed either way, and the next updates pull X back (reproducing scipy
-//! would need its QR in every update). On the paper's system the branch never fires: over a cold
-//! design and 20 warm ones on its initial model (1200 real updates) σ₁ − σ₂ stays at least 3.8
-//! times the tolerance (σ₁/σ₂ ≥ 1.43); in a deliberately wild adaptive run (`alpha_id` = 1.9, raw
-//! regressor) it fired in 667 of about 18 000 updates, where one warm gain differed from scipy's
-//! single sweep by 1 % to 230 %, the designs meeting again within about 5 steps.
+//! hardly moves X), scipy projects onto a plane that turns with the orientation of its QR basis of
+//! the complement relative to the signs of the two columns, conventions of its arithmetic that
+//! carry no meaning. This crate takes the complement from the tracked X⁻¹ (which is what makes a
+//! sweep fast), whose orientation follows the columns instead, so there it makes another, equally
+//! valid update: the poles are placed either way, and the next updates pull X back (reproducing
+//! scipy would need its QR in every update). On the paper's system the branch never fires: over a
+//! cold design and 20 warm ones on its initial model (1200 real updates) σ₁ − σ₂ stays at least
+//! 3.8 times the tolerance (σ₁/σ₂ ≥ 1.43); in a deliberately wild adaptive run (`alpha_id` = 1.9,
+//! raw regressor) it fired in 667 of about 18 000 updates, where one warm gain differed from
+//! scipy's single sweep by 1 % to 230 %, the designs meeting again within about 5 steps.
 //!
 //! ```
 //! use nalgebra::DMatrix;
@@ -227,7 +230,7 @@ pub struct RobustOptions {
     /// Most sweeps to do (≥ 1, 30 by default; 1 for a warm on-line redesign).
     pub maxiter: usize,
     /// Stop once the sweeps still to come would move the gain K of eq. (22) by less than this,
-    /// relative in the Frobenius norm, as the last two sweeps' changes extrapolate (≥ 0; 1e-11
+    /// relative in the Frobenius norm, as the last three sweeps' changes extrapolate (≥ 0; 1e-11
     /// by default, 0 for scipy's iteration to the sweep): the sweeps converge linearly near
     /// their fixed point, so K is then where the rest of `maxiter` would take it, to about this
     /// accuracy. Where scipy's rule never fires, as on the paper's system, scipy's 30 sweeps

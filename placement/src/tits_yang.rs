@@ -106,9 +106,9 @@ impl Sweeper {
         inputs: GainInputs<'_>,
     ) -> Result<Outcome, PlaceError> {
         let floor = f64::EPSILON.sqrt();
-        // The estimate needs the changes of two sweeps, so three sweeps, and a stop after the
+        // The estimate needs the changes of three sweeps, so four sweeps, and a stop after the
         // last sweep saves nothing: a warm design (one sweep) never pays for the watch.
-        let watching = opts.gain_rtol > 0.0 && opts.maxiter > 3;
+        let watching = opts.gain_rtol > 0.0 && opts.maxiter > 4;
         if watching {
             self.watch.start(inputs);
         }

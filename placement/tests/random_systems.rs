@@ -37,8 +37,8 @@ fn robust_design_places_the_poles_of_random_systems() {
 
 /// The stationarity stop (`gain_rtol`) ends the sweeps where the gain has stopped moving: the
 /// gain is then the one that scipy's iteration, all its sweeps done, would give, to about the
-/// rounding that those sweeps add (measured worst 3.0e-11 over 2 881 random systems, dense and
-/// sparse, 288 of them stopped early; 9.9e-12 on the paper's system).
+/// rounding that those sweeps add (measured worst 2.5e-11 over 2 881 random systems, dense and
+/// sparse, 287 of them stopped early; 9.9e-12 on the paper's system).
 #[test]
 fn the_stationarity_stop_keeps_the_gain_of_all_the_sweeps() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
