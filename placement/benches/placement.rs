@@ -1,4 +1,4 @@
-//! Design cost on the paper-like 9-state, 2-input system: cold M1 (by default, stopped where a
+//! Design cost on the paper-like 9-state, 2-input system: cold M1 (by default, stopped where the
 //! sweeps no longer move the gain: 13 sweeps; and scipy's iteration, all 30), warm one-sweep M1
 //! (the online redesign), and M2. Targets: cold ≤ 100 µs, warm ≤ 20 µs.
 //!

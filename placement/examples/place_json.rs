@@ -6,10 +6,11 @@
 //!       "warm": [[..]]?, "warm_v": [[..]]?, "repeat": n?}
 //! Out: {"k": [[..]], "x": [[..]], "v": [[..]], "kappa": f, "poles": [[re, im], ..],
 //!       "sweeps": n, "converged": b}
-//! `gain_rtol` 0 is scipy's iteration to the sweep (no stationarity stop). `warm` and `warm_v` are the "x" and "v" of an earlier robust design, as in the on-line
-//! redesign; `repeat` (robust only, default 1) makes the design that many times in one
-//! `Placer`, each warm from the one before, as the controller's redesigns on a model at rest (for
-//! profiling the state a flight's workspace is in).
+//! `gain_rtol` 0 is scipy's iteration to the sweep (no stationarity stop). `warm` and `warm_v`
+//! are the "x" and "v" of an earlier robust design, as in the on-line redesign; `repeat` (robust
+//! only, default 1) makes the design that many times in one `Placer`, each warm from the one
+//! before, as the controller's redesigns on a model at rest (for profiling the state a flight's
+//! workspace is in).
 
 use std::io::Read;
 use std::process::ExitCode;

@@ -16,11 +16,12 @@ fn cold(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Design {
 }
 
 /// scipy's iteration to the sweep: no stationarity stop.
-const SCIPY_ITERATION: RobustOptions = RobustOptions {
-    rtol: 1e-3,
-    maxiter: 30,
-    gain_rtol: 0.0,
-};
+fn scipy_iteration() -> RobustOptions {
+    RobustOptions {
+        gain_rtol: 0.0,
+        ..RobustOptions::default()
+    }
+}
 
 /// Spec §4 reference values on the plant's initial model (the printed A0 differs slightly),
 /// and how far a design may be from each: the rounding of the quoted digits. 3.08·10⁴ is
@@ -47,10 +48,10 @@ fn m1_places_the_poles_with_the_reference_conditioning() {
     assert!(near(REFERENCE_GAIN_NORM_M1, gain_norm), "‖K‖ = {gain_norm}");
     // The spec: |det X| stays below √ε, so scipy's stopping test never fires and its
     // iteration is 30 sweeps; the gain stops moving long before.
-    let scipy = place_robust(&a, &b, &paper_poles(), &SCIPY_ITERATION, None).expect("M1");
+    let scipy = place_robust(&a, &b, &paper_poles(), &scipy_iteration(), None).expect("M1");
     assert_eq!((scipy.sweeps, scipy.converged), (30, false));
     assert!(d.converged && d.sweeps < 20, "{} sweeps", d.sweeps);
-    // Measured 9.9e-12: the stop's estimate of what 17 more sweeps would change.
+    // Measured 9.9e-12: what the 17 sweeps it saves would still have changed.
     let rel = (&d.k - &scipy.k).norm() / scipy.k.norm();
     assert!(
         rel < 1e-10,
@@ -130,7 +131,7 @@ fn warm_start_after_a_one_percent_change_recovers_the_cold_conditioning_in_two_s
     let warm_from = |opts: RobustOptions| {
         place_robust(&a2, &b2, &paper_poles(), &opts, Some((&before).into())).expect("warm")
     };
-    let full = warm_from(SCIPY_ITERATION);
+    let full = warm_from(scipy_iteration());
     assert_eq!((full.sweeps, full.converged), (30, false));
     let warm = warm_from(RobustOptions {
         maxiter: 2,
