@@ -92,12 +92,27 @@ pub struct Slave<M> {
     saturated: Vec<(ValueRef, f64)>,
 }
 
-/// Whether `x` is outside the range of `v`, or on a bound it excludes.
+/// Whether `x` is outside the inclusive range the model description declares for `v`
+/// ([`rules::declared_bounds`]): the check and the XML are one range, so a subnormal above an
+/// excluded 0 is refused as the declared `min` says, not let in to underflow the model.
 fn beyond(v: &Variable, x: f64) -> bool {
-    let (open_min, open_max) = v.open;
-    let below = v.min.is_some_and(|lo| x < lo || (open_min && x == lo));
-    let above = v.max.is_some_and(|hi| x > hi || (open_max && x == hi));
-    below || above
+    let (lo, hi) = rules::declared_bounds(v);
+    lo.is_some_and(|lo| x < lo) || hi.is_some_and(|hi| x > hi)
+}
+
+/// What a refusal of `x` adds to the range's text: for a value inside the nominal open range
+/// but not the declared one (a subnormal beside an excluded 0), the bound it missed.
+fn subnormal_note(v: &Variable, x: f64) -> String {
+    let (lo, hi) = rules::declared_bounds(v);
+    match (lo, hi) {
+        (Some(lo), _) if x < lo && v.open.0 && v.min == Some(0.0) && x > 0.0 => {
+            format!(": a subnormal, below the declared min {}", exact(lo))
+        }
+        (_, Some(hi)) if x > hi && v.open.1 && v.max == Some(0.0) && x < 0.0 => {
+            format!(": a subnormal, above the declared max {}", exact(hi))
+        }
+        _ => String::new(),
+    }
 }
 
 /// Whether a variable's value in Initialization Mode comes from the model's computation of its
@@ -446,10 +461,11 @@ impl<M: Model> Slave<M> {
         if beyond(v, x) {
             // The refused value exactly (it may be a hair outside), the bounds readably.
             return Err(refused(format!(
-                "value {} for {} (vr {vr}) is outside {}",
+                "value {} for {} (vr {vr}) is outside {}{}",
                 exact(x),
                 v.name,
-                rules::range_with_unit(v)
+                rules::range_with_unit(v),
+                subnormal_note(v, x)
             )));
         }
         Ok(())

@@ -1728,8 +1728,11 @@ fn both_fmus_refuse_to_compute_past_stop_time() {
 
 /// FMI 2.0 §2.2.7's `min` and `max` are inclusive: through the shared libraries, every
 /// settable Real accepts its declared bounds as the packed model descriptions write them (a
-/// sweep over [min, max] takes both ends), and a bound its table excludes (a mass is positive,
-/// 0 < α < 2) is declared inside the range, so the excluded value is outside it, and refused.
+/// sweep over [min, max] takes both ends) and refuses the next number beyond each, and a bound
+/// its table excludes (a mass is positive, 0 < α < 2) is declared inside the range, so the
+/// excluded value is outside it, and refused: so is a subnormal above an excluded 0, which
+/// the declared smallest normal number keeps out (it once passed, and `c_id = 5e-324` made
+/// the controller's outputs NaN).
 #[test]
 fn declared_bounds_are_accepted_and_excluded_ones_lie_outside_them() {
     use ghv_harness::model_description::{Causality, ModelDescription};
@@ -1759,8 +1762,22 @@ fn declared_bounds_are_accepted_and_excluded_ones_lie_outside_them() {
                 .iter()
                 .find(|r| r.name == v.name)
                 .unwrap();
-            let ends = [(&v.min, row.min, row.open.0), (&v.max, row.max, row.open.1)];
-            for (declared, bound, open) in ends {
+            let ends = [
+                (
+                    &v.min,
+                    row.min,
+                    row.open.0,
+                    f64::next_down as fn(f64) -> f64,
+                ),
+                (&v.max, row.max, row.open.1, f64::next_up),
+            ];
+            // A parameter's value is discarded (FMI 2.0 §2.2.3), an input's an error.
+            let refusal = if input {
+                Status::Error
+            } else {
+                Status::Discard
+            };
+            for (declared, bound, open, beyond) in ends {
                 let Some(declared) = declared else { continue };
                 let declared: f64 = declared.parse().unwrap();
                 let mut f = fresh("bounds");
@@ -1773,17 +1790,27 @@ fn declared_bounds_are_accepted_and_excluded_ones_lie_outside_them() {
                     v.name,
                     f.sink.take()
                 );
+                // Saturating inputs clip what is beyond their range instead of refusing it.
+                if !row.saturates {
+                    let outside = beyond(declared);
+                    let mut f = fresh("outside");
+                    assert_eq!(
+                        f.set_reals(&vr, &[outside]),
+                        Some(refusal),
+                        "{} = {outside:e}",
+                        v.name
+                    );
+                    let lines = f.sink.take();
+                    assert_eq!(lines.len(), 1, "{}: one line says why", v.name);
+                    if bound == Some(0.0) && open {
+                        assert!(lines[0].message.contains("subnormal"), "{:?}", lines[0]);
+                    }
+                }
                 let bound = bound.unwrap();
                 if open {
                     excluded += 1;
                     assert_ne!(declared, bound, "{}", v.name);
                     let mut f = fresh("excluded");
-                    // A parameter's value is discarded (FMI 2.0 §2.2.3), an input's an error.
-                    let refusal = if input {
-                        Status::Error
-                    } else {
-                        Status::Discard
-                    };
                     assert_eq!(f.set_reals(&vr, &[bound]), Some(refusal), "{}", v.name);
                     assert_eq!(f.sink.take().len(), 1, "{}: one line says why", v.name);
                 } else {
