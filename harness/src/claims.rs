@@ -129,12 +129,14 @@ fn clipped_pct_until(traj: &Trajectory, name: &str, until: f64) -> Option<f64> {
     Some(percent_set(&at))
 }
 
-/// Evaluates every claim on what was flown on a grid of `step` (s). The controls of M1 and M2
-/// are compared over the time both flew: a flight lost early has no later samples to compare.
-pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
+/// Evaluates every claim on what was flown on a grid of `step` (s) to `t_end` (s). The controls
+/// of M1 and M2 are compared over the time both flew: a flight lost early has no later samples
+/// to compare, and two lost at t = 0 have none at all.
+pub fn evaluate(runs: &Runs, step: f64, t_end: f64) -> Vec<Claim> {
     let (m1, m2) = (runs.get("M1"), runs.get("M2"));
     let both = m1.zip(m2);
-    let compared = both.map(|(a, b)| Compared::new(a, b, step));
+    let resolution = [step, t_end];
+    let compared = both.map(|(a, b)| Compared::new(a, b, &resolution));
     let degrees: fn(f64) -> f64 = f64::to_degrees;
     let as_is: fn(f64) -> f64 = |x| x;
     vec![
@@ -154,7 +156,7 @@ pub fn evaluate(runs: &Runs, step: f64) -> Vec<Claim> {
         ),
         damped(m1),
         modes_compared(compared.as_ref()),
-        m2_worse(both, step),
+        m2_worse(both, &resolution),
     ]
 }
 
@@ -182,13 +184,22 @@ struct Compared<'t> {
 }
 
 impl<'t> Compared<'t> {
-    fn new((a, ta): Flight<'_, 't>, (b, tb): Flight<'_, 't>, step: f64) -> Self {
+    fn new((a, ta): Flight<'_, 't>, (b, tb): Flight<'_, 't>, resolution: &[f64]) -> Self {
         let window = a.t_reached.min(b.t_reached);
         Compared {
             m1: ta,
             m2: tb,
             window,
-            shown: shown_time(window, &[step]),
+            shown: shown_time(window, resolution),
+        }
+    }
+
+    /// The comparison, unless neither flew past t = 0 (a window without a step to compare).
+    fn over_time(compared: Option<&Self>) -> Result<&Self, &'static str> {
+        match compared {
+            None => Err("M1 and M2"),
+            Some(w) if w.window <= 0.0 => Err("M1 and M2 flying past t = 0"),
+            Some(w) => Ok(w),
         }
     }
 }
@@ -239,8 +250,9 @@ fn smoother(
     (name, unit, shown_unit): (&str, fn(f64) -> f64, &str),
     step: f64,
 ) -> Claim {
-    let Some(w) = compared else {
-        return not_measured(c, "M1 and M2");
+    let w = match Compared::over_time(compared) {
+        Ok(w) => w,
+        Err(needs) => return not_measured(c, needs),
     };
     let (ra, rb) = (
         hf_rms_until(w.m1, name, unit, w.window, step),
@@ -316,8 +328,9 @@ fn damped(m1: Option<Flight>) -> Claim {
 
 fn modes_compared(compared: Option<&Compared>) -> Claim {
     let c = "M1's elastic modes vibrate less than M2's over the time both flew (vibration RMS)";
-    let Some(w) = compared else {
-        return not_measured(c, "M1 and M2");
+    let w = match Compared::over_time(compared) {
+        Ok(w) => w,
+        Err(needs) => return not_measured(c, needs),
     };
     if w.m1.hinge_compliance.is_none() || w.m2.hinge_compliance.is_none() {
         return not_measured(c, NEEDS_MODES);
@@ -345,12 +358,12 @@ fn modes_compared(compared: Option<&Compared>) -> Claim {
     }
 }
 
-fn m2_worse(both: Option<(Flight, Flight)>, step: f64) -> Claim {
+fn m2_worse(both: Option<(Flight, Flight)>, resolution: &[f64]) -> Claim {
     let c = "M2 does worse than M1 (larger tracking error, or loses control first)";
     let Some(((a, _), (b, _))) = both else {
         return not_measured(c, "M1 and M2");
     };
-    let lost_at = |s: &RunSummary| shown_time(s.t_reached, &[step]);
+    let lost_at = |s: &RunSummary| shown_time(s.t_reached, resolution);
     let (measured, worse) = match (a.stable, b.stable) {
         (true, true) => (
             format!(
@@ -517,7 +530,7 @@ mod tests {
             ("M1".to_string(), (summary(0.5, 1.5, 1e-4, true), &t)),
             ("M2".to_string(), (summary(0.5, 1.5, 1e-4, true), &t)),
         ]);
-        let claims = evaluate(&runs, 0.01);
+        let claims = evaluate(&runs, 0.01, 10.0);
         for c in &claims[4..6] {
             assert_eq!(c.verdict, Verdict::NotMeasured, "{c:?}");
             assert_eq!(c.measured, "needs the plant's P, m, Mgen_frac and omega1-3");
@@ -531,7 +544,7 @@ mod tests {
         let mut runs = Runs::new();
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
         runs.insert("M2".into(), (summary(2.0, 3.0, 1e-2, true), &ringing));
-        let claims = evaluate(&runs, 0.01);
+        let claims = evaluate(&runs, 0.01, 10.0);
         assert_eq!(claims.len(), 7);
         assert!(
             claims.iter().all(|c| c.verdict == Verdict::Holds),
@@ -540,14 +553,14 @@ mod tests {
 
         runs.insert("M1".into(), (summary(2.5, 2.5, 1e-1, true), &ringing));
         runs.insert("M2".into(), (summary(2.0, 3.0, 1e-2, true), &damped));
-        let claims = evaluate(&runs, 0.01);
+        let claims = evaluate(&runs, 0.01, 10.0);
         assert!(
             claims.iter().all(|c| c.verdict == Verdict::Fails),
             "{claims:?}"
         );
 
         runs.remove("M2");
-        let claims = evaluate(&runs, 0.01);
+        let claims = evaluate(&runs, 0.01, 10.0);
         assert_eq!(claims[2].verdict, Verdict::NotMeasured);
         assert!(table(&claims).contains("n/a"));
     }
@@ -561,7 +574,7 @@ mod tests {
         s.alpha_eff_max_deg = Some(2.3);
         let mut runs = Runs::new();
         runs.insert("M1".into(), (s.clone(), &damped));
-        let c = &evaluate(&runs, 0.01)[1];
+        let c = &evaluate(&runs, 0.01, 10.0)[1];
         assert_eq!(c.verdict, Verdict::Fails);
         assert!(
             c.measured.contains("alpha_eff in [-1.500, 2.300]"),
@@ -575,7 +588,7 @@ mod tests {
         );
         s.alpha_eff_max_deg = None;
         runs.insert("M1".into(), (s, &damped));
-        assert_eq!(evaluate(&runs, 0.01)[1].verdict, Verdict::NotMeasured);
+        assert_eq!(evaluate(&runs, 0.01, 10.0)[1].verdict, Verdict::NotMeasured);
     }
 
     /// The controls are compared over the time both flew: M1 smooth for its first 2 s and
@@ -596,7 +609,7 @@ mod tests {
         let mut runs = Runs::new();
         runs.insert("M1".into(), (summary(0.5, 1.5, 1.0, true), &m1));
         runs.insert("M2".into(), (lost, &m2));
-        let claims = evaluate(&runs, 0.01);
+        let claims = evaluate(&runs, 0.01, 10.0);
         for c in &claims[2..4] {
             assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
             assert!(c.measured.starts_with("0-2 s: "), "{}", c.measured);
@@ -606,6 +619,34 @@ mod tests {
             high_pass_rms(m1.column("throttle_cmd").unwrap(), 0.01, HF_CORNER_RAD_S)
                 > high_pass_rms(m2.column("throttle_cmd").unwrap(), 0.01, HF_CORNER_RAD_S)
         );
+    }
+
+    /// Two flights lost at t = 0 leave no time to compare their controls or modes over: those
+    /// claims are not measured, not decided on empty samples. A window ending at a stop time
+    /// off the step's grid is shown to the stop time's decimals.
+    #[test]
+    fn no_window_is_no_comparison_and_a_window_shows_its_end() {
+        let m1 = flight(Some(1.0), |_| 1e-4);
+        let m2 = flight(None, |_| 1e-2);
+        let at = |t_reached: f64, stable: bool| {
+            let mut s = summary(0.5, 1.5, 1e-4, stable);
+            s.t_reached = t_reached;
+            s
+        };
+        let mut runs = Runs::new();
+        runs.insert("M1".into(), (at(0.0, false), &m1));
+        runs.insert("M2".into(), (at(0.0, false), &m2));
+        let claims = evaluate(&runs, 0.01, 10.0);
+        for c in [&claims[2], &claims[3], &claims[5]] {
+            assert_eq!(c.verdict, Verdict::NotMeasured, "{c:?}");
+            assert_eq!(c.measured, "needs M1 and M2 flying past t = 0");
+        }
+        runs.insert("M1".into(), (at(9.995, true), &m1));
+        runs.insert("M2".into(), (at(9.995, true), &m2));
+        let claims = evaluate(&runs, 0.01, 9.995);
+        for c in [&claims[2], &claims[3], &claims[5]] {
+            assert!(c.measured.starts_with("0-9.995 s: "), "{}", c.measured);
+        }
     }
 
     /// A damped [`flight`] with controls of `amplitude`, their upper limits their largest
@@ -635,7 +676,7 @@ mod tests {
         let mut runs = Runs::new();
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-3, true), &m1));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-3, true), &m2));
-        let claims = evaluate(&runs, 0.01);
+        let claims = evaluate(&runs, 0.01, 10.0);
         for (c, name) in claims[2..4].iter().zip(["throttle_cmd", "elevon_cmd"]) {
             // The 251 of the 1001 points from t = 7.5 s on, and the maximum before: 25 %.
             assert!(
@@ -659,7 +700,7 @@ mod tests {
         lost.t_reached = 3.0 * 0.1;
         assert_ne!(lost.t_reached.to_string(), "0.3");
         runs.insert("M2".into(), (lost, &damped));
-        let claims = evaluate(&runs, 0.01);
+        let claims = evaluate(&runs, 0.01, 10.0);
         assert_eq!(claims[6].verdict, Verdict::Holds);
         assert_eq!(claims[6].measured, "M2 lost control at t = 0.3 s");
         assert!(
@@ -684,7 +725,7 @@ mod tests {
                 ("M1".to_string(), (m1, &damped)),
                 ("M2".to_string(), (m2, &damped)),
             ]);
-            evaluate(&runs, 0.01).swap_remove(6)
+            evaluate(&runs, 0.01, 10.0).swap_remove(6)
         };
         let c = judge(lost_at(2.0), lost_at(5.0));
         assert_eq!(c.verdict, Verdict::Fails);
@@ -709,7 +750,7 @@ mod tests {
             "M2".into(),
             (summary(0.5, 1.5, 1e-4, true), &smooth_but_clipped),
         );
-        let claims = evaluate(&runs, 0.01);
+        let claims = evaluate(&runs, 0.01, 10.0);
         for c in &claims[2..4] {
             assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
             assert!(
@@ -728,7 +769,7 @@ mod tests {
             "M2".into(),
             (summary(0.5, 1.5, 1e-2, true), &rough_and_clipped),
         );
-        for c in &evaluate(&runs, 0.01)[2..4] {
+        for c in &evaluate(&runs, 0.01, 10.0)[2..4] {
             assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
         }
     }
@@ -754,7 +795,7 @@ mod tests {
         let mut runs = Runs::new();
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &ringing));
-        let c = &evaluate(&runs, 0.01)[5];
+        let c = &evaluate(&runs, 0.01, 10.0)[5];
         assert_eq!(c.verdict, Verdict::Holds, "{c:?}");
         let m = |t: &Trajectory| rms(&vibration(t, 1, t.t.len()).unwrap());
         let (a, b) = (m(&damped), m(&ringing));
@@ -765,7 +806,7 @@ mod tests {
         );
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &ringing));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &damped));
-        assert_eq!(evaluate(&runs, 0.01)[5].verdict, Verdict::Fails);
+        assert_eq!(evaluate(&runs, 0.01, 10.0)[5].verdict, Verdict::Fails);
         // Modes at rest in both runs decide nothing.
         let mut still = Trajectory::new(["eta1", "eta2", "eta3", "P"].map(String::from).to_vec());
         still.hinge_compliance = Some([COMPLIANCE; 3]);
@@ -775,7 +816,7 @@ mod tests {
         runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), &still));
         runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), &still));
         // Nor do they show M1 damping them (their ratios are 0 / 0).
-        for c in &evaluate(&runs, 0.01)[4..6] {
+        for c in &evaluate(&runs, 0.01, 10.0)[4..6] {
             assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
             assert!(c.measured.ends_with(" (no mode moved)"), "{}", c.measured);
         }
@@ -789,7 +830,7 @@ mod tests {
         (s.v_err_max_pct_of_step, s.h_err_max_pct_of_step) = (3.38, 2.1757);
         let mut runs = Runs::from([("M1".to_string(), (s.clone(), &damped))]);
         assert_eq!(
-            evaluate(&runs, 0.01)[0].measured,
+            evaluate(&runs, 0.01, 10.0)[0].measured,
             "V 0.305 %, h 0.152 % (max 10.1 m/s, 79.6 m against the filtered command: \
              3.38 %, 2.18 % of the step)"
         );
@@ -797,7 +838,7 @@ mod tests {
         s.v_err_max_pct_of_step = f64::NAN;
         runs.insert("M1".into(), (s, &damped));
         assert_eq!(
-            evaluate(&runs, 0.01)[0].measured,
+            evaluate(&runs, 0.01, 10.0)[0].measured,
             "V 0.305 %, h 0.152 % (max 10.1 m/s, 79.6 m against the filtered command)"
         );
     }

@@ -54,9 +54,10 @@ enum Command {
         /// (default: the FMU's DefaultExperiment, else none).
         #[arg(long, allow_negative_numbers = true)]
         tolerance: Option<f64>,
-        /// Variables to record, by name, comma-separated (default: every output; any
-        /// variable may be named, parameters and locals too).
-        #[arg(long, value_delimiter = ',')]
+        /// Variables to record, by name, comma-separated, repeatable (default: every output;
+        /// any variable may be named, parameters and locals too); a comma inside a structured
+        /// name's brackets or quotes belongs to the name (`A[1,2]`).
+        #[arg(long)]
         record: Option<Vec<String>>,
         /// Result CSV (default: <model identifier>_out.csv).
         #[arg(long)]
@@ -117,8 +118,9 @@ enum Command {
         /// Record these variables too, comma-separated (every output of both FMUs is always
         /// recorded), e.g. `--record A_hat_12,B_hat_12` for the controller's identified model;
         /// a name both FMUs have takes its model identifier as prefix (`AdaptivePIF.V`, the
-        /// controller's measured V).
-        #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+        /// controller's measured V). Repeatable; a comma inside brackets or quotes belongs to
+        /// the name, as for `ghv simulate`.
+        #[arg(long, value_name = "NAMES")]
         record: Vec<String>,
     },
     /// The paper's Table I (trim) beside the plant model's trim.
@@ -308,7 +310,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 step,
                 tolerance,
             },
-            record.as_deref(),
+            record.map(|r| name_list(&r)).as_deref(),
             out,
         ),
         Command::Run {
@@ -326,7 +328,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             plant_sets,
             record,
         } => say(&paper::run(&RunRequest {
-            record,
+            record: name_list(&record),
             controller_sets: sets
                 .iter()
                 .map(|s| master::parse_assignment(s))
@@ -511,6 +513,34 @@ struct Experiment {
     tolerance: Option<f64>,
 }
 
+/// The variable names of `--record` values: each split at its commas, but not at a comma
+/// inside the brackets or the quoted identifier of an FMI 2.0 structured name (§2.2.9:
+/// `A[1,2]`, `'x,y'.z`, with `\'` an escaped quote), which belongs to the name.
+fn name_list(values: &[String]) -> Vec<String> {
+    let mut names = Vec::new();
+    for value in values {
+        let (mut depth, mut quoted, mut escaped) = (0_usize, false, false);
+        let mut name = String::new();
+        for c in value.chars() {
+            match c {
+                _ if escaped => escaped = false,
+                '\\' if quoted => escaped = true,
+                '\'' => quoted = !quoted,
+                '[' if !quoted => depth += 1,
+                ']' if !quoted => depth = depth.saturating_sub(1),
+                ',' if !quoted && depth == 0 => {
+                    names.push(std::mem::take(&mut name));
+                    continue;
+                }
+                _ => {}
+            }
+            name.push(c);
+        }
+        names.push(name);
+    }
+    names
+}
+
 fn simulate(
     path: PathBuf,
     sets: &[String],
@@ -595,6 +625,19 @@ fn simulate(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn record_lists_split_at_commas_outside_structured_names() {
+        let values = |v: &[&str]| name_list(&v.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+        assert_eq!(values(&["a,b", "c"]), ["a", "b", "c"]);
+        assert_eq!(values(&["A[1,2],x"]), ["A[1,2]", "x"]);
+        assert_eq!(values(&["m.A[1,2].b[3,4]"]), ["m.A[1,2].b[3,4]"]);
+        assert_eq!(values(&[r"'x,y'.z,w"]), [r"'x,y'.z", "w"]);
+        // An escaped quote does not end the quoted identifier.
+        assert_eq!(values(&[r"'a\',b',c"]), [r"'a\',b'", "c"]);
+        // An empty piece stays, to be refused as no variable.
+        assert_eq!(values(&["a,,b"]), ["a", "", "b"]);
+    }
 
     #[derive(Debug, thiserror::Error)]
     #[error("cannot read x.fmu: {source}")]

@@ -136,6 +136,9 @@ pub struct TimeGrid {
     pub n: usize,
 }
 
+/// The name of `ghv simulate`'s time column, as FMPy and fmusim write it.
+pub const TIME_COLUMN: &str = "time";
+
 /// The absolute part of a grid's slack, in steps: a span within it of a whole number of steps
 /// is that many steps (`tests/python/cosim.py`'s `time_grid` has the same rule).
 const SLACK_STEPS: f64 = 1e-9;
@@ -792,11 +795,22 @@ impl<'a> Simulation<'a> {
     }
 
     /// The columns of a row after `time`: the numbers of [`OutputReader`], then the texts of
-    /// [`TextReader`].
+    /// [`TextReader`]; a variable named `time` itself (the independent variable, when asked
+    /// for) takes the model identifier as prefix, so that no header names two columns.
     pub fn columns(&self) -> Vec<String> {
-        let mut names = self.reader.names.clone();
-        names.extend(self.texts.names.iter().cloned());
-        names
+        let md = &self.fmu.description;
+        self.reader
+            .names
+            .iter()
+            .chain(&self.texts.names)
+            .map(|n| {
+                if n == TIME_COLUMN {
+                    format!("{}.{n}", md.model_identifier)
+                } else {
+                    n.clone()
+                }
+            })
+            .collect()
     }
 
     /// Simulates the FMU on the request's grid, writing `time` and every output per
@@ -845,7 +859,7 @@ impl<'a> Simulation<'a> {
         let mut row = Vec::new();
         reader.read(&inst, &mut row)?;
         let first_texts = texts.read(&inst)?;
-        let mut out = CsvWriter::create(out, "time", &columns)?;
+        let mut out = CsvWriter::create(out, TIME_COLUMN, &columns)?;
         out.write_row_with_text(grid.start, &row, first_texts)?;
         *rows = 1;
         let mut record = |inst: &Instance, t: f64| -> Result<(), SimError> {

@@ -7,6 +7,8 @@
 //! that base type. Only a Co-Simulation FMU can be simulated ([`ModelDescription::require_co_simulation`]);
 //! any can be described.
 
+use std::collections::{HashMap, HashSet};
+
 use serde::Deserialize;
 
 /// Why a `modelDescription.xml` cannot be used.
@@ -60,7 +62,7 @@ pub enum ModelDescriptionError {
 }
 
 /// FMI 2.0 base type of a scalar variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum VarType {
     Real,
     Integer,
@@ -578,23 +580,26 @@ impl RawModelDescription {
             VarType::Enumeration => VarType::Integer,
             other => other,
         };
-        let mut started = Vec::new();
+        // Hashed, not scanned: a large exported model has hundreds of thousands of variables,
+        // and a scan per variable took 25 s for 100 000 of them.
+        let mut names = HashSet::with_capacity(raw_vars.len());
+        let mut started = HashMap::new();
         for raw in raw_vars {
             let constant = raw.variability.as_deref() == Some("constant");
             let v = raw.validate(&types)?;
-            if variables.iter().any(|w| w.name == v.name) {
+            if !names.insert(v.name.clone()) {
                 return Err(ModelDescriptionError::DuplicateName(v.name));
             }
             if v.start.is_some() && !constant {
                 let alias = (space(v.ty), v.value_reference);
-                if let Some(&(_, _, at)) = started.iter().find(|(ty, vr, _)| (*ty, *vr) == alias) {
+                if let Some(&at) = started.get(&alias) {
                     let first: &ScalarVariable = &variables[at];
                     return Err(ModelDescriptionError::AliasStarts(
                         first.name.clone(),
                         v.name,
                     ));
                 }
-                started.push((alias.0, alias.1, variables.len()));
+                started.insert(alias, variables.len());
             }
             variables.push(v);
         }

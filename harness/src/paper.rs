@@ -185,7 +185,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
                 .map(|s| (label, (s.clone(), &f.trajectory)))
         })
         .collect();
-    let claims = claims::evaluate(&with_traj, case.step);
+    let claims = claims::evaluate(&with_traj, case.step, case.t_end);
     let summary = Summary {
         // The condition flown (every method starts the same plant the same way).
         case: Case {
@@ -211,7 +211,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
             Some(_) => format!(
                 "{} (lost control at t = {} s)",
                 f.method.label(),
-                crate::master::shown_time(f.outcome.t_reached, &[case.step])
+                crate::master::shown_time(f.outcome.t_reached, &[case.step, case.t_end])
             ),
         })
         .collect();
@@ -220,7 +220,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
         .zip(&flights)
         .map(|(label, f)| (label.as_str(), &f.trajectory))
         .collect();
-    plots::draw_all(&req.out, &labelled)?;
+    plots::draw_all(&req.out, &labelled, &crate::master::interrupted)?;
 
     let mut report = String::new();
     for (label, s) in &summary.runs {
@@ -228,7 +228,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
             None => {
                 report += &format!(
                     "{label}: flew to t = {} s in {} s\n",
-                    crate::master::shown_time(s.t_reached, &[case.step]),
+                    crate::master::shown_time(s.t_reached, &[case.step, case.t_end]),
                     two_figures(s.wall_s)
                 )
             }
@@ -237,7 +237,7 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
                 if let Some(t) = s.saturated_first_t {
                     report += &format!(
                         " (a command first at its actuator limit at t = {} s)",
-                        crate::master::shown_time(t, &[case.step])
+                        crate::master::shown_time(t, &[case.step, case.t_end])
                     );
                 }
                 report += "\n";

@@ -47,6 +47,12 @@ pub enum PlotError {
     BadFont(PathBuf),
     #[error("cannot draw {}: {message}", path.display())]
     Draw { path: PathBuf, message: String },
+    #[error(
+        "interrupted while drawing the figures: {} of them written, the CSVs and summary.json \
+         complete",
+        .0
+    )]
+    Interrupted(usize),
     #[error("cannot write {}: {source}", path.display())]
     Write {
         path: PathBuf,
@@ -57,9 +63,10 @@ pub enum PlotError {
 /// Loads and registers the font once per process; call before flying so that a missing font
 /// is reported before minutes of simulation.
 pub fn init_font() -> Result<(), PlotError> {
+    // An empty GHV_FONT (`GHV_FONT= ghv run`) names no font: the defaults apply.
     let candidates: Vec<PathBuf> = match std::env::var_os("GHV_FONT") {
-        Some(p) => vec![PathBuf::from(p)],
-        None => font_candidates(),
+        Some(p) if !p.is_empty() => vec![PathBuf::from(p)],
+        _ => font_candidates(),
     };
     let path = candidates.iter().find(|p| p.is_file()).ok_or_else(|| {
         PlotError::NoFont(
@@ -668,12 +675,23 @@ fn write_png(path: &Path, pixels: &[u8], size: (u32, u32)) -> Result<(), PlotErr
 }
 
 /// Every figure of [`FIGURES`] for `runs`, and [`COMPARED`] for two or more; returns the
-/// files written.
-pub fn draw_all(dir: &Path, runs: &[(&str, &Trajectory)]) -> Result<Vec<PathBuf>, PlotError> {
+/// files written. `stop` is asked before each figure (a signal, [`crate::master::interrupted`]):
+/// the figures take most of a second after the flights, too long to ignore a Ctrl-C.
+pub fn draw_all(
+    dir: &Path,
+    runs: &[(&str, &Trajectory)],
+    stop: &dyn Fn() -> bool,
+) -> Result<Vec<PathBuf>, PlotError> {
     let mut written = Vec::new();
+    let check = |written: &Vec<PathBuf>| match stop() {
+        true => Err(PlotError::Interrupted(written.len())),
+        false => Ok(()),
+    };
     for fig in &FIGURES {
+        check(&written)?;
         written.extend(draw(dir, fig, runs)?);
     }
+    check(&written)?;
     written.extend(draw_compared(dir, runs)?);
     Ok(written)
 }
@@ -730,7 +748,11 @@ mod tests {
             t.push(x, &[0.01 * x.sin(), 0.02 * x.cos()]);
         }
         let dir = tempfile::tempdir().unwrap();
-        let files = draw_all(dir.path(), &[("M1", &t), ("M2", &t)]).unwrap();
+        // A stop asked for draws nothing more.
+        let e = draw_all(dir.path(), &[("M1", &t)], &|| true).unwrap_err();
+        assert!(matches!(e, PlotError::Interrupted(0)), "{e}");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+        let files = draw_all(dir.path(), &[("M1", &t), ("M2", &t)], &|| false).unwrap();
         assert_eq!(files, [dir.path().join("fig10_11_gamma_alpha.png")]);
         let bytes = std::fs::read(&files[0]).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
@@ -738,7 +760,9 @@ mod tests {
         // A figure path that is a folder is a plain sentence, not the encoder's Debug text.
         std::fs::remove_file(&files[0]).unwrap();
         std::fs::create_dir(&files[0]).unwrap();
-        let e = draw_all(dir.path(), &[("M1", &t)]).unwrap_err().to_string();
+        let e = draw_all(dir.path(), &[("M1", &t)], &|| false)
+            .unwrap_err()
+            .to_string();
         assert!(
             e.starts_with("cannot write ") && e.contains("fig10_11_gamma_alpha.png: "),
             "{e}"
@@ -781,7 +805,7 @@ mod tests {
         let with_unflown = [runs[0], ("M2", &unflown)];
         assert_eq!(common_window(&with_unflown), None);
         assert_eq!(draw_compared(dir.path(), &with_unflown).unwrap(), None);
-        let files = draw_all(dir.path(), &runs).unwrap();
+        let files = draw_all(dir.path(), &runs, &|| false).unwrap();
         assert!(files.contains(&file) && files.contains(&dir.path().join(FIGURES[3].file)));
     }
 

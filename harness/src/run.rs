@@ -16,6 +16,9 @@ use indicatif::ProgressBar;
 use std::path::Path;
 use std::time::Instant;
 
+/// The name of the result CSV's time column (interfaces §3).
+pub const TIME_COLUMN: &str = "t";
+
 /// |α_r| beyond this is a lost vehicle, whatever the plant says (rad; 10°).
 pub const ALPHA_LIMIT_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
 
@@ -122,7 +125,7 @@ pub enum RunError {
     },
     #[error(
         "the commanded {what} = trim {trim} + {step} = {value} {unit} is not a positive, \
-         finite value: choose a smaller decrease"
+         finite value{hint}"
     )]
     Command {
         what: &'static str,
@@ -130,6 +133,8 @@ pub enum RunError {
         step: f64,
         value: f64,
         unit: &'static str,
+        /// Empty, or what to change where the cause is the step's size.
+        hint: &'static str,
     },
 }
 
@@ -249,8 +254,9 @@ impl<'a> Pair<'a> {
     }
 
     /// Columns of a row after `t`: every plant output, then every controller output (a name the
-    /// plant already uses gets the controller's model identifier as prefix), each FMU's
-    /// output followed by the variables [`Pair::recording`] added.
+    /// plant already uses gets the controller's model identifier as prefix, and so does a
+    /// variable of either named `t`, the time column's name), each FMU's output followed by
+    /// the variables [`Pair::recording`] added.
     pub fn column_names(&self) -> Vec<String> {
         let [p, c] = [&self.plant.description, &self.controller.description];
         let qualified = |md: &ModelDescription, n: &str| format!("{}.{n}", md.model_identifier);
@@ -265,7 +271,7 @@ impl<'a> Pair<'a> {
             .names
             .iter()
             .map(|n| {
-                if added_and_shared(p, c, n) {
+                if n == TIME_COLUMN || added_and_shared(p, c, n) {
                     qualified(p, n)
                 } else {
                     n.clone()
@@ -273,7 +279,7 @@ impl<'a> Pair<'a> {
             })
             .collect();
         for n in &self.controller_columns.names {
-            if names.contains(n) || added_and_shared(c, p, n) {
+            if n == TIME_COLUMN || names.contains(n) || added_and_shared(c, p, n) {
                 names.push(qualified(c, n));
             } else {
                 names.push(n.clone());
@@ -731,12 +737,20 @@ fn command(what: &'static str, trim: f64, step: f64, unit: &'static str) -> Resu
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
+        // Only a finite decrease below zero is cured by a smaller one; an infinite step or a
+        // trim that is no number is not.
+        let decrease = trim.is_finite() && trim > 0.0 && step.is_finite() && step < 0.0;
         Err(RunError::Command {
             what,
             trim,
             step,
             value,
             unit,
+            hint: if decrease {
+                ": choose a smaller decrease"
+            } else {
+                ""
+            },
         })
     }
 }
@@ -776,7 +790,7 @@ pub fn fly(
 ) -> Result<Flight, Failed> {
     let started = Instant::now();
     let mut rows = 0;
-    let mut writer = CsvWriter::create(csv, "t", &names).map_err(|e| Failed {
+    let mut writer = CsvWriter::create(csv, TIME_COLUMN, &names).map_err(|e| Failed {
         error: e.into(),
         rows,
     })?;

@@ -294,6 +294,39 @@ fn run_writes_csv_summary_figures_and_claims() {
     }
 }
 
+/// An empty `GHV_FONT` names no font, so the figures take the default one; a `GHV_FONT` that
+/// is no file is refused before anything flies, naming it.
+#[test]
+fn an_empty_font_variable_falls_back_to_the_default_font() {
+    let p = packed();
+    let args = [
+        "run",
+        "--method",
+        "m1",
+        "--t-end",
+        "0.05",
+        "--plant",
+        p.plant.to_str().unwrap(),
+        "--controller",
+        p.controller.to_str().unwrap(),
+        "--out",
+        p.out.to_str().unwrap(),
+    ];
+    let with_font = |font: &str| {
+        std::process::Command::new(GHV)
+            .args(args)
+            .env("GHV_FONT", font)
+            .output()
+            .unwrap()
+    };
+    let r = with_font("");
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(p.out.join("fig05_velocity_altitude.png").is_file());
+    let missing = p.dir.path().join("no-such-font.ttf");
+    let r = with_font(missing.to_str().unwrap());
+    assert_one_error_line(&r, &["no font", "no-such-font.ttf"]);
+}
+
 /// `ghv info` on a packed FMU points to the documentation page the pack put in it; an FMU
 /// without one says none.
 #[test]
@@ -680,8 +713,14 @@ fn meaningless_commands_and_driven_inputs_are_refused_before_flying() {
     for (args, needles) in [
         (
             &["--dv", "-4000"][..],
-            &["starting M1", "commanded V", "-4000"][..],
+            &[
+                "starting M1",
+                "commanded V",
+                "-4000",
+                "choose a smaller decrease",
+            ][..],
         ),
+        (&["--dv", "inf"][..], &["commanded V", "= inf m/s"][..]),
         (&["--dv", "-3026"][..], &["commanded V", "positive"][..]),
         (&["--dh", "-30000"][..], &["commanded h"][..]),
         (
@@ -695,6 +734,10 @@ fn meaningless_commands_and_driven_inputs_are_refused_before_flying() {
         let (r, _) = run_in(&out, &plant, &controller, &all);
         assert_one_error_line(&r, needles);
         assert!(contents(&out) == before, "{args:?} changed the folder");
+        // No smaller decrease cures an infinite increase.
+        if args == ["--dv", "inf"] {
+            assert!(!String::from_utf8_lossy(&r.stderr).contains("decrease"));
+        }
     }
     // A zero increment flies; its percentage of the step is null, of the value a number.
     let (r, json) = run_in(&out, &plant, &controller, &["--t-end", "0.1", "--dv", "0"]);
@@ -912,6 +955,24 @@ fn a_plant_flies_at_its_own_condition_when_none_is_asked() {
     assert_eq!(json["runs"]["M1"]["t_reached"], 0.5);
     assert_eq!(json["case"]["V0"], 3026.5);
     assert_eq!(json["case"]["h0"], 30_000.0);
+}
+
+/// A plant output named `t`, the time column's name, takes the plant's model identifier as
+/// prefix, as a name both FMUs have does: no header names two columns alike.
+#[test]
+fn a_variable_named_like_the_time_column_is_prefixed() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, controller) = pack(&dir.path().join("fmus"));
+    let mut vars = stand_in_variables();
+    vars.push(("t", "output", 7.0));
+    let plant = build_hold(dir.path(), "TimedPlant", -1.0, -1.0, &vars);
+    let (r, _) = run_m1(dir.path(), &plant, &controller, "0.05");
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (names, rows) = read_csv(&dir.path().join("results").join("M1.csv"));
+    assert_eq!(names.iter().filter(|n| *n == "t").count(), 1, "{names:?}");
+    let col = names.iter().position(|n| n == "TimedPlant.t").unwrap();
+    assert!(rows.iter().all(|row| row[col] == 7.0));
+    assert_eq!(rows.last().unwrap()[0], 0.05);
 }
 
 /// A plant without the parameters V0, h0 flies only at its own condition: asking another is

@@ -1,8 +1,8 @@
 //! `ghv simulate` on the C lag FMU: the analytic solution, and every way an FMU can be broken.
 
 use ghv_system_tests::{
-    assert_one_error_line, build_hold_typed, build_lag, build_lag_with_xml, info_of, read_csv,
-    run_ghv, LagVariant, LAG_XML,
+    assert_one_error_line, build_hold, build_hold_typed, build_lag, build_lag_with_xml, info_of,
+    read_csv, run_ghv, LagVariant, LAG_XML,
 };
 use std::path::{Path, PathBuf};
 
@@ -446,6 +446,26 @@ fn a_fixed_step_slave_gets_no_shorter_last_step() {
     let r = simulate(&fmu, &out, &["--t-end", "1", "--step", "0.1"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(read_csv(&out).1.len(), 11);
+}
+
+/// A variable named `time`, the time column's name, is written with the model identifier as
+/// prefix, so that the header never names two columns alike.
+#[test]
+fn a_variable_named_time_does_not_repeat_the_time_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_hold(
+        dir.path(),
+        "Clock",
+        -1.0,
+        -1.0,
+        &[("time", "output", 3.0), ("y", "output", 1.0)],
+    );
+    let out = dir.path().join("o.csv");
+    let r = simulate(&fmu, &out, &["--t-end", "0.2", "--step", "0.1"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (header, rows) = read_csv(&out);
+    assert_eq!(header, ["time", "Clock.time", "y"]);
+    assert_eq!(rows.iter().map(|r| r[1]).collect::<Vec<_>>(), [3.0; 3]);
 }
 
 /// Each row is what the step to its time left, as in `ghv run`, FMPy and fmusim: the input
