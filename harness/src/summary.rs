@@ -148,12 +148,20 @@ pub fn max_abs_error(x: &[f64], r: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// √(mean x²) (0 for an empty signal).
+/// √(mean x²) (0 for an empty signal). Squares of finite samples beyond about 1e154 overflow:
+/// those are summed scaled by the largest, so that only a sample that is no finite number
+/// makes the RMS infinite or NaN.
 pub fn rms(x: &[f64]) -> f64 {
     if x.is_empty() {
         return 0.0;
     }
-    (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
+    let n = x.len() as f64;
+    let sum: f64 = x.iter().map(|v| v * v).sum();
+    if sum.is_finite() || !x.iter().all(|v| v.is_finite()) {
+        return (sum / n).sqrt();
+    }
+    let largest = x.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+    largest * (x.iter().map(|v| (v / largest).powi(2)).sum::<f64>() / n).sqrt()
 }
 
 /// RMS of u through the high-pass s/(s + ω_c), discretised exactly for an input held over each
@@ -412,6 +420,12 @@ mod tests {
     fn rms_and_max_error() {
         assert_eq!(rms(&[3.0, -3.0]), 3.0);
         assert_eq!(rms(&[]), 0.0);
+        // Finite samples whose squares overflow still have a finite RMS.
+        assert_eq!(rms(&[1e300, -1e300]), 1e300);
+        let r = rms(&[3e200, 0.0, -3e200, 0.0]);
+        assert!((r / (3e200 / 2f64.sqrt()) - 1.0).abs() < 1e-15, "{r:e}");
+        assert!(rms(&[1e300, f64::NAN]).is_nan());
+        assert_eq!(rms(&[1e300, f64::INFINITY]), f64::INFINITY);
         assert_eq!(max_abs_error(&[1.0, 5.0, 2.0], &[1.5, 2.0, 2.0]), 3.0);
     }
 

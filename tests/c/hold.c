@@ -17,7 +17,8 @@
  * fmi2Pending twice and then fmi2OK, and any other call meanwhile aborts (§4.2.3); or STUCK:
  * the step is said to run on, fmi2GetStatus cannot say (fmi2Discard), and once fmi2CancelStep
  * has cancelled it any call but fmi2FreeInstance aborts; or BLOCK: the step does not return
- * for 30 s (an FMU stuck in a call, which no master's flag can reach), then fails.
+ * for 30 s (an FMU stuck in a call, which no master's flag can reach), then fails; or WARNING:
+ * the step is done but answered fmi2Warning without a message logged, as FMI 2.0 §2.1.3 asks.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -154,6 +155,9 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
             while ((left = sleep(left)) > 0) {}
             return ERROR;
         }
+        case WARNING:
+            copy_outputs(m);
+            return WARNING;
         case FATAL:
             fatal_returned = 1;
             m->cb->logger(m->cb->env, m->name, FATAL, "logStatusFatal", "fail_at reached");

@@ -184,6 +184,34 @@ fn discard_mid_run_is_one_error_line_and_keeps_the_rows_before_it() {
     assert_eq!(times, (0..=5).map(|k| k as f64 * 0.1).collect::<Vec<_>>());
 }
 
+/// A step answered `fmi2Warning` goes on (FMI 2.0 §2.1.3: the computation can continue); one
+/// whose FMU logged nothing about it is told by ghv itself, once per instance, not lost.
+#[test]
+fn a_warning_without_a_message_is_told_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_hold_failing(
+        dir.path(),
+        "Quiet",
+        (0.2, "WARNING"),
+        &[("u", "input", 2.0), ("y", "output", 1.0)],
+        &[("u", "y")],
+    );
+    let out = dir.path().join("o.csv");
+    let r = simulate(&fmu, &out, &["--t-end", "0.5", "--step", "0.1"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(
+        lines,
+        [
+            "ghv: warning: Quiet at t = 0.2 s: fmi2DoStep returned fmi2Warning without logging \
+          why (told once per instance)"
+        ]
+    );
+    let (_, rows) = read_csv(&out);
+    assert_eq!(rows.len(), 6, "every step completed");
+}
+
 /// FMI 2.0 §2.1.3: after `fmi2Fatal` no function of the FMU may be called, `fmi2FreeInstance`
 /// included. The hold FMU aborts the process on any such call, so `ghv simulate` ending with
 /// one error line and exit 1 (not a signal) shows it called nothing more; the rows before stay.

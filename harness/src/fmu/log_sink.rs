@@ -29,6 +29,11 @@ struct SinkState {
     /// before `fmi2SetupExperiment`.
     time: Option<(f64, f64)>,
     problems: Vec<Problem>,
+    /// Whether a warning or worse was logged since the step began ([`LogSink::set_time`]):
+    /// a step answered `fmi2Warning` with none says so itself ([`LogSink::step_done`]).
+    warned_in_step: bool,
+    /// Whether such an unexplained warning was told already (once per instance).
+    unexplained_told: bool,
 }
 
 /// A held problem: the level it is printed at, the line printed, and the FMU's message.
@@ -154,18 +159,37 @@ impl LogSink {
     /// Messages from now on are told at `t`, a point of the grid from the start in steps of
     /// `step` (s).
     pub(super) fn set_time(&self, t: f64, step: f64) {
-        self.lock().time = Some((t, step));
+        let mut s = self.lock();
+        s.time = Some((t, step));
+        s.warned_in_step = false;
     }
 
-    /// A step that returned OK or Warning: its problems are printed, and messages from now
-    /// on are told at `t_next`, the point it reached (s).
-    pub(super) fn step_done(&self, t_next: f64, step: f64) {
-        let problems = {
+    /// A step of `instance` that returned OK or Warning (`warning`): its problems are
+    /// printed, and messages from now on are told at `t_next`, the point it reached (s). A
+    /// warning the FMU logged nothing for (FMI 2.0 §2.1.3 asks it to) is told by the master,
+    /// once per instance, so that the status is not lost.
+    pub(super) fn step_done(&self, instance: &str, warning: bool, t_next: f64, step: f64) {
+        let (problems, unexplained) = {
             let mut s = self.lock();
+            let unexplained = warning && !s.warned_in_step && !s.unexplained_told;
+            s.unexplained_told |= unexplained;
+            let line = unexplained.then(|| {
+                let (start, (t, h)) = (s.start, s.time.unwrap_or((t_next - step, step)));
+                let shown = crate::master::shown_time(t, &[start, h]);
+                user_line(
+                    instance,
+                    Some(shown),
+                    "fmi2DoStep returned fmi2Warning without logging why (told once per \
+                     instance)",
+                )
+            });
             s.time = Some((t_next, step));
-            std::mem::take(&mut s.problems)
+            (std::mem::take(&mut s.problems), line)
         };
         print_problems(problems);
+        if let Some(line) = unexplained {
+            log::warn!("{line}");
+        }
     }
 
     /// `t` (s) as the grid from the start in steps of `step` writes it.
@@ -280,6 +304,7 @@ unsafe fn log_message_unguarded(
         return;
     };
     let line = sink.line(&instance, &message);
+    sink.lock().warned_in_step = true;
     if matches!(status, ffi::OK | ffi::WARNING | ffi::PENDING) {
         log::log!(level, "{line}");
     } else {

@@ -723,7 +723,7 @@ impl Instance {
         };
         match s {
             ffi::OK | ffi::WARNING => {
-                self.sink.step_done(t + h, h);
+                self.sink.step_done(&self.name, s == ffi::WARNING, t + h, h);
                 Ok(StepResult::Completed)
             }
             ffi::DISCARD => {
