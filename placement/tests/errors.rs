@@ -216,7 +216,7 @@ fn extreme_magnitudes_give_results_or_errors_never_panics() {
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
     let opts = RobustOptions::default();
-    let mut designed = 0;
+    let (mut designed, mut solved) = (0, 0);
     for _ in 0..200 {
         let n = rng.random_range(1..=6);
         let m = rng.random_range(1..=n);
@@ -257,11 +257,14 @@ fn extreme_magnitudes_give_results_or_errors_never_panics() {
             }
         }
         if let Ok(values) = eigenvalues(&a) {
+            solved += 1;
             assert!(values.len() == n && values.iter().all(|v| v.is_finite()));
         }
     }
-    // Some of these systems are designable (66 designs with this seed): the checks above ran.
+    // Some of these systems are designable (66 designs with this seed), and some spectra
+    // computable: the checks above ran.
     assert!(designed > 10, "{designed}");
+    assert!(solved > 10, "{solved}");
 }
 
 #[test]

@@ -17,9 +17,11 @@
  * fmi2Pending twice and then fmi2OK, and any other call meanwhile aborts (§4.2.3); or STUCK:
  * the step is said to run on, fmi2GetStatus cannot say (fmi2Discard), and once fmi2CancelStep
  * has cancelled it any call but fmi2FreeInstance aborts; or BLOCK: the step does not return
- * for 30 s (an FMU stuck in a call, which no master's flag can reach), then fails; or WARNING:
- * the step is done but answered fmi2Warning without a message logged, as FMI 2.0 §2.1.3 asks.
+ * for 30 s (an FMU stuck in a call, which no master's flag can reach), then fails; WAITING:
+ * the step is said to run on, and fmi2GetStatus says it still does until it is cancelled; or
+ * WARNING: the step is done but answered fmi2Warning without the message FMI 2.0 §2.1.3 asks.
  */
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,6 +42,7 @@
 
 #define STUCK 6
 #define BLOCK 7
+#define WAITING 8
 #ifndef HOLD_FAIL_STATUS
 #define HOLD_FAIL_STATUS ERROR
 #endif
@@ -148,6 +151,9 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
             return PENDING;
         case STUCK:
             m->polls = -1;
+            return PENDING;
+        case WAITING:
+            m->polls = INT_MAX;
             return PENDING;
         case BLOCK: {
             /* A signal handler ends sleep() early; a stuck call sleeps on. */

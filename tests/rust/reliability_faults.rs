@@ -185,6 +185,27 @@ fn plant_refuses_a_condition_outside_the_trim_domain_at_set() {
     }
 }
 
+/// A communication step too long for the plant's 1 ms sub-steps to count (over 10^7 of them)
+/// is an error naming the step, and the state before it stays readable: nothing integrated.
+#[test]
+fn a_step_beyond_the_sub_step_count_is_an_error_before_integrating() {
+    let mut p = plant(|_| {});
+    let before = read_all(&p);
+    assert_eq!(p.do_step(0.0, 1e5), Some(Status::Error));
+    let lines = p.sink.take();
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(
+        lines[0]
+            .message
+            .contains("a step of 100000.0 s would need more than 10000000 RK4"),
+        "{:?}",
+        lines[0]
+    );
+    // Error is sticky (FMI 2.0 §2.1.3), and the last values stay readable for diagnosis.
+    assert_eq!(p.do_step(0.0, 0.01), Some(Status::Error));
+    assert_eq!(read_all(&p), before);
+}
+
 #[test]
 fn plant_refuses_non_finite_inputs_naming_them() {
     let mut p = plant(|_| {});

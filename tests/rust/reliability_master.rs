@@ -226,7 +226,19 @@ fn after_a_fatal_step_the_fmu_is_never_called_again() {
         &[("u", "y")],
     );
     let out = dir.path().join("o.csv");
-    let r = simulate(&fmu, &out, &["--t-end", "1", "--step", "0.1"]);
+    // TMPDIR of its own: the unpacked FMU goes even though its instance is leaked, not freed.
+    let tmp = tempfile::tempdir().unwrap();
+    let r = std::process::Command::new(GHV)
+        .args([
+            "simulate",
+            fmu.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--t-end", "1", "--step", "0.1"])
+        .env("TMPDIR", tmp.path())
+        .output()
+        .unwrap();
     assert_eq!(r.status.code(), Some(1), "{r:?}");
     assert_one_error_line(
         &r,
@@ -237,6 +249,8 @@ fn after_a_fatal_step_the_fmu_is_never_called_again() {
     );
     let (_, rows) = read_csv(&out);
     assert_eq!(rows.len(), 6);
+    let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
+    assert!(left.is_empty(), "left {left:?}");
 
     // Through the API: every later call, and a new instance, is refused before the FMU.
     let fmu = Fmu::open(&fmu).unwrap();
@@ -591,18 +605,58 @@ fn a_second_signal_exits_a_run_stuck_in_a_step() {
         "ghv exited on signals sent together"
     );
     std::thread::sleep(std::time::Duration::from_millis(1000).saturating_sub(first.elapsed()));
-    send("INT", &child, 1);
+    // Sent again every 0.6 s until ghv exits: one of them is half a second after ghv noted the
+    // first however late its signal thread ran, so a loaded machine cannot make it fail.
     let waited = std::time::Instant::now();
+    let mut sent = None::<std::time::Instant>;
     while child.try_wait().unwrap().is_none() {
         assert!(
             waited.elapsed().as_secs() < 10,
             "a second signal did not end ghv"
         );
+        if sent.is_none_or(|at| at.elapsed().as_millis() >= 600) {
+            send("INT", &child, 1);
+            sent = Some(std::time::Instant::now());
+        }
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
     let r = child.wait_with_output().unwrap();
     assert_eq!(r.status.code(), Some(130));
     assert_one_error_line(&r, &["interrupted twice"]);
+}
+
+/// A signal while a step is pending (`fmi2Pending`, the slave still computing) cancels the
+/// step (`fmi2CancelStep`) and ends the run: one error line, exit 1, the unpacked FMU removed.
+/// The hold FMU aborts on any call but `fmi2FreeInstance` after the cancel, so the clean exit
+/// shows ghv called nothing else.
+#[test]
+fn a_signal_cancels_a_pending_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_hold_failing(
+        dir.path(),
+        "Waiting",
+        (0.05, "WAITING"),
+        &[("y", "output", 0.0)],
+        &[],
+    );
+    let out = dir.path().join("o.csv");
+    let (fmu, out_arg) = (fmu.to_str().unwrap(), out.to_str().unwrap());
+    let args = [
+        "simulate", fmu, "--out", out_arg, "--t-end", "1", "--step", "0.01",
+    ];
+    let tmp = tempfile::tempdir().unwrap();
+    let mut child = spawn_with_default_signals(&[GHV], &args, tmp.path());
+    // The rows of t = 0 … 0.05 are on disk once the step from 0.05 has begun.
+    wait_for_lines(&mut child, &out, 7);
+    send("INT", &child, 1);
+    let r = child.wait_with_output().unwrap();
+    assert_one_error_line(
+        &r,
+        &["Waiting: interrupted while its step at t = 0.05 s was pending; the step is cancelled"],
+    );
+    assert_eq!(r.status.code(), Some(1));
+    let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
+    assert!(left.is_empty(), "left {left:?}");
 }
 
 #[test]
