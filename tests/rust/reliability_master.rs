@@ -574,16 +574,18 @@ fn a_hangup_under_nohup_leaves_the_run_going() {
     assert_eq!(r.status.code(), Some(1));
 }
 
-/// A step that does not return (an FMU stuck in a call) never lets the loop see a request to
-/// stop: a second signal half a second or more after the first exits at once (status 130),
-/// while two sent together, as `timeout` sends them, stay one request.
-#[test]
-fn a_second_signal_exits_a_run_stuck_in_a_step() {
+/// `ghv simulate` of a hold FMU `identifier` whose step from t = 0.05 s ends in `status`
+/// (`build_hold_failing`), once that step has begun; the folders of the FMU and of the run's
+/// TMPDIR, which must outlive the child.
+fn simulate_until_held(
+    identifier: &str,
+    status: &str,
+) -> (std::process::Child, [tempfile::TempDir; 2]) {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_hold_failing(
         dir.path(),
-        "Stuck",
-        (0.05, "BLOCK"),
+        identifier,
+        (0.05, status),
         &[("y", "output", 0.0)],
         &[],
     );
@@ -596,6 +598,15 @@ fn a_second_signal_exits_a_run_stuck_in_a_step() {
     let mut child = spawn_with_default_signals(&[GHV], &args, tmp.path());
     // The rows of t = 0 … 0.05 are on disk once the step from 0.05 has begun.
     wait_for_lines(&mut child, &out, 7);
+    (child, [dir, tmp])
+}
+
+/// A step that does not return (an FMU stuck in a call) never lets the loop see a request to
+/// stop: a second signal half a second or more after the first exits at once (status 130),
+/// while two sent together, as `timeout` sends them, stay one request.
+#[test]
+fn a_second_signal_exits_a_run_stuck_in_a_step() {
+    let (mut child, _dirs) = simulate_until_held("Stuck", "BLOCK");
     send("INT", &child, 2);
     // Taken once the signals are sent: ghv's clock for the first starts later still.
     let first = std::time::Instant::now();
@@ -631,23 +642,7 @@ fn a_second_signal_exits_a_run_stuck_in_a_step() {
 /// shows ghv called nothing else.
 #[test]
 fn a_signal_cancels_a_pending_step() {
-    let dir = tempfile::tempdir().unwrap();
-    let fmu = build_hold_failing(
-        dir.path(),
-        "Waiting",
-        (0.05, "WAITING"),
-        &[("y", "output", 0.0)],
-        &[],
-    );
-    let out = dir.path().join("o.csv");
-    let (fmu, out_arg) = (fmu.to_str().unwrap(), out.to_str().unwrap());
-    let args = [
-        "simulate", fmu, "--out", out_arg, "--t-end", "1", "--step", "0.01",
-    ];
-    let tmp = tempfile::tempdir().unwrap();
-    let mut child = spawn_with_default_signals(&[GHV], &args, tmp.path());
-    // The rows of t = 0 … 0.05 are on disk once the step from 0.05 has begun.
-    wait_for_lines(&mut child, &out, 7);
+    let (child, [_, tmp]) = simulate_until_held("Waiting", "WAITING");
     send("INT", &child, 1);
     let r = child.wait_with_output().unwrap();
     assert_one_error_line(
