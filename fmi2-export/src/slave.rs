@@ -260,12 +260,31 @@ impl<M: Model> Slave<M> {
         Outcome::OK
     }
 
-    /// Brings the initial values up to date with everything set so far.
+    /// Brings the initial values up to date with everything set so far. Values computed from
+    /// parameters far outside anything physical (a radius of 1e120 m) can overflow while the
+    /// computation itself succeeds: every computed Real must read finite, or the
+    /// initialisation fails here, naming it, rather than at the first read or step.
     fn compute_initial_values(&mut self) -> Result<(), String> {
         if self.initial_values_stale {
+            let failed = |why: String| format!("model initialisation failed: {why}");
             self.model
                 .compute_initial_values()
-                .map_err(|e| format!("model initialisation failed: {e}"))?;
+                .map_err(|e| failed(e.to_string()))?;
+            for v in M::info().variables {
+                if v.ty != VarType::Real || !is_computed(v) {
+                    continue;
+                }
+                match self.model.get(v.vr) {
+                    Ok(Value::Real(x)) if !x.is_finite() => {
+                        return Err(failed(format!(
+                            "{} (vr {}) is {x}: the parameters leave the float range",
+                            v.name, v.vr
+                        )))
+                    }
+                    Err(e) => return Err(failed(format!("{} cannot be read: {e}", v.name))),
+                    _ => {}
+                }
+            }
             self.initial_values_stale = false;
         }
         Ok(())

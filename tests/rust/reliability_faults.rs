@@ -154,6 +154,35 @@ fn plant_without_a_trim_is_an_error_naming_the_condition() {
     }
 }
 
+/// Parameters inside their declared ranges but far outside anything physical can trim and
+/// yet leave a computed value beyond the float range (R_E = 1e120 m: the rigid model's
+/// gravity terms are NaN; CL_de = 1e305: the lift is infinite). Initialisation fails then,
+/// naming the value, instead of ending with fmi2OK and the first read failing.
+#[test]
+fn initial_values_beyond_the_float_range_fail_the_initialisation() {
+    for (name, value, needle) in [("R_E", 1e120, "A0_21"), ("CL_de", 1e305, "L (vr")] {
+        let mut p = Raw::new(Kind::Plant, "plant").unwrap();
+        assert_eq!(
+            p.set_reals(&[Kind::Plant.vr(name)], &[value]),
+            Some(Status::Ok)
+        );
+        p.enter_initialization();
+        // SAFETY: live component.
+        let s = unsafe { (p.api().exit_initialization_mode)(p.c) };
+        let lines = p.sink.take();
+        assert_eq!(s, 3, "{name}: {lines:?}");
+        assert_eq!(lines.len(), 1, "{lines:?}");
+        assert!(
+            lines[0].message.contains("model initialisation failed")
+                && lines[0].message.contains(needle)
+                && lines[0].message.contains("float range"),
+            "{name}: {:?}",
+            lines[0]
+        );
+        assert_eq!(p.do_step(0.0, STEP), Some(Status::Error));
+    }
+}
+
 /// A condition that is no flight at all (h0 or V0 not positive, h0 above the atmosphere
 /// table, a vertical flight path) is refused when set, naming the range, before any trim is
 /// tried.
