@@ -175,7 +175,8 @@ pub enum StepOutcome {
 
 /// A model the export layer can serve. The export layer has already checked, before any call
 /// here, that the value reference exists, has the value's type, may be set in the current state,
-/// and that a Real is finite and within `[min, max]`.
+/// and that a Real is finite and within the declared range (`min` and `max` as the model
+/// description writes them, `rules::declared_bounds`).
 ///
 /// `Clone` gives `fmi2GetFMUstate`; `Serialize`/`DeserializeOwned` give
 /// `fmi2SerializeFMUstate`/`fmi2DeSerializeFMUstate`, in postcard's format, which is not
@@ -191,7 +192,9 @@ pub trait Model: Clone + Send + Serialize + DeserializeOwned + 'static {
     /// since instantiation. The export layer calls it at `fmi2ExitInitializationMode` and
     /// before a get in Initialization Mode that follows a set (FMI 2.0 §4.2.4: initial
     /// unknowns are functions of the knowns set so far), so it may run several times and must
-    /// not depend on an earlier run.
+    /// not depend on an earlier run. Afterwards every computed Real (output, calculated
+    /// parameter, local) must read finite: the layer checks, and fails the initialisation
+    /// naming the first that does not.
     fn compute_initial_values(&mut self) -> Result<(), ModelError>;
     /// A warning about the initial values just computed, if any: `fmi2ExitInitializationMode`
     /// then returns `fmi2Warning` with it (a start outside what the model's data cover, say),

@@ -261,8 +261,8 @@ impl<M: Model> Slave<M> {
     }
 
     /// Brings the initial values up to date with everything set so far. Values computed from
-    /// parameters far outside anything physical (a radius of 1e120 m) can overflow while the
-    /// computation itself succeeds: every computed Real must read finite, or the
+    /// parameters or inputs far outside anything physical (a radius of 1e120 m) can overflow
+    /// while the computation itself succeeds: every computed Real must read finite, or the
     /// initialisation fails here, naming it, rather than at the first read or step.
     fn compute_initial_values(&mut self) -> Result<(), String> {
         if self.initial_values_stale {
@@ -277,7 +277,7 @@ impl<M: Model> Slave<M> {
                 match self.model.get(v.vr) {
                     Ok(Value::Real(x)) if !x.is_finite() => {
                         return Err(failed(format!(
-                            "{} (vr {}) is {x}: the parameters leave the float range",
+                            "{} (vr {}) is {x}: the parameters or inputs leave the float range",
                             v.name, v.vr
                         )))
                     }

@@ -131,7 +131,7 @@ fn clipped_pct_until(traj: &Trajectory, name: &str, until: f64) -> Option<f64> {
 
 /// Evaluates every claim on what was flown on a grid of `step` (s) to `t_end` (s). The controls
 /// of M1 and M2 are compared over the time both flew: a flight lost early has no later samples
-/// to compare, and two lost at t = 0 have none at all.
+/// to compare, and one lost at t = 0 leaves none at all.
 pub fn evaluate(runs: &Runs, step: f64, t_end: f64) -> Vec<Claim> {
     let (m1, m2) = (runs.get("M1"), runs.get("M2"));
     let both = m1.zip(m2);
@@ -194,11 +194,11 @@ impl<'t> Compared<'t> {
         }
     }
 
-    /// The comparison, unless neither flew past t = 0 (a window without a step to compare).
+    /// The comparison, unless one of the two did not fly past t = 0 (a window without a step).
     fn over_time(compared: Option<&Self>) -> Result<&Self, &'static str> {
         match compared {
             None => Err("M1 and M2"),
-            Some(w) if w.window <= 0.0 => Err("M1 and M2 flying past t = 0"),
+            Some(w) if w.window <= 0.0 => Err("M1 and M2 both flying past t = 0"),
             Some(w) => Ok(w),
         }
     }
@@ -621,7 +621,7 @@ mod tests {
         );
     }
 
-    /// Two flights lost at t = 0 leave no time to compare their controls or modes over: those
+    /// A flight lost at t = 0 leaves no time to compare the controls or modes over: those
     /// claims are not measured, not decided on empty samples. A window ending at a stop time
     /// off the step's grid is shown to the stop time's decimals.
     #[test]
@@ -639,8 +639,15 @@ mod tests {
         let claims = evaluate(&runs, 0.01, 10.0);
         for c in [&claims[2], &claims[3], &claims[5]] {
             assert_eq!(c.verdict, Verdict::NotMeasured, "{c:?}");
-            assert_eq!(c.measured, "needs M1 and M2 flying past t = 0");
+            assert_eq!(c.measured, "needs M1 and M2 both flying past t = 0");
         }
+        // One lost at t = 0 is enough.
+        runs.insert("M1".into(), (at(10.0, true), &m1));
+        let claims = evaluate(&runs, 0.01, 10.0);
+        for c in [&claims[2], &claims[3], &claims[5]] {
+            assert_eq!(c.verdict, Verdict::NotMeasured, "{c:?}");
+        }
+        assert_eq!(claims[6].verdict, Verdict::Holds, "M2 lost first");
         runs.insert("M1".into(), (at(9.995, true), &m1));
         runs.insert("M2".into(), (at(9.995, true), &m2));
         let claims = evaluate(&runs, 0.01, 9.995);

@@ -514,21 +514,26 @@ struct Experiment {
 }
 
 /// The variable names of `--record` values: each split at its commas, but not at a comma
-/// inside the brackets or the quoted identifier of an FMI 2.0 structured name (§2.2.9:
-/// `A[1,2]`, `'x,y'.z`, with `\'` an escaped quote), which belongs to the name.
+/// inside the brackets, the parentheses or a quoted identifier of an FMI 2.0 structured name
+/// (§2.2.9: `A[1,2]`, `der(x,2)`, `'x,y'.z`, with `\'` an escaped quote), which belongs to the
+/// name. A quote opens a quoted identifier only where an identifier starts (at the start of a
+/// name, after a `.` or `der(`), so a flat name with a `'` in it is split as any other.
 fn name_list(values: &[String]) -> Vec<String> {
     let mut names = Vec::new();
     for value in values {
         let (mut depth, mut quoted, mut escaped) = (0_usize, false, false);
         let mut name = String::new();
         for c in value.chars() {
+            let at_identifier = name.is_empty() || name.ends_with(['.', '(']);
             match c {
                 _ if escaped => escaped = false,
                 '\\' if quoted => escaped = true,
-                '\'' => quoted = !quoted,
-                '[' if !quoted => depth += 1,
-                ']' if !quoted => depth = depth.saturating_sub(1),
-                ',' if !quoted && depth == 0 => {
+                '\'' if quoted => quoted = false,
+                '\'' if at_identifier => quoted = true,
+                _ if quoted => {}
+                '[' | '(' => depth += 1,
+                ']' | ')' => depth = depth.saturating_sub(1),
+                ',' if depth == 0 => {
                     names.push(std::mem::take(&mut name));
                     continue;
                 }
@@ -635,6 +640,11 @@ mod tests {
         assert_eq!(values(&[r"'x,y'.z,w"]), [r"'x,y'.z", "w"]);
         // An escaped quote does not end the quoted identifier.
         assert_eq!(values(&[r"'a\',b',c"]), [r"'a\',b'", "c"]);
+        assert_eq!(values(&["der(x,2),der(y)"]), ["der(x,2)", "der(y)"]);
+        assert_eq!(values(&["der(m.A[1,2]),z"]), ["der(m.A[1,2])", "z"]);
+        // A quote inside a flat name is no quoted identifier.
+        assert_eq!(values(&["x',y"]), ["x'", "y"]);
+        assert_eq!(values(&["der('a,b'),c"]), ["der('a,b')", "c"]);
         // An empty piece stays, to be refused as no variable.
         assert_eq!(values(&["a,,b"]), ["a", "", "b"]);
     }

@@ -20,6 +20,8 @@
  * for 30 s (an FMU stuck in a call, which no master's flag can reach), then fails; WAITING:
  * the step is said to run on, and fmi2GetStatus says it still does until it is cancelled; or
  * WARNING: the step is done but answered fmi2Warning without the message FMI 2.0 §2.1.3 asks.
+ * With HOLD_MARK set in its environment, the step from fail_at first writes a line to the file
+ * it names, for a test to know that step has begun.
  */
 #include <limits.h>
 #include <stdio.h>
@@ -144,6 +146,13 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
     Hold *m = c;
     alive(m);
     if (m->v[0] >= 0.0 && t >= m->v[0]) {
+        /* A file the tests wait for: the step from fail_at has begun. */
+        const char *mark = getenv("HOLD_MARK");
+        FILE *f = mark ? fopen(mark, "w") : NULL;
+        if (f) {
+            fputs("held\n", f);
+            fclose(f);
+        }
         switch ((int)(HOLD_FAIL_STATUS)) {
         case PENDING:
             copy_outputs(m);

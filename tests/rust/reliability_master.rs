@@ -204,8 +204,8 @@ fn a_warning_without_a_message_is_told_once() {
     assert_eq!(
         lines,
         [
-            "ghv: warning: Quiet at t = 0.2 s: fmi2DoStep returned fmi2Warning without logging \
-          why (told once per instance)"
+            "ghv: warning: Quiet at t = 0.2 s: fmi2DoStep returned fmi2Warning and logged no \
+          warning (told once per instance)"
         ]
     );
     let (_, rows) = read_csv(&out);
@@ -452,7 +452,8 @@ fn a_model_exchange_only_fmu_is_described_but_not_simulated() {
     assert_one_error_line(&r, &["not a Co-Simulation FMU", "ghv info describes it"]);
 }
 
-/// Starts `program` (ghv, or a command that execs it, keeping the pid) with `args`, TMPDIR
+/// Starts `program` (ghv, or a command that execs it, keeping the pid, after any `NAME=VALUE`
+/// environment settings for it, as `env` takes them) with `args`, TMPDIR
 /// `tmpdir`, no stdin or stdout, stderr piped, and SIGINT, SIGTERM and SIGHUP at their default
 /// disposition: ghv leaves ignored signals ignored, and these tests may run where they are (a
 /// job in the background of a script ignores SIGINT).
@@ -575,8 +576,9 @@ fn a_hangup_under_nohup_leaves_the_run_going() {
 }
 
 /// `ghv simulate` of a hold FMU `identifier` whose step from t = 0.05 s ends in `status`
-/// (`build_hold_failing`), once that step has begun; the folders of the FMU and of the run's
-/// TMPDIR, which must outlive the child.
+/// (`build_hold_failing`), once that step has begun (the FMU's mark file says so, not the
+/// rows before it: ghv checks for a signal between writing a row and stepping); the folders
+/// of the FMU and of the run's TMPDIR, which must outlive the child.
 fn simulate_until_held(
     identifier: &str,
     status: &str,
@@ -595,9 +597,9 @@ fn simulate_until_held(
         "simulate", fmu, "--out", out_arg, "--t-end", "1", "--step", "0.01",
     ];
     let tmp = tempfile::tempdir().unwrap();
-    let mut child = spawn_with_default_signals(&[GHV], &args, tmp.path());
-    // The rows of t = 0 … 0.05 are on disk once the step from 0.05 has begun.
-    wait_for_lines(&mut child, &out, 7);
+    let mark = format!("HOLD_MARK={}", dir.path().join("held").display());
+    let mut child = spawn_with_default_signals(&[&mark, GHV], &args, tmp.path());
+    wait_for_lines(&mut child, &dir.path().join("held"), 1);
     (child, [dir, tmp])
 }
 

@@ -179,7 +179,7 @@ impl LogSink {
                 user_line(
                     instance,
                     Some(shown),
-                    "fmi2DoStep returned fmi2Warning without logging why (told once per \
+                    "fmi2DoStep returned fmi2Warning and logged no warning (told once per \
                      instance)",
                 )
             });
