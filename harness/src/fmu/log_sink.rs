@@ -174,11 +174,8 @@ impl LogSink {
             let unexplained = warning && !s.warned_in_step && !s.unexplained_told;
             s.unexplained_told |= unexplained;
             let line = unexplained.then(|| {
-                let (start, (t, h)) = (s.start, s.time.unwrap_or((t_next - step, step)));
-                let shown = crate::master::shown_time(t, &[start, h]);
-                user_line(
+                s.line(
                     instance,
-                    Some(shown),
                     "fmi2DoStep returned fmi2Warning and logged no warning (told once per \
                      instance)",
                 )
@@ -196,14 +193,14 @@ impl LogSink {
     pub(super) fn shown(&self, t: f64, step: f64) -> f64 {
         crate::master::shown_time(t, &[self.lock().start, step])
     }
+}
 
+impl SinkState {
     /// The line that tells the user `message` of `instance`: `<instance> at t = <t> s: ...`.
-    pub(super) fn line(&self, instance: &str, message: &str) -> String {
-        let (start, time) = {
-            let s = self.lock();
-            (s.start, s.time)
-        };
-        let shown = time.map(|(t, step)| crate::master::shown_time(t, &[start, step]));
+    fn line(&self, instance: &str, message: &str) -> String {
+        let shown = self
+            .time
+            .map(|(t, step)| crate::master::shown_time(t, &[self.start, step]));
         user_line(instance, shown, message)
     }
 }
@@ -303,12 +300,14 @@ unsafe fn log_message_unguarded(
         log::log!(level, "{}", user_line(&instance, None, &message));
         return;
     };
-    let line = sink.line(&instance, &message);
-    sink.lock().warned_in_step = true;
+    let mut s = sink.lock();
+    s.warned_in_step = true;
+    let line = s.line(&instance, &message);
     if matches!(status, ffi::OK | ffi::WARNING | ffi::PENDING) {
+        drop(s);
         log::log!(level, "{line}");
     } else {
-        sink.lock().problems.push(Problem {
+        s.problems.push(Problem {
             level,
             line,
             message,
@@ -378,20 +377,20 @@ mod tests {
     fn a_held_problem_is_the_reason_of_the_failed_call_or_printed() {
         let sink = LogSink::default();
         assert_eq!(
-            sink.line("plant", "m"),
+            sink.lock().line("plant", "m"),
             "plant: m",
             "no time before fmi2SetupExperiment"
         );
         sink.set_time(635.0 * 0.01, 0.01);
-        assert_eq!(sink.line("plant", "m"), "plant at t = 6.35 s: m");
+        assert_eq!(sink.lock().line("plant", "m"), "plant at t = 6.35 s: m");
         // A start with more decimals than the step shows them (the grid 0.125, 0.375, ...).
         sink.set_start(0.125);
         sink.set_time(0.125 + 0.25, 0.25);
-        assert_eq!(sink.line("plant", "m"), "plant at t = 0.375 s: m");
+        assert_eq!(sink.lock().line("plant", "m"), "plant at t = 0.375 s: m");
         sink.set_start(0.0);
         sink.set_time(635.0 * 0.01, 0.01);
         for message in ["first", "second"] {
-            let line = sink.line("plant", message);
+            let line = sink.lock().line("plant", message);
             sink.lock().problems.push(Problem {
                 level: log::Level::Warn,
                 line,
