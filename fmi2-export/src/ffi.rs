@@ -4,17 +4,21 @@
 //! `catch_unwind`, logs the outcome's reason once and applies the status's transition.
 //!
 //! Safety contract of every function here (that of the FMI 2.0 C API): `c` is NULL or a
-//! component returned by `instantiate::<M>` for the same `M` and not yet freed; every non-NULL
-//! pointer is valid for the element count the standard gives it; and calls on one instance
-//! are not concurrent. An FMU state is a handle into this library's table of states, never
-//! an address a master could get wrong.
+//! component returned by `instantiate::<M>` for the same `M` and not yet freed; and every
+//! non-NULL pointer is valid for the element count the standard gives it. Calls on one
+//! instance must not overlap, but that is checked, not assumed: a call made while another runs
+//! on the same instance (from the master's logger, or from another thread) is refused with
+//! `fmi2Error` and a log line, and never reaches the instance's data. An FMU state is a handle
+//! into this library's table of states, never an address a master could get wrong.
 #![allow(clippy::missing_safety_doc)]
 
 use std::any::Any;
+use std::cell::UnsafeCell;
 use std::collections::BTreeMap;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use crate::description;
@@ -34,25 +38,24 @@ type LoggerFn = unsafe extern "C" fn(
     ...
 );
 
-/// The master's logger, the instance name and the category filter.
-struct Log {
+/// The master's logger and the instance name, fixed at instantiation.
+struct Sink {
     callback: LoggerFn,
     env: fmi2ComponentEnvironment,
     name: CString,
-    filter: Filter,
 }
 
-impl Log {
-    /// One line through the master's logger, if the status's category is enabled. The
+impl Sink {
+    /// One line through the master's logger, if `filter` enables the status's category. The
     /// finished text is the `message` argument and no variadic arguments follow, so masters
     /// that read only `message` (FMPy) see the whole text.
-    fn line(&self, status: Status, function: &str, reason: &str) {
-        if self.filter.enabled(Category::of(status)) {
+    fn line(&self, filter: &Filter, status: Status, function: &str, reason: &str) {
+        if filter.enabled(Category::of(status)) {
             self.write(status, function, reason);
         }
     }
 
-    /// The line whatever the filter says.
+    /// The line whatever a filter says.
     fn write(&self, status: Status, function: &str, reason: &str) {
         let category = Category::of(status);
         // `message` removes NUL bytes, so this cannot fail; an empty line is the fallback.
@@ -72,10 +75,25 @@ impl Log {
 }
 
 /// What an `fmi2Component` points to.
-pub struct Instance<M> {
-    log: Log,
+struct Component<M> {
+    sink: Sink,
+    /// Set while a call runs on the instance. The master's logger runs inside that call and
+    /// may call back (or another thread may call) into the same component: the flag lets that
+    /// call be refused without touching `instance`, which the running call holds as `&mut`.
+    busy: AtomicBool,
+    instance: UnsafeCell<Instance<M>>,
+}
+
+/// What the calls on a component change, reached only by the call that set its `busy` flag.
+struct Instance<M> {
+    filter: Filter,
     slave: Slave<M>,
 }
+
+/// Why a call that overlaps another on the same instance is refused.
+const OVERLAPPING: &str = "called while another call on this instance is still running (from \
+                           the logger callback, or from another thread): FMI 2.0 calls on one \
+                           instance must not overlap; refused, the instance is unchanged";
 
 /// The C value of a status.
 pub fn c_status(s: Status) -> fmi2Status {
@@ -97,17 +115,39 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
     format!("internal panic caught (instance is now unusable): {what}")
 }
 
-/// The frame of every call on an instance: NULL check, state table, panic guard, one log line,
-/// status transition.
+/// The frame of every call on an instance: NULL check, overlap guard, state table, panic
+/// guard, one log line, status transition.
 unsafe fn call<M: Model>(
     c: fmi2Component,
     f: Function,
     body: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> fmi2Status {
-    // SAFETY: by the module's contract `c` is NULL or a live `Instance<M>`.
-    let Some(inst) = (unsafe { (c as *mut Instance<M>).as_mut() }) else {
+    // SAFETY: by the module's contract `c` is NULL or a live `Component<M>`; only shared
+    // references to it are made, its mutable part being behind `UnsafeCell`.
+    let Some(component) = (unsafe { (c as *const Component<M>).as_ref() }) else {
         return fmi2Status_fmi2Error;
     };
+    if component.busy.swap(true, Ordering::Acquire) {
+        let _ = catch_unwind(AssertUnwindSafe(|| {
+            component.sink.write(Status::Error, f.c_name(), OVERLAPPING)
+        }));
+        return fmi2Status_fmi2Error;
+    }
+    // SAFETY: this call set `busy`, so no other reference to the instance exists until it
+    // clears it below.
+    let inst = unsafe { &mut *component.instance.get() };
+    let status = run_call(&component.sink, inst, f, body);
+    component.busy.store(false, Ordering::Release);
+    status
+}
+
+/// [`call`]'s part with the instance to itself.
+fn run_call<M: Model>(
+    sink: &Sink,
+    inst: &mut Instance<M>,
+    f: Function,
+    body: impl FnOnce(&mut Instance<M>) -> Outcome,
+) -> fmi2Status {
     let run = catch_unwind(AssertUnwindSafe(|| {
         let state = inst.slave.state;
         let legal = f.allowed_in();
@@ -132,9 +172,9 @@ unsafe fn call<M: Model>(
             let refused_set = outcome.status == Status::Discard
                 && matches!(f, Function::SetReal | Function::SetInteger);
             if f == Function::SetDebugLogging || refused_set {
-                inst.log.write(outcome.status, f.c_name(), reason);
+                sink.write(outcome.status, f.c_name(), reason);
             } else {
-                inst.log.line(outcome.status, f.c_name(), reason);
+                sink.line(&inst.filter, outcome.status, f.c_name(), reason);
             }
         }
         inst.slave.state = machine::after(inst.slave.state, outcome.status);
@@ -145,7 +185,7 @@ unsafe fn call<M: Model>(
         let text = panic_text(payload.as_ref());
         // A logger that itself panics must not unwind into C either.
         let _ = catch_unwind(AssertUnwindSafe(|| {
-            inst.log.line(Status::Fatal, f.c_name(), &text)
+            sink.line(&inst.filter, Status::Fatal, f.c_name(), &text)
         }));
         fmi2Status_fmi2Fatal
     })
@@ -214,11 +254,10 @@ pub unsafe fn instantiate<M: Model>(
     };
     // SAFETY: NULL or NUL-terminated by the contract.
     let name = unsafe { text(instance_name, "instanceName") };
-    let log = Log {
+    let sink = Sink {
         callback,
         env: functions.componentEnvironment,
         name: CString::new(name.clone().unwrap_or_default()).unwrap_or_default(),
-        filter: Filter::at_instantiation(logging_on != 0),
     };
     let made = catch_unwind(AssertUnwindSafe(|| -> Result<Slave<M>, String> {
         // FMI 2.0 §2.1.5: a name has at least one non-white-space character.
@@ -243,10 +282,18 @@ pub unsafe fn instantiate<M: Model>(
     }))
     .unwrap_or_else(|payload| Err(panic_text(payload.as_ref())));
     match made {
-        Ok(slave) => Box::into_raw(Box::new(Instance { log, slave })).cast(),
+        Ok(slave) => Box::into_raw(Box::new(Component {
+            sink,
+            busy: AtomicBool::new(false),
+            instance: UnsafeCell::new(Instance {
+                filter: Filter::at_instantiation(logging_on != 0),
+                slave,
+            }),
+        }))
+        .cast(),
         Err(why) => {
             let _ = catch_unwind(AssertUnwindSafe(|| {
-                log.line(Status::Error, "fmi2Instantiate", &why)
+                sink.write(Status::Error, "fmi2Instantiate", &why)
             }));
             ptr::null_mut()
         }
@@ -254,12 +301,25 @@ pub unsafe fn instantiate<M: Model>(
 }
 
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
-    if c.is_null() {
+    // SAFETY: by the module's contract `c` is NULL or a live `Component<M>`.
+    let Some(component) = (unsafe { c.cast::<Component<M>>().as_ref() }) else {
+        return;
+    };
+    if component.busy.swap(true, Ordering::Acquire) {
+        // Freed now, the instance would vanish under the call that is running on it.
+        let _ = catch_unwind(AssertUnwindSafe(|| {
+            component.sink.write(
+                Status::Error,
+                "fmi2FreeInstance",
+                &format!("{OVERLAPPING}: not freed"),
+            )
+        }));
         return;
     }
-    // SAFETY: a live instance made by `instantiate::<M>`, freed only here.
-    let boxed = unsafe { Box::from_raw(c.cast::<Instance<M>>()) };
-    let owner = owner_of(&*boxed);
+    // SAFETY: a live component made by `instantiate::<M>`, which no call is using (`busy`
+    // stays set until it is gone), freed only here.
+    let boxed = unsafe { Box::from_raw(c.cast::<Component<M>>()) };
+    let owner = owner_of(boxed.instance.get());
     let _ = catch_unwind(AssertUnwindSafe(move || {
         free_states_of(owner);
         drop(boxed)
@@ -292,7 +352,7 @@ pub unsafe fn set_debug_logging<M: Model>(
                 Err(why) => return Outcome::error(why),
             };
             let names: Vec<&str> = names.iter().map(|n| n.as_ref()).collect();
-            let unknown = inst.log.filter.apply(logging_on != 0, &names);
+            let unknown = inst.filter.apply(logging_on != 0, &names);
             if unknown.is_empty() {
                 return Outcome::OK;
             }
@@ -522,8 +582,8 @@ fn states() -> MutexGuard<'static, States> {
 }
 
 /// The owner key of an instance: its address, unique while it lives (its states go with it).
-fn owner_of<M>(inst: &Instance<M>) -> usize {
-    ptr::from_ref(inst) as usize
+fn owner_of<M>(inst: *const Instance<M>) -> usize {
+    inst as usize
 }
 
 /// A new FMU state holding `saved`, owned by the instance `owner`.

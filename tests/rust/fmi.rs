@@ -8,7 +8,7 @@
 use fmi2_export::machine::Status;
 use fmi2_export::{Model, ModelInfo, Value};
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
 pub type Component = *mut c_void;
@@ -153,10 +153,9 @@ pub fn library_path(identifier: &str) -> PathBuf {
 }
 
 impl Api {
-    fn load(identifier: &str) -> Api {
-        let path = library_path(identifier);
+    fn load(path: &Path) -> Api {
         // SAFETY: the project's own FMU library; its initialisers are Rust's.
-        let lib = unsafe { libloading::Library::new(&path) }.unwrap_or_else(|e| {
+        let lib = unsafe { libloading::Library::new(path) }.unwrap_or_else(|e| {
             panic!(
                 "{}: {e} (run `cargo build --release --workspace` first)",
                 path.display()
@@ -228,13 +227,23 @@ impl Kind {
     }
 
     pub fn api(self) -> &'static Api {
-        static PLANT: OnceLock<Api> = OnceLock::new();
-        static CONTROLLER: OnceLock<Api> = OnceLock::new();
-        let cell = match self {
-            Kind::Plant => &PLANT,
-            Kind::Controller => &CONTROLLER,
-        };
-        cell.get_or_init(|| Api::load(self.info().model_identifier))
+        static APIS: [OnceLock<Api>; 2] = [const { OnceLock::new() }; 2];
+        APIS[self as usize].get_or_init(|| Api::load(&library_path(self.info().model_identifier)))
+    }
+
+    /// A second copy of the library, loaded from another file: what a master gets that
+    /// unpacks the same FMU twice (the loader shares a library only by its path). Its statics,
+    /// the table of FMU states among them, are its own.
+    pub fn second_copy(self) -> &'static Api {
+        static APIS: [OnceLock<Api>; 2] = [const { OnceLock::new() }; 2];
+        APIS[self as usize].get_or_init(|| {
+            let dir = tempfile::tempdir().expect("a temporary folder");
+            let original = library_path(self.info().model_identifier);
+            let copy = dir.path().join(original.file_name().expect("a file name"));
+            std::fs::copy(&original, &copy).expect("the library copies");
+            // Mapped once loaded: the file and its folder may go.
+            Api::load(&copy)
+        })
     }
 
     /// Every variable's start value, as `fmi2Instantiate` holds it.
@@ -276,6 +285,7 @@ impl Kind {
 /// An instance made through the C API, with its logger; freed on drop.
 pub struct Raw {
     pub kind: Kind,
+    api: &'static Api,
     pub c: Component,
     pub sink: Box<Sink>,
     _callbacks: Box<Callbacks>,
@@ -284,13 +294,18 @@ pub struct Raw {
 impl Raw {
     /// A Co-Simulation instance with logging on; `None` if `fmi2Instantiate` returned NULL.
     pub fn new(kind: Kind, name: &str) -> Option<Raw> {
+        Raw::new_in(kind, kind.api(), name)
+    }
+
+    /// [`Raw::new`] from the library `api` of `kind` (e.g. its [`Kind::second_copy`]).
+    pub fn new_in(kind: Kind, api: &'static Api, name: &str) -> Option<Raw> {
         let sink = Box::new(Sink::default());
         let cb = callbacks(&sink);
         let name = std::ffi::CString::new(name).unwrap();
         let guid = std::ffi::CString::new(kind.guid()).unwrap();
         // SAFETY: valid strings and callbacks, which the returned `Raw` keeps alive.
         let c = unsafe {
-            (kind.api().instantiate)(
+            (api.instantiate)(
                 name.as_ptr(),
                 1,
                 guid.as_ptr(),
@@ -302,6 +317,7 @@ impl Raw {
         };
         (!c.is_null()).then(|| Raw {
             kind,
+            api,
             c,
             sink,
             _callbacks: cb,
@@ -313,6 +329,7 @@ impl Raw {
     pub fn from_parts(kind: Kind, c: Component, sink: Box<Sink>, cb: Box<Callbacks>) -> Raw {
         Raw {
             kind,
+            api: kind.api(),
             c,
             sink,
             _callbacks: cb,
@@ -320,7 +337,7 @@ impl Raw {
     }
 
     pub fn api(&self) -> &'static Api {
-        self.kind.api()
+        self.api
     }
 
     /// Setup at t = 0 without a stop time and Initialization Mode, each required to return

@@ -131,3 +131,139 @@ fn a_snapshot_serves_only_the_instance_that_made_it() {
     b.fly(10);
     a.fly(10);
 }
+
+// ---- the same through the C API, for what a master of its own may do ----------------------
+
+mod raw {
+    use std::sync::{Arc, Barrier};
+
+    use fmi2_export::machine::Status;
+    use fmi2_export::{Causality, VarType};
+    use ghv_system_tests::fmi::{status, FmuState, Kind, Raw, Vr};
+
+    use super::STEP;
+
+    /// Every Real output of `kind`.
+    fn outputs(kind: Kind) -> Vec<Vr> {
+        let vars = kind.info().variables.iter();
+        vars.filter(|v| v.causality == Causality::Output && v.ty == VarType::Real)
+            .map(|v| v.vr)
+            .collect()
+    }
+
+    /// An initialised instance of `kind` from its library `api`, stepped `n` times from 0.
+    fn flown(kind: Kind, api: &'static ghv_system_tests::fmi::Api, n: usize) -> Raw {
+        let mut raw = Raw::new_in(kind, api, "state").expect("instantiates");
+        raw.initialise(|_| {});
+        fly(&mut raw, 0.0, n);
+        raw
+    }
+
+    /// Every output after each of `n` steps from `t0`.
+    fn fly(raw: &mut Raw, t0: f64, n: usize) -> Vec<Vec<f64>> {
+        let vrs = outputs(raw.kind);
+        (0..n)
+            .map(|k| {
+                let s = raw.do_step(t0 + k as f64 * STEP, STEP);
+                assert_eq!(s, Some(Status::Ok), "{:?}", raw.sink.take());
+                let (s, values) = raw.get_reals(&vrs);
+                assert_eq!(s, Some(Status::Ok), "{:?}", raw.sink.take());
+                values
+            })
+            .collect()
+    }
+
+    fn get_state(raw: &Raw) -> FmuState {
+        let mut state: FmuState = std::ptr::null_mut();
+        // SAFETY: live component, a valid slot.
+        let s = unsafe { (raw.api().get_fmu_state)(raw.c, &mut state) };
+        assert_eq!(status(s), Some(Status::Ok), "{:?}", raw.sink.take());
+        state
+    }
+
+    fn set_state(raw: &mut Raw, state: FmuState) -> Option<Status> {
+        // SAFETY: live component; the FMU checks the handle.
+        status(unsafe { (raw.api().set_fmu_state)(raw.c, state) })
+    }
+
+    fn free_state(raw: &Raw, mut state: FmuState) {
+        // SAFETY: live component, a valid slot.
+        let s = unsafe { (raw.api().free_fmu_state)(raw.c, &mut state) };
+        assert_eq!(status(s), Some(Status::Ok), "{:?}", raw.sink.take());
+    }
+
+    /// `state` of `raw` as bytes.
+    fn serialize(raw: &Raw, state: FmuState) -> Vec<u8> {
+        let api = raw.api();
+        let mut size = 0;
+        // SAFETY: live component, valid out-pointer and buffer of `size` bytes.
+        unsafe {
+            assert_eq!((api.serialized_fmu_state_size)(raw.c, state, &mut size), 0);
+            let mut bytes = vec![0_u8; size];
+            let s = (api.serialize_fmu_state)(raw.c, state, bytes.as_mut_ptr(), size);
+            assert_eq!(s, 0);
+            bytes
+        }
+    }
+
+    #[test]
+    fn a_handle_from_another_copy_of_the_library_is_refused_and_its_bytes_are_taken() {
+        for kind in Kind::BOTH {
+            let mut a = flown(kind, kind.api(), 10);
+            let state = get_state(&a);
+            // The second copy's table of states has never heard of this handle.
+            let mut b = flown(kind, kind.second_copy(), 10);
+            assert_eq!(set_state(&mut b, state), Some(Status::Error));
+            let lines = b.sink.take();
+            assert!(
+                lines
+                    .iter()
+                    .any(|l| l.message.contains("not a state this FMU made")),
+                "{kind:?}: {lines:?}"
+            );
+            // Serialized, the same state moves between the copies.
+            let bytes = serialize(&a, state);
+            let mut d = flown(kind, kind.second_copy(), 3);
+            let mut moved: FmuState = std::ptr::null_mut();
+            // SAFETY: live component, a buffer of `bytes.len()` bytes, a valid slot.
+            let s = unsafe {
+                (d.api().de_serialize_fmu_state)(d.c, bytes.as_ptr(), bytes.len(), &mut moved)
+            };
+            assert_eq!(status(s), Some(Status::Ok), "{:?}", d.sink.take());
+            assert_eq!(set_state(&mut d, moved), Some(Status::Ok));
+            let t = 10.0 * STEP;
+            assert_eq!(fly(&mut d, t, 20), fly(&mut a, t, 20), "{kind:?}");
+            free_state(&d, moved);
+            free_state(&a, state);
+        }
+    }
+
+    #[test]
+    fn one_state_set_into_instances_on_several_threads_replays_alike() {
+        const THREADS: usize = 4;
+        for kind in Kind::BOTH {
+            let mut a = flown(kind, kind.api(), 10);
+            let state = get_state(&a);
+            let t = 10.0 * STEP;
+            let expected = fly(&mut a, t, 30);
+            // A handle is a number the FMU looks up under its lock; any thread may pass it.
+            let handle = state as usize;
+            let together = Arc::new(Barrier::new(THREADS));
+            let flights: Vec<_> = (0..THREADS)
+                .map(|_| {
+                    let together = Arc::clone(&together);
+                    std::thread::spawn(move || {
+                        let mut raw = flown(kind, kind.api(), 1);
+                        together.wait();
+                        assert_eq!(set_state(&mut raw, handle as FmuState), Some(Status::Ok));
+                        fly(&mut raw, t, 30)
+                    })
+                })
+                .collect();
+            for flight in flights {
+                assert_eq!(flight.join().unwrap(), expected, "{kind:?}");
+            }
+            free_state(&a, state);
+        }
+    }
+}

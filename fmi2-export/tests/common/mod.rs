@@ -139,7 +139,7 @@ impl Recorder {
     }
 }
 
-fn owned(p: fmi2String) -> String {
+pub fn owned(p: fmi2String) -> String {
     assert!(!p.is_null(), "the FMU passed a NULL string to the logger");
     unsafe { CStr::from_ptr(p) }.to_str().unwrap().to_owned()
 }
@@ -160,33 +160,31 @@ unsafe extern "C" fn record(
     });
 }
 
-/// Callbacks whose logger records into `recorder`.
-pub fn callbacks(recorder: &Recorder) -> fmi2CallbackFunctions {
-    type Fixed = unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-    );
+/// A logger as stable Rust can define it: the standard's without the variadic tail.
+pub type FixedLogger =
+    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String);
+
+/// `logger` as the standard's variadic logger type.
+pub fn variadic(
+    logger: FixedLogger,
+) -> unsafe extern "C" fn(
+    fmi2ComponentEnvironment,
+    fmi2String,
+    fmi2Status,
+    fmi2String,
+    fmi2String,
+    ...
+) {
     // Stable Rust cannot define a C-variadic function. On the C ABIs this project targets
     // (x86-64 System V, AArch64) a variadic call with only the fixed arguments — the only kind
     // the export layer makes — passes them exactly as a call of the non-variadic function.
-    let logger = unsafe {
-        std::mem::transmute::<
-            Fixed,
-            unsafe extern "C" fn(
-                fmi2ComponentEnvironment,
-                fmi2String,
-                fmi2Status,
-                fmi2String,
-                fmi2String,
-                ...
-            ),
-        >(record)
-    };
+    unsafe { std::mem::transmute(logger) }
+}
+
+/// Callbacks whose logger records into `recorder`.
+pub fn callbacks(recorder: &Recorder) -> fmi2CallbackFunctions {
     fmi2CallbackFunctions {
-        logger: Some(logger),
+        logger: Some(variadic(record)),
         allocateMemory: None,
         freeMemory: None,
         stepFinished: None,
@@ -202,24 +200,32 @@ pub struct Slave {
 
 pub const NAME: &str = "inst";
 
+/// `fmi2Instantiate` of a Co-Simulation slave named [`NAME`] with `functions`.
+pub fn instantiate(
+    functions: &fmi2CallbackFunctions,
+    guid: &str,
+    logging_on: bool,
+) -> fmi2Component {
+    let name = CString::new(NAME).unwrap();
+    let guid = CString::new(guid).unwrap();
+    unsafe {
+        fmi2Instantiate(
+            name.as_ptr(),
+            fmi2Type_fmi2CoSimulation,
+            guid.as_ptr(),
+            ptr::null(),
+            functions,
+            0,
+            logging_on as fmi2Boolean,
+        )
+    }
+}
+
 impl Slave {
     /// `fmi2Instantiate` as a Co-Simulation slave; `None` (with the recorder) when refused.
     pub fn try_new(guid: &str, logging_on: bool) -> Result<Slave, Vec<Line>> {
         let log = Box::<Recorder>::default();
-        let functions = callbacks(&log);
-        let name = CString::new(NAME).unwrap();
-        let guid = CString::new(guid).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                fmi2Type_fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &functions,
-                0,
-                logging_on as fmi2Boolean,
-            )
-        };
+        let c = instantiate(&callbacks(&log), guid, logging_on);
         if c.is_null() {
             Err(log.take())
         } else {
