@@ -242,7 +242,7 @@ pub fn main() -> ExitCode {
             "cannot catch interrupts ({e}): an interrupted run leaves its temporary folders"
         );
     }
-    match run(cli) {
+    let code = match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         // A reader that stops early (`ghv trim | head -1`) is not an error of the command.
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
@@ -250,7 +250,12 @@ pub fn main() -> ExitCode {
             eprintln!("ghv: error: {}", printable(&one_line(&e), LINE));
             ExitCode::FAILURE
         }
+    };
+    // Every FMU has gone but one whose binary stays loaded (a step left running in it).
+    for dir in crate::fmu::remove_unpacked() {
+        log::warn!("cannot remove the unpacked FMU {}", dir.display());
     }
+    code
 }
 
 /// The error chain on one line. Our errors show their cause in their own text (and also link it

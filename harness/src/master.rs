@@ -478,7 +478,17 @@ fn ignored_signals() -> Vec<i32> {
 fn on_signal() {
     let now = std::time::Instant::now();
     if !same_request(*FIRST_SIGNAL.get_or_init(|| now), now) {
-        eprintln!("ghv: error: interrupted twice: exiting now, temporary folders may be left");
+        // The loop may be stuck in an FMU's call, its binary running: its folder is removed
+        // where the system allows.
+        let left: Vec<String> = crate::fmu::remove_unpacked()
+            .iter()
+            .map(|dir| dir.display().to_string())
+            .collect();
+        let left = match left.is_empty() {
+            true => String::new(),
+            false => format!(", leaving the unpacked FMU folders {}", left.join(", ")),
+        };
+        eprintln!("ghv: error: interrupted twice: exiting now{left}");
         std::process::exit(130);
     }
 }

@@ -19,7 +19,10 @@
  * has cancelled it any call but fmi2FreeInstance aborts; or BLOCK: the step does not return
  * for 30 s (an FMU stuck in a call, which no master's flag can reach), then fails; WAITING:
  * the step is said to run on, and fmi2GetStatus says it still does until it is cancelled; or
- * WARNING: the step is done but answered fmi2Warning without the message FMI 2.0 §2.1.3 asks.
+ * WARNING: the step is done but answered fmi2Warning without the message FMI 2.0 §2.1.3 asks; or
+ * UNCANCELLABLE: the step is said to run on, fmi2GetStatus cannot say (fmi2Discard), and
+ * fmi2CancelStep cannot cancel it (fmi2Error): any call after that aborts, fmi2FreeInstance
+ * included, as the step may still be running.
  * With HOLD_MARK set in its environment, the step from fail_at first writes a line to the file
  * it names, for a test to know that step has begun.
  */
@@ -45,6 +48,7 @@
 #define STUCK 6
 #define BLOCK 7
 #define WAITING 8
+#define UNCANCELLABLE 9
 #ifndef HOLD_FAIL_STATUS
 #define HOLD_FAIL_STATUS ERROR
 #endif
@@ -70,6 +74,8 @@ typedef struct {
     int polls;
     int entered;
     int cancelled;
+    /* fmi2CancelStep could not cancel the pending step: nothing may be called any more. */
+    int runaway;
 } Hold;
 
 static int fatal_returned;
@@ -77,7 +83,7 @@ static int fatal_returned;
 /* Aborts on a call the standard forbids: any after fmi2Fatal, any during a pending step,
  * any but fmi2FreeInstance after a cancelled one. */
 static void alive(const Hold *m) {
-    if (fatal_returned || (m && (m->polls != 0 || m->cancelled))) abort();
+    if (fatal_returned || (m && (m->polls != 0 || m->cancelled || m->runaway))) abort();
 }
 
 
@@ -97,7 +103,7 @@ EXPORT Component fmi2Instantiate(Str name, int type, Str guid, Str resources,
 }
 EXPORT void fmi2FreeInstance(Component c) {
     Hold *m = c;
-    if (fatal_returned || (m && m->polls != 0)) abort();
+    if (fatal_returned || (m && (m->polls != 0 || m->runaway))) abort();
     if (m) m->cb->release(m);
 }
 EXPORT Status fmi2SetupExperiment(Component c, Bool td, double tol, double t0, Bool sd, double t1) {
@@ -159,6 +165,7 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
             m->polls = 3;
             return PENDING;
         case STUCK:
+        case UNCANCELLABLE:
             m->polls = -1;
             return PENDING;
         case WAITING:
@@ -202,6 +209,10 @@ EXPORT Status fmi2CancelStep(Component c) {
     if (fatal_returned) abort();
     if (m->polls == 0) return ERROR;
     m->polls = 0;
+    if ((int)(HOLD_FAIL_STATUS) == UNCANCELLABLE) {
+        m->runaway = 1;
+        return ERROR;
+    }
     m->cancelled = 1;
     return OK;
 }

@@ -180,7 +180,8 @@ pub fn build_hold_typed(
 /// [`build_hold`] whose steps from `fail_at` on return `status` (`"FATAL"`, after which the
 /// FMU aborts the process on any call; `"PENDING"`, a step that runs on for two
 /// `fmi2GetStatus` questions; `"STUCK"`, one `fmi2GetStatus` cannot report on, to be
-/// cancelled; `"BLOCK"`, a step that does not return for 30 s; `"WAITING"`, a step pending
+/// cancelled; `"UNCANCELLABLE"`, one `fmi2GetStatus` cannot report on and `fmi2CancelStep`
+/// cannot cancel; `"BLOCK"`, a step that does not return for 30 s; `"WAITING"`, a step pending
 /// until it is cancelled; or `"WARNING"`, a step done but answered `fmi2Warning` with nothing
 /// logged; see `tests/c/hold.c`), with `copies` as for [`build_hold_typed`].
 pub fn build_hold_failing(

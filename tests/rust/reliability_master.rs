@@ -33,6 +33,17 @@ fn simulate(fmu: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
     run_ghv(GHV, args)
 }
 
+/// [`simulate`] with the temporary folder `tmp` of its own (TMPDIR), to see what it leaves.
+fn simulate_in(tmp: &Path, fmu: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    std::process::Command::new(GHV)
+        .args(["simulate", fmu.to_str().unwrap()])
+        .args(["--out", out.to_str().unwrap()])
+        .args(extra)
+        .env("TMPDIR", tmp)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn corrupted_archive_is_one_error_line() {
     let dir = tempfile::tempdir().unwrap();
@@ -228,17 +239,7 @@ fn after_a_fatal_step_the_fmu_is_never_called_again() {
     let out = dir.path().join("o.csv");
     // TMPDIR of its own: the unpacked FMU goes even though its instance is leaked, not freed.
     let tmp = tempfile::tempdir().unwrap();
-    let r = std::process::Command::new(GHV)
-        .args([
-            "simulate",
-            fmu.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .args(["--t-end", "1", "--step", "0.1"])
-        .env("TMPDIR", tmp.path())
-        .output()
-        .unwrap();
+    let r = simulate_in(tmp.path(), &fmu, &out, &["--t-end", "1", "--step", "0.1"]);
     assert_eq!(r.status.code(), Some(1), "{r:?}");
     assert_one_error_line(
         &r,
@@ -327,6 +328,29 @@ fn a_pending_step_the_slave_cannot_report_is_cancelled() {
         &["fmi2GetStatus(fmi2DoStepStatus) of the pending step at t = 0.3 s returned fmi2Discard"],
     );
     assert_eq!(read_csv(&out).1.len(), 4);
+}
+
+/// A pending step the slave can neither report on nor cancel may still be running in it: the
+/// instance is never called again, not even freed (the hold FMU aborts on any call after the
+/// failed cancel, `fmi2FreeInstance` included, so exit 1 shows none was made), and the run
+/// ends as with a cancelled step. The unpacked FMU, whose code may still run, stays until the
+/// process's last act, which removes it.
+#[test]
+fn a_pending_step_the_slave_cannot_cancel_is_left_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let vars = [("y", "output", 1.0)];
+    let fmu = build_hold_failing(dir.path(), "Runaway", (0.3, "UNCANCELLABLE"), &vars, &[]);
+    let out = dir.path().join("o.csv");
+    let r = simulate_in(tmp.path(), &fmu, &out, &["--t-end", "1", "--step", "0.1"]);
+    assert_eq!(r.status.code(), Some(1), "{r:?}");
+    assert_one_error_line(
+        &r,
+        &["fmi2GetStatus(fmi2DoStepStatus) of the pending step at t = 0.3 s returned fmi2Discard"],
+    );
+    assert_eq!(read_csv(&out).1.len(), 4);
+    let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
+    assert!(left.is_empty(), "left {left:?}");
 }
 
 #[test]
@@ -608,7 +632,7 @@ fn simulate_until_held(
 /// while two sent together, as `timeout` sends them, stay one request.
 #[test]
 fn a_second_signal_exits_a_run_stuck_in_a_step() {
-    let (mut child, _dirs) = simulate_until_held("Stuck", "BLOCK");
+    let (mut child, [_dir, tmp]) = simulate_until_held("Stuck", "BLOCK");
     send("INT", &child, 2);
     // Taken once the signals are sent: ghv's clock for the first starts later still.
     let first = std::time::Instant::now();
@@ -635,7 +659,10 @@ fn a_second_signal_exits_a_run_stuck_in_a_step() {
     }
     let r = child.wait_with_output().unwrap();
     assert_eq!(r.status.code(), Some(130));
-    assert_one_error_line(&r, &["interrupted twice"]);
+    assert_one_error_line(&r, &["interrupted twice: exiting now"]);
+    // Removed, though the stuck step was still running in the binary loaded from it.
+    let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
+    assert!(left.is_empty(), "left {left:?}");
 }
 
 /// A signal while a step is pending (`fmi2Pending`, the slave still computing) cancels the

@@ -1,0 +1,84 @@
+//! The folders FMUs are unpacked into, listed while they exist, so that the process's last act
+//! can remove those still there: the folder of a binary left loaded because a step may still
+//! run in it (a pending step the slave could not cancel), and every folder when a second
+//! signal ends the process at once. Any other folder goes with its FMU, as a `TempDir` does.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard, PoisonError};
+
+/// Folders that exist.
+struct List(Mutex<Vec<PathBuf>>);
+
+/// The process's list, which [`remove_all`] empties.
+static UNPACKED: List = List(Mutex::new(Vec::new()));
+
+impl List {
+    fn lock(&self) -> MutexGuard<'_, Vec<PathBuf>> {
+        self.0.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// Removes every folder listed; those that could not be removed.
+    fn remove_all(&self) -> Vec<PathBuf> {
+        std::mem::take(&mut *self.lock())
+            .into_iter()
+            .filter(|dir| std::fs::remove_dir_all(dir).is_err() && dir.exists())
+            .collect()
+    }
+}
+
+/// An FMU's temporary folder, listed from its creation until it is removed on drop.
+pub struct Unpacked {
+    dir: tempfile::TempDir,
+    list: &'static List,
+}
+
+impl Unpacked {
+    pub fn new(dir: tempfile::TempDir) -> Unpacked {
+        Unpacked::listed_in(&UNPACKED, dir)
+    }
+
+    fn listed_in(list: &'static List, dir: tempfile::TempDir) -> Unpacked {
+        list.lock().push(dir.path().to_path_buf());
+        Unpacked { dir, list }
+    }
+
+    pub fn path(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+impl Drop for Unpacked {
+    fn drop(&mut self) {
+        // Unlisted before the `TempDir` removes it.
+        self.list.lock().retain(|p| p != self.dir.path());
+    }
+}
+
+/// Removes every listed folder, for a process about to end: the binaries loaded from them may
+/// still be running, which Linux allows (a mapped file outlives its name) and Windows refuses
+/// (a loaded DLL cannot be deleted). The folders that could not be removed.
+pub fn remove_all() -> Vec<PathBuf> {
+    UNPACKED.remove_all()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_folder_is_listed_while_it_exists_and_removed_by_remove_all() {
+        // A list of its own: the process's holds the folders of other tests' FMUs.
+        static LIST: List = List(Mutex::new(Vec::new()));
+        let kept = Unpacked::listed_in(&LIST, tempfile::tempdir().unwrap());
+        let dropped = Unpacked::listed_in(&LIST, tempfile::tempdir().unwrap());
+        let (kept_path, dropped_path) = (kept.path().to_path_buf(), dropped.path().to_path_buf());
+        drop(dropped);
+        assert!(!dropped_path.exists());
+        assert_eq!(*LIST.lock(), std::slice::from_ref(&kept_path));
+        // As a binary left loaded keeps its folder: never dropped.
+        std::mem::forget(kept);
+        assert_eq!(LIST.remove_all(), Vec::<PathBuf>::new());
+        assert!(!kept_path.exists());
+        assert!(LIST.lock().is_empty());
+    }
+}
