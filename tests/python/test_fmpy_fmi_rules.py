@@ -1,7 +1,8 @@
 """Both FMUs in FMPy against the FMI 2.0 rules an FMI vendor checks: initial unknowns in
 Initialization Mode (§4.2.4), status kinds without an answer (§4.2.3), stopTime (§2.1.6), the
-logger's categories (§2.2.4), a parameter set out of its range (§2.2.3) and FMU-state edge
-cases (§2.1.8)."""
+logger's categories (§2.2.4), a parameter set out of its range (§2.2.3), FMU-state edge
+cases (§2.1.8), and a call that overlaps another on the same instance (§2.1.2: calls on one
+instance are sequential)."""
 
 import ctypes
 import math
@@ -34,9 +35,14 @@ class Slave:
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="rules")
         self.lines = []
+        # Called once, from inside the logger, at the next line.
+        self.on_line = None
 
         def record(_env, _name, status, category, message):
             self.lines.append((status, category.decode(), message.decode()))
+            hook, self.on_line = self.on_line, None
+            if hook:
+                hook()
 
         self._logger = fmi2CallbackLoggerTYPE(record)
         self._callbacks = fmi2CallbackFunctions()
@@ -241,6 +247,36 @@ def test_unknown_log_category_warns_and_the_instance_lives_on(plant_fmu):
     s.fmu.exitInitializationMode()
     s.fmu.doStep(0.0, 0.01)
     s.free()
+
+
+def test_a_call_from_inside_the_logger_is_refused_and_the_instance_lives_on(plant_fmu,
+                                                                          controller_fmu):
+    """A logger that calls back into the instance it logs for (a master's plug-in might) makes
+    a call that overlaps the one logging: refused with fmi2Error and its own line, while the
+    call that logged ends as without it and the instance goes on."""
+    for path in (plant_fmu, controller_fmu):
+        s = Slave(path)
+        output = next(v for v in s.variables if v.causality == "output" and v.type == "Real")
+        nested = []
+
+        def reenter():
+            try:
+                nested.append(s.fmu.getReal([output.valueReference]))
+            except FMICallException as e:
+                nested.append(e.status)
+
+        s.on_line = reenter
+        s.fmu.setDebugLogging(True, ["logEvents"])
+        assert nested == [fmi2Error], path
+        assert [line[0] for line in s.lines] == [1, fmi2Error], s.lines
+        assert "logEvents" in s.lines[0][2]
+        assert "another call on this instance is still running" in s.lines[1][2]
+        s.fmu.setupExperiment(startTime=0.0)
+        s.fmu.enterInitializationMode()
+        s.fmu.exitInitializationMode()
+        s.fmu.doStep(0.0, 0.01)
+        assert math.isfinite(s.fmu.getReal([output.valueReference])[0])
+        s.free()
 
 
 def test_freeing_a_null_state_pointer_is_ignored_and_a_larger_buffer_serializes(plant_fmu):
