@@ -6,14 +6,16 @@
 //! Safety contract of every function here (that of the FMI 2.0 C API): `c` is NULL or a
 //! component returned by `instantiate::<M>` for the same `M` and not yet freed; and every
 //! non-NULL pointer is valid for the element count the standard gives it. Calls on one
-//! instance must not overlap, but that is checked, not assumed: a call made while another runs
-//! on the same instance (from the master's logger, or from another thread) is refused with
-//! `fmi2Error` and a log line, and never reaches the instance's data. An FMU state is a handle
-//! into this library's table of states, never an address a master could get wrong.
+//! instance must not overlap. A call made while another runs on the same instance (from the
+//! master's logger, or from another thread) is refused with `fmi2Error` and a log line and
+//! never reaches the instance's data; but a call from another thread that races
+//! `fmi2FreeInstance` may still find the component freed, which no flag inside it can prevent.
+//! An FMU state is a handle into this library's table of states, never an address a master
+//! could get wrong.
 #![allow(clippy::missing_safety_doc)]
 
 use std::any::Any;
-use std::cell::UnsafeCell;
+use std::cell::{Cell, UnsafeCell};
 use std::collections::BTreeMap;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -90,10 +92,42 @@ struct Instance<M> {
     slave: Slave<M>,
 }
 
-/// Why a call that overlaps another on the same instance is refused.
-const OVERLAPPING: &str = "called while another call on this instance is still running (from \
-                           the logger callback, or from another thread): FMI 2.0 calls on one \
-                           instance must not overlap; refused, the instance is unchanged";
+impl<M> Component<M> {
+    /// Sets `busy` for the life of the guard; `None` if another call holds it.
+    fn enter(&self) -> Option<Busy<'_>> {
+        (!self.busy.swap(true, Ordering::Acquire)).then_some(Busy(&self.busy))
+    }
+
+    /// `fmi2Error` for the call `function` that overlaps another, with one line saying so. A
+    /// logger that calls back on every line would be refused again from inside that line's
+    /// logging, and so on without end: the refusals nested in a refusal's line go unsaid.
+    fn refuse(&self, function: &str, consequence: &str) -> fmi2Status {
+        thread_local! {
+            static REFUSING: Cell<bool> = const { Cell::new(false) };
+        }
+        if !REFUSING.replace(true) {
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                let why = format!(
+                    "called while another call on this instance is still running (from the \
+                     logger callback, or from another thread): FMI 2.0 calls on one instance \
+                     must not overlap; refused, {consequence}"
+                );
+                self.sink.write(Status::Error, function, &why)
+            }));
+            REFUSING.set(false);
+        }
+        fmi2Status_fmi2Error
+    }
+}
+
+/// A component's `busy` flag, cleared when the call that set it ends, however it ends.
+struct Busy<'a>(&'a AtomicBool);
+
+impl Drop for Busy<'_> {
+    fn drop(&mut self) {
+        self.0.store(false, Ordering::Release);
+    }
+}
 
 /// The C value of a status.
 pub fn c_status(s: Status) -> fmi2Status {
@@ -127,18 +161,13 @@ unsafe fn call<M: Model>(
     let Some(component) = (unsafe { (c as *const Component<M>).as_ref() }) else {
         return fmi2Status_fmi2Error;
     };
-    if component.busy.swap(true, Ordering::Acquire) {
-        let _ = catch_unwind(AssertUnwindSafe(|| {
-            component.sink.write(Status::Error, f.c_name(), OVERLAPPING)
-        }));
-        return fmi2Status_fmi2Error;
-    }
-    // SAFETY: this call set `busy`, so no other reference to the instance exists until it
-    // clears it below.
+    let Some(_busy) = component.enter() else {
+        return component.refuse(f.c_name(), "the instance is unchanged");
+    };
+    // SAFETY: this call set `busy`, so no other reference to the instance exists until `_busy`
+    // clears it, after the last use of `inst`.
     let inst = unsafe { &mut *component.instance.get() };
-    let status = run_call(&component.sink, inst, f, body);
-    component.busy.store(false, Ordering::Release);
-    status
+    run_call(&component.sink, inst, f, body)
 }
 
 /// [`call`]'s part with the instance to itself.
@@ -305,19 +334,15 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     let Some(component) = (unsafe { c.cast::<Component<M>>().as_ref() }) else {
         return;
     };
-    if component.busy.swap(true, Ordering::Acquire) {
+    let Some(busy) = component.enter() else {
         // Freed now, the instance would vanish under the call that is running on it.
-        let _ = catch_unwind(AssertUnwindSafe(|| {
-            component.sink.write(
-                Status::Error,
-                "fmi2FreeInstance",
-                &format!("{OVERLAPPING}: not freed"),
-            )
-        }));
+        component.refuse("fmi2FreeInstance", "the instance is not freed");
         return;
-    }
-    // SAFETY: a live component made by `instantiate::<M>`, which no call is using (`busy`
-    // stays set until it is gone), freed only here.
+    };
+    // `busy` stays set until the component is gone: its memory goes with it.
+    std::mem::forget(busy);
+    // SAFETY: a live component made by `instantiate::<M>`, which no call is using, freed only
+    // here.
     let boxed = unsafe { Box::from_raw(c.cast::<Component<M>>()) };
     let owner = owner_of(boxed.instance.get());
     let _ = catch_unwind(AssertUnwindSafe(move || {

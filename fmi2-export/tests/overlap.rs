@@ -9,7 +9,7 @@ mod lag;
 
 use std::ffi::{c_void, CString};
 use std::ptr;
-use std::sync::atomic::{AtomicBool, AtomicPtr, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicPtr, AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::sync::Mutex;
 use std::time::Duration;
@@ -37,6 +37,10 @@ enum Reentry {
 struct Env {
     c: AtomicPtr<c_void>,
     armed: AtomicBool,
+    /// Re-enter on every line, not just the first after arming.
+    always: AtomicBool,
+    /// How many calls the logger made.
+    calls: AtomicUsize,
     reentry: Mutex<Option<Reentry>>,
     /// Status and message of every line, in order.
     lines: Mutex<Vec<(fmi2Status, String)>>,
@@ -55,7 +59,7 @@ unsafe extern "C" fn reenter(
 ) {
     let env = unsafe { &*(env as *const Env) };
     env.lines.lock().unwrap().push((status, owned(message)));
-    if !env.armed.swap(false, Ordering::SeqCst) {
+    if !(env.always.load(Ordering::SeqCst) || env.armed.swap(false, Ordering::SeqCst)) {
         return;
     }
     if let Some((ready, done)) = env.handshake.lock().unwrap().take() {
@@ -86,6 +90,7 @@ unsafe extern "C" fn reenter(
             None => return,
         }
     };
+    env.calls.fetch_add(1, Ordering::SeqCst);
     *env.nested.lock().unwrap() = Some(status);
 }
 
@@ -133,8 +138,9 @@ fn take(env: &Env) -> Vec<(fmi2Status, String)> {
 }
 
 /// `reentry` made from the logger inside a warning call: refused with one error line, the
-/// outer call's own line and status as without it, the instance usable after.
-fn refused_inside(reentry: Reentry) -> (Box<Env>, fmi2Component) {
+/// outer call's own line and status as without it, the instance usable after: stepped until
+/// it warns, at the time returned.
+fn refused_inside(reentry: Reentry) -> (Box<Env>, fmi2Component, f64) {
     // Boxed: the instance keeps its address as its environment.
     let env = Box::<Env>::default();
     let c = instance(&env);
@@ -170,22 +176,23 @@ fn refused_inside(reentry: Reentry) -> (Box<Env>, fmi2Component) {
     assert_eq!(lines.len(), 1, "{lines:?}");
     assert_eq!(lines[0].0, WARNING);
     assert!(lines[0].1.contains("beyond"), "{lines:?}");
-    (env, c)
+    (env, c, t)
 }
 
 #[test]
 fn a_get_from_the_logger_is_refused() {
-    let (_env, c) = refused_inside(Reentry::GetReal);
+    let (_env, c, _) = refused_inside(Reentry::GetReal);
     unsafe { fmi2FreeInstance(c) };
 }
 
 #[test]
 fn a_step_from_the_logger_is_refused() {
-    let (env, c) = refused_inside(Reentry::DoStep);
-    // The refused step moved no time: the next step starts where the last one ended.
-    let mut t = f64::NAN;
-    let s = unsafe { fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t) };
+    let (env, c, t) = refused_inside(Reentry::DoStep);
+    // The refused step moved no time: the instance is where the steps after it took it.
+    let mut reached = f64::NAN;
+    let s = unsafe { fmi2GetRealStatus(c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut reached) };
     assert_eq!(s, OK);
+    assert_eq!(reached, t);
     assert_eq!(
         unsafe { fmi2DoStep(c, t, 1.0, 0) },
         WARNING,
@@ -198,7 +205,7 @@ fn a_step_from_the_logger_is_refused() {
 #[test]
 fn logging_switched_from_the_logger_is_refused() {
     // The refused call would have switched every category off, the step's warning with them.
-    let (_env, c) = refused_inside(Reentry::SetDebugLogging);
+    let (_env, c, _) = refused_inside(Reentry::SetDebugLogging);
     unsafe { fmi2FreeInstance(c) };
 }
 
@@ -206,7 +213,34 @@ fn logging_switched_from_the_logger_is_refused() {
 fn a_free_from_the_logger_frees_nothing() {
     // The instance served every call after the refused free (checked inside); freed now,
     // outside any call.
-    let (_env, c) = refused_inside(Reentry::FreeInstance);
+    let (_env, c, _) = refused_inside(Reentry::FreeInstance);
+    unsafe { fmi2FreeInstance(c) };
+}
+
+/// A logger that calls back on every line, the refusal's own included: one refusal line, the
+/// refusals nested in its logging unsaid, and no end without it.
+#[test]
+fn a_logger_calling_back_on_every_line_gets_one_refusal_line() {
+    let env = Box::<Env>::default();
+    let c = instance(&env);
+    *env.reentry.lock().unwrap() = Some(Reentry::GetReal);
+    env.always.store(true, Ordering::SeqCst);
+    assert_eq!(warn(c), WARNING);
+    env.always.store(false, Ordering::SeqCst);
+    // Inside the warning's line, and inside the refusal's line.
+    assert_eq!(env.calls.load(Ordering::SeqCst), 2);
+    assert_eq!(*env.nested.lock().unwrap(), Some(ERROR));
+    let lines = take(&env);
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert_eq!((lines[0].0, lines[1].0), (WARNING, ERROR), "{lines:?}");
+    assert!(lines[1].1.contains(REFUSAL), "{lines:?}");
+    // A later overlap is said again.
+    env.armed.store(true, Ordering::SeqCst);
+    assert_eq!(warn(c), WARNING);
+    let lines = take(&env);
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert!(lines[1].1.contains(REFUSAL), "{lines:?}");
+    assert_eq!(get_y(c).0, OK);
     unsafe { fmi2FreeInstance(c) };
 }
 

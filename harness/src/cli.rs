@@ -252,8 +252,8 @@ pub fn main() -> ExitCode {
         }
     };
     // Every FMU has gone but one whose binary stays loaded (a step left running in it).
-    for dir in crate::fmu::remove_unpacked() {
-        log::warn!("cannot remove the unpacked FMU {}", dir.display());
+    for dir in crate::temporary::remove_all() {
+        log::warn!("cannot remove the temporary folder {}", dir.display());
     }
     code
 }

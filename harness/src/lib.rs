@@ -26,5 +26,6 @@ pub mod ssp;
 pub mod staged;
 pub mod summary;
 pub mod tables;
+mod temporary;
 pub mod text;
 pub mod value;

@@ -480,13 +480,13 @@ fn on_signal() {
     if !same_request(*FIRST_SIGNAL.get_or_init(|| now), now) {
         // The loop may be stuck in an FMU's call, its binary running: its folder is removed
         // where the system allows.
-        let left: Vec<String> = crate::fmu::remove_unpacked()
+        let left: Vec<String> = crate::temporary::remove_all()
             .iter()
             .map(|dir| dir.display().to_string())
             .collect();
         let left = match left.is_empty() {
             true => String::new(),
-            false => format!(", leaving the unpacked FMU folders {}", left.join(", ")),
+            false => format!(", leaving the temporary folders {}", left.join(", ")),
         };
         eprintln!("ghv: error: interrupted twice: exiting now{left}");
         std::process::exit(130);

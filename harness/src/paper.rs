@@ -82,7 +82,9 @@ fn csv_path(dir: &Path, m: Method) -> PathBuf {
 pub fn run(req: &RunRequest) -> anyhow::Result<String> {
     let grid = TimeGrid::new(req.case.t_end, req.case.step)?;
     plots::init_font()?;
-    let tmp = tempfile::tempdir().context("creating a temporary folder")?;
+    let tmp = tempfile::tempdir()
+        .map(crate::temporary::TempFolder::new)
+        .context("creating a temporary folder")?;
     let plant = open_fmu(req.plant.as_deref(), &pack::PLANT, tmp.path())?;
     let controller = open_fmu(req.controller.as_deref(), &pack::CONTROLLER, tmp.path())?;
     grid.check(&plant.description)?;

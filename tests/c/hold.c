@@ -199,14 +199,14 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
 
 EXPORT Status fmi2GetStatus(Component c, int kind, Status *v) {
     Hold *m = c;
-    if (fatal_returned) abort();
+    if (fatal_returned || m->runaway) abort();
     if (kind != DO_STEP_STATUS || m->polls <= 0) return DISCARD;
     *v = --m->polls > 0 ? PENDING : OK;
     return OK;
 }
 EXPORT Status fmi2CancelStep(Component c) {
     Hold *m = c;
-    if (fatal_returned) abort();
+    if (fatal_returned || m->runaway) abort();
     if (m->polls == 0) return ERROR;
     m->polls = 0;
     if ((int)(HOLD_FAIL_STATUS) == UNCANCELLABLE) {

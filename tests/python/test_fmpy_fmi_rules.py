@@ -1,8 +1,8 @@
 """Both FMUs in FMPy against the FMI 2.0 rules an FMI vendor checks: initial unknowns in
 Initialization Mode (§4.2.4), status kinds without an answer (§4.2.3), stopTime (§2.1.6), the
 logger's categories (§2.2.4), a parameter set out of its range (§2.2.3), FMU-state edge
-cases (§2.1.8), and a call that overlaps another on the same instance (§2.1.2: calls on one
-instance are sequential)."""
+cases (§2.1.8), and a call that overlaps another on the same instance (a master calls an
+instance's functions one at a time)."""
 
 import ctypes
 import math

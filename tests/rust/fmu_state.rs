@@ -135,7 +135,9 @@ fn a_snapshot_serves_only_the_instance_that_made_it() {
 // ---- the same through the C API, for what a master of its own may do ----------------------
 
 mod raw {
-    use std::sync::{Arc, Barrier};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Arc;
+    use std::time::{Duration, Instant};
 
     use fmi2_export::machine::Status;
     use fmi2_export::{Causality, VarType};
@@ -248,13 +250,20 @@ mod raw {
             let expected = fly(&mut a, t, 30);
             // A handle is a number the FMU looks up under its lock; any thread may pass it.
             let handle = state as usize;
-            let together = Arc::new(Barrier::new(THREADS));
+            // A count rather than a barrier: a thread that fails before it makes the others
+            // fail too instead of waiting for it for ever.
+            let ready = Arc::new(AtomicUsize::new(0));
             let flights: Vec<_> = (0..THREADS)
                 .map(|_| {
-                    let together = Arc::clone(&together);
+                    let ready = Arc::clone(&ready);
                     std::thread::spawn(move || {
                         let mut raw = flown(kind, kind.api(), 1);
-                        together.wait();
+                        ready.fetch_add(1, Ordering::SeqCst);
+                        let since = Instant::now();
+                        while ready.load(Ordering::SeqCst) < THREADS {
+                            assert!(since.elapsed() < Duration::from_secs(60), "a thread failed");
+                            std::hint::spin_loop();
+                        }
                         assert_eq!(set_state(&mut raw, handle as FmuState), Some(Status::Ok));
                         fly(&mut raw, t, 30)
                     })

@@ -285,10 +285,21 @@ where
     I: IntoIterator<Item = S>,
     S: AsRef<std::ffi::OsStr>,
 {
+    run_ghv_with(bin, args, &[])
+}
+
+/// [`run_ghv`] with the variables `env` set in its environment.
+pub fn run_ghv_with<I, S>(bin: &str, args: I, env: &[(&str, &std::ffi::OsStr)]) -> Output
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<std::ffi::OsStr>,
+{
     let args: Vec<std::ffi::OsString> = args.into_iter().map(|a| a.as_ref().into()).collect();
     let mut tries = 0;
     loop {
-        match Command::new(bin).args(&args).output() {
+        let mut command = Command::new(bin);
+        command.args(&args).envs(env.iter().copied());
+        match command.output() {
             Err(e) if e.kind() == std::io::ErrorKind::ExecutableFileBusy && tries < 50 => {
                 tries += 1;
                 std::thread::sleep(std::time::Duration::from_millis(20));

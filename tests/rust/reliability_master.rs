@@ -13,7 +13,7 @@ use ghv_harness::model_description::ModelDescription;
 use ghv_harness::{info, pack, ssd, ssp};
 use ghv_system_tests::{
     assert_one_error_line, build_chatty, build_hold, build_hold_failing, build_lag,
-    build_lag_with_xml, info_of, read_csv, run_ghv, LagVariant, LAG_XML,
+    build_lag_with_xml, info_of, read_csv, run_ghv, run_ghv_with, LagVariant, LAG_XML,
 };
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -23,6 +23,20 @@ use std::path::Path;
 const GHV: &str = env!("CARGO_BIN_EXE_ghv-under-test");
 
 fn simulate(fmu: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    simulate_with(&[], fmu, out, extra)
+}
+
+/// [`simulate`] with the temporary folder `tmp` of its own (TMPDIR), to see what it leaves.
+fn simulate_in(tmp: &Path, fmu: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    simulate_with(&[("TMPDIR", tmp.as_os_str())], fmu, out, extra)
+}
+
+fn simulate_with(
+    env: &[(&str, &std::ffi::OsStr)],
+    fmu: &Path,
+    out: &Path,
+    extra: &[&str],
+) -> std::process::Output {
     let mut args = vec![
         "simulate",
         fmu.to_str().unwrap(),
@@ -30,18 +44,7 @@ fn simulate(fmu: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
         out.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
-    run_ghv(GHV, args)
-}
-
-/// [`simulate`] with the temporary folder `tmp` of its own (TMPDIR), to see what it leaves.
-fn simulate_in(tmp: &Path, fmu: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
-    std::process::Command::new(GHV)
-        .args(["simulate", fmu.to_str().unwrap()])
-        .args(["--out", out.to_str().unwrap()])
-        .args(extra)
-        .env("TMPDIR", tmp)
-        .output()
-        .unwrap()
+    run_ghv_with(GHV, args, env)
 }
 
 #[test]

@@ -6,8 +6,7 @@
 //! live for the call, and an [`Instance`] keeps its library, the unpacked folder (its
 //! `resources/` and the binary itself) and its callback block alive until it frees itself on
 //! drop (or, after `fmi2Fatal` or during a pending step, when no call may be made, until the
-//! end of the process; a program ends by [`remove_unpacked`], which removes the folders such
-//! binaries were loaded from).
+//! end of the process; `ghv` ends by removing the folders such binaries were loaded from).
 //!
 //! The `fmi` crate's importer is not used: this master needs only unpack, a lenient-but-strict
 //! XML reader, and a dozen calls, and owning them lets every failure become one error naming
@@ -16,15 +15,13 @@
 mod archive;
 mod ffi;
 mod log_sink;
-mod unpacked;
+use crate::temporary::TempFolder;
 use crate::value::Value;
 pub(crate) use archive::description_in;
 use archive::{open_archive, platforms_in};
 pub use archive::{platforms_text, read_description, Contents, Platform};
 pub use ffi::REQUIRED_SYMBOLS;
 use log_sink::{c_text, log_message, print_problems, reason_of, LogSink};
-pub use unpacked::remove_all as remove_unpacked;
-use unpacked::Unpacked;
 
 use crate::model_description::{ModelDescription, ModelDescriptionError};
 use crate::platform;
@@ -212,7 +209,7 @@ struct Library {
     // Fields drop in order: the library is unloaded after every use of `fns`, and the folder
     // is deleted after the library is unloaded.
     _lib: libloading::Library,
-    _dir: Unpacked,
+    _dir: TempFolder,
 }
 
 /// An unpacked FMU with its model description read and its binary loaded.
@@ -241,7 +238,7 @@ impl Fmu {
         let dir = tempfile::Builder::new()
             .prefix("ghv-fmu-")
             .tempdir()
-            .map(Unpacked::new)
+            .map(TempFolder::new)
             .map_err(|source| FmuError::Io {
                 path: std::env::temp_dir(),
                 source,
@@ -366,7 +363,7 @@ fn open_library(so: &Path) -> Result<libloading::Library, libloading::Error> {
 
 impl Library {
     /// Loads `so`, which lies in `dir`, the folder `archive` was unpacked into.
-    fn load(so: &Path, archive: &Path, dir: Unpacked) -> Result<Library, FmuError> {
+    fn load(so: &Path, archive: &Path, dir: TempFolder) -> Result<Library, FmuError> {
         let lib = open_library(so).map_err(|source| FmuError::Load {
             path: archive.to_path_buf(),
             source,
@@ -939,7 +936,7 @@ impl Drop for Instance {
             // not even a free: the component keeps its callbacks. A step may still be running
             // in the slave, which may call back into them and runs the binary's code, so then
             // the binary stays loaded for the rest of the process too, and its folder until
-            // the process's last act (`remove_unpacked`); after fmi2Fatal alone the binary, of
+            // the process's last act (`temporary::remove_all`); after fmi2Fatal alone the binary, of
             // which nothing runs any more, is unloaded.
             let why = if fatal {
                 Barred::FatalBefore

@@ -1,7 +1,8 @@
-//! The folders FMUs are unpacked into, listed while they exist, so that the process's last act
-//! can remove those still there: the folder of a binary left loaded because a step may still
-//! run in it (a pending step the slave could not cancel), and every folder when a second
-//! signal ends the process at once. Any other folder goes with its FMU, as a `TempDir` does.
+//! ghv's temporary folders (unpacked FMUs, the FMUs `ghv run` packs), listed while they exist,
+//! so that the process's last act can remove those still there: the folder of a binary left
+//! loaded because a step may still run in it (a pending step the slave could not cancel), and
+//! every folder when a second signal ends the process at once. Any other folder goes with its
+//! owner, as a `TempDir` does.
 
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard, PoisonError};
@@ -10,7 +11,7 @@ use std::sync::{Mutex, MutexGuard, PoisonError};
 struct List(Mutex<Vec<PathBuf>>);
 
 /// The process's list, which [`remove_all`] empties.
-static UNPACKED: List = List(Mutex::new(Vec::new()));
+static LISTED: List = List(Mutex::new(Vec::new()));
 
 impl List {
     fn lock(&self) -> MutexGuard<'_, Vec<PathBuf>> {
@@ -26,20 +27,20 @@ impl List {
     }
 }
 
-/// An FMU's temporary folder, listed from its creation until it is removed on drop.
-pub struct Unpacked {
+/// A temporary folder, listed from its creation until it is removed on drop.
+pub struct TempFolder {
     dir: tempfile::TempDir,
     list: &'static List,
 }
 
-impl Unpacked {
-    pub fn new(dir: tempfile::TempDir) -> Unpacked {
-        Unpacked::listed_in(&UNPACKED, dir)
+impl TempFolder {
+    pub fn new(dir: tempfile::TempDir) -> TempFolder {
+        TempFolder::listed_in(&LISTED, dir)
     }
 
-    fn listed_in(list: &'static List, dir: tempfile::TempDir) -> Unpacked {
+    fn listed_in(list: &'static List, dir: tempfile::TempDir) -> TempFolder {
         list.lock().push(dir.path().to_path_buf());
-        Unpacked { dir, list }
+        TempFolder { dir, list }
     }
 
     pub fn path(&self) -> &Path {
@@ -47,18 +48,19 @@ impl Unpacked {
     }
 }
 
-impl Drop for Unpacked {
+impl Drop for TempFolder {
     fn drop(&mut self) {
         // Unlisted before the `TempDir` removes it.
         self.list.lock().retain(|p| p != self.dir.path());
     }
 }
 
-/// Removes every listed folder, for a process about to end: the binaries loaded from them may
-/// still be running, which Linux allows (a mapped file outlives its name) and Windows refuses
-/// (a loaded DLL cannot be deleted). The folders that could not be removed.
-pub fn remove_all() -> Vec<PathBuf> {
-    UNPACKED.remove_all()
+/// Removes every listed folder, only as the process's last act (their owners may still use
+/// them): the binaries loaded from them may still be running, which Linux allows (a mapped
+/// file outlives its name) and Windows refuses (a loaded DLL cannot be deleted). The folders
+/// that could not be removed.
+pub(crate) fn remove_all() -> Vec<PathBuf> {
+    LISTED.remove_all()
 }
 
 #[cfg(test)]
@@ -69,8 +71,8 @@ mod tests {
     fn a_folder_is_listed_while_it_exists_and_removed_by_remove_all() {
         // A list of its own: the process's holds the folders of other tests' FMUs.
         static LIST: List = List(Mutex::new(Vec::new()));
-        let kept = Unpacked::listed_in(&LIST, tempfile::tempdir().unwrap());
-        let dropped = Unpacked::listed_in(&LIST, tempfile::tempdir().unwrap());
+        let kept = TempFolder::listed_in(&LIST, tempfile::tempdir().unwrap());
+        let dropped = TempFolder::listed_in(&LIST, tempfile::tempdir().unwrap());
         let (kept_path, dropped_path) = (kept.path().to_path_buf(), dropped.path().to_path_buf());
         drop(dropped);
         assert!(!dropped_path.exists());
