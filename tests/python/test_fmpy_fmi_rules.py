@@ -18,6 +18,7 @@ from fmpy.fmi2 import (
     fmi2DoStepStatus,
     fmi2Error,
     fmi2PendingStatus,
+    fmi2Warning,
     defaultCallbacks,
 )
 
@@ -268,7 +269,7 @@ def test_a_call_from_inside_the_logger_is_refused_and_the_instance_lives_on(plan
         s.on_line = reenter
         s.fmu.setDebugLogging(True, ["logEvents"])
         assert nested == [fmi2Error], path
-        assert [line[0] for line in s.lines] == [1, fmi2Error], s.lines
+        assert [line[0] for line in s.lines] == [fmi2Warning, fmi2Error], s.lines
         assert "logEvents" in s.lines[0][2]
         assert "another call on this instance is still running" in s.lines[1][2]
         s.fmu.setupExperiment(startTime=0.0)

@@ -383,6 +383,45 @@ impl Raw {
         // SAFETY: live component; scalars only.
         status(unsafe { (self.api().do_step)(self.c, t, h, 1) })
     }
+
+    /// A new FMU state of this instance (`fmi2GetFMUstate` into a NULL slot), required OK.
+    pub fn get_fmu_state(&self) -> FmuState {
+        let mut state = std::ptr::null_mut();
+        // SAFETY: live component; `state` is a NULL slot to fill.
+        let s = unsafe { (self.api().get_fmu_state)(self.c, &mut state) };
+        assert_eq!(status(s), Some(Status::Ok), "{:?}", self.sink.take());
+        state
+    }
+
+    // The project's FMUs look a state up in their table of handles, never dereference it.
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
+    pub fn set_fmu_state(&mut self, state: FmuState) -> Option<Status> {
+        // SAFETY: live component; the FMU checks the handle.
+        status(unsafe { (self.api().set_fmu_state)(self.c, state) })
+    }
+
+    /// `fmi2FreeFMUstate`, required OK.
+    pub fn free_fmu_state(&self, mut state: FmuState) {
+        // SAFETY: live component, a valid slot.
+        let s = unsafe { (self.api().free_fmu_state)(self.c, &mut state) };
+        assert_eq!(status(s), Some(Status::Ok), "{:?}", self.sink.take());
+    }
+
+    /// `state` serialized, both calls required OK.
+    // The project's FMUs look a state up in their table of handles, never dereference it.
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
+    pub fn serialize_fmu_state(&self, state: FmuState) -> Vec<u8> {
+        let api = self.api();
+        let mut size = 0;
+        // SAFETY: live component and state; a valid out-pointer; `bytes` holds `size` bytes.
+        unsafe {
+            assert_eq!((api.serialized_fmu_state_size)(self.c, state, &mut size), 0);
+            let mut bytes = vec![0_u8; size];
+            let s = (api.serialize_fmu_state)(self.c, state, bytes.as_mut_ptr(), size);
+            assert_eq!(s, 0);
+            bytes
+        }
+    }
 }
 
 impl Drop for Raw {

@@ -175,47 +175,14 @@ mod raw {
             .collect()
     }
 
-    fn get_state(raw: &Raw) -> FmuState {
-        let mut state: FmuState = std::ptr::null_mut();
-        // SAFETY: live component, a valid slot.
-        let s = unsafe { (raw.api().get_fmu_state)(raw.c, &mut state) };
-        assert_eq!(status(s), Some(Status::Ok), "{:?}", raw.sink.take());
-        state
-    }
-
-    fn set_state(raw: &mut Raw, state: FmuState) -> Option<Status> {
-        // SAFETY: live component; the FMU checks the handle.
-        status(unsafe { (raw.api().set_fmu_state)(raw.c, state) })
-    }
-
-    fn free_state(raw: &Raw, mut state: FmuState) {
-        // SAFETY: live component, a valid slot.
-        let s = unsafe { (raw.api().free_fmu_state)(raw.c, &mut state) };
-        assert_eq!(status(s), Some(Status::Ok), "{:?}", raw.sink.take());
-    }
-
-    /// `state` of `raw` as bytes.
-    fn serialize(raw: &Raw, state: FmuState) -> Vec<u8> {
-        let api = raw.api();
-        let mut size = 0;
-        // SAFETY: live component, valid out-pointer and buffer of `size` bytes.
-        unsafe {
-            assert_eq!((api.serialized_fmu_state_size)(raw.c, state, &mut size), 0);
-            let mut bytes = vec![0_u8; size];
-            let s = (api.serialize_fmu_state)(raw.c, state, bytes.as_mut_ptr(), size);
-            assert_eq!(s, 0);
-            bytes
-        }
-    }
-
     #[test]
     fn a_handle_from_another_copy_of_the_library_is_refused_and_its_bytes_are_taken() {
         for kind in Kind::BOTH {
             let mut a = flown(kind, kind.api(), 10);
-            let state = get_state(&a);
+            let state = a.get_fmu_state();
             // The second copy's table of states has never heard of this handle.
             let mut b = flown(kind, kind.second_copy(), 10);
-            assert_eq!(set_state(&mut b, state), Some(Status::Error));
+            assert_eq!(b.set_fmu_state(state), Some(Status::Error));
             let lines = b.sink.take();
             assert!(
                 lines
@@ -224,7 +191,7 @@ mod raw {
                 "{kind:?}: {lines:?}"
             );
             // Serialized, the same state moves between the copies.
-            let bytes = serialize(&a, state);
+            let bytes = a.serialize_fmu_state(state);
             let mut d = flown(kind, kind.second_copy(), 3);
             let mut moved: FmuState = std::ptr::null_mut();
             // SAFETY: live component, a buffer of `bytes.len()` bytes, a valid slot.
@@ -232,11 +199,11 @@ mod raw {
                 (d.api().de_serialize_fmu_state)(d.c, bytes.as_ptr(), bytes.len(), &mut moved)
             };
             assert_eq!(status(s), Some(Status::Ok), "{:?}", d.sink.take());
-            assert_eq!(set_state(&mut d, moved), Some(Status::Ok));
+            assert_eq!(d.set_fmu_state(moved), Some(Status::Ok));
             let t = 10.0 * STEP;
             assert_eq!(fly(&mut d, t, 20), fly(&mut a, t, 20), "{kind:?}");
-            free_state(&d, moved);
-            free_state(&a, state);
+            d.free_fmu_state(moved);
+            a.free_fmu_state(state);
         }
     }
 
@@ -245,7 +212,7 @@ mod raw {
         const THREADS: usize = 4;
         for kind in Kind::BOTH {
             let mut a = flown(kind, kind.api(), 10);
-            let state = get_state(&a);
+            let state = a.get_fmu_state();
             let t = 10.0 * STEP;
             let expected = fly(&mut a, t, 30);
             // A handle is a number the FMU looks up under its lock; any thread may pass it.
@@ -264,7 +231,7 @@ mod raw {
                             assert!(since.elapsed() < Duration::from_secs(60), "a thread failed");
                             std::hint::spin_loop();
                         }
-                        assert_eq!(set_state(&mut raw, handle as FmuState), Some(Status::Ok));
+                        assert_eq!(raw.set_fmu_state(handle as FmuState), Some(Status::Ok));
                         fly(&mut raw, t, 30)
                     })
                 })
@@ -272,7 +239,7 @@ mod raw {
             for flight in flights {
                 assert_eq!(flight.join().unwrap(), expected, "{kind:?}");
             }
-            free_state(&a, state);
+            a.free_fmu_state(state);
         }
     }
 }

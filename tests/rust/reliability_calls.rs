@@ -1699,16 +1699,12 @@ fn both_fmus_refuse_to_compute_past_stop_time() {
             t += 0.1;
         }
         assert!(t > 0.3);
-        let end = saved(&f);
-        let mut size = 0;
-        // SAFETY: live component and state; valid out-pointers; `bytes` holds `size` bytes.
+        let end = f.get_fmu_state();
+        let bytes = f.serialize_fmu_state(end);
+        // SAFETY: live component; `bytes` holds its length; a valid out-pointer.
         unsafe {
-            assert_eq!((api.serialized_fmu_state_size)(f.c, end, &mut size), 0);
-            let mut bytes = vec![0_u8; size];
-            let s = (api.serialize_fmu_state)(f.c, end, bytes.as_mut_ptr(), size);
-            assert_eq!(s, 0);
             let mut back = null_mut();
-            let s = (api.de_serialize_fmu_state)(f.c, bytes.as_ptr(), size, &mut back);
+            let s = (api.de_serialize_fmu_state)(f.c, bytes.as_ptr(), bytes.len(), &mut back);
             assert_eq!(status(s), Some(Status::Ok), "{k:?}: {:?}", f.sink.take());
             assert_eq!((api.set_fmu_state)(f.c, back), 0);
             for mut state in [end, back] {
@@ -1845,14 +1841,6 @@ fn both_fmus_log_errors_with_debug_logging_off() {
 }
 
 /// `fmi2GetFMUstate` of `f`, required to succeed.
-fn saved(f: &Raw) -> *mut std::ffi::c_void {
-    let mut state = null_mut();
-    // SAFETY: live component; `state` is a NULL slot to fill.
-    let s = unsafe { (f.api().get_fmu_state)(f.c, &mut state) };
-    assert_eq!(status(s), Some(Status::Ok), "{:?}", f.sink.take());
-    state
-}
-
 /// Each FMU's library hands out FMU state handles of its own: the plant's state is not taken
 /// for one of the controller's (counted from 0 in each library, the first of each were the
 /// same number), and refusing it frees nothing of either.
@@ -1863,7 +1851,7 @@ fn a_state_of_the_other_fmu_is_refused_and_frees_nothing() {
         f.initialise(|_| {});
         f
     });
-    let (mut ps, cs) = (saved(&plant), saved(&controller));
+    let (mut ps, cs) = (plant.get_fmu_state(), controller.get_fmu_state());
     assert_ne!(ps, cs);
     let api = controller.api();
     let plant_state = ps;
@@ -1909,8 +1897,8 @@ fn freeing_an_instance_frees_the_states_it_made() {
         maker.initialise(|_| {});
         let mut user = Raw::new(k, "user").unwrap();
         user.initialise(|_| {});
-        let (left, freed_by_hand) = (saved(&maker), saved(&maker));
-        let mut kept = saved(&user);
+        let (left, freed_by_hand) = (maker.get_fmu_state(), maker.get_fmu_state());
+        let mut kept = user.get_fmu_state();
         let api = k.api();
         // SAFETY: live components and states.
         unsafe {
