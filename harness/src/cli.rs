@@ -238,9 +238,7 @@ pub fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     if let Err(e) = master::stop_on_signals() {
-        log::warn!(
-            "cannot catch interrupts ({e}): an interrupted run leaves its temporary folders"
-        );
+        log::warn!("cannot catch interrupts ({e}): an interrupted run leaves its temporary files");
     }
     let code = match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -252,8 +250,8 @@ pub fn main() -> ExitCode {
         }
     };
     // Every FMU has gone but one whose binary stays loaded (a step left running in it).
-    for dir in crate::temporary::remove_all() {
-        log::warn!("cannot remove the temporary folder {}", dir.display());
+    for path in crate::temporary::remove_all() {
+        log::warn!("cannot remove the temporary {}", path.display());
     }
     code
 }

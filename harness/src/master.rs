@@ -479,14 +479,14 @@ fn on_signal() {
     let now = std::time::Instant::now();
     if !same_request(*FIRST_SIGNAL.get_or_init(|| now), now) {
         // The loop may be stuck in an FMU's call, its binary running: its folder is removed
-        // where the system allows.
+        // where the system allows, as is an archive `ghv pack` is still writing.
         let left: Vec<String> = crate::temporary::remove_all()
             .iter()
-            .map(|dir| dir.display().to_string())
+            .map(|path| path.display().to_string())
             .collect();
         let left = match left.is_empty() {
             true => String::new(),
-            false => format!(", leaving the temporary folders {}", left.join(", ")),
+            false => format!(", leaving {}", left.join(", ")),
         };
         eprintln!("ghv: error: interrupted twice: exiting now{left}");
         std::process::exit(130);

@@ -1,8 +1,10 @@
 //! Archives written beside their destination and renamed into place only when every file of a
 //! command is whole: `ghv pack` writes two FMUs and an SSP that embeds them, and a failure in
 //! any of them (a missing library, a full disk) leaves the output folder as it was, neither a
-//! half-written archive nor one FMU of the two.
+//! half-written archive nor one FMU of the two. A staged archive is on ghv's list of temporary
+//! paths ([`crate::temporary`]), so that a second signal's immediate exit removes it too.
 
+use crate::temporary::Listing;
 use std::path::{Path, PathBuf};
 
 /// A finished archive still under a temporary name in its destination's folder; dropped
@@ -10,6 +12,8 @@ use std::path::{Path, PathBuf};
 #[derive(Debug)]
 #[must_use = "dropped without persist(), the archive is deleted"]
 pub struct Staged {
+    // Declared first, so dropped first: unlisted before the file is deleted.
+    listing: Listing,
     file: tempfile::NamedTempFile,
     destination: PathBuf,
 }
@@ -41,7 +45,11 @@ impl Staged {
         }
         // Named for who left it, should a killed `ghv` leave it behind.
         let file = builder.prefix(".ghv-partial-").tempfile_in(dir)?;
-        Ok(Staged { file, destination })
+        Ok(Staged {
+            listing: Listing::new(file.path()),
+            file,
+            destination,
+        })
     }
 
     /// The temporary file, to write the archive into.
@@ -56,8 +64,15 @@ impl Staged {
 
     /// Renames the archive to its destination, replacing any file there, and returns that path.
     pub fn persist(self) -> Result<PathBuf, PersistError> {
-        let path = self.destination;
-        self.file.persist(&path).map_err(|e| PersistError {
+        let Staged {
+            listing,
+            file,
+            destination: path,
+        } = self;
+        let persisted = file.persist(&path);
+        // Unlisted only now: a second signal before the rename still removes the file.
+        drop(listing);
+        persisted.map_err(|e| PersistError {
             path: path.clone(),
             source: e.error,
         })?;
@@ -80,14 +95,19 @@ mod tests {
         let mut dropped = Staged::create(destination.clone()).unwrap();
         dropped.file().write_all(b"half").unwrap();
         assert_eq!(entries(), 2);
+        let half = dropped.path().to_path_buf();
+        assert!(crate::temporary::is_listed(&half), "for a second signal");
         drop(dropped);
         assert_eq!(entries(), 1);
+        assert!(!crate::temporary::is_listed(&half));
         assert_eq!(std::fs::read(&destination).unwrap(), b"old");
 
         let mut staged = Staged::create(destination.clone()).unwrap();
         staged.file().write_all(b"new").unwrap();
         assert_eq!(std::fs::read(staged.path()).unwrap(), b"new");
+        let whole = staged.path().to_path_buf();
         assert_eq!(staged.persist().unwrap(), destination);
+        assert!(!crate::temporary::is_listed(&whole));
         assert_eq!(std::fs::read(&destination).unwrap(), b"new");
         assert_eq!(entries(), 1);
         #[cfg(unix)]
