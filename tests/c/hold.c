@@ -22,7 +22,9 @@
  * WARNING: the step is done but answered fmi2Warning without the message FMI 2.0 §2.1.3 asks; or
  * UNCANCELLABLE: the step is said to run on, fmi2GetStatus cannot say (fmi2Discard), and
  * fmi2CancelStep cannot cancel it (fmi2Error): any call after that aborts, fmi2FreeInstance
- * included, as the step may still be running.
+ * included, as the step may still be running; or REFUSE_INPUTS: every step is done, and once
+ * the slave's time has reached fail_at a set of an input is refused (fmi2Error, logged), as a
+ * slave refuses an input outside its range.
  * With HOLD_MARK set in its environment, the step from fail_at first writes a line to the file
  * it names, for a test to know that step has begun.
  */
@@ -49,6 +51,7 @@
 #define BLOCK 7
 #define WAITING 8
 #define UNCANCELLABLE 9
+#define REFUSE_INPUTS 10
 #ifndef HOLD_FAIL_STATUS
 #define HOLD_FAIL_STATUS ERROR
 #endif
@@ -76,6 +79,8 @@ typedef struct {
     int cancelled;
     /* fmi2CancelStep could not cancel the pending step: nothing may be called any more. */
     int runaway;
+    /* The end of the last step done (s). */
+    double time;
 } Hold;
 
 static int fatal_returned;
@@ -117,12 +122,19 @@ EXPORT Status fmi2EnterInitializationMode(Component c) {
     return OK;
 }
 
-/* Whether `vr` may be set now: an input only from Initialization Mode on. */
+/* Whether `vr` may be set now: an input only from Initialization Mode on, and in
+ * REFUSE_INPUTS only before fail_at. */
 static int settable(Hold *m, VR vr) {
     for (size_t i = 0; i < sizeof INPUTS / sizeof INPUTS[0]; i++) {
-        if (INPUTS[i] == vr && !m->entered) {
+        if (INPUTS[i] != vr) continue;
+        if (!m->entered) {
             m->cb->logger(m->cb->env, m->name, ERROR, "logStatusError",
                           "input set before fmi2EnterInitializationMode");
+            return 0;
+        }
+        if ((int)(HOLD_FAIL_STATUS) == REFUSE_INPUTS && m->v[0] >= 0.0 && m->time >= m->v[0]) {
+            m->cb->logger(m->cb->env, m->name, ERROR, "logStatusError",
+                          "input refused: fail_at reached");
             return 0;
         }
     }
@@ -151,7 +163,7 @@ static void copy_outputs(Hold *m) {
 EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
     Hold *m = c;
     alive(m);
-    if (m->v[0] >= 0.0 && t >= m->v[0]) {
+    if ((int)(HOLD_FAIL_STATUS) != REFUSE_INPUTS && m->v[0] >= 0.0 && t >= m->v[0]) {
         /* A file the tests wait for: the step from fail_at has begun. */
         const char *mark = getenv("HOLD_MARK");
         FILE *f = mark ? fopen(mark, "w") : NULL;
@@ -194,6 +206,7 @@ EXPORT Status fmi2DoStep(Component c, double t, double h, Bool no_prior) {
         return DISCARD;
     }
     copy_outputs(m);
+    m->time = t + h;
     return OK;
 }
 

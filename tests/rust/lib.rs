@@ -182,8 +182,10 @@ pub fn build_hold_typed(
 /// `fmi2GetStatus` questions; `"STUCK"`, one `fmi2GetStatus` cannot report on, to be
 /// cancelled; `"UNCANCELLABLE"`, one `fmi2GetStatus` cannot report on and `fmi2CancelStep`
 /// cannot cancel; `"BLOCK"`, a step that does not return for 30 s; `"WAITING"`, a step pending
-/// until it is cancelled; or `"WARNING"`, a step done but answered `fmi2Warning` with nothing
-/// logged; see `tests/c/hold.c`), with `copies` as for [`build_hold_typed`].
+/// until it is cancelled; `"WARNING"`, a step done but answered `fmi2Warning` with nothing
+/// logged; or `"REFUSE_INPUTS"`, every step done but, once the slave's time has reached
+/// `fail_at`, every set of an input refused; see `tests/c/hold.c`), with `copies` as for
+/// [`build_hold_typed`].
 pub fn build_hold_failing(
     dir: &Path,
     identifier: &str,
@@ -198,7 +200,9 @@ pub fn build_hold_failing(
     build_hold_with(dir, identifier, (fail_at, status), -1.0, &typed, copies)
 }
 
-fn build_hold_with(
+/// [`build_hold_failing`] that also discards its steps from `discard_at` on, with typed
+/// variables.
+pub fn build_hold_with(
     dir: &Path,
     identifier: &str,
     (fail_at, fail_status): (f64, &str),

@@ -3,8 +3,8 @@
 
 use ghv_plant::state::{ALPHA, ELEVON, ETA, GAMMA, H, Q, THROTTLE, V};
 use ghv_system_tests::{
-    assert_one_error_line, build_hold, build_hold_failing, build_hold_typed, build_lag, info_of,
-    read_csv, run_ghv, HoldVariable, LagVariant,
+    assert_one_error_line, build_hold, build_hold_failing, build_hold_typed, build_hold_with,
+    build_lag, info_of, read_csv, run_ghv, HoldVariable, LagVariant,
 };
 use std::path::Path;
 
@@ -543,15 +543,19 @@ fn stand_in_variables() -> Vec<(&'static str, &'static str, f64)> {
     ]
 }
 
-/// A stand-in plant that holds the real plant's trim and fails or discards at a set time.
-fn stand_in_plant(dir: &Path, fail_at: f64, discard_at: f64) -> std::path::PathBuf {
-    build_hold(
-        dir,
-        "StandInPlant",
-        fail_at,
-        discard_at,
-        &stand_in_variables(),
-    )
+/// A stand-in plant that holds the real plant's trim and from set times on fails its steps
+/// as `status` says (`tests/c/hold.c`) or discards them.
+fn stand_in_plant(
+    dir: &Path,
+    (fail_at, status): (f64, &str),
+    discard_at: f64,
+) -> std::path::PathBuf {
+    let vars: Vec<HoldVariable> = stand_in_variables()
+        .into_iter()
+        .map(|(n, c, s)| (n, c, "Real", s))
+        .collect();
+    let fail = (fail_at, status);
+    build_hold_with(dir, "StandInPlant", fail, discard_at, &vars, &[])
 }
 
 /// The stand-in plant whose outputs `poisoned` turn NaN after the first step (each copies a
@@ -885,29 +889,40 @@ fn summary_reports_the_step_flown() {
     assert_eq!(rows.iter().map(|r| r[0]).collect::<Vec<_>>(), [0.0, 0.05]);
 }
 
+/// A plant that discards or fails a step, or refuses its inputs (as an FMU refuses a value
+/// outside its range), ends the flight as lost control, the sentence naming the plant and its
+/// reason; exit 0. Inputs refused at t_{k+1} end it at t_k, the last row (harness/README.md:
+/// the two FMUs hold no consistent point at t_{k+1}).
 #[test]
-fn plant_discard_or_error_ends_the_run_as_lost_control_with_exit_0() {
+fn plant_discard_error_or_refusal_ends_the_run_as_lost_control_with_exit_0() {
     let dir = tempfile::tempdir().unwrap();
     let (_, controller) = pack(&dir.path().join("fmus"));
-    for (fail_at, discard_at, status, why) in [
-        (-1.0, 0.3, "discarded", "discard_at reached"),
-        (0.2, -1.0, "failed", "fail_at reached"),
+    for (fail, discard_at, t_reached, said) in [
+        ((-1.0, "ERROR"), 0.3, 0.3, "plant discarded the step"),
+        ((0.2, "ERROR"), -1.0, 0.2, "plant failed the step"),
+        (
+            (0.3, "REFUSE_INPUTS"),
+            -1.0,
+            0.29,
+            "plant refused its inputs at t = 0.3 s",
+        ),
     ] {
         let case = tempfile::tempdir().unwrap();
-        let plant = stand_in_plant(case.path(), fail_at, discard_at);
+        let plant = stand_in_plant(case.path(), fail, discard_at);
         let (r, json) = run_m1(case.path(), &plant, &controller, "1");
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
         let m1 = &json["runs"]["M1"];
         assert_eq!(m1["stable"], false);
-        let t_fail = fail_at.max(discard_at);
-        assert_eq!(m1["t_reached"].as_f64().unwrap(), t_fail);
+        assert_eq!(m1["t_reached"].as_f64().unwrap(), t_reached);
         let sentence = m1["lost_control"].as_str().unwrap();
+        let why = ["discard_at reached", "fail_at reached"][usize::from(discard_at < 0.0)];
         assert!(
-            sentence.contains("plant") && sentence.contains(status) && sentence.contains(why),
+            sentence.contains(said) && sentence.contains(why),
             "{sentence}"
         );
         let (_, rows) = read_csv(&case.path().join("results/M1.csv"));
-        assert_eq!(rows.last().unwrap()[0], t_fail);
+        assert_eq!(rows.last().unwrap()[0], t_reached);
+        assert_eq!(rows.len(), (t_reached * 100.0).round() as usize + 1);
         assert!(String::from_utf8_lossy(&r.stdout).contains("lost control"));
     }
 }
@@ -933,7 +948,7 @@ fn stand_in_plant_held_at_trim_flies_to_the_end() {
     // lost-control verdicts above come from the failures, not from the stand-in itself.
     let dir = tempfile::tempdir().unwrap();
     let (_, controller) = pack(&dir.path().join("fmus"));
-    let plant = stand_in_plant(dir.path(), -1.0, -1.0);
+    let plant = stand_in_plant(dir.path(), (-1.0, "ERROR"), -1.0);
     let (r, json) = run_m1(dir.path(), &plant, &controller, "0.5");
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(json["runs"]["M1"]["stable"], true);
@@ -981,7 +996,7 @@ fn a_variable_named_like_the_time_column_is_prefixed() {
 fn another_condition_for_a_plant_without_v0_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let (_, controller) = pack(&dir.path().join("fmus"));
-    let plant = stand_in_plant(dir.path(), -1.0, -1.0);
+    let plant = stand_in_plant(dir.path(), (-1.0, "ERROR"), -1.0);
     let out = dir.path().join("results");
     let (r, json) = run_in(
         &out,
