@@ -87,6 +87,24 @@ fn vibration_rms_until(traj: &Trajectory, until: f64) -> [f64; 3] {
     [1, 2, 3].map(|i| vibration(traj, i, n).map_or(f64::NAN, |v| rms(&v)))
 }
 
+/// A mode whose vibration RMS is at most this share of its largest |η_i| did not move: the
+/// vibration is η_i less a quasi-static deflection of about its size, so a mode held at its
+/// deflection (a flight holding its trim) leaves rounding, 1.5–11 ε of |η_i| on the paper's
+/// plant, and any manoeuvre far more (about 1e-4 in the paper's case).
+const STILL_SHARE: f64 = 1e-12;
+
+/// Whether no elastic mode moved over the samples with t ≤ `until` (false where unknown).
+fn modes_still(traj: &Trajectory, until: f64) -> bool {
+    let n = samples_until(traj, until);
+    let rms = vibration_rms_until(traj, until);
+    (1..=3).all(|i| {
+        let largest = traj.column(&format!("eta{i}")).map_or(f64::NAN, |eta| {
+            eta[..n].iter().fold(0.0, |m: f64, e| m.max(e.abs()))
+        });
+        rms[i - 1] <= STILL_SHARE * largest
+    })
+}
+
 /// The maximum errors as shares of the commanded increments, where both are defined (a zero
 /// increment has none): the stricter measure beside the claim's.
 fn of_the_steps(s: &RunSummary) -> String {
@@ -304,9 +322,7 @@ fn damped(m1: Option<Flight>) -> Claim {
         return not_measured(c, NEEDS_MODES);
     }
     let r = tail_vibration_ratios(traj);
-    let still = vibration_rms_until(traj, f64::INFINITY)
-        .iter()
-        .all(|v| *v == 0.0);
+    let still = modes_still(traj, f64::INFINITY);
     Claim {
         claim: c,
         measured: format!(
@@ -316,8 +332,9 @@ fn damped(m1: Option<Flight>) -> Claim {
             r[2],
             if still { " (no mode moved)" } else { "" }
         ),
-        // Modes that never moved (no hinge force) show no damping: their ratio is 0 / 0,
-        // written 0. A flight that was lost fails whatever its modes did.
+        // Modes that never moved (no hinge force, or a flight holding its trim) show no
+        // damping: their ratio is 0 / 0, written 0, or of rounding. A flight that was lost
+        // fails whatever its modes did.
         verdict: match (s.stable, still) {
             (false, _) => Verdict::Fails,
             (true, true) => Verdict::Inconclusive,
@@ -340,7 +357,7 @@ fn modes_compared(compared: Option<&Compared>) -> Claim {
         vibration_rms_until(w.m2, w.window),
     );
     let list = |v: [f64; 3]| format!("{:.2e}, {:.2e}, {:.2e}", v[0], v[1], v[2]);
-    let still = va.iter().chain(&vb).all(|v| *v == 0.0);
+    let still = modes_still(w.m1, w.window) && modes_still(w.m2, w.window);
     Claim {
         claim: c,
         measured: format!(
@@ -350,7 +367,8 @@ fn modes_compared(compared: Option<&Compared>) -> Claim {
             list(vb),
             if still { " (no mode moved)" } else { "" }
         ),
-        // Modes that never moved (no hinge force) cannot show which design damps them.
+        // Modes that never moved (no hinge force, or flights holding their trim) cannot show
+        // which design damps them.
         verdict: match still {
             true => Verdict::Inconclusive,
             false => verdict(va.iter().zip(&vb).all(|(a, b)| a < b)),
@@ -826,6 +844,35 @@ mod tests {
         for c in &evaluate(&runs, 0.01, 10.0)[4..6] {
             assert_eq!(c.verdict, Verdict::Inconclusive, "{c:?}");
             assert!(c.measured.ends_with(" (no mode moved)"), "{}", c.measured);
+        }
+    }
+
+    /// A flight that holds its trim leaves its modes at their deflection up to rounding (a
+    /// few ε of η): no mode moved, whatever the ratios of that rounding are; a vibration of
+    /// 1e-9 of η, far below any manoeuvre's, is motion.
+    #[test]
+    fn modes_held_at_their_deflection_up_to_rounding_did_not_move() {
+        let held = |wobble: f64| {
+            let mut t = Trajectory::new(["eta1", "eta2", "eta3", "P"].map(String::from).to_vec());
+            t.hinge_compliance = Some([COMPLIANCE; 3]);
+            let p = -7.2e4;
+            for k in 0..=1000 {
+                let eta = COMPLIANCE * p * (1.0 + wobble * (k as f64).sin());
+                t.push(k as f64 * 0.01, &[eta, eta, eta, p]);
+            }
+            t
+        };
+        let (rounding, moving) = (held(4.0 * f64::EPSILON), held(1e-9));
+        for (t, still) in [(&rounding, true), (&moving, false)] {
+            let mut runs = Runs::new();
+            runs.insert("M1".into(), (summary(0.5, 1.5, 1e-4, true), t));
+            runs.insert("M2".into(), (summary(0.5, 1.5, 1e-4, true), t));
+            for c in &evaluate(&runs, 0.01, 10.0)[4..6] {
+                // Sustained either way: where it moved, neither claim holds.
+                let expected = [Verdict::Fails, Verdict::Inconclusive][usize::from(still)];
+                assert_eq!(c.verdict, expected, "{c:?}");
+                assert_eq!(c.measured.ends_with(" (no mode moved)"), still, "{c:?}");
+            }
         }
     }
 
