@@ -64,10 +64,11 @@ pub enum StepReport {
     /// The full step of §3.
     Done,
     /// The measurement was not believable: the command was held, nothing learnt; the text
-    /// names the offending value. Reported on the first step of an excursion only (the first
-    /// of consecutive implausible steps with the same offending variable).
+    /// names the offending values. Reported on the first step of each variable's excursion
+    /// (a step on which a measured variable is outside the envelope that was not on the step
+    /// before), naming the variables that have just left it.
     HeldCommand(String),
-    /// The command is still held, for the same reason as the step before.
+    /// The command is still held, for variables all outside the envelope the step before.
     StillHeld,
     /// The full step of §3, but its due redesign was rejected and the gain and G in use were
     /// kept; the text says why. Reported for the first rejection of a run only, and for a
@@ -135,8 +136,9 @@ pub struct AdaptivePif {
     designs: u32,
     rejected: u32,
     rejections: RejectionReports,
-    /// The measured variable (index into [V, γ, h, α_r, q]) the command is held for, if it is.
-    holding: Option<usize>,
+    /// The measured variables the command is held for, bit i for x[i] of [V, γ, h, α_r, q]
+    /// outside the envelope on the last step (0: not held).
+    holding: u8,
     /// Due redesigns skipped because the model had not moved (`redesign_tolerance`).
     skipped: u32,
     saturated: bool,
@@ -198,7 +200,7 @@ impl AdaptivePif {
             designs: 1,
             rejected: 0,
             rejections: RejectionReports::default(),
-            holding: None,
+            holding: 0,
             skipped: 0,
             saturated: false,
         })
@@ -311,21 +313,21 @@ impl AdaptivePif {
         }
         let z0 = index_matrix() * self.settings.initial.x0;
         let dz_star = self.filter.output();
-        if let Some((variable, why)) = implausible(x) {
+        let outside = outside_envelope(x);
+        if outside != 0 {
             self.identifier.skip(step_s)?;
             self.filter.advance(&(z_ref - z0), step_s)?;
             // The command is held, not clipped.
             self.saturated = false;
             self.step_index += 1;
-            let first = self.holding != Some(variable);
-            self.holding = Some(variable);
-            return Ok(if first {
-                StepReport::HeldCommand(why)
-            } else {
-                StepReport::StillHeld
+            let left = outside & !self.holding;
+            self.holding = outside;
+            return Ok(match left {
+                0 => StepReport::StillHeld,
+                _ => StepReport::HeldCommand(outside_sentences(x, left)),
             });
         }
-        self.holding = None;
+        self.holding = 0;
         let dx = x - self.settings.initial.x0;
         let mut report = StepReport::Done;
         if self.settings.adapt {
@@ -432,22 +434,32 @@ pub const FLIGHT_ENVELOPE: [(f64, f64); 5] = [
     (-MAX_PITCH_RATE_RAD_S, MAX_PITCH_RATE_RAD_S),
 ];
 
-/// Why a measured [V, γ, h, α_r, q] cannot be a flying vehicle, if it cannot: the index of the
-/// first value outside [`FLIGHT_ENVELOPE`], and a sentence naming it.
-fn implausible(x: &State) -> Option<(usize, String)> {
-    const UNITS: [&str; 5] = ["m/s", "rad", "m", "rad", "rad/s"];
+/// The values of a measured [V, γ, h, α_r, q] that cannot be a flying vehicle's: bit i set for
+/// x[i] outside [`FLIGHT_ENVELOPE`] (0: a believable measurement).
+fn outside_envelope(x: &State) -> u8 {
     FLIGHT_ENVELOPE
         .iter()
         .zip(x.iter())
-        .position(|((lo, hi), v)| !(*lo < *v && *v < *hi))
+        .enumerate()
+        .filter(|(_, ((lo, hi), v))| !(*lo < **v && **v < *hi))
+        .fold(0, |set, (i, _)| set | 1 << i)
+}
+
+/// Why a measurement cannot be a flying vehicle's: a sentence for each value of x in the bit
+/// set `which` ([`outside_envelope`]), joined by "; ".
+fn outside_sentences(x: &State, which: u8) -> String {
+    const UNITS: [&str; 5] = ["m/s", "rad", "m", "rad", "rad/s"];
+    (0..FLIGHT_ENVELOPE.len())
+        .filter(|i| which >> i & 1 == 1)
         .map(|i| {
             let (name, unit, (lo, hi)) = (STATE_NAMES[i], UNITS[i], FLIGHT_ENVELOPE[i]);
             let [v, lo, hi] = [x[i], lo, hi].map(readable);
-            let why = format!(
+            format!(
                 "measured {name} = {v} {unit} is outside the flight envelope ({lo}, {hi}) {unit}"
-            );
-            (i, why)
+            )
         })
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 #[cfg(test)]
@@ -774,7 +786,14 @@ pub(crate) mod tests {
         no_h[2] = -5.0;
         let mut no_v = x0;
         no_v[0] = -5.0;
-        let reports: Vec<StepReport> = [no_h, no_h, no_h, no_v, x0, no_h]
+        let mut no_h_alpha = no_h;
+        no_h_alpha[3] = 0.6;
+        let mut no_v_alpha = no_v;
+        no_v_alpha[3] = 0.6;
+        let steps = [
+            no_h, no_h, no_h, no_v, x0, no_h, no_h_alpha, no_h_alpha, no_v_alpha,
+        ];
+        let reports: Vec<StepReport> = steps
             .iter()
             .map(|x| c.step(x, &z0, 0.01).unwrap())
             .collect();
@@ -798,6 +817,27 @@ pub(crate) mod tests {
         assert!(
             why(&reports[5]).starts_with("measured h"),
             "a new excursion"
+        );
+        // A second variable leaving the envelope while the first is still outside is told
+        // when it leaves, and alone.
+        assert!(
+            why(&reports[6]).starts_with("measured alpha = 0.6 rad"),
+            "{:?}",
+            reports[6]
+        );
+        assert_eq!(reports[7], StepReport::StillHeld);
+        assert!(why(&reports[8]).starts_with("measured V = -5 m/s"));
+        assert!(
+            !why(&reports[8]).contains("alpha"),
+            "alpha was outside before"
+        );
+        // Two leaving at once are both named.
+        c.step(&x0, &z0, 0.01).unwrap();
+        let both = c.step(&no_v_alpha, &z0, 0.01).unwrap();
+        assert!(
+            why(&both).starts_with("measured V = -5 m/s")
+                && why(&both).contains("; measured alpha = 0.6 rad"),
+            "{both:?}"
         );
     }
 
