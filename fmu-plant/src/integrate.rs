@@ -11,8 +11,11 @@ pub enum IntegrateError {
     BadInterval(f64),
     #[error("max_step {0:?} s is not a positive finite number")]
     BadMaxStep(f64),
-    #[error("a step of {0:?} s would need more than {MAX_SUBSTEPS} RK4 sub-steps")]
-    TooLong(f64),
+    #[error(
+        "a step of {h:?} s would need more than {MAX_SUBSTEPS} RK4 sub-steps of at most \
+         {sub_step:?} s"
+    )]
+    TooLong { h: f64, sub_step: f64 },
     /// The check of [`integrate`] refused a sub-step's state, `after_s` into the step.
     #[error("{why}, {after_s:?} s into the step")]
     Refused { after_s: f64, why: String },
@@ -50,12 +53,36 @@ pub fn substeps(h: f64, max_step: f64) -> Result<usize, IntegrateError> {
     }
     let n = (h / max_step * (1.0 - RATIO_SLACK)).ceil();
     if n > MAX_SUBSTEPS as f64 {
-        return Err(IntegrateError::TooLong(h));
+        let sub_step = max_step;
+        return Err(IntegrateError::TooLong { h, sub_step });
     }
     Ok((n as usize).max(1))
 }
 
-/// x(t + h) from x(t) with `u` held, in [`substeps`] equal RK4 steps. `check` sees the state
+/// The largest |λ| h RK4 is given for a bending mode's poles λ. RK4 is stable where
+/// |1 + z + z²/2 + z³/6 + z⁴/24| ≤ 1, a region that holds the left half-disc |z| ≤ 2.6 (it
+/// reaches 2.83 on the imaginary axis, 2.79 on the real one); 2 leaves room for the coupling
+/// of eq. (4), which moves the modes' poles a little (mode 3's from 115.8 to 116.0 /s on the
+/// paper's vehicle).
+const MODE_STABILITY_RADIUS: f64 = 2.0;
+
+/// The longest RK4 sub-step (s) that keeps every bending mode of eq. (3) stable: |λ| h at
+/// most 2 for its poles λ = ω_i(−ζ_i ± √(ζ_i² − 1)), |λ| = ω_i when
+/// under-damped. Beyond it a mode's numerical solution grows by orders of magnitude a
+/// second (mode 3 at sub-steps of 50 ms: about 30× a sub-step), which no physics explains.
+pub fn stable_step(p: &Params) -> f64 {
+    let fastest = p
+        .omega
+        .iter()
+        .zip(&p.zeta)
+        .map(|(w, z)| w * (z + (z * z - 1.0).max(0.0).sqrt()).max(1.0))
+        .fold(0.0, f64::max);
+    MODE_STABILITY_RADIUS / fastest
+}
+
+/// x(t + h) from x(t) with `u` held, in [`substeps`] equal RK4 steps of at most `max_step`
+/// and at most the [`stable_step`] of the bending modes, so that a `max_step` set beyond it
+/// (or stiffer modes) gives a coarse solution rather than a diverging one. `check` sees the state
 /// after every sub-step and stops the integration with its reason: a step is judged by its
 /// whole path, so a long step cannot pass through a state a short one would stop at.
 ///
@@ -70,7 +97,7 @@ pub fn integrate(
     max_step: f64,
     check: impl Fn(&[f64; N_STATE]) -> Option<String>,
 ) -> Result<[f64; N_STATE], IntegrateError> {
-    let n = substeps(h, max_step)?;
+    let n = substeps(h, max_step.min(stable_step(p)))?;
     let dt = h / n as f64;
     let mut state = *x;
     for k in 1..=n {
@@ -96,7 +123,11 @@ mod tests {
         assert!(substeps(0.0, 0.001).is_err());
         assert!(substeps(f64::NAN, 0.001).is_err());
         assert!(substeps(0.01, -1.0).is_err());
-        assert_eq!(substeps(1e9, 1e-3), Err(IntegrateError::TooLong(1e9)));
+        let too_long = IntegrateError::TooLong {
+            h: 1e9,
+            sub_step: 1e-3,
+        };
+        assert_eq!(substeps(1e9, 1e-3), Err(too_long));
         assert_eq!(substeps(0.01 * (1.0 + 2e-9), 0.001), Ok(11));
     }
 
@@ -113,6 +144,39 @@ mod tests {
             let next = last + 0.01;
             assert_eq!(substeps(next - last, 0.001), Ok(10), "sum at {last}");
             last = next;
+        }
+    }
+
+    /// A `max_step` beyond the bending modes' stable step is not taken: at 50 ms a mode 3
+    /// set ringing stays bounded (RK4 at 50 ms multiplies it by about 30 a sub-step).
+    #[test]
+    fn sub_steps_stay_where_rk4_keeps_the_bending_modes_stable() {
+        let p = Params::default();
+        let stable = stable_step(&p);
+        assert_eq!(stable, 2.0 / p.omega[2], "the fastest mode, under-damped");
+        let mut stiff = p.clone();
+        stiff.zeta[0] = 3.0;
+        stiff.omega[0] = 1e3;
+        // Over-damped: the fast pole ω(ζ + √(ζ² − 1)).
+        let fast = 1e3 * (3.0 + 8.0_f64.sqrt());
+        assert!((stable_step(&stiff) - 2.0 / fast).abs() < 1e-15 * stable_step(&stiff));
+
+        let t = crate::trim::trim(&p, 3026.0, 30_000.0, 0.0).unwrap();
+        let mut x = t.x;
+        x[crate::state::ETA_DOT[2]] = 0.01;
+        let seen = std::cell::Cell::new(0);
+        let count = |_: &[f64; N_STATE]| {
+            seen.set(seen.get() + 1);
+            None
+        };
+        let coarse = integrate(&p, &x, &t.u, 0.05, 0.05, count).unwrap();
+        assert_eq!(seen.get(), (0.05 / stable).ceil() as usize);
+        let fine = integrate(&p, &x, &t.u, 0.05, 1e-4, |_| None).unwrap();
+        let eta3 = crate::state::ETA[2];
+        // Its amplitude is v/ω ≈ 8.6e-5 m about the trim's deflection.
+        let (trim_eta, amplitude) = (t.x[eta3], 0.01 / p.omega[2]);
+        for y in [coarse, fine] {
+            assert!((y[eta3] - trim_eta).abs() < 1.5 * amplitude, "{}", y[eta3]);
         }
     }
 

@@ -2,7 +2,7 @@
 //! command is whole: `ghv pack` writes two FMUs and an SSP that embeds them, and a failure in
 //! any of them (a missing library, a full disk) leaves the output folder as it was, neither a
 //! half-written archive nor one FMU of the two. A staged archive is on ghv's list of temporary
-//! paths ([`crate::temporary`]), so that a second signal's immediate exit removes it too.
+//! paths (`temporary.rs`), so that a second signal's immediate exit removes it too.
 
 use crate::temporary::Listing;
 use std::path::{Path, PathBuf};
