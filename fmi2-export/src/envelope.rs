@@ -13,7 +13,9 @@
 //! controller no longer keeps the steady-state map G beside the gains made from it; 6: the
 //! controller records every measured variable outside the flight envelope, not the first). Each
 //! FMU's unit test `serialized_state_has_the_layout_its_magic_names` records its state's
-//! length for the digit, so that a changed struct fails it until the digit is raised.
+//! length for the digit, so that a change of length fails it until the digit is raised; a
+//! change that keeps the length (6: `Option<usize>` None and a `u8` 0 are one byte each) the
+//! test cannot see, and the digit is raised by hand.
 
 use serde::{de::DeserializeOwned, Serialize};
 

@@ -69,7 +69,7 @@ const MODE_STABILITY_RADIUS: f64 = 2.0;
 /// The longest RK4 sub-step (s) that keeps every bending mode of eq. (3) stable: |λ| h at
 /// most 2 for its poles λ = ω_i(−ζ_i ± √(ζ_i² − 1)), |λ| = ω_i when
 /// under-damped. Beyond it a mode's numerical solution grows by orders of magnitude a
-/// second (mode 3 at sub-steps of 50 ms: about 30× a sub-step), which no physics explains.
+/// second (mode 3 at sub-steps of 50 ms: about 40× a sub-step), which no physics explains.
 pub fn stable_step(p: &Params) -> f64 {
     let fastest = p
         .omega
@@ -148,7 +148,7 @@ mod tests {
     }
 
     /// A `max_step` beyond the bending modes' stable step is not taken: at 50 ms a mode 3
-    /// set ringing stays bounded (RK4 at 50 ms multiplies it by about 30 a sub-step).
+    /// set ringing stays bounded (RK4 at 50 ms multiplies it by about 40 a sub-step).
     #[test]
     fn sub_steps_stay_where_rk4_keeps_the_bending_modes_stable() {
         let p = Params::default();

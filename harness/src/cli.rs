@@ -251,7 +251,10 @@ pub fn main() -> ExitCode {
     };
     // Every FMU has gone but one whose binary stays loaded (a step left running in it).
     for path in crate::temporary::remove_all() {
-        log::warn!("cannot remove the temporary {}", path.display());
+        log::warn!(
+            "cannot remove the temporary file or folder {}",
+            path.display()
+        );
     }
     code
 }

@@ -12,10 +12,10 @@ use std::path::{Path, PathBuf};
 #[derive(Debug)]
 #[must_use = "dropped without persist(), the archive is deleted"]
 pub struct Staged {
-    // Declared first, so dropped first: unlisted before the file is deleted.
-    listing: Listing,
     file: tempfile::NamedTempFile,
     destination: PathBuf,
+    // Declared after the file, so dropped after it: unlisted once it is deleted.
+    listing: Listing,
 }
 
 /// A staged file that could not be renamed into place.
@@ -65,17 +65,19 @@ impl Staged {
     /// Renames the archive to its destination, replacing any file there, and returns that path.
     pub fn persist(self) -> Result<PathBuf, PersistError> {
         let Staged {
-            listing,
             file,
             destination: path,
+            listing,
         } = self;
-        let persisted = file.persist(&path);
-        // Unlisted only now: a second signal before the rename still removes the file.
-        drop(listing);
-        persisted.map_err(|e| PersistError {
+        // A file that could not be renamed is deleted with `e.file`, in the closure.
+        let persisted = file.persist(&path).map_err(|e| PersistError {
             path: path.clone(),
             source: e.error,
-        })?;
+        });
+        // Unlisted only now: a second signal before the rename or the deletion still removes
+        // the file.
+        drop(listing);
+        persisted?;
         Ok(path)
     }
 }

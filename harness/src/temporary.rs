@@ -34,8 +34,9 @@ impl List {
     }
 }
 
-/// A path on the list from its creation until this is dropped; the owner drops it before it
-/// removes the path itself.
+/// A path on the list from its creation until this is dropped; the owner drops it after it
+/// has removed the path itself, so that a second signal between the two finds the path gone
+/// rather than missing it.
 #[derive(Debug)]
 pub struct Listing {
     path: PathBuf,
@@ -64,9 +65,9 @@ impl Drop for Listing {
 
 /// A temporary folder, listed from its creation until it is removed on drop.
 pub struct TempFolder {
-    // Declared first, so dropped first: unlisted before the `TempDir` removes it.
-    _listing: Listing,
     dir: tempfile::TempDir,
+    // Declared after the folder, so dropped after it: unlisted once it is removed.
+    _listing: Listing,
 }
 
 impl TempFolder {
@@ -119,5 +120,14 @@ mod tests {
         assert!(!kept_path.exists() && !file_path.exists());
         assert!(dropped.path().exists(), "an unlisted folder is its owner's");
         assert!(LIST.lock().is_empty());
+    }
+
+    #[test]
+    fn a_temp_folder_is_listed_until_dropped_and_then_gone() {
+        let folder = TempFolder::new(tempfile::tempdir().unwrap());
+        let path = folder.path().to_path_buf();
+        assert!(is_listed(&path) && path.is_dir());
+        drop(folder);
+        assert!(!is_listed(&path) && !path.exists());
     }
 }
