@@ -575,6 +575,22 @@ fn a_signal_stops_the_run_and_removes_the_unpacked_fmu() {
     interrupt(&args, &results.join("M1.csv"), "INT", 1);
 }
 
+/// The signal dispositions Linux reports for process `pid` (`/proc/<pid>/status`): whether
+/// signal `n` is ignored (`SigIgn`) and whether it is caught (`SigCgt`).
+#[cfg(target_os = "linux")]
+fn disposition(pid: u32, n: u32) -> (bool, bool) {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    let bit = |key: &str| {
+        let mask = status
+            .lines()
+            .find_map(|l| l.strip_prefix(key))
+            .unwrap_or_else(|| panic!("no {key} in {status}"))
+            .trim();
+        u64::from_str_radix(&mask[mask.len() - 16..], 16).unwrap() >> (n - 1) & 1 == 1
+    };
+    (bit("SigIgn:"), bit("SigCgt:"))
+}
+
 /// A signal the parent ignores stays ignored: under `nohup` a hangup leaves the run going, and
 /// SIGINT still stops it.
 #[test]
@@ -590,6 +606,11 @@ fn a_hangup_under_nohup_leaves_the_run_going() {
     // env and nohup exec ghv: the child's pid is ghv's.
     let mut child = spawn_with_default_signals(&["nohup", GHV], &args, dir.path());
     wait_for_lines(&mut child, &out, 10);
+    // Stepping, ghv has set its handlers: SIGHUP (1) is still ignored, SIGINT (2) caught.
+    // This holds however loaded the machine is, where the wait below may be too short to
+    // see a hangup that ends the run.
+    let (sighup, sigint) = (disposition(child.id(), 1), disposition(child.id(), 2));
+    assert_eq!((sighup, sigint), ((true, false), (false, true)));
     send("HUP", &child, 1);
     std::thread::sleep(std::time::Duration::from_millis(300));
     assert!(
