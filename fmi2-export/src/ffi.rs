@@ -95,7 +95,11 @@ struct Instance<M> {
 impl<M> Component<M> {
     /// Sets `busy` for the life of the guard; `None` if another call holds it.
     fn enter(&self) -> Option<Busy<'_>> {
-        (!self.busy.swap(true, Ordering::Acquire)).then_some(Busy(&self.busy))
+        if self.busy.swap(true, Ordering::Acquire) {
+            // Held by another call: no guard for this one, whose drop would release that hold.
+            return None;
+        }
+        Some(Busy(&self.busy))
     }
 
     /// `fmi2Error` for the call `function` that overlaps another, with one line saying so. A

@@ -41,6 +41,10 @@ struct Env {
     always: AtomicBool,
     /// How many calls the logger made.
     calls: AtomicUsize,
+    /// How many times the logger makes its call on a line it re-enters on (0: once).
+    times: AtomicUsize,
+    /// The status of each call the logger made, in order.
+    statuses: Mutex<Vec<fmi2Status>>,
     reentry: Mutex<Option<Reentry>>,
     /// Status and message of every line, in order.
     lines: Mutex<Vec<(fmi2Status, String)>>,
@@ -70,6 +74,22 @@ unsafe extern "C" fn reenter(
     }
     let c = env.c.load(Ordering::SeqCst);
     let reentry = *env.reentry.lock().unwrap();
+    for _ in 0..env.times.load(Ordering::SeqCst).max(1) {
+        let Some(status) = (unsafe { reenter_once(env, c, reentry) }) else {
+            return;
+        };
+        env.calls.fetch_add(1, Ordering::SeqCst);
+        env.statuses.lock().unwrap().push(status);
+        *env.nested.lock().unwrap() = Some(status);
+    }
+}
+
+/// The logger's call `reentry` into `c`, and its status (`None`: no call to make).
+unsafe fn reenter_once(
+    env: &Env,
+    c: fmi2Component,
+    reentry: Option<Reentry>,
+) -> Option<fmi2Status> {
     let status = unsafe {
         match reentry {
             Some(Reentry::GetReal) => {
@@ -87,11 +107,10 @@ unsafe extern "C" fn reenter(
                     _ => OK,
                 }
             }
-            None => return,
+            None => return None,
         }
     };
-    env.calls.fetch_add(1, Ordering::SeqCst);
-    *env.nested.lock().unwrap() = Some(status);
+    Some(status)
 }
 
 /// An initialised lag instance whose logger is `reenter` on `env`.
@@ -217,6 +236,30 @@ fn a_free_from_the_logger_frees_nothing() {
     unsafe { fmi2FreeInstance(c) };
 }
 
+/// Every overlapping call is refused, not only the first: a refused call leaves the running
+/// call's hold on the instance as it was. (A guard that the refused call built and dropped
+/// once released it, so that the second overlapping call ran: a free among them freed the
+/// instance under the running call.)
+#[test]
+fn every_overlapping_call_is_refused_not_only_the_first() {
+    for reentry in [Reentry::GetReal, Reentry::DoStep, Reentry::FreeInstance] {
+        let env = Box::<Env>::default();
+        let c = instance(&env);
+        *env.reentry.lock().unwrap() = Some(reentry);
+        env.times.store(3, Ordering::SeqCst);
+        env.armed.store(true, Ordering::SeqCst);
+        assert_eq!(warn(c), WARNING);
+        assert_eq!(*env.statuses.lock().unwrap(), [ERROR; 3]);
+        let lines = take(&env);
+        assert_eq!(lines.len(), 4, "the warning and three refusals: {lines:?}");
+        assert!(lines[1..]
+            .iter()
+            .all(|l| l.0 == ERROR && l.1.contains(REFUSAL)));
+        assert_eq!(get_y(c).0, OK);
+        unsafe { fmi2FreeInstance(c) };
+    }
+}
+
 /// A logger that calls back on every line, the refusal's own included: one refusal line, the
 /// refusals nested in its logging unsaid, and no end without it.
 #[test]
@@ -259,19 +302,25 @@ fn a_call_from_another_thread_during_a_call_is_refused() {
     let other = std::thread::spawn(move || {
         let shared = shared;
         ready_rx.recv_timeout(Duration::from_secs(30)).unwrap();
-        let got = get_y(shared.0);
+        // Every one of them while the call runs, not only the first.
+        let got: Vec<(fmi2Status, f64)> = (0..3).map(|_| get_y(shared.0)).collect();
         done_tx.send(()).unwrap();
         got
     });
     // This thread's call logs its warning, and its logger holds it open until the other
     // thread's call has returned.
     assert_eq!(warn(c), WARNING);
-    let (status, y) = other.join().unwrap();
-    assert_eq!(status, ERROR);
-    assert!(y.is_nan(), "the refused call wrote {y}");
+    let got = other.join().unwrap();
+    for (status, y) in got {
+        assert_eq!(status, ERROR);
+        assert!(y.is_nan(), "the refused call wrote {y}");
+    }
     let lines = take(&env);
-    assert_eq!(lines.len(), 2, "{lines:?}");
-    assert!(lines.iter().any(|l| l.0 == ERROR && l.1.contains(REFUSAL)));
+    assert_eq!(lines.len(), 4, "{lines:?}");
+    let refusals = lines
+        .iter()
+        .filter(|l| l.0 == ERROR && l.1.contains(REFUSAL));
+    assert_eq!(refusals.count(), 3, "{lines:?}");
     // Both calls are over: the next is served.
     assert_eq!(get_y(c).0, OK);
     unsafe { fmi2FreeInstance(c) };

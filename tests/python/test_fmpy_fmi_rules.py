@@ -253,25 +253,28 @@ def test_unknown_log_category_warns_and_the_instance_lives_on(plant_fmu):
 def test_a_call_from_inside_the_logger_is_refused_and_the_instance_lives_on(plant_fmu,
                                                                           controller_fmu):
     """A logger that calls back into the instance it logs for (a master's plug-in might) makes
-    a call that overlaps the one logging: refused with fmi2Error and its own line, while the
-    call that logged ends as without it and the instance goes on."""
+    calls that overlap the one logging: each refused with fmi2Error and its own line (the
+    second as the first: a refusal leaves the logging call's hold on the instance), while the
+    call that logged ends as without them and the instance goes on."""
     for path in (plant_fmu, controller_fmu):
         s = Slave(path)
         output = next(v for v in s.variables if v.causality == "output" and v.type == "Real")
         nested = []
 
         def reenter():
-            try:
-                nested.append(s.fmu.getReal([output.valueReference]))
-            except FMICallException as e:
-                nested.append(e.status)
+            for _ in range(2):
+                try:
+                    nested.append(s.fmu.getReal([output.valueReference]))
+                except FMICallException as e:
+                    nested.append(e.status)
 
         s.on_line = reenter
         s.fmu.setDebugLogging(True, ["logEvents"])
-        assert nested == [fmi2Error], path
-        assert [line[0] for line in s.lines] == [fmi2Warning, fmi2Error], s.lines
+        assert nested == [fmi2Error, fmi2Error], path
+        assert [line[0] for line in s.lines] == [fmi2Warning, fmi2Error, fmi2Error], s.lines
         assert "logEvents" in s.lines[0][2]
-        assert "another call on this instance is still running" in s.lines[1][2]
+        for line in s.lines[1:]:
+            assert "another call on this instance is still running" in line[2]
         s.fmu.setupExperiment(startTime=0.0)
         s.fmu.enterInitializationMode()
         s.fmu.exitInitializationMode()
