@@ -15,6 +15,7 @@
 #![allow(clippy::missing_safety_doc)]
 
 use std::any::Any;
+use std::borrow::Cow;
 use std::cell::{Cell, UnsafeCell};
 use std::collections::BTreeMap;
 use std::ffi::{c_char, CStr, CString};
@@ -229,7 +230,8 @@ unsafe fn input<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Str
     match n {
         0 => Ok(&[]),
         _ if p.is_null() => Err(format!("{what} is NULL with {n} elements")),
-        // SAFETY: non-NULL and, by the contract, valid for `n` elements.
+        _ if !fits::<T>(n) => Err(too_many::<T>(what, n)),
+        // SAFETY: non-NULL, within a slice's size and, by the contract, valid for `n` elements.
         _ => Ok(unsafe { std::slice::from_raw_parts(p, n) }),
     }
 }
@@ -239,9 +241,32 @@ unsafe fn output<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], 
     match n {
         0 => Ok(&mut []),
         _ if p.is_null() => Err(format!("{what} is NULL with {n} elements")),
-        // SAFETY: non-NULL and, by the contract, valid for `n` elements.
+        _ if !fits::<T>(n) => Err(too_many::<T>(what, n)),
+        // SAFETY: non-NULL, within a slice's size and, by the contract, valid for `n` elements.
         _ => Ok(unsafe { std::slice::from_raw_parts_mut(p, n) }),
     }
+}
+
+/// Whether `n` elements of `T` fit the largest array there can be (`isize::MAX` bytes): a
+/// count beyond is no array a master has, and no slice may be made of it.
+fn fits<T>(n: usize) -> bool {
+    n.checked_mul(std::mem::size_of::<T>())
+        .is_some_and(|bytes| bytes <= isize::MAX as usize)
+}
+
+fn too_many<T>(what: &str, n: usize) -> String {
+    let size = std::mem::size_of::<T>();
+    format!("{what} has {n} elements of {size} bytes, more than any array can hold")
+}
+
+/// Whether the `n` elements at `a` and the `m` at `b` share memory.
+fn overlap<A, B>(a: *const A, n: usize, b: *const B, m: usize) -> bool {
+    let (a, b) = (a as usize, b as usize);
+    let (a_end, b_end) = (
+        a.saturating_add(n.saturating_mul(std::mem::size_of::<A>())),
+        b.saturating_add(m.saturating_mul(std::mem::size_of::<B>())),
+    );
+    n > 0 && m > 0 && a < b_end && b < a_end
 }
 
 /// A C string argument as UTF-8, refused when NULL.
@@ -511,10 +536,17 @@ pub unsafe fn get<M: Model, T: CType>(
 ) -> fmi2Status {
     unsafe {
         call::<M>(c, T::GET, |inst| {
-            let fetched = input(vr, nvr, "vr[]").and_then(|vrs| {
+            // One buffer for both, the references read and the values written over them, is
+            // a C master's right: the references are then copied first, since they must not
+            // alias the values written.
+            let vrs = input(vr, nvr, "vr[]").map(|vrs| match overlap(vr, nvr, value, nvr) {
+                true => Cow::Owned(vrs.to_vec()),
+                false => Cow::Borrowed(vrs),
+            });
+            let fetched = vrs.and_then(|vrs| {
                 let out = output(value, nvr, "value[]")?;
                 // `Slave::get` has checked each value's type against the table.
-                inst.slave.get(vrs, Some(T::TYPE), |k, v| {
+                inst.slave.get(&vrs, Some(T::TYPE), |k, v| {
                     out[k] =
                         T::to_c(v).ok_or_else(|| format!("value {v:?} is not {:?}", T::TYPE))?;
                     Ok(())
@@ -811,8 +843,10 @@ pub unsafe fn serialize_fmu_state<M: Model>(
                         bytes.len()
                     ));
                 }
-                let out = output(serialized.cast::<u8>(), size, "serializedState")?;
-                out[..bytes.len()].copy_from_slice(&bytes);
+                // Only what is written is taken as a slice: a master may state any size it
+                // knows to be enough.
+                let out = output(serialized.cast::<u8>(), bytes.len(), "serializedState")?;
+                out.copy_from_slice(&bytes);
                 Ok(())
             });
             Outcome::from(written)

@@ -386,6 +386,48 @@ fn null_arrays_are_refused_unless_empty() {
     s.expect(ERROR, got, "fmi2SetDebugLogging", "categories is NULL");
 }
 
+/// A master may pass one buffer for the references and the values written over them (C
+/// allows it): the values come out as from two buffers.
+#[test]
+fn one_buffer_for_references_and_values_is_read_before_it_is_written() {
+    let s = initialised();
+    assert_eq!(s.set_real(U, 1.0), OK);
+    assert_eq!(s.step(0.0, 0.3), OK);
+    let expected = [s.real(Y), s.real(TAU), s.real(GAIN)];
+    let mut reals = [0.0_f64; 3];
+    let vrs: *mut u32 = reals.as_mut_ptr().cast();
+    unsafe {
+        for (k, vr) in [Y, TAU, GAIN].into_iter().enumerate() {
+            vrs.add(k).write(vr);
+        }
+        assert_eq!(fmi2GetReal(s.c, vrs, 3, reals.as_mut_ptr()), OK);
+    }
+    assert_eq!(reals, expected);
+    let mut integer = [SUBSTEPS as fmi2Integer];
+    let got = unsafe { fmi2GetInteger(s.c, integer.as_ptr().cast(), 1, integer.as_mut_ptr()) };
+    assert_eq!(got, OK);
+    let mut separate = 0;
+    assert_eq!(
+        unsafe { fmi2GetInteger(s.c, &SUBSTEPS, 1, &mut separate) },
+        OK
+    );
+    assert_eq!(integer, [separate]);
+    s.no_lines();
+}
+
+/// A count of elements no array can have (more than `isize::MAX` bytes) is refused before
+/// anything is read: no slice may be made of it.
+#[test]
+fn a_count_beyond_any_array_is_refused() {
+    let s = initialised();
+    let mut v = 0.0;
+    let got = unsafe { fmi2GetReal(s.c, &Y, usize::MAX / 2, &mut v) };
+    s.expect(ERROR, got, "fmi2GetReal", "more than any array can hold");
+    let s = initialised();
+    let got = unsafe { fmi2SetReal(s.c, &U, usize::MAX / 4, &v) };
+    s.expect(ERROR, got, "fmi2SetReal", "more than any array can hold");
+}
+
 #[test]
 fn unknown_and_mistyped_value_references_are_refused() {
     let s = initialised();
@@ -986,6 +1028,23 @@ fn serialize(s: &Slave, state: fmi2FMUstate) -> Vec<u8> {
     let got = unsafe { fmi2SerializeFMUstate(s.c, state, bytes.as_mut_ptr().cast(), size) };
     assert_eq!(got, OK);
     bytes
+}
+
+/// The size a master gives is what it knows to be enough: any larger one, `usize::MAX`
+/// included, serializes the state into the buffer's start.
+#[test]
+fn a_serialization_buffer_may_be_stated_larger_than_it_is() {
+    let s = initialised();
+    assert_eq!(s.step(0.0, 0.3), OK);
+    let mut saved = ptr::null_mut();
+    assert_eq!(unsafe { fmi2GetFMUstate(s.c, &mut saved) }, OK);
+    let exact = serialize(&s, saved);
+    let mut bytes = vec![0u8; exact.len()];
+    let got = unsafe { fmi2SerializeFMUstate(s.c, saved, bytes.as_mut_ptr().cast(), usize::MAX) };
+    assert_eq!(got, OK);
+    assert_eq!(bytes, exact);
+    assert_eq!(unsafe { fmi2FreeFMUstate(s.c, &mut saved) }, OK);
+    s.no_lines();
 }
 
 fn deserialize(s: &Slave, bytes: &[u8], state: &mut fmi2FMUstate) -> fmi2Status {
