@@ -227,36 +227,38 @@ fn run_call<M: Model>(
 
 /// A C array of `n` elements to read, refused when NULL with `n > 0`.
 unsafe fn input<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
+    array(p, n, what)?;
     match n {
         0 => Ok(&[]),
-        _ if p.is_null() => Err(format!("{what} is NULL with {n} elements")),
-        _ if !fits::<T>(n) => Err(too_many::<T>(what, n)),
-        // SAFETY: non-NULL, within a slice's size and, by the contract, valid for `n` elements.
+        // SAFETY: checked by `array` and, by the contract, valid for `n` elements.
         _ => Ok(unsafe { std::slice::from_raw_parts(p, n) }),
     }
 }
 
 /// A C array of `n` elements to write, refused when NULL with `n > 0`.
 unsafe fn output<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
+    array(p.cast_const(), n, what)?;
     match n {
         0 => Ok(&mut []),
-        _ if p.is_null() => Err(format!("{what} is NULL with {n} elements")),
-        _ if !fits::<T>(n) => Err(too_many::<T>(what, n)),
-        // SAFETY: non-NULL, within a slice's size and, by the contract, valid for `n` elements.
+        // SAFETY: checked by `array` and, by the contract, valid for `n` elements.
         _ => Ok(unsafe { std::slice::from_raw_parts_mut(p, n) }),
     }
 }
 
-/// Whether `n` elements of `T` fit the largest array there can be (`isize::MAX` bytes): a
-/// count beyond is no array a master has, and no slice may be made of it.
-fn fits<T>(n: usize) -> bool {
-    n.checked_mul(std::mem::size_of::<T>())
-        .is_some_and(|bytes| bytes <= isize::MAX as usize)
-}
-
-fn too_many<T>(what: &str, n: usize) -> String {
+/// Whether `p` with `n` elements can be a C array: not NULL unless empty, and within the
+/// largest array there can be (`isize::MAX` bytes; a count beyond is no array a master has,
+/// and no slice may be made of it).
+fn array<T>(p: *const T, n: usize, what: &str) -> Result<(), String> {
     let size = std::mem::size_of::<T>();
-    format!("{what} has {n} elements of {size} bytes, more than any array can hold")
+    if n > 0 && p.is_null() {
+        return Err(format!("{what} is NULL with {n} elements"));
+    }
+    match n.checked_mul(size) {
+        Some(bytes) if bytes <= isize::MAX as usize => Ok(()),
+        _ => Err(format!(
+            "{what} has {n} elements of {size} bytes, more than any array can hold"
+        )),
+    }
 }
 
 /// Whether the `n` elements at `a` and the `m` at `b` share memory.
@@ -539,9 +541,13 @@ pub unsafe fn get<M: Model, T: CType>(
             // One buffer for both, the references read and the values written over them, is
             // a C master's right: the references are then copied first, since they must not
             // alias the values written.
-            let vrs = input(vr, nvr, "vr[]").map(|vrs| match overlap(vr, nvr, value, nvr) {
-                true => Cow::Owned(vrs.to_vec()),
-                false => Cow::Borrowed(vrs),
+            let vrs = input(vr, nvr, "vr[]").and_then(|vrs| {
+                // Checked before a copy, which a count no array has would make abort.
+                array(value.cast_const(), nvr, "value[]")?;
+                Ok(match overlap(vr, nvr, value, nvr) {
+                    true => Cow::Owned(vrs.to_vec()),
+                    false => Cow::Borrowed(vrs),
+                })
             });
             let fetched = vrs.and_then(|vrs| {
                 let out = output(value, nvr, "value[]")?;

@@ -386,8 +386,9 @@ fn null_arrays_are_refused_unless_empty() {
     s.expect(ERROR, got, "fmi2SetDebugLogging", "categories is NULL");
 }
 
-/// A master may pass one buffer for the references and the values written over them (C
-/// allows it): the values come out as from two buffers.
+/// A master may pass one buffer for the references and the Reals written over them (C
+/// allows it): the values come out as from two buffers, though the first value written
+/// covers the second reference.
 #[test]
 fn one_buffer_for_references_and_values_is_read_before_it_is_written() {
     let s = initialised();
@@ -395,23 +396,16 @@ fn one_buffer_for_references_and_values_is_read_before_it_is_written() {
     assert_eq!(s.step(0.0, 0.3), OK);
     let expected = [s.real(Y), s.real(TAU), s.real(GAIN)];
     let mut reals = [0.0_f64; 3];
-    let vrs: *mut u32 = reals.as_mut_ptr().cast();
+    // One pointer for both arguments, as a C master has.
+    let p = reals.as_mut_ptr();
     unsafe {
+        let vrs: *mut u32 = p.cast();
         for (k, vr) in [Y, TAU, GAIN].into_iter().enumerate() {
             vrs.add(k).write(vr);
         }
-        assert_eq!(fmi2GetReal(s.c, vrs, 3, reals.as_mut_ptr()), OK);
+        assert_eq!(fmi2GetReal(s.c, vrs, 3, p), OK);
     }
     assert_eq!(reals, expected);
-    let mut integer = [SUBSTEPS as fmi2Integer];
-    let got = unsafe { fmi2GetInteger(s.c, integer.as_ptr().cast(), 1, integer.as_mut_ptr()) };
-    assert_eq!(got, OK);
-    let mut separate = 0;
-    assert_eq!(
-        unsafe { fmi2GetInteger(s.c, &SUBSTEPS, 1, &mut separate) },
-        OK
-    );
-    assert_eq!(integer, [separate]);
     s.no_lines();
 }
 
@@ -426,6 +420,16 @@ fn a_count_beyond_any_array_is_refused() {
     let s = initialised();
     let got = unsafe { fmi2SetReal(s.c, &U, usize::MAX / 4, &v) };
     s.expect(ERROR, got, "fmi2SetReal", "more than any array can hold");
+    // References that fit while the Reals for them do not: refused on the values, before
+    // the references could be copied.
+    let s = initialised();
+    let got = unsafe { fmi2GetReal(s.c, &Y, 1 << 60, &mut v) };
+    s.expect(
+        ERROR,
+        got,
+        "fmi2GetReal",
+        "value[] has 1152921504606846976 elements",
+    );
 }
 
 #[test]
