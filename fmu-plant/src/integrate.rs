@@ -75,7 +75,10 @@ pub fn stable_step(p: &Params) -> f64 {
         .omega
         .iter()
         .zip(&p.zeta)
-        .map(|(w, z)| w * (z + (z * z - 1.0).max(0.0).sqrt()).max(1.0))
+        .map(|(&w, &z)| match z <= 1.0 {
+            true => w,
+            false => w * (z + (z * z - 1.0).sqrt()),
+        })
         .fold(0.0, f64::max);
     MODE_STABILITY_RADIUS / fastest
 }
