@@ -541,14 +541,15 @@ pub unsafe fn get<M: Model, T: CType>(
             // One buffer for both, the references read and the values written over them, is
             // a C master's right: the references are then copied first, since they must not
             // alias the values written.
-            let vrs = input(vr, nvr, "vr[]").and_then(|vrs| {
-                // Checked before a copy, which a count no array has would make abort.
-                array(value.cast_const(), nvr, "value[]")?;
-                Ok(match overlap(vr, nvr, value, nvr) {
+            // Both arrays checked before either is a slice or copied (a count no array has
+            // would make the copy abort).
+            let vrs = array(vr, nvr, "vr[]")
+                .and_then(|()| array(value.cast_const(), nvr, "value[]"))
+                .and_then(|()| input(vr, nvr, "vr[]"))
+                .map(|vrs| match overlap(vr, nvr, value, nvr) {
                     true => Cow::Owned(vrs.to_vec()),
                     false => Cow::Borrowed(vrs),
-                })
-            });
+                });
             let fetched = vrs.and_then(|vrs| {
                 let out = output(value, nvr, "value[]")?;
                 // `Slave::get` has checked each value's type against the table.

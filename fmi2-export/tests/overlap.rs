@@ -39,8 +39,6 @@ struct Env {
     armed: AtomicBool,
     /// Re-enter on every line, not just the first after arming.
     always: AtomicBool,
-    /// How many calls the logger made.
-    calls: AtomicUsize,
     /// How many times the logger makes its call on a line it re-enters on (0: once).
     times: AtomicUsize,
     /// The status of each call the logger made, in order.
@@ -48,8 +46,6 @@ struct Env {
     reentry: Mutex<Option<Reentry>>,
     /// Status and message of every line, in order.
     lines: Mutex<Vec<(fmi2Status, String)>>,
-    /// The status of the call the logger made.
-    nested: Mutex<Option<fmi2Status>>,
     /// Set by a logger on another thread: the line it waits on before the test's thread may go.
     handshake: Mutex<Option<(mpsc::Sender<()>, mpsc::Receiver<()>)>>,
 }
@@ -78,9 +74,7 @@ unsafe extern "C" fn reenter(
         let Some(status) = (unsafe { reenter_once(env, c, reentry) }) else {
             return;
         };
-        env.calls.fetch_add(1, Ordering::SeqCst);
         env.statuses.lock().unwrap().push(status);
-        *env.nested.lock().unwrap() = Some(status);
     }
 }
 
@@ -168,7 +162,7 @@ fn refused_inside(reentry: Reentry) -> (Box<Env>, fmi2Component, f64) {
     *env.reentry.lock().unwrap() = Some(reentry);
     env.armed.store(true, Ordering::SeqCst);
     assert_eq!(warn(c), WARNING);
-    assert_eq!(*env.nested.lock().unwrap(), Some(ERROR));
+    assert_eq!(*env.statuses.lock().unwrap(), [ERROR]);
     let lines = take(&env);
     assert_eq!(lines.len(), 2, "{lines:?}");
     assert_eq!(lines[0].0, WARNING, "{lines:?}");
@@ -271,8 +265,7 @@ fn a_logger_calling_back_on_every_line_gets_one_refusal_line() {
     assert_eq!(warn(c), WARNING);
     env.always.store(false, Ordering::SeqCst);
     // Inside the warning's line, and inside the refusal's line.
-    assert_eq!(env.calls.load(Ordering::SeqCst), 2);
-    assert_eq!(*env.nested.lock().unwrap(), Some(ERROR));
+    assert_eq!(*env.statuses.lock().unwrap(), [ERROR; 2]);
     let lines = take(&env);
     assert_eq!(lines.len(), 2, "{lines:?}");
     assert_eq!((lines[0].0, lines[1].0), (WARNING, ERROR), "{lines:?}");

@@ -382,8 +382,8 @@ impl Model for Plant {
         Ok(())
     }
 
-    /// RK4 sub-steps of at most `max_step` (and of the modes' stable step, [`integrate`])
-    /// over [t, t + h]; a step through a meaningless
+    /// RK4 sub-steps of at most `max_step` and of the modes' stable step
+    /// ([`crate::integrate::stable_step`]) over [t, t + h]; a step through a meaningless
     /// state (checked after every sub-step) is discarded and the last valid state kept. The
     /// fit ranges are judged where the step ends, at the communication points.
     fn do_step(&mut self, _t: f64, h: f64) -> Result<StepOutcome, ModelError> {

@@ -100,7 +100,13 @@ pub fn integrate(
     max_step: f64,
     check: impl Fn(&[f64; N_STATE]) -> Option<String>,
 ) -> Result<[f64; N_STATE], IntegrateError> {
-    let n = substeps(h, max_step.min(stable_step(p)))?;
+    let stable = stable_step(p);
+    // A mode so stiff that its pole overflows leaves no sub-step to take (2 / inf = 0).
+    if stable == 0.0 {
+        let sub_step = stable;
+        return Err(IntegrateError::TooLong { h, sub_step });
+    }
+    let n = substeps(h, max_step.min(stable))?;
     let dt = h / n as f64;
     let mut state = *x;
     for k in 1..=n {
@@ -163,6 +169,15 @@ mod tests {
         // Over-damped: the fast pole ω(ζ + √(ζ² − 1)).
         let fast = 1e3 * (3.0 + 8.0_f64.sqrt());
         assert!((stable_step(&stiff) - 2.0 / fast).abs() < 1e-15 * stable_step(&stiff));
+        // A pole that overflows: no sub-step, and the refusal says so, not max_step.
+        stiff.zeta[0] = 1e300;
+        let (x, u) = ([1.0; N_STATE], [0.0; N_INPUT]);
+        let refused = integrate(&stiff, &x, &u, 0.01, 0.001, |_| None);
+        let too_long = IntegrateError::TooLong {
+            h: 0.01,
+            sub_step: 0.0,
+        };
+        assert_eq!(refused, Err(too_long));
 
         let t = crate::trim::trim(&p, 3026.0, 30_000.0, 0.0).unwrap();
         let mut x = t.x;

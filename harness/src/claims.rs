@@ -89,8 +89,9 @@ fn vibration_rms_until(traj: &Trajectory, until: f64) -> [f64; 3] {
 
 /// A mode whose vibration RMS is at most this share of its largest |η_i| did not move: the
 /// vibration is η_i less a quasi-static deflection of about its size, so a mode held at its
-/// deflection (a flight holding its trim) leaves rounding, 1.5–11 ε of |η_i| on the paper's
-/// plant, and any manoeuvre far more (about 1e-4 in the paper's case).
+/// deflection (a flight holding its trim at the paper's 10 ms step) leaves rounding, 2e-16 to
+/// 3e-15 of |η_i| on the paper's plant, and any manoeuvre far more (about 1e-4 in the paper's
+/// case).
 const STILL_SHARE: f64 = 1e-12;
 
 /// Whether no elastic mode moved over the samples with t ≤ `until` (false where unknown).

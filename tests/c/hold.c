@@ -22,11 +22,11 @@
  * WARNING: the step is done but answered fmi2Warning without the message FMI 2.0 §2.1.3 asks; or
  * UNCANCELLABLE: the step is said to run on, fmi2GetStatus cannot say (fmi2Discard), and
  * fmi2CancelStep cannot cancel it (fmi2Error): any call after that aborts, fmi2FreeInstance
- * included, as the step may still be running; or REFUSE_INPUTS: every step is done, and once
- * the slave's time has reached fail_at a set of an input is refused (fmi2Error, logged), as a
- * slave refuses an input outside its range.
- * With HOLD_MARK set in its environment, the step from fail_at first writes a line to the file
- * it names, for a test to know that step has begun.
+ * included, as the step may still be running; or REFUSE_INPUTS: every step is done (but those
+ * from discard_at, discarded as always), and once the slave's time has reached fail_at a set
+ * of an input is refused (fmi2Error, logged), as a slave refuses an input outside its range.
+ * With HOLD_MARK set in its environment, the step from fail_at (other than in REFUSE_INPUTS)
+ * first writes a line to the file it names, for a test to know that step has begun.
  */
 #include <limits.h>
 #include <stdio.h>

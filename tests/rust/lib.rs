@@ -147,15 +147,18 @@ pub fn build_hold(
     discard_at: f64,
     vars: &[(&str, &str, f64)],
 ) -> PathBuf {
-    let typed: Vec<HoldVariable> = vars
-        .iter()
-        .map(|&(name, causality, start)| (name, causality, "Real", start))
-        .collect();
-    build_hold_typed(dir, identifier, fail_at, discard_at, &typed, &[])
+    build_hold_typed(dir, identifier, fail_at, discard_at, &reals(vars), &[])
 }
 
 /// A hold FMU variable: name, causality, base type (`Real`, `Integer` or `Boolean`), start.
 pub type HoldVariable<'a> = (&'a str, &'a str, &'a str, f64);
+
+/// Real hold variables from `(name, causality, start)`.
+pub fn reals<'a>(vars: &[(&'a str, &'a str, f64)]) -> Vec<HoldVariable<'a>> {
+    vars.iter()
+        .map(|&(name, causality, start)| (name, causality, "Real", start))
+        .collect()
+}
 
 /// [`build_hold`] with typed variables, and `copies` (from, to) by name: after each step the
 /// slave copies variable `from` to `to`, so that an output can show what an input was set to.
@@ -193,11 +196,14 @@ pub fn build_hold_failing(
     vars: &[(&str, &str, f64)],
     copies: &[(&str, &str)],
 ) -> PathBuf {
-    let typed: Vec<HoldVariable> = vars
-        .iter()
-        .map(|&(name, causality, start)| (name, causality, "Real", start))
-        .collect();
-    build_hold_with(dir, identifier, (fail_at, status), -1.0, &typed, copies)
+    build_hold_with(
+        dir,
+        identifier,
+        (fail_at, status),
+        -1.0,
+        &reals(vars),
+        copies,
+    )
 }
 
 /// [`build_hold_failing`] that also discards its steps from `discard_at` on, with typed

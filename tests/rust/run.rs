@@ -4,7 +4,7 @@
 use ghv_plant::state::{ALPHA, ELEVON, ETA, GAMMA, H, Q, THROTTLE, V};
 use ghv_system_tests::{
     assert_one_error_line, build_hold, build_hold_failing, build_hold_typed, build_hold_with,
-    build_lag, info_of, read_csv, run_ghv, HoldVariable, LagVariant,
+    build_lag, info_of, read_csv, reals, run_ghv, LagVariant,
 };
 use std::path::Path;
 
@@ -550,10 +550,7 @@ fn stand_in_plant(
     (fail_at, status): (f64, &str),
     discard_at: f64,
 ) -> std::path::PathBuf {
-    let vars: Vec<HoldVariable> = stand_in_variables()
-        .into_iter()
-        .map(|(n, c, s)| (n, c, "Real", s))
-        .collect();
+    let vars = reals(&stand_in_variables());
     let fail = (fail_at, status);
     build_hold_with(dir, "StandInPlant", fail, discard_at, &vars, &[])
 }
@@ -561,10 +558,7 @@ fn stand_in_plant(
 /// The stand-in plant whose outputs `poisoned` turn NaN after the first step (each copies a
 /// local variable that holds NaN).
 fn nan_plant(dir: &Path, poisoned: &[&str]) -> std::path::PathBuf {
-    let mut vars: Vec<HoldVariable> = stand_in_variables()
-        .into_iter()
-        .map(|(n, c, s)| (n, c, "Real", s))
-        .collect();
+    let mut vars = reals(&stand_in_variables());
     vars.push(("poison", "local", "Real", f64::NAN));
     let copies: Vec<(&str, &str)> = poisoned.iter().map(|&n| ("poison", n)).collect();
     build_hold_typed(dir, "NanPlant", -1.0, -1.0, &vars, &copies)
