@@ -35,6 +35,10 @@ typedef struct {
     NOT_SUPPORTED(fmi2GetFMUstate(Component c, void **s))                                       \
     NOT_SUPPORTED(fmi2SetFMUstate(Component c, void *s))                                        \
     NOT_SUPPORTED(fmi2FreeFMUstate(Component c, void **s))                                      \
+    FMI2_NOT_SUPPORTED_BEYOND_STATE
+
+/* What FMI2_NOT_SUPPORTED_REST refuses but fmi2Get/Set/FreeFMUstate, for a slave that has them. */
+#define FMI2_NOT_SUPPORTED_BEYOND_STATE                                                         \
     NOT_SUPPORTED(fmi2SerializedFMUstateSize(Component c, void *s, size_t *n))                  \
     NOT_SUPPORTED(fmi2SerializeFMUstate(Component c, void *s, char *b, size_t n))               \
     NOT_SUPPORTED(fmi2DeSerializeFMUstate(Component c, const char *b, size_t n, void **s))      \

@@ -24,7 +24,10 @@
  * fmi2CancelStep cannot cancel it (fmi2Error): any call after that aborts, fmi2FreeInstance
  * included, as the step may still be running; or REFUSE_INPUTS: every step is done (but those
  * from discard_at, discarded as always), and once the slave's time has reached fail_at a set
- * of an input is refused (fmi2Error, logged), as a slave refuses an input outside its range.
+ * of an input is refused (fmi2Error, logged), as a slave refuses an input outside its range;
+ * or FATAL_FREE_STATE: steps fail as by default, and fmi2FreeFMUstate answers fmi2Fatal.
+ * fmi2GetFMUstate and fmi2SetFMUstate copy the held numbers and the time (not the texts); like
+ * every other call, fmi2FreeFMUstate aborts after fmi2Fatal and after a cancelled step.
  * With HOLD_MARK set in its environment, the step from fail_at (other than in REFUSE_INPUTS)
  * first writes a line to the file it names, for a test to know that step has begun.
  */
@@ -52,6 +55,7 @@
 #define WAITING 8
 #define UNCANCELLABLE 9
 #define REFUSE_INPUTS 10
+#define FATAL_FREE_STATE 11
 #ifndef HOLD_FAIL_STATUS
 #define HOLD_FAIL_STATUS ERROR
 #endif
@@ -283,5 +287,44 @@ EXPORT Status fmi2SetString(Component c, const VR *vr, size_t n, const Str *v) {
     return OK;
 }
 
-FMI2_NOT_SUPPORTED_REST
+typedef struct {
+    double v[N];
+    double time;
+} Snapshot;
+
+EXPORT Status fmi2GetFMUstate(Component c, void **s) {
+    Hold *m = c;
+    alive(m);
+    if (!s) return ERROR;
+    Snapshot *p = *s ? *s : m->cb->allocate(1, sizeof(Snapshot));
+    if (!p) return ERROR;
+    memcpy(p->v, m->v, sizeof p->v);
+    p->time = m->time;
+    *s = p;
+    return OK;
+}
+EXPORT Status fmi2SetFMUstate(Component c, void *s) {
+    Hold *m = c;
+    alive(m);
+    const Snapshot *p = s;
+    if (!p) return ERROR;
+    memcpy(m->v, p->v, sizeof m->v);
+    m->time = p->time;
+    return OK;
+}
+EXPORT Status fmi2FreeFMUstate(Component c, void **s) {
+    Hold *m = c;
+    alive(m);
+    if (!s) return ERROR;
+    if ((int)(HOLD_FAIL_STATUS) == FATAL_FREE_STATE) {
+        fatal_returned = 1;
+        m->cb->logger(m->cb->env, m->name, FATAL, "logStatusFatal", "snapshot store corrupted");
+        return FATAL;
+    }
+    m->cb->release(*s);
+    *s = NULL;
+    return OK;
+}
+
+FMI2_NOT_SUPPORTED_BEYOND_STATE
 FMI2_NO_STEP_STATUS

@@ -187,7 +187,8 @@ pub fn build_hold_typed(
 /// cannot cancel; `"BLOCK"`, a step that does not return for 30 s; `"WAITING"`, a step pending
 /// until it is cancelled; `"WARNING"`, a step done but answered `fmi2Warning` with nothing
 /// logged; or `"REFUSE_INPUTS"`, every step done but, once the slave's time has reached
-/// `fail_at`, every set of an input refused; see `tests/c/hold.c`), with `copies` as for
+/// `fail_at`, every set of an input refused; `"FATAL_FREE_STATE"`, steps failing as by default
+/// and `fmi2FreeFMUstate` answering `fmi2Fatal`; see `tests/c/hold.c`), with `copies` as for
 /// [`build_hold_typed`].
 pub fn build_hold_failing(
     dir: &Path,
@@ -246,7 +247,7 @@ pub fn build_hold_with(
         })
         .collect();
     let xml = format!(
-        "<?xml version=\"1.0\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{identifier}\" guid=\"{guid}\">\n  <CoSimulation modelIdentifier=\"{identifier}\"/>\n  <ModelVariables>\n{scalars}  </ModelVariables>\n  <ModelStructure/>\n</fmiModelDescription>\n"
+        "<?xml version=\"1.0\"?>\n<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{identifier}\" guid=\"{guid}\">\n  <CoSimulation modelIdentifier=\"{identifier}\" canGetAndSetFMUstate=\"true\"/>\n  <ModelVariables>\n{scalars}  </ModelVariables>\n  <ModelStructure/>\n</fmiModelDescription>\n"
     );
     let vr = |name: &str| {
         all.iter()

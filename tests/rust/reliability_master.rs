@@ -8,7 +8,7 @@
 //! FMU, signals, and results that would overwrite an input.
 
 use ghv_harness::csv::InputTable;
-use ghv_harness::fmu::{Fmu, StepResult};
+use ghv_harness::fmu::{Fmu, Instance, StepResult};
 use ghv_harness::model_description::ModelDescription;
 use ghv_harness::{info, pack, ssd, ssp};
 use ghv_system_tests::{
@@ -354,6 +354,93 @@ fn a_pending_step_the_slave_cannot_cancel_is_left_alone() {
     assert_eq!(read_csv(&out).1.len(), 4);
     let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
     assert!(left.is_empty(), "left {left:?}");
+}
+
+/// An initialised instance of the hold FMU `fmu` (value reference 2: its input `u`).
+fn initialised(fmu: &Fmu, name: &str) -> Instance {
+    let mut inst = fmu.instantiate(name).unwrap();
+    inst.setup_experiment(None, 0.0, None).unwrap();
+    inst.enter_initialization_mode().unwrap();
+    inst.exit_initialization_mode().unwrap();
+    inst
+}
+
+/// A snapshot takes its instance back to where it was made, and serves no other: not even an
+/// instance made after its own was freed, which may get the same addresses for itself and
+/// its snapshots from the allocator.
+#[test]
+fn a_snapshot_serves_its_own_instance_only_even_after_that_is_freed() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = build_hold(dir.path(), "Snap", -1.0, -1.0, &[("u", "input", 2.0)]);
+    let fmu = Fmu::open(&path).unwrap();
+    let u = |inst: &Instance| {
+        let mut v = [0.0];
+        inst.get_real(&[2], &mut v).unwrap();
+        v[0]
+    };
+    let mut a = initialised(&fmu, "a");
+    let stale = a.get_fmu_state().unwrap();
+    drop(a);
+    let mut b = initialised(&fmu, "b");
+    let kept = b.get_fmu_state().unwrap();
+    b.set_real(&[2], &[7.0]).unwrap();
+    let e = b.set_fmu_state(&stale).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("fmi2SetFMUstate was given a snapshot of instance a"),
+        "{e}"
+    );
+    assert_eq!(u(&b), 7.0, "a refused snapshot changes nothing");
+    b.set_fmu_state(&kept).unwrap();
+    assert_eq!(u(&b), 2.0);
+    b.free_fmu_state(kept).unwrap();
+    assert!(b.free_fmu_state(stale).is_err());
+}
+
+/// FMI 2.0 §2.1.3 allows no call after `fmi2Fatal`: when freeing a snapshot on an instance's
+/// drop answers it, neither the next snapshot nor the instance is freed (the hold FMU aborts
+/// the process on either), and the FMU takes no new instance.
+#[test]
+fn a_fatal_free_of_a_snapshot_on_drop_is_the_last_call() {
+    let dir = tempfile::tempdir().unwrap();
+    let vars = [("u", "input", 2.0)];
+    let path = build_hold_failing(
+        dir.path(),
+        "FreeFatal",
+        (-1.0, "FATAL_FREE_STATE"),
+        &vars,
+        &[],
+    );
+    let fmu = Fmu::open(&path).unwrap();
+    let mut inst = initialised(&fmu, "fatal");
+    for _ in 0..2 {
+        drop(inst.get_fmu_state().unwrap());
+    }
+    drop(inst);
+    let e = fmu.instantiate("next").err().unwrap();
+    assert!(
+        e.is_fatal() && e.to_string().contains("fmi2Instantiate not called"),
+        "{e}"
+    );
+}
+
+/// After a cancelled step only `fmi2FreeInstance` may be called (FMI 2.0 §4.2.3): the drop frees
+/// no snapshot (the hold FMU aborts on `fmi2FreeFMUstate` then), and a new instance works.
+#[test]
+fn after_a_cancelled_step_the_drop_frees_the_instance_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let vars = [("u", "input", 2.0)];
+    let path = build_hold_failing(dir.path(), "Cancelled", (0.0, "STUCK"), &vars, &[]);
+    let fmu = Fmu::open(&path).unwrap();
+    let mut inst = initialised(&fmu, "cancelled");
+    drop(inst.get_fmu_state().unwrap());
+    let e = inst.do_step(0.0, 0.1).unwrap_err();
+    assert!(e.to_string().contains("of the pending step"), "{e}");
+    drop(inst);
+    let next = initialised(&fmu, "next");
+    let mut v = [0.0];
+    next.get_real(&[2], &mut v).unwrap();
+    assert_eq!(v, [2.0]);
 }
 
 #[test]

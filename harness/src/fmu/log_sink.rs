@@ -4,9 +4,10 @@
 
 use super::ffi;
 use crate::model_description::{ModelDescription, VarType};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::ffi::CStr;
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 /// What an FMU logs that its user must see (FMI 2.0 §2.1.5), kept per instance by its log
 /// callback: the communication point its messages are told at, and its problems (messages of
@@ -34,6 +35,79 @@ struct SinkState {
     warned_in_step: bool,
     /// Whether such an unexplained warning was told already (once per instance).
     unexplained_told: bool,
+}
+
+/// The sinks of the instances an FMU may still log for, by the number each instance is known
+/// to its FMU by: its `componentEnvironment` is that number, not an address. A message comes
+/// back with whatever the FMU holds, and a number is looked up, never trusted as a pointer: one
+/// logged after its instance was freed, or with an environment the FMU made up, finds no sink
+/// and is told as one without an environment is.
+static SINKS: Mutex<BTreeMap<usize, Arc<LogSink>>> = Mutex::new(BTreeMap::new());
+
+/// The next instance's number; from 1, so that no environment is null, and never reused.
+static NEXT_ID: AtomicUsize = AtomicUsize::new(1);
+
+fn sinks() -> std::sync::MutexGuard<'static, BTreeMap<usize, Arc<LogSink>>> {
+    // A panic while holding it leaves the map whole: take it anyway.
+    SINKS.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// An instance's sink, registered for its FMU's messages under a number of its own, also the
+/// instance's identity (the owner of its snapshots). Unregistered on drop, unless kept for an
+/// FMU that is never freed and may log on ([`Self::keep`]).
+pub(super) struct Registered {
+    id: usize,
+    sink: Arc<LogSink>,
+    kept: bool,
+}
+
+impl Registered {
+    pub(super) fn new(sink: LogSink) -> Registered {
+        let id = NEXT_ID.fetch_add(1, Ordering::Relaxed);
+        let sink = Arc::new(sink);
+        sinks().insert(id, Arc::clone(&sink));
+        Registered {
+            id,
+            sink,
+            kept: false,
+        }
+    }
+
+    /// The number this instance is known by, unique in the process.
+    pub(super) fn id(&self) -> usize {
+        self.id
+    }
+
+    /// The `componentEnvironment` to give the FMU: the number as a pointer-sized value.
+    pub(super) fn environment(&self) -> ffi::ComponentEnvironment {
+        std::ptr::without_provenance_mut(self.id)
+    }
+
+    /// Leaves the sink registered for the rest of the process, for a component that is not
+    /// freed and whose FMU may still log.
+    pub(super) fn keep(&mut self) {
+        self.kept = true;
+    }
+}
+
+impl std::ops::Deref for Registered {
+    type Target = LogSink;
+    fn deref(&self) -> &LogSink {
+        &self.sink
+    }
+}
+
+impl Drop for Registered {
+    fn drop(&mut self) {
+        if !self.kept {
+            sinks().remove(&self.id);
+        }
+    }
+}
+
+/// The sink registered under the environment `env`, if any.
+fn registered(env: ffi::ComponentEnvironment) -> Option<Arc<LogSink>> {
+    sinks().get(&env.addr()).cloned()
 }
 
 /// A held problem: the level it is printed at, the line printed, and the FMU's message.
@@ -276,7 +350,7 @@ pub(super) unsafe extern "C" fn log_message(
 }
 
 /// [`log_message`]'s body. Safety: `instance`, `category` and `message` are NUL-terminated
-/// strings (or null) valid for the call, and `env` is null or an instance's `LogSink`.
+/// strings (or null) valid for the call; `env` may be anything.
 unsafe fn log_message_unguarded(
     env: ffi::ComponentEnvironment,
     instance: ffi::Str,
@@ -285,9 +359,8 @@ unsafe fn log_message_unguarded(
     message: ffi::Str,
 ) {
     let (instance, category) = (c_text(instance), c_text(category));
-    // SAFETY: a non-null `env` is the boxed `LogSink` of the instance, alive while it exists.
-    let sink = (!env.is_null()).then(|| unsafe { &*(env as *const LogSink) });
-    let message = match sink {
+    let sink = registered(env);
+    let message = match &sink {
         Some(sink) => sink.expand(&c_text(message)),
         None => expand_references(&c_text(message), |_, _| None),
     };
@@ -371,6 +444,47 @@ mod tests {
 </fmiModelDescription>"#;
         let sink = LogSink::for_description(&ModelDescription::parse(xml).unwrap());
         assert_eq!(sink.expand("#r7#, #i7#, #b7#, #s7#"), "x, n, on, #s7#");
+    }
+
+    /// What an FMU hands back as its environment is looked up, never dereferenced: a number
+    /// no live instance has (freed, kept or made up) finds nothing, and a message with it is
+    /// told without one.
+    #[test]
+    fn an_environment_is_a_number_looked_up_while_its_instance_lives() {
+        let first = Registered::new(LogSink::default());
+        let second = Registered::new(LogSink::default());
+        assert_ne!(first.id(), second.id());
+        let env = first.environment();
+        assert!(!env.is_null());
+        assert!(Arc::ptr_eq(&registered(env).unwrap(), &first.sink));
+        drop(first);
+        assert!(registered(env).is_none(), "unregistered with its instance");
+        let mut kept = second;
+        kept.keep();
+        let kept_env = kept.environment();
+        drop(kept);
+        assert!(
+            registered(kept_env).is_some(),
+            "kept for an FMU never freed"
+        );
+        assert!(registered(std::ptr::without_provenance_mut(usize::MAX)).is_none());
+        let text = |t: &CStr| t.as_ptr();
+        for env in [
+            env,
+            std::ptr::null_mut(),
+            std::ptr::without_provenance_mut(3),
+        ] {
+            // SAFETY: NUL-terminated strings valid for the call.
+            unsafe {
+                log_message(
+                    env,
+                    text(c"plant"),
+                    ffi::ERROR,
+                    text(c"logStatusError"),
+                    text(c"after its free"),
+                )
+            };
+        }
     }
 
     #[test]

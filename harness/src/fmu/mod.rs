@@ -21,12 +21,13 @@ pub(crate) use archive::description_in;
 use archive::{open_archive, platforms_in};
 pub use archive::{platforms_text, read_description, Contents, Platform};
 pub use ffi::REQUIRED_SYMBOLS;
-use log_sink::{c_text, log_message, print_problems, reason_of, LogSink};
+use log_sink::{c_text, log_message, print_problems, reason_of, LogSink, Registered};
 
 use crate::model_description::{ModelDescription, ModelDescriptionError};
 use crate::platform;
 use std::ffi::{c_int, CString};
 use std::path::{Path, PathBuf};
+use std::ptr::NonNull;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Once};
 
@@ -305,28 +306,32 @@ impl Fmu {
         static FORWARD: Once = Once::new();
         // SAFETY: `log_message` has the signature the shim calls and lives for the program.
         FORWARD.call_once(|| unsafe { ffi::ghv_logger_forward_to(log_message) });
-        let sink = Box::new(LogSink::for_description(&self.description));
-        let callbacks = Box::new(ffi::CallbackFunctions {
+        let sink = Registered::new(LogSink::for_description(&self.description));
+        // Owned through a raw pointer from here on: the component keeps this address, which no
+        // move of the instance may retag or invalidate.
+        let callbacks = NonNull::from(Box::leak(Box::new(ffi::CallbackFunctions {
             logger: ffi::ghv_fmi2_logger,
             allocate_memory: ffi::calloc,
             free_memory: ffi::free,
             step_finished: None,
-            component_environment: &*sink as *const LogSink as ffi::ComponentEnvironment,
-        });
-        // SAFETY: every pointer is valid for the call; `callbacks` and `sink` are boxed and
-        // owned by the returned instance, so they outlive the component, as FMI 2.0 requires.
+            component_environment: sink.environment(),
+        })));
+        // SAFETY: every pointer is valid for the call; the instance returned frees `callbacks`
+        // only after the component (or never), as FMI 2.0 requires.
         let component = unsafe {
             (self.library.fns.instantiate)(
                 name_c.as_ptr(),
                 ffi::CO_SIMULATION,
                 self.guid.as_ptr(),
                 self.resource_uri.as_ptr(),
-                &*callbacks,
+                callbacks.as_ptr(),
                 ffi::FALSE,
                 ffi::TRUE,
             )
         };
         if component.is_null() {
+            // SAFETY: from `Box::leak` above; an FMU that made no instance keeps no callbacks.
+            drop(unsafe { Box::from_raw(callbacks.as_ptr()) });
             return Err(FmuError::Instantiate {
                 instance: instance_name.to_string(),
                 detail: sink.take(),
@@ -336,7 +341,7 @@ impl Fmu {
             component,
             name: instance_name.to_string(),
             library: Arc::clone(&self.library),
-            callbacks: Some(callbacks),
+            callbacks,
             sink,
             snapshots: Vec::new(),
             step: StepState::Done,
@@ -470,12 +475,13 @@ fn uri_path_bytes(path: &Path) -> Vec<u8> {
 /// A snapshot made by `fmi2GetFMUstate` or `fmi2DeSerializeFMUstate` of one instance, which
 /// alone takes it back ([`Instance::set_fmu_state`], [`Instance::free_fmu_state`]). The FMU owns
 /// its memory: a snapshot dropped without being freed is freed with its instance (which, after
-/// `fmi2Fatal` or during a pending step, frees nothing).
+/// `fmi2Fatal` or during a pending step, frees nothing, and after a cancelled step only itself,
+/// as FMI 2.0 §4.2.3 allows nothing else).
 #[derive(Debug)]
 pub struct FmuState {
     ptr: ffi::FmuState,
-    /// The component that made it.
-    owner: ffi::Component,
+    /// The number of the instance that made it, never another's (addresses are reused).
+    owner: usize,
     owner_name: String,
 }
 
@@ -485,9 +491,9 @@ pub struct Instance {
     component: ffi::Component,
     name: String,
     library: Arc<Library>,
-    /// The callbacks the component holds, kept as long as it may call them.
-    callbacks: Option<Box<ffi::CallbackFunctions>>,
-    sink: Box<LogSink>,
+    /// The callbacks the component holds (from `Box::leak`), freed after it, or never.
+    callbacks: NonNull<ffi::CallbackFunctions>,
+    sink: Registered,
     /// Snapshots made and not yet freed, freed before the instance is.
     snapshots: Vec<ffi::FmuState>,
     step: StepState,
@@ -506,13 +512,6 @@ impl Instance {
                 Ok(())
             }
             _ => Err(self.status_error(call(), status)),
-        }
-    }
-
-    /// Leaves the callbacks to a component that is not freed, which may still hold them.
-    fn leak_callbacks(&mut self) {
-        if let Some(callbacks) = self.callbacks.take() {
-            Box::leak(callbacks);
         }
     }
 
@@ -857,14 +856,14 @@ impl Instance {
         self.snapshots.push(ptr);
         FmuState {
             ptr,
-            owner: self.component,
+            owner: self.sink.id(),
             owner_name: self.name.clone(),
         }
     }
 
     /// Refuses a snapshot another instance made: its pointer means nothing to this one.
     fn own(&self, state: &FmuState, call: &'static str) -> Result<(), FmuError> {
-        if state.owner == self.component && self.snapshots.contains(&state.ptr) {
+        if state.owner == self.sink.id() && self.snapshots.contains(&state.ptr) {
             Ok(())
         } else {
             Err(FmuError::ForeignState {
@@ -929,37 +928,51 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
-        let path = self.library.path.display();
-        let fatal = self.library.fatal.load(Ordering::Relaxed);
-        if fatal || self.step == StepState::Pending {
+        let path = self.library.path.display().to_string();
+        // After a cancelled step only fmi2FreeInstance may be called (FMI 2.0 §4.2.3): the
+        // snapshots go with the instance.
+        if self.fns("fmi2FreeFMUstate").is_ok() {
+            for mut ptr in std::mem::take(&mut self.snapshots) {
+                // SAFETY: a live snapshot of this still-live component, freed once (the list
+                // is emptied).
+                let s = unsafe { (self.library.fns.free_fmu_state)(self.component, &mut ptr) };
+                if !matches!(s, ffi::OK | ffi::WARNING) {
+                    // A drop has no caller to tell: the user is told. After fmi2Fatal nothing
+                    // more is called, the free of the instance included (below).
+                    let e = self.status_error("fmi2FreeFMUstate".into(), s);
+                    if e.is_fatal() {
+                        log::error!("{e}; the instance is not freed");
+                        break;
+                    }
+                    log::warn!("{e}");
+                }
+            }
+        }
+        if let Err(FmuError::NotCalled {
+            why: why @ (Barred::FatalBefore | Barred::StillPending),
+            ..
+        }) = self.fns("fmi2FreeInstance")
+        {
             // No call after fmi2Fatal (FMI 2.0 §2.1.3) nor during a pending step (§4.2.3),
-            // not even a free: the component keeps its callbacks. A step may still be running
-            // in the slave, which may call back into them and runs the binary's code, so then
-            // the binary stays loaded for the rest of the process too, and its folder until
-            // the process's last act (`temporary::remove_all`); after fmi2Fatal alone the binary, of
-            // which nothing runs any more, is unloaded.
-            let why = if fatal {
-                Barred::FatalBefore
-            } else {
-                Barred::StillPending
-            };
+            // not even a free: the component keeps its callbacks and its sink stays
+            // registered. A step may still be running in the slave, which may call back into
+            // them and runs the binary's code, so then the binary stays loaded for the rest of
+            // the process too, and its folder until the process's last act
+            // (`temporary::remove_all`); after fmi2Fatal alone the binary, of which nothing
+            // runs any more, is unloaded.
             log::debug!(target: "fmu", "not freeing {} of {path}: {why}", self.name);
             self.sink.flush();
-            Box::leak(std::mem::take(&mut self.sink));
-            self.leak_callbacks();
-            if self.step == StepState::Pending {
+            self.sink.keep();
+            if why == Barred::StillPending {
                 std::mem::forget(Arc::clone(&self.library));
             }
             return;
         }
         log::debug!(target: "fmu", "freeing {} of {path}", self.name);
-        for mut ptr in std::mem::take(&mut self.snapshots) {
-            // SAFETY: a live snapshot of this still-live component, freed once (the list is
-            // emptied). A failure cannot be reported from a drop; the instance goes next.
-            unsafe { (self.library.fns.free_fmu_state)(self.component, &mut ptr) };
-        }
         // SAFETY: the component came from this library's fmi2Instantiate and is freed once.
         unsafe { (self.library.fns.free_instance)(self.component) };
+        // SAFETY: from `Box::leak` in `instantiate`; the component that held it is freed.
+        drop(unsafe { Box::from_raw(self.callbacks.as_ptr()) });
         self.sink.flush();
     }
 }
