@@ -597,7 +597,8 @@ pub unsafe fn strings<M: Model, T>(
     unsafe {
         call::<M>(c, f, |inst| {
             let checked = input(vr, nvr, "vr[]").and_then(|vrs| {
-                input(value, nvr, "value[]")?;
+                // Checked, not read: for fmi2GetString it is the master's output.
+                array(value, nvr, "value[]")?;
                 inst.slave.get(vrs, None, |_, _| Ok(()))
             });
             Outcome::from(checked)
@@ -606,6 +607,12 @@ pub unsafe fn strings<M: Model, T>(
 }
 
 // ---- FMU state ----------------------------------------------------------------------------
+
+#[cfg(not(target_pointer_width = "64"))]
+compile_error!(
+    "FMU-state handles take the top 16 bits no user-space address has, which holds on the \
+     64-bit platforms only (linux64, win64, darwin64)"
+);
 
 /// The FMU states this library handed out and has not freed, by handle. The `fmi2FMUstate` a
 /// master gets is a handle, not an address: a number never handed out twice, with the top 16
@@ -721,14 +728,20 @@ fn not_made_here(state: fmi2FMUstate) -> String {
 /// # Safety
 /// A non-NULL `slot` that is no handle is valid to read and write.
 unsafe fn slot_of<'a>(slot: *mut fmi2FMUstate) -> Result<Option<&'a mut fmi2FMUstate>, String> {
+    no_handle(slot)?;
+    // SAFETY: by the caller's contract.
+    Ok(unsafe { slot.as_mut() })
+}
+
+/// Refuses a state passed where the address of the master's pointer to one is due.
+fn no_handle(slot: *mut fmi2FMUstate) -> Result<(), String> {
     if slot as usize & HANDLE_TAG == HANDLE_TAG {
         return Err(format!(
             "FMUstate {slot:p} is a state of this FMU (live or freed), where the address of a \
              pointer to one is due"
         ));
     }
-    // SAFETY: by the caller's contract.
-    Ok(unsafe { slot.as_mut() })
+    Ok(())
 }
 
 /// `*slot` becomes `value`, owned by `owner` from now on: written into the state it holds,
@@ -869,11 +882,12 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
 ) -> fmi2Status {
     unsafe {
         call::<M>(c, Function::DeSerializeFmuState, |inst| {
-            let slot = match slot_of(state) {
-                Ok(Some(slot)) => slot,
-                Ok(None) => return Outcome::error("FMUstate is NULL"),
-                Err(why) => return Outcome::error(why),
-            };
+            if state.is_null() {
+                return Outcome::error("FMUstate is NULL");
+            }
+            if let Err(why) = no_handle(state) {
+                return Outcome::error(why);
+            }
             let opened = input(serialized.cast::<u8>(), size, "serializedState").and_then(|b| {
                 let guid = description::guid::<M>().map_err(|e| e.to_string())?;
                 let restored = envelope::open::<Slave<M>>(guid, b).map_err(|e| e.to_string())?;
@@ -881,7 +895,10 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(
                 Ok(restored)
             });
             match opened {
-                Ok(restored) => store(owner_of(inst), slot, restored),
+                // SAFETY: not NULL and no handle (checked), so valid by the contract. Taken
+                // only now that the serialized bytes are no longer borrowed: the master's
+                // pointer may lie among them.
+                Ok(restored) => store(owner_of(inst), &mut *state, restored),
                 Err(why) => Outcome::error(why),
             }
         })

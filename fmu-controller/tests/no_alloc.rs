@@ -137,12 +137,22 @@ fn fly(
 
 const STEPS: usize = 300;
 
+/// The shortest flight of the three methods (M2, lost at about 0.8 s) still checks this many
+/// steps: a flight ended at once would check none.
+const FEWEST_STEPS: i32 = 50;
+
 #[test]
 fn a_plant_step_allocates_nothing() {
     for method in [1, 2, 3] {
+        let mut flown = 0;
         fly(method, 1, STEPS, |k, plant, _| {
             assert_eq!(plant, 0, "plant do_step at k = {k} allocated {plant} times");
+            flown += 1;
         });
+        assert!(
+            flown > FEWEST_STEPS,
+            "method {method} flew only {flown} steps"
+        );
     }
 }
 
@@ -151,13 +161,19 @@ fn a_plant_step_allocates_nothing() {
 fn a_controller_step_without_redesign_allocates_nothing() {
     let never = STEPS as i32 + 1;
     for method in [1, 2, 3] {
+        let mut flown = 0;
         let designs = fly(method, never, STEPS, |k, _, controller| {
             assert_eq!(
                 controller, 0,
                 "controller do_step (method {method}) at k = {k} allocated {controller} times"
             );
+            flown += 1;
         });
         assert_eq!(designs, 1, "only the initial design");
+        assert!(
+            flown > FEWEST_STEPS,
+            "method {method} flew only {flown} steps"
+        );
     }
 }
 
@@ -191,7 +207,7 @@ fn an_m2_controller_step_with_redesign_allocates_nothing() {
         );
         flown += 1;
     });
-    assert!(flown > 50, "M2 flew only {flown} steps");
+    assert!(flown > FEWEST_STEPS, "M2 flew only {flown} steps");
     assert_eq!(designs, flown, "M2: not a design per step flown");
 }
 

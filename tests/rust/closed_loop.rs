@@ -25,6 +25,7 @@ impl Fmus {
         let exe = Path::new(ghv_bin);
         let open = |p: &pack::Packable| {
             let lib = exe.with_file_name(cargo_library_name(HOST, p.model_identifier));
+            crate::assert_library_current(&lib);
             let fmu = p.write_fmu(&lib, dir.path()).unwrap();
             Fmu::open(&fmu).unwrap()
         };

@@ -36,7 +36,9 @@ fn copies() -> ghv_harness::connect::Links {
 
 /// Controller-spec §1: the controller's defaults are the plant's trim and linearisation at
 /// the paper's condition, so copying them there changes nothing; every trim value (but q, 0
-/// at any trim) and all 35 entries of A0, B0 are copied.
+/// at any trim) and all 35 entries of A0, B0 are copied. Both sides come from `ghv_plant`'s
+/// trim and linearisation, so this checks the wiring (names, value references, the copy
+/// list); the values against the spec's are checked in `fmu-controller/src/defaults.rs`.
 #[test]
 fn controller_defaults_are_the_plants_trim_values_at_the_papers_condition() {
     let links = copies();

@@ -149,7 +149,9 @@ pub fn library_path(identifier: &str) -> PathBuf {
         .ancestors()
         .nth(2)
         .expect("the test binary is in target/release/deps");
-    release.join(format!("lib{identifier}.so"))
+    let path = release.join(format!("lib{identifier}.so"));
+    crate::assert_library_current(&path);
+    path
 }
 
 impl Api {

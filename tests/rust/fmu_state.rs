@@ -127,9 +127,11 @@ fn a_snapshot_serves_only_the_instance_that_made_it() {
     assert!(b.0.plant.serialize_fmu_state(&snap).is_err());
     let err = b.0.plant.free_fmu_state(snap).unwrap_err();
     assert!(matches!(err, FmuError::ForeignState { .. }), "{err}");
-    // b is untouched and flies on; a frees the snapshot it still tracks when it goes.
-    b.fly(10);
-    a.fly(10);
+    // b is untouched: it flies on as a, which started alike and was asked nothing foreign;
+    // a frees the snapshot it still tracks when it goes.
+    let (rows_a, rows_b) = (a.fly(10), b.fly(10));
+    assert_eq!(rows_b.len(), 10);
+    assert_eq!(first_difference(&rows_a, &rows_b), None);
 }
 
 // ---- the same through the C API, for what a master of its own may do ----------------------

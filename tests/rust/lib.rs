@@ -10,6 +10,61 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// What the FMU libraries are compiled from, relative to the workspace: the Rust sources of
+/// their crates and the files those include (what cargo's own fingerprint of them reads).
+const LIBRARY_SOURCES: [&str; 9] = [
+    "fmi2-export/src",
+    "fmi2-export/cdylib-build.rs",
+    "fmu-plant/src",
+    "fmu-plant/cdylib",
+    "fmu-plant/params.json",
+    "fmu-controller/src",
+    "fmu-controller/cdylib",
+    "placement/src",
+    "LICENSE-MIT",
+];
+
+/// Panics, naming the newer file, when the FMU library `lib` (built beside the test binaries)
+/// is older than a source of it. The system tests load the libraries of the last
+/// `cargo build --release --workspace`, which `cargo test` does not redo (they are no
+/// dependency of this crate, cargo cannot have one on a `cdylib`): after an edit they would
+/// test the code before it and pass. A library not built yet is the caller's to report.
+pub fn assert_library_current(lib: &Path) {
+    let Ok(built) = std::fs::metadata(lib).and_then(|m| m.modified()) else {
+        return;
+    };
+    let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let mut newest: Option<(std::time::SystemTime, PathBuf)> = None;
+    let mut pending: Vec<PathBuf> = LIBRARY_SOURCES.iter().map(|s| workspace.join(s)).collect();
+    while let Some(path) = pending.pop() {
+        let meta = std::fs::metadata(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        if meta.is_dir() {
+            for entry in std::fs::read_dir(&path).unwrap() {
+                let entry = entry.unwrap().path();
+                let rust = entry.extension().is_some_and(|e| e == "rs");
+                if rust || entry.is_dir() {
+                    pending.push(entry);
+                }
+            }
+        } else {
+            let modified = meta.modified().unwrap();
+            if newest.as_ref().is_none_or(|(t, _)| modified > *t) {
+                newest = Some((modified, path));
+            }
+        }
+    }
+    if let Some((modified, path)) = newest.filter(|(t, _)| *t > built) {
+        let by = modified.duration_since(built).unwrap_or_default();
+        panic!(
+            "{} is older than {} (by {:.1} s): run `cargo build --release --workspace` first, \
+             or the tests load the FMU code before that edit",
+            lib.display(),
+            path.display(),
+            by.as_secs_f64()
+        );
+    }
+}
+
 /// The C source and model description of the lag FMU.
 pub const LAG_C: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/c/lag.c");
 pub const LAG_XML: &str = include_str!("../c/lag.xml");
@@ -306,6 +361,14 @@ where
     S: AsRef<std::ffi::OsStr>,
 {
     let args: Vec<std::ffi::OsString> = args.into_iter().map(|a| a.as_ref().into()).collect();
+    // The commands that pack the project's FMUs from the libraries beside the binary.
+    if args.first().is_some_and(|c| c == "pack" || c == "run") {
+        use ghv_harness::{pack, platform};
+        for fmu in [&pack::PLANT, &pack::CONTROLLER] {
+            let name = platform::cargo_library_name(platform::HOST, fmu.model_identifier);
+            assert_library_current(&Path::new(bin).with_file_name(name));
+        }
+    }
     let mut tries = 0;
     loop {
         let mut command = Command::new(bin);

@@ -823,7 +823,10 @@ fn method_all_flies_the_three_designs() {
 /// README, "Known deviations and limits": from the paper's trim M1 loses the commands whose
 /// transient holds the throttle at a limit (M1 stabilises the short period with the throttle
 /// too), and flies those that clip it briefly or not at all. Each pair is a step inside and
-/// one outside the bounds of the README's table; all of those losses come within 25 s.
+/// one outside the bounds of the README's table; all of those losses come within 25 s. The
+/// bounds were bisected with `ghv run` itself (no independent source has them): the pairs pin
+/// the documented envelope against regressions. What is checked independently of them is the
+/// reason, below: a lost flight held the throttle at its limit, a flown one did not for long.
 #[test]
 fn m1_loses_the_commands_whose_throttle_clips_and_flies_those_inside() {
     let p = packed();

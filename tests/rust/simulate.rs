@@ -315,6 +315,22 @@ fn wrong_fmi_version_is_one_error_line() {
     assert_one_error_line(&r, &["fmiVersion=\"3.0\""]);
 }
 
+/// A model description that is no well-formed XML (cut short, a tag left open, text that is
+/// no XML), in `simulate` and in `info`: one error line naming the file and saying so.
+#[test]
+fn malformed_xml_is_one_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let cut = &LAG_XML[..LAG_XML.find("<ModelVariables>").unwrap() + 30];
+    let open_tag = LAG_XML.replacen("</ModelVariables>", "", 1);
+    for xml in [cut.to_string(), open_tag, "not xml at all".to_string()] {
+        let fmu = build_lag_with_xml(dir.path(), xml.clone());
+        let r = simulate(&fmu, &dir.path().join("o.csv"), NO_ARGS);
+        assert_one_error_line(&r, &["Lag.fmu", "malformed modelDescription.xml"]);
+        let r = run_ghv(GHV, ["info".as_ref(), fmu.as_os_str()]);
+        assert_one_error_line(&r, &["Lag.fmu", "malformed modelDescription.xml"]);
+    }
+}
+
 #[test]
 fn missing_required_attribute_is_one_error_line() {
     let dir = tempfile::tempdir().unwrap();
