@@ -251,6 +251,14 @@ fn alpha_window(m1: Option<Flight>) -> Claim {
     let (Some(lo), Some(hi)) = (s.alpha_eff_min_deg, s.alpha_eff_max_deg) else {
         return not_measured(c, "the plant's output alpha_eff");
     };
+    // A non-finite sample makes the extremes NaN (null in summary.json): nothing to judge.
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Claim {
+            claim: c,
+            measured: "alpha_eff is not finite (NaN or infinite) in the flight".into(),
+            verdict: Verdict::Inconclusive,
+        };
+    }
     Claim {
         claim: c,
         measured: format!(
@@ -605,6 +613,13 @@ mod tests {
             "{}",
             c.measured
         );
+        for unknown in [f64::NAN, f64::INFINITY] {
+            s.alpha_eff_max_deg = Some(unknown);
+            runs.insert("M1".into(), (s.clone(), &damped));
+            let c = &evaluate(&runs, 0.01, 10.0)[1];
+            assert_eq!(c.verdict, Verdict::Inconclusive, "{unknown}");
+            assert!(c.measured.contains("not finite"), "{}", c.measured);
+        }
         s.alpha_eff_max_deg = None;
         runs.insert("M1".into(), (s, &damped));
         assert_eq!(evaluate(&runs, 0.01, 10.0)[1].verdict, Verdict::NotMeasured);

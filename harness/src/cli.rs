@@ -410,7 +410,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             )?;
             // Renamed into place only now that all three are whole, and all three before
             // anything is printed: a pack that fails while writing leaves the folder as it
-            // was, not one FMU of the two (only a rename itself failing could).
+            // was, not one FMU of the two (only a rename itself failing could, which a
+            // folder in the way of one would do: refused first).
+            for staged in [&plant, &controller, &ssp] {
+                staged.replaceable()?;
+            }
             let mut written = Vec::new();
             for staged in [plant, controller, ssp] {
                 written.push(staged.persist()?);

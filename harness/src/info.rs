@@ -107,10 +107,14 @@ fn aligned<const N: usize>(header: &[String; N], rows: &[[String; N]]) -> String
     }
     let mut out = String::new();
     for row in std::iter::once(header).chain(&rows) {
+        // Padded by hand: `format!`'s width stops at 65 535 (a longer cell would panic).
         let cells: Vec<String> = row
             .iter()
             .zip(widths)
-            .map(|(cell, w)| format!("{cell:<w$}"))
+            .map(|(cell, w)| {
+                let pad = w - cell.chars().count();
+                format!("{cell}{}", " ".repeat(pad))
+            })
             .collect();
         out.push_str(cells.join("  ").trim_end());
         out.push('\n');
@@ -307,6 +311,20 @@ mod tests {
     use super::*;
     use crate::fmu::Platform;
     use crate::ssd::{Component, Connection};
+
+    #[test]
+    fn columns_align_cells_of_any_length() {
+        let long = "d".repeat(70_000);
+        let header = ["name", "description"].map(String::from);
+        let text = aligned(
+            &header,
+            &[["x".into(), long.clone()], ["yy".into(), "e".into()]],
+        );
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], "name  description");
+        assert_eq!(lines[1], format!("x     {long}"));
+        assert_eq!(lines[2], "yy    e");
+    }
 
     #[test]
     fn the_system_report_lists_components_connections_values_and_what_does_not_fit() {

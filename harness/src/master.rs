@@ -204,11 +204,12 @@ impl TimeGrid {
         if !(start.is_finite() && t_end.is_finite() && step.is_finite()) {
             return Err(bad("the times and the step must be finite".into()));
         }
-        if step <= 0.0 {
-            return Err(bad("the step must be positive".into()));
-        }
+        // First: a step derived from the span (a default experiment's) is negative with it.
         if t_end <= start {
             return Err(bad("the stop time must be after the start".into()));
+        }
+        if step <= 0.0 {
+            return Err(bad("the step must be positive".into()));
         }
         let span = t_end - start;
         if !span.is_finite() {

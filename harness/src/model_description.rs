@@ -42,6 +42,12 @@ pub enum ModelDescriptionError {
         declared: String,
         problem: String,
     },
+    #[error("modelDescription.xml: <{element}> {attribute}=\"{value}\" is not a number")]
+    NotANumber {
+        element: &'static str,
+        attribute: &'static str,
+        value: String,
+    },
     #[error("modelDescription.xml: variable {name}: {attribute}=\"{value}\" is not valid")]
     BadAttribute {
         name: String,
@@ -485,16 +491,41 @@ struct SimpleType {
     attrs: RawTypeAttributes,
 }
 
+/// Its numbers as written, parsed where the attribute can be named ([`Self::read`]).
 #[derive(Deserialize)]
 struct RawDefaultExperiment {
-    #[serde(rename = "@startTime", default, deserialize_with = "number_attribute")]
-    start_time: Option<f64>,
-    #[serde(rename = "@stopTime", default, deserialize_with = "number_attribute")]
-    stop_time: Option<f64>,
-    #[serde(rename = "@tolerance", default, deserialize_with = "number_attribute")]
-    tolerance: Option<f64>,
-    #[serde(rename = "@stepSize", default, deserialize_with = "number_attribute")]
-    step_size: Option<f64>,
+    #[serde(rename = "@startTime")]
+    start_time: Option<String>,
+    #[serde(rename = "@stopTime")]
+    stop_time: Option<String>,
+    #[serde(rename = "@tolerance")]
+    tolerance: Option<String>,
+    #[serde(rename = "@stepSize")]
+    step_size: Option<String>,
+}
+
+impl RawDefaultExperiment {
+    fn read(self) -> Result<DefaultExperiment, ModelDescriptionError> {
+        let number = |text: Option<String>, attribute| {
+            text.map(|text| {
+                // Blanks around an xs:double are collapsed (`stopTime=" 1 "` is 1).
+                text.trim()
+                    .parse::<f64>()
+                    .map_err(|_| ModelDescriptionError::NotANumber {
+                        element: "DefaultExperiment",
+                        attribute,
+                        value: text.clone(),
+                    })
+            })
+            .transpose()
+        };
+        Ok(DefaultExperiment {
+            start_time: number(self.start_time, "startTime")?,
+            stop_time: number(self.stop_time, "stopTime")?,
+            tolerance: number(self.tolerance, "tolerance")?,
+            step_size: number(self.step_size, "stepSize")?,
+        })
+    }
 }
 
 /// `text` as a `modelIdentifier` of `element`: a C identifier, so that it can neither leave
@@ -617,12 +648,10 @@ impl RawModelDescription {
             model_exchange,
             variables,
             units,
-            default_experiment: self.default_experiment.map(|d| DefaultExperiment {
-                start_time: d.start_time,
-                stop_time: d.stop_time,
-                tolerance: d.tolerance,
-                step_size: d.step_size,
-            }),
+            default_experiment: self
+                .default_experiment
+                .map(RawDefaultExperiment::read)
+                .transpose()?,
             variable_step,
             once_per_process,
         })
@@ -1130,7 +1159,8 @@ mod tests {
         let bad = body.replace("stopTime=\" 2.5 \"", "stopTime=\"later\"");
         let err = ModelDescription::parse(&xml(OK_ROOT, &bad)).unwrap_err();
         assert!(
-            err.to_string().contains("\"later\" is not a number"),
+            err.to_string()
+                .contains("<DefaultExperiment> stopTime=\"later\" is not a number"),
             "{err}"
         );
     }

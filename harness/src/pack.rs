@@ -223,7 +223,9 @@ impl Packable {
             source,
         })?;
         let mut staged = Staged::create(path.clone()).map_err(write_err)?;
-        let mut zip = zip::ZipWriter::new(staged.file());
+        // Zipped in memory (an FMU is a few MB), then written at once: a writer on the file
+        // that fails (a full disk) would also print its own complaint when dropped.
+        let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
         let opts = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated);
         zip.start_file("modelDescription.xml", opts)
@@ -249,7 +251,8 @@ impl Packable {
                 .map_err(zip_err)?;
             zip.write_all(text.as_bytes()).map_err(write_err)?;
         }
-        zip.finish().map_err(zip_err)?;
+        let bytes = zip.finish().map_err(zip_err)?.into_inner();
+        staged.file().write_all(&bytes).map_err(write_err)?;
         Ok(staged)
     }
 }

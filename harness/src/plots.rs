@@ -328,13 +328,18 @@ pub fn samples(traj: &Trajectory, s: &Series) -> Option<Vec<(f64, f64)>> {
     )
 }
 
-/// A y-range holding every finite value, padded 5 %, never empty.
+/// Beyond this magnitude a figure's range is cut: the width of a wider one, or its padding,
+/// would overflow to infinity, which the plotting library does not survive (it loops).
+const Y_LIMIT: f64 = 1e300;
+
+/// A y-range holding every finite value, padded 5 %, never empty, within ±[`Y_LIMIT`].
 fn y_range(data: &[Vec<(f64, f64)>]) -> (f64, f64) {
     let (lo, hi) = data
         .iter()
         .flatten()
         .map(|p| p.1)
         .filter(|v| v.is_finite())
+        .map(|v| v.clamp(-Y_LIMIT, Y_LIMIT))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
         });
@@ -737,6 +742,10 @@ mod tests {
         assert!(lo < 2.0 && hi > 2.0);
         let (lo, hi) = y_range(&[vec![(0.0, 0.0), (1.0, 10.0), (2.0, f64::NAN)]]);
         assert_eq!((lo, hi), (-0.5, 10.5));
+        // Values whose span overflows: a finite range, cut at the limit.
+        let (lo, hi) = y_range(&[vec![(0.0, 1.7e308), (1.0, -1.7e308)]]);
+        assert!(lo.is_finite() && hi.is_finite() && lo < -Y_LIMIT && hi > Y_LIMIT);
+        assert!(hi < 2.0 * Y_LIMIT, "{hi}");
     }
 
     #[test]

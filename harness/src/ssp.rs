@@ -380,7 +380,9 @@ impl<'a> PaperCase<'a> {
             fmus.push((format!("resources/{}.fmu", md.model_identifier), bytes));
         }
         let mut staged = Staged::create(path.clone()).map_err(write_err)?;
-        let mut zip = zip::ZipWriter::new(staged.file());
+        // In memory, then written at once, as `pack` writes an FMU (a writer on a file that
+        // fails would also print its own complaint when dropped).
+        let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
         let deflated = zip::write::SimpleFileOptions::default()
             .compression_method(zip::CompressionMethod::Deflated);
         // An FMU is a zip archive already: stored as it is, it can be read without inflating.
@@ -392,7 +394,8 @@ impl<'a> PaperCase<'a> {
             zip.start_file(name, stored).map_err(zip_err)?;
             zip.write_all(&bytes).map_err(write_err)?;
         }
-        zip.finish().map_err(zip_err)?;
+        let bytes = zip.finish().map_err(zip_err)?.into_inner();
+        staged.file().write_all(&bytes).map_err(write_err)?;
         Ok(staged)
     }
 }

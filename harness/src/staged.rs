@@ -62,6 +62,21 @@ impl Staged {
         self.file.path()
     }
 
+    /// Refuses a destination the rename could not replace, a folder, before any archive of a
+    /// set is renamed (so that none is).
+    pub fn replaceable(&self) -> Result<(), PersistError> {
+        if self.destination.is_dir() {
+            return Err(PersistError {
+                path: self.destination.clone(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::IsADirectory,
+                    "a folder is in the way",
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// Renames the archive to its destination, replacing any file there, and returns that path.
     pub fn persist(self) -> Result<PathBuf, PersistError> {
         let Staged {

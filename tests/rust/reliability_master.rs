@@ -103,6 +103,34 @@ fn an_archive_without_a_model_description_is_one_error_line() {
     assert_one_error_line(&run_ghv(GHV, ["info", fmu.to_str().unwrap()]), &needles);
 }
 
+/// A model description the archive holds but this reader cannot inflate (a compression
+/// method it lacks, here PKWARE's "shrunk", method 1) is no missing one: the error says what
+/// the zip reader found.
+#[test]
+fn a_model_description_stored_by_an_unknown_method_is_one_error_line_saying_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = dir.path().join("Odd.fmu");
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let stored =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+    zip.start_file("modelDescription.xml", stored).unwrap();
+    zip.write_all(LAG_XML.as_bytes()).unwrap();
+    let mut bytes = zip.finish().unwrap().into_inner();
+    // The method field of the local header (offset 8) and of the central directory's (10).
+    for (signature, offset) in [(b"PK\x03\x04", 8), (b"PK\x01\x02", 10)] {
+        let at = bytes.windows(4).position(|w| w == signature).unwrap();
+        bytes[at + offset..at + offset + 2].copy_from_slice(&1u16.to_le_bytes());
+    }
+    std::fs::write(&fmu, bytes).unwrap();
+    let needles = [
+        "Odd.fmu",
+        "not a readable FMU (zip) archive",
+        "ompression method",
+    ];
+    assert_one_error_line(&simulate(&fmu, &dir.path().join("o.csv"), &[]), &needles);
+    assert_one_error_line(&run_ghv(GHV, ["info", fmu.to_str().unwrap()]), &needles);
+}
+
 #[test]
 fn an_ssp_archive_where_an_fmu_is_expected_is_one_error_line_naming_its_fmus() {
     let dir = tempfile::tempdir().unwrap();

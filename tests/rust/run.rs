@@ -462,6 +462,18 @@ fn a_failed_pack_leaves_the_folder_as_it_was() {
         .map(|d| d.map(|e| e.unwrap().file_name()).collect())
         .unwrap_or_default();
     assert!(left.is_empty(), "{left:?}");
+
+    // A folder where the second FMU goes: refused before the first is renamed into place.
+    let blocked = dir.path().join("blocked");
+    std::fs::create_dir_all(blocked.join("AdaptivePIF.fmu")).unwrap();
+    let r = run_ghv(GHV, ["pack", "--out", blocked.to_str().unwrap()]);
+    assert_one_error_line(&r, &["AdaptivePIF.fmu", "a folder is in the way"]);
+    let mut left: Vec<_> = std::fs::read_dir(&blocked)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["AdaptivePIF.fmu"], "only the folder");
 }
 
 /// The plant FMU packed into `dir` and run alone by `ghv simulate` with `args`: the command's

@@ -88,19 +88,40 @@ pub(crate) fn description_in<R: Read + std::io::Seek>(
             fmus: fmus.map(str::to_string).collect(),
         });
     }
-    let mut entry = archive.by_name("modelDescription.xml").map_err(|_| {
-        io_err(std::io::Error::new(
-            std::io::ErrorKind::NotFound,
-            "not in the archive",
-        ))
-    })?;
+    let entry = archive
+        .by_name("modelDescription.xml")
+        .map_err(|source| match source {
+            zip::result::ZipError::FileNotFound => io_err(std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                "not in the archive",
+            )),
+            // Compressed by a method this reader lacks, encrypted, damaged: said as it is.
+            source => FmuError::Zip {
+                path: path.to_path_buf(),
+                source,
+            },
+        })?;
     let mut xml = String::new();
-    entry.read_to_string(&mut xml).map_err(io_err)?;
+    entry
+        .take(MAX_DESCRIPTION_BYTES + 1)
+        .read_to_string(&mut xml)
+        .map_err(io_err)?;
+    if xml.len() as u64 > MAX_DESCRIPTION_BYTES {
+        return Err(io_err(std::io::Error::other(format!(
+            "larger than {} MiB, which no model description this master reads needs",
+            MAX_DESCRIPTION_BYTES >> 20
+        ))));
+    }
     ModelDescription::parse(&xml).map_err(|source| FmuError::Description {
         path: path.to_path_buf(),
         source,
     })
 }
+
+/// The largest `modelDescription.xml` read (bytes): a million one-line variables take about
+/// 130 MiB;
+/// a larger one is far more likely a damaged or hostile archive, read whole into memory.
+const MAX_DESCRIPTION_BYTES: u64 = 256 << 20;
 
 /// What an archive holds besides its model description.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]

@@ -51,6 +51,12 @@ pub enum FmuError {
         path: PathBuf,
         source: zip::result::ZipError,
     },
+    #[error("cannot unpack {} into {}: {source}", path.display(), into.display())]
+    Unpack {
+        path: PathBuf,
+        into: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{}: {source}", path.display())]
     Description {
         path: PathBuf,
@@ -259,12 +265,18 @@ impl Fmu {
                 });
             }
         }
-        archive
-            .extract(dir.path())
-            .map_err(|source| FmuError::Zip {
+        archive.extract(dir.path()).map_err(|source| match source {
+            // Writing failed (a full or read-only temporary folder): no fault of the archive.
+            zip::result::ZipError::Io(source) => FmuError::Unpack {
+                path: path.to_path_buf(),
+                into: dir.path().to_path_buf(),
+                source,
+            },
+            source => FmuError::Zip {
                 path: path.to_path_buf(),
                 source,
-            })?;
+            },
+        })?;
         let binary = platform::binary_name(platform::HOST, &description.model_identifier);
         let so = dir
             .path()
