@@ -12,6 +12,10 @@
 //! `fmi2FreeInstance` may still find the component freed, which no flag inside it can prevent.
 //! An FMU state is a handle into this library's table of states, never an address a master
 //! could get wrong.
+//!
+//! Inside, each function's `unsafe` block around `call` rests on that contract for `c`; the
+//! conversions of the master's pointers within (`input`, `output`, `slot_of`, `array`) state
+//! what they check and what they take from it.
 #![allow(clippy::missing_safety_doc)]
 
 use std::any::Any;

@@ -86,6 +86,9 @@ pub use fmi_sys::fmi2 as sys;
 #[macro_export]
 macro_rules! export_fmu {
     ($t:ty) => {
+        // SAFETY (every `unsafe` block below): each forwards the master's arguments unchanged
+        // to the function of `ffi` with the same contract, FMI 2.0's for that symbol, which the
+        // master calling the symbol keeps (the safety contract at the head of `ffi`).
         const _: () = {
             use $crate::ffi;
             use $crate::machine::Function;

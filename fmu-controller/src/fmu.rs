@@ -307,7 +307,7 @@ impl Model for Controller {
             ADAPT => Value::Boolean(s.adapt),
             ALPHA_ID => Value::Real(s.identifier.alpha),
             C_ID => Value::Real(s.identifier.c),
-            LAMBDA_ID => Value::Real(s.identifier.lambda_rad_s),
+            LAMBDA_ID => Value::Real(s.identifier.lambda_per_s),
             REDESIGN_EVERY => count(s.redesign_every),
             REDESIGN_TOLERANCE => Value::Real(s.redesign_tolerance),
             SCALED_REGRESSOR => Value::Boolean(s.identifier.scaled_regressor),
@@ -347,7 +347,7 @@ impl Model for Controller {
             (ADAPT, Value::Boolean(b)) => s.adapt = b,
             (ALPHA_ID, Value::Real(x)) => s.identifier.alpha = x,
             (C_ID, Value::Real(x)) => s.identifier.c = x,
-            (LAMBDA_ID, Value::Real(x)) => s.identifier.lambda_rad_s = x,
+            (LAMBDA_ID, Value::Real(x)) => s.identifier.lambda_per_s = x,
             (REDESIGN_EVERY, Value::Integer(n)) => {
                 s.redesign_every = u32::try_from(n).ok().filter(|n| *n >= 1).ok_or_else(|| {
                     ModelError::new(format!("redesign_every must be ≥ 1, got {n}"))
@@ -878,7 +878,7 @@ mod tests {
                 LAMBDA_ID,
                 Value::Real(2.0),
                 IdentifierSettings {
-                    lambda_rad_s: 2.0,
+                    lambda_per_s: 2.0,
                     ..default
                 },
             ),

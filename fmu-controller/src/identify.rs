@@ -16,7 +16,7 @@ pub struct IdentifierSettings {
     /// c of eq. (32), c > 0.
     pub c: f64,
     /// λ of Λ(s) = s + λ (eq. 31), 1/s (the spec writes rad/s); the FMU's `lambda_id`.
-    pub lambda_rad_s: f64,
+    pub lambda_per_s: f64,
     /// Gradient in the design-scaled regressor S φ̄ (true) or the paper's raw SI φ̄ (false).
     pub scaled_regressor: bool,
 }
@@ -27,7 +27,7 @@ impl Default for IdentifierSettings {
         IdentifierSettings {
             alpha: 0.001,
             c: 1.0,
-            lambda_rad_s: 5.0,
+            lambda_per_s: 5.0,
             scaled_regressor: true,
         }
     }
@@ -39,15 +39,15 @@ impl IdentifierSettings {
             && self.alpha < 2.0
             && self.c > 0.0
             && self.c.is_finite()
-            && self.lambda_rad_s > 0.0
-            && self.lambda_rad_s.is_finite();
+            && self.lambda_per_s > 0.0
+            && self.lambda_per_s.is_finite();
         if ok {
             Ok(())
         } else {
             Err(ControllerError::BadParameter(format!(
                 "the identifier needs 0 < alpha_id < 2, c_id > 0 and lambda_id > 0 (got \
                  alpha_id = {:?}, c_id = {:?}, lambda_id = {:?} 1/s)",
-                self.alpha, self.c, self.lambda_rad_s
+                self.alpha, self.c, self.lambda_per_s
             )))
         }
     }
@@ -208,7 +208,7 @@ impl Identifier {
         match self.coefficients {
             Some(f) if f.step_s == step_s => Ok(f),
             _ => {
-                let f = FilterCoefficients::new(self.settings.lambda_rad_s, step_s)?;
+                let f = FilterCoefficients::new(self.settings.lambda_per_s, step_s)?;
                 self.coefficients = Some(f);
                 Ok(f)
             }
@@ -221,7 +221,7 @@ impl Identifier {
         let phi_bar =
             SVector::<f64, 7>::from_iterator(self.x_bar.iter().chain(self.u_bar.iter()).copied());
         // z = s x̄ = Δx − λ x̄: the filtered derivative without differentiating.
-        let z = dx - self.x_bar * self.settings.lambda_rad_s;
+        let z = dx - self.x_bar * self.settings.lambda_per_s;
         let eps = z - self.theta * phi_bar;
         let scale = if self.settings.scaled_regressor {
             SVector::<f64, 7>::from(REGRESSOR_SCALE)
@@ -268,7 +268,7 @@ mod tests {
             (
                 "lambda 0",
                 IdentifierSettings {
-                    lambda_rad_s: 0.0,
+                    lambda_per_s: 0.0,
                     ..settings
                 },
             ),
@@ -539,7 +539,7 @@ mod tests {
             (1.0, h / 2.0, h / 2.0, h)
         );
         let settings = IdentifierSettings {
-            lambda_rad_s: 1e-323,
+            lambda_per_s: 1e-323,
             ..IdentifierSettings::default()
         };
         let mut id = Identifier::new(settings, Theta::zeros()).unwrap();
