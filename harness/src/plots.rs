@@ -705,6 +705,34 @@ pub fn draw_all(
 mod tests {
     use super::*;
 
+    /// `ghv run` refuses a plant output that would stand in a controller output the figures
+    /// read: so each such output must be on the list it checks.
+    #[test]
+    fn the_controller_outputs_the_figures_read_are_on_the_checked_list() {
+        use crate::model_description::{Causality, ModelDescription};
+        let controller = ModelDescription::parse(crate::pack::CONTROLLER.xml).unwrap();
+        let mut read = 0;
+        for series in FIGURES.iter().flat_map(|f| f.panels).flat_map(|p| p.series) {
+            let names = match series.signal {
+                Signal::Column(c) => vec![c],
+                Signal::Difference(a, b) => vec![a, b],
+            };
+            for name in names {
+                if controller
+                    .variable(name)
+                    .is_some_and(|v| v.causality == Causality::Output)
+                {
+                    assert!(crate::summary::FROM_CONTROLLER.contains(&name), "{name}");
+                    read += 1;
+                }
+            }
+        }
+        assert!(
+            read >= 4,
+            "the commands and the filtered references: {read}"
+        );
+    }
+
     #[test]
     fn differences_and_scales() {
         let mut t = Trajectory::new(vec!["V".into(), "V_star".into()]);

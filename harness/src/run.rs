@@ -82,6 +82,11 @@ pub enum RunError {
         "the plant's {0} is an input, which the controller drives, so --set-plant cannot set it"
     )]
     PlantInputSet(String),
+    #[error(
+        "the plant {plant} has an output {name}, which ghv run's summary and figures read from \
+         the controller: its column would stand in the controller's place (rename the plant's)"
+    )]
+    ShadowsController { plant: String, name: &'static str },
     #[error("both FMUs have a variable {name}: record {plant}.{name} or {controller}.{name}")]
     RecordAmbiguous {
         name: String,
@@ -162,6 +167,18 @@ impl<'a> Pair<'a> {
     /// case sets.
     pub fn new(plant: &'a Fmu, controller: &'a Fmu) -> Result<Self, RunError> {
         let wiring = connect::wire(&plant.description, &controller.description)?;
+        let output = |n: &str| {
+            (plant.description.variable(n)).is_some_and(|v| v.causality == Causality::Output)
+        };
+        if let Some(name) = crate::summary::FROM_CONTROLLER
+            .into_iter()
+            .find(|n| output(n))
+        {
+            return Err(RunError::ShadowsController {
+                plant: plant.description.model_identifier.clone(),
+                name,
+            });
+        }
         for (name, text) in [("method", "1"), ("V_ref", "0"), ("h_ref", "0")] {
             master::settable(&controller.description, name, text)?;
         }

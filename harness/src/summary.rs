@@ -102,6 +102,23 @@ impl Trajectory {
     }
 }
 
+/// The controller's outputs the summary, the claims and the figures read by name. Columns keep
+/// the plant's names bare (a controller output of a name the plant has is prefixed), so a
+/// plant output of one of these would be read in the controller's place: `ghv run` refuses
+/// such a plant ([`crate::run::Pair::new`]).
+pub const FROM_CONTROLLER: [&str; 10] = [
+    "V_star",
+    "h_star",
+    "throttle_cmd",
+    "elevon_cmd",
+    "saturated",
+    "kappa_X",
+    "designs",
+    "designs_rejected",
+    "designs_skipped",
+    "theta_drift",
+];
+
 #[derive(Debug, thiserror::Error, PartialEq)]
 #[error("the run has no output {0}, which the summary needs")]
 pub struct MissingColumn(pub String);
@@ -427,6 +444,34 @@ mod tests {
         assert!(rms(&[1e300, f64::NAN]).is_nan());
         assert_eq!(rms(&[1e300, f64::INFINITY]), f64::INFINITY);
         assert_eq!(max_abs_error(&[1.0, 5.0, 2.0], &[1.5, 2.0, 2.0]), 3.0);
+    }
+
+    /// The list `ghv run` checks plants against holds the controller's outputs among the
+    /// required columns and the optional ones read here, all of them outputs of the
+    /// committed controller and none an output of the committed plant.
+    #[test]
+    fn the_columns_read_from_the_controller_are_its_outputs() {
+        use crate::model_description::{Causality, ModelDescription};
+        let md = |xml| ModelDescription::parse(xml).unwrap();
+        let (plant, controller) = (md(crate::pack::PLANT.xml), md(crate::pack::CONTROLLER.xml));
+        let output = |md: &ModelDescription, n: &str| {
+            md.variable(n)
+                .is_some_and(|v| v.causality == Causality::Output)
+        };
+        for name in FROM_CONTROLLER {
+            assert!(output(&controller, name), "{name}");
+            assert!(!output(&plant, name), "{name}");
+        }
+        for name in REQUIRED_COLUMNS {
+            assert_eq!(
+                output(&controller, name),
+                FROM_CONTROLLER.contains(&name),
+                "{name}"
+            );
+        }
+        for name in ["saturated", "designs_skipped", "theta_drift"] {
+            assert!(FROM_CONTROLLER.contains(&name), "{name}, read as optional");
+        }
     }
 
     fn synthetic() -> (Trajectory, Case, Commands) {

@@ -964,6 +964,32 @@ fn stand_in_plant_held_at_trim_flies_to_the_end() {
     assert_eq!(json["runs"]["M1"]["t_reached"], 0.5);
 }
 
+/// A plant with an output named as a controller output the summary reads (`V_star`, the
+/// filtered command) would have its column read as the controller's, and the tracking claim
+/// judged on it: refused before anything is flown or written.
+#[test]
+fn a_plant_output_in_the_place_of_a_controller_output_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, controller) = pack(&dir.path().join("fmus"));
+    let mut vars = reals(&stand_in_variables());
+    vars.push(("V_star", "output", "Real", 7.0));
+    let plant = build_hold_typed(dir.path(), "ShadowPlant", -1.0, -1.0, &vars, &[]);
+    let out = dir.path().join("results");
+    let (r, json) = run_in(
+        &out,
+        &plant,
+        &controller,
+        &["--method", "m1", "--t-end", "0.1"],
+    );
+    assert_eq!(r.status.code(), Some(1), "{r:?}");
+    assert_one_error_line(
+        &r,
+        &["ShadowPlant has an output V_star", "from the controller"],
+    );
+    assert!(json.is_null());
+    assert!(!out.join("M1.csv").exists());
+}
+
 /// Without `--V0`/`--h0` any plant flies at its own condition, even one off the paper's and
 /// without those parameters, and `summary.json` records the condition flown.
 #[test]
