@@ -48,6 +48,27 @@ pub enum ModelDescriptionError {
         attribute: &'static str,
         value: String,
     },
+    #[error("modelDescription.xml has no <ModelVariables>, which FMI 2.0 requires")]
+    NoModelVariables,
+    #[error("modelDescription.xml: a ScalarVariable (valueReference {0}) has an empty name")]
+    EmptyName(String),
+    #[error(
+        "modelDescription.xml: variable {name}: causality=\"{causality}\" with \
+         variability=\"{variability}\", which FMI 2.0 (§2.2.7) does not allow{why}"
+    )]
+    ForbiddenCombination {
+        name: String,
+        causality: &'static str,
+        variability: String,
+        /// Empty, or what makes this one forbidden.
+        why: &'static str,
+    },
+    #[error("modelDescription.xml: variable {name}: min=\"{min}\" is above max=\"{max}\"")]
+    EmptyRange {
+        name: String,
+        min: String,
+        max: String,
+    },
     #[error("modelDescription.xml: variable {name}: {attribute}=\"{value}\" is not valid")]
     BadAttribute {
         name: String,
@@ -432,6 +453,15 @@ fn within_depth(xml: &str) -> Result<(), ModelDescriptionError> {
                 "content after the root element".to_owned(),
             ));
         }
+        // The deserializer reads any root as the model description's.
+        if let (Event::Start(e) | Event::Empty(e), 0) = (&event, depth) {
+            if e.name().as_ref() != b"fmiModelDescription" {
+                return Err(ModelDescriptionError::Xml(format!(
+                    "the root element is <{}>, not <fmiModelDescription>",
+                    String::from_utf8_lossy(e.name().as_ref())
+                )));
+            }
+        }
         match event {
             Event::Start(_) => {
                 depth += 1;
@@ -602,8 +632,8 @@ impl RawModelDescription {
             .collect::<Result<Vec<_>, _>>()?;
         let raw_vars = self
             .model_variables
-            .map(|m| m.variables)
-            .unwrap_or_default();
+            .ok_or(ModelDescriptionError::NoModelVariables)?
+            .variables;
         let mut variables: Vec<ScalarVariable> = Vec::with_capacity(raw_vars.len());
         // The non-constant variables with a start value, as (reference space, value
         // reference): Integer and Enumeration share fmi2Get/SetInteger, so one space.
@@ -684,11 +714,41 @@ impl RawSimpleType {
     }
 }
 
+/// Why FMI 2.0's table of causality and variability (§2.2.7) forbids `variability` (as
+/// written) for a variable of `causality` and type `ty`, if it does; an unknown variability
+/// too. Only a variability the XML states is checked: its default, continuous, is absent.
+fn forbidden_combination(
+    causality: Causality,
+    variability: &str,
+    ty: VarType,
+) -> Option<&'static str> {
+    use Causality::*;
+    if !matches!(
+        variability,
+        "constant" | "fixed" | "tunable" | "discrete" | "continuous"
+    ) {
+        return Some(": no variability FMI 2.0 has");
+    }
+    match (causality, variability) {
+        (_, "continuous") if ty != VarType::Real => Some(": only a Real may be continuous"),
+        (Parameter | CalculatedParameter, "constant" | "discrete" | "continuous") => {
+            Some(": a parameter is fixed or tunable")
+        }
+        (Input, "constant" | "fixed" | "tunable") => Some(": an input is discrete or continuous"),
+        (Output, "fixed" | "tunable") => Some(": an output is constant, discrete or continuous"),
+        (Independent, v) if v != "continuous" => Some(": the independent variable is continuous"),
+        _ => None,
+    }
+}
+
 impl RawScalarVariable {
     fn validate(self, types: &[SimpleType]) -> Result<ScalarVariable, ModelDescriptionError> {
         let name = required(self.name, "ScalarVariable", "name")?;
         let element = format!("ScalarVariable name=\"{name}\"");
         let vr_text = required(self.value_reference, &element, "valueReference")?;
+        if name.is_empty() {
+            return Err(ModelDescriptionError::EmptyName(vr_text));
+        }
         let value_reference =
             vr_text
                 .trim()
@@ -710,6 +770,22 @@ impl RawScalarVariable {
             .ty
             .base()
             .ok_or_else(|| ModelDescriptionError::MissingType(name.clone()))?;
+        if let Some(variability) = self.variability {
+            forbidden_combination(causality, &variability, ty).map_or(Ok(()), |why| {
+                Err(ModelDescriptionError::ForbiddenCombination {
+                    name: name.clone(),
+                    causality: causality.as_str(),
+                    variability,
+                    why,
+                })
+            })?;
+        }
+        if ty == VarType::Enumeration && attrs.declared_type.is_none() {
+            return Err(ModelDescriptionError::MissingAttribute {
+                element: format!("Enumeration of {element}"),
+                attribute: "declaredType",
+            });
+        }
         let declared = match &attrs.declared_type {
             None => None,
             Some(d) => {
@@ -738,7 +814,7 @@ impl RawScalarVariable {
             Some(t) => {
                 let trimmed = t.trim();
                 let valid = match ty {
-                    VarType::Real => trimmed.parse::<f64>().is_ok(),
+                    VarType::Real => trimmed.parse::<f64>().is_ok_and(|x| !x.is_nan()),
                     VarType::Integer | VarType::Enumeration => trimmed.parse::<i32>().is_ok(),
                     VarType::Boolean | VarType::String => true,
                 };
@@ -758,6 +834,38 @@ impl RawScalarVariable {
             bound(inherit(attrs.min, |t| &t.min), "min")?,
             bound(inherit(attrs.max, |t| &t.max), "max")?,
         );
+        if let (Some(lo), Some(hi)) = (&min, &max) {
+            // Both parse as the type's numbers (checked above), NaN excluded.
+            let above = match ty {
+                VarType::Real => lo.parse::<f64>().ok() > hi.parse::<f64>().ok(),
+                _ => lo.parse::<i64>().ok() > hi.parse::<i64>().ok(),
+            };
+            if above {
+                return Err(ModelDescriptionError::EmptyRange {
+                    name,
+                    min: lo.clone(),
+                    max: hi.clone(),
+                });
+            }
+        }
+        // A start value is one of the type's (xs:boolean is true, false, 1 or 0): one that is
+        // not would reach the FMU as something else, or fail only when the master sets it.
+        if let Some(start) = &attrs.start {
+            let t = start.trim();
+            let valid = match ty {
+                VarType::Real => t.parse::<f64>().is_ok(),
+                VarType::Integer | VarType::Enumeration => t.parse::<i32>().is_ok(),
+                VarType::Boolean => matches!(t, "true" | "false" | "1" | "0"),
+                VarType::String => true,
+            };
+            if !valid {
+                return Err(ModelDescriptionError::BadAttribute {
+                    name,
+                    attribute: "start",
+                    value: start.clone(),
+                });
+            }
+        }
         Ok(ScalarVariable {
             name,
             value_reference,
@@ -794,6 +902,138 @@ mod tests {
     <ScalarVariable name="y" valueReference="1" causality="output"><Real/><Annotations/></ScalarVariable>
     <ScalarVariable name="n" valueReference="0"><Integer start="3"/></ScalarVariable>
   </ModelVariables>"#;
+
+    /// What FMI 2.0 forbids a variable to declare is refused, naming the variable and the
+    /// attribute: a start value or bounds its type cannot hold, an empty range, a causality
+    /// with a variability its table does not allow, an Enumeration without its type; and a
+    /// description without variables or under another root.
+    #[test]
+    fn declarations_fmi_forbids_are_refused_naming_what() {
+        let u = r#"<ScalarVariable name="u" valueReference="0" causality="input" vendorThing="x"><Real start="0"/></ScalarVariable>"#;
+        let with = |replacement: &str| xml(OK_ROOT, &OK_VARS.replace(u, replacement));
+        let var = |attrs: &str, element: &str| {
+            with(&format!("<ScalarVariable name=\"u\" valueReference=\"0\" {attrs}>{element}</ScalarVariable>"))
+        };
+        for (text, needles) in [
+            (
+                var("causality=\"input\"", "<Real start=\"abc\"/>"),
+                vec!["variable u", "start=\"abc\""],
+            ),
+            (
+                var("causality=\"input\"", "<Integer start=\"1.5\"/>"),
+                vec!["start=\"1.5\""],
+            ),
+            (
+                var(
+                    "causality=\"input\" variability=\"discrete\"",
+                    "<Boolean start=\"yes\"/>",
+                ),
+                vec!["start=\"yes\""],
+            ),
+            (
+                var(
+                    "causality=\"input\"",
+                    "<Real start=\"0\" min=\"2\" max=\"1\"/>",
+                ),
+                vec!["min=\"2\" is above max=\"1\""],
+            ),
+            (
+                var("causality=\"input\"", "<Real start=\"0\" min=\"NaN\"/>"),
+                vec!["min=\"NaN\" is not valid"],
+            ),
+            (
+                var(
+                    "causality=\"input\" variability=\"discrete\"",
+                    "<Integer start=\"0\" min=\"5\" max=\"-5\"/>",
+                ),
+                vec!["is above"],
+            ),
+            (
+                var(
+                    "causality=\"input\" variability=\"constant\"",
+                    "<Real start=\"0\"/>",
+                ),
+                vec![
+                    "causality=\"input\" with variability=\"constant\"",
+                    "discrete or continuous",
+                ],
+            ),
+            (
+                var(
+                    "causality=\"parameter\" variability=\"continuous\"",
+                    "<Real start=\"0\"/>",
+                ),
+                vec!["fixed or tunable"],
+            ),
+            (
+                var("causality=\"output\" variability=\"tunable\"", "<Real/>"),
+                vec!["an output is"],
+            ),
+            (
+                var(
+                    "causality=\"independent\" variability=\"discrete\"",
+                    "<Real/>",
+                ),
+                vec!["independent variable is continuous"],
+            ),
+            (
+                var(
+                    "causality=\"input\" variability=\"continuous\"",
+                    "<Integer start=\"0\"/>",
+                ),
+                vec!["only a Real"],
+            ),
+            (
+                var(
+                    "causality=\"input\" variability=\"sometimes\"",
+                    "<Real start=\"0\"/>",
+                ),
+                vec!["no variability FMI 2.0 has"],
+            ),
+            (
+                var(
+                    "causality=\"input\" variability=\"discrete\"",
+                    "<Enumeration start=\"1\"/>",
+                ),
+                vec!["lacks the required attribute declaredType"],
+            ),
+            (
+                with(r#"<ScalarVariable name="" valueReference="0"><Real/></ScalarVariable>"#),
+                vec!["empty name"],
+            ),
+            (xml(OK_ROOT, ""), vec!["no <ModelVariables>"]),
+            (
+                xml(OK_ROOT, OK_VARS).replace("fmiModelDescription", "fmuDescription"),
+                vec!["the root element is <fmuDescription>"],
+            ),
+        ] {
+            let err = ModelDescription::parse(&text).expect_err(&text).to_string();
+            assert!(needles.iter().all(|n| err.contains(n)), "{err}");
+        }
+        // What the table allows, and the unstated default variability, are read.
+        for (attrs, element) in [
+            (
+                "causality=\"parameter\" variability=\"tunable\"",
+                "<Real start=\"1\" min=\"1\" max=\"1\"/>",
+            ),
+            (
+                "causality=\"output\" variability=\"constant\"",
+                "<Integer start=\" 3 \"/>",
+            ),
+            (
+                "causality=\"input\" variability=\"discrete\"",
+                "<Boolean start=\"1\"/>",
+            ),
+            ("causality=\"parameter\"", "<Real start=\"INF\"/>"),
+            (
+                "causality=\"local\" variability=\"fixed\"",
+                "<String start=\"any text\"/>",
+            ),
+        ] {
+            let text = var(attrs, element);
+            assert!(ModelDescription::parse(&text).is_ok(), "{text}");
+        }
+    }
 
     #[test]
     fn content_after_the_root_element_is_refused() {
