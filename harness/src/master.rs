@@ -1092,3 +1092,13 @@ mod tests {
         assert_eq!(r.column("b"), Some(1));
     }
 }
+#[test]
+fn zz_sizes() {
+    eprintln!(
+        "md {} fmu {} sim {} failed {}",
+        std::mem::size_of::<crate::model_description::ModelDescriptionError>(),
+        std::mem::size_of::<crate::fmu::FmuError>(),
+        std::mem::size_of::<SimError>(),
+        std::mem::size_of::<Failed>()
+    );
+}

@@ -53,21 +53,23 @@ pub enum ModelDescriptionError {
     #[error("modelDescription.xml: a ScalarVariable (valueReference {0}) has an empty name")]
     EmptyName(String),
     #[error(
-        "modelDescription.xml: variable {name}: causality=\"{causality}\" with \
-         variability=\"{variability}\", which FMI 2.0 (§2.2.7) does not allow{why}"
+        "modelDescription.xml: variable {name}: causality=\"{}\" with \
+         variability=\"{variability}\", which FMI 2.0 (§2.2.7) does not allow{}",
+        causality.as_str(),
+        forbidden_combination(*causality, variability, *ty).unwrap_or_default()
     )]
     ForbiddenCombination {
         name: String,
-        causality: &'static str,
+        causality: Causality,
         variability: String,
-        /// Empty, or what makes this one forbidden.
-        why: &'static str,
+        ty: VarType,
     },
     #[error("modelDescription.xml: variable {name}: min=\"{min}\" is above max=\"{max}\"")]
     EmptyRange {
         name: String,
-        min: String,
-        max: String,
+        // Boxed: a third String would make every error (and the master's results) larger.
+        min: Box<str>,
+        max: Box<str>,
     },
     #[error("modelDescription.xml: variable {name}: {attribute}=\"{value}\" is not valid")]
     BadAttribute {
@@ -771,14 +773,14 @@ impl RawScalarVariable {
             .base()
             .ok_or_else(|| ModelDescriptionError::MissingType(name.clone()))?;
         if let Some(variability) = self.variability {
-            forbidden_combination(causality, &variability, ty).map_or(Ok(()), |why| {
-                Err(ModelDescriptionError::ForbiddenCombination {
-                    name: name.clone(),
-                    causality: causality.as_str(),
+            if forbidden_combination(causality, &variability, ty).is_some() {
+                return Err(ModelDescriptionError::ForbiddenCombination {
+                    name,
+                    causality,
                     variability,
-                    why,
-                })
-            })?;
+                    ty,
+                });
+            }
         }
         if ty == VarType::Enumeration && attrs.declared_type.is_none() {
             return Err(ModelDescriptionError::MissingAttribute {
@@ -843,8 +845,8 @@ impl RawScalarVariable {
             if above {
                 return Err(ModelDescriptionError::EmptyRange {
                     name,
-                    min: lo.clone(),
-                    max: hi.clone(),
+                    min: lo.as_str().into(),
+                    max: hi.as_str().into(),
                 });
             }
         }
