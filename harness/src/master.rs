@@ -871,10 +871,13 @@ impl<'a> Simulation<'a> {
         reader.read(&inst, &mut row)?;
         let first_texts = texts.read(&inst)?;
         let mut out = CsvWriter::create(out, TIME_COLUMN, &columns)?;
+        let mut non_finite = NonFinite::default();
+        non_finite.tell(inst.name(), grid.shown(grid.start), &reader.names, &row);
         out.write_row_with_text(grid.start, &row, first_texts)?;
         *rows = 1;
         let mut record = |inst: &Instance, t: f64| -> Result<(), SimError> {
             reader.read(inst, &mut row)?;
+            non_finite.tell(inst.name(), grid.shown(t), &reader.names, &row);
             Ok(out.write_row_with_text(t, &row, texts.read(inst)?)?)
         };
         for k in 0..grid.n {
@@ -915,6 +918,32 @@ impl<'a> Simulation<'a> {
             rows: *rows,
             ended_at: None,
         })
+    }
+}
+
+/// The columns already told to have come out NaN or infinite: a value the FMU returns is
+/// written as it is (a result file says what the model did), and the user is told once per
+/// column, at its first such row, rather than finding it in the file.
+#[derive(Default)]
+struct NonFinite {
+    told: Vec<bool>,
+}
+
+impl NonFinite {
+    /// Tells of each column of `row` (named `names`) that is not finite for the first time,
+    /// at the row of time `shown` (s, as the grid writes it).
+    fn tell(&mut self, instance: &str, shown: f64, names: &[String], row: &[f64]) {
+        self.told.resize(row.len(), false);
+        for ((told, &x), name) in self.told.iter_mut().zip(row).zip(names) {
+            if !x.is_finite() && !*told {
+                *told = true;
+                log::warn!(
+                    "{instance} at t = {} s: output {name} is {x}, written as such (told once \
+                     per column)",
+                    format_number(shown)
+                );
+            }
+        }
     }
 }
 

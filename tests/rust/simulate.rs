@@ -368,6 +368,41 @@ fn missing_symbol_is_one_error_line_naming_it() {
     assert_one_error_line(&r, &["fmi2DoStep"]);
 }
 
+/// An output that comes out NaN or infinite is written as it is, and the user is told once
+/// per column, at its first such row; the run goes on and succeeds.
+#[test]
+fn a_non_finite_output_is_written_and_told_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let vars = [
+        ("poison", "local", "Real", f64::NAN),
+        ("y", "output", "Real", 1.0),
+        ("z", "output", "Real", 2.0),
+    ];
+    let fmu = build_hold_typed(
+        dir.path(),
+        "Poisoned",
+        -1.0,
+        -1.0,
+        &vars,
+        &[("poison", "y")],
+    );
+    let out = dir.path().join("o.csv");
+    let r = simulate(&fmu, &out, &["--t-end", "0.3", "--step", "0.1"]);
+    assert!(r.status.success(), "{r:?}");
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    let told: Vec<&str> = stderr.lines().filter(|l| l.contains("is NaN")).collect();
+    assert_eq!(told.len(), 1, "{stderr}");
+    assert!(
+        told[0].contains("at t = 0.1 s: output y is NaN"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("output z"), "{stderr}");
+    let (header, rows) = read_csv(&out);
+    let y = header.iter().position(|h| h == "y").unwrap();
+    assert_eq!(rows[0][y], 1.0);
+    assert!(rows[1..].iter().all(|row| row[y].is_nan()), "{rows:?}");
+}
+
 #[test]
 fn error_status_mid_run_keeps_the_rows_computed_before_it() {
     let dir = tempfile::tempdir().unwrap();
