@@ -35,8 +35,8 @@ enum Command {
         /// The .fmu archive.
         fmu: PathBuf,
         /// Set a parameter before initialisation or an input in Initialization Mode (repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        sets: Vec<String>,
+        #[arg(long = "set", value_name = "NAME=VALUE", value_parser = assignment)]
+        sets: Vec<(String, String)>,
         /// CSV with a time column then input columns by name (held between rows).
         #[arg(long)]
         input: Option<PathBuf>,
@@ -108,13 +108,13 @@ enum Command {
         /// `--set redesign_tolerance=1e-6`; it wins over the value taken from the plant's trim.
         /// `method` comes from `--method`, and the inputs (`V_ref`, `h_ref`, the measurements)
         /// are driven by the run, so neither can be set.
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        sets: Vec<String>,
+        #[arg(long = "set", value_name = "NAME=VALUE", value_parser = assignment)]
+        sets: Vec<(String, String)>,
         /// Set a plant parameter before initialisation (repeatable), e.g. `--set-plant C_Pde=0`
         /// (no elevon hinge force: the bending modes unforced). The plant trims with it, and
         /// the controller takes that trim. V0, h0 come from --V0, --h0; the inputs are driven.
-        #[arg(long = "set-plant", value_name = "NAME=VALUE")]
-        plant_sets: Vec<String>,
+        #[arg(long = "set-plant", value_name = "NAME=VALUE", value_parser = assignment)]
+        plant_sets: Vec<(String, String)>,
         /// Record these variables too, comma-separated (every output of both FMUs is always
         /// recorded), e.g. `--record A_hat_12,B_hat_12` for the controller's identified model;
         /// a name both FMUs have takes its model identifier as prefix (`AdaptivePIF.V`, the
@@ -275,12 +275,19 @@ fn one_line(e: &anyhow::Error) -> String {
     line.replace('\n', " ")
 }
 
+/// Whether `e` is stdout's reader gone. A result file that is a pipe whose reader quit is
+/// a result not written, an error like any other.
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
-        c.downcast_ref::<io::Error>()
-            .is_some_and(|io| io.kind() == io::ErrorKind::BrokenPipe)
+        c.downcast_ref::<StdoutError>()
+            .is_some_and(|StdoutError(io)| io.kind() == io::ErrorKind::BrokenPipe)
     })
 }
+
+/// A failed write to stdout.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write to stdout: {0}")]
+struct StdoutError(io::Error);
 
 /// What a line of a log or an error keeps of other tools' text: its tabs.
 const LINE: &[char] = &['\t'];
@@ -288,10 +295,11 @@ const LINE: &[char] = &['\t'];
 const LINES: &[char] = &['\t', '\n'];
 
 /// Writes to stdout, returning the error `print!` would panic on.
-fn say(text: &str) -> io::Result<()> {
+fn say(text: &str) -> Result<(), StdoutError> {
     let mut out = io::stdout().lock();
-    out.write_all(printable(text, LINES).as_bytes())?;
-    out.flush()
+    out.write_all(printable(text, LINES).as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(StdoutError)
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -335,14 +343,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             record,
         } => say(&paper::run(&RunRequest {
             record: name_list(&record),
-            controller_sets: sets
-                .iter()
-                .map(|s| master::parse_assignment(s))
-                .collect::<Result<_, _>>()?,
-            plant_sets: plant_sets
-                .iter()
-                .map(|s| master::parse_assignment(s))
-                .collect::<Result<_, _>>()?,
+            controller_sets: sets,
+            plant_sets,
             methods: method.methods(),
             case: Case {
                 v0,
@@ -453,6 +455,11 @@ fn not_an_input(out: &Path, inputs: &[(&str, &Path)]) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `--set NAME=VALUE`: split at the first `=`, a usage error (clap's) when it has none.
+fn assignment(arg: &str) -> Result<(String, String), String> {
+    master::parse_assignment(arg).map_err(|_| "expected NAME=VALUE".to_owned())
+}
+
 /// `--platform PLATFORM=DIR`: an FMI 2.0 platform (§2.4) and a folder.
 fn platform_folder(arg: &str) -> Result<(String, PathBuf), String> {
     let (name, dir) = arg
@@ -558,16 +565,12 @@ fn name_list(values: &[String]) -> Vec<String> {
 
 fn simulate(
     path: PathBuf,
-    sets: &[String],
+    sets: &[(String, String)],
     input: Option<PathBuf>,
     asked: Experiment,
     record: Option<&[String]>,
     out: Option<PathBuf>,
 ) -> anyhow::Result<()> {
-    let sets = sets
-        .iter()
-        .map(|s| master::parse_assignment(s))
-        .collect::<Result<Vec<_>, _>>()?;
     let input_table = input.as_deref().map(InputTable::read).transpose()?;
     let fmu = Fmu::open(&path)?;
     let de = fmu.description.default_experiment.unwrap_or_default();

@@ -870,6 +870,35 @@ fn a_named_pipe_as_the_result_is_written_not_waited_on() {
     );
 }
 
+/// A result pipe whose reader quits early is a result not written: an error (stdout's reader
+/// quitting, `ghv trim | head -1`, is none).
+#[test]
+fn a_result_pipe_whose_reader_quits_is_an_error() {
+    use std::io::BufRead;
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let pipe = dir.path().join("rows");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&pipe)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let reader = {
+        let pipe = pipe.clone();
+        std::thread::spawn(move || {
+            let mut first = String::new();
+            std::io::BufReader::new(std::fs::File::open(pipe).unwrap())
+                .read_line(&mut first)
+                .unwrap();
+            first
+        })
+    };
+    let r = simulate(&fmu, &pipe, &["--t-end", "100", "--step", "0.001"]);
+    assert!(reader.join().unwrap().starts_with("time,"));
+    assert_eq!(r.status.code(), Some(1), "{r:?}");
+    assert_one_error_line(&r, &["rows", "Broken pipe"]);
+}
+
 #[test]
 fn messages_say_what_is_wrong_in_their_own_words() {
     let dir = tempfile::tempdir().unwrap();
@@ -908,9 +937,20 @@ fn messages_say_what_is_wrong_in_their_own_words() {
         lines[1].starts_with("ghv: warning: Lag ended the simulation at t = 0.5 s"),
         "{stderr}"
     );
-    // Usage errors are clap's, with its status 2.
+    // Usage errors are clap's, with its status 2: a missing argument, and a malformed one.
     let r = run_ghv(GHV, ["simulate"]);
     assert_eq!(r.status.code(), Some(2));
+    let fmu = fmu.to_str().unwrap();
+    for args in [
+        vec!["simulate", fmu, "--set", "tau"],
+        vec!["run", "--set", "=1"],
+        vec!["run", "--set-plant", "C_Pde"],
+    ] {
+        let r = run_ghv(GHV, &args);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {r:?}");
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert!(stderr.contains("expected NAME=VALUE"), "{stderr}");
+    }
 }
 
 /// The model descriptions the reader must survive damaged versions of.
