@@ -612,7 +612,7 @@ fn simulate(
     inputs.extend(input.as_deref().map(|p| ("input file", p)));
     not_an_input(&out, &inputs)?;
     let req = SimulateRequest {
-        sets: &sets,
+        sets,
         input: input_table.as_ref(),
         grid,
         tolerance,
