@@ -938,8 +938,8 @@ impl NonFinite {
             if !x.is_finite() && !*told {
                 *told = true;
                 log::warn!(
-                    "{instance} at t = {} s: output {name} is {x}, written as such (told once \
-                     per column)",
+                    "{instance} at t = {} s: {name} is {x}, written as such (told once per \
+                     column)",
                     format_number(shown)
                 );
             }
@@ -1120,14 +1120,4 @@ mod tests {
         assert!(r.unrecorded.is_empty());
         assert_eq!(r.column("b"), Some(1));
     }
-}
-#[test]
-fn zz_sizes() {
-    eprintln!(
-        "md {} fmu {} sim {} failed {}",
-        std::mem::size_of::<crate::model_description::ModelDescriptionError>(),
-        std::mem::size_of::<crate::fmu::FmuError>(),
-        std::mem::size_of::<SimError>(),
-        std::mem::size_of::<Failed>()
-    );
 }

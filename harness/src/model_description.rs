@@ -540,14 +540,11 @@ impl RawDefaultExperiment {
     fn read(self) -> Result<DefaultExperiment, ModelDescriptionError> {
         let number = |text: Option<String>, attribute| {
             text.map(|text| {
-                // Blanks around an xs:double are collapsed (`stopTime=" 1 "` is 1).
-                text.trim()
-                    .parse::<f64>()
-                    .map_err(|_| ModelDescriptionError::NotANumber {
-                        element: "DefaultExperiment",
-                        attribute,
-                        value: text.clone(),
-                    })
+                lexical(VarType::Real, &text).ok_or(ModelDescriptionError::NotANumber {
+                    element: "DefaultExperiment",
+                    attribute,
+                    value: text,
+                })
             })
             .transpose()
         };
@@ -716,6 +713,23 @@ impl RawSimpleType {
     }
 }
 
+/// `text` as a value of type `ty`, blanks around it collapsed as XML Schema reads an
+/// xs:double, xs:int or xs:boolean (true, false, 1 or 0, as 1 or 0); `None` when it is none.
+/// Any text is a String (read as 0).
+fn lexical(ty: VarType, text: &str) -> Option<f64> {
+    let t = text.trim();
+    match ty {
+        VarType::Real => t.parse().ok(),
+        VarType::Integer | VarType::Enumeration => t.parse::<i32>().ok().map(f64::from),
+        VarType::Boolean => match t {
+            "true" | "1" => Some(1.0),
+            "false" | "0" => Some(0.0),
+            _ => None,
+        },
+        VarType::String => Some(0.0),
+    }
+}
+
 /// Why FMI 2.0's table of causality and variability (§2.2.7) forbids `variability` (as
 /// written) for a variable of `causality` and type `ty`, if it does; an unknown variability
 /// too. Only a variability the XML states is checked: its default, continuous, is absent.
@@ -816,9 +830,8 @@ impl RawScalarVariable {
             Some(t) => {
                 let trimmed = t.trim();
                 let valid = match ty {
-                    VarType::Real => trimmed.parse::<f64>().is_ok_and(|x| !x.is_nan()),
-                    VarType::Integer | VarType::Enumeration => trimmed.parse::<i32>().is_ok(),
                     VarType::Boolean | VarType::String => true,
+                    _ => lexical(ty, trimmed).is_some_and(|x| !x.is_nan()),
                 };
                 if valid {
                     Ok(Some(trimmed.to_string()))
@@ -837,12 +850,8 @@ impl RawScalarVariable {
             bound(inherit(attrs.max, |t| &t.max), "max")?,
         );
         if let (Some(lo), Some(hi)) = (&min, &max) {
-            // Both parse as the type's numbers (checked above), NaN excluded.
-            let above = match ty {
-                VarType::Real => lo.parse::<f64>().ok() > hi.parse::<f64>().ok(),
-                _ => lo.parse::<i64>().ok() > hi.parse::<i64>().ok(),
-            };
-            if above {
+            // Both are the type's numbers (checked above), NaN excluded.
+            if lexical(ty, lo) > lexical(ty, hi) {
                 return Err(ModelDescriptionError::EmptyRange {
                     name,
                     min: lo.as_str().into(),
@@ -853,14 +862,7 @@ impl RawScalarVariable {
         // A start value is one of the type's (xs:boolean is true, false, 1 or 0): one that is
         // not would reach the FMU as something else, or fail only when the master sets it.
         if let Some(start) = &attrs.start {
-            let t = start.trim();
-            let valid = match ty {
-                VarType::Real => t.parse::<f64>().is_ok(),
-                VarType::Integer | VarType::Enumeration => t.parse::<i32>().is_ok(),
-                VarType::Boolean => matches!(t, "true" | "false" | "1" | "0"),
-                VarType::String => true,
-            };
-            if !valid {
+            if lexical(ty, start).is_none() {
                 return Err(ModelDescriptionError::BadAttribute {
                     name,
                     attribute: "start",

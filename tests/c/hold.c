@@ -25,7 +25,9 @@
  * included, as the step may still be running; or REFUSE_INPUTS: every step is done (but those
  * from discard_at, discarded as always), and once the slave's time has reached fail_at a set
  * of an input is refused (fmi2Error, logged), as a slave refuses an input outside its range;
- * or FATAL_FREE_STATE: steps fail as by default, and fmi2FreeFMUstate answers fmi2Fatal.
+ * or FATAL_FREE_STATE: steps fail as by default, and fmi2FreeFMUstate answers fmi2Fatal; or
+ * FIXED_ADDRESSES: steps fail as by default, and the instance (one at a time) and its snapshot
+ * (one at a time) always take the same static memory, as an allocator reusing it would.
  * fmi2GetFMUstate and fmi2SetFMUstate copy the held numbers and the time (not the texts); like
  * every other call, fmi2FreeFMUstate aborts after fmi2Fatal and after a cancelled step.
  * With HOLD_MARK set in its environment, the step from fail_at (other than in REFUSE_INPUTS)
@@ -56,6 +58,8 @@
 #define UNCANCELLABLE 9
 #define REFUSE_INPUTS 10
 #define FATAL_FREE_STATE 11
+#define FIXED_ADDRESSES 12
+#define FIXED ((int)(HOLD_FAIL_STATUS) == FIXED_ADDRESSES)
 #ifndef HOLD_FAIL_STATUS
 #define HOLD_FAIL_STATUS ERROR
 #endif
@@ -89,6 +93,10 @@ typedef struct {
 
 static int fatal_returned;
 
+/* The memory of FIXED_ADDRESSES, and whether the instance there is live. */
+static Hold fixed_instance;
+static int fixed_in_use;
+
 /* Aborts on a call the standard forbids: any after fmi2Fatal, any during a pending step,
  * any but fmi2FreeInstance after a cancelled one. */
 static void alive(const Hold *m) {
@@ -103,8 +111,13 @@ EXPORT Status fmi2SetDebugLogging(Component c, Bool on, size_t n, const Str *cat
 EXPORT Component fmi2Instantiate(Str name, int type, Str guid, Str resources,
                                  const Callbacks *cb, Bool visible, Bool logging) {
     if (!cb || !cb->allocate || type != 1 || !guid || strcmp(guid, HOLD_GUID) != 0) return NULL;
-    Hold *m = cb->allocate(1, sizeof(Hold));
+    if (FIXED && fixed_in_use) return NULL;
+    Hold *m = FIXED ? &fixed_instance : cb->allocate(1, sizeof(Hold));
     if (!m) return NULL;
+    if (FIXED) {
+        memset(m, 0, sizeof *m);
+        fixed_in_use = 1;
+    }
     m->cb = cb;
     memcpy(m->v, START, sizeof START);
     strncpy(m->name, name ? name : "", sizeof m->name - 1);
@@ -113,7 +126,8 @@ EXPORT Component fmi2Instantiate(Str name, int type, Str guid, Str resources,
 EXPORT void fmi2FreeInstance(Component c) {
     Hold *m = c;
     if (fatal_returned || (m && (m->polls != 0 || m->runaway))) abort();
-    if (m) m->cb->release(m);
+    if (FIXED && m) fixed_in_use = 0;
+    else if (m) m->cb->release(m);
 }
 EXPORT Status fmi2SetupExperiment(Component c, Bool td, double tol, double t0, Bool sd, double t1) {
     alive(c);
@@ -292,11 +306,13 @@ typedef struct {
     double time;
 } Snapshot;
 
+static Snapshot fixed_snapshot;
+
 EXPORT Status fmi2GetFMUstate(Component c, void **s) {
     Hold *m = c;
     alive(m);
     if (!s) return ERROR;
-    Snapshot *p = *s ? *s : m->cb->allocate(1, sizeof(Snapshot));
+    Snapshot *p = *s ? *s : FIXED ? &fixed_snapshot : m->cb->allocate(1, sizeof(Snapshot));
     if (!p) return ERROR;
     memcpy(p->v, m->v, sizeof p->v);
     p->time = m->time;
@@ -321,7 +337,7 @@ EXPORT Status fmi2FreeFMUstate(Component c, void **s) {
         m->cb->logger(m->cb->env, m->name, FATAL, "logStatusFatal", "snapshot store corrupted");
         return FATAL;
     }
-    m->cb->release(*s);
+    if (!FIXED) m->cb->release(*s);
     *s = NULL;
     return OK;
 }

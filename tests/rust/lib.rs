@@ -10,59 +10,58 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// What the FMU libraries are compiled from, relative to the workspace: the Rust sources of
-/// their crates and the files those include (what cargo's own fingerprint of them reads).
-const LIBRARY_SOURCES: [&str; 9] = [
-    "fmi2-export/src",
-    "fmi2-export/cdylib-build.rs",
-    "fmu-plant/src",
-    "fmu-plant/cdylib",
-    "fmu-plant/params.json",
-    "fmu-controller/src",
-    "fmu-controller/cdylib",
-    "placement/src",
-    "LICENSE-MIT",
-];
-
 /// Panics, naming the newer file, when the FMU library `lib` (built beside the test binaries)
-/// is older than a source of it. The system tests load the libraries of the last
-/// `cargo build --release --workspace`, which `cargo test` does not redo (they are no
+/// is older than a source it was compiled from. The system tests load the libraries of the
+/// last `cargo build --release --workspace`, which `cargo test` does not redo (they are no
 /// dependency of this crate, cargo cannot have one on a `cdylib`): after an edit they would
-/// test the code before it and pass. A library not built yet is the caller's to report.
+/// test the code before it and pass. The sources are those cargo's dep-info file beside the
+/// library lists (`lib<id>.d`), so a file the library was not built from never counts. A
+/// library not built yet is the caller's to report.
 pub fn assert_library_current(lib: &Path) {
-    let Ok(built) = std::fs::metadata(lib).and_then(|m| m.modified()) else {
+    let (Ok(built), Ok(info)) = (
+        std::fs::metadata(lib).and_then(|m| m.modified()),
+        std::fs::read_to_string(lib.with_extension("d")),
+    ) else {
         return;
     };
-    let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
-    let mut newest: Option<(std::time::SystemTime, PathBuf)> = None;
-    let mut pending: Vec<PathBuf> = LIBRARY_SOURCES.iter().map(|s| workspace.join(s)).collect();
-    while let Some(path) = pending.pop() {
-        let meta = std::fs::metadata(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        if meta.is_dir() {
-            for entry in std::fs::read_dir(&path).unwrap() {
-                let entry = entry.unwrap().path();
-                let rust = entry.extension().is_some_and(|e| e == "rs");
-                if rust || entry.is_dir() {
-                    pending.push(entry);
-                }
-            }
-        } else {
-            let modified = meta.modified().unwrap();
-            if newest.as_ref().is_none_or(|(t, _)| modified > *t) {
-                newest = Some((modified, path));
-            }
-        }
-    }
-    if let Some((modified, path)) = newest.filter(|(t, _)| *t > built) {
-        let by = modified.duration_since(built).unwrap_or_default();
+    for source in dep_info_sources(&info) {
+        let modified = std::fs::metadata(&source).and_then(|m| m.modified());
+        let newer = match modified {
+            Ok(t) if t > built => format!("older than {}", source.display()),
+            Ok(_) => continue,
+            Err(_) => format!("built from {}, which is gone", source.display()),
+        };
         panic!(
-            "{} is older than {} (by {:.1} s): run `cargo build --release --workspace` first, \
-             or the tests load the FMU code before that edit",
-            lib.display(),
-            path.display(),
-            by.as_secs_f64()
+            "{} is {newer}: run `cargo build --release --workspace` first, or the tests load \
+             the FMU code before that edit",
+            lib.display()
         );
     }
+}
+
+/// The prerequisites of the first rule of a Makefile-style dep-info text (`target: a b`), a
+/// space inside a path written `\ `.
+fn dep_info_sources(info: &str) -> Vec<PathBuf> {
+    let Some(rule) = info.lines().find(|l| !l.trim().is_empty()) else {
+        return Vec::new();
+    };
+    // The target ends at the first ": " (a Windows drive's colon has no space after it).
+    let Some((_, prerequisites)) = rule.split_once(": ") else {
+        return Vec::new();
+    };
+    let mut sources = Vec::new();
+    let mut current = String::new();
+    let mut chars = prerequisites.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' if chars.peek() == Some(&' ') => current.push(chars.next().unwrap()),
+            ' ' => sources
+                .extend((!current.is_empty()).then(|| PathBuf::from(std::mem::take(&mut current)))),
+            c => current.push(c),
+        }
+    }
+    sources.extend((!current.is_empty()).then(|| PathBuf::from(current)));
+    sources
 }
 
 /// The C source and model description of the lag FMU.
@@ -243,7 +242,8 @@ pub fn build_hold_typed(
 /// until it is cancelled; `"WARNING"`, a step done but answered `fmi2Warning` with nothing
 /// logged; or `"REFUSE_INPUTS"`, every step done but, once the slave's time has reached
 /// `fail_at`, every set of an input refused; `"FATAL_FREE_STATE"`, steps failing as by default
-/// and `fmi2FreeFMUstate` answering `fmi2Fatal`; see `tests/c/hold.c`), with `copies` as for
+/// and `fmi2FreeFMUstate` answering `fmi2Fatal`; `"FIXED_ADDRESSES"`, one instance and one
+/// snapshot at a time, always at the same address; see `tests/c/hold.c`), with `copies` as for
 /// [`build_hold_typed`].
 pub fn build_hold_failing(
     dir: &Path,
@@ -361,8 +361,18 @@ where
     S: AsRef<std::ffi::OsStr>,
 {
     let args: Vec<std::ffi::OsString> = args.into_iter().map(|a| a.as_ref().into()).collect();
-    // The commands that pack the project's FMUs from the libraries beside the binary.
-    if args.first().is_some_and(|c| c == "pack" || c == "run") {
+    // The commands that pack the project's FMUs from the libraries beside the binary (a run
+    // given both FMUs packs none).
+    let given = |flag: &str| {
+        let with_value = format!("{flag}=");
+        args.iter()
+            .filter_map(|a| a.to_str())
+            .any(|a| a == flag || a.starts_with(&with_value))
+    };
+    let packs = args.first().is_some_and(|c| c == "pack")
+        || (args.first().is_some_and(|c| c == "run")
+            && !(given("--plant") && given("--controller")));
+    if packs {
         use ghv_harness::{pack, platform};
         for fmu in [&pack::PLANT, &pack::CONTROLLER] {
             let name = platform::cargo_library_name(platform::HOST, fmu.model_identifier);
@@ -422,4 +432,19 @@ pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
         .collect();
     (header, rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dep_info_lists_the_first_rules_sources_with_escaped_spaces() {
+        let info = "/t/libX.so: /a/b.rs /a/my\\ dir/c.rs ../../LICENSE\n\n/a/b.rs:\n";
+        assert_eq!(
+            dep_info_sources(info),
+            ["/a/b.rs", "/a/my dir/c.rs", "../../LICENSE"].map(PathBuf::from)
+        );
+        assert!(dep_info_sources("").is_empty());
+    }
 }

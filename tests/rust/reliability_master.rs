@@ -60,7 +60,10 @@ fn corrupted_archive_is_one_error_line() {
     }
     std::fs::write(&fmu, &bytes).unwrap();
     let out = dir.path().join("o.csv");
-    assert_one_error_line(&simulate(&fmu, &out, &[]), &["Lag.fmu"]);
+    // The archive's fault, not the temporary folder's (the damage surfaces as I/O).
+    let r = simulate(&fmu, &out, &[]);
+    assert_one_error_line(&r, &["Lag.fmu is not a readable FMU (zip) archive"]);
+    assert!(!String::from_utf8_lossy(&r.stderr).contains("cannot unpack"));
     assert!(!out.exists(), "nothing to write before the FMU is loaded");
 }
 
@@ -394,12 +397,14 @@ fn initialised(fmu: &Fmu, name: &str) -> Instance {
 }
 
 /// A snapshot takes its instance back to where it was made, and serves no other: not even an
-/// instance made after its own was freed, which may get the same addresses for itself and
-/// its snapshots from the allocator.
+/// instance made after its own was freed at the same address, with its snapshot at the same
+/// address too (the hold FMU's fixed addresses, as an allocator reusing memory gives them).
 #[test]
 fn a_snapshot_serves_its_own_instance_only_even_after_that_is_freed() {
     let dir = tempfile::tempdir().unwrap();
-    let path = build_hold(dir.path(), "Snap", -1.0, -1.0, &[("u", "input", 2.0)]);
+    let vars = [("u", "input", 2.0)];
+    let fixed = (-1.0, "FIXED_ADDRESSES");
+    let path = build_hold_failing(dir.path(), "Snap", fixed, &vars, &[]);
     let fmu = Fmu::open(&path).unwrap();
     let u = |inst: &Instance| {
         let mut v = [0.0];

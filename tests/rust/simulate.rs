@@ -392,11 +392,8 @@ fn a_non_finite_output_is_written_and_told_once() {
     let stderr = String::from_utf8_lossy(&r.stderr);
     let told: Vec<&str> = stderr.lines().filter(|l| l.contains("is NaN")).collect();
     assert_eq!(told.len(), 1, "{stderr}");
-    assert!(
-        told[0].contains("at t = 0.1 s: output y is NaN"),
-        "{stderr}"
-    );
-    assert!(!stderr.contains("output z"), "{stderr}");
+    assert!(told[0].contains("at t = 0.1 s: y is NaN"), "{stderr}");
+    assert!(!stderr.contains(" z is"), "{stderr}");
     let (header, rows) = read_csv(&out);
     let y = header.iter().position(|h| h == "y").unwrap();
     assert_eq!(rows[0][y], 1.0);

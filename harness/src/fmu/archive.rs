@@ -101,17 +101,20 @@ pub(crate) fn description_in<R: Read + std::io::Seek>(
                 source,
             },
         })?;
-    let mut xml = String::new();
+    let mut bytes = Vec::new();
     entry
         .take(MAX_DESCRIPTION_BYTES + 1)
-        .read_to_string(&mut xml)
+        .read_to_end(&mut bytes)
         .map_err(io_err)?;
-    if xml.len() as u64 > MAX_DESCRIPTION_BYTES {
+    // The size first: the cut may fall inside a character.
+    if bytes.len() as u64 > MAX_DESCRIPTION_BYTES {
         return Err(io_err(std::io::Error::other(format!(
             "larger than {} MiB, which no model description this master reads needs",
             MAX_DESCRIPTION_BYTES >> 20
         ))));
     }
+    let xml = String::from_utf8(bytes)
+        .map_err(|e| io_err(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
     ModelDescription::parse(&xml).map_err(|source| FmuError::Description {
         path: path.to_path_buf(),
         source,
@@ -119,8 +122,7 @@ pub(crate) fn description_in<R: Read + std::io::Seek>(
 }
 
 /// The largest `modelDescription.xml` read (bytes): a million one-line variables take about
-/// 130 MiB;
-/// a larger one is far more likely a damaged or hostile archive, read whole into memory.
+/// 130 MiB; a larger one is far more likely a damaged or hostile archive, read whole into memory.
 const MAX_DESCRIPTION_BYTES: u64 = 256 << 20;
 
 /// What an archive holds besides its model description.

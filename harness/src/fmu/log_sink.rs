@@ -472,7 +472,7 @@ mod tests {
         for env in [
             env,
             std::ptr::null_mut(),
-            std::ptr::without_provenance_mut(3),
+            std::ptr::without_provenance_mut(usize::MAX - 1),
         ] {
             // SAFETY: NUL-terminated strings valid for the call.
             unsafe {

@@ -267,7 +267,8 @@ impl Fmu {
         }
         archive.extract(dir.path()).map_err(|source| match source {
             // Writing failed (a full or read-only temporary folder): no fault of the archive.
-            zip::result::ZipError::Io(source) => FmuError::Unpack {
+            // A damaged entry (a bad checksum, a broken deflate stream) comes as I/O too.
+            zip::result::ZipError::Io(source) if cannot_write(source.kind()) => FmuError::Unpack {
                 path: path.to_path_buf(),
                 into: dir.path().to_path_buf(),
                 source,
@@ -359,6 +360,15 @@ impl Fmu {
             step: StepState::Done,
         })
     }
+}
+
+/// Whether an I/O error of unpacking is the destination's: the folder cannot take the files.
+fn cannot_write(kind: std::io::ErrorKind) -> bool {
+    use std::io::ErrorKind::*;
+    matches!(
+        kind,
+        StorageFull | QuotaExceeded | FileTooLarge | PermissionDenied | ReadOnlyFilesystem
+    )
 }
 
 /// The shared library `so`. On Windows the DLLs it needs are also looked for in its own
@@ -528,8 +538,8 @@ impl Instance {
     }
 
     /// The binary's functions, for a call of `call`, unless the instance may not be called any
-    /// more: every call a method makes goes through here (only the status questions right
-    /// after a step, and the frees of [`Drop`], which decides for itself, do not).
+    /// more: every call a method and [`Drop`] make goes through here (only the status
+    /// questions right after a step do not).
     fn fns(&self, call: &'static str) -> Result<&ffi::Functions, FmuError> {
         let why = match self.step {
             _ if self.library.fatal.load(Ordering::Relaxed) => Barred::FatalBefore,
