@@ -243,6 +243,12 @@ impl ModelDescription {
         self.variables.iter().find(|v| v.name == name)
     }
 
+    /// Whether `name` is an output.
+    pub fn has_output(&self, name: &str) -> bool {
+        self.variable(name)
+            .is_some_and(|v| v.causality == Causality::Output)
+    }
+
     /// The definition of unit `name`, if `UnitDefinitions` has one.
     pub fn unit(&self, name: &str) -> Option<&UnitDefinition> {
         self.units.iter().find(|u| u.name == name)

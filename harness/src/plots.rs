@@ -709,7 +709,7 @@ mod tests {
     /// read: so each such output must be on the list it checks.
     #[test]
     fn the_controller_outputs_the_figures_read_are_on_the_checked_list() {
-        use crate::model_description::{Causality, ModelDescription};
+        use crate::model_description::ModelDescription;
         let controller = ModelDescription::parse(crate::pack::CONTROLLER.xml).unwrap();
         let mut read = 0;
         for series in FIGURES.iter().flat_map(|f| f.panels).flat_map(|p| p.series) {
@@ -718,10 +718,7 @@ mod tests {
                 Signal::Difference(a, b) => vec![a, b],
             };
             for name in names {
-                if controller
-                    .variable(name)
-                    .is_some_and(|v| v.causality == Causality::Output)
-                {
+                if controller.has_output(name) {
                     assert!(crate::summary::FROM_CONTROLLER.contains(&name), "{name}");
                     read += 1;
                 }

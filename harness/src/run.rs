@@ -167,12 +167,9 @@ impl<'a> Pair<'a> {
     /// case sets.
     pub fn new(plant: &'a Fmu, controller: &'a Fmu) -> Result<Self, RunError> {
         let wiring = connect::wire(&plant.description, &controller.description)?;
-        let output = |n: &str| {
-            (plant.description.variable(n)).is_some_and(|v| v.causality == Causality::Output)
-        };
         if let Some(name) = crate::summary::FROM_CONTROLLER
             .into_iter()
-            .find(|n| output(n))
+            .find(|n| plant.description.has_output(n))
         {
             return Err(RunError::ShadowsController {
                 plant: plant.description.model_identifier.clone(),

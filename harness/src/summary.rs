@@ -451,13 +451,10 @@ mod tests {
     /// committed controller and none an output of the committed plant.
     #[test]
     fn the_columns_read_from_the_controller_are_its_outputs() {
-        use crate::model_description::{Causality, ModelDescription};
+        use crate::model_description::ModelDescription;
         let md = |xml| ModelDescription::parse(xml).unwrap();
         let (plant, controller) = (md(crate::pack::PLANT.xml), md(crate::pack::CONTROLLER.xml));
-        let output = |md: &ModelDescription, n: &str| {
-            md.variable(n)
-                .is_some_and(|v| v.causality == Causality::Output)
-        };
+        let output = |md: &ModelDescription, n: &str| md.has_output(n);
         for name in FROM_CONTROLLER {
             assert!(output(&controller, name), "{name}");
             assert!(!output(&plant, name), "{name}");

@@ -850,18 +850,24 @@ fn a_result_path_that_is_an_input_is_refused() {
     assert_eq!(std::fs::read(&fmu).unwrap(), before);
 }
 
+/// A named pipe `rows` made in `dir`.
+fn named_pipe(dir: &Path) -> std::path::PathBuf {
+    let pipe = dir.join("rows");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&pipe)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    pipe
+}
+
 /// A named pipe as the result: the check that it is no input must not open it (a second
 /// reader would wait for a writer for ever); the rows go to whoever reads the pipe.
 #[test]
 fn a_named_pipe_as_the_result_is_written_not_waited_on() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_lag(dir.path(), &LagVariant::default());
-    let pipe = dir.path().join("rows");
-    let made = std::process::Command::new("mkfifo")
-        .arg(&pipe)
-        .status()
-        .unwrap();
-    assert!(made.success());
+    let pipe = named_pipe(dir.path());
     let reader = {
         let pipe = pipe.clone();
         std::thread::spawn(move || std::fs::read_to_string(pipe).unwrap())
@@ -882,12 +888,7 @@ fn a_result_pipe_whose_reader_quits_is_an_error() {
     use std::io::BufRead;
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_lag(dir.path(), &LagVariant::default());
-    let pipe = dir.path().join("rows");
-    let made = std::process::Command::new("mkfifo")
-        .arg(&pipe)
-        .status()
-        .unwrap();
-    assert!(made.success());
+    let pipe = named_pipe(dir.path());
     let reader = {
         let pipe = pipe.clone();
         std::thread::spawn(move || {
