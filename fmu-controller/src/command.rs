@@ -1,16 +1,16 @@
-//! The command filter P(s) = ω²/(s² + 2ζω s + ω²) of eq. (33), ω = 0.05 rad/s, 2ζω = 0.1 /s,
-//! one per index channel (ΔV, Δh), discretised exactly for a command held over each
-//! communication step (zero-order hold, controller-spec §1).
+//! The command filter P(s) = ω²/(s² + 2ζω s + ω²) of eq. (33), critically damped (ζ = 1; the
+//! paper's ω = 0.05 rad/s, 2ζω = 0.1 /s, by default), one per index channel (ΔV, Δh),
+//! discretised exactly for a command held over each communication step (zero-order hold,
+//! controller-spec §1).
 
 use nalgebra::{Matrix2, Matrix3, Vector2};
 use serde::{Deserialize, Serialize};
 
 use crate::ControllerError;
 
-/// ω of eq. (33), rad/s.
+/// ω of eq. (33), rad/s: the default of the parameter `command_omega`. The damping term 0.1 /s
+/// of eq. (33) is 2ω (ζ = 1), kept critically damped for any ω.
 pub const OMEGA_RAD_S: f64 = 0.05;
-/// The damping term 0.1 of eq. (33), 1/s (so ζ = 1: a critically damped filter).
-pub const DAMPING_1_S: f64 = 0.1;
 
 /// ωh beyond which e^(−ωh)(1 + ωh) underflows to zero (it does from about 745).
 const SETTLED: f64 = 800.0;
@@ -26,9 +26,9 @@ struct Discretisation {
 
 impl Discretisation {
     /// Φ and Γ from one matrix exponential of the augmented matrix [[A, B], [0, 0]] h.
-    fn new(step_s: f64) -> Result<Self, ControllerError> {
+    fn new(omega_rad_s: f64, step_s: f64) -> Result<Self, ControllerError> {
         crate::check_step(step_s)?;
-        if OMEGA_RAD_S * step_s > SETTLED {
+        if omega_rad_s * step_s > SETTLED {
             // Φ's entries, e^(−ωh) times polynomials in ωh, are below the smallest f64: the
             // filter has settled on the held command (P(0) = 1). The exponential is not asked:
             // nalgebra's squaring count overflows for h near 1e39 s and never returns.
@@ -38,12 +38,13 @@ impl Discretisation {
                 gamma: Vector2::new(1.0, 0.0),
             });
         }
-        let w2 = OMEGA_RAD_S * OMEGA_RAD_S;
+        let w2 = omega_rad_s * omega_rad_s;
+        let damping = 2.0 * omega_rad_s;
         #[rustfmt::skip]
         let augmented = Matrix3::new(
-            0.0, 1.0,          0.0,
-            -w2, -DAMPING_1_S, w2,
-            0.0, 0.0,          0.0,
+            0.0, 1.0,      0.0,
+            -w2, -damping, w2,
+            0.0, 0.0,      0.0,
         ) * step_s;
         let e = augmented.exp();
         if e.iter().any(|x| !x.is_finite()) {
@@ -60,24 +61,26 @@ impl Discretisation {
 /// Both channels of the command filter: Δz_ref (raw) in, Δz* = [ΔV*, Δh*] out.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CommandFilter {
+    /// ω, rad/s.
+    omega_rad_s: f64,
     /// Column j is channel j's state [y, ẏ] (m/s and m/s², or m and m/s).
     state: Matrix2<f64>,
     disc: Option<Discretisation>,
 }
 
-impl Default for CommandFilter {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
 impl CommandFilter {
-    /// A filter at rest (Δz* = 0).
-    pub fn new() -> Self {
-        CommandFilter {
+    /// A filter of bandwidth ω (rad/s) at rest (Δz* = 0); an error unless 0 < ω < ∞.
+    pub fn new(omega_rad_s: f64) -> Result<Self, ControllerError> {
+        if !(omega_rad_s > 0.0 && omega_rad_s.is_finite()) {
+            return Err(ControllerError::BadParameter(format!(
+                "command_omega must be finite and > 0, got {omega_rad_s}"
+            )));
+        }
+        Ok(CommandFilter {
+            omega_rad_s,
             state: Matrix2::zeros(),
             disc: None,
-        }
+        })
     }
 
     /// The filtered command Δz* at the current time.
@@ -91,7 +94,7 @@ impl CommandFilter {
         let disc = match self.disc {
             Some(d) if d.step_s == step_s => d,
             _ => {
-                let d = Discretisation::new(step_s)?;
+                let d = Discretisation::new(self.omega_rad_s, step_s)?;
                 self.disc = Some(d);
                 d
             }
@@ -115,8 +118,13 @@ impl CommandFilter {
 /// the filter, so that a wrong filter constant fails them), y(t) = 1 − (1 + ω t) e^(−ω t).
 #[cfg(test)]
 pub fn unit_step_response(t_s: f64) -> f64 {
-    let omega = 0.05;
-    1.0 - (1.0 + omega * t_s) * (-omega * t_s).exp()
+    step_response_at(0.05, t_s)
+}
+
+/// The unit step response of the critically damped P(s) = ω²/(s + ω)², ω in rad/s.
+#[cfg(test)]
+pub fn step_response_at(omega_rad_s: f64, t_s: f64) -> f64 {
+    1.0 - (1.0 + omega_rad_s * t_s) * (-omega_rad_s * t_s).exp()
 }
 
 #[cfg(test)]
@@ -125,7 +133,7 @@ mod tests {
 
     #[test]
     fn held_step_follows_the_analytic_response_at_every_sample() {
-        let mut f = CommandFilter::new();
+        let mut f = CommandFilter::new(OMEGA_RAD_S).unwrap();
         let r = Vector2::new(300.0, 3660.0);
         let h = 0.01;
         let mut worst: f64 = 0.0;
@@ -140,9 +148,32 @@ mod tests {
         assert!(worst < 1e-10, "worst relative deviation {worst}");
     }
 
+    /// Another bandwidth keeps the filter critically damped: its response is that of the double
+    /// pole at −ω.
+    #[test]
+    fn another_bandwidth_is_the_double_pole_there() {
+        for omega in [0.01, 0.2, 3.0] {
+            let mut f = CommandFilter::new(omega).unwrap();
+            let r = Vector2::new(1.0, -2.0);
+            for k in 1..=2000 {
+                f.advance(&r, 0.01).unwrap();
+                let y = step_response_at(omega, k as f64 * 0.01);
+                assert!((f.output() - r * y).amax() < 1e-12, "omega {omega}, k {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_bandwidth_that_is_no_filter_is_refused() {
+        for omega in [0.0, -0.05, f64::NAN, f64::INFINITY] {
+            let e = CommandFilter::new(omega).unwrap_err().to_string();
+            assert!(e.contains("command_omega"), "{e}");
+        }
+    }
+
     #[test]
     fn step_size_change_is_exact_too() {
-        let mut f = CommandFilter::new();
+        let mut f = CommandFilter::new(OMEGA_RAD_S).unwrap();
         let r = Vector2::new(1.0, 1.0);
         f.advance(&r, 0.5).unwrap();
         f.advance(&r, 2.0).unwrap();
@@ -163,7 +194,7 @@ mod tests {
             f64::MAX,
         ] {
             // From a state in motion towards another command, so that Φ is seen too.
-            let mut f = CommandFilter::new();
+            let mut f = CommandFilter::new(OMEGA_RAD_S).unwrap();
             for _ in 0..100 {
                 f.advance(&Vector2::new(-50.0, 900.0), 0.5).unwrap();
             }
@@ -177,7 +208,7 @@ mod tests {
 
     #[test]
     fn bad_step_sizes_are_errors() {
-        let mut f = CommandFilter::new();
+        let mut f = CommandFilter::new(OMEGA_RAD_S).unwrap();
         for h in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             assert!(f.advance(&Vector2::new(1.0, 1.0), h).is_err());
         }

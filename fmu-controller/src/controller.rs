@@ -8,7 +8,9 @@ use serde::{Deserialize, Serialize};
 use ghv_plant::state::STATE_NAMES;
 use ghv_plant::{atmosphere, limits};
 
-use crate::command::CommandFilter;
+use num_complex::Complex64;
+
+use crate::command::{CommandFilter, OMEGA_RAD_S};
 use crate::coordinates::{rescale, REGRESSOR_SCALE, STATE_SCALE};
 use crate::defaults::InitialModel;
 use crate::design::{
@@ -41,6 +43,11 @@ pub struct Settings {
     pub redesign_tolerance: f64,
     pub rank_one: RankOneSettings,
     pub initial: InitialModel,
+    /// The nine closed-loop poles of A_e − B_e K both methods place, 1/s (each complex pair with
+    /// both members; section VII's by default).
+    pub poles: [Complex64; 9],
+    /// ω of the command filter P(s), eq. (33), rad/s (critically damped).
+    pub command_omega_rad_s: f64,
 }
 
 impl Settings {
@@ -54,6 +61,8 @@ impl Settings {
             redesign_tolerance: 0.0,
             rank_one: RankOneSettings::default(),
             initial,
+            poles: PAPER_POLES,
+            command_omega_rad_s: OMEGA_RAD_S,
         }
     }
 }
@@ -159,6 +168,15 @@ impl AdaptivePif {
                 "redesign_tolerance must be finite and ≥ 0, got {tol}"
             )));
         }
+        // The placement itself refuses an unpaired complex pole or one repeated more often
+        // than there are inputs; a tracker's loop must be stable.
+        let stable = |p: &&Complex64| p.re < 0.0 && p.re.is_finite() && p.im.is_finite();
+        if let Some(p) = settings.poles.iter().find(|p| !stable(p)) {
+            return Err(ControllerError::BadParameter(format!(
+                "closed-loop pole {} {:+}i is not a finite stable pole (its real part must be < 0)",
+                p.re, p.im
+            )));
+        }
         let m = &settings.initial;
         if m.x0.iter().chain(m.u0.iter()).any(|v| !v.is_finite()) {
             return Err(ControllerError::BadParameter(
@@ -182,14 +200,14 @@ impl AdaptivePif {
             settings.method,
             &m.a0,
             &m.b0,
-            &PAPER_POLES,
+            &settings.poles,
             &settings.rank_one,
             Start::Cold,
         )?;
         Ok(AdaptivePif {
             settings,
             limits,
-            filter: CommandFilter::new(),
+            filter: CommandFilter::new(settings.command_omega_rad_s)?,
             identifier,
             gains: PifGains::new(&in_use.k, &steady),
             in_use,
@@ -381,7 +399,7 @@ impl AdaptivePif {
         let attempt = SteadyState::new(a, b).and_then(|g| {
             let request = Request {
                 method: self.settings.method,
-                poles: &PAPER_POLES,
+                poles: &self.settings.poles,
                 rank_one: &self.settings.rank_one,
             };
             self.designer

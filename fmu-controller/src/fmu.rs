@@ -61,6 +61,30 @@ const fn trim(k: usize, row: Row) -> Row {
     in_envelope(k, row).initial(Exact)
 }
 
+/// Real part of closed-loop pole `name`'s number: stable, so below zero.
+const fn pole_re(name: &'static str) -> Row {
+    parameter(
+        name,
+        Real,
+        "real part of a closed-loop pole of A_e - B_e K that every method places (section VII)",
+    )
+    .unit("1/s")
+    .below(0.0)
+    .initial(Exact)
+}
+
+/// Imaginary part of closed-loop pole `name`'s number: a complex pole needs its conjugate
+/// among the nine.
+const fn pole_im(name: &'static str) -> Row {
+    parameter(
+        name,
+        Real,
+        "imaginary part of the closed-loop pole of the same number (a complex pole needs its conjugate among the nine)",
+    )
+    .unit("1/s")
+    .initial(Exact)
+}
+
 /// The outputs' direct dependencies (`ModelStructure`): the command, the filtered command and
 /// the design figures change only in a step; the tracking errors subtract V* and h* from the
 /// measured V and h as set.
@@ -102,6 +126,25 @@ fmi2_export::variable_table! {
     M2_K0 = 37 => parameter("m2_k0", Real, "M2 integrator pre-gain K0[0,5] = K0[1,6] (design coordinates)").initial(Exact);
     M2_Q1 = 38 => parameter("m2_q1", Real, "M2 input direction q, throttle component (design coordinates)").initial(Exact);
     M2_Q2 = 39 => parameter("m2_q2", Real, "M2 input direction q, elevon component (design coordinates)").initial(Exact);
+    COMMAND_OMEGA = 41 => parameter("command_omega", Real, "bandwidth omega of the command filter P(s) = omega^2/(s + omega)^2, eq. 33 (critically damped)").unit("rad/s").positive().initial(Exact);
+    POLE_1_RE = 60 => pole_re("pole_1_re");
+    POLE_2_RE = 61 => pole_re("pole_2_re");
+    POLE_3_RE = 62 => pole_re("pole_3_re");
+    POLE_4_RE = 63 => pole_re("pole_4_re");
+    POLE_5_RE = 64 => pole_re("pole_5_re");
+    POLE_6_RE = 65 => pole_re("pole_6_re");
+    POLE_7_RE = 66 => pole_re("pole_7_re");
+    POLE_8_RE = 67 => pole_re("pole_8_re");
+    POLE_9_RE = 68 => pole_re("pole_9_re");
+    POLE_1_IM = 70 => pole_im("pole_1_im");
+    POLE_2_IM = 71 => pole_im("pole_2_im");
+    POLE_3_IM = 72 => pole_im("pole_3_im");
+    POLE_4_IM = 73 => pole_im("pole_4_im");
+    POLE_5_IM = 74 => pole_im("pole_5_im");
+    POLE_6_IM = 75 => pole_im("pole_6_im");
+    POLE_7_IM = 76 => pole_im("pole_7_im");
+    POLE_8_IM = 77 => pole_im("pole_8_im");
+    POLE_9_IM = 78 => pole_im("pole_9_im");
     V_TRIM = 50 => trim(state::V, parameter("V_trim", Real, "trim airspeed V0 (deviations are taken from it)").unit("m/s"));
     GAMMA_TRIM = 51 => trim(state::GAMMA, parameter("gamma_trim", Real, "trim flight-path angle").angle());
     H_TRIM = 52 => trim(state::H, parameter("h_trim", Real, "trim altitude h0").unit("m"));
@@ -314,6 +357,9 @@ impl Model for Controller {
             M2_K0 => Value::Real(s.rank_one.k0),
             M2_Q1 => Value::Real(s.rank_one.q[0]),
             M2_Q2 => Value::Real(s.rank_one.q[1]),
+            COMMAND_OMEGA => Value::Real(s.command_omega_rad_s),
+            POLE_1_RE..=POLE_9_RE => Value::Real(s.poles[(vr - POLE_1_RE) as usize].re),
+            POLE_1_IM..=POLE_9_IM => Value::Real(s.poles[(vr - POLE_1_IM) as usize].im),
             V_TRIM..=Q_TRIM => Value::Real(m.x0[(vr - V_TRIM) as usize]),
             THROTTLE_TRIM => Value::Real(m.u0[0]),
             ELEVON_TRIM => Value::Real(m.u0[1]),
@@ -358,6 +404,9 @@ impl Model for Controller {
             (M2_K0, Value::Real(x)) => s.rank_one.k0 = x,
             (M2_Q1, Value::Real(x)) => s.rank_one.q[0] = x,
             (M2_Q2, Value::Real(x)) => s.rank_one.q[1] = x,
+            (COMMAND_OMEGA, Value::Real(x)) => s.command_omega_rad_s = x,
+            (POLE_1_RE..=POLE_9_RE, Value::Real(x)) => s.poles[(vr - POLE_1_RE) as usize].re = x,
+            (POLE_1_IM..=POLE_9_IM, Value::Real(x)) => s.poles[(vr - POLE_1_IM) as usize].im = x,
             (V_TRIM..=Q_TRIM, Value::Real(x)) => s.initial.x0[(vr - V_TRIM) as usize] = x,
             (THROTTLE_TRIM, Value::Real(x)) => s.initial.u0[0] = x,
             (ELEVON_TRIM, Value::Real(x)) => s.initial.u0[1] = x,
@@ -398,7 +447,7 @@ impl Model for Controller {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::command::unit_step_response;
+    use crate::command::{step_response_at, unit_step_response};
     use crate::coordinates::{rescale, REGRESSOR_SCALE, STATE_SCALE};
     use crate::design::{augmented, design, RankOneSettings, Start, PAPER_POLES, POLE_TOLERANCE};
     use crate::identify::{Identifier, IdentifierSettings};
@@ -408,6 +457,7 @@ mod tests {
     use fmi2_export::{Causality, VarType};
     use ghv_plant::fmu as plant;
     use nalgebra::DMatrix;
+    use num_complex::Complex64;
     use pole_placement::{eigenvalues, max_pole_error};
 
     fn started() -> Controller {
@@ -429,7 +479,7 @@ mod tests {
     #[test]
     fn serialized_state_has_the_layout_its_magic_names() {
         let bytes = fmi2_export::envelope::seal("", &started()).unwrap();
-        assert_eq!((&bytes[..8], bytes.len()), (&b"GHVFMUS6"[..], 3412));
+        assert_eq!((&bytes[..8], bytes.len()), (&b"GHVFMUS7"[..], 3724));
     }
 
     #[test]
@@ -669,6 +719,89 @@ mod tests {
         assert!(get_real(&c, KAPPA_X) > get_real(&started(), KAPPA_X));
     }
 
+    /// Other poles, given in another order than section VII's and with the pair elsewhere,
+    /// are the ones placed: eig(A_e − B_e K) of the SI augmented system (eq. 16) for the
+    /// initial gain, computed here, match them and not the paper's; eq. (25)'s bound takes the
+    /// new slowest pole. `command_omega` reaches the filter: V* follows the critically damped
+    /// response at that bandwidth.
+    #[test]
+    fn poles_and_the_command_bandwidth_are_parameters() {
+        let requested = [
+            (-6.0, 0.0),
+            (-0.2, 0.0),
+            (-1.5, 1.5),
+            (-0.6, 0.0),
+            (-1.5, -1.5),
+            (-2.5, 0.0),
+            (-3.5, 0.0),
+            (-4.5, 0.0),
+            (-1.2, 0.0),
+        ];
+        let mut c = Controller::instantiate().unwrap();
+        for (k, (re, im)) in requested.iter().enumerate() {
+            c.set(POLE_1_RE + k as ValueRef, Value::Real(*re)).unwrap();
+            c.set(POLE_1_IM + k as ValueRef, Value::Real(*im)).unwrap();
+        }
+        c.set(COMMAND_OMEGA, Value::Real(0.2)).unwrap();
+        c.compute_initial_values().unwrap();
+        let m = initial_model().unwrap();
+        let (a_e, b_e) = augmented(&m.a0, &m.b0);
+        let closed = a_e - b_e * c.running.as_ref().unwrap().design().k;
+        let poles = eigenvalues(&DMatrix::from_column_slice(9, 9, closed.as_slice())).unwrap();
+        let wanted: Vec<Complex64> = requested
+            .iter()
+            .map(|(re, im)| Complex64::new(*re, *im))
+            .collect();
+        let error = max_pole_error(&poles, &wanted);
+        assert!(error <= 1e-6, "pole error {error:e}: {poles:?}");
+        assert!(max_pole_error(&poles, &PAPER_POLES) > 0.1);
+        let bound = get_real(&c, EQ25_BOUND) * get_real(&c, KAPPA_X);
+        assert!((bound - 0.2).abs() < 1e-12, "min Re(-lambda) {bound}");
+
+        let v0 = get_real(&c, V);
+        c.set(V_REF, Value::Real(v0 + 300.0)).unwrap();
+        for k in 1..=500 {
+            c.do_step(0.01 * (k - 1) as f64, 0.01).unwrap();
+            let want = v0 + 300.0 * step_response_at(0.2, 0.01 * k as f64);
+            let got = get_real(&c, V_STAR);
+            assert!((got - want).abs() < 1e-9, "k {k}: V* {got} against {want}");
+        }
+    }
+
+    /// A complex pole without its conjugate, or a pole requested more often than there are
+    /// inputs, cannot be placed: initialisation fails and names why. An unstable pole is
+    /// refused when set (the parameter's bound) and by the controller itself.
+    #[test]
+    fn poles_that_cannot_be_placed_fail_initialisation_clearly() {
+        for (set, why) in [
+            (&[(POLE_6_IM, 2.0)][..], "conjugate pairs"),
+            (
+                &[(POLE_2_RE, -0.1), (POLE_3_RE, -0.1)][..],
+                "more than rank(B)",
+            ),
+        ] {
+            let mut c = Controller::instantiate().unwrap();
+            for (vr, x) in set {
+                c.set(*vr, Value::Real(*x)).unwrap();
+            }
+            let e = c.compute_initial_values().unwrap_err();
+            assert!(
+                e.0.contains("initial design failed") && e.0.contains(why),
+                "{e}"
+            );
+        }
+        let mut s = Slave::<Controller>::new().unwrap();
+        let o = s.set(&[POLE_1_RE], [Value::Real(0.1)], Some(VarType::Real));
+        assert_eq!(o.status, Status::Discard);
+        assert!(o.reason.unwrap().contains("pole_1_re"));
+        let mut settings = Settings::new(initial_model().unwrap());
+        for re in [0.0, f64::NAN, f64::NEG_INFINITY] {
+            settings.poles[0].re = re;
+            let e = AdaptivePif::new(settings).unwrap_err().to_string();
+            assert!(e.contains("not a finite stable pole"), "{e}");
+        }
+    }
+
     #[test]
     fn an_undesignable_initial_model_fails_initialisation_clearly() {
         let mut c = Controller::instantiate().unwrap();
@@ -764,7 +897,7 @@ mod tests {
     }
 
     /// Every parameter (Real, Integer and Boolean) takes a valid value other than its start
-    /// and reads it back: Reals halfway to their upper bound (doubled plus one without one),
+    /// and reads it back: Reals halfway to their upper bound (x + 1 + |x| without one),
     /// Integers one up, Booleans negated. All are set before any is read, so that a setter that
     /// is missing, refused inside the declared range or writing another parameter's slot shows.
     #[test]
@@ -780,7 +913,7 @@ mod tests {
                 let start = slave_get(&mut s, v.vr, v.ty);
                 let value = match start {
                     Value::Real(x) => {
-                        Value::Real(v.max.map_or(2.0 * x + 1.0, |max| (x + max) / 2.0))
+                        Value::Real(v.max.map_or(x + 1.0 + x.abs(), |max| (x + max) / 2.0))
                     }
                     Value::Integer(n) => Value::Integer(n + 1),
                     Value::Boolean(b) => Value::Boolean(!b),
@@ -801,14 +934,15 @@ mod tests {
             assert_eq!(slave_get(&mut s, v.vr, v.ty), *value, "{}", v.name);
         }
         let count = |ty| parameters.iter().filter(|v| v.ty == ty).count();
-        // METHOD, REDESIGN_EVERY; ADAPT, SCALED_REGRESSOR; 14 more Reals and A0, B0.
+        // METHOD, REDESIGN_EVERY; ADAPT, SCALED_REGRESSOR; 15 more Reals, the poles' 18 parts
+        // and A0, B0.
         assert_eq!(
             (
                 count(VarType::Integer),
                 count(VarType::Boolean),
                 count(VarType::Real)
             ),
-            (2, 2, 14 + 35)
+            (2, 2, 15 + 18 + 35)
         );
     }
 

@@ -435,7 +435,7 @@ mod tests {
     #[test]
     fn serialized_state_has_the_layout_its_magic_names() {
         let bytes = fmi2_export::envelope::seal("", &initialised()).unwrap();
-        assert_eq!((&bytes[..8], bytes.len()), (&b"GHVFMUS6"[..], 988));
+        assert_eq!((&bytes[..8], bytes.len()), (&b"GHVFMUS7"[..], 988));
     }
 
     fn real(p: &Plant, vr: ValueRef) -> f64 {
