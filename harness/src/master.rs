@@ -512,21 +512,41 @@ pub fn check_interrupt(grid: &TimeGrid, t: f64) -> Result<(), SimError> {
     }
 }
 
-/// `name` is no variable of `md`: the error, with the closest name when one is close enough to
-/// be a slip (`redesign_tolerence`, `v0`), case included.
-pub fn unknown(md: &ModelDescription, name: &str) -> SimError {
+/// `name` is no variable of `md`: the error, with the closest name of a variable `among`
+/// accepts when one is close enough to be a slip (`redesign_tolerence`, `v0`), case included.
+pub fn unknown(
+    md: &ModelDescription,
+    name: &str,
+    among: impl Fn(&ScalarVariable) -> bool,
+) -> SimError {
     SimError::UnknownVariable {
         model: md.model_name.clone(),
         name: name.to_string(),
-        hint: hint(closest(md, name)),
+        hint: hint(closest(md, name, among)),
     }
 }
 
-/// The variable of `md` whose name is closest to `name` (Jaro–Winkler, case ignored) if it is
-/// close enough to be a slip, with its score.
-pub fn closest<'m>(md: &'m ModelDescription, name: &str) -> Option<(f64, &'m ScalarVariable)> {
+/// Variables a master may set: parameters and inputs (what a `--set` can mean).
+pub fn is_settable(v: &ScalarVariable) -> bool {
+    matches!(v.causality, Causality::Parameter | Causality::Input)
+}
+
+/// Any variable (what `--record` can mean).
+pub fn any_variable(_: &ScalarVariable) -> bool {
+    true
+}
+
+/// The variable of `md` that `among` accepts whose name is closest to `name` (Jaro–Winkler,
+/// case ignored) if it is close enough to be a slip, with its score. `among` keeps a hint to
+/// the kind of variable asked for: a mistyped `--set` name is not answered with an output.
+pub fn closest<'m>(
+    md: &'m ModelDescription,
+    name: &str,
+    among: impl Fn(&ScalarVariable) -> bool,
+) -> Option<(f64, &'m ScalarVariable)> {
     md.variables
         .iter()
+        .filter(|v| among(v))
         .map(|v| {
             (
                 strsim::jaro_winkler(&name.to_lowercase(), &v.name.to_lowercase()),
@@ -546,8 +566,10 @@ pub fn hint(closest: Option<(f64, &ScalarVariable)>) -> String {
 
 /// Resolves `name` to a settable variable (parameter or input) and parses `text` for it.
 pub fn settable(md: &ModelDescription, name: &str, text: &str) -> Result<(u32, Value), SimError> {
-    let v = md.variable(name).ok_or_else(|| unknown(md, name))?;
-    if !matches!(v.causality, Causality::Parameter | Causality::Input) {
+    let v = md
+        .variable(name)
+        .ok_or_else(|| unknown(md, name, is_settable))?;
+    if !is_settable(v) {
         return Err(SimError::NotSettable {
             model: md.model_name.clone(),
             name: name.to_string(),
@@ -634,7 +656,7 @@ impl InputColumns {
         for (col, name) in table.names.iter().enumerate() {
             let v = md
                 .variable(name)
-                .ok_or_else(|| in_header(unknown(md, name)))?;
+                .ok_or_else(|| in_header(unknown(md, name, |v| v.causality == Causality::Input)))?;
             if v.causality != Causality::Input {
                 return Err(in_header(SimError::NotAnInput {
                     model: md.model_name.clone(),
@@ -785,7 +807,9 @@ impl<'a> Simulation<'a> {
                 let mut recorded: Vec<&ScalarVariable> = Vec::new();
                 for name in names {
                     let name = name.trim();
-                    let v = md.variable(name).ok_or_else(|| unknown(md, name))?;
+                    let v = md
+                        .variable(name)
+                        .ok_or_else(|| unknown(md, name, any_variable))?;
                     // A name given twice is one column, as in `ghv run --record`.
                     if !recorded.iter().any(|r| r.name == v.name) {
                         recorded.push(v);

@@ -78,6 +78,8 @@ pub enum RunError {
         "the controller has no variable {0}; the plant has: set it with --set-plant {0}=VALUE"
     )]
     PlantParameterSet(String),
+    #[error("the plant has no variable {0}; the controller has: set it with --set {0}=VALUE")]
+    ControllerParameterSet(String),
     #[error(
         "the plant's {0} is an input, which the controller drives, so --set-plant cannot set it"
     )]
@@ -224,9 +226,16 @@ impl<'a> Pair<'a> {
         sets: &[(String, String)],
     ) -> Result<Vec<(u32, Value)>, RunError> {
         let md = &self.plant.description;
+        let controller = &self.controller.description;
         resolve(md, sets, |name| {
             if let Some(c) = ["V0", "h0"].into_iter().find(|c| *c == name) {
                 return Some(RunError::ConditionSet(c));
+            }
+            let in_controller = controller
+                .variable(name)
+                .is_some_and(|v| v.causality == Causality::Parameter);
+            if md.variable(name).is_none() && in_controller {
+                return Some(RunError::ControllerParameterSet(name.to_owned()));
             }
             md.variable(name)
                 .is_some_and(|v| v.causality == Causality::Input)
@@ -674,7 +683,7 @@ fn find_recorded<'m>(
         [None, None] => {
             let near = fmus
                 .iter()
-                .filter_map(|md| master::closest(md, name))
+                .filter_map(|md| master::closest(md, name, master::any_variable))
                 .max_by(|a, b| a.0.total_cmp(&b.0));
             Err(RunError::RecordUnknown {
                 name: name.to_owned(),
@@ -695,7 +704,7 @@ fn hint_over_both(fmus: [&ModelDescription; 2], side: usize, name: &str) -> Stri
         );
     }
     let prefixed = |md: &ModelDescription| {
-        master::closest(md, name)
+        master::closest(md, name, master::any_variable)
             .map(|(score, v)| (score, format!("{}.{}", md.model_identifier, v.name)))
     };
     prefixed(fmus[side])

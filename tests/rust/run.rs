@@ -1104,11 +1104,18 @@ fn run_sets_controller_parameters_and_records_them() {
     let out_of_range = run(&["--set", "alpha_id=-1"], &out);
     let line = assert_one_error_line(&out_of_range, &["starting M1", "alpha_id"]);
     assert!(!line.contains("rows so far"), "{line}");
-    // A slip names the parameter meant; a plant parameter given to --set names --set-plant.
+    // A slip names the parameter meant, never a variable no --set can set (the output
+    // `alpha` is closer to `alpha_di` than `alpha_id` is); a parameter of one FMU given to
+    // the other's option names the right option.
     let slip = run(&["--set", "redesign_tolerence=1e-6"], &out);
     assert_one_error_line(&slip, &["did you mean redesign_tolerance?"]);
+    let slip = run(&["--set-plant", "alpha_di=0.01"], &out);
+    let line = assert_one_error_line(&slip, &["ElasticGHV has no variable alpha_di"]);
+    assert!(!line.contains("did you mean alpha?"), "{line}");
     let plant_side = run(&["--set", "C_Pde=0"], &out);
     assert_one_error_line(&plant_side, &["--set-plant C_Pde=VALUE"]);
+    let controller_side = run(&["--set-plant", "alpha_id=0.01"], &out);
+    assert_one_error_line(&controller_side, &["--set alpha_id=VALUE"]);
     for (set, needle) in [("V0=3100", "--V0"), ("throttle=0.1", "is an input")] {
         let refused = run(&["--set-plant", set], &out);
         assert_one_error_line(&refused, &[needle]);
