@@ -1,7 +1,7 @@
 //! The byte format of `fmi2SerializeFMUstate`: a postcard payload inside an envelope that lets
 //! `fmi2DeSerializeFMUstate` reject bytes that are truncated, corrupted or from another model.
 //!
-//! Layout (integers little-endian): magic `GHVFMUS7` · GUID length (u32) · GUID · payload length
+//! Layout (integers little-endian): magic `GHVFMUS8` · GUID length (u32) · GUID · payload length
 //! (u64) · CRC-32 of everything before it and of the payload (u32) · payload.
 //!
 //! The GUID changes with the FMU's contract, not with the fields of a model's state, which
@@ -12,7 +12,8 @@
 //! rejected redesign and whether the current run of rejections is unreported; 5: the
 //! controller no longer keeps the steady-state map G beside the gains made from it; 6: the
 //! controller records every measured variable outside the flight envelope, not the first; 7: the
-//! controller's settings hold the requested poles and the command filter's bandwidth). Each
+//! controller's settings hold the requested poles and the command filter's bandwidth; 8: the
+//! slave records whether a discarded step ended the simulation). Each
 //! FMU's unit test `serialized_state_has_the_layout_its_magic_names` records its state's
 //! length for the digit, so that a change of length fails it until the digit is raised; a
 //! change that keeps the length (6: `Option<usize>` None and a `u8` 0 are one byte each) the
@@ -20,7 +21,7 @@
 
 use serde::{de::DeserializeOwned, Serialize};
 
-const MAGIC: &[u8; 8] = b"GHVFMUS7";
+const MAGIC: &[u8; 8] = b"GHVFMUS8";
 
 #[derive(Debug, thiserror::Error)]
 pub enum EnvelopeError {

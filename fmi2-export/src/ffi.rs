@@ -210,9 +210,9 @@ fn run_call<M: Model>(
             let refused_set = outcome.status == Status::Discard
                 && matches!(f, Function::SetReal | Function::SetInteger);
             if f == Function::SetDebugLogging || refused_set {
-                sink.write(outcome.status, f.c_name(), reason);
+                sink.write(outcome.logged_as(), f.c_name(), reason);
             } else {
-                sink.line(&inst.filter, outcome.status, f.c_name(), reason);
+                sink.line(&inst.filter, outcome.logged_as(), f.c_name(), reason);
             }
         }
         inst.slave.state = machine::after(inst.slave.state, outcome.status);
@@ -974,9 +974,12 @@ pub fn last_successful_time<M>(s: &Slave<M>, kind: fmi2StatusKind) -> Option<fmi
     (kind == fmi2StatusKind_fmi2LastSuccessfulTime).then_some(s.time)
 }
 
-pub fn terminated<M>(_: &Slave<M>, kind: fmi2StatusKind) -> Option<fmi2Boolean> {
-    // The slave never asks the master to end the simulation.
-    (kind == fmi2StatusKind_fmi2Terminated).then_some(fmi2False as fmi2Boolean)
+/// True after a step that ended the simulation ([`crate::StepOutcome::End`]), until a state
+/// from before it is restored or the instance reset.
+pub fn terminated<M>(s: &Slave<M>, kind: fmi2StatusKind) -> Option<fmi2Boolean> {
+    let ended = s.ended && s.state == State::StepFailed;
+    (kind == fmi2StatusKind_fmi2Terminated)
+        .then_some((if ended { fmi2True } else { fmi2False }) as fmi2Boolean)
 }
 
 pub fn no_answer<M, T>(_: &Slave<M>, _: fmi2StatusKind) -> Option<T> {

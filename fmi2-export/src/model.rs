@@ -171,6 +171,12 @@ pub enum StepOutcome {
     /// `fmi2Discard`: the step was not (wholly) taken. The model must leave its outputs at
     /// their last valid values (the layer restores nothing: gets are served from the model).
     Discard(String),
+    /// `fmi2Discard`, and the slave asks the master to end the simulation: `fmi2Terminated`
+    /// answers true (FMI 2.0 §4.2.3), and `fmi2LastSuccessfulTime` says where it ended. For a
+    /// model that reached a point it cannot simulate past (a vehicle lost). The text is
+    /// logged as a warning, as the user must learn why the run ended (a plain discard's is a
+    /// debug message, §2.1.3). The outputs stay at their last valid values, as for `Discard`.
+    End(String),
 }
 
 /// A model the export layer can serve. The export layer has already checked, before any call

@@ -15,18 +15,32 @@ use crate::rules;
 pub struct Outcome {
     pub status: Status,
     pub reason: Option<String>,
+    /// A discarded step that ends the simulation ([`StepOutcome::End`]).
+    pub ends_simulation: bool,
 }
 
 impl Outcome {
     pub const OK: Outcome = Outcome {
         status: Status::Ok,
         reason: None,
+        ends_simulation: false,
     };
 
     pub fn new(status: Status, reason: impl Into<String>) -> Outcome {
         Outcome {
             status,
             reason: Some(reason.into()),
+            ends_simulation: false,
+        }
+    }
+
+    /// The status the reason is logged with: the call's own, but a warning for a step that
+    /// ends the simulation, whose reason the user must see although a discard's is a debug
+    /// message (FMI 2.0 §2.1.3).
+    pub fn logged_as(&self) -> Status {
+        match self.ends_simulation {
+            true => Status::Warning,
+            false => self.status,
         }
     }
 
@@ -79,6 +93,8 @@ pub struct Slave<M> {
     /// that step on past a discard (FMPy's `simulate_fmu`, fmi-sim) leave the user with that
     /// refusal, as the discard's own message is logged only with debug logging (FMI 2.0 §2.1.3).
     pub(crate) discarded: Option<String>,
+    /// Whether that discard ended the simulation ([`StepOutcome::End`]): `fmi2Terminated`.
+    pub(crate) ended: bool,
     /// (value reference, index in the variable table), sorted: every get and set looks up each
     /// reference, and the table is in declaration order. Derived from the table, so never
     /// serialized: a restored state is indexed by the table of the build that reads it.
@@ -206,6 +222,7 @@ impl<M: Model> Slave<M> {
             stop: None,
             initial_values_stale: true,
             discarded: None,
+            ended: false,
             by_vr: index_of::<M>(),
             saturated: Vec::new(),
         })
@@ -531,6 +548,16 @@ impl<M: Model> Slave<M> {
                 self.discarded = Some(why.clone());
                 Outcome::new(Status::Discard, why)
             }
+            Ok(StepOutcome::End(why)) => {
+                self.state = State::StepFailed;
+                self.discarded = Some(why.clone());
+                self.ended = true;
+                let said = format!("the simulation ends at t = {} s: {why}", exact(self.time));
+                Outcome {
+                    ends_simulation: true,
+                    ..Outcome::new(Status::Discard, said)
+                }
+            }
             Err(e) => Outcome::error(format!(
                 "step from t = {} s over h = {} s failed: {e}",
                 exact(t),
@@ -611,6 +638,7 @@ mod tests {
             slave.stop,
             slave.initial_values_stale,
             &slave.discarded,
+            slave.ended,
         );
         assert_eq!(bytes, postcard::to_allocvec(&fields).unwrap());
         let mut back: Slave<Two> = postcard::from_bytes(&bytes).unwrap();

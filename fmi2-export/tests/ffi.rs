@@ -764,6 +764,54 @@ fn discard_leads_to_step_failed_with_status_answers() {
     );
 }
 
+/// A step that ends the simulation (FMI 2.0 §4.2.3) is a discard whose slave answers
+/// `fmi2Terminated` true, at `fmi2LastSuccessfulTime`, and whose reason is a warning, logged
+/// with `loggingOn` false too (a plain discard's is a debug message). A state from before it
+/// restored, or a reset, takes the answer back to false.
+#[test]
+fn a_step_that_ends_the_simulation_is_a_discard_with_fmi2terminated() {
+    let terminated = |s: &Slave| {
+        let mut answer = -1;
+        let got = unsafe { fmi2GetBooleanStatus(s.c, fmi2StatusKind_fmi2Terminated, &mut answer) };
+        assert_eq!(got, OK);
+        answer
+    };
+    let s = Slave::try_new(guid(), false).unwrap();
+    s.initialise(0.0);
+    assert_eq!(s.step(0.0, 0.5), OK);
+    let mut saved = ptr::null_mut();
+    get_state(&s, &mut saved);
+    let y = s.real(Y);
+    assert_eq!(s.set_real(U, 2.0 * lag::U_END), OK);
+    assert_eq!(s.step(0.5, 0.5), DISCARD);
+    let line = s.one_line();
+    assert_eq!(
+        (line.status, line.category.as_str()),
+        (WARNING, "logStatusWarning")
+    );
+    assert!(
+        line.message
+            .starts_with("fmi2DoStep: the simulation ends at t = 0.5 s: input u = 1000"),
+        "{line:?}"
+    );
+    assert_eq!(terminated(&s), 1);
+    assert_eq!(s.last_successful_time(), (OK, 0.5));
+    assert_eq!(s.real(Y), y, "outputs keep their last values");
+    assert_eq!(unsafe { fmi2SetFMUstate(s.c, saved) }, OK);
+    assert_eq!(terminated(&s), 0);
+    assert_eq!(unsafe { fmi2FreeFMUstate(s.c, &mut saved) }, OK);
+    assert_eq!(s.set_real(U, 2.0 * lag::U_END), OK);
+    assert_eq!(s.step(0.5, 0.5), DISCARD);
+    assert_eq!(terminated(&s), 1);
+    s.log.take();
+    // After a reset and a new start the end is forgotten (the status may be asked only while
+    // stepping).
+    assert_eq!(unsafe { fmi2Reset(s.c) }, OK);
+    s.initialise(0.0);
+    assert_eq!(terminated(&s), 0);
+    s.no_lines();
+}
+
 #[test]
 fn status_kinds_without_an_answer_are_discards_and_stepping_goes_on() {
     let s = initialised();

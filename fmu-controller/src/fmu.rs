@@ -479,7 +479,7 @@ mod tests {
     #[test]
     fn serialized_state_has_the_layout_its_magic_names() {
         let bytes = fmi2_export::envelope::seal("", &started()).unwrap();
-        assert_eq!((&bytes[..8], bytes.len()), (&b"GHVFMUS7"[..], 3724));
+        assert_eq!((&bytes[..8], bytes.len()), (&b"GHVFMUS8"[..], 3724));
     }
 
     #[test]

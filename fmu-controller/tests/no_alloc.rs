@@ -113,7 +113,7 @@ fn fly(
         let p = match outcome {
             StepOutcome::Ok => p,
             StepOutcome::Warning(_) => 0,
-            StepOutcome::Discard(_) => break,
+            StepOutcome::Discard(_) | StepOutcome::End(_) => break,
         };
         let c = allocations(|| {
             ctrl.do_step(t, h).unwrap();

@@ -396,8 +396,10 @@ impl Model for Plant {
             meaningless,
         ) {
             Ok(next) => next,
+            // Past a meaningless state there is no flight to simulate: the vehicle is lost,
+            // and the slave asks the master to end the simulation (fmi2Terminated).
             Err(e @ IntegrateError::Refused { .. }) => {
-                return Ok(StepOutcome::Discard(format!(
+                return Ok(StepOutcome::End(format!(
                     "step discarded, {e}; the state stays at the last valid one"
                 )))
             }
@@ -435,7 +437,7 @@ mod tests {
     #[test]
     fn serialized_state_has_the_layout_its_magic_names() {
         let bytes = fmi2_export::envelope::seal("", &initialised()).unwrap();
-        assert_eq!((&bytes[..8], bytes.len()), (&b"GHVFMUS7"[..], 988));
+        assert_eq!((&bytes[..8], bytes.len()), (&b"GHVFMUS8"[..], 988));
     }
 
     fn real(p: &Plant, vr: ValueRef) -> f64 {
@@ -610,7 +612,7 @@ mod tests {
     }
 
     #[test]
-    fn meaningless_state_is_discarded_and_not_committed() {
+    fn meaningless_state_ends_the_simulation_and_is_not_committed() {
         let cases = [
             (V, f64::NAN, "V = NaN is not finite"),
             (ALPHA, 0.6, "alpha = "),
@@ -624,7 +626,7 @@ mod tests {
             p.x[k] = value;
             let before = p.x;
             match p.do_step(0.0, 0.01).unwrap() {
-                StepOutcome::Discard(msg) => assert!(msg.contains(expected), "{msg}"),
+                StepOutcome::End(msg) => assert!(msg.contains(expected), "{msg}"),
                 other => panic!("{expected}: {other:?}"),
             }
             assert_eq!(format!("{:?}", p.x), format!("{before:?}"), "{expected}");
@@ -654,7 +656,7 @@ mod tests {
         let mut long = initialised();
         start(&mut long);
         let before = long.x;
-        let StepOutcome::Discard(msg) = long.do_step(0.0, 3.0).unwrap() else {
+        let StepOutcome::End(msg) = long.do_step(0.0, 3.0).unwrap() else {
             panic!("one step of 3 s went through |alpha| > 30 deg");
         };
         assert!(

@@ -103,8 +103,9 @@ def assert_same_bits(names_a, a, names_b, b):
 
 
 @pytest.mark.parametrize("fmu_name, interval, stop", [
-    # The open-loop vehicle leaves its aerodynamic fits at 18.8 s and is lost at 19.7 s, which
-    # fmi-sim cannot step past (a discard without fmi2Terminated is an error to it).
+    # The open-loop vehicle leaves its aerodynamic fits at 18.8 s and is lost at 19.7 s, where
+    # the plant ends the simulation (fmi2Terminated); fmi-sim then records the last point a
+    # second time, which ghv does not, so the comparison stops before.
     ("ElasticGHV.fmu", H, 18.0),
     # The controller's default experiment: 40 000 redesigns, at rest on its own trim inputs.
     ("AdaptivePIF.fmu", 0.01, 400.0),
@@ -120,7 +121,7 @@ def test_each_fmu_alone_gives_the_same_bits_in_fmi_sim(fmi_sim_bin, ghv_bin, fmu
 
 # Each FMU under steps of its inputs from their start values (the trim), with one parameter set
 # before initialisation: the plant under an elevon doublet and a throttle step (mild and short:
-# the open-loop vehicle diverges, and fmi-sim cannot step past a discard), the controller
+# the open-loop vehicle diverges), the controller
 # under command steps and measurements that jump (so its errors, with direct feedthrough, move
 # at once). Changes as (grid index, input, value).
 STEPPED = {

@@ -176,19 +176,19 @@ def test_status_kinds_without_an_answer_are_discards_and_stepping_goes_on(plant_
         s.free()
 
 
-def test_fmpys_own_run_of_the_plant_alone_says_why_it_stops(plant_fmu, capsys):
-    """FMPy's simulate_fmu steps on past a discard (the open-loop plant diverges after about
-    20 s); the refusal it then meets is an error, logged with debug logging off, and names the
-    discard's reason, whose own message is a debug one (FMI 2.0 §2.1.3)."""
-    with pytest.raises(FMICallException) as e:
-        simulate_fmu(plant_fmu, stop_time=30.0)
-    assert e.value.status == fmi2Error
+def test_fmpys_own_run_of_the_plant_alone_ends_where_the_vehicle_is_lost(plant_fmu, capsys):
+    """The open-loop plant diverges after about 20 s: its discarded step ends the simulation
+    (fmi2Terminated, FMI 2.0 §4.2.3), so FMPy's simulate_fmu returns the flight up to the last
+    step it took, and the one warning, logged with debug logging off, says why (the discard's
+    own message would be a debug one, §2.1.3)."""
+    res = simulate_fmu(plant_fmu, stop_time=30.0, output_interval=0.01, output=["alpha"])
+    assert 19.0 < res["time"][-1] < 20.5, res["time"][-1]
+    assert abs(res["alpha"][-1]) < math.radians(30.0) < abs(res["alpha"][-1]) * 1.2
     printed = capsys.readouterr().out.splitlines()
-    assert not any(line.startswith("[DISCARD]") for line in printed), printed
-    errors = [line for line in printed if line.startswith("[ERROR]")]
-    assert len(errors) == 1, printed
-    assert "illegal call in state StepFailed (the step was discarded: " in errors[0], errors
-    assert "is beyond ±30 deg" in errors[0], errors
+    assert not any(line.startswith(("[DISCARD]", "[ERROR]")) for line in printed), printed
+    ends = [line for line in printed if "the simulation ends at t = " in line]
+    assert len(ends) == 1 and ends[0].startswith("[WARNING]"), printed
+    assert "is beyond ±30 deg" in ends[0], ends
 
 
 def test_stop_time_ends_fmpy_runs_and_refuses_a_step_beyond(plant_fmu, controller_fmu):

@@ -501,10 +501,15 @@ impl Run {
         s: Status,
     ) -> Result<(), TestCaseError> {
         // A line about fmi2SetDebugLogging itself, and a discarded set, are shown whatever
-        // the filter says.
+        // the filter says. Every step either FMU discards ends the simulation (the plant's
+        // vehicle lost), which it says as a warning.
         let set = matches!(f, Function::SetReal | Function::SetInteger);
+        let said = match (f, s) {
+            (Function::DoStep, Status::Discard) => Status::Warning,
+            _ => s,
+        };
         let expected = s != Status::Ok
-            && (filter.enabled(Category::of(s))
+            && (filter.enabled(Category::of(said))
                 || f == Function::SetDebugLogging
                 || (set && s == Status::Discard));
         let prefix = format!("{}: ", f.c_name());
@@ -512,8 +517,8 @@ impl Run {
             (false, []) => Ok(()),
             (true, [line])
                 if line.message.starts_with(&prefix)
-                    && status(line.status) == Some(s)
-                    && line.category == Category::of(s).name() =>
+                    && status(line.status) == Some(said)
+                    && line.category == Category::of(said).name() =>
             {
                 Ok(())
             }
@@ -1398,9 +1403,12 @@ impl Run {
         // A kind without an answer is fmi2Discard (FMI 2.0 §4.2.3), which changes no state.
         let expected = if answers { Status::Ok } else { Status::Discard };
         if self.judge(i, f, r, !null_value, &[expected])? == Status::Ok {
+            // StepFailed is reached only by a discarded step, and every step these FMUs
+            // discard ends the simulation (or by restoring a snapshot of that state).
+            let ended = self.live[i].state == State::StepFailed;
             let right = match f {
                 Function::GetRealStatus => real.to_bits() == time.to_bits(),
-                _ => int == 0,
+                _ => int == i32::from(ended),
             };
             if !right {
                 return Err(fail(format!(

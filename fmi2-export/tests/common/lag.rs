@@ -18,9 +18,10 @@ pub const Y0: ValueRef = 7;
 pub const THETA: ValueRef = 8;
 pub const TARGET: ValueRef = 9;
 
-/// |u| beyond this makes `do_step` discard the step; |y| beyond `Y_WARN` makes it warn;
-/// |y0| beyond `Y0_MAX` fails initialisation.
+/// |u| beyond this makes `do_step` discard the step, beyond `U_END` end the simulation; |y|
+/// beyond `Y_WARN` makes it warn; |y0| beyond `Y0_MAX` fails initialisation.
 pub const U_DISCARD: f64 = 100.0;
+pub const U_END: f64 = 500.0;
 pub const Y_WARN: f64 = 10.0;
 pub const Y0_MAX: f64 = 1000.0;
 
@@ -201,6 +202,12 @@ impl Model for Lag {
     }
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<StepOutcome, ModelError> {
+        if self.u.abs() > U_END {
+            return Ok(StepOutcome::End(format!(
+                "input u = {} is past all use",
+                self.u
+            )));
+        }
         if self.u.abs() > U_DISCARD {
             return Ok(StepOutcome::Discard(format!(
                 "input u = {} is over 100% of its usable range",
