@@ -82,6 +82,10 @@ impl CsvWriter {
             path: path.to_path_buf(),
             source,
         };
+        // As `ghv run --out` creates its folder, a result file's missing folders are made.
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(write_err)?;
+        }
         let file = File::create(path).map_err(write_err)?;
         let mut w = CsvWriter {
             out: BufWriter::new(file),
@@ -486,8 +490,12 @@ mod tests {
 
     #[test]
     fn writer_reports_unwritable_paths() {
-        let e = CsvWriter::create(Path::new("/nonexistent-dir/out.csv"), "time", &[]).err();
-        assert!(e.unwrap().to_string().contains("/nonexistent-dir/out.csv"));
+        // A folder in the path that is a file: no folder can be made there, even by root.
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("file"), "").unwrap();
+        let p = dir.path().join("file/out.csv");
+        let e = CsvWriter::create(&p, "time", &[]).err();
+        assert!(e.unwrap().to_string().contains("file/out.csv"));
     }
 
     #[test]

@@ -922,7 +922,7 @@ impl<'a> Simulation<'a> {
                         reason,
                     })
                 }
-                StepResult::Ended { at } => {
+                StepResult::Ended { at, .. } => {
                     if at > t {
                         record(&inst, at)?;
                         *rows += 1;

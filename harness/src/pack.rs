@@ -47,8 +47,9 @@ pub enum PackError {
     WrongIdentifier(&'static str, String),
     #[error(
         "{} not found: ghv packs the FMUs from the libraries `cargo build --release` puts beside \
-         it, so run target/release/ghv of such a build (ghv copied elsewhere has none), or give \
-         `ghv run` packed FMUs with --plant and --controller",
+         it, so run target/release/ghv of such a build (ghv copied elsewhere has none), give \
+         `ghv pack` the folder of such libraries with --libs DIR, or give `ghv run` packed \
+         FMUs with --plant and --controller",
         .0.display()
     )]
     NoLibrary(PathBuf),

@@ -354,10 +354,16 @@ fn trim_overrides(pair: &Pair, trim: &[f64], assignments: &[(u32, Value)]) -> Ve
                 .variable(from)
                 .and_then(|v| v.unit.as_deref())
                 .map_or(String::new(), |u| format!(" {u}"));
+            // What moves the plant's trim value instead, so that the controller copies it.
+            let instead = match from {
+                "V0" | "h0" => "--V0 and --h0 choose another flight condition",
+                "gamma0" => "--set-plant gamma0=VALUE chooses another flight-path angle",
+                _ => "the plant trims it at its flight condition",
+            };
             Some(format!(
                 "--set {to}={set} is not the plant's trim ({from} = {plant}{unit}): the \
-                 controller regulates about a point the plant does not fly at (--V0 and --h0 \
-                 choose another flight condition)"
+                 controller regulates about a point the plant does not fly at; without the \
+                 --set it copies the plant's ({instead})"
             ))
         })
         .collect()
@@ -882,8 +888,9 @@ fn step_failure(
             "the {who} discarded the step from t = {} s: {reason}",
             grid.shown(t)
         )),
-        Ok(StepResult::Ended { at }) => Some(format!(
-            "the {who} ended the simulation at t = {at} s (fmi2Terminated)"
+        Ok(StepResult::Ended { at, reason }) => Some(format!(
+            "the {who} ended the simulation at t = {at} s (fmi2Terminated){}",
+            reason.map_or(String::new(), |why| format!(": {why}"))
         )),
         Err(e) => Some(format!(
             "the {who} failed the step from t = {} s: {e}",
@@ -946,10 +953,15 @@ mod tests {
             s.contains("plant") && s.contains("2.5") && s.contains("V <= 0"),
             "{s}"
         );
-        let ended = Ok(StepResult::Ended { at: 3.004 });
+        let ended = Ok(StepResult::Ended {
+            at: 3.004,
+            reason: Some("the vehicle is lost".into()),
+        });
         let s = step_failure("controller", &grid, 3.0, ended).unwrap();
         assert!(
-            s.contains("controller") && s.contains("3.004") && s.contains("fmi2Terminated"),
+            s.contains("controller")
+                && s.contains("3.004")
+                && s.contains("fmi2Terminated): the vehicle is lost"),
             "{s}"
         );
     }

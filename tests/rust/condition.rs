@@ -155,12 +155,25 @@ fn the_papers_controller_parameters_at_another_condition_lose_the_vehicle() {
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{stderr}");
     // Flown as asked, but said, once for each trim value the plant does not share.
-    for (set, plant) in [
-        ("V_trim=3026", format!("V0 = {v0} m/s")),
-        ("h_trim=30000", format!("h0 = {h0} m")),
+    // Each names what moves the plant's trim instead.
+    for (set, plant, instead) in [
+        ("V_trim=3026", format!("V0 = {v0} m/s"), "--V0 and --h0"),
+        ("h_trim=30000", format!("h0 = {h0} m"), "--V0 and --h0"),
+        (
+            "alpha_trim=",
+            "trim_alpha = ".to_string(),
+            "at its flight condition",
+        ),
     ] {
-        let warning = format!("warning: --set {set} is not the plant's trim ({plant})");
-        assert_eq!(stderr.matches(&warning).count(), 1, "{warning}: {stderr}");
+        let warning = format!("warning: --set {set}");
+        let lines: Vec<_> = stderr.lines().filter(|l| l.contains(&warning)).collect();
+        assert_eq!(lines.len(), 1, "{warning}: {stderr}");
+        let said = format!("is not the plant's trim ({plant}");
+        assert!(
+            lines[0].contains(&said) && lines[0].contains(instead),
+            "{}",
+            lines[0]
+        );
     }
     assert!(
         !stderr.contains("--set gamma_trim="),
@@ -171,4 +184,34 @@ fn the_papers_controller_parameters_at_another_condition_lose_the_vehicle() {
     let m1 = &summary["runs"]["M1"];
     assert_eq!(m1["stable"], false, "{m1}");
     assert!(m1["t_reached"].as_f64().unwrap() < 2.0, "{m1}");
+}
+
+/// A flight-path angle the controller is told to ignore: the warning names the plant's
+/// `gamma0` as what moves the controller's copy, not `--V0`/`--h0`.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a closed-loop run: use --release")]
+fn a_trim_angle_set_against_the_plants_names_gamma0() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("gamma");
+    let r = run_ghv(
+        GHV,
+        [
+            "run",
+            "--method=m1",
+            "--t-end=0.1",
+            "--set-plant=gamma0=0.0005",
+            "--set=gamma_trim=0",
+            &*format!("--out={}", out.display()),
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| {
+            l.contains("warning: --set gamma_trim=0 is not the plant's trim (gamma0 = 0.0005")
+        })
+        .unwrap_or_else(|| panic!("{stderr}"));
+    assert!(line.contains("--set-plant gamma0=VALUE chooses"), "{line}");
+    assert!(!line.contains("--V0"), "{line}");
 }

@@ -405,6 +405,7 @@ fn a_copied_ghv_says_how_to_get_fmus_and_runs_given_ones() {
         &[
             "libElasticGHV.so not found",
             "target/release/ghv",
+            "--libs DIR",
             "--plant and --controller",
         ],
     );

@@ -262,6 +262,17 @@ fn default_experiment_sets_the_grid() {
     assert!((last[1] - (-2.0f64).exp()).abs() < 1e-12);
 }
 
+/// `--out` in folders that do not exist yet: they are made, as `ghv run --out` makes its own.
+#[test]
+fn the_result_files_missing_folders_are_made() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = build_lag(dir.path(), &LagVariant::default());
+    let out = dir.path().join("deep/er/out.csv");
+    let r = simulate(&fmu, &out, &["--t-end", "0.1"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(read_csv(&out).1.len(), 11);
+}
+
 /// A DefaultExperiment that cannot be stepped is named as the FMU's, with the options that
 /// override it; a grid wholly asked for on the command line is not.
 #[test]
@@ -783,9 +794,11 @@ fn a_failure_after_one_row_says_one_row() {
 fn unwritable_output_is_one_error_line() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = build_lag(dir.path(), &LagVariant::default());
-    let out = dir.path().join("no-such-dir/o.csv");
+    // A folder in the path that is a file: no folder can be made there, even by root.
+    std::fs::write(dir.path().join("a-file"), "").unwrap();
+    let out = dir.path().join("a-file/o.csv");
     let r = simulate(&fmu, &out, NO_ARGS);
-    assert_one_error_line(&r, &["cannot write", "no-such-dir/o.csv"]);
+    assert_one_error_line(&r, &["cannot write", "a-file/o.csv"]);
 }
 
 #[test]

@@ -286,7 +286,14 @@ pub(super) fn reason_of(mut problems: Vec<Problem>) -> Option<String> {
     last.map(|p| p.message)
 }
 
-pub(super) fn print_problems(problems: Vec<Problem>) {
+/// The last of `problems`' messages, after all of them are shown as they were logged.
+pub(super) fn shown_and_last(problems: Vec<Problem>) -> Option<String> {
+    let last = problems.last().map(|p| p.message.clone());
+    print_problems(problems);
+    last
+}
+
+fn print_problems(problems: Vec<Problem>) {
     for p in problems {
         log::log!(p.level, "{}", p.line);
     }

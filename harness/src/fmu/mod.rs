@@ -21,7 +21,7 @@ pub(crate) use archive::description_in;
 use archive::{open_archive, platforms_in};
 pub use archive::{platforms_text, read_description, Contents, Platform};
 pub use ffi::REQUIRED_SYMBOLS;
-use log_sink::{c_text, log_message, print_problems, reason_of, LogSink, Registered};
+use log_sink::{c_text, log_message, reason_of, shown_and_last, LogSink, Registered};
 
 use crate::model_description::{ModelDescription, ModelDescriptionError};
 use crate::platform;
@@ -198,8 +198,9 @@ pub enum StepResult {
     /// `fmi2Discard`: the slave could not complete the step; the text is its last complaint.
     Discarded(String),
     /// `fmi2Discard` with the slave's `fmi2Terminated` status true: it ended the simulation,
-    /// at `at` (its `fmi2LastSuccessfulTime`), where its outputs can still be read.
-    Ended { at: f64 },
+    /// at `at` (its `fmi2LastSuccessfulTime`), where its outputs can still be read; `reason`
+    /// is the last thing it logged in that step (also shown as it logged it).
+    Ended { at: f64, reason: Option<String> },
 }
 
 /// A loaded binary and the folder it was unpacked into, shared by the [`Fmu`] and every
@@ -755,10 +756,10 @@ impl Instance {
                 Ok(match self.ended_at(t, h)? {
                     // Ending the simulation is an outcome, not a failure of the call: what the
                     // slave said about it is shown as it said it.
-                    Some(at) => {
-                        print_problems(problems);
-                        StepResult::Ended { at }
-                    }
+                    Some(at) => StepResult::Ended {
+                        at,
+                        reason: shown_and_last(problems),
+                    },
                     None => StepResult::Discarded(
                         reason_of(problems).unwrap_or_else(|| "no reason logged".to_string()),
                     ),
