@@ -413,18 +413,35 @@ pub unsafe fn set_debug_logging<M: Model>(
             };
             let names: Vec<&str> = names.iter().map(|n| n.as_ref()).collect();
             let unknown = inst.filter.apply(logging_on != 0, &names);
-            if unknown.is_empty() {
-                return Outcome::OK;
-            }
-            Outcome::new(
-                Status::Warning,
-                format!(
+            // Errors cannot be switched off (`Category::always_on`): a master that names them
+            // to is told so, rather than answered fmi2OK and then shown them anyway.
+            let kept: Vec<&str> = names
+                .iter()
+                .copied()
+                .filter(|n| {
+                    logging_on == 0 && Category::from_name(n).is_some_and(Category::always_on)
+                })
+                .collect();
+            let mut said = Vec::new();
+            if !unknown.is_empty() {
+                said.push(format!(
                     "unknown log categor{} {} ignored, the others applied; known: {}",
                     if unknown.len() == 1 { "y" } else { "ies" },
                     unknown.join(", "),
                     Category::ALL.map(Category::name).join(", ")
-                ),
-            )
+                ));
+            }
+            if !kept.is_empty() {
+                said.push(format!(
+                    "{} stay{} on: why a call failed is always logged",
+                    kept.join(", "),
+                    if kept.len() == 1 { "s" } else { "" }
+                ));
+            }
+            match said.is_empty() {
+                true => Outcome::OK,
+                false => Outcome::new(Status::Warning, said.join("; ")),
+            }
         })
     }
 }

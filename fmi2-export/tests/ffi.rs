@@ -878,12 +878,20 @@ fn debug_logging_filters_warnings_and_discards_but_never_errors() {
     assert_eq!(s.set_debug_logging(true, &["logStatusWarning"]), OK);
     s.expect(ERROR, s.get_real(99).0, "fmi2GetReal", "unknown");
 
-    // All off, or errors off by name: errors still come.
-    for categories in [&[][..], &["logStatusError", "logStatusFatal"][..]] {
-        let s = initialised();
-        assert_eq!(s.set_debug_logging(false, categories), OK);
-        s.expect(ERROR, s.get_real(99).0, "fmi2GetReal", "unknown");
-    }
+    // All off, or errors off by name (which is answered with a warning saying they stay
+    // on): errors still come.
+    let s = initialised();
+    assert_eq!(s.set_debug_logging(false, &[]), OK);
+    s.expect(ERROR, s.get_real(99).0, "fmi2GetReal", "unknown");
+    let s = initialised();
+    let got = s.set_debug_logging(false, &["logStatusError", "logStatusFatal"]);
+    s.expect(
+        WARNING,
+        got,
+        "fmi2SetDebugLogging",
+        "logStatusError, logStatusFatal stay on",
+    );
+    s.expect(ERROR, s.get_real(99).0, "fmi2GetReal", "unknown");
 
     // A discard is logged under logStatusDiscard, and only when that category is on.
     let s = initialised();

@@ -765,8 +765,13 @@ impl Run {
                 // SAFETY: `p` is NULL or holds `n` NULL-or-valid strings.
                 let r = unsafe { (api.set_debug_logging)(c, c_int::from(*on), n, p) };
                 let valid = matches!(cats, Cats::None | Cats::Known(_) | Cats::Unknown);
-                // An unknown category is a warning; the known ones are applied all the same.
-                let expected = if matches!(cats, Cats::Unknown) {
+                // An unknown category is a warning, and so is switching off by name one that
+                // stays on (errors); the known ones are applied all the same.
+                let kept_on = !*on
+                    && names
+                        .iter()
+                        .any(|n| Category::from_name(n).is_some_and(Category::always_on));
+                let expected = if matches!(cats, Cats::Unknown) || kept_on {
                     Status::Warning
                 } else {
                     Status::Ok
