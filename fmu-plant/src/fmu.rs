@@ -215,6 +215,12 @@ pub struct Plant {
 }
 
 impl Plant {
+    /// The model constants, as set (for what evaluates the model itself beside its FMU, as
+    /// `ghv trim` does).
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
     /// The trim at (V0, h0, γ0) and the rigid model there.
     fn trimmed(
         params: &Params,

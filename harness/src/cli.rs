@@ -188,6 +188,29 @@ struct Condition {
         default_value_t = tables::PAPER_H_M
     )]
     h: f64,
+    /// Flight-path angle, rad (`--gamma0`, the plant's name, is another); 0 is level flight.
+    #[arg(
+        long,
+        visible_alias = "gamma0",
+        allow_negative_numbers = true,
+        default_value_t = tables::PAPER_GAMMA_RAD
+    )]
+    gamma: f64,
+    /// Set a plant constant first (repeatable), as `ghv run --set-plant` does, e.g.
+    /// `--set-plant CM_a=4.5`: the trim and linearisation of the model so changed.
+    #[arg(long = "set-plant", value_name = "NAME=VALUE", value_parser = assignment)]
+    plant_sets: Vec<(String, String)>,
+}
+
+impl Condition {
+    fn at(self) -> tables::At {
+        tables::At {
+            v_mps: self.v,
+            h_m: self.h,
+            gamma_rad: self.gamma,
+            plant_sets: self.plant_sets,
+        }
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -359,16 +382,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             out: folder(out)?,
         })?)
         .map_err(Into::into),
-        Command::Trim {
-            at: Condition { v, h },
-        } => Ok(say(&tables::trim_table(v, h)?)?),
+        Command::Trim { at } => Ok(say(&tables::trim_table(&at.at())?)?),
         Command::Linearize {
-            at: Condition { v, h },
+            at,
             controller_params,
         } => Ok(say(&if controller_params {
-            tables::controller_parameters(v, h)?
+            tables::controller_parameters(&at.at())?
         } else {
-            tables::linearize_table(v, h)?
+            tables::linearize_table(&at.at())?
         })?),
         Command::Info { fmu } => match crate::fmu::read_description(&fmu) {
             Err(crate::fmu::FmuError::SspNotFmu { .. }) => {
@@ -714,7 +735,7 @@ mod tests {
     fn names_carry_over_between_commands() {
         let cli = Cli::try_parse_from(["ghv", "trim", "--V0", "3100", "--h0", "31000"]).unwrap();
         assert!(
-            matches!(cli.command, Command::Trim { at: Condition { v, h } } if (v, h) == (3100.0, 31_000.0))
+            matches!(cli.command, Command::Trim { at: Condition { v, h, .. } } if (v, h) == (3100.0, 31_000.0))
         );
         let cli = Cli::try_parse_from(["ghv", "linearize", "--V0", "3100"]).unwrap();
         assert!(

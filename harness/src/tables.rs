@@ -1,12 +1,16 @@
 //! `ghv trim` and `ghv linearize`: the paper's Table I (trim) and Table II (open-loop poles)
 //! beside the plant model's values (through the `ghv_plant` crate, not FMI), with relative
 //! differences; and the rigid model A0, B0 at a trim, also as the controller's parameters.
+//! The plant's constants may be set by name, as `ghv run --set-plant` sets them in the FMU.
 
 use crate::connect::trim_copy_pairs;
-use crate::model_description::{ModelDescription, ModelDescriptionError};
+use crate::master::{self, SimError};
+use crate::model_description::{Causality, ModelDescription, ModelDescriptionError};
 use crate::pack;
+use fmi2_export::machine::Status;
+use fmi2_export::slave::{value_type, Slave};
 use fmi2_export::{Model, ModelError, Value};
-use ghv_plant::fmu::{Plant, VR_H0, VR_V0};
+use ghv_plant::fmu::{Plant, VR_GAMMA0, VR_H0, VR_V0};
 use ghv_plant::linearize::{self, EigenError};
 use ghv_plant::params::Params;
 use ghv_plant::state::{ALPHA, ELEVON, GAMMA, H, Q, THROTTLE, V};
@@ -30,6 +34,83 @@ pub enum TableError {
     Model(#[from] ModelError),
     #[error(transparent)]
     Description(#[from] ModelDescriptionError),
+    #[error(transparent)]
+    Set(#[from] SimError),
+    #[error("--set-plant {0}: the flight condition is given by --V, --h and --gamma")]
+    ConditionSet(String),
+    #[error("--set-plant {0}: the trim solves for the plant's inputs, so they cannot be set")]
+    InputSet(String),
+    #[error("--set-plant {name}: {why}")]
+    Refused { name: String, why: String },
+}
+
+/// Where `ghv trim` and `ghv linearize` evaluate the plant: a flight condition (V m/s, h m,
+/// flight-path angle γ rad) and the model constants with `--set-plant` applied.
+#[derive(Debug, Clone, PartialEq)]
+pub struct At {
+    pub v_mps: f64,
+    pub h_m: f64,
+    pub gamma_rad: f64,
+    /// (name, value text) of each `--set-plant`, in order.
+    pub plant_sets: Vec<(String, String)>,
+}
+
+impl At {
+    /// The paper's condition with the plant's own constants.
+    pub fn paper() -> At {
+        At::level(PAPER_V_MPS, PAPER_H_M)
+    }
+
+    /// Level flight at (V, h) with the plant's own constants.
+    pub fn level(v_mps: f64, h_m: f64) -> At {
+        At {
+            v_mps,
+            h_m,
+            gamma_rad: PAPER_GAMMA_RAD,
+            plant_sets: Vec::new(),
+        }
+    }
+}
+
+/// The plant model with `at`'s `--set-plant` values, each resolved by name in the plant's
+/// model description and checked as its FMU checks a set (type, declared range): a slip is
+/// named as `ghv run` names it. The condition has options of its own, and the inputs are
+/// what a trim solves for.
+fn configured(at: &At) -> Result<Plant, TableError> {
+    let md = ModelDescription::parse(pack::PLANT.xml)?;
+    let mut slave = Slave::<Plant>::new().map_err(ModelError::new)?;
+    for (name, text) in &at.plant_sets {
+        if ["V0", "h0", "gamma0"].contains(&name.as_str()) {
+            return Err(TableError::ConditionSet(name.clone()));
+        }
+        let (vr, value) = master::settable(&md, name, text)?;
+        if md
+            .variable(name)
+            .is_some_and(|v| v.causality == Causality::Input)
+        {
+            return Err(TableError::InputSet(name.clone()));
+        }
+        let value = match value {
+            crate::value::Value::Real(x) => Value::Real(x),
+            crate::value::Value::Integer(n) => Value::Integer(n),
+            crate::value::Value::Boolean(b) => Value::Boolean(b),
+            // The plant FMU has no String parameter; its FMI face says so if one is named.
+            crate::value::Value::String(_) => {
+                return Err(TableError::Refused {
+                    name: name.clone(),
+                    why: "a String, which the plant has none of".into(),
+                })
+            }
+        };
+        let outcome = slave.set(&[vr], [value], Some(value_type(value)));
+        if outcome.status != Status::Ok {
+            return Err(TableError::Refused {
+                name: name.clone(),
+                why: outcome.reason.unwrap_or_default(),
+            });
+        }
+    }
+    Ok(slave.model)
 }
 
 /// One line of a comparison: quantity, paper value, model value.
@@ -136,14 +217,32 @@ fn fmt_pole(l: Complex64) -> String {
     }
 }
 
-/// A note when (V, h) is not the paper's condition, which `table` ("Table I") is for.
-fn condition_note(table: &str, what: &str, v_mps: f64, h_m: f64) -> String {
-    if (v_mps, h_m) == (PAPER_V_MPS, PAPER_H_M) {
-        return String::new();
+/// Notes when `at` is not the paper's condition, which `table` ("Table I") is for, or the
+/// model's constants are not its own.
+fn condition_note(table: &str, what: &str, at: &At) -> String {
+    let mut out = String::new();
+    let (v_mps, h_m, gamma) = (at.v_mps, at.h_m, at.gamma_rad);
+    if (v_mps, h_m, gamma) != (PAPER_V_MPS, PAPER_H_M, PAPER_GAMMA_RAD) {
+        let climbing = match gamma == PAPER_GAMMA_RAD {
+            true => String::new(),
+            false => format!(", gamma = {gamma} rad"),
+        };
+        out += &format!(
+            "note: {table} is for V = {PAPER_V_MPS} m/s, h = {PAPER_H_M} m in level flight; this {what} is at V = {v_mps} m/s, h = {h_m} m{climbing}\n"
+        );
     }
-    format!(
-        "note: {table} is for V = {PAPER_V_MPS} m/s, h = {PAPER_H_M} m; this {what} is at V = {v_mps} m/s, h = {h_m} m\n"
-    )
+    if !at.plant_sets.is_empty() {
+        let sets: Vec<String> = at
+            .plant_sets
+            .iter()
+            .map(|(n, v)| format!("{n}={v}"))
+            .collect();
+        out += &format!(
+            "note: with the plant constants {} (the paper's tables are for its own)\n",
+            sets.join(", ")
+        );
+    }
+    out
 }
 
 /// A note when the trim at (V, h) lies outside the model's calibrated envelope or its
@@ -165,17 +264,23 @@ fn envelope_note(t: &Trim, h_m: f64) -> String {
     }
 }
 
-/// The level-flight trim at (V, h), an error naming the condition.
-fn trim_at(p: &Params, v_mps: f64, h_m: f64) -> Result<Trim, TableError> {
-    trim(p, v_mps, h_m, PAPER_GAMMA_RAD).map_err(|source| TableError::Trim { v_mps, h_m, source })
+/// The plant's constants at `at` and its trim there, an error naming the condition.
+fn trim_at(at: &At) -> Result<(Params, Trim), TableError> {
+    let p = configured(at)?.params().clone();
+    let (v_mps, h_m) = (at.v_mps, at.h_m);
+    let t = trim(&p, v_mps, h_m, at.gamma_rad).map_err(|source| TableError::Trim {
+        v_mps,
+        h_m,
+        source,
+    })?;
+    Ok((p, t))
 }
 
 /// `ghv trim`: the table as text.
-pub fn trim_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
-    let p = Params::default();
-    let t = trim_at(&p, v_mps, h_m)?;
-    let mut out = condition_note("Table I", "trim", v_mps, h_m);
-    out += &envelope_note(&t, h_m);
+pub fn trim_table(at: &At) -> Result<String, TableError> {
+    let (_, t) = trim_at(at)?;
+    let mut out = condition_note("Table I", "trim", at);
+    out += &envelope_note(&t, at.h_m);
     out.push_str(&format!(
         "{:<30} {:>14} {:>14} {:>10}\n",
         "quantity", "paper", "model", "rel. diff"
@@ -198,13 +303,12 @@ pub fn trim_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
 
 /// `ghv linearize`: Table II against the 11-state linearisation's eigenvalues at the trim at
 /// (V, h), level flight; then the rigid model A0, B0 there (plant spec §8), row by row.
-pub fn linearize_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
-    let p = Params::default();
-    let t = trim_at(&p, v_mps, h_m)?;
+pub fn linearize_table(at: &At) -> Result<String, TableError> {
+    let (p, t) = trim_at(at)?;
     let (a, _) = linearize::linearize(&p, &t.x, &t.u);
     let poles = linearize::eigenvalues(&a)?;
-    let mut out = condition_note("Table II", "linearisation", v_mps, h_m);
-    out += &envelope_note(&t, h_m);
+    let mut out = condition_note("Table II", "linearisation", at);
+    out += &envelope_note(&t, at.h_m);
     out.push_str(&format!(
         "{:<24} {:>26} {:>28} {:>10}\n",
         "mode", "paper", "model", "|dl|/|l|"
@@ -242,12 +346,13 @@ pub fn linearize_table(v_mps: f64, h_m: f64) -> Result<String, TableError> {
 /// plant FMU's own model at its trim at (V, h), as `name=value` lines for `ghv run --set`,
 /// copied by the rule `ghv run` follows ([`crate::connect::trim_copy_pairs`] on the two
 /// packed model descriptions). Values are written in full, to round-trip exactly.
-pub fn controller_parameters(v_mps: f64, h_m: f64) -> Result<String, TableError> {
+pub fn controller_parameters(at: &At) -> Result<String, TableError> {
     let plant_md = ModelDescription::parse(pack::PLANT.xml)?;
     let controller_md = ModelDescription::parse(pack::CONTROLLER.xml)?;
-    let mut plant = Plant::instantiate()?;
-    plant.set(VR_V0, Value::Real(v_mps))?;
-    plant.set(VR_H0, Value::Real(h_m))?;
+    let mut plant = configured(at)?;
+    plant.set(VR_V0, Value::Real(at.v_mps))?;
+    plant.set(VR_H0, Value::Real(at.h_m))?;
+    plant.set(VR_GAMMA0, Value::Real(at.gamma_rad))?;
     plant.compute_initial_values()?;
     let mut out = String::new();
     for (source, destination) in trim_copy_pairs(&plant_md, &controller_md) {
@@ -266,8 +371,8 @@ mod tests {
     #[test]
     fn the_trim_table_notes_a_condition_outside_the_calibration() {
         let note = "note: outside what the model covers: ";
-        assert!(!trim_table(PAPER_V_MPS, PAPER_H_M).unwrap().contains(note));
-        let t = trim_table(2000.0, 20_000.0).unwrap();
+        assert!(!trim_table(&At::paper()).unwrap().contains(note));
+        let t = trim_table(&At::level(2000.0, 20_000.0)).unwrap();
         let line = t
             .lines()
             .find(|l| l.starts_with(note))
@@ -332,11 +437,13 @@ mod tests {
             let bound = if mode.contains("phugoid") { 0.3 } else { 0.01 };
             assert!(rel < bound, "{mode}: {rel}");
         }
-        assert!(linearize_table(PAPER_V_MPS, PAPER_H_M)
+        assert!(linearize_table(&At::paper()).unwrap().contains("elastic 3"));
+        assert!(trim_table(&At::level(3026.0, 30_000.0))
             .unwrap()
-            .contains("elastic 3"));
-        assert!(trim_table(3026.0, 30_000.0).unwrap().contains("elevon"));
-        let e = trim_table(-1.0, 30_000.0).unwrap_err().to_string();
+            .contains("elevon"));
+        let e = trim_table(&At::level(-1.0, 30_000.0))
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("no trim at V = -1 m/s, h = 30000 m: "), "{e}");
     }
 
@@ -345,7 +452,7 @@ mod tests {
     fn linearize_prints_the_rigid_model_at_the_condition_asked() {
         let p = Params::default();
         let (a0, b0) = linearize::rigid_model(&p, &trim(&p, 3100.0, 31_000.0, 0.0).unwrap());
-        let text = linearize_table(3100.0, 31_000.0).unwrap();
+        let text = linearize_table(&At::level(3100.0, 31_000.0)).unwrap();
         assert!(
             text.starts_with("note: Table II is for V = 3026 m/s"),
             "{text}"
@@ -379,6 +486,61 @@ mod tests {
         }
     }
 
+    /// `--set-plant` changes the model the tables are of: the trim at the paper's condition
+    /// with a stiffer pitch moment is that of the model with it (computed here from the
+    /// constants directly), said in a note; a climb angle moves γ. A name the plant lacks is
+    /// a slip named as `ghv run` names it, the condition and the inputs have their own say,
+    /// and a value the plant FMU refuses is refused here too.
+    #[test]
+    fn plant_constants_and_the_climb_angle_reach_the_tables() {
+        let with = |sets: &[(&str, &str)], gamma_rad| At {
+            gamma_rad,
+            plant_sets: sets
+                .iter()
+                .map(|(n, v)| (n.to_string(), v.to_string()))
+                .collect(),
+            ..At::paper()
+        };
+        let p = Params {
+            cm_a: 4.5,
+            ..Params::default()
+        };
+        let t = trim(&p, PAPER_V_MPS, PAPER_H_M, 0.0).unwrap();
+        let text = trim_table(&with(&[("CM_a", "4.5")], 0.0)).unwrap();
+        assert!(
+            text.starts_with("note: with the plant constants CM_a=4.5"),
+            "{text}"
+        );
+        // The model column of the elevon row: the moment balance is what CM_a moves.
+        let elevon = |text: &str| {
+            let line = text.lines().find(|l| l.starts_with("elevon")).unwrap();
+            line.split_whitespace().nth(3).unwrap().to_string()
+        };
+        assert_eq!(elevon(&text), format!("{:.6}", t.u[ELEVON].to_degrees()));
+        assert_ne!(elevon(&text), elevon(&trim_table(&At::paper()).unwrap()));
+
+        let climb = trim_table(&with(&[], 0.01)).unwrap();
+        assert!(climb.contains("gamma = 0.01 rad"), "{climb}");
+        let gamma = climb.lines().find(|l| l.starts_with("gamma")).unwrap();
+        assert!(
+            gamma.contains(&format!("{:.6}", 0.01f64.to_degrees())),
+            "{gamma}"
+        );
+
+        for (set, said) in [
+            (("CM_aa", "4.5"), "did you mean CM_a?"),
+            (("h0", "31000"), "--V, --h and --gamma"),
+            (
+                ("throttle", "0.2"),
+                "the trim solves for the plant's inputs",
+            ),
+            (("m", "-1"), "--set-plant m: "),
+        ] {
+            let e = linearize_table(&with(&[set], 0.0)).unwrap_err().to_string();
+            assert!(e.contains(said), "{set:?}: {e}");
+        }
+    }
+
     /// Every line is `name=value` for a controller parameter, the value exact: the trim point
     /// and all 35 entries of A0, B0 at the trim asked for.
     #[test]
@@ -386,7 +548,7 @@ mod tests {
         let p = Params::default();
         let t = trim(&p, 3100.0, 31_000.0, 0.0).unwrap();
         let (a0, b0) = linearize::rigid_model(&p, &t);
-        let text = controller_parameters(3100.0, 31_000.0).unwrap();
+        let text = controller_parameters(&At::level(3100.0, 31_000.0)).unwrap();
         let lines: Vec<(&str, f64)> = text
             .lines()
             .map(|l| {
@@ -411,6 +573,6 @@ mod tests {
         assert_eq!(value("A0_32"), a0[(2, 1)]);
         assert_eq!(value("A0_14"), a0[(0, 3)]);
         assert_eq!(value("B0_52"), b0[(4, 1)]);
-        assert!(controller_parameters(300.0, 31_000.0).is_err());
+        assert!(controller_parameters(&At::level(300.0, 31_000.0)).is_err());
     }
 }
