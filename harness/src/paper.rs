@@ -115,12 +115,23 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
         anyhow::bail!("neither FMU has the output {missing}, which the summary needs");
     }
     let case = req.case.flown(&grid);
+    // A plant constant set is often what a controller then cannot design for: say it.
+    let with_sets = match req.plant_sets.as_slice() {
+        [] => String::new(),
+        sets => {
+            let sets: Vec<String> = sets.iter().map(|(n, v)| format!("{n}={v}")).collect();
+            format!(
+                " with --set-plant {} (the controller takes its trim and A0, B0 from that plant)",
+                sets.join(", ")
+            )
+        }
+    };
     let started = req
         .methods
         .iter()
         .map(|&m| {
             Coupled::start(&pair, m, &case, &assignments)
-                .with_context(|| format!("starting {}", m.label()))
+                .with_context(|| format!("starting {}{with_sets}", m.label()))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     // Every method's controller gets the same assignments over the same trim: said once.
