@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{a6d08e66-f1d8-803c-bc61-c9813ef5843b}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AdaptivePIF" guid="{01c2e231-bf6d-8e74-91ec-73db6bde2bca}" description="Adaptive PIF velocity/altitude tracker with robust pole assignment (Yan, eqs. 5-33)" author="the ghv-fmi authors" version="0.1.0" copyright="Copyright (c) 2026 the ghv-fmi authors" license="MIT OR Apache-2.0" generationTool="ghv-fmi" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="AdaptivePIF" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m/s">
@@ -182,7 +182,7 @@
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="command_omega" valueReference="41" description="bandwidth omega of the command filter P(s) = omega^2/(s + omega)^2, eq. 33 (critically damped)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" min="2.2250738585072014e-308" start="0.05"/>
+      <Real unit="rad/s" min="1e-6" max="1000" start="0.05"/>
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="pole_1_re" valueReference="60" description="real part of a closed-loop pole of A_e - B_e K that every method places (section VII)" causality="parameter" variability="fixed" initial="exact">

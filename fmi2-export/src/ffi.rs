@@ -991,8 +991,10 @@ pub fn last_successful_time<M>(s: &Slave<M>, kind: fmi2StatusKind) -> Option<fmi
     (kind == fmi2StatusKind_fmi2LastSuccessfulTime).then_some(s.time)
 }
 
-/// True after a step that ended the simulation ([`crate::StepOutcome::End`]), until a state
-/// from before it is restored or the instance reset.
+/// True in the step-failed state that a step ending the simulation left
+/// ([`crate::StepOutcome::End`]): the question FMI 2.0 §4.2.3 lets a master ask after that
+/// discard. A restored state, a reset or `fmi2Terminate` leaves that state, and the answer is
+/// false again.
 pub fn terminated<M>(s: &Slave<M>, kind: fmi2StatusKind) -> Option<fmi2Boolean> {
     let ended = s.ended && s.state == State::StepFailed;
     (kind == fmi2StatusKind_fmi2Terminated)

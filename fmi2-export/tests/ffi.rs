@@ -767,7 +767,8 @@ fn discard_leads_to_step_failed_with_status_answers() {
 /// A step that ends the simulation (FMI 2.0 §4.2.3) is a discard whose slave answers
 /// `fmi2Terminated` true, at `fmi2LastSuccessfulTime`, and whose reason is a warning, logged
 /// with `loggingOn` false too (a plain discard's is a debug message). A state from before it
-/// restored, or a reset, takes the answer back to false.
+/// restored, after which a plain discard is answered false, or a reset takes the answer back
+/// to false, and so does `fmi2Terminate`, which leaves the step-failed state.
 #[test]
 fn a_step_that_ends_the_simulation_is_a_discard_with_fmi2terminated() {
     let terminated = |s: &Slave| {
@@ -799,10 +800,17 @@ fn a_step_that_ends_the_simulation_is_a_discard_with_fmi2terminated() {
     assert_eq!(s.real(Y), y, "outputs keep their last values");
     assert_eq!(unsafe { fmi2SetFMUstate(s.c, saved) }, OK);
     assert_eq!(terminated(&s), 0);
+    // The end is not kept past the restore: a plain discard then does not end anything.
+    assert_eq!(s.set_real(U, 2.0 * lag::U_DISCARD), OK);
+    assert_eq!(s.step(0.5, 0.5), DISCARD);
+    assert_eq!(terminated(&s), 0);
+    assert_eq!(unsafe { fmi2SetFMUstate(s.c, saved) }, OK);
     assert_eq!(unsafe { fmi2FreeFMUstate(s.c, &mut saved) }, OK);
     assert_eq!(s.set_real(U, 2.0 * lag::U_END), OK);
     assert_eq!(s.step(0.5, 0.5), DISCARD);
     assert_eq!(terminated(&s), 1);
+    assert_eq!(unsafe { fmi2Terminate(s.c) }, OK);
+    assert_eq!(terminated(&s), 0);
     s.log.take();
     // After a reset and a new start the end is forgotten (the status may be asked only while
     // stepping).

@@ -11,6 +11,10 @@ use crate::ControllerError;
 /// ω of eq. (33), rad/s: the default of the parameter `command_omega`. The damping term 0.1 /s
 /// of eq. (33) is 2ω (ζ = 1), kept critically damped for any ω.
 pub const OMEGA_RAD_S: f64 = 0.05;
+/// The ω accepted, rad/s (the parameter's declared range): with ωh ≤ `SETTLED` it keeps the
+/// matrix exponential's entries (h and ω²h) below about 10⁹, where its scaling and squaring
+/// returns; beyond ωh it is the settled shortcut. Far wider than a command filter needs.
+pub const OMEGA_RANGE_RAD_S: (f64, f64) = (1e-6, 1e3);
 
 /// ωh beyond which e^(−ωh)(1 + ωh) underflows to zero (it does from about 745).
 const SETTLED: f64 = 800.0;
@@ -69,11 +73,13 @@ pub struct CommandFilter {
 }
 
 impl CommandFilter {
-    /// A filter of bandwidth ω (rad/s) at rest (Δz* = 0); an error unless 0 < ω < ∞.
+    /// A filter of bandwidth ω (rad/s) at rest (Δz* = 0); an error outside
+    /// [`OMEGA_RANGE_RAD_S`].
     pub fn new(omega_rad_s: f64) -> Result<Self, ControllerError> {
-        if !(omega_rad_s > 0.0 && omega_rad_s.is_finite()) {
+        let (lo, hi) = OMEGA_RANGE_RAD_S;
+        if !(lo..=hi).contains(&omega_rad_s) {
             return Err(ControllerError::BadParameter(format!(
-                "command_omega must be finite and > 0, got {omega_rad_s}"
+                "command_omega must lie in [{lo:e}, {hi:e}] rad/s, got {omega_rad_s}"
             )));
         }
         Ok(CommandFilter {
@@ -165,7 +171,7 @@ mod tests {
 
     #[test]
     fn a_bandwidth_that_is_no_filter_is_refused() {
-        for omega in [0.0, -0.05, f64::NAN, f64::INFINITY] {
+        for omega in [0.0, -0.05, 1e-7, 2e3, f64::NAN, f64::INFINITY] {
             let e = CommandFilter::new(omega).unwrap_err().to_string();
             assert!(e.contains("command_omega"), "{e}");
         }

@@ -168,8 +168,8 @@ impl AdaptivePif {
                 "redesign_tolerance must be finite and ≥ 0, got {tol}"
             )));
         }
-        // The placement itself refuses an unpaired complex pole or one repeated more often
-        // than there are inputs; a tracker's loop must be stable.
+        // The placement itself refuses an unpaired complex pole (and, for M1 and M2b, one
+        // repeated more often than there are inputs); a tracker's loop must be stable.
         let stable = |p: &&Complex64| p.re < 0.0 && p.re.is_finite() && p.im.is_finite();
         if let Some(p) = settings.poles.iter().find(|p| !stable(p)) {
             return Err(ControllerError::BadParameter(format!(

@@ -9,6 +9,7 @@ use fmi2_export::{Guid, Model, ModelError, ModelInfo, StepOutcome, Value, ValueR
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
+use crate::command::OMEGA_RANGE_RAD_S;
 use crate::controller::{
     AdaptivePif, Settings, StepReport, ELEVON_RANGE_RAD, FLIGHT_ENVELOPE, THROTTLE_RANGE,
 };
@@ -126,7 +127,7 @@ fmi2_export::variable_table! {
     M2_K0 = 37 => parameter("m2_k0", Real, "M2 integrator pre-gain K0[0,5] = K0[1,6] (design coordinates)").initial(Exact);
     M2_Q1 = 38 => parameter("m2_q1", Real, "M2 input direction q, throttle component (design coordinates)").initial(Exact);
     M2_Q2 = 39 => parameter("m2_q2", Real, "M2 input direction q, elevon component (design coordinates)").initial(Exact);
-    COMMAND_OMEGA = 41 => parameter("command_omega", Real, "bandwidth omega of the command filter P(s) = omega^2/(s + omega)^2, eq. 33 (critically damped)").unit("rad/s").positive().initial(Exact);
+    COMMAND_OMEGA = 41 => parameter("command_omega", Real, "bandwidth omega of the command filter P(s) = omega^2/(s + omega)^2, eq. 33 (critically damped)").unit("rad/s").range(OMEGA_RANGE_RAD_S.0, OMEGA_RANGE_RAD_S.1).initial(Exact);
     POLE_1_RE = 60 => pole_re("pole_1_re");
     POLE_2_RE = 61 => pole_re("pole_2_re");
     POLE_3_RE = 62 => pole_re("pole_3_re");

@@ -221,6 +221,11 @@ impl Plant {
         &self.params
     }
 
+    /// The trim it starts from (computed by its initialisation).
+    pub fn trim(&self) -> &Trim {
+        &self.trim
+    }
+
     /// The trim at (V0, h0, γ0) and the rigid model there.
     fn trimmed(
         params: &Params,
@@ -390,7 +395,7 @@ impl Model for Plant {
 
     /// RK4 sub-steps of at most `max_step` and of the modes' stable step
     /// ([`crate::integrate::stable_step`]) over [t, t + h]; a step through a meaningless
-    /// state (checked after every sub-step) is discarded and the last valid state kept. The
+    /// state (checked after every sub-step) ends the simulation, the last valid state kept. The
     /// fit ranges are judged where the step ends, at the communication points.
     fn do_step(&mut self, _t: f64, h: f64) -> Result<StepOutcome, ModelError> {
         let next = match integrate(
@@ -649,7 +654,7 @@ mod tests {
     }
 
     #[test]
-    fn a_long_step_through_a_meaningless_state_is_discarded_as_short_steps_are() {
+    fn a_long_step_through_a_meaningless_state_ends_as_short_steps_do() {
         // Elevon −0.1 rad pitches the vehicle down past |α| = 30° in about 1.8 s.
         let start = |p: &mut Plant| p.set(VR_ELEVON, Value::Real(-0.1)).unwrap();
         let mut short = initialised();

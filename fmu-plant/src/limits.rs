@@ -1,6 +1,6 @@
 //! The actuator limits and the ranges of the fits and the calibration (plant spec §9), which
 //! the FMU warns about, and the bounds of a meaningful state (interfaces §1), at which it
-//! discards a step. Plant spec §9's operating limit |α_eff| ≤ 2° is a property of a flight,
+//! ends the simulation (a discarded step with fmi2Terminated). Plant spec §9's operating limit |α_eff| ≤ 2° is a property of a flight,
 //! not of the model: `ghv run`'s claims check and report it.
 
 use fmi2_export::logging::{exact, readable};

@@ -169,7 +169,7 @@ enum Command {
     },
 }
 
-/// The level flight condition `trim` and `linearize` take.
+/// The flight condition and plant constants `trim` and `linearize` take.
 #[derive(clap::Args)]
 struct Condition {
     /// Speed, m/s (`--V0`, as `ghv run` calls it, is another name).

@@ -115,10 +115,11 @@ pub fn run(req: &RunRequest) -> anyhow::Result<String> {
         anyhow::bail!("neither FMU has the output {missing}, which the summary needs");
     }
     let case = req.case.flown(&grid);
-    // A plant constant set is often what a controller then cannot design for: say it.
-    let with_sets = match req.plant_sets.as_slice() {
-        [] => String::new(),
-        sets => {
+    // A plant constant set is often what a controller then cannot design for: say it, unless
+    // a controller parameter was set too, which may as well be the cause.
+    let with_sets = match (req.plant_sets.as_slice(), req.controller_sets.is_empty()) {
+        ([], _) | (_, false) => String::new(),
+        (sets, true) => {
             let sets: Vec<String> = sets.iter().map(|(n, v)| format!("{n}={v}")).collect();
             format!(
                 " with --set-plant {} (the controller takes its trim and A0, B0 from that plant)",

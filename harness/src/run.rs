@@ -72,7 +72,7 @@ pub enum RunError {
     Sim(#[from] SimError),
     #[error(transparent)]
     Connect(#[from] connect::ConnectError),
-    #[error("the controller's `method` is chosen by --method, not by --set")]
+    #[error("the controller's `method` is chosen by --method, not by --set or --set-plant")]
     MethodSet,
     #[error(
         "the controller has no variable {0}; the plant has: set it with --set-plant {0}=VALUE"
@@ -230,6 +230,9 @@ impl<'a> Pair<'a> {
         resolve(md, sets, |name| {
             if let Some(c) = ["V0", "h0"].into_iter().find(|c| *c == name) {
                 return Some(RunError::ConditionSet(c));
+            }
+            if name == "method" {
+                return Some(RunError::MethodSet);
             }
             let in_controller = controller
                 .variable(name)

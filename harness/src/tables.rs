@@ -8,13 +8,13 @@ use crate::master::{self, SimError};
 use crate::model_description::{Causality, ModelDescription, ModelDescriptionError};
 use crate::pack;
 use fmi2_export::machine::Status;
-use fmi2_export::slave::{value_type, Slave};
-use fmi2_export::{Model, ModelError, Value};
+use fmi2_export::slave::{value_type, Outcome, Slave};
+use fmi2_export::{Model, ModelError, Value, VarType};
 use ghv_plant::fmu::{Plant, VR_GAMMA0, VR_H0, VR_V0};
 use ghv_plant::linearize::{self, EigenError};
 use ghv_plant::params::Params;
 use ghv_plant::state::{ALPHA, ELEVON, GAMMA, H, Q, THROTTLE, V};
-use ghv_plant::trim::{trim, Trim, TrimError, TABLE_I};
+use ghv_plant::trim::{Trim, TABLE_I};
 use num_complex::Complex64;
 
 /// The flight condition of Tables I and II (γ = 0), the plant crate's.
@@ -22,12 +22,6 @@ pub use ghv_plant::trim::{PAPER_GAMMA_RAD, PAPER_H_M, PAPER_V_MPS};
 
 #[derive(Debug, thiserror::Error)]
 pub enum TableError {
-    #[error("no trim at V = {v_mps} m/s, h = {h_m} m: {source}")]
-    Trim {
-        v_mps: f64,
-        h_m: f64,
-        source: TrimError,
-    },
     #[error(transparent)]
     Eigen(#[from] EigenError),
     #[error(transparent)]
@@ -42,6 +36,10 @@ pub enum TableError {
     InputSet(String),
     #[error("--set-plant {name}: {why}")]
     Refused { name: String, why: String },
+    /// The plant FMU's initialisation at the condition refused: no trim there, or a value
+    /// that came out non-finite.
+    #[error("{0}")]
+    Initialisation(String),
 }
 
 /// Where `ghv trim` and `ghv linearize` evaluate the plant: a flight condition (V m/s, h m,
@@ -72,13 +70,15 @@ impl At {
     }
 }
 
-/// The plant model with `at`'s `--set-plant` values, each resolved by name in the plant's
-/// model description and checked as its FMU checks a set (type, declared range): a slip is
-/// named as `ghv run` names it. The condition has options of its own, and the inputs are
-/// what a trim solves for.
+/// The plant model initialised at `at`, as its FMU initialises: `at`'s `--set-plant` values,
+/// each resolved by name in the plant's model description and checked as the FMU checks a
+/// set (type, declared range; a slip is named as `ghv run` names it), then the condition, and
+/// the trim and rigid model computed and checked finite by the FMI layer. The condition has
+/// options of its own, and the inputs are what a trim solves for.
 fn configured(at: &At) -> Result<Plant, TableError> {
     let md = ModelDescription::parse(pack::PLANT.xml)?;
     let mut slave = Slave::<Plant>::new().map_err(ModelError::new)?;
+    let refused = |o: Outcome| o.reason.unwrap_or_default();
     for (name, text) in &at.plant_sets {
         if ["V0", "h0", "gamma0"].contains(&name.as_str()) {
             return Err(TableError::ConditionSet(name.clone()));
@@ -106,8 +106,30 @@ fn configured(at: &At) -> Result<Plant, TableError> {
         if outcome.status != Status::Ok {
             return Err(TableError::Refused {
                 name: name.clone(),
-                why: outcome.reason.unwrap_or_default(),
+                why: refused(outcome),
             });
+        }
+    }
+    let condition = [
+        (VR_V0, at.v_mps),
+        (VR_H0, at.h_m),
+        (VR_GAMMA0, at.gamma_rad),
+    ];
+    let set = slave.set(
+        &condition.map(|(vr, _)| vr),
+        condition.map(|(_, x)| Value::Real(x)),
+        Some(VarType::Real),
+    );
+    // A warning (a trim outside the calibrated envelope) is the tables' own note to make.
+    let failed = |o: &Outcome| !matches!(o.status, Status::Ok | Status::Warning);
+    for outcome in [set, slave.setup_experiment(0.0, None)] {
+        if failed(&outcome) {
+            return Err(TableError::Initialisation(refused(outcome)));
+        }
+    }
+    for outcome in [slave.enter_initialization(), slave.exit_initialization()] {
+        if failed(&outcome) {
+            return Err(TableError::Initialisation(refused(outcome)));
         }
     }
     Ok(slave.model)
@@ -264,16 +286,10 @@ fn envelope_note(t: &Trim, h_m: f64) -> String {
     }
 }
 
-/// The plant's constants at `at` and its trim there, an error naming the condition.
+/// The plant's constants at `at` and its trim there.
 fn trim_at(at: &At) -> Result<(Params, Trim), TableError> {
-    let p = configured(at)?.params().clone();
-    let (v_mps, h_m) = (at.v_mps, at.h_m);
-    let t = trim(&p, v_mps, h_m, at.gamma_rad).map_err(|source| TableError::Trim {
-        v_mps,
-        h_m,
-        source,
-    })?;
-    Ok((p, t))
+    let plant = configured(at)?;
+    Ok((plant.params().clone(), *plant.trim()))
 }
 
 /// `ghv trim`: the table as text.
@@ -302,7 +318,7 @@ pub fn trim_table(at: &At) -> Result<String, TableError> {
 }
 
 /// `ghv linearize`: Table II against the 11-state linearisation's eigenvalues at the trim at
-/// (V, h), level flight; then the rigid model A0, B0 there (plant spec §8), row by row.
+/// `at`; then the rigid model A0, B0 there (plant spec §8), row by row.
 pub fn linearize_table(at: &At) -> Result<String, TableError> {
     let (p, t) = trim_at(at)?;
     let (a, _) = linearize::linearize(&p, &t.x, &t.u);
@@ -349,11 +365,7 @@ pub fn linearize_table(at: &At) -> Result<String, TableError> {
 pub fn controller_parameters(at: &At) -> Result<String, TableError> {
     let plant_md = ModelDescription::parse(pack::PLANT.xml)?;
     let controller_md = ModelDescription::parse(pack::CONTROLLER.xml)?;
-    let mut plant = configured(at)?;
-    plant.set(VR_V0, Value::Real(at.v_mps))?;
-    plant.set(VR_H0, Value::Real(at.h_m))?;
-    plant.set(VR_GAMMA0, Value::Real(at.gamma_rad))?;
-    plant.compute_initial_values()?;
+    let plant = configured(at)?;
     let mut out = String::new();
     for (source, destination) in trim_copy_pairs(&plant_md, &controller_md) {
         if let Value::Real(x) = plant.get(source.value_reference)? {
@@ -366,6 +378,7 @@ pub fn controller_parameters(at: &At) -> Result<String, TableError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ghv_plant::trim::trim;
 
     /// A condition outside the calibrated envelope says so; the paper's does not.
     #[test]
@@ -444,7 +457,10 @@ mod tests {
         let e = trim_table(&At::level(-1.0, 30_000.0))
             .unwrap_err()
             .to_string();
-        assert!(e.starts_with("no trim at V = -1 m/s, h = 30000 m: "), "{e}");
+        assert!(
+            e.starts_with("value -1 for V0 (vr 100) is outside (0, inf) m/s"),
+            "{e}"
+        );
     }
 
     /// The rigid model printed row by row is the plant's at the trim asked for.
@@ -535,6 +551,8 @@ mod tests {
                 "the trim solves for the plant's inputs",
             ),
             (("m", "-1"), "--set-plant m: "),
+            // In its range, but A0 comes out NaN: refused as the FMU's initialisation does.
+            (("R_E", "1e120"), "A0_21 (vr 215) is NaN"),
         ] {
             let e = linearize_table(&with(&[set], 0.0)).unwrap_err().to_string();
             assert!(e.contains(said), "{set:?}: {e}");

@@ -1117,6 +1117,8 @@ fn run_sets_controller_parameters_and_records_them() {
     assert_one_error_line(&plant_side, &["--set-plant C_Pde=VALUE"]);
     let controller_side = run(&["--set-plant", "alpha_id=0.01"], &out);
     assert_one_error_line(&controller_side, &["--set alpha_id=VALUE"]);
+    let method = run(&["--set-plant", "method=2"], &out);
+    assert_one_error_line(&method, &["chosen by --method"]);
     // A plant constant no design copes with: the failure names the constant set.
     let undesignable = run(&["--set-plant", "Iyy=1e-300"], &out);
     assert_one_error_line(
