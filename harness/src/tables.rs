@@ -1,7 +1,8 @@
 //! `ghv trim` and `ghv linearize`: the paper's Table I (trim) and Table II (open-loop poles)
-//! beside the plant model's values (through the `ghv_plant` crate, not FMI), with relative
-//! differences; and the rigid model A0, B0 at a trim, also as the controller's parameters.
-//! The plant's constants may be set by name, as `ghv run --set-plant` sets them in the FMU.
+//! beside the plant model's values (the `ghv_plant` crate, initialised through the Rust face
+//! of its FMI layer, no library loaded), with relative differences; and the rigid model A0, B0
+//! at a trim, also as the controller's parameters. The plant's constants may be set by name,
+//! as `ghv run --set-plant` sets them in the FMU.
 
 use crate::connect::trim_copy_pairs;
 use crate::master::{self, SimError};
@@ -94,7 +95,7 @@ fn configured(at: &At) -> Result<Plant, TableError> {
             crate::value::Value::Real(x) => Value::Real(x),
             crate::value::Value::Integer(n) => Value::Integer(n),
             crate::value::Value::Boolean(b) => Value::Boolean(b),
-            // The plant FMU has no String parameter; its FMI face says so if one is named.
+            // The FMI layer takes no String values, and the plant declares none.
             crate::value::Value::String(_) => {
                 return Err(TableError::Refused {
                     name: name.clone(),
