@@ -546,6 +546,7 @@ impl<M: Model> Slave<M> {
             Ok(StepOutcome::Discard(why)) => {
                 self.state = State::StepFailed;
                 self.discarded = Some(why.clone());
+                self.ended = false;
                 Outcome::new(Status::Discard, why)
             }
             Ok(StepOutcome::End(why)) => {

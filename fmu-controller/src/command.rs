@@ -13,7 +13,7 @@ use crate::ControllerError;
 pub const OMEGA_RAD_S: f64 = 0.05;
 /// The ω accepted, rad/s (the parameter's declared range): with ωh ≤ `SETTLED` it keeps the
 /// matrix exponential's entries (h and ω²h) below about 10⁹, where its scaling and squaring
-/// returns; beyond ωh it is the settled shortcut. Far wider than a command filter needs.
+/// returns; above that ωh the settled shortcut takes over. Far wider than a filter needs.
 pub const OMEGA_RANGE_RAD_S: (f64, f64) = (1e-6, 1e3);
 
 /// ωh beyond which e^(−ωh)(1 + ωh) underflows to zero (it does from about 745).
